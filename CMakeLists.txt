@@ -1,0 +1,50 @@
+# Himalaya: a physically based renderer that runs the same passes on Vulkan and OpenGL 4.5.
+# Layering (enforced by target links): rhi <- rhi_vulkan, rhi_gl; rhi <- renderer <- apps.
+cmake_minimum_required(VERSION 3.25)
+project(himalaya LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(HM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HM_BUILD_VIEWER "Build the GLFW viewer" ON)
+option(HM_BUILD_TESTS "Build the tests" ON)
+if(HM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+# Dependencies, all from Debian 12 packages. Order matters (PLATFORM.md).
+find_package(Threads REQUIRED)
+find_package(glslang 12 REQUIRED CONFIG)
+find_package(spirv_cross_core REQUIRED CONFIG)
+find_package(spirv_cross_glsl REQUIRED CONFIG)
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+
+include(HmShaders)
+
+add_subdirectory(rhi)
+add_subdirectory(rhi_vulkan)
+add_subdirectory(rhi_gl)
+add_subdirectory(rhi/backends)
+add_subdirectory(shaders)
+add_subdirectory(renderer)
+add_subdirectory(apps)
+if(HM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,9 @@
+# hm_rhi: the backend-neutral interface, the glslang front end and SPIR-V reflection.
+add_library(hm_rhi STATIC
+  src/types.cpp
+  src/shader_compiler.cpp
+  src/reflection.cpp)
+target_include_directories(hm_rhi PUBLIC include)
+target_link_libraries(hm_rhi
+  PUBLIC Threads::Threads
+  PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits spirv-cross-core)

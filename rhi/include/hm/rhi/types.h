@@ -1,0 +1,359 @@
+// Plain description structs and enums of the RHI. Every field has a usable zero/default value,
+// so a desc reads like `TextureDesc{.format = Format::RGBA8, .width = 64, .height = 64}`.
+// Nothing here knows about Vulkan or OpenGL.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hm::rhi {
+
+// Every RHI failure (misuse, unsupported feature, driver error) is thrown as this, with a
+// message that names the object and, where there is one, the fix.
+struct Error : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+enum class Backend : uint8_t { Vulkan, GL };
+const char* to_string(Backend b);
+
+// How the GL backend obtains its context. Chosen at run time so one binary serves a CPU box
+// (OSMesa/EGL on llvmpipe), the GPU machine (EGL device platform) and a desktop (GLFW window).
+enum class GlContext : uint8_t { Osmesa, Egl, External };
+const char* to_string(GlContext c);
+
+enum class Format : uint8_t {
+    Undefined,
+    RGBA8,        // unorm
+    RGBA8_SRGB,
+    BGRA8,        // unorm; swapchains only
+    BGRA8_SRGB,   // swapchains only
+    RGBA16F,
+    RGBA32F,
+    R11G11B10F,
+    RGB10A2,      // unorm
+    R8,           // unorm
+    RG8,          // unorm
+    RG16F,
+    R16F,
+    R32F,
+    RG32F,
+    R32UI,
+    BC5,          // two-channel block-compressed (normal maps); optional, see DeviceInfo
+    D32F,
+};
+const char* to_string(Format f);
+bool is_depth(Format f);
+bool is_compressed(Format f);
+bool is_srgb(Format f);
+// Bytes of one texel (or of one 4x4 block for compressed formats).
+uint32_t texel_size(Format f);
+
+enum class TextureType : uint8_t { Tex2D, Tex2DArray, Cube };
+const char* to_string(TextureType t);
+
+// Bit flags; combine with |.
+enum TextureUsage : uint32_t {
+    kTextureSampled = 1u << 0,
+    kTextureRenderTarget = 1u << 1,  // colour or depth attachment, by format
+    kTextureStorage = 1u << 2,       // image load/store in compute
+};
+
+struct TextureDesc {
+    TextureType type = TextureType::Tex2D;
+    Format format = Format::RGBA8;
+    uint32_t width = 1;
+    uint32_t height = 1;
+    uint32_t layers = 1;  // array layers; must be 6 for Cube
+    uint32_t mips = 1;
+    uint32_t usage = kTextureSampled;
+    std::string name;
+};
+
+enum BufferUsage : uint32_t {
+    kBufferVertex = 1u << 0,
+    kBufferIndex = 1u << 1,
+    kBufferUniform = 1u << 2,
+    kBufferStorage = 1u << 3,
+};
+
+// Where a buffer lives. GpuOnly is written through Device::write_buffer (staged); Upload is
+// host-visible and written in place (per-frame uniforms); Readback is host-visible for results.
+enum class Memory : uint8_t { GpuOnly, Upload, Readback };
+
+struct BufferDesc {
+    uint64_t size = 0;
+    uint32_t usage = kBufferStorage;
+    Memory memory = Memory::GpuOnly;
+    std::string name;
+};
+
+enum class Filter : uint8_t { Nearest, Linear };
+enum class Wrap : uint8_t { Repeat, MirroredRepeat, ClampToEdge, ClampToBorder };
+enum class CompareOp : uint8_t { Never, Less, Equal, LessOrEqual, Greater, NotEqual, GreaterOrEqual, Always };
+const char* to_string(CompareOp op);
+
+struct SamplerDesc {
+    Filter min_filter = Filter::Linear;
+    Filter mag_filter = Filter::Linear;
+    Filter mip_filter = Filter::Linear;
+    Wrap wrap_u = Wrap::Repeat;
+    Wrap wrap_v = Wrap::Repeat;
+    Wrap wrap_w = Wrap::Repeat;
+    float min_lod = 0.0f;
+    float max_lod = 1000.0f;
+    float max_anisotropy = 1.0f;  // 1 = off
+    // Set for shadow-map samplers (sampler2DShadow / sampler2DArrayShadow in GLSL).
+    std::optional<CompareOp> compare;
+    // ClampToBorder colour: opaque white when true, transparent black otherwise. White suits
+    // shadow maps (outside the map = lit).
+    bool border_white = false;
+    std::string name;
+};
+
+enum ShaderStage : uint32_t {
+    kStageVertex = 1u << 0,
+    kStageFragment = 1u << 1,
+    kStageCompute = 1u << 2,
+    kStageAllGraphics = kStageVertex | kStageFragment,
+    kStageAll = kStageVertex | kStageFragment | kStageCompute,
+};
+const char* to_string(ShaderStage s);
+
+struct ShaderDesc {
+    ShaderStage stage = kStageVertex;
+    std::vector<uint32_t> spirv;  // entry point "main"
+    std::string name;             // source file name, used in every message about this shader
+};
+
+// ---- Binding model -----------------------------------------------------------------------
+// Shaders use GLSL `layout(set = S, binding = B)`. A pipeline layout is a list of bind group
+// layouts (set 0, 1, 2, ...) plus one push-constant block. Vulkan maps a group to a descriptor
+// set; GL flattens (set, binding) into its per-kind namespaces (UBO points, texture units,
+// image units, SSBO points) in set order, from this same description. See docs/binding-model.md.
+enum class BindingType : uint8_t {
+    UniformBuffer,
+    StorageBuffer,    // read-write or readonly in GLSL
+    SampledTexture,   // combined image sampler: sampler2D, sampler2DArray, samplerCube, *Shadow
+    StorageTexture,   // image2D etc. in compute
+};
+const char* to_string(BindingType t);
+
+struct BindingLayoutEntry {
+    uint32_t binding = 0;
+    BindingType type = BindingType::UniformBuffer;
+    uint32_t stages = kStageAll;
+    // For SampledTexture / StorageTexture: what the shader declares (2D, 2D array, cube).
+    TextureType texture_type = TextureType::Tex2D;
+    // For StorageTexture: the image format the shader declares.
+    Format storage_format = Format::RGBA16F;
+};
+
+struct BindGroupLayoutDesc {
+    std::vector<BindingLayoutEntry> entries;
+    std::string name;
+};
+
+class Buffer;
+class Texture;
+class Sampler;
+class Shader;
+class BindGroupLayout;
+
+struct BindGroupEntry {
+    uint32_t binding = 0;
+    const Buffer* buffer = nullptr;  // UniformBuffer / StorageBuffer
+    uint64_t offset = 0;
+    uint64_t size = 0;               // 0 = to the end of the buffer
+    const Texture* texture = nullptr;  // SampledTexture / StorageTexture
+    const Sampler* sampler = nullptr;  // SampledTexture
+    uint32_t mip = 0;                  // StorageTexture: the level bound as an image
+};
+
+// Immutable once created, like every RHI object: to change what is bound, create another group.
+struct BindGroupDesc {
+    const BindGroupLayout* layout = nullptr;
+    std::vector<BindGroupEntry> entries;
+    std::string name;
+};
+
+// The largest push-constant block every backend supports (lavapipe: 128 bytes).
+inline constexpr uint32_t kMaxPushConstantBytes = 128;
+// Sets a pipeline layout may have.
+inline constexpr uint32_t kMaxBindGroups = 4;
+
+struct PipelineLayoutDesc {
+    std::vector<const BindGroupLayout*> groups;  // index = set number
+    uint32_t push_constant_size = 0;             // bytes, <= kMaxPushConstantBytes
+};
+
+// ---- Graphics pipeline state ----------------------------------------------------------------
+enum class VertexFormat : uint8_t { Float, Float2, Float3, Float4, UByte4Norm, UShort2Norm, Uint };
+uint32_t vertex_format_size(VertexFormat f);
+
+struct VertexAttribute {
+    uint32_t location = 0;
+    uint32_t buffer = 0;  // which vertex buffer slot
+    VertexFormat format = VertexFormat::Float3;
+    uint32_t offset = 0;
+};
+
+struct VertexBufferLayout {
+    uint32_t stride = 0;
+    bool per_instance = false;
+};
+
+enum class Topology : uint8_t { TriangleList, TriangleStrip, LineList, PointList };
+enum class CullMode : uint8_t { None, Front, Back };
+// Winding as seen in framebuffer space with the RHI's clip convention (Y flip in the
+// projection, docs/binding-model.md): identical meaning on every backend.
+enum class FrontFace : uint8_t { CounterClockwise, Clockwise };
+
+struct DepthState {
+    bool test = false;
+    bool write = false;
+    CompareOp compare = CompareOp::Greater;  // reverse-Z by default
+    float bias_constant = 0.0f;
+    float bias_slope = 0.0f;
+    bool clamp = false;  // depth clamp (shadow casters behind the near plane)
+};
+
+enum class BlendFactor : uint8_t { Zero, One, SrcColor, OneMinusSrcColor, SrcAlpha, OneMinusSrcAlpha, DstColor, OneMinusDstColor, DstAlpha, OneMinusDstAlpha };
+enum class BlendOp : uint8_t { Add, Subtract, ReverseSubtract, Min, Max };
+
+struct BlendState {
+    bool enable = false;
+    BlendFactor src_color = BlendFactor::One;
+    BlendFactor dst_color = BlendFactor::Zero;
+    BlendOp color_op = BlendOp::Add;
+    BlendFactor src_alpha = BlendFactor::One;
+    BlendFactor dst_alpha = BlendFactor::Zero;
+    BlendOp alpha_op = BlendOp::Add;
+    uint8_t write_mask = 0xF;  // RGBA bits
+};
+
+struct GraphicsPipelineDesc {
+    const Shader* vertex = nullptr;
+    const Shader* fragment = nullptr;  // null: depth-only pipeline
+    std::vector<VertexBufferLayout> vertex_buffers;
+    std::vector<VertexAttribute> attributes;
+    PipelineLayoutDesc layout;
+    Topology topology = Topology::TriangleList;
+    CullMode cull = CullMode::None;
+    FrontFace front_face = FrontFace::CounterClockwise;
+    DepthState depth;
+    std::vector<Format> color_formats;
+    std::vector<BlendState> blend;  // one per colour target, or empty for all disabled
+    Format depth_format = Format::Undefined;
+    std::string name;
+};
+
+struct ComputePipelineDesc {
+    const Shader* compute = nullptr;
+    PipelineLayoutDesc layout;
+    std::string name;
+};
+
+// ---- Passes -----------------------------------------------------------------------------------
+enum class LoadOp : uint8_t { Load, Clear, DontCare };
+enum class StoreOp : uint8_t { Store, DontCare };
+
+struct ColorAttachment {
+    const Texture* texture = nullptr;
+    uint32_t mip = 0;
+    uint32_t layer = 0;  // array layer or cube face
+    LoadOp load = LoadOp::Clear;
+    StoreOp store = StoreOp::Store;
+    std::array<float, 4> clear{0, 0, 0, 0};
+};
+
+struct DepthAttachment {
+    const Texture* texture = nullptr;
+    uint32_t layer = 0;
+    LoadOp load = LoadOp::Clear;
+    StoreOp store = StoreOp::Store;
+    float clear = 0.0f;  // reverse-Z: 0 is the far plane
+};
+
+// A pass declares everything it touches; the backend derives layouts and barriers from it.
+// Textures sampled in the pass go in `sampled`; buffers written by an earlier pass need no
+// declaration (the backend orders all memory between passes).
+struct RenderPassDesc {
+    std::vector<ColorAttachment> colors;
+    std::optional<DepthAttachment> depth;
+    std::vector<const Texture*> sampled;
+    std::string name;
+};
+
+struct ComputePassDesc {
+    std::vector<const Texture*> sampled;
+    std::vector<const Texture*> storage;  // written (or read) as images
+    std::string name;
+};
+
+enum class IndexType : uint8_t { U16, U32 };
+
+// ---- Timers -----------------------------------------------------------------------------------
+// How a timer was measured. llvmpipe GL timer queries under-report, so the GL backend on a
+// software driver times with the wall clock around glFinish and says so.
+enum class TimerSource : uint8_t { GpuTimestamp, WallClockFinish };
+const char* to_string(TimerSource s);
+
+struct TimerResult {
+    std::string name;
+    double ms = 0.0;
+    TimerSource source = TimerSource::GpuTimestamp;
+};
+
+// ---- Device --------------------------------------------------------------------------------
+enum class MessageSeverity : uint8_t { Info, Warning, Error };
+
+struct Message {
+    MessageSeverity severity = MessageSeverity::Error;
+    std::string text;
+};
+
+// What a desktop window gives a backend. Filled by the app (GLFW lives there, never in rhi/).
+struct WindowSystem {
+    // Vulkan: instance extensions the window needs, and a function that makes a VkSurfaceKHR
+    // (returned as uint64_t) for a VkInstance (passed as void*).
+    std::vector<std::string> vulkan_instance_extensions;
+    std::function<uint64_t(void* vk_instance)> create_vulkan_surface;
+    // GL (GlContext::External): the window's context is current on this thread.
+    std::function<void* (const char* name)> gl_get_proc_address;
+    std::function<void()> gl_swap_buffers;
+    std::function<void(uint32_t& w, uint32_t& h)> framebuffer_size;
+};
+
+struct DeviceDesc {
+    Backend backend = Backend::Vulkan;
+    GlContext gl_context = GlContext::Osmesa;
+    // Vulkan: Khronos validation layer (incl. synchronization validation when available).
+    // GL: KHR_debug output, plus glGetError after every call.
+    bool validation = false;
+    // Pick a device whose name contains this (empty: first discrete GPU, else first).
+    std::string adapter;
+    // Set for a windowed device (viewer); null-equivalent for headless.
+    std::optional<WindowSystem> window;
+};
+
+struct DeviceInfo {
+    Backend backend = Backend::Vulkan;
+    std::string api_version;   // e.g. "Vulkan 1.3.230" or "OpenGL 4.5 (Core Profile) Mesa 22.3.6"
+    std::string device_name;   // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+    std::string driver;        // driver name and version
+    std::string context;       // GL: "osmesa" / "egl" / "external"; Vulkan: "headless"/"window"
+    bool software = false;     // CPU rasterizer (lavapipe / llvmpipe)
+    bool bc_compression = false;
+    bool bindless = false;     // descriptor indexing available (never required by the renderer)
+    uint32_t max_texture_units = 0;  // per stage
+    uint32_t max_texture_size = 0;
+};
+
+}  // namespace hm::rhi

@@ -1,0 +1,119 @@
+// Names and sizes of the RHI's enums, used in every message the RHI and its backends print.
+#include "hm/rhi/types.h"
+
+namespace hm::rhi {
+
+const char* to_string(Backend b) { return b == Backend::Vulkan ? "vulkan" : "gl"; }
+
+const char* to_string(GlContext c) {
+    switch (c) {
+        case GlContext::Osmesa: return "osmesa";
+        case GlContext::Egl: return "egl";
+        case GlContext::External: return "external";
+    }
+    return "?";
+}
+
+const char* to_string(Format f) {
+    switch (f) {
+        case Format::Undefined: return "Undefined";
+        case Format::RGBA8: return "RGBA8";
+        case Format::RGBA8_SRGB: return "RGBA8_SRGB";
+        case Format::BGRA8: return "BGRA8";
+        case Format::BGRA8_SRGB: return "BGRA8_SRGB";
+        case Format::RGBA16F: return "RGBA16F";
+        case Format::RGBA32F: return "RGBA32F";
+        case Format::R11G11B10F: return "R11G11B10F";
+        case Format::RGB10A2: return "RGB10A2";
+        case Format::R8: return "R8";
+        case Format::RG8: return "RG8";
+        case Format::RG16F: return "RG16F";
+        case Format::R16F: return "R16F";
+        case Format::R32F: return "R32F";
+        case Format::RG32F: return "RG32F";
+        case Format::R32UI: return "R32UI";
+        case Format::BC5: return "BC5";
+        case Format::D32F: return "D32F";
+    }
+    return "?";
+}
+
+bool is_depth(Format f) { return f == Format::D32F; }
+bool is_compressed(Format f) { return f == Format::BC5; }
+bool is_srgb(Format f) { return f == Format::RGBA8_SRGB || f == Format::BGRA8_SRGB; }
+
+uint32_t texel_size(Format f) {
+    switch (f) {
+        case Format::R8: return 1;
+        case Format::RG8: case Format::R16F: return 2;
+        case Format::RGBA8: case Format::RGBA8_SRGB: case Format::BGRA8: case Format::BGRA8_SRGB:
+        case Format::R11G11B10F: case Format::RGB10A2: case Format::RG16F: case Format::R32F:
+        case Format::R32UI: case Format::D32F: return 4;
+        case Format::RGBA16F: case Format::RG32F: return 8;
+        case Format::RGBA32F: return 16;
+        case Format::BC5: return 16;  // per 4x4 block
+        case Format::Undefined: return 0;
+    }
+    return 0;
+}
+
+const char* to_string(TextureType t) {
+    switch (t) {
+        case TextureType::Tex2D: return "2D";
+        case TextureType::Tex2DArray: return "2D array";
+        case TextureType::Cube: return "cube";
+    }
+    return "?";
+}
+
+const char* to_string(CompareOp op) {
+    switch (op) {
+        case CompareOp::Never: return "NEVER";
+        case CompareOp::Less: return "LESS";
+        case CompareOp::Equal: return "EQUAL";
+        case CompareOp::LessOrEqual: return "LESS_OR_EQUAL";
+        case CompareOp::Greater: return "GREATER";
+        case CompareOp::NotEqual: return "NOT_EQUAL";
+        case CompareOp::GreaterOrEqual: return "GREATER_OR_EQUAL";
+        case CompareOp::Always: return "ALWAYS";
+    }
+    return "?";
+}
+
+const char* to_string(ShaderStage s) {
+    switch (s) {
+        case kStageVertex: return "vertex";
+        case kStageFragment: return "fragment";
+        case kStageCompute: return "compute";
+        default: return "several stages";
+    }
+}
+
+const char* to_string(BindingType t) {
+    switch (t) {
+        case BindingType::UniformBuffer: return "uniform buffer";
+        case BindingType::StorageBuffer: return "storage buffer";
+        case BindingType::SampledTexture: return "sampled texture";
+        case BindingType::StorageTexture: return "storage texture";
+    }
+    return "?";
+}
+
+const char* to_string(TimerSource s) {
+    return s == TimerSource::GpuTimestamp ? "gpu timestamps" : "wall clock around glFinish (llvmpipe timer queries under-report)";
+}
+
+uint32_t vertex_format_size(VertexFormat f) {
+    switch (f) {
+        case VertexFormat::Float: return 4;
+        case VertexFormat::Float2: return 8;
+        case VertexFormat::Float3: return 12;
+        case VertexFormat::Float4: return 16;
+        case VertexFormat::UByte4Norm: return 4;
+        case VertexFormat::UShort2Norm: return 4;
+        case VertexFormat::Uint: return 4;
+    }
+    return 0;
+}
+
+}  // namespace hm::rhi

@@ -1,0 +1,51 @@
+# Tests: Catch2 v2 through ctest. Every conformance case is registered once per backend
+# (suffix [vulkan], [gl-osmesa], [gl-egl]); HM_TEST_BACKEND tells the process which.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+set(HM_TEST_BACKENDS vulkan gl-osmesa gl-egl CACHE STRING "Backends every test runs on")
+set(HM_TEST_ENV "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json" CACHE STRING
+    "Environment for every test (lavapipe ICD only: halves instance creation time)")
+
+file(GLOB test_shader_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.vert
+     ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.frag ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.comp)
+hm_add_shader_library(hm_test_shaders FUNCTION test_shader SOURCES ${test_shader_sources}
+                      INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/shaders/common)
+
+add_library(hm_test_support STATIC support/harness.cpp support/main.cpp)
+target_include_directories(hm_test_support PUBLIC support)
+target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2)
+
+# hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the
+# sources is registered once per backend as "<case> [<backend>]". (Catch2 v2's
+# catch_discover_tests cannot register one target twice, so the cases are read from source.)
+function(hm_add_backend_tests target)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE hm_test_support)
+  target_compile_definitions(${target} PRIVATE HM_TEST_SHADER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/shaders"
+                                               HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(cases)
+  foreach(src ${ARGN})
+    file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\"")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+    foreach(line ${lines})
+      string(REGEX REPLACE "^TEST_CASE\\(\"([^\"]+)\".*" "\\1" name "${line}")
+      list(APPEND cases "${name}")
+    endforeach()
+  endforeach()
+  foreach(backend ${HM_TEST_BACKENDS})
+    foreach(name ${cases})
+      # Catch treats ',' '[' and leading '~' specially in a test spec; escape commas.
+      string(REPLACE "," "\\," spec "${name}")
+      add_test(NAME "${name} [${backend}]" COMMAND ${target} "${spec}")
+      set_tests_properties("${name} [${backend}]" PROPERTIES
+        ENVIRONMENT "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${HM_TEST_ENV}"
+        TIMEOUT 300 LABELS "${backend}")
+    endforeach()
+  endforeach()
+endfunction()
+
+hm_add_backend_tests(hm_conformance
+  conformance/conformance_draw.cpp
+  conformance/conformance_resources.cpp
+  conformance/conformance_errors.cpp)

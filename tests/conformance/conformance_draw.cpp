@@ -1,0 +1,330 @@
+// Conformance: clears, triangles, indexed + instanced draws, depth, blending. Each case runs on
+// the backend under test, checks what the image must contain, and compares it bit for bit with
+// the parity backend (harness.h).
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstring>
+
+#include "../support/harness.h"
+
+using namespace hm;
+using hm::test::Image;
+
+namespace {
+
+struct Push {
+    float offset_depth[4] = {0, 0, 0.5f, 0};
+    float tint[4] = {1, 1, 1, 1};
+};
+
+struct ColorVertex {
+    float x, y;
+    float r, g, b;
+};
+
+std::unique_ptr<rhi::Buffer> make_vertex_buffer(rhi::Device& d, const std::vector<ColorVertex>& v) {
+    auto buf = d.create_buffer({.size = v.size() * sizeof(ColorVertex), .usage = rhi::kBufferVertex, .name = "vertices"});
+    d.write_buffer(*buf, 0, test::as_bytes(v));
+    return buf;
+}
+
+rhi::GraphicsPipelineDesc color_pipeline_desc(const rhi::Shader& vs, const rhi::Shader* fs, rhi::Format color) {
+    rhi::GraphicsPipelineDesc p;
+    p.vertex = &vs;
+    p.fragment = fs;
+    p.vertex_buffers = {{.stride = sizeof(ColorVertex)}};
+    p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2, .offset = 0},
+                    {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 8}};
+    p.layout.push_constant_size = sizeof(Push);
+    if (color != rhi::Format::Undefined) p.color_formats = {color};
+    p.name = "color";
+    return p;
+}
+
+const std::vector<ColorVertex> kTriangle = {
+    {-0.8f, -0.7f, 1, 0, 0},  // top left (clip y = -1 is the top row on every backend)
+    {0.7f, -0.5f, 0, 1, 0},
+    {-0.2f, 0.8f, 0, 0, 1},
+};
+
+Image render_clear(rhi::Device& d, rhi::Format format, std::array<float, 4> value) {
+    auto target = d.create_texture({.format = format, .width = 16, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto cmd = d.begin_commands();
+    cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = value}}, .name = "clear"});
+    cmd->end_render_pass();
+    d.submit(*cmd);
+    return test::read_image(d, *target);
+}
+
+}  // namespace
+
+TEST_CASE("clear RGBA8, RGBA16F, RGBA32F", "[conformance]") {
+    const std::array<float, 4> value{0.25f, 0.5f, 1.0f, 0.75f};
+    for (auto format : {rhi::Format::RGBA8, rhi::Format::RGBA16F, rhi::Format::RGBA32F}) {
+        INFO(rhi::to_string(format));
+        Image img = test::render_parity(std::string("clear-") + rhi::to_string(format),
+                                        [&](rhi::Device& d) { return render_clear(d, format, value); });
+        const float eps = format == rhi::Format::RGBA8 ? 0.5f / 255.0f : 0.0f;
+        for (uint32_t c = 0; c < 4; ++c) {
+            CHECK(std::abs(img.channel(0, 0, c) - value[c]) <= eps);
+            CHECK(std::abs(img.channel(15, 7, c) - value[c]) <= eps);
+        }
+    }
+}
+
+TEST_CASE("clear D32F and read back", "[conformance]") {
+    Image img = test::render_parity("clear-depth", [](rhi::Device& d) {
+        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "depth"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.375f}, .name = "clear depth"});
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *depth);
+    });
+    CHECK(img.channel(3, 3, 0) == 0.375f);
+}
+
+TEST_CASE("triangle with per-vertex colour", "[conformance]") {
+    Image img = test::render_parity("triangle", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "color.vert");
+        auto fs = test::load_shader(d, "color.frag");
+        auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+        auto vb = make_vertex_buffer(d, kTriangle);
+        auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
+        cmd->set_pipeline(*pipeline);
+        Push push;
+        cmd->push_constants(&push, sizeof(push));
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->draw(3);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *target);
+    });
+    // Near the first (red) vertex at the top left, near the blue vertex at the bottom.
+    CHECK(img.channel(8, 12, 0) > 0.7f);
+    CHECK(img.channel(26, 56, 2) > 0.7f);
+    CHECK(img.channel(60, 60, 0) == 0.0f);  // outside: clear colour
+    CHECK(img.channel(60, 60, 3) == 1.0f);
+}
+
+TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
+    // The triangle above is clockwise on screen (y down). Culling back faces with
+    // FrontFace::Clockwise keeps it; with CounterClockwise it disappears.
+    for (auto front : {rhi::FrontFace::Clockwise, rhi::FrontFace::CounterClockwise}) {
+        const bool expect_visible = front == rhi::FrontFace::Clockwise;
+        Image img = test::render_parity(expect_visible ? "cull-cw" : "cull-ccw", [&](rhi::Device& d) {
+            auto vs = test::load_shader(d, "color.vert");
+            auto fs = test::load_shader(d, "color.frag");
+            auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8);
+            desc.cull = rhi::CullMode::Back;
+            desc.front_face = front;
+            auto pipeline = d.create_graphics_pipeline(desc);
+            auto vb = make_vertex_buffer(d, kTriangle);
+            auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "target"});
+            auto cmd = d.begin_commands();
+            cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "cull"});
+            cmd->set_pipeline(*pipeline);
+            Push push;
+            cmd->push_constants(&push, sizeof(push));
+            cmd->set_vertex_buffer(0, *vb);
+            cmd->draw(3);
+            cmd->end_render_pass();
+            d.submit(*cmd);
+            return test::read_image(d, *target);
+        });
+        const float sum = img.channel(10, 12, 0) + img.channel(10, 12, 1) + img.channel(10, 12, 2);
+        CHECK((sum > 0.0f) == expect_visible);
+    }
+}
+
+TEST_CASE("indexed instanced draw with a non-zero first instance", "[conformance]") {
+    Image img = test::render_parity("instanced", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "instanced.vert");
+        auto fs = test::load_shader(d, "color.frag");
+        auto layout = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageVertex}}, .name = "instances"});
+        rhi::GraphicsPipelineDesc p;
+        p.vertex = vs.get();
+        p.fragment = fs.get();
+        p.vertex_buffers = {{.stride = 8}};
+        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2}};
+        p.layout = {.groups = {layout.get()}, .push_constant_size = sizeof(Push)};
+        p.color_formats = {rhi::Format::RGBA8};
+        p.name = "instanced";
+        auto pipeline = d.create_graphics_pipeline(p);
+        const std::vector<float> quad = {-0.2f, -0.2f, 0.2f, -0.2f, 0.2f, 0.2f, -0.2f, 0.2f};
+        const std::vector<uint16_t> indices = {0, 1, 2, 0, 2, 3};
+        // Instance 0 is poison (white, centred): it must not be drawn with first_instance = 1.
+        const std::vector<float> instances = {
+            0.0f, 0.0f, 0, 0, 1, 1, 1, 1,     // 0: not drawn
+            -0.6f, -0.6f, 0, 0, 1, 0, 0, 1,   // 1: red, top left
+            0.6f, -0.6f, 0, 0, 0, 1, 0, 1,    // 2: green, top right
+            -0.6f, 0.6f, 0, 0, 0, 0, 1, 1,    // 3: blue, bottom left
+        };
+        auto vb = d.create_buffer({.size = quad.size() * 4, .usage = rhi::kBufferVertex, .name = "quad"});
+        auto ib = d.create_buffer({.size = indices.size() * 2, .usage = rhi::kBufferIndex, .name = "quad indices"});
+        auto sb = d.create_buffer({.size = instances.size() * 4, .usage = rhi::kBufferStorage, .name = "instances"});
+        d.write_buffer(*vb, 0, test::as_bytes(quad));
+        d.write_buffer(*ib, 0, test::as_bytes(indices));
+        d.write_buffer(*sb, 0, test::as_bytes(instances));
+        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = sb.get()}}, .name = "instances"});
+        auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "instanced"});
+        cmd->set_pipeline(*pipeline);
+        Push push;
+        cmd->push_constants(&push, sizeof(push));
+        cmd->set_bind_group(0, *group);
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->set_index_buffer(*ib, rhi::IndexType::U16);
+        cmd->draw_indexed(6, 3, 0, 0, 1);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *target);
+    });
+    CHECK(img.channel(12, 12, 0) == 1.0f);  // red instance
+    CHECK(img.channel(51, 12, 1) == 1.0f);  // green instance
+    CHECK(img.channel(12, 51, 2) == 1.0f);  // blue instance
+    CHECK(img.channel(32, 32, 0) == 0.0f);  // poison instance 0 not drawn
+    CHECK(img.channel(51, 51, 2) == 0.0f);  // no fourth instance
+}
+
+TEST_CASE("reverse-Z depth with GREATER, then EQUAL", "[conformance]") {
+    Image img = test::render_parity("depth-greater-equal", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "color.vert");
+        auto fs = test::load_shader(d, "color.frag");
+        auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8);
+        desc.depth_format = rhi::Format::D32F;
+        desc.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater};
+        auto greater = d.create_graphics_pipeline(desc);
+        desc.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
+        auto equal = d.create_graphics_pipeline(desc);
+        const std::vector<ColorVertex> quad = {{-0.5f, -0.5f, 1, 1, 1}, {0.5f, -0.5f, 1, 1, 1}, {0.5f, 0.5f, 1, 1, 1},
+                                               {-0.5f, -0.5f, 1, 1, 1}, {0.5f, 0.5f, 1, 1, 1}, {-0.5f, 0.5f, 1, 1, 1}};
+        auto vb = make_vertex_buffer(d, quad);
+        auto color = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "color"});
+        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "depth"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.colors = {{.texture = color.get(), .clear = {0, 0, 0, 1}}},
+                                .depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.0f}, .name = "depth"});
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->set_pipeline(*greater);
+        // Near quad (z 0.8, reverse-Z: larger is nearer) offset left, red; far quad (z 0.2)
+        // offset right, green, drawn second: it loses where they overlap.
+        Push near{{-0.2f, 0, 0.8f, 0}, {1, 0, 0, 1}};
+        Push far{{0.2f, 0, 0.2f, 0}, {0, 1, 0, 1}};
+        cmd->push_constants(&near, sizeof(near));
+        cmd->draw(6);
+        cmd->push_constants(&far, sizeof(far));
+        cmd->draw(6);
+        // EQUAL pass: the far quad again in blue: only its visible part passes.
+        cmd->set_pipeline(*equal);
+        Push far_blue{{0.2f, 0, 0.2f, 0}, {0, 0, 1, 1}};
+        cmd->push_constants(&far_blue, sizeof(far_blue));
+        cmd->draw(6);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        Image c = test::read_image(d, *color);
+        Image z = test::read_image(d, *depth);
+        CHECK(z.channel(32, 32, 0) == 0.8f);
+        CHECK(z.channel(44, 32, 0) == 0.2f);
+        CHECK(z.channel(2, 2, 0) == 0.0f);
+        return c;
+    });
+    CHECK(img.channel(32, 32, 0) == 1.0f);  // overlap: near red wins
+    CHECK(img.channel(32, 32, 2) == 0.0f);  // ...and EQUAL blue did not pass there
+    CHECK(img.channel(44, 32, 2) == 1.0f);  // far-only region: EQUAL repainted blue
+    CHECK(img.channel(44, 32, 1) == 0.0f);
+}
+
+TEST_CASE("depth-only pipeline without a fragment shader", "[conformance]") {
+    Image img = test::render_parity("depth-only", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "depth_only.vert");
+        auto desc = color_pipeline_desc(*vs, nullptr, rhi::Format::Undefined);
+        desc.attributes.resize(1);
+        desc.depth_format = rhi::Format::D32F;
+        desc.depth = {.test = true, .write = true, .compare = rhi::CompareOp::GreaterOrEqual};
+        auto pipeline = d.create_graphics_pipeline(desc);
+        auto vb = make_vertex_buffer(d, kTriangle);
+        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "depth"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.0f}, .name = "depth only"});
+        cmd->set_pipeline(*pipeline);
+        Push push{{0, 0, 0.625f, 0}, {}};
+        cmd->push_constants(&push, sizeof(push));
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->draw(3);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *depth);
+    });
+    CHECK(img.channel(5, 6, 0) == 0.625f);
+    CHECK(img.channel(30, 30, 0) == 0.0f);
+}
+
+TEST_CASE("alpha blending", "[conformance]") {
+    Image img = test::render_parity("blend", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "color.vert");
+        auto fs = test::load_shader(d, "color.frag");
+        auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA16F);
+        desc.blend = {{.enable = true, .src_color = rhi::BlendFactor::SrcAlpha, .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
+                       .src_alpha = rhi::BlendFactor::One, .dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha}};
+        auto pipeline = d.create_graphics_pipeline(desc);
+        const std::vector<ColorVertex> full = {{-1, -1, 1, 1, 1}, {3, -1, 1, 1, 1}, {-1, 3, 1, 1, 1}};
+        auto vb = make_vertex_buffer(d, full);
+        auto target = d.create_texture({.format = rhi::Format::RGBA16F, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto cmd = d.begin_commands();
+        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 1, 1}}}, .name = "blend"});
+        cmd->set_pipeline(*pipeline);
+        Push push{{0, 0, 0.5f, 0}, {1, 0, 0, 0.25f}};
+        cmd->push_constants(&push, sizeof(push));
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->draw(3);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *target);
+    });
+    CHECK(img.channel(8, 8, 0) == 0.25f);
+    CHECK(img.channel(8, 8, 2) == 0.75f);
+}
+
+TEST_CASE("timer queries return plausible values", "[conformance]") {
+    auto d = test::make_device(test::backend_under_test());
+    auto vs = test::load_shader(*d, "color.vert");
+    auto fs = test::load_shader(*d, "color.frag");
+    auto pipeline = d->create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+    auto vb = make_vertex_buffer(*d, kTriangle);
+    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 256, .height = 256, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto cmd = d->begin_commands();
+    cmd->begin_timer("first");
+    cmd->push_label("timed pass");
+    cmd->begin_render_pass({.colors = {{.texture = target.get()}}, .name = "timed"});
+    cmd->set_pipeline(*pipeline);
+    Push push;
+    cmd->push_constants(&push, sizeof(push));
+    cmd->set_vertex_buffer(0, *vb);
+    for (int i = 0; i < 50; ++i) cmd->draw(3);
+    cmd->end_render_pass();
+    cmd->pop_label();
+    cmd->end_timer();
+    cmd->begin_timer("second");
+    cmd->begin_render_pass({.colors = {{.texture = target.get(), .load = rhi::LoadOp::Load}}, .name = "timed 2"});
+    cmd->end_render_pass();
+    cmd->end_timer();
+    d->submit(*cmd);
+    d->wait_idle();
+    const auto timers = d->timer_results();
+    REQUIRE(timers.size() == 2);
+    CHECK(timers[0].name == "first");
+    CHECK(timers[1].name == "second");
+    for (const auto& t : timers) {
+        INFO(t.name << " " << t.ms << " ms via " << rhi::to_string(t.source));
+        CHECK(t.ms > 0.0);
+        CHECK(t.ms < 10000.0);
+    }
+    if (d->info().backend == rhi::Backend::GL && d->info().software)
+        CHECK(timers[0].source == rhi::TimerSource::WallClockFinish);
+    test::require_no_messages(*d, "timers");
+}

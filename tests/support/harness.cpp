@@ -1,0 +1,235 @@
+#include "harness.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb/stb_image_write.h>
+
+namespace hm::shaders {
+const std::vector<uint32_t>* test_shader(std::string_view name);
+}
+
+namespace hm::test {
+namespace {
+
+float half_to_float(uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
+    float v;
+    if (exp == 0) v = std::ldexp(float(mant), -24);
+    else if (exp == 31) v = mant ? NAN : INFINITY;
+    else v = std::ldexp(float(mant | 0x400), int(exp) - 25);
+    return sign ? -v : v;
+}
+
+std::string output_dir() {
+    const char* env = std::getenv("HM_TEST_OUTPUT");
+    return env ? env : "test-output";
+}
+
+}  // namespace
+
+BackendConfig parse_backend(const std::string& name) {
+    if (name == "vulkan") return {"vulkan", rhi::Backend::Vulkan, rhi::GlContext::Osmesa};
+    if (name == "gl-osmesa" || name == "gl") return {"gl-osmesa", rhi::Backend::GL, rhi::GlContext::Osmesa};
+    if (name == "gl-egl") return {"gl-egl", rhi::Backend::GL, rhi::GlContext::Egl};
+    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa or gl-egl");
+}
+
+const BackendConfig& backend_under_test() {
+    static const BackendConfig cfg = [] {
+        const char* env = std::getenv("HM_TEST_BACKEND");
+        return parse_backend(env ? env : "vulkan");
+    }();
+    return cfg;
+}
+
+const BackendConfig& parity_backend() {
+    static const BackendConfig cfg = backend_under_test().backend == rhi::Backend::Vulkan ? parse_backend("gl-osmesa")
+                                                                                           : parse_backend("vulkan");
+    return cfg;
+}
+
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg) {
+    rhi::DeviceDesc desc;
+    desc.backend = cfg.backend;
+    desc.gl_context = cfg.gl_context;
+    desc.validation = true;
+    return rhi::create_device(desc);
+}
+
+void require_no_messages(rhi::Device& device, const std::string& context) {
+    const auto messages = device.take_messages();
+    for (const auto& m : messages) UNSCOPED_INFO(context << ": " << m.text);
+    REQUIRE(messages.empty());
+}
+
+uint32_t Image::channels() const {
+    switch (format) {
+        case rhi::Format::R8: case rhi::Format::R16F: case rhi::Format::R32F: case rhi::Format::D32F: case rhi::Format::R32UI: return 1;
+        case rhi::Format::RG8: case rhi::Format::RG16F: case rhi::Format::RG32F: return 2;
+        default: return 4;
+    }
+}
+
+float Image::channel(uint32_t x, uint32_t y, uint32_t c) const {
+    const size_t texel = size_t(y) * width + x;
+    const std::byte* p = bytes.data() + texel * rhi::texel_size(format);
+    switch (format) {
+        case rhi::Format::RGBA8: case rhi::Format::RGBA8_SRGB: case rhi::Format::BGRA8: case rhi::Format::BGRA8_SRGB:
+        case rhi::Format::R8: case rhi::Format::RG8:
+            return float(std::to_integer<uint8_t>(p[c])) / 255.0f;
+        case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F: {
+            uint16_t h;
+            std::memcpy(&h, p + 2 * c, 2);
+            return half_to_float(h);
+        }
+        case rhi::Format::RGBA32F: case rhi::Format::RG32F: case rhi::Format::R32F: case rhi::Format::D32F: {
+            float f;
+            std::memcpy(&f, p + 4 * c, 4);
+            return f;
+        }
+        case rhi::Format::R32UI: {
+            uint32_t u;
+            std::memcpy(&u, p, 4);
+            return float(u);
+        }
+        case rhi::Format::RGB10A2: {
+            uint32_t u;
+            std::memcpy(&u, p, 4);
+            return c < 3 ? float((u >> (10 * c)) & 0x3ff) / 1023.0f : float(u >> 30) / 3.0f;
+        }
+        default: throw std::runtime_error(std::string("Image::channel: unsupported format ") + rhi::to_string(format));
+    }
+}
+
+Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    Image img;
+    img.width = texture.width(mip);
+    img.height = texture.height(mip);
+    img.format = texture.desc().format;
+    img.bytes = device.read_texture(texture, mip, layer);
+    REQUIRE(img.bytes.size() == size_t(img.width) * img.height * rhi::texel_size(img.format));
+    return img;
+}
+
+std::string Comparison::summary() const {
+    std::ostringstream s;
+    s << differing_pixels << " differing pixels, largest channel difference " << max_channel_difference;
+    return s.str();
+}
+
+Comparison compare(const Image& a, const Image& b, float tolerance) {
+    REQUIRE(a.width == b.width);
+    REQUIRE(a.height == b.height);
+    REQUIRE(a.format == b.format);
+    REQUIRE(a.bytes.size() == b.bytes.size());
+    Comparison cmp;
+    const uint32_t texel = rhi::texel_size(a.format);
+    for (uint32_t y = 0; y < a.height; ++y)
+        for (uint32_t x = 0; x < a.width; ++x) {
+            const size_t off = (size_t(y) * a.width + x) * texel;
+            if (std::memcmp(a.bytes.data() + off, b.bytes.data() + off, texel) == 0) continue;
+            float worst = 0.0f;
+            for (uint32_t c = 0; c < a.channels(); ++c) {
+                const float va = a.channel(x, y, c), vb = b.channel(x, y, c);
+                const float d = (std::isnan(va) != std::isnan(vb)) ? INFINITY : std::fabs(va - vb);
+                if (!std::isnan(d)) worst = std::max(worst, d);
+            }
+            cmp.max_channel_difference = std::max(cmp.max_channel_difference, worst);
+            if (tolerance == 0.0f || worst > tolerance) ++cmp.differing_pixels;
+        }
+    return cmp;
+}
+
+void write_png(const std::string& path, const Image& image) {
+    std::vector<uint8_t> rgba(size_t(image.width) * image.height * 4, 255);
+    for (uint32_t y = 0; y < image.height; ++y)
+        for (uint32_t x = 0; x < image.width; ++x)
+            for (uint32_t c = 0; c < std::min(4u, image.channels()); ++c) {
+                float v = image.channel(x, y, c);
+                if (image.format == rhi::Format::D32F) v = v * 4.0f;  // reverse-Z depth is small
+                v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 1.0f;
+                rgba[(size_t(y) * image.width + x) * 4 + c] = uint8_t(std::lround(v * 255.0f));
+                if (image.channels() == 1 && c == 0) {
+                    rgba[(size_t(y) * image.width + x) * 4 + 1] = rgba[(size_t(y) * image.width + x) * 4 + 2] =
+                        rgba[(size_t(y) * image.width + x) * 4];
+                }
+            }
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    stbi_write_png(path.c_str(), int(image.width), int(image.height), 4, rgba.data(), int(image.width * 4));
+}
+
+void write_failure_images(const std::string& test, const Image& reference, const Image& result) {
+    const std::string dir = output_dir() + "/" + test;
+    write_png(dir + "/reference.png", reference);
+    write_png(dir + "/result.png", result);
+    Image diff{reference.width, reference.height, rhi::Format::RGBA8, {}};
+    diff.bytes.resize(size_t(diff.width) * diff.height * 4);
+    const uint32_t texel = rhi::texel_size(reference.format);
+    for (uint32_t y = 0; y < diff.height; ++y)
+        for (uint32_t x = 0; x < diff.width; ++x) {
+            const size_t off = (size_t(y) * diff.width + x) * texel;
+            float worst = 0.0f;
+            if (std::memcmp(reference.bytes.data() + off, result.bytes.data() + off, texel) != 0) {
+                worst = 1e-3f;  // any bit difference shows, even below one unorm step
+                for (uint32_t c = 0; c < reference.channels(); ++c)
+                    worst = std::max(worst, std::fabs(reference.channel(x, y, c) - result.channel(x, y, c)));
+            }
+            // Heat map: black = identical, blue -> red with the size of the difference.
+            const float t = worst == 0.0f ? 0.0f : std::clamp(0.25f + std::log10(worst * 1e3f + 1.0f) / 3.0f, 0.0f, 1.0f);
+            std::byte* p = diff.bytes.data() + (size_t(y) * diff.width + x) * 4;
+            p[0] = std::byte(uint8_t(255 * t));
+            p[1] = std::byte(0);
+            p[2] = std::byte(uint8_t(worst == 0.0f ? 0 : 255 * (1 - t)));
+            p[3] = std::byte(255);
+        }
+    write_png(dir + "/diff.png", diff);
+}
+
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance) {
+    const auto& cfg = backend_under_test();
+    const auto& ref_cfg = parity_backend();
+    Image result, reference;
+    {
+        auto device = make_device(cfg);
+        result = render(*device);
+        device->wait_idle();
+        require_no_messages(*device, cfg.name);
+    }
+    {
+        auto device = make_device(ref_cfg);
+        reference = render(*device);
+        device->wait_idle();
+        require_no_messages(*device, ref_cfg.name);
+    }
+    const Comparison cmp = compare(reference, result, tolerance);
+    INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << ": " << cmp.summary());
+    if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
+    // Printed for the parity figures in the closing notes (visible with ctest -V).
+    std::printf("[parity] %s %s vs %s: %s\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(), cmp.summary().c_str());
+    CHECK(cmp.differing_pixels == 0);
+    return result;
+}
+
+const std::vector<uint32_t>& test_spirv(const std::string& file) {
+    const auto* words = hm::shaders::test_shader(file);
+    if (!words) throw std::runtime_error("no embedded test shader named " + file);
+    return *words;
+}
+
+std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file) {
+    rhi::ShaderDesc desc;
+    desc.stage = rhi::stage_from_path(file);
+    desc.spirv = test_spirv(file);
+    desc.name = file;
+    return device.create_shader(desc);
+}
+
+}  // namespace hm::test

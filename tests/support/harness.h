@@ -1,0 +1,76 @@
+// The backend-parity harness. Every test runs once per backend (ctest lists each case with a
+// [vulkan], [gl-osmesa] and [gl-egl] suffix; HM_TEST_BACKEND selects it). Image tests render
+// on the backend under test and on a second backend in the same process and compare pixel by
+// pixel; on a mismatch they write reference, result and a diff heat map as PNGs.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hm/rhi/device.h"
+#include "hm/rhi/shader_compiler.h"
+
+namespace hm::test {
+
+// One backend configuration a test can run on.
+struct BackendConfig {
+    std::string name;  // "vulkan", "gl-osmesa", "gl-egl"
+    rhi::Backend backend = rhi::Backend::Vulkan;
+    rhi::GlContext gl_context = rhi::GlContext::Osmesa;
+};
+
+// The backend under test (HM_TEST_BACKEND, default "vulkan").
+const BackendConfig& backend_under_test();
+// The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs.
+const BackendConfig& parity_backend();
+BackendConfig parse_backend(const std::string& name);
+
+// A device with validation on. Fails the test (throws) if the backend cannot start.
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg);
+// REQUIREs that the device produced no validation / KHR_debug / misuse message.
+void require_no_messages(rhi::Device& device, const std::string& context);
+
+struct Image {
+    uint32_t width = 0, height = 0;
+    rhi::Format format = rhi::Format::RGBA8;
+    std::vector<std::byte> bytes;
+    // Channel value as float (unorm -> [0,1], half/float as is).
+    float channel(uint32_t x, uint32_t y, uint32_t c) const;
+    uint32_t channels() const;
+};
+
+Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
+
+struct Comparison {
+    uint64_t differing_pixels = 0;
+    float max_channel_difference = 0.0f;
+    std::string summary() const;
+};
+
+// Bit-exact unless tolerance > 0 (largest allowed per-channel difference, as float value).
+Comparison compare(const Image& a, const Image& b, float tolerance = 0.0f);
+
+// Writes <out>/<test>/{reference,result,diff}.png (tonemapped for float formats).
+void write_failure_images(const std::string& test, const Image& reference, const Image& result);
+void write_png(const std::string& path, const Image& image);
+
+// Renders `render` on the backend under test and on the parity backend, asserts that both are
+// free of validation messages and that they agree within `tolerance` (0 = bit-identical), and
+// returns the image of the backend under test.
+using RenderFn = std::function<Image(rhi::Device&)>;
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f);
+
+// Loads embedded test SPIR-V (tests/shaders, compiled at build time by glslang).
+std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file);
+const std::vector<uint32_t>& test_spirv(const std::string& file);
+
+template <class T>
+std::span<const std::byte> as_bytes(const std::vector<T>& v) {
+    return std::as_bytes(std::span<const T>(v));
+}
+
+}  // namespace hm::test
