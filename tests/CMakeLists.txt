@@ -14,7 +14,7 @@ hm_add_shader_library(hm_test_shaders FUNCTION test_shader SOURCES ${test_shader
 
 add_library(hm_test_support STATIC support/harness.cpp support/main.cpp)
 target_include_directories(hm_test_support PUBLIC support)
-target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2)
+target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2 ${HM_STB_LIBRARY})
 
 # hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the
 # sources is registered once per backend as "<case> [<backend>]". (Catch2 v2's

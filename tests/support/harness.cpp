@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <sstream>
 
-#define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
 namespace hm::shaders {

@@ -1,0 +1,194 @@
+#include "options.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include <tinyexr.h>
+
+#include "hm/scene/builtin_scenes.h"
+#include "hm/scene/gltf.h"
+#include "hm/scene/image.h"
+
+namespace hm::apps {
+namespace {
+
+uint32_t parse_uint(const std::string& s, const char* what) {
+    char* end = nullptr;
+    const unsigned long v = std::strtoul(s.c_str(), &end, 10);
+    if (s.empty() || *end != '\0' || v == 0 || v > 16384) throw UsageError(std::string(what) + ": expected an integer in 1..16384, got '" + s + "'");
+    return uint32_t(v);
+}
+
+float half_to_float(uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
+    float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 0x400), int(exp) - 25);
+    return sign ? -v : v;
+}
+
+}  // namespace
+
+std::string help_text(const char* program) {
+    return std::string("usage: ") + program + R"( [options]
+
+Renders a glTF 2.0 scene or a built-in scene with Himalaya.
+
+  --scene NAME|FILE     demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file
+  --backend vulkan|gl   rendering backend (default vulkan)
+  --gl-context osmesa|egl
+                        GL context provider (default osmesa; egl for the GPU machine)
+  --adapter TEXT        pick the GPU / EGL device whose name contains TEXT
+  --size WxH            output size in pixels (default 1280x720)
+  --camera INDEX|NAME   a glTF camera; default: automatic framing of the scene's bounds
+  --env FILE            environment map (.hdr or .exr, equirectangular): enables the skybox
+  --exposure X          exposure multiplier (default 1)
+  --debug-mode MODE     none normals base-color metallic roughness ao shadow-cascades
+                        diffuse-only specular-only emissive uv
+  --quality PRESET      low medium high (default) reference
+  --output FILE         PNG to write (default out/render.png)
+  --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
+  --frames N            render N frames (the last is written; timings are of the last)
+  --timings             print per-pass GPU time
+  --explain-passes      print which passes ran and why each other pass did not
+  --validation          enable the Vulkan validation layer / GL KHR_debug output
+  --help                this text
+
+Exit status: 0 on success, 1 on any failure (with a message), 2 on bad arguments.
+)";
+}
+
+Options parse_options(int argc, char** argv, const char* program) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw UsageError(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--help" || a == "-h") o.help = true;
+        else if (a == "--scene") o.scene = value();
+        else if (a == "--backend") {
+            const auto v = value();
+            if (v == "vulkan") o.backend = rhi::Backend::Vulkan;
+            else if (v == "gl") o.backend = rhi::Backend::GL;
+            else throw UsageError("--backend: expected vulkan or gl, got '" + v + "'");
+        } else if (a == "--gl-context") {
+            const auto v = value();
+            o.gl_context_given = true;
+            if (v == "osmesa") o.gl_context = rhi::GlContext::Osmesa;
+            else if (v == "egl") o.gl_context = rhi::GlContext::Egl;
+            else throw UsageError("--gl-context: expected osmesa or egl, got '" + v + "'");
+        } else if (a == "--adapter") o.adapter = value();
+        else if (a == "--size") {
+            const auto v = value();
+            const auto x = v.find('x');
+            if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + v + "'");
+            o.width = parse_uint(v.substr(0, x), "--size width");
+            o.height = parse_uint(v.substr(x + 1), "--size height");
+        } else if (a == "--camera") o.camera = value();
+        else if (a == "--env") o.env = value();
+        else if (a == "--exposure") {
+            const auto v = value();
+            char* end = nullptr;
+            o.exposure = std::strtof(v.c_str(), &end);
+            if (*end || !std::isfinite(o.exposure) || o.exposure < 0) throw UsageError("--exposure: expected a non-negative number, got '" + v + "'");
+        } else if (a == "--debug-mode") {
+            const auto v = value();
+            if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
+        } else if (a == "--quality") {
+            o.quality = value();
+            renderer::Quality q;
+            if (!renderer::parse_quality(o.quality, q)) throw UsageError("--quality: expected low, medium, high or reference, got '" + o.quality + "'");
+        } else if (a == "--output" || a == "-o") o.output = value();
+        else if (a == "--exr") o.exr_output = value();
+        else if (a == "--frames") o.frames = parse_uint(value(), "--frames");
+        else if (a == "--timings") o.timings = true;
+        else if (a == "--explain-passes") o.explain_passes = true;
+        else if (a == "--validation") o.validation = true;
+        else throw UsageError(std::string("unknown option '") + a + "'");
+    }
+    (void)program;
+    return o;
+}
+
+scene::Scene load_scene(const Options& o) {
+    scene::Scene s;
+    if (o.scene == "demo") s = scene::make_demo_scene();
+    else if (o.scene.rfind("stress", 0) == 0) {
+        uint32_t instances = 1000, tris = 1000;
+        const auto p1 = o.scene.find(':');
+        if (p1 != std::string::npos) {
+            const auto p2 = o.scene.find(':', p1 + 1);
+            instances = parse_uint(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1), "stress instances");
+            if (p2 != std::string::npos) tris = parse_uint(o.scene.substr(p2 + 1), "stress triangles");
+        }
+        s = scene::make_stress_scene(instances, tris);
+    } else {
+        s = scene::load_gltf(o.scene);
+    }
+    if (!o.env.empty()) s.environment = scene::load_environment(o.env);
+    return s;
+}
+
+rhi::DeviceDesc device_desc(const Options& o) {
+    rhi::DeviceDesc d;
+    d.backend = o.backend;
+    d.gl_context = o.gl_context;
+    d.validation = o.validation;
+    d.adapter = o.adapter;
+    return d;
+}
+
+renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
+    const float aspect = float(o.width) / float(o.height);
+    if (o.camera.empty()) {
+        // Built-in scenes and files without cameras: frame the bounds; the first glTF camera
+        // is used only when asked for, so one command frames any file the same way.
+        if (s.cameras.empty() || o.scene == "demo" || o.scene.rfind("stress", 0) == 0) {
+            if (!s.cameras.empty()) return renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+            return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
+        }
+        return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
+    }
+    char* end = nullptr;
+    const long idx = std::strtol(o.camera.c_str(), &end, 10);
+    if (*end == '\0') {
+        if (idx < 0 || size_t(idx) >= s.cameras.size())
+            throw std::runtime_error("--camera " + o.camera + ": the scene has " + std::to_string(s.cameras.size()) + " camera(s)");
+        return renderer::from_scene_camera(s.cameras[idx], aspect, s.bounds_min, s.bounds_max);
+    }
+    for (const auto& c : s.cameras)
+        if (c.name == o.camera) return renderer::from_scene_camera(c, aspect, s.bounds_min, s.bounds_max);
+    throw std::runtime_error("--camera '" + o.camera + "': no camera of that name in the scene");
+}
+
+renderer::RenderSettings render_settings(const Options& o) {
+    renderer::RenderSettings r;
+    renderer::Quality q = renderer::Quality::High;
+    renderer::parse_quality(o.quality, q);
+    renderer::apply_quality(r, q);
+    r.exposure = o.exposure;
+    r.debug_mode = o.debug_mode;
+    return r;
+}
+
+void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path) {
+    const rhi::Texture* hdr = r.hdr();
+    if (!hdr) throw std::runtime_error(path + ": no HDR buffer (the forward pass did not run)");
+    const auto bytes = device.read_texture(*hdr);
+    std::vector<float> rgba(size_t(hdr->width()) * hdr->height() * 4);
+    for (size_t i = 0; i < rgba.size(); ++i) {
+        uint16_t h;
+        std::memcpy(&h, bytes.data() + 2 * i, 2);
+        rgba[i] = half_to_float(h);
+    }
+    const char* err = nullptr;
+    if (SaveEXR(rgba.data(), int(hdr->width()), int(hdr->height()), 4, /*fp16=*/1, path.c_str(), &err) != TINYEXR_SUCCESS) {
+        std::string msg = path + ": cannot write EXR: " + (err ? err : "unknown error");
+        if (err) FreeEXRErrorMessage(err);
+        throw std::runtime_error(msg);
+    }
+}
+
+}  // namespace hm::apps

@@ -1,0 +1,46 @@
+// Command-line options shared by hm_render and the viewer: scene, backend, camera, size, ...
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "hm/renderer/renderer.h"
+#include "hm/rhi/device.h"
+#include "hm/scene/scene.h"
+
+namespace hm::apps {
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct Options {
+    bool help = false;
+    std::string scene = "demo";  // "demo", "stress[:INSTANCES[:TRIANGLES]]", or a .gltf/.glb path
+    rhi::Backend backend = rhi::Backend::Vulkan;
+    rhi::GlContext gl_context = rhi::GlContext::Osmesa;
+    bool gl_context_given = false;
+    uint32_t width = 1280, height = 720;
+    std::string camera;  // "" = auto framing, else glTF camera index or name
+    std::string env;     // environment map (.hdr / .exr)
+    float exposure = 1.0f;
+    renderer::DebugMode debug_mode = renderer::DebugMode::None;
+    std::string quality = "high";
+    std::string output = "out/render.png";
+    std::string exr_output;
+    bool timings = false;
+    bool explain_passes = false;
+    bool validation = false;
+    uint32_t frames = 1;
+    std::string adapter;
+};
+
+Options parse_options(int argc, char** argv, const char* program);
+std::string help_text(const char* program);
+scene::Scene load_scene(const Options& opt);
+rhi::DeviceDesc device_desc(const Options& opt);
+renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
+renderer::RenderSettings render_settings(const Options& opt);
+void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path);
+
+}  // namespace hm::apps

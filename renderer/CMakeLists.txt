@@ -1,0 +1,18 @@
+# renderer/: scene upload, frame graph and passes. Depends on hm_rhi only (never a backend).
+add_subdirectory(scene)
+
+add_library(hm_renderer STATIC
+  src/camera.cpp
+  src/frame_graph.cpp
+  src/gpu_scene.cpp
+  src/renderer.cpp
+  src/settings.cpp
+  src/shader_library.cpp
+  passes/pass_common.cpp
+  passes/depth_prepass.cpp
+  passes/forward_pass.cpp
+  passes/shadow_pass.cpp
+  passes/skybox_pass.cpp
+  passes/tonemap_pass.cpp)
+target_include_directories(hm_renderer PUBLIC include)
+target_link_libraries(hm_renderer PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)

@@ -1,0 +1,110 @@
+// C++ mirrors of the GPU structs in shaders/common/bindings.glsl. Each is declared once per
+// side, with static_asserts here and a SPIR-V reflection test (tests/renderer) that checks the
+// same offsets, so the two can never drift.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+namespace hm::renderer {
+
+inline constexpr uint32_t kMaxDirectionalLights = 4;
+inline constexpr uint32_t kMaxCascades = 4;
+
+enum class DebugMode : uint32_t {
+    None = 0, Normals, BaseColor, Metallic, Roughness, AO, ShadowCascades, DiffuseOnly, SpecularOnly, Emissive, UV,
+};
+const char* to_string(DebugMode m);
+bool parse_debug_mode(const char* name, DebugMode& out);
+// Modes that show material inputs only: they need no light, so no shadow pass.
+bool debug_mode_skips_lighting(DebugMode m);
+
+enum FeatureFlags : uint32_t {
+    kFeatureShadows = 1u << 0,
+    kFeatureIbl = 1u << 1,
+    kFeatureAo = 1u << 2,
+    kFeatureContactShadows = 1u << 3,
+};
+
+enum MaterialFlags : uint32_t {
+    kMaterialDoubleSided = 1u << 0,
+    kMaterialAlphaMask = 1u << 1,
+    kMaterialHasNormalMap = 1u << 2,
+};
+
+struct GPUDirectionalLight {
+    glm::vec4 direction_intensity;  // xyz: travel direction (world), w: lux
+    glm::vec4 color_shadow;         // rgb: linear colour, w: 1 casts shadows
+};
+static_assert(sizeof(GPUDirectionalLight) == 32);
+
+// std430 mat3 = three vec4 columns.
+struct GPUMat3 {
+    glm::vec4 cols[3];
+};
+
+struct GPUInstanceData {
+    glm::mat4 model;
+    GPUMat3 normal_matrix;
+    uint32_t material_index;
+    float det_sign;
+    uint32_t _pad1, _pad2;
+};
+static_assert(sizeof(GPUInstanceData) == 128);
+static_assert(offsetof(GPUInstanceData, normal_matrix) == 64);
+static_assert(offsetof(GPUInstanceData, material_index) == 112);
+static_assert(offsetof(GPUInstanceData, det_sign) == 116);
+
+struct GPUMaterialData {
+    glm::vec4 base_color_factor;
+    glm::vec4 emissive_factor;
+    float metallic_factor;
+    float roughness_factor;
+    float normal_scale;
+    float occlusion_strength;
+    float alpha_cutoff;
+    uint32_t flags;
+    uint32_t _pad0, _pad1;
+    int32_t base_color_tex, normal_tex, metallic_roughness_tex, occlusion_emissive_tex;
+};
+static_assert(sizeof(GPUMaterialData) == 80);
+static_assert(offsetof(GPUMaterialData, metallic_factor) == 32);
+static_assert(offsetof(GPUMaterialData, alpha_cutoff) == 48);
+static_assert(offsetof(GPUMaterialData, base_color_tex) == 64);
+
+struct GlobalUBO {
+    glm::mat4 view;
+    glm::mat4 projection;
+    glm::mat4 view_projection;
+    glm::mat4 inv_view_projection;
+    glm::vec4 camera_position;
+    glm::vec4 screen_size;
+    GPUDirectionalLight lights[kMaxDirectionalLights];
+    glm::mat4 cascade_view_projection[kMaxCascades];
+    glm::vec4 cascade_splits;
+    glm::vec4 cascade_texel_world;
+    glm::vec4 shadow_params;  // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: cascade count
+    glm::vec4 ambient;
+    float exposure;
+    uint32_t light_count;
+    uint32_t debug_mode;
+    uint32_t feature_flags;
+    float ibl_rotation;
+    float ibl_intensity;
+    uint32_t shadow_light;
+    uint32_t tonemap_operator;
+};
+static_assert(offsetof(GlobalUBO, lights) == 288);
+static_assert(offsetof(GlobalUBO, cascade_view_projection) == 416);
+static_assert(offsetof(GlobalUBO, cascade_splits) == 672);
+static_assert(offsetof(GlobalUBO, exposure) == 736);
+static_assert(offsetof(GlobalUBO, tonemap_operator) == 764);
+static_assert(sizeof(GlobalUBO) == 768);
+
+struct ShadowPush {
+    uint32_t cascade[4];
+};
+
+}  // namespace hm::renderer

@@ -1,0 +1,64 @@
+// A scene on the GPU: one vertex and one index buffer for all primitives, the instance and
+// material storage buffers of set 0, and one immutable bind group per material (set 1).
+// Draws are sorted into batches by alpha mode, material and winding, so a frame binds each
+// material's group once and never updates a descriptor per draw (no bindless needed).
+// Construction either completes or throws: no half-built GPU state survives a failed load.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "hm/renderer/gpu_data.h"
+#include "hm/rhi/device.h"
+#include "hm/scene/scene.h"
+
+namespace hm::renderer {
+
+struct DrawCall {
+    uint32_t index_count = 0;
+    uint32_t first_index = 0;
+    int32_t vertex_offset = 0;
+    uint32_t first_instance = 0;
+    uint32_t instance_count = 1;
+};
+
+struct DrawBatch {
+    uint32_t material = 0;
+    scene::AlphaMode alpha = scene::AlphaMode::Opaque;
+    bool double_sided = false;
+    bool mirrored = false;  // negative determinant: front-face winding flips
+    std::vector<DrawCall> draws;
+};
+
+class GpuScene {
+public:
+    GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout);
+
+    const rhi::Buffer& vertex_buffer() const { return *vertices_; }
+    const rhi::Buffer& index_buffer() const { return *indices_; }
+    const rhi::Buffer& instance_buffer() const { return *instances_; }
+    const rhi::Buffer& material_buffer() const { return *materials_; }
+    const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
+    const std::vector<DrawBatch>& batches() const { return batches_; }
+
+    bool has(scene::AlphaMode mode) const;
+    bool empty() const { return batches_.empty(); }
+    uint64_t triangle_count() const { return triangles_; }
+    uint64_t instance_count() const { return instance_count_; }
+    uint32_t material_count() const { return uint32_t(material_groups_.size()); }
+
+private:
+    std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index);
+
+    std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_;
+    std::vector<std::unique_ptr<rhi::Texture>> textures_;
+    std::vector<std::unique_ptr<rhi::Sampler>> samplers_;
+    std::unique_ptr<rhi::Sampler> default_sampler_;
+    std::unique_ptr<rhi::Texture> white_, flat_normal_;
+    std::vector<std::unique_ptr<rhi::BindGroup>> material_groups_;
+    std::vector<DrawBatch> batches_;
+    uint64_t triangles_ = 0;
+    uint64_t instance_count_ = 0;
+};
+
+}  // namespace hm::renderer

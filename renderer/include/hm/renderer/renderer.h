@@ -1,0 +1,81 @@
+// The renderer: owns the passes, the GPU scene and the per-frame data, builds the frame graph
+// each frame from what the scene calls for, and records it. Backend-neutral: it sees only rhi/.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hm/renderer/camera.h"
+#include "hm/renderer/frame_graph.h"
+#include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/settings.h"
+#include "hm/renderer/shader_library.h"
+#include "hm/rhi/device.h"
+#include "hm/scene/scene.h"
+
+namespace hm::renderer {
+
+struct FrameResult {
+    std::vector<PassReport> passes;     // every pass, ran or culled with the reason
+    std::vector<rhi::TimerResult> timers;  // per kept pass
+};
+
+struct CascadeData {
+    uint32_t count = 0;
+    glm::mat4 view_projection[kMaxCascades]{};
+    float split_far[kMaxCascades]{};
+    float texel_world[kMaxCascades]{};
+};
+
+// Practical split scheme (lambda blend of uniform and logarithmic), each cascade's frustum
+// slice enclosed in a sphere (rotation-stable size) and snapped to whole shadow texels in
+// light space, so the map does not shimmer as the camera moves.
+CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 scene_min,
+                             glm::vec3 scene_max);
+
+class Renderer {
+public:
+    explicit Renderer(rhi::Device& device);
+    ~Renderer();
+
+    // Uploads a scene (and its environment). On failure throws and keeps the previous scene.
+    void set_scene(const scene::Scene& scene);
+    const scene::Scene* scene() const { return cpu_scene_.get(); }
+
+    // Renders one frame into `output` (a render target of RGBA8_SRGB or similar), waits for
+    // it, and returns which passes ran and their timers.
+    FrameResult render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output);
+
+    // The HDR buffer of the last frame (null if the forward pass did not run).
+    const rhi::Texture* hdr() const;
+    // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
+    std::vector<std::string> allocated_targets() const { return pool_.names(); }
+
+    // Hot reload: recompiles shaders from `source_dir`; failed shaders keep the old pipeline.
+    std::vector<std::string> reload_shaders(const std::filesystem::path& source_dir);
+
+    rhi::Device& device() { return device_; }
+
+private:
+    struct Passes;
+    rhi::Device& device_;
+    ShaderLibrary shaders_;
+    struct LayoutsHolder;
+    std::unique_ptr<LayoutsHolder> layouts_;
+    std::unique_ptr<Passes> passes_;
+    TexturePool pool_;
+    std::unique_ptr<scene::Scene> cpu_scene_;
+    std::unique_ptr<GpuScene> gpu_scene_;
+    std::unique_ptr<rhi::Texture> environment_;
+    std::unique_ptr<rhi::Buffer> global_ubo_;
+    std::unique_ptr<rhi::BindGroup> frame_group_;
+    uint64_t shader_generation_ = 0;
+};
+
+// Equirectangular HDR -> cube faces (+X -X +Y -Y +Z -Z), bilinear, on the CPU so every
+// backend gets identical texels. face_size texels per side, RGBA32F.
+std::vector<std::vector<float>> equirect_to_cube(const scene::Image& equirect, uint32_t face_size);
+
+}  // namespace hm::renderer

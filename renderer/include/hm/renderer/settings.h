@@ -1,0 +1,48 @@
+// Every knob the passes have, with named quality presets (low / medium / high / reference).
+#pragma once
+
+#include <array>
+#include <set>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "hm/renderer/gpu_data.h"
+
+namespace hm::renderer {
+
+struct ShadowSettings {
+    uint32_t resolution = 2048;   // per cascade, square
+    uint32_t cascades = 4;        // 1..kMaxCascades
+    int pcf_radius = 1;           // (2r+1)^2 taps
+    float split_lambda = 0.75f;   // practical split scheme: 0 uniform .. 1 logarithmic
+    float max_distance = 0.0f;    // shadowed view distance; 0 = the scene's extent
+    float normal_offset = 1.5f;   // receiver offset along its normal, in texels of the cascade
+    float depth_bias_constant = 0.0f;  // rasterizer bias while rendering casters (reverse-Z: +)
+    float depth_bias_slope = 1.5f;
+};
+
+enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1 };
+
+struct RenderSettings {
+    DebugMode debug_mode = DebugMode::None;
+    float exposure = 1.0f;
+    Tonemap tonemap = Tonemap::AcesNarkowicz;
+    ShadowSettings shadow;
+    glm::vec3 ambient{0.03f};                    // until IBL: constant ambient radiance
+    glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn
+    float env_rotation = 0.0f;
+    float env_intensity = 1.0f;
+    // Keep the prepass normal/roughness targets even with no pass that reads them (tests and
+    // debugging). Off by default: nothing is allocated for them.
+    bool prepass_normals = false;
+    // Passes kept even when the scene does not call for them (culling tests).
+    std::set<std::string> force_passes;
+};
+
+enum class Quality { Low, Medium, High, Reference };
+const char* to_string(Quality q);
+bool parse_quality(const std::string& name, Quality& out);
+void apply_quality(RenderSettings& s, Quality q);
+
+}  // namespace hm::renderer

@@ -1,0 +1,35 @@
+// The pass shaders: SPIR-V compiled at build time and embedded (hm_shaders), or recompiled at
+// run time from shaders/ for hot reload. A shader that fails to compile keeps its previous
+// working version; the failure (file:line and the compiler's message) is returned.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hm/rhi/device.h"
+
+namespace hm::renderer {
+
+class ShaderLibrary {
+public:
+    explicit ShaderLibrary(rhi::Device& device) : device_(device) {}
+
+    // The shader of a file name ("forward.frag"); throws rhi::Error for an unknown name.
+    const rhi::Shader& get(const std::string& file);
+
+    // Recompiles every shader loaded so far from `source_dir` (with source_dir/common for
+    // includes). Returns the compile errors; shaders that failed keep their old code. Bumps
+    // generation() when anything changed, which tells passes to rebuild their pipelines.
+    std::vector<std::string> reload(const std::filesystem::path& source_dir);
+    uint64_t generation() const { return generation_; }
+
+private:
+    rhi::Device& device_;
+    std::map<std::string, std::unique_ptr<rhi::Shader>> shaders_;
+    uint64_t generation_ = 0;
+};
+
+}  // namespace hm::renderer

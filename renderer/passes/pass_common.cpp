@@ -1,0 +1,28 @@
+#include "pass_common.h"
+
+namespace hm::renderer {
+
+void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d, bool positions_and_uv_only) {
+    d.vertex_buffers = {{.stride = sizeof(scene::Vertex)}};
+    d.attributes = {{.location = 0, .format = rhi::VertexFormat::Float3, .offset = 0},
+                    {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 12},
+                    {.location = 2, .format = rhi::VertexFormat::Float4, .offset = 24},
+                    {.location = 3, .format = rhi::VertexFormat::Float2, .offset = 40},
+                    {.location = 4, .format = rhi::VertexFormat::Float2, .offset = 48},
+                    {.location = 5, .format = rhi::VertexFormat::Float4, .offset = 56}};
+    (void)positions_and_uv_only;
+}
+
+void set_batch_raster_state(rhi::GraphicsPipelineDesc& d, const DrawBatch& batch) {
+    d.cull = batch.double_sided ? rhi::CullMode::None : rhi::CullMode::Back;
+    d.front_face = batch.mirrored ? rhi::FrontFace::Clockwise : rhi::FrontFace::CounterClockwise;
+}
+
+const rhi::Pipeline& PipelineVariants::get(const DrawBatch& batch, const Build& build) {
+    const int key = (batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0);
+    auto it = pipelines_.find(key);
+    if (it == pipelines_.end()) it = pipelines_.emplace(key, build(batch)).first;
+    return *it->second;
+}
+
+}  // namespace hm::renderer

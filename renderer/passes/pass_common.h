@@ -1,0 +1,81 @@
+// What every pass is given: the device, the shader library, the shared bind group layouts,
+// and the frame's inputs. Passes include only this and the RHI; never a backend, never each other.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hm/renderer/camera.h"
+#include "hm/renderer/frame_graph.h"
+#include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/settings.h"
+#include "hm/renderer/shader_library.h"
+#include "hm/rhi/device.h"
+
+namespace hm::renderer {
+
+struct Layouts {
+    std::unique_ptr<rhi::BindGroupLayout> frame;     // set 0: GlobalUBO, instances, materials
+    std::unique_ptr<rhi::BindGroupLayout> material;  // set 1: five material textures
+    std::unique_ptr<rhi::BindGroupLayout> forward_inputs;  // set 2: shadow map
+    std::unique_ptr<rhi::BindGroupLayout> tonemap_inputs;  // set 2: HDR colour
+    std::unique_ptr<rhi::BindGroupLayout> skybox_inputs;   // set 2: environment cube
+};
+
+struct PassServices {
+    rhi::Device& device;
+    ShaderLibrary& shaders;
+    const Layouts& layouts;
+};
+
+struct FrameInputs {
+    const GpuScene* scene = nullptr;
+    const scene::Scene* cpu_scene = nullptr;
+    const rhi::BindGroup* frame_group = nullptr;
+    const rhi::Texture* environment = nullptr;  // cubemap, or null
+    RenderSettings settings;
+    CameraView camera;
+    uint32_t width = 0, height = 0;
+    int shadow_light = -1;  // index of the shadow-casting directional light, -1 = none
+};
+
+// The vertex layout of scene::Vertex (72 bytes), shared by every geometry pipeline.
+void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc, bool positions_and_uv_only = false);
+
+// Cull mode and winding of a batch: double-sided draws both faces; mirrored instances
+// (negative determinant) flip the front face. glTF front faces are counter-clockwise.
+void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& batch);
+
+// Records every draw of the batches for which `pick` is true. Binds each material group at
+// `material_set` once per batch (or not at all when material_set < 0).
+template <class Pick, class PipelineFor>
+void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set, Pick pick, PipelineFor pipeline_for) {
+    const rhi::Pipeline* bound = nullptr;
+    for (const auto& batch : scene.batches()) {
+        if (!pick(batch)) continue;
+        const rhi::Pipeline& p = pipeline_for(batch);
+        if (&p != bound) {
+            cmd.set_pipeline(p);
+            bound = &p;
+        }
+        if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
+        for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+    }
+}
+
+// Pipelines keyed by raster variant (cull, winding), created on first use so that a variant
+// the scene never draws is never built.
+class PipelineVariants {
+public:
+    using Build = std::function<std::unique_ptr<rhi::Pipeline>(const DrawBatch&)>;
+    const rhi::Pipeline& get(const DrawBatch& batch, const Build& build);
+    void clear() { pipelines_.clear(); }
+    size_t size() const { return pipelines_.size(); }
+
+private:
+    std::map<int, std::unique_ptr<rhi::Pipeline>> pipelines_;
+};
+
+}  // namespace hm::renderer

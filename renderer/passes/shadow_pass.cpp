@@ -1,0 +1,109 @@
+#include "shadow_pass.h"
+
+namespace hm::renderer {
+
+PassNeed ShadowPass::need(const FrameInputs& in) {
+    if (debug_mode_skips_lighting(in.settings.debug_mode))
+        return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no lighting");
+    if (in.shadow_light < 0) return PassNeed::no("no shadow-casting directional light");
+    if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
+        return PassNeed::no("no opaque or masked geometry to cast shadows");
+    return PassNeed::yes("directional light " + std::to_string(in.shadow_light) + " casts shadows");
+}
+
+void ShadowPass::rebuild_pipelines() {
+    opaque_.reset();
+    masked_.reset();
+}
+
+const rhi::Pipeline& ShadowPass::opaque() {
+    if (!opaque_) {
+        rhi::GraphicsPipelineDesc d;
+        d.vertex = &s_.shaders.get("shadow.vert");
+        set_scene_vertex_layout(d);
+        d.layout = {.groups = {s_.layouts.frame.get()}, .push_constant_size = sizeof(ShadowPush)};
+        // Casters are drawn double-sided: thin and open meshes still cast, and mirrored
+        // instances need no variant. Depth clamp keeps casters behind the near plane.
+        d.cull = rhi::CullMode::None;
+        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
+                   .bias_constant = built_for_.depth_bias_constant, .bias_slope = built_for_.depth_bias_slope, .clamp = true};
+        d.depth_format = rhi::Format::D32F;
+        d.name = "shadow opaque (depth only)";
+        opaque_ = s_.device.create_graphics_pipeline(d);
+    }
+    return *opaque_;
+}
+
+const rhi::Pipeline& ShadowPass::masked() {
+    if (!masked_) {
+        rhi::GraphicsPipelineDesc d;
+        d.vertex = &s_.shaders.get("shadow.vert");
+        d.fragment = &s_.shaders.get("shadow_masked.frag");
+        set_scene_vertex_layout(d);
+        d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}, .push_constant_size = sizeof(ShadowPush)};
+        d.cull = rhi::CullMode::None;
+        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
+                   .bias_constant = built_for_.depth_bias_constant, .bias_slope = built_for_.depth_bias_slope, .clamp = true};
+        d.depth_format = rhi::Format::D32F;
+        d.name = "shadow masked";
+        masked_ = s_.device.create_graphics_pipeline(d);
+    }
+    return *masked_;
+}
+
+FgTexture ShadowPass::add(FrameGraph& graph, const FrameInputs& in, bool forced) {
+    const ShadowSettings& ss = in.settings.shadow;
+    if (ss.depth_bias_constant != built_for_.depth_bias_constant || ss.depth_bias_slope != built_for_.depth_bias_slope) {
+        built_for_ = ss;
+        rebuild_pipelines();
+    }
+    // The record function runs after setup: it reads map_ (set by setup), not a copy made
+    // before setup ran.
+    map_ = {};
+    graph.add_pass(
+        "shadow", PassKind::Render, need(in),
+        [&](PassBuilder& b) {
+            map_ = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
+                                                        .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
+                                                        .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
+        },
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx) {
+            const GpuScene& scene = *in.scene;
+            for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c) {
+                ctx.begin_depth_layer(cmd, map_, c, "shadow cascade " + std::to_string(c));
+                cmd.set_vertex_buffer(0, scene.vertex_buffer());
+                cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
+                const ShadowPush push{{c, 0, 0, 0}};
+                // Opaque first (depth only), then masked; push constants survive the switch
+                // only within one layout, so push after each set_pipeline.
+                bool pushed = false;
+                for (const auto& batch : scene.batches()) {
+                    if (batch.alpha != scene::AlphaMode::Opaque) continue;
+                    if (!pushed) {
+                        cmd.set_pipeline(opaque());
+                        cmd.set_bind_group(0, *in.frame_group);
+                        cmd.push_constants(&push, sizeof(push));
+                        pushed = true;
+                    }
+                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+                }
+                pushed = false;
+                for (const auto& batch : scene.batches()) {
+                    if (batch.alpha != scene::AlphaMode::Mask) continue;
+                    if (!pushed) {
+                        cmd.set_pipeline(masked());
+                        cmd.set_bind_group(0, *in.frame_group);
+                        cmd.push_constants(&push, sizeof(push));
+                        pushed = true;
+                    }
+                    cmd.set_bind_group(1, scene.material_group(batch.material));
+                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+                }
+                cmd.end_render_pass();
+            }
+        },
+        forced);
+    return map_;
+}
+
+}  // namespace hm::renderer

@@ -1,0 +1,26 @@
+// Cascaded shadow maps: one depth layer per cascade of the shadow-casting light. Opaque
+// casters use a depth-only pipeline (no fragment shader); masked casters alpha-test.
+#pragma once
+
+#include "pass_common.h"
+
+namespace hm::renderer {
+
+class ShadowPass {
+public:
+    explicit ShadowPass(PassServices s) : s_(s) {}
+    static PassNeed need(const FrameInputs& in);
+    // Declares the pass; returns the shadow map it writes.
+    FgTexture add(FrameGraph& graph, const FrameInputs& in, bool forced);
+    void rebuild_pipelines();
+
+private:
+    const rhi::Pipeline& opaque();
+    const rhi::Pipeline& masked();
+    PassServices s_;
+    std::unique_ptr<rhi::Pipeline> opaque_, masked_;
+    ShadowSettings built_for_;
+    FgTexture map_;
+};
+
+}  // namespace hm::renderer

@@ -1,0 +1,53 @@
+#include "skybox_pass.h"
+
+namespace hm::renderer {
+
+SkyboxPass::SkyboxPass(PassServices s) : s_(s) {
+    sampler_ = s_.device.create_sampler({.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "skybox"});
+}
+
+PassNeed SkyboxPass::need(const FrameInputs& in) {
+    if (!in.environment) return PassNeed::no("the scene has no environment map");
+    if (in.settings.debug_mode != DebugMode::None) return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no sky");
+    return PassNeed::yes("environment map behind the geometry");
+}
+
+void SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, bool forced) {
+    FgTexture env;
+    graph.add_pass(
+        "skybox", PassKind::Render, need(in),
+        [&](PassBuilder& b) {
+            b.write_color(hdr);
+            b.read_depth_attachment(depth);
+            if (in.environment) {
+                env = graph.import("environment", *in.environment);
+                b.sample(env);
+            }
+        },
+        [this, in](rhi::CommandList& cmd, const PassContext&) {
+            if (!in.environment) return;  // forced on without an environment: nothing to draw
+            if (!pipeline_) {
+                rhi::GraphicsPipelineDesc d;
+                d.vertex = &s_.shaders.get("skybox.vert");
+                d.fragment = &s_.shaders.get("skybox.frag");
+                d.layout = {.groups = {s_.layouts.frame.get(), nullptr, s_.layouts.skybox_inputs.get()}};
+                d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::GreaterOrEqual};
+                d.color_formats = {rhi::Format::RGBA16F};
+                d.depth_format = rhi::Format::D32F;
+                d.name = "skybox";
+                pipeline_ = s_.device.create_graphics_pipeline(d);
+            }
+            if (group_texture_ != in.environment) {
+                group_ = s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
+                                                      .entries = {{.binding = 2, .texture = in.environment, .sampler = sampler_.get()}}, .name = "skybox"});
+                group_texture_ = in.environment;
+            }
+            cmd.set_pipeline(*pipeline_);
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(2, *group_);
+            cmd.draw(3);
+        },
+        forced);
+}
+
+}  // namespace hm::renderer

@@ -1,0 +1,41 @@
+#include "tonemap_pass.h"
+
+namespace hm::renderer {
+
+TonemapPass::TonemapPass(PassServices s) : s_(s) {
+    sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "tonemap"});
+}
+
+void TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format) {
+    graph.add_pass(
+        "tonemap", PassKind::Render, PassNeed::yes("HDR to display output"),
+        [&](PassBuilder& b) {
+            b.sample(hdr);
+            b.write_color(output);
+        },
+        [this, in, hdr, output_format](rhi::CommandList& cmd, const PassContext& ctx) {
+            if (!pipeline_ || pipeline_format_ != output_format) {
+                rhi::GraphicsPipelineDesc d;
+                d.vertex = &s_.shaders.get("fullscreen.vert");
+                d.fragment = &s_.shaders.get("tonemapping.frag");
+                d.layout = {.groups = {s_.layouts.frame.get(), nullptr, s_.layouts.tonemap_inputs.get()}};
+                d.color_formats = {output_format};
+                d.name = "tonemap";
+                pipeline_ = s_.device.create_graphics_pipeline(d);
+                pipeline_format_ = output_format;
+            }
+            const rhi::Texture* hdr_tex = ctx.texture(hdr);
+            if (group_texture_ != hdr_tex) {
+                group_ = s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
+                                                      .entries = {{.binding = 1, .texture = hdr_tex, .sampler = sampler_.get()}}, .name = "tonemap"});
+                group_texture_ = hdr_tex;
+            }
+            cmd.set_pipeline(*pipeline_);
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(2, *group_);
+            cmd.draw(3);
+        });
+}
+
+}  // namespace hm::renderer

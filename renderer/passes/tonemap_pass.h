@@ -1,0 +1,23 @@
+// Tonemapping: HDR -> the sRGB output (exposure + ACES), fullscreen triangle.
+#pragma once
+
+#include "pass_common.h"
+
+namespace hm::renderer {
+
+class TonemapPass {
+public:
+    explicit TonemapPass(PassServices s);
+    void add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format);
+    void rebuild_pipelines() { pipeline_.reset(); }
+
+private:
+    PassServices s_;
+    std::unique_ptr<rhi::Pipeline> pipeline_;
+    rhi::Format pipeline_format_ = rhi::Format::Undefined;
+    std::unique_ptr<rhi::Sampler> sampler_;
+    std::unique_ptr<rhi::BindGroup> group_;
+    const rhi::Texture* group_texture_ = nullptr;
+};
+
+}  // namespace hm::renderer

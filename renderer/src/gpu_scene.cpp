@@ -1,0 +1,184 @@
+#include "hm/renderer/gpu_scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "hm/scene/image.h"
+
+namespace hm::renderer {
+namespace {
+
+rhi::Filter to_rhi(scene::Filter f) { return f == scene::Filter::Nearest ? rhi::Filter::Nearest : rhi::Filter::Linear; }
+rhi::Wrap to_rhi(scene::Wrap w) {
+    switch (w) {
+        case scene::Wrap::Repeat: return rhi::Wrap::Repeat;
+        case scene::Wrap::MirroredRepeat: return rhi::Wrap::MirroredRepeat;
+        case scene::Wrap::ClampToEdge: return rhi::Wrap::ClampToEdge;
+    }
+    return rhi::Wrap::Repeat;
+}
+
+rhi::SamplerDesc to_rhi(const scene::SamplerInfo& s, const std::string& name) {
+    rhi::SamplerDesc d;
+    d.mag_filter = to_rhi(s.mag_filter);
+    d.min_filter = to_rhi(s.min_filter);
+    d.mip_filter = s.mip_filter == scene::MipFilter::Nearest ? rhi::Filter::Nearest : rhi::Filter::Linear;
+    if (s.mip_filter == scene::MipFilter::None) d.max_lod = 0.0f;
+    d.wrap_u = to_rhi(s.wrap_s);
+    d.wrap_v = to_rhi(s.wrap_t);
+    d.name = name;
+    return d;
+}
+
+std::unique_ptr<rhi::Texture> solid_texture(rhi::Device& device, uint8_t r, uint8_t g, uint8_t b, const char* name) {
+    auto t = device.create_texture({.format = rhi::Format::RGBA8, .width = 1, .height = 1, .name = name});
+    const uint8_t px[4] = {r, g, b, 255};
+    device.write_texture(*t, 0, 0, std::as_bytes(std::span(px)));
+    return t;
+}
+
+}  // namespace
+
+std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const scene::Image& image, size_t index) {
+    const auto mips = scene::generate_mips(image, image.srgb());
+    rhi::TextureDesc d;
+    d.format = image.hdr ? rhi::Format::RGBA32F : (image.srgb() ? rhi::Format::RGBA8_SRGB : rhi::Format::RGBA8);
+    d.width = image.width;
+    d.height = image.height;
+    d.mips = uint32_t(mips.size());
+    d.name = "image " + std::to_string(index) + " (" + image.source + ")";
+    auto tex = device.create_texture(d);
+    for (uint32_t m = 0; m < mips.size(); ++m) {
+        const auto& level = mips[m];
+        if (image.hdr) device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba32f)));
+        else device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba8)));
+    }
+    return tex;
+}
+
+GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGroupLayout& material_layout) {
+    // Geometry: all primitives in one vertex and one index buffer.
+    struct PrimRef {
+        uint32_t first_index, index_count;
+        int32_t vertex_offset;
+        int material;
+    };
+    std::vector<std::vector<PrimRef>> prims(s.meshes.size());
+    std::vector<scene::Vertex> vertices;
+    std::vector<uint32_t> indices;
+    for (size_t m = 0; m < s.meshes.size(); ++m)
+        for (const auto& p : s.meshes[m].primitives) {
+            prims[m].push_back({uint32_t(indices.size()), uint32_t(p.indices.size()), int32_t(vertices.size()), p.material});
+            vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
+            indices.insert(indices.end(), p.indices.begin(), p.indices.end());
+        }
+    const size_t vb_size = std::max<size_t>(vertices.size() * sizeof(scene::Vertex), 16);
+    const size_t ib_size = std::max<size_t>(indices.size() * 4, 16);
+    vertices_ = device.create_buffer({.size = vb_size, .usage = rhi::kBufferVertex, .name = s.name + " vertices"});
+    indices_ = device.create_buffer({.size = ib_size, .usage = rhi::kBufferIndex, .name = s.name + " indices"});
+    if (!vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(vertices)));
+    if (!indices.empty()) device.write_buffer(*indices_, 0, std::as_bytes(std::span(indices)));
+
+    // Materials (index materials.size() is the default material for primitives without one).
+    std::vector<scene::Material> mats = s.materials;
+    mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
+    const uint32_t default_material = uint32_t(mats.size() - 1);
+    std::vector<GPUMaterialData> gpu_mats;
+    for (const auto& m : mats) {
+        GPUMaterialData g{};
+        g.base_color_factor = m.base_color_factor;
+        g.emissive_factor = glm::vec4(m.emissive * m.emissive_strength, 0.0f);
+        g.metallic_factor = m.metallic;
+        g.roughness_factor = m.roughness;
+        g.normal_scale = m.normal_scale;
+        g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
+        g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
+        g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
+                  (m.normal.valid() ? kMaterialHasNormalMap : 0u);
+        g.base_color_tex = m.base_color.image;
+        g.normal_tex = m.normal.image;
+        g.metallic_roughness_tex = m.metallic_roughness.image;
+        g.occlusion_emissive_tex = m.occlusion.image;
+        gpu_mats.push_back(g);
+    }
+    materials_ = device.create_buffer({.size = gpu_mats.size() * sizeof(GPUMaterialData), .usage = rhi::kBufferStorage, .name = s.name + " materials"});
+    device.write_buffer(*materials_, 0, std::as_bytes(std::span(gpu_mats)));
+
+    // Textures and samplers, then one bind group per material.
+    for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i));
+    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i))));
+    default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler"));
+    white_ = solid_texture(device, 255, 255, 255, "default white");
+    flat_normal_ = solid_texture(device, 128, 128, 255, "default flat normal");
+    auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {
+        rhi::BindGroupEntry e{.binding = binding};
+        e.texture = ref.valid() && size_t(ref.image) < textures_.size() ? textures_[ref.image].get() : &fallback;
+        e.sampler = ref.valid() && ref.sampler >= 0 && size_t(ref.sampler) < samplers_.size() ? samplers_[ref.sampler].get() : default_sampler_.get();
+        return e;
+    };
+    for (size_t i = 0; i < mats.size(); ++i) {
+        const auto& m = mats[i];
+        material_groups_.push_back(device.create_bind_group({.layout = &material_layout,
+                                                             .entries = {entry(0, m.base_color, *white_), entry(1, m.normal, *flat_normal_),
+                                                                         entry(2, m.metallic_roughness, *white_), entry(3, m.occlusion, *white_),
+                                                                         entry(4, m.emissive_tex, *white_)},
+                                                             .name = "material " + std::to_string(i) + " '" + m.name + "'"}));
+    }
+
+    // Instances: one entry per (scene instance, primitive), sorted so that equal
+    // (alpha mode, material, winding, primitive) are contiguous and draw as one instanced call.
+    struct Item {
+        int alpha, material;
+        bool mirrored;
+        uint32_t mesh, prim;
+        GPUInstanceData data;
+    };
+    std::vector<Item> items;
+    for (const auto& inst : s.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
+        const glm::mat3 m3(inst.world);
+        const float det = glm::determinant(m3);
+        const glm::mat3 nm = glm::inverseTranspose(m3);
+        for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
+            const PrimRef& pr = prims[inst.mesh][p];
+            const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
+            GPUInstanceData d{};
+            d.model = inst.world;
+            for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
+            d.material_index = mat;
+            d.det_sign = det < 0.0f ? -1.0f : 1.0f;
+            items.push_back({int(mats[mat].alpha_mode), int(mat), det < 0.0f, uint32_t(inst.mesh), p, d});
+            triangles_ += pr.index_count / 3;
+        }
+    }
+    std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+        return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
+    });
+    instance_count_ = items.size();
+    std::vector<GPUInstanceData> gpu_instances;
+    for (size_t i = 0; i < items.size(); ++i) {
+        const Item& it = items[i];
+        gpu_instances.push_back(it.data);
+        const PrimRef& pr = prims[it.mesh][it.prim];
+        const bool same_batch = !batches_.empty() && batches_.back().material == uint32_t(it.material) && batches_.back().mirrored == it.mirrored;
+        if (!same_batch)
+            batches_.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
+        auto& draws = batches_.back().draws;
+        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim;
+        if (same_prim) ++draws.back().instance_count;
+        else draws.push_back({pr.index_count, pr.first_index, pr.vertex_offset, uint32_t(i), 1});
+    }
+    instances_ = device.create_buffer({.size = std::max<size_t>(gpu_instances.size(), 1) * sizeof(GPUInstanceData), .usage = rhi::kBufferStorage,
+                                       .name = s.name + " instances"});
+    if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
+}
+
+bool GpuScene::has(scene::AlphaMode mode) const {
+    return std::any_of(batches_.begin(), batches_.end(), [&](const DrawBatch& b) { return b.alpha == mode; });
+}
+
+}  // namespace hm::renderer

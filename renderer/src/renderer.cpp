@@ -1,0 +1,271 @@
+#include "hm/renderer/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "../passes/depth_prepass.h"
+#include "../passes/forward_pass.h"
+#include "../passes/shadow_pass.h"
+#include "../passes/skybox_pass.h"
+#include "../passes/tonemap_pass.h"
+
+namespace hm::renderer {
+
+struct Renderer::LayoutsHolder {
+    Layouts layouts;
+};
+
+struct Renderer::Passes {
+    ShadowPass shadow;
+    DepthPrepass prepass;
+    ForwardPass forward;
+    SkyboxPass skybox;
+    TonemapPass tonemap;
+    void rebuild() {
+        shadow.rebuild_pipelines();
+        prepass.rebuild_pipelines();
+        forward.rebuild_pipelines();
+        skybox.rebuild_pipelines();
+        tonemap.rebuild_pipelines();
+    }
+};
+
+namespace {
+
+Layouts make_layouts(rhi::Device& d) {
+    using rhi::BindingType;
+    Layouts l;
+    l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAllGraphics},
+                                                      {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
+                                                      {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics}},
+                                          .name = "frame (set 0)"});
+    std::vector<rhi::BindingLayoutEntry> mat;
+    for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
+    l.material = d.create_bind_group_layout({.entries = mat, .name = "material (set 1)"});
+    l.forward_inputs = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
+                                                                .texture_type = rhi::TextureType::Tex2DArray}},
+                                                   .name = "forward inputs (set 2)"});
+    l.tonemap_inputs = d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
+                                                   .name = "tonemap inputs (set 2)"});
+    l.skybox_inputs = d.create_bind_group_layout({.entries = {{.binding = 2, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
+                                                               .texture_type = rhi::TextureType::Cube}},
+                                                  .name = "skybox inputs (set 2)"});
+    return l;
+}
+
+int find_shadow_light(const scene::Scene& s) {
+    for (size_t i = 0; i < s.directional_lights.size() && i < kMaxDirectionalLights; ++i)
+        if (s.directional_lights[i].casts_shadows && s.directional_lights[i].intensity > 0.0f) return int(i);
+    return -1;
+}
+
+}  // namespace
+
+CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 smin, glm::vec3 smax) {
+    CascadeData out;
+    out.count = std::clamp(s.cascades, 1u, kMaxCascades);
+    const float scene_radius = std::max(glm::length(smax - smin) * 0.5f, 1e-3f);
+    const glm::vec3 scene_center = (smin + smax) * 0.5f;
+    const float cam_to_center = glm::length(scene_center - cam.position);
+    const float near = cam.znear;
+    float far = s.max_distance > 0.0f ? s.max_distance : cam_to_center + scene_radius;
+    if (cam.zfar > 0.0f) far = std::min(far, cam.zfar);
+    far = std::max(far, near * 2.0f);
+    const glm::mat4 inv_view = glm::inverse(cam.view);
+    const glm::vec3 L = glm::normalize(light_dir);
+    const glm::vec3 up = std::abs(L.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+    float prev = near;
+    for (uint32_t c = 0; c < out.count; ++c) {
+        const float t = float(c + 1) / float(out.count);
+        const float log_split = near * std::pow(far / near, t);
+        const float uni_split = near + (far - near) * t;
+        const float split = s.split_lambda * log_split + (1.0f - s.split_lambda) * uni_split;
+        // Bounding sphere of the frustum slice [prev, split] (view space, looking down -Z).
+        const float tan_y = cam.perspective ? std::tan(cam.yfov * 0.5f) : 0.0f;
+        const float tan_x = tan_y * cam.aspect;
+        glm::vec3 corners[8];
+        int k = 0;
+        for (float d : {prev, split})
+            for (float sx : {-1.0f, 1.0f})
+                for (float sy : {-1.0f, 1.0f}) corners[k++] = glm::vec3(inv_view * glm::vec4(sx * tan_x * d, sy * tan_y * d, -d, 1.0f));
+        glm::vec3 center(0.0f);
+        for (const auto& p : corners) center += p / 8.0f;
+        float radius = 0.0f;
+        for (const auto& p : corners) radius = std::max(radius, glm::length(p - center));
+        radius = std::ceil(radius * 16.0f) / 16.0f;  // quantised so the size never jitters
+        const float texel = 2.0f * radius / float(s.resolution);
+        // Snap the centre to the texel grid in light space.
+        const glm::mat4 light_rot = glm::lookAt(glm::vec3(0.0f), L, up);
+        glm::vec3 lc = glm::vec3(light_rot * glm::vec4(center, 1.0f));
+        lc.x = std::floor(lc.x / texel) * texel;
+        lc.y = std::floor(lc.y / texel) * texel;
+        const glm::vec3 snapped = glm::vec3(glm::inverse(light_rot) * glm::vec4(lc, 1.0f));
+        // The light looks along L from far enough back to include every caster of the scene.
+        const float back = glm::length(snapped - scene_center) + scene_radius;
+        const glm::vec3 eye = snapped - L * back;
+        const glm::mat4 view = glm::lookAt(eye, snapped, up);
+        const glm::mat4 proj = ortho_reverse_z(-radius, radius, -radius, radius, 0.0f, back + radius + scene_radius);
+        out.view_projection[c] = proj * view;
+        out.split_far[c] = split;
+        out.texel_world[c] = texel;
+        prev = split;
+    }
+    return out;
+}
+
+std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32_t n) {
+    std::vector<std::vector<float>> faces(6, std::vector<float>(size_t(n) * n * 4));
+    auto fetch = [&](int x, int y, int c) {
+        x = (x % int(img.width) + int(img.width)) % int(img.width);
+        y = std::clamp(y, 0, int(img.height) - 1);
+        const size_t i = (size_t(y) * img.width + x) * 4 + c;
+        return img.hdr ? img.rgba32f[i] : float(img.rgba8[i]) / 255.0f;
+    };
+    for (uint32_t f = 0; f < 6; ++f)
+        for (uint32_t y = 0; y < n; ++y)
+            for (uint32_t x = 0; x < n; ++x) {
+                // Vulkan/GL cube face orientation (s, t in [-1, 1], t down the rows).
+                const float s = 2.0f * (x + 0.5f) / n - 1.0f, t = 2.0f * (y + 0.5f) / n - 1.0f;
+                glm::vec3 d;
+                switch (f) {
+                    case 0: d = {1, -t, -s}; break;
+                    case 1: d = {-1, -t, s}; break;
+                    case 2: d = {s, 1, t}; break;
+                    case 3: d = {s, -1, -t}; break;
+                    case 4: d = {s, -t, 1}; break;
+                    default: d = {-s, -t, -1}; break;
+                }
+                d = glm::normalize(d);
+                const float u = 0.5f + std::atan2(d.x, -d.z) / (2.0f * float(M_PI));
+                const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / float(M_PI);
+                const float px = u * img.width - 0.5f, py = v * img.height - 0.5f;
+                const int x0 = int(std::floor(px)), y0 = int(std::floor(py));
+                const float fx = px - x0, fy = py - y0;
+                float* out = &faces[f][(size_t(y) * n + x) * 4];
+                for (int c = 0; c < 3; ++c)
+                    out[c] = (fetch(x0, y0, c) * (1 - fx) + fetch(x0 + 1, y0, c) * fx) * (1 - fy) +
+                             (fetch(x0, y0 + 1, c) * (1 - fx) + fetch(x0 + 1, y0 + 1, c) * fx) * fy;
+                out[3] = 1.0f;
+            }
+    return faces;
+}
+
+Renderer::Renderer(rhi::Device& device)
+    : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
+    PassServices s{device_, shaders_, layouts_->layouts};
+    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s)});
+    global_ubo_ = device_.create_buffer({.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
+}
+
+Renderer::~Renderer() { device_.wait_idle(); }
+
+void Renderer::set_scene(const scene::Scene& s) {
+    // Build everything new first; only then replace the old scene (strong guarantee).
+    auto gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material);
+    std::unique_ptr<rhi::Texture> env;
+    if (s.environment && s.environment->equirect.width > 0) {
+        const uint32_t face = std::clamp(s.environment->equirect.height / 2, 16u, 512u);
+        const auto faces = equirect_to_cube(s.environment->equirect, face);
+        env = device_.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA32F, .width = face, .height = face, .layers = 6,
+                                      .name = "environment " + s.environment->path});
+        for (uint32_t f = 0; f < 6; ++f) device_.write_texture(*env, 0, f, std::as_bytes(std::span(faces[f])));
+    }
+    auto frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
+                                                  .entries = {{.binding = 0, .buffer = global_ubo_.get()},
+                                                              {.binding = 1, .buffer = &gpu->instance_buffer()},
+                                                              {.binding = 2, .buffer = &gpu->material_buffer()}},
+                                                  .name = "frame"});
+    device_.wait_idle();
+    frame_group_ = std::move(frame_group);
+    gpu_scene_ = std::move(gpu);
+    environment_ = std::move(env);
+    cpu_scene_ = std::make_unique<scene::Scene>(s);
+}
+
+const rhi::Texture* Renderer::hdr() const { return pool_.find("hdr"); }
+
+std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& source_dir) {
+    auto errors = shaders_.reload(source_dir);
+    if (shaders_.generation() != shader_generation_) {
+        shader_generation_ = shaders_.generation();
+        passes_->rebuild();
+    }
+    return errors;
+}
+
+FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
+    if (!gpu_scene_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
+    const scene::Scene& s = *cpu_scene_;
+    FrameInputs in;
+    in.scene = gpu_scene_.get();
+    in.cpu_scene = &s;
+    in.frame_group = frame_group_.get();
+    in.environment = environment_.get();
+    in.settings = settings;
+    in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
+    in.camera = camera;
+    in.width = output.width();
+    in.height = output.height();
+    in.shadow_light = find_shadow_light(s);
+
+    FrameGraph graph(pool_);
+    const FgTexture out = graph.import("output", output);
+    graph.mark_output(out);
+    const auto forced = [&](const char* n) { return settings.force_passes.count(n) > 0; };
+    const FgTexture shadow_map = passes_->shadow.add(graph, in, forced("shadow"));
+    const PrepassOutputs pre = passes_->prepass.add(graph, in, settings.prepass_normals);
+    if (settings.prepass_normals) {
+        graph.mark_output(pre.normal);
+        graph.mark_output(pre.roughness);
+    }
+    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map);
+    passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
+    passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+    const auto& report = graph.compile();
+    const bool shadows_ran = std::any_of(report.begin(), report.end(), [](const PassReport& r) { return r.name == "shadow" && r.ran; });
+
+    // Per-frame uniforms.
+    GlobalUBO g{};
+    g.view = camera.view;
+    g.projection = camera.projection;
+    g.view_projection = camera.projection * camera.view;
+    g.inv_view_projection = glm::inverse(g.view_projection);
+    g.camera_position = glm::vec4(camera.position, 1.0f);
+    g.screen_size = glm::vec4(in.width, in.height, 1.0f / in.width, 1.0f / in.height);
+    g.light_count = uint32_t(std::min<size_t>(s.directional_lights.size(), kMaxDirectionalLights));
+    for (uint32_t i = 0; i < g.light_count; ++i) {
+        const auto& l = s.directional_lights[i];
+        g.lights[i].direction_intensity = glm::vec4(glm::normalize(l.direction), l.intensity);
+        g.lights[i].color_shadow = glm::vec4(l.color, l.casts_shadows ? 1.0f : 0.0f);
+    }
+    if (in.shadow_light >= 0) {
+        const CascadeData cd = compute_cascades(camera, s.directional_lights[in.shadow_light].direction, in.settings.shadow, s.bounds_min, s.bounds_max);
+        for (uint32_t c = 0; c < kMaxCascades; ++c) {
+            g.cascade_view_projection[c] = cd.view_projection[std::min(c, cd.count - 1)];
+            g.cascade_splits[c] = c < cd.count ? cd.split_far[c] : 1e30f;
+            g.cascade_texel_world[c] = cd.texel_world[std::min(c, cd.count - 1)];
+        }
+        g.shadow_light = uint32_t(in.shadow_light);
+    }
+    g.shadow_params = glm::vec4(settings.shadow.normal_offset, float(settings.shadow.pcf_radius), 1.0f / float(settings.shadow.resolution),
+                                float(in.settings.shadow.cascades));
+    g.ambient = glm::vec4(settings.ambient, 0.0f);
+    g.exposure = settings.exposure;
+    g.debug_mode = uint32_t(settings.debug_mode);
+    g.feature_flags = shadows_ran && in.shadow_light >= 0 ? kFeatureShadows : 0u;
+    g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
+    g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
+    g.tonemap_operator = uint32_t(settings.tonemap);
+    device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
+
+    auto cmd = device_.begin_commands();
+    graph.execute(*cmd);
+    device_.submit(*cmd);
+    device_.wait_idle();
+    return {report, device_.timer_results()};
+}
+
+}  // namespace hm::renderer

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs everything Himalaya needs on a fresh Debian 12 machine (run as root) and configures
+# + builds into build/. Idempotent: a second run only rebuilds what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers spirv-tools
+  glslang-dev glslang-tools spirv-cross libspirv-cross-c-shared-dev
+  libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
+  libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libdraco-dev
+  catch2 xvfb xauth
+)
+missing=()
+for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if [ ${#missing[@]} -gt 0 ]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${HM_CMAKE_ARGS:-}
+cmake --build build -j "$(nproc)"

@@ -1,0 +1,6 @@
+# hm_shaders: every pass shader, compiled once at build time to SPIR-V and embedded.
+# Lookup: hm::shaders::builtin_shader("forward.frag"). Sources stay in this folder for hot reload.
+file(GLOB pass_shaders CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
+hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
+                      INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common)

@@ -1,0 +1,49 @@
+// Cook-Torrance microfacet BRDF: GGX distribution, height-correlated Smith visibility,
+// Schlick Fresnel. Pure functions: callers pass dot products and material parameters.
+// Clamps (docs/numerics.md): roughness >= HM_MIN_ROUGHNESS so D stays finite at roughness 0
+// (a textbook GGX divides 0 by 0 at NdotH = 1); NdotV >= HM_MIN_NDOTV so grazing views do not
+// blow up the visibility term.
+#ifndef HM_BRDF_GLSL
+#define HM_BRDF_GLSL
+
+#include "parity.glsl"
+
+#define HM_PI 3.14159265358979
+#define HM_MIN_ROUGHNESS 0.045
+#define HM_MIN_NDOTV 1e-4
+
+// Perceptual roughness -> alpha, clamped.
+float hm_alpha(float perceptual_roughness) {
+    float r = clamp(perceptual_roughness, HM_MIN_ROUGHNESS, 1.0);
+    return r * r;
+}
+
+float D_GGX(float NdotH, float a) {
+    precise float a2 = a * a;
+    precise float d = fma(NdotH * NdotH, a2 - 1.0, 1.0);
+    return a2 / (HM_PI * d * d);
+}
+
+// Height-correlated Smith G2 divided by (4 NdotL NdotV) (Heitz 2014).
+float V_SmithGGXCorrelated(float NdotV, float NdotL, float a) {
+    precise float a2 = a * a;
+    precise float ggxv = NdotL * sqrt(fma(NdotV * NdotV, 1.0 - a2, a2));
+    precise float ggxl = NdotV * sqrt(fma(NdotL * NdotL, 1.0 - a2, a2));
+    precise float denom = ggxv + ggxl;
+    return denom > 0.0 ? 0.5 / denom : 0.0;
+}
+
+vec3 F_Schlick(vec3 f0, float VdotH) {
+    float f = pow(clamp(1.0 - VdotH, 0.0, 1.0), 5.0);
+    precise vec3 r = fma(vec3(1.0) - f0, vec3(f), f0);
+    return r;
+}
+
+float Fd_Lambert() { return 1.0 / HM_PI; }
+
+// Specular lobe D * V * F for one light; the caller multiplies by NdotL and radiance.
+vec3 hm_specular_brdf(float NdotV, float NdotL, float NdotH, float VdotH, float a, vec3 f0) {
+    return D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F_Schlick(f0, VdotH);
+}
+
+#endif

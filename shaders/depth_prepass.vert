@@ -1,0 +1,24 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Depth prepass: same transform as forward.vert, bit for bit (invariant + shared helpers), so
+// the forward pass can test EQUAL against this depth.
+#include "bindings.glsl"
+#include "vertex_input.glsl"
+
+// uv and material first: shadow_masked.frag (alpha test only) reads just these two, so the
+// prepass reuses it when no pass needs the normal/roughness outputs.
+layout(location = 0) out vec2 v_uv;
+layout(location = 1) flat out uint v_material;
+layout(location = 2) out vec3 v_normal;
+layout(location = 3) out vec4 v_tangent;
+
+invariant gl_Position;
+
+void main() {
+    GPUInstanceData inst = instances[gl_InstanceIndex];
+    gl_Position = hm_mul(global.view_projection, hm_world_position(inst));
+    v_normal = hm_mul3(inst.normal_matrix, in_normal);
+    v_tangent = vec4(hm_mul3(mat3(inst.model), in_tangent.xyz), in_tangent.w * inst.det_sign);
+    v_uv = in_uv0;
+    v_material = inst.material_index;
+}

@@ -1,0 +1,11 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Alpha-masked prepass: discards below the material's cutoff (its own pipeline, after opaque).
+#include "bindings.glsl"
+#include "prepass_output.glsl"
+
+void main() {
+    GPUMaterialData m = materials[v_material];
+    if (texture(base_color_tex, v_uv).a * m.base_color_factor.a < m.alpha_cutoff) discard;
+    hm_write_prepass(m);
+}

@@ -1,0 +1,27 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Forward pass vertex shader: gl_Position is computed exactly as in depth_prepass.vert
+// (invariant, shared helpers), which the EQUAL depth test relies on.
+#include "bindings.glsl"
+#include "vertex_input.glsl"
+
+layout(location = 0) out vec3 v_world;
+layout(location = 1) out vec3 v_normal;
+layout(location = 2) out vec4 v_tangent;
+layout(location = 3) out vec2 v_uv;
+layout(location = 4) out vec4 v_color;
+layout(location = 5) flat out uint v_material;
+
+invariant gl_Position;
+
+void main() {
+    GPUInstanceData inst = instances[gl_InstanceIndex];
+    vec4 world = hm_world_position(inst);
+    gl_Position = hm_mul(global.view_projection, world);
+    v_world = world.xyz;
+    v_normal = hm_mul3(inst.normal_matrix, in_normal);
+    v_tangent = vec4(hm_mul3(mat3(inst.model), in_tangent.xyz), in_tangent.w * inst.det_sign);
+    v_uv = in_uv0;
+    v_color = in_color;
+    v_material = inst.material_index;
+}
