@@ -49,3 +49,13 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_draw.cpp
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp)
+
+hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp)
+target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
+
+# Layout checks need no device: registered once.
+add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
+target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)
+catch_discover_tests(hm_layout_tests)
+
+add_subdirectory(scene)

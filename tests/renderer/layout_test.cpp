@@ -1,0 +1,99 @@
+// The C++ mirrors in gpu_data.h agree with shaders/common/bindings.glsl: size and every member
+// offset, read back from the SPIR-V the build produced (SPIRV-Cross reflection).
+#include <catch2/catch.hpp>
+
+#include <cstddef>
+
+#include "hm/renderer/gpu_data.h"
+#include "hm/rhi/reflection.h"
+
+namespace hm::shaders {
+const std::vector<uint32_t>* builtin_shader(std::string_view name);
+}
+
+using namespace hm;
+
+namespace {
+
+const rhi::ReflectedMember& member(const rhi::ReflectedBlock& b, const std::string& name) {
+    for (const auto& m : b.members)
+        if (m.name == name) return m;
+    FAIL("member " << name << " not found in " << b.name);
+    throw std::logic_error("unreachable");
+}
+
+rhi::ReflectedBlock block(const char* shader, const char* type) {
+    const auto* spirv = shaders::builtin_shader(shader);
+    REQUIRE(spirv);
+    auto b = rhi::reflect_struct(*spirv, type);
+    INFO(type << " in " << shader);
+    REQUIRE(b.has_value());
+    return *b;
+}
+
+}  // namespace
+
+#define CHECK_OFFSET(block, Type, field) CHECK(member(block, #field).offset == offsetof(Type, field))
+
+TEST_CASE("GPUInstanceData matches the shader", "[layout]") {
+    const auto b = block("forward.vert", "GPUInstanceData");
+    CHECK(b.size == sizeof(renderer::GPUInstanceData));
+    CHECK_OFFSET(b, renderer::GPUInstanceData, model);
+    CHECK_OFFSET(b, renderer::GPUInstanceData, normal_matrix);
+    CHECK_OFFSET(b, renderer::GPUInstanceData, material_index);
+    CHECK_OFFSET(b, renderer::GPUInstanceData, det_sign);
+}
+
+TEST_CASE("GPUMaterialData matches the shader", "[layout]") {
+    const auto b = block("forward.frag", "GPUMaterialData");
+    CHECK(b.size == sizeof(renderer::GPUMaterialData));
+    CHECK(b.size == 80);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, base_color_factor);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, emissive_factor);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, metallic_factor);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, roughness_factor);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, normal_scale);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, occlusion_strength);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, alpha_cutoff);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, flags);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, base_color_tex);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, normal_tex);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, metallic_roughness_tex);
+    CHECK_OFFSET(b, renderer::GPUMaterialData, occlusion_emissive_tex);
+}
+
+TEST_CASE("GPUDirectionalLight and GlobalUBO match the shader", "[layout]") {
+    const auto l = block("forward.frag", "GPUDirectionalLight");
+    CHECK(l.size == sizeof(renderer::GPUDirectionalLight));
+    CHECK_OFFSET(l, renderer::GPUDirectionalLight, direction_intensity);
+    CHECK_OFFSET(l, renderer::GPUDirectionalLight, color_shadow);
+    const auto g = block("forward.frag", "GlobalUBO");
+    CHECK(g.size == sizeof(renderer::GlobalUBO));
+    using renderer::GlobalUBO;
+    CHECK_OFFSET(g, GlobalUBO, view);
+    CHECK_OFFSET(g, GlobalUBO, projection);
+    CHECK_OFFSET(g, GlobalUBO, view_projection);
+    CHECK_OFFSET(g, GlobalUBO, inv_view_projection);
+    CHECK_OFFSET(g, GlobalUBO, camera_position);
+    CHECK_OFFSET(g, GlobalUBO, screen_size);
+    CHECK_OFFSET(g, GlobalUBO, lights);
+    CHECK_OFFSET(g, GlobalUBO, cascade_view_projection);
+    CHECK_OFFSET(g, GlobalUBO, cascade_splits);
+    CHECK_OFFSET(g, GlobalUBO, cascade_texel_world);
+    CHECK_OFFSET(g, GlobalUBO, shadow_params);
+    CHECK_OFFSET(g, GlobalUBO, ambient);
+    CHECK_OFFSET(g, GlobalUBO, exposure);
+    CHECK_OFFSET(g, GlobalUBO, light_count);
+    CHECK_OFFSET(g, GlobalUBO, debug_mode);
+    CHECK_OFFSET(g, GlobalUBO, feature_flags);
+    CHECK_OFFSET(g, GlobalUBO, ibl_rotation);
+    CHECK_OFFSET(g, GlobalUBO, ibl_intensity);
+    CHECK_OFFSET(g, GlobalUBO, shadow_light);
+    CHECK_OFFSET(g, GlobalUBO, tonemap_operator);
+}
+
+TEST_CASE("push-constant blocks fit the RHI limit", "[layout]") {
+    const auto b = block("shadow.vert", "ShadowPush");
+    CHECK(b.size == sizeof(renderer::ShadowPush));
+    CHECK(b.size <= rhi::kMaxPushConstantBytes);
+}

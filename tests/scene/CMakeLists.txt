@@ -1,0 +1,24 @@
+# hm_scene_tests: the scene layer's tests. Every input asset is generated at run time.
+find_package(Catch2 2 REQUIRED)
+find_package(tinyexr REQUIRED CONFIG)
+find_package(draco REQUIRED CONFIG)
+include(Catch)
+
+add_executable(hm_scene_tests
+  main.cpp
+  gltf_builder.cpp
+  test_builtin.cpp
+  test_draco.cpp
+  test_gltf_errors.cpp
+  test_gltf_load.cpp
+  test_image.cpp
+)
+# stb (image writing), tinyexr (EXR writing) and draco (encoding) are used directly by the
+# tests to author inputs; hm_scene itself keeps them private. TinyGLTF must precede the static
+# draco here too (see renderer/scene/CMakeLists.txt): otherwise draco's bundled tinygltf
+# object is pulled in and shadows libtinygltf.
+find_package(TinyGLTF REQUIRED CONFIG)
+target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
+target_link_libraries(hm_scene_tests PRIVATE hm_scene Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
+  TinyGLTF::TinyGLTF draco::draco_static)
+catch_discover_tests(hm_scene_tests)

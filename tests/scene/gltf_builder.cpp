@@ -1,0 +1,181 @@
+#include "gltf_builder.h"
+
+#include <atomic>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+
+#include <stb_image_write.h>
+
+namespace hm::scene::test {
+
+TempDir::TempDir() {
+    static std::atomic<int> counter{0};
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("hm_scene_test_" + std::to_string(rd()) + "_" + std::to_string(counter++));
+    std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+}
+
+void write_text(const std::filesystem::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void write_bytes(const std::filesystem::path& path, const std::vector<uint8_t>& bytes) {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+std::vector<uint8_t> read_bytes(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string base64(const std::vector<uint8_t>& bytes) {
+    static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    size_t i = 0;
+    for (; i + 2 < bytes.size(); i += 3) {
+        const uint32_t v = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8) | bytes[i + 2];
+        for (int s = 18; s >= 0; s -= 6) out += kAlphabet[(v >> s) & 63];
+    }
+    if (i + 1 == bytes.size()) {
+        const uint32_t v = uint32_t(bytes[i]) << 16;
+        out += kAlphabet[(v >> 18) & 63];
+        out += kAlphabet[(v >> 12) & 63];
+        out += "==";
+    } else if (i + 2 == bytes.size()) {
+        const uint32_t v = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8);
+        out += kAlphabet[(v >> 18) & 63];
+        out += kAlphabet[(v >> 12) & 63];
+        out += kAlphabet[(v >> 6) & 63];
+        out += '=';
+    }
+    return out;
+}
+
+std::vector<uint8_t> tiny_png() {
+    const uint8_t pixels[16] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+    std::vector<uint8_t> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            auto* v = static_cast<std::vector<uint8_t>*>(ctx);
+            v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &out, 2, 2, 4, pixels, 8);
+    return out;
+}
+
+std::vector<uint8_t> png_header_claiming(uint32_t width, uint32_t height) {
+    std::vector<uint8_t> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',  // signature
+                              0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+    auto be32 = [&](uint32_t v) {
+        for (int s = 24; s >= 0; s -= 8) b.push_back(uint8_t(v >> s));
+    };
+    be32(width);
+    be32(height);
+    b.insert(b.end(), {8, 6, 0, 0, 0});  // 8-bit RGBA, deflate, no filter, no interlace
+    be32(0);                             // CRC: stb_image does not check it
+    return b;
+}
+
+int GltfBuilder::add_view(const void* data, size_t bytes, int byte_stride) {
+    while (bin_.size() % 4) bin_.push_back(0);
+    const size_t offset = bin_.size();
+    bin_.insert(bin_.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+    std::string v = R"({"buffer":0,"byteOffset":)" + std::to_string(offset) + R"(,"byteLength":)" +
+                    std::to_string(bytes);
+    if (byte_stride) v += R"(,"byteStride":)" + std::to_string(byte_stride);
+    views_.push_back(v + "}");
+    return int(views_.size()) - 1;
+}
+
+void GltfBuilder::add_image_view(const std::vector<uint8_t>& png, const std::string&) { add_view(png); }
+
+int GltfBuilder::add_accessor(int view, Component component, size_t count, const std::string& type,
+                              bool normalized, size_t byte_offset, const std::string& extra) {
+    std::string a = R"({"bufferView":)" + std::to_string(view) + R"(,"componentType":)" +
+                    std::to_string(int(component)) + R"(,"count":)" + std::to_string(count) +
+                    R"(,"type":")" + type + "\"";
+    if (normalized) a += R"(,"normalized":true)";
+    if (byte_offset) a += R"(,"byteOffset":)" + std::to_string(byte_offset);
+    if (!extra.empty()) a += "," + extra;
+    accessors_.push_back(a + "}");
+    return int(accessors_.size()) - 1;
+}
+
+std::string GltfBuilder::json(const std::string& members, BufferMode mode, const std::string& bin_name) const {
+    std::string buffer = R"({"byteLength":)" + std::to_string(bin_.size());
+    if (mode == BufferMode::Embedded) {
+        buffer += R"(,"uri":"data:application/octet-stream;base64,)" + base64(bin_) + "\"";
+    } else if (mode == BufferMode::External) {
+        buffer += R"(,"uri":")" + bin_name + "\"";
+    }
+    buffer += "}";
+    auto join = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+        return s;
+    };
+    std::string out = R"({"asset":{"version":"2.0"})";
+    if (!bin_.empty() || !views_.empty()) out += R"(,"buffers":[)" + buffer + "]";
+    if (!views_.empty()) out += R"(,"bufferViews":[)" + join(views_) + "]";
+    if (!accessors_.empty()) out += R"(,"accessors":[)" + join(accessors_) + "]";
+    if (!members.empty()) out += "," + members;
+    return out + "}";
+}
+
+std::filesystem::path GltfBuilder::write(const TempDir& dir, const std::string& name, const std::string& members,
+                                         BufferMode mode) const {
+    const std::filesystem::path path = dir / name;
+    const std::string bin_name = std::filesystem::path(name).stem().string() + ".bin";
+    if (mode == BufferMode::Glb) {
+        write_bytes(path, make_glb(json(members, mode), bin_));
+    } else {
+        write_text(path, json(members, mode, bin_name));
+        if (mode == BufferMode::External) write_bytes(dir / bin_name, bin_);
+    }
+    return path;
+}
+
+std::vector<uint8_t> make_glb(const std::string& json, const std::vector<uint8_t>& bin) {
+    std::string j = json;
+    while (j.size() % 4) j += ' ';  // JSON chunk padding is spaces
+    std::vector<uint8_t> b = bin;
+    while (b.size() % 4) b.push_back(0);
+    std::vector<uint8_t> out;
+    auto u32 = [&](uint32_t v) {
+        for (int s = 0; s < 32; s += 8) out.push_back(uint8_t(v >> s));
+    };
+    const uint32_t total = uint32_t(12 + 8 + j.size() + (b.empty() ? 0 : 8 + b.size()));
+    u32(0x46546C67);
+    u32(2);
+    u32(total);
+    u32(uint32_t(j.size()));
+    u32(0x4E4F534A);
+    out.insert(out.end(), j.begin(), j.end());
+    if (!b.empty()) {
+        u32(uint32_t(b.size()));
+        u32(0x004E4942);
+        out.insert(out.end(), b.begin(), b.end());
+    }
+    return out;
+}
+
+std::string single_mesh_members(const std::string& primitive_json, const std::string& mesh_name,
+                                const std::string& more) {
+    std::string s = R"("meshes":[{"name":")" + mesh_name + R"(","primitives":[)" + primitive_json +
+                    R"(]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0)";
+    if (!more.empty()) s += "," + more;
+    return s;
+}
+
+}  // namespace hm::scene::test
