@@ -223,7 +223,7 @@ TEST_CASE("2D array layers and cube faces", "[conformance]") {
     }
 }
 
-TEST_CASE("render to a texture, then sample it; depth compare sampler", "[conformance]") {
+TEST_CASE("render to a depth texture, then sample it with a compare sampler", "[conformance]") {
     Image img = test::render_parity("shadow-compare", [](rhi::Device& d) {
         // A depth map holding 0.5 everywhere (clear), sampled with LESS compare against uv.x:
         // lit (1) where ref < 0.5, shadowed (0) where ref > 0.5.
@@ -242,7 +242,7 @@ TEST_CASE("render to a texture, then sample it; depth compare sampler", "[confor
     CHECK(img.channel(13, 8, 0) == 0.0f);
 }
 
-TEST_CASE("compute writes a storage buffer and an image; a later pass reads them", "[conformance]") {
+TEST_CASE("compute writes a storage buffer and an image, a later pass reads them", "[conformance]") {
     std::vector<uint32_t> words;
     Image img = test::render_parity("compute", [&](rhi::Device& d) {
         auto write = test::load_shader(d, "compute_write.comp");

@@ -98,8 +98,6 @@ int GltfBuilder::add_view(const void* data, size_t bytes, int byte_stride) {
     return int(views_.size()) - 1;
 }
 
-void GltfBuilder::add_image_view(const std::vector<uint8_t>& png, const std::string&) { add_view(png); }
-
 int GltfBuilder::add_accessor(int view, Component component, size_t count, const std::string& type,
                               bool normalized, size_t byte_offset, const std::string& extra) {
     std::string a = R"({"bufferView":)" + std::to_string(view) + R"(,"componentType":)" +

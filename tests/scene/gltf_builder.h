@@ -68,7 +68,6 @@ public:
     // Appends raw JSON text to the bufferViews / accessors arrays (for deliberately broken ones).
     void add_raw_view(const std::string& json) { views_.push_back(json); }
     void add_raw_accessor(const std::string& json) { accessors_.push_back(json); }
-    void add_image_view(const std::vector<uint8_t>& png, const std::string& mime);
 
     enum class BufferMode { Embedded, External, Glb };
     // `members` are extra top-level members without braces, e.g. R"("meshes":[...])".

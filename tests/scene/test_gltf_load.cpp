@@ -356,7 +356,7 @@ TEST_CASE("KHR_mesh_quantization attributes", "[gltf]") {
     CHECK(near4(p.vertices[2].color, {0, 0, 0.2f, 1}));
 }
 
-TEST_CASE("strips and fans are converted; lines are skipped with a warning", "[gltf]") {
+TEST_CASE("strips and fans are converted, lines are skipped with a warning", "[gltf]") {
     TempDir dir;
     GltfBuilder b;
     const int pos = b.add(Quad{}.positions, Component::Float, "VEC3");

@@ -1,0 +1,435 @@
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <utility>
+
+#include "gl_commands.h"
+#include "gl_device_impl.h"
+#include "gl_resources.h"
+#include "gl_swapchain.h"
+#include "hm/rhi_gl/gl_device.h"
+
+namespace hm::gl {
+
+namespace {
+
+constexpr GLenum kMaxTextureMaxAnisotropy = 0x84FF;  // GL 4.6 / EXT_texture_filter_anisotropic
+
+const char* gl_error_name(GLenum e) {
+    switch (e) {
+        case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+        case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+        case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+        case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+        case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+        case GL_STACK_OVERFLOW: return "GL_STACK_OVERFLOW";
+        case GL_STACK_UNDERFLOW: return "GL_STACK_UNDERFLOW";
+        default: return "unknown GL error";
+    }
+}
+
+std::string gl_string(const GlApi& gl, GLenum name) {
+    const auto* s = reinterpret_cast<const char*>(gl.GetString(name));
+    return s ? s : "";
+}
+
+}  // namespace
+
+// ---- PushConstantRing -------------------------------------------------------------------------
+PushConstantRing::PushConstantRing(const GlApi& gl, GLint alignment) : gl_(gl) {
+    const GLsizeiptr align = std::max<GLsizeiptr>(alignment, 16);
+    slice_ = (rhi::kMaxPushConstantBytes + align - 1) / align * align;
+    capacity_ = slice_ * 4096;
+    const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    gl_.CreateBuffers(1, &buffer_);
+    gl_.NamedBufferStorage(buffer_, capacity_, nullptr, flags);
+    mapped_ = static_cast<std::byte*>(gl_.MapNamedBufferRange(buffer_, 0, capacity_, flags));
+    if (!mapped_) throw rhi::Error("GL backend: cannot map the push-constant ring buffer");
+    gl_.ObjectLabel(GL_BUFFER, buffer_, -1, "push constants");
+}
+
+PushConstantRing::~PushConstantRing() {
+    gl_.UnmapNamedBuffer(buffer_);
+    gl_.DeleteBuffers(1, &buffer_);
+}
+
+GLintptr PushConstantRing::push(const void* data, size_t size) {
+    if (next_ + slice_ > capacity_) {
+        // Every slice may still be read by queued draws: wait for all of them once per wrap.
+        GLsync fence = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+        gl_.ClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
+        gl_.DeleteSync(fence);
+        next_ = 0;
+    }
+    const GLintptr at = next_;
+    std::memcpy(mapped_ + at, data, std::min<size_t>(size, static_cast<size_t>(slice_)));
+    next_ += slice_;
+    return at;
+}
+
+// ---- GlDevice ---------------------------------------------------------------------------------
+GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.validation) {
+    context_ = create_context(desc);
+    gl_ = load_gl_api([this](const char* n) { return context_->get_proc_address(n); }, context_->kind());
+    GLint major = 0, minor = 0;
+    gl_.GetIntegerv(GL_MAJOR_VERSION, &major);
+    gl_.GetIntegerv(GL_MINOR_VERSION, &minor);
+    if (major * 10 + minor < 45)
+        throw rhi::Error(std::string("GL context provider '") + context_->kind() + "' gave OpenGL " +
+                         gl_string(gl_, GL_VERSION) + "; the GL backend needs 4.5 core. " +
+                         provider_alternatives(desc.gl_context));
+    if (validation_) {
+        gl_.Enable(GL_DEBUG_OUTPUT);
+        // Synchronous, so a message arrives inside the call that caused it and the glGetError
+        // check right after can name that call.
+        gl_.Enable(GL_DEBUG_OUTPUT_SYNCHRONOUS);
+        gl_.DebugMessageCallback(&GlDevice::debug_callback, this);
+        gl_.DebugMessageControl(GL_DONT_CARE, GL_DONT_CARE, GL_DEBUG_SEVERITY_NOTIFICATION, 0, nullptr, GL_FALSE);
+    }
+    query_info();
+    init_state();
+    push_ring_ = std::make_unique<PushConstantRing>(gl_, limits_.ubo_offset_alignment);
+    check_errors("device creation");
+}
+
+GlDevice::~GlDevice() {
+    wait_idle();
+    clear_timers();
+    if (last_submit_) gl_.DeleteSync(last_submit_);
+    for (auto& [key, fb] : framebuffers_) gl_.DeleteFramebuffers(1, &fb.fbo);
+    framebuffers_.clear();
+    push_ring_.reset();
+    if (validation_) {
+        gl_.DebugMessageCallback(nullptr, nullptr);
+        gl_.Disable(GL_DEBUG_OUTPUT);
+    }
+    gl_.Finish();
+    context_.reset();
+}
+
+void GlDevice::query_info() {
+    auto get = [&](GLenum e) {
+        GLint v = 0;
+        gl_.GetIntegerv(e, &v);
+        return v;
+    };
+    std::vector<std::string> extensions;
+    for (GLint i = 0, n = get(GL_NUM_EXTENSIONS); i < n; ++i)
+        extensions.emplace_back(reinterpret_cast<const char*>(gl_.GetStringi(GL_EXTENSIONS, static_cast<GLuint>(i))));
+    auto has = [&](const char* e) { return std::find(extensions.begin(), extensions.end(), e) != extensions.end(); };
+
+    limits_.ubo_offset_alignment = get(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT);
+    limits_.ssbo_offset_alignment = get(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT);
+    limits_.max_ubo_bindings = get(GL_MAX_UNIFORM_BUFFER_BINDINGS);
+    limits_.max_ssbo_bindings = get(GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS);
+    limits_.max_texture_units = get(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS);
+    limits_.max_image_units = get(GL_MAX_IMAGE_UNITS);
+    limits_.max_color_attachments = std::min(get(GL_MAX_COLOR_ATTACHMENTS), get(GL_MAX_DRAW_BUFFERS));
+    limits_.draw_parameters = has("GL_ARB_shader_draw_parameters");
+    if (has("GL_ARB_texture_filter_anisotropic") || has("GL_EXT_texture_filter_anisotropic") || get(GL_MAJOR_VERSION) * 10 + get(GL_MINOR_VERSION) >= 46)
+        gl_.GetFloatv(kMaxTextureMaxAnisotropy, &limits_.max_anisotropy);
+
+    info_.backend = rhi::Backend::GL;
+    info_.api_version = "OpenGL " + gl_string(gl_, GL_VERSION);
+    info_.device_name = gl_string(gl_, GL_RENDERER);
+    info_.driver = gl_string(gl_, GL_VENDOR) + " " + gl_string(gl_, GL_VERSION);
+    info_.context = context_->kind();
+    info_.software = info_.device_name.find("llvmpipe") != std::string::npos ||
+                     info_.device_name.find("softpipe") != std::string::npos;
+    // BC5 maps to RGTC2, core since GL 3.0.
+    info_.bc_compression = true;
+    info_.bindless = false;
+    info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
+    info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));
+    if (!limits_.draw_parameters)
+        report(rhi::MessageSeverity::Info, "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
+                                           "uniform (SPIRV_Cross_BaseInstance)");
+}
+
+void GlDevice::init_state() {
+    // One clip space for both APIs (PLATFORM.md parity rule 1): with the Y flip in the
+    // projection, lower-left origin and [0, 1] depth make GL's rows equal Vulkan's, unflipped.
+    gl_.ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+    gl_.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // Vulkan's provoking vertex
+    gl_.Enable(GL_FRAMEBUFFER_SRGB);                   // sRGB targets encode on write, as in Vulkan
+    gl_.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);          // Vulkan cube sampling is always seamless
+    gl_.Enable(GL_PROGRAM_POINT_SIZE);                 // Vulkan takes gl_PointSize from the shader
+    gl_.Enable(GL_SCISSOR_TEST);                       // Vulkan always scissors
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);             // the RHI's rows are tightly packed
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+}
+
+void GlDevice::debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
+                              const GLchar* message, const void* user) {
+    if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
+    auto* self = const_cast<GlDevice*>(static_cast<const GlDevice*>(user));
+    const rhi::MessageSeverity sev = severity == GL_DEBUG_SEVERITY_HIGH     ? rhi::MessageSeverity::Error
+                                     : severity == GL_DEBUG_SEVERITY_MEDIUM ? rhi::MessageSeverity::Warning
+                                                                            : rhi::MessageSeverity::Info;
+    const char* kind = type == GL_DEBUG_TYPE_ERROR                ? "error"
+                       : type == GL_DEBUG_TYPE_PERFORMANCE        ? "performance"
+                       : type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR ? "deprecated"
+                       : type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR  ? "undefined behaviour"
+                       : type == GL_DEBUG_TYPE_PORTABILITY         ? "portability"
+                                                                   : "other";
+    std::string text(message, length >= 0 ? static_cast<size_t>(length) : std::strlen(message));
+    self->report(sev, std::string("KHR_debug (") + kind + ", id " + std::to_string(id) + "): " + text);
+}
+
+void GlDevice::report(rhi::MessageSeverity severity, std::string text) {
+    std::lock_guard lock(messages_mutex_);
+    messages_.push_back({severity, std::move(text)});
+}
+
+std::vector<rhi::Message> GlDevice::take_messages() {
+    std::lock_guard lock(messages_mutex_);
+    return std::exchange(messages_, {});
+}
+
+void GlDevice::check_errors_slow(const char* what) {
+    for (int i = 0; i < 16; ++i) {
+        const GLenum e = gl_.GetError();
+        if (e == GL_NO_ERROR) return;
+        report(rhi::MessageSeverity::Error, std::string("GL backend: glGetError after ") + what + ": " + gl_error_name(e));
+    }
+}
+
+void GlDevice::label(GLenum identifier, GLuint name, const std::string& text) {
+    if (!text.empty()) gl_.ObjectLabel(identifier, name, static_cast<GLsizei>(text.size()), text.data());
+}
+
+void GlDevice::barrier_if_needed() {
+    if (!storage_writes_pending_) return;
+    gl_.MemoryBarrier(GL_ALL_BARRIER_BITS);
+    storage_writes_pending_ = false;
+}
+
+// ---- framebuffers -----------------------------------------------------------------------------
+GLuint GlDevice::framebuffer(const std::vector<FramebufferAttachment>& colors, const FramebufferAttachment* depth) {
+    std::vector<uintptr_t> key;
+    key.reserve(colors.size() * 3 + 4);
+    for (const FramebufferAttachment& a : colors) key.insert(key.end(), {reinterpret_cast<uintptr_t>(a.texture), a.mip, a.layer});
+    key.push_back(~uintptr_t{0});
+    if (depth) key.insert(key.end(), {reinterpret_cast<uintptr_t>(depth->texture), depth->mip, depth->layer});
+    if (auto it = framebuffers_.find(key); it != framebuffers_.end()) return it->second.fbo;
+
+    CachedFramebuffer fb;
+    gl_.CreateFramebuffers(1, &fb.fbo);
+    auto attach = [&](GLenum point, const FramebufferAttachment& a) {
+        // Arrays and cubes attach one layer (face); plain 2D textures have none.
+        if (a.texture->desc().type == rhi::TextureType::Tex2D)
+            gl_.NamedFramebufferTexture(fb.fbo, point, a.texture->id(), static_cast<GLint>(a.mip));
+        else
+            gl_.NamedFramebufferTextureLayer(fb.fbo, point, a.texture->id(), static_cast<GLint>(a.mip),
+                                             static_cast<GLint>(a.layer));
+        fb.textures.push_back(a.texture);
+    };
+    std::vector<GLenum> draw_buffers;
+    for (uint32_t i = 0; i < colors.size(); ++i) {
+        attach(GL_COLOR_ATTACHMENT0 + i, colors[i]);
+        draw_buffers.push_back(GL_COLOR_ATTACHMENT0 + i);
+    }
+    if (depth) attach(GL_DEPTH_ATTACHMENT, *depth);
+    if (draw_buffers.empty()) {
+        gl_.NamedFramebufferDrawBuffers(fb.fbo, 1, std::array<GLenum, 1>{GL_NONE}.data());
+        gl_.NamedFramebufferReadBuffer(fb.fbo, GL_NONE);
+    } else {
+        gl_.NamedFramebufferDrawBuffers(fb.fbo, static_cast<GLsizei>(draw_buffers.size()), draw_buffers.data());
+        gl_.NamedFramebufferReadBuffer(fb.fbo, GL_COLOR_ATTACHMENT0);
+    }
+    const GLenum status = gl_.CheckNamedFramebufferStatus(fb.fbo, GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        gl_.DeleteFramebuffers(1, &fb.fbo);
+        std::string names;
+        for (const GlTexture* t : fb.textures) names += " '" + t->name() + "' (" + rhi::to_string(t->desc().format) + ")";
+        throw rhi::Error("GL backend: framebuffer of" + names + " is incomplete (status 0x" +
+                         [&] { char b[8]; std::snprintf(b, sizeof b, "%04x", status); return std::string(b); }() +
+                         "); check formats and sizes");
+    }
+    return framebuffers_.emplace(std::move(key), std::move(fb)).first->second.fbo;
+}
+
+void GlDevice::forget_texture(const GlTexture& texture) {
+    for (auto it = framebuffers_.begin(); it != framebuffers_.end();) {
+        const auto& t = it->second.textures;
+        if (std::find(t.begin(), t.end(), &texture) != t.end()) {
+            gl_.DeleteFramebuffers(1, &it->second.fbo);
+            it = framebuffers_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+}
+
+// ---- object creation ----------------------------------------------------------------------------
+std::unique_ptr<rhi::Buffer> GlDevice::create_buffer(const rhi::BufferDesc& desc) {
+    return std::make_unique<GlBuffer>(*this, desc);
+}
+std::unique_ptr<rhi::Texture> GlDevice::create_texture(const rhi::TextureDesc& desc) {
+    return std::make_unique<GlTexture>(*this, desc);
+}
+std::unique_ptr<rhi::Sampler> GlDevice::create_sampler(const rhi::SamplerDesc& desc) {
+    return std::make_unique<GlSampler>(*this, desc);
+}
+std::unique_ptr<rhi::Shader> GlDevice::create_shader(const rhi::ShaderDesc& desc) {
+    return std::make_unique<GlShader>(*this, desc);
+}
+std::unique_ptr<rhi::BindGroupLayout> GlDevice::create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
+    return std::make_unique<GlBindGroupLayout>(*this, desc);
+}
+std::unique_ptr<rhi::BindGroup> GlDevice::create_bind_group(const rhi::BindGroupDesc& desc) {
+    return std::make_unique<GlBindGroup>(*this, desc);
+}
+std::unique_ptr<rhi::Pipeline> GlDevice::create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
+    return std::make_unique<GlPipeline>(*this, desc);
+}
+std::unique_ptr<rhi::Pipeline> GlDevice::create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
+    return std::make_unique<GlPipeline>(*this, desc);
+}
+std::unique_ptr<rhi::Swapchain> GlDevice::create_swapchain(uint32_t width, uint32_t height, bool vsync) {
+    // vsync is the window's swap interval, which the window system (GLFW) owns.
+    if (desc_.gl_context != rhi::GlContext::External || !desc_.window)
+        throw rhi::Error("GL swapchain needs a window (GlContext::External)");
+    return std::make_unique<GlSwapchain>(*this, width, height);
+}
+
+// ---- transfers ----------------------------------------------------------------------------------
+void GlDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
+    auto& b = static_cast<GlBuffer&>(buffer);
+    if (offset + data.size() > b.desc().size)
+        throw rhi::Error("GL backend: write_buffer of " + std::to_string(data.size()) + " bytes at " +
+                         std::to_string(offset) + " overflows buffer '" + b.name() + "' (" +
+                         std::to_string(b.desc().size) + " bytes)");
+    if (data.empty()) return;
+    if (b.mapped()) {
+        // In place, like Vulkan's host-visible memory, but not under work still reading it:
+        // submit only flushes, so wait for the last submission first.
+        if (last_submit_) {
+            gl_.ClientWaitSync(last_submit_, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
+            gl_.DeleteSync(last_submit_);
+            last_submit_ = nullptr;
+        }
+        std::memcpy(b.mapped() + offset, data.data(), data.size());
+        return;
+    }
+    // Shader stores are incoherent: order them before this update.
+    barrier_if_needed();
+    gl_.NamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(data.size()), data.data());
+    check_errors("write_buffer (glNamedBufferSubData)");
+}
+
+void GlDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
+    auto& t = static_cast<GlTexture&>(texture);
+    if (mip >= t.desc().mips || layer >= t.desc().layers)
+        throw rhi::Error("GL backend: write_texture: texture '" + t.name() + "' has no mip " + std::to_string(mip) +
+                         " / layer " + std::to_string(layer));
+    if (data.size() != t.image_size(mip))
+        throw rhi::Error("GL backend: write_texture: texture '" + t.name() + "' mip " + std::to_string(mip) + " needs " +
+                         std::to_string(t.image_size(mip)) + " bytes (tightly packed rows), got " +
+                         std::to_string(data.size()));
+    barrier_if_needed();
+    const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
+    const auto level = static_cast<GLint>(mip);
+    const GlFormat& f = t.format();
+    // Rows go up as given: row 0 is v = 0 on every backend (parity rule 6).
+    if (t.desc().type == rhi::TextureType::Tex2D) {
+        if (f.compressed)
+            gl_.CompressedTextureSubImage2D(t.id(), level, 0, 0, w, h, f.internal, static_cast<GLsizei>(data.size()), data.data());
+        else
+            gl_.TextureSubImage2D(t.id(), level, 0, 0, w, h, f.format, f.type, data.data());
+    } else {
+        // DSA treats cube faces as layers 0..5 of a 3D upload.
+        const auto z = static_cast<GLint>(layer);
+        if (f.compressed)
+            gl_.CompressedTextureSubImage3D(t.id(), level, 0, 0, z, w, h, 1, f.internal, static_cast<GLsizei>(data.size()),
+                                            data.data());
+        else
+            gl_.TextureSubImage3D(t.id(), level, 0, 0, z, w, h, 1, f.format, f.type, data.data());
+    }
+    check_errors("write_texture (glTextureSubImage)");
+}
+
+std::vector<std::byte> GlDevice::read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    const auto& t = static_cast<const GlTexture&>(texture);
+    if (mip >= t.desc().mips || layer >= t.desc().layers)
+        throw rhi::Error("GL backend: read_texture: texture '" + t.name() + "' has no mip " + std::to_string(mip) +
+                         " / layer " + std::to_string(layer));
+    barrier_if_needed();
+    std::vector<std::byte> out(t.image_size(mip));
+    const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
+    const GlFormat& f = t.format();
+    // Rows come back as stored, row 0 first: the same rows as the Vulkan image (parity rule 1).
+    if (f.compressed)
+        gl_.GetCompressedTextureSubImage(t.id(), static_cast<GLint>(mip), 0, 0, static_cast<GLint>(layer), w, h, 1,
+                                         static_cast<GLsizei>(out.size()), out.data());
+    else
+        gl_.GetTextureSubImage(t.id(), static_cast<GLint>(mip), 0, 0, static_cast<GLint>(layer), w, h, 1, f.format, f.type,
+                               static_cast<GLsizei>(out.size()), out.data());
+    check_errors("read_texture (glGetTextureSubImage)");
+    return out;
+}
+
+std::vector<std::byte> GlDevice::read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    const auto& b = static_cast<const GlBuffer&>(buffer);
+    if (size == 0) size = b.desc().size > offset ? b.desc().size - offset : 0;
+    if (offset + size > b.desc().size)
+        throw rhi::Error("GL backend: read_buffer [" + std::to_string(offset) + ", +" + std::to_string(size) +
+                         ") is outside buffer '" + b.name() + "'");
+    barrier_if_needed();
+    std::vector<std::byte> out(size);
+    if (size) gl_.GetNamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(size), out.data());
+    check_errors("read_buffer (glGetNamedBufferSubData)");
+    return out;
+}
+
+// ---- submission -------------------------------------------------------------------------------
+std::unique_ptr<rhi::CommandList> GlDevice::begin_commands() { return std::make_unique<GlCommandList>(*this); }
+
+void GlDevice::submit(rhi::CommandList& commands) {
+    clear_timers();
+    static_cast<GlCommandList&>(commands).execute();
+    if (last_submit_) gl_.DeleteSync(last_submit_);
+    last_submit_ = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    gl_.Flush();
+    check_errors("submit");
+}
+
+void GlDevice::wait_idle() {
+    gl_.Finish();
+    if (last_submit_) {
+        gl_.DeleteSync(last_submit_);
+        last_submit_ = nullptr;
+    }
+}
+
+void GlDevice::clear_timers() {
+    for (PendingTimer& t : timers_)
+        if (t.queries[0]) gl_.DeleteQueries(2, t.queries);
+    timers_.clear();
+}
+
+std::vector<rhi::TimerResult> GlDevice::timer_results() {
+    std::vector<rhi::TimerResult> out;
+    for (const PendingTimer& t : timers_) {
+        rhi::TimerResult r{.name = t.name};
+        if (t.queries[0]) {
+            GLuint64 a = 0, b = 0;
+            gl_.GetQueryObjectui64v(t.queries[0], GL_QUERY_RESULT, &a);
+            gl_.GetQueryObjectui64v(t.queries[1], GL_QUERY_RESULT, &b);
+            r.ms = static_cast<double>(b - a) * 1e-6;
+            r.source = rhi::TimerSource::GpuTimestamp;
+        } else {
+            r.ms = std::chrono::duration<double, std::milli>(t.end - t.start).count();
+            r.source = rhi::TimerSource::WallClockFinish;
+        }
+        out.push_back(std::move(r));
+    }
+    check_errors("timer_results");
+    return out;
+}
+
+// ---- entry point ------------------------------------------------------------------------------
+std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) { return std::make_unique<GlDevice>(desc); }
+
+}  // namespace hm::gl

@@ -1,0 +1,160 @@
+// GlDevice: owns the context, the loaded entry points, the FBO cache, the push-constant ring
+// and the message list. Everything runs on the thread that created the device (GL contexts
+// are current on one thread).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "gl_api.h"
+#include "gl_context.h"
+#include "hm/rhi/device.h"
+
+namespace hm::gl {
+
+class GlTexture;
+
+struct GlLimits {
+    GLint ubo_offset_alignment = 256;
+    GLint ssbo_offset_alignment = 256;
+    GLint max_ubo_bindings = 0;
+    GLint max_ssbo_bindings = 0;
+    GLint max_texture_units = 0;  // combined, all stages
+    GLint max_image_units = 0;
+    GLint max_color_attachments = 0;
+    float max_anisotropy = 0.0f;  // 0: no anisotropic filtering extension
+    bool draw_parameters = false; // ARB_shader_draw_parameters
+};
+
+// One attachment of a framebuffer-cache key.
+struct FramebufferAttachment {
+    const GlTexture* texture = nullptr;
+    uint32_t mip = 0;
+    uint32_t layer = 0;
+};
+
+// Push constants live in a persistently mapped ring of UBO slices: writing a fresh slice per
+// change needs no GL call (glNamedBufferSubData on a buffer a queued draw reads would make
+// llvmpipe flush and wait per draw). Reuse after a wrap waits on a fence for the draws that
+// read the old slices.
+class PushConstantRing {
+public:
+    PushConstantRing(const GlApi& gl, GLint alignment);
+    ~PushConstantRing();
+    PushConstantRing(const PushConstantRing&) = delete;
+    PushConstantRing& operator=(const PushConstantRing&) = delete;
+    // Copies `data` into a fresh slice; returns its offset.
+    GLintptr push(const void* data, size_t size);
+    GLuint buffer() const { return buffer_; }
+    GLsizeiptr slice_size() const { return slice_; }
+
+private:
+    const GlApi& gl_;
+    GLuint buffer_ = 0;
+    std::byte* mapped_ = nullptr;
+    GLsizeiptr slice_ = 0;
+    GLsizeiptr capacity_ = 0;
+    GLsizeiptr next_ = 0;
+};
+
+class GlDevice final : public rhi::Device {
+public:
+    explicit GlDevice(const rhi::DeviceDesc& desc);
+    ~GlDevice() override;
+
+    const rhi::DeviceInfo& info() const override { return info_; }
+    std::unique_ptr<rhi::Buffer> create_buffer(const rhi::BufferDesc& desc) override;
+    std::unique_ptr<rhi::Texture> create_texture(const rhi::TextureDesc& desc) override;
+    std::unique_ptr<rhi::Sampler> create_sampler(const rhi::SamplerDesc& desc) override;
+    std::unique_ptr<rhi::Shader> create_shader(const rhi::ShaderDesc& desc) override;
+    std::unique_ptr<rhi::BindGroupLayout> create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
+    std::unique_ptr<rhi::BindGroup> create_bind_group(const rhi::BindGroupDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
+    std::unique_ptr<rhi::Swapchain> create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
+
+    void write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
+    void write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
+    std::vector<std::byte> read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    std::vector<std::byte> read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
+
+    std::unique_ptr<rhi::CommandList> begin_commands() override;
+    void submit(rhi::CommandList& commands) override;
+    void wait_idle() override;
+    std::vector<rhi::TimerResult> timer_results() override;
+    std::vector<rhi::Message> take_messages() override;
+    uint64_t live_objects() const override { return live_.load(); }
+
+    // ---- for the backend's own objects ----
+    const GlApi& gl() const { return gl_; }
+    const GlLimits& limits() const { return limits_; }
+    bool validation() const { return validation_; }
+    const rhi::DeviceDesc& desc() const { return desc_; }
+    void object_created() { ++live_; }
+    void object_destroyed() { --live_; }
+
+    // Drains glGetError into messages naming `what` (validation only).
+    void check_errors(const char* what) {
+        if (validation_) check_errors_slow(what);
+    }
+    void report(rhi::MessageSeverity severity, std::string text);
+    // Gives the object a KHR_debug label (RenderDoc / apitrace show it).
+    void label(GLenum identifier, GLuint name, const std::string& text);
+
+    GLuint framebuffer(const std::vector<FramebufferAttachment>& colors, const FramebufferAttachment* depth);
+    // Drops cached FBOs that reference `texture` (its GL name may be reused).
+    void forget_texture(const GlTexture& texture);
+
+    PushConstantRing& push_ring() { return *push_ring_; }
+
+    // Incoherent shader writes (SSBO / image stores) since the last glMemoryBarrier.
+    void note_storage_writes() { storage_writes_pending_ = true; }
+    // glMemoryBarrier(ALL) if a shader may have written storage since the last one. llvmpipe
+    // implements the barrier as a full finish, so it is skipped when nothing needs it.
+    void barrier_if_needed();
+
+    // Timers of the submission being executed.
+    struct PendingTimer {
+        std::string name;
+        GLuint queries[2] = {0, 0};  // GPU path
+        std::chrono::steady_clock::time_point start{}, end{};  // wall-clock path
+    };
+    std::vector<PendingTimer>& pending_timers() { return timers_; }
+
+private:
+    void check_errors_slow(const char* what);
+    void init_state();
+    void query_info();
+    void clear_timers();
+    static void debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
+                               const GLchar* message, const void* user);
+
+    rhi::DeviceDesc desc_;
+    std::unique_ptr<Context> context_;
+    GlApi gl_;
+    GlLimits limits_;
+    rhi::DeviceInfo info_;
+    bool validation_ = false;
+    std::atomic<uint64_t> live_{0};
+
+    std::mutex messages_mutex_;
+    std::vector<rhi::Message> messages_;
+
+    struct CachedFramebuffer {
+        GLuint fbo = 0;
+        std::vector<const GlTexture*> textures;
+    };
+    std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
+
+    std::unique_ptr<PushConstantRing> push_ring_;
+    bool storage_writes_pending_ = false;
+    std::vector<PendingTimer> timers_;
+    GLsync last_submit_ = nullptr;
+};
+
+}  // namespace hm::gl

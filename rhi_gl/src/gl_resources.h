@@ -1,0 +1,158 @@
+// The GL objects behind each RHI object. Each owns its GL name(s) and frees them in its
+// destructor; GL itself defers the free until queued commands that use the object are done,
+// which is the RHI's lifetime rule, so no deferred-deletion queue is needed.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <vector>
+
+#include "gl_api.h"
+#include "gl_formats.h"
+#include "gl_translate.h"
+#include "hm/rhi/device.h"
+
+namespace hm::gl {
+
+class GlDevice;
+
+// Keeps Device::live_objects() exact: one per live RHI object, as a member so every
+// constructor path (including a throwing one after it) counts correctly.
+class LiveToken {
+public:
+    explicit LiveToken(GlDevice& device);
+    ~LiveToken();
+    LiveToken(const LiveToken&) = delete;
+    LiveToken& operator=(const LiveToken&) = delete;
+
+private:
+    GlDevice& device_;
+};
+
+class GlBuffer final : public rhi::Buffer {
+public:
+    GlBuffer(GlDevice& device, const rhi::BufferDesc& desc);
+    ~GlBuffer() override;
+    GLuint id() const { return id_; }
+    // Persistent coherent mapping of Upload buffers (null otherwise).
+    std::byte* mapped() const { return mapped_; }
+
+private:
+    GlDevice& device_;
+    LiveToken live_;
+    GLuint id_ = 0;
+    std::byte* mapped_ = nullptr;
+};
+
+class GlTexture final : public rhi::Texture {
+public:
+    GlTexture(GlDevice& device, const rhi::TextureDesc& desc);
+    ~GlTexture() override;
+    GLuint id() const { return id_; }
+    GLenum target() const { return target_; }
+    const GlFormat& format() const { return format_; }
+    // Byte size of one (mip, layer) image, tightly packed.
+    size_t image_size(uint32_t mip) const;
+
+private:
+    GlDevice& device_;
+    LiveToken live_;
+    GLuint id_ = 0;
+    GLenum target_ = 0;
+    GlFormat format_;
+};
+
+class GlSampler final : public rhi::Sampler {
+public:
+    GlSampler(GlDevice& device, const rhi::SamplerDesc& desc);
+    ~GlSampler() override;
+    GLuint id() const { return id_; }
+
+private:
+    GlDevice& device_;
+    LiveToken live_;
+    GLuint id_ = 0;
+};
+
+// SPIR-V is kept as is: the GLSL depends on the pipeline layout (slot flattening), so it is
+// generated when a pipeline is created.
+class GlShader final : public rhi::Shader {
+public:
+    GlShader(GlDevice& device, const rhi::ShaderDesc& desc);
+
+private:
+    LiveToken live_;
+};
+
+class GlBindGroupLayout final : public rhi::BindGroupLayout {
+public:
+    GlBindGroupLayout(GlDevice& device, const rhi::BindGroupLayoutDesc& desc);
+    // Entries in binding order: the order slots are assigned in (gl_translate.h).
+    const std::vector<rhi::BindingLayoutEntry>& sorted() const { return sorted_; }
+
+private:
+    LiveToken live_;
+    std::vector<rhi::BindingLayoutEntry> sorted_;
+};
+
+// True when two group layouts declare the same bindings (what Vulkan calls compatible).
+bool layouts_compatible(const rhi::BindGroupLayout& a, const rhi::BindGroupLayout& b);
+
+class GlBindGroup final : public rhi::BindGroup {
+public:
+    // One resolved entry per layout entry, in the layout's binding order.
+    struct Resolved {
+        rhi::BindingType type = rhi::BindingType::UniformBuffer;
+        GLuint buffer = 0;
+        GLintptr offset = 0;
+        GLsizeiptr size = 0;
+        GLuint texture = 0;
+        GLuint sampler = 0;
+        GLint mip = 0;
+        GLboolean layered = GL_FALSE;
+        GLenum image_format = 0;
+    };
+    GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc);
+    const std::vector<Resolved>& resolved() const { return resolved_; }
+    bool has_storage() const { return has_storage_; }
+
+private:
+    LiveToken live_;
+    std::vector<Resolved> resolved_;
+    bool has_storage_ = false;
+};
+
+class GlPipeline final : public rhi::Pipeline {
+public:
+    GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc);
+    GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc);
+    ~GlPipeline() override;
+
+    GLuint program() const { return program_; }
+    GLuint vao() const { return vao_; }
+    const SlotTable& slots() const { return slots_; }
+    // GL slot of each entry of set `set`, in the set layout's binding order.
+    const std::vector<uint32_t>& set_slots(uint32_t set) const { return set_slots_[set]; }
+    const rhi::GraphicsPipelineDesc& graphics() const { return graphics_; }
+    GLenum topology() const { return topology_; }
+    // >= 0 when the driver lacks ARB_shader_draw_parameters and SPIRV-Cross fell back to a
+    // plain uniform for the base instance, which must then be set per draw.
+    GLint base_instance_location() const { return base_instance_location_; }
+    bool writes_storage() const { return writes_storage_; }
+
+private:
+    void build_slots(GlDevice& device);
+
+    GlDevice& device_;
+    LiveToken live_;
+    GLuint program_ = 0;
+    GLuint vao_ = 0;
+    SlotTable slots_;
+    std::array<std::vector<uint32_t>, rhi::kMaxBindGroups> set_slots_;
+    rhi::GraphicsPipelineDesc graphics_;
+    GLenum topology_ = GL_TRIANGLES;
+    GLint base_instance_location_ = -1;
+    bool writes_storage_ = false;
+};
+
+}  // namespace hm::gl

@@ -1,0 +1,761 @@
+// Instance, physical/logical device, submission, deferred destruction, uploads and readbacks.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+
+#include "hm/rhi_vulkan/vulkan_device.h"
+#include "vk_internal.h"
+
+namespace hm::vk {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+// Lavapipe forwards this from its SPIR-V front end (vk_nir.c) for glslang's invariant
+// gl_Position; spirv-val accepts the module (PLATFORM.md). The only message we drop.
+constexpr const char* kLavapipeFalseWarning = "Decoration not allowed on struct members: SpvDecorationInvariant";
+constexpr const char* kTryGl = "; try --backend gl";
+
+bool has_extension(const std::vector<VkExtensionProperties>& list, const char* name) {
+    return std::any_of(list.begin(), list.end(),
+                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+std::vector<VkExtensionProperties> instance_extensions(const char* layer) {
+    uint32_t n = 0;
+    if (vkEnumerateInstanceExtensionProperties(layer, &n, nullptr) != VK_SUCCESS) return {};
+    std::vector<VkExtensionProperties> out(n);
+    vkEnumerateInstanceExtensionProperties(layer, &n, out.data());
+    out.resize(n);
+    return out;
+}
+
+std::string version_string(uint32_t v) {
+    return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+           std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+}  // namespace
+
+VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                  VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                  void* user) {
+    auto* device = static_cast<VulkanDevice*>(user);
+    std::string text = data && data->pMessage ? data->pMessage : "(no message)";
+    if (text.find(kLavapipeFalseWarning) != std::string::npos) return VK_FALSE;
+    auto sev = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? rhi::MessageSeverity::Error
+                                                                          : rhi::MessageSeverity::Warning;
+    device->add_message(sev, "Vulkan: " + text);
+    return VK_FALSE;
+}
+
+VulkanDevice::VulkanDevice(const rhi::DeviceDesc& desc) {
+    info_.backend = rhi::Backend::Vulkan;
+    info_.context = desc.window ? "window" : "headless";
+    try {
+        create_instance(desc);
+        pick_physical_device(desc);
+        create_logical_device(desc);
+    } catch (...) {
+        // The destructor does not run for a throwing constructor: free what exists.
+        if (device_) vkDestroyDevice(device_, nullptr);
+        if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
+        if (messenger_) {
+            auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+                vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+            if (destroy) destroy(instance_, messenger_, nullptr);
+        }
+        if (instance_) vkDestroyInstance(instance_, nullptr);
+        throw;
+    }
+}
+
+void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
+    uint32_t loader_version = 0;
+    if (vkEnumerateInstanceVersion(&loader_version) != VK_SUCCESS || loader_version < VK_API_VERSION_1_3) {
+        fail("Vulkan: the Vulkan loader supports only " + version_string(loader_version) +
+             ", Vulkan 1.3 is required" + kTryGl);
+    }
+
+    std::vector<const char*> layers;
+    std::vector<const char*> extensions;
+    const auto available = instance_extensions(nullptr);
+    bool validation_features = false;
+    if (desc.validation) {
+        uint32_t n = 0;
+        vkEnumerateInstanceLayerProperties(&n, nullptr);
+        std::vector<VkLayerProperties> props(n);
+        vkEnumerateInstanceLayerProperties(&n, props.data());
+        bool found = std::any_of(props.begin(), props.end(), [](const VkLayerProperties& p) {
+            return std::strcmp(p.layerName, kValidationLayer) == 0;
+        });
+        if (!found) {
+            fail("Vulkan: validation was requested but VK_LAYER_KHRONOS_validation is not installed "
+                 "(apt-get install vulkan-validationlayers), or run without validation");
+        }
+        layers.push_back(kValidationLayer);
+        if (has_extension(instance_extensions(kValidationLayer), VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME)) {
+            extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+            validation_features = true;
+        }
+    }
+    // debug_utils gives labels and object names for tools even without validation.
+    caps_.debug_utils = has_extension(available, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) ||
+                        (desc.validation && has_extension(instance_extensions(kValidationLayer),
+                                                          VK_EXT_DEBUG_UTILS_EXTENSION_NAME));
+    if (caps_.debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (desc.window) {
+        extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
+        for (const auto& e : desc.window->vulkan_instance_extensions) {
+            if (std::none_of(extensions.begin(), extensions.end(),
+                             [&](const char* x) { return e == x; })) {
+                extensions.push_back(e.c_str());
+            }
+        }
+    }
+
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "himalaya";
+    app.pEngineName = "himalaya";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    VkDebugUtilsMessengerCreateInfoEXT messenger_info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messenger_info.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                 VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger_info.pfnUserCallback = debug_callback;
+    messenger_info.pUserData = this;
+
+    VkValidationFeatureEnableEXT sync_validation = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+    VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = &sync_validation;
+
+    VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    ci.pApplicationInfo = &app;
+    ci.enabledLayerCount = uint32_t(layers.size());
+    ci.ppEnabledLayerNames = layers.data();
+    ci.enabledExtensionCount = uint32_t(extensions.size());
+    ci.ppEnabledExtensionNames = extensions.data();
+    // Chained so that messages during vkCreateInstance/vkDestroyInstance are caught too.
+    const void* chain = nullptr;
+    if (caps_.debug_utils && desc.validation) {
+        messenger_info.pNext = chain;
+        chain = &messenger_info;
+    }
+    if (validation_features) {
+        features.pNext = chain;
+        chain = &features;
+    }
+    ci.pNext = chain;
+    VkResult r = vkCreateInstance(&ci, nullptr, &instance_);
+    if (r != VK_SUCCESS) {
+        fail(std::string("Vulkan: vkCreateInstance failed: ") + result_string(r) +
+             " (no Vulkan 1.3 driver installed, or a window extension is missing)" + kTryGl);
+    }
+
+    if (caps_.debug_utils) {
+        if (desc.validation) {
+            auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+                vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+            messenger_info.pNext = nullptr;
+            if (create) check(create(instance_, &messenger_info, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT", "device");
+        }
+        cmd_begin_label = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
+            vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+        cmd_end_label = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
+            vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+        set_object_name_fn_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
+            vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+    }
+
+    if (desc.window) {
+        if (!desc.window->create_vulkan_surface) fail("Vulkan: WindowSystem::create_vulkan_surface is not set");
+        surface_ = reinterpret_cast<VkSurfaceKHR>(desc.window->create_vulkan_surface(instance_));
+        if (!surface_) fail("Vulkan: the window system could not create a VkSurfaceKHR" + std::string(kTryGl));
+    }
+}
+
+void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
+    uint32_t n = 0;
+    vkEnumeratePhysicalDevices(instance_, &n, nullptr);
+    std::vector<VkPhysicalDevice> all(n);
+    vkEnumeratePhysicalDevices(instance_, &n, all.data());
+    all.resize(n);
+
+    struct Candidate {
+        VkPhysicalDevice device;
+        VkPhysicalDeviceProperties props;
+        uint32_t family;
+    };
+    std::vector<Candidate> usable;
+    std::string rejected;
+    for (VkPhysicalDevice pd : all) {
+        VkPhysicalDeviceProperties props;
+        vkGetPhysicalDeviceProperties(pd, &props);
+        if (props.apiVersion < VK_API_VERSION_1_3) {
+            rejected += std::string(" ") + props.deviceName + " (Vulkan " + version_string(props.apiVersion) + ")";
+            continue;
+        }
+        uint32_t qn = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, nullptr);
+        std::vector<VkQueueFamilyProperties> families(qn);
+        vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, families.data());
+        std::optional<uint32_t> family;
+        for (uint32_t i = 0; i < qn && !family; ++i) {
+            const VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+            if ((families[i].queueFlags & need) != need) continue;
+            if (surface_) {
+                VkBool32 present = VK_FALSE;
+                vkGetPhysicalDeviceSurfaceSupportKHR(pd, i, surface_, &present);
+                if (!present) continue;
+            }
+            family = i;
+        }
+        if (!family) {
+            rejected += std::string(" ") + props.deviceName + " (no graphics+compute" +
+                        (surface_ ? "+present" : "") + " queue)";
+            continue;
+        }
+        usable.push_back({pd, props, *family});
+    }
+    if (usable.empty()) {
+        fail("Vulkan: no Vulkan 1.3 device found" + (rejected.empty() ? std::string() : "; rejected:" + rejected) +
+             kTryGl);
+    }
+
+    const Candidate* pick = nullptr;
+    if (!desc.adapter.empty()) {
+        for (const auto& c : usable) {
+            if (std::string(c.props.deviceName).find(desc.adapter) != std::string::npos) {
+                pick = &c;
+                break;
+            }
+        }
+        if (!pick) {
+            std::string names;
+            for (const auto& c : usable) names += std::string(" '") + c.props.deviceName + "'";
+            fail("Vulkan: no device name contains '" + desc.adapter + "'; available:" + names);
+        }
+    }
+    if (!pick) {
+        for (const auto& c : usable) {
+            if (c.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU) {
+                pick = &c;
+                break;
+            }
+        }
+    }
+    if (!pick) pick = &usable.front();
+    physical_ = pick->device;
+    queue_family_ = pick->family;
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
+
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &driver;
+    vkGetPhysicalDeviceProperties2(physical_, &props2);
+    const auto& props = props2.properties;
+    info_.api_version = "Vulkan " + version_string(props.apiVersion);
+    info_.device_name = props.deviceName;
+    info_.driver = std::string(driver.driverName) + " " + driver.driverInfo;
+    info_.software = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    info_.max_texture_units = props.limits.maxPerStageDescriptorSamplers;
+    info_.max_texture_size = props.limits.maxImageDimension2D;
+    caps_.timestamp_period_ns = props.limits.timestampPeriod;
+    caps_.max_anisotropy = props.limits.maxSamplerAnisotropy;
+
+    uint32_t qn = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &qn, nullptr);
+    std::vector<VkQueueFamilyProperties> families(qn);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &qn, families.data());
+    caps_.timestamp_valid_bits = families[queue_family_].timestampValidBits;
+}
+
+void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
+    VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+    VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    f2.pNext = &f13;
+    f13.pNext = &f12;
+    f12.pNext = &f11;
+    vkGetPhysicalDeviceFeatures2(physical_, &f2);
+    if (!f13.dynamicRendering || !f13.synchronization2) {
+        fail("Vulkan: '" + info_.device_name + "' lacks dynamicRendering or synchronization2" + kTryGl);
+    }
+    info_.bc_compression = f2.features.textureCompressionBC;
+    info_.bindless = f12.descriptorIndexing && f12.runtimeDescriptorArray;
+    caps_.depth_clamp = f2.features.depthClamp;
+    caps_.anisotropy = f2.features.samplerAnisotropy;
+
+    // Enable only what the renderer uses, and only where present (all optional except the 1.3 pair).
+    const VkPhysicalDeviceFeatures& have = f2.features;
+    VkPhysicalDeviceFeatures want{};
+    want.depthClamp = have.depthClamp;
+    want.samplerAnisotropy = have.samplerAnisotropy;
+    want.textureCompressionBC = have.textureCompressionBC;
+    want.independentBlend = have.independentBlend;
+    want.imageCubeArray = have.imageCubeArray;
+    want.fragmentStoresAndAtomics = have.fragmentStoresAndAtomics;
+    want.vertexPipelineStoresAndAtomics = have.vertexPipelineStoresAndAtomics;
+    want.shaderStorageImageWriteWithoutFormat = have.shaderStorageImageWriteWithoutFormat;
+    want.shaderClipDistance = have.shaderClipDistance;
+    want.depthBiasClamp = have.depthBiasClamp;
+    want.fillModeNonSolid = have.fillModeNonSolid;
+
+    VkPhysicalDeviceVulkan13Features e13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    e13.dynamicRendering = VK_TRUE;
+    e13.synchronization2 = VK_TRUE;
+    // Relaxed vertex->fragment interface matching: a depth-only fragment stage may ignore
+    // outputs of a shared vertex shader without a performance warning.
+    e13.maintenance4 = f13.maintenance4;
+    VkPhysicalDeviceVulkan11Features e11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+    e11.shaderDrawParameters = f11.shaderDrawParameters;  // gl_BaseInstance / gl_DrawID
+    e13.pNext = &e11;
+    VkPhysicalDeviceFeatures2 enable{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    enable.features = want;
+    enable.pNext = &e13;
+
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    qci.queueFamilyIndex = queue_family_;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+
+    std::vector<const char*> extensions;
+    if (desc.window) extensions.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+
+    VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    ci.pNext = &enable;
+    ci.queueCreateInfoCount = 1;
+    ci.pQueueCreateInfos = &qci;
+    ci.enabledExtensionCount = uint32_t(extensions.size());
+    ci.ppEnabledExtensionNames = extensions.data();
+    VkResult r = vkCreateDevice(physical_, &ci, nullptr, &device_);
+    if (r != VK_SUCCESS) {
+        fail(std::string("Vulkan: vkCreateDevice failed for '") + info_.device_name + "': " + result_string(r) + kTryGl);
+    }
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+    pci.queueFamilyIndex = queue_family_;
+    check(vkCreateCommandPool(device_, &pci, nullptr, &command_pool_), "vkCreateCommandPool", "device");
+
+    VkDescriptorSetLayoutCreateInfo empty{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    check(vkCreateDescriptorSetLayout(device_, &empty, nullptr, &empty_set_layout_), "vkCreateDescriptorSetLayout",
+          "empty set layout");
+}
+
+VulkanDevice::~VulkanDevice() {
+    if (device_) {
+        vkDeviceWaitIdle(device_);
+        retire(true);
+        completed_serial_ = next_serial_;
+        run_deferred();
+        if (live_ != 0) {
+            // Their destructors will call back into a dead device: a caller bug worth a loud note.
+            std::fprintf(stderr, "hm::vk: device destroyed with %llu RHI objects still alive\n",
+                         static_cast<unsigned long long>(live_));
+        }
+        for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(device_, p, nullptr);
+        vkDestroyDescriptorSetLayout(device_, empty_set_layout_, nullptr);
+        vkDestroyCommandPool(device_, command_pool_, nullptr);
+        vkDestroyDevice(device_, nullptr);
+    }
+    if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
+    if (messenger_) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        if (destroy) destroy(instance_, messenger_, nullptr);
+    }
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+// ---- objects -----------------------------------------------------------------------------------
+
+std::unique_ptr<rhi::Buffer> VulkanDevice::create_buffer(const rhi::BufferDesc& desc) {
+    return std::make_unique<VulkanBuffer>(*this, desc);
+}
+std::unique_ptr<rhi::Texture> VulkanDevice::create_texture(const rhi::TextureDesc& desc) {
+    return std::make_unique<VulkanTexture>(*this, desc);
+}
+std::unique_ptr<rhi::Sampler> VulkanDevice::create_sampler(const rhi::SamplerDesc& desc) {
+    return std::make_unique<VulkanSampler>(*this, desc);
+}
+std::unique_ptr<rhi::Shader> VulkanDevice::create_shader(const rhi::ShaderDesc& desc) {
+    return std::make_unique<VulkanShader>(*this, desc);
+}
+std::unique_ptr<rhi::BindGroupLayout> VulkanDevice::create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
+    return std::make_unique<VulkanBindGroupLayout>(*this, desc);
+}
+std::unique_ptr<rhi::BindGroup> VulkanDevice::create_bind_group(const rhi::BindGroupDesc& desc) {
+    return std::make_unique<VulkanBindGroup>(*this, desc);
+}
+std::unique_ptr<rhi::Pipeline> VulkanDevice::create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
+    return std::make_unique<VulkanPipeline>(*this, desc);
+}
+std::unique_ptr<rhi::Pipeline> VulkanDevice::create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
+    return std::make_unique<VulkanPipeline>(*this, desc);
+}
+std::unique_ptr<rhi::Swapchain> VulkanDevice::create_swapchain(uint32_t width, uint32_t height, bool vsync) {
+    if (!surface_) {
+        fail("Vulkan: create_swapchain on a headless device; set DeviceDesc::window to render to a window");
+    }
+    return make_swapchain(*this, width, height, vsync);
+}
+
+uint32_t VulkanDevice::memory_type(uint32_t type_bits, rhi::Memory memory, const std::string& object) const {
+    VkMemoryPropertyFlags need = 0, prefer = 0;
+    switch (memory) {
+        case rhi::Memory::GpuOnly: prefer = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT; break;
+        case rhi::Memory::Upload:
+            need = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+            break;
+        case rhi::Memory::Readback:
+            need = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+            prefer = VK_MEMORY_PROPERTY_HOST_CACHED_BIT;  // CPU reads of uncached memory are slow
+            break;
+    }
+    std::optional<uint32_t> fallback;
+    for (uint32_t i = 0; i < memory_props_.memoryTypeCount; ++i) {
+        if (!(type_bits & (1u << i))) continue;
+        VkMemoryPropertyFlags f = memory_props_.memoryTypes[i].propertyFlags;
+        if ((f & need) != need) continue;
+        if ((f & prefer) == prefer) return i;
+        if (!fallback) fallback = i;
+    }
+    if (!fallback) fail("Vulkan: no suitable memory type for '" + object + "'");
+    return *fallback;
+}
+
+void VulkanDevice::set_object_name(VkObjectType type, uint64_t handle, const std::string& name) const {
+    if (!set_object_name_fn_ || name.empty()) return;
+    VkDebugUtilsObjectNameInfoEXT ni{VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+    ni.objectType = type;
+    ni.objectHandle = handle;
+    ni.pObjectName = name.c_str();
+    set_object_name_fn_(device_, &ni);
+}
+
+VkDescriptorSet VulkanDevice::allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool,
+                                                      const std::string& name) {
+    auto try_alloc = [&](VkDescriptorPool p, VkDescriptorSet& set) {
+        VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        ai.descriptorPool = p;
+        ai.descriptorSetCount = 1;
+        ai.pSetLayouts = &layout;
+        return vkAllocateDescriptorSets(device_, &ai, &set);
+    };
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    // Newest pool first: older ones are usually full.
+    for (auto it = descriptor_pools_.rbegin(); it != descriptor_pools_.rend(); ++it) {
+        VkResult r = try_alloc(*it, set);
+        if (r == VK_SUCCESS) {
+            pool = *it;
+            return set;
+        }
+        if (r != VK_ERROR_OUT_OF_POOL_MEMORY && r != VK_ERROR_FRAGMENTED_POOL) {
+            check(r, "vkAllocateDescriptorSets", name);
+        }
+        if (std::distance(descriptor_pools_.rbegin(), it) >= 1) break;  // don't scan every old pool
+    }
+    const VkDescriptorPoolSize sizes[] = {
+        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1024},
+        {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1024},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 2048},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 512},
+    };
+    VkDescriptorPoolCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    ci.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+    ci.maxSets = 512;
+    ci.poolSizeCount = uint32_t(std::size(sizes));
+    ci.pPoolSizes = sizes;
+    VkDescriptorPool p = VK_NULL_HANDLE;
+    check(vkCreateDescriptorPool(device_, &ci, nullptr, &p), "vkCreateDescriptorPool", name);
+    descriptor_pools_.push_back(p);
+    check(try_alloc(p, set), "vkAllocateDescriptorSets", name);
+    pool = p;
+    return set;
+}
+
+// ---- submission and lifetime -------------------------------------------------------------------
+
+VkCommandBuffer VulkanDevice::allocate_command_buffer() {
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = command_pool_;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers", "command list");
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer", "command list");
+    return cmd;
+}
+
+uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal,
+                                        bool user) {
+    check(vkEndCommandBuffer(rec->cmd), "vkEndCommandBuffer", "command list");
+    VkFence fence = VK_NULL_HANDLE;
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    check(vkCreateFence(device_, &fci, nullptr, &fence), "vkCreateFence", "submission");
+
+    VkCommandBufferSubmitInfo cbi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+    cbi.commandBuffer = rec->cmd;
+    VkSemaphoreSubmitInfo wi{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    wi.semaphore = wait;
+    wi.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    VkSemaphoreSubmitInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO};
+    si.semaphore = signal;
+    si.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+    submit.commandBufferInfoCount = 1;
+    submit.pCommandBufferInfos = &cbi;
+    submit.waitSemaphoreInfoCount = wait ? 1 : 0;
+    submit.pWaitSemaphoreInfos = &wi;
+    submit.signalSemaphoreInfoCount = signal ? 1 : 0;
+    submit.pSignalSemaphoreInfos = &si;
+    VkResult r = vkQueueSubmit2(queue_, 1, &submit, fence);
+    if (r != VK_SUCCESS) {
+        vkDestroyFence(device_, fence, nullptr);
+        check(r, "vkQueueSubmit2", "command list");
+    }
+    const uint64_t serial = next_serial_++;
+    if (user) last_user_serial_ = serial;
+    in_flight_.push_back({serial, fence, std::move(rec), user});
+    retire(false);
+    return serial;
+}
+
+void VulkanDevice::submit(rhi::CommandList& commands) {
+    auto* list = dynamic_cast<VulkanCommandList*>(&commands);
+    if (!list) fail("Vulkan: submit() was given a command list from another backend");
+    submit_recording(list->finish(), take_pending_acquire(), VK_NULL_HANDLE, true);
+}
+
+void VulkanDevice::retire_one(InFlight& f) {
+    if (f.user && f.serial == last_user_serial_) {
+        timer_results_.clear();
+        const auto& names = f.rec->timer_names;
+        if (!names.empty()) {
+            std::vector<uint64_t> ticks(names.size() * 2);
+            check(vkGetQueryPoolResults(device_, f.rec->queries, 0, uint32_t(ticks.size()),
+                                        ticks.size() * sizeof(uint64_t), ticks.data(), sizeof(uint64_t),
+                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+                  "vkGetQueryPoolResults", "timers");
+            const uint64_t mask =
+                caps_.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << caps_.timestamp_valid_bits) - 1);
+            for (size_t i = 0; i < names.size(); ++i) {
+                const uint64_t delta = (ticks[2 * i + 1] - ticks[2 * i]) & mask;
+                timer_results_.push_back(
+                    {names[i], double(delta) * caps_.timestamp_period_ns * 1e-6, rhi::TimerSource::GpuTimestamp});
+            }
+        }
+    }
+    vkFreeCommandBuffers(device_, command_pool_, 1, &f.rec->cmd);
+    if (f.rec->queries) vkDestroyQueryPool(device_, f.rec->queries, nullptr);
+    vkDestroyFence(device_, f.fence, nullptr);
+    completed_serial_ = std::max(completed_serial_, f.serial);
+}
+
+void VulkanDevice::discard_recording(std::unique_ptr<Recording> rec) {
+    if (!rec) return;
+    if (rec->cmd) vkFreeCommandBuffers(device_, command_pool_, 1, &rec->cmd);
+    if (rec->queries) vkDestroyQueryPool(device_, rec->queries, nullptr);
+}
+
+void VulkanDevice::retire(bool block) {
+    while (!in_flight_.empty()) {
+        InFlight& f = in_flight_.front();
+        if (block) {
+            check(vkWaitForFences(device_, 1, &f.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
+        } else if (vkGetFenceStatus(device_, f.fence) != VK_SUCCESS) {
+            break;
+        }
+        retire_one(f);
+        in_flight_.pop_front();
+    }
+    run_deferred();
+}
+
+void VulkanDevice::wait_serial(uint64_t serial) {
+    while (completed_serial_ < serial && !in_flight_.empty()) {
+        InFlight& f = in_flight_.front();
+        check(vkWaitForFences(device_, 1, &f.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
+        retire_one(f);
+        in_flight_.pop_front();
+    }
+    run_deferred();
+}
+
+void VulkanDevice::defer(std::function<void()> destroy) {
+    // Everything submitted so far may still reference the object.
+    deferred_.emplace_back(next_serial_ - 1, std::move(destroy));
+}
+
+void VulkanDevice::run_deferred() {
+    while (!deferred_.empty() && deferred_.front().first <= completed_serial_) {
+        auto fn = std::move(deferred_.front().second);
+        deferred_.pop_front();
+        fn();
+    }
+}
+
+void VulkanDevice::wait_idle() {
+    check(vkDeviceWaitIdle(device_), "vkDeviceWaitIdle", "device");
+    retire(true);
+}
+
+std::vector<rhi::TimerResult> VulkanDevice::timer_results() { return timer_results_; }
+
+void VulkanDevice::add_message(rhi::MessageSeverity severity, std::string text) {
+    std::lock_guard lock(messages_mutex_);
+    messages_.push_back({severity, std::move(text)});
+}
+
+std::vector<rhi::Message> VulkanDevice::take_messages() {
+    std::lock_guard lock(messages_mutex_);
+    return std::exchange(messages_, {});
+}
+
+std::unique_ptr<rhi::CommandList> VulkanDevice::begin_commands() {
+    return std::make_unique<VulkanCommandList>(*this);
+}
+
+void VulkanDevice::immediate(const std::function<void(VkCommandBuffer)>& record) {
+    auto rec = std::make_unique<Recording>();
+    rec->cmd = allocate_command_buffer();
+    emit_barriers(rec->cmd, {});
+    record(rec->cmd);
+    emit_barriers(rec->cmd, {});
+    wait_serial(submit_recording(std::move(rec), VK_NULL_HANDLE, VK_NULL_HANDLE, false));
+}
+
+// ---- uploads and readbacks ---------------------------------------------------------------------
+
+void VulkanDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
+    auto& b = static_cast<VulkanBuffer&>(buffer);
+    if (offset + data.size() > b.desc().size) {
+        fail("Vulkan: write_buffer('" + b.name() + "'): " + std::to_string(data.size()) + " bytes at offset " +
+             std::to_string(offset) + " exceed its size " + std::to_string(b.desc().size));
+    }
+    if (data.empty()) return;
+    if (b.mapped()) {
+        std::memcpy(b.mapped() + offset, data.data(), data.size());
+        return;
+    }
+    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
+                      b.name() + " (staging)");
+    std::memcpy(staging.mapped(), data.data(), data.size());
+    immediate([&](VkCommandBuffer cmd) {
+        VkBufferCopy region{0, offset, data.size()};
+        vkCmdCopyBuffer(cmd, staging.handle(), b.handle(), 1, &region);
+    });
+}
+
+namespace {
+void check_subresource(const char* call, const rhi::Texture& t, uint32_t mip, uint32_t layer) {
+    if (mip >= t.desc().mips || layer >= t.desc().layers) {
+        fail(std::string("Vulkan: ") + call + "('" + t.name() + "'): mip " + std::to_string(mip) + " layer " +
+             std::to_string(layer) + " is out of range (texture has " + std::to_string(t.desc().mips) +
+             " mips, " + std::to_string(t.desc().layers) + " layers)");
+    }
+}
+
+VkBufferImageCopy copy_region(const VulkanTexture& t, uint32_t mip, uint32_t layer) {
+    VkBufferImageCopy region{};
+    region.imageSubresource = {t.aspect(), mip, layer, 1};
+    region.imageExtent = {t.width(mip), t.height(mip), 1};
+    return region;  // bufferRowLength 0: rows tightly packed
+}
+}  // namespace
+
+void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer,
+                                 std::span<const std::byte> data) {
+    auto& t = static_cast<VulkanTexture&>(texture);
+    check_subresource("write_texture", t, mip, layer);
+    const uint64_t expected = image_bytes(t.desc().format, t.width(mip), t.height(mip));
+    if (data.size() != expected) {
+        fail("Vulkan: write_texture('" + t.name() + "', mip " + std::to_string(mip) + "): got " +
+             std::to_string(data.size()) + " bytes, a tightly packed " + std::to_string(t.width(mip)) + "x" +
+             std::to_string(t.height(mip)) + " " + rhi::to_string(t.desc().format) + " level is " +
+             std::to_string(expected));
+    }
+    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
+                      t.name() + " (staging)");
+    std::memcpy(staging.mapped(), data.data(), data.size());
+    immediate([&](VkCommandBuffer cmd) {
+        std::vector<VkImageMemoryBarrier2> barriers;
+        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        emit_barriers(cmd, barriers);
+        VkBufferImageCopy region = copy_region(t, mip, layer);
+        vkCmdCopyBufferToImage(cmd, staging.handle(), t.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        barriers.clear();
+        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        emit_barriers(cmd, barriers);
+    });
+}
+
+std::vector<std::byte> VulkanDevice::read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    const auto& t = static_cast<const VulkanTexture&>(texture);
+    check_subresource("read_texture", t, mip, layer);
+    wait_idle();
+    const uint64_t bytes = image_bytes(t.desc().format, t.width(mip), t.height(mip));
+    RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback,
+                      t.name() + " (readback)");
+    const VkImageLayout before = t.layout(mip, layer);
+    if (before == VK_IMAGE_LAYOUT_UNDEFINED) {
+        add_message(rhi::MessageSeverity::Warning, "Vulkan: read_texture('" + t.name() + "', mip " +
+                                                       std::to_string(mip) + ", layer " + std::to_string(layer) +
+                                                       "): nothing was ever written there; contents are undefined");
+    }
+    immediate([&](VkCommandBuffer cmd) {
+        std::vector<VkImageMemoryBarrier2> barriers;
+        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+        emit_barriers(cmd, barriers);
+        VkBufferImageCopy region = copy_region(t, mip, layer);
+        vkCmdCopyImageToBuffer(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.handle(), 1, &region);
+        // Put it back so the tracked state of later recordings stays true.
+        if (before != VK_IMAGE_LAYOUT_UNDEFINED) {
+            barriers.clear();
+            add_transition(barriers, t, mip, 1, layer, 1, before);
+            emit_barriers(cmd, barriers);
+        }
+    });
+    std::vector<std::byte> out(bytes);
+    std::memcpy(out.data(), staging.mapped(), bytes);
+    return out;
+}
+
+std::vector<std::byte> VulkanDevice::read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+    const auto& b = static_cast<const VulkanBuffer&>(buffer);
+    if (size == 0) size = b.desc().size > offset ? b.desc().size - offset : 0;
+    if (offset + size > b.desc().size) {
+        fail("Vulkan: read_buffer('" + b.name() + "'): range [" + std::to_string(offset) + ", " +
+             std::to_string(offset + size) + ") exceeds its size " + std::to_string(b.desc().size));
+    }
+    wait_idle();
+    std::vector<std::byte> out(size);
+    if (size == 0) return out;
+    if (b.mapped()) {
+        std::memcpy(out.data(), b.mapped() + offset, size);
+        return out;
+    }
+    RawBuffer staging(*this, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback,
+                      b.name() + " (readback)");
+    immediate([&](VkCommandBuffer cmd) {
+        VkBufferCopy region{offset, 0, size};
+        vkCmdCopyBuffer(cmd, b.handle(), staging.handle(), 1, &region);
+    });
+    std::memcpy(out.data(), staging.mapped(), size);
+    return out;
+}
+
+std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) {
+    return std::make_unique<VulkanDevice>(desc);
+}
+
+}  // namespace hm::vk

@@ -1,0 +1,424 @@
+// Buffers, textures, samplers, shaders, bind group layouts and bind groups.
+#include <algorithm>
+
+#include "vk_internal.h"
+
+namespace hm::vk {
+
+// ---- buffers -----------------------------------------------------------------------------------
+
+RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory,
+                     const std::string& name)
+    : device_(device), size_(size) {
+    VkDevice dev = device.device();
+    VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    ci.size = std::max<uint64_t>(size, 4);  // zero-sized buffers are invalid in Vulkan
+    ci.usage = usage;
+    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    check(vkCreateBuffer(dev, &ci, nullptr, &buffer_), "vkCreateBuffer", name);
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(dev, buffer_, &req);
+    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    ai.allocationSize = req.size;
+    try {
+        ai.memoryTypeIndex = device.memory_type(req.memoryTypeBits, memory, name);
+        check(vkAllocateMemory(dev, &ai, nullptr, &memory_), "vkAllocateMemory", name);
+        check(vkBindBufferMemory(dev, buffer_, memory_, 0), "vkBindBufferMemory", name);
+        if (memory != rhi::Memory::GpuOnly) {
+            void* p = nullptr;
+            check(vkMapMemory(dev, memory_, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory", name);
+            mapped_ = static_cast<std::byte*>(p);
+        }
+    } catch (...) {
+        if (memory_) vkFreeMemory(dev, memory_, nullptr);
+        vkDestroyBuffer(dev, buffer_, nullptr);
+        throw;
+    }
+    device.set_object_name(VK_OBJECT_TYPE_BUFFER, reinterpret_cast<uint64_t>(buffer_), name);
+}
+
+RawBuffer::~RawBuffer() {
+    device_.defer([dev = device_.device(), b = buffer_, m = memory_] {
+        vkDestroyBuffer(dev, b, nullptr);
+        vkFreeMemory(dev, m, nullptr);  // unmaps implicitly
+    });
+}
+
+namespace {
+VkBufferUsageFlags buffer_usage(uint32_t u) {
+    // Transfers are always allowed: write_buffer/read_buffer stage through copies.
+    VkBufferUsageFlags out = VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    if (u & rhi::kBufferVertex) out |= VK_BUFFER_USAGE_VERTEX_BUFFER_BIT;
+    if (u & rhi::kBufferIndex) out |= VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
+    if (u & rhi::kBufferUniform) out |= VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT;
+    if (u & rhi::kBufferStorage) out |= VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    return out;
+}
+
+rhi::BufferDesc checked(const rhi::BufferDesc& d) {
+    if (d.size == 0) fail("Vulkan: create_buffer('" + d.name + "'): size is 0; give BufferDesc::size in bytes");
+    return d;
+}
+}  // namespace
+
+VulkanBuffer::VulkanBuffer(VulkanDevice& device, const rhi::BufferDesc& desc)
+    : rhi::Buffer(checked(desc)), device_(device), raw_(device, desc.size, buffer_usage(desc.usage), desc.memory, desc.name) {
+    device_.object_created();
+}
+
+VulkanBuffer::~VulkanBuffer() { device_.object_destroyed(); }
+
+// ---- textures ----------------------------------------------------------------------------------
+
+namespace {
+void validate(const rhi::TextureDesc& d) {
+    auto bad = [&](const std::string& why) { fail("Vulkan: create_texture('" + d.name + "'): " + why); };
+    if (d.format == rhi::Format::Undefined) bad("format is Undefined");
+    if (d.width == 0 || d.height == 0) bad("width and height must be at least 1");
+    if (d.mips == 0) bad("mips must be at least 1");
+    const uint32_t max_mips = 32 - uint32_t(__builtin_clz(std::max(d.width, d.height)));
+    if (d.mips > max_mips) bad(std::to_string(d.mips) + " mips requested, a " + std::to_string(d.width) + "x" +
+                               std::to_string(d.height) + " texture has at most " + std::to_string(max_mips));
+    if (d.type == rhi::TextureType::Cube && d.layers != 6) bad("a Cube texture needs layers = 6");
+    if (d.type == rhi::TextureType::Cube && d.width != d.height) bad("cube faces must be square");
+    if (d.type == rhi::TextureType::Tex2D && d.layers != 1) bad("a Tex2D texture has layers = 1; use Tex2DArray");
+    if (d.layers == 0) bad("layers must be at least 1");
+    if (rhi::is_depth(d.format) && (d.usage & rhi::kTextureStorage)) bad("depth formats cannot be storage images");
+    if (d.usage == 0) bad("usage is 0; set kTextureSampled, kTextureRenderTarget and/or kTextureStorage");
+}
+
+VkImageUsageFlags image_usage(const rhi::TextureDesc& d) {
+    VkImageUsageFlags out = VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    if (d.usage & rhi::kTextureSampled) out |= VK_IMAGE_USAGE_SAMPLED_BIT;
+    if (d.usage & rhi::kTextureStorage) out |= VK_IMAGE_USAGE_STORAGE_BIT;
+    if (d.usage & rhi::kTextureRenderTarget) {
+        out |= rhi::is_depth(d.format) ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
+                                       : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT;
+    }
+    return out;
+}
+
+VkImageViewType full_view_type(rhi::TextureType t) {
+    switch (t) {
+        case rhi::TextureType::Tex2D: return VK_IMAGE_VIEW_TYPE_2D;
+        case rhi::TextureType::Tex2DArray: return VK_IMAGE_VIEW_TYPE_2D_ARRAY;
+        case rhi::TextureType::Cube: return VK_IMAGE_VIEW_TYPE_CUBE;
+    }
+    return VK_IMAGE_VIEW_TYPE_2D;
+}
+}  // namespace
+
+VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
+    : rhi::Texture(desc), device_(device), aspect_(aspect_of(desc.format)) {
+    validate(desc);
+    VkDevice dev = device.device();
+    VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    ci.flags = desc.type == rhi::TextureType::Cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
+    ci.imageType = VK_IMAGE_TYPE_2D;
+    ci.format = to_vk(desc.format);
+    ci.extent = {desc.width, desc.height, 1};
+    ci.mipLevels = desc.mips;
+    ci.arrayLayers = desc.layers;
+    ci.samples = VK_SAMPLE_COUNT_1_BIT;
+    ci.tiling = VK_IMAGE_TILING_OPTIMAL;
+    ci.usage = image_usage(desc);
+    ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+
+    VkImageFormatProperties fp;
+    if (vkGetPhysicalDeviceImageFormatProperties(device.physical(), ci.format, ci.imageType, ci.tiling, ci.usage,
+                                                 ci.flags, &fp) != VK_SUCCESS) {
+        fail("Vulkan: create_texture('" + desc.name + "'): format " + rhi::to_string(desc.format) +
+             " does not support this usage on '" + device.info().device_name + "'" +
+             (desc.format == rhi::Format::BC5 ? " (check DeviceInfo::bc_compression)" : ""));
+    }
+    check(vkCreateImage(dev, &ci, nullptr, &image_), "vkCreateImage", desc.name);
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(dev, image_, &req);
+    VkMemoryAllocateInfo ai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    ai.allocationSize = req.size;
+    try {
+        ai.memoryTypeIndex = device.memory_type(req.memoryTypeBits, rhi::Memory::GpuOnly, desc.name);
+        check(vkAllocateMemory(dev, &ai, nullptr, &memory_), "vkAllocateMemory", desc.name);
+        check(vkBindImageMemory(dev, image_, memory_, 0), "vkBindImageMemory", desc.name);
+        layouts_.assign(size_t(desc.mips) * desc.layers, VK_IMAGE_LAYOUT_UNDEFINED);
+        sampled_view_ = view(full_view_type(desc.type), 0, desc.mips, 0, desc.layers);
+    } catch (...) {
+        for (auto& [key, v] : views_) vkDestroyImageView(dev, v, nullptr);
+        if (memory_) vkFreeMemory(dev, memory_, nullptr);
+        vkDestroyImage(dev, image_, nullptr);
+        throw;
+    }
+    device.set_object_name(VK_OBJECT_TYPE_IMAGE, reinterpret_cast<uint64_t>(image_), desc.name);
+    device_.object_created();
+}
+
+VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, VkImage borrowed)
+    : rhi::Texture(desc), device_(device), image_(borrowed), owned_(false), aspect_(aspect_of(desc.format)) {
+    layouts_.assign(size_t(desc.mips) * desc.layers, VK_IMAGE_LAYOUT_UNDEFINED);
+    sampled_view_ = view(VK_IMAGE_VIEW_TYPE_2D, 0, 1, 0, 1);
+}
+
+VulkanTexture::~VulkanTexture() {
+    std::vector<VkImageView> views;
+    for (auto& [key, v] : views_) views.push_back(v);
+    device_.defer([dev = device_.device(), views = std::move(views), image = owned_ ? image_ : VK_NULL_HANDLE,
+                   memory = memory_] {
+        for (VkImageView v : views) vkDestroyImageView(dev, v, nullptr);
+        if (image) vkDestroyImage(dev, image, nullptr);
+        if (memory) vkFreeMemory(dev, memory, nullptr);
+    });
+    if (owned_) device_.object_destroyed();
+}
+
+VkImageView VulkanTexture::view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer,
+                                uint32_t layer_count) const {
+    if (layer_count == 0) layer_count = desc_.layers - layer;
+    auto key = std::make_tuple(int(type), mip, mip_count, layer, layer_count);
+    if (auto it = views_.find(key); it != views_.end()) return it->second;
+    VkImageViewCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    ci.image = image_;
+    ci.viewType = type;
+    ci.format = to_vk(desc_.format);
+    ci.subresourceRange = {aspect_, mip, mip_count, layer, layer_count};
+    VkImageView v = VK_NULL_HANDLE;
+    check(vkCreateImageView(device_.device(), &ci, nullptr, &v), "vkCreateImageView", name());
+    views_.emplace(key, v);
+    return v;
+}
+
+bool VulkanTexture::all_in(VkImageLayout l) const {
+    return std::all_of(layouts_.begin(), layouts_.end(), [&](VkImageLayout x) { return x == l; });
+}
+
+// ---- samplers ----------------------------------------------------------------------------------
+
+namespace {
+VkSamplerAddressMode to_vk(rhi::Wrap w) {
+    switch (w) {
+        case rhi::Wrap::Repeat: return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+        case rhi::Wrap::MirroredRepeat: return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+        case rhi::Wrap::ClampToEdge: return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+        case rhi::Wrap::ClampToBorder: return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER;
+    }
+    return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+}
+VkFilter to_vk(rhi::Filter f) { return f == rhi::Filter::Nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR; }
+}  // namespace
+
+VulkanSampler::VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc)
+    : rhi::Sampler(desc), device_(device) {
+    VkSamplerCreateInfo ci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    ci.magFilter = to_vk(desc.mag_filter);
+    ci.minFilter = to_vk(desc.min_filter);
+    ci.mipmapMode = desc.mip_filter == rhi::Filter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST
+                                                            : VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    ci.addressModeU = to_vk(desc.wrap_u);
+    ci.addressModeV = to_vk(desc.wrap_v);
+    ci.addressModeW = to_vk(desc.wrap_w);
+    ci.minLod = desc.min_lod;
+    ci.maxLod = desc.max_lod;
+    if (desc.max_anisotropy > 1.0f && device.caps().anisotropy) {
+        ci.anisotropyEnable = VK_TRUE;
+        ci.maxAnisotropy = std::min(desc.max_anisotropy, device.caps().max_anisotropy);
+    }
+    if (desc.compare) {
+        ci.compareEnable = VK_TRUE;
+        ci.compareOp = vk::to_vk(*desc.compare);
+    }
+    ci.borderColor = desc.border_white ? VK_BORDER_COLOR_FLOAT_OPAQUE_WHITE : VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK;
+    check(vkCreateSampler(device.device(), &ci, nullptr, &sampler_), "vkCreateSampler", desc.name);
+    device_.object_created();
+}
+
+VulkanSampler::~VulkanSampler() {
+    device_.defer([dev = device_.device(), s = sampler_] { vkDestroySampler(dev, s, nullptr); });
+    device_.object_destroyed();
+}
+
+// ---- shaders -----------------------------------------------------------------------------------
+
+VulkanShader::VulkanShader(VulkanDevice& device, const rhi::ShaderDesc& desc)
+    : rhi::Shader(desc), device_(device) {
+    if (desc.spirv.empty() || desc.spirv[0] != 0x07230203u) {
+        fail("Vulkan: create_shader('" + desc.name + "'): not SPIR-V (empty or wrong magic number); compile "
+             "the GLSL with rhi::compile_glsl_* or glslangValidator -V");
+    }
+    const auto s = uint32_t(desc.stage);
+    if (s != rhi::kStageVertex && s != rhi::kStageFragment && s != rhi::kStageCompute) {
+        fail("Vulkan: create_shader('" + desc.name + "'): stage must be exactly one of vertex, fragment, compute");
+    }
+    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    ci.codeSize = desc.spirv.size() * sizeof(uint32_t);
+    ci.pCode = desc.spirv.data();
+    check(vkCreateShaderModule(device.device(), &ci, nullptr, &module_), "vkCreateShaderModule", desc.name);
+    device.set_object_name(VK_OBJECT_TYPE_SHADER_MODULE, reinterpret_cast<uint64_t>(module_), desc.name);
+    device_.object_created();
+}
+
+VulkanShader::~VulkanShader() {
+    device_.defer([dev = device_.device(), m = module_] { vkDestroyShaderModule(dev, m, nullptr); });
+    device_.object_destroyed();
+}
+
+// ---- bind group layouts ------------------------------------------------------------------------
+
+namespace {
+VkDescriptorType descriptor_type(rhi::BindingType t) {
+    switch (t) {
+        case rhi::BindingType::UniformBuffer: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+        case rhi::BindingType::StorageBuffer: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        case rhi::BindingType::SampledTexture: return VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        case rhi::BindingType::StorageTexture: return VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    }
+    return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+}
+}  // namespace
+
+VulkanBindGroupLayout::VulkanBindGroupLayout(VulkanDevice& device, const rhi::BindGroupLayoutDesc& desc)
+    : rhi::BindGroupLayout(desc), device_(device) {
+    std::vector<VkDescriptorSetLayoutBinding> bindings;
+    for (const auto& e : desc.entries) {
+        for (const auto& b : bindings) {
+            if (b.binding == e.binding) {
+                fail("Vulkan: create_bind_group_layout('" + desc.name + "'): binding " + std::to_string(e.binding) +
+                     " appears twice");
+            }
+        }
+        VkDescriptorSetLayoutBinding b{};
+        b.binding = e.binding;
+        b.descriptorType = descriptor_type(e.type);
+        b.descriptorCount = 1;
+        b.stageFlags = to_vk_stages(e.stages);
+        if (!b.stageFlags) {
+            fail("Vulkan: create_bind_group_layout('" + desc.name + "'): binding " + std::to_string(e.binding) +
+                 " has no stages");
+        }
+        bindings.push_back(b);
+    }
+    VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    ci.bindingCount = uint32_t(bindings.size());
+    ci.pBindings = bindings.data();
+    check(vkCreateDescriptorSetLayout(device.device(), &ci, nullptr, &layout_), "vkCreateDescriptorSetLayout",
+          desc.name);
+    device_.object_created();
+}
+
+VulkanBindGroupLayout::~VulkanBindGroupLayout() {
+    device_.defer([dev = device_.device(), l = layout_] { vkDestroyDescriptorSetLayout(dev, l, nullptr); });
+    device_.object_destroyed();
+}
+
+// ---- bind groups -------------------------------------------------------------------------------
+
+VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc)
+    : rhi::BindGroup(desc), device_(device) {
+    const std::string who = "Vulkan: create_bind_group('" + desc.name + "')";
+    if (!desc.layout) fail(who + ": BindGroupDesc::layout is null");
+    const auto& layout = static_cast<const VulkanBindGroupLayout&>(*desc.layout);
+    const auto& lentries = layout.desc().entries;
+
+    for (const auto& e : desc.entries) {
+        if (std::none_of(lentries.begin(), lentries.end(),
+                         [&](const rhi::BindingLayoutEntry& l) { return l.binding == e.binding; })) {
+            fail(who + ": binding " + std::to_string(e.binding) + " is not in layout '" + layout.name() +
+                 "'; remove the entry or add it to the layout");
+        }
+    }
+
+    // Descriptor infos must stay at fixed addresses until vkUpdateDescriptorSets.
+    std::vector<VkDescriptorBufferInfo> buffer_infos;
+    std::vector<VkDescriptorImageInfo> image_infos;
+    buffer_infos.reserve(lentries.size());
+    image_infos.reserve(lentries.size());
+    std::vector<VkWriteDescriptorSet> writes;
+
+    for (const auto& l : lentries) {
+        const std::string where = who + " binding " + std::to_string(l.binding) + " (" + rhi::to_string(l.type) +
+                                  " in layout '" + layout.name() + "')";
+        auto it = std::find_if(desc.entries.begin(), desc.entries.end(),
+                               [&](const rhi::BindGroupEntry& e) { return e.binding == l.binding; });
+        if (it == desc.entries.end()) fail(where + ": no entry; add a BindGroupEntry for it");
+        const rhi::BindGroupEntry& e = *it;
+
+        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        w.dstBinding = l.binding;
+        w.descriptorCount = 1;
+        w.descriptorType = descriptor_type(l.type);
+
+        if (l.type == rhi::BindingType::UniformBuffer || l.type == rhi::BindingType::StorageBuffer) {
+            if (!e.buffer) fail(where + ": needs a buffer (entry.buffer is null)");
+            if (e.texture) fail(where + ": got a texture; buffers go in entry.buffer");
+            const auto& b = static_cast<const VulkanBuffer&>(*e.buffer);
+            const bool uniform = l.type == rhi::BindingType::UniformBuffer;
+            const uint32_t need = uniform ? rhi::kBufferUniform : rhi::kBufferStorage;
+            if (!(b.desc().usage & need)) {
+                fail(where + ": buffer '" + b.name() + "' lacks usage " +
+                     (uniform ? "kBufferUniform" : "kBufferStorage") + "; add it to BufferDesc::usage");
+            }
+            if (e.offset >= b.desc().size || (e.size && e.offset + e.size > b.desc().size)) {
+                fail(where + ": range exceeds buffer '" + b.name() + "' (" + std::to_string(b.desc().size) +
+                     " bytes)");
+            }
+            buffer_infos.push_back({b.handle(), e.offset, e.size ? e.size : VK_WHOLE_SIZE});
+            w.pBufferInfo = &buffer_infos.back();
+        } else {
+            if (!e.texture) fail(where + ": needs a texture (entry.texture is null)");
+            if (e.buffer) fail(where + ": got a buffer; textures go in entry.texture");
+            const auto& t = static_cast<const VulkanTexture&>(*e.texture);
+            const bool storage = l.type == rhi::BindingType::StorageTexture;
+            if (storage) {
+                if (!(t.desc().usage & rhi::kTextureStorage)) {
+                    fail(where + ": texture '" + t.name() + "' lacks kTextureStorage; add it to TextureDesc::usage");
+                }
+                if (e.mip >= t.desc().mips) {
+                    fail(where + ": mip " + std::to_string(e.mip) + " but texture '" + t.name() + "' has " +
+                         std::to_string(t.desc().mips));
+                }
+                if (t.desc().format != l.storage_format) {
+                    fail(where + ": texture '" + t.name() + "' is " + rhi::to_string(t.desc().format) +
+                         " but the layout declares storage_format " + rhi::to_string(l.storage_format));
+                }
+                // The image view must match the shader's image type; Tex2D of an array binds layer 0.
+                VkImageView v = VK_NULL_HANDLE;
+                switch (l.texture_type) {
+                    case rhi::TextureType::Tex2D: v = t.view(VK_IMAGE_VIEW_TYPE_2D, e.mip, 1, 0, 1); break;
+                    case rhi::TextureType::Tex2DArray: v = t.view(VK_IMAGE_VIEW_TYPE_2D_ARRAY, e.mip, 1, 0, 0); break;
+                    case rhi::TextureType::Cube:
+                        if (t.desc().type != rhi::TextureType::Cube) fail(where + ": texture '" + t.name() + "' is not a Cube");
+                        v = t.view(VK_IMAGE_VIEW_TYPE_CUBE, e.mip, 1, 0, 6);
+                        break;
+                }
+                image_infos.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
+            } else {
+                if (!(t.desc().usage & rhi::kTextureSampled)) {
+                    fail(where + ": texture '" + t.name() + "' lacks kTextureSampled; add it to TextureDesc::usage");
+                }
+                if (!e.sampler) fail(where + ": needs a sampler (entry.sampler is null)");
+                if (t.desc().type != l.texture_type) {
+                    fail(where + ": texture '" + t.name() + "' is " + rhi::to_string(t.desc().type) +
+                         " but the layout declares " + rhi::to_string(l.texture_type));
+                }
+                const auto& s = static_cast<const VulkanSampler&>(*e.sampler);
+                // Depth textures are sampled in SHADER_READ_ONLY_OPTIMAL too (valid for the depth
+                // aspect), which keeps one sampled layout for every format.
+                image_infos.push_back({s.handle(), t.sampled_view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+            }
+            w.pImageInfo = &image_infos.back();
+            textures_.push_back({&t, l.binding, storage, e.mip});
+        }
+        writes.push_back(w);
+    }
+
+    set_ = device.allocate_descriptor_set(layout.handle(), pool_, desc.name);
+    for (auto& w : writes) w.dstSet = set_;
+    vkUpdateDescriptorSets(device.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
+    device_.object_created();
+}
+
+VulkanBindGroup::~VulkanBindGroup() {
+    device_.defer([dev = device_.device(), p = pool_, s = set_] { vkFreeDescriptorSets(dev, p, 1, &s); });
+    device_.object_destroyed();
+}
+
+}  // namespace hm::vk

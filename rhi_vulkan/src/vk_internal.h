@@ -1,0 +1,383 @@
+// Internal declarations shared by the Vulkan backend's translation units. Nothing outside
+// rhi_vulkan/src includes this: the public face is vulkan_device.h.
+//
+// Threading: like the rest of the RHI, a device and everything made from it is used from one
+// thread. Only the message list is locked, because the debug messenger may call from any thread.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "hm/rhi/device.h"
+
+namespace hm::vk {
+
+class VulkanDevice;
+
+// ---- errors and enum mapping (util.cpp) ------------------------------------------------------
+[[noreturn]] void fail(const std::string& message);
+// Throws rhi::Error("Vulkan: <call> failed for '<object>': <result>") unless r is a success code.
+void check(VkResult r, const char* call, const std::string& object);
+const char* result_string(VkResult r);
+
+VkFormat to_vk(rhi::Format f);
+VkImageAspectFlags aspect_of(rhi::Format f);
+VkCompareOp to_vk(rhi::CompareOp op);
+VkFormat to_vk(rhi::VertexFormat f);
+VkShaderStageFlags to_vk_stages(uint32_t rhi_stages);
+// Bytes of one mip of one layer, tightly packed (blocks for compressed formats).
+uint64_t image_bytes(rhi::Format f, uint32_t width, uint32_t height);
+
+// ---- resources (resources.cpp) ---------------------------------------------------------------
+
+// A VkBuffer with its own allocation. Used by rhi buffers and by internal staging copies;
+// destruction is deferred through the device so a drop right after submit is safe.
+class RawBuffer {
+public:
+    RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory,
+              const std::string& name);
+    ~RawBuffer();
+    RawBuffer(const RawBuffer&) = delete;
+    RawBuffer& operator=(const RawBuffer&) = delete;
+
+    VkBuffer handle() const { return buffer_; }
+    std::byte* mapped() const { return mapped_; }  // null for GpuOnly
+    uint64_t size() const { return size_; }
+
+private:
+    VulkanDevice& device_;
+    VkBuffer buffer_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    std::byte* mapped_ = nullptr;
+    uint64_t size_ = 0;
+};
+
+class VulkanBuffer final : public rhi::Buffer {
+public:
+    VulkanBuffer(VulkanDevice& device, const rhi::BufferDesc& desc);
+    ~VulkanBuffer() override;
+    VkBuffer handle() const { return raw_.handle(); }
+    std::byte* mapped() const { return raw_.mapped(); }
+
+private:
+    VulkanDevice& device_;
+    RawBuffer raw_;
+};
+
+class VulkanTexture final : public rhi::Texture {
+public:
+    // Owns a new image.
+    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc);
+    // Wraps a swapchain image (not counted as a live object, not destroyed here).
+    VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, VkImage borrowed);
+    ~VulkanTexture() override;
+
+    VkImage image() const { return image_; }
+    VkImageAspectFlags aspect() const { return aspect_; }
+    // The view sampled by shaders: every mip and layer, typed by TextureType.
+    VkImageView sampled_view() const { return sampled_view_; }
+    // Created on first use and cached. layer_count 0 means "all layers from layer".
+    VkImageView view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer,
+                     uint32_t layer_count) const;
+    VkImageView attachment_view(uint32_t mip, uint32_t layer) const {
+        return view(VK_IMAGE_VIEW_TYPE_2D, mip, 1, layer, 1);
+    }
+
+    // Layout tracking per (mip, layer), updated as commands are recorded (see commands.cpp).
+    VkImageLayout layout(uint32_t mip, uint32_t layer) const { return layouts_[mip * desc_.layers + layer]; }
+    void set_layout(uint32_t mip, uint32_t layer, VkImageLayout l) const { layouts_[mip * desc_.layers + layer] = l; }
+    // True if every subresource is in `l`.
+    bool all_in(VkImageLayout l) const;
+
+private:
+    VulkanDevice& device_;
+    VkImage image_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    bool owned_ = true;
+    VkImageAspectFlags aspect_ = 0;
+    VkImageView sampled_view_ = VK_NULL_HANDLE;
+    mutable std::map<std::tuple<int, uint32_t, uint32_t, uint32_t, uint32_t>, VkImageView> views_;
+    mutable std::vector<VkImageLayout> layouts_;
+};
+
+class VulkanSampler final : public rhi::Sampler {
+public:
+    VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc);
+    ~VulkanSampler() override;
+    VkSampler handle() const { return sampler_; }
+
+private:
+    VulkanDevice& device_;
+    VkSampler sampler_ = VK_NULL_HANDLE;
+};
+
+class VulkanShader final : public rhi::Shader {
+public:
+    VulkanShader(VulkanDevice& device, const rhi::ShaderDesc& desc);
+    ~VulkanShader() override;
+    VkShaderModule module() const { return module_; }
+
+private:
+    VulkanDevice& device_;
+    VkShaderModule module_ = VK_NULL_HANDLE;
+};
+
+class VulkanBindGroupLayout final : public rhi::BindGroupLayout {
+public:
+    VulkanBindGroupLayout(VulkanDevice& device, const rhi::BindGroupLayoutDesc& desc);
+    ~VulkanBindGroupLayout() override;
+    VkDescriptorSetLayout handle() const { return layout_; }
+
+private:
+    VulkanDevice& device_;
+    VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
+};
+
+class VulkanBindGroup final : public rhi::BindGroup {
+public:
+    VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc);
+    ~VulkanBindGroup() override;
+    VkDescriptorSet handle() const { return set_; }
+    // Textures the group reads or writes, for the layout check when it is bound.
+    struct TextureUse {
+        const VulkanTexture* texture;
+        uint32_t binding;
+        bool storage;
+        uint32_t mip;
+    };
+    const std::vector<TextureUse>& textures() const { return textures_; }
+
+private:
+    VulkanDevice& device_;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    std::vector<TextureUse> textures_;
+};
+
+// ---- pipelines (pipelines.cpp) ---------------------------------------------------------------
+class VulkanPipeline final : public rhi::Pipeline {
+public:
+    VulkanPipeline(VulkanDevice& device, const rhi::GraphicsPipelineDesc& desc);
+    VulkanPipeline(VulkanDevice& device, const rhi::ComputePipelineDesc& desc);
+    ~VulkanPipeline() override;
+    VkPipeline handle() const { return pipeline_; }
+    VkPipelineLayout layout_handle() const { return layout_handle_; }
+    VkShaderStageFlags push_stages() const { return push_stages_; }
+    VkPipelineBindPoint bind_point() const {
+        return compute_ ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS;
+    }
+
+private:
+    void create_layout(const rhi::PipelineLayoutDesc& desc);
+    VulkanDevice& device_;
+    VkPipelineLayout layout_handle_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    VkShaderStageFlags push_stages_ = 0;
+};
+
+// ---- commands (commands.cpp) -----------------------------------------------------------------
+
+// What a recorded list hands to the device on submit; lives until its fence has passed.
+struct Recording {
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkQueryPool queries = VK_NULL_HANDLE;
+    std::vector<std::string> timer_names;  // timer i uses queries 2i and 2i+1
+};
+
+class VulkanCommandList final : public rhi::CommandList {
+public:
+    explicit VulkanCommandList(VulkanDevice& device);
+    ~VulkanCommandList() override;
+
+    void begin_render_pass(const rhi::RenderPassDesc& desc) override;
+    void end_render_pass() override;
+    void begin_compute_pass(const rhi::ComputePassDesc& desc) override;
+    void end_compute_pass() override;
+    void set_viewport(float x, float y, float width, float height) override;
+    void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
+    void set_pipeline(const rhi::Pipeline& pipeline) override;
+    void set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
+    void push_constants(const void* data, uint32_t size, uint32_t offset) override;
+    void set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
+    void set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
+    void draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
+              uint32_t first_instance) override;
+    void draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+                      int32_t vertex_offset, uint32_t first_instance) override;
+    void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
+    void begin_timer(const std::string& name) override;
+    void end_timer() override;
+    void push_label(const std::string& name) override;
+    void pop_label() override;
+
+    // Ends recording and gives the command buffer to the device (called by Device::submit).
+    std::unique_ptr<Recording> finish();
+
+private:
+    enum class Pass { None, Render, Compute };
+    VkCommandBuffer cmd() const;
+    void require_recording(const char* what) const;
+    void flush_bind_groups();
+    void check_group_textures(uint32_t index, const VulkanBindGroup& group);
+
+    VulkanDevice& device_;
+    std::unique_ptr<Recording> rec_;
+    Pass pass_ = Pass::None;
+    std::string pass_name_;
+    const VulkanPipeline* pipeline_ = nullptr;
+    std::array<const VulkanBindGroup*, rhi::kMaxBindGroups> groups_{};
+    uint32_t dirty_groups_ = 0;  // bit i: group i must be (re)bound before the next draw
+    bool index_bound_ = false;
+    bool timer_open_ = false;
+    int label_depth_ = 0;
+};
+
+// Records a layout transition of the given subresources (plus nothing else) into `out`.
+void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& texture, uint32_t mip,
+                    uint32_t mip_count, uint32_t layer, uint32_t layer_count, VkImageLayout new_layout);
+// One vkCmdPipelineBarrier2: a global ALL_COMMANDS write -> read|write memory barrier plus the
+// image barriers. Simple and always correct, which is what a CPU rasterizer wants anyway.
+void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images);
+
+// ---- swapchain (swapchain.cpp) ---------------------------------------------------------------
+std::unique_ptr<rhi::Swapchain> make_swapchain(VulkanDevice& device, uint32_t width, uint32_t height,
+                                               bool vsync);
+
+// ---- the device (device.cpp) -----------------------------------------------------------------
+struct DeviceCaps {
+    bool depth_clamp = false;
+    bool anisotropy = false;
+    float max_anisotropy = 1.0f;
+    float timestamp_period_ns = 1.0f;
+    uint32_t timestamp_valid_bits = 0;
+    bool debug_utils = false;  // labels and object names available
+};
+
+class VulkanDevice final : public rhi::Device {
+public:
+    explicit VulkanDevice(const rhi::DeviceDesc& desc);
+    ~VulkanDevice() override;
+
+    const rhi::DeviceInfo& info() const override { return info_; }
+    std::unique_ptr<rhi::Buffer> create_buffer(const rhi::BufferDesc& desc) override;
+    std::unique_ptr<rhi::Texture> create_texture(const rhi::TextureDesc& desc) override;
+    std::unique_ptr<rhi::Sampler> create_sampler(const rhi::SamplerDesc& desc) override;
+    std::unique_ptr<rhi::Shader> create_shader(const rhi::ShaderDesc& desc) override;
+    std::unique_ptr<rhi::BindGroupLayout> create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
+    std::unique_ptr<rhi::BindGroup> create_bind_group(const rhi::BindGroupDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
+    std::unique_ptr<rhi::Swapchain> create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
+
+    void write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
+    void write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
+    std::vector<std::byte> read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    std::vector<std::byte> read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
+
+    std::unique_ptr<rhi::CommandList> begin_commands() override;
+    void submit(rhi::CommandList& commands) override;
+    void wait_idle() override;
+    std::vector<rhi::TimerResult> timer_results() override;
+    std::vector<rhi::Message> take_messages() override;
+    uint64_t live_objects() const override { return live_; }
+
+    // ---- for the other files of the backend ----
+    VkInstance instance() const { return instance_; }
+    VkPhysicalDevice physical() const { return physical_; }
+    VkDevice device() const { return device_; }
+    VkQueue queue() const { return queue_; }
+    uint32_t queue_family() const { return queue_family_; }
+    VkSurfaceKHR surface() const { return surface_; }
+    const DeviceCaps& caps() const { return caps_; }
+
+    void object_created() { ++live_; }
+    void object_destroyed() { --live_; }
+    void add_message(rhi::MessageSeverity severity, std::string text);
+
+    uint32_t memory_type(uint32_t type_bits, rhi::Memory memory, const std::string& object) const;
+    // Runs `destroy` once the GPU can no longer be using what it frees: after every submission
+    // made so far has completed.
+    void defer(std::function<void()> destroy);
+    VkCommandBuffer allocate_command_buffer();
+    // Records `record` into a one-time command buffer (with full barriers around it), submits
+    // and waits for it. Used by uploads and readbacks.
+    void immediate(const std::function<void(VkCommandBuffer)>& record);
+    // Submits a finished command buffer; returns its serial. `wait`/`signal` are binary semaphores.
+    uint64_t submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal,
+                              bool user);
+    void wait_serial(uint64_t serial);
+    // Frees a recording that was never submitted.
+    void discard_recording(std::unique_ptr<Recording> rec);
+    // The swapchain hands over the acquire semaphore; the next submission waits on it.
+    void set_pending_acquire(VkSemaphore s) { pending_acquire_ = s; }
+    VkSemaphore take_pending_acquire() { return std::exchange(pending_acquire_, VK_NULL_HANDLE); }
+
+    VkDescriptorSet allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool,
+                                            const std::string& name);
+    VkDescriptorSetLayout empty_set_layout() const { return empty_set_layout_; }
+    void set_object_name(VkObjectType type, uint64_t handle, const std::string& name) const;
+
+    PFN_vkCmdBeginDebugUtilsLabelEXT cmd_begin_label = nullptr;
+    PFN_vkCmdEndDebugUtilsLabelEXT cmd_end_label = nullptr;
+
+private:
+    struct InFlight {
+        uint64_t serial;
+        VkFence fence;
+        std::unique_ptr<Recording> rec;
+        bool user;
+    };
+    void create_instance(const rhi::DeviceDesc& desc);
+    void pick_physical_device(const rhi::DeviceDesc& desc);
+    void create_logical_device(const rhi::DeviceDesc& desc);
+    // Retires finished submissions; `block` waits for all of them.
+    void retire(bool block);
+    void retire_one(InFlight& f);
+    void run_deferred();
+
+    rhi::DeviceInfo info_;
+    DeviceCaps caps_;
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkSurfaceKHR surface_ = VK_NULL_HANDLE;
+    VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+    VkPhysicalDeviceMemoryProperties memory_props_{};
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkQueue queue_ = VK_NULL_HANDLE;
+    uint32_t queue_family_ = 0;
+    VkCommandPool command_pool_ = VK_NULL_HANDLE;
+    VkDescriptorSetLayout empty_set_layout_ = VK_NULL_HANDLE;
+    std::vector<VkDescriptorPool> descriptor_pools_;
+    PFN_vkSetDebugUtilsObjectNameEXT set_object_name_fn_ = nullptr;
+
+    uint64_t next_serial_ = 1;
+    uint64_t completed_serial_ = 0;
+    uint64_t last_user_serial_ = 0;
+    std::deque<InFlight> in_flight_;
+    std::deque<std::pair<uint64_t, std::function<void()>>> deferred_;
+    std::vector<rhi::TimerResult> timer_results_;
+    VkSemaphore pending_acquire_ = VK_NULL_HANDLE;
+
+    uint64_t live_ = 0;
+    std::mutex messages_mutex_;
+    std::vector<rhi::Message> messages_;
+
+    friend VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                             VkDebugUtilsMessageTypeFlagsEXT,
+                                             const VkDebugUtilsMessengerCallbackDataEXT*, void*);
+};
+
+}  // namespace hm::vk
