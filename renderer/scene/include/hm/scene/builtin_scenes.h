@@ -1,0 +1,24 @@
+// Scenes built in code, no files: the demo scene the viewer opens by default and a scalable
+// stress scene for performance work.
+#pragma once
+
+#include <cstdint>
+
+#include "hm/scene/scene.h"
+
+namespace hm::scene {
+
+inline constexpr int kDemoSphereGrid = 5;  // 5 x 5 spheres: roughness along x, metallic along z
+
+// 25 spheres sweeping roughness 0..1 (0 included) against metallic 0..1, a checker-textured,
+// normal-mapped torus, an alpha-masked double-sided cut-out quad, a ground plane, one
+// shadow-casting directional light (3 lux) and a perspective camera framing it all.
+Scene make_demo_scene();
+
+// A square-ish grid of `instance_count` instances of a uv sphere whose triangle count is the
+// closest achievable to `triangles_per_instance` (within 10% for counts >= 40), alternating
+// between two materials (materials live on primitives, so that is two meshes with the same
+// geometry), and one shadow-casting directional light.
+Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance);
+
+}  // namespace hm::scene

@@ -1,0 +1,37 @@
+// glTF 2.0 loading (.gltf with external files or data: URIs, and .glb) into a hm::scene::Scene.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+#include "hm/scene/scene.h"
+
+namespace hm::scene {
+
+// Loads a glTF asset. Throws LoadError on anything invalid and never returns a partial scene:
+// every accessor, bufferView, buffer, index and reference is range-checked before it is read.
+//
+// Supported: node hierarchy (matrix or TRS), TRIANGLES (TRIANGLE_STRIP / TRIANGLE_FAN are
+// converted to lists), POSITION / NORMAL / TANGENT / TEXCOORD_0/1 / COLOR_0, sparse accessors,
+// u8/u16/u32 indices, metallic-roughness materials, samplers, cameras, and the extensions
+// KHR_mesh_quantization, KHR_draco_mesh_compression, KHR_materials_emissive_strength,
+// KHR_texture_transform, KHR_lights_punctual.
+//
+// Decisions where glTF leaves room:
+//  - meshes and materials keep their glTF indices; images do not: an image is created per
+//    (glTF image, colour space) the materials need, so an image used as both sRGB and linear is
+//    decoded once and stored twice, and images no material uses are dropped with a warning;
+//  - POINTS / LINES / LINE_LOOP / LINE_STRIP primitives are skipped with a warning (the mesh
+//    stays, possibly empty, so mesh indices are stable);
+//  - missing NORMAL: flat normals, triangles un-indexed so each face owns its vertices;
+//  - missing TANGENT while the material has a normal map: generated (generate_tangents);
+//  - TEXCOORD_n with n >= 2 is ignored with a warning; a texture asking for it is an error;
+//  - only the default scene (or scene 0, or all root nodes when there is no scene) is
+//    instantiated; cameras and lights exist only where a node of that scene places them;
+//  - a node reachable twice (cycle or two parents) is an error.
+Scene load_gltf(const std::filesystem::path& path);
+
+// The extensions load_gltf understands; anything else in extensionsRequired is a LoadError.
+bool is_supported_gltf_extension(std::string_view name);
+
+}  // namespace hm::scene

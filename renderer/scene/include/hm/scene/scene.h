@@ -1,0 +1,210 @@
+// The CPU-side scene: plain data that loaders (glTF, built-in scenes) produce and the renderer
+// uploads. Nothing here knows about the RHI or any GPU API; every index is an index into one of
+// the Scene's vectors, and -1 always means "none / use the default".
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace hm::scene {
+
+// Thrown by every loader in this module. The message always starts with the file name and then
+// names the object and the problem ("scene.glb: accessor 3 (POSITION of mesh 'Cube' primitive
+// 0) reads bytes 0..960 of a 480-byte bufferView"), so it can be shown to a user unchanged.
+class LoadError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// One interleaved vertex, exactly as uploaded. The layout is shared with the vertex input
+// description of the renderer's pipelines, hence the size assert.
+struct Vertex {
+    glm::vec3 position{0.0f};
+    glm::vec3 normal{0.0f, 0.0f, 1.0f};
+    // xyz = tangent, w = bitangent handedness (+1 or -1). All zero when the source had no
+    // tangents and none could be generated (no UVs, zero UV area): the shader's degenerate-tangent
+    // guard detects the zero vector and falls back to a TBN built from the normal alone.
+    glm::vec4 tangent{0.0f};
+    glm::vec2 uv0{0.0f};
+    glm::vec2 uv1{0.0f};
+    glm::vec4 color{1.0f};
+};
+static_assert(sizeof(Vertex) == 72, "Vertex is uploaded as-is; the pipelines' vertex layout assumes 72 bytes");
+static_assert(offsetof(Vertex, normal) == 12 && offsetof(Vertex, tangent) == 24 &&
+                  offsetof(Vertex, uv0) == 40 && offsetof(Vertex, uv1) == 48 &&
+                  offsetof(Vertex, color) == 56,
+              "Vertex attribute offsets are part of the pipelines' vertex layout");
+
+enum class ColorSpace { Srgb, Linear };
+
+// A decoded image. Storage is always 4 channels (RGBA) so uploads need no per-image swizzle;
+// `channels` records how many channels the source file actually had (1..4), for diagnostics
+// and format choices. Rows are kept in file order: row 0 is the top of the image, which is
+// v = 0 in glTF's texture convention, so nothing is ever flipped.
+struct Image {
+    uint32_t width = 0;
+    uint32_t height = 0;
+    uint32_t channels = 4;
+    bool hdr = false;
+    // Set by how materials use the image: base colour and emissive are sRGB, everything else
+    // linear. The glTF loader duplicates an image that is used both ways, so each Image has
+    // exactly one colour space (see load_gltf).
+    ColorSpace color_space = ColorSpace::Linear;
+    std::vector<uint8_t> rgba8;    // width * height * 4 bytes, when !hdr
+    std::vector<float> rgba32f;    // width * height * 4 floats, when hdr
+    std::string source;            // file path or "embedded image N", for messages
+
+    bool srgb() const { return color_space == ColorSpace::Srgb; }
+};
+
+// KHR_texture_transform. The shader applies it: uv' = matrix() * vec3(uv, 1).
+struct TextureTransform {
+    glm::vec2 offset{0.0f};
+    glm::vec2 scale{1.0f};
+    float rotation = 0.0f;           // radians, counter-clockwise in UV space as the extension defines
+    std::optional<int> texcoord;     // the extension's override, already folded into TextureRef::texcoord
+
+    bool is_identity() const {
+        return offset == glm::vec2(0.0f) && scale == glm::vec2(1.0f) && rotation == 0.0f;
+    }
+    // Translation * Rotation * Scale, in the order the extension specifies.
+    glm::mat3 matrix() const;
+};
+
+struct TextureRef {
+    int image = -1;     // index into Scene::images; -1 = no texture
+    int sampler = -1;   // index into Scene::samplers; -1 = the default sampler (see SamplerInfo)
+    int texcoord = 0;   // 0 -> Vertex::uv0, 1 -> Vertex::uv1 (transform override applied)
+    TextureTransform transform;
+
+    bool valid() const { return image >= 0; }
+};
+
+enum class Filter { Nearest, Linear };
+enum class MipFilter { None, Nearest, Linear };
+enum class Wrap { Repeat, MirroredRepeat, ClampToEdge };
+
+// A default-constructed SamplerInfo is what sampler = -1 means: glTF leaves filters undefined
+// when absent, and trilinear + repeat is what viewers (and the reference viewer) use.
+struct SamplerInfo {
+    Filter mag_filter = Filter::Linear;
+    Filter min_filter = Filter::Linear;
+    MipFilter mip_filter = MipFilter::Linear;
+    Wrap wrap_s = Wrap::Repeat;
+    Wrap wrap_t = Wrap::Repeat;
+};
+
+enum class AlphaMode { Opaque, Mask, Blend };
+
+// glTF metallic-roughness material, factors and textures as the forward shader consumes them.
+struct Material {
+    std::string name;
+    glm::vec4 base_color_factor{1.0f};
+    float metallic = 1.0f;
+    float roughness = 1.0f;
+    glm::vec3 emissive{0.0f};
+    float emissive_strength = 1.0f;  // KHR_materials_emissive_strength
+    float normal_scale = 1.0f;
+    float occlusion_strength = 1.0f;
+    AlphaMode alpha_mode = AlphaMode::Opaque;
+    float alpha_cutoff = 0.5f;
+    bool double_sided = false;
+    TextureRef base_color;           // sRGB image
+    TextureRef metallic_roughness;   // linear; G = roughness, B = metallic
+    TextureRef normal;               // linear, tangent space
+    TextureRef occlusion;            // linear; R = occlusion
+    TextureRef emissive_tex;         // sRGB image
+};
+
+struct Primitive {
+    std::vector<Vertex> vertices;
+    // Always filled, triangle list: non-indexed sources get 0..n-1 so the renderer has one path.
+    std::vector<uint32_t> indices;
+    int material = -1;  // index into Scene::materials; -1 = the renderer's default material
+    glm::vec3 bounds_min{0.0f};  // object space
+    glm::vec3 bounds_max{0.0f};
+};
+
+struct Mesh {
+    std::string name;
+    std::vector<Primitive> primitives;
+};
+
+// The node hierarchy flattened: one entry per node that references a mesh, with all parent
+// transforms applied. A negative determinant means the instance is mirrored and the renderer
+// must flip its front-face winding.
+struct Instance {
+    int mesh = -1;
+    glm::mat4 world{1.0f};
+};
+
+struct DirectionalLight {
+    glm::vec3 direction{0.0f, -1.0f, 0.0f};  // world space, unit, from the light toward the scene
+    glm::vec3 color{1.0f};
+    float intensity = 1.0f;  // lux
+    bool casts_shadows = true;
+};
+
+enum class PunctualLightType { Point, Spot };
+
+// KHR_lights_punctual point and spot lights: loaded and reported, not rendered yet.
+struct PunctualLight {
+    std::string name;
+    PunctualLightType type = PunctualLightType::Point;
+    glm::vec3 position{0.0f};
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  // spot only: world space, unit
+    glm::vec3 color{1.0f};
+    float intensity = 1.0f;  // candela
+    float range = 0.0f;      // 0 = infinite
+    float inner_cone = 0.0f; // radians
+    float outer_cone = 0.7853982f;
+};
+
+struct Camera {
+    std::string name;
+    bool perspective = true;
+    float yfov = 0.8f;    // radians, perspective only
+    float aspect = 0.0f;  // 0 = unknown: use the viewport's
+    float znear = 0.1f;
+    float zfar = 0.0f;    // 0 = infinite (perspective only; orthographic always has a far plane)
+    float xmag = 1.0f;    // orthographic half extents
+    float ymag = 1.0f;
+    glm::mat4 world{1.0f};  // camera-to-world; the camera looks down its local -Z, +Y up
+};
+
+struct Environment {
+    std::string path;
+    Image equirect;  // hdr, equirectangular, row 0 = up (+Y)
+    float intensity = 1.0f;
+    float rotation = 0.0f;  // radians about +Y
+};
+
+struct Scene {
+    std::string name;
+    std::vector<Mesh> meshes;
+    std::vector<Material> materials;
+    std::vector<Image> images;
+    std::vector<SamplerInfo> samplers;
+    std::vector<Instance> instances;
+    std::vector<DirectionalLight> directional_lights;
+    std::vector<PunctualLight> punctual_lights;
+    std::vector<Camera> cameras;
+    std::optional<Environment> environment;
+    glm::vec3 bounds_min{0.0f};  // world space, over all instances; both 0 for an empty scene
+    glm::vec3 bounds_max{0.0f};
+    // Things that were loaded with a documented fallback (skipped line primitives, unused images,
+    // unknown optional extensions...). Never empty silently: every fallback adds a line here.
+    std::vector<std::string> warnings;
+};
+
+// Recomputes every primitive's object-space bounds and the scene's world bounds (the eight
+// transformed corners of each instance's primitive boxes).
+void compute_bounds(Scene& scene);
+
+}  // namespace hm::scene

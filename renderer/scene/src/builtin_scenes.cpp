@@ -1,0 +1,248 @@
+// The demo and stress scenes, with their procedural textures.
+#include "hm/scene/builtin_scenes.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/constants.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "hm/scene/geometry.h"
+
+namespace hm::scene {
+namespace {
+
+constexpr uint32_t kTextureSize = 256;
+constexpr uint32_t kCheckerCells = 8;
+constexpr float kSunIlluminanceLux = 3.0f;  // the renderer's exposure is tuned for ~3 lux
+constexpr float kSphereRadius = 0.8f;
+constexpr float kSphereSpacing = 2.2f;
+
+Image make_rgba8(uint32_t w, uint32_t h, ColorSpace space, const char* source) {
+    Image img;
+    img.width = w;
+    img.height = h;
+    img.color_space = space;
+    img.source = source;
+    img.rgba8.resize(size_t(w) * h * 4);
+    return img;
+}
+
+void put(Image& img, uint32_t x, uint32_t y, glm::vec4 v) {
+    const size_t i = (size_t(y) * img.width + x) * 4;
+    for (int c = 0; c < 4; ++c) {
+        img.rgba8[i + size_t(c)] = uint8_t(std::lround(std::clamp(v[c], 0.0f, 1.0f) * 255.0f));
+    }
+}
+
+Image checker_image() {
+    Image img = make_rgba8(kTextureSize, kTextureSize, ColorSpace::Srgb, "procedural checker");
+    img.channels = 3;
+    const uint32_t cell = kTextureSize / kCheckerCells;
+    for (uint32_t y = 0; y < kTextureSize; ++y) {
+        for (uint32_t x = 0; x < kTextureSize; ++x) {
+            const bool light = ((x / cell) + (y / cell)) % 2 == 0;
+            put(img, x, y, light ? glm::vec4(0.9f, 0.9f, 0.85f, 1.0f) : glm::vec4(0.15f, 0.3f, 0.6f, 1.0f));
+        }
+    }
+    return img;
+}
+
+// Tangent-space normals of a field of round bumps, one per checker cell. The height gradient
+// is analytic; tangent-space +Y points up the image, i.e. against glTF's v, hence the sign.
+Image bump_normal_image() {
+    Image img = make_rgba8(kTextureSize, kTextureSize, ColorSpace::Linear, "procedural bump normals");
+    img.channels = 3;
+    const float cell = float(kTextureSize) / float(kCheckerCells);
+    constexpr float kBumpStrength = 2.0f;
+    for (uint32_t y = 0; y < kTextureSize; ++y) {
+        for (uint32_t x = 0; x < kTextureSize; ++x) {
+            // Position inside the cell in [-1, 1]; height = cos^2 of the radius inside the disc.
+            const float cx = std::fmod(float(x) + 0.5f, cell) / cell * 2.0f - 1.0f;
+            const float cy = std::fmod(float(y) + 0.5f, cell) / cell * 2.0f - 1.0f;
+            const float r = std::sqrt(cx * cx + cy * cy);
+            float dh_du = 0.0f, dh_dv = 0.0f;
+            if (r < 1.0f && r > 0.0f) {
+                const float dh_dr = -glm::pi<float>() * std::sin(glm::pi<float>() * r) * 0.5f;
+                dh_du = dh_dr * cx / r;
+                dh_dv = dh_dr * cy / r;
+            }
+            const glm::vec3 n = glm::normalize(glm::vec3(-dh_du * kBumpStrength / kCheckerCells * 4.0f,
+                                                         dh_dv * kBumpStrength / kCheckerCells * 4.0f, 1.0f));
+            put(img, x, y, glm::vec4(n * 0.5f + 0.5f, 1.0f));
+        }
+    }
+    return img;
+}
+
+// A grille of round holes: alpha 0 inside the holes, 1 elsewhere; colour a warm orange.
+Image cutout_image() {
+    Image img = make_rgba8(kTextureSize, kTextureSize, ColorSpace::Srgb, "procedural cut-out");
+    const float cell = float(kTextureSize) / 4.0f;
+    for (uint32_t y = 0; y < kTextureSize; ++y) {
+        for (uint32_t x = 0; x < kTextureSize; ++x) {
+            const float cx = std::fmod(float(x) + 0.5f, cell) / cell - 0.5f;
+            const float cy = std::fmod(float(y) + 0.5f, cell) / cell - 0.5f;
+            const bool hole = cx * cx + cy * cy < 0.35f * 0.35f;
+            put(img, x, y, glm::vec4(0.95f, 0.55f, 0.2f, hole ? 0.0f : 1.0f));
+        }
+    }
+    return img;
+}
+
+Camera look_at_camera(const char* name, glm::vec3 eye, glm::vec3 target, float zfar) {
+    Camera cam;
+    cam.name = name;
+    cam.perspective = true;
+    cam.yfov = glm::radians(45.0f);
+    cam.znear = 0.1f;
+    cam.zfar = zfar;
+    cam.world = glm::inverse(glm::lookAt(eye, target, glm::vec3(0.0f, 1.0f, 0.0f)));
+    return cam;
+}
+
+int add_mesh(Scene& scene, std::string name, Primitive primitive, int material) {
+    primitive.material = material;
+    Mesh mesh;
+    mesh.name = std::move(name);
+    mesh.primitives.push_back(std::move(primitive));
+    scene.meshes.push_back(std::move(mesh));
+    return int(scene.meshes.size()) - 1;
+}
+
+int add_material(Scene& scene, Material material) {
+    scene.materials.push_back(std::move(material));
+    return int(scene.materials.size()) - 1;
+}
+
+}  // namespace
+
+Scene make_demo_scene() {
+    Scene scene;
+    scene.name = "demo";
+
+    // Sphere grid: roughness along +x, metallic along +z, both 0..1 inclusive. Each sphere gets
+    // its own material, so each needs its own mesh (materials live on primitives); they share
+    // one tessellation.
+    const Primitive sphere = make_uv_sphere(kSphereRadius, 48, 24);
+    const float half = (kDemoSphereGrid - 1) * kSphereSpacing * 0.5f;
+    for (int mi = 0; mi < kDemoSphereGrid; ++mi) {
+        for (int ri = 0; ri < kDemoSphereGrid; ++ri) {
+            Material m;
+            const float roughness = float(ri) / float(kDemoSphereGrid - 1);
+            const float metallic = float(mi) / float(kDemoSphereGrid - 1);
+            m.name = "sphere roughness " + std::to_string(roughness).substr(0, 4) + " metallic " +
+                     std::to_string(metallic).substr(0, 4);
+            m.base_color_factor = glm::vec4(0.9f, 0.35f, 0.25f, 1.0f);
+            m.roughness = roughness;
+            m.metallic = metallic;
+            const int mat = add_material(scene, m);
+            const int mesh = add_mesh(scene, m.name, sphere, mat);
+            const glm::vec3 pos(float(ri) * kSphereSpacing - half, kSphereRadius,
+                                float(mi) * kSphereSpacing - half - 2.0f);
+            scene.instances.push_back({mesh, glm::translate(glm::mat4(1.0f), pos)});
+        }
+    }
+
+    // Textured, normal-mapped torus: exercises sRGB decoding, tangents and the normal map path.
+    scene.images.push_back(checker_image());
+    scene.images.push_back(bump_normal_image());
+    scene.samplers.push_back(SamplerInfo{});
+    {
+        Material m;
+        m.name = "checker torus";
+        m.roughness = 0.45f;
+        m.metallic = 0.0f;
+        m.base_color = TextureRef{.image = 0, .sampler = 0, .texcoord = 0, .transform = {}};
+        m.base_color.transform.scale = glm::vec2(4.0f, 1.0f);  // the torus is 4x longer than round
+        m.normal = m.base_color;
+        m.normal.image = 1;
+        const int mat = add_material(scene, m);
+        const int mesh = add_mesh(scene, m.name, make_torus(1.2f, 0.45f, 96, 48), mat);
+        const glm::mat4 world = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(-8.0f, 1.65f, 3.0f)),
+                                            glm::radians(70.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+        scene.instances.push_back({mesh, world});
+    }
+
+    // Alpha-masked cut-out: double-sided so the holes read from both sides and in shadows.
+    scene.images.push_back(cutout_image());
+    {
+        Material m;
+        m.name = "cut-out grille";
+        m.roughness = 0.6f;
+        m.metallic = 0.0f;
+        m.alpha_mode = AlphaMode::Mask;
+        m.alpha_cutoff = 0.5f;
+        m.double_sided = true;
+        m.base_color = TextureRef{.image = 2, .sampler = 0, .texcoord = 0, .transform = {}};
+        const int mat = add_material(scene, m);
+        const int mesh = add_mesh(scene, m.name, make_plane(glm::vec2(3.0f, 3.0f)), mat);
+        // The plane faces +Y; +90 degrees about X stands it up facing +Z with v running down.
+        const glm::mat4 world = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(8.0f, 1.6f, 3.0f)),
+                                            glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+        scene.instances.push_back({mesh, world});
+    }
+
+    {
+        Material m;
+        m.name = "ground";
+        m.base_color_factor = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f);
+        m.roughness = 0.85f;
+        m.metallic = 0.0f;
+        const int mat = add_material(scene, m);
+        const int mesh = add_mesh(scene, m.name, make_plane(glm::vec2(40.0f, 40.0f), 4, 10.0f), mat);
+        scene.instances.push_back({mesh, glm::mat4(1.0f)});
+    }
+
+    // Tilted so shadows fall visibly across the ground and the grid.
+    scene.directional_lights.push_back(DirectionalLight{
+        .direction = glm::normalize(glm::vec3(-0.45f, -1.0f, -0.35f)),
+        .color = glm::vec3(1.0f, 0.96f, 0.9f),
+        .intensity = kSunIlluminanceLux,
+        .casts_shadows = true});
+    scene.cameras.push_back(look_at_camera("demo camera", glm::vec3(0.0f, 8.0f, 17.0f), glm::vec3(0.0f, 0.5f, 0.0f), 200.0f));
+    compute_bounds(scene);
+    return scene;
+}
+
+Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance) {
+    Scene scene;
+    scene.name = "stress " + std::to_string(instance_count) + " x " + std::to_string(triangles_per_instance);
+    uint32_t segments = 0, rings = 0;
+    uv_sphere_resolution_for(triangles_per_instance, segments, rings);
+    const Primitive sphere = make_uv_sphere(kSphereRadius, segments, rings);
+
+    Material a;
+    a.name = "stress dielectric";
+    a.base_color_factor = glm::vec4(0.2f, 0.5f, 0.9f, 1.0f);
+    a.metallic = 0.0f;
+    a.roughness = 0.5f;
+    Material b;
+    b.name = "stress metal";
+    b.base_color_factor = glm::vec4(0.95f, 0.8f, 0.4f, 1.0f);
+    b.metallic = 1.0f;
+    b.roughness = 0.3f;
+    const int mesh_a = add_mesh(scene, a.name, sphere, add_material(scene, a));
+    const int mesh_b = add_mesh(scene, b.name, sphere, add_material(scene, b));
+
+    const uint32_t side = std::max<uint32_t>(1, uint32_t(std::ceil(std::sqrt(double(instance_count)))));
+    const float spacing = kSphereRadius * 2.5f;
+    const float half = float(side - 1) * spacing * 0.5f;
+    scene.instances.reserve(instance_count);
+    for (uint32_t i = 0; i < instance_count; ++i) {
+        const glm::vec3 pos(float(i % side) * spacing - half, kSphereRadius, float(i / side) * spacing - half);
+        scene.instances.push_back({(i % 2) ? mesh_b : mesh_a, glm::translate(glm::mat4(1.0f), pos)});
+    }
+    scene.directional_lights.push_back(DirectionalLight{
+        .direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)),
+        .color = glm::vec3(1.0f),
+        .intensity = kSunIlluminanceLux,
+        .casts_shadows = true});
+    const float extent = std::max(half, 2.0f);
+    scene.cameras.push_back(look_at_camera("stress camera", glm::vec3(0.0f, extent * 1.2f, extent * 2.0f),
+                                           glm::vec3(0.0f), extent * 10.0f));
+    compute_bounds(scene);
+    return scene;
+}
+
+}  // namespace hm::scene

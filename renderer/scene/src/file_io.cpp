@@ -1,0 +1,35 @@
+#include "file_io.h"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <system_error>
+
+#include "hm/scene/scene.h"
+
+namespace hm::scene::detail {
+
+std::vector<uint8_t> read_file(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) {
+        throw LoadError(path.string() + ": file not found");
+    }
+    if (std::filesystem::is_directory(path, ec)) {
+        throw LoadError(path.string() + ": is a directory, not a file");
+    }
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) {
+        throw LoadError(path.string() + ": cannot open file: " + std::strerror(errno));
+    }
+    const std::streamoff size = in.tellg();
+    if (size < 0) throw LoadError(path.string() + ": cannot determine the file size");
+    std::vector<uint8_t> bytes(static_cast<size_t>(size));
+    in.seekg(0);
+    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+        throw LoadError(path.string() + ": read failed after " + std::to_string(in.gcount()) +
+                        " of " + std::to_string(size) + " bytes");
+    }
+    return bytes;
+}
+
+}  // namespace hm::scene::detail

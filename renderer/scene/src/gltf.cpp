@@ -1,0 +1,437 @@
+// load_gltf: file reading and GLB framing, the tinygltf parse, then the node hierarchy
+// (instances, cameras, lights). Meshes and materials live in gltf_mesh.cpp / gltf_material.cpp.
+#include "hm/scene/gltf.h"
+
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include <dlfcn.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "file_io.h"
+#include "gltf_internal.h"
+#include "gltf_json_patch.h"
+
+namespace hm::scene {
+namespace {
+
+using gltf_detail::Context;
+using gltf_detail::label;
+
+constexpr std::array<std::string_view, 5> kSupportedExtensions = {
+    "KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_materials_emissive_strength",
+    "KHR_texture_transform", "KHR_lights_punctual"};
+
+constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
+constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
+constexpr uint32_t kGlbBinChunk = 0x004E4942;   // "BIN\0"
+constexpr size_t kGlbHeaderBytes = 12;
+constexpr size_t kGlbChunkHeaderBytes = 8;
+
+uint32_t read_u32(const std::vector<uint8_t>& b, size_t offset) {
+    uint32_t v;
+    std::memcpy(&v, b.data() + offset, 4);
+    return v;  // GLB is little-endian, as is every platform we build for
+}
+
+// tinygltf trusts some GLB chunk lengths it reads (it lets a BIN chunk end 8 bytes past the
+// file), so the framing is validated here first and only a well-formed container reaches it.
+// Returns the length to hand to tinygltf.
+size_t validate_glb(const std::string& file, const std::vector<uint8_t>& b) {
+    auto fail = [&](const std::string& what) { throw LoadError(file + ": " + what); };
+    if (b.size() < kGlbHeaderBytes + kGlbChunkHeaderBytes) {
+        fail("truncated GLB: the file has " + std::to_string(b.size()) +
+             " bytes, fewer than the 20-byte header and JSON chunk header");
+    }
+    if (read_u32(b, 4) != 2) fail("GLB version " + std::to_string(read_u32(b, 4)) + " is not supported (2 is)");
+    const uint64_t length = read_u32(b, 8);
+    if (length > b.size()) {
+        fail("truncated GLB: the header declares " + std::to_string(length) +
+             " bytes but the file has " + std::to_string(b.size()));
+    }
+    const uint64_t json_length = read_u32(b, 12);
+    if (read_u32(b, 16) != kGlbJsonChunk) fail("invalid GLB: the first chunk is not JSON");
+    const uint64_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
+    if (json_length == 0 || json_end > length) {
+        fail("truncated GLB: the JSON chunk claims " + std::to_string(json_length) +
+             " bytes but only " + std::to_string(length - 20) + " follow its header");
+    }
+    if (json_end < length) {
+        if (json_end + kGlbChunkHeaderBytes > length) {
+            fail("truncated GLB: " + std::to_string(length - json_end) +
+                 " bytes after the JSON chunk, too few for a chunk header");
+        }
+        const uint64_t bin_length = read_u32(b, size_t(json_end));
+        if (read_u32(b, size_t(json_end) + 4) == kGlbBinChunk &&
+            json_end + kGlbChunkHeaderBytes + bin_length > length) {
+            fail("truncated GLB: the BIN chunk claims " + std::to_string(bin_length) +
+                 " bytes but only " + std::to_string(length - json_end - kGlbChunkHeaderBytes) +
+                 " follow its header");
+        }
+    }
+    return size_t(length);
+}
+
+// State the tinygltf callbacks share with load_gltf.
+struct CallbackState {
+    std::vector<std::string> missing_files;
+};
+
+bool file_exists_recording(const std::string& abs_filename, void* user) {
+    const bool found = tinygltf::FileExists(abs_filename, nullptr);
+    if (!found) static_cast<CallbackState*>(user)->missing_files.push_back(abs_filename);
+    return found;
+}
+
+std::string expand_file_path(const std::string& path, void*) { return path; }
+
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+    return tinygltf::ReadWholeFile(out, err, path, nullptr);
+}
+
+bool write_whole_file(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "hm::scene never writes files";
+    return false;
+}
+
+// Keeps encoded bytes instead of decoding: decoding happens in gltf_material.cpp, after size
+// checks, and only for images a material uses. bufferView images are left empty here because
+// tinygltf hands them over without checking the view's range; they are read through the
+// checked buffer_view_bytes later.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+    image->as_is = true;
+    if (image->bufferView < 0 && bytes && size > 0) image->image.assign(bytes, bytes + size);
+    return true;
+}
+
+glm::mat4 local_matrix(const Context& ctx, const tinygltf::Node& node, int index) {
+    const std::string who = label("node", index, node.name);
+    auto check = [&](const std::vector<double>& v, size_t n, const char* field) {
+        if (!v.empty() && v.size() != n) {
+            ctx.fail(who + " has " + std::to_string(v.size()) + " values in " + field + "; " +
+                     std::to_string(n) + " are required");
+        }
+        for (double d : v) {
+            if (!std::isfinite(d)) ctx.fail(who + " has a NaN or Inf in " + field);
+        }
+    };
+    check(node.matrix, 16, "matrix");
+    check(node.translation, 3, "translation");
+    check(node.rotation, 4, "rotation");
+    check(node.scale, 3, "scale");
+    if (!node.matrix.empty()) {
+        glm::mat4 m;
+        for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(node.matrix[size_t(i)]);  // column-major, like glTF
+        return m;
+    }
+    glm::mat4 t(1.0f), r(1.0f), s(1.0f);
+    if (!node.translation.empty()) {
+        t = glm::translate(glm::mat4(1.0f), glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
+    }
+    if (!node.rotation.empty()) {
+        // glTF stores x, y, z, w; glm's constructor takes w first.
+        glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2]));
+        const float len = glm::length(q);
+        if (len < 1e-6f) ctx.fail(who + " has a zero-length rotation quaternion");
+        r = glm::mat4_cast(q / len);
+    }
+    if (!node.scale.empty()) {
+        s = glm::scale(glm::mat4(1.0f), glm::vec3(node.scale[0], node.scale[1], node.scale[2]));
+    }
+    return t * r * s;
+}
+
+// Parents must form disjoint trees: checked over all nodes (not only the default scene's) so a
+// cycle anywhere is reported instead of looping or being silently unreachable.
+std::vector<int> check_hierarchy(const Context& ctx) {
+    const auto& nodes = ctx.model->nodes;
+    std::vector<int> parent(nodes.size(), -1);
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        for (int child : nodes[i].children) {
+            if (child < 0 || size_t(child) >= nodes.size()) {
+                ctx.fail(label("node", int(i), nodes[i].name) + " has child " + std::to_string(child) +
+                         " but the file has " + std::to_string(nodes.size()) + " nodes (index out of range)");
+            }
+            if (size_t(child) == i) ctx.fail(label("node", int(i), nodes[i].name) + " is its own child (cycle)");
+            if (parent[size_t(child)] != -1) {
+                ctx.fail(label("node", child, nodes[size_t(child)].name) + " has two parents (nodes " +
+                         std::to_string(parent[size_t(child)]) + " and " + std::to_string(i) +
+                         "); the node hierarchy must be a set of trees");
+            }
+            parent[size_t(child)] = int(i);
+        }
+    }
+    // With at most one parent each, a cycle is a parent chain that returns to its start.
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        size_t steps = 0;
+        for (int p = parent[i]; p != -1; p = parent[size_t(p)]) {
+            if (size_t(p) == i || ++steps > nodes.size()) {
+                ctx.fail(label("node", int(i), nodes[i].name) + " is its own ancestor (node cycle)");
+            }
+        }
+    }
+    return parent;
+}
+
+glm::mat4 without_scale(glm::mat4 m) {
+    for (int c = 0; c < 3; ++c) {
+        const float len = glm::length(glm::vec3(m[c]));
+        if (len > 0.0f) m[c] /= len;
+    }
+    return m;
+}
+
+void place_camera(const Context& ctx, int index, const glm::mat4& world) {
+    const auto& cams = ctx.model->cameras;
+    if (index < 0 || size_t(index) >= cams.size()) {
+        ctx.fail("a node refers to camera " + std::to_string(index) + " but the file has " +
+                 std::to_string(cams.size()) + " cameras (index out of range)");
+    }
+    const tinygltf::Camera& src = cams[size_t(index)];
+    Camera cam;
+    cam.name = src.name;
+    // The view matrix is inverse(world); scale in the camera's node would scale the view.
+    cam.world = without_scale(world);
+    if (src.type == "perspective") {
+        cam.perspective = true;
+        cam.yfov = float(src.perspective.yfov);
+        cam.aspect = float(src.perspective.aspectRatio);
+        cam.znear = float(src.perspective.znear);
+        cam.zfar = float(src.perspective.zfar);
+        if (!(cam.yfov > 0.0f) || !(cam.znear > 0.0f) || cam.zfar < 0.0f || (cam.zfar != 0.0f && cam.zfar <= cam.znear)) {
+            ctx.fail(label("camera", index, src.name) + " has invalid perspective parameters (yfov " +
+                     std::to_string(cam.yfov) + ", znear " + std::to_string(cam.znear) + ", zfar " +
+                     std::to_string(cam.zfar) + ")");
+        }
+    } else if (src.type == "orthographic") {
+        cam.perspective = false;
+        cam.xmag = float(src.orthographic.xmag);
+        cam.ymag = float(src.orthographic.ymag);
+        cam.znear = float(src.orthographic.znear);
+        cam.zfar = float(src.orthographic.zfar);
+        if (cam.xmag == 0.0f || cam.ymag == 0.0f || cam.znear < 0.0f || !(cam.zfar > cam.znear)) {
+            ctx.fail(label("camera", index, src.name) + " has invalid orthographic parameters");
+        }
+    } else {
+        ctx.fail(label("camera", index, src.name) + " has type '" + src.type +
+                 "'; perspective or orthographic is required");
+    }
+    ctx.scene->cameras.push_back(cam);
+}
+
+void place_light(const Context& ctx, int index, const glm::mat4& world) {
+    const auto& lights = ctx.model->lights;
+    if (index < 0 || size_t(index) >= lights.size()) {
+        ctx.fail("a node refers to KHR_lights_punctual light " + std::to_string(index) +
+                 " but the file has " + std::to_string(lights.size()) + " lights (index out of range)");
+    }
+    const tinygltf::Light& src = lights[size_t(index)];
+    const std::string who = label("light", index, src.name);
+    glm::vec3 color(1.0f);
+    if (!src.color.empty()) {
+        if (src.color.size() != 3) ctx.fail(who + " color must have 3 components");
+        color = glm::vec3(src.color[0], src.color[1], src.color[2]);
+    }
+    // Lights shine down their node's local -Z.
+    const glm::vec3 dir = glm::normalize(glm::mat3(world) * glm::vec3(0.0f, 0.0f, -1.0f));
+    if (src.type == "directional") {
+        DirectionalLight light;
+        light.direction = dir;
+        light.color = color;
+        light.intensity = float(src.intensity);
+        ctx.scene->directional_lights.push_back(light);
+        return;
+    }
+    PunctualLight light;
+    light.name = src.name;
+    light.position = glm::vec3(world[3]);
+    light.direction = dir;
+    light.color = color;
+    light.intensity = float(src.intensity);
+    light.range = float(src.range);
+    if (src.type == "point") {
+        light.type = PunctualLightType::Point;
+    } else if (src.type == "spot") {
+        light.type = PunctualLightType::Spot;
+        light.inner_cone = float(src.spot.innerConeAngle);
+        light.outer_cone = float(src.spot.outerConeAngle);
+    } else {
+        ctx.fail(who + " has type '" + src.type + "'; directional, point or spot is required");
+    }
+    ctx.scene->punctual_lights.push_back(light);
+}
+
+void convert_nodes(const Context& ctx) {
+    const tinygltf::Model& m = *ctx.model;
+    const std::vector<int> parent = check_hierarchy(ctx);
+    std::vector<int> roots;
+    int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
+    if (scene_index >= int(m.scenes.size())) {
+        ctx.fail("default scene " + std::to_string(scene_index) + " is out of range (the file has " +
+                 std::to_string(m.scenes.size()) + " scenes)");
+    }
+    if (scene_index >= 0) {
+        const tinygltf::Scene& s = m.scenes[size_t(scene_index)];
+        ctx.scene->name = s.name;
+        for (int n : s.nodes) {
+            if (n < 0 || size_t(n) >= m.nodes.size()) {
+                ctx.fail(label("scene", scene_index, s.name) + " refers to node " + std::to_string(n) +
+                         " but the file has " + std::to_string(m.nodes.size()) + " nodes (index out of range)");
+            }
+            if (parent[size_t(n)] != -1) {
+                ctx.fail(label("scene", scene_index, s.name) + " lists node " + std::to_string(n) +
+                         " as a root, but it is a child of node " + std::to_string(parent[size_t(n)]));
+            }
+            roots.push_back(n);
+        }
+    } else {
+        for (size_t i = 0; i < m.nodes.size(); ++i) {
+            if (parent[i] == -1) roots.push_back(int(i));
+        }
+    }
+
+    // Iterative so a deep (but acyclic) hierarchy cannot exhaust the stack.
+    std::vector<std::pair<int, glm::mat4>> stack;
+    std::set<int> visited;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::mat4(1.0f));
+    while (!stack.empty()) {
+        auto [index, parent_world] = stack.back();
+        stack.pop_back();
+        if (!visited.insert(index).second) {
+            ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
+        }
+        const tinygltf::Node& node = m.nodes[size_t(index)];
+        const glm::mat4 world = parent_world * local_matrix(ctx, node, index);
+        if (node.mesh >= 0) {
+            if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
+                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) +
+                         " but the file has " + std::to_string(ctx.scene->meshes.size()) +
+                         " meshes (index out of range)");
+            }
+            ctx.scene->instances.push_back(Instance{node.mesh, world});
+        }
+        if (node.skin >= 0) ctx.warn(label("node", index, node.name) + " is skinned; skinning is ignored");
+        if (node.camera >= 0) place_camera(ctx, node.camera, world);
+        if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
+            if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
+                ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
+            }
+            place_light(ctx, ext->second.Get("light").GetNumberAsInt(), world);
+        }
+        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
+    }
+}
+
+// Debian's libdraco exports its own, layout-incompatible tinygltf. If a binary links it
+// shared (or in the wrong order), tinygltf calls land there and silently corrupt memory; turn
+// that into a clear error instead. See renderer/scene/CMakeLists.txt.
+void check_tinygltf_binding(const std::string& file) {
+    Dl_info info{};
+    if (dladdr(reinterpret_cast<void*>(&tinygltf::FileExists), &info) == 0 || info.dli_fname == nullptr) return;
+    const std::string library = std::filesystem::path(info.dli_fname).filename().string();
+    if (library.find("tinygltf") == std::string::npos) {
+        throw LoadError(file + ": cannot parse glTF: tinygltf symbols resolve to " + library +
+                        " instead of libtinygltf (libdraco bundles an incompatible tinygltf); "
+                        "link hm_scene's draco::draco_static after TinyGLTF and never libdraco.so");
+    }
+}
+
+}  // namespace
+
+bool is_supported_gltf_extension(std::string_view name) {
+    for (std::string_view s : kSupportedExtensions) {
+        if (s == name) return true;
+    }
+    return false;
+}
+
+Scene load_gltf(const std::filesystem::path& path) {
+    const std::string file = path.filename().string();
+    const std::vector<uint8_t> bytes = detail::read_file(path);  // "<path>: file not found"
+    const bool is_glb = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".glb" && !is_glb) {
+        throw LoadError(file + ": not a GLB file (the first 4 bytes are not 'glTF'; truncated or mislabelled?)");
+    }
+
+    check_tinygltf_binding(file);
+    CallbackState state;
+    tinygltf::TinyGLTF parser;
+    parser.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists_recording, &expand_file_path,
+                                                &read_whole_file, &write_whole_file, &state});
+    parser.SetImageLoader(&keep_encoded_image, nullptr);
+    tinygltf::Model model;
+    std::string err, warn;
+    const std::string base_dir = path.parent_path().string();
+    bool ok = false;
+    if (is_glb) {
+        const size_t length = validate_glb(file, bytes);
+        const size_t json_length = read_u32(bytes, 12);
+        const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
+        const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
+        if (auto patched = gltf_detail::patch_draco_index_accessors(json)) {
+            // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
+            while (patched->size() % 4) *patched += ' ';
+            std::vector<uint8_t> glb(bytes.begin(), bytes.begin() + 20);
+            glb.insert(glb.end(), patched->begin(), patched->end());
+            glb.insert(glb.end(), bytes.begin() + std::ptrdiff_t(json_end), bytes.begin() + std::ptrdiff_t(length));
+            const uint32_t total = uint32_t(glb.size()), chunk = uint32_t(patched->size());
+            std::memcpy(glb.data() + 8, &total, 4);
+            std::memcpy(glb.data() + 12, &chunk, 4);
+            ok = parser.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), total, base_dir);
+        } else {
+            ok = parser.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(length), base_dir);
+        }
+    } else {
+        const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
+        const std::string_view text = patched ? std::string_view(*patched) : json;
+        ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
+    }
+    auto trim = [](std::string s) {
+        while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+        for (char& c : s) if (c == '\n') c = ';';
+        return s;
+    };
+    if (!ok) {
+        if (!state.missing_files.empty()) {
+            throw LoadError(file + ": missing external file '" +
+                            std::filesystem::path(state.missing_files.front()).filename().string() +
+                            "' (not found at " + state.missing_files.front() + ")");
+        }
+        const std::string reason = trim(err.empty() ? warn : err);
+        throw LoadError(file + ": invalid glTF" + (is_glb ? " binary" : " JSON") + ": " +
+                        (reason.empty() ? "tinygltf gave no reason" : reason));
+    }
+
+    for (const std::string& required : model.extensionsRequired) {
+        if (!is_supported_gltf_extension(required)) {
+            throw LoadError(file + ": requires extension " + required +
+                            ", which is not supported (supported: KHR_mesh_quantization, "
+                            "KHR_draco_mesh_compression, KHR_materials_emissive_strength, "
+                            "KHR_texture_transform, KHR_lights_punctual)");
+        }
+    }
+
+    Scene scene;
+    Context ctx{file, path.parent_path(), &model, &scene};
+    for (const std::string& used : model.extensionsUsed) {
+        if (!is_supported_gltf_extension(used)) ctx.warn("optional extension " + used + " is ignored");
+    }
+    gltf_detail::convert_materials(ctx);
+    gltf_detail::convert_meshes(ctx);
+    convert_nodes(ctx);
+    if (scene.name.empty()) scene.name = path.stem().string();
+    compute_bounds(scene);
+    return scene;
+}
+
+}  // namespace hm::scene

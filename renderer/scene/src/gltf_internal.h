@@ -1,0 +1,60 @@
+// Shared state of one load_gltf call, split over gltf.cpp (files, nodes, lights, cameras),
+// gltf_accessor.cpp (validated buffer reads), gltf_material.cpp and gltf_mesh.cpp.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+#include "hm/scene/scene.h"
+
+namespace hm::scene::gltf_detail {
+
+struct Context {
+    std::string file;                 // the asset's file name, prefix of every message
+    std::filesystem::path base_dir;   // where relative URIs resolve
+    const tinygltf::Model* model = nullptr;
+    Scene* scene = nullptr;
+
+    [[noreturn]] void fail(const std::string& what) const { throw LoadError(file + ": " + what); }
+    void warn(const std::string& what) const { scene->warnings.push_back(file + ": " + what); }
+};
+
+// "mesh 'Cube'" or "mesh 3" when unnamed; the same for the other named objects.
+std::string label(const char* kind, int index, const std::string& name);
+
+// The bytes of a bufferView, after checking the view lies inside its buffer.
+std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const std::string& what);
+
+// Which normalisations an attribute accepts (core glTF plus KHR_mesh_quantization).
+enum class AttributeRules {
+    Position,   // float, or any byte/short (normalized or not)
+    Direction,  // float, or normalized signed byte/short (NORMAL, TANGENT)
+    Texcoord,   // float, or any byte/short (normalized or not)
+    Color,      // float, or normalized unsigned byte/short
+};
+
+// Reads `components` floats per element of accessor `index` (type must match), applying glTF's
+// normalisation and sparse substitution. An accessor without a bufferView reads zeros (plus
+// sparse values) as the spec says. `what` describes the use for messages
+// ("POSITION of mesh 'Cube' primitive 0").
+std::vector<float> read_float_accessor(const Context& ctx, int index, int components,
+                                       AttributeRules rules, const std::string& what);
+// For COLOR_0, whose accessor may be VEC3 or VEC4: returns the accessor's component count.
+int accessor_components(const Context& ctx, int index, const std::string& what);
+size_t accessor_count(const Context& ctx, int index, const std::string& what);
+
+// Reads an index accessor (SCALAR u8/u16/u32) and checks every value is < vertex_count.
+std::vector<uint32_t> read_index_accessor(const Context& ctx, int index, size_t vertex_count,
+                                          const std::string& what);
+
+// Fills scene.materials (1:1 with glTF), scene.samplers (1:1) and scene.images (per use).
+void convert_materials(const Context& ctx);
+// Fills scene.meshes (1:1 with glTF). Needs the materials for tangent generation.
+void convert_meshes(const Context& ctx);
+
+}  // namespace hm::scene::gltf_detail

@@ -1,0 +1,236 @@
+// glTF materials, textures, samplers and images to hm::scene. Images are decoded here (not by
+// tinygltf) so size limits apply before allocation and failures name the image.
+#include <map>
+#include <optional>
+
+#include "gltf_internal.h"
+#include "hm/scene/image.h"
+
+namespace hm::scene::gltf_detail {
+namespace {
+
+constexpr int kMaxTexcoordSets = 2;  // Vertex carries uv0 and uv1
+
+Filter to_filter(int f) { return (f == TINYGLTF_TEXTURE_FILTER_NEAREST ||
+                                  f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST ||
+                                  f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR)
+                                     ? Filter::Nearest
+                                     : Filter::Linear; }
+
+SamplerInfo convert_sampler(const Context& ctx, const tinygltf::Sampler& s, int index) {
+    const std::string who = label("sampler", index, s.name);
+    SamplerInfo out;
+    auto check_filter = [&](int f, bool min, const char* field) {
+        const bool valid = f == -1 || f == TINYGLTF_TEXTURE_FILTER_NEAREST ||
+                           f == TINYGLTF_TEXTURE_FILTER_LINEAR ||
+                           (min && f >= TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST &&
+                            f <= TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
+        if (!valid) ctx.fail(who + ": invalid " + field + " " + std::to_string(f));
+    };
+    check_filter(s.magFilter, false, "magFilter");
+    check_filter(s.minFilter, true, "minFilter");
+    out.mag_filter = s.magFilter == -1 ? Filter::Linear : to_filter(s.magFilter);
+    out.min_filter = s.minFilter == -1 ? Filter::Linear : to_filter(s.minFilter);
+    switch (s.minFilter) {
+        case TINYGLTF_TEXTURE_FILTER_NEAREST:
+        case TINYGLTF_TEXTURE_FILTER_LINEAR: out.mip_filter = MipFilter::None; break;
+        case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+        case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST: out.mip_filter = MipFilter::Nearest; break;
+        default: out.mip_filter = MipFilter::Linear; break;  // undefined: trilinear
+    }
+    auto wrap = [&](int w, const char* field) {
+        switch (w) {
+            case TINYGLTF_TEXTURE_WRAP_REPEAT: return Wrap::Repeat;
+            case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::MirroredRepeat;
+            case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::ClampToEdge;
+            default: ctx.fail(who + ": invalid " + field + " " + std::to_string(w));
+        }
+    };
+    out.wrap_s = wrap(s.wrapS, "wrapS");
+    out.wrap_t = wrap(s.wrapT, "wrapT");
+    return out;
+}
+
+bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+// Decodes glTF images on first use and hands out one scene image per (image, colour space).
+class ImageTable {
+public:
+    explicit ImageTable(const Context& ctx) : ctx_(ctx) {}
+
+    int get(int gltf_image, ColorSpace space) {
+        const auto key = std::make_pair(gltf_image, space);
+        if (auto it = scene_index_.find(key); it != scene_index_.end()) return it->second;
+        auto& decoded = decoded_[gltf_image];
+        if (!decoded) decoded = decode(gltf_image);
+        Image copy = *decoded;
+        copy.color_space = space;
+        const int index = int(ctx_.scene->images.size());
+        ctx_.scene->images.push_back(std::move(copy));
+        scene_index_[key] = index;
+        return index;
+    }
+
+    bool used(int gltf_image) const { return decoded_.count(gltf_image) != 0; }
+
+private:
+    Image decode(int index) const {
+        const tinygltf::Image& img = ctx_.model->images[size_t(index)];
+        const std::string who = label("image", index, img.name);
+        if (img.bufferView >= 0) {
+            const std::span<const uint8_t> bytes = buffer_view_bytes(ctx_, img.bufferView, who);
+            Image out = decode_image(bytes, ctx_.file + ": " + who);
+            out.source = "embedded image " + std::to_string(index);
+            return out;
+        }
+        if (img.image.empty()) {
+            if (is_data_uri(img.uri)) ctx_.fail(who + ": data URI holds no image data");
+            const std::filesystem::path resolved = ctx_.base_dir / img.uri;
+            ctx_.fail(who + ": missing image file '" + img.uri + "' (not found at " +
+                      resolved.string() + ")");
+        }
+        const bool embedded = img.uri.empty() || is_data_uri(img.uri);
+        Image out = decode_image(img.image, ctx_.file + ": " + who +
+                                                (embedded ? "" : " ('" + img.uri + "')"));
+        out.source = embedded ? "embedded image " + std::to_string(index)
+                              : (ctx_.base_dir / img.uri).string();
+        return out;
+    }
+
+    const Context& ctx_;
+    std::map<int, std::optional<Image>> decoded_;
+    std::map<std::pair<int, ColorSpace>, int> scene_index_;
+};
+
+float number_or(const tinygltf::Value& obj, const char* key, float fallback) {
+    if (!obj.IsObject() || !obj.Has(key)) return fallback;
+    const tinygltf::Value& v = obj.Get(key);
+    return v.IsNumber() ? float(v.GetNumberAsDouble()) : fallback;
+}
+
+TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, int texcoord,
+                           const tinygltf::ExtensionMap& extensions, ColorSpace space,
+                           const std::string& who) {
+    TextureRef ref;
+    if (texture < 0) return ref;
+    const auto& textures = ctx.model->textures;
+    if (size_t(texture) >= textures.size()) {
+        ctx.fail(who + " refers to texture " + std::to_string(texture) + " but the file has " +
+                 std::to_string(textures.size()) + " textures (index out of range)");
+    }
+    const tinygltf::Texture& tex = textures[size_t(texture)];
+    if (tex.source < 0) {
+        // Only image formats behind extensions we do not support (KTX2, WebP) lack a source.
+        ctx.warn(who + ": texture " + std::to_string(texture) +
+                 " has no PNG/JPEG source; the texture is ignored");
+        return ref;
+    }
+    if (size_t(tex.source) >= ctx.model->images.size()) {
+        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to image " +
+                 std::to_string(tex.source) + " but the file has " +
+                 std::to_string(ctx.model->images.size()) + " images (index out of range)");
+    }
+    if (tex.sampler >= 0 && size_t(tex.sampler) >= ctx.model->samplers.size()) {
+        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to sampler " +
+                 std::to_string(tex.sampler) + " but the file has " +
+                 std::to_string(ctx.model->samplers.size()) + " samplers (index out of range)");
+    }
+    ref.sampler = tex.sampler;
+    ref.texcoord = texcoord;
+    if (auto it = extensions.find("KHR_texture_transform"); it != extensions.end()) {
+        const tinygltf::Value& t = it->second;
+        if (t.Has("offset") && t.Get("offset").IsArray() && t.Get("offset").ArrayLen() == 2) {
+            ref.transform.offset = {float(t.Get("offset").Get(0).GetNumberAsDouble()),
+                                    float(t.Get("offset").Get(1).GetNumberAsDouble())};
+        }
+        if (t.Has("scale") && t.Get("scale").IsArray() && t.Get("scale").ArrayLen() == 2) {
+            ref.transform.scale = {float(t.Get("scale").Get(0).GetNumberAsDouble()),
+                                   float(t.Get("scale").Get(1).GetNumberAsDouble())};
+        }
+        ref.transform.rotation = number_or(t, "rotation", 0.0f);
+        if (t.Has("texCoord") && t.Get("texCoord").IsNumber()) {
+            ref.transform.texcoord = t.Get("texCoord").GetNumberAsInt();
+            ref.texcoord = *ref.transform.texcoord;
+        }
+    }
+    if (ref.texcoord < 0 || ref.texcoord >= kMaxTexcoordSets) {
+        ctx.fail(who + " uses TEXCOORD_" + std::to_string(ref.texcoord) +
+                 "; only TEXCOORD_0 and TEXCOORD_1 are supported");
+    }
+    ref.image = images.get(tex.source, space);
+    return ref;
+}
+
+glm::vec4 vec_or(const Context& ctx, const std::vector<double>& v, size_t n, glm::vec4 fallback,
+                 const std::string& who) {
+    if (v.empty()) return fallback;
+    if (v.size() != n) {
+        ctx.fail(who + " has " + std::to_string(v.size()) + " components; " + std::to_string(n) +
+                 " are required");
+    }
+    glm::vec4 out = fallback;
+    for (size_t i = 0; i < n; ++i) out[int(i)] = float(v[i]);
+    return out;
+}
+
+}  // namespace
+
+void convert_materials(const Context& ctx) {
+    const tinygltf::Model& m = *ctx.model;
+    Scene& scene = *ctx.scene;
+    for (size_t i = 0; i < m.samplers.size(); ++i) {
+        scene.samplers.push_back(convert_sampler(ctx, m.samplers[i], int(i)));
+    }
+    ImageTable images(ctx);
+    for (size_t i = 0; i < m.materials.size(); ++i) {
+        const tinygltf::Material& src = m.materials[i];
+        const std::string who = label("material", int(i), src.name);
+        const auto& pbr = src.pbrMetallicRoughness;
+        Material mat;
+        mat.name = src.name;
+        mat.base_color_factor = vec_or(ctx, pbr.baseColorFactor, 4, glm::vec4(1.0f), who + " baseColorFactor");
+        mat.metallic = float(pbr.metallicFactor);
+        mat.roughness = float(pbr.roughnessFactor);
+        mat.emissive = glm::vec3(vec_or(ctx, src.emissiveFactor, 3, glm::vec4(0.0f), who + " emissiveFactor"));
+        mat.normal_scale = float(src.normalTexture.scale);
+        mat.occlusion_strength = float(src.occlusionTexture.strength);
+        mat.alpha_cutoff = float(src.alphaCutoff);
+        mat.double_sided = src.doubleSided;
+        if (src.alphaMode.empty() || src.alphaMode == "OPAQUE") {
+            mat.alpha_mode = AlphaMode::Opaque;
+        } else if (src.alphaMode == "MASK") {
+            mat.alpha_mode = AlphaMode::Mask;
+        } else if (src.alphaMode == "BLEND") {
+            mat.alpha_mode = AlphaMode::Blend;
+        } else {
+            ctx.fail(who + " has alphaMode '" + src.alphaMode + "'; OPAQUE, MASK or BLEND are required");
+        }
+        if (auto it = src.extensions.find("KHR_materials_emissive_strength"); it != src.extensions.end()) {
+            mat.emissive_strength = number_or(it->second, "emissiveStrength", 1.0f);
+            if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
+        }
+        mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                         pbr.baseColorTexture.extensions, ColorSpace::Srgb,
+                                         who + " baseColorTexture");
+        mat.metallic_roughness = convert_texture(
+            ctx, images, pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+            pbr.metallicRoughnessTexture.extensions, ColorSpace::Linear, who + " metallicRoughnessTexture");
+        mat.normal = convert_texture(ctx, images, src.normalTexture.index, src.normalTexture.texCoord,
+                                     src.normalTexture.extensions, ColorSpace::Linear, who + " normalTexture");
+        mat.occlusion = convert_texture(ctx, images, src.occlusionTexture.index, src.occlusionTexture.texCoord,
+                                        src.occlusionTexture.extensions, ColorSpace::Linear,
+                                        who + " occlusionTexture");
+        mat.emissive_tex = convert_texture(ctx, images, src.emissiveTexture.index, src.emissiveTexture.texCoord,
+                                           src.emissiveTexture.extensions, ColorSpace::Srgb,
+                                           who + " emissiveTexture");
+        scene.materials.push_back(std::move(mat));
+    }
+    for (size_t i = 0; i < m.images.size(); ++i) {
+        if (!images.used(int(i))) {
+            ctx.warn(label("image", int(i), m.images[i].name) +
+                     " is not used by any material and was not loaded");
+        }
+    }
+}
+
+}  // namespace hm::scene::gltf_detail

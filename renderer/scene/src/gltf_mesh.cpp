@@ -1,0 +1,245 @@
+// glTF meshes to hm::scene primitives: attribute gathering (plain accessors or Draco), topology
+// conversion, and the spec-required fix-ups (flat normals, tangents).
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include <draco/compression/decode.h>
+#include <draco/core/decoder_buffer.h>
+
+#include "gltf_internal.h"
+#include "hm/scene/geometry.h"
+
+namespace hm::scene::gltf_detail {
+namespace {
+
+// Attribute data of one primitive before it is interleaved into Vertex.
+struct Attributes {
+    size_t count = 0;
+    std::vector<float> position, normal, tangent, uv0, uv1, color;
+    int color_components = 4;
+    std::optional<std::vector<uint32_t>> indices;
+};
+
+std::vector<float> read_draco_attribute(const Context& ctx, const draco::Mesh& mesh, int unique_id,
+                                        int components, const std::string& who) {
+    const draco::PointAttribute* attr = mesh.GetAttributeByUniqueId(uint32_t(unique_id));
+    if (!attr) {
+        ctx.fail(who + ": the Draco data has no attribute with id " + std::to_string(unique_id));
+    }
+    if (attr->num_components() < components) {
+        ctx.fail(who + ": the Draco attribute has " + std::to_string(attr->num_components()) +
+                 " components; " + std::to_string(components) + " are required");
+    }
+    std::vector<float> out(size_t(mesh.num_points()) * size_t(components));
+    for (uint32_t p = 0; p < mesh.num_points(); ++p) {
+        const draco::AttributeValueIndex value = attr->mapped_index(draco::PointIndex(p));
+        if (value.value() >= attr->size() ||
+            !attr->ConvertValue<float>(value, int8_t(components), &out[size_t(p) * size_t(components)])) {
+            ctx.fail(who + ": Draco attribute value for point " + std::to_string(p) + " is invalid");
+        }
+    }
+    for (size_t i = 0; i < out.size(); ++i) {
+        if (!std::isfinite(out[i])) ctx.fail(who + ": vertex " + std::to_string(i / size_t(components)) +
+                                             " is NaN or Inf (not finite)");
+    }
+    return out;
+}
+
+// KHR_draco_mesh_compression: decode the bufferView once; attributes listed in the extension
+// come from it, the rest (if any) from ordinary accessors.
+std::unique_ptr<draco::Mesh> decode_draco(const Context& ctx, const tinygltf::Value& ext,
+                                          const std::string& who) {
+    if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsNumber()) {
+        ctx.fail(who + ": KHR_draco_mesh_compression has no bufferView");
+    }
+    const std::span<const uint8_t> bytes =
+        buffer_view_bytes(ctx, ext.Get("bufferView").GetNumberAsInt(), who + " Draco data");
+    draco::DecoderBuffer buffer;
+    buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    draco::Decoder decoder;
+    auto result = decoder.DecodeMeshFromBuffer(&buffer);
+    if (!result.ok()) {
+        ctx.fail(who + ": cannot decode Draco data (KHR_draco_mesh_compression): " +
+                 result.status().error_msg_string());
+    }
+    return std::move(result).value();
+}
+
+Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std::string& who) {
+    Attributes a;
+    std::unique_ptr<draco::Mesh> draco_mesh;
+    std::map<std::string, int> draco_ids;
+    if (auto it = prim.extensions.find("KHR_draco_mesh_compression"); it != prim.extensions.end()) {
+        draco_mesh = decode_draco(ctx, it->second, who);
+        if (it->second.Has("attributes") && it->second.Get("attributes").IsObject()) {
+            const tinygltf::Value& attrs = it->second.Get("attributes");
+            for (const std::string& key : attrs.Keys()) {
+                if (attrs.Get(key).IsNumber()) draco_ids[key] = attrs.Get(key).GetNumberAsInt();
+            }
+        }
+        a.count = draco_mesh->num_points();
+        std::vector<uint32_t> indices;
+        indices.reserve(size_t(draco_mesh->num_faces()) * 3);
+        for (draco::FaceIndex f(0); f < draco_mesh->num_faces(); ++f) {
+            for (const draco::PointIndex& p : draco_mesh->face(f)) {
+                if (p.value() >= a.count) ctx.fail(who + ": Draco face index out of range");
+                indices.push_back(p.value());
+            }
+        }
+        a.indices = std::move(indices);
+    }
+
+    auto find = [&](const char* name) -> int {
+        auto it = prim.attributes.find(name);
+        return it == prim.attributes.end() ? -1 : it->second;
+    };
+    auto read = [&](const char* name, int comps, AttributeRules rules) -> std::vector<float> {
+        const std::string what = std::string(name) + " of " + who;
+        if (draco_mesh && draco_ids.count(name)) {
+            return read_draco_attribute(ctx, *draco_mesh, draco_ids[name], comps, what);
+        }
+        const int acc = find(name);
+        if (acc < 0) return {};
+        std::vector<float> v = read_float_accessor(ctx, acc, comps, rules, what);
+        if (a.count != 0 && v.size() / size_t(comps) != a.count) {
+            ctx.fail(what + " has " + std::to_string(v.size() / size_t(comps)) +
+                     " elements but POSITION has " + std::to_string(a.count));
+        }
+        return v;
+    };
+
+    if (find("POSITION") < 0 && !draco_ids.count("POSITION")) ctx.fail(who + " has no POSITION attribute");
+    a.position = read("POSITION", 3, AttributeRules::Position);
+    if (a.count == 0) a.count = a.position.size() / 3;
+    a.normal = read("NORMAL", 3, AttributeRules::Direction);
+    a.tangent = read("TANGENT", 4, AttributeRules::Direction);
+    a.uv0 = read("TEXCOORD_0", 2, AttributeRules::Texcoord);
+    a.uv1 = read("TEXCOORD_1", 2, AttributeRules::Texcoord);
+    if (const int acc = find("COLOR_0"); acc >= 0 || draco_ids.count("COLOR_0")) {
+        if (draco_mesh && draco_ids.count("COLOR_0")) {
+            const auto* attr = draco_mesh->GetAttributeByUniqueId(uint32_t(draco_ids["COLOR_0"]));
+            a.color_components = attr ? std::min<int>(4, attr->num_components()) : 4;
+        } else {
+            a.color_components = accessor_components(ctx, acc, "COLOR_0 of " + who);
+        }
+        if (a.color_components != 3 && a.color_components != 4) {
+            ctx.fail("COLOR_0 of " + who + " must be VEC3 or VEC4");
+        }
+        a.color = read("COLOR_0", a.color_components, AttributeRules::Color);
+    }
+    for (const auto& [name, acc] : prim.attributes) {
+        if (name.rfind("TEXCOORD_", 0) == 0 && name != "TEXCOORD_0" && name != "TEXCOORD_1") {
+            ctx.warn(who + ": attribute " + name + " ignored (only TEXCOORD_0 and TEXCOORD_1 are kept)");
+        }
+    }
+    if (!draco_mesh && prim.indices >= 0) {
+        a.indices = read_index_accessor(ctx, prim.indices, a.count, "indices of " + who);
+    }
+    return a;
+}
+
+// Strips and fans to lists with the winding rules of the glTF spec (section 3.7.2.1).
+std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector<uint32_t> idx,
+                                       const std::string& who) {
+    std::vector<uint32_t> out;
+    switch (mode) {
+        case TINYGLTF_MODE_TRIANGLES:
+            if (idx.size() % 3 != 0) {
+                ctx.fail(who + " has " + std::to_string(idx.size()) +
+                         " indices, not a multiple of 3 for TRIANGLES");
+            }
+            return idx;
+        case TINYGLTF_MODE_TRIANGLE_STRIP:
+            for (size_t i = 0; i + 2 < idx.size(); ++i) {
+                const size_t odd = i % 2;
+                out.insert(out.end(), {idx[i], idx[i + 1 + odd], idx[i + 2 - odd]});
+            }
+            return out;
+        case TINYGLTF_MODE_TRIANGLE_FAN:
+            for (size_t i = 0; i + 2 < idx.size(); ++i) out.insert(out.end(), {idx[i + 1], idx[i + 2], idx[0]});
+            return out;
+        default: return out;
+    }
+}
+
+}  // namespace
+
+void convert_meshes(const Context& ctx) {
+    const tinygltf::Model& m = *ctx.model;
+    Scene& scene = *ctx.scene;
+    for (size_t mi = 0; mi < m.meshes.size(); ++mi) {
+        const tinygltf::Mesh& src = m.meshes[mi];
+        Mesh mesh;
+        mesh.name = src.name;
+        for (size_t pi = 0; pi < src.primitives.size(); ++pi) {
+            const tinygltf::Primitive& prim = src.primitives[pi];
+            const std::string who = label("mesh", int(mi), src.name) + " primitive " + std::to_string(pi);
+            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+                prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+                if (prim.mode < TINYGLTF_MODE_POINTS || prim.mode > TINYGLTF_MODE_TRIANGLE_FAN) {
+                    ctx.fail(who + " has invalid mode " + std::to_string(prim.mode));
+                }
+                ctx.warn(who + " is made of points or lines (mode " + std::to_string(prim.mode) +
+                         "), which the renderer does not draw; skipped");
+                continue;
+            }
+            if (prim.material >= 0 && size_t(prim.material) >= scene.materials.size()) {
+                ctx.fail(who + " refers to material " + std::to_string(prim.material) +
+                         " but the file has " + std::to_string(scene.materials.size()) +
+                         " materials (index out of range)");
+            }
+            if (!prim.targets.empty()) ctx.warn(who + " has morph targets; they are ignored");
+
+            Attributes a = gather(ctx, prim, who);
+            Primitive out;
+            out.material = prim.material;
+            out.vertices.resize(a.count);
+            for (size_t v = 0; v < a.count; ++v) {
+                Vertex& vx = out.vertices[v];
+                vx.position = {a.position[v * 3], a.position[v * 3 + 1], a.position[v * 3 + 2]};
+                if (!a.normal.empty()) {
+                    const glm::vec3 n(a.normal[v * 3], a.normal[v * 3 + 1], a.normal[v * 3 + 2]);
+                    // Quantized normals are only approximately unit length.
+                    const float len = glm::length(n);
+                    vx.normal = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+                }
+                if (!a.tangent.empty()) {
+                    vx.tangent = {a.tangent[v * 4], a.tangent[v * 4 + 1], a.tangent[v * 4 + 2], a.tangent[v * 4 + 3]};
+                }
+                if (!a.uv0.empty()) vx.uv0 = {a.uv0[v * 2], a.uv0[v * 2 + 1]};
+                if (!a.uv1.empty()) vx.uv1 = {a.uv1[v * 2], a.uv1[v * 2 + 1]};
+                if (!a.color.empty()) {
+                    const size_t c = size_t(a.color_components);
+                    vx.color = {a.color[v * c], a.color[v * c + 1], a.color[v * c + 2],
+                                c == 4 ? a.color[v * c + 3] : 1.0f};
+                }
+            }
+            std::vector<uint32_t> indices;
+            if (a.indices) {
+                indices = std::move(*a.indices);
+            } else {
+                indices.resize(a.count);
+                for (uint32_t i = 0; i < indices.size(); ++i) indices[i] = i;
+            }
+            out.indices = to_triangle_list(ctx, prim.mode, std::move(indices), who);
+
+            if (a.normal.empty()) make_flat_normals(out);
+            const Material* mat = out.material >= 0 ? &scene.materials[size_t(out.material)] : nullptr;
+            if (a.tangent.empty() && mat && mat->normal.valid()) {
+                const int set = mat->normal.texcoord;
+                if ((set == 0 ? a.uv0 : a.uv1).empty()) {
+                    ctx.warn(who + " has a normal map but no TEXCOORD_" + std::to_string(set) +
+                             "; tangents left zero (the shader ignores the normal map)");
+                } else {
+                    generate_tangents(out, set);
+                }
+            }
+            compute_primitive_bounds(out);
+            mesh.primitives.push_back(std::move(out));
+        }
+        scene.meshes.push_back(std::move(mesh));
+    }
+}
+
+}  // namespace hm::scene::gltf_detail

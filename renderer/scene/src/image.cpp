@@ -1,0 +1,256 @@
+// Image decoding (stb_image for PNG/JPEG/HDR..., tinyexr for OpenEXR), environments, CPU mips.
+#include "hm/scene/image.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <memory>
+
+#include <stb_image.h>
+#include <tinyexr.h>
+
+#include "file_io.h"
+
+namespace hm::scene {
+namespace {
+
+constexpr uint8_t kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+    throw LoadError(source + ": " + what);
+}
+
+void check_size(const std::string& source, int64_t w, int64_t h, bool hdr,
+                const ImageLimits& limits) {
+    if (w <= 0 || h <= 0) {
+        fail(source, "image has an empty size " + std::to_string(w) + "x" + std::to_string(h));
+    }
+    if (w > limits.max_dimension || h > limits.max_dimension) {
+        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) +
+                         ", too large: the limit is " + std::to_string(limits.max_dimension) +
+                         " pixels per side");
+    }
+    const uint64_t bytes = uint64_t(w) * uint64_t(h) * 4u * (hdr ? sizeof(float) : 1u);
+    if (bytes > limits.max_bytes) {
+        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) + " (" +
+                         std::to_string(bytes >> 20) + " MiB decoded), too large: the limit is " +
+                         std::to_string(limits.max_bytes >> 20) + " MiB");
+    }
+}
+
+Image decode_exr(std::span<const uint8_t> bytes, const std::string& source,
+                 const ImageLimits& limits) {
+    // The header is parsed first so the size check happens before tinyexr allocates.
+    EXRVersion version;
+    if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS) {
+        fail(source, "cannot decode OpenEXR image: invalid version header");
+    }
+    if (version.multipart || version.non_image) {
+        fail(source, "cannot decode OpenEXR image: multi-part and deep images are not supported");
+    }
+    EXRHeader header;
+    InitEXRHeader(&header);
+    const char* err = nullptr;
+    if (ParseEXRHeaderFromMemory(&header, &version, bytes.data(), bytes.size(), &err) !=
+        TINYEXR_SUCCESS) {
+        std::string reason = err ? err : "unknown error";
+        FreeEXRErrorMessage(err);
+        fail(source, "cannot decode OpenEXR image: " + reason);
+    }
+    const int64_t w = int64_t(header.data_window.max_x) - header.data_window.min_x + 1;
+    const int64_t h = int64_t(header.data_window.max_y) - header.data_window.min_y + 1;
+    int channels = header.num_channels;
+    FreeEXRHeader(&header);
+    check_size(source, w, h, true, limits);
+
+    float* rgba = nullptr;
+    int width = 0, height = 0;
+    if (LoadEXRFromMemory(&rgba, &width, &height, bytes.data(), bytes.size(), &err) !=
+        TINYEXR_SUCCESS) {
+        std::string reason = err ? err : "unknown error";
+        FreeEXRErrorMessage(err);
+        fail(source, "cannot decode OpenEXR image: " + reason);
+    }
+    std::unique_ptr<float, decltype(&std::free)> owned(rgba, &std::free);
+    check_size(source, width, height, true, limits);
+    Image image;
+    image.width = uint32_t(width);
+    image.height = uint32_t(height);
+    image.channels = uint32_t(std::clamp(channels, 1, 4));
+    image.hdr = true;
+    image.source = source;
+    image.rgba32f.assign(rgba, rgba + size_t(width) * size_t(height) * 4);
+    return image;
+}
+
+float srgb_to_linear(float c) {
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+float linear_to_srgb(float c) {
+    return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+const std::array<float, 256>& srgb_decode_table() {
+    static const std::array<float, 256> table = [] {
+        std::array<float, 256> t{};
+        for (int i = 0; i < 256; ++i) t[size_t(i)] = srgb_to_linear(float(i) / 255.0f);
+        return t;
+    }();
+    return table;
+}
+
+uint8_t to_unorm8(float v) {
+    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+}
+
+// One level down. Each destination texel owns the source texels [2x, 2x+1]; at an odd edge the
+// last destination texel also owns the leftover column/row, so every source texel is counted
+// exactly once and no texel is sampled outside the image.
+Image downsample(const Image& src, bool srgb) {
+    Image dst;
+    dst.width = std::max(1u, src.width / 2);
+    dst.height = std::max(1u, src.height / 2);
+    dst.channels = src.channels;
+    dst.hdr = src.hdr;
+    dst.color_space = src.color_space;
+    dst.source = src.source;
+    const size_t texels = size_t(dst.width) * dst.height;
+    if (src.hdr) {
+        dst.rgba32f.resize(texels * 4);
+    } else {
+        dst.rgba8.resize(texels * 4);
+    }
+    const auto& decode = srgb_decode_table();
+    for (uint32_t y = 0; y < dst.height; ++y) {
+        const uint32_t y0 = std::min(2 * y, src.height - 1);
+        const uint32_t y1 = (y == dst.height - 1) ? src.height - 1 : std::min(2 * y + 1, src.height - 1);
+        for (uint32_t x = 0; x < dst.width; ++x) {
+            const uint32_t x0 = std::min(2 * x, src.width - 1);
+            const uint32_t x1 = (x == dst.width - 1) ? src.width - 1 : std::min(2 * x + 1, src.width - 1);
+            double sum[4] = {0, 0, 0, 0};
+            uint32_t count = 0;
+            for (uint32_t sy = y0; sy <= y1; ++sy) {
+                for (uint32_t sx = x0; sx <= x1; ++sx) {
+                    const size_t i = (size_t(sy) * src.width + sx) * 4;
+                    for (int c = 0; c < 4; ++c) {
+                        if (src.hdr) {
+                            sum[c] += src.rgba32f[i + size_t(c)];
+                        } else if (srgb && c < 3) {
+                            sum[c] += decode[src.rgba8[i + size_t(c)]];
+                        } else {
+                            sum[c] += src.rgba8[i + size_t(c)] / 255.0;
+                        }
+                    }
+                    ++count;
+                }
+            }
+            const size_t o = (size_t(y) * dst.width + x) * 4;
+            for (int c = 0; c < 4; ++c) {
+                const float avg = float(sum[c] / count);
+                if (dst.hdr) {
+                    dst.rgba32f[o + size_t(c)] = avg;
+                } else {
+                    dst.rgba8[o + size_t(c)] = to_unorm8(srgb && c < 3 ? linear_to_srgb(avg) : avg);
+                }
+            }
+        }
+    }
+    return dst;
+}
+
+}  // namespace
+
+Image decode_image(std::span<const uint8_t> bytes, const std::string& source,
+                   const ImageLimits& limits) {
+    if (bytes.empty()) fail(source, "cannot decode image: no data");
+    if (bytes.size() >= 4 && std::memcmp(bytes.data(), kExrMagic, 4) == 0) {
+        return decode_exr(bytes, source, limits);
+    }
+    if (bytes.size() > size_t(std::numeric_limits<int>::max())) {
+        fail(source, "cannot decode image: file larger than 2 GiB");
+    }
+    const int len = int(bytes.size());
+    // stb_image refuses very large PNGs itself but then reports only "unknown image type", so
+    // PNG dimensions are read from IHDR here to give the real reason.
+    constexpr uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (bytes.size() >= 24 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
+        auto be32 = [&](size_t o) {
+            return (uint32_t(bytes[o]) << 24) | (uint32_t(bytes[o + 1]) << 16) | (uint32_t(bytes[o + 2]) << 8) | bytes[o + 3];
+        };
+        check_size(source, be32(16), be32(20), false, limits);
+    }
+    int w = 0, h = 0, comp = 0;
+    // stbi_info reads only the header, so a file claiming 100000 x 100000 is refused here
+    // instead of attempting a 40 GB allocation.
+    if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &comp)) {
+        fail(source, std::string("cannot decode image: ") + stbi_failure_reason());
+    }
+    const bool hdr = stbi_is_hdr_from_memory(bytes.data(), len) != 0;
+    check_size(source, w, h, hdr, limits);
+
+    Image image;
+    image.hdr = hdr;
+    image.channels = uint32_t(std::clamp(comp, 1, 4));
+    image.source = source;
+    int dw = 0, dh = 0, dc = 0;
+    if (hdr) {
+        float* data = stbi_loadf_from_memory(bytes.data(), len, &dw, &dh, &dc, 4);
+        if (!data) fail(source, std::string("cannot decode image: ") + stbi_failure_reason());
+        std::unique_ptr<float, decltype(&stbi_image_free)> owned(data, &stbi_image_free);
+        image.rgba32f.assign(data, data + size_t(dw) * size_t(dh) * 4);
+    } else {
+        // 16-bit PNGs are reduced to 8 bits: every texture format the renderer uploads is 8-bit.
+        stbi_uc* data = stbi_load_from_memory(bytes.data(), len, &dw, &dh, &dc, 4);
+        if (!data) fail(source, std::string("cannot decode image: ") + stbi_failure_reason());
+        std::unique_ptr<stbi_uc, decltype(&stbi_image_free)> owned(data, &stbi_image_free);
+        image.rgba8.assign(data, data + size_t(dw) * size_t(dh) * 4);
+    }
+    if (dw != w || dh != h) fail(source, "cannot decode image: header and data disagree on the size");
+    image.width = uint32_t(dw);
+    image.height = uint32_t(dh);
+    return image;
+}
+
+Image load_image_file(const std::filesystem::path& path, const ImageLimits& limits) {
+    const std::vector<uint8_t> bytes = detail::read_file(path);
+    return decode_image(bytes, path.string(), limits);
+}
+
+Environment load_environment(const std::filesystem::path& path) {
+    Environment env;
+    env.path = path.string();
+    env.equirect = load_image_file(path, ImageLimits{.max_dimension = kMaxImageDimension,
+                                                     .max_bytes = kMaxEnvironmentBytes});
+    if (!env.equirect.hdr) {
+        throw LoadError(path.string() +
+                        ": environment must be an HDR image (.hdr or .exr); an 8-bit image "
+                        "would clip the bright parts of the sky");
+    }
+    return env;
+}
+
+uint32_t mip_count(uint32_t width, uint32_t height) {
+    uint32_t levels = 1;
+    for (uint32_t size = std::max(width, height); size > 1; size /= 2) ++levels;
+    return levels;
+}
+
+std::vector<Image> generate_mips(const Image& image, bool srgb) {
+    std::vector<Image> chain;
+    if (image.width == 0 || image.height == 0) return chain;
+    chain.reserve(mip_count(image.width, image.height));
+    chain.push_back(image);
+    // sRGB only changes 8-bit data: float images are linear by definition.
+    const bool decode_srgb = srgb && !image.hdr;
+    while (chain.back().width > 1 || chain.back().height > 1) {
+        Image next = downsample(chain.back(), decode_srgb);
+        chain.push_back(std::move(next));
+    }
+    return chain;
+}
+
+}  // namespace hm::scene
