@@ -3,6 +3,7 @@
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(tinyexr REQUIRED CONFIG)
+find_package(OpenEXR REQUIRED CONFIG)
 find_package(draco REQUIRED CONFIG)
 # stb ships no CMake package on Debian: the header lives in /usr/include/stb, the compiled
 # implementation (stb_image, stb_image_write) in libstb.
@@ -33,4 +34,4 @@ target_include_directories(hm_scene
 # Never link draco::draco (shared) into a binary that uses hm_scene.
 target_link_libraries(hm_scene
   PUBLIC glm::glm
-  PRIVATE TinyGLTF::TinyGLTF tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} ${CMAKE_DL_LIBS})
+  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} ${CMAKE_DL_LIBS})

@@ -1,4 +1,4 @@
-// Image decoding (stb_image for PNG/JPEG/HDR..., tinyexr for OpenEXR), environments, CPU mips.
+// Image decoding (stb_image for PNG/JPEG/HDR..., OpenEXR for .exr), environments, CPU mips.
 #include "hm/scene/image.h"
 
 #include <algorithm>
@@ -10,7 +10,9 @@
 #include <memory>
 
 #include <stb_image.h>
-#include <tinyexr.h>
+#include <OpenEXR/ImfArray.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfRgbaFile.h>
 
 #include "file_io.h"
 
@@ -41,49 +43,64 @@ void check_size(const std::string& source, int64_t w, int64_t h, bool hdr,
     }
 }
 
+// OpenEXR reads from memory through this stream; reading past the end throws, which the
+// decoder turns into a LoadError naming the file.
+class MemoryStream final : public Imf::IStream {
+public:
+    explicit MemoryStream(std::span<const uint8_t> bytes) : Imf::IStream("memory"), bytes_(bytes) {}
+    bool read(char c[], int n) override {
+        if (n < 0 || pos_ + uint64_t(n) > bytes_.size()) throw std::runtime_error("unexpected end of file");
+        std::memcpy(c, bytes_.data() + pos_, size_t(n));
+        pos_ += uint64_t(n);
+        return pos_ < bytes_.size();
+    }
+    uint64_t tellg() override { return pos_; }
+    void seekg(uint64_t pos) override { pos_ = pos; }
+
+private:
+    std::span<const uint8_t> bytes_;
+    uint64_t pos_ = 0;
+};
+
+// OpenEXR (the reference library) rather than tinyexr: real HDRIs use DWAA/DWAB compression,
+// which Debian's tinyexr cannot decode ("Unknown compression type").
 Image decode_exr(std::span<const uint8_t> bytes, const std::string& source,
                  const ImageLimits& limits) {
-    // The header is parsed first so the size check happens before tinyexr allocates.
-    EXRVersion version;
-    if (ParseEXRVersionFromMemory(&version, bytes.data(), bytes.size()) != TINYEXR_SUCCESS) {
-        fail(source, "cannot decode OpenEXR image: invalid version header");
+    try {
+        MemoryStream stream(bytes);
+        Imf::RgbaInputFile file(stream);
+        const Imath::Box2i dw = file.dataWindow();
+        const int64_t w = int64_t(dw.max.x) - dw.min.x + 1;
+        const int64_t h = int64_t(dw.max.y) - dw.min.y + 1;
+        // The size check happens on the header, before any pixel memory is allocated.
+        check_size(source, w, h, true, limits);
+        Imf::Array2D<Imf::Rgba> pixels(h, w);
+        file.setFrameBuffer(&pixels[0][0] - dw.min.x - int64_t(dw.min.y) * w, 1, size_t(w));
+        file.readPixels(dw.min.y, dw.max.y);
+        const Imf::RgbaChannels ch = file.channels();
+        Image image;
+        image.width = uint32_t(w);
+        image.height = uint32_t(h);
+        image.channels = (ch & Imf::WRITE_A) ? 4 : ((ch & Imf::WRITE_RGB) == Imf::WRITE_RGB ? 3 : 1);
+        image.hdr = true;
+        image.source = source;
+        image.rgba32f.resize(size_t(w) * size_t(h) * 4);
+        for (int64_t y = 0; y < h; ++y)
+            for (int64_t x = 0; x < w; ++x) {
+                const Imf::Rgba& p = pixels[y][x];
+                float* out = &image.rgba32f[(size_t(y) * size_t(w) + size_t(x)) * 4];
+                out[0] = p.r;
+                out[1] = p.g;
+                out[2] = p.b;
+                out[3] = (ch & Imf::WRITE_A) ? float(p.a) : 1.0f;
+            }
+        return image;
+    } catch (const LoadError&) {
+        throw;
+    } catch (const std::exception& e) {
+        fail(source, std::string("cannot decode OpenEXR image: ") + e.what());
     }
-    if (version.multipart || version.non_image) {
-        fail(source, "cannot decode OpenEXR image: multi-part and deep images are not supported");
-    }
-    EXRHeader header;
-    InitEXRHeader(&header);
-    const char* err = nullptr;
-    if (ParseEXRHeaderFromMemory(&header, &version, bytes.data(), bytes.size(), &err) !=
-        TINYEXR_SUCCESS) {
-        std::string reason = err ? err : "unknown error";
-        FreeEXRErrorMessage(err);
-        fail(source, "cannot decode OpenEXR image: " + reason);
-    }
-    const int64_t w = int64_t(header.data_window.max_x) - header.data_window.min_x + 1;
-    const int64_t h = int64_t(header.data_window.max_y) - header.data_window.min_y + 1;
-    int channels = header.num_channels;
-    FreeEXRHeader(&header);
-    check_size(source, w, h, true, limits);
-
-    float* rgba = nullptr;
-    int width = 0, height = 0;
-    if (LoadEXRFromMemory(&rgba, &width, &height, bytes.data(), bytes.size(), &err) !=
-        TINYEXR_SUCCESS) {
-        std::string reason = err ? err : "unknown error";
-        FreeEXRErrorMessage(err);
-        fail(source, "cannot decode OpenEXR image: " + reason);
-    }
-    std::unique_ptr<float, decltype(&std::free)> owned(rgba, &std::free);
-    check_size(source, width, height, true, limits);
-    Image image;
-    image.width = uint32_t(width);
-    image.height = uint32_t(height);
-    image.channels = uint32_t(std::clamp(channels, 1, 4));
-    image.hdr = true;
-    image.source = source;
-    image.rgba32f.assign(rgba, rgba + size_t(width) * size_t(height) * 4);
-    return image;
+    return {};
 }
 
 float srgb_to_linear(float c) {
