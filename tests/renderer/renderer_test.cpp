@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "harness.h"
 #include "hm/renderer/renderer.h"
@@ -175,4 +177,50 @@ TEST_CASE("an empty scene clears to the background", "[renderer]") {
     CHECK(ran(r.frame) == std::vector<std::string>{"depth_prepass", "forward", "tonemap"});
     CHECK(finite_hdr(r.hdr));
     test::require_no_messages(*d, "empty");
+}
+
+TEST_CASE("hot reload: a broken shader keeps the previous pipeline, a fixed one replaces it", "[renderer]") {
+    namespace fs = std::filesystem;
+    const fs::path src = fs::path(HM_SOURCE_DIR) / "shaders";
+    const fs::path dir = fs::temp_directory_path() / ("hm-reload-" + test::backend_under_test().name);
+    fs::remove_all(dir);
+    fs::copy(src, dir, fs::copy_options::recursive);
+    auto d = test::make_device(test::backend_under_test());
+    const auto demo = scene::make_demo_scene();
+    renderer::Renderer r(*d);
+    r.set_scene(demo);
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    const auto cam = renderer::from_scene_camera(demo.cameras.at(0), float(kW) / kH, demo.bounds_min, demo.bounds_max);
+    const auto settings = small_settings();
+    r.render(cam, settings, *out);
+    const Image before = test::read_image(*d, *out);
+
+    // Break tonemapping.frag on a known line: the error names file and line, the frame still
+    // renders with the previous pipeline, bit for bit.
+    const fs::path tm = dir / "tonemapping.frag";
+    std::string text;
+    {
+        std::ifstream in(tm);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string broken = text + "\nvoid broken() { undeclared_symbol = 1; }\n";
+    std::ofstream(tm) << broken;
+    const auto errors = r.reload_shaders(dir);
+    REQUIRE(errors.size() == 1);
+    CHECK_THAT(errors[0], Catch::Matchers::Contains("tonemapping.frag:") && Catch::Matchers::Contains("undeclared_symbol"));
+    r.render(cam, settings, *out);
+    CHECK(test::compare(before, test::read_image(*d, *out)).differing_pixels == 0);
+
+    // A valid edit (output inverted) takes effect.
+    std::string inverted = text;
+    const std::string marker = "out_color = vec4(ldr, 1.0);";
+    REQUIRE(inverted.find(marker) != std::string::npos);
+    inverted.replace(inverted.find(marker), marker.size(), "out_color = vec4(1.0 - ldr, 1.0);");
+    std::ofstream(tm) << inverted;
+    CHECK(r.reload_shaders(dir).empty());
+    r.render(cam, settings, *out);
+    const Image after = test::read_image(*d, *out);
+    CHECK(test::compare(before, after).differing_pixels > uint64_t(kW) * kH / 2);
+    test::require_no_messages(*d, "hot reload");
+    fs::remove_all(dir);
 }
