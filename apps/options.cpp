@@ -46,6 +46,7 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
   --debug-mode MODE     none normals base-color metallic roughness ao shadow-cascades
                         diffuse-only specular-only emissive uv
   --quality PRESET      low medium high (default) reference
+  --tonemap aces|hill   ACES filmic: Narkowicz's fit (default) or Hill's fit
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
   --frames N            render N frames (the last is written; timings are of the last)
@@ -100,6 +101,11 @@ Options parse_options(int argc, char** argv, const char* program) {
             o.quality = value();
             renderer::Quality q;
             if (!renderer::parse_quality(o.quality, q)) throw UsageError("--quality: expected low, medium, high or reference, got '" + o.quality + "'");
+        } else if (a == "--tonemap") {
+            const auto v = value();
+            if (v == "aces") o.tonemap = renderer::Tonemap::AcesNarkowicz;
+            else if (v == "hill") o.tonemap = renderer::Tonemap::AcesHill;
+            else throw UsageError("--tonemap: expected aces or hill, got '" + v + "'");
         } else if (a == "--output" || a == "-o") o.output = value();
         else if (a == "--exr") o.exr_output = value();
         else if (a == "--frames") o.frames = parse_uint(value(), "--frames");
@@ -170,6 +176,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     renderer::apply_quality(r, q);
     r.exposure = o.exposure;
     r.debug_mode = o.debug_mode;
+    r.tonemap = o.tonemap;
     return r;
 }
 

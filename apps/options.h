@@ -26,6 +26,7 @@ struct Options {
     float exposure = 1.0f;
     renderer::DebugMode debug_mode = renderer::DebugMode::None;
     std::string quality = "high";
+    renderer::Tonemap tonemap = renderer::Tonemap::AcesNarkowicz;
     std::string output = "out/render.png";
     std::string exr_output;
     bool timings = false;
