@@ -37,14 +37,12 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
 
 const rhi::BindGroup& ForwardPass::inputs_group(const rhi::Texture* shadow_map) {
     if (!shadow_map) shadow_map = no_shadow_.get();
-    auto it = groups_.find(shadow_map);
-    if (it == groups_.end()) {
-        groups_.clear();  // the shadow map was reallocated: older groups point at freed textures
-        it = groups_.emplace(shadow_map, s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
-                                                                      .entries = {{.binding = 0, .texture = shadow_map, .sampler = shadow_sampler_.get()}},
-                                                                      .name = "forward inputs"})).first;
-    }
-    return *it->second;
+    // Made every frame: the shadow map may have been reallocated (quality change), possibly at
+    // the same address, so a cached group could point at a freed texture.
+    group_ = s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
+                                          .entries = {{.binding = 0, .texture = shadow_map, .sampler = shadow_sampler_.get()}},
+                                          .name = "forward inputs"});
+    return *group_;
 }
 
 FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map) {

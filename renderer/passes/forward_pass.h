@@ -22,7 +22,7 @@ private:
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_;
-    std::map<const rhi::Texture*, std::unique_ptr<rhi::BindGroup>> groups_;
+    std::unique_ptr<rhi::BindGroup> group_;
 };
 
 }  // namespace hm::renderer

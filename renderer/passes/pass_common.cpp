@@ -2,7 +2,7 @@
 
 namespace hm::renderer {
 
-void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d, bool positions_and_uv_only) {
+void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d) {
     d.vertex_buffers = {{.stride = sizeof(scene::Vertex)}};
     d.attributes = {{.location = 0, .format = rhi::VertexFormat::Float3, .offset = 0},
                     {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 12},
@@ -10,7 +10,6 @@ void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d, bool positions_and_uv
                     {.location = 3, .format = rhi::VertexFormat::Float2, .offset = 40},
                     {.location = 4, .format = rhi::VertexFormat::Float2, .offset = 48},
                     {.location = 5, .format = rhi::VertexFormat::Float4, .offset = 56}};
-    (void)positions_and_uv_only;
 }
 
 void set_batch_raster_state(rhi::GraphicsPipelineDesc& d, const DrawBatch& batch) {

@@ -42,7 +42,7 @@ struct FrameInputs {
 };
 
 // The vertex layout of scene::Vertex (72 bytes), shared by every geometry pipeline.
-void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc, bool positions_and_uv_only = false);
+void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc);
 
 // Cull mode and winding of a batch: double-sided draws both faces; mirrored instances
 // (negative determinant) flip the front face. glTF front faces are counter-clockwise.

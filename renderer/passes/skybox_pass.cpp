@@ -37,11 +37,9 @@ void SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, 
                 d.name = "skybox";
                 pipeline_ = s_.device.create_graphics_pipeline(d);
             }
-            if (group_texture_ != in.environment) {
-                group_ = s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
-                                                      .entries = {{.binding = 2, .texture = in.environment, .sampler = sampler_.get()}}, .name = "skybox"});
-                group_texture_ = in.environment;
-            }
+            // Made every frame: a new scene replaces the environment, possibly at the same address.
+            group_ = s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
+                                                  .entries = {{.binding = 2, .texture = in.environment, .sampler = sampler_.get()}}, .name = "skybox"});
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, *group_);

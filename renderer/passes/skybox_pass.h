@@ -18,7 +18,6 @@ private:
     std::unique_ptr<rhi::Pipeline> pipeline_;
     std::unique_ptr<rhi::Sampler> sampler_;
     std::unique_ptr<rhi::BindGroup> group_;
-    const rhi::Texture* group_texture_ = nullptr;
 };
 
 }  // namespace hm::renderer

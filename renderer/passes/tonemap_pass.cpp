@@ -25,12 +25,10 @@ void TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, F
                 pipeline_ = s_.device.create_graphics_pipeline(d);
                 pipeline_format_ = output_format;
             }
-            const rhi::Texture* hdr_tex = ctx.texture(hdr);
-            if (group_texture_ != hdr_tex) {
-                group_ = s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
-                                                      .entries = {{.binding = 1, .texture = hdr_tex, .sampler = sampler_.get()}}, .name = "tonemap"});
-                group_texture_ = hdr_tex;
-            }
+            // Made every frame: the HDR target may have been reallocated (resize), possibly at
+            // the same address, so a cached group could point at a freed texture.
+            group_ = s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
+                                                  .entries = {{.binding = 1, .texture = ctx.texture(hdr), .sampler = sampler_.get()}}, .name = "tonemap"});
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, *group_);

@@ -17,7 +17,6 @@ private:
     rhi::Format pipeline_format_ = rhi::Format::Undefined;
     std::unique_ptr<rhi::Sampler> sampler_;
     std::unique_ptr<rhi::BindGroup> group_;
-    const rhi::Texture* group_texture_ = nullptr;
 };
 
 }  // namespace hm::renderer
