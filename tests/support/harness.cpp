@@ -50,8 +50,11 @@ const BackendConfig& backend_under_test() {
 }
 
 const BackendConfig& parity_backend() {
-    static const BackendConfig cfg = backend_under_test().backend == rhi::Backend::Vulkan ? parse_backend("gl-osmesa")
-                                                                                           : parse_backend("vulkan");
+    // HM_TEST_PARITY_BACKEND overrides (the GPU machine has no OSMesa: compare with gl-egl).
+    static const BackendConfig cfg = [] {
+        if (const char* env = std::getenv("HM_TEST_PARITY_BACKEND")) return parse_backend(env);
+        return backend_under_test().backend == rhi::Backend::Vulkan ? parse_backend("gl-osmesa") : parse_backend("vulkan");
+    }();
     return cfg;
 }
 

@@ -25,7 +25,8 @@ struct BackendConfig {
 
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
-// The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs.
+// The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs,
+// or HM_TEST_PARITY_BACKEND.
 const BackendConfig& parity_backend();
 BackendConfig parse_backend(const std::string& name);
 
