@@ -5,12 +5,13 @@
 #include "bindings.glsl"
 #include "vertex_input.glsl"
 
-// uv and material first: shadow_masked.frag (alpha test only) reads just these two, so the
+// uv, material and uv1 first: shadow_masked.frag (alpha test only) reads just these, so the
 // prepass reuses it when no pass needs the normal/roughness outputs.
 layout(location = 0) out vec2 v_uv;
 layout(location = 1) flat out uint v_material;
-layout(location = 2) out vec3 v_normal;
-layout(location = 3) out vec4 v_tangent;
+layout(location = 2) out vec2 v_uv1;
+layout(location = 3) out vec3 v_normal;
+layout(location = 4) out vec4 v_tangent;
 
 invariant gl_Position;
 
@@ -20,5 +21,6 @@ void main() {
     v_normal = hm_mul3(inst.normal_matrix, in_normal);
     v_tangent = vec4(hm_mul3(mat3(inst.model), in_tangent.xyz), in_tangent.w * inst.det_sign);
     v_uv = in_uv0;
+    v_uv1 = in_uv1;
     v_material = inst.material_index;
 }

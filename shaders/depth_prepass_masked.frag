@@ -6,6 +6,7 @@
 
 void main() {
     GPUMaterialData m = materials[v_material];
-    if (texture(base_color_tex, v_uv).a * m.base_color_factor.a < m.alpha_cutoff) discard;
+    vec2 uv = hm_material_uv(v_material, TEX_BASE_COLOR, v_uv, v_uv1);
+    if (texture(base_color_tex, uv).a * m.base_color_factor.a < m.alpha_cutoff) discard;
     hm_write_prepass(m);
 }

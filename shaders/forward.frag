@@ -18,6 +18,7 @@ layout(location = 2) in vec4 v_tangent;
 layout(location = 3) in vec2 v_uv;
 layout(location = 4) in vec4 v_color;
 layout(location = 5) flat in uint v_material;
+layout(location = 6) in vec2 v_uv1;
 
 layout(location = 0) out vec4 out_color;
 
@@ -38,17 +39,17 @@ float shadow_factor(vec3 N, vec3 L, uint cascade) {
 
 void main() {
     GPUMaterialData m = materials[v_material];
-    vec4 base = texture(base_color_tex, v_uv) * m.base_color_factor * v_color;
-    vec4 mr = texture(metallic_roughness_tex, v_uv);
+    vec4 base = texture(base_color_tex, hm_material_uv(v_material, TEX_BASE_COLOR, v_uv, v_uv1)) * m.base_color_factor * v_color;
+    vec4 mr = texture(metallic_roughness_tex, hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, v_uv, v_uv1));
     float metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
     float roughness = clamp(mr.g * m.roughness_factor, 0.0, 1.0);
-    float ao = hm_mixf(1.0, texture(occlusion_tex, v_uv).r, m.occlusion_strength);
-    vec3 emissive = texture(emissive_tex, v_uv).rgb * m.emissive_factor.rgb;
+    float ao = hm_mixf(1.0, texture(occlusion_tex, hm_material_uv(v_material, TEX_OCCLUSION, v_uv, v_uv1)).r, m.occlusion_strength);
+    vec3 emissive = texture(emissive_tex, hm_material_uv(v_material, TEX_EMISSIVE, v_uv, v_uv1)).rgb * m.emissive_factor.rgb;
 
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
-        N = hm_perturb_normal(N, v_tangent, hm_decode_normal_rgb(texture(normal_tex, v_uv).rgb, m.normal_scale));
+        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, v_uv, v_uv1)));
     if (hm_dot(N, N) == 0.0) N = vec3(0.0, 1.0, 0.0);  // zero normal in the mesh: keep shading finite
 
     vec3 V = hm_normalize(global.camera_position.xyz - v_world);

@@ -11,6 +11,7 @@ layout(location = 2) out vec4 v_tangent;
 layout(location = 3) out vec2 v_uv;
 layout(location = 4) out vec4 v_color;
 layout(location = 5) flat out uint v_material;
+layout(location = 6) out vec2 v_uv1;
 
 invariant gl_Position;
 
@@ -22,6 +23,7 @@ void main() {
     v_normal = hm_mul3(inst.normal_matrix, in_normal);
     v_tangent = vec4(hm_mul3(mat3(inst.model), in_tangent.xyz), in_tangent.w * inst.det_sign);
     v_uv = in_uv0;
+    v_uv1 = in_uv1;
     v_color = in_color;
     v_material = inst.material_index;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <tuple>
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -41,10 +42,59 @@ std::unique_ptr<rhi::Texture> solid_texture(rhi::Device& device, uint8_t r, uint
     return t;
 }
 
+// BC5 (RGTC2) encoder for normal maps: per 4x4 block and channel (R, G), the min and max
+// become the endpoints and each texel picks the nearest of the 8 interpolated values.
+// Simple and deterministic; quality is within one 8-bit step of the endpoints' spacing.
+std::vector<uint8_t> encode_bc5(const scene::Image& img) {
+    const uint32_t bw = (img.width + 3) / 4, bh = (img.height + 3) / 4;
+    std::vector<uint8_t> out(size_t(bw) * bh * 16);
+    for (uint32_t by = 0; by < bh; ++by)
+        for (uint32_t bx = 0; bx < bw; ++bx)
+            for (uint32_t c = 0; c < 2; ++c) {
+                uint8_t v[16];
+                for (uint32_t i = 0; i < 16; ++i) {
+                    const uint32_t x = std::min(bx * 4 + i % 4, img.width - 1), y = std::min(by * 4 + i / 4, img.height - 1);
+                    v[i] = img.rgba8[(size_t(y) * img.width + x) * 4 + c];
+                }
+                const uint8_t hi = *std::max_element(v, v + 16), lo = *std::min_element(v, v + 16);
+                uint8_t* block = &out[(size_t(by) * bw + bx) * 16 + c * 8];
+                block[0] = hi;  // red0 > red1 selects the 8-value mode
+                block[1] = lo;
+                uint64_t bits = 0;
+                for (uint32_t i = 0; i < 16; ++i) {
+                    // Palette of the 8-value mode: 0 -> hi, 1 -> lo, 2..7 -> (7-k)/7 hi + (k-1)/7 lo... in code order.
+                    int best = 0, best_err = 1 << 30;
+                    for (int k = 0; k < 8; ++k) {
+                        int p;
+                        if (hi == lo) p = hi;
+                        else if (k == 0) p = hi;
+                        else if (k == 1) p = lo;
+                        else p = ((8 - k) * hi + (k - 1) * lo) / 7;
+                        const int err = std::abs(p - int(v[i]));
+                        if (err < best_err) best_err = err, best = k;
+                    }
+                    bits |= uint64_t(best) << (3 * i);
+                }
+                for (int b = 0; b < 6; ++b) block[2 + b] = uint8_t(bits >> (8 * b));
+            }
+    return out;
+}
+
 }  // namespace
 
-std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const scene::Image& image, size_t index) {
+std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5) {
     const auto mips = scene::generate_mips(image, image.srgb());
+    if (bc5 && !image.hdr) {
+        rhi::TextureDesc d{.format = rhi::Format::BC5, .width = image.width, .height = image.height, .mips = uint32_t(mips.size()),
+                           .name = "image " + std::to_string(index) + " (" + image.source + ", BC5)"};
+        auto tex = device.create_texture(d);
+        for (uint32_t m = 0; m < mips.size(); ++m) {
+            const auto blocks = encode_bc5(mips[m]);
+            device.write_texture(*tex, m, 0, std::as_bytes(std::span(blocks)));
+        }
+        ++bc5_textures_;
+        return tex;
+    }
     rhi::TextureDesc d;
     d.format = image.hdr ? rhi::Format::RGBA32F : (image.srgb() ? rhi::Format::RGBA8_SRGB : rhi::Format::RGBA8);
     d.width = image.width;
@@ -60,7 +110,7 @@ std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const 
     return tex;
 }
 
-GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGroupLayout& material_layout) {
+GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGroupLayout& material_layout, const SceneOptions& options) {
     // Geometry: all primitives in one vertex and one index buffer.
     struct PrimRef {
         uint32_t first_index, index_count;
@@ -83,6 +133,17 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     if (!vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(vertices)));
     if (!indices.empty()) device.write_buffer(*indices_, 0, std::as_bytes(std::span(indices)));
 
+    // Images used as normal maps go to BC5 when asked and supported (only if no other slot
+    // samples the same image, since BC5 keeps two channels).
+    std::set<int> bc5_images;
+    if (options.bc5_normal_maps && device.info().bc_compression) {
+        for (const auto& m : s.materials)
+            if (m.normal.valid()) bc5_images.insert(m.normal.image);
+        for (const auto& m : s.materials)
+            for (const auto* t : {&m.base_color, &m.metallic_roughness, &m.occlusion, &m.emissive_tex})
+                if (t->valid()) bc5_images.erase(t->image);
+    }
+
     // Materials (index materials.size() is the default material for primitives without one).
     std::vector<scene::Material> mats = s.materials;
     mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
@@ -98,7 +159,7 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
         g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
         g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
         g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
-                  (m.normal.valid() ? kMaterialHasNormalMap : 0u);
+                  (m.normal.valid() ? kMaterialHasNormalMap : 0u) | (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
         g.base_color_tex = m.base_color.image;
         g.normal_tex = m.normal.image;
         g.metallic_roughness_tex = m.metallic_roughness.image;
@@ -107,9 +168,22 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     }
     materials_ = device.create_buffer({.size = gpu_mats.size() * sizeof(GPUMaterialData), .usage = rhi::kBufferStorage, .name = s.name + " materials"});
     device.write_buffer(*materials_, 0, std::as_bytes(std::span(gpu_mats)));
+    std::vector<GPUTextureTransforms> transforms;
+    for (const auto& m : mats) {
+        GPUTextureTransforms t{};
+        const scene::TextureRef* refs[kMaterialTextureCount] = {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex};
+        for (uint32_t i = 0; i < kMaterialTextureCount; ++i) {
+            const glm::mat3 x = refs[i]->transform.matrix();
+            t.rows[2 * i] = glm::vec4(x[0][0], x[1][0], x[2][0], refs[i]->texcoord == 1 ? 1.0f : 0.0f);
+            t.rows[2 * i + 1] = glm::vec4(x[0][1], x[1][1], x[2][1], 0.0f);
+        }
+        transforms.push_back(t);
+    }
+    transforms_ = device.create_buffer({.size = transforms.size() * sizeof(GPUTextureTransforms), .usage = rhi::kBufferStorage, .name = s.name + " texture transforms"});
+    device.write_buffer(*transforms_, 0, std::as_bytes(std::span(transforms)));
 
     // Textures and samplers, then one bind group per material.
-    for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i));
+    for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i, bc5_images.count(int(i)) > 0));
     for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i))));
     default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler"));
     white_ = solid_texture(device, 255, 255, 255, "default white");

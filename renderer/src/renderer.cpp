@@ -1,6 +1,7 @@
 #include "hm/renderer/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -40,7 +41,8 @@ Layouts make_layouts(rhi::Device& d) {
     Layouts l;
     l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAllGraphics},
                                                       {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
-                                                      {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics}},
+                                                      {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
+                                                      {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics}},
                                           .name = "frame (set 0)"});
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
@@ -162,9 +164,9 @@ Renderer::Renderer(rhi::Device& device)
 
 Renderer::~Renderer() { device_.wait_idle(); }
 
-void Renderer::set_scene(const scene::Scene& s) {
+void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     // Build everything new first; only then replace the old scene (strong guarantee).
-    auto gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material);
+    auto gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, options);
     std::unique_ptr<rhi::Texture> env;
     if (s.environment && s.environment->equirect.width > 0) {
         const uint32_t face = std::clamp(s.environment->equirect.height / 2, 16u, 512u);
@@ -176,7 +178,8 @@ void Renderer::set_scene(const scene::Scene& s) {
     auto frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
                                                   .entries = {{.binding = 0, .buffer = global_ubo_.get()},
                                                               {.binding = 1, .buffer = &gpu->instance_buffer()},
-                                                              {.binding = 2, .buffer = &gpu->material_buffer()}},
+                                                              {.binding = 2, .buffer = &gpu->material_buffer()},
+                                                              {.binding = 3, .buffer = &gpu->texture_transform_buffer()}},
                                                   .name = "frame"});
     device_.wait_idle();
     frame_group_ = std::move(frame_group);
@@ -197,6 +200,7 @@ std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& s
 }
 
 FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
+    const auto cpu_start = std::chrono::steady_clock::now();
     if (!gpu_scene_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
     const scene::Scene& s = *cpu_scene_;
     FrameInputs in;
@@ -264,8 +268,9 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     auto cmd = device_.begin_commands();
     graph.execute(*cmd);
     device_.submit(*cmd);
+    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
     device_.wait_idle();
-    return {report, device_.timer_results()};
+    return {report, device_.timer_results(), cpu_submit_ms};
 }
 
 }  // namespace hm::renderer

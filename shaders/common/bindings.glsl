@@ -34,6 +34,14 @@
 #define MATERIAL_DOUBLE_SIDED (1u << 0)
 #define MATERIAL_ALPHA_MASK (1u << 1)
 #define MATERIAL_HAS_NORMAL_MAP (1u << 2)
+#define MATERIAL_NORMAL_BC5 (1u << 3)     // two-channel normal map: rebuild Z
+
+// Material texture slots (GPUTextureTransforms rows, set 1 bindings).
+#define TEX_BASE_COLOR 0u
+#define TEX_NORMAL 1u
+#define TEX_METALLIC_ROUGHNESS 2u
+#define TEX_OCCLUSION 3u
+#define TEX_EMISSIVE 4u
 
 struct GPUDirectionalLight {      // 32 bytes
     vec4 direction_intensity;     // xyz: direction the light travels (world), w: illuminance (lux)
@@ -89,11 +97,36 @@ layout(set = 0, binding = 0, std140) uniform GlobalUBO {
 layout(set = 0, binding = 1, std430) readonly buffer InstanceBuffer { GPUInstanceData instances[]; };
 layout(set = 0, binding = 2, std430) readonly buffer MaterialBuffer { GPUMaterialData materials[]; };
 
+// KHR_texture_transform and texCoord per material texture (GPUMaterialData is fixed at the
+// seed's 80 bytes, so these live beside it, indexed by the same material index). For texture t:
+// rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0): uv' = M * (uv, 1).
+struct GPUTextureTransforms {             // 160 bytes
+    vec4 rows[10];
+};
+layout(set = 0, binding = 3, std430) readonly buffer TextureTransformBuffer { GPUTextureTransforms uv_transforms[]; };
+
+// The uv a material texture is sampled with. The identity transform returns uv exactly
+// (1 * x + 0 * y + 0 in fma form), so untransformed materials are unaffected.
+vec2 hm_material_uv(uint material, uint tex, vec2 uv0, vec2 uv1) {
+    vec4 r0 = uv_transforms[material].rows[2u * tex];
+    vec4 r1 = uv_transforms[material].rows[2u * tex + 1u];
+    vec2 uv = r0.w > 0.5 ? uv1 : uv0;
+    precise float u = fma(r0.x, uv.x, fma(r0.y, uv.y, r0.z));
+    precise float v = fma(r1.x, uv.x, fma(r1.y, uv.y, r1.z));
+    return vec2(u, v);
+}
+
 layout(set = 1, binding = 0) uniform sampler2D base_color_tex;
 layout(set = 1, binding = 1) uniform sampler2D normal_tex;
 layout(set = 1, binding = 2) uniform sampler2D metallic_roughness_tex;
 layout(set = 1, binding = 3) uniform sampler2D occlusion_tex;
 layout(set = 1, binding = 4) uniform sampler2D emissive_tex;
+
+// Tangent-space normal of a material: RGB-encoded, or two-channel BC5 with Z rebuilt.
+// (Defined here because it needs the material textures; the decoders live in normal.glsl.)
+#define hm_sample_normal(m, uv) \
+    (((m).flags & MATERIAL_NORMAL_BC5) != 0u ? hm_decode_normal_bc5(texture(normal_tex, (uv)).rg, (m).normal_scale) \
+                                            : hm_decode_normal_rgb(texture(normal_tex, (uv)).rgb, (m).normal_scale))
 
 // Pass inputs (set 2). Each pass's set-2 layout holds only the bindings it uses.
 layout(set = 2, binding = 0) uniform sampler2DArrayShadow shadow_map;  // forward: one layer per cascade

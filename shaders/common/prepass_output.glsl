@@ -7,8 +7,9 @@
 
 layout(location = 0) in vec2 v_uv;
 layout(location = 1) flat in uint v_material;
-layout(location = 2) in vec3 v_normal;
-layout(location = 3) in vec4 v_tangent;
+layout(location = 2) in vec2 v_uv1;
+layout(location = 3) in vec3 v_normal;
+layout(location = 4) in vec4 v_tangent;
 
 layout(location = 0) out vec4 out_normal;
 layout(location = 1) out float out_roughness;
@@ -17,9 +18,10 @@ void hm_write_prepass(GPUMaterialData m) {
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
-        N = hm_perturb_normal(N, v_tangent, hm_decode_normal_rgb(texture(normal_tex, v_uv).rgb, m.normal_scale));
+        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, v_uv, v_uv1)));
     out_normal = vec4(fma(N, vec3(0.5), vec3(0.5)), 1.0);
-    out_roughness = clamp(texture(metallic_roughness_tex, v_uv).g * m.roughness_factor, 0.0, 1.0);
+    vec2 mr_uv = hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, v_uv, v_uv1);
+    out_roughness = clamp(texture(metallic_roughness_tex, mr_uv).g * m.roughness_factor, 0.0, 1.0);
 }
 
 #endif

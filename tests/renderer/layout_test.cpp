@@ -97,3 +97,9 @@ TEST_CASE("push-constant blocks fit the RHI limit", "[layout]") {
     CHECK(b.size == sizeof(renderer::ShadowPush));
     CHECK(b.size <= rhi::kMaxPushConstantBytes);
 }
+
+TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {
+    const auto b = block("forward.frag", "GPUTextureTransforms");
+    CHECK(b.size == sizeof(renderer::GPUTextureTransforms));
+    CHECK_OFFSET(b, renderer::GPUTextureTransforms, rows);
+}

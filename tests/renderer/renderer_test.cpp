@@ -11,6 +11,9 @@
 #include "harness.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
+#include "hm/scene/geometry.h"
+
+#include <glm/gtc/matrix_transform.hpp>
 
 using namespace hm;
 using test::Image;
@@ -223,4 +226,90 @@ TEST_CASE("hot reload: a broken shader keeps the previous pipeline, a fixed one 
     CHECK(test::compare(before, after).differing_pixels > uint64_t(kW) * kH / 2);
     test::require_no_messages(*d, "hot reload");
     fs::remove_all(dir);
+}
+
+namespace {
+
+// A camera-facing quad (z = 0, facing +Z) textured with a 2x1 image: left texel red, right green.
+scene::Scene two_colour_quad(const scene::TextureTransform& xf, int texcoord, glm::vec2 uv1_scale) {
+    scene::Scene s;
+    s.name = "two-colour quad";
+    scene::Image img;
+    img.width = 2;
+    img.height = 1;
+    img.color_space = scene::ColorSpace::Srgb;
+    img.rgba8 = {255, 0, 0, 255, 0, 255, 0, 255};
+    img.source = "two-colour";
+    s.images.push_back(img);
+    s.samplers.push_back({.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Nearest, .mip_filter = scene::MipFilter::None});
+    scene::Material m;
+    m.name = "quad";
+    m.base_color = {.image = 0, .sampler = 0, .texcoord = texcoord, .transform = xf};
+    s.materials.push_back(m);
+    scene::Primitive p = scene::make_plane({2.0f, 2.0f});
+    // make_plane lies in XZ facing +Y: turn it to face +Z.
+    for (auto& v : p.vertices) {
+        v.position = glm::vec3(v.position.x, -v.position.z, v.position.y);
+        v.normal = glm::vec3(0, 0, 1);
+        v.uv1 = v.uv0 * uv1_scale;
+    }
+    p.material = 0;
+    scene::compute_primitive_bounds(p);
+    s.meshes.push_back({"quad", {p}});
+    s.instances.push_back({0, glm::mat4(1.0f)});
+    scene::Camera cam;
+    cam.name = "front";
+    cam.yfov = 0.9f;
+    cam.znear = 0.1f;
+    cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 1.2f));
+    s.cameras.push_back(cam);
+    scene::compute_bounds(s);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("KHR_texture_transform and texCoord 1 are applied by the shaders", "[renderer]") {
+    auto settings = small_settings();
+    settings.debug_mode = renderer::DebugMode::BaseColor;
+    // Identity: red on the left half, green on the right.
+    const Image plain = test::render_parity("uv-identity", [&](rhi::Device& d) { return render_scene(d, two_colour_quad({}, 0, {1, 1}), settings).ldr; });
+    CHECK(plain.channel(20, kH / 2, 0) > 0.9f);
+    CHECK(plain.channel(kW - 20, kH / 2, 1) > 0.9f);
+    // Offset by half a texture: the colours swap.
+    scene::TextureTransform shift;
+    shift.offset = {0.5f, 0.0f};
+    const Image shifted = test::render_parity("uv-offset", [&](rhi::Device& d) { return render_scene(d, two_colour_quad(shift, 0, {1, 1}), settings).ldr; });
+    CHECK(shifted.channel(20, kH / 2, 1) > 0.9f);
+    CHECK(shifted.channel(kW - 20, kH / 2, 0) > 0.9f);
+    // texCoord 1 with uv1 = uv0 * (0.5, 1): the whole quad samples the left (red) texel.
+    const Image second = test::render_parity("uv-texcoord1", [&](rhi::Device& d) { return render_scene(d, two_colour_quad({}, 1, {0.49f, 1}), settings).ldr; });
+    CHECK(second.channel(kW - 20, kH / 2, 0) > 0.9f);
+    CHECK(second.channel(kW - 20, kH / 2, 1) < 0.1f);
+}
+
+TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both backends", "[renderer]") {
+    const auto demo = scene::make_demo_scene();
+    auto settings = small_settings();
+    settings.debug_mode = renderer::DebugMode::Normals;
+    auto render = [&](rhi::Device& d, bool bc5) {
+        renderer::Renderer r(d);
+        r.set_scene(demo, {.bc5_normal_maps = bc5});
+        if (bc5) CHECK(r.gpu_scene()->bc5_textures() >= 1);
+        auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        r.render(renderer::from_scene_camera(demo.cameras.at(0), float(kW) / kH, demo.bounds_min, demo.bounds_max), settings, *out);
+        return test::read_image(d, *out);
+    };
+    Image rgb;
+    const Image bc5 = test::render_parity("bc5-normals", [&](rhi::Device& d) {
+        rgb = render(d, false);
+        return render(d, true);
+    });
+    // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
+    // 8-bit steps at most where the bump map has detail.
+    const auto cmp = test::compare(rgb, bc5, 0.08f);
+    INFO(cmp.summary());
+    CHECK(cmp.differing_pixels == 0);
+    CHECK(cmp.max_channel_difference > 0.0f);  // the BC5 path really shaded the torus
+    std::printf("[bc5] largest normal-debug difference vs RGB: %g\n", cmp.max_channel_difference);
 }

@@ -32,7 +32,11 @@ enum MaterialFlags : uint32_t {
     kMaterialDoubleSided = 1u << 0,
     kMaterialAlphaMask = 1u << 1,
     kMaterialHasNormalMap = 1u << 2,
+    kMaterialNormalBc5 = 1u << 3,
 };
+
+// Material texture slots, in the order of set 1's bindings and GPUTextureTransforms rows.
+enum MaterialTexture : uint32_t { kTexBaseColor = 0, kTexNormal, kTexMetallicRoughness, kTexOcclusion, kTexEmissive, kMaterialTextureCount };
 
 struct GPUDirectionalLight {
     glm::vec4 direction_intensity;  // xyz: travel direction (world), w: lux
@@ -73,6 +77,13 @@ static_assert(sizeof(GPUMaterialData) == 80);
 static_assert(offsetof(GPUMaterialData, metallic_factor) == 32);
 static_assert(offsetof(GPUMaterialData, alpha_cutoff) == 48);
 static_assert(offsetof(GPUMaterialData, base_color_tex) == 64);
+
+// KHR_texture_transform + texCoord of each material texture: for texture t,
+// rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0).
+struct GPUTextureTransforms {
+    glm::vec4 rows[2 * kMaterialTextureCount];
+};
+static_assert(sizeof(GPUTextureTransforms) == 160);
 
 struct GlobalUBO {
     glm::mat4 view;

@@ -30,14 +30,23 @@ struct DrawBatch {
     std::vector<DrawCall> draws;
 };
 
+struct SceneOptions {
+    // Compress normal maps to BC5 (two channels, Z rebuilt in the shader) where the device
+    // supports it: a quarter of the memory of RGBA8. Off by default.
+    bool bc5_normal_maps = false;
+};
+
 class GpuScene {
 public:
-    GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout);
+    GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout,
+             const SceneOptions& options = {});
 
     const rhi::Buffer& vertex_buffer() const { return *vertices_; }
     const rhi::Buffer& index_buffer() const { return *indices_; }
     const rhi::Buffer& instance_buffer() const { return *instances_; }
     const rhi::Buffer& material_buffer() const { return *materials_; }
+    const rhi::Buffer& texture_transform_buffer() const { return *transforms_; }
+    uint32_t bc5_textures() const { return bc5_textures_; }
     const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
     const std::vector<DrawBatch>& batches() const { return batches_; }
 
@@ -48,9 +57,10 @@ public:
     uint32_t material_count() const { return uint32_t(material_groups_.size()); }
 
 private:
-    std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index);
+    std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5);
 
-    std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_;
+    std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_;
+    uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;
     std::unique_ptr<rhi::Sampler> default_sampler_;

@@ -20,6 +20,9 @@ namespace hm::renderer {
 struct FrameResult {
     std::vector<PassReport> passes;     // every pass, ran or culled with the reason
     std::vector<rhi::TimerResult> timers;  // per kept pass
+    // CPU time of the frame from the start of render() until submit() returned (graph build,
+    // uniform upload, recording, submission), before the wait for the GPU. Benchmarks report it.
+    double cpu_submit_ms = 0.0;
 };
 
 struct CascadeData {
@@ -41,7 +44,8 @@ public:
     ~Renderer();
 
     // Uploads a scene (and its environment). On failure throws and keeps the previous scene.
-    void set_scene(const scene::Scene& scene);
+    void set_scene(const scene::Scene& scene, const SceneOptions& options = {});
+    const GpuScene* gpu_scene() const { return gpu_scene_.get(); }
     const scene::Scene* scene() const { return cpu_scene_.get(); }
 
     // Renders one frame into `output` (a render target of RGBA8_SRGB or similar), waits for
