@@ -5,6 +5,7 @@ add_library(hm_renderer STATIC
   src/camera.cpp
   src/frame_graph.cpp
   src/gpu_scene.cpp
+  src/ibl.cpp
   src/renderer.cpp
   src/settings.cpp
   src/shader_library.cpp

@@ -4,13 +4,16 @@
 // specular + Lambert diffuse), cascaded PCF shadows for the shadow-casting light, emissive,
 // double-sided surfaces lit from behind, and the debug render modes (which bypass lighting).
 // Depth test EQUAL against the prepass, no depth write, HDR RGBA16F output.
-// Hooks for the image-based and screen-space terms (IBL, GTAO, contact shadows) are marked
-// HOOK; they arrive with their own passes.
+// Image-based light: split-sum IBL (prefiltered cube + BRDF LUT) and SH irradiance, occluded
+// by GTAO (bent normal, multi-bounce colour, specular occlusion by Lagarde or GTSO); contact
+// shadows modulate the primary light. Each term is present only when its pass ran.
 #include "bindings.glsl"
 #include "brdf.glsl"
 #include "normal.glsl"
 #include "shadow.glsl"
 #include "tonemap.glsl"
+#include "ibl.glsl"
+#include "gtao.glsl"
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -70,7 +73,8 @@ void main() {
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
             visibility = shadow_factor(N, L, cascade);
         }
-        // HOOK(contact shadows): multiply `visibility` of the primary light by the contact term.
+        if ((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
+            visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (visibility <= 0.0) continue;
         vec3 H = hm_normalize(V + L);
         float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
@@ -79,8 +83,31 @@ void main() {
         diffuse += diffuse_color * Fd_Lambert() * radiance;
         specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * radiance;
     }
-    // HOOK(IBL + GTAO): replaced by split-sum IBL with specular occlusion and multi-bounce AO.
-    vec3 ambient = global.ambient.rgb * (diffuse_color + f0 * 0.25) * ao;
+    // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the
+    // diffuse lookup, coloured multi-bounce compensation so bright albedo is not over-darkened.
+    vec3 bent = N;
+    if ((global.feature_flags & FEATURE_AO) != 0u) {
+        vec4 t = texelFetch(ao_bent, ivec2(gl_FragCoord.xy), 0);
+        ao = min(ao, t.a);
+        vec3 b = hm_normalize(fma(t.rgb, vec3(2.0), vec3(-1.0)));
+        bent = hm_dot(b, b) > 0.0 ? b : N;
+    }
+    vec3 ao_diffuse = global.ao_params.y > 0.5 ? gtao_multibounce(ao, diffuse_color) : vec3(ao);
+    vec3 R = N * (2.0 * hm_dot(N, V)) - V;  // reflect() is not bit-identical across front ends
+    float spec_occlusion = global.ao_params.x > 0.5 ? hm_specular_occlusion_gtso(bent, R, ao, roughness)
+                                                    : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
+    vec3 ambient_diffuse, ambient_specular;
+    if ((global.feature_flags & FEATURE_IBL) != 0u) {
+        vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
+        vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
+        vec2 dfg = texture(brdf_lut, vec2(NdotV, roughness)).rg;
+        ambient_diffuse = diffuse_color * irradiance * global.ibl_intensity;
+        ambient_specular = prefiltered * fma(f0, vec3(dfg.x), vec3(dfg.y)) * global.ibl_intensity;
+    } else {
+        ambient_diffuse = global.ambient.rgb * diffuse_color;
+        ambient_specular = global.ambient.rgb * f0 * 0.25;
+    }
+    vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;
 
     vec3 color;
     switch (debug) {
@@ -90,8 +117,13 @@ void main() {
         case DEBUG_ROUGHNESS: color = vec3(roughness); break;
         case DEBUG_AO: color = vec3(ao); break;
         case DEBUG_SHADOW_CASCADES: color = kCascadeColors[min(cascade, 3u)] * (0.3 + 0.7 * base.rgb); break;
-        case DEBUG_DIFFUSE_ONLY: color = diffuse; break;
-        case DEBUG_SPECULAR_ONLY: color = specular; break;
+        case DEBUG_DIFFUSE_ONLY: color = diffuse + ambient_diffuse * ao_diffuse; break;
+        case DEBUG_SPECULAR_ONLY: color = specular + ambient_specular * spec_occlusion; break;
+        case DEBUG_BENT_NORMALS: color = fma(bent, vec3(0.5), vec3(0.5)); break;
+        case DEBUG_SPECULAR_OCCLUSION: color = vec3(spec_occlusion); break;
+        case DEBUG_CONTACT_SHADOWS:
+            color = vec3((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u ? texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r : 1.0);
+            break;
         case DEBUG_EMISSIVE: color = emissive; break;
         case DEBUG_UV: color = vec3(fract(v_uv), 0.0); break;
         default: color = diffuse + specular + ambient + emissive; break;

@@ -5,16 +5,12 @@
 #include "bindings.glsl"
 #include "parity.glsl"
 #include "tonemap.glsl"
+#include "ibl.glsl"
 
 layout(location = 0) in vec3 v_direction;
 layout(location = 0) out vec4 out_color;
 
-vec3 rotate_y(vec3 d, float angle) {
-    float c = cos(angle), s = sin(angle);
-    return vec3(fma(c, d.x, s * d.z), d.y, fma(-s, d.x, c * d.z));
-}
-
 void main() {
-    vec3 d = rotate_y(hm_normalize(v_direction), global.ibl_rotation);
+    vec3 d = hm_rotate_y(hm_normalize(v_direction), global.ibl_rotation);
     out_color = vec4(hm_sanitize(texture(skybox_cube, d).rgb * global.ibl_intensity), 1.0);
 }

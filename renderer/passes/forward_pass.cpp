@@ -8,6 +8,16 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
                                                 .max_lod = 0.0f, .compare = rhi::CompareOp::GreaterOrEqual, .name = "shadow compare"});
     no_shadow_ = s_.device.create_texture({.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F, .width = 1, .height = 1,
                                            .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget, .name = "no shadow map"});
+    no_env_ = s_.device.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA8, .width = 1, .height = 1, .layers = 6, .name = "no environment"});
+    no_lut_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no brdf lut"});
+    no_ao_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no ao"});
+    no_contact_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no contact shadows"});
+    const uint8_t white[4] = {255, 255, 255, 255};
+    for (uint32_t f = 0; f < 6; ++f) s_.device.write_texture(*no_env_, 0, f, std::as_bytes(std::span(white)));
+    for (auto* t : {no_lut_.get(), no_ao_.get(), no_contact_.get()}) s_.device.write_texture(*t, 0, 0, std::as_bytes(std::span(white)));
+    linear_clamp_ = s_.device.create_sampler({.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "ibl"});
+    nearest_clamp_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
+                                               .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "screen-space inputs"});
 }
 
 void ForwardPass::rebuild_pipelines() {
@@ -35,20 +45,25 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     return s_.device.create_graphics_pipeline(d);
 }
 
-const rhi::BindGroup& ForwardPass::inputs_group(const rhi::Texture* shadow_map) {
-    if (!shadow_map) shadow_map = no_shadow_.get();
-    // Made every frame: the shadow map may have been reallocated (quality change), possibly at
+const rhi::BindGroup& ForwardPass::inputs_group(const Inputs& in) {
+    // Made every frame: inputs may have been reallocated (resize, quality change), possibly at
     // the same address, so a cached group could point at a freed texture.
     group_ = s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
-                                          .entries = {{.binding = 0, .texture = shadow_map, .sampler = shadow_sampler_.get()}},
+                                          .entries = {{.binding = 0, .texture = in.shadow_map ? in.shadow_map : no_shadow_.get(), .sampler = shadow_sampler_.get()},
+                                                      {.binding = 3, .texture = in.prefiltered ? in.prefiltered : no_env_.get(), .sampler = linear_clamp_.get()},
+                                                      {.binding = 4, .texture = in.lut ? in.lut : no_lut_.get(), .sampler = linear_clamp_.get()},
+                                                      {.binding = 5, .texture = in.ao ? in.ao : no_ao_.get(), .sampler = nearest_clamp_.get()},
+                                                      {.binding = 6, .texture = in.contact ? in.contact : no_contact_.get(), .sampler = nearest_clamp_.get()}},
                                           .name = "forward inputs"});
     return *group_;
 }
 
-FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map) {
+FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact) {
     FgTexture hdr;
     // The stand-in is declared like any input so the backend puts it in a sampled layout.
     const FgTexture stand_in = graph.import("no_shadow_map", *no_shadow_);
+    const FgTexture prefiltered = in.prefiltered ? graph.import("prefiltered_env", *in.prefiltered) : FgTexture{};
+    const FgTexture lut = in.brdf_lut ? graph.import("brdf_lut", *in.brdf_lut) : FgTexture{};
     graph.add_pass(
         "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
         [&](PassBuilder& b) {
@@ -58,12 +73,15 @@ FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture d
             b.read_depth_attachment(depth);
             if (shadow_map.valid()) b.sample(shadow_map, /*optional=*/true);
             b.sample(stand_in);
+            for (FgTexture t : {prefiltered, lut})
+                if (t.valid()) b.sample(t);
+            for (FgTexture t : {ao, contact})
+                if (t.valid()) b.sample(t, /*optional=*/true);
         },
-        [this, in, shadow_map](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in, shadow_map, ao, contact](rhi::CommandList& cmd, const PassContext& ctx) {
             if (!in.scene || in.scene->empty()) return;
             const GpuScene& scene = *in.scene;
-            const rhi::Texture* map = ctx.texture(shadow_map);
-            const rhi::BindGroup& inputs = inputs_group(map);
+            const rhi::BindGroup& inputs = inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)});
             cmd.set_vertex_buffer(0, scene.vertex_buffer());
             cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
             for (bool blended : {false, true}) {

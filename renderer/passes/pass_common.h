@@ -35,6 +35,8 @@ struct FrameInputs {
     const scene::Scene* cpu_scene = nullptr;
     const rhi::BindGroup* frame_group = nullptr;
     const rhi::Texture* environment = nullptr;  // cubemap, or null
+    const rhi::Texture* prefiltered = nullptr;  // GGX-prefiltered cube (with environment)
+    const rhi::Texture* brdf_lut = nullptr;     // split-sum LUT (with environment)
     RenderSettings settings;
     CameraView camera;
     uint32_t width = 0, height = 0;

@@ -48,7 +48,12 @@ Layouts make_layouts(rhi::Device& d) {
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
     l.material = d.create_bind_group_layout({.entries = mat, .name = "material (set 1)"});
     l.forward_inputs = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
-                                                                .texture_type = rhi::TextureType::Tex2DArray}},
+                                                                .texture_type = rhi::TextureType::Tex2DArray},
+                                                               {.binding = 3, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
+                                                                .texture_type = rhi::TextureType::Cube},
+                                                               {.binding = 4, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+                                                               {.binding = 5, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+                                                               {.binding = 6, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
                                                    .name = "forward inputs (set 2)"});
     l.tonemap_inputs = d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
                                                    .name = "tonemap inputs (set 2)"});
@@ -167,14 +172,10 @@ Renderer::~Renderer() { device_.wait_idle(); }
 void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     // Build everything new first; only then replace the old scene (strong guarantee).
     auto gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, options);
-    std::unique_ptr<rhi::Texture> env;
-    if (s.environment && s.environment->equirect.width > 0) {
-        const uint32_t face = std::clamp(s.environment->equirect.height / 2, 16u, 512u);
-        const auto faces = equirect_to_cube(s.environment->equirect, face);
-        env = device_.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA32F, .width = face, .height = face, .layers = 6,
-                                      .name = "environment " + s.environment->path});
-        for (uint32_t f = 0; f < 6; ++f) device_.write_texture(*env, 0, f, std::as_bytes(std::span(faces[f])));
-    }
+    // Scenes without an environment skip every IBL resource.
+    IblEnvironment ibl;
+    if (s.environment && s.environment->equirect.width > 0)
+        ibl = bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_);
     auto frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
                                                   .entries = {{.binding = 0, .buffer = global_ubo_.get()},
                                                               {.binding = 1, .buffer = &gpu->instance_buffer()},
@@ -184,7 +185,8 @@ void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     device_.wait_idle();
     frame_group_ = std::move(frame_group);
     gpu_scene_ = std::move(gpu);
-    environment_ = std::move(env);
+    ibl_ = std::move(ibl);
+    env_settings_ = options.ibl;
     cpu_scene_ = std::make_unique<scene::Scene>(s);
 }
 
@@ -207,7 +209,15 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     in.scene = gpu_scene_.get();
     in.cpu_scene = &s;
     in.frame_group = frame_group_.get();
-    in.environment = environment_.get();
+    in.environment = ibl_.cube.get();
+    if (ibl_.cube) {
+        if (!brdf_lut_ || lut_settings_.lut_size != settings.ibl.lut_size || lut_settings_.lut_samples != settings.ibl.lut_samples) {
+            brdf_lut_ = bake_brdf_lut(device_, shaders_, settings.ibl);
+            lut_settings_ = settings.ibl;
+        }
+        in.prefiltered = ibl_.prefiltered.get();
+        in.brdf_lut = brdf_lut_.get();
+    }
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
     in.camera = camera;
@@ -225,7 +235,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
         graph.mark_output(pre.normal);
         graph.mark_output(pre.roughness);
     }
-    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map);
+    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map, FgTexture{}, FgTexture{});
     passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
     const auto& report = graph.compile();
@@ -259,7 +269,15 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     g.ambient = glm::vec4(settings.ambient, 0.0f);
     g.exposure = settings.exposure;
     g.debug_mode = uint32_t(settings.debug_mode);
-    g.feature_flags = shadows_ran && in.shadow_light >= 0 ? kFeatureShadows : 0u;
+    const auto ran_pass = [&](const char* name) {
+        return std::any_of(report.begin(), report.end(), [&](const PassReport& r) { return r.name == name && r.ran; });
+    };
+    g.feature_flags = (shadows_ran && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
+                      (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u);
+    for (int i = 0; i < 9; ++i) g.ibl_sh[i] = ibl_.sh[i];
+    g.ao_params = glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f,
+                            ibl_.prefiltered_mips > 0 ? float(ibl_.prefiltered_mips - 1) : 0.0f, 0.0f);
+    g.contact_params = glm::vec4(float(settings.contact.steps), settings.contact.length, settings.contact.thickness, 0.0f);
     g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
     g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
     g.tonemap_operator = uint32_t(settings.tonemap);

@@ -17,12 +17,15 @@ const char* to_string(DebugMode m) {
         case DebugMode::SpecularOnly: return "specular-only";
         case DebugMode::Emissive: return "emissive";
         case DebugMode::UV: return "uv";
+        case DebugMode::BentNormals: return "bent-normals";
+        case DebugMode::SpecularOcclusion: return "specular-occlusion";
+        case DebugMode::ContactShadows: return "contact-shadows";
     }
     return "?";
 }
 
 bool parse_debug_mode(const char* name, DebugMode& out) {
-    for (uint32_t i = 0; i <= uint32_t(DebugMode::UV); ++i)
+    for (uint32_t i = 0; i <= uint32_t(DebugMode::ContactShadows); ++i)
         if (std::strcmp(name, to_string(DebugMode(i))) == 0) {
             out = DebugMode(i);
             return true;
@@ -32,7 +35,7 @@ bool parse_debug_mode(const char* name, DebugMode& out) {
 
 bool debug_mode_skips_lighting(DebugMode m) {
     switch (m) {
-        case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: return false;
+        case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: case DebugMode::ContactShadows: return false;
         default: return true;
     }
 }

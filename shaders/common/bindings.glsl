@@ -23,6 +23,9 @@
 #define DEBUG_SPECULAR_ONLY 8
 #define DEBUG_EMISSIVE 9
 #define DEBUG_UV 10
+#define DEBUG_BENT_NORMALS 11
+#define DEBUG_SPECULAR_OCCLUSION 12
+#define DEBUG_CONTACT_SHADOWS 13
 
 // Feature flags (GlobalUBO.feature_flags).
 #define FEATURE_SHADOWS (1u << 0)
@@ -92,6 +95,9 @@ layout(set = 0, binding = 0, std140) uniform GlobalUBO {
     float ibl_intensity;
     uint shadow_light;                      // index of the shadow-casting light
     uint tonemap_operator;                  // 0: ACES (Narkowicz), 1: ACES (Hill)
+    vec4 ibl_sh[9];                         // irradiance SH (L2), cosine lobe folded in
+    vec4 ao_params;                         // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
+    vec4 contact_params;                    // x: steps, y: length, z: thickness
 } global;
 
 layout(set = 0, binding = 1, std430) readonly buffer InstanceBuffer { GPUInstanceData instances[]; };
@@ -132,5 +138,9 @@ layout(set = 1, binding = 4) uniform sampler2D emissive_tex;
 layout(set = 2, binding = 0) uniform sampler2DArrayShadow shadow_map;  // forward: one layer per cascade
 layout(set = 2, binding = 1) uniform sampler2D hdr_color;              // tonemapping
 layout(set = 2, binding = 2) uniform samplerCube skybox_cube;          // skybox
+layout(set = 2, binding = 3) uniform samplerCube prefiltered_env;      // forward: GGX-prefiltered mips
+layout(set = 2, binding = 4) uniform sampler2D brdf_lut;               // forward: split-sum DFG (RG)
+layout(set = 2, binding = 5) uniform sampler2D ao_bent;                // forward: rgb bent normal (0.5 + 0.5 n), a: AO
+layout(set = 2, binding = 6) uniform sampler2D contact_shadow;         // forward: r: contact visibility
 
 #endif

@@ -15,6 +15,7 @@ inline constexpr uint32_t kMaxCascades = 4;
 
 enum class DebugMode : uint32_t {
     None = 0, Normals, BaseColor, Metallic, Roughness, AO, ShadowCascades, DiffuseOnly, SpecularOnly, Emissive, UV,
+    BentNormals, SpecularOcclusion, ContactShadows,
 };
 const char* to_string(DebugMode m);
 bool parse_debug_mode(const char* name, DebugMode& out);
@@ -106,13 +107,18 @@ struct GlobalUBO {
     float ibl_intensity;
     uint32_t shadow_light;
     uint32_t tonemap_operator;
+    glm::vec4 ibl_sh[9];         // irradiance SH (L2), rgb; premultiplied by the cosine lobe
+    glm::vec4 ao_params;         // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
+    glm::vec4 contact_params;    // x: steps, y: length, z: thickness
 };
 static_assert(offsetof(GlobalUBO, lights) == 288);
 static_assert(offsetof(GlobalUBO, cascade_view_projection) == 416);
 static_assert(offsetof(GlobalUBO, cascade_splits) == 672);
 static_assert(offsetof(GlobalUBO, exposure) == 736);
 static_assert(offsetof(GlobalUBO, tonemap_operator) == 764);
-static_assert(sizeof(GlobalUBO) == 768);
+static_assert(offsetof(GlobalUBO, ibl_sh) == 768);
+static_assert(offsetof(GlobalUBO, ao_params) == 912);
+static_assert(sizeof(GlobalUBO) == 944);
 
 struct ShadowPush {
     uint32_t cascade[4];

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hm/renderer/gpu_data.h"
+#include "hm/renderer/settings.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
 
@@ -34,6 +35,8 @@ struct SceneOptions {
     // Compress normal maps to BC5 (two channels, Z rebuilt in the shader) where the device
     // supports it: a quarter of the memory of RGBA8. Off by default.
     bool bc5_normal_maps = false;
+    // Bake settings of the scene's environment (prefilter size and samples).
+    IblSettings ibl;
 };
 
 class GpuScene {

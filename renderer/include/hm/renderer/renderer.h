@@ -10,6 +10,7 @@
 #include "hm/renderer/camera.h"
 #include "hm/renderer/frame_graph.h"
 #include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/ibl.h"
 #include "hm/renderer/settings.h"
 #include "hm/renderer/shader_library.h"
 #include "hm/rhi/device.h"
@@ -62,6 +63,16 @@ public:
 
     rhi::Device& device() { return device_; }
 
+    // Where environment bakes are cached (empty: no cache, always bake). Progress of long
+    // bakes goes to `progress` when set.
+    void set_ibl_cache(std::filesystem::path dir, ProgressFn progress = {}) {
+        ibl_cache_dir_ = std::move(dir);
+        ibl_progress_ = std::move(progress);
+    }
+    // The last environment bake (null without an environment).
+    const IblEnvironment* environment() const { return ibl_.cube ? &ibl_ : nullptr; }
+    const rhi::Texture* brdf_lut() const { return brdf_lut_.get(); }
+
 private:
     struct Passes;
     rhi::Device& device_;
@@ -72,7 +83,12 @@ private:
     TexturePool pool_;
     std::unique_ptr<scene::Scene> cpu_scene_;
     std::unique_ptr<GpuScene> gpu_scene_;
-    std::unique_ptr<rhi::Texture> environment_;
+    IblEnvironment ibl_;
+    std::unique_ptr<rhi::Texture> brdf_lut_;
+    IblSettings lut_settings_{};
+    IblSettings env_settings_{};
+    std::filesystem::path ibl_cache_dir_;
+    ProgressFn ibl_progress_;
     std::unique_ptr<rhi::Buffer> global_ubo_;
     std::unique_ptr<rhi::BindGroup> frame_group_;
     uint64_t shader_generation_ = 0;

@@ -24,11 +24,43 @@ struct ShadowSettings {
 
 enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1 };
 
+enum class SpecularOcclusion : uint32_t { Lagarde = 0, Gtso = 1 };
+
+// GTAO (horizon-based AO with bent normals) from the prepass depth and normals.
+struct AoSettings {
+    bool enabled = true;
+    uint32_t directions = 4;      // slices per pixel
+    uint32_t steps = 6;           // horizon search steps per side of a slice
+    float radius = 0.75f;         // world units
+    bool filter = true;           // edge-aware spatial filter after the raw AO
+    SpecularOcclusion specular_occlusion = SpecularOcclusion::Gtso;
+    bool multi_bounce = true;     // Jimenez's albedo-dependent compensation
+};
+
+// Screen-space contact shadows toward the primary (shadow) light.
+struct ContactShadowSettings {
+    bool enabled = true;
+    uint32_t steps = 16;
+    float length = 0.3f;          // world units along the light direction
+    float thickness = 0.05f;      // assumed depth of occluders, world units
+};
+
+// Image-based lighting from the scene's environment.
+struct IblSettings {
+    uint32_t prefilter_samples = 256;  // GGX importance samples per prefiltered texel
+    uint32_t prefilter_size = 128;     // face size of the prefiltered cube's mip 0
+    uint32_t lut_size = 64;            // split-sum BRDF LUT resolution
+    uint32_t lut_samples = 512;
+};
+
 struct RenderSettings {
     DebugMode debug_mode = DebugMode::None;
     float exposure = 1.0f;
     Tonemap tonemap = Tonemap::AcesNarkowicz;
     ShadowSettings shadow;
+    AoSettings ao;
+    ContactShadowSettings contact;
+    IblSettings ibl;
     glm::vec3 ambient{0.03f};                    // until IBL: constant ambient radiance
     glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn
     float env_rotation = 0.0f;

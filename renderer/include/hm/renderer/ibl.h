@@ -1,0 +1,46 @@
+// Image-based lighting bake: an environment (equirectangular HDR) becomes
+//   - a cube map with a mip chain (CPU: exact resampling, identical on every backend),
+//   - 9 SH irradiance coefficients (CPU projection, cosine lobe folded in),
+//   - a GGX-prefiltered cube, one roughness per mip (compute: ibl_prefilter.comp),
+// and, independent of the environment, the split-sum BRDF LUT (compute: ibl_brdf_lut.comp).
+// Bakes are cached on disk keyed by the content hash of the input and the settings.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "hm/renderer/settings.h"
+#include "hm/renderer/shader_library.h"
+#include "hm/rhi/device.h"
+#include "hm/scene/scene.h"
+
+namespace hm::renderer {
+
+struct IblEnvironment {
+    std::unique_ptr<rhi::Texture> cube;         // RGBA32F, mips
+    std::unique_ptr<rhi::Texture> prefiltered;  // RGBA16F, mips = roughness 0..1
+    std::array<glm::vec4, 9> sh{};
+    uint32_t prefiltered_mips = 0;
+    double bake_ms = 0.0;
+    bool from_cache = false;
+};
+
+using ProgressFn = std::function<void(const std::string&)>;
+
+// `cache_dir` empty: no disk cache.
+IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, const scene::Environment& env,
+                                const IblSettings& settings, const std::filesystem::path& cache_dir, const ProgressFn& progress = {});
+
+// The BRDF LUT (RG16F, size x size; x = NdotV, y = roughness at texel centres).
+std::unique_ptr<rhi::Texture> bake_brdf_lut(rhi::Device& device, ShaderLibrary& shaders, const IblSettings& settings);
+
+// CPU helpers (also used by tests).
+std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<float>>& faces, uint32_t face_size);
+std::vector<std::vector<float>> downsample_cube(const std::vector<std::vector<float>>& faces, uint32_t face_size);
+
+}  // namespace hm::renderer
