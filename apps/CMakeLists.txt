@@ -6,3 +6,20 @@ target_link_libraries(hm_app_options PUBLIC hm_renderer hm_rhi PRIVATE tinyexr::
 
 add_executable(hm_render render_main.cpp)
 target_link_libraries(hm_render PRIVATE hm_app_options hm_renderer hm_rhi_backends ${HM_STB_LIBRARY})
+
+# hm_viewer: the desktop viewer (GLFW + Dear ImGui from Debian). Only the viewer links GLFW;
+# hm_render stays headless.
+if(HM_BUILD_VIEWER)
+  find_package(glfw3 3.3 QUIET)
+  pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+  if(glfw3_FOUND AND IMGUI_FOUND)
+    add_executable(hm_viewer viewer/main.cpp viewer/viewer.cpp viewer/script.cpp viewer/window.cpp viewer/camera_controller.cpp)
+    target_include_directories(hm_viewer PRIVATE viewer)
+    target_compile_definitions(hm_viewer PRIVATE HM_VIEWER_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
+    # Vulkan headers only (glfwCreateWindowSurface's types): the backend links the loader.
+    target_link_libraries(hm_viewer PRIVATE hm_app_options hm_renderer hm_rhi_backends glfw PkgConfig::IMGUI Vulkan::Headers
+                                            ${HM_STB_LIBRARY})
+  else()
+    message(STATUS "hm_viewer not built: needs GLFW 3.3 (libglfw3-dev) and Dear ImGui (libimgui-dev)")
+  endif()
+endif()

@@ -6,12 +6,15 @@ add_library(hm_renderer STATIC
   src/frame_graph.cpp
   src/gpu_scene.cpp
   src/ibl.cpp
+  src/imgui_pass.cpp
   src/renderer.cpp
   src/settings.cpp
   src/shader_library.cpp
   passes/pass_common.cpp
   passes/depth_prepass.cpp
   passes/forward_pass.cpp
+  passes/gtao_pass.cpp
+  passes/contact_shadow_pass.cpp
   passes/shadow_pass.cpp
   passes/skybox_pass.cpp
   passes/tonemap_pass.cpp)

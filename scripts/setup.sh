@@ -9,8 +9,9 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers spirv-tools
   glslang-dev glslang-tools spirv-cross libspirv-cross-c-shared-dev
   libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-  libglfw3-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
+  libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
   catch2 xvfb xauth
+  clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
 )
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

@@ -93,7 +93,7 @@ void main() {
         bent = hm_dot(b, b) > 0.0 ? b : N;
     }
     vec3 ao_diffuse = global.ao_params.y > 0.5 ? gtao_multibounce(ao, diffuse_color) : vec3(ao);
-    vec3 R = N * (2.0 * hm_dot(N, V)) - V;  // reflect() is not bit-identical across front ends
+    precise vec3 R = N * (2.0 * hm_dot(N, V)) - V;  // reflect() is not bit-identical across front ends
     float spec_occlusion = global.ao_params.x > 0.5 ? hm_specular_occlusion_gtso(bent, R, ao, roughness)
                                                     : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
     vec3 ambient_diffuse, ambient_specular;

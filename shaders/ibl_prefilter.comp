@@ -40,21 +40,21 @@ void main() {
     uint samples = pc.params.y;
     float src_size = float(pc.params.z);
     float max_lod = float(pc.params.w) - 1.0;
-    float texel_solid_angle = 4.0 * HM_PI / (6.0 * src_size * src_size);
+    precise float texel_solid_angle = 4.0 * HM_PI / (6.0 * src_size * src_size);
     vec3 sum = vec3(0.0);
     float weight = 0.0;
     for (uint i = 0u; i < samples; ++i) {
         vec3 H = hm_to_world(hm_sample_ggx(hm_hammersley(i, samples), a), N);
         float NdotH = hm_dot(N, H);
-        vec3 L = H * (2.0 * NdotH) - N;
+        precise vec3 L = H * (2.0 * NdotH) - N;
         float NdotL = hm_dot(N, L);
         if (NdotL <= 0.0) continue;
         // pdf of L with V = N: D * NdotH / (4 VdotH) = D / 4.
-        float pdf = D_GGX(NdotH, a) * 0.25;
-        float sample_solid_angle = 1.0 / (float(samples) * pdf + 1e-6);
-        float lod = clamp(0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0, 0.0, max_lod);
+        precise float pdf = D_GGX(NdotH, a) * 0.25;
+        precise float sample_solid_angle = 1.0 / (float(samples) * pdf + 1e-6);
+        precise float lod = clamp(0.5 * log2(sample_solid_angle / texel_solid_angle) + 1.0, 0.0, max_lod);
         sum = fma(textureLod(source, L, lod).rgb, vec3(NdotL), sum);
-        weight += NdotL;
+        weight += NdotL;  // a plain sum: nothing to contract
     }
     imageStore(target, ivec3(p), vec4(sum / max(weight, 1e-6), 1.0));
 }

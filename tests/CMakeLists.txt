@@ -53,7 +53,7 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp)
 
-hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp)
+hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
 
 # Layout checks need no device: registered once.
@@ -62,3 +62,33 @@ target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catc
 catch_discover_tests(hm_layout_tests)
 
 add_subdirectory(scene)
+
+# ---- Reliability (issue 9): fuzz target + seeds, fuzz regressions, soak / failure paths /
+# validation self-checks on every backend. docs/reliability.md describes them.
+find_package(TinyGLTF REQUIRED CONFIG)
+find_package(draco REQUIRED CONFIG)
+add_subdirectory(fuzz)
+
+add_executable(hm_fuzz_regressions reliability/fuzz_regressions_test.cpp support/main.cpp)
+target_compile_definitions(hm_fuzz_regressions PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+catch_discover_tests(hm_fuzz_regressions)
+
+hm_add_backend_tests(hm_reliability_tests
+  reliability/soak_test.cpp
+  reliability/failure_test.cpp
+  reliability/validation_test.cpp)
+# validation_test.cpp reaches into both backends (deliberate sync hazard / GL error).
+target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_vulkan/src ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_fuzz_seeds
+  TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+
+# Issue 7: numerics harness (real shaders/common functions in compute, double references) and
+# hard-case scenes through the renderer, on every backend.
+hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp)
+target_link_libraries(hm_numerics_tests PRIVATE hm_renderer)
+add_subdirectory(viewer)
+
+# Issue 5: GTAO (bent normals) and contact shadows: parity, plausibility, culling, debug modes.
+hm_add_backend_tests(hm_screen_space_tests renderer/screen_space_test.cpp)
+target_link_libraries(hm_screen_space_tests PRIVATE hm_renderer)

@@ -83,6 +83,11 @@ std::vector<uint8_t> encode_bc5(const scene::Image& img) {
 }  // namespace
 
 std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5) {
+    const uint32_t max_size = device.info().max_texture_size;
+    if (image.width > max_size || image.height > max_size)
+        throw rhi::Error(image.source + ": image " + std::to_string(index) + " is " + std::to_string(image.width) + "x" +
+                         std::to_string(image.height) + ", larger than this device's largest texture (" + std::to_string(max_size) +
+                         " per side); downscale it");
     const auto mips = scene::generate_mips(image, image.srgb());
     if (bc5 && !image.hdr) {
         rhi::TextureDesc d{.format = rhi::Format::BC5, .width = image.width, .height = image.height, .mips = uint32_t(mips.size()),

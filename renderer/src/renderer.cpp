@@ -8,7 +8,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "../passes/depth_prepass.h"
+#include "../passes/contact_shadow_pass.h"
 #include "../passes/forward_pass.h"
+#include "../passes/gtao_pass.h"
 #include "../passes/shadow_pass.h"
 #include "../passes/skybox_pass.h"
 #include "../passes/tonemap_pass.h"
@@ -22,12 +24,16 @@ struct Renderer::LayoutsHolder {
 struct Renderer::Passes {
     ShadowPass shadow;
     DepthPrepass prepass;
+    GtaoPass gtao;
+    ContactShadowPass contact;
     ForwardPass forward;
     SkyboxPass skybox;
     TonemapPass tonemap;
     void rebuild() {
         shadow.rebuild_pipelines();
         prepass.rebuild_pipelines();
+        gtao.rebuild_pipelines();
+        contact.rebuild_pipelines();
         forward.rebuild_pipelines();
         skybox.rebuild_pipelines();
         tonemap.rebuild_pipelines();
@@ -39,7 +45,7 @@ namespace {
 Layouts make_layouts(rhi::Device& d) {
     using rhi::BindingType;
     Layouts l;
-    l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAllGraphics},
+    l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAll},
                                                       {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
                                                       {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
                                                       {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics}},
@@ -163,7 +169,7 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s)});
+    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s)});
     global_ubo_ = device_.create_buffer({.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
 }
 
@@ -230,12 +236,14 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     graph.mark_output(out);
     const auto forced = [&](const char* n) { return settings.force_passes.count(n) > 0; };
     const FgTexture shadow_map = passes_->shadow.add(graph, in, forced("shadow"));
-    const PrepassOutputs pre = passes_->prepass.add(graph, in, settings.prepass_normals);
+    const PrepassOutputs pre = passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed);
     if (settings.prepass_normals) {
         graph.mark_output(pre.normal);
         graph.mark_output(pre.roughness);
     }
-    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map, FgTexture{}, FgTexture{});
+    const FgTexture ao = passes_->gtao.add(graph, in, pre.depth, pre.normal);
+    const FgTexture contact = passes_->contact.add(graph, in, pre.depth);
+    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map, ao, contact);
     passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
     const auto& report = graph.compile();

@@ -90,6 +90,7 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     query_info();
     init_state();
     push_ring_ = std::make_unique<PushConstantRing>(gl_, limits_.ubo_offset_alignment);
+    memory_allocated(uint64_t(push_ring_->capacity()));
     check_errors("device creation");
 }
 

@@ -52,6 +52,7 @@ public:
     GLintptr push(const void* data, size_t size);
     GLuint buffer() const { return buffer_; }
     GLsizeiptr slice_size() const { return slice_; }
+    GLsizeiptr capacity() const { return capacity_; }
 
 private:
     const GlApi& gl_;
@@ -89,6 +90,8 @@ public:
     std::vector<rhi::TimerResult> timer_results() override;
     std::vector<rhi::Message> take_messages() override;
     uint64_t live_objects() const override { return live_.load(); }
+    uint64_t allocated_bytes() const override { return allocated_.load(); }
+    uint64_t peak_allocated_bytes() const override { return peak_allocated_.load(); }
 
     // ---- for the backend's own objects ----
     const GlApi& gl() const { return gl_; }
@@ -97,6 +100,13 @@ public:
     const rhi::DeviceDesc& desc() const { return desc_; }
     void object_created() { ++live_; }
     void object_destroyed() { --live_; }
+    // Estimated storage (GL hides real allocations): buffer sizes and texture texel storage.
+    void memory_allocated(uint64_t bytes) {
+        const uint64_t now = allocated_ += bytes;
+        uint64_t peak = peak_allocated_.load();
+        while (now > peak && !peak_allocated_.compare_exchange_weak(peak, now)) {}
+    }
+    void memory_freed(uint64_t bytes) { allocated_ -= bytes; }
 
     // Drains glGetError into messages naming `what` (validation only).
     void check_errors(const char* what) {
@@ -141,6 +151,8 @@ private:
     rhi::DeviceInfo info_;
     bool validation_ = false;
     std::atomic<uint64_t> live_{0};
+    std::atomic<uint64_t> allocated_{0};
+    std::atomic<uint64_t> peak_allocated_{0};
 
     std::mutex messages_mutex_;
     std::vector<rhi::Message> messages_;

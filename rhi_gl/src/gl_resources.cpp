@@ -32,7 +32,13 @@ GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(
     GLbitfield flags = GL_DYNAMIC_STORAGE_BIT;
     if (desc.memory == rhi::Memory::Upload) flags |= GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     if (desc.memory == rhi::Memory::Readback) flags |= GL_CLIENT_STORAGE_BIT;
+    while (gl.GetError() != GL_NO_ERROR) {}  // so the check below sees only this allocation
     gl.NamedBufferStorage(id_, static_cast<GLsizeiptr>(desc.size), nullptr, flags);
+    if (const GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+        gl.DeleteBuffers(1, &id_);
+        throw rhi::Error("GL backend: cannot allocate buffer " + quoted(desc.name) + " of " + std::to_string(desc.size) + " bytes (" +
+                         (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
+    }
     if (desc.memory == rhi::Memory::Upload) {
         mapped_ = static_cast<std::byte*>(gl.MapNamedBufferRange(
             id_, 0, static_cast<GLsizeiptr>(desc.size), GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
@@ -43,11 +49,13 @@ GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(
     }
     device_.label(GL_BUFFER, id_, desc.name);
     device_.check_errors("create_buffer (glNamedBufferStorage)");
+    device_.memory_allocated(desc.size);
 }
 
 GlBuffer::~GlBuffer() {
     if (mapped_) device_.gl().UnmapNamedBuffer(id_);
     device_.gl().DeleteBuffers(1, &id_);
+    device_.memory_freed(desc_.size);
 }
 
 // ---- Texture ----------------------------------------------------------------------------------
@@ -72,20 +80,38 @@ GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc)
     if ((desc.usage & rhi::kTextureRenderTarget) && rhi::is_compressed(desc.format))
         throw rhi::Error(who + ": a compressed format cannot be a render target");
 
+    const uint32_t max_size = device_.info().max_texture_size;
+    if (desc.width > max_size || desc.height > max_size)
+        throw rhi::Error(who + ": " + std::to_string(desc.width) + "x" + std::to_string(desc.height) +
+                         " exceeds this device's largest texture (" + std::to_string(max_size) + " per side)");
     const GlApi& gl = device_.gl();
     gl.CreateTextures(target_, 1, &id_);
     const auto w = static_cast<GLsizei>(desc.width), h = static_cast<GLsizei>(desc.height);
+    while (gl.GetError() != GL_NO_ERROR) {}
     if (desc.type == rhi::TextureType::Tex2DArray)
         gl.TextureStorage3D(id_, static_cast<GLsizei>(desc.mips), format_.internal, w, h, static_cast<GLsizei>(desc.layers));
     else
         gl.TextureStorage2D(id_, static_cast<GLsizei>(desc.mips), format_.internal, w, h);
+    if (const GLenum e = gl.GetError(); e != GL_NO_ERROR) {
+        gl.DeleteTextures(1, &id_);
+        throw rhi::Error(who + ": cannot allocate its storage (" +
+                         (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
+    }
     device_.label(GL_TEXTURE, id_, desc.name);
     device_.check_errors("create_texture (glTextureStorage)");
+    device_.memory_allocated(storage_bytes());
 }
 
 GlTexture::~GlTexture() {
     device_.forget_texture(*this);
     device_.gl().DeleteTextures(1, &id_);
+    device_.memory_freed(storage_bytes());
+}
+
+uint64_t GlTexture::storage_bytes() const {
+    uint64_t bytes = 0;
+    for (uint32_t m = 0; m < desc_.mips; ++m) bytes += uint64_t(image_size(m)) * desc_.layers;
+    return bytes;
 }
 
 size_t GlTexture::image_size(uint32_t mip) const {

@@ -53,6 +53,8 @@ public:
     const GlFormat& format() const { return format_; }
     // Byte size of one (mip, layer) image, tightly packed.
     size_t image_size(uint32_t mip) const;
+    // Estimated bytes of its storage (every mip and layer), for Device::allocated_bytes.
+    uint64_t storage_bytes() const;
 
 private:
     GlDevice& device_;

@@ -236,7 +236,7 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
         if (!pick) {
             std::string names;
             for (const auto& c : usable) names += std::string(" '") + c.props.deviceName + "'";
-            fail("Vulkan: no device name contains '" + desc.adapter + "'; available:" + names);
+            fail("Vulkan: no device name contains '" + desc.adapter + "'; available:" + names + kTryGl);
         }
     }
     if (!pick) {
@@ -380,6 +380,11 @@ std::unique_ptr<rhi::Buffer> VulkanDevice::create_buffer(const rhi::BufferDesc& 
     return std::make_unique<VulkanBuffer>(*this, desc);
 }
 std::unique_ptr<rhi::Texture> VulkanDevice::create_texture(const rhi::TextureDesc& desc) {
+    // Checked here rather than left to the driver: creating an image past the limit is
+    // undefined behaviour in Vulkan, not an error code.
+    if (desc.width > info_.max_texture_size || desc.height > info_.max_texture_size)
+        throw rhi::Error("Vulkan: create_texture('" + desc.name + "'): " + std::to_string(desc.width) + "x" + std::to_string(desc.height) +
+                         " exceeds this device's largest texture (" + std::to_string(info_.max_texture_size) + " per side)");
     return std::make_unique<VulkanTexture>(*this, desc);
 }
 std::unique_ptr<rhi::Sampler> VulkanDevice::create_sampler(const rhi::SamplerDesc& desc) {

@@ -23,6 +23,8 @@ RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usa
     try {
         ai.memoryTypeIndex = device.memory_type(req.memoryTypeBits, memory, name);
         check(vkAllocateMemory(dev, &ai, nullptr, &memory_), "vkAllocateMemory", name);
+        allocation_size_ = ai.allocationSize;
+        device.memory_allocated(allocation_size_);
         check(vkBindBufferMemory(dev, buffer_, memory_, 0), "vkBindBufferMemory", name);
         if (memory != rhi::Memory::GpuOnly) {
             void* p = nullptr;
@@ -31,6 +33,7 @@ RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usa
         }
     } catch (...) {
         if (memory_) vkFreeMemory(dev, memory_, nullptr);
+        device.memory_freed(allocation_size_);
         vkDestroyBuffer(dev, buffer_, nullptr);
         throw;
     }
@@ -38,9 +41,10 @@ RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usa
 }
 
 RawBuffer::~RawBuffer() {
-    device_.defer([dev = device_.device(), b = buffer_, m = memory_] {
+    device_.defer([d = &device_, dev = device_.device(), b = buffer_, m = memory_, bytes = allocation_size_] {
         vkDestroyBuffer(dev, b, nullptr);
         vkFreeMemory(dev, m, nullptr);  // unmaps implicitly
+        d->memory_freed(bytes);
     });
 }
 
@@ -140,12 +144,15 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
     try {
         ai.memoryTypeIndex = device.memory_type(req.memoryTypeBits, rhi::Memory::GpuOnly, desc.name);
         check(vkAllocateMemory(dev, &ai, nullptr, &memory_), "vkAllocateMemory", desc.name);
+        allocation_size_ = ai.allocationSize;
+        device.memory_allocated(allocation_size_);
         check(vkBindImageMemory(dev, image_, memory_, 0), "vkBindImageMemory", desc.name);
         layouts_.assign(size_t(desc.mips) * desc.layers, VK_IMAGE_LAYOUT_UNDEFINED);
         sampled_view_ = view(full_view_type(desc.type), 0, desc.mips, 0, desc.layers);
     } catch (...) {
         for (auto& [key, v] : views_) vkDestroyImageView(dev, v, nullptr);
         if (memory_) vkFreeMemory(dev, memory_, nullptr);
+        device.memory_freed(allocation_size_);
         vkDestroyImage(dev, image_, nullptr);
         throw;
     }
@@ -162,11 +169,12 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc,
 VulkanTexture::~VulkanTexture() {
     std::vector<VkImageView> views;
     for (auto& [key, v] : views_) views.push_back(v);
-    device_.defer([dev = device_.device(), views = std::move(views), image = owned_ ? image_ : VK_NULL_HANDLE,
-                   memory = memory_] {
+    device_.defer([d = &device_, dev = device_.device(), views = std::move(views), image = owned_ ? image_ : VK_NULL_HANDLE,
+                   memory = memory_, bytes = allocation_size_] {
         for (VkImageView v : views) vkDestroyImageView(dev, v, nullptr);
         if (image) vkDestroyImage(dev, image, nullptr);
         if (memory) vkFreeMemory(dev, memory, nullptr);
+        d->memory_freed(bytes);
     });
     if (owned_) device_.object_destroyed();
 }

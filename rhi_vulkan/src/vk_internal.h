@@ -7,6 +7,7 @@
 
 #include <vulkan/vulkan.h>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -61,6 +62,7 @@ private:
     VulkanDevice& device_;
     VkBuffer buffer_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    uint64_t allocation_size_ = 0;  // reported to VulkanDevice::memory_allocated/freed
     std::byte* mapped_ = nullptr;
     uint64_t size_ = 0;
 };
@@ -106,6 +108,7 @@ private:
     VulkanDevice& device_;
     VkImage image_ = VK_NULL_HANDLE;
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    uint64_t allocation_size_ = 0;  // reported to VulkanDevice::memory_allocated/freed
     bool owned_ = true;
     VkImageAspectFlags aspect_ = 0;
     VkImageView sampled_view_ = VK_NULL_HANDLE;
@@ -293,6 +296,8 @@ public:
     std::vector<rhi::TimerResult> timer_results() override;
     std::vector<rhi::Message> take_messages() override;
     uint64_t live_objects() const override { return live_; }
+    uint64_t allocated_bytes() const override { return allocated_; }
+    uint64_t peak_allocated_bytes() const override { return peak_allocated_; }
 
     // ---- for the other files of the backend ----
     VkInstance instance() const { return instance_; }
@@ -305,6 +310,12 @@ public:
 
     void object_created() { ++live_; }
     void object_destroyed() { --live_; }
+    // Every vkAllocateMemory / vkFreeMemory of the backend reports its size here.
+    void memory_allocated(uint64_t bytes) {
+        allocated_ += bytes;
+        peak_allocated_ = std::max(peak_allocated_, allocated_);
+    }
+    void memory_freed(uint64_t bytes) { allocated_ -= bytes; }
     void add_message(rhi::MessageSeverity severity, std::string text);
 
     uint32_t memory_type(uint32_t type_bits, rhi::Memory memory, const std::string& object) const;
@@ -372,6 +383,8 @@ private:
     VkSemaphore pending_acquire_ = VK_NULL_HANDLE;
 
     uint64_t live_ = 0;
+    uint64_t allocated_ = 0;
+    uint64_t peak_allocated_ = 0;
     std::mutex messages_mutex_;
     std::vector<rhi::Message> messages_;
 

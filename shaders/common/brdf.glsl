@@ -20,7 +20,11 @@ float hm_alpha(float perceptual_roughness) {
 
 float D_GGX(float NdotH, float a) {
     precise float a2 = a * a;
-    precise float d = fma(NdotH * NdotH, a2 - 1.0, 1.0);
+    // d = 1 - NdotH^2 (1 - a^2), formed as (1 - NdotH)(1 + NdotH) + NdotH^2 a^2: the textbook
+    // fma(NdotH^2, a^2 - 1, 1) cancels near NdotH = 1 (d -> a^2 ~ 4e-6 at the minimum roughness)
+    // and was 0.6% off at the peak; this form is within a few ulp (docs/numerics.md).
+    precise float one_minus = (1.0 - NdotH) * (1.0 + NdotH);
+    precise float d = fma(NdotH * NdotH, a2, one_minus);
     return a2 / (HM_PI * d * d);
 }
 

@@ -18,7 +18,8 @@ vec3 hm_rotate_y(vec3 d, float angle) {
 // acos through atan, which is bit-identical on both Mesa front ends (acos/asin are not).
 float hm_acos(float x) {
     x = clamp(x, -1.0, 1.0);
-    return atan(sqrt(max(0.0, 1.0 - x * x)), x);
+    precise float s2 = 1.0 - x * x;
+    return atan(sqrt(max(0.0, s2)), x);
 }
 
 vec2 hm_hammersley(uint i, uint n) {
@@ -32,11 +33,15 @@ vec2 hm_hammersley(uint i, uint n) {
 }
 
 // GGX half vector around +Z for alpha `a` (Walter 2007): cos(theta) from the inverse CDF.
+// Every temporary is `precise`: without it a compiler may contract `x * y - 1` into an fma on
+// one front end and not the other (PLATFORM.md rule 5).
 vec3 hm_sample_ggx(vec2 u, float a) {
-    float phi = 2.0 * HM_PI * u.x;
-    float cos_t = sqrt((1.0 - u.y) / fma(a * a - 1.0, u.y, 1.0));
-    float sin_t = sqrt(max(0.0, 1.0 - cos_t * cos_t));
-    return vec3(sin_t * cos(phi), sin_t * sin(phi), cos_t);
+    precise float phi = 2.0 * HM_PI * u.x;
+    precise float a2m1 = a * a - 1.0;
+    precise float cos_t = sqrt((1.0 - u.y) / fma(a2m1, u.y, 1.0));
+    precise float sin_t = sqrt(max(0.0, 1.0 - cos_t * cos_t));
+    precise vec3 h = vec3(sin_t * cos(phi), sin_t * sin(phi), cos_t);
+    return h;
 }
 
 // An orthonormal basis around n (Frisvad, with the singularity handled by a branch).
@@ -46,8 +51,8 @@ void hm_basis(vec3 n, out vec3 t, out vec3 b) {
         b = vec3(-1.0, 0.0, 0.0);
         return;
     }
-    float a = 1.0 / (1.0 + n.z);
-    float c = -n.x * n.y * a;
+    precise float a = 1.0 / (1.0 + n.z);
+    precise float c = -n.x * n.y * a;
     t = vec3(fma(-n.x * n.x, a, 1.0), c, -n.x);
     b = vec3(c, fma(-n.y * n.y, a, 1.0), -n.y);
 }
@@ -66,16 +71,16 @@ vec3 hm_to_world(vec3 v, vec3 n) {
 vec2 hm_integrate_dfg(float NdotV, float roughness, uint samples) {
     float a = hm_alpha(roughness);
     NdotV = max(NdotV, HM_MIN_NDOTV);
-    vec3 V = vec3(sqrt(max(0.0, 1.0 - NdotV * NdotV)), 0.0, NdotV);
+    precise vec3 V = vec3(sqrt(max(0.0, 1.0 - NdotV * NdotV)), 0.0, NdotV);
     float A = 0.0, B = 0.0;
     for (uint i = 0u; i < samples; ++i) {
         vec3 H = hm_sample_ggx(hm_hammersley(i, samples), a);
         float VdotH = hm_dot(V, H);
-        vec3 L = H * (2.0 * VdotH) - V;
+        precise vec3 L = H * (2.0 * VdotH) - V;
         float NdotL = L.z;
         float NdotH = H.z;
         if (NdotL > 0.0 && VdotH > 0.0) {
-            float g = 4.0 * V_SmithGGXCorrelated(NdotV, NdotL, a) * NdotL * VdotH / NdotH;
+            precise float g = 4.0 * V_SmithGGXCorrelated(NdotV, NdotL, a) * NdotL * VdotH / NdotH;
             float fc = pow(1.0 - VdotH, 5.0);
             A = fma(g, 1.0 - fc, A);
             B = fma(g, fc, B);
@@ -101,19 +106,22 @@ vec3 hm_sh_irradiance(vec4 sh[9], vec3 n) {
 
 // Lagarde & de Rousiers 2014 specular occlusion from AO.
 float hm_specular_occlusion_lagarde(float NdotV, float ao, float roughness) {
-    return clamp(pow(NdotV + ao, exp2(-16.0 * roughness - 1.0)) - 1.0 + ao, 0.0, 1.0);
+    precise float e = exp2(-16.0 * roughness - 1.0);
+    precise float so = pow(NdotV + ao, e) - 1.0 + ao;
+    return clamp(so, 0.0, 1.0);
 }
 
 // GTSO-style specular occlusion (Jimenez 2016): overlap of the visibility cone (around the
 // bent normal, aperture from AO) with the specular cone (around R, aperture from roughness),
 // as the fraction of the smaller cone covered, from the angles between them.
 float hm_specular_occlusion_gtso(vec3 bent, vec3 R, float ao, float roughness) {
-    float vis = hm_acos(sqrt(clamp(1.0 - ao, 0.0, 1.0)));   // visibility cone half-angle
+    precise float vis = hm_acos(sqrt(clamp(1.0 - ao, 0.0, 1.0)));   // visibility cone half-angle
     float a = hm_alpha(roughness);
-    float spec = hm_acos(exp2(-3.32193 * a * a));             // specular cone half-angle
-    float d = hm_acos(hm_dot(bent, R));
-    float small = max(min(vis, spec), 1e-4);
-    return smoothstep(0.0, 1.0, clamp((vis + spec - d) / (2.0 * small), 0.0, 1.0));
+    precise float spec = hm_acos(exp2(-3.32193 * a * a));             // specular cone half-angle
+    precise float d = hm_acos(hm_dot(bent, R));
+    precise float small = max(min(vis, spec), 1e-4);
+    precise float t = (vis + spec - d) / (2.0 * small);
+    return smoothstep(0.0, 1.0, clamp(t, 0.0, 1.0));
 }
 
 #endif

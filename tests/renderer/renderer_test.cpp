@@ -49,7 +49,18 @@ Rendered render_scene(rhi::Device& d, const scene::Scene& s, const renderer::Ren
     return res;
 }
 
+// The raster passes alone: the screen-space passes (GTAO, contact shadows) have their own
+// tests (screen_space_test.cpp); here they are off so the pass lists stay the seed's.
 renderer::RenderSettings small_settings() {
+    renderer::RenderSettings s;
+    s.shadow.resolution = 256;
+    s.shadow.cascades = 2;
+    s.ao.enabled = false;
+    s.contact.enabled = false;
+    return s;
+}
+
+renderer::RenderSettings default_small_settings() {
     renderer::RenderSettings s;
     s.shadow.resolution = 256;
     s.shadow.cascades = 2;
@@ -70,10 +81,10 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
     const auto demo = scene::make_demo_scene();
     Rendered mine;
     test::render_parity("demo", [&](rhi::Device& d) {
-        mine = render_scene(d, demo, small_settings());
+        mine = render_scene(d, demo, default_small_settings());
         return mine.ldr;
     });
-    CHECK(ran(mine.frame) == std::vector<std::string>{"shadow", "depth_prepass", "forward", "tonemap"});
+    CHECK(ran(mine.frame) == std::vector<std::string>{"shadow", "depth_prepass", "gtao", "gtao_filter", "contact_shadows", "forward", "tonemap"});
     CHECK(finite_hdr(mine.hdr));
     // Not black: the lit spheres reach well above the background.
     float brightest = 0;

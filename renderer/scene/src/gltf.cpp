@@ -34,7 +34,7 @@ constexpr uint32_t kGlbBinChunk = 0x004E4942;   // "BIN\0"
 constexpr size_t kGlbHeaderBytes = 12;
 constexpr size_t kGlbChunkHeaderBytes = 8;
 
-uint32_t read_u32(const std::vector<uint8_t>& b, size_t offset) {
+uint32_t read_u32(std::span<const uint8_t> b, size_t offset) {
     uint32_t v;
     std::memcpy(&v, b.data() + offset, 4);
     return v;  // GLB is little-endian, as is every platform we build for
@@ -43,7 +43,7 @@ uint32_t read_u32(const std::vector<uint8_t>& b, size_t offset) {
 // tinygltf trusts some GLB chunk lengths it reads (it lets a BIN chunk end 8 bytes past the
 // file), so the framing is validated here first and only a well-formed container reaches it.
 // Returns the length to hand to tinygltf.
-size_t validate_glb(const std::string& file, const std::vector<uint8_t>& b) {
+size_t validate_glb(const std::string& file, std::span<const uint8_t> b) {
     auto fail = [&](const std::string& what) { throw LoadError(file + ": " + what); };
     if (b.size() < kGlbHeaderBytes + kGlbChunkHeaderBytes) {
         fail("truncated GLB: the file has " + std::to_string(b.size()) +
@@ -353,8 +353,12 @@ bool is_supported_gltf_extension(std::string_view name) {
 }
 
 Scene load_gltf(const std::filesystem::path& path) {
-    const std::string file = path.filename().string();
     const std::vector<uint8_t> bytes = detail::read_file(path);  // "<path>: file not found"
+    return load_gltf_from_memory(bytes, path);
+}
+
+Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path) {
+    const std::string file = path.filename().string();
     const bool is_glb = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
     std::string ext = path.extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));

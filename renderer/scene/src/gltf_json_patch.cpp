@@ -19,16 +19,26 @@ struct Json {
     enum class Type { Scalar, String, Array, Object } type = Type::Scalar;
     std::string raw;  // Scalar: literal text; String: text including quotes
     std::vector<Json> items;
-    std::vector<std::pair<std::string, Json>> members;  // keys as raw quoted text
+    // A nested struct, not std::pair: pair<string, Json> needs Json complete here, which
+    // libstdc++ only tolerates under GCC (clang rejects it; the fuzz build uses clang).
+    struct Member;
+    std::vector<Member> members;  // keys as raw quoted text
 
-    Json* find(const char* key) {
-        const std::string quoted = std::string("\"") + key + "\"";
-        for (auto& [k, v] : members) {
-            if (k == quoted) return &v;
-        }
-        return nullptr;
-    }
+    Json* find(const char* key);
 };
+
+struct Json::Member {
+    std::string first;
+    Json second;
+};
+
+Json* Json::find(const char* key) {
+    const std::string quoted = std::string("\"") + key + "\"";
+    for (auto& [k, v] : members) {
+        if (k == quoted) return &v;
+    }
+    return nullptr;
+}
 
 class Parser {
 public:
@@ -88,7 +98,7 @@ private:
                 if (pos_ >= s_.size() || s_[pos_] != '"' || !string(key)) return false;
                 skip();
                 if (pos_ >= s_.size() || s_[pos_++] != ':') return false;
-                out.members.emplace_back(std::move(key), Json{});
+                out.members.push_back({std::move(key), Json{}});
                 if (!value(out.members.back().second, depth + 1)) return false;
                 skip();
                 if (pos_ >= s_.size()) return false;
@@ -169,7 +179,7 @@ std::optional<std::string> patch_draco_index_accessors(std::string_view json) {
             if (acc.type != Json::Type::Object || acc.find("bufferView")) continue;
             Json v;
             v.raw = std::to_string(view_index);
-            acc.members.emplace_back("\"bufferView\"", std::move(v));
+            acc.members.push_back({"\"bufferView\"", std::move(v)});
             changed = true;
         }
     }

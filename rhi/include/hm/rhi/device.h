@@ -192,6 +192,12 @@ public:
     virtual std::vector<Message> take_messages() = 0;
     // RHI objects currently alive on this device (soak tests assert it returns to its start).
     virtual uint64_t live_objects() const = 0;
+    // GPU memory held for RHI buffers and textures, in bytes, now and at its highest since the
+    // device was created (benchmarks report the peak). Vulkan: the sum of vkAllocateMemory sizes
+    // (staging buffers included; driver-internal memory not). GL cannot see its allocations: an
+    // estimate from buffer sizes and texture storage sizes (texel size x mips x layers).
+    virtual uint64_t allocated_bytes() const = 0;
+    virtual uint64_t peak_allocated_bytes() const = 0;
 };
 
 // Creates the backend the desc names. Throws rhi::Error if it cannot start (no driver, no

@@ -1,7 +1,9 @@
 // glTF 2.0 loading (.gltf with external files or data: URIs, and .glb) into a hm::scene::Scene.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string_view>
 
 #include "hm/scene/scene.h"
@@ -30,6 +32,11 @@ namespace hm::scene {
 //    instantiated; cameras and lights exist only where a node of that scene places them;
 //  - a node reachable twice (cycle or two parents) is an error.
 Scene load_gltf(const std::filesystem::path& path);
+
+// The same from bytes already in memory (fuzzing, archives). `path` stands in for the file:
+// its name is used in messages, its extension (.glb) and the bytes decide GLB or JSON, and
+// external buffers / images are resolved relative to its parent directory.
+Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path);
 
 // The extensions load_gltf understands; anything else in extensionsRequired is a LoadError.
 bool is_supported_gltf_extension(std::string_view name);

@@ -1,0 +1,6 @@
+# bench/: hm_bench, the GPU benchmark (issue 10). Not part of the renderer: the raw baselines
+# (raw_vulkan.cpp, raw_gl.cpp) call Vulkan and GL directly; raw_gl.cpp takes only its context
+# from the GL backend's provider code (rhi_gl/src/gl_context.h).
+add_executable(hm_bench bench_main.cpp grid.cpp raw_vulkan.cpp raw_gl.cpp stats.cpp)
+target_include_directories(hm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+target_link_libraries(hm_bench PRIVATE hm_renderer hm_rhi_backends hm_rhi_gl hm_rhi Vulkan::Vulkan)

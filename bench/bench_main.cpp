@@ -1,0 +1,290 @@
+// hm_bench: renders the demo and stress scenes through the Renderer on Vulkan and GL, and the
+// grid micro benchmark through the RHI and as raw Vulkan / raw GL loops; writes one CSV row per
+// (case, pass) with GPU time median / p10 / p90, CPU record+submit time, frame time and peak
+// GPU memory. See bench/README.md for the commands (GPU machine and CPU baseline).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "grid.h"
+#include "hm/renderer/renderer.h"
+#include "hm/rhi/device.h"
+#include "hm/scene/builtin_scenes.h"
+#include "stats.h"
+
+using namespace hm;
+using bench::summarize;
+
+namespace {
+
+struct Size {
+    uint32_t w, h;
+};
+struct Spec {
+    uint32_t instances, tris;
+};
+
+struct Options {
+    std::vector<std::string> backends = {"vulkan", "gl"};
+    bool egl = true;
+    std::string adapter;
+    std::vector<Size> sizes = {{1920, 1080}, {3840, 2160}};
+    std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000},
+                                 {1000, 100}, {1000, 4000}, {1000, 16000}};
+    Spec stress = {1000, 1000};
+    std::vector<Spec> grid = {{10000, 100}};
+    uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100;
+    std::vector<std::string> sections = {"scene", "scaling", "grid"};
+    std::string csv = "bench-results.csv";
+    std::string label;  // free text copied into every row (e.g. "nvidia" or "cpu-baseline")
+};
+
+std::vector<std::string> split(const std::string& s, char c) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string x;
+    while (std::getline(ss, x, c))
+        if (!x.empty()) out.push_back(x);
+    return out;
+}
+std::vector<Spec> parse_specs(const std::string& s) {
+    std::vector<Spec> out;
+    for (const auto& p : split(s, ',')) {
+        const auto q = split(p, ':');
+        if (q.size() != 2) throw std::runtime_error("expected INSTANCES:TRIANGLES, got '" + p + "'");
+        out.push_back({uint32_t(std::stoul(q[0])), uint32_t(std::stoul(q[1]))});
+    }
+    return out;
+}
+
+const char* kUsage = R"(usage: hm_bench [options]
+  --backends vulkan,gl     which backends (default both)
+  --gl-context egl|osmesa  GL context provider (default egl: the GPU machine has only EGL)
+  --adapter TEXT           GPU / EGL device name substring
+  --sizes WxH,...          scene sizes (default 1920x1080,3840x2160)
+  --stress I:T             stress scene of the main table (default 1000:1000)
+  --scaling I:T,...        stress sizes for the scaling sweep, rendered at the first size
+  --grid I:T,...           grid micro benchmark cases (per-draw and instanced each)
+  --sections LIST          any of scene,scaling,grid (default all)
+  --warmup N --frames N --scaling-frames N --grid-frames N
+  --csv FILE               append rows here (header written when the file is new)
+  --label TEXT             copied into every row's label column
+)";
+
+Options parse(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto v = [&]() -> std::string {
+            if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--help") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else if (a == "--backends") o.backends = split(v(), ',');
+        else if (a == "--gl-context") o.egl = v() == "egl";
+        else if (a == "--adapter") o.adapter = v();
+        else if (a == "--sizes") {
+            o.sizes.clear();
+            for (const auto& s : split(v(), ',')) {
+                const auto x = s.find('x');
+                o.sizes.push_back({uint32_t(std::stoul(s.substr(0, x))), uint32_t(std::stoul(s.substr(x + 1)))});
+            }
+        } else if (a == "--stress") o.stress = parse_specs(v()).at(0);
+        else if (a == "--scaling") o.scaling = parse_specs(v());
+        else if (a == "--grid") o.grid = parse_specs(v());
+        else if (a == "--sections") o.sections = split(v(), ',');
+        else if (a == "--warmup") o.warmup = uint32_t(std::stoul(v()));
+        else if (a == "--frames") o.frames = uint32_t(std::stoul(v()));
+        else if (a == "--scaling-frames") o.scaling_frames = uint32_t(std::stoul(v()));
+        else if (a == "--grid-frames") o.grid_frames = uint32_t(std::stoul(v()));
+        else if (a == "--csv") o.csv = v();
+        else if (a == "--label") o.label = v();
+        else throw std::runtime_error("unknown option '" + a + "' (see --help)");
+    }
+    return o;
+}
+
+struct Row {
+    std::string section, backend, impl, scene;
+    uint32_t width = 0, height = 0, instances = 0, tris_per_instance = 0;
+    uint64_t triangles = 0;
+    uint32_t draws = 0;
+    std::string pass;
+    bench::Summary gpu, cpu, frame;
+    double peak_mib = 0;
+    std::string timer_source, device;
+};
+
+class Csv {
+public:
+    Csv(const std::string& path, std::string label) : label_(std::move(label)) {
+        const bool fresh = !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0;
+        f_.open(path, std::ios::app);
+        if (!f_) throw std::runtime_error(path + ": cannot open");
+        if (fresh)
+            f_ << "label,section,backend,impl,scene,width,height,instances,tris_per_instance,triangles,draws,frames,pass,"
+                  "gpu_median_ms,gpu_p10_ms,gpu_p90_ms,cpu_median_ms,cpu_p10_ms,cpu_p90_ms,frame_median_ms,frame_p10_ms,"
+                  "frame_p90_ms,peak_mem_mib,timer_source,device\n";
+    }
+    void add(const Row& r) {
+        char buf[1024];
+        std::snprintf(buf, sizeof buf, "%s,%s,%s,%s,%s,%u,%u,%u,%u,%llu,%u,%zu,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%s,\"%s\"\n",
+                      label_.c_str(), r.section.c_str(), r.backend.c_str(), r.impl.c_str(), r.scene.c_str(), r.width, r.height,
+                      r.instances, r.tris_per_instance, (unsigned long long)r.triangles, r.draws, r.gpu.n, r.pass.c_str(), r.gpu.median,
+                      r.gpu.p10, r.gpu.p90, r.cpu.median, r.cpu.p10, r.cpu.p90, r.frame.median, r.frame.p10, r.frame.p90, r.peak_mib,
+                      r.timer_source.c_str(), r.device.c_str());
+        f_ << buf;
+        f_.flush();
+    }
+
+private:
+    std::ofstream f_;
+    std::string label_;
+};
+
+rhi::DeviceDesc device_desc(const Options& o, const std::string& backend) {
+    rhi::DeviceDesc d;
+    d.backend = backend == "vulkan" ? rhi::Backend::Vulkan : rhi::Backend::GL;
+    d.gl_context = o.egl ? rhi::GlContext::Egl : rhi::GlContext::Osmesa;
+    d.adapter = o.adapter;
+    return d;
+}
+
+// One scene at one size on one backend: a fresh device (so the peak memory is this case's),
+// warm-up frames, then `frames` timed frames of Renderer::render.
+void run_scene(const Options& o, Csv& csv, const std::string& section, const std::string& backend, const std::string& name,
+               const scene::Scene& s, Spec spec, Size size, uint32_t frames) {
+    using clock = std::chrono::steady_clock;
+    auto device = rhi::create_device(device_desc(o, backend));
+    const std::string dev_name = device->info().device_name + " / " + device->info().api_version + " / " + device->info().driver;
+    renderer::Renderer r(*device);
+    r.set_scene(s);
+    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = size.w, .height = size.h,
+                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+    const float aspect = float(size.w) / float(size.h);
+    const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
+                                                       : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::High);
+
+    std::map<std::string, std::vector<double>> pass_ms;
+    std::vector<std::string> order;
+    std::vector<double> total, cpu, frame;
+    std::string source = "none";
+    for (uint32_t f = 0; f < o.warmup + frames; ++f) {
+        const auto t0 = clock::now();
+        const renderer::FrameResult fr = r.render(cam, settings, *output);
+        const auto t1 = clock::now();
+        if (f < o.warmup) continue;
+        double sum = 0;
+        for (const auto& t : fr.timers) {
+            if (!pass_ms.count(t.name)) order.push_back(t.name);
+            pass_ms[t.name].push_back(t.ms);
+            sum += t.ms;
+            source = rhi::to_string(t.source);
+        }
+        total.push_back(sum);
+        cpu.push_back(fr.cpu_submit_ms);
+        frame.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    for (const auto& m : device->take_messages()) std::fprintf(stderr, "%s: message: %s\n", backend.c_str(), m.text.c_str());
+    uint64_t tris = 0;
+    for (const auto& inst : s.instances)
+        if (inst.mesh >= 0 && size_t(inst.mesh) < s.meshes.size())
+            for (const auto& p : s.meshes[inst.mesh].primitives) tris += p.indices.size() / 3;
+    Row base{.section = section, .backend = backend, .impl = "renderer", .scene = name, .width = size.w, .height = size.h,
+             .instances = uint32_t(s.instances.size()), .tris_per_instance = spec.tris, .triangles = tris,
+             .draws = 0, .cpu = summarize(cpu), .frame = summarize(frame),
+             .peak_mib = double(device->peak_allocated_bytes()) / (1024.0 * 1024.0), .timer_source = source, .device = dev_name};
+    std::printf("%-7s %-6s %-22s %4ux%-4u %9llu tris | cpu %7.3f ms | frame %8.3f ms | peak %7.1f MiB\n", section.c_str(),
+                backend.c_str(), name.c_str(), size.w, size.h, (unsigned long long)tris, base.cpu.median, base.frame.median, base.peak_mib);
+    for (const auto& p : order) {
+        Row row = base;
+        row.pass = p;
+        row.gpu = summarize(pass_ms[p]);
+        csv.add(row);
+        std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n", p.c_str(), row.gpu.median, row.gpu.p10, row.gpu.p90);
+    }
+    Row row = base;
+    row.pass = "total";
+    row.gpu = summarize(total);
+    csv.add(row);
+    std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90, source.c_str());
+    std::fflush(stdout);
+}
+
+void run_grid(const Options& o, Csv& csv, const std::string& backend, Spec spec, bool per_draw, bool raw) {
+    bench::GridCase c{.instances = spec.instances, .triangles = spec.tris, .per_draw = per_draw, .width = o.sizes.at(0).w,
+                      .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .adapter = o.adapter, .gl_egl = o.egl};
+    const bool vk = backend == "vulkan";
+    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, vk);
+    Row row{.section = "grid", .backend = backend, .impl = raw ? "raw" : "rhi", .scene = per_draw ? "grid-per-draw" : "grid-instanced",
+            .width = c.width, .height = c.height, .instances = spec.instances, .tris_per_instance = spec.tris, .triangles = g.triangles,
+            .draws = g.draws, .pass = "grid", .gpu = summarize(g.gpu_ms), .cpu = summarize(g.cpu_ms), .frame = summarize(g.frame_ms),
+            .timer_source = g.gpu_wall_clock ? "wall-clock-finish" : "gpu-timestamp", .device = g.device};
+    csv.add(row);
+    std::printf("grid    %-6s %-3s %-14s %6u draws %9llu tris | cpu %8.3f ms (p10 %7.3f p90 %7.3f) | gpu %8.3f ms (p10 %7.3f p90 %7.3f)\n",
+                backend.c_str(), row.impl.c_str(), row.scene.c_str(), g.draws, (unsigned long long)g.triangles, row.cpu.median,
+                row.cpu.p10, row.cpu.p90, row.gpu.median, row.gpu.p10, row.gpu.p90);
+    std::fflush(stdout);
+}
+
+bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        const Options o = parse(argc, argv);
+        Csv csv(o.csv, o.label);
+        int failures = 0;
+        // Each case is independent: a failure is reported and the rest still run.
+        auto guarded = [&](const std::string& what, auto&& fn) {
+            try {
+                fn();
+            } catch (const std::exception& e) {
+                ++failures;
+                std::fprintf(stderr, "hm_bench: %s: error: %s\n", what.c_str(), e.what());
+            }
+        };
+        for (const auto& backend : o.backends) {
+            if (has(o.sections, "scene")) {
+                const scene::Scene demo = scene::make_demo_scene();
+                const scene::Scene stress = scene::make_stress_scene(o.stress.instances, o.stress.tris);
+                const std::string stress_name = "stress-" + std::to_string(o.stress.instances) + "x" + std::to_string(o.stress.tris);
+                for (const Size sz : o.sizes) {
+                    guarded(backend + " demo", [&] { run_scene(o, csv, "scene", backend, "demo", demo, {0, 0}, sz, o.frames); });
+                    guarded(backend + " stress", [&] { run_scene(o, csv, "scene", backend, stress_name, stress, o.stress, sz, o.frames); });
+                }
+            }
+            if (has(o.sections, "scaling"))
+                for (const Spec sp : o.scaling) {
+                    const std::string name = "stress-" + std::to_string(sp.instances) + "x" + std::to_string(sp.tris);
+                    guarded(backend + " " + name, [&] {
+                        const scene::Scene s = scene::make_stress_scene(sp.instances, sp.tris);
+                        run_scene(o, csv, "scaling", backend, name, s, sp, o.sizes.at(0), o.scaling_frames);
+                    });
+                }
+            if (has(o.sections, "grid"))
+                for (const Spec sp : o.grid)
+                    for (bool per_draw : {true, false})
+                        for (bool raw : {false, true})
+                            guarded(backend + " grid", [&] { run_grid(o, csv, backend, sp, per_draw, raw); });
+        }
+        std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
+        return failures ? 1 : 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "hm_bench: %s\n", e.what());
+        return 2;
+    }
+}

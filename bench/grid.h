@@ -1,0 +1,55 @@
+// The RHI-overhead micro benchmark, shared by its three forms (through the RHI, raw Vulkan,
+// raw GL): the stress scene's uv sphere, `instances` copies on a screen-filling grid, a trivial
+// shader (position only, one colour per instance), depth test on. Draw modes:
+//   per_draw  = one draw call per instance, each preceded by a 16-byte push constant
+//               (raw GL: glUniform4ui) holding the instance index; CPU-bound by design.
+//   instanced = one instanced draw for all instances (the renderer's merged draws).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hm::bench {
+
+struct GridGeometry {
+    std::vector<float> positions;       // xyz per vertex
+    std::vector<uint32_t> indices;      // triangle list
+    std::vector<float> instance_data;   // xyzw per instance: offset xyz, scale w
+};
+
+// Builds the geometry from scene::make_stress_scene(instances, triangles_per_instance)'s mesh.
+GridGeometry make_grid(uint32_t instances, uint32_t triangles_per_instance);
+
+struct GridCase {
+    uint32_t instances = 1000;
+    uint32_t triangles = 100;  // per instance (requested; actual from the mesh)
+    bool per_draw = true;
+    uint32_t width = 1920, height = 1080;
+    uint32_t warmup = 20, frames = 100;
+    std::string adapter;  // Vulkan: device-name substring
+    bool gl_egl = true;   // raw GL and RHI GL: EGL (else OSMesa)
+};
+
+struct GridResult {
+    std::string device;            // as the API names it
+    std::vector<double> cpu_ms;    // record + submit per frame (before the wait)
+    std::vector<double> gpu_ms;    // GPU time of the pass per frame
+    std::vector<double> frame_ms;  // whole frame incl. waiting, per frame
+    bool gpu_wall_clock = false;   // GL on a software rasterizer: wall clock around glFinish
+    uint32_t draws = 0;            // draw calls per frame
+    uint64_t triangles = 0;        // per frame
+};
+
+// GLSL 4.60 for Vulkan / the RHI (compiled to SPIR-V by the project's glslang front end).
+extern const char* const kGridVertexVk;
+extern const char* const kGridFragmentVk;
+// GLSL 4.50 for the raw GL loop.
+extern const char* const kGridVertexGl;
+extern const char* const kGridFragmentGl;
+
+GridResult run_raw_vulkan(const GridCase& c);
+GridResult run_raw_gl(const GridCase& c);
+GridResult run_rhi_grid(const GridCase& c, bool vulkan);
+
+}  // namespace hm::bench

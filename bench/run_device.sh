@@ -1,0 +1,39 @@
+#!/bin/bash
+# The GPU-machine half of the benchmark: run from the repository root on the device machine,
+# with .gl (loader .debs), .benchlib (Debian shared libraries the binaries need) and .benchbin
+# (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along.
+# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt.
+set -u
+OUT=${OUT:-$PWD/bench-out}
+mkdir -p "$OUT"
+for f in .gl/*.deb; do dpkg -x "$f" /; done
+ldconfig
+if [ -e /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
+  export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+  export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+fi
+export LD_LIBRARY_PATH=$PWD/.benchlib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+# The tests find shader sources through the absolute source path they were built with.
+[ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
+{
+  echo "date: $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.sm,clocks.max.sm --format=csv 2>&1
+  uname -r
+  nproc
+} > "$OUT/device.txt"
+cat "$OUT/device.txt"
+B=.benchbin
+chmod +x $B/* 2>/dev/null
+ldd $B/hm_bench | grep "not found"
+timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" "$@" 2>&1 | tee "$OUT/bench-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/bench-log.txt"
+mkdir -p /tmp/hm-test-output
+{
+  echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl hm_conformance"
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout 100 $B/hm_conformance 2>&1
+  echo "exit: $?"
+  echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout 100 $B/hm_renderer_tests 2>&1
+  echo "exit: $?"
+} > "$OUT/nvidia-parity.txt"
+grep -E "parity|passed|failed|exit:" "$OUT/nvidia-parity.txt" | tail -40

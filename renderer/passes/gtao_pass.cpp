@@ -1,0 +1,157 @@
+#include "gtao_pass.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/gtc/matrix_access.hpp>
+
+namespace hm::renderer {
+namespace {
+
+struct GtaoPush {
+    glm::mat4 inv_projection;
+    glm::vec4 params;     // radius, largest screen radius (px), falloff range (fraction), px per world unit at w = 1
+    uint32_t counts[4];   // directions, steps, perspective, unused
+    glm::vec4 axes;       // sign of view x / view y along +pixel x / +pixel y
+};
+static_assert(sizeof(GtaoPush) == 112);
+
+struct FilterPush {
+    glm::vec4 inv_projection_z, inv_projection_w;  // rows 2 and 3 of the inverse projection
+    glm::vec4 params;                              // relative depth tolerance
+};
+static_assert(sizeof(FilterPush) == 48);
+
+constexpr float kFalloffRange = 0.615f;      // XeGTAO's default: the outer 61.5% of the radius fades
+constexpr float kMaxRadiusScreen = 0.25f;    // screen radius is capped at a quarter of the height
+constexpr float kFilterDepthTolerance = 0.04f;  // taps more than 4% of the view depth away get no weight
+
+bool is_perspective(const glm::mat4& p) { return p[3][3] < 0.5f; }
+
+}  // namespace
+
+GtaoPass::GtaoPass(PassServices s) : s_(s) {
+    using rhi::BindingType;
+    main_layout_ = s_.device.create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+                     {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+                     {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
+         .name = "gtao inputs (set 3)"});
+    filter_layout_ = s_.device.create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+                     {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+                     {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
+         .name = "gtao filter inputs (set 3)"});
+    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "gtao nearest"});
+}
+
+PassNeed GtaoPass::need(const FrameInputs& in) {
+    if (!in.settings.ao.enabled) return PassNeed::no("ambient occlusion is off");
+    const DebugMode m = in.settings.debug_mode;
+    const bool ao_view = m == DebugMode::AO || m == DebugMode::BentNormals || m == DebugMode::SpecularOcclusion;
+    if (debug_mode_skips_lighting(m) && !ao_view)
+        return PassNeed::no(std::string("debug mode '") + to_string(m) + "' shows no lighting or occlusion");
+    if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
+        return PassNeed::no("no opaque or masked geometry in the depth prepass to occlude");
+    return PassNeed::yes("ambient occlusion from the prepass depth and normals (" + std::to_string(in.settings.ao.directions) + " directions x " +
+                         std::to_string(in.settings.ao.steps) + " steps)");
+}
+
+void GtaoPass::rebuild_pipelines() {
+    main_.reset();
+    filter_.reset();
+}
+
+const rhi::Pipeline& GtaoPass::main_pipeline() {
+    if (!main_)
+        main_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("gtao.comp"),
+                                                   .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, main_layout_.get()},
+                                                              .push_constant_size = sizeof(GtaoPush)},
+                                                   .name = "gtao"});
+    return *main_;
+}
+
+const rhi::Pipeline& GtaoPass::filter_pipeline() {
+    if (!filter_)
+        filter_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("gtao_filter.comp"),
+                                                     .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, filter_layout_.get()},
+                                                                .push_constant_size = sizeof(FilterPush)},
+                                                     .name = "gtao filter"});
+    return *filter_;
+}
+
+FgTexture GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal) {
+    const PassNeed need = GtaoPass::need(in);
+    const bool filter = in.settings.ao.filter;
+    const rhi::TextureDesc desc{.format = rhi::Format::RGBA8, .width = in.width, .height = in.height,
+                                .usage = rhi::kTextureStorage | rhi::kTextureSampled};
+    const glm::mat4 inv_projection = glm::inverse(in.camera.projection);
+    const uint32_t groups_x = (in.width + 7) / 8, groups_y = (in.height + 7) / 8;
+
+    // Handles are made in setup, which runs inside add_pass: the record functions read them from
+    // the members (a lambda capture would copy them before they exist).
+    raw_ = out_ = FgTexture{};
+    graph.add_pass(
+        "gtao", PassKind::Compute, need,
+        [&](PassBuilder& b) {
+            b.sample(depth);
+            if (normal.valid()) b.sample(normal);
+            raw_ = b.create_color(filter ? "gtao_raw" : "ao_bent", desc, {1, 1, 1, 1});
+            b.storage(raw_);
+        },
+        [this, in, depth, normal, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx) {
+            const rhi::Texture* n = ctx.texture(normal);
+            if (!n) throw rhi::Error("gtao: the depth prepass did not produce normals; pass with_normals when GTAO runs");
+            // Made every frame: the targets may have been reallocated (resize), possibly at the same address.
+            main_group_ = s_.device.create_bind_group({.layout = main_layout_.get(),
+                                                       .entries = {{.binding = 0, .texture = ctx.texture(depth), .sampler = nearest_.get()},
+                                                                   {.binding = 1, .texture = n, .sampler = nearest_.get()},
+                                                                   {.binding = 2, .texture = ctx.texture(raw_)}},
+                                                       .name = "gtao"});
+            const auto& ao = in.settings.ao;
+            const glm::mat4& proj = in.camera.projection;
+            GtaoPush push{};
+            push.inv_projection = inv_projection;
+            push.params = glm::vec4(std::max(ao.radius, 1e-4f), std::max(16.0f, kMaxRadiusScreen * float(in.height)), kFalloffRange,
+                                    0.5f * float(in.height) * std::abs(proj[1][1]));
+            push.counts[0] = std::clamp(ao.directions, 1u, 64u);
+            push.counts[1] = std::clamp(ao.steps, 1u, 64u);
+            push.counts[2] = is_perspective(proj) ? 1u : 0u;
+            push.axes = glm::vec4(proj[0][0] < 0.0f ? -1.0f : 1.0f, proj[1][1] < 0.0f ? -1.0f : 1.0f, 0.0f, 0.0f);
+            cmd.set_pipeline(main_pipeline());
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(3, *main_group_);
+            cmd.push_constants(&push, sizeof(push));
+            cmd.dispatch(groups_x, groups_y);
+        });
+    if (!filter) return raw_;
+
+    graph.add_pass(
+        "gtao_filter", PassKind::Compute, need,
+        [&](PassBuilder& b) {
+            b.sample(depth);
+            b.sample(raw_);
+            out_ = b.create_color("ao_bent", desc, {1, 1, 1, 1});
+            b.storage(out_);
+        },
+        [this, in, depth, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx) {
+            filter_group_ = s_.device.create_bind_group({.layout = filter_layout_.get(),
+                                                         .entries = {{.binding = 0, .texture = ctx.texture(depth), .sampler = nearest_.get()},
+                                                                     {.binding = 1, .texture = ctx.texture(raw_), .sampler = nearest_.get()},
+                                                                     {.binding = 2, .texture = ctx.texture(out_)}},
+                                                         .name = "gtao filter"});
+            FilterPush push{};
+            push.inv_projection_z = glm::row(inv_projection, 2);
+            push.inv_projection_w = glm::row(inv_projection, 3);
+            push.params = glm::vec4(kFilterDepthTolerance, 0.0f, 0.0f, 0.0f);
+            cmd.set_pipeline(filter_pipeline());
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(3, *filter_group_);
+            cmd.push_constants(&push, sizeof(push));
+            cmd.dispatch(groups_x, groups_y);
+        });
+    return out_;
+}
+
+}  // namespace hm::renderer

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer stage: configures build-asan/ with
+# -DHM_SANITIZE=ON, builds it and runs ctest there. Any ASan/UBSan report aborts the test
+# (halt_on_error), leaks are reported by LeakSanitizer at exit; the only suppressions are leaks
+# inside Mesa (tests/reliability/lsan.supp, each one named and justified).
+#
+# Subset: the vulkan and gl-egl registrations of every backend test plus every device-free test;
+# the gl-osmesa registrations are skipped (-LE gl-osmesa) to stay inside the CI budget. They run
+# the same GL backend code as gl-egl, only the context provider differs. Override with
+# HM_ASAN_CTEST_ARGS (e.g. HM_ASAN_CTEST_ARGS= to run everything).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+jobs=${HM_BUILD_JOBS:-$(nproc)}
+ctest_args=${HM_ASAN_CTEST_ARGS--LE gl-osmesa}
+
+start=$(date +%s)
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF >/dev/null
+cmake --build build-asan -j "$jobs"
+built=$(date +%s)
+
+# allocator_may_return_null: the out-of-memory tests ask the drivers for 1 TiB; lavapipe and
+# llvmpipe must see malloc fail (and report VK_ERROR_OUT_OF_*_MEMORY / GL_OUT_OF_MEMORY) instead
+# of ASan aborting on the request. Real errors still halt.
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:allocator_may_return_null=1:strict_string_checks=1:detect_stack_use_after_return=0"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$root/tests/reliability/lsan.supp:print_suppressions=0"
+cd build-asan
+set +e
+# shellcheck disable=SC2086
+ctest --output-on-failure -j "$(nproc)" --timeout 900 $ctest_args
+rc=$?
+set -e
+echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s, ctest exit $rc"
+exit $rc

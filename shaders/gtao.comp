@@ -1,0 +1,121 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// GTAO (Jimenez et al. 2016; the slice/horizon formulation of XeGTAO) with bent normals, from
+// the prepass depth (reverse-Z) and world-space normals. Per pixel: `directions` slices through
+// the view vector, rotated by interleaved gradient noise; along each slice, `steps` samples per
+// side (quadratically spaced out to `radius` world units, jittered) find the highest horizon,
+// with a distance falloff so far occluders fade to the unoccluded horizon. The cosine-weighted
+// visibility of each slice is integrated in closed form and divided by that of an unoccluded
+// slice (so an open plane is exactly 1 whatever the slice count). Output RGBA8:
+// rgb = world-space bent normal (0.5 + 0.5 n), a = AO. Pixels without geometry get AO 1.
+// All arithmetic is `precise` with explicit fma (parity between lavapipe and llvmpipe).
+layout(local_size_x = 8, local_size_y = 8) in;
+
+#include "bindings.glsl"
+#include "parity.glsl"
+#include "gtao.glsl"
+
+layout(set = 3, binding = 0) uniform sampler2D gtao_depth;
+layout(set = 3, binding = 1) uniform sampler2D gtao_normal;
+layout(set = 3, binding = 2, rgba8) uniform writeonly image2D gtao_out;
+
+layout(push_constant, std140) uniform GtaoPush {
+    mat4 inv_projection;
+    vec4 params;   // x: radius (world), y: largest screen radius (px), z: falloff range (fraction of radius), w: px per world unit at w = 1
+    uvec4 counts;  // x: directions, y: steps per side, z: 1 = perspective, w: unused
+    vec4 axes;     // x, y: sign of the view axes along +pixel x / +pixel y
+} pc;
+
+vec3 view_position(ivec2 p, float depth) {
+    precise vec2 ndc = fma(vec2(p) + 0.5, 2.0 * global.screen_size.zw, vec2(-1.0));
+    vec4 v = hm_mul(pc.inv_projection, vec4(ndc, depth, 1.0));
+    precise vec3 r = v.xyz / v.w;
+    return r;
+}
+
+// World-space normal to view space and back (the view matrix is a rigid transform).
+vec3 to_view(vec3 n) { return hm_mul3(mat3(global.view), n); }
+vec3 to_world(vec3 v) { return vec3(hm_dot(global.view[0].xyz, v), hm_dot(global.view[1].xyz, v), hm_dot(global.view[2].xyz, v)); }
+
+void main() {
+    const ivec2 size = ivec2(global.screen_size.xy);
+    const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (p.x >= size.x || p.y >= size.y) return;
+
+    const float depth = texelFetch(gtao_depth, p, 0).r;
+    const vec3 nw = hm_normalize(fma(texelFetch(gtao_normal, p, 0).xyz, vec3(2.0), vec3(-1.0)));
+    if (depth <= 0.0 || hm_dot(nw, nw) == 0.0) {  // nothing drawn here
+        imageStore(gtao_out, p, vec4(fma(nw, vec3(0.5), vec3(0.5)), 1.0));
+        return;
+    }
+    const bool perspective = pc.counts.z != 0u;
+    const vec3 P = view_position(p, depth);
+    const vec3 N = hm_normalize(to_view(nw));
+    const vec3 V = perspective ? hm_normalize(-P) : vec3(0.0, 0.0, 1.0);
+
+    const float radius = pc.params.x;
+    precise float w = perspective ? -P.z : 1.0;
+    precise float radius_px = min(pc.params.w * radius / max(w, 1e-6), pc.params.y);
+    if (!(radius_px >= 1.0)) {  // the radius covers less than a pixel: nothing can occlude
+        imageStore(gtao_out, p, vec4(fma(nw, vec3(0.5), vec3(0.5)), 1.0));
+        return;
+    }
+    precise float falloff_range = pc.params.z * radius;
+    precise float falloff_mul = -1.0 / falloff_range;
+    precise float falloff_add = (radius - falloff_range) / falloff_range + 1.0;
+
+    const uint directions = max(pc.counts.x, 1u), steps = max(pc.counts.y, 1u);
+    const float noise_slice = gtao_noise(p), noise_step = gtao_noise2(p);
+    const vec2 center = vec2(p) + 0.5;
+
+    precise float visibility = 0.0, unoccluded = 0.0;
+    precise vec3 bent = vec3(0.0);
+    for (uint slice = 0u; slice < directions; ++slice) {
+        precise float phi = (float(slice) + noise_slice) * (GTAO_PI / float(directions));
+        const vec2 omega = vec2(cos(phi), sin(phi));  // in pixels, +y = down the rows
+        const vec3 dir = vec3(omega.x * pc.axes.x, omega.y * pc.axes.y, 0.0);
+        // The slice plane holds V and dir; its normal is `axis`.
+        precise vec3 ortho = dir - V * hm_dot(dir, V);
+        const vec3 axis = hm_normalize(cross(ortho, V));
+        precise vec3 proj_n = N - axis * hm_dot(N, axis);
+        const float proj_len = length(proj_n);
+        if (!(proj_len > 1e-4)) continue;
+        precise float cos_n = clamp(hm_dot(proj_n, V) / proj_len, -1.0, 1.0);
+        const float sign_n = hm_dot(ortho, proj_n) >= 0.0 ? 1.0 : -1.0;
+        precise float n = sign_n * gtao_acos(cos_n);
+        const float sin_n = sin(n);
+        // Lowest horizons: the tangent plane on each side (cos(n + pi/2), cos(n - pi/2)).
+        const float low_pos = -sin_n, low_neg = sin_n;
+        float hcos_pos = low_pos, hcos_neg = low_neg;
+        for (uint step = 0u; step < steps; ++step) {
+            precise float s = (float(step) + noise_step) / float(steps);
+            precise float dist_px = fma(s * s, radius_px, 1.5);  // at least 1.5 px: never the pixel itself
+            for (int side = 0; side < 2; ++side) {
+                const float sgn = side == 0 ? 1.0 : -1.0;
+                const ivec2 q = ivec2(floor(fma(omega, vec2(sgn * dist_px), center)));
+                if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
+                const float dq = texelFetch(gtao_depth, q, 0).r;
+                if (dq <= 0.0) continue;  // background: no occluder
+                precise vec3 delta = view_position(q, dq) - P;
+                const float len = length(delta);
+                if (!(len > 0.0)) continue;
+                precise float c = hm_dot(delta, V) / len;
+                precise float weight = clamp(fma(len, falloff_mul, falloff_add), 0.0, 1.0);
+                if (side == 0) hcos_pos = max(hcos_pos, hm_mixf(low_pos, c, weight));
+                else hcos_neg = max(hcos_neg, hm_mixf(low_neg, c, weight));
+            }
+        }
+        // Horizon angles from V (negative side negative), clamped to the visible hemisphere.
+        precise float h0 = n + clamp(-gtao_acos(hcos_neg) - n, -GTAO_HALF_PI, GTAO_HALF_PI);
+        precise float h1 = n + clamp(gtao_acos(hcos_pos) - n, -GTAO_HALF_PI, GTAO_HALF_PI);
+        visibility += proj_len * (gtao_integrate_arc(h0, n, cos_n, sin_n) + gtao_integrate_arc(h1, n, cos_n, sin_n));
+        unoccluded += proj_len * fma(n, sin_n, cos_n);
+        const vec2 t = gtao_slice_bent(h0, h1, n);
+        const vec3 ortho_n = hm_normalize(ortho);
+        bent += (ortho_n * t.x + V * t.y) * proj_len;
+    }
+    precise float ao = unoccluded > 0.0 ? clamp(visibility / unoccluded, 0.0, 1.0) : 1.0;
+    vec3 bent_w = hm_normalize(to_world(hm_normalize(bent)));
+    if (hm_dot(bent_w, bent_w) == 0.0) bent_w = nw;
+    imageStore(gtao_out, p, vec4(fma(bent_w, vec3(0.5), vec3(0.5)), ao));
+}

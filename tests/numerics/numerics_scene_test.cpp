@@ -1,0 +1,512 @@
+// Issue 7, part 2: hard-case scenes through the whole renderer (renderer::Renderer) on every
+// backend. Each asserts: no NaN / Inf in the HDR buffer, no pixel above its physical bound, and
+// HDR parity with the other backend (test::render_parity, 0 differing pixels).
+//
+// The bound (docs/numerics.md): the scenes are emissive-free, ambient 0, background black, lit by
+// directional lights of illuminance E (colour <= 1). Per light the forward pass adds
+//   E * NdotL * (rho / pi + D * V * F)  with F <= 1, rho <= 1,
+// and with NdotV >= HM_MIN_NDOTV, V * NdotL <= 0.5 / sv, sv = sqrt(NdotV^2 (1 - a^2) + a^2)
+// >= max(a, NdotV sqrt(1 - a^2)). If every view ray is within 2 theta_h of the light, then
+// with delta = angle(N, H): NdotV >= cos(delta + theta_h), and
+//   radiance <= E * (1/pi + sup_delta D(cos delta) * 0.5 / max(a, cos(delta + theta_h) sqrt(1 - a^2)))
+// (theta_h = pi/2 gives the general 1/pi + 1/(2 pi a^3)), capped at 65504 by hm_sanitize.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using test::Image;
+
+namespace {
+
+constexpr uint32_t kW = 96, kH = 96;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Hard {
+    scene::Scene scene;
+    renderer::CameraView camera;
+    renderer::RenderSettings settings;
+};
+
+renderer::RenderSettings settings() {
+    renderer::RenderSettings s;
+    s.shadow.resolution = 256;
+    s.shadow.cascades = 2;
+    s.ambient = glm::vec3(0.0f);
+    s.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    return s;
+}
+
+int add_material(scene::Scene& s, glm::vec3 base, float metallic, float roughness, bool double_sided = false, int normal_image = -1) {
+    scene::Material m;
+    m.name = "m" + std::to_string(s.materials.size());
+    m.base_color_factor = glm::vec4(base, 1.0f);
+    m.metallic = metallic;
+    m.roughness = roughness;
+    m.double_sided = double_sided;
+    m.normal.image = normal_image;
+    s.materials.push_back(m);
+    return int(s.materials.size() - 1);
+}
+
+int add_mesh(scene::Scene& s, scene::Primitive p, int material) {
+    p.material = material;
+    scene::compute_primitive_bounds(p);
+    s.meshes.push_back({"mesh" + std::to_string(s.meshes.size()), {std::move(p)}});
+    return int(s.meshes.size() - 1);
+}
+
+void add_instance(scene::Scene& s, int mesh, const glm::mat4& world) { s.instances.push_back({mesh, world}); }
+
+void add_sun(scene::Scene& s, glm::vec3 dir, float lux, bool shadows = true) {
+    s.directional_lights.push_back({glm::normalize(dir), glm::vec3(1.0f), lux, shadows});
+}
+
+// A 32x32 field of tilted bumps, asymmetric in u (so a wrong tangent frame shows).
+int add_normal_map(scene::Scene& s) {
+    scene::Image img;
+    img.width = img.height = 32;
+    img.channels = 3;
+    img.color_space = scene::ColorSpace::Linear;
+    img.source = "numerics bumps";
+    img.rgba8.resize(32 * 32 * 4);
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 0; x < 32; ++x) {
+            const float u = float(x) / 32.0f * 6.2831853f, v = float(y) / 32.0f * 6.2831853f;
+            glm::vec3 n = glm::normalize(glm::vec3(0.9f * std::sin(2.0f * u) + 0.4f, 0.7f * std::cos(3.0f * v), 1.0f));
+            for (int c = 0; c < 3; ++c) img.rgba8[(y * 32 + x) * 4 + c] = uint8_t(std::lround((n[c] * 0.5f + 0.5f) * 255.0f));
+            img.rgba8[(y * 32 + x) * 4 + 3] = 255;
+        }
+    s.images.push_back(std::move(img));
+    return int(s.images.size() - 1);
+}
+
+scene::Primitive quad(glm::vec3 normal_dir = glm::vec3(0, 0, 1)) {
+    // Unit quad in the XY plane facing +Z, counter-clockwise.
+    scene::Primitive p;
+    const glm::vec2 c[4] = {{-0.5f, -0.5f}, {0.5f, -0.5f}, {0.5f, 0.5f}, {-0.5f, 0.5f}};
+    for (int i = 0; i < 4; ++i) {
+        scene::Vertex v;
+        v.position = glm::vec3(c[i], 0.0f);
+        v.normal = normal_dir;
+        v.tangent = glm::vec4(1, 0, 0, 1);
+        v.uv0 = glm::vec2(c[i].x + 0.5f, 0.5f - c[i].y);
+        p.vertices.push_back(v);
+    }
+    p.indices = {0, 1, 2, 0, 2, 3};
+    return p;
+}
+
+struct Rendered {
+    Image hdr;
+    float lit_max = 0.0f;
+};
+
+Image render_hdr(rhi::Device& d, const Hard& h) {
+    renderer::Renderer r(d);
+    r.set_scene(h.scene);
+    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    r.render(h.camera, h.settings, *out);
+    REQUIRE(r.hdr() != nullptr);
+    return test::read_image(d, *r.hdr());
+}
+
+renderer::CameraView camera(glm::vec3 eye, glm::vec3 target, float znear = 0.05f, float zfar = 0.0f) {
+    return renderer::look_at(eye, target, 0.8f, float(kW) / kH, znear, zfar);
+}
+
+// Largest half-angle between a view direction (towards the camera) and the direction towards
+// the light, over every pixel.
+double max_half_angle(const renderer::CameraView& cam, glm::vec3 light_dir) {
+    const glm::mat4 inv = glm::inverse(cam.view);
+    const glm::dvec3 L = -glm::normalize(glm::dvec3(light_dir));
+    const double t = std::tan(cam.yfov * 0.5);
+    double worst = 0.0;
+    for (uint32_t y = 0; y <= kH; ++y)
+        for (uint32_t x = 0; x <= kW; ++x) {
+            const glm::vec3 dir_view(float((2.0 * x / kW - 1.0) * t * cam.aspect), float((1.0 - 2.0 * y / kH) * t), -1.0f);
+            const glm::dvec3 V = -glm::normalize(glm::dvec3(glm::vec3(inv * glm::vec4(dir_view, 0.0f))));
+            worst = std::max(worst, std::acos(std::clamp(glm::dot(V, L), -1.0, 1.0)) * 0.5);
+        }
+    return std::min(worst + 0.02, kPi / 2);  // pixel corners, plus margin
+}
+
+// sup over N of D * V * NdotL (F <= 1) for alpha a, view-light half angle <= theta_h.
+double specular_bound(double a, double theta_h) {
+    double best = 0.0;
+    const double a2 = a * a;
+    for (int k = 0; k <= 40000; ++k) {
+        const double delta = kPi / 2 * k / 40000.0, cd = std::cos(delta);
+        const double d = cd * cd * (a2 - 1.0) + 1.0, D = a2 / (kPi * d * d);
+        const double nv = delta + theta_h < kPi / 2 ? std::cos(delta + theta_h) : 0.0;
+        best = std::max(best, D * 0.5 / std::max(a, nv * std::sqrt(1.0 - a2)));
+    }
+    return best;
+}
+
+// The bound above for this scene: smallest roughness of its materials, every light.
+double radiance_bound(const Hard& h) {
+    double min_rough = 1.0;
+    for (const auto& m : h.scene.materials) min_rough = std::min<double>(min_rough, m.roughness);
+    const double r = std::clamp(min_rough, 0.045, 1.0), a = r * r;  // hm_alpha
+    double bound = 0.0;
+    for (const auto& l : h.scene.directional_lights)
+        bound += l.intensity * std::max({l.color.r, l.color.g, l.color.b}) * (1.0 / kPi + specular_bound(a, max_half_angle(h.camera, l.direction)));
+    // Constant ambient: A * (diffuse_color + 0.25 f0) * ao <= 1.25 A.
+    bound += 1.25 * std::max({h.settings.ambient.r, h.settings.ambient.g, h.settings.ambient.b});
+    return std::min(bound * 1.01, 65504.0);  // 1%: half-float rounding of the output, interpolated normals
+}
+
+struct Stats {
+    float max_value = 0.0f;
+    uint32_t lit = 0;  // pixels with any channel > 0
+    double mean_lit = 0.0;
+};
+
+Stats stats(const Image& img) {
+    Stats s;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+            float m = 0.0f;
+            for (uint32_t c = 0; c < 3; ++c) m = std::max(m, img.channel(x, y, c));
+            s.max_value = std::max(s.max_value, m);
+            if (m > 0.0f) {
+                ++s.lit;
+                s.mean_lit += m;
+            }
+        }
+    if (s.lit) s.mean_lit /= s.lit;
+    return s;
+}
+
+bool finite(const Image& img) {
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x)
+            for (uint32_t c = 0; c < 4; ++c)
+                if (!std::isfinite(img.channel(x, y, c))) return false;
+    return true;
+}
+
+// Renders on both backends (HDR parity, 0 differing pixels), checks finiteness and the bound.
+Image check_scene(const std::string& name, Hard h) {
+    scene::compute_bounds(h.scene);
+    h.scene.name = name;
+    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); });
+    CHECK(finite(hdr));
+    const double bound = radiance_bound(h);
+    const Stats s = stats(hdr);
+    std::printf("[numerics] scene %-22s max radiance %.6g, bound %.6g, %u lit pixels, mean %.4g\n", name.c_str(), s.max_value, bound, s.lit,
+                s.mean_lit);
+    INFO(name << ": max radiance " << s.max_value << " bound " << bound);
+    CHECK(s.max_value <= bound);
+    return hdr;
+}
+
+// Compares the image with its left-right mirror: pixels lit in both must agree within `rel`;
+// pixels lit in one only (silhouette rasterisation is not mirror-exact) may number at most `edge`.
+void check_mirror_symmetric(const Image& img, double rel, uint32_t edge) {
+    uint32_t coverage = 0, shading = 0, both = 0;
+    double worst = 0.0;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width / 2; ++x) {
+            const uint32_t xm = img.width - 1 - x;
+            const bool a = img.channel(x, y, 0) + img.channel(x, y, 1) + img.channel(x, y, 2) > 0.0f;
+            const bool b = img.channel(xm, y, 0) + img.channel(xm, y, 1) + img.channel(xm, y, 2) > 0.0f;
+            if (a != b) {
+                ++coverage;
+                continue;
+            }
+            if (!a) continue;
+            ++both;
+            for (uint32_t c = 0; c < 3; ++c) {
+                const double va = img.channel(x, y, c), vb = img.channel(xm, y, c);
+                const double e = std::fabs(va - vb) / std::max({std::fabs(va), std::fabs(vb), 1e-3});
+                worst = std::max(worst, e);
+                if (e > rel) {
+                    if (shading < 5) std::printf("[numerics]   mismatch at (%u, %u) / (%u, %u): %g vs %g\n", x, y, xm, y, va, vb);
+                    ++shading;
+                    break;
+                }
+            }
+        }
+    std::printf("[numerics] mirror symmetry: %u pixel pairs lit in both, %u coverage mismatches (<= %u), %u shading mismatches, worst rel %.3g\n",
+                both, coverage, edge, shading, worst);
+    CHECK(both > 200);
+    CHECK(coverage <= edge);
+    // A few silhouette-adjacent pairs see a different triangle; the interior must agree.
+    CHECK(shading <= edge);
+}
+
+scene::Scene spheres_on_plane(bool with_light, float lux, glm::vec3 sun = glm::vec3(-0.3f, -1.0f, -0.6f)) {
+    scene::Scene s;
+    const int plane_mat = add_material(s, glm::vec3(0.8f), 0.0f, 0.7f);
+    const int plane = add_mesh(s, scene::make_plane(glm::vec2(12.0f)), plane_mat);
+    add_instance(s, plane, glm::mat4(1.0f));
+    const float roughness[3] = {0.0f, 0.3f, 1.0f};
+    for (int i = 0; i < 3; ++i) {
+        const int mat = add_material(s, glm::vec3(0.95f, 0.64f, 0.54f), i == 1 ? 0.0f : 1.0f, roughness[i]);
+        const int mesh = add_mesh(s, scene::make_uv_sphere(0.8f, 32, 16), mat);
+        add_instance(s, mesh, glm::translate(glm::mat4(1.0f), glm::vec3(-2.0f + 2.0f * i, 0.8f, 0.0f)));
+    }
+    if (with_light) add_sun(s, sun, lux);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("numerics scene: mirror-smooth spheres under a sun", "[numerics]") {
+    // Roughness 0 (clamped to HM_MIN_ROUGHNESS) metal and dielectric spheres, sun behind the
+    // camera: the highlight must exist (not lost to a zero-width lobe), be finite and bounded.
+    Hard h;
+    const int metal = add_material(h.scene, glm::vec3(1.0f), 1.0f, 0.0f);
+    const int glass = add_material(h.scene, glm::vec3(0.8f), 0.0f, 0.0f);
+    const int tiny = add_material(h.scene, glm::vec3(1.0f), 1.0f, 1e-4f);
+    const auto sphere = scene::make_uv_sphere(1.0f, 48, 24);
+    add_instance(h.scene, add_mesh(h.scene, sphere, metal), glm::translate(glm::mat4(1.0f), glm::vec3(-1.1f, 0.0f, 0.0f)));
+    add_instance(h.scene, add_mesh(h.scene, sphere, glass), glm::translate(glm::mat4(1.0f), glm::vec3(1.1f, 0.0f, 0.0f)));
+    add_instance(h.scene, add_mesh(h.scene, sphere, tiny), glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.6f, -1.0f)));
+    add_sun(h.scene, glm::vec3(0.15f, -0.25f, -1.0f), 1.0f);
+    h.camera = camera(glm::vec3(0.0f, 0.5f, 5.5f), glm::vec3(0.0f, 0.3f, 0.0f));
+    h.settings = settings();
+    const Image hdr = check_scene("mirror-spheres", h);
+    // A white diffuser under 1 lux reaches 1/pi; the clamped mirror lobe must be far brighter.
+    CHECK(stats(hdr).max_value > 1.0f);
+}
+
+TEST_CASE("numerics scene: camera grazing a normal-mapped plane, backlit", "[numerics]") {
+    // Eye 1e-3 above a large plane, looking along it into a grazing sun: NdotV ~ 0 everywhere
+    // and the normal map turns many shading normals away from the eye while NdotL > 0.
+    Hard h;
+    const int nm = add_normal_map(h.scene);
+    const int mat = add_material(h.scene, glm::vec3(0.9f), 0.0f, 0.7f, false, nm);
+    add_instance(h.scene, add_mesh(h.scene, scene::make_plane(glm::vec2(400.0f), 1, 200.0f), mat), glm::mat4(1.0f));
+    add_sun(h.scene, glm::vec3(0.0f, -0.08f, -1.0f), 2.0f);
+    h.camera = camera(glm::vec3(0.0f, 1e-3f, 0.0f), glm::vec3(0.0f, 1e-3f, 100.0f), 1e-4f);
+    h.settings = settings();
+    check_scene("grazing-plane", h);
+    // The same plane lit from behind the camera.
+    h.scene.directional_lights[0].direction = glm::normalize(glm::vec3(0.1f, -0.05f, 1.0f));
+    check_scene("grazing-plane-frontlit", h);
+}
+
+TEST_CASE("numerics scene: back faces of double-sided surfaces", "[numerics]") {
+    // Two double-sided quads mirrored about x = 0: the left shows its front face, the right
+    // (turned 180 degrees) its back face. The back face's normal is flipped towards the eye, so
+    // both must be lit the same: the image is left-right symmetric.
+    Hard h;
+    const int mat = add_material(h.scene, glm::vec3(0.7f), 0.0f, 0.5f, true);
+    const int q = add_mesh(h.scene, quad(), mat);
+    add_instance(h.scene, q, glm::translate(glm::mat4(1.0f), glm::vec3(-0.9f, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
+    add_instance(h.scene, q, glm::translate(glm::mat4(1.0f), glm::vec3(0.9f, 0.0f, 0.0f)) * glm::rotate(glm::mat4(1.0f), 3.14159265f, glm::vec3(0, 1, 0)) *
+                                 glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
+    add_sun(h.scene, glm::vec3(0.0f, -0.4f, -1.0f), 1.0f, false);
+    h.camera = camera(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f));
+    h.settings = settings();
+    const Image hdr = check_scene("double-sided-back", h);
+    check_mirror_symmetric(hdr, 2e-3, 16);
+}
+
+TEST_CASE("numerics scene: degenerate and zero tangents with a normal map", "[numerics]") {
+    // Quads whose tangents are zero, parallel to the normal, of handedness 0 or denormal: the
+    // degenerate-tangent guard must fall back to the surface normal, so they render bit-identical
+    // to the same quads without a normal map. A fifth quad with a valid tangent must differ.
+    const glm::vec4 tangents[5] = {{0, 0, 0, 0}, {0, 0, 1, 1}, {1, 0, 0, 0}, {1e-30f, 0, 0, 1}, {1, 0, 0, 1}};
+    auto build = [&](bool with_map) {
+        Hard h;
+        const int nm = add_normal_map(h.scene);
+        const int mat = add_material(h.scene, glm::vec3(0.8f), 0.0f, 0.4f, false, with_map ? nm : -1);
+        for (int i = 0; i < 5; ++i) {
+            auto p = quad();
+            for (auto& v : p.vertices) v.tangent = tangents[i];
+            const float x = -1.6f + 0.8f * i;
+            add_instance(h.scene, add_mesh(h.scene, p, mat), glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(0.75f)));
+        }
+        add_sun(h.scene, glm::vec3(0.3f, -0.5f, -1.0f), 1.0f);
+        h.camera = camera(glm::vec3(0.0f, 0.0f, 3.2f), glm::vec3(0.0f));
+        h.settings = settings();
+        return h;
+    };
+    const Image mapped = check_scene("degenerate-tangents", build(true));
+    const Image plain = check_scene("degenerate-tangents-nomap", build(false));
+    // Column ranges of the five quads (screen x of their centres -1.6 .. 1.6 at distance 3.2).
+    uint32_t differ[5] = {};
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const float ndc = (x + 0.5f) / kW * 2.0f - 1.0f;
+            const float wx = ndc * std::tan(0.4f) * 3.2f;
+            const int q = int(std::floor((wx + 2.0f) / 0.8f));
+            if (q < 0 || q > 4) continue;
+            for (uint32_t c = 0; c < 4; ++c)
+                if (mapped.channel(x, y, c) != plain.channel(x, y, c)) {
+                    ++differ[q];
+                    break;
+                }
+        }
+    std::printf("[numerics] pixels changed by the normal map per quad: %u %u %u %u %u\n", differ[0], differ[1], differ[2], differ[3], differ[4]);
+    for (int q = 0; q < 4; ++q) {
+        INFO("quad " << q << " (degenerate tangent) differs from the unmapped render");
+        CHECK(differ[q] == 0);
+    }
+    CHECK(differ[4] > 100);
+}
+
+TEST_CASE("numerics scene: zero-area and sliver triangles, zero normals", "[numerics]") {
+    // A fan of 720 slivers (one degree wide at the rim, 1e-4 at the hub), triangles with all
+    // three corners equal or collinear, and vertices with zero normals.
+    Hard h;
+    const int mat = add_material(h.scene, glm::vec3(0.8f), 0.0f, 0.5f);
+    scene::Primitive p;
+    auto vert = [&](glm::vec3 pos, glm::vec3 n) {
+        scene::Vertex v;
+        v.position = pos;
+        v.normal = n;
+        v.tangent = glm::vec4(1, 0, 0, 1);
+        p.vertices.push_back(v);
+        return uint32_t(p.vertices.size() - 1);
+    };
+    const uint32_t hub = vert(glm::vec3(0.0f), glm::vec3(0, 0, 1));
+    const int n = 720;
+    for (int i = 0; i < n; ++i) {
+        const float a0 = 6.2831853f * i / n, a1 = 6.2831853f * (i + 1) / n;
+        const glm::vec3 nrm = i % 7 == 0 ? glm::vec3(0.0f) : glm::vec3(0, 0, 1);  // some zero normals
+        const uint32_t b = vert(glm::vec3(std::cos(a0), std::sin(a0), 0.0f) * 1.2f, nrm);
+        const uint32_t c = vert(glm::vec3(std::cos(a1), std::sin(a1), 0.0f) * 1.2f, nrm);
+        p.indices.insert(p.indices.end(), {hub, b, c});
+        p.indices.insert(p.indices.end(), {b, b, b});              // zero area: one point
+        p.indices.insert(p.indices.end(), {hub, b, hub});          // zero area: collinear
+    }
+    // Long slivers across the disc: 1e-4 wide, 2.4 long.
+    for (int i = 0; i < 8; ++i) {
+        const float y = -1.0f + 0.25f * i;
+        const uint32_t a = vert(glm::vec3(-1.2f, y, 0.01f), glm::vec3(0, 0, 1)), b = vert(glm::vec3(1.2f, y, 0.01f), glm::vec3(0, 0, 1)),
+                       c = vert(glm::vec3(1.2f, y + 1e-4f, 0.01f), glm::vec3(0, 0, 1));
+        p.indices.insert(p.indices.end(), {a, b, c});
+    }
+    add_instance(h.scene, add_mesh(h.scene, p, mat), glm::rotate(glm::mat4(1.0f), -0.6f, glm::vec3(1, 0, 0)));
+    add_sun(h.scene, glm::vec3(0.2f, -0.6f, -1.0f), 1.0f);
+    h.camera = camera(glm::vec3(0.0f, 0.0f, 3.5f), glm::vec3(0.0f));
+    h.settings = settings();
+    const Image hdr = check_scene("slivers", h);
+    CHECK(stats(hdr).lit > 1000);
+}
+
+TEST_CASE("numerics scene: non-uniform and negative scale, mirrored twin", "[numerics]") {
+    // An asymmetric, normal-mapped object with non-uniform scale at x = -1.6 and its mirror
+    // image (scale x -1 of the whole transform) at x = +1.6. Camera and light are symmetric about
+    // x = 0, so the image must be left-right symmetric: winding flips for the mirrored instance
+    // (else its front faces are culled) and its normals and tangent frame stay right.
+    Hard h;
+    const int nm = add_normal_map(h.scene);
+    const int mat = add_material(h.scene, glm::vec3(0.8f, 0.5f, 0.3f), 0.0f, 0.45f, false, nm);
+    // Sample the normal map without mips: the level choice uses coarse (per 2x2 quad)
+    // derivatives, which are not mirror-symmetric (a quad's left column mirrors to a right one).
+    h.scene.samplers.push_back({.mip_filter = scene::MipFilter::None});
+    h.scene.materials[mat].normal.sampler = int(h.scene.samplers.size() - 1);
+    const int torus = add_mesh(h.scene, scene::make_torus(0.6f, 0.25f, 32, 16), mat);
+    const int box = add_mesh(h.scene, scene::make_box(glm::vec3(0.3f, 0.5f, 0.2f)), mat);
+    const glm::mat4 twin_torus = glm::translate(glm::mat4(1.0f), glm::vec3(-1.6f, 0.2f, 0.0f)) * glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1, 0.3f, 0.2f)) *
+                                 glm::scale(glm::mat4(1.0f), glm::vec3(1.3f, 0.7f, 1.0f));
+    const glm::mat4 twin_box = glm::translate(glm::mat4(1.0f), glm::vec3(-0.8f, -0.6f, 0.5f)) * glm::rotate(glm::mat4(1.0f), 0.5f, glm::vec3(0.2f, 1, 0)) *
+                               glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 0.6f, 2.0f));
+    const glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
+    add_instance(h.scene, torus, twin_torus);
+    add_instance(h.scene, torus, mirror * twin_torus);
+    add_instance(h.scene, box, twin_box);
+    add_instance(h.scene, box, mirror * twin_box);
+    add_sun(h.scene, glm::vec3(0.0f, -0.7f, -1.0f), 1.0f, false);
+    h.camera = camera(glm::vec3(0.0f, 0.4f, 5.0f), glm::vec3(0.0f, 0.0f, 0.0f));
+    h.settings = settings();
+    const Image hdr = check_scene("mirrored-twin", h);
+    check_mirror_symmetric(hdr, 2e-3, 16);
+}
+
+TEST_CASE("numerics scene: objects at 1e-3 and at 1e5 units from the origin", "[numerics]") {
+    // The same lit sphere (seen from the same relative eye) near the origin, at 1e-3 scale, and
+    // 1e5 units away: finite, bounded, and the same mean brightness within 5% (precision loss at
+    // 1e5 -- float spacing 0.008 -- moves vertices, not shading).
+    auto build = [](glm::vec3 center, float scale) {
+        Hard h;
+        const int mat = add_material(h.scene, glm::vec3(0.8f), 0.0f, 0.5f);
+        add_instance(h.scene, add_mesh(h.scene, scene::make_uv_sphere(1.0f, 32, 16), mat),
+                     glm::translate(glm::mat4(1.0f), center) * glm::scale(glm::mat4(1.0f), glm::vec3(scale)));
+        // No shadows: the cascade fit quantises its radius to 1/16 unit (renderer.cpp), so at
+        // 1e-3 scale one shadow texel is half the sphere and the terminator moves; that is a
+        // shadow-resolution limit, not an arithmetic one (docs/numerics.md).
+        add_sun(h.scene, glm::vec3(0.3f, -1.0f, -0.5f), 1.0f, false);
+        h.camera = camera(center + glm::vec3(0.0f, 0.5f, 4.0f) * scale, center, 0.05f * scale);
+        h.settings = settings();
+        return h;
+    };
+    const Stats origin = stats(check_scene("sphere-origin", build(glm::vec3(0.0f), 1.0f)));
+    const Stats tiny = stats(check_scene("sphere-1e-3", build(glm::vec3(1e-3f, 0.0f, 0.0f), 1e-3f)));
+    const Stats far = stats(check_scene("sphere-1e5", build(glm::vec3(1e5f, 0.0f, -1e5f), 1.0f)));
+    CHECK(tiny.lit > 1000);
+    CHECK(far.lit > 1000);
+    CHECK(std::fabs(tiny.mean_lit - origin.mean_lit) <= 0.05 * origin.mean_lit);
+    CHECK(std::fabs(far.mean_lit - origin.mean_lit) <= 0.05 * origin.mean_lit);
+}
+
+TEST_CASE("numerics scene: very near and very far geometry with reverse-Z", "[numerics]") {
+    // Near plane 1e-3, infinite far: a red quad 2e-3 in front of the eye over the left half, a
+    // green sphere of radius 1e5 at 1e6 behind it. Both must show and the near one must win.
+    Hard h;
+    const int red = add_material(h.scene, glm::vec3(1.0f, 0.0f, 0.0f), 0.0f, 0.6f);
+    const int green = add_material(h.scene, glm::vec3(0.0f, 1.0f, 0.0f), 0.0f, 0.6f);
+    add_instance(h.scene, add_mesh(h.scene, quad(), red),
+                 glm::translate(glm::mat4(1.0f), glm::vec3(-1.2e-3f, 0.0f, -2e-3f)) * glm::scale(glm::mat4(1.0f), glm::vec3(2.4e-3f, 4e-3f, 1.0f)));
+    add_instance(h.scene, add_mesh(h.scene, scene::make_uv_sphere(1.0f, 32, 16), green),
+                 glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -1e6f)) * glm::scale(glm::mat4(1.0f), glm::vec3(1e5f)));
+    add_sun(h.scene, glm::vec3(0.0f, -0.3f, -1.0f), 1.0f, false);
+    h.camera = camera(glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f), 1e-3f, 0.0f);
+    h.settings = settings();
+    const Image hdr = check_scene("near-far", h);
+    uint32_t near_px = 0, far_px = 0, wrong = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            // Both are dielectric (f0 = 0.04, white specular): classify by the dominant channel.
+            const float r = hdr.channel(x, y, 0), g = hdr.channel(x, y, 1);
+            if (r > 2.0f * g) ++near_px;
+            if (g > 2.0f * r) ++far_px;
+            // Left of the centre column, inside the sphere's disc: the quad must cover the sphere.
+            const float dx = x + 0.5f - kW / 2.0f, dy = y + 0.5f - kH / 2.0f;
+            if (x < kW / 2 - 2 && dx * dx + dy * dy < 100.0f && g > r) ++wrong;
+        }
+    std::printf("[numerics] near-far: %u near pixels, %u far pixels, %u far pixels in front of the near quad\n", near_px, far_px, wrong);
+    CHECK(near_px > 1000);
+    CHECK(far_px > 50);
+    CHECK(wrong == 0);
+}
+
+TEST_CASE("numerics scene: lights of 1e-4 and 1e5 lux", "[numerics]") {
+    for (float lux : {1e-4f, 1e5f}) {
+        Hard h;
+        h.scene = spheres_on_plane(true, lux);
+        h.camera = camera(glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
+        h.settings = settings();
+        h.settings.exposure = 1.0f / lux;
+        const Image hdr = check_scene(lux < 1.0f ? "sun-1e-4" : "sun-1e5", h);
+        CHECK(stats(hdr).lit > 1000);
+    }
+}
+
+TEST_CASE("numerics scene: no light at all", "[numerics]") {
+    // No light and no ambient: every pixel is exactly the black background. With ambient A:
+    // radiance <= A * (base + 0.25 f0) * ao <= 1.25 A.
+    Hard h;
+    h.scene = spheres_on_plane(false, 0.0f);
+    h.camera = camera(glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
+    h.settings = settings();
+    CHECK(stats(check_scene("no-light", h)).max_value == 0.0f);
+    h.settings.ambient = glm::vec3(0.03f);
+    const Stats s = stats(check_scene("no-light-ambient", h));
+    CHECK(s.max_value <= 1.25f * 0.03f * 1.01f);
+    CHECK(s.lit > 1000);
+}

@@ -1,0 +1,52 @@
+// Replays every input the fuzzer ever crashed on (tests/fuzz/regressions/) and the seed
+// corpus. A regression input must now load or throw LoadError; a seed must load.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <cstdio>
+#include <fstream>
+
+#include "hm/scene/gltf.h"
+#include "seeds.h"
+
+namespace fs = std::filesystem;
+
+TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
+    const fs::path dir = fs::path(HM_SOURCE_DIR) / "tests/fuzz/regressions";
+    const fs::path empty = fs::temp_directory_path() / "hm-fuzz-regressions";
+    fs::create_directories(empty);
+    size_t files = 0;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
+        ++files;
+        std::ifstream in(entry.path(), std::ios::binary);
+        const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+        const bool glb = bytes.size() >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
+        INFO(entry.path().filename().string());
+        try {
+            (void)hm::scene::load_gltf_from_memory(bytes, empty / (glb ? "fuzz.glb" : "fuzz.gltf"));
+            SUCCEED();
+        } catch (const hm::scene::LoadError& e) {
+            // Must name the stand-in file.
+            CHECK_THAT(std::string(e.what()), Catch::Matchers::Contains("fuzz.gl"));
+        }
+    }
+    // No crash input yet (docs/reliability.md): the loop is ready for the first one.
+    std::printf("fuzz regressions: %zu inputs replayed\n", files);
+}
+
+TEST_CASE("every fuzz seed is a valid asset", "[fuzz]") {
+    const fs::path dir = fs::temp_directory_path() / "hm-fuzz-seeds-check";
+    fs::create_directories(dir);
+    const auto seeds = hm::fuzz::make_seeds();
+    CHECK(seeds.size() >= 10);
+    for (const auto& s : seeds) {
+        INFO(s.name);
+        const hm::scene::Scene scene = hm::scene::load_gltf_from_memory(s.bytes, dir / s.name);
+        CHECK(!scene.meshes.empty());
+        // The same bytes through the file path agree.
+        std::ofstream(dir / s.name, std::ios::binary).write(reinterpret_cast<const char*>(s.bytes.data()), std::streamsize(s.bytes.size()));
+        CHECK(hm::scene::load_gltf(dir / s.name).meshes.size() == scene.meshes.size());
+    }
+    fs::remove_all(dir);
+}

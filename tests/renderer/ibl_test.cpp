@@ -1,0 +1,287 @@
+// Image-based lighting: the split-sum LUT against an independent double-precision integration,
+// the white furnace (energy per roughness), environment scenes identical on both backends,
+// scenes without an environment allocating nothing for IBL, and the bake cache.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/builtin_scenes.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using test::Image;
+
+namespace {
+
+// Split-sum DFG in double precision, written independently of the shader: stratified
+// uniform-in-(phi, cos theta_h^2-inverse-CDF) samples of the GGX half vector, the
+// height-correlated Smith G2 of Heitz 2014 (not the visibility form), Schlick Fresnel split.
+std::pair<double, double> dfg_reference(double NdotV, double roughness, int n) {
+    const double r = std::clamp(roughness, 0.045, 1.0);  // the renderer's documented clamp
+    const double a = r * r, a2 = a * a;
+    NdotV = std::max(NdotV, 1e-4);
+    const double vx = std::sqrt(1.0 - NdotV * NdotV), vz = NdotV;
+    auto lambda = [&](double c) { return 0.5 * (-1.0 + std::sqrt(1.0 + a2 * (1.0 - c * c) / (c * c))); };
+    double A = 0, B = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const double u = (i + 0.5) / n, w = (j + 0.5) / n;
+            const double phi = 2.0 * M_PI * u;
+            const double ct = std::sqrt((1.0 - w) / (1.0 + (a2 - 1.0) * w)), st = std::sqrt(1.0 - ct * ct);
+            const double hx = st * std::cos(phi), hy = st * std::sin(phi), hz = ct;
+            const double VdotH = vx * hx + vz * hz;
+            const double lz = 2.0 * VdotH * hz - vz;
+            if (lz <= 0.0 || VdotH <= 0.0) continue;
+            const double G2 = 1.0 / (1.0 + lambda(NdotV) + lambda(lz));
+            // estimator of f cos / pdf for D-sampling: G2 VdotH / (NdotV NdotH)
+            const double g = G2 * VdotH / (NdotV * hz);
+            const double fc = std::pow(1.0 - VdotH, 5.0);
+            A += g * (1.0 - fc);
+            B += g * fc;
+        }
+    return {A / (n * n), B / (n * n)};
+}
+
+float half_to_float(uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
+    float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 0x400), int(exp) - 25);
+    return sign ? -v : v;
+}
+
+std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
+    const auto bytes = d.read_texture(lut);
+    std::vector<glm::vec2> out(size_t(lut.width()) * lut.height());
+    for (size_t i = 0; i < out.size(); ++i) {
+        uint16_t h[2];
+        std::memcpy(h, bytes.data() + 4 * i, 4);
+        out[i] = {half_to_float(h[0]), half_to_float(h[1])};
+    }
+    return out;
+}
+
+scene::Environment synthetic_sky(float uniform = -1.0f) {
+    scene::Environment env;
+    env.path = uniform >= 0 ? "uniform" : "synthetic sky";
+    auto& img = env.equirect;
+    img.width = 64;
+    img.height = 32;
+    img.hdr = true;
+    img.source = env.path;
+    img.rgba32f.resize(size_t(img.width) * img.height * 4);
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+            float* p = &img.rgba32f[(size_t(y) * img.width + x) * 4];
+            if (uniform >= 0) {
+                p[0] = p[1] = p[2] = uniform;
+            } else {
+                const float up = 1.0f - float(y) / img.height;  // row 0 = up
+                const bool sun = (x == 40 || x == 41) && (y == 8 || y == 9);
+                p[0] = 0.2f + 0.6f * up + (sun ? 40.0f : 0.0f);
+                p[1] = 0.25f + 0.7f * up + (sun ? 38.0f : 0.0f);
+                p[2] = 0.3f + 1.2f * up + (sun ? 30.0f : 0.0f);
+            }
+            p[3] = 1.0f;
+        }
+    return env;
+}
+
+renderer::SceneOptions fast_bake() {
+    renderer::SceneOptions o;
+    o.ibl.prefilter_size = 32;
+    o.ibl.prefilter_samples = 64;
+    return o;
+}
+
+renderer::RenderSettings fast_settings() {
+    renderer::RenderSettings s;
+    s.shadow.resolution = 256;
+    s.shadow.cascades = 2;
+    s.ibl.lut_size = 32;
+    s.ibl.lut_samples = 128;
+    return s;
+}
+
+constexpr uint32_t kW = 160, kH = 96;
+
+struct Frame {
+    Image ldr, hdr;
+    renderer::FrameResult result;
+};
+
+Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings) {
+    renderer::Renderer r(d);
+    r.set_scene(s, fast_bake());
+    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    const auto cam = renderer::from_scene_camera(s.cameras.at(0), float(kW) / kH, s.bounds_min, s.bounds_max);
+    Frame f;
+    f.result = r.render(cam, settings, *out);
+    f.ldr = test::read_image(d, *out);
+    f.hdr = test::read_image(d, *r.hdr());
+    return f;
+}
+
+// Metallic spheres with f0 = 1 (white base colour, metallic 1), roughness 0 .. 1, no lights.
+scene::Scene furnace_scene() {
+    scene::Scene s;
+    s.name = "white furnace";
+    s.environment = synthetic_sky(1.0f);
+    scene::Primitive sphere = scene::make_uv_sphere(0.45f, 48, 24);
+    for (int i = 0; i < 5; ++i) {
+        scene::Material m;
+        m.name = "f0=1 roughness " + std::to_string(i);
+        m.metallic = 1.0f;
+        m.roughness = float(i) / 4.0f;
+        s.materials.push_back(m);
+        scene::Primitive p = sphere;
+        p.material = i;
+        s.meshes.push_back({m.name, {p}});
+        s.instances.push_back({i, glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 2.0f, 0.0f, 0.0f))});
+    }
+    scene::Camera cam;
+    cam.name = "front";
+    cam.yfov = 0.5f;
+    cam.znear = 0.1f;
+    cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(0, 0, 7.0f));
+    s.cameras.push_back(cam);
+    scene::compute_bounds(s);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") {
+    auto d = test::make_device(test::backend_under_test());
+    renderer::Renderer r(*d);
+    auto s = scene::make_demo_scene();
+    s.environment = synthetic_sky();
+    r.set_scene(s, fast_bake());
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    renderer::RenderSettings settings;  // default LUT: 64 x 64, 512 samples
+    r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), settings, *out);
+    REQUIRE(r.brdf_lut());
+    const auto lut = read_lut(*d, *r.brdf_lut());
+    const uint32_t n = r.brdf_lut()->width();
+    double worst = 0, sum = 0;
+    int count = 0;
+    for (uint32_t y = 0; y < n; y += 3)
+        for (uint32_t x = 0; x < n; x += 3) {
+            const auto [A, B] = dfg_reference((x + 0.5) / n, (y + 0.5) / n, 96);
+            const glm::vec2 g = lut[size_t(y) * n + x];
+            const double e = std::max(std::abs(g.x - A), std::abs(g.y - B));
+            worst = std::max(worst, e);
+            sum += e;
+            ++count;
+        }
+    std::printf("[lut] %s: %ux%u, max |error| %.5f, mean %.5f vs double-precision reference\n", test::backend_under_test().name.c_str(), n, n, worst, sum / count);
+    // 512 Hammersley samples against 96^2 stratified samples, stored as half floats: the
+    // error budget is Monte Carlo noise, largest at grazing NdotV and high roughness, plus
+    // half-float rounding (measured 0.020 max, 0.003 mean on lavapipe and llvmpipe).
+    CHECK(worst < 0.03);
+    CHECK(sum / count < 0.004);
+    test::require_no_messages(*d, "lut");
+}
+
+TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
+    auto d = test::make_device(test::backend_under_test());
+    renderer::Renderer r(*d);
+    const auto s = furnace_scene();
+    r.set_scene(s, fast_bake());
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto settings = fast_settings();
+    settings.ibl = renderer::IblSettings{};  // the shipping LUT
+    settings.ao.enabled = false;             // the furnace measures the BRDF alone
+    r.render(renderer::from_scene_camera(s.cameras[0], float(kW) / kH, s.bounds_min, s.bounds_max), settings, *out);
+    const auto lut = read_lut(*d, *r.brdf_lut());
+    const uint32_t n = r.brdf_lut()->width();
+    // Directional albedo for f0 = 1 is A + B; its cosine-weighted hemispherical average is the
+    // energy a furnace returns. 1 - that is the single-scattering energy loss.
+    double previous_loss = -1;
+    std::printf("[furnace] roughness | energy loss (f0 = 1, single scattering)\n");
+    for (uint32_t y = 0; y < n; ++y) {
+        double e = 0;
+        for (uint32_t x = 0; x < n; ++x) {
+            const glm::vec2 g = lut[size_t(y) * n + x];
+            CHECK(g.x + g.y <= 1.0 + 0.01);  // energy conservation, up to noise and half rounding
+            e += (g.x + g.y) * 2.0 * ((x + 0.5) / n) / n;
+        }
+        const double loss = 1.0 - e;
+        if (y % 8 == 0 || y == n - 1) std::printf("[furnace] %.3f | %.4f\n", (y + 0.5) / n, loss);
+        if (y == 0) CHECK(loss < 0.03);
+        CHECK(loss > previous_loss - 0.005);  // rougher loses more
+        previous_loss = loss;
+    }
+    CHECK(previous_loss < 0.7);
+    // The rendered spheres never reflect more than the uniform white environment sends.
+    const Image hdr = test::read_image(*d, *r.hdr());
+    float brightest = 0;
+    for (uint32_t y = 0; y < hdr.height; ++y)
+        for (uint32_t x = 0; x < hdr.width; ++x) brightest = std::max(brightest, hdr.channel(x, y, 0));
+    CHECK(brightest <= 1.0f + 2e-3f);  // half-float rounding of 1.0 and prefilter averaging
+    test::require_no_messages(*d, "furnace");
+}
+
+TEST_CASE("environment scene with IBL renders identically on both backends", "[ibl]") {
+    auto s = scene::make_demo_scene();
+    s.environment = synthetic_sky();
+    Frame mine;
+    test::render_parity("ibl-demo", [&](rhi::Device& d) {
+        mine = render(d, s, fast_settings());
+        return mine.hdr;
+    });
+    bool skybox = false;
+    for (const auto& p : mine.result.passes) skybox |= p.name == "skybox" && p.ran;
+    CHECK(skybox);
+    auto furnace = fast_settings();
+    furnace.ao.enabled = false;  // the furnace measures the BRDF alone
+    // Named tolerance: in the uniform furnace every prefiltered value sits within an ulp of 1.0,
+    // where a last-bit difference somewhere in the specular IBL path flips the half-float
+    // rounding of ~20 pixels by one half-float ulp (4.9e-4). The source is not isolated yet
+    // (the same path is bit-identical in the demo scene above); the bound is that one ulp.
+    test::render_parity("ibl-furnace", [&](rhi::Device& d) { return render(d, furnace_scene(), furnace).hdr; }, 5e-4f);
+    for (auto mode : {renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly, renderer::DebugMode::SpecularOcclusion}) {
+        auto settings = fast_settings();
+        settings.debug_mode = mode;
+        test::render_parity(std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; });
+    }
+}
+
+TEST_CASE("a scene without an environment bakes and binds nothing for IBL", "[ibl]") {
+    auto d = test::make_device(test::backend_under_test());
+    renderer::Renderer r(*d);
+    const auto s = scene::make_demo_scene();
+    r.set_scene(s);
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    const auto frame = r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), fast_settings(), *out);
+    CHECK(r.environment() == nullptr);
+    CHECK(r.brdf_lut() == nullptr);
+    for (const auto& p : frame.passes)
+        if (p.name == "skybox") CHECK_FALSE(p.ran);
+}
+
+TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("hm-ibl-cache-" + test::backend_under_test().name);
+    fs::remove_all(dir);
+    auto d = test::make_device(test::backend_under_test());
+    renderer::ShaderLibrary shaders(*d);
+    const auto env = synthetic_sky();
+    const auto opts = fast_bake();
+    auto first = renderer::bake_environment(*d, shaders, env, opts.ibl, dir);
+    CHECK_FALSE(first.from_cache);
+    auto second = renderer::bake_environment(*d, shaders, env, opts.ibl, dir);
+    CHECK(second.from_cache);
+    for (uint32_t m = 0; m < first.prefiltered_mips; ++m)
+        for (uint32_t f = 0; f < 6; ++f) CHECK(d->read_texture(*first.prefiltered, m, f) == d->read_texture(*second.prefiltered, m, f));
+    auto changed = env;
+    changed.equirect.rgba32f[0] += 1.0f;  // other content: other key
+    CHECK_FALSE(renderer::bake_environment(*d, shaders, changed, opts.ibl, dir).from_cache);
+    std::printf("[ibl] bake %.1f ms, cached load %.1f ms (%s)\n", first.bake_ms, second.bake_ms, test::backend_under_test().name.c_str());
+    fs::remove_all(dir);
+    test::require_no_messages(*d, "cache");
+}

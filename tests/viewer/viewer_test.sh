@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# The viewer test: hm_viewer on BACKEND in an Xvfb window against the software driver
+# (lavapipe / llvmpipe), driven by viewer_test.steps. The scene image must be bit-identical to
+# hm_render's image of the same view, before and after resize, minimise and shader reloads.
+# usage: viewer_test.sh BACKEND HM_RENDER HM_VIEWER SHADER_SOURCE_DIR OUTPUT_DIR
+set -euo pipefail
+backend=$1 render=$2 viewer=$3 shader_src=$4 out=$5
+here=$(cd "$(dirname "$0")" && pwd)
+export VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-/usr/share/vulkan/icd.d/lvp_icd.x86_64.json}
+command -v xvfb-run >/dev/null || { echo "xvfb-run missing (apt-get install xvfb xauth)"; exit 1; }
+
+rm -rf "$out"
+mkdir -p "$out"
+cd "$out"
+cp -r "$shader_src" shaders  # the script edits shaders: never the source tree's
+cp -r shaders shaders.orig
+
+common=(--backend "$backend" --scene demo)
+"$render" "${common[@]}" --size 256x192 --output ref.png
+"$render" "${common[@]}" --size 200x150 --output ref-small.png
+
+status=0
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "${common[@]}" --size 256x192 --validation --no-vsync \
+  --shader-dir shaders --script "$here/viewer_test.steps" || status=$?
+[ "$status" -eq 0 ] || { echo "hm_viewer --script failed with status $status"; exit 1; }
+
+# The PNG files themselves: same pixels, same encoder, so the same bytes.
+for f in shot.png back.png restored.png broken.png final.png watched.png; do
+  cmp "$f" ref.png || { echo "$f differs from ref.png"; exit 1; }
+done
+cmp small.png ref-small.png || { echo "small.png differs from ref-small.png"; exit 1; }
+# What reached the X server (the swapchain's presented image, captured with ImageMagick's
+# import while the window was up) equals the viewer's offscreen composite of scene + panel.
+if [ -f xscreen.png ] && command -v convert >/dev/null && command -v compare >/dev/null; then
+  convert xscreen.png -crop 256x192+0+0 +repage -alpha off xcrop.png
+  convert window.png -alpha off wcrop.png
+  ae=$(compare -metric AE xcrop.png wcrop.png null: 2>&1 || true)
+  [ "$ae" = 0 ] || { echo "presented window differs from the composite in $ae pixel(s)"; exit 1; }
+  echo "presented window (X screenshot) = composite: 0 differing pixels"
+else
+  echo "ImageMagick not installed: presented-image check skipped"
+fi
+# The shader folder was restored by the script.
+diff -r shaders.orig shaders >/dev/null || { echo "the script left the shader folder edited"; exit 1; }
+
+# A window whose backend cannot start: a clear message, non-zero exit, the other backend named.
+set +e
+msg=$(env -u DISPLAY -u WAYLAND_DISPLAY "$viewer" "${common[@]}" --size 64x64 2>&1)
+rc=$?
+set -e
+[ "$rc" -ne 0 ] || { echo "hm_viewer without a display exited 0"; exit 1; }
+echo "$msg" | grep -q -- "--backend\|hm_render" || { echo "no-display message names no alternative: $msg"; exit 1; }
+echo "no display -> exit $rc: $msg"
+if [ "$backend" = vulkan ]; then
+  # No Vulkan device (no ICD): the message names the GL backend.
+  set +e
+  msg=$(VK_ICD_FILENAMES=/nonexistent/icd.json xvfb-run -a "$viewer" "${common[@]}" --size 64x64 2>&1)
+  rc=$?
+  set -e
+  [ "$rc" -ne 0 ] || { echo "hm_viewer without a Vulkan device exited 0"; exit 1; }
+  echo "$msg" | grep -q -- "--backend gl" || { echo "no-device message does not name --backend gl: $msg"; exit 1; }
+  echo "no Vulkan device -> exit $rc: $msg"
+fi
+echo "viewer test on $backend passed"
