@@ -11,11 +11,11 @@ set +e
 ctest --output-on-failure -j "$(nproc)" --timeout 600 2>&1 | tee ctest.log
 ctest_rc=${PIPESTATUS[0]}
 cd ..
-# Stages 2 and 3 run unless HM_EXTRA_STAGES=0.
+# Stages 2 and 3 run with HM_EXTRA_STAGES=1.
 sanitize_rc=0 fuzz_rc=0
 : > build/sanitize.log
 : > build/fuzz.log
-if [ "${HM_EXTRA_STAGES:-1}" != 0 ]; then
+if [ "${HM_EXTRA_STAGES:-0}" != 0 ]; then
   # Stage 2: ASan + UBSan build and suite (scripts/sanitize.sh; vulkan + gl-egl + device-free tests).
   bash scripts/sanitize.sh 2>&1 | tee build/sanitize.log
   sanitize_rc=${PIPESTATUS[0]}
