@@ -47,6 +47,9 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
                         diffuse-only specular-only emissive uv
   --quality PRESET      low medium high (default) reference
   --tonemap aces|hill   ACES filmic: Narkowicz's fit (default) or Hill's fit
+  --bc5-normals         compress normal maps to BC5 where the device supports it
+  --no-ao               turn off GTAO
+  --no-contact-shadows  turn off screen-space contact shadows
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
   --frames N            render N frames (the last is written; timings are of the last)
@@ -112,6 +115,9 @@ Options parse_options(int argc, char** argv, const char* program) {
         else if (a == "--timings") o.timings = true;
         else if (a == "--explain-passes") o.explain_passes = true;
         else if (a == "--validation") o.validation = true;
+        else if (a == "--bc5-normals") o.bc5_normals = true;
+        else if (a == "--no-ao") o.no_ao = true;
+        else if (a == "--no-contact-shadows") o.no_contact = true;
         else throw UsageError(std::string("unknown option '") + a + "'");
     }
     (void)program;
@@ -177,6 +183,8 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.exposure = o.exposure;
     r.debug_mode = o.debug_mode;
     r.tonemap = o.tonemap;
+    r.ao.enabled = !o.no_ao;
+    r.contact.enabled = !o.no_contact;
     return r;
 }
 

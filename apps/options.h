@@ -34,6 +34,9 @@ struct Options {
     bool validation = false;
     uint32_t frames = 1;
     std::string adapter;
+    bool bc5_normals = false;
+    bool no_ao = false;
+    bool no_contact = false;
 };
 
 Options parse_options(int argc, char** argv, const char* program);

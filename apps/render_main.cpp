@@ -43,7 +43,14 @@ int main(int argc, char** argv) {
         std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(),
                     info.context.c_str());
         renderer::Renderer r(*device);
-        r.set_scene(scene);
+        // Environment bakes are cached by content under ~/.cache/himalaya (HM_CACHE_DIR).
+        const char* cache_env = std::getenv("HM_CACHE_DIR");
+        const char* home = std::getenv("HOME");
+        const std::filesystem::path cache = cache_env ? cache_env : home ? std::filesystem::path(home) / ".cache/himalaya" : "";
+        r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
+        r.set_scene(scene, {.bc5_normal_maps = opt.bc5_normals});
+        if (const auto* env = r.environment())
+            std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();
 
         auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = opt.width, .height = opt.height,
@@ -72,14 +79,14 @@ int main(int argc, char** argv) {
                     ms(t_load, t_upload), std::max(1u, opt.frames), ms(t_upload, t_frame));
         if (opt.explain_passes) {
             std::printf("passes:\n");
-            for (const auto& p : frame.passes) std::printf("  %-14s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
+            for (const auto& p : frame.passes) std::printf("  %-16s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
         }
         if (opt.timings) {
             double total = 0;
             for (const auto& t : frame.timers) total += t.ms;
             std::printf("timings (%s):\n", frame.timers.empty() ? "none" : rhi::to_string(frame.timers.front().source));
-            for (const auto& t : frame.timers) std::printf("  %-14s %8.3f ms\n", t.name.c_str(), t.ms);
-            std::printf("  %-14s %8.3f ms\n", "total", total);
+            for (const auto& t : frame.timers) std::printf("  %-16s %8.3f ms\n", t.name.c_str(), t.ms);
+            std::printf("  %-16s %8.3f ms\n", "total", total);
         }
         for (const auto& m : device->take_messages()) std::fprintf(stderr, "validation: %s\n", m.text.c_str());
         std::printf("wrote %s\n", out.string().c_str());
