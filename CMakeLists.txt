@@ -16,7 +16,9 @@ option(HM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(HM_BUILD_VIEWER "Build the GLFW viewer" ON)
 option(HM_BUILD_TESTS "Build the tests" ON)
 if(HM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize=vptr: UBSan's dynamic-type check needs RTTI of every polymorphic class it
+  # sees, and Debian's glslang is built without RTTI (link fails on typeinfo for TShader).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
