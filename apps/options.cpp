@@ -21,11 +21,6 @@ uint32_t parse_uint(const std::string& s, const char* what) {
     return uint32_t(v);
 }
 
-float half_to_float(uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
-    float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 0x400), int(exp) - 25);
-    return sign ? -v : v;
-}
 
 }  // namespace
 
@@ -196,7 +191,7 @@ void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::
     for (size_t i = 0; i < rgba.size(); ++i) {
         uint16_t h;
         std::memcpy(&h, bytes.data() + 2 * i, 2);
-        rgba[i] = half_to_float(h);
+        rgba[i] = rhi::half_to_float(h);
     }
     const char* err = nullptr;
     if (SaveEXR(rgba.data(), int(hdr->width()), int(hdr->height()), 4, /*fp16=*/1, path.c_str(), &err) != TINYEXR_SUCCESS) {

@@ -1,6 +1,8 @@
 // Names and sizes of the RHI's enums, used in every message the RHI and its backends print.
 #include "hm/rhi/types.h"
 
+#include <cmath>
+
 namespace hm::rhi {
 
 const char* to_string(Backend b) { return b == Backend::Vulkan ? "vulkan" : "gl"; }
@@ -55,6 +57,15 @@ uint32_t texel_size(Format f) {
         case Format::Undefined: return 0;
     }
     return 0;
+}
+
+float half_to_float(uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
+    float v;
+    if (exp == 0) v = std::ldexp(float(mant), -24);
+    else if (exp == 31) v = mant ? NAN : INFINITY;
+    else v = std::ldexp(float(mant | 0x400), int(exp) - 25);
+    return sign ? -v : v;
 }
 
 const char* to_string(TextureType t) {

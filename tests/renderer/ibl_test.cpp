@@ -48,11 +48,6 @@ std::pair<double, double> dfg_reference(double NdotV, double roughness, int n) {
     return {A / (n * n), B / (n * n)};
 }
 
-float half_to_float(uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
-    float v = exp == 0 ? std::ldexp(float(mant), -24) : exp == 31 ? (mant ? NAN : INFINITY) : std::ldexp(float(mant | 0x400), int(exp) - 25);
-    return sign ? -v : v;
-}
 
 std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
     const auto bytes = d.read_texture(lut);
@@ -60,7 +55,7 @@ std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
     for (size_t i = 0; i < out.size(); ++i) {
         uint16_t h[2];
         std::memcpy(h, bytes.data() + 4 * i, 4);
-        out[i] = {half_to_float(h[0]), half_to_float(h[1])};
+        out[i] = {rhi::half_to_float(h[0]), rhi::half_to_float(h[1])};
     }
     return out;
 }

@@ -18,14 +18,6 @@ const std::vector<uint32_t>* test_shader(std::string_view name);
 namespace hm::test {
 namespace {
 
-float half_to_float(uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
-    float v;
-    if (exp == 0) v = std::ldexp(float(mant), -24);
-    else if (exp == 31) v = mant ? NAN : INFINITY;
-    else v = std::ldexp(float(mant | 0x400), int(exp) - 25);
-    return sign ? -v : v;
-}
 
 std::string output_dir() {
     const char* env = std::getenv("HM_TEST_OUTPUT");
@@ -90,7 +82,7 @@ float Image::channel(uint32_t x, uint32_t y, uint32_t c) const {
         case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F: {
             uint16_t h;
             std::memcpy(&h, p + 2 * c, 2);
-            return half_to_float(h);
+            return rhi::half_to_float(h);
         }
         case rhi::Format::RGBA32F: case rhi::Format::RG32F: case rhi::Format::R32F: case rhi::Format::D32F: {
             float f;

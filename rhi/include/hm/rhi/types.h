@@ -54,6 +54,8 @@ bool is_compressed(Format f);
 bool is_srgb(Format f);
 // Bytes of one texel (or of one 4x4 block for compressed formats).
 uint32_t texel_size(Format f);
+// IEEE half -> float, for reading back RGBA16F / RG16F targets.
+float half_to_float(uint16_t h);
 
 enum class TextureType : uint8_t { Tex2D, Tex2DArray, Cube };
 const char* to_string(TextureType t);
