@@ -10,7 +10,7 @@ packages=(
   glslang-dev glslang-tools spirv-cross libspirv-cross-c-shared-dev
   libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
-  catch2 xvfb xauth
+  catch2 xvfb xauth imagemagick
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
 )
 missing=()
