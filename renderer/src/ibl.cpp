@@ -50,15 +50,7 @@ std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<flo
         for (uint32_t y = 0; y < n; ++y)
             for (uint32_t x = 0; x < n; ++x) {
                 const double s = 2.0 * (x + 0.5) / n - 1.0, t = 2.0 * (y + 0.5) / n - 1.0;
-                glm::dvec3 d;
-                switch (f) {
-                    case 0: d = {1, -t, -s}; break;
-                    case 1: d = {-1, -t, s}; break;
-                    case 2: d = {s, 1, t}; break;
-                    case 3: d = {s, -1, -t}; break;
-                    case 4: d = {s, -t, 1}; break;
-                    default: d = {-s, -t, -1}; break;
-                }
+                glm::dvec3 d = cube_face_direction<glm::dvec3>(f, s, t);
                 const double len2 = glm::dot(d, d);
                 d /= std::sqrt(len2);
                 const double dw = (4.0 / (n * double(n))) / (len2 * std::sqrt(len2));  // texel solid angle

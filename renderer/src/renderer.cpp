@@ -142,15 +142,7 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
             for (uint32_t x = 0; x < n; ++x) {
                 // Vulkan/GL cube face orientation (s, t in [-1, 1], t down the rows).
                 const float s = 2.0f * (x + 0.5f) / n - 1.0f, t = 2.0f * (y + 0.5f) / n - 1.0f;
-                glm::vec3 d;
-                switch (f) {
-                    case 0: d = {1, -t, -s}; break;
-                    case 1: d = {-1, -t, s}; break;
-                    case 2: d = {s, 1, t}; break;
-                    case 3: d = {s, -1, -t}; break;
-                    case 4: d = {s, -t, 1}; break;
-                    default: d = {-s, -t, -1}; break;
-                }
+                glm::vec3 d = cube_face_direction<glm::vec3>(f, s, t);
                 d = glm::normalize(d);
                 const float u = 0.5f + std::atan2(d.x, -d.z) / (2.0f * float(M_PI));
                 const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / float(M_PI);

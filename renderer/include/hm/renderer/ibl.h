@@ -39,6 +39,20 @@ IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, con
 // The BRDF LUT (RG16F, size x size; x = NdotV, y = roughness at texel centres).
 std::unique_ptr<rhi::Texture> bake_brdf_lut(rhi::Device& device, ShaderLibrary& shaders, const IblSettings& settings);
 
+// Direction (not normalised) through (s, t) in [-1, 1] of cube face f, in the Vulkan/GL face
+// order (+X -X +Y -Y +Z -Z) and orientation (t runs down the rows). V: glm::vec3 or dvec3.
+template <class V>
+V cube_face_direction(uint32_t f, typename V::value_type s, typename V::value_type t) {
+    switch (f) {
+        case 0: return {1, -t, -s};
+        case 1: return {-1, -t, s};
+        case 2: return {s, 1, t};
+        case 3: return {s, -1, -t};
+        case 4: return {s, -t, 1};
+        default: return {-s, -t, -1};
+    }
+}
+
 // CPU helpers (also used by tests).
 std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<float>>& faces, uint32_t face_size);
 std::vector<std::vector<float>> downsample_cube(const std::vector<std::vector<float>>& faces, uint32_t face_size);
