@@ -46,36 +46,7 @@ struct Options {
     std::string out = "bench/results/sweep";
 };
 
-// The environment of tests/renderer/ibl_test.cpp: a sky gradient and a small bright sun.
-scene::Environment synthetic_sky() {
-    scene::Environment env;
-    env.path = "synthetic sky";
-    auto& img = env.equirect;
-    img.width = 64;
-    img.height = 32;
-    img.hdr = true;
-    img.source = env.path;
-    img.rgba32f.resize(size_t(img.width) * img.height * 4);
-    for (uint32_t y = 0; y < img.height; ++y)
-        for (uint32_t x = 0; x < img.width; ++x) {
-            float* p = &img.rgba32f[(size_t(y) * img.width + x) * 4];
-            const float up = 1.0f - float(y) / img.height;  // row 0 = up
-            const bool sun = (x == 40 || x == 41) && (y == 8 || y == 9);
-            p[0] = 0.2f + 0.6f * up + (sun ? 40.0f : 0.0f);
-            p[1] = 0.25f + 0.7f * up + (sun ? 38.0f : 0.0f);
-            p[2] = 0.3f + 1.2f * up + (sun ? 30.0f : 0.0f);
-            p[3] = 1.0f;
-        }
-    return env;
-}
 
-float half_to_float(uint16_t h) {
-    const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
-    float v = exp == 0 ? std::ldexp(float(mant), -24)
-              : exp == 31 ? (mant ? NAN : INFINITY)
-                          : std::ldexp(float(mant | 0x400), int(exp) - 25);
-    return sign ? -v : v;
-}
 
 struct Config {
     std::string knob, value;
@@ -107,7 +78,7 @@ public:
         device_name_ = i.device_name + " / " + i.api_version + " / " + i.driver;
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
         scene_ = scene::make_demo_scene();
-        scene_.environment = synthetic_sky();
+        scene_.environment = scene::make_synthetic_sky();
     }
     const std::string& device_name() const { return device_name_; }
     std::vector<std::string> pass_order;
@@ -162,7 +133,7 @@ public:
                 uint16_t px[4];
                 std::memcpy(px, bytes.data() + (size_t(y) * W + x) * 8, 8);
                 float* o = &out[(size_t(y / scale) * o_.w + x / scale) * 3];
-                for (int c = 0; c < 3; ++c) o[c] += half_to_float(px[c]) * inv;
+                for (int c = 0; c < 3; ++c) o[c] += rhi::half_to_float(px[c]) * inv;
             }
         return out;
     }

@@ -34,7 +34,7 @@ std::pair<double, double> dfg_reference(double NdotV, double roughness, int n) {
             const double u = (i + 0.5) / n, w = (j + 0.5) / n;
             const double phi = 2.0 * M_PI * u;
             const double ct = std::sqrt((1.0 - w) / (1.0 + (a2 - 1.0) * w)), st = std::sqrt(1.0 - ct * ct);
-            const double hx = st * std::cos(phi), hy = st * std::sin(phi), hz = ct;
+            const double hx = st * std::cos(phi), hz = ct;  // V has no y component: H.y drops out
             const double VdotH = vx * hx + vz * hz;
             const double lz = 2.0 * VdotH * hz - vz;
             if (lz <= 0.0 || VdotH <= 0.0) continue;
@@ -60,31 +60,6 @@ std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
     return out;
 }
 
-scene::Environment synthetic_sky(float uniform = -1.0f) {
-    scene::Environment env;
-    env.path = uniform >= 0 ? "uniform" : "synthetic sky";
-    auto& img = env.equirect;
-    img.width = 64;
-    img.height = 32;
-    img.hdr = true;
-    img.source = env.path;
-    img.rgba32f.resize(size_t(img.width) * img.height * 4);
-    for (uint32_t y = 0; y < img.height; ++y)
-        for (uint32_t x = 0; x < img.width; ++x) {
-            float* p = &img.rgba32f[(size_t(y) * img.width + x) * 4];
-            if (uniform >= 0) {
-                p[0] = p[1] = p[2] = uniform;
-            } else {
-                const float up = 1.0f - float(y) / img.height;  // row 0 = up
-                const bool sun = (x == 40 || x == 41) && (y == 8 || y == 9);
-                p[0] = 0.2f + 0.6f * up + (sun ? 40.0f : 0.0f);
-                p[1] = 0.25f + 0.7f * up + (sun ? 38.0f : 0.0f);
-                p[2] = 0.3f + 1.2f * up + (sun ? 30.0f : 0.0f);
-            }
-            p[3] = 1.0f;
-        }
-    return env;
-}
 
 renderer::SceneOptions fast_bake() {
     renderer::SceneOptions o;
@@ -125,7 +100,7 @@ Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettin
 scene::Scene furnace_scene() {
     scene::Scene s;
     s.name = "white furnace";
-    s.environment = synthetic_sky(1.0f);
+    s.environment = scene::make_synthetic_sky(1.0f);
     scene::Primitive sphere = scene::make_uv_sphere(0.45f, 48, 24);
     for (int i = 0; i < 5; ++i) {
         scene::Material m;
@@ -154,7 +129,7 @@ TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") 
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     auto s = scene::make_demo_scene();
-    s.environment = synthetic_sky();
+    s.environment = scene::make_synthetic_sky();
     r.set_scene(s, fast_bake());
     auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "output"});
     renderer::RenderSettings settings;  // default LUT: 64 x 64, 512 samples
@@ -223,7 +198,7 @@ TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
 
 TEST_CASE("environment scene with IBL renders identically on both backends", "[ibl]") {
     auto s = scene::make_demo_scene();
-    s.environment = synthetic_sky();
+    s.environment = scene::make_synthetic_sky();
     Frame mine;
     test::render_parity("ibl-demo", [&](rhi::Device& d) {
         mine = render(d, s, fast_settings());
@@ -265,7 +240,7 @@ TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {
     fs::remove_all(dir);
     auto d = test::make_device(test::backend_under_test());
     renderer::ShaderLibrary shaders(*d);
-    const auto env = synthetic_sky();
+    const auto env = scene::make_synthetic_sky();
     const auto opts = fast_bake();
     auto first = renderer::bake_environment(*d, shaders, env, opts.ibl, dir);
     CHECK_FALSE(first.from_cache);

@@ -245,4 +245,30 @@ Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance
     return scene;
 }
 
+Environment make_synthetic_sky(float uniform) {
+    Environment env;
+    env.path = uniform >= 0 ? "uniform" : "synthetic sky";
+    auto& img = env.equirect;
+    img.width = 64;
+    img.height = 32;
+    img.hdr = true;
+    img.source = env.path;
+    img.rgba32f.resize(size_t(img.width) * img.height * 4);
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+            float* p = &img.rgba32f[(size_t(y) * img.width + x) * 4];
+            if (uniform >= 0) {
+                p[0] = p[1] = p[2] = uniform;
+            } else {
+                const float up = 1.0f - float(y) / img.height;  // row 0 = up
+                const bool sun = (x == 40 || x == 41) && (y == 8 || y == 9);
+                p[0] = 0.2f + 0.6f * up + (sun ? 40.0f : 0.0f);
+                p[1] = 0.25f + 0.7f * up + (sun ? 38.0f : 0.0f);
+                p[2] = 0.3f + 1.2f * up + (sun ? 30.0f : 0.0f);
+            }
+            p[3] = 1.0f;
+        }
+    return env;
+}
+
 }  // namespace hm::scene

@@ -21,4 +21,9 @@ Scene make_demo_scene();
 // geometry), and one shadow-casting directional light.
 Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance);
 
+// A 64x32 equirectangular HDR environment made in code, so IBL tests and sweeps need no file:
+// a sky gradient with a small bright sun, or (uniform >= 0) the same radiance everywhere (the
+// white furnace).
+Environment make_synthetic_sky(float uniform = -1.0f);
+
 }  // namespace hm::scene
