@@ -48,7 +48,9 @@ int main(int argc, char** argv) {
         const char* home = std::getenv("HOME");
         const std::filesystem::path cache = cache_env ? cache_env : home ? std::filesystem::path(home) / ".cache/himalaya" : "";
         r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
-        r.set_scene(scene, {.bc5_normal_maps = opt.bc5_normals});
+        const renderer::RenderSettings settings = apps::render_settings(opt);
+        // The environment is baked with the quality preset's prefilter settings.
+        r.set_scene(scene, {.bc5_normal_maps = opt.bc5_normals, .ibl = settings.ibl});
         if (const auto* env = r.environment())
             std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();
@@ -56,7 +58,6 @@ int main(int argc, char** argv) {
         auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = opt.width, .height = opt.height,
                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
         const renderer::CameraView cam = apps::pick_camera(opt, scene);
-        const renderer::RenderSettings settings = apps::render_settings(opt);
         renderer::FrameResult frame;
         for (uint32_t i = 0; i < std::max(1u, opt.frames); ++i) frame = r.render(cam, settings, *output);
         const auto t_frame = clock::now();

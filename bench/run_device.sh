@@ -2,8 +2,12 @@
 # The GPU-machine half of the benchmark: run from the repository root on the device machine,
 # with .gl (loader .debs), .benchlib (Debian shared libraries the binaries need) and .benchbin
 # (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along.
-# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt.
+# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt,
+# sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt).
+# Stages: HM_STAGES="bench parity sweep" (default all three; one device call is at most 10 minutes,
+# so split them over two calls where needed). Extra arguments go to hm_bench.
 set -u
+stages=" ${HM_STAGES:-bench parity sweep} "
 OUT=${OUT:-$PWD/bench-out}
 mkdir -p "$OUT"
 for f in .gl/*.deb; do dpkg -x "$f" /; done
@@ -25,15 +29,34 @@ cat "$OUT/device.txt"
 B=.benchbin
 chmod +x $B/* 2>/dev/null
 ldd $B/hm_bench | grep "not found"
+if [[ $stages == *" bench "* ]]; then
 timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" "$@" 2>&1 | tee "$OUT/bench-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/bench-log.txt"
+fi
+if [[ $stages == *" parity "* ]]; then
 mkdir -p /tmp/hm-test-output
 {
   echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl hm_conformance"
-  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout 100 $B/hm_conformance 2>&1
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_conformance 2>&1
   echo "exit: $?"
   echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
-  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout 100 $B/hm_renderer_tests 2>&1
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_renderer_tests 2>&1
   echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:" "$OUT/nvidia-parity.txt" | tail -40
+fi
+if [[ $stages == *" sweep "* ]]; then
+  size=${HM_SWEEP_SIZE:-1920x1080}
+  frames=${HM_SWEEP_FRAMES:-30}
+  mkdir -p /tmp/sweep
+  {
+    echo "== hm_sweep vulkan $size"
+    timeout ${HM_SWEEP_TIMEOUT:-240} $B/hm_sweep --backend vulkan --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-vulkan
+    echo "exit: $?"
+    echo "== hm_sweep gl (egl) $size"
+    timeout ${HM_SWEEP_TIMEOUT:-240} $B/hm_sweep --backend gl --gl-context egl --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-gl
+    echo "exit: $?"
+  } 2>&1 | tee /tmp/sweep/sweep-log.txt
+  # The device tool returns at most 8 files: the sweep's outputs travel as one archive.
+  tar -C /tmp/sweep -czf "$OUT/sweep-nvidia.tar.gz" .
+fi

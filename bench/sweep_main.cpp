@@ -50,8 +50,7 @@ struct Options {
 
 struct Config {
     std::string knob, value;
-    renderer::RenderSettings rs;
-    renderer::IblSettings bake;
+    renderer::RenderSettings rs;  // rs.ibl's prefilter settings also drive the environment bake
 };
 
 struct Result {
@@ -87,13 +86,13 @@ public:
     // to the output size, and fills the timings of `r`.
     std::vector<float> run(const Config& cfg, uint32_t scale, Result& r) {
         using clock = std::chrono::steady_clock;
-        if (!baked_ || !same_bake(cfg.bake, bake_)) {
+        if (!baked_ || !same_bake(cfg.rs.ibl, bake_)) {
             const auto t0 = clock::now();
             renderer::SceneOptions so;
-            so.ibl = cfg.bake;
+            so.ibl = cfg.rs.ibl;
             renderer_->set_scene(scene_, so);
             r.bake_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-            bake_ = cfg.bake;
+            bake_ = cfg.rs.ibl;
             baked_ = true;
         }
         const uint32_t W = o_.w * scale, H = o_.h * scale;
@@ -207,7 +206,9 @@ std::vector<Config> configs() {
     for (uint32_t s : {4u, 8u, 16u, 32u, 64u})
         add("contact_steps", std::to_string(s), [&](Config& c) { c.rs.contact.steps = s; });
     for (uint32_t s : {32u, 64u, 128u, 256u, 512u, 1024u})
-        add("prefilter_samples", std::to_string(s), [&](Config& c) { c.bake.prefilter_samples = s; });
+        add("prefilter_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_samples = s; });
+    for (uint32_t s : {32u, 64u, 128u, 256u})
+        add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
     for (uint32_t s : {16u, 32u, 64u, 128u}) add("lut_size", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_size = s; });
     for (uint32_t s : {64u, 128u, 256u, 512u, 1024u})
         add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
@@ -221,19 +222,13 @@ std::vector<Config> configs() {
     return v;
 }
 
+// The reference: the "reference" preset (every knob at the highest value the sweep tries),
+// rendered at 2x2 supersampling and box-downsampled.
 Config reference_config() {
     Config c;
     c.knob = "reference";
     c.value = "ss2x";
-    c.rs.shadow.resolution = 4096;
-    c.rs.shadow.cascades = 4;
-    c.rs.shadow.pcf_radius = 3;
-    c.rs.ao.directions = 8;
-    c.rs.ao.steps = 12;
-    c.rs.contact.steps = 64;
-    c.rs.ibl.lut_size = 128;
-    c.rs.ibl.lut_samples = 1024;
-    c.bake.prefilter_samples = 1024;
+    renderer::apply_quality(c.rs, renderer::Quality::Reference);
     return c;
 }
 
@@ -353,6 +348,25 @@ int main(int argc, char** argv) {
             f << " " << fmt(r.total_ms, "%.2f") << " | " << (r.bake_ms > 0 ? fmt(r.bake_ms, "%.0f") : "") << " | "
               << fmt(r.rmse, "%.5f") << " | " << fmt(r.psnr, "%.2f") << " | " << fmt(r.rmse_hdr, "%.2f") << " | " << fmt(r.max_err, "%.3f") << " | "
               << fmt(100.0 * r.frac, "%.2f") << "% | " << (r.pareto ? "P" : "") << " |\n";
+        }
+        // Where each preset sits against the front: the front's best error at no more time, and
+        // the front's fastest time at no more error.
+        f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE | front's best RMSE at <= its time | "
+             "front's least ms at <= its RMSE | reading |\n|---|---:|---:|---:|---:|---|\n";
+        for (const auto& r : results) {
+            if (r.cfg.knob != "preset") continue;
+            double best_rmse = r.rmse, least_ms = r.total_ms;
+            for (const auto& b : results) {
+                if (!b.pareto) continue;
+                if (b.total_ms <= r.total_ms) best_rmse = std::min(best_rmse, b.rmse);
+                if (b.rmse <= r.rmse) least_ms = std::min(least_ms, b.total_ms);
+            }
+            std::string reading = r.pareto ? "on the front"
+                                            : "RMSE +" + fmt(100.0 * (r.rmse - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
+                                                  fmt(r.total_ms - least_ms, "%.2f") + " ms slower than it";
+            f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " | " << fmt(best_rmse, "%.5f")
+              << " | " << fmt(least_ms, "%.2f") << " | " << reading << " |\n";
+            std::printf("preset %-9s %s\n", r.cfg.value.c_str(), reading.c_str());
         }
     }
     {

@@ -61,6 +61,11 @@ add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
 target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)
 catch_discover_tests(hm_layout_tests)
 
+# Quality presets need no device either.
+add_executable(hm_settings_tests renderer/settings_test.cpp support/main.cpp)
+target_link_libraries(hm_settings_tests PRIVATE hm_renderer Catch2::Catch2)
+catch_discover_tests(hm_settings_tests)
+
 add_subdirectory(scene)
 
 # ---- Reliability (issue 9): fuzz target + seeds, fuzz regressions, soak / failure paths /

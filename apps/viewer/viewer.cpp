@@ -48,9 +48,9 @@ Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
     std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(), info.context.c_str());
 
     renderer_ = std::make_unique<renderer::Renderer>(*device_);
-    renderer_->set_scene(scene_);
-    ui_pass_ = std::make_unique<renderer::ImguiPass>(*device_);
     settings_ = apps::render_settings(o);
+    renderer_->set_scene(scene_, {.bc5_normal_maps = o.bc5_normals, .ibl = settings_.ibl});
+    ui_pass_ = std::make_unique<renderer::ImguiPass>(*device_);
     renderer::parse_quality(o.quality, quality_);
     show_panel_ = !opt_.hide_panel;
 
@@ -157,7 +157,11 @@ bool Viewer::resize_window(uint32_t w, uint32_t h) {
 
 void Viewer::set_quality(renderer::Quality q) {
     quality_ = q;
+    const renderer::IblSettings before = settings_.ibl;
     renderer::apply_quality(settings_, q);
+    // The prefilter settings are baked into the environment: re-bake (or load from the cache).
+    if (settings_.ibl.prefilter_samples != before.prefilter_samples || settings_.ibl.prefilter_size != before.prefilter_size)
+        renderer_->set_scene(scene_, {.bc5_normal_maps = opt_.common.bc5_normals, .ibl = settings_.ibl});
 }
 
 void Viewer::select_camera(int index) {

@@ -60,11 +60,39 @@ bool parse_quality(const std::string& name, Quality& out) {
 }
 
 void apply_quality(RenderSettings& s, Quality q) {
+    // Every knob the passes have. The values come from the accuracy-versus-time sweep
+    // (bench/sweep_main.cpp, bench/results/sweep-*): each preset takes the knob values that sit on
+    // or near the Pareto front at its budget. "reference" is every knob at the highest value the
+    // sweep tries (its supersampled reference renders with these, at 2x).
+    ShadowSettings& sh = s.shadow;
+    AoSettings& ao = s.ao;
+    ContactShadowSettings& cs = s.contact;
+    IblSettings& ibl = s.ibl;
     switch (q) {
-        case Quality::Low: s.shadow.resolution = 512; s.shadow.cascades = 2; s.shadow.pcf_radius = 0; break;
-        case Quality::Medium: s.shadow.resolution = 1024; s.shadow.cascades = 3; s.shadow.pcf_radius = 1; break;
-        case Quality::High: s.shadow.resolution = 2048; s.shadow.cascades = 4; s.shadow.pcf_radius = 1; break;
-        case Quality::Reference: s.shadow.resolution = 4096; s.shadow.cascades = 4; s.shadow.pcf_radius = 3; break;
+        case Quality::Low:
+            sh.resolution = 512; sh.cascades = 2; sh.pcf_radius = 0;
+            ao.directions = 2; ao.steps = 3;
+            cs.steps = 8;
+            ibl.prefilter_samples = 64; ibl.prefilter_size = 64; ibl.lut_size = 32; ibl.lut_samples = 128;
+            break;
+        case Quality::Medium:
+            sh.resolution = 1024; sh.cascades = 3; sh.pcf_radius = 1;
+            ao.directions = 2; ao.steps = 6;
+            cs.steps = 16;
+            ibl.prefilter_samples = 128; ibl.prefilter_size = 128; ibl.lut_size = 64; ibl.lut_samples = 256;
+            break;
+        case Quality::High:
+            sh.resolution = 2048; sh.cascades = 4; sh.pcf_radius = 2;
+            ao.directions = 4; ao.steps = 6;
+            cs.steps = 16;
+            ibl.prefilter_samples = 256; ibl.prefilter_size = 128; ibl.lut_size = 64; ibl.lut_samples = 512;
+            break;
+        case Quality::Reference:
+            sh.resolution = 4096; sh.cascades = 4; sh.pcf_radius = 3;
+            ao.directions = 8; ao.steps = 12;
+            cs.steps = 64;
+            ibl.prefilter_samples = 1024; ibl.prefilter_size = 256; ibl.lut_size = 128; ibl.lut_samples = 1024;
+            break;
     }
 }
 

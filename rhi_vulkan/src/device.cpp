@@ -144,7 +144,7 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
         messenger_info.pNext = chain;
         chain = &messenger_info;
     }
-    if (validation_features) {
+    if (validation_features && desc.sync_validation) {
         features.pNext = chain;
         chain = &features;
     }

@@ -6,8 +6,10 @@
 // frame per cycle; HM_SOAK_FRAMES overrides the total for a longer manual run.
 #include <catch2/catch.hpp>
 
+#include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +45,13 @@ uint64_t rss_bytes() {
     return resident * uint64_t(sysconf(_SC_PAGESIZE));
 }
 
+// Bytes the C heap has handed out and not taken back (every arena, plus mmapped chunks): what
+// the process holds through malloc/new, unlike RSS not inflated by freed-but-cached pages.
+uint64_t heap_in_use() {
+    const struct mallinfo2 m = mallinfo2();
+    return uint64_t(m.uordblks) + uint64_t(m.hblkhd);
+}
+
 size_t open_fds() {
     size_t n = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator("/proc/self/fd")) ++n;
@@ -61,18 +70,24 @@ std::string read_text(const fs::path& p) {
     return {std::istreambuf_iterator<char>(in), {}};
 }
 
-}  // namespace
+// What one soak run measured, one entry per checkpoint.
+struct SoakRun {
+    uint64_t frames = 0, reloads = 0, rebuilds = 0, resizes = 0;
+    uint64_t live_start = 0, live_end = 0;
+    std::vector<uint64_t> live, rss, heap;
+    std::vector<size_t> fds;
+    double seconds = 0;
+};
 
-TEST_CASE("soak: thousands of frames with reloads, resizes and rebuilds leak nothing", "[reliability][soak]") {
-    constexpr uint32_t kCycles = 40;
-    uint32_t frames_per_cycle = 50;  // 40 x 50 = 2000 frames (+40 checkpoint frames)
-    if (const char* env = std::getenv("HM_SOAK_FRAMES")) frames_per_cycle = std::max(1u, uint32_t(std::atoi(env)) / kCycles);
-    if (kAsan && !std::getenv("HM_SOAK_FRAMES")) frames_per_cycle = 10;  // ASan is ~5x slower: 400 frames
-
-    // Pipeline rebuilds: reload alternately from the source tree and from a copy whose tone
-    // mapping shader differs by an identity operation (different SPIR-V, same image).
+// `cycles` cycles of `frames_per_cycle` frames, each cycle: load a scene (alternating the demo
+// scene and a 9-instance stress scene), render into a new output of another size, every other
+// cycle reload the shaders (alternating between the source tree and a copy whose tone mapping
+// differs by an identity operation: different SPIR-V, the same image), then a checkpoint frame
+// (demo scene, 32x32) that must be bit-identical to the first one, and the measurements.
+SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validation, const std::string& tag) {
     const fs::path src = fs::path(HM_SOURCE_DIR) / "shaders";
-    const fs::path alt = fs::temp_directory_path() / ("hm-soak-" + test::backend_under_test().name + "-" + std::to_string(getpid()));
+    const fs::path alt = fs::temp_directory_path() /
+                         ("hm-soak-" + tag + "-" + test::backend_under_test().name + "-" + std::to_string(getpid()));
     fs::remove_all(alt);
     fs::copy(src, alt, fs::copy_options::recursive);
     {
@@ -87,38 +102,36 @@ TEST_CASE("soak: thousands of frames with reloads, resizes and rebuilds leak not
     const std::pair<uint32_t, uint32_t> sizes[3] = {{32, 32}, {48, 24}, {24, 40}};
     const auto settings = cheap_settings();
 
-    auto d = test::make_device(test::backend_under_test());
+    SoakRun run;
+    auto d = test::make_device(test::backend_under_test(), sync_validation);
     d->wait_idle();
-    const uint64_t live_start = d->live_objects();
+    run.live_start = d->live_objects();
     const auto t0 = std::chrono::steady_clock::now();
-    uint64_t frames = 0, reloads = 0, rebuilds = 0, resizes = 0;
-    std::vector<uint64_t> live, rss;
-    std::vector<size_t> fds;
     test::Image checkpoint_image;
     {
         renderer::Renderer r(*d);
-        for (uint32_t cycle = 0; cycle < kCycles; ++cycle) {
+        for (uint32_t cycle = 0; cycle < cycles; ++cycle) {
             const scene::Scene& s = scenes[cycle % 2];
             r.set_scene(s);
-            ++reloads;
+            ++run.reloads;
             const auto [w, h] = sizes[cycle % 3];
             auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h,
                                           .usage = rhi::kTextureRenderTarget, .name = "soak output"});
-            ++resizes;
+            ++run.resizes;
             if (cycle % 2 == 1 && !std::getenv("HM_SOAK_NO_RELOAD")) {
                 const auto errors = r.reload_shaders(cycle % 4 == 1 ? alt : src);
                 REQUIRE(errors.empty());
-                ++rebuilds;
+                ++run.rebuilds;
             }
             const float aspect = float(w) / float(h);
             for (uint32_t f = 0; f < frames_per_cycle; ++f) {
                 // A slowly moving camera so culling and cascades see different inputs.
-                const float t = float(frames) * 0.01f;
+                const float t = float(run.frames) * 0.01f;
                 const glm::vec3 c = (s.bounds_min + s.bounds_max) * 0.5f;
                 const float radius = glm::length(s.bounds_max - s.bounds_min);
                 const auto cam = renderer::look_at(c + glm::vec3(std::sin(t), 0.6f, std::cos(t)) * radius, c, 0.9f, aspect, 0.05f, radius * 4);
                 r.render(cam, settings, *out);
-                ++frames;
+                ++run.frames;
             }
             // Checkpoint: the same state every cycle (demo scene, 32x32), then measure.
             r.set_scene(scenes[0]);
@@ -126,7 +139,7 @@ TEST_CASE("soak: thousands of frames with reloads, resizes and rebuilds leak not
                                          .usage = rhi::kTextureRenderTarget, .name = "soak checkpoint"});
             const auto cam = renderer::frame_bounds(scenes[0].bounds_min, scenes[0].bounds_max, 1.0f);
             r.render(cam, settings, *cp);
-            ++frames;
+            ++run.frames;
             const test::Image img = test::read_image(*d, *cp);
             if (cycle == 0) checkpoint_image = img;
             else {
@@ -137,41 +150,85 @@ TEST_CASE("soak: thousands of frames with reloads, resizes and rebuilds leak not
             out.reset();
             cp.reset();
             d->wait_idle();
-            live.push_back(d->live_objects());
-            rss.push_back(rss_bytes());
-            fds.push_back(open_fds());
-            test::require_no_messages(*d, "soak cycle " + std::to_string(cycle));
+            run.live.push_back(d->live_objects());
+            run.rss.push_back(rss_bytes());
+            run.heap.push_back(heap_in_use());
+            run.fds.push_back(open_fds());
+            test::require_no_messages(*d, tag + " cycle " + std::to_string(cycle));
         }
     }
     d->wait_idle();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const uint64_t live_end = d->live_objects();
-    std::printf("soak [%s]: %llu frames, %llu scene loads, %llu resizes, %llu shader reloads in %.1f s; "
-                "live objects %llu (start %llu, end %llu); RSS %.1f -> %.1f MiB; fds %zu -> %zu\n",
-                test::backend_under_test().name.c_str(), (unsigned long long)frames, (unsigned long long)reloads,
-                (unsigned long long)resizes, (unsigned long long)rebuilds, seconds, (unsigned long long)live[1],
-                (unsigned long long)live_start, (unsigned long long)live_end, rss[1] / 1048576.0, rss.back() / 1048576.0,
-                fds[1], fds.back());
-
-    // GPU objects: flat from the second checkpoint on (the first may still create lazily
-    // cached objects), and back to the start once the renderer is gone.
-    for (size_t i = 1; i < live.size(); ++i) {
-        INFO("checkpoint " << i);
-        CHECK(live[i] == live[1]);
-        CHECK(fds[i] == fds[1]);
-    }
-    CHECK(live_end == live_start);
-    // Memory: KNOWN PROBLEM. RSS grows about 1.1-1.5 MiB per cycle (25-30 KiB per frame) on
-    // lavapipe and llvmpipe/EGL even with live RHI objects and fds flat, also with shader
-    // reloads off (HM_SOAK_NO_RELOAD=1); the cause (ours or Mesa's) is not found yet and is
-    // recorded in docs/reliability.md and the issue. The bound below therefore only catches
-    // gross leaks (a leaked 32x32 target per frame would add > 2000 x 16 KiB on top); it must
-    // go back to a tight bound once the growth is explained. Not checked under ASan, whose
-    // quarantine holds freed memory on purpose (LeakSanitizer checks leaks there).
-    for (size_t i = 0; i < rss.size(); i += 5) std::printf("[soak] checkpoint %zu: RSS %.1f MiB\n", i, rss[i] / 1048576.0);
-    const double growth_mib = (double(rss.back()) - double(rss[1])) / 1048576.0;
-    INFO("RSS growth " << growth_mib << " MiB");
-    if (!kAsan) CHECK(growth_mib < 96.0);
-    test::require_no_messages(*d, "soak end");
+    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    run.live_end = d->live_objects();
+    test::require_no_messages(*d, tag + " end");
     fs::remove_all(alt);
+
+    std::printf("%s [%s]: %llu frames, %llu scene loads, %llu resizes, %llu shader reloads in %.1f s; "
+                "live objects %llu (start %llu, end %llu); RSS %.1f -> %.1f MiB; heap in use %.1f -> %.1f MiB; fds %zu -> %zu\n",
+                tag.c_str(), test::backend_under_test().name.c_str(), (unsigned long long)run.frames, (unsigned long long)run.reloads,
+                (unsigned long long)run.resizes, (unsigned long long)run.rebuilds, run.seconds, (unsigned long long)run.live[1],
+                (unsigned long long)run.live_start, (unsigned long long)run.live_end, run.rss[1] / 1048576.0, run.rss.back() / 1048576.0,
+                run.heap[1] / 1048576.0, run.heap.back() / 1048576.0, run.fds[1], run.fds.back());
+    for (size_t i = 0; i < run.rss.size(); i += 5)
+        std::printf("[%s] checkpoint %zu: RSS %.1f MiB, heap in use %.1f MiB\n", tag.c_str(), i, run.rss[i] / 1048576.0, run.heap[i] / 1048576.0);
+
+    // GPU objects and fds: flat from the second checkpoint on (the first may still create
+    // lazily cached objects), and the objects back to the start once the renderer is gone.
+    for (size_t i = 1; i < run.live.size(); ++i) {
+        INFO("checkpoint " << i);
+        CHECK(run.live[i] == run.live[1]);
+        CHECK(run.fds[i] == run.fds[1]);
+    }
+    CHECK(run.live_end == run.live_start);
+    return run;
+}
+
+// Growth of a per-checkpoint series, robust to its alternation between cycles (scene and size
+// alternate, allocators cache): the largest value of the last third minus the largest of the
+// first third (from the second checkpoint on).
+double window_growth_mib(const std::vector<uint64_t>& v) {
+    const size_t n = v.size(), third = std::max<size_t>(1, (n - 1) / 3);
+    const uint64_t first = *std::max_element(v.begin() + 1, v.begin() + 1 + third);
+    const uint64_t last = *std::max_element(v.end() - third, v.end());
+    return (double(last) - double(first)) / 1048576.0;
+}
+
+uint32_t env_or(const char* name, uint32_t fallback) {
+    const char* env = std::getenv(name);
+    return env ? std::max(1u, uint32_t(std::atoi(env))) : fallback;
+}
+
+}  // namespace
+
+// The long run, with everything validated (Vulkan: the layer's synchronization validation too).
+// Memory is asserted by the next test case: the synchronization validation's own history grows
+// with every submission (measured in docs/reliability.md), which would hide a leak of ours.
+TEST_CASE("soak: thousands of frames with reloads, resizes and rebuilds leak nothing", "[reliability][soak]") {
+    const uint32_t cycles = std::max(3u, env_or("HM_SOAK_CYCLES", 40));
+    // 40 x 50 = 2000 frames (+40 checkpoint frames); ASan is ~5x slower: 400 frames there.
+    const uint32_t frames_per_cycle = std::max(1u, env_or("HM_SOAK_FRAMES", kAsan ? 10 * cycles : 50 * cycles) / cycles);
+    const SoakRun run = run_soak(cycles, frames_per_cycle, true, "soak");
+    const double heap_growth = window_growth_mib(run.heap);
+    INFO("heap growth " << heap_growth << " MiB over " << run.frames << " frames");
+    // Without the synchronization validation (GL; Vulkan in the next case) the heap is flat; with
+    // it, the layer adds its ~30-45 KiB per frame. Either way a leak of ours above 64 KiB per
+    // frame fails here too. Not checked under ASan: its allocator is not glibc's.
+    if (!kAsan) CHECK(heap_growth < 64.0 / 1024.0 * double(run.frames));
+}
+
+// Memory, measured without the synchronization validation (the rest of the layer stays on):
+// the C heap in use (glibc's mallinfo2: ours, the driver's and the layer's allocations) and RSS
+// must stay flat through reloads, resizes and rebuilds.
+TEST_CASE("soak memory: heap in use and RSS stay flat over reloads, resizes and rebuilds", "[reliability][soak]") {
+    const uint32_t cycles = std::max(6u, env_or("HM_SOAK_MEMORY_CYCLES", 24));
+    const uint32_t frames_per_cycle = env_or("HM_SOAK_MEMORY_FRAMES", kAsan ? 4 : 20);
+    const SoakRun run = run_soak(cycles, frames_per_cycle, false, "soak-memory");
+    if (kAsan) return;  // ASan's allocator keeps freed memory in quarantine; LeakSanitizer covers leaks there
+    const double heap_growth = window_growth_mib(run.heap), rss_growth = window_growth_mib(run.rss);
+    std::printf("soak-memory [%s]: heap growth %.2f MiB, RSS growth %.2f MiB over %llu frames\n",
+                test::backend_under_test().name.c_str(), heap_growth, rss_growth, (unsigned long long)run.frames);
+    INFO("heap growth " << heap_growth << " MiB, RSS growth " << rss_growth << " MiB over " << run.frames << " frames");
+    // A leaked 32x32 RGBA8 readback per frame alone would add ~2 MiB here (frames x 4 KiB).
+    CHECK(heap_growth < 1.0);
+    CHECK(rss_growth < 8.0);
 }

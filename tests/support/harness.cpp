@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -50,11 +51,20 @@ const BackendConfig& parity_backend() {
     return cfg;
 }
 
-std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg) {
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation) {
     rhi::DeviceDesc desc;
     desc.backend = cfg.backend;
     desc.gl_context = cfg.gl_context;
-    desc.validation = true;
+    // Validation is always on in the suite. HM_TEST_VALIDATION=0 turns it off for diagnosis only
+    // (e.g. to tell the layer's own memory from the driver's in a soak); it says so on stderr.
+    static const bool validation = [] {
+        const char* env = std::getenv("HM_TEST_VALIDATION");
+        const bool on = !env || std::string(env) != "0";
+        if (!on) std::fprintf(stderr, "harness: HM_TEST_VALIDATION=0, validation layer / KHR_debug OFF (diagnosis only)\n");
+        return on;
+    }();
+    desc.validation = validation;
+    desc.sync_validation = sync_validation;
     return rhi::create_device(desc);
 }
 

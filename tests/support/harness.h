@@ -31,7 +31,10 @@ const BackendConfig& parity_backend();
 BackendConfig parse_backend(const std::string& name);
 
 // A device with validation on. Fails the test (throws) if the backend cannot start.
-std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg);
+// A device with validation on (Vulkan: the Khronos layer; GL: KHR_debug). `sync_validation`
+// false keeps the layer but drops its synchronization validation (memory soaks only: it grows
+// with every submission, rhi::DeviceDesc::sync_validation).
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation = true);
 // REQUIREs that the device produced no validation / KHR_debug / misuse message.
 void require_no_messages(rhi::Device& device, const std::string& context);
 

@@ -339,6 +339,11 @@ struct DeviceDesc {
     // Vulkan: Khronos validation layer (incl. synchronization validation when available).
     // GL: KHR_debug output, plus glGetError after every call.
     bool validation = false;
+    // Vulkan, with validation: also the layer's synchronization validation (on by default). It
+    // keeps an access history that grows with every submission (Khronos layer 1.3.239: about
+    // 30-45 KiB of heap per frame, docs/reliability.md), so long runs that measure memory turn it
+    // off and keep the rest of the layer. Ignored on GL.
+    bool sync_validation = true;
     // Pick a device whose name contains this (empty: first discrete GPU, else first).
     std::string adapter;
     // Set for a windowed device (viewer); null-equivalent for headless.
