@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 seconds=${HM_FUZZ_SECONDS:-90}
 jobs=${HM_BUILD_JOBS:-$(nproc)}
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF -DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link \
+  -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF -DHM_BUILD_APPS=OFF -DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link \
   -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link >/dev/null
 cmake --build build-fuzz -j "$jobs" --target hm_gltf_fuzzer hm_make_seeds
 rm -rf build-fuzz/seeds build-fuzz/corpus

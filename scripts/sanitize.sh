@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# AddressSanitizer + UndefinedBehaviorSanitizer stage: configures build-asan/ with
-# -DHM_SANITIZE=ON, builds it and runs ctest there. Any ASan/UBSan report aborts the test
+# AddressSanitizer + UndefinedBehaviorSanitizer stage: configures build-asan/ (HM_ASAN_BUILD_DIR) with
+# -DHM_SANITIZE=ON (-O1 -g1: line tables for the reports, and a build that fits the CI budget), builds it and runs ctest there. Any ASan/UBSan report aborts the test
 # (halt_on_error), leaks are reported by LeakSanitizer at exit; the only suppressions are leaks
 # inside Mesa (tests/reliability/lsan.supp, each one named and justified).
 #
@@ -13,10 +13,18 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${HM_BUILD_JOBS:-$(nproc)}
 ctest_args=${HM_ASAN_CTEST_ARGS--LE gl-osmesa}
+# The Khronos Vulkan layer is left out here (HM_TEST_VALIDATION=gl-only; GL keeps KHR_debug):
+# Debian's libVkLayer_khronos_validation.so 1.3.239 leaks about 180 KB of its own state per
+# process at exit (LeakSanitizer: every stack starts inside the layer), which is neither ours nor
+# Mesa's, and stage 1 already runs the whole suite under the layer. The one test that needs the
+# layer's reports ("a deliberate misuse below the RHI ..." on vulkan) therefore runs in stage 1
+# only.
+export HM_TEST_VALIDATION=gl-only
+exclude='deliberate misuse below the RHI.*\[vulkan\]'
 
 start=$(date +%s)
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF >/dev/null
-cmake --build build-asan -j "$jobs"
+cmake -S . -B ${HM_ASAN_BUILD_DIR:-build-asan} -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS='-O1 -g1' -DCMAKE_C_FLAGS='-O1 -g1' -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF -DHM_BUILD_APPS=OFF >/dev/null
+cmake --build ${HM_ASAN_BUILD_DIR:-build-asan} -j "$jobs"
 built=$(date +%s)
 
 # allocator_may_return_null: the out-of-memory tests ask the drivers for 1 TiB; lavapipe and
@@ -25,10 +33,10 @@ built=$(date +%s)
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:allocator_may_return_null=1:strict_string_checks=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$root/tests/reliability/lsan.supp:print_suppressions=0"
-cd build-asan
+cd ${HM_ASAN_BUILD_DIR:-build-asan}
 set +e
 # shellcheck disable=SC2086
-ctest --output-on-failure -j "$(nproc)" --timeout 900 $ctest_args
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$exclude" $ctest_args
 rc=$?
 set -e
 echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s, ctest exit $rc"

@@ -11,11 +11,12 @@ set +e
 ctest --output-on-failure -j "$(nproc)" --timeout 600 2>&1 | tee ctest.log
 ctest_rc=${PIPESTATUS[0]}
 cd ..
-# Stages 2 and 3 run with HM_EXTRA_STAGES=1.
+# Stages 2 and 3 always run in CI; HM_EXTRA_STAGES=0 skips them for a quick local run (the
+# summary then says so).
 sanitize_rc=0 fuzz_rc=0
-: > build/sanitize.log
-: > build/fuzz.log
-if [ "${HM_EXTRA_STAGES:-0}" != 0 ]; then
+echo "(skipped: HM_EXTRA_STAGES=0)" > build/sanitize.log
+echo "fuzz: (skipped: HM_EXTRA_STAGES=0)" > build/fuzz.log
+if [ "${HM_EXTRA_STAGES:-1}" != 0 ]; then
   # Stage 2: ASan + UBSan build and suite (scripts/sanitize.sh; vulkan + gl-egl + device-free tests).
   bash scripts/sanitize.sh 2>&1 | tee build/sanitize.log
   sanitize_rc=${PIPESTATUS[0]}
@@ -27,6 +28,6 @@ set -e
 echo
 echo "==== summary ===="
 echo "ctest:    $(grep -E 'tests passed|tests failed' build/ctest.log | tail -n 1) (exit $ctest_rc)"
-echo "sanitize: $(grep -E 'tests passed|tests failed' build/sanitize.log | tail -n 1) (exit $sanitize_rc)"
+echo "sanitize: $(grep -E 'tests passed|tests failed|skipped' build/sanitize.log | tail -n 1) (exit $sanitize_rc)"
 echo "fuzz:     $(grep -E '^fuzz: ' build/fuzz.log | tail -n 1) (exit $fuzz_rc)"
 [ "$ctest_rc" -eq 0 ] && [ "$sanitize_rc" -eq 0 ] && [ "$fuzz_rc" -eq 0 ]

@@ -55,15 +55,19 @@ std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_val
     rhi::DeviceDesc desc;
     desc.backend = cfg.backend;
     desc.gl_context = cfg.gl_context;
-    // Validation is always on in the suite. HM_TEST_VALIDATION=0 turns it off for diagnosis only
-    // (e.g. to tell the layer's own memory from the driver's in a soak); it says so on stderr.
-    static const bool validation = [] {
+    // Validation is always on in the suite. HM_TEST_VALIDATION changes that, and says so on
+    // stderr: "0" turns it off (diagnosis only, e.g. to tell the layer's own memory from the
+    // driver's in a soak); "gl-only" keeps GL's KHR_debug and drops the Khronos Vulkan layer,
+    // which the sanitizer stage does (scripts/sanitize.sh: the layer's own exit-time leaks).
+    static const std::string mode = [] {
         const char* env = std::getenv("HM_TEST_VALIDATION");
-        const bool on = !env || std::string(env) != "0";
-        if (!on) std::fprintf(stderr, "harness: HM_TEST_VALIDATION=0, validation layer / KHR_debug OFF (diagnosis only)\n");
-        return on;
+        const std::string m = env ? env : "1";
+        if (m == "0") std::fprintf(stderr, "harness: HM_TEST_VALIDATION=0, validation layer / KHR_debug OFF (diagnosis only)\n");
+        else if (m == "gl-only") std::fprintf(stderr, "harness: HM_TEST_VALIDATION=gl-only, Khronos Vulkan layer OFF, GL KHR_debug on\n");
+        else if (m != "1") throw std::runtime_error("HM_TEST_VALIDATION='" + m + "': expected 1, 0 or gl-only");
+        return m;
     }();
-    desc.validation = validation;
+    desc.validation = mode == "1" || (mode == "gl-only" && cfg.backend == rhi::Backend::GL);
     desc.sync_validation = sync_validation;
     return rhi::create_device(desc);
 }
