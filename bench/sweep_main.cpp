@@ -6,8 +6,7 @@
 //
 // Error definitions (all over the RGB channels of the HDR buffer, alpha ignored):
 //   rmse_display  root mean square error of the display image: exposure (1), ACES (Narkowicz,
-//                 the renderer's default curve, clamped to [0, 1]) then sRGB encoding; the
-//                 error the plot, the Pareto front and the Markdown table use
+//                 the renderer's default curve, clamped to [0, 1]) then sRGB encoding
 //   psnr_db       PSNR of the same display image, peak 1
 //   rmse_hdr      root mean square error in linear HDR radiance (dominated by a few specular
 //                 fireflies of the sun and the 3-lux light on the smooth spheres: read with care)
@@ -15,6 +14,10 @@
 //   max_abs_err   the largest absolute channel error in linear HDR
 //   frac_visible  fraction of pixels where some channel of the display image (as for psnr_db)
 //                 differs from the reference's by more than 1/255 (one 8-bit code)
+//   rmse_display_1x, frac_visible_1x
+//                 the same against the reference preset rendered at 1x (no supersampling): the
+//                 error the knob causes, without the 1x aliasing floor no knob changes; the
+//                 Pareto front, the presets table and the plot use rmse_display_1x
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,6 +61,9 @@ struct Result {
     std::map<std::string, double> pass_ms;  // median per pass
     double total_ms = 0, bake_ms = 0, first_frame_ms = 0;
     double rmse = 0, rmse_hdr = 0, psnr = 0, psnr_hdr = 0, max_err = 0, frac = 0;
+    // Against the reference preset rendered at the same (1x) resolution: the error the knobs
+    // cause, without the aliasing of a 1x render that no knob changes. Front and plot use it.
+    double rmse_knob = 0, frac_knob = 0;
     bool pareto = false;
 };
 
@@ -285,23 +291,36 @@ int main(int argc, char** argv) {
     const auto ref_img = sweep.run(ref.cfg, 2, ref);
     std::printf("%-18s %-9s total %8.3f ms (2x2 supersampled, %ux%u)\n", "reference", "ss2x", ref.total_ms, o.w * 2, o.h * 2);
 
+    Result ref1;
+    ref1.cfg = reference_config();
+    ref1.cfg.value = "1x";
+    const auto ref1_img = sweep.run(ref1.cfg, 1, ref1);
+    compare(ref_img, ref1_img, exposure, ref1);
+    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs ss2x %.5f: the floor of every 1x render\n", "reference", "1x", ref1.total_ms, ref1.rmse);
+
     std::vector<Result> results;
     for (const auto& c : configs()) {
         Result r;
         r.cfg = c;
         const auto img = sweep.run(c, 1, r);
         compare(ref_img, img, exposure, r);
-        std::printf("%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f%s\n", c.knob.c_str(),
-                    c.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac,
+        {
+            Result k;
+            compare(ref1_img, img, exposure, k);
+            r.rmse_knob = k.rmse;
+            r.frac_knob = k.frac;
+        }
+        std::printf("%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f | 1x: rmse %.5f visible %.4f%s\n",
+                    c.knob.c_str(), c.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob, r.frac_knob,
                     r.bake_ms > 0 ? (" | bake " + fmt(r.bake_ms, "%.0f") + " ms").c_str() : "");
         std::fflush(stdout);
         results.push_back(r);
     }
-    // Pareto front over (total GPU ms, RMSE), both minimised.
+    // Pareto front over (total GPU ms, RMSE against the 1x reference preset), both minimised.
     for (auto& a : results) {
         a.pareto = true;
         for (const auto& b : results)
-            if (&a != &b && b.total_ms <= a.total_ms && b.rmse <= a.rmse && (b.total_ms < a.total_ms || b.rmse < a.rmse)) {
+            if (&a != &b && b.total_ms <= a.total_ms && b.rmse_knob <= a.rmse_knob && (b.total_ms < a.total_ms || b.rmse_knob < a.rmse_knob)) {
                 a.pareto = false;
                 break;
             }
@@ -314,17 +333,19 @@ int main(int argc, char** argv) {
         std::ofstream f(o.out + ".csv");
         f << "knob,value,backend,width,height,frames";
         for (const auto& p : passes) f << "," << p << "_ms";
-        f << ",total_ms,bake_ms,first_frame_ms,rmse_display,psnr_db,rmse_hdr,psnr_hdr_db,max_abs_err,frac_visible,pareto,device\n";
+        f << ",total_ms,bake_ms,first_frame_ms,rmse_display,psnr_db,rmse_hdr,psnr_hdr_db,max_abs_err,frac_visible,rmse_display_1x,frac_visible_1x,pareto,device\n";
         auto row = [&](const Result& r) {
-            f << r.cfg.knob << "," << r.cfg.value << "," << o.backend << "," << (r.cfg.knob == "reference" ? 2 * o.w : o.w) << ","
-              << (r.cfg.knob == "reference" ? 2 * o.h : o.h) << "," << o.frames;
+            f << r.cfg.knob << "," << r.cfg.value << "," << o.backend << "," << (r.cfg.value == "ss2x" ? 2 * o.w : o.w) << ","
+              << (r.cfg.value == "ss2x" ? 2 * o.h : o.h) << "," << o.frames;
             for (const auto& p : passes) f << "," << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.4f") : "");
             f << "," << fmt(r.total_ms, "%.4f") << "," << fmt(r.bake_ms, "%.1f") << "," << fmt(r.first_frame_ms, "%.1f") << ","
               << fmt(r.rmse, "%.6g") << "," << fmt(r.psnr, "%.3f") << "," << fmt(r.rmse_hdr, "%.6g") << "," << fmt(r.psnr_hdr, "%.3f") << ","
-              << fmt(r.max_err, "%.6g") << "," << fmt(r.frac, "%.6f") << "," << (r.pareto ? 1 : 0) << ",\""
+              << fmt(r.max_err, "%.6g") << "," << fmt(r.frac, "%.6f") << "," << fmt(r.rmse_knob, "%.6g") << "," << fmt(r.frac_knob, "%.6f") << ","
+              << (r.pareto ? 1 : 0) << ",\""
               << sweep.device_name() << "\"\n";
         };
         row(ref);
+        row(ref1);
         for (const auto& r : results) row(r);
     }
     {
@@ -335,36 +356,40 @@ int main(int argc, char** argv) {
           << 2 * o.h << " and box-downsampled (its own GPU time: " << fmt(ref.total_ms, "%.2f") << " ms at 4x the pixels).\n\n";
         f << "Errors against the reference: `RMSE` and `PSNR` on the display image (exposure 1, ACES "
              "Narkowicz clamped to [0, 1], sRGB encoded, peak 1); `RMSE HDR`, `max HDR` = in linear HDR radiance (dominated by specular fireflies); `visible` = fraction of pixels with a display-channel difference > 1/255. "
-             "`P` = on the Pareto front of (total ms, RMSE). `bake` = environment prefilter bake (CPU wall clock of "
-             "set_scene), paid once per scene, not per frame.\n\n";
+             "`RMSE 1x`, `visible 1x` = the same against the reference preset rendered at " << o.w << "x" << o.h
+          << " (no supersampling): the error the knob itself causes. Against the supersampled reference every 1x render "
+             "keeps a floor of RMSE " << fmt(ref1.rmse, "%.5f") << " (the reference preset at 1x: its aliasing, which no knob changes), "
+             "which hides the knobs' differences; so the Pareto front `P`, the presets table and the plot use `RMSE 1x`. "
+             "`bake` = environment prefilter bake (CPU wall clock of set_scene), paid once per scene, not per frame.\n\n";
         f << "| knob | value |";
         for (const auto& p : passes) f << " " << p << " |";
-        f << " total ms | bake ms | RMSE | PSNR dB | RMSE HDR | max HDR | visible | P |\n|---|---|";
+        f << " total ms | bake ms | RMSE 1x | visible 1x | RMSE | PSNR dB | RMSE HDR | max HDR | visible | P |\n|---|---|";
         for (size_t i = 0; i < passes.size(); ++i) f << "---:|";
-        f << "---:|---:|---:|---:|---:|---:|---:|:-:|\n";
+        f << "---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|\n";
         for (const auto& r : results) {
             f << "| " << r.cfg.knob << " | " << r.cfg.value << " |";
             for (const auto& p : passes) f << " " << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.2f") : "-") << " |";
             f << " " << fmt(r.total_ms, "%.2f") << " | " << (r.bake_ms > 0 ? fmt(r.bake_ms, "%.0f") : "") << " | "
+              << fmt(r.rmse_knob, "%.5f") << " | " << fmt(100.0 * r.frac_knob, "%.2f") << "% | "
               << fmt(r.rmse, "%.5f") << " | " << fmt(r.psnr, "%.2f") << " | " << fmt(r.rmse_hdr, "%.2f") << " | " << fmt(r.max_err, "%.3f") << " | "
               << fmt(100.0 * r.frac, "%.2f") << "% | " << (r.pareto ? "P" : "") << " |\n";
         }
         // Where each preset sits against the front: the front's best error at no more time, and
         // the front's fastest time at no more error.
-        f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE | front's best RMSE at <= its time | "
+        f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE 1x | front's best RMSE at <= its time | "
              "front's least ms at <= its RMSE | reading |\n|---|---:|---:|---:|---:|---|\n";
         for (const auto& r : results) {
             if (r.cfg.knob != "preset") continue;
-            double best_rmse = r.rmse, least_ms = r.total_ms;
+            double best_rmse = r.rmse_knob, least_ms = r.total_ms;
             for (const auto& b : results) {
                 if (!b.pareto) continue;
-                if (b.total_ms <= r.total_ms) best_rmse = std::min(best_rmse, b.rmse);
-                if (b.rmse <= r.rmse) least_ms = std::min(least_ms, b.total_ms);
+                if (b.total_ms <= r.total_ms) best_rmse = std::min(best_rmse, b.rmse_knob);
+                if (b.rmse_knob <= r.rmse_knob) least_ms = std::min(least_ms, b.total_ms);
             }
             std::string reading = r.pareto ? "on the front"
-                                            : "RMSE +" + fmt(100.0 * (r.rmse - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
+                                            : "RMSE +" + fmt(100.0 * (r.rmse_knob - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
                                                   fmt(r.total_ms - least_ms, "%.2f") + " ms slower than it";
-            f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " | " << fmt(best_rmse, "%.5f")
+            f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse_knob, "%.5f") << " | " << fmt(best_rmse, "%.5f")
               << " | " << fmt(least_ms, "%.2f") << " | " << reading << " |\n";
             std::printf("preset %-9s %s\n", r.cfg.value.c_str(), reading.c_str());
         }
@@ -378,7 +403,7 @@ int main(int argc, char** argv) {
         for (const auto& k : knobs) {
             d << "# " << k << "\n";
             for (const auto& r : results)
-                if (r.cfg.knob == k) d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
+                if (r.cfg.knob == k) d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse_knob, "%.6g") << " " << r.cfg.value << "\n";
             d << "\n\n";
         }
         std::vector<const Result*> front;
@@ -386,10 +411,10 @@ int main(int argc, char** argv) {
             if (r.pareto) front.push_back(&r);
         std::sort(front.begin(), front.end(), [](auto* a, auto* b) { return a->total_ms < b->total_ms; });
         d << "# pareto\n";
-        for (auto* r : front) d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
+        for (auto* r : front) d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse_knob, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
         d << "\n\n# presets\n";
         for (const auto& r : results)
-            if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
+            if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse_knob, "%.6g") << " " << r.cfg.value << "\n";
         d.close();
         const std::string dat = std::filesystem::path(o.out + ".dat").filename().string();
         const std::string png = std::filesystem::path(o.out + ".png").filename().string();
@@ -398,7 +423,7 @@ int main(int argc, char** argv) {
         g << "set terminal pngcairo size 1100,700 noenhanced\nset output '" << png << "'\n";
         g << "set title \"hm_sweep: error vs GPU time per frame, demo scene " << o.w << "x" << o.h << ", " << o.backend << "\\n"
           << sweep.device_name() << "\"\n";
-        g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs 2x2-SS reference'\n";
+        g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs the reference preset at 1x'\n";
         g << "set grid\nset key outside right top\n";
         g << "plot ";
         for (size_t i = 0; i < knobs.size(); ++i)

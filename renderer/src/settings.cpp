@@ -62,21 +62,23 @@ bool parse_quality(const std::string& name, Quality& out) {
 void apply_quality(RenderSettings& s, Quality q) {
     // Every knob the passes have. The values come from the accuracy-versus-time sweep
     // (bench/sweep_main.cpp, bench/results/sweep-*): each preset takes the knob values that sit on
-    // or near the Pareto front at its budget. "reference" is every knob at the highest value the
-    // sweep tries (its supersampled reference renders with these, at 2x).
+    // or near the Pareto front at its budget. PCF radius is the cheapest accuracy there is (the
+    // largest error drop per ms of any knob), so even "low" filters; cascades buy little in the
+    // small demo scene but keep large scenes sharp, so they only drop to 2. "reference" is every
+    // knob at the highest value the sweep tries (its supersampled reference renders with these).
     ShadowSettings& sh = s.shadow;
     AoSettings& ao = s.ao;
     ContactShadowSettings& cs = s.contact;
     IblSettings& ibl = s.ibl;
     switch (q) {
         case Quality::Low:
-            sh.resolution = 512; sh.cascades = 2; sh.pcf_radius = 0;
+            sh.resolution = 512; sh.cascades = 2; sh.pcf_radius = 1;
             ao.directions = 2; ao.steps = 3;
             cs.steps = 8;
             ibl.prefilter_samples = 64; ibl.prefilter_size = 64; ibl.lut_size = 32; ibl.lut_samples = 128;
             break;
         case Quality::Medium:
-            sh.resolution = 1024; sh.cascades = 3; sh.pcf_radius = 1;
+            sh.resolution = 1024; sh.cascades = 3; sh.pcf_radius = 2;
             ao.directions = 2; ao.steps = 6;
             cs.steps = 16;
             ibl.prefilter_samples = 128; ibl.prefilter_size = 128; ibl.lut_size = 64; ibl.lut_samples = 256;
