@@ -1,9 +1,9 @@
-// Long run on every backend: thousands of small frames with scene reloads, output resizes and
-// pipeline rebuilds, checking that process memory (RSS), GPU objects (live_objects) and file
-// descriptors stay flat, and that everything is returned when the renderer is dropped.
-//
-// Figures (docs/reliability.md): kCycles cycles x kFramesPerCycle frames, plus one checkpoint
-// frame per cycle; HM_SOAK_FRAMES overrides the total for a longer manual run.
+// Long runs on every backend: thousands of small frames with scene reloads, output resizes and
+// pipeline rebuilds, checking that GPU objects (live_objects) and file descriptors stay flat,
+// that everything is returned when the renderer is dropped, and (second case, without the
+// layer's synchronization validation, whose history grows per submission) that the C heap in
+// use and RSS stay flat. docs/reliability.md has the figures and the environment variables
+// (HM_SOAK_CYCLES, HM_SOAK_FRAMES, HM_SOAK_MEMORY_CYCLES, HM_SOAK_MEMORY_FRAMES) for longer runs.
 #include <catch2/catch.hpp>
 
 #include <malloc.h>
