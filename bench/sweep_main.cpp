@@ -67,9 +67,6 @@ struct Result {
     bool pareto = false;
 };
 
-bool same_bake(const renderer::IblSettings& a, const renderer::IblSettings& b) {
-    return a.prefilter_samples == b.prefilter_samples && a.prefilter_size == b.prefilter_size;
-}
 
 class Sweep {
 public:
@@ -92,7 +89,7 @@ public:
     // to the output size, and fills the timings of `r`.
     std::vector<float> run(const Config& cfg, uint32_t scale, Result& r) {
         using clock = std::chrono::steady_clock;
-        if (!baked_ || !same_bake(cfg.rs.ibl, bake_)) {
+        if (!baked_ || !renderer::same_environment_bake(cfg.rs.ibl, bake_)) {
             const auto t0 = clock::now();
             renderer::SceneOptions so;
             so.ibl = cfg.rs.ibl;

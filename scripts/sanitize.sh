@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# AddressSanitizer + UndefinedBehaviorSanitizer stage: configures build-asan/ (HM_ASAN_BUILD_DIR) with
-# -DHM_SANITIZE=ON (-O1 -g1: line tables for the reports, and a build that fits the CI budget), builds it and runs ctest there. Any ASan/UBSan report aborts the test
+# AddressSanitizer + UndefinedBehaviorSanitizer stage: configures build-asan/ (HM_ASAN_BUILD_DIR)
+# with -DHM_SANITIZE=ON (-O1 -g1: line tables for the reports, and a build that fits the CI
+# budget), builds it and runs ctest there. Any ASan/UBSan report aborts the test
 # (halt_on_error), leaks are reported by LeakSanitizer at exit; the only suppressions are leaks
 # inside Mesa (tests/reliability/lsan.supp, each one named and justified).
 #

@@ -160,7 +160,7 @@ void Viewer::set_quality(renderer::Quality q) {
     const renderer::IblSettings before = settings_.ibl;
     renderer::apply_quality(settings_, q);
     // The prefilter settings are baked into the environment: re-bake (or load from the cache).
-    if (settings_.ibl.prefilter_samples != before.prefilter_samples || settings_.ibl.prefilter_size != before.prefilter_size)
+    if (!renderer::same_environment_bake(settings_.ibl, before))
         renderer_->set_scene(scene_, {.bc5_normal_maps = opt_.common.bc5_normals, .ibl = settings_.ibl});
 }
 

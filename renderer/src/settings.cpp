@@ -1,6 +1,7 @@
 #include "hm/renderer/settings.h"
 
 #include <cstring>
+#include <iterator>
 
 namespace hm::renderer {
 
@@ -59,43 +60,45 @@ bool parse_quality(const std::string& name, Quality& out) {
     return false;
 }
 
+namespace {
+
+// One row per preset, in Quality order: every knob a preset owns.
+struct Preset {
+    uint32_t shadow_resolution, cascades;
+    int pcf_radius;
+    uint32_t ao_directions, ao_steps, contact_steps;
+    IblSettings ibl;  // prefilter samples, prefilter size, LUT size, LUT samples
+};
+
+// The values come from the accuracy-versus-time sweep (bench/sweep_main.cpp,
+// bench/results/sweep-*): each preset takes the knob values that sit on or near the Pareto front
+// at its budget. PCF radius is the cheapest accuracy there is (the largest error drop per ms of
+// any knob), so even "low" filters; cascades buy little in the small demo scene but keep large
+// scenes sharp, so they only drop to 2. "reference" is every knob at the highest value the sweep
+// tries (its supersampled reference renders with these).
+constexpr Preset kPresets[] = {
+    /* low       */ {512, 2, 1, 2, 3, 8, {64, 64, 32, 128}},
+    /* medium    */ {1024, 3, 2, 2, 6, 16, {128, 128, 64, 256}},
+    /* high      */ {2048, 4, 2, 4, 6, 16, {256, 128, 64, 512}},
+    /* reference */ {4096, 4, 3, 8, 12, 64, {1024, 256, 128, 1024}},
+};
+static_assert(std::size(kPresets) == size_t(Quality::Reference) + 1, "one preset row per Quality");
+
+}  // namespace
+
 void apply_quality(RenderSettings& s, Quality q) {
-    // Every knob the passes have. The values come from the accuracy-versus-time sweep
-    // (bench/sweep_main.cpp, bench/results/sweep-*): each preset takes the knob values that sit on
-    // or near the Pareto front at its budget. PCF radius is the cheapest accuracy there is (the
-    // largest error drop per ms of any knob), so even "low" filters; cascades buy little in the
-    // small demo scene but keep large scenes sharp, so they only drop to 2. "reference" is every
-    // knob at the highest value the sweep tries (its supersampled reference renders with these).
-    ShadowSettings& sh = s.shadow;
-    AoSettings& ao = s.ao;
-    ContactShadowSettings& cs = s.contact;
-    IblSettings& ibl = s.ibl;
-    switch (q) {
-        case Quality::Low:
-            sh.resolution = 512; sh.cascades = 2; sh.pcf_radius = 1;
-            ao.directions = 2; ao.steps = 3;
-            cs.steps = 8;
-            ibl.prefilter_samples = 64; ibl.prefilter_size = 64; ibl.lut_size = 32; ibl.lut_samples = 128;
-            break;
-        case Quality::Medium:
-            sh.resolution = 1024; sh.cascades = 3; sh.pcf_radius = 2;
-            ao.directions = 2; ao.steps = 6;
-            cs.steps = 16;
-            ibl.prefilter_samples = 128; ibl.prefilter_size = 128; ibl.lut_size = 64; ibl.lut_samples = 256;
-            break;
-        case Quality::High:
-            sh.resolution = 2048; sh.cascades = 4; sh.pcf_radius = 2;
-            ao.directions = 4; ao.steps = 6;
-            cs.steps = 16;
-            ibl.prefilter_samples = 256; ibl.prefilter_size = 128; ibl.lut_size = 64; ibl.lut_samples = 512;
-            break;
-        case Quality::Reference:
-            sh.resolution = 4096; sh.cascades = 4; sh.pcf_radius = 3;
-            ao.directions = 8; ao.steps = 12;
-            cs.steps = 64;
-            ibl.prefilter_samples = 1024; ibl.prefilter_size = 256; ibl.lut_size = 128; ibl.lut_samples = 1024;
-            break;
-    }
+    const Preset& p = kPresets[size_t(q)];
+    s.shadow.resolution = p.shadow_resolution;
+    s.shadow.cascades = p.cascades;
+    s.shadow.pcf_radius = p.pcf_radius;
+    s.ao.directions = p.ao_directions;
+    s.ao.steps = p.ao_steps;
+    s.contact.steps = p.contact_steps;
+    s.ibl = p.ibl;
+}
+
+bool same_environment_bake(const IblSettings& a, const IblSettings& b) {
+    return a.prefilter_samples == b.prefilter_samples && a.prefilter_size == b.prefilter_size;
 }
 
 }  // namespace hm::renderer

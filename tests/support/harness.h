@@ -30,8 +30,8 @@ const BackendConfig& backend_under_test();
 const BackendConfig& parity_backend();
 BackendConfig parse_backend(const std::string& name);
 
-// A device with validation on. Fails the test (throws) if the backend cannot start.
-// A device with validation on (Vulkan: the Khronos layer; GL: KHR_debug). `sync_validation`
+// A device with validation on (Vulkan: the Khronos layer; GL: KHR_debug). Fails the test
+// (throws) if the backend cannot start. `sync_validation`
 // false keeps the layer but drops its synchronization validation (memory soaks only: it grows
 // with every submission, rhi::DeviceDesc::sync_validation).
 std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation = true);

@@ -76,5 +76,8 @@ enum class Quality { Low, Medium, High, Reference };
 const char* to_string(Quality q);
 bool parse_quality(const std::string& name, Quality& out);
 void apply_quality(RenderSettings& s, Quality q);
+// True when the two settings bake the same environment (prefilter samples and size; the LUT
+// settings are applied per frame).
+bool same_environment_bake(const IblSettings& a, const IblSettings& b);
 
 }  // namespace hm::renderer
