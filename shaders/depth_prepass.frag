@@ -4,4 +4,7 @@
 #include "bindings.glsl"
 #include "prepass_output.glsl"
 
-void main() { hm_write_prepass(materials[v_material]); }
+void main() {
+    HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
+    hm_write_prepass(materials[v_material], uvs);
+}

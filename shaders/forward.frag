@@ -32,27 +32,27 @@ uint view_cascade() {
     return hm_select_cascade(view_depth, global.cascade_splits, uint(global.shadow_params.w));
 }
 
-float shadow_factor(vec3 N, vec3 L, uint cascade) {
-    // Normal offset (in texels of this cascade) grows at grazing light angles, where acne is worst.
-    float NdotL = clamp(hm_dot(N, L), 0.0, 1.0);
-    float offset = global.shadow_params.x * global.cascade_texel_world[cascade] * (1.2 - NdotL);
-    vec3 coord = hm_shadow_coord(global.cascade_view_projection[cascade], v_world, N, offset);
+float shadow_factor(vec3 Ng, vec3 L, uint cascade) {
+    float offset = hm_shadow_normal_offset(hm_dot(Ng, L), global.cascade_texel_world[cascade], global.shadow_params.x, int(global.shadow_params.y));
+    vec3 coord = hm_shadow_coord(global.cascade_view_projection[cascade], v_world, Ng, offset);
     return hm_pcf(coord, float(cascade), int(global.shadow_params.y), global.shadow_params.z);
 }
 
 void main() {
+    HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
     GPUMaterialData m = materials[v_material];
-    vec4 base = texture(base_color_tex, hm_material_uv(v_material, TEX_BASE_COLOR, v_uv, v_uv1)) * m.base_color_factor * v_color;
-    vec4 mr = texture(metallic_roughness_tex, hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, v_uv, v_uv1));
+    vec4 base = hm_sample(base_color_tex, hm_material_uv(v_material, TEX_BASE_COLOR, uvs)) * m.base_color_factor * v_color;
+    vec4 mr = hm_sample(metallic_roughness_tex, hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, uvs));
     float metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
     float roughness = clamp(mr.g * m.roughness_factor, 0.0, 1.0);
-    float ao = hm_mixf(1.0, texture(occlusion_tex, hm_material_uv(v_material, TEX_OCCLUSION, v_uv, v_uv1)).r, m.occlusion_strength);
-    vec3 emissive = texture(emissive_tex, hm_material_uv(v_material, TEX_EMISSIVE, v_uv, v_uv1)).rgb * m.emissive_factor.rgb;
+    float ao = hm_mixf(1.0, hm_sample(occlusion_tex, hm_material_uv(v_material, TEX_OCCLUSION, uvs)).r, m.occlusion_strength);
+    vec3 emissive = hm_sample(emissive_tex, hm_material_uv(v_material, TEX_EMISSIVE, uvs)).rgb * m.emissive_factor.rgb;
 
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
+    const vec3 Ng = N;  // interpolated surface normal (before the normal map): shadow offsets
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
-        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, v_uv, v_uv1)));
+        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, uvs)));
     if (hm_dot(N, N) == 0.0) N = vec3(0.0, 1.0, 0.0);  // zero normal in the mesh: keep shading finite
 
     vec3 V = hm_normalize(global.camera_position.xyz - v_world);
@@ -60,6 +60,13 @@ void main() {
     float a = hm_alpha(roughness);
     vec3 f0 = hm_mix(vec3(0.04), base.rgb, metallic);
     vec3 diffuse_color = base.rgb * (1.0 - metallic);
+
+    // Split-sum DFG terms of this view (the LUT is baked for every lit frame) and the energy
+    // compensation that direct and image-based specular share (defect 5).
+    vec2 dfg = textureLod(brdf_lut, vec2(NdotV, roughness), 0.0).rg;
+    bool multiscatter = (global.feature_flags & FEATURE_MULTISCATTER) != 0u;
+    vec3 compensation = multiscatter ? hm_energy_compensation(f0, dfg) : vec3(1.0);
+    vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
@@ -71,7 +78,7 @@ void main() {
         if (NdotL <= 0.0) continue;
         float visibility = 1.0;
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
-            visibility = shadow_factor(N, L, cascade);
+            visibility = shadow_factor(Ng, L, cascade);
         }
         if ((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
@@ -80,8 +87,9 @@ void main() {
         float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
         float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
         vec3 radiance = light.color_shadow.rgb * light.direction_intensity.w * (NdotL * visibility);
-        diffuse += diffuse_color * Fd_Lambert() * radiance;
-        specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * radiance;
+        // glTF 2.0 Appendix B: the dielectric's diffuse lobe is weighted by 1 - F (defect 4).
+        diffuse += diffuse_color * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert()) * radiance;
+        specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * compensation * radiance;
     }
     // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the
     // diffuse lookup, coloured multi-bounce compensation so bright albedo is not over-darkened.
@@ -96,16 +104,19 @@ void main() {
     precise vec3 R = N * (2.0 * hm_dot(N, V)) - V;  // reflect() is not bit-identical across front ends
     float spec_occlusion = global.ao_params.x > 0.5 ? hm_specular_occlusion_gtso(bent, R, ao, roughness)
                                                     : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
+    // Image-based (or constant ambient) light: specular gets its lobe's albedo, the dielectric
+    // diffuse what the dielectric's specular does not reflect, so a white furnace returns 1.
+    vec3 spec_albedo = hm_specular_albedo(f0, dfg, compensation);
+    float diffuse_weight = 1.0 - hm_specular_albedo(vec3(HM_DIELECTRIC_F0), dfg, dielectric_compensation).x;
     vec3 ambient_diffuse, ambient_specular;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
         vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
-        vec2 dfg = texture(brdf_lut, vec2(NdotV, roughness)).rg;
-        ambient_diffuse = diffuse_color * irradiance * global.ibl_intensity;
-        ambient_specular = prefiltered * fma(f0, vec3(dfg.x), vec3(dfg.y)) * global.ibl_intensity;
+        ambient_diffuse = diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
+        ambient_specular = prefiltered * spec_albedo * global.ibl_intensity;
     } else {
-        ambient_diffuse = global.ambient.rgb * diffuse_color;
-        ambient_specular = global.ambient.rgb * f0 * 0.25;
+        ambient_diffuse = global.ambient.rgb * diffuse_color * diffuse_weight;
+        ambient_specular = global.ambient.rgb * spec_albedo;
     }
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;
 

@@ -8,7 +8,7 @@ layout(location = 1) flat in uint v_material;
 layout(location = 2) in vec2 v_uv1;
 
 void main() {
+    HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage read or discard
     GPUMaterialData m = materials[v_material];
-    vec2 uv = hm_material_uv(v_material, TEX_BASE_COLOR, v_uv, v_uv1);
-    if (texture(base_color_tex, uv).a * m.base_color_factor.a < m.alpha_cutoff) discard;
+    if (hm_sample(base_color_tex, hm_material_uv(v_material, TEX_BASE_COLOR, uvs)).a * m.base_color_factor.a < m.alpha_cutoff) discard;
 }

@@ -45,25 +45,56 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     return s_.device.create_graphics_pipeline(d);
 }
 
-const rhi::BindGroup& ForwardPass::inputs_group(const Inputs& in) {
+const rhi::BindGroup& ForwardPass::inputs_group(const Inputs& in, std::unique_ptr<rhi::BindGroup>& slot) {
     // Made every frame: inputs may have been reallocated (resize, quality change), possibly at
     // the same address, so a cached group could point at a freed texture.
-    group_ = s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
-                                          .entries = {{.binding = 0, .texture = in.shadow_map ? in.shadow_map : no_shadow_.get(), .sampler = shadow_sampler_.get()},
-                                                      {.binding = 3, .texture = in.prefiltered ? in.prefiltered : no_env_.get(), .sampler = linear_clamp_.get()},
-                                                      {.binding = 4, .texture = in.lut ? in.lut : no_lut_.get(), .sampler = linear_clamp_.get()},
-                                                      {.binding = 5, .texture = in.ao ? in.ao : no_ao_.get(), .sampler = nearest_clamp_.get()},
-                                                      {.binding = 6, .texture = in.contact ? in.contact : no_contact_.get(), .sampler = nearest_clamp_.get()}},
-                                          .name = "forward inputs"});
-    return *group_;
+    slot = s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
+                                        .entries = {{.binding = 0, .texture = in.shadow_map ? in.shadow_map : no_shadow_.get(), .sampler = shadow_sampler_.get()},
+                                                    {.binding = 3, .texture = in.prefiltered ? in.prefiltered : no_env_.get(), .sampler = linear_clamp_.get()},
+                                                    {.binding = 4, .texture = in.lut ? in.lut : no_lut_.get(), .sampler = linear_clamp_.get()},
+                                                    {.binding = 5, .texture = in.ao ? in.ao : no_ao_.get(), .sampler = nearest_clamp_.get()},
+                                                    {.binding = 6, .texture = in.contact ? in.contact : no_contact_.get(), .sampler = nearest_clamp_.get()}},
+                                        .name = "forward inputs"});
+    return *slot;
+}
+
+void ForwardPass::declare_inputs(PassBuilder& b, FgTexture shadow_map, FgTexture stand_in, FgTexture prefiltered, FgTexture lut, FgTexture ao,
+                                 FgTexture contact) {
+    if (shadow_map.valid()) b.sample(shadow_map, /*optional=*/true);
+    b.sample(stand_in);
+    for (FgTexture t : {prefiltered, lut})
+        if (t.valid()) b.sample(t);
+    for (FgTexture t : {ao, contact})
+        if (t.valid()) b.sample(t, /*optional=*/true);
+}
+
+void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended) {
+    const GpuScene& scene = *in.scene;
+    cmd.set_vertex_buffer(0, scene.vertex_buffer());
+    cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
+    const rhi::Pipeline* bound = nullptr;
+    for (const auto& batch : scene.batches()) {
+        if ((batch.alpha == scene::AlphaMode::Blend) != blended) continue;
+        auto& variants = blended ? blended_ : opaque_;
+        const rhi::Pipeline& p = variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); });
+        if (&p != bound) {
+            cmd.set_pipeline(p);
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(2, inputs);
+            bound = &p;
+        }
+        cmd.set_bind_group(1, scene.material_group(batch.material));
+        for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+    }
 }
 
 FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact) {
     FgTexture hdr;
     // The stand-in is declared like any input so the backend puts it in a sampled layout.
-    const FgTexture stand_in = graph.import("no_shadow_map", *no_shadow_);
-    const FgTexture prefiltered = in.prefiltered ? graph.import("prefiltered_env", *in.prefiltered) : FgTexture{};
-    const FgTexture lut = in.brdf_lut ? graph.import("brdf_lut", *in.brdf_lut) : FgTexture{};
+    // Imported once per frame; add_transparent declares the same handles.
+    const FgTexture stand_in = stand_in_ = graph.import("no_shadow_map", *no_shadow_);
+    const FgTexture prefiltered = prefiltered_ = in.prefiltered ? graph.import("prefiltered_env", *in.prefiltered) : FgTexture{};
+    const FgTexture lut = lut_ = in.brdf_lut ? graph.import("brdf_lut", *in.brdf_lut) : FgTexture{};
     graph.add_pass(
         "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
         [&](PassBuilder& b) {
@@ -71,37 +102,32 @@ FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture d
                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
                                  {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
             b.read_depth_attachment(depth);
-            if (shadow_map.valid()) b.sample(shadow_map, /*optional=*/true);
-            b.sample(stand_in);
-            for (FgTexture t : {prefiltered, lut})
-                if (t.valid()) b.sample(t);
-            for (FgTexture t : {ao, contact})
-                if (t.valid()) b.sample(t, /*optional=*/true);
+            declare_inputs(b, shadow_map, stand_in, prefiltered, lut, ao, contact);
         },
         [this, in, shadow_map, ao, contact](rhi::CommandList& cmd, const PassContext& ctx) {
             if (!in.scene || in.scene->empty()) return;
-            const GpuScene& scene = *in.scene;
-            const rhi::BindGroup& inputs = inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)});
-            cmd.set_vertex_buffer(0, scene.vertex_buffer());
-            cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
-            for (bool blended : {false, true}) {
-                const rhi::Pipeline* bound = nullptr;
-                for (const auto& batch : scene.batches()) {
-                    if ((batch.alpha == scene::AlphaMode::Blend) != blended) continue;
-                    auto& variants = blended ? blended_ : opaque_;
-                    const rhi::Pipeline& p = variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); });
-                    if (&p != bound) {
-                        cmd.set_pipeline(p);
-                        cmd.set_bind_group(0, *in.frame_group);
-                        cmd.set_bind_group(2, inputs);
-                        bound = &p;
-                    }
-                    cmd.set_bind_group(1, scene.material_group(batch.material));
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
-            }
+            draw(cmd, in, inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)}, group_), false);
         });
     return hdr;
+}
+
+void ForwardPass::add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, FgTexture shadow_map, FgTexture ao,
+                                  FgTexture contact) {
+    const bool has_blend = in.scene && in.scene->has(scene::AlphaMode::Blend);
+    const FgTexture stand_in = stand_in_, prefiltered = prefiltered_, lut = lut_;  // imported by add()
+    graph.add_pass(
+        "transparent", PassKind::Render,
+        has_blend ? PassNeed::yes("blended (BLEND) surfaces over the opaque scene and the sky") : PassNeed::no("no BLEND materials in the scene"),
+        [&](PassBuilder& b) {
+            b.write_color(hdr);
+            b.read_depth_attachment(depth);
+            declare_inputs(b, shadow_map, stand_in, prefiltered, lut, ao, contact);
+        },
+        [this, in, shadow_map, ao, contact](rhi::CommandList& cmd, const PassContext& ctx) {
+            if (!in.scene || in.scene->empty()) return;
+            draw(cmd, in,
+                 inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)}, transparent_group_), true);
+        });
 }
 
 }  // namespace hm::renderer

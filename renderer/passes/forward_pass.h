@@ -1,6 +1,7 @@
 // Forward PBR: every opaque and masked surface shaded once (depth EQUAL against the prepass,
-// no depth write) into the HDR target; then blended surfaces over it (GREATER_OR_EQUAL, no
-// depth write, in batch order). Samples the shadow map, the IBL textures, GTAO and contact
+// no depth write) into the HDR target (pass "forward"); blended surfaces are a second graph
+// node ("transparent", GREATER_OR_EQUAL, no depth write, in batch order) that the renderer
+// adds after the skybox, so the sky never overwrites them (issue 14, defect 2). Samples the shadow map, the IBL textures, GTAO and contact
 // shadows when those ran; stand-ins (never read: their feature flag is off) otherwise.
 #pragma once
 
@@ -13,6 +14,9 @@ public:
     explicit ForwardPass(PassServices s);
     // ao / contact: outputs of the GTAO and contact-shadow passes, or invalid.
     FgTexture add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact);
+    // Blended surfaces over `hdr` (after the sky); runs only when the scene has BLEND materials.
+    void add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, FgTexture shadow_map, FgTexture ao,
+                         FgTexture contact);
     void rebuild_pipelines();
 
 private:
@@ -20,7 +24,11 @@ private:
     struct Inputs {
         const rhi::Texture *shadow_map, *prefiltered, *lut, *ao, *contact;
     };
-    const rhi::BindGroup& inputs_group(const Inputs& inputs);
+    // One group per graph node: the opaque node's group must outlive the transparent node's.
+    const rhi::BindGroup& inputs_group(const Inputs& inputs, std::unique_ptr<rhi::BindGroup>& slot);
+    void declare_inputs(PassBuilder& b, FgTexture shadow_map, FgTexture stand_in, FgTexture prefiltered, FgTexture lut, FgTexture ao,
+                        FgTexture contact);
+    void draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended);
     PassServices s_;
     PipelineVariants opaque_, blended_;
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
@@ -28,7 +36,8 @@ private:
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_;
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
-    std::unique_ptr<rhi::BindGroup> group_;
+    std::unique_ptr<rhi::BindGroup> group_, transparent_group_;
+    FgTexture stand_in_, prefiltered_, lut_;  // this frame's imports (add, then add_transparent)
 };
 
 }  // namespace hm::renderer

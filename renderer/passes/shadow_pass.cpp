@@ -26,7 +26,7 @@ const rhi::Pipeline& ShadowPass::opaque() {
         // instances need no variant. Depth clamp keeps casters behind the near plane.
         d.cull = rhi::CullMode::None;
         d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
-                   .bias_constant = built_for_.depth_bias_constant, .bias_slope = built_for_.depth_bias_slope, .clamp = true};
+                   .bias_constant = -built_for_.depth_bias_constant, .bias_slope = -built_for_.depth_bias_slope, .clamp = true};
         d.depth_format = rhi::Format::D32F;
         d.name = "shadow opaque (depth only)";
         opaque_ = s_.device.create_graphics_pipeline(d);
@@ -43,7 +43,7 @@ const rhi::Pipeline& ShadowPass::masked() {
         d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}, .push_constant_size = sizeof(ShadowPush)};
         d.cull = rhi::CullMode::None;
         d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
-                   .bias_constant = built_for_.depth_bias_constant, .bias_slope = built_for_.depth_bias_slope, .clamp = true};
+                   .bias_constant = -built_for_.depth_bias_constant, .bias_slope = -built_for_.depth_bias_slope, .clamp = true};
         d.depth_format = rhi::Format::D32F;
         d.name = "shadow masked";
         masked_ = s_.device.create_graphics_pipeline(d);

@@ -208,14 +208,17 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     in.cpu_scene = &s;
     in.frame_group = frame_group_.get();
     in.environment = ibl_.cube.get();
-    if (ibl_.cube) {
+    // The split-sum LUT serves every lit frame, not only IBL: its E(NdotV, roughness) is the
+    // multiple-scattering compensation of direct light too, and the specular albedo that
+    // weights the ambient diffuse term.
+    if (!debug_mode_skips_lighting(settings.debug_mode)) {
         if (!brdf_lut_ || lut_settings_.lut_size != settings.ibl.lut_size || lut_settings_.lut_samples != settings.ibl.lut_samples) {
             brdf_lut_ = bake_brdf_lut(device_, shaders_, settings.ibl);
             lut_settings_ = settings.ibl;
         }
-        in.prefiltered = ibl_.prefiltered.get();
         in.brdf_lut = brdf_lut_.get();
     }
+    if (ibl_.cube) in.prefiltered = ibl_.prefiltered.get();
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
     in.camera = camera;
@@ -237,6 +240,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     const FgTexture contact = passes_->contact.add(graph, in, pre.depth);
     const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map, ao, contact);
     passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
+    passes_->forward.add_transparent(graph, in, pre.depth, hdr, shadow_map, ao, contact);
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
     const auto& report = graph.compile();
     const bool shadows_ran = std::any_of(report.begin(), report.end(), [](const PassReport& r) { return r.name == "shadow" && r.ran; });
@@ -273,7 +277,8 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
         return std::any_of(report.begin(), report.end(), [&](const PassReport& r) { return r.name == name && r.ran; });
     };
     g.feature_flags = (shadows_ran && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
-                      (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u);
+                      (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u) |
+                      (settings.multiscatter ? kFeatureMultiscatter : 0u);
     for (int i = 0; i < 9; ++i) g.ibl_sh[i] = ibl_.sh[i];
     g.ao_params = glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f,
                             ibl_.prefiltered_mips > 0 ? float(ibl_.prefiltered_mips - 1) : 0.0f, 0.0f);

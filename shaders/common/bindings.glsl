@@ -32,6 +32,7 @@
 #define FEATURE_IBL (1u << 1)
 #define FEATURE_AO (1u << 2)
 #define FEATURE_CONTACT_SHADOWS (1u << 3)
+#define FEATURE_MULTISCATTER (1u << 4)
 
 // Material flags (GPUMaterialData.flags).
 #define MATERIAL_DOUBLE_SIDED (1u << 0)
@@ -111,16 +112,41 @@ struct GPUTextureTransforms {             // 160 bytes
 };
 layout(set = 0, binding = 3, std430) readonly buffer TextureTransformBuffer { GPUTextureTransforms uv_transforms[]; };
 
-// The uv a material texture is sampled with. The identity transform returns uv exactly
-// (1 * x + 0 * y + 0 in fma form), so untransformed materials are unaffected.
-vec2 hm_material_uv(uint material, uint tex, vec2 uv0, vec2 uv1) {
+// Level of detail must not depend on anything a helper invocation reads from a storage
+// buffer: Mesa 22.3 (lavapipe and llvmpipe) returns wrong values for such reads in helper
+// lanes, so implicit derivatives of a transformed uv are garbage wherever a 2x2 quad straddles
+// a triangle edge (issue 14, defect 3). Material textures are therefore sampled with explicit
+// gradients: the derivatives of the interpolated uv sets, taken once at the top of main() in
+// uniform control flow, carried through the transform's linear part per lane.
+struct HmUvInputs {
+    vec2 uv0, uv1;
+    vec2 dx0, dy0, dx1, dy1;
+};
+// (A macro: bindings.glsl is included by vertex and compute shaders, which have no dFdx.)
+#define hm_uv_inputs(uv0, uv1) HmUvInputs((uv0), (uv1), dFdx(uv0), dFdy(uv0), dFdx(uv1), dFdy(uv1))
+
+// The coordinate and gradients one material texture is sampled with.
+struct HmTexCoord {
+    vec2 uv, dx, dy;
+};
+
+// The identity transform returns uv exactly (1 * x + 0 * y + 0 in fma form), so untransformed
+// materials are unaffected.
+HmTexCoord hm_material_uv(uint material, uint tex, HmUvInputs in_uv) {
     vec4 r0 = uv_transforms[material].rows[2u * tex];
     vec4 r1 = uv_transforms[material].rows[2u * tex + 1u];
-    vec2 uv = r0.w > 0.5 ? uv1 : uv0;
+    bool set1 = r0.w > 0.5;
+    vec2 uv = set1 ? in_uv.uv1 : in_uv.uv0;
+    vec2 dx = set1 ? in_uv.dx1 : in_uv.dx0;
+    vec2 dy = set1 ? in_uv.dy1 : in_uv.dy0;
     precise float u = fma(r0.x, uv.x, fma(r0.y, uv.y, r0.z));
     precise float v = fma(r1.x, uv.x, fma(r1.y, uv.y, r1.z));
-    return vec2(u, v);
+    precise vec2 gx = vec2(fma(r0.x, dx.x, r0.y * dx.y), fma(r1.x, dx.x, r1.y * dx.y));
+    precise vec2 gy = vec2(fma(r0.x, dy.x, r0.y * dy.y), fma(r1.x, dy.x, r1.y * dy.y));
+    return HmTexCoord(vec2(u, v), gx, gy);
 }
+
+#define hm_sample(tex_sampler, tc) textureGrad(tex_sampler, (tc).uv, (tc).dx, (tc).dy)
 
 layout(set = 1, binding = 0) uniform sampler2D base_color_tex;
 layout(set = 1, binding = 1) uniform sampler2D normal_tex;
@@ -130,9 +156,9 @@ layout(set = 1, binding = 4) uniform sampler2D emissive_tex;
 
 // Tangent-space normal of a material: RGB-encoded, or two-channel BC5 with Z rebuilt.
 // (Defined here because it needs the material textures; the decoders live in normal.glsl.)
-#define hm_sample_normal(m, uv) \
-    (((m).flags & MATERIAL_NORMAL_BC5) != 0u ? hm_decode_normal_bc5(texture(normal_tex, (uv)).rg, (m).normal_scale) \
-                                            : hm_decode_normal_rgb(texture(normal_tex, (uv)).rgb, (m).normal_scale))
+#define hm_sample_normal(m, tc) \
+    (((m).flags & MATERIAL_NORMAL_BC5) != 0u ? hm_decode_normal_bc5(hm_sample(normal_tex, (tc)).rg, (m).normal_scale) \
+                                            : hm_decode_normal_rgb(hm_sample(normal_tex, (tc)).rgb, (m).normal_scale))
 
 // Pass inputs (set 2). Each pass's set-2 layout holds only the bindings it uses.
 layout(set = 2, binding = 0) uniform sampler2DArrayShadow shadow_map;  // forward: one layer per cascade

@@ -45,6 +45,32 @@ vec3 F_Schlick(vec3 f0, float VdotH) {
 
 float Fd_Lambert() { return 1.0 / HM_PI; }
 
+// glTF 2.0 (Appendix B): a dielectric's f0 for IOR 1.5, and its scalar Schlick Fresnel, which
+// weights the diffuse lobe: dielectric_brdf = mix(diffuse, specular, F).
+#define HM_DIELECTRIC_F0 0.04
+float F_Schlick_dielectric(float VdotH) {
+    float f = pow(clamp(1.0 - VdotH, 0.0, 1.0), 5.0);
+    precise float r = fma(1.0 - HM_DIELECTRIC_F0, f, HM_DIELECTRIC_F0);
+    return r;
+}
+
+// Multiple-scattering energy compensation (Fdez-Aguera 2019, as in Filament): a single-scatter
+// GGX lobe returns E(NdotV, alpha) = dfg.x + dfg.y of the energy (the split-sum LUT's scale and
+// bias for f0 = 1); scaling the lobe by 1 + f0 (1 / E - 1) makes a white metal return all of it.
+// The same factor multiplies direct and image-based specular light.
+vec3 hm_energy_compensation(vec3 f0, vec2 dfg) {
+    precise float e = max(dfg.x + dfg.y, 1e-3);
+    precise vec3 r = fma(f0, vec3(1.0 / e - 1.0), vec3(1.0));
+    return r;
+}
+
+// Directional albedo of the (compensated) specular lobe for f0: the energy it reflects toward
+// the viewer under uniform light; 1 minus the dielectric's value is what its diffuse lobe gets.
+vec3 hm_specular_albedo(vec3 f0, vec2 dfg, vec3 compensation) {
+    precise vec3 r = fma(f0, vec3(dfg.x), vec3(dfg.y)) * compensation;
+    return r;
+}
+
 // Specular lobe D * V * F for one light; the caller multiplies by NdotL and radiance.
 vec3 hm_specular_brdf(float NdotV, float NdotL, float NdotH, float VdotH, float a, vec3 f0) {
     return D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F_Schlick(f0, VdotH);

@@ -114,14 +114,22 @@ float hm_specular_occlusion_lagarde(float NdotV, float ao, float roughness) {
 // GTSO-style specular occlusion (Jimenez 2016): overlap of the visibility cone (around the
 // bent normal, aperture from AO) with the specular cone (around R, aperture from roughness),
 // as the fraction of the smaller cone covered, from the angles between them.
+float hm_cone_overlap(float vis, float spec, float d) {
+    precise float small = max(min(vis, spec), 1e-4);
+    precise float t = (vis + spec - d) / (2.0 * small);
+    return smoothstep(0.0, 1.0, clamp(t, 0.0, 1.0));
+}
+
+// The occlusion is relative to the unoccluded hemisphere (AO 1, a 90-degree cone): the
+// horizon's own cut-off is already in the BRDF's split-sum terms, so counting it again turned
+// grazing reflections on mirror-smooth surfaces black (issue 14, defect 6). AO 1 gives 1.
 float hm_specular_occlusion_gtso(vec3 bent, vec3 R, float ao, float roughness) {
     precise float vis = hm_acos(sqrt(clamp(1.0 - ao, 0.0, 1.0)));   // visibility cone half-angle
     float a = hm_alpha(roughness);
     precise float spec = hm_acos(exp2(-3.32193 * a * a));             // specular cone half-angle
-    precise float d = hm_acos(hm_dot(bent, R));
-    precise float small = max(min(vis, spec), 1e-4);
-    precise float t = (vis + spec - d) / (2.0 * small);
-    return smoothstep(0.0, 1.0, clamp(t, 0.0, 1.0));
+    precise float d = hm_acos(clamp(hm_dot(bent, R), -1.0, 1.0));
+    float open = hm_cone_overlap(HM_PI * 0.5, spec, d);
+    return open > 1e-4 ? clamp(hm_cone_overlap(vis, spec, d) / open, 0.0, 1.0) : 1.0;
 }
 
 #endif

@@ -14,14 +14,13 @@ layout(location = 4) in vec4 v_tangent;
 layout(location = 0) out vec4 out_normal;
 layout(location = 1) out float out_roughness;
 
-void hm_write_prepass(GPUMaterialData m) {
+void hm_write_prepass(GPUMaterialData m, HmUvInputs uvs) {
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
-        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, v_uv, v_uv1)));
+        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, uvs)));
     out_normal = vec4(fma(N, vec3(0.5), vec3(0.5)), 1.0);
-    vec2 mr_uv = hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, v_uv, v_uv1);
-    out_roughness = clamp(texture(metallic_roughness_tex, mr_uv).g * m.roughness_factor, 0.0, 1.0);
+    out_roughness = clamp(hm_sample(metallic_roughness_tex, hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, uvs)).g * m.roughness_factor, 0.0, 1.0);
 }
 
 #endif

@@ -14,6 +14,18 @@ uint hm_select_cascade(float view_depth, vec4 splits, uint count) {
     return c;
 }
 
+// Normal offset (world units) that keeps a lit plane out of its own shadow. Moving the
+// receiver by d along its normal puts it d / cos(theta) nearer the light, while the PCF
+// footprint (taps at +-radius texels, each a bilinear 2x2 compare: +-(radius + 1) texels)
+// reaches points of the same plane up to tan(theta) (radius + 1) texels nearer. So the offset
+// needs sin(theta) (radius + 1) texels, plus a constant margin (`texels`) for depth
+// quantisation and position error. theta is the angle between the normal and the light.
+float hm_shadow_normal_offset(float NdotL, float texel_world, float texels, int radius) {
+    precise float sin_theta = sqrt(max(1.0 - NdotL * NdotL, 0.0));
+    precise float t = fma(float(radius + 1), sin_theta, texels);
+    return t * texel_world;
+}
+
 // Receiver position in a cascade's shadow-map space (uv in [0,1], z = reverse-Z depth).
 vec3 hm_shadow_coord(mat4 light_vp, vec3 world, vec3 N, float offset_world) {
     vec4 p = hm_mul(light_vp, vec4(fma(N, vec3(offset_world), world), 1.0));

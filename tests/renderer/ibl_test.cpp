@@ -221,7 +221,7 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     }
 }
 
-TEST_CASE("a scene without an environment bakes and binds nothing for IBL", "[ibl]") {
+TEST_CASE("a scene without an environment bakes and binds nothing for IBL; the BRDF LUT only for lit frames", "[ibl]") {
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     const auto s = scene::make_demo_scene();
@@ -229,9 +229,17 @@ TEST_CASE("a scene without an environment bakes and binds nothing for IBL", "[ib
     auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto frame = r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), fast_settings(), *out);
     CHECK(r.environment() == nullptr);
-    CHECK(r.brdf_lut() == nullptr);
     for (const auto& p : frame.passes)
         if (p.name == "skybox") CHECK_FALSE(p.ran);
+    // The split-sum LUT is the multiple-scattering compensation of direct light too (issue 14,
+    // defect 5), so a lit frame has it; a view that shows no light does not.
+    CHECK(r.brdf_lut() != nullptr);
+    renderer::Renderer unlit(*d);
+    unlit.set_scene(s);
+    auto settings = fast_settings();
+    settings.debug_mode = renderer::DebugMode::BaseColor;
+    unlit.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), settings, *out);
+    CHECK(unlit.brdf_lut() == nullptr);
 }
 
 TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {

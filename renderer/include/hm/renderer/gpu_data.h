@@ -27,6 +27,7 @@ enum FeatureFlags : uint32_t {
     kFeatureIbl = 1u << 1,
     kFeatureAo = 1u << 2,
     kFeatureContactShadows = 1u << 3,
+    kFeatureMultiscatter = 1u << 4,  // GGX energy compensation (RenderSettings::multiscatter)
 };
 
 enum MaterialFlags : uint32_t {

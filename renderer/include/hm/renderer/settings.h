@@ -17,9 +17,14 @@ struct ShadowSettings {
     int pcf_radius = 1;           // (2r+1)^2 taps
     float split_lambda = 0.75f;   // practical split scheme: 0 uniform .. 1 logarithmic
     float max_distance = 0.0f;    // shadowed view distance; 0 = the scene's extent
-    float normal_offset = 1.5f;   // receiver offset along its normal, in texels of the cascade
-    float depth_bias_constant = 0.0f;  // rasterizer bias while rendering casters (reverse-Z: +)
-    float depth_bias_slope = 1.5f;
+    // Receiver offset along its normal, in texels of the cascade, on top of what the PCF
+    // footprint needs (shaders/common/shadow.glsl: hm_shadow_normal_offset).
+    float normal_offset = 1.0f;
+    // Rasterizer bias that pushes casters away from the light, as magnitudes: the shadow pass
+    // applies them with the sign reverse-Z needs (to smaller depth). Constant in units of the
+    // depth format's resolution, slope in units of the caster's depth slope per shadow texel.
+    float depth_bias_constant = 0.0f;
+    float depth_bias_slope = 1.0f;
 };
 
 enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1 };
@@ -61,7 +66,11 @@ struct RenderSettings {
     AoSettings ao;
     ContactShadowSettings contact;
     IblSettings ibl;
-    glm::vec3 ambient{0.03f};                    // until IBL: constant ambient radiance
+    // GGX multiple-scattering energy compensation (direct and image-based specular share it).
+    bool multiscatter = true;
+    // Constant ambient radiance where the scene has no environment: none unless asked for, so
+    // an image compares honestly with other renderers (hm_render --ambient).
+    glm::vec3 ambient{0.0f};
     glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn
     float env_rotation = 0.0f;
     float env_intensity = 1.0f;
