@@ -22,6 +22,42 @@ uint32_t parse_uint(const std::string& s, const char* what) {
 }
 
 
+// "R,G,B" or one value for all three; finite and non-negative.
+glm::vec3 parse_rgb(const std::string& s, const char* what) {
+    glm::vec3 c(0.0f);
+    int n = 0;
+    size_t pos = 0;
+    while (n < 3) {
+        const size_t comma = s.find(',', pos);
+        const std::string part = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+        char* end = nullptr;
+        const float v = std::strtof(part.c_str(), &end);
+        if (part.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0f || std::isspace(static_cast<unsigned char>(part[0])))
+            throw UsageError(std::string(what) + ": expected R,G,B (non-negative numbers) or one number, got '" + s + "'");
+        c[n++] = v;
+        if (comma == std::string::npos) break;
+        pos = comma + 1;
+    }
+    if (n == 1) c = glm::vec3(c.x);
+    else if (n != 3 || s.find(',', pos) != std::string::npos) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
+    return c;
+}
+
+std::string debug_mode_list() {
+    std::string out;
+    size_t col = 24;
+    for (uint32_t i = 0; i <= uint32_t(renderer::DebugMode::ContactShadows); ++i) {
+        const std::string m = renderer::to_string(renderer::DebugMode(i));
+        if (col + m.size() + 1 > 96) {
+            out += "\n                        ";
+            col = 24;
+        }
+        out += m + " ";
+        col += m.size() + 1;
+    }
+    return out;
+}
+
 }  // namespace
 
 std::string help_text(const char* program) {
@@ -38,13 +74,21 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
   --camera INDEX|NAME   a glTF camera; default: automatic framing of the scene's bounds
   --env FILE            environment map (.hdr or .exr, equirectangular): enables the skybox
   --exposure X          exposure multiplier (default 1)
-  --debug-mode MODE     none normals base-color metallic roughness ao shadow-cascades
-                        diffuse-only specular-only emissive uv
+  --debug-mode MODE     )" + debug_mode_list() + R"(
   --quality PRESET      low medium high (default) reference
-  --tonemap aces|hill   ACES filmic: Narkowicz's fit (default) or Hill's fit
+  --tonemap aces|hill|none
+                        ACES filmic: Narkowicz's fit (default) or Hill's fit; none writes
+                        linear radiance times exposure, clamped to [0, 1], sRGB-encoded
+  --background R,G,B    linear HDR colour where no geometry or sky is drawn
+                        (default 0.05,0.06,0.08)
+  --ambient R,G,B       constant ambient radiance for scenes without --env (default none)
+  --anisotropy N        anisotropic filtering of mipmapped material textures, 1..16
+                        (default 8, 1 = off; clamped to what the device supports)
   --bc5-normals         compress normal maps to BC5 where the device supports it
+  --no-shadows          turn off shadow maps (and contact shadows)
   --no-ao               turn off GTAO
   --no-contact-shadows  turn off screen-space contact shadows
+  --no-multiscatter     turn off the GGX multiple-scattering energy compensation
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
   --frames N            render N frames (the last is written; timings are of the last)
@@ -103,7 +147,18 @@ Options parse_options(int argc, char** argv, const char* program) {
             const auto v = value();
             if (v == "aces") o.tonemap = renderer::Tonemap::AcesNarkowicz;
             else if (v == "hill") o.tonemap = renderer::Tonemap::AcesHill;
-            else throw UsageError("--tonemap: expected aces or hill, got '" + v + "'");
+            else if (v == "none") o.tonemap = renderer::Tonemap::None;
+            else throw UsageError("--tonemap: expected aces, hill or none, got '" + v + "'");
+        } else if (a == "--background") {
+            o.background = parse_rgb(value(), "--background");
+            o.background_given = true;
+        } else if (a == "--ambient") {
+            o.ambient = parse_rgb(value(), "--ambient");
+            o.ambient_given = true;
+        } else if (a == "--anisotropy") {
+            const uint32_t n = parse_uint(value(), "--anisotropy");
+            if (n > 16) throw UsageError("--anisotropy: expected 1..16, got " + std::to_string(n));
+            o.anisotropy = float(n);
         } else if (a == "--output" || a == "-o") o.output = value();
         else if (a == "--exr") o.exr_output = value();
         else if (a == "--frames") o.frames = parse_uint(value(), "--frames");
@@ -113,6 +168,8 @@ Options parse_options(int argc, char** argv, const char* program) {
         else if (a == "--bc5-normals") o.bc5_normals = true;
         else if (a == "--no-ao") o.no_ao = true;
         else if (a == "--no-contact-shadows") o.no_contact = true;
+        else if (a == "--no-shadows") o.no_shadows = true;
+        else if (a == "--no-multiscatter") o.no_multiscatter = true;
         else throw UsageError(std::string("unknown option '") + a + "'");
     }
     (void)program;
@@ -179,8 +236,20 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.debug_mode = o.debug_mode;
     r.tonemap = o.tonemap;
     r.ao.enabled = !o.no_ao;
-    r.contact.enabled = !o.no_contact;
+    r.contact.enabled = !o.no_contact && !o.no_shadows;
+    r.shadow.enabled = !o.no_shadows;
+    r.multiscatter = !o.no_multiscatter;
+    if (o.background_given) r.background = glm::vec4(o.background, 1.0f);
+    if (o.ambient_given) r.ambient = o.ambient;
     return r;
+}
+
+renderer::SceneOptions scene_options(const Options& o, const renderer::RenderSettings& settings) {
+    return {.bc5_normal_maps = o.bc5_normals, .ibl = settings.ibl, .max_anisotropy = o.anisotropy};
+}
+
+void print_scene_warnings(const scene::Scene& s, const char* program) {
+    for (const auto& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", program, w.c_str());
 }
 
 void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path) {

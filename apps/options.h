@@ -37,6 +37,12 @@ struct Options {
     bool bc5_normals = false;
     bool no_ao = false;
     bool no_contact = false;
+    bool no_shadows = false;
+    bool no_multiscatter = false;
+    bool background_given = false, ambient_given = false;
+    glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
+    glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)
+    float anisotropy = 8.0f;     // material samplers' anisotropic filtering (1 = off)
 };
 
 Options parse_options(int argc, char** argv, const char* program);
@@ -45,6 +51,10 @@ scene::Scene load_scene(const Options& opt);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
 renderer::RenderSettings render_settings(const Options& opt);
+renderer::SceneOptions scene_options(const Options& opt, const renderer::RenderSettings& settings);
 void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path);
+// Prints the scene's loader warnings (ignored extensions, skins, morph targets, lights that do
+// not render) to stderr, each prefixed with `program`.
+void print_scene_warnings(const scene::Scene& s, const char* program);
 
 }  // namespace hm::apps

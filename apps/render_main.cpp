@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
         scene::Scene scene = apps::load_scene(opt);
+        apps::print_scene_warnings(scene, "hm_render");
         const auto t_load = clock::now();
 
         auto device = rhi::create_device(apps::device_desc(opt));
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
         r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
         const renderer::RenderSettings settings = apps::render_settings(opt);
         // The environment is baked with the quality preset's prefilter settings.
-        r.set_scene(scene, {.bc5_normal_maps = opt.bc5_normals, .ibl = settings.ibl});
+        r.set_scene(scene, apps::scene_options(opt, settings));
         if (const auto* env = r.environment())
             std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();

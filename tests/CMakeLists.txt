@@ -3,9 +3,29 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-set(HM_TEST_BACKENDS vulkan gl-osmesa gl-egl CACHE STRING "Backends every test runs on")
-set(HM_TEST_ENV "VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json" CACHE STRING
+# vulkan-swiftshader: Google's SwiftShader Vulkan driver (Debian's chromium-common, installed by
+# scripts/setup.sh), an implementation that shares no code with Mesa; its tests compare with
+# lavapipe under the Filament image rule (tests/support/harness.h, docs/testing.md).
+set(HM_SWIFTSHADER_ICD /usr/lib/chromium/vk_swiftshader_icd.json CACHE FILEPATH "SwiftShader's Vulkan ICD file")
+set(HM_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE FILEPATH "lavapipe's Vulkan ICD file")
+if(EXISTS ${HM_SWIFTSHADER_ICD})
+  set(hm_default_backends vulkan gl-osmesa gl-egl vulkan-swiftshader)
+else()
+  set(hm_default_backends vulkan gl-osmesa gl-egl)
+  message(WARNING "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader tests are not registered "
+                  "(apt install chromium-common, as scripts/setup.sh does)")
+endif()
+set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
+set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
     "Environment for every test (lavapipe ICD only: halves instance creation time)")
+# Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
+function(hm_backend_env backend out)
+  if(backend STREQUAL "vulkan-swiftshader")
+    set(${out} "VK_ICD_FILENAMES=${HM_SWIFTSHADER_ICD}:${HM_LAVAPIPE_ICD}" PARENT_SCOPE)
+  else()
+    set(${out} "${HM_TEST_ENV}" PARENT_SCOPE)
+  endif()
+endfunction()
 
 file(GLOB test_shader_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.vert
      ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.frag ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.comp)
@@ -37,12 +57,13 @@ function(hm_add_backend_tests target)
     endforeach()
   endforeach()
   foreach(backend ${HM_TEST_BACKENDS})
+    hm_backend_env(${backend} backend_env)
     foreach(name ${cases})
       # Catch treats ',' '[' and leading '~' specially in a test spec; escape commas.
       string(REPLACE "," "\\," spec "${name}")
       add_test(NAME "${name} [${backend}]" COMMAND ${target} "${spec}")
       set_tests_properties("${name} [${backend}]" PROPERTIES
-        ENVIRONMENT "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${HM_TEST_ENV}"
+        ENVIRONMENT "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${backend_env}"
         TIMEOUT 300 LABELS "${backend}")
     endforeach()
   endforeach()
@@ -53,7 +74,7 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp)
 
-hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp)
+hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
 
 # Layout checks need no device: registered once.

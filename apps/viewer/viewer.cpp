@@ -35,7 +35,7 @@ bool is_shader_file(const std::filesystem::path& p) {
 Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
     apps::Options& o = opt_.common;
     scene_ = apps::load_scene(o);
-    for (const auto& w : scene_.warnings) std::fprintf(stderr, "scene: %s\n", w.c_str());
+    apps::print_scene_warnings(scene_, "hm_viewer");
     window_ = std::make_unique<Window>(o.backend, o.width, o.height, "Himalaya - " + scene_.name + " (" + rhi::to_string(o.backend) + ")");
     window_->set_vsync(opt_.vsync);
     glfwSetWindowUserPointer(window_->handle(), this);
@@ -49,7 +49,7 @@ Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
 
     renderer_ = std::make_unique<renderer::Renderer>(*device_);
     settings_ = apps::render_settings(o);
-    renderer_->set_scene(scene_, {.bc5_normal_maps = o.bc5_normals, .ibl = settings_.ibl});
+    renderer_->set_scene(scene_, apps::scene_options(o, settings_));
     ui_pass_ = std::make_unique<renderer::ImguiPass>(*device_);
     renderer::parse_quality(o.quality, quality_);
     show_panel_ = !opt_.hide_panel;
@@ -161,7 +161,7 @@ void Viewer::set_quality(renderer::Quality q) {
     renderer::apply_quality(settings_, q);
     // The prefilter settings are baked into the environment: re-bake (or load from the cache).
     if (!renderer::same_environment_bake(settings_.ibl, before))
-        renderer_->set_scene(scene_, {.bc5_normal_maps = opt_.common.bc5_normals, .ibl = settings_.ibl});
+        renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
 }
 
 void Viewer::select_camera(int index) {
@@ -438,8 +438,8 @@ void Viewer::build_panel() {
         }
         ImGui::SliderFloat("exposure", &settings_.exposure, 0.01f, 16.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
         int tm = int(settings_.tonemap);
-        const char* tonemaps[] = {"ACES (Narkowicz)", "ACES (Hill)"};
-        if (ImGui::Combo("tonemap", &tm, tonemaps, 2)) settings_.tonemap = renderer::Tonemap(tm);
+        const char* tonemaps[] = {"ACES (Narkowicz)", "ACES (Hill)", "none (linear, clamped)"};
+        if (ImGui::Combo("tonemap", &tm, tonemaps, 3)) settings_.tonemap = renderer::Tonemap(tm);
         if (ImGui::BeginCombo("quality", renderer::to_string(quality_))) {
             for (auto q : {renderer::Quality::Low, renderer::Quality::Medium, renderer::Quality::High, renderer::Quality::Reference})
                 if (ImGui::Selectable(renderer::to_string(q), q == quality_)) set_quality(q);

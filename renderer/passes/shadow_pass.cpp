@@ -5,6 +5,7 @@ namespace hm::renderer {
 PassNeed ShadowPass::need(const FrameInputs& in) {
     if (debug_mode_skips_lighting(in.settings.debug_mode))
         return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no lighting");
+    if (!in.settings.shadow.enabled) return PassNeed::no("shadows are off (ShadowSettings::enabled, hm_render --no-shadows)");
     if (in.shadow_light < 0) return PassNeed::no("no shadow-casting directional light");
     if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
         return PassNeed::no("no opaque or masked geometry to cast shadows");

@@ -23,7 +23,7 @@ rhi::Wrap to_rhi(scene::Wrap w) {
     return rhi::Wrap::Repeat;
 }
 
-rhi::SamplerDesc to_rhi(const scene::SamplerInfo& s, const std::string& name) {
+rhi::SamplerDesc to_rhi(const scene::SamplerInfo& s, const std::string& name, float max_anisotropy = 1.0f) {
     rhi::SamplerDesc d;
     d.mag_filter = to_rhi(s.mag_filter);
     d.min_filter = to_rhi(s.min_filter);
@@ -31,6 +31,12 @@ rhi::SamplerDesc to_rhi(const scene::SamplerInfo& s, const std::string& name) {
     if (s.mip_filter == scene::MipFilter::None) d.max_lod = 0.0f;
     d.wrap_u = to_rhi(s.wrap_s);
     d.wrap_v = to_rhi(s.wrap_t);
+    // Anisotropic filtering only for fully linear (trilinear) samplers: the filtering scheme
+    // with anisotropy on is implementation-defined (Vulkan 1.3 "Texel Anisotropic Filtering"),
+    // and lavapipe and SwiftShader both filter magnified texels too, ignoring a NEAREST
+    // magnification filter. The backend clamps to the device's limit.
+    if (d.min_filter == rhi::Filter::Linear && d.mag_filter == rhi::Filter::Linear && s.mip_filter == scene::MipFilter::Linear)
+        d.max_anisotropy = std::max(1.0f, max_anisotropy);
     d.name = name;
     return d;
 }
@@ -189,8 +195,8 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
 
     // Textures and samplers, then one bind group per material.
     for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i, bc5_images.count(int(i)) > 0));
-    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i))));
-    default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler"));
+    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i), options.max_anisotropy)));
+    default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler", options.max_anisotropy));
     white_ = solid_texture(device, 255, 255, 255, "default white");
     flat_normal_ = solid_texture(device, 128, 128, 255, "default flat normal");
     auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {

@@ -120,16 +120,20 @@ float hm_cone_overlap(float vis, float spec, float d) {
     return smoothstep(0.0, 1.0, clamp(t, 0.0, 1.0));
 }
 
-// The occlusion is relative to the unoccluded hemisphere (AO 1, a 90-degree cone): the
-// horizon's own cut-off is already in the BRDF's split-sum terms, so counting it again turned
-// grazing reflections on mirror-smooth surfaces black (issue 14, defect 6). AO 1 gives 1.
+// Two corrections (issue 14, defect 6: grazing reflections on mirror-smooth surfaces were
+// black): the overlap is relative to the unoccluded hemisphere (AO 1, a 90-degree cone),
+// because the horizon's own cut-off is already in the BRDF's split-sum terms, so AO 1 gives 1;
+// and a lobe outside the visibility cone still sees the open fraction AO measures, as if the
+// occluders were spread evenly (the cone is a model, exact only for one occluder ring), so the
+// result lies in [ao, 1] and never reaches 0 unless AO does.
 float hm_specular_occlusion_gtso(vec3 bent, vec3 R, float ao, float roughness) {
     precise float vis = hm_acos(sqrt(clamp(1.0 - ao, 0.0, 1.0)));   // visibility cone half-angle
     float a = hm_alpha(roughness);
     precise float spec = hm_acos(exp2(-3.32193 * a * a));             // specular cone half-angle
     precise float d = hm_acos(clamp(hm_dot(bent, R), -1.0, 1.0));
     float open = hm_cone_overlap(HM_PI * 0.5, spec, d);
-    return open > 1e-4 ? clamp(hm_cone_overlap(vis, spec, d) / open, 0.0, 1.0) : 1.0;
+    float ratio = open > 1e-4 ? clamp(hm_cone_overlap(vis, spec, d) / open, 0.0, 1.0) : 1.0;
+    return hm_mixf(clamp(ao, 0.0, 1.0), 1.0, ratio);
 }
 
 #endif

@@ -39,6 +39,7 @@ vec3 aces_hill(vec3 color) {
 
 vec3 hm_tonemap(vec3 hdr, float exposure, uint op) {
     vec3 x = hm_sanitize(hdr) * exposure;
+    if (op == 2u) return clamp(x, 0.0, 1.0);  // none: linear, clamped (the sRGB target encodes)
     return op == 1u ? aces_hill(x) : aces_narkowicz(x);
 }
 

@@ -221,7 +221,7 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     }
 }
 
-TEST_CASE("a scene without an environment bakes and binds nothing for IBL; the BRDF LUT only for lit frames", "[ibl]") {
+TEST_CASE("a scene without an environment bakes and binds nothing for IBL, the BRDF LUT only for lit frames", "[ibl]") {
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     const auto s = scene::make_demo_scene();

@@ -31,7 +31,8 @@ BackendConfig parse_backend(const std::string& name) {
     if (name == "vulkan") return {"vulkan", rhi::Backend::Vulkan, rhi::GlContext::Osmesa};
     if (name == "gl-osmesa" || name == "gl") return {"gl-osmesa", rhi::Backend::GL, rhi::GlContext::Osmesa};
     if (name == "gl-egl") return {"gl-egl", rhi::Backend::GL, rhi::GlContext::Egl};
-    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa or gl-egl");
+    if (name == "vulkan-swiftshader") return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
+    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa, gl-egl or vulkan-swiftshader");
 }
 
 const BackendConfig& backend_under_test() {
@@ -46,15 +47,24 @@ const BackendConfig& parity_backend() {
     // HM_TEST_PARITY_BACKEND overrides (the GPU machine has no OSMesa: compare with gl-egl).
     static const BackendConfig cfg = [] {
         if (const char* env = std::getenv("HM_TEST_PARITY_BACKEND")) return parse_backend(env);
+        if (backend_under_test().family == "swiftshader") {
+            // Both ICDs are loaded in SwiftShader's test processes: pick lavapipe by name.
+            BackendConfig lvp = parse_backend("vulkan");
+            lvp.adapter = "llvmpipe";
+            return lvp;
+        }
         return backend_under_test().backend == rhi::Backend::Vulkan ? parse_backend("gl-osmesa") : parse_backend("vulkan");
     }();
     return cfg;
 }
 
+bool parity_is_independent() { return backend_under_test().family != parity_backend().family; }
+
 std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation) {
     rhi::DeviceDesc desc;
     desc.backend = cfg.backend;
     desc.gl_context = cfg.gl_context;
+    desc.adapter = cfg.adapter;
     // Validation is always on in the suite. HM_TEST_VALIDATION changes that, and says so on
     // stderr: "0" turns it off (diagnosis only, e.g. to tell the layer's own memory from the
     // driver's in a soak); "gl-only" keeps GL's KHR_debug and drops the Khronos Vulkan layer,
@@ -129,16 +139,17 @@ Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip,
 
 std::string Comparison::summary() const {
     std::ostringstream s;
-    s << differing_pixels << " differing pixels, largest channel difference " << max_channel_difference;
+    s << differing_pixels << " differing pixels of " << pixels << ", largest channel difference " << max_channel_difference;
     return s.str();
 }
 
-Comparison compare(const Image& a, const Image& b, float tolerance) {
+Comparison compare(const Image& a, const Image& b, float tolerance, bool relative) {
     REQUIRE(a.width == b.width);
     REQUIRE(a.height == b.height);
     REQUIRE(a.format == b.format);
     REQUIRE(a.bytes.size() == b.bytes.size());
     Comparison cmp;
+    cmp.pixels = uint64_t(a.width) * a.height;
     const uint32_t texel = rhi::texel_size(a.format);
     for (uint32_t y = 0; y < a.height; ++y)
         for (uint32_t x = 0; x < a.width; ++x) {
@@ -147,7 +158,8 @@ Comparison compare(const Image& a, const Image& b, float tolerance) {
             float worst = 0.0f;
             for (uint32_t c = 0; c < a.channels(); ++c) {
                 const float va = a.channel(x, y, c), vb = b.channel(x, y, c);
-                const float d = (std::isnan(va) != std::isnan(vb)) ? INFINITY : std::fabs(va - vb);
+                float d = (std::isnan(va) != std::isnan(vb)) ? INFINITY : std::fabs(va - vb);
+                if (relative && std::isfinite(va)) d /= std::max(1.0f, std::fabs(va));
                 if (!std::isnan(d)) worst = std::max(worst, d);
             }
             cmp.max_channel_difference = std::max(cmp.max_channel_difference, worst);
@@ -201,7 +213,39 @@ void write_failure_images(const std::string& test, const Image& reference, const
     write_png(dir + "/diff.png", diff);
 }
 
-Image render_parity(const std::string& test, const RenderFn& render, float tolerance) {
+namespace {
+bool is_float_format(rhi::Format f) {
+    switch (f) {
+        case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F:
+        case rhi::Format::RGBA32F: case rhi::Format::RG32F: case rhi::Format::R32F: case rhi::Format::D32F: return true;
+        default: return false;
+    }
+}
+}  // namespace
+
+void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance, const ImageRule& rule) {
+    const auto& cfg = backend_under_test();
+    const auto& ref_cfg = parity_backend();
+    if (parity_is_independent()) {
+        const Comparison cmp = compare(reference, result, rule.channel, is_float_format(result.format));
+        const double fraction = cmp.pixels ? double(cmp.differing_pixels) / double(cmp.pixels) : 0.0;
+        INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << " (" << rule.why << ": > " << rule.channel << " on at most "
+                  << rule.max_fraction * 100.0 << " % of the pixels): " << cmp.summary());
+        if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
+        std::printf("[parity] %s %s vs %s: %s (%.3f %% past %.4f, allowed %.3f %%: %s)\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(),
+                    cmp.summary().c_str(), fraction * 100.0, rule.channel, rule.max_fraction * 100.0, rule.why);
+        CHECK(fraction <= rule.max_fraction);
+        return;
+    }
+    const Comparison cmp = compare(reference, result, tolerance);
+    INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << ": " << cmp.summary());
+    if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
+    // Printed for the parity figures in the closing notes (visible with ctest -V).
+    std::printf("[parity] %s %s vs %s: %s\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(), cmp.summary().c_str());
+    CHECK(cmp.differing_pixels == 0);
+}
+
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule) {
     const auto& cfg = backend_under_test();
     const auto& ref_cfg = parity_backend();
     Image result, reference;
@@ -217,12 +261,7 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
         device->wait_idle();
         require_no_messages(*device, ref_cfg.name);
     }
-    const Comparison cmp = compare(reference, result, tolerance);
-    INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << ": " << cmp.summary());
-    if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
-    // Printed for the parity figures in the closing notes (visible with ctest -V).
-    std::printf("[parity] %s %s vs %s: %s\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(), cmp.summary().c_str());
-    CHECK(cmp.differing_pixels == 0);
+    require_parity(test, reference, result, tolerance, rule);
     return result;
 }
 

@@ -1,7 +1,10 @@
 // The backend-parity harness. Every test runs once per backend (ctest lists each case with a
-// [vulkan], [gl-osmesa] and [gl-egl] suffix; HM_TEST_BACKEND selects it). Image tests render
-// on the backend under test and on a second backend in the same process and compare pixel by
-// pixel; on a mismatch they write reference, result and a diff heat map as PNGs.
+// [vulkan], [gl-osmesa], [gl-egl] and [vulkan-swiftshader] suffix; HM_TEST_BACKEND selects
+// it). Image tests render on the backend under test and on a second backend in the same
+// process and compare pixel by pixel; on a mismatch they write reference, result and a diff
+// heat map as PNGs. lavapipe and llvmpipe (both Mesa) must agree bit for bit; SwiftShader, an
+// independent implementation, is compared with lavapipe under an ImageRule (default:
+// Filament's, no channel off by more than 5/255 on more than 0.1 % of the pixels).
 #pragma once
 
 #include <cstdint>
@@ -18,16 +21,32 @@ namespace hm::test {
 
 // One backend configuration a test can run on.
 struct BackendConfig {
-    std::string name;  // "vulkan", "gl-osmesa", "gl-egl"
+    std::string name;  // "vulkan", "gl-osmesa", "gl-egl", "vulkan-swiftshader"
     rhi::Backend backend = rhi::Backend::Vulkan;
     rhi::GlContext gl_context = rhi::GlContext::Osmesa;
+    std::string adapter;  // device-name filter (rhi::DeviceDesc::adapter)
+    // Which implementation family: configs of one family must agree bit for bit.
+    std::string family = "mesa";
+};
+
+// How closely an independent implementation must match the parity device: a pixel counts as
+// off when a channel differs by more than `channel` (unorm: absolute; float formats: relative
+// to max(1, |reference|)); at most `max_fraction` of the pixels may be off. A test that needs
+// more than the default names why (docs/testing.md lists them).
+struct ImageRule {
+    float channel = 5.0f / 255.0f;
+    double max_fraction = 0.001;
+    const char* why = "Filament's image-regression rule";
 };
 
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
 // The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs,
-// or HM_TEST_PARITY_BACKEND.
+// lavapipe for SwiftShader, or HM_TEST_PARITY_BACKEND.
 const BackendConfig& parity_backend();
+// True when the backend under test and the parity backend are different implementations
+// (compared under an ImageRule, not bit for bit).
+bool parity_is_independent();
 BackendConfig parse_backend(const std::string& name);
 
 // A device with validation on (Vulkan: the Khronos layer; GL: KHR_debug). Fails the test
@@ -51,22 +70,28 @@ Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip 
 
 struct Comparison {
     uint64_t differing_pixels = 0;
+    uint64_t pixels = 0;
     float max_channel_difference = 0.0f;
     std::string summary() const;
 };
 
-// Bit-exact unless tolerance > 0 (largest allowed per-channel difference, as float value).
-Comparison compare(const Image& a, const Image& b, float tolerance = 0.0f);
+// Bit-exact unless tolerance > 0 (largest allowed per-channel difference, as float value;
+// `relative`: divided by max(1, |a|)).
+Comparison compare(const Image& a, const Image& b, float tolerance = 0.0f, bool relative = false);
 
 // Writes <out>/<test>/{reference,result,diff}.png (tonemapped for float formats).
 void write_failure_images(const std::string& test, const Image& reference, const Image& result);
 void write_png(const std::string& path, const Image& image);
 
 // Renders `render` on the backend under test and on the parity backend, asserts that both are
-// free of validation messages and that they agree within `tolerance` (0 = bit-identical), and
-// returns the image of the backend under test.
+// free of validation messages and that they agree: within `tolerance` (0 = bit-identical)
+// inside one implementation family, under `rule` across families. Returns the image of the
+// backend under test.
 using RenderFn = std::function<Image(rhi::Device&)>;
-Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f);
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f, const ImageRule& rule = {});
+// Asserts that two images of the same work agree as render_parity would (tolerance within a
+// family, rule across), writing failure images.
+void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance = 0.0f, const ImageRule& rule = {});
 
 // Loads embedded test SPIR-V (tests/shaders, compiled at build time by glslang).
 std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file);

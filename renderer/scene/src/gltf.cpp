@@ -433,6 +433,14 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     gltf_detail::convert_materials(ctx);
     gltf_detail::convert_meshes(ctx);
     convert_nodes(ctx);
+    // Content that loads but does not render yet is reported, never dropped silently.
+    size_t points = 0, spots = 0;
+    for (const auto& l : scene.punctual_lights) (l.type == PunctualLightType::Point ? points : spots)++;
+    if (points + spots > 0)
+        ctx.warn("KHR_lights_punctual: " + std::to_string(points) + " point and " + std::to_string(spots) +
+                 " spot light(s) are not rendered (only directional lights are); the image lacks their light");
+    if (!model.animations.empty())
+        ctx.warn(std::to_string(model.animations.size()) + " animation(s) ignored: the scene renders in its rest pose");
     if (scene.name.empty()) scene.name = path.stem().string();
     compute_bounds(scene);
     return scene;

@@ -37,6 +37,8 @@ struct SceneOptions {
     bool bc5_normal_maps = false;
     // Bake settings of the scene's environment (prefilter size and samples).
     IblSettings ibl;
+    // Anisotropic filtering of trilinear material samplers (1 = off; clamped to the device).
+    float max_anisotropy = 8.0f;
 };
 
 class GpuScene {

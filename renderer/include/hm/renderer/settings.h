@@ -12,6 +12,7 @@
 namespace hm::renderer {
 
 struct ShadowSettings {
+    bool enabled = true;          // false: no shadow pass (hm_render --no-shadows)
     uint32_t resolution = 2048;   // per cascade, square
     uint32_t cascades = 4;        // 1..kMaxCascades
     int pcf_radius = 1;           // (2r+1)^2 taps
@@ -27,7 +28,9 @@ struct ShadowSettings {
     float depth_bias_slope = 1.0f;
 };
 
-enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1 };
+// None: linear radiance times exposure, clamped to [0, 1] (the sRGB target encodes), for
+// comparing with other renderers and references.
+enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1, None = 2 };
 
 enum class SpecularOcclusion : uint32_t { Lagarde = 0, Gtso = 1 };
 
@@ -71,7 +74,7 @@ struct RenderSettings {
     // Constant ambient radiance where the scene has no environment: none unless asked for, so
     // an image compares honestly with other renderers (hm_render --ambient).
     glm::vec3 ambient{0.0f};
-    glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn
+    glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn (hm_render: --background, default black)
     float env_rotation = 0.0f;
     float env_intensity = 1.0f;
     // Keep the prepass normal/roughness targets even with no pass that reads them (tests and

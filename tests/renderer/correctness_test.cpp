@@ -1,0 +1,514 @@
+// Correct images (issue 14): each defect a user saw, checked against a truth that does not come
+// from the renderer. The expected values are analytic (a sphere in a white furnace returns its
+// background, a blended quad keeps its colour over any sky, a magnified texture shows its
+// texels) or the glTF 2.0 specification's BRDF (Appendix B) evaluated here in double precision
+// per pixel, from a ray through the pixel centre intersected with the analytic shape.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/builtin_scenes.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using test::Image;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Frame {
+    Image ldr, hdr;
+    renderer::CameraView camera;
+    renderer::FrameResult result;
+};
+
+Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h,
+             renderer::SceneOptions options = {}) {
+    renderer::Renderer r(d);
+    options.ibl.prefilter_size = 32;
+    options.ibl.prefilter_samples = 64;
+    r.set_scene(s, options);
+    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    Frame f;
+    f.camera = renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max);
+    f.result = r.render(f.camera, settings, *out);
+    f.ldr = test::read_image(d, *out);
+    f.hdr = test::read_image(d, *r.hdr());
+    return f;
+}
+
+// Only the term under test: no AO, no contact shadows, no ambient, small LUT.
+renderer::RenderSettings clean_settings() {
+    renderer::RenderSettings s;
+    s.shadow.resolution = 1024;
+    s.shadow.cascades = 2;
+    s.ao.enabled = false;
+    s.contact.enabled = false;
+    s.ambient = glm::vec3(0.0f);
+    s.ibl.lut_size = 64;
+    s.ibl.lut_samples = 512;
+    return s;
+}
+
+scene::Camera camera_at(glm::vec3 eye, glm::vec3 target, float yfov = 0.6f) {
+    scene::Camera c;
+    c.name = "test";
+    c.yfov = yfov;
+    c.znear = 0.05f;
+    const glm::vec3 up = std::abs(glm::normalize(target - eye).y) > 0.99f ? glm::vec3(0, 0, -1) : glm::vec3(0, 1, 0);
+    c.world = glm::inverse(glm::lookAt(eye, target, up));
+    return c;
+}
+
+// Writes an image of a failed check to HM_TEST_OUTPUT/<tag>.png for diagnosis.
+void dump(const std::string& tag, const Image& img) {
+    const char* dir = std::getenv("HM_TEST_OUTPUT");
+    test::write_png(std::string(dir ? dir : "test-output") + "/correctness/" + tag + "-" + test::backend_under_test().name + ".png", img);
+}
+
+// ---- Truth: rays through pixel centres and the glTF BRDF in double precision ----
+
+struct Ray {
+    glm::dvec3 o, d;
+};
+
+// Vulkan framebuffer convention (row 0 at NDC y = -1); the GL backend renders the same rows.
+Ray pixel_ray(const renderer::CameraView& cam, uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
+    const glm::dmat4 inv = glm::inverse(glm::dmat4(cam.projection) * glm::dmat4(cam.view));
+    const double nx = 2.0 * (x + 0.5) / w - 1.0, ny = 2.0 * (y + 0.5) / h - 1.0;
+    const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
+    const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
+    return {pa, glm::normalize(pb - pa)};
+}
+
+// Distance along the ray to a sphere, or -1.
+double hit_sphere(const Ray& r, glm::dvec3 c, double radius) {
+    const glm::dvec3 oc = r.o - c;
+    const double b = glm::dot(oc, r.d), q = glm::dot(oc, oc) - radius * radius;
+    const double disc = b * b - q;
+    if (disc < 0.0) return -1.0;
+    const double t = -b - std::sqrt(disc);
+    return t > 0.0 ? t : -1.0;
+}
+
+double schlick(double f0, double VdotH) { return f0 + (1.0 - f0) * std::pow(1.0 - VdotH, 5.0); }
+
+// glTF 2.0 Appendix B: material = mix(dielectric_brdf, metal_brdf, metallic), with
+// dielectric_brdf = mix(diffuse, specular, F(0.04)) and metal_brdf = specular * F(baseColor);
+// GGX with alpha = roughness^2, height-correlated Smith. Returns outgoing radiance for a
+// directional light of illuminance `lux` (times NdotL).
+glm::dvec3 gltf_radiance(glm::dvec3 base, double metallic, double roughness, glm::dvec3 N, glm::dvec3 V, glm::dvec3 L, double lux) {
+    const double NdotL = glm::dot(N, L), NdotV = glm::dot(N, V);
+    if (NdotL <= 0.0 || NdotV <= 0.0) return glm::dvec3(0.0);
+    const glm::dvec3 H = glm::normalize(L + V);
+    const double NdotH = glm::dot(N, H), VdotH = glm::dot(V, H);
+    const double a = roughness * roughness, a2 = a * a;
+    const double dd = NdotH * NdotH * (a2 - 1.0) + 1.0;
+    const double D = a2 / (kPi * dd * dd);
+    const double Vis = 0.5 / (NdotL * std::sqrt(NdotV * NdotV * (1.0 - a2) + a2) + NdotV * std::sqrt(NdotL * NdotL * (1.0 - a2) + a2));
+    glm::dvec3 out;
+    for (int c = 0; c < 3; ++c) {
+        const double fd = schlick(0.04, VdotH);
+        const double dielectric = (1.0 - fd) * base[c] / kPi + fd * D * Vis;
+        const double metal = schlick(base[c], VdotH) * D * Vis;
+        out[c] = ((1.0 - metallic) * dielectric + metallic * metal) * lux * NdotL;
+    }
+    return out;
+}
+
+// Mean absolute difference between horizontal neighbours (8-bit levels) in a box of an LDR image.
+double neighbour_mad(const Image& ldr, uint32_t x0, uint32_t x1, uint32_t y0, uint32_t y1) {
+    double sum = 0.0;
+    uint64_t n = 0;
+    for (uint32_t y = y0; y < y1; ++y)
+        for (uint32_t x = x0; x + 1 < x1; ++x)
+            for (uint32_t c = 0; c < 3; ++c, ++n) sum += std::fabs(ldr.channel(x + 1, y, c) - ldr.channel(x, y, c)) * 255.0;
+    return n ? sum / double(n) : 0.0;
+}
+
+scene::Material material(glm::vec3 base, float metallic, float roughness) {
+    scene::Material m;
+    m.base_color_factor = glm::vec4(base, 1.0f);
+    m.metallic = metallic;
+    m.roughness = roughness;
+    return m;
+}
+
+void add_instance(scene::Scene& s, scene::Primitive p, const scene::Material& m, const glm::mat4& world) {
+    s.materials.push_back(m);
+    p.material = int(s.materials.size() - 1);
+    s.meshes.push_back({m.name, {std::move(p)}});
+    s.instances.push_back({int(s.meshes.size() - 1), world});
+}
+
+scene::Environment uniform_environment(glm::vec3 radiance) {
+    scene::Environment e = scene::make_synthetic_sky(1.0f);
+    for (size_t i = 0; i < e.equirect.rgba32f.size(); i += 4)
+        for (int c = 0; c < 3; ++c) e.equirect.rgba32f[i + c] = radiance[c];
+    return e;
+}
+
+// ---- Defect 1: shadow acne ----
+
+// A lit plane with nothing above it, at `offset` from the origin: its diffuse term must be
+// E cos(theta) (1 - F) albedo / pi at every pixel, with the shadow pass running.
+void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::vec3 offset, renderer::Quality quality) {
+    scene::Scene s;
+    s.name = "lit plane";
+    const float kAlbedo = 0.8f, kLux = 3.0f;
+    add_instance(s, scene::make_plane({40.0f, 40.0f}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f), glm::translate(glm::mat4(1.0f), offset));
+    s.directional_lights.push_back({glm::normalize(light_dir), glm::vec3(1.0f), kLux, true});
+    s.cameras.push_back(camera_at(offset + glm::vec3(0.0f, 3.0f, 6.0f), offset + glm::vec3(0.0f, 0.0f, -2.0f)));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    renderer::apply_quality(settings, quality);
+    settings.ao.enabled = false;
+    settings.contact.enabled = false;
+    settings.debug_mode = renderer::DebugMode::DiffuseOnly;
+    constexpr uint32_t kW = 192, kH = 128;
+    const Image hdr = test::render_parity("plane-" + tag, [&](rhi::Device& d) {
+        const Frame f = render(d, s, settings, kW, kH);
+        CHECK(std::any_of(f.result.passes.begin(), f.result.passes.end(), [](const auto& p) { return p.name == "shadow" && p.ran; }));
+        return f.hdr;
+    });
+    auto d = test::make_device(test::backend_under_test());
+    const Frame f = render(*d, s, settings, kW, kH);
+    const glm::dvec3 L = -glm::normalize(glm::dvec3(light_dir));
+    uint64_t checked = 0, off = 0;
+    double worst = 0.0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            if (r.d.y >= -1e-3) continue;
+            const double t = (double(offset.y) - r.o.y) / r.d.y;
+            const glm::dvec3 p = r.o + t * r.d;
+            if (std::abs(p.x - offset.x) > 18.0 || std::abs(p.z - offset.z) > 18.0 || t > 60.0) continue;
+            const glm::dvec3 N(0, 1, 0), V = -r.d, H = glm::normalize(L + V);
+            const double expected = kLux * glm::dot(N, L) * (1.0 - schlick(0.04, glm::dot(V, H))) * kAlbedo / kPi;
+            const double got = f.hdr.channel(x, y, 0);
+            const double rel = std::fabs(got - expected) / expected;
+            worst = std::max(worst, rel);
+            ++checked;
+            if (rel > 0.01) ++off;
+        }
+    const double mad = neighbour_mad(f.ldr, 0, kW, kH / 2, kH);
+    std::printf("[acne] %s %s: %llu plane pixels, %llu off by > 1 %% of E cos(theta)(1-F) albedo/pi (worst %.4f), neighbour MAD %.3f levels\n",
+                test::backend_under_test().name.c_str(), tag.c_str(), (unsigned long long)checked, (unsigned long long)off, worst, mad);
+    CHECK(checked > kW * kH / 4);
+    CHECK(off == 0);
+    CHECK(mad < 0.5);
+    test::require_no_messages(*d, tag);
+}
+
+}  // namespace
+
+TEST_CASE("defect 1: a lit plane nothing shades equals E cos(theta)(1-F) albedo/pi at every pixel (no shadow acne)", "[correctness]") {
+    check_unshadowed_plane("steep-high", {0.4f, -1.0f, 0.3f}, glm::vec3(0.0f), renderer::Quality::High);
+    check_unshadowed_plane("grazing-high", {1.0f, -0.35f, 0.2f}, glm::vec3(0.0f), renderer::Quality::High);
+    check_unshadowed_plane("steep-low", {0.4f, -1.0f, 0.3f}, glm::vec3(0.0f), renderer::Quality::Low);
+    check_unshadowed_plane("grazing-low", {1.0f, -0.35f, 0.2f}, glm::vec3(0.0f), renderer::Quality::Low);
+    check_unshadowed_plane("steep-1e5", {0.4f, -1.0f, 0.3f}, glm::vec3(1e5f, 0.0f, -1e5f), renderer::Quality::High);
+}
+
+TEST_CASE("defect 1: the demo's open ground is smooth (neighbour difference under 0.5 levels)", "[correctness]") {
+    // The issue's measure: hm_render --size 640x360 --no-ao --no-contact-shadows, box x 100-540,
+    // y 300-360, where no object casts a shadow. Was 12.2 levels.
+    const auto s = scene::make_demo_scene();
+    renderer::RenderSettings settings;
+    settings.ao.enabled = false;
+    settings.contact.enabled = false;
+    auto d = test::make_device(test::backend_under_test());
+    renderer::Renderer r(*d);
+    r.set_scene(s);
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 640, .height = 360, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    r.render(renderer::from_scene_camera(s.cameras.at(0), 640.0f / 360.0f, s.bounds_min, s.bounds_max), settings, *out);
+    const Image ldr = test::read_image(*d, *out);
+    const double mad = neighbour_mad(ldr, 100, 540, 300, 360);
+    std::printf("[acne] %s demo ground: neighbour MAD %.3f levels\n", test::backend_under_test().name.c_str(), mad);
+    CHECK(mad < 0.5);
+    test::require_no_messages(*d, "demo ground");
+}
+
+TEST_CASE("defect 2: a blended quad keeps its colour over the sky", "[correctness]") {
+    // A black, red-emissive quad of alpha 0.5 in front of a uniform sky: the pixel is
+    // 0.5 (red + its small reflection of the sky) + 0.5 sky, for two different skies.
+    auto make = [](glm::vec3 sky) {
+        scene::Scene s;
+        s.name = "blend over sky";
+        scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
+        m.base_color_factor.a = 0.5f;
+        m.alpha_mode = scene::AlphaMode::Blend;
+        m.double_sided = true;
+        m.emissive = glm::vec3(1.0f, 0.0f, 0.0f);
+        add_instance(s, scene::make_plane({1.0f, 1.0f}), m, glm::rotate(glm::mat4(1.0f), glm::radians(90.0f), glm::vec3(1, 0, 0)));
+        s.environment = uniform_environment(sky);
+        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
+        scene::compute_bounds(s);
+        return s;
+    };
+    constexpr uint32_t kW = 64, kH = 64;
+    for (glm::vec3 sky : {glm::vec3(0.2f, 0.4f, 1.0f), glm::vec3(1.0f, 0.5f, 0.1f)}) {
+        const auto s = make(sky);
+        const Image hdr = test::render_parity("blend-over-sky", [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
+        // Centre: the quad. Corner: sky only.
+        const float r = hdr.channel(kW / 2, kH / 2, 0), g = hdr.channel(kW / 2, kH / 2, 1), b = hdr.channel(kW / 2, kH / 2, 2);
+        INFO("sky " << sky.r << "," << sky.g << "," << sky.b << ": quad pixel " << r << "," << g << "," << b);
+        // Reflection of a uniform sky by a rough black dielectric: at most 10 % of the sky.
+        CHECK(r >= 0.5f + 0.5f * sky.r - 0.005f);
+        CHECK(r <= 0.5f + 0.5f * sky.r * 1.1f + 0.005f);
+        CHECK(g >= 0.5f * sky.g - 0.005f);
+        CHECK(g <= 0.5f * sky.g * 1.1f + 0.005f);
+        CHECK(b >= 0.5f * sky.b - 0.005f);
+        CHECK(b <= 0.5f * sky.b * 1.1f + 0.005f);
+        for (int c = 0; c < 3; ++c) CHECK(hdr.channel(1, 1, c) == Approx(sky[c]).epsilon(0.01));
+    }
+}
+
+TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its texels everywhere (level of detail)", "[correctness]") {
+    // 32 one-texel stripes (black / white) seen head-on at 4 pixels per texel: the level of
+    // detail is -2 everywhere, so the nearest magnification filter returns each texel exactly.
+    // Along the 512 triangles' edges, a wrong LOD (Mesa's helper lanes) gave grey.
+    scene::Scene s;
+    s.name = "lod stripes";
+    scene::Image img;
+    img.width = img.height = 32;
+    img.color_space = scene::ColorSpace::Srgb;
+    img.rgba8.resize(32 * 32 * 4);
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 0; x < 32; ++x)
+            for (int c = 0; c < 4; ++c) img.rgba8[(y * 32 + x) * 4 + c] = c == 3 || x % 2 ? 255 : 0;
+    img.source = "stripes";
+    s.images.push_back(img);
+    s.samplers.push_back({.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Linear, .mip_filter = scene::MipFilter::Linear});
+    scene::Material m = material(glm::vec3(1.0f), 0.0f, 1.0f);
+    m.base_color.image = 0;
+    m.base_color.sampler = 0;
+    add_instance(s, scene::make_plane({2.0f, 2.0f}, 16), m, glm::mat4(1.0f));
+    const float fov = 0.6f;
+    s.cameras.push_back(camera_at({0.0f, 1.0f / std::tan(fov / 2.0f), 0.0f}, {0.0f, 0.0f, 0.0f}, fov));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    settings.debug_mode = renderer::DebugMode::BaseColor;
+    constexpr uint32_t kW = 128, kH = 128;
+    // Default scene options: anisotropic filtering is on, and must leave a NEAREST magnification
+    // filter alone (gpu_scene.cpp).
+    const Image hdr = test::render_parity("lod-stripes", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
+    auto d = test::make_device(test::backend_under_test());
+    const Frame f = render(*d, s, settings, kW, kH);
+    uint64_t checked = 0, wrong = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
+            const double u = (p.x + 1.0) / 2.0 * 32.0;  // make_plane: u along +X over the plane
+            if (u < 0.0 || u >= 32.0 || std::abs(u - std::round(u)) < 0.1) continue;  // off the plane / on a texel edge
+            const float expected = int(std::floor(u)) % 2 ? 1.0f : 0.0f;
+            ++checked;
+            if (std::fabs(f.hdr.channel(x, y, 0) - expected) > 0.02f) ++wrong;
+        }
+    std::printf("[lod] %s: %llu of %llu pixels not their texel's value\n", test::backend_under_test().name.c_str(), (unsigned long long)wrong,
+                (unsigned long long)checked);
+    CHECK(checked > kW * kH / 2);
+    CHECK(wrong == 0);
+    if (wrong) dump("lod-stripes", f.hdr);
+    test::require_no_messages(*d, "lod");
+}
+
+TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRDF in double precision", "[correctness]") {
+    // Dielectric (white), metal (copper) and half-metal spheres lit from behind and above, so
+    // much of the visible lit surface is at grazing angles where the diffuse lobe's 1 - F
+    // weight matters. Single scattering (the specification's BRDF has no compensation).
+    struct Case { glm::vec3 base; float metallic, roughness; };
+    const Case cases[] = {{glm::vec3(1.0f), 0.0f, 0.5f}, {glm::vec3(0.95f, 0.64f, 0.54f), 1.0f, 0.4f}, {glm::vec3(0.8f, 0.3f, 0.2f), 0.5f, 0.7f}};
+    scene::Scene s;
+    s.name = "brdf spheres";
+    for (int i = 0; i < 3; ++i)
+        add_instance(s, scene::make_uv_sphere(0.45f, 128, 64), material(cases[i].base, cases[i].metallic, cases[i].roughness),
+                     glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 1.0f, 0.0f, 0.0f)));
+    const glm::vec3 light_dir = glm::normalize(glm::vec3(-1.0f, -0.4f, 0.5f));  // from the right and behind
+    const float kLux = 3.0f;
+    s.directional_lights.push_back({light_dir, glm::vec3(1.0f), kLux, true});
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 6.0f}, {0.0f, 0.0f, 0.0f}, 0.5f));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    settings.shadow.enabled = false;
+    settings.multiscatter = false;
+    constexpr uint32_t kW = 360, kH = 144;
+    test::render_parity("brdf-spheres", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
+    auto d = test::make_device(test::backend_under_test());
+    const Frame f = render(*d, s, settings, kW, kH);
+    const glm::dvec3 L = -glm::dvec3(light_dir);
+    uint64_t checked[3] = {}, off[3] = {};
+    double worst[3] = {};
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            for (int i = 0; i < 3; ++i) {
+                const glm::dvec3 c(double(i) - 1.0, 0.0, 0.0);
+                const double t = hit_sphere(r, c, 0.45);
+                if (t < 0.0) continue;
+                const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
+                // Away from the silhouette and the terminator, where the tessellated mesh and
+                // the analytic sphere differ by more than the shading under test.
+                if (glm::dot(N, V) < 0.25 || glm::dot(N, L) < 0.1) continue;
+                const glm::dvec3 e = gltf_radiance(glm::dvec3(cases[i].base), cases[i].metallic, cases[i].roughness, N, V, L, kLux);
+                for (uint32_t ch = 0; ch < 3; ++ch) {
+                    const double got = f.hdr.channel(x, y, ch);
+                    const double err = std::fabs(got - e[ch]) / std::max(e[ch], 0.02);
+                    worst[i] = std::max(worst[i], err);
+                    if (err > 0.03) ++off[i];
+                }
+                ++checked[i];
+            }
+        }
+    for (int i = 0; i < 3; ++i) {
+        std::printf("[brdf] %s sphere %d (metallic %.1f, roughness %.1f): %llu pixels, %llu channels off by > 3 %%, worst %.4f\n",
+                    test::backend_under_test().name.c_str(), i, cases[i].metallic, cases[i].roughness, (unsigned long long)checked[i],
+                    (unsigned long long)off[i], worst[i]);
+        CHECK(checked[i] > 100);
+        CHECK(off[i] == 0);
+    }
+    test::require_no_messages(*d, "brdf");
+}
+
+namespace {
+
+// Spheres of roughness 0, 0.25, .. 1 in a uniform radiance-1 environment: white metals (top
+// row) and white dielectrics (bottom row). Returns, per sphere, the largest |pixel - 1|.
+std::vector<double> furnace_errors(const renderer::RenderSettings& settings, const std::string& tag, std::vector<double>* means = nullptr) {
+    scene::Scene s;
+    s.name = "white furnace";
+    s.environment = uniform_environment(glm::vec3(1.0f));
+    for (int row = 0; row < 2; ++row)
+        for (int i = 0; i < 5; ++i)
+            add_instance(s, scene::make_uv_sphere(0.45f, 96, 48), material(glm::vec3(1.0f), row == 0 ? 1.0f : 0.0f, float(i) / 4.0f),
+                         glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 2.0f, row == 0 ? 0.5f : -0.5f, 0.0f)));
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 9.0f}, {0.0f, 0.0f, 0.0f}, 0.45f));
+    scene::compute_bounds(s);
+    constexpr uint32_t kW = 256, kH = 112;
+    test::render_parity(tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 5e-4f);
+    auto d = test::make_device(test::backend_under_test());
+    const Frame f = render(*d, s, settings, kW, kH);
+    std::vector<double> worst(10, 0.0), sum(10, 0.0), n(10, 0.0);
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            for (int k = 0; k < 10; ++k) {
+                const glm::dvec3 c(double(k % 5) - 2.0, k < 5 ? 0.5 : -0.5, 0.0);
+                const double t = hit_sphere(r, c, 0.45);
+                if (t < 0.0) continue;
+                const glm::dvec3 N = glm::normalize(r.o + t * r.d - c);
+                if (glm::dot(N, -r.d) < 0.2) continue;  // the silhouette: tessellation, not shading
+                for (uint32_t ch = 0; ch < 3; ++ch) {
+                    const double v = f.hdr.channel(x, y, ch);
+                    worst[k] = std::max(worst[k], std::fabs(v - 1.0));
+                    sum[k] += v;
+                    n[k] += 1.0;
+                }
+            }
+        }
+    if (*std::max_element(worst.begin(), worst.end()) > 0.01) dump(tag, f.hdr);
+    if (means)
+        for (int k = 0; k < 10; ++k) means->push_back(n[k] > 0 ? sum[k] / n[k] : 0.0);
+    test::require_no_messages(*d, tag);
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("defect 5: spheres in a white furnace return their background within 1 % at every roughness", "[correctness]") {
+    auto settings = clean_settings();
+    std::vector<double> means;
+    const auto worst = furnace_errors(settings, "furnace-render", &means);
+    for (int k = 0; k < 10; ++k) {
+        std::printf("[furnace] %s %s roughness %.2f: mean %.4f, worst |v - 1| %.4f\n", test::backend_under_test().name.c_str(),
+                    k < 5 ? "metal     " : "dielectric", (k % 5) / 4.0, means[k], worst[k]);
+        INFO((k < 5 ? "metal" : "dielectric") << " roughness " << (k % 5) / 4.0);
+        CHECK(worst[k] <= 0.01);
+    }
+    // Without the compensation a rough white metal loses energy (single scattering): the test
+    // would see it.
+    settings.multiscatter = false;
+    std::vector<double> single;
+    furnace_errors(settings, "furnace-render-single", &single);
+    std::printf("[furnace] %s single scattering, metal roughness 1: mean %.4f\n", test::backend_under_test().name.c_str(), single[4]);
+    CHECK(single[4] < 0.9);
+}
+
+TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image light, with AO on", "[correctness]") {
+    // Convex spheres under uniform light see the whole sky: visibility is 1 everywhere, so a
+    // white mirror returns 1; under the synthetic sky no pixel of a mirror sphere is black.
+    for (auto so : {renderer::SpecularOcclusion::Gtso, renderer::SpecularOcclusion::Lagarde}) {
+        auto settings = clean_settings();
+        settings.ao.enabled = true;
+        settings.ao.specular_occlusion = so;
+        scene::Scene s;
+        s.name = "mirror spheres";
+        s.environment = scene::make_synthetic_sky();
+        for (int i = 0; i < 3; ++i)
+            add_instance(s, scene::make_uv_sphere(0.45f, 96, 48), material(glm::vec3(1.0f, 0.8f - 0.2f * i, 0.6f), 1.0f, 0.0f),
+                         glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 1.0f, 0.0f, 0.0f)));
+        s.cameras.push_back(camera_at({0.0f, 0.3f, 5.0f}, {0.0f, 0.0f, 0.0f}, 0.5f));
+        scene::compute_bounds(s);
+        constexpr uint32_t kW = 192, kH = 80;
+        const std::string tag = so == renderer::SpecularOcclusion::Gtso ? "gtso" : "lagarde";
+        test::render_parity("mirror-rims-" + tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
+        auto d = test::make_device(test::backend_under_test());
+        const Frame f = render(*d, s, settings, kW, kH);
+        uint64_t sphere_pixels = 0, black = 0;
+        for (uint32_t y = 0; y < kH; ++y)
+            for (uint32_t x = 0; x < kW; ++x) {
+                const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+                for (int i = 0; i < 3; ++i)
+                    if (hit_sphere(r, glm::dvec3(double(i) - 1.0, 0.0, 0.0), 0.44) > 0.0) {
+                        ++sphere_pixels;
+                        if (f.hdr.channel(x, y, 0) + f.hdr.channel(x, y, 1) + f.hdr.channel(x, y, 2) < 1e-3f) ++black;
+                    }
+            }
+        std::printf("[rims] %s %s: %llu black of %llu sphere pixels\n", test::backend_under_test().name.c_str(), tag.c_str(), (unsigned long long)black,
+                    (unsigned long long)sphere_pixels);
+        CHECK(sphere_pixels > 1000);
+        CHECK(black == 0);
+        if (black) dump("mirror-rims-" + tag, f.hdr);
+        test::require_no_messages(*d, tag);
+    }
+    // A lone white mirror sphere in a white furnace, AO on: it sees the whole sky, so every pixel
+    // up to the silhouette returns the background; GTAO's estimate may darken it, never to black.
+    auto settings = clean_settings();
+    settings.ao.enabled = true;
+    scene::Scene s;
+    s.name = "lone mirror in a furnace";
+    s.environment = uniform_environment(glm::vec3(1.0f));
+    add_instance(s, scene::make_uv_sphere(0.45f, 96, 48), material(glm::vec3(1.0f), 1.0f, 0.0f), glm::mat4(1.0f));
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 0.5f));
+    scene::compute_bounds(s);
+    constexpr uint32_t kW = 96, kH = 96;
+    test::render_parity("mirror-furnace-ao", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 5e-4f);
+    auto d = test::make_device(test::backend_under_test());
+    const Frame f = render(*d, s, settings, kW, kH);
+    double lowest = 1e9, sum = 0.0;
+    uint64_t n = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x)
+            if (hit_sphere(pixel_ray(f.camera, x, y, kW, kH), glm::dvec3(0.0), 0.44) > 0.0) {
+                const double v = f.hdr.channel(x, y, 0);
+                lowest = std::min(lowest, v);
+                sum += v;
+                ++n;
+            }
+    std::printf("[rims] %s lone mirror in a furnace with GTAO: %llu pixels, mean %.4f, lowest %.4f\n", test::backend_under_test().name.c_str(),
+                (unsigned long long)n, sum / double(n), lowest);
+    CHECK(n > 1000);
+    CHECK(sum / double(n) >= 0.97);
+    CHECK(lowest >= 0.5);
+    if (lowest < 0.5) dump("mirror-furnace-ao", f.hdr);
+    test::require_no_messages(*d, "mirror furnace");
+}
