@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
         const auto& info = device->info();
         std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(),
                     info.context.c_str());
+        for (const auto& note : info.driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
         renderer::Renderer r(*device);
         // Environment bakes are cached by content under ~/.cache/himalaya (HM_CACHE_DIR).
         const char* cache_env = std::getenv("HM_CACHE_DIR");

@@ -12,6 +12,10 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
   catch2 xvfb xauth imagemagick
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
+  # SwiftShader's Vulkan driver, an implementation independent of Mesa, for the
+  # vulkan-swiftshader test backend (/usr/lib/chromium/libvk_swiftshader.so). chromium-common
+  # ships it without the browser (31 MB download, no GPU or X libraries needed by the driver).
+  chromium-common
 )
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

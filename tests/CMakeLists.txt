@@ -118,3 +118,12 @@ add_subdirectory(viewer)
 # Issue 5: GTAO (bent normals) and contact shadows: parity, plausibility, culling, debug modes.
 hm_add_backend_tests(hm_screen_space_tests renderer/screen_space_test.cpp)
 target_link_libraries(hm_screen_space_tests PRIVATE hm_renderer)
+
+# Issue 14: hm_render's user-facing options and warnings (needs ImageMagick's convert).
+find_program(HM_CONVERT convert)
+if(TARGET hm_render AND HM_CONVERT)
+  add_test(NAME "hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_cli_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_cli)
+  set_tests_properties("hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors" PROPERTIES
+    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+endif()

@@ -131,8 +131,8 @@ GlSampler::GlSampler(GlDevice& device, const rhi::SamplerDesc& desc) : rhi::Samp
     gl.SamplerParameteri(id_, GL_TEXTURE_WRAP_R, static_cast<GLint>(gl_wrap(desc.wrap_w)));
     gl.SamplerParameterf(id_, GL_TEXTURE_MIN_LOD, desc.min_lod);
     gl.SamplerParameterf(id_, GL_TEXTURE_MAX_LOD, desc.max_lod);
-    if (desc.max_anisotropy > 1.0f && device_.limits().max_anisotropy > 1.0f)
-        gl.SamplerParameterf(id_, kTextureMaxAnisotropy, std::min(desc.max_anisotropy, device_.limits().max_anisotropy));
+    if (desc.max_anisotropy > 1.0f && device_.info().max_anisotropy > 1.0f)
+        gl.SamplerParameterf(id_, kTextureMaxAnisotropy, std::min(desc.max_anisotropy, device_.info().max_anisotropy));
     if (desc.compare) {
         gl.SamplerParameteri(id_, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
         gl.SamplerParameteri(id_, GL_TEXTURE_COMPARE_FUNC, static_cast<GLint>(gl_compare(*desc.compare)));

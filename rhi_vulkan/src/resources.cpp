@@ -226,9 +226,9 @@ VulkanSampler::VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc)
     ci.addressModeW = to_vk(desc.wrap_w);
     ci.minLod = desc.min_lod;
     ci.maxLod = desc.max_lod;
-    if (desc.max_anisotropy > 1.0f && device.caps().anisotropy) {
+    if (desc.max_anisotropy > 1.0f && device.info().max_anisotropy > 1.0f) {
         ci.anisotropyEnable = VK_TRUE;
-        ci.maxAnisotropy = std::min(desc.max_anisotropy, device.caps().max_anisotropy);
+        ci.maxAnisotropy = std::min(desc.max_anisotropy, device.info().max_anisotropy);
     }
     if (desc.compare) {
         ci.compareEnable = VK_TRUE;

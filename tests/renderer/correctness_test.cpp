@@ -166,7 +166,9 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     const float kAlbedo = 0.8f, kLux = 3.0f;
     add_instance(s, scene::make_plane({40.0f, 40.0f}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f), glm::translate(glm::mat4(1.0f), offset));
     s.directional_lights.push_back({glm::normalize(light_dir), glm::vec3(1.0f), kLux, true});
-    s.cameras.push_back(camera_at(offset + glm::vec3(0.0f, 3.0f, 6.0f), offset + glm::vec3(0.0f, 0.0f, -2.0f)));
+    // Looking down enough that the plane fills the view: its far edge would be a row whose
+    // coverage is rasterizer precision, not shading.
+    s.cameras.push_back(camera_at(offset + glm::vec3(0.0f, 6.0f, 6.0f), offset));
     scene::compute_bounds(s);
     auto settings = clean_settings();
     renderer::apply_quality(settings, quality);
@@ -460,7 +462,10 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
         scene::compute_bounds(s);
         constexpr uint32_t kW = 192, kH = 80;
         const std::string tag = so == renderer::SpecularOcclusion::Gtso ? "gtso" : "lagarde";
-        test::render_parity("mirror-rims-" + tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
+        // Named rule: mirror-sphere silhouettes against a bright sky are where the
+        // implementations' coverage differs (a pixel is sphere on one, sky on the other).
+        test::render_parity("mirror-rims-" + tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 0.0f,
+                            {.channel = 5.0f / 255.0f, .max_fraction = 0.005, .why = "silhouette coverage of mirror spheres against the sky"});
         auto d = test::make_device(test::backend_under_test());
         const Frame f = render(*d, s, settings, kW, kH);
         uint64_t sphere_pixels = 0, black = 0;
@@ -511,4 +516,33 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
     CHECK(lowest >= 0.5);
     if (lowest < 0.5) dump("mirror-furnace-ao", f.hdr);
     test::require_no_messages(*d, "mirror furnace");
+}
+
+TEST_CASE("a uniform environment stays uniform through the bake: every cube and prefiltered texel is its radiance", "[correctness]") {
+    // The prefilter is a normalised weighted average, so a constant source must give the same
+    // constant at every roughness: the old furnace test bounded the energy from above only, and
+    // SwiftShader's zero cube-face borders (rhi_vulkan write_texture) went unseen.
+    auto d = test::make_device(test::backend_under_test());
+    renderer::ShaderLibrary shaders(*d);
+    renderer::IblSettings st;
+    st.prefilter_size = 32;
+    st.prefilter_samples = 64;
+    auto env = renderer::bake_environment(*d, shaders, uniform_environment(glm::vec3(0.5f)), st, {});
+    for (auto* t : {env.cube.get(), env.prefiltered.get()})
+        for (uint32_t m = 0; m < t->desc().mips; ++m) {
+            float lo = 1e9f, hi = -1e9f;
+            for (uint32_t f = 0; f < 6; ++f) {
+                const Image img = test::read_image(*d, *t, m, f);
+                for (uint32_t y = 0; y < img.height; ++y)
+                    for (uint32_t x = 0; x < img.width; ++x)
+                        for (uint32_t c = 0; c < 3; ++c) lo = std::min(lo, img.channel(x, y, c)), hi = std::max(hi, img.channel(x, y, c));
+            }
+            std::printf("[bake] %s %s mip %u (%ux%u): %.5f .. %.5f\n", test::backend_under_test().name.c_str(), t->name().c_str(), m, t->width(m),
+                        t->height(m), lo, hi);
+            INFO(t->name() << " mip " << m);
+            CHECK(lo >= 0.5f * 0.999f);
+            CHECK(hi <= 0.5f * 1.001f);
+        }
+    for (int c = 0; c < 3; ++c) CHECK(env.sh[0][c] > 0.0f);
+    test::require_no_messages(*d, "uniform bake");
 }

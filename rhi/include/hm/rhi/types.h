@@ -361,6 +361,17 @@ struct DeviceInfo {
     bool bindless = false;     // descriptor indexing available (never required by the renderer)
     uint32_t max_texture_units = 0;  // per stage
     uint32_t max_texture_size = 0;
+    // Largest anisotropy samplers get (1 = none): the device limit, unless a known driver
+    // defect turns it off (apply_known_driver_defects).
+    float max_anisotropy = 1.0f;
+    // Driver defects this device is known to have and what the RHI does about each, with the
+    // evidence (shown by hm_render / the viewer).
+    std::vector<std::string> driver_notes;
 };
+
+// Called once by every backend after it fills DeviceInfo: turns off features that a driver
+// is known to get wrong, measured against a truth (docs/testing.md), and says so in
+// driver_notes. A backend never works around a driver defect on its own.
+void apply_known_driver_defects(DeviceInfo& info);
 
 }  // namespace hm::rhi

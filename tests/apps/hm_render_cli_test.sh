@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# hm_render's user-facing promises (issue 14): every debug mode is in --help; content the
+# renderer ignores is reported on stderr; --tonemap none with --background writes the sRGB
+# encoding of the linear background colour; --no-shadows cuts the shadow pass; bad values
+# of the new options are usage errors. Usage: hm_render_cli_test.sh HM_RENDER OUT_DIR
+set -euo pipefail
+render=$1
+out=$2
+rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# 1. Every debug mode the renderer has (the list users were promised in issue 14) is listed.
+help=$("$render" --help)
+for mode in none normals base-color metallic roughness ao shadow-cascades diffuse-only specular-only emissive uv \
+            bent-normals specular-occlusion contact-shadows; do
+  grep -qw -- "$mode" <<<"$help" || fail "--help does not list debug mode '$mode'"
+done
+for opt in --no-shadows --background --ambient --anisotropy --no-multiscatter "aces|hill|none"; do
+  grep -q -- "$opt" <<<"$help" || fail "--help does not mention $opt"
+done
+
+# 2. A glTF whose only lights are a point and a spot light, with an animation: both are
+#    ignored today, and hm_render must say so (it renders, exit 0).
+tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
+times=$(printf '\x00\x00\x00\x00\x00\x00\x80\x3f' | base64 -w0)
+cat > "$out/lights.gltf" <<JSON
+{"asset":{"version":"2.0"},"extensionsUsed":["KHR_lights_punctual"],
+ "extensions":{"KHR_lights_punctual":{"lights":[{"type":"point","intensity":10},{"type":"spot","intensity":10,"spot":{}}]}},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"},{"byteLength":8,"uri":"data:application/octet-stream;base64,$times"}],
+ "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":1,"byteLength":8}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+              {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+ "nodes":[{"mesh":0},{"translation":[0,2,2],"extensions":{"KHR_lights_punctual":{"light":0}}},
+          {"translation":[0,2,-2],"extensions":{"KHR_lights_punctual":{"light":1}}}],
+ "animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],
+                "samplers":[{"input":1,"output":1,"interpolation":"STEP"}]}],
+ "scenes":[{"nodes":[0,1,2]}],"scene":0}
+JSON
+"$render" --scene "$out/lights.gltf" --size 32x32 --output "$out/lights.png" >"$out/lights.stdout" 2>"$out/lights.stderr" ||
+  { cat "$out/lights.stderr"; fail "hm_render failed on lights.gltf"; }
+grep -q "1 point and 1 spot light(s) are not rendered" "$out/lights.stderr" || { cat "$out/lights.stderr"; fail "point/spot lights not reported"; }
+grep -q "animation(s) ignored" "$out/lights.stderr" || { cat "$out/lights.stderr"; fail "ignored animation not reported"; }
+
+# 3. --tonemap none --background: the top-left pixel of the demo is sky-free background, so it
+#    is the sRGB encoding of the linear colour: 0.5 -> 188, 0.25 -> 137, 0 -> 0 (+-1).
+"$render" --size 64x36 --tonemap none --background 0.5,0.25,0 --output "$out/bg.png" >/dev/null
+pixel=$(convert "$out/bg.png" -format '%[fx:int(255*p{0,0}.r+0.5)] %[fx:int(255*p{0,0}.g+0.5)] %[fx:int(255*p{0,0}.b+0.5)]' info:)
+read -r r g b <<<"$pixel"
+near() { [ $(( $1 - $2 )) -le 1 ] && [ $(( $2 - $1 )) -le 1 ]; }
+near "$r" 188 && near "$g" 137 && near "$b" 0 || fail "--tonemap none --background 0.5,0.25,0 wrote $pixel, expected 188 137 0"
+
+# 4. --no-shadows: the shadow pass is cut and says why.
+"$render" --size 32x32 --no-shadows --explain-passes --output "$out/noshadow.png" | grep -E "^  shadow +cut +shadows are off" >/dev/null ||
+  fail "--no-shadows did not cut the shadow pass"
+
+# 5. Bad values are usage errors (exit 2), with no output file.
+for args in "--anisotropy 0" "--anisotropy 17" "--background 1,2" "--background -1" "--ambient x" "--tonemap filmic"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$render" $args --size 16x16 --output "$out/bad.png" >/dev/null 2>&1
+  rc=$?
+  set -e
+  [ "$rc" -eq 2 ] || fail "'$args' exited $rc, expected 2"
+  [ ! -e "$out/bad.png" ] || fail "'$args' left $out/bad.png behind"
+done
+echo "hm_render CLI: all checks passed"
