@@ -1,4 +1,5 @@
 // Names and sizes of the RHI's enums, used in every message the RHI and its backends print.
+#include <algorithm>
 #include "hm/rhi/types.h"
 
 #include <cmath>
@@ -127,7 +128,8 @@ uint32_t vertex_format_size(VertexFormat f) {
     return 0;
 }
 
-void apply_known_driver_defects(DeviceInfo& info) {
+void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc) {
+    info.max_anisotropy = std::max(1.0f, std::min(info.max_anisotropy, desc.max_anisotropy));
     // Mesa 22.3's gallivm (lavapipe and llvmpipe) filters anisotropically so badly that a
     // minified checker is noise: against a 16x supersampled reference the demo torus's error
     // (linear RMSE) is 0.134 with 8x anisotropy and 0.022 without (SwiftShader: 0.021 / 0.023).

@@ -144,7 +144,7 @@ void GlDevice::query_info() {
     info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
     info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));
     info_.max_anisotropy = std::max(1.0f, limits_.max_anisotropy);
-    rhi::apply_known_driver_defects(info_);
+    rhi::apply_known_driver_defects(info_, desc_);
     if (!limits_.draw_parameters)
         report(rhi::MessageSeverity::Info, "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
                                            "uniform (SPIRV_Cross_BaseInstance)");

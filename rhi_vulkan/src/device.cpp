@@ -290,7 +290,7 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     caps_.depth_clamp = f2.features.depthClamp;
     caps_.anisotropy = f2.features.samplerAnisotropy;
     info_.max_anisotropy = caps_.anisotropy ? caps_.max_anisotropy : 1.0f;
-    rhi::apply_known_driver_defects(info_);
+    rhi::apply_known_driver_defects(info_, desc);
     // A Vulkan-level workaround, so it lives here (write_texture): see cube_blit_refresh_.
     cube_blit_refresh_ = info_.device_name.find("SwiftShader") != std::string::npos;
     if (cube_blit_refresh_)
@@ -357,7 +357,6 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
 }
 
 VulkanDevice::~VulkanDevice() {
-    cube_scratch_.reset();  // an RHI object of this device: freed (deferred) before the checks below
     if (device_) {
         vkDeviceWaitIdle(device_);
         retire(true);
@@ -700,10 +699,17 @@ void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t l
     RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
                       t.name() + " (staging)");
     std::memcpy(staging.mapped(), data.data(), data.size());
-    // Made before recording (creating a texture may submit work of its own).
-    if (cube_blit_refresh_ && t.desc().type == rhi::TextureType::Cube && (!cube_scratch_ || cube_scratch_->desc().format != t.desc().format))
-        cube_scratch_ = create_texture({.type = rhi::TextureType::Tex2DArray, .format = t.desc().format, .width = 1, .height = 1, .layers = 6,
-                                        .name = "cube border refresh (SwiftShader)"});
+    // SwiftShader: does this write complete a cube level (the other five faces written)? Then
+    // it gets the border refresh below, through a scratch texture made before recording
+    // (creating a texture may submit work of its own) and freed when this call returns.
+    std::unique_ptr<rhi::Texture> scratch_texture;
+    if (cube_blit_refresh_ && t.desc().type == rhi::TextureType::Cube) {
+        bool others = true;
+        for (uint32_t f = 0; f < 6; ++f) others = others && (f == layer || t.layout(mip, f) == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        if (others)
+            scratch_texture = create_texture({.type = rhi::TextureType::Tex2DArray, .format = t.desc().format, .width = 1, .height = 1, .layers = 6,
+                                              .name = "cube border refresh (SwiftShader)"});
+    }
     immediate([&](VkCommandBuffer cmd) {
         std::vector<VkImageMemoryBarrier2> barriers;
         add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
@@ -720,11 +726,9 @@ void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t l
         // in a compute shader (the IBL prefilter) read zero across every face edge: a uniform
         // environment prefiltered to 0.79 at roughness 1 (issue 14). Once all six faces of a
         // level are written, a blit from the level into a scratch texture prepares it.
-        if (cube_blit_refresh_ && t.desc().type == rhi::TextureType::Cube) {
-            bool all_written = true;
-            for (uint32_t f = 0; f < 6; ++f) all_written = all_written && t.layout(mip, f) == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-            if (all_written) {
-                auto& scratch = static_cast<VulkanTexture&>(*cube_scratch_);
+        if (scratch_texture) {
+            {
+                auto& scratch = static_cast<VulkanTexture&>(*scratch_texture);
                 add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
                 add_transition(barriers, scratch, 0, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
                 emit_barriers(cmd, barriers);

@@ -361,9 +361,8 @@ private:
 
     rhi::DeviceInfo info_;
     DeviceCaps caps_;
-    // SwiftShader: refresh cube-face borders after uploads with a blit into cube_scratch_ (write_texture).
+    // SwiftShader: refresh cube-face borders after uploads with a blit (write_texture).
     bool cube_blit_refresh_ = false;
-    std::unique_ptr<rhi::Texture> cube_scratch_;
     VkInstance instance_ = VK_NULL_HANDLE;
     VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
     VkSurfaceKHR surface_ = VK_NULL_HANDLE;

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -36,7 +37,10 @@ struct Bound {
     void check(double gpu, double ref, const std::string& ctx) {
         ++checked;
         const double err = std::fabs(gpu - ref);
-        const bool ok = std::isfinite(gpu) && err <= rel * std::fabs(ref) + abs;
+        // Vulkan lets an implementation flush denormals to zero (float controls; SwiftShader
+        // does, Mesa does not): a denormal reference accepts 0.
+        const bool flushed = gpu == 0.0 && ref != 0.0 && std::fabs(ref) < double(FLT_MIN);
+        const bool ok = std::isfinite(gpu) && (err <= rel * std::fabs(ref) + abs || flushed);
         max_abs = std::max(max_abs, err);
         if (std::fabs(ref) > abs / std::max(rel, 1e-300)) max_rel = std::max(max_rel, err / std::fabs(ref));
         if (!ok && failures++ == 0) {

@@ -203,7 +203,7 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     test::render_parity("ibl-demo", [&](rhi::Device& d) {
         mine = render(d, s, fast_settings());
         return mine.hdr;
-    });
+    }, 0.0f, test::kDemoSceneRule);
     bool skybox = false;
     for (const auto& p : mine.result.passes) skybox |= p.name == "skybox" && p.ran;
     CHECK(skybox);
@@ -217,7 +217,7 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     for (auto mode : {renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly, renderer::DebugMode::SpecularOcclusion}) {
         auto settings = fast_settings();
         settings.debug_mode = mode;
-        test::render_parity(std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; });
+        test::render_parity(std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; }, 0.0f, test::kDemoSceneRule);
     }
 }
 

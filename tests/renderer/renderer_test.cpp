@@ -83,7 +83,7 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
     test::render_parity("demo", [&](rhi::Device& d) {
         mine = render_scene(d, demo, default_small_settings());
         return mine.ldr;
-    });
+    }, 0.0f, test::kDemoSceneRule);
     CHECK(ran(mine.frame) == std::vector<std::string>{"shadow", "depth_prepass", "gtao", "gtao_filter", "contact_shadows", "forward", "tonemap"});
     CHECK(finite_hdr(mine.hdr));
     // Not black: the lit spheres reach well above the background.
@@ -95,7 +95,7 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
 
 TEST_CASE("HDR buffer of the demo agrees across backends", "[renderer]") {
     const auto demo = scene::make_demo_scene();
-    test::render_parity("demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; });
+    test::render_parity("demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; }, 0.0f, test::kDemoSceneRule);
 }
 
 TEST_CASE("no shadow-casting light: no shadow pass and no shadow map", "[renderer]") {
@@ -138,7 +138,7 @@ TEST_CASE("each debug mode renders identically on both backends", "[renderer]") 
                       renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly}) {
         auto settings = small_settings();
         settings.debug_mode = mode;
-        test::render_parity(std::string("debug-") + renderer::to_string(mode), [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; });
+        test::render_parity(std::string("debug-") + renderer::to_string(mode), [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; }, 0.0f, test::kDemoSceneRule);
     }
 }
 
@@ -315,7 +315,7 @@ TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both back
     const Image bc5 = test::render_parity("bc5-normals", [&](rhi::Device& d) {
         rgb = render(d, false);
         return render(d, true);
-    });
+    }, 0.0f, test::kDemoSceneRule);
     // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
     // 8-bit steps at most where the bump map has detail.
     const auto cmp = test::compare(rgb, bc5, 0.08f);

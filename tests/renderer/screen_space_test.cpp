@@ -108,7 +108,7 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
     test::render_parity("screen-space-demo", [&](rhi::Device& d) {
         mine = render_scene(d, demo, small_settings());
         return mine.hdr;
-    });
+    }, 0.0f, test::kDemoSceneRule);
     dump("demo", mine.ldr);
     CHECK(ran(mine.frame, "gtao"));
     CHECK(ran(mine.frame, "gtao_filter"));
@@ -122,7 +122,7 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
     test::render_parity("screen-space-demo-unfiltered", [&](rhi::Device& d) {
         mine = render_scene(d, demo, settings);
         return mine.hdr;
-    });
+    }, 0.0f, test::kDemoSceneRule);
     CHECK(ran(mine.frame, "gtao"));
     CHECK_FALSE(ran(mine.frame, "gtao_filter"));
     CHECK(allocated(mine, "ao_bent"));
@@ -253,7 +253,7 @@ TEST_CASE("AO, bent-normal, specular-occlusion and contact-shadow debug modes ar
         test::render_parity(std::string("screen-space-debug-") + renderer::to_string(mode), [&](rhi::Device& d) {
             mine = render_scene(d, demo, settings);
             return mine.hdr;
-        });
+        }, 0.0f, test::kDemoSceneRule);
         INFO(renderer::to_string(mode));
         CHECK(finite(mine.hdr));
         dump(std::string("debug-") + renderer::to_string(mode), mine.ldr);

@@ -60,11 +60,12 @@ const BackendConfig& parity_backend() {
 
 bool parity_is_independent() { return backend_under_test().family != parity_backend().family; }
 
-std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation) {
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation, float max_anisotropy) {
     rhi::DeviceDesc desc;
     desc.backend = cfg.backend;
     desc.gl_context = cfg.gl_context;
     desc.adapter = cfg.adapter;
+    desc.max_anisotropy = max_anisotropy;
     // Validation is always on in the suite. HM_TEST_VALIDATION changes that, and says so on
     // stderr: "0" turns it off (diagnosis only, e.g. to tell the layer's own memory from the
     // driver's in a soak); "gl-only" keeps GL's KHR_debug and drops the Khronos Vulkan layer,
@@ -249,17 +250,21 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
     const auto& cfg = backend_under_test();
     const auto& ref_cfg = parity_backend();
     Image result, reference;
-    {
-        auto device = make_device(cfg);
-        result = render(*device);
-        device->wait_idle();
-        require_no_messages(*device, cfg.name);
-    }
+    // Like with like: the parity device is made first, and the device under test gets no more
+    // anisotropic filtering than it has (Mesa 22 has none: rhi::apply_known_driver_defects).
+    float max_anisotropy = 16.0f;
     {
         auto device = make_device(ref_cfg);
         reference = render(*device);
         device->wait_idle();
         require_no_messages(*device, ref_cfg.name);
+        max_anisotropy = device->info().max_anisotropy;
+    }
+    {
+        auto device = make_device(cfg, true, max_anisotropy);
+        result = render(*device);
+        device->wait_idle();
+        require_no_messages(*device, cfg.name);
     }
     require_parity(test, reference, result, tolerance, rule);
     return result;

@@ -39,6 +39,14 @@ struct ImageRule {
     const char* why = "Filament's image-regression rule";
 };
 
+// The whole demo scene at 160x96 .. 256x144 (measured 0.1 .. 1.6 % of the pixels past 5/255,
+// docs/testing.md): 25 spheres, a torus and a cut-out quad make silhouettes a large share of
+// so small an image, and where the two rasterizers cover an edge pixel differently it differs
+// by the full contrast; the minified checker's trilinear weights follow each implementation's
+// (allowed) LOD approximation; shadow-map and contact-shadow edges move with the caster's
+// rasterization. Every such pixel is an edge: interiors agree.
+inline constexpr ImageRule kDemoSceneRule{5.0f / 255.0f, 0.025, "demo scene at thumbnail size: edges, minified checker, shadow edges"};
+
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
 // The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs,
@@ -53,7 +61,8 @@ BackendConfig parse_backend(const std::string& name);
 // (throws) if the backend cannot start. `sync_validation`
 // false keeps the layer but drops its synchronization validation (memory soaks only: it grows
 // with every submission, rhi::DeviceDesc::sync_validation).
-std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation = true);
+// `max_anisotropy` caps the device's anisotropic filtering (rhi::DeviceDesc).
+std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation = true, float max_anisotropy = 16.0f);
 // REQUIREs that the device produced no validation / KHR_debug / misuse message.
 void require_no_messages(rhi::Device& device, const std::string& context);
 

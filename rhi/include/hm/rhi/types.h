@@ -348,6 +348,9 @@ struct DeviceDesc {
     std::string adapter;
     // Set for a windowed device (viewer); null-equivalent for headless.
     std::optional<WindowSystem> window;
+    // Largest anisotropy any sampler of this device gets (the device's own limit may be lower;
+    // DeviceInfo::max_anisotropy is the result). Parity runs cap it to what the other device has.
+    float max_anisotropy = 16.0f;
 };
 
 struct DeviceInfo {
@@ -369,9 +372,10 @@ struct DeviceInfo {
     std::vector<std::string> driver_notes;
 };
 
-// Called once by every backend after it fills DeviceInfo: turns off features that a driver
-// is known to get wrong, measured against a truth (docs/testing.md), and says so in
-// driver_notes. A backend never works around a driver defect on its own.
-void apply_known_driver_defects(DeviceInfo& info);
+// Called once by every backend after it fills DeviceInfo: applies the caps the DeviceDesc asks
+// for and turns off features that a driver is known to get wrong, measured against a truth
+// (docs/testing.md), saying so in driver_notes.
+struct DeviceDesc;
+void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc);
 
 }  // namespace hm::rhi
