@@ -6,14 +6,15 @@
 # inside Mesa (tests/reliability/lsan.supp, each one named and justified).
 #
 # Subset: the vulkan and gl-egl registrations of every backend test plus every device-free test;
-# the gl-osmesa registrations are skipped (-LE gl-osmesa) to stay inside the CI budget. They run
+# the gl-osmesa and vulkan-swiftshader registrations are skipped (-LE "gl-osmesa|vulkan-swiftshader")
+# to stay inside the CI budget (SwiftShader is a driver under test, not our code). gl-osmesa runs
 # the same GL backend code as gl-egl, only the context provider differs. Override with
 # HM_ASAN_CTEST_ARGS (e.g. HM_ASAN_CTEST_ARGS= to run everything).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 jobs=${HM_BUILD_JOBS:-$(nproc)}
-ctest_args=${HM_ASAN_CTEST_ARGS--LE gl-osmesa}
+ctest_args=${HM_ASAN_CTEST_ARGS--LE gl-osmesa|vulkan-swiftshader}
 # The Khronos Vulkan layer is left out here (HM_TEST_VALIDATION=gl-only; GL keeps KHR_debug):
 # Debian's libVkLayer_khronos_validation.so 1.3.239 leaks about 180 KB of its own state per
 # process at exit (LeakSanitizer: every stack starts inside the layer), which is neither ours nor

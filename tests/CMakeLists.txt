@@ -59,6 +59,11 @@ function(hm_add_backend_tests target)
   foreach(backend ${HM_TEST_BACKENDS})
     hm_backend_env(${backend} backend_env)
     foreach(name ${cases})
+      # Soaks measure our code's leaks and growth over thousands of frames; they run on the Mesa
+      # devices, and on SwiftShader they would only add minutes of its JIT (no image is compared).
+      if(backend STREQUAL "vulkan-swiftshader" AND name MATCHES "^soak")
+        continue()
+      endif()
       # Catch treats ',' '[' and leading '~' specially in a test spec; escape commas.
       string(REPLACE "," "\\," spec "${name}")
       add_test(NAME "${name} [${backend}]" COMMAND ${target} "${spec}")
