@@ -295,9 +295,12 @@ TEST_CASE("numerics scene: camera grazing a normal-mapped plane, backlit", "[num
     check_scene("grazing-plane", h, {.max_fraction = 0.01, .why = "the horizon rows of a 400-unit plane seen from 1e-3 above: sub-pixel coverage"});
     // The same plane lit from behind the camera.
     h.scene.directional_lights[0].direction = glm::normalize(glm::vec3(0.1f, -0.05f, 1.0f));
-    // OPEN (docs/testing.md): SwiftShader leaves this plane undrawn (black) where lavapipe and
-    // llvmpipe shade it, in every debug mode; the cause is not found yet. The rule records the
-    // measured extent (49 % of the pixels: the whole plane) so that anything worse fails.
+    // OPEN (docs/testing.md): SwiftShader leaves this plane undrawn where lavapipe and llvmpipe
+    // shade it: black in every debug mode, base colour included, and with the forward depth test
+    // relaxed from EQUAL, so its two 400-unit triangles, clipped by a near plane 1e-4 away at
+    // grazing incidence, are not rasterized at all. The cause inside SwiftShader is not found.
+    // The rule records the measured extent (49 % of the pixels: the whole plane) so that
+    // anything worse fails; the backlit view above hides it (the plane is dark on both).
     check_scene("grazing-plane-frontlit", h, {.max_fraction = 0.5, .why = "OPEN: SwiftShader does not draw this plane (docs/testing.md)"});
 }
 
