@@ -45,6 +45,20 @@ Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettin
     return f;
 }
 
+// Renders on the parity device and on the device under test (test::render_parity: no
+// validation message, agreement within the family or under `rule`) and returns the frame of
+// the device under test, whose image is then checked against the truth.
+Frame render_checked(const std::string& tag, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h,
+                     const test::ImageRule& rule = {}, float tolerance = 0.0f) {
+    Frame last;
+    const Image under_test = test::render_parity(tag, [&](rhi::Device& d) {
+        last = render(d, s, settings, w, h);
+        return last.hdr;
+    }, tolerance, rule);
+    REQUIRE(under_test.bytes == last.hdr.bytes);  // render_parity renders the device under test last
+    return last;
+}
+
 // Only the term under test: no AO, no contact shadows, no ambient, small LUT.
 renderer::RenderSettings clean_settings() {
     renderer::RenderSettings s;
@@ -176,13 +190,8 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     settings.contact.enabled = false;
     settings.debug_mode = renderer::DebugMode::DiffuseOnly;
     constexpr uint32_t kW = 192, kH = 128;
-    const Image hdr = test::render_parity("plane-" + tag, [&](rhi::Device& d) {
-        const Frame f = render(d, s, settings, kW, kH);
-        CHECK(std::any_of(f.result.passes.begin(), f.result.passes.end(), [](const auto& p) { return p.name == "shadow" && p.ran; }));
-        return f.hdr;
-    });
-    auto d = test::make_device(test::backend_under_test());
-    const Frame f = render(*d, s, settings, kW, kH);
+    const Frame f = render_checked("plane-" + tag, s, settings, kW, kH);
+    CHECK(std::any_of(f.result.passes.begin(), f.result.passes.end(), [](const auto& p) { return p.name == "shadow" && p.ran; }));
     const glm::dvec3 L = -glm::normalize(glm::dvec3(light_dir));
     uint64_t checked = 0, off = 0;
     double worst = 0.0;
@@ -207,7 +216,6 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     CHECK(checked > kW * kH / 4);
     CHECK(off == 0);
     CHECK(mad < 0.5);
-    test::require_no_messages(*d, tag);
 }
 
 }  // namespace
@@ -302,9 +310,7 @@ TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its
     constexpr uint32_t kW = 128, kH = 128;
     // Default scene options: anisotropic filtering is on, and must leave a NEAREST magnification
     // filter alone (gpu_scene.cpp).
-    const Image hdr = test::render_parity("lod-stripes", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
-    auto d = test::make_device(test::backend_under_test());
-    const Frame f = render(*d, s, settings, kW, kH);
+    const Frame f = render_checked("lod-stripes", s, settings, kW, kH);
     uint64_t checked = 0, wrong = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
@@ -321,7 +327,6 @@ TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its
     CHECK(checked > kW * kH / 2);
     CHECK(wrong == 0);
     if (wrong) dump("lod-stripes", f.hdr);
-    test::require_no_messages(*d, "lod");
 }
 
 TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRDF in double precision", "[correctness]") {
@@ -344,9 +349,7 @@ TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRD
     settings.shadow.enabled = false;
     settings.multiscatter = false;
     constexpr uint32_t kW = 360, kH = 144;
-    test::render_parity("brdf-spheres", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; });
-    auto d = test::make_device(test::backend_under_test());
-    const Frame f = render(*d, s, settings, kW, kH);
+    const Frame f = render_checked("brdf-spheres", s, settings, kW, kH);
     const glm::dvec3 L = -glm::dvec3(light_dir);
     uint64_t checked[3] = {}, off[3] = {};
     double worst[3] = {};
@@ -378,7 +381,6 @@ TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRD
         CHECK(checked[i] > 100);
         CHECK(off[i] == 0);
     }
-    test::require_no_messages(*d, "brdf");
 }
 
 namespace {
@@ -396,9 +398,8 @@ std::vector<double> furnace_errors(const renderer::RenderSettings& settings, con
     s.cameras.push_back(camera_at({0.0f, 0.0f, 9.0f}, {0.0f, 0.0f, 0.0f}, 0.45f));
     scene::compute_bounds(s);
     constexpr uint32_t kW = 256, kH = 112;
-    test::render_parity(tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 5e-4f);
-    auto d = test::make_device(test::backend_under_test());
-    const Frame f = render(*d, s, settings, kW, kH);
+    // Named tolerance inside a family: the furnace's values sit within a half-float step of 1.
+    const Frame f = render_checked(tag, s, settings, kW, kH, {}, 5e-4f);
     std::vector<double> worst(10, 0.0), sum(10, 0.0), n(10, 0.0);
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
@@ -420,7 +421,6 @@ std::vector<double> furnace_errors(const renderer::RenderSettings& settings, con
     if (*std::max_element(worst.begin(), worst.end()) > 0.01) dump(tag, f.hdr);
     if (means)
         for (int k = 0; k < 10; ++k) means->push_back(n[k] > 0 ? sum[k] / n[k] : 0.0);
-    test::require_no_messages(*d, tag);
     return worst;
 }
 
@@ -464,10 +464,8 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
         const std::string tag = so == renderer::SpecularOcclusion::Gtso ? "gtso" : "lagarde";
         // Named rule: mirror-sphere silhouettes against a bright sky are where the
         // implementations' coverage differs (a pixel is sphere on one, sky on the other).
-        test::render_parity("mirror-rims-" + tag, [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 0.0f,
-                            {.channel = 5.0f / 255.0f, .max_fraction = 0.005, .why = "silhouette coverage of mirror spheres against the sky"});
-        auto d = test::make_device(test::backend_under_test());
-        const Frame f = render(*d, s, settings, kW, kH);
+        const Frame f = render_checked("mirror-rims-" + tag, s, settings, kW, kH,
+                                       {.channel = 5.0f / 255.0f, .max_fraction = 0.005, .why = "silhouette coverage of mirror spheres against the sky"});
         uint64_t sphere_pixels = 0, black = 0;
         for (uint32_t y = 0; y < kH; ++y)
             for (uint32_t x = 0; x < kW; ++x) {
@@ -483,7 +481,6 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
         CHECK(sphere_pixels > 1000);
         CHECK(black == 0);
         if (black) dump("mirror-rims-" + tag, f.hdr);
-        test::require_no_messages(*d, tag);
     }
     // A lone white mirror sphere in a white furnace, AO on: it sees the whole sky, so every pixel
     // up to the silhouette returns the background; GTAO's estimate may darken it, never to black.
@@ -496,9 +493,7 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
     s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 0.5f));
     scene::compute_bounds(s);
     constexpr uint32_t kW = 96, kH = 96;
-    test::render_parity("mirror-furnace-ao", [&](rhi::Device& d) { return render(d, s, settings, kW, kH).hdr; }, 5e-4f);
-    auto d = test::make_device(test::backend_under_test());
-    const Frame f = render(*d, s, settings, kW, kH);
+    const Frame f = render_checked("mirror-furnace-ao", s, settings, kW, kH, {}, 5e-4f);
     double lowest = 1e9, sum = 0.0;
     uint64_t n = 0;
     for (uint32_t y = 0; y < kH; ++y)
@@ -515,7 +510,6 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
     CHECK(sum / double(n) >= 0.97);
     CHECK(lowest >= 0.5);
     if (lowest < 0.5) dump("mirror-furnace-ao", f.hdr);
-    test::require_no_messages(*d, "mirror furnace");
 }
 
 TEST_CASE("a uniform environment stays uniform through the bake: every cube and prefiltered texel is its radiance", "[correctness]") {
