@@ -74,7 +74,7 @@ struct RenderSettings {
     // Constant ambient radiance where the scene has no environment: none unless asked for, so
     // an image compares honestly with other renderers (hm_render --ambient).
     glm::vec3 ambient{0.0f};
-    glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn (hm_render: --background, default black)
+    glm::vec4 background{0.05f, 0.06f, 0.08f, 1.0f};  // HDR clear where no sky is drawn (hm_render --background)
     float env_rotation = 0.0f;
     float env_intensity = 1.0f;
     // Keep the prepass normal/roughness targets even with no pass that reads them (tests and

@@ -375,7 +375,6 @@ struct DeviceInfo {
 // Called once by every backend after it fills DeviceInfo: applies the caps the DeviceDesc asks
 // for and turns off features that a driver is known to get wrong, measured against a truth
 // (docs/testing.md), saying so in driver_notes.
-struct DeviceDesc;
 void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc);
 
 }  // namespace hm::rhi
