@@ -31,7 +31,6 @@ TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
             CHECK_THAT(std::string(e.what()), Catch::Matchers::Contains("fuzz.gl"));
         }
     }
-    // No crash input yet (docs/reliability.md): the loop is ready for the first one.
     std::printf("fuzz regressions: %zu inputs replayed\n", files);
 }
 

@@ -376,6 +376,10 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     std::string err, warn;
     const std::string base_dir = path.parent_path().string();
     bool ok = false;
+    // tinygltf reports most problems through `err`, but some inputs make it throw (a fuzzer
+    // found std::out_of_range from a vector::at inside LoadFromString): every exception from the
+    // parse becomes a LoadError that names the file.
+    try {
     if (is_glb) {
         const size_t length = validate_glb(file, bytes);
         const size_t json_length = read_u32(bytes, 12);
@@ -399,6 +403,11 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
         const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
         const std::string_view text = patched ? std::string_view(*patched) : json;
         ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
+    }
+    } catch (const LoadError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw LoadError(file + ": the glTF parser (tinygltf) failed on malformed content: " + e.what());
     }
     auto trim = [](std::string s) {
         while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
