@@ -1,7 +1,8 @@
-// Names and sizes of the RHI's enums, used in every message the RHI and its backends print.
-#include <algorithm>
+// Names and sizes of the RHI's enums, used in every message the RHI and its backends print,
+// and the known driver defects every backend applies to its DeviceInfo.
 #include "hm/rhi/types.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hm::rhi {
@@ -131,7 +132,7 @@ uint32_t vertex_format_size(VertexFormat f) {
 void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc) {
     info.max_anisotropy = std::max(1.0f, std::min(info.max_anisotropy, desc.max_anisotropy));
     // Mesa 22.3's gallivm (lavapipe and llvmpipe) filters anisotropically so badly that a
-    // minified checker is noise: against a 16x supersampled reference the demo torus's error
+    // minified checker is noise: against a 4x4-supersampled reference the demo torus's error
     // (linear RMSE) is 0.134 with 8x anisotropy and 0.022 without (SwiftShader: 0.021 / 0.023).
     // Measured on Mesa 22.3.6 only; later versions are left alone until measured.
     const bool gallivm = info.device_name.find("llvmpipe") != std::string::npos;

@@ -719,7 +719,6 @@ void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t l
         barriers.clear();
         add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
         emit_barriers(cmd, barriers);
-        barriers.clear();
         // SwiftShader derives the cross-face border texels that seamless cube filtering reads
         // only when a draw or a blit reads the image (its Renderer and Image::blitTo call
         // prepareForSampling; compute dispatches never do), so a cube written here and sampled
@@ -727,23 +726,22 @@ void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t l
         // environment prefiltered to 0.79 at roughness 1 (issue 14). Once all six faces of a
         // level are written, a blit from the level into a scratch texture prepares it.
         if (scratch_texture) {
-            {
-                auto& scratch = static_cast<VulkanTexture&>(*scratch_texture);
-                add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-                add_transition(barriers, scratch, 0, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-                emit_barriers(cmd, barriers);
-                VkImageBlit blit{};
-                blit.srcSubresource = {t.aspect(), mip, 0, 6};
-                blit.srcOffsets[1] = {1, 1, 1};
-                blit.dstSubresource = {scratch.aspect(), 0, 0, 6};
-                blit.dstOffsets[1] = {1, 1, 1};
-                vkCmdBlitImage(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, scratch.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit,
-                               VK_FILTER_NEAREST);
-                barriers.clear();
-                add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
-            }
+            auto& scratch = static_cast<VulkanTexture&>(*scratch_texture);
+            barriers.clear();
+            add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+            add_transition(barriers, scratch, 0, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+            emit_barriers(cmd, barriers);
+            VkImageBlit blit{};
+            blit.srcSubresource = {t.aspect(), mip, 0, 6};
+            blit.srcOffsets[1] = {1, 1, 1};
+            blit.dstSubresource = {scratch.aspect(), 0, 0, 6};
+            blit.dstOffsets[1] = {1, 1, 1};
+            vkCmdBlitImage(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, scratch.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit,
+                           VK_FILTER_NEAREST);
+            barriers.clear();
+            add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+            emit_barriers(cmd, barriers);
         }
-        emit_barriers(cmd, barriers);
     });
 }
 

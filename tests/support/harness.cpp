@@ -222,8 +222,9 @@ bool is_float_format(rhi::Format f) {
         default: return false;
     }
 }
-}  // namespace
 
+// Asserts that two images of the same work agree: within `tolerance` inside one family, under
+// `rule` across families; writes failure images.
 void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance, const ImageRule& rule) {
     const auto& cfg = backend_under_test();
     const auto& ref_cfg = parity_backend();
@@ -245,6 +246,8 @@ void require_parity(const std::string& test, const Image& reference, const Image
     std::printf("[parity] %s %s vs %s: %s\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(), cmp.summary().c_str());
     CHECK(cmp.differing_pixels == 0);
 }
+
+}  // namespace
 
 Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule) {
     const auto& cfg = backend_under_test();

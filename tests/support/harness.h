@@ -98,9 +98,6 @@ void write_png(const std::string& path, const Image& image);
 // backend under test.
 using RenderFn = std::function<Image(rhi::Device&)>;
 Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f, const ImageRule& rule = {});
-// Asserts that two images of the same work agree as render_parity would (tolerance within a
-// family, rule across), writing failure images.
-void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance = 0.0f, const ImageRule& rule = {});
 
 // Loads embedded test SPIR-V (tests/shaders, compiled at build time by glslang).
 std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file);
