@@ -89,6 +89,17 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
   --no-ao               turn off GTAO
   --no-contact-shadows  turn off screen-space contact shadows
   --no-multiscatter     turn off the GGX multiple-scattering energy compensation
+  --reference raster|path
+                        path: render the path-traced reference of the same camera instead
+                        of the raster passes (every backend; prints progress and its noise)
+  --spp N               reference samples per pixel (default 64)
+  --time-limit SECONDS  stop the reference after this much tracing, whatever --spp says
+  --reference-view full|shadow-visibility|ao|ibl-one-bounce
+                        what the reference integrates: the image (default), or the truth
+                        of one raster effect (shadow-light visibility, AO within the --quality
+                        preset's AO radius, environment light after one bounce, unoccluded)
+  --bounces N           reference path length after the camera hit (default 8)
+  --seed N              reference sample sequence (default 0; equal seeds, equal images)
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
   --frames N            render N frames (the last is written; timings are of the last)
@@ -170,6 +181,25 @@ Options parse_options(int argc, char** argv, const char* program) {
         else if (a == "--no-contact-shadows") o.no_contact = true;
         else if (a == "--no-shadows") o.no_shadows = true;
         else if (a == "--no-multiscatter") o.no_multiscatter = true;
+        else if (a == "--reference") {
+            const auto v = value();
+            if (v == "path") o.reference = true;
+            else if (v == "raster") o.reference = false;
+            else throw UsageError("--reference: expected raster or path, got '" + v + "'");
+        } else if (a == "--spp") {
+            o.spp = parse_uint(value(), "--spp");
+            if (o.spp == 0) throw UsageError("--spp: expected at least 1");
+        } else if (a == "--time-limit") {
+            const auto v = value();
+            char* end = nullptr;
+            o.time_limit_s = std::strtod(v.c_str(), &end);
+            if (*end || !std::isfinite(o.time_limit_s) || o.time_limit_s <= 0) throw UsageError("--time-limit: expected a positive number of seconds, got '" + v + "'");
+        } else if (a == "--reference-view") {
+            const auto v = value();
+            if (!renderer::parse_reference_view(v, o.reference_settings.view))
+                throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");
+        } else if (a == "--bounces") o.reference_settings.max_bounces = parse_uint(value(), "--bounces");
+        else if (a == "--seed") o.reference_settings.seed = parse_uint(value(), "--seed");
         else throw UsageError(std::string("unknown option '") + a + "'");
     }
     (void)program;

@@ -43,6 +43,11 @@ struct Options {
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)
     float anisotropy = 8.0f;     // material samplers' anisotropic filtering (1 = off)
+    // --reference path: the path-traced reference instead of the raster passes.
+    bool reference = false;
+    uint32_t spp = 64;           // samples per pixel (--spp)
+    double time_limit_s = 0.0;   // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
+    renderer::ReferenceSettings reference_settings;  // view, bounces, seed
 };
 
 Options parse_options(int argc, char** argv, const char* program);

@@ -1,6 +1,7 @@
 // hm_render: the headless render command (the project's main job). Renders a glTF file or a
 // built-in scene to a PNG (and optionally the HDR buffer to EXR) on the backend chosen at run
 // time. Exit 0 on success, 1 with a message on any failure, 2 on bad arguments.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,65 @@
 #include "options.h"
 
 using namespace hm;
+
+namespace {
+
+// The path-traced reference: batches of samples sized to about half a second each (progress
+// between batches), until --spp samples or --time-limit seconds; then its noise estimate.
+// Returns the last batch's frame with the timers summed over every batch.
+renderer::FrameResult render_reference(renderer::Renderer& r, const apps::Options& opt, const renderer::CameraView& cam,
+                                       const renderer::RenderSettings& settings, const rhi::Texture& output) {
+    using clock = std::chrono::steady_clock;
+    renderer::ReferenceSettings ref = opt.reference_settings;
+    ref.ao_radius = settings.ao.radius;
+    const auto start = clock::now();
+    uint32_t done = 0, batch = 1;
+    uint64_t rays = 0;
+    renderer::FrameResult last;
+    std::vector<rhi::TimerResult> timers;
+    while (done < opt.spp) {
+        ref.samples = std::min(batch, opt.spp - done);
+        const auto t0 = clock::now();
+        last = r.render_reference(cam, settings, ref, output);
+        if (opt.timings) rays += r.reference_rays();
+        const double batch_s = std::chrono::duration<double>(clock::now() - t0).count();
+        done += ref.samples;
+        for (const auto& t : last.timers) {
+            auto it = std::find_if(timers.begin(), timers.end(), [&](const rhi::TimerResult& x) { return x.name == t.name; });
+            if (it == timers.end()) timers.push_back(t);
+            else it->ms += t.ms;
+        }
+        const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
+        std::fprintf(stderr, "[reference] %u/%u samples per pixel, %.1f s\n", done, opt.spp, elapsed);
+        if (opt.time_limit_s > 0 && elapsed >= opt.time_limit_s) break;
+        // Aim at about 0.5 s per batch, never past the time limit.
+        const double per_sample = batch_s / ref.samples;
+        double target = 0.5;
+        if (opt.time_limit_s > 0) target = std::min(target, opt.time_limit_s - elapsed);
+        batch = std::clamp(uint32_t(target / std::max(per_sample, 1e-6)), 1u, 256u);
+    }
+    const double seconds = std::chrono::duration<double>(clock::now() - start).count();
+    const auto noise = r.reference_noise();
+    const auto info = r.reference_info();
+    std::printf("reference: %s, %u samples per pixel in %.2f s, BVH of %llu triangles (%llu nodes, depth %u) built in %.1f ms, %.1f MiB\n",
+                renderer::to_string(ref.view), noise.samples, seconds, (unsigned long long)info.triangles, (unsigned long long)info.bvh_nodes,
+                info.bvh_depth, info.bvh_build_ms, double(info.gpu_bytes) / (1 << 20));
+    std::printf("reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
+                noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,
+                (unsigned long long)noise.rejected);
+    if (opt.timings) {
+        double gpu_ms = 0;
+        for (const auto& t : timers)
+            if (t.name == "path_trace") gpu_ms += t.ms;
+        const double pixels = double(output.width()) * output.height();
+        std::printf("reference rate: %.3g samples/s, %.3g rays/s (over the GPU time of path_trace; %llu rays)\n",
+                    pixels * done / (gpu_ms * 1e-3), double(rays) / (gpu_ms * 1e-3), (unsigned long long)rays);
+    }
+    last.timers = timers;
+    return last;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     apps::Options opt;
@@ -61,7 +121,11 @@ int main(int argc, char** argv) {
                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
         const renderer::CameraView cam = apps::pick_camera(opt, scene);
         renderer::FrameResult frame;
-        for (uint32_t i = 0; i < std::max(1u, opt.frames); ++i) frame = r.render(cam, settings, *output);
+        if (opt.reference) {
+            frame = render_reference(r, opt, cam, settings, *output);
+        } else {
+            for (uint32_t i = 0; i < std::max(1u, opt.frames); ++i) frame = r.render(cam, settings, *output);
+        }
         const auto t_frame = clock::now();
 
         const auto pixels = device->read_texture(*output);

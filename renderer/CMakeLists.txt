@@ -2,6 +2,7 @@
 add_subdirectory(scene)
 
 add_library(hm_renderer STATIC
+  src/bvh.cpp
   src/camera.cpp
   src/frame_graph.cpp
   src/gpu_scene.cpp
@@ -14,6 +15,7 @@ add_library(hm_renderer STATIC
   passes/depth_prepass.cpp
   passes/forward_pass.cpp
   passes/gtao_pass.cpp
+  passes/path_trace_pass.cpp
   passes/contact_shadow_pass.cpp
   passes/shadow_pass.cpp
   passes/skybox_pass.cpp

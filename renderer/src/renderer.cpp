@@ -11,6 +11,7 @@
 #include "../passes/contact_shadow_pass.h"
 #include "../passes/forward_pass.h"
 #include "../passes/gtao_pass.h"
+#include "../passes/path_trace_pass.h"
 #include "../passes/shadow_pass.h"
 #include "../passes/skybox_pass.h"
 #include "../passes/tonemap_pass.h"
@@ -29,6 +30,7 @@ struct Renderer::Passes {
     ForwardPass forward;
     SkyboxPass skybox;
     TonemapPass tonemap;
+    PathTracePass path_trace;
     void rebuild() {
         shadow.rebuild_pipelines();
         prepass.rebuild_pipelines();
@@ -37,6 +39,7 @@ struct Renderer::Passes {
         forward.rebuild_pipelines();
         skybox.rebuild_pipelines();
         tonemap.rebuild_pipelines();
+        path_trace.rebuild_pipelines();
     }
 };
 
@@ -46,9 +49,9 @@ Layouts make_layouts(rhi::Device& d) {
     using rhi::BindingType;
     Layouts l;
     l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAll},
-                                                      {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
-                                                      {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics},
-                                                      {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAllGraphics}},
+                                                      {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
+                                                      {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
+                                                      {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll}},
                                           .name = "frame (set 0)"});
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
@@ -161,7 +164,7 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s)});
+    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s)});
     global_ubo_ = device_.create_buffer({.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
 }
 
@@ -186,6 +189,8 @@ void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     ibl_ = std::move(ibl);
     env_settings_ = options.ibl;
     cpu_scene_ = std::make_unique<scene::Scene>(s);
+    ++scene_generation_;
+    passes_->path_trace.release();
 }
 
 const rhi::Texture* Renderer::hdr() const { return pool_.find("hdr"); }
@@ -199,19 +204,17 @@ std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& s
     return errors;
 }
 
-FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
-    const auto cpu_start = std::chrono::steady_clock::now();
+FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit) {
     if (!gpu_scene_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
-    const scene::Scene& s = *cpu_scene_;
     FrameInputs in;
     in.scene = gpu_scene_.get();
-    in.cpu_scene = &s;
+    in.cpu_scene = cpu_scene_.get();
     in.frame_group = frame_group_.get();
     in.environment = ibl_.cube.get();
     // The split-sum LUT serves every lit frame, not only IBL: its E(NdotV, roughness) is the
     // multiple-scattering compensation of direct light too, and the specular albedo that
     // weights the ambient diffuse term.
-    if (!debug_mode_skips_lighting(settings.debug_mode)) {
+    if (lit) {
         if (!brdf_lut_ || lut_settings_.lut_size != settings.ibl.lut_size || lut_settings_.lut_samples != settings.ibl.lut_samples) {
             brdf_lut_ = bake_brdf_lut(device_, shaders_, settings.ibl);
             lut_settings_ = settings.ibl;
@@ -224,7 +227,57 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     in.camera = camera;
     in.width = output.width();
     in.height = output.height();
-    in.shadow_light = find_shadow_light(s);
+    in.shadow_light = find_shadow_light(*cpu_scene_);
+    return in;
+}
+
+void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
+    const scene::Scene& s = *cpu_scene_;
+    const CameraView& camera = in.camera;
+    const RenderSettings& settings = in.settings;
+    GlobalUBO g{};
+    g.view = camera.view;
+    g.projection = camera.projection;
+    g.view_projection = camera.projection * camera.view;
+    g.inv_view_projection = glm::inverse(g.view_projection);
+    g.camera_position = glm::vec4(camera.position, 1.0f);
+    g.screen_size = glm::vec4(in.width, in.height, 1.0f / in.width, 1.0f / in.height);
+    g.light_count = uint32_t(std::min<size_t>(s.directional_lights.size(), kMaxDirectionalLights));
+    for (uint32_t i = 0; i < g.light_count; ++i) {
+        const auto& l = s.directional_lights[i];
+        g.lights[i].direction_intensity = glm::vec4(glm::normalize(l.direction), l.intensity);
+        g.lights[i].color_shadow = glm::vec4(l.color, l.casts_shadows ? 1.0f : 0.0f);
+    }
+    if (in.shadow_light >= 0) {
+        const CascadeData cd = compute_cascades(camera, s.directional_lights[in.shadow_light].direction, settings.shadow, s.bounds_min, s.bounds_max);
+        for (uint32_t c = 0; c < kMaxCascades; ++c) {
+            g.cascade_view_projection[c] = cd.view_projection[std::min(c, cd.count - 1)];
+            g.cascade_splits[c] = c < cd.count ? cd.split_far[c] : 1e30f;
+            g.cascade_texel_world[c] = cd.texel_world[std::min(c, cd.count - 1)];
+        }
+        g.shadow_light = uint32_t(in.shadow_light);
+    }
+    g.shadow_params = glm::vec4(settings.shadow.normal_offset, float(settings.shadow.pcf_radius), 1.0f / float(settings.shadow.resolution),
+                                float(settings.shadow.cascades));
+    g.ambient = glm::vec4(settings.ambient, 0.0f);
+    g.exposure = settings.exposure;
+    g.debug_mode = uint32_t(settings.debug_mode);
+    g.feature_flags = feature_flags | (settings.multiscatter ? kFeatureMultiscatter : 0u);
+    for (int i = 0; i < 9; ++i) g.ibl_sh[i] = ibl_.sh[i];
+    g.ao_params = glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f,
+                            ibl_.prefiltered_mips > 0 ? float(ibl_.prefiltered_mips - 1) : 0.0f, 0.0f);
+    g.contact_params = glm::vec4(float(settings.contact.steps), settings.contact.length, settings.contact.thickness, 0.0f);
+    g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
+    g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
+    g.tonemap_operator = uint32_t(settings.tonemap);
+    device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
+}
+
+FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
+    const auto cpu_start = std::chrono::steady_clock::now();
+    // The reference's BVH and accumulation exist only while it is the view.
+    if (passes_->path_trace.prepared()) release_reference();
+    const FrameInputs in = frame_inputs(camera, settings, output, !debug_mode_skips_lighting(settings.debug_mode));
 
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
@@ -243,50 +296,11 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     passes_->forward.add_transparent(graph, in, pre.depth, hdr, shadow_map, ao, contact);
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
     const auto& report = graph.compile();
-    const bool shadows_ran = std::any_of(report.begin(), report.end(), [](const PassReport& r) { return r.name == "shadow" && r.ran; });
-
-    // Per-frame uniforms.
-    GlobalUBO g{};
-    g.view = camera.view;
-    g.projection = camera.projection;
-    g.view_projection = camera.projection * camera.view;
-    g.inv_view_projection = glm::inverse(g.view_projection);
-    g.camera_position = glm::vec4(camera.position, 1.0f);
-    g.screen_size = glm::vec4(in.width, in.height, 1.0f / in.width, 1.0f / in.height);
-    g.light_count = uint32_t(std::min<size_t>(s.directional_lights.size(), kMaxDirectionalLights));
-    for (uint32_t i = 0; i < g.light_count; ++i) {
-        const auto& l = s.directional_lights[i];
-        g.lights[i].direction_intensity = glm::vec4(glm::normalize(l.direction), l.intensity);
-        g.lights[i].color_shadow = glm::vec4(l.color, l.casts_shadows ? 1.0f : 0.0f);
-    }
-    if (in.shadow_light >= 0) {
-        const CascadeData cd = compute_cascades(camera, s.directional_lights[in.shadow_light].direction, in.settings.shadow, s.bounds_min, s.bounds_max);
-        for (uint32_t c = 0; c < kMaxCascades; ++c) {
-            g.cascade_view_projection[c] = cd.view_projection[std::min(c, cd.count - 1)];
-            g.cascade_splits[c] = c < cd.count ? cd.split_far[c] : 1e30f;
-            g.cascade_texel_world[c] = cd.texel_world[std::min(c, cd.count - 1)];
-        }
-        g.shadow_light = uint32_t(in.shadow_light);
-    }
-    g.shadow_params = glm::vec4(settings.shadow.normal_offset, float(settings.shadow.pcf_radius), 1.0f / float(settings.shadow.resolution),
-                                float(in.settings.shadow.cascades));
-    g.ambient = glm::vec4(settings.ambient, 0.0f);
-    g.exposure = settings.exposure;
-    g.debug_mode = uint32_t(settings.debug_mode);
     const auto ran_pass = [&](const char* name) {
         return std::any_of(report.begin(), report.end(), [&](const PassReport& r) { return r.name == name && r.ran; });
     };
-    g.feature_flags = (shadows_ran && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
-                      (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u) |
-                      (settings.multiscatter ? kFeatureMultiscatter : 0u);
-    for (int i = 0; i < 9; ++i) g.ibl_sh[i] = ibl_.sh[i];
-    g.ao_params = glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f,
-                            ibl_.prefiltered_mips > 0 ? float(ibl_.prefiltered_mips - 1) : 0.0f, 0.0f);
-    g.contact_params = glm::vec4(float(settings.contact.steps), settings.contact.length, settings.contact.thickness, 0.0f);
-    g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
-    g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
-    g.tonemap_operator = uint32_t(settings.tonemap);
-    device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
+    write_globals(in, (ran_pass("shadow") && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
+                          (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u));
 
     auto cmd = device_.begin_commands();
     graph.execute(*cmd);
@@ -294,6 +308,51 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
     device_.wait_idle();
     return {report, device_.timer_results(), cpu_submit_ms};
+}
+
+FrameResult Renderer::render_reference(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref,
+                                       const rhi::Texture& output) {
+    const auto cpu_start = std::chrono::steady_clock::now();
+    const FrameInputs in = frame_inputs(camera, settings, output, true);
+    passes_->path_trace.prepare(*cpu_scene_, ibl_.cube.get(), scene_generation_);
+    // Restart the accumulation whenever anything the estimate depends on changed.
+    ReferenceKey key{};
+    key.view = camera.view;
+    key.projection = camera.projection;
+    key.position = camera.position;
+    key.size = glm::uvec2(in.width, in.height);
+    key.mode = glm::uvec4(uint32_t(ref.view), ref.max_bounces, ref.seed, settings.multiscatter ? 1u : 0u);
+    key.params = glm::vec4(ref.ao_radius, settings.env_rotation, settings.env_intensity, camera.znear);
+    key.ambient = glm::vec4(settings.ambient, 0.0f);
+    key.background = settings.background;
+    key.lut = glm::uvec2(settings.ibl.lut_size, settings.ibl.lut_samples);
+    const bool restart = passes_->path_trace.samples() == 0 || std::memcmp(&key, &reference_key_, sizeof(key)) != 0;
+    reference_key_ = key;
+
+    FrameGraph graph(pool_);
+    const FgTexture out = graph.import("output", output);
+    graph.mark_output(out);
+    const FgTexture hdr = passes_->path_trace.add(graph, in, ref, restart);
+    passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+    const auto& report = graph.compile();
+    write_globals(in, in.environment ? kFeatureIbl : 0u);
+
+    auto cmd = device_.begin_commands();
+    graph.execute(*cmd);
+    device_.submit(*cmd);
+    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
+    device_.wait_idle();
+    return {report, device_.timer_results(), cpu_submit_ms};
+}
+
+uint32_t Renderer::reference_samples() const { return passes_->path_trace.samples(); }
+ReferenceNoise Renderer::reference_noise() { return passes_->path_trace.noise(); }
+ReferenceInfo Renderer::reference_info() const { return passes_->path_trace.info(); }
+uint64_t Renderer::reference_rays() { return passes_->path_trace.last_rays(); }
+bool Renderer::reference_allocated() const { return passes_->path_trace.prepared(); }
+void Renderer::release_reference() {
+    device_.wait_idle();
+    passes_->path_trace.release();
 }
 
 }  // namespace hm::renderer

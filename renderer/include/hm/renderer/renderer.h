@@ -11,12 +11,15 @@
 #include "hm/renderer/frame_graph.h"
 #include "hm/renderer/gpu_scene.h"
 #include "hm/renderer/ibl.h"
+#include "hm/renderer/reference.h"
 #include "hm/renderer/settings.h"
 #include "hm/renderer/shader_library.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
 
 namespace hm::renderer {
+
+struct FrameInputs;  // renderer/passes/pass_common.h
 
 struct FrameResult {
     std::vector<PassReport> passes;     // every pass, ran or culled with the reason
@@ -53,6 +56,22 @@ public:
     // it, and returns which passes ran and their timers.
     FrameResult render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output);
 
+    // The path-traced reference of the same camera (reference.h): adds ref.samples samples per
+    // pixel to the accumulation, which restarts whenever the camera, size or anything the
+    // estimate depends on changed, and tonemaps the mean into `output`. The BVH and the
+    // accumulation are built on first use and freed by the next raster render() (or
+    // release_reference()), so a raster frame never carries them.
+    FrameResult render_reference(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref,
+                                 const rhi::Texture& output);
+    uint32_t reference_samples() const;
+    // Reads the accumulation back (waits) and estimates the mean's standard error.
+    ReferenceNoise reference_noise();
+    ReferenceInfo reference_info() const;
+    // Rays the last render_reference call traced (camera, bounce and shadow rays; waits).
+    uint64_t reference_rays();
+    bool reference_allocated() const;
+    void release_reference();
+
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
     // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
@@ -74,6 +93,16 @@ public:
     const rhi::Texture* brdf_lut() const { return brdf_lut_.get(); }
 
 private:
+    FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
+    void write_globals(const FrameInputs& in, uint32_t feature_flags);
+    struct ReferenceKey {
+        glm::mat4 view, projection;
+        glm::vec3 position;
+        glm::uvec2 size;
+        glm::uvec4 mode;
+        glm::vec4 params, ambient, background;
+        glm::uvec2 lut;
+    };
     struct Passes;
     rhi::Device& device_;
     ShaderLibrary shaders_;
@@ -92,6 +121,8 @@ private:
     std::unique_ptr<rhi::Buffer> global_ubo_;
     std::unique_ptr<rhi::BindGroup> frame_group_;
     uint64_t shader_generation_ = 0;
+    uint64_t scene_generation_ = 0;
+    ReferenceKey reference_key_{};
 };
 
 // Equirectangular HDR -> cube faces (+X -X +Y -Y +Z -Z), bilinear, on the CPU so every

@@ -1,0 +1,49 @@
+// The path-traced reference: settings, and what it reports about itself. The tracer is a
+// compute pass on every backend (renderer/passes/path_trace_pass.*, shaders/path_trace.comp);
+// Renderer::render_reference drives it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace hm::renderer {
+
+// What the reference integrates. Full is the image; the others are the truth of one raster
+// approximation each, so that approximation can be measured on its own.
+enum class ReferenceView : uint32_t {
+    Full = 0,              // every light, environment, emission; multiple bounces
+    ShadowVisibility = 1,  // visibility of the shadow-casting light at the primary hit (0..1)
+    AmbientOcclusion = 2,  // cosine-weighted visibility within ReferenceSettings::ao_radius
+    IblOneBounce = 3,      // environment light reflected once, no visibility (what split-sum + SH approximate)
+};
+const char* to_string(ReferenceView v);
+bool parse_reference_view(const std::string& name, ReferenceView& out);
+
+struct ReferenceSettings {
+    ReferenceView view = ReferenceView::Full;
+    uint32_t samples = 1;       // samples per pixel this call adds to the accumulation
+    uint32_t max_bounces = 8;   // path vertices after the camera hit (Russian roulette from bounce 3)
+    float ao_radius = 0.75f;    // AmbientOcclusion only: world units (the raster AO radius to compare with)
+    uint32_t seed = 0;          // the sample sequence; equal seeds give equal images
+};
+
+// The reference's estimate of its own noise from the per-pixel sample variance.
+struct ReferenceNoise {
+    uint32_t samples = 0;          // per pixel
+    double mean_luminance = 0.0;   // over pixels, of the accumulated mean
+    double mean_std_error = 0.0;   // mean over pixels of the luminance's standard error
+    double relative_std_error = 0.0;  // mean_std_error / mean_luminance
+    double p99_std_error = 0.0;    // 99th percentile over pixels
+    uint64_t rejected = 0;         // non-finite samples dropped (counted as zero)
+};
+
+// What the reference built for the current scene (exists only while the reference is used).
+struct ReferenceInfo {
+    uint64_t triangles = 0;
+    uint64_t bvh_nodes = 0;
+    uint32_t bvh_depth = 0;
+    double bvh_build_ms = 0.0;
+    uint64_t gpu_bytes = 0;  // scene data for the tracer (BVH, triangles, texels, environment CDF)
+};
+
+}  // namespace hm::renderer

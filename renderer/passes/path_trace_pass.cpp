@@ -1,0 +1,412 @@
+#include "path_trace_pass.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include "hm/renderer/ibl.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/image.h"
+
+namespace hm::renderer {
+namespace {
+
+// Push constants of shaders/path_trace.comp (std140 there; checked by size here and by the
+// reflection test of tests/renderer).
+struct PtPush {
+    glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
+    glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
+    uint32_t counts[4];    // x: first sample index of this dispatch, y: samples this dispatch, z: view, w: max bounces
+    uint32_t env[4];       // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
+    glm::vec4 params;      // x: AO radius (view AmbientOcclusion)
+};
+static_assert(sizeof(PtPush) == 80);
+
+// Triangle flags (shaders/common/pt_scene.glsl).
+constexpr uint32_t kTriCullBack = 1u << 0;
+constexpr uint32_t kTriMirrored = 1u << 1;
+constexpr uint32_t kTriAlphaMask = 1u << 2;
+constexpr uint32_t kTriAlphaBlend = 1u << 3;
+
+// Sampler bits of a material texture slot: mag linear, min linear, mip mode (0 none, 1
+// nearest, 2 linear), wrap s, wrap t (0 repeat, 1 mirrored repeat, 2 clamp).
+uint32_t sampler_bits(const scene::SamplerInfo& s) {
+    auto wrap = [](scene::Wrap w) { return w == scene::Wrap::Repeat ? 0u : w == scene::Wrap::MirroredRepeat ? 1u : 2u; };
+    const uint32_t mip = s.mip_filter == scene::MipFilter::None ? 0u : s.mip_filter == scene::MipFilter::Nearest ? 1u : 2u;
+    return (s.mag_filter == scene::Filter::Linear ? 1u : 0u) | (s.min_filter == scene::Filter::Linear ? 2u : 0u) | (mip << 2) |
+           (wrap(s.wrap_s) << 4) | (wrap(s.wrap_t) << 6);
+}
+
+// The largest storage buffer every backend binds (lavapipe and llvmpipe: 2^27 bytes).
+constexpr uint64_t kMaxStorageBytes = uint64_t(1) << 27;
+
+float luminance(const float* c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
+
+}  // namespace
+
+struct PathTracePass::SceneData {
+    std::unique_ptr<rhi::Buffer> nodes, triangles, vertices, indices, instances, material_textures, images, texels, env_cdf;
+    std::unique_ptr<rhi::Texture> black_cube;
+    const rhi::Texture* env = nullptr;
+    uint32_t env_face = 0, env_texels = 0;
+    ReferenceInfo info;
+};
+
+PathTracePass::PathTracePass(PassServices s) : s_(s) {
+    using rhi::BindingType;
+    std::vector<rhi::BindingLayoutEntry> e;
+    for (uint32_t b = 0; b <= 8; ++b) e.push_back({.binding = b, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
+    e.push_back({.binding = 9, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute, .texture_type = rhi::TextureType::Cube});
+    e.push_back({.binding = 10, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute});
+    for (uint32_t b = 11; b <= 13; ++b)
+        e.push_back({.binding = b, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
+    e.push_back({.binding = 14, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
+    layout_ = s_.device.create_bind_group_layout({.entries = e, .name = "path trace inputs (set 3)"});
+    linear_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge,
+                                        .max_lod = 0.0f, .name = "path trace LUT"});
+    cube_sampler_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge,
+                                              .wrap_w = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "path trace environment"});
+}
+
+PathTracePass::~PathTracePass() = default;
+
+uint64_t PathTracePass::last_rays() {
+    if (!stats_) return 0;
+    const auto b = s_.device.read_buffer(*stats_, 0, 4);
+    uint32_t n;
+    std::memcpy(&n, b.data(), 4);
+    return n;
+}
+
+void PathTracePass::release() {
+    group_.reset();
+    stats_.reset();
+    scene_.reset();
+    accum_.reset();
+    accum_sq_.reset();
+    samples_ = 0;
+}
+
+ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : ReferenceInfo{}; }
+
+void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
+    if (scene_ && scene_generation_ == generation) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto data = std::make_unique<SceneData>();
+    rhi::Device& dev = s_.device;
+    auto upload = [&](const void* bytes, size_t size, const std::string& what) {
+        if (size > kMaxStorageBytes)
+            throw rhi::Error("path-traced reference: scene '" + s.name + "' needs " + std::to_string(size >> 20) + " MiB of " + what +
+                             ", more than the " + std::to_string(kMaxStorageBytes >> 20) + " MiB storage buffer every backend binds");
+        auto b = dev.create_buffer({.size = std::max<size_t>(size, 16), .usage = rhi::kBufferStorage, .name = "path trace " + what});
+        if (size) dev.write_buffer(*b, 0, std::span(static_cast<const std::byte*>(bytes), size));
+        data->info.gpu_bytes += std::max<size_t>(size, 16);
+        return b;
+    };
+
+    // Geometry: every primitive's vertices once (object space), indices rebased to them.
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> prim_base(s.meshes.size());  // (first vertex, first index)
+    std::vector<scene::Vertex> vertices;
+    std::vector<uint32_t> indices;
+    for (size_t m = 0; m < s.meshes.size(); ++m)
+        for (const auto& p : s.meshes[m].primitives) {
+            prim_base[m].push_back({uint32_t(vertices.size()), uint32_t(indices.size())});
+            for (uint32_t i : p.indices) indices.push_back(i + uint32_t(vertices.size()));
+            vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
+        }
+    // The default material is the last, as in GpuScene.
+    const uint32_t default_material = uint32_t(s.materials.size());
+    std::vector<GPUInstanceData> instances;
+    struct Tri {
+        glm::vec3 p[3];
+        uint32_t instance, first_index, flags;
+    };
+    std::vector<Tri> tris;
+    std::vector<glm::vec3> tmin, tmax;
+    for (const auto& inst : s.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= s.meshes.size()) continue;
+        const glm::mat3 m3(inst.world);
+        const float det = glm::determinant(m3);
+        const glm::mat3 nm = glm::inverseTranspose(m3);
+        const auto& mesh = s.meshes[inst.mesh];
+        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+            const auto& prim = mesh.primitives[p];
+            const uint32_t mat = prim.material >= 0 && size_t(prim.material) < s.materials.size() ? uint32_t(prim.material) : default_material;
+            GPUInstanceData d{};
+            d.model = inst.world;
+            for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
+            d.material_index = mat;
+            d.det_sign = det < 0.0f ? -1.0f : 1.0f;
+            const uint32_t instance = uint32_t(instances.size());
+            instances.push_back(d);
+            uint32_t flags = det < 0.0f ? kTriMirrored : 0u;
+            if (mat < s.materials.size()) {
+                const auto& mm = s.materials[mat];
+                if (!mm.double_sided) flags |= kTriCullBack;
+                if (mm.alpha_mode == scene::AlphaMode::Mask) flags |= kTriAlphaMask;
+                if (mm.alpha_mode == scene::AlphaMode::Blend) flags |= kTriAlphaBlend;
+            } else {
+                flags |= kTriCullBack;
+            }
+            const auto [vbase, ibase] = prim_base[inst.mesh][p];
+            for (size_t t = 0; t + 2 < prim.indices.size(); t += 3) {
+                Tri tri{};
+                bool finite = true;
+                for (int k = 0; k < 3; ++k) {
+                    const uint32_t vi = prim.indices[t + k];
+                    if (vi >= prim.vertices.size()) { finite = false; break; }
+                    tri.p[k] = glm::vec3(inst.world * glm::vec4(prim.vertices[vi].position, 1.0f));
+                    finite = finite && std::isfinite(tri.p[k].x) && std::isfinite(tri.p[k].y) && std::isfinite(tri.p[k].z);
+                }
+                if (!finite) continue;  // never traced (the raster path clips such triangles too)
+                tri.instance = instance;
+                tri.first_index = ibase + uint32_t(t);
+                tri.flags = flags;
+                tris.push_back(tri);
+                tmin.push_back(glm::min(tri.p[0], glm::min(tri.p[1], tri.p[2])));
+                tmax.push_back(glm::max(tri.p[0], glm::max(tri.p[1], tri.p[2])));
+            }
+        }
+    }
+    const Bvh bvh = build_bvh(tmin, tmax);
+    std::vector<glm::vec4> packed;
+    packed.reserve(tris.size() * 3);
+    for (uint32_t i : bvh.order) {
+        const Tri& t = tris[i];
+        auto bits = [](uint32_t u) { float f; std::memcpy(&f, &u, 4); return f; };
+        packed.push_back(glm::vec4(t.p[0], bits(t.instance)));
+        packed.push_back(glm::vec4(t.p[1], bits(t.first_index)));
+        packed.push_back(glm::vec4(t.p[2], bits(t.flags)));
+    }
+    data->info.triangles = tris.size();
+    data->info.bvh_nodes = bvh.nodes.size();
+    data->info.bvh_depth = bvh.depth;
+    data->info.bvh_build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    data->nodes = upload(bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode), "BVH nodes");
+    data->triangles = upload(packed.data(), packed.size() * sizeof(glm::vec4), "triangles");
+    data->vertices = upload(vertices.data(), vertices.size() * sizeof(scene::Vertex), "vertices");
+    data->indices = upload(indices.data(), indices.size() * 4, "indices");
+    data->instances = upload(instances.data(), instances.size() * sizeof(GPUInstanceData), "instances");
+
+    // Material texels for software filtering (the tracer indexes any material's texture at any
+    // hit; no descriptor indexing is needed). The same mip chain as the raster's textures.
+    std::vector<uint32_t> texels;
+    std::vector<glm::uvec4> images;
+    for (const auto& img : s.images) {
+        const auto mips = scene::generate_mips(img, img.srgb());
+        images.push_back(glm::uvec4(uint32_t(texels.size()), img.width, img.height, uint32_t(mips.size()) | (img.srgb() ? 1u << 16 : 0u)));
+        for (const auto& level : mips) {
+            const size_t n = size_t(level.width) * level.height;
+            for (size_t i = 0; i < n; ++i) {
+                uint8_t c[4];
+                for (int k = 0; k < 4; ++k)
+                    c[k] = level.hdr ? uint8_t(std::clamp(level.rgba32f[i * 4 + k], 0.0f, 1.0f) * 255.0f + 0.5f) : level.rgba8[i * 4 + k];
+                texels.push_back(uint32_t(c[0]) | uint32_t(c[1]) << 8 | uint32_t(c[2]) << 16 | uint32_t(c[3]) << 24);
+            }
+            if (texels.size() * 4 > kMaxStorageBytes) break;  // reported by upload() below
+        }
+    }
+    std::vector<glm::uvec4> slots;
+    std::vector<scene::Material> mats = s.materials;
+    mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
+    for (const auto& m : mats)
+        for (const scene::TextureRef* t : {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex}) {
+            const bool ok = t->valid() && size_t(t->image) < s.images.size();
+            const scene::SamplerInfo si = t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};
+            slots.push_back(glm::uvec4(ok ? uint32_t(t->image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0));
+        }
+    data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
+    data->images = upload(images.data(), images.size() * sizeof(glm::uvec4), "image table");
+    data->texels = upload(texels.data(), texels.size() * 4, "texels");
+
+    // Environment: a two-level CDF over the cube's texels (6n rows of n texels), weighted by
+    // luminance x solid angle, with a floor so every direction keeps a positive density (the
+    // cube is sampled bilinearly). Two levels keep each step's float precision.
+    std::vector<float> cdf;
+    if (environment_cube && s.environment && s.environment->equirect.width > 0) {
+        const uint32_t n = std::clamp(s.environment->equirect.height / 2, 16u, 512u);  // as bake_environment
+        const auto faces = equirect_to_cube(s.environment->equirect, n);
+        const size_t rows = size_t(6) * n;
+        std::vector<double> w(rows * n);
+        double total = 0.0;
+        for (uint32_t f = 0; f < 6; ++f)
+            for (uint32_t y = 0; y < n; ++y)
+                for (uint32_t x = 0; x < n; ++x) {
+                    const double ss = 2.0 * (x + 0.5) / n - 1.0, tt = 2.0 * (y + 0.5) / n - 1.0;
+                    const double solid = 1.0 / std::pow(1.0 + ss * ss + tt * tt, 1.5);
+                    const double l = std::max(0.0, double(luminance(&faces[f][(size_t(y) * n + x) * 4])));
+                    w[(size_t(f) * n + y) * n + x] = l * solid;
+                    total += l * solid;
+                }
+        const double floor = std::max(total, 1e-12) * 1e-3 / double(w.size());
+        for (double& v : w) v += floor;
+        cdf.resize(rows + rows * n);
+        std::vector<double> row_sum(rows, 0.0);
+        double all = 0.0;
+        for (size_t r = 0; r < rows; ++r) {
+            for (uint32_t x = 0; x < n; ++x) row_sum[r] += w[r * n + x];
+            all += row_sum[r];
+        }
+        double acc = 0.0;
+        for (size_t r = 0; r < rows; ++r) {
+            acc += row_sum[r] / all;
+            cdf[r] = float(acc);
+            double racc = 0.0;
+            for (uint32_t x = 0; x < n; ++x) {
+                racc += w[r * n + x] / row_sum[r];
+                cdf[rows + r * n + x] = float(racc);
+            }
+            cdf[rows + r * n + n - 1] = 1.0f;
+        }
+        cdf[rows - 1] = 1.0f;
+        data->env = environment_cube;
+        data->env_face = n;
+        data->env_texels = uint32_t(rows * n);
+    } else {
+        cdf = {1.0f};
+        data->black_cube = dev.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA32F, .width = 1, .height = 1,
+                                               .layers = 6, .name = "path trace no environment"});
+        const float black[4] = {0, 0, 0, 0};
+        for (uint32_t f = 0; f < 6; ++f) dev.write_texture(*data->black_cube, 0, f, std::as_bytes(std::span(black)));
+        data->env = data->black_cube.get();
+    }
+    data->env_cdf = upload(cdf.data(), cdf.size() * 4, "environment CDF");
+
+    group_.reset();
+    scene_ = std::move(data);
+    scene_generation_ = generation;
+    samples_ = 0;
+}
+
+FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref, bool restart) {
+    if (!scene_) throw rhi::Error("path_trace: prepare() was not called for this scene");
+    if (!in.brdf_lut) throw rhi::Error("path_trace: the BRDF LUT (energy compensation) is missing");
+    const rhi::TextureDesc desc{.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height,
+                                .usage = rhi::kTextureStorage | rhi::kTextureSampled};
+    if (!accum_ || accum_->width() != in.width || accum_->height() != in.height) {
+        group_.reset();
+        accum_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
+                                           .name = "path trace sum"});
+        accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
+                                              .name = "path trace sum of squares"});
+        restart = true;
+    }
+    if (restart) samples_ = 0;
+    if (!stats_) stats_ = s_.device.create_buffer({.size = 16, .usage = rhi::kBufferStorage, .name = "path trace ray count"});
+    const uint32_t zero[4] = {0, 0, 0, 0};
+    s_.device.write_buffer(*stats_, 0, std::as_bytes(std::span(zero)));
+    const uint32_t first = samples_;
+    const uint32_t count = std::max(1u, ref.samples);
+    samples_ += count;
+    const FgTexture sum = graph.import("path trace sum", *accum_);
+    const FgTexture sum_sq = graph.import("path trace sum of squares", *accum_sq_);
+    hdr_ = FgTexture{};
+    const std::string why = std::string("path-traced reference (") + to_string(ref.view) + ", samples " + std::to_string(first + 1) + ".." +
+                            std::to_string(first + count) + ")";
+    graph.add_pass(
+        "path_trace", PassKind::Compute, PassNeed::yes(why),
+        [&](PassBuilder& b) {
+            b.sample(graph.import("brdf lut", *in.brdf_lut));
+            b.sample(graph.import("path trace environment", *scene_->env));
+            b.storage(sum);
+            b.storage(sum_sq);
+            hdr_ = b.create_color("hdr", desc);
+            b.storage(hdr_);
+        },
+        [this, in, ref, first, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx) {
+            SceneData& d = *scene_;
+            group_ = s_.device.create_bind_group({.layout = layout_.get(),
+                                                  .entries = {{.binding = 0, .buffer = d.nodes.get()},
+                                                              {.binding = 1, .buffer = d.triangles.get()},
+                                                              {.binding = 2, .buffer = d.vertices.get()},
+                                                              {.binding = 3, .buffer = d.indices.get()},
+                                                              {.binding = 4, .buffer = d.instances.get()},
+                                                              {.binding = 5, .buffer = d.material_textures.get()},
+                                                              {.binding = 6, .buffer = d.images.get()},
+                                                              {.binding = 7, .buffer = d.texels.get()},
+                                                              {.binding = 8, .buffer = d.env_cdf.get()},
+                                                              {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
+                                                              {.binding = 10, .texture = in.brdf_lut, .sampler = linear_.get()},
+                                                              {.binding = 11, .texture = accum_.get()},
+                                                              {.binding = 12, .texture = accum_sq_.get()},
+                                                              {.binding = 13, .texture = ctx.texture(hdr_)},
+                                                              {.binding = 14, .buffer = stats_.get()}},
+                                                  .name = "path trace"});
+            if (!pipeline_)
+                pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
+                                                               .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
+                                                                          .push_constant_size = sizeof(PtPush)},
+                                                               .name = "path trace"});
+            const CameraView& cam = in.camera;
+            PtPush push{};
+            const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;
+            const float ortho_pixel = cam.perspective ? 0.0f : 2.0f / (std::abs(cam.projection[1][1]) * float(in.height));
+            push.camera = glm::vec4(pixel_angle, ortho_pixel, cam.znear, cam.perspective ? 1.0f : 0.0f);
+            push.background = glm::vec4(glm::vec3(in.settings.background), d.env_texels > 0 ? 1.0f : 0.0f);
+            push.counts[0] = first;
+            push.counts[1] = count;
+            push.counts[2] = uint32_t(ref.view);
+            push.counts[3] = std::min(ref.max_bounces, 64u);
+            push.env[0] = d.env_face;
+            push.env[1] = d.env_texels;
+            push.env[2] = ref.seed;
+            push.env[3] = restart || first == 0 ? 1u : 0u;
+            push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 0.0f, 0.0f, 0.0f);
+            cmd.set_pipeline(*pipeline_);
+            cmd.set_bind_group(0, *in.frame_group);
+            cmd.set_bind_group(3, *group_);
+            cmd.push_constants(&push, sizeof(push));
+            cmd.dispatch((desc.width + 7) / 8, (desc.height + 7) / 8);
+        });
+    return hdr_;
+}
+
+ReferenceNoise PathTracePass::noise() {
+    ReferenceNoise r;
+    r.samples = samples_;
+    if (!accum_ || samples_ == 0) return r;
+    const auto sum = s_.device.read_texture(*accum_);
+    const auto sq = s_.device.read_texture(*accum_sq_);
+    const float* a = reinterpret_cast<const float*>(sum.data());
+    const float* b = reinterpret_cast<const float*>(sq.data());
+    const size_t px = sum.size() / 16;
+    const double n = samples_;
+    std::vector<double> errors(px);
+    double lum = 0.0, err = 0.0;
+    for (size_t i = 0; i < px; ++i) {
+        // a: sum of (r, g, b, luminance); b: sum of luminance^2 in x, rejected samples in w.
+        const double mean = a[i * 4 + 3] / n;
+        const double var = n > 1 ? std::max(0.0, (b[i * 4] / n - mean * mean) * n / (n - 1.0)) : 0.0;
+        errors[i] = std::sqrt(var / n);
+        lum += mean;
+        err += errors[i];
+        r.rejected += uint64_t(b[i * 4 + 3]);
+    }
+    r.mean_luminance = lum / double(px);
+    r.mean_std_error = err / double(px);
+    r.relative_std_error = r.mean_luminance > 0 ? r.mean_std_error / r.mean_luminance : 0.0;
+    std::nth_element(errors.begin(), errors.begin() + std::ptrdiff_t(px * 99 / 100), errors.end());
+    r.p99_std_error = errors[px * 99 / 100];
+    return r;
+}
+
+const char* to_string(ReferenceView v) {
+    switch (v) {
+        case ReferenceView::Full: return "full";
+        case ReferenceView::ShadowVisibility: return "shadow-visibility";
+        case ReferenceView::AmbientOcclusion: return "ao";
+        case ReferenceView::IblOneBounce: return "ibl-one-bounce";
+    }
+    return "?";
+}
+
+bool parse_reference_view(const std::string& name, ReferenceView& out) {
+    for (auto v : {ReferenceView::Full, ReferenceView::ShadowVisibility, ReferenceView::AmbientOcclusion, ReferenceView::IblOneBounce})
+        if (name == to_string(v)) return out = v, true;
+    return false;
+}
+
+}  // namespace hm::renderer

@@ -1,0 +1,295 @@
+// The path tracer's scene (set 3 of shaders/path_trace.comp; C++: renderer/passes/path_trace_pass.cpp):
+// a BVH of world-space triangles (renderer/include/hm/renderer/bvh.h), the object-space
+// vertices and indices they came from, per-instance transforms and materials, every material
+// texel for software filtering, and the environment's sampling distribution.
+// Traversal is a stack walk that fits GL 4.5 compute and lavapipe (no ray-tracing extension);
+// intersection is watertight (Woop, Benthin and Wald, JCGT 2013).
+#ifndef HM_PT_SCENE_GLSL
+#define HM_PT_SCENE_GLSL
+
+#include "bindings.glsl"
+#include "parity.glsl"
+
+#define PT_STACK 48              // renderer::kBvhMaxDepth
+#define PT_TRI_CULL_BACK (1u << 0)
+#define PT_TRI_MIRRORED (1u << 1)
+#define PT_TRI_ALPHA_MASK (1u << 2)
+#define PT_TRI_ALPHA_BLEND (1u << 3)
+#define PT_NO_TEXTURE 0xFFFFFFFFu
+
+layout(set = 3, binding = 0, std430) readonly buffer PtNodes { vec4 pt_nodes[]; };        // 2 per node: (min, first), (max, count)
+layout(set = 3, binding = 1, std430) readonly buffer PtTriangles { vec4 pt_tris[]; };     // 3 per triangle: (p0, instance), (p1, first index), (p2, flags)
+layout(set = 3, binding = 2, std430) readonly buffer PtVertices { float pt_vertices[]; }; // scene::Vertex, 18 floats
+layout(set = 3, binding = 3, std430) readonly buffer PtIndices { uint pt_indices[]; };
+layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceData pt_instances[]; };
+layout(set = 3, binding = 5, std430) readonly buffer PtMaterialTextures { uvec4 pt_material_tex[]; };  // 5 per material: (image, sampler bits)
+layout(set = 3, binding = 6, std430) readonly buffer PtImages { uvec4 pt_images[]; };     // (first texel, width, height, mips | srgb << 16)
+layout(set = 3, binding = 7, std430) readonly buffer PtTexels { uint pt_texels[]; };      // RGBA8
+layout(set = 3, binding = 8, std430) readonly buffer PtEnvCdf { float pt_env_cdf[]; };    // rows (6n), then each row's texels (n)
+layout(set = 3, binding = 9) uniform samplerCube pt_env;   // the environment cube the skybox shows (mip 0)
+layout(set = 3, binding = 10) uniform sampler2D pt_brdf_lut;  // split-sum DFG: the energy compensation
+
+struct PtRay {
+    vec3 org, dir, inv_dir;
+    int kx, ky, kz;
+    vec3 shear;  // Sx, Sy, Sz of the watertight test
+};
+
+PtRay pt_make_ray(vec3 org, vec3 dir) {
+    PtRay r;
+    r.org = org;
+    r.dir = dir;
+    vec3 safe = vec3(abs(dir.x) > 1e-30 ? dir.x : 1e-30, abs(dir.y) > 1e-30 ? dir.y : 1e-30, abs(dir.z) > 1e-30 ? dir.z : 1e-30);
+    r.inv_dir = 1.0 / safe;
+    vec3 ad = abs(dir);
+    r.kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
+    r.kx = (r.kz + 1) % 3;
+    r.ky = (r.kx + 1) % 3;
+    if (dir[r.kz] < 0.0) {
+        int t = r.kx;
+        r.kx = r.ky;
+        r.ky = t;
+    }
+    r.shear = vec3(dir[r.kx] / dir[r.kz], dir[r.ky] / dir[r.kz], 1.0 / dir[r.kz]);
+    return r;
+}
+
+// Watertight ray-triangle test: t in (0, t_max) and the barycentric weights of p0, p1, p2.
+// `precise` keeps every edge function a plain difference of rounded products, so the two
+// triangles sharing an edge compute exactly opposite values for it (no ray slips through).
+bool pt_intersect(PtRay r, vec3 p0, vec3 p1, vec3 p2, float t_max, out float t, out vec3 bary) {
+    precise vec3 A = p0 - r.org, B = p1 - r.org, C = p2 - r.org;
+    precise float ax = A[r.kx] - r.shear.x * A[r.kz], ay = A[r.ky] - r.shear.y * A[r.kz];
+    precise float bx = B[r.kx] - r.shear.x * B[r.kz], by = B[r.ky] - r.shear.y * B[r.kz];
+    precise float cx = C[r.kx] - r.shear.x * C[r.kz], cy = C[r.ky] - r.shear.y * C[r.kz];
+    precise float u = cx * by - cy * bx;
+    precise float v = ax * cy - ay * cx;
+    precise float w = bx * ay - by * ax;
+    t = 0.0;
+    bary = vec3(0.0);
+    if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
+    precise float det = u + v + w;
+    if (det == 0.0) return false;
+    precise float tz = u * (r.shear.z * A[r.kz]) + v * (r.shear.z * B[r.kz]) + w * (r.shear.z * C[r.kz]);
+    float inv = 1.0 / det;
+    t = tz * inv;
+    if (!(t > 0.0 && t < t_max)) return false;
+    bary = vec3(u, v, w) * inv;
+    return true;
+}
+
+#define PT_MISS 3.4e38  // larger than any t_max a caller passes (at most PT_FAR)
+#define PT_FAR 3.0e38
+
+// Entry distance of the ray into a box, or PT_MISS when it misses (or enters beyond t_max).
+// The far distance is widened by 2 ulp-ish (Ize 2013) so a ray along a face is not lost.
+float pt_box(vec3 lo, vec3 hi, PtRay r, float t_max) {
+    vec3 t0 = (lo - r.org) * r.inv_dir, t1 = (hi - r.org) * r.inv_dir;
+    vec3 tn = min(t0, t1), tf = max(t0, t1);
+    float a = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    float b = min(min(tf.x, tf.y), min(tf.z, t_max)) * 1.0000004;
+    return a <= b ? a : PT_MISS;
+}
+
+// ---- Material textures, filtered in software --------------------------------------------------
+// Same texels (scene::generate_mips) and the same filter rules as the raster's samplers:
+// magnification / minification filter, nearest or linear mip selection, wrap per axis, sRGB
+// decoded per texel before filtering. Isotropic: the LOD is the longer gradient's.
+uint pt_mip_offset(uvec4 img, uint level) {
+    uint off = img.x;
+    for (uint l = 0u; l < level; ++l) off += max(img.y >> l, 1u) * max(img.z >> l, 1u);
+    return off;
+}
+
+int pt_wrap(int i, int n, uint mode) {
+    if (mode == 2u) return clamp(i, 0, n - 1);
+    if (mode == 1u) {
+        int m = i % (2 * n);
+        if (m < 0) m += 2 * n;
+        return m < n ? m : 2 * n - 1 - m;
+    }
+    int m = i % n;
+    return m < 0 ? m + n : m;
+}
+
+vec3 pt_srgb_to_linear(vec3 c) {
+    vec3 lo = c / 12.92, hi = pow((c + 0.055) / 1.055, vec3(2.4));
+    return vec3(c.x <= 0.04045 ? lo.x : hi.x, c.y <= 0.04045 ? lo.y : hi.y, c.z <= 0.04045 ? lo.z : hi.z);
+}
+
+vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
+    int x = pt_wrap(p.x, int(w), (bits >> 4) & 3u), y = pt_wrap(p.y, int(h), (bits >> 6) & 3u);
+    vec4 c = unpackUnorm4x8(pt_texels[off + uint(y) * w + uint(x)]);
+    if (((img.w >> 16) & 1u) != 0u) c.rgb = pt_srgb_to_linear(c.rgb);
+    return c;
+}
+
+vec4 pt_level(uvec4 img, uint level, vec2 uv, bool linear, uint bits) {
+    uint w = max(img.y >> level, 1u), h = max(img.z >> level, 1u);
+    uint off = pt_mip_offset(img, level);
+    vec2 st = uv * vec2(w, h);
+    if (!linear) return pt_texel(img, off, w, h, ivec2(floor(st)), bits);
+    st -= 0.5;
+    ivec2 i = ivec2(floor(st));
+    vec2 f = st - vec2(i);
+    vec4 a = mix(pt_texel(img, off, w, h, i, bits), pt_texel(img, off, w, h, i + ivec2(1, 0), bits), f.x);
+    vec4 b = mix(pt_texel(img, off, w, h, i + ivec2(0, 1), bits), pt_texel(img, off, w, h, i + ivec2(1, 1), bits), f.x);
+    return mix(a, b, f.y);
+}
+
+// Material texture `tex` of `material` at a coordinate with gradients (hm_material_uv).
+// Missing textures read as the raster's stand-ins: white, or a flat normal.
+vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
+    uvec4 slot = pt_material_tex[material * 5u + tex];
+    if (slot.x == PT_NO_TEXTURE) return tex == TEX_NORMAL ? vec4(0.5, 0.5, 1.0, 1.0) : vec4(1.0);
+    uvec4 img = pt_images[slot.x];
+    uint bits = slot.y;
+    vec2 size = vec2(img.y, img.z);
+    float rho = max(length(tc.dx * size), length(tc.dy * size));
+    float lod = rho > 0.0 ? log2(rho) : -100.0;
+    uint mips = img.w & 0xFFFFu;
+    uint mip_mode = (bits >> 2) & 3u;
+    if (lod <= 0.0) return pt_level(img, 0u, tc.uv, (bits & 1u) != 0u, bits);  // magnified
+    bool min_linear = (bits & 2u) != 0u;
+    float top = float(mips - 1u);
+    if (mip_mode == 0u) return pt_level(img, 0u, tc.uv, min_linear, bits);
+    if (mip_mode == 1u) return pt_level(img, uint(clamp(ceil(lod + 0.5) - 1.0, 0.0, top)), tc.uv, min_linear, bits);
+    float l = min(lod, top);
+    uint l0 = uint(floor(l));
+    uint l1 = min(l0 + 1u, mips - 1u);
+    return mix(pt_level(img, l0, tc.uv, min_linear, bits), pt_level(img, l1, tc.uv, min_linear, bits), l - float(l0));
+}
+
+// ---- Hits -------------------------------------------------------------------------------------
+struct PtHit {
+    float t;
+    vec3 bary;
+    uint tri;
+};
+
+vec3 pt_tri_vertex(uint tri, uint k) { return pt_tris[tri * 3u + k].xyz; }
+
+uint pt_vertex_index(uint tri, uint k) { return pt_indices[floatBitsToUint(pt_tris[tri * 3u + 1u].w) + k]; }
+
+float pt_vertex_float(uint v, uint k) { return pt_vertices[v * 18u + k]; }
+vec2 pt_vertex_vec2(uint v, uint k) { return vec2(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u]); }
+vec3 pt_vertex_vec3(uint v, uint k) { return vec3(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u], pt_vertices[v * 18u + k + 2u]); }
+vec4 pt_vertex_vec4(uint v, uint k) {
+    return vec4(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u], pt_vertices[v * 18u + k + 2u], pt_vertices[v * 18u + k + 3u]);
+}
+
+// Interpolated uv sets of a hit (vertex offsets 10 and 12 of scene::Vertex).
+void pt_hit_uvs(uint tri, vec3 bary, out vec2 uv0, out vec2 uv1) {
+    uint i0 = pt_vertex_index(tri, 0u), i1 = pt_vertex_index(tri, 1u), i2 = pt_vertex_index(tri, 2u);
+    uv0 = pt_vertex_vec2(i0, 10u) * bary.x + pt_vertex_vec2(i1, 10u) * bary.y + pt_vertex_vec2(i2, 10u) * bary.z;
+    uv1 = pt_vertex_vec2(i0, 12u) * bary.x + pt_vertex_vec2(i1, 12u) * bary.y + pt_vertex_vec2(i2, 12u) * bary.z;
+}
+
+// Coverage of an alpha-tested or blended triangle at a hit (level 0, as a hit has no footprint
+// here): base colour factor x vertex colour x texture alpha.
+float pt_alpha(uint tri, vec3 bary) {
+    uint inst = floatBitsToUint(pt_tris[tri * 3u].w);
+    uint material = pt_instances[inst].material_index;
+    HmUvInputs uvs;
+    pt_hit_uvs(tri, bary, uvs.uv0, uvs.uv1);
+    uvs.dx0 = uvs.dy0 = uvs.dx1 = uvs.dy1 = vec2(0.0);
+    uint i0 = pt_vertex_index(tri, 0u), i1 = pt_vertex_index(tri, 1u), i2 = pt_vertex_index(tri, 2u);
+    float vertex_alpha = pt_vertex_float(i0, 17u) * bary.x + pt_vertex_float(i1, 17u) * bary.y + pt_vertex_float(i2, 17u) * bary.z;
+    return pt_sample(material, TEX_BASE_COLOR, hm_material_uv(material, TEX_BASE_COLOR, uvs)).a * materials[material].base_color_factor.a * vertex_alpha;
+}
+
+uint pt_hash(uint v) {
+    uint s = v * 747796405u + 2891336453u;
+    uint w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+    return (w >> 22u) ^ w;
+}
+
+// Whether a candidate hit counts: single-sided triangles are invisible from behind (as the
+// raster culls them), masked ones below their cutoff are holes, blended ones are hit with
+// probability alpha (stochastic transparency: in expectation, alpha-over compositing).
+bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
+    uint flags = floatBitsToUint(pt_tris[tri * 3u + 2u].w);
+    if ((flags & PT_TRI_CULL_BACK) != 0u) {
+        vec3 p0 = pt_tri_vertex(tri, 0u);
+        vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
+        float s = hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0);
+        if (s >= 0.0) return false;
+    }
+    if ((flags & (PT_TRI_ALPHA_MASK | PT_TRI_ALPHA_BLEND)) != 0u) {
+        float alpha = pt_alpha(tri, bary);
+        if ((flags & PT_TRI_ALPHA_MASK) != 0u) {
+            uint material = pt_instances[floatBitsToUint(pt_tris[tri * 3u].w)].material_index;
+            if (alpha < materials[material].alpha_cutoff) return false;
+        } else {
+            float u = float(pt_hash(alpha_seed ^ pt_hash(tri)) >> 8) * (1.0 / 16777216.0);
+            if (u >= alpha) return false;
+        }
+    }
+    return true;
+}
+
+// Traversal stacks of the workgroup (the including shader's local size must be PT_GROUP).
+#define PT_GROUP 64
+shared uint pt_stack[PT_GROUP * PT_STACK];
+
+// Closest accepted hit in (0, t_max), or (any_hit) the first one found.
+bool pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed, out PtHit hit) {
+    hit.t = t_max;
+    hit.bary = vec3(0.0);
+    hit.tri = 0u;
+    bool found = false;
+    if (pt_box(pt_nodes[0].xyz, pt_nodes[1].xyz, r, t_max) >= t_max) return false;
+    // The stack lives in shared memory: Mesa lowers a dynamically indexed local array to a
+    // ladder of selects per access, which made traversal hundreds of times slower.
+    uint base = gl_LocalInvocationIndex * uint(PT_STACK);
+    int sp = 0;
+    uint node = 0u;
+    for (;;) {
+        vec4 a = pt_nodes[2u * node], b = pt_nodes[2u * node + 1u];
+        uint first = floatBitsToUint(a.w), count = floatBitsToUint(b.w);
+        if (count > 0u) {
+            for (uint i = first; i < first + count; ++i) {
+                float t;
+                vec3 bary;
+                if (pt_intersect(r, pt_tri_vertex(i, 0u), pt_tri_vertex(i, 1u), pt_tri_vertex(i, 2u), hit.t, t, bary) &&
+                    pt_accept(r, i, bary, alpha_seed)) {
+                    hit.t = t;
+                    hit.bary = bary;
+                    hit.tri = i;
+                    found = true;
+                    if (any_hit) return true;
+                }
+            }
+            if (sp == 0) break;
+            node = pt_stack[base + uint(--sp)];
+            continue;
+        }
+        float tl = pt_box(pt_nodes[2u * first].xyz, pt_nodes[2u * first + 1u].xyz, r, hit.t);
+        float tr = pt_box(pt_nodes[2u * first + 2u].xyz, pt_nodes[2u * first + 3u].xyz, r, hit.t);
+        bool hl = tl < hit.t, hr = tr < hit.t;
+        if (hl && hr) {
+            uint near = tl <= tr ? first : first + 1u;
+            if (sp < PT_STACK) pt_stack[base + uint(sp++)] = near == first ? first + 1u : first;
+            node = near;
+        } else if (hl || hr) {
+            node = hl ? first : first + 1u;
+        } else {
+            if (sp == 0) break;
+            node = pt_stack[base + uint(--sp)];
+        }
+    }
+    return found;
+}
+
+// Offsets a hit point along the geometric normal (toward the side the next ray leaves from) by
+// a few ulp of its coordinates (Waechter and Binder, Ray Tracing Gems ch. 6), so the next ray
+// does not hit the same surface again at any distance from the origin.
+vec3 pt_offset(vec3 p, vec3 n) {
+    ivec3 of = ivec3(256.0 * n);
+    vec3 pi = intBitsToFloat(floatBitsToInt(p) + ivec3(p.x < 0.0 ? -of.x : of.x, p.y < 0.0 ? -of.y : of.y, p.z < 0.0 ? -of.z : of.z));
+    const float origin = 1.0 / 32.0, scale = 1.0 / 65536.0;
+    return vec3(abs(p.x) < origin ? fma(scale, n.x, p.x) : pi.x, abs(p.y) < origin ? fma(scale, n.y, p.y) : pi.y,
+                abs(p.z) < origin ? fma(scale, n.z, p.z) : pi.z);
+}
+
+#endif

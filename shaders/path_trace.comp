@@ -1,0 +1,316 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// The path-traced reference: a progressive, unidirectional path tracer in compute, on every
+// backend and device (no ray-tracing extension). Each invocation adds `counts.y` samples to
+// its pixel's running sums (RGBA32F: radiance and luminance, and luminance squared for the
+// variance) and writes the mean into "hdr" for the tonemap pass.
+// It shades with the raster path's material model through the same shaders/common functions:
+// GGX + height-correlated Smith + Schlick specular with the LUT's multiple-scattering
+// compensation, Lambert diffuse weighted by 1 - F (glTF Appendix B), normal maps, emission,
+// alpha mask and blend, double-sided surfaces, every directional light (a shadow ray each where
+// the light casts shadows) and the environment, importance-sampled and combined with BSDF
+// sampling by multiple importance sampling (balance heuristic). Russian roulette from bounce 3.
+// Texture level of detail from a ray cone of the camera pixel's spread (Akenine-Moeller et al.
+// 2019); the cone does not widen at bounces, so indirect texture lookups are never blurrier
+// than the pixel footprint (unbiased, at the cost of some noise).
+layout(local_size_x = 8, local_size_y = 8) in;
+
+#include "bindings.glsl"
+#include "parity.glsl"
+#include "brdf.glsl"
+#include "normal.glsl"
+#include "ibl.glsl"
+#include "pt_scene.glsl"
+#include "pt_sampling.glsl"
+
+layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
+layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
+layout(set = 3, binding = 13, rgba32f) uniform writeonly image2D pt_hdr;
+layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; };  // rays traced by this dispatch (benchmarks)
+
+uint g_rays = 0u;
+
+layout(push_constant, std140) uniform PtPush {
+    vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
+    vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
+    uvec4 counts;     // x: first sample index, y: samples this dispatch, z: view, w: max bounces
+    uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
+    vec4 params;      // x: AO radius
+} pc;
+
+#define VIEW_FULL 0u
+#define VIEW_SHADOW 1u
+#define VIEW_AO 2u
+#define VIEW_IBL 3u
+
+const vec3 kLuminance = vec3(0.2126, 0.7152, 0.0722);
+
+struct Surface {
+    vec3 p;        // world position
+    vec3 ng;       // geometric normal, on the side the ray came from
+    vec3 n;        // shading normal (interpolated, normal-mapped), same side
+    vec3 base;     // base colour (linear)
+    float metallic, roughness, a;
+    vec3 f0, diffuse, emissive;
+    vec3 compensation;  // multiple-scattering energy compensation of this view
+    float NdotV;
+    vec2 dfg;
+};
+
+vec3 bary_vec3(vec3 a, vec3 b, vec3 c, vec3 w) { return a * w.x + b * w.y + c * w.z; }
+
+// Everything the shading needs at a hit, with texture LOD from the ray cone's width there.
+Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
+    Surface s;
+    uint tri = hit.tri;
+    vec4 t0 = pt_tris[tri * 3u], t1 = pt_tris[tri * 3u + 1u], t2 = pt_tris[tri * 3u + 2u];
+    GPUInstanceData inst = pt_instances[floatBitsToUint(t0.w)];
+    uint material = inst.material_index;
+    GPUMaterialData m = materials[material];
+    uint i0 = pt_vertex_index(tri, 0u), i1 = pt_vertex_index(tri, 1u), i2 = pt_vertex_index(tri, 2u);
+    vec3 w = hit.bary;
+    s.p = bary_vec3(t0.xyz, t1.xyz, t2.xyz, w);
+    vec3 e1 = t1.xyz - t0.xyz, e2 = t2.xyz - t0.xyz;
+    vec3 ng = hm_normalize(hm_cross(e1, e2)) * inst.det_sign;  // the front side (CCW, mirrored instances flipped)
+    bool front = hm_dot(ng, ray.dir) < 0.0;
+    vec3 n_obj = bary_vec3(pt_vertex_vec3(i0, 3u), pt_vertex_vec3(i1, 3u), pt_vertex_vec3(i2, 3u), w);
+    vec4 tan_obj = pt_vertex_vec4(i0, 6u) * w.x + pt_vertex_vec4(i1, 6u) * w.y + pt_vertex_vec4(i2, 6u) * w.z;
+    vec4 color = pt_vertex_vec4(i0, 14u) * w.x + pt_vertex_vec4(i1, 14u) * w.y + pt_vertex_vec4(i2, 14u) * w.z;
+    vec3 N = hm_normalize(hm_mul3(inst.normal_matrix, n_obj));
+    if (hm_dot(N, N) == 0.0) N = ng;
+    vec4 tangent = vec4(hm_mul3(mat3(inst.model), tan_obj.xyz), tan_obj.w * inst.det_sign);
+
+    // Ray cone footprint -> uv gradients per uv set: footprint width over |cos| on the
+    // surface, times the triangle's uv-to-world length ratio.
+    HmUvInputs uvs;
+    pt_hit_uvs(tri, w, uvs.uv0, uvs.uv1);
+    float world_area = length(hm_cross(e1, e2));
+    float cos_t = max(abs(hm_dot(ng, ray.dir)), 1e-4);
+    vec2 a0 = pt_vertex_vec2(i0, 10u), b0 = pt_vertex_vec2(i1, 10u), c0 = pt_vertex_vec2(i2, 10u);
+    vec2 a1 = pt_vertex_vec2(i0, 12u), b1 = pt_vertex_vec2(i1, 12u), c1 = pt_vertex_vec2(i2, 12u);
+    float uv0_area = abs((b0.x - a0.x) * (c0.y - a0.y) - (c0.x - a0.x) * (b0.y - a0.y));
+    float uv1_area = abs((b1.x - a1.x) * (c1.y - a1.y) - (c1.x - a1.x) * (b1.y - a1.y));
+    float g0 = world_area > 0.0 ? cone_width / cos_t * sqrt(uv0_area / world_area) : 0.0;
+    float g1 = world_area > 0.0 ? cone_width / cos_t * sqrt(uv1_area / world_area) : 0.0;
+    uvs.dx0 = vec2(g0, 0.0);
+    uvs.dy0 = vec2(0.0, g0);
+    uvs.dx1 = vec2(g1, 0.0);
+    uvs.dy1 = vec2(0.0, g1);
+
+    vec4 base = pt_sample(material, TEX_BASE_COLOR, hm_material_uv(material, TEX_BASE_COLOR, uvs)) * m.base_color_factor * color;
+    vec4 mr = pt_sample(material, TEX_METALLIC_ROUGHNESS, hm_material_uv(material, TEX_METALLIC_ROUGHNESS, uvs));
+    s.metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
+    s.roughness = clamp(mr.g * m.roughness_factor, 0.0, 1.0);
+    s.emissive = pt_sample(material, TEX_EMISSIVE, hm_material_uv(material, TEX_EMISSIVE, uvs)).rgb * m.emissive_factor.rgb;
+    if (!front) {  // only double-sided triangles are hit from behind (pt_accept)
+        N = -N;
+        ng = -ng;
+    }
+    if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u) {
+        vec4 texel = pt_sample(material, TEX_NORMAL, hm_material_uv(material, TEX_NORMAL, uvs));
+        N = hm_perturb_normal(N, tangent, hm_decode_normal_rgb(texel.rgb, m.normal_scale));
+    }
+    s.ng = ng;
+    s.n = N;
+    s.base = base.rgb;
+    s.a = hm_alpha(s.roughness);
+    s.f0 = hm_mix(vec3(HM_DIELECTRIC_F0), base.rgb, s.metallic);
+    s.diffuse = base.rgb * (1.0 - s.metallic);
+    s.NdotV = max(hm_dot(N, -ray.dir), HM_MIN_NDOTV);
+    s.dfg = textureLod(pt_brdf_lut, vec2(s.NdotV, s.roughness), 0.0).rg;
+    s.compensation = (global.feature_flags & FEATURE_MULTISCATTER) != 0u ? hm_energy_compensation(s.f0, s.dfg) : vec3(1.0);
+    return s;
+}
+
+// BRDF x cos(theta_L): the forward pass's direct-light expression for one direction.
+vec3 brdf_cos(Surface s, vec3 V, vec3 L) {
+    float NdotL = hm_dot(s.n, L);
+    if (NdotL <= 0.0 || hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
+    vec3 H = hm_normalize(V + L);
+    float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
+    float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
+    vec3 diffuse = s.diffuse * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert());
+    vec3 specular = hm_specular_brdf(s.NdotV, NdotL, NdotH, VdotH, s.a, s.f0) * s.compensation;
+    return (diffuse + specular) * NdotL;
+}
+
+// Probability of sampling the specular lobe: its albedo against the diffuse lobe's.
+float specular_probability(Surface s) {
+    float spec = dot(hm_specular_albedo(s.f0, s.dfg, s.compensation), kLuminance);
+    float diff = dot(s.diffuse, kLuminance) * (1.0 - HM_DIELECTRIC_F0);
+    if (diff <= 0.0) return 1.0;
+    if (spec <= 0.0) return 0.0;
+    return clamp(spec / (spec + diff), 0.1, 0.9);
+}
+
+float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
+    float NdotL = hm_dot(s.n, L);
+    if (NdotL <= 0.0) return 0.0;
+    vec3 H = hm_normalize(V + L);
+    float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
+    return p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
+}
+
+vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
+    if (u.x < p_spec) {
+        vec3 t, b;
+        hm_basis(s.n, t, b);
+        vec3 v_local = vec3(hm_dot(V, t), hm_dot(V, b), max(hm_dot(V, s.n), HM_MIN_NDOTV));
+        vec3 h = hm_to_world(pt_sample_vndf(normalize(v_local), s.a, u.yz), s.n);
+        return h * (2.0 * hm_dot(V, h)) - V;
+    }
+    return hm_to_world(pt_cosine_sample(u.yz), s.n);
+}
+
+bool occluded(vec3 p, vec3 ng, vec3 L, float t_max, uint alpha_seed) {
+    PtHit h;
+    ++g_rays;
+    return pt_trace(pt_make_ray(pt_offset(p, ng), L), t_max, true, alpha_seed, h);
+}
+
+vec4 rand4(inout uint st) { return vec4(pt_rand(st), pt_rand(st), pt_rand(st), pt_rand(st)); }
+
+// The camera ray through a jittered point of the pixel (box filter), as the raster camera
+// projects: perspective rays from the eye, starting at the near plane; orthographic rays
+// parallel to the view axis.
+PtRay camera_ray(vec2 pixel, out float t_near) {
+    vec2 ndc = pixel * global.screen_size.zw * 2.0 - 1.0;
+    mat4 P = global.projection;
+    mat3 to_world = transpose(mat3(global.view));  // the view matrix is rigid
+    vec3 origin, dir;
+    if (pc.camera.w > 0.5) {
+        vec3 d = vec3((ndc.x + P[2][0]) / P[0][0], (ndc.y + P[2][1]) / P[1][1], -1.0);
+        dir = hm_normalize(to_world * d);
+        origin = global.camera_position.xyz;
+        t_near = pc.camera.z * length(d);
+    } else {
+        vec3 o = vec3((ndc.x - P[3][0]) / P[0][0], (ndc.y - P[3][1]) / P[1][1], 0.0);
+        origin = global.camera_position.xyz + to_world * o;
+        dir = hm_normalize(to_world * vec3(0.0, 0.0, -1.0));
+        t_near = pc.camera.z;
+    }
+    return pt_make_ray(origin, dir);
+}
+
+vec3 trace_sample(ivec2 px, uint sample_index) {
+    uint st = pt_hash(uint(px.x) + pt_hash(uint(px.y) + pt_hash(sample_index + pt_hash(pc.env.z))));
+    vec2 jitter = vec2(pt_rand(st), pt_rand(st));
+    float t_near;
+    PtRay ray = camera_ray(vec2(px) + jitter, t_near);
+    // Primary hits start at the near plane: move the origin there (t_min of a watertight test is 0).
+    ray = pt_make_ray(ray.org + ray.dir * t_near, ray.dir);
+    bool has_env = pc.background.a > 0.5;
+    uint view = pc.counts.z;
+    float cone_width = pc.camera.y, cone_spread = pc.camera.x;
+
+    vec3 radiance = vec3(0.0), throughput = vec3(1.0);
+    float last_pdf = 0.0;
+    uint n = pc.env.x;
+    for (uint bounce = 0u;; ++bounce) {
+        PtHit hit;
+        uint alpha_seed = pt_hash(st);
+        bool found = pt_trace(ray, PT_FAR, false, alpha_seed, hit);
+        ++g_rays;
+        if (!found) {
+            if (bounce == 0u) {
+                if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
+                return has_env ? pt_env_radiance(ray.dir) : pc.background.rgb;
+            }
+            if (has_env) {
+                float pe = pt_env_pdf(ray.dir, n);
+                radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf / (last_pdf + pe));
+            } else {
+                radiance += throughput * global.ambient.rgb;
+            }
+            break;
+        }
+        cone_width += cone_spread * hit.t;
+        Surface s = surface_at(ray, hit, cone_width);
+        vec3 V = -ray.dir;
+        vec3 p_out = pt_offset(s.p, s.ng);
+
+        if (view == VIEW_SHADOW) {
+            if (global.light_count == 0u) return vec3(1.0);
+            vec3 L = -hm_normalize(global.lights[global.shadow_light].direction_intensity.xyz);
+            if (hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
+            return vec3(occluded(s.p, s.ng, L, PT_FAR, alpha_seed) ? 0.0 : 1.0);
+        }
+        if (view == VIEW_AO) {
+            vec4 u = rand4(st);
+            vec3 L = hm_to_world(pt_cosine_sample(u.xy), s.n);
+            if (hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
+            return vec3(occluded(s.p, s.ng, L, pc.params.x, alpha_seed) ? 0.0 : 1.0);
+        }
+
+        radiance += throughput * s.emissive;
+        if (view != VIEW_IBL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
+        if (view == VIEW_IBL && bounce > 0u) break;
+
+        float p_spec = specular_probability(s);
+        // Next-event estimation: every directional light (a delta light: no MIS).
+        if (view == VIEW_FULL) {
+            for (uint i = 0u; i < global.light_count; ++i) {
+                GPUDirectionalLight light = global.lights[i];
+                vec3 L = -hm_normalize(light.direction_intensity.xyz);
+                vec3 f = brdf_cos(s, V, L);
+                if (f == vec3(0.0)) continue;
+                if (light.color_shadow.w > 0.5 && occluded(s.p, s.ng, L, PT_FAR, alpha_seed)) continue;
+                radiance += throughput * f * light.color_shadow.rgb * light.direction_intensity.w;
+            }
+        }
+        // ... and the environment, weighted against BSDF sampling.
+        if (has_env) {
+            float pe;
+            vec3 L = pt_env_sample(rand4(st), n, pe);
+            vec3 f = brdf_cos(s, V, L);
+            if (pe > 0.0 && f != vec3(0.0) && (view == VIEW_IBL || !occluded(s.p, s.ng, L, PT_FAR, alpha_seed))) {
+                float pb = bsdf_pdf(s, V, L, p_spec);
+                radiance += throughput * f * pt_env_radiance(L) * (1.0 / (pe + pb));
+            }
+        }
+        // Continue the path by sampling the BSDF.
+        vec4 u = rand4(st);
+        vec3 L = sample_bsdf(s, V, p_spec, u.xyz);
+        float pdf = bsdf_pdf(s, V, L, p_spec);
+        vec3 f = brdf_cos(s, V, L);
+        if (pdf <= 0.0 || f == vec3(0.0)) break;
+        throughput *= f / pdf;
+        last_pdf = pdf;
+        if (view == VIEW_IBL) {  // one bounce, no visibility: the BSDF-sampled half of the MIS estimate
+            if (has_env) radiance += throughput * pt_env_radiance(L) * (pdf / (pdf + pt_env_pdf(L, n)));
+            else radiance += throughput * global.ambient.rgb;
+            break;
+        }
+        if (bounce >= 3u) {
+            float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);
+            if (u.w >= q) break;
+            throughput /= q;
+        }
+        ray = pt_make_ray(p_out, L);
+    }
+    return radiance;
+}
+
+void main() {
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+    if (px.x >= int(global.screen_size.x) || px.y >= int(global.screen_size.y)) return;
+    vec4 sum = vec4(0.0), sq = vec4(0.0);
+    if (pc.env.w == 0u) {
+        sum = imageLoad(pt_sum, px);
+        sq = imageLoad(pt_sum_sq, px);
+    }
+    for (uint k = 0u; k < pc.counts.y; ++k) {
+        vec3 c = trace_sample(px, pc.counts.x + k);
+        if (any(isnan(c)) || any(isinf(c))) {
+            c = vec3(0.0);
+            sq.w += 1.0;
+        }
+        float l = dot(c, kLuminance);
+        sum += vec4(c, l);
+        sq.x += l * l;
+    }
+    atomicAdd(pt_rays, g_rays);
+    imageStore(pt_sum, px, sum);
+    imageStore(pt_sum_sq, px, sq);
+    imageStore(pt_hdr, px, vec4(sum.rgb / float(pc.counts.x + pc.counts.y), 1.0));
+}
