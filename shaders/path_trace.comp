@@ -97,19 +97,19 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     uvs.dx1 = vec2(g1, 0.0);
     uvs.dy1 = vec2(0.0, g1);
 
-    vec4 base = pt_sample(material, TEX_BASE_COLOR, hm_material_uv(material, TEX_BASE_COLOR, uvs)) * m.base_color_factor * color;
-    vec4 mr = pt_sample(material, TEX_METALLIC_ROUGHNESS, hm_material_uv(material, TEX_METALLIC_ROUGHNESS, uvs));
+    // One pt_sample call site for all material textures (every call is inlined).
+    vec4 texel[5];
+    for (uint t = 0u; t < 5u; ++t) texel[t] = t == TEX_OCCLUSION ? vec4(1.0) : pt_sample(material, t, hm_material_uv(material, t, uvs));
+    vec4 base = texel[TEX_BASE_COLOR] * m.base_color_factor * color;
+    vec4 mr = texel[TEX_METALLIC_ROUGHNESS];
     s.metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
     s.roughness = clamp(mr.g * m.roughness_factor, 0.0, 1.0);
-    s.emissive = pt_sample(material, TEX_EMISSIVE, hm_material_uv(material, TEX_EMISSIVE, uvs)).rgb * m.emissive_factor.rgb;
+    s.emissive = texel[TEX_EMISSIVE].rgb * m.emissive_factor.rgb;
     if (!front) {  // only double-sided triangles are hit from behind (pt_accept)
         N = -N;
         ng = -ng;
     }
-    if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u) {
-        vec4 texel = pt_sample(material, TEX_NORMAL, hm_material_uv(material, TEX_NORMAL, uvs));
-        N = hm_perturb_normal(N, tangent, hm_decode_normal_rgb(texel.rgb, m.normal_scale));
-    }
+    if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u) N = hm_perturb_normal(N, tangent, hm_decode_normal_rgb(texel[TEX_NORMAL].rgb, m.normal_scale));
     s.ng = ng;
     s.n = N;
     s.base = base.rgb;
@@ -229,45 +229,45 @@ vec3 trace_sample(ivec2 px, uint sample_index) {
         vec3 V = -ray.dir;
         vec3 p_out = pt_offset(s.p, s.ng);
 
-        if (view == VIEW_SHADOW) {
-            if (global.light_count == 0u) return vec3(1.0);
-            vec3 L = -hm_normalize(global.lights[global.shadow_light].direction_intensity.xyz);
-            if (hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
-            return vec3(occluded(s.p, s.ng, L, PT_FAR, alpha_seed) ? 0.0 : 1.0);
-        }
-        if (view == VIEW_AO) {
-            vec4 u = rand4(st);
-            vec3 L = hm_to_world(pt_cosine_sample(u.xy), s.n);
-            if (hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
-            return vec3(occluded(s.p, s.ng, L, pc.params.x, alpha_seed) ? 0.0 : 1.0);
-        }
+        if (view == VIEW_FULL) radiance += throughput * s.emissive;
+        if (view == VIEW_FULL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
 
-        radiance += throughput * s.emissive;
-        if (view != VIEW_IBL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
-        if (view == VIEW_IBL && bounce > 0u) break;
-
+        // Next-event estimation, one shadow-ray call site for every candidate (each call of
+        // the traversal is inlined): every directional light (delta lights, no MIS), then the
+        // environment, weighted against BSDF sampling. The two truth views use the same loop:
+        // the shadow light's visibility, or cosine-weighted visibility within the AO radius.
         float p_spec = specular_probability(s);
-        // Next-event estimation: every directional light (a delta light: no MIS).
-        if (view == VIEW_FULL) {
-            for (uint i = 0u; i < global.light_count; ++i) {
-                GPUDirectionalLight light = global.lights[i];
-                vec3 L = -hm_normalize(light.direction_intensity.xyz);
+        uint lights = view == VIEW_FULL ? global.light_count : 0u;
+        uint candidates = view == VIEW_SHADOW ? min(global.light_count, 1u) : view == VIEW_AO ? 1u : lights + (has_env ? 1u : 0u);
+        for (uint k = 0u; k < candidates; ++k) {
+            vec3 L, value;
+            float t_max = PT_FAR;
+            bool test = true;
+            if (view == VIEW_SHADOW) {
+                L = -hm_normalize(global.lights[global.shadow_light].direction_intensity.xyz);
+                value = vec3(hm_dot(s.ng, L) > 0.0 ? 1.0 : 0.0);
+            } else if (view == VIEW_AO) {
+                L = hm_to_world(pt_cosine_sample(rand4(st).xy), s.n);
+                value = vec3(hm_dot(s.ng, L) > 0.0 ? 1.0 : 0.0);
+                t_max = pc.params.x;
+            } else if (k < lights) {
+                GPUDirectionalLight light = global.lights[k];
+                L = -hm_normalize(light.direction_intensity.xyz);
+                value = throughput * brdf_cos(s, V, L) * light.color_shadow.rgb * light.direction_intensity.w;
+                test = light.color_shadow.w > 0.5;
+            } else {
+                float pe;
+                L = pt_env_sample(rand4(st), n, pe);
                 vec3 f = brdf_cos(s, V, L);
-                if (f == vec3(0.0)) continue;
-                if (light.color_shadow.w > 0.5 && occluded(s.p, s.ng, L, PT_FAR, alpha_seed)) continue;
-                radiance += throughput * f * light.color_shadow.rgb * light.direction_intensity.w;
+                value = pe > 0.0 && f != vec3(0.0) ? throughput * f * pt_env_radiance(L) * (1.0 / (pe + bsdf_pdf(s, V, L, p_spec))) : vec3(0.0);
+                test = view != VIEW_IBL;  // one bounce, no visibility
             }
+            if (value == vec3(0.0)) continue;
+            if (test && occluded(s.p, s.ng, L, t_max, alpha_seed)) continue;
+            radiance += value;
         }
-        // ... and the environment, weighted against BSDF sampling.
-        if (has_env) {
-            float pe;
-            vec3 L = pt_env_sample(rand4(st), n, pe);
-            vec3 f = brdf_cos(s, V, L);
-            if (pe > 0.0 && f != vec3(0.0) && (view == VIEW_IBL || !occluded(s.p, s.ng, L, PT_FAR, alpha_seed))) {
-                float pb = bsdf_pdf(s, V, L, p_spec);
-                radiance += throughput * f * pt_env_radiance(L) * (1.0 / (pe + pb));
-            }
-        }
+        if (view == VIEW_SHADOW || view == VIEW_AO) return candidates == 0u ? vec3(1.0) : radiance;
+
         // Continue the path by sampling the BSDF.
         vec4 u = rand4(st);
         vec3 L = sample_bsdf(s, V, p_spec, u.xyz);

@@ -82,13 +82,17 @@ hm_add_backend_tests(hm_conformance
 hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
 
+# Issue 15: the path-traced reference against analytic answers, and raster against it.
+hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp)
+target_link_libraries(hm_path_trace_tests PRIVATE hm_renderer)
+
 # Layout checks need no device: registered once.
 add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
 target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)
 catch_discover_tests(hm_layout_tests)
 
 # Quality presets need no device either.
-add_executable(hm_settings_tests renderer/settings_test.cpp support/main.cpp)
+add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cpp support/main.cpp)
 target_link_libraries(hm_settings_tests PRIVATE hm_renderer Catch2::Catch2)
 catch_discover_tests(hm_settings_tests)
 

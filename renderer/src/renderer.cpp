@@ -295,6 +295,9 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
     passes_->forward.add_transparent(graph, in, pre.depth, hdr, shadow_map, ao, contact);
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+    graph.add_pass("path_trace", PassKind::Compute,
+                   PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),
+                   [](PassBuilder&) {}, [](rhi::CommandList&, const PassContext&) {});
     const auto& report = graph.compile();
     const auto ran_pass = [&](const char* name) {
         return std::any_of(report.begin(), report.end(), [&](const PassReport& r) { return r.name == name && r.ran; });

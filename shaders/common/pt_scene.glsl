@@ -124,21 +124,10 @@ vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
     return c;
 }
 
-vec4 pt_level(uvec4 img, uint level, vec2 uv, bool linear, uint bits) {
-    uint w = max(img.y >> level, 1u), h = max(img.z >> level, 1u);
-    uint off = pt_mip_offset(img, level);
-    vec2 st = uv * vec2(w, h);
-    if (!linear) return pt_texel(img, off, w, h, ivec2(floor(st)), bits);
-    st -= 0.5;
-    ivec2 i = ivec2(floor(st));
-    vec2 f = st - vec2(i);
-    vec4 a = mix(pt_texel(img, off, w, h, i, bits), pt_texel(img, off, w, h, i + ivec2(1, 0), bits), f.x);
-    vec4 b = mix(pt_texel(img, off, w, h, i + ivec2(0, 1), bits), pt_texel(img, off, w, h, i + ivec2(1, 1), bits), f.x);
-    return mix(a, b, f.y);
-}
-
 // Material texture `tex` of `material` at a coordinate with gradients (hm_material_uv).
-// Missing textures read as the raster's stand-ins: white, or a flat normal.
+// Missing textures read as the raster's stand-ins: white, or a flat normal. Written as loops
+// over levels and taps with one texel fetch in the body: SwiftShader and Mesa inline every
+// call, and the tracer calls this at every hit and in every alpha test.
 vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
     uvec4 slot = pt_material_tex[material * 5u + tex];
     if (slot.x == PT_NO_TEXTURE) return tex == TEX_NORMAL ? vec4(0.5, 0.5, 1.0, 1.0) : vec4(1.0);
@@ -149,15 +138,41 @@ vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
     float lod = rho > 0.0 ? log2(rho) : -100.0;
     uint mips = img.w & 0xFFFFu;
     uint mip_mode = (bits >> 2) & 3u;
-    if (lod <= 0.0) return pt_level(img, 0u, tc.uv, (bits & 1u) != 0u, bits);  // magnified
-    bool min_linear = (bits & 2u) != 0u;
-    float top = float(mips - 1u);
-    if (mip_mode == 0u) return pt_level(img, 0u, tc.uv, min_linear, bits);
-    if (mip_mode == 1u) return pt_level(img, uint(clamp(ceil(lod + 0.5) - 1.0, 0.0, top)), tc.uv, min_linear, bits);
-    float l = min(lod, top);
-    uint l0 = uint(floor(l));
-    uint l1 = min(l0 + 1u, mips - 1u);
-    return mix(pt_level(img, l0, tc.uv, min_linear, bits), pt_level(img, l1, tc.uv, min_linear, bits), l - float(l0));
+    bool linear;
+    uint l0 = 0u, l1 = 0u;
+    float frac = 0.0;
+    if (lod <= 0.0) {  // magnified
+        linear = (bits & 1u) != 0u;
+    } else {
+        linear = (bits & 2u) != 0u;
+        float top = float(mips - 1u);
+        if (mip_mode == 1u) {
+            l0 = l1 = uint(clamp(ceil(lod + 0.5) - 1.0, 0.0, top));
+        } else if (mip_mode == 2u) {
+            float l = min(lod, top);
+            l0 = uint(floor(l));
+            l1 = min(l0 + 1u, mips - 1u);
+            frac = l - float(l0);
+        }
+    }
+    vec4 acc = vec4(0.0);
+    uint levels = frac > 0.0 ? 2u : 1u;
+    for (uint li = 0u; li < levels; ++li) {
+        uint level = li == 0u ? l0 : l1;
+        float wl = levels == 1u ? 1.0 : (li == 0u ? 1.0 - frac : frac);
+        uint w = max(img.y >> level, 1u), h = max(img.z >> level, 1u);
+        uint off = pt_mip_offset(img, level);
+        vec2 st = tc.uv * vec2(w, h) - (linear ? 0.5 : 0.0);
+        ivec2 i = ivec2(floor(st));
+        vec2 f = linear ? st - vec2(i) : vec2(0.0);
+        uint taps = linear ? 4u : 1u;
+        for (uint k = 0u; k < taps; ++k) {
+            ivec2 o = ivec2(k & 1u, k >> 1u);
+            float wt = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+            acc += (wl * wt) * pt_texel(img, off, w, h, i + o, bits);
+        }
+    }
+    return acc;
 }
 
 // ---- Hits -------------------------------------------------------------------------------------
