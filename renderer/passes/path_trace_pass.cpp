@@ -94,6 +94,11 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
+    // Checked before anything is built, so a refusal leaves nothing behind.
+    if (s_.device.info().device_name.find("SwiftShader") != std::string::npos)
+        throw rhi::Error("path-traced reference: not available on SwiftShader: its shader compiler exhausts memory on path_trace.comp "
+                         "(measured 2026-12-17 with chromium 156's SwiftShader: killed by the kernel after 5 minutes and 23 GiB); "
+                         "render the reference on lavapipe (--backend vulkan) or llvmpipe (--backend gl)");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;

@@ -54,8 +54,27 @@ near "$r" 188 && near "$g" 137 && near "$b" 0 || fail "--tonemap none --backgrou
 "$render" --size 32x32 --no-shadows --explain-passes --output "$out/noshadow.png" | grep -E "^  shadow +cut +shadows are off" >/dev/null ||
   fail "--no-shadows did not cut the shadow pass"
 
-# 5. Bad values are usage errors (exit 2), with no output file.
-for args in "--anisotropy 0" "--anisotropy 17" "--background 1,2" "--background -1" "--ambient x" "--tonemap filmic"; do
+# 5. --reference path (issue 15): the reference renders, reports its progress, its noise and
+#    its rate, is the only pass besides tonemapping, and a raster frame says it was not run.
+"$render" --size 32x18 --reference path --spp 4 --timings --explain-passes --output "$out/ref.png" >"$out/ref.stdout" 2>"$out/ref.stderr" ||
+  { cat "$out/ref.stderr"; fail "--reference path failed"; }
+[ -s "$out/ref.png" ] || fail "--reference path wrote no image"
+grep -q "\[reference\] 4/4 samples per pixel" "$out/ref.stderr" || fail "--reference path printed no progress"
+grep -qE "^reference noise: mean luminance [0-9.e+-]+, standard error" "$out/ref.stdout" || fail "--reference path printed no noise estimate"
+grep -qE "^reference rate: .* samples/s, .* rays/s" "$out/ref.stdout" || fail "--reference path --timings printed no rate"
+grep -qE "^  path_trace +ran" "$out/ref.stdout" || fail "--explain-passes does not list path_trace as run"
+[ "$(grep -cE "^  [a-z_]+ +ran" "$out/ref.stdout")" -eq 2 ] || fail "--reference path ran more than path_trace and tonemap"
+"$render" --size 32x18 --explain-passes --output "$out/raster.png" | grep -E "^  path_trace +cut +the path-traced reference is not the view" >/dev/null ||
+  fail "a raster frame does not say the reference was cut"
+#    --time-limit stops before --spp.
+"$render" --size 32x18 --reference path --spp 16384 --time-limit 2 --output "$out/limit.png" >"$out/limit.stdout" 2>&1 ||
+  fail "--time-limit run failed"
+spp=$(sed -nE 's/^reference: full, ([0-9]+) samples per pixel.*/\1/p' "$out/limit.stdout")
+[ -n "$spp" ] && [ "$spp" -lt 16384 ] || fail "--time-limit 2 did not stop the reference early (got '$spp' samples)"
+
+# 6. Bad values are usage errors (exit 2), with no output file.
+for args in "--anisotropy 0" "--anisotropy 17" "--background 1,2" "--background -1" "--ambient x" "--tonemap filmic" \
+            "--reference rays" "--spp 0" "--time-limit -1" "--reference-view glossy"; do
   set +e
   # shellcheck disable=SC2086
   "$render" $args --size 16x16 --output "$out/bad.png" >/dev/null 2>&1

@@ -88,9 +88,28 @@ renderer::ReferenceSettings samples(uint32_t n, renderer::ReferenceView view = r
 
 const char* backend() { return test::backend_under_test().name.c_str(); }
 
+// SwiftShader cannot compile the tracer (PathTracePass refuses it with a message): on it, each
+// test checks that refusal instead, and that the renderer keeps working.
+bool refused_here() {
+    if (test::backend_under_test().family != "swiftshader") return false;
+    const auto s = scene::make_demo_scene();
+    auto d = test::make_device(test::backend_under_test());
+    renderer::Renderer r(*d);
+    r.set_scene(s);
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 18, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    const auto cam = renderer::from_scene_camera(s.cameras.at(0), 32.0f / 18.0f, s.bounds_min, s.bounds_max);
+    REQUIRE_THROWS_WITH(r.render_reference(cam, {}, {}, *out), Catch::Contains("not available on SwiftShader") && Catch::Contains("lavapipe"));
+    CHECK(!r.reference_allocated());
+    const auto frame = r.render(cam, {}, *out);
+    CHECK(std::any_of(frame.passes.begin(), frame.passes.end(), [](const auto& p) { return p.name == "forward" && p.ran; }));
+    test::require_no_messages(*d, "refused reference");
+    return true;
+}
+
 }  // namespace
 
 TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its background within 1 %", "[path-trace]") {
+    if (refused_here()) return;
     // Energy-compensated GGX with f0 = 1 reflects everything: every pixel of the sphere is the
     // environment's radiance, whatever the roughness (multiple bounces included).
     // Roughness 1 is an open finding (docs/reference.md): the tracer returns 0.980 of the
@@ -130,6 +149,7 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
 }
 
 TEST_CASE("path tracer: an unshadowed plane under a directional light equals the glTF BRDF per pixel within 1 %", "[path-trace]") {
+    if (refused_here()) return;
     scene::Scene s;
     s.name = "lit plane";
     const glm::vec3 base(0.8f, 0.5f, 0.3f);
@@ -167,6 +187,7 @@ TEST_CASE("path tracer: an unshadowed plane under a directional light equals the
 }
 
 TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk below it", "[path-trace]") {
+    if (refused_here()) return;
     scene::Scene s;
     s.name = "shadow footprint";
     const double radius = 0.5, height = 1.0;
@@ -205,6 +226,7 @@ TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk
 }
 
 TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactly", "[path-trace]") {
+    if (refused_here()) return;
     scene::Scene s;
     s.name = "emissive quad";
     scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
@@ -232,6 +254,7 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
 }
 
 TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and Vulkan equals GL", "[path-trace]") {
+    if (refused_here()) return;
     const auto s = scene::make_demo_scene();
     constexpr uint32_t kW = 64, kH = 36;
     auto d = test::make_device(test::backend_under_test());
@@ -260,6 +283,7 @@ TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and
 }
 
 TEST_CASE("path tracer: its BVH and accumulation exist only while the reference is the view", "[path-trace]") {
+    if (refused_here()) return;
     const auto s = scene::make_demo_scene();
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
