@@ -1,8 +1,19 @@
-// hm_sweep (issue 6, "Show what accuracy costs in time"): renders the demo scene with the
-// synthetic sky at a supersampled reference (every knob at its highest), then one series per
-// knob (that knob varied, the others at the "high" preset) and the four presets; per
-// configuration: median per-pass GPU times and the error of the HDR buffer against the
-// reference. Writes PREFIX.csv, PREFIX.md and (with gnuplot) PREFIX.png (+ PREFIX.gp/.dat).
+// hm_sweep (issues 6 and 15, "Show what accuracy costs in time"): renders the demo scene with
+// the synthetic sky as the truth, the path-traced reference of the same camera (issue 15: the
+// raster path's material model, every light and the environment, multiple bounces, pixel
+// box-filtered), then one series per knob (that knob varied, the others at the "high" preset)
+// and the four presets; per configuration: median per-pass GPU times and the error of the HDR
+// buffer against the truth. Per preset also the error of two components against their own
+// truths: the shadow light's visibility (raster: shadow maps + PCF + contact shadows, debug
+// mode shadow-visibility) and ambient occlusion (GTAO against cosine-weighted visibility within
+// the same radius). Writes PREFIX.csv, PREFIX.md and (with gnuplot) PREFIX.png (+ .gp/.dat).
+//
+// The truth's own noise is measured, not assumed: it is traced as two independent halves
+// (seeds 0 and 1); the display RMSE between them over 2 is the standard error of their mean,
+// which is the truth. Samples double until that is below the smallest step between adjacent
+// values of any knob (or --truth-seconds runs out), and the table says which.
+// The aliasing floor: the reference preset rendered at 2x2 supersampling against itself at 1x
+// (no knob changes it; the path tracer, box-filtering every pixel, has none).
 //
 // Error definitions (all over the RGB channels of the HDR buffer, alpha ignored):
 //   rmse_display  root mean square error of the display image: exposure (1), ACES (Narkowicz,
@@ -15,9 +26,9 @@
 //   frac_visible  fraction of pixels where some channel of the display image (as for psnr_db)
 //                 differs from the reference's by more than 1/255 (one 8-bit code)
 //   rmse_display_1x, frac_visible_1x
-//                 the same against the reference preset rendered at 1x (no supersampling): the
-//                 error the knob causes, without the 1x aliasing floor no knob changes; the
-//                 Pareto front, the presets table and the plot use rmse_display_1x
+//                 the same against the reference preset rendered at 1x (no supersampling): how
+//                 far a knob is from the renderer's own best, the sweep's truth before issue 15
+// The Pareto front, the presets table and the plot use rmse_display (against the path tracer).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,6 +58,8 @@ struct Options {
     uint32_t w = 320, h = 180;
     uint32_t frames = 3;
     std::string out = "bench/results/sweep";
+    uint32_t truth_max_spp = 1024;   // per half
+    double truth_seconds = 600.0;    // tracing budget for the truth
 };
 
 
@@ -67,6 +80,22 @@ struct Result {
     bool pareto = false;
 };
 
+
+struct Truth {
+    std::vector<float> image;
+    uint32_t spp = 0;       // both halves together
+    double noise = 0.0;     // display standard error of the mean of the halves
+    double seconds = 0.0, gpu_ms = 0.0;
+    std::string stop;
+    double spp_needed = 0;  // extrapolated samples per pixel for a noise below the smallest knob step
+    renderer::ReferenceInfo info;
+};
+
+struct Component {
+    std::string preset, what;
+    double rmse = 0, noise = 0, raster_ms = 0, truth_ms = 0;
+    double fraction = 0;  // of the pixels: those with geometry (the sky is left out)
+};
 
 class Sweep {
 public:
@@ -89,15 +118,7 @@ public:
     // to the output size, and fills the timings of `r`.
     std::vector<float> run(const Config& cfg, uint32_t scale, Result& r) {
         using clock = std::chrono::steady_clock;
-        if (!baked_ || !renderer::same_environment_bake(cfg.rs.ibl, bake_)) {
-            const auto t0 = clock::now();
-            renderer::SceneOptions so;
-            so.ibl = cfg.rs.ibl;
-            renderer_->set_scene(scene_, so);
-            r.bake_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-            bake_ = cfg.rs.ibl;
-            baked_ = true;
-        }
+        r.bake_ms = ensure_scene(cfg.rs.ibl);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
         auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = W, .height = H,
                                                .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
@@ -124,23 +145,77 @@ public:
         r.total_ms = bench::summarize(total).median;
         for (const auto& m : device_->take_messages()) std::fprintf(stderr, "message: %s\n", m.text.c_str());
 
+        return read_hdr(scale);
+    }
+
+    // The path-traced truth of `view` at 1x: `spp` samples per pixel from `seed`, continuing
+    // the accumulation when only the sample count grew. Returns the mean; adds the GPU time.
+    std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp, double& gpu_ms) {
+        ensure_scene(rs.ibl);
+        auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = o_.w, .height = o_.h,
+                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+        const auto cam = renderer::from_scene_camera(scene_.cameras.at(0), float(o_.w) / float(o_.h), scene_.bounds_min, scene_.bounds_max);
+        renderer::ReferenceSettings ref;
+        ref.view = view;
+        ref.seed = seed;
+        ref.ao_radius = rs.ao.radius;
+        if (traced_seed_ != seed || traced_view_ != view) renderer_->reset_reference();
+        while (renderer_->reference_samples() < spp) {
+            ref.samples = std::min(16u, spp - renderer_->reference_samples());
+            for (const auto& t : renderer_->render_reference(cam, rs, ref, *output).timers)
+                if (t.name == "path_trace") gpu_ms += t.ms;
+        }
+        traced_seed_ = seed;
+        traced_view_ = view;
+        return read_hdr(1);
+    }
+    void release_trace() { renderer_->release_reference(); }
+    renderer::ReferenceInfo trace_info() const { return renderer_->reference_info(); }
+    uint32_t width() const { return o_.w; }
+    uint32_t height() const { return o_.h; }
+
+private:
+    // (Re)uploads the scene when the environment bake settings change; returns the bake's ms.
+    double ensure_scene(const renderer::IblSettings& ibl) {
+        if (baked_ && renderer::same_environment_bake(ibl, bake_)) return 0.0;
+        const auto t0 = std::chrono::steady_clock::now();
+        renderer::SceneOptions so;
+        so.ibl = ibl;
+        renderer_->set_scene(scene_, so);
+        bake_ = ibl;
+        baked_ = true;
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
+
+    // The HDR buffer (RGBA16F raster, RGBA32F reference) as RGB floats, box-downsampled by `scale`.
+    std::vector<float> read_hdr(uint32_t scale) {
         const rhi::Texture* hdr = renderer_->hdr();
         if (!hdr) throw std::runtime_error("no HDR buffer (forward pass did not run)");
         const auto bytes = device_->read_texture(*hdr);
-        if (bytes.size() != size_t(W) * H * 8) throw std::runtime_error("unexpected HDR size/format (want RGBA16F)");
+        const uint32_t W = hdr->width(), H = hdr->height();
+        const bool f32 = hdr->desc().format == rhi::Format::RGBA32F;
+        if (bytes.size() != size_t(W) * H * (f32 ? 16 : 8) || W != o_.w * scale || H != o_.h * scale)
+            throw std::runtime_error("unexpected HDR size/format");
         std::vector<float> out(size_t(o_.w) * o_.h * 3, 0.0f);
         const float inv = 1.0f / float(scale * scale);
         for (uint32_t y = 0; y < H; ++y)
             for (uint32_t x = 0; x < W; ++x) {
-                uint16_t px[4];
-                std::memcpy(px, bytes.data() + (size_t(y) * W + x) * 8, 8);
+                float v[4];
+                if (f32) {
+                    std::memcpy(v, bytes.data() + (size_t(y) * W + x) * 16, 16);
+                } else {
+                    uint16_t px[4];
+                    std::memcpy(px, bytes.data() + (size_t(y) * W + x) * 8, 8);
+                    for (int c = 0; c < 4; ++c) v[c] = rhi::half_to_float(px[c]);
+                }
                 float* o = &out[(size_t(y / scale) * o_.w + x / scale) * 3];
-                for (int c = 0; c < 3; ++c) o[c] += rhi::half_to_float(px[c]) * inv;
+                for (int c = 0; c < 3; ++c) o[c] += v[c] * inv;
             }
         return out;
     }
 
-private:
+    uint32_t traced_seed_ = UINT32_MAX;
+    renderer::ReferenceView traced_view_ = renderer::ReferenceView::Full;
     Options o_;
     std::unique_ptr<rhi::Device> device_;
     std::unique_ptr<renderer::Renderer> renderer_;
@@ -242,7 +317,9 @@ void usage() {
   --adapter TEXT           GPU / EGL device name substring
   --size WxH               output size (default 320x180; the reference renders at 2x and is box-downsampled)
   --frames N               timed frames per configuration after 1 warm-up frame (default 3)
-  --out PREFIX             writes PREFIX.csv, PREFIX.md, PREFIX.gp, PREFIX.dat, PREFIX.png (default bench/results/sweep))");
+  --out PREFIX             writes PREFIX.csv, PREFIX.md, PREFIX.gp, PREFIX.dat, PREFIX.png (default bench/results/sweep)
+  --truth-spp N            most path-traced samples per pixel per half of the truth (default 1024)
+  --truth-seconds S        tracing budget of the truth (default 600))");
 }
 
 std::string fmt(double v, const char* f = "%.3f") {
@@ -269,6 +346,8 @@ int main(int argc, char** argv) {
             if (std::sscanf(s.c_str(), "%ux%u", &o.w, &o.h) != 2) throw std::runtime_error("--size WxH");
         } else if (a == "--frames") o.frames = uint32_t(std::stoul(v()));
         else if (a == "--out") o.out = v();
+        else if (a == "--truth-spp") o.truth_max_spp = uint32_t(std::stoul(v()));
+        else if (a == "--truth-seconds") o.truth_seconds = std::stod(v());
         else if (a == "-h" || a == "--help") {
             usage();
             return 0;
@@ -283,41 +362,124 @@ int main(int argc, char** argv) {
     std::printf("device: %s (%s)\n", sweep.device_name().c_str(), o.backend.c_str());
     const float exposure = 1.0f;
 
+    // The raster configurations first: the truth's noise target is their smallest step.
     Result ref;
     ref.cfg = reference_config();
     const auto ref_img = sweep.run(ref.cfg, 2, ref);
-    std::printf("%-18s %-9s total %8.3f ms (2x2 supersampled, %ux%u)\n", "reference", "ss2x", ref.total_ms, o.w * 2, o.h * 2);
-
     Result ref1;
     ref1.cfg = reference_config();
     ref1.cfg.value = "1x";
     const auto ref1_img = sweep.run(ref1.cfg, 1, ref1);
-    compare(ref_img, ref1_img, exposure, ref1);
-    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs ss2x %.5f: the floor of every 1x render\n", "reference", "1x", ref1.total_ms, ref1.rmse);
-
     std::vector<Result> results;
+    std::vector<std::vector<float>> images;
     for (const auto& c : configs()) {
         Result r;
         r.cfg = c;
-        const auto img = sweep.run(c, 1, r);
-        compare(ref_img, img, exposure, r);
-        {
-            Result k;
-            compare(ref1_img, img, exposure, k);
-            r.rmse_knob = k.rmse;
-            r.frac_knob = k.frac;
-        }
-        std::printf("%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f | 1x: rmse %.5f visible %.4f%s\n",
-                    c.knob.c_str(), c.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob, r.frac_knob,
+        images.push_back(sweep.run(c, 1, r));
+        results.push_back(r);
+        std::printf("%-18s %-9s total %8.3f ms%s\n", c.knob.c_str(), c.value.c_str(), r.total_ms,
                     r.bake_ms > 0 ? (" | bake " + fmt(r.bake_ms, "%.0f") + " ms").c_str() : "");
         std::fflush(stdout);
-        results.push_back(r);
     }
+    double min_step = 1e30;
+    std::string min_step_at;
+    for (size_t i = 1; i < results.size(); ++i) {
+        if (results[i].cfg.knob != results[i - 1].cfg.knob || results[i].cfg.knob == "preset") continue;
+        Result d;
+        compare(images[i - 1], images[i], exposure, d);
+        if (d.rmse > 0 && d.rmse < min_step) min_step = d.rmse, min_step_at = results[i].cfg.knob + " " + results[i - 1].cfg.value + "->" + results[i].cfg.value;
+    }
+    std::printf("smallest knob step: display RMSE %.6f (%s)\n", min_step, min_step_at.c_str());
+
+    // The truth: two independent halves, doubling until their mean's noise is below that step.
+    Truth truth;
+    {
+        renderer::RenderSettings rs;
+        renderer::apply_quality(rs, renderer::Quality::Reference);
+        const auto t0 = std::chrono::steady_clock::now();
+        uint32_t spp = 16;
+        std::vector<float> a, b;
+        for (;;) {
+            a = sweep.trace(renderer::ReferenceView::Full, rs, 0, spp, truth.gpu_ms);
+            b = sweep.trace(renderer::ReferenceView::Full, rs, 1, spp, truth.gpu_ms);
+            Result d;
+            compare(a, b, exposure, d);
+            truth.noise = d.rmse / 2.0;
+            truth.spp = 2 * spp;
+            truth.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::printf("truth: %u samples per pixel, display standard error %.6f (target %.6f), %.0f s\n", truth.spp, truth.noise, min_step, truth.seconds);
+            std::fflush(stdout);
+            if (truth.noise < min_step) { truth.stop = "standard error below the smallest knob step"; break; }
+            if (spp * 2 > o.truth_max_spp) { truth.stop = "--truth-spp reached"; break; }
+            if (truth.seconds * 3.0 > o.truth_seconds) { truth.stop = "--truth-seconds would be exceeded"; break; }
+            spp *= 2;
+        }
+        // Noise falls as 1/sqrt(samples): what reaching the target would take.
+        truth.spp_needed = truth.noise > min_step ? double(truth.spp) * (truth.noise / min_step) * (truth.noise / min_step) : truth.spp;
+        truth.image.resize(a.size());
+        for (size_t i = 0; i < a.size(); ++i) truth.image[i] = 0.5f * (a[i] + b[i]);
+        truth.info = sweep.trace_info();
+    }
+    compare(truth.image, ref_img, exposure, ref);
+    compare(truth.image, ref1_img, exposure, ref1);
+    Result floor;
+    compare(ref_img, ref1_img, exposure, floor);
+    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f (2x2 supersampled, %ux%u)\n", "reference", "ss2x", ref.total_ms, ref.rmse, o.w * 2, o.h * 2);
+    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f; vs ss2x %.5f: the aliasing floor\n", "reference", "1x", ref1.total_ms, ref1.rmse, floor.rmse);
+    for (size_t i = 0; i < results.size(); ++i) {
+        Result& r = results[i];
+        compare(truth.image, images[i], exposure, r);
+        Result k;
+        compare(ref1_img, images[i], exposure, k);
+        r.rmse_knob = k.rmse;
+        r.frac_knob = k.frac;
+        std::printf("%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f | vs reference preset 1x: %.5f\n",
+                    r.cfg.knob.c_str(), r.cfg.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob);
+    }
+
+    // Components of each preset against their own truths (values in [0, 1]: RMSE, no display curve).
+    std::vector<Component> components;
+    for (auto q : {renderer::Quality::Low, renderer::Quality::Medium, renderer::Quality::High, renderer::Quality::Reference}) {
+        renderer::RenderSettings rs;
+        renderer::apply_quality(rs, q);
+        for (auto [view, mode, what] : {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
+                                        std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"}}) {
+            Component c;
+            c.preset = renderer::to_string(q);
+            c.what = what;
+            double gpu = 0;
+            const auto ta = sweep.trace(view, rs, 0, 64, gpu), tb = sweep.trace(view, rs, 1, 64, gpu);
+            Config cfg;
+            cfg.rs = rs;
+            cfg.rs.debug_mode = mode;
+            cfg.rs.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);  // marks the sky, which neither component covers
+            Result r;
+            const auto img = sweep.run(cfg, 1, r);
+            c.raster_ms = r.total_ms;
+            c.truth_ms = gpu;
+            double se = 0, sn = 0;
+            size_t n = 0;
+            for (size_t i = 0; i < img.size(); ++i) {
+                if (img[i] < -0.5f) continue;
+                ++n;
+                const double t = 0.5 * (ta[i] + tb[i]);
+                se += (img[i] - t) * (img[i] - t);
+                sn += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+            }
+            c.rmse = std::sqrt(se / double(std::max<size_t>(n, 1)));
+            c.noise = std::sqrt(sn / double(std::max<size_t>(n, 1))) / 2.0;
+            c.fraction = double(n) / double(img.size());
+            std::printf("component %-17s preset %-9s rmse %.5f (truth noise %.5f)\n", what, c.preset.c_str(), c.rmse, c.noise);
+            components.push_back(c);
+        }
+    }
+    sweep.release_trace();
+
     // Pareto front over (total GPU ms, RMSE against the 1x reference preset), both minimised.
     for (auto& a : results) {
         a.pareto = true;
         for (const auto& b : results)
-            if (&a != &b && b.total_ms <= a.total_ms && b.rmse_knob <= a.rmse_knob && (b.total_ms < a.total_ms || b.rmse_knob < a.rmse_knob)) {
+            if (&a != &b && b.total_ms <= a.total_ms && b.rmse <= a.rmse && (b.total_ms < a.total_ms || b.rmse < a.rmse)) {
                 a.pareto = false;
                 break;
             }
@@ -344,49 +506,77 @@ int main(int argc, char** argv) {
         row(ref);
         row(ref1);
         for (const auto& r : results) row(r);
+        // The truth's own noise and the aliasing floor, in the same columns (rmse_display).
+        f << "truth_noise,path " << truth.spp << "spp," << o.backend << "," << o.w << "," << o.h << ",0";
+        for (size_t i = 0; i < passes.size(); ++i) f << ",";
+        f << "," << fmt(truth.gpu_ms, "%.1f") << ",,," << fmt(truth.noise, "%.6g") << ",,,,,,,,,0,\"" << sweep.device_name() << "\"\n";
+        f << "aliasing_floor,reference 1x vs ss2x," << o.backend << "," << o.w << "," << o.h << ",0";
+        for (size_t i = 0; i < passes.size(); ++i) f << ",";
+        f << ",,,," << fmt(floor.rmse, "%.6g") << ",,,,,,,,,0,\"" << sweep.device_name() << "\"\n";
     }
     {
         std::ofstream f(o.out + ".md");
         f << "# hm_sweep: accuracy against time\n\n";
         f << "Device: " << sweep.device_name() << " (`--backend " << o.backend << "`), " << o.w << "x" << o.h << ", median of "
-          << o.frames << " frames after 1 warm-up. Reference: every knob at its highest, rendered at " << 2 * o.w << "x"
-          << 2 * o.h << " and box-downsampled (its own GPU time: " << fmt(ref.total_ms, "%.2f") << " ms at 4x the pixels).\n\n";
-        f << "Errors against the reference: `RMSE` and `PSNR` on the display image (exposure 1, ACES "
+          << o.frames << " frames after 1 warm-up.\n\n";
+        f << "**Truth**: the path-traced reference (`hm_render --reference path`) of the same camera, " << truth.spp
+          << " samples per pixel (two independent halves of " << truth.spp / 2 << "), " << fmt(truth.seconds, "%.0f") << " s of tracing ("
+          << fmt(truth.gpu_ms / 1000.0, "%.1f") << " s GPU time; BVH of " << truth.info.triangles << " triangles built in "
+          << fmt(truth.info.bvh_build_ms, "%.1f") << " ms). Its own noise, measured as the display RMSE between the halves over 2: **"
+          << fmt(truth.noise, "%.5f") << "** (stopped: " << truth.stop << "; the smallest step between adjacent values of a knob is "
+          << fmt(min_step, "%.6f") << ", " << min_step_at << "; at 1/sqrt(samples) that needs about " << fmt(truth.spp_needed, "%.3g")
+          << " samples per pixel). Differences below the noise row cannot be ranked.\n\n";
+        f << "**Aliasing floor**: the reference preset at 1x against itself at 2x2 supersampling: display RMSE **" << fmt(floor.rmse, "%.5f")
+          << "**. The raster samples each pixel at its centre; the path tracer box-filters the pixel, so this much of every 1x "
+             "raster's error is aliasing, which no knob changes. The reference preset at 1x is " << fmt(ref1.rmse, "%.5f")
+          << " from the truth, at 2x2 supersampling " << fmt(ref.rmse, "%.5f") << ".\n\n";
+        f << "Errors against the truth: `RMSE` and `PSNR` on the display image (exposure 1, ACES "
              "Narkowicz clamped to [0, 1], sRGB encoded, peak 1); `RMSE HDR`, `max HDR` = in linear HDR radiance (dominated by specular fireflies); `visible` = fraction of pixels with a display-channel difference > 1/255. "
-             "`RMSE 1x`, `visible 1x` = the same against the reference preset rendered at " << o.w << "x" << o.h
-          << " (no supersampling): the error the knob itself causes. Against the supersampled reference every 1x render "
-             "keeps a floor of RMSE " << fmt(ref1.rmse, "%.5f") << " (the reference preset at 1x: its aliasing, which no knob changes), "
-             "which hides the knobs' differences; so the Pareto front `P`, the presets table and the plot use `RMSE 1x`. "
+             "`RMSE vs ref` = display RMSE against the reference preset at 1x (the renderer's own best: the sweep's truth before the path tracer). "
+             "The Pareto front `P`, the presets table and the plot use `RMSE` against the truth. "
              "`bake` = environment prefilter bake (CPU wall clock of set_scene), paid once per scene, not per frame.\n\n";
         f << "| knob | value |";
         for (const auto& p : passes) f << " " << p << " |";
-        f << " total ms | bake ms | RMSE 1x | visible 1x | RMSE | PSNR dB | RMSE HDR | max HDR | visible | P |\n|---|---|";
+        f << " total ms | bake ms | RMSE | PSNR dB | RMSE HDR | max HDR | visible | RMSE vs ref | P |\n|---|---|";
         for (size_t i = 0; i < passes.size(); ++i) f << "---:|";
         f << "---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|\n";
         for (const auto& r : results) {
             f << "| " << r.cfg.knob << " | " << r.cfg.value << " |";
             for (const auto& p : passes) f << " " << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.2f") : "-") << " |";
             f << " " << fmt(r.total_ms, "%.2f") << " | " << (r.bake_ms > 0 ? fmt(r.bake_ms, "%.0f") : "") << " | "
-              << fmt(r.rmse_knob, "%.5f") << " | " << fmt(100.0 * r.frac_knob, "%.2f") << "% | "
               << fmt(r.rmse, "%.5f") << " | " << fmt(r.psnr, "%.2f") << " | " << fmt(r.rmse_hdr, "%.2f") << " | " << fmt(r.max_err, "%.3f") << " | "
-              << fmt(100.0 * r.frac, "%.2f") << "% | " << (r.pareto ? "P" : "") << " |\n";
+              << fmt(100.0 * r.frac, "%.2f") << "% | " << fmt(r.rmse_knob, "%.5f") << " | " << (r.pareto ? "P" : "") << " |\n";
         }
+        f << "| truth noise | path " << truth.spp << " spp | ";
+        for (size_t i = 0; i < passes.size(); ++i) f << " |";
+        f << " " << fmt(truth.gpu_ms, "%.0f") << " (all samples) | | " << fmt(truth.noise, "%.5f") << " | | | | | | |\n";
+        f << "| aliasing floor | reference 1x vs ss2x | ";
+        for (size_t i = 0; i < passes.size(); ++i) f << " |";
+        f << " | | " << fmt(floor.rmse, "%.5f") << " | | | | | | |\n";
+        f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
+             "tracer's truth of that effect alone (`--reference-view`), values in [0, 1], RMSE over the pixels that show geometry (no display curve); "
+             "truth: 2 x 64 samples per pixel, its noise measured the same way.\n\n| preset | component | raster (debug mode) | truth | RMSE | truth noise |\n|---|---|---|---|---:|---:|\n";
+        for (const auto& c : components)
+            f << "| " << c.preset << " | " << c.what << " | " << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)" : "shadow maps + PCF + contact shadows (`shadow-visibility`)")
+              << " | " << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius" : "a shadow ray to the light")
+              << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " |\n";
         // Where each preset sits against the front: the front's best error at no more time, and
         // the front's fastest time at no more error.
-        f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE 1x | front's best RMSE at <= its time | "
+        f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE | front's best RMSE at <= its time | "
              "front's least ms at <= its RMSE | reading |\n|---|---:|---:|---:|---:|---|\n";
         for (const auto& r : results) {
             if (r.cfg.knob != "preset") continue;
-            double best_rmse = r.rmse_knob, least_ms = r.total_ms;
+            double best_rmse = r.rmse, least_ms = r.total_ms;
             for (const auto& b : results) {
                 if (!b.pareto) continue;
-                if (b.total_ms <= r.total_ms) best_rmse = std::min(best_rmse, b.rmse_knob);
-                if (b.rmse_knob <= r.rmse_knob) least_ms = std::min(least_ms, b.total_ms);
+                if (b.total_ms <= r.total_ms) best_rmse = std::min(best_rmse, b.rmse);
+                if (b.rmse <= r.rmse) least_ms = std::min(least_ms, b.total_ms);
             }
             std::string reading = r.pareto ? "on the front"
-                                            : "RMSE +" + fmt(100.0 * (r.rmse_knob - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
+                                            : "RMSE +" + fmt(100.0 * (r.rmse - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
                                                   fmt(r.total_ms - least_ms, "%.2f") + " ms slower than it";
-            f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse_knob, "%.5f") << " | " << fmt(best_rmse, "%.5f")
+            if (!r.pareto && r.rmse - best_rmse < truth.noise) reading += " (within the truth's noise)";
+            f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " | " << fmt(best_rmse, "%.5f")
               << " | " << fmt(least_ms, "%.2f") << " | " << reading << " |\n";
             std::printf("preset %-9s %s\n", r.cfg.value.c_str(), reading.c_str());
         }
@@ -400,7 +590,7 @@ int main(int argc, char** argv) {
         for (const auto& k : knobs) {
             d << "# " << k << "\n";
             for (const auto& r : results)
-                if (r.cfg.knob == k) d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse_knob, "%.6g") << " " << r.cfg.value << "\n";
+                if (r.cfg.knob == k) d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
             d << "\n\n";
         }
         std::vector<const Result*> front;
@@ -408,10 +598,10 @@ int main(int argc, char** argv) {
             if (r.pareto) front.push_back(&r);
         std::sort(front.begin(), front.end(), [](auto* a, auto* b) { return a->total_ms < b->total_ms; });
         d << "# pareto\n";
-        for (auto* r : front) d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse_knob, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
+        for (auto* r : front) d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
         d << "\n\n# presets\n";
         for (const auto& r : results)
-            if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse_knob, "%.6g") << " " << r.cfg.value << "\n";
+            if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
         d.close();
         const std::string dat = std::filesystem::path(o.out + ".dat").filename().string();
         const std::string png = std::filesystem::path(o.out + ".png").filename().string();
@@ -420,7 +610,11 @@ int main(int argc, char** argv) {
         g << "set terminal pngcairo size 1100,700 noenhanced\nset output '" << png << "'\n";
         g << "set title \"hm_sweep: error vs GPU time per frame, demo scene " << o.w << "x" << o.h << ", " << o.backend << "\\n"
           << sweep.device_name() << "\"\n";
-        g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs the reference preset at 1x'\n";
+        g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs the path-traced truth'\n";
+        g << "set arrow from graph 0, first " << fmt(truth.noise, "%.6g") << " to graph 1, first " << fmt(truth.noise, "%.6g") << " nohead dt 3 lc rgb 'gray'\n";
+        g << "set label 'truth noise' at graph 0.01, first " << fmt(truth.noise, "%.6g") << " offset 0,0.6 tc rgb 'gray'\n";
+        g << "set arrow from graph 0, first " << fmt(ref1.rmse, "%.6g") << " to graph 1, first " << fmt(ref1.rmse, "%.6g") << " nohead dt 3 lc rgb 'blue'\n";
+        g << "set label 'reference preset 1x' at graph 0.01, first " << fmt(ref1.rmse, "%.6g") << " offset 0,0.6 tc rgb 'blue'\n";
         g << "set grid\nset key outside right top\n";
         g << "plot ";
         for (size_t i = 0; i < knobs.size(); ++i)

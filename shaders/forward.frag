@@ -71,10 +71,12 @@ void main() {
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
+    float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
     for (uint i = 0u; i < global.light_count; ++i) {
         GPUDirectionalLight light = global.lights[i];
         vec3 L = -hm_normalize(light.direction_intensity.xyz);
         float NdotL = hm_dot(N, L);
+        if (i == global.shadow_light) shadow_visibility = hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
         if (NdotL <= 0.0) continue;
         float visibility = 1.0;
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
@@ -82,6 +84,7 @@ void main() {
         }
         if ((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
+        if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
         vec3 H = hm_normalize(V + L);
         float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
@@ -135,6 +138,7 @@ void main() {
         case DEBUG_CONTACT_SHADOWS:
             color = vec3((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u ? texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r : 1.0);
             break;
+        case DEBUG_SHADOW_VISIBILITY: color = vec3(shadow_visibility); break;
         case DEBUG_EMISSIVE: color = emissive; break;
         case DEBUG_UV: color = vec3(fract(v_uv), 0.0); break;
         default: color = diffuse + specular + ambient + emissive; break;

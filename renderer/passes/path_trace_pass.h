@@ -25,6 +25,7 @@ public:
     void rebuild_pipelines() { pipeline_.reset(); }
     // Frees everything the reference allocated (scene data and accumulation).
     void release();
+    void restart() { samples_ = 0; }
 
     bool prepared() const { return scene_ != nullptr; }
     uint32_t samples() const { return samples_; }

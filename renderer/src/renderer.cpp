@@ -353,6 +353,7 @@ ReferenceNoise Renderer::reference_noise() { return passes_->path_trace.noise();
 ReferenceInfo Renderer::reference_info() const { return passes_->path_trace.info(); }
 uint64_t Renderer::reference_rays() { return passes_->path_trace.last_rays(); }
 bool Renderer::reference_allocated() const { return passes_->path_trace.prepared(); }
+void Renderer::reset_reference() { passes_->path_trace.restart(); }
 void Renderer::release_reference() {
     device_.wait_idle();
     passes_->path_trace.release();

@@ -21,12 +21,13 @@ const char* to_string(DebugMode m) {
         case DebugMode::BentNormals: return "bent-normals";
         case DebugMode::SpecularOcclusion: return "specular-occlusion";
         case DebugMode::ContactShadows: return "contact-shadows";
+        case DebugMode::ShadowVisibility: return "shadow-visibility";
     }
     return "?";
 }
 
 bool parse_debug_mode(const char* name, DebugMode& out) {
-    for (uint32_t i = 0; i <= uint32_t(DebugMode::ContactShadows); ++i)
+    for (uint32_t i = 0; i <= uint32_t(DebugMode::ShadowVisibility); ++i)
         if (std::strcmp(name, to_string(DebugMode(i))) == 0) {
             out = DebugMode(i);
             return true;
@@ -36,7 +37,8 @@ bool parse_debug_mode(const char* name, DebugMode& out) {
 
 bool debug_mode_skips_lighting(DebugMode m) {
     switch (m) {
-        case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: case DebugMode::ContactShadows: return false;
+        case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: case DebugMode::ContactShadows:
+        case DebugMode::ShadowVisibility: return false;
         default: return true;
     }
 }

@@ -12,7 +12,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 # 1. Every debug mode the renderer has (the list users were promised in issue 14) is listed.
 help=$("$render" --help)
 for mode in none normals base-color metallic roughness ao shadow-cascades diffuse-only specular-only emissive uv \
-            bent-normals specular-occlusion contact-shadows; do
+            bent-normals specular-occlusion contact-shadows shadow-visibility; do
   grep -qw -- "$mode" <<<"$help" || fail "--help does not list debug mode '$mode'"
 done
 for opt in --no-shadows --background --ambient --anisotropy --no-multiscatter "aces|hill|none"; do

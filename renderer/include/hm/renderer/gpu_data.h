@@ -16,6 +16,7 @@ inline constexpr uint32_t kMaxCascades = 4;
 enum class DebugMode : uint32_t {
     None = 0, Normals, BaseColor, Metallic, Roughness, AO, ShadowCascades, DiffuseOnly, SpecularOnly, Emissive, UV,
     BentNormals, SpecularOcclusion, ContactShadows,
+    ShadowVisibility,  // the shadow light's visibility (shadow map x contact shadows), 0 facing away: ReferenceView::ShadowVisibility's raster counterpart
 };
 const char* to_string(DebugMode m);
 bool parse_debug_mode(const char* name, DebugMode& out);

@@ -71,6 +71,8 @@ public:
     uint64_t reference_rays();
     bool reference_allocated() const;
     void release_reference();
+    // Starts the accumulation over at the next render_reference (keeps the BVH).
+    void reset_reference();
 
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
