@@ -30,13 +30,14 @@ receives screenshots, --frames/--timings/--explain-passes/--exr are for hm_rende
 Keys: left drag orbit, right/middle drag pan, wheel zoom; Tab orbit/fly (fly: WASD QE, drag
 to look, Shift faster); F frame the scene; Home the start view; C next glTF camera; M next
 debug mode; R or F5 reload shaders; F12 (or P) screenshot of the scene image, Shift+F12 of the
-window with the panel; H hide the panel; Esc quit.
+window with the panel; T the path-traced reference of the same camera (accumulates while the
+camera is still); H hide the panel; Esc quit.
 
 Script steps: frames N | expect-presented N | expect-skipped N | screenshot FILE |
   screenshot-window FILE | compare A B [PIXELS] | expect-differs A B | expect-pixel X Y R G B [TOL] |
   resize WxH | minimize | restore | shader-replace FILE "OLD" "NEW" | shader-restore FILE |
   reload [ok|error] | set debug-mode|exposure|quality|env-rotation V | orbit DYAW DPITCH |
-  zoom F | fly R U F | camera start|frame|INDEX | key F|C|R|TAB|HOME|F12|H|M |
+  zoom F | fly R U F | camera start|frame|INDEX | key F|C|R|TAB|HOME|F12|H|M|T |
   expect-no-messages | mark-live-objects | expect-live-objects-stable | exec "CMD" |
   print-passes | quit
 Exit status: 0 on success, 1 on any failure (the backend cannot start, no display, a failed

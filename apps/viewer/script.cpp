@@ -229,7 +229,7 @@ int run_script(Viewer& v, const std::filesystem::path& script) {
             } else if (c == "key") {  // key NAME: a one-shot key as the keyboard would press it
                 need(1);
                 static const std::map<std::string, int> keys = {{"F", 70}, {"C", 67}, {"R", 82}, {"TAB", 258}, {"HOME", 268},
-                                                                {"F12", 301}, {"H", 72}, {"M", 77}};
+                                                                {"F12", 301}, {"H", 72}, {"M", 77}, {"T", 84}};
                 if (!keys.count(a[1])) throw std::runtime_error("key: unknown key '" + a[1] + "'");
                 v.on_key(keys.at(a[1]), 0);
             } else if (c == "expect-no-messages") {

@@ -304,7 +304,20 @@ bool Viewer::frame(double dt) {
     ImGui::Render();
 
     const auto t0 = clock::now();
-    last_ = renderer_->render(camera_.view(float(width_) / float(height_)), settings_, *scene_image_);
+    const renderer::CameraView view = camera_.view(float(width_) / float(height_));
+    if (reference_view_) {
+        // One sample per frame; the accumulation restarts by itself when the camera moves or
+        // a setting it depends on changes, so it converges while the camera is still.
+        renderer::ReferenceSettings ref;
+        ref.ao_radius = settings_.ao.radius;
+        try {
+            last_ = renderer_->render_reference(view, settings_, ref, *scene_image_);
+        } catch (const rhi::Error& e) {
+            reference_view_ = false;
+            status_line_ = std::string("reference: ") + e.what();
+        }
+    }
+    if (!reference_view_) last_ = renderer_->render(view, settings_, *scene_image_);
     frame_ms_ = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     pixels_valid_ = false;
     if (want_screenshot_) screenshot(next_screenshot_path(""));
@@ -377,6 +390,7 @@ void Viewer::on_key(int key, int mods) {
             else want_screenshot_ = true;
             break;
         case GLFW_KEY_H: show_panel_ = !show_panel_; break;
+        case GLFW_KEY_T: reference_view_ = !reference_view_; break;
         case GLFW_KEY_M: settings_.debug_mode = renderer::DebugMode((uint32_t(settings_.debug_mode) + 1) % (uint32_t(renderer::DebugMode::UV) + 1)); break;
         default: break;
     }
@@ -429,6 +443,12 @@ void Viewer::build_panel() {
     ImGui::Text("%ux%u   frame %.1f ms   scene '%s'", width_, height_, frame_ms_, scene_.name.c_str());
     if (!status_line_.empty()) ImGui::TextWrapped("%s", status_line_.c_str());
 
+    ImGui::Checkbox("path-traced reference (T)", &reference_view_);
+    if (reference_view_) {
+        const auto ri = renderer_->reference_info();
+        ImGui::SameLine();
+        ImGui::Text("%u spp, BVH %llu tris", renderer_->reference_samples(), (unsigned long long)ri.triangles);
+    }
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
         int mode = int(settings_.debug_mode);
         if (ImGui::BeginCombo("debug mode", renderer::to_string(settings_.debug_mode))) {

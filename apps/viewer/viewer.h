@@ -113,6 +113,7 @@ private:
     std::chrono::steady_clock::time_point last_watch_{};
     double last_cursor_x_ = 0, last_cursor_y_ = 0;
     bool show_panel_ = true;
+    bool reference_view_ = false;  // T: the path-traced reference of the same camera
     int gltf_camera_ = -1;
 };
 
