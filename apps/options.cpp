@@ -98,7 +98,7 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
                         what the reference integrates: the image (default), or the truth
                         of one raster effect (shadow-light visibility, AO within the --quality
                         preset's AO radius, environment light after one bounce, unoccluded)
-  --bounces N           reference path length after the camera hit (default 8)
+  --bounces N           reference path length after the camera hit, 0..64 (default 8; 0: direct light)
   --seed N              reference sample sequence (default 0; equal seeds, equal images)
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
@@ -198,8 +198,16 @@ Options parse_options(int argc, char** argv, const char* program) {
             const auto v = value();
             if (!renderer::parse_reference_view(v, o.reference_settings.view))
                 throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");
-        } else if (a == "--bounces") o.reference_settings.max_bounces = parse_uint(value(), "--bounces");
-        else if (a == "--seed") o.reference_settings.seed = parse_uint(value(), "--seed");
+        } else if (a == "--bounces" || a == "--seed") {
+            // Zero is meaningful for both (direct light only; the first sequence).
+            const auto v = value();
+            char* end = nullptr;
+            const unsigned long n = std::strtoul(v.c_str(), &end, 10);
+            const unsigned long most = a == "--bounces" ? 64 : 0x7FFFFFFF;
+            if (v.empty() || *end != '\0' || v[0] == '-' || n > most)
+                throw UsageError(a + ": expected an integer in 0.." + std::to_string(most) + ", got '" + v + "'");
+            (a == "--bounces" ? o.reference_settings.max_bounces : o.reference_settings.seed) = uint32_t(n);
+        }
         else throw UsageError(std::string("unknown option '") + a + "'");
     }
     (void)program;

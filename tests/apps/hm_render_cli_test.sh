@@ -74,7 +74,7 @@ spp=$(sed -nE 's/^reference: full, ([0-9]+) samples per pixel.*/\1/p' "$out/limi
 
 # 6. Bad values are usage errors (exit 2), with no output file.
 for args in "--anisotropy 0" "--anisotropy 17" "--background 1,2" "--background -1" "--ambient x" "--tonemap filmic" \
-            "--reference rays" "--spp 0" "--time-limit -1" "--reference-view glossy"; do
+            "--reference rays" "--spp 0" "--time-limit -1" "--reference-view glossy" "--bounces 65" "--seed -1"; do
   set +e
   # shellcheck disable=SC2086
   "$render" $args --size 16x16 --output "$out/bad.png" >/dev/null 2>&1
