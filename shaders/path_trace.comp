@@ -28,8 +28,6 @@ layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminan
 layout(set = 3, binding = 13, rgba32f) uniform writeonly image2D pt_hdr;
 layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; };  // rays traced by this dispatch (benchmarks)
 
-uint g_rays = 0u;
-
 layout(push_constant, std140) uniform PtPush {
     vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
     vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
@@ -163,9 +161,7 @@ vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
 }
 
 bool occluded(vec3 p, vec3 ng, vec3 L, float t_max, uint alpha_seed) {
-    PtHit h;
-    ++g_rays;
-    return pt_trace(pt_make_ray(pt_offset(p, ng), L), t_max, true, alpha_seed, h);
+    return pt_trace(pt_make_ray(pt_offset(p, ng), L), t_max, true, alpha_seed).tri != PT_NO_HIT;
 }
 
 vec4 rand4(inout uint st) { return vec4(pt_rand(st), pt_rand(st), pt_rand(st), pt_rand(st)); }
@@ -192,7 +188,7 @@ PtRay camera_ray(vec2 pixel, out float t_near) {
     return pt_make_ray(origin, dir);
 }
 
-vec3 trace_sample(ivec2 px, uint sample_index) {
+vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint st = pt_hash(uint(px.x) + pt_hash(uint(px.y) + pt_hash(sample_index + pt_hash(pc.env.z))));
     vec2 jitter = vec2(pt_rand(st), pt_rand(st));
     float t_near;
@@ -207,10 +203,10 @@ vec3 trace_sample(ivec2 px, uint sample_index) {
     float last_pdf = 0.0;
     uint n = pc.env.x;
     for (uint bounce = 0u;; ++bounce) {
-        PtHit hit;
         uint alpha_seed = pt_hash(st);
-        bool found = pt_trace(ray, PT_FAR, false, alpha_seed, hit);
-        ++g_rays;
+        PtHit hit = pt_trace(ray, PT_FAR, false, alpha_seed);
+        bool found = hit.tri != PT_NO_HIT;
+        ++rays;
         if (!found) {
             if (bounce == 0u) {
                 if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
@@ -263,6 +259,7 @@ vec3 trace_sample(ivec2 px, uint sample_index) {
                 test = view != VIEW_IBL;  // one bounce, no visibility
             }
             if (value == vec3(0.0)) continue;
+            rays += test ? 1u : 0u;
             if (test && occluded(s.p, s.ng, L, t_max, alpha_seed)) continue;
             radiance += value;
         }
@@ -294,13 +291,14 @@ vec3 trace_sample(ivec2 px, uint sample_index) {
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (px.x >= int(global.screen_size.x) || px.y >= int(global.screen_size.y)) return;
+    uint rays = 0u;
     vec4 sum = vec4(0.0), sq = vec4(0.0);
     if (pc.env.w == 0u) {
         sum = imageLoad(pt_sum, px);
         sq = imageLoad(pt_sum_sq, px);
     }
     for (uint k = 0u; k < pc.counts.y; ++k) {
-        vec3 c = trace_sample(px, pc.counts.x + k);
+        vec3 c = trace_sample(px, pc.counts.x + k, rays);
         if (any(isnan(c)) || any(isinf(c))) {
             c = vec3(0.0);
             sq.w += 1.0;
@@ -309,7 +307,7 @@ void main() {
         sum += vec4(c, l);
         sq.x += l * l;
     }
-    atomicAdd(pt_rays, g_rays);
+    atomicAdd(pt_rays, rays);
     imageStore(pt_sum, px, sum);
     imageStore(pt_sum_sq, px, sq);
     imageStore(pt_hdr, px, vec4(sum.rgb / float(pc.counts.x + pc.counts.y), 1.0));

@@ -16,6 +16,7 @@
 #define PT_TRI_ALPHA_MASK (1u << 2)
 #define PT_TRI_ALPHA_BLEND (1u << 3)
 #define PT_NO_TEXTURE 0xFFFFFFFFu
+#define PT_NO_HIT 0xFFFFFFFFu
 
 layout(set = 3, binding = 0, std430) readonly buffer PtNodes { vec4 pt_nodes[]; };        // 2 per node: (min, first), (max, count)
 layout(set = 3, binding = 1, std430) readonly buffer PtTriangles { vec4 pt_tris[]; };     // 3 per triangle: (p0, instance), (p1, first index), (p2, flags)
@@ -65,17 +66,18 @@ bool pt_intersect(PtRay r, vec3 p0, vec3 p1, vec3 p2, float t_max, out float t, 
     precise float u = cx * by - cy * bx;
     precise float v = ax * cy - ay * cx;
     precise float w = bx * ay - by * ax;
-    t = 0.0;
-    bary = vec3(0.0);
-    if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return false;
+    // One exit, the out parameters written once (SPIRV-Cross makes a parameter that is read
+    // after a write `inout`, and Mesa's GL compiler then warns that the caller's copy is unset).
+    bool ok = !((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0));
     precise float det = u + v + w;
-    if (det == 0.0) return false;
+    ok = ok && det != 0.0;
+    float inv = 1.0 / (det != 0.0 ? det : 1.0);
     precise float tz = u * (r.shear.z * A[r.kz]) + v * (r.shear.z * B[r.kz]) + w * (r.shear.z * C[r.kz]);
-    float inv = 1.0 / det;
-    t = tz * inv;
-    if (!(t > 0.0 && t < t_max)) return false;
+    float tt = tz * inv;
+    ok = ok && tt > 0.0 && tt < t_max;
+    t = tt;
     bary = vec3(u, v, w) * inv;
-    return true;
+    return ok;
 }
 
 #define PT_MISS 3.4e38  // larger than any t_max a caller passes (at most PT_FAR)
@@ -247,13 +249,12 @@ bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
 #define PT_GROUP 64
 shared uint pt_stack[PT_GROUP * PT_STACK];
 
-// Closest accepted hit in (0, t_max), or (any_hit) the first one found.
-bool pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed, out PtHit hit) {
-    hit.t = t_max;
-    hit.bary = vec3(0.0);
-    hit.tri = 0u;
-    bool found = false;
-    if (pt_box(pt_nodes[0].xyz, pt_nodes[1].xyz, r, t_max) >= t_max) return false;
+// Closest accepted hit in (0, t_max), or (any_hit) the first one found; tri is PT_NO_HIT when
+// there is none. Returned by value: an out parameter becomes `inout` in SPIRV-Cross's GLSL, and
+// Mesa's compiler then warns that the caller's copy is unset.
+PtHit pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed) {
+    PtHit h = PtHit(t_max, vec3(0.0), PT_NO_HIT);
+    if (pt_box(pt_nodes[0].xyz, pt_nodes[1].xyz, r, t_max) >= t_max) return h;
     // The stack lives in shared memory: Mesa lowers a dynamically indexed local array to a
     // ladder of selects per access, which made traversal hundreds of times slower.
     uint base = gl_LocalInvocationIndex * uint(PT_STACK);
@@ -266,22 +267,21 @@ bool pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed, out PtHit hit
             for (uint i = first; i < first + count; ++i) {
                 float t;
                 vec3 bary;
-                if (pt_intersect(r, pt_tri_vertex(i, 0u), pt_tri_vertex(i, 1u), pt_tri_vertex(i, 2u), hit.t, t, bary) &&
+                if (pt_intersect(r, pt_tri_vertex(i, 0u), pt_tri_vertex(i, 1u), pt_tri_vertex(i, 2u), h.t, t, bary) &&
                     pt_accept(r, i, bary, alpha_seed)) {
-                    hit.t = t;
-                    hit.bary = bary;
-                    hit.tri = i;
-                    found = true;
-                    if (any_hit) return true;
+                    h.t = t;
+                    h.bary = bary;
+                    h.tri = i;
+                    if (any_hit) return h;
                 }
             }
             if (sp == 0) break;
             node = pt_stack[base + uint(--sp)];
             continue;
         }
-        float tl = pt_box(pt_nodes[2u * first].xyz, pt_nodes[2u * first + 1u].xyz, r, hit.t);
-        float tr = pt_box(pt_nodes[2u * first + 2u].xyz, pt_nodes[2u * first + 3u].xyz, r, hit.t);
-        bool hl = tl < hit.t, hr = tr < hit.t;
+        float tl = pt_box(pt_nodes[2u * first].xyz, pt_nodes[2u * first + 1u].xyz, r, h.t);
+        float tr = pt_box(pt_nodes[2u * first + 2u].xyz, pt_nodes[2u * first + 3u].xyz, r, h.t);
+        bool hl = tl < h.t, hr = tr < h.t;
         if (hl && hr) {
             uint near = tl <= tr ? first : first + 1u;
             if (sp < PT_STACK) pt_stack[base + uint(sp++)] = near == first ? first + 1u : first;
@@ -293,7 +293,7 @@ bool pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed, out PtHit hit
             node = pt_stack[base + uint(--sp)];
         }
     }
-    return found;
+    return h;
 }
 
 // Offsets a hit point along the geometric normal (toward the side the next ray leaves from) by
