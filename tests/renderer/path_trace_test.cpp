@@ -312,3 +312,105 @@ TEST_CASE("path tracer: its BVH and accumulation exist only while the reference 
     CHECK(d->allocated_bytes() <= raster_bytes);
     test::require_no_messages(*d, "reference lifetime");
 }
+
+namespace {
+
+// A sphere resting on a plane under a directional light and a uniform sky: shadows, contact
+// and ambient occlusion all matter. Returns raster (HDR) and path-traced truth of `view`.
+scene::Scene sphere_on_plane() {
+    scene::Scene s;
+    s.name = "sphere on plane";
+    add_instance(s, scene::make_plane({8.0f, 8.0f}, 8), material(glm::vec3(0.6f), 0.0f, 0.8f), glm::mat4(1.0f));
+    add_instance(s, scene::make_uv_sphere(0.5f, 64, 32), material(glm::vec3(0.8f, 0.3f, 0.2f), 0.0f, 0.5f),
+                 glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.5f, 0.0f)));
+    s.directional_lights.push_back({glm::normalize(glm::vec3(0.5f, -1.0f, 0.3f)), glm::vec3(1.0f), 3.0f, true});
+    s.environment = uniform_environment(glm::vec3(0.3f));
+    s.cameras.push_back(camera_at({0.0f, 2.5f, 3.0f}, {0.0f, 0.3f, 0.0f}, 0.7f));
+    scene::compute_bounds(s);
+    return s;
+}
+
+Image raster(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h) {
+    renderer::Renderer r(d);
+    r.set_scene(s, small_bake());
+    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    r.render(renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max), settings, *out);
+    return test::read_image(d, *r.hdr());
+}
+
+// Relative L1 error of the luminance over the pixels: sum |raster - truth| / sum truth.
+double relative_error(const Image& a, const Image& truth) {
+    double num = 0.0, den = 0.0;
+    for (uint32_t y = 0; y < truth.height; ++y)
+        for (uint32_t x = 0; x < truth.width; ++x) {
+            double la = 0.0, lt = 0.0;
+            for (uint32_t c = 0; c < 3; ++c) {
+                const double w = c == 0 ? 0.2126 : c == 1 ? 0.7152 : 0.0722;
+                la += w * a.channel(x, y, c);
+                lt += w * truth.channel(x, y, c);
+            }
+            num += std::fabs(la - lt);
+            den += lt;
+        }
+    return num / den;
+}
+
+// Fraction of pixels whose visibility (0..1) differs from the truth's by more than 0.5.
+double misclassified(const Image& a, const Image& truth) {
+    uint64_t n = 0;
+    for (uint32_t y = 0; y < truth.height; ++y)
+        for (uint32_t x = 0; x < truth.width; ++x) n += std::fabs(a.channel(x, y, 0) - truth.channel(x, y, 0)) > 0.5f;
+    return double(n) / double(truth.width * truth.height);
+}
+
+// Named bounds of the raster against the converged truth on sphere_on_plane (64x48), measured
+// on lavapipe and llvmpipe 2026-12-17: the reference preset's whole image is 0.160 from the
+// truth (relative L1 of luminance), half of it light between surfaces that the raster does not
+// have (0.082 against a truth without interreflection), and 0.201 with shadows off: bound 0.18.
+// Its shadow-light visibility misclassifies 0.85 % of the pixels (silhouette and shadow edges),
+// 4.3 % with shadows off: bound 3 %. Turning the effect off must break each bound.
+constexpr double kImageBound = 0.18;
+constexpr double kShadowBound = 0.03;
+
+}  // namespace
+
+TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not", "[path-trace]") {
+    if (refused_here()) return;
+    const auto s = sphere_on_plane();
+    constexpr uint32_t kW = 64, kH = 48;
+    auto d = test::make_device(test::backend_under_test());
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::Reference);
+    settings.ibl.lut_size = 64;
+    settings.ibl.lut_samples = 512;
+    const Traced truth = trace(*d, s, samples(256), kW, kH, settings);
+    const Image good = raster(*d, s, settings, kW, kH);
+    auto no_shadows = settings;
+    no_shadows.shadow.enabled = false;
+    no_shadows.contact.enabled = false;
+    const Image bad = raster(*d, s, no_shadows, kW, kH);
+    const double e_good = relative_error(good, truth.hdr), e_bad = relative_error(bad, truth.hdr);
+    // What the raster leaves out: against a truth without light between surfaces (bounces 0:
+    // direct light and the sky at the first hit, with visibility), printed for the record.
+    renderer::ReferenceSettings direct = samples(256);
+    direct.max_bounces = 0;
+    const double e_direct = relative_error(good, trace(*d, s, direct, kW, kH, settings).hdr);
+
+    const Traced vis_truth = trace(*d, s, samples(16, renderer::ReferenceView::ShadowVisibility), kW, kH, settings);
+    auto vis = settings;
+    vis.debug_mode = renderer::DebugMode::ShadowVisibility;
+    vis.background = glm::vec4(1.0f);  // the sky: visible, as the tracer's misses
+    const Image vis_good = raster(*d, s, vis, kW, kH);
+    vis.shadow.enabled = false;
+    vis.contact.enabled = false;
+    const Image vis_bad = raster(*d, s, vis, kW, kH);
+    const double m_good = misclassified(vis_good, vis_truth.hdr), m_bad = misclassified(vis_bad, vis_truth.hdr);
+    std::printf("[raster vs truth] %s: image relative L1 %.4f (bound %.2f; shadows off %.4f; against a truth without interreflection %.4f), shadow visibility misclassified %.4f (bound %.2f; "
+                "shadows off %.4f), truth std error %.2f %%\n",
+                backend(), e_good, kImageBound, e_bad, e_direct, m_good, kShadowBound, m_bad, 100.0 * truth.noise.relative_std_error);
+    CHECK(e_good < kImageBound);
+    CHECK(e_bad > kImageBound);
+    CHECK(m_good < kShadowBound);
+    CHECK(m_bad > kShadowBound);
+    test::require_no_messages(*d, "raster vs truth");
+}
