@@ -263,7 +263,9 @@ PtHit pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed) {
     for (;;) {
         vec4 a = pt_nodes[2u * node], b = pt_nodes[2u * node + 1u];
         uint first = floatBitsToUint(a.w), count = floatBitsToUint(b.w);
-        if (count > 0u) {
+        // A leaf; or the root of an empty tree (an interior node's children come after it, so
+        // only an empty root has first = 0 without triangles).
+        if (count > 0u || first == 0u) {
             for (uint i = first; i < first + count; ++i) {
                 float t;
                 vec3 bary;

@@ -253,6 +253,23 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
     CHECK(wrong == 0);
 }
 
+TEST_CASE("path tracer: a scene with no geometry shows its background everywhere", "[path-trace]") {
+    if (refused_here()) return;
+    scene::Scene s;
+    s.name = "empty";
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 4.0f}, {0.0f, 0.0f, 0.0f}));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    settings.background = glm::vec4(0.25f, 0.5f, 0.75f, 1.0f);
+    const Traced t = trace_checked("empty", s, samples(2), 16, 16, settings);
+    uint64_t wrong = 0;
+    for (uint32_t y = 0; y < 16; ++y)
+        for (uint32_t x = 0; x < 16; ++x)
+            for (uint32_t c = 0; c < 3; ++c) wrong += t.hdr.channel(x, y, c) != settings.background[c];
+    CHECK(wrong == 0);
+    CHECK(t.noise.rejected == 0);
+}
+
 TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and Vulkan equals GL", "[path-trace]") {
     if (refused_here()) return;
     const auto s = scene::make_demo_scene();
