@@ -443,7 +443,8 @@ int main(int argc, char** argv) {
         renderer::RenderSettings rs;
         renderer::apply_quality(rs, q);
         for (auto [view, mode, what] : {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
-                                        std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"}}) {
+                                        std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
+                                        std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
             Component c;
             c.preset = renderer::to_string(q);
             c.what = what;
@@ -554,11 +555,17 @@ int main(int argc, char** argv) {
         for (size_t i = 0; i < passes.size(); ++i) f << " |";
         f << " | | " << fmt(floor.rmse, "%.5f") << " | | | | | | |\n";
         f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
-             "tracer's truth of that effect alone (`--reference-view`), values in [0, 1], RMSE over the pixels that show geometry (no display curve); "
+             "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of visibility in [0, 1], or for the image light of linear radiance; "
              "truth: 2 x 64 samples per pixel, its noise measured the same way.\n\n| preset | component | raster (debug mode) | truth | RMSE | truth noise |\n|---|---|---|---|---:|---:|\n";
         for (const auto& c : components)
-            f << "| " << c.preset << " | " << c.what << " | " << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)" : "shadow maps + PCF + contact shadows (`shadow-visibility`)")
-              << " | " << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius" : "a shadow ray to the light")
+            f << "| " << c.preset << " | " << c.what << " | "
+              << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)"
+                  : c.what == std::string("image light")     ? "split-sum prefiltered cube + SH irradiance (`image-light`)"
+                                                             : "shadow maps + PCF + contact shadows (`shadow-visibility`)")
+              << " | "
+              << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius"
+                  : c.what == std::string("image light")     ? "the environment through the BRDF once, no visibility (`ibl-one-bounce`)"
+                                                             : "a shadow ray to the light")
               << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " |\n";
         // Where each preset sits against the front: the front's best error at no more time, and
         // the front's fastest time at no more error.

@@ -139,6 +139,14 @@ void main() {
             color = vec3((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u ? texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r : 1.0);
             break;
         case DEBUG_SHADOW_VISIBILITY: color = vec3(shadow_visibility); break;
+        case DEBUG_IMAGE_LIGHT: {  // the image light with no occlusion: shading normal, AO 1
+            bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
+            vec3 irr = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(N, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
+            vec3 pre = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
+                           : global.ambient.rgb;
+            color = diffuse_color * diffuse_weight * irr + pre * spec_albedo;
+            break;
+        }
         case DEBUG_EMISSIVE: color = emissive; break;
         case DEBUG_UV: color = vec3(fract(v_uv), 0.0); break;
         default: color = diffuse + specular + ambient + emissive; break;

@@ -22,12 +22,13 @@ const char* to_string(DebugMode m) {
         case DebugMode::SpecularOcclusion: return "specular-occlusion";
         case DebugMode::ContactShadows: return "contact-shadows";
         case DebugMode::ShadowVisibility: return "shadow-visibility";
+        case DebugMode::ImageLight: return "image-light";
     }
     return "?";
 }
 
 bool parse_debug_mode(const char* name, DebugMode& out) {
-    for (uint32_t i = 0; i <= uint32_t(DebugMode::ShadowVisibility); ++i)
+    for (uint32_t i = 0; i <= uint32_t(DebugMode::ImageLight); ++i)
         if (std::strcmp(name, to_string(DebugMode(i))) == 0) {
             out = DebugMode(i);
             return true;
@@ -38,7 +39,7 @@ bool parse_debug_mode(const char* name, DebugMode& out) {
 bool debug_mode_skips_lighting(DebugMode m) {
     switch (m) {
         case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: case DebugMode::ContactShadows:
-        case DebugMode::ShadowVisibility: return false;
+        case DebugMode::ShadowVisibility: case DebugMode::ImageLight: return false;
         default: return true;
     }
 }

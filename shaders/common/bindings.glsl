@@ -27,6 +27,7 @@
 #define DEBUG_SPECULAR_OCCLUSION 12
 #define DEBUG_CONTACT_SHADOWS 13
 #define DEBUG_SHADOW_VISIBILITY 14
+#define DEBUG_IMAGE_LIGHT 15
 
 // Feature flags (GlobalUBO.feature_flags).
 #define FEATURE_SHADOWS (1u << 0)

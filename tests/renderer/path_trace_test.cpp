@@ -388,6 +388,9 @@ double misclassified(const Image& a, const Image& truth) {
 // 4.3 % with shadows off: bound 3 %. Turning the effect off must break each bound.
 constexpr double kImageBound = 0.18;
 constexpr double kShadowBound = 0.03;
+// The image light alone (split-sum + SH against the environment through the BRDF once, no
+// visibility) under the uniform sky: 0.038, mostly the truth's own noise at 64 samples: bound 0.06.
+constexpr double kImageLightBound = 0.06;
 
 }  // namespace
 
@@ -422,6 +425,16 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     vis.contact.enabled = false;
     const Image vis_bad = raster(*d, s, vis, kW, kH);
     const double m_good = misclassified(vis_good, vis_truth.hdr), m_bad = misclassified(vis_bad, vis_truth.hdr);
+
+    // The image light alone: split-sum + SH irradiance (debug mode image-light) against the
+    // environment through the BRDF once without visibility.
+    const Traced ibl_truth = trace(*d, s, samples(64, renderer::ReferenceView::IblOneBounce), kW, kH, settings);
+    auto ibl = settings;
+    ibl.debug_mode = renderer::DebugMode::ImageLight;
+    ibl.background = glm::vec4(0.3f, 0.3f, 0.3f, 1.0f);  // the sky, as the tracer's camera misses see it
+    const double i_good = relative_error(raster(*d, s, ibl, kW, kH), ibl_truth.hdr);
+    std::printf("[raster vs truth] %s: image light relative L1 %.4f (bound %.2f)\n", backend(), i_good, kImageLightBound);
+    CHECK(i_good < kImageLightBound);
     std::printf("[raster vs truth] %s: image relative L1 %.4f (bound %.2f; shadows off %.4f; against a truth without interreflection %.4f), shadow visibility misclassified %.4f (bound %.2f; "
                 "shadows off %.4f), truth std error %.2f %%\n",
                 backend(), e_good, kImageBound, e_bad, e_direct, m_good, kShadowBound, m_bad, 100.0 * truth.noise.relative_std_error);

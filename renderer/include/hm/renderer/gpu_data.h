@@ -17,6 +17,7 @@ enum class DebugMode : uint32_t {
     None = 0, Normals, BaseColor, Metallic, Roughness, AO, ShadowCascades, DiffuseOnly, SpecularOnly, Emissive, UV,
     BentNormals, SpecularOcclusion, ContactShadows,
     ShadowVisibility,  // the shadow light's visibility (shadow map x contact shadows), 0 facing away: ReferenceView::ShadowVisibility's raster counterpart
+    ImageLight,        // the image-based (or constant ambient) light alone, unoccluded: ReferenceView::IblOneBounce's counterpart
 };
 const char* to_string(DebugMode m);
 bool parse_debug_mode(const char* name, DebugMode& out);
