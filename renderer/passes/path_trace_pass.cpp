@@ -14,16 +14,6 @@
 namespace hm::renderer {
 namespace {
 
-// Push constants of shaders/path_trace.comp (std140 there; checked by size here and by the
-// reflection test of tests/renderer).
-struct PtPush {
-    glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
-    glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
-    uint32_t counts[4];    // x: first sample index of this dispatch, y: samples this dispatch, z: view, w: max bounces
-    uint32_t env[4];       // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
-    glm::vec4 params;      // x: AO radius (view AmbientOcclusion)
-};
-static_assert(sizeof(PtPush) == 80);
 
 // Triangle flags (shaders/common/pt_scene.glsl).
 constexpr uint32_t kTriCullBack = 1u << 0;
@@ -343,10 +333,10 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
             if (!pipeline_)
                 pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
                                                                .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
-                                                                          .push_constant_size = sizeof(PtPush)},
+                                                                          .push_constant_size = sizeof(PathTracePush)},
                                                                .name = "path trace"});
             const CameraView& cam = in.camera;
-            PtPush push{};
+            PathTracePush push{};
             const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;
             const float ortho_pixel = cam.perspective ? 0.0f : 2.0f / (std::abs(cam.projection[1][1]) * float(in.height));
             push.camera = glm::vec4(pixel_angle, ortho_pixel, cam.znear, cam.perspective ? 1.0f : 0.0f);

@@ -98,6 +98,17 @@ TEST_CASE("push-constant blocks fit the RHI limit", "[layout]") {
     CHECK(b.size <= rhi::kMaxPushConstantBytes);
 }
 
+TEST_CASE("PathTracePush matches the path tracer's push-constant block", "[layout]") {
+    const auto b = block("path_trace.comp", "PtPush");
+    CHECK(b.size == sizeof(renderer::PathTracePush));
+    CHECK(b.size <= rhi::kMaxPushConstantBytes);
+    CHECK_OFFSET(b, renderer::PathTracePush, camera);
+    CHECK_OFFSET(b, renderer::PathTracePush, background);
+    CHECK_OFFSET(b, renderer::PathTracePush, counts);
+    CHECK_OFFSET(b, renderer::PathTracePush, env);
+    CHECK_OFFSET(b, renderer::PathTracePush, params);
+}
+
 TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {
     const auto b = block("forward.frag", "GPUTextureTransforms");
     CHECK(b.size == sizeof(renderer::GPUTextureTransforms));

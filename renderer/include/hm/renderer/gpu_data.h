@@ -127,4 +127,14 @@ struct ShadowPush {
     uint32_t cascade[4];
 };
 
+// Push constants of shaders/path_trace.comp (PtPush there, std140), checked by the layout test.
+struct PathTracePush {
+    glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
+    glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
+    uint32_t counts[4];    // x: first sample index of this dispatch, y: samples this dispatch, z: view, w: max bounces
+    uint32_t env[4];       // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
+    glm::vec4 params;      // x: AO radius (ReferenceView::AmbientOcclusion)
+};
+static_assert(sizeof(PathTracePush) == 80);
+
 }  // namespace hm::renderer
