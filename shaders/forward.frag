@@ -63,7 +63,7 @@ void main() {
 
     // Split-sum DFG terms of this view (the LUT is baked for every lit frame) and the energy
     // compensation that direct and image-based specular share (defect 5).
-    vec2 dfg = textureLod(brdf_lut, vec2(NdotV, roughness), 0.0).rg;
+    vec2 dfg = textureLod(brdf_lut, hm_dfg_lut_uv(vec2(NdotV, roughness), vec2(textureSize(brdf_lut, 0))), 0.0).rg;
     bool multiscatter = (global.feature_flags & FEATURE_MULTISCATTER) != 0u;
     vec3 compensation = multiscatter ? hm_energy_compensation(f0, dfg) : vec3(1.0);
     vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);

@@ -11,7 +11,9 @@ void main() {
     uvec2 p = gl_GlobalInvocationID.xy;
     uint n = pc.size_samples.x;
     if (p.x >= n || p.y >= n) return;
-    float NdotV = (float(p.x) + 0.5) / float(n);
-    float roughness = (float(p.y) + 0.5) / float(n);
+    // Texels edge to edge (hm_dfg_lut_uv): the first and last rows and columns hold NdotV and
+    // roughness 0 and 1 exactly, so a lookup at roughness 1 reads roughness 1, not n-0.5 / n.
+    float NdotV = float(p.x) / float(n - 1u);
+    float roughness = float(p.y) / float(n - 1u);
     imageStore(lut, ivec2(p), vec4(hm_integrate_dfg(NdotV, roughness, pc.size_samples.y), 0.0, 0.0));
 }

@@ -115,7 +115,7 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.f0 = hm_mix(vec3(HM_DIELECTRIC_F0), base.rgb, s.metallic);
     s.diffuse = base.rgb * (1.0 - s.metallic);
     s.NdotV = max(hm_dot(N, -ray.dir), HM_MIN_NDOTV);
-    s.dfg = textureLod(pt_brdf_lut, vec2(s.NdotV, s.roughness), 0.0).rg;
+    s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
     s.compensation = (global.feature_flags & FEATURE_MULTISCATTER) != 0u ? hm_energy_compensation(s.f0, s.dfg) : vec3(1.0);
     return s;
 }

@@ -7,6 +7,16 @@
 #include "brdf.glsl"
 #include "parity.glsl"
 
+// Where (NdotV, roughness) lies in the split-sum LUT of `size` texels per side: the bake
+// (ibl_brdf_lut.comp) stores texel i at i / (size - 1), edge to edge. With texel-centre
+// addressing, roughness 1 read the row baked at 1 - 0.5 / size, whose albedo is 2 % higher
+// (1.5-2.3 % over NdotV 0.5-0.9 at 64 texels): the energy compensation then fell 2 % short at
+// roughness 1, which the path-traced furnace found (issue 15).
+vec2 hm_dfg_lut_uv(vec2 p, vec2 size) {
+    precise vec2 r = (p * (size - 1.0) + 0.5) / size;
+    return r;
+}
+
 // Environment rotation about +Y (the skybox and every IBL lookup use it).
 vec3 hm_rotate_y(vec3 d, float angle) {
     float c = cos(angle), s = sin(angle);

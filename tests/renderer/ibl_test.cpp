@@ -141,7 +141,7 @@ TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") 
     int count = 0;
     for (uint32_t y = 0; y < n; y += 3)
         for (uint32_t x = 0; x < n; x += 3) {
-            const auto [A, B] = dfg_reference((x + 0.5) / n, (y + 0.5) / n, 96);
+            const auto [A, B] = dfg_reference(double(x) / (n - 1), double(y) / (n - 1), 96);  // texels edge to edge
             const glm::vec2 g = lut[size_t(y) * n + x];
             const double e = std::max(std::abs(g.x - A), std::abs(g.y - B));
             worst = std::max(worst, e);
@@ -178,10 +178,11 @@ TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
         for (uint32_t x = 0; x < n; ++x) {
             const glm::vec2 g = lut[size_t(y) * n + x];
             CHECK(g.x + g.y <= 1.0 + 0.01);  // energy conservation, up to noise and half rounding
-            e += (g.x + g.y) * 2.0 * ((x + 0.5) / n) / n;
+            // Trapezoid rule over NdotV = x / (n - 1) (texels edge to edge).
+            e += (g.x + g.y) * 2.0 * (double(x) / (n - 1)) / (n - 1) * (x == 0 || x == n - 1 ? 0.5 : 1.0);
         }
         const double loss = 1.0 - e;
-        if (y % 8 == 0 || y == n - 1) std::printf("[furnace] %.3f | %.4f\n", (y + 0.5) / n, loss);
+        if (y % 8 == 0 || y == n - 1) std::printf("[furnace] %.3f | %.4f\n", double(y) / (n - 1), loss);
         if (y == 0) CHECK(loss < 0.03);
         CHECK(loss > previous_loss - 0.005);  // rougher loses more
         previous_loss = loss;

@@ -112,10 +112,9 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
     if (refused_here()) return;
     // Energy-compensated GGX with f0 = 1 reflects everything: every pixel of the sphere is the
     // environment's radiance, whatever the roughness (multiple bounces included).
-    // Roughness 1 is an open finding (docs/reference.md): the tracer returns 0.980 of the
-    // background there, against 0.9986 at 0.6 and 0.8 and with 8x the LUT samples or 4x the
-    // tessellation alike, so the LUT's top row and the tracer's own integral of the same lobe
-    // disagree by 2 %. Its bound is 2.5 % until that is explained; the others are 1 %.
+    // Roughness 1 found a raster defect: the LUT was read at texel centres, so roughness 1 got
+    // the albedo of roughness 1 - 0.5 / 64, 2 % too high, and the compensation 2 % too little
+    // (this test returned 0.4898). The LUT's texels are now edge to edge (hm_dfg_lut_uv): 0.4996.
     for (float roughness : {0.3f, 0.6f, 1.0f}) {
         scene::Scene s;
         s.name = "furnace sphere";
@@ -142,7 +141,7 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
         std::printf("[furnace] %s roughness %.1f: %llu sphere pixels, mean %.5f (background 0.5), worst pixel %.3f, std error %.2f %%\n", backend(),
                     roughness, (unsigned long long)n, mean, worst, 100.0 * t.noise.relative_std_error);
         CHECK(n > 900);
-        CHECK(mean == Approx(0.5).epsilon(roughness < 1.0f ? 0.01 : 0.025));
+        CHECK(mean == Approx(0.5).epsilon(0.01));
         CHECK(worst < 0.4);  // 64 samples: a pixel's standard error is 2 % (roughness 0.3) to 5 % (1.0)
         CHECK(t.noise.rejected == 0);
     }
