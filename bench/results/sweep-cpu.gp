@@ -4,10 +4,10 @@ set output 'sweep-cpu.png'
 set title "hm_sweep: error vs GPU time per frame, demo scene 320x180, vulkan\nllvmpipe (LLVM 15.0.6, 256 bits) / Vulkan 1.3.230 / llvmpipe Mesa 22.3.6 (LLVM 15.0.6)"
 set xlabel 'total GPU time per frame (ms, median)'
 set ylabel 'display RMSE (ACES+sRGB, 0..1) vs the path-traced truth'
-set arrow from graph 0, first 0.00349204 to graph 1, first 0.00349204 nohead dt 3 lc rgb 'gray'
-set label 'truth noise' at graph 0.01, first 0.00349204 offset 0,0.6 tc rgb 'gray'
-set arrow from graph 0, first 0.0375938 to graph 1, first 0.0375938 nohead dt 3 lc rgb 'blue'
-set label 'reference preset 1x' at graph 0.01, first 0.0375938 offset 0,0.6 tc rgb 'blue'
+set arrow from graph 0, first 0.00349175 to graph 1, first 0.00349175 nohead dt 3 lc rgb 'gray'
+set label 'truth noise' at graph 0.01, first 0.00349175 offset 0,0.6 tc rgb 'gray'
+set arrow from graph 0, first 0.0375958 to graph 1, first 0.0375958 nohead dt 3 lc rgb 'blue'
+set label 'reference preset 1x' at graph 0.01, first 0.0375958 offset 0,0.6 tc rgb 'blue'
 set grid
 set key outside right top
 plot 'sweep-cpu.dat' index 0 using 1:2 with linespoints pt 7 ps 1.2 title 'shadow_resolution', 'sweep-cpu.dat' index 1 using 1:2 with linespoints pt 7 ps 1.2 title 'shadow_cascades', 'sweep-cpu.dat' index 2 using 1:2 with linespoints pt 7 ps 1.2 title 'pcf_radius', 'sweep-cpu.dat' index 3 using 1:2 with linespoints pt 7 ps 1.2 title 'ao_directions', 'sweep-cpu.dat' index 4 using 1:2 with linespoints pt 7 ps 1.2 title 'ao_steps', 'sweep-cpu.dat' index 5 using 1:2 with linespoints pt 7 ps 1.2 title 'contact_steps', 'sweep-cpu.dat' index 6 using 1:2 with linespoints pt 7 ps 1.2 title 'prefilter_samples', 'sweep-cpu.dat' index 7 using 1:2 with linespoints pt 7 ps 1.2 title 'prefilter_size', 'sweep-cpu.dat' index 8 using 1:2 with linespoints pt 7 ps 1.2 title 'lut_size', 'sweep-cpu.dat' index 9 using 1:2 with linespoints pt 7 ps 1.2 title 'lut_samples', 'sweep-cpu.dat' index 10 using 1:2 with steps lw 2 lc rgb 'black' dt 2 title 'Pareto front', 'sweep-cpu.dat' index 10 using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, 'sweep-cpu.dat' index 11 using 1:2 with points pt 5 ps 1.8 lc rgb 'red' title 'presets', 'sweep-cpu.dat' index 11 using 1:2:3 with labels offset 0,1.2 tc rgb 'red' notitle
