@@ -4,15 +4,7 @@
 # device.txt, reference-{vulkan,gl}-{demo,stress}.txt (hm_render --reference path --timings:
 # samples/s, rays/s, BVH build time) and, with HM_SWEEP=1, the sweep against the path tracer.
 set -u
-OUT=${OUT:-$PWD/bench-out}
-mkdir -p "$OUT"
-for f in .gl/*.deb; do dpkg -x "$f" /; done
-ldconfig
-if [ -e /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
-  export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-  export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-fi
-export LD_LIBRARY_PATH=$PWD/.benchlib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+. bench/device_env.sh
 B=.benchbin
 chmod +x $B/* 2>/dev/null
 {

@@ -8,15 +8,7 @@
 # so split them over two calls where needed). Extra arguments go to hm_bench.
 set -u
 stages=" ${HM_STAGES:-bench parity sweep} "
-OUT=${OUT:-$PWD/bench-out}
-mkdir -p "$OUT"
-for f in .gl/*.deb; do dpkg -x "$f" /; done
-ldconfig
-if [ -e /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
-  export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
-  export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
-fi
-export LD_LIBRARY_PATH=$PWD/.benchlib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+. bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
 {

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 
-#include <glm/gtc/matrix_inverse.hpp>
 
 #include "hm/renderer/ibl.h"
 #include "hm/renderer/renderer.h"
@@ -112,7 +111,7 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
             for (uint32_t i : p.indices) indices.push_back(i + uint32_t(vertices.size()));
             vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
         }
-    // The default material is the last, as in GpuScene.
+    // The default material is the last (materials_with_default).
     const uint32_t default_material = uint32_t(s.materials.size());
     std::vector<GPUInstanceData> instances;
     struct Tri {
@@ -123,21 +122,13 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     std::vector<glm::vec3> tmin, tmax;
     for (const auto& inst : s.instances) {
         if (inst.mesh < 0 || size_t(inst.mesh) >= s.meshes.size()) continue;
-        const glm::mat3 m3(inst.world);
-        const float det = glm::determinant(m3);
-        const glm::mat3 nm = glm::inverseTranspose(m3);
         const auto& mesh = s.meshes[inst.mesh];
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const auto& prim = mesh.primitives[p];
             const uint32_t mat = prim.material >= 0 && size_t(prim.material) < s.materials.size() ? uint32_t(prim.material) : default_material;
-            GPUInstanceData d{};
-            d.model = inst.world;
-            for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
-            d.material_index = mat;
-            d.det_sign = det < 0.0f ? -1.0f : 1.0f;
             const uint32_t instance = uint32_t(instances.size());
-            instances.push_back(d);
-            uint32_t flags = det < 0.0f ? kTriMirrored : 0u;
+            instances.push_back(instance_data(inst.world, mat));
+            uint32_t flags = instances.back().det_sign < 0.0f ? kTriMirrored : 0u;
             if (mat < s.materials.size()) {
                 const auto& mm = s.materials[mat];
                 if (!mm.double_sided) flags |= kTriCullBack;
@@ -201,13 +192,11 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
                     c[k] = level.hdr ? uint8_t(std::clamp(level.rgba32f[i * 4 + k], 0.0f, 1.0f) * 255.0f + 0.5f) : level.rgba8[i * 4 + k];
                 texels.push_back(uint32_t(c[0]) | uint32_t(c[1]) << 8 | uint32_t(c[2]) << 16 | uint32_t(c[3]) << 24);
             }
-            if (texels.size() * 4 > kMaxStorageBytes) break;  // reported by upload() below
         }
+        if (texels.size() * 4 > kMaxStorageBytes) break;  // upload() below reports it
     }
     std::vector<glm::uvec4> slots;
-    std::vector<scene::Material> mats = s.materials;
-    mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
-    for (const auto& m : mats)
+    for (const auto& m : materials_with_default(s))
         for (const scene::TextureRef* t : {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex}) {
             const bool ok = t->valid() && size_t(t->image) < s.images.size();
             const scene::SamplerInfo si = t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};

@@ -156,8 +156,7 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     }
 
     // Materials (index materials.size() is the default material for primitives without one).
-    std::vector<scene::Material> mats = s.materials;
-    mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
+    const std::vector<scene::Material> mats = materials_with_default(s);
     const uint32_t default_material = uint32_t(mats.size() - 1);
     std::vector<GPUMaterialData> gpu_mats;
     for (const auto& m : mats) {
@@ -225,18 +224,11 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     std::vector<Item> items;
     for (const auto& inst : s.instances) {
         if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
-        const glm::mat3 m3(inst.world);
-        const float det = glm::determinant(m3);
-        const glm::mat3 nm = glm::inverseTranspose(m3);
         for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
             const PrimRef& pr = prims[inst.mesh][p];
             const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
-            GPUInstanceData d{};
-            d.model = inst.world;
-            for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
-            d.material_index = mat;
-            d.det_sign = det < 0.0f ? -1.0f : 1.0f;
-            items.push_back({int(mats[mat].alpha_mode), int(mat), det < 0.0f, uint32_t(inst.mesh), p, d});
+            const GPUInstanceData d = instance_data(inst.world, mat);
+            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d});
             triangles_ += pr.index_count / 3;
         }
     }
@@ -260,6 +252,23 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     instances_ = device.create_buffer({.size = std::max<size_t>(gpu_instances.size(), 1) * sizeof(GPUInstanceData), .usage = rhi::kBufferStorage,
                                        .name = s.name + " instances"});
     if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
+}
+
+std::vector<scene::Material> materials_with_default(const scene::Scene& s) {
+    std::vector<scene::Material> mats = s.materials;
+    mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
+    return mats;
+}
+
+GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
+    const glm::mat3 m3(world);
+    const glm::mat3 nm = glm::inverseTranspose(m3);
+    GPUInstanceData d{};
+    d.model = world;
+    for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
+    d.material_index = material;
+    d.det_sign = glm::determinant(m3) < 0.0f ? -1.0f : 1.0f;
+    return d;
 }
 
 bool GpuScene::has(scene::AlphaMode mode) const {

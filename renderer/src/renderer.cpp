@@ -273,6 +273,15 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
     device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
 }
 
+FrameResult Renderer::execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start) {
+    auto cmd = device_.begin_commands();
+    graph.execute(*cmd);
+    device_.submit(*cmd);
+    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
+    device_.wait_idle();
+    return {graph.report(), device_.timer_results(), cpu_submit_ms};
+}
+
 FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
     const auto cpu_start = std::chrono::steady_clock::now();
     // The reference's BVH and accumulation exist only while it is the view.
@@ -305,12 +314,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     write_globals(in, (ran_pass("shadow") && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
                           (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u));
 
-    auto cmd = device_.begin_commands();
-    graph.execute(*cmd);
-    device_.submit(*cmd);
-    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
-    device_.wait_idle();
-    return {report, device_.timer_results(), cpu_submit_ms};
+    return execute(graph, cpu_start);
 }
 
 FrameResult Renderer::render_reference(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref,
@@ -337,15 +341,10 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
     graph.mark_output(out);
     const FgTexture hdr = passes_->path_trace.add(graph, in, ref, restart);
     passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
-    const auto& report = graph.compile();
+    graph.compile();
     write_globals(in, in.environment ? kFeatureIbl : 0u);
 
-    auto cmd = device_.begin_commands();
-    graph.execute(*cmd);
-    device_.submit(*cmd);
-    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
-    device_.wait_idle();
-    return {report, device_.timer_results(), cpu_submit_ms};
+    return execute(graph, cpu_start);
 }
 
 uint32_t Renderer::reference_samples() const { return passes_->path_trace.samples(); }

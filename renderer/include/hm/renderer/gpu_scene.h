@@ -41,6 +41,12 @@ struct SceneOptions {
     float max_anisotropy = 8.0f;
 };
 
+// The scene's materials followed by the default material that primitives without one use (its
+// index is scene.materials.size()); GpuScene and the path tracer index the same list.
+std::vector<scene::Material> materials_with_default(const scene::Scene& scene);
+// An instance's per-primitive GPU record: model and normal matrix, material, mirroring sign.
+GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
+
 class GpuScene {
 public:
     GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout,

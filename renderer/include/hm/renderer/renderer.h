@@ -2,6 +2,7 @@
 // each frame from what the scene calls for, and records it. Backend-neutral: it sees only rhi/.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -97,6 +98,8 @@ public:
 private:
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
     void write_globals(const FrameInputs& in, uint32_t feature_flags);
+    // Records, submits and waits for a compiled graph; cpu_start is when the frame began.
+    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start);
     struct ReferenceKey {
         glm::mat4 view, projection;
         glm::vec3 position;
