@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <sys/stat.h>
+
 #include "gltf_builder.h"
 #include "hm/scene/gltf.h"
 
@@ -134,6 +136,36 @@ TEST_CASE("missing external .bin", "[gltf][errors]") {
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
     write_text(dir / "nobin.gltf", b.json(single_mesh_members(tri_prim(pos)), Mode::External, "gone.bin"));
     CHECK_THAT(load_error(dir / "nobin.gltf"), Contains("nobin.gltf") && Contains("missing") && Contains("gone.bin"));
+}
+
+TEST_CASE("an external uri that names a directory, a pipe or a device is refused", "[gltf][errors]") {
+    // The fuzzer's find: a buffer uri "." resolved to the asset's directory, whose tellg() became
+    // a 2^63-byte allocation inside tinygltf's reader.
+    TempDir dir;
+    GltfBuilder b;
+    const int pos = b.add(kTriPositions, Component::Float, "VEC3");
+    SECTION("a directory") {
+        std::filesystem::create_directories(dir / "sub");
+        write_text(dir / "dir.gltf", b.json(single_mesh_members(tri_prim(pos)), Mode::External, "sub"));
+        CHECK_THAT(load_error(dir / "dir.gltf"), Contains("dir.gltf") && Contains("sub") && Contains("is a directory"));
+        write_text(dir / "dot.gltf", b.json(single_mesh_members(tri_prim(pos)), Mode::External, "."));
+        CHECK_THAT(load_error(dir / "dot.gltf"), Contains("dot.gltf") && Contains("is a directory"));
+    }
+    SECTION("a FIFO (reading it would block)") {
+        REQUIRE(mkfifo((dir / "pipe.bin").c_str(), 0600) == 0);
+        write_text(dir / "fifo.gltf", b.json(single_mesh_members(tri_prim(pos)), Mode::External, "pipe.bin"));
+        CHECK_THAT(load_error(dir / "fifo.gltf"), Contains("fifo.gltf") && Contains("pipe.bin") && Contains("not a regular file"));
+    }
+    SECTION("a character device (/dev/zero never ends)") {
+        std::string up;
+        for (const auto& part : std::filesystem::absolute(dir.path()).relative_path()) {
+            (void)part;
+            up += "../";
+        }
+        REQUIRE(std::filesystem::exists(dir / (up + "dev/zero")));
+        write_text(dir / "dev.gltf", b.json(single_mesh_members(tri_prim(pos)), Mode::External, up + "dev/zero"));
+        CHECK_THAT(load_error(dir / "dev.gltf"), Contains("dev.gltf") && Contains("zero") && Contains("not a regular file"));
+    }
 }
 
 TEST_CASE("missing image file", "[gltf][errors]") {

@@ -17,12 +17,24 @@ std::vector<uint8_t> read_file(const std::filesystem::path& path) {
     if (std::filesystem::is_directory(path, ec)) {
         throw LoadError(path.string() + ": is a directory, not a file");
     }
+    // A device, FIFO or socket has no size to trust: /dev/zero never ends, a FIFO blocks.
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        throw LoadError(path.string() + ": is not a regular file (a device, pipe or socket)");
+    }
+    const uintmax_t stat_size = std::filesystem::file_size(path, ec);
+    if (ec) throw LoadError(path.string() + ": cannot determine the file size: " + ec.message());
+    if (stat_size > kMaxFileBytes) {
+        throw LoadError(path.string() + ": " + std::to_string(stat_size) + " bytes, over the " +
+                        std::to_string(kMaxFileBytes >> 30) + " GiB a scene file may have");
+    }
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) {
         throw LoadError(path.string() + ": cannot open file: " + std::strerror(errno));
     }
     const std::streamoff size = in.tellg();
-    if (size < 0) throw LoadError(path.string() + ": cannot determine the file size");
+    if (size < 0 || uintmax_t(size) != stat_size) {
+        throw LoadError(path.string() + ": cannot determine the file size (it changed while being opened)");
+    }
     std::vector<uint8_t> bytes(static_cast<size_t>(size));
     in.seekg(0);
     if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {

@@ -9,7 +9,12 @@
 
 namespace hm::scene::detail {
 
-// Throws LoadError("<path>: file not found") / ("<path>: cannot read ...").
+// The largest file read_file accepts (a glTF, its external buffers and images, an environment).
+inline constexpr uint64_t kMaxFileBytes = 4ull << 30;
+
+// Reads a regular file of at most kMaxFileBytes. Throws LoadError("<path>: file not found"),
+// ("<path>: is a directory ..."), ("<path>: is not a regular file ..."), ("<path>: N bytes, over
+// ...") or ("<path>: cannot read ...").
 std::vector<uint8_t> read_file(const std::filesystem::path& path);
 
 }  // namespace hm::scene::detail

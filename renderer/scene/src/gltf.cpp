@@ -83,16 +83,27 @@ struct CallbackState {
     std::vector<std::string> missing_files;
 };
 
+// Not tinygltf::FileExists: it opens the file, and opening a FIFO blocks until a writer comes.
 bool file_exists_recording(const std::string& abs_filename, void* user) {
-    const bool found = tinygltf::FileExists(abs_filename, nullptr);
+    std::error_code ec;
+    const bool found = std::filesystem::exists(abs_filename, ec);
     if (!found) static_cast<CallbackState*>(user)->missing_files.push_back(abs_filename);
     return found;
 }
 
 std::string expand_file_path(const std::string& path, void*) { return path; }
 
+// Through detail::read_file, not tinygltf::ReadWholeFile: a uri that names a directory ("" or
+// ".") or a device made tinygltf's reader trust a size it could not know (a fuzzer found a
+// directory's tellg() turned into an allocation of 2^63 bytes).
 bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
-    return tinygltf::ReadWholeFile(out, err, path, nullptr);
+    try {
+        *out = detail::read_file(path);
+        return true;
+    } catch (const LoadError& e) {
+        if (err) *err += std::string(e.what()) + "\n";
+        return false;
+    }
 }
 
 bool write_whole_file(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
