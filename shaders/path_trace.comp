@@ -1,8 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The path-traced reference: a progressive, unidirectional path tracer in compute, on every
-// backend and device (no ray-tracing extension). Each invocation adds `counts.y` samples to
-// its pixel's running sums (RGBA32F: radiance and luminance, and luminance squared for the
+// backend and device (no ray-tracing extension). Each invocation adds up to `counts.y` samples
+// to its pixel's running sums (until the pixel holds `counts.x`) (RGBA32F: radiance and luminance, and luminance squared for the
 // variance) and writes the mean into "hdr" for the tonemap pass.
 // It shades with the raster path's material model through the same shaders/common functions:
 // GGX + height-correlated Smith + Schlick specular with the LUT's multiple-scattering
@@ -26,14 +26,15 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
 layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
 layout(set = 3, binding = 13, rgba32f) uniform writeonly image2D pt_hdr;
-layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; };  // rays traced by this dispatch (benchmarks)
+// x: rays traced by this dispatch (benchmarks); y: invocations whose loops Mesa's limiter cut.
+layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; uint pt_cut; };
 
 layout(push_constant, std140) uniform PtPush {
     vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
     vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
-    uvec4 counts;     // x: first sample index, y: samples this dispatch, z: view, w: max bounces
+    uvec4 counts;     // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
     uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
-    vec4 params;      // x: AO radius
+    vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2)
 } pc;
 
 #define VIEW_FULL 0u
@@ -160,10 +161,6 @@ vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
     return hm_to_world(pt_cosine_sample(u.yz), s.n);
 }
 
-bool occluded(vec3 p, vec3 ng, vec3 L, float t_max, uint alpha_seed) {
-    return pt_trace(pt_make_ray(pt_offset(p, ng), L), t_max, true, alpha_seed).tri != PT_NO_HIT;
-}
-
 vec4 rand4(inout uint st) { return vec4(pt_rand(st), pt_rand(st), pt_rand(st), pt_rand(st)); }
 
 // The camera ray through a jittered point of the pixel (box filter), as the raster camera
@@ -188,6 +185,10 @@ PtRay camera_ray(vec2 pixel, out float t_near) {
     return pt_make_ray(origin, dir);
 }
 
+// One path as a state machine with a single traversal call site in a single loop: each
+// iteration traces one ray, either the path's next segment or the shadow ray of one
+// next-event candidate. SwiftShader's compiler (Subzero) grows with the nesting of loops
+// around the traversal; the bounce loop with a light loop inside it never finished compiling.
 vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint st = pt_hash(uint(px.x) + pt_hash(uint(px.y) + pt_hash(sample_index + pt_hash(pc.env.z))));
     vec2 jitter = vec2(pt_rand(st), pt_rand(st));
@@ -202,42 +203,56 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     vec3 radiance = vec3(0.0), throughput = vec3(1.0);
     float last_pdf = 0.0;
     uint n = pc.env.x;
-    for (uint bounce = 0u;; ++bounce) {
-        uint alpha_seed = pt_hash(st);
-        PtHit hit = pt_trace(ray, PT_FAR, false, alpha_seed);
-        bool found = hit.tri != PT_NO_HIT;
+    uint bounce = 0u;
+    uint alpha_seed = pt_hash(st);
+    // The shadow ray in flight (shadow = true): its length and what it adds when unoccluded.
+    bool shadow = false;
+    float t_max = PT_FAR;
+    vec3 pending = vec3(0.0);
+    // The surface whose next-event candidates are being traced, and the next candidate.
+    Surface s;
+    vec3 V = vec3(0.0);
+    float p_spec = 0.0;
+    uint k = 0u, candidates = 0u, lights = 0u;
+    for (;;) {
+        PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
-        if (!found) {
-            if (bounce == 0u) {
-                if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
-                return has_env ? pt_env_radiance(ray.dir) : pc.background.rgb;
+        if (shadow) {
+            if (hit.tri == PT_NO_HIT) radiance += pending;
+        } else {
+            if (hit.tri == PT_NO_HIT) {
+                if (bounce == 0u) {
+                    if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
+                    return has_env ? pt_env_radiance(ray.dir) : pc.background.rgb;
+                }
+                if (has_env) {
+                    float pe = pt_env_pdf(ray.dir, n);
+                    radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf / (last_pdf + pe));
+                } else {
+                    radiance += throughput * global.ambient.rgb;
+                }
+                break;
             }
-            if (has_env) {
-                float pe = pt_env_pdf(ray.dir, n);
-                radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf / (last_pdf + pe));
-            } else {
-                radiance += throughput * global.ambient.rgb;
-            }
-            break;
+            cone_width += cone_spread * hit.t;
+            s = surface_at(ray, hit, cone_width);
+            V = -ray.dir;
+            if (view == VIEW_FULL) radiance += throughput * s.emissive;
+            if (view == VIEW_FULL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
+            // Next-event estimation: every directional light (delta lights, no MIS), then the
+            // environment, weighted against BSDF sampling. The two truth views use the same
+            // candidates: the shadow light's visibility, or cosine-weighted visibility within
+            // the AO radius.
+            p_spec = specular_probability(s);
+            lights = view == VIEW_FULL ? global.light_count : 0u;
+            candidates = view == VIEW_SHADOW ? min(global.light_count, 1u) : view == VIEW_AO ? 1u : lights + (has_env ? 1u : 0u);
+            k = 0u;
         }
-        cone_width += cone_spread * hit.t;
-        Surface s = surface_at(ray, hit, cone_width);
-        vec3 V = -ray.dir;
-        vec3 p_out = pt_offset(s.p, s.ng);
 
-        if (view == VIEW_FULL) radiance += throughput * s.emissive;
-        if (view == VIEW_FULL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
-
-        // Next-event estimation, one shadow-ray call site for every candidate (each call of
-        // the traversal is inlined): every directional light (delta lights, no MIS), then the
-        // environment, weighted against BSDF sampling. The two truth views use the same loop:
-        // the shadow light's visibility, or cosine-weighted visibility within the AO radius.
-        float p_spec = specular_probability(s);
-        uint lights = view == VIEW_FULL ? global.light_count : 0u;
-        uint candidates = view == VIEW_SHADOW ? min(global.light_count, 1u) : view == VIEW_AO ? 1u : lights + (has_env ? 1u : 0u);
-        for (uint k = 0u; k < candidates; ++k) {
+        // The next candidate that needs a shadow ray; the others add their value now.
+        shadow = false;
+        for (; k < candidates && !shadow;) {
             vec3 L, value;
-            float t_max = PT_FAR;
+            float t_light = PT_FAR;
             bool test = true;
             if (view == VIEW_SHADOW) {
                 L = -hm_normalize(global.lights[global.shadow_light].direction_intensity.xyz);
@@ -245,7 +260,7 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             } else if (view == VIEW_AO) {
                 L = hm_to_world(pt_cosine_sample(rand4(st).xy), s.n);
                 value = vec3(hm_dot(s.ng, L) > 0.0 ? 1.0 : 0.0);
-                t_max = pc.params.x;
+                t_light = pc.params.x;
             } else if (k < lights) {
                 GPUDirectionalLight light = global.lights[k];
                 L = -hm_normalize(light.direction_intensity.xyz);
@@ -258,11 +273,18 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 value = pe > 0.0 && f != vec3(0.0) ? throughput * f * pt_env_radiance(L) * (1.0 / (pe + bsdf_pdf(s, V, L, p_spec))) : vec3(0.0);
                 test = view != VIEW_IBL;  // one bounce, no visibility
             }
+            ++k;
             if (value == vec3(0.0)) continue;
-            rays += test ? 1u : 0u;
-            if (test && occluded(s.p, s.ng, L, t_max, alpha_seed)) continue;
-            radiance += value;
+            if (!test) {
+                radiance += value;
+                continue;
+            }
+            shadow = true;
+            pending = value;
+            t_max = t_light;
+            ray = pt_make_ray(pt_offset(s.p, s.ng), L);
         }
+        if (shadow) continue;
         if (view == VIEW_SHADOW || view == VIEW_AO) return candidates == 0u ? vec3(1.0) : radiance;
 
         // Continue the path by sampling the BSDF.
@@ -283,11 +305,21 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             if (u.w >= q) break;
             throughput /= q;
         }
-        ray = pt_make_ray(p_out, L);
+        ray = pt_make_ray(pt_offset(s.p, s.ng), L);
+        t_max = PT_FAR;
+        ++bounce;
+        alpha_seed = pt_hash(st);
     }
     return radiance;
 }
 
+// Mesa's gallivm (lavapipe, llvmpipe) ends every loop of an invocation once all of its loops
+// together have run 65535 iterations (LP_MAX_TGSI_LOOP_ITERATIONS, one counter per shader
+// invocation, silently): a pixel that needs more (many samples, bounces and traversal steps)
+// would keep a truncated, biased sum. So each invocation runs a sentinel loop last: if it is
+// cut short, the limiter fired somewhere in this invocation, and the pixel's sums stay as they
+// were (the host retries with fewer samples per dispatch). The sum_sq image's y holds how many
+// samples the pixel has, so pixels may advance by different amounts between dispatches.
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (px.x >= int(global.screen_size.x) || px.y >= int(global.screen_size.y)) return;
@@ -297,18 +329,30 @@ void main() {
         sum = imageLoad(pt_sum, px);
         sq = imageLoad(pt_sum_sq, px);
     }
-    for (uint k = 0u; k < pc.counts.y; ++k) {
-        vec3 c = trace_sample(px, pc.counts.x + k, rays);
+    uint have = uint(sq.y);
+    uint todo = pc.counts.x > have ? min(pc.counts.x - have, pc.counts.y) : 0u;
+    vec4 new_sum = sum, new_sq = sq;
+    for (uint k = 0u; k < todo; ++k) {
+        vec3 c = trace_sample(px, have + k, rays);
         if (any(isnan(c)) || any(isinf(c))) {
             c = vec3(0.0);
-            sq.w += 1.0;
+            new_sq.w += 1.0;
         }
         float l = dot(c, kLuminance);
-        sum += vec4(c, l);
-        sq.x += l * l;
+        new_sum += vec4(c, l);
+        new_sq.x += l * l;
     }
+    uint trips = uint(pc.params.y), sentinel = 0u;
+    for (uint i = 0u; i < trips; ++i) ++sentinel;
     atomicAdd(pt_rays, rays);
+    if (sentinel == trips) {
+        new_sq.y = float(have + todo);
+        sum = new_sum;
+        sq = new_sq;
+    } else {
+        atomicAdd(pt_cut, 1u);
+    }
     imageStore(pt_sum, px, sum);
     imageStore(pt_sum_sq, px, sq);
-    imageStore(pt_hdr, px, vec4(sum.rgb / float(pc.counts.x + pc.counts.y), 1.0));
+    imageStore(pt_hdr, px, vec4(sq.y > 0.0 ? sum.rgb / sq.y : vec3(0.0), 1.0));
 }

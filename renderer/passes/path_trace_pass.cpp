@@ -62,18 +62,40 @@ PathTracePass::PathTracePass(PassServices s) : s_(s) {
 
 PathTracePass::~PathTracePass() = default;
 
-uint64_t PathTracePass::last_rays() {
-    if (!stats_) return 0;
-    const auto b = s_.device.read_buffer(*stats_, 0, 4);
-    uint32_t n;
-    std::memcpy(&n, b.data(), 4);
-    return n;
+void PathTracePass::begin(const ReferenceSettings& ref, bool restart) {
+    if (restart) samples_ = 0;
+    restart_ = restart;
+    lowest_ = samples_;
+    target_ = samples_ + std::max(1u, ref.samples);
+    rays_ = 0;
+}
+
+bool PathTracePass::advance() {
+    if (!stats_) throw rhi::Error("path_trace: advance() without a dispatch");
+    const auto b = s_.device.read_buffer(*stats_, 0, 8);
+    uint32_t stats[2];
+    std::memcpy(stats, b.data(), 8);
+    rays_ += stats[0];
+    if (stats[1] > 0) {
+        if (dispatched_ <= 1)
+            throw rhi::Error("path-traced reference: " + std::to_string(stats[1]) +
+                             " invocations need more than 65535 loop iterations for a single sample, and this driver (Mesa's gallivm: lavapipe, "
+                             "llvmpipe) silently ends every loop of an invocation after 65535 in all; those pixels hold fewer samples. "
+                             "Lower --bounces, or render the reference on another device");
+        chunk_ = std::max(1u, dispatched_ / 2);
+        return false;
+    }
+    lowest_ = std::min(target_, lowest_ + dispatched_);
+    if (lowest_ < target_) return false;
+    samples_ = target_;
+    return true;
 }
 
 void PathTracePass::release() {
     group_.reset();
     stats_.reset();
     scene_.reset();
+    chunk_ = kNoDispatchLimit;
     accum_.reset();
     accum_sq_.reset();
     samples_ = 0;
@@ -83,11 +105,6 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
-    // Checked before anything is built, so a refusal leaves nothing behind.
-    if (s_.device.info().device_name.find("SwiftShader") != std::string::npos)
-        throw rhi::Error("path-traced reference: not available on SwiftShader: its shader compiler exhausts memory on path_trace.comp "
-                         "(measured 2026-12-17 with chromium 156's SwiftShader: killed by the kernel after 5 minutes and 23 GiB); "
-                         "render the reference on lavapipe (--backend vulkan) or llvmpipe (--backend gl)");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;
@@ -262,12 +279,14 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     group_.reset();
     scene_ = std::move(data);
     scene_generation_ = generation;
+    chunk_ = kNoDispatchLimit;  // what the limiter allows depends on the scene
     samples_ = 0;
 }
 
-FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref, bool restart) {
+FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref) {
     if (!scene_) throw rhi::Error("path_trace: prepare() was not called for this scene");
     if (!in.brdf_lut) throw rhi::Error("path_trace: the BRDF LUT (energy compensation) is missing");
+    if (target_ <= lowest_) throw rhi::Error("path_trace: add() without begin()");
     const rhi::TextureDesc desc{.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height,
                                 .usage = rhi::kTextureStorage | rhi::kTextureSampled};
     if (!accum_ || accum_->width() != in.width || accum_->height() != in.height) {
@@ -276,15 +295,18 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
                                            .name = "path trace sum"});
         accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
                                               .name = "path trace sum of squares"});
-        restart = true;
+        if (lowest_ > 0) throw rhi::Error("path_trace: the accumulation changed size without a restart");
+        restart_ = true;
     }
-    if (restart) samples_ = 0;
     if (!stats_) stats_ = s_.device.create_buffer({.size = 16, .usage = rhi::kBufferStorage, .name = "path trace ray count"});
     const uint32_t zero[4] = {0, 0, 0, 0};
     s_.device.write_buffer(*stats_, 0, std::as_bytes(std::span(zero)));
-    const uint32_t first = samples_;
-    const uint32_t count = std::max(1u, ref.samples);
-    samples_ += count;
+    const bool restart = restart_;
+    restart_ = false;
+    const uint32_t target = target_;
+    const uint32_t count = std::min({chunk_, std::max(1u, ref.dispatch_samples), target_ - lowest_});
+    dispatched_ = count;
+    const uint32_t first = lowest_;
     const FgTexture sum = graph.import("path trace sum", *accum_);
     const FgTexture sum_sq = graph.import("path trace sum of squares", *accum_sq_);
     hdr_ = FgTexture{};
@@ -300,7 +322,7 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
             hdr_ = b.create_color("hdr", desc);
             b.storage(hdr_);
         },
-        [this, in, ref, first, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in, ref, target, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx) {
             SceneData& d = *scene_;
             group_ = s_.device.create_bind_group({.layout = layout_.get(),
                                                   .entries = {{.binding = 0, .buffer = d.nodes.get()},
@@ -330,15 +352,15 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
             const float ortho_pixel = cam.perspective ? 0.0f : 2.0f / (std::abs(cam.projection[1][1]) * float(in.height));
             push.camera = glm::vec4(pixel_angle, ortho_pixel, cam.znear, cam.perspective ? 1.0f : 0.0f);
             push.background = glm::vec4(glm::vec3(in.settings.background), d.env_texels > 0 ? 1.0f : 0.0f);
-            push.counts[0] = first;
+            push.counts[0] = target;
             push.counts[1] = count;
             push.counts[2] = uint32_t(ref.view);
             push.counts[3] = std::min(ref.max_bounces, 64u);
             push.env[0] = d.env_face;
             push.env[1] = d.env_texels;
             push.env[2] = ref.seed;
-            push.env[3] = restart || first == 0 ? 1u : 0u;
-            push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 0.0f, 0.0f, 0.0f);
+            push.env[3] = restart ? 1u : 0u;
+            push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 2.0f, 0.0f, 0.0f);
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(3, *group_);
@@ -357,11 +379,12 @@ ReferenceNoise PathTracePass::noise() {
     const float* a = reinterpret_cast<const float*>(sum.data());
     const float* b = reinterpret_cast<const float*>(sq.data());
     const size_t px = sum.size() / 16;
-    const double n = samples_;
     std::vector<double> errors(px);
     double lum = 0.0, err = 0.0;
     for (size_t i = 0; i < px; ++i) {
-        // a: sum of (r, g, b, luminance); b: sum of luminance^2 in x, rejected samples in w.
+        // a: sum of (r, g, b, luminance); b: sum of luminance^2 in x, the pixel's samples in y,
+        // rejected samples in w.
+        const double n = std::max(1.0f, b[i * 4 + 1]);
         const double mean = a[i * 4 + 3] / n;
         const double var = n > 1 ? std::max(0.0, (b[i * 4] / n - mean * mean) * n / (n - 1.0)) : 0.0;
         errors[i] = std::sqrt(var / n);

@@ -19,20 +19,30 @@ public:
 
     // Builds the tracer's scene data if the scene changed (or was never built).
     void prepare(const scene::Scene& scene, const rhi::Texture* environment_cube, uint64_t scene_generation);
-    // Adds `ref.samples` samples per pixel to the accumulation (restarting it when `restart`)
-    // and returns "hdr", the mean so far.
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref, bool restart);
+    // Starts adding `ref.samples` samples per pixel (restarting the accumulation when `restart`).
+    void begin(const ReferenceSettings& ref, bool restart);
+    // One dispatch toward begin()'s target (at most chunk() samples per pixel); returns "hdr",
+    // the mean so far.
+    FgTexture add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref);
+    // After add()'s graph ran: true once every pixel holds the target. Reads back the dispatch's
+    // counters (waits). When Mesa's loop limiter cut some invocations, their pixels kept their
+    // sums and the next dispatch runs fewer samples per pixel; throws when even one sample per
+    // dispatch is cut.
+    bool advance();
     void rebuild_pipelines() { pipeline_.reset(); }
     // Frees everything the reference allocated (scene data and accumulation).
     void release();
     void restart() { samples_ = 0; }
+    // Samples per pixel one dispatch may add at most, learned for this scene: halved each time
+    // the limiter cuts a dispatch (no limit until then).
+    uint32_t chunk() const { return chunk_; }
 
     bool prepared() const { return scene_ != nullptr; }
     uint32_t samples() const { return samples_; }
     ReferenceInfo info() const;
     ReferenceNoise noise();
-    // Rays (camera, bounce and shadow) the last add() traced; reads back (waits).
-    uint64_t last_rays();
+    // Rays (camera, bounce and shadow) traced since the last begin().
+    uint64_t last_rays() const { return rays_; }
 
 private:
     struct SceneData;
@@ -45,7 +55,13 @@ private:
     std::unique_ptr<rhi::Texture> accum_, accum_sq_;
     std::unique_ptr<rhi::BindGroup> group_;
     std::unique_ptr<rhi::Buffer> stats_;
-    uint32_t samples_ = 0;
+    uint32_t samples_ = 0;  // every pixel holds this many samples
+    // The batch begin() started: its target, the fewest samples any pixel may hold so far,
+    // whether its first dispatch restarts, and what the last dispatch asked of each pixel.
+    uint32_t target_ = 0, lowest_ = 0, dispatched_ = 0;
+    bool restart_ = false;
+    uint32_t chunk_ = kNoDispatchLimit;
+    uint64_t rays_ = 0;
     FgTexture hdr_;
 };
 

@@ -336,21 +336,38 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
     const bool restart = passes_->path_trace.samples() == 0 || std::memcmp(&key, &reference_key_, sizeof(key)) != 0;
     reference_key_ = key;
 
-    FrameGraph graph(pool_);
-    const FgTexture out = graph.import("output", output);
-    graph.mark_output(out);
-    const FgTexture hdr = passes_->path_trace.add(graph, in, ref, restart);
-    passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
-    graph.compile();
+    // One graph per dispatch until every pixel holds the new samples (PathTracePass::advance:
+    // a dispatch adds at most chunk() samples per pixel); the timers of every dispatch add up.
+    passes_->path_trace.begin(ref, restart);
     write_globals(in, in.environment ? kFeatureIbl : 0u);
-
-    return execute(graph, cpu_start);
+    FrameResult result;
+    for (bool done = false; !done;) {
+        FrameGraph graph(pool_);
+        const FgTexture out = graph.import("output", output);
+        graph.mark_output(out);
+        const FgTexture hdr = passes_->path_trace.add(graph, in, ref);
+        passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+        graph.compile();
+        FrameResult step = execute(graph, cpu_start);
+        done = passes_->path_trace.advance();
+        if (result.passes.empty()) {
+            result = std::move(step);
+            continue;
+        }
+        for (const rhi::TimerResult& t : step.timers)
+            for (rhi::TimerResult& sum : result.timers)
+                if (sum.name == t.name) sum.ms += t.ms;
+        result.passes = std::move(step.passes);
+        result.cpu_submit_ms = step.cpu_submit_ms;
+    }
+    return result;
 }
 
 uint32_t Renderer::reference_samples() const { return passes_->path_trace.samples(); }
 ReferenceNoise Renderer::reference_noise() { return passes_->path_trace.noise(); }
 ReferenceInfo Renderer::reference_info() const { return passes_->path_trace.info(); }
 uint64_t Renderer::reference_rays() { return passes_->path_trace.last_rays(); }
+uint32_t Renderer::reference_dispatch_limit() const { return passes_->path_trace.chunk(); }
 bool Renderer::reference_allocated() const { return passes_->path_trace.prepared(); }
 void Renderer::reset_reference() { passes_->path_trace.restart(); }
 void Renderer::release_reference() {

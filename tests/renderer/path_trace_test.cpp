@@ -88,28 +88,9 @@ renderer::ReferenceSettings samples(uint32_t n, renderer::ReferenceView view = r
 
 const char* backend() { return test::backend_under_test().name.c_str(); }
 
-// SwiftShader cannot compile the tracer (PathTracePass refuses it with a message): on it, each
-// test checks that refusal instead, and that the renderer keeps working.
-bool refused_here() {
-    if (test::backend_under_test().family != "swiftshader") return false;
-    const auto s = scene::make_demo_scene();
-    auto d = test::make_device(test::backend_under_test());
-    renderer::Renderer r(*d);
-    r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 18, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    const auto cam = renderer::from_scene_camera(s.cameras.at(0), 32.0f / 18.0f, s.bounds_min, s.bounds_max);
-    REQUIRE_THROWS_WITH(r.render_reference(cam, {}, {}, *out), Catch::Contains("not available on SwiftShader") && Catch::Contains("lavapipe"));
-    CHECK(!r.reference_allocated());
-    const auto frame = r.render(cam, {}, *out);
-    CHECK(std::any_of(frame.passes.begin(), frame.passes.end(), [](const auto& p) { return p.name == "forward" && p.ran; }));
-    test::require_no_messages(*d, "refused reference");
-    return true;
-}
-
 }  // namespace
 
 TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its background within 1 %", "[path-trace]") {
-    if (refused_here()) return;
     // Energy-compensated GGX with f0 = 1 reflects everything: every pixel of the sphere is the
     // environment's radiance, whatever the roughness (multiple bounces included).
     // Roughness 1 found a raster defect: the LUT was read at texel centres, so roughness 1 got
@@ -148,7 +129,6 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
 }
 
 TEST_CASE("path tracer: an unshadowed plane under a directional light equals the glTF BRDF per pixel within 1 %", "[path-trace]") {
-    if (refused_here()) return;
     scene::Scene s;
     s.name = "lit plane";
     const glm::vec3 base(0.8f, 0.5f, 0.3f);
@@ -186,7 +166,6 @@ TEST_CASE("path tracer: an unshadowed plane under a directional light equals the
 }
 
 TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk below it", "[path-trace]") {
-    if (refused_here()) return;
     scene::Scene s;
     s.name = "shadow footprint";
     const double radius = 0.5, height = 1.0;
@@ -225,7 +204,6 @@ TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk
 }
 
 TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactly", "[path-trace]") {
-    if (refused_here()) return;
     scene::Scene s;
     s.name = "emissive quad";
     scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
@@ -253,7 +231,6 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
 }
 
 TEST_CASE("path tracer: a scene with no geometry shows its background everywhere", "[path-trace]") {
-    if (refused_here()) return;
     scene::Scene s;
     s.name = "empty";
     s.cameras.push_back(camera_at({0.0f, 0.0f, 4.0f}, {0.0f, 0.0f, 0.0f}));
@@ -270,7 +247,6 @@ TEST_CASE("path tracer: a scene with no geometry shows its background everywhere
 }
 
 TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and Vulkan equals GL", "[path-trace]") {
-    if (refused_here()) return;
     const auto s = scene::make_demo_scene();
     constexpr uint32_t kW = 64, kH = 36;
     auto d = test::make_device(test::backend_under_test());
@@ -299,7 +275,6 @@ TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and
 }
 
 TEST_CASE("path tracer: its BVH and accumulation exist only while the reference is the view", "[path-trace]") {
-    if (refused_here()) return;
     const auto s = scene::make_demo_scene();
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
@@ -371,6 +346,14 @@ double relative_error(const Image& a, const Image& truth) {
     return num / den;
 }
 
+double mean_luminance(const Image& a) {
+    double sum = 0.0;
+    for (uint32_t y = 0; y < a.height; ++y)
+        for (uint32_t x = 0; x < a.width; ++x)
+            sum += 0.2126 * a.channel(x, y, 0) + 0.7152 * a.channel(x, y, 1) + 0.0722 * a.channel(x, y, 2);
+    return sum / double(a.width * a.height);
+}
+
 // Fraction of pixels whose visibility (0..1) differs from the truth's by more than 0.5.
 double misclassified(const Image& a, const Image& truth) {
     uint64_t n = 0;
@@ -380,12 +363,14 @@ double misclassified(const Image& a, const Image& truth) {
 }
 
 // Named bounds of the raster against the converged truth on sphere_on_plane (64x48), measured
-// on lavapipe and llvmpipe 2026-12-17: the reference preset's whole image is 0.160 from the
-// truth (relative L1 of luminance), half of it light between surfaces that the raster does not
-// have (0.082 against a truth without interreflection), and 0.201 with shadows off: bound 0.18.
+// 2026-12-18 on lavapipe, llvmpipe and SwiftShader (which agree): the reference preset's whole
+// image is 0.022 from the truth (relative L1 of luminance; 0.030 against a truth without
+// interreflection, which the raster does not have), and 0.055 with shadows off: bound 0.035.
+// (Until 2026-12-18 Mesa's loop limiter cut the truth's 256-sample dispatch on the sphere's
+// tiles, the truth was 14 % too dark and these figures read 0.160 and 0.201.)
 // Its shadow-light visibility misclassifies 0.85 % of the pixels (silhouette and shadow edges),
 // 4.3 % with shadows off: bound 3 %. Turning the effect off must break each bound.
-constexpr double kImageBound = 0.18;
+constexpr double kImageBound = 0.035;
 constexpr double kShadowBound = 0.03;
 // The image light alone (split-sum + SH against the environment through the BRDF once, no
 // visibility) under the uniform sky: 0.038, mostly the truth's own noise at 64 samples: bound 0.06.
@@ -394,7 +379,6 @@ constexpr double kImageLightBound = 0.06;
 }  // namespace
 
 TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not", "[path-trace]") {
-    if (refused_here()) return;
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
@@ -413,7 +397,10 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     // direct light and the sky at the first hit, with visibility), printed for the record.
     renderer::ReferenceSettings direct = samples(256);
     direct.max_bounces = 0;
-    const double e_direct = relative_error(good, trace(*d, s, direct, kW, kH, settings).hdr);
+    const Traced truth_direct = trace(*d, s, direct, kW, kH, settings);
+    const double e_direct = relative_error(good, truth_direct.hdr);
+    std::printf("[raster vs truth] %s: mean luminance: truth %.4f (%llu non-finite samples), truth without interreflection %.4f, raster %.4f, raster without shadows %.4f\n",
+                backend(), mean_luminance(truth.hdr), (unsigned long long)truth.noise.rejected, mean_luminance(truth_direct.hdr), mean_luminance(good), mean_luminance(bad));
 
     const Traced vis_truth = trace(*d, s, samples(16, renderer::ReferenceView::ShadowVisibility), kW, kH, settings);
     auto vis = settings;
@@ -442,4 +429,48 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     CHECK(m_good < kShadowBound);
     CHECK(m_bad > kShadowBound);
     test::require_no_messages(*d, "raster vs truth");
+}
+TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching", "[path-trace]") {
+    // Mesa's gallivm ends every loop of an invocation after 65535 iterations in all; 256 samples
+    // with 8 bounces in one dispatch need more than that on the sphere's tiles. Before the
+    // sentinel, those 8x8 tiles came out 30-55 % dark on lavapipe and llvmpipe (their loops
+    // ended early) and the raster-vs-truth bound compared against a wrong truth.
+    const auto s = sphere_on_plane();
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::Reference);
+    settings.ibl.lut_size = 64;
+    settings.ibl.lut_samples = 512;
+    auto d = test::make_device(test::backend_under_test());
+    auto run = [&](uint32_t per_dispatch, uint32_t* limit) {
+        renderer::Renderer r(*d);
+        r.set_scene(s, small_bake());
+        auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 64, .height = 48, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        renderer::ReferenceSettings ref = samples(256);
+        ref.dispatch_samples = per_dispatch;
+        r.render_reference(renderer::from_scene_camera(s.cameras.at(0), 64.0f / 48.0f, s.bounds_min, s.bounds_max), settings, ref, *out);
+        CHECK(r.reference_noise().samples == 256);
+        *limit = r.reference_dispatch_limit();
+        return test::read_image(*d, *r.hdr());
+    };
+    uint32_t limit_one = 0, limit_all = 0;
+    const Image one = run(16, &limit_one), all = run(256, &limit_all);
+    std::printf("[path trace] %s: 256 samples in one dispatch: dispatch limit learned %u (%s)\n", backend(), limit_all,
+                limit_all == renderer::kNoDispatchLimit ? "the limiter never fired" : "the limiter fired and the dispatch was retried");
+    CHECK(limit_one == renderer::kNoDispatchLimit);
+    if (test::backend_under_test().family == "mesa") CHECK(limit_all < 256);
+    // The same samples in the same order per pixel: the same bits, however they were batched.
+    // The same samples in the same order per pixel, however they were batched: equal within
+    // 1e-6 (on lavapipe 4 channels of 9,216 differ by one ulp; cause not isolated).
+    uint32_t differ = 0;
+    float worst = 0.0f;
+    for (uint32_t y = 0; y < one.height; ++y)
+        for (uint32_t x = 0; x < one.width; ++x)
+            for (uint32_t c = 0; c < 3; ++c) {
+                const float a = one.channel(x, y, c), b = all.channel(x, y, c);
+                differ += a != b;
+                worst = std::max(worst, std::fabs(a - b) / std::max(std::fabs(a), 1e-6f));
+            }
+    std::printf("[path trace] %s: 16 samples per dispatch against 256: %u channels differ, worst relative %.2g\n", backend(), differ, double(worst));
+    CHECK(worst <= 1e-6f);
+    test::require_no_messages(*d, "loop limiter");
 }

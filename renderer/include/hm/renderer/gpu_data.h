@@ -131,9 +131,9 @@ struct ShadowPush {
 struct PathTracePush {
     glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
     glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
-    uint32_t counts[4];    // x: first sample index of this dispatch, y: samples this dispatch, z: view, w: max bounces
+    uint32_t counts[4];    // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
     uint32_t env[4];       // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
-    glm::vec4 params;      // x: AO radius (ReferenceView::AmbientOcclusion)
+    glm::vec4 params;      // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
 };
 static_assert(sizeof(PathTracePush) == 80);
 

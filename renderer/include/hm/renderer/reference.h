@@ -25,7 +25,14 @@ struct ReferenceSettings {
     uint32_t max_bounces = 8;   // path vertices after the camera hit (Russian roulette from bounce 3)
     float ao_radius = 0.75f;    // AmbientOcclusion only: world units (the raster AO radius to compare with)
     uint32_t seed = 0;          // the sample sequence; equal seeds give equal images
+    // At most this many samples per pixel in one dispatch. Lower on Mesa's drivers by itself:
+    // their loop limiter (65535 iterations per invocation) makes the tracer retry a cut
+    // dispatch with half as many, and remember that for the scene. Results do not depend on it.
+    uint32_t dispatch_samples = 16;
 };
+
+// Renderer::reference_dispatch_limit() when the loop limiter never fired.
+inline constexpr uint32_t kNoDispatchLimit = 0xFFFFFFFFu;
 
 // The reference's estimate of its own noise from the per-pixel sample variance.
 struct ReferenceNoise {

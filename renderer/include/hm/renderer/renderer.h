@@ -68,8 +68,12 @@ public:
     // Reads the accumulation back (waits) and estimates the mean's standard error.
     ReferenceNoise reference_noise();
     ReferenceInfo reference_info() const;
-    // Rays the last render_reference call traced (camera, bounce and shadow rays; waits).
+    // Rays the last render_reference call traced (camera, bounce and shadow rays).
     uint64_t reference_rays();
+    // The most samples per pixel one dispatch may add on this device and scene, as learned from
+    // Mesa's loop limiter (kNoDispatchLimit: none met). ReferenceSettings::dispatch_samples
+    // caps it further.
+    uint32_t reference_dispatch_limit() const;
     bool reference_allocated() const;
     void release_reference();
     // Starts the accumulation over at the next render_reference (keeps the BVH).
