@@ -421,7 +421,7 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     const double i_good = relative_error(raster(*d, s, ibl, kW, kH), ibl_truth.hdr);
     std::printf("[raster vs truth] %s: image light relative L1 %.4f (bound %.2f)\n", backend(), i_good, kImageLightBound);
     CHECK(i_good < kImageLightBound);
-    std::printf("[raster vs truth] %s: image relative L1 %.4f (bound %.2f; shadows off %.4f; against a truth without interreflection %.4f), shadow visibility misclassified %.4f (bound %.2f; "
+    std::printf("[raster vs truth] %s: image relative L1 %.4f (bound %.3f; shadows off %.4f; against a truth without interreflection %.4f), shadow visibility misclassified %.4f (bound %.2f; "
                 "shadows off %.4f), truth std error %.2f %%\n",
                 backend(), e_good, kImageBound, e_bad, e_direct, m_good, kShadowBound, m_bad, 100.0 * truth.noise.relative_std_error);
     CHECK(e_good < kImageBound);
