@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <tuple>
 #include <vector>
 
 #include <tinyexr.h>
@@ -14,32 +16,24 @@
 namespace hm::apps {
 namespace {
 
-uint32_t parse_uint(const std::string& s, const char* what) {
-    char* end = nullptr;
-    const unsigned long v = std::strtoul(s.c_str(), &end, 10);
-    if (s.empty() || *end != '\0' || v == 0 || v > 16384) throw UsageError(std::string(what) + ": expected an integer in 1..16384, got '" + s + "'");
-    return uint32_t(v);
-}
-
+uint32_t parse_uint(const std::string& s, const char* what) { return parse_integer<uint32_t>(s, what, 1, 16384); }
 
 // "R,G,B" or one value for all three; finite and non-negative.
 glm::vec3 parse_rgb(const std::string& s, const char* what) {
     glm::vec3 c(0.0f);
     int n = 0;
     size_t pos = 0;
-    while (n < 3) {
+    const double big = std::numeric_limits<float>::max();
+    for (;;) {
         const size_t comma = s.find(',', pos);
         const std::string part = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-        char* end = nullptr;
-        const float v = std::strtof(part.c_str(), &end);
-        if (part.empty() || *end != '\0' || !std::isfinite(v) || v < 0.0f || std::isspace(static_cast<unsigned char>(part[0])))
-            throw UsageError(std::string(what) + ": expected R,G,B (non-negative numbers) or one number, got '" + s + "'");
-        c[n++] = v;
+        if (n == 3) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
+        c[n++] = float(parse_real(part, what, 0.0, big));
         if (comma == std::string::npos) break;
         pos = comma + 1;
     }
     if (n == 1) c = glm::vec3(c.x);
-    else if (n != 3 || s.find(',', pos) != std::string::npos) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
+    else if (n != 3) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
     return c;
 }
 
@@ -102,6 +96,9 @@ Renders a glTF 2.0 scene or a built-in scene with Himalaya.
   --seed N              reference sample sequence (default 0; equal seeds, equal images)
   --output FILE         PNG to write (default out/render.png)
   --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
+                        (the outputs are written together or not at all)
+  --memory-budget MIB   what a loaded glTF may occupy in memory (default 2048); an asset
+                        over it is refused before the allocation
   --frames N            render N frames (the last is written; timings are of the last)
   --timings             print per-pass GPU time
   --explain-passes      print which passes ran and why each other pass did not
@@ -135,19 +132,10 @@ Options parse_options(int argc, char** argv, const char* program) {
             else throw UsageError("--gl-context: expected osmesa or egl, got '" + v + "'");
         } else if (a == "--adapter") o.adapter = value();
         else if (a == "--size") {
-            const auto v = value();
-            const auto x = v.find('x');
-            if (x == std::string::npos) throw UsageError("--size: expected WxH, got '" + v + "'");
-            o.width = parse_uint(v.substr(0, x), "--size width");
-            o.height = parse_uint(v.substr(x + 1), "--size height");
-        } else if (a == "--camera") o.camera = value();
+            std::tie(o.width, o.height) = parse_size(value(), "--size");        } else if (a == "--camera") o.camera = value();
         else if (a == "--env") o.env = value();
         else if (a == "--exposure") {
-            const auto v = value();
-            char* end = nullptr;
-            o.exposure = std::strtof(v.c_str(), &end);
-            if (*end || !std::isfinite(o.exposure) || o.exposure < 0) throw UsageError("--exposure: expected a non-negative number, got '" + v + "'");
-        } else if (a == "--debug-mode") {
+            o.exposure = float(parse_real(value(), "--exposure", 0.0, 1e30));        } else if (a == "--debug-mode") {
             const auto v = value();
             if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
         } else if (a == "--quality") {
@@ -167,12 +155,11 @@ Options parse_options(int argc, char** argv, const char* program) {
             o.ambient = parse_rgb(value(), "--ambient");
             o.ambient_given = true;
         } else if (a == "--anisotropy") {
-            const uint32_t n = parse_uint(value(), "--anisotropy");
-            if (n > 16) throw UsageError("--anisotropy: expected 1..16, got " + std::to_string(n));
-            o.anisotropy = float(n);
+            o.anisotropy = float(parse_integer<uint32_t>(value(), "--anisotropy", 1, 16));
         } else if (a == "--output" || a == "-o") o.output = value();
         else if (a == "--exr") o.exr_output = value();
         else if (a == "--frames") o.frames = parse_uint(value(), "--frames");
+        else if (a == "--memory-budget") o.memory_budget = parse_integer<uint64_t>(value(), "--memory-budget", 1, 1u << 20) << 20;
         else if (a == "--timings") o.timings = true;
         else if (a == "--explain-passes") o.explain_passes = true;
         else if (a == "--validation") o.validation = true;
@@ -187,26 +174,16 @@ Options parse_options(int argc, char** argv, const char* program) {
             else if (v == "raster") o.reference = false;
             else throw UsageError("--reference: expected raster or path, got '" + v + "'");
         } else if (a == "--spp") {
-            o.spp = parse_uint(value(), "--spp");
-            if (o.spp == 0) throw UsageError("--spp: expected at least 1");
+            o.spp = parse_integer<uint32_t>(value(), "--spp", 1, 1u << 24);
         } else if (a == "--time-limit") {
-            const auto v = value();
-            char* end = nullptr;
-            o.time_limit_s = std::strtod(v.c_str(), &end);
-            if (*end || !std::isfinite(o.time_limit_s) || o.time_limit_s <= 0) throw UsageError("--time-limit: expected a positive number of seconds, got '" + v + "'");
-        } else if (a == "--reference-view") {
+            o.time_limit_s = parse_real(value(), "--time-limit", 0.0, 1e9, true);        } else if (a == "--reference-view") {
             const auto v = value();
             if (!renderer::parse_reference_view(v, o.reference_settings.view))
                 throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");
         } else if (a == "--bounces" || a == "--seed") {
             // Zero is meaningful for both (direct light only; the first sequence).
-            const auto v = value();
-            char* end = nullptr;
-            const unsigned long n = std::strtoul(v.c_str(), &end, 10);
-            const unsigned long most = a == "--bounces" ? 64 : 0x7FFFFFFF;
-            if (v.empty() || *end != '\0' || v[0] == '-' || n > most)
-                throw UsageError(a + ": expected an integer in 0.." + std::to_string(most) + ", got '" + v + "'");
-            (a == "--bounces" ? o.reference_settings.max_bounces : o.reference_settings.seed) = uint32_t(n);
+            const uint32_t most = a == "--bounces" ? 64u : 0x7FFFFFFFu;
+            (a == "--bounces" ? o.reference_settings.max_bounces : o.reference_settings.seed) = parse_integer<uint32_t>(value(), a, 0u, most);
         }
         else throw UsageError(std::string("unknown option '") + a + "'");
     }
@@ -222,12 +199,12 @@ scene::Scene load_scene(const Options& o) {
         const auto p1 = o.scene.find(':');
         if (p1 != std::string::npos) {
             const auto p2 = o.scene.find(':', p1 + 1);
-            instances = parse_uint(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1), "stress instances");
-            if (p2 != std::string::npos) tris = parse_uint(o.scene.substr(p2 + 1), "stress triangles");
+            instances = parse_integer<uint32_t>(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1), "stress instances", 1, 1000000);
+            if (p2 != std::string::npos) tris = parse_integer<uint32_t>(o.scene.substr(p2 + 1), "stress triangles", 1, 10000000);
         }
         s = scene::make_stress_scene(instances, tris);
     } else {
-        s = scene::load_gltf(o.scene);
+        s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }
     if (!o.env.empty()) s.environment = scene::load_environment(o.env);
     return s;
@@ -253,9 +230,9 @@ renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
         }
         return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
     }
-    char* end = nullptr;
-    const long idx = std::strtol(o.camera.c_str(), &end, 10);
-    if (*end == '\0') {
+    long idx = 0;
+    const auto [end, ec] = std::from_chars(o.camera.data(), o.camera.data() + o.camera.size(), idx);
+    if (ec == std::errc() && end == o.camera.data() + o.camera.size()) {
         if (idx < 0 || size_t(idx) >= s.cameras.size())
             throw std::runtime_error("--camera " + o.camera + ": the scene has " + std::to_string(s.cameras.size()) + " camera(s)");
         return renderer::from_scene_camera(s.cameras[idx], aspect, s.bounds_min, s.bounds_max);
@@ -290,22 +267,25 @@ void print_scene_warnings(const scene::Scene& s, const char* program) {
     for (const auto& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", program, w.c_str());
 }
 
-void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path) {
+std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& r) {
     const rhi::Texture* hdr = r.hdr();
-    if (!hdr) throw std::runtime_error(path + ": no HDR buffer (the forward pass did not run)");
+    if (!hdr) throw std::runtime_error("no HDR buffer to write (the forward pass did not run)");
     const auto bytes = device.read_texture(*hdr);
     std::vector<float> rgba(size_t(hdr->width()) * hdr->height() * 4);
+    // The raster's HDR target is RGBA16F; the path tracer's mean is RGBA32F.
+    if (hdr->desc().format == rhi::Format::RGBA32F) {
+        if (bytes.size() != rgba.size() * 4) throw std::runtime_error("HDR readback has the wrong size");
+        std::memcpy(rgba.data(), bytes.data(), bytes.size());
+        return rgba;
+    }
+    if (hdr->desc().format != rhi::Format::RGBA16F || bytes.size() != rgba.size() * 2)
+        throw std::runtime_error("HDR buffer is neither RGBA16F nor RGBA32F");
     for (size_t i = 0; i < rgba.size(); ++i) {
         uint16_t h;
         std::memcpy(&h, bytes.data() + 2 * i, 2);
         rgba[i] = rhi::half_to_float(h);
     }
-    const char* err = nullptr;
-    if (SaveEXR(rgba.data(), int(hdr->width()), int(hdr->height()), 4, /*fp16=*/1, path.c_str(), &err) != TINYEXR_SUCCESS) {
-        std::string msg = path + ": cannot write EXR: " + (err ? err : "unknown error");
-        if (err) FreeEXRErrorMessage(err);
-        throw std::runtime_error(msg);
-    }
+    return rgba;
 }
 
 }  // namespace hm::apps

@@ -3,16 +3,15 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "cli_parse.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
 
 namespace hm::apps {
-
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 struct Options {
     bool help = false;
@@ -48,6 +47,7 @@ struct Options {
     uint32_t spp = 64;           // samples per pixel (--spp)
     double time_limit_s = 0.0;   // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
     renderer::ReferenceSettings reference_settings;  // view, bounces, seed
+    uint64_t memory_budget = scene::kDefaultMemoryBudget;  // what a loaded glTF may occupy (--memory-budget MiB)
 };
 
 Options parse_options(int argc, char** argv, const char* program);
@@ -57,7 +57,9 @@ rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
 renderer::RenderSettings render_settings(const Options& opt);
 renderer::SceneOptions scene_options(const Options& opt, const renderer::RenderSettings& settings);
-void write_hdr_exr(rhi::Device& device, const renderer::Renderer& r, const std::string& path);
+// The frame's linear HDR image (the raster's RGBA16F target or the path tracer's RGBA32F mean)
+// as RGBA floats.
+std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& r);
 // Prints the scene's loader warnings (ignored extensions, skins, morph targets, lights that do
 // not render) to stderr, each prefixed with `program`.
 void print_scene_warnings(const scene::Scene& s, const char* program);

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include <stb/stb_image_write.h>
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
+#include "atomic_output.h"
 #include "options.h"
 
 using namespace hm;
@@ -128,12 +128,16 @@ int main(int argc, char** argv) {
         }
         const auto t_frame = clock::now();
 
+        // Every output or none (apps/atomic_output.h): encoded first, then written and renamed.
         const auto pixels = device->read_texture(*output);
-        std::filesystem::path out = opt.output;
-        if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-        if (!stbi_write_png(out.string().c_str(), int(opt.width), int(opt.height), 4, pixels.data(), int(opt.width * 4)))
-            throw std::runtime_error(out.string() + ": cannot write PNG");
-        if (!opt.exr_output.empty()) apps::write_hdr_exr(*device, r, opt.exr_output);
+        const std::filesystem::path out = opt.output;
+        std::vector<apps::OutputFile> files{{out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), opt.width, opt.height)}};
+        if (!opt.exr_output.empty()) {
+            const rhi::Texture* hdr = r.hdr();
+            const std::vector<float> rgba = apps::read_hdr_rgba(*device, r);
+            files.push_back({opt.exr_output, apps::encode_exr(rgba.data(), hdr->width(), hdr->height())});
+        }
+        apps::write_outputs(files);
 
         const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
         uint64_t tris = 0;
@@ -156,8 +160,11 @@ int main(int argc, char** argv) {
             std::printf("  %-16s %8.3f ms\n", "total", total);
         }
         for (const auto& m : device->take_messages()) std::fprintf(stderr, "validation: %s\n", m.text.c_str());
-        std::printf("wrote %s\n", out.string().c_str());
+        for (const auto& f : files) std::printf("wrote %s\n", f.path.string().c_str());
         return 0;
+    } catch (const apps::UsageError& e) {  // a value only checkable later (the stress scene's counts)
+        std::fprintf(stderr, "hm_render: %s\n(see hm_render --help)\n", e.what());
+        return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hm_render: error: %s\n", e.what());
         return 1;

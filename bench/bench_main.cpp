@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "cli_parse.h"
+
 #include "grid.h"
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -60,7 +62,7 @@ std::vector<Spec> parse_specs(const std::string& s) {
     for (const auto& p : split(s, ',')) {
         const auto q = split(p, ':');
         if (q.size() != 2) throw std::runtime_error("expected INSTANCES:TRIANGLES, got '" + p + "'");
-        out.push_back({uint32_t(std::stoul(q[0])), uint32_t(std::stoul(q[1]))});
+        out.push_back({hm::apps::parse_integer<uint32_t>(q[0], "instances", 1, 1000000), hm::apps::parse_integer<uint32_t>(q[1], "triangles", 1, 10000000)});
     }
     return out;
 }
@@ -96,17 +98,17 @@ Options parse(int argc, char** argv) {
         else if (a == "--sizes") {
             o.sizes.clear();
             for (const auto& s : split(v(), ',')) {
-                const auto x = s.find('x');
-                o.sizes.push_back({uint32_t(std::stoul(s.substr(0, x))), uint32_t(std::stoul(s.substr(x + 1)))});
+                const auto [w, h] = hm::apps::parse_size(s, "--sizes");
+                o.sizes.push_back({w, h});
             }
         } else if (a == "--stress") o.stress = parse_specs(v()).at(0);
         else if (a == "--scaling") o.scaling = parse_specs(v());
         else if (a == "--grid") o.grid = parse_specs(v());
         else if (a == "--sections") o.sections = split(v(), ',');
-        else if (a == "--warmup") o.warmup = uint32_t(std::stoul(v()));
-        else if (a == "--frames") o.frames = uint32_t(std::stoul(v()));
-        else if (a == "--scaling-frames") o.scaling_frames = uint32_t(std::stoul(v()));
-        else if (a == "--grid-frames") o.grid_frames = uint32_t(std::stoul(v()));
+        else if (a == "--warmup") o.warmup = hm::apps::parse_integer<uint32_t>(v(), "--warmup", 0, 100000);
+        else if (a == "--frames") o.frames = hm::apps::parse_integer<uint32_t>(v(), "--frames", 1, 100000);
+        else if (a == "--scaling-frames") o.scaling_frames = hm::apps::parse_integer<uint32_t>(v(), "--scaling-frames", 1, 100000);
+        else if (a == "--grid-frames") o.grid_frames = hm::apps::parse_integer<uint32_t>(v(), "--grid-frames", 1, 100000);
         else if (a == "--csv") o.csv = v();
         else if (a == "--label") o.label = v();
         else throw std::runtime_error("unknown option '" + a + "' (see --help)");

@@ -41,6 +41,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <tuple>
+
+#include "cli_parse.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -342,12 +345,11 @@ int main(int argc, char** argv) {
         else if (a == "--gl-context") o.egl = v() == "egl";
         else if (a == "--adapter") o.adapter = v();
         else if (a == "--size") {
-            const auto s = v();
-            if (std::sscanf(s.c_str(), "%ux%u", &o.w, &o.h) != 2) throw std::runtime_error("--size WxH");
-        } else if (a == "--frames") o.frames = uint32_t(std::stoul(v()));
+            std::tie(o.w, o.h) = hm::apps::parse_size(v(), "--size");
+        } else if (a == "--frames") o.frames = hm::apps::parse_integer<uint32_t>(v(), "--frames", 1, 100000);
         else if (a == "--out") o.out = v();
-        else if (a == "--truth-spp") o.truth_max_spp = uint32_t(std::stoul(v()));
-        else if (a == "--truth-seconds") o.truth_seconds = std::stod(v());
+        else if (a == "--truth-spp") o.truth_max_spp = hm::apps::parse_integer<uint32_t>(v(), "--truth-spp", 2, 1u << 24);
+        else if (a == "--truth-seconds") o.truth_seconds = hm::apps::parse_real(v(), "--truth-seconds", 0.0, 1e9, true);
         else if (a == "-h" || a == "--help") {
             usage();
             return 0;

@@ -11,6 +11,7 @@ packages=(
   libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
   catch2 xvfb xauth imagemagick
+  python3  # tests/apps/hm_render_hostile_test.sh writes its malformed HDR and EXR files with it
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
   # SwiftShader's Vulkan driver, an implementation independent of Mesa, for the
   # vulkan-swiftshader test backend (/usr/lib/chromium/libvk_swiftshader.so). chromium-common

@@ -109,6 +109,12 @@ target_compile_definitions(hm_fuzz_regressions PRIVATE HM_SOURCE_DIR="${PROJECT_
 target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 catch_discover_tests(hm_fuzz_regressions)
 
+# Issue 18: the loader against generated hostile inputs, each in a forked child with its time
+# and memory bound asserted.
+add_executable(hm_hostile_input_tests reliability/hostile_input_test.cpp support/main.cpp)
+target_link_libraries(hm_hostile_input_tests PRIVATE hm_scene Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+catch_discover_tests(hm_hostile_input_tests)
+
 hm_add_backend_tests(hm_reliability_tests
   reliability/soak_test.cpp
   reliability/failure_test.cpp
@@ -135,4 +141,14 @@ if(TARGET hm_render AND HM_CONVERT)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_cli_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_cli)
   set_tests_properties("hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors" PROPERTIES
     ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+endif()
+# Issue 18: hostile use of hm_render (atomic outputs, malformed environments, strict numbers).
+find_program(HM_PYTHON3 python3)
+if(TARGET hm_render AND HM_PYTHON3)
+  add_test(NAME "hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_hostile_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_hostile)
+  set_tests_properties("hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters" PROPERTIES
+    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+elseif(TARGET hm_render)
+  message(WARNING "python3 not found: the hm_render hostile-use test is not registered (scripts/setup.sh installs it)")
 endif()

@@ -9,6 +9,8 @@
 
 #include <stb/stb_image.h>
 
+#include "cli_parse.h"
+
 #include "viewer.h"
 
 namespace hm::viewer {
@@ -67,19 +69,9 @@ Png load_png(const std::filesystem::path& p) {
     return img;
 }
 
-uint32_t parse_u(const std::string& s) {
-    char* end = nullptr;
-    const unsigned long v = std::strtoul(s.c_str(), &end, 10);
-    if (s.empty() || *end) throw std::runtime_error("expected an integer, got '" + s + "'");
-    return uint32_t(v);
-}
+uint32_t parse_u(const std::string& s) { return hm::apps::parse_integer<uint32_t>(s, "script", 0, 0xFFFFFFFFu); }
 
-float parse_f(const std::string& s) {
-    char* end = nullptr;
-    const float v = std::strtof(s.c_str(), &end);
-    if (s.empty() || *end) throw std::runtime_error("expected a number, got '" + s + "'");
-    return v;
-}
+float parse_f(const std::string& s) { return float(hm::apps::parse_real(s, "script", -1e30, 1e30)); }
 
 }  // namespace
 

@@ -136,6 +136,11 @@ void GlDevice::query_info() {
     info_.device_name = gl_string(gl_, GL_RENDERER);
     info_.driver = gl_string(gl_, GL_VENDOR) + " " + gl_string(gl_, GL_VERSION);
     info_.context = context_->kind();
+    // EGL picks its device by the adapter string; OSMesa and a window's context have one
+    // renderer each, which must match it too (an unmatched --adapter is an error everywhere).
+    if (!desc_.adapter.empty() && info_.device_name.find(desc_.adapter) == std::string::npos)
+        throw rhi::Error(std::string("GL (") + context_->kind() + "): the renderer is '" + info_.device_name + "', which does not contain the adapter '" +
+                         desc_.adapter + "'");
     info_.software = info_.device_name.find("llvmpipe") != std::string::npos ||
                      info_.device_name.find("softpipe") != std::string::npos;
     // BC5 maps to RGTC2, core since GL 3.0.

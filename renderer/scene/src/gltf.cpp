@@ -78,6 +78,31 @@ size_t validate_glb(const std::string& file, std::span<const uint8_t> b) {
     return size_t(length);
 }
 
+// tinygltf's JSON parser recurses once per nesting level and overflows the stack near 20,000
+// levels (a 40 KB file). Nesting is measured here first, in one linear pass that skips strings.
+constexpr int kMaxJsonDepth = 128;
+
+void check_json_depth(const std::string& file, std::string_view json) {
+    int depth = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < json.size(); ++i) {
+        const char c = json[i];
+        if (in_string) {
+            if (c == '\\') ++i;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxJsonDepth) {
+                throw LoadError(file + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " + std::to_string(i) +
+                                "); refused before parsing");
+            }
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+}
+
 // State the tinygltf callbacks share with load_gltf.
 struct CallbackState {
     std::vector<std::string> missing_files;
@@ -179,14 +204,24 @@ std::vector<int> check_hierarchy(const Context& ctx) {
             parent[size_t(child)] = int(i);
         }
     }
-    // With at most one parent each, a cycle is a parent chain that returns to its start.
+    // With at most one parent each, a cycle is a parent chain that returns to itself. Each node's
+    // chain is walked only until it meets a node already known to reach a root, so the whole
+    // check is linear (walking every chain to its end took 10 s for a 100,000-node chain).
+    enum : uint8_t { kUnseen, kOnPath, kRooted };
+    std::vector<uint8_t> state(nodes.size(), kUnseen);
+    std::vector<size_t> path;
     for (size_t i = 0; i < nodes.size(); ++i) {
-        size_t steps = 0;
-        for (int p = parent[i]; p != -1; p = parent[size_t(p)]) {
-            if (size_t(p) == i || ++steps > nodes.size()) {
-                ctx.fail(label("node", int(i), nodes[i].name) + " is its own ancestor (node cycle)");
-            }
+        path.clear();
+        int p = int(i);
+        while (p != -1 && state[size_t(p)] == kUnseen) {
+            state[size_t(p)] = kOnPath;
+            path.push_back(size_t(p));
+            p = parent[size_t(p)];
         }
+        if (p != -1 && state[size_t(p)] == kOnPath) {
+            ctx.fail(label("node", p, nodes[size_t(p)].name) + " is its own ancestor (node cycle)");
+        }
+        for (size_t n : path) state[n] = kRooted;
     }
     return parent;
 }
@@ -310,14 +345,15 @@ void convert_nodes(const Context& ctx) {
 
     // Iterative so a deep (but acyclic) hierarchy cannot exhaust the stack.
     std::vector<std::pair<int, glm::mat4>> stack;
-    std::set<int> visited;
+    std::vector<bool> visited(m.nodes.size(), false);
     for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::mat4(1.0f));
     while (!stack.empty()) {
         auto [index, parent_world] = stack.back();
         stack.pop_back();
-        if (!visited.insert(index).second) {
+        if (visited[size_t(index)]) {
             ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
         }
+        visited[size_t(index)] = true;
         const tinygltf::Node& node = m.nodes[size_t(index)];
         const glm::mat4 world = parent_world * local_matrix(ctx, node, index);
         if (node.mesh >= 0) {
@@ -363,12 +399,12 @@ bool is_supported_gltf_extension(std::string_view name) {
     return false;
 }
 
-Scene load_gltf(const std::filesystem::path& path) {
+Scene load_gltf(const std::filesystem::path& path, const LoadOptions& options) {
     const std::vector<uint8_t> bytes = detail::read_file(path);  // "<path>: file not found"
-    return load_gltf_from_memory(bytes, path);
+    return load_gltf_from_memory(bytes, path, options);
 }
 
-Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path) {
+Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path, const LoadOptions& options) {
     const std::string file = path.filename().string();
     const bool is_glb = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
     std::string ext = path.extension().string();
@@ -396,6 +432,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
         const size_t json_length = read_u32(bytes, 12);
         const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
         const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
+        check_json_depth(file, json);
         if (auto patched = gltf_detail::patch_draco_index_accessors(json)) {
             // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
             while (patched->size() % 4) *patched += ' ';
@@ -411,6 +448,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
         }
     } else {
         const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+        check_json_depth(file, json);
         const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
         const std::string_view text = patched ? std::string_view(*patched) : json;
         ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
@@ -447,6 +485,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
 
     Scene scene;
     Context ctx{file, path.parent_path(), &model, &scene};
+    ctx.memory_budget = options.memory_budget;
     for (const std::string& used : model.extensionsUsed) {
         if (!is_supported_gltf_extension(used)) ctx.warn("optional extension " + used + " is ignored");
     }

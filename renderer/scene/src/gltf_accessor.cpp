@@ -151,9 +151,13 @@ Decoded decode_accessor(const Context& ctx, int index, const std::string& what,
     const size_t elem = csize * size_t(comps);
     Decoded out;
     out.components = comps;
+    // The byte range is checked before anything is allocated: a 4 KB file claiming 2^28
+    // elements must fail at once, not after decoding gigabytes of zeros.
+    ElementRange r{};
+    if (acc.bufferView >= 0) r = checked_range(ctx, acc.bufferView, acc.byteOffset, acc.count, elem, 0, who);
+    ctx.fits(uint64_t(acc.count) * uint64_t(comps) * (sizeof(double) + sizeof(float)), who);
     out.values.assign(acc.count * size_t(comps), 0.0);
     if (acc.bufferView >= 0) {
-        const ElementRange r = checked_range(ctx, acc.bufferView, acc.byteOffset, acc.count, elem, 0, who);
         for (size_t i = 0; i < acc.count; ++i) {
             const uint8_t* p = r.base + i * r.stride;
             for (int c = 0; c < comps; ++c) {

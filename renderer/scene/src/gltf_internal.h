@@ -20,8 +20,23 @@ struct Context {
     const tinygltf::Model* model = nullptr;
     Scene* scene = nullptr;
 
+    uint64_t memory_budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
+    mutable uint64_t charged = 0;                    // bytes of scene content so far
+
     [[noreturn]] void fail(const std::string& what) const { throw LoadError(file + ": " + what); }
     void warn(const std::string& what) const { scene->warnings.push_back(file + ": " + what); }
+    // Counts `bytes` the scene will keep against the memory budget; fails naming `what` when
+    // they do not fit. Called before the allocation.
+    void charge(uint64_t bytes, const std::string& what) const {
+        fits(bytes, what);
+        charged += bytes;
+    }
+    // The same for a temporary that is freed again: it must fit beside what is kept.
+    void fits(uint64_t bytes, const std::string& what) const {
+        if (bytes > memory_budget || charged > memory_budget - bytes)
+            fail(what + " needs " + std::to_string(bytes >> 20) + " MiB beside the " + std::to_string(charged >> 20) +
+                 " MiB already loaded, over the memory budget of " + std::to_string(memory_budget >> 20) + " MiB (--memory-budget)");
+    }
 };
 
 // "mesh 'Cube'" or "mesh 3" when unnamed; the same for the other named objects.

@@ -6,6 +6,7 @@
 #include "gltf_json_patch.h"
 
 #include <cctype>
+#include <charconv>
 #include <cstring>
 #include <utility>
 #include <vector>
@@ -148,8 +149,9 @@ bool to_index(const Json* j, size_t& out) {
     for (char c : j->raw) {
         if (!std::isdigit(static_cast<unsigned char>(c))) return false;
     }
-    out = std::stoull(j->raw);
-    return true;
+    // All digits, but possibly beyond 64 bits ("1e30" written out): not an index.
+    const auto [end, ec] = std::from_chars(j->raw.data(), j->raw.data() + j->raw.size(), out);
+    return ec == std::errc() && end == j->raw.data() + j->raw.size();
 }
 
 }  // namespace

@@ -80,6 +80,7 @@ private:
         if (img.bufferView >= 0) {
             const std::span<const uint8_t> bytes = buffer_view_bytes(ctx_, img.bufferView, who);
             Image out = decode_image(bytes, ctx_.file + ": " + who);
+            charge(out, who);
             out.source = "embedded image " + std::to_string(index);
             return out;
         }
@@ -92,9 +93,17 @@ private:
         const bool embedded = img.uri.empty() || is_data_uri(img.uri);
         Image out = decode_image(img.image, ctx_.file + ": " + who +
                                                 (embedded ? "" : " ('" + img.uri + "')"));
+        charge(out, who);
         out.source = embedded ? "embedded image " + std::to_string(index)
                               : (ctx_.base_dir / img.uri).string();
         return out;
+    }
+
+    // Decoded texels and their mip chain (a third more) against the budget. decode_image's
+    // own limits (kMaxImageBytes) bound the one image decoded before this check.
+    void charge(const Image& img, const std::string& who) const {
+        const uint64_t texels = uint64_t(img.width) * img.height;
+        ctx_.charge(texels * (img.hdr ? 16u : 4u) * 4 / 3, who);
     }
 
     const Context& ctx_;

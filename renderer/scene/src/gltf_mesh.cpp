@@ -194,6 +194,7 @@ void convert_meshes(const Context& ctx) {
             Attributes a = gather(ctx, prim, who);
             Primitive out;
             out.material = prim.material;
+            ctx.charge(uint64_t(a.count) * sizeof(Vertex) + uint64_t(a.indices ? a.indices->size() : 0) * sizeof(uint32_t), who);
             out.vertices.resize(a.count);
             for (size_t v = 0; v < a.count; ++v) {
                 Vertex& vx = out.vertices[v];

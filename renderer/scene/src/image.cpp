@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -64,6 +65,55 @@ private:
 
 // OpenEXR (the reference library) rather than tinyexr: real HDRIs use DWAA/DWAB compression,
 // which Debian's tinyexr cannot decode ("Unknown compression type").
+// stb_image decodes a truncated Radiance file without complaint (its reader returns zeros past
+// the end), so an .hdr is walked first, scanline by scanline, without decoding: the header up
+// to its blank line, the resolution line, then per scanline either the run-length form (2, 2,
+// width; four channels of runs) or width flat RGBE texels. Fails naming the scanline where the
+// data ends or stops making sense.
+void check_radiance_complete(std::span<const uint8_t> b, const std::string& source) {
+    size_t pos = 0;
+    auto line = [&]() {
+        const size_t start = pos;
+        while (pos < b.size() && b[pos] != '\n') ++pos;
+        if (pos >= b.size()) fail(source, "truncated Radiance HDR: the header ends without a resolution line");
+        return std::string(reinterpret_cast<const char*>(b.data()) + start, pos++ - start);
+    };
+    while (!line().empty()) {
+    }
+    const std::string res = line();
+    char ya = 0, yd = 0, xa = 0, xd = 0;
+    int h = 0, w = 0;
+    if (std::sscanf(res.c_str(), "%c%c %d %c%c %d", &ya, &yd, &h, &xa, &xd, &w) != 6 || w <= 0 || h <= 0)
+        fail(source, "invalid Radiance HDR: resolution line '" + res + "'");
+    for (int y = 0; y < h; ++y) {
+        auto truncated = [&]() {
+            fail(source, "truncated Radiance HDR: the data ends in scanline " + std::to_string(y) + " of " + std::to_string(h) + " (" +
+                             std::to_string(b.size()) + " bytes)");
+        };
+        const bool rle = w >= 8 && w < 32768 && pos + 4 <= b.size() && b[pos] == 2 && b[pos + 1] == 2 && !(b[pos + 2] & 0x80);
+        if (!rle) {
+            if (b.size() - pos < size_t(w) * 4) truncated();
+            pos += size_t(w) * 4;
+            continue;
+        }
+        if ((int(b[pos + 2]) << 8 | b[pos + 3]) != w) fail(source, "invalid Radiance HDR: scanline " + std::to_string(y) + " has the wrong width");
+        pos += 4;
+        for (int c = 0; c < 4; ++c) {
+            for (int x = 0; x < w;) {
+                if (pos >= b.size()) truncated();
+                int n = b[pos++];
+                const bool run = n > 128;
+                if (run) n -= 128;
+                if (n == 0 || x + n > w) fail(source, "invalid Radiance HDR: a run crosses the end of scanline " + std::to_string(y));
+                const size_t bytes = run ? 1 : size_t(n);
+                if (b.size() - pos < bytes) truncated();
+                pos += bytes;
+                x += n;
+            }
+        }
+    }
+}
+
 Image decode_exr(std::span<const uint8_t> bytes, const std::string& source,
                  const ImageLimits& limits) {
     try {
@@ -208,6 +258,7 @@ Image decode_image(std::span<const uint8_t> bytes, const std::string& source,
     }
     const bool hdr = stbi_is_hdr_from_memory(bytes.data(), len) != 0;
     check_size(source, w, h, hdr, limits);
+    if (hdr) check_radiance_complete(bytes, source);
 
     Image image;
     image.hdr = hdr;
@@ -246,6 +297,18 @@ Environment load_environment(const std::filesystem::path& path) {
         throw LoadError(path.string() +
                         ": environment must be an HDR image (.hdr or .exr); an 8-bit image "
                         "would clip the bright parts of the sky");
+    }
+    // Non-finite radiance is refused, not repaired: one NaN texel spreads through the
+    // irradiance and prefilter bakes (36 of 8,192 cut the diffuse image light to a third), and
+    // any repair would invent light the file does not have.
+    const std::vector<float>& t = env.equirect.rgba32f;
+    size_t bad = 0, first = 0;
+    for (size_t i = 0; i < t.size(); ++i)
+        if ((i % 4) != 3 && !std::isfinite(t[i]) && bad++ == 0) first = i / 4;
+    if (bad > 0) {
+        throw LoadError(path.string() + ": " + std::to_string(bad) + " colour values of " + std::to_string(t.size() / 4 * 3) +
+                        " are NaN or infinite (the first at texel " + std::to_string(first % env.equirect.width) + ", " +
+                        std::to_string(first / env.equirect.width) + "); an environment must hold finite radiance");
     }
     return env;
 }

@@ -31,12 +31,19 @@ namespace hm::scene {
 //  - only the default scene (or scene 0, or all root nodes when there is no scene) is
 //    instantiated; cameras and lights exist only where a node of that scene places them;
 //  - a node reachable twice (cycle or two parents) is an error.
-Scene load_gltf(const std::filesystem::path& path);
+struct LoadOptions {
+    // What the loaded scene may occupy in memory (vertices, indices, decoded images, and each
+    // decoding temporary beside them), checked before each allocation: an asset over it is a
+    // LoadError naming what did not fit. hm_render --memory-budget MiB.
+    uint64_t memory_budget = kDefaultMemoryBudget;
+};
+
+Scene load_gltf(const std::filesystem::path& path, const LoadOptions& options = {});
 
 // The same from bytes already in memory (fuzzing, archives). `path` stands in for the file:
 // its name is used in messages, its extension (.glb) and the bytes decide GLB or JSON, and
 // external buffers / images are resolved relative to its parent directory.
-Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path);
+Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path, const LoadOptions& options = {});
 
 // The extensions load_gltf understands; anything else in extensionsRequired is a LoadError.
 bool is_supported_gltf_extension(std::string_view name);

@@ -17,6 +17,9 @@ namespace hm::scene {
 // Thrown by every loader in this module. The message always starts with the file name and then
 // names the object and the problem ("scene.glb: accessor 3 (POSITION of mesh 'Cube' primitive
 // 0) reads bytes 0..960 of a 480-byte bufferView"), so it can be shown to a user unchanged.
+// The scene loader's default memory budget (gltf.h, LoadOptions).
+inline constexpr uint64_t kDefaultMemoryBudget = 2ull << 30;
+
 class LoadError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;

@@ -1,0 +1,27 @@
+// Every output of a run is written, or none is: the bytes are encoded first, each file is
+// written to a temporary beside its target (flushed, synced, every write checked), and only
+// when all of them succeeded are they renamed onto their targets. A target that exists and is
+// not a regular file (/dev/null, /dev/full, a FIFO) is written in place, with the same checks:
+// a device cannot be renamed onto. On failure the temporaries and any directory this call
+// created are removed again, and the error names the file and the reason.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hm::apps {
+
+struct OutputFile {
+    std::filesystem::path path;
+    std::vector<uint8_t> bytes;
+};
+
+void write_outputs(const std::vector<OutputFile>& files);
+
+// PNG (RGBA8) and EXR (RGBA, half floats) encoded in memory.
+std::vector<uint8_t> encode_png(const uint8_t* rgba8, uint32_t width, uint32_t height);
+std::vector<uint8_t> encode_exr(const float* rgba32f, uint32_t width, uint32_t height);
+
+}  // namespace hm::apps

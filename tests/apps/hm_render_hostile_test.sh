@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# hm_render under hostile use (issue 18): outputs are written together or not at all and the
+# exit status reflects every write; malformed environments are errors; every number and size
+# on the command line is parsed strictly; an unmatched --adapter is an error on GL too.
+# Each failing run must exit 1 (2 for usage errors) with a message naming the file or option,
+# within 2 s of its own work, and leave no output behind.
+# Usage: hm_render_hostile_test.sh HM_RENDER OUT_DIR
+set -euo pipefail
+render=$1
+out=$2
+rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# expect CODE PATTERN -- ARGS: runs hm_render, checks the exit code and that stderr matches.
+expect() {
+  local code=$1 pattern=$2; shift 3
+  set +e
+  "$render" "$@" >"$out/run.stdout" 2>"$out/run.stderr"
+  local rc=$?
+  set -e
+  [ "$rc" -eq "$code" ] || { cat "$out/run.stderr"; fail "hm_render $* exited $rc, expected $code"; }
+  grep -qE -- "$pattern" "$out/run.stderr" || { cat "$out/run.stderr"; fail "hm_render $*: stderr lacks /$pattern/"; }
+}
+small=(--size 32x18 --no-ao --no-contact-shadows)
+
+# 1. Outputs that used to lie.
+expect 1 "/dev/full.*(No space|write failed)" -- "${small[@]}" --output /dev/full
+expect 1 "/dev/full" -- "${small[@]}" --output "$out/a.png" --exr /dev/full
+[ ! -e "$out/a.png" ] || fail "the PNG was left behind when the EXR failed"
+touch "$out/not-a-dir"
+expect 1 "not-a-dir" -- "${small[@]}" --output "$out/b.png" --exr "$out/not-a-dir/b.exr"
+[ ! -e "$out/b.png" ] || fail "the PNG was left behind when the EXR's directory could not be made"
+ls -A "$out" | grep -q '\.tmp-' && fail "a temporary file was left behind: $(ls -A "$out")"
+# ... and a good run writes both, through a directory it creates.
+"$render" "${small[@]}" --output "$out/new/c.png" --exr "$out/new/deeper/c.exr" >/dev/null
+[ -s "$out/new/c.png" ] && [ -s "$out/new/deeper/c.exr" ] || fail "a good run did not write both outputs"
+# /dev/null is a device, written in place (not renamed over).
+"$render" "${small[@]}" --output /dev/null >/dev/null
+[ -c /dev/null ] || fail "/dev/null is no longer a character device"
+
+# 2. Environment maps: truncated or non-finite is an error naming the file.
+python3 - "$out" <<'PY'
+import math, struct, sys
+out = sys.argv[1]
+w, h = 32, 16
+def rgbe(c):
+    m = max(c)
+    if m < 1e-32: return bytes(4)
+    mant, e = math.frexp(m)
+    s = mant * 256.0 / m
+    return bytes([int(c[0] * s), int(c[1] * s), int(c[2] * s), e + 128])
+header = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y %d +X %d\n" % (h, w)
+body = b"".join(rgbe((0.5, 0.6, 0.7)) for _ in range(w * h))
+open(out + "/sky.hdr", "wb").write(header + body)
+open(out + "/truncated.hdr", "wb").write(header + body[: len(body) // 2])
+# EXR with NaN texels: tiny uncompressed scanline file, float RGB.
+def exr(values):
+    attrs = b""
+    def attr(name, typ, data):
+        return name + b"\0" + typ + b"\0" + struct.pack("<i", len(data)) + data
+    chl = b"".join(c + b"\0" + struct.pack("<iBBBBii", 2, 0, 0, 0, 0, 1, 1) for c in (b"B", b"G", b"R")) + b"\0"
+    attrs += attr(b"channels", b"chlist", chl)
+    attrs += attr(b"compression", b"compression", b"\0")
+    attrs += attr(b"dataWindow", b"box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+    attrs += attr(b"displayWindow", b"box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+    attrs += attr(b"lineOrder", b"lineOrder", b"\0")
+    attrs += attr(b"pixelAspectRatio", b"float", struct.pack("<f", 1.0))
+    attrs += attr(b"screenWindowCenter", b"v2f", struct.pack("<ff", 0, 0))
+    attrs += attr(b"screenWindowWidth", b"float", struct.pack("<f", 1.0))
+    head = struct.pack("<ii", 20000630, 2) + attrs + b"\0"
+    table_at = len(head)
+    lines = []
+    for y in range(h):
+        row = b"".join(struct.pack("<%df" % w, *[values(x, y)[c] for x in range(w)]) for c in (2, 1, 0))
+        lines.append(struct.pack("<ii", y, len(row)) + row)
+    offsets, pos = [], table_at + 8 * h
+    for l in lines:
+        offsets.append(pos); pos += len(l)
+    return head + b"".join(struct.pack("<Q", o) for o in offsets) + b"".join(lines)
+nan = float("nan"); inf = float("inf")
+open(out + "/nan.exr", "wb").write(exr(lambda x, y: (nan, 0.5, 0.5) if (x * 7 + y) % 227 == 0 else (0.5, 0.5, 0.5)))
+open(out + "/inf.exr", "wb").write(exr(lambda x, y: (inf, inf, inf)))
+open(out + "/good.exr", "wb").write(exr(lambda x, y: (0.5, 0.5, 0.5)))
+PY
+"$render" "${small[@]}" --env "$out/sky.hdr" --output "$out/sky.png" >/dev/null || fail "a complete .hdr was refused"
+"$render" "${small[@]}" --env "$out/good.exr" --output "$out/good.png" >/dev/null || fail "a finite .exr was refused"
+expect 1 "truncated.hdr: truncated Radiance HDR: the data ends in scanline 8 of 16" -- "${small[@]}" --env "$out/truncated.hdr" --output "$out/t.png"
+head -c 1500 "$out/good.exr" > "$out/truncated.exr"
+expect 1 "truncated.exr: cannot decode OpenEXR image" -- "${small[@]}" --env "$out/truncated.exr" --output "$out/t.png"
+expect 1 "nan.exr: [0-9]+ colour values of 1536 are NaN or infinite \(the first at texel 0, 0\)" -- "${small[@]}" --env "$out/nan.exr" --output "$out/n.png"
+expect 1 "inf.exr: 1536 colour values of 1536 are NaN or infinite" -- "${small[@]}" --env "$out/inf.exr" --output "$out/i.png"
+for f in t n i; do [ ! -e "$out/$f.png" ] || fail "a failed run left $f.png behind"; done
+
+# 3. One strict parser: not fully consumed, out of range, empty, or signed is a usage error.
+expect 2 "--size width: expected an integer in 1..16384, got ' 64'" -- --size " 64x64"
+expect 2 "--size width: expected an integer in 1..16384, got '\+64'" -- --size +64x64
+expect 2 "--size height: expected an integer in 1..16384, got '64px'" -- --size 64x64px
+expect 2 "--exposure: expected a finite number" -- --exposure ''
+expect 2 "--exposure: expected a finite number" -- --exposure 1.5x
+expect 2 "--exposure: expected a finite number" -- --exposure nan
+expect 2 "--spp: expected an integer" -- --spp 0x10
+expect 2 "--bounces: expected an integer in 0..64, got '-1'" -- --bounces -1
+expect 2 "--time-limit: expected a finite number" -- --time-limit 0
+expect 2 "--background: expected a finite number" -- --background 1,2,inf
+expect 2 "--memory-budget: expected an integer" -- --memory-budget 0
+expect 2 "stress instances: expected an integer" -- --scene "stress:1e3" --output "$out/s.png"
+
+# 4. An adapter that matches nothing is an error on every backend, not ignored.
+expect 1 "adapter 'nosuch'" -- "${small[@]}" --backend gl --gl-context osmesa --adapter nosuch --output "$out/g.png"
+expect 1 "no EGL device has a GL_RENDERER containing 'nosuch'" -- "${small[@]}" --backend gl --gl-context egl --adapter nosuch --output "$out/g.png"
+expect 1 "no device name contains 'nosuch'" -- "${small[@]}" --backend vulkan --adapter nosuch --output "$out/g.png"
+[ ! -e "$out/g.png" ] || fail "a failed run left g.png behind"
+echo "hm_render hostile-use checks passed"
