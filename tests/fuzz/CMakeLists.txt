@@ -15,10 +15,23 @@ add_executable(hm_make_seeds make_seeds.cpp)
 target_link_libraries(hm_make_seeds PRIVATE hm_fuzz_seeds TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(hm_gltf_fuzzer gltf_fuzzer.cpp)
+  # gltf_mutator.cpp: the structure-aware mutator (edits the parsed JSON, re-serializes it).
+  add_executable(hm_gltf_fuzzer gltf_fuzzer.cpp gltf_mutator.cpp)
   target_compile_options(hm_gltf_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_options(hm_gltf_fuzzer PRIVATE -fsanitize=fuzzer)
   # libstb before the static draco: otherwise stbi_* (hm_scene image.cpp) resolves to the copy in
   # draco's tiny_gltf_utils.o, which drags in draco's incompatible tinygltf.
   target_link_libraries(hm_gltf_fuzzer PRIVATE hm_scene TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+endif()
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # The image decoders and the command-line number parser (issue 18).
+  add_executable(hm_image_fuzzer image_fuzzer.cpp)
+  target_compile_options(hm_image_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(hm_image_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(hm_image_fuzzer PRIVATE hm_scene TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+  add_executable(hm_cli_fuzzer cli_fuzzer.cpp)
+  target_include_directories(hm_cli_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+  target_compile_options(hm_cli_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(hm_cli_fuzzer PRIVATE -fsanitize=fuzzer)
 endif()

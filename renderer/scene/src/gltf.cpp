@@ -156,6 +156,7 @@ glm::mat4 local_matrix(const Context& ctx, const tinygltf::Node& node, int index
         }
         for (double d : v) {
             if (!std::isfinite(d)) ctx.fail(who + " has a NaN or Inf in " + field);
+            (void)ctx.to_float(d, who + " " + field);  // within float's range (converted below)
         }
     };
     check(node.matrix, 16, "matrix");
@@ -247,10 +248,10 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
     cam.world = without_scale(world);
     if (src.type == "perspective") {
         cam.perspective = true;
-        cam.yfov = float(src.perspective.yfov);
-        cam.aspect = float(src.perspective.aspectRatio);
-        cam.znear = float(src.perspective.znear);
-        cam.zfar = float(src.perspective.zfar);
+        cam.yfov = ctx.to_float(src.perspective.yfov, label("camera", index, src.name) + " perspective.yfov");
+        cam.aspect = ctx.to_float(src.perspective.aspectRatio, label("camera", index, src.name) + " perspective.aspectRatio");
+        cam.znear = ctx.to_float(src.perspective.znear, label("camera", index, src.name) + " perspective.znear");
+        cam.zfar = ctx.to_float(src.perspective.zfar, label("camera", index, src.name) + " perspective.zfar");
         if (!(cam.yfov > 0.0f) || !(cam.znear > 0.0f) || cam.zfar < 0.0f || (cam.zfar != 0.0f && cam.zfar <= cam.znear)) {
             ctx.fail(label("camera", index, src.name) + " has invalid perspective parameters (yfov " +
                      std::to_string(cam.yfov) + ", znear " + std::to_string(cam.znear) + ", zfar " +
@@ -258,10 +259,10 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
         }
     } else if (src.type == "orthographic") {
         cam.perspective = false;
-        cam.xmag = float(src.orthographic.xmag);
-        cam.ymag = float(src.orthographic.ymag);
-        cam.znear = float(src.orthographic.znear);
-        cam.zfar = float(src.orthographic.zfar);
+        cam.xmag = ctx.to_float(src.orthographic.xmag, label("camera", index, src.name) + " orthographic.xmag");
+        cam.ymag = ctx.to_float(src.orthographic.ymag, label("camera", index, src.name) + " orthographic.ymag");
+        cam.znear = ctx.to_float(src.orthographic.znear, label("camera", index, src.name) + " orthographic.znear");
+        cam.zfar = ctx.to_float(src.orthographic.zfar, label("camera", index, src.name) + " orthographic.zfar");
         if (cam.xmag == 0.0f || cam.ymag == 0.0f || cam.znear < 0.0f || !(cam.zfar > cam.znear)) {
             ctx.fail(label("camera", index, src.name) + " has invalid orthographic parameters");
         }
@@ -291,7 +292,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world) {
         DirectionalLight light;
         light.direction = dir;
         light.color = color;
-        light.intensity = float(src.intensity);
+        light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
         ctx.scene->directional_lights.push_back(light);
         return;
     }
@@ -300,14 +301,14 @@ void place_light(const Context& ctx, int index, const glm::mat4& world) {
     light.position = glm::vec3(world[3]);
     light.direction = dir;
     light.color = color;
-    light.intensity = float(src.intensity);
-    light.range = float(src.range);
+    light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
+    light.range = ctx.to_float(src.range, "light " + std::to_string(index) + " range");
     if (src.type == "point") {
         light.type = PunctualLightType::Point;
     } else if (src.type == "spot") {
         light.type = PunctualLightType::Spot;
-        light.inner_cone = float(src.spot.innerConeAngle);
-        light.outer_cone = float(src.spot.outerConeAngle);
+        light.inner_cone = ctx.to_float(src.spot.innerConeAngle, "light " + std::to_string(index) + " spot.innerConeAngle");
+        light.outer_cone = ctx.to_float(src.spot.outerConeAngle, "light " + std::to_string(index) + " spot.outerConeAngle");
     } else {
         ctx.fail(who + " has type '" + src.type + "'; directional, point or spot is required");
     }
@@ -370,7 +371,7 @@ void convert_nodes(const Context& ctx) {
             if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
                 ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
             }
-            place_light(ctx, ext->second.Get("light").GetNumberAsInt(), world);
+            place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world);
         }
         for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
     }

@@ -2,7 +2,9 @@
 // gltf_accessor.cpp (validated buffer reads), gltf_material.cpp and gltf_mesh.cpp.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -30,6 +32,21 @@ struct Context {
     void charge(uint64_t bytes, const std::string& what) const {
         fits(bytes, what);
         charged += bytes;
+    }
+    // A number of the file as a float, failing (naming `what`) when it is not finite or beyond
+    // float's range: converting such a double is undefined behaviour (UBSan found one).
+    float to_float(double d, const std::string& what) const {
+        if (!(std::fabs(d) <= double(std::numeric_limits<float>::max())))
+            fail(what + " is " + std::to_string(d) + ", not a finite number within float's range");
+        return float(d);
+    }
+    // A JSON value used as an index: an integral number in 0..INT_MAX (tinygltf's
+    // GetNumberAsInt casts whatever double it holds, 1.8e19 included).
+    int to_index(const tinygltf::Value& v, const std::string& what) const {
+        const double d = v.IsNumber() ? v.GetNumberAsDouble() : -1.0;
+        if (!(d >= 0.0 && d <= double(std::numeric_limits<int>::max()) && d == std::floor(d)))
+            fail(what + " is not an index (an integer in 0.." + std::to_string(std::numeric_limits<int>::max()) + ")");
+        return int(d);
     }
     // The same for a temporary that is freed again: it must fit beside what is kept.
     void fits(uint64_t bytes, const std::string& what) const {

@@ -111,10 +111,10 @@ private:
     std::map<std::pair<int, ColorSpace>, int> scene_index_;
 };
 
-float number_or(const tinygltf::Value& obj, const char* key, float fallback) {
+float number_or(const Context& ctx, const tinygltf::Value& obj, const char* key, float fallback, const std::string& who) {
     if (!obj.IsObject() || !obj.Has(key)) return fallback;
     const tinygltf::Value& v = obj.Get(key);
-    return v.IsNumber() ? float(v.GetNumberAsDouble()) : fallback;
+    return v.IsNumber() ? ctx.to_float(v.GetNumberAsDouble(), who + " " + key) : fallback;
 }
 
 TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, int texcoord,
@@ -149,16 +149,16 @@ TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, 
     if (auto it = extensions.find("KHR_texture_transform"); it != extensions.end()) {
         const tinygltf::Value& t = it->second;
         if (t.Has("offset") && t.Get("offset").IsArray() && t.Get("offset").ArrayLen() == 2) {
-            ref.transform.offset = {float(t.Get("offset").Get(0).GetNumberAsDouble()),
-                                    float(t.Get("offset").Get(1).GetNumberAsDouble())};
+            ref.transform.offset = {ctx.to_float(t.Get("offset").Get(0).GetNumberAsDouble(), "KHR_texture_transform offset"),
+                                    ctx.to_float(t.Get("offset").Get(1).GetNumberAsDouble(), "KHR_texture_transform offset")};
         }
         if (t.Has("scale") && t.Get("scale").IsArray() && t.Get("scale").ArrayLen() == 2) {
-            ref.transform.scale = {float(t.Get("scale").Get(0).GetNumberAsDouble()),
-                                   float(t.Get("scale").Get(1).GetNumberAsDouble())};
+            ref.transform.scale = {ctx.to_float(t.Get("scale").Get(0).GetNumberAsDouble(), "KHR_texture_transform scale"),
+                                   ctx.to_float(t.Get("scale").Get(1).GetNumberAsDouble(), "KHR_texture_transform scale")};
         }
-        ref.transform.rotation = number_or(t, "rotation", 0.0f);
+        ref.transform.rotation = number_or(ctx, t, "rotation", 0.0f, "KHR_texture_transform");
         if (t.Has("texCoord") && t.Get("texCoord").IsNumber()) {
-            ref.transform.texcoord = t.Get("texCoord").GetNumberAsInt();
+            ref.transform.texcoord = ctx.to_index(t.Get("texCoord"), "KHR_texture_transform texCoord");
             ref.texcoord = *ref.transform.texcoord;
         }
     }
@@ -178,7 +178,7 @@ glm::vec4 vec_or(const Context& ctx, const std::vector<double>& v, size_t n, glm
                  " are required");
     }
     glm::vec4 out = fallback;
-    for (size_t i = 0; i < n; ++i) out[int(i)] = float(v[i]);
+    for (size_t i = 0; i < n; ++i) out[int(i)] = ctx.to_float(v[i], who);
     return out;
 }
 
@@ -198,12 +198,12 @@ void convert_materials(const Context& ctx) {
         Material mat;
         mat.name = src.name;
         mat.base_color_factor = vec_or(ctx, pbr.baseColorFactor, 4, glm::vec4(1.0f), who + " baseColorFactor");
-        mat.metallic = float(pbr.metallicFactor);
-        mat.roughness = float(pbr.roughnessFactor);
+        mat.metallic = ctx.to_float(pbr.metallicFactor, who + " metallicFactor");
+        mat.roughness = ctx.to_float(pbr.roughnessFactor, who + " roughnessFactor");
         mat.emissive = glm::vec3(vec_or(ctx, src.emissiveFactor, 3, glm::vec4(0.0f), who + " emissiveFactor"));
-        mat.normal_scale = float(src.normalTexture.scale);
-        mat.occlusion_strength = float(src.occlusionTexture.strength);
-        mat.alpha_cutoff = float(src.alphaCutoff);
+        mat.normal_scale = ctx.to_float(src.normalTexture.scale, who + " normalTexture.scale");
+        mat.occlusion_strength = ctx.to_float(src.occlusionTexture.strength, who + " occlusionTexture.strength");
+        mat.alpha_cutoff = ctx.to_float(src.alphaCutoff, who + " alphaCutoff");
         mat.double_sided = src.doubleSided;
         if (src.alphaMode.empty() || src.alphaMode == "OPAQUE") {
             mat.alpha_mode = AlphaMode::Opaque;
@@ -215,7 +215,7 @@ void convert_materials(const Context& ctx) {
             ctx.fail(who + " has alphaMode '" + src.alphaMode + "'; OPAQUE, MASK or BLEND are required");
         }
         if (auto it = src.extensions.find("KHR_materials_emissive_strength"); it != src.extensions.end()) {
-            mat.emissive_strength = number_or(it->second, "emissiveStrength", 1.0f);
+            mat.emissive_strength = number_or(ctx, it->second, "emissiveStrength", 1.0f, who + " KHR_materials_emissive_strength");
             if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
         }
         mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,

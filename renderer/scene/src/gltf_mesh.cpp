@@ -54,7 +54,7 @@ std::unique_ptr<draco::Mesh> decode_draco(const Context& ctx, const tinygltf::Va
         ctx.fail(who + ": KHR_draco_mesh_compression has no bufferView");
     }
     const std::span<const uint8_t> bytes =
-        buffer_view_bytes(ctx, ext.Get("bufferView").GetNumberAsInt(), who + " Draco data");
+        buffer_view_bytes(ctx, ctx.to_index(ext.Get("bufferView"), who + " KHR_draco_mesh_compression bufferView"), who + " Draco data");
     draco::DecoderBuffer buffer;
     buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
     draco::Decoder decoder;
@@ -75,7 +75,7 @@ Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std
         if (it->second.Has("attributes") && it->second.Get("attributes").IsObject()) {
             const tinygltf::Value& attrs = it->second.Get("attributes");
             for (const std::string& key : attrs.Keys()) {
-                if (attrs.Get(key).IsNumber()) draco_ids[key] = attrs.Get(key).GetNumberAsInt();
+                if (attrs.Get(key).IsNumber()) draco_ids[key] = ctx.to_index(attrs.Get(key), who + " Draco attribute " + key);
             }
         }
         a.count = draco_mesh->num_points();
