@@ -11,24 +11,33 @@ out=$2
 rm -rf "$out"; mkdir -p "$out"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# expect CODE PATTERN -- ARGS: runs hm_render, checks the exit code and that stderr matches.
+# expect CODE PATTERN SECONDS -- ARGS: runs hm_render, checks the exit code, that stderr
+# matches, and that it took under SECONDS of wall clock (2 for what fails before a device is
+# created; more where the failure comes after rendering, which includes device start-up and
+# shader compilation on a CPU device).
 expect() {
-  local code=$1 pattern=$2; shift 3
+  local code=$1 pattern=$2 bound=$3; shift 4
+  local start end
+  start=$(date +%s%N)
   set +e
   "$render" "$@" >"$out/run.stdout" 2>"$out/run.stderr"
   local rc=$?
   set -e
+  end=$(date +%s%N)
   [ "$rc" -eq "$code" ] || { cat "$out/run.stderr"; fail "hm_render $* exited $rc, expected $code"; }
   grep -qE -- "$pattern" "$out/run.stderr" || { cat "$out/run.stderr"; fail "hm_render $*: stderr lacks /$pattern/"; }
+  local ms=$(( (end - start) / 1000000 ))
+  [ "$ms" -lt $((bound * 1000)) ] || fail "hm_render $* took $ms ms, over its ${bound} s bound"
+  echo "ok ($ms ms): $*"
 }
 small=(--size 32x18 --no-ao --no-contact-shadows)
 
 # 1. Outputs that used to lie.
-expect 1 "/dev/full.*(No space|write failed)" -- "${small[@]}" --output /dev/full
-expect 1 "/dev/full" -- "${small[@]}" --output "$out/a.png" --exr /dev/full
+expect 1 "/dev/full.*(No space|write failed)" 10 -- "${small[@]}" --output /dev/full
+expect 1 "/dev/full" 10 -- "${small[@]}" --output "$out/a.png" --exr /dev/full
 [ ! -e "$out/a.png" ] || fail "the PNG was left behind when the EXR failed"
 touch "$out/not-a-dir"
-expect 1 "not-a-dir" -- "${small[@]}" --output "$out/b.png" --exr "$out/not-a-dir/b.exr"
+expect 1 "not-a-dir" 10 -- "${small[@]}" --output "$out/b.png" --exr "$out/not-a-dir/b.exr"
 [ ! -e "$out/b.png" ] || fail "the PNG was left behind when the EXR's directory could not be made"
 ls -A "$out" | grep -q '\.tmp-' && fail "a temporary file was left behind: $(ls -A "$out")"
 # ... and a good run writes both, through a directory it creates.
@@ -84,30 +93,30 @@ open(out + "/good.exr", "wb").write(exr(lambda x, y: (0.5, 0.5, 0.5)))
 PY
 "$render" "${small[@]}" --env "$out/sky.hdr" --output "$out/sky.png" >/dev/null || fail "a complete .hdr was refused"
 "$render" "${small[@]}" --env "$out/good.exr" --output "$out/good.png" >/dev/null || fail "a finite .exr was refused"
-expect 1 "truncated.hdr: truncated Radiance HDR: the data ends in scanline 8 of 16" -- "${small[@]}" --env "$out/truncated.hdr" --output "$out/t.png"
+expect 1 "truncated.hdr: truncated Radiance HDR: the data ends in scanline 8 of 16" 2 -- "${small[@]}" --env "$out/truncated.hdr" --output "$out/t.png"
 head -c 1500 "$out/good.exr" > "$out/truncated.exr"
-expect 1 "truncated.exr: cannot decode OpenEXR image" -- "${small[@]}" --env "$out/truncated.exr" --output "$out/t.png"
-expect 1 "nan.exr: [0-9]+ colour values of 1536 are NaN or infinite \(the first at texel 0, 0\)" -- "${small[@]}" --env "$out/nan.exr" --output "$out/n.png"
-expect 1 "inf.exr: 1536 colour values of 1536 are NaN or infinite" -- "${small[@]}" --env "$out/inf.exr" --output "$out/i.png"
+expect 1 "truncated.exr: cannot decode OpenEXR image" 2 -- "${small[@]}" --env "$out/truncated.exr" --output "$out/t.png"
+expect 1 "nan.exr: [0-9]+ colour values of 1536 are NaN or infinite \(the first at texel 0, 0\)" 2 -- "${small[@]}" --env "$out/nan.exr" --output "$out/n.png"
+expect 1 "inf.exr: 1536 colour values of 1536 are NaN or infinite" 2 -- "${small[@]}" --env "$out/inf.exr" --output "$out/i.png"
 for f in t n i; do [ ! -e "$out/$f.png" ] || fail "a failed run left $f.png behind"; done
 
 # 3. One strict parser: not fully consumed, out of range, empty, or signed is a usage error.
-expect 2 "--size width: expected an integer in 1..16384, got ' 64'" -- --size " 64x64"
-expect 2 "--size width: expected an integer in 1..16384, got '\+64'" -- --size +64x64
-expect 2 "--size height: expected an integer in 1..16384, got '64px'" -- --size 64x64px
-expect 2 "--exposure: expected a finite number" -- --exposure ''
-expect 2 "--exposure: expected a finite number" -- --exposure 1.5x
-expect 2 "--exposure: expected a finite number" -- --exposure nan
-expect 2 "--spp: expected an integer" -- --spp 0x10
-expect 2 "--bounces: expected an integer in 0..64, got '-1'" -- --bounces -1
-expect 2 "--time-limit: expected a finite number" -- --time-limit 0
-expect 2 "--background: expected a finite number" -- --background 1,2,inf
-expect 2 "--memory-budget: expected an integer" -- --memory-budget 0
-expect 2 "stress instances: expected an integer" -- --scene "stress:1e3" --output "$out/s.png"
+expect 2 "--size width: expected an integer in 1..16384, got ' 64'" 2 -- --size " 64x64"
+expect 2 "--size width: expected an integer in 1..16384, got '\+64'" 2 -- --size +64x64
+expect 2 "--size height: expected an integer in 1..16384, got '64px'" 2 -- --size 64x64px
+expect 2 "--exposure: expected a finite number" 2 -- --exposure ''
+expect 2 "--exposure: expected a finite number" 2 -- --exposure 1.5x
+expect 2 "--exposure: expected a finite number" 2 -- --exposure nan
+expect 2 "--spp: expected an integer" 2 -- --spp 0x10
+expect 2 "--bounces: expected an integer in 0..64, got '-1'" 2 -- --bounces -1
+expect 2 "--time-limit: expected a finite number" 2 -- --time-limit 0
+expect 2 "--background: expected a finite number" 2 -- --background 1,2,inf
+expect 2 "--memory-budget: expected an integer" 2 -- --memory-budget 0
+expect 2 "stress instances: expected an integer" 2 -- --scene "stress:1e3" --output "$out/s.png"
 
 # 4. An adapter that matches nothing is an error on every backend, not ignored.
-expect 1 "adapter 'nosuch'" -- "${small[@]}" --backend gl --gl-context osmesa --adapter nosuch --output "$out/g.png"
-expect 1 "no EGL device has a GL_RENDERER containing 'nosuch'" -- "${small[@]}" --backend gl --gl-context egl --adapter nosuch --output "$out/g.png"
-expect 1 "no device name contains 'nosuch'" -- "${small[@]}" --backend vulkan --adapter nosuch --output "$out/g.png"
+expect 1 "adapter 'nosuch'" 10 -- "${small[@]}" --backend gl --gl-context osmesa --adapter nosuch --output "$out/g.png"
+expect 1 "no EGL device has a GL_RENDERER containing 'nosuch'" 10 -- "${small[@]}" --backend gl --gl-context egl --adapter nosuch --output "$out/g.png"
+expect 1 "no device name contains 'nosuch'" 10 -- "${small[@]}" --backend vulkan --adapter nosuch --output "$out/g.png"
 [ ! -e "$out/g.png" ] || fail "a failed run left g.png behind"
 echo "hm_render hostile-use checks passed"
