@@ -34,47 +34,17 @@ built=$(date +%s)
 # of ASan aborting on the request. Real errors still halt.
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:allocator_may_return_null=1:strict_string_checks=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-export LSAN_OPTIONS="suppressions=$root/tests/reliability/lsan.supp:print_suppressions=0"
+# use_tls=0: LeakSanitizer's tracer crashed ("Tracer caught signal 11") while scanning a stale
+# dynamic-TLS range of the main thread (verbosity=1 printed "DTLS 8 at 0x2e2c-0x1800003f2e", not
+# a mapping; presumably a driver module's TLS slot gone stale), deterministically for one test under ctest
+# ("defect 2: ... [vulkan]", lavapipe then llvmpipe in one process). Not scanning TLS can only
+# add leak reports (a block held only from TLS would look unreachable), never hide one.
+export LSAN_OPTIONS="suppressions=$root/tests/reliability/lsan.supp:print_suppressions=0:use_tls=0"
 cd ${HM_ASAN_BUILD_DIR:-build-asan}
 set +e
 # shellcheck disable=SC2086
-ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$exclude" $ctest_args 2>&1 | tee ctest-output.log
-rc=${PIPESTATUS[0]}
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$exclude" $ctest_args
+rc=$?
 set -e
-# LeakSanitizer's own crash: its tracer thread, stopping the world for the leak check at exit,
-# can fault on a driver thread that is exiting at that moment ("Tracer caught signal 11",
-# "LeakSanitizer has encountered a fatal error"; seen once in CI on a test whose assertions had
-# all passed). No check ran, so such a test is run once more, alone, and the log says so. A
-# test whose output holds any real sanitizer report (ASan error, UBSan runtime error, detected
-# leaks) is not retried.
-if [ "$rc" -ne 0 ]; then
-  retry=$(/usr/bin/python3 - ctest-output.log <<'PY'
-import re, sys
-blocks, cur = {}, None
-result = re.compile(r"^\s*\d+/\d+ Test\s+#(\d+): .*\*\*\*(Failed|Exception)")
-boundary = re.compile(r"^\s*(Start\s+\d+:|\d+/\d+ Test\s+#)")
-for line in open(sys.argv[1], errors="replace"):
-    m = result.match(line)
-    if m:
-        cur = m.group(1); blocks[cur] = ""; continue
-    if boundary.match(line):
-        cur = None; continue
-    if cur: blocks[cur] += line
-real = ("ERROR: AddressSanitizer", "runtime error:", "detected memory leaks", "FAILED:", "failed")
-for n, text in blocks.items():
-    if "LeakSanitizer has encountered a fatal error" in text and "Tracer caught signal" in text \
-            and not any(r in text for r in real):
-        print(n)
-PY
-)
-  failed=$(grep -c . Testing/Temporary/LastTestsFailed.log || true)
-  if [ -n "$retry" ] && [ "$(echo "$retry" | wc -l)" -eq "$failed" ]; then
-    rc=0
-    for n in $retry; do
-      echo "sanitize: test #$n failed only by LeakSanitizer's tracer crash; running it once more"
-      ctest --output-on-failure --timeout 900 -I "$n,$n" || rc=$?
-    done
-  fi
-fi
 echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s, ctest exit $rc"
 exit $rc

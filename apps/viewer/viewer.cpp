@@ -12,6 +12,8 @@
 #include <backends/imgui_impl_glfw.h>
 #include <stb/stb_image_write.h>
 
+#include "atomic_output.h"
+
 namespace hm::viewer {
 namespace {
 
@@ -20,9 +22,9 @@ using clock = std::chrono::steady_clock;
 void key_callback(GLFWwindow* w, int key, int scancode, int action, int mods);
 void scroll_callback(GLFWwindow* w, double dx, double dy);
 
+// Screenshots go through the same all-or-nothing writer as hm_render (apps/atomic_output.h).
 void write_png(const std::filesystem::path& path, uint32_t w, uint32_t h, const void* rgba) {
-    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    if (!stbi_write_png(path.string().c_str(), int(w), int(h), 4, rgba, int(w * 4))) throw std::runtime_error(path.string() + ": cannot write PNG");
+    apps::write_outputs({{path, apps::encode_png(static_cast<const uint8_t*>(rgba), w, h)}});
 }
 
 bool is_shader_file(const std::filesystem::path& p) {
