@@ -57,19 +57,4 @@ test::Image run_numerics(rhi::Device& d, const std::string& shader, const std::v
     return img;
 }
 
-bool all_finite(const test::Image& img, std::string* where) {
-    for (uint32_t y = 0; y < img.height; ++y)
-        for (uint32_t x = 0; x < img.width; ++x)
-            for (uint32_t c = 0; c < img.channels(); ++c)
-                if (!std::isfinite(img.channel(x, y, c))) {
-                    if (where) {
-                        std::ostringstream s;
-                        s << "texel (" << x << ", " << y << ") channel " << c << " = " << img.channel(x, y, c);
-                        *where = s.str();
-                    }
-                    return false;
-                }
-    return true;
-}
-
 }  // namespace hm::numerics

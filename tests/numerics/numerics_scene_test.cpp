@@ -187,21 +187,13 @@ Stats stats(const Image& img) {
     return s;
 }
 
-bool finite(const Image& img) {
-    for (uint32_t y = 0; y < img.height; ++y)
-        for (uint32_t x = 0; x < img.width; ++x)
-            for (uint32_t c = 0; c < 4; ++c)
-                if (!std::isfinite(img.channel(x, y, c))) return false;
-    return true;
-}
-
 // Renders on both backends (HDR parity, 0 differing pixels), checks finiteness and the bound.
 // `rule`: how closely an independent implementation (SwiftShader) must agree (harness.h).
 Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule = {}) {
     scene::compute_bounds(h.scene);
     h.scene.name = name;
     const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule);
-    CHECK(finite(hdr));
+    CHECK(test::all_finite(hdr));
     const double bound = radiance_bound(h);
     const Stats s = stats(hdr);
     std::printf("[numerics] scene %-22s max radiance %.6g, bound %.6g, %u lit pixels, mean %.4g\n", name.c_str(), s.max_value, bound, s.lit,

@@ -63,7 +63,7 @@ test::Image parity_run(const std::string& name, const std::string& shader, const
     test::Image img = test::render_parity(name, [&](rhi::Device& d) { return numerics::run_numerics(d, shader, in, cases, outs, shadow); });
     std::string where;
     INFO(name << ": first non-finite output at " << where);
-    CHECK(numerics::all_finite(img, &where));
+    CHECK(test::all_finite(img, &where));
     if (!where.empty()) UNSCOPED_INFO(name << ": non-finite output at " << where);
     return img;
 }

@@ -58,14 +58,6 @@ std::string reason(const renderer::FrameResult& f, const std::string& name) {
 
 bool allocated(const Rendered& r, const std::string& name) { return std::find(r.allocated.begin(), r.allocated.end(), name) != r.allocated.end(); }
 
-bool finite(const Image& img) {
-    for (uint32_t y = 0; y < img.height; ++y)
-        for (uint32_t x = 0; x < img.width; ++x)
-            for (uint32_t c = 0; c < 4; ++c)
-                if (!std::isfinite(img.channel(x, y, c))) return false;
-    return true;
-}
-
 // The pixel a world point lands on (row 0 = top on every backend: the Y flip is in the projection).
 glm::ivec2 pixel_of(const renderer::CameraView& cam, glm::vec3 p, uint32_t w, uint32_t h) {
     const glm::vec4 clip = cam.projection * cam.view * glm::vec4(p, 1.0f);
@@ -115,7 +107,7 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
     CHECK(ran(mine.frame, "contact_shadows"));
     CHECK(allocated(mine, "ao_bent"));
     CHECK(allocated(mine, "contact_shadow"));
-    CHECK(finite(mine.hdr));
+    CHECK(test::all_finite(mine.hdr));
     // Unfiltered GTAO too (the raw pass writes ao_bent itself).
     auto settings = small_settings();
     settings.ao.filter = false;
@@ -255,7 +247,7 @@ TEST_CASE("AO, bent-normal, specular-occlusion and contact-shadow debug modes ar
             return mine.hdr;
         }, 0.0f, test::kDemoSceneRule);
         INFO(renderer::to_string(mode));
-        CHECK(finite(mine.hdr));
+        CHECK(test::all_finite(mine.hdr));
         dump(std::string("debug-") + renderer::to_string(mode), mine.ldr);
     }
 }

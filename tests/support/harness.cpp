@@ -128,6 +128,21 @@ float Image::channel(uint32_t x, uint32_t y, uint32_t c) const {
     }
 }
 
+bool all_finite(const Image& img, std::string* where) {
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x)
+            for (uint32_t c = 0; c < img.channels(); ++c)
+                if (!std::isfinite(img.channel(x, y, c))) {
+                    if (where) {
+                        std::ostringstream s;
+                        s << "texel (" << x << ", " << y << ") channel " << c << " = " << img.channel(x, y, c);
+                        *where = s.str();
+                    }
+                    return false;
+                }
+    return true;
+}
+
 Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
     Image img;
     img.width = texture.width(mip);

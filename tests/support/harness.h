@@ -77,6 +77,10 @@ struct Image {
 
 Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
 
+// Every channel of every texel finite; otherwise false, and `where` (if given) names the first
+// bad texel, channel and value. The one copy the numerics, screen-space and scene tests share.
+bool all_finite(const Image& img, std::string* where = nullptr);
+
 struct Comparison {
     uint64_t differing_pixels = 0;
     uint64_t pixels = 0;
