@@ -19,7 +19,10 @@ std::string why() { return std::strerror(errno); }
 
 // Writes all of `bytes` to `path` (created or truncated), then fsync and close, each checked.
 void write_checked(const fs::path& path, const std::vector<uint8_t>& bytes, bool regular) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    // A temporary must be new (O_EXCL, no symlink followed): a name planted beside the target
+    // cannot redirect the write. A device is opened as it is.
+    const int flags = regular ? O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC : O_WRONLY | O_CLOEXEC;
+    const int fd = ::open(path.c_str(), flags, 0644);
     if (fd < 0) throw std::runtime_error(path.string() + ": cannot open for writing: " + why());
     size_t done = 0;
     while (done < bytes.size()) {
@@ -46,7 +49,9 @@ void write_checked(const fs::path& path, const std::vector<uint8_t>& bytes, bool
 
 void write_outputs(const std::vector<OutputFile>& files) {
     struct Staged {
-        fs::path target, temp;  // temp empty: written in place
+        fs::path target;  // with symlinks resolved: the file a rename must replace
+        fs::path temp;    // empty: written in place (a device, pipe or other non-regular file)
+        const OutputFile* file;
     };
     std::vector<Staged> staged;
     std::vector<fs::path> created_dirs;
@@ -57,25 +62,57 @@ void write_outputs(const std::vector<OutputFile>& files) {
         for (auto it = created_dirs.rbegin(); it != created_dirs.rend(); ++it) fs::remove(*it, ec);  // only if empty
     };
     try {
+        // 1. Resolve every target; create missing directories (remembered before creating, so
+        //    a partial failure is undone too); refuse two outputs naming one file.
         for (const OutputFile& f : files) {
             std::error_code ec;
             const fs::path parent = f.path.has_parent_path() ? f.path.parent_path() : fs::path(".");
-            // Remember which directories this call creates, outermost first.
             std::vector<fs::path> missing;
             for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
                 missing.push_back(p);
                 if (p == p.parent_path()) break;
             }
+            created_dirs.insert(created_dirs.end(), missing.rbegin(), missing.rend());
             fs::create_directories(parent, ec);
             if (ec) throw std::runtime_error(f.path.string() + ": cannot create the directory " + parent.string() + ": " + ec.message());
-            created_dirs.insert(created_dirs.end(), missing.rbegin(), missing.rend());
-            const bool exists = fs::exists(f.path, ec);
-            if (exists && fs::is_directory(f.path, ec)) throw std::runtime_error(f.path.string() + ": is a directory");
-            const bool regular = !exists || fs::is_regular_file(f.path, ec);
-            Staged s{f.path, regular ? parent / ("." + f.path.filename().string() + ".tmp-" + std::to_string(::getpid())) : fs::path()};
-            staged.push_back(s);
-            write_checked(regular ? s.temp : s.target, f.bytes, regular);
+            // A symlink is followed (-o /dev/stdout writes where it points), never replaced.
+            // A device or pipe (also behind a symlink: /dev/stdout -> /proc/self/fd/1 -> pipe) is
+            // written in place.
+            const fs::file_status st = fs::status(f.path, ec);
+            if (fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st)) {
+                staged.push_back({f.path, fs::path(), &f});
+                continue;
+            }
+            fs::path target = f.path;
+            for (int hops = 0; fs::is_symlink(fs::symlink_status(target, ec)); ++hops) {  // dangling ones too
+                if (hops == 40) throw std::runtime_error(f.path.string() + ": too many levels of symbolic links");
+                const fs::path to = fs::read_symlink(target, ec);
+                target = to.is_absolute() ? to : target.parent_path() / to;
+            }
+            target = fs::weakly_canonical(target, ec);
+            if (ec) throw std::runtime_error(f.path.string() + ": cannot resolve the path: " + ec.message());
+            if (fs::is_directory(target, ec)) throw std::runtime_error(f.path.string() + ": is a directory");
+            for (const Staged& other : staged)
+                if (other.target == target) throw std::runtime_error(f.path.string() + ": named twice as an output");
+            const bool regular = !fs::exists(target, ec) || fs::is_regular_file(target, ec);
+            staged.push_back({target, regular ? target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid())) : fs::path(), &f});
         }
+        // 2. Every regular file into its temporary.
+        for (Staged& s : staged) {
+            if (s.temp.empty()) continue;
+            std::error_code ec;
+            if (fs::exists(fs::symlink_status(s.temp, ec))) {
+                const fs::path there = s.temp;
+                s.temp.clear();  // not ours: never removed
+                throw std::runtime_error(there.string() + ": exists already; the temporary for " + s.target.string() + " is not written over it");
+            }
+            write_checked(s.temp, s.file->bytes, true);
+        }
+        // 3. Devices and pipes, in place, once every file is staged.
+        for (const Staged& s : staged)
+            if (s.temp.empty()) write_checked(s.target, s.file->bytes, false);
+        // 4. The renames. Each is atomic; a failure here (rare: the temporary is beside its
+        //    target) leaves the targets renamed before it replaced.
         for (const Staged& s : staged) {
             std::error_code ec;
             if (s.temp.empty()) continue;

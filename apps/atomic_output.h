@@ -1,9 +1,12 @@
 // Every output of a run is written, or none is: the bytes are encoded first, each file is
-// written to a temporary beside its target (flushed, synced, every write checked), and only
-// when all of them succeeded are they renamed onto their targets. A target that exists and is
-// not a regular file (/dev/null, /dev/full, a FIFO) is written in place, with the same checks:
-// a device cannot be renamed onto. On failure the temporaries and any directory this call
-// created are removed again, and the error names the file and the reason.
+// written to a new temporary beside its target (O_EXCL; flushed, synced, every write checked),
+// and only when all of them succeeded are they renamed onto their targets. Symlinks are
+// followed, never replaced. A target that is not a regular file (/dev/null, /dev/full, a pipe)
+// is written in place, with the same checks, after every temporary was written (a device cannot
+// be renamed onto, and what it received cannot be taken back). On failure the temporaries and
+// any directory this call created are removed, and the error names the file and the reason.
+// Each rename is atomic; the set of them is not (a failing second rename, after the first
+// succeeded, leaves the first target replaced).
 #pragma once
 
 #include <cstdint>

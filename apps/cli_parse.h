@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -37,8 +38,12 @@ inline double parse_real(std::string_view s, std::string_view what, double lo, d
     const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
     const bool in_range = lo_open ? v > lo : v >= lo;
     if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v) || !in_range || v > hi) {
-        std::string range = std::string(lo_open ? "(" : "[") + std::to_string(lo) + ", " +
-                            (std::isinf(hi) ? std::string("inf)") : std::to_string(hi) + "]");
+        auto g = [](double d) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%g", d);
+            return std::string(buf);
+        };
+        const std::string range = std::string(lo_open ? "(" : "[") + g(lo) + ", " + g(hi) + "]";
         throw UsageError(std::string(what) + ": expected a finite number in " + range + ", got '" + std::string(s) + "'");
     }
     return v;

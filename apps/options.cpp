@@ -132,10 +132,12 @@ Options parse_options(int argc, char** argv, const char* program) {
             else throw UsageError("--gl-context: expected osmesa or egl, got '" + v + "'");
         } else if (a == "--adapter") o.adapter = value();
         else if (a == "--size") {
-            std::tie(o.width, o.height) = parse_size(value(), "--size");        } else if (a == "--camera") o.camera = value();
+            std::tie(o.width, o.height) = parse_size(value(), "--size");
+        } else if (a == "--camera") o.camera = value();
         else if (a == "--env") o.env = value();
         else if (a == "--exposure") {
-            o.exposure = float(parse_real(value(), "--exposure", 0.0, 1e30));        } else if (a == "--debug-mode") {
+            o.exposure = float(parse_real(value(), "--exposure", 0.0, 1e30));
+        } else if (a == "--debug-mode") {
             const auto v = value();
             if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
         } else if (a == "--quality") {
@@ -176,7 +178,8 @@ Options parse_options(int argc, char** argv, const char* program) {
         } else if (a == "--spp") {
             o.spp = parse_integer<uint32_t>(value(), "--spp", 1, 1u << 24);
         } else if (a == "--time-limit") {
-            o.time_limit_s = parse_real(value(), "--time-limit", 0.0, 1e9, true);        } else if (a == "--reference-view") {
+            o.time_limit_s = parse_real(value(), "--time-limit", 0.0, 1e9, true);
+        } else if (a == "--reference-view") {
             const auto v = value();
             if (!renderer::parse_reference_view(v, o.reference_settings.view))
                 throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");

@@ -290,12 +290,13 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
     const rhi::TextureDesc desc{.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height,
                                 .usage = rhi::kTextureStorage | rhi::kTextureSampled};
     if (!accum_ || accum_->width() != in.width || accum_->height() != in.height) {
+        // Checked before the old sums are freed, so a refusal leaves them as they were.
+        if (lowest_ > 0) throw rhi::Error("path_trace: the accumulation changed size without a restart");
         group_.reset();
         accum_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
                                            .name = "path trace sum"});
         accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
                                               .name = "path trace sum of squares"});
-        if (lowest_ > 0) throw rhi::Error("path_trace: the accumulation changed size without a restart");
         restart_ = true;
     }
     if (!stats_) stats_ = s_.device.create_buffer({.size = 16, .usage = rhi::kBufferStorage, .name = "path trace ray count"});

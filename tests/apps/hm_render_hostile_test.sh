@@ -62,6 +62,11 @@ header = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y %d +X %d\n" % (h, w)
 body = b"".join(rgbe((0.5, 0.6, 0.7)) for _ in range(w * h))
 open(out + "/sky.hdr", "wb").write(header + body)
 open(out + "/truncated.hdr", "wb").write(header + body[: len(body) // 2])
+# Run-length scanlines (2, 2, width; per channel one run of 32), complete and cut in half.
+texel = rgbe((0.5, 0.6, 0.7))
+rle = b"".join(bytes([2, 2, 0, w]) + b"".join(bytes([128 + w, texel[c]]) for c in range(4)) for _ in range(h))
+open(out + "/rle.hdr", "wb").write(header + rle)
+open(out + "/truncated-rle.hdr", "wb").write(header + rle[: len(rle) // 2 + 6])
 # EXR with NaN texels: tiny uncompressed scanline file, float RGB.
 def exr(values):
     attrs = b""
@@ -93,7 +98,9 @@ open(out + "/good.exr", "wb").write(exr(lambda x, y: (0.5, 0.5, 0.5)))
 PY
 "$render" "${small[@]}" --env "$out/sky.hdr" --output "$out/sky.png" >/dev/null || fail "a complete .hdr was refused"
 "$render" "${small[@]}" --env "$out/good.exr" --output "$out/good.png" >/dev/null || fail "a finite .exr was refused"
-expect 1 "truncated.hdr: truncated Radiance HDR: the data ends in scanline 8 of 16" 2 -- "${small[@]}" --env "$out/truncated.hdr" --output "$out/t.png"
+"$render" "${small[@]}" --env "$out/rle.hdr" --output "$out/rle.png" >/dev/null || fail "a complete run-length .hdr was refused"
+expect 1 "truncated.hdr: truncated Radiance HDR: flat texels from scanline 0 need 2048 bytes, the file has 1024 left" 2 -- "${small[@]}" --env "$out/truncated.hdr" --output "$out/t.png"
+expect 1 "truncated-rle.hdr: truncated Radiance HDR: the data ends in scanline 8 of 16" 2 -- "${small[@]}" --env "$out/truncated-rle.hdr" --output "$out/t.png"
 head -c 1500 "$out/good.exr" > "$out/truncated.exr"
 expect 1 "truncated.exr: cannot decode OpenEXR image" 2 -- "${small[@]}" --env "$out/truncated.exr" --output "$out/t.png"
 expect 1 "nan.exr: [0-9]+ colour values of 1536 are NaN or infinite \(the first at texel 0, 0\)" 2 -- "${small[@]}" --env "$out/nan.exr" --output "$out/n.png"

@@ -194,7 +194,13 @@ void convert_meshes(const Context& ctx) {
             Attributes a = gather(ctx, prim, who);
             Primitive out;
             out.material = prim.material;
-            ctx.charge(uint64_t(a.count) * sizeof(Vertex) + uint64_t(a.indices ? a.indices->size() : 0) * sizeof(uint32_t), who);
+            // Charged before the allocations: the vertices and indices as read, the generated
+            // indices of a non-indexed primitive, strips and fans as lists (3 per index at
+            // most), and without normals one vertex per index (make_flat_normals un-indexes).
+            const uint64_t read_indices = a.indices ? a.indices->size() : a.count;
+            const uint64_t list_indices = prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1 ? read_indices : 3 * read_indices;
+            ctx.charge(uint64_t(a.count) * sizeof(Vertex) + (read_indices + list_indices) * sizeof(uint32_t), who);
+            if (a.normal.empty()) ctx.charge(list_indices * sizeof(Vertex), who + " (flat normals: one vertex per index)");
             out.vertices.resize(a.count);
             for (size_t v = 0; v < a.count; ++v) {
                 Vertex& vx = out.vertices[v];

@@ -92,9 +92,14 @@ void check_radiance_complete(std::span<const uint8_t> b, const std::string& sour
         };
         const bool rle = w >= 8 && w < 32768 && pos + 4 <= b.size() && b[pos] == 2 && b[pos + 1] == 2 && !(b[pos + 2] & 0x80);
         if (!rle) {
-            if (b.size() - pos < size_t(w) * 4) truncated();
-            pos += size_t(w) * 4;
-            continue;
+            // As stb_image decodes it: the first scanline that is not run-length encoded (or a
+            // width outside 8..32767) switches to flat RGBE texels for the whole image, read
+            // from here, starting over at texel 0.
+            if (b.size() - pos < size_t(w) * size_t(h) * 4) {
+                fail(source, "truncated Radiance HDR: flat texels from scanline " + std::to_string(y) + " need " +
+                                 std::to_string(size_t(w) * size_t(h) * 4) + " bytes, the file has " + std::to_string(b.size() - pos) + " left");
+            }
+            return;
         }
         if ((int(b[pos + 2]) << 8 | b[pos + 3]) != w) fail(source, "invalid Radiance HDR: scanline " + std::to_string(y) + " has the wrong width");
         pos += 4;

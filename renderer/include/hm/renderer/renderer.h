@@ -27,6 +27,8 @@ struct FrameResult {
     std::vector<rhi::TimerResult> timers;  // per kept pass
     // CPU time of the frame from the start of render() until submit() returned (graph build,
     // uniform upload, recording, submission), before the wait for the GPU. Benchmarks report it.
+    // render_reference: until the last dispatch's submit() returned, so it includes the waits
+    // for the dispatches before it.
     double cpu_submit_ms = 0.0;
 };
 
