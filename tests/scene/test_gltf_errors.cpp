@@ -168,6 +168,28 @@ TEST_CASE("an external uri that names a directory, a pipe or a device is refused
     }
 }
 
+TEST_CASE("external files count against the memory budget as they are read", "[gltf][errors]") {
+    // One 1 MiB file named by three buffers: within a 2 MiB budget the third read is refused.
+    TempDir dir;
+    write_bytes(dir / "big.bin", std::vector<uint8_t>(1u << 20, 0));
+    GltfBuilder b;
+    const int pos = b.add(kTriPositions, Component::Float, "VEC3");
+    write_bytes(dir / "tri.bin", b.bin());
+    std::string members = single_mesh_members(tri_prim(pos));
+    const std::string json = b.json(members, Mode::External, "tri.bin");
+    const std::string extra = R"({"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},)";
+    std::string many = json;
+    many.insert(many.find(R"("buffers":[)") + 11, extra);
+    write_text(dir / "many.gltf", many);
+    try {
+        (void)load_gltf(dir / "many.gltf", LoadOptions{.memory_budget = 2u << 20});
+        FAIL("the third 1 MiB read was not refused");
+    } catch (const LoadError& e) {
+        CHECK_THAT(std::string(e.what()), Contains("many.gltf") && Contains("big.bin") && Contains("over the memory budget of 2 MiB"));
+    }
+    CHECK(load_gltf(dir / "many.gltf", LoadOptions{.memory_budget = 8u << 20}).meshes.size() == 1);
+}
+
 TEST_CASE("missing image file", "[gltf][errors]") {
     TempDir dir;
     TexturedTri t;

@@ -106,6 +106,8 @@ void check_json_depth(const std::string& file, std::string_view json) {
 // State the tinygltf callbacks share with load_gltf.
 struct CallbackState {
     std::vector<std::string> missing_files;
+    uint64_t budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
+    uint64_t read = 0;                       // bytes of external files read so far
 };
 
 // Not tinygltf::FileExists: it opens the file, and opening a FIFO blocks until a writer comes.
@@ -121,9 +123,18 @@ std::string expand_file_path(const std::string& path, void*) { return path; }
 // Through detail::read_file, not tinygltf::ReadWholeFile: a uri that names a directory ("" or
 // ".") or a device made tinygltf's reader trust a size it could not know (a fuzzer found a
 // directory's tellg() turned into an allocation of 2^63 bytes).
-bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+bool read_whole_file(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
     try {
+        // External buffers and images count against the memory budget as they are read: a
+        // small .gltf naming one large file many times must not read it many times over.
+        auto& state = *static_cast<CallbackState*>(user);
+        std::error_code ec;
+        const uint64_t size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+        if (size > state.budget || state.read > state.budget - size)
+            throw LoadError(path + ": reading it would bring the external files to " + std::to_string((state.read + size) >> 20) +
+                            " MiB, over the memory budget of " + std::to_string(state.budget >> 20) + " MiB (--memory-budget)");
         *out = detail::read_file(path);
+        state.read += out->size();
         return true;
     } catch (const LoadError& e) {
         if (err) *err += std::string(e.what()) + "\n";
@@ -416,6 +427,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
 
     check_tinygltf_binding(file);
     CallbackState state;
+    state.budget = options.memory_budget;
     tinygltf::TinyGLTF parser;
     parser.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists_recording, &expand_file_path,
                                                 &read_whole_file, &write_whole_file, &state});

@@ -62,7 +62,8 @@ public:
         const auto key = std::make_pair(gltf_image, space);
         if (auto it = scene_index_.find(key); it != scene_index_.end()) return it->second;
         auto& decoded = decoded_[gltf_image];
-        if (!decoded) decoded = decode(gltf_image);
+        if (!decoded) decoded = decode(gltf_image);  // charged once for the decode
+        charge(*decoded, label("image", gltf_image, ctx_.model->images[size_t(gltf_image)].name) + " (a copy per colour space)");
         Image copy = *decoded;
         copy.color_space = space;
         const int index = int(ctx_.scene->images.size());
