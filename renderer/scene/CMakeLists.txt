@@ -16,6 +16,7 @@ add_library(hm_scene STATIC
   src/geometry.cpp
   src/gltf.cpp
   src/gltf_accessor.cpp
+  src/gltf_json.cpp
   src/gltf_json_patch.cpp
   src/gltf_material.cpp
   src/gltf_mesh.cpp

@@ -21,6 +21,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(hm_gltf_fuzzer PRIVATE -fsanitize=fuzzer)
   # libstb before the static draco: otherwise stbi_* (hm_scene image.cpp) resolves to the copy in
   # draco's tiny_gltf_utils.o, which drags in draco's incompatible tinygltf.
+  target_include_directories(hm_gltf_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/renderer/scene/src)  # gltf_json.h
   target_link_libraries(hm_gltf_fuzzer PRIVATE hm_scene TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 endif()
 

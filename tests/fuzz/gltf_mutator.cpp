@@ -1,5 +1,5 @@
 // Structure-aware mutation for hm_gltf_fuzzer (libFuzzer's LLVMFuzzerCustomMutator): instead of
-// flipping bytes, it parses the glTF JSON (a .gltf, or the JSON chunk of a GLB), edits the
+// flipping bytes, it parses the glTF JSON (with hm_scene's literal-keeping JSON tree) (a .gltf, or the JSON chunk of a GLB), edits the
 // document and serializes it again, so every mutant is well-formed JSON that reaches the
 // loader's checks rather than tinygltf's parse errors. Edits, one to three per mutant:
 //  - a number becomes an interesting value (0, -1, 1, 2^31-1, 2^32, 2^63, 1e30, huge digit
@@ -20,105 +20,15 @@
 #include <string_view>
 #include <vector>
 
+#include "gltf_json.h"  // the loader's own JSON tree (renderer/scene/src)
+
 extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size);
 
 namespace {
 
-struct Json {
-    enum class Type { Scalar, String, Array, Object } type = Type::Scalar;
-    std::string raw;  // Scalar literal, or String with its quotes
-    std::vector<Json> items;
-    // Not std::pair<std::string, Json>: clang's libstdc++ checks need Json complete there.
-    struct Member;
-    std::vector<Member> members;
-};
-
-struct Json::Member {
-    std::string first;
-    Json second;
-};
-
-constexpr int kMaxDepth = 200;
-
-class Parser {
-public:
-    explicit Parser(std::string_view s) : s_(s) {}
-    bool parse(Json& out) { return value(out, 0) && (skip(), pos_ == s_.size()); }
-
-private:
-    void skip() {
-        while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\r' || s_[pos_] == '\t')) ++pos_;
-    }
-    bool string(std::string& out) {
-        const size_t start = pos_++;
-        while (pos_ < s_.size() && s_[pos_] != '"') pos_ += s_[pos_] == '\\' ? 2 : 1;
-        if (pos_ >= s_.size()) return false;
-        out.assign(s_.substr(start, ++pos_ - start));
-        return true;
-    }
-    bool value(Json& out, int depth) {
-        skip();
-        if (depth > kMaxDepth || pos_ >= s_.size()) return false;
-        const char c = s_[pos_];
-        if (c == '"') return out.type = Json::Type::String, string(out.raw);
-        if (c == '[' || c == '{') {
-            const bool array = c == '[';
-            out.type = array ? Json::Type::Array : Json::Type::Object;
-            ++pos_;
-            skip();
-            if (pos_ < s_.size() && s_[pos_] == (array ? ']' : '}')) return ++pos_, true;
-            for (;;) {
-                if (array) {
-                    out.items.emplace_back();
-                    if (!value(out.items.back(), depth + 1)) return false;
-                } else {
-                    skip();
-                    std::string key;
-                    if (pos_ >= s_.size() || s_[pos_] != '"' || !string(key)) return false;
-                    skip();
-                    if (pos_ >= s_.size() || s_[pos_++] != ':') return false;
-                    out.members.push_back({std::move(key), Json{}});
-                    if (!value(out.members.back().second, depth + 1)) return false;
-                }
-                skip();
-                if (pos_ >= s_.size()) return false;
-                if (s_[pos_] == (array ? ']' : '}')) return ++pos_, true;
-                if (s_[pos_++] != ',') return false;
-            }
-        }
-        const size_t start = pos_;
-        while (pos_ < s_.size() && std::strchr("0123456789+-.eEtruefalsn", s_[pos_]) && s_[pos_] != '\0') ++pos_;
-        out.raw.assign(s_.substr(start, pos_ - start));
-        return !out.raw.empty();
-    }
-    std::string_view s_;
-    size_t pos_ = 0;
-};
-
-void write(const Json& j, std::string& out) {
-    switch (j.type) {
-        case Json::Type::Scalar:
-        case Json::Type::String: out += j.raw; break;
-        case Json::Type::Array:
-            out += '[';
-            for (size_t i = 0; i < j.items.size(); ++i) {
-                if (i) out += ',';
-                write(j.items[i], out);
-            }
-            out += ']';
-            break;
-        case Json::Type::Object:
-            out += '{';
-            for (size_t i = 0; i < j.members.size(); ++i) {
-                if (i) out += ',';
-                out += j.members[i].first;
-                out += ':';
-                write(j.members[i].second, out);
-            }
-            out += '}';
-            break;
-    }
-}
+using hm::scene::gltf_detail::Json;
+using hm::scene::gltf_detail::parse_json;
+using hm::scene::gltf_detail::write_json;
 
 // Every value of the document, for picking one uniformly.
 void collect(Json& j, std::vector<Json*>& all) {
@@ -195,7 +105,7 @@ void mutate_document(Json& root, std::mt19937& rng) {
                 if (v.type == Json::Type::Object) {
                     Json parsed;
                     const std::string text = std::string("{") + kMembers[rng() % (sizeof kMembers / sizeof *kMembers)] + "}";
-                    if (Parser(text).parse(parsed)) v.members.push_back(parsed.members.front());
+                    if (parse_json(text, parsed)) v.members.push_back(parsed.members.front());
                 }
                 break;
         }
@@ -220,11 +130,11 @@ extern "C" size_t LLVMFuzzerCustomMutator(uint8_t* data, size_t size, size_t max
         json_size = std::min<size_t>(u32(data + 12), size - 20);
     }
     Json root;
-    if (!Parser(std::string_view(reinterpret_cast<const char*>(data) + json_begin, json_size)).parse(root))
+    if (!parse_json(std::string_view(reinterpret_cast<const char*>(data) + json_begin, json_size), root))
         return LLVMFuzzerMutate(data, size, max_size);
     mutate_document(root, rng);
     std::string json;
-    write(root, json);
+    write_json(root, json);
     std::vector<uint8_t> out;
     if (glb) {
         while (json.size() % 4) json += ' ';
