@@ -1,6 +1,7 @@
 # hm_rhi: the backend-neutral interface, the glslang front end and SPIR-V reflection.
 add_library(hm_rhi STATIC
   src/types.cpp
+  src/validation.cpp
   src/shader_compiler.cpp
   src/reflection.cpp)
 target_include_directories(hm_rhi PUBLIC include)

@@ -1,6 +1,7 @@
 // rhi::create_device: dispatches to the backend a DeviceDesc names.
 #include "hm/rhi/device.h"
 #include "hm/rhi_gl/gl_device.h"
+#include "hm/rhi_null/null_device.h"
 #include "hm/rhi_vulkan/vulkan_device.h"
 
 namespace hm::rhi {
@@ -9,6 +10,7 @@ std::unique_ptr<Device> create_device(const DeviceDesc& desc) {
     switch (desc.backend) {
         case Backend::Vulkan: return vk::create_device(desc);
         case Backend::GL: return gl::create_device(desc);
+        case Backend::Null: return null::create_device(desc);
     }
     throw Error("rhi::create_device: unknown backend");
 }

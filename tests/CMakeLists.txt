@@ -8,10 +8,11 @@ include(Catch)
 # lavapipe under the Filament image rule (tests/support/harness.h, docs/testing.md).
 set(HM_SWIFTSHADER_ICD /usr/lib/chromium/vk_swiftshader_icd.json CACHE FILEPATH "SwiftShader's Vulkan ICD file")
 set(HM_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE FILEPATH "lavapipe's Vulkan ICD file")
+# null: the null backend (rhi_null/), which runs the contract's non-image cases (tag [contract]).
 if(EXISTS ${HM_SWIFTSHADER_ICD})
-  set(hm_default_backends vulkan gl-osmesa gl-egl vulkan-swiftshader)
+  set(hm_default_backends vulkan gl-osmesa gl-egl vulkan-swiftshader null)
 else()
-  set(hm_default_backends vulkan gl-osmesa gl-egl)
+  set(hm_default_backends vulkan gl-osmesa gl-egl null)
   message(WARNING "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader tests are not registered "
                   "(apt install chromium-common, as scripts/setup.sh does)")
 endif()
@@ -45,6 +46,7 @@ function(hm_add_backend_tests target)
   target_compile_definitions(${target} PRIVATE HM_TEST_SHADER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/shaders"
                                                HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(cases)
+  set(contract_cases)
   foreach(src ${ARGN})
     file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\"")
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
@@ -54,11 +56,19 @@ function(hm_add_backend_tests target)
         message(FATAL_ERROR "${src}: test case '${name}' contains ';', which CMake splits into two tests")
       endif()
       list(APPEND cases "${name}")
+      if(line MATCHES "\\[contract\\]")
+        list(APPEND contract_cases "${name}")
+      endif()
     endforeach()
   endforeach()
   foreach(backend ${HM_TEST_BACKENDS})
     hm_backend_env(${backend} backend_env)
-    foreach(name ${cases})
+    # The null backend draws nothing: it runs only the cases tagged [contract] (no image).
+    set(backend_cases ${cases})
+    if(backend STREQUAL "null")
+      set(backend_cases ${contract_cases})
+    endif()
+    foreach(name ${backend_cases})
       # Soaks measure our code's leaks and growth over thousands of frames; they run on the Mesa
       # devices, and on SwiftShader they would only add minutes of its JIT (no image is compared).
       if(backend STREQUAL "vulkan-swiftshader" AND name MATCHES "^soak")
@@ -77,7 +87,9 @@ endfunction()
 hm_add_backend_tests(hm_conformance
   conformance/conformance_draw.cpp
   conformance/conformance_resources.cpp
-  conformance/conformance_errors.cpp)
+  conformance/conformance_errors.cpp
+  conformance/conformance_misuse.cpp
+  conformance/conformance_contract.cpp)
 
 hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)

@@ -62,15 +62,17 @@ rhi::WindowSystem Window::window_system() const {
     if (backend_ == rhi::Backend::Vulkan) {
         uint32_t n = 0;
         const char** ext = glfwGetRequiredInstanceExtensions(&n);
-        for (uint32_t i = 0; i < n; ++i) ws.vulkan_instance_extensions.emplace_back(ext[i]);
-        ws.create_vulkan_surface = [w](void* instance) -> uint64_t {
+        rhi::VulkanWindow& vk = ws.vulkan.emplace();
+        for (uint32_t i = 0; i < n; ++i) vk.instance_extensions.emplace_back(ext[i]);
+        vk.create_surface = [w](void* instance) -> uint64_t {
             VkSurfaceKHR surface = VK_NULL_HANDLE;
             if (glfwCreateWindowSurface(static_cast<VkInstance>(instance), w, nullptr, &surface) != VK_SUCCESS) return 0;
             return reinterpret_cast<uint64_t>(surface);
         };
-    } else {
-        ws.gl_get_proc_address = [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); };
-        ws.gl_swap_buffers = [w] { glfwSwapBuffers(w); };
+    } else if (backend_ == rhi::Backend::GL) {
+        rhi::GlWindow& gl = ws.gl.emplace();
+        gl.get_proc_address = [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); };
+        gl.swap_buffers = [w] { glfwSwapBuffers(w); };
     }
     ws.framebuffer_size = [w](uint32_t& fw, uint32_t& fh) {
         int x = 0, y = 0;

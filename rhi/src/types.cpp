@@ -7,7 +7,14 @@
 
 namespace hm::rhi {
 
-const char* to_string(Backend b) { return b == Backend::Vulkan ? "vulkan" : "gl"; }
+const char* to_string(Backend b) {
+    switch (b) {
+        case Backend::Vulkan: return "vulkan";
+        case Backend::GL: return "gl";
+        case Backend::Null: return "null";
+    }
+    return "?";
+}
 
 const char* to_string(GlContext c) {
     switch (c) {
@@ -59,6 +66,11 @@ uint32_t texel_size(Format f) {
         case Format::Undefined: return 0;
     }
     return 0;
+}
+
+uint64_t image_bytes(Format f, uint32_t width, uint32_t height) {
+    if (is_compressed(f)) return uint64_t((width + 3) / 4) * ((height + 3) / 4) * texel_size(f);
+    return uint64_t(width) * height * texel_size(f);
 }
 
 float half_to_float(uint16_t h) {
@@ -113,7 +125,12 @@ const char* to_string(BindingType t) {
 }
 
 const char* to_string(TimerSource s) {
-    return s == TimerSource::GpuTimestamp ? "gpu timestamps" : "wall clock around glFinish (llvmpipe timer queries under-report)";
+    switch (s) {
+        case TimerSource::GpuTimestamp: return "gpu timestamps";
+        case TimerSource::WallClockFinish: return "wall clock around glFinish (llvmpipe timer queries under-report)";
+        case TimerSource::NotMeasured: return "not measured (null backend)";
+    }
+    return "?";
 }
 
 uint32_t vertex_format_size(VertexFormat f) {

@@ -10,8 +10,6 @@ namespace hm::gl {
 
 namespace {
 
-std::string quoted(const std::string& name) { return "'" + (name.empty() ? std::string("(unnamed)") : name) + "'"; }
-
 size_t bind_point(bool compute) { return compute ? 1 : 0; }
 
 // Fixed-function state of a graphics pipeline. Applied lazily at the first draw after a
@@ -106,77 +104,13 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
 }
 
 // ---- recording ----------------------------------------------------------------------------------
-void GlCommandList::require_pass(Pass pass, const char* call) const {
-    if (submitted_) throw rhi::Error(std::string("GL backend: ") + call + " on a command list that was already submitted");
-    if (pass_ == pass) return;
-    const char* want = pass == Pass::Render ? "a render pass (begin_render_pass)" : "a compute pass (begin_compute_pass)";
-    throw rhi::Error(std::string("GL backend: ") + call + " must be recorded inside " + want);
-}
+GlCommandList::GlCommandList(GlDevice& device) : rhi::CommandList(device), device_(device) {}
 
-void GlCommandList::validate_bindings(const char* call, bool indexed) const {
-    const bool compute = pass_ == Pass::Compute;
-    const GlPipeline* p = pipelines_[bind_point(compute)];
-    if (!p) throw rhi::Error(std::string("GL backend: ") + call + " without a pipeline: call set_pipeline first");
-    for (uint32_t set = 0; set < p->layout().groups.size(); ++set) {
-        const rhi::BindGroupLayout* want = p->layout().groups[set];
-        if (!want) continue;
-        const GlBindGroup* g = groups_[bind_point(compute)][set];
-        if (!g)
-            throw rhi::Error(std::string("GL backend: ") + call + ": pipeline " + quoted(p->name()) + " uses set " +
-                             std::to_string(set) + " (layout " + quoted(want->name()) +
-                             ") but no bind group is bound there: call set_bind_group(" + std::to_string(set) + ", ...)");
-        if (!layouts_compatible(g->layout(), *want))
-            throw rhi::Error(std::string("GL backend: ") + call + ": bind group " + quoted(g->name()) + " at set " +
-                             std::to_string(set) + " has layout " + quoted(g->layout().name()) + " but pipeline " +
-                             quoted(p->name()) + " expects layout " + quoted(want->name()) +
-                             ": bind a group created with a compatible layout");
-    }
-    if (compute) return;
-    for (uint32_t i = 0; i < p->graphics().vertex_buffers.size(); ++i)
-        if (!vertex_buffers_[i])
-            throw rhi::Error(std::string("GL backend: ") + call + ": pipeline " + quoted(p->name()) + " reads vertex buffer " +
-                             std::to_string(i) + " but none is set: call set_vertex_buffer(" + std::to_string(i) + ", ...)");
-    if (indexed && !index_buffer_)
-        throw rhi::Error(std::string("GL backend: ") + call + " without an index buffer: call set_index_buffer first");
-}
-
-void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
-    require_pass(Pass::None, "begin_render_pass (the previous pass is still open)");
-    const std::string who = "GL backend: render pass " + quoted(desc.name);
-    if (desc.colors.empty() && !desc.depth) throw rhi::Error(who + " has no attachments");
-    if (desc.colors.size() > static_cast<size_t>(device_.limits().max_color_attachments))
-        throw rhi::Error(who + " has too many colour attachments");
-    uint32_t w = 0, h = 0;
-    auto check_size = [&](const rhi::Texture& t, uint32_t mip, uint32_t layer, const char* what) {
-        if (!(t.desc().usage & rhi::kTextureRenderTarget))
-            throw rhi::Error(who + ": " + what + " " + quoted(t.name()) + " lacks usage kTextureRenderTarget");
-        if (mip >= t.desc().mips || layer >= t.desc().layers)
-            throw rhi::Error(who + ": " + what + " " + quoted(t.name()) + " has no mip " + std::to_string(mip) +
-                             " / layer " + std::to_string(layer));
-        if (w == 0) {
-            w = t.width(mip);
-            h = t.height(mip);
-        } else if (t.width(mip) != w || t.height(mip) != h) {
-            throw rhi::Error(who + ": attachments differ in size (" + quoted(t.name()) + ")");
-        }
-    };
-    pass_colors_.clear();
-    for (const rhi::ColorAttachment& c : desc.colors) {
-        if (!c.texture) throw rhi::Error(who + ": a colour attachment has no texture");
-        if (rhi::is_depth(c.texture->desc().format))
-            throw rhi::Error(who + ": colour attachment " + quoted(c.texture->name()) + " has a depth format");
-        check_size(*c.texture, c.mip, c.layer, "colour attachment");
-        pass_colors_.push_back(c.texture->desc().format);
-    }
-    pass_depth_ = rhi::Format::Undefined;
-    if (desc.depth) {
-        if (!desc.depth->texture || !rhi::is_depth(desc.depth->texture->desc().format))
-            throw rhi::Error(who + ": the depth attachment needs a texture with a depth format");
-        check_size(*desc.depth->texture, 0, desc.depth->layer, "depth attachment");
-        pass_depth_ = desc.depth->texture->desc().format;
-    }
-    pass_ = Pass::Render;
-
+void GlCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
+    const rhi::Texture& first = desc.colors.empty() ? *desc.depth->texture : *desc.colors[0].texture;
+    const uint32_t mip = desc.colors.empty() ? 0 : desc.colors[0].mip;
+    const uint32_t w = first.width(mip), h = first.height(mip);
+    compute_pass_ = false;
     record("begin_render_pass", [desc, w, h](GlDevice& device, const GlApi& gl, ReplayState& s) {
         // Earlier compute or storage writes must be visible to this pass (the RHI orders all
         // memory between passes).
@@ -227,9 +161,7 @@ void GlCommandList::begin_render_pass(const rhi::RenderPassDesc& desc) {
     });
 }
 
-void GlCommandList::end_render_pass() {
-    require_pass(Pass::Render, "end_render_pass");
-    pass_ = Pass::None;
+void GlCommandList::do_end_render_pass() {
     record("end_render_pass", [](GlDevice&, const GlApi& gl, ReplayState& s) {
         if (!s.invalidate_at_end.empty())
             gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()),
@@ -239,13 +171,8 @@ void GlCommandList::end_render_pass() {
     });
 }
 
-void GlCommandList::begin_compute_pass(const rhi::ComputePassDesc& desc) {
-    require_pass(Pass::None, "begin_compute_pass (the previous pass is still open)");
-    for (const rhi::Texture* t : desc.storage)
-        if (t && !(t->desc().usage & rhi::kTextureStorage))
-            throw rhi::Error("GL backend: compute pass " + quoted(desc.name) + ": storage texture " + quoted(t->name()) +
-                             " lacks usage kTextureStorage");
-    pass_ = Pass::Compute;
+void GlCommandList::do_begin_compute_pass(const rhi::ComputePassDesc& desc) {
+    compute_pass_ = true;
     record("begin_compute_pass", [name = desc.name](GlDevice& device, const GlApi& gl, ReplayState& s) {
         device.barrier_if_needed();
         s.labelled_pass = !name.empty();
@@ -253,70 +180,36 @@ void GlCommandList::begin_compute_pass(const rhi::ComputePassDesc& desc) {
     });
 }
 
-void GlCommandList::end_compute_pass() {
-    require_pass(Pass::Compute, "end_compute_pass");
-    pass_ = Pass::None;
+void GlCommandList::do_end_compute_pass() {
     record("end_compute_pass", [](GlDevice&, const GlApi& gl, ReplayState& s) {
         if (s.labelled_pass) gl.PopDebugGroup();
         s.labelled_pass = false;
     });
 }
 
-void GlCommandList::set_viewport(float x, float y, float width, float height) {
-    require_pass(Pass::Render, "set_viewport");
+void GlCommandList::do_set_viewport(float x, float y, float width, float height) {
     // Vulkan and GL rows coincide in this setup (row 0 = y 0), so the rectangle maps as is.
     record("set_viewport", [=](GlDevice&, const GlApi& gl, ReplayState&) { gl.ViewportIndexedf(0, x, y, width, height); });
 }
 
-void GlCommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
-    require_pass(Pass::Render, "set_scissor");
+void GlCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
     record("set_scissor", [=](GlDevice&, const GlApi& gl, ReplayState&) {
         gl.Scissor(x, y, static_cast<GLsizei>(width), static_cast<GLsizei>(height));
     });
 }
 
-void GlCommandList::set_pipeline(const rhi::Pipeline& pipeline) {
+void GlCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
     const auto& p = static_cast<const GlPipeline&>(pipeline);
-    if (pass_ == Pass::None) throw rhi::Error("GL backend: set_pipeline(" + quoted(p.name()) + ") outside a pass");
-    if (p.is_compute() != (pass_ == Pass::Compute))
-        throw rhi::Error("GL backend: set_pipeline(" + quoted(p.name()) + "): a " +
-                         (p.is_compute() ? "compute" : "graphics") + " pipeline inside a " +
-                         (pass_ == Pass::Compute ? "compute" : "render") + " pass");
-    if (!p.is_compute()) {
-        // Vulkan's dynamic rendering requires the pipeline's formats to equal the pass's.
-        const auto& g = p.graphics();
-        if (g.color_formats != pass_colors_ || g.depth_format != pass_depth_) {
-            std::string pass_formats, pipe_formats;
-            for (rhi::Format f : pass_colors_) pass_formats += std::string(rhi::to_string(f)) + " ";
-            for (rhi::Format f : g.color_formats) pipe_formats += std::string(rhi::to_string(f)) + " ";
-            device_.report(rhi::MessageSeverity::Error,
-                           "GL backend: pipeline " + quoted(p.name()) + " was made for colour [" + pipe_formats +
-                               "] depth " + rhi::to_string(g.depth_format) + " but the pass has colour [" + pass_formats +
-                               "] depth " + rhi::to_string(pass_depth_) +
-                               ": make color_formats/depth_format match the pass");
-        }
-    }
-    pipelines_[bind_point(p.is_compute())] = &p;
-    push_size_ = p.layout().push_constant_size;
     record("set_pipeline", [&p](GlDevice&, const GlApi&, ReplayState& s) { s.pipelines[bind_point(p.is_compute())] = &p; });
 }
 
-void GlCommandList::set_bind_group(uint32_t index, const rhi::BindGroup& group) {
-    if (pass_ == Pass::None) throw rhi::Error("GL backend: set_bind_group(" + std::to_string(index) + ") outside a pass");
-    if (index >= rhi::kMaxBindGroups)
-        throw rhi::Error("GL backend: set_bind_group index " + std::to_string(index) + " >= kMaxBindGroups");
+void GlCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& group) {
     const auto* g = static_cast<const GlBindGroup*>(&group);
-    const size_t point = bind_point(pass_ == Pass::Compute);
-    groups_[point][index] = g;
+    const size_t point = bind_point(compute_pass_);
     record("set_bind_group", [=](GlDevice&, const GlApi&, ReplayState& s) { s.groups[point][index] = g; });
 }
 
-void GlCommandList::push_constants(const void* data, uint32_t size, uint32_t offset) {
-    if (pass_ == Pass::None) throw rhi::Error("GL backend: push_constants outside a pass");
-    if (uint64_t{offset} + size > rhi::kMaxPushConstantBytes || (push_size_ && offset + size > push_size_))
-        throw rhi::Error("GL backend: push_constants [" + std::to_string(offset) + ", +" + std::to_string(size) +
-                         ") exceeds the pipeline's push_constant_size " + std::to_string(push_size_) +
-                         " (max " + std::to_string(rhi::kMaxPushConstantBytes) + ")");
+void GlCommandList::do_push_constants(const void* data, uint32_t size, uint32_t offset) {
     std::array<std::byte, rhi::kMaxPushConstantBytes> bytes{};
     std::memcpy(bytes.data(), data, size);
     record("push_constants", [=](GlDevice&, const GlApi&, ReplayState& s) {
@@ -325,23 +218,14 @@ void GlCommandList::push_constants(const void* data, uint32_t size, uint32_t off
     });
 }
 
-void GlCommandList::set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
-    require_pass(Pass::Render, "set_vertex_buffer");
-    if (slot >= vertex_buffers_.size()) throw rhi::Error("GL backend: set_vertex_buffer slot " + std::to_string(slot) + " >= 16");
-    if (!(buffer.desc().usage & rhi::kBufferVertex))
-        throw rhi::Error("GL backend: set_vertex_buffer: buffer " + quoted(buffer.name()) + " lacks usage kBufferVertex");
-    vertex_buffers_[slot] = true;
+void GlCommandList::do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
     const GLuint id = static_cast<const GlBuffer&>(buffer).id();
     record("set_vertex_buffer", [=](GlDevice&, const GlApi&, ReplayState& s) {
         s.vertex_buffers[slot] = {id, static_cast<GLintptr>(offset)};
     });
 }
 
-void GlCommandList::set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) {
-    require_pass(Pass::Render, "set_index_buffer");
-    if (!(buffer.desc().usage & rhi::kBufferIndex))
-        throw rhi::Error("GL backend: set_index_buffer: buffer " + quoted(buffer.name()) + " lacks usage kBufferIndex");
-    index_buffer_ = true;
+void GlCommandList::do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) {
     const GLuint id = static_cast<const GlBuffer&>(buffer).id();
     record("set_index_buffer", [=](GlDevice&, const GlApi&, ReplayState& s) {
         s.index_buffer = id;
@@ -368,9 +252,7 @@ void prepare_draw(GlDevice& device, const GlApi& gl, ReplayState& s, bool indexe
 
 }  // namespace
 
-void GlCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
-    require_pass(Pass::Render, "draw");
-    validate_bindings("draw", false);
+void GlCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
     record("draw", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
         prepare_draw(device, gl, s, false, first_instance);
         gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(first_vertex),
@@ -379,10 +261,8 @@ void GlCommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_
     });
 }
 
-void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
                                  int32_t vertex_offset, uint32_t first_instance) {
-    require_pass(Pass::Render, "draw_indexed");
-    validate_bindings("draw_indexed", true);
     record("draw_indexed", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
         prepare_draw(device, gl, s, true, first_instance);
         const uint64_t index_size = s.index_type == GL_UNSIGNED_SHORT ? 2 : 4;
@@ -393,9 +273,7 @@ void GlCommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, 
     });
 }
 
-void GlCommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
-    require_pass(Pass::Compute, "dispatch");
-    validate_bindings("dispatch", false);
+void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) {
     record("dispatch", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
         // Dispatches in one pass see each other's writes, as the Vulkan backend's do.
         device.barrier_if_needed();
@@ -405,10 +283,7 @@ void GlCommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
     });
 }
 
-void GlCommandList::begin_timer(const std::string& name) {
-    if (submitted_) throw rhi::Error("GL backend: begin_timer on a submitted command list");
-    if (timer_open_) throw rhi::Error("GL backend: begin_timer('" + name + "') while another timer is open; timers do not nest");
-    timer_open_ = true;
+void GlCommandList::do_begin_timer(const std::string& name) {
     record("begin_timer", [name](GlDevice& device, const GlApi& gl, ReplayState& s) {
         auto& timers = device.pending_timers();
         timers.push_back({name});
@@ -424,9 +299,7 @@ void GlCommandList::begin_timer(const std::string& name) {
     });
 }
 
-void GlCommandList::end_timer() {
-    if (!timer_open_) throw rhi::Error("GL backend: end_timer without begin_timer");
-    timer_open_ = false;
+void GlCommandList::do_end_timer() {
     record("end_timer", [](GlDevice& device, const GlApi& gl, ReplayState& s) {
         auto& t = device.pending_timers()[static_cast<size_t>(s.open_timer)];
         if (device.info().software) {
@@ -439,25 +312,17 @@ void GlCommandList::end_timer() {
     });
 }
 
-void GlCommandList::push_label(const std::string& name) {
-    ++label_depth_;
+void GlCommandList::do_push_label(const std::string& name) {
     record("push_label", [name](GlDevice&, const GlApi& gl, ReplayState&) {
         gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, name.c_str());
     });
 }
 
-void GlCommandList::pop_label() {
-    if (label_depth_ == 0) throw rhi::Error("GL backend: pop_label without push_label");
-    --label_depth_;
+void GlCommandList::do_pop_label() {
     record("pop_label", [](GlDevice&, const GlApi& gl, ReplayState&) { gl.PopDebugGroup(); });
 }
 
 void GlCommandList::execute() {
-    if (submitted_) throw rhi::Error("GL backend: a command list can be submitted once; call begin_commands again");
-    if (pass_ != Pass::None) throw rhi::Error("GL backend: submit with a pass still open: call end_*_pass");
-    if (timer_open_) throw rhi::Error("GL backend: submit with a timer still open: call end_timer");
-    if (label_depth_ != 0) throw rhi::Error("GL backend: submit with " + std::to_string(label_depth_) + " unpopped label(s)");
-    submitted_ = true;
     const GlApi& gl = device_.gl();
     ReplayState s;
     for (const Command& c : commands_) {

@@ -1,7 +1,6 @@
 // Command recording. GL executes immediately, but the RHI contract is Vulkan's: effects in
 // submission order, nothing at record time. So a GlCommandList records small closures and
-// Device::submit replays them. Misuse is checked at record time, where the caller's stack
-// still shows which call was wrong.
+// Device::submit replays them. Misuse was checked by the validation layer (rhi/src/validation.cpp).
 #pragma once
 
 #include <array>
@@ -51,39 +50,34 @@ struct ReplayState {
 
 class GlCommandList final : public rhi::CommandList {
 public:
-    explicit GlCommandList(GlDevice& device) : device_(device) {}
+    explicit GlCommandList(GlDevice& device);
 
-    void begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void end_render_pass() override;
-    void begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void end_compute_pass() override;
-    void set_viewport(float x, float y, float width, float height) override;
-    void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void set_pipeline(const rhi::Pipeline& pipeline) override;
-    void set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
-    void draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
+    void do_end_render_pass() override;
+    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
+    void do_end_compute_pass() override;
+    void do_set_viewport(float x, float y, float width, float height) override;
+    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
+    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
+    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
+    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
+    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
+    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
+    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
+    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
                       uint32_t first_instance) override;
-    void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void begin_timer(const std::string& name) override;
-    void end_timer() override;
-    void push_label(const std::string& name) override;
-    void pop_label() override;
+    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
+    void do_begin_timer(const std::string& name) override;
+    void do_end_timer() override;
+    void do_push_label(const std::string& name) override;
+    void do_pop_label() override;
 
-    // Replays every command; called by GlDevice::submit. Throws rhi::Error if the list is
-    // incomplete (open pass, timer or label) or already submitted.
+    // Replays every command; called by GlDevice::submit (the validation layer checked the list).
     void execute();
 
 private:
-    enum class Pass { None, Render, Compute };
     using Run = std::function<void(GlDevice&, const GlApi&, ReplayState&)>;
     void record(const char* what, Run run) { commands_.push_back({what, std::move(run)}); }
-    void require_pass(Pass pass, const char* call) const;
-    // Checks the bound groups and vertex/index buffers against the current pipeline.
-    void validate_bindings(const char* call, bool indexed) const;
 
     struct Command {
         const char* what;  // the RHI call, named in glGetError messages
@@ -91,19 +85,7 @@ private:
     };
     GlDevice& device_;
     std::vector<Command> commands_;
-    bool submitted_ = false;
-
-    // Record-time state, for validation only.
-    Pass pass_ = Pass::None;
-    std::vector<rhi::Format> pass_colors_;
-    rhi::Format pass_depth_ = rhi::Format::Undefined;
-    std::array<const GlPipeline*, 2> pipelines_{};  // per bind point, see ReplayState::groups
-    std::array<std::array<const GlBindGroup*, rhi::kMaxBindGroups>, 2> groups_{};
-    uint32_t push_size_ = 0;  // push-constant bytes the current pipeline declares
-    std::array<bool, 16> vertex_buffers_{};
-    bool index_buffer_ = false;
-    bool timer_open_ = false;
-    int label_depth_ = 0;
+    bool compute_pass_ = false;  // which bind point set_bind_group records into
 };
 
 // Binds every group of the current pipeline and the push constants; used by draw and dispatch.

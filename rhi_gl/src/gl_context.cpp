@@ -301,10 +301,10 @@ std::unique_ptr<Context> create_context(const rhi::DeviceDesc& desc) {
         case rhi::GlContext::Osmesa: return std::make_unique<OsmesaContextProvider>();
         case rhi::GlContext::Egl: return std::make_unique<EglContextProvider>(desc.adapter);
         case rhi::GlContext::External:
-            if (!desc.window || !desc.window->gl_get_proc_address)
-                fail(rhi::GlContext::External, "DeviceDesc::window with gl_get_proc_address is required "
+            if (!desc.window || !desc.window->gl || !desc.window->gl->get_proc_address)
+                fail(rhi::GlContext::External, "DeviceDesc::window with WindowSystem::gl (get_proc_address) is required "
                                                "(the window's context must be current on this thread)");
-            return std::make_unique<ExternalContextProvider>(desc.window->gl_get_proc_address);
+            return std::make_unique<ExternalContextProvider>(desc.window->gl->get_proc_address);
     }
     throw rhi::Error("GL backend: unknown GlContext value");
 }

@@ -136,6 +136,8 @@ void GlDevice::query_info() {
     info_.device_name = gl_string(gl_, GL_RENDERER);
     info_.driver = gl_string(gl_, GL_VENDOR) + " " + gl_string(gl_, GL_VERSION);
     info_.context = context_->kind();
+    info_.presentable = desc_.gl_context == rhi::GlContext::External && desc_.window.has_value();
+    info_.depth_clamp = true;  // core since GL 3.2
     // EGL picks its device by the adapter string; OSMesa and a window's context have one
     // renderer each, which must match it too (an unmatched --adapter is an error everywhere).
     if (!desc_.adapter.empty() && info_.device_name.find(desc_.adapter) == std::string::npos)
@@ -190,7 +192,7 @@ void GlDevice::report(rhi::MessageSeverity severity, std::string text) {
     messages_.push_back({severity, std::move(text)});
 }
 
-std::vector<rhi::Message> GlDevice::take_messages() {
+std::vector<rhi::Message> GlDevice::do_take_messages() {
     std::lock_guard lock(messages_mutex_);
     return std::exchange(messages_, {});
 }
@@ -271,45 +273,38 @@ void GlDevice::forget_texture(const GlTexture& texture) {
 }
 
 // ---- object creation ----------------------------------------------------------------------------
-std::unique_ptr<rhi::Buffer> GlDevice::create_buffer(const rhi::BufferDesc& desc) {
+std::unique_ptr<rhi::Buffer> GlDevice::do_create_buffer(const rhi::BufferDesc& desc) {
     return std::make_unique<GlBuffer>(*this, desc);
 }
-std::unique_ptr<rhi::Texture> GlDevice::create_texture(const rhi::TextureDesc& desc) {
+std::unique_ptr<rhi::Texture> GlDevice::do_create_texture(const rhi::TextureDesc& desc) {
     return std::make_unique<GlTexture>(*this, desc);
 }
-std::unique_ptr<rhi::Sampler> GlDevice::create_sampler(const rhi::SamplerDesc& desc) {
+std::unique_ptr<rhi::Sampler> GlDevice::do_create_sampler(const rhi::SamplerDesc& desc) {
     return std::make_unique<GlSampler>(*this, desc);
 }
-std::unique_ptr<rhi::Shader> GlDevice::create_shader(const rhi::ShaderDesc& desc) {
+std::unique_ptr<rhi::Shader> GlDevice::do_create_shader(const rhi::ShaderDesc& desc) {
     return std::make_unique<GlShader>(*this, desc);
 }
-std::unique_ptr<rhi::BindGroupLayout> GlDevice::create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
+std::unique_ptr<rhi::BindGroupLayout> GlDevice::do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
     return std::make_unique<GlBindGroupLayout>(*this, desc);
 }
-std::unique_ptr<rhi::BindGroup> GlDevice::create_bind_group(const rhi::BindGroupDesc& desc) {
+std::unique_ptr<rhi::BindGroup> GlDevice::do_create_bind_group(const rhi::BindGroupDesc& desc) {
     return std::make_unique<GlBindGroup>(*this, desc);
 }
-std::unique_ptr<rhi::Pipeline> GlDevice::create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
+std::unique_ptr<rhi::Pipeline> GlDevice::do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
     return std::make_unique<GlPipeline>(*this, desc);
 }
-std::unique_ptr<rhi::Pipeline> GlDevice::create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
+std::unique_ptr<rhi::Pipeline> GlDevice::do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
     return std::make_unique<GlPipeline>(*this, desc);
 }
-std::unique_ptr<rhi::Swapchain> GlDevice::create_swapchain(uint32_t width, uint32_t height, bool vsync) {
+std::unique_ptr<rhi::Swapchain> GlDevice::do_create_swapchain(uint32_t width, uint32_t height, bool vsync) {
     // vsync is the window's swap interval, which the window system (GLFW) owns.
-    if (desc_.gl_context != rhi::GlContext::External || !desc_.window)
-        throw rhi::Error("GL swapchain needs a window (GlContext::External)");
     return std::make_unique<GlSwapchain>(*this, width, height);
 }
 
 // ---- transfers ----------------------------------------------------------------------------------
-void GlDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
+void GlDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
     auto& b = static_cast<GlBuffer&>(buffer);
-    if (offset + data.size() > b.desc().size)
-        throw rhi::Error("GL backend: write_buffer of " + std::to_string(data.size()) + " bytes at " +
-                         std::to_string(offset) + " overflows buffer '" + b.name() + "' (" +
-                         std::to_string(b.desc().size) + " bytes)");
-    if (data.empty()) return;
     if (b.mapped()) {
         // In place, like Vulkan's host-visible memory, but not under work still reading it:
         // submit only flushes, so wait for the last submission first.
@@ -327,15 +322,8 @@ void GlDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<cons
     check_errors("write_buffer (glNamedBufferSubData)");
 }
 
-void GlDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
+void GlDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
     auto& t = static_cast<GlTexture&>(texture);
-    if (mip >= t.desc().mips || layer >= t.desc().layers)
-        throw rhi::Error("GL backend: write_texture: texture '" + t.name() + "' has no mip " + std::to_string(mip) +
-                         " / layer " + std::to_string(layer));
-    if (data.size() != t.image_size(mip))
-        throw rhi::Error("GL backend: write_texture: texture '" + t.name() + "' mip " + std::to_string(mip) + " needs " +
-                         std::to_string(t.image_size(mip)) + " bytes (tightly packed rows), got " +
-                         std::to_string(data.size()));
     barrier_if_needed();
     const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
     const auto level = static_cast<GLint>(mip);
@@ -358,11 +346,8 @@ void GlDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer
     check_errors("write_texture (glTextureSubImage)");
 }
 
-std::vector<std::byte> GlDevice::read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+std::vector<std::byte> GlDevice::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
     const auto& t = static_cast<const GlTexture&>(texture);
-    if (mip >= t.desc().mips || layer >= t.desc().layers)
-        throw rhi::Error("GL backend: read_texture: texture '" + t.name() + "' has no mip " + std::to_string(mip) +
-                         " / layer " + std::to_string(layer));
     barrier_if_needed();
     std::vector<std::byte> out(t.image_size(mip));
     const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
@@ -378,23 +363,19 @@ std::vector<std::byte> GlDevice::read_texture(const rhi::Texture& texture, uint3
     return out;
 }
 
-std::vector<std::byte> GlDevice::read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+std::vector<std::byte> GlDevice::do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     const auto& b = static_cast<const GlBuffer&>(buffer);
-    if (size == 0) size = b.desc().size > offset ? b.desc().size - offset : 0;
-    if (offset + size > b.desc().size)
-        throw rhi::Error("GL backend: read_buffer [" + std::to_string(offset) + ", +" + std::to_string(size) +
-                         ") is outside buffer '" + b.name() + "'");
     barrier_if_needed();
     std::vector<std::byte> out(size);
-    if (size) gl_.GetNamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(size), out.data());
+    gl_.GetNamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(size), out.data());
     check_errors("read_buffer (glGetNamedBufferSubData)");
     return out;
 }
 
 // ---- submission -------------------------------------------------------------------------------
-std::unique_ptr<rhi::CommandList> GlDevice::begin_commands() { return std::make_unique<GlCommandList>(*this); }
+std::unique_ptr<rhi::CommandList> GlDevice::do_begin_commands() { return std::make_unique<GlCommandList>(*this); }
 
-void GlDevice::submit(rhi::CommandList& commands) {
+void GlDevice::do_submit(rhi::CommandList& commands) {
     clear_timers();
     static_cast<GlCommandList&>(commands).execute();
     if (last_submit_) gl_.DeleteSync(last_submit_);

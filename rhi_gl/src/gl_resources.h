@@ -97,9 +97,6 @@ private:
     std::vector<rhi::BindingLayoutEntry> sorted_;
 };
 
-// True when two group layouts declare the same bindings (what Vulkan calls compatible).
-bool layouts_compatible(const rhi::BindGroupLayout& a, const rhi::BindGroupLayout& b);
-
 class GlBindGroup final : public rhi::BindGroup {
 public:
     // One resolved entry per layout entry, in the layout's binding order.

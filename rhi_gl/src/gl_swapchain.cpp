@@ -5,9 +5,9 @@
 
 namespace hm::gl {
 
-GlSwapchain::GlSwapchain(GlDevice& device, uint32_t width, uint32_t height) : device_(device) { resize(width, height); }
+GlSwapchain::GlSwapchain(GlDevice& device, uint32_t width, uint32_t height) : device_(device) { do_resize(width, height); }
 
-void GlSwapchain::resize(uint32_t width, uint32_t height) {
+void GlSwapchain::do_resize(uint32_t width, uint32_t height) {
     texture_.reset();
     width_ = width;
     height_ = height;
@@ -20,9 +20,9 @@ void GlSwapchain::resize(uint32_t width, uint32_t height) {
                                        .name = "swapchain"});
 }
 
-const rhi::Texture* GlSwapchain::acquire() { return texture_.get(); }
+const rhi::Texture* GlSwapchain::do_acquire() { return texture_.get(); }
 
-void GlSwapchain::present() {
+void GlSwapchain::do_present() {
     if (!texture_) return;
     const GlApi& gl = device_.gl();
     const auto& tex = static_cast<const GlTexture&>(*texture_);
@@ -46,7 +46,8 @@ void GlSwapchain::present() {
     // them) only flush the default framebuffer to the window while it is bound.
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     device_.check_errors("Swapchain::present (glBlitNamedFramebuffer)");
-    if (device_.desc().window && device_.desc().window->gl_swap_buffers) device_.desc().window->gl_swap_buffers();
+    if (device_.desc().window && device_.desc().window->gl && device_.desc().window->gl->swap_buffers)
+        device_.desc().window->gl->swap_buffers();
 }
 
 }  // namespace hm::gl

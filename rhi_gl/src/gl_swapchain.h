@@ -16,9 +16,9 @@ public:
     rhi::Format format() const override { return rhi::Format::RGBA8_SRGB; }
     uint32_t width() const override { return width_; }
     uint32_t height() const override { return height_; }
-    const rhi::Texture* acquire() override;
-    void present() override;
-    void resize(uint32_t width, uint32_t height) override;
+    const rhi::Texture* do_acquire() override;
+    void do_present() override;
+    void do_resize(uint32_t width, uint32_t height) override;
 
 private:
     GlDevice& device_;

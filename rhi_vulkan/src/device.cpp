@@ -51,6 +51,7 @@ VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severit
 VulkanDevice::VulkanDevice(const rhi::DeviceDesc& desc) {
     info_.backend = rhi::Backend::Vulkan;
     info_.context = desc.window ? "window" : "headless";
+    info_.presentable = desc.window.has_value();
     try {
         create_instance(desc);
         pick_physical_device(desc);
@@ -105,7 +106,7 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     if (caps_.debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (desc.window) {
         extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
-        for (const auto& e : desc.window->vulkan_instance_extensions) {
+        for (const auto& e : desc.window->vulkan ? desc.window->vulkan->instance_extensions : std::vector<std::string>{}) {
             if (std::none_of(extensions.begin(), extensions.end(),
                              [&](const char* x) { return e == x; })) {
                 extensions.push_back(e.c_str());
@@ -171,8 +172,8 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     }
 
     if (desc.window) {
-        if (!desc.window->create_vulkan_surface) fail("Vulkan: WindowSystem::create_vulkan_surface is not set");
-        surface_ = reinterpret_cast<VkSurfaceKHR>(desc.window->create_vulkan_surface(instance_));
+        if (!desc.window->vulkan || !desc.window->vulkan->create_surface) fail("Vulkan: WindowSystem::vulkan (create_surface) is not set");
+        surface_ = reinterpret_cast<VkSurfaceKHR>(desc.window->vulkan->create_surface(instance_));
         if (!surface_) fail("Vulkan: the window system could not create a VkSurfaceKHR" + std::string(kTryGl));
     }
 }
@@ -288,6 +289,7 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     info_.bc_compression = f2.features.textureCompressionBC;
     info_.bindless = f12.descriptorIndexing && f12.runtimeDescriptorArray;
     caps_.depth_clamp = f2.features.depthClamp;
+    info_.depth_clamp = caps_.depth_clamp;
     caps_.anisotropy = f2.features.samplerAnisotropy;
     info_.max_anisotropy = caps_.anisotropy ? caps_.max_anisotropy : 1.0f;
     rhi::apply_known_driver_defects(info_, desc);
@@ -383,10 +385,10 @@ VulkanDevice::~VulkanDevice() {
 
 // ---- objects -----------------------------------------------------------------------------------
 
-std::unique_ptr<rhi::Buffer> VulkanDevice::create_buffer(const rhi::BufferDesc& desc) {
+std::unique_ptr<rhi::Buffer> VulkanDevice::do_create_buffer(const rhi::BufferDesc& desc) {
     return std::make_unique<VulkanBuffer>(*this, desc);
 }
-std::unique_ptr<rhi::Texture> VulkanDevice::create_texture(const rhi::TextureDesc& desc) {
+std::unique_ptr<rhi::Texture> VulkanDevice::do_create_texture(const rhi::TextureDesc& desc) {
     // Checked here rather than left to the driver: creating an image past the limit is
     // undefined behaviour in Vulkan, not an error code.
     if (desc.width > info_.max_texture_size || desc.height > info_.max_texture_size)
@@ -394,28 +396,25 @@ std::unique_ptr<rhi::Texture> VulkanDevice::create_texture(const rhi::TextureDes
                          " exceeds this device's largest texture (" + std::to_string(info_.max_texture_size) + " per side)");
     return std::make_unique<VulkanTexture>(*this, desc);
 }
-std::unique_ptr<rhi::Sampler> VulkanDevice::create_sampler(const rhi::SamplerDesc& desc) {
+std::unique_ptr<rhi::Sampler> VulkanDevice::do_create_sampler(const rhi::SamplerDesc& desc) {
     return std::make_unique<VulkanSampler>(*this, desc);
 }
-std::unique_ptr<rhi::Shader> VulkanDevice::create_shader(const rhi::ShaderDesc& desc) {
+std::unique_ptr<rhi::Shader> VulkanDevice::do_create_shader(const rhi::ShaderDesc& desc) {
     return std::make_unique<VulkanShader>(*this, desc);
 }
-std::unique_ptr<rhi::BindGroupLayout> VulkanDevice::create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
+std::unique_ptr<rhi::BindGroupLayout> VulkanDevice::do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
     return std::make_unique<VulkanBindGroupLayout>(*this, desc);
 }
-std::unique_ptr<rhi::BindGroup> VulkanDevice::create_bind_group(const rhi::BindGroupDesc& desc) {
+std::unique_ptr<rhi::BindGroup> VulkanDevice::do_create_bind_group(const rhi::BindGroupDesc& desc) {
     return std::make_unique<VulkanBindGroup>(*this, desc);
 }
-std::unique_ptr<rhi::Pipeline> VulkanDevice::create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
+std::unique_ptr<rhi::Pipeline> VulkanDevice::do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) {
     return std::make_unique<VulkanPipeline>(*this, desc);
 }
-std::unique_ptr<rhi::Pipeline> VulkanDevice::create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
+std::unique_ptr<rhi::Pipeline> VulkanDevice::do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) {
     return std::make_unique<VulkanPipeline>(*this, desc);
 }
-std::unique_ptr<rhi::Swapchain> VulkanDevice::create_swapchain(uint32_t width, uint32_t height, bool vsync) {
-    if (!surface_) {
-        fail("Vulkan: create_swapchain on a headless device; set DeviceDesc::window to render to a window");
-    }
+std::unique_ptr<rhi::Swapchain> VulkanDevice::do_create_swapchain(uint32_t width, uint32_t height, bool vsync) {
     return make_swapchain(*this, width, height, vsync);
 }
 
@@ -542,10 +541,9 @@ uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaph
     return serial;
 }
 
-void VulkanDevice::submit(rhi::CommandList& commands) {
-    auto* list = dynamic_cast<VulkanCommandList*>(&commands);
-    if (!list) fail("Vulkan: submit() was given a command list from another backend");
-    submit_recording(list->finish(), take_pending_acquire(), VK_NULL_HANDLE, true);
+void VulkanDevice::do_submit(rhi::CommandList& commands) {
+    auto& list = static_cast<VulkanCommandList&>(commands);
+    submit_recording(list.finish(), take_pending_acquire(), VK_NULL_HANDLE, true);
 }
 
 void VulkanDevice::retire_one(InFlight& f) {
@@ -628,12 +626,12 @@ void VulkanDevice::add_message(rhi::MessageSeverity severity, std::string text) 
     messages_.push_back({severity, std::move(text)});
 }
 
-std::vector<rhi::Message> VulkanDevice::take_messages() {
+std::vector<rhi::Message> VulkanDevice::do_take_messages() {
     std::lock_guard lock(messages_mutex_);
     return std::exchange(messages_, {});
 }
 
-std::unique_ptr<rhi::CommandList> VulkanDevice::begin_commands() {
+std::unique_ptr<rhi::CommandList> VulkanDevice::do_begin_commands() {
     return std::make_unique<VulkanCommandList>(*this);
 }
 
@@ -648,13 +646,8 @@ void VulkanDevice::immediate(const std::function<void(VkCommandBuffer)>& record)
 
 // ---- uploads and readbacks ---------------------------------------------------------------------
 
-void VulkanDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
+void VulkanDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
     auto& b = static_cast<VulkanBuffer&>(buffer);
-    if (offset + data.size() > b.desc().size) {
-        fail("Vulkan: write_buffer('" + b.name() + "'): " + std::to_string(data.size()) + " bytes at offset " +
-             std::to_string(offset) + " exceed its size " + std::to_string(b.desc().size));
-    }
-    if (data.empty()) return;
     if (b.mapped()) {
         std::memcpy(b.mapped() + offset, data.data(), data.size());
         return;
@@ -669,14 +662,6 @@ void VulkanDevice::write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<
 }
 
 namespace {
-void check_subresource(const char* call, const rhi::Texture& t, uint32_t mip, uint32_t layer) {
-    if (mip >= t.desc().mips || layer >= t.desc().layers) {
-        fail(std::string("Vulkan: ") + call + "('" + t.name() + "'): mip " + std::to_string(mip) + " layer " +
-             std::to_string(layer) + " is out of range (texture has " + std::to_string(t.desc().mips) +
-             " mips, " + std::to_string(t.desc().layers) + " layers)");
-    }
-}
-
 VkBufferImageCopy copy_region(const VulkanTexture& t, uint32_t mip, uint32_t layer) {
     VkBufferImageCopy region{};
     region.imageSubresource = {t.aspect(), mip, layer, 1};
@@ -685,17 +670,9 @@ VkBufferImageCopy copy_region(const VulkanTexture& t, uint32_t mip, uint32_t lay
 }
 }  // namespace
 
-void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer,
+void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer,
                                  std::span<const std::byte> data) {
     auto& t = static_cast<VulkanTexture&>(texture);
-    check_subresource("write_texture", t, mip, layer);
-    const uint64_t expected = image_bytes(t.desc().format, t.width(mip), t.height(mip));
-    if (data.size() != expected) {
-        fail("Vulkan: write_texture('" + t.name() + "', mip " + std::to_string(mip) + "): got " +
-             std::to_string(data.size()) + " bytes, a tightly packed " + std::to_string(t.width(mip)) + "x" +
-             std::to_string(t.height(mip)) + " " + rhi::to_string(t.desc().format) + " level is " +
-             std::to_string(expected));
-    }
     RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
                       t.name() + " (staging)");
     std::memcpy(staging.mapped(), data.data(), data.size());
@@ -745,19 +722,13 @@ void VulkanDevice::write_texture(rhi::Texture& texture, uint32_t mip, uint32_t l
     });
 }
 
-std::vector<std::byte> VulkanDevice::read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+std::vector<std::byte> VulkanDevice::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
     const auto& t = static_cast<const VulkanTexture&>(texture);
-    check_subresource("read_texture", t, mip, layer);
     wait_idle();
     const uint64_t bytes = image_bytes(t.desc().format, t.width(mip), t.height(mip));
     RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback,
                       t.name() + " (readback)");
     const VkImageLayout before = t.layout(mip, layer);
-    if (before == VK_IMAGE_LAYOUT_UNDEFINED) {
-        add_message(rhi::MessageSeverity::Warning, "Vulkan: read_texture('" + t.name() + "', mip " +
-                                                       std::to_string(mip) + ", layer " + std::to_string(layer) +
-                                                       "): nothing was ever written there; contents are undefined");
-    }
     immediate([&](VkCommandBuffer cmd) {
         std::vector<VkImageMemoryBarrier2> barriers;
         add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
@@ -776,16 +747,10 @@ std::vector<std::byte> VulkanDevice::read_texture(const rhi::Texture& texture, u
     return out;
 }
 
-std::vector<std::byte> VulkanDevice::read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
+std::vector<std::byte> VulkanDevice::do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     const auto& b = static_cast<const VulkanBuffer&>(buffer);
-    if (size == 0) size = b.desc().size > offset ? b.desc().size - offset : 0;
-    if (offset + size > b.desc().size) {
-        fail("Vulkan: read_buffer('" + b.name() + "'): range [" + std::to_string(offset) + ", " +
-             std::to_string(offset + size) + ") exceeds its size " + std::to_string(b.desc().size));
-    }
     wait_idle();
     std::vector<std::byte> out(size);
-    if (size == 0) return out;
     if (b.mapped()) {
         std::memcpy(out.data(), b.mapped() + offset, size);
         return out;

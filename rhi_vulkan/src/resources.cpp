@@ -59,14 +59,10 @@ VkBufferUsageFlags buffer_usage(uint32_t u) {
     return out;
 }
 
-rhi::BufferDesc checked(const rhi::BufferDesc& d) {
-    if (d.size == 0) fail("Vulkan: create_buffer('" + d.name + "'): size is 0; give BufferDesc::size in bytes");
-    return d;
-}
 }  // namespace
 
 VulkanBuffer::VulkanBuffer(VulkanDevice& device, const rhi::BufferDesc& desc)
-    : rhi::Buffer(checked(desc)), device_(device), raw_(device, desc.size, buffer_usage(desc.usage), desc.memory, desc.name) {
+    : rhi::Buffer(desc), device_(device), raw_(device, desc.size, buffer_usage(desc.usage), desc.memory, desc.name) {
     device_.object_created();
 }
 
@@ -75,22 +71,6 @@ VulkanBuffer::~VulkanBuffer() { device_.object_destroyed(); }
 // ---- textures ----------------------------------------------------------------------------------
 
 namespace {
-void validate(const rhi::TextureDesc& d) {
-    auto bad = [&](const std::string& why) { fail("Vulkan: create_texture('" + d.name + "'): " + why); };
-    if (d.format == rhi::Format::Undefined) bad("format is Undefined");
-    if (d.width == 0 || d.height == 0) bad("width and height must be at least 1");
-    if (d.mips == 0) bad("mips must be at least 1");
-    const uint32_t max_mips = 32 - uint32_t(__builtin_clz(std::max(d.width, d.height)));
-    if (d.mips > max_mips) bad(std::to_string(d.mips) + " mips requested, a " + std::to_string(d.width) + "x" +
-                               std::to_string(d.height) + " texture has at most " + std::to_string(max_mips));
-    if (d.type == rhi::TextureType::Cube && d.layers != 6) bad("a Cube texture needs layers = 6");
-    if (d.type == rhi::TextureType::Cube && d.width != d.height) bad("cube faces must be square");
-    if (d.type == rhi::TextureType::Tex2D && d.layers != 1) bad("a Tex2D texture has layers = 1; use Tex2DArray");
-    if (d.layers == 0) bad("layers must be at least 1");
-    if (rhi::is_depth(d.format) && (d.usage & rhi::kTextureStorage)) bad("depth formats cannot be storage images");
-    if (d.usage == 0) bad("usage is 0; set kTextureSampled, kTextureRenderTarget and/or kTextureStorage");
-}
-
 VkImageUsageFlags image_usage(const rhi::TextureDesc& d) {
     VkImageUsageFlags out = VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     if (d.usage & rhi::kTextureSampled) out |= VK_IMAGE_USAGE_SAMPLED_BIT;
@@ -114,7 +94,6 @@ VkImageViewType full_view_type(rhi::TextureType t) {
 
 VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
     : rhi::Texture(desc), device_(device), aspect_(aspect_of(desc.format)) {
-    validate(desc);
     VkDevice dev = device.device();
     VkImageCreateInfo ci{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
     ci.flags = desc.type == rhi::TextureType::Cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
@@ -248,14 +227,6 @@ VulkanSampler::~VulkanSampler() {
 
 VulkanShader::VulkanShader(VulkanDevice& device, const rhi::ShaderDesc& desc)
     : rhi::Shader(desc), device_(device) {
-    if (desc.spirv.empty() || desc.spirv[0] != 0x07230203u) {
-        fail("Vulkan: create_shader('" + desc.name + "'): not SPIR-V (empty or wrong magic number); compile "
-             "the GLSL with rhi::compile_glsl_* or glslangValidator -V");
-    }
-    const auto s = uint32_t(desc.stage);
-    if (s != rhi::kStageVertex && s != rhi::kStageFragment && s != rhi::kStageCompute) {
-        fail("Vulkan: create_shader('" + desc.name + "'): stage must be exactly one of vertex, fragment, compute");
-    }
     VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     ci.codeSize = desc.spirv.size() * sizeof(uint32_t);
     ci.pCode = desc.spirv.data();
@@ -287,21 +258,11 @@ VulkanBindGroupLayout::VulkanBindGroupLayout(VulkanDevice& device, const rhi::Bi
     : rhi::BindGroupLayout(desc), device_(device) {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
     for (const auto& e : desc.entries) {
-        for (const auto& b : bindings) {
-            if (b.binding == e.binding) {
-                fail("Vulkan: create_bind_group_layout('" + desc.name + "'): binding " + std::to_string(e.binding) +
-                     " appears twice");
-            }
-        }
         VkDescriptorSetLayoutBinding b{};
         b.binding = e.binding;
         b.descriptorType = descriptor_type(e.type);
         b.descriptorCount = 1;
         b.stageFlags = to_vk_stages(e.stages);
-        if (!b.stageFlags) {
-            fail("Vulkan: create_bind_group_layout('" + desc.name + "'): binding " + std::to_string(e.binding) +
-                 " has no stages");
-        }
         bindings.push_back(b);
     }
     VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
@@ -321,18 +282,8 @@ VulkanBindGroupLayout::~VulkanBindGroupLayout() {
 
 VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc)
     : rhi::BindGroup(desc), device_(device) {
-    const std::string who = "Vulkan: create_bind_group('" + desc.name + "')";
-    if (!desc.layout) fail(who + ": BindGroupDesc::layout is null");
     const auto& layout = static_cast<const VulkanBindGroupLayout&>(*desc.layout);
     const auto& lentries = layout.desc().entries;
-
-    for (const auto& e : desc.entries) {
-        if (std::none_of(lentries.begin(), lentries.end(),
-                         [&](const rhi::BindingLayoutEntry& l) { return l.binding == e.binding; })) {
-            fail(who + ": binding " + std::to_string(e.binding) + " is not in layout '" + layout.name() +
-                 "'; remove the entry or add it to the layout");
-        }
-    }
 
     // Descriptor infos must stay at fixed addresses until vkUpdateDescriptorSets.
     std::vector<VkDescriptorBufferInfo> buffer_infos;
@@ -342,78 +293,35 @@ VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc&
     std::vector<VkWriteDescriptorSet> writes;
 
     for (const auto& l : lentries) {
-        const std::string where = who + " binding " + std::to_string(l.binding) + " (" + rhi::to_string(l.type) +
-                                  " in layout '" + layout.name() + "')";
-        auto it = std::find_if(desc.entries.begin(), desc.entries.end(),
-                               [&](const rhi::BindGroupEntry& e) { return e.binding == l.binding; });
-        if (it == desc.entries.end()) fail(where + ": no entry; add a BindGroupEntry for it");
-        const rhi::BindGroupEntry& e = *it;
-
+        const rhi::BindGroupEntry& e = *std::find_if(desc.entries.begin(), desc.entries.end(),
+                                                     [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstBinding = l.binding;
         w.descriptorCount = 1;
         w.descriptorType = descriptor_type(l.type);
 
         if (l.type == rhi::BindingType::UniformBuffer || l.type == rhi::BindingType::StorageBuffer) {
-            if (!e.buffer) fail(where + ": needs a buffer (entry.buffer is null)");
-            if (e.texture) fail(where + ": got a texture; buffers go in entry.buffer");
             const auto& b = static_cast<const VulkanBuffer&>(*e.buffer);
-            const bool uniform = l.type == rhi::BindingType::UniformBuffer;
-            const uint32_t need = uniform ? rhi::kBufferUniform : rhi::kBufferStorage;
-            if (!(b.desc().usage & need)) {
-                fail(where + ": buffer '" + b.name() + "' lacks usage " +
-                     (uniform ? "kBufferUniform" : "kBufferStorage") + "; add it to BufferDesc::usage");
-            }
-            if (e.offset >= b.desc().size || (e.size && e.offset + e.size > b.desc().size)) {
-                fail(where + ": range exceeds buffer '" + b.name() + "' (" + std::to_string(b.desc().size) +
-                     " bytes)");
-            }
             buffer_infos.push_back({b.handle(), e.offset, e.size ? e.size : VK_WHOLE_SIZE});
             w.pBufferInfo = &buffer_infos.back();
-        } else {
-            if (!e.texture) fail(where + ": needs a texture (entry.texture is null)");
-            if (e.buffer) fail(where + ": got a buffer; textures go in entry.texture");
+        } else if (l.type == rhi::BindingType::StorageTexture) {
             const auto& t = static_cast<const VulkanTexture&>(*e.texture);
-            const bool storage = l.type == rhi::BindingType::StorageTexture;
-            if (storage) {
-                if (!(t.desc().usage & rhi::kTextureStorage)) {
-                    fail(where + ": texture '" + t.name() + "' lacks kTextureStorage; add it to TextureDesc::usage");
-                }
-                if (e.mip >= t.desc().mips) {
-                    fail(where + ": mip " + std::to_string(e.mip) + " but texture '" + t.name() + "' has " +
-                         std::to_string(t.desc().mips));
-                }
-                if (t.desc().format != l.storage_format) {
-                    fail(where + ": texture '" + t.name() + "' is " + rhi::to_string(t.desc().format) +
-                         " but the layout declares storage_format " + rhi::to_string(l.storage_format));
-                }
-                // The image view must match the shader's image type; Tex2D of an array binds layer 0.
-                VkImageView v = VK_NULL_HANDLE;
-                switch (l.texture_type) {
-                    case rhi::TextureType::Tex2D: v = t.view(VK_IMAGE_VIEW_TYPE_2D, e.mip, 1, 0, 1); break;
-                    case rhi::TextureType::Tex2DArray: v = t.view(VK_IMAGE_VIEW_TYPE_2D_ARRAY, e.mip, 1, 0, 0); break;
-                    case rhi::TextureType::Cube:
-                        if (t.desc().type != rhi::TextureType::Cube) fail(where + ": texture '" + t.name() + "' is not a Cube");
-                        v = t.view(VK_IMAGE_VIEW_TYPE_CUBE, e.mip, 1, 0, 6);
-                        break;
-                }
-                image_infos.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
-            } else {
-                if (!(t.desc().usage & rhi::kTextureSampled)) {
-                    fail(where + ": texture '" + t.name() + "' lacks kTextureSampled; add it to TextureDesc::usage");
-                }
-                if (!e.sampler) fail(where + ": needs a sampler (entry.sampler is null)");
-                if (t.desc().type != l.texture_type) {
-                    fail(where + ": texture '" + t.name() + "' is " + rhi::to_string(t.desc().type) +
-                         " but the layout declares " + rhi::to_string(l.texture_type));
-                }
-                const auto& s = static_cast<const VulkanSampler&>(*e.sampler);
-                // Depth textures are sampled in SHADER_READ_ONLY_OPTIMAL too (valid for the depth
-                // aspect), which keeps one sampled layout for every format.
-                image_infos.push_back({s.handle(), t.sampled_view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+            // The image view matches the shader's image type; Tex2D of an array binds layer 0.
+            VkImageView v = VK_NULL_HANDLE;
+            switch (l.texture_type) {
+                case rhi::TextureType::Tex2D: v = t.view(VK_IMAGE_VIEW_TYPE_2D, e.mip, 1, 0, 1); break;
+                case rhi::TextureType::Tex2DArray: v = t.view(VK_IMAGE_VIEW_TYPE_2D_ARRAY, e.mip, 1, 0, 0); break;
+                case rhi::TextureType::Cube: v = t.view(VK_IMAGE_VIEW_TYPE_CUBE, e.mip, 1, 0, 6); break;
             }
+            image_infos.push_back({VK_NULL_HANDLE, v, VK_IMAGE_LAYOUT_GENERAL});
             w.pImageInfo = &image_infos.back();
-            textures_.push_back({&t, l.binding, storage, e.mip});
+        } else {
+            const auto& t = static_cast<const VulkanTexture&>(*e.texture);
+            const auto& s = static_cast<const VulkanSampler&>(*e.sampler);
+            // Depth textures are sampled in SHADER_READ_ONLY_OPTIMAL too (valid for the depth
+            // aspect), which keeps one sampled layout for every format.
+            image_infos.push_back({s.handle(), t.sampled_view(), VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
+            w.pImageInfo = &image_infos.back();
         }
         writes.push_back(w);
     }

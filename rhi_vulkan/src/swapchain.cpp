@@ -65,7 +65,7 @@ public:
     uint32_t width() const override { return extent_.width; }
     uint32_t height() const override { return extent_.height; }
 
-    const rhi::Texture* acquire() override {
+    const rhi::Texture* do_acquire() override {
         if (acquired_) return images_[image_index_].get();
         for (int attempt = 0; attempt < 2; ++attempt) {
             if (!swapchain_ || stale_) recreate();
@@ -88,8 +88,7 @@ public:
         return nullptr;
     }
 
-    void present() override {
-        if (!acquired_) fail("Vulkan: Swapchain::present() without a successful acquire()");
+    void do_present() override {
         acquired_ = false;
         const VulkanTexture& image = *images_[image_index_];
         auto rec = std::make_unique<Recording>();
@@ -116,7 +115,7 @@ public:
         check(r, "vkQueuePresentKHR", "swapchain");
     }
 
-    void resize(uint32_t width, uint32_t height) override {
+    void do_resize(uint32_t width, uint32_t height) override {
         requested_w_ = width;
         requested_h_ = height;
         stale_ = true;

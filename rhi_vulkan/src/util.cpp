@@ -104,11 +104,4 @@ VkShaderStageFlags to_vk_stages(uint32_t s) {
     return out;
 }
 
-uint64_t image_bytes(rhi::Format f, uint32_t width, uint32_t height) {
-    if (rhi::is_compressed(f)) {
-        return uint64_t((width + 3) / 4) * ((height + 3) / 4) * rhi::texel_size(f);
-    }
-    return uint64_t(width) * height * rhi::texel_size(f);
-}
-
 }  // namespace hm::vk

@@ -40,7 +40,7 @@ VkCompareOp to_vk(rhi::CompareOp op);
 VkFormat to_vk(rhi::VertexFormat f);
 VkShaderStageFlags to_vk_stages(uint32_t rhi_stages);
 // Bytes of one mip of one layer, tightly packed (blocks for compressed formats).
-uint64_t image_bytes(rhi::Format f, uint32_t width, uint32_t height);
+using rhi::image_bytes;
 
 // ---- resources (resources.cpp) ---------------------------------------------------------------
 
@@ -154,20 +154,11 @@ public:
     VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc);
     ~VulkanBindGroup() override;
     VkDescriptorSet handle() const { return set_; }
-    // Textures the group reads or writes, for the layout check when it is bound.
-    struct TextureUse {
-        const VulkanTexture* texture;
-        uint32_t binding;
-        bool storage;
-        uint32_t mip;
-    };
-    const std::vector<TextureUse>& textures() const { return textures_; }
 
 private:
     VulkanDevice& device_;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
-    std::vector<TextureUse> textures_;
 };
 
 // ---- pipelines (pipelines.cpp) ---------------------------------------------------------------
@@ -205,47 +196,39 @@ public:
     explicit VulkanCommandList(VulkanDevice& device);
     ~VulkanCommandList() override;
 
-    void begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void end_render_pass() override;
-    void begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void end_compute_pass() override;
-    void set_viewport(float x, float y, float width, float height) override;
-    void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void set_pipeline(const rhi::Pipeline& pipeline) override;
-    void set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
+    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
+    void do_end_render_pass() override;
+    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
+    void do_end_compute_pass() override;
+    void do_set_viewport(float x, float y, float width, float height) override;
+    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
+    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
+    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
+    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
+    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
+    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
+    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
               uint32_t first_instance) override;
-    void draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
                       int32_t vertex_offset, uint32_t first_instance) override;
-    void dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void begin_timer(const std::string& name) override;
-    void end_timer() override;
-    void push_label(const std::string& name) override;
-    void pop_label() override;
+    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
+    void do_begin_timer(const std::string& name) override;
+    void do_end_timer() override;
+    void do_push_label(const std::string& name) override;
+    void do_pop_label() override;
 
     // Ends recording and gives the command buffer to the device (called by Device::submit).
     std::unique_ptr<Recording> finish();
 
 private:
-    enum class Pass { None, Render, Compute };
     VkCommandBuffer cmd() const;
-    void require_recording(const char* what) const;
     void flush_bind_groups();
-    void check_group_textures(uint32_t index, const VulkanBindGroup& group);
 
     VulkanDevice& device_;
     std::unique_ptr<Recording> rec_;
-    Pass pass_ = Pass::None;
-    std::string pass_name_;
     const VulkanPipeline* pipeline_ = nullptr;
     std::array<const VulkanBindGroup*, rhi::kMaxBindGroups> groups_{};
     uint32_t dirty_groups_ = 0;  // bit i: group i must be (re)bound before the next draw
-    bool index_bound_ = false;
-    bool timer_open_ = false;
-    int label_depth_ = 0;
 };
 
 // Records a layout transition of the given subresources (plus nothing else) into `out`.
@@ -275,26 +258,26 @@ public:
     ~VulkanDevice() override;
 
     const rhi::DeviceInfo& info() const override { return info_; }
-    std::unique_ptr<rhi::Buffer> create_buffer(const rhi::BufferDesc& desc) override;
-    std::unique_ptr<rhi::Texture> create_texture(const rhi::TextureDesc& desc) override;
-    std::unique_ptr<rhi::Sampler> create_sampler(const rhi::SamplerDesc& desc) override;
-    std::unique_ptr<rhi::Shader> create_shader(const rhi::ShaderDesc& desc) override;
-    std::unique_ptr<rhi::BindGroupLayout> create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
-    std::unique_ptr<rhi::BindGroup> create_bind_group(const rhi::BindGroupDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
-    std::unique_ptr<rhi::Swapchain> create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
+    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& desc) override;
+    std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& desc) override;
+    std::unique_ptr<rhi::Sampler> do_create_sampler(const rhi::SamplerDesc& desc) override;
+    std::unique_ptr<rhi::Shader> do_create_shader(const rhi::ShaderDesc& desc) override;
+    std::unique_ptr<rhi::BindGroupLayout> do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
+    std::unique_ptr<rhi::BindGroup> do_create_bind_group(const rhi::BindGroupDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
+    std::unique_ptr<rhi::Pipeline> do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
+    std::unique_ptr<rhi::Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
 
-    void write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
-    void write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
-    std::vector<std::byte> read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
-    std::vector<std::byte> read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
+    void do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
+    void do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
+    std::vector<std::byte> do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
 
-    std::unique_ptr<rhi::CommandList> begin_commands() override;
-    void submit(rhi::CommandList& commands) override;
+    std::unique_ptr<rhi::CommandList> do_begin_commands() override;
+    void do_submit(rhi::CommandList& commands) override;
     void wait_idle() override;
     std::vector<rhi::TimerResult> timer_results() override;
-    std::vector<rhi::Message> take_messages() override;
+    std::vector<rhi::Message> do_take_messages() override;
     uint64_t live_objects() const override { return live_; }
     uint64_t allocated_bytes() const override { return allocated_; }
     uint64_t peak_allocated_bytes() const override { return peak_allocated_; }

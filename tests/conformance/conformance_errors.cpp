@@ -8,7 +8,7 @@
 using namespace hm;
 using Catch::Matchers::Contains;
 
-TEST_CASE("pipeline layout that misses a shader binding is rejected by name", "[conformance]") {
+TEST_CASE("pipeline layout that misses a shader binding is rejected by name", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
     auto vs = test::load_shader(*d, "textured.vert");
     auto fs = test::load_shader(*d, "uniform_color.frag");
@@ -32,7 +32,7 @@ TEST_CASE("pipeline layout that misses a shader binding is rejected by name", "[
     test::require_no_messages(*d, "layout errors");
 }
 
-TEST_CASE("push constants larger than the layout are rejected", "[conformance]") {
+TEST_CASE("push constants larger than the layout are rejected", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
     auto vs = test::load_shader(*d, "color.vert");
     rhi::GraphicsPipelineDesc p{.vertex = vs.get()};
@@ -44,7 +44,7 @@ TEST_CASE("push constants larger than the layout are rejected", "[conformance]")
     REQUIRE_THROWS_WITH(d->create_graphics_pipeline(p), Contains("color.vert") && Contains("push-constant"));
 }
 
-TEST_CASE("a shader that fails to compile reports file and line", "[conformance]") {
+TEST_CASE("a shader that fails to compile reports file and line", "[conformance][contract]") {
     const std::string source = "#version 460\nlayout(location = 0) out vec4 c;\nvoid main() {\n  c = vec4(undefined_name);\n}\n";
     auto r = rhi::compile_glsl_source(source, rhi::kStageFragment, "broken.frag", {});
     REQUIRE_FALSE(r.ok());
@@ -60,7 +60,7 @@ TEST_CASE("a shader that fails to compile reports file and line", "[conformance]
     CHECK(good.spirv == test::test_spirv("color.frag"));
 }
 
-TEST_CASE("bind group entries are checked against their layout", "[conformance]") {
+TEST_CASE("bind group entries are checked against their layout", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
     auto layout = d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer}, {.binding = 1, .type = rhi::BindingType::SampledTexture}}, .name = "pair"});
     auto ubo = d->create_buffer({.size = 16, .usage = rhi::kBufferUniform, .name = "ubo"});
@@ -76,7 +76,7 @@ TEST_CASE("bind group entries are checked against their layout", "[conformance]"
     CHECK_NOTHROW(d->create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = ubo.get()}, {.binding = 1, .texture = tex.get(), .sampler = sampler.get()}}, .name = "good"}));
 }
 
-TEST_CASE("live objects return to their start when everything is dropped", "[conformance]") {
+TEST_CASE("live objects return to their start when everything is dropped", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
     const uint64_t start = d->live_objects();
     {
@@ -89,7 +89,7 @@ TEST_CASE("live objects return to their start when everything is dropped", "[con
     CHECK(d->live_objects() == start);
 }
 
-TEST_CASE("device info names the backend and driver", "[conformance]") {
+TEST_CASE("device info names the backend and driver", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
     const auto& info = d->info();
     CHECK(info.backend == test::backend_under_test().backend);

@@ -54,7 +54,7 @@ TEST_CASE("a deliberate misuse below the RHI is reported by the validation the t
         const auto msgs = d->take_messages();
         INFO(joined(msgs));
         CHECK(any_contains(msgs, "SYNC-HAZARD-WRITE-AFTER-WRITE"));
-    } else {
+    } else if (cfg.backend == rhi::Backend::GL) {
         auto& gd = dynamic_cast<gl::GlDevice&>(*d);
         test::require_no_messages(*d, "before the GL error");
         gd.gl().Enable(0x7FFF);  // not a capability: GL_INVALID_ENUM
@@ -62,6 +62,8 @@ TEST_CASE("a deliberate misuse below the RHI is reported by the validation the t
         INFO(joined(msgs));
         REQUIRE(!msgs.empty());
         CHECK((any_contains(msgs, "INVALID_ENUM") || any_contains(msgs, "invalid enum") || any_contains(msgs, "GL_INVALID")));
+    } else {
+        FAIL("no below-the-RHI validation is known for backend " << cfg.name << "; add its deliberate error here");
     }
     test::require_no_messages(*d, "after the deliberate error");
 }

@@ -32,7 +32,8 @@ BackendConfig parse_backend(const std::string& name) {
     if (name == "gl-osmesa" || name == "gl") return {"gl-osmesa", rhi::Backend::GL, rhi::GlContext::Osmesa};
     if (name == "gl-egl") return {"gl-egl", rhi::Backend::GL, rhi::GlContext::Egl};
     if (name == "vulkan-swiftshader") return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
-    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa, gl-egl or vulkan-swiftshader");
+    if (name == "null") return {"null", rhi::Backend::Null, rhi::GlContext::Osmesa, "", "null"};
+    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader or null");
 }
 
 const BackendConfig& backend_under_test() {

@@ -21,7 +21,7 @@ namespace hm::test {
 
 // One backend configuration a test can run on.
 struct BackendConfig {
-    std::string name;  // "vulkan", "gl-osmesa", "gl-egl", "vulkan-swiftshader"
+    std::string name;  // "vulkan", "gl-osmesa", "gl-egl", "vulkan-swiftshader", "null"
     rhi::Backend backend = rhi::Backend::Vulkan;
     rhi::GlContext gl_context = rhi::GlContext::Osmesa;
     std::string adapter;  // device-name filter (rhi::DeviceDesc::adapter)

@@ -1,5 +1,6 @@
 // The whole backend contract in one file: every class below is what a backend implements
-// (rhi_vulkan/, rhi_gl/). A porter reads this file, docs/porting.md and tests/conformance/.
+// (rhi_vulkan/, rhi_gl/, rhi_null/), and the validation layer above them that checks every call
+// once. A porter reads this file, docs/porting.md and tests/conformance/.
 //
 // Objects are immutable after creation and owned through std::unique_ptr (RAII: dropping the
 // pointer frees the GPU object; the backend defers the free until the GPU is done with it).
@@ -18,6 +19,10 @@
 namespace hm::rhi {
 
 class Device;
+class CommandList;
+
+// How a texture subresource was last declared by a pass or an upload (validation state).
+enum class TextureAccess : uint8_t { Undefined, Sampled, Attachment, Storage };
 
 // Base of every RHI object: its desc name is used in every message about it.
 class Object {
@@ -50,8 +55,17 @@ public:
     uint32_t height(uint32_t mip = 0) const { return std::max(1u, desc_.height >> mip); }
 
 protected:
-    explicit Texture(const TextureDesc& d) : Object(d.name), desc_(d) {}
+    explicit Texture(const TextureDesc& d)
+        : Object(d.name), desc_(d), access_(size_t(d.mips) * d.layers, TextureAccess::Undefined) {}
     TextureDesc desc_;
+
+private:
+    friend class CommandList;
+    friend class Device;
+    // How each subresource (mip-major) was last declared: kept by the validation layer, as
+    // commands are recorded (command lists are submitted in recording order).
+    TextureAccess& access(uint32_t mip, uint32_t layer) const { return access_[size_t(mip) * desc_.layers + layer]; }
+    mutable std::vector<TextureAccess> access_;
 };
 
 class Sampler : public Object {
@@ -86,58 +100,163 @@ protected:
 class BindGroup : public Object {
 public:
     const BindGroupLayout& layout() const { return *layout_; }
+    // The textures the group binds (the validation layer checks their access per pass).
+    struct TextureUse {
+        const Texture* texture = nullptr;
+        uint32_t binding = 0;
+        bool storage = false;
+        uint32_t mip = 0;  // storage: the level bound as an image
+    };
+    const std::vector<TextureUse>& textures() const { return textures_; }
 
 protected:
-    explicit BindGroup(const BindGroupDesc& d) : Object(d.name), layout_(d.layout) {}
+    explicit BindGroup(const BindGroupDesc& d);
     const BindGroupLayout* layout_;
+    std::vector<TextureUse> textures_;
 };
 
 class Pipeline : public Object {
 public:
     bool is_compute() const { return compute_; }
     const PipelineLayoutDesc& layout() const { return layout_; }
+    // Graphics pipelines: the attachment formats it renders to and the vertex buffers it reads.
+    const std::vector<Format>& color_formats() const { return color_formats_; }
+    Format depth_format() const { return depth_format_; }
+    uint32_t vertex_buffer_count() const { return vertex_buffer_count_; }
 
 protected:
-    Pipeline(std::string name, bool compute, PipelineLayoutDesc layout)
-        : Object(std::move(name)), compute_(compute), layout_(std::move(layout)) {}
+    explicit Pipeline(const GraphicsPipelineDesc& d)
+        : Object(d.name), compute_(false), layout_(d.layout), color_formats_(d.color_formats),
+          depth_format_(d.depth_format), vertex_buffer_count_(uint32_t(d.vertex_buffers.size())) {}
+    explicit Pipeline(const ComputePipelineDesc& d) : Object(d.name), compute_(true), layout_(d.layout) {}
     bool compute_;
     PipelineLayoutDesc layout_;
+    std::vector<Format> color_formats_;
+    Format depth_format_ = Format::Undefined;
+    uint32_t vertex_buffer_count_ = 0;
 };
 
-// Records work. One-shot: Device::begin_commands() -> record -> Device::submit(). Commands take
-// effect in submission order. Order inside a list: passes, each bracketed by begin/end.
+// ---- The validation layer and the backend contract --------------------------------------------
+// Every public method of CommandList and Device below checks its arguments and the recorded
+// state once, here above the backends (rhi/src/validation.cpp), throws rhi::Error on misuse
+// and only then calls the backend's `do_` method of the same name. A backend implements the
+// protected `do_` methods and may assume their preconditions; it checks nothing the layer
+// checks (docs/porting.md lists each method's contract). The rules the layer enforces, each
+// decided once for every backend:
+//
+// - Passes: commands that draw or bind are recorded inside a pass of the right kind; passes do
+//   not nest; at submit no pass, timer or label is open; a list is submitted once, to the
+//   device that made it. Pipeline, bind groups, vertex and index buffers are reset by every
+//   begin_*_pass (nothing is inherited from an earlier pass).
+// - Attachments: at least one; at most kMaxColorAttachments colours; each has
+//   kTextureRenderTarget usage and a colour (or, for depth, a depth) format; mip and layer in
+//   range; every attachment has exactly the size of the first (at its mip).
+// - Pipelines in a render pass: the pipeline's color_formats and depth_format equal the pass's
+//   attachments' formats (dynamic-rendering rule).
+// - Bind groups: at a draw or dispatch, every set the pipeline's layout names (non-null) has a
+//   group bound whose layout is compatible: the same object, or the same entries (binding,
+//   type, stages, texture type, and storage format for storage textures) in any order.
+// - Texture access: a group's sampled texture must have been declared sampled (the pass's
+//   `sampled`, or uploaded by write_texture) in every mip and layer; a storage texture must be
+//   in the compute pass's `storage` list. The state is tracked as commands are recorded.
+// - Push constants do NOT survive set_pipeline: after it the block is undefined, and a draw or
+//   dispatch with a pipeline whose push_constant_size is non-zero needs the whole block written
+//   since the last set_pipeline. Offsets and sizes are multiples of 4 inside the block.
+// - Buffer offsets in bind groups are multiples of kBufferOffsetAlignment (uniform and
+//   storage alike); index-buffer offsets are multiples of the index size.
+// - Storage textures have a linear, uncompressed, non-depth format equal to the layout's
+//   storage_format; a Tex2D storage binding of an array texture binds layer 0.
+// - Timers: at most kMaxTimersPerList per list, never nested, anywhere in a list (inside or
+//   outside passes). Labels nest and are balanced at submit.
+
+// Records work. One-shot: Device::begin_commands() -> record -> Device::submit(). Lists are
+// submitted in the order they were recorded (texture state is tracked at record time).
 class CommandList {
 public:
     virtual ~CommandList() = default;
+    CommandList(const CommandList&) = delete;
+    CommandList& operator=(const CommandList&) = delete;
 
-    virtual void begin_render_pass(const RenderPassDesc& desc) = 0;
-    virtual void end_render_pass() = 0;
-    virtual void begin_compute_pass(const ComputePassDesc& desc) = 0;
-    virtual void end_compute_pass() = 0;
+    void begin_render_pass(const RenderPassDesc& desc);
+    void end_render_pass();
+    void begin_compute_pass(const ComputePassDesc& desc);
+    void end_compute_pass();
 
-    // Default viewport and scissor: the whole first attachment, set by begin_render_pass.
-    virtual void set_viewport(float x, float y, float width, float height) = 0;
-    virtual void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) = 0;
+    // Default viewport and scissor: the whole attachment area, set by begin_render_pass.
+    void set_viewport(float x, float y, float width, float height);
+    void set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height);
 
-    virtual void set_pipeline(const Pipeline& pipeline) = 0;
-    virtual void set_bind_group(uint32_t index, const BindGroup& group) = 0;
+    void set_pipeline(const Pipeline& pipeline);
+    void set_bind_group(uint32_t index, const BindGroup& group);
     // Writes [offset, offset + size) of the current pipeline's push-constant block.
-    virtual void push_constants(const void* data, uint32_t size, uint32_t offset = 0) = 0;
-    virtual void set_vertex_buffer(uint32_t slot, const Buffer& buffer, uint64_t offset = 0) = 0;
-    virtual void set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset = 0) = 0;
+    void push_constants(const void* data, uint32_t size, uint32_t offset = 0);
+    void set_vertex_buffer(uint32_t slot, const Buffer& buffer, uint64_t offset = 0);
+    void set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset = 0);
 
-    virtual void draw(uint32_t vertex_count, uint32_t instance_count = 1, uint32_t first_vertex = 0,
-                      uint32_t first_instance = 0) = 0;
-    virtual void draw_indexed(uint32_t index_count, uint32_t instance_count = 1, uint32_t first_index = 0,
-                              int32_t vertex_offset = 0, uint32_t first_instance = 0) = 0;
-    virtual void dispatch(uint32_t x, uint32_t y = 1, uint32_t z = 1) = 0;
+    void draw(uint32_t vertex_count, uint32_t instance_count = 1, uint32_t first_vertex = 0, uint32_t first_instance = 0);
+    void draw_indexed(uint32_t index_count, uint32_t instance_count = 1, uint32_t first_index = 0,
+                      int32_t vertex_offset = 0, uint32_t first_instance = 0);
+    void dispatch(uint32_t x, uint32_t y = 1, uint32_t z = 1);
 
     // GPU timers: one open at a time (they do not nest). Results after the submission finished.
-    virtual void begin_timer(const std::string& name) = 0;
-    virtual void end_timer() = 0;
+    void begin_timer(const std::string& name);
+    void end_timer();
     // Debug labels for RenderDoc / Nsight / KHR_debug; these nest.
-    virtual void push_label(const std::string& name) = 0;
-    virtual void pop_label() = 0;
+    void push_label(const std::string& name);
+    void pop_label();
+
+protected:
+    explicit CommandList(const Device& device) : device_(&device) {}
+
+    // The backend contract: called only after the checks above passed.
+    virtual void do_begin_render_pass(const RenderPassDesc& desc) = 0;
+    virtual void do_end_render_pass() = 0;
+    virtual void do_begin_compute_pass(const ComputePassDesc& desc) = 0;
+    virtual void do_end_compute_pass() = 0;
+    virtual void do_set_viewport(float x, float y, float width, float height) = 0;
+    virtual void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) = 0;
+    virtual void do_set_pipeline(const Pipeline& pipeline) = 0;
+    virtual void do_set_bind_group(uint32_t index, const BindGroup& group) = 0;
+    virtual void do_push_constants(const void* data, uint32_t size, uint32_t offset) = 0;
+    virtual void do_set_vertex_buffer(uint32_t slot, const Buffer& buffer, uint64_t offset) = 0;
+    virtual void do_set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset) = 0;
+    virtual void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) = 0;
+    virtual void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+                                 int32_t vertex_offset, uint32_t first_instance) = 0;
+    virtual void do_dispatch(uint32_t x, uint32_t y, uint32_t z) = 0;
+    virtual void do_begin_timer(const std::string& name) = 0;
+    virtual void do_end_timer() = 0;
+    virtual void do_push_label(const std::string& name) = 0;
+    virtual void do_pop_label() = 0;
+
+private:
+    friend class Device;
+    enum class PassKind : uint8_t { None, Render, Compute };
+    // Throws unless a pass of `kind` is open (and the list is still recording).
+    void require(PassKind kind, const char* call) const;
+    void require_recording(const char* call) const;
+    void reset_pass_state(PassKind kind, const std::string& name);
+    // Checks bind groups, vertex/index buffers and push constants before a draw or dispatch.
+    void check_bindings(const char* call, bool indexed);
+    void check_group_access(uint32_t index, const BindGroup& group) const;
+    [[noreturn]] void fail(const std::string& call, const std::string& problem) const;
+
+    const Device* device_;
+    bool submitted_ = false;
+    PassKind pass_ = PassKind::None;
+    std::string pass_name_;
+    std::vector<Format> pass_colors_;
+    Format pass_depth_ = Format::Undefined;
+    const Pipeline* pipeline_ = nullptr;
+    std::array<const BindGroup*, kMaxBindGroups> groups_{};
+    uint32_t groups_checked_ = 0;  // sets found compatible with pipeline_ since it was set
+    uint32_t vertex_slots_ = 0;    // bit per slot set in this pass
+    bool index_bound_ = false;
+    uint32_t push_words_ = 0;      // 4-byte words of the block written since set_pipeline
+    bool timer_open_ = false;
+    std::string open_timer_;
+    uint32_t timers_ = 0;
+    uint32_t labels_ = 0;
 };
 
 // A window's presentable images. acquire() returns the texture to render into this frame
@@ -148,48 +267,65 @@ public:
     virtual Format format() const = 0;
     virtual uint32_t width() const = 0;
     virtual uint32_t height() const = 0;
-    // Returns null while the window is minimised (zero size); skip the frame then.
-    virtual const Texture* acquire() = 0;
-    virtual void present() = 0;
-    // Call after the window's framebuffer changed size.
-    virtual void resize(uint32_t width, uint32_t height) = 0;
+    // Returns null while the window is minimised (zero size); skip the frame then. A second
+    // acquire() before present() returns the same image.
+    const Texture* acquire();
+    // Throws unless acquire() returned an image since the last present().
+    void present();
+    // Call after the window's framebuffer changed size (an acquired image stays valid until
+    // its present()).
+    void resize(uint32_t width, uint32_t height) { do_resize(width, height); }
+
+protected:
+    virtual const Texture* do_acquire() = 0;
+    virtual void do_present() = 0;
+    virtual void do_resize(uint32_t width, uint32_t height) = 0;
+
+private:
+    const Texture* acquired_ = nullptr;
 };
 
 class Device {
 public:
     virtual ~Device() = default;
+    Device(const Device&) = delete;
+    Device& operator=(const Device&) = delete;
 
     virtual const DeviceInfo& info() const = 0;
 
-    virtual std::unique_ptr<Buffer> create_buffer(const BufferDesc& desc) = 0;
-    virtual std::unique_ptr<Texture> create_texture(const TextureDesc& desc) = 0;
-    virtual std::unique_ptr<Sampler> create_sampler(const SamplerDesc& desc) = 0;
-    virtual std::unique_ptr<Shader> create_shader(const ShaderDesc& desc) = 0;
-    virtual std::unique_ptr<BindGroupLayout> create_bind_group_layout(const BindGroupLayoutDesc& desc) = 0;
-    virtual std::unique_ptr<BindGroup> create_bind_group(const BindGroupDesc& desc) = 0;
+    std::unique_ptr<Buffer> create_buffer(const BufferDesc& desc);
+    std::unique_ptr<Texture> create_texture(const TextureDesc& desc);
+    std::unique_ptr<Sampler> create_sampler(const SamplerDesc& desc);
+    std::unique_ptr<Shader> create_shader(const ShaderDesc& desc);
+    std::unique_ptr<BindGroupLayout> create_bind_group_layout(const BindGroupLayoutDesc& desc);
+    std::unique_ptr<BindGroup> create_bind_group(const BindGroupDesc& desc);
     // Both check the shaders' resources against desc.layout (rhi::validate_layout) and throw
     // rhi::Error naming shader, set, binding and type on a mismatch.
-    virtual std::unique_ptr<Pipeline> create_graphics_pipeline(const GraphicsPipelineDesc& desc) = 0;
-    virtual std::unique_ptr<Pipeline> create_compute_pipeline(const ComputePipelineDesc& desc) = 0;
-    virtual std::unique_ptr<Swapchain> create_swapchain(uint32_t width, uint32_t height, bool vsync) = 0;
+    std::unique_ptr<Pipeline> create_graphics_pipeline(const GraphicsPipelineDesc& desc);
+    std::unique_ptr<Pipeline> create_compute_pipeline(const ComputePipelineDesc& desc);
+    // Only on a device made with DeviceDesc::window (DeviceInfo::presentable).
+    std::unique_ptr<Swapchain> create_swapchain(uint32_t width, uint32_t height, bool vsync);
 
     // Upload: GpuOnly buffers go through a staging copy (waits); Upload buffers are written in place.
-    virtual void write_buffer(Buffer& buffer, uint64_t offset, std::span<const std::byte> data) = 0;
+    void write_buffer(Buffer& buffer, uint64_t offset, std::span<const std::byte> data);
     // Tightly packed rows, row 0 = v 0 (never flipped for one backend). Waits for completion.
-    virtual void write_texture(Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) = 0;
+    // The subresource is then ready to be sampled.
+    void write_texture(Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data);
     // Waits for all submitted work, then reads. Tightly packed rows, row 0 = top of the image
-    // (same rows on every backend).
-    virtual std::vector<std::byte> read_texture(const Texture& texture, uint32_t mip = 0, uint32_t layer = 0) = 0;
-    virtual std::vector<std::byte> read_buffer(const Buffer& buffer, uint64_t offset = 0, uint64_t size = 0) = 0;
+    // (same rows on every backend). Reading a subresource nothing wrote gives a Warning message.
+    std::vector<std::byte> read_texture(const Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
+    // size 0 = to the end of the buffer.
+    std::vector<std::byte> read_buffer(const Buffer& buffer, uint64_t offset = 0, uint64_t size = 0);
 
-    virtual std::unique_ptr<CommandList> begin_commands() = 0;
-    virtual void submit(CommandList& commands) = 0;
+    std::unique_ptr<CommandList> begin_commands();
+    void submit(CommandList& commands);
     virtual void wait_idle() = 0;
     // Timers of the most recent submission, in recording order; valid after wait_idle().
     virtual std::vector<TimerResult> timer_results() = 0;
 
-    // Validation-layer / KHR_debug / RHI-misuse messages since the last call. Tests fail on any.
-    virtual std::vector<Message> take_messages() = 0;
+    // Validation-layer / KHR_debug / RHI messages since the last call. Tests fail on any Error
+    // or Warning.
+    std::vector<Message> take_messages();
     // RHI objects currently alive on this device (soak tests assert it returns to its start).
     virtual uint64_t live_objects() const = 0;
     // GPU memory held for RHI buffers and textures, in bytes, now and at its highest since the
@@ -198,6 +334,35 @@ public:
     // estimate from buffer sizes and texture storage sizes (texel size x mips x layers).
     virtual uint64_t allocated_bytes() const = 0;
     virtual uint64_t peak_allocated_bytes() const = 0;
+
+protected:
+    Device() = default;
+
+    // The backend contract: called only after the checks above passed.
+    virtual std::unique_ptr<Buffer> do_create_buffer(const BufferDesc& desc) = 0;
+    virtual std::unique_ptr<Texture> do_create_texture(const TextureDesc& desc) = 0;
+    virtual std::unique_ptr<Sampler> do_create_sampler(const SamplerDesc& desc) = 0;
+    virtual std::unique_ptr<Shader> do_create_shader(const ShaderDesc& desc) = 0;
+    virtual std::unique_ptr<BindGroupLayout> do_create_bind_group_layout(const BindGroupLayoutDesc& desc) = 0;
+    virtual std::unique_ptr<BindGroup> do_create_bind_group(const BindGroupDesc& desc) = 0;
+    virtual std::unique_ptr<Pipeline> do_create_graphics_pipeline(const GraphicsPipelineDesc& desc) = 0;
+    virtual std::unique_ptr<Pipeline> do_create_compute_pipeline(const ComputePipelineDesc& desc) = 0;
+    virtual std::unique_ptr<Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) = 0;
+    // `data` is not empty and fits the buffer.
+    virtual void do_write_buffer(Buffer& buffer, uint64_t offset, std::span<const std::byte> data) = 0;
+    // `data` is exactly one tightly packed level (image_bytes()).
+    virtual void do_write_texture(Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) = 0;
+    virtual std::vector<std::byte> do_read_texture(const Texture& texture, uint32_t mip, uint32_t layer) = 0;
+    // size > 0 and the range fits.
+    virtual std::vector<std::byte> do_read_buffer(const Buffer& buffer, uint64_t offset, uint64_t size) = 0;
+    virtual std::unique_ptr<CommandList> do_begin_commands() = 0;
+    // The list was made by this device's do_begin_commands and is complete.
+    virtual void do_submit(CommandList& commands) = 0;
+    // The backend's own messages (validation layer, KHR_debug) since the last call.
+    virtual std::vector<Message> do_take_messages() = 0;
+
+private:
+    std::vector<Message> messages_;  // the validation layer's warnings
 };
 
 // Creates the backend the desc names. Throws rhi::Error if it cannot start (no driver, no

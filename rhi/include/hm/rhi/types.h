@@ -20,7 +20,9 @@ struct Error : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-enum class Backend : uint8_t { Vulkan, GL };
+// Null: no GPU; validates and records every call, draws nothing (rhi_null/, for CI of the
+// contract and for a porter's first build).
+enum class Backend : uint8_t { Vulkan, GL, Null };
 const char* to_string(Backend b);
 
 // How the GL backend obtains its context. Chosen at run time so one binary serves a CPU box
@@ -54,6 +56,8 @@ bool is_compressed(Format f);
 bool is_srgb(Format f);
 // Bytes of one texel (or of one 4x4 block for compressed formats).
 uint32_t texel_size(Format f);
+// Bytes of one tightly packed w x h level (block-rounded for compressed formats).
+uint64_t image_bytes(Format f, uint32_t width, uint32_t height);
 // IEEE half -> float, for reading back RGBA16F / RG16F targets.
 float half_to_float(uint16_t h);
 
@@ -189,6 +193,14 @@ struct BindGroupDesc {
 inline constexpr uint32_t kMaxPushConstantBytes = 128;
 // Sets a pipeline layout may have.
 inline constexpr uint32_t kMaxBindGroups = 4;
+// Colour attachments of one pass, and vertex buffer slots (GL 4.5 and Vulkan minimums).
+inline constexpr uint32_t kMaxColorAttachments = 8;
+inline constexpr uint32_t kMaxVertexBuffers = 16;
+// Bind-group buffer offsets (uniform and storage) are multiples of this: the largest
+// minUniformBufferOffsetAlignment / GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT of any supported device.
+inline constexpr uint64_t kBufferOffsetAlignment = 256;
+// GPU timers one command list may hold.
+inline constexpr uint32_t kMaxTimersPerList = 64;
 
 struct PipelineLayoutDesc {
     std::vector<const BindGroupLayout*> groups;  // index = set number
@@ -304,7 +316,8 @@ enum class IndexType : uint8_t { U16, U32 };
 // ---- Timers -----------------------------------------------------------------------------------
 // How a timer was measured. llvmpipe GL timer queries under-report, so the GL backend on a
 // software driver times with the wall clock around glFinish and says so.
-enum class TimerSource : uint8_t { GpuTimestamp, WallClockFinish };
+// NotMeasured: the null backend, which runs nothing (ms is 0).
+enum class TimerSource : uint8_t { GpuTimestamp, WallClockFinish, NotMeasured };
 const char* to_string(TimerSource s);
 
 struct TimerResult {
@@ -321,16 +334,23 @@ struct Message {
     std::string text;
 };
 
-// What a desktop window gives a backend. Filled by the app (GLFW lives there, never in rhi/).
+// What a desktop window gives a backend: one struct per API, filled by the app for the backend
+// it starts (GLFW lives there, never in rhi/). A new backend adds its own struct and field.
+struct VulkanWindow {
+    // Instance extensions the window needs, and a function that makes a VkSurfaceKHR (returned
+    // as uint64_t) for a VkInstance (passed as void*).
+    std::vector<std::string> instance_extensions;
+    std::function<uint64_t(void* vk_instance)> create_surface;
+};
+struct GlWindow {
+    // GlContext::External: the window's context is current on this thread.
+    std::function<void* (const char* name)> get_proc_address;
+    std::function<void()> swap_buffers;
+};
 struct WindowSystem {
-    // Vulkan: instance extensions the window needs, and a function that makes a VkSurfaceKHR
-    // (returned as uint64_t) for a VkInstance (passed as void*).
-    std::vector<std::string> vulkan_instance_extensions;
-    std::function<uint64_t(void* vk_instance)> create_vulkan_surface;
-    // GL (GlContext::External): the window's context is current on this thread.
-    std::function<void* (const char* name)> gl_get_proc_address;
-    std::function<void()> gl_swap_buffers;
-    std::function<void(uint32_t& w, uint32_t& h)> framebuffer_size;
+    std::function<void(uint32_t& w, uint32_t& h)> framebuffer_size;  // every backend
+    std::optional<VulkanWindow> vulkan;
+    std::optional<GlWindow> gl;
 };
 
 struct DeviceDesc {
@@ -360,6 +380,8 @@ struct DeviceInfo {
     std::string driver;        // driver name and version
     std::string context;       // GL: "osmesa" / "egl" / "external"; Vulkan: "headless"/"window"
     bool software = false;     // CPU rasterizer (lavapipe / llvmpipe)
+    bool presentable = false;  // made with DeviceDesc::window: create_swapchain works
+    bool depth_clamp = false;  // DepthState::clamp supported
     bool bc_compression = false;
     bool bindless = false;     // descriptor indexing available (never required by the renderer)
     uint32_t max_texture_units = 0;  // per stage
