@@ -273,10 +273,10 @@ std::vector<std::byte> Device::read_texture(const Texture& t, uint32_t mip, uint
 }
 
 std::vector<std::byte> Device::read_buffer(const Buffer& b, uint64_t offset, uint64_t size) {
-    if (offset > b.desc().size) size = 1;  // reported below
-    else if (size == 0) size = b.desc().size - offset;
-    if (offset > b.desc().size || size > b.desc().size - offset)
-        fail("read_buffer(" + quoted(b.name()) + ")", "range [" + num(offset) + ", +" + num(size) + ") exceeds its size " + num(b.desc().size));
+    const uint64_t total = b.desc().size;
+    if (offset > total || (size && size > total - offset))
+        fail("read_buffer(" + quoted(b.name()) + ")", "range [" + num(offset) + ", +" + num(size) + ") exceeds its size " + num(total));
+    if (size == 0) size = total - offset;
     if (size == 0) return {};
     return do_read_buffer(b, offset, size);
 }

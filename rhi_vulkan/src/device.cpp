@@ -106,7 +106,10 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     if (caps_.debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (desc.window) {
         extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
-        for (const auto& e : desc.window->vulkan ? desc.window->vulkan->instance_extensions : std::vector<std::string>{}) {
+        static const std::vector<std::string> none;
+        // A reference, not a copy: `extensions` keeps c_str() pointers into these strings.
+        const std::vector<std::string>& wanted = desc.window->vulkan ? desc.window->vulkan->instance_extensions : none;
+        for (const auto& e : wanted) {
             if (std::none_of(extensions.begin(), extensions.end(),
                              [&](const char* x) { return e == x; })) {
                 extensions.push_back(e.c_str());
