@@ -13,6 +13,7 @@ packages=(
   catch2 xvfb xauth imagemagick
   python3  # tests/apps/hm_render_hostile_test.sh writes its malformed HDR and EXR files with it
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
+  clang-format  # scripts/format.sh and the format test
   # SwiftShader's Vulkan driver, an implementation independent of Mesa, for the
   # vulkan-swiftshader test backend (/usr/lib/chromium/libvk_swiftshader.so). chromium-common
   # ships it without the browser (31 MB download, no GPU or X libraries needed by the driver).
