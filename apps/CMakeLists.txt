@@ -1,6 +1,8 @@
 # apps/: the headless render command (main job) and the viewer.
 find_package(tinyexr REQUIRED CONFIG)
-add_library(hm_app_options STATIC options.cpp atomic_output.cpp)
+# hm_app_options: what every program shares (the benchmarks too): the command-line parser, the
+# device words, scene loading and camera choice from options, HDR readback, the output writer.
+add_library(hm_app_options STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp)
 target_include_directories(hm_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hm_app_options PUBLIC hm_renderer hm_rhi PRIVATE tinyexr::tinyexr ${HM_STB_LIBRARY})
 

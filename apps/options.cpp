@@ -16,10 +16,8 @@
 namespace hm::apps {
 namespace {
 
-uint32_t parse_uint(const std::string& s, const char* what) { return parse_integer<uint32_t>(s, what, 1, 16384); }
-
 // "R,G,B" or one value for all three; finite and non-negative.
-glm::vec3 parse_rgb(const std::string& s, const char* what) {
+glm::vec3 parse_rgb(const std::string& s, const std::string& what) {
     glm::vec3 c(0.0f);
     int n = 0;
     size_t pos = 0;
@@ -27,13 +25,13 @@ glm::vec3 parse_rgb(const std::string& s, const char* what) {
     for (;;) {
         const size_t comma = s.find(',', pos);
         const std::string part = s.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-        if (n == 3) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
+        if (n == 3) throw UsageError(what + ": expected R,G,B or one number, got '" + s + "'");
         c[n++] = float(parse_real(part, what, 0.0, big));
         if (comma == std::string::npos) break;
         pos = comma + 1;
     }
     if (n == 1) c = glm::vec3(c.x);
-    else if (n != 3) throw UsageError(std::string(what) + ": expected R,G,B or one number, got '" + s + "'");
+    else if (n != 3) throw UsageError(what + ": expected R,G,B or one number, got '" + s + "'");
     return c;
 }
 
@@ -43,7 +41,7 @@ std::string debug_mode_list() {
     for (uint32_t i = 0; i <= uint32_t(renderer::DebugMode::ContactShadows); ++i) {
         const std::string m = renderer::to_string(renderer::DebugMode(i));
         if (col + m.size() + 1 > 96) {
-            out += "\n                        ";
+            out += "\n";  // CommandLine::help() indents the next line
             col = 24;
         }
         out += m + " ";
@@ -54,144 +52,85 @@ std::string debug_mode_list() {
 
 }  // namespace
 
-std::string help_text(const char* program) {
-    return std::string("usage: ") + program + R"( [options]
-
-Renders a glTF 2.0 scene or a built-in scene with Himalaya.
-
-  --scene NAME|FILE     demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file
-  --backend vulkan|gl   rendering backend (default vulkan)
-  --gl-context osmesa|egl
-                        GL context provider (default osmesa; egl for the GPU machine)
-  --adapter TEXT        pick the GPU / EGL device whose name contains TEXT
-  --size WxH            output size in pixels (default 1280x720)
-  --camera INDEX|NAME   a glTF camera; default: automatic framing of the scene's bounds
-  --env FILE            environment map (.hdr or .exr, equirectangular): enables the skybox
-  --exposure X          exposure multiplier (default 1)
-  --debug-mode MODE     )" + debug_mode_list() + R"(
-  --quality PRESET      low medium high (default) reference
-  --tonemap aces|hill|none
-                        ACES filmic: Narkowicz's fit (default) or Hill's fit; none writes
-                        linear radiance times exposure, clamped to [0, 1], sRGB-encoded
-  --background R,G,B    linear HDR colour where no geometry or sky is drawn
-                        (default 0.05,0.06,0.08)
-  --ambient R,G,B       constant ambient radiance for scenes without --env (default none)
-  --anisotropy N        anisotropic filtering of mipmapped material textures, 1..16
-                        (default 8, 1 = off; clamped to what the device supports)
-  --bc5-normals         compress normal maps to BC5 where the device supports it
-  --no-shadows          turn off shadow maps (and contact shadows)
-  --no-ao               turn off GTAO
-  --no-contact-shadows  turn off screen-space contact shadows
-  --no-multiscatter     turn off the GGX multiple-scattering energy compensation
-  --reference raster|path
-                        path: render the path-traced reference of the same camera instead
-                        of the raster passes (every backend; prints progress and its noise)
-  --spp N               reference samples per pixel (default 64)
-  --time-limit SECONDS  stop the reference after this much tracing, whatever --spp says
-  --reference-view full|shadow-visibility|ao|ibl-one-bounce
-                        what the reference integrates: the image (default), or the truth
-                        of one raster effect (shadow-light visibility, AO within the --quality
-                        preset's AO radius, environment light after one bounce, unoccluded)
-  --bounces N           reference path length after the camera hit, 0..64 (default 8; 0: direct light)
-  --seed N              reference sample sequence (default 0; equal seeds, equal images)
-  --output FILE         PNG to write (default out/render.png)
-  --exr FILE            also write the HDR buffer (linear, before tonemapping) as OpenEXR
-                        (the outputs are written together or not at all)
-  --memory-budget MIB   what a loaded glTF may occupy in memory (default 2048); an asset
-                        over it is refused before the allocation
-  --frames N            render N frames (the last is written; timings are of the last)
-  --timings             print per-pass GPU time
-  --explain-passes      print which passes ran and why each other pass did not
-  --validation          enable the Vulkan validation layer / GL KHR_debug output
-  --help                this text
-
-Exit status: 0 on success, 1 on any failure (with a message), 2 on bad arguments.
-)";
-}
-
-Options parse_options(int argc, char** argv, const char* program) {
-    Options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&]() -> std::string {
-            if (i + 1 >= argc) throw UsageError(a + " needs a value");
-            return argv[++i];
-        };
-        if (a == "--help" || a == "-h") o.help = true;
-        else if (a == "--scene") o.scene = value();
-        else if (a == "--backend") {
-            const auto v = value();
-            if (v == "vulkan") o.backend = rhi::Backend::Vulkan;
-            else if (v == "gl") o.backend = rhi::Backend::GL;
-            else throw UsageError("--backend: expected vulkan or gl, got '" + v + "'");
-        } else if (a == "--gl-context") {
-            const auto v = value();
-            o.gl_context_given = true;
-            if (v == "osmesa") o.gl_context = rhi::GlContext::Osmesa;
-            else if (v == "egl") o.gl_context = rhi::GlContext::Egl;
-            else throw UsageError("--gl-context: expected osmesa or egl, got '" + v + "'");
-        } else if (a == "--adapter") o.adapter = value();
-        else if (a == "--size") {
-            std::tie(o.width, o.height) = parse_size(value(), "--size");
-        } else if (a == "--camera") o.camera = value();
-        else if (a == "--env") o.env = value();
-        else if (a == "--exposure") {
-            o.exposure = float(parse_real(value(), "--exposure", 0.0, 1e30));
-        } else if (a == "--debug-mode") {
-            const auto v = value();
-            if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
-        } else if (a == "--quality") {
-            o.quality = value();
-            renderer::Quality q;
-            if (!renderer::parse_quality(o.quality, q)) throw UsageError("--quality: expected low, medium, high or reference, got '" + o.quality + "'");
-        } else if (a == "--tonemap") {
-            const auto v = value();
-            if (v == "aces") o.tonemap = renderer::Tonemap::AcesNarkowicz;
-            else if (v == "hill") o.tonemap = renderer::Tonemap::AcesHill;
-            else if (v == "none") o.tonemap = renderer::Tonemap::None;
-            else throw UsageError("--tonemap: expected aces, hill or none, got '" + v + "'");
-        } else if (a == "--background") {
-            o.background = parse_rgb(value(), "--background");
-            o.background_given = true;
-        } else if (a == "--ambient") {
-            o.ambient = parse_rgb(value(), "--ambient");
-            o.ambient_given = true;
-        } else if (a == "--anisotropy") {
-            o.anisotropy = float(parse_integer<uint32_t>(value(), "--anisotropy", 1, 16));
-        } else if (a == "--output" || a == "-o") o.output = value();
-        else if (a == "--exr") o.exr_output = value();
-        else if (a == "--frames") o.frames = parse_uint(value(), "--frames");
-        else if (a == "--memory-budget") o.memory_budget = parse_integer<uint64_t>(value(), "--memory-budget", 1, 1u << 20) << 20;
-        else if (a == "--timings") o.timings = true;
-        else if (a == "--explain-passes") o.explain_passes = true;
-        else if (a == "--validation") o.validation = true;
-        else if (a == "--bc5-normals") o.bc5_normals = true;
-        else if (a == "--no-ao") o.no_ao = true;
-        else if (a == "--no-contact-shadows") o.no_contact = true;
-        else if (a == "--no-shadows") o.no_shadows = true;
-        else if (a == "--no-multiscatter") o.no_multiscatter = true;
-        else if (a == "--reference") {
-            const auto v = value();
-            if (v == "path") o.reference = true;
-            else if (v == "raster") o.reference = false;
-            else throw UsageError("--reference: expected raster or path, got '" + v + "'");
-        } else if (a == "--spp") {
-            o.spp = parse_integer<uint32_t>(value(), "--spp", 1, 1u << 24);
-        } else if (a == "--time-limit") {
-            o.time_limit_s = parse_real(value(), "--time-limit", 0.0, 1e9, true);
-        } else if (a == "--reference-view") {
-            const auto v = value();
-            if (!renderer::parse_reference_view(v, o.reference_settings.view))
-                throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");
-        } else if (a == "--bounces" || a == "--seed") {
-            // Zero is meaningful for both (direct light only; the first sequence).
-            const uint32_t most = a == "--bounces" ? 64u : 0x7FFFFFFFu;
-            (a == "--bounces" ? o.reference_settings.max_bounces : o.reference_settings.seed) = parse_integer<uint32_t>(value(), a, 0u, most);
-        }
-        else throw UsageError(std::string("unknown option '") + a + "'");
-    }
-    (void)program;
-    return o;
+void add_options(CommandLine& cl, Options& o) {
+    cl.text("--scene", "NAME|FILE", "demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file", o.scene)
+        .choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.backend, kBackendChoices)
+        .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.gl_context_given = true;
+                    o.gl_context = CommandLine::pick(kGlContextChoices, n, v);
+                })
+        .text("--adapter", "TEXT", "pick the GPU / EGL device whose name contains TEXT", o.adapter)
+        .size("--size", "output size in pixels (default 1280x720)", o.width, o.height)
+        .text("--camera", "INDEX|NAME", "a glTF camera; default: automatic framing of the scene's bounds", o.camera)
+        .text("--env", "FILE", "environment map (.hdr or .exr, equirectangular): enables the skybox", o.env)
+        .real("--exposure", "X", "exposure multiplier (default 1)", o.exposure, 0.0, 1e30)
+        .custom("--debug-mode", "MODE", debug_mode_list(),
+                [&o](const std::string&, const std::string& v) {
+                    if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
+                })
+        .custom("--quality", "PRESET", "low medium high (default) reference",
+                [&o](const std::string&, const std::string& v) {
+                    o.quality = v;
+                    renderer::Quality q;
+                    if (!renderer::parse_quality(v, q)) throw UsageError("--quality: expected low, medium, high or reference, got '" + v + "'");
+                })
+        .choice("--tonemap", "aces|hill|none",
+                "ACES filmic: Narkowicz's fit (default) or Hill's fit; none writes\n"
+                "linear radiance times exposure, clamped to [0, 1], sRGB-encoded",
+                o.tonemap,
+                {{"aces", renderer::Tonemap::AcesNarkowicz}, {"hill", renderer::Tonemap::AcesHill}, {"none", renderer::Tonemap::None}})
+        .custom("--background", "R,G,B", "linear HDR colour where no geometry or sky is drawn\n(default 0.05,0.06,0.08)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.background = parse_rgb(v, n);
+                    o.background_given = true;
+                })
+        .custom("--ambient", "R,G,B", "constant ambient radiance for scenes without --env (default none)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.ambient = parse_rgb(v, n);
+                    o.ambient_given = true;
+                })
+        .custom("--anisotropy", "N",
+                "anisotropic filtering of mipmapped material textures, 1..16\n"
+                "(default 8, 1 = off; clamped to what the device supports)",
+                [&o](const std::string& n, const std::string& v) { o.anisotropy = float(parse_integer<uint32_t>(v, n, 1, 16)); })
+        .flag("--bc5-normals", "compress normal maps to BC5 where the device supports it", o.bc5_normals)
+        .flag("--no-shadows", "turn off shadow maps (and contact shadows)", o.no_shadows)
+        .flag("--no-ao", "turn off GTAO", o.no_ao)
+        .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
+        .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation", o.no_multiscatter)
+        .choice("--reference", "raster|path",
+                "path: render the path-traced reference of the same camera instead\n"
+                "of the raster passes (every backend; prints progress and its noise)",
+                o.reference, {{"raster", false}, {"path", true}})
+        .integer("--spp", "N", "reference samples per pixel (default 64)", o.spp, 1u, 1u << 24)
+        .real("--time-limit", "SECONDS", "stop the reference after this much tracing, whatever --spp says", o.time_limit_s, 0.0, 1e9, true)
+        .custom("--reference-view", "full|shadow-visibility|ao|ibl-one-bounce",
+                "what the reference integrates: the image (default), or the truth\n"
+                "of one raster effect (shadow-light visibility, AO within the --quality\n"
+                "preset's AO radius, environment light after one bounce, unoccluded)",
+                [&o](const std::string&, const std::string& v) {
+                    if (!renderer::parse_reference_view(v, o.reference_settings.view))
+                        throw UsageError("--reference-view: expected full, shadow-visibility, ao or ibl-one-bounce, got '" + v + "'");
+                })
+        // Zero is meaningful for both (direct light only; the first sequence).
+        .integer("--bounces", "N", "reference path length after the camera hit, 0..64 (default 8; 0: direct light)",
+                 o.reference_settings.max_bounces, 0u, 64u)
+        .integer("--seed", "N", "reference sample sequence (default 0; equal seeds, equal images)", o.reference_settings.seed, 0u, 0x7FFFFFFFu)
+        .text("--output -o", "FILE", "PNG to write (default out/render.png)", o.output)
+        .text("--exr", "FILE",
+              "also write the HDR buffer (linear, before tonemapping) as OpenEXR\n"
+              "(the outputs are written together or not at all)",
+              o.exr_output)
+        .custom("--memory-budget", "MIB",
+                "what a loaded glTF may occupy in memory (default 2048); an asset\n"
+                "over it is refused before the allocation",
+                [&o](const std::string& n, const std::string& v) { o.memory_budget = parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20; })
+        .integer("--frames", "N", "render N frames (the last is written; timings are of the last)", o.frames, 1u, 16384u)
+        .flag("--timings", "print per-pass GPU time", o.timings)
+        .flag("--explain-passes", "print which passes ran and why each other pass did not", o.explain_passes)
+        .flag("--validation", "enable the Vulkan validation layer / GL KHR_debug output", o.validation)
+        .flag("--help -h", "this text", o.help);
 }
 
 scene::Scene load_scene(const Options& o) {
@@ -264,6 +203,14 @@ renderer::RenderSettings render_settings(const Options& o) {
 
 renderer::SceneOptions scene_options(const Options& o, const renderer::RenderSettings& settings) {
     return {.bc5_normal_maps = o.bc5_normals, .ibl = settings.ibl, .max_anisotropy = o.anisotropy};
+}
+
+uint64_t triangle_count(const scene::Scene& s) {
+    uint64_t tris = 0;
+    for (const auto& inst : s.instances)
+        if (inst.mesh >= 0 && size_t(inst.mesh) < s.meshes.size())
+            for (const auto& p : s.meshes[inst.mesh].primitives) tris += p.indices.size() / 3;
+    return tris;
 }
 
 void print_scene_warnings(const scene::Scene& s, const char* program) {

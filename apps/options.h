@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli_parse.h"
+#include "device_options.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -50,8 +51,9 @@ struct Options {
     uint64_t memory_budget = scene::kDefaultMemoryBudget;  // what a loaded glTF may occupy (--memory-budget MiB)
 };
 
-Options parse_options(int argc, char** argv, const char* program);
-std::string help_text(const char* program);
+// hm_render's options as rows of `cl`, writing into `o` (which must outlive `cl`); the viewer
+// adds its own rows after them.
+void add_options(CommandLine& cl, Options& o);
 scene::Scene load_scene(const Options& opt);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
@@ -60,6 +62,8 @@ renderer::SceneOptions scene_options(const Options& opt, const renderer::RenderS
 // The frame's linear HDR image (the raster's RGBA16F target or the path tracer's RGBA32F mean)
 // as RGBA floats.
 std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& r);
+// Triangles drawn per frame: every instance's primitives.
+uint64_t triangle_count(const scene::Scene& s);
 // Prints the scene's loader warnings (ignored extensions, skins, morph targets, lights that do
 // not render) to stderr, each prefixed with `program`.
 void print_scene_warnings(const scene::Scene& s, const char* program);

@@ -82,16 +82,10 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const apps::Option
 
 int main(int argc, char** argv) {
     apps::Options opt;
-    try {
-        opt = apps::parse_options(argc, argv, "hm_render");
-    } catch (const apps::UsageError& e) {
-        std::fprintf(stderr, "hm_render: %s\n(see hm_render --help)\n", e.what());
-        return 2;
-    }
-    if (opt.help) {
-        std::fputs(apps::help_text("hm_render").c_str(), stdout);
-        return 0;
-    }
+    apps::CommandLine cl("hm_render", "Renders a glTF 2.0 scene or a built-in scene with Himalaya.");
+    apps::add_options(cl, opt);
+    cl.note("\nExit status: 0 on success, 1 on any failure (with a message), 2 on bad arguments.\n");
+    if (const auto status = cl.parse_for_main(argc, argv, opt.help)) return *status;
     try {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
@@ -100,10 +94,8 @@ int main(int argc, char** argv) {
         const auto t_load = clock::now();
 
         auto device = rhi::create_device(apps::device_desc(opt));
-        const auto& info = device->info();
-        std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(),
-                    info.context.c_str());
-        for (const auto& note : info.driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
+        apps::print_device(*device);
+        for (const auto& note : device->info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
         renderer::Renderer r(*device);
         // Environment bakes are cached by content under ~/.cache/himalaya (HM_CACHE_DIR).
         const char* cache_env = std::getenv("HM_CACHE_DIR");
@@ -140,10 +132,7 @@ int main(int argc, char** argv) {
         apps::write_outputs(files);
 
         const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-        uint64_t tris = 0;
-        for (const auto& inst : scene.instances)
-            if (inst.mesh >= 0 && size_t(inst.mesh) < scene.meshes.size())
-                for (const auto& p : scene.meshes[inst.mesh].primitives) tris += p.indices.size() / 3;
+        const uint64_t tris = apps::triangle_count(scene);
         std::printf("scene '%s': %llu triangles, %zu instances, %zu materials, %zu directional lights\n", scene.name.c_str(),
                     (unsigned long long)tris, scene.instances.size(), scene.materials.size(), scene.directional_lights.size());
         std::printf("load %.1f ms, upload %.1f ms, %u frame(s) %.1f ms (first includes pipeline creation)\n", ms(t0, t_load),
@@ -163,8 +152,7 @@ int main(int argc, char** argv) {
         for (const auto& f : files) std::printf("wrote %s\n", f.path.string().c_str());
         return 0;
     } catch (const apps::UsageError& e) {  // a value only checkable later (the stress scene's counts)
-        std::fprintf(stderr, "hm_render: %s\n(see hm_render --help)\n", e.what());
-        return 2;
+        return apps::usage_error(cl.program(), e);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hm_render: error: %s\n", e.what());
         return 1;

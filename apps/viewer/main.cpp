@@ -3,7 +3,6 @@
 // exposure, quality, per-pass GPU times, the frame graph's passes) and shader hot reload.
 // Takes the same scene / camera / size / environment options as hm_render.
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -17,15 +16,12 @@ using namespace hm;
 
 namespace {
 
-const char* kViewerHelp = R"(
+const char* kViewerOptionsHeading = R"(
 Viewer options (besides the ones above; --size is the window's start size, --output's folder
 receives screenshots, --frames/--timings/--explain-passes/--exr are for hm_render only):
-  --script FILE         run the steps in FILE (one per line, see below), exit 0 if all passed
-  --shader-dir DIR      shader sources for hot reload (default: the source tree's shaders/)
-  --watch-shaders       reload when a file in the shader dir changes (else press R)
-  --no-vsync            present without waiting for vertical sync
-  --hide-panel          start with the panel hidden (H toggles it)
---gl-context is ignored: with --backend gl the window's own GL 4.5 context is used.
+)";
+
+const char* kViewerNotes = R"(--gl-context is ignored: with --backend gl the window's own GL 4.5 context is used.
 
 Keys: left drag orbit, right/middle drag pan, wheel zoom; Tab orbit/fly (fly: WASD QE, drag
 to look, Shift faster); F frame the scene; Home the start view; C next glTF camera; M next
@@ -44,41 +40,27 @@ Exit status: 0 on success, 1 on any failure (the backend cannot start, no displa
 script step), 2 on bad arguments.
 )";
 
+// hm_render's options, then the viewer's own.
+void add_viewer_options(apps::CommandLine& cl, viewer::ViewerOptions& vo) {
+    apps::add_options(cl, vo.common);
+    cl.note(kViewerOptionsHeading)
+        .text("--script", "FILE", "run the steps in FILE (one per line, see below), exit 0 if all passed", vo.script)
+        .custom("--shader-dir", "DIR", "shader sources for hot reload (default: the source tree's shaders/)",
+                [&vo](const std::string&, const std::string& v) { vo.shader_dir = v; })
+        .flag("--watch-shaders", "reload when a file in the shader dir changes (else press R)", vo.watch_shaders)
+        .flag("--no-vsync", "present without waiting for vertical sync", vo.vsync, false)
+        .flag("--hide-panel", "start with the panel hidden (H toggles it)", vo.hide_panel)
+        .note(kViewerNotes);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     viewer::ViewerOptions vo;
     vo.shader_dir = HM_VIEWER_SHADER_DIR;
-    std::vector<char*> rest{argv[0]};
-    try {
-        for (int i = 1; i < argc; ++i) {
-            const std::string a = argv[i];
-            auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw apps::UsageError(a + " needs a value");
-                return argv[++i];
-            };
-            if (a == "--script") vo.script = value();
-            else if (a == "--shader-dir") vo.shader_dir = value();
-            else if (a == "--watch-shaders") vo.watch_shaders = true;
-            else if (a == "--no-vsync") vo.vsync = false;
-            else if (a == "--hide-panel") vo.hide_panel = true;
-            else rest.push_back(argv[i]);
-        }
-        vo.common = apps::parse_options(int(rest.size()), rest.data(), "hm_viewer");
-    } catch (const apps::UsageError& e) {
-        std::fprintf(stderr, "hm_viewer: %s\n(see hm_viewer --help)\n", e.what());
-        return 2;
-    }
-    if (vo.common.help) {
-        std::string help = apps::help_text("hm_viewer");
-        const auto pos = help.find("Renders a glTF");
-        if (pos != std::string::npos) help.replace(pos, std::strlen("Renders a glTF"), "Shows a glTF");
-        const auto exit_pos = help.find("\nExit status:");
-        if (exit_pos != std::string::npos) help.erase(exit_pos);
-        std::fputs(help.c_str(), stdout);
-        std::fputs(kViewerHelp, stdout);
-        return 0;
-    }
+    apps::CommandLine cl("hm_viewer", "Shows a glTF 2.0 scene or a built-in scene with Himalaya.");
+    add_viewer_options(cl, vo);
+    if (const auto status = cl.parse_for_main(argc, argv, vo.common.help)) return *status;
     if (vo.common.gl_context_given) std::fprintf(stderr, "hm_viewer: --gl-context ignored: the window provides the GL context\n");
     try {
         viewer::Viewer v(std::move(vo));
