@@ -2,10 +2,9 @@
 # (raw_vulkan.cpp, raw_gl.cpp) call Vulkan and GL directly; raw_gl.cpp takes only its context
 # from the GL backend's provider code (rhi_gl/src/gl_context.h).
 add_executable(hm_bench bench_main.cpp grid.cpp raw_vulkan.cpp raw_gl.cpp stats.cpp)
-target_include_directories(hm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/rhi_gl/src ${PROJECT_SOURCE_DIR}/apps)
-target_link_libraries(hm_bench PRIVATE hm_renderer hm_rhi_backends hm_rhi_gl hm_rhi Vulkan::Vulkan)
+target_include_directories(hm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+target_link_libraries(hm_bench PRIVATE hm_app_options hm_renderer hm_rhi_backends hm_rhi_gl hm_rhi Vulkan::Vulkan)
 
 # hm_sweep (issue 6): accuracy against time per quality knob, against a supersampled reference.
 add_executable(hm_sweep sweep_main.cpp stats.cpp)
-target_include_directories(hm_sweep PRIVATE ${PROJECT_SOURCE_DIR}/apps)  # cli_parse.h
-target_link_libraries(hm_sweep PRIVATE hm_renderer hm_rhi_backends hm_rhi)
+target_link_libraries(hm_sweep PRIVATE hm_app_options hm_renderer hm_rhi_backends hm_rhi)

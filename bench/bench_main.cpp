@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cli_parse.h"
+#include "options.h"
 
 #include "grid.h"
 #include "hm/renderer/renderer.h"
@@ -35,9 +36,9 @@ struct Spec {
 };
 
 struct Options {
-    std::vector<std::string> backends = {"vulkan", "gl"};
-    bool egl = true;
-    std::string adapter;
+    bool help = false;
+    std::vector<rhi::Backend> backends = {rhi::Backend::Vulkan, rhi::Backend::GL};
+    rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // .backend: each of `backends` in turn
     std::vector<Size> sizes = {{1920, 1080}, {3840, 2160}};
     std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000},
                                  {1000, 100}, {1000, 4000}, {1000, 16000}};
@@ -57,63 +58,57 @@ std::vector<std::string> split(const std::string& s, char c) {
         if (!x.empty()) out.push_back(x);
     return out;
 }
-std::vector<Spec> parse_specs(const std::string& s) {
+// "I:T,I:T,...": one stress size or more.
+std::vector<Spec> parse_specs(const std::string& s, const std::string& what) {
     std::vector<Spec> out;
     for (const auto& p : split(s, ',')) {
         const auto q = split(p, ':');
-        if (q.size() != 2) throw std::runtime_error("expected INSTANCES:TRIANGLES, got '" + p + "'");
-        out.push_back({hm::apps::parse_integer<uint32_t>(q[0], "instances", 1, 1000000), hm::apps::parse_integer<uint32_t>(q[1], "triangles", 1, 10000000)});
+        if (q.size() != 2) throw apps::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + p + "'");
+        out.push_back({apps::parse_integer<uint32_t>(q[0], what + " instances", 1, 1000000),
+                       apps::parse_integer<uint32_t>(q[1], what + " triangles", 1, 10000000)});
     }
+    if (out.empty()) throw apps::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + s + "'");
+    return out;
+}
+// "a,b,...": each a word of `choices`.
+template <class T>
+std::vector<T> parse_list(const std::string& s, const std::string& what, const std::vector<std::pair<std::string, T>>& choices) {
+    std::vector<T> out;
+    for (const auto& word : split(s, ',')) out.push_back(apps::CommandLine::pick(choices, what, word));
     return out;
 }
 
-const char* kUsage = R"(usage: hm_bench [options]
-  --backends vulkan,gl     which backends (default both)
-  --gl-context egl|osmesa  GL context provider (default egl: the GPU machine has only EGL)
-  --adapter TEXT           GPU / EGL device name substring
-  --sizes WxH,...          scene sizes (default 1920x1080,3840x2160)
-  --stress I:T             stress scene of the main table (default 1000:1000)
-  --scaling I:T,...        stress sizes for the scaling sweep, rendered at the first size
-  --grid I:T,...           grid micro benchmark cases (per-draw and instanced each)
-  --sections LIST          any of scene,scaling,grid (default all)
-  --warmup N --frames N --scaling-frames N --grid-frames N
-  --csv FILE               append rows here (header written when the file is new)
-  --label TEXT             copied into every row's label column
-)";
-
-Options parse(int argc, char** argv) {
-    Options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto v = [&]() -> std::string {
-            if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
-            return argv[++i];
-        };
-        if (a == "--help") {
-            std::fputs(kUsage, stdout);
-            std::exit(0);
-        } else if (a == "--backends") o.backends = split(v(), ',');
-        else if (a == "--gl-context") o.egl = v() == "egl";
-        else if (a == "--adapter") o.adapter = v();
-        else if (a == "--sizes") {
-            o.sizes.clear();
-            for (const auto& s : split(v(), ',')) {
-                const auto [w, h] = hm::apps::parse_size(s, "--sizes");
-                o.sizes.push_back({w, h});
-            }
-        } else if (a == "--stress") o.stress = parse_specs(v()).at(0);
-        else if (a == "--scaling") o.scaling = parse_specs(v());
-        else if (a == "--grid") o.grid = parse_specs(v());
-        else if (a == "--sections") o.sections = split(v(), ',');
-        else if (a == "--warmup") o.warmup = hm::apps::parse_integer<uint32_t>(v(), "--warmup", 0, 100000);
-        else if (a == "--frames") o.frames = hm::apps::parse_integer<uint32_t>(v(), "--frames", 1, 100000);
-        else if (a == "--scaling-frames") o.scaling_frames = hm::apps::parse_integer<uint32_t>(v(), "--scaling-frames", 1, 100000);
-        else if (a == "--grid-frames") o.grid_frames = hm::apps::parse_integer<uint32_t>(v(), "--grid-frames", 1, 100000);
-        else if (a == "--csv") o.csv = v();
-        else if (a == "--label") o.label = v();
-        else throw std::runtime_error("unknown option '" + a + "' (see --help)");
-    }
-    return o;
+void add_options(apps::CommandLine& cl, Options& o) {
+    cl.custom("--backends", "vulkan,gl", "which backends (default both)",
+              [&o](const std::string& n, const std::string& v) { o.backends = parse_list(v, n, apps::kBackendChoices); })
+        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl: the GPU machine has only EGL)", o.device.gl_context,
+                apps::kGlContextChoices)
+        .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
+        .custom("--sizes", "WxH,...", "scene sizes (default 1920x1080,3840x2160)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.sizes.clear();
+                    for (const auto& s : split(v, ',')) {
+                        const auto [w, h] = apps::parse_size(s, n);
+                        o.sizes.push_back({w, h});
+                    }
+                })
+        .custom("--stress", "I:T", "stress scene of the main table (default 1000:1000)",
+                [&o](const std::string& n, const std::string& v) { o.stress = parse_specs(v, n).front(); })
+        .custom("--scaling", "I:T,...", "stress sizes for the scaling sweep, rendered at the first size",
+                [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
+        .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
+                [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
+        .custom("--sections", "LIST", "any of scene,scaling,grid (default all)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.sections = parse_list<std::string>(v, n, {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}});
+                })
+        .integer("--warmup", "N", "untimed frames before each case (default 20)", o.warmup, 0u, 100000u)
+        .integer("--frames", "N", "timed frames of each scene case (default 200)", o.frames, 1u, 100000u)
+        .integer("--scaling-frames", "N", "timed frames of each scaling case (default 60)", o.scaling_frames, 1u, 100000u)
+        .integer("--grid-frames", "N", "timed frames of each grid case (default 100)", o.grid_frames, 1u, 100000u)
+        .text("--csv", "FILE", "append rows here (header written when the file is new)", o.csv)
+        .text("--label", "TEXT", "copied into every row's label column", o.label)
+        .flag("--help -h", "this text", o.help);
 }
 
 struct Row {
@@ -154,21 +149,15 @@ private:
     std::string label_;
 };
 
-rhi::DeviceDesc device_desc(const Options& o, const std::string& backend) {
-    rhi::DeviceDesc d;
-    d.backend = backend == "vulkan" ? rhi::Backend::Vulkan : rhi::Backend::GL;
-    d.gl_context = o.egl ? rhi::GlContext::Egl : rhi::GlContext::Osmesa;
-    d.adapter = o.adapter;
-    return d;
-}
-
 // One scene at one size on one backend: a fresh device (so the peak memory is this case's),
 // warm-up frames, then `frames` timed frames of Renderer::render.
-void run_scene(const Options& o, Csv& csv, const std::string& section, const std::string& backend, const std::string& name,
+void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& name,
                const scene::Scene& s, Spec spec, Size size, uint32_t frames) {
     using clock = std::chrono::steady_clock;
-    auto device = rhi::create_device(device_desc(o, backend));
-    const std::string dev_name = device->info().device_name + " / " + device->info().api_version + " / " + device->info().driver;
+    rhi::DeviceDesc desc = o.device;
+    desc.backend = api;
+    auto device = rhi::create_device(desc);
+    const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
     renderer::Renderer r(*device);
     r.set_scene(s);
     auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = size.w, .height = size.h,
@@ -200,10 +189,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, const std
         frame.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
     for (const auto& m : device->take_messages()) std::fprintf(stderr, "%s: message: %s\n", backend.c_str(), m.text.c_str());
-    uint64_t tris = 0;
-    for (const auto& inst : s.instances)
-        if (inst.mesh >= 0 && size_t(inst.mesh) < s.meshes.size())
-            for (const auto& p : s.meshes[inst.mesh].primitives) tris += p.indices.size() / 3;
+    const uint64_t tris = apps::triangle_count(s);
     Row base{.section = section, .backend = backend, .impl = "renderer", .scene = name, .width = size.w, .height = size.h,
              .instances = uint32_t(s.instances.size()), .tris_per_instance = spec.tris, .triangles = tris,
              .draws = 0, .cpu = summarize(cpu), .frame = summarize(frame),
@@ -225,10 +211,11 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, const std
     std::fflush(stdout);
 }
 
-void run_grid(const Options& o, Csv& csv, const std::string& backend, Spec spec, bool per_draw, bool raw) {
+void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw) {
     bench::GridCase c{.instances = spec.instances, .triangles = spec.tris, .per_draw = per_draw, .width = o.sizes.at(0).w,
-                      .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .adapter = o.adapter, .gl_egl = o.egl};
-    const bool vk = backend == "vulkan";
+                      .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .device = o.device};
+    const std::string backend = rhi::to_string(api);
+    const bool vk = api == rhi::Backend::Vulkan;
     const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, vk);
     Row row{.section = "grid", .backend = backend, .impl = raw ? "raw" : "rhi", .scene = per_draw ? "grid-per-draw" : "grid-instanced",
             .width = c.width, .height = c.height, .instances = spec.instances, .tris_per_instance = spec.tris, .triangles = g.triangles,
@@ -246,8 +233,12 @@ bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.
 }  // namespace
 
 int main(int argc, char** argv) {
+    Options o;
+    apps::CommandLine cl("hm_bench", "Times the demo and stress scenes through the Renderer and the grid micro benchmark through\n"
+                                     "the RHI and as raw Vulkan / raw GL loops, one CSV row per (case, pass); see bench/README.md.");
+    add_options(cl, o);
+    if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     try {
-        const Options o = parse(argc, argv);
         Csv csv(o.csv, o.label);
         int failures = 0;
         // Each case is independent: a failure is reported and the rest still run.
@@ -259,14 +250,15 @@ int main(int argc, char** argv) {
                 std::fprintf(stderr, "hm_bench: %s: error: %s\n", what.c_str(), e.what());
             }
         };
-        for (const auto& backend : o.backends) {
+        for (const rhi::Backend api : o.backends) {
+            const std::string backend = rhi::to_string(api);
             if (has(o.sections, "scene")) {
                 const scene::Scene demo = scene::make_demo_scene();
                 const scene::Scene stress = scene::make_stress_scene(o.stress.instances, o.stress.tris);
                 const std::string stress_name = "stress-" + std::to_string(o.stress.instances) + "x" + std::to_string(o.stress.tris);
                 for (const Size sz : o.sizes) {
-                    guarded(backend + " demo", [&] { run_scene(o, csv, "scene", backend, "demo", demo, {0, 0}, sz, o.frames); });
-                    guarded(backend + " stress", [&] { run_scene(o, csv, "scene", backend, stress_name, stress, o.stress, sz, o.frames); });
+                    guarded(backend + " demo", [&] { run_scene(o, csv, "scene", api, "demo", demo, {0, 0}, sz, o.frames); });
+                    guarded(backend + " stress", [&] { run_scene(o, csv, "scene", api, stress_name, stress, o.stress, sz, o.frames); });
                 }
             }
             if (has(o.sections, "scaling"))
@@ -274,14 +266,14 @@ int main(int argc, char** argv) {
                     const std::string name = "stress-" + std::to_string(sp.instances) + "x" + std::to_string(sp.tris);
                     guarded(backend + " " + name, [&] {
                         const scene::Scene s = scene::make_stress_scene(sp.instances, sp.tris);
-                        run_scene(o, csv, "scaling", backend, name, s, sp, o.sizes.at(0), o.scaling_frames);
+                        run_scene(o, csv, "scaling", api, name, s, sp, o.sizes.at(0), o.scaling_frames);
                     });
                 }
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})
                         for (bool raw : {false, true})
-                            guarded(backend + " grid", [&] { run_grid(o, csv, backend, sp, per_draw, raw); });
+                            guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
         }
         std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
         return failures ? 1 : 0;

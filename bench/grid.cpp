@@ -72,10 +72,8 @@ GridResult run_rhi_grid(const GridCase& c, bool vulkan) {
     using namespace hm::rhi;
     using clock = std::chrono::steady_clock;
     const GridGeometry g = make_grid(c.instances, c.triangles);
-    DeviceDesc dd;
+    DeviceDesc dd = c.device;
     dd.backend = vulkan ? Backend::Vulkan : Backend::GL;
-    dd.gl_context = c.gl_egl ? GlContext::Egl : GlContext::Osmesa;
-    dd.adapter = c.adapter;
     auto dev = create_device(dd);
     GridResult r;
     r.device = dev->info().device_name;

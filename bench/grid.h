@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "hm/rhi/types.h"
+
 namespace hm::bench {
 
 struct GridGeometry {
@@ -27,8 +29,7 @@ struct GridCase {
     bool per_draw = true;
     uint32_t width = 1920, height = 1080;
     uint32_t warmup = 20, frames = 100;
-    std::string adapter;  // Vulkan: device-name substring
-    bool gl_egl = true;   // raw GL and RHI GL: EGL (else OSMesa)
+    rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // adapter (device-name substring) and GL context; the backend is the run's
 };
 
 struct GridResult {

@@ -77,10 +77,8 @@ GLuint program(const Gl& gl, const char* vs_src, const char* fs_src) {
 GridResult run_raw_gl(const GridCase& c) {
     using clock = std::chrono::steady_clock;
     const GridGeometry g = make_grid(c.instances, c.triangles);
-    rhi::DeviceDesc dd;
+    rhi::DeviceDesc dd = c.device;
     dd.backend = rhi::Backend::GL;
-    dd.gl_context = c.gl_egl ? rhi::GlContext::Egl : rhi::GlContext::Osmesa;
-    dd.adapter = c.adapter;
     auto ctx = gl::create_context(dd);
     Gl gl;
 #define HM_L(n, u)                                                                   \

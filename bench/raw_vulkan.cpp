@@ -129,7 +129,7 @@ GridResult run_raw_vulkan(const GridCase& c) {
     for (int pass = 0; pass < 3 && !vk.phys; ++pass)
         for (auto pd : pds) {
             vkGetPhysicalDeviceProperties(pd, &props);
-            const bool ok = pass == 0 ? (!c.adapter.empty() && std::string(props.deviceName).find(c.adapter) != std::string::npos)
+            const bool ok = pass == 0 ? (!c.device.adapter.empty() && std::string(props.deviceName).find(c.device.adapter) != std::string::npos)
                           : pass == 1 ? props.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU
                                       : true;
             if (ok) { vk.phys = pd; break; }

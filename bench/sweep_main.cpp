@@ -44,6 +44,7 @@
 #include <tuple>
 
 #include "cli_parse.h"
+#include "options.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -55,9 +56,8 @@ using namespace hm;
 namespace {
 
 struct Options {
-    std::string backend = "vulkan";
-    bool egl = true;
-    std::string adapter;
+    bool help = false;
+    rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};
     uint32_t w = 320, h = 180;
     uint32_t frames = 3;
     std::string out = "bench/results/sweep";
@@ -103,13 +103,8 @@ struct Component {
 class Sweep {
 public:
     Sweep(const Options& o) : o_(o) {
-        rhi::DeviceDesc d;
-        d.backend = o.backend == "vulkan" ? rhi::Backend::Vulkan : rhi::Backend::GL;
-        d.gl_context = o.egl ? rhi::GlContext::Egl : rhi::GlContext::Osmesa;
-        d.adapter = o.adapter;
-        device_ = rhi::create_device(d);
-        const auto& i = device_->info();
-        device_name_ = i.device_name + " / " + i.api_version + " / " + i.driver;
+        device_ = rhi::create_device(o.device);
+        device_name_ = apps::device_label(*device_);
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
         scene_ = scene::make_demo_scene();
         scene_.environment = scene::make_synthetic_sky();
@@ -192,25 +187,14 @@ private:
 
     // The HDR buffer (RGBA16F raster, RGBA32F reference) as RGB floats, box-downsampled by `scale`.
     std::vector<float> read_hdr(uint32_t scale) {
-        const rhi::Texture* hdr = renderer_->hdr();
-        if (!hdr) throw std::runtime_error("no HDR buffer (forward pass did not run)");
-        const auto bytes = device_->read_texture(*hdr);
-        const uint32_t W = hdr->width(), H = hdr->height();
-        const bool f32 = hdr->desc().format == rhi::Format::RGBA32F;
-        if (bytes.size() != size_t(W) * H * (f32 ? 16 : 8) || W != o_.w * scale || H != o_.h * scale)
-            throw std::runtime_error("unexpected HDR size/format");
+        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const uint32_t W = o_.w * scale, H = o_.h * scale;
+        if (renderer_->hdr()->width() != W || renderer_->hdr()->height() != H) throw std::runtime_error("unexpected HDR size");
         std::vector<float> out(size_t(o_.w) * o_.h * 3, 0.0f);
         const float inv = 1.0f / float(scale * scale);
         for (uint32_t y = 0; y < H; ++y)
             for (uint32_t x = 0; x < W; ++x) {
-                float v[4];
-                if (f32) {
-                    std::memcpy(v, bytes.data() + (size_t(y) * W + x) * 16, 16);
-                } else {
-                    uint16_t px[4];
-                    std::memcpy(px, bytes.data() + (size_t(y) * W + x) * 8, 8);
-                    for (int c = 0; c < 4; ++c) v[c] = rhi::half_to_float(px[c]);
-                }
+                const float* v = &rgba[(size_t(y) * W + x) * 4];
                 float* o = &out[(size_t(y / scale) * o_.w + x / scale) * 3];
                 for (int c = 0; c < 3; ++c) o[c] += v[c] * inv;
             }
@@ -313,16 +297,16 @@ Config reference_config() {
     return c;
 }
 
-void usage() {
-    std::puts(R"(hm_sweep: accuracy against time, per quality knob (issue 6)
-  --backend vulkan|gl      (default vulkan)
-  --gl-context egl|osmesa  GL context provider (default egl)
-  --adapter TEXT           GPU / EGL device name substring
-  --size WxH               output size (default 320x180; the reference renders at 2x and is box-downsampled)
-  --frames N               timed frames per configuration after 1 warm-up frame (default 3)
-  --out PREFIX             writes PREFIX.csv, PREFIX.md, PREFIX.gp, PREFIX.dat, PREFIX.png (default bench/results/sweep)
-  --truth-spp N            most path-traced samples per pixel per half of the truth (default 1024)
-  --truth-seconds S        tracing budget of the truth (default 600))");
+void add_options(apps::CommandLine& cl, Options& o) {
+    cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, apps::kBackendChoices)
+        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, apps::kGlContextChoices)
+        .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
+        .size("--size", "output size (default 320x180; the reference renders at 2x and is box-downsampled)", o.w, o.h)
+        .integer("--frames", "N", "timed frames per configuration after 1 warm-up frame (default 3)", o.frames, 1u, 100000u)
+        .text("--out", "PREFIX", "writes PREFIX.csv, PREFIX.md, PREFIX.gp, PREFIX.dat, PREFIX.png\n(default bench/results/sweep)", o.out)
+        .integer("--truth-spp", "N", "most path-traced samples per pixel per half of the truth (default 1024)", o.truth_max_spp, 2u, 1u << 24)
+        .real("--truth-seconds", "S", "tracing budget of the truth (default 600)", o.truth_seconds, 0.0, 1e9, true)
+        .flag("--help -h", "this text", o.help);
 }
 
 std::string fmt(double v, const char* f = "%.3f") {
@@ -335,33 +319,14 @@ std::string fmt(double v, const char* f = "%.3f") {
 
 int main(int argc, char** argv) {
     Options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto v = [&]() -> std::string {
-            if (i + 1 >= argc) throw std::runtime_error(a + " needs a value");
-            return argv[++i];
-        };
-        if (a == "--backend") o.backend = v();
-        else if (a == "--gl-context") o.egl = v() == "egl";
-        else if (a == "--adapter") o.adapter = v();
-        else if (a == "--size") {
-            std::tie(o.w, o.h) = hm::apps::parse_size(v(), "--size");
-        } else if (a == "--frames") o.frames = hm::apps::parse_integer<uint32_t>(v(), "--frames", 1, 100000);
-        else if (a == "--out") o.out = v();
-        else if (a == "--truth-spp") o.truth_max_spp = hm::apps::parse_integer<uint32_t>(v(), "--truth-spp", 2, 1u << 24);
-        else if (a == "--truth-seconds") o.truth_seconds = hm::apps::parse_real(v(), "--truth-seconds", 0.0, 1e9, true);
-        else if (a == "-h" || a == "--help") {
-            usage();
-            return 0;
-        } else {
-            usage();
-            return 2;
-        }
-    }
-    if (o.backend != "vulkan" && o.backend != "gl") throw std::runtime_error("--backend vulkan|gl");
+    apps::CommandLine cl("hm_sweep", "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
+                                     "its path-traced truth; see bench/README.md.");
+    add_options(cl, o);
+    if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
+    const std::string backend = rhi::to_string(o.device.backend);
     const auto t_start = std::chrono::steady_clock::now();
     Sweep sweep(o);
-    std::printf("device: %s (%s)\n", sweep.device_name().c_str(), o.backend.c_str());
+    std::printf("device: %s (%s)\n", sweep.device_name().c_str(), backend.c_str());
     const float exposure = 1.0f;
 
     // The raster configurations first: the truth's noise target is their smallest step.
@@ -497,7 +462,7 @@ int main(int argc, char** argv) {
         for (const auto& p : passes) f << "," << p << "_ms";
         f << ",total_ms,bake_ms,first_frame_ms,rmse_display,psnr_db,rmse_hdr,psnr_hdr_db,max_abs_err,frac_visible,rmse_display_1x,frac_visible_1x,pareto,device\n";
         auto row = [&](const Result& r) {
-            f << r.cfg.knob << "," << r.cfg.value << "," << o.backend << "," << (r.cfg.value == "ss2x" ? 2 * o.w : o.w) << ","
+            f << r.cfg.knob << "," << r.cfg.value << "," << backend << "," << (r.cfg.value == "ss2x" ? 2 * o.w : o.w) << ","
               << (r.cfg.value == "ss2x" ? 2 * o.h : o.h) << "," << o.frames;
             for (const auto& p : passes) f << "," << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.4f") : "");
             f << "," << fmt(r.total_ms, "%.4f") << "," << fmt(r.bake_ms, "%.1f") << "," << fmt(r.first_frame_ms, "%.1f") << ","
@@ -510,17 +475,17 @@ int main(int argc, char** argv) {
         row(ref1);
         for (const auto& r : results) row(r);
         // The truth's own noise and the aliasing floor, in the same columns (rmse_display).
-        f << "truth_noise,path " << truth.spp << "spp," << o.backend << "," << o.w << "," << o.h << ",0";
+        f << "truth_noise,path " << truth.spp << "spp," << backend << "," << o.w << "," << o.h << ",0";
         for (size_t i = 0; i < passes.size(); ++i) f << ",";
         f << "," << fmt(truth.gpu_ms, "%.1f") << ",,," << fmt(truth.noise, "%.6g") << ",,,,,,,,,0,\"" << sweep.device_name() << "\"\n";
-        f << "aliasing_floor,reference 1x vs ss2x," << o.backend << "," << o.w << "," << o.h << ",0";
+        f << "aliasing_floor,reference 1x vs ss2x," << backend << "," << o.w << "," << o.h << ",0";
         for (size_t i = 0; i < passes.size(); ++i) f << ",";
         f << ",,,," << fmt(floor.rmse, "%.6g") << ",,,,,,,,,0,\"" << sweep.device_name() << "\"\n";
     }
     {
         std::ofstream f(o.out + ".md");
         f << "# hm_sweep: accuracy against time\n\n";
-        f << "Device: " << sweep.device_name() << " (`--backend " << o.backend << "`), " << o.w << "x" << o.h << ", median of "
+        f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), " << o.w << "x" << o.h << ", median of "
           << o.frames << " frames after 1 warm-up.\n\n";
         f << "**Truth**: the path-traced reference (`hm_render --reference path`) of the same camera, " << truth.spp
           << " samples per pixel (two independent halves of " << truth.spp / 2 << "), " << fmt(truth.seconds, "%.0f") << " s of tracing ("
@@ -617,7 +582,7 @@ int main(int argc, char** argv) {
         std::ofstream g(o.out + ".gp");
         g << "# gnuplot script written by hm_sweep; run from its directory: gnuplot " << prefix.filename().string() << ".gp\n";
         g << "set terminal pngcairo size 1100,700 noenhanced\nset output '" << png << "'\n";
-        g << "set title \"hm_sweep: error vs GPU time per frame, demo scene " << o.w << "x" << o.h << ", " << o.backend << "\\n"
+        g << "set title \"hm_sweep: error vs GPU time per frame, demo scene " << o.w << "x" << o.h << ", " << backend << "\\n"
           << sweep.device_name() << "\"\n";
         g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs the path-traced truth'\n";
         g << "set arrow from graph 0, first " << fmt(truth.noise, "%.6g") << " to graph 1, first " << fmt(truth.noise, "%.6g") << " nohead dt 3 lc rgb 'gray'\n";
