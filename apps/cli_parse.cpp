@@ -31,8 +31,7 @@ std::string either(const std::vector<std::string>& words) {
 CommandLine::CommandLine(std::string program, std::string summary) : program_(std::move(program)), summary_(std::move(summary)) {}
 
 CommandLine& CommandLine::flag(const std::string& names, const std::string& help, bool& target, bool value) {
-    rows_.push_back({split_names(names), "", help, [&target, value](const std::string&, const std::string&) { target = value; }});
-    return *this;
+    return add({split_names(names), "", help, [&target, value](const std::string&, const std::string&) { target = value; }});
 }
 
 CommandLine& CommandLine::text(const std::string& names, const std::string& value_name, const std::string& help, std::string& target) {
@@ -44,7 +43,14 @@ CommandLine& CommandLine::size(const std::string& names, const std::string& help
 }
 
 CommandLine& CommandLine::custom(const std::string& names, const std::string& value_name, const std::string& help, Setter set) {
-    rows_.push_back({split_names(names), value_name, help, std::move(set)});
+    return add({split_names(names), value_name, help, std::move(set)});
+}
+
+CommandLine& CommandLine::add(Row row) {
+    // A second row of one name would never be reached: a programming error, not a usage error.
+    for (const auto& n : row.names)
+        if (find(n)) throw std::logic_error(program_ + ": option " + n + " is declared twice");
+    rows_.push_back(std::move(row));
     return *this;
 }
 

@@ -136,6 +136,7 @@ private:
         std::string value_name, help;    // a note's text is its help
         Setter set;
     };
+    CommandLine& add(Row row);
     const Row* find(const std::string& name) const;
 
     std::string program_, summary_;
