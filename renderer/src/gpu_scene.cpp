@@ -86,6 +86,139 @@ std::vector<uint8_t> encode_bc5(const scene::Image& img) {
     return out;
 }
 
+// Where one primitive sits in the merged buffers.
+struct PrimRef {
+    uint32_t first_index, index_count;
+    int32_t vertex_offset;
+    int material;
+};
+
+// All primitives in one vertex and one index list; prims[mesh][primitive] says where each is.
+struct MergedGeometry {
+    std::vector<std::vector<PrimRef>> prims;
+    std::vector<scene::Vertex> vertices;
+    std::vector<uint32_t> indices;
+};
+
+MergedGeometry merge_geometry(const scene::Scene& s) {
+    MergedGeometry g;
+    g.prims.resize(s.meshes.size());
+    for (size_t m = 0; m < s.meshes.size(); ++m)
+        for (const auto& p : s.meshes[m].primitives) {
+            g.prims[m].push_back({uint32_t(g.indices.size()), uint32_t(p.indices.size()), int32_t(g.vertices.size()), p.material});
+            g.vertices.insert(g.vertices.end(), p.vertices.begin(), p.vertices.end());
+            g.indices.insert(g.indices.end(), p.indices.begin(), p.indices.end());
+        }
+    return g;
+}
+
+// A buffer of `data`, at least `min_size` bytes (an empty list still binds).
+template <class T>
+std::unique_ptr<rhi::Buffer> upload_buffer(rhi::Device& device, const std::vector<T>& data, size_t min_size, uint32_t usage, std::string name) {
+    auto b = device.create_buffer({.size = std::max(data.size() * sizeof(T), min_size), .usage = usage, .name = std::move(name)});
+    if (!data.empty()) device.write_buffer(*b, 0, std::as_bytes(std::span(data)));
+    return b;
+}
+
+// Images used as normal maps go to BC5 when asked and supported (only if no other slot
+// samples the same image, since BC5 keeps two channels).
+std::set<int> bc5_normal_images(const rhi::Device& device, const scene::Scene& s, const SceneOptions& options) {
+    std::set<int> bc5_images;
+    if (!options.bc5_normal_maps || !device.info().bc_compression) return bc5_images;
+    for (const auto& m : s.materials)
+        if (m.normal.valid()) bc5_images.insert(m.normal.image);
+    for (const auto& m : s.materials)
+        for (const auto* t : {&m.base_color, &m.metallic_roughness, &m.occlusion, &m.emissive_tex})
+            if (t->valid()) bc5_images.erase(t->image);
+    return bc5_images;
+}
+
+std::vector<GPUMaterialData> gpu_materials(const std::vector<scene::Material>& mats, const std::set<int>& bc5_images) {
+    std::vector<GPUMaterialData> gpu_mats;
+    for (const auto& m : mats) {
+        GPUMaterialData g{};
+        g.base_color_factor = m.base_color_factor;
+        g.emissive_factor = glm::vec4(m.emissive * m.emissive_strength, 0.0f);
+        g.metallic_factor = m.metallic;
+        g.roughness_factor = m.roughness;
+        g.normal_scale = m.normal_scale;
+        g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
+        g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
+        g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
+                  (m.normal.valid() ? kMaterialHasNormalMap : 0u) | (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
+        g.base_color_tex = m.base_color.image;
+        g.normal_tex = m.normal.image;
+        g.metallic_roughness_tex = m.metallic_roughness.image;
+        g.occlusion_emissive_tex = m.occlusion.image;
+        gpu_mats.push_back(g);
+    }
+    return gpu_mats;
+}
+
+std::vector<GPUTextureTransforms> texture_transforms(const std::vector<scene::Material>& mats) {
+    std::vector<GPUTextureTransforms> transforms;
+    for (const auto& m : mats) {
+        GPUTextureTransforms t{};
+        const scene::TextureRef* refs[kMaterialTextureCount] = {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex};
+        for (uint32_t i = 0; i < kMaterialTextureCount; ++i) {
+            const glm::mat3 x = refs[i]->transform.matrix();
+            t.rows[2 * i] = glm::vec4(x[0][0], x[1][0], x[2][0], refs[i]->texcoord == 1 ? 1.0f : 0.0f);
+            t.rows[2 * i + 1] = glm::vec4(x[0][1], x[1][1], x[2][1], 0.0f);
+        }
+        transforms.push_back(t);
+    }
+    return transforms;
+}
+
+// One entry per (scene instance, primitive).
+struct InstanceItem {
+    int alpha, material;
+    bool mirrored;
+    uint32_t mesh, prim;
+    GPUInstanceData data;
+};
+
+// The instances sorted so that equal (alpha mode, material, winding, primitive) are contiguous
+// and draw as one instanced call; adds their triangles to `triangles`.
+std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vector<std::vector<PrimRef>>& prims,
+                                           const std::vector<scene::Material>& mats, uint64_t& triangles) {
+    const uint32_t default_material = uint32_t(mats.size() - 1);
+    std::vector<InstanceItem> items;
+    for (const auto& inst : s.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
+        for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
+            const PrimRef& pr = prims[inst.mesh][p];
+            const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
+            const GPUInstanceData d = instance_data(inst.world, mat);
+            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d});
+            triangles += pr.index_count / 3;
+        }
+    }
+    std::stable_sort(items.begin(), items.end(), [](const InstanceItem& a, const InstanceItem& b) {
+        return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
+    });
+    return items;
+}
+
+// Batches of the sorted instances: a new batch where the material or the winding changes, a new
+// draw where the primitive changes, else one more instance of the last draw.
+std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, const std::vector<std::vector<PrimRef>>& prims,
+                                       const std::vector<scene::Material>& mats) {
+    std::vector<DrawBatch> batches;
+    for (size_t i = 0; i < items.size(); ++i) {
+        const InstanceItem& it = items[i];
+        const PrimRef& pr = prims[it.mesh][it.prim];
+        const bool same_batch = !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
+        if (!same_batch)
+            batches.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
+        auto& draws = batches.back().draws;
+        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim;
+        if (same_prim) ++draws.back().instance_count;
+        else draws.push_back({pr.index_count, pr.first_index, pr.vertex_offset, uint32_t(i), 1});
+    }
+    return batches;
+}
+
 }  // namespace
 
 std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5) {
@@ -122,82 +255,37 @@ std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const 
 }
 
 GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGroupLayout& material_layout, const SceneOptions& options) {
-    // Geometry: all primitives in one vertex and one index buffer.
-    struct PrimRef {
-        uint32_t first_index, index_count;
-        int32_t vertex_offset;
-        int material;
-    };
-    std::vector<std::vector<PrimRef>> prims(s.meshes.size());
-    std::vector<scene::Vertex> vertices;
-    std::vector<uint32_t> indices;
-    for (size_t m = 0; m < s.meshes.size(); ++m)
-        for (const auto& p : s.meshes[m].primitives) {
-            prims[m].push_back({uint32_t(indices.size()), uint32_t(p.indices.size()), int32_t(vertices.size()), p.material});
-            vertices.insert(vertices.end(), p.vertices.begin(), p.vertices.end());
-            indices.insert(indices.end(), p.indices.begin(), p.indices.end());
-        }
-    const size_t vb_size = std::max<size_t>(vertices.size() * sizeof(scene::Vertex), 16);
-    const size_t ib_size = std::max<size_t>(indices.size() * 4, 16);
-    vertices_ = device.create_buffer({.size = vb_size, .usage = rhi::kBufferVertex, .name = s.name + " vertices"});
-    indices_ = device.create_buffer({.size = ib_size, .usage = rhi::kBufferIndex, .name = s.name + " indices"});
-    if (!vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(vertices)));
-    if (!indices.empty()) device.write_buffer(*indices_, 0, std::as_bytes(std::span(indices)));
-
-    // Images used as normal maps go to BC5 when asked and supported (only if no other slot
-    // samples the same image, since BC5 keeps two channels).
-    std::set<int> bc5_images;
-    if (options.bc5_normal_maps && device.info().bc_compression) {
-        for (const auto& m : s.materials)
-            if (m.normal.valid()) bc5_images.insert(m.normal.image);
-        for (const auto& m : s.materials)
-            for (const auto* t : {&m.base_color, &m.metallic_roughness, &m.occlusion, &m.emissive_tex})
-                if (t->valid()) bc5_images.erase(t->image);
-    }
+    const MergedGeometry geometry = merge_geometry(s);
+    vertices_ = upload_buffer(device, geometry.vertices, 16, rhi::kBufferVertex, s.name + " vertices");
+    indices_ = upload_buffer(device, geometry.indices, 16, rhi::kBufferIndex, s.name + " indices");
 
     // Materials (index materials.size() is the default material for primitives without one).
+    const std::set<int> bc5_images = bc5_normal_images(device, s, options);
     const std::vector<scene::Material> mats = materials_with_default(s);
-    const uint32_t default_material = uint32_t(mats.size() - 1);
-    std::vector<GPUMaterialData> gpu_mats;
-    for (const auto& m : mats) {
-        GPUMaterialData g{};
-        g.base_color_factor = m.base_color_factor;
-        g.emissive_factor = glm::vec4(m.emissive * m.emissive_strength, 0.0f);
-        g.metallic_factor = m.metallic;
-        g.roughness_factor = m.roughness;
-        g.normal_scale = m.normal_scale;
-        g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
-        g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
-        g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
-                  (m.normal.valid() ? kMaterialHasNormalMap : 0u) | (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
-        g.base_color_tex = m.base_color.image;
-        g.normal_tex = m.normal.image;
-        g.metallic_roughness_tex = m.metallic_roughness.image;
-        g.occlusion_emissive_tex = m.occlusion.image;
-        gpu_mats.push_back(g);
-    }
-    materials_ = device.create_buffer({.size = gpu_mats.size() * sizeof(GPUMaterialData), .usage = rhi::kBufferStorage, .name = s.name + " materials"});
-    device.write_buffer(*materials_, 0, std::as_bytes(std::span(gpu_mats)));
-    std::vector<GPUTextureTransforms> transforms;
-    for (const auto& m : mats) {
-        GPUTextureTransforms t{};
-        const scene::TextureRef* refs[kMaterialTextureCount] = {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex};
-        for (uint32_t i = 0; i < kMaterialTextureCount; ++i) {
-            const glm::mat3 x = refs[i]->transform.matrix();
-            t.rows[2 * i] = glm::vec4(x[0][0], x[1][0], x[2][0], refs[i]->texcoord == 1 ? 1.0f : 0.0f);
-            t.rows[2 * i + 1] = glm::vec4(x[0][1], x[1][1], x[2][1], 0.0f);
-        }
-        transforms.push_back(t);
-    }
-    transforms_ = device.create_buffer({.size = transforms.size() * sizeof(GPUTextureTransforms), .usage = rhi::kBufferStorage, .name = s.name + " texture transforms"});
-    device.write_buffer(*transforms_, 0, std::as_bytes(std::span(transforms)));
+    materials_ = upload_buffer(device, gpu_materials(mats, bc5_images), 0, rhi::kBufferStorage, s.name + " materials");
+    transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
+    upload_textures(device, s, bc5_images, options.max_anisotropy);
+    create_material_groups(device, mats, material_layout);
 
-    // Textures and samplers, then one bind group per material.
+    const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles_);
+    instance_count_ = items.size();
+    batches_ = batch_instances(items, geometry.prims, mats);
+    std::vector<GPUInstanceData> gpu_instances;
+    for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+    instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
+}
+
+// Textures and samplers (with the defaults a material without a texture or sampler uses).
+void GpuScene::upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy) {
     for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i, bc5_images.count(int(i)) > 0));
-    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i), options.max_anisotropy)));
-    default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler", options.max_anisotropy));
+    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i), max_anisotropy)));
+    default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler", max_anisotropy));
     white_ = solid_texture(device, 255, 255, 255, "default white");
     flat_normal_ = solid_texture(device, 128, 128, 255, "default flat normal");
+}
+
+// One bind group per material (set 1): its five textures, each with its sampler.
+void GpuScene::create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout) {
     auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {
         rhi::BindGroupEntry e{.binding = binding};
         e.texture = ref.valid() && size_t(ref.image) < textures_.size() ? textures_[ref.image].get() : &fallback;
@@ -206,52 +294,12 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     };
     for (size_t i = 0; i < mats.size(); ++i) {
         const auto& m = mats[i];
-        material_groups_.push_back(device.create_bind_group({.layout = &material_layout,
+        material_groups_.push_back(device.create_bind_group({.layout = &layout,
                                                              .entries = {entry(0, m.base_color, *white_), entry(1, m.normal, *flat_normal_),
                                                                          entry(2, m.metallic_roughness, *white_), entry(3, m.occlusion, *white_),
                                                                          entry(4, m.emissive_tex, *white_)},
                                                              .name = "material " + std::to_string(i) + " '" + m.name + "'"}));
     }
-
-    // Instances: one entry per (scene instance, primitive), sorted so that equal
-    // (alpha mode, material, winding, primitive) are contiguous and draw as one instanced call.
-    struct Item {
-        int alpha, material;
-        bool mirrored;
-        uint32_t mesh, prim;
-        GPUInstanceData data;
-    };
-    std::vector<Item> items;
-    for (const auto& inst : s.instances) {
-        if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
-        for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
-            const PrimRef& pr = prims[inst.mesh][p];
-            const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
-            const GPUInstanceData d = instance_data(inst.world, mat);
-            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d});
-            triangles_ += pr.index_count / 3;
-        }
-    }
-    std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
-        return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
-    });
-    instance_count_ = items.size();
-    std::vector<GPUInstanceData> gpu_instances;
-    for (size_t i = 0; i < items.size(); ++i) {
-        const Item& it = items[i];
-        gpu_instances.push_back(it.data);
-        const PrimRef& pr = prims[it.mesh][it.prim];
-        const bool same_batch = !batches_.empty() && batches_.back().material == uint32_t(it.material) && batches_.back().mirrored == it.mirrored;
-        if (!same_batch)
-            batches_.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
-        auto& draws = batches_.back().draws;
-        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim;
-        if (same_prim) ++draws.back().instance_count;
-        else draws.push_back({pr.index_count, pr.first_index, pr.vertex_offset, uint32_t(i), 1});
-    }
-    instances_ = device.create_buffer({.size = std::max<size_t>(gpu_instances.size(), 1) * sizeof(GPUInstanceData), .usage = rhi::kBufferStorage,
-                                       .name = s.name + " instances"});
-    if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
 }
 
 std::vector<scene::Material> materials_with_default(const scene::Scene& s) {

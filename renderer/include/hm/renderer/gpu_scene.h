@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "hm/renderer/gpu_data.h"
@@ -69,6 +70,8 @@ public:
 
 private:
     std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5);
+    void upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy);
+    void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
 
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_;
     uint32_t bc5_textures_ = 0;
