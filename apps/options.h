@@ -1,4 +1,5 @@
-// Command-line options shared by hm_render and the viewer: scene, backend, camera, size, ...
+// What the programs share beyond the command line: hm_render's options (the viewer takes them too)
+// and what follows from them (scene, device, camera, settings), HDR readback, triangle count.
 #pragma once
 
 #include <stdexcept>
