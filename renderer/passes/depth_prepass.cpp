@@ -52,20 +52,13 @@ PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool 
             const int w = with_normals ? 1 : 0;
             for (bool masked : {false, true}) {
                 const auto mode = masked ? scene::AlphaMode::Mask : scene::AlphaMode::Opaque;
-                const bool needs_material = masked || with_normals;
-                const rhi::Pipeline* bound = nullptr;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != mode) continue;
-                    auto& variants = masked ? masked_[w] : opaque_[w];
-                    const rhi::Pipeline& p = variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
-                    if (&p != bound) {
-                        cmd.set_pipeline(p);
-                        cmd.set_bind_group(0, *in.frame_group);
-                        bound = &p;
-                    }
-                    if (needs_material) cmd.set_bind_group(1, scene.material_group(batch.material));
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
+                auto& variants = masked ? masked_[w] : opaque_[w];
+                draw_batches(
+                    cmd, scene, masked || with_normals ? 1 : -1, [&](const DrawBatch& batch) { return batch.alpha == mode; },
+                    [&](const DrawBatch& batch) -> const rhi::Pipeline& {
+                        return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
+                    },
+                    [&] { cmd.set_bind_group(0, *in.frame_group); });
             }
         });
     return out;

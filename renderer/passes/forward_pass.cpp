@@ -72,20 +72,14 @@ void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::
     const GpuScene& scene = *in.scene;
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
-    const rhi::Pipeline* bound = nullptr;
-    for (const auto& batch : scene.batches()) {
-        if ((batch.alpha == scene::AlphaMode::Blend) != blended) continue;
-        auto& variants = blended ? blended_ : opaque_;
-        const rhi::Pipeline& p = variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); });
-        if (&p != bound) {
-            cmd.set_pipeline(p);
+    auto& variants = blended ? blended_ : opaque_;
+    draw_batches(
+        cmd, scene, 1, [&](const DrawBatch& batch) { return (batch.alpha == scene::AlphaMode::Blend) == blended; },
+        [&](const DrawBatch& batch) -> const rhi::Pipeline& { return variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); }); },
+        [&] {
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, inputs);
-            bound = &p;
-        }
-        cmd.set_bind_group(1, scene.material_group(batch.material));
-        for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-    }
+        });
 }
 
 FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact) {

@@ -50,16 +50,22 @@ void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc);
 // (negative determinant) flip the front face. glTF front faces are counter-clockwise.
 void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& batch);
 
-// Records every draw of the batches for which `pick` is true. Binds each material group at
-// `material_set` once per batch (or not at all when material_set < 0).
-template <class Pick, class PipelineFor>
-void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set, Pick pick, PipelineFor pipeline_for) {
+// Records every draw of the batches for which `pick` is true, the one loop over draw batches
+// of every geometry pass. Sets the batch's pipeline when it differs from the last one and then
+// calls `on_pipeline` (the pass binds its other groups and pushes its constants there, since
+// both belong to the pipeline's layout); binds each material group at `material_set` once per
+// batch (or not at all when material_set < 0). pipeline_for is called only for picked batches,
+// so a pipeline no batch needs is never built.
+template <class Pick, class PipelineFor, class OnPipeline>
+void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set, Pick pick, PipelineFor pipeline_for,
+                  OnPipeline on_pipeline) {
     const rhi::Pipeline* bound = nullptr;
     for (const auto& batch : scene.batches()) {
         if (!pick(batch)) continue;
         const rhi::Pipeline& p = pipeline_for(batch);
         if (&p != bound) {
             cmd.set_pipeline(p);
+            on_pipeline();
             bound = &p;
         }
         if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));

@@ -77,29 +77,16 @@ FgTexture ShadowPass::add(FrameGraph& graph, const FrameInputs& in, bool forced)
                 const ShadowPush push{{c, 0, 0, 0}};
                 // Opaque first (depth only), then masked; push constants survive the switch
                 // only within one layout, so push after each set_pipeline.
-                bool pushed = false;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != scene::AlphaMode::Opaque) continue;
-                    if (!pushed) {
-                        cmd.set_pipeline(opaque());
-                        cmd.set_bind_group(0, *in.frame_group);
-                        cmd.push_constants(&push, sizeof(push));
-                        pushed = true;
-                    }
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
-                pushed = false;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != scene::AlphaMode::Mask) continue;
-                    if (!pushed) {
-                        cmd.set_pipeline(masked());
-                        cmd.set_bind_group(0, *in.frame_group);
-                        cmd.push_constants(&push, sizeof(push));
-                        pushed = true;
-                    }
-                    cmd.set_bind_group(1, scene.material_group(batch.material));
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
+                const auto bind = [&] {
+                    cmd.set_bind_group(0, *in.frame_group);
+                    cmd.push_constants(&push, sizeof(push));
+                };
+                draw_batches(
+                    cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
+                    [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
+                draw_batches(
+                    cmd, scene, 1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Mask; },
+                    [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
                 cmd.end_render_pass();
             }
         },
