@@ -79,7 +79,8 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp)
 
-hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp)
+hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp
+  renderer/frame_graph_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.

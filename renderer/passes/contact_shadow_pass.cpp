@@ -51,23 +51,24 @@ const rhi::Pipeline& ContactShadowPass::pipeline() {
     return *pipeline_;
 }
 
-FgTexture ContactShadowPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth) {
-    out_ = FgTexture{};  // made in setup; read by record from the member (see gtao_pass.cpp)
+FgPass<ContactShadowData> ContactShadowPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth) {
     const glm::mat4 inv_projection = glm::inverse(in.camera.projection);
-    graph.add_pass(
+    return graph.add_pass<ContactShadowData>(
         "contact_shadows", PassKind::Compute, need(in),
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, ContactShadowData& data) {
             b.sample(depth);
-            out_ = b.create_color("contact_shadow", {.format = rhi::Format::R8, .width = in.width, .height = in.height,
-                                                    .usage = rhi::kTextureStorage | rhi::kTextureSampled},
-                                 {1, 1, 1, 1});
-            b.storage(out_);
+            data.depth = depth;
+            data.out = b.storage(b.create_color("contact_shadow", {.format = rhi::Format::R8, .width = in.width, .height = in.height,
+                                                                   .usage = rhi::kTextureStorage | rhi::kTextureSampled},
+                                                {1, 1, 1, 1}));
         },
-        [this, in, depth, inv_projection](rhi::CommandList& cmd, const PassContext& ctx) {
-            group_ = s_.device.create_bind_group({.layout = layout_.get(),
-                                                  .entries = {{.binding = 0, .texture = ctx.texture(depth), .sampler = nearest_.get()},
-                                                              {.binding = 1, .texture = ctx.texture(out_)}},
-                                                  .name = "contact shadows"});
+        [this, in, inv_projection](rhi::CommandList& cmd, const PassContext& ctx, const ContactShadowData& data) {
+            const rhi::BindGroup& group = group_.get({ctx.generation(data.depth), ctx.generation(data.out)}, [&] {
+                return s_.device.create_bind_group({.layout = layout_.get(),
+                                                    .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                                                {.binding = 1, .texture = ctx.texture(data.out)}},
+                                                    .name = "contact shadows"});
+            });
             const auto& c = in.settings.contact;
             ContactPush push{};
             push.inv_projection = inv_projection;
@@ -75,11 +76,10 @@ FgTexture ContactShadowPass::add(FrameGraph& graph, const FrameInputs& in, FgTex
             push.counts[0] = std::clamp(c.steps, 1u, 256u);
             cmd.set_pipeline(pipeline());
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(3, *group_);
+            cmd.set_bind_group(3, group);
             cmd.push_constants(&push, sizeof(push));
             cmd.dispatch((in.width + 7) / 8, (in.height + 7) / 8);
         });
-    return out_;
 }
 
 }  // namespace hm::renderer

@@ -8,13 +8,18 @@
 
 namespace hm::renderer {
 
+struct ContactShadowData {
+    FgTexture depth;  // the prepass depth it marches
+    FgTexture out;    // "contact_shadow"
+};
+
 class ContactShadowPass {
 public:
     explicit ContactShadowPass(PassServices s);
     // Runs when contact shadows are on, a directional light casts shadows, there is geometry
     // in the prepass, and the debug mode shows lighting.
     static PassNeed need(const FrameInputs& in);
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, FgTexture depth);
+    FgPass<ContactShadowData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth);
     void rebuild_pipelines();
 
 private:
@@ -23,8 +28,7 @@ private:
     std::unique_ptr<rhi::BindGroupLayout> layout_;  // set 3
     std::unique_ptr<rhi::Sampler> nearest_;
     std::unique_ptr<rhi::Pipeline> pipeline_;
-    std::unique_ptr<rhi::BindGroup> group_;
-    FgTexture out_;  // this frame's target
+    CachedBindGroup group_;
 };
 
 }  // namespace hm::renderer

@@ -25,13 +25,12 @@ std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool 
     return s_.device.create_graphics_pipeline(d);
 }
 
-PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals) {
-    PrepassOutputs out;
+FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals) {
     const bool any_geometry = in.scene && !in.scene->empty();
-    graph.add_pass(
+    return graph.add_pass<PrepassOutputs>(
         "depth_prepass", PassKind::Render,
         PassNeed::yes(any_geometry ? "opaque/masked geometry needs depth for the EQUAL forward pass" : "clears depth (empty scene)"),
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, PrepassOutputs& out) {
             const rhi::TextureDesc base{.width = in.width, .height = in.height, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled};
             rhi::TextureDesc depth = base;
             depth.format = rhi::Format::D32F;
@@ -44,7 +43,7 @@ PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool 
                 out.roughness = b.create_color("prepass_roughness", r);
             }
         },
-        [this, in, with_normals](rhi::CommandList& cmd, const PassContext&) {
+        [this, in, with_normals](rhi::CommandList& cmd, const PassContext&, const PrepassOutputs&) {
             if (!in.scene || in.scene->empty()) return;
             const GpuScene& scene = *in.scene;
             cmd.set_vertex_buffer(0, scene.vertex_buffer());
@@ -61,7 +60,6 @@ PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool 
                     [&] { cmd.set_bind_group(0, *in.frame_group); });
             }
         });
-    return out;
 }
 
 }  // namespace hm::renderer

@@ -14,7 +14,8 @@ struct PrepassOutputs {
 class DepthPrepass {
 public:
     explicit DepthPrepass(PassServices s) : s_(s) {}
-    PrepassOutputs add(FrameGraph& graph, const FrameInputs& in, bool with_normals);
+    // The pass's data is its outputs.
+    FgPass<PrepassOutputs> add(FrameGraph& graph, const FrameInputs& in, bool with_normals);
     void rebuild_pipelines();
 
 private:

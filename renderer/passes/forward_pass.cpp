@@ -45,26 +45,32 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     return s_.device.create_graphics_pipeline(d);
 }
 
-const rhi::BindGroup& ForwardPass::inputs_group(const Inputs& in, std::unique_ptr<rhi::BindGroup>& slot) {
-    // Made every frame: inputs may have been reallocated (resize, quality change), possibly at
-    // the same address, so a cached group could point at a freed texture.
-    slot = s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
-                                        .entries = {{.binding = 0, .texture = in.shadow_map ? in.shadow_map : no_shadow_.get(), .sampler = shadow_sampler_.get()},
-                                                    {.binding = 3, .texture = in.prefiltered ? in.prefiltered : no_env_.get(), .sampler = linear_clamp_.get()},
-                                                    {.binding = 4, .texture = in.lut ? in.lut : no_lut_.get(), .sampler = linear_clamp_.get()},
-                                                    {.binding = 5, .texture = in.ao ? in.ao : no_ao_.get(), .sampler = nearest_clamp_.get()},
-                                                    {.binding = 6, .texture = in.contact ? in.contact : no_contact_.get(), .sampler = nearest_clamp_.get()}},
-                                        .name = "forward inputs"});
-    return *slot;
+const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& cache) {
+    // Kept across frames, made again when a texture in it was re-created (resize, quality
+    // change, a new scene or LUT) or a stand-in takes or gives up its place.
+    std::vector<uint64_t> key;
+    for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact}) key.push_back(ctx.generation(t));
+    return cache.get(std::move(key), [&] {
+        const auto or_stand_in = [&](FgTexture t, const std::unique_ptr<rhi::Texture>& stand_in) {
+            const rhi::Texture* tex = ctx.texture(t);
+            return tex ? tex : stand_in.get();
+        };
+        return s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
+                                            .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
+                                                        {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
+                                                        {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
+                                                        {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
+                                                        {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
+                                            .name = "forward inputs"});
+    });
 }
 
-void ForwardPass::declare_inputs(PassBuilder& b, FgTexture shadow_map, FgTexture stand_in, FgTexture prefiltered, FgTexture lut, FgTexture ao,
-                                 FgTexture contact) {
-    if (shadow_map.valid()) b.sample(shadow_map, /*optional=*/true);
-    b.sample(stand_in);
-    for (FgTexture t : {prefiltered, lut})
+void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
+    if (in.shadow_map.valid()) b.sample(in.shadow_map, /*optional=*/true);
+    b.sample(in.stand_in);
+    for (FgTexture t : {in.prefiltered, in.lut})
         if (t.valid()) b.sample(t);
-    for (FgTexture t : {ao, contact})
+    for (FgTexture t : {in.ao, in.contact})
         if (t.valid()) b.sample(t, /*optional=*/true);
 }
 
@@ -82,45 +88,46 @@ void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::
         });
 }
 
-FgTexture ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact) {
-    FgTexture hdr;
+FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
+                                     FgTexture contact) {
     // The stand-in is declared like any input so the backend puts it in a sampled layout.
     // Imported once per frame; add_transparent declares the same handles.
-    const FgTexture stand_in = stand_in_ = graph.import("no_shadow_map", *no_shadow_);
-    const FgTexture prefiltered = prefiltered_ = in.prefiltered ? graph.import("prefiltered_env", *in.prefiltered) : FgTexture{};
-    const FgTexture lut = lut_ = in.brdf_lut ? graph.import("brdf_lut", *in.brdf_lut) : FgTexture{};
-    graph.add_pass(
+    ForwardInputs inputs{.shadow_map = shadow_map, .ao = ao, .contact = contact};
+    inputs.stand_in = graph.import("no_shadow_map", *no_shadow_);
+    if (in.prefiltered) inputs.prefiltered = graph.import("prefiltered_env", *in.prefiltered, in.environment_generation);
+    if (in.brdf_lut) inputs.lut = graph.import("brdf_lut", *in.brdf_lut, in.lut_generation);
+    return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
-        [&](PassBuilder& b) {
-            hdr = b.create_color("hdr", {.format = rhi::Format::RGBA16F, .width = in.width, .height = in.height,
-                                         .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
-                                 {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
+        [&](PassBuilder& b, ForwardData& data) {
+            data.hdr = b.create_color("hdr", {.format = rhi::Format::RGBA16F, .width = in.width, .height = in.height,
+                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
+                                      {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
             b.read_depth_attachment(depth);
-            declare_inputs(b, shadow_map, stand_in, prefiltered, lut, ao, contact);
+            data.depth = depth;
+            data.inputs = inputs;
+            declare_inputs(b, inputs);
         },
-        [this, in, shadow_map, ao, contact](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw(cmd, in, inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)}, group_), false);
+            draw(cmd, in, inputs_group(ctx, data.inputs, group_), false);
         });
-    return hdr;
 }
 
-void ForwardPass::add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, FgTexture shadow_map, FgTexture ao,
-                                  FgTexture contact) {
+FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque) {
     const bool has_blend = in.scene && in.scene->has(scene::AlphaMode::Blend);
-    const FgTexture stand_in = stand_in_, prefiltered = prefiltered_, lut = lut_;  // imported by add()
-    graph.add_pass(
+    return graph.add_pass<ForwardData>(
         "transparent", PassKind::Render,
         has_blend ? PassNeed::yes("blended (BLEND) surfaces over the opaque scene and the sky") : PassNeed::no("no BLEND materials in the scene"),
-        [&](PassBuilder& b) {
-            b.write_color(hdr);
-            b.read_depth_attachment(depth);
-            declare_inputs(b, shadow_map, stand_in, prefiltered, lut, ao, contact);
+        [&](PassBuilder& b, ForwardData& data) {
+            data.hdr = b.write_color(hdr);
+            b.read_depth_attachment(opaque.depth);
+            data.depth = opaque.depth;
+            data.inputs = opaque.inputs;
+            declare_inputs(b, opaque.inputs);
         },
-        [this, in, shadow_map, ao, contact](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw(cmd, in,
-                 inputs_group({ctx.texture(shadow_map), in.prefiltered, in.brdf_lut, ctx.texture(ao), ctx.texture(contact)}, transparent_group_), true);
+            draw(cmd, in, inputs_group(ctx, data.inputs, transparent_group_), true);
         });
 }
 

@@ -9,25 +9,35 @@
 
 namespace hm::renderer {
 
+// What both forward nodes sample: the shadow map, GTAO and contact shadows when those ran
+// (optional reads: invalid or culled means a stand-in), the IBL textures (invalid without an
+// environment), and the stand-in shadow map.
+struct ForwardInputs {
+    FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact;
+};
+
+struct ForwardData {
+    FgTexture hdr;    // the version this node wrote
+    FgTexture depth;  // the prepass depth, tested, not written
+    ForwardInputs inputs;
+};
+
 class ForwardPass {
 public:
     explicit ForwardPass(PassServices s);
     // ao / contact: outputs of the GTAO and contact-shadow passes, or invalid.
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact);
-    // Blended surfaces over `hdr` (after the sky); runs only when the scene has BLEND materials.
-    void add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, FgTexture shadow_map, FgTexture ao,
-                         FgTexture contact);
+    FgPass<ForwardData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact);
+    // Blended surfaces over `hdr` (the newest version: after the sky) with the inputs of the
+    // opaque node; runs only when the scene has BLEND materials.
+    FgPass<ForwardData> add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque);
     void rebuild_pipelines();
 
 private:
     std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended);
-    struct Inputs {
-        const rhi::Texture *shadow_map, *prefiltered, *lut, *ao, *contact;
-    };
-    // One group per graph node: the opaque node's group must outlive the transparent node's.
-    const rhi::BindGroup& inputs_group(const Inputs& inputs, std::unique_ptr<rhi::BindGroup>& slot);
-    void declare_inputs(PassBuilder& b, FgTexture shadow_map, FgTexture stand_in, FgTexture prefiltered, FgTexture lut, FgTexture ao,
-                        FgTexture contact);
+    // One group per graph node: both are recorded into one command list, so neither may
+    // replace the other's.
+    const rhi::BindGroup& inputs_group(const PassContext& ctx, const ForwardInputs& inputs, CachedBindGroup& cache);
+    void declare_inputs(PassBuilder& b, const ForwardInputs& inputs);
     void draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended);
     PassServices s_;
     PipelineVariants opaque_, blended_;
@@ -36,8 +46,7 @@ private:
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_;
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
-    std::unique_ptr<rhi::BindGroup> group_, transparent_group_;
-    FgTexture stand_in_, prefiltered_, lut_;  // this frame's imports (add, then add_transparent)
+    CachedBindGroup group_, transparent_group_;
 };
 
 }  // namespace hm::renderer

@@ -81,7 +81,7 @@ const rhi::Pipeline& GtaoPass::filter_pipeline() {
     return *filter_;
 }
 
-FgTexture GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal) {
+GtaoOutputs GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal) {
     const PassNeed need = GtaoPass::need(in);
     const bool filter = in.settings.ao.filter;
     const rhi::TextureDesc desc{.format = rhi::Format::RGBA8, .width = in.width, .height = in.height,
@@ -89,26 +89,25 @@ FgTexture GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture dept
     const glm::mat4 inv_projection = glm::inverse(in.camera.projection);
     const uint32_t groups_x = (in.width + 7) / 8, groups_y = (in.height + 7) / 8;
 
-    // Handles are made in setup, which runs inside add_pass: the record functions read them from
-    // the members (a lambda capture would copy them before they exist).
-    raw_ = out_ = FgTexture{};
-    graph.add_pass(
+    const auto main = graph.add_pass<MainData>(
         "gtao", PassKind::Compute, need,
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, MainData& data) {
             b.sample(depth);
             if (normal.valid()) b.sample(normal);
-            raw_ = b.create_color(filter ? "gtao_raw" : "ao_bent", desc, {1, 1, 1, 1});
-            b.storage(raw_);
+            data.depth = depth;
+            data.normal = normal;
+            data.raw = b.storage(b.create_color(filter ? "gtao_raw" : "ao_bent", desc, {1, 1, 1, 1}));
         },
-        [this, in, depth, normal, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx) {
-            const rhi::Texture* n = ctx.texture(normal);
+        [this, in, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx, const MainData& data) {
+            const rhi::Texture* n = ctx.texture(data.normal);
             if (!n) throw rhi::Error("gtao: the depth prepass did not produce normals; pass with_normals when GTAO runs");
-            // Made every frame: the targets may have been reallocated (resize), possibly at the same address.
-            main_group_ = s_.device.create_bind_group({.layout = main_layout_.get(),
-                                                       .entries = {{.binding = 0, .texture = ctx.texture(depth), .sampler = nearest_.get()},
-                                                                   {.binding = 1, .texture = n, .sampler = nearest_.get()},
-                                                                   {.binding = 2, .texture = ctx.texture(raw_)}},
-                                                       .name = "gtao"});
+            const rhi::BindGroup& group = main_group_.get({ctx.generation(data.depth), ctx.generation(data.normal), ctx.generation(data.raw)}, [&] {
+                return s_.device.create_bind_group({.layout = main_layout_.get(),
+                                                    .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                                                {.binding = 1, .texture = n, .sampler = nearest_.get()},
+                                                                {.binding = 2, .texture = ctx.texture(data.raw)}},
+                                                    .name = "gtao"});
+            });
             const auto& ao = in.settings.ao;
             const glm::mat4& proj = in.camera.projection;
             GtaoPush push{};
@@ -121,37 +120,41 @@ FgTexture GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture dept
             push.axes = glm::vec4(proj[0][0] < 0.0f ? -1.0f : 1.0f, proj[1][1] < 0.0f ? -1.0f : 1.0f, 0.0f, 0.0f);
             cmd.set_pipeline(main_pipeline());
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(3, *main_group_);
+            cmd.set_bind_group(3, group);
             cmd.push_constants(&push, sizeof(push));
             cmd.dispatch(groups_x, groups_y);
         });
-    if (!filter) return raw_;
+    if (!filter) return {main, main->raw};
 
-    graph.add_pass(
+    const auto filtered = graph.add_pass<FilterData>(
         "gtao_filter", PassKind::Compute, need,
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, FilterData& data) {
             b.sample(depth);
-            b.sample(raw_);
-            out_ = b.create_color("ao_bent", desc, {1, 1, 1, 1});
-            b.storage(out_);
+            b.sample(main->raw);
+            data.depth = depth;
+            data.raw = main->raw;
+            data.out = b.storage(b.create_color("ao_bent", desc, {1, 1, 1, 1}));
         },
-        [this, in, depth, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx) {
-            filter_group_ = s_.device.create_bind_group({.layout = filter_layout_.get(),
-                                                         .entries = {{.binding = 0, .texture = ctx.texture(depth), .sampler = nearest_.get()},
-                                                                     {.binding = 1, .texture = ctx.texture(raw_), .sampler = nearest_.get()},
-                                                                     {.binding = 2, .texture = ctx.texture(out_)}},
-                                                         .name = "gtao filter"});
+        [this, in, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx, const FilterData& data) {
+            const rhi::BindGroup& group =
+                filter_group_.get({ctx.generation(data.depth), ctx.generation(data.raw), ctx.generation(data.out)}, [&] {
+                    return s_.device.create_bind_group({.layout = filter_layout_.get(),
+                                                        .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                                                    {.binding = 1, .texture = ctx.texture(data.raw), .sampler = nearest_.get()},
+                                                                    {.binding = 2, .texture = ctx.texture(data.out)}},
+                                                        .name = "gtao filter"});
+                });
             FilterPush push{};
             push.inv_projection_z = glm::row(inv_projection, 2);
             push.inv_projection_w = glm::row(inv_projection, 3);
             push.params = glm::vec4(kFilterDepthTolerance, 0.0f, 0.0f, 0.0f);
             cmd.set_pipeline(filter_pipeline());
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(3, *filter_group_);
+            cmd.set_bind_group(3, group);
             cmd.push_constants(&push, sizeof(push));
             cmd.dispatch(groups_x, groups_y);
         });
-    return out_;
+    return {main, filtered->out};
 }
 
 }  // namespace hm::renderer

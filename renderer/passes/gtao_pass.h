@@ -10,6 +10,11 @@
 
 namespace hm::renderer {
 
+struct GtaoOutputs {
+    FgPassHandle gtao;  // the "gtao" node: whether AO ran (the filter runs exactly when it does)
+    FgTexture ao;       // "ao_bent"
+};
+
 class GtaoPass {
 public:
     explicit GtaoPass(PassServices s);
@@ -17,18 +22,23 @@ public:
     // bent normals or specular occlusion.
     static PassNeed need(const FrameInputs& in);
     // Returns "ao_bent" (the filter's output when AoSettings::filter, else the raw AO).
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal);
+    GtaoOutputs add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal);
     void rebuild_pipelines();
 
 private:
+    struct MainData {
+        FgTexture depth, normal, raw;
+    };
+    struct FilterData {
+        FgTexture depth, raw, out;
+    };
     const rhi::Pipeline& main_pipeline();
     const rhi::Pipeline& filter_pipeline();
     PassServices s_;
     std::unique_ptr<rhi::BindGroupLayout> main_layout_, filter_layout_;  // set 3
     std::unique_ptr<rhi::Sampler> nearest_;
     std::unique_ptr<rhi::Pipeline> main_, filter_;
-    std::unique_ptr<rhi::BindGroup> main_group_, filter_group_;
-    FgTexture raw_, out_;  // this frame's targets
+    CachedBindGroup main_group_, filter_group_;
 };
 
 }  // namespace hm::renderer

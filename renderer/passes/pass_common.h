@@ -37,6 +37,10 @@ struct FrameInputs {
     const rhi::Texture* environment = nullptr;  // cubemap, or null
     const rhi::Texture* prefiltered = nullptr;  // GGX-prefiltered cube (with environment)
     const rhi::Texture* brdf_lut = nullptr;     // split-sum LUT (with environment)
+    // Generations (TexturePool::new_generation) to import them with: renewed whenever the
+    // renderer replaces them (a new scene, a re-baked LUT).
+    uint64_t environment_generation = 0;  // environment and prefiltered
+    uint64_t lut_generation = 0;
     RenderSettings settings;
     CameraView camera;
     uint32_t width = 0, height = 0;
@@ -72,6 +76,31 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set
         for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }
 }
+
+// A bind group kept across frames and made again only when its key changes: the generations
+// of the textures in it (PassContext::generation; 0 for a stand-in). A pooled texture that is
+// re-created gets a new generation even at the same address, so a kept group never points at
+// a freed texture.
+class CachedBindGroup {
+public:
+    template <class Make>
+    const rhi::BindGroup& get(std::vector<uint64_t> key, Make&& make) {
+        if (!group_ || key != key_) {
+            group_ = make();
+            key_ = std::move(key);
+        }
+        return *group_;
+    }
+    void reset() {
+        group_.reset();
+        key_.clear();
+    }
+    bool empty() const { return group_ == nullptr; }
+
+private:
+    std::vector<uint64_t> key_;
+    std::unique_ptr<rhi::BindGroup> group_;
+};
 
 // Pipelines keyed by raster variant (cull, winding), created on first use so that a variant
 // the scene never draws is never built.

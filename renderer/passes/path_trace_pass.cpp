@@ -283,7 +283,7 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     samples_ = 0;
 }
 
-FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref) {
+FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref) {
     if (!scene_) throw rhi::Error("path_trace: prepare() was not called for this scene");
     if (!in.brdf_lut) throw rhi::Error("path_trace: the BRDF LUT (energy compensation) is missing");
     if (target_ <= lowest_) throw rhi::Error("path_trace: add() without begin()");
@@ -310,38 +310,41 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
     const uint32_t first = lowest_;
     const FgTexture sum = graph.import("path trace sum", *accum_);
     const FgTexture sum_sq = graph.import("path trace sum of squares", *accum_sq_);
-    hdr_ = FgTexture{};
     const std::string why = std::string("path-traced reference (") + to_string(ref.view) + ", samples " + std::to_string(first + 1) + ".." +
                             std::to_string(first + count) + ")";
-    graph.add_pass(
+    return graph.add_pass<PathTraceData>(
         "path_trace", PassKind::Compute, PassNeed::yes(why),
-        [&](PassBuilder& b) {
-            b.sample(graph.import("brdf lut", *in.brdf_lut));
+        [&](PassBuilder& b, PathTraceData& data) {
+            data.lut = graph.import("brdf lut", *in.brdf_lut, in.lut_generation);
+            b.sample(data.lut);
             b.sample(graph.import("path trace environment", *scene_->env));
             b.storage(sum);
             b.storage(sum_sq);
-            hdr_ = b.create_color("hdr", desc);
-            b.storage(hdr_);
+            data.hdr = b.storage(b.create_color("hdr", desc));
         },
-        [this, in, ref, target, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in, ref, target, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx, const PathTraceData& data) {
             SceneData& d = *scene_;
-            group_ = s_.device.create_bind_group({.layout = layout_.get(),
-                                                  .entries = {{.binding = 0, .buffer = d.nodes.get()},
-                                                              {.binding = 1, .buffer = d.triangles.get()},
-                                                              {.binding = 2, .buffer = d.vertices.get()},
-                                                              {.binding = 3, .buffer = d.indices.get()},
-                                                              {.binding = 4, .buffer = d.instances.get()},
-                                                              {.binding = 5, .buffer = d.material_textures.get()},
-                                                              {.binding = 6, .buffer = d.images.get()},
-                                                              {.binding = 7, .buffer = d.texels.get()},
-                                                              {.binding = 8, .buffer = d.env_cdf.get()},
-                                                              {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
-                                                              {.binding = 10, .texture = in.brdf_lut, .sampler = linear_.get()},
-                                                              {.binding = 11, .texture = accum_.get()},
-                                                              {.binding = 12, .texture = accum_sq_.get()},
-                                                              {.binding = 13, .texture = ctx.texture(hdr_)},
-                                                              {.binding = 14, .buffer = stats_.get()}},
-                                                  .name = "path trace"});
+            // Kept while the scene data and the sums stay (prepare() and a new size reset it)
+            // and the LUT and the "hdr" target keep their generations.
+            const rhi::BindGroup& group = group_.get({ctx.generation(data.lut), ctx.generation(data.hdr)}, [&] {
+                return s_.device.create_bind_group({.layout = layout_.get(),
+                                                    .entries = {{.binding = 0, .buffer = d.nodes.get()},
+                                                                {.binding = 1, .buffer = d.triangles.get()},
+                                                                {.binding = 2, .buffer = d.vertices.get()},
+                                                                {.binding = 3, .buffer = d.indices.get()},
+                                                                {.binding = 4, .buffer = d.instances.get()},
+                                                                {.binding = 5, .buffer = d.material_textures.get()},
+                                                                {.binding = 6, .buffer = d.images.get()},
+                                                                {.binding = 7, .buffer = d.texels.get()},
+                                                                {.binding = 8, .buffer = d.env_cdf.get()},
+                                                                {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
+                                                                {.binding = 10, .texture = ctx.texture(data.lut), .sampler = linear_.get()},
+                                                                {.binding = 11, .texture = accum_.get()},
+                                                                {.binding = 12, .texture = accum_sq_.get()},
+                                                                {.binding = 13, .texture = ctx.texture(data.hdr)},
+                                                                {.binding = 14, .buffer = stats_.get()}},
+                                                    .name = "path trace"});
+            });
             if (!pipeline_)
                 pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
                                                                .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
@@ -364,11 +367,10 @@ FgTexture PathTracePass::add(FrameGraph& graph, const FrameInputs& in, const Ref
             push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 2.0f, 0.0f, 0.0f);
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(3, *group_);
+            cmd.set_bind_group(3, group);
             cmd.push_constants(&push, sizeof(push));
             cmd.dispatch((desc.width + 7) / 8, (desc.height + 7) / 8);
         });
-    return hdr_;
 }
 
 ReferenceNoise PathTracePass::noise() {

@@ -12,6 +12,11 @@
 
 namespace hm::renderer {
 
+struct PathTraceData {
+    FgTexture lut;  // the BRDF LUT (energy compensation)
+    FgTexture hdr;  // "hdr": the mean so far
+};
+
 class PathTracePass {
 public:
     explicit PathTracePass(PassServices s);
@@ -21,9 +26,9 @@ public:
     void prepare(const scene::Scene& scene, const rhi::Texture* environment_cube, uint64_t scene_generation);
     // Starts adding `ref.samples` samples per pixel (restarting the accumulation when `restart`).
     void begin(const ReferenceSettings& ref, bool restart);
-    // One dispatch toward begin()'s target (at most chunk() samples per pixel); returns "hdr",
-    // the mean so far.
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref);
+    // One dispatch toward begin()'s target (at most chunk() samples per pixel); its data holds
+    // "hdr", the mean so far.
+    FgPass<PathTraceData> add(FrameGraph& graph, const FrameInputs& in, const ReferenceSettings& ref);
     // After add()'s graph ran: true once every pixel holds the target. Reads back the dispatch's
     // counters (waits). When Mesa's loop limiter cut some invocations, their pixels kept their
     // sums and the next dispatch runs fewer samples per pixel; throws when even one sample per
@@ -53,7 +58,7 @@ private:
     std::unique_ptr<SceneData> scene_;
     uint64_t scene_generation_ = 0;
     std::unique_ptr<rhi::Texture> accum_, accum_sq_;
-    std::unique_ptr<rhi::BindGroup> group_;
+    CachedBindGroup group_;
     std::unique_ptr<rhi::Buffer> stats_;
     uint32_t samples_ = 0;  // every pixel holds this many samples
     // The batch begin() started: its target, the fewest samples any pixel may hold so far,
@@ -62,7 +67,6 @@ private:
     bool restart_ = false;
     uint32_t chunk_ = kNoDispatchLimit;
     uint64_t rays_ = 0;
-    FgTexture hdr_;
 };
 
 }  // namespace hm::renderer

@@ -52,26 +52,23 @@ const rhi::Pipeline& ShadowPass::masked() {
     return *masked_;
 }
 
-FgTexture ShadowPass::add(FrameGraph& graph, const FrameInputs& in, bool forced) {
+FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
     const ShadowSettings& ss = in.settings.shadow;
     if (ss.depth_bias_constant != built_for_.depth_bias_constant || ss.depth_bias_slope != built_for_.depth_bias_slope) {
         built_for_ = ss;
         rebuild_pipelines();
     }
-    // The record function runs after setup: it reads map_ (set by setup), not a copy made
-    // before setup ran.
-    map_ = {};
-    graph.add_pass(
+    return graph.add_pass<ShadowData>(
         "shadow", PassKind::Render, need(in),
-        [&](PassBuilder& b) {
-            map_ = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
-                                                        .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
-                                                        .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
+        [&](PassBuilder& b, ShadowData& data) {
+            data.map = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
+                                                             .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
+                                                             .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
         },
-        [this, in](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
             const GpuScene& scene = *in.scene;
             for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c) {
-                ctx.begin_depth_layer(cmd, map_, c, "shadow cascade " + std::to_string(c));
+                ctx.begin_depth_layer(cmd, data.map, c, "shadow cascade " + std::to_string(c));
                 cmd.set_vertex_buffer(0, scene.vertex_buffer());
                 cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
                 const ShadowPush push{{c, 0, 0, 0}};
@@ -89,9 +86,7 @@ FgTexture ShadowPass::add(FrameGraph& graph, const FrameInputs& in, bool forced)
                     [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
                 cmd.end_render_pass();
             }
-        },
-        forced);
-    return map_;
+        });
 }
 
 }  // namespace hm::renderer

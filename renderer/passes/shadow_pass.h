@@ -6,12 +6,16 @@
 
 namespace hm::renderer {
 
+struct ShadowData {
+    FgTexture map;  // "shadow_map": one D32F layer per cascade
+};
+
 class ShadowPass {
 public:
     explicit ShadowPass(PassServices s) : s_(s) {}
     static PassNeed need(const FrameInputs& in);
-    // Declares the pass; returns the shadow map it writes.
-    FgTexture add(FrameGraph& graph, const FrameInputs& in, bool forced);
+    // Declares the pass; its data holds the shadow map it writes.
+    FgPass<ShadowData> add(FrameGraph& graph, const FrameInputs& in);
     void rebuild_pipelines();
 
 private:
@@ -20,7 +24,6 @@ private:
     PassServices s_;
     std::unique_ptr<rhi::Pipeline> opaque_, masked_;
     ShadowSettings built_for_;
-    FgTexture map_;
 };
 
 }  // namespace hm::renderer

@@ -12,19 +12,18 @@ PassNeed SkyboxPass::need(const FrameInputs& in) {
     return PassNeed::yes("environment map behind the geometry");
 }
 
-void SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, bool forced) {
-    FgTexture env;
-    graph.add_pass(
+FgPass<SkyboxData> SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr) {
+    return graph.add_pass<SkyboxData>(
         "skybox", PassKind::Render, need(in),
-        [&](PassBuilder& b) {
-            b.write_color(hdr);
+        [&](PassBuilder& b, SkyboxData& data) {
+            data.hdr = b.write_color(hdr);
             b.read_depth_attachment(depth);
             if (in.environment) {
-                env = graph.import("environment", *in.environment);
-                b.sample(env);
+                data.environment = graph.import("environment", *in.environment, in.environment_generation);
+                b.sample(data.environment);
             }
         },
-        [this, in](rhi::CommandList& cmd, const PassContext&) {
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const SkyboxData& data) {
             if (!in.environment) return;  // forced on without an environment: nothing to draw
             if (!pipeline_) {
                 rhi::GraphicsPipelineDesc d;
@@ -37,15 +36,18 @@ void SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, 
                 d.name = "skybox";
                 pipeline_ = s_.device.create_graphics_pipeline(d);
             }
-            // Made every frame: a new scene replaces the environment, possibly at the same address.
-            group_ = s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
-                                                  .entries = {{.binding = 2, .texture = in.environment, .sampler = sampler_.get()}}, .name = "skybox"});
+            // Kept until a new scene replaces the environment (a new generation, possibly at
+            // the same address).
+            const rhi::BindGroup& group = group_.get({ctx.generation(data.environment)}, [&] {
+                return s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
+                                                    .entries = {{.binding = 2, .texture = ctx.texture(data.environment), .sampler = sampler_.get()}},
+                                                    .name = "skybox"});
+            });
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(2, *group_);
+            cmd.set_bind_group(2, group);
             cmd.draw(3);
-        },
-        forced);
+        });
 }
 
 }  // namespace hm::renderer

@@ -6,18 +6,23 @@
 
 namespace hm::renderer {
 
+struct SkyboxData {
+    FgTexture hdr;          // the version the sky wrote
+    FgTexture environment;  // invalid without an environment
+};
+
 class SkyboxPass {
 public:
     explicit SkyboxPass(PassServices s);
     static PassNeed need(const FrameInputs& in);
-    void add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr, bool forced);
+    FgPass<SkyboxData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture hdr);
     void rebuild_pipelines() { pipeline_.reset(); }
 
 private:
     PassServices s_;
     std::unique_ptr<rhi::Pipeline> pipeline_;
     std::unique_ptr<rhi::Sampler> sampler_;
-    std::unique_ptr<rhi::BindGroup> group_;
+    CachedBindGroup group_;
 };
 
 }  // namespace hm::renderer

@@ -7,14 +7,15 @@ TonemapPass::TonemapPass(PassServices s) : s_(s) {
                                          .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "tonemap"});
 }
 
-void TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format) {
-    graph.add_pass(
+FgPass<TonemapData> TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format) {
+    return graph.add_pass<TonemapData>(
         "tonemap", PassKind::Render, PassNeed::yes("HDR to display output"),
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, TonemapData& data) {
             b.sample(hdr);
-            b.write_color(output);
+            data.hdr = hdr;
+            data.output = b.write_color(output);
         },
-        [this, in, hdr, output_format](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in, output_format](rhi::CommandList& cmd, const PassContext& ctx, const TonemapData& data) {
             if (!pipeline_ || pipeline_format_ != output_format) {
                 rhi::GraphicsPipelineDesc d;
                 d.vertex = &s_.shaders.get("fullscreen.vert");
@@ -25,13 +26,15 @@ void TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, F
                 pipeline_ = s_.device.create_graphics_pipeline(d);
                 pipeline_format_ = output_format;
             }
-            // Made every frame: the HDR target may have been reallocated (resize), possibly at
-            // the same address, so a cached group could point at a freed texture.
-            group_ = s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
-                                                  .entries = {{.binding = 1, .texture = ctx.texture(hdr), .sampler = sampler_.get()}}, .name = "tonemap"});
+            // Kept until the HDR target is re-created (resize, the reference's target).
+            const rhi::BindGroup& group = group_.get({ctx.generation(data.hdr)}, [&] {
+                return s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
+                                                    .entries = {{.binding = 1, .texture = ctx.texture(data.hdr), .sampler = sampler_.get()}},
+                                                    .name = "tonemap"});
+            });
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(2, *group_);
+            cmd.set_bind_group(2, group);
             cmd.draw(3);
         });
 }

@@ -5,10 +5,15 @@
 
 namespace hm::renderer {
 
+struct TonemapData {
+    FgTexture hdr;     // sampled
+    FgTexture output;  // the version it wrote
+};
+
 class TonemapPass {
 public:
     explicit TonemapPass(PassServices s);
-    void add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format);
+    FgPass<TonemapData> add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format);
     void rebuild_pipelines() { pipeline_.reset(); }
 
 private:
@@ -16,7 +21,7 @@ private:
     std::unique_ptr<rhi::Pipeline> pipeline_;
     rhi::Format pipeline_format_ = rhi::Format::Undefined;
     std::unique_ptr<rhi::Sampler> sampler_;
-    std::unique_ptr<rhi::BindGroup> group_;
+    CachedBindGroup group_;
 };
 
 }  // namespace hm::renderer

@@ -5,21 +5,21 @@
 
 namespace hm::renderer {
 
-const rhi::Texture* TexturePool::acquire(const std::string& name, const rhi::TextureDesc& desc) {
+PooledTexture TexturePool::acquire(const std::string& name, const rhi::TextureDesc& desc) {
     auto it = textures_.find(name);
     if (it != textures_.end()) {
-        const auto& d = it->second->desc();
+        const auto& d = it->second.texture->desc();
         if (d.format == desc.format && d.width == desc.width && d.height == desc.height && d.layers == desc.layers &&
             d.mips == desc.mips && d.usage == desc.usage && d.type == desc.type)
-            return it->second.get();
+            return {it->second.texture.get(), it->second.generation};
         textures_.erase(it);  // size or format changed (resize, quality setting)
     }
     rhi::TextureDesc named = desc;
     named.name = name;
-    auto tex = device_.create_texture(named);
-    const rhi::Texture* raw = tex.get();
-    textures_[name] = std::move(tex);
-    return raw;
+    Entry& e = textures_[name];
+    e.texture = device_.create_texture(named);
+    e.generation = new_generation();
+    return {e.texture.get(), e.generation};
 }
 
 void TexturePool::release_unused(const std::vector<std::string>& used) {
@@ -29,7 +29,7 @@ void TexturePool::release_unused(const std::vector<std::string>& used) {
 
 const rhi::Texture* TexturePool::find(const std::string& name) const {
     auto it = textures_.find(name);
-    return it == textures_.end() ? nullptr : it->second.get();
+    return it == textures_.end() ? nullptr : it->second.texture.get();
 }
 
 std::vector<std::string> TexturePool::names() const {
@@ -38,35 +38,107 @@ std::vector<std::string> TexturePool::names() const {
     return out;
 }
 
-FgTexture FrameGraph::import(const std::string& name, const rhi::Texture& texture) {
-    resources_.push_back({name, std::nullopt, &texture, false, false});
-    return {uint32_t(resources_.size() - 1)};
+bool FgPassHandle::ran() const {
+    if (!graph_) throw rhi::Error("frame graph: ran() of an empty pass handle; use the handle add_pass returned");
+    return graph_->ran(index_);
 }
 
-void FrameGraph::mark_output(FgTexture t) { resources_.at(t.index).output = true; }
+const std::string& FgPassHandle::name() const {
+    if (!graph_) throw rhi::Error("frame graph: name() of an empty pass handle; use the handle add_pass returned");
+    return graph_->passes_[index_].name;
+}
 
-void FrameGraph::add_pass(const std::string& name, PassKind kind, PassNeed need, const SetupFn& setup, RecordFn record,
-                          bool forced) {
-    passes_.push_back({name, kind, std::move(need), forced, {}, std::move(record), false});
-    PassBuilder b(*this, passes_.size() - 1);
-    setup(b);
+FgTexture FrameGraph::import(const std::string& name, const rhi::Texture& texture, uint64_t generation) {
+    resources_.push_back({name, std::nullopt, &texture, generation, {UINT32_MAX}, false});
+    return {uint32_t(resources_.size() - 1), 0};
+}
+
+void FrameGraph::mark_output(FgTexture t) {
+    if (!t.valid() || t.index >= resources_.size()) throw rhi::Error("frame graph: mark_output() of an invalid texture handle");
+    outputs_.push_back(t);
+}
+
+uint32_t FrameGraph::new_pass(const std::string& name, PassKind kind, PassNeed need, std::shared_ptr<void> data, RecordFn record) {
+    if (compiled_) throw rhi::Error("frame graph: add_pass('" + name + "') after compile(); build a new graph for the next frame");
+    passes_.push_back({name, kind, std::move(need), std::move(data), std::move(record), {}, false});
+    return uint32_t(passes_.size() - 1);
+}
+
+void FrameGraph::require_newest(FgTexture t, uint32_t pass, const char* what) const {
+    const std::string who = pass == UINT32_MAX ? std::string("mark_output()") : "pass '" + passes_[pass].name + "'";
+    if (!t.valid() || t.index >= resources_.size()) throw rhi::Error("frame graph: " + who + " " + what + " an invalid texture handle");
+    const Resource& r = resources_[t.index];
+    const uint32_t newest = uint32_t(r.writers.size() - 1);
+    if (t.version == newest) return;
+    if (t.version > newest)
+        throw rhi::Error("frame graph: " + who + " " + what + " version " + std::to_string(t.version) + " of '" + r.name +
+                         "', which no pass has made");
+    const uint32_t writer = r.writers[t.version + 1];
+    throw rhi::Error("frame graph: " + who + " " + what + " version " + std::to_string(t.version) + " of '" + r.name + "', but pass '" +
+                     passes_[writer].name + "' wrote version " + std::to_string(t.version + 1) +
+                     " after it; use the handle that the newest write returned (version " + std::to_string(newest) + ")");
+}
+
+FgTexture FrameGraph::create(uint32_t pass, const std::string& name, const rhi::TextureDesc& desc, Use use) {
+    resources_.push_back({name, desc, nullptr, kUntracked, {pass}, false});
+    use.texture = {uint32_t(resources_.size() - 1), 0};
+    use.kind = Use::Create;
+    passes_[pass].uses.push_back(use);
+    return use.texture;
+}
+
+FgTexture FrameGraph::write(uint32_t pass, FgTexture t, Use::Access access) {
+    require_newest(t, pass, "writes");
+    Resource& r = resources_[t.index];
+    auto& uses = passes_[pass].uses;
+    if (r.writers.back() == pass) {
+        // Declared again by the pass that made this version (a target it creates and binds as
+        // storage): the same version, created or written as the first declaration said.
+        const auto made = std::find_if(uses.begin(), uses.end(), [&](const Use& u) { return u.texture.index == t.index && u.kind != Use::Read; });
+        uses.push_back({t, made->kind, access});
+        return t;
+    }
+    r.writers.push_back(pass);
+    const FgTexture next{t.index, uint32_t(r.writers.size() - 1)};
+    uses.push_back({next, Use::Write, access});
+    return next;
+}
+
+void FrameGraph::read(uint32_t pass, FgTexture t, Use::Access access, bool optional) {
+    require_newest(t, pass, "reads");
+    passes_[pass].uses.push_back({t, Use::Read, access, optional});
+}
+
+bool FrameGraph::ran(uint32_t pass) const {
+    if (!compiled_)
+        throw rhi::Error("frame graph: whether pass '" + passes_[pass].name + "' ran is known only after compile()");
+    return passes_[pass].live;
 }
 
 const std::vector<PassReport>& FrameGraph::compile() {
-    // Backwards: a pass lives if its condition holds (or it is forced) and something live
-    // needs what it writes; then what it reads (non-optionally) becomes needed.
-    std::set<uint32_t> needed;
-    for (uint32_t i = 0; i < resources_.size(); ++i)
-        if (resources_[i].output) needed.insert(i);
+    if (compiled_) throw rhi::Error("frame graph: compile() twice; build a new graph for the next frame");
+    for (FgTexture t : outputs_) require_newest(t, UINT32_MAX, "marks as an output");
+    // Backwards over (texture, version): a pass lives if its condition holds (or a test forced
+    // it) and something live needs a version it makes; then what it reads (non-optionally too)
+    // and the versions its writes load become needed.
+    using Version = std::pair<uint32_t, uint32_t>;
+    const auto version = [](const Use& u) { return Version{u.texture.index, u.texture.version}; };
+    const auto loaded = [](const Use& u) { return Version{u.texture.index, u.texture.version - 1}; };
+    std::set<Version> needed;
+    for (FgTexture t : outputs_) needed.insert({t.index, t.version});
     std::vector<std::string> culled_reason(passes_.size());
     for (size_t p = passes_.size(); p-- > 0;) {
         Pass& pass = passes_[p];
-        const bool wanted = pass.need.needed || pass.forced;
+        const bool wanted = pass.need.needed || forced_.count(pass.name);
         bool feeds = false;
         for (const auto& u : pass.uses)
-            if (u.kind != Use::Read && needed.count(u.texture.index)) feeds = true;
+            if (u.kind != Use::Read && needed.count(version(u))) feeds = true;
         if (!wanted) {
             culled_reason[p] = pass.need.reason;
+            // A write that does not happen leaves the version before it in place: whoever needs
+            // the version this pass would have made reads that one.
+            for (const auto& u : pass.uses)
+                if (u.kind == Use::Write && needed.count(version(u))) needed.insert(loaded(u));
             continue;
         }
         if (!feeds) {
@@ -74,21 +146,27 @@ const std::vector<PassReport>& FrameGraph::compile() {
             continue;
         }
         pass.live = true;
+        // Optional reads keep the producer too; optional only means the consumer copes when
+        // the producer is culled by its own condition.
         for (const auto& u : pass.uses) {
-            const bool loads = u.kind == Use::Write;  // writing an existing texture reads it first
-            // Optional reads keep the producer too; optional only means the consumer copes
-            // when the producer is culled by its own condition.
-            if (u.kind == Use::Read || loads) needed.insert(u.texture.index);
+            if (u.kind == Use::Read) needed.insert(version(u));
+            if (u.kind == Use::Write) needed.insert(loaded(u));  // writing an existing texture loads it
         }
     }
-    // Forwards: mark produced resources, allocate them.
+    // Forwards: mark created resources, allocate them.
     std::vector<std::string> used_names;
     for (auto& pass : passes_) {
         if (!pass.live) continue;
         for (const auto& u : pass.uses) {
             Resource& r = resources_[u.texture.index];
-            if (u.kind != Use::Read) r.produced = true;
-            if (r.desc && !r.texture && (u.kind == Use::Create)) r.texture = pool_.acquire(r.name, *r.desc);
+            if (u.kind == Use::Create) {
+                r.produced = true;
+                if (r.desc && !r.texture) {
+                    const PooledTexture pooled = pool_.acquire(r.name, *r.desc);
+                    r.texture = pooled.texture;
+                    r.generation = pooled.generation;
+                }
+            }
             if (r.desc) used_names.push_back(r.name);
         }
     }
@@ -98,11 +176,13 @@ const std::vector<PassReport>& FrameGraph::compile() {
         report_.push_back({passes_[p].name, passes_[p].live,
                            passes_[p].live ? (passes_[p].need.needed ? passes_[p].need.reason : "forced on (" + passes_[p].need.reason + ")")
                                            : culled_reason[p]});
+    compiled_ = true;
     return report_;
 }
 
 void FrameGraph::execute(rhi::CommandList& cmd) {
-    for (size_t p = 0; p < passes_.size(); ++p) {
+    if (!compiled_) throw rhi::Error("frame graph: execute() before compile()");
+    for (uint32_t p = 0; p < passes_.size(); ++p) {
         const Pass& pass = passes_[p];
         if (!pass.live) continue;
         PassContext ctx(*this, p);
@@ -148,41 +228,37 @@ void FrameGraph::execute(rhi::CommandList& cmd) {
 }
 
 FgTexture PassBuilder::create_color(const std::string& name, const rhi::TextureDesc& desc, std::array<float, 4> clear) {
-    graph_.resources_.push_back({name, desc, nullptr, false, false});
-    FgTexture t{uint32_t(graph_.resources_.size() - 1)};
-    graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Create, FrameGraph::Use::Color, false, clear});
-    return t;
+    return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Color, .clear = clear});
 }
 
 FgTexture PassBuilder::create_depth(const std::string& name, const rhi::TextureDesc& desc, float clear) {
-    graph_.resources_.push_back({name, desc, nullptr, false, false});
-    FgTexture t{uint32_t(graph_.resources_.size() - 1)};
-    graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Create, FrameGraph::Use::Depth, false, {clear, 0, 0, 0}});
-    return t;
+    return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Depth, .clear = {clear, 0, 0, 0}});
 }
 
 FgTexture PassBuilder::create_layered_depth(const std::string& name, const rhi::TextureDesc& desc) {
-    graph_.resources_.push_back({name, desc, nullptr, false, false});
-    FgTexture t{uint32_t(graph_.resources_.size() - 1)};
-    graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Create, FrameGraph::Use::Depth, false, {0, 0, 0, 0}, UINT32_MAX});
-    return t;
+    return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Depth, .layer = UINT32_MAX});
 }
 
-void PassBuilder::write_color(FgTexture t) { graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Write, FrameGraph::Use::Color}); }
-void PassBuilder::write_depth(FgTexture t) { graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Write, FrameGraph::Use::Depth}); }
-void PassBuilder::read_depth_attachment(FgTexture t) {
-    graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Write, FrameGraph::Use::DepthReadOnly});
-}
-void PassBuilder::sample(FgTexture t, bool optional) {
-    graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Read, FrameGraph::Use::Sampled, optional});
-}
-void PassBuilder::storage(FgTexture t) { graph_.passes_[pass_].uses.push_back({t, FrameGraph::Use::Write, FrameGraph::Use::Storage}); }
+FgTexture PassBuilder::write_color(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Color); }
+FgTexture PassBuilder::write_depth(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Depth); }
+FgTexture PassBuilder::storage(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Storage); }
+void PassBuilder::read_depth_attachment(FgTexture t) { graph_.read(pass_, t, FrameGraph::Use::DepthReadOnly, false); }
+void PassBuilder::sample(FgTexture t, bool optional) { graph_.read(pass_, t, FrameGraph::Use::Sampled, optional); }
 
 const rhi::Texture* PassContext::texture(FgTexture t) const {
     if (!t.valid()) return nullptr;
     const auto& r = graph_.resources_.at(t.index);
     if (r.desc && !r.produced) return nullptr;  // its producer was culled
     return r.texture;
+}
+
+uint64_t PassContext::generation(FgTexture t) const {
+    if (!texture(t)) return 0;
+    const auto& r = graph_.resources_[t.index];
+    if (r.generation == FrameGraph::kUntracked)
+        throw rhi::Error("frame graph: pass '" + graph_.passes_[pass_].name + "' asks the generation of '" + r.name +
+                         "', imported without one; give import() a generation (TexturePool::new_generation) to keep a bind group on it");
+    return r.generation;
 }
 
 void PassContext::begin_depth_layer(rhi::CommandList& cmd, FgTexture t, uint32_t layer, const std::string& label) const {

@@ -187,6 +187,7 @@ void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     frame_group_ = std::move(frame_group);
     gpu_scene_ = std::move(gpu);
     ibl_ = std::move(ibl);
+    ibl_generation_ = pool_.new_generation();
     env_settings_ = options.ibl;
     cpu_scene_ = std::make_unique<scene::Scene>(s);
     ++scene_generation_;
@@ -218,10 +219,13 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
         if (!brdf_lut_ || lut_settings_.lut_size != settings.ibl.lut_size || lut_settings_.lut_samples != settings.ibl.lut_samples) {
             brdf_lut_ = bake_brdf_lut(device_, shaders_, settings.ibl);
             lut_settings_ = settings.ibl;
+            lut_generation_ = pool_.new_generation();
         }
         in.brdf_lut = brdf_lut_.get();
+        in.lut_generation = lut_generation_;
     }
     if (ibl_.cube) in.prefiltered = ibl_.prefiltered.get();
+    in.environment_generation = ibl_generation_;
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
     in.camera = camera;
@@ -290,29 +294,26 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
 
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
-    graph.mark_output(out);
-    const auto forced = [&](const char* n) { return settings.force_passes.count(n) > 0; };
-    const FgTexture shadow_map = passes_->shadow.add(graph, in, forced("shadow"));
-    const PrepassOutputs pre = passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed);
+    const auto shadow = passes_->shadow.add(graph, in);
+    const auto pre = passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed);
     if (settings.prepass_normals) {
-        graph.mark_output(pre.normal);
-        graph.mark_output(pre.roughness);
+        graph.mark_output(pre->normal);
+        graph.mark_output(pre->roughness);
     }
-    const FgTexture ao = passes_->gtao.add(graph, in, pre.depth, pre.normal);
-    const FgTexture contact = passes_->contact.add(graph, in, pre.depth);
-    const FgTexture hdr = passes_->forward.add(graph, in, pre.depth, shadow_map, ao, contact);
-    passes_->skybox.add(graph, in, pre.depth, hdr, forced("skybox"));
-    passes_->forward.add_transparent(graph, in, pre.depth, hdr, shadow_map, ao, contact);
-    passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+    const GtaoOutputs ao = passes_->gtao.add(graph, in, pre->depth, pre->normal);
+    const auto contact = passes_->contact.add(graph, in, pre->depth);
+    const auto opaque = passes_->forward.add(graph, in, pre->depth, shadow->map, ao.ao, contact->out);
+    const auto sky = passes_->skybox.add(graph, in, pre->depth, opaque->hdr);
+    const auto transparent = passes_->forward.add_transparent(graph, in, sky->hdr, opaque.data());
+    const auto tonemap = passes_->tonemap.add(graph, in, transparent->hdr, out, output.desc().format);
+    graph.mark_output(tonemap->output);
     graph.add_pass("path_trace", PassKind::Compute,
                    PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),
-                   [](PassBuilder&) {}, [](rhi::CommandList&, const PassContext&) {});
-    const auto& report = graph.compile();
-    const auto ran_pass = [&](const char* name) {
-        return std::any_of(report.begin(), report.end(), [&](const PassReport& r) { return r.name == name && r.ran; });
-    };
-    write_globals(in, (ran_pass("shadow") && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
-                          (ran_pass("gtao") ? kFeatureAo : 0u) | (ran_pass("contact_shadows") ? kFeatureContactShadows : 0u));
+                   [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
+    if (graph_hook_) graph_hook_(graph);
+    graph.compile();
+    write_globals(in, (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
+                          (ao.gtao.ran() ? kFeatureAo : 0u) | (contact.ran() ? kFeatureContactShadows : 0u));
 
     return execute(graph, cpu_start);
 }
@@ -344,9 +345,9 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
     for (bool done = false; !done;) {
         FrameGraph graph(pool_);
         const FgTexture out = graph.import("output", output);
-        graph.mark_output(out);
-        const FgTexture hdr = passes_->path_trace.add(graph, in, ref);
-        passes_->tonemap.add(graph, in, hdr, out, output.desc().format);
+        const auto trace = passes_->path_trace.add(graph, in, ref);
+        graph.mark_output(passes_->tonemap.add(graph, in, trace->hdr, out, output.desc().format)->output);
+        if (graph_hook_) graph_hook_(graph);
         graph.compile();
         FrameResult step = execute(graph, cpu_start);
         done = passes_->path_trace.advance();

@@ -10,6 +10,7 @@
 
 #include "harness.h"
 #include "hm/renderer/renderer.h"
+#include "hm/renderer/test_access.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/geometry.h"
 
@@ -35,8 +36,11 @@ struct Rendered {
     std::vector<std::string> allocated;
 };
 
-Rendered render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings) {
+// `forced`: passes kept even where the scene does not call for them (TestAccess).
+Rendered render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings,
+                      std::set<std::string> forced = {}) {
     renderer::Renderer r(d);
+    renderer::TestAccess::force_passes(r, std::move(forced));
     r.set_scene(s);
     auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, float(kW) / kH)
@@ -150,8 +154,7 @@ TEST_CASE("shadow pass forced on where no shadow can show leaves the image ident
     auto d = test::make_device(test::backend_under_test());
     auto settings = small_settings();
     const auto culled = render_scene(*d, s, settings);
-    settings.force_passes.insert("shadow");
-    const auto forced = render_scene(*d, s, settings);
+    const auto forced = render_scene(*d, s, settings, {"shadow"});
     CHECK(ran(culled.frame) == std::vector<std::string>{"depth_prepass", "forward", "tonemap"});
     CHECK(ran(forced.frame) == std::vector<std::string>{"shadow", "depth_prepass", "forward", "tonemap"});
     const auto cmp = test::compare(culled.hdr, forced.hdr);
@@ -165,8 +168,7 @@ TEST_CASE("skybox forced on without an environment leaves the image identical", 
     const auto demo = scene::make_demo_scene();
     auto settings = small_settings();
     const auto culled = render_scene(*d, demo, settings);
-    settings.force_passes.insert("skybox");
-    const auto forced = render_scene(*d, demo, settings);
+    const auto forced = render_scene(*d, demo, settings, {"skybox"});
     const auto forced_passes = ran(forced.frame);
     CHECK(std::count(forced_passes.begin(), forced_passes.end(), "skybox") == 1);
     CHECK(test::compare(culled.ldr, forced.ldr).differing_pixels == 0);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -102,6 +103,7 @@ public:
     const rhi::Texture* brdf_lut() const { return brdf_lut_.get(); }
 
 private:
+    friend struct TestAccess;  // hm/renderer/test_access.h
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
     void write_globals(const FrameInputs& in, uint32_t feature_flags);
     // Records, submits and waits for a compiled graph; cpu_start is when the frame began.
@@ -133,6 +135,11 @@ private:
     std::unique_ptr<rhi::BindGroup> frame_group_;
     uint64_t shader_generation_ = 0;
     uint64_t scene_generation_ = 0;
+    // Generations (TexturePool::new_generation) of the environment textures (ibl_) and the
+    // BRDF LUT, renewed whenever they are replaced, so passes can keep bind groups on them.
+    uint64_t ibl_generation_ = 0, lut_generation_ = 0;
+    // Runs on every graph before compile(); set only by TestAccess.
+    std::function<void(FrameGraph&)> graph_hook_;
     ReferenceKey reference_key_{};
 };
 

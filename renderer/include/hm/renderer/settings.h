@@ -2,7 +2,6 @@
 #pragma once
 
 #include <array>
-#include <set>
 #include <string>
 
 #include <glm/glm.hpp>
@@ -80,8 +79,6 @@ struct RenderSettings {
     // Keep the prepass normal/roughness targets even with no pass that reads them (tests and
     // debugging). Off by default: nothing is allocated for them.
     bool prepass_normals = false;
-    // Passes kept even when the scene does not call for them (culling tests).
-    std::set<std::string> force_passes;
 };
 
 enum class Quality { Low, Medium, High, Reference };

@@ -1,0 +1,27 @@
+// Hooks for tests only: nothing in renderer/, apps/ or bench/ includes this header. They reach
+// the private state of the frame graph and the renderer, so the production API carries no
+// test switches.
+#pragma once
+
+#include <set>
+#include <string>
+#include <utility>
+
+#include "hm/renderer/frame_graph.h"
+#include "hm/renderer/renderer.h"
+
+namespace hm::renderer {
+
+struct TestAccess {
+    // Keeps the named pass even when the scene does not call for it (its report says "forced
+    // on"); it is still culled when nothing that reaches an output reads what it writes.
+    static void force_pass(FrameGraph& graph, const std::string& name) { graph.forced_.insert(name); }
+    // The same for every graph the renderer builds from now on (empty: none).
+    static void force_passes(Renderer& renderer, std::set<std::string> names) {
+        renderer.graph_hook_ = [names = std::move(names)](FrameGraph& graph) {
+            for (const auto& n : names) force_pass(graph, n);
+        };
+    }
+};
+
+}  // namespace hm::renderer
