@@ -25,13 +25,12 @@ std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool 
     return s_.device.create_graphics_pipeline(d);
 }
 
-PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals) {
-    PrepassOutputs out;
+FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals) {
     const bool any_geometry = in.scene && !in.scene->empty();
-    graph.add_pass(
+    return graph.add_pass<PrepassOutputs>(
         "depth_prepass", PassKind::Render,
         PassNeed::yes(any_geometry ? "opaque/masked geometry needs depth for the EQUAL forward pass" : "clears depth (empty scene)"),
-        [&](PassBuilder& b) {
+        [&](PassBuilder& b, PrepassOutputs& out) {
             const rhi::TextureDesc base{.width = in.width, .height = in.height, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled};
             rhi::TextureDesc depth = base;
             depth.format = rhi::Format::D32F;
@@ -44,7 +43,7 @@ PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool 
                 out.roughness = b.create_color("prepass_roughness", r);
             }
         },
-        [this, in, with_normals](rhi::CommandList& cmd, const PassContext&) {
+        [this, in, with_normals](rhi::CommandList& cmd, const PassContext&, const PrepassOutputs&) {
             if (!in.scene || in.scene->empty()) return;
             const GpuScene& scene = *in.scene;
             cmd.set_vertex_buffer(0, scene.vertex_buffer());
@@ -52,23 +51,15 @@ PrepassOutputs DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool 
             const int w = with_normals ? 1 : 0;
             for (bool masked : {false, true}) {
                 const auto mode = masked ? scene::AlphaMode::Mask : scene::AlphaMode::Opaque;
-                const bool needs_material = masked || with_normals;
-                const rhi::Pipeline* bound = nullptr;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != mode) continue;
-                    auto& variants = masked ? masked_[w] : opaque_[w];
-                    const rhi::Pipeline& p = variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
-                    if (&p != bound) {
-                        cmd.set_pipeline(p);
-                        cmd.set_bind_group(0, *in.frame_group);
-                        bound = &p;
-                    }
-                    if (needs_material) cmd.set_bind_group(1, scene.material_group(batch.material));
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
+                auto& variants = masked ? masked_[w] : opaque_[w];
+                draw_batches(
+                    cmd, scene, masked || with_normals ? 1 : -1, [&](const DrawBatch& batch) { return batch.alpha == mode; },
+                    [&](const DrawBatch& batch) -> const rhi::Pipeline& {
+                        return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
+                    },
+                    [&] { cmd.set_bind_group(0, *in.frame_group); });
             }
         });
-    return out;
 }
 
 }  // namespace hm::renderer

@@ -52,59 +52,41 @@ const rhi::Pipeline& ShadowPass::masked() {
     return *masked_;
 }
 
-FgTexture ShadowPass::add(FrameGraph& graph, const FrameInputs& in, bool forced) {
+FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
     const ShadowSettings& ss = in.settings.shadow;
     if (ss.depth_bias_constant != built_for_.depth_bias_constant || ss.depth_bias_slope != built_for_.depth_bias_slope) {
         built_for_ = ss;
         rebuild_pipelines();
     }
-    // The record function runs after setup: it reads map_ (set by setup), not a copy made
-    // before setup ran.
-    map_ = {};
-    graph.add_pass(
+    return graph.add_pass<ShadowData>(
         "shadow", PassKind::Render, need(in),
-        [&](PassBuilder& b) {
-            map_ = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
-                                                        .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
-                                                        .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
+        [&](PassBuilder& b, ShadowData& data) {
+            data.map = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
+                                                             .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
+                                                             .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
         },
-        [this, in](rhi::CommandList& cmd, const PassContext& ctx) {
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
             const GpuScene& scene = *in.scene;
             for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c) {
-                ctx.begin_depth_layer(cmd, map_, c, "shadow cascade " + std::to_string(c));
+                ctx.begin_depth_layer(cmd, data.map, c, "shadow cascade " + std::to_string(c));
                 cmd.set_vertex_buffer(0, scene.vertex_buffer());
                 cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
                 const ShadowPush push{{c, 0, 0, 0}};
                 // Opaque first (depth only), then masked; push constants survive the switch
                 // only within one layout, so push after each set_pipeline.
-                bool pushed = false;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != scene::AlphaMode::Opaque) continue;
-                    if (!pushed) {
-                        cmd.set_pipeline(opaque());
-                        cmd.set_bind_group(0, *in.frame_group);
-                        cmd.push_constants(&push, sizeof(push));
-                        pushed = true;
-                    }
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
-                pushed = false;
-                for (const auto& batch : scene.batches()) {
-                    if (batch.alpha != scene::AlphaMode::Mask) continue;
-                    if (!pushed) {
-                        cmd.set_pipeline(masked());
-                        cmd.set_bind_group(0, *in.frame_group);
-                        cmd.push_constants(&push, sizeof(push));
-                        pushed = true;
-                    }
-                    cmd.set_bind_group(1, scene.material_group(batch.material));
-                    for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
-                }
+                const auto bind = [&] {
+                    cmd.set_bind_group(0, *in.frame_group);
+                    cmd.push_constants(&push, sizeof(push));
+                };
+                draw_batches(
+                    cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
+                    [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
+                draw_batches(
+                    cmd, scene, 1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Mask; },
+                    [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
                 cmd.end_render_pass();
             }
-        },
-        forced);
-    return map_;
+        });
 }
 
 }  // namespace hm::renderer
