@@ -32,8 +32,11 @@ file(GLOB test_shader_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shad
 hm_add_shader_library(hm_test_shaders FUNCTION test_shader SOURCES ${test_shader_sources}
                       INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/shaders/common)
 
-add_library(hm_test_support STATIC support/harness.cpp support/main.cpp)
+add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp support/main.cpp)
 target_include_directories(hm_test_support PUBLIC support)
+# Stored reference images (issue 19, tests/support/reference.h): read from, and with
+# HM_UPDATE_REFERENCES=1 written to, the source tree.
+target_compile_definitions(hm_test_support PRIVATE HM_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
 target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2 ${HM_STB_LIBRARY})
 
 # hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the

@@ -192,7 +192,9 @@ Stats stats(const Image& img) {
 Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule = {}) {
     scene::compute_bounds(h.scene);
     h.scene.name = name;
-    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule);
+    // No stored reference: the radiances (up to 1e5 lux) are the result, checked against their
+    // bound below; an 8-bit picture of them would saturate.
+    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule, test::StoredReference::None);
     CHECK(test::all_finite(hdr));
     const double bound = radiance_bound(h);
     const Stats s = stats(hdr);

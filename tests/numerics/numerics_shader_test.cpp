@@ -60,7 +60,9 @@ struct Bound {
 
 test::Image parity_run(const std::string& name, const std::string& shader, const std::vector<float>& in, uint32_t cases, uint32_t outs,
                        bool shadow = false) {
-    test::Image img = test::render_parity(name, [&](rhi::Device& d) { return numerics::run_numerics(d, shader, in, cases, outs, shadow); });
+    // No stored reference: the outputs are numbers, each checked against its double-precision truth.
+    test::Image img = test::render_parity(name, [&](rhi::Device& d) { return numerics::run_numerics(d, shader, in, cases, outs, shadow); }, 0.0f, {},
+                                          test::StoredReference::None);
     std::string where;
     INFO(name << ": first non-finite output at " << where);
     CHECK(test::all_finite(img, &where));

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -183,9 +184,9 @@ TEST_CASE("defect 2: a blended quad keeps its colour over the sky", "[correctnes
         return s;
     };
     constexpr uint32_t kW = 64, kH = 64;
-    for (glm::vec3 sky : {glm::vec3(0.2f, 0.4f, 1.0f), glm::vec3(1.0f, 0.5f, 0.1f)}) {
+    for (const auto& [name, sky] : {std::pair{"blue", glm::vec3(0.2f, 0.4f, 1.0f)}, std::pair{"orange", glm::vec3(1.0f, 0.5f, 0.1f)}}) {
         const auto s = make(sky);
-        const Image hdr = test::render_parity("blend-over-sky", [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
+        const Image hdr = test::render_parity(std::string("blend-over-sky-") + name, [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
         // Centre: the quad. Corner: sky only.
         const float r = hdr.channel(kW / 2, kH / 2, 0), g = hdr.channel(kW / 2, kH / 2, 1), b = hdr.channel(kW / 2, kH / 2, 2);
         INFO("sky " << sky.r << "," << sky.g << "," << sky.b << ": quad pixel " << r << "," << g << "," << b);

@@ -74,7 +74,7 @@ Traced trace_checked(const std::string& tag, const scene::Scene& s, const render
     const Image under_test = test::render_parity(tag, [&](rhi::Device& d) {
         last = trace(d, s, ref, w, h, settings);
         return last.hdr;
-    }, kFamilyTolerance, kPathTraceRule);
+    }, kFamilyTolerance, kPathTraceRule, test::StoredReference::None);  // the tracer is a truth, checked against analytic answers
     REQUIRE(under_test.bytes == last.hdr.bytes);
     return last;
 }

@@ -1,4 +1,5 @@
 #include "harness.h"
+#include "reference.h"
 
 #include <catch2/catch.hpp>
 
@@ -17,15 +18,11 @@ const std::vector<uint32_t>* test_shader(std::string_view name);
 }
 
 namespace hm::test {
-namespace {
 
-
-std::string output_dir() {
+std::string test_output_dir() {
     const char* env = std::getenv("HM_TEST_OUTPUT");
     return env ? env : "test-output";
 }
-
-}  // namespace
 
 BackendConfig parse_backend(const std::string& name) {
     if (name == "vulkan") return {"vulkan", rhi::Backend::Vulkan, rhi::GlContext::Osmesa};
@@ -56,6 +53,11 @@ const BackendConfig& parity_backend() {
         return backend_under_test().backend == rhi::Backend::Vulkan ? parse_backend("gl-osmesa") : parse_backend("vulkan");
     }();
     return cfg;
+}
+
+bool live_parity() {
+    const char* env = std::getenv("HM_TEST_PARITY_BACKEND");
+    return !env || std::string(env) != "none";
 }
 
 bool parity_is_independent() { return backend_under_test().family != parity_backend().family; }
@@ -185,25 +187,13 @@ Comparison compare(const Image& a, const Image& b, float tolerance, bool relativ
 }
 
 void write_png(const std::string& path, const Image& image) {
-    std::vector<uint8_t> rgba(size_t(image.width) * image.height * 4, 255);
-    for (uint32_t y = 0; y < image.height; ++y)
-        for (uint32_t x = 0; x < image.width; ++x)
-            for (uint32_t c = 0; c < std::min(4u, image.channels()); ++c) {
-                float v = image.channel(x, y, c);
-                if (image.format == rhi::Format::D32F) v = v * 4.0f;  // reverse-Z depth is small
-                v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 1.0f;
-                rgba[(size_t(y) * image.width + x) * 4 + c] = uint8_t(std::lround(v * 255.0f));
-                if (image.channels() == 1 && c == 0) {
-                    rgba[(size_t(y) * image.width + x) * 4 + 1] = rgba[(size_t(y) * image.width + x) * 4 + 2] =
-                        rgba[(size_t(y) * image.width + x) * 4];
-                }
-            }
+    const std::vector<uint8_t> rgba = encode_rgba8(image);
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
     stbi_write_png(path.c_str(), int(image.width), int(image.height), 4, rgba.data(), int(image.width * 4));
 }
 
 void write_failure_images(const std::string& test, const Image& reference, const Image& result) {
-    const std::string dir = output_dir() + "/" + test;
+    const std::string dir = test_output_dir() + "/" + test;
     write_png(dir + "/reference.png", reference);
     write_png(dir + "/result.png", result);
     Image diff{reference.width, reference.height, rhi::Format::RGBA8, {}};
@@ -229,7 +219,6 @@ void write_failure_images(const std::string& test, const Image& reference, const
     write_png(dir + "/diff.png", diff);
 }
 
-namespace {
 bool is_float_format(rhi::Format f) {
     switch (f) {
         case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F:
@@ -237,6 +226,8 @@ bool is_float_format(rhi::Format f) {
         default: return false;
     }
 }
+
+namespace {
 
 // Asserts that two images of the same work agree: within `tolerance` inside one family, under
 // `rule` across families; writes failure images.
@@ -264,14 +255,15 @@ void require_parity(const std::string& test, const Image& reference, const Image
 
 }  // namespace
 
-Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule) {
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule, StoredReference stored) {
     const auto& cfg = backend_under_test();
-    const auto& ref_cfg = parity_backend();
     Image result, reference;
     // Like with like: the parity device is made first, and the device under test gets no more
     // anisotropic filtering than it has (Mesa 22 has none: rhi::apply_known_driver_defects).
-    float max_anisotropy = 16.0f;
-    {
+    // Without live parity the stored references (made on lavapipe) set the cap: none.
+    float max_anisotropy = 1.0f;
+    if (live_parity()) {
+        const auto& ref_cfg = parity_backend();
         auto device = make_device(ref_cfg);
         reference = render(*device);
         device->wait_idle();
@@ -284,7 +276,9 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
         device->wait_idle();
         require_no_messages(*device, cfg.name);
     }
-    require_parity(test, reference, result, tolerance, rule);
+    if (live_parity()) require_parity(test, reference, result, tolerance, rule);
+    else std::printf("[parity] %s %s: HM_TEST_PARITY_BACKEND=none, stored reference only\n", test.c_str(), cfg.name.c_str());
+    if (stored == StoredReference::Compare) check_stored_reference(test, result);
     return result;
 }
 

@@ -50,8 +50,10 @@ inline constexpr ImageRule kDemoSceneRule{5.0f / 255.0f, 0.025, "demo scene at t
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
 // The backend the test is compared against: Vulkan for GL runs, GL (OSMesa) for Vulkan runs,
-// lavapipe for SwiftShader, or HM_TEST_PARITY_BACKEND.
+// lavapipe for SwiftShader, or HM_TEST_PARITY_BACKEND. Not to be called when live parity is off.
 const BackendConfig& parity_backend();
+// False when HM_TEST_PARITY_BACKEND=none: no second device, stored references only.
+bool live_parity();
 // True when the backend under test and the parity backend are different implementations
 // (compared under an ImageRule, not bit for bit).
 bool parity_is_independent();
@@ -92,16 +94,29 @@ struct Comparison {
 // `relative`: divided by max(1, |a|)).
 Comparison compare(const Image& a, const Image& b, float tolerance = 0.0f, bool relative = false);
 
-// Writes <out>/<test>/{reference,result,diff}.png (tonemapped for float formats).
+// Half and float formats (depth included): compared relative to max(1, |reference|).
+bool is_float_format(rhi::Format format);
+
+// HM_TEST_OUTPUT, or "test-output": where failure images go.
+std::string test_output_dir();
+// Writes <out>/<test>/{reference,result,diff}.png (in the stored-reference encoding, reference.h).
 void write_failure_images(const std::string& test, const Image& reference, const Image& result);
 void write_png(const std::string& path, const Image& image);
 
+// Whether render_parity also compares the image with tests/reference/<test>.png (reference.h).
+// Only pictures are stored: a test whose image is a buffer of numbers checked against its own
+// double-precision truth, or Monte Carlo output, passes None and says why at the call.
+enum class StoredReference { Compare, None };
+
 // Renders `render` on the backend under test and on the parity backend, asserts that both are
 // free of validation messages and that they agree: within `tolerance` (0 = bit-identical)
-// inside one implementation family, under `rule` across families. Returns the image of the
-// backend under test.
+// inside one implementation family, under `rule` across families. Then (`stored`) compares the
+// image of the backend under test with its stored reference. HM_TEST_PARITY_BACKEND=none drops
+// the live comparison (a machine that has only the backend under test): the stored reference
+// is then the only one. Returns the image of the backend under test.
 using RenderFn = std::function<Image(rhi::Device&)>;
-Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f, const ImageRule& rule = {});
+Image render_parity(const std::string& test, const RenderFn& render, float tolerance = 0.0f, const ImageRule& rule = {},
+                    StoredReference stored = StoredReference::Compare);
 
 // Loads embedded test SPIR-V (tests/shaders, compiled at build time by glslang).
 std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file);
