@@ -32,11 +32,17 @@ file(GLOB test_shader_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shad
 hm_add_shader_library(hm_test_shaders FUNCTION test_shader SOURCES ${test_shader_sources}
                       INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/shaders/common)
 
+# Temporary directories and whole files (support/files.h): every test executable's, device or not.
+add_library(hm_test_files STATIC support/files.cpp)
+target_include_directories(hm_test_files PUBLIC support)
+
 add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp support/main.cpp)
 target_include_directories(hm_test_support PUBLIC support)
+target_link_libraries(hm_test_support PUBLIC hm_test_files)
 # Stored reference images (issue 19, tests/support/reference.h): read from, and with
 # HM_UPDATE_REFERENCES=1 written to, the source tree.
-target_compile_definitions(hm_test_support PRIVATE HM_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference")
+target_compile_definitions(hm_test_support PRIVATE HM_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
+                                                   HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2 ${HM_STB_LIBRARY})
 
 # hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the
@@ -82,12 +88,16 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp)
 
+# Scenes through the renderer (support/render_scene.h): the renderer-level tests' frame helper.
+add_library(hm_test_render_support STATIC support/render_scene.cpp)
+target_link_libraries(hm_test_render_support PUBLIC hm_test_support hm_renderer)
+
 hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp)
-target_link_libraries(hm_renderer_tests PRIVATE hm_renderer)
+target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.
 hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp)
-target_link_libraries(hm_path_trace_tests PRIVATE hm_renderer)
+target_link_libraries(hm_path_trace_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.
 add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
@@ -109,7 +119,7 @@ add_subdirectory(fuzz)
 
 add_executable(hm_fuzz_regressions reliability/fuzz_regressions_test.cpp support/main.cpp)
 target_compile_definitions(hm_fuzz_regressions PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds hm_test_files Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 catch_discover_tests(hm_fuzz_regressions)
 
 # Issue 18: the loader against generated hostile inputs, each in a forked child with its time
@@ -130,12 +140,12 @@ target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_v
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
 # hard-case scenes through the renderer, on every backend.
 hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp)
-target_link_libraries(hm_numerics_tests PRIVATE hm_renderer)
+target_link_libraries(hm_numerics_tests PRIVATE hm_test_render_support)
 add_subdirectory(viewer)
 
 # Issue 5: GTAO (bent normals) and contact shadows: parity, plausibility, culling, debug modes.
 hm_add_backend_tests(hm_screen_space_tests renderer/screen_space_test.cpp)
-target_link_libraries(hm_screen_space_tests PRIVATE hm_renderer)
+target_link_libraries(hm_screen_space_tests PRIVATE hm_test_render_support)
 
 # Issue 14: hm_render's user-facing options and warnings (needs ImageMagick's convert).
 find_program(HM_CONVERT convert)

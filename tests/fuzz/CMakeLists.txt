@@ -9,7 +9,7 @@ add_library(hm_fuzz_seeds STATIC seeds.cpp ${PROJECT_SOURCE_DIR}/tests/scene/glt
 target_include_directories(hm_fuzz_seeds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/scene
                            PRIVATE ${HM_STB_INCLUDE_DIR})
 # TinyGLTF before the static draco (see renderer/scene/CMakeLists.txt).
-target_link_libraries(hm_fuzz_seeds PUBLIC TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+target_link_libraries(hm_fuzz_seeds PUBLIC hm_test_files TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
 add_executable(hm_make_seeds make_seeds.cpp)
 target_link_libraries(hm_make_seeds PRIVATE hm_fuzz_seeds TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)

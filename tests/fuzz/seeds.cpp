@@ -1,8 +1,5 @@
 #include "seeds.h"
 
-#include <draco/compression/encode.h>
-#include <draco/mesh/mesh.h>
-
 #include <stdexcept>
 
 #include "gltf_builder.h"
@@ -52,33 +49,6 @@ const char* kFullMaterial =
     R"("samplers":[{"magFilter":9728,"minFilter":9987,"wrapS":33648,"wrapT":33071}],)"
     R"("textures":[{"source":0,"sampler":0},{"source":0}],)";
 
-std::vector<uint8_t> encode_draco_quad(int& position_id, int& uv_id) {
-    draco::Mesh mesh;
-    const float positions[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-    const float uvs[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
-    mesh.set_num_points(4);
-    draco::GeometryAttribute pos;
-    pos.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
-    const int pos_att = mesh.AddAttribute(pos, true, 4);
-    draco::GeometryAttribute tex;
-    tex.Init(draco::GeometryAttribute::TEX_COORD, nullptr, 2, draco::DT_FLOAT32, false, sizeof(float) * 2, 0);
-    const int uv_att = mesh.AddAttribute(tex, true, 4);
-    for (uint32_t i = 0; i < 4; ++i) {
-        mesh.attribute(pos_att)->SetAttributeValue(draco::AttributeValueIndex(i), positions[i]);
-        mesh.attribute(uv_att)->SetAttributeValue(draco::AttributeValueIndex(i), uvs[i]);
-    }
-    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
-    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(2), draco::PointIndex(3)});
-    position_id = int(mesh.attribute(pos_att)->unique_id());
-    uv_id = int(mesh.attribute(uv_att)->unique_id());
-    draco::Encoder encoder;
-    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
-    encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 12);
-    draco::EncoderBuffer buffer;
-    if (!encoder.EncodeMeshToBuffer(mesh, &buffer).ok()) throw std::runtime_error("draco encode failed");
-    const auto* p = reinterpret_cast<const uint8_t*>(buffer.data());
-    return {p, p + buffer.size()};
-}
 
 }  // namespace
 
@@ -158,7 +128,7 @@ std::vector<Seed> make_seeds() {
     // 9-10: Draco-compressed quad, GLB and embedded.
     {
         int pos_id = 0, uv_id = 0;
-        const std::vector<uint8_t> encoded = encode_draco_quad(pos_id, uv_id);
+        const std::vector<uint8_t> encoded = scene::test::encode_draco_quad(pos_id, uv_id);
         GltfBuilder b;
         const int view = b.add_view(encoded);
         b.add_raw_accessor(R"({"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]})");

@@ -19,6 +19,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/geometry.h"
 
@@ -111,12 +112,9 @@ struct Rendered {
 };
 
 Image render_hdr(rhi::Device& d, const Hard& h) {
-    renderer::Renderer r(d);
-    r.set_scene(h.scene);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    r.render(h.camera, h.settings, *out);
-    REQUIRE(r.hdr() != nullptr);
-    return test::read_image(d, *r.hdr());
+    test::Frame f = test::render_frame(d, h.scene, h.camera, h.settings, kW, kH);
+    REQUIRE(!f.hdr.bytes.empty());
+    return std::move(f.hdr);
 }
 
 renderer::CameraView camera(glm::vec3 eye, glm::vec3 target, float znear = 0.05f, float zfar = 0.0f) {

@@ -4,23 +4,21 @@
 
 #include <filesystem>
 #include <cstdio>
-#include <fstream>
 
 #include "hm/scene/gltf.h"
+#include "files.h"
 #include "seeds.h"
 
 namespace fs = std::filesystem;
 
 TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
     const fs::path dir = fs::path(HM_SOURCE_DIR) / "tests/fuzz/regressions";
-    const fs::path empty = fs::temp_directory_path() / "hm-fuzz-regressions";
-    fs::create_directories(empty);
+    const hm::test::TempDir empty("fuzz-regressions");
     size_t files = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
         if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
         ++files;
-        std::ifstream in(entry.path(), std::ios::binary);
-        const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+        const std::vector<uint8_t> bytes = hm::test::read_bytes(entry.path());
         const bool glb = bytes.size() >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
         INFO(entry.path().filename().string());
         try {
@@ -35,8 +33,7 @@ TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
 }
 
 TEST_CASE("every fuzz seed is a valid asset", "[fuzz]") {
-    const fs::path dir = fs::temp_directory_path() / "hm-fuzz-seeds-check";
-    fs::create_directories(dir);
+    const hm::test::TempDir dir("fuzz-seeds-check");
     const auto seeds = hm::fuzz::make_seeds();
     CHECK(seeds.size() >= 10);
     for (const auto& s : seeds) {
@@ -44,8 +41,7 @@ TEST_CASE("every fuzz seed is a valid asset", "[fuzz]") {
         const hm::scene::Scene scene = hm::scene::load_gltf_from_memory(s.bytes, dir / s.name);
         CHECK(!scene.meshes.empty());
         // The same bytes through the file path agree.
-        std::ofstream(dir / s.name, std::ios::binary).write(reinterpret_cast<const char*>(s.bytes.data()), std::streamsize(s.bytes.size()));
+        hm::test::write_bytes(dir / s.name, s.bytes);
         CHECK(hm::scene::load_gltf(dir / s.name).meshes.size() == scene.meshes.size());
     }
-    fs::remove_all(dir);
 }

@@ -65,11 +65,6 @@ renderer::RenderSettings cheap_settings() {
     return s;
 }
 
-std::string read_text(const fs::path& p) {
-    std::ifstream in(p);
-    return {std::istreambuf_iterator<char>(in), {}};
-}
-
 // What one soak run measured, one entry per checkpoint.
 struct SoakRun {
     uint64_t frames = 0, reloads = 0, rebuilds = 0, resizes = 0;
@@ -85,13 +80,12 @@ struct SoakRun {
 // differs by an identity operation: different SPIR-V, the same image), then a checkpoint frame
 // (demo scene, 32x32) that must be bit-identical to the first one, and the measurements.
 SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validation, const std::string& tag) {
-    const fs::path src = fs::path(HM_SOURCE_DIR) / "shaders";
-    const fs::path alt = fs::temp_directory_path() /
-                         ("hm-soak-" + tag + "-" + test::backend_under_test().name + "-" + std::to_string(getpid()));
-    fs::remove_all(alt);
-    fs::copy(src, alt, fs::copy_options::recursive);
+    const fs::path src = test::source_shader_dir();
+    const test::TempDir alt_dir("soak-" + tag);
+    test::copy_source_shaders(alt_dir);
+    const fs::path& alt = alt_dir.path();
     {
-        std::string text = read_text(alt / "tonemapping.frag");
+        std::string text = test::read_text(alt / "tonemapping.frag");
         const std::string marker = "out_color = vec4(ldr, 1.0);";
         REQUIRE(text.find(marker) != std::string::npos);
         text.replace(text.find(marker), marker.size(), "out_color = vec4(ldr + vec3(0.0), 1.0);");
@@ -164,7 +158,6 @@ SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validatio
     run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     run.live_end = d->live_objects();
     test::require_no_messages(*d, tag + " end");
-    fs::remove_all(alt);
 
     std::printf("%s [%s]: %llu frames, %llu scene loads, %llu resizes, %llu shader reloads in %.1f s; "
                 "live objects %llu (start %llu, end %llu); RSS %.1f -> %.1f MiB; heap in use %.1f -> %.1f MiB; fds %zu -> %zu\n",

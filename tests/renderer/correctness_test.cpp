@@ -14,6 +14,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "truth.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
@@ -25,25 +26,10 @@ using namespace hm::test::truth;
 
 namespace {
 
-struct Frame {
-    Image ldr, hdr;
-    renderer::CameraView camera;
-    renderer::FrameResult result;
-};
+using test::Frame;
 
-Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h,
-             renderer::SceneOptions options = {}) {
-    renderer::Renderer r(d);
-    options.ibl.prefilter_size = 32;
-    options.ibl.prefilter_samples = 64;
-    r.set_scene(s, options);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    Frame f;
-    f.camera = renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max);
-    f.result = r.render(f.camera, settings, *out);
-    f.ldr = test::read_image(d, *out);
-    f.hdr = test::read_image(d, *r.hdr());
-    return f;
+Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h) {
+    return test::render_frame(d, s, settings, w, h, test::small_bake());
 }
 
 // Renders on the parity device and on the device under test (test::render_parity: no
@@ -110,7 +96,7 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     settings.debug_mode = renderer::DebugMode::DiffuseOnly;
     constexpr uint32_t kW = 192, kH = 128;
     const Frame f = render_checked("plane-" + tag, s, settings, kW, kH);
-    CHECK(std::any_of(f.result.passes.begin(), f.result.passes.end(), [](const auto& p) { return p.name == "shadow" && p.ran; }));
+    CHECK(test::pass_ran(f.result, "shadow"));
     const glm::dvec3 L = -glm::normalize(glm::dvec3(light_dir));
     uint64_t checked = 0, off = 0;
     double worst = 0.0;

@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/geometry.h"
@@ -61,13 +62,6 @@ std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
 }
 
 
-renderer::SceneOptions fast_bake() {
-    renderer::SceneOptions o;
-    o.ibl.prefilter_size = 32;
-    o.ibl.prefilter_samples = 64;
-    return o;
-}
-
 renderer::RenderSettings fast_settings() {
     renderer::RenderSettings s;
     s.shadow.resolution = 256;
@@ -79,21 +73,8 @@ renderer::RenderSettings fast_settings() {
 
 constexpr uint32_t kW = 160, kH = 96;
 
-struct Frame {
-    Image ldr, hdr;
-    renderer::FrameResult result;
-};
-
-Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings) {
-    renderer::Renderer r(d);
-    r.set_scene(s, fast_bake());
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    const auto cam = renderer::from_scene_camera(s.cameras.at(0), float(kW) / kH, s.bounds_min, s.bounds_max);
-    Frame f;
-    f.result = r.render(cam, settings, *out);
-    f.ldr = test::read_image(d, *out);
-    f.hdr = test::read_image(d, *r.hdr());
-    return f;
+test::Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings) {
+    return test::render_frame(d, s, settings, kW, kH, test::small_bake());
 }
 
 // Metallic spheres with f0 = 1 (white base colour, metallic 1), roughness 0 .. 1, no lights.
@@ -130,7 +111,7 @@ TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") 
     renderer::Renderer r(*d);
     auto s = scene::make_demo_scene();
     s.environment = scene::make_synthetic_sky();
-    r.set_scene(s, fast_bake());
+    r.set_scene(s, test::small_bake());
     auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "output"});
     renderer::RenderSettings settings;  // default LUT: 64 x 64, 512 samples
     r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), settings, *out);
@@ -161,7 +142,7 @@ TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     const auto s = furnace_scene();
-    r.set_scene(s, fast_bake());
+    r.set_scene(s, test::small_bake());
     auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     auto settings = fast_settings();
     settings.ibl = renderer::IblSettings{};  // the shipping LUT
@@ -200,7 +181,7 @@ TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
 TEST_CASE("environment scene with IBL renders identically on both backends", "[ibl]") {
     auto s = scene::make_demo_scene();
     s.environment = scene::make_synthetic_sky();
-    Frame mine;
+    test::Frame mine;
     test::render_parity("ibl-demo", [&](rhi::Device& d) {
         mine = render(d, s, fast_settings());
         return mine.hdr;
@@ -244,13 +225,12 @@ TEST_CASE("a scene without an environment bakes and binds nothing for IBL, the B
 }
 
 TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {
-    namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / ("hm-ibl-cache-" + test::backend_under_test().name);
-    fs::remove_all(dir);
+    const test::TempDir cache("ibl-cache");
+    const auto& dir = cache.path();
     auto d = test::make_device(test::backend_under_test());
     renderer::ShaderLibrary shaders(*d);
     const auto env = scene::make_synthetic_sky();
-    const auto opts = fast_bake();
+    const auto opts = test::small_bake();
     auto first = renderer::bake_environment(*d, shaders, env, opts.ibl, dir);
     CHECK_FALSE(first.from_cache);
     auto second = renderer::bake_environment(*d, shaders, env, opts.ibl, dir);
@@ -261,6 +241,5 @@ TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {
     changed.equirect.rgba32f[0] += 1.0f;  // other content: other key
     CHECK_FALSE(renderer::bake_environment(*d, shaders, changed, opts.ibl, dir).from_cache);
     std::printf("[ibl] bake %.1f ms, cached load %.1f ms (%s)\n", first.bake_ms, second.bake_ms, test::backend_under_test().name.c_str());
-    fs::remove_all(dir);
     test::require_no_messages(*d, "cache");
 }

@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/geometry.h"
@@ -39,20 +40,13 @@ renderer::RenderSettings clean_settings() {
     return s;
 }
 
-renderer::SceneOptions small_bake() {
-    renderer::SceneOptions o;
-    o.ibl.prefilter_size = 32;
-    o.ibl.prefilter_samples = 64;
-    return o;
-}
-
 Traced trace(rhi::Device& d, const scene::Scene& s, renderer::ReferenceSettings ref, uint32_t w, uint32_t h,
              const renderer::RenderSettings& settings = clean_settings()) {
     renderer::Renderer r(d);
-    r.set_scene(s, small_bake());
+    r.set_scene(s, test::small_bake());
     auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
     Traced t;
-    t.camera = renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max);
+    t.camera = test::scene_camera(s, w, h);
     t.result = r.render_reference(t.camera, settings, ref, *out);
     t.hdr = test::read_image(d, *r.hdr());
     t.noise = r.reference_noise();
@@ -322,11 +316,7 @@ scene::Scene sphere_on_plane() {
 }
 
 Image raster(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h) {
-    renderer::Renderer r(d);
-    r.set_scene(s, small_bake());
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    r.render(renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max), settings, *out);
-    return test::read_image(d, *r.hdr());
+    return test::render_frame(d, s, settings, w, h, test::small_bake()).hdr;
 }
 
 // Relative L1 error of the luminance over the pixels: sum |raster - truth| / sum truth.
@@ -443,7 +433,7 @@ TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retr
     auto d = test::make_device(test::backend_under_test());
     auto run = [&](uint32_t per_dispatch, uint32_t* limit) {
         renderer::Renderer r(*d);
-        r.set_scene(s, small_bake());
+        r.set_scene(s, test::small_bake());
         auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 64, .height = 48, .usage = rhi::kTextureRenderTarget, .name = "output"});
         renderer::ReferenceSettings ref = samples(256);
         ref.dispatch_samples = per_dispatch;

@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
 
@@ -19,24 +20,8 @@ namespace {
 
 constexpr uint32_t kW = 256, kH = 144;
 
-struct Rendered {
-    Image ldr, hdr;
-    renderer::FrameResult frame;
-    std::vector<std::string> allocated;
-    renderer::CameraView camera;
-};
-
-Rendered render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w = kW, uint32_t h = kH) {
-    renderer::Renderer r(d);
-    r.set_scene(s);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    Rendered res;
-    res.camera = renderer::from_scene_camera(s.cameras[0], float(w) / float(h), s.bounds_min, s.bounds_max);
-    res.frame = r.render(res.camera, settings, *out);
-    res.ldr = test::read_image(d, *out);
-    if (r.hdr()) res.hdr = test::read_image(d, *r.hdr());
-    res.allocated = r.allocated_targets();
-    return res;
+test::Frame render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w = kW, uint32_t h = kH) {
+    return test::render_frame(d, s, settings, w, h);
 }
 
 renderer::RenderSettings small_settings() {
@@ -46,17 +31,7 @@ renderer::RenderSettings small_settings() {
     return s;
 }
 
-bool ran(const renderer::FrameResult& f, const std::string& name) {
-    return std::any_of(f.passes.begin(), f.passes.end(), [&](const auto& p) { return p.name == name && p.ran; });
-}
-
-std::string reason(const renderer::FrameResult& f, const std::string& name) {
-    for (const auto& p : f.passes)
-        if (p.name == name) return p.reason;
-    return "(no such pass)";
-}
-
-bool allocated(const Rendered& r, const std::string& name) { return std::find(r.allocated.begin(), r.allocated.end(), name) != r.allocated.end(); }
+bool allocated(const test::Frame& r, const std::string& name) { return std::find(r.allocated.begin(), r.allocated.end(), name) != r.allocated.end(); }
 
 // The pixel a world point lands on (row 0 = top on every backend: the Y flip is in the projection).
 glm::ivec2 pixel_of(const renderer::CameraView& cam, glm::vec3 p, uint32_t w, uint32_t h) {
@@ -96,15 +71,15 @@ void dump(const std::string& name, const Image& img) {
 
 TEST_CASE("demo with GTAO and contact shadows renders identically on both backends", "[screen-space]") {
     const auto demo = scene::make_demo_scene();
-    Rendered mine;
+    test::Frame mine;
     test::render_parity("screen-space-demo", [&](rhi::Device& d) {
         mine = render_scene(d, demo, small_settings());
         return mine.hdr;
     }, 0.0f, test::kDemoSceneRule);
     dump("demo", mine.ldr);
-    CHECK(ran(mine.frame, "gtao"));
-    CHECK(ran(mine.frame, "gtao_filter"));
-    CHECK(ran(mine.frame, "contact_shadows"));
+    CHECK(test::pass_ran(mine.result, "gtao"));
+    CHECK(test::pass_ran(mine.result, "gtao_filter"));
+    CHECK(test::pass_ran(mine.result, "contact_shadows"));
     CHECK(allocated(mine, "ao_bent"));
     CHECK(allocated(mine, "contact_shadow"));
     CHECK(test::all_finite(mine.hdr));
@@ -115,8 +90,8 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
         mine = render_scene(d, demo, settings);
         return mine.hdr;
     }, 0.0f, test::kDemoSceneRule);
-    CHECK(ran(mine.frame, "gtao"));
-    CHECK_FALSE(ran(mine.frame, "gtao_filter"));
+    CHECK(test::pass_ran(mine.result, "gtao"));
+    CHECK_FALSE(test::pass_ran(mine.result, "gtao_filter"));
     CHECK(allocated(mine, "ao_bent"));
     CHECK_FALSE(allocated(mine, "gtao_raw"));
 }
@@ -130,7 +105,7 @@ TEST_CASE("GTAO is in [0, 1], dark in the crease under a sphere and 1 on open gr
         settings.ao.filter = filter;
         settings.debug_mode = renderer::DebugMode::AO;  // HDR = min(material AO (1 here), GTAO)
         const auto r = render_scene(*d, demo, settings);
-        REQUIRE(ran(r.frame, "gtao"));
+        REQUIRE(test::pass_ran(r.result, "gtao"));
         dump(filter ? "ao" : "ao_raw", r.hdr);
         float lo = 1e30f, hi = -1e30f;
         for (uint32_t y = 0; y < kH; ++y)
@@ -160,7 +135,7 @@ TEST_CASE("contact shadows darken the ground beside an object away from the ligh
     auto settings = small_settings();
     settings.debug_mode = renderer::DebugMode::ContactShadows;  // HDR = contact visibility
     const auto r = render_scene(*d, demo, settings);
-    REQUIRE(ran(r.frame, "contact_shadows"));
+    REQUIRE(test::pass_ran(r.result, "contact_shadows"));
     dump("contact", r.hdr);
     // Binary visibility on every surface; the rest is the background clear colour.
     for (uint32_t y = 0; y < kH; ++y)
@@ -190,37 +165,37 @@ TEST_CASE("screen-space passes are culled, with nothing allocated, when not need
         auto settings = small_settings();
         settings.ao.enabled = false;
         const auto r = render_scene(*d, demo, settings);
-        CHECK_FALSE(ran(r.frame, "gtao"));
-        CHECK_FALSE(ran(r.frame, "gtao_filter"));
-        CHECK(reason(r.frame, "gtao") == "ambient occlusion is off");
+        CHECK_FALSE(test::pass_ran(r.result, "gtao"));
+        CHECK_FALSE(test::pass_ran(r.result, "gtao_filter"));
+        CHECK(test::pass_reason(r.result, "gtao") == "ambient occlusion is off");
         CHECK_FALSE(allocated(r, "ao_bent"));
         CHECK_FALSE(allocated(r, "gtao_raw"));
         CHECK_FALSE(allocated(r, "prepass_normal"));  // nothing else asked for normals
-        CHECK(ran(r.frame, "contact_shadows"));
+        CHECK(test::pass_ran(r.result, "contact_shadows"));
     }
     {
         auto s = demo;
         for (auto& l : s.directional_lights) l.casts_shadows = false;
         const auto r = render_scene(*d, s, small_settings());
-        CHECK_FALSE(ran(r.frame, "contact_shadows"));
-        CHECK(reason(r.frame, "contact_shadows") == "no light to cast contact shadows");
+        CHECK_FALSE(test::pass_ran(r.result, "contact_shadows"));
+        CHECK(test::pass_reason(r.result, "contact_shadows") == "no light to cast contact shadows");
         CHECK_FALSE(allocated(r, "contact_shadow"));
-        CHECK(ran(r.frame, "gtao"));
+        CHECK(test::pass_ran(r.result, "gtao"));
     }
     {
         auto settings = small_settings();
         settings.contact.enabled = false;
         const auto r = render_scene(*d, demo, settings);
-        CHECK_FALSE(ran(r.frame, "contact_shadows"));
-        CHECK(reason(r.frame, "contact_shadows") == "contact shadows are off");
+        CHECK_FALSE(test::pass_ran(r.result, "contact_shadows"));
+        CHECK(test::pass_reason(r.result, "contact_shadows") == "contact shadows are off");
         CHECK_FALSE(allocated(r, "contact_shadow"));
     }
     {
         auto settings = small_settings();
         settings.debug_mode = renderer::DebugMode::BaseColor;
         const auto r = render_scene(*d, demo, settings);
-        CHECK_FALSE(ran(r.frame, "gtao"));
-        CHECK_FALSE(ran(r.frame, "contact_shadows"));
+        CHECK_FALSE(test::pass_ran(r.result, "gtao"));
+        CHECK_FALSE(test::pass_ran(r.result, "contact_shadows"));
         CHECK_FALSE(allocated(r, "ao_bent"));
         CHECK_FALSE(allocated(r, "contact_shadow"));
     }
@@ -229,8 +204,8 @@ TEST_CASE("screen-space passes are culled, with nothing allocated, when not need
         auto settings = small_settings();
         settings.debug_mode = mode;
         const auto r = render_scene(*d, demo, settings);
-        CHECK(ran(r.frame, "gtao"));
-        CHECK_FALSE(ran(r.frame, "contact_shadows"));
+        CHECK(test::pass_ran(r.result, "gtao"));
+        CHECK_FALSE(test::pass_ran(r.result, "contact_shadows"));
     }
     test::require_no_messages(*d, "screen-space culling");
 }
@@ -241,7 +216,7 @@ TEST_CASE("AO, bent-normal, specular-occlusion and contact-shadow debug modes ar
                       renderer::DebugMode::ContactShadows}) {
         auto settings = small_settings();
         settings.debug_mode = mode;
-        Rendered mine;
+        test::Frame mine;
         test::render_parity(std::string("screen-space-debug-") + renderer::to_string(mode), [&](rhi::Device& d) {
             mine = render_scene(d, demo, settings);
             return mine.hdr;

@@ -19,6 +19,6 @@ add_executable(hm_scene_tests
 # object is pulled in and shadows libtinygltf.
 find_package(TinyGLTF REQUIRED CONFIG)
 target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
-target_link_libraries(hm_scene_tests PRIVATE hm_scene Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
+target_link_libraries(hm_scene_tests PRIVATE hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
   TinyGLTF::TinyGLTF draco::draco_static)
 catch_discover_tests(hm_scene_tests)

@@ -1,42 +1,40 @@
 #include "gltf_builder.h"
 
-#include <atomic>
 #include <fstream>
-#include <random>
 #include <stdexcept>
 
+#include <draco/compression/encode.h>
+#include <draco/mesh/mesh.h>
 #include <stb_image_write.h>
 
 namespace hm::scene::test {
 
-TempDir::TempDir() {
-    static std::atomic<int> counter{0};
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("hm_scene_test_" + std::to_string(rd()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path_);
-}
-
-TempDir::~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
-void write_bytes(const std::filesystem::path& path, const std::vector<uint8_t>& bytes) {
-    std::ofstream out(path, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
-std::vector<uint8_t> read_bytes(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+std::vector<uint8_t> encode_draco_quad(int& position_id, int& uv_id) {
+    draco::Mesh mesh;
+    const float positions[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    const float uvs[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
+    mesh.set_num_points(4);
+    draco::GeometryAttribute pos;
+    pos.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
+    const int pos_att = mesh.AddAttribute(pos, true, 4);
+    draco::GeometryAttribute tex;
+    tex.Init(draco::GeometryAttribute::TEX_COORD, nullptr, 2, draco::DT_FLOAT32, false, sizeof(float) * 2, 0);
+    const int uv_att = mesh.AddAttribute(tex, true, 4);
+    for (uint32_t i = 0; i < 4; ++i) {
+        mesh.attribute(pos_att)->SetAttributeValue(draco::AttributeValueIndex(i), positions[i]);
+        mesh.attribute(uv_att)->SetAttributeValue(draco::AttributeValueIndex(i), uvs[i]);
+    }
+    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
+    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(2), draco::PointIndex(3)});
+    position_id = int(mesh.attribute(pos_att)->unique_id());
+    uv_id = int(mesh.attribute(uv_att)->unique_id());
+    draco::Encoder encoder;
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
+    encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 12);
+    draco::EncoderBuffer buffer;
+    if (!encoder.EncodeMeshToBuffer(mesh, &buffer).ok()) throw std::runtime_error("draco encode failed");
+    const auto* p = reinterpret_cast<const uint8_t*>(buffer.data());
+    return {p, p + buffer.size()};
 }
 
 std::string base64(const std::vector<uint8_t>& bytes) {

@@ -8,26 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "files.h"
+
 namespace hm::scene::test {
 
-// A fresh directory under the system temp dir, removed with everything in it on destruction.
-class TempDir {
-public:
-    TempDir();
-    ~TempDir();
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    const std::filesystem::path& path() const { return path_; }
-    std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+// Temporary directories and whole-file reads and writes: tests/support/files.h.
+using hm::test::read_bytes;
+using hm::test::TempDir;
+using hm::test::write_bytes;
+using hm::test::write_text;
 
-private:
-    std::filesystem::path path_;
-};
-
-void write_text(const std::filesystem::path& path, const std::string& text);
-void write_bytes(const std::filesystem::path& path, const std::vector<uint8_t>& bytes);
 std::string base64(const std::vector<uint8_t>& bytes);
-std::vector<uint8_t> read_bytes(const std::filesystem::path& path);
+
+// A quad (two triangles) with positions and uvs, encoded with libdraco (positions quantized to
+// 14 bits, uvs to 12); returns the bytes and sets the attribute ids. Throws if encoding fails.
+std::vector<uint8_t> encode_draco_quad(int& position_id, int& uv_id);
 
 // A 2x2 RGBA PNG (red, green / blue, white) encoded with stb_image_write.
 std::vector<uint8_t> tiny_png();

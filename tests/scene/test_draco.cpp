@@ -2,9 +2,6 @@
 // a GLB, and decoded by load_gltf.
 #include <catch2/catch.hpp>
 
-#include <draco/compression/encode.h>
-#include <draco/mesh/mesh.h>
-
 #include "gltf_builder.h"
 #include "hm/scene/gltf.h"
 
@@ -12,44 +9,10 @@ using namespace hm::scene;
 using namespace hm::scene::test;
 using Catch::Matchers::Contains;
 
-namespace {
-
-// A quad (two triangles) with positions and uvs; returns the encoded bytes and attribute ids.
-std::vector<uint8_t> encode_quad(int& position_id, int& uv_id) {
-    draco::Mesh mesh;
-    const float positions[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-    const float uvs[4][2] = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
-    mesh.set_num_points(4);
-    draco::GeometryAttribute pos;
-    pos.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
-    const int pos_att = mesh.AddAttribute(pos, true, 4);
-    draco::GeometryAttribute tex;
-    tex.Init(draco::GeometryAttribute::TEX_COORD, nullptr, 2, draco::DT_FLOAT32, false, sizeof(float) * 2, 0);
-    const int uv_att = mesh.AddAttribute(tex, true, 4);
-    for (uint32_t i = 0; i < 4; ++i) {
-        mesh.attribute(pos_att)->SetAttributeValue(draco::AttributeValueIndex(i), positions[i]);
-        mesh.attribute(uv_att)->SetAttributeValue(draco::AttributeValueIndex(i), uvs[i]);
-    }
-    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
-    mesh.AddFace({draco::PointIndex(0), draco::PointIndex(2), draco::PointIndex(3)});
-    position_id = int(mesh.attribute(pos_att)->unique_id());
-    uv_id = int(mesh.attribute(uv_att)->unique_id());
-
-    draco::Encoder encoder;
-    encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, 14);
-    encoder.SetAttributeQuantization(draco::GeometryAttribute::TEX_COORD, 12);
-    draco::EncoderBuffer buffer;
-    const draco::Status status = encoder.EncodeMeshToBuffer(mesh, &buffer);
-    REQUIRE(status.ok());
-    return {reinterpret_cast<const uint8_t*>(buffer.data()), reinterpret_cast<const uint8_t*>(buffer.data()) + buffer.size()};
-}
-
-}  // namespace
-
 TEST_CASE("Draco-compressed primitive decodes", "[gltf][draco]") {
     TempDir dir;
     int pos_id = 0, uv_id = 0;
-    const std::vector<uint8_t> encoded = encode_quad(pos_id, uv_id);
+    const std::vector<uint8_t> encoded = encode_draco_quad(pos_id, uv_id);
     GltfBuilder b;
     const int view = b.add_view(encoded);
     // Draco accessors carry no bufferView: count/type/componentType describe the decoded data.

@@ -282,6 +282,12 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
     return result;
 }
 
+std::filesystem::path source_shader_dir() { return std::filesystem::path(HM_SOURCE_DIR) / "shaders"; }
+
+void copy_source_shaders(const TempDir& dir) {
+    std::filesystem::copy(source_shader_dir(), dir.path(), std::filesystem::copy_options::recursive);
+}
+
 const std::vector<uint32_t>& test_spirv(const std::string& file) {
     const auto* words = hm::shaders::test_shader(file);
     if (!words) throw std::runtime_error("no embedded test shader named " + file);

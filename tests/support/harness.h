@@ -8,12 +8,14 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "files.h"
 #include "hm/rhi/device.h"
 #include "hm/rhi/shader_compiler.h"
 
@@ -121,6 +123,11 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
 // Loads embedded test SPIR-V (tests/shaders, compiled at build time by glslang).
 std::unique_ptr<rhi::Shader> load_shader(rhi::Device& device, const std::string& file);
 const std::vector<uint32_t>& test_spirv(const std::string& file);
+
+// The source tree's shaders/ (HM_SOURCE_DIR at build time), and a copy of it in a TempDir for
+// tests that edit shaders and reload them.
+std::filesystem::path source_shader_dir();
+void copy_source_shaders(const TempDir& dir);
 
 template <class T>
 std::span<const std::byte> as_bytes(const std::vector<T>& v) {
