@@ -19,6 +19,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/geometry.h"
 
@@ -111,12 +112,9 @@ struct Rendered {
 };
 
 Image render_hdr(rhi::Device& d, const Hard& h) {
-    renderer::Renderer r(d);
-    r.set_scene(h.scene);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    r.render(h.camera, h.settings, *out);
-    REQUIRE(r.hdr() != nullptr);
-    return test::read_image(d, *r.hdr());
+    test::Frame f = test::render_frame(d, h.scene, h.camera, h.settings, kW, kH);
+    REQUIRE(!f.hdr.bytes.empty());
+    return std::move(f.hdr);
 }
 
 renderer::CameraView camera(glm::vec3 eye, glm::vec3 target, float znear = 0.05f, float zfar = 0.0f) {
@@ -192,7 +190,9 @@ Stats stats(const Image& img) {
 Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule = {}) {
     scene::compute_bounds(h.scene);
     h.scene.name = name;
-    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule);
+    // No stored reference: the radiances (up to 1e5 lux) are the result, checked against their
+    // bound below; an 8-bit picture of them would saturate.
+    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule, test::StoredReference::None);
     CHECK(test::all_finite(hdr));
     const double bound = radiance_bound(h);
     const Stats s = stats(hdr);

@@ -9,10 +9,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <utility>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
+#include "render_scene.h"
 #include "truth.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/builtin_scenes.h"
@@ -24,25 +26,10 @@ using namespace hm::test::truth;
 
 namespace {
 
-struct Frame {
-    Image ldr, hdr;
-    renderer::CameraView camera;
-    renderer::FrameResult result;
-};
+using test::Frame;
 
-Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h,
-             renderer::SceneOptions options = {}) {
-    renderer::Renderer r(d);
-    options.ibl.prefilter_size = 32;
-    options.ibl.prefilter_samples = 64;
-    r.set_scene(s, options);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
-    Frame f;
-    f.camera = renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max);
-    f.result = r.render(f.camera, settings, *out);
-    f.ldr = test::read_image(d, *out);
-    f.hdr = test::read_image(d, *r.hdr());
-    return f;
+Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h) {
+    return test::render_frame(d, s, settings, w, h, test::small_bake());
 }
 
 // Renders on the parity device and on the device under test (test::render_parity: no
@@ -109,7 +96,7 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     settings.debug_mode = renderer::DebugMode::DiffuseOnly;
     constexpr uint32_t kW = 192, kH = 128;
     const Frame f = render_checked("plane-" + tag, s, settings, kW, kH);
-    CHECK(std::any_of(f.result.passes.begin(), f.result.passes.end(), [](const auto& p) { return p.name == "shadow" && p.ran; }));
+    CHECK(test::pass_ran(f.result, "shadow"));
     const glm::dvec3 L = -glm::normalize(glm::dvec3(light_dir));
     uint64_t checked = 0, off = 0;
     double worst = 0.0;
@@ -183,9 +170,9 @@ TEST_CASE("defect 2: a blended quad keeps its colour over the sky", "[correctnes
         return s;
     };
     constexpr uint32_t kW = 64, kH = 64;
-    for (glm::vec3 sky : {glm::vec3(0.2f, 0.4f, 1.0f), glm::vec3(1.0f, 0.5f, 0.1f)}) {
+    for (const auto& [name, sky] : {std::pair{"blue", glm::vec3(0.2f, 0.4f, 1.0f)}, std::pair{"orange", glm::vec3(1.0f, 0.5f, 0.1f)}}) {
         const auto s = make(sky);
-        const Image hdr = test::render_parity("blend-over-sky", [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
+        const Image hdr = test::render_parity(std::string("blend-over-sky-") + name, [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
         // Centre: the quad. Corner: sky only.
         const float r = hdr.channel(kW / 2, kH / 2, 0), g = hdr.channel(kW / 2, kH / 2, 1), b = hdr.channel(kW / 2, kH / 2, 2);
         INFO("sky " << sky.r << "," << sky.g << "," << sky.b << ": quad pixel " << r << "," << g << "," << b);
