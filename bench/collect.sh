@@ -3,6 +3,10 @@
 # Debian shared libraries they link that the GPU machine lacks into .benchlib/ (both gitignored),
 # for the device tool's `carry`. Loader and base libraries (libc, libstdc++, libvulkan, libEGL,
 # libGLdispatch, libz) are left out: the GPU machine has them (loaders: .gl/*.deb).
+# Also Debian's Khronos validation layer (vulkan-validationlayers), gzipped, with its manifest's
+# library_path made relative, into .benchlib/vklayer/: bench/device_env.sh unpacks it and points
+# VK_LAYER_PATH there, so the parity stage runs with validation as the suite does here. The
+# device tool carries at most 64 MiB in all: the total is checked at the end.
 set -eu
 build=${1:-build-bench}
 rm -rf .benchbin .benchlib
@@ -16,5 +20,26 @@ for b in .benchbin/*; do
     echo "$name" | grep -Eq "$skip" || cp -L "$path" .benchlib/"$name"
   done
 done
-du -sh .benchbin .benchlib
-ls .benchlib
+layer_dir=${HM_VK_LAYER_DIR:-/usr/lib/x86_64-linux-gnu}
+manifest=${HM_VK_LAYER_MANIFEST:-/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json}
+if [ -f "$layer_dir/libVkLayer_khronos_validation.so" ] && [ -f "$manifest" ]; then
+  mkdir -p .benchlib/vklayer
+  gzip -9 -c "$layer_dir/libVkLayer_khronos_validation.so" > .benchlib/vklayer/libVkLayer_khronos_validation.so.gz
+  # Relative to the manifest's folder (the loader resolves "./..." there), not a loader search.
+  sed 's|"library_path": *"[^"]*"|"library_path": "./libVkLayer_khronos_validation.so"|' "$manifest" \
+    > .benchlib/vklayer/VkLayer_khronos_validation.json
+  grep -q '"library_path": "./libVkLayer_khronos_validation.so"' .benchlib/vklayer/VkLayer_khronos_validation.json \
+    || { echo "collect.sh: could not rewrite library_path in $manifest" >&2; exit 1; }
+else
+  echo "collect.sh: no Khronos validation layer here (apt-get install vulkan-validationlayers); the parity stage needs it" >&2
+  exit 1
+fi
+du -sh .benchbin .benchlib .benchlib/vklayer
+ls .benchlib .benchlib/vklayer
+# What the device call carries: .benchbin, .benchlib and .gl (the loader .debs) together.
+total_kib=$(du -sck .benchbin .benchlib $( [ -d .gl ] && echo .gl ) | tail -1 | cut -f1)
+echo "carried in all (.benchbin .benchlib .gl): $((total_kib / 1024)) MiB of at most 64"
+if [ "$total_kib" -gt $((62 * 1024)) ]; then
+  echo "collect.sh: over 62 MiB: the device tool carries at most 64 MiB with the working tree" >&2
+  exit 1
+fi

@@ -1,6 +1,7 @@
 # Sourced by the GPU-machine scripts (bench/run_device.sh, bench/gpu_reference.sh), from the
 # repository root with .gl and .benchlib carried: unpacks the loader .debs, points the Vulkan and
-# EGL loaders at the NVIDIA driver where it is, and puts the carried Debian libraries on the path.
+# EGL loaders at the NVIDIA driver where it is, puts the carried Debian libraries on the path and
+# the carried Khronos validation layer on VK_LAYER_PATH.
 OUT=${OUT:-$PWD/bench-out}
 mkdir -p "$OUT"
 for f in .gl/*.deb; do dpkg -x "$f" /; done
@@ -10,3 +11,14 @@ if [ -e /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
   export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 fi
 export LD_LIBRARY_PATH=$PWD/.benchlib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+# The Khronos validation layer carried by bench/collect.sh: the suite's devices need it.
+if [ -f .benchlib/vklayer/libVkLayer_khronos_validation.so.gz ]; then
+  HM_VK_LAYER=${HM_VK_LAYER:-/tmp/hm-vklayer}
+  mkdir -p "$HM_VK_LAYER"
+  gzip -dc .benchlib/vklayer/libVkLayer_khronos_validation.so.gz > "$HM_VK_LAYER/libVkLayer_khronos_validation.so"
+  cp .benchlib/vklayer/VkLayer_khronos_validation.json "$HM_VK_LAYER/"
+  export VK_LAYER_PATH=$HM_VK_LAYER
+  echo "device_env: Khronos validation layer from .benchlib/vklayer in VK_LAYER_PATH=$VK_LAYER_PATH"
+else
+  echo "device_env: no .benchlib/vklayer (run bench/collect.sh): the parity stage will fail without the layer" >&2
+fi

@@ -1,7 +1,9 @@
 #!/bin/bash
 # The GPU-machine half of the benchmark: run from the repository root on the device machine,
 # with .gl (loader .debs), .benchlib (Debian shared libraries the binaries need) and .benchbin
-# (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along.
+# (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along;
+# .benchlib/vklayer holds the Khronos validation layer, so the parity stage runs with validation
+# (HM_TEST_VALIDATION stays 1) and performance notes of the driver are reported, not failed.
 # Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt,
 # sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt).
 # Stages: HM_STAGES="bench parity sweep" (default all three; one device call is at most 10 minutes,
@@ -28,6 +30,7 @@ fi
 if [[ $stages == *" parity "* ]]; then
 mkdir -p /tmp/hm-test-output
 {
+  echo "VK_LAYER_PATH=${VK_LAYER_PATH:-(unset)} HM_TEST_VALIDATION=${HM_TEST_VALIDATION:-1}"
   echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl hm_conformance"
   HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_conformance 2>&1
   echo "exit: $?"
@@ -35,7 +38,7 @@ mkdir -p /tmp/hm-test-output
   HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_renderer_tests 2>&1
   echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
-grep -E "parity|passed|failed|exit:" "$OUT/nvidia-parity.txt" | tail -40
+grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
 fi
 if [[ $stages == *" sweep "* ]]; then
   size=${HM_SWEEP_SIZE:-1920x1080}
