@@ -160,4 +160,13 @@ void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc) {
     }
 }
 
+const char* to_string(MessageType t) {
+    switch (t) {
+        case MessageType::Validation: return "validation";
+        case MessageType::Performance: return "performance";
+        case MessageType::Other: return "other";
+    }
+    return "?";
+}
+
 }  // namespace hm::rhi

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <span>
 
 #include "gl_device_impl.h"
 #include "gl_resources.h"
@@ -52,6 +53,30 @@ void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
 
 }  // namespace
 
+const char* op_name(Op op) {
+    switch (op) {
+        case Op::BeginRenderPass: return "begin_render_pass";
+        case Op::EndRenderPass: return "end_render_pass";
+        case Op::BeginComputePass: return "begin_compute_pass";
+        case Op::EndComputePass: return "end_compute_pass";
+        case Op::Viewport: return "set_viewport";
+        case Op::Scissor: return "set_scissor";
+        case Op::Pipeline: return "set_pipeline";
+        case Op::BindGroup: return "set_bind_group";
+        case Op::PushConstants: return "push_constants";
+        case Op::VertexBuffer: return "set_vertex_buffer";
+        case Op::IndexBuffer: return "set_index_buffer";
+        case Op::Draw: return "draw";
+        case Op::DrawIndexed: return "draw_indexed";
+        case Op::Dispatch: return "dispatch";
+        case Op::BeginTimer: return "begin_timer";
+        case Op::EndTimer: return "end_timer";
+        case Op::PushLabel: return "push_label";
+        case Op::PopLabel: return "pop_label";
+    }
+    return "command";
+}
+
 const GlPipeline& ReplayState::use(const GlApi& gl, bool compute) {
     pipeline = pipelines[bind_point(compute)];
     if (program != pipeline->program()) {
@@ -64,9 +89,16 @@ const GlPipeline& ReplayState::use(const GlApi& gl, bool compute) {
 void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t first_instance) {
     const GlPipeline& p = *s.pipeline;
     const auto& groups = s.groups[bind_point(p.is_compute())];
+    if (s.groups_for != &p) {
+        // Another slot table: every group goes to its new slots (and may cover the push slot).
+        s.bound_groups = {};
+        s.groups_for = &p;
+        s.push_bound_slot = -1;
+    }
     for (uint32_t set = 0; set < p.layout().groups.size(); ++set) {
         const GlBindGroup* g = groups[set];
-        if (!g || !p.layout().groups[set]) continue;
+        if (!g || !p.layout().groups[set] || s.bound_groups[set] == g) continue;
+        s.bound_groups[set] = g;
         const std::vector<uint32_t>& slots = p.set_slots(set);
         const auto& res = g->resolved();
         for (size_t j = 0; j < res.size() && j < slots.size(); ++j) {
@@ -89,247 +121,290 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
             }
         }
     }
-    if (p.layout().push_constant_size > 0) {
+    if (const uint32_t size = p.layout().push_constant_size; size > 0) {
         PushConstantRing& ring = device.push_ring();
         if (s.push_dirty) {
-            s.push_offset = ring.push(s.push.data(), s.push.size());
+            s.push_offset = ring.push(s.push.data(), size);
             s.push_dirty = false;
         }
-        gl.BindBufferRange(GL_UNIFORM_BUFFER, p.slots().push_constant_ubo, ring.buffer(), s.push_offset,
-                           ring.slice_size());
+        const GLint slot = GLint(p.slots().push_constant_ubo);
+        if (s.push_bound_slot != slot || s.push_bound_offset != s.push_offset) {
+            // One range size for every pipeline (the largest block), so a pipeline change that
+            // keeps the slot and the slice needs no new binding.
+            gl.BindBufferRange(GL_UNIFORM_BUFFER, GLuint(slot), ring.buffer(), s.push_offset, PushConstantRing::kBindSize);
+            s.push_bound_slot = slot;
+            s.push_bound_offset = s.push_offset;
+        }
     }
-    if (p.base_instance_location() >= 0)
+    if (p.base_instance_location() >= 0 &&
+        (s.base_instance_program != p.program() || s.base_instance != GLint(first_instance))) {
         gl.ProgramUniform1i(p.program(), p.base_instance_location(), static_cast<GLint>(first_instance));
+        s.base_instance_program = p.program();
+        s.base_instance = GLint(first_instance);
+    }
     if (p.writes_storage()) device.note_storage_writes();
 }
 
 // ---- recording ----------------------------------------------------------------------------------
-GlCommandList::GlCommandList(GlDevice& device) : rhi::CommandList(device), device_(device) {}
+GlCommandList::GlCommandList(GlDevice& device) : rhi::CommandList(device), device_(device), stream_(device.take_stream()) {}
+
+GlCommandList::~GlCommandList() { device_.recycle_stream(std::move(stream_)); }
 
 void GlCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
     const rhi::Texture& first = desc.colors.empty() ? *desc.depth->texture : *desc.colors[0].texture;
     const uint32_t mip = desc.colors.empty() ? 0 : desc.colors[0].mip;
-    const uint32_t w = first.width(mip), h = first.height(mip);
     compute_pass_ = false;
-    record("begin_render_pass", [desc, w, h](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        // Earlier compute or storage writes must be visible to this pass (the RHI orders all
-        // memory between passes).
-        device.barrier_if_needed();
-        std::vector<FramebufferAttachment> colors;
-        for (const rhi::ColorAttachment& c : desc.colors)
-            colors.push_back({static_cast<const GlTexture*>(c.texture), c.mip, c.layer});
-        FramebufferAttachment depth;
-        if (desc.depth) depth = {static_cast<const GlTexture*>(desc.depth->texture), 0, desc.depth->layer};
-        s.fbo = device.framebuffer(colors, desc.depth ? &depth : nullptr);
-        gl.BindFramebuffer(GL_FRAMEBUFFER, s.fbo);
-        s.labelled_pass = !desc.name.empty();
-        if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, desc.name.c_str());
-        gl.ViewportIndexedf(0, 0.0f, 0.0f, static_cast<float>(w), static_cast<float>(h));
-        gl.Scissor(0, 0, static_cast<GLsizei>(w), static_cast<GLsizei>(h));  // clears obey the scissor
-
-        std::vector<GLenum> discard;
-        s.invalidate_at_end.clear();
-        for (uint32_t i = 0; i < desc.colors.size(); ++i) {
-            const rhi::ColorAttachment& c = desc.colors[i];
-            if (c.load == rhi::LoadOp::Clear) {
-                gl.ColorMaski(i, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-                if (static_cast<const GlTexture*>(c.texture)->format().integer) {
-                    const GLuint v[4] = {static_cast<GLuint>(c.clear[0]), static_cast<GLuint>(c.clear[1]),
-                                         static_cast<GLuint>(c.clear[2]), static_cast<GLuint>(c.clear[3])};
-                    gl.ClearNamedFramebufferuiv(s.fbo, GL_COLOR, static_cast<GLint>(i), v);
-                } else {
-                    gl.ClearNamedFramebufferfv(s.fbo, GL_COLOR, static_cast<GLint>(i), c.clear.data());
-                }
-            } else if (c.load == rhi::LoadOp::DontCare) {
-                discard.push_back(GL_COLOR_ATTACHMENT0 + i);
-            }
-            if (c.store == rhi::StoreOp::DontCare) s.invalidate_at_end.push_back(GL_COLOR_ATTACHMENT0 + i);
-        }
-        if (desc.depth) {
-            if (desc.depth->load == rhi::LoadOp::Clear) {
-                gl.DepthMask(GL_TRUE);
-                // Reverse-Z: the value is used as given (0 = far by default).
-                gl.ClearNamedFramebufferfv(s.fbo, GL_DEPTH, 0, &desc.depth->clear);
-            } else if (desc.depth->load == rhi::LoadOp::DontCare) {
-                discard.push_back(GL_DEPTH_ATTACHMENT);
-            }
-            if (desc.depth->store == rhi::StoreOp::DontCare) s.invalidate_at_end.push_back(GL_DEPTH_ATTACHMENT);
-        }
-        if (!discard.empty())
-            gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(discard.size()), discard.data());
-        s.applied = nullptr;  // the clears changed masks
-    });
+    stream_.render_passes.push_back({desc, first.width(mip), first.height(mip)});
+    record(Op::BeginRenderPass).index = {uint32_t(stream_.render_passes.size() - 1)};
 }
 
-void GlCommandList::do_end_render_pass() {
-    record("end_render_pass", [](GlDevice&, const GlApi& gl, ReplayState& s) {
-        if (!s.invalidate_at_end.empty())
-            gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()),
-                                              s.invalidate_at_end.data());
-        if (s.labelled_pass) gl.PopDebugGroup();
-        s.labelled_pass = false;
-    });
-}
+void GlCommandList::do_end_render_pass() { record(Op::EndRenderPass); }
 
 void GlCommandList::do_begin_compute_pass(const rhi::ComputePassDesc& desc) {
     compute_pass_ = true;
-    record("begin_compute_pass", [name = desc.name](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        device.barrier_if_needed();
-        s.labelled_pass = !name.empty();
-        if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, name.c_str());
-    });
+    record(Op::BeginComputePass).index = {name(desc.name)};
 }
 
-void GlCommandList::do_end_compute_pass() {
-    record("end_compute_pass", [](GlDevice&, const GlApi& gl, ReplayState& s) {
-        if (s.labelled_pass) gl.PopDebugGroup();
-        s.labelled_pass = false;
-    });
-}
+void GlCommandList::do_end_compute_pass() { record(Op::EndComputePass); }
 
 void GlCommandList::do_set_viewport(float x, float y, float width, float height) {
-    // Vulkan and GL rows coincide in this setup (row 0 = y 0), so the rectangle maps as is.
-    record("set_viewport", [=](GlDevice&, const GlApi& gl, ReplayState&) { gl.ViewportIndexedf(0, x, y, width, height); });
+    record(Op::Viewport).viewport = {x, y, width, height};
 }
 
 void GlCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
-    record("set_scissor", [=](GlDevice&, const GlApi& gl, ReplayState&) {
-        gl.Scissor(x, y, static_cast<GLsizei>(width), static_cast<GLsizei>(height));
-    });
+    record(Op::Scissor).scissor = {x, y, width, height};
 }
 
 void GlCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
-    const auto& p = static_cast<const GlPipeline&>(pipeline);
-    record("set_pipeline", [&p](GlDevice&, const GlApi&, ReplayState& s) { s.pipelines[bind_point(p.is_compute())] = &p; });
+    record(Op::Pipeline).pipeline = &static_cast<const GlPipeline&>(pipeline);
 }
 
 void GlCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& group) {
-    const auto* g = static_cast<const GlBindGroup*>(&group);
-    const size_t point = bind_point(compute_pass_);
-    record("set_bind_group", [=](GlDevice&, const GlApi&, ReplayState& s) { s.groups[point][index] = g; });
+    record(Op::BindGroup).group = {static_cast<const GlBindGroup*>(&group), uint32_t(bind_point(compute_pass_)), index};
 }
 
 void GlCommandList::do_push_constants(const void* data, uint32_t size, uint32_t offset) {
-    std::array<std::byte, rhi::kMaxPushConstantBytes> bytes{};
-    std::memcpy(bytes.data(), data, size);
-    record("push_constants", [=](GlDevice&, const GlApi&, ReplayState& s) {
-        std::memcpy(s.push.data() + offset, bytes.data(), size);
-        s.push_dirty = true;
-    });
+    const auto at = uint32_t(stream_.push_bytes.size());
+    const auto* bytes = static_cast<const std::byte*>(data);
+    stream_.push_bytes.insert(stream_.push_bytes.end(), bytes, bytes + size);
+    record(Op::PushConstants).push = {at, size, offset};
 }
 
 void GlCommandList::do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
-    const GLuint id = static_cast<const GlBuffer&>(buffer).id();
-    record("set_vertex_buffer", [=](GlDevice&, const GlApi&, ReplayState& s) {
-        s.vertex_buffers[slot] = {id, static_cast<GLintptr>(offset)};
-    });
+    record(Op::VertexBuffer).vertex = {offset, static_cast<const GlBuffer&>(buffer).id(), slot};
 }
 
 void GlCommandList::do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) {
-    const GLuint id = static_cast<const GlBuffer&>(buffer).id();
-    record("set_index_buffer", [=](GlDevice&, const GlApi&, ReplayState& s) {
-        s.index_buffer = id;
-        s.index_type = type == rhi::IndexType::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT;
-        s.index_offset = offset;
-    });
+    record(Op::IndexBuffer).index_buffer = {offset, static_cast<const GlBuffer&>(buffer).id(),
+                                            GLenum(type == rhi::IndexType::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT)};
 }
 
+void GlCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
+    record(Op::Draw).draw = {vertex_count, instance_count, first_vertex, first_instance, 0};
+}
+
+void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
+                                 int32_t vertex_offset, uint32_t first_instance) {
+    record(Op::DrawIndexed).draw = {index_count, instance_count, first_index, first_instance, vertex_offset};
+}
+
+void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) { record(Op::Dispatch).dispatch = {x, y, z}; }
+
+void GlCommandList::do_begin_timer(const std::string& text) { record(Op::BeginTimer).index = {name(text)}; }
+
+void GlCommandList::do_end_timer() { record(Op::EndTimer); }
+
+void GlCommandList::do_push_label(const std::string& text) { record(Op::PushLabel).index = {name(text)}; }
+
+void GlCommandList::do_pop_label() { record(Op::PopLabel); }
+
+// ---- replay -------------------------------------------------------------------------------------
 namespace {
 
-void prepare_draw(GlDevice& device, const GlApi& gl, ReplayState& s, bool indexed, uint32_t first_instance) {
+void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s, const CommandStream::RenderPass& pass) {
+    const rhi::RenderPassDesc& desc = pass.desc;
+    // Earlier compute or storage writes must be visible to this pass (the RHI orders all
+    // memory between passes).
+    device.barrier_if_needed();
+    std::array<FramebufferAttachment, rhi::kMaxColorAttachments> colors{};
+    for (size_t i = 0; i < desc.colors.size(); ++i) {
+        const rhi::ColorAttachment& c = desc.colors[i];
+        colors[i] = {static_cast<const GlTexture*>(c.texture), c.mip, c.layer};
+    }
+    FramebufferAttachment depth;
+    if (desc.depth) depth = {static_cast<const GlTexture*>(desc.depth->texture), 0, desc.depth->layer};
+    s.fbo = device.framebuffer(std::span(colors.data(), desc.colors.size()), desc.depth ? &depth : nullptr);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, s.fbo);
+    s.labelled_pass = !desc.name.empty();
+    if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, desc.name.c_str());
+    const auto w = static_cast<GLsizei>(pass.width), h = static_cast<GLsizei>(pass.height);
+    gl.ViewportIndexedf(0, 0.0f, 0.0f, static_cast<float>(w), static_cast<float>(h));
+    gl.Scissor(0, 0, w, h);  // clears obey the scissor
+
+    std::array<GLenum, rhi::kMaxColorAttachments + 1> discard{};
+    GLsizei discards = 0;
+    s.invalidate_at_end.clear();
+    for (uint32_t i = 0; i < desc.colors.size(); ++i) {
+        const rhi::ColorAttachment& c = desc.colors[i];
+        if (c.load == rhi::LoadOp::Clear) {
+            gl.ColorMaski(i, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+            if (static_cast<const GlTexture*>(c.texture)->format().integer) {
+                const GLuint v[4] = {static_cast<GLuint>(c.clear[0]), static_cast<GLuint>(c.clear[1]),
+                                     static_cast<GLuint>(c.clear[2]), static_cast<GLuint>(c.clear[3])};
+                gl.ClearNamedFramebufferuiv(s.fbo, GL_COLOR, static_cast<GLint>(i), v);
+            } else {
+                gl.ClearNamedFramebufferfv(s.fbo, GL_COLOR, static_cast<GLint>(i), c.clear.data());
+            }
+        } else if (c.load == rhi::LoadOp::DontCare) {
+            discard[discards++] = GL_COLOR_ATTACHMENT0 + i;
+        }
+        if (c.store == rhi::StoreOp::DontCare) s.invalidate_at_end.push_back(GL_COLOR_ATTACHMENT0 + i);
+    }
+    if (desc.depth) {
+        if (desc.depth->load == rhi::LoadOp::Clear) {
+            gl.DepthMask(GL_TRUE);
+            // Reverse-Z: the value is used as given (0 = far by default).
+            gl.ClearNamedFramebufferfv(s.fbo, GL_DEPTH, 0, &desc.depth->clear);
+        } else if (desc.depth->load == rhi::LoadOp::DontCare) {
+            discard[discards++] = GL_DEPTH_ATTACHMENT;
+        }
+        if (desc.depth->store == rhi::StoreOp::DontCare) s.invalidate_at_end.push_back(GL_DEPTH_ATTACHMENT);
+    }
+    if (discards) gl.InvalidateNamedFramebufferData(s.fbo, discards, discard.data());
+    s.applied = nullptr;  // the clears changed masks
+    s.forget_bindings();
+}
+
+void prepare_draw(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t first_instance) {
     const GlPipeline& p = s.use(gl, false);
     if (s.applied != &p) {
         apply_graphics_state(gl, p);
         s.applied = &p;
     }
-    const auto& layouts = p.graphics().vertex_buffers;
-    for (uint32_t i = 0; i < layouts.size(); ++i)
-        gl.VertexArrayVertexBuffer(p.vao(), i, s.vertex_buffers[i].buffer, s.vertex_buffers[i].offset,
-                                   static_cast<GLsizei>(layouts[i].stride));
-    if (indexed) gl.VertexArrayElementBuffer(p.vao(), s.index_buffer);
+    if (s.vertex_dirty || s.vertex_for != &p) {
+        const auto& layouts = p.graphics().vertex_buffers;
+        for (uint32_t i = 0; i < layouts.size(); ++i)
+            gl.VertexArrayVertexBuffer(p.vao(), i, s.vertex_buffers[i].buffer, s.vertex_buffers[i].offset,
+                                       static_cast<GLsizei>(layouts[i].stride));
+        // For non-indexed draws too, so that the VAO holds all of the recorded state.
+        gl.VertexArrayElementBuffer(p.vao(), s.index_buffer);
+        s.vertex_for = &p;
+        s.vertex_dirty = false;
+    }
     bind_resources(device, gl, s, first_instance);
 }
 
 }  // namespace
 
-void GlCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
-    record("draw", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        prepare_draw(device, gl, s, false, first_instance);
-        gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(first_vertex),
-                                           static_cast<GLsizei>(vertex_count), static_cast<GLsizei>(instance_count),
-                                           first_instance);
-    });
-}
-
-void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
-                                 int32_t vertex_offset, uint32_t first_instance) {
-    record("draw_indexed", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        prepare_draw(device, gl, s, true, first_instance);
-        const uint64_t index_size = s.index_type == GL_UNSIGNED_SHORT ? 2 : 4;
-        const auto* offset = reinterpret_cast<const void*>(static_cast<uintptr_t>(s.index_offset + first_index * index_size));
-        gl.DrawElementsInstancedBaseVertexBaseInstance(s.pipeline->topology(), static_cast<GLsizei>(index_count),
-                                                       s.index_type, offset, static_cast<GLsizei>(instance_count),
-                                                       vertex_offset, first_instance);
-    });
-}
-
-void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) {
-    record("dispatch", [=](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        // Dispatches in one pass see each other's writes, as the Vulkan backend's do.
-        device.barrier_if_needed();
-        s.use(gl, true);
-        bind_resources(device, gl, s, 0);
-        gl.DispatchCompute(x, y, z);
-    });
-}
-
-void GlCommandList::do_begin_timer(const std::string& name) {
-    record("begin_timer", [name](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        auto& timers = device.pending_timers();
-        timers.push_back({name});
-        s.open_timer = static_cast<int>(timers.size()) - 1;
-        if (device.info().software) {
-            // llvmpipe's timer queries under-report badly (PLATFORM.md): time the real work.
-            gl.Finish();
-            timers.back().start = std::chrono::steady_clock::now();
-        } else {
-            gl.CreateQueries(GL_TIMESTAMP, 2, timers.back().queries);
-            gl.QueryCounter(timers.back().queries[0], GL_TIMESTAMP);
+void GlCommandList::run(const Command& c, ReplayState& s) {
+    GlDevice& device = device_;
+    const GlApi& gl = device.gl();
+    switch (c.op) {
+        case Op::BeginRenderPass: replay_begin_render_pass(device, gl, s, stream_.render_passes[c.index.at]); break;
+        case Op::EndRenderPass:
+            if (!s.invalidate_at_end.empty())
+                gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()),
+                                                  s.invalidate_at_end.data());
+            [[fallthrough]];
+        case Op::EndComputePass:
+            if (s.labelled_pass) gl.PopDebugGroup();
+            s.labelled_pass = false;
+            break;
+        case Op::BeginComputePass: {
+            device.barrier_if_needed();
+            const std::string& name = stream_.names[c.index.at];
+            s.labelled_pass = !name.empty();
+            if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, name.c_str());
+            s.forget_bindings();
+            break;
         }
-    });
-}
-
-void GlCommandList::do_end_timer() {
-    record("end_timer", [](GlDevice& device, const GlApi& gl, ReplayState& s) {
-        auto& t = device.pending_timers()[static_cast<size_t>(s.open_timer)];
-        if (device.info().software) {
-            gl.Finish();
-            t.end = std::chrono::steady_clock::now();
-        } else {
-            gl.QueryCounter(t.queries[1], GL_TIMESTAMP);
+        case Op::Viewport:
+            // Vulkan and GL rows coincide in this setup (row 0 = y 0), so the rectangle maps as is.
+            gl.ViewportIndexedf(0, c.viewport.x, c.viewport.y, c.viewport.w, c.viewport.h);
+            break;
+        case Op::Scissor:
+            gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h));
+            break;
+        case Op::Pipeline: s.pipelines[bind_point(c.pipeline->is_compute())] = c.pipeline; break;
+        case Op::BindGroup: s.groups[c.group.point][c.group.index] = c.group.group; break;
+        case Op::PushConstants:
+            std::memcpy(s.push.data() + c.push.offset, stream_.push_bytes.data() + c.push.at, c.push.size);
+            s.push_dirty = true;
+            break;
+        case Op::VertexBuffer:
+            s.vertex_buffers[c.vertex.slot] = {c.vertex.buffer, static_cast<GLintptr>(c.vertex.offset)};
+            s.vertex_dirty = true;
+            break;
+        case Op::IndexBuffer:
+            s.index_buffer = c.index_buffer.buffer;
+            s.index_type = c.index_buffer.type;
+            s.index_offset = c.index_buffer.offset;
+            s.vertex_dirty = true;
+            break;
+        case Op::Draw: {
+            const Command::Draw& d = c.draw;
+            prepare_draw(device, gl, s, d.first_instance);
+            gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(d.first),
+                                               static_cast<GLsizei>(d.count), static_cast<GLsizei>(d.instances),
+                                               d.first_instance);
+            break;
         }
-        s.open_timer = -1;
-    });
-}
-
-void GlCommandList::do_push_label(const std::string& name) {
-    record("push_label", [name](GlDevice&, const GlApi& gl, ReplayState&) {
-        gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, name.c_str());
-    });
-}
-
-void GlCommandList::do_pop_label() {
-    record("pop_label", [](GlDevice&, const GlApi& gl, ReplayState&) { gl.PopDebugGroup(); });
+        case Op::DrawIndexed: {
+            const Command::Draw& d = c.draw;
+            prepare_draw(device, gl, s, d.first_instance);
+            const uint64_t index_size = s.index_type == GL_UNSIGNED_SHORT ? 2 : 4;
+            const auto* offset = reinterpret_cast<const void*>(static_cast<uintptr_t>(s.index_offset + d.first * index_size));
+            gl.DrawElementsInstancedBaseVertexBaseInstance(s.pipeline->topology(), static_cast<GLsizei>(d.count),
+                                                           s.index_type, offset, static_cast<GLsizei>(d.instances),
+                                                           d.vertex_offset, d.first_instance);
+            break;
+        }
+        case Op::Dispatch:
+            // Dispatches in one pass see each other's writes, as the Vulkan backend's do.
+            device.barrier_if_needed();
+            s.use(gl, true);
+            bind_resources(device, gl, s, 0);
+            gl.DispatchCompute(c.dispatch.x, c.dispatch.y, c.dispatch.z);
+            break;
+        case Op::BeginTimer: {
+            auto& timers = device.pending_timers();
+            timers.push_back({stream_.names[c.index.at]});
+            s.open_timer = static_cast<int>(timers.size()) - 1;
+            if (device.info().software) {
+                // llvmpipe's timer queries under-report badly (PLATFORM.md): time the real work.
+                gl.Finish();
+                timers.back().start = std::chrono::steady_clock::now();
+            } else {
+                gl.CreateQueries(GL_TIMESTAMP, 2, timers.back().queries);
+                gl.QueryCounter(timers.back().queries[0], GL_TIMESTAMP);
+            }
+            break;
+        }
+        case Op::EndTimer: {
+            auto& t = device.pending_timers()[static_cast<size_t>(s.open_timer)];
+            if (device.info().software) {
+                gl.Finish();
+                t.end = std::chrono::steady_clock::now();
+            } else {
+                gl.QueryCounter(t.queries[1], GL_TIMESTAMP);
+            }
+            s.open_timer = -1;
+            break;
+        }
+        case Op::PushLabel:
+            gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str());
+            break;
+        case Op::PopLabel: gl.PopDebugGroup(); break;
+    }
 }
 
 void GlCommandList::execute() {
-    const GlApi& gl = device_.gl();
     ReplayState s;
-    for (const Command& c : commands_) {
-        c.run(device_, gl, s);
-        device_.check_errors(c.what);
+    for (const Command& c : stream_.commands) {
+        run(c, s);
+        device_.check_errors(op_name(c.op));
     }
-    commands_.clear();
+    stream_.clear();
 }
 
 }  // namespace hm::gl

@@ -1,10 +1,13 @@
 // Command recording. GL executes immediately, but the RHI contract is Vulkan's: effects in
-// submission order, nothing at record time. So a GlCommandList records small closures and
-// Device::submit replays them. Misuse was checked by the validation layer (rhi/src/validation.cpp).
+// submission order, nothing at record time. So a GlCommandList records a compact stream of
+// plain commands (no closures, no heap allocation per draw: variable-size data goes to side
+// arrays, and the arrays' capacity is recycled through the device) and Device::submit replays
+// it, skipping GL calls whose state is already current. Misuse was checked by the validation
+// layer (rhi/src/validation.cpp).
 #pragma once
 
 #include <array>
-#include <functional>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,8 +21,62 @@ class GlPipeline;
 class GlBindGroup;
 class GlBuffer;
 
+enum class Op : uint8_t {
+    BeginRenderPass, EndRenderPass, BeginComputePass, EndComputePass, Viewport, Scissor, Pipeline, BindGroup,
+    PushConstants, VertexBuffer, IndexBuffer, Draw, DrawIndexed, Dispatch, BeginTimer, EndTimer, PushLabel, PopLabel,
+};
+// The RHI call of each op, named in glGetError messages.
+const char* op_name(Op op);
+
+// One recorded command: an op and its arguments (32 bytes). Names, render-pass descs and
+// push-constant bytes live in the stream's side arrays; `Index::at` points there.
+struct Command {
+    struct Index { uint32_t at; };
+    struct Rect { float x, y, w, h; };
+    struct Scissor { int32_t x, y; uint32_t w, h; };
+    struct Group { const GlBindGroup* group; uint32_t point, index; };
+    struct Push { uint32_t at, size, offset; };
+    struct Vertex { uint64_t offset; GLuint buffer; uint32_t slot; };
+    struct IndexBuf { uint64_t offset; GLuint buffer; GLenum type; };
+    struct Draw { uint32_t count, instances, first, first_instance; int32_t vertex_offset; };
+    struct Dispatch { uint32_t x, y, z; };
+    Op op;
+    union {
+        Index index;
+        Rect viewport;
+        Scissor scissor;
+        const GlPipeline* pipeline;
+        Group group;
+        Push push;
+        Vertex vertex;
+        IndexBuf index_buffer;
+        Draw draw;
+        Dispatch dispatch;
+    };
+};
+
+// What a command list records into. The device keeps spare streams so that their arrays'
+// capacity is reused frame after frame.
+struct CommandStream {
+    struct RenderPass {
+        rhi::RenderPassDesc desc;
+        uint32_t width = 0, height = 0;
+    };
+    std::vector<Command> commands;
+    std::vector<RenderPass> render_passes;
+    std::vector<std::string> names;  // compute passes, timers, labels
+    std::vector<std::byte> push_bytes;
+    void clear() {
+        commands.clear();
+        render_passes.clear();
+        names.clear();
+        push_bytes.clear();
+    }
+};
+
 // State while replaying one command list; reset for every submission, like a Vulkan command
-// buffer's state.
+// buffer's state. The `bound_*` / `*_for` members remember what GL holds already, so that a
+// draw repeats no binding that has not changed.
 struct ReplayState {
     std::array<const GlPipeline*, 2> pipelines{};  // per bind point, see groups
     const GlPipeline* pipeline = nullptr;  // of the draw/dispatch being executed
@@ -27,6 +84,10 @@ struct ReplayState {
     const GlPipeline* applied = nullptr;  // whose fixed-function state GL currently holds
     // [0] graphics, [1] compute: separate bind points, as in Vulkan.
     std::array<std::array<const GlBindGroup*, rhi::kMaxBindGroups>, 2> groups{};
+    // GL's binding points are one table for every program: the groups bound there, valid
+    // while groups_for (whose slot table placed them) stays the pipeline in use.
+    const GlPipeline* groups_for = nullptr;
+    std::array<const GlBindGroup*, rhi::kMaxBindGroups> bound_groups{};
     struct VertexBuffer {
         GLuint buffer = 0;
         GLintptr offset = 0;
@@ -35,22 +96,36 @@ struct ReplayState {
     GLuint index_buffer = 0;
     GLenum index_type = GL_UNSIGNED_INT;
     uint64_t index_offset = 0;
+    // The VAO of vertex_for holds vertex_buffers / index_buffer unless vertex_dirty.
+    const GlPipeline* vertex_for = nullptr;
+    bool vertex_dirty = true;
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
     bool push_dirty = true;
-    GLintptr push_offset = 0;
+    GLintptr push_offset = -1;  // slice in the ring holding `push`
+    GLint push_bound_slot = -1;  // UBO slot where push_offset is bound
+    GLintptr push_bound_offset = -1;
+    GLuint base_instance_program = 0;  // whose base-instance uniform holds base_instance
+    GLint base_instance = 0;
     // The pass being replayed: attachments to invalidate at its end (StoreOp::DontCare).
     GLuint fbo = 0;
     std::vector<GLenum> invalidate_at_end;
     bool labelled_pass = false;
-    bool dispatched_in_pass = false;
     int open_timer = -1;
     // Makes the bind point's pipeline current for a draw (compute = false) or dispatch.
     const GlPipeline& use(const GlApi& gl, bool compute);
+    // A pass begins: bindings made in an earlier pass are not relied on.
+    void forget_bindings() {
+        groups_for = nullptr;
+        vertex_for = nullptr;
+        vertex_dirty = true;
+        push_bound_slot = -1;
+    }
 };
 
 class GlCommandList final : public rhi::CommandList {
 public:
     explicit GlCommandList(GlDevice& device);
+    ~GlCommandList() override;
 
     void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
     void do_end_render_pass() override;
@@ -76,19 +151,24 @@ public:
     void execute();
 
 private:
-    using Run = std::function<void(GlDevice&, const GlApi&, ReplayState&)>;
-    void record(const char* what, Run run) { commands_.push_back({what, std::move(run)}); }
+    Command& record(Op op) {
+        Command& c = stream_.commands.emplace_back();
+        c.op = op;
+        return c;
+    }
+    uint32_t name(const std::string& text) {
+        stream_.names.push_back(text);
+        return uint32_t(stream_.names.size() - 1);
+    }
+    void run(const Command& c, ReplayState& s);
 
-    struct Command {
-        const char* what;  // the RHI call, named in glGetError messages
-        Run run;
-    };
     GlDevice& device_;
-    std::vector<Command> commands_;
+    CommandStream stream_;
     bool compute_pass_ = false;  // which bind point set_bind_group records into
 };
 
-// Binds every group of the current pipeline and the push constants; used by draw and dispatch.
+// Binds every group of the current pipeline and the push constants that GL does not hold
+// yet; used by draw and dispatch.
 void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t first_instance);
 
 }  // namespace hm::gl

@@ -38,33 +38,41 @@ std::string gl_string(const GlApi& gl, GLenum name) {
 
 // ---- PushConstantRing -------------------------------------------------------------------------
 PushConstantRing::PushConstantRing(const GlApi& gl, GLint alignment) : gl_(gl) {
-    const GLsizeiptr align = std::max<GLsizeiptr>(alignment, 16);
-    slice_ = (rhi::kMaxPushConstantBytes + align - 1) / align * align;
-    capacity_ = slice_ * 4096;
+    align_ = std::max<GLsizeiptr>(alignment, 16);
+    // Room for 4096 of the largest blocks, as many more of smaller ones.
+    capacity_ = (rhi::kMaxPushConstantBytes + align_ - 1) / align_ * align_ * 4096;
+    chunk_size_ = capacity_ / GLsizeiptr(kChunks);  // a multiple of align_: 4096 is
     const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     gl_.CreateBuffers(1, &buffer_);
-    gl_.NamedBufferStorage(buffer_, capacity_, nullptr, flags);
-    mapped_ = static_cast<std::byte*>(gl_.MapNamedBufferRange(buffer_, 0, capacity_, flags));
+    gl_.NamedBufferStorage(buffer_, capacity(), nullptr, flags);
+    mapped_ = static_cast<std::byte*>(gl_.MapNamedBufferRange(buffer_, 0, capacity(), flags));
     if (!mapped_) throw rhi::Error("GL backend: cannot map the push-constant ring buffer");
     gl_.ObjectLabel(GL_BUFFER, buffer_, -1, "push constants");
 }
 
 PushConstantRing::~PushConstantRing() {
+    for (GLsync f : fences_)
+        if (f) gl_.DeleteSync(f);
     gl_.UnmapNamedBuffer(buffer_);
     gl_.DeleteBuffers(1, &buffer_);
 }
 
 GLintptr PushConstantRing::push(const void* data, size_t size) {
-    if (next_ + slice_ > capacity_) {
-        // Every slice may still be read by queued draws: wait for all of them once per wrap.
-        GLsync fence = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-        gl_.ClientWaitSync(fence, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
-        gl_.DeleteSync(fence);
-        next_ = 0;
+    const GLsizeiptr step = (std::max<GLsizeiptr>(GLsizeiptr(size), 1) + align_ - 1) / align_ * align_;
+    if (next_ + step > GLsizeiptr(chunk_ + 1) * chunk_size_) {
+        // Leaving this chunk: fence the draws that read it, then wait for the next chunk's
+        // readers of one lap ago (none on the first lap).
+        fences_[chunk_] = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+        chunk_ = (chunk_ + 1) % kChunks;
+        if (GLsync f = std::exchange(fences_[chunk_], nullptr)) {
+            gl_.ClientWaitSync(f, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
+            gl_.DeleteSync(f);
+        }
+        next_ = GLsizeiptr(chunk_) * chunk_size_;
     }
     const GLintptr at = next_;
-    std::memcpy(mapped_ + at, data, std::min<size_t>(size, static_cast<size_t>(slice_)));
-    next_ += slice_;
+    std::memcpy(mapped_ + at, data, std::min<size_t>(size, size_t(kBindSize)));
+    next_ += step;
     return at;
 }
 
@@ -90,6 +98,7 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     query_info();
     init_state();
     push_ring_ = std::make_unique<PushConstantRing>(gl_, limits_.ubo_offset_alignment);
+    spare_streams_.reserve(kSpareStreams);
     memory_allocated(uint64_t(push_ring_->capacity()));
     check_errors("device creation");
 }
@@ -153,7 +162,7 @@ void GlDevice::query_info() {
     info_.max_anisotropy = std::max(1.0f, limits_.max_anisotropy);
     rhi::apply_known_driver_defects(info_, desc_);
     if (!limits_.draw_parameters)
-        report(rhi::MessageSeverity::Info, "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
+        report(rhi::MessageSeverity::Info, rhi::MessageType::Other, "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
                                            "uniform (SPIRV_Cross_BaseInstance)");
 }
 
@@ -183,13 +192,20 @@ void GlDevice::debug_callback(GLenum source, GLenum type, GLuint id, GLenum seve
                        : type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR  ? "undefined behaviour"
                        : type == GL_DEBUG_TYPE_PORTABILITY         ? "portability"
                                                                    : "other";
+    // Performance notes (e.g. "buffer moved to host memory") are classified apart so that tests
+    // report them without failing; everything else is a validation or other message.
+    const rhi::MessageType message_type = type == GL_DEBUG_TYPE_PERFORMANCE ? rhi::MessageType::Performance
+                                          : type == GL_DEBUG_TYPE_ERROR || type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR ||
+                                                  type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR || type == GL_DEBUG_TYPE_PORTABILITY
+                                              ? rhi::MessageType::Validation
+                                              : rhi::MessageType::Other;
     std::string text(message, length >= 0 ? static_cast<size_t>(length) : std::strlen(message));
-    self->report(sev, std::string("KHR_debug (") + kind + ", id " + std::to_string(id) + "): " + text);
+    self->report(sev, message_type, std::string("KHR_debug (") + kind + ", id " + std::to_string(id) + "): " + text);
 }
 
-void GlDevice::report(rhi::MessageSeverity severity, std::string text) {
+void GlDevice::report(rhi::MessageSeverity severity, rhi::MessageType type, std::string text) {
     std::lock_guard lock(messages_mutex_);
-    messages_.push_back({severity, std::move(text)});
+    messages_.push_back({severity, std::move(text), type});
 }
 
 std::vector<rhi::Message> GlDevice::do_take_messages() {
@@ -201,7 +217,7 @@ void GlDevice::check_errors_slow(const char* what) {
     for (int i = 0; i < 16; ++i) {
         const GLenum e = gl_.GetError();
         if (e == GL_NO_ERROR) return;
-        report(rhi::MessageSeverity::Error, std::string("GL backend: glGetError after ") + what + ": " + gl_error_name(e));
+        report(rhi::MessageSeverity::Error, rhi::MessageType::Validation, std::string("GL backend: glGetError after ") + what + ": " + gl_error_name(e));
     }
 }
 
@@ -216,7 +232,7 @@ void GlDevice::barrier_if_needed() {
 }
 
 // ---- framebuffers -----------------------------------------------------------------------------
-GLuint GlDevice::framebuffer(const std::vector<FramebufferAttachment>& colors, const FramebufferAttachment* depth) {
+GLuint GlDevice::framebuffer(std::span<const FramebufferAttachment> colors, const FramebufferAttachment* depth) {
     std::vector<uintptr_t> key;
     key.reserve(colors.size() * 3 + 4);
     for (const FramebufferAttachment& a : colors) key.insert(key.end(), {reinterpret_cast<uintptr_t>(a.texture), a.mip, a.layer});
@@ -374,6 +390,19 @@ std::vector<std::byte> GlDevice::do_read_buffer(const rhi::Buffer& buffer, uint6
 
 // ---- submission -------------------------------------------------------------------------------
 std::unique_ptr<rhi::CommandList> GlDevice::do_begin_commands() { return std::make_unique<GlCommandList>(*this); }
+
+CommandStream GlDevice::take_stream() {
+    if (spare_streams_.empty()) return {};
+    CommandStream s = std::move(spare_streams_.back());
+    spare_streams_.pop_back();
+    return s;
+}
+
+void GlDevice::recycle_stream(CommandStream&& stream) noexcept {
+    stream.clear();
+    // Never reallocates (capacity reserved at creation), so it cannot throw.
+    if (spare_streams_.size() < kSpareStreams) spare_streams_.push_back(std::move(stream));
+}
 
 void GlDevice::do_submit(rhi::CommandList& commands) {
     clear_timers();

@@ -3,15 +3,18 @@
 // are current on one thread).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "gl_api.h"
+#include "gl_commands.h"
 #include "gl_context.h"
 #include "hm/rhi/device.h"
 
@@ -40,27 +43,35 @@ struct FramebufferAttachment {
 
 // Push constants live in a persistently mapped ring of UBO slices: writing a fresh slice per
 // change needs no GL call (glNamedBufferSubData on a buffer a queued draw reads would make
-// llvmpipe flush and wait per draw). Reuse after a wrap waits on a fence for the draws that
-// read the old slices.
+// llvmpipe flush and wait per draw). A slice takes the block's size rounded up to the UBO
+// offset alignment. The ring is cut into kChunks chunks with a fence each: entering a chunk
+// waits only for the draws that read it one lap earlier (one wait for every queued draw at each
+// wrap idled the GPU twice a frame at 10,000 draws).
 class PushConstantRing {
 public:
+    // Every slice is bound with this size, the largest block (std140 sizes are multiples of 16).
+    static constexpr GLsizeiptr kBindSize = rhi::kMaxPushConstantBytes;
+    static constexpr size_t kChunks = 8;
     PushConstantRing(const GlApi& gl, GLint alignment);
     ~PushConstantRing();
     PushConstantRing(const PushConstantRing&) = delete;
     PushConstantRing& operator=(const PushConstantRing&) = delete;
-    // Copies `data` into a fresh slice; returns its offset.
+    // Copies `size` bytes of `data` into a fresh slice; returns its offset.
     GLintptr push(const void* data, size_t size);
     GLuint buffer() const { return buffer_; }
-    GLsizeiptr slice_size() const { return slice_; }
-    GLsizeiptr capacity() const { return capacity_; }
+    // Bytes of the buffer: the slices plus room to bind kBindSize at the last one.
+    GLsizeiptr capacity() const { return capacity_ + kBindSize; }
 
 private:
     const GlApi& gl_;
     GLuint buffer_ = 0;
     std::byte* mapped_ = nullptr;
-    GLsizeiptr slice_ = 0;
+    GLsizeiptr align_ = 0;
     GLsizeiptr capacity_ = 0;
+    GLsizeiptr chunk_size_ = 0;
     GLsizeiptr next_ = 0;
+    size_t chunk_ = 0;
+    std::array<GLsync, kChunks> fences_{};
 };
 
 class GlDevice final : public rhi::Device {
@@ -112,15 +123,22 @@ public:
     void check_errors(const char* what) {
         if (validation_) check_errors_slow(what);
     }
-    void report(rhi::MessageSeverity severity, std::string text);
+    void report(rhi::MessageSeverity severity, rhi::MessageType type, std::string text);
+    // The KHR_debug callback (`user` = the device); tests also call it to fabricate a message.
+    static void debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
+                               const GLchar* message, const void* user);
     // Gives the object a KHR_debug label (RenderDoc / apitrace show it).
     void label(GLenum identifier, GLuint name, const std::string& text);
 
-    GLuint framebuffer(const std::vector<FramebufferAttachment>& colors, const FramebufferAttachment* depth);
+    GLuint framebuffer(std::span<const FramebufferAttachment> colors, const FramebufferAttachment* depth);
     // Drops cached FBOs that reference `texture` (its GL name may be reused).
     void forget_texture(const GlTexture& texture);
 
     PushConstantRing& push_ring() { return *push_ring_; }
+    // Streams of finished command lists, kept for their arrays' capacity: a list a frame then
+    // records without allocating.
+    CommandStream take_stream();
+    void recycle_stream(CommandStream&& stream) noexcept;
 
     // Incoherent shader writes (SSBO / image stores) since the last glMemoryBarrier.
     void note_storage_writes() { storage_writes_pending_ = true; }
@@ -141,8 +159,6 @@ private:
     void init_state();
     void query_info();
     void clear_timers();
-    static void debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
-                               const GLchar* message, const void* user);
 
     rhi::DeviceDesc desc_;
     std::unique_ptr<Context> context_;
@@ -164,6 +180,8 @@ private:
     std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
 
     std::unique_ptr<PushConstantRing> push_ring_;
+    static constexpr size_t kSpareStreams = 4;
+    std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation
     bool storage_writes_pending_ = false;
     std::vector<PendingTimer> timers_;
     GLsync last_submit_ = nullptr;

@@ -27,7 +27,7 @@ void GlSwapchain::do_present() {
     const GlApi& gl = device_.gl();
     const auto& tex = static_cast<const GlTexture&>(*texture_);
     const FramebufferAttachment color{&tex, 0, 0};
-    const GLuint fbo = device_.framebuffer({color}, nullptr);
+    const GLuint fbo = device_.framebuffer(std::span(&color, 1), nullptr);
     uint32_t dst_w = width_, dst_h = height_;
     if (device_.desc().window && device_.desc().window->framebuffer_size)
         device_.desc().window->framebuffer_size(dst_w, dst_h);

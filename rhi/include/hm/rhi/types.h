@@ -328,10 +328,18 @@ struct TimerResult {
 
 // ---- Device --------------------------------------------------------------------------------
 enum class MessageSeverity : uint8_t { Info, Warning, Error };
+// What a message is about, as the backend's debug channel classifies it (VK_EXT_debug_utils
+// message types, KHR_debug GL_DEBUG_TYPE_*): misuse (the RHI's own warnings, the Khronos layer,
+// GL errors and undefined behaviour), a performance note (a driver saying, say, that it moved a
+// buffer to host memory), or anything else (driver and loader notes). Tests fail on errors and
+// warnings of Validation and Other, and report Performance notes without failing.
+enum class MessageType : uint8_t { Validation, Performance, Other };
+const char* to_string(MessageType t);
 
 struct Message {
     MessageSeverity severity = MessageSeverity::Error;
     std::string text;
+    MessageType type = MessageType::Validation;
 };
 
 // What a desktop window gives a backend: one struct per API, filled by the app for the backend
