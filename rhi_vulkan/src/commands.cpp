@@ -74,20 +74,9 @@ void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>
 // ---- lifetime ----------------------------------------------------------------------------------
 
 VulkanCommandList::VulkanCommandList(VulkanDevice& device)
-    : rhi::CommandList(device), device_(device), rec_(std::make_unique<Recording>()) {
-    rec_->cmd = device.allocate_command_buffer();
-    if (device.caps().timestamp_valid_bits > 0) {
-        VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-        qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
-        qi.queryCount = rhi::kMaxTimersPerList * 2;
-        VkResult r = vkCreateQueryPool(device.device(), &qi, nullptr, &rec_->queries);
-        if (r != VK_SUCCESS) {
-            device.discard_recording(std::move(rec_));
-            check(r, "vkCreateQueryPool", "command list timers");
-        }
-        // Reset here because a reset is not allowed inside a render pass, where a timer may begin.
-        vkCmdResetQueryPool(rec_->cmd, rec_->queries, 0, qi.queryCount);
-    }
+    : rhi::CommandList(device), device_(device), rec_(device.begin_recording()), cmd_(rec_->cmd) {
+    // Reset here because a reset is not allowed inside a render pass, where a timer may begin.
+    if (rec_->queries) vkCmdResetQueryPool(rec_->cmd, rec_->queries, 0, rhi::kMaxTimersPerList * 2);
 }
 
 VulkanCommandList::~VulkanCommandList() {
@@ -95,8 +84,6 @@ VulkanCommandList::~VulkanCommandList() {
     // Never submitted, so the GPU never saw it: free at once.
     device_.discard_recording(std::move(rec_));
 }
-
-VkCommandBuffer VulkanCommandList::cmd() const { return rec_->cmd; }
 
 std::unique_ptr<Recording> VulkanCommandList::finish() { return std::move(rec_); }
 
@@ -201,8 +188,18 @@ void VulkanCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uin
 void VulkanCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
     const auto& p = static_cast<const VulkanPipeline&>(pipeline);
     vkCmdBindPipeline(cmd(), p.bind_point(), p.handle());
+    // Sets stay bound across a pipeline change for as long as the two layouts are compatible
+    // (Vulkan's rule: the same set layouts up to that set, the same push-constant range); from
+    // the first set that differs on, rebind under the new layout.
+    uint32_t keep = 0;
+    if (pipeline_ && pipeline_->bind_point() == p.bind_point() &&
+        pipeline_->layout().push_constant_size == p.layout().push_constant_size && pipeline_->push_stages() == p.push_stages()) {
+        const auto& a = pipeline_->layout().groups;
+        const auto& b = p.layout().groups;
+        while (keep < a.size() && keep < b.size() && a[keep] == b[keep]) ++keep;
+    }
     pipeline_ = &p;
-    dirty_groups_ = (1u << rhi::kMaxBindGroups) - 1;  // rebind under the new pipeline layout
+    dirty_groups_ |= ((1u << rhi::kMaxBindGroups) - 1) & ~((1u << keep) - 1);
 }
 
 void VulkanCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& group) {

@@ -37,14 +37,20 @@ std::string version_string(uint32_t v) {
 }  // namespace
 
 VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                  VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                  VkDebugUtilsMessageTypeFlagsEXT types, const VkDebugUtilsMessengerCallbackDataEXT* data,
                                   void* user) {
     auto* device = static_cast<VulkanDevice*>(user);
     std::string text = data && data->pMessage ? data->pMessage : "(no message)";
     if (text.find(kLavapipeFalseWarning) != std::string::npos) return VK_FALSE;
-    auto sev = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? rhi::MessageSeverity::Error
-                                                                          : rhi::MessageSeverity::Warning;
-    device->add_message(sev, "Vulkan: " + text);
+    const auto sev = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)     ? rhi::MessageSeverity::Error
+                     : (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) ? rhi::MessageSeverity::Warning
+                                                                                    : rhi::MessageSeverity::Info;
+    // A message of the validation layer proper wins over a performance one; the rest (driver,
+    // loader) is "other". Tests report performance notes without failing on them.
+    const auto type = (types & VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT)    ? rhi::MessageType::Validation
+                      : (types & VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT) ? rhi::MessageType::Performance
+                                                                                  : rhi::MessageType::Other;
+    device->add_message(sev, type, "Vulkan: " + text);
     return VK_FALSE;
 }
 
@@ -349,7 +355,8 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-    pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+    // Reset per buffer: retired recordings are recorded again (begin_recording).
+    pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT | VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pci.queueFamilyIndex = queue_family_;
     check(vkCreateCommandPool(device_, &pci, nullptr, &command_pool_), "vkCreateCommandPool", "device");
 
@@ -369,6 +376,7 @@ VulkanDevice::~VulkanDevice() {
             std::fprintf(stderr, "hm::vk: device destroyed with %llu RHI objects still alive\n",
                          static_cast<unsigned long long>(live_));
         }
+        for (auto& rec : spare_recordings_) free_recording(*rec);
         for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(device_, p, nullptr);
         vkDestroyDescriptorSetLayout(device_, empty_set_layout_, nullptr);
         vkDestroyCommandPool(device_, command_pool_, nullptr);
@@ -494,25 +502,53 @@ VkDescriptorSet VulkanDevice::allocate_descriptor_set(VkDescriptorSetLayout layo
 
 // ---- submission and lifetime -------------------------------------------------------------------
 
-VkCommandBuffer VulkanDevice::allocate_command_buffer() {
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = command_pool_;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VkCommandBuffer cmd = VK_NULL_HANDLE;
-    check(vkAllocateCommandBuffers(device_, &ai, &cmd), "vkAllocateCommandBuffers", "command list");
+std::unique_ptr<Recording> VulkanDevice::begin_recording() {
+    std::unique_ptr<Recording> rec;
+    if (!spare_recordings_.empty()) {
+        rec = std::move(spare_recordings_.back());
+        spare_recordings_.pop_back();
+    } else {
+        rec = std::make_unique<Recording>();
+        try {
+            VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+            ai.commandPool = command_pool_;
+            ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+            ai.commandBufferCount = 1;
+            check(vkAllocateCommandBuffers(device_, &ai, &rec->cmd), "vkAllocateCommandBuffers", "command list");
+            VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+            check(vkCreateFence(device_, &fci, nullptr, &rec->fence), "vkCreateFence", "submission");
+            if (caps_.timestamp_valid_bits > 0) {
+                VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+                qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+                qi.queryCount = rhi::kMaxTimersPerList * 2;
+                check(vkCreateQueryPool(device_, &qi, nullptr, &rec->queries), "vkCreateQueryPool", "command list timers");
+            }
+        } catch (...) {
+            free_recording(*rec);
+            throw;
+        }
+    }
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer", "command list");
-    return cmd;
+    // A recycled buffer was reset when its submission retired: it is in the initial state.
+    if (VkResult r = vkBeginCommandBuffer(rec->cmd, &bi); r != VK_SUCCESS) {
+        free_recording(*rec);
+        check(r, "vkBeginCommandBuffer", "command list");
+    }
+    return rec;
+}
+
+void VulkanDevice::free_recording(Recording& rec) {
+    if (rec.cmd) vkFreeCommandBuffers(device_, command_pool_, 1, &rec.cmd);
+    if (rec.queries) vkDestroyQueryPool(device_, rec.queries, nullptr);
+    if (rec.fence) vkDestroyFence(device_, rec.fence, nullptr);
+    rec = {};
 }
 
 uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal,
                                         bool user) {
     check(vkEndCommandBuffer(rec->cmd), "vkEndCommandBuffer", "command list");
-    VkFence fence = VK_NULL_HANDLE;
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    check(vkCreateFence(device_, &fci, nullptr, &fence), "vkCreateFence", "submission");
+    const VkFence fence = rec->fence;
 
     VkCommandBufferSubmitInfo cbi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
     cbi.commandBuffer = rec->cmd;
@@ -531,12 +567,12 @@ uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaph
     submit.pSignalSemaphoreInfos = &si;
     VkResult r = vkQueueSubmit2(queue_, 1, &submit, fence);
     if (r != VK_SUCCESS) {
-        vkDestroyFence(device_, fence, nullptr);
+        free_recording(*rec);
         check(r, "vkQueueSubmit2", "command list");
     }
     const uint64_t serial = next_serial_++;
     if (user) last_user_serial_ = serial;
-    in_flight_.push_back({serial, fence, std::move(rec), user});
+    in_flight_.push_back({serial, std::move(rec), user});
     retire(false);
     return serial;
 }
@@ -565,24 +601,29 @@ void VulkanDevice::retire_one(InFlight& f) {
             }
         }
     }
-    vkFreeCommandBuffers(device_, command_pool_, 1, &f.rec->cmd);
-    if (f.rec->queries) vkDestroyQueryPool(device_, f.rec->queries, nullptr);
-    vkDestroyFence(device_, f.fence, nullptr);
     completed_serial_ = std::max(completed_serial_, f.serial);
+    // Kept for the next list: the command buffer and the fence are reset here, once the GPU is
+    // done with them (off the recording path, where the old code freed them), the queries by the
+    // next list's vkCmdResetQueryPool.
+    if (spare_recordings_.size() < kSpareRecordings && vkResetCommandBuffer(f.rec->cmd, 0) == VK_SUCCESS &&
+        vkResetFences(device_, 1, &f.rec->fence) == VK_SUCCESS) {
+        f.rec->timer_names.clear();
+        spare_recordings_.push_back(std::move(f.rec));
+    } else {
+        free_recording(*f.rec);
+    }
 }
 
 void VulkanDevice::discard_recording(std::unique_ptr<Recording> rec) {
-    if (!rec) return;
-    if (rec->cmd) vkFreeCommandBuffers(device_, command_pool_, 1, &rec->cmd);
-    if (rec->queries) vkDestroyQueryPool(device_, rec->queries, nullptr);
+    if (rec) free_recording(*rec);
 }
 
 void VulkanDevice::retire(bool block) {
     while (!in_flight_.empty()) {
         InFlight& f = in_flight_.front();
         if (block) {
-            check(vkWaitForFences(device_, 1, &f.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
-        } else if (vkGetFenceStatus(device_, f.fence) != VK_SUCCESS) {
+            check(vkWaitForFences(device_, 1, &f.rec->fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
+        } else if (vkGetFenceStatus(device_, f.rec->fence) != VK_SUCCESS) {
             break;
         }
         retire_one(f);
@@ -594,7 +635,7 @@ void VulkanDevice::retire(bool block) {
 void VulkanDevice::wait_serial(uint64_t serial) {
     while (completed_serial_ < serial && !in_flight_.empty()) {
         InFlight& f = in_flight_.front();
-        check(vkWaitForFences(device_, 1, &f.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
+        check(vkWaitForFences(device_, 1, &f.rec->fence, VK_TRUE, UINT64_MAX), "vkWaitForFences", "submission");
         retire_one(f);
         in_flight_.pop_front();
     }
@@ -621,9 +662,9 @@ void VulkanDevice::wait_idle() {
 
 std::vector<rhi::TimerResult> VulkanDevice::timer_results() { return timer_results_; }
 
-void VulkanDevice::add_message(rhi::MessageSeverity severity, std::string text) {
+void VulkanDevice::add_message(rhi::MessageSeverity severity, rhi::MessageType type, std::string text) {
     std::lock_guard lock(messages_mutex_);
-    messages_.push_back({severity, std::move(text)});
+    messages_.push_back({severity, std::move(text), type});
 }
 
 std::vector<rhi::Message> VulkanDevice::do_take_messages() {
@@ -636,8 +677,7 @@ std::unique_ptr<rhi::CommandList> VulkanDevice::do_begin_commands() {
 }
 
 void VulkanDevice::immediate(const std::function<void(VkCommandBuffer)>& record) {
-    auto rec = std::make_unique<Recording>();
-    rec->cmd = allocate_command_buffer();
+    auto rec = begin_recording();
     emit_barriers(rec->cmd, {});
     record(rec->cmd);
     emit_barriers(rec->cmd, {});

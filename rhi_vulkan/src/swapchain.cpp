@@ -91,8 +91,7 @@ public:
     void do_present() override {
         acquired_ = false;
         const VulkanTexture& image = *images_[image_index_];
-        auto rec = std::make_unique<Recording>();
-        rec->cmd = device_.allocate_command_buffer();
+        auto rec = device_.begin_recording();
         std::vector<VkImageMemoryBarrier2> barriers;
         add_transition(barriers, image, 0, 1, 0, 1, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
         emit_barriers(rec->cmd, barriers);

@@ -182,12 +182,18 @@ private:
     VkShaderStageFlags push_stages_ = 0;
 };
 
+// The VK_EXT_debug_utils messenger's callback (`user` = the VulkanDevice); tests also call it
+// to fabricate a message.
+VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
+                                  const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+
 // ---- commands (commands.cpp) -----------------------------------------------------------------
 
 // What a recorded list hands to the device on submit; lives until its fence has passed.
 struct Recording {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
-    VkQueryPool queries = VK_NULL_HANDLE;
+    VkQueryPool queries = VK_NULL_HANDLE;  // kMaxTimersPerList * 2 timestamps, when the queue has them
+    VkFence fence = VK_NULL_HANDLE;        // unsignalled until submitted
     std::vector<std::string> timer_names;  // timer i uses queries 2i and 2i+1
 };
 
@@ -221,11 +227,12 @@ public:
     std::unique_ptr<Recording> finish();
 
 private:
-    VkCommandBuffer cmd() const;
+    VkCommandBuffer cmd() const { return cmd_; }
     void flush_bind_groups();
 
     VulkanDevice& device_;
     std::unique_ptr<Recording> rec_;
+    VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // rec_->cmd, one indirection less per command
     const VulkanPipeline* pipeline_ = nullptr;
     std::array<const VulkanBindGroup*, rhi::kMaxBindGroups> groups_{};
     uint32_t dirty_groups_ = 0;  // bit i: group i must be (re)bound before the next draw
@@ -299,13 +306,16 @@ public:
         peak_allocated_ = std::max(peak_allocated_, allocated_);
     }
     void memory_freed(uint64_t bytes) { allocated_ -= bytes; }
-    void add_message(rhi::MessageSeverity severity, std::string text);
+    void add_message(rhi::MessageSeverity severity, rhi::MessageType type, std::string text);
 
     uint32_t memory_type(uint32_t type_bits, rhi::Memory memory, const std::string& object) const;
     // Runs `destroy` once the GPU can no longer be using what it frees: after every submission
     // made so far has completed.
     void defer(std::function<void()> destroy);
-    VkCommandBuffer allocate_command_buffer();
+    // A recording in the recording state: a recycled one (command buffer, query pool and fence
+    // kept from a retired submission) or a new one. Creating a query pool and a command buffer
+    // per list was most of the fixed cost of a frame.
+    std::unique_ptr<Recording> begin_recording();
     // Records `record` into a one-time command buffer (with full barriers around it), submits
     // and waits for it. Used by uploads and readbacks.
     void immediate(const std::function<void(VkCommandBuffer)>& record);
@@ -330,10 +340,11 @@ public:
 private:
     struct InFlight {
         uint64_t serial;
-        VkFence fence;
         std::unique_ptr<Recording> rec;
         bool user;
     };
+    void free_recording(Recording& rec);
+    static constexpr size_t kSpareRecordings = 4;
     void create_instance(const rhi::DeviceDesc& desc);
     void pick_physical_device(const rhi::DeviceDesc& desc);
     void create_logical_device(const rhi::DeviceDesc& desc);
@@ -363,6 +374,7 @@ private:
     uint64_t completed_serial_ = 0;
     uint64_t last_user_serial_ = 0;
     std::deque<InFlight> in_flight_;
+    std::vector<std::unique_ptr<Recording>> spare_recordings_;  // retired, ready to record again
     std::deque<std::pair<uint64_t, std::function<void()>>> deferred_;
     std::vector<rhi::TimerResult> timer_results_;
     VkSemaphore pending_acquire_ = VK_NULL_HANDLE;
