@@ -131,9 +131,10 @@ hm_add_backend_tests(hm_reliability_tests
   reliability/soak_test.cpp
   reliability/failure_test.cpp
   reliability/validation_test.cpp)
-# validation_test.cpp reaches into both backends (deliberate sync hazard / GL error).
+# validation_test.cpp reaches into every backend (deliberate sync hazard / GL error, fabricated
+# debug messages).
 target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_vulkan/src ${PROJECT_SOURCE_DIR}/rhi_gl/src)
-target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_fuzz_seeds
+target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_rhi_null hm_fuzz_seeds
   TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and

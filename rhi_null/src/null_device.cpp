@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <map>
+#include <utility>
 
 namespace hm::null {
 namespace {
@@ -223,9 +224,13 @@ protected:
         for (const std::string& name : static_cast<NullCommandList&>(commands).timers)
             timers_.push_back({name, 0.0, rhi::TimerSource::NotMeasured});
     }
-    std::vector<rhi::Message> do_take_messages() override { return {}; }
+    std::vector<rhi::Message> do_take_messages() override { return std::exchange(messages_, {}); }
+
+public:
+    void inject(rhi::Message m) { messages_.push_back(std::move(m)); }
 
 private:
+    std::vector<rhi::Message> messages_;
     rhi::DeviceInfo info_;
     Counters counters_;
     std::vector<rhi::TimerResult> timers_;
@@ -234,5 +239,9 @@ private:
 }  // namespace
 
 std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) { return std::make_unique<NullDevice>(desc); }
+
+void inject_message(rhi::Device& device, rhi::Message message) {
+    dynamic_cast<NullDevice&>(device).inject(std::move(message));
+}
 
 }  // namespace hm::null

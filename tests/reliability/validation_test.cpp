@@ -1,13 +1,15 @@
 // The validation the whole suite relies on is really on: a deliberate synchronization hazard
 // reaches take_messages() on Vulkan (Khronos layer with synchronization validation), and a
 // deliberate GL error reaches it through KHR_debug on GL. Both go around the RHI (which never
-// produces either) through the backends' internal headers.
+// produces either) through the backends' internal headers. Messages are classified on purpose:
+// a performance note reaches the test's output without failing it, a validation warning fails.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 
 #include "gl_device_impl.h"
 #include "harness.h"
+#include "hm/rhi_null/null_device.h"
 #include "vk_internal.h"
 
 using namespace hm;
@@ -66,4 +68,62 @@ TEST_CASE("a deliberate misuse below the RHI is reported by the validation the t
         FAIL("no below-the-RHI validation is known for backend " << cfg.name << "; add its deliberate error here");
     }
     test::require_no_messages(*d, "after the deliberate error");
+}
+
+namespace {
+
+// Sends one message through the backend's own debug path, as its driver would: the
+// VK_EXT_debug_utils callback, the KHR_debug callback, the null backend's stand-in.
+void fabricate(rhi::Device& d, rhi::MessageType type, const char* text) {
+    const auto& cfg = test::backend_under_test();
+    if (cfg.backend == rhi::Backend::Vulkan) {
+        VkDebugUtilsMessengerCallbackDataEXT data{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CALLBACK_DATA_EXT};
+        data.pMessage = text;
+        const VkDebugUtilsMessageTypeFlagsEXT bits = type == rhi::MessageType::Performance ? VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT
+                                                     : type == rhi::MessageType::Validation ? VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT
+                                                                                            : VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+        vk::debug_callback(VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, bits, &data, &dynamic_cast<vk::VulkanDevice&>(d));
+    } else if (cfg.backend == rhi::Backend::GL) {
+        const GLenum gl_type = type == rhi::MessageType::Performance ? GL_DEBUG_TYPE_PERFORMANCE
+                               : type == rhi::MessageType::Validation ? GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR
+                                                                      : GL_DEBUG_TYPE_OTHER;
+        // The NVIDIA driver's note about a storage buffer it moved to host memory came this way.
+        gl::GlDevice::debug_callback(GL_DEBUG_SOURCE_API, gl_type, 131186, GL_DEBUG_SEVERITY_MEDIUM, -1, text,
+                                     &dynamic_cast<gl::GlDevice&>(d));
+    } else {
+        null::inject_message(d, {rhi::MessageSeverity::Warning, text, type});
+    }
+}
+
+}  // namespace
+
+TEST_CASE("performance notes are reported without failing a test, validation warnings fail it", "[reliability][validation][contract]") {
+    auto d = test::make_device(test::backend_under_test());
+    test::require_no_messages(*d, "a fresh device");
+
+    fabricate(*d, rhi::MessageType::Performance, "fabricated: buffer object will use host memory");
+    std::vector<rhi::Message> msgs = d->take_messages();
+    REQUIRE(msgs.size() == 1);
+    CHECK(msgs[0].type == rhi::MessageType::Performance);
+    CHECK(msgs[0].severity == rhi::MessageSeverity::Warning);
+    test::SortedMessages sorted = test::sort_messages(msgs);
+    CHECK(sorted.failures.empty());
+    CHECK(sorted.notes.size() == 1);
+    // A test that asks for performance messages gets them as failures.
+    CHECK(test::sort_messages(msgs, true).failures.size() == 1);
+    // And through require_no_messages itself: reported, not failed.
+    fabricate(*d, rhi::MessageType::Performance, "fabricated: second performance note");
+    test::require_no_messages(*d, "after a performance note");
+
+    for (const rhi::MessageType type : {rhi::MessageType::Validation, rhi::MessageType::Other}) {
+        INFO(rhi::to_string(type));
+        fabricate(*d, type, "fabricated: a warning that must fail");
+        msgs = d->take_messages();
+        REQUIRE(msgs.size() == 1);
+        CHECK(msgs[0].type == type);
+        sorted = test::sort_messages(msgs);
+        CHECK(sorted.failures.size() == 1);
+        CHECK(sorted.notes.empty());
+    }
+    test::require_no_messages(*d, "at the end");
 }

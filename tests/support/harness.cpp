@@ -84,10 +84,20 @@ std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_val
     return rhi::create_device(desc);
 }
 
-void require_no_messages(rhi::Device& device, const std::string& context) {
-    const auto messages = device.take_messages();
-    for (const auto& m : messages) UNSCOPED_INFO(context << ": " << m.text);
-    REQUIRE(messages.empty());
+SortedMessages sort_messages(std::vector<rhi::Message> messages, bool performance_fails) {
+    SortedMessages out;
+    for (rhi::Message& m : messages) {
+        const bool fails = m.type == rhi::MessageType::Performance ? performance_fails : m.severity != rhi::MessageSeverity::Info;
+        (fails ? out.failures : out.notes).push_back(std::move(m));
+    }
+    return out;
+}
+
+void require_no_messages(rhi::Device& device, const std::string& context, bool performance_fails) {
+    const SortedMessages sorted = sort_messages(device.take_messages(), performance_fails);
+    for (const auto& m : sorted.notes) std::printf("[note] %s (%s): %s\n", context.c_str(), rhi::to_string(m.type), m.text.c_str());
+    for (const auto& m : sorted.failures) UNSCOPED_INFO(context << " (" << rhi::to_string(m.type) << "): " << m.text);
+    REQUIRE(sorted.failures.empty());
 }
 
 uint32_t Image::channels() const {

@@ -63,8 +63,18 @@ BackendConfig parse_backend(const std::string& name);
 // with every submission, rhi::DeviceDesc::sync_validation).
 // `max_anisotropy` caps the device's anisotropic filtering (rhi::DeviceDesc).
 std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_validation = true, float max_anisotropy = 16.0f);
-// REQUIREs that the device produced no validation / KHR_debug / misuse message.
-void require_no_messages(rhi::Device& device, const std::string& context);
+// A device's messages, sorted: `failures` are the errors and warnings of type Validation or
+// Other (the Khronos layer, KHR_debug errors, RHI misuse); `notes` are the rest: performance
+// messages of any severity (a driver's hint is no bug of ours) and Info. With
+// `performance_fails` (a test that asks for performance messages) those fail too.
+struct SortedMessages {
+    std::vector<rhi::Message> failures;
+    std::vector<rhi::Message> notes;
+};
+SortedMessages sort_messages(std::vector<rhi::Message> messages, bool performance_fails = false);
+// REQUIREs that the device produced no failing message (sort_messages); prints the notes
+// ("[note] ..." on stdout, visible with ctest -V) without failing on them.
+void require_no_messages(rhi::Device& device, const std::string& context, bool performance_fails = false);
 
 struct Image {
     uint32_t width = 0, height = 0;

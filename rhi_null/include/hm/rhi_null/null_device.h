@@ -9,5 +9,9 @@
 namespace hm::null {
 
 std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc);
+// The null backend's stand-in for a driver's debug callback: `device` (made by create_device
+// above) returns `message` from its next take_messages(). Tests use it to reach the message
+// path on the null device as they do through KHR_debug and VK_EXT_debug_utils on the others.
+void inject_message(rhi::Device& device, rhi::Message message);
 
 }  // namespace hm::null
