@@ -15,6 +15,14 @@ endif()
 option(HM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HM_BUILD_VIEWER "Build the GLFW viewer" ON)
 option(HM_BUILD_TESTS "Build the tests" ON)
+# The validation layer's per-command checks (rhi/src/validation.cpp: every CommandList call from
+# set_viewport to dispatch). OFF compiles them out for release builds: the calls go straight to
+# the backend. Object creation, passes and submit stay checked. The suite tests the checks, so
+# OFF needs HM_BUILD_TESTS=OFF.
+option(HM_RHI_VALIDATION "Compile the RHI validation layer's per-command checks in" ON)
+if(NOT HM_RHI_VALIDATION AND HM_BUILD_TESTS)
+  message(FATAL_ERROR "HM_RHI_VALIDATION=OFF compiles out the per-command checks that tests/conformance tests; configure with -DHM_BUILD_TESTS=OFF")
+endif()
 option(HM_BUILD_APPS "Build hm_render, the viewer and the benchmarks (the sanitizer and fuzz builds need only the tests)" ON)
 if(HM_SANITIZE)
   # -fno-sanitize=vptr: UBSan's dynamic-type check needs RTTI of every polymorphic class it

@@ -7,8 +7,16 @@
 #include "hm/rhi/device.h"
 #include "hm/rhi/reflection.h"
 
+#ifndef HM_RHI_VALIDATION
+#define HM_RHI_VALIDATION 1
+#endif
+
 namespace hm::rhi {
 namespace {
+
+// CMake option HM_RHI_VALIDATION: with 0 the per-command checks below (set_viewport .. dispatch)
+// and the state they keep are compiled out, so each call costs the backend's work alone.
+constexpr bool kCommandChecks = HM_RHI_VALIDATION != 0;
 
 std::string quoted(const std::string& name) { return "'" + name + "'"; }
 std::string num(uint64_t v) { return std::to_string(v); }
@@ -421,31 +429,39 @@ void CommandList::end_compute_pass() {
 // ---- CommandList: state ------------------------------------------------------------------------
 
 void CommandList::set_viewport(float x, float y, float width, float height) {
-    require(PassKind::Render, "set_viewport");
-    if (!(width > 0.0f && height > 0.0f)) fail("set_viewport", "width and height must be positive");
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "set_viewport");
+        if (!(width > 0.0f && height > 0.0f)) fail("set_viewport", "width and height must be positive");
+    }
     do_set_viewport(x, y, width, height);
 }
 
 void CommandList::set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
-    require(PassKind::Render, "set_scissor");
-    if (x < 0 || y < 0) fail("set_scissor", "x and y must not be negative");
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "set_scissor");
+        if (x < 0 || y < 0) fail("set_scissor", "x and y must not be negative");
+    }
     do_set_scissor(x, y, width, height);
 }
 
 void CommandList::set_pipeline(const Pipeline& p) {
-    require_recording("set_pipeline");
-    auto call = [&] { return "set_pipeline(" + quoted(p.name()) + ")"; };  // built only on failure
-    if (pass_ == PassKind::None) fail(call(), "outside a pass; begin a pass first");
-    if (p.is_compute() != (pass_ == PassKind::Compute))
-        fail(call(), std::string("a ") + (p.is_compute() ? "compute" : "graphics") + " pipeline in a " +
-                       (pass_ == PassKind::Compute ? "compute" : "render") + " pass");
-    if (!p.is_compute() && (p.color_formats() != pass_colors_ || p.depth_format() != pass_depth_))
-        fail(call(), "the pipeline renders to " + formats(p.color_formats(), p.depth_format()) + " but the pass has " +
-                       formats(pass_colors_, pass_depth_) + "; make color_formats / depth_format match the pass");
+    if constexpr (kCommandChecks) {
+        require_recording("set_pipeline");
+        auto call = [&] { return "set_pipeline(" + quoted(p.name()) + ")"; };  // built only on failure
+        if (pass_ == PassKind::None) fail(call(), "outside a pass; begin a pass first");
+        if (p.is_compute() != (pass_ == PassKind::Compute))
+            fail(call(), std::string("a ") + (p.is_compute() ? "compute" : "graphics") + " pipeline in a " +
+                           (pass_ == PassKind::Compute ? "compute" : "render") + " pass");
+        if (!p.is_compute() && (p.color_formats() != pass_colors_ || p.depth_format() != pass_depth_))
+            fail(call(), "the pipeline renders to " + formats(p.color_formats(), p.depth_format()) + " but the pass has " +
+                           formats(pass_colors_, pass_depth_) + "; make color_formats / depth_format match the pass");
+    }
     do_set_pipeline(p);
-    pipeline_ = &p;
-    groups_checked_ = 0;
-    push_words_ = 0;
+    if constexpr (kCommandChecks) {
+        pipeline_ = &p;
+        groups_checked_ = 0;
+        push_words_ = 0;
+    }
 }
 
 void CommandList::check_group_access(uint32_t index, const BindGroup& g) const {
@@ -468,51 +484,69 @@ void CommandList::check_group_access(uint32_t index, const BindGroup& g) const {
 }
 
 void CommandList::set_bind_group(uint32_t index, const BindGroup& g) {
-    require_recording("set_bind_group");
-    auto call = [&] { return "set_bind_group(" + num(index) + ", " + quoted(g.name()) + ")"; };
-    if (pass_ == PassKind::None) fail(call(), "outside a pass; begin a pass first");
-    if (index >= kMaxBindGroups) fail(call(), "index is at least kMaxBindGroups (" + num(kMaxBindGroups) + ")");
-    check_group_access(index, g);
+    if constexpr (kCommandChecks) {
+        require_recording("set_bind_group");
+        auto call = [&] { return "set_bind_group(" + num(index) + ", " + quoted(g.name()) + ")"; };
+        if (pass_ == PassKind::None) fail(call(), "outside a pass; begin a pass first");
+        if (index >= kMaxBindGroups) fail(call(), "index is at least kMaxBindGroups (" + num(kMaxBindGroups) + ")");
+        check_group_access(index, g);
+    }
     do_set_bind_group(index, g);
-    groups_[index] = &g;
-    groups_checked_ &= ~(1u << index);
+    if constexpr (kCommandChecks) {
+        groups_[index] = &g;
+        groups_checked_ &= ~(1u << index);
+    }
 }
 
 void CommandList::push_constants(const void* data, uint32_t size, uint32_t offset) {
-    require_recording("push_constants");
-    if (pass_ == PassKind::None) fail("push_constants", "outside a pass; begin a pass first");
-    if (!pipeline_) fail("push_constants", "no pipeline is set; call set_pipeline() first");
-    const uint32_t limit = pipeline_->layout().push_constant_size;
-    if (size % 4 || offset % 4 || offset > limit || size > limit - offset)
-        fail("push_constants", num(size) + " bytes at offset " + num(offset) + ": pipeline " + quoted(pipeline_->name()) +
-                                   " declares push_constant_size " + num(limit) +
-                                   " (offset and size are multiples of 4); raise PipelineLayoutDesc::push_constant_size");
+    if constexpr (kCommandChecks) {
+        require_recording("push_constants");
+        if (pass_ == PassKind::None) fail("push_constants", "outside a pass; begin a pass first");
+        if (!pipeline_) fail("push_constants", "no pipeline is set; call set_pipeline() first");
+        const uint32_t limit = pipeline_->layout().push_constant_size;
+        if (size % 4 || offset % 4 || offset > limit || size > limit - offset)
+            fail("push_constants", num(size) + " bytes at offset " + num(offset) + ": pipeline " + quoted(pipeline_->name()) +
+                                       " declares push_constant_size " + num(limit) +
+                                       " (offset and size are multiples of 4); raise PipelineLayoutDesc::push_constant_size");
+    }
     if (size == 0) return;
-    if (!data) fail("push_constants", "data is null");
+    if constexpr (kCommandChecks) {
+        if (!data) fail("push_constants", "data is null");
+    }
     do_push_constants(data, size, offset);
-    const uint32_t words = size / 4, first = offset / 4;
-    push_words_ |= (words >= 32 ? ~0u : ((1u << words) - 1)) << first;
+    if constexpr (kCommandChecks) {
+        const uint32_t words = size / 4, first = offset / 4;
+        push_words_ |= (words >= 32 ? ~0u : ((1u << words) - 1)) << first;
+    }
 }
 
 void CommandList::set_vertex_buffer(uint32_t slot, const Buffer& b, uint64_t offset) {
-    require(PassKind::Render, "set_vertex_buffer");
-    auto call = [&] { return "set_vertex_buffer(" + num(slot) + ", " + quoted(b.name()) + ")"; };
-    if (slot >= kMaxVertexBuffers) fail(call(), "slot is at least kMaxVertexBuffers (" + num(kMaxVertexBuffers) + ")");
-    if (!(b.desc().usage & kBufferVertex)) fail(call(), "the buffer lacks kBufferVertex; add it to BufferDesc::usage");
-    if (offset >= b.desc().size) fail(call(), "offset " + num(offset) + " is past the buffer's end (" + num(b.desc().size) + " bytes)");
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "set_vertex_buffer");
+        auto call = [&] { return "set_vertex_buffer(" + num(slot) + ", " + quoted(b.name()) + ")"; };
+        if (slot >= kMaxVertexBuffers) fail(call(), "slot is at least kMaxVertexBuffers (" + num(kMaxVertexBuffers) + ")");
+        if (!(b.desc().usage & kBufferVertex)) fail(call(), "the buffer lacks kBufferVertex; add it to BufferDesc::usage");
+        if (offset >= b.desc().size) fail(call(), "offset " + num(offset) + " is past the buffer's end (" + num(b.desc().size) + " bytes)");
+    }
     do_set_vertex_buffer(slot, b, offset);
-    vertex_slots_ |= 1u << slot;
+    if constexpr (kCommandChecks) {
+        vertex_slots_ |= 1u << slot;
+    }
 }
 
 void CommandList::set_index_buffer(const Buffer& b, IndexType type, uint64_t offset) {
-    require(PassKind::Render, "set_index_buffer");
-    auto call = [&] { return "set_index_buffer(" + quoted(b.name()) + ")"; };
-    if (!(b.desc().usage & kBufferIndex)) fail(call(), "the buffer lacks kBufferIndex; add it to BufferDesc::usage");
-    const uint64_t size = type == IndexType::U16 ? 2 : 4;
-    if (offset % size) fail(call(), "offset " + num(offset) + " is not a multiple of the index size (" + num(size) + ")");
-    if (offset >= b.desc().size) fail(call(), "offset " + num(offset) + " is past the buffer's end (" + num(b.desc().size) + " bytes)");
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "set_index_buffer");
+        auto call = [&] { return "set_index_buffer(" + quoted(b.name()) + ")"; };
+        if (!(b.desc().usage & kBufferIndex)) fail(call(), "the buffer lacks kBufferIndex; add it to BufferDesc::usage");
+        const uint64_t size = type == IndexType::U16 ? 2 : 4;
+        if (offset % size) fail(call(), "offset " + num(offset) + " is not a multiple of the index size (" + num(size) + ")");
+        if (offset >= b.desc().size) fail(call(), "offset " + num(offset) + " is past the buffer's end (" + num(b.desc().size) + " bytes)");
+    }
     do_set_index_buffer(b, type, offset);
-    index_bound_ = true;
+    if constexpr (kCommandChecks) {
+        index_bound_ = true;
+    }
 }
 
 // ---- CommandList: work -------------------------------------------------------------------------
@@ -549,21 +583,27 @@ void CommandList::check_bindings(const char* call, bool indexed) {
 }
 
 void CommandList::draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
-    require(PassKind::Render, "draw");
-    check_bindings("draw", false);
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "draw");
+        check_bindings("draw", false);
+    }
     do_draw(vertex_count, instance_count, first_vertex, first_instance);
 }
 
 void CommandList::draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
                                uint32_t first_instance) {
-    require(PassKind::Render, "draw_indexed");
-    check_bindings("draw_indexed", true);
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "draw_indexed");
+        check_bindings("draw_indexed", true);
+    }
     do_draw_indexed(index_count, instance_count, first_index, vertex_offset, first_instance);
 }
 
 void CommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
-    require(PassKind::Compute, "dispatch");
-    check_bindings("dispatch", false);
+    if constexpr (kCommandChecks) {
+        require(PassKind::Compute, "dispatch");
+        check_bindings("dispatch", false);
+    }
     do_dispatch(x, y, z);
 }
 
