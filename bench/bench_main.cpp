@@ -68,7 +68,8 @@ std::vector<Spec> parse_specs(const std::string& s) {
 }
 
 const char* kUsage = R"(usage: hm_bench [options]
-  --backends vulkan,gl     which backends (default both)
+  --backends vulkan,gl     which backends (default both; null: the grid through the validation
+                           layer and the null backend, no raw loop, for the layer's own cost)
   --gl-context egl|osmesa  GL context provider (default egl: the GPU machine has only EGL)
   --adapter TEXT           GPU / EGL device name substring
   --sizes WxH,...          scene sizes (default 1920x1080,3840x2160)
@@ -229,7 +230,8 @@ void run_grid(const Options& o, Csv& csv, const std::string& backend, Spec spec,
     bench::GridCase c{.instances = spec.instances, .triangles = spec.tris, .per_draw = per_draw, .width = o.sizes.at(0).w,
                       .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .adapter = o.adapter, .gl_egl = o.egl};
     const bool vk = backend == "vulkan";
-    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, vk);
+    const rhi::Backend b = vk ? rhi::Backend::Vulkan : backend == "null" ? rhi::Backend::Null : rhi::Backend::GL;
+    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, b);
     Row row{.section = "grid", .backend = backend, .impl = raw ? "raw" : "rhi", .scene = per_draw ? "grid-per-draw" : "grid-instanced",
             .width = c.width, .height = c.height, .instances = spec.instances, .tris_per_instance = spec.tris, .triangles = g.triangles,
             .draws = g.draws, .pass = "grid", .gpu = summarize(g.gpu_ms), .cpu = summarize(g.cpu_ms), .frame = summarize(g.frame_ms),
@@ -281,7 +283,8 @@ int main(int argc, char** argv) {
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})
                         for (bool raw : {false, true})
-                            guarded(backend + " grid", [&] { run_grid(o, csv, backend, sp, per_draw, raw); });
+                            if (!raw || backend != "null")  // the null backend has no raw loop
+                                guarded(backend + " grid", [&] { run_grid(o, csv, backend, sp, per_draw, raw); });
         }
         std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
         return failures ? 1 : 0;

@@ -68,12 +68,12 @@ GridGeometry make_grid(uint32_t instances, uint32_t triangles_per_instance) {
     return g;
 }
 
-GridResult run_rhi_grid(const GridCase& c, bool vulkan) {
+GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
     using namespace hm::rhi;
     using clock = std::chrono::steady_clock;
     const GridGeometry g = make_grid(c.instances, c.triangles);
     DeviceDesc dd;
-    dd.backend = vulkan ? Backend::Vulkan : Backend::GL;
+    dd.backend = backend;
     dd.gl_context = c.gl_egl ? GlContext::Egl : GlContext::Osmesa;
     dd.adapter = c.adapter;
     auto dev = create_device(dd);

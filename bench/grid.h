@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "hm/rhi/types.h"
+
 namespace hm::bench {
 
 struct GridGeometry {
@@ -50,6 +52,8 @@ extern const char* const kGridFragmentGl;
 
 GridResult run_raw_vulkan(const GridCase& c);
 GridResult run_raw_gl(const GridCase& c);
-GridResult run_rhi_grid(const GridCase& c, bool vulkan);
+// `backend` Null isolates the validation layer's own cost per call (the null backend does
+// nothing per draw).
+GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend);
 
 }  // namespace hm::bench
