@@ -39,9 +39,10 @@ std::string gl_string(const GlApi& gl, GLenum name) {
 // ---- PushConstantRing -------------------------------------------------------------------------
 PushConstantRing::PushConstantRing(const GlApi& gl, GLint alignment) : gl_(gl) {
     align_ = std::max<GLsizeiptr>(alignment, 16);
-    // Room for 4096 of the largest blocks, as many more of smaller ones.
-    capacity_ = (rhi::kMaxPushConstantBytes + align_ - 1) / align_ * align_ * 4096;
-    chunk_size_ = capacity_ / GLsizeiptr(kChunks);  // a multiple of align_: 4096 is
+    // Room for 16384 of the largest blocks (4 MiB at a 256-byte alignment): a frame of 10,000
+    // draws with a push each fits in one lap, so no chunk waits on the frame being recorded.
+    capacity_ = (rhi::kMaxPushConstantBytes + align_ - 1) / align_ * align_ * 16384;
+    chunk_size_ = capacity_ / GLsizeiptr(kChunks);  // a multiple of align_: 16384 is
     const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     gl_.CreateBuffers(1, &buffer_);
     gl_.NamedBufferStorage(buffer_, capacity(), nullptr, flags);
