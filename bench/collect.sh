@@ -1,5 +1,5 @@
 #!/bin/bash
-# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests and hm_render from BUILD_DIR into .benchbin/ and the
+# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests and hm_render from BUILD_DIR into .benchbin/ (gzipped) and the
 # Debian shared libraries they link that the GPU machine lacks into .benchlib/ (both gitignored),
 # for the device tool's `carry`. Loader and base libraries (libc, libstdc++, libvulkan, libEGL,
 # libGLdispatch, libz) are left out: the GPU machine has them (loaders: .gl/*.deb).
@@ -20,6 +20,9 @@ for b in .benchbin/*; do
     echo "$name" | grep -Eq "$skip" || cp -L "$path" .benchlib/"$name"
   done
 done
+# The binaries travel gzipped (about 10 MiB -> 4 MiB each; device_env.sh unpacks them), so the
+# whole carry stays well inside the limit with the layer added.
+gzip -9 -f .benchbin/*
 layer_dir=${HM_VK_LAYER_DIR:-/usr/lib/x86_64-linux-gnu}
 manifest=${HM_VK_LAYER_MANIFEST:-/usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json}
 if [ -f "$layer_dir/libVkLayer_khronos_validation.so" ] && [ -f "$manifest" ]; then

@@ -11,6 +11,11 @@ if [ -e /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ]; then
   export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 fi
 export LD_LIBRARY_PATH=$PWD/.benchlib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+# bench/collect.sh gzips the binaries for the carry.
+for f in .benchbin/*.gz; do
+  [ -e "$f" ] || continue
+  gzip -dc "$f" > "${f%.gz}" && chmod +x "${f%.gz}" && rm -f "$f"
+done
 # The Khronos validation layer carried by bench/collect.sh: the suite's devices need it.
 if [ -f .benchlib/vklayer/libVkLayer_khronos_validation.so.gz ]; then
   HM_VK_LAYER=${HM_VK_LAYER:-/tmp/hm-vklayer}
