@@ -112,7 +112,10 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     if (caps_.debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (desc.window) {
         extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
-        for (const auto& e : desc.window->vulkan ? desc.window->vulkan->instance_extensions : std::vector<std::string>{}) {
+        // Not `vulkan ? list : std::vector<std::string>{}`: that copies the list into a temporary
+        // that dies with the loop, leaving the c_str() pointers below dangling.
+        static const std::vector<std::string> kNone;
+        for (const auto& e : desc.window->vulkan ? desc.window->vulkan->instance_extensions : kNone) {
             if (std::none_of(extensions.begin(), extensions.end(),
                              [&](const char* x) { return e == x; })) {
                 extensions.push_back(e.c_str());
