@@ -78,9 +78,18 @@ std::vector<T> parse_list(const std::string& s, const std::string& what, const s
     return out;
 }
 
+// hm_bench's backends: the programs' words plus the null backend (grid only).
+const std::vector<std::pair<std::string, rhi::Backend>> kBenchBackends = [] {
+    auto choices = apps::kBackendChoices;
+    choices.push_back({"null", rhi::Backend::Null});
+    return choices;
+}();
+
 void add_options(apps::CommandLine& cl, Options& o) {
-    cl.custom("--backends", "vulkan,gl", "which backends (default both)",
-              [&o](const std::string& n, const std::string& v) { o.backends = parse_list(v, n, apps::kBackendChoices); })
+    cl.custom("--backends", "vulkan,gl,null",
+              "which backends (default vulkan,gl; null: the grid through the validation layer and the null backend, no raw loop, for "
+              "the layer's own cost)",
+              [&o](const std::string& n, const std::string& v) { o.backends = parse_list(v, n, kBenchBackends); })
         .choice("--gl-context", "egl|osmesa", "GL context provider (default egl: the GPU machine has only EGL)", o.device.gl_context,
                 apps::kGlContextChoices)
         .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
@@ -216,7 +225,7 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
                       .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .device = o.device};
     const std::string backend = rhi::to_string(api);
     const bool vk = api == rhi::Backend::Vulkan;
-    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, vk);
+    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, api);
     Row row{.section = "grid", .backend = backend, .impl = raw ? "raw" : "rhi", .scene = per_draw ? "grid-per-draw" : "grid-instanced",
             .width = c.width, .height = c.height, .instances = spec.instances, .tris_per_instance = spec.tris, .triangles = g.triangles,
             .draws = g.draws, .pass = "grid", .gpu = summarize(g.gpu_ms), .cpu = summarize(g.cpu_ms), .frame = summarize(g.frame_ms),
@@ -273,7 +282,8 @@ int main(int argc, char** argv) {
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})
                         for (bool raw : {false, true})
-                            guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
+                            if (!raw || api != rhi::Backend::Null)  // the null backend has no raw loop
+                                guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
         }
         std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
         return failures ? 1 : 0;
