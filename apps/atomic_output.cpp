@@ -31,8 +31,8 @@ void write_checked(const fs::path& path, const std::vector<uint8_t>& bytes, bool
         if (n <= 0) {
             const std::string reason = n < 0 ? why() : "no progress";
             ::close(fd);
-            throw std::runtime_error(path.string() + ": write failed after " + std::to_string(done) + " of " + std::to_string(bytes.size()) +
-                                     " bytes: " + reason);
+            throw std::runtime_error(path.string() + ": write failed after " + std::to_string(done) + " of " +
+                                     std::to_string(bytes.size()) + " bytes: " + reason);
         }
         done += size_t(n);
     }
@@ -95,7 +95,10 @@ void write_outputs(const std::vector<OutputFile>& files) {
             for (const Staged& other : staged)
                 if (other.target == target) throw std::runtime_error(f.path.string() + ": named twice as an output");
             const bool regular = !fs::exists(target, ec) || fs::is_regular_file(target, ec);
-            staged.push_back({target, regular ? target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid())) : fs::path(), &f});
+            staged.push_back(
+                {target,
+                 regular ? target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid())) : fs::path(),
+                 &f});
         }
         // 2. Every regular file into its temporary.
         for (Staged& s : staged) {
@@ -104,7 +107,8 @@ void write_outputs(const std::vector<OutputFile>& files) {
             if (fs::exists(fs::symlink_status(s.temp, ec))) {
                 const fs::path there = s.temp;
                 s.temp.clear();  // not ours: never removed
-                throw std::runtime_error(there.string() + ": exists already; the temporary for " + s.target.string() + " is not written over it");
+                throw std::runtime_error(there.string() + ": exists already; the temporary for " + s.target.string() +
+                                         " is not written over it");
             }
             write_checked(s.temp, s.file->bytes, true);
         }

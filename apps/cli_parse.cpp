@@ -39,7 +39,8 @@ CommandLine& CommandLine::text(const std::string& names, const std::string& valu
 }
 
 CommandLine& CommandLine::size(const std::string& names, const std::string& help, uint32_t& width, uint32_t& height) {
-    return custom(names, "WxH", help, [&width, &height](const std::string& n, const std::string& v) { std::tie(width, height) = parse_size(v, n); });
+    return custom(names, "WxH", help,
+                  [&width, &height](const std::string& n, const std::string& v) { std::tie(width, height) = parse_size(v, n); });
 }
 
 CommandLine& CommandLine::custom(const std::string& names, const std::string& value_name, const std::string& help, Setter set) {
@@ -99,8 +100,10 @@ std::string CommandLine::help() const {
             continue;
         }
         std::string left = "  " + r.names.front() + (r.value_name.empty() ? "" : " " + r.value_name);
-        if (left.size() + 2 <= kHelpColumn) left.resize(kHelpColumn, ' ');
-        else left += "\n" + std::string(kHelpColumn, ' ');
+        if (left.size() + 2 <= kHelpColumn)
+            left.resize(kHelpColumn, ' ');
+        else
+            left += "\n" + std::string(kHelpColumn, ' ');
         out += left;
         for (const char c : r.help) {
             out += c;

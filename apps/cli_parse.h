@@ -84,14 +84,16 @@ public:
     // An integer in lo..hi.
     template <class T>
     CommandLine& integer(const std::string& names, const std::string& value_name, const std::string& help, T& target, T lo, T hi) {
-        return custom(names, value_name, help, [&target, lo, hi](const std::string& n, const std::string& v) { target = parse_integer<T>(v, n, lo, hi); });
+        return custom(names, value_name, help,
+                      [&target, lo, hi](const std::string& n, const std::string& v) { target = parse_integer<T>(v, n, lo, hi); });
     }
     // A finite real in [lo, hi] (or (lo, hi] when `lo_open`).
     template <class T>
     CommandLine& real(const std::string& names, const std::string& value_name, const std::string& help, T& target, double lo, double hi,
                       bool lo_open = false) {
-        return custom(names, value_name, help,
-                      [&target, lo, hi, lo_open](const std::string& n, const std::string& v) { target = T(parse_real(v, n, lo, hi, lo_open)); });
+        return custom(names, value_name, help, [&target, lo, hi, lo_open](const std::string& n, const std::string& v) {
+            target = T(parse_real(v, n, lo, hi, lo_open));
+        });
     }
     // "WxH", each side in 1..16384.
     CommandLine& size(const std::string& names, const std::string& help, uint32_t& width, uint32_t& height);

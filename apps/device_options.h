@@ -10,7 +10,8 @@
 
 namespace hm::apps {
 
-inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = {{"vulkan", rhi::Backend::Vulkan}, {"gl", rhi::Backend::GL}};
+inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = {{"vulkan", rhi::Backend::Vulkan},
+                                                                                  {"gl", rhi::Backend::GL}};
 inline const std::vector<std::pair<std::string, rhi::GlContext>> kGlContextChoices = {{"osmesa", rhi::GlContext::Osmesa},
                                                                                       {"egl", rhi::GlContext::Egl}};
 

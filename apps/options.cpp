@@ -30,8 +30,10 @@ glm::vec3 parse_rgb(const std::string& s, const std::string& what) {
         if (comma == std::string::npos) break;
         pos = comma + 1;
     }
-    if (n == 1) c = glm::vec3(c.x);
-    else if (n != 3) throw UsageError(what + ": expected R,G,B or one number, got '" + s + "'");
+    if (n == 1)
+        c = glm::vec3(c.x);
+    else if (n != 3)
+        throw UsageError(what + ": expected R,G,B or one number, got '" + s + "'");
     return c;
 }
 
@@ -67,13 +69,15 @@ void add_options(CommandLine& cl, Options& o) {
         .real("--exposure", "X", "exposure multiplier (default 1)", o.exposure, 0.0, 1e30)
         .custom("--debug-mode", "MODE", debug_mode_list(),
                 [&o](const std::string&, const std::string& v) {
-                    if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode)) throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
+                    if (!renderer::parse_debug_mode(v.c_str(), o.debug_mode))
+                        throw UsageError("--debug-mode: unknown mode '" + v + "' (see --help)");
                 })
         .custom("--quality", "PRESET", "low medium high (default) reference",
                 [&o](const std::string&, const std::string& v) {
                     o.quality = v;
                     renderer::Quality q;
-                    if (!renderer::parse_quality(v, q)) throw UsageError("--quality: expected low, medium, high or reference, got '" + v + "'");
+                    if (!renderer::parse_quality(v, q))
+                        throw UsageError("--quality: expected low, medium, high or reference, got '" + v + "'");
                 })
         .choice("--tonemap", "aces|hill|none",
                 "ACES filmic: Narkowicz's fit (default) or Hill's fit; none writes\n"
@@ -116,7 +120,8 @@ void add_options(CommandLine& cl, Options& o) {
         // Zero is meaningful for both (direct light only; the first sequence).
         .integer("--bounces", "N", "reference path length after the camera hit, 0..64 (default 8; 0: direct light)",
                  o.reference_settings.max_bounces, 0u, 64u)
-        .integer("--seed", "N", "reference sample sequence (default 0; equal seeds, equal images)", o.reference_settings.seed, 0u, 0x7FFFFFFFu)
+        .integer("--seed", "N", "reference sample sequence (default 0; equal seeds, equal images)", o.reference_settings.seed, 0u,
+                 0x7FFFFFFFu)
         .text("--output -o", "FILE", "PNG to write (default out/render.png)", o.output)
         .text("--exr", "FILE",
               "also write the HDR buffer (linear, before tonemapping) as OpenEXR\n"
@@ -135,13 +140,15 @@ void add_options(CommandLine& cl, Options& o) {
 
 scene::Scene load_scene(const Options& o) {
     scene::Scene s;
-    if (o.scene == "demo") s = scene::make_demo_scene();
+    if (o.scene == "demo")
+        s = scene::make_demo_scene();
     else if (o.scene.rfind("stress", 0) == 0) {
         uint32_t instances = 1000, tris = 1000;
         const auto p1 = o.scene.find(':');
         if (p1 != std::string::npos) {
             const auto p2 = o.scene.find(':', p1 + 1);
-            instances = parse_integer<uint32_t>(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1), "stress instances", 1, 1000000);
+            instances = parse_integer<uint32_t>(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1),
+                                                "stress instances", 1, 1000000);
             if (p2 != std::string::npos) tris = parse_integer<uint32_t>(o.scene.substr(p2 + 1), "stress triangles", 1, 10000000);
         }
         s = scene::make_stress_scene(instances, tris);

@@ -46,9 +46,9 @@ struct Options {
     float anisotropy = 8.0f;     // material samplers' anisotropic filtering (1 = off)
     // --reference path: the path-traced reference instead of the raster passes.
     bool reference = false;
-    uint32_t spp = 64;           // samples per pixel (--spp)
-    double time_limit_s = 0.0;   // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
-    renderer::ReferenceSettings reference_settings;  // view, bounces, seed
+    uint32_t spp = 64;                                     // samples per pixel (--spp)
+    double time_limit_s = 0.0;                             // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
+    renderer::ReferenceSettings reference_settings;        // view, bounces, seed
     uint64_t memory_budget = scene::kDefaultMemoryBudget;  // what a loaded glTF may occupy (--memory-budget MiB)
 };
 

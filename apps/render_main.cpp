@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/builtin_scenes.h"
@@ -45,8 +44,10 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const apps::Option
         done += ref.samples;
         for (const auto& t : last.timers) {
             auto it = std::find_if(timers.begin(), timers.end(), [&](const rhi::TimerResult& x) { return x.name == t.name; });
-            if (it == timers.end()) timers.push_back(t);
-            else it->ms += t.ms;
+            if (it == timers.end())
+                timers.push_back(t);
+            else
+                it->ms += t.ms;
         }
         const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
         std::fprintf(stderr, "[reference] %u/%u samples per pixel, %.1f s\n", done, opt.spp, elapsed);
@@ -61,11 +62,12 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const apps::Option
     const auto noise = r.reference_noise();
     const auto info = r.reference_info();
     std::printf("reference: %s, %u samples per pixel in %.2f s, BVH of %llu triangles (%llu nodes, depth %u) built in %.1f ms, %.1f MiB\n",
-                renderer::to_string(ref.view), noise.samples, seconds, (unsigned long long)info.triangles, (unsigned long long)info.bvh_nodes,
-                info.bvh_depth, info.bvh_build_ms, double(info.gpu_bytes) / (1 << 20));
-    std::printf("reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
-                noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,
-                (unsigned long long)noise.rejected);
+                renderer::to_string(ref.view), noise.samples, seconds, (unsigned long long)info.triangles,
+                (unsigned long long)info.bvh_nodes, info.bvh_depth, info.bvh_build_ms, double(info.gpu_bytes) / (1 << 20));
+    std::printf(
+        "reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
+        noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,
+        (unsigned long long)noise.rejected);
     if (opt.timings) {
         double gpu_ms = 0;
         for (const auto& t : timers)
@@ -109,8 +111,11 @@ int main(int argc, char** argv) {
             std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();
 
-        auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = opt.width, .height = opt.height,
-                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+        auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                              .width = opt.width,
+                                              .height = opt.height,
+                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                              .name = "output"});
         const renderer::CameraView cam = apps::pick_camera(opt, scene);
         renderer::FrameResult frame;
         if (opt.reference) {
@@ -123,7 +128,8 @@ int main(int argc, char** argv) {
         // Every output or none (apps/atomic_output.h): encoded first, then written and renamed.
         const auto pixels = device->read_texture(*output);
         const std::filesystem::path out = opt.output;
-        std::vector<apps::OutputFile> files{{out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), opt.width, opt.height)}};
+        std::vector<apps::OutputFile> files{
+            {out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), opt.width, opt.height)}};
         if (!opt.exr_output.empty()) {
             const rhi::Texture* hdr = r.hdr();
             const std::vector<float> rgba = apps::read_hdr_rgba(*device, r);

@@ -40,8 +40,7 @@ struct Options {
     std::vector<rhi::Backend> backends = {rhi::Backend::Vulkan, rhi::Backend::GL};
     rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // .backend: each of `backends` in turn
     std::vector<Size> sizes = {{1920, 1080}, {3840, 2160}};
-    std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000},
-                                 {1000, 100}, {1000, 4000}, {1000, 16000}};
+    std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000}, {1000, 100}, {1000, 4000}, {1000, 16000}};
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100;
@@ -144,10 +143,11 @@ public:
     }
     void add(const Row& r) {
         char buf[1024];
-        std::snprintf(buf, sizeof buf, "%s,%s,%s,%s,%s,%u,%u,%u,%u,%llu,%u,%zu,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%s,\"%s\"\n",
-                      label_.c_str(), r.section.c_str(), r.backend.c_str(), r.impl.c_str(), r.scene.c_str(), r.width, r.height,
-                      r.instances, r.tris_per_instance, (unsigned long long)r.triangles, r.draws, r.gpu.n, r.pass.c_str(), r.gpu.median,
-                      r.gpu.p10, r.gpu.p90, r.cpu.median, r.cpu.p10, r.cpu.p90, r.frame.median, r.frame.p10, r.frame.p90, r.peak_mib,
+        std::snprintf(buf, sizeof buf,
+                      "%s,%s,%s,%s,%s,%u,%u,%u,%u,%llu,%u,%zu,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%s,\"%s\"\n",
+                      label_.c_str(), r.section.c_str(), r.backend.c_str(), r.impl.c_str(), r.scene.c_str(), r.width, r.height, r.instances,
+                      r.tris_per_instance, (unsigned long long)r.triangles, r.draws, r.gpu.n, r.pass.c_str(), r.gpu.median, r.gpu.p10,
+                      r.gpu.p90, r.cpu.median, r.cpu.p10, r.cpu.p90, r.frame.median, r.frame.p10, r.frame.p90, r.peak_mib,
                       r.timer_source.c_str(), r.device.c_str());
         f_ << buf;
         f_.flush();
@@ -160,8 +160,8 @@ private:
 
 // One scene at one size on one backend: a fresh device (so the peak memory is this case's),
 // warm-up frames, then `frames` timed frames of Renderer::render.
-void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& name,
-               const scene::Scene& s, Spec spec, Size size, uint32_t frames) {
+void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& name, const scene::Scene& s,
+               Spec spec, Size size, uint32_t frames) {
     using clock = std::chrono::steady_clock;
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
@@ -169,8 +169,11 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
     renderer::Renderer r(*device);
     r.set_scene(s);
-    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = size.w, .height = size.h,
-                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                          .width = size.w,
+                                          .height = size.h,
+                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                          .name = "output"});
     const float aspect = float(size.w) / float(size.h);
     const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
                                                        : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
@@ -199,12 +202,23 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     }
     for (const auto& m : device->take_messages()) std::fprintf(stderr, "%s: message: %s\n", backend.c_str(), m.text.c_str());
     const uint64_t tris = apps::triangle_count(s);
-    Row base{.section = section, .backend = backend, .impl = "renderer", .scene = name, .width = size.w, .height = size.h,
-             .instances = uint32_t(s.instances.size()), .tris_per_instance = spec.tris, .triangles = tris,
-             .draws = 0, .cpu = summarize(cpu), .frame = summarize(frame),
-             .peak_mib = double(device->peak_allocated_bytes()) / (1024.0 * 1024.0), .timer_source = source, .device = dev_name};
-    std::printf("%-7s %-6s %-22s %4ux%-4u %9llu tris | cpu %7.3f ms | frame %8.3f ms | peak %7.1f MiB\n", section.c_str(),
-                backend.c_str(), name.c_str(), size.w, size.h, (unsigned long long)tris, base.cpu.median, base.frame.median, base.peak_mib);
+    Row base{.section = section,
+             .backend = backend,
+             .impl = "renderer",
+             .scene = name,
+             .width = size.w,
+             .height = size.h,
+             .instances = uint32_t(s.instances.size()),
+             .tris_per_instance = spec.tris,
+             .triangles = tris,
+             .draws = 0,
+             .cpu = summarize(cpu),
+             .frame = summarize(frame),
+             .peak_mib = double(device->peak_allocated_bytes()) / (1024.0 * 1024.0),
+             .timer_source = source,
+             .device = dev_name};
+    std::printf("%-7s %-6s %-22s %4ux%-4u %9llu tris | cpu %7.3f ms | frame %8.3f ms | peak %7.1f MiB\n", section.c_str(), backend.c_str(),
+                name.c_str(), size.w, size.h, (unsigned long long)tris, base.cpu.median, base.frame.median, base.peak_mib);
     for (const auto& p : order) {
         Row row = base;
         row.pass = p;
@@ -216,24 +230,43 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     row.pass = "total";
     row.gpu = summarize(total);
     csv.add(row);
-    std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90, source.c_str());
+    std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90,
+                source.c_str());
     std::fflush(stdout);
 }
 
 void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw) {
-    bench::GridCase c{.instances = spec.instances, .triangles = spec.tris, .per_draw = per_draw, .width = o.sizes.at(0).w,
-                      .height = o.sizes.at(0).h, .warmup = o.warmup, .frames = o.grid_frames, .device = o.device};
+    bench::GridCase c{.instances = spec.instances,
+                      .triangles = spec.tris,
+                      .per_draw = per_draw,
+                      .width = o.sizes.at(0).w,
+                      .height = o.sizes.at(0).h,
+                      .warmup = o.warmup,
+                      .frames = o.grid_frames,
+                      .device = o.device};
     const std::string backend = rhi::to_string(api);
     const bool vk = api == rhi::Backend::Vulkan;
     const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, api);
-    Row row{.section = "grid", .backend = backend, .impl = raw ? "raw" : "rhi", .scene = per_draw ? "grid-per-draw" : "grid-instanced",
-            .width = c.width, .height = c.height, .instances = spec.instances, .tris_per_instance = spec.tris, .triangles = g.triangles,
-            .draws = g.draws, .pass = "grid", .gpu = summarize(g.gpu_ms), .cpu = summarize(g.cpu_ms), .frame = summarize(g.frame_ms),
-            .timer_source = g.gpu_wall_clock ? "wall-clock-finish" : "gpu-timestamp", .device = g.device};
+    Row row{.section = "grid",
+            .backend = backend,
+            .impl = raw ? "raw" : "rhi",
+            .scene = per_draw ? "grid-per-draw" : "grid-instanced",
+            .width = c.width,
+            .height = c.height,
+            .instances = spec.instances,
+            .tris_per_instance = spec.tris,
+            .triangles = g.triangles,
+            .draws = g.draws,
+            .pass = "grid",
+            .gpu = summarize(g.gpu_ms),
+            .cpu = summarize(g.cpu_ms),
+            .frame = summarize(g.frame_ms),
+            .timer_source = g.gpu_wall_clock ? "wall-clock-finish" : "gpu-timestamp",
+            .device = g.device};
     csv.add(row);
     std::printf("grid    %-6s %-3s %-14s %6u draws %9llu tris | cpu %8.3f ms (p10 %7.3f p90 %7.3f) | gpu %8.3f ms (p10 %7.3f p90 %7.3f)\n",
-                backend.c_str(), row.impl.c_str(), row.scene.c_str(), g.draws, (unsigned long long)g.triangles, row.cpu.median,
-                row.cpu.p10, row.cpu.p90, row.gpu.median, row.gpu.p10, row.gpu.p90);
+                backend.c_str(), row.impl.c_str(), row.scene.c_str(), g.draws, (unsigned long long)g.triangles, row.cpu.median, row.cpu.p10,
+                row.cpu.p90, row.gpu.median, row.gpu.p10, row.gpu.p90);
     std::fflush(stdout);
 }
 
@@ -243,8 +276,9 @@ bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.
 
 int main(int argc, char** argv) {
     Options o;
-    apps::CommandLine cl("hm_bench", "Times the demo and stress scenes through the Renderer and the grid micro benchmark through\n"
-                                     "the RHI and as raw Vulkan / raw GL loops, one CSV row per (case, pass); see bench/README.md.");
+    apps::CommandLine cl("hm_bench",
+                         "Times the demo and stress scenes through the Renderer and the grid micro benchmark through\n"
+                         "the RHI and as raw Vulkan / raw GL loops, one CSV row per (case, pass); see bench/README.md.");
     add_options(cl, o);
     if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     try {

@@ -86,12 +86,15 @@ GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
     auto vb = upload(g.positions.data(), g.positions.size() * 4, kBufferVertex, "grid vertices");
     auto ib = upload(g.indices.data(), g.indices.size() * 4, kBufferIndex, "grid indices");
     auto sb = upload(g.instance_data.data(), g.instance_data.size() * 4, kBufferStorage, "grid instances");
-    auto color = dev->create_texture({.format = Format::RGBA8, .width = c.width, .height = c.height,
-                                      .usage = kTextureRenderTarget | kTextureSampled, .name = "grid color"});
-    auto depth = dev->create_texture({.format = Format::D32F, .width = c.width, .height = c.height,
-                                      .usage = kTextureRenderTarget, .name = "grid depth"});
-    auto bgl = dev->create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::StorageBuffer, .stages = kStageVertex}},
-                                              .name = "grid set 0"});
+    auto color = dev->create_texture({.format = Format::RGBA8,
+                                      .width = c.width,
+                                      .height = c.height,
+                                      .usage = kTextureRenderTarget | kTextureSampled,
+                                      .name = "grid color"});
+    auto depth = dev->create_texture(
+        {.format = Format::D32F, .width = c.width, .height = c.height, .usage = kTextureRenderTarget, .name = "grid depth"});
+    auto bgl = dev->create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = BindingType::StorageBuffer, .stages = kStageVertex}}, .name = "grid set 0"});
     auto bg = dev->create_bind_group({.layout = bgl.get(), .entries = {{.binding = 0, .buffer = sb.get()}}, .name = "grid"});
     auto compile = [&](const char* src, ShaderStage st, const char* name) {
         auto res = compile_glsl_source(src, st, name, {});

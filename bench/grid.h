@@ -15,9 +15,9 @@
 namespace hm::bench {
 
 struct GridGeometry {
-    std::vector<float> positions;       // xyz per vertex
-    std::vector<uint32_t> indices;      // triangle list
-    std::vector<float> instance_data;   // xyzw per instance: offset xyz, scale w
+    std::vector<float> positions;      // xyz per vertex
+    std::vector<uint32_t> indices;     // triangle list
+    std::vector<float> instance_data;  // xyzw per instance: offset xyz, scale w
 };
 
 // Builds the geometry from scene::make_stress_scene(instances, triangles_per_instance)'s mesh.

@@ -13,6 +13,8 @@
 namespace hm::bench {
 namespace {
 
+// An X-macro list, kept by hand: clang-format would re-indent each line after the first.
+// clang-format off
 #define HM_RAW_GL(X)                                                                                 \
     X(GetString, GETSTRING) X(Enable, ENABLE) X(Disable, DISABLE) X(DepthFunc, DEPTHFUNC)             \
     X(DepthMask, DEPTHMASK) X(ClipControl, CLIPCONTROL) X(Viewport, VIEWPORT) X(Finish, FINISH)     \
@@ -34,6 +36,7 @@ namespace {
     X(ClearNamedFramebufferfv, CLEARNAMEDFRAMEBUFFERFV) X(DrawElementsInstanced, DRAWELEMENTSINSTANCED) \
     X(DrawElements, DRAWELEMENTS) X(CreateQueries, CREATEQUERIES) X(DeleteQueries, DELETEQUERIES)    \
     X(QueryCounter, QUERYCOUNTER) X(GetQueryObjectui64v, GETQUERYOBJECTUI64V) X(GetError, GETERROR)
+// clang-format on
 
 struct Gl {
 #define HM_M(n, u) PFNGL##u##PROC n = nullptr;
@@ -81,8 +84,8 @@ GridResult run_raw_gl(const GridCase& c) {
     dd.backend = rhi::Backend::GL;
     auto ctx = gl::create_context(dd);
     Gl gl;
-#define HM_L(n, u)                                                                   \
-    gl.n = reinterpret_cast<PFNGL##u##PROC>(ctx->get_proc_address("gl" #n));         \
+#define HM_L(n, u)                                                           \
+    gl.n = reinterpret_cast<PFNGL##u##PROC>(ctx->get_proc_address("gl" #n)); \
     if (!gl.n) throw std::runtime_error("raw GL: no gl" #n);
     HM_RAW_GL(HM_L)
 #undef HM_L

@@ -129,10 +129,14 @@ GridResult run_raw_vulkan(const GridCase& c) {
     for (int pass = 0; pass < 3 && !vk.phys; ++pass)
         for (auto pd : pds) {
             vkGetPhysicalDeviceProperties(pd, &props);
-            const bool ok = pass == 0 ? (!c.device.adapter.empty() && std::string(props.deviceName).find(c.device.adapter) != std::string::npos)
-                          : pass == 1 ? props.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU
-                                      : true;
-            if (ok) { vk.phys = pd; break; }
+            const bool ok = pass == 0
+                                ? (!c.device.adapter.empty() && std::string(props.deviceName).find(c.device.adapter) != std::string::npos)
+                            : pass == 1 ? props.deviceType == VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU
+                                        : true;
+            if (ok) {
+                vk.phys = pd;
+                break;
+            }
         }
     vkGetPhysicalDeviceProperties(vk.phys, &props);
     vk.ts_period = props.limits.timestampPeriod;
@@ -141,7 +145,10 @@ GridResult run_raw_vulkan(const GridCase& c) {
     std::vector<VkQueueFamilyProperties> qf(n);
     vkGetPhysicalDeviceQueueFamilyProperties(vk.phys, &n, qf.data());
     for (uint32_t i = 0; i < n; ++i)
-        if (qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) { vk.family = i; break; }
+        if (qf[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
+            vk.family = i;
+            break;
+        }
     const float prio = 1;
     VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     qci.queueFamilyIndex = vk.family;
@@ -162,9 +169,10 @@ GridResult run_raw_vulkan(const GridCase& c) {
     VkBuffer vb = vk.buffer(g.positions.data(), g.positions.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     VkBuffer ib = vk.buffer(g.indices.data(), g.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
     VkBuffer sb = vk.buffer(g.instance_data.data(), g.instance_data.size() * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    auto [color, color_view] = vk.image(VK_FORMAT_R8G8B8A8_UNORM, c.width, c.height, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                                        VK_IMAGE_ASPECT_COLOR_BIT);
-    auto [depth, depth_view] = vk.image(VK_FORMAT_D32_SFLOAT, c.width, c.height, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
+    auto [color, color_view] = vk.image(VK_FORMAT_R8G8B8A8_UNORM, c.width, c.height,
+                                        VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    auto [depth, depth_view] =
+        vk.image(VK_FORMAT_D32_SFLOAT, c.width, c.height, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT);
 
     // Descriptors and pipeline.
     VkDescriptorSetLayoutBinding b0{0, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr};

@@ -61,11 +61,9 @@ struct Options {
     uint32_t w = 320, h = 180;
     uint32_t frames = 3;
     std::string out = "bench/results/sweep";
-    uint32_t truth_max_spp = 1024;   // per half
-    double truth_seconds = 600.0;    // tracing budget for the truth
+    uint32_t truth_max_spp = 1024;  // per half
+    double truth_seconds = 600.0;   // tracing budget for the truth
 };
-
-
 
 struct Config {
     std::string knob, value;
@@ -83,11 +81,10 @@ struct Result {
     bool pareto = false;
 };
 
-
 struct Truth {
     std::vector<float> image;
-    uint32_t spp = 0;       // both halves together
-    double noise = 0.0;     // display standard error of the mean of the halves
+    uint32_t spp = 0;    // both halves together
+    double noise = 0.0;  // display standard error of the mean of the halves
     double seconds = 0.0, gpu_ms = 0.0;
     std::string stop;
     double spp_needed = 0;  // extrapolated samples per pixel for a noise below the smallest knob step
@@ -118,8 +115,11 @@ public:
         using clock = std::chrono::steady_clock;
         r.bake_ms = ensure_scene(cfg.rs.ibl);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
-        auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = W, .height = H,
-                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+        auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                               .width = W,
+                                               .height = H,
+                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                               .name = "output"});
         const float aspect = float(W) / float(H);
         const auto cam = renderer::from_scene_camera(scene_.cameras.at(0), aspect, scene_.bounds_min, scene_.bounds_max);
         std::map<std::string, std::vector<double>> ms;
@@ -148,10 +148,14 @@ public:
 
     // The path-traced truth of `view` at 1x: `spp` samples per pixel from `seed`, continuing
     // the accumulation when only the sample count grew. Returns the mean; adds the GPU time.
-    std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp, double& gpu_ms) {
+    std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp,
+                             double& gpu_ms) {
         ensure_scene(rs.ibl);
-        auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = o_.w, .height = o_.h,
-                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+        auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                               .width = o_.w,
+                                               .height = o_.h,
+                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                               .name = "output"});
         const auto cam = renderer::from_scene_camera(scene_.cameras.at(0), float(o_.w) / float(o_.h), scene_.bounds_min, scene_.bounds_max);
         renderer::ReferenceSettings ref;
         ref.view = view;
@@ -260,23 +264,18 @@ std::vector<Config> configs() {
     };
     for (uint32_t r : {512u, 1024u, 2048u, 4096u})
         add("shadow_resolution", std::to_string(r), [&](Config& c) { c.rs.shadow.resolution = r; });
-    for (uint32_t n : {1u, 2u, 3u, 4u})
-        add("shadow_cascades", std::to_string(n), [&](Config& c) { c.rs.shadow.cascades = n; });
+    for (uint32_t n : {1u, 2u, 3u, 4u}) add("shadow_cascades", std::to_string(n), [&](Config& c) { c.rs.shadow.cascades = n; });
     for (int p : {0, 1, 2, 3}) add("pcf_radius", std::to_string(p), [&](Config& c) { c.rs.shadow.pcf_radius = p; });
     add("ao_directions", "off", [&](Config& c) { c.rs.ao.enabled = false; });
-    for (uint32_t d : {1u, 2u, 4u, 8u})
-        add("ao_directions", std::to_string(d), [&](Config& c) { c.rs.ao.directions = d; });
+    for (uint32_t d : {1u, 2u, 4u, 8u}) add("ao_directions", std::to_string(d), [&](Config& c) { c.rs.ao.directions = d; });
     for (uint32_t s : {2u, 3u, 6u, 12u}) add("ao_steps", std::to_string(s), [&](Config& c) { c.rs.ao.steps = s; });
     add("contact_steps", "off", [&](Config& c) { c.rs.contact.enabled = false; });
-    for (uint32_t s : {4u, 8u, 16u, 32u, 64u})
-        add("contact_steps", std::to_string(s), [&](Config& c) { c.rs.contact.steps = s; });
+    for (uint32_t s : {4u, 8u, 16u, 32u, 64u}) add("contact_steps", std::to_string(s), [&](Config& c) { c.rs.contact.steps = s; });
     for (uint32_t s : {32u, 64u, 128u, 256u, 512u, 1024u})
         add("prefilter_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_samples = s; });
-    for (uint32_t s : {32u, 64u, 128u, 256u})
-        add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
+    for (uint32_t s : {32u, 64u, 128u, 256u}) add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
     for (uint32_t s : {16u, 32u, 64u, 128u}) add("lut_size", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_size = s; });
-    for (uint32_t s : {64u, 128u, 256u, 512u, 1024u})
-        add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
+    for (uint32_t s : {64u, 128u, 256u, 512u, 1024u}) add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
     for (auto q : {Quality::Low, Quality::Medium, Quality::High, Quality::Reference}) {
         Config c;  // the preset alone, on default settings (as the viewer's --quality does)
         c.knob = "preset";
@@ -304,7 +303,8 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .size("--size", "output size (default 320x180; the reference renders at 2x and is box-downsampled)", o.w, o.h)
         .integer("--frames", "N", "timed frames per configuration after 1 warm-up frame (default 3)", o.frames, 1u, 100000u)
         .text("--out", "PREFIX", "writes PREFIX.csv, PREFIX.md, PREFIX.gp, PREFIX.dat, PREFIX.png\n(default bench/results/sweep)", o.out)
-        .integer("--truth-spp", "N", "most path-traced samples per pixel per half of the truth (default 1024)", o.truth_max_spp, 2u, 1u << 24)
+        .integer("--truth-spp", "N", "most path-traced samples per pixel per half of the truth (default 1024)", o.truth_max_spp, 2u,
+                 1u << 24)
         .real("--truth-seconds", "S", "tracing budget of the truth (default 600)", o.truth_seconds, 0.0, 1e9, true)
         .flag("--help -h", "this text", o.help);
 }
@@ -319,8 +319,9 @@ std::string fmt(double v, const char* f = "%.3f") {
 
 int main(int argc, char** argv) {
     Options o;
-    apps::CommandLine cl("hm_sweep", "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
-                                     "its path-traced truth; see bench/README.md.");
+    apps::CommandLine cl("hm_sweep",
+                         "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
+                         "its path-traced truth; see bench/README.md.");
     add_options(cl, o);
     if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     const std::string backend = rhi::to_string(o.device.backend);
@@ -354,7 +355,8 @@ int main(int argc, char** argv) {
         if (results[i].cfg.knob != results[i - 1].cfg.knob || results[i].cfg.knob == "preset") continue;
         Result d;
         compare(images[i - 1], images[i], exposure, d);
-        if (d.rmse > 0 && d.rmse < min_step) min_step = d.rmse, min_step_at = results[i].cfg.knob + " " + results[i - 1].cfg.value + "->" + results[i].cfg.value;
+        if (d.rmse > 0 && d.rmse < min_step)
+            min_step = d.rmse, min_step_at = results[i].cfg.knob + " " + results[i - 1].cfg.value + "->" + results[i].cfg.value;
     }
     std::printf("smallest knob step: display RMSE %.6f (%s)\n", min_step, min_step_at.c_str());
 
@@ -374,11 +376,21 @@ int main(int argc, char** argv) {
             truth.noise = d.rmse / 2.0;
             truth.spp = 2 * spp;
             truth.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::printf("truth: %u samples per pixel, display standard error %.6f (target %.6f), %.0f s\n", truth.spp, truth.noise, min_step, truth.seconds);
+            std::printf("truth: %u samples per pixel, display standard error %.6f (target %.6f), %.0f s\n", truth.spp, truth.noise,
+                        min_step, truth.seconds);
             std::fflush(stdout);
-            if (truth.noise < min_step) { truth.stop = "standard error below the smallest knob step"; break; }
-            if (spp * 2 > o.truth_max_spp) { truth.stop = "--truth-spp reached"; break; }
-            if (truth.seconds * 3.0 > o.truth_seconds) { truth.stop = "--truth-seconds would be exceeded"; break; }
+            if (truth.noise < min_step) {
+                truth.stop = "standard error below the smallest knob step";
+                break;
+            }
+            if (spp * 2 > o.truth_max_spp) {
+                truth.stop = "--truth-spp reached";
+                break;
+            }
+            if (truth.seconds * 3.0 > o.truth_seconds) {
+                truth.stop = "--truth-seconds would be exceeded";
+                break;
+            }
             spp *= 2;
         }
         // Noise falls as 1/sqrt(samples): what reaching the target would take.
@@ -391,8 +403,10 @@ int main(int argc, char** argv) {
     compare(truth.image, ref1_img, exposure, ref1);
     Result floor;
     compare(ref_img, ref1_img, exposure, floor);
-    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f (2x2 supersampled, %ux%u)\n", "reference", "ss2x", ref.total_ms, ref.rmse, o.w * 2, o.h * 2);
-    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f; vs ss2x %.5f: the aliasing floor\n", "reference", "1x", ref1.total_ms, ref1.rmse, floor.rmse);
+    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f (2x2 supersampled, %ux%u)\n", "reference", "ss2x", ref.total_ms,
+                ref.rmse, o.w * 2, o.h * 2);
+    std::printf("%-18s %-9s total %8.3f ms | rmse(display) vs truth %.5f; vs ss2x %.5f: the aliasing floor\n", "reference", "1x",
+                ref1.total_ms, ref1.rmse, floor.rmse);
     for (size_t i = 0; i < results.size(); ++i) {
         Result& r = results[i];
         compare(truth.image, images[i], exposure, r);
@@ -400,8 +414,9 @@ int main(int argc, char** argv) {
         compare(ref1_img, images[i], exposure, k);
         r.rmse_knob = k.rmse;
         r.frac_knob = k.frac;
-        std::printf("%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f | vs reference preset 1x: %.5f\n",
-                    r.cfg.knob.c_str(), r.cfg.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob);
+        std::printf(
+            "%-18s %-9s total %8.3f ms | rmse(display) %.5f psnr %6.2f dB | max %.4f | visible %.4f | vs reference preset 1x: %.5f\n",
+            r.cfg.knob.c_str(), r.cfg.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob);
     }
 
     // Components of each preset against their own truths (values in [0, 1]: RMSE, no display curve).
@@ -409,9 +424,10 @@ int main(int argc, char** argv) {
     for (auto q : {renderer::Quality::Low, renderer::Quality::Medium, renderer::Quality::High, renderer::Quality::Reference}) {
         renderer::RenderSettings rs;
         renderer::apply_quality(rs, q);
-        for (auto [view, mode, what] : {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
-                                        std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
-                                        std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
+        for (auto [view, mode, what] :
+             {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
+              std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
+              std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
             Component c;
             c.preset = renderer::to_string(q);
             c.what = what;
@@ -460,16 +476,16 @@ int main(int argc, char** argv) {
         std::ofstream f(o.out + ".csv");
         f << "knob,value,backend,width,height,frames";
         for (const auto& p : passes) f << "," << p << "_ms";
-        f << ",total_ms,bake_ms,first_frame_ms,rmse_display,psnr_db,rmse_hdr,psnr_hdr_db,max_abs_err,frac_visible,rmse_display_1x,frac_visible_1x,pareto,device\n";
+        f << ",total_ms,bake_ms,first_frame_ms,rmse_display,psnr_db,rmse_hdr,psnr_hdr_db,max_abs_err,frac_visible,rmse_display_1x,frac_"
+             "visible_1x,pareto,device\n";
         auto row = [&](const Result& r) {
             f << r.cfg.knob << "," << r.cfg.value << "," << backend << "," << (r.cfg.value == "ss2x" ? 2 * o.w : o.w) << ","
               << (r.cfg.value == "ss2x" ? 2 * o.h : o.h) << "," << o.frames;
             for (const auto& p : passes) f << "," << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.4f") : "");
             f << "," << fmt(r.total_ms, "%.4f") << "," << fmt(r.bake_ms, "%.1f") << "," << fmt(r.first_frame_ms, "%.1f") << ","
-              << fmt(r.rmse, "%.6g") << "," << fmt(r.psnr, "%.3f") << "," << fmt(r.rmse_hdr, "%.6g") << "," << fmt(r.psnr_hdr, "%.3f") << ","
-              << fmt(r.max_err, "%.6g") << "," << fmt(r.frac, "%.6f") << "," << fmt(r.rmse_knob, "%.6g") << "," << fmt(r.frac_knob, "%.6f") << ","
-              << (r.pareto ? 1 : 0) << ",\""
-              << sweep.device_name() << "\"\n";
+              << fmt(r.rmse, "%.6g") << "," << fmt(r.psnr, "%.3f") << "," << fmt(r.rmse_hdr, "%.6g") << "," << fmt(r.psnr_hdr, "%.3f")
+              << "," << fmt(r.max_err, "%.6g") << "," << fmt(r.frac, "%.6f") << "," << fmt(r.rmse_knob, "%.6g") << ","
+              << fmt(r.frac_knob, "%.6f") << "," << (r.pareto ? 1 : 0) << ",\"" << sweep.device_name() << "\"\n";
         };
         row(ref);
         row(ref1);
@@ -485,8 +501,8 @@ int main(int argc, char** argv) {
     {
         std::ofstream f(o.out + ".md");
         f << "# hm_sweep: accuracy against time\n\n";
-        f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), " << o.w << "x" << o.h << ", median of "
-          << o.frames << " frames after 1 warm-up.\n\n";
+        f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), " << o.w << "x" << o.h << ", median of " << o.frames
+          << " frames after 1 warm-up.\n\n";
         f << "**Truth**: the path-traced reference (`hm_render --reference path`) of the same camera, " << truth.spp
           << " samples per pixel (two independent halves of " << truth.spp / 2 << "), " << fmt(truth.seconds, "%.0f") << " s of tracing ("
           << fmt(truth.gpu_ms / 1000.0, "%.1f") << " s GPU time; BVH of " << truth.info.triangles << " triangles built in "
@@ -494,13 +510,16 @@ int main(int argc, char** argv) {
           << fmt(truth.noise, "%.5f") << "** (stopped: " << truth.stop << "; the smallest step between adjacent values of a knob is "
           << fmt(min_step, "%.6f") << ", " << min_step_at << "; at 1/sqrt(samples) that needs about " << fmt(truth.spp_needed, "%.3g")
           << " samples per pixel). Differences below the noise row cannot be ranked.\n\n";
-        f << "**Aliasing floor**: the reference preset at 1x against itself at 2x2 supersampling: display RMSE **" << fmt(floor.rmse, "%.5f")
+        f << "**Aliasing floor**: the reference preset at 1x against itself at 2x2 supersampling: display RMSE **"
+          << fmt(floor.rmse, "%.5f")
           << "**. The raster samples each pixel at its centre; the path tracer box-filters the pixel, so this much of every 1x "
-             "raster's error is aliasing, which no knob changes. The reference preset at 1x is " << fmt(ref1.rmse, "%.5f")
-          << " from the truth, at 2x2 supersampling " << fmt(ref.rmse, "%.5f") << ".\n\n";
+             "raster's error is aliasing, which no knob changes. The reference preset at 1x is "
+          << fmt(ref1.rmse, "%.5f") << " from the truth, at 2x2 supersampling " << fmt(ref.rmse, "%.5f") << ".\n\n";
         f << "Errors against the truth: `RMSE` and `PSNR` on the display image (exposure 1, ACES "
-             "Narkowicz clamped to [0, 1], sRGB encoded, peak 1); `RMSE HDR`, `max HDR` = in linear HDR radiance (dominated by specular fireflies); `visible` = fraction of pixels with a display-channel difference > 1/255. "
-             "`RMSE vs ref` = display RMSE against the reference preset at 1x (the renderer's own best: the sweep's truth before the path tracer). "
+             "Narkowicz clamped to [0, 1], sRGB encoded, peak 1); `RMSE HDR`, `max HDR` = in linear HDR radiance (dominated by specular "
+             "fireflies); `visible` = fraction of pixels with a display-channel difference > 1/255. "
+             "`RMSE vs ref` = display RMSE against the reference preset at 1x (the renderer's own best: the sweep's truth before the path "
+             "tracer). "
              "The Pareto front `P`, the presets table and the plot use `RMSE` against the truth. "
              "`bake` = environment prefilter bake (CPU wall clock of set_scene), paid once per scene, not per frame.\n\n";
         f << "| knob | value |";
@@ -511,8 +530,8 @@ int main(int argc, char** argv) {
         for (const auto& r : results) {
             f << "| " << r.cfg.knob << " | " << r.cfg.value << " |";
             for (const auto& p : passes) f << " " << (r.pass_ms.count(p) ? fmt(r.pass_ms.at(p), "%.2f") : "-") << " |";
-            f << " " << fmt(r.total_ms, "%.2f") << " | " << (r.bake_ms > 0 ? fmt(r.bake_ms, "%.0f") : "") << " | "
-              << fmt(r.rmse, "%.5f") << " | " << fmt(r.psnr, "%.2f") << " | " << fmt(r.rmse_hdr, "%.2f") << " | " << fmt(r.max_err, "%.3f") << " | "
+            f << " " << fmt(r.total_ms, "%.2f") << " | " << (r.bake_ms > 0 ? fmt(r.bake_ms, "%.0f") : "") << " | " << fmt(r.rmse, "%.5f")
+              << " | " << fmt(r.psnr, "%.2f") << " | " << fmt(r.rmse_hdr, "%.2f") << " | " << fmt(r.max_err, "%.3f") << " | "
               << fmt(100.0 * r.frac, "%.2f") << "% | " << fmt(r.rmse_knob, "%.5f") << " | " << (r.pareto ? "P" : "") << " |\n";
         }
         f << "| truth noise | path " << truth.spp << " spp | ";
@@ -522,8 +541,10 @@ int main(int argc, char** argv) {
         for (size_t i = 0; i < passes.size(); ++i) f << " |";
         f << " | | " << fmt(floor.rmse, "%.5f") << " | | | | | | |\n";
         f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
-             "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of visibility in [0, 1], or for the image light of linear radiance; "
-             "truth: 2 x 64 samples per pixel, its noise measured the same way.\n\n| preset | component | raster (debug mode) | truth | RMSE | truth noise |\n|---|---|---|---|---:|---:|\n";
+             "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of "
+             "visibility in [0, 1], or for the image light of linear radiance; "
+             "truth: 2 x 64 samples per pixel, its noise measured the same way.\n\n| preset | component | raster (debug mode) | truth | "
+             "RMSE | truth noise |\n|---|---|---|---|---:|---:|\n";
         for (const auto& c : components)
             f << "| " << c.preset << " | " << c.what << " | "
               << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)"
@@ -547,8 +568,8 @@ int main(int argc, char** argv) {
                 if (b.rmse <= r.rmse) least_ms = std::min(least_ms, b.total_ms);
             }
             std::string reading = r.pareto ? "on the front"
-                                            : "RMSE +" + fmt(100.0 * (r.rmse - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") + "% over the front, or " +
-                                                  fmt(r.total_ms - least_ms, "%.2f") + " ms slower than it";
+                                           : "RMSE +" + fmt(100.0 * (r.rmse - best_rmse) / std::max(best_rmse, 1e-12), "%.1f") +
+                                                 "% over the front, or " + fmt(r.total_ms - least_ms, "%.2f") + " ms slower than it";
             if (!r.pareto && r.rmse - best_rmse < truth.noise) reading += " (within the truth's noise)";
             f << "| " << r.cfg.value << " | " << fmt(r.total_ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " | " << fmt(best_rmse, "%.5f")
               << " | " << fmt(least_ms, "%.2f") << " | " << reading << " |\n";
@@ -572,7 +593,8 @@ int main(int argc, char** argv) {
             if (r.pareto) front.push_back(&r);
         std::sort(front.begin(), front.end(), [](auto* a, auto* b) { return a->total_ms < b->total_ms; });
         d << "# pareto\n";
-        for (auto* r : front) d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
+        for (auto* r : front)
+            d << fmt(r->total_ms, "%.4f") << " " << fmt(r->rmse, "%.6g") << " " << r->cfg.knob << "=" << r->cfg.value << "\n";
         d << "\n\n# presets\n";
         for (const auto& r : results)
             if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
@@ -585,9 +607,11 @@ int main(int argc, char** argv) {
         g << "set title \"hm_sweep: error vs GPU time per frame, demo scene " << o.w << "x" << o.h << ", " << backend << "\\n"
           << sweep.device_name() << "\"\n";
         g << "set xlabel 'total GPU time per frame (ms, median)'\nset ylabel 'display RMSE (ACES+sRGB, 0..1) vs the path-traced truth'\n";
-        g << "set arrow from graph 0, first " << fmt(truth.noise, "%.6g") << " to graph 1, first " << fmt(truth.noise, "%.6g") << " nohead dt 3 lc rgb 'gray'\n";
+        g << "set arrow from graph 0, first " << fmt(truth.noise, "%.6g") << " to graph 1, first " << fmt(truth.noise, "%.6g")
+          << " nohead dt 3 lc rgb 'gray'\n";
         g << "set label 'truth noise' at graph 0.01, first " << fmt(truth.noise, "%.6g") << " offset 0,0.6 tc rgb 'gray'\n";
-        g << "set arrow from graph 0, first " << fmt(ref1.rmse, "%.6g") << " to graph 1, first " << fmt(ref1.rmse, "%.6g") << " nohead dt 3 lc rgb 'blue'\n";
+        g << "set arrow from graph 0, first " << fmt(ref1.rmse, "%.6g") << " to graph 1, first " << fmt(ref1.rmse, "%.6g")
+          << " nohead dt 3 lc rgb 'blue'\n";
         g << "set label 'reference preset 1x' at graph 0.01, first " << fmt(ref1.rmse, "%.6g") << " offset 0,0.6 tc rgb 'blue'\n";
         g << "set grid\nset key outside right top\n";
         g << "plot ";
@@ -602,8 +626,10 @@ int main(int argc, char** argv) {
     if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
         const std::string dir = prefix.has_parent_path() ? prefix.parent_path().string() : ".";
         const std::string cmd = "cd '" + dir + "' && gnuplot '" + prefix.filename().string() + ".gp'";
-        if (std::system(cmd.c_str()) == 0) std::printf("wrote %s.png\n", o.out.c_str());
-        else std::fprintf(stderr, "gnuplot failed; the plot was not written\n");
+        if (std::system(cmd.c_str()) == 0)
+            std::printf("wrote %s.png\n", o.out.c_str());
+        else
+            std::fprintf(stderr, "gnuplot failed; the plot was not written\n");
     } else {
         std::printf("gnuplot not found: skipping the plot (%s.gp is the script)\n", o.out.c_str());
     }

@@ -44,7 +44,7 @@ private:
     glm::vec3 forward() const;
 
     ViewFn initial_;
-    ViewFn fixed_;  // the unmoved view
+    ViewFn fixed_;         // the unmoved view
     float aspect_ = 1.0f;  // of the last view() call
     bool moved_ = false;
     CameraMode mode_ = CameraMode::Orbit;

@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
     try {
         viewer::Viewer v(std::move(vo));
         if (!v.shader_dir().empty() && !std::filesystem::is_directory(v.shader_dir()))
-            std::fprintf(stderr, "hm_viewer: warning: shader dir %s does not exist (hot reload will fail)\n", v.shader_dir().string().c_str());
+            std::fprintf(stderr, "hm_viewer: warning: shader dir %s does not exist (hot reload will fail)\n",
+                         v.shader_dir().string().c_str());
         const std::string script = v.script();
         if (!script.empty()) return viewer::run_script(v, script);
         v.run();

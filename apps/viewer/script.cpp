@@ -166,7 +166,8 @@ private:
     void expect_frames(const Args& a, bool presented) {
         const uint32_t n = parse_u(a[1]);
         for (uint32_t i = 0; i < n; ++i)
-            if (v_.frame() != presented) fail("frame " + std::to_string(i) + (presented ? " was not presented" : " was presented while minimised"));
+            if (v_.frame() != presented)
+                fail("frame " + std::to_string(i) + (presented ? " was not presented" : " was presented while minimised"));
     }
 
     // compare A.png B.png [max differing pixels]
@@ -185,7 +186,8 @@ private:
             if (d) ++diff;
             max_delta = std::max(max_delta, d);
         }
-        std::printf("  %s vs %s: %u differing pixel(s) of %d, max channel delta %u\n", a[1].c_str(), a[2].c_str(), diff, x.w * x.h, max_delta);
+        std::printf("  %s vs %s: %u differing pixel(s) of %d, max channel delta %u\n", a[1].c_str(), a[2].c_str(), diff, x.w * x.h,
+                    max_delta);
         if (diff > allowed) fail(a[1] + " and " + a[2] + " differ in " + std::to_string(diff) + " pixel(s)");
     }
 
@@ -203,7 +205,8 @@ private:
         const uint8_t* p = &px[(size_t(y) * v_.width() + x) * 4];
         for (int k = 0; k < 3; ++k)
             if (std::abs(int(p[k]) - int(parse_u(a[3 + k]))) > int(tol))
-                fail("pixel " + a[1] + "," + a[2] + " is " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(p[2]));
+                fail("pixel " + a[1] + "," + a[2] + " is " + std::to_string(p[0]) + " " + std::to_string(p[1]) + " " +
+                     std::to_string(p[2]));
     }
 
     // resize WxH
@@ -213,7 +216,8 @@ private:
         const uint32_t w = parse_u(a[1].substr(0, x)), h = parse_u(a[1].substr(x + 1));
         if (!v_.resize_window(w, h)) fail("the window did not reach " + a[1]);
         v_.frame();
-        if (v_.width() != w || v_.height() != h) fail("after resize the frame is " + std::to_string(v_.width()) + "x" + std::to_string(v_.height()));
+        if (v_.width() != w || v_.height() != h)
+            fail("after resize the frame is " + std::to_string(v_.width()) + "x" + std::to_string(v_.height()));
     }
 
     // shader-replace FILE "old text" "new text"
@@ -244,13 +248,16 @@ private:
     void set(const Args& a) {
         if (a[1] == "debug-mode") {
             if (!renderer::parse_debug_mode(a[2].c_str(), v_.settings().debug_mode)) throw std::runtime_error("unknown debug mode");
-        } else if (a[1] == "exposure") v_.settings().exposure = parse_f(a[2]);
-        else if (a[1] == "env-rotation") v_.settings().env_rotation = parse_f(a[2]);
+        } else if (a[1] == "exposure")
+            v_.settings().exposure = parse_f(a[2]);
+        else if (a[1] == "env-rotation")
+            v_.settings().env_rotation = parse_f(a[2]);
         else if (a[1] == "quality") {
             renderer::Quality q;
             if (!renderer::parse_quality(a[2], q)) throw std::runtime_error("unknown quality");
             v_.set_quality(q);
-        } else throw std::runtime_error("set: unknown setting '" + a[1] + "'");
+        } else
+            throw std::runtime_error("set: unknown setting '" + a[1] + "'");
     }
 
     // fly RIGHT UP FORWARD (world units, fly mode)
@@ -261,14 +268,17 @@ private:
 
     // camera start|frame|INDEX
     void camera(const Args& a) {
-        if (a[1] == "start") v_.select_camera(-1);
-        else if (a[1] == "frame") v_.select_camera(-2);
-        else v_.select_camera(int(parse_u(a[1])));
+        if (a[1] == "start")
+            v_.select_camera(-1);
+        else if (a[1] == "frame")
+            v_.select_camera(-2);
+        else
+            v_.select_camera(int(parse_u(a[1])));
     }
 
     // key NAME: a one-shot key as the keyboard would press it
     void key(const Args& a) {
-        static const std::map<std::string, int> keys = {{"F", 70}, {"C", 67}, {"R", 82}, {"TAB", 258}, {"HOME", 268},
+        static const std::map<std::string, int> keys = {{"F", 70},    {"C", 67}, {"R", 82}, {"TAB", 258}, {"HOME", 268},
                                                         {"F12", 301}, {"H", 72}, {"M", 77}, {"T", 84}};
         if (!keys.count(a[1])) throw std::runtime_error("key: unknown key '" + a[1] + "'");
         v_.on_key(keys.at(a[1]), 0);
@@ -301,7 +311,8 @@ private:
     }
 
     void print_passes(const Args&) {
-        for (const auto& p : v_.last_frame().passes) std::printf("  %-14s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
+        for (const auto& p : v_.last_frame().passes)
+            std::printf("  %-14s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
         for (const auto& t : v_.last_frame().timers) std::printf("  %-14s %8.3f ms (%s)\n", t.name.c_str(), t.ms, rhi::to_string(t.source));
     }
 

@@ -47,7 +47,8 @@ Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
     desc.window = window_->window_system();
     device_ = rhi::create_device(desc);
     const auto& info = device_->info();
-    std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(), info.context.c_str());
+    std::printf("device: %s | %s | %s (%s)\n", rhi::to_string(info.backend), info.api_version.c_str(), info.device_name.c_str(),
+                info.context.c_str());
 
     renderer_ = std::make_unique<renderer::Renderer>(*device_);
     settings_ = apps::render_settings(o);
@@ -121,16 +122,17 @@ void Viewer::on_resize(uint32_t w, uint32_t h) {
     pixels_valid_ = false;
     swapchain_->resize(w, h);
     if (w == 0 || h == 0) return;
-    scene_image_ = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h,
-                                            .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "output"});
+    scene_image_ = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                            .width = w,
+                                            .height = h,
+                                            .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                            .name = "output"});
 }
 
 bool Viewer::should_close() const { return glfwWindowShouldClose(window_->handle()); }
 void Viewer::request_close() { glfwSetWindowShouldClose(window_->handle(), GLFW_TRUE); }
 
-bool Viewer::minimized() const {
-    return simulated_minimize_ || glfwGetWindowAttrib(window_->handle(), GLFW_ICONIFIED);
-}
+bool Viewer::minimized() const { return simulated_minimize_ || glfwGetWindowAttrib(window_->handle(), GLFW_ICONIFIED); }
 
 void Viewer::minimize() {
     glfwIconifyWindow(window_->handle());
@@ -162,13 +164,14 @@ void Viewer::set_quality(renderer::Quality q) {
     const renderer::IblSettings before = settings_.ibl;
     renderer::apply_quality(settings_, q);
     // The prefilter settings are baked into the environment: re-bake (or load from the cache).
-    if (!renderer::same_environment_bake(settings_.ibl, before))
-        renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+    if (!renderer::same_environment_bake(settings_.ibl, before)) renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
 }
 
 void Viewer::select_camera(int index) {
-    if (index == -1) camera_.reset();
-    else if (index == -2) camera_.set_view([this](float aspect) { return renderer::frame_bounds(scene_.bounds_min, scene_.bounds_max, aspect); });
+    if (index == -1)
+        camera_.reset();
+    else if (index == -2)
+        camera_.set_view([this](float aspect) { return renderer::frame_bounds(scene_.bounds_min, scene_.bounds_max, aspect); });
     else if (index >= 0 && size_t(index) < scene_.cameras.size())
         camera_.set_view([this, index](float aspect) {
             return renderer::from_scene_camera(scene_.cameras[size_t(index)], aspect, scene_.bounds_min, scene_.bounds_max);
@@ -240,8 +243,11 @@ void Viewer::screenshot(const std::filesystem::path& path) {
 
 void Viewer::screenshot_window(const std::filesystem::path& path) {
     if (!scene_image_) throw std::runtime_error("no window image (the window is minimised)");
-    auto capture = device_->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = width_, .height = height_,
-                                            .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "window capture"});
+    auto capture = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                            .width = width_,
+                                            .height = height_,
+                                            .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                            .name = "window capture"});
     std::vector<renderer::UiDrawList> lists;
     collect_ui(lists);
     const ImGuiIO& io = ImGui::GetIO();
@@ -388,12 +394,16 @@ void Viewer::on_key(int key, int mods) {
         case GLFW_KEY_F5: reload_shaders(); break;
         case GLFW_KEY_F12:
         case GLFW_KEY_P:
-            if (mods & GLFW_MOD_SHIFT) want_window_screenshot_ = true;
-            else want_screenshot_ = true;
+            if (mods & GLFW_MOD_SHIFT)
+                want_window_screenshot_ = true;
+            else
+                want_screenshot_ = true;
             break;
         case GLFW_KEY_H: show_panel_ = !show_panel_; break;
         case GLFW_KEY_T: reference_view_ = !reference_view_; break;
-        case GLFW_KEY_M: settings_.debug_mode = renderer::DebugMode((uint32_t(settings_.debug_mode) + 1) % (uint32_t(renderer::DebugMode::UV) + 1)); break;
+        case GLFW_KEY_M:
+            settings_.debug_mode = renderer::DebugMode((uint32_t(settings_.debug_mode) + 1) % (uint32_t(renderer::DebugMode::UV) + 1));
+            break;
         default: break;
     }
 }
@@ -412,8 +422,10 @@ void Viewer::handle_input(double dt) {
     const bool middle = glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
     if (mouse_free && (dx != 0 || dy != 0)) {
         if (camera_.mode() == CameraMode::Orbit) {
-            if (left) camera_.orbit(-dx * 0.3f, dy * 0.3f);
-            else if (middle || right) camera_.pan(dx / float(std::max(height_, 1u)), dy / float(std::max(height_, 1u)));
+            if (left)
+                camera_.orbit(-dx * 0.3f, dy * 0.3f);
+            else if (middle || right)
+                camera_.pan(dx / float(std::max(height_, 1u)), dy / float(std::max(height_, 1u)));
         } else if (left || right) {
             camera_.look(dx * 0.2f, dy * 0.2f);
         }
@@ -455,7 +467,8 @@ void Viewer::build_panel() {
         int mode = int(settings_.debug_mode);
         if (ImGui::BeginCombo("debug mode", renderer::to_string(settings_.debug_mode))) {
             for (int i = 0; i <= int(renderer::DebugMode::UV); ++i)
-                if (ImGui::Selectable(renderer::to_string(renderer::DebugMode(i)), i == mode)) settings_.debug_mode = renderer::DebugMode(i);
+                if (ImGui::Selectable(renderer::to_string(renderer::DebugMode(i)), i == mode))
+                    settings_.debug_mode = renderer::DebugMode(i);
             ImGui::EndCombo();
         }
         ImGui::SliderFloat("exposure", &settings_.exposure, 0.01f, 16.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
@@ -504,7 +517,8 @@ void Viewer::build_panel() {
             }
         }
         ImGui::PushTextWrapPos(0.0f);
-        ImGui::TextDisabled("orbit: left drag, pan: right/middle drag, zoom: wheel. fly: WASD + QE, look: drag, Shift: faster. C: next glTF camera");
+        ImGui::TextDisabled(
+            "orbit: left drag, pan: right/middle drag, zoom: wheel. fly: WASD + QE, look: drag, Shift: faster. C: next glTF camera");
         ImGui::PopTextWrapPos();
     }
     if (ImGui::CollapsingHeader("Passes", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -523,11 +537,15 @@ void Viewer::build_panel() {
             for (const auto& p : last_.passes) {
                 ImGui::TableNextRow();
                 ImGui::TableNextColumn();
-                if (p.ran) ImGui::Text("%s", p.name.c_str());
-                else ImGui::TextDisabled("%s", p.name.c_str());
+                if (p.ran)
+                    ImGui::Text("%s", p.name.c_str());
+                else
+                    ImGui::TextDisabled("%s", p.name.c_str());
                 ImGui::TableNextColumn();
-                if (p.ran && ms.count(p.name)) ImGui::Text("%.3f", ms[p.name]);
-                else ImGui::TextDisabled(p.ran ? "-" : "cut");
+                if (p.ran && ms.count(p.name))
+                    ImGui::Text("%.3f", ms[p.name]);
+                else
+                    ImGui::TextDisabled(p.ran ? "-" : "cut");
                 ImGui::TableNextColumn();
                 ImGui::TextWrapped("%s", p.reason.c_str());
             }

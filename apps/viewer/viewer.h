@@ -22,9 +22,9 @@
 namespace hm::viewer {
 
 struct ViewerOptions {
-    apps::Options common;                 // the same scene / camera / size / env options as hm_render
-    std::string script;                   // run these steps, then exit with their status
-    std::filesystem::path shader_dir;     // sources for hot reload
+    apps::Options common;              // the same scene / camera / size / env options as hm_render
+    std::string script;                // run these steps, then exit with their status
+    std::filesystem::path shader_dir;  // sources for hot reload
     bool watch_shaders = false;
     bool vsync = true;
     bool hide_panel = false;
@@ -72,7 +72,7 @@ public:
     rhi::Device& device() { return *device_; }
     uint64_t live_objects() const { return device_->live_objects(); }
     const std::vector<uint8_t>& last_pixels();  // RGBA8 of the last scene image
-    void on_key(int key, int mods);  // one-shot keys (GLFW key codes)
+    void on_key(int key, int mods);             // one-shot keys (GLFW key codes)
 
 private:
     void on_resize(uint32_t w, uint32_t h);

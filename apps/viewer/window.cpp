@@ -10,7 +10,10 @@ namespace {
 
 std::string g_glfw_error;
 
-void on_glfw_error(int code, const char* text) { g_glfw_error = text ? text : "unknown GLFW error"; (void)code; }
+void on_glfw_error(int code, const char* text) {
+    g_glfw_error = text ? text : "unknown GLFW error";
+    (void)code;
+}
 
 const char* other(rhi::Backend b) { return b == rhi::Backend::Vulkan ? "--backend gl" : "--backend vulkan"; }
 

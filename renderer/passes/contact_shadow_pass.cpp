@@ -25,8 +25,13 @@ ContactShadowPass::ContactShadowPass(PassServices s) : s_(s) {
         {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
                      {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::R8}},
          .name = "contact shadow inputs (set 3)"});
-    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "contact nearest"});
+    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                         .mag_filter = rhi::Filter::Nearest,
+                                         .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge,
+                                         .wrap_v = rhi::Wrap::ClampToEdge,
+                                         .max_lod = 0.0f,
+                                         .name = "contact nearest"});
 }
 
 PassNeed ContactShadowPass::need(const FrameInputs& in) {
@@ -44,10 +49,10 @@ void ContactShadowPass::rebuild_pipelines() { pipeline_.reset(); }
 
 const rhi::Pipeline& ContactShadowPass::pipeline() {
     if (!pipeline_)
-        pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("contact_shadow.comp"),
-                                                       .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
-                                                                  .push_constant_size = sizeof(ContactPush)},
-                                                       .name = "contact shadows"});
+        pipeline_ = s_.device.create_compute_pipeline(
+            {.compute = &s_.shaders.get("contact_shadow.comp"),
+             .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()}, .push_constant_size = sizeof(ContactPush)},
+             .name = "contact shadows"});
     return *pipeline_;
 }
 
@@ -58,16 +63,18 @@ FgPass<ContactShadowData> ContactShadowPass::add(FrameGraph& graph, const FrameI
         [&](PassBuilder& b, ContactShadowData& data) {
             b.sample(depth);
             data.depth = depth;
-            data.out = b.storage(b.create_color("contact_shadow", {.format = rhi::Format::R8, .width = in.width, .height = in.height,
-                                                                   .usage = rhi::kTextureStorage | rhi::kTextureSampled},
-                                                {1, 1, 1, 1}));
+            data.out = b.storage(b.create_color(
+                "contact_shadow",
+                {.format = rhi::Format::R8, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage | rhi::kTextureSampled},
+                {1, 1, 1, 1}));
         },
         [this, in, inv_projection](rhi::CommandList& cmd, const PassContext& ctx, const ContactShadowData& data) {
             const rhi::BindGroup& group = group_.get({ctx.generation(data.depth), ctx.generation(data.out)}, [&] {
-                return s_.device.create_bind_group({.layout = layout_.get(),
-                                                    .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
-                                                                {.binding = 1, .texture = ctx.texture(data.out)}},
-                                                    .name = "contact shadows"});
+                return s_.device.create_bind_group(
+                    {.layout = layout_.get(),
+                     .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                 {.binding = 1, .texture = ctx.texture(data.out)}},
+                     .name = "contact shadows"});
             });
             const auto& c = in.settings.contact;
             ContactPush push{};

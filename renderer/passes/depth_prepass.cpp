@@ -12,11 +12,15 @@ std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool 
     d.vertex = &s_.shaders.get("depth_prepass.vert");
     // Without normal outputs, opaque draws need no fragment shader at all and masked draws
     // only the alpha test (shadow_masked.frag reads the same first two varyings).
-    if (with_normals) d.fragment = &s_.shaders.get(masked ? "depth_prepass_masked.frag" : "depth_prepass.frag");
-    else if (masked) d.fragment = &s_.shaders.get("shadow_masked.frag");
+    if (with_normals)
+        d.fragment = &s_.shaders.get(masked ? "depth_prepass_masked.frag" : "depth_prepass.frag");
+    else if (masked)
+        d.fragment = &s_.shaders.get("shadow_masked.frag");
     set_scene_vertex_layout(d);
-    if (d.fragment) d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}};
-    else d.layout = {.groups = {s_.layouts.frame.get()}};
+    if (d.fragment)
+        d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}};
+    else
+        d.layout = {.groups = {s_.layouts.frame.get()}};
     set_batch_raster_state(d, batch);
     d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater};
     d.depth_format = rhi::Format::D32F;

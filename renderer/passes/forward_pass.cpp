@@ -3,21 +3,37 @@
 namespace hm::renderer {
 
 ForwardPass::ForwardPass(PassServices s) : s_(s) {
-    shadow_sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Linear, .mag_filter = rhi::Filter::Linear, .mip_filter = rhi::Filter::Nearest,
-                                                .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge,
-                                                .max_lod = 0.0f, .compare = rhi::CompareOp::GreaterOrEqual, .name = "shadow compare"});
-    no_shadow_ = s_.device.create_texture({.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F, .width = 1, .height = 1,
-                                           .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget, .name = "no shadow map"});
-    no_env_ = s_.device.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA8, .width = 1, .height = 1, .layers = 6, .name = "no environment"});
+    shadow_sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Linear,
+                                                .mag_filter = rhi::Filter::Linear,
+                                                .mip_filter = rhi::Filter::Nearest,
+                                                .wrap_u = rhi::Wrap::ClampToEdge,
+                                                .wrap_v = rhi::Wrap::ClampToEdge,
+                                                .wrap_w = rhi::Wrap::ClampToEdge,
+                                                .max_lod = 0.0f,
+                                                .compare = rhi::CompareOp::GreaterOrEqual,
+                                                .name = "shadow compare"});
+    no_shadow_ = s_.device.create_texture({.type = rhi::TextureType::Tex2DArray,
+                                           .format = rhi::Format::D32F,
+                                           .width = 1,
+                                           .height = 1,
+                                           .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                           .name = "no shadow map"});
+    no_env_ = s_.device.create_texture(
+        {.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA8, .width = 1, .height = 1, .layers = 6, .name = "no environment"});
     no_lut_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no brdf lut"});
     no_ao_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no ao"});
     no_contact_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no contact shadows"});
     const uint8_t white[4] = {255, 255, 255, 255};
     for (uint32_t f = 0; f < 6; ++f) s_.device.write_texture(*no_env_, 0, f, std::as_bytes(std::span(white)));
     for (auto* t : {no_lut_.get(), no_ao_.get(), no_contact_.get()}) s_.device.write_texture(*t, 0, 0, std::as_bytes(std::span(white)));
-    linear_clamp_ = s_.device.create_sampler({.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "ibl"});
-    nearest_clamp_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
-                                               .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "screen-space inputs"});
+    linear_clamp_ = s_.device.create_sampler(
+        {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "ibl"});
+    nearest_clamp_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                               .mag_filter = rhi::Filter::Nearest,
+                                               .mip_filter = rhi::Filter::Nearest,
+                                               .wrap_u = rhi::Wrap::ClampToEdge,
+                                               .wrap_v = rhi::Wrap::ClampToEdge,
+                                               .name = "screen-space inputs"});
 }
 
 void ForwardPass::rebuild_pipelines() {
@@ -36,8 +52,11 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     d.depth_format = rhi::Format::D32F;
     if (blended) {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::GreaterOrEqual};
-        d.blend = {{.enable = true, .src_color = rhi::BlendFactor::SrcAlpha, .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
-                    .src_alpha = rhi::BlendFactor::One, .dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha}};
+        d.blend = {{.enable = true,
+                    .src_color = rhi::BlendFactor::SrcAlpha,
+                    .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
+                    .src_alpha = rhi::BlendFactor::One,
+                    .dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha}};
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
@@ -55,13 +74,14 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
             const rhi::Texture* tex = ctx.texture(t);
             return tex ? tex : stand_in.get();
         };
-        return s_.device.create_bind_group({.layout = s_.layouts.forward_inputs.get(),
-                                            .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
-                                                        {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
-                                                        {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
-                                                        {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
-                                                        {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
-                                            .name = "forward inputs"});
+        return s_.device.create_bind_group(
+            {.layout = s_.layouts.forward_inputs.get(),
+             .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
+                         {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
+                         {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
+                         {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
+                         {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
+             .name = "forward inputs"});
     });
 }
 
@@ -81,7 +101,9 @@ void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::
     auto& variants = blended ? blended_ : opaque_;
     draw_batches(
         cmd, scene, 1, [&](const DrawBatch& batch) { return (batch.alpha == scene::AlphaMode::Blend) == blended; },
-        [&](const DrawBatch& batch) -> const rhi::Pipeline& { return variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); }); },
+        [&](const DrawBatch& batch) -> const rhi::Pipeline& {
+            return variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); });
+        },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, inputs);
@@ -99,9 +121,13 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
         [&](PassBuilder& b, ForwardData& data) {
-            data.hdr = b.create_color("hdr", {.format = rhi::Format::RGBA16F, .width = in.width, .height = in.height,
-                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
-                                      {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
+            data.hdr =
+                b.create_color("hdr",
+                               {.format = rhi::Format::RGBA16F,
+                                .width = in.width,
+                                .height = in.height,
+                                .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
+                               {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
             b.read_depth_attachment(depth);
             data.depth = depth;
             data.inputs = inputs;
@@ -117,7 +143,8 @@ FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameI
     const bool has_blend = in.scene && in.scene->has(scene::AlphaMode::Blend);
     return graph.add_pass<ForwardData>(
         "transparent", PassKind::Render,
-        has_blend ? PassNeed::yes("blended (BLEND) surfaces over the opaque scene and the sky") : PassNeed::no("no BLEND materials in the scene"),
+        has_blend ? PassNeed::yes("blended (BLEND) surfaces over the opaque scene and the sky")
+                  : PassNeed::no("no BLEND materials in the scene"),
         [&](PassBuilder& b, ForwardData& data) {
             data.hdr = b.write_color(hdr);
             b.read_depth_attachment(opaque.depth);

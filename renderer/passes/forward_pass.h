@@ -26,7 +26,8 @@ class ForwardPass {
 public:
     explicit ForwardPass(PassServices s);
     // ao / contact: outputs of the GTAO and contact-shadow passes, or invalid.
-    FgPass<ForwardData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao, FgTexture contact);
+    FgPass<ForwardData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
+                            FgTexture contact);
     // Blended surfaces over `hdr` (the newest version: after the sky) with the inputs of the
     // opaque node; runs only when the scene has BLEND materials.
     FgPass<ForwardData> add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque);

@@ -10,9 +10,9 @@ namespace {
 
 struct GtaoPush {
     glm::mat4 inv_projection;
-    glm::vec4 params;     // radius, largest screen radius (px), falloff range (fraction), px per world unit at w = 1
-    uint32_t counts[4];   // directions, steps, perspective, unused
-    glm::vec4 axes;       // sign of view x / view y along +pixel x / +pixel y
+    glm::vec4 params;    // radius, largest screen radius (px), falloff range (fraction), px per world unit at w = 1
+    uint32_t counts[4];  // directions, steps, perspective, unused
+    glm::vec4 axes;      // sign of view x / view y along +pixel x / +pixel y
 };
 static_assert(sizeof(GtaoPush) == 112);
 
@@ -22,8 +22,8 @@ struct FilterPush {
 };
 static_assert(sizeof(FilterPush) == 48);
 
-constexpr float kFalloffRange = 0.615f;      // XeGTAO's default: the outer 61.5% of the radius fades
-constexpr float kMaxRadiusScreen = 0.25f;    // screen radius is capped at a quarter of the height
+constexpr float kFalloffRange = 0.615f;         // XeGTAO's default: the outer 61.5% of the radius fades
+constexpr float kMaxRadiusScreen = 0.25f;       // screen radius is capped at a quarter of the height
 constexpr float kFilterDepthTolerance = 0.04f;  // taps more than 4% of the view depth away get no weight
 
 bool is_perspective(const glm::mat4& p) { return p[3][3] < 0.5f; }
@@ -33,17 +33,24 @@ bool is_perspective(const glm::mat4& p) { return p[3][3] < 0.5f; }
 GtaoPass::GtaoPass(PassServices s) : s_(s) {
     using rhi::BindingType;
     main_layout_ = s_.device.create_bind_group_layout(
-        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
+        {.entries =
+             {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
          .name = "gtao inputs (set 3)"});
     filter_layout_ = s_.device.create_bind_group_layout(
-        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
+        {.entries =
+             {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
          .name = "gtao filter inputs (set 3)"});
-    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "gtao nearest"});
+    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                         .mag_filter = rhi::Filter::Nearest,
+                                         .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge,
+                                         .wrap_v = rhi::Wrap::ClampToEdge,
+                                         .max_lod = 0.0f,
+                                         .name = "gtao nearest"});
 }
 
 PassNeed GtaoPass::need(const FrameInputs& in) {
@@ -54,8 +61,8 @@ PassNeed GtaoPass::need(const FrameInputs& in) {
         return PassNeed::no(std::string("debug mode '") + to_string(m) + "' shows no lighting or occlusion");
     if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
         return PassNeed::no("no opaque or masked geometry in the depth prepass to occlude");
-    return PassNeed::yes("ambient occlusion from the prepass depth and normals (" + std::to_string(in.settings.ao.directions) + " directions x " +
-                         std::to_string(in.settings.ao.steps) + " steps)");
+    return PassNeed::yes("ambient occlusion from the prepass depth and normals (" + std::to_string(in.settings.ao.directions) +
+                         " directions x " + std::to_string(in.settings.ao.steps) + " steps)");
 }
 
 void GtaoPass::rebuild_pipelines() {
@@ -65,10 +72,10 @@ void GtaoPass::rebuild_pipelines() {
 
 const rhi::Pipeline& GtaoPass::main_pipeline() {
     if (!main_)
-        main_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("gtao.comp"),
-                                                   .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, main_layout_.get()},
-                                                              .push_constant_size = sizeof(GtaoPush)},
-                                                   .name = "gtao"});
+        main_ = s_.device.create_compute_pipeline(
+            {.compute = &s_.shaders.get("gtao.comp"),
+             .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, main_layout_.get()}, .push_constant_size = sizeof(GtaoPush)},
+             .name = "gtao"});
     return *main_;
 }
 
@@ -84,8 +91,8 @@ const rhi::Pipeline& GtaoPass::filter_pipeline() {
 GtaoOutputs GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture normal) {
     const PassNeed need = GtaoPass::need(in);
     const bool filter = in.settings.ao.filter;
-    const rhi::TextureDesc desc{.format = rhi::Format::RGBA8, .width = in.width, .height = in.height,
-                                .usage = rhi::kTextureStorage | rhi::kTextureSampled};
+    const rhi::TextureDesc desc{
+        .format = rhi::Format::RGBA8, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage | rhi::kTextureSampled};
     const glm::mat4 inv_projection = glm::inverse(in.camera.projection);
     const uint32_t groups_x = (in.width + 7) / 8, groups_y = (in.height + 7) / 8;
 
@@ -101,13 +108,15 @@ GtaoOutputs GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture de
         [this, in, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx, const MainData& data) {
             const rhi::Texture* n = ctx.texture(data.normal);
             if (!n) throw rhi::Error("gtao: the depth prepass did not produce normals; pass with_normals when GTAO runs");
-            const rhi::BindGroup& group = main_group_.get({ctx.generation(data.depth), ctx.generation(data.normal), ctx.generation(data.raw)}, [&] {
-                return s_.device.create_bind_group({.layout = main_layout_.get(),
-                                                    .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
-                                                                {.binding = 1, .texture = n, .sampler = nearest_.get()},
-                                                                {.binding = 2, .texture = ctx.texture(data.raw)}},
-                                                    .name = "gtao"});
-            });
+            const rhi::BindGroup& group =
+                main_group_.get({ctx.generation(data.depth), ctx.generation(data.normal), ctx.generation(data.raw)}, [&] {
+                    return s_.device.create_bind_group(
+                        {.layout = main_layout_.get(),
+                         .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                     {.binding = 1, .texture = n, .sampler = nearest_.get()},
+                                     {.binding = 2, .texture = ctx.texture(data.raw)}},
+                         .name = "gtao"});
+                });
             const auto& ao = in.settings.ao;
             const glm::mat4& proj = in.camera.projection;
             GtaoPush push{};
@@ -138,11 +147,12 @@ GtaoOutputs GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture de
         [this, in, inv_projection, groups_x, groups_y](rhi::CommandList& cmd, const PassContext& ctx, const FilterData& data) {
             const rhi::BindGroup& group =
                 filter_group_.get({ctx.generation(data.depth), ctx.generation(data.raw), ctx.generation(data.out)}, [&] {
-                    return s_.device.create_bind_group({.layout = filter_layout_.get(),
-                                                        .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
-                                                                    {.binding = 1, .texture = ctx.texture(data.raw), .sampler = nearest_.get()},
-                                                                    {.binding = 2, .texture = ctx.texture(data.out)}},
-                                                        .name = "gtao filter"});
+                    return s_.device.create_bind_group(
+                        {.layout = filter_layout_.get(),
+                         .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                     {.binding = 1, .texture = ctx.texture(data.raw), .sampler = nearest_.get()},
+                                     {.binding = 2, .texture = ctx.texture(data.out)}},
+                         .name = "gtao filter"});
                 });
             FilterPush push{};
             push.inv_projection_z = glm::row(inv_projection, 2);

@@ -17,8 +17,8 @@
 namespace hm::renderer {
 
 struct Layouts {
-    std::unique_ptr<rhi::BindGroupLayout> frame;     // set 0: GlobalUBO, instances, materials
-    std::unique_ptr<rhi::BindGroupLayout> material;  // set 1: five material textures
+    std::unique_ptr<rhi::BindGroupLayout> frame;           // set 0: GlobalUBO, instances, materials
+    std::unique_ptr<rhi::BindGroupLayout> material;        // set 1: five material textures
     std::unique_ptr<rhi::BindGroupLayout> forward_inputs;  // set 2: shadow map
     std::unique_ptr<rhi::BindGroupLayout> tonemap_inputs;  // set 2: HDR colour
     std::unique_ptr<rhi::BindGroupLayout> skybox_inputs;   // set 2: environment cube
@@ -73,7 +73,8 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set
             bound = &p;
         }
         if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
-        for (const auto& d : batch.draws) cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+        for (const auto& d : batch.draws)
+            cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }
 }
 

@@ -5,14 +5,12 @@
 #include <cmath>
 #include <cstring>
 
-
 #include "hm/renderer/ibl.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/image.h"
 
 namespace hm::renderer {
 namespace {
-
 
 // Triangle flags (shaders/common/pt_scene.glsl).
 constexpr uint32_t kTriCullBack = 1u << 0;
@@ -51,13 +49,21 @@ PathTracePass::PathTracePass(PassServices s) : s_(s) {
     e.push_back({.binding = 9, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute, .texture_type = rhi::TextureType::Cube});
     e.push_back({.binding = 10, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute});
     for (uint32_t b = 11; b <= 13; ++b)
-        e.push_back({.binding = b, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
+        e.push_back(
+            {.binding = b, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
     e.push_back({.binding = 14, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
     layout_ = s_.device.create_bind_group_layout({.entries = e, .name = "path trace inputs (set 3)"});
-    linear_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge,
-                                        .max_lod = 0.0f, .name = "path trace LUT"});
-    cube_sampler_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge,
-                                              .wrap_w = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "path trace environment"});
+    linear_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest,
+                                        .wrap_u = rhi::Wrap::ClampToEdge,
+                                        .wrap_v = rhi::Wrap::ClampToEdge,
+                                        .max_lod = 0.0f,
+                                        .name = "path trace LUT"});
+    cube_sampler_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest,
+                                              .wrap_u = rhi::Wrap::ClampToEdge,
+                                              .wrap_v = rhi::Wrap::ClampToEdge,
+                                              .wrap_w = rhi::Wrap::ClampToEdge,
+                                              .max_lod = 0.0f,
+                                              .name = "path trace environment"});
 }
 
 PathTracePass::~PathTracePass() = default;
@@ -78,10 +84,11 @@ bool PathTracePass::advance() {
     rays_ += stats[0];
     if (stats[1] > 0) {
         if (dispatched_ <= 1)
-            throw rhi::Error("path-traced reference: " + std::to_string(stats[1]) +
-                             " invocations need more than 65535 loop iterations for a single sample, and this driver (Mesa's gallivm: lavapipe, "
-                             "llvmpipe) silently ends every loop of an invocation after 65535 in all; those pixels hold fewer samples. "
-                             "Lower --bounces, or render the reference on another device");
+            throw rhi::Error(
+                "path-traced reference: " + std::to_string(stats[1]) +
+                " invocations need more than 65535 loop iterations for a single sample, and this driver (Mesa's gallivm: lavapipe, "
+                "llvmpipe) silently ends every loop of an invocation after 65535 in all; those pixels hold fewer samples. "
+                "Lower --bounces, or render the reference on another device");
         chunk_ = std::max(1u, dispatched_ / 2);
         return false;
     }
@@ -142,7 +149,8 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         const auto& mesh = s.meshes[inst.mesh];
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const auto& prim = mesh.primitives[p];
-            const uint32_t mat = prim.material >= 0 && size_t(prim.material) < s.materials.size() ? uint32_t(prim.material) : default_material;
+            const uint32_t mat =
+                prim.material >= 0 && size_t(prim.material) < s.materials.size() ? uint32_t(prim.material) : default_material;
             const uint32_t instance = uint32_t(instances.size());
             instances.push_back(instance_data(inst.world, mat));
             uint32_t flags = instances.back().det_sign < 0.0f ? kTriMirrored : 0u;
@@ -160,7 +168,10 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
                 bool finite = true;
                 for (int k = 0; k < 3; ++k) {
                     const uint32_t vi = prim.indices[t + k];
-                    if (vi >= prim.vertices.size()) { finite = false; break; }
+                    if (vi >= prim.vertices.size()) {
+                        finite = false;
+                        break;
+                    }
                     tri.p[k] = glm::vec3(inst.world * glm::vec4(prim.vertices[vi].position, 1.0f));
                     finite = finite && std::isfinite(tri.p[k].x) && std::isfinite(tri.p[k].y) && std::isfinite(tri.p[k].z);
                 }
@@ -179,7 +190,11 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     packed.reserve(tris.size() * 3);
     for (uint32_t i : bvh.order) {
         const Tri& t = tris[i];
-        auto bits = [](uint32_t u) { float f; std::memcpy(&f, &u, 4); return f; };
+        auto bits = [](uint32_t u) {
+            float f;
+            std::memcpy(&f, &u, 4);
+            return f;
+        };
         packed.push_back(glm::vec4(t.p[0], bits(t.instance)));
         packed.push_back(glm::vec4(t.p[1], bits(t.first_index)));
         packed.push_back(glm::vec4(t.p[2], bits(t.flags)));
@@ -216,7 +231,8 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     for (const auto& m : materials_with_default(s))
         for (const scene::TextureRef* t : {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex}) {
             const bool ok = t->valid() && size_t(t->image) < s.images.size();
-            const scene::SamplerInfo si = t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};
+            const scene::SamplerInfo si =
+                t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};
             slots.push_back(glm::uvec4(ok ? uint32_t(t->image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0));
         }
     data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
@@ -268,8 +284,12 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         data->env_texels = uint32_t(rows * n);
     } else {
         cdf = {1.0f};
-        data->black_cube = dev.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA32F, .width = 1, .height = 1,
-                                               .layers = 6, .name = "path trace no environment"});
+        data->black_cube = dev.create_texture({.type = rhi::TextureType::Cube,
+                                               .format = rhi::Format::RGBA32F,
+                                               .width = 1,
+                                               .height = 1,
+                                               .layers = 6,
+                                               .name = "path trace no environment"});
         const float black[4] = {0, 0, 0, 0};
         for (uint32_t f = 0; f < 6; ++f) dev.write_texture(*data->black_cube, 0, f, std::as_bytes(std::span(black)));
         data->env = data->black_cube.get();
@@ -287,15 +307,21 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
     if (!scene_) throw rhi::Error("path_trace: prepare() was not called for this scene");
     if (!in.brdf_lut) throw rhi::Error("path_trace: the BRDF LUT (energy compensation) is missing");
     if (target_ <= lowest_) throw rhi::Error("path_trace: add() without begin()");
-    const rhi::TextureDesc desc{.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height,
-                                .usage = rhi::kTextureStorage | rhi::kTextureSampled};
+    const rhi::TextureDesc desc{
+        .format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage | rhi::kTextureSampled};
     if (!accum_ || accum_->width() != in.width || accum_->height() != in.height) {
         // Checked before the old sums are freed, so a refusal leaves them as they were.
         if (lowest_ > 0) throw rhi::Error("path_trace: the accumulation changed size without a restart");
         group_.reset();
-        accum_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
+        accum_ = s_.device.create_texture({.format = rhi::Format::RGBA32F,
+                                           .width = in.width,
+                                           .height = in.height,
+                                           .usage = rhi::kTextureStorage,
                                            .name = "path trace sum"});
-        accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F, .width = in.width, .height = in.height, .usage = rhi::kTextureStorage,
+        accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F,
+                                              .width = in.width,
+                                              .height = in.height,
+                                              .usage = rhi::kTextureStorage,
                                               .name = "path trace sum of squares"});
         restart_ = true;
     }
@@ -346,10 +372,11 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
                                                     .name = "path trace"});
             });
             if (!pipeline_)
-                pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
-                                                               .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
-                                                                          .push_constant_size = sizeof(PathTracePush)},
-                                                               .name = "path trace"});
+                pipeline_ =
+                    s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
+                                                       .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
+                                                                  .push_constant_size = sizeof(PathTracePush)},
+                                                       .name = "path trace"});
             const CameraView& cam = in.camera;
             PathTracePush push{};
             const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;

@@ -26,8 +26,12 @@ const rhi::Pipeline& ShadowPass::opaque() {
         // Casters are drawn double-sided: thin and open meshes still cast, and mirrored
         // instances need no variant. Depth clamp keeps casters behind the near plane.
         d.cull = rhi::CullMode::None;
-        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
-                   .bias_constant = -built_for_.depth_bias_constant, .bias_slope = -built_for_.depth_bias_slope, .clamp = true};
+        d.depth = {.test = true,
+                   .write = true,
+                   .compare = rhi::CompareOp::Greater,
+                   .bias_constant = -built_for_.depth_bias_constant,
+                   .bias_slope = -built_for_.depth_bias_slope,
+                   .clamp = true};
         d.depth_format = rhi::Format::D32F;
         d.name = "shadow opaque (depth only)";
         opaque_ = s_.device.create_graphics_pipeline(d);
@@ -43,8 +47,12 @@ const rhi::Pipeline& ShadowPass::masked() {
         set_scene_vertex_layout(d);
         d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}, .push_constant_size = sizeof(ShadowPush)};
         d.cull = rhi::CullMode::None;
-        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater,
-                   .bias_constant = -built_for_.depth_bias_constant, .bias_slope = -built_for_.depth_bias_slope, .clamp = true};
+        d.depth = {.test = true,
+                   .write = true,
+                   .compare = rhi::CompareOp::Greater,
+                   .bias_constant = -built_for_.depth_bias_constant,
+                   .bias_slope = -built_for_.depth_bias_slope,
+                   .clamp = true};
         d.depth_format = rhi::Format::D32F;
         d.name = "shadow masked";
         masked_ = s_.device.create_graphics_pipeline(d);
@@ -61,8 +69,11 @@ FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
     return graph.add_pass<ShadowData>(
         "shadow", PassKind::Render, need(in),
         [&](PassBuilder& b, ShadowData& data) {
-            data.map = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::D32F,
-                                                             .width = ss.resolution, .height = ss.resolution, .layers = ss.cascades,
+            data.map = b.create_layered_depth("shadow_map", {.type = rhi::TextureType::Tex2DArray,
+                                                             .format = rhi::Format::D32F,
+                                                             .width = ss.resolution,
+                                                             .height = ss.resolution,
+                                                             .layers = ss.cascades,
                                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {

@@ -3,12 +3,14 @@
 namespace hm::renderer {
 
 SkyboxPass::SkyboxPass(PassServices s) : s_(s) {
-    sampler_ = s_.device.create_sampler({.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "skybox"});
+    sampler_ = s_.device.create_sampler(
+        {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "skybox"});
 }
 
 PassNeed SkyboxPass::need(const FrameInputs& in) {
     if (!in.environment) return PassNeed::no("the scene has no environment map");
-    if (in.settings.debug_mode != DebugMode::None) return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no sky");
+    if (in.settings.debug_mode != DebugMode::None)
+        return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no sky");
     return PassNeed::yes("environment map behind the geometry");
 }
 
@@ -39,9 +41,10 @@ FgPass<SkyboxData> SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgT
             // Kept until a new scene replaces the environment (a new generation, possibly at
             // the same address).
             const rhi::BindGroup& group = group_.get({ctx.generation(data.environment)}, [&] {
-                return s_.device.create_bind_group({.layout = s_.layouts.skybox_inputs.get(),
-                                                    .entries = {{.binding = 2, .texture = ctx.texture(data.environment), .sampler = sampler_.get()}},
-                                                    .name = "skybox"});
+                return s_.device.create_bind_group(
+                    {.layout = s_.layouts.skybox_inputs.get(),
+                     .entries = {{.binding = 2, .texture = ctx.texture(data.environment), .sampler = sampler_.get()}},
+                     .name = "skybox"});
             });
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);

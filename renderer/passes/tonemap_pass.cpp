@@ -3,8 +3,12 @@
 namespace hm::renderer {
 
 TonemapPass::TonemapPass(PassServices s) : s_(s) {
-    sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "tonemap"});
+    sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                         .mag_filter = rhi::Filter::Nearest,
+                                         .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge,
+                                         .wrap_v = rhi::Wrap::ClampToEdge,
+                                         .name = "tonemap"});
 }
 
 FgPass<TonemapData> TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format) {
@@ -28,9 +32,10 @@ FgPass<TonemapData> TonemapPass::add(FrameGraph& graph, const FrameInputs& in, F
             }
             // Kept until the HDR target is re-created (resize, the reference's target).
             const rhi::BindGroup& group = group_.get({ctx.generation(data.hdr)}, [&] {
-                return s_.device.create_bind_group({.layout = s_.layouts.tonemap_inputs.get(),
-                                                    .entries = {{.binding = 1, .texture = ctx.texture(data.hdr), .sampler = sampler_.get()}},
-                                                    .name = "tonemap"});
+                return s_.device.create_bind_group(
+                    {.layout = s_.layouts.tonemap_inputs.get(),
+                     .entries = {{.binding = 1, .texture = ctx.texture(data.hdr), .sampler = sampler_.get()}},
+                     .name = "tonemap"});
             });
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);

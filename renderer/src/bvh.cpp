@@ -157,7 +157,8 @@ std::string check_bvh(const Bvh& bvh, std::span<const glm::vec3> pmin, std::span
         if (n == 0) break;
         for (uint32_t c = nd.first; c < nd.first + 2; ++c) {
             if (c >= bvh.nodes.size() || c <= it.node) return "node " + std::to_string(it.node) + " has a bad child index";
-            if (!inside(nd.min, nd.max, bvh.nodes[c].min, bvh.nodes[c].max)) return "child " + std::to_string(c) + " outside its parent's box";
+            if (!inside(nd.min, nd.max, bvh.nodes[c].min, bvh.nodes[c].max))
+                return "child " + std::to_string(c) + " outside its parent's box";
             stack.push_back({c, it.depth + 1});
         }
     }

@@ -9,8 +9,8 @@ PooledTexture TexturePool::acquire(const std::string& name, const rhi::TextureDe
     auto it = textures_.find(name);
     if (it != textures_.end()) {
         const auto& d = it->second.texture->desc();
-        if (d.format == desc.format && d.width == desc.width && d.height == desc.height && d.layers == desc.layers &&
-            d.mips == desc.mips && d.usage == desc.usage && d.type == desc.type)
+        if (d.format == desc.format && d.width == desc.width && d.height == desc.height && d.layers == desc.layers && d.mips == desc.mips &&
+            d.usage == desc.usage && d.type == desc.type)
             return {it->second.texture.get(), it->second.generation};
         textures_.erase(it);  // size or format changed (resize, quality setting)
     }
@@ -94,7 +94,8 @@ FgTexture FrameGraph::write(uint32_t pass, FgTexture t, Use::Access access) {
     if (r.writers.back() == pass) {
         // Declared again by the pass that made this version (a target it creates and binds as
         // storage): the same version, created or written as the first declaration said.
-        const auto made = std::find_if(uses.begin(), uses.end(), [&](const Use& u) { return u.texture.index == t.index && u.kind != Use::Read; });
+        const auto made =
+            std::find_if(uses.begin(), uses.end(), [&](const Use& u) { return u.texture.index == t.index && u.kind != Use::Read; });
         uses.push_back({t, made->kind, access});
         return t;
     }
@@ -110,8 +111,7 @@ void FrameGraph::read(uint32_t pass, FgTexture t, Use::Access access, bool optio
 }
 
 bool FrameGraph::ran(uint32_t pass) const {
-    if (!compiled_)
-        throw rhi::Error("frame graph: whether pass '" + passes_[pass].name + "' ran is known only after compile()");
+    if (!compiled_) throw rhi::Error("frame graph: whether pass '" + passes_[pass].name + "' ran is known only after compile()");
     return passes_[pass].live;
 }
 
@@ -174,8 +174,9 @@ const std::vector<PassReport>& FrameGraph::compile() {
     report_.clear();
     for (size_t p = 0; p < passes_.size(); ++p)
         report_.push_back({passes_[p].name, passes_[p].live,
-                           passes_[p].live ? (passes_[p].need.needed ? passes_[p].need.reason : "forced on (" + passes_[p].need.reason + ")")
-                                           : culled_reason[p]});
+                           passes_[p].live
+                               ? (passes_[p].need.needed ? passes_[p].need.reason : "forced on (" + passes_[p].need.reason + ")")
+                               : culled_reason[p]});
     compiled_ = true;
     return report_;
 }
@@ -262,8 +263,8 @@ uint64_t PassContext::generation(FgTexture t) const {
 }
 
 void PassContext::begin_depth_layer(rhi::CommandList& cmd, FgTexture t, uint32_t layer, const std::string& label) const {
-    cmd.begin_render_pass({.depth = rhi::DepthAttachment{.texture = texture(t), .layer = layer, .load = rhi::LoadOp::Clear, .clear = 0.0f},
-                           .name = label});
+    cmd.begin_render_pass(
+        {.depth = rhi::DepthAttachment{.texture = texture(t), .layer = layer, .load = rhi::LoadOp::Clear, .clear = 0.0f}, .name = label});
 }
 
 }  // namespace hm::renderer

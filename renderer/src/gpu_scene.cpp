@@ -72,10 +72,14 @@ std::vector<uint8_t> encode_bc5(const scene::Image& img) {
                     int best = 0, best_err = 1 << 30;
                     for (int k = 0; k < 8; ++k) {
                         int p;
-                        if (hi == lo) p = hi;
-                        else if (k == 0) p = hi;
-                        else if (k == 1) p = lo;
-                        else p = ((8 - k) * hi + (k - 1) * lo) / 7;
+                        if (hi == lo)
+                            p = hi;
+                        else if (k == 0)
+                            p = hi;
+                        else if (k == 1)
+                            p = lo;
+                        else
+                            p = ((8 - k) * hi + (k - 1) * lo) / 7;
                         const int err = std::abs(p - int(v[i]));
                         if (err < best_err) best_err = err, best = k;
                     }
@@ -114,7 +118,8 @@ MergedGeometry merge_geometry(const scene::Scene& s) {
 
 // A buffer of `data`, at least `min_size` bytes (an empty list still binds).
 template <class T>
-std::unique_ptr<rhi::Buffer> upload_buffer(rhi::Device& device, const std::vector<T>& data, size_t min_size, uint32_t usage, std::string name) {
+std::unique_ptr<rhi::Buffer> upload_buffer(rhi::Device& device, const std::vector<T>& data, size_t min_size, uint32_t usage,
+                                           std::string name) {
     auto b = device.create_buffer({.size = std::max(data.size() * sizeof(T), min_size), .usage = usage, .name = std::move(name)});
     if (!data.empty()) device.write_buffer(*b, 0, std::as_bytes(std::span(data)));
     return b;
@@ -145,7 +150,8 @@ std::vector<GPUMaterialData> gpu_materials(const std::vector<scene::Material>& m
         g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
         g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
         g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
-                  (m.normal.valid() ? kMaterialHasNormalMap : 0u) | (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
+                  (m.normal.valid() ? kMaterialHasNormalMap : 0u) |
+                  (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
         g.base_color_tex = m.base_color.image;
         g.normal_tex = m.normal.image;
         g.metallic_roughness_tex = m.metallic_roughness.image;
@@ -159,7 +165,8 @@ std::vector<GPUTextureTransforms> texture_transforms(const std::vector<scene::Ma
     std::vector<GPUTextureTransforms> transforms;
     for (const auto& m : mats) {
         GPUTextureTransforms t{};
-        const scene::TextureRef* refs[kMaterialTextureCount] = {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex};
+        const scene::TextureRef* refs[kMaterialTextureCount] = {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion,
+                                                                &m.emissive_tex};
         for (uint32_t i = 0; i < kMaterialTextureCount; ++i) {
             const glm::mat3 x = refs[i]->transform.matrix();
             t.rows[2 * i] = glm::vec4(x[0][0], x[1][0], x[2][0], refs[i]->texcoord == 1 ? 1.0f : 0.0f);
@@ -208,13 +215,16 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
     for (size_t i = 0; i < items.size(); ++i) {
         const InstanceItem& it = items[i];
         const PrimRef& pr = prims[it.mesh][it.prim];
-        const bool same_batch = !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
+        const bool same_batch =
+            !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
         if (!same_batch)
             batches.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
         auto& draws = batches.back().draws;
         const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim;
-        if (same_prim) ++draws.back().instance_count;
-        else draws.push_back({pr.index_count, pr.first_index, pr.vertex_offset, uint32_t(i), 1});
+        if (same_prim)
+            ++draws.back().instance_count;
+        else
+            draws.push_back({pr.index_count, pr.first_index, pr.vertex_offset, uint32_t(i), 1});
     }
     return batches;
 }
@@ -229,7 +239,10 @@ std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const 
                          " per side); downscale it");
     const auto mips = scene::generate_mips(image, image.srgb());
     if (bc5 && !image.hdr) {
-        rhi::TextureDesc d{.format = rhi::Format::BC5, .width = image.width, .height = image.height, .mips = uint32_t(mips.size()),
+        rhi::TextureDesc d{.format = rhi::Format::BC5,
+                           .width = image.width,
+                           .height = image.height,
+                           .mips = uint32_t(mips.size()),
                            .name = "image " + std::to_string(index) + " (" + image.source + ", BC5)"};
         auto tex = device.create_texture(d);
         for (uint32_t m = 0; m < mips.size(); ++m) {
@@ -248,8 +261,10 @@ std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const 
     auto tex = device.create_texture(d);
     for (uint32_t m = 0; m < mips.size(); ++m) {
         const auto& level = mips[m];
-        if (image.hdr) device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba32f)));
-        else device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba8)));
+        if (image.hdr)
+            device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba32f)));
+        else
+            device.write_texture(*tex, m, 0, std::as_bytes(std::span(level.rgba8)));
     }
     return tex;
 }
@@ -278,7 +293,8 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
 // Textures and samplers (with the defaults a material without a texture or sampler uses).
 void GpuScene::upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy) {
     for (size_t i = 0; i < s.images.size(); ++i) textures_.push_back(upload_image(device, s.images[i], i, bc5_images.count(int(i)) > 0));
-    for (size_t i = 0; i < s.samplers.size(); ++i) samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i), max_anisotropy)));
+    for (size_t i = 0; i < s.samplers.size(); ++i)
+        samplers_.push_back(device.create_sampler(to_rhi(s.samplers[i], "sampler " + std::to_string(i), max_anisotropy)));
     default_sampler_ = device.create_sampler(to_rhi(scene::SamplerInfo{}, "default sampler", max_anisotropy));
     white_ = solid_texture(device, 255, 255, 255, "default white");
     flat_normal_ = solid_texture(device, 128, 128, 255, "default flat normal");
@@ -289,16 +305,17 @@ void GpuScene::create_material_groups(rhi::Device& device, const std::vector<sce
     auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {
         rhi::BindGroupEntry e{.binding = binding};
         e.texture = ref.valid() && size_t(ref.image) < textures_.size() ? textures_[ref.image].get() : &fallback;
-        e.sampler = ref.valid() && ref.sampler >= 0 && size_t(ref.sampler) < samplers_.size() ? samplers_[ref.sampler].get() : default_sampler_.get();
+        e.sampler = ref.valid() && ref.sampler >= 0 && size_t(ref.sampler) < samplers_.size() ? samplers_[ref.sampler].get()
+                                                                                              : default_sampler_.get();
         return e;
     };
     for (size_t i = 0; i < mats.size(); ++i) {
         const auto& m = mats[i];
-        material_groups_.push_back(device.create_bind_group({.layout = &layout,
-                                                             .entries = {entry(0, m.base_color, *white_), entry(1, m.normal, *flat_normal_),
-                                                                         entry(2, m.metallic_roughness, *white_), entry(3, m.occlusion, *white_),
-                                                                         entry(4, m.emissive_tex, *white_)},
-                                                             .name = "material " + std::to_string(i) + " '" + m.name + "'"}));
+        material_groups_.push_back(device.create_bind_group(
+            {.layout = &layout,
+             .entries = {entry(0, m.base_color, *white_), entry(1, m.normal, *flat_normal_), entry(2, m.metallic_roughness, *white_),
+                         entry(3, m.occlusion, *white_), entry(4, m.emissive_tex, *white_)},
+             .name = "material " + std::to_string(i) + " '" + m.name + "'"}));
     }
 }
 

@@ -57,8 +57,14 @@ std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<flo
                 total += dw;
                 const float* px = &faces[f][(size_t(y) * n + x) * 4];
                 const glm::dvec3 L(px[0], px[1], px[2]);
-                const double Y[9] = {0.282095, 0.488603 * d.y, 0.488603 * d.z, 0.488603 * d.x, 1.092548 * d.x * d.y,
-                                     1.092548 * d.y * d.z, 0.315392 * (3 * d.z * d.z - 1), 1.092548 * d.x * d.z,
+                const double Y[9] = {0.282095,
+                                     0.488603 * d.y,
+                                     0.488603 * d.z,
+                                     0.488603 * d.x,
+                                     1.092548 * d.x * d.y,
+                                     1.092548 * d.y * d.z,
+                                     0.315392 * (3 * d.z * d.z - 1),
+                                     1.092548 * d.x * d.z,
                                      0.546274 * (d.x * d.x - d.y * d.y)};
                 for (int i = 0; i < 9; ++i) sh[i] += L * Y[i] * dw;
             }
@@ -72,12 +78,17 @@ std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<flo
 }
 
 std::unique_ptr<rhi::Texture> bake_brdf_lut(rhi::Device& device, ShaderLibrary& shaders, const IblSettings& s) {
-    auto lut = device.create_texture({.format = rhi::Format::RG16F, .width = s.lut_size, .height = s.lut_size,
-                                      .usage = rhi::kTextureStorage | rhi::kTextureSampled, .name = "brdf lut"});
-    auto layout = device.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute,
-                                                               .storage_format = rhi::Format::RG16F}},
-                                                  .name = "brdf lut bake"});
-    auto pipeline = device.create_compute_pipeline({.compute = &shaders.get("ibl_brdf_lut.comp"), .layout = {.groups = {layout.get()}, .push_constant_size = 16}, .name = "brdf lut"});
+    auto lut = device.create_texture({.format = rhi::Format::RG16F,
+                                      .width = s.lut_size,
+                                      .height = s.lut_size,
+                                      .usage = rhi::kTextureStorage | rhi::kTextureSampled,
+                                      .name = "brdf lut"});
+    auto layout = device.create_bind_group_layout(
+        {.entries =
+             {{.binding = 0, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RG16F}},
+         .name = "brdf lut bake"});
+    auto pipeline = device.create_compute_pipeline(
+        {.compute = &shaders.get("ibl_brdf_lut.comp"), .layout = {.groups = {layout.get()}, .push_constant_size = 16}, .name = "brdf lut"});
     auto group = device.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = lut.get()}}, .name = "brdf lut"});
     auto cmd = device.begin_commands();
     cmd->begin_compute_pass({.storage = {lut.get()}, .name = "brdf lut"});
@@ -100,16 +111,26 @@ IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, con
     // Source cube with a box-filtered mip chain (the prefilter picks source mips by PDF).
     std::vector<std::vector<std::vector<float>>> mips{equirect_to_cube(env.equirect, face)};
     for (uint32_t n = face; n > 1; n /= 2) mips.push_back(downsample_cube(mips.back(), n));
-    out.cube = device.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA32F, .width = face, .height = face, .layers = 6,
-                                      .mips = uint32_t(mips.size()), .name = "environment " + env.path});
+    out.cube = device.create_texture({.type = rhi::TextureType::Cube,
+                                      .format = rhi::Format::RGBA32F,
+                                      .width = face,
+                                      .height = face,
+                                      .layers = 6,
+                                      .mips = uint32_t(mips.size()),
+                                      .name = "environment " + env.path});
     for (uint32_t m = 0; m < mips.size(); ++m)
         for (uint32_t f = 0; f < 6; ++f) device.write_texture(*out.cube, m, f, std::as_bytes(std::span(mips[m][f])));
     out.sh = project_sh_irradiance(mips[0], face);
 
     const uint32_t size = std::min(s.prefilter_size, face);
     out.prefiltered_mips = std::max(1u, std::min(mip_levels(size), 6u));  // roughness steps; 4 px at the last
-    out.prefiltered = device.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA16F, .width = size, .height = size, .layers = 6,
-                                             .mips = out.prefiltered_mips, .usage = rhi::kTextureStorage | rhi::kTextureSampled,
+    out.prefiltered = device.create_texture({.type = rhi::TextureType::Cube,
+                                             .format = rhi::Format::RGBA16F,
+                                             .width = size,
+                                             .height = size,
+                                             .layers = 6,
+                                             .mips = out.prefiltered_mips,
+                                             .usage = rhi::kTextureStorage | rhi::kTextureSampled,
                                              .name = "prefiltered " + env.path});
 
     // Disk cache: content hash of the pixels and every setting that changes the result.
@@ -140,13 +161,21 @@ IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, con
         }
     }
 
-    auto layout = device.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageCompute,
-                                                               .texture_type = rhi::TextureType::Cube},
-                                                              {.binding = 1, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute,
-                                                               .texture_type = rhi::TextureType::Cube, .storage_format = rhi::Format::RGBA16F}},
-                                                  .name = "prefilter"});
-    auto pipeline = device.create_compute_pipeline({.compute = &shaders.get("ibl_prefilter.comp"), .layout = {.groups = {layout.get()}, .push_constant_size = 32}, .name = "prefilter"});
-    auto sampler = device.create_sampler({.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "prefilter source"});
+    auto layout = device.create_bind_group_layout({.entries = {{.binding = 0,
+                                                                .type = rhi::BindingType::SampledTexture,
+                                                                .stages = rhi::kStageCompute,
+                                                                .texture_type = rhi::TextureType::Cube},
+                                                               {.binding = 1,
+                                                                .type = rhi::BindingType::StorageTexture,
+                                                                .stages = rhi::kStageCompute,
+                                                                .texture_type = rhi::TextureType::Cube,
+                                                                .storage_format = rhi::Format::RGBA16F}},
+                                                   .name = "prefilter"});
+    auto pipeline = device.create_compute_pipeline({.compute = &shaders.get("ibl_prefilter.comp"),
+                                                    .layout = {.groups = {layout.get()}, .push_constant_size = 32},
+                                                    .name = "prefilter"});
+    auto sampler = device.create_sampler(
+        {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "prefilter source"});
     for (uint32_t m = 0; m < out.prefiltered_mips; ++m) {
         if (progress) progress("prefilter mip " + std::to_string(m + 1) + "/" + std::to_string(out.prefiltered_mips));
         auto group = device.create_bind_group({.layout = layout.get(),

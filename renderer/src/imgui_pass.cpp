@@ -18,8 +18,13 @@ static_assert(sizeof(ImguiPush) == 32);
 ImguiPass::ImguiPass(rhi::Device& device) : device_(device), shaders_(device) {
     layout_ = device_.create_bind_group_layout(
         {.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment}}, .name = "imgui (set 0)"});
-    sampler_ = device_.create_sampler({.min_filter = rhi::Filter::Linear, .mag_filter = rhi::Filter::Linear, .mip_filter = rhi::Filter::Nearest,
-                                       .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .max_lod = 0.0f, .name = "imgui"});
+    sampler_ = device_.create_sampler({.min_filter = rhi::Filter::Linear,
+                                       .mag_filter = rhi::Filter::Linear,
+                                       .mip_filter = rhi::Filter::Nearest,
+                                       .wrap_u = rhi::Wrap::ClampToEdge,
+                                       .wrap_v = rhi::Wrap::ClampToEdge,
+                                       .max_lod = 0.0f,
+                                       .name = "imgui"});
 }
 
 ImguiPass::~ImguiPass() = default;
@@ -54,7 +59,8 @@ const rhi::Pipeline& ImguiPass::pipeline(rhi::Format format) {
 const rhi::BindGroup& ImguiPass::group_for(const rhi::Texture& texture) {
     auto& g = groups_[&texture];
     if (!g)
-        g = device_.create_bind_group({.layout = layout_.get(), .entries = {{.binding = 0, .texture = &texture, .sampler = sampler_.get()}},
+        g = device_.create_bind_group({.layout = layout_.get(),
+                                       .entries = {{.binding = 0, .texture = &texture, .sampler = sampler_.get()}},
                                        .name = "imgui " + texture.name()});
     return *g;
 }
@@ -85,12 +91,16 @@ void ImguiPass::record(rhi::CommandList& cmd, const rhi::Texture& target, const 
     if (indices.size() % 2) indices.push_back(0);  // keep the byte size a multiple of 4
     const uint64_t vbytes = vertices.size() * sizeof(UiVertex), ibytes = indices.size() * sizeof(uint16_t);
     if (!vertex_buffer_ || vertex_buffer_->desc().size < vbytes) {
-        vertex_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(vbytes * 2, 64 * 1024), .usage = rhi::kBufferVertex,
-                                                .memory = rhi::Memory::Upload, .name = "imgui vertices"});
+        vertex_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(vbytes * 2, 64 * 1024),
+                                                .usage = rhi::kBufferVertex,
+                                                .memory = rhi::Memory::Upload,
+                                                .name = "imgui vertices"});
     }
     if (!index_buffer_ || index_buffer_->desc().size < ibytes) {
-        index_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(ibytes * 2, 32 * 1024), .usage = rhi::kBufferIndex,
-                                               .memory = rhi::Memory::Upload, .name = "imgui indices"});
+        index_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(ibytes * 2, 32 * 1024),
+                                               .usage = rhi::kBufferIndex,
+                                               .memory = rhi::Memory::Upload,
+                                               .name = "imgui indices"});
     }
     device_.write_buffer(*vertex_buffer_, 0, std::as_bytes(std::span(vertices)));
     device_.write_buffer(*index_buffer_, 0, std::as_bytes(std::span(indices)));

@@ -56,19 +56,24 @@ Layouts make_layouts(rhi::Device& d) {
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
     l.material = d.create_bind_group_layout({.entries = mat, .name = "material (set 1)"});
-    l.forward_inputs = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
-                                                                .texture_type = rhi::TextureType::Tex2DArray},
-                                                               {.binding = 3, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
-                                                                .texture_type = rhi::TextureType::Cube},
-                                                               {.binding = 4, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
-                                                               {.binding = 5, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
-                                                               {.binding = 6, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
-                                                   .name = "forward inputs (set 2)"});
-    l.tonemap_inputs = d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
-                                                   .name = "tonemap inputs (set 2)"});
-    l.skybox_inputs = d.create_bind_group_layout({.entries = {{.binding = 2, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment,
-                                                               .texture_type = rhi::TextureType::Cube}},
-                                                  .name = "skybox inputs (set 2)"});
+    l.forward_inputs = d.create_bind_group_layout(
+        {.entries =
+             {{.binding = 0,
+               .type = BindingType::SampledTexture,
+               .stages = rhi::kStageFragment,
+               .texture_type = rhi::TextureType::Tex2DArray},
+              {.binding = 3, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = rhi::TextureType::Cube},
+              {.binding = 4, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+              {.binding = 5, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+              {.binding = 6, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
+         .name = "forward inputs (set 2)"});
+    l.tonemap_inputs =
+        d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
+                                    .name = "tonemap inputs (set 2)"});
+    l.skybox_inputs = d.create_bind_group_layout(
+        {.entries =
+             {{.binding = 2, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = rhi::TextureType::Cube}},
+         .name = "skybox inputs (set 2)"});
     return l;
 }
 
@@ -164,8 +169,10 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s)});
-    global_ubo_ = device_.create_buffer({.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
+    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s),
+                             TonemapPass(s), PathTracePass(s)});
+    global_ubo_ = device_.create_buffer(
+        {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
 }
 
 Renderer::~Renderer() { device_.wait_idle(); }
@@ -253,7 +260,8 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
         g.lights[i].color_shadow = glm::vec4(l.color, l.casts_shadows ? 1.0f : 0.0f);
     }
     if (in.shadow_light >= 0) {
-        const CascadeData cd = compute_cascades(camera, s.directional_lights[in.shadow_light].direction, settings.shadow, s.bounds_min, s.bounds_max);
+        const CascadeData cd =
+            compute_cascades(camera, s.directional_lights[in.shadow_light].direction, settings.shadow, s.bounds_min, s.bounds_max);
         for (uint32_t c = 0; c < kMaxCascades; ++c) {
             g.cascade_view_projection[c] = cd.view_projection[std::min(c, cd.count - 1)];
             g.cascade_splits[c] = c < cd.count ? cd.split_far[c] : 1e30f;
@@ -307,9 +315,10 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     const auto transparent = passes_->forward.add_transparent(graph, in, sky->hdr, opaque.data());
     const auto tonemap = passes_->tonemap.add(graph, in, transparent->hdr, out, output.desc().format);
     graph.mark_output(tonemap->output);
-    graph.add_pass("path_trace", PassKind::Compute,
-                   PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),
-                   [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
+    graph.add_pass(
+        "path_trace", PassKind::Compute,
+        PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),
+        [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     if (graph_hook_) graph_hook_(graph);
     graph.compile();
     write_globals(in, (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |

@@ -38,8 +38,12 @@ bool parse_debug_mode(const char* name, DebugMode& out) {
 
 bool debug_mode_skips_lighting(DebugMode m) {
     switch (m) {
-        case DebugMode::None: case DebugMode::DiffuseOnly: case DebugMode::SpecularOnly: case DebugMode::ContactShadows:
-        case DebugMode::ShadowVisibility: case DebugMode::ImageLight: return false;
+        case DebugMode::None:
+        case DebugMode::DiffuseOnly:
+        case DebugMode::SpecularOnly:
+        case DebugMode::ContactShadows:
+        case DebugMode::ShadowVisibility:
+        case DebugMode::ImageLight: return false;
         default: return true;
     }
 }

@@ -18,8 +18,8 @@ TextureType texture_type_of(const spirv_cross::SPIRType& t) {
     return TextureType::Tex2D;
 }
 
-void collect(const spirv_cross::Compiler& c, const spirv_cross::SmallVector<spirv_cross::Resource>& list,
-             BindingType type, std::vector<ReflectedBinding>& out) {
+void collect(const spirv_cross::Compiler& c, const spirv_cross::SmallVector<spirv_cross::Resource>& list, BindingType type,
+             std::vector<ReflectedBinding>& out) {
     for (const auto& r : list) {
         ReflectedBinding b;
         b.set = c.get_decoration(r.id, spv::DecorationDescriptorSet);
@@ -48,8 +48,8 @@ ShaderReflection reflect(const std::vector<uint32_t>& spirv) {
     collect(c, res.sampled_images, BindingType::SampledTexture, out.bindings);
     collect(c, res.storage_images, BindingType::StorageTexture, out.bindings);
     for (const auto& pc : res.push_constant_buffers)
-        out.push_constant_size = std::max<uint32_t>(out.push_constant_size,
-                                                    uint32_t(c.get_declared_struct_size(c.get_type(pc.base_type_id))));
+        out.push_constant_size =
+            std::max<uint32_t>(out.push_constant_size, uint32_t(c.get_declared_struct_size(c.get_type(pc.base_type_id))));
     if (c.get_execution_model() == spv::ExecutionModelGLCompute)
         for (uint32_t i = 0; i < 3; ++i) out.workgroup_size[i] = c.get_execution_mode_argument(spv::ExecutionModeLocalSize, i);
     return out;
@@ -103,8 +103,8 @@ void validate_layout(const std::string& shader_name, ShaderStage stage, const st
     }
     for (const auto& b : refl.bindings) {
         std::ostringstream where;
-        where << shader_name << " (" << to_string(stage) << "): '" << b.name << "' at set " << b.set << ", binding "
-              << b.binding << " (" << to_string(b.type) << ")";
+        where << shader_name << " (" << to_string(stage) << "): '" << b.name << "' at set " << b.set << ", binding " << b.binding << " ("
+              << to_string(b.type) << ")";
         if (b.set >= layout.groups.size() || layout.groups[b.set] == nullptr)
             throw Error(where.str() + " has no bind group layout at set " + std::to_string(b.set) +
                         " in the pipeline layout; add one to PipelineLayoutDesc::groups");
@@ -113,22 +113,21 @@ void validate_layout(const std::string& shader_name, ShaderStage stage, const st
         for (const auto& x : entries)
             if (x.binding == b.binding) e = &x;
         const std::string group_name = layout.groups[b.set]->name();
-        if (!e)
-            throw Error(where.str() + " is not in bind group layout '" + group_name + "'; add the binding to its desc");
+        if (!e) throw Error(where.str() + " is not in bind group layout '" + group_name + "'; add the binding to its desc");
         if (e->type != b.type)
             throw Error(where.str() + " is declared as " + to_string(e->type) + " in bind group layout '" + group_name +
                         "'; the shader and the layout must agree");
         if (!(e->stages & stage))
-            throw Error(where.str() + " is used by the " + to_string(stage) + " stage, but bind group layout '" +
-                        group_name + "' does not list that stage");
+            throw Error(where.str() + " is used by the " + to_string(stage) + " stage, but bind group layout '" + group_name +
+                        "' does not list that stage");
         if ((b.type == BindingType::SampledTexture || b.type == BindingType::StorageTexture) && e->texture_type != b.texture_type)
-            throw Error(where.str() + " is a " + to_string(b.texture_type) + " texture in the shader but a " +
-                        to_string(e->texture_type) + " texture in bind group layout '" + group_name + "'");
+            throw Error(where.str() + " is a " + to_string(b.texture_type) + " texture in the shader but a " + to_string(e->texture_type) +
+                        " texture in bind group layout '" + group_name + "'");
     }
     if (refl.push_constant_size > layout.push_constant_size)
-        throw Error(shader_name + " (" + to_string(stage) + "): push-constant block is " +
-                    std::to_string(refl.push_constant_size) + " bytes but the pipeline layout declares " +
-                    std::to_string(layout.push_constant_size) + "; raise PipelineLayoutDesc::push_constant_size");
+        throw Error(shader_name + " (" + to_string(stage) + "): push-constant block is " + std::to_string(refl.push_constant_size) +
+                    " bytes but the pipeline layout declares " + std::to_string(layout.push_constant_size) +
+                    "; raise PipelineLayoutDesc::push_constant_size");
 }
 
 }  // namespace hm::rhi

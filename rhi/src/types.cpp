@@ -56,11 +56,20 @@ bool is_srgb(Format f) { return f == Format::RGBA8_SRGB || f == Format::BGRA8_SR
 uint32_t texel_size(Format f) {
     switch (f) {
         case Format::R8: return 1;
-        case Format::RG8: case Format::R16F: return 2;
-        case Format::RGBA8: case Format::RGBA8_SRGB: case Format::BGRA8: case Format::BGRA8_SRGB:
-        case Format::R11G11B10F: case Format::RGB10A2: case Format::RG16F: case Format::R32F:
-        case Format::R32UI: case Format::D32F: return 4;
-        case Format::RGBA16F: case Format::RG32F: return 8;
+        case Format::RG8:
+        case Format::R16F: return 2;
+        case Format::RGBA8:
+        case Format::RGBA8_SRGB:
+        case Format::BGRA8:
+        case Format::BGRA8_SRGB:
+        case Format::R11G11B10F:
+        case Format::RGB10A2:
+        case Format::RG16F:
+        case Format::R32F:
+        case Format::R32UI:
+        case Format::D32F: return 4;
+        case Format::RGBA16F:
+        case Format::RG32F: return 8;
         case Format::RGBA32F: return 16;
         case Format::BC5: return 16;  // per 4x4 block
         case Format::Undefined: return 0;
@@ -76,9 +85,12 @@ uint64_t image_bytes(Format f, uint32_t width, uint32_t height) {
 float half_to_float(uint16_t h) {
     const uint32_t sign = (h >> 15) & 1, exp = (h >> 10) & 0x1f, mant = h & 0x3ff;
     float v;
-    if (exp == 0) v = std::ldexp(float(mant), -24);
-    else if (exp == 31) v = mant ? NAN : INFINITY;
-    else v = std::ldexp(float(mant | 0x400), int(exp) - 25);
+    if (exp == 0)
+        v = std::ldexp(float(mant), -24);
+    else if (exp == 31)
+        v = mant ? NAN : INFINITY;
+    else
+        v = std::ldexp(float(mant | 0x400), int(exp) - 25);
     return sign ? -v : v;
 }
 
@@ -155,8 +167,9 @@ void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc) {
     const bool gallivm = info.device_name.find("llvmpipe") != std::string::npos;
     if (gallivm && info.driver.find("Mesa 22.") != std::string::npos && info.max_anisotropy > 1.0f) {
         info.max_anisotropy = 1.0f;
-        info.driver_notes.push_back("anisotropic filtering off: Mesa 22.x llvmpipe/lavapipe filters anisotropically worse than "
-                                    "trilinear (docs/testing.md)");
+        info.driver_notes.push_back(
+            "anisotropic filtering off: Mesa 22.x llvmpipe/lavapipe filters anisotropically worse than "
+            "trilinear (docs/testing.md)");
     }
 }
 

@@ -21,9 +21,7 @@ constexpr bool kCommandChecks = HM_RHI_VALIDATION != 0;
 std::string quoted(const std::string& name) { return "'" + name + "'"; }
 std::string num(uint64_t v) { return std::to_string(v); }
 
-[[noreturn]] void fail(const std::string& call, const std::string& problem) {
-    throw Error("rhi::" + call + ": " + problem);
-}
+[[noreturn]] void fail(const std::string& call, const std::string& problem) { throw Error("rhi::" + call + ": " + problem); }
 
 bool storage_format_ok(Format f) { return f != Format::Undefined && !is_srgb(f) && !is_depth(f) && !is_compressed(f); }
 
@@ -53,8 +51,8 @@ void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
     const std::string call = "create_texture(" + quoted(d.name) + ")";
     if (d.format == Format::Undefined) fail(call, "format is Undefined");
     if (d.width == 0 || d.height == 0 || d.layers == 0 || d.mips == 0)
-        fail(call, "width, height, layers and mips must each be at least 1 (got " + num(d.width) + "x" + num(d.height) +
-                       ", " + num(d.layers) + " layers, " + num(d.mips) + " mips)");
+        fail(call, "width, height, layers and mips must each be at least 1 (got " + num(d.width) + "x" + num(d.height) + ", " +
+                       num(d.layers) + " layers, " + num(d.mips) + " mips)");
     if (d.usage == 0) fail(call, "usage is 0; set kTextureSampled, kTextureRenderTarget and/or kTextureStorage");
     const uint32_t max_mips = uint32_t(std::bit_width(std::max(d.width, d.height)));
     if (d.mips > max_mips)
@@ -68,7 +66,8 @@ void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
         fail(call, std::string("format ") + to_string(d.format) + " is not supported by '" + info.device_name +
                        "' (DeviceInfo::bc_compression is false)");
     if (info.max_texture_size && (d.width > info.max_texture_size || d.height > info.max_texture_size))
-        fail(call, num(d.width) + "x" + num(d.height) + " exceeds this device's largest texture (" + num(info.max_texture_size) + " per side)");
+        fail(call,
+             num(d.width) + "x" + num(d.height) + " exceeds this device's largest texture (" + num(info.max_texture_size) + " per side)");
 }
 
 void check_layout_desc(const PipelineLayoutDesc& l, const std::string& call) {
@@ -105,7 +104,9 @@ const Texture* Swapchain::acquire() {
 }
 
 void Swapchain::present() {
-    if (!acquired_) fail("Swapchain::present", "no image was acquired since the last present(); call acquire() first (and skip the frame if it returns null)");
+    if (!acquired_)
+        fail("Swapchain::present",
+             "no image was acquired since the last present(); call acquire() first (and skip the frame if it returns null)");
     acquired_ = nullptr;
     do_present();
 }
@@ -160,7 +161,8 @@ std::unique_ptr<BindGroup> Device::create_bind_group(const BindGroupDesc& d) {
     for (const BindGroupEntry& e : d.entries) {
         const auto& le = layout.desc().entries;
         if (std::none_of(le.begin(), le.end(), [&](const BindingLayoutEntry& l) { return l.binding == e.binding; }))
-            fail(call, "binding " + num(e.binding) + " is not in layout " + quoted(layout.name()) + "; remove the entry or add it to the layout");
+            fail(call,
+                 "binding " + num(e.binding) + " is not in layout " + quoted(layout.name()) + "; remove the entry or add it to the layout");
     }
     for (const BindingLayoutEntry& l : layout.desc().entries) {
         const std::string at = call + " binding " + num(l.binding) + " (" + to_string(l.type) + " in layout " + quoted(layout.name()) + ")";
@@ -176,9 +178,11 @@ std::unique_ptr<BindGroup> Device::create_bind_group(const BindGroupDesc& d) {
             if (!e->buffer || e->texture) fail(at, "needs a buffer (entry.buffer) and no texture");
             const Buffer& b = *e->buffer;
             if (!(b.desc().usage & (ubo ? kBufferUniform : kBufferStorage)))
-                fail(at, "buffer " + quoted(b.name()) + " lacks usage " + (ubo ? "kBufferUniform" : "kBufferStorage") + "; add it to BufferDesc::usage");
+                fail(at, "buffer " + quoted(b.name()) + " lacks usage " + (ubo ? "kBufferUniform" : "kBufferStorage") +
+                             "; add it to BufferDesc::usage");
             if (e->offset >= b.desc().size || e->size > b.desc().size - e->offset)
-                fail(at, "range [" + num(e->offset) + ", +" + num(e->size) + ") is outside buffer " + quoted(b.name()) + " (" + num(b.desc().size) + " bytes)");
+                fail(at, "range [" + num(e->offset) + ", +" + num(e->size) + ") is outside buffer " + quoted(b.name()) + " (" +
+                             num(b.desc().size) + " bytes)");
             if (e->offset % kBufferOffsetAlignment)
                 fail(at, "offset " + num(e->offset) + " is not a multiple of kBufferOffsetAlignment (" + num(kBufferOffsetAlignment) + ")");
             continue;
@@ -187,10 +191,12 @@ std::unique_ptr<BindGroup> Device::create_bind_group(const BindGroupDesc& d) {
         if (!e->texture || e->buffer) fail(at, "needs a texture (entry.texture) and no buffer");
         const Texture& t = *e->texture;
         if (!(t.desc().usage & (sampled ? kTextureSampled : kTextureStorage)))
-            fail(at, "texture " + quoted(t.name()) + " lacks usage " + (sampled ? "kTextureSampled" : "kTextureStorage") + "; add it to TextureDesc::usage");
+            fail(at, "texture " + quoted(t.name()) + " lacks usage " + (sampled ? "kTextureSampled" : "kTextureStorage") +
+                         "; add it to TextureDesc::usage");
         if (sampled) {
             if (t.desc().type != l.texture_type)
-                fail(at, "texture " + quoted(t.name()) + " is " + to_string(t.desc().type) + " but the layout declares " + to_string(l.texture_type));
+                fail(at, "texture " + quoted(t.name()) + " is " + to_string(t.desc().type) + " but the layout declares " +
+                             to_string(l.texture_type));
             if (!e->sampler) fail(at, "needs a sampler (entry.sampler): textures are combined image samplers");
         } else {
             if (l.texture_type == TextureType::Cube && t.desc().type != TextureType::Cube)
@@ -220,7 +226,8 @@ std::unique_ptr<Pipeline> Device::create_graphics_pipeline(const GraphicsPipelin
     if (d.depth_format != Format::Undefined && !is_depth(d.depth_format))
         fail(call, std::string("depth_format ") + to_string(d.depth_format) + " is not a depth format");
     if (!d.blend.empty() && d.blend.size() != d.color_formats.size())
-        fail(call, num(d.blend.size()) + " blend states for " + num(d.color_formats.size()) + " colour formats; give one per target or none");
+        fail(call,
+             num(d.blend.size()) + " blend states for " + num(d.color_formats.size()) + " colour formats; give one per target or none");
     if (d.depth.clamp && !info().depth_clamp) fail(call, "depth clamp is not supported by this device (DeviceInfo::depth_clamp)");
     if (d.vertex_buffers.size() > kMaxVertexBuffers)
         fail(call, num(d.vertex_buffers.size()) + " vertex buffers; at most kMaxVertexBuffers (" + num(kMaxVertexBuffers) + ")");
@@ -248,7 +255,8 @@ std::unique_ptr<Swapchain> Device::create_swapchain(uint32_t width, uint32_t hei
 
 void Device::write_buffer(Buffer& b, uint64_t offset, std::span<const std::byte> data) {
     if (offset > b.desc().size || data.size() > b.desc().size - offset)
-        fail("write_buffer(" + quoted(b.name()) + ")", num(data.size()) + " bytes at offset " + num(offset) + " exceed its size " + num(b.desc().size));
+        fail("write_buffer(" + quoted(b.name()) + ")",
+             num(data.size()) + " bytes at offset " + num(offset) + " exceed its size " + num(b.desc().size));
     if (data.empty()) return;
     do_write_buffer(b, offset, data);
 }
@@ -256,8 +264,9 @@ void Device::write_buffer(Buffer& b, uint64_t offset, std::span<const std::byte>
 namespace {
 void check_subresource(const char* call, const Texture& t, uint32_t mip, uint32_t layer) {
     if (mip >= t.desc().mips || layer >= t.desc().layers)
-        fail(std::string(call) + "(" + quoted(t.name()) + ")", "mip " + num(mip) + " layer " + num(layer) + " is out of range (the texture has " +
-                                                                    num(t.desc().mips) + " mips, " + num(t.desc().layers) + " layers)");
+        fail(std::string(call) + "(" + quoted(t.name()) + ")", "mip " + num(mip) + " layer " + num(layer) +
+                                                                   " is out of range (the texture has " + num(t.desc().mips) + " mips, " +
+                                                                   num(t.desc().layers) + " layers)");
 }
 }  // namespace
 
@@ -318,7 +327,8 @@ void CommandList::fail(const std::string& call, const std::string& problem) cons
 
 void CommandList::require_recording(const char* call) const {
     if (submitted_)
-        throw Error(std::string("rhi::") + call + ": the command list was already submitted; lists are one-shot, call Device::begin_commands() again");
+        throw Error(std::string("rhi::") + call +
+                    ": the command list was already submitted; lists are one-shot, call Device::begin_commands() again");
 }
 
 void CommandList::require(PassKind kind, const char* call) const {
@@ -353,17 +363,19 @@ void CommandList::begin_render_pass(const RenderPassDesc& d) {
     uint32_t w = 0, h = 0;
     auto attachment = [&](const Texture* t, uint32_t mip, uint32_t layer, bool depth, const std::string& what) {
         if (!t) fail(call, what + " has no texture");
-        if (!(t->desc().usage & kTextureRenderTarget)) fail(call, what + " " + quoted(t->name()) + " lacks kTextureRenderTarget; add it to TextureDesc::usage");
+        if (!(t->desc().usage & kTextureRenderTarget))
+            fail(call, what + " " + quoted(t->name()) + " lacks kTextureRenderTarget; add it to TextureDesc::usage");
         if (is_depth(t->desc().format) != depth)
-            fail(call, what + " " + quoted(t->name()) + (depth ? " is not a depth format" : " has a depth format; use RenderPassDesc::depth"));
+            fail(call,
+                 what + " " + quoted(t->name()) + (depth ? " is not a depth format" : " has a depth format; use RenderPassDesc::depth"));
         if (mip >= t->desc().mips || layer >= t->desc().layers)
             fail(call, what + " " + quoted(t->name()) + ": mip " + num(mip) + " / layer " + num(layer) + " is out of range");
         if (w == 0) {
             w = t->width(mip);
             h = t->height(mip);
         } else if (t->width(mip) != w || t->height(mip) != h) {
-            fail(call, what + " " + quoted(t->name()) + " is " + num(t->width(mip)) + "x" + num(t->height(mip)) + " but the first attachment is " +
-                           num(w) + "x" + num(h) + "; attachments must be the same size");
+            fail(call, what + " " + quoted(t->name()) + " is " + num(t->width(mip)) + "x" + num(t->height(mip)) +
+                           " but the first attachment is " + num(w) + "x" + num(h) + "; attachments must be the same size");
         }
     };
     for (size_t i = 0; i < d.colors.size(); ++i)
@@ -451,10 +463,10 @@ void CommandList::set_pipeline(const Pipeline& p) {
         if (pass_ == PassKind::None) fail(call(), "outside a pass; begin a pass first");
         if (p.is_compute() != (pass_ == PassKind::Compute))
             fail(call(), std::string("a ") + (p.is_compute() ? "compute" : "graphics") + " pipeline in a " +
-                           (pass_ == PassKind::Compute ? "compute" : "render") + " pass");
+                             (pass_ == PassKind::Compute ? "compute" : "render") + " pass");
         if (!p.is_compute() && (p.color_formats() != pass_colors_ || p.depth_format() != pass_depth_))
             fail(call(), "the pipeline renders to " + formats(p.color_formats(), p.depth_format()) + " but the pass has " +
-                           formats(pass_colors_, pass_depth_) + "; make color_formats / depth_format match the pass");
+                             formats(pass_colors_, pass_depth_) + "; make color_formats / depth_format match the pass");
     }
     do_set_pipeline(p);
     if constexpr (kCommandChecks) {
@@ -472,7 +484,7 @@ void CommandList::check_group_access(uint32_t index, const BindGroup& g) const {
         for (uint32_t m = m0; m < m1; ++m)
             for (uint32_t l = 0; l < t.desc().layers; ++l) {
                 if (t.access(m, l) == want) continue;
-                const char* fix = use.storage ? "add it to ComputePassDesc::storage"
+                const char* fix = use.storage                 ? "add it to ComputePassDesc::storage"
                                   : pass_ == PassKind::Render ? "add it to RenderPassDesc::sampled"
                                                               : "add it to ComputePassDesc::sampled";
                 fail("set_bind_group(" + num(index) + ", " + quoted(g.name()) + ")",
@@ -560,9 +572,9 @@ void CommandList::check_bindings(const char* call, bool indexed) {
             fail(call, "pipeline " + quoted(pipeline_->name()) + " uses set " + num(i) + " (layout " + quoted(want[i]->name()) +
                            ") but no bind group is bound there; call set_bind_group(" + num(i) + ", ...)");
         if (!compatible(groups_[i]->layout(), *want[i]))
-            fail(call, "bind group " + quoted(groups_[i]->name()) + " at set " + num(i) + " has layout " + quoted(groups_[i]->layout().name()) +
-                           " but pipeline " + quoted(pipeline_->name()) + " expects " + quoted(want[i]->name()) +
-                           "; bind a group made with a compatible layout");
+            fail(call, "bind group " + quoted(groups_[i]->name()) + " at set " + num(i) + " has layout " +
+                           quoted(groups_[i]->layout().name()) + " but pipeline " + quoted(pipeline_->name()) + " expects " +
+                           quoted(want[i]->name()) + "; bind a group made with a compatible layout");
         groups_checked_ |= 1u << i;
     }
     const uint32_t size = pipeline_->layout().push_constant_size;

@@ -16,120 +16,119 @@ namespace hm::gl {
 // X(Name, UPPERNAME): member `Name` of type PFNGL<UPPERNAME>PROC, loaded as "gl<Name>".
 // Keep this list to exactly what the backend calls, so a missing entry point is reported by
 // name at device creation instead of crashing mid-frame.
-#define HM_GL_FUNCTIONS(X)                                                         \
-    /* state and queries */                                                        \
-    X(GetError, GETERROR)                                                          \
-    X(GetString, GETSTRING)                                                        \
-    X(GetStringi, GETSTRINGI)                                                      \
-    X(GetIntegerv, GETINTEGERV)                                                    \
-    X(GetFloatv, GETFLOATV)                                                        \
-    X(Enable, ENABLE)                                                              \
-    X(Disable, DISABLE)                                                            \
-    X(Enablei, ENABLEI)                                                            \
-    X(Disablei, DISABLEI)                                                          \
-    X(ClipControl, CLIPCONTROL)                                                    \
-    X(ProvokingVertex, PROVOKINGVERTEX)                                            \
-    X(PixelStorei, PIXELSTOREI)                                                    \
-    X(ViewportIndexedf, VIEWPORTINDEXEDF)                                          \
-    X(Scissor, SCISSOR)                                                            \
-    X(FrontFace, FRONTFACE)                                                        \
-    X(CullFace, CULLFACE)                                                          \
-    X(DepthFunc, DEPTHFUNC)                                                        \
-    X(DepthMask, DEPTHMASK)                                                        \
-    X(ColorMaski, COLORMASKI)                                                      \
-    X(BlendFuncSeparatei, BLENDFUNCSEPARATEI)                                      \
-    X(BlendEquationSeparatei, BLENDEQUATIONSEPARATEI)                              \
-    X(PolygonOffset, POLYGONOFFSET)                                                \
-    X(Finish, FINISH)                                                              \
-    X(Flush, FLUSH)                                                                \
-    X(MemoryBarrier, MEMORYBARRIER)                                                \
-    /* KHR_debug (core in 4.3) */                                                  \
-    X(DebugMessageCallback, DEBUGMESSAGECALLBACK)                                  \
-    X(DebugMessageControl, DEBUGMESSAGECONTROL)                                    \
-    X(PushDebugGroup, PUSHDEBUGGROUP)                                              \
-    X(PopDebugGroup, POPDEBUGGROUP)                                                \
-    X(ObjectLabel, OBJECTLABEL)                                                    \
-    /* buffers */                                                                  \
-    X(CreateBuffers, CREATEBUFFERS)                                                \
-    X(DeleteBuffers, DELETEBUFFERS)                                                \
-    X(NamedBufferStorage, NAMEDBUFFERSTORAGE)                                      \
-    X(NamedBufferSubData, NAMEDBUFFERSUBDATA)                                      \
-    X(GetNamedBufferSubData, GETNAMEDBUFFERSUBDATA)                                \
-    X(MapNamedBufferRange, MAPNAMEDBUFFERRANGE)                                    \
-    X(UnmapNamedBuffer, UNMAPNAMEDBUFFER)                                          \
-    X(BindBufferRange, BINDBUFFERRANGE)                                            \
-    /* textures and samplers */                                                    \
-    X(CreateTextures, CREATETEXTURES)                                              \
-    X(DeleteTextures, DELETETEXTURES)                                              \
-    X(TextureStorage2D, TEXTURESTORAGE2D)                                          \
-    X(TextureStorage3D, TEXTURESTORAGE3D)                                          \
-    X(TextureSubImage2D, TEXTURESUBIMAGE2D)                                        \
-    X(TextureSubImage3D, TEXTURESUBIMAGE3D)                                        \
-    X(CompressedTextureSubImage2D, COMPRESSEDTEXTURESUBIMAGE2D)                    \
-    X(CompressedTextureSubImage3D, COMPRESSEDTEXTURESUBIMAGE3D)                    \
-    X(GetTextureSubImage, GETTEXTURESUBIMAGE)                                      \
-    X(GetCompressedTextureSubImage, GETCOMPRESSEDTEXTURESUBIMAGE)                  \
-    X(BindTextureUnit, BINDTEXTUREUNIT)                                            \
-    X(BindImageTexture, BINDIMAGETEXTURE)                                          \
-    X(CreateSamplers, CREATESAMPLERS)                                              \
-    X(DeleteSamplers, DELETESAMPLERS)                                              \
-    X(SamplerParameteri, SAMPLERPARAMETERI)                                        \
-    X(SamplerParameterf, SAMPLERPARAMETERF)                                        \
-    X(SamplerParameterfv, SAMPLERPARAMETERFV)                                      \
-    X(BindSampler, BINDSAMPLER)                                                    \
-    /* framebuffers */                                                             \
-    X(CreateFramebuffers, CREATEFRAMEBUFFERS)                                      \
-    X(DeleteFramebuffers, DELETEFRAMEBUFFERS)                                      \
-    X(NamedFramebufferTexture, NAMEDFRAMEBUFFERTEXTURE)                            \
-    X(NamedFramebufferTextureLayer, NAMEDFRAMEBUFFERTEXTURELAYER)                  \
-    X(NamedFramebufferDrawBuffers, NAMEDFRAMEBUFFERDRAWBUFFERS)                    \
-    X(NamedFramebufferReadBuffer, NAMEDFRAMEBUFFERREADBUFFER)                      \
-    X(CheckNamedFramebufferStatus, CHECKNAMEDFRAMEBUFFERSTATUS)                    \
-    X(BindFramebuffer, BINDFRAMEBUFFER)                                            \
-    X(ClearNamedFramebufferfv, CLEARNAMEDFRAMEBUFFERFV)                            \
-    X(ClearNamedFramebufferuiv, CLEARNAMEDFRAMEBUFFERUIV)                          \
-    X(InvalidateNamedFramebufferData, INVALIDATENAMEDFRAMEBUFFERDATA)              \
-    X(BlitNamedFramebuffer, BLITNAMEDFRAMEBUFFER)                                  \
-    /* programs */                                                                 \
-    X(CreateShader, CREATESHADER)                                                  \
-    X(DeleteShader, DELETESHADER)                                                  \
-    X(ShaderSource, SHADERSOURCE)                                                  \
-    X(CompileShader, COMPILESHADER)                                                \
-    X(GetShaderiv, GETSHADERIV)                                                    \
-    X(GetShaderInfoLog, GETSHADERINFOLOG)                                          \
-    X(CreateProgram, CREATEPROGRAM)                                                \
-    X(DeleteProgram, DELETEPROGRAM)                                                \
-    X(AttachShader, ATTACHSHADER)                                                  \
-    X(DetachShader, DETACHSHADER)                                                  \
-    X(LinkProgram, LINKPROGRAM)                                                    \
-    X(GetProgramiv, GETPROGRAMIV)                                                  \
-    X(GetProgramInfoLog, GETPROGRAMINFOLOG)                                        \
-    X(UseProgram, USEPROGRAM)                                                      \
-    X(GetUniformLocation, GETUNIFORMLOCATION)                                      \
-    X(ProgramUniform1i, PROGRAMUNIFORM1I)                                          \
-    /* vertex input */                                                             \
-    X(CreateVertexArrays, CREATEVERTEXARRAYS)                                      \
-    X(DeleteVertexArrays, DELETEVERTEXARRAYS)                                      \
-    X(BindVertexArray, BINDVERTEXARRAY)                                            \
-    X(EnableVertexArrayAttrib, ENABLEVERTEXARRAYATTRIB)                            \
-    X(VertexArrayAttribFormat, VERTEXARRAYATTRIBFORMAT)                            \
-    X(VertexArrayAttribIFormat, VERTEXARRAYATTRIBIFORMAT)                          \
-    X(VertexArrayAttribBinding, VERTEXARRAYATTRIBBINDING)                          \
-    X(VertexArrayBindingDivisor, VERTEXARRAYBINDINGDIVISOR)                        \
-    X(VertexArrayVertexBuffer, VERTEXARRAYVERTEXBUFFER)                            \
-    X(VertexArrayElementBuffer, VERTEXARRAYELEMENTBUFFER)                          \
-    /* work */                                                                     \
-    X(DrawArraysInstancedBaseInstance, DRAWARRAYSINSTANCEDBASEINSTANCE)            \
-    X(DrawElementsInstancedBaseVertexBaseInstance,                                 \
-      DRAWELEMENTSINSTANCEDBASEVERTEXBASEINSTANCE)                                 \
-    X(DispatchCompute, DISPATCHCOMPUTE)                                            \
-    /* sync and timers */                                                          \
-    X(FenceSync, FENCESYNC)                                                        \
-    X(ClientWaitSync, CLIENTWAITSYNC)                                              \
-    X(DeleteSync, DELETESYNC)                                                      \
-    X(CreateQueries, CREATEQUERIES)                                                \
-    X(DeleteQueries, DELETEQUERIES)                                                \
-    X(QueryCounter, QUERYCOUNTER)                                                  \
+#define HM_GL_FUNCTIONS(X)                                                                      \
+    /* state and queries */                                                                     \
+    X(GetError, GETERROR)                                                                       \
+    X(GetString, GETSTRING)                                                                     \
+    X(GetStringi, GETSTRINGI)                                                                   \
+    X(GetIntegerv, GETINTEGERV)                                                                 \
+    X(GetFloatv, GETFLOATV)                                                                     \
+    X(Enable, ENABLE)                                                                           \
+    X(Disable, DISABLE)                                                                         \
+    X(Enablei, ENABLEI)                                                                         \
+    X(Disablei, DISABLEI)                                                                       \
+    X(ClipControl, CLIPCONTROL)                                                                 \
+    X(ProvokingVertex, PROVOKINGVERTEX)                                                         \
+    X(PixelStorei, PIXELSTOREI)                                                                 \
+    X(ViewportIndexedf, VIEWPORTINDEXEDF)                                                       \
+    X(Scissor, SCISSOR)                                                                         \
+    X(FrontFace, FRONTFACE)                                                                     \
+    X(CullFace, CULLFACE)                                                                       \
+    X(DepthFunc, DEPTHFUNC)                                                                     \
+    X(DepthMask, DEPTHMASK)                                                                     \
+    X(ColorMaski, COLORMASKI)                                                                   \
+    X(BlendFuncSeparatei, BLENDFUNCSEPARATEI)                                                   \
+    X(BlendEquationSeparatei, BLENDEQUATIONSEPARATEI)                                           \
+    X(PolygonOffset, POLYGONOFFSET)                                                             \
+    X(Finish, FINISH)                                                                           \
+    X(Flush, FLUSH)                                                                             \
+    X(MemoryBarrier, MEMORYBARRIER)                                                             \
+    /* KHR_debug (core in 4.3) */                                                               \
+    X(DebugMessageCallback, DEBUGMESSAGECALLBACK)                                               \
+    X(DebugMessageControl, DEBUGMESSAGECONTROL)                                                 \
+    X(PushDebugGroup, PUSHDEBUGGROUP)                                                           \
+    X(PopDebugGroup, POPDEBUGGROUP)                                                             \
+    X(ObjectLabel, OBJECTLABEL)                                                                 \
+    /* buffers */                                                                               \
+    X(CreateBuffers, CREATEBUFFERS)                                                             \
+    X(DeleteBuffers, DELETEBUFFERS)                                                             \
+    X(NamedBufferStorage, NAMEDBUFFERSTORAGE)                                                   \
+    X(NamedBufferSubData, NAMEDBUFFERSUBDATA)                                                   \
+    X(GetNamedBufferSubData, GETNAMEDBUFFERSUBDATA)                                             \
+    X(MapNamedBufferRange, MAPNAMEDBUFFERRANGE)                                                 \
+    X(UnmapNamedBuffer, UNMAPNAMEDBUFFER)                                                       \
+    X(BindBufferRange, BINDBUFFERRANGE)                                                         \
+    /* textures and samplers */                                                                 \
+    X(CreateTextures, CREATETEXTURES)                                                           \
+    X(DeleteTextures, DELETETEXTURES)                                                           \
+    X(TextureStorage2D, TEXTURESTORAGE2D)                                                       \
+    X(TextureStorage3D, TEXTURESTORAGE3D)                                                       \
+    X(TextureSubImage2D, TEXTURESUBIMAGE2D)                                                     \
+    X(TextureSubImage3D, TEXTURESUBIMAGE3D)                                                     \
+    X(CompressedTextureSubImage2D, COMPRESSEDTEXTURESUBIMAGE2D)                                 \
+    X(CompressedTextureSubImage3D, COMPRESSEDTEXTURESUBIMAGE3D)                                 \
+    X(GetTextureSubImage, GETTEXTURESUBIMAGE)                                                   \
+    X(GetCompressedTextureSubImage, GETCOMPRESSEDTEXTURESUBIMAGE)                               \
+    X(BindTextureUnit, BINDTEXTUREUNIT)                                                         \
+    X(BindImageTexture, BINDIMAGETEXTURE)                                                       \
+    X(CreateSamplers, CREATESAMPLERS)                                                           \
+    X(DeleteSamplers, DELETESAMPLERS)                                                           \
+    X(SamplerParameteri, SAMPLERPARAMETERI)                                                     \
+    X(SamplerParameterf, SAMPLERPARAMETERF)                                                     \
+    X(SamplerParameterfv, SAMPLERPARAMETERFV)                                                   \
+    X(BindSampler, BINDSAMPLER)                                                                 \
+    /* framebuffers */                                                                          \
+    X(CreateFramebuffers, CREATEFRAMEBUFFERS)                                                   \
+    X(DeleteFramebuffers, DELETEFRAMEBUFFERS)                                                   \
+    X(NamedFramebufferTexture, NAMEDFRAMEBUFFERTEXTURE)                                         \
+    X(NamedFramebufferTextureLayer, NAMEDFRAMEBUFFERTEXTURELAYER)                               \
+    X(NamedFramebufferDrawBuffers, NAMEDFRAMEBUFFERDRAWBUFFERS)                                 \
+    X(NamedFramebufferReadBuffer, NAMEDFRAMEBUFFERREADBUFFER)                                   \
+    X(CheckNamedFramebufferStatus, CHECKNAMEDFRAMEBUFFERSTATUS)                                 \
+    X(BindFramebuffer, BINDFRAMEBUFFER)                                                         \
+    X(ClearNamedFramebufferfv, CLEARNAMEDFRAMEBUFFERFV)                                         \
+    X(ClearNamedFramebufferuiv, CLEARNAMEDFRAMEBUFFERUIV)                                       \
+    X(InvalidateNamedFramebufferData, INVALIDATENAMEDFRAMEBUFFERDATA)                           \
+    X(BlitNamedFramebuffer, BLITNAMEDFRAMEBUFFER)                                               \
+    /* programs */                                                                              \
+    X(CreateShader, CREATESHADER)                                                               \
+    X(DeleteShader, DELETESHADER)                                                               \
+    X(ShaderSource, SHADERSOURCE)                                                               \
+    X(CompileShader, COMPILESHADER)                                                             \
+    X(GetShaderiv, GETSHADERIV)                                                                 \
+    X(GetShaderInfoLog, GETSHADERINFOLOG)                                                       \
+    X(CreateProgram, CREATEPROGRAM)                                                             \
+    X(DeleteProgram, DELETEPROGRAM)                                                             \
+    X(AttachShader, ATTACHSHADER)                                                               \
+    X(DetachShader, DETACHSHADER)                                                               \
+    X(LinkProgram, LINKPROGRAM)                                                                 \
+    X(GetProgramiv, GETPROGRAMIV)                                                               \
+    X(GetProgramInfoLog, GETPROGRAMINFOLOG)                                                     \
+    X(UseProgram, USEPROGRAM)                                                                   \
+    X(GetUniformLocation, GETUNIFORMLOCATION)                                                   \
+    X(ProgramUniform1i, PROGRAMUNIFORM1I)                                                       \
+    /* vertex input */                                                                          \
+    X(CreateVertexArrays, CREATEVERTEXARRAYS)                                                   \
+    X(DeleteVertexArrays, DELETEVERTEXARRAYS)                                                   \
+    X(BindVertexArray, BINDVERTEXARRAY)                                                         \
+    X(EnableVertexArrayAttrib, ENABLEVERTEXARRAYATTRIB)                                         \
+    X(VertexArrayAttribFormat, VERTEXARRAYATTRIBFORMAT)                                         \
+    X(VertexArrayAttribIFormat, VERTEXARRAYATTRIBIFORMAT)                                       \
+    X(VertexArrayAttribBinding, VERTEXARRAYATTRIBBINDING)                                       \
+    X(VertexArrayBindingDivisor, VERTEXARRAYBINDINGDIVISOR)                                     \
+    X(VertexArrayVertexBuffer, VERTEXARRAYVERTEXBUFFER)                                         \
+    X(VertexArrayElementBuffer, VERTEXARRAYELEMENTBUFFER)                                       \
+    /* work */                                                                                  \
+    X(DrawArraysInstancedBaseInstance, DRAWARRAYSINSTANCEDBASEINSTANCE)                         \
+    X(DrawElementsInstancedBaseVertexBaseInstance, DRAWELEMENTSINSTANCEDBASEVERTEXBASEINSTANCE) \
+    X(DispatchCompute, DISPATCHCOMPUTE)                                                         \
+    /* sync and timers */                                                                       \
+    X(FenceSync, FENCESYNC)                                                                     \
+    X(ClientWaitSync, CLIENTWAITSYNC)                                                           \
+    X(DeleteSync, DELETESYNC)                                                                   \
+    X(CreateQueries, CREATEQUERIES)                                                             \
+    X(DeleteQueries, DELETEQUERIES)                                                             \
+    X(QueryCounter, QUERYCOUNTER)                                                               \
     X(GetQueryObjectui64v, GETQUERYOBJECTUI64V)
 
 struct GlApi {

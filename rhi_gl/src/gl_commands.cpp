@@ -17,7 +17,10 @@ size_t bind_point(bool compute) { return compute ? 1 : 0; }
 // pipeline change or a pass begin (clears change the colour and depth masks).
 void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
     const rhi::GraphicsPipelineDesc& d = p.graphics();
-    if (d.depth.test) gl.Enable(GL_DEPTH_TEST); else gl.Disable(GL_DEPTH_TEST);
+    if (d.depth.test)
+        gl.Enable(GL_DEPTH_TEST);
+    else
+        gl.Disable(GL_DEPTH_TEST);
     gl.DepthFunc(gl_compare(d.depth.compare));
     gl.DepthMask(d.depth.write ? GL_TRUE : GL_FALSE);
     if (d.depth.bias_constant != 0.0f || d.depth.bias_slope != 0.0f) {
@@ -28,7 +31,10 @@ void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
     } else {
         gl.Disable(GL_POLYGON_OFFSET_FILL);
     }
-    if (d.depth.clamp) gl.Enable(GL_DEPTH_CLAMP); else gl.Disable(GL_DEPTH_CLAMP);
+    if (d.depth.clamp)
+        gl.Enable(GL_DEPTH_CLAMP);
+    else
+        gl.Disable(GL_DEPTH_CLAMP);
     if (d.cull == rhi::CullMode::None) {
         gl.Disable(GL_CULL_FACE);
     } else {
@@ -41,12 +47,14 @@ void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
     gl.FrontFace(d.front_face == rhi::FrontFace::CounterClockwise ? GL_CW : GL_CCW);
     for (uint32_t i = 0; i < d.color_formats.size(); ++i) {
         const rhi::BlendState b = d.blend.empty() ? rhi::BlendState{} : d.blend[i];
-        if (b.enable) gl.Enablei(GL_BLEND, i); else gl.Disablei(GL_BLEND, i);
-        gl.BlendFuncSeparatei(i, gl_blend_factor(b.src_color), gl_blend_factor(b.dst_color),
-                              gl_blend_factor(b.src_alpha), gl_blend_factor(b.dst_alpha));
+        if (b.enable)
+            gl.Enablei(GL_BLEND, i);
+        else
+            gl.Disablei(GL_BLEND, i);
+        gl.BlendFuncSeparatei(i, gl_blend_factor(b.src_color), gl_blend_factor(b.dst_color), gl_blend_factor(b.src_alpha),
+                              gl_blend_factor(b.dst_alpha));
         gl.BlendEquationSeparatei(i, gl_blend_op(b.color_op), gl_blend_op(b.alpha_op));
-        gl.ColorMaski(i, (b.write_mask & 1) != 0, (b.write_mask & 2) != 0, (b.write_mask & 4) != 0,
-                      (b.write_mask & 8) != 0);
+        gl.ColorMaski(i, (b.write_mask & 1) != 0, (b.write_mask & 2) != 0, (b.write_mask & 4) != 0, (b.write_mask & 8) != 0);
     }
     gl.BindVertexArray(p.vao());
 }
@@ -105,12 +113,8 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
             const GlBindGroup::Resolved& r = res[j];
             const GLuint slot = slots[j];
             switch (r.type) {
-                case rhi::BindingType::UniformBuffer:
-                    gl.BindBufferRange(GL_UNIFORM_BUFFER, slot, r.buffer, r.offset, r.size);
-                    break;
-                case rhi::BindingType::StorageBuffer:
-                    gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, r.offset, r.size);
-                    break;
+                case rhi::BindingType::UniformBuffer: gl.BindBufferRange(GL_UNIFORM_BUFFER, slot, r.buffer, r.offset, r.size); break;
+                case rhi::BindingType::StorageBuffer: gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, r.offset, r.size); break;
                 case rhi::BindingType::SampledTexture:
                     gl.BindTextureUnit(slot, r.texture);
                     gl.BindSampler(slot, r.sampler);
@@ -136,8 +140,7 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
             s.push_bound_offset = s.push_offset;
         }
     }
-    if (p.base_instance_location() >= 0 &&
-        (s.base_instance_program != p.program() || s.base_instance != GLint(first_instance))) {
+    if (p.base_instance_location() >= 0 && (s.base_instance_program != p.program() || s.base_instance != GLint(first_instance))) {
         gl.ProgramUniform1i(p.program(), p.base_instance_location(), static_cast<GLint>(first_instance));
         s.base_instance_program = p.program();
         s.base_instance = GLint(first_instance);
@@ -167,9 +170,7 @@ void GlCommandList::do_begin_compute_pass(const rhi::ComputePassDesc& desc) {
 
 void GlCommandList::do_end_compute_pass() { record(Op::EndComputePass); }
 
-void GlCommandList::do_set_viewport(float x, float y, float width, float height) {
-    record(Op::Viewport).viewport = {x, y, width, height};
-}
+void GlCommandList::do_set_viewport(float x, float y, float width, float height) { record(Op::Viewport).viewport = {x, y, width, height}; }
 
 void GlCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
     record(Op::Scissor).scissor = {x, y, width, height};
@@ -203,8 +204,8 @@ void GlCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint
     record(Op::Draw).draw = {vertex_count, instance_count, first_vertex, first_instance, 0};
 }
 
-void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
-                                 int32_t vertex_offset, uint32_t first_instance) {
+void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+                                    uint32_t first_instance) {
     record(Op::DrawIndexed).draw = {index_count, instance_count, first_index, first_instance, vertex_offset};
 }
 
@@ -249,8 +250,8 @@ void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s,
         if (c.load == rhi::LoadOp::Clear) {
             gl.ColorMaski(i, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
             if (static_cast<const GlTexture*>(c.texture)->format().integer) {
-                const GLuint v[4] = {static_cast<GLuint>(c.clear[0]), static_cast<GLuint>(c.clear[1]),
-                                     static_cast<GLuint>(c.clear[2]), static_cast<GLuint>(c.clear[3])};
+                const GLuint v[4] = {static_cast<GLuint>(c.clear[0]), static_cast<GLuint>(c.clear[1]), static_cast<GLuint>(c.clear[2]),
+                                     static_cast<GLuint>(c.clear[3])};
                 gl.ClearNamedFramebufferuiv(s.fbo, GL_COLOR, static_cast<GLint>(i), v);
             } else {
                 gl.ClearNamedFramebufferfv(s.fbo, GL_COLOR, static_cast<GLint>(i), c.clear.data());
@@ -303,8 +304,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
         case Op::BeginRenderPass: replay_begin_render_pass(device, gl, s, stream_.render_passes[c.index.at]); break;
         case Op::EndRenderPass:
             if (!s.invalidate_at_end.empty())
-                gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()),
-                                                  s.invalidate_at_end.data());
+                gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()), s.invalidate_at_end.data());
             [[fallthrough]];
         case Op::EndComputePass:
             if (s.labelled_pass) gl.PopDebugGroup();
@@ -322,9 +322,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             // Vulkan and GL rows coincide in this setup (row 0 = y 0), so the rectangle maps as is.
             gl.ViewportIndexedf(0, c.viewport.x, c.viewport.y, c.viewport.w, c.viewport.h);
             break;
-        case Op::Scissor:
-            gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h));
-            break;
+        case Op::Scissor: gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h)); break;
         case Op::Pipeline: s.pipelines[bind_point(c.pipeline->is_compute())] = c.pipeline; break;
         case Op::BindGroup: s.groups[c.group.point][c.group.index] = c.group.group; break;
         case Op::PushConstants:
@@ -344,9 +342,8 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
         case Op::Draw: {
             const Command::Draw& d = c.draw;
             prepare_draw(device, gl, s, d.first_instance);
-            gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(d.first),
-                                               static_cast<GLsizei>(d.count), static_cast<GLsizei>(d.instances),
-                                               d.first_instance);
+            gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(d.first), static_cast<GLsizei>(d.count),
+                                               static_cast<GLsizei>(d.instances), d.first_instance);
             break;
         }
         case Op::DrawIndexed: {
@@ -354,9 +351,8 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             prepare_draw(device, gl, s, d.first_instance);
             const uint64_t index_size = s.index_type == GL_UNSIGNED_SHORT ? 2 : 4;
             const auto* offset = reinterpret_cast<const void*>(static_cast<uintptr_t>(s.index_offset + d.first * index_size));
-            gl.DrawElementsInstancedBaseVertexBaseInstance(s.pipeline->topology(), static_cast<GLsizei>(d.count),
-                                                           s.index_type, offset, static_cast<GLsizei>(d.instances),
-                                                           d.vertex_offset, d.first_instance);
+            gl.DrawElementsInstancedBaseVertexBaseInstance(s.pipeline->topology(), static_cast<GLsizei>(d.count), s.index_type, offset,
+                                                           static_cast<GLsizei>(d.instances), d.vertex_offset, d.first_instance);
             break;
         }
         case Op::Dispatch:
@@ -391,9 +387,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             s.open_timer = -1;
             break;
         }
-        case Op::PushLabel:
-            gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str());
-            break;
+        case Op::PushLabel: gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str()); break;
         case Op::PopLabel: gl.PopDebugGroup(); break;
     }
 }

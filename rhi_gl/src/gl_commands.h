@@ -22,8 +22,24 @@ class GlBindGroup;
 class GlBuffer;
 
 enum class Op : uint8_t {
-    BeginRenderPass, EndRenderPass, BeginComputePass, EndComputePass, Viewport, Scissor, Pipeline, BindGroup,
-    PushConstants, VertexBuffer, IndexBuffer, Draw, DrawIndexed, Dispatch, BeginTimer, EndTimer, PushLabel, PopLabel,
+    BeginRenderPass,
+    EndRenderPass,
+    BeginComputePass,
+    EndComputePass,
+    Viewport,
+    Scissor,
+    Pipeline,
+    BindGroup,
+    PushConstants,
+    VertexBuffer,
+    IndexBuffer,
+    Draw,
+    DrawIndexed,
+    Dispatch,
+    BeginTimer,
+    EndTimer,
+    PushLabel,
+    PopLabel,
 };
 // The RHI call of each op, named in glGetError messages.
 const char* op_name(Op op);
@@ -31,15 +47,40 @@ const char* op_name(Op op);
 // One recorded command: an op and its arguments (32 bytes). Names, render-pass descs and
 // push-constant bytes live in the stream's side arrays; `Index::at` points there.
 struct Command {
-    struct Index { uint32_t at; };
-    struct Rect { float x, y, w, h; };
-    struct Scissor { int32_t x, y; uint32_t w, h; };
-    struct Group { const GlBindGroup* group; uint32_t point, index; };
-    struct Push { uint32_t at, size, offset; };
-    struct Vertex { uint64_t offset; GLuint buffer; uint32_t slot; };
-    struct IndexBuf { uint64_t offset; GLuint buffer; GLenum type; };
-    struct Draw { uint32_t count, instances, first, first_instance; int32_t vertex_offset; };
-    struct Dispatch { uint32_t x, y, z; };
+    struct Index {
+        uint32_t at;
+    };
+    struct Rect {
+        float x, y, w, h;
+    };
+    struct Scissor {
+        int32_t x, y;
+        uint32_t w, h;
+    };
+    struct Group {
+        const GlBindGroup* group;
+        uint32_t point, index;
+    };
+    struct Push {
+        uint32_t at, size, offset;
+    };
+    struct Vertex {
+        uint64_t offset;
+        GLuint buffer;
+        uint32_t slot;
+    };
+    struct IndexBuf {
+        uint64_t offset;
+        GLuint buffer;
+        GLenum type;
+    };
+    struct Draw {
+        uint32_t count, instances, first, first_instance;
+        int32_t vertex_offset;
+    };
+    struct Dispatch {
+        uint32_t x, y, z;
+    };
     Op op;
     union {
         Index index;
@@ -79,9 +120,9 @@ struct CommandStream {
 // draw repeats no binding that has not changed.
 struct ReplayState {
     std::array<const GlPipeline*, 2> pipelines{};  // per bind point, see groups
-    const GlPipeline* pipeline = nullptr;  // of the draw/dispatch being executed
-    GLuint program = 0;                    // in glUseProgram
-    const GlPipeline* applied = nullptr;  // whose fixed-function state GL currently holds
+    const GlPipeline* pipeline = nullptr;          // of the draw/dispatch being executed
+    GLuint program = 0;                            // in glUseProgram
+    const GlPipeline* applied = nullptr;           // whose fixed-function state GL currently holds
     // [0] graphics, [1] compute: separate bind points, as in Vulkan.
     std::array<std::array<const GlBindGroup*, rhi::kMaxBindGroups>, 2> groups{};
     // GL's binding points are one table for every program: the groups bound there, valid
@@ -101,7 +142,7 @@ struct ReplayState {
     bool vertex_dirty = true;
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
     bool push_dirty = true;
-    GLintptr push_offset = -1;  // slice in the ring holding `push`
+    GLintptr push_offset = -1;   // slice in the ring holding `push`
     GLint push_bound_slot = -1;  // UBO slot where push_offset is bound
     GLintptr push_bound_offset = -1;
     GLuint base_instance_program = 0;  // whose base-instance uniform holds base_instance
@@ -140,7 +181,7 @@ public:
     void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
     void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
     void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                      uint32_t first_instance) override;
+                         uint32_t first_instance) override;
     void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
     void do_begin_timer(const std::string& name) override;
     void do_end_timer() override;

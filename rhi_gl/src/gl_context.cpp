@@ -18,8 +18,7 @@ std::string provider_alternatives(rhi::GlContext failed) {
     for (rhi::GlContext c : {rhi::GlContext::Osmesa, rhi::GlContext::Egl, rhi::GlContext::External}) {
         if (c == failed) continue;
         if (!alt.empty()) alt += ", ";
-        alt += c == rhi::GlContext::Osmesa ? "OSMesa" : c == rhi::GlContext::Egl ? "EGL (surfaceless/device)"
-                                                                                 : "External (a window)";
+        alt += c == rhi::GlContext::Osmesa ? "OSMesa" : c == rhi::GlContext::Egl ? "EGL (surfaceless/device)" : "External (a window)";
     }
     return "Try another GL context provider (" + alt + ") or --backend vulkan.";
 }
@@ -28,13 +27,12 @@ namespace {
 
 [[noreturn]] void fail(rhi::GlContext provider, const std::string& reason) {
     const char* name = provider == rhi::GlContext::Osmesa ? "osmesa" : provider == rhi::GlContext::Egl ? "egl" : "external";
-    throw rhi::Error(std::string("GL context provider '") + name + "' failed: " + reason + ". " +
-                     provider_alternatives(provider));
+    throw rhi::Error(std::string("GL context provider '") + name + "' failed: " + reason + ". " + provider_alternatives(provider));
 }
 
 bool is_software_renderer(const char* renderer) {
-    return renderer && (std::strstr(renderer, "llvmpipe") || std::strstr(renderer, "softpipe") ||
-                        std::strstr(renderer, "Software Rasterizer"));
+    return renderer &&
+           (std::strstr(renderer, "llvmpipe") || std::strstr(renderer, "softpipe") || std::strstr(renderer, "Software Rasterizer"));
 }
 
 // ---- OSMesa ---------------------------------------------------------------------------------
@@ -64,8 +62,9 @@ public:
             lib_ = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
             if (lib_) break;
         }
-        if (!lib_) fail(p, std::string("cannot load libOSMesa.so.8 or libOSMesa.so (") + dlerror() +
-                               "); on Debian install libosmesa6, note Mesa 25.1+ no longer ships OSMesa");
+        if (!lib_)
+            fail(p, std::string("cannot load libOSMesa.so.8 or libOSMesa.so (") + dlerror() +
+                        "); on Debian install libosmesa6, note Mesa 25.1+ no longer ships OSMesa");
         auto create = reinterpret_cast<PfnOsmesaCreateContextAttribs>(dlsym(lib_, "OSMesaCreateContextAttribs"));
         make_current_ = reinterpret_cast<PfnOsmesaMakeCurrent>(dlsym(lib_, "OSMesaMakeCurrent"));
         destroy_ = reinterpret_cast<PfnOsmesaDestroyContext>(dlsym(lib_, "OSMesaDestroyContext"));
@@ -76,9 +75,19 @@ public:
         }
         // No depth in the default framebuffer: everything renders into FBOs (OSMesa would give
         // 24-bit depth anyway, PLATFORM.md).
-        const int attribs[] = {kOsmesaFormat, kOsmesaRgba, kOsmesaDepthBits, 0, kOsmesaStencilBits, 0,
-                               kOsmesaProfile, kOsmesaCoreProfile, kOsmesaContextMajor, 4,
-                               kOsmesaContextMinor, 5, 0};
+        const int attribs[] = {kOsmesaFormat,
+                               kOsmesaRgba,
+                               kOsmesaDepthBits,
+                               0,
+                               kOsmesaStencilBits,
+                               0,
+                               kOsmesaProfile,
+                               kOsmesaCoreProfile,
+                               kOsmesaContextMajor,
+                               4,
+                               kOsmesaContextMinor,
+                               5,
+                               0};
         ctx_ = create(attribs, nullptr);
         if (!ctx_) {
             dlclose(lib_);
@@ -130,16 +139,14 @@ public:
         const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
         if (!client_ext) fail(p, "libEGL has no client extensions (EGL 1.5 / EGL_EXT_client_extensions needed)");
 
-        auto get_platform_display =
-            reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
         if (!get_platform_display) fail(p, "eglGetPlatformDisplayEXT is missing (EGL_EXT_platform_base)");
 
         // The device platform is the only GL on the headless GPU machine; surfaceless is Mesa's
         // headless path and the fallback.
         std::vector<EglCandidate> candidates;
         auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-        auto query_device_string =
-            reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
+        auto query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
         if (has_extension(client_ext, "EGL_EXT_platform_device") && query_devices) {
             EGLint count = 0;
             EGLDeviceEXT devices[16];
@@ -162,13 +169,17 @@ public:
             EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
             if (d != EGL_NO_DISPLAY) candidates.push_back({d, "surfaceless"});
         }
-        if (candidates.empty())
-            fail(p, "neither the EGL device platform nor EGL_PLATFORM_SURFACELESS_MESA gave a display");
+        if (candidates.empty()) fail(p, "neither the EGL device platform nor EGL_PLATFORM_SURFACELESS_MESA gave a display");
 
         // Try each candidate; keep the first hardware one that matches `adapter`, else the
         // first software one. Creating a context is the only reliable way to learn GL_RENDERER.
         std::string tried;
-        struct Made { EGLDisplay display; EGLContext context; std::string renderer; std::string origin; };
+        struct Made {
+            EGLDisplay display;
+            EGLContext context;
+            std::string renderer;
+            std::string origin;
+        };
         std::optional<Made> software;
         for (const EglCandidate& c : candidates) {
             std::string why;
@@ -222,9 +233,7 @@ public:
     }
     ~EglContextProvider() override { release(display_, context_); }
     const char* kind() const override { return "egl"; }
-    void* get_proc_address(const char* name) const override {
-        return reinterpret_cast<void*>(eglGetProcAddress(name));
-    }
+    void* get_proc_address(const char* name) const override { return reinterpret_cast<void*>(eglGetProcAddress(name)); }
 
 private:
     static void release(EGLDisplay d, EGLContext c) {
@@ -258,9 +267,9 @@ private:
                 return EGL_NO_CONTEXT;
             }
         }
-        const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
-                                      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                      EGL_NONE};
+        const EGLint ctx_attribs[] = {
+            EGL_CONTEXT_MAJOR_VERSION,           4,       EGL_CONTEXT_MINOR_VERSION, 5, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+            EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
         EGLContext ctx = eglCreateContext(d, config, EGL_NO_CONTEXT, ctx_attribs);
         if (ctx == EGL_NO_CONTEXT) {
             why = "eglCreateContext(4.5 core) failed, error 0x" + hex(eglGetError());
@@ -302,8 +311,9 @@ std::unique_ptr<Context> create_context(const rhi::DeviceDesc& desc) {
         case rhi::GlContext::Egl: return std::make_unique<EglContextProvider>(desc.adapter);
         case rhi::GlContext::External:
             if (!desc.window || !desc.window->gl || !desc.window->gl->get_proc_address)
-                fail(rhi::GlContext::External, "DeviceDesc::window with WindowSystem::gl (get_proc_address) is required "
-                                               "(the window's context must be current on this thread)");
+                fail(rhi::GlContext::External,
+                     "DeviceDesc::window with WindowSystem::gl (get_proc_address) is required "
+                     "(the window's context must be current on this thread)");
             return std::make_unique<ExternalContextProvider>(desc.window->gl->get_proc_address);
     }
     throw rhi::Error("GL backend: unknown GlContext value");

@@ -85,9 +85,8 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     gl_.GetIntegerv(GL_MAJOR_VERSION, &major);
     gl_.GetIntegerv(GL_MINOR_VERSION, &minor);
     if (major * 10 + minor < 45)
-        throw rhi::Error(std::string("GL context provider '") + context_->kind() + "' gave OpenGL " +
-                         gl_string(gl_, GL_VERSION) + "; the GL backend needs 4.5 core. " +
-                         provider_alternatives(desc.gl_context));
+        throw rhi::Error(std::string("GL context provider '") + context_->kind() + "' gave OpenGL " + gl_string(gl_, GL_VERSION) +
+                         "; the GL backend needs 4.5 core. " + provider_alternatives(desc.gl_context));
     if (validation_) {
         gl_.Enable(GL_DEBUG_OUTPUT);
         // Synchronous, so a message arrives inside the call that caused it and the glGetError
@@ -138,7 +137,8 @@ void GlDevice::query_info() {
     limits_.max_image_units = get(GL_MAX_IMAGE_UNITS);
     limits_.max_color_attachments = std::min(get(GL_MAX_COLOR_ATTACHMENTS), get(GL_MAX_DRAW_BUFFERS));
     limits_.draw_parameters = has("GL_ARB_shader_draw_parameters");
-    if (has("GL_ARB_texture_filter_anisotropic") || has("GL_EXT_texture_filter_anisotropic") || get(GL_MAJOR_VERSION) * 10 + get(GL_MINOR_VERSION) >= 46)
+    if (has("GL_ARB_texture_filter_anisotropic") || has("GL_EXT_texture_filter_anisotropic") ||
+        get(GL_MAJOR_VERSION) * 10 + get(GL_MINOR_VERSION) >= 46)
         gl_.GetFloatv(kMaxTextureMaxAnisotropy, &limits_.max_anisotropy);
 
     info_.backend = rhi::Backend::GL;
@@ -151,10 +151,9 @@ void GlDevice::query_info() {
     // EGL picks its device by the adapter string; OSMesa and a window's context have one
     // renderer each, which must match it too (an unmatched --adapter is an error everywhere).
     if (!desc_.adapter.empty() && info_.device_name.find(desc_.adapter) == std::string::npos)
-        throw rhi::Error(std::string("GL (") + context_->kind() + "): the renderer is '" + info_.device_name + "', which does not contain the adapter '" +
-                         desc_.adapter + "'");
-    info_.software = info_.device_name.find("llvmpipe") != std::string::npos ||
-                     info_.device_name.find("softpipe") != std::string::npos;
+        throw rhi::Error(std::string("GL (") + context_->kind() + "): the renderer is '" + info_.device_name +
+                         "', which does not contain the adapter '" + desc_.adapter + "'");
+    info_.software = info_.device_name.find("llvmpipe") != std::string::npos || info_.device_name.find("softpipe") != std::string::npos;
     // BC5 maps to RGTC2, core since GL 3.0.
     info_.bc_compression = true;
     info_.bindless = false;
@@ -163,8 +162,9 @@ void GlDevice::query_info() {
     info_.max_anisotropy = std::max(1.0f, limits_.max_anisotropy);
     rhi::apply_known_driver_defects(info_, desc_);
     if (!limits_.draw_parameters)
-        report(rhi::MessageSeverity::Info, rhi::MessageType::Other, "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
-                                           "uniform (SPIRV_Cross_BaseInstance)");
+        report(rhi::MessageSeverity::Info, rhi::MessageType::Other,
+               "GL backend: no GL_ARB_shader_draw_parameters; first_instance goes through a "
+               "uniform (SPIRV_Cross_BaseInstance)");
 }
 
 void GlDevice::init_state() {
@@ -172,23 +172,23 @@ void GlDevice::init_state() {
     // projection, lower-left origin and [0, 1] depth make GL's rows equal Vulkan's, unflipped.
     gl_.ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
     gl_.ProvokingVertex(GL_FIRST_VERTEX_CONVENTION);  // Vulkan's provoking vertex
-    gl_.Enable(GL_FRAMEBUFFER_SRGB);                   // sRGB targets encode on write, as in Vulkan
-    gl_.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);          // Vulkan cube sampling is always seamless
-    gl_.Enable(GL_PROGRAM_POINT_SIZE);                 // Vulkan takes gl_PointSize from the shader
-    gl_.Enable(GL_SCISSOR_TEST);                       // Vulkan always scissors
-    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);             // the RHI's rows are tightly packed
+    gl_.Enable(GL_FRAMEBUFFER_SRGB);                  // sRGB targets encode on write, as in Vulkan
+    gl_.Enable(GL_TEXTURE_CUBE_MAP_SEAMLESS);         // Vulkan cube sampling is always seamless
+    gl_.Enable(GL_PROGRAM_POINT_SIZE);                // Vulkan takes gl_PointSize from the shader
+    gl_.Enable(GL_SCISSOR_TEST);                      // Vulkan always scissors
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);            // the RHI's rows are tightly packed
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
 }
 
-void GlDevice::debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
-                              const GLchar* message, const void* user) {
+void GlDevice::debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length, const GLchar* message,
+                              const void* user) {
     if (severity == GL_DEBUG_SEVERITY_NOTIFICATION) return;
     auto* self = const_cast<GlDevice*>(static_cast<const GlDevice*>(user));
     const rhi::MessageSeverity sev = severity == GL_DEBUG_SEVERITY_HIGH     ? rhi::MessageSeverity::Error
                                      : severity == GL_DEBUG_SEVERITY_MEDIUM ? rhi::MessageSeverity::Warning
                                                                             : rhi::MessageSeverity::Info;
-    const char* kind = type == GL_DEBUG_TYPE_ERROR                ? "error"
-                       : type == GL_DEBUG_TYPE_PERFORMANCE        ? "performance"
+    const char* kind = type == GL_DEBUG_TYPE_ERROR                 ? "error"
+                       : type == GL_DEBUG_TYPE_PERFORMANCE         ? "performance"
                        : type == GL_DEBUG_TYPE_DEPRECATED_BEHAVIOR ? "deprecated"
                        : type == GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR  ? "undefined behaviour"
                        : type == GL_DEBUG_TYPE_PORTABILITY         ? "portability"
@@ -218,7 +218,8 @@ void GlDevice::check_errors_slow(const char* what) {
     for (int i = 0; i < 16; ++i) {
         const GLenum e = gl_.GetError();
         if (e == GL_NO_ERROR) return;
-        report(rhi::MessageSeverity::Error, rhi::MessageType::Validation, std::string("GL backend: glGetError after ") + what + ": " + gl_error_name(e));
+        report(rhi::MessageSeverity::Error, rhi::MessageType::Validation,
+               std::string("GL backend: glGetError after ") + what + ": " + gl_error_name(e));
     }
 }
 
@@ -248,8 +249,7 @@ GLuint GlDevice::framebuffer(std::span<const FramebufferAttachment> colors, cons
         if (a.texture->desc().type == rhi::TextureType::Tex2D)
             gl_.NamedFramebufferTexture(fb.fbo, point, a.texture->id(), static_cast<GLint>(a.mip));
         else
-            gl_.NamedFramebufferTextureLayer(fb.fbo, point, a.texture->id(), static_cast<GLint>(a.mip),
-                                             static_cast<GLint>(a.layer));
+            gl_.NamedFramebufferTextureLayer(fb.fbo, point, a.texture->id(), static_cast<GLint>(a.mip), static_cast<GLint>(a.layer));
         fb.textures.push_back(a.texture);
     };
     std::vector<GLenum> draw_buffers;
@@ -270,9 +270,11 @@ GLuint GlDevice::framebuffer(std::span<const FramebufferAttachment> colors, cons
         gl_.DeleteFramebuffers(1, &fb.fbo);
         std::string names;
         for (const GlTexture* t : fb.textures) names += " '" + t->name() + "' (" + rhi::to_string(t->desc().format) + ")";
-        throw rhi::Error("GL backend: framebuffer of" + names + " is incomplete (status 0x" +
-                         [&] { char b[8]; std::snprintf(b, sizeof b, "%04x", status); return std::string(b); }() +
-                         "); check formats and sizes");
+        throw rhi::Error("GL backend: framebuffer of" + names + " is incomplete (status 0x" + [&] {
+            char b[8];
+            std::snprintf(b, sizeof b, "%04x", status);
+            return std::string(b);
+        }() + "); check formats and sizes");
     }
     return framebuffers_.emplace(std::move(key), std::move(fb)).first->second.fbo;
 }
@@ -290,18 +292,10 @@ void GlDevice::forget_texture(const GlTexture& texture) {
 }
 
 // ---- object creation ----------------------------------------------------------------------------
-std::unique_ptr<rhi::Buffer> GlDevice::do_create_buffer(const rhi::BufferDesc& desc) {
-    return std::make_unique<GlBuffer>(*this, desc);
-}
-std::unique_ptr<rhi::Texture> GlDevice::do_create_texture(const rhi::TextureDesc& desc) {
-    return std::make_unique<GlTexture>(*this, desc);
-}
-std::unique_ptr<rhi::Sampler> GlDevice::do_create_sampler(const rhi::SamplerDesc& desc) {
-    return std::make_unique<GlSampler>(*this, desc);
-}
-std::unique_ptr<rhi::Shader> GlDevice::do_create_shader(const rhi::ShaderDesc& desc) {
-    return std::make_unique<GlShader>(*this, desc);
-}
+std::unique_ptr<rhi::Buffer> GlDevice::do_create_buffer(const rhi::BufferDesc& desc) { return std::make_unique<GlBuffer>(*this, desc); }
+std::unique_ptr<rhi::Texture> GlDevice::do_create_texture(const rhi::TextureDesc& desc) { return std::make_unique<GlTexture>(*this, desc); }
+std::unique_ptr<rhi::Sampler> GlDevice::do_create_sampler(const rhi::SamplerDesc& desc) { return std::make_unique<GlSampler>(*this, desc); }
+std::unique_ptr<rhi::Shader> GlDevice::do_create_shader(const rhi::ShaderDesc& desc) { return std::make_unique<GlShader>(*this, desc); }
 std::unique_ptr<rhi::BindGroupLayout> GlDevice::do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) {
     return std::make_unique<GlBindGroupLayout>(*this, desc);
 }
@@ -355,8 +349,7 @@ void GlDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t la
         // DSA treats cube faces as layers 0..5 of a 3D upload.
         const auto z = static_cast<GLint>(layer);
         if (f.compressed)
-            gl_.CompressedTextureSubImage3D(t.id(), level, 0, 0, z, w, h, 1, f.internal, static_cast<GLsizei>(data.size()),
-                                            data.data());
+            gl_.CompressedTextureSubImage3D(t.id(), level, 0, 0, z, w, h, 1, f.internal, static_cast<GLsizei>(data.size()), data.data());
         else
             gl_.TextureSubImage3D(t.id(), level, 0, 0, z, w, h, 1, f.format, f.type, data.data());
     }

@@ -30,8 +30,8 @@ struct GlLimits {
     GLint max_texture_units = 0;  // combined, all stages
     GLint max_image_units = 0;
     GLint max_color_attachments = 0;
-    float max_anisotropy = 0.0f;  // 0: no anisotropic filtering extension
-    bool draw_parameters = false; // ARB_shader_draw_parameters
+    float max_anisotropy = 0.0f;   // 0: no anisotropic filtering extension
+    bool draw_parameters = false;  // ARB_shader_draw_parameters
 };
 
 // One attachment of a framebuffer-cache key.
@@ -125,8 +125,8 @@ public:
     }
     void report(rhi::MessageSeverity severity, rhi::MessageType type, std::string text);
     // The KHR_debug callback (`user` = the device); tests also call it to fabricate a message.
-    static void debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length,
-                               const GLchar* message, const void* user);
+    static void debug_callback(GLenum source, GLenum type, GLuint id, GLenum severity, GLsizei length, const GLchar* message,
+                               const void* user);
     // Gives the object a KHR_debug label (RenderDoc / apitrace show it).
     void label(GLenum identifier, GLuint name, const std::string& text);
 
@@ -149,7 +149,7 @@ public:
     // Timers of the submission being executed.
     struct PendingTimer {
         std::string name;
-        GLuint queries[2] = {0, 0};  // GPU path
+        GLuint queries[2] = {0, 0};                            // GPU path
         std::chrono::steady_clock::time_point start{}, end{};  // wall-clock path
     };
     std::vector<PendingTimer>& pending_timers() { return timers_; }

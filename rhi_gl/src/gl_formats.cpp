@@ -35,8 +35,13 @@ GlFormat gl_format(rhi::Format f) {
 GLenum gl_image_format(rhi::Format f) {
     using F = rhi::Format;
     switch (f) {
-        case F::RGBA8: case F::RGBA8_SRGB: case F::BGRA8: case F::BGRA8_SRGB: return GL_RGBA8;
-        case F::BC5: case F::D32F: case F::Undefined: break;
+        case F::RGBA8:
+        case F::RGBA8_SRGB:
+        case F::BGRA8:
+        case F::BGRA8_SRGB: return GL_RGBA8;
+        case F::BC5:
+        case F::D32F:
+        case F::Undefined: break;
         default: return gl_format(f).internal;
     }
     throw rhi::Error(std::string("GL backend: format ") + rhi::to_string(f) + " cannot be a storage image");

@@ -39,8 +39,8 @@ GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(
                          (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
     }
     if (desc.memory == rhi::Memory::Upload) {
-        mapped_ = static_cast<std::byte*>(gl.MapNamedBufferRange(
-            id_, 0, static_cast<GLsizeiptr>(desc.size), GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
+        mapped_ = static_cast<std::byte*>(gl.MapNamedBufferRange(id_, 0, static_cast<GLsizeiptr>(desc.size),
+                                                                 GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
         if (!mapped_) {
             gl.DeleteBuffers(1, &id_);
             throw rhi::Error("GL backend: cannot map Upload buffer " + quoted(desc.name) + " persistently");
@@ -59,8 +59,7 @@ GlBuffer::~GlBuffer() {
 
 // ---- Texture ----------------------------------------------------------------------------------
 GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc)
-    : rhi::Texture(desc), device_(device), live_(device), target_(gl_texture_target(desc.type)),
-      format_(gl_format(desc.format)) {
+    : rhi::Texture(desc), device_(device), live_(device), target_(gl_texture_target(desc.type)), format_(gl_format(desc.format)) {
     const std::string who = "GL backend: texture " + quoted(desc.name);
     const GlApi& gl = device_.gl();
     gl.CreateTextures(target_, 1, &id_);
@@ -132,8 +131,8 @@ GlBindGroupLayout::GlBindGroupLayout(GlDevice& device, const rhi::BindGroupLayou
 GlBindGroup::GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc) : rhi::BindGroup(desc), live_(device) {
     const auto& layout = static_cast<const GlBindGroupLayout&>(*desc.layout);
     for (const rhi::BindingLayoutEntry& l : layout.sorted()) {
-        const rhi::BindGroupEntry& e = *std::find_if(desc.entries.begin(), desc.entries.end(),
-                                                     [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
+        const rhi::BindGroupEntry& e =
+            *std::find_if(desc.entries.begin(), desc.entries.end(), [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
         Resolved r;
         r.type = l.type;
         switch (l.type) {
@@ -169,8 +168,8 @@ void GlPipeline::build_slots(GlDevice& device) {
     const GlLimits& lim = device.limits();
     auto check = [&](uint32_t used, GLint max, const char* what) {
         if (used > static_cast<uint32_t>(max))
-            throw rhi::Error("GL backend: pipeline '" + name() + "' needs " + std::to_string(used) + " " + what +
-                             "; this GL has " + std::to_string(max));
+            throw rhi::Error("GL backend: pipeline '" + name() + "' needs " + std::to_string(used) + " " + what + "; this GL has " +
+                             std::to_string(max));
     };
     check(slots_.ubo_count + (layout_.push_constant_size ? 1 : 0), lim.max_ubo_bindings, "uniform buffer binding points");
     check(slots_.ssbo_count, lim.max_ssbo_bindings, "shader storage binding points");
@@ -178,8 +177,7 @@ void GlPipeline::build_slots(GlDevice& device) {
     check(slots_.image_count, lim.max_image_units, "image units");
     for (const SlotAssignment& a : slots_.entries) {
         set_slots_[a.set].push_back(a.slot);
-        if (a.type == rhi::BindingType::StorageBuffer || a.type == rhi::BindingType::StorageTexture)
-            writes_storage_ = true;
+        if (a.type == rhi::BindingType::StorageBuffer || a.type == rhi::BindingType::StorageTexture) writes_storage_ = true;
     }
 }
 
@@ -188,8 +186,8 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
     build_slots(device);
 
     std::vector<GlslStage> stages;
-    stages.push_back({GL_VERTEX_SHADER, desc.vertex->name(),
-                      translate_to_glsl(desc.vertex->name(), rhi::kStageVertex, desc.vertex->spirv(), slots_)});
+    stages.push_back(
+        {GL_VERTEX_SHADER, desc.vertex->name(), translate_to_glsl(desc.vertex->name(), rhi::kStageVertex, desc.vertex->spirv(), slots_)});
     if (desc.fragment)
         stages.push_back({GL_FRAGMENT_SHADER, desc.fragment->name(),
                           translate_to_glsl(desc.fragment->name(), rhi::kStageFragment, desc.fragment->spirv(), slots_)});
@@ -216,8 +214,7 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
     device.check_errors("create_graphics_pipeline");
 }
 
-GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc)
-    : rhi::Pipeline(desc), device_(device), live_(device) {
+GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc) : rhi::Pipeline(desc), device_(device), live_(device) {
     build_slots(device);
     GlslStage stage{GL_COMPUTE_SHADER, desc.compute->name(),
                     translate_to_glsl(desc.compute->name(), rhi::kStageCompute, desc.compute->spirv(), slots_)};

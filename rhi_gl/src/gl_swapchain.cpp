@@ -29,8 +29,7 @@ void GlSwapchain::do_present() {
     const FramebufferAttachment color{&tex, 0, 0};
     const GLuint fbo = device_.framebuffer(std::span(&color, 1), nullptr);
     uint32_t dst_w = width_, dst_h = height_;
-    if (device_.desc().window && device_.desc().window->framebuffer_size)
-        device_.desc().window->framebuffer_size(dst_w, dst_h);
+    if (device_.desc().window && device_.desc().window->framebuffer_size) device_.desc().window->framebuffer_size(dst_w, dst_h);
     // The texture holds sRGB-encoded bytes already; with FRAMEBUFFER_SRGB off the blit copies
     // them untouched whether or not the window's framebuffer is sRGB-capable. The scissor
     // would clip the blit.
@@ -38,8 +37,8 @@ void GlSwapchain::do_present() {
     gl.Disable(GL_SCISSOR_TEST);
     // Texture rows are stored top row first (Vulkan's order, parity rule 1); the window's
     // framebuffer has its bottom row first, so the blit flips.
-    gl.BlitNamedFramebuffer(fbo, 0, 0, 0, static_cast<GLint>(width_), static_cast<GLint>(height_), 0,
-                            static_cast<GLint>(dst_h), static_cast<GLint>(dst_w), 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl.BlitNamedFramebuffer(fbo, 0, 0, 0, static_cast<GLint>(width_), static_cast<GLint>(height_), 0, static_cast<GLint>(dst_h),
+                            static_cast<GLint>(dst_w), 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     gl.Enable(GL_SCISSOR_TEST);
     gl.Enable(GL_FRAMEBUFFER_SRGB);
     // Leave the window's framebuffer bound for the swap: some window systems (OSMesa among

@@ -45,26 +45,22 @@ SlotTable build_slot_table(const rhi::PipelineLayoutDesc& layout) {
 
 namespace {
 
-const char* stage_name(rhi::ShaderStage s) {
-    return s == rhi::kStageVertex ? "vertex" : s == rhi::kStageFragment ? "fragment" : "compute";
-}
+const char* stage_name(rhi::ShaderStage s) { return s == rhi::kStageVertex ? "vertex" : s == rhi::kStageFragment ? "fragment" : "compute"; }
 
-void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name,
-            const spirv_cross::SmallVector<spirv_cross::Resource>& resources, rhi::BindingType type,
-            const SlotTable& slots) {
+void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const spirv_cross::SmallVector<spirv_cross::Resource>& resources,
+            rhi::BindingType type, const SlotTable& slots) {
     for (const spirv_cross::Resource& r : resources) {
         const uint32_t set = c.get_decoration(r.id, spv::DecorationDescriptorSet);
         const uint32_t binding = c.get_decoration(r.id, spv::DecorationBinding);
         const SlotAssignment* a = slots.find(set, binding);
         if (!a)
-            throw rhi::Error("GL backend: shader '" + shader_name + "' uses set " + std::to_string(set) +
-                             " binding " + std::to_string(binding) + " ('" + r.name +
-                             "'), which the pipeline layout does not declare: add it to bind group layout " +
-                             std::to_string(set));
+            throw rhi::Error("GL backend: shader '" + shader_name + "' uses set " + std::to_string(set) + " binding " +
+                             std::to_string(binding) + " ('" + r.name +
+                             "'), which the pipeline layout does not declare: add it to bind group layout " + std::to_string(set));
         if (a->type != type)
-            throw rhi::Error("GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) +
-                             " binding " + std::to_string(binding) + " ('" + r.name + "') as " +
-                             rhi::to_string(type) + " but the layout says " + rhi::to_string(a->type));
+            throw rhi::Error("GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) + " binding " +
+                             std::to_string(binding) + " ('" + r.name + "') as " + rhi::to_string(type) + " but the layout says " +
+                             rhi::to_string(a->type));
         c.unset_decoration(r.id, spv::DecorationDescriptorSet);
         c.set_decoration(r.id, spv::DecorationBinding, a->slot);
     }
@@ -72,8 +68,8 @@ void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name,
 
 }  // namespace
 
-std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage,
-                              const std::vector<uint32_t>& spirv, const SlotTable& slots) {
+std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
+                              const SlotTable& slots) {
     try {
         spirv_cross::CompilerGLSL c(spirv);
         spirv_cross::CompilerGLSL::Options o;
@@ -109,8 +105,8 @@ std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage s
             c.set_decoration(r.id, spv::DecorationBinding, slots.push_constant_ubo);
         return c.compile();
     } catch (const spirv_cross::CompilerError& e) {
-        throw rhi::Error("GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) + " shader '" +
-                         shader_name + "': " + e.what() +
+        throw rhi::Error("GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) + " shader '" + shader_name +
+                         "': " + e.what() +
                          " (push constants become a std140 UBO: use vec4/mat4 members or declare "
                          "layout(push_constant, std140))");
     }
@@ -159,8 +155,8 @@ GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const st
             gl.GetShaderInfoLog(s, len, nullptr, log.data());
             log.resize(std::strlen(log.c_str()));
             cleanup();
-            throw rhi::Error("GL backend: pipeline '" + pipeline_name + "': GL cannot compile the GLSL generated from '" +
-                             st.shader_name + "':\n" + log + "\n  generated GLSL:\n" + offending_lines(log, st.source) +
+            throw rhi::Error("GL backend: pipeline '" + pipeline_name + "': GL cannot compile the GLSL generated from '" + st.shader_name +
+                             "':\n" + log + "\n  generated GLSL:\n" + offending_lines(log, st.source) +
                              "  (set HM_GL_DUMP_SHADERS=<dir> to get the whole file)");
         }
     }
@@ -197,8 +193,7 @@ void dump_glsl_if_requested(const std::string& pipeline_name, const GlslStage& s
     };
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    std::ofstream(std::filesystem::path(dir) / (clean(pipeline_name) + "." + clean(stage.shader_name) + ".glsl"))
-        << stage.source;
+    std::ofstream(std::filesystem::path(dir) / (clean(pipeline_name) + "." + clean(stage.shader_name) + ".glsl")) << stage.source;
 }
 
 }  // namespace hm::gl

@@ -41,8 +41,8 @@ SlotTable build_slot_table(const rhi::PipelineLayoutDesc& layout);
 
 // Returns GLSL 450 for `spirv` with every resource binding rewritten to its GL slot. Throws
 // rhi::Error naming the shader if SPIRV-Cross refuses it or a resource has no slot.
-std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage,
-                              const std::vector<uint32_t>& spirv, const SlotTable& slots);
+std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
+                              const SlotTable& slots);
 
 struct GlslStage {
     GLenum type = 0;  // GL_VERTEX_SHADER ...

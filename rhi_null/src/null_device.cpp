@@ -73,8 +73,7 @@ uint64_t storage_bytes(const rhi::TextureDesc& d) {
 
 class NullTexture final : public rhi::Texture {
 public:
-    NullTexture(Counters& c, const rhi::TextureDesc& d)
-        : rhi::Texture(d), live_(c.live), charge_(c.allocated, c.peak, storage_bytes(d)) {}
+    NullTexture(Counters& c, const rhi::TextureDesc& d) : rhi::Texture(d), live_(c.live), charge_(c.allocated, c.peak, storage_bytes(d)) {}
     // Levels written by write_texture, by (mip, layer).
     std::map<std::pair<uint32_t, uint32_t>, std::vector<std::byte>> levels;
 
@@ -138,8 +137,8 @@ public:
     void do_resize(uint32_t w, uint32_t h) override {
         image_.reset();
         if (w && h)
-            image_ = device_.create_texture({.format = format(), .width = w, .height = h, .usage = rhi::kTextureRenderTarget,
-                                             .name = "null swapchain image"});
+            image_ = device_.create_texture(
+                {.format = format(), .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "null swapchain image"});
     }
 
 private:
@@ -172,9 +171,7 @@ public:
     uint64_t peak_allocated_bytes() const override { return counters_.peak; }
 
 protected:
-    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& d) override {
-        return std::make_unique<NullBuffer>(counters_, d);
-    }
+    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& d) override { return std::make_unique<NullBuffer>(counters_, d); }
     std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& d) override {
         return std::make_unique<NullTexture>(counters_, d);
     }
@@ -213,8 +210,7 @@ protected:
     }
     std::vector<std::byte> do_read_buffer(const rhi::Buffer& b, uint64_t offset, uint64_t size) override {
         std::vector<std::byte> out(size);
-        if (const auto* stored = static_cast<const NullBuffer&>(b).stored())
-            std::memcpy(out.data(), stored->data() + offset, size);
+        if (const auto* stored = static_cast<const NullBuffer&>(b).stored()) std::memcpy(out.data(), stored->data() + offset, size);
         return out;
     }
 
@@ -240,8 +236,6 @@ private:
 
 std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) { return std::make_unique<NullDevice>(desc); }
 
-void inject_message(rhi::Device& device, rhi::Message message) {
-    dynamic_cast<NullDevice&>(device).inject(std::move(message));
-}
+void inject_message(rhi::Device& device, rhi::Message message) { dynamic_cast<NullDevice&>(device).inject(std::move(message)); }
 
 }  // namespace hm::null

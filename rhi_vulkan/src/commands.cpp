@@ -24,8 +24,8 @@ VkAttachmentStoreOp to_vk(rhi::StoreOp op) {
 
 }  // namespace
 
-void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& t, uint32_t mip,
-                    uint32_t mip_count, uint32_t layer, uint32_t layer_count, VkImageLayout new_layout) {
+void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& t, uint32_t mip, uint32_t mip_count, uint32_t layer,
+                    uint32_t layer_count, VkImageLayout new_layout) {
     auto barrier = [&](VkImageLayout old_layout, uint32_t m, uint32_t mc, uint32_t l, uint32_t lc) {
         VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
         b.srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
@@ -106,8 +106,7 @@ void VulkanCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
     emit_barriers(cmd(), barriers);
     barriers.clear();
     for (size_t i = 0; i < colors.size(); ++i) {
-        add_transition(barriers, *colors[i], desc.colors[i].mip, 1, desc.colors[i].layer, 1,
-                       VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        add_transition(barriers, *colors[i], desc.colors[i].mip, 1, desc.colors[i].layer, 1, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
     }
     if (depth) add_transition(barriers, *depth, 0, 1, desc.depth->layer, 1, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
     if (!barriers.empty()) emit_barriers(cmd(), barriers);
@@ -192,8 +191,8 @@ void VulkanCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
     // (Vulkan's rule: the same set layouts up to that set, the same push-constant range); from
     // the first set that differs on, rebind under the new layout.
     uint32_t keep = 0;
-    if (pipeline_ && pipeline_->bind_point() == p.bind_point() &&
-        pipeline_->layout().push_constant_size == p.layout().push_constant_size && pipeline_->push_stages() == p.push_stages()) {
+    if (pipeline_ && pipeline_->bind_point() == p.bind_point() && pipeline_->layout().push_constant_size == p.layout().push_constant_size &&
+        pipeline_->push_stages() == p.push_stages()) {
         const auto& a = pipeline_->layout().groups;
         const auto& b = p.layout().groups;
         while (keep < a.size() && keep < b.size() && a[keep] == b[keep]) ++keep;
@@ -233,14 +232,13 @@ void VulkanCommandList::do_set_index_buffer(const rhi::Buffer& buffer, rhi::Inde
 
 // ---- work --------------------------------------------------------------------------------------
 
-void VulkanCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
-                                uint32_t first_instance) {
+void VulkanCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
     flush_bind_groups();
     vkCmdDraw(cmd(), vertex_count, instance_count, first_vertex, first_instance);
 }
 
-void VulkanCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
-                                        int32_t vertex_offset, uint32_t first_instance) {
+void VulkanCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+                                        uint32_t first_instance) {
     flush_bind_groups();
     vkCmdDrawIndexed(cmd(), index_count, instance_count, first_index, vertex_offset, first_instance);
 }

@@ -16,8 +16,7 @@ constexpr const char* kLavapipeFalseWarning = "Decoration not allowed on struct 
 constexpr const char* kTryGl = "; try --backend gl";
 
 bool has_extension(const std::vector<VkExtensionProperties>& list, const char* name) {
-    return std::any_of(list.begin(), list.end(),
-                       [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+    return std::any_of(list.begin(), list.end(), [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
 std::vector<VkExtensionProperties> instance_extensions(const char* layer) {
@@ -36,9 +35,8 @@ std::string version_string(uint32_t v) {
 
 }  // namespace
 
-VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                  VkDebugUtilsMessageTypeFlagsEXT types, const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                  void* user) {
+VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
+                                  const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
     auto* device = static_cast<VulkanDevice*>(user);
     std::string text = data && data->pMessage ? data->pMessage : "(no message)";
     if (text.find(kLavapipeFalseWarning) != std::string::npos) return VK_FALSE;
@@ -67,8 +65,8 @@ VulkanDevice::VulkanDevice(const rhi::DeviceDesc& desc) {
         if (device_) vkDestroyDevice(device_, nullptr);
         if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
         if (messenger_) {
-            auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-                vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+            auto destroy =
+                reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
             if (destroy) destroy(instance_, messenger_, nullptr);
         }
         if (instance_) vkDestroyInstance(instance_, nullptr);
@@ -79,8 +77,7 @@ VulkanDevice::VulkanDevice(const rhi::DeviceDesc& desc) {
 void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     uint32_t loader_version = 0;
     if (vkEnumerateInstanceVersion(&loader_version) != VK_SUCCESS || loader_version < VK_API_VERSION_1_3) {
-        fail("Vulkan: the Vulkan loader supports only " + version_string(loader_version) +
-             ", Vulkan 1.3 is required" + kTryGl);
+        fail("Vulkan: the Vulkan loader supports only " + version_string(loader_version) + ", Vulkan 1.3 is required" + kTryGl);
     }
 
     std::vector<const char*> layers;
@@ -92,12 +89,12 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
         vkEnumerateInstanceLayerProperties(&n, nullptr);
         std::vector<VkLayerProperties> props(n);
         vkEnumerateInstanceLayerProperties(&n, props.data());
-        bool found = std::any_of(props.begin(), props.end(), [](const VkLayerProperties& p) {
-            return std::strcmp(p.layerName, kValidationLayer) == 0;
-        });
+        bool found = std::any_of(props.begin(), props.end(),
+                                 [](const VkLayerProperties& p) { return std::strcmp(p.layerName, kValidationLayer) == 0; });
         if (!found) {
-            fail("Vulkan: validation was requested but VK_LAYER_KHRONOS_validation is not installed "
-                 "(apt-get install vulkan-validationlayers), or run without validation");
+            fail(
+                "Vulkan: validation was requested but VK_LAYER_KHRONOS_validation is not installed "
+                "(apt-get install vulkan-validationlayers), or run without validation");
         }
         layers.push_back(kValidationLayer);
         if (has_extension(instance_extensions(kValidationLayer), VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME)) {
@@ -107,8 +104,7 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     }
     // debug_utils gives labels and object names for tools even without validation.
     caps_.debug_utils = has_extension(available, VK_EXT_DEBUG_UTILS_EXTENSION_NAME) ||
-                        (desc.validation && has_extension(instance_extensions(kValidationLayer),
-                                                          VK_EXT_DEBUG_UTILS_EXTENSION_NAME));
+                        (desc.validation && has_extension(instance_extensions(kValidationLayer), VK_EXT_DEBUG_UTILS_EXTENSION_NAME));
     if (caps_.debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (desc.window) {
         extensions.push_back(VK_KHR_SURFACE_EXTENSION_NAME);
@@ -116,8 +112,7 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
         // A reference, not a copy: `extensions` keeps c_str() pointers into these strings.
         const std::vector<std::string>& wanted = desc.window->vulkan ? desc.window->vulkan->instance_extensions : none;
         for (const auto& e : wanted) {
-            if (std::none_of(extensions.begin(), extensions.end(),
-                             [&](const char* x) { return e == x; })) {
+            if (std::none_of(extensions.begin(), extensions.end(), [&](const char* x) { return e == x; })) {
                 extensions.push_back(e.c_str());
             }
         }
@@ -129,10 +124,8 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
     app.apiVersion = VK_API_VERSION_1_3;
 
     VkDebugUtilsMessengerCreateInfoEXT messenger_info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    messenger_info.messageSeverity =
-        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
-                                 VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+    messenger_info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger_info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                                  VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     messenger_info.pfnUserCallback = debug_callback;
     messenger_info.pUserData = this;
@@ -167,17 +160,16 @@ void VulkanDevice::create_instance(const rhi::DeviceDesc& desc) {
 
     if (caps_.debug_utils) {
         if (desc.validation) {
-            auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-                vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+            auto create =
+                reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
             messenger_info.pNext = nullptr;
             if (create) check(create(instance_, &messenger_info, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT", "device");
         }
-        cmd_begin_label = reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
-        cmd_end_label = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(
-            vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
-        set_object_name_fn_ = reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(
-            vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
+        cmd_begin_label =
+            reinterpret_cast<PFN_vkCmdBeginDebugUtilsLabelEXT>(vkGetInstanceProcAddr(instance_, "vkCmdBeginDebugUtilsLabelEXT"));
+        cmd_end_label = reinterpret_cast<PFN_vkCmdEndDebugUtilsLabelEXT>(vkGetInstanceProcAddr(instance_, "vkCmdEndDebugUtilsLabelEXT"));
+        set_object_name_fn_ =
+            reinterpret_cast<PFN_vkSetDebugUtilsObjectNameEXT>(vkGetInstanceProcAddr(instance_, "vkSetDebugUtilsObjectNameEXT"));
     }
 
     if (desc.window) {
@@ -224,15 +216,13 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
             family = i;
         }
         if (!family) {
-            rejected += std::string(" ") + props.deviceName + " (no graphics+compute" +
-                        (surface_ ? "+present" : "") + " queue)";
+            rejected += std::string(" ") + props.deviceName + " (no graphics+compute" + (surface_ ? "+present" : "") + " queue)";
             continue;
         }
         usable.push_back({pd, props, *family});
     }
     if (usable.empty()) {
-        fail("Vulkan: no Vulkan 1.3 device found" + (rejected.empty() ? std::string() : "; rejected:" + rejected) +
-             kTryGl);
+        fail("Vulkan: no Vulkan 1.3 device found" + (rejected.empty() ? std::string() : "; rejected:" + rejected) + kTryGl);
     }
 
     const Candidate* pick = nullptr;
@@ -305,8 +295,9 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     // A Vulkan-level workaround, so it lives here (write_texture): see cube_blit_refresh_.
     cube_blit_refresh_ = info_.device_name.find("SwiftShader") != std::string::npos;
     if (cube_blit_refresh_)
-        info_.driver_notes.push_back("SwiftShader prepares cube-map face borders only for draws and blits, not compute: uploaded cube "
-                                     "levels are refreshed with a blit (rhi_vulkan write_texture)");
+        info_.driver_notes.push_back(
+            "SwiftShader prepares cube-map face borders only for draws and blits, not compute: uploaded cube "
+            "levels are refreshed with a blit (rhi_vulkan write_texture)");
 
     // Enable only what the renderer uses, and only where present (all optional except the 1.3 pair).
     const VkPhysicalDeviceFeatures& have = f2.features;
@@ -364,8 +355,7 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     check(vkCreateCommandPool(device_, &pci, nullptr, &command_pool_), "vkCreateCommandPool", "device");
 
     VkDescriptorSetLayoutCreateInfo empty{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    check(vkCreateDescriptorSetLayout(device_, &empty, nullptr, &empty_set_layout_), "vkCreateDescriptorSetLayout",
-          "empty set layout");
+    check(vkCreateDescriptorSetLayout(device_, &empty, nullptr, &empty_set_layout_), "vkCreateDescriptorSetLayout", "empty set layout");
 }
 
 VulkanDevice::~VulkanDevice() {
@@ -376,8 +366,7 @@ VulkanDevice::~VulkanDevice() {
         run_deferred();
         if (live_ != 0) {
             // Their destructors will call back into a dead device: a caller bug worth a loud note.
-            std::fprintf(stderr, "hm::vk: device destroyed with %llu RHI objects still alive\n",
-                         static_cast<unsigned long long>(live_));
+            std::fprintf(stderr, "hm::vk: device destroyed with %llu RHI objects still alive\n", static_cast<unsigned long long>(live_));
         }
         for (auto& rec : spare_recordings_) free_recording(*rec);
         for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(device_, p, nullptr);
@@ -387,8 +376,8 @@ VulkanDevice::~VulkanDevice() {
     }
     if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
     if (messenger_) {
-        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        auto destroy =
+            reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
         if (destroy) destroy(instance_, messenger_, nullptr);
     }
     if (instance_) vkDestroyInstance(instance_, nullptr);
@@ -433,9 +422,7 @@ uint32_t VulkanDevice::memory_type(uint32_t type_bits, rhi::Memory memory, const
     VkMemoryPropertyFlags need = 0, prefer = 0;
     switch (memory) {
         case rhi::Memory::GpuOnly: prefer = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT; break;
-        case rhi::Memory::Upload:
-            need = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-            break;
+        case rhi::Memory::Upload: need = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT; break;
         case rhi::Memory::Readback:
             need = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
             prefer = VK_MEMORY_PROPERTY_HOST_CACHED_BIT;  // CPU reads of uncached memory are slow
@@ -462,8 +449,7 @@ void VulkanDevice::set_object_name(VkObjectType type, uint64_t handle, const std
     set_object_name_fn_(device_, &ni);
 }
 
-VkDescriptorSet VulkanDevice::allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool,
-                                                      const std::string& name) {
+VkDescriptorSet VulkanDevice::allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool, const std::string& name) {
     auto try_alloc = [&](VkDescriptorPool p, VkDescriptorSet& set) {
         VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
         ai.descriptorPool = p;
@@ -548,8 +534,7 @@ void VulkanDevice::free_recording(Recording& rec) {
     rec = {};
 }
 
-uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal,
-                                        bool user) {
+uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, bool user) {
     check(vkEndCommandBuffer(rec->cmd), "vkEndCommandBuffer", "command list");
     const VkFence fence = rec->fence;
 
@@ -591,16 +576,13 @@ void VulkanDevice::retire_one(InFlight& f) {
         const auto& names = f.rec->timer_names;
         if (!names.empty()) {
             std::vector<uint64_t> ticks(names.size() * 2);
-            check(vkGetQueryPoolResults(device_, f.rec->queries, 0, uint32_t(ticks.size()),
-                                        ticks.size() * sizeof(uint64_t), ticks.data(), sizeof(uint64_t),
-                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+            check(vkGetQueryPoolResults(device_, f.rec->queries, 0, uint32_t(ticks.size()), ticks.size() * sizeof(uint64_t), ticks.data(),
+                                        sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
                   "vkGetQueryPoolResults", "timers");
-            const uint64_t mask =
-                caps_.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << caps_.timestamp_valid_bits) - 1);
+            const uint64_t mask = caps_.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << caps_.timestamp_valid_bits) - 1);
             for (size_t i = 0; i < names.size(); ++i) {
                 const uint64_t delta = (ticks[2 * i + 1] - ticks[2 * i]) & mask;
-                timer_results_.push_back(
-                    {names[i], double(delta) * caps_.timestamp_period_ns * 1e-6, rhi::TimerSource::GpuTimestamp});
+                timer_results_.push_back({names[i], double(delta) * caps_.timestamp_period_ns * 1e-6, rhi::TimerSource::GpuTimestamp});
             }
         }
     }
@@ -675,9 +657,7 @@ std::vector<rhi::Message> VulkanDevice::do_take_messages() {
     return std::exchange(messages_, {});
 }
 
-std::unique_ptr<rhi::CommandList> VulkanDevice::do_begin_commands() {
-    return std::make_unique<VulkanCommandList>(*this);
-}
+std::unique_ptr<rhi::CommandList> VulkanDevice::do_begin_commands() { return std::make_unique<VulkanCommandList>(*this); }
 
 void VulkanDevice::immediate(const std::function<void(VkCommandBuffer)>& record) {
     auto rec = begin_recording();
@@ -695,8 +675,7 @@ void VulkanDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::sp
         std::memcpy(b.mapped() + offset, data.data(), data.size());
         return;
     }
-    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
-                      b.name() + " (staging)");
+    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload, b.name() + " (staging)");
     std::memcpy(staging.mapped(), data.data(), data.size());
     immediate([&](VkCommandBuffer cmd) {
         VkBufferCopy region{0, offset, data.size()};
@@ -713,11 +692,9 @@ VkBufferImageCopy copy_region(const VulkanTexture& t, uint32_t mip, uint32_t lay
 }
 }  // namespace
 
-void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer,
-                                 std::span<const std::byte> data) {
+void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
     auto& t = static_cast<VulkanTexture&>(texture);
-    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload,
-                      t.name() + " (staging)");
+    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload, t.name() + " (staging)");
     std::memcpy(staging.mapped(), data.data(), data.size());
     // SwiftShader: does this write complete a cube level (the other five faces written)? Then
     // it gets the border refresh below, through a scratch texture made before recording
@@ -727,7 +704,11 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
         bool others = true;
         for (uint32_t f = 0; f < 6; ++f) others = others && (f == layer || t.layout(mip, f) == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
         if (others)
-            scratch_texture = create_texture({.type = rhi::TextureType::Tex2DArray, .format = t.desc().format, .width = 1, .height = 1, .layers = 6,
+            scratch_texture = create_texture({.type = rhi::TextureType::Tex2DArray,
+                                              .format = t.desc().format,
+                                              .width = 1,
+                                              .height = 1,
+                                              .layers = 6,
                                               .name = "cube border refresh (SwiftShader)"});
     }
     immediate([&](VkCommandBuffer cmd) {
@@ -756,8 +737,8 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
             blit.srcOffsets[1] = {1, 1, 1};
             blit.dstSubresource = {scratch.aspect(), 0, 0, 6};
             blit.dstOffsets[1] = {1, 1, 1};
-            vkCmdBlitImage(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, scratch.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit,
-                           VK_FILTER_NEAREST);
+            vkCmdBlitImage(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, scratch.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                           &blit, VK_FILTER_NEAREST);
             barriers.clear();
             add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
             emit_barriers(cmd, barriers);
@@ -769,8 +750,7 @@ std::vector<std::byte> VulkanDevice::do_read_texture(const rhi::Texture& texture
     const auto& t = static_cast<const VulkanTexture&>(texture);
     wait_idle();
     const uint64_t bytes = image_bytes(t.desc().format, t.width(mip), t.height(mip));
-    RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback,
-                      t.name() + " (readback)");
+    RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, t.name() + " (readback)");
     const VkImageLayout before = t.layout(mip, layer);
     immediate([&](VkCommandBuffer cmd) {
         std::vector<VkImageMemoryBarrier2> barriers;
@@ -798,8 +778,7 @@ std::vector<std::byte> VulkanDevice::do_read_buffer(const rhi::Buffer& buffer, u
         std::memcpy(out.data(), b.mapped() + offset, size);
         return out;
     }
-    RawBuffer staging(*this, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback,
-                      b.name() + " (readback)");
+    RawBuffer staging(*this, size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, b.name() + " (readback)");
     immediate([&](VkCommandBuffer cmd) {
         VkBufferCopy region{offset, 0, size};
         vkCmdCopyBuffer(cmd, b.handle(), staging.handle(), 1, &region);
@@ -808,8 +787,6 @@ std::vector<std::byte> VulkanDevice::do_read_buffer(const rhi::Buffer& buffer, u
     return out;
 }
 
-std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) {
-    return std::make_unique<VulkanDevice>(desc);
-}
+std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) { return std::make_unique<VulkanDevice>(desc); }
 
 }  // namespace hm::vk

@@ -121,8 +121,7 @@ void build_raster_and_depth(GraphicsState& g, const rhi::GraphicsPipelineDesc& d
     g.raster.cullMode = to_vk(desc.cull);
     // The renderer flips Y in the projection and keeps the viewport positive (PLATFORM.md),
     // so the RHI's winding maps straight through.
-    g.raster.frontFace = desc.front_face == rhi::FrontFace::CounterClockwise ? VK_FRONT_FACE_COUNTER_CLOCKWISE
-                                                                             : VK_FRONT_FACE_CLOCKWISE;
+    g.raster.frontFace = desc.front_face == rhi::FrontFace::CounterClockwise ? VK_FRONT_FACE_COUNTER_CLOCKWISE : VK_FRONT_FACE_CLOCKWISE;
     g.raster.depthClampEnable = desc.depth.clamp ? VK_TRUE : VK_FALSE;
     g.raster.depthBiasEnable = (desc.depth.bias_constant != 0.0f || desc.depth.bias_slope != 0.0f) ? VK_TRUE : VK_FALSE;
     g.raster.depthBiasConstantFactor = desc.depth.bias_constant;
@@ -160,8 +159,7 @@ void build_blend_and_targets(GraphicsState& g, const rhi::GraphicsPipelineDesc& 
 
 }  // namespace
 
-VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::GraphicsPipelineDesc& desc)
-    : rhi::Pipeline(desc), device_(device) {
+VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::GraphicsPipelineDesc& desc) : rhi::Pipeline(desc), device_(device) {
     push_stages_ = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     create_layout(desc.layout);
     GraphicsState g;
@@ -193,8 +191,7 @@ VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::GraphicsPipeline
     device_.object_created();
 }
 
-VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::ComputePipelineDesc& desc)
-    : rhi::Pipeline(desc), device_(device) {
+VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::ComputePipelineDesc& desc) : rhi::Pipeline(desc), device_(device) {
     push_stages_ = VK_SHADER_STAGE_COMPUTE_BIT;
     create_layout(desc.layout);
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};

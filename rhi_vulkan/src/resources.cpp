@@ -7,8 +7,7 @@ namespace hm::vk {
 
 // ---- buffers -----------------------------------------------------------------------------------
 
-RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory,
-                     const std::string& name)
+RawBuffer::RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory, const std::string& name)
     : device_(device), size_(size) {
     VkDevice dev = device.device();
     VkBufferCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -76,8 +75,7 @@ VkImageUsageFlags image_usage(const rhi::TextureDesc& d) {
     if (d.usage & rhi::kTextureSampled) out |= VK_IMAGE_USAGE_SAMPLED_BIT;
     if (d.usage & rhi::kTextureStorage) out |= VK_IMAGE_USAGE_STORAGE_BIT;
     if (d.usage & rhi::kTextureRenderTarget) {
-        out |= rhi::is_depth(d.format) ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT
-                                       : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT;
+        out |= rhi::is_depth(d.format) ? VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT;
     }
     return out;
 }
@@ -109,11 +107,10 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
     ci.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
 
     VkImageFormatProperties fp;
-    if (vkGetPhysicalDeviceImageFormatProperties(device.physical(), ci.format, ci.imageType, ci.tiling, ci.usage,
-                                                 ci.flags, &fp) != VK_SUCCESS) {
-        fail("Vulkan: create_texture('" + desc.name + "'): format " + rhi::to_string(desc.format) +
-             " does not support this usage on '" + device.info().device_name + "'" +
-             (desc.format == rhi::Format::BC5 ? " (check DeviceInfo::bc_compression)" : ""));
+    if (vkGetPhysicalDeviceImageFormatProperties(device.physical(), ci.format, ci.imageType, ci.tiling, ci.usage, ci.flags, &fp) !=
+        VK_SUCCESS) {
+        fail("Vulkan: create_texture('" + desc.name + "'): format " + rhi::to_string(desc.format) + " does not support this usage on '" +
+             device.info().device_name + "'" + (desc.format == rhi::Format::BC5 ? " (check DeviceInfo::bc_compression)" : ""));
     }
     check(vkCreateImage(dev, &ci, nullptr, &image_), "vkCreateImage", desc.name);
     VkMemoryRequirements req;
@@ -158,8 +155,7 @@ VulkanTexture::~VulkanTexture() {
     if (owned_) device_.object_destroyed();
 }
 
-VkImageView VulkanTexture::view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer,
-                                uint32_t layer_count) const {
+VkImageView VulkanTexture::view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer, uint32_t layer_count) const {
     if (layer_count == 0) layer_count = desc_.layers - layer;
     auto key = std::make_tuple(int(type), mip, mip_count, layer, layer_count);
     if (auto it = views_.find(key); it != views_.end()) return it->second;
@@ -193,13 +189,11 @@ VkSamplerAddressMode to_vk(rhi::Wrap w) {
 VkFilter to_vk(rhi::Filter f) { return f == rhi::Filter::Nearest ? VK_FILTER_NEAREST : VK_FILTER_LINEAR; }
 }  // namespace
 
-VulkanSampler::VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc)
-    : rhi::Sampler(desc), device_(device) {
+VulkanSampler::VulkanSampler(VulkanDevice& device, const rhi::SamplerDesc& desc) : rhi::Sampler(desc), device_(device) {
     VkSamplerCreateInfo ci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     ci.magFilter = to_vk(desc.mag_filter);
     ci.minFilter = to_vk(desc.min_filter);
-    ci.mipmapMode = desc.mip_filter == rhi::Filter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST
-                                                            : VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    ci.mipmapMode = desc.mip_filter == rhi::Filter::Nearest ? VK_SAMPLER_MIPMAP_MODE_NEAREST : VK_SAMPLER_MIPMAP_MODE_LINEAR;
     ci.addressModeU = to_vk(desc.wrap_u);
     ci.addressModeV = to_vk(desc.wrap_v);
     ci.addressModeW = to_vk(desc.wrap_w);
@@ -225,8 +219,7 @@ VulkanSampler::~VulkanSampler() {
 
 // ---- shaders -----------------------------------------------------------------------------------
 
-VulkanShader::VulkanShader(VulkanDevice& device, const rhi::ShaderDesc& desc)
-    : rhi::Shader(desc), device_(device) {
+VulkanShader::VulkanShader(VulkanDevice& device, const rhi::ShaderDesc& desc) : rhi::Shader(desc), device_(device) {
     VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     ci.codeSize = desc.spirv.size() * sizeof(uint32_t);
     ci.pCode = desc.spirv.data();
@@ -268,8 +261,7 @@ VulkanBindGroupLayout::VulkanBindGroupLayout(VulkanDevice& device, const rhi::Bi
     VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     ci.bindingCount = uint32_t(bindings.size());
     ci.pBindings = bindings.data();
-    check(vkCreateDescriptorSetLayout(device.device(), &ci, nullptr, &layout_), "vkCreateDescriptorSetLayout",
-          desc.name);
+    check(vkCreateDescriptorSetLayout(device.device(), &ci, nullptr, &layout_), "vkCreateDescriptorSetLayout", desc.name);
     device_.object_created();
 }
 
@@ -280,8 +272,7 @@ VulkanBindGroupLayout::~VulkanBindGroupLayout() {
 
 // ---- bind groups -------------------------------------------------------------------------------
 
-VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc)
-    : rhi::BindGroup(desc), device_(device) {
+VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc& desc) : rhi::BindGroup(desc), device_(device) {
     const auto& layout = static_cast<const VulkanBindGroupLayout&>(*desc.layout);
     const auto& lentries = layout.desc().entries;
 
@@ -293,8 +284,8 @@ VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc&
     std::vector<VkWriteDescriptorSet> writes;
 
     for (const auto& l : lentries) {
-        const rhi::BindGroupEntry& e = *std::find_if(desc.entries.begin(), desc.entries.end(),
-                                                     [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
+        const rhi::BindGroupEntry& e =
+            *std::find_if(desc.entries.begin(), desc.entries.end(), [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstBinding = l.binding;
         w.descriptorCount = 1;

@@ -73,8 +73,7 @@ public:
             Frame& f = frames_[frame_];
             // The frame's previous submission must be done before its semaphore is reused.
             device_.wait_serial(f.serial);
-            VkResult r = vkAcquireNextImageKHR(device_.device(), swapchain_, UINT64_MAX, f.acquired, VK_NULL_HANDLE,
-                                               &image_index_);
+            VkResult r = vkAcquireNextImageKHR(device_.device(), swapchain_, UINT64_MAX, f.acquired, VK_NULL_HANDLE, &image_index_);
             if (r == VK_ERROR_OUT_OF_DATE_KHR) {
                 stale_ = true;
                 continue;
@@ -97,8 +96,7 @@ public:
         emit_barriers(rec->cmd, barriers);
         // Waits on the acquire semaphore itself if the frame submitted nothing since acquire().
         Frame& f = frames_[frame_];
-        f.serial = device_.submit_recording(std::move(rec), device_.take_pending_acquire(),
-                                            render_finished_[image_index_], false);
+        f.serial = device_.submit_recording(std::move(rec), device_.take_pending_acquire(), render_finished_[image_index_], false);
         VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
         pi.waitSemaphoreCount = 1;
         pi.pWaitSemaphores = &render_finished_[image_index_];
@@ -167,8 +165,8 @@ private:
         ci.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
         ci.preTransform = caps.currentTransform;
         ci.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
-        for (auto a : {VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR, VK_COMPOSITE_ALPHA_INHERIT_BIT_KHR,
-                       VK_COMPOSITE_ALPHA_PRE_MULTIPLIED_BIT_KHR, VK_COMPOSITE_ALPHA_POST_MULTIPLIED_BIT_KHR}) {
+        for (auto a : {VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR, VK_COMPOSITE_ALPHA_INHERIT_BIT_KHR, VK_COMPOSITE_ALPHA_PRE_MULTIPLIED_BIT_KHR,
+                       VK_COMPOSITE_ALPHA_POST_MULTIPLIED_BIT_KHR}) {
             if (caps.supportedCompositeAlpha & a) {
                 ci.compositeAlpha = a;
                 break;

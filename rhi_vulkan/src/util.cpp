@@ -34,8 +34,8 @@ const char* result_string(VkResult r) {
 
 void check(VkResult r, const char* call, const std::string& object) {
     if (r >= 0) return;  // VK_SUCCESS and the positive status codes (SUBOPTIMAL, INCOMPLETE)
-    fail(std::string("Vulkan: ") + call + " failed for '" + object + "': " + result_string(r) + " (" +
-         std::to_string(static_cast<int>(r)) + ")");
+    fail(std::string("Vulkan: ") + call + " failed for '" + object + "': " + result_string(r) + " (" + std::to_string(static_cast<int>(r)) +
+         ")");
 }
 
 VkFormat to_vk(rhi::Format f) {
@@ -63,9 +63,7 @@ VkFormat to_vk(rhi::Format f) {
     return VK_FORMAT_UNDEFINED;
 }
 
-VkImageAspectFlags aspect_of(rhi::Format f) {
-    return rhi::is_depth(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
-}
+VkImageAspectFlags aspect_of(rhi::Format f) { return rhi::is_depth(f) ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT; }
 
 VkCompareOp to_vk(rhi::CompareOp op) {
     using C = rhi::CompareOp;

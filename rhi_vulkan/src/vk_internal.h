@@ -48,8 +48,7 @@ using rhi::image_bytes;
 // destruction is deferred through the device so a drop right after submit is safe.
 class RawBuffer {
 public:
-    RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory,
-              const std::string& name);
+    RawBuffer(VulkanDevice& device, uint64_t size, VkBufferUsageFlags usage, rhi::Memory memory, const std::string& name);
     ~RawBuffer();
     RawBuffer(const RawBuffer&) = delete;
     RawBuffer& operator=(const RawBuffer&) = delete;
@@ -92,11 +91,8 @@ public:
     // The view sampled by shaders: every mip and layer, typed by TextureType.
     VkImageView sampled_view() const { return sampled_view_; }
     // Created on first use and cached. layer_count 0 means "all layers from layer".
-    VkImageView view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer,
-                     uint32_t layer_count) const;
-    VkImageView attachment_view(uint32_t mip, uint32_t layer) const {
-        return view(VK_IMAGE_VIEW_TYPE_2D, mip, 1, layer, 1);
-    }
+    VkImageView view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer, uint32_t layer_count) const;
+    VkImageView attachment_view(uint32_t mip, uint32_t layer) const { return view(VK_IMAGE_VIEW_TYPE_2D, mip, 1, layer, 1); }
 
     // Layout tracking per (mip, layer), updated as commands are recorded (see commands.cpp).
     VkImageLayout layout(uint32_t mip, uint32_t layer) const { return layouts_[mip * desc_.layers + layer]; }
@@ -170,9 +166,7 @@ public:
     VkPipeline handle() const { return pipeline_; }
     VkPipelineLayout layout_handle() const { return layout_handle_; }
     VkShaderStageFlags push_stages() const { return push_stages_; }
-    VkPipelineBindPoint bind_point() const {
-        return compute_ ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS;
-    }
+    VkPipelineBindPoint bind_point() const { return compute_ ? VK_PIPELINE_BIND_POINT_COMPUTE : VK_PIPELINE_BIND_POINT_GRAPHICS; }
 
 private:
     void create_layout(const rhi::PipelineLayoutDesc& desc);
@@ -213,10 +207,9 @@ public:
     void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
     void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
     void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex,
-              uint32_t first_instance) override;
-    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
-                      int32_t vertex_offset, uint32_t first_instance) override;
+    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
+    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+                         uint32_t first_instance) override;
     void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
     void do_begin_timer(const std::string& name) override;
     void do_end_timer() override;
@@ -239,15 +232,14 @@ private:
 };
 
 // Records a layout transition of the given subresources (plus nothing else) into `out`.
-void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& texture, uint32_t mip,
-                    uint32_t mip_count, uint32_t layer, uint32_t layer_count, VkImageLayout new_layout);
+void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& texture, uint32_t mip, uint32_t mip_count, uint32_t layer,
+                    uint32_t layer_count, VkImageLayout new_layout);
 // One vkCmdPipelineBarrier2: a global ALL_COMMANDS write -> read|write memory barrier plus the
 // image barriers. Simple and always correct, which is what a CPU rasterizer wants anyway.
 void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images);
 
 // ---- swapchain (swapchain.cpp) ---------------------------------------------------------------
-std::unique_ptr<rhi::Swapchain> make_swapchain(VulkanDevice& device, uint32_t width, uint32_t height,
-                                               bool vsync);
+std::unique_ptr<rhi::Swapchain> make_swapchain(VulkanDevice& device, uint32_t width, uint32_t height, bool vsync);
 
 // ---- the device (device.cpp) -----------------------------------------------------------------
 struct DeviceCaps {
@@ -320,8 +312,7 @@ public:
     // and waits for it. Used by uploads and readbacks.
     void immediate(const std::function<void(VkCommandBuffer)>& record);
     // Submits a finished command buffer; returns its serial. `wait`/`signal` are binary semaphores.
-    uint64_t submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal,
-                              bool user);
+    uint64_t submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, bool user);
     void wait_serial(uint64_t serial);
     // Frees a recording that was never submitted.
     void discard_recording(std::unique_ptr<Recording> rec);
@@ -329,8 +320,7 @@ public:
     void set_pending_acquire(VkSemaphore s) { pending_acquire_ = s; }
     VkSemaphore take_pending_acquire() { return std::exchange(pending_acquire_, VK_NULL_HANDLE); }
 
-    VkDescriptorSet allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool,
-                                            const std::string& name);
+    VkDescriptorSet allocate_descriptor_set(VkDescriptorSetLayout layout, VkDescriptorPool& pool, const std::string& name);
     VkDescriptorSetLayout empty_set_layout() const { return empty_set_layout_; }
     void set_object_name(VkObjectType type, uint64_t handle, const std::string& name) const;
 
@@ -385,8 +375,7 @@ private:
     std::mutex messages_mutex_;
     std::vector<rhi::Message> messages_;
 
-    friend VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT,
-                                             VkDebugUtilsMessageTypeFlagsEXT,
+    friend VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT, VkDebugUtilsMessageTypeFlagsEXT,
                                              const VkDebugUtilsMessengerCallbackDataEXT*, void*);
 };
 

@@ -29,7 +29,8 @@ TEST_CASE("buffers and textures read back what was written", "[conformance][cont
         CHECK(d->read_buffer(*b, 300, 100) == part);
         CHECK(d->read_buffer(*b, 0, 300) == std::vector<std::byte>(data.begin(), data.begin() + 300));
     }
-    auto t = d->create_texture({.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::RGBA8, .width = 8, .height = 4, .layers = 2, .mips = 2, .name = "t"});
+    auto t = d->create_texture(
+        {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::RGBA8, .width = 8, .height = 4, .layers = 2, .mips = 2, .name = "t"});
     const auto level0 = pattern(8 * 4 * 4, 1), level1 = pattern(4 * 2 * 4, 2);
     d->write_texture(*t, 0, 1, level0);
     d->write_texture(*t, 1, 1, level1);
@@ -40,7 +41,8 @@ TEST_CASE("buffers and textures read back what was written", "[conformance][cont
 
 TEST_CASE("timer results come back in recording order, inside and outside passes", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "target"});
     auto cmd = d->begin_commands();
     cmd->begin_timer("outside");
     cmd->end_timer();

@@ -75,7 +75,8 @@ TEST_CASE("clear RGBA8, RGBA16F, RGBA32F", "[conformance]") {
 
 TEST_CASE("clear D32F and read back", "[conformance]") {
     Image img = test::render_parity("clear-depth", [](rhi::Device& d) {
-        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "depth"});
+        auto depth =
+            d.create_texture({.format = rhi::Format::D32F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "depth"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.375f}, .name = "clear depth"});
         cmd->end_render_pass();
@@ -91,7 +92,8 @@ TEST_CASE("triangle with per-vertex colour", "[conformance]") {
         auto fs = test::load_shader(d, "color.frag");
         auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
         auto vb = make_vertex_buffer(d, kTriangle);
-        auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto target = d.create_texture(
+            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
         cmd->set_pipeline(*pipeline);
@@ -123,7 +125,8 @@ TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
             desc.front_face = front;
             auto pipeline = d.create_graphics_pipeline(desc);
             auto vb = make_vertex_buffer(d, kTriangle);
-            auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "target"});
+            auto target = d.create_texture(
+                {.format = rhi::Format::RGBA8, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "target"});
             auto cmd = d.begin_commands();
             cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "cull"});
             cmd->set_pipeline(*pipeline);
@@ -144,7 +147,8 @@ TEST_CASE("indexed instanced draw with a non-zero first instance", "[conformance
     Image img = test::render_parity("instanced", [](rhi::Device& d) {
         auto vs = test::load_shader(d, "instanced.vert");
         auto fs = test::load_shader(d, "color.frag");
-        auto layout = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageVertex}}, .name = "instances"});
+        auto layout = d.create_bind_group_layout(
+            {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageVertex}}, .name = "instances"});
         rhi::GraphicsPipelineDesc p;
         p.vertex = vs.get();
         p.fragment = fs.get();
@@ -158,10 +162,10 @@ TEST_CASE("indexed instanced draw with a non-zero first instance", "[conformance
         const std::vector<uint16_t> indices = {0, 1, 2, 0, 2, 3};
         // Instance 0 is poison (white, centred): it must not be drawn with first_instance = 1.
         const std::vector<float> instances = {
-            0.0f, 0.0f, 0, 0, 1, 1, 1, 1,     // 0: not drawn
-            -0.6f, -0.6f, 0, 0, 1, 0, 0, 1,   // 1: red, top left
-            0.6f, -0.6f, 0, 0, 0, 1, 0, 1,    // 2: green, top right
-            -0.6f, 0.6f, 0, 0, 0, 0, 1, 1,    // 3: blue, bottom left
+            0.0f,  0.0f,  0, 0, 1, 1, 1, 1,  // 0: not drawn
+            -0.6f, -0.6f, 0, 0, 1, 0, 0, 1,  // 1: red, top left
+            0.6f,  -0.6f, 0, 0, 0, 1, 0, 1,  // 2: green, top right
+            -0.6f, 0.6f,  0, 0, 0, 0, 1, 1,  // 3: blue, bottom left
         };
         auto vb = d.create_buffer({.size = quad.size() * 4, .usage = rhi::kBufferVertex, .name = "quad"});
         auto ib = d.create_buffer({.size = indices.size() * 2, .usage = rhi::kBufferIndex, .name = "quad indices"});
@@ -170,7 +174,8 @@ TEST_CASE("indexed instanced draw with a non-zero first instance", "[conformance
         d.write_buffer(*ib, 0, test::as_bytes(indices));
         d.write_buffer(*sb, 0, test::as_bytes(instances));
         auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = sb.get()}}, .name = "instances"});
-        auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto target = d.create_texture(
+            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "instanced"});
         cmd->set_pipeline(*pipeline);
@@ -202,13 +207,16 @@ TEST_CASE("reverse-Z depth with GREATER, then EQUAL", "[conformance]") {
         desc.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
         auto equal = d.create_graphics_pipeline(desc);
         const std::vector<ColorVertex> quad = {{-0.5f, -0.5f, 1, 1, 1}, {0.5f, -0.5f, 1, 1, 1}, {0.5f, 0.5f, 1, 1, 1},
-                                               {-0.5f, -0.5f, 1, 1, 1}, {0.5f, 0.5f, 1, 1, 1}, {-0.5f, 0.5f, 1, 1, 1}};
+                                               {-0.5f, -0.5f, 1, 1, 1}, {0.5f, 0.5f, 1, 1, 1},  {-0.5f, 0.5f, 1, 1, 1}};
         auto vb = make_vertex_buffer(d, quad);
-        auto color = d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "color"});
-        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "depth"});
+        auto color = d.create_texture(
+            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "color"});
+        auto depth =
+            d.create_texture({.format = rhi::Format::D32F, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "depth"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.colors = {{.texture = color.get(), .clear = {0, 0, 0, 1}}},
-                                .depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.0f}, .name = "depth"});
+                                .depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.0f},
+                                .name = "depth"});
         cmd->set_vertex_buffer(0, *vb);
         cmd->set_pipeline(*greater);
         // Near quad (z 0.8, reverse-Z: larger is nearer) offset left, red; far quad (z 0.2)
@@ -248,7 +256,11 @@ TEST_CASE("depth-only pipeline without a fragment shader", "[conformance]") {
         desc.depth = {.test = true, .write = true, .compare = rhi::CompareOp::GreaterOrEqual};
         auto pipeline = d.create_graphics_pipeline(desc);
         auto vb = make_vertex_buffer(d, kTriangle);
-        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "depth"});
+        auto depth = d.create_texture({.format = rhi::Format::D32F,
+                                       .width = 32,
+                                       .height = 32,
+                                       .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                       .name = "depth"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.0f}, .name = "depth only"});
         cmd->set_pipeline(*pipeline);
@@ -269,12 +281,16 @@ TEST_CASE("alpha blending", "[conformance]") {
         auto vs = test::load_shader(d, "color.vert");
         auto fs = test::load_shader(d, "color.frag");
         auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA16F);
-        desc.blend = {{.enable = true, .src_color = rhi::BlendFactor::SrcAlpha, .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
-                       .src_alpha = rhi::BlendFactor::One, .dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha}};
+        desc.blend = {{.enable = true,
+                       .src_color = rhi::BlendFactor::SrcAlpha,
+                       .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
+                       .src_alpha = rhi::BlendFactor::One,
+                       .dst_alpha = rhi::BlendFactor::OneMinusSrcAlpha}};
         auto pipeline = d.create_graphics_pipeline(desc);
         const std::vector<ColorVertex> full = {{-1, -1, 1, 1, 1}, {3, -1, 1, 1, 1}, {-1, 3, 1, 1, 1}};
         auto vb = make_vertex_buffer(d, full);
-        auto target = d.create_texture({.format = rhi::Format::RGBA16F, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto target = d.create_texture(
+            {.format = rhi::Format::RGBA16F, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "target"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 1, 1}}}, .name = "blend"});
         cmd->set_pipeline(*pipeline);
@@ -296,7 +312,8 @@ TEST_CASE("timer queries return plausible values", "[conformance]") {
     auto fs = test::load_shader(*d, "color.frag");
     auto pipeline = d->create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
     auto vb = make_vertex_buffer(*d, kTriangle);
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 256, .height = 256, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto target = d->create_texture(
+        {.format = rhi::Format::RGBA8, .width = 256, .height = 256, .usage = rhi::kTextureRenderTarget, .name = "target"});
     auto cmd = d->begin_commands();
     cmd->begin_timer("first");
     cmd->push_label("timed pass");
@@ -324,7 +341,6 @@ TEST_CASE("timer queries return plausible values", "[conformance]") {
         CHECK(t.ms > 0.0);
         CHECK(t.ms < 10000.0);
     }
-    if (d->info().backend == rhi::Backend::GL && d->info().software)
-        CHECK(timers[0].source == rhi::TimerSource::WallClockFinish);
+    if (d->info().backend == rhi::Backend::GL && d->info().software) CHECK(timers[0].source == rhi::TimerSource::WallClockFinish);
     test::require_no_messages(*d, "timers");
 }

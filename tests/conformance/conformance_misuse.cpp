@@ -30,26 +30,42 @@ struct World {
     std::unique_ptr<rhi::Shader> tex_vs = test::load_shader(*d, "textured.vert");
     std::unique_ptr<rhi::Shader> tex_fs = test::load_shader(*d, "textured.frag");
     std::unique_ptr<rhi::Shader> cs = test::load_shader(*d, "compute_write.comp");
-    std::unique_ptr<rhi::Texture> target = d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "target"});
-    std::unique_ptr<rhi::Texture> image = d->create_texture({.format = rhi::Format::RGBA16F, .width = 8, .height = 8, .usage = rhi::kTextureStorage | rhi::kTextureSampled, .name = "image"});
+    std::unique_ptr<rhi::Texture> target = d->create_texture({.format = rhi::Format::RGBA8,
+                                                              .width = 8,
+                                                              .height = 8,
+                                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                                              .name = "target"});
+    std::unique_ptr<rhi::Texture> image = d->create_texture(
+        {.format = rhi::Format::RGBA16F, .width = 8, .height = 8, .usage = rhi::kTextureStorage | rhi::kTextureSampled, .name = "image"});
     std::unique_ptr<rhi::Texture> tex = d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .name = "tex"});
     std::unique_ptr<rhi::Sampler> sampler = d->create_sampler({.name = "sampler"});
     std::unique_ptr<rhi::Buffer> vertices = d->create_buffer({.size = 60, .usage = rhi::kBufferVertex, .name = "vertices"});
     std::unique_ptr<rhi::Buffer> indices = d->create_buffer({.size = 12, .usage = rhi::kBufferIndex, .name = "indices"});
     std::unique_ptr<rhi::Buffer> ubo = d->create_buffer({.size = 512, .usage = rhi::kBufferUniform, .name = "ubo"});
     std::unique_ptr<rhi::Buffer> ssbo = d->create_buffer({.size = 256, .usage = rhi::kBufferStorage, .name = "ssbo"});
-    std::unique_ptr<rhi::BindGroupLayout> tex_layout = d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment}}, .name = "tex layout"});
-    std::unique_ptr<rhi::BindGroupLayout> ubo_layout = d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageFragment}}, .name = "ubo layout"});
-    std::unique_ptr<rhi::BindGroupLayout> compute_layout = d->create_bind_group_layout(
-        {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
-                     {.binding = 1, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA16F}},
-         .name = "compute layout"});
-    std::unique_ptr<rhi::BindGroup> tex_group = d->create_bind_group({.layout = tex_layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "tex group"});
-    std::unique_ptr<rhi::BindGroup> ubo_group = d->create_bind_group({.layout = ubo_layout.get(), .entries = {{.binding = 0, .buffer = ubo.get()}}, .name = "ubo group"});
-    std::unique_ptr<rhi::BindGroup> compute_group = d->create_bind_group({.layout = compute_layout.get(), .entries = {{.binding = 0, .buffer = ssbo.get()}, {.binding = 1, .texture = image.get()}}, .name = "compute group"});
+    std::unique_ptr<rhi::BindGroupLayout> tex_layout = d->create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment}}, .name = "tex layout"});
+    std::unique_ptr<rhi::BindGroupLayout> ubo_layout = d->create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageFragment}}, .name = "ubo layout"});
+    std::unique_ptr<rhi::BindGroupLayout> compute_layout =
+        d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
+                                                 {.binding = 1,
+                                                  .type = rhi::BindingType::StorageTexture,
+                                                  .stages = rhi::kStageCompute,
+                                                  .storage_format = rhi::Format::RGBA16F}},
+                                     .name = "compute layout"});
+    std::unique_ptr<rhi::BindGroup> tex_group = d->create_bind_group(
+        {.layout = tex_layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "tex group"});
+    std::unique_ptr<rhi::BindGroup> ubo_group =
+        d->create_bind_group({.layout = ubo_layout.get(), .entries = {{.binding = 0, .buffer = ubo.get()}}, .name = "ubo group"});
+    std::unique_ptr<rhi::BindGroup> compute_group =
+        d->create_bind_group({.layout = compute_layout.get(),
+                              .entries = {{.binding = 0, .buffer = ssbo.get()}, {.binding = 1, .texture = image.get()}},
+                              .name = "compute group"});
     std::unique_ptr<rhi::Pipeline> color = d->create_graphics_pipeline(color_desc());
     std::unique_ptr<rhi::Pipeline> textured = d->create_graphics_pipeline(textured_desc());
-    std::unique_ptr<rhi::Pipeline> compute = d->create_compute_pipeline({.compute = cs.get(), .layout = {.groups = {compute_layout.get()}, .push_constant_size = 16}, .name = "compute"});
+    std::unique_ptr<rhi::Pipeline> compute = d->create_compute_pipeline(
+        {.compute = cs.get(), .layout = {.groups = {compute_layout.get()}, .push_constant_size = 16}, .name = "compute"});
 
     World() {
         const std::vector<std::byte> texels(4 * 4 * 4);
@@ -60,7 +76,8 @@ struct World {
     rhi::GraphicsPipelineDesc color_desc() const {
         rhi::GraphicsPipelineDesc p{.vertex = color_vs.get(), .fragment = color_fs.get()};
         p.vertex_buffers = {{.stride = 20}};
-        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2}, {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 8}};
+        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2},
+                        {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 8}};
         p.layout.push_constant_size = sizeof(Push);
         p.color_formats = {rhi::Format::RGBA8};
         p.name = "color";
@@ -69,7 +86,8 @@ struct World {
     rhi::GraphicsPipelineDesc textured_desc() const {
         rhi::GraphicsPipelineDesc p{.vertex = tex_vs.get(), .fragment = tex_fs.get()};
         p.vertex_buffers = {{.stride = 16}};
-        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2}, {.location = 1, .format = rhi::VertexFormat::Float2, .offset = 8}};
+        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2},
+                        {.location = 1, .format = rhi::VertexFormat::Float2, .offset = 8}};
         p.layout = {.groups = {tex_layout.get()}, .push_constant_size = 16};
         p.color_formats = {rhi::Format::RGBA8};
         p.name = "textured";
@@ -106,15 +124,18 @@ TEST_CASE("misuse: buffer, texture, sampler and shader descriptions", "[conforma
     MISUSE(d.create_texture({.width = 0, .name = "t"}), "must each be at least 1");
     MISUSE(d.create_texture({.usage = 0, .name = "t"}), "usage is 0; set kTextureSampled");
     MISUSE(d.create_texture({.width = 4, .height = 4, .mips = 4, .name = "t"}), "a 4x4 texture has at most 3");
-    MISUSE(d.create_texture({.type = rhi::TextureType::Cube, .width = 4, .height = 4, .layers = 1, .name = "t"}), "a Cube needs layers = 6");
+    MISUSE(d.create_texture({.type = rhi::TextureType::Cube, .width = 4, .height = 4, .layers = 1, .name = "t"}),
+           "a Cube needs layers = 6");
     MISUSE(d.create_texture({.layers = 2, .name = "t"}), "a Tex2D has layers = 1");
     MISUSE(d.create_texture({.format = rhi::Format::RGBA8_SRGB, .usage = rhi::kTextureStorage, .name = "t"}), "cannot be a storage image");
-    MISUSE(d.create_texture({.format = rhi::Format::BC5, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"}), "a compressed format cannot be a render target");
+    MISUSE(d.create_texture({.format = rhi::Format::BC5, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"}),
+           "a compressed format cannot be a render target");
     MISUSE(d.create_texture({.width = d.info().max_texture_size + 1, .name = "t"}), "exceeds this device's largest texture");
     MISUSE(d.create_sampler({.min_lod = 2, .max_lod = 1, .name = "s"}), "rhi::create_sampler('s'): min_lod");
     MISUSE(d.create_sampler({.max_anisotropy = 0.5f, .name = "s"}), "max_anisotropy must be at least 1");
     MISUSE(d.create_shader({.stage = rhi::kStageVertex, .spirv = {1, 2, 3}, .name = "x.vert"}), "rhi::create_shader('x.vert'): not SPIR-V");
-    MISUSE(d.create_shader({.stage = rhi::kStageAllGraphics, .spirv = test::test_spirv("color.vert"), .name = "x.vert"}), "stage must be exactly one");
+    MISUSE(d.create_shader({.stage = rhi::kStageAllGraphics, .spirv = test::test_spirv("color.vert"), .name = "x.vert"}),
+           "stage must be exactly one");
     w.still_works();
 }
 
@@ -122,31 +143,60 @@ TEST_CASE("misuse: bind group layouts and bind groups", "[conformance][contract]
     World w;
     auto& d = *w.d;
     using BT = rhi::BindingType;
-    MISUSE(d.create_bind_group_layout({.entries = {{.binding = 1}, {.binding = 1}}, .name = "l"}), "rhi::create_bind_group_layout('l'): binding 1 appears twice");
+    MISUSE(d.create_bind_group_layout({.entries = {{.binding = 1}, {.binding = 1}}, .name = "l"}),
+           "rhi::create_bind_group_layout('l'): binding 1 appears twice");
     MISUSE(d.create_bind_group_layout({.entries = {{.binding = 0, .stages = 0}}, .name = "l"}), "binding 0 has no valid stages");
-    MISUSE(d.create_bind_group_layout({.entries = {{.binding = 0, .type = BT::StorageTexture, .storage_format = rhi::Format::RGBA8_SRGB}}, .name = "l"}), "storage_format RGBA8_SRGB cannot be a storage image");
+    MISUSE(d.create_bind_group_layout(
+               {.entries = {{.binding = 0, .type = BT::StorageTexture, .storage_format = rhi::Format::RGBA8_SRGB}}, .name = "l"}),
+           "storage_format RGBA8_SRGB cannot be a storage image");
 
     MISUSE(d.create_bind_group({.layout = nullptr, .name = "g"}), "rhi::create_bind_group('g'): BindGroupDesc::layout is null");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get()}, {.binding = 5, .buffer = w.ubo.get()}}, .name = "g"}), "binding 5 is not in layout 'ubo layout'");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get()}, {.binding = 0, .buffer = w.ubo.get()}}, .name = "g"}), "has two entries");
+    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(),
+                                .entries = {{.binding = 0, .buffer = w.ubo.get()}, {.binding = 5, .buffer = w.ubo.get()}},
+                                .name = "g"}),
+           "binding 5 is not in layout 'ubo layout'");
+    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(),
+                                .entries = {{.binding = 0, .buffer = w.ubo.get()}, {.binding = 0, .buffer = w.ubo.get()}},
+                                .name = "g"}),
+           "has two entries");
     MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .name = "g"}), "has no entry");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .texture = w.tex.get()}}, .name = "g"}), "needs a buffer");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ssbo.get()}}, .name = "g"}), "lacks usage kBufferUniform");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get(), .offset = 256, .size = 512}}, .name = "g"}), "is outside buffer 'ubo'");
-    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get(), .offset = 64}}, .name = "g"}), "not a multiple of kBufferOffsetAlignment (256)");
-    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .sampler = w.sampler.get()}}, .name = "g"}), "needs a texture");
+    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .texture = w.tex.get()}}, .name = "g"}),
+           "needs a buffer");
+    MISUSE(d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ssbo.get()}}, .name = "g"}),
+           "lacks usage kBufferUniform");
+    MISUSE(d.create_bind_group(
+               {.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get(), .offset = 256, .size = 512}}, .name = "g"}),
+           "is outside buffer 'ubo'");
+    MISUSE(
+        d.create_bind_group({.layout = w.ubo_layout.get(), .entries = {{.binding = 0, .buffer = w.ubo.get(), .offset = 64}}, .name = "g"}),
+        "not a multiple of kBufferOffsetAlignment (256)");
+    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .sampler = w.sampler.get()}}, .name = "g"}),
+           "needs a texture");
     auto arr = d.create_texture({.type = rhi::TextureType::Tex2DArray, .layers = 2, .name = "arr"});
-    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = arr.get(), .sampler = w.sampler.get()}}, .name = "g"}), "texture 'arr' is 2D array but the layout declares 2D");
-    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = w.tex.get()}}, .name = "g"}), "needs a sampler");
+    MISUSE(d.create_bind_group(
+               {.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = arr.get(), .sampler = w.sampler.get()}}, .name = "g"}),
+           "texture 'arr' is 2D array but the layout declares 2D");
+    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = w.tex.get()}}, .name = "g"}),
+           "needs a sampler");
     auto target_only = d.create_texture({.format = rhi::Format::RGBA8, .usage = rhi::kTextureRenderTarget, .name = "rt only"});
-    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = target_only.get(), .sampler = w.sampler.get()}}, .name = "g"}), "lacks usage kTextureSampled");
+    MISUSE(d.create_bind_group({.layout = w.tex_layout.get(),
+                                .entries = {{.binding = 0, .texture = target_only.get(), .sampler = w.sampler.get()}},
+                                .name = "g"}),
+           "lacks usage kTextureSampled");
 
-    auto cube_layout = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BT::StorageTexture, .stages = rhi::kStageCompute, .texture_type = rhi::TextureType::Cube}}, .name = "cube"});
-    MISUSE(d.create_bind_group({.layout = cube_layout.get(), .entries = {{.binding = 0, .texture = w.image.get()}}, .name = "g"}), "but the layout declares a cube");
-    auto storage_layout = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BT::StorageTexture, .stages = rhi::kStageCompute}}, .name = "storage"});
-    MISUSE(d.create_bind_group({.layout = storage_layout.get(), .entries = {{.binding = 0, .texture = w.image.get(), .mip = 3}}, .name = "g"}), "mip 3 but texture 'image' has 1");
+    auto cube_layout = d.create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = BT::StorageTexture, .stages = rhi::kStageCompute, .texture_type = rhi::TextureType::Cube}},
+         .name = "cube"});
+    MISUSE(d.create_bind_group({.layout = cube_layout.get(), .entries = {{.binding = 0, .texture = w.image.get()}}, .name = "g"}),
+           "but the layout declares a cube");
+    auto storage_layout = d.create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = BT::StorageTexture, .stages = rhi::kStageCompute}}, .name = "storage"});
+    MISUSE(
+        d.create_bind_group({.layout = storage_layout.get(), .entries = {{.binding = 0, .texture = w.image.get(), .mip = 3}}, .name = "g"}),
+        "mip 3 but texture 'image' has 1");
     auto r32f = d.create_texture({.format = rhi::Format::R32F, .usage = rhi::kTextureStorage, .name = "r32f"});
-    MISUSE(d.create_bind_group({.layout = storage_layout.get(), .entries = {{.binding = 0, .texture = r32f.get()}}, .name = "g"}), "is R32F but the layout declares storage_format RGBA16F");
+    MISUSE(d.create_bind_group({.layout = storage_layout.get(), .entries = {{.binding = 0, .texture = r32f.get()}}, .name = "g"}),
+           "is R32F but the layout declares storage_format RGBA16F");
     w.still_works();
 }
 
@@ -227,18 +277,26 @@ TEST_CASE("misuse: passes and attachments", "[conformance][contract]") {
     many.colors.assign(9, {.texture = w.target.get()});
     MISUSE(cmd->begin_render_pass(many), "at most kMaxColorAttachments");
     MISUSE(cmd->begin_render_pass({.colors = {{.texture = nullptr}}, .name = "p"}), "colour attachment 0 has no texture");
-    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.tex.get()}}, .name = "p"}), "colour attachment 0 'tex' lacks kTextureRenderTarget");
-    auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "depth"});
-    auto small = d.create_texture({.format = rhi::Format::D32F, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "small depth"});
+    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.tex.get()}}, .name = "p"}),
+           "colour attachment 0 'tex' lacks kTextureRenderTarget");
+    auto depth =
+        d.create_texture({.format = rhi::Format::D32F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "depth"});
+    auto small =
+        d.create_texture({.format = rhi::Format::D32F, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "small depth"});
     MISUSE(cmd->begin_render_pass({.colors = {{.texture = depth.get()}}, .name = "p"}), "has a depth format; use RenderPassDesc::depth");
-    MISUSE(cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = w.target.get()}, .name = "p"}), "the depth attachment 'target' is not a depth format");
+    MISUSE(cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = w.target.get()}, .name = "p"}),
+           "the depth attachment 'target' is not a depth format");
     MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get(), .mip = 1}}, .name = "p"}), "mip 1 / layer 0 is out of range");
-    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get()}}, .depth = rhi::DepthAttachment{.texture = small.get()}, .name = "p"}),
+    MISUSE(cmd->begin_render_pass(
+               {.colors = {{.texture = w.target.get()}}, .depth = rhi::DepthAttachment{.texture = small.get()}, .name = "p"}),
            "'small depth' is 4x4 but the first attachment is 8x8; attachments must be the same size");
-    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get()}}, .sampled = {nullptr}, .name = "p"}), "null texture in RenderPassDesc::sampled");
+    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get()}}, .sampled = {nullptr}, .name = "p"}),
+           "null texture in RenderPassDesc::sampled");
     auto rt_only = d.create_texture({.format = rhi::Format::RGBA8, .usage = rhi::kTextureRenderTarget, .name = "rt only"});
-    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get()}}, .sampled = {rt_only.get()}, .name = "p"}), "sampled texture 'rt only' lacks kTextureSampled");
-    MISUSE(cmd->begin_compute_pass({.storage = {w.tex.get()}, .name = "c"}), "rhi::begin_compute_pass('c'): storage texture 'tex' lacks kTextureStorage");
+    MISUSE(cmd->begin_render_pass({.colors = {{.texture = w.target.get()}}, .sampled = {rt_only.get()}, .name = "p"}),
+           "sampled texture 'rt only' lacks kTextureSampled");
+    MISUSE(cmd->begin_compute_pass({.storage = {w.tex.get()}, .name = "c"}),
+           "rhi::begin_compute_pass('c'): storage texture 'tex' lacks kTextureStorage");
     MISUSE(cmd->begin_compute_pass({.sampled = {nullptr}, .name = "c"}), "null texture in ComputePassDesc::sampled");
 
     cmd->begin_render_pass(w.pass());
@@ -258,7 +316,8 @@ TEST_CASE("misuse: passes and attachments", "[conformance][contract]") {
     other.color_formats = {rhi::Format::RGBA16F};
     auto p16 = d.create_graphics_pipeline(other);
     cmd->begin_render_pass(w.pass());
-    MISUSE(cmd->set_pipeline(*p16), "the pipeline renders to colour [RGBA16F] depth Undefined but the pass has colour [RGBA8] depth Undefined");
+    MISUSE(cmd->set_pipeline(*p16),
+           "the pipeline renders to colour [RGBA16F] depth Undefined but the pass has colour [RGBA8] depth Undefined");
     cmd->end_render_pass();
     d.submit(*cmd);
     w.still_works();
@@ -277,9 +336,11 @@ TEST_CASE("misuse: bindings at draw and dispatch", "[conformance][contract]") {
         MISUSE(cmd->push_constants(&push, 16, 24), "16 bytes at offset 24: pipeline 'color' declares push_constant_size 32");
         MISUSE(cmd->push_constants(&push, 6), "offset and size are multiples of 4");
         MISUSE(cmd->push_constants(nullptr, 16), "data is null");
-        MISUSE(cmd->set_bind_group(4, *w.ubo_group), "rhi::set_bind_group(4, 'ubo group') in pass 'pass': index is at least kMaxBindGroups");
+        MISUSE(cmd->set_bind_group(4, *w.ubo_group),
+               "rhi::set_bind_group(4, 'ubo group') in pass 'pass': index is at least kMaxBindGroups");
         MISUSE(cmd->set_vertex_buffer(16, *w.vertices), "slot is at least kMaxVertexBuffers");
-        MISUSE(cmd->set_vertex_buffer(0, *w.indices), "rhi::set_vertex_buffer(0, 'indices') in pass 'pass': the buffer lacks kBufferVertex");
+        MISUSE(cmd->set_vertex_buffer(0, *w.indices),
+               "rhi::set_vertex_buffer(0, 'indices') in pass 'pass': the buffer lacks kBufferVertex");
         MISUSE(cmd->set_vertex_buffer(0, *w.vertices, 60), "offset 60 is past the buffer's end");
         MISUSE(cmd->set_index_buffer(*w.vertices, rhi::IndexType::U16), "the buffer lacks kBufferIndex");
         MISUSE(cmd->set_index_buffer(*w.indices, rhi::IndexType::U32, 2), "offset 2 is not a multiple of the index size (4)");
@@ -301,16 +362,24 @@ TEST_CASE("misuse: bindings at draw and dispatch", "[conformance][contract]") {
         cmd->set_bind_group(0, *w.ubo_group);
         MISUSE(cmd->draw(3), "bind group 'ubo group' at set 0 has layout 'ubo layout' but pipeline 'textured' expects 'tex layout'");
         // A different layout object with the same entries is compatible.
-        auto twin = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment}}, .name = "twin"});
-        auto twin_group = d.create_bind_group({.layout = twin.get(), .entries = {{.binding = 0, .texture = w.tex.get(), .sampler = w.sampler.get()}}, .name = "twin group"});
+        auto twin = d.create_bind_group_layout(
+            {.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment}}, .name = "twin"});
+        auto twin_group = d.create_bind_group(
+            {.layout = twin.get(), .entries = {{.binding = 0, .texture = w.tex.get(), .sampler = w.sampler.get()}}, .name = "twin group"});
         cmd->set_bind_group(0, *twin_group);
         cmd->draw(3);
         // The render target cannot be sampled in the pass that renders to it.
-        auto target_group = d.create_bind_group({.layout = w.tex_layout.get(), .entries = {{.binding = 0, .texture = w.target.get(), .sampler = w.sampler.get()}}, .name = "target group"});
-        MISUSE(cmd->set_bind_group(0, *target_group), "samples texture 'target' (binding 0, mip 0, layer 0) that this pass did not declare sampled; add it to RenderPassDesc::sampled");
+        auto target_group = d.create_bind_group({.layout = w.tex_layout.get(),
+                                                 .entries = {{.binding = 0, .texture = w.target.get(), .sampler = w.sampler.get()}},
+                                                 .name = "target group"});
+        MISUSE(cmd->set_bind_group(0, *target_group),
+               "samples texture 'target' (binding 0, mip 0, layer 0) that this pass did not declare sampled; add it to "
+               "RenderPassDesc::sampled");
         cmd->end_render_pass();
         cmd->begin_compute_pass({.name = "c"});
-        MISUSE(cmd->set_bind_group(0, *w.compute_group), "writes texture 'image' (binding 1, mip 0, layer 0) that this pass did not declare as storage; add it to ComputePassDesc::storage");
+        MISUSE(cmd->set_bind_group(0, *w.compute_group),
+               "writes texture 'image' (binding 1, mip 0, layer 0) that this pass did not declare as storage; add it to "
+               "ComputePassDesc::storage");
         cmd->end_compute_pass();
         cmd->begin_compute_pass({.storage = {w.image.get()}, .name = "c"});
         cmd->set_pipeline(*w.compute);

@@ -39,8 +39,8 @@ std::vector<uint8_t> checker(uint32_t w, uint32_t h, uint32_t cell) {
 
 // Draws a full-target quad with `fs` sampling `groups[0]` (and optional more groups).
 Image draw_textured(rhi::Device& d, const std::string& fs_name, const std::vector<const rhi::BindGroupLayout*>& layouts,
-                    const std::vector<const rhi::BindGroup*>& groups, const std::vector<const rhi::Texture*>& sampled,
-                    const TexPush& push, uint32_t size = 32) {
+                    const std::vector<const rhi::BindGroup*>& groups, const std::vector<const rhi::Texture*>& sampled, const TexPush& push,
+                    uint32_t size = 32) {
     auto vs = test::load_shader(d, "textured.vert");
     auto fs = test::load_shader(d, fs_name);
     rhi::GraphicsPipelineDesc p;
@@ -55,7 +55,8 @@ Image draw_textured(rhi::Device& d, const std::string& fs_name, const std::vecto
     auto pipeline = d.create_graphics_pipeline(p);
     auto vb = d.create_buffer({.size = kQuad.size() * sizeof(TexVertex), .usage = rhi::kBufferVertex, .name = "quad"});
     d.write_buffer(*vb, 0, test::as_bytes(kQuad));
-    auto target = d.create_texture({.format = rhi::Format::RGBA8, .width = size, .height = size, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto target = d.create_texture(
+        {.format = rhi::Format::RGBA8, .width = size, .height = size, .usage = rhi::kTextureRenderTarget, .name = "target"});
     auto cmd = d.begin_commands();
     cmd->begin_render_pass({.colors = {{.texture = target.get()}}, .sampled = sampled, .name = "textured"});
     cmd->set_pipeline(*pipeline);
@@ -69,7 +70,9 @@ Image draw_textured(rhi::Device& d, const std::string& fs_name, const std::vecto
 }
 
 std::unique_ptr<rhi::BindGroupLayout> one_texture_layout(rhi::Device& d, rhi::TextureType type = rhi::TextureType::Tex2D) {
-    return d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = type}}, .name = "texture"});
+    return d.create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = type}},
+         .name = "texture"});
 }
 
 Image sample_checker(rhi::Device& d, const rhi::SamplerDesc& sd, const TexPush& push, rhi::Format format = rhi::Format::RGBA8) {
@@ -78,7 +81,8 @@ Image sample_checker(rhi::Device& d, const rhi::SamplerDesc& sd, const TexPush& 
     d.write_texture(*tex, 0, 0, std::as_bytes(std::span(px)));
     auto sampler = d.create_sampler(sd);
     auto layout = one_texture_layout(d);
-    auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "checker"});
+    auto group = d.create_bind_group(
+        {.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "checker"});
     return draw_textured(d, "textured.frag", {layout.get()}, {group.get()}, {tex.get()}, push);
 }
 
@@ -86,13 +90,16 @@ Image sample_checker(rhi::Device& d, const rhi::SamplerDesc& sd, const TexPush& 
 
 TEST_CASE("texture upload rows and nearest sampling", "[conformance]") {
     Image img = test::render_parity("sample-nearest", [](rhi::Device& d) {
-        return sample_checker(d, {.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest, .name = "nearest"}, {});
+        return sample_checker(
+            d,
+            {.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest, .name = "nearest"},
+            {});
     });
     // 32 px target over an 8 px texture: texel (0,0) covers pixels 0..3; row 0 = v 0 = top.
-    CHECK(img.channel(1, 1, 0) == 1.0f);              // checker cell "on"
-    CHECK(img.channel(9, 1, 0) == 20.0f / 255.0f);    // next cell
-    CHECK(img.channel(1, 1, 2) == 0.0f);              // blue = y gradient: 0 on the top row
-    CHECK(img.channel(1, 30, 2) == 1.0f);             // 255 on the bottom row
+    CHECK(img.channel(1, 1, 0) == 1.0f);            // checker cell "on"
+    CHECK(img.channel(9, 1, 0) == 20.0f / 255.0f);  // next cell
+    CHECK(img.channel(1, 1, 2) == 0.0f);            // blue = y gradient: 0 on the top row
+    CHECK(img.channel(1, 30, 2) == 1.0f);           // 255 on the bottom row
 }
 
 TEST_CASE("linear filtering and wrap modes", "[conformance]") {
@@ -100,12 +107,16 @@ TEST_CASE("linear filtering and wrap modes", "[conformance]") {
         return sample_checker(d, {.name = "linear repeat"}, {{2.0f, -1, 0, 0}});
     });
     Image clamp = test::render_parity("sample-linear-clamp", [](rhi::Device& d) {
-        return sample_checker(d, {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "linear clamp"}, {{2.0f, -1, 0, 0}});
+        return sample_checker(d, {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .name = "linear clamp"},
+                              {{2.0f, -1, 0, 0}});
     });
     // uv > 1 on the right half: clamped to the last column (green = 255).
     CHECK(clamp.channel(30, 16, 1) == 1.0f);
     Image mirror = test::render_parity("sample-mirror", [](rhi::Device& d) {
-        return sample_checker(d, {.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::MirroredRepeat, .name = "mirror"}, {{2.0f, -1, 0, 0}});
+        return sample_checker(
+            d,
+            {.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::MirroredRepeat, .name = "mirror"},
+            {{2.0f, -1, 0, 0}});
     });
     // Mirrored: the pixel just right of the centre repeats the last column (green 255).
     CHECK(mirror.channel(17, 2, 1) == 1.0f);
@@ -122,9 +133,13 @@ TEST_CASE("mip chain: explicit lod picks each level", "[conformance]") {
                 for (uint32_t i = 0; i < s * s; ++i) px.insert(px.end(), colors[m], colors[m] + 4);
                 d.write_texture(*tex, m, 0, std::as_bytes(std::span(px)));
             }
-            auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest, .name = "mip nearest"});
+            auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                             .mag_filter = rhi::Filter::Nearest,
+                                             .mip_filter = rhi::Filter::Nearest,
+                                             .name = "mip nearest"});
             auto layout = one_texture_layout(d);
-            auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "mips"});
+            auto group = d.create_bind_group(
+                {.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "mips"});
             return draw_textured(d, "textured.frag", {layout.get()}, {group.get()}, {tex.get()}, {{1, float(lod), 0, 0}}, 8);
         });
         CHECK(img.channel(4, 4, lod) == 1.0f);
@@ -134,16 +149,19 @@ TEST_CASE("mip chain: explicit lod picks each level", "[conformance]") {
 TEST_CASE("sRGB texture decodes to linear, sRGB target encodes", "[conformance]") {
     Image img = test::render_parity("srgb", [](rhi::Device& d) {
         auto tex = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 2, .height = 2, .name = "srgb"});
-        const std::vector<uint8_t> px = {188, 188, 188, 255, 188, 188, 188, 255, 188, 188, 188, 255, 188, 188, 188, 255};  // sRGB 188 ~ linear 0.5
+        const std::vector<uint8_t> px = {188, 188, 188, 255, 188, 188, 188, 255,
+                                         188, 188, 188, 255, 188, 188, 188, 255};  // sRGB 188 ~ linear 0.5
         d.write_texture(*tex, 0, 0, std::as_bytes(std::span(px)));
         auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .name = "nearest"});
         auto layout = one_texture_layout(d);
-        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "srgb"});
+        auto group = d.create_bind_group(
+            {.layout = layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "srgb"});
         auto vs = test::load_shader(d, "textured.vert");
         auto fs = test::load_shader(d, "textured.frag");
         rhi::GraphicsPipelineDesc p{.vertex = vs.get(), .fragment = fs.get()};
         p.vertex_buffers = {{.stride = sizeof(TexVertex)}};
-        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2, .offset = 0}, {.location = 1, .format = rhi::VertexFormat::Float2, .offset = 8}};
+        p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2, .offset = 0},
+                        {.location = 1, .format = rhi::VertexFormat::Float2, .offset = 8}};
         p.layout = {.groups = {layout.get()}, .push_constant_size = sizeof(TexPush)};
         p.color_formats = {rhi::Format::RGBA16F};
         p.name = "srgb decode";
@@ -153,8 +171,10 @@ TEST_CASE("sRGB texture decodes to linear, sRGB target encodes", "[conformance]"
         auto srgb_pipe = d.create_graphics_pipeline(p);
         auto vb = d.create_buffer({.size = kQuad.size() * sizeof(TexVertex), .usage = rhi::kBufferVertex, .name = "quad"});
         d.write_buffer(*vb, 0, test::as_bytes(kQuad));
-        auto linear = d.create_texture({.format = rhi::Format::RGBA16F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "linear"});
-        auto encoded = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "encoded"});
+        auto linear = d.create_texture(
+            {.format = rhi::Format::RGBA16F, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "linear"});
+        auto encoded = d.create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "encoded"});
         TexPush push;
         auto cmd = d.begin_commands();
         for (auto [pipe, target] : {std::pair{linear_pipe.get(), linear.get()}, std::pair{srgb_pipe.get(), encoded.get()}}) {
@@ -182,11 +202,13 @@ TEST_CASE("bind groups in two sets: texture and uniform buffer", "[conformance]"
         d.write_texture(*tex, 0, 0, std::as_bytes(std::span(white)));
         auto sampler = d.create_sampler({.name = "linear"});
         auto tex_layout = one_texture_layout(d);
-        auto ubo_layout = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageFragment}}, .name = "params"});
+        auto ubo_layout = d.create_bind_group_layout(
+            {.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageFragment}}, .name = "params"});
         auto ubo = d.create_buffer({.size = 16, .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "params"});
         const std::vector<float> color = {0.0f, 0.5f, 1.0f, 1.0f};
         d.write_buffer(*ubo, 0, test::as_bytes(color));
-        auto g0 = d.create_bind_group({.layout = tex_layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "tex"});
+        auto g0 = d.create_bind_group(
+            {.layout = tex_layout.get(), .entries = {{.binding = 0, .texture = tex.get(), .sampler = sampler.get()}}, .name = "tex"});
         auto g1 = d.create_bind_group({.layout = ubo_layout.get(), .entries = {{.binding = 0, .buffer = ubo.get()}}, .name = "params"});
         return draw_textured(d, "uniform_color.frag", {tex_layout.get(), ubo_layout.get()}, {g0.get(), g1.get()}, {tex.get()}, {}, 8);
     });
@@ -197,11 +219,14 @@ TEST_CASE("bind groups in two sets: texture and uniform buffer", "[conformance]"
 
 TEST_CASE("2D array layers and cube faces", "[conformance]") {
     Image img = test::render_parity("array-cube", [](rhi::Device& d) {
-        auto array = d.create_texture({.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::RGBA8, .width = 2, .height = 2, .layers = 3, .name = "array"});
-        auto cube = d.create_texture({.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA8, .width = 2, .height = 2, .layers = 6, .name = "cube"});
+        auto array = d.create_texture(
+            {.type = rhi::TextureType::Tex2DArray, .format = rhi::Format::RGBA8, .width = 2, .height = 2, .layers = 3, .name = "array"});
+        auto cube = d.create_texture(
+            {.type = rhi::TextureType::Cube, .format = rhi::Format::RGBA8, .width = 2, .height = 2, .layers = 6, .name = "cube"});
         for (uint32_t l = 0; l < 3; ++l) {
             std::vector<uint8_t> px;
-            for (int i = 0; i < 4; ++i) px.insert(px.end(), {uint8_t(l == 0 ? 255 : 0), uint8_t(l == 1 ? 255 : 0), uint8_t(l == 2 ? 255 : 0), 255});
+            for (int i = 0; i < 4; ++i)
+                px.insert(px.end(), {uint8_t(l == 0 ? 255 : 0), uint8_t(l == 1 ? 255 : 0), uint8_t(l == 2 ? 255 : 0), 255});
             d.write_texture(*array, 0, l, std::as_bytes(std::span(px)));
         }
         for (uint32_t f = 0; f < 6; ++f) {
@@ -209,11 +234,25 @@ TEST_CASE("2D array layers and cube faces", "[conformance]") {
             for (int i = 0; i < 4; ++i) px.insert(px.end(), {uint8_t(40 * (f + 1)), uint8_t(f), 0, 255});
             d.write_texture(*cube, 0, f, std::as_bytes(std::span(px)));
         }
-        auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "nearest"});
-        auto layout = d.create_bind_group_layout({.entries = {
-            {.binding = 0, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = rhi::TextureType::Tex2DArray},
-            {.binding = 1, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = rhi::TextureType::Cube}}, .name = "layered"});
-        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = array.get(), .sampler = sampler.get()}, {.binding = 1, .texture = cube.get(), .sampler = sampler.get()}}, .name = "layered"});
+        auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                         .mag_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge,
+                                         .wrap_v = rhi::Wrap::ClampToEdge,
+                                         .wrap_w = rhi::Wrap::ClampToEdge,
+                                         .name = "nearest"});
+        auto layout = d.create_bind_group_layout({.entries = {{.binding = 0,
+                                                               .type = rhi::BindingType::SampledTexture,
+                                                               .stages = rhi::kStageFragment,
+                                                               .texture_type = rhi::TextureType::Tex2DArray},
+                                                              {.binding = 1,
+                                                               .type = rhi::BindingType::SampledTexture,
+                                                               .stages = rhi::kStageFragment,
+                                                               .texture_type = rhi::TextureType::Cube}},
+                                                  .name = "layered"});
+        auto group = d.create_bind_group({.layout = layout.get(),
+                                          .entries = {{.binding = 0, .texture = array.get(), .sampler = sampler.get()},
+                                                      {.binding = 1, .texture = cube.get(), .sampler = sampler.get()}},
+                                          .name = "layered"});
         return draw_textured(d, "layered.frag", {layout.get()}, {group.get()}, {array.get(), cube.get()}, {{1.0f, 0, 0, 0}}, 24);
     });
     CHECK(img.channel(4, 10, 1) == 1.0f);  // array layer 1 is green
@@ -227,15 +266,25 @@ TEST_CASE("render to a depth texture, then sample it with a compare sampler", "[
     Image img = test::render_parity("shadow-compare", [](rhi::Device& d) {
         // A depth map holding 0.5 everywhere (clear), sampled with LESS compare against uv.x:
         // lit (1) where ref < 0.5, shadowed (0) where ref > 0.5.
-        auto depth = d.create_texture({.format = rhi::Format::D32F, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled, .name = "shadow map"});
+        auto depth = d.create_texture({.format = rhi::Format::D32F,
+                                       .width = 16,
+                                       .height = 16,
+                                       .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                       .name = "shadow map"});
         auto cmd = d.begin_commands();
         cmd->begin_render_pass({.depth = rhi::DepthAttachment{.texture = depth.get(), .clear = 0.5f}, .name = "shadow clear"});
         cmd->end_render_pass();
         d.submit(*cmd);
-        auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .compare = rhi::CompareOp::Less, .name = "compare"});
+        auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest,
+                                         .mag_filter = rhi::Filter::Nearest,
+                                         .mip_filter = rhi::Filter::Nearest,
+                                         .wrap_u = rhi::Wrap::ClampToEdge,
+                                         .wrap_v = rhi::Wrap::ClampToEdge,
+                                         .compare = rhi::CompareOp::Less,
+                                         .name = "compare"});
         auto layout = one_texture_layout(d);
-        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = depth.get(), .sampler = sampler.get()}}, .name = "shadow"});
+        auto group = d.create_bind_group(
+            {.layout = layout.get(), .entries = {{.binding = 0, .texture = depth.get(), .sampler = sampler.get()}}, .name = "shadow"});
         return draw_textured(d, "shadow_compare.frag", {layout.get()}, {group.get()}, {depth.get()}, {}, 16);
     });
     CHECK(img.channel(2, 8, 0) == 1.0f);
@@ -247,20 +296,37 @@ TEST_CASE("compute writes a storage buffer and an image, a later pass reads them
     Image img = test::render_parity("compute", [&](rhi::Device& d) {
         auto write = test::load_shader(d, "compute_write.comp");
         auto read = test::load_shader(d, "compute_read.comp");
-        auto wl = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
-                                                          {.binding = 1, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA16F}}, .name = "write"});
-        auto rl = d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
-                                                          {.binding = 1, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
-                                                          {.binding = 2, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageCompute}}, .name = "read"});
-        auto wp = d.create_compute_pipeline({.compute = write.get(), .layout = {.groups = {wl.get()}, .push_constant_size = 16}, .name = "write"});
+        auto wl =
+            d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
+                                                    {.binding = 1,
+                                                     .type = rhi::BindingType::StorageTexture,
+                                                     .stages = rhi::kStageCompute,
+                                                     .storage_format = rhi::Format::RGBA16F}},
+                                        .name = "write"});
+        auto rl =
+            d.create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
+                                                    {.binding = 1, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute},
+                                                    {.binding = 2, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageCompute}},
+                                        .name = "read"});
+        auto wp = d.create_compute_pipeline(
+            {.compute = write.get(), .layout = {.groups = {wl.get()}, .push_constant_size = 16}, .name = "write"});
         auto rp = d.create_compute_pipeline({.compute = read.get(), .layout = {.groups = {rl.get()}}, .name = "read"});
         auto buf = d.create_buffer({.size = 256 * 4, .usage = rhi::kBufferStorage, .name = "data"});
         auto out = d.create_buffer({.size = 256 * 4, .usage = rhi::kBufferStorage, .name = "out"});
-        auto image = d.create_texture({.format = rhi::Format::RGBA16F, .width = 16, .height = 16, .usage = rhi::kTextureStorage | rhi::kTextureSampled, .name = "image"});
+        auto image = d.create_texture({.format = rhi::Format::RGBA16F,
+                                       .width = 16,
+                                       .height = 16,
+                                       .usage = rhi::kTextureStorage | rhi::kTextureSampled,
+                                       .name = "image"});
         auto sampler = d.create_sampler({.min_filter = rhi::Filter::Nearest, .mag_filter = rhi::Filter::Nearest, .name = "nearest"});
-        auto wg = d.create_bind_group({.layout = wl.get(), .entries = {{.binding = 0, .buffer = buf.get()}, {.binding = 1, .texture = image.get()}}, .name = "write"});
-        auto rg = d.create_bind_group({.layout = rl.get(), .entries = {{.binding = 0, .buffer = buf.get()}, {.binding = 1, .buffer = out.get()},
-                                                                        {.binding = 2, .texture = image.get(), .sampler = sampler.get()}}, .name = "read"});
+        auto wg = d.create_bind_group({.layout = wl.get(),
+                                       .entries = {{.binding = 0, .buffer = buf.get()}, {.binding = 1, .texture = image.get()}},
+                                       .name = "write"});
+        auto rg = d.create_bind_group({.layout = rl.get(),
+                                       .entries = {{.binding = 0, .buffer = buf.get()},
+                                                   {.binding = 1, .buffer = out.get()},
+                                                   {.binding = 2, .texture = image.get(), .sampler = sampler.get()}},
+                                       .name = "read"});
         auto cmd = d.begin_commands();
         cmd->begin_compute_pass({.storage = {image.get()}, .name = "write"});
         cmd->set_pipeline(*wp);

@@ -48,13 +48,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         errno = 0;
         const double ref = std::strtod(s.c_str(), &end);
         if (end != s.c_str() + s.size() || ref != v) bug("real does not match strtod's reading of the whole text", s);
-    } catch (const UsageError&) {
-    }
+    } catch (const UsageError&) {}
     try {
         const auto [w, h] = hm::apps::parse_size(s, "--size");
         if (w < 1 || h < 1 || w > 16384 || h > 16384) bug("size out of range accepted", s);
-        if (s != std::to_string(w) + "x" + std::to_string(h) && s.find_first_not_of("0123456789x") != std::string::npos) bug("size with other characters accepted", s);
-    } catch (const UsageError&) {
-    }
+        if (s != std::to_string(w) + "x" + std::to_string(h) && s.find_first_not_of("0123456789x") != std::string::npos)
+            bug("size with other characters accepted", s);
+    } catch (const UsageError&) {}
     return 0;
 }

@@ -37,21 +37,80 @@ void collect(Json& j, std::vector<Json*>& all) {
     for (auto& [k, v] : j.members) collect(v, all);
 }
 
-const char* const kNumbers[] = {"0", "-1", "1", "2", "3", "4", "255", "256", "65535", "65536", "2147483647", "2147483648",
-                                "4294967295", "4294967296", "9223372036854775807", "18446744073709551616", "1e30", "-1e30",
-                                "1e400", "0.5", "-0.0", "268435456", "5120", "5121", "5122", "5123", "5125", "5126", "34962",
-                                "34963", "9728", "9729", "9986", "9987", "10497", "33071", "33648", "7", "12", "16", "36"};
-const char* const kMembers[] = {
-    R"("count":1000000000)", R"("byteOffset":4294967295)", R"("byteStride":255)", R"("byteLength":0)",
-    R"("bufferView":0)", R"("buffer":0)", R"("children":[0])", R"("mesh":0)", R"("camera":0)", R"("skin":0)",
-    R"("indices":0)", R"("material":0)", R"("mode":5)", R"("mode":6)", R"("normalized":true)", R"("type":"MAT4")",
-    R"("componentType":5125)", R"("sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}})",
-    R"("uri":".")", R"("uri":"../../../../../../dev/zero")", R"("uri":"data:image/png;base64,iVBORw0KGgo=")",
-    R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":0}}})",
-    R"("extensions":{"KHR_texture_transform":{"scale":[1e30,0],"texCoord":7}})",
-    R"("extensions":{"KHR_lights_punctual":{"light":99}})", R"("matrix":[0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0])",
-    R"("scale":[0,0,0])", R"("rotation":[0,0,0,0])", R"("alphaMode":"BLEND")", R"("alphaCutoff":-1)",
-    R"("extensionsRequired":["KHR_mesh_quantization"])", R"("texCoord":1)", R"("source":0)", R"("sampler":0)"};
+const char* const kNumbers[] = {"0",
+                                "-1",
+                                "1",
+                                "2",
+                                "3",
+                                "4",
+                                "255",
+                                "256",
+                                "65535",
+                                "65536",
+                                "2147483647",
+                                "2147483648",
+                                "4294967295",
+                                "4294967296",
+                                "9223372036854775807",
+                                "18446744073709551616",
+                                "1e30",
+                                "-1e30",
+                                "1e400",
+                                "0.5",
+                                "-0.0",
+                                "268435456",
+                                "5120",
+                                "5121",
+                                "5122",
+                                "5123",
+                                "5125",
+                                "5126",
+                                "34962",
+                                "34963",
+                                "9728",
+                                "9729",
+                                "9986",
+                                "9987",
+                                "10497",
+                                "33071",
+                                "33648",
+                                "7",
+                                "12",
+                                "16",
+                                "36"};
+const char* const kMembers[] = {R"("count":1000000000)",
+                                R"("byteOffset":4294967295)",
+                                R"("byteStride":255)",
+                                R"("byteLength":0)",
+                                R"("bufferView":0)",
+                                R"("buffer":0)",
+                                R"("children":[0])",
+                                R"("mesh":0)",
+                                R"("camera":0)",
+                                R"("skin":0)",
+                                R"("indices":0)",
+                                R"("material":0)",
+                                R"("mode":5)",
+                                R"("mode":6)",
+                                R"("normalized":true)",
+                                R"("type":"MAT4")",
+                                R"("componentType":5125)",
+                                R"("sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}})",
+                                R"("uri":".")",
+                                R"("uri":"../../../../../../dev/zero")",
+                                R"("uri":"data:image/png;base64,iVBORw0KGgo=")",
+                                R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":0}}})",
+                                R"("extensions":{"KHR_texture_transform":{"scale":[1e30,0],"texCoord":7}})",
+                                R"("extensions":{"KHR_lights_punctual":{"light":99}})",
+                                R"("matrix":[0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0])",
+                                R"("scale":[0,0,0])",
+                                R"("rotation":[0,0,0,0])",
+                                R"("alphaMode":"BLEND")",
+                                R"("alphaCutoff":-1)",
+                                R"("extensionsRequired":["KHR_mesh_quantization"])",
+                                R"("texCoord":1)",
+                                R"("source":0)",
+                                R"("sampler":0)"};
 
 void mutate_document(Json& root, std::mt19937& rng) {
     const int edits = 1 + int(rng() % 3);
@@ -70,8 +129,10 @@ void mutate_document(Json& root, std::mt19937& rng) {
             case 2:  // duplicate or drop an element
                 if (v.type == Json::Type::Array && !v.items.empty()) {
                     const size_t i = rng() % v.items.size();
-                    if (rng() % 2 && v.items.size() < 4096) v.items.push_back(v.items[i]);
-                    else v.items.erase(v.items.begin() + std::ptrdiff_t(i));
+                    if (rng() % 2 && v.items.size() < 4096)
+                        v.items.push_back(v.items[i]);
+                    else
+                        v.items.erase(v.items.begin() + std::ptrdiff_t(i));
                 }
                 break;
             case 3: {  // nest

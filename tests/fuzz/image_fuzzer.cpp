@@ -26,7 +26,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             std::fprintf(stderr, "decode_image returned an empty image without an error\n");
             std::abort();
         }
-    } catch (const hm::scene::LoadError&) {
-    }
+    } catch (const hm::scene::LoadError&) {}
     return 0;
 }

@@ -31,11 +31,14 @@ std::string indexed_quad(GltfBuilder& b, Component index_type, const std::string
     const int nrm = b.add(kQuadNrm, Component::Float, "VEC3");
     const int uv = b.add(kQuadUv, Component::Float, "VEC2");
     int idx = -1;
-    if (index_type == Component::UnsignedByte) idx = b.add(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
-    else if (index_type == Component::UnsignedShort) idx = b.add(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
-    else idx = b.add(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
-    return R"({"attributes":{"POSITION":)" + str(pos) + R"(,"NORMAL":)" + str(nrm) + R"(,"TEXCOORD_0":)" + str(uv) +
-           R"(},"indices":)" + str(idx) + extra + "}";
+    if (index_type == Component::UnsignedByte)
+        idx = b.add(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
+    else if (index_type == Component::UnsignedShort)
+        idx = b.add(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
+    else
+        idx = b.add(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, index_type, "SCALAR");
+    return R"({"attributes":{"POSITION":)" + str(pos) + R"(,"NORMAL":)" + str(nrm) + R"(,"TEXCOORD_0":)" + str(uv) + R"(},"indices":)" +
+           str(idx) + extra + "}";
 }
 
 const char* kFullMaterial =
@@ -48,7 +51,6 @@ const char* kFullMaterial =
     R"("alphaMode":"MASK","alphaCutoff":0.4,"doubleSided":true}],)"
     R"("samplers":[{"magFilter":9728,"minFilter":9987,"wrapS":33648,"wrapT":33071}],)"
     R"("textures":[{"source":0,"sampler":0},{"source":0}],)";
-
 
 }  // namespace
 
@@ -67,11 +69,11 @@ std::vector<Seed> make_seeds() {
         GltfBuilder b;
         const int tan = b.add(kQuadTan, Component::Float, "VEC4");
         const std::string prim = indexed_quad(b, Component::UnsignedShort, R"(,"material":0)");
-        const std::string with_tan = prim.substr(0, prim.find("},\"indices\"")) + R"(,"TANGENT":)" + str(tan) +
-                                     prim.substr(prim.find("},\"indices\""));
+        const std::string with_tan =
+            prim.substr(0, prim.find("},\"indices\"")) + R"(,"TANGENT":)" + str(tan) + prim.substr(prim.find("},\"indices\""));
         const std::string images = R"("images":[{"uri":"data:image/png;base64,)" + scene::test::base64(scene::test::tiny_png()) + "\"}]";
-        const std::string more = std::string(kFullMaterial) + images +
-                                 R"(,"extensionsUsed":["KHR_texture_transform","KHR_materials_emissive_strength"])";
+        const std::string more =
+            std::string(kFullMaterial) + images + R"(,"extensionsUsed":["KHR_texture_transform","KHR_materials_emissive_strength"])";
         seeds.push_back(emit(b, "textured_datauri", scene::test::single_mesh_members(with_tan, "Tex", more), Mode::Embedded));
     }
     // 5: textured GLB, image in a bufferView.
@@ -96,13 +98,12 @@ std::vector<Seed> make_seeds() {
     {
         GltfBuilder b;
         const int pos_view = b.add_view(std::vector<int16_t>{0, 0, 0, 0, 32767, 0, 0, 0, 0, 32767, 0, 0});
-        const int pos = b.add_accessor(pos_view, Component::Short, 3, "VEC3", true, 0,
-                                       R"("min":[0,0,0],"max":[1,1,0])");
+        const int pos = b.add_accessor(pos_view, Component::Short, 3, "VEC3", true, 0, R"("min":[0,0,0],"max":[1,1,0])");
         (void)pos;
         const int sp_idx = b.add_view(std::vector<uint16_t>{1, 2});
         const int sp_val = b.add_view(std::vector<float>{1, 0, 0, 0, 1, 0});
-        b.add_raw_accessor(R"({"componentType":5126,"count":3,"type":"VEC3","sparse":{"count":2,"indices":{"bufferView":)" +
-                           str(sp_idx) + R"(,"componentType":5123},"values":{"bufferView":)" + str(sp_val) + "}}}");
+        b.add_raw_accessor(R"({"componentType":5126,"count":3,"type":"VEC3","sparse":{"count":2,"indices":{"bufferView":)" + str(sp_idx) +
+                           R"(,"componentType":5123},"values":{"bufferView":)" + str(sp_val) + "}}}");
         const std::string prims = R"({"attributes":{"POSITION":0}},{"attributes":{"POSITION":1}})";
         const std::string more = R"("extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"])";
         seeds.push_back(emit(b, "sparse_quantized", scene::test::single_mesh_members(prims, "Sparse", more), Mode::Glb));
@@ -112,7 +113,8 @@ std::vector<Seed> make_seeds() {
         GltfBuilder b;
         const std::string prim = indexed_quad(b, Component::UnsignedShort);
         const std::string members =
-            R"("meshes":[{"name":"Q","primitives":[)" + prim + R"(]}],)"
+            R"("meshes":[{"name":"Q","primitives":[)" + prim +
+            R"(]}],)"
             R"("nodes":[{"children":[1,2,3],"translation":[1,2,3],"rotation":[0,0.7071068,0,0.7071068],"scale":[2,2,2]},)"
             R"({"mesh":0,"matrix":[1,0,0,0,0,1,0,0,0,0,1,0,5,0,0,1]},)"
             R"({"camera":0,"translation":[0,0,5],"children":[4]},{"camera":1,"extensions":{"KHR_lights_punctual":{"light":0}}},)"
@@ -135,8 +137,8 @@ std::vector<Seed> make_seeds() {
         b.add_raw_accessor(R"({"componentType":5126,"count":4,"type":"VEC2"})");
         b.add_raw_accessor(R"({"componentType":5125,"count":6,"type":"SCALAR"})");
         const std::string prim = R"({"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,)"
-                                 R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" + str(view) +
-                                 R"(,"attributes":{"POSITION":)" + str(pos_id) + R"(,"TEXCOORD_0":)" + str(uv_id) + "}}}}";
+                                 R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" +
+                                 str(view) + R"(,"attributes":{"POSITION":)" + str(pos_id) + R"(,"TEXCOORD_0":)" + str(uv_id) + "}}}}";
         const std::string more = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])";
         const std::string members = scene::test::single_mesh_members(prim, "Draco", more);
         seeds.push_back(emit(b, "draco", members, Mode::Glb));
@@ -154,8 +156,7 @@ std::vector<Seed> make_seeds() {
         b.add_accessor(view, Component::Float, 4, "VEC3", false, 0, R"("min":[0,0,0],"max":[1,1,0])");
         b.add_accessor(view, Component::Float, 4, "VEC3", false, 12);
         const int idx = b.add(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, Component::UnsignedShort, "SCALAR");
-        const std::string prim = R"({"attributes":{"POSITION":0,"NORMAL":1},"indices":)" + str(idx) +
-                                 R"(,"material":0})";
+        const std::string prim = R"({"attributes":{"POSITION":0,"NORMAL":1},"indices":)" + str(idx) + R"(,"material":0})";
         const std::string more = R"("materials":[{"alphaMode":"BLEND","pbrMetallicRoughness":{"baseColorFactor":[1,1,1,0.5]}}])";
         seeds.push_back(emit(b, "interleaved_blend", scene::test::single_mesh_members(prim, "Inter", more), Mode::Glb));
     }

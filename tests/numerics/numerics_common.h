@@ -29,5 +29,4 @@ inline const float kDenorm = bits(0x00000100u);  // 3.6e-43, a float denormal
 test::Image run_numerics(rhi::Device& d, const std::string& shader, const std::vector<float>& inputs, uint32_t cases,
                          uint32_t outputs_per_case, bool shadow_map = false);
 
-
 }  // namespace hm::numerics

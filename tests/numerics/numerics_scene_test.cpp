@@ -157,7 +157,8 @@ double radiance_bound(const Hard& h) {
     const double r = std::clamp(min_rough, 0.045, 1.0), a = r * r;  // hm_alpha
     double bound = 0.0;
     for (const auto& l : h.scene.directional_lights)
-        bound += l.intensity * std::max({l.color.r, l.color.g, l.color.b}) * (1.0 / kPi + specular_bound(a, max_half_angle(h.camera, l.direction)));
+        bound += l.intensity * std::max({l.color.r, l.color.g, l.color.b}) *
+                 (1.0 / kPi + specular_bound(a, max_half_angle(h.camera, l.direction)));
     // Constant ambient: A * (diffuse_color + 0.25 f0) * ao <= 1.25 A.
     bound += 1.25 * std::max({h.settings.ambient.r, h.settings.ambient.g, h.settings.ambient.b});
     return std::min(bound * 1.01, 65504.0);  // 1%: half-float rounding of the output, interpolated normals
@@ -192,7 +193,8 @@ Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule =
     h.scene.name = name;
     // No stored reference: the radiances (up to 1e5 lux) are the result, checked against their
     // bound below; an 8-bit picture of them would saturate.
-    const Image hdr = test::render_parity("numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule, test::StoredReference::None);
+    const Image hdr = test::render_parity(
+        "numerics-" + name, [&](rhi::Device& d) { return render_hdr(d, h); }, 0.0f, rule, test::StoredReference::None);
     CHECK(test::all_finite(hdr));
     const double bound = radiance_bound(h);
     const Stats s = stats(hdr);
@@ -230,8 +232,9 @@ void check_mirror_symmetric(const Image& img, double rel, uint32_t edge) {
                 }
             }
         }
-    std::printf("[numerics] mirror symmetry: %u pixel pairs lit in both, %u coverage mismatches (<= %u), %u shading mismatches, worst rel %.3g\n",
-                both, coverage, edge, shading, worst);
+    std::printf(
+        "[numerics] mirror symmetry: %u pixel pairs lit in both, %u coverage mismatches (<= %u), %u shading mismatches, worst rel %.3g\n",
+        both, coverage, edge, shading, worst);
     CHECK(both > 200);
     CHECK(coverage <= edge);
     // A few silhouette-adjacent pairs see a different triangle; the interior must agree.
@@ -284,7 +287,8 @@ TEST_CASE("numerics scene: camera grazing a normal-mapped plane, backlit", "[num
     add_sun(h.scene, glm::vec3(0.0f, -0.08f, -1.0f), 2.0f);
     h.camera = camera(glm::vec3(0.0f, 1e-3f, 0.0f), glm::vec3(0.0f, 1e-3f, 100.0f), 1e-4f);
     h.settings = settings();
-    check_scene("grazing-plane", h, {.max_fraction = 0.01, .why = "the horizon rows of a 400-unit plane seen from 1e-3 above: sub-pixel coverage"});
+    check_scene("grazing-plane", h,
+                {.max_fraction = 0.01, .why = "the horizon rows of a 400-unit plane seen from 1e-3 above: sub-pixel coverage"});
     // The same plane lit from behind the camera.
     h.scene.directional_lights[0].direction = glm::normalize(glm::vec3(0.1f, -0.05f, 1.0f));
     // OPEN (docs/testing.md): SwiftShader leaves this plane undrawn where lavapipe and llvmpipe
@@ -304,12 +308,14 @@ TEST_CASE("numerics scene: back faces of double-sided surfaces", "[numerics]") {
     const int mat = add_material(h.scene, glm::vec3(0.7f), 0.0f, 0.5f, true);
     const int q = add_mesh(h.scene, quad(), mat);
     add_instance(h.scene, q, glm::translate(glm::mat4(1.0f), glm::vec3(-0.9f, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
-    add_instance(h.scene, q, glm::translate(glm::mat4(1.0f), glm::vec3(0.9f, 0.0f, 0.0f)) * glm::rotate(glm::mat4(1.0f), 3.14159265f, glm::vec3(0, 1, 0)) *
-                                 glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
+    add_instance(h.scene, q,
+                 glm::translate(glm::mat4(1.0f), glm::vec3(0.9f, 0.0f, 0.0f)) *
+                     glm::rotate(glm::mat4(1.0f), 3.14159265f, glm::vec3(0, 1, 0)) * glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
     add_sun(h.scene, glm::vec3(0.0f, -0.4f, -1.0f), 1.0f, false);
     h.camera = camera(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f));
     h.settings = settings();
-    const Image hdr = check_scene("double-sided-back", h, {.max_fraction = 0.01, .why = "lit quads: per-pixel arithmetic lands a few pixels just past 5/255"});
+    const Image hdr = check_scene("double-sided-back", h,
+                                  {.max_fraction = 0.01, .why = "lit quads: per-pixel arithmetic lands a few pixels just past 5/255"});
     check_mirror_symmetric(hdr, 2e-3, 16);
 }
 
@@ -326,7 +332,8 @@ TEST_CASE("numerics scene: degenerate and zero tangents with a normal map", "[nu
             auto p = quad();
             for (auto& v : p.vertices) v.tangent = tangents[i];
             const float x = -1.6f + 0.8f * i;
-            add_instance(h.scene, add_mesh(h.scene, p, mat), glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(0.75f)));
+            add_instance(h.scene, add_mesh(h.scene, p, mat),
+                         glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(0.75f)));
         }
         add_sun(h.scene, glm::vec3(0.3f, -0.5f, -1.0f), 1.0f);
         h.camera = camera(glm::vec3(0.0f, 0.0f, 3.2f), glm::vec3(0.0f));
@@ -349,7 +356,8 @@ TEST_CASE("numerics scene: degenerate and zero tangents with a normal map", "[nu
                     break;
                 }
         }
-    std::printf("[numerics] pixels changed by the normal map per quad: %u %u %u %u %u\n", differ[0], differ[1], differ[2], differ[3], differ[4]);
+    std::printf("[numerics] pixels changed by the normal map per quad: %u %u %u %u %u\n", differ[0], differ[1], differ[2], differ[3],
+                differ[4]);
     for (int q = 0; q < 4; ++q) {
         INFO("quad " << q << " (degenerate tangent) differs from the unmapped render");
         CHECK(differ[q] == 0);
@@ -379,8 +387,8 @@ TEST_CASE("numerics scene: zero-area and sliver triangles, zero normals", "[nume
         const uint32_t b = vert(glm::vec3(std::cos(a0), std::sin(a0), 0.0f) * 1.2f, nrm);
         const uint32_t c = vert(glm::vec3(std::cos(a1), std::sin(a1), 0.0f) * 1.2f, nrm);
         p.indices.insert(p.indices.end(), {hub, b, c});
-        p.indices.insert(p.indices.end(), {b, b, b});              // zero area: one point
-        p.indices.insert(p.indices.end(), {hub, b, hub});          // zero area: collinear
+        p.indices.insert(p.indices.end(), {b, b, b});      // zero area: one point
+        p.indices.insert(p.indices.end(), {hub, b, hub});  // zero area: collinear
     }
     // Long slivers across the disc: 1e-4 wide, 2.4 long.
     for (int i = 0; i < 8; ++i) {
@@ -411,9 +419,11 @@ TEST_CASE("numerics scene: non-uniform and negative scale, mirrored twin", "[num
     h.scene.materials[mat].normal.sampler = int(h.scene.samplers.size() - 1);
     const int torus = add_mesh(h.scene, scene::make_torus(0.6f, 0.25f, 32, 16), mat);
     const int box = add_mesh(h.scene, scene::make_box(glm::vec3(0.3f, 0.5f, 0.2f)), mat);
-    const glm::mat4 twin_torus = glm::translate(glm::mat4(1.0f), glm::vec3(-1.6f, 0.2f, 0.0f)) * glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1, 0.3f, 0.2f)) *
+    const glm::mat4 twin_torus = glm::translate(glm::mat4(1.0f), glm::vec3(-1.6f, 0.2f, 0.0f)) *
+                                 glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(1, 0.3f, 0.2f)) *
                                  glm::scale(glm::mat4(1.0f), glm::vec3(1.3f, 0.7f, 1.0f));
-    const glm::mat4 twin_box = glm::translate(glm::mat4(1.0f), glm::vec3(-0.8f, -0.6f, 0.5f)) * glm::rotate(glm::mat4(1.0f), 0.5f, glm::vec3(0.2f, 1, 0)) *
+    const glm::mat4 twin_box = glm::translate(glm::mat4(1.0f), glm::vec3(-0.8f, -0.6f, 0.5f)) *
+                               glm::rotate(glm::mat4(1.0f), 0.5f, glm::vec3(0.2f, 1, 0)) *
                                glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 0.6f, 2.0f));
     const glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
     add_instance(h.scene, torus, twin_torus);
@@ -459,8 +469,9 @@ TEST_CASE("numerics scene: very near and very far geometry with reverse-Z", "[nu
     Hard h;
     const int red = add_material(h.scene, glm::vec3(1.0f, 0.0f, 0.0f), 0.0f, 0.6f);
     const int green = add_material(h.scene, glm::vec3(0.0f, 1.0f, 0.0f), 0.0f, 0.6f);
-    add_instance(h.scene, add_mesh(h.scene, quad(), red),
-                 glm::translate(glm::mat4(1.0f), glm::vec3(-1.2e-3f, 0.0f, -2e-3f)) * glm::scale(glm::mat4(1.0f), glm::vec3(2.4e-3f, 4e-3f, 1.0f)));
+    add_instance(
+        h.scene, add_mesh(h.scene, quad(), red),
+        glm::translate(glm::mat4(1.0f), glm::vec3(-1.2e-3f, 0.0f, -2e-3f)) * glm::scale(glm::mat4(1.0f), glm::vec3(2.4e-3f, 4e-3f, 1.0f)));
     add_instance(h.scene, add_mesh(h.scene, scene::make_uv_sphere(1.0f, 32, 16), green),
                  glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -1e6f)) * glm::scale(glm::mat4(1.0f), glm::vec3(1e5f)));
     add_sun(h.scene, glm::vec3(0.0f, -0.3f, -1.0f), 1.0f, false);
@@ -493,7 +504,8 @@ TEST_CASE("numerics scene: lights of 1e-4 and 1e5 lux", "[numerics]") {
         h.settings.exposure = 1.0f / lux;
         // At 1e5 lux a shadow-map texel that the two rasterizers cover differently is a large HDR
         // difference along every shadow edge.
-        const Image hdr = check_scene(lux < 1.0f ? "sun-1e-4" : "sun-1e5", h, {.max_fraction = 0.025, .why = "1e5 lux: shadow-map edge rasterization"});
+        const Image hdr =
+            check_scene(lux < 1.0f ? "sun-1e-4" : "sun-1e5", h, {.max_fraction = 0.025, .why = "1e5 lux: shadow-map edge rasterization"});
         CHECK(stats(hdr).lit > 1000);
     }
 }

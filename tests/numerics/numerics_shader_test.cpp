@@ -61,8 +61,9 @@ struct Bound {
 test::Image parity_run(const std::string& name, const std::string& shader, const std::vector<float>& in, uint32_t cases, uint32_t outs,
                        bool shadow = false) {
     // No stored reference: the outputs are numbers, each checked against its double-precision truth.
-    test::Image img = test::render_parity(name, [&](rhi::Device& d) { return numerics::run_numerics(d, shader, in, cases, outs, shadow); }, 0.0f, {},
-                                          test::StoredReference::None);
+    test::Image img = test::render_parity(
+        name, [&](rhi::Device& d) { return numerics::run_numerics(d, shader, in, cases, outs, shadow); }, 0.0f, {},
+        test::StoredReference::None);
     std::string where;
     INFO(name << ": first non-finite output at " << where);
     CHECK(test::all_finite(img, &where));
@@ -154,13 +155,25 @@ TEST_CASE("numerics: normal decode, hm_normalize and hm_perturb_normal over the 
     const std::vector<float> scales = {0.0f, 1.0f, 2.0f, -1.0f};
     // Geometric normals: zero, denormal, too small to normalise in float, tiny, unit, large,
     // the largest half value.
-    const std::vector<glm::vec3> normals = {{0, 0, 0}, {kDenorm, 0, 0}, {0, kDenorm, kDenorm}, {1e-20f, 0, 0}, {0, 1e-19f, 1e-19f},
-                                            {1e-10f, 0, 0}, {0, 0, 1}, {0, 1, 0}, {1, 1, 1}, {-3, 4, 0}, {0.2f, -0.9f, 0.1f},
-                                            {1e10f, 0, 1e10f}, {0, 65504.0f, 0}, {65504.0f, 65504.0f, 65504.0f}};
+    const std::vector<glm::vec3> normals = {{0, 0, 0},
+                                            {kDenorm, 0, 0},
+                                            {0, kDenorm, kDenorm},
+                                            {1e-20f, 0, 0},
+                                            {0, 1e-19f, 1e-19f},
+                                            {1e-10f, 0, 0},
+                                            {0, 0, 1},
+                                            {0, 1, 0},
+                                            {1, 1, 1},
+                                            {-3, 4, 0},
+                                            {0.2f, -0.9f, 0.1f},
+                                            {1e10f, 0, 1e10f},
+                                            {0, 65504.0f, 0},
+                                            {65504.0f, 65504.0f, 65504.0f}};
     // Tangents: zero, denormal, handedness 0, parallel to +Z (the normal of several cases),
     // nearly parallel, short but usable, regular, mirrored.
-    const std::vector<glm::vec4> tangents = {{0, 0, 0, 0}, {0, 0, 0, 1}, {kDenorm, 0, 0, 1}, {1, 0, 0, 0}, {0, 0, 1, 1},
-                                             {1e-7f, 0, 1, 1}, {1e-4f, 0, 0, 1}, {1, 0, 0, 1}, {1, 0, 0, -1}, {0.6f, 0.0f, -0.8f, 1}, {0, 1, 0, -1}};
+    const std::vector<glm::vec4> tangents = {{0, 0, 0, 0},  {0, 0, 0, 1},           {kDenorm, 0, 0, 1}, {1, 0, 0, 0},
+                                             {0, 0, 1, 1},  {1e-7f, 0, 1, 1},       {1e-4f, 0, 0, 1},   {1, 0, 0, 1},
+                                             {1, 0, 0, -1}, {0.6f, 0.0f, -0.8f, 1}, {0, 1, 0, -1}};
     std::vector<float> in;
     uint32_t cases = 0;
     for (const auto& n : normals)
@@ -179,8 +192,8 @@ TEST_CASE("numerics: normal decode, hm_normalize and hm_perturb_normal over the 
         const float* p = &in[12 * i];
         std::ostringstream ctx;
         ctx.precision(9);
-        ctx << "texel (" << p[0] << ", " << p[1] << ", " << p[2] << ") scale " << p[3] << " normal (" << p[4] << ", " << p[5] << ", " << p[6]
-            << ") tangent (" << p[8] << ", " << p[9] << ", " << p[10] << ", " << p[11] << ")";
+        ctx << "texel (" << p[0] << ", " << p[1] << ", " << p[2] << ") scale " << p[3] << " normal (" << p[4] << ", " << p[5] << ", "
+            << p[6] << ") tangent (" << p[8] << ", " << p[9] << ", " << p[10] << ", " << p[11] << ")";
         const glm::dvec3 nrgb(2.0 * p[0] - 1.0, 2.0 * p[1] - 1.0, 2.0 * p[2] - 1.0);
         const glm::dvec3 ts(nrgb.x * p[3], nrgb.y * p[3], nrgb.z);
         const glm::dvec2 xy(2.0 * p[0] - 1.0, 2.0 * p[1] - 1.0);
@@ -211,8 +224,8 @@ TEST_CASE("numerics: normal decode, hm_normalize and hm_perturb_normal over the 
 }
 
 TEST_CASE("numerics: tonemapping curves over HDR, non-finite and half-float-limit inputs", "[numerics]") {
-    const std::vector<float> values = {kNaN, kInf, -kInf, -1.0f, -0.0f, 0.0f, kDenorm, 1e-7f, 1e-3f, 0.18f, 0.5f, 1.0f, 2.0f, 10.0f,
-                                       100.0f, 1e3f, 1e4f, 65504.0f, 65520.0f, 1e5f, 1e10f, 3.4e38f};
+    const std::vector<float> values = {kNaN, kInf, -kInf, -1.0f,  -0.0f, 0.0f, kDenorm,  1e-7f,    1e-3f, 0.18f, 0.5f,
+                                       1.0f, 2.0f, 10.0f, 100.0f, 1e3f,  1e4f, 65504.0f, 65520.0f, 1e5f,  1e10f, 3.4e38f};
     const std::vector<float> exposures = {0.0f, 1e-4f, 1.0f, 16.0f, 1e4f};
     std::vector<float> in;
     uint32_t cases = 0;
@@ -239,7 +252,8 @@ TEST_CASE("numerics: tonemapping curves over HDR, non-finite and half-float-limi
     };
     // Display values in [0, 1]: absolute bounds. Hill's fit cancels (a = v^2 + 0.0246 v - 9e-5 has a
     // root at v = 0.0034 and out_m has negative weights), so its bound is absolute, not relative.
-    Bound b_san{"hm_sanitize", 0.0, 0.0}, b_nark{"aces_narkowicz (hm_tonemap 0)", 1e-6, 1e-7}, b_hill{"aces_hill (hm_tonemap 1)", 0.0, 2e-6};
+    Bound b_san{"hm_sanitize", 0.0, 0.0}, b_nark{"aces_narkowicz (hm_tonemap 0)", 1e-6, 1e-7},
+        b_hill{"aces_hill (hm_tonemap 1)", 0.0, 2e-6};
     for (uint32_t i = 0; i < cases; ++i) {
         const float* p = &in[4 * i];
         std::ostringstream ctx;
@@ -277,7 +291,8 @@ TEST_CASE("numerics: hm_sanitize keeps its explicit NaN test in the compiled sha
 
 TEST_CASE("numerics: cascade selection, shadow coordinates and PCF edges", "[numerics]") {
     const glm::vec4 splits(2.0f, 8.0f, 30.0f, 1e30f);
-    const std::vector<float> depths = {kNaN, -kInf, -1.0f, 0.0f, 1e-7f, 1.9999999f, 2.0f, 2.0000002f, 8.0f, 8.0000005f, 29.999998f, 30.0f, 1e5f, 1e30f, kInf};
+    const std::vector<float> depths = {kNaN, -kInf,      -1.0f,      0.0f,  1e-7f, 1.9999999f, 2.0f, 2.0000002f,
+                                       8.0f, 8.0000005f, 29.999998f, 30.0f, 1e5f,  1e30f,      kInf};
     // Light view-projections as the renderer builds them: reverse-Z ortho * lookAt, near the
     // origin and at 1e5 units from it.
     std::vector<glm::mat4> vps;
@@ -288,7 +303,8 @@ TEST_CASE("numerics: cascade selection, shadow coordinates and PCF edges", "[num
     }
     const std::vector<glm::vec3> offsets_n = {{0, 0, 0}, {0, 1, 0}, {0.577f, 0.577f, 0.577f}};
     const std::vector<float> offsets = {0.0f, 1e-3f, 0.05f};
-    const std::vector<glm::vec3> rel = {{0, 0, 0}, {1e-3f, 0, 0}, {9.99f, 0, 0}, {-9.99f, 3, 2}, {30, 0, 0}, {0, 49.9f, 0}, {0, -60, 0}, {2, 5, -7}};
+    const std::vector<glm::vec3> rel = {{0, 0, 0},  {1e-3f, 0, 0}, {9.99f, 0, 0}, {-9.99f, 3, 2},
+                                        {30, 0, 0}, {0, 49.9f, 0}, {0, -60, 0},   {2, 5, -7}};
     std::vector<float> in;
     uint32_t cases = 0;
     for (size_t m = 0; m < vps.size(); ++m) {
@@ -315,8 +331,8 @@ TEST_CASE("numerics: cascade selection, shadow coordinates and PCF edges", "[num
         const float* p = &in[32 * i];
         std::ostringstream ctx;
         ctx.precision(9);
-        ctx << "depth " << p[0] << " count " << p[1] << " world (" << p[8] << ", " << p[9] << ", " << p[10] << ") N (" << p[12] << ", " << p[13]
-            << ", " << p[14] << ") offset " << p[2];
+        ctx << "depth " << p[0] << " count " << p[1] << " world (" << p[8] << ", " << p[9] << ", " << p[10] << ") N (" << p[12] << ", "
+            << p[13] << ", " << p[14] << ") offset " << p[2];
         uint32_t cascade = 0;
         for (uint32_t k = 0; k + 1 < uint32_t(p[1]); ++k)
             if (p[0] > p[4 + k]) cascade = k + 1;

@@ -30,11 +30,12 @@ struct Fixture {
     std::unique_ptr<rhi::Device> d = test::make_device(test::backend_under_test());
     scene::Scene demo = scene::make_demo_scene();
     std::unique_ptr<renderer::Renderer> r = std::make_unique<renderer::Renderer>(*d);
-    std::unique_ptr<rhi::Texture> out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH,
-                                                           .usage = rhi::kTextureRenderTarget, .name = "output"});
+    std::unique_ptr<rhi::Texture> out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     Fixture() { r->set_scene(demo); }
     test::Image render() {
-        r->render(renderer::from_scene_camera(demo.cameras.at(0), float(kW) / kH, demo.bounds_min, demo.bounds_max), cheap_settings(), *out);
+        r->render(renderer::from_scene_camera(demo.cameras.at(0), float(kW) / kH, demo.bounds_min, demo.bounds_max), cheap_settings(),
+                  *out);
         return test::read_image(*d, *out);
     }
 };
@@ -75,11 +76,12 @@ TEST_CASE("glTF with a missing texture file is a LoadError and the previous scen
     scene::test::GltfBuilder b;
     const int pos = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, scene::test::Component::Float, "VEC3");
     const int uv = b.add(std::vector<float>{0, 0, 1, 0, 0, 1}, scene::test::Component::Float, "VEC2");
-    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"material":0})";
+    const std::string prim =
+        R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"material":0})";
     const auto path = b.write(dir, "needs_texture.gltf",
                               scene::test::single_mesh_members(prim, "Tri",
-                                  R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],)"
-                                  R"("textures":[{"source":0}],"images":[{"uri":"missing_albedo.png"}])"),
+                                                               R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],)"
+                                                               R"("textures":[{"source":0}],"images":[{"uri":"missing_albedo.png"}])"),
                               scene::test::GltfBuilder::BufferMode::Embedded);
     const std::string msg = error_of([&] { (void)scene::load_gltf(path); });
     INFO(msg);
@@ -126,10 +128,18 @@ TEST_CASE("a device that cannot be created names the backend and suggests the ot
         const char* suggestion;
     };
     std::vector<Case> cases;
-    cases.push_back({"vulkan, no such adapter", {.backend = rhi::Backend::Vulkan, .validation = true, .adapter = "no such gpu"}, "Vulkan", "--backend gl"});
+    cases.push_back({"vulkan, no such adapter",
+                     {.backend = rhi::Backend::Vulkan, .validation = true, .adapter = "no such gpu"},
+                     "Vulkan",
+                     "--backend gl"});
     cases.push_back({"gl egl, no such adapter",
-                     {.backend = rhi::Backend::GL, .gl_context = rhi::GlContext::Egl, .validation = true, .adapter = "no such gpu"}, "egl", "vulkan"});
-    cases.push_back({"gl external, no window", {.backend = rhi::Backend::GL, .gl_context = rhi::GlContext::External, .validation = true}, "external", "vulkan"});
+                     {.backend = rhi::Backend::GL, .gl_context = rhi::GlContext::Egl, .validation = true, .adapter = "no such gpu"},
+                     "egl",
+                     "vulkan"});
+    cases.push_back({"gl external, no window",
+                     {.backend = rhi::Backend::GL, .gl_context = rhi::GlContext::External, .validation = true},
+                     "external",
+                     "vulkan"});
     for (const auto& c : cases) {
         INFO(c.what);
         std::string msg;
@@ -153,14 +163,12 @@ TEST_CASE("out-of-memory allocations throw rhi::Error and the device keeps worki
     Fixture fx;
     const test::Image before = fx.render();
     const uint64_t live_before = fx.d->live_objects();
-    const std::string buf_msg = error_of([&] {
-        (void)fx.d->create_buffer({.size = uint64_t(1) << 40, .usage = rhi::kBufferStorage, .name = "one tebibyte"});
-    });
+    const std::string buf_msg =
+        error_of([&] { (void)fx.d->create_buffer({.size = uint64_t(1) << 40, .usage = rhi::kBufferStorage, .name = "one tebibyte"}); });
     INFO(buf_msg);
     CHECK_THAT(buf_msg, Contains("one tebibyte"));
-    const std::string tex_msg = error_of([&] {
-        (void)fx.d->create_texture({.format = rhi::Format::RGBA32F, .width = 65536, .height = 65536, .name = "64 GiB texture"});
-    });
+    const std::string tex_msg = error_of(
+        [&] { (void)fx.d->create_texture({.format = rhi::Format::RGBA32F, .width = 65536, .height = 65536, .name = "64 GiB texture"}); });
     INFO(tex_msg);
     CHECK_THAT(tex_msg, Contains("64 GiB texture"));
     (void)fx.d->take_messages();  // reports about the refused allocations are expected

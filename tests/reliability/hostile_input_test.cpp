@@ -48,10 +48,10 @@ long rss_kib() {
 
 struct Outcome {
     bool loaded = false;
-    std::string error;      // the LoadError's message
+    std::string error;  // the LoadError's message
     double seconds = 0.0;
-    long peak_mib = 0;      // above what the child inherited
-    std::string failure;    // anything else: a crash, another exception, a timeout
+    long peak_mib = 0;    // above what the child inherited
+    std::string failure;  // anything else: a crash, another exception, a timeout
 };
 
 Outcome bounded_load(const std::string& json, const std::string& name) {
@@ -102,12 +102,19 @@ Outcome bounded_load(const std::string& json, const std::string& name) {
     close(pipefd[0]);
     o.peak_mib = std::max(0L, (usage.ru_maxrss - inherited) / 1024);
     if (o.failure.empty()) {
-        if (WIFSIGNALED(status)) o.failure = std::string("killed by signal ") + strsignal(WTERMSIG(status));
-        else if (msg == "loaded") o.loaded = true;
-        else if (!msg.empty() && msg[0] == 'E') o.error = msg.substr(1);
-        else o.failure = "exit " + std::to_string(WEXITSTATUS(status)) + ": " + msg;
+        if (WIFSIGNALED(status))
+            o.failure = std::string("killed by signal ") + strsignal(WTERMSIG(status));
+        else if (msg == "loaded")
+            o.loaded = true;
+        else if (!msg.empty() && msg[0] == 'E')
+            o.error = msg.substr(1);
+        else
+            o.failure = "exit " + std::to_string(WEXITSTATUS(status)) + ": " + msg;
     }
-    std::printf("[hostile] %s: %s in %.3f s, %ld MiB\n", name.c_str(), o.loaded ? "loaded" : o.error.empty() ? o.failure.c_str() : o.error.c_str(),
+    std::printf("[hostile] %s: %s in %.3f s, %ld MiB\n", name.c_str(),
+                o.loaded          ? "loaded"
+                : o.error.empty() ? o.failure.c_str()
+                                  : o.error.c_str(),
                 o.seconds, o.peak_mib);
     return o;
 }
@@ -144,12 +151,14 @@ TEST_CASE("hostile glTF: a 100,000-node parent chain is checked in linear time a
     }
     const std::string json = R"({"asset":{"version":"2.0"},)" + kTriangleBuffer +
                              R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
-                             R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[)" + nodes + R"(],"scenes":[{"nodes":[0]}]})";
+                             R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[)" +
+                             nodes + R"(],"scenes":[{"nodes":[0]}]})";
     const Outcome o = bounded_load(json, "chain.gltf");
     check_bounds(o);
     CHECK(o.loaded);
     SECTION("and a cycle at its end is found") {
-        const std::string cyclic = json.substr(0, json.find(R"({"mesh":0})")) + R"({"children":[1]})" + json.substr(json.find(R"({"mesh":0})") + 10);
+        const std::string cyclic =
+            json.substr(0, json.find(R"({"mesh":0})")) + R"({"children":[1]})" + json.substr(json.find(R"({"mesh":0})") + 10);
         const Outcome c = bounded_load(cyclic, "cycle.gltf");
         check_bounds(c);
         CHECK_THAT(c.error, Contains("cycle.gltf") && (Contains("cycle") || Contains("two parents")));
@@ -178,12 +187,14 @@ TEST_CASE("hostile glTF: an accessor without a bufferView that would decode to g
 
 TEST_CASE("hostile glTF: a Draco extension whose indices is 1e30 written out is a named error", "[hostile]") {
     // It printed only "stoull" (std::out_of_range from the Draco index patch).
-    const std::string json = R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],)"
-                             R"("extensionsRequired":["KHR_draco_mesh_compression"],)" + kTriangleBuffer +
-                             R"("accessors":[{"componentType":5126,"count":3,"type":"VEC3"},{"componentType":5125,"count":3,"type":"SCALAR"}],)"
-                             R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1000000000000000000000000000000,)"
-                             R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":0}}}}]}],)"
-                             R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})";
+    const std::string json =
+        R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],)"
+        R"("extensionsRequired":["KHR_draco_mesh_compression"],)" +
+        kTriangleBuffer +
+        R"("accessors":[{"componentType":5126,"count":3,"type":"VEC3"},{"componentType":5125,"count":3,"type":"SCALAR"}],)"
+        R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1000000000000000000000000000000,)"
+        R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":0}}}}]}],)"
+        R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})";
     const Outcome o = bounded_load(json, "draco.gltf");
     check_bounds(o);
     CHECK_THAT(o.error, Contains("draco.gltf"));

@@ -109,8 +109,8 @@ SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validatio
             r.set_scene(s);
             ++run.reloads;
             const auto [w, h] = sizes[cycle % 3];
-            auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h,
-                                          .usage = rhi::kTextureRenderTarget, .name = "soak output"});
+            auto out = d->create_texture(
+                {.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "soak output"});
             ++run.resizes;
             if (cycle % 2 == 1 && !std::getenv("HM_SOAK_NO_RELOAD")) {
                 const auto errors = r.reload_shaders(cycle % 4 == 1 ? alt : src);
@@ -123,19 +123,24 @@ SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validatio
                 const float t = float(run.frames) * 0.01f;
                 const glm::vec3 c = (s.bounds_min + s.bounds_max) * 0.5f;
                 const float radius = glm::length(s.bounds_max - s.bounds_min);
-                const auto cam = renderer::look_at(c + glm::vec3(std::sin(t), 0.6f, std::cos(t)) * radius, c, 0.9f, aspect, 0.05f, radius * 4);
+                const auto cam =
+                    renderer::look_at(c + glm::vec3(std::sin(t), 0.6f, std::cos(t)) * radius, c, 0.9f, aspect, 0.05f, radius * 4);
                 r.render(cam, settings, *out);
                 ++run.frames;
             }
             // Checkpoint: the same state every cycle (demo scene, 32x32), then measure.
             r.set_scene(scenes[0]);
-            auto cp = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32,
-                                         .usage = rhi::kTextureRenderTarget, .name = "soak checkpoint"});
+            auto cp = d->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                         .width = 32,
+                                         .height = 32,
+                                         .usage = rhi::kTextureRenderTarget,
+                                         .name = "soak checkpoint"});
             const auto cam = renderer::frame_bounds(scenes[0].bounds_min, scenes[0].bounds_max, 1.0f);
             r.render(cam, settings, *cp);
             ++run.frames;
             const test::Image img = test::read_image(*d, *cp);
-            if (cycle == 0) checkpoint_image = img;
+            if (cycle == 0)
+                checkpoint_image = img;
             else {
                 // Every checkpoint renders the same frame: bit-identical after any reload.
                 INFO("cycle " << cycle);
@@ -159,14 +164,16 @@ SoakRun run_soak(uint32_t cycles, uint32_t frames_per_cycle, bool sync_validatio
     run.live_end = d->live_objects();
     test::require_no_messages(*d, tag + " end");
 
-    std::printf("%s [%s]: %llu frames, %llu scene loads, %llu resizes, %llu shader reloads in %.1f s; "
-                "live objects %llu (start %llu, end %llu); RSS %.1f -> %.1f MiB; heap in use %.1f -> %.1f MiB; fds %zu -> %zu\n",
-                tag.c_str(), test::backend_under_test().name.c_str(), (unsigned long long)run.frames, (unsigned long long)run.reloads,
-                (unsigned long long)run.resizes, (unsigned long long)run.rebuilds, run.seconds, (unsigned long long)run.live[1],
-                (unsigned long long)run.live_start, (unsigned long long)run.live_end, run.rss[1] / 1048576.0, run.rss.back() / 1048576.0,
-                run.heap[1] / 1048576.0, run.heap.back() / 1048576.0, run.fds[1], run.fds.back());
+    std::printf(
+        "%s [%s]: %llu frames, %llu scene loads, %llu resizes, %llu shader reloads in %.1f s; "
+        "live objects %llu (start %llu, end %llu); RSS %.1f -> %.1f MiB; heap in use %.1f -> %.1f MiB; fds %zu -> %zu\n",
+        tag.c_str(), test::backend_under_test().name.c_str(), (unsigned long long)run.frames, (unsigned long long)run.reloads,
+        (unsigned long long)run.resizes, (unsigned long long)run.rebuilds, run.seconds, (unsigned long long)run.live[1],
+        (unsigned long long)run.live_start, (unsigned long long)run.live_end, run.rss[1] / 1048576.0, run.rss.back() / 1048576.0,
+        run.heap[1] / 1048576.0, run.heap.back() / 1048576.0, run.fds[1], run.fds.back());
     for (size_t i = 0; i < run.rss.size(); i += 5)
-        std::printf("[%s] checkpoint %zu: RSS %.1f MiB, heap in use %.1f MiB\n", tag.c_str(), i, run.rss[i] / 1048576.0, run.heap[i] / 1048576.0);
+        std::printf("[%s] checkpoint %zu: RSS %.1f MiB, heap in use %.1f MiB\n", tag.c_str(), i, run.rss[i] / 1048576.0,
+                    run.heap[i] / 1048576.0);
 
     // GPU objects and fds: flat from the second checkpoint on (the first may still create
     // lazily cached objects), and the objects back to the start once the renderer is gone.
@@ -222,8 +229,8 @@ TEST_CASE("soak memory: heap in use and RSS stay flat over reloads, resizes and 
     const SoakRun run = run_soak(cycles, frames_per_cycle, false, "soak-memory");
     if (kAsan) return;  // ASan's allocator keeps freed memory in quarantine; LeakSanitizer covers leaks there
     const double heap_growth = window_growth_mib(run.heap), rss_growth = window_growth_mib(run.rss);
-    std::printf("soak-memory [%s]: heap growth %.2f MiB, RSS growth %.2f MiB over %llu frames\n",
-                test::backend_under_test().name.c_str(), heap_growth, rss_growth, (unsigned long long)run.frames);
+    std::printf("soak-memory [%s]: heap growth %.2f MiB, RSS growth %.2f MiB over %llu frames\n", test::backend_under_test().name.c_str(),
+                heap_growth, rss_growth, (unsigned long long)run.frames);
     INFO("heap growth " << heap_growth << " MiB, RSS growth " << rss_growth << " MiB over " << run.frames << " frames");
     // The heap is the leak detector: a leaked 32x32 RGBA8 readback per frame alone would add
     // ~2 MiB here (frames x 4 KiB). RSS (after malloc_trim) also sees memory outside malloc

@@ -84,7 +84,7 @@ void fabricate(rhi::Device& d, rhi::MessageType type, const char* text) {
                                                                                             : VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
         vk::debug_callback(VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, bits, &data, &dynamic_cast<vk::VulkanDevice&>(d));
     } else if (cfg.backend == rhi::Backend::GL) {
-        const GLenum gl_type = type == rhi::MessageType::Performance ? GL_DEBUG_TYPE_PERFORMANCE
+        const GLenum gl_type = type == rhi::MessageType::Performance  ? GL_DEBUG_TYPE_PERFORMANCE
                                : type == rhi::MessageType::Validation ? GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR
                                                                       : GL_DEBUG_TYPE_OTHER;
         // The NVIDIA driver's note about a storage buffer it moved to host memory came this way.

@@ -36,7 +36,8 @@ TEST_CASE("bvh: the demo and a stress scene build valid trees that beat no hiera
     for (const auto& s : {scene::make_demo_scene(), scene::make_stress_scene(64, 500)}) {
         const Boxes b = triangle_boxes(s);
         const renderer::Bvh bvh = renderer::build_bvh(b.lo, b.hi);
-        INFO(s.name << ": " << b.lo.size() << " triangles, " << bvh.nodes.size() << " nodes, depth " << bvh.depth << ", SAH cost " << bvh.sah_cost);
+        INFO(s.name << ": " << b.lo.size() << " triangles, " << bvh.nodes.size() << " nodes, depth " << bvh.depth << ", SAH cost "
+                    << bvh.sah_cost);
         CHECK(renderer::check_bvh(bvh, b.lo, b.hi).empty());
         CHECK(bvh.depth <= renderer::kBvhMaxDepth);
         // One leaf with every triangle costs their count; a useful tree costs a small fraction.

@@ -38,10 +38,13 @@ Frame render(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettin
 Frame render_checked(const std::string& tag, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w, uint32_t h,
                      const test::ImageRule& rule = {}, float tolerance = 0.0f) {
     Frame last;
-    const Image under_test = test::render_parity(tag, [&](rhi::Device& d) {
-        last = render(d, s, settings, w, h);
-        return last.hdr;
-    }, tolerance, rule);
+    const Image under_test = test::render_parity(
+        tag,
+        [&](rhi::Device& d) {
+            last = render(d, s, settings, w, h);
+            return last.hdr;
+        },
+        tolerance, rule);
     REQUIRE(under_test.bytes == last.hdr.bytes);  // render_parity renders the device under test last
     return last;
 }
@@ -83,7 +86,8 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     scene::Scene s;
     s.name = "lit plane";
     const float kAlbedo = 0.8f, kLux = 3.0f;
-    add_instance(s, scene::make_plane({40.0f, 40.0f}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f), glm::translate(glm::mat4(1.0f), offset));
+    add_instance(s, scene::make_plane({40.0f, 40.0f}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f),
+                 glm::translate(glm::mat4(1.0f), offset));
     s.directional_lights.push_back({glm::normalize(light_dir), glm::vec3(1.0f), kLux, true});
     // Looking down enough that the plane fills the view: its far edge would be a row whose
     // coverage is rasterizer precision, not shading.
@@ -116,8 +120,9 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
             if (rel > 0.01) ++off;
         }
     const double mad = neighbour_mad(f.ldr, 0, kW, kH / 2, kH);
-    std::printf("[acne] %s %s: %llu plane pixels, %llu off by > 1 %% of E cos(theta)(1-F) albedo/pi (worst %.4f), neighbour MAD %.3f levels\n",
-                test::backend_under_test().name.c_str(), tag.c_str(), (unsigned long long)checked, (unsigned long long)off, worst, mad);
+    std::printf(
+        "[acne] %s %s: %llu plane pixels, %llu off by > 1 %% of E cos(theta)(1-F) albedo/pi (worst %.4f), neighbour MAD %.3f levels\n",
+        test::backend_under_test().name.c_str(), tag.c_str(), (unsigned long long)checked, (unsigned long long)off, worst, mad);
     CHECK(checked > kW * kH / 4);
     CHECK(off == 0);
     CHECK(mad < 0.5);
@@ -143,7 +148,8 @@ TEST_CASE("defect 1: the demo's open ground is smooth (neighbour difference unde
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 640, .height = 360, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = 640, .height = 360, .usage = rhi::kTextureRenderTarget, .name = "output"});
     r.render(renderer::from_scene_camera(s.cameras.at(0), 640.0f / 360.0f, s.bounds_min, s.bounds_max), settings, *out);
     const Image ldr = test::read_image(*d, *out);
     const double mad = neighbour_mad(ldr, 100, 540, 300, 360);
@@ -172,7 +178,8 @@ TEST_CASE("defect 2: a blended quad keeps its colour over the sky", "[correctnes
     constexpr uint32_t kW = 64, kH = 64;
     for (const auto& [name, sky] : {std::pair{"blue", glm::vec3(0.2f, 0.4f, 1.0f)}, std::pair{"orange", glm::vec3(1.0f, 0.5f, 0.1f)}}) {
         const auto s = make(sky);
-        const Image hdr = test::render_parity(std::string("blend-over-sky-") + name, [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
+        const Image hdr = test::render_parity(std::string("blend-over-sky-") + name,
+                                              [&](rhi::Device& d) { return render(d, s, clean_settings(), kW, kH).hdr; });
         // Centre: the quad. Corner: sky only.
         const float r = hdr.channel(kW / 2, kH / 2, 0), g = hdr.channel(kW / 2, kH / 2, 1), b = hdr.channel(kW / 2, kH / 2, 2);
         INFO("sky " << sky.r << "," << sky.g << "," << sky.b << ": quad pixel " << r << "," << g << "," << b);
@@ -202,7 +209,8 @@ TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its
             for (int c = 0; c < 4; ++c) img.rgba8[(y * 32 + x) * 4 + c] = c == 3 || x % 2 ? 255 : 0;
     img.source = "stripes";
     s.images.push_back(img);
-    s.samplers.push_back({.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Linear, .mip_filter = scene::MipFilter::Linear});
+    s.samplers.push_back(
+        {.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Linear, .mip_filter = scene::MipFilter::Linear});
     scene::Material m = material(glm::vec3(1.0f), 0.0f, 1.0f);
     m.base_color.image = 0;
     m.base_color.sampler = 0;
@@ -221,14 +229,14 @@ TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its
         for (uint32_t x = 0; x < kW; ++x) {
             const Ray r = pixel_ray(f.camera, x, y, kW, kH);
             const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
-            const double u = (p.x + 1.0) / 2.0 * 32.0;  // make_plane: u along +X over the plane
+            const double u = (p.x + 1.0) / 2.0 * 32.0;                                // make_plane: u along +X over the plane
             if (u < 0.0 || u >= 32.0 || std::abs(u - std::round(u)) < 0.1) continue;  // off the plane / on a texel edge
             const float expected = int(std::floor(u)) % 2 ? 1.0f : 0.0f;
             ++checked;
             if (std::fabs(f.hdr.channel(x, y, 0) - expected) > 0.02f) ++wrong;
         }
-    std::printf("[lod] %s: %llu of %llu pixels not their texel's value\n", test::backend_under_test().name.c_str(), (unsigned long long)wrong,
-                (unsigned long long)checked);
+    std::printf("[lod] %s: %llu of %llu pixels not their texel's value\n", test::backend_under_test().name.c_str(),
+                (unsigned long long)wrong, (unsigned long long)checked);
     CHECK(checked > kW * kH / 2);
     CHECK(wrong == 0);
     if (wrong) dump("lod-stripes", f.hdr);
@@ -238,8 +246,12 @@ TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRD
     // Dielectric (white), metal (copper) and half-metal spheres lit from behind and above, so
     // much of the visible lit surface is at grazing angles where the diffuse lobe's 1 - F
     // weight matters. Single scattering (the specification's BRDF has no compensation).
-    struct Case { glm::vec3 base; float metallic, roughness; };
-    const Case cases[] = {{glm::vec3(1.0f), 0.0f, 0.5f}, {glm::vec3(0.95f, 0.64f, 0.54f), 1.0f, 0.4f}, {glm::vec3(0.8f, 0.3f, 0.2f), 0.5f, 0.7f}};
+    struct Case {
+        glm::vec3 base;
+        float metallic, roughness;
+    };
+    const Case cases[] = {
+        {glm::vec3(1.0f), 0.0f, 0.5f}, {glm::vec3(0.95f, 0.64f, 0.54f), 1.0f, 0.4f}, {glm::vec3(0.8f, 0.3f, 0.2f), 0.5f, 0.7f}};
     scene::Scene s;
     s.name = "brdf spheres";
     for (int i = 0; i < 3; ++i)
@@ -369,8 +381,9 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
         const std::string tag = so == renderer::SpecularOcclusion::Gtso ? "gtso" : "lagarde";
         // Named rule: mirror-sphere silhouettes against a bright sky are where the
         // implementations' coverage differs (a pixel is sphere on one, sky on the other).
-        const Frame f = render_checked("mirror-rims-" + tag, s, settings, kW, kH,
-                                       {.channel = 5.0f / 255.0f, .max_fraction = 0.005, .why = "silhouette coverage of mirror spheres against the sky"});
+        const Frame f = render_checked(
+            "mirror-rims-" + tag, s, settings, kW, kH,
+            {.channel = 5.0f / 255.0f, .max_fraction = 0.005, .why = "silhouette coverage of mirror spheres against the sky"});
         uint64_t sphere_pixels = 0, black = 0;
         for (uint32_t y = 0; y < kH; ++y)
             for (uint32_t x = 0; x < kW; ++x) {
@@ -381,8 +394,8 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
                         if (f.hdr.channel(x, y, 0) + f.hdr.channel(x, y, 1) + f.hdr.channel(x, y, 2) < 1e-3f) ++black;
                     }
             }
-        std::printf("[rims] %s %s: %llu black of %llu sphere pixels\n", test::backend_under_test().name.c_str(), tag.c_str(), (unsigned long long)black,
-                    (unsigned long long)sphere_pixels);
+        std::printf("[rims] %s %s: %llu black of %llu sphere pixels\n", test::backend_under_test().name.c_str(), tag.c_str(),
+                    (unsigned long long)black, (unsigned long long)sphere_pixels);
         CHECK(sphere_pixels > 1000);
         CHECK(black == 0);
         if (black) dump("mirror-rims-" + tag, f.hdr);
@@ -409,8 +422,8 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
                 sum += v;
                 ++n;
             }
-    std::printf("[rims] %s lone mirror in a furnace with GTAO: %llu pixels, mean %.4f, lowest %.4f\n", test::backend_under_test().name.c_str(),
-                (unsigned long long)n, sum / double(n), lowest);
+    std::printf("[rims] %s lone mirror in a furnace with GTAO: %llu pixels, mean %.4f, lowest %.4f\n",
+                test::backend_under_test().name.c_str(), (unsigned long long)n, sum / double(n), lowest);
     CHECK(n > 1000);
     CHECK(sum / double(n) >= 0.97);
     CHECK(lowest >= 0.5);
@@ -436,8 +449,8 @@ TEST_CASE("a uniform environment stays uniform through the bake: every cube and 
                     for (uint32_t x = 0; x < img.width; ++x)
                         for (uint32_t c = 0; c < 3; ++c) lo = std::min(lo, img.channel(x, y, c)), hi = std::max(hi, img.channel(x, y, c));
             }
-            std::printf("[bake] %s %s mip %u (%ux%u): %.5f .. %.5f\n", test::backend_under_test().name.c_str(), t->name().c_str(), m, t->width(m),
-                        t->height(m), lo, hi);
+            std::printf("[bake] %s %s mip %u (%ux%u): %.5f .. %.5f\n", test::backend_under_test().name.c_str(), t->name().c_str(), m,
+                        t->width(m), t->height(m), lo, hi);
             INFO(t->name() << " mip " << m);
             CHECK(lo >= 0.5f * 0.999f);
             CHECK(hi <= 0.5f * 1.001f);

@@ -23,7 +23,8 @@ using renderer::PassNeed;
 
 namespace {
 
-const rhi::TextureDesc kTarget{.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled};
+const rhi::TextureDesc kTarget{
+    .format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled};
 
 void no_record(rhi::CommandList&, const PassContext&, const FgNoData&) {}
 
@@ -43,8 +44,10 @@ struct Painted {
 };
 Painted make_and_paint(renderer::FrameGraph& g) {
     Painted p;
-    g.add_pass("make", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { p.v0 = b.create_color("t", kTarget); }, no_record);
-    g.add_pass("paint", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { p.v1 = b.write_color(p.v0); }, no_record);
+    g.add_pass(
+        "make", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { p.v0 = b.create_color("t", kTarget); }, no_record);
+    g.add_pass(
+        "paint", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { p.v1 = b.write_color(p.v0); }, no_record);
     return p;
 }
 
@@ -59,14 +62,16 @@ TEST_CASE("frame graph: a write makes a new version, and reading or writing an o
         CHECK(p.v1.index == p.v0.index);
         CHECK(p.v0.version == 0);
         CHECK(p.v1.version == 1);
-        CHECK_THROWS_WITH(g.add_pass("late", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { b.sample(p.v0); }, no_record),
+        CHECK_THROWS_WITH(g.add_pass(
+                              "late", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { b.sample(p.v0); }, no_record),
                           Contains("pass 'late' reads version 0 of 't', but pass 'paint' wrote version 1 after it"));
     }
     {
         renderer::FrameGraph g(pool);
         const Painted p = make_and_paint(g);
         CHECK_THROWS_WITH(
-            g.add_pass("fork", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { (void)b.write_color(p.v0); }, no_record),
+            g.add_pass(
+                "fork", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { (void)b.write_color(p.v0); }, no_record),
             Contains("pass 'fork' writes version 0 of 't', but pass 'paint' wrote version 1"));
     }
     {
@@ -81,10 +86,13 @@ TEST_CASE("frame graph: a write makes a new version, and reading or writing an o
         renderer::FrameGraph g(pool);
         const Painted p = make_and_paint(g);
         FgTexture again;
-        g.add_pass("reread", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) {
-            b.sample(p.v1);
-            again = b.write_color(b.create_color("u", kTarget));
-        }, no_record);
+        g.add_pass(
+            "reread", PassKind::Render, PassNeed::yes(),
+            [&](PassBuilder& b, FgNoData&) {
+                b.sample(p.v1);
+                again = b.write_color(b.create_color("u", kTarget));
+            },
+            no_record);
         CHECK(again.version == 0);
         g.mark_output(again);
         CHECK_NOTHROW(g.compile());
@@ -102,10 +110,11 @@ TEST_CASE("frame graph: culling follows versions, and pass data reaches the reco
     uint32_t seen_version = 99;
     const auto count = [&](rhi::CommandList&, const PassContext&, const auto&) { ++recorded; };
     FgTexture v0;
-    g.add_pass("make", PassKind::Render, PassNeed::yes("makes t"), [&](PassBuilder& b, FgNoData&) { v0 = b.create_color("t", kTarget); }, count);
+    g.add_pass(
+        "make", PassKind::Render, PassNeed::yes("makes t"), [&](PassBuilder& b, FgNoData&) { v0 = b.create_color("t", kTarget); }, count);
     // Culled by its condition: the version it would have made is the one before it.
-    const auto skipped = g.add_pass<FgTexture>("skipped", PassKind::Render, PassNeed::no("not today"),
-                                               [&](PassBuilder& b, FgTexture& v) { v = b.write_color(v0); }, count);
+    const auto skipped = g.add_pass<FgTexture>(
+        "skipped", PassKind::Render, PassNeed::no("not today"), [&](PassBuilder& b, FgTexture& v) { v = b.write_color(v0); }, count);
     const auto use = g.add_pass<Use>(
         "use", PassKind::Render, PassNeed::yes("reads t"),
         [&](PassBuilder& b, Use& data) {
@@ -119,9 +128,10 @@ TEST_CASE("frame graph: culling follows versions, and pass data reaches the reco
             seen_version = data.t.version;
         });
     // A later version nothing reads: culled, though an earlier version of the same texture is read.
-    const auto after = g.add_pass("after", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { (void)b.write_color(skipped.data()); },
-                                  count);
-    const auto orphan = g.add_pass("orphan", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { b.create_color("u", kTarget); }, count);
+    const auto after = g.add_pass(
+        "after", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { (void)b.write_color(skipped.data()); }, count);
+    const auto orphan = g.add_pass(
+        "orphan", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { b.create_color("u", kTarget); }, count);
     g.mark_output(use->out);
     const auto& report = g.compile();
 
@@ -150,8 +160,10 @@ TEST_CASE("frame graph: a pass handle says whether the pass ran, once the graph 
     Bench bench;
     auto& [d, pool, output, g, out] = bench;
     FgTexture written;
-    const auto kept = g.add_pass("kept", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { written = b.write_color(out); }, no_record);
-    const auto cut = g.add_pass("cut", PassKind::Render, PassNeed::no("off"), [&](PassBuilder& b, FgNoData&) { b.create_color("t", kTarget); }, no_record);
+    const auto kept = g.add_pass(
+        "kept", PassKind::Render, PassNeed::yes(), [&](PassBuilder& b, FgNoData&) { written = b.write_color(out); }, no_record);
+    const auto cut = g.add_pass(
+        "cut", PassKind::Render, PassNeed::no("off"), [&](PassBuilder& b, FgNoData&) { b.create_color("t", kTarget); }, no_record);
     g.mark_output(written);
     CHECK(kept.name() == "kept");
     CHECK_THROWS_WITH(kept.ran(), Contains("whether pass 'kept' ran is known only after compile()"));
@@ -189,7 +201,8 @@ TEST_CASE("texture pool: the generation changes exactly when the texture is re-c
 
 TEST_CASE("a cached bind group is made again only when its key changes", "[frame-graph]") {
     auto d = test::make_device(test::backend_under_test());
-    auto layout = d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageAll}}});
+    auto layout =
+        d->create_bind_group_layout({.entries = {{.binding = 0, .type = rhi::BindingType::UniformBuffer, .stages = rhi::kStageAll}}});
     auto buffer = d->create_buffer({.size = 16, .usage = rhi::kBufferUniform, .name = "ubo"});
     int made = 0;
     const auto make = [&] {
@@ -227,7 +240,8 @@ TEST_CASE("bind groups kept across frames follow every re-created texture", "[fr
 
     renderer::Renderer kept(*d);
     const auto frame = [&](renderer::Renderer& r, const scene::Scene& s, uint32_t w, uint32_t h) {
-        auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        auto out = d->create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
         r.render(renderer::from_scene_camera(s.cameras.at(0), float(w) / float(h), s.bounds_min, s.bounds_max), settings, *out);
         return test::read_image(*d, *out);
     };

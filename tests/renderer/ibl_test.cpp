@@ -49,7 +49,6 @@ std::pair<double, double> dfg_reference(double NdotV, double roughness, int n) {
     return {A / (n * n), B / (n * n)};
 }
 
-
 std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
     const auto bytes = d.read_texture(lut);
     std::vector<glm::vec2> out(size_t(lut.width()) * lut.height());
@@ -60,7 +59,6 @@ std::vector<glm::vec2> read_lut(rhi::Device& d, const rhi::Texture& lut) {
     }
     return out;
 }
-
 
 renderer::RenderSettings fast_settings() {
     renderer::RenderSettings s;
@@ -112,7 +110,8 @@ TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") 
     auto s = scene::make_demo_scene();
     s.environment = scene::make_synthetic_sky();
     r.set_scene(s, test::small_bake());
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "output"});
     renderer::RenderSettings settings;  // default LUT: 64 x 64, 512 samples
     r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), settings, *out);
     REQUIRE(r.brdf_lut());
@@ -129,7 +128,8 @@ TEST_CASE("split-sum BRDF LUT matches a double-precision integration", "[ibl]") 
             sum += e;
             ++count;
         }
-    std::printf("[lut] %s: %ux%u, max |error| %.5f, mean %.5f vs double-precision reference\n", test::backend_under_test().name.c_str(), n, n, worst, sum / count);
+    std::printf("[lut] %s: %ux%u, max |error| %.5f, mean %.5f vs double-precision reference\n", test::backend_under_test().name.c_str(), n,
+                n, worst, sum / count);
     // 512 Hammersley samples against 96^2 stratified samples, stored as half floats: the
     // error budget is Monte Carlo noise, largest at grazing NdotV and high roughness, plus
     // half-float rounding (measured 0.020 max, 0.003 mean on lavapipe and llvmpipe).
@@ -143,7 +143,8 @@ TEST_CASE("white furnace: energy per roughness, never above 1", "[ibl]") {
     renderer::Renderer r(*d);
     const auto s = furnace_scene();
     r.set_scene(s, test::small_bake());
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     auto settings = fast_settings();
     settings.ibl = renderer::IblSettings{};  // the shipping LUT
     settings.ao.enabled = false;             // the furnace measures the BRDF alone
@@ -182,10 +183,13 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     auto s = scene::make_demo_scene();
     s.environment = scene::make_synthetic_sky();
     test::Frame mine;
-    test::render_parity("ibl-demo", [&](rhi::Device& d) {
-        mine = render(d, s, fast_settings());
-        return mine.hdr;
-    }, 0.0f, test::kDemoSceneRule);
+    test::render_parity(
+        "ibl-demo",
+        [&](rhi::Device& d) {
+            mine = render(d, s, fast_settings());
+            return mine.hdr;
+        },
+        0.0f, test::kDemoSceneRule);
     bool skybox = false;
     for (const auto& p : mine.result.passes) skybox |= p.name == "skybox" && p.ran;
     CHECK(skybox);
@@ -195,11 +199,14 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     // where a last-bit difference somewhere in the specular IBL path flips the half-float
     // rounding of ~20 pixels by one half-float ulp (4.9e-4). The source is not isolated yet
     // (the same path is bit-identical in the demo scene above); the bound is that one ulp.
-    test::render_parity("ibl-furnace", [&](rhi::Device& d) { return render(d, furnace_scene(), furnace).hdr; }, 5e-4f);
+    test::render_parity(
+        "ibl-furnace", [&](rhi::Device& d) { return render(d, furnace_scene(), furnace).hdr; }, 5e-4f);
     for (auto mode : {renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly, renderer::DebugMode::SpecularOcclusion}) {
         auto settings = fast_settings();
         settings.debug_mode = mode;
-        test::render_parity(std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; }, 0.0f, test::kDemoSceneRule);
+        test::render_parity(
+            std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; }, 0.0f,
+            test::kDemoSceneRule);
     }
 }
 
@@ -208,7 +215,8 @@ TEST_CASE("a scene without an environment bakes and binds nothing for IBL, the B
     renderer::Renderer r(*d);
     const auto s = scene::make_demo_scene();
     r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto frame = r.render(renderer::frame_bounds(s.bounds_min, s.bounds_max, 1.0f), fast_settings(), *out);
     CHECK(r.environment() == nullptr);
     for (const auto& p : frame.passes)

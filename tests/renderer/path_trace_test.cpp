@@ -44,7 +44,8 @@ Traced trace(rhi::Device& d, const scene::Scene& s, renderer::ReferenceSettings 
              const renderer::RenderSettings& settings = clean_settings()) {
     renderer::Renderer r(d);
     r.set_scene(s, test::small_bake());
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d.create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
     Traced t;
     t.camera = test::scene_camera(s, w, h);
     t.result = r.render_reference(t.camera, settings, ref, *out);
@@ -65,10 +66,13 @@ const test::ImageRule kPathTraceRule{0.05f, 0.05f,
 Traced trace_checked(const std::string& tag, const scene::Scene& s, const renderer::ReferenceSettings& ref, uint32_t w, uint32_t h,
                      const renderer::RenderSettings& settings = clean_settings()) {
     Traced last;
-    const Image under_test = test::render_parity(tag, [&](rhi::Device& d) {
-        last = trace(d, s, ref, w, h, settings);
-        return last.hdr;
-    }, kFamilyTolerance, kPathTraceRule, test::StoredReference::None);  // the tracer is a truth, checked against analytic answers
+    const Image under_test = test::render_parity(
+        tag,
+        [&](rhi::Device& d) {
+            last = trace(d, s, ref, w, h, settings);
+            return last.hdr;
+        },
+        kFamilyTolerance, kPathTraceRule, test::StoredReference::None);  // the tracer is a truth, checked against analytic answers
     REQUIRE(under_test.bytes == last.hdr.bytes);
     return last;
 }
@@ -104,7 +108,7 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
         for (uint32_t y = 0; y < kH; ++y)
             for (uint32_t x = 0; x < kW; ++x) {
                 const Ray r = pixel_ray(t.camera, x, y, kW, kH);
-                const double b = glm::dot(-r.o, r.d), miss = glm::length(r.o + b * r.d);  // distance of the ray from the centre
+                const double b = glm::dot(-r.o, r.d), miss = glm::length(r.o + b * r.d);      // distance of the ray from the centre
                 if (miss > 1.05) CHECK(t.hdr.channel(x, y, 1) == Approx(0.5).epsilon(1e-4));  // background
                 if (miss > 0.9) continue;
                 const double v = t.hdr.channel(x, y, 1);
@@ -113,8 +117,8 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
                 ++n;
             }
         const double mean = sum / double(n);
-        std::printf("[furnace] %s roughness %.1f: %llu sphere pixels, mean %.5f (background 0.5), worst pixel %.3f, std error %.2f %%\n", backend(),
-                    roughness, (unsigned long long)n, mean, worst, 100.0 * t.noise.relative_std_error);
+        std::printf("[furnace] %s roughness %.1f: %llu sphere pixels, mean %.5f (background 0.5), worst pixel %.3f, std error %.2f %%\n",
+                    backend(), roughness, (unsigned long long)n, mean, worst, 100.0 * t.noise.relative_std_error);
         CHECK(n > 900);
         CHECK(mean == Approx(0.5).epsilon(0.01));
         CHECK(worst < 0.4);  // 64 samples: a pixel's standard error is 2 % (roughness 0.3) to 5 % (1.0)
@@ -153,8 +157,8 @@ TEST_CASE("path tracer: an unshadowed plane under a directional light equals the
             }
             ++checked;
         }
-    std::printf("[lit plane] %s: %llu pixels, %llu channels off by > 1 %% of the glTF BRDF (worst %.4f)\n", backend(), (unsigned long long)checked,
-                (unsigned long long)off, worst);
+    std::printf("[lit plane] %s: %llu pixels, %llu channels off by > 1 %% of the glTF BRDF (worst %.4f)\n", backend(),
+                (unsigned long long)checked, (unsigned long long)off, worst);
     CHECK(checked > kW * kH / 3);
     CHECK(off == 0);
 }
@@ -219,7 +223,8 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
             for (uint32_t c = 0; c < 3; ++c)
                 if (std::fabs(t.hdr.channel(x, y, c) - expected[c]) > 1e-5f * std::max(1.0f, expected[c])) ++wrong;
         }
-    std::printf("[emissive quad] %s: %llu quad pixels, %llu channels wrong\n", backend(), (unsigned long long)quad, (unsigned long long)wrong);
+    std::printf("[emissive quad] %s: %llu quad pixels, %llu channels wrong\n", backend(), (unsigned long long)quad,
+                (unsigned long long)wrong);
     CHECK(quad > 300);
     CHECK(wrong == 0);
 }
@@ -246,7 +251,8 @@ TEST_CASE("path tracer: the sample sequence is reproducible (seed, batching) and
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto cam = renderer::from_scene_camera(s.cameras.at(0), float(kW) / kH, s.bounds_min, s.bounds_max);
     const renderer::RenderSettings settings;
     auto run = [&](std::vector<uint32_t> batches, uint32_t seed) {
@@ -273,7 +279,8 @@ TEST_CASE("path tracer: its BVH and accumulation exist only while the reference 
     auto d = test::make_device(test::backend_under_test());
     renderer::Renderer r(*d);
     r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 18, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 18, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto cam = renderer::from_scene_camera(s.cameras.at(0), 32.0f / 18.0f, s.bounds_min, s.bounds_max);
     const auto raster = r.render(cam, {}, *out);
     const auto cut = std::find_if(raster.passes.begin(), raster.passes.end(), [](const auto& p) { return p.name == "path_trace"; });
@@ -368,7 +375,8 @@ constexpr double kImageLightBound = 0.06;
 
 }  // namespace
 
-TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not", "[path-trace]") {
+TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not",
+          "[path-trace]") {
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
@@ -389,8 +397,11 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     direct.max_bounces = 0;
     const Traced truth_direct = trace(*d, s, direct, kW, kH, settings);
     const double e_direct = relative_error(good, truth_direct.hdr);
-    std::printf("[raster vs truth] %s: mean luminance: truth %.4f (%llu non-finite samples), truth without interreflection %.4f, raster %.4f, raster without shadows %.4f\n",
-                backend(), mean_luminance(truth.hdr), (unsigned long long)truth.noise.rejected, mean_luminance(truth_direct.hdr), mean_luminance(good), mean_luminance(bad));
+    std::printf(
+        "[raster vs truth] %s: mean luminance: truth %.4f (%llu non-finite samples), truth without interreflection %.4f, raster %.4f, "
+        "raster without shadows %.4f\n",
+        backend(), mean_luminance(truth.hdr), (unsigned long long)truth.noise.rejected, mean_luminance(truth_direct.hdr),
+        mean_luminance(good), mean_luminance(bad));
 
     const Traced vis_truth = trace(*d, s, samples(16, renderer::ReferenceView::ShadowVisibility), kW, kH, settings);
     auto vis = settings;
@@ -411,16 +422,19 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     const double i_good = relative_error(raster(*d, s, ibl, kW, kH), ibl_truth.hdr);
     std::printf("[raster vs truth] %s: image light relative L1 %.4f (bound %.2f)\n", backend(), i_good, kImageLightBound);
     CHECK(i_good < kImageLightBound);
-    std::printf("[raster vs truth] %s: image relative L1 %.4f (bound %.3f; shadows off %.4f; against a truth without interreflection %.4f), shadow visibility misclassified %.4f (bound %.2f; "
-                "shadows off %.4f), truth std error %.2f %%\n",
-                backend(), e_good, kImageBound, e_bad, e_direct, m_good, kShadowBound, m_bad, 100.0 * truth.noise.relative_std_error);
+    std::printf(
+        "[raster vs truth] %s: image relative L1 %.4f (bound %.3f; shadows off %.4f; against a truth without interreflection %.4f), shadow "
+        "visibility misclassified %.4f (bound %.2f; "
+        "shadows off %.4f), truth std error %.2f %%\n",
+        backend(), e_good, kImageBound, e_bad, e_direct, m_good, kShadowBound, m_bad, 100.0 * truth.noise.relative_std_error);
     CHECK(e_good < kImageBound);
     CHECK(e_bad > kImageBound);
     CHECK(m_good < kShadowBound);
     CHECK(m_bad > kShadowBound);
     test::require_no_messages(*d, "raster vs truth");
 }
-TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching", "[path-trace]") {
+TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching",
+          "[path-trace]") {
     // Mesa's gallivm ends every loop of an invocation after 65535 iterations in all; 256 samples
     // with 8 bounces in one dispatch need more than that on the sphere's tiles. Before the
     // sentinel, those 8x8 tiles came out 30-55 % dark on lavapipe and llvmpipe (their loops
@@ -434,7 +448,8 @@ TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retr
     auto run = [&](uint32_t per_dispatch, uint32_t* limit) {
         renderer::Renderer r(*d);
         r.set_scene(s, test::small_bake());
-        auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 64, .height = 48, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        auto out = d->create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = 64, .height = 48, .usage = rhi::kTextureRenderTarget, .name = "output"});
         renderer::ReferenceSettings ref = samples(256);
         ref.dispatch_samples = per_dispatch;
         r.render_reference(renderer::from_scene_camera(s.cameras.at(0), 64.0f / 48.0f, s.bounds_min, s.bounds_max), settings, ref, *out);
@@ -460,7 +475,8 @@ TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retr
                 differ += a != b;
                 worst = std::max(worst, std::fabs(a - b) / std::max(std::fabs(a), 1e-6f));
             }
-    std::printf("[path trace] %s: 16 samples per dispatch against 256: %u channels differ, worst relative %.2g\n", backend(), differ, double(worst));
+    std::printf("[path trace] %s: 16 samples per dispatch against 256: %u channels differ, worst relative %.2g\n", backend(), differ,
+                double(worst));
     CHECK(worst <= 1e-6f);
     test::require_no_messages(*d, "loop limiter");
 }

@@ -54,11 +54,15 @@ renderer::RenderSettings default_small_settings() {
 TEST_CASE("demo scene renders every pass it needs, identically on both backends", "[renderer]") {
     const auto demo = scene::make_demo_scene();
     test::Frame mine;
-    test::render_parity("demo", [&](rhi::Device& d) {
-        mine = render_scene(d, demo, default_small_settings());
-        return mine.ldr;
-    }, 0.0f, test::kDemoSceneRule);
-    CHECK(test::ran_passes(mine.result) == std::vector<std::string>{"shadow", "depth_prepass", "gtao", "gtao_filter", "contact_shadows", "forward", "tonemap"});
+    test::render_parity(
+        "demo",
+        [&](rhi::Device& d) {
+            mine = render_scene(d, demo, default_small_settings());
+            return mine.ldr;
+        },
+        0.0f, test::kDemoSceneRule);
+    CHECK(test::ran_passes(mine.result) ==
+          std::vector<std::string>{"shadow", "depth_prepass", "gtao", "gtao_filter", "contact_shadows", "forward", "tonemap"});
     CHECK(test::all_finite(mine.hdr));
     // Not black: the lit spheres reach well above the background.
     float brightest = 0;
@@ -69,7 +73,8 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
 
 TEST_CASE("HDR buffer of the demo agrees across backends", "[renderer]") {
     const auto demo = scene::make_demo_scene();
-    test::render_parity("demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; }, 0.0f, test::kDemoSceneRule);
+    test::render_parity(
+        "demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; }, 0.0f, test::kDemoSceneRule);
 }
 
 TEST_CASE("no shadow-casting light: no shadow pass and no shadow map", "[renderer]") {
@@ -86,8 +91,9 @@ TEST_CASE("no shadow-casting light: no shadow pass and no shadow map", "[rendere
 TEST_CASE("debug modes that show material inputs skip the shadow pass", "[renderer]") {
     auto d = test::make_device(test::backend_under_test());
     const auto demo = scene::make_demo_scene();
-    for (auto mode : {renderer::DebugMode::Normals, renderer::DebugMode::BaseColor, renderer::DebugMode::Metallic, renderer::DebugMode::Roughness,
-                      renderer::DebugMode::AO, renderer::DebugMode::ShadowCascades, renderer::DebugMode::Emissive, renderer::DebugMode::UV}) {
+    for (auto mode :
+         {renderer::DebugMode::Normals, renderer::DebugMode::BaseColor, renderer::DebugMode::Metallic, renderer::DebugMode::Roughness,
+          renderer::DebugMode::AO, renderer::DebugMode::ShadowCascades, renderer::DebugMode::Emissive, renderer::DebugMode::UV}) {
         INFO(renderer::to_string(mode));
         auto settings = small_settings();
         settings.debug_mode = mode;
@@ -106,11 +112,13 @@ TEST_CASE("debug modes that show material inputs skip the shadow pass", "[render
 
 TEST_CASE("each debug mode renders identically on both backends", "[renderer]") {
     const auto demo = scene::make_demo_scene();
-    for (auto mode : {renderer::DebugMode::Normals, renderer::DebugMode::BaseColor, renderer::DebugMode::Roughness, renderer::DebugMode::ShadowCascades,
-                      renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly}) {
+    for (auto mode : {renderer::DebugMode::Normals, renderer::DebugMode::BaseColor, renderer::DebugMode::Roughness,
+                      renderer::DebugMode::ShadowCascades, renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly}) {
         auto settings = small_settings();
         settings.debug_mode = mode;
-        test::render_parity(std::string("debug-") + renderer::to_string(mode), [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; }, 0.0f, test::kDemoSceneRule);
+        test::render_parity(
+            std::string("debug-") + renderer::to_string(mode), [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; }, 0.0f,
+            test::kDemoSceneRule);
     }
 }
 
@@ -170,7 +178,8 @@ TEST_CASE("hot reload: a broken shader keeps the previous pipeline, a fixed one 
     const auto demo = scene::make_demo_scene();
     renderer::Renderer r(*d);
     r.set_scene(demo);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
     const auto cam = test::scene_camera(demo, kW, kH);
     const auto settings = small_settings();
     r.render(cam, settings, *out);
@@ -214,7 +223,8 @@ scene::Scene two_colour_quad(const scene::TextureTransform& xf, int texcoord, gl
     img.rgba8 = {255, 0, 0, 255, 0, 255, 0, 255};
     img.source = "two-colour";
     s.images.push_back(img);
-    s.samplers.push_back({.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Nearest, .mip_filter = scene::MipFilter::None});
+    s.samplers.push_back(
+        {.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Nearest, .mip_filter = scene::MipFilter::None});
     scene::Material m;
     m.name = "quad";
     m.base_color = {.image = 0, .sampler = 0, .texcoord = texcoord, .transform = xf};
@@ -246,17 +256,23 @@ TEST_CASE("KHR_texture_transform and texCoord 1 are applied by the shaders", "[r
     auto settings = small_settings();
     settings.debug_mode = renderer::DebugMode::BaseColor;
     // Identity: red on the left half, green on the right.
-    const Image plain = test::render_parity("uv-identity", [&](rhi::Device& d) { return render_scene(d, two_colour_quad({}, 0, {1, 1}), settings).ldr; });
+    const Image plain = test::render_parity("uv-identity", [&](rhi::Device& d) {
+        return render_scene(d, two_colour_quad({}, 0, {1, 1}), settings).ldr;
+    });
     CHECK(plain.channel(20, kH / 2, 0) > 0.9f);
     CHECK(plain.channel(kW - 20, kH / 2, 1) > 0.9f);
     // Offset by half a texture: the colours swap.
     scene::TextureTransform shift;
     shift.offset = {0.5f, 0.0f};
-    const Image shifted = test::render_parity("uv-offset", [&](rhi::Device& d) { return render_scene(d, two_colour_quad(shift, 0, {1, 1}), settings).ldr; });
+    const Image shifted = test::render_parity("uv-offset", [&](rhi::Device& d) {
+        return render_scene(d, two_colour_quad(shift, 0, {1, 1}), settings).ldr;
+    });
     CHECK(shifted.channel(20, kH / 2, 1) > 0.9f);
     CHECK(shifted.channel(kW - 20, kH / 2, 0) > 0.9f);
     // texCoord 1 with uv1 = uv0 * (0.5, 1): the whole quad samples the left (red) texel.
-    const Image second = test::render_parity("uv-texcoord1", [&](rhi::Device& d) { return render_scene(d, two_colour_quad({}, 1, {0.49f, 1}), settings).ldr; });
+    const Image second = test::render_parity("uv-texcoord1", [&](rhi::Device& d) {
+        return render_scene(d, two_colour_quad({}, 1, {0.49f, 1}), settings).ldr;
+    });
     CHECK(second.channel(kW - 20, kH / 2, 0) > 0.9f);
     CHECK(second.channel(kW - 20, kH / 2, 1) < 0.1f);
 }
@@ -269,15 +285,19 @@ TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both back
         renderer::Renderer r(d);
         r.set_scene(demo, {.bc5_normal_maps = bc5});
         if (bc5) CHECK(r.gpu_scene()->bc5_textures() >= 1);
-        auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        auto out = d.create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
         r.render(test::scene_camera(demo, kW, kH), settings, *out);
         return test::read_image(d, *out);
     };
     Image rgb;
-    const Image bc5 = test::render_parity("bc5-normals", [&](rhi::Device& d) {
-        rgb = render(d, false);
-        return render(d, true);
-    }, 0.0f, test::kDemoSceneRule);
+    const Image bc5 = test::render_parity(
+        "bc5-normals",
+        [&](rhi::Device& d) {
+            rgb = render(d, false);
+            return render(d, true);
+        },
+        0.0f, test::kDemoSceneRule);
     // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
     // 8-bit steps at most where the bump map has detail.
     const auto cmp = test::compare(rgb, bc5, 0.08f);

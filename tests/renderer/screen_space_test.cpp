@@ -20,7 +20,8 @@ namespace {
 
 constexpr uint32_t kW = 256, kH = 144;
 
-test::Frame render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w = kW, uint32_t h = kH) {
+test::Frame render_scene(rhi::Device& d, const scene::Scene& s, const renderer::RenderSettings& settings, uint32_t w = kW,
+                         uint32_t h = kH) {
     return test::render_frame(d, s, settings, w, h);
 }
 
@@ -31,7 +32,9 @@ renderer::RenderSettings small_settings() {
     return s;
 }
 
-bool allocated(const test::Frame& r, const std::string& name) { return std::find(r.allocated.begin(), r.allocated.end(), name) != r.allocated.end(); }
+bool allocated(const test::Frame& r, const std::string& name) {
+    return std::find(r.allocated.begin(), r.allocated.end(), name) != r.allocated.end();
+}
 
 // The pixel a world point lands on (row 0 = top on every backend: the Y flip is in the projection).
 glm::ivec2 pixel_of(const renderer::CameraView& cam, glm::vec3 p, uint32_t w, uint32_t h) {
@@ -72,10 +75,13 @@ void dump(const std::string& name, const Image& img) {
 TEST_CASE("demo with GTAO and contact shadows renders identically on both backends", "[screen-space]") {
     const auto demo = scene::make_demo_scene();
     test::Frame mine;
-    test::render_parity("screen-space-demo", [&](rhi::Device& d) {
-        mine = render_scene(d, demo, small_settings());
-        return mine.hdr;
-    }, 0.0f, test::kDemoSceneRule);
+    test::render_parity(
+        "screen-space-demo",
+        [&](rhi::Device& d) {
+            mine = render_scene(d, demo, small_settings());
+            return mine.hdr;
+        },
+        0.0f, test::kDemoSceneRule);
     dump("demo", mine.ldr);
     CHECK(test::pass_ran(mine.result, "gtao"));
     CHECK(test::pass_ran(mine.result, "gtao_filter"));
@@ -86,10 +92,13 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
     // Unfiltered GTAO too (the raw pass writes ao_bent itself).
     auto settings = small_settings();
     settings.ao.filter = false;
-    test::render_parity("screen-space-demo-unfiltered", [&](rhi::Device& d) {
-        mine = render_scene(d, demo, settings);
-        return mine.hdr;
-    }, 0.0f, test::kDemoSceneRule);
+    test::render_parity(
+        "screen-space-demo-unfiltered",
+        [&](rhi::Device& d) {
+            mine = render_scene(d, demo, settings);
+            return mine.hdr;
+        },
+        0.0f, test::kDemoSceneRule);
     CHECK(test::pass_ran(mine.result, "gtao"));
     CHECK_FALSE(test::pass_ran(mine.result, "gtao_filter"));
     CHECK(allocated(mine, "ao_bent"));
@@ -217,10 +226,13 @@ TEST_CASE("AO, bent-normal, specular-occlusion and contact-shadow debug modes ar
         auto settings = small_settings();
         settings.debug_mode = mode;
         test::Frame mine;
-        test::render_parity(std::string("screen-space-debug-") + renderer::to_string(mode), [&](rhi::Device& d) {
-            mine = render_scene(d, demo, settings);
-            return mine.hdr;
-        }, 0.0f, test::kDemoSceneRule);
+        test::render_parity(
+            std::string("screen-space-debug-") + renderer::to_string(mode),
+            [&](rhi::Device& d) {
+                mine = render_scene(d, demo, settings);
+                return mine.hdr;
+            },
+            0.0f, test::kDemoSceneRule);
         INFO(renderer::to_string(mode));
         CHECK(test::all_finite(mine.hdr));
         dump(std::string("debug-") + renderer::to_string(mode), mine.ldr);

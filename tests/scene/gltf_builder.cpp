@@ -74,7 +74,7 @@ std::vector<uint8_t> tiny_png() {
 
 std::vector<uint8_t> png_header_claiming(uint32_t width, uint32_t height) {
     std::vector<uint8_t> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',  // signature
-                              0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+                              0,    0,   0,   13,  'I',  'H',  'D',  'R'};
     auto be32 = [&](uint32_t v) {
         for (int s = 24; s >= 0; s -= 8) b.push_back(uint8_t(v >> s));
     };
@@ -89,18 +89,16 @@ int GltfBuilder::add_view(const void* data, size_t bytes, int byte_stride) {
     while (bin_.size() % 4) bin_.push_back(0);
     const size_t offset = bin_.size();
     bin_.insert(bin_.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
-    std::string v = R"({"buffer":0,"byteOffset":)" + std::to_string(offset) + R"(,"byteLength":)" +
-                    std::to_string(bytes);
+    std::string v = R"({"buffer":0,"byteOffset":)" + std::to_string(offset) + R"(,"byteLength":)" + std::to_string(bytes);
     if (byte_stride) v += R"(,"byteStride":)" + std::to_string(byte_stride);
     views_.push_back(v + "}");
     return int(views_.size()) - 1;
 }
 
-int GltfBuilder::add_accessor(int view, Component component, size_t count, const std::string& type,
-                              bool normalized, size_t byte_offset, const std::string& extra) {
-    std::string a = R"({"bufferView":)" + std::to_string(view) + R"(,"componentType":)" +
-                    std::to_string(int(component)) + R"(,"count":)" + std::to_string(count) +
-                    R"(,"type":")" + type + "\"";
+int GltfBuilder::add_accessor(int view, Component component, size_t count, const std::string& type, bool normalized, size_t byte_offset,
+                              const std::string& extra) {
+    std::string a = R"({"bufferView":)" + std::to_string(view) + R"(,"componentType":)" + std::to_string(int(component)) + R"(,"count":)" +
+                    std::to_string(count) + R"(,"type":")" + type + "\"";
     if (normalized) a += R"(,"normalized":true)";
     if (byte_offset) a += R"(,"byteOffset":)" + std::to_string(byte_offset);
     if (!extra.empty()) a += "," + extra;
@@ -129,8 +127,7 @@ std::string GltfBuilder::json(const std::string& members, BufferMode mode, const
     return out + "}";
 }
 
-std::filesystem::path GltfBuilder::write(const TempDir& dir, const std::string& name, const std::string& members,
-                                         BufferMode mode) const {
+std::filesystem::path GltfBuilder::write(const TempDir& dir, const std::string& name, const std::string& members, BufferMode mode) const {
     const std::filesystem::path path = dir / name;
     const std::string bin_name = std::filesystem::path(name).stem().string() + ".bin";
     if (mode == BufferMode::Glb) {
@@ -166,8 +163,7 @@ std::vector<uint8_t> make_glb(const std::string& json, const std::vector<uint8_t
     return out;
 }
 
-std::string single_mesh_members(const std::string& primitive_json, const std::string& mesh_name,
-                                const std::string& more) {
+std::string single_mesh_members(const std::string& primitive_json, const std::string& mesh_name, const std::string& more) {
     std::string s = R"("meshes":[{"name":")" + mesh_name + R"(","primitives":[)" + primitive_json +
                     R"(]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0)";
     if (!more.empty()) s += "," + more;

@@ -49,15 +49,16 @@ public:
         return add_view(v.data(), v.size() * sizeof(T), byte_stride);
     }
     // An accessor over an existing view. `type` is "SCALAR", "VEC2", ...
-    int add_accessor(int view, Component component, size_t count, const std::string& type,
-                     bool normalized = false, size_t byte_offset = 0, const std::string& extra = "");
+    int add_accessor(int view, Component component, size_t count, const std::string& type, bool normalized = false, size_t byte_offset = 0,
+                     const std::string& extra = "");
     // View + accessor in one go; count is derived from the vector size and the type.
     template <typename T>
     int add(const std::vector<T>& v, Component component, const std::string& type, bool normalized = false) {
         const int view = add_view(v);
         const size_t comps = type == "SCALAR" ? 1 : size_t(type.back() - '0');
-        const size_t csize = component == Component::Byte || component == Component::UnsignedByte ? 1
-                             : component == Component::Short || component == Component::UnsignedShort ? 2 : 4;
+        const size_t csize = component == Component::Byte || component == Component::UnsignedByte     ? 1
+                             : component == Component::Short || component == Component::UnsignedShort ? 2
+                                                                                                      : 4;
         return add_accessor(view, component, v.size() * sizeof(T) / (comps * csize), type, normalized);
     }
     // Appends raw JSON text to the bufferViews / accessors arrays (for deliberately broken ones).
@@ -69,8 +70,7 @@ public:
     std::string json(const std::string& members, BufferMode mode, const std::string& bin_name = "model.bin") const;
     const std::vector<uint8_t>& bin() const { return bin_; }
     // Writes name (.gltf or .glb) and, for External, the .bin next to it; returns the path.
-    std::filesystem::path write(const TempDir& dir, const std::string& name, const std::string& members,
-                                BufferMode mode) const;
+    std::filesystem::path write(const TempDir& dir, const std::string& name, const std::string& members, BufferMode mode) const;
 
 private:
     std::vector<uint8_t> bin_;
@@ -82,7 +82,6 @@ std::vector<uint8_t> make_glb(const std::string& json, const std::vector<uint8_t
 
 // A single triangle (positions only or with normals) ready to wrap: returns the "meshes",
 // "nodes" and "scenes" members for one mesh named `mesh_name`.
-std::string single_mesh_members(const std::string& primitive_json, const std::string& mesh_name = "Tri",
-                                const std::string& more = "");
+std::string single_mesh_members(const std::string& primitive_json, const std::string& mesh_name = "Tri", const std::string& more = "");
 
 }  // namespace hm::scene::test

@@ -42,9 +42,7 @@ void check_well_formed(const Primitive& p) {
 
 }  // namespace
 
-TEST_CASE("Vertex layout is the uploaded one", "[scene]") {
-    STATIC_REQUIRE(sizeof(Vertex) == 72);
-}
+TEST_CASE("Vertex layout is the uploaded one", "[scene]") { STATIC_REQUIRE(sizeof(Vertex) == 72); }
 
 TEST_CASE("procedural shapes are well formed", "[geometry]") {
     check_well_formed(make_uv_sphere(1.0f, 16, 8));

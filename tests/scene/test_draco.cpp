@@ -20,8 +20,8 @@ TEST_CASE("Draco-compressed primitive decodes", "[gltf][draco]") {
     b.add_raw_accessor(R"({"componentType":5126,"count":4,"type":"VEC2"})");
     b.add_raw_accessor(R"({"componentType":5125,"count":6,"type":"SCALAR"})");
     const std::string prim = R"({"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,)"
-                             R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" + std::to_string(view) +
-                             R"(,"attributes":{"POSITION":)" + std::to_string(pos_id) + R"(,"TEXCOORD_0":)" +
+                             R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" +
+                             std::to_string(view) + R"(,"attributes":{"POSITION":)" + std::to_string(pos_id) + R"(,"TEXCOORD_0":)" +
                              std::to_string(uv_id) + "}}}}";
     const std::string more = R"("extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])";
     // Both containers: the .gltf path goes through the JSON fix-up for tinygltf 2.7.0, which
@@ -51,8 +51,8 @@ TEST_CASE("Draco-compressed primitive decodes", "[gltf][draco]") {
         c.add_raw_accessor(R"({"componentType":5126,"count":4,"type":"VEC2"})");
         c.add_raw_accessor(R"({"componentType":5125,"count":6,"type":"SCALAR"})");
         const std::string prim2 = R"({"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,)"
-                                  R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" + std::to_string(v2) +
-                                  R"(,"attributes":{"POSITION":)" + std::to_string(pos_id) + "}}}}";
+                                  R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":)" +
+                                  std::to_string(v2) + R"(,"attributes":{"POSITION":)" + std::to_string(pos_id) + "}}}}";
         const auto path = c.write(dir, "bad_draco.glb", single_mesh_members(prim2, "Squashed", more), GltfBuilder::BufferMode::Glb);
         try {
             load_gltf(path);

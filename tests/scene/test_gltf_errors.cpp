@@ -40,13 +40,13 @@ struct TexturedTri {
     int pos = b.add(kTriPositions, Component::Float, "VEC3");
     int uv = b.add(std::vector<float>{0, 0, 1, 0, 0, 1}, Component::Float, "VEC2");
     std::string prim() const {
-        return R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) +
-               R"(},"material":0})";
+        return R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"material":0})";
     }
     std::string members(const std::string& image_json) const {
         return single_mesh_members(prim(), "Tri",
                                    R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],)"
-                                   R"("textures":[{"source":0}],"images":[)" + image_json + "]");
+                                   R"("textures":[{"source":0}],"images":[)" +
+                                       image_json + "]");
     }
 };
 
@@ -126,7 +126,8 @@ TEST_CASE("index value out of range", "[gltf][errors]") {
     GltfBuilder b;
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
     const int idx = b.add(std::vector<uint16_t>{0, 1, 3}, Component::UnsignedShort, "SCALAR");
-    const std::string msg = load_error(b.write(dir, "idx.gltf", single_mesh_members(tri_prim(pos, R"(,"indices":)" + std::to_string(idx))), Mode::Embedded));
+    const std::string msg =
+        load_error(b.write(dir, "idx.gltf", single_mesh_members(tri_prim(pos, R"(,"indices":)" + std::to_string(idx))), Mode::Embedded));
     CHECK_THAT(msg, Contains("idx.gltf") && Contains("index 2 has value 3") && Contains("out of range for 3 vertices"));
 }
 
@@ -177,7 +178,8 @@ TEST_CASE("external files count against the memory budget as they are read", "[g
     write_bytes(dir / "tri.bin", b.bin());
     std::string members = single_mesh_members(tri_prim(pos));
     const std::string json = b.json(members, Mode::External, "tri.bin");
-    const std::string extra = R"({"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},)";
+    const std::string extra =
+        R"({"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},{"byteLength":1048576,"uri":"big.bin"},)";
     std::string many = json;
     many.insert(many.find(R"("buffers":[)") + 11, extra);
     write_text(dir / "many.gltf", many);
@@ -194,8 +196,8 @@ TEST_CASE("missing image file", "[gltf][errors]") {
     TempDir dir;
     TexturedTri t;
     const auto path = t.b.write(dir, "noimg.gltf", t.members(R"({"uri":"textures/albedo.png","name":"Albedo"})"), Mode::Embedded);
-    CHECK_THAT(load_error(path), Contains("noimg.gltf") && Contains("image 'Albedo'") &&
-                                     Contains("missing image file 'textures/albedo.png'"));
+    CHECK_THAT(load_error(path),
+               Contains("noimg.gltf") && Contains("image 'Albedo'") && Contains("missing image file 'textures/albedo.png'"));
 }
 
 TEST_CASE("image that fails to decode", "[gltf][errors]") {
@@ -203,8 +205,8 @@ TEST_CASE("image that fails to decode", "[gltf][errors]") {
     write_text(dir / "garbage.png", "this is not a png at all");
     TexturedTri t;
     const auto path = t.b.write(dir, "badimg.gltf", t.members(R"({"uri":"garbage.png"})"), Mode::Embedded);
-    CHECK_THAT(load_error(path), Contains("badimg.gltf") && Contains("image 0") && Contains("garbage.png") &&
-                                     Contains("cannot decode image"));
+    CHECK_THAT(load_error(path),
+               Contains("badimg.gltf") && Contains("image 0") && Contains("garbage.png") && Contains("cannot decode image"));
 }
 
 TEST_CASE("absurd image size is refused before decoding", "[gltf][errors]") {
@@ -231,13 +233,13 @@ TEST_CASE("unsupported required extension", "[gltf][errors]") {
 
 TEST_CASE("NaN and Inf positions", "[gltf][errors]") {
     TempDir dir;
-    const float bad = GENERATE(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
-                               -std::numeric_limits<float>::infinity());
+    const float bad =
+        GENERATE(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity());
     GltfBuilder b;
     const int pos = b.add(std::vector<float>{0, 0, 0, 1, bad, 0, 0, 1, 0}, Component::Float, "VEC3");
     const auto path = b.write(dir, "nan.gltf", single_mesh_members(tri_prim(pos), "Spiky"), Mode::Embedded);
-    CHECK_THAT(load_error(path), Contains("nan.gltf") && Contains("mesh 'Spiky' primitive 0") &&
-                                     Contains("vertex 1") && Contains("NaN or Inf"));
+    CHECK_THAT(load_error(path),
+               Contains("nan.gltf") && Contains("mesh 'Spiky' primitive 0") && Contains("vertex 1") && Contains("NaN or Inf"));
 }
 
 TEST_CASE("node cycle", "[gltf][errors]") {
@@ -276,7 +278,8 @@ TEST_CASE("references out of range", "[gltf][errors]") {
         const auto path = b.write(dir, "img.gltf", single_mesh_members(tri_prim(pos, R"(,"material":0)"), "Tri", more), Mode::Embedded);
         CHECK_THAT(load_error(path), Contains("img.gltf") && Contains("image 5") && Contains("out of range"));
         write_bytes(dir / "ok.png", tiny_png());
-        const std::string more2 = R"("materials":[{"normalTexture":{"index":0}}],"textures":[{"source":0,"sampler":9}],"images":[{"uri":"ok.png"}])";
+        const std::string more2 =
+            R"("materials":[{"normalTexture":{"index":0}}],"textures":[{"source":0,"sampler":9}],"images":[{"uri":"ok.png"}])";
         const auto path2 = b.write(dir, "smp.gltf", single_mesh_members(tri_prim(pos, R"(,"material":0)"), "Tri", more2), Mode::Embedded);
         CHECK_THAT(load_error(path2), Contains("smp.gltf") && Contains("sampler 9") && Contains("out of range"));
     }
@@ -299,7 +302,8 @@ TEST_CASE("invalid accessor layouts", "[gltf][errors]") {
     SECTION("index count not a multiple of 3") {
         const int pos = b.add(kTriPositions, Component::Float, "VEC3");
         const int idx = b.add(std::vector<uint16_t>{0, 1}, Component::UnsignedShort, "SCALAR");
-        CHECK_THAT(load_error(b.write(dir, "count.gltf", single_mesh_members(tri_prim(pos, R"(,"indices":)" + std::to_string(idx))), Mode::Embedded)),
+        CHECK_THAT(load_error(b.write(dir, "count.gltf", single_mesh_members(tri_prim(pos, R"(,"indices":)" + std::to_string(idx))),
+                                      Mode::Embedded)),
                    Contains("count.gltf") && Contains("multiple of 3"));
     }
 }

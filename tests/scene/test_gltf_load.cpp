@@ -40,9 +40,8 @@ TEST_CASE("embedded triangle glTF loads", "[gltf]") {
     const int nrm = b.add(kTriNormals, Component::Float, "VEC3");
     const int uv = b.add(kTriUvs, Component::Float, "VEC2");
     const int idx = b.add(std::vector<uint16_t>{0, 1, 2}, Component::UnsignedShort, "SCALAR");
-    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" +
-                             std::to_string(nrm) + R"(,"TEXCOORD_0":)" + std::to_string(uv) +
-                             R"(},"indices":)" + std::to_string(idx) + "}";
+    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) +
+                             R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"indices":)" + std::to_string(idx) + "}";
     const Scene s = load_gltf(b.write(dir, "tri.gltf", single_mesh_members(prim), Mode::Embedded));
     REQUIRE(s.meshes.size() == 1);
     REQUIRE(s.meshes[0].primitives.size() == 1);
@@ -68,8 +67,8 @@ TEST_CASE("external .bin and external PNG texture", "[gltf]") {
     GltfBuilder b;
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
     const int uv = b.add(kTriUvs, Component::Float, "VEC2");
-    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" +
-                             std::to_string(uv) + R"(},"material":0})";
+    const std::string prim =
+        R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"material":0})";
     const std::string more =
         R"("materials":[{"name":"Painted","pbrMetallicRoughness":{"baseColorTexture":{"index":0},"baseColorFactor":[1,0.5,0.25,1],"metallicFactor":0.2,"roughnessFactor":0.7},"alphaMode":"BLEND","doubleSided":true}],)"
         R"("textures":[{"source":0,"sampler":0}],"images":[{"uri":"albedo.png"}],)"
@@ -111,11 +110,11 @@ TEST_CASE("GLB with an image in a bufferView", "[gltf]") {
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
     const int uv = b.add(kTriUvs, Component::Float, "VEC2");
     const int png_view = b.add_view(tiny_png());
-    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" +
-                             std::to_string(uv) + R"(},"material":0})";
-    const std::string more =
-        R"("materials":[{"emissiveTexture":{"index":0},"emissiveFactor":[1,1,1]}],"textures":[{"source":0}],)"
-        R"("images":[{"bufferView":)" + std::to_string(png_view) + R"(,"mimeType":"image/png"}])";
+    const std::string prim =
+        R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"material":0})";
+    const std::string more = R"("materials":[{"emissiveTexture":{"index":0},"emissiveFactor":[1,1,1]}],"textures":[{"source":0}],)"
+                             R"("images":[{"bufferView":)" +
+                             std::to_string(png_view) + R"(,"mimeType":"image/png"}])";
     const Scene s = load_gltf(b.write(dir, "model.glb", single_mesh_members(prim, "Tri", more), Mode::Glb));
     REQUIRE(s.meshes.size() == 1);
     CHECK(s.meshes[0].primitives[0].vertices.size() == 3);
@@ -135,8 +134,7 @@ TEST_CASE("u8, u16, u32 and absent indices", "[gltf]") {
     const int i8 = b.add(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, Component::UnsignedByte, "SCALAR");
     const int i16 = b.add(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, Component::UnsignedShort, "SCALAR");
     const int i32 = b.add(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, Component::UnsignedInt, "SCALAR");
-    const int soup = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0},
-                           Component::Float, "VEC3");
+    const int soup = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0}, Component::Float, "VEC3");
     auto prim = [&](int indices) {
         std::string p = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) + "}";
         if (indices >= 0) p += R"(,"indices":)" + std::to_string(indices);
@@ -165,13 +163,14 @@ TEST_CASE("node hierarchy with TRS and matrix nodes", "[gltf]") {
     // root: translate (10, 0, 0); child: rotate 90 degrees about +Y and scale 2; grandchild:
     // a column-major matrix translating by (0, 5, 0). A fourth node is a separate root.
     const float h = std::sqrt(0.5f);
-    const std::string members =
-        R"("meshes":[{"primitives":[)" + prim + R"(]}],"nodes":[)"
-        R"({"name":"root","translation":[10,0,0],"children":[1],"mesh":0},)"
-        R"({"name":"child","rotation":[0,)" + std::to_string(h) + R"(,0,)" + std::to_string(h) +
-        R"(],"scale":[2,2,2],"children":[2],"mesh":0},)"
-        R"({"name":"grandchild","matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,5,0,1],"mesh":0},)"
-        R"({"name":"other","mesh":0}],"scenes":[{"nodes":[0,3]}],"scene":0)";
+    const std::string members = R"("meshes":[{"primitives":[)" + prim +
+                                R"(]}],"nodes":[)"
+                                R"({"name":"root","translation":[10,0,0],"children":[1],"mesh":0},)"
+                                R"({"name":"child","rotation":[0,)" +
+                                std::to_string(h) + R"(,0,)" + std::to_string(h) +
+                                R"(],"scale":[2,2,2],"children":[2],"mesh":0},)"
+                                R"({"name":"grandchild","matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,5,0,1],"mesh":0},)"
+                                R"({"name":"other","mesh":0}],"scenes":[{"nodes":[0,3]}],"scene":0)";
     const Scene s = load_gltf(b.write(dir, "nodes.gltf", members, Mode::Embedded));
     REQUIRE(s.instances.size() == 4);
     auto apply = [](const glm::mat4& m, glm::vec3 p) { return glm::vec3(m * glm::vec4(p, 1.0f)); };
@@ -188,8 +187,7 @@ TEST_CASE("missing normals become flat normals", "[gltf]") {
     TempDir dir;
     GltfBuilder b;
     // A tent: two triangles sharing the ridge edge, tilted +-45 degrees.
-    const int pos = b.add(std::vector<float>{0, 0, 0, 0, 0, 1, 1, 1, 0, 1, 1, 1, 2, 0, 0, 2, 0, 1},
-                          Component::Float, "VEC3");
+    const int pos = b.add(std::vector<float>{0, 0, 0, 0, 0, 1, 1, 1, 0, 1, 1, 1, 2, 0, 0, 2, 0, 1}, Component::Float, "VEC3");
     const int idx = b.add(std::vector<uint16_t>{0, 1, 2, 2, 1, 3, 2, 3, 4, 4, 3, 5}, Component::UnsignedShort, "SCALAR");
     const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(},"indices":)" + std::to_string(idx) + "}";
     const Scene s = load_gltf(b.write(dir, "flat.gltf", single_mesh_members(prim), Mode::Embedded));
@@ -215,10 +213,10 @@ Scene load_normal_mapped_quad(const TempDir& dir, const std::vector<float>& uvs,
     const int nrm = b.add(q.normals, Component::Float, "VEC3");
     const int uv = b.add(uvs, Component::Float, "VEC2");
     const int idx = b.add(q.indices, Component::UnsignedShort, "SCALAR");
-    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" +
-                             std::to_string(nrm) + R"(,"TEXCOORD_0":)" + std::to_string(uv) +
-                             R"(},"indices":)" + std::to_string(idx) + R"(,"material":0})";
-    const std::string more = R"("materials":[{"normalTexture":{"index":0,"scale":0.5}}],"textures":[{"source":0}],"images":[{"uri":"n.png"}])";
+    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) +
+                             R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(},"indices":)" + std::to_string(idx) + R"(,"material":0})";
+    const std::string more =
+        R"("materials":[{"normalTexture":{"index":0,"scale":0.5}}],"textures":[{"source":0}],"images":[{"uri":"n.png"}])";
     return load_gltf(b.write(dir, name, single_mesh_members(prim, "Quad", more), Mode::Embedded));
 }
 
@@ -250,8 +248,7 @@ TEST_CASE("KHR_texture_transform and KHR_materials_emissive_strength", "[gltf]")
     const int nrm = b.add(kTriNormals, Component::Float, "VEC3");
     const int uv = b.add(kTriUvs, Component::Float, "VEC2");
     const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) +
-                             R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(,"TEXCOORD_1":)" + std::to_string(uv) +
-                             R"(},"material":0})";
+                             R"(,"TEXCOORD_0":)" + std::to_string(uv) + R"(,"TEXCOORD_1":)" + std::to_string(uv) + R"(},"material":0})";
     const std::string more =
         R"("extensionsUsed":["KHR_texture_transform","KHR_materials_emissive_strength"],)"
         R"("extensionsRequired":["KHR_texture_transform"],)"
@@ -295,9 +292,13 @@ TEST_CASE("KHR_lights_punctual and cameras", "[gltf]") {
         R"({"type":"spot","intensity":50,"spot":{"innerConeAngle":0.2,"outerConeAngle":0.6}}]}},)"
         R"("cameras":[{"type":"perspective","name":"persp","perspective":{"yfov":0.9,"znear":0.05,"aspectRatio":1.5}},)"
         R"({"type":"orthographic","orthographic":{"xmag":4,"ymag":3,"znear":0.1,"zfar":50}}],)"
-        R"("nodes":[{"rotation":)" + rot_down + R"(,"extensions":{"KHR_lights_punctual":{"light":0}}},)"
+        R"("nodes":[{"rotation":)" +
+        rot_down +
+        R"(,"extensions":{"KHR_lights_punctual":{"light":0}}},)"
         R"({"translation":[1,2,3],"extensions":{"KHR_lights_punctual":{"light":1}}},)"
-        R"({"translation":[0,5,0],"rotation":)" + rot_down + R"(,"extensions":{"KHR_lights_punctual":{"light":2}}},)"
+        R"({"translation":[0,5,0],"rotation":)" +
+        rot_down +
+        R"(,"extensions":{"KHR_lights_punctual":{"light":2}}},)"
         R"({"translation":[0,1,10],"scale":[3,3,3],"camera":0},{"camera":1}],)"
         R"("scenes":[{"nodes":[0,1,2,3,4]}])";
     const Scene s = load_gltf(b.write(dir, "lights.gltf", members, Mode::Embedded));
@@ -363,8 +364,8 @@ TEST_CASE("strips and fans are converted, lines are skipped with a warning", "[g
     const int nrm = b.add(Quad{}.normals, Component::Float, "VEC3");
     const int strip = b.add(std::vector<uint8_t>{0, 1, 3, 2}, Component::UnsignedByte, "SCALAR");
     const std::string attrs = R"("attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) + "}";
-    const std::string prims = "{" + attrs + R"(,"indices":)" + std::to_string(strip) + R"(,"mode":5},)" +
-                              "{" + attrs + R"(,"mode":6},{)" + attrs + R"(,"mode":1})";
+    const std::string prims = "{" + attrs + R"(,"indices":)" + std::to_string(strip) + R"(,"mode":5},)" + "{" + attrs + R"(,"mode":6},{)" +
+                              attrs + R"(,"mode":1})";
     const Scene s = load_gltf(b.write(dir, "modes.gltf", single_mesh_members(prims), Mode::Embedded));
     REQUIRE(s.meshes[0].primitives.size() == 2);
     CHECK(s.meshes[0].primitives[0].indices == std::vector<uint32_t>{0, 1, 3, 1, 2, 3});

@@ -45,9 +45,9 @@ TEST_CASE("PNG file round trip, rows in file order", "[image]") {
     CHECK(img.channels == 4);
     CHECK_FALSE(img.hdr);
     REQUIRE(img.rgba8.size() == 16);
-    CHECK(img.rgba8[0] == 255);       // top-left red
-    CHECK(img.rgba8[8 + 2] == 255);   // bottom-left blue
-    CHECK(img.rgba8[12] == 255);      // bottom-right white
+    CHECK(img.rgba8[0] == 255);      // top-left red
+    CHECK(img.rgba8[8 + 2] == 255);  // bottom-left blue
+    CHECK(img.rgba8[12] == 255);     // bottom-right white
 }
 
 TEST_CASE("HDR and EXR files load as float", "[image]") {

@@ -28,7 +28,8 @@ BackendConfig parse_backend(const std::string& name) {
     if (name == "vulkan") return {"vulkan", rhi::Backend::Vulkan, rhi::GlContext::Osmesa};
     if (name == "gl-osmesa" || name == "gl") return {"gl-osmesa", rhi::Backend::GL, rhi::GlContext::Osmesa};
     if (name == "gl-egl") return {"gl-egl", rhi::Backend::GL, rhi::GlContext::Egl};
-    if (name == "vulkan-swiftshader") return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
+    if (name == "vulkan-swiftshader")
+        return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
     if (name == "null") return {"null", rhi::Backend::Null, rhi::GlContext::Osmesa, "", "null"};
     throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader or null");
 }
@@ -76,9 +77,12 @@ std::unique_ptr<rhi::Device> make_device(const BackendConfig& cfg, bool sync_val
     static const std::string mode = [] {
         const char* env = std::getenv("HM_TEST_VALIDATION");
         const std::string m = env ? env : "1";
-        if (m == "0") std::fprintf(stderr, "harness: HM_TEST_VALIDATION=0, validation layer / KHR_debug OFF (diagnosis only)\n");
-        else if (m == "gl-only") std::fprintf(stderr, "harness: HM_TEST_VALIDATION=gl-only, Khronos Vulkan layer OFF, GL KHR_debug on\n");
-        else if (m != "1") throw std::runtime_error("HM_TEST_VALIDATION='" + m + "': expected 1, 0 or gl-only");
+        if (m == "0")
+            std::fprintf(stderr, "harness: HM_TEST_VALIDATION=0, validation layer / KHR_debug OFF (diagnosis only)\n");
+        else if (m == "gl-only")
+            std::fprintf(stderr, "harness: HM_TEST_VALIDATION=gl-only, Khronos Vulkan layer OFF, GL KHR_debug on\n");
+        else if (m != "1")
+            throw std::runtime_error("HM_TEST_VALIDATION='" + m + "': expected 1, 0 or gl-only");
         return m;
     }();
     desc.validation = mode == "1" || (mode == "gl-only" && cfg.backend == rhi::Backend::GL);
@@ -104,8 +108,14 @@ void require_no_messages(rhi::Device& device, const std::string& context, bool p
 
 uint32_t Image::channels() const {
     switch (format) {
-        case rhi::Format::R8: case rhi::Format::R16F: case rhi::Format::R32F: case rhi::Format::D32F: case rhi::Format::R32UI: return 1;
-        case rhi::Format::RG8: case rhi::Format::RG16F: case rhi::Format::RG32F: return 2;
+        case rhi::Format::R8:
+        case rhi::Format::R16F:
+        case rhi::Format::R32F:
+        case rhi::Format::D32F:
+        case rhi::Format::R32UI: return 1;
+        case rhi::Format::RG8:
+        case rhi::Format::RG16F:
+        case rhi::Format::RG32F: return 2;
         default: return 4;
     }
 }
@@ -114,15 +124,23 @@ float Image::channel(uint32_t x, uint32_t y, uint32_t c) const {
     const size_t texel = size_t(y) * width + x;
     const std::byte* p = bytes.data() + texel * rhi::texel_size(format);
     switch (format) {
-        case rhi::Format::RGBA8: case rhi::Format::RGBA8_SRGB: case rhi::Format::BGRA8: case rhi::Format::BGRA8_SRGB:
-        case rhi::Format::R8: case rhi::Format::RG8:
-            return float(std::to_integer<uint8_t>(p[c])) / 255.0f;
-        case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F: {
+        case rhi::Format::RGBA8:
+        case rhi::Format::RGBA8_SRGB:
+        case rhi::Format::BGRA8:
+        case rhi::Format::BGRA8_SRGB:
+        case rhi::Format::R8:
+        case rhi::Format::RG8: return float(std::to_integer<uint8_t>(p[c])) / 255.0f;
+        case rhi::Format::RGBA16F:
+        case rhi::Format::RG16F:
+        case rhi::Format::R16F: {
             uint16_t h;
             std::memcpy(&h, p + 2 * c, 2);
             return rhi::half_to_float(h);
         }
-        case rhi::Format::RGBA32F: case rhi::Format::RG32F: case rhi::Format::R32F: case rhi::Format::D32F: {
+        case rhi::Format::RGBA32F:
+        case rhi::Format::RG32F:
+        case rhi::Format::R32F:
+        case rhi::Format::D32F: {
             float f;
             std::memcpy(&f, p + 4 * c, 4);
             return f;
@@ -232,8 +250,13 @@ void write_failure_images(const std::string& test, const Image& reference, const
 
 bool is_float_format(rhi::Format f) {
     switch (f) {
-        case rhi::Format::RGBA16F: case rhi::Format::RG16F: case rhi::Format::R16F:
-        case rhi::Format::RGBA32F: case rhi::Format::RG32F: case rhi::Format::R32F: case rhi::Format::D32F: return true;
+        case rhi::Format::RGBA16F:
+        case rhi::Format::RG16F:
+        case rhi::Format::R16F:
+        case rhi::Format::RGBA32F:
+        case rhi::Format::RG32F:
+        case rhi::Format::R32F:
+        case rhi::Format::D32F: return true;
         default: return false;
     }
 }
@@ -251,8 +274,8 @@ void require_parity(const std::string& test, const Image& reference, const Image
         INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << " (" << rule.why << ": > " << rule.channel << " on at most "
                   << rule.max_fraction * 100.0 << " % of the pixels): " << cmp.summary());
         if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
-        std::printf("[parity] %s %s vs %s: %s (%.3f %% past %.4f, allowed %.3f %%: %s)\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(),
-                    cmp.summary().c_str(), fraction * 100.0, rule.channel, rule.max_fraction * 100.0, rule.why);
+        std::printf("[parity] %s %s vs %s: %s (%.3f %% past %.4f, allowed %.3f %%: %s)\n", test.c_str(), cfg.name.c_str(),
+                    ref_cfg.name.c_str(), cmp.summary().c_str(), fraction * 100.0, rule.channel, rule.max_fraction * 100.0, rule.why);
         CHECK(fraction <= rule.max_fraction);
         return;
     }
@@ -287,8 +310,10 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
         device->wait_idle();
         require_no_messages(*device, cfg.name);
     }
-    if (live_parity()) require_parity(test, reference, result, tolerance, rule);
-    else std::printf("[parity] %s %s: HM_TEST_PARITY_BACKEND=none, stored reference only\n", test.c_str(), cfg.name.c_str());
+    if (live_parity())
+        require_parity(test, reference, result, tolerance, rule);
+    else
+        std::printf("[parity] %s %s: HM_TEST_PARITY_BACKEND=none, stored reference only\n", test.c_str(), cfg.name.c_str());
     if (stored == StoredReference::Compare) check_stored_reference(test, result);
     return result;
 }

@@ -68,7 +68,7 @@ void write_reference(const std::string& name, const Image& image) {
     const std::string& backend = backend_under_test().name;
     if (backend != kReferenceBackend)
         FAIL("HM_UPDATE_REFERENCES=1: references are written from " << kReferenceBackend << " (lavapipe) only, this is " << backend
-             << "; run " << kRegenerate);
+                                                                    << "; run " << kRegenerate);
     const std::string path = reference_dir() + "/" + name + ".png";
     const auto rgba = encode_rgba8(image);
     std::filesystem::create_directories(reference_dir());
@@ -78,9 +78,11 @@ void write_reference(const std::string& name, const Image& image) {
     // One line per image for scripts/update_references.sh, which refuses a name that two test
     // cases write (each case runs in its own process, so the check here cannot see it).
     std::filesystem::create_directories(test_output_dir());
-    std::ofstream(test_output_dir() + "/references-written.txt", std::ios::app) << name << '\t' << Catch::getResultCapture().getCurrentTestName() << '\n';
+    std::ofstream(test_output_dir() + "/references-written.txt", std::ios::app)
+        << name << '\t' << Catch::getResultCapture().getCurrentTestName() << '\n';
     if (!reference_tolerance(name))
-        FAIL_CHECK(name << ": written, but " << manifest_path() << " has no tolerance for it: add a line '" << name << " <channel steps> <max fraction> <why>'");
+        FAIL_CHECK(name << ": written, but " << manifest_path() << " has no tolerance for it: add a line '" << name
+                        << " <channel steps> <max fraction> <why>'");
 }
 
 }  // namespace
@@ -95,8 +97,10 @@ std::vector<uint8_t> encode_rgba8(const Image& image) {
             p[3] = 255;
             for (uint32_t c = 0; c < channels; ++c) {
                 float v = image.channel(x, y, c);
-                if (!std::isfinite(v)) v = 1.0f;
-                else if (hdr) v = std::max(v, 0.0f) / (1.0f + std::max(v, 0.0f));
+                if (!std::isfinite(v))
+                    v = 1.0f;
+                else if (hdr)
+                    v = std::max(v, 0.0f) / (1.0f + std::max(v, 0.0f));
                 p[c] = uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
             }
             if (channels == 1) p[1] = p[2] = p[0];
@@ -121,13 +125,15 @@ std::optional<ReferenceTolerance> reference_tolerance(const std::string& name) {
 
 void check_stored_reference(const std::string& name, const Image& image) {
     static std::set<std::string> seen;
-    if (!seen.insert(name).second) FAIL("stored reference '" << name << "' is compared twice in this process: give each image its own name");
+    if (!seen.insert(name).second)
+        FAIL("stored reference '" << name << "' is compared twice in this process: give each image its own name");
     if (update_requested()) return write_reference(name, image);
 
     const std::string path = reference_dir() + "/" + name + ".png";
     const auto tol = reference_tolerance(name);
     if (!tol) {
-        FAIL_CHECK(name << ": " << manifest_path() << " has no tolerance for it: add a line '" << name << " <channel steps> <max fraction> <why>'");
+        FAIL_CHECK(name << ": " << manifest_path() << " has no tolerance for it: add a line '" << name
+                        << " <channel steps> <max fraction> <why>'");
         return;
     }
     int w = 0, h = 0, n = 0;
@@ -159,14 +165,15 @@ void check_stored_reference(const std::string& name, const Image& image) {
     const std::string& backend = backend_under_test().name;
     std::ostringstream steps;
     for (size_t i = 0; i < std::size(kSteps); ++i) steps << (i ? ", " : "") << kSteps[i] << ": " << past[i];
-    std::printf("[reference] %s %s: %llu of %llu pixels past %d/255 (%.3f %%, allowed %.3f %%), largest %d/255; past n/255: %s\n", name.c_str(),
-                backend.c_str(), (unsigned long long)off, (unsigned long long)pixels, tol->channel, fraction * 100.0, tol->max_fraction * 100.0,
-                largest, steps.str().c_str());
+    std::printf("[reference] %s %s: %llu of %llu pixels past %d/255 (%.3f %%, allowed %.3f %%), largest %d/255; past n/255: %s\n",
+                name.c_str(), backend.c_str(), (unsigned long long)off, (unsigned long long)pixels, tol->channel, fraction * 100.0,
+                tol->max_fraction * 100.0, largest, steps.str().c_str());
     if (largest > 0)
         write_failure_images(name + "-" + backend + "-stored", rgba8_image(image.width, image.height, stored.get()),
                              rgba8_image(image.width, image.height, result.data()));
-    INFO(name << " on " << backend << " vs " << path << ": " << off << " of " << pixels << " pixels past " << tol->channel << "/255, allowed "
-              << tol->max_fraction * 100.0 << " % (" << tol->why << "). If the change is intended, run " << kRegenerate);
+    INFO(name << " on " << backend << " vs " << path << ": " << off << " of " << pixels << " pixels past " << tol->channel
+              << "/255, allowed " << tol->max_fraction * 100.0 << " % (" << tol->why << "). If the change is intended, run "
+              << kRegenerate);
     CHECK(fraction <= tol->max_fraction);
 }
 

@@ -23,7 +23,8 @@ Frame render_frame(rhi::Device& d, const scene::Scene& s, const renderer::Camera
     renderer::Renderer r(d);
     if (!forced.empty()) renderer::TestAccess::force_passes(r, forced);
     r.set_scene(s, options);
-    auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    auto out = d.create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
     Frame f;
     f.camera = camera;
     f.result = r.render(f.camera, settings, *out);

@@ -67,8 +67,8 @@ Image bump_normal_image() {
                 dh_du = dh_dr * cx / r;
                 dh_dv = dh_dr * cy / r;
             }
-            const glm::vec3 n = glm::normalize(glm::vec3(-dh_du * kBumpStrength / kCheckerCells * 4.0f,
-                                                         dh_dv * kBumpStrength / kCheckerCells * 4.0f, 1.0f));
+            const glm::vec3 n = glm::normalize(
+                glm::vec3(-dh_du * kBumpStrength / kCheckerCells * 4.0f, dh_dv * kBumpStrength / kCheckerCells * 4.0f, 1.0f));
             put(img, x, y, glm::vec4(n * 0.5f + 0.5f, 1.0f));
         }
     }
@@ -131,15 +131,13 @@ Scene make_demo_scene() {
             Material m;
             const float roughness = float(ri) / float(kDemoSphereGrid - 1);
             const float metallic = float(mi) / float(kDemoSphereGrid - 1);
-            m.name = "sphere roughness " + std::to_string(roughness).substr(0, 4) + " metallic " +
-                     std::to_string(metallic).substr(0, 4);
+            m.name = "sphere roughness " + std::to_string(roughness).substr(0, 4) + " metallic " + std::to_string(metallic).substr(0, 4);
             m.base_color_factor = glm::vec4(0.9f, 0.35f, 0.25f, 1.0f);
             m.roughness = roughness;
             m.metallic = metallic;
             const int mat = add_material(scene, m);
             const int mesh = add_mesh(scene, m.name, sphere, mat);
-            const glm::vec3 pos(float(ri) * kSphereSpacing - half, kSphereRadius,
-                                float(mi) * kSphereSpacing - half - 2.0f);
+            const glm::vec3 pos(float(ri) * kSphereSpacing - half, kSphereRadius, float(mi) * kSphereSpacing - half - 2.0f);
             scene.instances.push_back({mesh, glm::translate(glm::mat4(1.0f), pos)});
         }
     }
@@ -159,8 +157,8 @@ Scene make_demo_scene() {
         m.normal.image = 1;
         const int mat = add_material(scene, m);
         const int mesh = add_mesh(scene, m.name, make_torus(1.2f, 0.45f, 96, 48), mat);
-        const glm::mat4 world = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(-8.0f, 1.65f, 3.0f)),
-                                            glm::radians(70.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+        const glm::mat4 world =
+            glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(-8.0f, 1.65f, 3.0f)), glm::radians(70.0f), glm::vec3(1.0f, 0.0f, 0.0f));
         scene.instances.push_back({mesh, world});
     }
 
@@ -178,8 +176,8 @@ Scene make_demo_scene() {
         const int mat = add_material(scene, m);
         const int mesh = add_mesh(scene, m.name, make_plane(glm::vec2(3.0f, 3.0f)), mat);
         // The plane faces +Y; +90 degrees about X stands it up facing +Z with v running down.
-        const glm::mat4 world = glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(8.0f, 1.6f, 3.0f)),
-                                            glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
+        const glm::mat4 world =
+            glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(8.0f, 1.6f, 3.0f)), glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f));
         scene.instances.push_back({mesh, world});
     }
 
@@ -195,11 +193,10 @@ Scene make_demo_scene() {
     }
 
     // Tilted so shadows fall visibly across the ground and the grid.
-    scene.directional_lights.push_back(DirectionalLight{
-        .direction = glm::normalize(glm::vec3(-0.45f, -1.0f, -0.35f)),
-        .color = glm::vec3(1.0f, 0.96f, 0.9f),
-        .intensity = kSunIlluminanceLux,
-        .casts_shadows = true});
+    scene.directional_lights.push_back(DirectionalLight{.direction = glm::normalize(glm::vec3(-0.45f, -1.0f, -0.35f)),
+                                                        .color = glm::vec3(1.0f, 0.96f, 0.9f),
+                                                        .intensity = kSunIlluminanceLux,
+                                                        .casts_shadows = true});
     scene.cameras.push_back(look_at_camera("demo camera", glm::vec3(0.0f, 8.0f, 17.0f), glm::vec3(0.0f, 0.5f, 0.0f), 200.0f));
     compute_bounds(scene);
     return scene;
@@ -233,14 +230,13 @@ Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance
         const glm::vec3 pos(float(i % side) * spacing - half, kSphereRadius, float(i / side) * spacing - half);
         scene.instances.push_back({(i % 2) ? mesh_b : mesh_a, glm::translate(glm::mat4(1.0f), pos)});
     }
-    scene.directional_lights.push_back(DirectionalLight{
-        .direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)),
-        .color = glm::vec3(1.0f),
-        .intensity = kSunIlluminanceLux,
-        .casts_shadows = true});
+    scene.directional_lights.push_back(DirectionalLight{.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)),
+                                                        .color = glm::vec3(1.0f),
+                                                        .intensity = kSunIlluminanceLux,
+                                                        .casts_shadows = true});
     const float extent = std::max(half, 2.0f);
-    scene.cameras.push_back(look_at_camera("stress camera", glm::vec3(0.0f, extent * 1.2f, extent * 2.0f),
-                                           glm::vec3(0.0f), extent * 10.0f));
+    scene.cameras.push_back(
+        look_at_camera("stress camera", glm::vec3(0.0f, extent * 1.2f, extent * 2.0f), glm::vec3(0.0f), extent * 10.0f));
     compute_bounds(scene);
     return scene;
 }

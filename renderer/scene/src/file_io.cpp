@@ -24,8 +24,8 @@ std::vector<uint8_t> read_file(const std::filesystem::path& path) {
     const uintmax_t stat_size = std::filesystem::file_size(path, ec);
     if (ec) throw LoadError(path.string() + ": cannot determine the file size: " + ec.message());
     if (stat_size > kMaxFileBytes) {
-        throw LoadError(path.string() + ": " + std::to_string(stat_size) + " bytes, over the " +
-                        std::to_string(kMaxFileBytes >> 30) + " GiB a scene file may have");
+        throw LoadError(path.string() + ": " + std::to_string(stat_size) + " bytes, over the " + std::to_string(kMaxFileBytes >> 30) +
+                        " GiB a scene file may have");
     }
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) {
@@ -38,8 +38,7 @@ std::vector<uint8_t> read_file(const std::filesystem::path& path) {
     std::vector<uint8_t> bytes(static_cast<size_t>(size));
     in.seekg(0);
     if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
-        throw LoadError(path.string() + ": read failed after " + std::to_string(in.gcount()) +
-                        " of " + std::to_string(size) + " bytes");
+        throw LoadError(path.string() + ": read failed after " + std::to_string(in.gcount()) + " of " + std::to_string(size) + " bytes");
     }
     return bytes;
 }

@@ -33,11 +33,9 @@ void add_grid_triangles(Primitive& p, uint32_t base, uint32_t rows, uint32_t col
             const uint32_t d = a + 1;
             for (const auto& tri : {std::array<uint32_t, 3>{a, b, c}, std::array<uint32_t, 3>{a, c, d}}) {
                 const glm::vec3 p0 = p.vertices[tri[0]].position;
-                const glm::vec3 face = glm::cross(p.vertices[tri[1]].position - p0,
-                                                  p.vertices[tri[2]].position - p0);
+                const glm::vec3 face = glm::cross(p.vertices[tri[1]].position - p0, p.vertices[tri[2]].position - p0);
                 if (face == glm::vec3(0.0f)) continue;
-                const glm::vec3 n = p.vertices[tri[0]].normal + p.vertices[tri[1]].normal +
-                                    p.vertices[tri[2]].normal;
+                const glm::vec3 n = p.vertices[tri[0]].normal + p.vertices[tri[1]].normal + p.vertices[tri[2]].normal;
                 if (glm::dot(face, n) >= 0.0f) {
                     p.indices.insert(p.indices.end(), {tri[0], tri[1], tri[2]});
                 } else {
@@ -74,11 +72,9 @@ void make_flat_normals(Primitive& primitive) {
     std::vector<Vertex> flat;
     flat.reserve(primitive.indices.size());
     for (size_t t = 0; t + 2 < primitive.indices.size(); t += 3) {
-        Vertex v[3] = {primitive.vertices[primitive.indices[t]],
-                       primitive.vertices[primitive.indices[t + 1]],
+        Vertex v[3] = {primitive.vertices[primitive.indices[t]], primitive.vertices[primitive.indices[t + 1]],
                        primitive.vertices[primitive.indices[t + 2]]};
-        const glm::vec3 face =
-            glm::cross(v[1].position - v[0].position, v[2].position - v[0].position);
+        const glm::vec3 face = glm::cross(v[1].position - v[0].position, v[2].position - v[0].position);
         const float len = glm::length(face);
         const glm::vec3 n = len > 0.0f ? face / len : glm::vec3(0.0f, 0.0f, 1.0f);
         for (Vertex& corner : v) {
@@ -98,10 +94,8 @@ uint32_t generate_tangents(Primitive& primitive, int texcoord) {
     auto uv_of = [texcoord](const Vertex& v) { return texcoord == 1 ? v.uv1 : v.uv0; };
 
     for (size_t t = 0; t + 2 < primitive.indices.size(); t += 3) {
-        const uint32_t idx[3] = {primitive.indices[t], primitive.indices[t + 1],
-                                 primitive.indices[t + 2]};
-        const Vertex* v[3] = {&primitive.vertices[idx[0]], &primitive.vertices[idx[1]],
-                              &primitive.vertices[idx[2]]};
+        const uint32_t idx[3] = {primitive.indices[t], primitive.indices[t + 1], primitive.indices[t + 2]};
+        const Vertex* v[3] = {&primitive.vertices[idx[0]], &primitive.vertices[idx[1]], &primitive.vertices[idx[2]]};
         const glm::vec3 e1 = v[1]->position - v[0]->position;
         const glm::vec3 e2 = v[2]->position - v[0]->position;
         const glm::vec2 d1 = uv_of(*v[1]) - uv_of(*v[0]);
@@ -237,8 +231,7 @@ Primitive make_plane(glm::vec2 size, uint32_t subdivisions, float uv_repeat) {
     return p;
 }
 
-Primitive make_torus(float major_radius, float minor_radius, uint32_t major_segments,
-                     uint32_t minor_segments) {
+Primitive make_torus(float major_radius, float minor_radius, uint32_t major_segments, uint32_t minor_segments) {
     major_segments = std::max<uint32_t>(major_segments, 3);
     minor_segments = std::max<uint32_t>(minor_segments, 3);
     Primitive p;

@@ -24,9 +24,9 @@ namespace {
 using gltf_detail::Context;
 using gltf_detail::label;
 
-constexpr std::array<std::string_view, 5> kSupportedExtensions = {
-    "KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_materials_emissive_strength",
-    "KHR_texture_transform", "KHR_lights_punctual"};
+constexpr std::array<std::string_view, 5> kSupportedExtensions = {"KHR_mesh_quantization", "KHR_draco_mesh_compression",
+                                                                  "KHR_materials_emissive_strength", "KHR_texture_transform",
+                                                                  "KHR_lights_punctual"};
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
@@ -46,33 +46,28 @@ uint32_t read_u32(std::span<const uint8_t> b, size_t offset) {
 size_t validate_glb(const std::string& file, std::span<const uint8_t> b) {
     auto fail = [&](const std::string& what) { throw LoadError(file + ": " + what); };
     if (b.size() < kGlbHeaderBytes + kGlbChunkHeaderBytes) {
-        fail("truncated GLB: the file has " + std::to_string(b.size()) +
-             " bytes, fewer than the 20-byte header and JSON chunk header");
+        fail("truncated GLB: the file has " + std::to_string(b.size()) + " bytes, fewer than the 20-byte header and JSON chunk header");
     }
     if (read_u32(b, 4) != 2) fail("GLB version " + std::to_string(read_u32(b, 4)) + " is not supported (2 is)");
     const uint64_t length = read_u32(b, 8);
     if (length > b.size()) {
-        fail("truncated GLB: the header declares " + std::to_string(length) +
-             " bytes but the file has " + std::to_string(b.size()));
+        fail("truncated GLB: the header declares " + std::to_string(length) + " bytes but the file has " + std::to_string(b.size()));
     }
     const uint64_t json_length = read_u32(b, 12);
     if (read_u32(b, 16) != kGlbJsonChunk) fail("invalid GLB: the first chunk is not JSON");
     const uint64_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
     if (json_length == 0 || json_end > length) {
-        fail("truncated GLB: the JSON chunk claims " + std::to_string(json_length) +
-             " bytes but only " + std::to_string(length - 20) + " follow its header");
+        fail("truncated GLB: the JSON chunk claims " + std::to_string(json_length) + " bytes but only " + std::to_string(length - 20) +
+             " follow its header");
     }
     if (json_end < length) {
         if (json_end + kGlbChunkHeaderBytes > length) {
-            fail("truncated GLB: " + std::to_string(length - json_end) +
-                 " bytes after the JSON chunk, too few for a chunk header");
+            fail("truncated GLB: " + std::to_string(length - json_end) + " bytes after the JSON chunk, too few for a chunk header");
         }
         const uint64_t bin_length = read_u32(b, size_t(json_end));
-        if (read_u32(b, size_t(json_end) + 4) == kGlbBinChunk &&
-            json_end + kGlbChunkHeaderBytes + bin_length > length) {
-            fail("truncated GLB: the BIN chunk claims " + std::to_string(bin_length) +
-                 " bytes but only " + std::to_string(length - json_end - kGlbChunkHeaderBytes) +
-                 " follow its header");
+        if (read_u32(b, size_t(json_end) + 4) == kGlbBinChunk && json_end + kGlbChunkHeaderBytes + bin_length > length) {
+            fail("truncated GLB: the BIN chunk claims " + std::to_string(bin_length) + " bytes but only " +
+                 std::to_string(length - json_end - kGlbChunkHeaderBytes) + " follow its header");
         }
     }
     return size_t(length);
@@ -88,14 +83,16 @@ void check_json_depth(const std::string& file, std::string_view json) {
     for (size_t i = 0; i < json.size(); ++i) {
         const char c = json[i];
         if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = false;
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
         } else if (c == '"') {
             in_string = true;
         } else if (c == '[' || c == '{') {
             if (++depth > kMaxJsonDepth) {
-                throw LoadError(file + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " + std::to_string(i) +
-                                "); refused before parsing");
+                throw LoadError(file + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                                std::to_string(i) + "); refused before parsing");
             }
         } else if (c == ']' || c == '}') {
             --depth;
@@ -151,8 +148,8 @@ bool write_whole_file(std::string* err, const std::string&, const std::vector<un
 // checks, and only for images a material uses. bufferView images are left empty here because
 // tinygltf hands them over without checking the view's range; they are read through the
 // checked buffer_view_bytes later.
-bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
-                        const unsigned char* bytes, int size, void*) {
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes, int size,
+                        void*) {
     image->as_is = true;
     if (image->bufferView < 0 && bytes && size > 0) image->image.assign(bytes, bytes + size);
     return true;
@@ -162,8 +159,7 @@ glm::mat4 local_matrix(const Context& ctx, const tinygltf::Node& node, int index
     const std::string who = label("node", index, node.name);
     auto check = [&](const std::vector<double>& v, size_t n, const char* field) {
         if (!v.empty() && v.size() != n) {
-            ctx.fail(who + " has " + std::to_string(v.size()) + " values in " + field + "; " +
-                     std::to_string(n) + " are required");
+            ctx.fail(who + " has " + std::to_string(v.size()) + " values in " + field + "; " + std::to_string(n) + " are required");
         }
         for (double d : v) {
             if (!std::isfinite(d)) ctx.fail(who + " has a NaN or Inf in " + field);
@@ -204,8 +200,8 @@ std::vector<int> check_hierarchy(const Context& ctx) {
     for (size_t i = 0; i < nodes.size(); ++i) {
         for (int child : nodes[i].children) {
             if (child < 0 || size_t(child) >= nodes.size()) {
-                ctx.fail(label("node", int(i), nodes[i].name) + " has child " + std::to_string(child) +
-                         " but the file has " + std::to_string(nodes.size()) + " nodes (index out of range)");
+                ctx.fail(label("node", int(i), nodes[i].name) + " has child " + std::to_string(child) + " but the file has " +
+                         std::to_string(nodes.size()) + " nodes (index out of range)");
             }
             if (size_t(child) == i) ctx.fail(label("node", int(i), nodes[i].name) + " is its own child (cycle)");
             if (parent[size_t(child)] != -1) {
@@ -249,8 +245,8 @@ glm::mat4 without_scale(glm::mat4 m) {
 void place_camera(const Context& ctx, int index, const glm::mat4& world) {
     const auto& cams = ctx.model->cameras;
     if (index < 0 || size_t(index) >= cams.size()) {
-        ctx.fail("a node refers to camera " + std::to_string(index) + " but the file has " +
-                 std::to_string(cams.size()) + " cameras (index out of range)");
+        ctx.fail("a node refers to camera " + std::to_string(index) + " but the file has " + std::to_string(cams.size()) +
+                 " cameras (index out of range)");
     }
     const tinygltf::Camera& src = cams[size_t(index)];
     Camera cam;
@@ -264,9 +260,8 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
         cam.znear = ctx.to_float(src.perspective.znear, label("camera", index, src.name) + " perspective.znear");
         cam.zfar = ctx.to_float(src.perspective.zfar, label("camera", index, src.name) + " perspective.zfar");
         if (!(cam.yfov > 0.0f) || !(cam.znear > 0.0f) || cam.zfar < 0.0f || (cam.zfar != 0.0f && cam.zfar <= cam.znear)) {
-            ctx.fail(label("camera", index, src.name) + " has invalid perspective parameters (yfov " +
-                     std::to_string(cam.yfov) + ", znear " + std::to_string(cam.znear) + ", zfar " +
-                     std::to_string(cam.zfar) + ")");
+            ctx.fail(label("camera", index, src.name) + " has invalid perspective parameters (yfov " + std::to_string(cam.yfov) +
+                     ", znear " + std::to_string(cam.znear) + ", zfar " + std::to_string(cam.zfar) + ")");
         }
     } else if (src.type == "orthographic") {
         cam.perspective = false;
@@ -278,8 +273,7 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
             ctx.fail(label("camera", index, src.name) + " has invalid orthographic parameters");
         }
     } else {
-        ctx.fail(label("camera", index, src.name) + " has type '" + src.type +
-                 "'; perspective or orthographic is required");
+        ctx.fail(label("camera", index, src.name) + " has type '" + src.type + "'; perspective or orthographic is required");
     }
     ctx.scene->cameras.push_back(cam);
 }
@@ -287,8 +281,8 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
 void place_light(const Context& ctx, int index, const glm::mat4& world) {
     const auto& lights = ctx.model->lights;
     if (index < 0 || size_t(index) >= lights.size()) {
-        ctx.fail("a node refers to KHR_lights_punctual light " + std::to_string(index) +
-                 " but the file has " + std::to_string(lights.size()) + " lights (index out of range)");
+        ctx.fail("a node refers to KHR_lights_punctual light " + std::to_string(index) + " but the file has " +
+                 std::to_string(lights.size()) + " lights (index out of range)");
     }
     const tinygltf::Light& src = lights[size_t(index)];
     const std::string who = label("light", index, src.name);
@@ -332,16 +326,16 @@ void convert_nodes(const Context& ctx) {
     std::vector<int> roots;
     int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
     if (scene_index >= int(m.scenes.size())) {
-        ctx.fail("default scene " + std::to_string(scene_index) + " is out of range (the file has " +
-                 std::to_string(m.scenes.size()) + " scenes)");
+        ctx.fail("default scene " + std::to_string(scene_index) + " is out of range (the file has " + std::to_string(m.scenes.size()) +
+                 " scenes)");
     }
     if (scene_index >= 0) {
         const tinygltf::Scene& s = m.scenes[size_t(scene_index)];
         ctx.scene->name = s.name;
         for (int n : s.nodes) {
             if (n < 0 || size_t(n) >= m.nodes.size()) {
-                ctx.fail(label("scene", scene_index, s.name) + " refers to node " + std::to_string(n) +
-                         " but the file has " + std::to_string(m.nodes.size()) + " nodes (index out of range)");
+                ctx.fail(label("scene", scene_index, s.name) + " refers to node " + std::to_string(n) + " but the file has " +
+                         std::to_string(m.nodes.size()) + " nodes (index out of range)");
             }
             if (parent[size_t(n)] != -1) {
                 ctx.fail(label("scene", scene_index, s.name) + " lists node " + std::to_string(n) +
@@ -370,9 +364,8 @@ void convert_nodes(const Context& ctx) {
         const glm::mat4 world = parent_world * local_matrix(ctx, node, index);
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
-                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) +
-                         " but the file has " + std::to_string(ctx.scene->meshes.size()) +
-                         " meshes (index out of range)");
+                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                         std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
             }
             ctx.scene->instances.push_back(Instance{node.mesh, world});
         }
@@ -429,8 +422,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     CallbackState state;
     state.budget = options.memory_budget;
     tinygltf::TinyGLTF parser;
-    parser.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists_recording, &expand_file_path,
-                                                &read_whole_file, &write_whole_file, &state});
+    parser.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists_recording, &expand_file_path, &read_whole_file, &write_whole_file, &state});
     parser.SetImageLoader(&keep_encoded_image, nullptr);
     tinygltf::Model model;
     std::string err, warn;
@@ -440,32 +432,32 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     // found std::out_of_range from a vector::at inside LoadFromString): every exception from the
     // parse becomes a LoadError that names the file.
     try {
-    if (is_glb) {
-        const size_t length = validate_glb(file, bytes);
-        const size_t json_length = read_u32(bytes, 12);
-        const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
-        const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
-        check_json_depth(file, json);
-        if (auto patched = gltf_detail::patch_draco_index_accessors(json)) {
-            // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
-            while (patched->size() % 4) *patched += ' ';
-            std::vector<uint8_t> glb(bytes.begin(), bytes.begin() + 20);
-            glb.insert(glb.end(), patched->begin(), patched->end());
-            glb.insert(glb.end(), bytes.begin() + std::ptrdiff_t(json_end), bytes.begin() + std::ptrdiff_t(length));
-            const uint32_t total = uint32_t(glb.size()), chunk = uint32_t(patched->size());
-            std::memcpy(glb.data() + 8, &total, 4);
-            std::memcpy(glb.data() + 12, &chunk, 4);
-            ok = parser.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), total, base_dir);
+        if (is_glb) {
+            const size_t length = validate_glb(file, bytes);
+            const size_t json_length = read_u32(bytes, 12);
+            const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
+            const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
+            check_json_depth(file, json);
+            if (auto patched = gltf_detail::patch_draco_index_accessors(json)) {
+                // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
+                while (patched->size() % 4) *patched += ' ';
+                std::vector<uint8_t> glb(bytes.begin(), bytes.begin() + 20);
+                glb.insert(glb.end(), patched->begin(), patched->end());
+                glb.insert(glb.end(), bytes.begin() + std::ptrdiff_t(json_end), bytes.begin() + std::ptrdiff_t(length));
+                const uint32_t total = uint32_t(glb.size()), chunk = uint32_t(patched->size());
+                std::memcpy(glb.data() + 8, &total, 4);
+                std::memcpy(glb.data() + 12, &chunk, 4);
+                ok = parser.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), total, base_dir);
+            } else {
+                ok = parser.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(length), base_dir);
+            }
         } else {
-            ok = parser.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(length), base_dir);
+            const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+            check_json_depth(file, json);
+            const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
+            const std::string_view text = patched ? std::string_view(*patched) : json;
+            ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
         }
-    } else {
-        const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-        check_json_depth(file, json);
-        const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
-        const std::string_view text = patched ? std::string_view(*patched) : json;
-        ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
-    }
     } catch (const LoadError&) {
         throw;
     } catch (const std::exception& e) {
@@ -473,13 +465,13 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     }
     auto trim = [](std::string s) {
         while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
-        for (char& c : s) if (c == '\n') c = ';';
+        for (char& c : s)
+            if (c == '\n') c = ';';
         return s;
     };
     if (!ok) {
         if (!state.missing_files.empty()) {
-            throw LoadError(file + ": missing external file '" +
-                            std::filesystem::path(state.missing_files.front()).filename().string() +
+            throw LoadError(file + ": missing external file '" + std::filesystem::path(state.missing_files.front()).filename().string() +
                             "' (not found at " + state.missing_files.front() + ")");
         }
         const std::string reason = trim(err.empty() ? warn : err);

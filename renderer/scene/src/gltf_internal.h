@@ -17,13 +17,13 @@
 namespace hm::scene::gltf_detail {
 
 struct Context {
-    std::string file;                 // the asset's file name, prefix of every message
-    std::filesystem::path base_dir;   // where relative URIs resolve
+    std::string file;                // the asset's file name, prefix of every message
+    std::filesystem::path base_dir;  // where relative URIs resolve
     const tinygltf::Model* model = nullptr;
     Scene* scene = nullptr;
 
     uint64_t memory_budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
-    mutable uint64_t charged = 0;                    // bytes of scene content so far
+    mutable uint64_t charged = 0;                   // bytes of scene content so far
 
     [[noreturn]] void fail(const std::string& what) const { throw LoadError(file + ": " + what); }
     void warn(const std::string& what) const { scene->warnings.push_back(file + ": " + what); }
@@ -74,15 +74,13 @@ enum class AttributeRules {
 // normalisation and sparse substitution. An accessor without a bufferView reads zeros (plus
 // sparse values) as the spec says. `what` describes the use for messages
 // ("POSITION of mesh 'Cube' primitive 0").
-std::vector<float> read_float_accessor(const Context& ctx, int index, int components,
-                                       AttributeRules rules, const std::string& what);
+std::vector<float> read_float_accessor(const Context& ctx, int index, int components, AttributeRules rules, const std::string& what);
 // For COLOR_0, whose accessor may be VEC3 or VEC4: returns the accessor's component count.
 int accessor_components(const Context& ctx, int index, const std::string& what);
 size_t accessor_count(const Context& ctx, int index, const std::string& what);
 
 // Reads an index accessor (SCALAR u8/u16/u32) and checks every value is < vertex_count.
-std::vector<uint32_t> read_index_accessor(const Context& ctx, int index, size_t vertex_count,
-                                          const std::string& what);
+std::vector<uint32_t> read_index_accessor(const Context& ctx, int index, size_t vertex_count, const std::string& what);
 
 // Fills scene.materials (1:1 with glTF), scene.samplers (1:1) and scene.images (per use).
 void convert_materials(const Context& ctx);

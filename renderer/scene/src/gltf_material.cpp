@@ -11,20 +11,20 @@ namespace {
 
 constexpr int kMaxTexcoordSets = 2;  // Vertex carries uv0 and uv1
 
-Filter to_filter(int f) { return (f == TINYGLTF_TEXTURE_FILTER_NEAREST ||
-                                  f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST ||
-                                  f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR)
-                                     ? Filter::Nearest
-                                     : Filter::Linear; }
+Filter to_filter(int f) {
+    return (f == TINYGLTF_TEXTURE_FILTER_NEAREST || f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST ||
+            f == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR)
+               ? Filter::Nearest
+               : Filter::Linear;
+}
 
 SamplerInfo convert_sampler(const Context& ctx, const tinygltf::Sampler& s, int index) {
     const std::string who = label("sampler", index, s.name);
     SamplerInfo out;
     auto check_filter = [&](int f, bool min, const char* field) {
-        const bool valid = f == -1 || f == TINYGLTF_TEXTURE_FILTER_NEAREST ||
-                           f == TINYGLTF_TEXTURE_FILTER_LINEAR ||
-                           (min && f >= TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST &&
-                            f <= TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
+        const bool valid =
+            f == -1 || f == TINYGLTF_TEXTURE_FILTER_NEAREST || f == TINYGLTF_TEXTURE_FILTER_LINEAR ||
+            (min && f >= TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST && f <= TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR);
         if (!valid) ctx.fail(who + ": invalid " + field + " " + std::to_string(f));
     };
     check_filter(s.magFilter, false, "magFilter");
@@ -88,15 +88,12 @@ private:
         if (img.image.empty()) {
             if (is_data_uri(img.uri)) ctx_.fail(who + ": data URI holds no image data");
             const std::filesystem::path resolved = ctx_.base_dir / img.uri;
-            ctx_.fail(who + ": missing image file '" + img.uri + "' (not found at " +
-                      resolved.string() + ")");
+            ctx_.fail(who + ": missing image file '" + img.uri + "' (not found at " + resolved.string() + ")");
         }
         const bool embedded = img.uri.empty() || is_data_uri(img.uri);
-        Image out = decode_image(img.image, ctx_.file + ": " + who +
-                                                (embedded ? "" : " ('" + img.uri + "')"));
+        Image out = decode_image(img.image, ctx_.file + ": " + who + (embedded ? "" : " ('" + img.uri + "')"));
         charge(out, who);
-        out.source = embedded ? "embedded image " + std::to_string(index)
-                              : (ctx_.base_dir / img.uri).string();
+        out.source = embedded ? "embedded image " + std::to_string(index) : (ctx_.base_dir / img.uri).string();
         return out;
     }
 
@@ -118,31 +115,27 @@ float number_or(const Context& ctx, const tinygltf::Value& obj, const char* key,
     return v.IsNumber() ? ctx.to_float(v.GetNumberAsDouble(), who + " " + key) : fallback;
 }
 
-TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, int texcoord,
-                           const tinygltf::ExtensionMap& extensions, ColorSpace space,
-                           const std::string& who) {
+TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, int texcoord, const tinygltf::ExtensionMap& extensions,
+                           ColorSpace space, const std::string& who) {
     TextureRef ref;
     if (texture < 0) return ref;
     const auto& textures = ctx.model->textures;
     if (size_t(texture) >= textures.size()) {
-        ctx.fail(who + " refers to texture " + std::to_string(texture) + " but the file has " +
-                 std::to_string(textures.size()) + " textures (index out of range)");
+        ctx.fail(who + " refers to texture " + std::to_string(texture) + " but the file has " + std::to_string(textures.size()) +
+                 " textures (index out of range)");
     }
     const tinygltf::Texture& tex = textures[size_t(texture)];
     if (tex.source < 0) {
         // Only image formats behind extensions we do not support (KTX2, WebP) lack a source.
-        ctx.warn(who + ": texture " + std::to_string(texture) +
-                 " has no PNG/JPEG source; the texture is ignored");
+        ctx.warn(who + ": texture " + std::to_string(texture) + " has no PNG/JPEG source; the texture is ignored");
         return ref;
     }
     if (size_t(tex.source) >= ctx.model->images.size()) {
-        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to image " +
-                 std::to_string(tex.source) + " but the file has " +
+        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to image " + std::to_string(tex.source) + " but the file has " +
                  std::to_string(ctx.model->images.size()) + " images (index out of range)");
     }
     if (tex.sampler >= 0 && size_t(tex.sampler) >= ctx.model->samplers.size()) {
-        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to sampler " +
-                 std::to_string(tex.sampler) + " but the file has " +
+        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to sampler " + std::to_string(tex.sampler) + " but the file has " +
                  std::to_string(ctx.model->samplers.size()) + " samplers (index out of range)");
     }
     ref.sampler = tex.sampler;
@@ -164,19 +157,16 @@ TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, 
         }
     }
     if (ref.texcoord < 0 || ref.texcoord >= kMaxTexcoordSets) {
-        ctx.fail(who + " uses TEXCOORD_" + std::to_string(ref.texcoord) +
-                 "; only TEXCOORD_0 and TEXCOORD_1 are supported");
+        ctx.fail(who + " uses TEXCOORD_" + std::to_string(ref.texcoord) + "; only TEXCOORD_0 and TEXCOORD_1 are supported");
     }
     ref.image = images.get(tex.source, space);
     return ref;
 }
 
-glm::vec4 vec_or(const Context& ctx, const std::vector<double>& v, size_t n, glm::vec4 fallback,
-                 const std::string& who) {
+glm::vec4 vec_or(const Context& ctx, const std::vector<double>& v, size_t n, glm::vec4 fallback, const std::string& who) {
     if (v.empty()) return fallback;
     if (v.size() != n) {
-        ctx.fail(who + " has " + std::to_string(v.size()) + " components; " + std::to_string(n) +
-                 " are required");
+        ctx.fail(who + " has " + std::to_string(v.size()) + " components; " + std::to_string(n) + " are required");
     }
     glm::vec4 out = fallback;
     for (size_t i = 0; i < n; ++i) out[int(i)] = ctx.to_float(v[i], who);
@@ -220,25 +210,21 @@ void convert_materials(const Context& ctx) {
             if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
         }
         mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                                         pbr.baseColorTexture.extensions, ColorSpace::Srgb,
-                                         who + " baseColorTexture");
-        mat.metallic_roughness = convert_texture(
-            ctx, images, pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
-            pbr.metallicRoughnessTexture.extensions, ColorSpace::Linear, who + " metallicRoughnessTexture");
-        mat.normal = convert_texture(ctx, images, src.normalTexture.index, src.normalTexture.texCoord,
-                                     src.normalTexture.extensions, ColorSpace::Linear, who + " normalTexture");
+                                         pbr.baseColorTexture.extensions, ColorSpace::Srgb, who + " baseColorTexture");
+        mat.metallic_roughness =
+            convert_texture(ctx, images, pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                            pbr.metallicRoughnessTexture.extensions, ColorSpace::Linear, who + " metallicRoughnessTexture");
+        mat.normal = convert_texture(ctx, images, src.normalTexture.index, src.normalTexture.texCoord, src.normalTexture.extensions,
+                                     ColorSpace::Linear, who + " normalTexture");
         mat.occlusion = convert_texture(ctx, images, src.occlusionTexture.index, src.occlusionTexture.texCoord,
-                                        src.occlusionTexture.extensions, ColorSpace::Linear,
-                                        who + " occlusionTexture");
+                                        src.occlusionTexture.extensions, ColorSpace::Linear, who + " occlusionTexture");
         mat.emissive_tex = convert_texture(ctx, images, src.emissiveTexture.index, src.emissiveTexture.texCoord,
-                                           src.emissiveTexture.extensions, ColorSpace::Srgb,
-                                           who + " emissiveTexture");
+                                           src.emissiveTexture.extensions, ColorSpace::Srgb, who + " emissiveTexture");
         scene.materials.push_back(std::move(mat));
     }
     for (size_t i = 0; i < m.images.size(); ++i) {
         if (!images.used(int(i))) {
-            ctx.warn(label("image", int(i), m.images[i].name) +
-                     " is not used by any material and was not loaded");
+            ctx.warn(label("image", int(i), m.images[i].name) + " is not used by any material and was not loaded");
         }
     }
 }

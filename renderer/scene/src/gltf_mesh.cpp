@@ -21,35 +21,32 @@ struct Attributes {
     std::optional<std::vector<uint32_t>> indices;
 };
 
-std::vector<float> read_draco_attribute(const Context& ctx, const draco::Mesh& mesh, int unique_id,
-                                        int components, const std::string& who) {
+std::vector<float> read_draco_attribute(const Context& ctx, const draco::Mesh& mesh, int unique_id, int components,
+                                        const std::string& who) {
     const draco::PointAttribute* attr = mesh.GetAttributeByUniqueId(uint32_t(unique_id));
     if (!attr) {
         ctx.fail(who + ": the Draco data has no attribute with id " + std::to_string(unique_id));
     }
     if (attr->num_components() < components) {
-        ctx.fail(who + ": the Draco attribute has " + std::to_string(attr->num_components()) +
-                 " components; " + std::to_string(components) + " are required");
+        ctx.fail(who + ": the Draco attribute has " + std::to_string(attr->num_components()) + " components; " +
+                 std::to_string(components) + " are required");
     }
     std::vector<float> out(size_t(mesh.num_points()) * size_t(components));
     for (uint32_t p = 0; p < mesh.num_points(); ++p) {
         const draco::AttributeValueIndex value = attr->mapped_index(draco::PointIndex(p));
-        if (value.value() >= attr->size() ||
-            !attr->ConvertValue<float>(value, int8_t(components), &out[size_t(p) * size_t(components)])) {
+        if (value.value() >= attr->size() || !attr->ConvertValue<float>(value, int8_t(components), &out[size_t(p) * size_t(components)])) {
             ctx.fail(who + ": Draco attribute value for point " + std::to_string(p) + " is invalid");
         }
     }
     for (size_t i = 0; i < out.size(); ++i) {
-        if (!std::isfinite(out[i])) ctx.fail(who + ": vertex " + std::to_string(i / size_t(components)) +
-                                             " is NaN or Inf (not finite)");
+        if (!std::isfinite(out[i])) ctx.fail(who + ": vertex " + std::to_string(i / size_t(components)) + " is NaN or Inf (not finite)");
     }
     return out;
 }
 
 // KHR_draco_mesh_compression: decode the bufferView once; attributes listed in the extension
 // come from it, the rest (if any) from ordinary accessors.
-std::unique_ptr<draco::Mesh> decode_draco(const Context& ctx, const tinygltf::Value& ext,
-                                          const std::string& who) {
+std::unique_ptr<draco::Mesh> decode_draco(const Context& ctx, const tinygltf::Value& ext, const std::string& who) {
     if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsNumber()) {
         ctx.fail(who + ": KHR_draco_mesh_compression has no bufferView");
     }
@@ -60,8 +57,7 @@ std::unique_ptr<draco::Mesh> decode_draco(const Context& ctx, const tinygltf::Va
     draco::Decoder decoder;
     auto result = decoder.DecodeMeshFromBuffer(&buffer);
     if (!result.ok()) {
-        ctx.fail(who + ": cannot decode Draco data (KHR_draco_mesh_compression): " +
-                 result.status().error_msg_string());
+        ctx.fail(who + ": cannot decode Draco data (KHR_draco_mesh_compression): " + result.status().error_msg_string());
     }
     return std::move(result).value();
 }
@@ -103,8 +99,7 @@ Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std
         if (acc < 0) return {};
         std::vector<float> v = read_float_accessor(ctx, acc, comps, rules, what);
         if (a.count != 0 && v.size() / size_t(comps) != a.count) {
-            ctx.fail(what + " has " + std::to_string(v.size() / size_t(comps)) +
-                     " elements but POSITION has " + std::to_string(a.count));
+            ctx.fail(what + " has " + std::to_string(v.size() / size_t(comps)) + " elements but POSITION has " + std::to_string(a.count));
         }
         return v;
     };
@@ -140,14 +135,12 @@ Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std
 }
 
 // Strips and fans to lists with the winding rules of the glTF spec (section 3.7.2.1).
-std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector<uint32_t> idx,
-                                       const std::string& who) {
+std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector<uint32_t> idx, const std::string& who) {
     std::vector<uint32_t> out;
     switch (mode) {
         case TINYGLTF_MODE_TRIANGLES:
             if (idx.size() % 3 != 0) {
-                ctx.fail(who + " has " + std::to_string(idx.size()) +
-                         " indices, not a multiple of 3 for TRIANGLES");
+                ctx.fail(who + " has " + std::to_string(idx.size()) + " indices, not a multiple of 3 for TRIANGLES");
             }
             return idx;
         case TINYGLTF_MODE_TRIANGLE_STRIP:
@@ -185,9 +178,8 @@ void convert_meshes(const Context& ctx) {
                 continue;
             }
             if (prim.material >= 0 && size_t(prim.material) >= scene.materials.size()) {
-                ctx.fail(who + " refers to material " + std::to_string(prim.material) +
-                         " but the file has " + std::to_string(scene.materials.size()) +
-                         " materials (index out of range)");
+                ctx.fail(who + " refers to material " + std::to_string(prim.material) + " but the file has " +
+                         std::to_string(scene.materials.size()) + " materials (index out of range)");
             }
             if (!prim.targets.empty()) ctx.warn(who + " has morph targets; they are ignored");
 
@@ -218,8 +210,7 @@ void convert_meshes(const Context& ctx) {
                 if (!a.uv1.empty()) vx.uv1 = {a.uv1[v * 2], a.uv1[v * 2 + 1]};
                 if (!a.color.empty()) {
                     const size_t c = size_t(a.color_components);
-                    vx.color = {a.color[v * c], a.color[v * c + 1], a.color[v * c + 2],
-                                c == 4 ? a.color[v * c + 3] : 1.0f};
+                    vx.color = {a.color[v * c], a.color[v * c + 1], a.color[v * c + 2], c == 4 ? a.color[v * c + 3] : 1.0f};
                 }
             }
             std::vector<uint32_t> indices;

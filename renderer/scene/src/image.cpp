@@ -22,25 +22,20 @@ namespace {
 
 constexpr uint8_t kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-    throw LoadError(source + ": " + what);
-}
+[[noreturn]] void fail(const std::string& source, const std::string& what) { throw LoadError(source + ": " + what); }
 
-void check_size(const std::string& source, int64_t w, int64_t h, bool hdr,
-                const ImageLimits& limits) {
+void check_size(const std::string& source, int64_t w, int64_t h, bool hdr, const ImageLimits& limits) {
     if (w <= 0 || h <= 0) {
         fail(source, "image has an empty size " + std::to_string(w) + "x" + std::to_string(h));
     }
     if (w > limits.max_dimension || h > limits.max_dimension) {
-        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) +
-                         ", too large: the limit is " + std::to_string(limits.max_dimension) +
-                         " pixels per side");
+        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) + ", too large: the limit is " +
+                         std::to_string(limits.max_dimension) + " pixels per side");
     }
     const uint64_t bytes = uint64_t(w) * uint64_t(h) * 4u * (hdr ? sizeof(float) : 1u);
     if (bytes > limits.max_bytes) {
-        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) + " (" +
-                         std::to_string(bytes >> 20) + " MiB decoded), too large: the limit is " +
-                         std::to_string(limits.max_bytes >> 20) + " MiB");
+        fail(source, "image is " + std::to_string(w) + "x" + std::to_string(h) + " (" + std::to_string(bytes >> 20) +
+                         " MiB decoded), too large: the limit is " + std::to_string(limits.max_bytes >> 20) + " MiB");
     }
 }
 
@@ -78,8 +73,7 @@ void check_radiance_complete(std::span<const uint8_t> b, const std::string& sour
         if (pos >= b.size()) fail(source, "truncated Radiance HDR: the header ends without a resolution line");
         return std::string(reinterpret_cast<const char*>(b.data()) + start, pos++ - start);
     };
-    while (!line().empty()) {
-    }
+    while (!line().empty()) {}
     const std::string res = line();
     char ya = 0, yd = 0, xa = 0, xd = 0;
     int h = 0, w = 0;
@@ -97,11 +91,13 @@ void check_radiance_complete(std::span<const uint8_t> b, const std::string& sour
             // from here, starting over at texel 0.
             if (b.size() - pos < size_t(w) * size_t(h) * 4) {
                 fail(source, "truncated Radiance HDR: flat texels from scanline " + std::to_string(y) + " need " +
-                                 std::to_string(size_t(w) * size_t(h) * 4) + " bytes, the file has " + std::to_string(b.size() - pos) + " left");
+                                 std::to_string(size_t(w) * size_t(h) * 4) + " bytes, the file has " + std::to_string(b.size() - pos) +
+                                 " left");
             }
             return;
         }
-        if ((int(b[pos + 2]) << 8 | b[pos + 3]) != w) fail(source, "invalid Radiance HDR: scanline " + std::to_string(y) + " has the wrong width");
+        if ((int(b[pos + 2]) << 8 | b[pos + 3]) != w)
+            fail(source, "invalid Radiance HDR: scanline " + std::to_string(y) + " has the wrong width");
         pos += 4;
         for (int c = 0; c < 4; ++c) {
             for (int x = 0; x < w;) {
@@ -119,8 +115,7 @@ void check_radiance_complete(std::span<const uint8_t> b, const std::string& sour
     }
 }
 
-Image decode_exr(std::span<const uint8_t> bytes, const std::string& source,
-                 const ImageLimits& limits) {
+Image decode_exr(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits) {
     try {
         MemoryStream stream(bytes);
         Imf::RgbaInputFile file(stream);
@@ -158,13 +153,9 @@ Image decode_exr(std::span<const uint8_t> bytes, const std::string& source,
     return {};
 }
 
-float srgb_to_linear(float c) {
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
+float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
-float linear_to_srgb(float c) {
-    return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
+float linear_to_srgb(float c) { return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f; }
 
 const std::array<float, 256>& srgb_decode_table() {
     static const std::array<float, 256> table = [] {
@@ -175,9 +166,7 @@ const std::array<float, 256>& srgb_decode_table() {
     return table;
 }
 
-uint8_t to_unorm8(float v) {
-    return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
-}
+uint8_t to_unorm8(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 
 // One level down. Each destination texel owns the source texels [2x, 2x+1]; at an odd edge the
 // last destination texel also owns the leftover column/row, so every source texel is counted
@@ -236,8 +225,7 @@ Image downsample(const Image& src, bool srgb) {
 
 }  // namespace
 
-Image decode_image(std::span<const uint8_t> bytes, const std::string& source,
-                   const ImageLimits& limits) {
+Image decode_image(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits) {
     if (bytes.empty()) fail(source, "cannot decode image: no data");
     if (bytes.size() >= 4 && std::memcmp(bytes.data(), kExrMagic, 4) == 0) {
         return decode_exr(bytes, source, limits);
@@ -296,8 +284,7 @@ Image load_image_file(const std::filesystem::path& path, const ImageLimits& limi
 Environment load_environment(const std::filesystem::path& path) {
     Environment env;
     env.path = path.string();
-    env.equirect = load_image_file(path, ImageLimits{.max_dimension = kMaxImageDimension,
-                                                     .max_bytes = kMaxEnvironmentBytes});
+    env.equirect = load_image_file(path, ImageLimits{.max_dimension = kMaxImageDimension, .max_bytes = kMaxEnvironmentBytes});
     if (!env.equirect.hdr) {
         throw LoadError(path.string() +
                         ": environment must be an HDR image (.hdr or .exr); an 8-bit image "

@@ -30,8 +30,7 @@ void compute_bounds(Scene& scene) {
         for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
             if (p.vertices.empty()) continue;
             for (int corner = 0; corner < 8; ++corner) {
-                const glm::vec3 local((corner & 1) ? p.bounds_max.x : p.bounds_min.x,
-                                      (corner & 2) ? p.bounds_max.y : p.bounds_min.y,
+                const glm::vec3 local((corner & 1) ? p.bounds_max.x : p.bounds_min.x, (corner & 2) ? p.bounds_max.y : p.bounds_min.y,
                                       (corner & 4) ? p.bounds_max.z : p.bounds_min.z);
                 const glm::vec3 world = glm::vec3(inst.world * glm::vec4(local, 1.0f));
                 lo = glm::min(lo, world);

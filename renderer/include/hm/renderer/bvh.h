@@ -27,7 +27,7 @@ struct Bvh {
     std::vector<uint32_t> order;  // primitive indices in leaf order
     uint32_t depth = 0;           // levels, root = 1
     uint32_t leaves = 0;
-    double sah_cost = 0.0;        // expected cost (traversal 1, intersection 1) relative to the root's area
+    double sah_cost = 0.0;  // expected cost (traversal 1, intersection 1) relative to the root's area
 };
 
 // The deepest tree build_bvh makes (the traversal's stack holds one entry per level).

@@ -174,8 +174,8 @@ private:
     };
     struct Resource {
         std::string name;
-        std::optional<rhi::TextureDesc> desc;  // created in the graph
-        const rhi::Texture* texture = nullptr; // imported, or allocated by compile()
+        std::optional<rhi::TextureDesc> desc;   // created in the graph
+        const rhi::Texture* texture = nullptr;  // imported, or allocated by compile()
         uint64_t generation = kUntracked;
         // writers[v]: the pass that made version v (UINT32_MAX: imported).
         std::vector<uint32_t> writers;

@@ -14,10 +14,22 @@ inline constexpr uint32_t kMaxDirectionalLights = 4;
 inline constexpr uint32_t kMaxCascades = 4;
 
 enum class DebugMode : uint32_t {
-    None = 0, Normals, BaseColor, Metallic, Roughness, AO, ShadowCascades, DiffuseOnly, SpecularOnly, Emissive, UV,
-    BentNormals, SpecularOcclusion, ContactShadows,
+    None = 0,
+    Normals,
+    BaseColor,
+    Metallic,
+    Roughness,
+    AO,
+    ShadowCascades,
+    DiffuseOnly,
+    SpecularOnly,
+    Emissive,
+    UV,
+    BentNormals,
+    SpecularOcclusion,
+    ContactShadows,
     ShadowVisibility,  // the shadow light's visibility (shadow map x contact shadows), 0 facing away: ReferenceView::ShadowVisibility's raster counterpart
-    ImageLight,        // the image-based (or constant ambient) light alone, unoccluded: ReferenceView::IblOneBounce's counterpart
+    ImageLight,  // the image-based (or constant ambient) light alone, unoccluded: ReferenceView::IblOneBounce's counterpart
 };
 const char* to_string(DebugMode m);
 bool parse_debug_mode(const char* name, DebugMode& out);
@@ -40,7 +52,14 @@ enum MaterialFlags : uint32_t {
 };
 
 // Material texture slots, in the order of set 1's bindings and GPUTextureTransforms rows.
-enum MaterialTexture : uint32_t { kTexBaseColor = 0, kTexNormal, kTexMetallicRoughness, kTexOcclusion, kTexEmissive, kMaterialTextureCount };
+enum MaterialTexture : uint32_t {
+    kTexBaseColor = 0,
+    kTexNormal,
+    kTexMetallicRoughness,
+    kTexOcclusion,
+    kTexEmissive,
+    kMaterialTextureCount
+};
 
 struct GPUDirectionalLight {
     glm::vec4 direction_intensity;  // xyz: travel direction (world), w: lux
@@ -110,9 +129,9 @@ struct GlobalUBO {
     float ibl_intensity;
     uint32_t shadow_light;
     uint32_t tonemap_operator;
-    glm::vec4 ibl_sh[9];         // irradiance SH (L2), rgb; premultiplied by the cosine lobe
-    glm::vec4 ao_params;         // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
-    glm::vec4 contact_params;    // x: steps, y: length, z: thickness
+    glm::vec4 ibl_sh[9];       // irradiance SH (L2), rgb; premultiplied by the cosine lobe
+    glm::vec4 ao_params;       // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
+    glm::vec4 contact_params;  // x: steps, y: length, z: thickness
 };
 static_assert(offsetof(GlobalUBO, lights) == 288);
 static_assert(offsetof(GlobalUBO, cascade_view_projection) == 416);
@@ -131,9 +150,10 @@ struct ShadowPush {
 struct PathTracePush {
     glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
     glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
-    uint32_t counts[4];    // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
-    uint32_t env[4];       // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
-    glm::vec4 params;      // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
+    uint32_t
+        counts[4];  // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
+    uint32_t env[4];   // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
+    glm::vec4 params;  // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
 };
 static_assert(sizeof(PathTracePush) == 80);
 

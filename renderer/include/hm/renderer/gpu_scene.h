@@ -50,8 +50,7 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
 
 class GpuScene {
 public:
-    GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout,
-             const SceneOptions& options = {});
+    GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout, const SceneOptions& options = {});
 
     const rhi::Buffer& vertex_buffer() const { return *vertices_; }
     const rhi::Buffer& index_buffer() const { return *indices_; }

@@ -33,8 +33,8 @@ struct IblEnvironment {
 using ProgressFn = std::function<void(const std::string&)>;
 
 // `cache_dir` empty: no disk cache.
-IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, const scene::Environment& env,
-                                const IblSettings& settings, const std::filesystem::path& cache_dir, const ProgressFn& progress = {});
+IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, const scene::Environment& env, const IblSettings& settings,
+                                const std::filesystem::path& cache_dir, const ProgressFn& progress = {});
 
 // The BRDF LUT (RG16F, size x size; x = NdotV, y = roughness at texel centres).
 std::unique_ptr<rhi::Texture> bake_brdf_lut(rhi::Device& device, ShaderLibrary& shaders, const IblSettings& settings);

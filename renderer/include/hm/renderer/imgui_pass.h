@@ -26,7 +26,7 @@ struct UiVertex {
 static_assert(sizeof(UiVertex) == 20);
 
 struct UiDrawCmd {
-    float clip[4];                       // x0, y0, x1, y1 in display pixels (top-left origin)
+    float clip[4];                          // x0, y0, x1, y1 in display pixels (top-left origin)
     const rhi::Texture* texture = nullptr;  // sampled; null: the font texture given to record()
     uint32_t first_index = 0;
     uint32_t index_count = 0;
@@ -50,8 +50,8 @@ public:
     // clip rectangles. `display_w/h`: the UI's coordinate space (usually the target's size).
     // Buffers are written in place: the previous frame's work must be finished (the renderer
     // waits for each frame).
-    void record(rhi::CommandList& cmd, const rhi::Texture& target, const rhi::Texture* background,
-                std::span<const UiDrawList> lists, const rhi::Texture& font, float display_w, float display_h);
+    void record(rhi::CommandList& cmd, const rhi::Texture& target, const rhi::Texture* background, std::span<const UiDrawList> lists,
+                const rhi::Texture& font, float display_w, float display_h);
 
     // Recompiles imgui.vert/.frag from source_dir; a failure keeps the old pipeline.
     std::vector<std::string> reload_shaders(const std::filesystem::path& source_dir);

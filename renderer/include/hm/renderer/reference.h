@@ -21,10 +21,10 @@ bool parse_reference_view(const std::string& name, ReferenceView& out);
 
 struct ReferenceSettings {
     ReferenceView view = ReferenceView::Full;
-    uint32_t samples = 1;       // samples per pixel this call adds to the accumulation
-    uint32_t max_bounces = 8;   // path vertices after the camera hit (Russian roulette from bounce 3)
-    float ao_radius = 0.75f;    // AmbientOcclusion only: world units (the raster AO radius to compare with)
-    uint32_t seed = 0;          // the sample sequence; equal seeds give equal images
+    uint32_t samples = 1;      // samples per pixel this call adds to the accumulation
+    uint32_t max_bounces = 8;  // path vertices after the camera hit (Russian roulette from bounce 3)
+    float ao_radius = 0.75f;   // AmbientOcclusion only: world units (the raster AO radius to compare with)
+    uint32_t seed = 0;         // the sample sequence; equal seeds give equal images
     // At most this many samples per pixel in one dispatch. Lower on Mesa's drivers by itself:
     // their loop limiter (65535 iterations per invocation) makes the tracer retry a cut
     // dispatch with half as many, and remember that for the scene. Results do not depend on it.
@@ -36,12 +36,12 @@ inline constexpr uint32_t kNoDispatchLimit = 0xFFFFFFFFu;
 
 // The reference's estimate of its own noise from the per-pixel sample variance.
 struct ReferenceNoise {
-    uint32_t samples = 0;          // per pixel
-    double mean_luminance = 0.0;   // over pixels, of the accumulated mean
-    double mean_std_error = 0.0;   // mean over pixels of the luminance's standard error
+    uint32_t samples = 0;             // per pixel
+    double mean_luminance = 0.0;      // over pixels, of the accumulated mean
+    double mean_std_error = 0.0;      // mean over pixels of the luminance's standard error
     double relative_std_error = 0.0;  // mean_std_error / mean_luminance
-    double p99_std_error = 0.0;    // 99th percentile over pixels
-    uint64_t rejected = 0;         // non-finite samples dropped (counted as zero)
+    double p99_std_error = 0.0;       // 99th percentile over pixels
+    uint64_t rejected = 0;            // non-finite samples dropped (counted as zero)
 };
 
 // What the reference built for the current scene (exists only while the reference is used).

@@ -24,7 +24,7 @@ namespace hm::renderer {
 struct FrameInputs;  // renderer/passes/pass_common.h
 
 struct FrameResult {
-    std::vector<PassReport> passes;     // every pass, ran or culled with the reason
+    std::vector<PassReport> passes;        // every pass, ran or culled with the reason
     std::vector<rhi::TimerResult> timers;  // per kept pass
     // CPU time of the frame from the start of render() until submit() returned (graph build,
     // uniform upload, recording, submission), before the wait for the GPU. Benchmarks report it.
@@ -43,8 +43,7 @@ struct CascadeData {
 // Practical split scheme (lambda blend of uniform and logarithmic), each cascade's frustum
 // slice enclosed in a sphere (rotation-stable size) and snapped to whole shadow texels in
 // light space, so the map does not shimmer as the camera moves.
-CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 scene_min,
-                             glm::vec3 scene_max);
+CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 scene_min, glm::vec3 scene_max);
 
 class Renderer {
 public:

@@ -11,12 +11,12 @@
 namespace hm::renderer {
 
 struct ShadowSettings {
-    bool enabled = true;          // false: no shadow pass (hm_render --no-shadows)
-    uint32_t resolution = 2048;   // per cascade, square
-    uint32_t cascades = 4;        // 1..kMaxCascades
-    int pcf_radius = 1;           // (2r+1)^2 taps
-    float split_lambda = 0.75f;   // practical split scheme: 0 uniform .. 1 logarithmic
-    float max_distance = 0.0f;    // shadowed view distance; 0 = the scene's extent
+    bool enabled = true;         // false: no shadow pass (hm_render --no-shadows)
+    uint32_t resolution = 2048;  // per cascade, square
+    uint32_t cascades = 4;       // 1..kMaxCascades
+    int pcf_radius = 1;          // (2r+1)^2 taps
+    float split_lambda = 0.75f;  // practical split scheme: 0 uniform .. 1 logarithmic
+    float max_distance = 0.0f;   // shadowed view distance; 0 = the scene's extent
     // Receiver offset along its normal, in texels of the cascade, on top of what the PCF
     // footprint needs (shaders/common/shadow.glsl: hm_shadow_normal_offset).
     float normal_offset = 1.0f;
@@ -36,20 +36,20 @@ enum class SpecularOcclusion : uint32_t { Lagarde = 0, Gtso = 1 };
 // GTAO (horizon-based AO with bent normals) from the prepass depth and normals.
 struct AoSettings {
     bool enabled = true;
-    uint32_t directions = 4;      // slices per pixel
-    uint32_t steps = 6;           // horizon search steps per side of a slice
-    float radius = 0.75f;         // world units
-    bool filter = true;           // edge-aware spatial filter after the raw AO
+    uint32_t directions = 4;  // slices per pixel
+    uint32_t steps = 6;       // horizon search steps per side of a slice
+    float radius = 0.75f;     // world units
+    bool filter = true;       // edge-aware spatial filter after the raw AO
     SpecularOcclusion specular_occlusion = SpecularOcclusion::Gtso;
-    bool multi_bounce = true;     // Jimenez's albedo-dependent compensation
+    bool multi_bounce = true;  // Jimenez's albedo-dependent compensation
 };
 
 // Screen-space contact shadows toward the primary (shadow) light.
 struct ContactShadowSettings {
     bool enabled = true;
     uint32_t steps = 16;
-    float length = 0.3f;          // world units along the light direction
-    float thickness = 0.05f;      // assumed depth of occluders, world units
+    float length = 0.3f;      // world units along the light direction
+    float thickness = 0.05f;  // assumed depth of occluders, world units
 };
 
 // Image-based lighting from the scene's environment.

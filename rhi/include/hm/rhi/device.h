@@ -55,8 +55,7 @@ public:
     uint32_t height(uint32_t mip = 0) const { return std::max(1u, desc_.height >> mip); }
 
 protected:
-    explicit Texture(const TextureDesc& d)
-        : Object(d.name), desc_(d), access_(size_t(d.mips) * d.layers, TextureAccess::Undefined) {}
+    explicit Texture(const TextureDesc& d) : Object(d.name), desc_(d), access_(size_t(d.mips) * d.layers, TextureAccess::Undefined) {}
     TextureDesc desc_;
 
 private:
@@ -126,8 +125,12 @@ public:
 
 protected:
     explicit Pipeline(const GraphicsPipelineDesc& d)
-        : Object(d.name), compute_(false), layout_(d.layout), color_formats_(d.color_formats),
-          depth_format_(d.depth_format), vertex_buffer_count_(uint32_t(d.vertex_buffers.size())) {}
+        : Object(d.name),
+          compute_(false),
+          layout_(d.layout),
+          color_formats_(d.color_formats),
+          depth_format_(d.depth_format),
+          vertex_buffer_count_(uint32_t(d.vertex_buffers.size())) {}
     explicit Pipeline(const ComputePipelineDesc& d) : Object(d.name), compute_(true), layout_(d.layout) {}
     bool compute_;
     PipelineLayoutDesc layout_;
@@ -194,8 +197,8 @@ public:
     void set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset = 0);
 
     void draw(uint32_t vertex_count, uint32_t instance_count = 1, uint32_t first_vertex = 0, uint32_t first_instance = 0);
-    void draw_indexed(uint32_t index_count, uint32_t instance_count = 1, uint32_t first_index = 0,
-                      int32_t vertex_offset = 0, uint32_t first_instance = 0);
+    void draw_indexed(uint32_t index_count, uint32_t instance_count = 1, uint32_t first_index = 0, int32_t vertex_offset = 0,
+                      uint32_t first_instance = 0);
     void dispatch(uint32_t x, uint32_t y = 1, uint32_t z = 1);
 
     // GPU timers: one open at a time (they do not nest). Results after the submission finished.
@@ -221,8 +224,8 @@ protected:
     virtual void do_set_vertex_buffer(uint32_t slot, const Buffer& buffer, uint64_t offset) = 0;
     virtual void do_set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset) = 0;
     virtual void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) = 0;
-    virtual void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index,
-                                 int32_t vertex_offset, uint32_t first_instance) = 0;
+    virtual void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
+                                 uint32_t first_instance) = 0;
     virtual void do_dispatch(uint32_t x, uint32_t y, uint32_t z) = 0;
     virtual void do_begin_timer(const std::string& name) = 0;
     virtual void do_end_timer() = 0;
@@ -252,7 +255,7 @@ private:
     uint32_t groups_checked_ = 0;  // sets found compatible with pipeline_ since it was set
     uint32_t vertex_slots_ = 0;    // bit per slot set in this pass
     bool index_bound_ = false;
-    uint32_t push_words_ = 0;      // 4-byte words of the block written since set_pipeline
+    uint32_t push_words_ = 0;  // 4-byte words of the block written since set_pipeline
     bool timer_open_ = false;
     std::string open_timer_;
     uint32_t timers_ = 0;

@@ -28,8 +28,8 @@ struct ReflectedMember {
 };
 
 struct ReflectedBlock {
-    std::string name;  // block type name, e.g. "GlobalUBO"
-    uint32_t size = 0; // declared size
+    std::string name;   // block type name, e.g. "GlobalUBO"
+    uint32_t size = 0;  // declared size
     std::vector<ReflectedMember> members;
 };
 

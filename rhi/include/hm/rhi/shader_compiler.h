@@ -21,8 +21,7 @@ struct CompileResult {
 // Stage from the file extension: .vert .frag .comp
 ShaderStage stage_from_path(const std::filesystem::path& path);
 
-CompileResult compile_glsl_file(const std::filesystem::path& path,
-                                const std::vector<std::filesystem::path>& include_dirs);
+CompileResult compile_glsl_file(const std::filesystem::path& path, const std::vector<std::filesystem::path>& include_dirs);
 CompileResult compile_glsl_source(const std::string& source, ShaderStage stage, const std::string& name,
                                   const std::vector<std::filesystem::path>& include_dirs);
 

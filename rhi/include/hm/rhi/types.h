@@ -32,22 +32,22 @@ const char* to_string(GlContext c);
 
 enum class Format : uint8_t {
     Undefined,
-    RGBA8,        // unorm
+    RGBA8,  // unorm
     RGBA8_SRGB,
-    BGRA8,        // unorm; swapchains only
-    BGRA8_SRGB,   // swapchains only
+    BGRA8,       // unorm; swapchains only
+    BGRA8_SRGB,  // swapchains only
     RGBA16F,
     RGBA32F,
     R11G11B10F,
-    RGB10A2,      // unorm
-    R8,           // unorm
-    RG8,          // unorm
+    RGB10A2,  // unorm
+    R8,       // unorm
+    RG8,      // unorm
     RG16F,
     R16F,
     R32F,
     RG32F,
     R32UI,
-    BC5,          // two-channel block-compressed (normal maps); optional, see DeviceInfo
+    BC5,  // two-channel block-compressed (normal maps); optional, see DeviceInfo
     D32F,
 };
 const char* to_string(Format f);
@@ -145,9 +145,9 @@ struct ShaderDesc {
 // image units, SSBO points) in set order, from this same description. See docs/binding-model.md.
 enum class BindingType : uint8_t {
     UniformBuffer,
-    StorageBuffer,    // read-write or readonly in GLSL
-    SampledTexture,   // combined image sampler: sampler2D, sampler2DArray, samplerCube, *Shadow
-    StorageTexture,   // image2D etc. in compute
+    StorageBuffer,   // read-write or readonly in GLSL
+    SampledTexture,  // combined image sampler: sampler2D, sampler2DArray, samplerCube, *Shadow
+    StorageTexture,  // image2D etc. in compute
 };
 const char* to_string(BindingType t);
 
@@ -176,7 +176,7 @@ struct BindGroupEntry {
     uint32_t binding = 0;
     const Buffer* buffer = nullptr;  // UniformBuffer / StorageBuffer
     uint64_t offset = 0;
-    uint64_t size = 0;               // 0 = to the end of the buffer
+    uint64_t size = 0;                 // 0 = to the end of the buffer
     const Texture* texture = nullptr;  // SampledTexture / StorageTexture
     const Sampler* sampler = nullptr;  // SampledTexture
     uint32_t mip = 0;                  // StorageTexture: the level bound as an image
@@ -238,7 +238,18 @@ struct DepthState {
     bool clamp = false;  // depth clamp (shadow casters behind the near plane)
 };
 
-enum class BlendFactor : uint8_t { Zero, One, SrcColor, OneMinusSrcColor, SrcAlpha, OneMinusSrcAlpha, DstColor, OneMinusDstColor, DstAlpha, OneMinusDstAlpha };
+enum class BlendFactor : uint8_t {
+    Zero,
+    One,
+    SrcColor,
+    OneMinusSrcColor,
+    SrcAlpha,
+    OneMinusSrcAlpha,
+    DstColor,
+    OneMinusDstColor,
+    DstAlpha,
+    OneMinusDstAlpha
+};
 enum class BlendOp : uint8_t { Add, Subtract, ReverseSubtract, Min, Max };
 
 struct BlendState {
@@ -352,7 +363,7 @@ struct VulkanWindow {
 };
 struct GlWindow {
     // GlContext::External: the window's context is current on this thread.
-    std::function<void* (const char* name)> get_proc_address;
+    std::function<void*(const char* name)> get_proc_address;
     std::function<void()> swap_buffers;
 };
 struct WindowSystem {
@@ -391,7 +402,7 @@ struct DeviceInfo {
     bool presentable = false;  // made with DeviceDesc::window: create_swapchain works
     bool depth_clamp = false;  // DepthState::clamp supported
     bool bc_compression = false;
-    bool bindless = false;     // descriptor indexing available (never required by the renderer)
+    bool bindless = false;           // descriptor indexing available (never required by the renderer)
     uint32_t max_texture_units = 0;  // per stage
     uint32_t max_texture_size = 0;
     // Largest anisotropy samplers get (1 = none): the device limit, unless a known driver

@@ -16,8 +16,7 @@ Primitive make_box(glm::vec3 half_extents);
 // In the XZ plane facing +Y; uv spans [0, uv_repeat].
 Primitive make_plane(glm::vec2 size, uint32_t subdivisions = 1, float uv_repeat = 1.0f);
 // Around the Y axis.
-Primitive make_torus(float major_radius, float minor_radius, uint32_t major_segments,
-                     uint32_t minor_segments);
+Primitive make_torus(float major_radius, float minor_radius, uint32_t major_segments, uint32_t minor_segments);
 // Rings: latitude bands including the two pole caps; segments: longitude slices.
 // Segments/rings for a uv sphere with about `triangles` triangles (2 * segments * (rings - 1)),
 // as close as the integer grid allows; used by the stress scene.

@@ -14,7 +14,7 @@ namespace hm::scene {
 
 // Sizes beyond these are treated as corrupt or hostile files rather than allocated.
 inline constexpr uint32_t kMaxImageDimension = 16384;
-inline constexpr uint64_t kMaxImageBytes = 256ull << 20;        // decoded, glTF textures
+inline constexpr uint64_t kMaxImageBytes = 256ull << 20;         // decoded, glTF textures
 inline constexpr uint64_t kMaxEnvironmentBytes = 1024ull << 20;  // decoded; 8k x 4k RGBA32F fits
 
 struct ImageLimits {
@@ -25,8 +25,7 @@ struct ImageLimits {
 // Decodes PNG / JPEG / BMP / TGA (8-bit), Radiance HDR (float) or OpenEXR (float) from memory.
 // The header is inspected before decoding so an absurd size is refused without allocating.
 // `source` names the image in messages ("scene.glb: embedded image 2: ..."). Throws LoadError.
-Image decode_image(std::span<const uint8_t> bytes, const std::string& source,
-                   const ImageLimits& limits = {});
+Image decode_image(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits = {});
 
 // Reads and decodes an image file (format from content, not extension). Throws LoadError.
 Image load_image_file(const std::filesystem::path& path, const ImageLimits& limits = {});

@@ -39,9 +39,8 @@ struct Vertex {
     glm::vec4 color{1.0f};
 };
 static_assert(sizeof(Vertex) == 72, "Vertex is uploaded as-is; the pipelines' vertex layout assumes 72 bytes");
-static_assert(offsetof(Vertex, normal) == 12 && offsetof(Vertex, tangent) == 24 &&
-                  offsetof(Vertex, uv0) == 40 && offsetof(Vertex, uv1) == 48 &&
-                  offsetof(Vertex, color) == 56,
+static_assert(offsetof(Vertex, normal) == 12 && offsetof(Vertex, tangent) == 24 && offsetof(Vertex, uv0) == 40 &&
+                  offsetof(Vertex, uv1) == 48 && offsetof(Vertex, color) == 56,
               "Vertex attribute offsets are part of the pipelines' vertex layout");
 
 enum class ColorSpace { Srgb, Linear };
@@ -59,9 +58,9 @@ struct Image {
     // linear. The glTF loader duplicates an image that is used both ways, so each Image has
     // exactly one colour space (see load_gltf).
     ColorSpace color_space = ColorSpace::Linear;
-    std::vector<uint8_t> rgba8;    // width * height * 4 bytes, when !hdr
-    std::vector<float> rgba32f;    // width * height * 4 floats, when hdr
-    std::string source;            // file path or "embedded image N", for messages
+    std::vector<uint8_t> rgba8;  // width * height * 4 bytes, when !hdr
+    std::vector<float> rgba32f;  // width * height * 4 floats, when hdr
+    std::string source;          // file path or "embedded image N", for messages
 
     bool srgb() const { return color_space == ColorSpace::Srgb; }
 };
@@ -70,20 +69,18 @@ struct Image {
 struct TextureTransform {
     glm::vec2 offset{0.0f};
     glm::vec2 scale{1.0f};
-    float rotation = 0.0f;           // radians, counter-clockwise in UV space as the extension defines
-    std::optional<int> texcoord;     // the extension's override, already folded into TextureRef::texcoord
+    float rotation = 0.0f;        // radians, counter-clockwise in UV space as the extension defines
+    std::optional<int> texcoord;  // the extension's override, already folded into TextureRef::texcoord
 
-    bool is_identity() const {
-        return offset == glm::vec2(0.0f) && scale == glm::vec2(1.0f) && rotation == 0.0f;
-    }
+    bool is_identity() const { return offset == glm::vec2(0.0f) && scale == glm::vec2(1.0f) && rotation == 0.0f; }
     // Translation * Rotation * Scale, in the order the extension specifies.
     glm::mat3 matrix() const;
 };
 
 struct TextureRef {
-    int image = -1;     // index into Scene::images; -1 = no texture
-    int sampler = -1;   // index into Scene::samplers; -1 = the default sampler (see SamplerInfo)
-    int texcoord = 0;   // 0 -> Vertex::uv0, 1 -> Vertex::uv1 (transform override applied)
+    int image = -1;    // index into Scene::images; -1 = no texture
+    int sampler = -1;  // index into Scene::samplers; -1 = the default sampler (see SamplerInfo)
+    int texcoord = 0;  // 0 -> Vertex::uv0, 1 -> Vertex::uv1 (transform override applied)
     TextureTransform transform;
 
     bool valid() const { return image >= 0; }
@@ -118,18 +115,18 @@ struct Material {
     AlphaMode alpha_mode = AlphaMode::Opaque;
     float alpha_cutoff = 0.5f;
     bool double_sided = false;
-    TextureRef base_color;           // sRGB image
-    TextureRef metallic_roughness;   // linear; G = roughness, B = metallic
-    TextureRef normal;               // linear, tangent space
-    TextureRef occlusion;            // linear; R = occlusion
-    TextureRef emissive_tex;         // sRGB image
+    TextureRef base_color;          // sRGB image
+    TextureRef metallic_roughness;  // linear; G = roughness, B = metallic
+    TextureRef normal;              // linear, tangent space
+    TextureRef occlusion;           // linear; R = occlusion
+    TextureRef emissive_tex;        // sRGB image
 };
 
 struct Primitive {
     std::vector<Vertex> vertices;
     // Always filled, triangle list: non-indexed sources get 0..n-1 so the renderer has one path.
     std::vector<uint32_t> indices;
-    int material = -1;  // index into Scene::materials; -1 = the renderer's default material
+    int material = -1;           // index into Scene::materials; -1 = the renderer's default material
     glm::vec3 bounds_min{0.0f};  // object space
     glm::vec3 bounds_max{0.0f};
 };
@@ -163,9 +160,9 @@ struct PunctualLight {
     glm::vec3 position{0.0f};
     glm::vec3 direction{0.0f, 0.0f, -1.0f};  // spot only: world space, unit
     glm::vec3 color{1.0f};
-    float intensity = 1.0f;  // candela
-    float range = 0.0f;      // 0 = infinite
-    float inner_cone = 0.0f; // radians
+    float intensity = 1.0f;   // candela
+    float range = 0.0f;       // 0 = infinite
+    float inner_cone = 0.0f;  // radians
     float outer_cone = 0.7853982f;
 };
 
@@ -175,8 +172,8 @@ struct Camera {
     float yfov = 0.8f;    // radians, perspective only
     float aspect = 0.0f;  // 0 = unknown: use the viewport's
     float znear = 0.1f;
-    float zfar = 0.0f;    // 0 = infinite (perspective only; orthographic always has a far plane)
-    float xmag = 1.0f;    // orthographic half extents
+    float zfar = 0.0f;  // 0 = infinite (perspective only; orthographic always has a far plane)
+    float xmag = 1.0f;  // orthographic half extents
     float ymag = 1.0f;
     glm::mat4 world{1.0f};  // camera-to-world; the camera looks down its local -Z, +Y up
 };
