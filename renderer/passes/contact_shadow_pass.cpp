@@ -25,13 +25,9 @@ ContactShadowPass::ContactShadowPass(PassServices s) : s_(s) {
         {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
                      {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::R8}},
          .name = "contact shadow inputs (set 3)"});
-    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
-                                         .mag_filter = rhi::Filter::Nearest,
-                                         .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge,
-                                         .wrap_v = rhi::Wrap::ClampToEdge,
-                                         .max_lod = 0.0f,
-                                         .name = "contact nearest"});
+    rhi::SamplerDesc nearest = nearest_clamp("contact nearest");
+    nearest.max_lod = 0.0f;
+    nearest_ = s_.device.create_sampler(nearest);
 }
 
 PassNeed ContactShadowPass::need(const FrameInputs& in) {

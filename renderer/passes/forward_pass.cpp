@@ -28,12 +28,7 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
     for (auto* t : {no_lut_.get(), no_ao_.get(), no_contact_.get()}) s_.device.write_texture(*t, 0, 0, std::as_bytes(std::span(white)));
     linear_clamp_ = s_.device.create_sampler(
         {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "ibl"});
-    nearest_clamp_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
-                                               .mag_filter = rhi::Filter::Nearest,
-                                               .mip_filter = rhi::Filter::Nearest,
-                                               .wrap_u = rhi::Wrap::ClampToEdge,
-                                               .wrap_v = rhi::Wrap::ClampToEdge,
-                                               .name = "screen-space inputs"});
+    nearest_clamp_ = s_.device.create_sampler(nearest_clamp("screen-space inputs"));
 }
 
 void ForwardPass::rebuild_pipelines() {

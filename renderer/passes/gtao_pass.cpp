@@ -44,13 +44,9 @@ GtaoPass::GtaoPass(PassServices s) : s_(s) {
               {.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
               {.binding = 2, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA8}},
          .name = "gtao filter inputs (set 3)"});
-    nearest_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
-                                         .mag_filter = rhi::Filter::Nearest,
-                                         .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge,
-                                         .wrap_v = rhi::Wrap::ClampToEdge,
-                                         .max_lod = 0.0f,
-                                         .name = "gtao nearest"});
+    rhi::SamplerDesc nearest = nearest_clamp("gtao nearest");
+    nearest.max_lod = 0.0f;
+    nearest_ = s_.device.create_sampler(nearest);
 }
 
 PassNeed GtaoPass::need(const FrameInputs& in) {

@@ -2,6 +2,15 @@
 
 namespace hm::renderer {
 
+rhi::SamplerDesc nearest_clamp(std::string name) {
+    return {.min_filter = rhi::Filter::Nearest,
+            .mag_filter = rhi::Filter::Nearest,
+            .mip_filter = rhi::Filter::Nearest,
+            .wrap_u = rhi::Wrap::ClampToEdge,
+            .wrap_v = rhi::Wrap::ClampToEdge,
+            .name = std::move(name)};
+}
+
 void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d) {
     d.vertex_buffers = {{.stride = sizeof(scene::Vertex)}};
     d.attributes = {{.location = 0, .format = rhi::VertexFormat::Float3, .offset = 0},

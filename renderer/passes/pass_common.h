@@ -47,6 +47,9 @@ struct FrameInputs {
     int shadow_light = -1;  // index of the shadow-casting directional light, -1 = none
 };
 
+// Nearest filtering, clamped to the edge: the sampler of every screen-space input.
+rhi::SamplerDesc nearest_clamp(std::string name);
+
 // The vertex layout of scene::Vertex (72 bytes), shared by every geometry pipeline.
 void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc);
 

@@ -17,44 +17,35 @@ void ShadowPass::rebuild_pipelines() {
     masked_.reset();
 }
 
+rhi::GraphicsPipelineDesc ShadowPass::caster_desc(const char* name) const {
+    rhi::GraphicsPipelineDesc d;
+    d.vertex = &s_.shaders.get("shadow.vert");
+    set_scene_vertex_layout(d);
+    d.layout = {.groups = {s_.layouts.frame.get()}, .push_constant_size = sizeof(ShadowPush)};
+    // Casters are drawn double-sided: thin and open meshes still cast, and mirrored
+    // instances need no variant. Depth clamp keeps casters behind the near plane.
+    d.cull = rhi::CullMode::None;
+    d.depth = {.test = true,
+               .write = true,
+               .compare = rhi::CompareOp::Greater,
+               .bias_constant = -built_for_.depth_bias_constant,
+               .bias_slope = -built_for_.depth_bias_slope,
+               .clamp = true};
+    d.depth_format = rhi::Format::D32F;
+    d.name = name;
+    return d;
+}
+
 const rhi::Pipeline& ShadowPass::opaque() {
-    if (!opaque_) {
-        rhi::GraphicsPipelineDesc d;
-        d.vertex = &s_.shaders.get("shadow.vert");
-        set_scene_vertex_layout(d);
-        d.layout = {.groups = {s_.layouts.frame.get()}, .push_constant_size = sizeof(ShadowPush)};
-        // Casters are drawn double-sided: thin and open meshes still cast, and mirrored
-        // instances need no variant. Depth clamp keeps casters behind the near plane.
-        d.cull = rhi::CullMode::None;
-        d.depth = {.test = true,
-                   .write = true,
-                   .compare = rhi::CompareOp::Greater,
-                   .bias_constant = -built_for_.depth_bias_constant,
-                   .bias_slope = -built_for_.depth_bias_slope,
-                   .clamp = true};
-        d.depth_format = rhi::Format::D32F;
-        d.name = "shadow opaque (depth only)";
-        opaque_ = s_.device.create_graphics_pipeline(d);
-    }
+    if (!opaque_) opaque_ = s_.device.create_graphics_pipeline(caster_desc("shadow opaque (depth only)"));
     return *opaque_;
 }
 
 const rhi::Pipeline& ShadowPass::masked() {
     if (!masked_) {
-        rhi::GraphicsPipelineDesc d;
-        d.vertex = &s_.shaders.get("shadow.vert");
+        rhi::GraphicsPipelineDesc d = caster_desc("shadow masked");
         d.fragment = &s_.shaders.get("shadow_masked.frag");
-        set_scene_vertex_layout(d);
-        d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}, .push_constant_size = sizeof(ShadowPush)};
-        d.cull = rhi::CullMode::None;
-        d.depth = {.test = true,
-                   .write = true,
-                   .compare = rhi::CompareOp::Greater,
-                   .bias_constant = -built_for_.depth_bias_constant,
-                   .bias_slope = -built_for_.depth_bias_slope,
-                   .clamp = true};
-        d.depth_format = rhi::Format::D32F;
-        d.name = "shadow masked";
+        d.layout.groups.push_back(s_.layouts.material.get());
         masked_ = s_.device.create_graphics_pipeline(d);
     }
     return *masked_;

@@ -19,6 +19,8 @@ public:
     void rebuild_pipelines();
 
 private:
+    // Both caster pipelines: depth only, double-sided, reverse-Z with the settings' bias.
+    rhi::GraphicsPipelineDesc caster_desc(const char* name) const;
     const rhi::Pipeline& opaque();
     const rhi::Pipeline& masked();
     PassServices s_;

@@ -2,14 +2,7 @@
 
 namespace hm::renderer {
 
-TonemapPass::TonemapPass(PassServices s) : s_(s) {
-    sampler_ = s_.device.create_sampler({.min_filter = rhi::Filter::Nearest,
-                                         .mag_filter = rhi::Filter::Nearest,
-                                         .mip_filter = rhi::Filter::Nearest,
-                                         .wrap_u = rhi::Wrap::ClampToEdge,
-                                         .wrap_v = rhi::Wrap::ClampToEdge,
-                                         .name = "tonemap"});
-}
+TonemapPass::TonemapPass(PassServices s) : s_(s) { sampler_ = s_.device.create_sampler(nearest_clamp("tonemap")); }
 
 FgPass<TonemapData> TonemapPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format) {
     return graph.add_pass<TonemapData>(

@@ -31,21 +31,19 @@ test::Frame render_scene(rhi::Device& d, const scene::Scene& s, const renderer::
     return test::render_frame(d, s, settings, kW, kH, {}, forced);
 }
 
-// The raster passes alone: the screen-space passes (GTAO, contact shadows) have their own
-// tests (screen_space_test.cpp); here they are off so the pass lists stay the seed's.
-renderer::RenderSettings small_settings() {
-    renderer::RenderSettings s;
-    s.shadow.resolution = 256;
-    s.shadow.cascades = 2;
-    s.ao.enabled = false;
-    s.contact.enabled = false;
-    return s;
-}
-
 renderer::RenderSettings default_small_settings() {
     renderer::RenderSettings s;
     s.shadow.resolution = 256;
     s.shadow.cascades = 2;
+    return s;
+}
+
+// The raster passes alone: the screen-space passes (GTAO, contact shadows) have their own
+// tests (screen_space_test.cpp); here they are off so the pass lists stay the seed's.
+renderer::RenderSettings small_settings() {
+    renderer::RenderSettings s = default_small_settings();
+    s.ao.enabled = false;
+    s.contact.enabled = false;
     return s;
 }
 
