@@ -71,6 +71,9 @@ void main() {
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
     vec3 diffuse = vec3(0.0), specular = vec3(0.0);
+    // GTAO and contact shadows describe the surface in the prepass depth; a BLEND surface is not
+    // in it (it lies in front of that surface), so it takes neither.
+    bool screen_space = (m.flags & MATERIAL_ALPHA_BLEND) == 0u;
     float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
     for (uint i = 0u; i < global.light_count; ++i) {
         GPUDirectionalLight light = global.lights[i];
@@ -82,7 +85,7 @@ void main() {
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
             visibility = shadow_factor(Ng, L, cascade);
         }
-        if ((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
+        if (screen_space && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
@@ -97,7 +100,7 @@ void main() {
     // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the
     // diffuse lookup, coloured multi-bounce compensation so bright albedo is not over-darkened.
     vec3 bent = N;
-    if ((global.feature_flags & FEATURE_AO) != 0u) {
+    if (screen_space && (global.feature_flags & FEATURE_AO) != 0u) {
         vec4 t = texelFetch(ao_bent, ivec2(gl_FragCoord.xy), 0);
         ao = min(ao, t.a);
         vec3 b = hm_normalize(fma(t.rgb, vec3(2.0), vec3(-1.0)));
@@ -136,7 +139,7 @@ void main() {
         case DEBUG_BENT_NORMALS: color = fma(bent, vec3(0.5), vec3(0.5)); break;
         case DEBUG_SPECULAR_OCCLUSION: color = vec3(spec_occlusion); break;
         case DEBUG_CONTACT_SHADOWS:
-            color = vec3((global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u ? texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r : 1.0);
+            color = vec3(screen_space && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u ? texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r : 1.0);
             break;
         case DEBUG_SHADOW_VISIBILITY: color = vec3(shadow_visibility); break;
         case DEBUG_IMAGE_LIGHT: {  // the image light with no occlusion: shading normal, AO 1

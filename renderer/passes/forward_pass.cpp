@@ -36,13 +36,14 @@ void ForwardPass::rebuild_pipelines() {
     blended_.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull) {
     rhi::GraphicsPipelineDesc d;
     d.vertex = &s_.shaders.get("forward.vert");
     d.fragment = &s_.shaders.get("forward.frag");
     set_scene_vertex_layout(d);
     d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), s_.layouts.forward_inputs.get()}};
     set_batch_raster_state(d, batch);
+    if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
     d.depth_format = rhi::Format::D32F;
     if (blended) {
@@ -89,20 +90,51 @@ void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
         if (t.valid()) b.sample(t, /*optional=*/true);
 }
 
-void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended) {
+void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs) {
     const GpuScene& scene = *in.scene;
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
-    auto& variants = blended ? blended_ : opaque_;
     draw_batches(
-        cmd, scene, 1, [&](const DrawBatch& batch) { return (batch.alpha == scene::AlphaMode::Blend) == blended; },
+        cmd, scene, 1, [&](const DrawBatch& batch) { return batch.alpha != scene::AlphaMode::Blend; },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
-            return variants.get(batch, [&](const DrawBatch& b) { return build(b, blended); });
+            return opaque_.get(batch, [&](const DrawBatch& b) { return build(b, false); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, inputs);
         });
+}
+
+void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs) {
+    const GpuScene& scene = *in.scene;
+    cmd.set_vertex_buffer(0, scene.vertex_buffer());
+    cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
+    const rhi::Pipeline* bound = nullptr;
+    uint32_t bound_material = UINT32_MAX;
+    // A double-sided surface draws its back faces first, then its front faces, so a closed
+    // convex shape composites its far side under its near side.
+    static constexpr rhi::CullMode kBackThenFront[] = {rhi::CullMode::Front, rhi::CullMode::Back};
+    for (const BlendDraw& item : scene.blend_order(in.camera.view)) {
+        const DrawBatch& batch = scene.batches()[item.batch];
+        const DrawCall& d = batch.draws[item.draw];
+        const std::span<const rhi::CullMode> rounds = batch.double_sided ? std::span(kBackThenFront) : std::span(kBackThenFront).subspan(1);
+        for (const rhi::CullMode cull : rounds) {
+            const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
+            const rhi::Pipeline& p = blended_.get(key, [&] { return build(batch, true, cull); });
+            if (&p != bound) {
+                cmd.set_pipeline(p);
+                cmd.set_bind_group(0, *in.frame_group);
+                cmd.set_bind_group(2, inputs);
+                bound = &p;
+                bound_material = UINT32_MAX;
+            }
+            if (batch.material != bound_material) {
+                cmd.set_bind_group(1, scene.material_group(batch.material));
+                bound_material = batch.material;
+            }
+            cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
+        }
+    }
 }
 
 FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
@@ -130,7 +162,7 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw(cmd, in, inputs_group(ctx, data.inputs, group_), false);
+            draw_opaque(cmd, in, inputs_group(ctx, data.inputs, group_));
         });
 }
 
@@ -149,7 +181,7 @@ FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameI
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw(cmd, in, inputs_group(ctx, data.inputs, transparent_group_), true);
+            draw_sorted(cmd, in, inputs_group(ctx, data.inputs, transparent_group_));
         });
 }
 

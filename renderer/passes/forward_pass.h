@@ -1,9 +1,14 @@
 // Forward PBR: every opaque and masked surface shaded once (depth EQUAL against the prepass,
 // no depth write) into the HDR target (pass "forward"); blended surfaces are a second graph
-// node ("transparent", GREATER_OR_EQUAL, no depth write, in batch order) that the renderer
-// adds after the skybox, so the sky never overwrites them (issue 14, defect 2). Samples the shadow map, the IBL textures, GTAO and contact
-// shadows when those ran; stand-ins (never read: their feature flag is off) otherwise.
+// node ("transparent", GREATER_OR_EQUAL, no depth write) that the renderer adds after the
+// skybox, so the sky never overwrites them (issue 14, defect 2). The transparent node draws
+// each BLEND instance on its own, back to front by the view depth of its bounds' centre
+// (GpuScene::blend_order), a double-sided one back faces first, then front faces. Samples the
+// shadow map, the IBL textures, GTAO and contact shadows when those ran; stand-ins (never read:
+// their feature flag is off) otherwise.
 #pragma once
+
+#include <optional>
 
 #include "pass_common.h"
 
@@ -34,12 +39,14 @@ public:
     void rebuild_pipelines();
 
 private:
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended);
+    // cull: the batch's own (opaque) or the face the transparent node draws in this round.
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {});
     // One group per graph node: both are recorded into one command list, so neither may
     // replace the other's.
     const rhi::BindGroup& inputs_group(const PassContext& ctx, const ForwardInputs& inputs, CachedBindGroup& cache);
     void declare_inputs(PassBuilder& b, const ForwardInputs& inputs);
-    void draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended);
+    void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs);
+    void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs);
     PassServices s_;
     PipelineVariants opaque_, blended_;
     std::unique_ptr<rhi::Sampler> shadow_sampler_;

@@ -27,9 +27,12 @@ void set_batch_raster_state(rhi::GraphicsPipelineDesc& d, const DrawBatch& batch
 }
 
 const rhi::Pipeline& PipelineVariants::get(const DrawBatch& batch, const Build& build) {
-    const int key = (batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0);
+    return get((batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0), [&] { return build(batch); });
+}
+
+const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build) {
     auto it = pipelines_.find(key);
-    if (it == pipelines_.end()) it = pipelines_.emplace(key, build(batch)).first;
+    if (it == pipelines_.end()) it = pipelines_.emplace(key, build()).first;
     return *it->second;
 }
 

@@ -112,6 +112,8 @@ class PipelineVariants {
 public:
     using Build = std::function<std::unique_ptr<rhi::Pipeline>(const DrawBatch&)>;
     const rhi::Pipeline& get(const DrawBatch& batch, const Build& build);
+    // The same under a key of the pass's own (for variants beyond the batch's raster state).
+    const rhi::Pipeline& get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build);
     void clear() { pipelines_.clear(); }
     size_t size() const { return pipelines_.size(); }
 

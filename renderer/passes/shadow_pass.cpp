@@ -7,8 +7,7 @@ PassNeed ShadowPass::need(const FrameInputs& in) {
         return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no lighting");
     if (!in.settings.shadow.enabled) return PassNeed::no("shadows are off (ShadowSettings::enabled, hm_render --no-shadows)");
     if (in.shadow_light < 0) return PassNeed::no("no shadow-casting directional light");
-    if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
-        return PassNeed::no("no opaque or masked geometry to cast shadows");
+    if (!in.scene || in.scene->empty()) return PassNeed::no("no geometry to cast shadows");
     return PassNeed::yes("directional light " + std::to_string(in.shadow_light) + " casts shadows");
 }
 
@@ -74,8 +73,10 @@ FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
                 cmd.set_vertex_buffer(0, scene.vertex_buffer());
                 cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
                 const ShadowPush push{{c, 0, 0, 0}};
-                // Opaque first (depth only), then masked; push constants survive the switch
-                // only within one layout, so push after each set_pipeline.
+                // Opaque first (depth only), then masked and blended; push constants do not
+                // survive set_pipeline, so push after each. BLEND casters are alpha-tested at
+                // kBlendShadowCutoff (their material's alpha_cutoff, gpu_scene.cpp): a shadow
+                // map holds one occluder depth, so a surface either casts or does not.
                 const auto bind = [&] {
                     cmd.set_bind_group(0, *in.frame_group);
                     cmd.push_constants(&push, sizeof(push));
@@ -84,7 +85,7 @@ FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
                     cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
                     [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
                 draw_batches(
-                    cmd, scene, 1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Mask; },
+                    cmd, scene, 1, [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque; },
                     [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
                 cmd.end_render_pass();
             }

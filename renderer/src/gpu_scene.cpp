@@ -148,10 +148,15 @@ std::vector<GPUMaterialData> gpu_materials(const std::vector<scene::Material>& m
         g.roughness_factor = m.roughness;
         g.normal_scale = m.normal_scale;
         g.occlusion_strength = m.occlusion.valid() ? m.occlusion_strength : 0.0f;
-        g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask ? m.alpha_cutoff : 0.0f;
+        // MASK: the material's cutoff everywhere. BLEND: the shadow map alpha-tests it at
+        // kBlendShadowCutoff (README, "Transparency"); nothing else reads it.
+        g.alpha_cutoff = m.alpha_mode == scene::AlphaMode::Mask    ? m.alpha_cutoff
+                         : m.alpha_mode == scene::AlphaMode::Blend ? kBlendShadowCutoff
+                                                                   : 0.0f;
         g.flags = (m.double_sided ? kMaterialDoubleSided : 0u) | (m.alpha_mode == scene::AlphaMode::Mask ? kMaterialAlphaMask : 0u) |
                   (m.normal.valid() ? kMaterialHasNormalMap : 0u) |
-                  (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u);
+                  (m.normal.valid() && bc5_images.count(m.normal.image) ? kMaterialNormalBc5 : 0u) |
+                  (m.alpha_mode == scene::AlphaMode::Blend ? kMaterialAlphaBlend : 0u);
         g.base_color_tex = m.base_color.image;
         g.normal_tex = m.normal.image;
         g.metallic_roughness_tex = m.metallic_roughness.image;
@@ -183,6 +188,7 @@ struct InstanceItem {
     bool mirrored;
     uint32_t mesh, prim;
     GPUInstanceData data;
+    glm::vec3 center;  // world-space centre of the primitive's bounds (an affine map keeps it the centre)
 };
 
 // The instances sorted so that equal (alpha mode, material, winding, primitive) are contiguous
@@ -197,7 +203,9 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
             const PrimRef& pr = prims[inst.mesh][p];
             const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
             const GPUInstanceData d = instance_data(inst.world, mat);
-            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d});
+            const scene::Primitive& prim = s.meshes[inst.mesh].primitives[p];
+            const glm::vec3 center = glm::vec3(inst.world * glm::vec4(0.5f * (prim.bounds_min + prim.bounds_max), 1.0f));
+            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d, center});
             triangles += pr.index_count / 3;
         }
     }
@@ -208,7 +216,8 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
 }
 
 // Batches of the sorted instances: a new batch where the material or the winding changes, a new
-// draw where the primitive changes, else one more instance of the last draw.
+// draw where the primitive changes, else one more instance of the last draw. A BLEND instance is
+// always a draw of its own, so the transparent pass can order it (GpuScene::blend_order).
 std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, const std::vector<std::vector<PrimRef>>& prims,
                                        const std::vector<scene::Material>& mats) {
     std::vector<DrawBatch> batches;
@@ -220,7 +229,8 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
         if (!same_batch)
             batches.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
         auto& draws = batches.back().draws;
-        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim;
+        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim &&
+                               mats[it.material].alpha_mode != scene::AlphaMode::Blend;
         if (same_prim)
             ++draws.back().instance_count;
         else
@@ -285,6 +295,11 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
     batches_ = batch_instances(items, geometry.prims, mats);
+    for (uint32_t b = 0; b < batches_.size(); ++b) {
+        if (batches_[b].alpha != scene::AlphaMode::Blend) continue;
+        for (uint32_t k = 0; k < batches_[b].draws.size(); ++k)
+            blend_draws_.push_back({b, k, items[batches_[b].draws[k].first_instance].center});
+    }
     std::vector<GPUInstanceData> gpu_instances;
     for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
@@ -334,6 +349,19 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
     d.material_index = material;
     d.det_sign = glm::determinant(m3) < 0.0f ? -1.0f : 1.0f;
     return d;
+}
+
+std::vector<BlendDraw> GpuScene::blend_order(const glm::mat4& view) const {
+    // View-space z is negative in front of the camera: the smallest z is the farthest. A stable
+    // sort keeps the scene's order between equal depths, so the order never flickers.
+    std::vector<std::pair<float, uint32_t>> keyed;
+    keyed.reserve(blend_draws_.size());
+    for (uint32_t i = 0; i < blend_draws_.size(); ++i) keyed.push_back({(view * glm::vec4(blend_draws_[i].center, 1.0f)).z, i});
+    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<BlendDraw> order;
+    order.reserve(keyed.size());
+    for (const auto& [z, i] : keyed) order.push_back(blend_draws_[i]);
+    return order;
 }
 
 bool GpuScene::has(scene::AlphaMode mode) const {

@@ -41,6 +41,7 @@
 #define MATERIAL_ALPHA_MASK (1u << 1)
 #define MATERIAL_HAS_NORMAL_MAP (1u << 2)
 #define MATERIAL_NORMAL_BC5 (1u << 3)     // two-channel normal map: rebuild Z
+#define MATERIAL_ALPHA_BLEND (1u << 4)    // BLEND: no screen-space AO or contact shadows (not in the prepass)
 
 // Material texture slots (GPUTextureTransforms rows, set 1 bindings).
 #define TEX_BASE_COLOR 0u

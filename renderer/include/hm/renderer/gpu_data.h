@@ -12,6 +12,9 @@ namespace hm::renderer {
 
 inline constexpr uint32_t kMaxDirectionalLights = 4;
 inline constexpr uint32_t kMaxCascades = 4;
+// BLEND casters are alpha-tested at this coverage in the shadow map (a shadow is binary there;
+// the path-traced reference lets 1 - alpha through instead).
+inline constexpr float kBlendShadowCutoff = 0.5f;
 
 enum class DebugMode : uint32_t {
     None = 0,
@@ -49,6 +52,9 @@ enum MaterialFlags : uint32_t {
     kMaterialAlphaMask = 1u << 1,
     kMaterialHasNormalMap = 1u << 2,
     kMaterialNormalBc5 = 1u << 3,
+    // BLEND: not in the depth prepass, so the screen-space AO and contact shadows (which
+    // belong to the surface in the depth buffer, behind it) do not apply to it.
+    kMaterialAlphaBlend = 1u << 4,
 };
 
 // Material texture slots, in the order of set 1's bindings and GPUTextureTransforms rows.

@@ -32,6 +32,13 @@ struct DrawBatch {
     std::vector<DrawCall> draws;
 };
 
+// One BLEND instance (a draw of one instance, never merged): batches()[batch].draws[draw],
+// with the world-space centre of its bounds, the point the transparent pass sorts by.
+struct BlendDraw {
+    uint32_t batch = 0, draw = 0;
+    glm::vec3 center{0.0f};
+};
+
 struct SceneOptions {
     // Compress normal maps to BC5 (two channels, Z rebuilt in the shader) where the device
     // supports it: a quarter of the memory of RGBA8. Off by default.
@@ -61,6 +68,12 @@ public:
     const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
     const std::vector<DrawBatch>& batches() const { return batches_; }
 
+    // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
+    // depth) first, scene order between equal depths. The rule for intersecting objects
+    // follows from it: they are ordered as wholes, by their centres (README, "Transparency").
+    std::vector<BlendDraw> blend_order(const glm::mat4& view) const;
+    const std::vector<BlendDraw>& blend_draws() const { return blend_draws_; }
+
     bool has(scene::AlphaMode mode) const;
     bool empty() const { return batches_.empty(); }
     uint64_t triangle_count() const { return triangles_; }
@@ -80,6 +93,7 @@ private:
     std::unique_ptr<rhi::Texture> white_, flat_normal_;
     std::vector<std::unique_ptr<rhi::BindGroup>> material_groups_;
     std::vector<DrawBatch> batches_;
+    std::vector<BlendDraw> blend_draws_;
     uint64_t triangles_ = 0;
     uint64_t instance_count_ = 0;
 };

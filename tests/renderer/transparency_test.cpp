@@ -1,0 +1,205 @@
+// Ordered transparency (issue 16): BLEND instances composite back to front from any side, cast
+// alpha-tested shadows, and take no screen-space AO or contact shadows. The expected values are
+// alpha-over compositing evaluated here in double precision from the materials, and the rules
+// of README's "Transparency" (shadow cutoff 0.5), not anything the renderer computes.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "render_scene.h"
+#include "truth.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using test::Image;
+using namespace hm::test::truth;
+
+namespace {
+
+// Only the term under test: no shadows, AO, contact shadows, ambient or sky.
+renderer::RenderSettings plain_settings() {
+    renderer::RenderSettings s;
+    s.shadow.enabled = false;
+    s.ao.enabled = false;
+    s.contact.enabled = false;
+    s.ambient = glm::vec3(0.0f);
+    s.ibl.lut_size = 64;
+    s.tonemap = renderer::Tonemap::None;
+    s.background = glm::vec4(0.1f, 0.2f, 0.3f, 1.0f);
+    return s;
+}
+
+struct Layer {
+    float z;
+    glm::vec3 emission;
+    float alpha;
+};
+
+// Black, rough, double-sided emissive squares facing +Z at the layers' depths. Added in the
+// order given, which is also the order of their materials and so of the scene's batches: the
+// test passes an order that is wrong from both sides.
+scene::Scene layered_scene(const std::array<Layer, 3>& layers) {
+    scene::Scene s;
+    s.name = "three layers";
+    for (const Layer& l : layers) {
+        scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
+        m.base_color_factor.a = l.alpha;
+        m.alpha_mode = scene::AlphaMode::Blend;
+        m.double_sided = true;
+        m.emissive = l.emission;
+        const glm::mat4 world = glm::rotate(glm::translate(glm::mat4(1.0f), {0.0f, 0.0f, l.z}), glm::radians(90.0f), glm::vec3(1, 0, 0));
+        add_instance(s, scene::make_plane({1.0f, 1.0f}), m, world);
+    }
+    scene::compute_bounds(s);
+    return s;
+}
+
+// Alpha-over compositing of the layers seen from a camera on the +Z (or -Z) side, far to near,
+// over the background: the truth the image must show where all three overlap.
+glm::dvec3 composite(std::array<Layer, 3> layers, glm::dvec3 background, bool from_positive_z) {
+    std::sort(layers.begin(), layers.end(), [&](const Layer& a, const Layer& b) { return from_positive_z ? a.z < b.z : a.z > b.z; });
+    glm::dvec3 c = background;
+    for (const Layer& l : layers) c = glm::dvec3(l.emission) * double(l.alpha) + c * (1.0 - double(l.alpha));
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("three transparent layers composite back to front from both sides", "[transparency]") {
+    // Scene order (and material order): middle, near side (+Z), far side (-Z). Unsorted, neither
+    // view would be right.
+    const std::array<Layer, 3> layers{{{0.0f, {0.0f, 1.0f, 0.0f}, 0.6f}, {0.5f, {1.0f, 0.0f, 0.0f}, 0.5f}, {-0.5f, {0.0f, 0.0f, 1.0f}, 0.4f}}};
+    scene::Scene s = layered_scene(layers);
+    const renderer::RenderSettings settings = plain_settings();
+    const glm::dvec3 background(settings.background);
+    constexpr uint32_t kSize = 48;
+    for (const bool front : {true, false}) {
+        // Off the axis by a fraction of a pixel, so no square's edge runs through pixel centres
+        // (where implementations' tie-breaking rules differ).
+        s.cameras = {camera_at({0.037f, 0.021f, front ? 3.0f : -3.0f}, {0.0f, 0.0f, 0.0f})};
+        const std::string side = front ? "front" : "back";
+        const Image hdr = test::render_parity("transparent-layers-" + side,
+                                              [&](rhi::Device& d) { return test::render_frame(d, s, settings, kSize, kSize).hdr; });
+        const glm::dvec3 expected = composite(layers, background, front);
+        const glm::dvec3 reversed = composite(layers, background, !front);
+        INFO(side << ": expected " << expected.r << "," << expected.g << "," << expected.b << "; the reverse order gives " << reversed.r
+                  << "," << reversed.g << "," << reversed.b);
+        // The two orders differ by far more than the tolerance, so the check can fail.
+        REQUIRE(glm::length(expected - reversed) > 0.1);
+        for (const auto& [x, y] : {std::pair{kSize / 2, kSize / 2}, std::pair{kSize / 2 - 3, kSize / 2 + 2}}) {
+            for (int c = 0; c < 3; ++c) {
+                INFO("pixel " << x << "," << y << " channel " << c);
+                // RGBA16F target: a half-float step at these values is under 1e-3.
+                CHECK(hdr.channel(x, y, c) == Approx(expected[c]).margin(0.003));
+            }
+        }
+        // Outside the squares: the background.
+        for (int c = 0; c < 3; ++c) CHECK(hdr.channel(0, 0, c) == Approx(background[c]).margin(0.002));
+    }
+}
+
+TEST_CASE("a BLEND caster is alpha-tested at 0.5 in the shadow map", "[transparency]") {
+    // A horizontal square at height 1 over a white ground, the sun straight down: its shadow is
+    // the square below it, seen obliquely past the square. Alpha 0.7 casts, 0.3 does not.
+    const auto make = [](float alpha) {
+        scene::Scene s;
+        s.name = "blend caster";
+        add_instance(s, scene::make_plane({6.0f, 6.0f}), material(glm::vec3(0.8f), 0.0f, 1.0f), glm::mat4(1.0f));
+        scene::Material m = material(glm::vec3(0.5f), 0.0f, 1.0f);
+        m.base_color_factor.a = alpha;
+        m.alpha_mode = scene::AlphaMode::Blend;
+        m.double_sided = true;
+        // Off round numbers, so no edge runs through pixel or shadow-texel centres.
+        add_instance(s, scene::make_plane({0.83f, 0.83f}), m, glm::translate(glm::mat4(1.0f), {0.011f, 1.0f, 0.007f}));
+        s.directional_lights.push_back({.direction = {0.0f, -1.0f, 0.0f}, .color = glm::vec3(1.0f), .intensity = 2.0f});
+        s.cameras.push_back(camera_at({0.031f, 3.0f, 3.02f}, {0.0f, 0.0f, 0.0f}));
+        scene::compute_bounds(s);
+        return s;
+    };
+    renderer::RenderSettings settings = plain_settings();
+    settings.shadow.enabled = true;
+    settings.shadow.resolution = 512;
+    settings.shadow.cascades = 1;
+    constexpr uint32_t kSize = 64;
+    // The ground at the origin is the image centre; the ray to it passes the square's height at
+    // z = 1, outside the square (|z| <= 0.42), so that pixel shows the ground alone.
+    const auto centre = [&](const Image& hdr) { return hdr.channel(kSize / 2, kSize / 2, 0); };
+    const Image casting = test::render_parity("blend-shadow-casts", [&](rhi::Device& d) {
+        const auto f = test::render_frame(d, make(0.7f), settings, kSize, kSize);
+        CHECK(test::pass_ran(f.result, "shadow"));
+        return f.hdr;
+    });
+    const Image clear = test::render_parity("blend-shadow-clear", [&](rhi::Device& d) {
+        return test::render_frame(d, make(0.3f), settings, kSize, kSize).hdr;
+    });
+    // The lit white ground: 0.8 / pi x 2 lux in diffuse plus a little rough specular.
+    const double lit = 0.8 / M_PI * 2.0;
+    std::printf("[transparency] %s: ground at the centre %.4f under alpha 0.7, %.4f under alpha 0.3 (lit diffuse %.4f)\n",
+                test::backend_under_test().name.c_str(), centre(casting), centre(clear), lit);
+    INFO("ground at the centre: " << centre(casting) << " under alpha 0.7, " << centre(clear) << " under alpha 0.3");
+    CHECK(centre(clear) > 0.9 * lit);
+    CHECK(centre(casting) < 0.02 * lit);
+}
+
+TEST_CASE("a BLEND surface takes no screen-space AO", "[transparency]") {
+    // A translucent square in front of an opaque inner corner (two walls and a floor): GTAO
+    // darkens the corner's ambient light. The square is not in the depth prepass, so its own
+    // ambient term must not change with AO on; the pixel's change with AO is then (1 - alpha)
+    // times the change of the corner behind it, measured without the square.
+    const auto make = [](bool with_square) {
+        scene::Scene s;
+        s.name = "blend over corner";
+        const scene::Material wall = material(glm::vec3(0.8f), 0.0f, 1.0f);
+        add_instance(s, scene::make_plane({2.0f, 2.0f}), wall, glm::mat4(1.0f));
+        add_instance(s, scene::make_plane({2.0f, 2.0f}), wall,
+                     glm::rotate(glm::translate(glm::mat4(1.0f), {0.0f, 1.0f, -1.0f}), glm::radians(90.0f), glm::vec3(1, 0, 0)));
+        add_instance(s, scene::make_plane({2.0f, 2.0f}), wall,
+                     glm::rotate(glm::translate(glm::mat4(1.0f), {-1.0f, 1.0f, 0.0f}), glm::radians(-90.0f), glm::vec3(0, 0, 1)));
+        if (with_square) {
+            scene::Material m = material(glm::vec3(0.9f), 0.0f, 1.0f);
+            m.base_color_factor.a = 0.5f;
+            m.alpha_mode = scene::AlphaMode::Blend;
+            m.double_sided = true;
+            add_instance(s, scene::make_plane({3.0f, 3.0f}), m,
+                         glm::rotate(glm::translate(glm::mat4(1.0f), {0.0f, 0.5f, 1.2f}), glm::radians(90.0f), glm::vec3(1, 0, 0)));
+        }
+        s.cameras.push_back(camera_at({0.6f, 0.8f, 3.0f}, {-0.9f, 0.05f, -0.9f}));
+        scene::compute_bounds(s);
+        return s;
+    };
+    renderer::RenderSettings off = plain_settings();
+    off.ambient = glm::vec3(1.0f);
+    renderer::RenderSettings on = off;
+    on.ao.enabled = true;
+    constexpr uint32_t kSize = 64;
+    const auto frame = [&](rhi::Device& d, bool square, const renderer::RenderSettings& s) {
+        return test::render_frame(d, make(square), s, kSize, kSize).hdr;
+    };
+    double corner_change = 0.0, square_change = 0.0;
+    test::render_parity(
+        "blend-ao",
+        [&](rhi::Device& d) {
+            const Image corner_off = frame(d, false, off), corner_on = frame(d, false, on);
+            const Image square_off = frame(d, true, off), square_on = frame(d, true, on);
+            // Sum over a block around the corner, where GTAO is darkest.
+            corner_change = square_change = 0.0;
+            for (uint32_t y = kSize / 2 - 4; y < kSize / 2 + 4; ++y)
+                for (uint32_t x = kSize / 2 - 4; x < kSize / 2 + 4; ++x) {
+                    corner_change += corner_off.channel(x, y, 1) - corner_on.channel(x, y, 1);
+                    square_change += square_off.channel(x, y, 1) - square_on.channel(x, y, 1);
+                }
+            return square_on;
+        },
+        0.0f, {});
+    std::printf("[transparency] %s: AO darkening over the block: corner alone %.4f, through the square %.4f (ratio %.4f, expected 0.5)\n",
+                test::backend_under_test().name.c_str(), corner_change, square_change, square_change / corner_change);
+    INFO("AO darkening over the block: corner alone " << corner_change << ", through the square " << square_change);
+    REQUIRE(corner_change > 1.0);  // GTAO does darken the corner (else the test shows nothing)
+    CHECK(square_change == Approx(0.5 * corner_change).epsilon(0.03));
+}
