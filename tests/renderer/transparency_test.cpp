@@ -74,7 +74,8 @@ glm::dvec3 composite(std::array<Layer, 3> layers, glm::dvec3 background, bool fr
 TEST_CASE("three transparent layers composite back to front from both sides", "[transparency]") {
     // Scene order (and material order): middle, near side (+Z), far side (-Z). Unsorted, neither
     // view would be right.
-    const std::array<Layer, 3> layers{{{0.0f, {0.0f, 1.0f, 0.0f}, 0.6f}, {0.5f, {1.0f, 0.0f, 0.0f}, 0.5f}, {-0.5f, {0.0f, 0.0f, 1.0f}, 0.4f}}};
+    const std::array<Layer, 3> layers{
+        {{0.0f, {0.0f, 1.0f, 0.0f}, 0.6f}, {0.5f, {1.0f, 0.0f, 0.0f}, 0.5f}, {-0.5f, {0.0f, 0.0f, 1.0f}, 0.4f}}};
     scene::Scene s = layered_scene(layers);
     const renderer::RenderSettings settings = plain_settings();
     const glm::dvec3 background(settings.background);
@@ -101,6 +102,46 @@ TEST_CASE("three transparent layers composite back to front from both sides", "[
         }
         // Outside the squares: the background.
         for (int c = 0; c < 3; ++c) CHECK(hdr.channel(0, 0, c) == Approx(background[c]).margin(0.002));
+    }
+}
+
+TEST_CASE("the path tracer's stochastic transparency averages to the same compositing", "[transparency]") {
+    // The reference accepts a BLEND hit with probability alpha: in expectation, alpha-over
+    // compositing. No background light (black), so the black layers reflect nothing and only
+    // their emission counts. 64 samples over a 6x6 block: a standard error near 0.008.
+    const std::array<Layer, 3> layers{
+        {{0.0f, {0.0f, 1.0f, 0.0f}, 0.6f}, {0.5f, {1.0f, 0.0f, 0.0f}, 0.5f}, {-0.5f, {0.0f, 0.0f, 1.0f}, 0.4f}}};
+    scene::Scene s = layered_scene(layers);
+    renderer::RenderSettings settings = plain_settings();
+    settings.background = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    constexpr uint32_t kSize = 32;
+    for (const bool front : {true, false}) {
+        s.cameras = {camera_at({0.037f, 0.021f, front ? 3.0f : -3.0f}, {0.0f, 0.0f, 0.0f})};
+        const Image hdr = test::render_parity(
+            std::string("transparent-layers-traced-") + (front ? "front" : "back"),
+            [&](rhi::Device& d) {
+                renderer::Renderer r(d);
+                r.set_scene(s);
+                auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                             .width = kSize,
+                                             .height = kSize,
+                                             .usage = rhi::kTextureRenderTarget,
+                                             .name = "output"});
+                renderer::ReferenceSettings ref;
+                ref.samples = 64;
+                r.render_reference(test::scene_camera(s, kSize, kSize), settings, ref, *out);
+                return test::read_image(d, *r.hdr());
+            },
+            1e-4f, {0.05f, 0.05f, "Monte Carlo: a float result that differs sends a path another way"},
+            test::StoredReference::None);  // Monte Carlo output, checked against the compositing below
+        const glm::dvec3 expected = composite(layers, glm::dvec3(0.0), front);
+        glm::dvec3 mean(0.0);
+        for (uint32_t y = kSize / 2 - 3; y < kSize / 2 + 3; ++y)
+            for (uint32_t x = kSize / 2 - 3; x < kSize / 2 + 3; ++x)
+                for (int c = 0; c < 3; ++c) mean[c] += hdr.channel(x, y, c) / 36.0;
+        std::printf("[transparency] %s, %s: traced %.4f %.4f %.4f, compositing %.4f %.4f %.4f\n", test::backend_under_test().name.c_str(),
+                    front ? "front" : "back", mean.r, mean.g, mean.b, expected.r, expected.g, expected.b);
+        for (int c = 0; c < 3; ++c) CHECK(mean[c] == Approx(expected[c]).margin(0.03));
     }
 }
 
@@ -135,9 +176,8 @@ TEST_CASE("a BLEND caster is alpha-tested at 0.5 in the shadow map", "[transpare
         CHECK(test::pass_ran(f.result, "shadow"));
         return f.hdr;
     });
-    const Image clear = test::render_parity("blend-shadow-clear", [&](rhi::Device& d) {
-        return test::render_frame(d, make(0.3f), settings, kSize, kSize).hdr;
-    });
+    const Image clear = test::render_parity("blend-shadow-clear",
+                                            [&](rhi::Device& d) { return test::render_frame(d, make(0.3f), settings, kSize, kSize).hdr; });
     // The lit white ground: 0.8 / pi x 2 lux in diffuse plus a little rough specular.
     const double lit = 0.8 / M_PI * 2.0;
     std::printf("[transparency] %s: ground at the centre %.4f under alpha 0.7, %.4f under alpha 0.3 (lit diffuse %.4f)\n",
@@ -182,21 +222,20 @@ TEST_CASE("a BLEND surface takes no screen-space AO", "[transparency]") {
         return test::render_frame(d, make(square), s, kSize, kSize).hdr;
     };
     double corner_change = 0.0, square_change = 0.0;
-    test::render_parity(
-        "blend-ao",
-        [&](rhi::Device& d) {
-            const Image corner_off = frame(d, false, off), corner_on = frame(d, false, on);
-            const Image square_off = frame(d, true, off), square_on = frame(d, true, on);
-            // Sum over a block around the corner, where GTAO is darkest.
-            corner_change = square_change = 0.0;
-            for (uint32_t y = kSize / 2 - 4; y < kSize / 2 + 4; ++y)
-                for (uint32_t x = kSize / 2 - 4; x < kSize / 2 + 4; ++x) {
-                    corner_change += corner_off.channel(x, y, 1) - corner_on.channel(x, y, 1);
-                    square_change += square_off.channel(x, y, 1) - square_on.channel(x, y, 1);
-                }
-            return square_on;
-        },
-        0.0f, {});
+    test::render_parity("blend-ao",
+                        [&](rhi::Device& d) {
+                            const Image corner_off = frame(d, false, off), corner_on = frame(d, false, on);
+                            const Image square_off = frame(d, true, off), square_on = frame(d, true, on);
+                            // Sum over a block around the corner, where GTAO is darkest.
+                            corner_change = square_change = 0.0;
+                            for (uint32_t y = kSize / 2 - 4; y < kSize / 2 + 4; ++y)
+                                for (uint32_t x = kSize / 2 - 4; x < kSize / 2 + 4; ++x) {
+                                    corner_change += corner_off.channel(x, y, 1) - corner_on.channel(x, y, 1);
+                                    square_change += square_off.channel(x, y, 1) - square_on.channel(x, y, 1);
+                                }
+                            return square_on;
+                        },
+                        0.0f, {});
     std::printf("[transparency] %s: AO darkening over the block: corner alone %.4f, through the square %.4f (ratio %.4f, expected 0.5)\n",
                 test::backend_under_test().name.c_str(), corner_change, square_change, square_change / corner_change);
     INFO("AO darkening over the block: corner alone " << corner_change << ", through the square " << square_change);
