@@ -55,6 +55,11 @@ add_subdirectory(rhi_null)
 add_subdirectory(rhi_backends)  # rhi::create_device, beside the backends it links (not inside rhi/)
 add_subdirectory(shaders)
 add_subdirectory(renderer)
+# The parity rule's image statistics (apps/image_compare.h): one implementation that hm_parity
+# and the parity tests share, so it is built even where the apps are not.
+add_library(hm_image_compare STATIC apps/image_compare.cpp)
+target_include_directories(hm_image_compare PUBLIC apps)
+target_link_libraries(hm_image_compare PUBLIC hm_rhi)
 if(HM_BUILD_APPS)
   add_subdirectory(apps)
   add_subdirectory(bench)

@@ -1,13 +1,19 @@
 # apps/: the headless render command (main job) and the viewer.
 find_package(tinyexr REQUIRED CONFIG)
+find_package(nlohmann_json 3 REQUIRED CONFIG)
 # hm_app_options: what every program shares (the benchmarks too): the command-line parser, the
 # device words, scene loading and camera choice from options, HDR readback, the output writer.
-add_library(hm_app_options STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp)
+add_library(hm_app_options STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
 target_include_directories(hm_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hm_app_options PUBLIC hm_renderer hm_rhi PRIVATE tinyexr::tinyexr ${HM_STB_LIBRARY})
+target_link_libraries(hm_app_options PUBLIC hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
 
 add_executable(hm_render render_main.cpp)
 target_link_libraries(hm_render PRIVATE hm_app_options hm_renderer hm_rhi_backends ${HM_STB_LIBRARY})
+
+# hm_parity: the parity report of any scene on several devices (each in an hm_render process).
+add_executable(hm_parity parity_main.cpp)
+target_link_libraries(hm_parity PRIVATE hm_app_options hm_image_compare nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
+add_dependencies(hm_parity hm_render)
 
 # hm_viewer: the desktop viewer (GLFW + Dear ImGui from Debian). Only the viewer links GLFW;
 # hm_render stays headless.

@@ -1,6 +1,7 @@
 // hm_render: the headless render command (the project's main job). Renders a glTF file or a
 // built-in scene to a PNG (and optionally the HDR buffer to EXR) on the backend chosen at run
-// time. Exit 0 on success, 1 with a message on any failure, 2 on bad arguments.
+// time. Exit 0 on success, 1 with a message on any failure, 2 on bad arguments. With --jobs it
+// renders a list of jobs in one process (apps/batch.h).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,78 +17,40 @@
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
 #include "atomic_output.h"
+#include "batch.h"
 #include "options.h"
 
 using namespace hm;
-
-namespace {
-
-// The path-traced reference: batches of samples sized to about half a second each (progress
-// between batches), until --spp samples or --time-limit seconds; then its noise estimate.
-// Returns the last batch's frame with the timers summed over every batch.
-renderer::FrameResult render_reference(renderer::Renderer& r, const apps::Options& opt, const renderer::CameraView& cam,
-                                       const renderer::RenderSettings& settings, const rhi::Texture& output) {
-    using clock = std::chrono::steady_clock;
-    renderer::ReferenceSettings ref = opt.reference_settings;
-    ref.ao_radius = settings.ao.radius;
-    const auto start = clock::now();
-    uint32_t done = 0, batch = 1;
-    uint64_t rays = 0;
-    renderer::FrameResult last;
-    std::vector<rhi::TimerResult> timers;
-    while (done < opt.spp) {
-        ref.samples = std::min(batch, opt.spp - done);
-        const auto t0 = clock::now();
-        last = r.render_reference(cam, settings, ref, output);
-        if (opt.timings) rays += r.reference_rays();
-        const double batch_s = std::chrono::duration<double>(clock::now() - t0).count();
-        done += ref.samples;
-        for (const auto& t : last.timers) {
-            auto it = std::find_if(timers.begin(), timers.end(), [&](const rhi::TimerResult& x) { return x.name == t.name; });
-            if (it == timers.end())
-                timers.push_back(t);
-            else
-                it->ms += t.ms;
-        }
-        const double elapsed = std::chrono::duration<double>(clock::now() - start).count();
-        std::fprintf(stderr, "[reference] %u/%u samples per pixel, %.1f s\n", done, opt.spp, elapsed);
-        if (opt.time_limit_s > 0 && elapsed >= opt.time_limit_s) break;
-        // Aim at about 0.5 s per batch, never past the time limit.
-        const double per_sample = batch_s / ref.samples;
-        double target = 0.5;
-        if (opt.time_limit_s > 0) target = std::min(target, opt.time_limit_s - elapsed);
-        batch = std::clamp(uint32_t(target / std::max(per_sample, 1e-6)), 1u, 256u);
-    }
-    const double seconds = std::chrono::duration<double>(clock::now() - start).count();
-    const auto noise = r.reference_noise();
-    const auto info = r.reference_info();
-    std::printf("reference: %s, %u samples per pixel in %.2f s, BVH of %llu triangles (%llu nodes, depth %u) built in %.1f ms, %.1f MiB\n",
-                renderer::to_string(ref.view), noise.samples, seconds, (unsigned long long)info.triangles,
-                (unsigned long long)info.bvh_nodes, info.bvh_depth, info.bvh_build_ms, double(info.gpu_bytes) / (1 << 20));
-    std::printf(
-        "reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
-        noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,
-        (unsigned long long)noise.rejected);
-    if (opt.timings) {
-        double gpu_ms = 0;
-        for (const auto& t : timers)
-            if (t.name == "path_trace") gpu_ms += t.ms;
-        const double pixels = double(output.width()) * output.height();
-        std::printf("reference rate: %.3g samples/s, %.3g rays/s (over the GPU time of path_trace; %llu rays)\n",
-                    pixels * done / (gpu_ms * 1e-3), double(rays) / (gpu_ms * 1e-3), (unsigned long long)rays);
-    }
-    last.timers = timers;
-    return last;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
     apps::Options opt;
     apps::CommandLine cl("hm_render", "Renders a glTF 2.0 scene or a built-in scene with Himalaya.");
     apps::add_options(cl, opt);
-    cl.note("\nExit status: 0 on success, 1 on any failure (with a message), 2 on bad arguments.\n");
+    std::string jobs, manifest;
+    apps::CacheLimits limits;
+    cl.note("\nBatch mode (one process, the device and loaded scenes kept warm):\n")
+        .text("--jobs", "FILE",
+              "render the jobs of FILE, one JSON object a line: hm_render's options\n"
+              "without '--' ({\"scene\": \"a.glb\", \"size\": [256, 256], \"camera\": 0,\n"
+              "\"output\": \"a.png\", \"id\": \"a\"}); the options above are every job's\n"
+              "defaults; backend, gl-context, adapter and validation are the process's",
+              jobs)
+        .text("--manifest", "FILE", "one JSON record a job (default: the job file's name + .manifest.jsonl)", manifest)
+        .custom("--cache-mib", "MIB", "what the warm scenes, and apart the environments, may hold (default 1024)",
+                [&limits](const std::string& n, const std::string& v) {
+                    limits.scene_bytes = limits.environment_bytes = apps::parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20;
+                });
+    cl.note("\nExit status: 0 on success (batch: every job), 1 on any failure (with a message), 2 on bad arguments.\n");
     if (const auto status = cl.parse_for_main(argc, argv, opt.help)) return *status;
+    if (!jobs.empty()) {
+        try {
+            if (manifest.empty()) manifest = std::filesystem::path(jobs).replace_extension().string() + ".manifest.jsonl";
+            return apps::run_batch(jobs, manifest, opt, limits);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "hm_render: error: %s\n", e.what());
+            return 1;
+        }
+    }
     try {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
@@ -119,7 +82,7 @@ int main(int argc, char** argv) {
         const renderer::CameraView cam = apps::pick_camera(opt, scene);
         renderer::FrameResult frame;
         if (opt.reference) {
-            frame = render_reference(r, opt, cam, settings, *output);
+            frame = apps::render_reference(r, opt, cam, settings, *output);
         } else {
             for (uint32_t i = 0; i < std::max(1u, opt.frames); ++i) frame = r.render(cam, settings, *output);
         }

@@ -12,6 +12,7 @@ packages=(
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
   catch2 xvfb xauth imagemagick
   python3  # tests/apps/hm_render_hostile_test.sh writes its malformed HDR and EXR files with it
+  nlohmann-json3-dev  # hm_render --jobs's job lines and manifest, hm_parity's summary
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
   clang-format  # scripts/format.sh and the format test
   # SwiftShader's Vulkan driver, an implementation independent of Mesa, for the

@@ -39,7 +39,7 @@ target_include_directories(hm_test_files PUBLIC support)
 
 add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp support/main.cpp)
 target_include_directories(hm_test_support PUBLIC support)
-target_link_libraries(hm_test_support PUBLIC hm_test_files)
+target_link_libraries(hm_test_support PUBLIC hm_test_files hm_image_compare)
 # Stored reference images (issue 19, tests/support/reference.h): read from, and with
 # HM_UPDATE_REFERENCES=1 written to, the source tree.
 target_compile_definitions(hm_test_support PRIVATE HM_REFERENCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/reference"
@@ -178,6 +178,26 @@ if(TARGET hm_render AND HM_PYTHON3)
     ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 elseif(TARGET hm_render)
   message(WARNING "python3 not found: the hm_render hostile-use test is not registered (scripts/setup.sh installs it)")
+endif()
+# Issue 21: hm_render --jobs (batch mode: warm device and scenes, manifest, bad jobs fail alone).
+if(TARGET hm_render AND HM_PYTHON3)
+  add_test(NAME "hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_batch_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_batch)
+  set_tests_properties("hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction" PROPERTIES
+    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+endif()
+# Issue 21: hm_parity (agreeing devices pass, an impossible rule fails naming the pair, a corpus,
+# missing scenes). The strict case needs SwiftShader, an implementation that differs from Mesa.
+if(TARGET hm_parity AND HM_PYTHON3)
+  set(hm_parity_swiftshader "")
+  if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
+    set(hm_parity_swiftshader swiftshader)
+  endif()
+  add_test(NAME "hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_parity_test.sh $<TARGET_FILE:hm_parity> ${CMAKE_BINARY_DIR}/test-output/hm_parity
+                   ${hm_parity_swiftshader})
+  set_tests_properties("hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene" PROPERTIES
+    ENVIRONMENT "${HM_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 19: the house style (.clang-format) holds for every tracked C++ file.
 find_program(HM_CLANG_FORMAT clang-format)

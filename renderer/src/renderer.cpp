@@ -177,26 +177,35 @@ Renderer::Renderer(rhi::Device& device)
 
 Renderer::~Renderer() { device_.wait_idle(); }
 
-void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
-    // Build everything new first; only then replace the old scene (strong guarantee).
-    auto gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, options);
+void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) { use_scene(upload_scene(s, options)); }
+
+std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, const SceneOptions& options,
+                                                      std::shared_ptr<const IblEnvironment> environment) {
+    auto r = std::make_shared<ResidentScene>();
+    r->owner = this;
+    r->gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, options);
     // Scenes without an environment skip every IBL resource.
-    IblEnvironment ibl;
     if (s.environment && s.environment->equirect.width > 0)
-        ibl = bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_);
-    auto frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
-                                                  .entries = {{.binding = 0, .buffer = global_ubo_.get()},
-                                                              {.binding = 1, .buffer = &gpu->instance_buffer()},
-                                                              {.binding = 2, .buffer = &gpu->material_buffer()},
-                                                              {.binding = 3, .buffer = &gpu->texture_transform_buffer()}},
-                                                  .name = "frame"});
+        r->ibl = environment ? std::move(environment)
+                             : std::make_shared<const IblEnvironment>(
+                                   bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_));
+    r->frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
+                                                .entries = {{.binding = 0, .buffer = global_ubo_.get()},
+                                                            {.binding = 1, .buffer = &r->gpu->instance_buffer()},
+                                                            {.binding = 2, .buffer = &r->gpu->material_buffer()},
+                                                            {.binding = 3, .buffer = &r->gpu->texture_transform_buffer()}},
+                                                .name = "frame"});
+    r->env_settings = options.ibl;
+    r->cpu = std::make_unique<scene::Scene>(s);
+    return r;
+}
+
+void Renderer::use_scene(std::shared_ptr<ResidentScene> s) {
+    if (!s || s->owner != this) throw rhi::Error("Renderer::use_scene: the scene was not uploaded by this renderer");
+    if (s == current_) return;
     device_.wait_idle();
-    frame_group_ = std::move(frame_group);
-    gpu_scene_ = std::move(gpu);
-    ibl_ = std::move(ibl);
+    current_ = std::move(s);
     ibl_generation_ = pool_.new_generation();
-    env_settings_ = options.ibl;
-    cpu_scene_ = std::make_unique<scene::Scene>(s);
     ++scene_generation_;
     passes_->path_trace.release();
 }
@@ -213,12 +222,12 @@ std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& s
 }
 
 FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit) {
-    if (!gpu_scene_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
+    if (!current_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
     FrameInputs in;
-    in.scene = gpu_scene_.get();
-    in.cpu_scene = cpu_scene_.get();
-    in.frame_group = frame_group_.get();
-    in.environment = ibl_.cube.get();
+    in.scene = current_->gpu.get();
+    in.cpu_scene = current_->cpu.get();
+    in.frame_group = current_->frame_group.get();
+    in.environment = environment() ? environment()->cube.get() : nullptr;
     // The split-sum LUT serves every lit frame, not only IBL: its E(NdotV, roughness) is the
     // multiple-scattering compensation of direct light too, and the specular albedo that
     // weights the ambient diffuse term.
@@ -231,19 +240,19 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
         in.brdf_lut = brdf_lut_.get();
         in.lut_generation = lut_generation_;
     }
-    if (ibl_.cube) in.prefiltered = ibl_.prefiltered.get();
+    if (const auto* env = environment()) in.prefiltered = env->prefiltered.get();
     in.environment_generation = ibl_generation_;
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
     in.camera = camera;
     in.width = output.width();
     in.height = output.height();
-    in.shadow_light = find_shadow_light(*cpu_scene_);
+    in.shadow_light = find_shadow_light(*current_->cpu);
     return in;
 }
 
 void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
-    const scene::Scene& s = *cpu_scene_;
+    const scene::Scene& s = *current_->cpu;
     const CameraView& camera = in.camera;
     const RenderSettings& settings = in.settings;
     GlobalUBO g{};
@@ -275,9 +284,11 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
     g.exposure = settings.exposure;
     g.debug_mode = uint32_t(settings.debug_mode);
     g.feature_flags = feature_flags | (settings.multiscatter ? kFeatureMultiscatter : 0u);
-    for (int i = 0; i < 9; ++i) g.ibl_sh[i] = ibl_.sh[i];
-    g.ao_params = glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f,
-                            ibl_.prefiltered_mips > 0 ? float(ibl_.prefiltered_mips - 1) : 0.0f, 0.0f);
+    const IblEnvironment* env = environment();
+    for (int i = 0; i < 9; ++i) g.ibl_sh[i] = env ? env->sh[i] : glm::vec4(0.0f);
+    const uint32_t mips = env ? env->prefiltered_mips : 0u;
+    g.ao_params =
+        glm::vec4(float(settings.ao.specular_occlusion), settings.ao.multi_bounce ? 1.0f : 0.0f, mips > 0 ? float(mips - 1) : 0.0f, 0.0f);
     g.contact_params = glm::vec4(float(settings.contact.steps), settings.contact.length, settings.contact.thickness, 0.0f);
     g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
     g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
@@ -331,7 +342,7 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
                                        const rhi::Texture& output) {
     const auto cpu_start = std::chrono::steady_clock::now();
     const FrameInputs in = frame_inputs(camera, settings, output, true);
-    passes_->path_trace.prepare(*cpu_scene_, ibl_.cube.get(), scene_generation_);
+    passes_->path_trace.prepare(*current_->cpu, environment() ? environment()->cube.get() : nullptr, scene_generation_);
     // Restart the accumulation whenever anything the estimate depends on changed.
     ReferenceKey key{};
     key.view = camera.view;

@@ -18,6 +18,7 @@
 #include "files.h"
 #include "hm/rhi/device.h"
 #include "hm/rhi/shader_compiler.h"
+#include "image_compare.h"
 
 namespace hm::test {
 
@@ -35,11 +36,7 @@ struct BackendConfig {
 // off when a channel differs by more than `channel` (unorm: absolute; float formats: relative
 // to max(1, |reference|)); at most `max_fraction` of the pixels may be off. A test that needs
 // more than the default names why (docs/testing.md lists them).
-struct ImageRule {
-    float channel = 5.0f / 255.0f;
-    double max_fraction = 0.001;
-    const char* why = "Filament's image-regression rule";
-};
+using apps::ImageRule;  // apps/image_compare.h: the one implementation hm_parity shares
 
 // The whole demo scene at 160x96 .. 256x144 (measured 0.1 .. 1.6 % of the pixels past 5/255,
 // docs/testing.md): 25 spheres, a torus and a cut-out quad make silhouettes a large share of
@@ -80,14 +77,7 @@ SortedMessages sort_messages(std::vector<rhi::Message> messages, bool performanc
 // ("[note] ..." on stdout, visible with ctest -V) without failing on them.
 void require_no_messages(rhi::Device& device, const std::string& context, bool performance_fails = false);
 
-struct Image {
-    uint32_t width = 0, height = 0;
-    rhi::Format format = rhi::Format::RGBA8;
-    std::vector<std::byte> bytes;
-    // Channel value as float (unorm -> [0,1], half/float as is).
-    float channel(uint32_t x, uint32_t y, uint32_t c) const;
-    uint32_t channels() const;
-};
+using apps::Image;
 
 Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
 
@@ -95,16 +85,9 @@ Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip 
 // bad texel, channel and value. The one copy the numerics, screen-space and scene tests share.
 bool all_finite(const Image& img, std::string* where = nullptr);
 
-struct Comparison {
-    uint64_t differing_pixels = 0;
-    uint64_t pixels = 0;
-    float max_channel_difference = 0.0f;
-    std::string summary() const;
-};
-
-// Bit-exact unless tolerance > 0 (largest allowed per-channel difference, as float value;
-// `relative`: divided by max(1, |a|)).
-Comparison compare(const Image& a, const Image& b, float tolerance = 0.0f, bool relative = false);
+// compare(a, b, tolerance, relative): bit-exact unless tolerance > 0 (apps/image_compare.h).
+using apps::compare;
+using apps::Comparison;
 
 // Half and float formats (depth included): compared relative to max(1, |reference|).
 bool is_float_format(rhi::Format format);

@@ -45,15 +45,37 @@ struct CascadeData {
 // light space, so the map does not shimmer as the camera moves.
 CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 scene_min, glm::vec3 scene_max);
 
+class Renderer;
+
+// A scene as one renderer holds it on its device (buffers, textures, bind groups, environment
+// bake): made by Renderer::upload_scene, made current by use_scene as often as wanted, so a
+// batch of jobs switches between loaded scenes without uploading or baking again (apps/batch).
+// It belongs to the renderer that made it; the bake may be shared between scenes.
+struct ResidentScene {
+    const Renderer* owner = nullptr;
+    std::unique_ptr<scene::Scene> cpu;
+    std::unique_ptr<GpuScene> gpu;
+    std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
+    std::unique_ptr<rhi::BindGroup> frame_group;
+    IblSettings env_settings{};
+};
+
 class Renderer {
 public:
     explicit Renderer(rhi::Device& device);
     ~Renderer();
 
-    // Uploads a scene (and its environment). On failure throws and keeps the previous scene.
+    // Uploads a scene (and its environment) and makes it current. On failure throws and keeps
+    // the previous scene.
     void set_scene(const scene::Scene& scene, const SceneOptions& options = {});
-    const GpuScene* gpu_scene() const { return gpu_scene_.get(); }
-    const scene::Scene* scene() const { return cpu_scene_.get(); }
+    // Uploads a scene without making it current. `environment`: a bake of this scene's
+    // environment with options.ibl to use instead of baking again (null: bake).
+    std::shared_ptr<ResidentScene> upload_scene(const scene::Scene& scene, const SceneOptions& options = {},
+                                                std::shared_ptr<const IblEnvironment> environment = {});
+    // Makes a scene of this renderer current (waits for the device first).
+    void use_scene(std::shared_ptr<ResidentScene> scene);
+    const GpuScene* gpu_scene() const { return current_ ? current_->gpu.get() : nullptr; }
+    const scene::Scene* scene() const { return current_ ? current_->cpu.get() : nullptr; }
 
     // Renders one frame into `output` (a render target of RGBA8_SRGB or similar), waits for
     // it, and returns which passes ran and their timers.
@@ -98,7 +120,7 @@ public:
         ibl_progress_ = std::move(progress);
     }
     // The last environment bake (null without an environment).
-    const IblEnvironment* environment() const { return ibl_.cube ? &ibl_ : nullptr; }
+    const IblEnvironment* environment() const { return current_ && current_->ibl ? current_->ibl.get() : nullptr; }
     const rhi::Texture* brdf_lut() const { return brdf_lut_.get(); }
 
 private:
@@ -122,16 +144,12 @@ private:
     std::unique_ptr<LayoutsHolder> layouts_;
     std::unique_ptr<Passes> passes_;
     TexturePool pool_;
-    std::unique_ptr<scene::Scene> cpu_scene_;
-    std::unique_ptr<GpuScene> gpu_scene_;
-    IblEnvironment ibl_;
+    std::shared_ptr<ResidentScene> current_;
     std::unique_ptr<rhi::Texture> brdf_lut_;
     IblSettings lut_settings_{};
-    IblSettings env_settings_{};
     std::filesystem::path ibl_cache_dir_;
     ProgressFn ibl_progress_;
     std::unique_ptr<rhi::Buffer> global_ubo_;
-    std::unique_ptr<rhi::BindGroup> frame_group_;
     uint64_t shader_generation_ = 0;
     uint64_t scene_generation_ = 0;
     // Generations (TexturePool::new_generation) of the environment textures (ibl_) and the

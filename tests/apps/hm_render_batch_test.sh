@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# hm_render --jobs (issue 21): a job list renders in one process; each job's image is the image
+# a fresh hm_render process makes from the same options (byte for byte); the manifest has one
+# record a job with checksums that match the files; a bad job (missing scene, unwritable output)
+# fails alone; malformed lines are errors naming the file and line; the exit status says whether
+# all succeeded; scenes stay warm and a small cache evicts. Usage: hm_render_batch_test.sh HM_RENDER OUT_DIR
+set -euo pipefail
+render=$1
+out=$2
+rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# A one-triangle glTF (a second scene besides the demo).
+tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
+cat > "$out/tri.gltf" <<JSON
+{"asset":{"version":"2.0"},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"}],
+ "bufferViews":[{"buffer":0,"byteLength":36}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+ "nodes":[{"mesh":0}], "scenes":[{"nodes":[0]}],"scene":0}
+JSON
+touch "$out/not-a-dir"
+
+cat > "$out/jobs.jsonl" <<JSON
+{"id": "demo", "size": [64, 40], "output": "$out/demo.png"}
+{"id": "normals", "size": "48x32", "debug_mode": "normals", "camera": 0, "output": "$out/normals.png", "exr": "$out/normals.exr"}
+{"id": "missing", "scene": "$out/missing.glb", "output": "$out/missing.png"}
+
+{"id": "tri", "scene": "$out/tri.gltf", "size": [40, 40], "exposure": 2, "no_shadows": true, "output": "$out/tri.png"}
+{"size": [64, 40], "output": "$out/broken.png"
+{"id": "typo", "sise": [64, 40], "output": "$out/typo.png"}
+{"id": "device", "backend": "gl", "output": "$out/device.png"}
+{"id": "unwritable", "size": [32, 32], "output": "$out/not-a-dir/x.png", "exr": "$out/unwritable.exr"}
+{"id": "demo-again", "size": [64, 40], "exposure": 0.5, "output": "$out/demo-again.png"}
+JSON
+set +e
+"$render" --jobs "$out/jobs.jsonl" --quality low >"$out/batch.stdout" 2>"$out/batch.stderr"
+rc=$?
+set -e
+[ "$rc" -eq 1 ] || { cat "$out/batch.stderr"; fail "a batch with failing jobs exited $rc, expected 1"; }
+manifest="$out/jobs.manifest.jsonl"
+[ -s "$manifest" ] || fail "no manifest at $manifest"
+
+# The manifest: one record a non-blank line, statuses, errors naming the file and line.
+python3 - "$manifest" "$out" <<'PY' || fail "manifest check failed"
+import json, sys
+manifest, out = sys.argv[1], sys.argv[2]
+recs = {}
+for line in open(manifest):
+    r = json.loads(line)
+    recs[r["id"]] = r
+want = {"demo": "ok", "normals": "ok", "missing": "failed", "tri": "ok", "job-6": "invalid", "typo": "invalid",
+        "device": "invalid", "unwritable": "failed", "demo-again": "ok"}
+assert {k: r["status"] for k, r in recs.items()} == want, {k: r["status"] for k, r in recs.items()}
+jobs = out + "/jobs.jsonl"
+assert recs["job-6"]["error"].startswith(jobs + ":6: not valid JSON"), recs["job-6"]["error"]
+assert recs["typo"]["error"] == jobs + ":7: unknown option '--sise'", recs["typo"]["error"]
+assert recs["device"]["error"].startswith(jobs + ":8: \"backend\" is fixed for the whole process"), recs["device"]["error"]
+assert "missing.glb" in recs["missing"]["error"], recs["missing"]["error"]
+assert "not-a-dir" in recs["unwritable"]["error"], recs["unwritable"]["error"]
+assert recs["unwritable"]["outputs"] == []
+# Checksums of what was written (FNV-1a 64, computed here independently).
+def fnv(data):
+    h = 0xcbf29ce484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return "%016x" % h
+for k in ("demo", "normals", "tri", "demo-again"):
+    outs = recs[k]["outputs"]
+    assert len(outs) == (2 if k == "normals" else 1), outs
+    for o in outs:
+        data = open(o["path"], "rb").read()
+        assert o["bytes"] == len(data) and o["fnv1a64"] == fnv(data), (k, o)
+assert recs["normals"]["size"] == [48, 32]
+# The demo stayed resident for the jobs after the first; the first was loaded.
+assert not recs["demo"]["scene_cached"] and recs["normals"]["scene_cached"] and recs["demo-again"]["scene_cached"]
+assert not recs["tri"]["scene_cached"]
+PY
+grep -q "jobs.jsonl:6: not valid JSON" "$out/batch.stderr" || fail "malformed line not reported on stderr"
+grep -qE "^\[[0-9]+/9\] demo-again: ok" "$out/batch.stderr" || { cat "$out/batch.stderr"; fail "no progress line for demo-again"; }
+grep -q "batch: 4 of 9 jobs succeeded" "$out/batch.stderr" || fail "no batch summary"
+# A failed job leaves nothing behind: not its outputs, not a temporary.
+[ ! -e "$out/unwritable.exr" ] && [ ! -e "$out/missing.png" ] || fail "a failed job left an output"
+[ -z "$(find "$out" -name '*.tmp*' -o -name '.*hm*')" ] || fail "temporaries left: $(find "$out" -name '*.tmp*' -o -name '.*hm*')"
+
+# Each batch image is the image of a fresh process with the same options (warm caches change nothing).
+"$render" --quality low --size 64x40 --output "$out/single-demo.png" >/dev/null
+"$render" --quality low --size 48x32 --debug-mode normals --camera 0 --output "$out/single-normals.png" >/dev/null
+"$render" --quality low --scene "$out/tri.gltf" --size 40x40 --exposure 2 --no-shadows --output "$out/single-tri.png" >/dev/null
+"$render" --quality low --size 64x40 --exposure 0.5 --output "$out/single-demo-again.png" >/dev/null
+for k in demo normals tri demo-again; do
+  cmp -s "$out/$k.png" "$out/single-$k.png" || fail "batch image $k differs from the single-process image"
+done
+
+# An all-good batch exits 0; a 1 MiB cache holds one scene, so alternating scenes are evicted
+# and loaded again, and the images stay the same.
+cat > "$out/good.jsonl" <<JSON
+{"id": "d1", "size": [64, 40], "output": "$out/d1.png"}
+{"id": "t1", "scene": "$out/tri.gltf", "size": [40, 40], "exposure": 2, "no_shadows": true, "output": "$out/t1.png"}
+{"id": "d2", "size": [64, 40], "output": "$out/d2.png"}
+JSON
+"$render" --jobs "$out/good.jsonl" --quality low --cache-mib 1 --manifest "$out/small-cache.jsonl" >/dev/null 2>"$out/good.stderr" ||
+  { cat "$out/good.stderr"; fail "an all-good batch failed"; }
+grep -c '"status":"ok"' "$out/small-cache.jsonl" | grep -qx 3 || fail "small-cache manifest does not hold 3 ok records"
+! grep -q '"scene_cached":true' "$out/small-cache.jsonl" || fail "a 1 MiB cache kept the demo scene warm"
+grep -q "evicted" "$out/good.stderr" && grep -qE "resident scenes 1 .* 2 evicted" "$out/good.stderr" || { cat "$out/good.stderr"; fail "evictions not reported"; }
+cmp -s "$out/d2.png" "$out/single-demo.png" && cmp -s "$out/t1.png" "$out/single-tri.png" || fail "images after eviction differ"
+"$render" --jobs "$out/good.jsonl" --quality low --manifest "$out/big-cache.jsonl" >/dev/null 2>&1 || fail "default-cache batch failed"
+[ "$(grep -c '"scene_cached":true' "$out/big-cache.jsonl")" -eq 1 ] || fail "the default cache did not keep the demo warm for d2"
+
+# A job file that cannot be read is an error naming it; a usage error in the defaults is exit 2.
+set +e
+"$render" --jobs "$out/none.jsonl" >/dev/null 2>"$out/none.stderr"; rc=$?
+"$render" --jobs "$out/good.jsonl" --size 0x0 >/dev/null 2>&1; rc2=$?
+set -e
+[ "$rc" -eq 1 ] && grep -q "none.jsonl: cannot read the job list" "$out/none.stderr" || fail "missing job file: rc $rc, $(cat "$out/none.stderr")"
+[ "$rc2" -eq 2 ] || fail "bad default option exited $rc2, expected 2"
+echo "hm_render --jobs: all checks passed"
