@@ -71,7 +71,7 @@ uint64_t texture_bytes(const rhi::Texture* t) {
 
 }  // namespace
 
-std::vector<std::string> job_words(const std::string& line, const std::string& where, std::string* id) {
+std::vector<std::string> job_words(const std::string& line, const std::string& where, std::string* id, bool device) {
     nlohmann::json obj;
     try {
         obj = nlohmann::json::parse(line);
@@ -89,7 +89,10 @@ std::vector<std::string> job_words(const std::string& line, const std::string& w
         std::string key = raw_key;
         std::replace(key.begin(), key.end(), '_', '-');
         if (key == "id") continue;
-        if (std::find(kProcessOptions.begin(), kProcessOptions.end(), key) != kProcessOptions.end())
+        const bool process_key = std::find(kProcessOptions.begin(), kProcessOptions.end(), key) != kProcessOptions.end();
+        if (device && !process_key)
+            throw UsageError(where + ": \"" + raw_key + "\" is not a device option (expected backend, gl-context, adapter or validation)");
+        if (!device && process_key)
             throw UsageError(where + ": \"" + raw_key + "\" is fixed for the whole process (give --" + key +
                              " on the command line, not in a job)");
         const std::string name = "--" + key;
@@ -195,7 +198,8 @@ LoadedScene WarmRenderer::load(const Options& job) {
         }
         out.resident = renderer_->upload_scene(s, so, bake);
         if (!job.env.empty() && !bake && out.resident->ibl)
-            bakes_.put(env_key, out.resident->ibl, texture_bytes(out.resident->ibl->cube.get()) + texture_bytes(out.resident->ibl->prefiltered.get()));
+            bakes_.put(env_key, out.resident->ibl,
+                       texture_bytes(out.resident->ibl->cube.get()) + texture_bytes(out.resident->ibl->prefiltered.get()));
         resident_.put(key, out.resident, scene_bytes(s));
         warnings_[key] = s.warnings;
     }
@@ -331,12 +335,8 @@ std::string JobRecord::to_json() const {
     for (const auto& o : outputs) j["outputs"].push_back({{"path", o.path}, {"bytes", o.bytes}, {"fnv1a64", o.fnv1a64}});
     j["scene_cached"] = scene_cached;
     const auto r = [](double v) { return std::round(v * 1000.0) / 1000.0; };
-    j["ms"] = {{"load", r(load_ms)},
-               {"upload", r(upload_ms)},
-               {"render", r(render_ms)},
-               {"readback", r(readback_ms)},
-               {"write", r(write_ms)},
-               {"total", r(total_ms)}};
+    j["ms"] = {{"load", r(load_ms)},         {"upload", r(upload_ms)}, {"render", r(render_ms)},
+               {"readback", r(readback_ms)}, {"write", r(write_ms)},   {"total", r(total_ms)}};
     return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

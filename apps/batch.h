@@ -36,8 +36,10 @@ struct Job {
 // A job's JSON object as the words of a command line: each key is an option of hm_render
 // without its "--" ('_' may stand for '-'); a string value is given as it is, a number as its
 // shortest decimal text, true gives a flag (false leaves it out), [W, H] is a size. "id" names
-// the job. Throws UsageError naming `where`, the key and the problem.
-std::vector<std::string> job_words(const std::string& json_object, const std::string& where, std::string* id = nullptr);
+// the job. Throws UsageError naming `where`, the key and the problem. `device`: the object holds
+// the process's options (kProcessOptions) instead, and only those.
+std::vector<std::string> job_words(const std::string& json_object, const std::string& where, std::string* id = nullptr,
+                                   bool device = false);
 // `defaults` with the job's words parsed over them (the same table as the command line).
 Options job_options(const std::vector<std::string>& words, const Options& defaults);
 
@@ -53,7 +55,7 @@ void read_jobs(const std::filesystem::path& file, const Options& defaults, std::
 // How much each warm cache may hold (bytes, as estimated from the CPU-side data and the
 // textures' sizes); the least recently used entries go first, the one in use never.
 struct CacheLimits {
-    uint64_t scene_bytes = uint64_t(1) << 30;        // loaded models and their device copies
+    uint64_t scene_bytes = uint64_t(1) << 30;          // loaded models and their device copies
     uint64_t environment_bytes = uint64_t(512) << 20;  // decoded environment maps and their bakes
 };
 

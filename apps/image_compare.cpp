@@ -71,9 +71,9 @@ namespace {
 
 void require_same_shape(const Image& a, const Image& b) {
     if (a.width != b.width || a.height != b.height || a.format != b.format || a.bytes.size() != b.bytes.size())
-        throw std::invalid_argument("compare: images differ in size or format (" + std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                    " " + rhi::to_string(a.format) + " vs " + std::to_string(b.width) + "x" + std::to_string(b.height) +
-                                    " " + rhi::to_string(b.format) + ")");
+        throw std::invalid_argument("compare: images differ in size or format (" + std::to_string(a.width) + "x" +
+                                    std::to_string(a.height) + " " + rhi::to_string(a.format) + " vs " + std::to_string(b.width) + "x" +
+                                    std::to_string(b.height) + " " + rhi::to_string(b.format) + ")");
 }
 
 }  // namespace

@@ -51,7 +51,8 @@ DeviceSpec device_spec(const std::string& word) {
         // SwiftShader's ICD alone, so the loader cannot hand out another device (HM_SWIFTSHADER_ICD
         // overrides where Debian's chromium-common puts it).
         const char* icd = std::getenv("HM_SWIFTSHADER_ICD");
-        return {word, {"--backend", "vulkan", "--adapter", "SwiftShader"},
+        return {word,
+                {"--backend", "vulkan", "--adapter", "SwiftShader"},
                 {std::string("VK_ICD_FILENAMES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json")}};
     }
     throw apps::UsageError("--devices: unknown device '" + word + "' (expected vulkan, gl, gl-osmesa, gl-egl or vulkan-swiftshader)");
@@ -132,13 +133,14 @@ int main(int argc, char** argv) {
     // The job's options are hm_render's (every job of --jobs gets them as defaults), so that a
     // job is "the same options as the command line".
     apps::Options opt;
-    apps::CommandLine cl("hm_parity", "Renders one scene (or every job of --jobs) on several devices and reports their parity.\n"
-                                      "usage: hm_parity [SCENE] --devices vulkan,gl,vulkan-swiftshader [hm_render options]");
+    apps::CommandLine cl("hm_parity",
+                         "Renders one scene (or every job of --jobs) on several devices and reports their parity.\n"
+                         "usage: hm_parity [SCENE] --devices vulkan,gl,vulkan-swiftshader [hm_render options]");
     std::string devices_text = "vulkan,gl", jobs_file, out_text = "parity";
     double channel_steps = 5.0, max_percent = 0.1;
     cl.note("Parity (the options below are hm_parity's; every other one is a job option of hm_render):\n")
-        .text("--devices", "LIST", "devices to compare: vulkan gl gl-osmesa gl-egl vulkan-swiftshader\n(comma-separated; default vulkan,gl)",
-              devices_text)
+        .text("--devices", "LIST",
+              "devices to compare: vulkan gl gl-osmesa gl-egl vulkan-swiftshader\n(comma-separated; default vulkan,gl)", devices_text)
         .text("--jobs", "FILE", "a job list (hm_render --jobs's format) instead of one scene", jobs_file)
         .text("--out", "DIR", "where the images, heat maps and summary go (default parity/)", out_text)
         .real("--tolerance", "STEPS", "a pixel is off when a channel differs by more than STEPS/255 (default 5)", channel_steps, 0.0, 255.0)
@@ -187,7 +189,8 @@ int main(int argc, char** argv) {
         } else {
             if (opt.scene != "demo" && opt.scene.rfind("stress", 0) != 0 && !fs::exists(opt.scene))
                 throw std::runtime_error(opt.scene + ": file not found");
-            const std::string stem = opt.scene == "demo" || opt.scene.rfind("stress", 0) == 0 ? "demo" : fs::path(opt.scene).stem().string();
+            const std::string stem =
+                opt.scene == "demo" || opt.scene.rfind("stress", 0) == 0 ? "demo" : fs::path(opt.scene).stem().string();
             jobs.push_back({{"id", stem}});
         }
         // The command line's job options go to hm_render as every job's defaults.
@@ -226,7 +229,8 @@ int main(int argc, char** argv) {
             if (rc != 0 && rc != 1) {
                 std::ifstream log(dir / "log.txt");
                 std::fprintf(stderr, "%s", std::string(std::istreambuf_iterator<char>(log), {}).c_str());
-                throw std::runtime_error(dev.name + ": hm_render exited " + std::to_string(rc) + " (log: " + (dir / "log.txt").string() + ")");
+                throw std::runtime_error(dev.name + ": hm_render exited " + std::to_string(rc) + " (log: " + (dir / "log.txt").string() +
+                                         ")");
             }
             if (device_lines[dev.name].empty() && rc != 0) {
                 std::ifstream log(dir / "log.txt");
@@ -257,7 +261,8 @@ int main(int argc, char** argv) {
             for (const auto& d : devices) {
                 const auto& rec = records[d.name][id];
                 if (rec.is_null() || rec["status"] != "ok") {
-                    const std::string err = d.name + ": " + (rec.is_null() ? std::string("no record") : rec.value("error", std::string("failed")));
+                    const std::string err =
+                        d.name + ": " + (rec.is_null() ? std::string("no record") : rec.value("error", std::string("failed")));
                     jr["errors"].push_back(err);
                     failures.push_back(id + ": " + err);
                     md << "| " << id << " | " << d.name << " | | | | | render failed: " << err << " | |\n";
@@ -292,8 +297,9 @@ int main(int argc, char** argv) {
                     std::fprintf(stderr, "[parity] %s %s vs %s: %llu differing, %llu past %g/255 (%.3f %%), max %.0f/255: %s\n", id.c_str(),
                                  na.c_str(), nb.c_str(), (unsigned long long)c.changed_pixels, (unsigned long long)c.differing_pixels,
                                  channel_steps, c.fraction() * 100.0, c.max_channel_difference * 255.0, pass ? "pass" : "FAIL");
-                    if (!pass) failures.push_back(id + ": " + na + " vs " + nb + " breaks the rule (" + fmt("%.3f", c.fraction() * 100.0) +
-                                                  " % of pixels past " + fmt("%g", channel_steps) + "/255)");
+                    if (!pass)
+                        failures.push_back(id + ": " + na + " vs " + nb + " breaks the rule (" + fmt("%.3f", c.fraction() * 100.0) +
+                                           " % of pixels past " + fmt("%g", channel_steps) + "/255)");
                 }
             summary["jobs"].push_back(jr);
         }
@@ -305,7 +311,8 @@ int main(int argc, char** argv) {
         const std::string json = summary.dump(2) + "\n", text = md.str();
         apps::write_outputs({{out / "summary.json", std::vector<uint8_t>(json.begin(), json.end())},
                              {out / "summary.md", std::vector<uint8_t>(text.begin(), text.end())}});
-        std::printf("parity: %s; summary in %s\n", all_pass ? "every pair keeps the rule" : "FAILED", (out / "summary.md").string().c_str());
+        std::printf("parity: %s; summary in %s\n", all_pass ? "every pair keeps the rule" : "FAILED",
+                    (out / "summary.md").string().c_str());
         for (const auto& f : failures) std::printf("  %s\n", f.c_str());
         return all_pass ? 0 : 1;
     } catch (const apps::UsageError& e) {

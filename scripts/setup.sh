@@ -13,6 +13,8 @@ packages=(
   catch2 xvfb xauth imagemagick
   python3  # tests/apps/hm_render_hostile_test.sh writes its malformed HDR and EXR files with it
   nlohmann-json3-dev  # hm_render --jobs's job lines and manifest, hm_parity's summary
+  python3-dev pybind11-dev python3-numpy  # the himalaya Python module (python/) and its test
+  python3-distributed  # python3 -m himalaya.dask_render: fan-out on Dask's scheduler
   clang  # libFuzzer target (scripts/fuzz.sh, tests/fuzz/)
   clang-format  # scripts/format.sh and the format test
   # SwiftShader's Vulkan driver, an implementation independent of Mesa, for the

@@ -199,6 +199,14 @@ if(TARGET hm_parity AND HM_PYTHON3)
   set_tests_properties("hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene" PROPERTIES
     ENVIRONMENT "${HM_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
 endif()
+# Issue 21: the himalaya Python module (python/), imported from the build tree, on lavapipe.
+if(TARGET hm_python)
+  add_test(NAME "python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
+           COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_himalaya.py)
+  set_tests_properties("python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
+    PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}"
+    TIMEOUT 300 LABELS "python;vulkan")
+endif()
 # Issue 19: the house style (.clang-format) holds for every tracked C++ file.
 find_program(HM_CLANG_FORMAT clang-format)
 if(HM_CLANG_FORMAT)
