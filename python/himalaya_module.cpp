@@ -78,9 +78,11 @@ public:
         std::string id = where;
         apps::Job job;
         job.where = where;
-        {
-            const auto words = apps::job_words(job_json, where, &id);
+        const auto words = apps::job_words(job_json, where, &id);
+        try {
             job.options = apps::job_options(words, device_);
+        } catch (const apps::UsageError& e) {
+            throw apps::UsageError(where + ": " + e.what());  // as hm_render --jobs says it
         }
         job.id = id;
         py::gil_scoped_release unlocked;

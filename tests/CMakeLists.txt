@@ -206,6 +206,16 @@ if(TARGET hm_python)
   set_tests_properties("python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
     PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}"
     TIMEOUT 300 LABELS "python;vulkan")
+  # python3 -m himalaya.dask_render on a local cluster of 2 workers (Debian's python3-distributed).
+  execute_process(COMMAND ${HM_PYTHON_EXECUTABLE} -c "import distributed" RESULT_VARIABLE hm_no_distributed OUTPUT_QUIET ERROR_QUIET)
+  if(hm_no_distributed EQUAL 0)
+    add_test(NAME "python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
+             COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask_render.py)
+    set_tests_properties("python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
+      PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
+  else()
+    message(WARNING "python3-distributed not found: the dask_render test is not registered (scripts/setup.sh installs it)")
+  endif()
 endif()
 # Issue 19: the house style (.clang-format) holds for every tracked C++ file.
 find_program(HM_CLANG_FORMAT clang-format)
