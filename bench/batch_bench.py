@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Batch benchmark (issue 21; a benchmark, not a test): the cost of an image rendered by
+`hm_render --jobs` (one process, device and scene warm) against one `hm_render` process per
+image, at 256x256 and 512x512 on lavapipe (vulkan) and llvmpipe (gl), and the throughput of
+`python3 -m himalaya.dask_render` with 1 and 2 local workers on lavapipe.
+
+    python3 bench/batch_bench.py BUILD_DIR OUT_DIR [--images N] [--dask-jobs N]
+
+Writes OUT_DIR/results.json and OUT_DIR/results.md. Figures per configuration:
+  process/image   wall time of one hm_render process (median of N)
+  batch/image     wall time of the whole hm_render --jobs run / N (device start included)
+  warm job        median manifest total_ms of jobs 2..N (load, upload, frame, readback, PNG, write)
+  frame           median manifest render_ms of jobs 2..N (the renderer's frame, waited for)
+The issue's criterion: warm job within 1.5x of frame.
+"""
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+LAVAPIPE = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json"
+
+
+def run(args, env):
+    t = time.perf_counter()
+    subprocess.run(args, check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t
+
+
+def bench_device(render, backend, size, n, tmp, env):
+    """Per-process and batch figures for one device and size."""
+    w = "%dx%d" % (size, size)
+    base = [render, "--backend", backend, "--quality", "high"]
+    # Exposures differ per image so no two jobs are the same work item (same scene: it stays warm).
+    per_process = [run(base + ["--size", w, "--exposure", str(1 + k / 10), "-o", os.path.join(tmp, "p%d.png" % k)], env) for k in range(n)]
+    jobs = os.path.join(tmp, "jobs-%s-%d.jsonl" % (backend, size))
+    with open(jobs, "w") as f:
+        for k in range(n):
+            f.write(json.dumps({"id": "j%d" % k, "size": [size, size], "exposure": 1 + k / 10, "output": os.path.join(tmp, "b%d.png" % k)}) + "\n")
+    manifest = jobs + ".manifest"
+    batch_s = run(base + ["--jobs", jobs, "--manifest", manifest], env)
+    with open(manifest) as f:
+        recs = [json.loads(line) for line in f]
+    assert all(r["status"] == "ok" for r in recs), recs
+    warm = recs[1:]
+    return {
+        "device": backend,
+        "size": size,
+        "images": n,
+        "process_per_image_ms": 1e3 * statistics.median(per_process),
+        "batch_per_image_ms": 1e3 * batch_s / n,
+        "batch_wall_ms": 1e3 * batch_s,
+        "first_job_ms": recs[0]["ms"]["total"],
+        "warm_job_ms": statistics.median(r["ms"]["total"] for r in warm),
+        "frame_ms": statistics.median(r["ms"]["render"] for r in warm),
+        "warm_parts_ms": {k: statistics.median(r["ms"][k] for r in warm) for k in ("load", "upload", "render", "readback", "write")},
+    }
+
+
+def bench_dask(build, workers, n, size, tmp, env):
+    jobs = os.path.join(tmp, "dask-%d.jsonl" % workers)
+    with open(jobs, "w") as f:
+        for k in range(n):
+            f.write(json.dumps({"id": "d%d" % k, "size": [size, size], "exposure": 1 + k / 10, "output": os.path.join(tmp, "d%d-%d.png" % (workers, k))}) + "\n")
+    e = dict(env, PYTHONPATH=os.path.join(build, "python"))
+    t = time.perf_counter()
+    p = subprocess.run(["/usr/bin/python3", "-m", "himalaya.dask_render", jobs, "--workers", str(workers)], env=e, capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t
+    line = [l for l in p.stderr.splitlines() if "jobs succeeded in" in l][-1]
+    run_s = float(line.split(" succeeded in ")[1].split(" s")[0])
+    return {"workers": workers, "jobs": n, "size": size, "run_s": run_s, "jobs_per_s": n / run_s, "wall_with_cluster_start_s": wall}
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("build")
+    p.add_argument("out")
+    p.add_argument("--images", type=int, default=6)
+    p.add_argument("--dask-jobs", type=int, default=16)
+    a = p.parse_args()
+    render = os.path.join(a.build, "apps", "hm_render")
+    env = dict(os.environ, VK_ICD_FILENAMES=LAVAPIPE)
+    os.makedirs(a.out, exist_ok=True)
+    results = {"machine": "%s, %d cores, load average before %s" % (platform.platform(), os.cpu_count(), os.getloadavg()),
+               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "batch": [], "dask": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for backend in ("vulkan", "gl"):
+            for size in (256, 512):
+                r = bench_device(render, backend, size, a.images, tmp, env)
+                print(json.dumps(r), file=sys.stderr)
+                results["batch"].append(r)
+        for workers in (1, 2):
+            r = bench_dask(a.build, workers, a.dask_jobs, 256, tmp, env)
+            print(json.dumps(r), file=sys.stderr)
+            results["dask"].append(r)
+    results["load_average_after"] = os.getloadavg()
+    with open(os.path.join(a.out, "results.json"), "w") as f:
+        json.dump(results, f, indent=2)
+    name = {"vulkan": "lavapipe (vulkan)", "gl": "llvmpipe (gl, OSMesa)"}
+    md = ["# Batch benchmark (bench/batch_bench.py)", "", "Machine: " + results["machine"], "Date: " + results["date"], "",
+          "Demo scene, --quality high, %d images per configuration." % a.images, "",
+          "| device | size | process/image ms | batch/image ms | first job ms | warm job ms | frame ms | warm job / frame | process / warm job |",
+          "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for r in results["batch"]:
+        md.append("| %s | %d | %.0f | %.0f | %.0f | %.1f | %.1f | %.2f | %.1f |" % (
+            name[r["device"]], r["size"], r["process_per_image_ms"], r["batch_per_image_ms"], r["first_job_ms"], r["warm_job_ms"],
+            r["frame_ms"], r["warm_job_ms"] / r["frame_ms"], r["process_per_image_ms"] / r["warm_job_ms"]))
+    md += ["", "| Dask workers | jobs (256x256) | run s | jobs/s | wall with cluster start s |", "| ---: | ---: | ---: | ---: | ---: |"]
+    for r in results["dask"]:
+        md.append("| %d | %d | %.2f | %.2f | %.1f |" % (r["workers"], r["jobs"], r["run_s"], r["jobs_per_s"], r["wall_with_cluster_start_s"]))
+    md.append("")
+    with open(os.path.join(a.out, "results.md"), "w") as f:
+        f.write("\n".join(md))
+    print("\n".join(md))
+
+
+if __name__ == "__main__":
+    main()
