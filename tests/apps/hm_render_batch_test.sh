@@ -109,6 +109,32 @@ cmp -s "$out/d2.png" "$out/single-demo.png" && cmp -s "$out/t1.png" "$out/single
 "$render" --jobs "$out/good.jsonl" --quality low --manifest "$out/big-cache.jsonl" >/dev/null 2>&1 || fail "default-cache batch failed"
 [ "$(grep -c '"scene_cached":true' "$out/big-cache.jsonl")" -eq 1 ] || fail "the default cache did not keep the demo warm for d2"
 
+# Environments: two scenes under one sky share one bake (baked once, found warm for the
+# second scene); the images equal fresh processes'. Bakes are cached on disk too: a private
+# cache directory, so the first batch job really bakes.
+python3 - "$out/sky.hdr" <<'PY'
+import math, sys
+w, h = 32, 16
+def rgbe(c):
+    mant, e = math.frexp(max(c))
+    s = mant * 256.0 / max(c)
+    return bytes([int(c[0] * s), int(c[1] * s), int(c[2] * s), e + 128])
+rows = b"".join(rgbe((0.2 + 0.8 * y / h, 0.5, 0.9 - 0.5 * y / h)) * w for y in range(h))
+open(sys.argv[1], "wb").write(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y %d +X %d\n" % (h, w) + rows)
+PY
+cat > "$out/env.jsonl" <<JSON
+{"id": "e1", "size": [48, 32], "env": "$out/sky.hdr", "output": "$out/e1.png"}
+{"id": "e2", "scene": "$out/tri.gltf", "size": [40, 40], "env": "$out/sky.hdr", "output": "$out/e2.png"}
+JSON
+export HM_CACHE_DIR="$out/ibl-cache"
+"$render" --jobs "$out/env.jsonl" --quality low >/dev/null 2>"$out/env.stderr" || { cat "$out/env.stderr"; fail "the environment batch failed"; }
+[ "$(grep -c "\[ibl bake\]" "$out/env.stderr")" -ge 1 ] || { cat "$out/env.stderr"; fail "the first environment job did not bake"; }
+grep -qE "environment bakes 1 \([0-9.]+ MiB, 1 hits\)" "$out/env.stderr" || { cat "$out/env.stderr"; fail "the second scene did not reuse the bake"; }
+"$render" --quality low --size 48x32 --env "$out/sky.hdr" --output "$out/single-e1.png" >/dev/null 2>&1
+"$render" --quality low --scene "$out/tri.gltf" --size 40x40 --env "$out/sky.hdr" --output "$out/single-e2.png" >/dev/null 2>&1
+cmp -s "$out/e1.png" "$out/single-e1.png" && cmp -s "$out/e2.png" "$out/single-e2.png" || fail "environment batch images differ from single runs"
+unset HM_CACHE_DIR
+
 # A job file that cannot be read is an error naming it; a usage error in the defaults is exit 2.
 set +e
 "$render" --jobs "$out/none.jsonl" >/dev/null 2>"$out/none.stderr"; rc=$?
