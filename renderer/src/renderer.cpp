@@ -195,7 +195,6 @@ std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, con
                                                             {.binding = 2, .buffer = &r->gpu->material_buffer()},
                                                             {.binding = 3, .buffer = &r->gpu->texture_transform_buffer()}},
                                                 .name = "frame"});
-    r->env_settings = options.ibl;
     r->cpu = std::make_unique<scene::Scene>(s);
     return r;
 }

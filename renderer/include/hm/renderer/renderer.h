@@ -57,7 +57,6 @@ struct ResidentScene {
     std::unique_ptr<GpuScene> gpu;
     std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
     std::unique_ptr<rhi::BindGroup> frame_group;
-    IblSettings env_settings{};
 };
 
 class Renderer {
