@@ -232,7 +232,10 @@ def main(argv=None):
         if cluster is not None:
             # A worker that died was replaced by its nanny: wait for it, so the cluster is
             # closed whole (and the count below says so).
-            client.wait_for_workers(a.workers, timeout=60)
+            try:
+                client.wait_for_workers(a.workers, timeout=180)
+            except Exception as e:  # distributed's TimeoutError: report, the results are written
+                print("dask_render: warning: %s" % e, file=sys.stderr)
             print("dask_render: %d worker(s) alive after the batch" % len(client.scheduler_info()["workers"]), file=sys.stderr)
     finally:
         client.close()
