@@ -98,6 +98,7 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_resources.cpp
   conformance/conformance_errors.cpp
   conformance/conformance_misuse.cpp
+  conformance/conformance_msaa.cpp
   conformance/conformance_contract.cpp)
 
 # Scenes through the renderer (support/render_scene.h): the renderer-level tests' frame helper.

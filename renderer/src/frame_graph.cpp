@@ -10,7 +10,7 @@ PooledTexture TexturePool::acquire(const std::string& name, const rhi::TextureDe
     if (it != textures_.end()) {
         const auto& d = it->second.texture->desc();
         if (d.format == desc.format && d.width == desc.width && d.height == desc.height && d.layers == desc.layers && d.mips == desc.mips &&
-            d.usage == desc.usage && d.type == desc.type)
+            d.usage == desc.usage && d.type == desc.type && d.samples == desc.samples)
             return {it->second.texture.get(), it->second.generation};
         textures_.erase(it);  // size or format changed (resize, quality setting)
     }

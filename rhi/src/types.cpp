@@ -158,6 +158,13 @@ uint32_t vertex_format_size(VertexFormat f) {
     return 0;
 }
 
+std::string sample_counts_string(uint32_t mask) {
+    std::string s;
+    for (uint32_t n = 1; n <= 64; n *= 2)
+        if (mask & n) s += (s.empty() ? "" : ", ") + std::to_string(n);
+    return s.empty() ? "none" : s;
+}
+
 void apply_known_driver_defects(DeviceInfo& info, const DeviceDesc& desc) {
     info.max_anisotropy = std::max(1.0f, std::min(info.max_anisotropy, desc.max_anisotropy));
     // Mesa 22.3's gallivm (lavapipe and llvmpipe) filters anisotropically so badly that a

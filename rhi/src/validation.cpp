@@ -47,6 +47,22 @@ std::string formats(const std::vector<Format>& colors, Format depth) {
     return s + "] depth " + to_string(depth);
 }
 
+// The sample count of a texture or pipeline: a known count and one this device has.
+void check_samples(const DeviceInfo& info, uint32_t samples, bool color, bool depth, const std::string& call) {
+    if (samples == 0 || !std::has_single_bit(samples) || !(samples & kKnownSampleCounts))
+        fail(call, "samples " + num(samples) + " is not a sample count; use 1, 2, 4 or 8");
+    const uint32_t have = (color ? info.color_sample_counts : kKnownSampleCounts) & (depth ? info.depth_sample_counts : kKnownSampleCounts);
+    if (!(samples & have))
+        fail(call, num(samples) + " samples are not supported by '" + info.device_name + "' for " +
+                       (color && depth ? "colour and depth"
+                        : color        ? "colour"
+                                       : "depth") +
+                       " targets; it has " + sample_counts_string(have) +
+                       " (DeviceInfo::" + (color ? "color_sample_counts" : "depth_sample_counts") + ")");
+}
+
+bool is_integer(Format f) { return f == Format::R32UI; }
+
 void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
     const std::string call = "create_texture(" + quoted(d.name) + ")";
     if (d.format == Format::Undefined) fail(call, "format is Undefined");
@@ -65,6 +81,19 @@ void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
     if (is_compressed(d.format) && !info.bc_compression)
         fail(call, std::string("format ") + to_string(d.format) + " is not supported by '" + info.device_name +
                        "' (DeviceInfo::bc_compression is false)");
+    check_samples(info, d.samples, !is_depth(d.format), is_depth(d.format), call);
+    if (d.samples > 1) {
+        if (d.type != TextureType::Tex2D || d.mips != 1 || d.layers != 1)
+            fail(call, num(d.samples) + " samples: a multisampled texture is a Tex2D with one mip and one layer");
+        if (d.usage != kTextureRenderTarget)
+            fail(call,
+                 num(d.samples) +
+                     " samples: a multisampled texture has usage kTextureRenderTarget alone (it cannot be sampled or a storage image; "
+                     "resolve it into a single-sample texture with ColorAttachment::resolve / DepthAttachment::resolve and sample "
+                     "that)");
+        if (is_integer(d.format))
+            fail(call, std::string("format ") + to_string(d.format) + " is an integer format and cannot be multisampled");
+    }
     if (info.max_texture_size && (d.width > info.max_texture_size || d.height > info.max_texture_size))
         fail(call,
              num(d.width) + "x" + num(d.height) + " exceeds this device's largest texture (" + num(info.max_texture_size) + " per side)");
@@ -228,6 +257,7 @@ std::unique_ptr<Pipeline> Device::create_graphics_pipeline(const GraphicsPipelin
     if (!d.blend.empty() && d.blend.size() != d.color_formats.size())
         fail(call,
              num(d.blend.size()) + " blend states for " + num(d.color_formats.size()) + " colour formats; give one per target or none");
+    check_samples(info(), d.samples, !d.color_formats.empty(), d.depth_format != Format::Undefined, call);
     if (d.depth.clamp && !info().depth_clamp) fail(call, "depth clamp is not supported by this device (DeviceInfo::depth_clamp)");
     if (d.vertex_buffers.size() > kMaxVertexBuffers)
         fail(call, num(d.vertex_buffers.size()) + " vertex buffers; at most kMaxVertexBuffers (" + num(kMaxVertexBuffers) + ")");
@@ -272,6 +302,9 @@ void check_subresource(const char* call, const Texture& t, uint32_t mip, uint32_
 
 void Device::write_texture(Texture& t, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
     check_subresource("write_texture", t, mip, layer);
+    if (t.desc().samples > 1)
+        fail("write_texture(" + quoted(t.name()) + ")",
+             "the texture has " + num(t.desc().samples) + " samples; a multisampled texture is written only by rendering into it");
     const uint64_t expected = image_bytes(t.desc().format, t.width(mip), t.height(mip));
     if (data.size() != expected)
         fail("write_texture(" + quoted(t.name()) + ", mip " + num(mip) + ")",
@@ -283,6 +316,10 @@ void Device::write_texture(Texture& t, uint32_t mip, uint32_t layer, std::span<c
 
 std::vector<std::byte> Device::read_texture(const Texture& t, uint32_t mip, uint32_t layer) {
     check_subresource("read_texture", t, mip, layer);
+    if (t.desc().samples > 1)
+        fail("read_texture(" + quoted(t.name()) + ")", "the texture has " + num(t.desc().samples) +
+                                                           " samples; resolve it into a single-sample texture "
+                                                           "(ColorAttachment::resolve / DepthAttachment::resolve) and read that");
     if (t.access(mip, layer) == TextureAccess::Undefined)
         messages_.push_back({MessageSeverity::Warning, "rhi::read_texture(" + quoted(t.name()) + ", mip " + num(mip) + ", layer " +
                                                            num(layer) + "): nothing was ever written there; contents are undefined"});
@@ -360,7 +397,7 @@ void CommandList::begin_render_pass(const RenderPassDesc& d) {
     if (d.colors.empty() && !d.depth) fail(call, "no colour or depth attachment");
     if (d.colors.size() > kMaxColorAttachments)
         fail(call, num(d.colors.size()) + " colour attachments; at most kMaxColorAttachments (" + num(kMaxColorAttachments) + ")");
-    uint32_t w = 0, h = 0;
+    uint32_t w = 0, h = 0, samples = 0;
     auto attachment = [&](const Texture* t, uint32_t mip, uint32_t layer, bool depth, const std::string& what) {
         if (!t) fail(call, what + " has no texture");
         if (!(t->desc().usage & kTextureRenderTarget))
@@ -377,10 +414,46 @@ void CommandList::begin_render_pass(const RenderPassDesc& d) {
             fail(call, what + " " + quoted(t->name()) + " is " + num(t->width(mip)) + "x" + num(t->height(mip)) +
                            " but the first attachment is " + num(w) + "x" + num(h) + "; attachments must be the same size");
         }
+        if (samples == 0) {
+            samples = t->desc().samples;
+        } else if (t->desc().samples != samples) {
+            fail(call, what + " " + quoted(t->name()) + " has " + num(t->desc().samples) + " samples but the first attachment has " +
+                           num(samples) + "; attachments must have the same sample count");
+        }
+    };
+    std::vector<const Texture*> resolves;
+    auto resolve = [&](const Texture* source, const Texture* target, const std::string& what) {
+        if (!target) return;
+        const std::string r = "the resolve target of " + what + " " + quoted(source->name());
+        if (source->desc().samples == 1)
+            fail(call, r + " is " + quoted(target->name()) + " but the attachment has 1 sample; only a multisampled attachment resolves");
+        if (target->desc().samples != 1)
+            fail(call, r + ", " + quoted(target->name()) + ", has " + num(target->desc().samples) + " samples; it must have 1");
+        if (target->desc().format != source->desc().format)
+            fail(call, r + ", " + quoted(target->name()) + ", is " + to_string(target->desc().format) + " but the attachment is " +
+                           to_string(source->desc().format) + "; a resolve keeps the format");
+        if (target->desc().type != TextureType::Tex2D || target->width() != source->width() || target->height() != source->height())
+            fail(call, r + ", " + quoted(target->name()) + ", is " + num(target->width()) + "x" + num(target->height()) + " (" +
+                           to_string(target->desc().type) + ") but the attachment is " + num(source->width()) + "x" +
+                           num(source->height()) + "; it must be a Tex2D of the same size");
+        if (!(target->desc().usage & kTextureRenderTarget))
+            fail(call, r + ", " + quoted(target->name()) + ", lacks kTextureRenderTarget; add it to TextureDesc::usage");
+        if (std::find(resolves.begin(), resolves.end(), target) != resolves.end() ||
+            std::any_of(d.colors.begin(), d.colors.end(), [&](const ColorAttachment& c) { return c.texture == target; }) ||
+            (d.depth && d.depth->texture == target) || std::find(d.sampled.begin(), d.sampled.end(), target) != d.sampled.end())
+            fail(call, r + ", " + quoted(target->name()) + ", is used twice in the pass (as an attachment, sampled or another resolve)");
+        resolves.push_back(target);
     };
     for (size_t i = 0; i < d.colors.size(); ++i)
         attachment(d.colors[i].texture, d.colors[i].mip, d.colors[i].layer, false, "colour attachment " + num(i));
     if (d.depth) attachment(d.depth->texture, 0, d.depth->layer, true, "the depth attachment");
+    for (size_t i = 0; i < d.colors.size(); ++i) resolve(d.colors[i].texture, d.colors[i].resolve, "colour attachment " + num(i));
+    if (d.depth && d.depth->resolve) {
+        if (!device_->info().depth_resolve)
+            fail(call, "depth resolve is not supported by '" + device_->info().device_name +
+                           "' (DeviceInfo::depth_resolve is false); render depth single-sampled where it must be read");
+        resolve(d.depth->texture, d.depth->resolve, "the depth attachment");
+    }
     for (const Texture* s : d.sampled) {
         if (!s) fail(call, "null texture in RenderPassDesc::sampled");
         if (!(s->desc().usage & kTextureSampled)) fail(call, "sampled texture " + quoted(s->name()) + " lacks kTextureSampled");
@@ -400,6 +473,8 @@ void CommandList::begin_render_pass(const RenderPassDesc& d) {
         d.depth->texture->access(0, d.depth->layer) = TextureAccess::Attachment;
         pass_depth_ = d.depth->texture->desc().format;
     }
+    for (const Texture* r : resolves) r->access(0, 0) = TextureAccess::Attachment;
+    pass_samples_ = samples;
     reset_pass_state(PassKind::Render, d.name);
 }
 
@@ -467,6 +542,9 @@ void CommandList::set_pipeline(const Pipeline& p) {
         if (!p.is_compute() && (p.color_formats() != pass_colors_ || p.depth_format() != pass_depth_))
             fail(call(), "the pipeline renders to " + formats(p.color_formats(), p.depth_format()) + " but the pass has " +
                              formats(pass_colors_, pass_depth_) + "; make color_formats / depth_format match the pass");
+        if (!p.is_compute() && p.samples() != pass_samples_)
+            fail(call(), "the pipeline has " + num(p.samples()) + " samples but the pass's attachments have " + num(pass_samples_) +
+                             "; make GraphicsPipelineDesc::samples match the attachments");
     }
     do_set_pipeline(p);
     if constexpr (kCommandChecks) {

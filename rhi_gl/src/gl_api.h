@@ -22,6 +22,7 @@ namespace hm::gl {
     X(GetString, GETSTRING)                                                                     \
     X(GetStringi, GETSTRINGI)                                                                   \
     X(GetIntegerv, GETINTEGERV)                                                                 \
+    X(GetInternalformativ, GETINTERNALFORMATIV)                                                 \
     X(GetFloatv, GETFLOATV)                                                                     \
     X(Enable, ENABLE)                                                                           \
     X(Disable, DISABLE)                                                                         \
@@ -63,6 +64,7 @@ namespace hm::gl {
     X(DeleteTextures, DELETETEXTURES)                                                           \
     X(TextureStorage2D, TEXTURESTORAGE2D)                                                       \
     X(TextureStorage3D, TEXTURESTORAGE3D)                                                       \
+    X(TextureStorage2DMultisample, TEXTURESTORAGE2DMULTISAMPLE)                                 \
     X(TextureSubImage2D, TEXTURESUBIMAGE2D)                                                     \
     X(TextureSubImage3D, TEXTURESUBIMAGE3D)                                                     \
     X(CompressedTextureSubImage2D, COMPRESSEDTEXTURESUBIMAGE2D)                                 \

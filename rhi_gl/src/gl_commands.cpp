@@ -1,5 +1,6 @@
 #include "gl_commands.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <span>
@@ -274,6 +275,33 @@ void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s,
     if (discards) gl.InvalidateNamedFramebufferData(s.fbo, discards, discard.data());
     s.applied = nullptr;  // the clears changed masks
     s.forget_bindings();
+    s.pass = &pass;
+}
+
+// The pass's resolves (RenderPassDesc colour and depth resolve targets): one blit per target,
+// from a framebuffer of the multisampled attachment alone. A multisampled-to-single-sample blit
+// averages colour; for depth the GL spec leaves the choice to the driver (the conformance suite
+// checks the RHI's sample-0 rule). The scissor would clip a blit; the whole area resolves.
+void replay_resolves(GlDevice& device, const GlApi& gl, const CommandStream::RenderPass& pass) {
+    const rhi::RenderPassDesc& desc = pass.desc;
+    const bool depth_resolve = desc.depth && desc.depth->resolve;
+    if (!depth_resolve && std::none_of(desc.colors.begin(), desc.colors.end(), [](const auto& c) { return c.resolve; })) return;
+    const auto w = static_cast<GLint>(pass.width), h = static_cast<GLint>(pass.height);
+    gl.Disable(GL_SCISSOR_TEST);
+    for (const rhi::ColorAttachment& c : desc.colors) {
+        if (!c.resolve) continue;
+        const FramebufferAttachment src{static_cast<const GlTexture*>(c.texture), c.mip, c.layer};
+        const FramebufferAttachment dst{static_cast<const GlTexture*>(c.resolve), 0, 0};
+        const GLuint from = device.framebuffer(std::span(&src, 1), nullptr), to = device.framebuffer(std::span(&dst, 1), nullptr);
+        gl.BlitNamedFramebuffer(from, to, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    if (depth_resolve) {
+        const FramebufferAttachment src{static_cast<const GlTexture*>(desc.depth->texture), 0, desc.depth->layer};
+        const FramebufferAttachment dst{static_cast<const GlTexture*>(desc.depth->resolve), 0, 0};
+        const GLuint from = device.framebuffer({}, &src), to = device.framebuffer({}, &dst);
+        gl.BlitNamedFramebuffer(from, to, 0, 0, w, h, 0, 0, w, h, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    }
+    gl.Enable(GL_SCISSOR_TEST);
 }
 
 void prepare_draw(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t first_instance) {
@@ -303,6 +331,8 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
     switch (c.op) {
         case Op::BeginRenderPass: replay_begin_render_pass(device, gl, s, stream_.render_passes[c.index.at]); break;
         case Op::EndRenderPass:
+            if (s.pass) replay_resolves(device, gl, *s.pass);
+            s.pass = nullptr;
             if (!s.invalidate_at_end.empty())
                 gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()), s.invalidate_at_end.data());
             [[fallthrough]];

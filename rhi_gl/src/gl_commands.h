@@ -149,6 +149,7 @@ struct ReplayState {
     GLint base_instance = 0;
     // The pass being replayed: attachments to invalidate at its end (StoreOp::DontCare).
     GLuint fbo = 0;
+    const CommandStream::RenderPass* pass = nullptr;  // its resolves run at its end
     std::vector<GLenum> invalidate_at_end;
     bool labelled_pass = false;
     int open_timer = -1;

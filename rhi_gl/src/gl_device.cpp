@@ -160,6 +160,27 @@ void GlDevice::query_info() {
     info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
     info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));
     info_.max_anisotropy = std::max(1.0f, limits_.max_anisotropy);
+    // Multisampled textures: the counts the driver gives each render-target format the renderer
+    // uses (glGetInternalformativ GL_SAMPLES; GL may round a request up to a larger count it
+    // has, so only the counts it lists are reported), capped by GL_MAX_SAMPLES.
+    const GLint max_samples = get(GL_MAX_SAMPLES);
+    auto counts = [&](std::initializer_list<rhi::Format> formats) {
+        uint32_t mask = rhi::kKnownSampleCounts;
+        for (rhi::Format f : formats) {
+            GLint n = 0;
+            gl_.GetInternalformativ(GL_TEXTURE_2D_MULTISAMPLE, gl_format(f).internal, GL_NUM_SAMPLE_COUNTS, 1, &n);
+            std::vector<GLint> list(size_t(std::max(n, 0)));
+            if (n > 0) gl_.GetInternalformativ(GL_TEXTURE_2D_MULTISAMPLE, gl_format(f).internal, GL_SAMPLES, n, list.data());
+            uint32_t has = 1;
+            for (GLint c : list)
+                if (c <= max_samples && c > 0 && c <= 8) has |= uint32_t(c);
+            mask &= has;
+        }
+        return mask & rhi::kKnownSampleCounts;
+    };
+    info_.color_sample_counts = counts({rhi::Format::RGBA8, rhi::Format::RGBA8_SRGB, rhi::Format::RGBA16F, rhi::Format::RGBA32F});
+    info_.depth_sample_counts = counts({rhi::Format::D32F});
+    info_.depth_resolve = true;
     rhi::apply_known_driver_defects(info_, desc_);
     if (!limits_.draw_parameters)
         report(rhi::MessageSeverity::Info, rhi::MessageType::Other,

@@ -59,13 +59,19 @@ GlBuffer::~GlBuffer() {
 
 // ---- Texture ----------------------------------------------------------------------------------
 GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc)
-    : rhi::Texture(desc), device_(device), live_(device), target_(gl_texture_target(desc.type)), format_(gl_format(desc.format)) {
+    : rhi::Texture(desc),
+      device_(device),
+      live_(device),
+      target_(desc.samples > 1 ? GLenum(GL_TEXTURE_2D_MULTISAMPLE) : gl_texture_target(desc.type)),
+      format_(gl_format(desc.format)) {
     const std::string who = "GL backend: texture " + quoted(desc.name);
     const GlApi& gl = device_.gl();
     gl.CreateTextures(target_, 1, &id_);
     const auto w = static_cast<GLsizei>(desc.width), h = static_cast<GLsizei>(desc.height);
     while (gl.GetError() != GL_NO_ERROR) {}
-    if (desc.type == rhi::TextureType::Tex2DArray)
+    if (desc.samples > 1)
+        gl.TextureStorage2DMultisample(id_, static_cast<GLsizei>(desc.samples), format_.internal, w, h, GL_TRUE);
+    else if (desc.type == rhi::TextureType::Tex2DArray)
         gl.TextureStorage3D(id_, static_cast<GLsizei>(desc.mips), format_.internal, w, h, static_cast<GLsizei>(desc.layers));
     else
         gl.TextureStorage2D(id_, static_cast<GLsizei>(desc.mips), format_.internal, w, h);
@@ -88,7 +94,7 @@ GlTexture::~GlTexture() {
 uint64_t GlTexture::storage_bytes() const {
     uint64_t bytes = 0;
     for (uint32_t m = 0; m < desc_.mips; ++m) bytes += uint64_t(image_size(m)) * desc_.layers;
-    return bytes;
+    return bytes * desc_.samples;
 }
 
 size_t GlTexture::image_size(uint32_t mip) const { return rhi::image_bytes(desc_.format, width(mip), height(mip)); }

@@ -68,7 +68,7 @@ uint64_t storage_bytes(const rhi::TextureDesc& d) {
     uint64_t bytes = 0;
     for (uint32_t m = 0; m < d.mips; ++m)
         bytes += rhi::image_bytes(d.format, std::max(1u, d.width >> m), std::max(1u, d.height >> m)) * d.layers;
-    return bytes;
+    return bytes * d.samples;
 }
 
 class NullTexture final : public rhi::Texture {
@@ -160,6 +160,10 @@ public:
         info_.max_texture_units = 16;
         info_.max_texture_size = 16384;
         info_.max_anisotropy = 16.0f;
+        // Every count the RHI knows, so the contract's multisampling rules run here too.
+        info_.color_sample_counts = rhi::kKnownSampleCounts;
+        info_.depth_sample_counts = rhi::kKnownSampleCounts;
+        info_.depth_resolve = true;
         rhi::apply_known_driver_defects(info_, desc);
     }
 

@@ -109,6 +109,13 @@ void VulkanCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
         add_transition(barriers, *colors[i], desc.colors[i].mip, 1, desc.colors[i].layer, 1, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
     }
     if (depth) add_transition(barriers, *depth, 0, 1, desc.depth->layer, 1, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+    // Resolve targets are written at the end of rendering, in the attachment layouts.
+    for (const auto& c : desc.colors)
+        if (c.resolve)
+            add_transition(barriers, static_cast<const VulkanTexture&>(*c.resolve), 0, 1, 0, 1, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    if (depth && desc.depth->resolve)
+        add_transition(barriers, static_cast<const VulkanTexture&>(*desc.depth->resolve), 0, 1, 0, 1,
+                       VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
     if (!barriers.empty()) emit_barriers(cmd(), barriers);
 
     std::vector<VkRenderingAttachmentInfo> color_infos;
@@ -124,6 +131,11 @@ void VulkanCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
         } else {
             for (int k = 0; k < 4; ++k) a.clearValue.color.float32[k] = c.clear[k];
         }
+        if (c.resolve) {
+            a.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
+            a.resolveImageView = static_cast<const VulkanTexture*>(c.resolve)->attachment_view(0, 0);
+            a.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        }
         color_infos.push_back(a);
     }
     VkRenderingAttachmentInfo depth_info{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
@@ -133,6 +145,11 @@ void VulkanCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
         depth_info.loadOp = to_vk(desc.depth->load);
         depth_info.storeOp = to_vk(desc.depth->store);
         depth_info.clearValue.depthStencil = {desc.depth->clear, 0};
+        if (desc.depth->resolve) {
+            depth_info.resolveMode = VK_RESOLVE_MODE_SAMPLE_ZERO_BIT;
+            depth_info.resolveImageView = static_cast<const VulkanTexture*>(desc.depth->resolve)->attachment_view(0, 0);
+            depth_info.resolveImageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+        }
     }
     VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
     ri.renderArea = {{0, 0}, {w, h}};

@@ -253,8 +253,10 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_props_);
 
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceDepthStencilResolveProperties resolve{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DEPTH_STENCIL_RESOLVE_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &driver;
+    driver.pNext = &resolve;
     vkGetPhysicalDeviceProperties2(physical_, &props2);
     const auto& props = props2.properties;
     info_.api_version = "Vulkan " + version_string(props.apiVersion);
@@ -263,6 +265,12 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
     info_.software = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     info_.max_texture_units = props.limits.maxPerStageDescriptorSamplers;
     info_.max_texture_size = props.limits.maxImageDimension2D;
+    // VkSampleCountFlagBits are the counts themselves (VK_SAMPLE_COUNT_4_BIT = 4).
+    info_.color_sample_counts = props.limits.framebufferColorSampleCounts & rhi::kKnownSampleCounts;
+    info_.depth_sample_counts = props.limits.framebufferDepthSampleCounts & rhi::kKnownSampleCounts;
+    // Depth-stencil resolve is core in Vulkan 1.2 (the device needs 1.3); SAMPLE_ZERO is the
+    // RHI's rule and required of every implementation, checked all the same.
+    info_.depth_resolve = (resolve.supportedDepthResolveModes & VK_RESOLVE_MODE_SAMPLE_ZERO_BIT) != 0;
     caps_.timestamp_period_ns = props.limits.timestampPeriod;
     caps_.max_anisotropy = props.limits.maxSamplerAnisotropy;
 

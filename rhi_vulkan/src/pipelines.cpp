@@ -127,7 +127,7 @@ void build_raster_and_depth(GraphicsState& g, const rhi::GraphicsPipelineDesc& d
     g.raster.depthBiasConstantFactor = desc.depth.bias_constant;
     g.raster.depthBiasSlopeFactor = desc.depth.bias_slope;
     g.raster.lineWidth = 1.0f;
-    g.multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    g.multisample.rasterizationSamples = VkSampleCountFlagBits(desc.samples);  // the bits are the counts
     g.depth.depthTestEnable = desc.depth.test;
     g.depth.depthWriteEnable = desc.depth.write;
     g.depth.depthCompareOp = vk::to_vk(desc.depth.compare);

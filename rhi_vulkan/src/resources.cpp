@@ -100,7 +100,7 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
     ci.extent = {desc.width, desc.height, 1};
     ci.mipLevels = desc.mips;
     ci.arrayLayers = desc.layers;
-    ci.samples = VK_SAMPLE_COUNT_1_BIT;
+    ci.samples = VkSampleCountFlagBits(desc.samples);  // the bits are the counts
     ci.tiling = VK_IMAGE_TILING_OPTIMAL;
     ci.usage = image_usage(desc);
     ci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;

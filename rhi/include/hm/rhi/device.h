@@ -121,6 +121,7 @@ public:
     // Graphics pipelines: the attachment formats it renders to and the vertex buffers it reads.
     const std::vector<Format>& color_formats() const { return color_formats_; }
     Format depth_format() const { return depth_format_; }
+    uint32_t samples() const { return samples_; }
     uint32_t vertex_buffer_count() const { return vertex_buffer_count_; }
 
 protected:
@@ -130,12 +131,14 @@ protected:
           layout_(d.layout),
           color_formats_(d.color_formats),
           depth_format_(d.depth_format),
+          samples_(d.samples),
           vertex_buffer_count_(uint32_t(d.vertex_buffers.size())) {}
     explicit Pipeline(const ComputePipelineDesc& d) : Object(d.name), compute_(true), layout_(d.layout) {}
     bool compute_;
     PipelineLayoutDesc layout_;
     std::vector<Format> color_formats_;
     Format depth_format_ = Format::Undefined;
+    uint32_t samples_ = 1;
     uint32_t vertex_buffer_count_ = 0;
 };
 
@@ -155,7 +158,18 @@ protected:
 //   kTextureRenderTarget usage and a colour (or, for depth, a depth) format; mip and layer in
 //   range; every attachment has exactly the size of the first (at its mip).
 // - Pipelines in a render pass: the pipeline's color_formats and depth_format equal the pass's
-//   attachments' formats (dynamic-rendering rule).
+//   attachments' formats (dynamic-rendering rule), and its samples equal theirs.
+// - Multisampling: a texture's or pipeline's samples is 1, 2, 4 or 8 and one the device has
+//   (DeviceInfo::color_sample_counts for colour formats, depth_sample_counts for depth; the
+//   message names the device's counts). A multisampled texture is Tex2D with one mip and one
+//   layer, usage exactly kTextureRenderTarget (never sampled or storage: the RHI has no
+//   per-sample shader path), and not an integer format; write_texture and read_texture refuse it
+//   (resolve it and read the resolve target). Every attachment of a pass has the same samples.
+// - Resolves: an attachment's resolve target exists only on a multisampled attachment; it is a
+//   single-sample Tex2D of the same format and size with kTextureRenderTarget, no attachment or
+//   sampled texture of the same pass, and used once. Colour resolves average the samples; depth
+//   resolves take sample 0 and need DeviceInfo::depth_resolve. The pass leaves it as written
+//   (sampled after a later pass declares it so).
 // - Bind groups: at a draw or dispatch, every set the pipeline's layout names (non-null) has a
 //   group bound whose layout is compatible: the same object, or the same entries (binding,
 //   type, stages, texture type, and storage format for storage textures) in any order.
@@ -250,6 +264,7 @@ private:
     std::string pass_name_;
     std::vector<Format> pass_colors_;
     Format pass_depth_ = Format::Undefined;
+    uint32_t pass_samples_ = 1;
     const Pipeline* pipeline_ = nullptr;
     std::array<const BindGroup*, kMaxBindGroups> groups_{};
     uint32_t groups_checked_ = 0;  // sets found compatible with pipeline_ since it was set

@@ -79,6 +79,12 @@ struct TextureDesc {
     uint32_t layers = 1;  // array layers; must be 6 for Cube
     uint32_t mips = 1;
     uint32_t usage = kTextureSampled;
+    // Samples per texel: 1, 2, 4 or 8 (DeviceInfo::color_sample_counts / depth_sample_counts say
+    // which this device has). A multisampled texture is a render target only: Tex2D, one mip,
+    // one layer, usage exactly kTextureRenderTarget, a non-integer format. Shaders never read it
+    // (the RHI has no per-sample path); a pass resolves it into a single-sample texture
+    // (ColorAttachment::resolve, DepthAttachment::resolve), which is then sampled or read.
+    uint32_t samples = 1;
     std::string name;
 };
 
@@ -276,6 +282,8 @@ struct GraphicsPipelineDesc {
     std::vector<Format> color_formats;
     std::vector<BlendState> blend;  // one per colour target, or empty for all disabled
     Format depth_format = Format::Undefined;
+    // Rasterization samples: equal to the sample count of the pass's attachments.
+    uint32_t samples = 1;
     std::string name;
 };
 
@@ -296,6 +304,10 @@ struct ColorAttachment {
     LoadOp load = LoadOp::Clear;
     StoreOp store = StoreOp::Store;
     std::array<float, 4> clear{0, 0, 0, 0};
+    // A multisampled attachment may name a single-sample texture of the same format and size
+    // (its mip 0, layer 0) that receives, at the end of the pass, the average of each pixel's
+    // samples (Vulkan VK_RESOLVE_MODE_AVERAGE_BIT, GL glBlitFramebuffer).
+    const Texture* resolve = nullptr;
 };
 
 struct DepthAttachment {
@@ -304,6 +316,11 @@ struct DepthAttachment {
     LoadOp load = LoadOp::Clear;
     StoreOp store = StoreOp::Store;
     float clear = 0.0f;  // reverse-Z: 0 is the far plane
+    // As ColorAttachment::resolve, for depth, where DeviceInfo::depth_resolve is true. The rule
+    // is sample 0: each pixel gets the depth of its sample 0, never a blend of two surfaces
+    // (Vulkan VK_RESOLVE_MODE_SAMPLE_ZERO_BIT; GL glBlitFramebuffer, whose depth resolve the GL
+    // spec leaves to the implementation: the conformance suite checks the rule on each device).
+    const Texture* resolve = nullptr;
 };
 
 // A pass declares everything it touches; the backend derives layouts and barriers from it.
@@ -408,10 +425,21 @@ struct DeviceInfo {
     // Largest anisotropy samplers get (1 = none): the device limit, unless a known driver
     // defect turns it off (apply_known_driver_defects).
     float max_anisotropy = 1.0f;
+    // Sample counts a render target may have, as a mask whose bit values are the counts
+    // (1 | 2 | 4 | 8 = 15): colour formats and depth formats. 1 is always present.
+    uint32_t color_sample_counts = 1;
+    uint32_t depth_sample_counts = 1;
+    // DepthAttachment::resolve works (Vulkan 1.2 depth-stencil resolve with SAMPLE_ZERO; GL blit).
+    bool depth_resolve = false;
     // Driver defects this device is known to have and what the RHI does about each, with the
     // evidence (shown by hm_render / the viewer).
     std::vector<std::string> driver_notes;
 };
+
+// The counts of a sample-count mask, for messages: "1, 2, 4, 8".
+std::string sample_counts_string(uint32_t mask);
+// The sample counts the RHI knows: 1, 2, 4 and 8.
+inline constexpr uint32_t kKnownSampleCounts = 1u | 2u | 4u | 8u;
 
 // Called once by every backend after it fills DeviceInfo: applies the caps the DeviceDesc asks
 // for and turns off features that a driver is known to get wrong, measured against a truth
