@@ -103,6 +103,11 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation", o.no_multiscatter)
+        .choice("--msaa", "1|2|4|8",
+                "multisample anti-aliasing: samples per pixel (default 1 = off); a count\n"
+                "the device lacks is an error that names the counts it has",
+                o.msaa, {{"1", 1u}, {"2", 2u}, {"4", 4u}, {"8", 8u}})
+        .flag("--fxaa", "FXAA post-process anti-aliasing of the tonemapped image", o.fxaa)
         .choice("--reference", "raster|path",
                 "path: render the path-traced reference of the same camera instead\n"
                 "of the raster passes (every backend; prints progress and its noise)",
@@ -203,6 +208,8 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.contact.enabled = !o.no_contact && !o.no_shadows;
     r.shadow.enabled = !o.no_shadows;
     r.multiscatter = !o.no_multiscatter;
+    r.msaa = o.msaa;
+    r.fxaa = o.fxaa;
     if (o.background_given) r.background = glm::vec4(o.background, 1.0f);
     if (o.ambient_given) r.ambient = o.ambient;
     return r;

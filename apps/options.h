@@ -40,6 +40,8 @@ struct Options {
     bool no_contact = false;
     bool no_shadows = false;
     bool no_multiscatter = false;
+    uint32_t msaa = 1;  // --msaa: samples per pixel (1 = none)
+    bool fxaa = false;  // --fxaa
     bool background_given = false, ambient_given = false;
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)

@@ -19,6 +19,8 @@ add_library(hm_renderer STATIC
   passes/contact_shadow_pass.cpp
   passes/shadow_pass.cpp
   passes/skybox_pass.cpp
-  passes/tonemap_pass.cpp)
+  passes/tonemap_pass.cpp
+  passes/msaa_resolve_pass.cpp
+  passes/fxaa_pass.cpp)
 target_include_directories(hm_renderer PUBLIC include)
 target_link_libraries(hm_renderer PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)

@@ -1,5 +1,7 @@
 #include "depth_prepass.h"
 
+#include <tuple>
+
 namespace hm::renderer {
 
 void DepthPrepass::rebuild_pipelines() {
@@ -9,6 +11,7 @@ void DepthPrepass::rebuild_pipelines() {
 
 std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool masked, bool with_normals) {
     rhi::GraphicsPipelineDesc d;
+    d.samples = samples_;
     d.vertex = &s_.shaders.get("depth_prepass.vert");
     // Without normal outputs, opaque draws need no fragment shader at all and masked draws
     // only the alpha test (shadow_masked.frag reads the same first two varyings).
@@ -29,26 +32,37 @@ std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool 
     return s_.device.create_graphics_pipeline(d);
 }
 
-FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals) {
+FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& in, bool with_normals, bool sampled_depth) {
     const bool any_geometry = in.scene && !in.scene->empty();
     return graph.add_pass<PrepassOutputs>(
         "depth_prepass", PassKind::Render,
         PassNeed::yes(any_geometry ? "opaque/masked geometry needs depth for the EQUAL forward pass" : "clears depth (empty scene)"),
         [&](PassBuilder& b, PrepassOutputs& out) {
-            const rhi::TextureDesc base{.width = in.width, .height = in.height, .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled};
-            rhi::TextureDesc depth = base;
-            depth.format = rhi::Format::D32F;
-            out.depth = b.create_depth("depth", depth, 0.0f);
+            const uint32_t n = in.settings.msaa;
+            // Without MSAA each target is the sampled one; with it each is rendered
+            // multisampled and resolved into the single-sample target of the same name.
+            // {attachment, sampled}: the same texture without MSAA.
+            auto target = [&](const std::string& name, rhi::Format format, std::array<float, 4> clear,
+                              bool resolve) -> std::pair<FgTexture, FgTexture> {
+                const bool depth = rhi::is_depth(format);
+                const std::string attachment = n == 1 ? name : name + "_msaa";
+                const FgTexture t = depth ? b.create_depth(attachment, frame_target(in, format, n), clear[0])
+                                          : b.create_color(attachment, frame_target(in, format, n), clear);
+                return {t, n == 1 || !resolve ? t : b.create_resolve(t, name, frame_target(in, format, 1))};
+            };
+            // No pass samples the depth: no resolve (and no resolved texture) under MSAA.
+            std::tie(out.target_depth, out.depth) = target("depth", rhi::Format::D32F, {0.0f, 0, 0, 0}, sampled_depth);
             if (with_normals) {
-                rhi::TextureDesc n = base, r = base;
-                n.format = rhi::Format::RGB10A2;
-                r.format = rhi::Format::R8;
-                out.normal = b.create_color("prepass_normal", n, {0.5f, 0.5f, 0.5f, 0.0f});
-                out.roughness = b.create_color("prepass_roughness", r);
+                out.normal = target("prepass_normal", rhi::Format::RGB10A2, {0.5f, 0.5f, 0.5f, 0.0f}, true).second;
+                out.roughness = target("prepass_roughness", rhi::Format::R8, {0, 0, 0, 0}, true).second;
             }
         },
         [this, in, with_normals](rhi::CommandList& cmd, const PassContext&, const PrepassOutputs&) {
             if (!in.scene || in.scene->empty()) return;
+            if (samples_ != in.settings.msaa) {
+                rebuild_pipelines();
+                samples_ = in.settings.msaa;
+            }
             const GpuScene& scene = *in.scene;
             cmd.set_vertex_buffer(0, scene.vertex_buffer());
             cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);

@@ -38,6 +38,7 @@ void ForwardPass::rebuild_pipelines() {
 
 std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended) {
     rhi::GraphicsPipelineDesc d;
+    d.samples = samples_;
     d.vertex = &s_.shaders.get("forward.vert");
     d.fragment = &s_.shaders.get("forward.frag");
     set_scene_vertex_layout(d);
@@ -91,6 +92,10 @@ void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
 
 void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended) {
     const GpuScene& scene = *in.scene;
+    if (samples_ != in.settings.msaa) {
+        rebuild_pipelines();
+        samples_ = in.settings.msaa;
+    }
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
     auto& variants = blended ? blended_ : opaque_;
@@ -116,12 +121,10 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
         [&](PassBuilder& b, ForwardData& data) {
+            // Under MSAA the multisampled "hdr_msaa", resolved into "hdr" by the msaa_resolve pass.
+            const uint32_t n = in.settings.msaa;
             data.hdr =
-                b.create_color("hdr",
-                               {.format = rhi::Format::RGBA16F,
-                                .width = in.width,
-                                .height = in.height,
-                                .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled},
+                b.create_color(n == 1 ? "hdr" : "hdr_msaa", frame_target(in, rhi::Format::RGBA16F, n),
                                {in.settings.background.r, in.settings.background.g, in.settings.background.b, in.settings.background.a});
             b.read_depth_attachment(depth);
             data.depth = depth;

@@ -42,6 +42,7 @@ private:
     void draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs, bool blended);
     PassServices s_;
     PipelineVariants opaque_, blended_;
+    uint32_t samples_ = 1;  // of the pipelines in opaque_ / blended_ (RenderSettings::msaa)
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.

@@ -2,6 +2,14 @@
 
 namespace hm::renderer {
 
+rhi::TextureDesc frame_target(const FrameInputs& in, rhi::Format format, uint32_t samples) {
+    return {.format = format,
+            .width = in.width,
+            .height = in.height,
+            .usage = samples > 1 ? uint32_t(rhi::kTextureRenderTarget) : rhi::kTextureRenderTarget | rhi::kTextureSampled,
+            .samples = samples};
+}
+
 rhi::SamplerDesc nearest_clamp(std::string name) {
     return {.min_filter = rhi::Filter::Nearest,
             .mag_filter = rhi::Filter::Nearest,

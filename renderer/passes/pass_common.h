@@ -47,6 +47,10 @@ struct FrameInputs {
     int shadow_light = -1;  // index of the shadow-casting directional light, -1 = none
 };
 
+// A render target of the frame's size: single-sample and sampled later when samples == 1, else
+// multisampled and only rendered to (its resolve is what later passes sample).
+rhi::TextureDesc frame_target(const FrameInputs& in, rhi::Format format, uint32_t samples);
+
 // Nearest filtering, clamped to the edge: the sampler of every screen-space input.
 rhi::SamplerDesc nearest_clamp(std::string name);
 

@@ -27,8 +27,9 @@ FgPass<SkyboxData> SkyboxPass::add(FrameGraph& graph, const FrameInputs& in, FgT
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const SkyboxData& data) {
             if (!in.environment) return;  // forced on without an environment: nothing to draw
-            if (!pipeline_) {
+            if (!pipeline_ || pipeline_->samples() != in.settings.msaa) {
                 rhi::GraphicsPipelineDesc d;
+                d.samples = in.settings.msaa;  // the forward target's samples
                 d.vertex = &s_.shaders.get("skybox.vert");
                 d.fragment = &s_.shaders.get("skybox.frag");
                 d.layout = {.groups = {s_.layouts.frame.get(), nullptr, s_.layouts.skybox_inputs.get()}};

@@ -10,7 +10,8 @@ FgPass<TonemapData> TonemapPass::add(FrameGraph& graph, const FrameInputs& in, F
         [&](PassBuilder& b, TonemapData& data) {
             b.sample(hdr);
             data.hdr = hdr;
-            data.output = b.write_color(output);
+            // No output given: an intermediate "ldr" target that a post pass (FXAA) reads.
+            data.output = output.valid() ? b.write_color(output) : b.create_color("ldr", frame_target(in, output_format, 1));
         },
         [this, in, output_format](rhi::CommandList& cmd, const PassContext& ctx, const TonemapData& data) {
             if (!pipeline_ || pipeline_format_ != output_format) {

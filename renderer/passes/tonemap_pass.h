@@ -13,6 +13,7 @@ struct TonemapData {
 class TonemapPass {
 public:
     explicit TonemapPass(PassServices s);
+    // An invalid `output`: tonemapping creates the intermediate "ldr" target of output_format.
     FgPass<TonemapData> add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, FgTexture output, rhi::Format output_format);
     void rebuild_pipelines() { pipeline_.reset(); }
 

@@ -216,8 +216,16 @@ void FrameGraph::execute(rhi::CommandList& cmd) {
                     case Use::Depth:
                     case Use::DepthReadOnly: d.depth = rhi::DepthAttachment{.texture = t, .load = load, .clear = u.clear[0]}; break;
                     case Use::Sampled: d.sampled.push_back(t); break;
-                    case Use::Storage: break;
+                    case Use::Storage:
+                    case Use::Resolve: break;
                 }
+            }
+            for (const auto& u : pass.uses) {
+                if (u.access != Use::Resolve) continue;
+                const rhi::Texture* source = resources_[u.source].texture;
+                if (d.depth && d.depth->texture == source) d.depth->resolve = ctx.texture(u.texture);
+                for (auto& c : d.colors)
+                    if (c.texture == source) c.resolve = ctx.texture(u.texture);
             }
             cmd.begin_render_pass(d);
             pass.record(cmd, ctx);
@@ -238,6 +246,18 @@ FgTexture PassBuilder::create_depth(const std::string& name, const rhi::TextureD
 
 FgTexture PassBuilder::create_layered_depth(const std::string& name, const rhi::TextureDesc& desc) {
     return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Depth, .layer = UINT32_MAX});
+}
+
+FgTexture PassBuilder::create_resolve(FgTexture attachment, const std::string& name, const rhi::TextureDesc& desc) {
+    const auto& uses = graph_.passes_[pass_].uses;
+    const bool attached = std::any_of(uses.begin(), uses.end(), [&](const FrameGraph::Use& u) {
+        return u.texture.index == attachment.index && u.kind != FrameGraph::Use::Read &&
+               (u.access == FrameGraph::Use::Color || u.access == FrameGraph::Use::Depth);
+    });
+    if (!attached)
+        throw rhi::Error("frame graph: pass '" + graph_.passes_[pass_].name + "' resolves '" + name +
+                         "' from a texture it does not render to; create or write the attachment in the same pass first");
+    return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Resolve, .source = attachment.index});
 }
 
 FgTexture PassBuilder::write_color(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Color); }

@@ -10,7 +10,9 @@
 #include "../passes/depth_prepass.h"
 #include "../passes/contact_shadow_pass.h"
 #include "../passes/forward_pass.h"
+#include "../passes/fxaa_pass.h"
 #include "../passes/gtao_pass.h"
+#include "../passes/msaa_resolve_pass.h"
 #include "../passes/path_trace_pass.h"
 #include "../passes/shadow_pass.h"
 #include "../passes/skybox_pass.h"
@@ -31,7 +33,10 @@ struct Renderer::Passes {
     SkyboxPass skybox;
     TonemapPass tonemap;
     PathTracePass path_trace;
+    MsaaResolvePass msaa_resolve;
+    FxaaPass fxaa;
     void rebuild() {
+        fxaa.rebuild_pipelines();
         shadow.rebuild_pipelines();
         prepass.rebuild_pipelines();
         gtao.rebuild_pipelines();
@@ -170,7 +175,7 @@ Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
     passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s),
-                             TonemapPass(s), PathTracePass(s)});
+                             TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s)});
     global_ubo_ = device_.create_buffer(
         {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
 }
@@ -235,6 +240,14 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.environment_generation = ibl_generation_;
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
+    // MSAA: a count the device lacks is an error, never a silent clamp (settings.h).
+    const rhi::DeviceInfo& info = device_.info();
+    const uint32_t have = info.color_sample_counts & info.depth_sample_counts;
+    if (settings.msaa == 0 || (settings.msaa & (settings.msaa - 1)) || !(settings.msaa & rhi::kKnownSampleCounts))
+        throw rhi::Error("Renderer::render: msaa " + std::to_string(settings.msaa) + " is not a sample count; use 1, 2, 4 or 8");
+    if (!(settings.msaa & have))
+        throw rhi::Error("Renderer::render: msaa " + std::to_string(settings.msaa) + " is not supported by '" + info.device_name +
+                         "'; it has " + rhi::sample_counts_string(have) + " (colour and depth)");
     in.camera = camera;
     in.width = output.width();
     in.height = output.height();
@@ -303,18 +316,30 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
     const auto shadow = passes_->shadow.add(graph, in);
-    const auto pre = passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed);
+    // Under MSAA the screen-space passes read the prepass's single-sample resolves (depth: one
+    // sample of each pixel; normals averaged) and the forward, sky and transparent passes test
+    // against its multisampled depth (target_depth); docs/anti-aliasing.md.
+    const bool screen_space = GtaoPass::need(in).needed || ContactShadowPass::need(in).needed;
+    const auto pre =
+        passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed, screen_space || settings.prepass_normals);
     if (settings.prepass_normals) {
         graph.mark_output(pre->normal);
         graph.mark_output(pre->roughness);
     }
     const GtaoOutputs ao = passes_->gtao.add(graph, in, pre->depth, pre->normal);
     const auto contact = passes_->contact.add(graph, in, pre->depth);
-    const auto opaque = passes_->forward.add(graph, in, pre->depth, shadow->map, ao.ao, contact->out);
-    const auto sky = passes_->skybox.add(graph, in, pre->depth, opaque->hdr);
+    const auto opaque = passes_->forward.add(graph, in, pre->target_depth, shadow->map, ao.ao, contact->out);
+    const auto sky = passes_->skybox.add(graph, in, pre->target_depth, opaque->hdr);
     const auto transparent = passes_->forward.add_transparent(graph, in, sky->hdr, opaque.data());
-    const auto tonemap = passes_->tonemap.add(graph, in, transparent->hdr, out, output.desc().format);
-    graph.mark_output(tonemap->output);
+    const FgTexture hdr = passes_->msaa_resolve.add(graph, in, transparent->hdr);
+    const rhi::Format format = output.desc().format;
+    if (settings.fxaa) {
+        const auto tonemap = passes_->tonemap.add(graph, in, hdr, FgTexture{}, FxaaPass::input_desc(in, format).format);
+        graph.mark_output(passes_->fxaa.add(graph, in, tonemap->output, out, format)->output);
+    } else {
+        graph.mark_output(passes_->tonemap.add(graph, in, hdr, out, format)->output);
+        passes_->fxaa.add(graph, in, {}, {}, format);
+    }
     graph.add_pass(
         "path_trace", PassKind::Compute,
         PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),

@@ -46,7 +46,8 @@ struct Target {
 rhi::GraphicsPipelineDesc pipeline_desc(const rhi::Shader& vs, const rhi::Shader& fs, uint32_t samples, bool depth) {
     rhi::GraphicsPipelineDesc p{.vertex = &vs, .fragment = &fs};
     p.vertex_buffers = {{.stride = sizeof(ColorVertex)}};
-    p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2}, {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 8}};
+    p.attributes = {{.location = 0, .format = rhi::VertexFormat::Float2},
+                    {.location = 1, .format = rhi::VertexFormat::Float3, .offset = 8}};
     p.layout.push_constant_size = sizeof(Push);
     p.color_formats = {rhi::Format::RGBA8};
     if (depth) {
@@ -69,24 +70,31 @@ std::pair<test::Image, std::vector<float>> render_edge(rhi::Device& d, uint32_t 
     d.write_buffer(*vertices, 0, test::as_bytes(kEdgeTriangle));
     const bool ms = samples > 1;
     Target t;
-    t.resolved = d.create_texture({.format = rhi::Format::RGBA8, .width = kSize, .height = kSize, .usage = rhi::kTextureRenderTarget,
-                                   .name = "resolved"});
+    t.resolved = d.create_texture(
+        {.format = rhi::Format::RGBA8, .width = kSize, .height = kSize, .usage = rhi::kTextureRenderTarget, .name = "resolved"});
     if (ms)
-        t.ms = d.create_texture({.format = rhi::Format::RGBA8, .width = kSize, .height = kSize, .usage = rhi::kTextureRenderTarget,
-                                 .samples = samples, .name = "multisampled"});
+        t.ms = d.create_texture({.format = rhi::Format::RGBA8,
+                                 .width = kSize,
+                                 .height = kSize,
+                                 .usage = rhi::kTextureRenderTarget,
+                                 .samples = samples,
+                                 .name = "multisampled"});
     if (depth) {
-        t.resolved_depth = d.create_texture({.format = rhi::Format::D32F, .width = kSize, .height = kSize,
-                                             .usage = rhi::kTextureRenderTarget, .name = "resolved depth"});
+        t.resolved_depth = d.create_texture(
+            {.format = rhi::Format::D32F, .width = kSize, .height = kSize, .usage = rhi::kTextureRenderTarget, .name = "resolved depth"});
         if (ms)
-            t.ms_depth = d.create_texture({.format = rhi::Format::D32F, .width = kSize, .height = kSize,
-                                           .usage = rhi::kTextureRenderTarget, .samples = samples, .name = "multisampled depth"});
+            t.ms_depth = d.create_texture({.format = rhi::Format::D32F,
+                                           .width = kSize,
+                                           .height = kSize,
+                                           .usage = rhi::kTextureRenderTarget,
+                                           .samples = samples,
+                                           .name = "multisampled depth"});
     }
     rhi::RenderPassDesc pass{.name = "edge"};
     pass.colors = {{.texture = ms ? t.ms.get() : t.resolved.get(), .clear = {0, 0, 0, 1}, .resolve = ms ? t.resolved.get() : nullptr}};
     if (depth)
-        pass.depth = rhi::DepthAttachment{.texture = ms ? t.ms_depth.get() : t.resolved_depth.get(),
-                                          .clear = 0.0f,
-                                          .resolve = ms ? t.resolved_depth.get() : nullptr};
+        pass.depth = rhi::DepthAttachment{
+            .texture = ms ? t.ms_depth.get() : t.resolved_depth.get(), .clear = 0.0f, .resolve = ms ? t.resolved_depth.get() : nullptr};
     auto cmd = d.begin_commands();
     cmd->begin_render_pass(pass);
     cmd->set_pipeline(*pipeline);
@@ -280,7 +288,8 @@ TEST_CASE("misuse: multisampled textures, pipelines and resolves", "[conformance
     MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = ms_b.get()}}}), "'ms b', has 4 samples; it must have 1");
     MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = half.get()}}}),
            "'half', is RGBA16F but the attachment is RGBA8; a resolve keeps the format");
-    MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = small.get()}}}), "'small', is 4x4 (2D) but the attachment is 8x8; it must be a Tex2D of the same size");
+    MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = small.get()}}}),
+           "'small', is 4x4 (2D) but the attachment is 8x8; it must be a Tex2D of the same size");
     MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = sampled_only.get()}}}), "'sampled only', lacks kTextureRenderTarget");
     MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = single.get()}}, .sampled = {single.get()}}),
            "'single', is used twice in the pass");

@@ -31,6 +31,7 @@ Frame render_frame(rhi::Device& d, const scene::Scene& s, const renderer::Camera
     f.ldr = read_image(d, *out);
     if (r.hdr()) f.hdr = read_image(d, *r.hdr());
     f.allocated = r.allocated_targets();
+    f.max_target_samples = renderer::TestAccess::max_target_samples(r);
     return f;
 }
 

@@ -20,6 +20,7 @@ struct Frame {
     renderer::CameraView camera;
     renderer::FrameResult result;
     std::vector<std::string> allocated;  // renderer::Renderer::allocated_targets after the frame
+    uint32_t max_target_samples = 1;     // of those targets (renderer::TestAccess::max_target_samples)
 };
 
 // The view the tests look through: the scene's first camera, or one framing its bounds.

@@ -158,10 +158,11 @@ private:
     struct Use {
         FgTexture texture;  // the version read, or the version this pass makes
         enum Kind { Create, Write, Read } kind;
-        enum Access { Color, Depth, DepthReadOnly, Sampled, Storage } access;
+        enum Access { Color, Depth, DepthReadOnly, Sampled, Storage, Resolve } access;
         bool optional = false;
         std::array<float, 4> clear{0, 0, 0, 0};
         uint32_t layer = 0;
+        uint32_t source = UINT32_MAX;  // Resolve: the resource of the multisampled attachment
     };
     struct Pass {
         std::string name;
@@ -213,6 +214,10 @@ public:
     [[nodiscard]] FgTexture write_color(FgTexture t);
     [[nodiscard]] FgTexture write_depth(FgTexture t);  // depth test and write, loads the contents
     void read_depth_attachment(FgTexture t);           // depth test only, no depth write
+    // A single-sample texture this pass creates by resolving `attachment` (a multisampled
+    // colour or depth attachment of this pass) at its end: rhi::ColorAttachment::resolve /
+    // DepthAttachment::resolve (colour averaged, depth one sample's value).
+    FgTexture create_resolve(FgTexture attachment, const std::string& name, const rhi::TextureDesc& desc);
     // Sampled in a shader. Optional reads do not keep their producer alive; if the producer
     // is culled, PassContext::texture() returns null and the pass binds a stand-in.
     void sample(FgTexture t, bool optional = false);

@@ -79,6 +79,14 @@ struct RenderSettings {
     // Keep the prepass normal/roughness targets even with no pass that reads them (tests and
     // debugging). Off by default: nothing is allocated for them.
     bool prepass_normals = false;
+    // Anti-aliasing. msaa: samples per pixel of the depth prepass, forward, sky and transparent
+    // targets (1, 2, 4 or 8; 1 = none and no multisampled target exists). A count the device
+    // lacks (rhi::DeviceInfo::color_sample_counts / depth_sample_counts) is an error naming the
+    // counts it has, never a silent clamp. The HDR colour is resolved (averaged) before
+    // tonemapping; GTAO and contact shadows read the resolved depth (sample 0 of each pixel) and
+    // normals (averaged), docs/anti-aliasing.md. fxaa: FXAA on the tonemapped image (hm_render --fxaa).
+    uint32_t msaa = 1;
+    bool fxaa = false;
 };
 
 enum class Quality { Low, Medium, High, Reference };

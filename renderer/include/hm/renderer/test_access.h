@@ -3,6 +3,7 @@
 // test switches.
 #pragma once
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <utility>
@@ -21,6 +22,12 @@ struct TestAccess {
         renderer.graph_hook_ = [names = std::move(names)](FrameGraph& graph) {
             for (const auto& n : names) force_pass(graph, n);
         };
+    }
+    // The most samples of any texture the frame graph holds (1 = nothing multisampled).
+    static uint32_t max_target_samples(const Renderer& renderer) {
+        uint32_t most = 1;
+        for (const auto& n : renderer.pool_.names()) most = std::max(most, renderer.pool_.find(n)->desc().samples);
+        return most;
     }
 };
 
