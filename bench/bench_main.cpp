@@ -47,6 +47,9 @@ struct Options {
     std::vector<std::string> sections = {"scene", "scaling", "grid"};
     std::string csv = "bench-results.csv";
     std::string label;  // free text copied into every row (e.g. "nvidia" or "cpu-baseline")
+    // MSAA sample counts of the scene section (RenderSettings::msaa); a count other than 1 is
+    // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
+    std::vector<uint32_t> msaa = {1};
 };
 
 std::vector<std::string> split(const std::string& s, char c) {
@@ -116,6 +119,12 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .integer("--grid-frames", "N", "timed frames of each grid case (default 100)", o.grid_frames, 1u, 100000u)
         .text("--csv", "FILE", "append rows here (header written when the file is new)", o.csv)
         .text("--label", "TEXT", "copied into every row's label column", o.label)
+        .custom("--msaa", "N,...",
+                "MSAA sample counts of the scene section, any of 1,2,4,8 (default 1);\n"
+                "rows of a count N > 1 are named SCENE-msaaN, counts the device lacks are skipped",
+                [&o](const std::string& n, const std::string& v) {
+                    o.msaa = parse_list<uint32_t>(v, n, {{"1", 1u}, {"2", 2u}, {"4", 4u}, {"8", 8u}});
+                })
         .flag("--help -h", "this text", o.help);
 }
 
@@ -160,13 +169,20 @@ private:
 
 // One scene at one size on one backend: a fresh device (so the peak memory is this case's),
 // warm-up frames, then `frames` timed frames of Renderer::render.
-void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& name, const scene::Scene& s,
-               Spec spec, Size size, uint32_t frames) {
+void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& scene_name,
+               const scene::Scene& s, Spec spec, Size size, uint32_t frames, uint32_t msaa = 1) {
     using clock = std::chrono::steady_clock;
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
     auto device = rhi::create_device(desc);
     const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
+    const std::string name = msaa == 1 ? scene_name : scene_name + "-msaa" + std::to_string(msaa);
+    if (!(msaa & device->info().color_sample_counts & device->info().depth_sample_counts)) {
+        std::printf("%-7s %-6s %-22s skipped: %s has no %ux MSAA (it has %s)\n", section.c_str(), backend.c_str(), name.c_str(),
+                    dev_name.c_str(), msaa,
+                    rhi::sample_counts_string(device->info().color_sample_counts & device->info().depth_sample_counts).c_str());
+        return;
+    }
     renderer::Renderer r(*device);
     r.set_scene(s);
     auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
@@ -179,6 +195,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
                                                        : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
     renderer::RenderSettings settings;
     renderer::apply_quality(settings, renderer::Quality::High);
+    settings.msaa = msaa;
 
     std::map<std::string, std::vector<double>> pass_ms;
     std::vector<std::string> order;
@@ -299,10 +316,12 @@ int main(int argc, char** argv) {
                 const scene::Scene demo = scene::make_demo_scene();
                 const scene::Scene stress = scene::make_stress_scene(o.stress.instances, o.stress.tris);
                 const std::string stress_name = "stress-" + std::to_string(o.stress.instances) + "x" + std::to_string(o.stress.tris);
-                for (const Size sz : o.sizes) {
-                    guarded(backend + " demo", [&] { run_scene(o, csv, "scene", api, "demo", demo, {0, 0}, sz, o.frames); });
-                    guarded(backend + " stress", [&] { run_scene(o, csv, "scene", api, stress_name, stress, o.stress, sz, o.frames); });
-                }
+                for (const Size sz : o.sizes)
+                    for (const uint32_t n : o.msaa) {
+                        guarded(backend + " demo", [&] { run_scene(o, csv, "scene", api, "demo", demo, {0, 0}, sz, o.frames, n); });
+                        guarded(backend + " stress",
+                                [&] { run_scene(o, csv, "scene", api, stress_name, stress, o.stress, sz, o.frames, n); });
+                    }
             }
             if (has(o.sections, "scaling"))
                 for (const Spec sp : o.scaling) {

@@ -13,7 +13,8 @@
 // which is the truth. Samples double until that is below the smallest step between adjacent
 // values of any knob (or --truth-seconds runs out), and the table says which.
 // The aliasing floor: the reference preset rendered at 2x2 supersampling against itself at 1x
-// (no knob changes it; the path tracer, box-filtering every pixel, has none).
+// (only the anti-aliasing knobs msaa and fxaa reduce it; the path tracer, box-filtering every
+// pixel, has none). The fxaa rows are measured on the tonemapped output (Config::ldr).
 //
 // Error definitions (all over the RGB channels of the HDR buffer, alpha ignored):
 //   rmse_display  root mean square error of the display image: exposure (1), ACES (Narkowicz,
@@ -68,6 +69,9 @@ struct Options {
 struct Config {
     std::string knob, value;
     renderer::RenderSettings rs;  // rs.ibl's prefilter settings also drive the environment bake
+    // Measured on the tonemapped output instead of the HDR buffer: FXAA runs after tonemapping,
+    // so its effect is only there (the 8-bit output is mapped back through the display curve).
+    bool ldr = false;
 };
 
 struct Result {
@@ -97,6 +101,14 @@ struct Component {
     double fraction = 0;  // of the pixels: those with geometry (the sky is left out)
 };
 
+// The display curve's inverse (exposure 1): the HDR value whose display() is the sRGB-encoded
+// value `v` (ACES Narkowicz solved as a quadratic; 1 maps to where the curve reaches 1).
+float hdr_from_display(float v) {
+    const double y = std::clamp(v <= 0.04045f ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4), 0.0, 1.0);
+    const double a = 2.51 - 2.43 * y, b = 0.03 - 0.59 * y, c = -0.14 * y;
+    return float((-b + std::sqrt(b * b - 4 * a * c)) / (2 * a));
+}
+
 class Sweep {
 public:
     Sweep(const Options& o) : o_(o) {
@@ -107,6 +119,8 @@ public:
         scene_.environment = scene::make_synthetic_sky();
     }
     const std::string& device_name() const { return device_name_; }
+    // MSAA counts the renderer accepts on this device (colour and depth).
+    uint32_t sample_counts() const { return device_->info().color_sample_counts & device_->info().depth_sample_counts; }
     std::vector<std::string> pass_order;
 
     // Renders `cfg` at `scale` x the output size; returns the HDR (RGB floats) box-downsampled
@@ -143,7 +157,7 @@ public:
         r.total_ms = bench::summarize(total).median;
         for (const auto& m : device_->take_messages()) std::fprintf(stderr, "message: %s\n", m.text.c_str());
 
-        return read_hdr(scale);
+        return cfg.ldr ? read_ldr(*output) : read_hdr(scale);
     }
 
     // The path-traced truth of `view` at 1x: `spp` samples per pixel from `seed`, continuing
@@ -202,6 +216,15 @@ private:
                 float* o = &out[(size_t(y / scale) * o_.w + x / scale) * 3];
                 for (int c = 0; c < 3; ++c) o[c] += v[c] * inv;
             }
+        return out;
+    }
+
+    // The tonemapped RGBA8_SRGB output as the HDR values display() maps back onto it.
+    std::vector<float> read_ldr(const rhi::Texture& output) {
+        const auto bytes = device_->read_texture(output);
+        std::vector<float> out(size_t(o_.w) * o_.h * 3);
+        for (size_t i = 0; i < size_t(o_.w) * o_.h; ++i)
+            for (int c = 0; c < 3; ++c) out[i * 3 + c] = hdr_from_display(float(uint8_t(bytes[i * 4 + c])) / 255.0f);
         return out;
     }
 
@@ -276,6 +299,13 @@ std::vector<Config> configs() {
     for (uint32_t s : {32u, 64u, 128u, 256u}) add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
     for (uint32_t s : {16u, 32u, 64u, 128u}) add("lut_size", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_size = s; });
     for (uint32_t s : {64u, 128u, 256u, 512u, 1024u}) add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
+    // Anti-aliasing (issue 16). Counts the device lacks are skipped in main().
+    for (uint32_t n : {1u, 2u, 4u, 8u}) add("msaa", std::to_string(n), [&](Config& c) { c.rs.msaa = n; });
+    for (bool on : {false, true})
+        add("fxaa", on ? "on" : "off", [&](Config& c) {
+            c.rs.fxaa = on;
+            c.ldr = true;  // "off" measured the same way: the pair isolates FXAA
+        });
     for (auto q : {Quality::Low, Quality::Medium, Quality::High, Quality::Reference}) {
         Config c;  // the preset alone, on default settings (as the viewer's --quality does)
         c.knob = "preset";
@@ -340,7 +370,13 @@ int main(int argc, char** argv) {
     const auto ref1_img = sweep.run(ref1.cfg, 1, ref1);
     std::vector<Result> results;
     std::vector<std::vector<float>> images;
+    std::vector<std::string> skipped;
     for (const auto& c : configs()) {
+        if (!(c.rs.msaa & sweep.sample_counts())) {
+            skipped.push_back(c.knob + " " + c.value + " (the device has " + rhi::sample_counts_string(sweep.sample_counts()) + ")");
+            std::printf("%-18s %-9s skipped: not supported by the device\n", c.knob.c_str(), c.value.c_str());
+            continue;
+        }
         Result r;
         r.cfg = c;
         images.push_back(sweep.run(c, 1, r));
@@ -513,8 +549,16 @@ int main(int argc, char** argv) {
         f << "**Aliasing floor**: the reference preset at 1x against itself at 2x2 supersampling: display RMSE **"
           << fmt(floor.rmse, "%.5f")
           << "**. The raster samples each pixel at its centre; the path tracer box-filters the pixel, so this much of every 1x "
-             "raster's error is aliasing, which no knob changes. The reference preset at 1x is "
+             "raster's error is aliasing, which only the anti-aliasing knobs (`msaa`, `fxaa`) address. The reference preset at 1x is "
           << fmt(ref1.rmse, "%.5f") << " from the truth, at 2x2 supersampling " << fmt(ref.rmse, "%.5f") << ".\n\n";
+        f << "**Anti-aliasing**: `msaa N` renders N samples per pixel (the HDR buffer is the resolve); `fxaa off/on` is measured on the "
+             "tonemapped 8-bit output mapped back through the display curve (FXAA runs after tonemapping), so the pair differs by FXAA "
+             "alone and both carry the 8-bit rounding the other rows do not.";
+        if (!skipped.empty()) {
+            f << " Skipped (the renderer refuses a count the device lacks):";
+            for (const auto& k : skipped) f << " " << k << ";";
+        }
+        f << "\n\n";
         f << "Errors against the truth: `RMSE` and `PSNR` on the display image (exposure 1, ACES "
              "Narkowicz clamped to [0, 1], sRGB encoded, peak 1); `RMSE HDR`, `max HDR` = in linear HDR radiance (dominated by specular "
              "fireflies); `visible` = fraction of pixels with a display-channel difference > 1/255. "
