@@ -187,8 +187,15 @@ TEST_CASE("msaa: the device reports sample counts", "[conformance][contract]") {
 }
 
 TEST_CASE("msaa: a 4x edge resolves to the analytic coverage", "[conformance]") {
-    auto d = test::make_device(test::backend_under_test());
-    const EdgeError e1 = edge_error(render_edge(*d, 1, false).first), e4 = edge_error(render_edge(*d, 4, false).first);
+    // The 4x image also agrees with the live parity device: bit for bit inside one family; across
+    // families an edge sample may fall on the other side (SwiftShader: 6 of 4096 pixels), so no
+    // pixel may differ by more than one sample of four. No stored reference: the truth here is
+    // the analytic coverage.
+    constexpr test::ImageRule kOneSample{0.25f + 2.0f / 255.0f, 0.0, "4x edge: at most one of four samples differs per pixel"};
+    const test::Image img4 = test::render_parity(
+        "msaa-edge-4x", [](rhi::Device& dev) { return render_edge(dev, 4, false).first; }, 0.0f, kOneSample, test::StoredReference::None);
+    auto d = test::make_device(test::backend_under_test());  // after render_parity's devices (one GL context at a time)
+    const EdgeError e1 = edge_error(render_edge(*d, 1, false).first), e4 = edge_error(img4);
     INFO("edge pixels " << e4.pixels << "; 1x mean " << e1.mean << " max " << e1.max << "; 4x mean " << e4.mean << " max " << e4.max);
     REQUIRE(e4.pixels >= kSize);
     // One sample's worth (1/4) plus unorm rounding bounds every pixel; the mean of an unbiased

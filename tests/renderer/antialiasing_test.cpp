@@ -55,18 +55,26 @@ TEST_CASE("antialiasing: MSAA and FXAA reduce the edge error against an 8x super
     auto d = test::make_device(test::backend_under_test());
     const scene::Scene s = edge_scene();
     const auto truth = linear_downsampled(test::render_frame(*d, s, unlit(1, false), kW * kSuper, kH * kSuper).ldr, kSuper);
+    const bool has8 = d->info().color_sample_counts & d->info().depth_sample_counts & 8u;
+    d.reset();  // render_parity makes its own devices (one GL context at a time)
     auto error = [&](uint32_t msaa, bool fxaa) {
-        const test::Frame f = test::render_frame(*d, s, unlit(msaa, fxaa), kW, kH);
-        test::require_no_messages(*d, "antialiasing frame");
-        return mean_abs_error(linear_downsampled(f.ldr, 1), truth);
+        // Each image also agrees with the live parity device. FXAA's bilinear taps land up to
+        // 3/255 apart on lavapipe and llvmpipe in a pixel (measured: 1 of 3456); across families the
+        // silhouettes of this thumbnail differ as the demo scene's do (kDemoSceneRule). No stored
+        // reference: the truth is the supersampled render.
+        const test::Image img = test::render_parity(
+            "aa-spheres-msaa" + std::to_string(msaa) + (fxaa ? "-fxaa" : ""),
+            [&](rhi::Device& dev) { return test::render_frame(dev, s, unlit(msaa, fxaa), kW, kH).ldr; }, fxaa ? 4.0f / 255.0f : 0.0f,
+            test::kDemoSceneRule, test::StoredReference::None);
+        return mean_abs_error(linear_downsampled(img, 1), truth);
     };
     const double none = error(1, false), msaa4 = error(4, false), fxaa = error(1, true);
-    WARN("[aa] " << d->info().device_name << " mean |error| vs 8x supersampled: none " << none << ", msaa 4 " << msaa4 << " ("
+    WARN("[aa] " << test::backend_under_test().name << " mean |error| vs 8x supersampled: none " << none << ", msaa 4 " << msaa4 << " ("
                  << msaa4 / none << "x), fxaa " << fxaa << " (" << fxaa / none << "x)");
     REQUIRE(none > 1e-3);  // the scene has edges to get wrong
     CHECK(msaa4 <= 0.5 * none);
     CHECK(fxaa <= 0.9 * none);
-    if (d->info().color_sample_counts & d->info().depth_sample_counts & 8u) {
+    if (has8) {
         const double msaa8 = error(8, false);
         WARN("[aa] msaa 8 " << msaa8 << " (" << msaa8 / none << "x)");
         CHECK(msaa8 <= msaa4 * 1.05);
