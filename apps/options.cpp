@@ -9,6 +9,7 @@
 
 #include <tinyexr.h>
 
+#include "hm/scene/animation.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
@@ -131,6 +132,9 @@ void add_options(CommandLine& cl, Options& o) {
                 "what a loaded glTF may occupy in memory (default 2048); an asset\n"
                 "over it is refused before the allocation",
                 [&o](const std::string& n, const std::string& v) { o.memory_budget = parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20; })
+        .custom("--animation", "N", "pose the glTF scene with its animation N (0-based; default: rest pose)",
+                [&o](const std::string& n, const std::string& v) { o.animation = int(parse_integer<uint32_t>(v, n, 0, 1u << 30)); })
+        .real("--time", "SECONDS", "the time in --animation to render (default 0; clamped to its keys)", o.animation_time, -1e9, 1e9)
         .integer("--frames", "N", "render N frames (the last is written; timings are of the last)", o.frames, 1u, 16384u)
         .flag("--timings", "print per-pass GPU time", o.timings)
         .flag("--explain-passes", "print which passes ran and why each other pass did not", o.explain_passes)
@@ -155,6 +159,13 @@ scene::Scene load_scene(const Options& o) {
     } else {
         s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }
+    if (o.animation >= int(s.animations.size()))
+        throw std::runtime_error("--animation " + std::to_string(o.animation) + ": the scene has " + std::to_string(s.animations.size()) +
+                                 " animation(s)");
+    if (o.animation >= 0) scene::evaluate(s, o.animation, float(o.animation_time));
+    // Skinned / morphed instances are drawn from posed copies of their meshes (animation.h);
+    // a static scene has none and this does nothing.
+    scene::deform_instances(s);
     if (!o.env.empty()) s.environment = scene::load_environment(o.env);
     return s;
 }

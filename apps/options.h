@@ -50,6 +50,8 @@ struct Options {
     double time_limit_s = 0.0;                             // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
     renderer::ReferenceSettings reference_settings;        // view, bounces, seed
     uint64_t memory_budget = scene::kDefaultMemoryBudget;  // what a loaded glTF may occupy (--memory-budget MiB)
+    int animation = -1;                                    // glTF animation to pose (--animation; -1 = rest pose)
+    double animation_time = 0.0;                           // seconds into it (--time)
 };
 
 // hm_render's options as rows of `cl`, writing into `o` (which must outlive `cl`); the viewer

@@ -11,11 +11,13 @@ find_path(HM_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(HM_STB_LIBRARY stb REQUIRED)
 
 add_library(hm_scene STATIC
+  src/animation.cpp
   src/builtin_scenes.cpp
   src/file_io.cpp
   src/geometry.cpp
   src/gltf.cpp
   src/gltf_accessor.cpp
+  src/gltf_animation.cpp
   src/gltf_json.cpp
   src/gltf_json_patch.cpp
   src/gltf_material.cpp

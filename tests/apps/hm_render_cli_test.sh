@@ -19,28 +19,40 @@ for opt in --no-shadows --background --ambient --anisotropy --no-multiscatter "a
   grep -q -- "$opt" <<<"$help" || fail "--help does not mention $opt"
 done
 
-# 2. A glTF whose only lights are a point and a spot light, with an animation: both are
-#    ignored today, and hm_render must say so (it renders, exit 0).
+# 2. A glTF whose only lights are a point and a spot light, with an animation: the lights are
+#    ignored today, and hm_render must say so (it renders, exit 0); --animation poses it
+#    (issue 17) and an animation the file lacks is a clear error.
 tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
 times=$(printf '\x00\x00\x00\x00\x00\x00\x80\x3f' | base64 -w0)
+moves=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
 cat > "$out/lights.gltf" <<JSON
 {"asset":{"version":"2.0"},"extensionsUsed":["KHR_lights_punctual"],
  "extensions":{"KHR_lights_punctual":{"lights":[{"type":"point","intensity":10},{"type":"spot","intensity":10,"spot":{}}]}},
- "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"},{"byteLength":8,"uri":"data:application/octet-stream;base64,$times"}],
- "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":1,"byteLength":8}],
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"},{"byteLength":8,"uri":"data:application/octet-stream;base64,$times"},
+            {"byteLength":24,"uri":"data:application/octet-stream;base64,$moves"}],
+ "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":1,"byteLength":8},{"buffer":2,"byteLength":24}],
  "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
-              {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]}],
+              {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
+              {"bufferView":2,"componentType":5126,"count":2,"type":"VEC3"}],
  "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
  "nodes":[{"mesh":0},{"translation":[0,2,2],"extensions":{"KHR_lights_punctual":{"light":0}}},
-          {"translation":[0,2,-2],"extensions":{"KHR_lights_punctual":{"light":1}}}],
+          {"translation":[0,2,-2],"extensions":{"KHR_lights_punctual":{"light":1}}},{"mesh":0,"translation":[2,0,0]}],
  "animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],
-                "samplers":[{"input":1,"output":1,"interpolation":"STEP"}]}],
- "scenes":[{"nodes":[0,1,2]}],"scene":0}
+                "samplers":[{"input":1,"output":2,"interpolation":"STEP"}]}],
+ "scenes":[{"nodes":[0,1,2,3]}],"scene":0}
 JSON
 "$render" --scene "$out/lights.gltf" --size 32x32 --output "$out/lights.png" >"$out/lights.stdout" 2>"$out/lights.stderr" ||
   { cat "$out/lights.stderr"; fail "hm_render failed on lights.gltf"; }
 grep -q "1 point and 1 spot light(s) are not rendered" "$out/lights.stderr" || { cat "$out/lights.stderr"; fail "point/spot lights not reported"; }
-grep -q "animation(s) ignored" "$out/lights.stderr" || { cat "$out/lights.stderr"; fail "ignored animation not reported"; }
+"$render" --scene "$out/lights.gltf" --animation 0 --time 1 --size 32x32 --output "$out/posed.png" >/dev/null 2>"$out/posed.stderr" ||
+  { cat "$out/posed.stderr"; fail "hm_render --animation 0 --time 1 failed"; }
+cmp -s "$out/lights.png" "$out/posed.png" && fail "--animation 0 --time 1 rendered the rest pose (the triangle moves up by 1)"
+set +e
+"$render" --scene "$out/lights.gltf" --animation 1 --size 32x32 --output "$out/noanim.png" >/dev/null 2>"$out/noanim.stderr"
+rc=$?
+set -e
+[ "$rc" -ne 0 ] && grep -q "animation 1: the scene has 1 animation" "$out/noanim.stderr" && [ ! -e "$out/noanim.png" ] ||
+  { cat "$out/noanim.stderr"; fail "--animation 1 of a one-animation file is not a clear error"; }
 
 # 3. --tonemap none --background: the top-left pixel of the demo is sky-free background, so it
 #    is the sRGB encoding of the linear colour: 0.5 -> 188, 0.25 -> 137, 0 -> 0 (+-1).

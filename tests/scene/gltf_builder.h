@@ -55,7 +55,8 @@ public:
     template <typename T>
     int add(const std::vector<T>& v, Component component, const std::string& type, bool normalized = false) {
         const int view = add_view(v);
-        const size_t comps = type == "SCALAR" ? 1 : size_t(type.back() - '0');
+        const size_t n = size_t(type.back() - '0');
+        const size_t comps = type == "SCALAR" ? 1 : type.rfind("MAT", 0) == 0 ? n * n : n;
         const size_t csize = component == Component::Byte || component == Component::UnsignedByte     ? 1
                              : component == Component::Short || component == Component::UnsignedShort ? 2
                                                                                                       : 4;

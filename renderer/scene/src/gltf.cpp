@@ -15,6 +15,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "file_io.h"
+#include "hm/scene/animation.h"
 #include "gltf_internal.h"
 #include "gltf_json_patch.h"
 
@@ -155,7 +156,8 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
     return true;
 }
 
-glm::mat4 local_matrix(const Context& ctx, const tinygltf::Node& node, int index) {
+// The node's local transform as Scene keeps it (matrix, or TRS for animation to replace).
+Node convert_node(const Context& ctx, const tinygltf::Node& node, int index) {
     const std::string who = label("node", index, node.name);
     auto check = [&](const std::vector<double>& v, size_t n, const char* field) {
         if (!v.empty() && v.size() != n) {
@@ -170,26 +172,27 @@ glm::mat4 local_matrix(const Context& ctx, const tinygltf::Node& node, int index
     check(node.translation, 3, "translation");
     check(node.rotation, 4, "rotation");
     check(node.scale, 3, "scale");
+    Node out;
+    out.name = node.name;
+    out.mesh = node.mesh;
+    out.skin = node.skin;
+    out.children = node.children;
+    for (size_t w = 0; w < node.weights.size(); ++w) out.weights.push_back(ctx.to_float(node.weights[w], who + " weights"));
     if (!node.matrix.empty()) {
-        glm::mat4 m;
-        for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = float(node.matrix[size_t(i)]);  // column-major, like glTF
-        return m;
+        out.has_matrix = true;
+        for (int i = 0; i < 16; ++i) glm::value_ptr(out.matrix)[i] = float(node.matrix[size_t(i)]);  // column-major, like glTF
+        return out;
     }
-    glm::mat4 t(1.0f), r(1.0f), s(1.0f);
-    if (!node.translation.empty()) {
-        t = glm::translate(glm::mat4(1.0f), glm::vec3(node.translation[0], node.translation[1], node.translation[2]));
-    }
+    if (!node.translation.empty()) out.translation = glm::vec3(node.translation[0], node.translation[1], node.translation[2]);
     if (!node.rotation.empty()) {
         // glTF stores x, y, z, w; glm's constructor takes w first.
         glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2]));
         const float len = glm::length(q);
         if (len < 1e-6f) ctx.fail(who + " has a zero-length rotation quaternion");
-        r = glm::mat4_cast(q / len);
+        out.rotation = q / len;
     }
-    if (!node.scale.empty()) {
-        s = glm::scale(glm::mat4(1.0f), glm::vec3(node.scale[0], node.scale[1], node.scale[2]));
-    }
-    return t * r * s;
+    if (!node.scale.empty()) out.scale = glm::vec3(node.scale[0], node.scale[1], node.scale[2]);
+    return out;
 }
 
 // Parents must form disjoint trees: checked over all nodes (not only the default scene's) so a
@@ -323,6 +326,10 @@ void place_light(const Context& ctx, int index, const glm::mat4& world) {
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
+    for (size_t i = 0; i < m.nodes.size(); ++i) {
+        ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));
+        ctx.scene->nodes.back().parent = parent[i];
+    }
     std::vector<int> roots;
     int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
     if (scene_index >= int(m.scenes.size())) {
@@ -361,15 +368,25 @@ void convert_nodes(const Context& ctx) {
         }
         visited[size_t(index)] = true;
         const tinygltf::Node& node = m.nodes[size_t(index)];
-        const glm::mat4 world = parent_world * local_matrix(ctx, node, index);
+        Node& kept = ctx.scene->nodes[size_t(index)];
+        const glm::mat4 world = parent_world * local_matrix(kept);
+        kept.world = world;
+        kept.in_scene = true;
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
                 ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
                          std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
             }
-            ctx.scene->instances.push_back(Instance{node.mesh, world});
+            const Mesh& mesh = ctx.scene->meshes[size_t(node.mesh)];
+            const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
+            if (kept.weights.empty()) kept.weights = mesh.weights;
+            if (!kept.weights.empty() && kept.weights.size() != targets) {
+                ctx.fail(label("node", index, node.name) + " has " + std::to_string(kept.weights.size()) + " morph weights but its " +
+                         label("mesh", node.mesh, mesh.name) + " has " + std::to_string(targets) + " morph targets");
+            }
+            if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
+            ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights});
         }
-        if (node.skin >= 0) ctx.warn(label("node", index, node.name) + " is skinned; skinning is ignored");
         if (node.camera >= 0) place_camera(ctx, node.camera, world);
         if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
             if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
@@ -497,14 +514,15 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     gltf_detail::convert_materials(ctx);
     gltf_detail::convert_meshes(ctx);
     convert_nodes(ctx);
+    gltf_detail::convert_skins(ctx);
+    gltf_detail::convert_animations(ctx);
     // Content that loads but does not render yet is reported, never dropped silently.
     size_t points = 0, spots = 0;
     for (const auto& l : scene.punctual_lights) (l.type == PunctualLightType::Point ? points : spots)++;
     if (points + spots > 0)
         ctx.warn("KHR_lights_punctual: " + std::to_string(points) + " point and " + std::to_string(spots) +
                  " spot light(s) are not rendered (only directional lights are); the image lacks their light");
-    if (!model.animations.empty())
-        ctx.warn(std::to_string(model.animations.size()) + " animation(s) ignored: the scene renders in its rest pose");
+    evaluate(scene, -1, 0.0f);  // joint matrices of the rest pose
     if (scene.name.empty()) scene.name = path.stem().string();
     compute_bounds(scene);
     return scene;

@@ -217,6 +217,28 @@ std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const s
     return {data.data() + bv.byteOffset, bv.byteLength};
 }
 
+std::vector<glm::mat4> read_mat4_accessor(const Context& ctx, int index, const std::string& what) {
+    const tinygltf::Accessor& acc = get_accessor(ctx, index, what);
+    const std::string who = "accessor " + std::to_string(index) + " (" + what + ")";
+    if (acc.type != TINYGLTF_TYPE_MAT4 || acc.componentType != kFloat) ctx.fail(who + " must be MAT4 of FLOAT");
+    if (acc.sparse.isSparse) ctx.fail(who + " is sparse, which is not supported for matrices");
+    if (acc.count == 0) ctx.fail(who + " has count 0");
+    constexpr size_t kMat4Bytes = 64;
+    ctx.fits(uint64_t(acc.count) * kMat4Bytes, who);
+    std::vector<glm::mat4> out(acc.count, glm::mat4(1.0f));
+    if (acc.bufferView < 0) return std::vector<glm::mat4>(acc.count, glm::mat4(0.0f));  // no view: zeros, as the spec says
+    const ElementRange r = checked_range(ctx, acc.bufferView, acc.byteOffset, acc.count, kMat4Bytes, 0, who);
+    for (size_t i = 0; i < acc.count; ++i) {
+        std::memcpy(&out[i], r.base + i * r.stride, kMat4Bytes);
+        for (int c = 0; c < 4; ++c) {
+            for (int k = 0; k < 4; ++k) {
+                if (!std::isfinite(out[i][c][k])) ctx.fail(who + ": matrix " + std::to_string(i) + " has a NaN or Inf");
+            }
+        }
+    }
+    return out;
+}
+
 int accessor_components(const Context& ctx, int index, const std::string& what) {
     return type_components(get_accessor(ctx, index, what).type);
 }
@@ -238,10 +260,13 @@ std::vector<float> read_float_accessor(const Context& ctx, int index, int compon
         case AttributeRules::Texcoord: ok = t != kUnsignedInt; break;
         case AttributeRules::Direction: ok = !is_int || ((t == kByte || t == kShort) && acc.normalized); break;
         case AttributeRules::Color: ok = !is_int || ((t == kUnsignedByte || t == kUnsignedShort) && acc.normalized); break;
+        case AttributeRules::Joints: ok = (t == kUnsignedByte || t == kUnsignedShort) && !acc.normalized; break;
+        case AttributeRules::Float: ok = !is_int; break;
+        case AttributeRules::Normalized: ok = !is_int || (t != kUnsignedInt && acc.normalized); break;
     }
     if (!ok) {
         ctx.fail(who + " uses " + (acc.normalized ? "normalized " : "") + component_name(t) +
-                 ", which glTF (with KHR_mesh_quantization) does not allow for this attribute");
+                 ", which glTF (with KHR_mesh_quantization) does not allow for this use");
     }
     const Decoded d = decode_accessor(ctx, index, what, false);
     std::vector<float> out(d.values.size());

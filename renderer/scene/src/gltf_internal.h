@@ -64,10 +64,13 @@ std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const s
 
 // Which normalisations an attribute accepts (core glTF plus KHR_mesh_quantization).
 enum class AttributeRules {
-    Position,   // float, or any byte/short (normalized or not)
-    Direction,  // float, or normalized signed byte/short (NORMAL, TANGENT)
-    Texcoord,   // float, or any byte/short (normalized or not)
-    Color,      // float, or normalized unsigned byte/short
+    Position,    // float, or any byte/short (normalized or not)
+    Direction,   // float, or normalized signed byte/short (NORMAL, TANGENT)
+    Texcoord,    // float, or any byte/short (normalized or not)
+    Color,       // float, or normalized unsigned byte/short (also WEIGHTS_n)
+    Joints,      // unsigned byte/short, not normalized (JOINTS_n)
+    Float,       // float only (animation times, translation and scale outputs)
+    Normalized,  // float, or any normalized byte/short (rotation and weights outputs)
 };
 
 // Reads `components` floats per element of accessor `index` (type must match), applying glTF's
@@ -75,6 +78,8 @@ enum class AttributeRules {
 // sparse values) as the spec says. `what` describes the use for messages
 // ("POSITION of mesh 'Cube' primitive 0").
 std::vector<float> read_float_accessor(const Context& ctx, int index, int components, AttributeRules rules, const std::string& what);
+// A MAT4 FLOAT accessor (inverseBindMatrices), column-major like glTF.
+std::vector<glm::mat4> read_mat4_accessor(const Context& ctx, int index, const std::string& what);
 // For COLOR_0, whose accessor may be VEC3 or VEC4: returns the accessor's component count.
 int accessor_components(const Context& ctx, int index, const std::string& what);
 size_t accessor_count(const Context& ctx, int index, const std::string& what);
@@ -86,5 +91,8 @@ std::vector<uint32_t> read_index_accessor(const Context& ctx, int index, size_t 
 void convert_materials(const Context& ctx);
 // Fills scene.meshes (1:1 with glTF). Needs the materials for tangent generation.
 void convert_meshes(const Context& ctx);
+// Fills scene.skins (1:1) and scene.animations (1:1), after the nodes (gltf_animation.cpp).
+void convert_skins(const Context& ctx);
+void convert_animations(const Context& ctx);
 
 }  // namespace hm::scene::gltf_detail

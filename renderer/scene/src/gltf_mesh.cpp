@@ -17,6 +17,7 @@ namespace {
 struct Attributes {
     size_t count = 0;
     std::vector<float> position, normal, tangent, uv0, uv1, color;
+    std::vector<float> joints0, joints1, weights0, weights1;
     int color_components = 4;
     std::optional<std::vector<uint32_t>> indices;
 };
@@ -123,7 +124,21 @@ Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std
         }
         a.color = read("COLOR_0", a.color_components, AttributeRules::Color);
     }
+    a.joints0 = read("JOINTS_0", 4, AttributeRules::Joints);
+    a.weights0 = read("WEIGHTS_0", 4, AttributeRules::Color);
+    a.joints1 = read("JOINTS_1", 4, AttributeRules::Joints);
+    a.weights1 = read("WEIGHTS_1", 4, AttributeRules::Color);
+    for (int set = 0; set < 2; ++set) {
+        const bool j = !(set ? a.joints1 : a.joints0).empty(), w = !(set ? a.weights1 : a.weights0).empty();
+        if (j != w)
+            ctx.fail(who + " has " + (j ? "JOINTS_" : "WEIGHTS_") + std::to_string(set) + " without " + (j ? "WEIGHTS_" : "JOINTS_") +
+                     std::to_string(set));
+    }
+    if (!a.joints1.empty() && a.joints0.empty()) ctx.fail(who + " has JOINTS_1 without JOINTS_0");
     for (const auto& [name, acc] : prim.attributes) {
+        if ((name.rfind("JOINTS_", 0) == 0 || name.rfind("WEIGHTS_", 0) == 0) && name.back() != '0' && name.back() != '1') {
+            ctx.warn(who + ": attribute " + name + " ignored (at most 8 influences: JOINTS_0/1, WEIGHTS_0/1)");
+        }
         if (name.rfind("TEXCOORD_", 0) == 0 && name != "TEXCOORD_0" && name != "TEXCOORD_1") {
             ctx.warn(who + ": attribute " + name + " ignored (only TEXCOORD_0 and TEXCOORD_1 are kept)");
         }
@@ -132,6 +147,46 @@ Attributes gather(const Context& ctx, const tinygltf::Primitive& prim, const std
         a.indices = read_index_accessor(ctx, prim.indices, a.count, "indices of " + who);
     }
     return a;
+}
+
+// glTF morph targets: POSITION, NORMAL and TANGENT deltas (VEC3), one per vertex.
+std::vector<MorphTarget> read_targets(const Context& ctx, const tinygltf::Primitive& prim, size_t count, const std::string& who) {
+    std::vector<MorphTarget> out;
+    for (size_t t = 0; t < prim.targets.size(); ++t) {
+        MorphTarget target;
+        for (const auto& [name, acc] : prim.targets[t]) {
+            std::vector<glm::vec3>* dst = name == "POSITION"  ? &target.position
+                                          : name == "NORMAL"  ? &target.normal
+                                          : name == "TANGENT" ? &target.tangent
+                                                              : nullptr;
+            const std::string what = name + " of morph target " + std::to_string(t) + " of " + who;
+            if (!dst) {
+                ctx.warn(who + ": morph target " + std::to_string(t) + " attribute " + name +
+                         " ignored (POSITION, NORMAL, TANGENT are morphed)");
+                continue;
+            }
+            const std::vector<float> v =
+                read_float_accessor(ctx, acc, 3, name == "POSITION" ? AttributeRules::Position : AttributeRules::Direction, what);
+            if (v.size() / 3 != count) {
+                ctx.fail(what + " has " + std::to_string(v.size() / 3) + " elements but POSITION has " + std::to_string(count));
+            }
+            ctx.charge(v.size() * sizeof(float), what);
+            dst->resize(count);
+            for (size_t i = 0; i < count; ++i) (*dst)[i] = {v[i * 3], v[i * 3 + 1], v[i * 3 + 2]};
+        }
+        out.push_back(std::move(target));
+    }
+    return out;
+}
+
+// make_flat_normals un-indexes the vertices; the per-vertex skin and morph arrays follow.
+template <typename T>
+void unindex(std::vector<T>& v, const std::vector<uint32_t>& indices) {
+    if (v.empty()) return;
+    std::vector<T> out;
+    out.reserve(indices.size());
+    for (uint32_t i : indices) out.push_back(v[i]);
+    v = std::move(out);
 }
 
 // Strips and fans to lists with the winding rules of the glTF spec (section 3.7.2.1).
@@ -181,8 +236,6 @@ void convert_meshes(const Context& ctx) {
                 ctx.fail(who + " refers to material " + std::to_string(prim.material) + " but the file has " +
                          std::to_string(scene.materials.size()) + " materials (index out of range)");
             }
-            if (!prim.targets.empty()) ctx.warn(who + " has morph targets; they are ignored");
-
             Attributes a = gather(ctx, prim, who);
             Primitive out;
             out.material = prim.material;
@@ -221,8 +274,32 @@ void convert_meshes(const Context& ctx) {
                 for (uint32_t i = 0; i < indices.size(); ++i) indices[i] = i;
             }
             out.indices = to_triangle_list(ctx, prim.mode, std::move(indices), who);
+            auto to_vec4s = [&](const std::vector<float>& f, auto& dst) {
+                dst.resize(f.size() / 4);
+                for (size_t v = 0; v < dst.size(); ++v) {
+                    for (int c = 0; c < 4; ++c)
+                        dst[v][c] = typename std::decay_t<decltype(dst)>::value_type::value_type(f[v * 4 + size_t(c)]);
+                }
+            };
+            ctx.charge((a.joints0.size() + a.joints1.size()) * 2 + (a.weights0.size() + a.weights1.size()) * 4, who + " skin attributes");
+            to_vec4s(a.joints0, out.joints0);
+            to_vec4s(a.joints1, out.joints1);
+            to_vec4s(a.weights0, out.weights0);
+            to_vec4s(a.weights1, out.weights1);
+            out.targets = read_targets(ctx, prim, a.count, who);
 
-            if (a.normal.empty()) make_flat_normals(out);
+            if (a.normal.empty()) {
+                unindex(out.joints0, out.indices);
+                unindex(out.joints1, out.indices);
+                unindex(out.weights0, out.indices);
+                unindex(out.weights1, out.indices);
+                for (MorphTarget& t : out.targets) {
+                    unindex(t.position, out.indices);
+                    unindex(t.normal, out.indices);
+                    unindex(t.tangent, out.indices);
+                }
+                make_flat_normals(out);
+            }
             const Material* mat = out.material >= 0 ? &scene.materials[size_t(out.material)] : nullptr;
             if (a.tangent.empty() && mat && mat->normal.valid()) {
                 const int set = mat->normal.texcoord;
@@ -235,6 +312,21 @@ void convert_meshes(const Context& ctx) {
             }
             compute_primitive_bounds(out);
             mesh.primitives.push_back(std::move(out));
+        }
+        for (size_t w = 0; w < src.weights.size(); ++w) {
+            mesh.weights.push_back(ctx.to_float(src.weights[w], label("mesh", int(mi), src.name) + " weights[" + std::to_string(w) + "]"));
+        }
+        for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+            const size_t targets = mesh.primitives[pi].targets.size();
+            if (targets != mesh.primitives[0].targets.size()) {
+                ctx.fail(label("mesh", int(mi), src.name) + " primitive " + std::to_string(pi) + " has " + std::to_string(targets) +
+                         " morph targets but primitive 0 has " + std::to_string(mesh.primitives[0].targets.size()) +
+                         " (glTF requires the same number)");
+            }
+            if (!mesh.weights.empty() && mesh.weights.size() != targets) {
+                ctx.fail(label("mesh", int(mi), src.name) + " has " + std::to_string(mesh.weights.size()) + " weights but " +
+                         std::to_string(targets) + " morph targets");
+            }
         }
         scene.meshes.push_back(std::move(mesh));
     }

@@ -15,7 +15,10 @@ namespace hm::scene {
 //
 // Supported: node hierarchy (matrix or TRS), TRIANGLES (TRIANGLE_STRIP / TRIANGLE_FAN are
 // converted to lists), POSITION / NORMAL / TANGENT / TEXCOORD_0/1 / COLOR_0, sparse accessors,
-// u8/u16/u32 indices, metallic-roughness materials, samplers, cameras, and the extensions
+// u8/u16/u32 indices, metallic-roughness materials, samplers, cameras, skins (JOINTS_0/1,
+// WEIGHTS_0/1: up to 8 influences), morph targets (POSITION / NORMAL / TANGENT), animations
+// (LINEAR / STEP / CUBICSPLINE on translation, rotation, scale, weights; animation.h evaluates
+// them; cameras and lights stay where the rest pose puts them), and the extensions
 // KHR_mesh_quantization, KHR_draco_mesh_compression, KHR_materials_emissive_strength,
 // KHR_texture_transform, KHR_lights_punctual.
 //
@@ -30,7 +33,10 @@ namespace hm::scene {
 //  - TEXCOORD_n with n >= 2 is ignored with a warning; a texture asking for it is an error;
 //  - only the default scene (or scene 0, or all root nodes when there is no scene) is
 //    instantiated; cameras and lights exist only where a node of that scene places them;
-//  - a node reachable twice (cycle or two parents) is an error.
+//  - a node reachable twice (cycle or two parents) is an error; so is a cycle anywhere in the
+//    node hierarchy (a cyclic skeleton included), a joint or target index out of range, a
+//    sampler whose times are not strictly increasing or whose output count does not match;
+//  - every node is kept in Scene::nodes (animation recomputes world matrices from them).
 struct LoadOptions {
     // What the loaded scene may occupy in memory (vertices, indices, decoded images, and each
     // decoding temporary beside them), checked before each allocation: an asset over it is a

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_precision.hpp>
 
 namespace hm::scene {
 
@@ -122,6 +124,12 @@ struct Material {
     TextureRef emissive_tex;        // sRGB image
 };
 
+// One glTF morph target of a primitive: per-vertex deltas added with the node's weight. An
+// attribute the target does not move is empty.
+struct MorphTarget {
+    std::vector<glm::vec3> position, normal, tangent;
+};
+
 struct Primitive {
     std::vector<Vertex> vertices;
     // Always filled, triangle list: non-indexed sources get 0..n-1 so the renderer has one path.
@@ -129,11 +137,17 @@ struct Primitive {
     int material = -1;           // index into Scene::materials; -1 = the renderer's default material
     glm::vec3 bounds_min{0.0f};  // object space
     glm::vec3 bounds_max{0.0f};
+    // Skinning (JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for influences 5..8): one entry per
+    // vertex, or empty for a primitive that is not skinned. Joint values index the skin's joints.
+    std::vector<glm::u16vec4> joints0, joints1;
+    std::vector<glm::vec4> weights0, weights1;
+    std::vector<MorphTarget> targets;  // empty: no morph targets
 };
 
 struct Mesh {
     std::string name;
     std::vector<Primitive> primitives;
+    std::vector<float> weights;  // default morph weights (one per target; empty = all zero)
 };
 
 // The node hierarchy flattened: one entry per node that references a mesh, with all parent
@@ -142,6 +156,60 @@ struct Mesh {
 struct Instance {
     int mesh = -1;
     glm::mat4 world{1.0f};
+    int node = -1;               // the Scene::nodes entry that places it; -1 for built-in scenes without nodes
+    int skin = -1;               // Scene::skins; the world matrix is then unused (glTF: joints place the mesh)
+    std::vector<float> weights;  // morph weights of the last evaluate() (the node's rest weights after loading)
+};
+
+// The node hierarchy as the file has it, kept so animation (animation.h) can recompute world
+// matrices: `instances` is derived from it. Built-in scenes have no nodes.
+struct Node {
+    std::string name;
+    int parent = -1;
+    std::vector<int> children;
+    int mesh = -1;
+    int skin = -1;
+    // Local transform: a matrix when the file gave one (glTF forbids animating such a node),
+    // else translation * rotation * scale.
+    bool has_matrix = false;
+    glm::mat4 matrix{1.0f};
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // w, x, y, z (glm order)
+    glm::vec3 scale{1.0f};
+    std::vector<float> weights;  // morph weights: the node's, else the mesh's, else empty
+    glm::mat4 world{1.0f};       // of the last evaluate() (the rest pose after loading)
+    bool in_scene = false;       // reached from the default scene's roots
+};
+
+struct Skin {
+    std::string name;
+    std::vector<int> joints;                // node indices
+    std::vector<glm::mat4> inverse_bind;    // one per joint (identity when the file has none)
+    std::vector<glm::mat4> joint_matrices;  // world(joint) * inverse_bind, of the last evaluate()
+};
+
+enum class AnimationPath { Translation, Rotation, Scale, Weights };
+enum class Interpolation { Linear, Step, CubicSpline };
+
+struct AnimationSampler {
+    std::vector<float> input;   // key times in seconds, strictly increasing
+    std::vector<float> output;  // per key `components` floats; CUBICSPLINE: in-tangent, value, out-tangent
+    int components = 0;         // 3 translation/scale, 4 rotation, morph target count for weights
+    Interpolation interpolation = Interpolation::Linear;
+};
+
+struct AnimationChannel {
+    int sampler = -1;
+    int node = -1;
+    AnimationPath path = AnimationPath::Translation;
+};
+
+struct Animation {
+    std::string name;
+    std::vector<AnimationSampler> samplers;
+    std::vector<AnimationChannel> channels;
+    float start = 0.0f;  // the earliest and latest key time of its samplers
+    float end = 0.0f;
 };
 
 struct DirectionalLight {
@@ -192,6 +260,9 @@ struct Scene {
     std::vector<Image> images;
     std::vector<SamplerInfo> samplers;
     std::vector<Instance> instances;
+    std::vector<Node> nodes;
+    std::vector<Skin> skins;
+    std::vector<Animation> animations;
     std::vector<DirectionalLight> directional_lights;
     std::vector<PunctualLight> punctual_lights;
     std::vector<Camera> cameras;

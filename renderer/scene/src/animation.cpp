@@ -1,0 +1,210 @@
+// Animation sampling, hierarchy posing and CPU deformation (animation.h).
+#include "hm/scene/animation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "hm/scene/geometry.h"
+
+namespace hm::scene {
+namespace {
+
+// glTF's slerp (spec appendix: shortest arc, linear when the two are nearly equal).
+glm::quat slerp(glm::quat a, glm::quat b, float s) {
+    float d = glm::dot(a, b);
+    if (d < 0.0f) {
+        b = -b;
+        d = -d;
+    }
+    if (d > 0.9995f) return glm::normalize(a * (1.0f - s) + b * s);
+    const float angle = std::acos(d);
+    return (a * std::sin((1.0f - s) * angle) + b * std::sin(s * angle)) / std::sin(angle);
+}
+
+glm::quat to_quat(const std::vector<float>& v) { return glm::quat(v[3], v[0], v[1], v[2]); }  // glTF stores x, y, z, w
+
+}  // namespace
+
+glm::mat4 trs_matrix(const glm::vec3& translation, const glm::quat& rotation, const glm::vec3& scale) {
+    return glm::translate(glm::mat4(1.0f), translation) * glm::mat4_cast(rotation) * glm::scale(glm::mat4(1.0f), scale);
+}
+
+glm::mat4 local_matrix(const Node& node) { return node.has_matrix ? node.matrix : trs_matrix(node.translation, node.rotation, node.scale); }
+
+std::vector<float> sample(const AnimationSampler& s, float time, bool quaternion) {
+    const size_t n = s.input.size();
+    const size_t c = size_t(s.components);
+    const bool cubic = s.interpolation == Interpolation::CubicSpline;
+    // Key k's value starts at value(k); a CUBICSPLINE key is (in-tangent, value, out-tangent).
+    auto at = [&](size_t key, size_t part) { return s.output.data() + (cubic ? (key * 3 + part) * c : key * c); };
+    auto value = [&](size_t key) { return std::vector<float>(at(key, 1), at(key, 1) + c); };
+    if (n == 0) return std::vector<float>(c, 0.0f);
+    if (time <= s.input.front()) return value(0);
+    if (time >= s.input.back()) return value(n - 1);
+    // The interval [input[k], input[k + 1]) holding time.
+    const size_t k = size_t(std::upper_bound(s.input.begin(), s.input.end(), time) - s.input.begin()) - 1;
+    const float dt = s.input[k + 1] - s.input[k];
+    const float u = (time - s.input[k]) / dt;
+    std::vector<float> out(c);
+    switch (s.interpolation) {
+        case Interpolation::Step: return value(k);
+        case Interpolation::Linear:
+            if (quaternion) {
+                const glm::quat q = slerp(to_quat(value(k)), to_quat(value(k + 1)), u);
+                return {q.x, q.y, q.z, q.w};
+            }
+            for (size_t i = 0; i < c; ++i) out[i] = at(k, 1)[i] * (1.0f - u) + at(k + 1, 1)[i] * u;
+            return out;
+        case Interpolation::CubicSpline: {
+            const float u2 = u * u, u3 = u2 * u;
+            const float h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
+            for (size_t i = 0; i < c; ++i) {
+                out[i] = h00 * at(k, 1)[i] + h10 * dt * at(k, 2)[i] + h01 * at(k + 1, 1)[i] + h11 * dt * at(k + 1, 0)[i];
+            }
+            if (quaternion) {
+                const glm::quat q = glm::normalize(to_quat(out));
+                return {q.x, q.y, q.z, q.w};
+            }
+            return out;
+        }
+    }
+    return out;
+}
+
+void evaluate(Scene& scene, int animation, float time) {
+    if (animation < -1 || animation >= int(scene.animations.size())) {
+        throw std::out_of_range("animation " + std::to_string(animation) + " does not exist (the scene has " +
+                                std::to_string(scene.animations.size()) + " animations; -1 is the rest pose)");
+    }
+    const size_t count = scene.nodes.size();
+    std::vector<glm::vec3> t(count), s(count);
+    std::vector<glm::quat> r(count);
+    std::vector<std::vector<float>> weights(count);
+    std::vector<bool> animated(count, false);
+    for (size_t i = 0; i < count; ++i) {
+        t[i] = scene.nodes[i].translation;
+        r[i] = scene.nodes[i].rotation;
+        s[i] = scene.nodes[i].scale;
+        weights[i] = scene.nodes[i].weights;
+    }
+    if (animation >= 0) {
+        const Animation& a = scene.animations[size_t(animation)];
+        for (const AnimationChannel& ch : a.channels) {
+            const AnimationSampler& sm = a.samplers[size_t(ch.sampler)];
+            const size_t n = size_t(ch.node);
+            const std::vector<float> v = sample(sm, time, ch.path == AnimationPath::Rotation);
+            animated[n] = true;
+            switch (ch.path) {
+                case AnimationPath::Translation: t[n] = {v[0], v[1], v[2]}; break;
+                case AnimationPath::Rotation: r[n] = glm::normalize(to_quat(v)); break;
+                case AnimationPath::Scale: s[n] = {v[0], v[1], v[2]}; break;
+                case AnimationPath::Weights: weights[n] = v; break;
+            }
+        }
+    }
+    // Parents before children: the loader guarantees the nodes form trees (no cycles).
+    std::vector<int> stack;
+    for (size_t i = 0; i < count; ++i) {
+        if (scene.nodes[i].parent == -1) stack.push_back(int(i));
+    }
+    while (!stack.empty()) {
+        const int i = stack.back();
+        stack.pop_back();
+        Node& node = scene.nodes[size_t(i)];
+        const glm::mat4 local =
+            node.has_matrix && !animated[size_t(i)] ? node.matrix : trs_matrix(t[size_t(i)], r[size_t(i)], s[size_t(i)]);
+        node.world = node.parent == -1 ? local : scene.nodes[size_t(node.parent)].world * local;
+        for (int c : node.children) stack.push_back(c);
+    }
+    for (Instance& inst : scene.instances) {
+        if (inst.node < 0) continue;
+        inst.world = scene.nodes[size_t(inst.node)].world;
+        inst.weights = weights[size_t(inst.node)];
+    }
+    for (Skin& skin : scene.skins) {
+        skin.joint_matrices.resize(skin.joints.size());
+        for (size_t j = 0; j < skin.joints.size(); ++j) {
+            skin.joint_matrices[j] = scene.nodes[size_t(skin.joints[j])].world * skin.inverse_bind[j];
+        }
+    }
+}
+
+bool has_deformations(const Scene& scene) {
+    for (const Instance& inst : scene.instances) {
+        if (inst.mesh < 0) continue;
+        if (inst.skin >= 0) return true;
+        for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
+            if (!p.targets.empty()) return true;
+        }
+    }
+    return false;
+}
+
+std::vector<Vertex> deformed_vertices(const Scene& scene, const Instance& inst, const Primitive& prim) {
+    std::vector<Vertex> out = prim.vertices;
+    for (size_t t = 0; t < prim.targets.size() && t < inst.weights.size(); ++t) {
+        const float w = inst.weights[t];
+        const MorphTarget& target = prim.targets[t];
+        if (w == 0.0f) continue;
+        for (size_t v = 0; v < out.size(); ++v) {
+            if (!target.position.empty()) out[v].position += w * target.position[v];
+            if (!target.normal.empty()) out[v].normal += w * target.normal[v];
+            if (!target.tangent.empty()) out[v].tangent += glm::vec4(w * target.tangent[v], 0.0f);
+        }
+    }
+    const Skin* skin = inst.skin >= 0 ? &scene.skins[size_t(inst.skin)] : nullptr;
+    const bool skinned = skin && !prim.joints0.empty() && !skin->joint_matrices.empty();
+    for (size_t v = 0; v < out.size(); ++v) {
+        Vertex& vx = out[v];
+        if (skinned) {
+            glm::mat4 m(0.0f);
+            for (int i = 0; i < 4; ++i) m += prim.weights0[v][i] * skin->joint_matrices[prim.joints0[v][i]];
+            if (!prim.joints1.empty()) {
+                for (int i = 0; i < 4; ++i) m += prim.weights1[v][i] * skin->joint_matrices[prim.joints1[v][i]];
+            }
+            vx.position = glm::vec3(m * glm::vec4(vx.position, 1.0f));
+            const glm::mat3 linear(m);
+            vx.normal = glm::transpose(glm::inverse(linear)) * vx.normal;
+            vx.tangent = glm::vec4(linear * glm::vec3(vx.tangent), vx.tangent.w);
+        }
+        const float len = glm::length(vx.normal);
+        vx.normal = len > 0.0f ? vx.normal / len : glm::vec3(0.0f, 0.0f, 1.0f);
+        const glm::vec3 tan(vx.tangent);
+        // A zero tangent stays zero: the shader's degenerate-tangent guard relies on it.
+        if (glm::length(tan) > 0.0f) vx.tangent = glm::vec4(glm::normalize(tan), vx.tangent.w);
+    }
+    return out;
+}
+
+void deform_instances(Scene& scene) {
+    if (!has_deformations(scene)) return;
+    const size_t source_meshes = scene.meshes.size();
+    for (Instance& inst : scene.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= source_meshes) continue;
+        const Mesh& src = scene.meshes[size_t(inst.mesh)];
+        bool morphed = false;
+        for (const Primitive& p : src.primitives) morphed = morphed || !p.targets.empty();
+        if (inst.skin < 0 && !morphed) continue;
+        Mesh posed;
+        posed.name = src.name + " (posed)";
+        for (const Primitive& p : src.primitives) {
+            Primitive q;
+            q.vertices = deformed_vertices(scene, inst, p);
+            q.indices = p.indices;
+            q.material = p.material;
+            posed.primitives.push_back(std::move(q));
+        }
+        if (inst.skin >= 0) inst.world = glm::mat4(1.0f);
+        inst.skin = -1;
+        inst.weights.clear();
+        scene.meshes.push_back(std::move(posed));
+        inst.mesh = int(scene.meshes.size()) - 1;
+    }
+    compute_bounds(scene);
+}
+
+}  // namespace hm::scene
