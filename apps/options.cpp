@@ -56,7 +56,8 @@ std::string debug_mode_list() {
 }  // namespace
 
 void add_options(CommandLine& cl, Options& o) {
-    cl.text("--scene", "NAME|FILE", "demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file", o.scene)
+    cl.text("--scene", "NAME|FILE",
+            "demo (default), stress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES]\n(animated skinned tubes), or a .gltf/.glb file", o.scene)
         .choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.backend, kBackendChoices)
         .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
                 [&o](const std::string& n, const std::string& v) {
@@ -143,6 +144,22 @@ void add_options(CommandLine& cl, Options& o) {
 }
 
 scene::Scene load_scene(const Options& o) {
+    scene::Scene s = load_rest_scene(o);
+    pose_scene(s, o.animation, o.animation_time);
+    return s;
+}
+
+void pose_scene(scene::Scene& s, int animation, double time) {
+    if (animation >= int(s.animations.size()))
+        throw std::runtime_error("--animation " + std::to_string(animation) + ": the scene has " + std::to_string(s.animations.size()) +
+                                 " animation(s)");
+    if (animation >= 0) scene::evaluate(s, animation, float(time));
+    // Skinned / morphed instances are drawn from posed copies of their meshes (animation.h);
+    // a static scene has none and this does nothing.
+    scene::deform_instances(s);
+}
+
+scene::Scene load_rest_scene(const Options& o) {
     scene::Scene s;
     if (o.scene == "demo")
         s = scene::make_demo_scene();
@@ -156,16 +173,12 @@ scene::Scene load_scene(const Options& o) {
             if (p2 != std::string::npos) tris = parse_integer<uint32_t>(o.scene.substr(p2 + 1), "stress triangles", 1, 10000000);
         }
         s = scene::make_stress_scene(instances, tris);
+    } else if (o.scene == "skinned" || o.scene.rfind("skinned:", 0) == 0) {
+        const uint32_t instances = o.scene == "skinned" ? 16 : parse_integer<uint32_t>(o.scene.substr(8), "skinned instances", 1, 100000);
+        s = scene::make_skinned_scene(instances);
     } else {
         s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }
-    if (o.animation >= int(s.animations.size()))
-        throw std::runtime_error("--animation " + std::to_string(o.animation) + ": the scene has " + std::to_string(s.animations.size()) +
-                                 " animation(s)");
-    if (o.animation >= 0) scene::evaluate(s, o.animation, float(o.animation_time));
-    // Skinned / morphed instances are drawn from posed copies of their meshes (animation.h);
-    // a static scene has none and this does nothing.
-    scene::deform_instances(s);
     if (!o.env.empty()) s.environment = scene::load_environment(o.env);
     return s;
 }

@@ -57,7 +57,13 @@ struct Options {
 // hm_render's options as rows of `cl`, writing into `o` (which must outlive `cl`); the viewer
 // adds its own rows after them.
 void add_options(CommandLine& cl, Options& o);
+// The scene as --scene / --env name it, posed for --animation / --time (load_rest_scene, then
+// pose_scene).
 scene::Scene load_scene(const Options& opt);
+scene::Scene load_rest_scene(const Options& opt);
+// Poses `s` (its rest pose when animation is -1) and replaces skinned / morphed instances'
+// meshes by posed ones (scene::deform_instances). Throws naming --animation when it is out of range.
+void pose_scene(scene::Scene& s, int animation, double time);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
 renderer::RenderSettings render_settings(const Options& opt);
@@ -67,7 +73,7 @@ renderer::SceneOptions scene_options(const Options& opt, const renderer::RenderS
 std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& r);
 // Triangles drawn per frame: every instance's primitives.
 uint64_t triangle_count(const scene::Scene& s);
-// Prints the scene's loader warnings (ignored extensions, skins, morph targets, lights that do
+// Prints the scene's loader warnings (ignored extensions, attributes, lights that do
 // not render) to stderr, each prefixed with `program`.
 void print_scene_warnings(const scene::Scene& s, const char* program);
 

@@ -8,3 +8,8 @@ target_link_libraries(hm_bench PRIVATE hm_app_options hm_renderer hm_rhi_backend
 # hm_sweep (issue 6): accuracy against time per quality knob, against a supersampled reference.
 add_executable(hm_sweep sweep_main.cpp stats.cpp)
 target_link_libraries(hm_sweep PRIVATE hm_app_options hm_renderer hm_rhi_backends hm_rhi)
+
+# hm_skin_bench (issue 17): per-frame cost of animating skinned instances (CPU skinning and
+# upload) against a static frame of the same scene.
+add_executable(hm_skin_bench skin_bench.cpp)
+target_link_libraries(hm_skin_bench PRIVATE hm_app_options hm_renderer hm_rhi_backends hm_rhi)

@@ -35,7 +35,7 @@ Script steps: frames N | expect-presented N | expect-skipped N | screenshot FILE
   reload [ok|error] | set debug-mode|exposure|quality|env-rotation V | orbit DYAW DPITCH |
   zoom F | fly R U F | camera start|frame|INDEX | key F|C|R|TAB|HOME|F12|H|M|T |
   expect-no-messages | mark-live-objects | expect-live-objects-stable | exec "CMD" |
-  print-passes | quit
+  print-passes | animation N|-1 SECONDS | play on|off | quit
 Exit status: 0 on success, 1 on any failure (the backend cannot start, no display, a failed
 script step), 2 on bad arguments.
 )";

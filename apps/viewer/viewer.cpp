@@ -13,6 +13,7 @@
 #include <stb/stb_image_write.h>
 
 #include "atomic_output.h"
+#include "hm/scene/animation.h"
 
 namespace hm::viewer {
 namespace {
@@ -36,7 +37,13 @@ bool is_shader_file(const std::filesystem::path& p) {
 
 Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
     apps::Options& o = opt_.common;
-    scene_ = apps::load_scene(o);
+    rest_ = apps::load_rest_scene(o);
+    scene_ = rest_;
+    apps::pose_scene(scene_, o.animation, o.animation_time);
+    animation_ = o.animation;
+    anim_time_ = o.animation_time;
+    rest_.images.clear();  // the renderer keeps the textures; poses need geometry only
+    rest_.environment.reset();
     apps::print_scene_warnings(scene_, "hm_viewer");
     window_ = std::make_unique<Window>(o.backend, o.width, o.height, "Himalaya - " + scene_.name + " (" + rhi::to_string(o.backend) + ")");
     window_->set_vsync(opt_.vsync);
@@ -164,7 +171,10 @@ void Viewer::set_quality(renderer::Quality q) {
     const renderer::IblSettings before = settings_.ibl;
     renderer::apply_quality(settings_, q);
     // The prefilter settings are baked into the environment: re-bake (or load from the cache).
-    if (!renderer::same_environment_bake(settings_.ibl, before)) renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+    if (!renderer::same_environment_bake(settings_.ibl, before)) {
+        renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+        pose_dirty_ = true;  // scene_ holds the starting pose
+    }
 }
 
 void Viewer::select_camera(int index) {
@@ -296,6 +306,25 @@ void Viewer::collect_ui(std::vector<renderer::UiDrawList>& out) {
     }
 }
 
+void Viewer::set_animation(int index, double time) {
+    if (index < -1 || index >= int(rest_.animations.size()))
+        throw std::runtime_error("animation " + std::to_string(index) + ": the scene has " + std::to_string(rest_.animations.size()) +
+                                 " animation(s)");
+    animation_ = index;
+    anim_time_ = time;
+    pose_dirty_ = true;
+}
+
+void Viewer::apply_pose() {
+    pose_dirty_ = false;
+    if (rest_.animations.empty() && !scene::has_deformations(rest_)) return;  // static: nothing ever moves
+    scene::Scene posed = rest_;
+    apps::pose_scene(posed, animation_, anim_time_);
+    renderer_->update_pose(posed);
+    scene_.bounds_min = posed.bounds_min;
+    scene_.bounds_max = posed.bounds_max;
+}
+
 bool Viewer::frame(double dt) {
     glfwPollEvents();
     poll_shader_files();
@@ -310,6 +339,13 @@ bool Viewer::frame(double dt) {
     handle_input(dt);
     if (show_panel_) build_panel();
     ImGui::Render();
+    if (playing_ && animation_ >= 0) {
+        const scene::Animation& a = rest_.animations[size_t(animation_)];
+        const double length = double(a.end) - double(a.start);
+        anim_time_ = length > 0.0 ? a.start + std::fmod(anim_time_ + dt - a.start, length) : a.start;  // loops
+        pose_dirty_ = true;
+    }
+    if (pose_dirty_) apply_pose();
 
     const auto t0 = clock::now();
     const renderer::CameraView view = camera_.view(float(width_) / float(height_));
@@ -484,6 +520,21 @@ void Viewer::build_panel() {
         ImGui::SliderFloat("env intensity", &settings_.env_intensity, 0.0f, 4.0f);
         if (!scene_.environment) ImGui::TextDisabled("(no environment: start with --env FILE)");
         ImGui::ColorEdit3("ambient", &settings_.ambient.x, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR);
+    }
+    if (!rest_.animations.empty() && ImGui::CollapsingHeader("Animation", ImGuiTreeNodeFlags_DefaultOpen)) {
+        auto name = [&](int i) { return i < 0 ? std::string("rest pose") : std::to_string(i) + ": " + rest_.animations[size_t(i)].name; };
+        if (ImGui::BeginCombo("animation", name(animation_).c_str())) {
+            for (int i = -1; i < int(rest_.animations.size()); ++i)
+                if (ImGui::Selectable(name(i).c_str(), i == animation_)) set_animation(i, i >= 0 ? rest_.animations[size_t(i)].start : 0.0);
+            ImGui::EndCombo();
+        }
+        if (animation_ >= 0) {
+            const scene::Animation& a = rest_.animations[size_t(animation_)];
+            if (ImGui::Button(playing_ ? "pause" : "play")) playing_ = !playing_;
+            ImGui::SameLine();
+            float t = float(anim_time_);
+            if (ImGui::SliderFloat("time", &t, a.start, a.end, "%.3f s")) set_animation(animation_, t);
+        }
     }
     if (ImGui::CollapsingHeader("Quality knobs")) {
         auto& s = settings_.shadow;

@@ -73,6 +73,10 @@ public:
     uint64_t live_objects() const { return device_->live_objects(); }
     const std::vector<uint8_t>& last_pixels();  // RGBA8 of the last scene image
     void on_key(int key, int mods);             // one-shot keys (GLFW key codes)
+    // The timeline: pose the scene with glTF animation `index` (-1: rest pose) at `time`
+    // seconds; the next frame draws it (vertices, instances and shadows from the new pose).
+    void set_animation(int index, double time);
+    void set_playing(bool on) { playing_ = on; }
 
 private:
     void on_resize(uint32_t w, uint32_t h);
@@ -83,8 +87,14 @@ private:
     void pump_messages();
     std::filesystem::path next_screenshot_path(const char* what);
 
+    void apply_pose();
+
     ViewerOptions opt_;
     scene::Scene scene_;
+    scene::Scene rest_;  // the loaded scene before posing, without images (the timeline poses copies)
+    int animation_ = -1;
+    double anim_time_ = 0.0;
+    bool playing_ = false, pose_dirty_ = false;
     std::unique_ptr<Window> window_;
     std::unique_ptr<rhi::Device> device_;
     std::unique_ptr<renderer::Renderer> renderer_;

@@ -284,10 +284,27 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
 
     const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
+    vertex_count_ = geometry.vertices.size();
     batches_ = batch_instances(items, geometry.prims, mats);
     std::vector<GPUInstanceData> gpu_instances;
     for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
+}
+
+void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
+    const MergedGeometry geometry = merge_geometry(s);
+    const std::vector<scene::Material> mats = materials_with_default(s);
+    uint64_t triangles = 0;
+    const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles);
+    if (geometry.vertices.size() != vertex_count_ || items.size() != instance_count_)
+        throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(geometry.vertices.size()) + " vertices and " +
+                         std::to_string(items.size()) + " instance draws, the uploaded scene " + std::to_string(vertex_count_) + " and " +
+                         std::to_string(instance_count_) + " (not a pose of the same scene)");
+    if (!geometry.vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(geometry.vertices)));
+    std::vector<GPUInstanceData> gpu_instances;
+    for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+    if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
+    batches_ = batch_instances(items, geometry.prims, mats);  // a pose may mirror an instance
 }
 
 // Textures and samplers (with the defaults a material without a texture or sampler uses).

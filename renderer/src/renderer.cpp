@@ -201,6 +201,20 @@ void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     passes_->path_trace.release();
 }
 
+void Renderer::update_pose(const scene::Scene& posed) {
+    if (!gpu_scene_) throw rhi::Error("Renderer::update_pose: no scene; call set_scene first");
+    device_.wait_idle();  // frames in flight read the vertex and instance buffers
+    gpu_scene_->update_pose(device_, posed);
+    // Only what a pose changes is copied (images stay as set_scene copied them).
+    cpu_scene_->meshes = posed.meshes;
+    cpu_scene_->instances = posed.instances;
+    cpu_scene_->nodes = posed.nodes;
+    cpu_scene_->skins = posed.skins;
+    cpu_scene_->bounds_min = posed.bounds_min;
+    cpu_scene_->bounds_max = posed.bounds_max;
+    ++scene_generation_;
+}
+
 const rhi::Texture* Renderer::hdr() const { return pool_.find("hdr"); }
 
 std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& source_dir) {

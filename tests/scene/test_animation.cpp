@@ -134,7 +134,7 @@ TEST_CASE("CUBICSPLINE translation matches the spec's Hermite spline", "[gltf][a
     }
 }
 
-TEST_CASE("LINEAR rotation slerps along the shortest arc; CUBICSPLINE rotation is normalised", "[gltf][animation]") {
+TEST_CASE("LINEAR rotation slerps along the shortest arc, CUBICSPLINE rotation is normalised", "[gltf][animation]") {
     TempDir dir;
     AnimatedTri t;
     // Identity to 160 degrees about +Y, the second key stored negated (same rotation, other

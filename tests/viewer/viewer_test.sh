@@ -61,4 +61,35 @@ if [ "$backend" = vulkan ]; then
   echo "$msg" | grep -q -- "--backend gl" || { echo "no-device message does not name --backend gl: $msg"; exit 1; }
   echo "no Vulkan device -> exit $rc: $msg"
 fi
+# The timeline (issue 17): a viewer started at the rest pose and moved to time 1 of animation 0
+# by its script shows exactly hm_render's --animation 0 --time 1 (the same glTF camera).
+tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
+times=$(printf '\x00\x00\x00\x00\x00\x00\x80\x3f' | base64 -w0)
+moves=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
+cat > anim.gltf <<JSON
+{"asset":{"version":"2.0"},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"},{"byteLength":8,"uri":"data:application/octet-stream;base64,$times"},
+            {"byteLength":24,"uri":"data:application/octet-stream;base64,$moves"}],
+ "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":1,"byteLength":8},{"buffer":2,"byteLength":24}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+              {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
+              {"bufferView":2,"componentType":5126,"count":2,"type":"VEC3"}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+ "cameras":[{"type":"perspective","perspective":{"yfov":0.9,"znear":0.1}}],
+ "nodes":[{"mesh":0},{"mesh":0,"translation":[1.5,0,0]},{"camera":0,"translation":[1,1,5]}],
+ "animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}}],
+                "samplers":[{"input":1,"output":2,"interpolation":"LINEAR"}]}],
+ "scenes":[{"nodes":[0,1,2]}],"scene":0}
+JSON
+anim=(--backend "$backend" --scene anim.gltf --camera 0 --ambient 0.5,0.5,0.5)
+"$render" "${anim[@]}" --size 96x64 --animation 0 --time 0.75 --output anim-ref.png 2>/dev/null
+"$render" "${anim[@]}" --size 96x64 --output rest-ref.png 2>/dev/null
+printf 'frames 1\nscreenshot rest.png\nanimation 0 0.75\nframes 1\nscreenshot posed.png\nexpect-no-messages\nquit\n' > anim.steps
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "${anim[@]}" --size 96x64 --validation --no-vsync --script anim.steps ||
+  { echo "hm_viewer --script anim.steps failed"; exit 1; }
+cmp rest.png rest-ref.png || { echo "the viewer's rest pose differs from hm_render's"; exit 1; }
+cmp posed.png anim-ref.png || { echo "the viewer at animation 0, 0.75 s differs from hm_render --animation 0 --time 0.75"; exit 1; }
+cmp -s rest.png posed.png && { echo "the timeline did not move the triangle"; exit 1; }
+echo "viewer timeline = hm_render --animation 0 --time 0.75"
+
 echo "viewer test on $backend passed"

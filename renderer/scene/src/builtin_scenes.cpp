@@ -1,12 +1,15 @@
 // The demo and stress scenes, with their procedural textures.
 #include "hm/scene/builtin_scenes.h"
 
+#include "hm/scene/animation.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "hm/scene/animation.h"
 #include "hm/scene/geometry.h"
 
 namespace hm::scene {
@@ -116,6 +119,83 @@ int add_material(Scene& scene, Material material) {
 }
 
 }  // namespace
+
+Scene make_skinned_scene(uint32_t instance_count, uint32_t rings, uint32_t segments) {
+    Scene scene;
+    scene.name = "skinned";
+    constexpr float kRadius = 0.2f, kLength = 2.0f, kSpacing = 1.5f;
+    Material tube;
+    tube.name = "tube";
+    tube.base_color_factor = {0.8f, 0.35f, 0.2f, 1.0f};
+    tube.metallic = 0.0f;
+    tube.roughness = 0.5f;
+    const int tube_mat = add_material(scene, tube);
+    Primitive p;
+    for (uint32_t r = 0; r <= rings; ++r) {
+        const float y = kLength * float(r) / float(rings);
+        // Elbow weight: 0 below 3/8 of the length, 1 above 5/8, linear between.
+        const float w1 = std::clamp((y / kLength - 0.375f) / 0.25f, 0.0f, 1.0f);
+        for (uint32_t a = 0; a <= segments; ++a) {
+            const float phi = 2.0f * glm::pi<float>() * float(a) / float(segments);
+            Vertex v;
+            v.normal = {std::cos(phi), 0.0f, std::sin(phi)};
+            v.position = {kRadius * v.normal.x, y, kRadius * v.normal.z};
+            v.uv0 = {float(a) / float(segments), float(r) / float(rings)};
+            p.vertices.push_back(v);
+            p.joints0.push_back({0, 1, 0, 0});
+            p.weights0.push_back({1.0f - w1, w1, 0.0f, 0.0f});
+        }
+    }
+    for (uint32_t r = 0; r < rings; ++r)
+        for (uint32_t a = 0; a < segments; ++a) {
+            const uint32_t i = r * (segments + 1) + a, up = i + segments + 1;
+            p.indices.insert(p.indices.end(), {i, up, i + 1, i + 1, up, up + 1});
+        }
+    compute_primitive_bounds(p);
+    const int mesh = add_mesh(scene, "tube", std::move(p), tube_mat);
+
+    Animation bend;
+    bend.name = "bend";
+    AnimationSampler sampler;
+    sampler.input = {0.0f, 1.0f, 2.0f};
+    const float h = std::sqrt(0.5f);
+    sampler.output = {0, 0, 0, 1, 0, 0, h, h, 0, 0, 0, 1};  // x, y, z, w: identity, 90 degrees about +Z, identity
+    sampler.components = 4;
+    bend.samplers.push_back(sampler);
+    bend.end = 2.0f;
+    const uint32_t columns = std::max(1u, uint32_t(std::ceil(std::sqrt(double(instance_count)))));
+    const float half = float(columns - 1) * kSpacing * 0.5f;
+    for (uint32_t i = 0; i < instance_count; ++i) {
+        const int base = int(scene.nodes.size());
+        Node body, root, elbow;
+        body.mesh = mesh;
+        body.skin = int(scene.skins.size());
+        root.translation = {float(i % columns) * kSpacing - half, 0.0f, float(i / columns) * kSpacing - half};
+        root.children = {base + 2};
+        elbow.parent = base + 1;
+        elbow.translation = {0.0f, kLength * 0.5f, 0.0f};
+        scene.nodes.insert(scene.nodes.end(), {body, root, elbow});
+        Skin skin;
+        skin.joints = {base + 1, base + 2};
+        skin.inverse_bind = {glm::translate(glm::mat4(1.0f), -root.translation),
+                             glm::translate(glm::mat4(1.0f), -root.translation - elbow.translation)};
+        scene.skins.push_back(skin);
+        scene.instances.push_back(Instance{mesh, glm::mat4(1.0f), base, body.skin, {}});
+        bend.channels.push_back({0, base + 2, AnimationPath::Rotation});
+    }
+    scene.animations.push_back(std::move(bend));
+    Material ground;
+    ground.name = "ground";
+    ground.base_color_factor = {0.5f, 0.5f, 0.5f, 1.0f};
+    ground.metallic = 0.0f;
+    const float extent = float(columns) * kSpacing + 2.0f;
+    const int plane = add_mesh(scene, "ground", make_plane(glm::vec2(extent, extent)), add_material(scene, ground));
+    scene.instances.push_back(Instance{plane, glm::mat4(1.0f)});
+    scene.directional_lights.push_back({.direction = glm::normalize(glm::vec3(-0.4f, -1.0f, -0.3f)), .intensity = 3.0f});
+    evaluate(scene, -1, 0.0f);
+    compute_bounds(scene);
+    return scene;
+}
 
 Scene make_demo_scene() {
     Scene scene;

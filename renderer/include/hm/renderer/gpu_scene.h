@@ -52,6 +52,12 @@ class GpuScene {
 public:
     GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout, const SceneOptions& options = {});
 
+    // A new pose of the scene it was built from (scene::evaluate + deform_instances on a copy
+    // of the same rest scene): rewrites the vertex and instance buffers and the batches. Throws
+    // rhi::Error when the vertex count or the instance count differs (another scene).
+    // The caller makes sure no frame in flight reads the buffers (Renderer::update_pose waits).
+    void update_pose(rhi::Device& device, const scene::Scene& posed);
+
     const rhi::Buffer& vertex_buffer() const { return *vertices_; }
     const rhi::Buffer& index_buffer() const { return *indices_; }
     const rhi::Buffer& instance_buffer() const { return *instances_; }
@@ -82,6 +88,7 @@ private:
     std::vector<DrawBatch> batches_;
     uint64_t triangles_ = 0;
     uint64_t instance_count_ = 0;
+    uint64_t vertex_count_ = 0;
 };
 
 }  // namespace hm::renderer

@@ -52,6 +52,10 @@ public:
 
     // Uploads a scene (and its environment). On failure throws and keeps the previous scene.
     void set_scene(const scene::Scene& scene, const SceneOptions& options = {});
+    // A new pose of the scene set last (animation.h: evaluate + deform_instances on a copy of
+    // the same rest scene): vertices, instance matrices and bounds are replaced in place, no
+    // texture or environment work; the path tracer rebuilds its BVH from the posed triangles.
+    void update_pose(const scene::Scene& posed);
     const GpuScene* gpu_scene() const { return gpu_scene_.get(); }
     const scene::Scene* scene() const { return cpu_scene_.get(); }
 

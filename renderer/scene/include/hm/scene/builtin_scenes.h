@@ -21,6 +21,13 @@ Scene make_demo_scene();
 // geometry), and one shadow-casting directional light.
 Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance);
 
+// A grid of `instance_count` skinned tubes (issue 17's benchmark): one open tube mesh of
+// `rings` x `segments` quads along +Y, bound to two joints (a root and an elbow at half
+// height) with a smooth blend around the elbow; each instance has its own skin and joint nodes,
+// and animation 0 ("bend") bends every elbow from straight to 90 degrees and back over 2 s
+// (LINEAR). A ground plane and one shadow-casting directional light.
+Scene make_skinned_scene(uint32_t instance_count, uint32_t rings = 16, uint32_t segments = 16);
+
 // A 64x32 equirectangular HDR environment made in code, so IBL tests and sweeps need no file:
 // a sky gradient with a small bright sun, or (uniform >= 0) the same radiance everywhere (the
 // white furnace).
