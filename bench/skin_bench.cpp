@@ -61,15 +61,17 @@ int main(int argc, char** argv) {
         const int animation = rest.animations.empty() ? -1 : 0;
         const float length = animation >= 0 ? rest.animations[0].end - rest.animations[0].start : 0.0f;
         std::vector<double> static_ms, eval_ms, deform_ms, upload_ms, frame_ms;
-        // Warm-up frame (pipelines, first-use allocations), then static and animated frames.
+        // Warm-up frame (pipelines, first-use allocations). Then per pose: evaluate, deform,
+        // upload, the frame after the upload, and the same pose drawn again without any update
+        // (the static frame the ratios divide by: the same triangles, nothing animated).
         r.render(cam, settings, *target);
         device->wait_idle();
-        for (uint32_t f = 0; f < opt.frames; ++f) {
+        auto timed_frame = [&] {
             const auto t0 = clock_type::now();
             r.render(cam, settings, *target);
             device->wait_idle();
-            static_ms.push_back(ms_since(t0));
-        }
+            return ms_since(t0);
+        };
         for (uint32_t f = 0; f < opt.frames; ++f) {
             const float t = length * float(f) / float(std::max(1u, opt.frames));
             scene::Scene frame_scene = rest;
@@ -82,22 +84,20 @@ int main(int argc, char** argv) {
             t0 = clock_type::now();
             r.update_pose(frame_scene);
             upload_ms.push_back(ms_since(t0));
-            t0 = clock_type::now();
-            r.render(cam, settings, *target);
-            device->wait_idle();
-            frame_ms.push_back(ms_since(t0));
+            frame_ms.push_back(timed_frame());
+            static_ms.push_back(timed_frame());
         }
         const auto& info = device->info();
         const double s = median(static_ms), e = median(eval_ms), d = median(deform_ms), u = median(upload_ms), fr = median(frame_ms);
         std::printf("device,%s | %s\n", rhi::to_string(info.backend), info.device_name.c_str());
-        std::printf("scene,%s,%zu skinned instances,%zu vertices drawn,%ux%u,%u frames\n", opt.scene.c_str(), posed.skins.size(), vertices,
+        std::printf("scene,%s,%zu skinned instances,%zu vertices drawn,%ux%u,%u poses\n", opt.scene.c_str(), posed.skins.size(), vertices,
                     opt.width, opt.height, opt.frames);
         std::printf("step,median_ms,ratio_to_static_frame\n");
-        std::printf("static_frame,%.3f,1.000\n", s);
+        std::printf("static_frame_same_pose,%.3f,1.000\n", s);
         std::printf("evaluate,%.3f,%.3f\n", e, e / s);
         std::printf("deform_cpu_skinning,%.3f,%.3f\n", d, d / s);
         std::printf("upload_update_pose,%.3f,%.3f\n", u, u / s);
-        std::printf("animated_frame_render,%.3f,%.3f\n", fr, fr / s);
+        std::printf("frame_after_update,%.3f,%.3f\n", fr, fr / s);
         std::printf("animated_total,%.3f,%.3f\n", e + d + u + fr, (e + d + u + fr) / s);
         return 0;
     } catch (const std::exception& e) {
