@@ -14,7 +14,7 @@
 #include "render_scene.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/animation.h"
-#include "hm/scene/geometry.h"
+#include "hm/scene/builtin_scenes.h"
 
 using namespace hm;
 using test::Image;
@@ -22,72 +22,19 @@ using test::Image;
 namespace {
 
 constexpr uint32_t kW = 128, kH = 96;
-constexpr float kRadius = 0.25f;
-constexpr uint32_t kSegments = 16, kRings = 16;  // around, along (y from 0 to 2)
+constexpr uint32_t kRings = 16, kSegments = 16;
 
-// Joint 1's weight along the tube: 0 below y = 0.75, 1 above y = 1.25, linear between.
+// make_skinned_scene's documented weights: joint 1's weight along the tube is 0 below y = 0.75,
+// 1 above y = 1.25, linear between (the tube runs from y = 0 to 2, the elbow at y = 1).
 double elbow_weight(double y) { return std::clamp((y - 0.75) / 0.5, 0.0, 1.0); }
 
-// An open tube along +Y, skinned to the root joint (node 1, at the origin) and the elbow
-// (node 2, at y = 1, bent by `bend` radians about +Z), on a ground plane. The mesh node's own
-// translation (5, 0, 0) must not move the skinned tube (glTF: joints place it).
+// The built-in skinned scene with one tube (node 0 the mesh node, 1 the root joint at the
+// origin, 2 the elbow), the elbow bent by `bend` radians about +Z. The mesh node is moved to
+// x = 5, which must not move the skinned tube (glTF: joints place it).
 scene::Scene bent_cylinder(float bend) {
-    scene::Scene s;
-    s.name = "bent cylinder";
-    scene::Material tube;
-    tube.base_color_factor = {0.8f, 0.3f, 0.2f, 1.0f};
-    tube.metallic = 0.0f;
-    tube.roughness = 0.5f;
-    s.materials.push_back(tube);
-    scene::Material ground = tube;
-    ground.base_color_factor = {0.6f, 0.6f, 0.6f, 1.0f};
-    s.materials.push_back(ground);
-
-    scene::Primitive p;
-    p.material = 0;
-    for (uint32_t r = 0; r <= kRings; ++r) {
-        const float y = 2.0f * float(r) / kRings;
-        for (uint32_t a = 0; a <= kSegments; ++a) {
-            const float phi = glm::two_pi<float>() * float(a) / kSegments;
-            scene::Vertex v;
-            v.normal = {std::cos(phi), 0.0f, std::sin(phi)};
-            v.position = glm::vec3(kRadius * v.normal.x, y, kRadius * v.normal.z);
-            p.vertices.push_back(v);
-            const float w1 = float(elbow_weight(y));
-            p.joints0.push_back({0, 1, 0, 0});
-            p.weights0.push_back({1.0f - w1, w1, 0.0f, 0.0f});
-        }
-    }
-    for (uint32_t r = 0; r < kRings; ++r)
-        for (uint32_t a = 0; a < kSegments; ++a) {
-            const uint32_t i = r * (kSegments + 1) + a, up = i + kSegments + 1;
-            p.indices.insert(p.indices.end(), {i, up, i + 1, i + 1, up, up + 1});
-        }
-    scene::Mesh mesh;
-    mesh.name = "tube";
-    mesh.primitives.push_back(std::move(p));
-    s.meshes.push_back(std::move(mesh));
-    scene::Mesh floor;
-    floor.name = "ground";
-    floor.primitives.push_back(scene::make_plane({4.0f, 4.0f}));
-    floor.primitives[0].material = 1;
-    s.meshes.push_back(std::move(floor));
-
-    s.nodes.resize(3);
-    s.nodes[0].mesh = 0;
-    s.nodes[0].skin = 0;
+    scene::Scene s = scene::make_skinned_scene(1, kRings, kSegments);
     s.nodes[0].translation = {5.0f, 0.0f, 0.0f};
-    s.nodes[1].children = {2};
-    s.nodes[2].parent = 1;
-    s.nodes[2].translation = {0.0f, 1.0f, 0.0f};
     s.nodes[2].rotation = glm::angleAxis(bend, glm::vec3(0.0f, 0.0f, 1.0f));
-    scene::Skin skin;
-    skin.joints = {1, 2};
-    skin.inverse_bind = {glm::mat4(1.0f), glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -1.0f, 0.0f))};
-    s.skins.push_back(skin);
-    s.instances.push_back({.mesh = 0, .node = 0, .skin = 0});
-    s.instances.push_back({.mesh = 1, .world = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -0.3f, 0.0f))});
-    s.directional_lights.push_back({.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), .intensity = 3.0f});
     scene::evaluate(s, -1, 0.0f);
     scene::deform_instances(s);
     return s;
@@ -190,4 +137,10 @@ TEST_CASE("posed vertices on the GPU equal the skinning equation in double preci
     r.render(cam, small_settings(), *target);
     const Image updated = test::read_image(*device, *target);
     CHECK(test::compare(fresh, updated).differing_pixels == 0);
+
+    // Another scene is no pose of this one: a clear error, and the uploaded pose stays.
+    scene::Scene other = scene::make_skinned_scene(2, kRings, kSegments);
+    scene::deform_instances(other);
+    CHECK_THROWS_WITH(r.update_pose(other), Catch::Matchers::Contains("not a pose of the same scene"));
+    CHECK(r.scene()->instances.size() == bent.instances.size());
 }

@@ -8,6 +8,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "gltf_builder.h"
+#include "load_error.h"
 #include "hm/scene/animation.h"
 #include "hm/scene/gltf.h"
 
@@ -25,16 +26,6 @@ constexpr double kTolerance = 1e-5;
 bool near(glm::vec3 a, dvec3 b) { return glm::length(dvec3(a) - b) < kTolerance; }
 
 std::string idx(int i) { return std::to_string(i); }
-
-std::string load_error(const std::filesystem::path& path) {
-    try {
-        load_gltf(path);
-    } catch (const LoadError& e) {
-        return e.what();
-    }
-    FAIL("load_gltf(" << path << ") did not throw LoadError");
-    return {};
-}
 
 // A triangle on node 1, child of node 0 (translated by (10, 0, 0)); `animations` animates it.
 struct AnimatedTri {
@@ -255,6 +246,14 @@ struct SkinnedStrip {
     }
 };
 
+// `members` with `"key":from` replaced by `"key":to` (one accessor swapped for a broken one).
+std::string replaced(std::string members, const std::string& key, int from, int to) {
+    const std::string old = "\"" + key + "\":" + idx(from);
+    const size_t at = members.find(old);
+    REQUIRE(at != std::string::npos);
+    return members.replace(at, old.size(), "\"" + key + "\":" + idx(to));
+}
+
 }  // namespace
 
 TEST_CASE("skinning with 8 influences matches the spec's joint-matrix blend in double precision", "[gltf][animation][skin]") {
@@ -308,74 +307,50 @@ TEST_CASE("a static scene is untouched by deform_instances", "[gltf][animation]"
 
 TEST_CASE("bad animation and skin data are errors naming the object", "[gltf][animation][errors]") {
     TempDir dir;
-    SECTION("sampler times not strictly increasing") {
+    // One channel on the child over `times` and a FLOAT output of `type`.
+    auto channel_error = [&](const std::string& file, const std::vector<float>& times, const std::vector<float>& out,
+                             const std::string& type, const std::string& path, const std::string& interpolation, int node = 1) {
         AnimatedTri t;
-        const int in = t.b.add(std::vector<float>{0.0f, 1.0f, 1.0f}, Component::Float, "SCALAR");
-        const int out = t.b.add(std::vector<float>(9, 0.0f), Component::Float, "VEC3");
-        const std::string msg =
-            load_error(t.b.write(dir, "times.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "LINEAR")), Mode::Embedded));
-        CHECK_THAT(msg, Contains("times.gltf") && Contains("animation 'Move' sampler 0") && Contains("not strictly increasing"));
+        const int in = t.b.add(times, Component::Float, "SCALAR");
+        const int o = t.b.add(out, Component::Float, type);
+        return load_error(t.b.write(dir, file, t.members(AnimatedTri::one_channel(in, o, path, interpolation, node)), Mode::Embedded));
+    };
+    const std::vector<float> two_keys = {0.0f, 1.0f}, six(6, 0.0f), nine(9, 0.0f);
+    SECTION("sampler times not strictly increasing") {
+        CHECK_THAT(channel_error("times.gltf", {0.0f, 1.0f, 1.0f}, nine, "VEC3", "translation", "LINEAR"),
+                   Contains("times.gltf") && Contains("animation 'Move' sampler 0") && Contains("not strictly increasing"));
     }
     SECTION("output count does not match the input count") {
-        AnimatedTri t;
-        const int in = t.b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
-        const int out = t.b.add(std::vector<float>(9, 0.0f), Component::Float, "VEC3");
-        CHECK_THAT(
-            load_error(t.b.write(dir, "count.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "LINEAR")), Mode::Embedded)),
-            Contains("animation 'Move' sampler 0") && Contains("count mismatch"));
+        CHECK_THAT(channel_error("count.gltf", two_keys, nine, "VEC3", "translation", "LINEAR"),
+                   Contains("animation 'Move' sampler 0") && Contains("count mismatch"));
         // CUBICSPLINE needs three values per key.
-        CHECK_THAT(load_error(t.b.write(dir, "cubic.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "CUBICSPLINE")),
-                                        Mode::Embedded)),
-                   Contains("6 are required"));
+        CHECK_THAT(channel_error("cubic.gltf", two_keys, nine, "VEC3", "translation", "CUBICSPLINE"), Contains("6 are required"));
     }
     SECTION("accessor of the wrong type") {
+        CHECK_THAT(channel_error("type.gltf", two_keys, std::vector<float>(8, 0.0f), "VEC4", "translation", "LINEAR"),
+                   Contains("translation") && Contains("VEC3 is required"));
         AnimatedTri t;
-        const int in = t.b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
-        const int out = t.b.add(std::vector<float>(8, 0.0f), Component::Float, "VEC4");
-        CHECK_THAT(
-            load_error(t.b.write(dir, "type.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "LINEAR")), Mode::Embedded)),
-            Contains("translation") && Contains("VEC3 is required"));
+        const int in = t.b.add(two_keys, Component::Float, "SCALAR");
         const int bytes = t.b.add(std::vector<uint8_t>{0, 1, 2, 3, 4, 5}, Component::UnsignedByte, "VEC3");
         CHECK_THAT(load_error(t.b.write(dir, "ubyte.gltf", t.members(AnimatedTri::one_channel(in, bytes, "translation", "LINEAR")),
                                         Mode::Embedded)),
                    Contains("UNSIGNED_BYTE"));
     }
     SECTION("target node out of range, unknown path or interpolation") {
-        AnimatedTri t;
-        const int in = t.b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
-        const int out = t.b.add(std::vector<float>(6, 0.0f), Component::Float, "VEC3");
-        CHECK_THAT(load_error(t.b.write(dir, "node.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "LINEAR", 7)),
-                                        Mode::Embedded)),
+        CHECK_THAT(channel_error("node.gltf", two_keys, six, "VEC3", "translation", "LINEAR", 7),
                    Contains("animation 'Move' channel 0 targets node 7") && Contains("out of range"));
-        CHECK_THAT(load_error(t.b.write(dir, "path.gltf", t.members(AnimatedTri::one_channel(in, out, "skew", "LINEAR")), Mode::Embedded)),
-                   Contains("path 'skew'"));
-        CHECK_THAT(load_error(t.b.write(dir, "interp.gltf", t.members(AnimatedTri::one_channel(in, out, "translation", "QUADRATIC")),
-                                        Mode::Embedded)),
-                   Contains("interpolation 'QUADRATIC'"));
-        CHECK_THAT(
-            load_error(t.b.write(dir, "weights.gltf", t.members(AnimatedTri::one_channel(in, out, "weights", "LINEAR")), Mode::Embedded)),
-            Contains("node 'Child', whose mesh has no morph targets"));
+        CHECK_THAT(channel_error("path.gltf", two_keys, six, "VEC3", "skew", "LINEAR"), Contains("path 'skew'"));
+        CHECK_THAT(channel_error("interp.gltf", two_keys, six, "VEC3", "translation", "QUADRATIC"), Contains("interpolation 'QUADRATIC'"));
+        CHECK_THAT(channel_error("weights.gltf", two_keys, six, "VEC3", "weights", "LINEAR"),
+                   Contains("node 'Child', whose mesh has no morph targets"));
     }
     SECTION("joint index out of range") {
-        // Rebuild with the corrupted joints (the builder's accessors are made at construction).
-        struct Corrupt : SkinnedStrip {
-            Corrupt() {
-                b = GltfBuilder();
-                joints0[5] = 2;  // vertex 1's second influence; the skin has joints 0 and 1
-                pos = b.add(positions, Component::Float, "VEC3");
-                nrm = b.add(normals, Component::Float, "VEC3");
-                indices = b.add(index_data, Component::UnsignedShort, "SCALAR");
-                j0 = b.add(joints0, Component::UnsignedShort, "VEC4");
-                w0 = b.add(weights0, Component::Float, "VEC4");
-                j1 = b.add(joints1, Component::UnsignedShort, "VEC4");
-                w1 = b.add(weights1, Component::Float, "VEC4");
-                ibm_acc = b.add(ibm, Component::Float, "MAT4");
-                in = b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
-                out = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1}, Component::Float, "VEC4");
-            }
-        } corrupt;
+        SkinnedStrip strip;
+        std::vector<uint16_t> joints = strip.joints0;
+        joints[5] = 2;  // vertex 1's second influence; the skin has joints 0 and 1
+        const int bad = strip.b.add(joints, Component::UnsignedShort, "VEC4");
         CHECK_THAT(
-            load_error(corrupt.b.write(dir, "joint.gltf", corrupt.members(), Mode::Embedded)),
+            load_error(strip.b.write(dir, "joint.gltf", replaced(strip.members(), "JOINTS_0", strip.j0, bad), Mode::Embedded)),
             Contains("joint.gltf") && Contains("JOINTS_0 vertex 1 uses joint 2") && Contains("skin 'Arm'") && Contains("out of range"));
     }
     SECTION("skin joint node out of range") {
@@ -391,14 +366,8 @@ TEST_CASE("bad animation and skin data are errors naming the object", "[gltf][an
     }
     SECTION("inverse bind matrices of the wrong type") {
         SkinnedStrip strip;
-        CHECK_THAT(load_error(strip.b.write(
-                       dir, "ibm.gltf",
-                       [&] {
-                           std::string m = strip.members();
-                           const std::string key = R"("inverseBindMatrices":)" + idx(strip.ibm_acc);
-                           return m.replace(m.find(key), key.size(), R"("inverseBindMatrices":)" + idx(strip.pos));
-                       }(),
-                       Mode::Embedded)),
+        CHECK_THAT(load_error(strip.b.write(dir, "ibm.gltf", replaced(strip.members(), "inverseBindMatrices", strip.ibm_acc, strip.pos),
+                                            Mode::Embedded)),
                    Contains("inverseBindMatrices of skin 'Arm'") && Contains("MAT4"));
     }
 }

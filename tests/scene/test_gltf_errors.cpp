@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "gltf_builder.h"
+#include "load_error.h"
 #include "hm/scene/gltf.h"
 
 using namespace hm::scene;
@@ -17,18 +18,6 @@ using Catch::Matchers::Contains;
 namespace {
 
 const std::vector<float> kTriPositions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-
-// Runs load_gltf and returns the LoadError message; fails the test if nothing (or something
-// else) is thrown.
-std::string load_error(const std::filesystem::path& path) {
-    try {
-        load_gltf(path);
-    } catch (const LoadError& e) {
-        return e.what();
-    }
-    FAIL("load_gltf(" << path << ") did not throw LoadError");
-    return {};
-}
 
 std::string tri_prim(int pos, const std::string& extra = "") {
     return R"({"attributes":{"POSITION":)" + std::to_string(pos) + "}" + extra + "}";
