@@ -522,7 +522,9 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     if (points + spots > 0)
         ctx.warn("KHR_lights_punctual: " + std::to_string(points) + " point and " + std::to_string(spots) +
                  " spot light(s) are not rendered (only directional lights are); the image lacks their light");
-    evaluate(scene, -1, 0.0f);  // joint matrices of the rest pose
+    // convert_nodes placed everything in the rest pose; skins still need their joint matrices
+    // (one more pass over the nodes, only for a skinned file: a 100,000-node chain is a test).
+    if (!scene.skins.empty()) evaluate(scene, -1, 0.0f);
     if (scene.name.empty()) scene.name = path.stem().string();
     compute_bounds(scene);
     return scene;
