@@ -9,6 +9,7 @@
 
 #include <tinyexr.h>
 
+#include "hm/scene/animation.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
@@ -55,7 +56,8 @@ std::string debug_mode_list() {
 }  // namespace
 
 void add_options(CommandLine& cl, Options& o) {
-    cl.text("--scene", "NAME|FILE", "demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file", o.scene)
+    cl.text("--scene", "NAME|FILE",
+            "demo (default), stress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES]\n(animated skinned tubes), or a .gltf/.glb file", o.scene)
         .choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.backend, kBackendChoices)
         .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
                 [&o](const std::string& n, const std::string& v) {
@@ -136,6 +138,9 @@ void add_options(CommandLine& cl, Options& o) {
                 "what a loaded glTF may occupy in memory (default 2048); an asset\n"
                 "over it is refused before the allocation",
                 [&o](const std::string& n, const std::string& v) { o.memory_budget = parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20; })
+        .custom("--animation", "N", "pose the glTF scene with its animation N (0-based; default: rest pose)",
+                [&o](const std::string& n, const std::string& v) { o.animation = int(parse_integer<uint32_t>(v, n, 0, 1u << 30)); })
+        .real("--time", "SECONDS", "the time in --animation to render (default 0; clamped to its keys)", o.animation_time, -1e9, 1e9)
         .integer("--frames", "N", "render N frames (the last is written; timings are of the last)", o.frames, 1u, 16384u)
         .flag("--timings", "print per-pass GPU time", o.timings)
         .flag("--explain-passes", "print which passes ran and why each other pass did not", o.explain_passes)
@@ -144,6 +149,22 @@ void add_options(CommandLine& cl, Options& o) {
 }
 
 scene::Scene load_scene(const Options& o) {
+    scene::Scene s = load_rest_scene(o);
+    pose_scene(s, o.animation, o.animation_time);
+    return s;
+}
+
+void pose_scene(scene::Scene& s, int animation, double time) {
+    if (animation >= int(s.animations.size()))
+        throw std::runtime_error("--animation " + std::to_string(animation) + ": the scene has " + std::to_string(s.animations.size()) +
+                                 " animation(s)");
+    if (animation >= 0) scene::evaluate(s, animation, float(time));
+    // Skinned / morphed instances are drawn from posed copies of their meshes (animation.h);
+    // a static scene has none and this does nothing.
+    scene::deform_instances(s);
+}
+
+scene::Scene load_rest_scene(const Options& o) {
     scene::Scene s;
     if (o.scene == "demo")
         s = scene::make_demo_scene();
@@ -157,6 +178,9 @@ scene::Scene load_scene(const Options& o) {
             if (p2 != std::string::npos) tris = parse_integer<uint32_t>(o.scene.substr(p2 + 1), "stress triangles", 1, 10000000);
         }
         s = scene::make_stress_scene(instances, tris);
+    } else if (o.scene == "skinned" || o.scene.rfind("skinned:", 0) == 0) {
+        const uint32_t instances = o.scene == "skinned" ? 16 : parse_integer<uint32_t>(o.scene.substr(8), "skinned instances", 1, 100000);
+        s = scene::make_skinned_scene(instances);
     } else {
         s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }

@@ -214,6 +214,21 @@ void Renderer::use_scene(std::shared_ptr<ResidentScene> s) {
     passes_->path_trace.release();
 }
 
+void Renderer::update_pose(const scene::Scene& posed) {
+    if (!current_) throw rhi::Error("Renderer::update_pose: no scene; call set_scene first");
+    device_.wait_idle();  // frames in flight read the vertex and instance buffers
+    current_->gpu->update_pose(device_, posed);
+    // Only what a pose changes is copied (images stay as set_scene copied them).
+    scene::Scene& cpu = *current_->cpu;
+    cpu.meshes = posed.meshes;
+    cpu.instances = posed.instances;
+    cpu.nodes = posed.nodes;
+    cpu.skins = posed.skins;
+    cpu.bounds_min = posed.bounds_min;
+    cpu.bounds_max = posed.bounds_max;
+    ++scene_generation_;
+}
+
 const rhi::Texture* Renderer::hdr() const { return pool_.find("hdr"); }
 
 std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& source_dir) {

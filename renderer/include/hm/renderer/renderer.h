@@ -73,6 +73,10 @@ public:
                                                 std::shared_ptr<const IblEnvironment> environment = {});
     // Makes a scene of this renderer current (waits for the device first).
     void use_scene(std::shared_ptr<ResidentScene> scene);
+    // A new pose of the current scene (animation.h: evaluate + deform_instances on a copy of
+    // the same rest scene): vertices, instance matrices and bounds are replaced in place, no
+    // texture or environment work; the path tracer rebuilds its BVH from the posed triangles.
+    void update_pose(const scene::Scene& posed);
     const GpuScene* gpu_scene() const { return current_ ? current_->gpu.get() : nullptr; }
     const scene::Scene* scene() const { return current_ ? current_->cpu.get() : nullptr; }
 
