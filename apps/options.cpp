@@ -55,7 +55,8 @@ std::string debug_mode_list() {
 }  // namespace
 
 void add_options(CommandLine& cl, Options& o) {
-    cl.text("--scene", "NAME|FILE", "demo (default), stress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file", o.scene)
+    cl.text("--scene", "NAME|FILE",
+            "demo (default), demo-lights (point and spot lights only),\nstress[:INSTANCES[:TRIANGLES]], or a .gltf/.glb file", o.scene)
         .choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.backend, kBackendChoices)
         .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
                 [&o](const std::string& n, const std::string& v) {
@@ -102,6 +103,8 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--no-shadows", "turn off shadow maps (and contact shadows)", o.no_shadows)
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
+        .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)
+        .integer("--lights", "N", "add N point/spot lights on a grid over the scene (every 4th a spot)", o.lights, 0u, 65536u)
         .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation", o.no_multiscatter)
         .choice("--reference", "raster|path",
                 "path: render the path-traced reference of the same camera instead\n"
@@ -142,6 +145,8 @@ scene::Scene load_scene(const Options& o) {
     scene::Scene s;
     if (o.scene == "demo")
         s = scene::make_demo_scene();
+    else if (o.scene == "demo-lights")
+        s = scene::make_punctual_demo_scene();
     else if (o.scene.rfind("stress", 0) == 0) {
         uint32_t instances = 1000, tris = 1000;
         const auto p1 = o.scene.find(':');
@@ -156,6 +161,7 @@ scene::Scene load_scene(const Options& o) {
         s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }
     if (!o.env.empty()) s.environment = scene::load_environment(o.env);
+    scene::add_light_grid(s, o.lights);
     return s;
 }
 
@@ -173,7 +179,7 @@ renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
     if (o.camera.empty()) {
         // Built-in scenes and files without cameras: frame the bounds; the first glTF camera
         // is used only when asked for, so one command frames any file the same way.
-        if (s.cameras.empty() || o.scene == "demo" || o.scene.rfind("stress", 0) == 0) {
+        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || o.scene.rfind("stress", 0) == 0) {
             if (!s.cameras.empty()) return renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
             return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
         }
@@ -201,6 +207,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.tonemap = o.tonemap;
     r.ao.enabled = !o.no_ao;
     r.contact.enabled = !o.no_contact && !o.no_shadows;
+    r.light_culling = !o.no_light_culling;
     r.shadow.enabled = !o.no_shadows;
     r.multiscatter = !o.no_multiscatter;
     if (o.background_given) r.background = glm::vec4(o.background, 1.0f);

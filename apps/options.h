@@ -40,6 +40,8 @@ struct Options {
     bool no_contact = false;
     bool no_shadows = false;
     bool no_multiscatter = false;
+    bool no_light_culling = false;  // every point/spot light at every pixel (--no-light-culling)
+    uint32_t lights = 0;            // point/spot lights added on a grid over the scene (--lights)
     bool background_given = false, ambient_given = false;
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)

@@ -17,6 +17,7 @@ add_library(hm_renderer STATIC
   passes/gtao_pass.cpp
   passes/path_trace_pass.cpp
   passes/contact_shadow_pass.cpp
+  passes/light_cull_pass.cpp
   passes/shadow_pass.cpp
   passes/skybox_pass.cpp
   passes/tonemap_pass.cpp)

@@ -7,6 +7,9 @@
 // Image-based light: split-sum IBL (prefiltered cube + BRDF LUT) and SH irradiance, occluded
 // by GTAO (bent normal, multi-bounce colour, specular occlusion by Lagarde or GTSO); contact
 // shadows modulate the primary light. Each term is present only when its pass ran.
+// KHR_lights_punctual point and spot lights (common/punctual.glsl) add to the same direct
+// diffuse and specular sums: from the light-cull pass's tile list when it ran, else (and for a
+// tile whose list overflowed) from the whole light list.
 #include "bindings.glsl"
 #include "brdf.glsl"
 #include "normal.glsl"
@@ -14,6 +17,7 @@
 #include "tonemap.glsl"
 #include "ibl.glsl"
 #include "gtao.glsl"
+#include "punctual.glsl"
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -36,6 +40,48 @@ float shadow_factor(vec3 Ng, vec3 L, uint cascade) {
     float offset = hm_shadow_normal_offset(hm_dot(Ng, L), global.cascade_texel_world[cascade], global.shadow_params.x, int(global.shadow_params.y));
     vec3 coord = hm_shadow_coord(global.cascade_view_projection[cascade], v_world, Ng, offset);
     return hm_pcf(coord, float(cascade), int(global.shadow_params.y), global.shadow_params.z);
+}
+
+// Visibility of a punctual light from its layer of the punctual shadow map (spot: its own
+// layer; point: the cube face of the major axis of light -> surface), receiver pushed along its
+// normal by the texel footprint at its distance, PCF like the cascades. 1 without a layer.
+float punctual_shadow(GPUPunctualLight l, vec3 Ng, vec3 L, float dist) {
+    if ((global.feature_flags & FEATURE_PUNCTUAL_SHADOWS) == 0u || l.cone.z < 0.0) return 1.0;
+    uint layer = uint(l.cone.z);
+    if (l.direction_type.w < 0.5) {
+        vec3 d = -L, m = abs(d);
+        uint face = m.x >= m.y && m.x >= m.z ? (d.x > 0.0 ? 0u : 1u) : m.y >= m.z ? (d.y > 0.0 ? 2u : 3u) : (d.z > 0.0 ? 4u : 5u);
+        layer += face;
+    }
+    vec4 sp = global.punctual_shadow_params;
+    float texel_world = 2.0 * sp.w * dist * sp.z;
+    float offset = hm_shadow_normal_offset(hm_dot(Ng, L), texel_world, sp.x, int(sp.y));
+    vec3 coord = hm_shadow_coord(global.punctual_shadow_vp[layer], v_world, Ng, offset);
+    if (any(lessThan(coord.xy, vec2(0.0))) || any(greaterThan(coord.xy, vec2(1.0))) || coord.z <= 0.0 || coord.z > 1.0) return 1.0;
+    int radius = int(sp.y);
+    float sum = 0.0;
+    for (int y = -radius; y <= radius; ++y)
+        for (int x = -radius; x <= radius; ++x)
+            sum += texture(punctual_shadow_map, vec4(fma(vec2(x, y), vec2(sp.z), coord.xy), float(layer), coord.z));
+    return sum / float((2 * radius + 1) * (2 * radius + 1));
+}
+
+// Direct light of one light: Cook-Torrance specular and the dielectric-weighted Lambert
+// diffuse; `radiance` is the irradiance per unit cos(theta) times visibility.
+struct Direct {
+    vec3 diffuse, specular;
+};
+void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float NdotV, float a, vec3 f0, vec3 diffuse_color,
+                vec3 compensation) {
+    float NdotL = hm_dot(N, L);
+    if (NdotL <= 0.0) return;
+    vec3 H = hm_normalize(V + L);
+    float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
+    float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
+    radiance *= NdotL;
+    // glTF 2.0 Appendix B: the dielectric's diffuse lobe is weighted by 1 - F (defect 4).
+    acc.diffuse += diffuse_color * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert()) * radiance;
+    acc.specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * compensation * radiance;
 }
 
 void main() {
@@ -70,7 +116,7 @@ void main() {
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
-    vec3 diffuse = vec3(0.0), specular = vec3(0.0);
+    Direct direct = Direct(vec3(0.0), vec3(0.0));
     float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
     for (uint i = 0u; i < global.light_count; ++i) {
         GPUDirectionalLight light = global.lights[i];
@@ -86,14 +132,32 @@ void main() {
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
-        vec3 H = hm_normalize(V + L);
-        float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
-        float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
-        vec3 radiance = light.color_shadow.rgb * light.direction_intensity.w * (NdotL * visibility);
-        // glTF 2.0 Appendix B: the dielectric's diffuse lobe is weighted by 1 - F (defect 4).
-        diffuse += diffuse_color * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert()) * radiance;
-        specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * compensation * radiance;
+        add_direct(direct, N, V, L, light.color_shadow.rgb * (light.direction_intensity.w * visibility), NdotV, a, f0, diffuse_color,
+                   compensation);
     }
+    // Punctual lights: the tile's list from the light grid, or every light where there is no
+    // grid or the tile's list overflowed its block (count > capacity: shaded, never dropped).
+    uint punctual_count = global.punctual.x;
+    uint tile_count = punctual_count;
+    ivec2 tile_base = ivec2(0);
+    bool from_grid = false;
+    if (punctual_count > 0u && global.punctual.y != 0u) {
+        tile_base = (ivec2(gl_FragCoord.xy) / HM_LIGHT_TILE) * HM_LIGHT_TILE;
+        uint n = texelFetch(light_grid, tile_base, 0).r;
+        if (n <= uint(HM_LIGHT_TILE_CAPACITY)) {
+            tile_count = n;
+            from_grid = true;
+        }
+    }
+    for (uint j = 0u; j < tile_count; ++j) {
+        uint slot = j + 1u;
+        uint li = from_grid ? texelFetch(light_grid, tile_base + ivec2(slot % uint(HM_LIGHT_TILE), slot / uint(HM_LIGHT_TILE)), 0).r : j;
+        GPUPunctualLight pl = punctual_lights[li];
+        HmPunctualSample ls = hm_punctual_irradiance(pl, v_world);
+        if (ls.irradiance == vec3(0.0) || hm_dot(N, ls.L) <= 0.0) continue;
+        add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Ng, ls.L, ls.dist), NdotV, a, f0, diffuse_color, compensation);
+    }
+    vec3 diffuse = direct.diffuse, specular = direct.specular;
     // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the
     // diffuse lookup, coloured multi-bounce compensation so bright albedo is not over-darkened.
     vec3 bent = N;

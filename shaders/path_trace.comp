@@ -8,7 +8,8 @@
 // GGX + height-correlated Smith + Schlick specular with the LUT's multiple-scattering
 // compensation, Lambert diffuse weighted by 1 - F (glTF Appendix B), normal maps, emission,
 // alpha mask and blend, double-sided surfaces, every directional light (a shadow ray each where
-// the light casts shadows) and the environment, importance-sampled and combined with BSDF
+// the light casts shadows), KHR_lights_punctual point and spot lights (one per vertex, picked
+// uniformly, with a shadow ray to the light) and the environment, importance-sampled and combined with BSDF
 // sampling by multiple importance sampling (balance heuristic). Russian roulette from bounce 3.
 // Texture level of detail from a ray cone of the camera pixel's spread (Akenine-Moeller et al.
 // 2019); the cone does not widen at bounces, so indirect texture lookups are never blurrier
@@ -22,6 +23,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #include "ibl.glsl"
 #include "pt_scene.glsl"
 #include "pt_sampling.glsl"
+#include "punctual.glsl"
 
 layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
 layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
@@ -213,7 +215,7 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     Surface s;
     vec3 V = vec3(0.0);
     float p_spec = 0.0;
-    uint k = 0u, candidates = 0u, lights = 0u;
+    uint k = 0u, candidates = 0u, lights = 0u, punctual = 0u;
     for (;;) {
         PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
@@ -238,13 +240,19 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             V = -ray.dir;
             if (view == VIEW_FULL) radiance += throughput * s.emissive;
             if (view == VIEW_FULL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths
-            // Next-event estimation: every directional light (delta lights, no MIS), then the
-            // environment, weighted against BSDF sampling. The two truth views use the same
+            // Next-event estimation: every directional light (delta lights, no MIS), one
+            // punctual light chosen uniformly (its value divided by the choice's probability
+            // 1 / count: exact for one light, unbiased and noisier for many; a loop over all of
+            // them would spend Mesa's loop budget), then the environment, weighted against
+            // BSDF sampling. The two truth views use the same
             // candidates: the shadow light's visibility, or cosine-weighted visibility within
             // the AO radius.
             p_spec = specular_probability(s);
             lights = view == VIEW_FULL ? global.light_count : 0u;
-            candidates = view == VIEW_SHADOW ? min(global.light_count, 1u) : view == VIEW_AO ? 1u : lights + (has_env ? 1u : 0u);
+            punctual = view == VIEW_FULL && global.punctual.x > 0u ? 1u : 0u;
+            candidates = view == VIEW_SHADOW ? min(global.light_count, 1u)
+                         : view == VIEW_AO   ? 1u
+                                             : lights + punctual + (has_env ? 1u : 0u);
             k = 0u;
         }
 
@@ -266,6 +274,13 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 L = -hm_normalize(light.direction_intensity.xyz);
                 value = throughput * brdf_cos(s, V, L) * light.color_shadow.rgb * light.direction_intensity.w;
                 test = light.color_shadow.w > 0.5;
+            } else if (k < lights + punctual) {
+                uint count = global.punctual.x;
+                uint pick = min(uint(pt_rand(st) * float(count)), count - 1u);
+                HmPunctualSample ls = hm_punctual_irradiance(punctual_lights[pick], s.p);
+                L = ls.L;
+                value = throughput * brdf_cos(s, V, L) * ls.irradiance * float(count);
+                t_light = ls.dist;  // the shadow ray ends at the light
             } else {
                 float pe;
                 L = pt_env_sample(rand4(st), n, pe);

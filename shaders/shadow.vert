@@ -1,10 +1,11 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Shadow caster: light-space transform of one cascade (chosen by push constant), instanced.
+// Shadow caster: light-space transform of one cascade, or of one layer of the punctual shadow
+// map (spot light, point light cube face), chosen by push constant; instanced.
 #include "bindings.glsl"
 #include "vertex_input.glsl"
 
-layout(push_constant, std140) uniform ShadowPush { uvec4 cascade; } pc;
+layout(push_constant, std140) uniform ShadowPush { uvec4 cascade; } pc;  // x: cascade or layer, y: 1 = punctual layer
 
 layout(location = 0) out vec2 v_uv;
 layout(location = 1) flat out uint v_material;
@@ -12,7 +13,8 @@ layout(location = 2) out vec2 v_uv1;
 
 void main() {
     GPUInstanceData inst = instances[gl_InstanceIndex];
-    gl_Position = hm_mul(global.cascade_view_projection[pc.cascade.x], hm_world_position(inst));
+    mat4 vp = pc.cascade.y != 0u ? global.punctual_shadow_vp[pc.cascade.x] : global.cascade_view_projection[pc.cascade.x];
+    gl_Position = hm_mul(vp, hm_world_position(inst));
     v_uv = in_uv0;
     v_uv1 = in_uv1;
     v_material = inst.material_index;

@@ -23,6 +23,9 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
     no_lut_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no brdf lut"});
     no_ao_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no ao"});
     no_contact_ = s_.device.create_texture({.format = rhi::Format::RGBA8, .name = "no contact shadows"});
+    no_light_grid_ = s_.device.create_texture({.format = rhi::Format::R32UI, .name = "no light grid"});
+    const uint32_t zero = 0;
+    s_.device.write_texture(*no_light_grid_, 0, 0, std::as_bytes(std::span(&zero, 1)));
     const uint8_t white[4] = {255, 255, 255, 255};
     for (uint32_t f = 0; f < 6; ++f) s_.device.write_texture(*no_env_, 0, f, std::as_bytes(std::span(white)));
     for (auto* t : {no_lut_.get(), no_ao_.get(), no_contact_.get()}) s_.device.write_texture(*t, 0, 0, std::as_bytes(std::span(white)));
@@ -63,7 +66,8 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
     // Kept across frames, made again when a texture in it was re-created (resize, quality
     // change, a new scene or LUT) or a stand-in takes or gives up its place.
     std::vector<uint64_t> key;
-    for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact}) key.push_back(ctx.generation(t));
+    for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact, in.light_grid, in.punctual_shadow_map})
+        key.push_back(ctx.generation(t));
     return cache.get(std::move(key), [&] {
         const auto or_stand_in = [&](FgTexture t, const std::unique_ptr<rhi::Texture>& stand_in) {
             const rhi::Texture* tex = ctx.texture(t);
@@ -75,17 +79,20 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
                          {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
                          {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
                          {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
-                         {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
+                         {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()},
+                         {.binding = 7, .texture = or_stand_in(in.light_grid, no_light_grid_), .sampler = nearest_clamp_.get()},
+                         {.binding = 8, .texture = or_stand_in(in.punctual_shadow_map, no_shadow_), .sampler = shadow_sampler_.get()}},
              .name = "forward inputs"});
     });
 }
 
 void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
-    if (in.shadow_map.valid()) b.sample(in.shadow_map, /*optional=*/true);
+    for (FgTexture t : {in.shadow_map, in.punctual_shadow_map})
+        if (t.valid()) b.sample(t, /*optional=*/true);
     b.sample(in.stand_in);
     for (FgTexture t : {in.prefiltered, in.lut})
         if (t.valid()) b.sample(t);
-    for (FgTexture t : {in.ao, in.contact})
+    for (FgTexture t : {in.ao, in.contact, in.light_grid})
         if (t.valid()) b.sample(t, /*optional=*/true);
 }
 
@@ -106,10 +113,11 @@ void ForwardPass::draw(rhi::CommandList& cmd, const FrameInputs& in, const rhi::
 }
 
 FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
-                                     FgTexture contact) {
+                                     FgTexture contact, FgTexture light_grid, FgTexture punctual_shadow_map) {
     // The stand-in is declared like any input so the backend puts it in a sampled layout.
     // Imported once per frame; add_transparent declares the same handles.
-    ForwardInputs inputs{.shadow_map = shadow_map, .ao = ao, .contact = contact};
+    ForwardInputs inputs{
+        .shadow_map = shadow_map, .ao = ao, .contact = contact, .light_grid = light_grid, .punctual_shadow_map = punctual_shadow_map};
     inputs.stand_in = graph.import("no_shadow_map", *no_shadow_);
     if (in.prefiltered) inputs.prefiltered = graph.import("prefiltered_env", *in.prefiltered, in.environment_generation);
     if (in.brdf_lut) inputs.lut = graph.import("brdf_lut", *in.brdf_lut, in.lut_generation);

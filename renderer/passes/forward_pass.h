@@ -13,7 +13,7 @@ namespace hm::renderer {
 // (optional reads: invalid or culled means a stand-in), the IBL textures (invalid without an
 // environment), and the stand-in shadow map.
 struct ForwardInputs {
-    FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact;
+    FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact, light_grid, punctual_shadow_map;
 };
 
 struct ForwardData {
@@ -25,9 +25,9 @@ struct ForwardData {
 class ForwardPass {
 public:
     explicit ForwardPass(PassServices s);
-    // ao / contact: outputs of the GTAO and contact-shadow passes, or invalid.
+    // ao / contact / light_grid: outputs of the GTAO, contact-shadow and light-cull passes, or invalid.
     FgPass<ForwardData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
-                            FgTexture contact);
+                            FgTexture contact, FgTexture light_grid, FgTexture punctual_shadow_map);
     // Blended surfaces over `hdr` (the newest version: after the sky) with the inputs of the
     // opaque node; runs only when the scene has BLEND materials.
     FgPass<ForwardData> add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque);
@@ -45,7 +45,7 @@ private:
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
-    std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_;
+    std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_, no_light_grid_;
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
     CachedBindGroup group_, transparent_group_;
 };

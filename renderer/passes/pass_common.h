@@ -2,6 +2,7 @@
 // and the frame's inputs. Passes include only this and the RHI; never a backend, never each other.
 #pragma once
 
+#include <array>
 #include <map>
 #include <memory>
 #include <string>
@@ -30,6 +31,13 @@ struct PassServices {
     const Layouts& layouts;
 };
 
+// One light's layers of the punctual shadow map this frame (Renderer::frame_inputs picks them).
+struct PunctualShadowSlot {
+    uint32_t light = 0;        // index into scene.punctual_lights
+    uint32_t first_layer = 0;  // spot: one layer; point: six, +X -X +Y -Y +Z -Z
+    uint32_t layers = 1;
+};
+
 struct FrameInputs {
     const GpuScene* scene = nullptr;
     const scene::Scene* cpu_scene = nullptr;
@@ -45,6 +53,11 @@ struct FrameInputs {
     CameraView camera;
     uint32_t width = 0, height = 0;
     int shadow_light = -1;  // index of the shadow-casting directional light, -1 = none
+    // Punctual lights that get shadow-map layers this frame, and why the others do not.
+    std::vector<PunctualShadowSlot> punctual_shadows;
+    uint32_t punctual_shadow_layers = 0;   // layers used (sum over punctual_shadows)
+    uint32_t punctual_shadow_visible = 0;  // lights whose range reaches a visible receiver
+    std::array<glm::mat4, kMaxPunctualShadowLayers> punctual_shadow_vp{};
 };
 
 // Nearest filtering, clamped to the edge: the sampler of every screen-space input.

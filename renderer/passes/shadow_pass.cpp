@@ -51,6 +51,65 @@ const rhi::Pipeline& ShadowPass::masked() {
     return *masked_;
 }
 
+void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ShadowPush& push) {
+    const GpuScene& scene = *in.scene;
+    cmd.set_vertex_buffer(0, scene.vertex_buffer());
+    cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
+    // Opaque first (depth only), then masked; push constants survive the switch only within
+    // one layout, so push after each set_pipeline.
+    const auto bind = [&] {
+        cmd.set_bind_group(0, *in.frame_group);
+        cmd.push_constants(&push, sizeof(push));
+    };
+    draw_batches(
+        cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
+        [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
+    draw_batches(
+        cmd, scene, 1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Mask; },
+        [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
+}
+
+PassNeed ShadowPass::need_punctual(const FrameInputs& in) {
+    const size_t n = in.cpu_scene ? in.cpu_scene->punctual_lights.size() : 0;
+    if (n == 0) return PassNeed::no("no point or spot lights (KHR_lights_punctual) in the scene");
+    if (debug_mode_skips_lighting(in.settings.debug_mode))
+        return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no lighting");
+    if (!in.settings.punctual_shadow.enabled || !in.settings.shadow.enabled)
+        return PassNeed::no("punctual shadows are off (PunctualShadowSettings::enabled, hm_render --no-shadows)");
+    if (!in.scene || (!in.scene->has(scene::AlphaMode::Opaque) && !in.scene->has(scene::AlphaMode::Mask)))
+        return PassNeed::no("no opaque or masked geometry to cast shadows");
+    if (in.punctual_shadow_visible == 0)
+        return PassNeed::no("no point or spot light's range meets both the view and the scene bounds: no visible receiver");
+    if (in.punctual_shadows.empty())
+        return PassNeed::no("the punctual shadow budget (" + std::to_string(in.settings.punctual_shadow.budget) +
+                            " layers) fits none of the " + std::to_string(in.punctual_shadow_visible) +
+                            " lights that reach a visible receiver");
+    return PassNeed::yes(std::to_string(in.punctual_shadows.size()) + " of " + std::to_string(in.punctual_shadow_visible) +
+                         " point/spot lights reaching a visible receiver cast shadows (" + std::to_string(in.punctual_shadow_layers) +
+                         " of " + std::to_string(in.settings.punctual_shadow.budget) + " budgeted layers)");
+}
+
+FgPass<ShadowData> ShadowPass::add_punctual(FrameGraph& graph, const FrameInputs& in) {
+    const PunctualShadowSettings& ps = in.settings.punctual_shadow;
+    return graph.add_pass<ShadowData>(
+        "punctual_shadow", PassKind::Render, need_punctual(in),
+        [&](PassBuilder& b, ShadowData& data) {
+            data.map = b.create_layered_depth("punctual_shadow_map", {.type = rhi::TextureType::Tex2DArray,
+                                                                      .format = rhi::Format::D32F,
+                                                                      .width = ps.resolution,
+                                                                      .height = ps.resolution,
+                                                                      .layers = std::max(in.punctual_shadow_layers, 1u),
+                                                                      .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
+        },
+        [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
+            for (uint32_t layer = 0; layer < in.punctual_shadow_layers; ++layer) {
+                ctx.begin_depth_layer(cmd, data.map, layer, "punctual shadow layer " + std::to_string(layer));
+                draw_casters(cmd, in, ShadowPush{{layer, 1, 0, 0}});
+                cmd.end_render_pass();
+            }
+        });
+}
+
 FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
     const ShadowSettings& ss = in.settings.shadow;
     if (ss.depth_bias_constant != built_for_.depth_bias_constant || ss.depth_bias_slope != built_for_.depth_bias_slope) {
@@ -68,24 +127,9 @@ FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
                                                              .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled});
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
-            const GpuScene& scene = *in.scene;
             for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c) {
                 ctx.begin_depth_layer(cmd, data.map, c, "shadow cascade " + std::to_string(c));
-                cmd.set_vertex_buffer(0, scene.vertex_buffer());
-                cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
-                const ShadowPush push{{c, 0, 0, 0}};
-                // Opaque first (depth only), then masked; push constants survive the switch
-                // only within one layout, so push after each set_pipeline.
-                const auto bind = [&] {
-                    cmd.set_bind_group(0, *in.frame_group);
-                    cmd.push_constants(&push, sizeof(push));
-                };
-                draw_batches(
-                    cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
-                    [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
-                draw_batches(
-                    cmd, scene, 1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Mask; },
-                    [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
+                draw_casters(cmd, in, ShadowPush{{c, 0, 0, 0}});
                 cmd.end_render_pass();
             }
         });

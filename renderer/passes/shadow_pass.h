@@ -1,5 +1,8 @@
 // Cascaded shadow maps: one depth layer per cascade of the shadow-casting light. Opaque
 // casters use a depth-only pipeline (no fragment shader); masked casters alpha-test.
+// A second node ("punctual_shadow") renders the punctual shadow map with the same casters:
+// one layer per spot light, six per point light (cube faces), for the lights
+// Renderer::frame_inputs gave layers this frame (PunctualShadowSettings: budget, resolution).
 #pragma once
 
 #include "pass_common.h"
@@ -16,9 +19,13 @@ public:
     static PassNeed need(const FrameInputs& in);
     // Declares the pass; its data holds the shadow map it writes.
     FgPass<ShadowData> add(FrameGraph& graph, const FrameInputs& in);
+    static PassNeed need_punctual(const FrameInputs& in);
+    // "punctual_shadow_map": D32F, in.punctual_shadow_layers layers of the settings' resolution.
+    FgPass<ShadowData> add_punctual(FrameGraph& graph, const FrameInputs& in);
     void rebuild_pipelines();
 
 private:
+    void draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ShadowPush& push);
     // Both caster pipelines: depth only, double-sided, reverse-Z with the settings' bias.
     rhi::GraphicsPipelineDesc caster_desc(const char* name) const;
     const rhi::Pipeline& opaque();

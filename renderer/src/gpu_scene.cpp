@@ -279,6 +279,11 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     const std::vector<scene::Material> mats = materials_with_default(s);
     materials_ = upload_buffer(device, gpu_materials(mats, bc5_images), 0, rhi::kBufferStorage, s.name + " materials");
     transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
+    punctual_data_ = punctual_light_data(s);
+    if (!punctual_data_.empty()) {
+        punctual_ = upload_buffer(device, punctual_data_, 0, rhi::kBufferStorage, s.name + " punctual lights");
+        punctual_count_ = uint32_t(punctual_data_.size());
+    }
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
 
@@ -323,6 +328,36 @@ std::vector<scene::Material> materials_with_default(const scene::Scene& s) {
     std::vector<scene::Material> mats = s.materials;
     mats.push_back(scene::Material{.name = "default", .metallic = 0.0f, .roughness = 0.5f});
     return mats;
+}
+
+std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene) {
+    std::vector<GPUPunctualLight> out;
+    out.reserve(scene.punctual_lights.size());
+    for (const auto& l : scene.punctual_lights) {
+        GPUPunctualLight g{};
+        const bool spot = l.type == scene::PunctualLightType::Spot;
+        g.position_range = glm::vec4(l.position, std::max(l.range, 0.0f));
+        const float len = glm::length(l.direction);
+        g.direction_type = glm::vec4(len > 0.0f ? l.direction / len : glm::vec3(0, 0, -1), spot ? 1.0f : 0.0f);
+        g.color_intensity = glm::vec4(l.color, std::max(l.intensity, 0.0f));
+        // KHR_lights_punctual "Spot": scale = 1 / max(0.001, cos(inner) - cos(outer)),
+        // offset = -cos(outer) * scale; a point light never reads them.
+        const float cos_outer = std::cos(l.outer_cone), cos_inner = std::cos(l.inner_cone);
+        const float scale = 1.0f / std::max(0.001f, cos_inner - cos_outer);
+        g.cone = spot ? glm::vec4(scale, -cos_outer * scale, -1.0f, 0.0f) : glm::vec4(0.0f, 1.0f, -1.0f, 0.0f);
+        out.push_back(g);
+    }
+    return out;
+}
+
+void GpuScene::set_punctual_shadow_layers(rhi::Device& device, const std::vector<float>& layers) {
+    bool changed = false;
+    for (size_t i = 0; i < punctual_data_.size() && i < layers.size(); ++i)
+        if (punctual_data_[i].cone.z != layers[i]) {
+            punctual_data_[i].cone.z = layers[i];
+            changed = true;
+        }
+    if (changed) device.write_buffer(*punctual_, 0, std::as_bytes(std::span(punctual_data_)));
 }
 
 GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {

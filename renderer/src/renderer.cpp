@@ -11,6 +11,7 @@
 #include "../passes/contact_shadow_pass.h"
 #include "../passes/forward_pass.h"
 #include "../passes/gtao_pass.h"
+#include "../passes/light_cull_pass.h"
 #include "../passes/path_trace_pass.h"
 #include "../passes/shadow_pass.h"
 #include "../passes/skybox_pass.h"
@@ -27,6 +28,7 @@ struct Renderer::Passes {
     DepthPrepass prepass;
     GtaoPass gtao;
     ContactShadowPass contact;
+    LightCullPass light_cull;
     ForwardPass forward;
     SkyboxPass skybox;
     TonemapPass tonemap;
@@ -36,6 +38,7 @@ struct Renderer::Passes {
         prepass.rebuild_pipelines();
         gtao.rebuild_pipelines();
         contact.rebuild_pipelines();
+        light_cull.rebuild_pipelines();
         forward.rebuild_pipelines();
         skybox.rebuild_pipelines();
         tonemap.rebuild_pipelines();
@@ -51,7 +54,8 @@ Layouts make_layouts(rhi::Device& d) {
     l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAll},
                                                       {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
                                                       {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
-                                                      {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll}},
+                                                      {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
+                                                      {.binding = 4, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll}},
                                           .name = "frame (set 0)"});
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
@@ -65,7 +69,12 @@ Layouts make_layouts(rhi::Device& d) {
               {.binding = 3, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment, .texture_type = rhi::TextureType::Cube},
               {.binding = 4, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
               {.binding = 5, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
-              {.binding = 6, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
+              {.binding = 6, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+              {.binding = 7, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment},
+              {.binding = 8,
+               .type = BindingType::SampledTexture,
+               .stages = rhi::kStageFragment,
+               .texture_type = rhi::TextureType::Tex2DArray}},
          .name = "forward inputs (set 2)"});
     l.tonemap_inputs =
         d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},
@@ -83,7 +92,86 @@ int find_shadow_light(const scene::Scene& s) {
     return -1;
 }
 
+// Sphere against the six planes of a view-projection (reverse-Z clip space: 0 <= z <= w).
+bool sphere_in_frustum(const glm::mat4& vp, glm::vec3 c, float r) {
+    const glm::mat4 t = glm::transpose(vp);
+    const glm::vec4 planes[6] = {t[3] + t[0], t[3] - t[0], t[3] + t[1], t[3] - t[1], t[2], t[3] - t[2]};
+    for (const glm::vec4& p : planes) {
+        const float len = glm::length(glm::vec3(p));
+        if (len <= 0.0f) continue;  // an infinite far plane
+        if ((glm::dot(glm::vec3(p), c) + p.w) / len < -r) return false;
+    }
+    return true;
+}
+
+bool sphere_meets_box(glm::vec3 c, float r, glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 q = glm::clamp(c, lo, hi) - c;
+    return glm::dot(q, q) <= r * r;
+}
+
+// The view-projections of a light's layers: a spot's perspective over its outer cone, a
+// point's six cube faces (+X -X +Y -Y +Z -Z), each widened so the PCF footprint of a receiver
+// at a face's edge stays inside that face. Reverse-Z, infinite far plane.
+uint32_t punctual_shadow_matrices(const scene::PunctualLight& l, const PunctualShadowSettings& ps, float tan_half_margin, glm::mat4* out) {
+    const glm::vec3 p = l.position;
+    if (l.type == scene::PunctualLightType::Spot) {
+        const float outer = std::clamp(l.outer_cone, 1e-3f, 1.5f);
+        const float tan_half = std::tan(outer) * tan_half_margin;
+        const glm::vec3 dir = glm::length(l.direction) > 0.0f ? glm::normalize(l.direction) : glm::vec3(0, 0, -1);
+        const glm::vec3 up = std::abs(dir.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+        out[0] = perspective_reverse_z(2.0f * std::atan(tan_half), 1.0f, ps.znear, 0.0f) * glm::lookAt(p, p + dir, up);
+        return 1;
+    }
+    const glm::vec3 dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const glm::vec3 ups[6] = {{0, 1, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, -1}, {0, 1, 0}, {0, 1, 0}};
+    const glm::mat4 proj = perspective_reverse_z(2.0f * std::atan(tan_half_margin), 1.0f, ps.znear, 0.0f);
+    for (int f = 0; f < 6; ++f) out[f] = proj * glm::lookAt(p, p + dirs[f], ups[f]);
+    return 6;
+}
+
 }  // namespace
+
+// Which punctual lights get shadow layers this frame (PunctualShadowSettings): those whose
+// range sphere meets the view frustum and the scene bounds, most important first, while the
+// budget lasts; a light that does not fit is skipped and a smaller one may still fit.
+void Renderer::choose_punctual_shadows(FrameInputs& in) const {
+    const scene::Scene& s = *cpu_scene_;
+    const PunctualShadowSettings& ps = in.settings.punctual_shadow;
+    if (s.punctual_lights.empty() || !ps.enabled || !in.settings.shadow.enabled || debug_mode_skips_lighting(in.settings.debug_mode))
+        return;
+    const glm::mat4 vp = in.camera.projection * in.camera.view;
+    struct Candidate {
+        uint32_t light;
+        float importance;
+    };
+    std::vector<Candidate> candidates;
+    for (uint32_t i = 0; i < s.punctual_lights.size(); ++i) {
+        const auto& l = s.punctual_lights[i];
+        const float power = l.intensity * std::max({l.color.r, l.color.g, l.color.b});
+        if (power <= 0.0f) continue;
+        const float r = l.range > 0.0f ? l.range : 1e30f;
+        if (l.range > 0.0f && (!sphere_in_frustum(vp, l.position, r) || !sphere_meets_box(l.position, r, s.bounds_min, s.bounds_max)))
+            continue;
+        const float d = std::max(glm::length(l.position - in.camera.position) - (l.range > 0.0f ? l.range : 0.0f), 0.0f);
+        candidates.push_back({i, power / (1.0f + d * d)});
+    }
+    in.punctual_shadow_visible = uint32_t(candidates.size());
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.importance > b.importance; });
+    const uint32_t budget = std::min(ps.budget, kMaxPunctualShadowLayers);
+    // tan of a layer's half angle, widened by the PCF footprint (radius + 2 texels) at the edge.
+    const float margin = 1.0f + 2.0f * float(ps.pcf_radius + 2) / float(std::max(ps.resolution, 8u));
+    for (const Candidate& c : candidates) {
+        const auto& l = s.punctual_lights[c.light];
+        const uint32_t need = l.type == scene::PunctualLightType::Spot ? 1u : 6u;
+        if (in.punctual_shadow_layers + need > budget) continue;
+        glm::mat4 m[6];
+        punctual_shadow_matrices(l, ps, margin, m);
+        for (uint32_t k = 0; k < need; ++k) in.punctual_shadow_vp[in.punctual_shadow_layers + k] = m[k];
+        in.punctual_shadows.push_back({c.light, in.punctual_shadow_layers, need});
+        in.punctual_shadow_layers += need;
+    }
+}
 
 CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 smin, glm::vec3 smax) {
     CascadeData out;
@@ -169,10 +257,12 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), ForwardPass(s), SkyboxPass(s),
-                             TonemapPass(s), PathTracePass(s)});
+    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s), ForwardPass(s),
+                             SkyboxPass(s), TonemapPass(s), PathTracePass(s)});
     global_ubo_ = device_.create_buffer(
         {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
+    no_punctual_lights_ =
+        device_.create_buffer({.size = sizeof(GPUPunctualLight), .usage = rhi::kBufferStorage, .name = "no punctual lights"});
 }
 
 Renderer::~Renderer() { device_.wait_idle(); }
@@ -184,12 +274,14 @@ void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) {
     IblEnvironment ibl;
     if (s.environment && s.environment->equirect.width > 0)
         ibl = bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_);
-    auto frame_group = device_.create_bind_group({.layout = layouts_->layouts.frame.get(),
-                                                  .entries = {{.binding = 0, .buffer = global_ubo_.get()},
-                                                              {.binding = 1, .buffer = &gpu->instance_buffer()},
-                                                              {.binding = 2, .buffer = &gpu->material_buffer()},
-                                                              {.binding = 3, .buffer = &gpu->texture_transform_buffer()}},
-                                                  .name = "frame"});
+    auto frame_group = device_.create_bind_group(
+        {.layout = layouts_->layouts.frame.get(),
+         .entries = {{.binding = 0, .buffer = global_ubo_.get()},
+                     {.binding = 1, .buffer = &gpu->instance_buffer()},
+                     {.binding = 2, .buffer = &gpu->material_buffer()},
+                     {.binding = 3, .buffer = &gpu->texture_transform_buffer()},
+                     {.binding = 4, .buffer = gpu->punctual_light_buffer() ? gpu->punctual_light_buffer() : no_punctual_lights_.get()}},
+         .name = "frame"});
     device_.wait_idle();
     frame_group_ = std::move(frame_group);
     gpu_scene_ = std::move(gpu);
@@ -239,10 +331,11 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.width = output.width();
     in.height = output.height();
     in.shadow_light = find_shadow_light(*cpu_scene_);
+    choose_punctual_shadows(in);
     return in;
 }
 
-void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
+void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid) {
     const scene::Scene& s = *cpu_scene_;
     const CameraView& camera = in.camera;
     const RenderSettings& settings = in.settings;
@@ -282,6 +375,19 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags) {
     g.ibl_rotation = settings.env_rotation + (s.environment ? s.environment->rotation : 0.0f);
     g.ibl_intensity = settings.env_intensity * (s.environment ? s.environment->intensity : 1.0f);
     g.tonemap_operator = uint32_t(settings.tonemap);
+    g.punctual = glm::uvec4(gpu_scene_->punctual_light_count(), light_grid ? 1u : 0u, (in.width + kLightTile - 1) / kLightTile, 0u);
+    const PunctualShadowSettings& ps = settings.punctual_shadow;
+    const float margin = 1.0f + 2.0f * float(ps.pcf_radius + 2) / float(std::max(ps.resolution, 8u));
+    g.punctual_shadow_params =
+        glm::vec4(ps.normal_offset, float(std::max(ps.pcf_radius, 0)), 1.0f / float(std::max(ps.resolution, 1u)), margin);
+    for (uint32_t i = 0; i < kMaxPunctualShadowLayers; ++i) g.punctual_shadow_vp[i] = in.punctual_shadow_vp[i];
+    // Each light's first layer this frame (-1: unshadowed), in the light buffer.
+    if (gpu_scene_->punctual_light_count() > 0) {
+        std::vector<float> layers(gpu_scene_->punctual_light_count(), -1.0f);
+        if ((feature_flags & kFeaturePunctualShadows) != 0u)
+            for (const PunctualShadowSlot& slot : in.punctual_shadows) layers[slot.light] = float(slot.first_layer);
+        gpu_scene_->set_punctual_shadow_layers(device_, layers);
+    }
     device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
 }
 
@@ -303,6 +409,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
     const auto shadow = passes_->shadow.add(graph, in);
+    const auto punctual_shadow = passes_->shadow.add_punctual(graph, in);
     const auto pre = passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed);
     if (settings.prepass_normals) {
         graph.mark_output(pre->normal);
@@ -310,7 +417,8 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     }
     const GtaoOutputs ao = passes_->gtao.add(graph, in, pre->depth, pre->normal);
     const auto contact = passes_->contact.add(graph, in, pre->depth);
-    const auto opaque = passes_->forward.add(graph, in, pre->depth, shadow->map, ao.ao, contact->out);
+    const auto cull = passes_->light_cull.add(graph, in, pre->depth);
+    const auto opaque = passes_->forward.add(graph, in, pre->depth, shadow->map, ao.ao, contact->out, cull->grid, punctual_shadow->map);
     const auto sky = passes_->skybox.add(graph, in, pre->depth, opaque->hdr);
     const auto transparent = passes_->forward.add_transparent(graph, in, sky->hdr, opaque.data());
     const auto tonemap = passes_->tonemap.add(graph, in, transparent->hdr, out, output.desc().format);
@@ -321,8 +429,11 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
         [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     if (graph_hook_) graph_hook_(graph);
     graph.compile();
-    write_globals(in, (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
-                          (ao.gtao.ran() ? kFeatureAo : 0u) | (contact.ran() ? kFeatureContactShadows : 0u));
+    write_globals(in,
+                  (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
+                      (ao.gtao.ran() ? kFeatureAo : 0u) | (contact.ran() ? kFeatureContactShadows : 0u) |
+                      (punctual_shadow.ran() ? kFeaturePunctualShadows : 0u),
+                  cull.ran());
 
     return execute(graph, cpu_start);
 }

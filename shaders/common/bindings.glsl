@@ -10,6 +10,13 @@
 
 #define HM_MAX_DIRECTIONAL_LIGHTS 4
 #define HM_MAX_CASCADES 4
+// Light grid of the light-cull pass (renderer/passes/light_cull_pass.h): each tile of
+// HM_LIGHT_TILE x HM_LIGHT_TILE pixels owns an HM_LIGHT_TILE x HM_LIGHT_TILE block of the R32UI
+// grid texture; texel 0 of the block is the tile's true light count, the others its light
+// indices. A tile with more lights than the block holds is shaded from the whole list.
+#define HM_MAX_PUNCTUAL_SHADOW_LAYERS 24  // spot: one layer, point: six (cube faces)
+#define HM_LIGHT_TILE 16
+#define HM_LIGHT_TILE_CAPACITY (HM_LIGHT_TILE * HM_LIGHT_TILE - 1)
 
 // Debug render modes (renderer::DebugMode).
 #define DEBUG_NONE 0
@@ -35,6 +42,7 @@
 #define FEATURE_AO (1u << 2)
 #define FEATURE_CONTACT_SHADOWS (1u << 3)
 #define FEATURE_MULTISCATTER (1u << 4)
+#define FEATURE_PUNCTUAL_SHADOWS (1u << 5)
 
 // Material flags (GPUMaterialData.flags).
 #define MATERIAL_DOUBLE_SIDED (1u << 0)
@@ -52,6 +60,14 @@
 struct GPUDirectionalLight {      // 32 bytes
     vec4 direction_intensity;     // xyz: direction the light travels (world), w: illuminance (lux)
     vec4 color_shadow;            // rgb: linear colour, w: 1 if it casts shadows
+};
+
+// A KHR_lights_punctual point or spot light (world space, node transform applied).
+struct GPUPunctualLight {         // 64 bytes
+    vec4 position_range;          // xyz: position, w: range (0 = infinite)
+    vec4 direction_type;          // xyz: spot direction (unit, the way the light points), w: 0 point, 1 spot
+    vec4 color_intensity;         // rgb: linear colour, w: intensity (candela)
+    vec4 cone;                    // x: angle scale, y: angle offset (KHR_lights_punctual), z: first shadow layer this frame (-1 none), w: unused
 };
 
 struct GPUInstanceData {          // 128 bytes
@@ -101,6 +117,9 @@ layout(set = 0, binding = 0, std140) uniform GlobalUBO {
     vec4 ibl_sh[9];                         // irradiance SH (L2), cosine lobe folded in
     vec4 ao_params;                         // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
     vec4 contact_params;                    // x: steps, y: length, z: thickness
+    uvec4 punctual;                         // x: punctual light count, y: 1 = light grid valid (cull pass ran), z: tiles in x
+    vec4 punctual_shadow_params;            // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: tan of a layer's half field of view
+    mat4 punctual_shadow_vp[HM_MAX_PUNCTUAL_SHADOW_LAYERS];  // per layer of the punctual shadow map
 } global;
 
 layout(set = 0, binding = 1, std430) readonly buffer InstanceBuffer { GPUInstanceData instances[]; };
@@ -113,6 +132,8 @@ struct GPUTextureTransforms {             // 160 bytes
     vec4 rows[10];
 };
 layout(set = 0, binding = 3, std430) readonly buffer TextureTransformBuffer { GPUTextureTransforms uv_transforms[]; };
+// Punctual lights (a one-entry stand-in, never read, when the scene has none: global.punctual.x = 0).
+layout(set = 0, binding = 4, std430) readonly buffer PunctualLightBuffer { GPUPunctualLight punctual_lights[]; };
 
 // Level of detail must not depend on anything a helper invocation reads from a storage
 // buffer: Mesa 22.3 (lavapipe and llvmpipe) returns wrong values for such reads in helper
@@ -170,5 +191,7 @@ layout(set = 2, binding = 3) uniform samplerCube prefiltered_env;      // forwar
 layout(set = 2, binding = 4) uniform sampler2D brdf_lut;               // forward: split-sum DFG (RG)
 layout(set = 2, binding = 5) uniform sampler2D ao_bent;                // forward: rgb bent normal (0.5 + 0.5 n), a: AO
 layout(set = 2, binding = 6) uniform sampler2D contact_shadow;         // forward: r: contact visibility
+layout(set = 2, binding = 7) uniform usampler2D light_grid;            // forward: the light-cull pass's tile lists
+layout(set = 2, binding = 8) uniform sampler2DArrayShadow punctual_shadow_map;  // forward: spot and point (cube face) layers
 
 #endif

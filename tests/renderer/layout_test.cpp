@@ -90,6 +90,23 @@ TEST_CASE("GPUDirectionalLight and GlobalUBO match the shader", "[layout]") {
     CHECK_OFFSET(g, GlobalUBO, ibl_intensity);
     CHECK_OFFSET(g, GlobalUBO, shadow_light);
     CHECK_OFFSET(g, GlobalUBO, tonemap_operator);
+    CHECK_OFFSET(g, GlobalUBO, ibl_sh);
+    CHECK_OFFSET(g, GlobalUBO, ao_params);
+    CHECK_OFFSET(g, GlobalUBO, contact_params);
+    CHECK_OFFSET(g, GlobalUBO, punctual);
+    CHECK_OFFSET(g, GlobalUBO, punctual_shadow_params);
+    CHECK_OFFSET(g, GlobalUBO, punctual_shadow_vp);
+}
+
+TEST_CASE("GPUPunctualLight matches the forward and path-tracing shaders", "[layout]") {
+    for (const char* shader : {"forward.frag", "path_trace.comp", "light_cull.comp"}) {
+        const auto l = block(shader, "GPUPunctualLight");
+        CHECK(l.size == sizeof(renderer::GPUPunctualLight));
+        CHECK_OFFSET(l, renderer::GPUPunctualLight, position_range);
+        CHECK_OFFSET(l, renderer::GPUPunctualLight, direction_type);
+        CHECK_OFFSET(l, renderer::GPUPunctualLight, color_intensity);
+        CHECK_OFFSET(l, renderer::GPUPunctualLight, cone);
+    }
 }
 
 TEST_CASE("push-constant blocks fit the RHI limit", "[layout]") {

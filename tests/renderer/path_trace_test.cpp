@@ -163,6 +163,73 @@ TEST_CASE("path tracer: an unshadowed plane under a directional light equals the
     CHECK(off == 0);
 }
 
+TEST_CASE("path tracer: a plane under a point light equals I cos(theta) / d^2 in its range window times the glTF BRDF", "[path-trace]") {
+    scene::Scene s;
+    s.name = "point-lit plane";
+    const glm::vec3 base(0.8f, 0.5f, 0.3f);
+    add_instance(s, scene::make_plane({12.0f, 12.0f}, 8), material(base, 0.0f, 0.6f), glm::mat4(1.0f));
+    scene::PunctualLight light;
+    light.position = glm::vec3(0.3f, 1.5f, -0.2f);
+    light.intensity = 8.0f;
+    light.range = 3.5f;
+    s.punctual_lights.push_back(light);
+    // Straight down: every pixel covers the same small patch, so the box filter's jitter noise
+    // stays under the tolerance everywhere.
+    s.cameras.push_back(camera_at({0.0f, 8.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, 0.9f));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    settings.multiscatter = false;  // the specification's single-scattering BRDF
+    constexpr uint32_t kW = 80, kH = 80;
+    const Traced t = trace_checked("point-plane", s, samples(32), kW, kH, settings);
+    const double peak = 8.0 / (1.5 * 1.5) * 0.8 / kPi;
+    // The tracer box-filters each pixel: the truth is the mean over 4 x 4 points of the pixel.
+    const glm::dmat4 inv = glm::inverse(glm::dmat4(t.camera.projection) * glm::dmat4(t.camera.view));
+    const auto plane_point = [&](double px, double py) {
+        const double nx = 2.0 * px / kW - 1.0, ny = 2.0 * py / kH - 1.0;
+        const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
+        const glm::dvec3 o = glm::dvec3(a) / a.w, dir = glm::normalize(glm::dvec3(b) / b.w - o);
+        return std::pair(o + (-o.y / dir.y) * dir, dir);
+    };
+    uint64_t checked = 0, off = 0, outside = 0, outside_lit = 0;
+    double worst = 0.0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            glm::dvec3 expected(0.0);
+            bool on_plane = true, any_lit = false;
+            for (int sy = 0; sy < 4; ++sy)
+                for (int sx = 0; sx < 4; ++sx) {
+                    const auto [p, dir] = plane_point(x + (sx + 0.5) / 4.0, y + (sy + 0.5) / 4.0);
+                    if (std::abs(p.x) > 5.9 || std::abs(p.z) > 5.9) on_plane = false;
+                    const glm::dvec3 to_light = glm::dvec3(light.position) - p;
+                    const double d = glm::length(to_light), q = d / light.range;
+                    const double window = std::clamp(1.0 - q * q * q * q, 0.0, 1.0);
+                    expected +=
+                        gltf_radiance(glm::dvec3(base), 0.0, 0.6, {0, 1, 0}, -dir, to_light / d, light.intensity * window / (d * d)) / 16.0;
+                }
+            for (int c = 0; c < 4; ++c)  // dark only if every point of the pixel, corners too, is past the range
+                any_lit = any_lit || glm::length(glm::dvec3(light.position) - plane_point(x + (c & 1), y + (c >> 1)).first) < light.range;
+            any_lit = any_lit || expected.x > 0.0;
+            if (!on_plane) continue;
+            if (!any_lit) {  // KHR_lights_punctual: no light past the range
+                ++outside;
+                for (uint32_t c = 0; c < 3; ++c) outside_lit += t.hdr.channel(x, y, c) != 0.0f ? 1 : 0;
+                continue;
+            }
+            for (uint32_t c = 0; c < 3; ++c) {  // 32 samples of the pixel's box: 1 % + 0.5 % of the peak
+                const double err = std::fabs(t.hdr.channel(x, y, c) - expected[c]);
+                worst = std::max(worst, err / peak);
+                if (err > 0.01 * expected[c] + 0.005 * peak) ++off;
+            }
+            ++checked;
+        }
+    std::printf("[point-lit plane] %s: %llu pixels, %llu channels off (worst %.4f of the peak); %llu past the range\n", backend(),
+                (unsigned long long)checked, (unsigned long long)off, worst, (unsigned long long)outside);
+    CHECK(checked > kW * kH / 4);
+    CHECK(outside > kW * kH / 8);
+    CHECK(off == 0);
+    CHECK(outside_lit == 0);
+}
+
 TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk below it", "[path-trace]") {
     scene::Scene s;
     s.name = "shadow footprint";

@@ -202,6 +202,68 @@ Scene make_demo_scene() {
     return scene;
 }
 
+Scene make_punctual_demo_scene() {
+    Scene scene = make_demo_scene();
+    scene.name = "demo-lights";
+    scene.directional_lights.clear();
+    const auto point = [&](glm::vec3 p, glm::vec3 color, float candela, float range) {
+        PunctualLight l;
+        l.name = "point " + std::to_string(scene.punctual_lights.size());
+        l.position = p;
+        l.color = color;
+        l.intensity = candela;
+        l.range = range;
+        scene.punctual_lights.push_back(l);
+    };
+    point({-3.5f, 2.5f, -2.0f}, {1.0f, 0.55f, 0.3f}, 25.0f, 12.0f);
+    point({0.0f, 3.0f, -4.0f}, {0.4f, 0.7f, 1.0f}, 25.0f, 12.0f);
+    point({3.5f, 2.5f, -1.0f}, {0.9f, 1.0f, 0.6f}, 25.0f, 0.0f);
+    const auto spot = [&](glm::vec3 p, glm::vec3 target, glm::vec3 color, float candela) {
+        PunctualLight l;
+        l.name = "spot " + std::to_string(scene.punctual_lights.size());
+        l.type = PunctualLightType::Spot;
+        l.position = p;
+        l.direction = glm::normalize(target - p);
+        l.color = color;
+        l.intensity = candela;
+        l.range = 20.0f;
+        l.inner_cone = 0.25f;
+        l.outer_cone = 0.45f;
+        scene.punctual_lights.push_back(l);
+    };
+    spot({-8.0f, 7.0f, 7.0f}, {-8.0f, 1.65f, 3.0f}, {1.0f, 0.9f, 0.8f}, 150.0f);
+    spot({8.0f, 6.0f, 8.0f}, {8.0f, 1.0f, 3.0f}, {0.8f, 0.9f, 1.0f}, 150.0f);
+    return scene;
+}
+
+void add_light_grid(Scene& scene, uint32_t count) {
+    if (count == 0) return;
+    const glm::vec3 lo = scene.bounds_min, hi = scene.bounds_max;
+    const uint32_t side = std::max<uint32_t>(1, uint32_t(std::ceil(std::sqrt(double(count)))));
+    const glm::vec2 extent = glm::max(glm::vec2(hi.x - lo.x, hi.z - lo.z), glm::vec2(1e-3f));
+    const float spacing = std::max(extent.x, extent.y) / float(side);
+    const glm::vec3 palette[4] = {{1.0f, 0.6f, 0.35f}, {0.45f, 0.7f, 1.0f}, {1.0f, 0.95f, 0.8f}, {0.6f, 1.0f, 0.6f}};
+    // Height h over the ground: where lights are closer together than h, each point of the
+    // ground sees about (h / spacing)^2 of them, so the intensity scales by (spacing / h)^2.
+    const float height = 2.4f * kSphereRadius;
+    const float candela = 8.0f * std::min(1.0f, (spacing * spacing) / (height * height));
+    for (uint32_t i = 0; i < count; ++i) {
+        PunctualLight l;
+        l.name = "grid light " + std::to_string(i);
+        l.position = glm::vec3(lo.x + (float(i % side) + 0.5f) * spacing, lo.y + height, lo.z + (float(i / side) + 0.5f) * spacing);
+        l.color = palette[i % 4];
+        l.intensity = candela;
+        l.range = 2.0f * spacing;
+        if (i % 4 == 3) {
+            l.type = PunctualLightType::Spot;
+            l.direction = glm::vec3(0.0f, -1.0f, 0.0f);
+            l.inner_cone = 0.4f;
+            l.outer_cone = 0.7f;
+        }
+        scene.punctual_lights.push_back(l);
+    }
+}
+
 Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance) {
     Scene scene;
     scene.name = "stress " + std::to_string(instance_count) + " x " + std::to_string(triangles_per_instance);

@@ -12,6 +12,12 @@ namespace hm::renderer {
 
 inline constexpr uint32_t kMaxDirectionalLights = 4;
 inline constexpr uint32_t kMaxCascades = 4;
+// Layers of the punctual shadow map (a spot light takes one, a point light six cube faces).
+inline constexpr uint32_t kMaxPunctualShadowLayers = 24;
+// Light grid (shaders/common/bindings.glsl HM_LIGHT_TILE): tile side in pixels; each tile owns a
+// kLightTile x kLightTile block of the grid texture (count + kLightTileCapacity indices).
+inline constexpr uint32_t kLightTile = 16;
+inline constexpr uint32_t kLightTileCapacity = kLightTile * kLightTile - 1;
 
 enum class DebugMode : uint32_t {
     None = 0,
@@ -42,6 +48,7 @@ enum FeatureFlags : uint32_t {
     kFeatureAo = 1u << 2,
     kFeatureContactShadows = 1u << 3,
     kFeatureMultiscatter = 1u << 4,  // GGX energy compensation (RenderSettings::multiscatter)
+    kFeaturePunctualShadows = 1u << 5,
 };
 
 enum MaterialFlags : uint32_t {
@@ -66,6 +73,15 @@ struct GPUDirectionalLight {
     glm::vec4 color_shadow;         // rgb: linear colour, w: 1 casts shadows
 };
 static_assert(sizeof(GPUDirectionalLight) == 32);
+
+struct GPUPunctualLight {
+    glm::vec4 position_range;   // xyz: world position, w: range (0 = infinite)
+    glm::vec4 direction_type;   // xyz: spot direction (unit, where it points), w: 0 point, 1 spot
+    glm::vec4 color_intensity;  // rgb: linear colour, w: candela
+    glm::vec4 cone;             // x: angle scale, y: angle offset, z: first shadow layer this frame (-1 none)
+};
+static_assert(sizeof(GPUPunctualLight) == 64);
+static_assert(offsetof(GPUPunctualLight, cone) == 48);
 
 // std430 mat3 = three vec4 columns.
 struct GPUMat3 {
@@ -129,9 +145,12 @@ struct GlobalUBO {
     float ibl_intensity;
     uint32_t shadow_light;
     uint32_t tonemap_operator;
-    glm::vec4 ibl_sh[9];       // irradiance SH (L2), rgb; premultiplied by the cosine lobe
-    glm::vec4 ao_params;       // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
-    glm::vec4 contact_params;  // x: steps, y: length, z: thickness
+    glm::vec4 ibl_sh[9];               // irradiance SH (L2), rgb; premultiplied by the cosine lobe
+    glm::vec4 ao_params;               // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
+    glm::vec4 contact_params;          // x: steps, y: length, z: thickness
+    glm::uvec4 punctual;               // x: punctual light count, y: 1 = light grid valid, z: tiles in x
+    glm::vec4 punctual_shadow_params;  // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: tan(half fov) of a layer
+    glm::mat4 punctual_shadow_vp[kMaxPunctualShadowLayers];
 };
 static_assert(offsetof(GlobalUBO, lights) == 288);
 static_assert(offsetof(GlobalUBO, cascade_view_projection) == 416);
@@ -140,10 +159,13 @@ static_assert(offsetof(GlobalUBO, exposure) == 736);
 static_assert(offsetof(GlobalUBO, tonemap_operator) == 764);
 static_assert(offsetof(GlobalUBO, ibl_sh) == 768);
 static_assert(offsetof(GlobalUBO, ao_params) == 912);
-static_assert(sizeof(GlobalUBO) == 944);
+static_assert(offsetof(GlobalUBO, punctual) == 944);
+static_assert(offsetof(GlobalUBO, punctual_shadow_params) == 960);
+static_assert(offsetof(GlobalUBO, punctual_shadow_vp) == 976);
+static_assert(sizeof(GlobalUBO) == 976 + 64 * kMaxPunctualShadowLayers);
 
 struct ShadowPush {
-    uint32_t cascade[4];
+    uint32_t cascade[4];  // x: cascade (or punctual shadow layer), y: 1 = a punctual shadow layer
 };
 
 // Push constants of shaders/path_trace.comp (PtPush there, std140), checked by the layout test.

@@ -48,6 +48,10 @@ std::vector<scene::Material> materials_with_default(const scene::Scene& scene);
 // An instance's per-primitive GPU record: model and normal matrix, material, mirroring sign.
 GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
 
+// The scene's KHR_lights_punctual lights as the shaders read them (world space; spot cone
+// scale and offset precomputed as the extension's text does). Empty for a scene without them.
+std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene);
+
 class GpuScene {
 public:
     GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout, const SceneOptions& options = {});
@@ -57,6 +61,12 @@ public:
     const rhi::Buffer& instance_buffer() const { return *instances_; }
     const rhi::Buffer& material_buffer() const { return *materials_; }
     const rhi::Buffer& texture_transform_buffer() const { return *transforms_; }
+    // Null when the scene has no point or spot lights (nothing is allocated for them).
+    const rhi::Buffer* punctual_light_buffer() const { return punctual_.get(); }
+    uint32_t punctual_light_count() const { return punctual_count_; }
+    // Writes each light's first punctual shadow layer (-1: none) into the light buffer, when it
+    // differs from what the buffer holds (the assignment changes with the view and the budget).
+    void set_punctual_shadow_layers(rhi::Device& device, const std::vector<float>& layers);
     uint32_t bc5_textures() const { return bc5_textures_; }
     const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
     const std::vector<DrawBatch>& batches() const { return batches_; }
@@ -72,7 +82,9 @@ private:
     void upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy);
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
 
-    std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_;
+    std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_, punctual_;
+    uint32_t punctual_count_ = 0;
+    std::vector<GPUPunctualLight> punctual_data_;  // what the punctual buffer holds
     uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;

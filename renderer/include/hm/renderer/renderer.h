@@ -104,7 +104,9 @@ public:
 private:
     friend struct TestAccess;  // hm/renderer/test_access.h
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
-    void write_globals(const FrameInputs& in, uint32_t feature_flags);
+    void choose_punctual_shadows(FrameInputs& in) const;
+    // light_grid: the light-cull pass ran, so forward reads its tile lists.
+    void write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid = false);
     // Records, submits and waits for a compiled graph; cpu_start is when the frame began.
     FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start);
     struct ReferenceKey {
@@ -131,6 +133,9 @@ private:
     std::filesystem::path ibl_cache_dir_;
     ProgressFn ibl_progress_;
     std::unique_ptr<rhi::Buffer> global_ubo_;
+    // Bound at set 0 binding 4 when the scene has no point or spot lights (64 bytes, never read:
+    // GlobalUBO.punctual.x is 0), so such a scene allocates nothing of its own for them.
+    std::unique_ptr<rhi::Buffer> no_punctual_lights_;
     std::unique_ptr<rhi::BindGroup> frame_group_;
     uint64_t shader_generation_ = 0;
     uint64_t scene_generation_ = 0;

@@ -27,6 +27,21 @@ struct ShadowSettings {
     float depth_bias_slope = 1.0f;
 };
 
+// Shadows of KHR_lights_punctual lights. The extension has no shadow flag: every point and spot
+// light may cast, and each frame the budget goes to the most important lights whose range
+// sphere meets both the view frustum and the scene bounds (a receiver the camera can see):
+// intensity x brightest colour channel over (1 + squared distance from the camera to the
+// range sphere). A spot light takes one layer (a perspective map over its outer cone), a
+// point light six (cube faces); a light that does not fit is unshadowed (PassReport says how many).
+struct PunctualShadowSettings {
+    bool enabled = true;         // false: no punctual shadow pass (hm_render --no-shadows turns it off too)
+    uint32_t resolution = 512;   // per layer, square
+    uint32_t budget = 12;        // layers per frame, 0..kMaxPunctualShadowLayers
+    int pcf_radius = 1;          // (2r+1)^2 taps
+    float normal_offset = 1.5f;  // receiver offset in texels at its distance (as ShadowSettings::normal_offset)
+    float znear = 0.05f;         // near plane of every layer's projection (world units)
+};
+
 // None: linear radiance times exposure, clamped to [0, 1] (the sRGB target encodes), for
 // comparing with other renderers and references.
 enum class Tonemap : uint32_t { AcesNarkowicz = 0, AcesHill = 1, None = 2 };
@@ -65,6 +80,7 @@ struct RenderSettings {
     float exposure = 1.0f;
     Tonemap tonemap = Tonemap::AcesNarkowicz;
     ShadowSettings shadow;
+    PunctualShadowSettings punctual_shadow;
     AoSettings ao;
     ContactShadowSettings contact;
     IblSettings ibl;
@@ -79,6 +95,9 @@ struct RenderSettings {
     // Keep the prepass normal/roughness targets even with no pass that reads them (tests and
     // debugging). Off by default: nothing is allocated for them.
     bool prepass_normals = false;
+    // Point and spot lights through the light-cull pass's per-tile lists (true), or every light
+    // at every pixel (false: the reference the culled path must equal; hm_render --no-light-culling).
+    bool light_culling = true;
 };
 
 enum class Quality { Low, Medium, High, Reference };

@@ -21,6 +21,16 @@ Scene make_demo_scene();
 // geometry), and one shadow-casting directional light.
 Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance);
 
+// The demo scene lit only by KHR_lights_punctual lights (no sun): three coloured point lights
+// over the sphere grid, a spot on the torus and one on the cut-out (hm_render --scene demo-lights).
+Scene make_punctual_demo_scene();
+
+// Adds `count` point lights (every fourth a spot pointing down) on a square grid over the
+// scene's bounds (compute_bounds first), 2.4 sphere radii above the lowest point, each with a
+// range of two grid spacings and an intensity that keeps the ground about as bright whatever
+// the count (hm_render --lights N, hm_bench's lights section). Colours cycle through a palette.
+void add_light_grid(Scene& scene, uint32_t count);
+
 // A 64x32 equirectangular HDR environment made in code, so IBL tests and sweeps need no file:
 // a sky gradient with a small bright sun, or (uniform >= 0) the same radiance everywhere (the
 // white furnace).
