@@ -44,7 +44,11 @@ struct Options {
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100;
-    std::vector<std::string> sections = {"scene", "scaling", "grid"};
+    std::vector<std::string> sections = {"scene", "scaling", "grid", "lights"};
+    // Point/spot light counts of the lights section (scene::add_light_grid on the stress scene);
+    // counts up to unculled_max also run with light culling off, for the ratio.
+    std::vector<uint32_t> lights = {1, 16, 256, 1024};
+    uint32_t unculled_max = 256;
     std::string csv = "bench-results.csv";
     std::string label;  // free text copied into every row (e.g. "nvidia" or "cpu-baseline")
 };
@@ -106,10 +110,17 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
-        .custom("--sections", "LIST", "any of scene,scaling,grid (default all)",
+        .custom("--sections", "LIST", "any of scene,scaling,grid,lights (default all)",
                 [&o](const std::string& n, const std::string& v) {
-                    o.sections = parse_list<std::string>(v, n, {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}});
+                    o.sections =
+                        parse_list<std::string>(v, n, {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}, {"lights", "lights"}});
                 })
+        .custom("--lights", "N,...", "point/spot light counts of the lights section on the stress scene (default 1,16,256,1024)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.lights.clear();
+                    for (const auto& x : split(v, ',')) o.lights.push_back(apps::parse_integer<uint32_t>(x, n, 1, 65536));
+                })
+        .integer("--unculled-max", "N", "light counts up to N also run with light culling off (default 256)", o.unculled_max, 0u, 65536u)
         .integer("--warmup", "N", "untimed frames before each case (default 20)", o.warmup, 0u, 100000u)
         .integer("--frames", "N", "timed frames of each scene case (default 200)", o.frames, 1u, 100000u)
         .integer("--scaling-frames", "N", "timed frames of each scaling case (default 60)", o.scaling_frames, 1u, 100000u)
@@ -161,7 +172,7 @@ private:
 // One scene at one size on one backend: a fresh device (so the peak memory is this case's),
 // warm-up frames, then `frames` timed frames of Renderer::render.
 void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& name, const scene::Scene& s,
-               Spec spec, Size size, uint32_t frames) {
+               Spec spec, Size size, uint32_t frames, bool light_culling = true) {
     using clock = std::chrono::steady_clock;
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
@@ -179,6 +190,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
                                                        : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
     renderer::RenderSettings settings;
     renderer::apply_quality(settings, renderer::Quality::High);
+    settings.light_culling = light_culling;
 
     std::map<std::string, std::vector<double>> pass_ms;
     std::vector<std::string> order;
@@ -312,6 +324,18 @@ int main(int argc, char** argv) {
                         run_scene(o, csv, "scaling", api, name, s, sp, o.sizes.at(0), o.scaling_frames);
                     });
                 }
+            if (has(o.sections, "lights"))
+                for (const uint32_t n : o.lights)
+                    for (const bool culled : {true, false}) {
+                        if (!culled && n > o.unculled_max) continue;
+                        const std::string name = "stress-" + std::to_string(o.stress.instances) + "x" + std::to_string(o.stress.tris) +
+                                                 "+" + std::to_string(n) + (culled ? "-lights" : "-lights-unculled");
+                        guarded(backend + " " + name, [&] {
+                            scene::Scene s = scene::make_stress_scene(o.stress.instances, o.stress.tris);
+                            scene::add_light_grid(s, n);
+                            run_scene(o, csv, "lights", api, name, s, o.stress, o.sizes.at(0), o.frames, culled);
+                        });
+                    }
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})

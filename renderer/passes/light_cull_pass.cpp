@@ -14,8 +14,9 @@ static_assert(sizeof(CullPush) == 80);
 LightCullPass::LightCullPass(PassServices s) : s_(s) {
     using rhi::BindingType;
     layout_ = s_.device.create_bind_group_layout(
-        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::R32UI}},
+        {.entries =
+             {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::R32UI}},
          .name = "light cull inputs (set 3)"});
     rhi::SamplerDesc nearest = nearest_clamp("light cull depth");
     nearest.max_lod = 0.0f;
@@ -51,18 +52,18 @@ FgPass<LightCullData> LightCullPass::add(FrameGraph& graph, const FrameInputs& i
         [&](PassBuilder& b, LightCullData& data) {
             b.sample(depth);
             data.depth = depth;
-            data.grid = b.storage(b.create_color("light_grid",
-                                                 {.format = rhi::Format::R32UI,
-                                                  .width = tiles_x * kLightTile,
-                                                  .height = tiles_y * kLightTile,
-                                                  .usage = rhi::kTextureStorage | rhi::kTextureSampled}));
+            data.grid = b.storage(b.create_color("light_grid", {.format = rhi::Format::R32UI,
+                                                                .width = tiles_x * kLightTile,
+                                                                .height = tiles_y * kLightTile,
+                                                                .usage = rhi::kTextureStorage | rhi::kTextureSampled}));
         },
         [this, in, inv_projection, tiles_x, tiles_y](rhi::CommandList& cmd, const PassContext& ctx, const LightCullData& data) {
             const rhi::BindGroup& group = group_.get({ctx.generation(data.depth), ctx.generation(data.grid)}, [&] {
-                return s_.device.create_bind_group({.layout = layout_.get(),
-                                                    .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
-                                                                {.binding = 1, .texture = ctx.texture(data.grid)}},
-                                                    .name = "light cull"});
+                return s_.device.create_bind_group(
+                    {.layout = layout_.get(),
+                     .entries = {{.binding = 0, .texture = ctx.texture(data.depth), .sampler = nearest_.get()},
+                                 {.binding = 1, .texture = ctx.texture(data.grid)}},
+                     .name = "light cull"});
             });
             CullPush push{};
             push.inv_projection = inv_projection;

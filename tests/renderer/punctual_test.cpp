@@ -32,8 +32,7 @@ constexpr float kAlbedo = 0.8f;
 scene::Scene plane_scene(float half_size, const scene::Camera& cam) {
     scene::Scene s;
     s.name = "punctual plane";
-    add_instance(s, scene::make_plane({2.0f * half_size, 2.0f * half_size}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f),
-                 glm::mat4(1.0f));
+    add_instance(s, scene::make_plane({2.0f * half_size, 2.0f * half_size}, 8), material(glm::vec3(kAlbedo), 0.0f, 1.0f), glm::mat4(1.0f));
     s.cameras.push_back(cam);
     return s;
 }
@@ -151,8 +150,8 @@ TEST_CASE("a point light on a Lambertian plane gives I cos(theta) / d^2 inside i
     CHECK(test::pass_ran(f.result, "light_cull"));
     const double peak = 12.0 / (1.5 * 1.5) * kAlbedo / kPi;
     const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
-    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak; past the range " << c.zero_expected
-                    << " (" << c.zero_wrong << " not 0)");
+    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak; past the range " << c.zero_expected << " ("
+                    << c.zero_wrong << " not 0)");
     CHECK(c.checked > kW * kH / 4);
     CHECK(c.zero_expected > kW * kH / 8);  // the window's edge lies inside the view
     CHECK(c.off == 0);
@@ -164,7 +163,8 @@ TEST_CASE("a point light on a Lambertian plane gives I cos(theta) / d^2 inside i
             const double r = f.hdr.channel(x, y, 0);
             if (r < 0.05 * peak) continue;
             ++lit;
-            if (std::fabs(f.hdr.channel(x, y, 1) - 0.5 * r) > 2e-3 * r + 1e-3 || std::fabs(f.hdr.channel(x, y, 2) - 0.25 * r) > 2e-3 * r + 1e-3)
+            if (std::fabs(f.hdr.channel(x, y, 1) - 0.5 * r) > 2e-3 * r + 1e-3 ||
+                std::fabs(f.hdr.channel(x, y, 2) - 0.25 * r) > 2e-3 * r + 1e-3)
                 ++colour_off;
         }
     CHECK(lit > 0);
@@ -259,9 +259,8 @@ TEST_CASE("1,024 small-range point lights through the per-tile lists give the an
     scene::Scene s = plane_scene(kHalf, camera_at({0.0f, 9.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, 0.9f));
     for (int i = 0; i < 32; ++i)
         for (int j = 0; j < 32; ++j)
-            s.punctual_lights.push_back(point_light({-5.425f + 0.35f * float(i), 0.25f + 0.01f * float((i * 7 + j * 3) % 5),
-                                                     -5.425f + 0.35f * float(j)},
-                                                    0.05f, 0.45f));
+            s.punctual_lights.push_back(point_light(
+                {-5.425f + 0.35f * float(i), 0.25f + 0.01f * float((i * 7 + j * 3) % 5), -5.425f + 0.35f * float(j)}, 0.05f, 0.45f));
     REQUIRE(s.punctual_lights.size() == 1024);
     scene::compute_bounds(s);
     const Frame f = render_checked("punctual-1024-lights", s, diffuse_settings(), kW, kH);
@@ -281,8 +280,8 @@ TEST_CASE("a tile with more lights than its list holds is shaded from every ligh
     scene::Scene s = plane_scene(kHalf, camera_at({0.0f, 5.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, 0.9f));
     const uint32_t n = renderer::kLightTileCapacity + 45;  // every tile sees all of them
     for (uint32_t i = 0; i < n; ++i)
-        s.punctual_lights.push_back(
-            point_light({-1.0f + 2.0f * float(i % 17) / 16.0f, 1.0f + 0.002f * float(i), -1.0f + 2.0f * float(i / 17) / 18.0f}, 0.01f, 50.0f));
+        s.punctual_lights.push_back(point_light(
+            {-1.0f + 2.0f * float(i % 17) / 16.0f, 1.0f + 0.002f * float(i), -1.0f + 2.0f * float(i / 17) / 18.0f}, 0.01f, 50.0f));
     scene::compute_bounds(s);
     const Frame f = render_checked("punctual-tile-overflow", s, diffuse_settings(), kW, kH);
     CHECK(test::pass_ran(f.result, "light_cull"));
