@@ -63,6 +63,8 @@ struct Options {
     std::string out = "bench/results/sweep";
     uint32_t truth_max_spp = 1024;  // per half
     double truth_seconds = 600.0;   // tracing budget for the truth
+    // demo, or demo-lights (point and spot lights only: adds the punctual shadow knobs).
+    std::string scene = "demo";
 };
 
 struct Config {
@@ -103,7 +105,7 @@ public:
         device_ = rhi::create_device(o.device);
         device_name_ = apps::device_label(*device_);
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
-        scene_ = scene::make_demo_scene();
+        scene_ = o.scene == "demo-lights" ? scene::make_punctual_demo_scene() : scene::make_demo_scene();
         scene_.environment = scene::make_synthetic_sky();
     }
     const std::string& device_name() const { return device_name_; }
@@ -250,7 +252,7 @@ void compare(const std::vector<float>& ref, const std::vector<float>& img, float
     r.frac = double(over) / double(n);
 }
 
-std::vector<Config> configs() {
+std::vector<Config> configs(bool punctual_lights) {
     using namespace renderer;
     Config high;
     apply_quality(high.rs, Quality::High);
@@ -276,6 +278,12 @@ std::vector<Config> configs() {
     for (uint32_t s : {32u, 64u, 128u, 256u}) add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
     for (uint32_t s : {16u, 32u, 64u, 128u}) add("lut_size", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_size = s; });
     for (uint32_t s : {64u, 128u, 256u, 512u, 1024u}) add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
+    if (punctual_lights) {  // issue 16: only a scene with point/spot lights has these
+        for (uint32_t r : {128u, 256u, 512u, 1024u, 2048u})
+            add("punctual_shadow_resolution", std::to_string(r), [&](Config& c) { c.rs.punctual_shadow.resolution = r; });
+        for (uint32_t b : {0u, 6u, 12u, 18u, 24u})
+            add("punctual_shadow_budget", std::to_string(b), [&](Config& c) { c.rs.punctual_shadow.budget = b; });
+    }
     for (auto q : {Quality::Low, Quality::Medium, Quality::High, Quality::Reference}) {
         Config c;  // the preset alone, on default settings (as the viewer's --quality does)
         c.knob = "preset";
@@ -293,6 +301,10 @@ Config reference_config() {
     c.knob = "reference";
     c.value = "ss2x";
     renderer::apply_quality(c.rs, renderer::Quality::Reference);
+    // The presets leave the punctual shadows at their defaults; the reference takes the
+    // highest values the sweep tries.
+    c.rs.punctual_shadow.resolution = 2048;
+    c.rs.punctual_shadow.budget = renderer::kMaxPunctualShadowLayers;
     return c;
 }
 
@@ -306,6 +318,13 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .integer("--truth-spp", "N", "most path-traced samples per pixel per half of the truth (default 1024)", o.truth_max_spp, 2u,
                  1u << 24)
         .real("--truth-seconds", "S", "tracing budget of the truth (default 600)", o.truth_seconds, 0.0, 1e9, true)
+        .custom("--scene", "demo|demo-lights",
+                "the demo scene (default), or it lit only by point and spot lights\n(adds the punctual_shadow_resolution and "
+                "_budget knobs)",
+                [&o](const std::string& n, const std::string& v) {
+                    if (v != "demo" && v != "demo-lights") throw apps::UsageError(n + ": expected demo or demo-lights, got '" + v + "'");
+                    o.scene = v;
+                })
         .flag("--help -h", "this text", o.help);
 }
 
@@ -340,7 +359,7 @@ int main(int argc, char** argv) {
     const auto ref1_img = sweep.run(ref1.cfg, 1, ref1);
     std::vector<Result> results;
     std::vector<std::vector<float>> images;
-    for (const auto& c : configs()) {
+    for (const auto& c : configs(o.scene == "demo-lights")) {
         Result r;
         r.cfg = c;
         images.push_back(sweep.run(c, 1, r));

@@ -54,7 +54,7 @@ float punctual_shadow(GPUPunctualLight l, vec3 Ng, vec3 L, float dist) {
         layer += face;
     }
     vec4 sp = global.punctual_shadow_params;
-    float texel_world = 2.0 * sp.w * dist * sp.z;
+    float texel_world = 2.0 * sp.w * l.cone.w * dist * sp.z;  // the layer's texel at this distance
     float offset = hm_shadow_normal_offset(hm_dot(Ng, L), texel_world, sp.x, int(sp.y));
     vec3 coord = hm_shadow_coord(global.punctual_shadow_vp[layer], v_world, Ng, offset);
     if (any(lessThan(coord.xy, vec2(0.0))) || any(greaterThan(coord.xy, vec2(1.0))) || coord.z <= 0.0 || coord.z > 1.0) return 1.0;

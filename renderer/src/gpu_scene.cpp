@@ -344,7 +344,10 @@ std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene) {
         // offset = -cos(outer) * scale; a point light never reads them.
         const float cos_outer = std::cos(l.outer_cone), cos_inner = std::cos(l.inner_cone);
         const float scale = 1.0f / std::max(0.001f, cos_inner - cos_outer);
-        g.cone = spot ? glm::vec4(scale, -cos_outer * scale, -1.0f, 0.0f) : glm::vec4(0.0f, 1.0f, -1.0f, 0.0f);
+        // w: tan of the half angle its shadow layers cover (before the PCF margin): the forward
+        // pass's texel footprint per unit distance.
+        g.cone = spot ? glm::vec4(scale, -cos_outer * scale, -1.0f, std::tan(std::clamp(l.outer_cone, 1e-3f, 1.5f)))
+                      : glm::vec4(0.0f, 1.0f, -1.0f, 1.0f);
         out.push_back(g);
     }
     return out;

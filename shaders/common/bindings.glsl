@@ -67,7 +67,7 @@ struct GPUPunctualLight {         // 64 bytes
     vec4 position_range;          // xyz: position, w: range (0 = infinite)
     vec4 direction_type;          // xyz: spot direction (unit, the way the light points), w: 0 point, 1 spot
     vec4 color_intensity;         // rgb: linear colour, w: intensity (candela)
-    vec4 cone;                    // x: angle scale, y: angle offset (KHR_lights_punctual), z: first shadow layer this frame (-1 none), w: unused
+    vec4 cone;                    // x: angle scale, y: angle offset (KHR_lights_punctual), z: first shadow layer this frame (-1 none), w: tan of its layers' half angle
 };
 
 struct GPUInstanceData {          // 128 bytes
@@ -118,7 +118,7 @@ layout(set = 0, binding = 0, std140) uniform GlobalUBO {
     vec4 ao_params;                         // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
     vec4 contact_params;                    // x: steps, y: length, z: thickness
     uvec4 punctual;                         // x: punctual light count, y: 1 = light grid valid (cull pass ran), z: tiles in x
-    vec4 punctual_shadow_params;            // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: tan of a layer's half field of view
+    vec4 punctual_shadow_params;            // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: PCF widening of a layer's half-angle tangent
     mat4 punctual_shadow_vp[HM_MAX_PUNCTUAL_SHADOW_LAYERS];  // per layer of the punctual shadow map
 } global;
 

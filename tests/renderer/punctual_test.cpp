@@ -8,16 +8,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "files.h"
 #include "harness.h"
 #include "render_scene.h"
 #include "truth.h"
 #include "hm/renderer/gpu_data.h"
 #include "hm/renderer/renderer.h"
 #include "hm/scene/geometry.h"
+#include "hm/scene/gltf.h"
 
 using namespace hm;
 using test::Frame;
@@ -72,7 +75,7 @@ double cone(const scene::PunctualLight& l, glm::dvec3 to_surface) {
     const double a = std::clamp(glm::dot(glm::dvec3(l.direction), to_surface) * scale + offset, 0.0, 1.0);
     return a * a;
 }
-// Diffuse radiance the plane point p (normal +Y) sends toward the eye, from all the lights.
+// Diffuse radiance (red channel) the plane point p (normal +Y) sends toward the eye, from all the lights.
 double expected_diffuse(const std::vector<scene::PunctualLight>& lights, glm::dvec3 p, glm::dvec3 V) {
     double sum = 0.0;
     for (const auto& l : lights) {
@@ -81,7 +84,7 @@ double expected_diffuse(const std::vector<scene::PunctualLight>& lights, glm::dv
         const glm::dvec3 L = d / dist;
         const double cos_theta = L.y;
         if (cos_theta <= 0.0) continue;
-        const double E = double(l.intensity) * range_window(dist, l.range) * cone(l, -L) * cos_theta / (dist * dist);
+        const double E = double(l.color.r) * double(l.intensity) * range_window(dist, l.range) * cone(l, -L) * cos_theta / (dist * dist);
         const glm::dvec3 H = glm::normalize(L + V);
         sum += E * (1.0 - schlick(0.04, glm::dot(V, H))) * kAlbedo / kPi;
     }
@@ -105,6 +108,10 @@ struct PlaneCheck {
     uint64_t checked = 0, off = 0, zero_expected = 0, zero_wrong = 0;
     double worst = 0.0;
 };
+std::ostream& operator<<(std::ostream& os, const PlaneCheck& c) {
+    return os << "checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak; expected 0: " << c.zero_expected
+              << " (" << c.zero_wrong << " not 0)";
+}
 
 // Every pixel whose ray meets the plane inside `half_size`: got = expected within 1 % of the
 // expected value plus 0.2 % of `peak` (RGBA16F rounding, and the rasterizer's interpolated
@@ -135,6 +142,17 @@ PlaneCheck check_plane(const Frame& f, const std::vector<scene::PunctualLight>& 
     return c;
 }
 
+// Renders `s` (a plane_scene of `half_size` with its lights) through the parity check and
+// compares it with the lights' analytic diffuse sum.
+PlaneCheck render_plane(const std::string& tag, const scene::Scene& s, uint32_t w, uint32_t h, float half_size, double peak,
+                        Frame* frame = nullptr) {
+    const Frame f = render_checked(tag, s, diffuse_settings(), w, h);
+    CHECK(test::pass_ran(f.result, "light_cull"));
+    const PlaneCheck c = check_plane(f, s.punctual_lights, w, h, half_size, peak);
+    if (frame) *frame = f;
+    return c;
+}
+
 }  // namespace
 
 TEST_CASE("a point light on a Lambertian plane gives I cos(theta) / d^2 inside its range window", "[punctual]") {
@@ -146,12 +164,10 @@ TEST_CASE("a point light on a Lambertian plane gives I cos(theta) / d^2 inside i
     s.punctual_lights.push_back(point_light({0.4f, 1.5f, -0.3f}, 12.0f, 3.5f));
     s.punctual_lights.back().color = glm::vec3(1.0f, 0.5f, 0.25f);
     scene::compute_bounds(s);
-    const Frame f = render_checked("punctual-point-plane", s, diffuse_settings(), kW, kH);
-    CHECK(test::pass_ran(f.result, "light_cull"));
     const double peak = 12.0 / (1.5 * 1.5) * kAlbedo / kPi;
-    const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
-    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak; past the range " << c.zero_expected << " ("
-                    << c.zero_wrong << " not 0)");
+    Frame f;
+    const PlaneCheck c = render_plane("punctual-point-plane", s, kW, kH, kHalf, peak, &f);
+    INFO(c);
     CHECK(c.checked > kW * kH / 4);
     CHECK(c.zero_expected > kW * kH / 8);  // the window's edge lies inside the view
     CHECK(c.off == 0);
@@ -186,7 +202,7 @@ TEST_CASE("a spot light's cone is full inside the inner angle, zero past the out
     const Frame f = render_checked("punctual-spot-cone", s, diffuse_settings(), kW, kH);
     const double peak = 10.0 / (kHeight * kHeight) * kAlbedo / kPi;
     const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
-    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak");
+    INFO(c);
     CHECK(c.off == 0);
     CHECK(c.zero_wrong == 0);
     // The edges by angle from the axis: inside the inner cone the spot equals the point light
@@ -263,12 +279,8 @@ TEST_CASE("1,024 small-range point lights through the per-tile lists give the an
                 {-5.425f + 0.35f * float(i), 0.25f + 0.01f * float((i * 7 + j * 3) % 5), -5.425f + 0.35f * float(j)}, 0.05f, 0.45f));
     REQUIRE(s.punctual_lights.size() == 1024);
     scene::compute_bounds(s);
-    const Frame f = render_checked("punctual-1024-lights", s, diffuse_settings(), kW, kH);
-    CHECK(test::pass_ran(f.result, "light_cull"));
-    const double peak = 0.05 / (0.25 * 0.25) * kAlbedo / kPi;
-    const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
-    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak, zero " << c.zero_expected << " ("
-                    << c.zero_wrong << " not 0)");
+    const PlaneCheck c = render_plane("punctual-1024-lights", s, kW, kH, kHalf, 0.05 / (0.25 * 0.25) * kAlbedo / kPi);
+    INFO(c);
     CHECK(c.checked > kW * kH / 2);
     CHECK(c.off == 0);
     CHECK(c.zero_wrong == 0);
@@ -283,11 +295,8 @@ TEST_CASE("a tile with more lights than its list holds is shaded from every ligh
         s.punctual_lights.push_back(point_light(
             {-1.0f + 2.0f * float(i % 17) / 16.0f, 1.0f + 0.002f * float(i), -1.0f + 2.0f * float(i / 17) / 18.0f}, 0.01f, 50.0f));
     scene::compute_bounds(s);
-    const Frame f = render_checked("punctual-tile-overflow", s, diffuse_settings(), kW, kH);
-    CHECK(test::pass_ran(f.result, "light_cull"));
-    const double peak = double(n) * 0.01 * kAlbedo / kPi;
-    const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
-    INFO("checked " << c.checked << ", off " << c.off << ", worst " << c.worst << " of the peak");
+    const PlaneCheck c = render_plane("punctual-tile-overflow", s, kW, kH, kHalf, double(n) * 0.01 * kAlbedo / kPi);
+    INFO(c);
     CHECK(c.checked > kW * kH / 2);
     CHECK(c.off == 0);
 }
@@ -344,13 +353,16 @@ bool segment_hits_box(glm::dvec3 p, glm::dvec3 light, glm::dvec3 lo, glm::dvec3 
 struct ShadowCheck {
     uint64_t shadowed = 0, shadowed_lit = 0, lit = 0, lit_dark = 0;
 };
+std::ostream& operator<<(std::ostream& os, const ShadowCheck& c) {
+    return os << "shadowed " << c.shadowed << " (" << c.shadowed_lit << " lit), lit " << c.lit << " (" << c.lit_dark << " dark)";
+}
 
 // A box floating over the plane, lit by one light: on the plane, every pixel whose point (and
 // its neighbours a margin away: four shadow-map texels, `texel_angle` radians each at the
 // point's distance and stretched by 1 / cos(theta) on the plane, for the texels, PCF and the
 // normal offset that blur the edge, plus 0.02 for the pixel)
 // sees the box between it and the light must be dark (under 10 % of the unshadowed value),
-// every pixel whose neighbourhood is clear of the box must be lit (within 2 %).
+// every pixel whose neighbourhood is clear of the box must be lit (within 2 % + 0.2 % of the peak).
 ShadowCheck check_box_shadow(const std::string& tag, const scene::PunctualLight& light, glm::vec3 box_center, glm::vec3 box_half,
                              double texel_angle) {
     constexpr uint32_t kW = 128, kH = 128;
@@ -362,6 +374,9 @@ ShadowCheck check_box_shadow(const std::string& tag, const scene::PunctualLight&
     const Frame f = render_checked(tag, s, diffuse_settings(), kW, kH);
     CHECK(test::pass_ran(f.result, "punctual_shadow"));
     const glm::dvec3 lo = glm::dvec3(box_center - box_half), hi = glm::dvec3(box_center + box_half), lp(light.position);
+    // The brightest the plane gets (under the light): the scale of the absolute part of the
+    // tolerance, which covers the steep outer edge of a spot's cone.
+    const double peak = double(light.intensity) / (lp.y * lp.y) * kAlbedo / kPi;
     ShadowCheck c;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
@@ -383,7 +398,7 @@ ShadowCheck check_box_shadow(const std::string& tag, const scene::PunctualLight&
                 if (got > 0.1 * full) ++c.shadowed_lit;
             } else if (hits == 0) {
                 ++c.lit;
-                if (std::fabs(got - full) > 0.02 * full) ++c.lit_dark;
+                if (std::fabs(got - full) > 0.02 * full + 0.002 * peak) ++c.lit_dark;
             }
         }
     return c;
@@ -399,7 +414,7 @@ TEST_CASE("a spot light's shadow of a box lands where the geometry puts it", "[p
     l.outer_cone = 0.9f;
     // The default 512-texel layer over the outer cone's (widened) field of view.
     const ShadowCheck c = check_box_shadow("punctual-spot-shadow", l, {0.0f, 1.2f, 0.0f}, {0.5f, 0.3f, 0.4f}, 2.0 * std::tan(0.95) / 512.0);
-    INFO("shadowed " << c.shadowed << " (" << c.shadowed_lit << " lit), lit " << c.lit << " (" << c.lit_dark << " dark)");
+    INFO(c);
     CHECK(c.shadowed > 150);
     CHECK(c.lit > 1000);
     CHECK(c.shadowed_lit == 0);
@@ -411,7 +426,7 @@ TEST_CASE("a point light's cube-map shadow of a box lands where the geometry put
     // and -Y faces of the cube.
     const scene::PunctualLight l = point_light({-0.6f, 1.4f, 0.1f}, 8.0f, 0.0f);
     const ShadowCheck c = check_box_shadow("punctual-point-shadow", l, {0.5f, 0.8f, 0.0f}, {0.3f, 0.3f, 0.5f}, 2.0 * 1.05 / 512.0);
-    INFO("shadowed " << c.shadowed << " (" << c.shadowed_lit << " lit), lit " << c.lit << " (" << c.lit_dark << " dark)");
+    INFO(c);
     CHECK(c.shadowed > 300);
     CHECK(c.lit > 1000);
     CHECK(c.shadowed_lit == 0);
@@ -444,4 +459,49 @@ TEST_CASE("punctual shadow layers exist only for lights that reach a visible rec
     CHECK(test::pass_reason(over.result, "punctual_shadow").find("budget") != std::string::npos);
     CHECK_FALSE(allocated(over));
     test::require_no_messages(*device, "punctual shadow allocation");
+}
+
+TEST_CASE("KHR_lights_punctual from a glTF file: node transforms place the lights and aim the spot down its -Z", "[punctual]") {
+    // A parent node moves its child; the child turns -90 degrees about X, so its -Z points down.
+    const std::string gltf = R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_lights_punctual"],
+        "extensions":{"KHR_lights_punctual":{"lights":[
+            {"type":"spot","intensity":10.0,"spot":{"innerConeAngle":0.3,"outerConeAngle":0.55}},
+            {"type":"point","intensity":2.0,"range":3.0,"color":[0.5,1.0,1.0]}]}},
+        "nodes":[{"translation":[1.0,0.0,0.0],"children":[1,2]},
+                 {"translation":[-0.8,2.0,0.1],"rotation":[-0.70710678,0.0,0.0,0.70710678],
+                  "extensions":{"KHR_lights_punctual":{"light":0}}},
+                 {"translation":[-2.5,1.0,1.0],"extensions":{"KHR_lights_punctual":{"light":1}}}],
+        "scenes":[{"nodes":[0]}],"scene":0})";
+    test::TempDir dir("punctual-gltf");
+    test::write_text(dir / "lights.gltf", gltf);
+    const scene::Scene loaded = scene::load_gltf(dir / "lights.gltf");
+    REQUIRE(loaded.punctual_lights.size() == 2);
+    // The truth, written from the file by hand.
+    scene::PunctualLight spot = point_light({0.2f, 2.0f, 0.1f}, 10.0f, 0.0f);
+    spot.type = scene::PunctualLightType::Spot;
+    spot.direction = glm::vec3(0.0f, -1.0f, 0.0f);
+    spot.inner_cone = 0.3f;
+    spot.outer_cone = 0.55f;
+    scene::PunctualLight point = point_light({-1.5f, 1.0f, 1.0f}, 2.0f, 3.0f);
+    point.color = glm::vec3(0.5f, 1.0f, 1.0f);
+    for (int i = 0; i < 2; ++i) {
+        const scene::PunctualLight& got = loaded.punctual_lights[i];
+        const scene::PunctualLight& want = i == 0 ? spot : point;
+        CHECK(got.type == want.type);
+        CHECK(glm::length(got.position - want.position) < 1e-5f);
+        if (want.type == scene::PunctualLightType::Spot) CHECK(glm::length(got.direction - want.direction) < 1e-5f);
+    }
+    constexpr uint32_t kW = 96, kH = 96;
+    constexpr float kHalf = 4.0f;
+    scene::Scene s = plane_scene(kHalf, camera_at({0.0f, 7.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, 0.9f));
+    s.punctual_lights = loaded.punctual_lights;
+    scene::compute_bounds(s);
+    const Frame f = render_checked("punctual-gltf-lights", s, diffuse_settings(), kW, kH);
+    const double peak = 10.0 / 4.0 * kAlbedo / kPi;
+    const PlaneCheck c = check_plane(f, {spot, point}, kW, kH, kHalf, peak);
+    INFO(c);
+    CHECK(c.checked > kW * kH / 4);
+    CHECK(c.zero_expected > kW * kH / 8);
+    CHECK(c.off == 0);
+    CHECK(c.zero_wrong == 0);
 }

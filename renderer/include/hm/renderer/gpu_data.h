@@ -78,7 +78,7 @@ struct GPUPunctualLight {
     glm::vec4 position_range;   // xyz: world position, w: range (0 = infinite)
     glm::vec4 direction_type;   // xyz: spot direction (unit, where it points), w: 0 point, 1 spot
     glm::vec4 color_intensity;  // rgb: linear colour, w: candela
-    glm::vec4 cone;             // x: angle scale, y: angle offset, z: first shadow layer this frame (-1 none)
+    glm::vec4 cone;  // x: angle scale, y: angle offset, z: first shadow layer this frame (-1 none), w: tan(half angle) of its layers
 };
 static_assert(sizeof(GPUPunctualLight) == 64);
 static_assert(offsetof(GPUPunctualLight, cone) == 48);
@@ -145,11 +145,12 @@ struct GlobalUBO {
     float ibl_intensity;
     uint32_t shadow_light;
     uint32_t tonemap_operator;
-    glm::vec4 ibl_sh[9];               // irradiance SH (L2), rgb; premultiplied by the cosine lobe
-    glm::vec4 ao_params;               // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
-    glm::vec4 contact_params;          // x: steps, y: length, z: thickness
-    glm::uvec4 punctual;               // x: punctual light count, y: 1 = light grid valid, z: tiles in x
-    glm::vec4 punctual_shadow_params;  // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: tan(half fov) of a layer
+    glm::vec4 ibl_sh[9];       // irradiance SH (L2), rgb; premultiplied by the cosine lobe
+    glm::vec4 ao_params;       // x: specular occlusion (0 Lagarde, 1 GTSO), y: multi-bounce, z: prefiltered max lod
+    glm::vec4 contact_params;  // x: steps, y: length, z: thickness
+    glm::uvec4 punctual;       // x: punctual light count, y: 1 = light grid valid, z: tiles in x
+    glm::vec4
+        punctual_shadow_params;  // x: normal offset (texels), y: pcf radius, z: texel size (uv), w: PCF widening of a layer's tan(half angle)
     glm::mat4 punctual_shadow_vp[kMaxPunctualShadowLayers];
 };
 static_assert(offsetof(GlobalUBO, lights) == 288);
