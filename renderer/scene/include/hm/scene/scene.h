@@ -153,7 +153,7 @@ struct DirectionalLight {
 
 enum class PunctualLightType { Point, Spot };
 
-// KHR_lights_punctual point and spot lights: loaded and reported, not rendered yet.
+// KHR_lights_punctual point and spot lights (rendered, culled and shadowed: docs/lights.md).
 struct PunctualLight {
     std::string name;
     PunctualLightType type = PunctualLightType::Point;
