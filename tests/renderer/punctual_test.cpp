@@ -363,8 +363,9 @@ std::ostream& operator<<(std::ostream& os, const ShadowCheck& c) {
 // normal offset that blur the edge, plus 0.02 for the pixel)
 // sees the box between it and the light must be dark (under 10 % of the unshadowed value),
 // every pixel whose neighbourhood is clear of the box must be lit (within 2 % + 0.2 % of the peak).
-ShadowCheck check_box_shadow(const std::string& tag, const scene::PunctualLight& light, glm::vec3 box_center, glm::vec3 box_half,
-                             double texel_angle) {
+// At least `min_shadowed` pixels must be robustly in the shadow and 1,000 robustly lit.
+void check_box_shadow(const std::string& tag, const scene::PunctualLight& light, glm::vec3 box_center, glm::vec3 box_half,
+                      double texel_angle, uint64_t min_shadowed) {
     constexpr uint32_t kW = 128, kH = 128;
     constexpr float kHalf = 5.0f;
     scene::Scene s = plane_scene(kHalf, camera_at({0.0f, 9.0f, 0.01f}, {0.0f, 0.0f, 0.0f}, 0.9f));
@@ -401,7 +402,11 @@ ShadowCheck check_box_shadow(const std::string& tag, const scene::PunctualLight&
                 if (std::fabs(got - full) > 0.02 * full + 0.002 * peak) ++c.lit_dark;
             }
         }
-    return c;
+    INFO(c);
+    CHECK(c.shadowed > min_shadowed);
+    CHECK(c.lit > 1000);
+    CHECK(c.shadowed_lit == 0);
+    CHECK(c.lit_dark == 0);
 }
 
 }  // namespace
@@ -413,24 +418,14 @@ TEST_CASE("a spot light's shadow of a box lands where the geometry puts it", "[p
     l.inner_cone = 0.6f;
     l.outer_cone = 0.9f;
     // The default 512-texel layer over the outer cone's (widened) field of view.
-    const ShadowCheck c = check_box_shadow("punctual-spot-shadow", l, {0.0f, 1.2f, 0.0f}, {0.5f, 0.3f, 0.4f}, 2.0 * std::tan(0.95) / 512.0);
-    INFO(c);
-    CHECK(c.shadowed > 150);
-    CHECK(c.lit > 1000);
-    CHECK(c.shadowed_lit == 0);
-    CHECK(c.lit_dark == 0);
+    check_box_shadow("punctual-spot-shadow", l, {0.0f, 1.2f, 0.0f}, {0.5f, 0.3f, 0.4f}, 2.0 * std::tan(0.95) / 512.0, 150);
 }
 
 TEST_CASE("a point light's cube-map shadow of a box lands where the geometry puts it, across faces", "[punctual]") {
     // The light is low beside the box: the shadow falls outward along +X, seen through the +X
     // and -Y faces of the cube.
     const scene::PunctualLight l = point_light({-0.6f, 1.4f, 0.1f}, 8.0f, 0.0f);
-    const ShadowCheck c = check_box_shadow("punctual-point-shadow", l, {0.5f, 0.8f, 0.0f}, {0.3f, 0.3f, 0.5f}, 2.0 * 1.05 / 512.0);
-    INFO(c);
-    CHECK(c.shadowed > 300);
-    CHECK(c.lit > 1000);
-    CHECK(c.shadowed_lit == 0);
-    CHECK(c.lit_dark == 0);
+    check_box_shadow("punctual-point-shadow", l, {0.5f, 0.8f, 0.0f}, {0.3f, 0.3f, 0.5f}, 2.0 * 1.05 / 512.0, 300);
 }
 
 TEST_CASE("punctual shadow layers exist only for lights that reach a visible receiver, within the budget", "[punctual]") {
