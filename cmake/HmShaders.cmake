@@ -1,12 +1,15 @@
-# hm_add_shader_library(<target> FUNCTION <c++ name> SOURCES <glsl files> INCLUDE_DIRS <dirs>)
+# hm_add_shader_library(<target> FUNCTION <c++ name> SOURCES <glsl files> INCLUDE_DIRS <dirs>
+#                       [VARIANTS <source>:<variant name>:<DEFINE>...])
 #
 # Compiles each GLSL 4.60 source once to SPIR-V with glslang (glslangValidator, the same glslang
 # the runtime compiler uses) and embeds the words in a static library. The library defines
 #   const std::vector<uint32_t>* hm::shaders::<FUNCTION>(std::string_view file_name);
 # returning null for an unknown name. Vulkan consumes these words; the GL backend translates the
-# same words with SPIRV-Cross. There is no second copy of any shader.
+# same words with SPIRV-Cross. There is no second copy of any shader. A variant is one source
+# compiled again with a define (forward.frag with HM_MATERIAL_EXT as "forward_ext.frag"); the
+# runtime compiler rebuilds it the same way (renderer/src/shader_library.cpp, kVariants).
 function(hm_add_shader_library target)
-  cmake_parse_arguments(ARG "" "FUNCTION" "SOURCES;INCLUDE_DIRS" ${ARGN})
+  cmake_parse_arguments(ARG "" "FUNCTION" "SOURCES;INCLUDE_DIRS;VARIANTS" ${ARGN})
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/${target}_spv)
   file(MAKE_DIRECTORY ${out_dir})
   set(include_flags)
@@ -29,6 +32,24 @@ function(hm_add_shader_library target)
       COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 ${include_flags} --vn hm_spv_${var} -o ${header} ${abs}
       DEPENDS ${abs} ${include_deps}
       COMMENT "glslang ${fname}"
+      VERBATIM)
+    list(APPEND headers ${header})
+    string(APPEND includes "#include \"${var}.h\"\n")
+    string(APPEND entries "        {\"${fname}\", std::vector<uint32_t>(std::begin(hm_spv_${var}), std::end(hm_spv_${var}))},\n")
+  endforeach()
+  foreach(variant ${ARG_VARIANTS})
+    string(REPLACE ":" ";" parts ${variant})
+    list(GET parts 0 src)
+    list(GET parts 1 fname)
+    list(GET parts 2 define)
+    get_filename_component(abs ${CMAKE_CURRENT_SOURCE_DIR}/${src} ABSOLUTE)
+    string(MAKE_C_IDENTIFIER ${fname} var)
+    set(header ${out_dir}/${var}.h)
+    add_custom_command(
+      OUTPUT ${header}
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -D${define}=1 ${include_flags} --vn hm_spv_${var} -o ${header} ${abs}
+      DEPENDS ${abs} ${include_deps}
+      COMMENT "glslang ${fname} (${src} with ${define})"
       VERBATIM)
     list(APPEND headers ${header})
     string(APPEND includes "#include \"${var}.h\"\n")

@@ -6,6 +6,7 @@ add_library(hm_renderer STATIC
   src/camera.cpp
   src/frame_graph.cpp
   src/gpu_scene.cpp
+  src/material_ext.cpp
   src/ibl.cpp
   src/imgui_pass.cpp
   src/renderer.cpp

@@ -3,4 +3,5 @@
 file(GLOB pass_shaders CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag
      ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
 hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
-                      INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common)
+                      INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common
+                      VARIANTS forward.frag:forward_ext.frag:HM_MATERIAL_EXT path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT)

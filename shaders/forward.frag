@@ -14,6 +14,7 @@
 #include "tonemap.glsl"
 #include "ibl.glsl"
 #include "gtao.glsl"
+#include "material_ext.glsl"
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -38,6 +39,33 @@ float shadow_factor(vec3 Ng, vec3 L, uint cascade) {
     return hm_pcf(coord, float(cascade), int(global.shadow_params.y), global.shadow_params.z);
 }
 
+#ifdef HM_MATERIAL_EXT
+// The extension variant passes the material's lobes (material_ext.glsl) to surface_light.
+#define HM_EXT_PARAM , HmExtSurface g_ext
+#define HM_EXT_ARG , g_ext
+#else
+#define HM_EXT_PARAM
+#define HM_EXT_ARG
+#endif
+
+// One light's contribution at the surface, added to `diffuse` and `specular`: `light` is its
+// colour x intensity x visibility (cosine not yet applied). The base material is glTF's
+// metallic-roughness BRDF (Appendix B); the extension variant adds the KHR_materials layers.
+void surface_light(vec3 N, vec3 V, vec3 L, float NdotV, float NdotL, float a, vec3 f0, vec3 diffuse_color, vec3 compensation,
+                   vec3 light, inout vec3 diffuse, inout vec3 specular HM_EXT_PARAM) {
+#ifndef HM_MATERIAL_EXT
+    vec3 H = hm_normalize(V + L);
+    float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
+    float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
+    vec3 radiance = light * NdotL;
+    // glTF 2.0 Appendix B: the dielectric's diffuse lobe is weighted by 1 - F (defect 4).
+    diffuse += diffuse_color * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert()) * radiance;
+    specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * compensation * radiance;
+#else
+    hm_ext_light(g_ext, N, V, L, NdotV, NdotL, a, diffuse_color, compensation, light, diffuse, specular);
+#endif
+}
+
 void main() {
     HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
     GPUMaterialData m = materials[v_material];
@@ -60,6 +88,11 @@ void main() {
     float a = hm_alpha(roughness);
     vec3 f0 = hm_mix(vec3(0.04), base.rgb, metallic);
     vec3 diffuse_color = base.rgb * (1.0 - metallic);
+#ifdef HM_MATERIAL_EXT
+    // No clearcoat normal texture yet: the coat takes the surface normal before normal mapping.
+    HmExtSurface g_ext = hm_ext_surface(material_ext[v_material], base.rgb, metallic, Ng, V);
+    f0 = hm_mix(g_ext.dielectric_f0, base.rgb, metallic);
+#endif
 
     // Split-sum DFG terms of this view (the LUT is baked for every lit frame) and the energy
     // compensation that direct and image-based specular share (defect 5).
@@ -89,13 +122,8 @@ void main() {
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
-        vec3 H = hm_normalize(V + L);
-        float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
-        float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
-        vec3 radiance = light.color_shadow.rgb * light.direction_intensity.w * (NdotL * visibility);
-        // glTF 2.0 Appendix B: the dielectric's diffuse lobe is weighted by 1 - F (defect 4).
-        diffuse += diffuse_color * ((1.0 - F_Schlick_dielectric(VdotH)) * Fd_Lambert()) * radiance;
-        specular += hm_specular_brdf(NdotV, NdotL, NdotH, VdotH, a, f0) * compensation * radiance;
+        surface_light(N, V, L, NdotV, NdotL, a, f0, diffuse_color, compensation, light.color_shadow.rgb * (light.direction_intensity.w * visibility),
+                      diffuse, specular HM_EXT_ARG);
     }
     // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the
     // diffuse lookup, coloured multi-bounce compensation so bright albedo is not over-darkened.
@@ -124,6 +152,53 @@ void main() {
         ambient_diffuse = global.ambient.rgb * diffuse_color * diffuse_weight;
         ambient_specular = global.ambient.rgb * spec_albedo;
     }
+#ifdef HM_MATERIAL_EXT
+    // The layers under uniform or image light (docs/material-extensions.md): the dielectric's
+    // split-sum albedo with f90, sheen as its albedo E(NdotV) of the irradiance (the simplified
+    // scaling of the base), clearcoat as its GGX albedo (F = 1) of the light along its own mirror
+    // direction, weighted by the layer's Fresnel share; unlit is the base colour alone.
+    {
+        bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
+        vec3 irradiance = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
+        vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
+                               : global.ambient.rgb;
+        if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u) {
+            vec3 dielectric = fma(g_ext.dielectric_f0, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
+            spec_albedo = mix(dielectric, hm_specular_albedo(base.rgb, dfg, compensation), metallic);
+            ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
+            ambient_specular = prefiltered * spec_albedo;
+        }
+        vec3 layer = vec3(0.0);
+        if ((g_ext.ext.flags & MATEXT_SHEEN) != 0u) {
+            float e = hm_sheen_albedo(NdotV, g_ext.ext.sheen.a);
+            float scale = 1.0 - hm_max3(g_ext.ext.sheen.rgb) * e;
+            ambient_diffuse *= scale;
+            ambient_specular *= scale;
+            layer = g_ext.ext.sheen.rgb * e * irradiance;
+        }
+        if ((g_ext.ext.flags & MATEXT_CLEARCOAT) != 0u) {
+            float NcdotV = max(hm_dot(g_ext.Nc, V), HM_MIN_NDOTV);
+            vec3 Rc = g_ext.Nc * (2.0 * hm_dot(g_ext.Nc, V)) - V;
+            vec2 dfg_c = textureLod(brdf_lut, hm_dfg_lut_uv(vec2(NcdotV, g_ext.ext.clearcoat_roughness), vec2(textureSize(brdf_lut, 0))), 0.0).rg;
+            vec3 env_c = ibl ? textureLod(prefiltered_env, hm_rotate_y(Rc, global.ibl_rotation), g_ext.ext.clearcoat_roughness * global.ao_params.z).rgb *
+                                   global.ibl_intensity
+                             : global.ambient.rgb;
+            ambient_diffuse *= 1.0 - g_ext.cc_weight;
+            ambient_specular *= 1.0 - g_ext.cc_weight;
+            layer = layer * (1.0 - g_ext.cc_weight) + g_ext.cc_weight * (dfg_c.x + dfg_c.y) * env_c;
+            emissive *= 1.0 - g_ext.cc_weight;  // the coat lies over the emission too
+        }
+        ambient_specular += layer;  // the layers' ambient is specular-like (DEBUG_SPECULAR_ONLY shows it)
+        if ((g_ext.ext.flags & MATEXT_UNLIT) != 0u) {
+            diffuse = vec3(0.0);
+            specular = vec3(0.0);
+            ambient_diffuse = base.rgb;  // KHR_materials_unlit: the base colour is the output
+            ambient_specular = vec3(0.0);
+            ao_diffuse = vec3(1.0);
+            emissive = vec3(0.0);
+        }
+    }
+#endif
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;
 
     vec3 color;

@@ -22,6 +22,11 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #include "ibl.glsl"
 #include "pt_scene.glsl"
 #include "pt_sampling.glsl"
+#ifdef HM_MATERIAL_EXT  // the KHR_materials variant (path_trace_ext.comp): its records at set 3, binding 15
+#define HM_MATERIAL_EXT_SET 3
+#define HM_MATERIAL_EXT_BINDING 15
+#endif
+#include "material_ext.glsl"
 
 layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
 layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
@@ -54,6 +59,9 @@ struct Surface {
     vec3 compensation;  // multiple-scattering energy compensation of this view
     float NdotV;
     vec2 dfg;
+#ifdef HM_MATERIAL_EXT
+    HmExtSurface ext;
+#endif
 };
 
 vec3 bary_vec3(vec3 a, vec3 b, vec3 c, vec3 w) { return a * w.x + b * w.y + c * w.z; }
@@ -108,6 +116,7 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
         N = -N;
         ng = -ng;
     }
+    const vec3 n_interp = N;  // before the normal map: the clearcoat's normal
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u) N = hm_perturb_normal(N, tangent, hm_decode_normal_rgb(texel[TEX_NORMAL].rgb, m.normal_scale));
     s.ng = ng;
     s.n = N;
@@ -117,6 +126,11 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.diffuse = base.rgb * (1.0 - s.metallic);
     s.NdotV = max(hm_dot(N, -ray.dir), HM_MIN_NDOTV);
     s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
+#ifdef HM_MATERIAL_EXT
+    s.ext = hm_ext_surface(material_ext[material], base.rgb, s.metallic, n_interp, -ray.dir);
+    s.f0 = hm_mix(s.ext.dielectric_f0, base.rgb, s.metallic);
+    if ((s.ext.ext.flags & MATEXT_UNLIT) != 0u) s.emissive = base.rgb;  // unlit: the base colour, no scattering (brdf_cos is 0)
+#endif
     s.compensation = (global.feature_flags & FEATURE_MULTISCATTER) != 0u ? hm_energy_compensation(s.f0, s.dfg) : vec3(1.0);
     return s;
 }
@@ -125,6 +139,11 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
 vec3 brdf_cos(Surface s, vec3 V, vec3 L) {
     float NdotL = hm_dot(s.n, L);
     if (NdotL <= 0.0 || hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
+#ifdef HM_MATERIAL_EXT
+    vec3 d = vec3(0.0), sp = vec3(0.0);
+    hm_ext_light(s.ext, s.n, V, L, s.NdotV, NdotL, s.a, s.diffuse, s.compensation, vec3(1.0), d, sp);
+    return d + sp;
+#endif
     vec3 H = hm_normalize(V + L);
     float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
     float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);

@@ -105,7 +105,7 @@ add_library(hm_test_render_support STATIC support/render_scene.cpp)
 target_link_libraries(hm_test_render_support PUBLIC hm_test_support hm_renderer)
 
 hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp
-  renderer/frame_graph_test.cpp renderer/transparency_test.cpp)
+  renderer/frame_graph_test.cpp renderer/transparency_test.cpp renderer/material_ext_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.
@@ -153,7 +153,8 @@ target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_v
 
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
 # hard-case scenes through the renderer, on every backend.
-hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp)
+hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp
+                      numerics/numerics_material_ext_test.cpp)
 target_link_libraries(hm_numerics_tests PRIVATE hm_test_render_support)
 add_subdirectory(viewer)
 

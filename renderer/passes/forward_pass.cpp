@@ -34,14 +34,25 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
 void ForwardPass::rebuild_pipelines() {
     opaque_.clear();
     blended_.clear();
+    opaque_ext_.clear();
+    blended_ext_.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext) {
     rhi::GraphicsPipelineDesc d;
     d.vertex = &s_.shaders.get("forward.vert");
-    d.fragment = &s_.shaders.get("forward.frag");
+    d.fragment = &s_.shaders.get(ext ? "forward_ext.frag" : "forward.frag");
     set_scene_vertex_layout(d);
-    d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), s_.layouts.forward_inputs.get()}};
+    const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
+    if (ext) {
+        if (!ext_layout_) {
+            std::vector<rhi::BindingLayoutEntry> entries = inputs->desc().entries;
+            entries.push_back({.binding = 7, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageFragment});
+            ext_layout_ = s_.device.create_bind_group_layout({.entries = entries, .name = "forward inputs + material extensions (set 2)"});
+        }
+        inputs = ext_layout_.get();
+    }
+    d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), inputs}};
     set_batch_raster_state(d, batch);
     if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
@@ -56,28 +67,32 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = blended ? "forward blended" : "forward";
+    d.name = std::string(blended ? "forward blended" : "forward") + (ext ? " (material extensions)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
-const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& cache) {
+const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& cache,
+                                                const rhi::Buffer* ext) {
     // Kept across frames, made again when a texture in it was re-created (resize, quality
     // change, a new scene or LUT) or a stand-in takes or gives up its place.
     std::vector<uint64_t> key;
     for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact}) key.push_back(ctx.generation(t));
+    key.push_back(uint64_t(reinterpret_cast<uintptr_t>(ext)));  // a new scene's buffer makes the group again
     return cache.get(std::move(key), [&] {
         const auto or_stand_in = [&](FgTexture t, const std::unique_ptr<rhi::Texture>& stand_in) {
             const rhi::Texture* tex = ctx.texture(t);
             return tex ? tex : stand_in.get();
         };
-        return s_.device.create_bind_group(
-            {.layout = s_.layouts.forward_inputs.get(),
-             .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
-                         {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
-                         {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
-                         {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
-                         {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
-             .name = "forward inputs"});
+        rhi::BindGroupDesc desc{
+            .layout = ext ? ext_layout_.get() : s_.layouts.forward_inputs.get(),
+            .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
+                        {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
+                        {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
+                        {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
+                        {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()}},
+            .name = ext ? "forward inputs + material extensions" : "forward inputs"};
+        if (ext) desc.entries.push_back({.binding = 7, .buffer = ext});
+        return s_.device.create_bind_group(desc);
     });
 }
 
@@ -90,22 +105,29 @@ void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
         if (t.valid()) b.sample(t, /*optional=*/true);
 }
 
-void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs) {
+const rhi::BindGroup& ForwardPass::group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
+                                             CachedBindGroup& with_ext, const GpuScene& scene) {
+    return ext ? inputs_group(ctx, in, with_ext, scene.material_ext_buffer()) : inputs_group(ctx, in, base);
+}
+
+void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs) {
     const GpuScene& scene = *in.scene;
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
+    bool ext = false;  // the variant of the pipeline pipeline_for returned last (draw_batches binds right after)
     draw_batches(
         cmd, scene, 1, [&](const DrawBatch& batch) { return batch.alpha != scene::AlphaMode::Blend; },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
-            return opaque_.get(batch, [&](const DrawBatch& b) { return build(b, false); });
+            ext = scene.material_extensions(batch.material) != 0u;
+            return (ext ? opaque_ext_ : opaque_).get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
-            cmd.set_bind_group(2, inputs);
+            cmd.set_bind_group(2, group_for(ext, ctx, inputs, group_, ext_group_, scene));
         });
 }
 
-void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs) {
+void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs) {
     const GpuScene& scene = *in.scene;
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
@@ -120,11 +142,12 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
         const std::span<const rhi::CullMode> rounds = batch.double_sided ? std::span(kBackThenFront) : std::span(kBackThenFront).subspan(1);
         for (const rhi::CullMode cull : rounds) {
             const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
-            const rhi::Pipeline& p = blended_.get(key, [&] { return build(batch, true, cull); });
+            const bool ext = scene.material_extensions(batch.material) != 0u;
+            const rhi::Pipeline& p = (ext ? blended_ext_ : blended_).get(key, [&] { return build(batch, true, cull, ext); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
-                cmd.set_bind_group(2, inputs);
+                cmd.set_bind_group(2, group_for(ext, ctx, inputs, transparent_group_, transparent_ext_group_, scene));
                 bound = &p;
                 bound_material = UINT32_MAX;
             }
@@ -145,8 +168,13 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     inputs.stand_in = graph.import("no_shadow_map", *no_shadow_);
     if (in.prefiltered) inputs.prefiltered = graph.import("prefiltered_env", *in.prefiltered, in.environment_generation);
     if (in.brdf_lut) inputs.lut = graph.import("brdf_lut", *in.brdf_lut, in.lut_generation);
+    // The variants this scene's materials call for (the extension variant only when one uses a
+    // KHR_materials extension), named in the pass report.
+    const uint32_t ext = in.scene ? in.scene->material_extensions() : 0u;
+    const std::string reason = ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")"
+                                   : std::string("shades every visible surface");
     return graph.add_pass<ForwardData>(
-        "forward", PassKind::Render, PassNeed::yes("shades every visible surface"),
+        "forward", PassKind::Render, PassNeed::yes(reason),
         [&](PassBuilder& b, ForwardData& data) {
             data.hdr =
                 b.create_color("hdr",
@@ -162,7 +190,7 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw_opaque(cmd, in, inputs_group(ctx, data.inputs, group_));
+            draw_opaque(cmd, in, ctx, data.inputs);
         });
 }
 
@@ -181,7 +209,7 @@ FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameI
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;
-            draw_sorted(cmd, in, inputs_group(ctx, data.inputs, transparent_group_));
+            draw_sorted(cmd, in, ctx, data.inputs);
         });
 }
 

@@ -40,21 +40,29 @@ public:
 
 private:
     // cull: the batch's own (opaque) or the face the transparent node draws in this round.
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {});
+    // ext: the KHR_materials variant (forward_ext.frag, set 2 with the extension buffer).
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false);
+    // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
+    const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
+                                    CachedBindGroup& with_ext, const GpuScene& scene);
     // One group per graph node: both are recorded into one command list, so neither may
     // replace the other's.
-    const rhi::BindGroup& inputs_group(const PassContext& ctx, const ForwardInputs& inputs, CachedBindGroup& cache);
+    const rhi::BindGroup& inputs_group(const PassContext& ctx, const ForwardInputs& inputs, CachedBindGroup& cache,
+                                       const rhi::Buffer* ext = nullptr);
     void declare_inputs(PassBuilder& b, const ForwardInputs& inputs);
-    void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs);
-    void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const rhi::BindGroup& inputs);
+    void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
+    void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     PassServices s_;
-    PipelineVariants opaque_, blended_;
+    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_;
+    // Set 2 of the extension variant: the forward inputs and binding 7, the extension buffer.
+    // Made on first use, so a scene without extensions never has it.
+    std::unique_ptr<rhi::BindGroupLayout> ext_layout_;
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_;
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
-    CachedBindGroup group_, transparent_group_;
+    CachedBindGroup group_, transparent_group_, ext_group_, transparent_ext_group_;
 };
 
 }  // namespace hm::renderer

@@ -36,6 +36,7 @@ float luminance(const float* c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.072
 
 struct PathTracePass::SceneData {
     std::unique_ptr<rhi::Buffer> nodes, triangles, vertices, indices, instances, material_textures, images, texels, env_cdf;
+    std::unique_ptr<rhi::Buffer> material_ext;  // KHR_materials_* records; null when no material uses one
     std::unique_ptr<rhi::Texture> black_cube;
     const rhi::Texture* env = nullptr;
     uint32_t env_face = 0, env_texels = 0;
@@ -53,6 +54,8 @@ PathTracePass::PathTracePass(PassServices s) : s_(s) {
             {.binding = b, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
     e.push_back({.binding = 14, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
     layout_ = s_.device.create_bind_group_layout({.entries = e, .name = "path trace inputs (set 3)"});
+    e.push_back({.binding = 15, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
+    ext_layout_ = s_.device.create_bind_group_layout({.entries = e, .name = "path trace inputs + material extensions (set 3)"});
     linear_ = s_.device.create_sampler({.mip_filter = rhi::Filter::Nearest,
                                         .wrap_u = rhi::Wrap::ClampToEdge,
                                         .wrap_v = rhi::Wrap::ClampToEdge,
@@ -236,6 +239,15 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
             slots.push_back(glm::uvec4(ok ? uint32_t(t->image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0));
         }
     data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
+    {
+        const std::vector<scene::Material> mats = materials_with_default(s);
+        uint32_t used = 0;
+        for (const auto& m : mats) used |= m.ext.used;
+        if (used) {
+            const std::vector<std::byte> ext = material_ext_buffer_data(mats);
+            data->material_ext = upload(ext.data(), ext.size(), "material extensions");
+        }
+    }
     data->images = upload(images.data(), images.size() * sizeof(glm::uvec4), "image table");
     data->texels = upload(texels.data(), texels.size() * 4, "texels");
 
@@ -337,7 +349,7 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
     const FgTexture sum = graph.import("path trace sum", *accum_);
     const FgTexture sum_sq = graph.import("path trace sum of squares", *accum_sq_);
     const std::string why = std::string("path-traced reference (") + to_string(ref.view) + ", samples " + std::to_string(first + 1) + ".." +
-                            std::to_string(first + count) + ")";
+                            std::to_string(first + count) + (scene_->material_ext ? "; variant: material extensions" : "") + ")";
     return graph.add_pass<PathTraceData>(
         "path_trace", PassKind::Compute, PassNeed::yes(why),
         [&](PassBuilder& b, PathTraceData& data) {
@@ -352,31 +364,38 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             SceneData& d = *scene_;
             // Kept while the scene data and the sums stay (prepare() and a new size reset it)
             // and the LUT and the "hdr" target keep their generations.
+            // The material-extension variant (path_trace_ext.comp, binding 15) only for a scene
+            // whose materials use one.
+            const bool ext = d.material_ext != nullptr;
             const rhi::BindGroup& group = group_.get({ctx.generation(data.lut), ctx.generation(data.hdr)}, [&] {
-                return s_.device.create_bind_group({.layout = layout_.get(),
-                                                    .entries = {{.binding = 0, .buffer = d.nodes.get()},
-                                                                {.binding = 1, .buffer = d.triangles.get()},
-                                                                {.binding = 2, .buffer = d.vertices.get()},
-                                                                {.binding = 3, .buffer = d.indices.get()},
-                                                                {.binding = 4, .buffer = d.instances.get()},
-                                                                {.binding = 5, .buffer = d.material_textures.get()},
-                                                                {.binding = 6, .buffer = d.images.get()},
-                                                                {.binding = 7, .buffer = d.texels.get()},
-                                                                {.binding = 8, .buffer = d.env_cdf.get()},
-                                                                {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
-                                                                {.binding = 10, .texture = ctx.texture(data.lut), .sampler = linear_.get()},
-                                                                {.binding = 11, .texture = accum_.get()},
-                                                                {.binding = 12, .texture = accum_sq_.get()},
-                                                                {.binding = 13, .texture = ctx.texture(data.hdr)},
-                                                                {.binding = 14, .buffer = stats_.get()}},
-                                                    .name = "path trace"});
+                rhi::BindGroupDesc desc{.layout = ext ? ext_layout_.get() : layout_.get(),
+                                        .entries = {{.binding = 0, .buffer = d.nodes.get()},
+                                                    {.binding = 1, .buffer = d.triangles.get()},
+                                                    {.binding = 2, .buffer = d.vertices.get()},
+                                                    {.binding = 3, .buffer = d.indices.get()},
+                                                    {.binding = 4, .buffer = d.instances.get()},
+                                                    {.binding = 5, .buffer = d.material_textures.get()},
+                                                    {.binding = 6, .buffer = d.images.get()},
+                                                    {.binding = 7, .buffer = d.texels.get()},
+                                                    {.binding = 8, .buffer = d.env_cdf.get()},
+                                                    {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
+                                                    {.binding = 10, .texture = ctx.texture(data.lut), .sampler = linear_.get()},
+                                                    {.binding = 11, .texture = accum_.get()},
+                                                    {.binding = 12, .texture = accum_sq_.get()},
+                                                    {.binding = 13, .texture = ctx.texture(data.hdr)},
+                                                    {.binding = 14, .buffer = stats_.get()}},
+                                        .name = "path trace"};
+                if (ext) desc.entries.push_back({.binding = 15, .buffer = d.material_ext.get()});
+                return s_.device.create_bind_group(desc);
             });
-            if (!pipeline_)
-                pipeline_ =
-                    s_.device.create_compute_pipeline({.compute = &s_.shaders.get("path_trace.comp"),
-                                                       .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, layout_.get()},
-                                                                  .push_constant_size = sizeof(PathTracePush)},
-                                                       .name = "path trace"});
+            if (!pipeline_ || pipeline_ext_ != ext) {
+                pipeline_ext_ = ext;
+                pipeline_ = s_.device.create_compute_pipeline(
+                    {.compute = &s_.shaders.get(ext ? "path_trace_ext.comp" : "path_trace.comp"),
+                     .layout = {.groups = {s_.layouts.frame.get(), nullptr, nullptr, ext ? ext_layout_.get() : layout_.get()},
+                                .push_constant_size = sizeof(PathTracePush)},
+                     .name = ext ? "path trace (material extensions)" : "path trace"});
+            }
             const CameraView& cam = in.camera;
             PathTracePush push{};
             const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;

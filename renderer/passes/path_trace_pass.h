@@ -52,8 +52,10 @@ public:
 private:
     struct SceneData;
     PassServices s_;
-    std::unique_ptr<rhi::BindGroupLayout> layout_;  // set 3
+    std::unique_ptr<rhi::BindGroupLayout> layout_;      // set 3
+    std::unique_ptr<rhi::BindGroupLayout> ext_layout_;  // set 3 with the material-extension buffer (binding 15)
     std::unique_ptr<rhi::Pipeline> pipeline_;
+    bool pipeline_ext_ = false;  // pipeline_ is the material-extension variant
     std::unique_ptr<rhi::Sampler> linear_, cube_sampler_;
     std::unique_ptr<SceneData> scene_;
     uint64_t scene_generation_ = 0;

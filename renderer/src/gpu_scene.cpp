@@ -289,6 +289,12 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     const std::vector<scene::Material> mats = materials_with_default(s);
     materials_ = upload_buffer(device, gpu_materials(mats, bc5_images), 0, rhi::kBufferStorage, s.name + " materials");
     transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
+    for (const auto& m : mats) {
+        material_ext_bits_.push_back(m.ext.used);
+        material_ext_union_ |= m.ext.used;
+    }
+    if (material_ext_union_ != 0)
+        material_ext_ = upload_buffer(device, material_ext_buffer_data(mats), 0, rhi::kBufferStorage, s.name + " material extensions");
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
 

@@ -114,3 +114,18 @@ TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {
     CHECK(b.size == sizeof(renderer::GPUTextureTransforms));
     CHECK_OFFSET(b, renderer::GPUTextureTransforms, rows);
 }
+
+TEST_CASE("GPUMaterialExt matches the forward pass's material-extension variant", "[layout]") {
+    const auto b = block("forward_ext.frag", "GPUMaterialExt");
+    CHECK(b.size == sizeof(renderer::GPUMaterialExt));
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, specular_color);
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, sheen);
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, ior);
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat);
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat_roughness);
+    CHECK_OFFSET(b, renderer::GPUMaterialExt, flags);
+    // The base variant has no extension record at all: scenes without extensions pay nothing.
+    const auto* base = shaders::builtin_shader("forward.frag");
+    REQUIRE(base);
+    CHECK_FALSE(rhi::reflect_struct(*base, "GPUMaterialExt").has_value());
+}

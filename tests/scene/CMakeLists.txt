@@ -12,6 +12,7 @@ add_executable(hm_scene_tests
   test_gltf_errors.cpp
   test_gltf_load.cpp
   test_image.cpp
+  test_material_ext.cpp
 )
 # stb (image writing), tinyexr (EXR writing) and draco (encoding) are used directly by the
 # tests to author inputs; hm_scene itself keeps them private. TinyGLTF must precede the static

@@ -24,9 +24,10 @@ namespace {
 using gltf_detail::Context;
 using gltf_detail::label;
 
-constexpr std::array<std::string_view, 5> kSupportedExtensions = {"KHR_mesh_quantization", "KHR_draco_mesh_compression",
-                                                                  "KHR_materials_emissive_strength", "KHR_texture_transform",
-                                                                  "KHR_lights_punctual"};
+constexpr std::array<std::string_view, 10> kSupportedExtensions = {
+    "KHR_mesh_quantization",   "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
+    "KHR_lights_punctual",     "KHR_materials_ior",          "KHR_materials_specular",          "KHR_materials_unlit",
+    "KHR_materials_clearcoat", "KHR_materials_sheen"};
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
@@ -481,10 +482,9 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
 
     for (const std::string& required : model.extensionsRequired) {
         if (!is_supported_gltf_extension(required)) {
-            throw LoadError(file + ": requires extension " + required +
-                            ", which is not supported (supported: KHR_mesh_quantization, "
-                            "KHR_draco_mesh_compression, KHR_materials_emissive_strength, "
-                            "KHR_texture_transform, KHR_lights_punctual)");
+            std::string supported;
+            for (std::string_view s : kSupportedExtensions) supported += (supported.empty() ? "" : ", ") + std::string(s);
+            throw LoadError(file + ": requires extension " + required + ", which is not supported (supported: " + supported + ")");
         }
     }
 

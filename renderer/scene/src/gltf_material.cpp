@@ -1,5 +1,7 @@
 // glTF materials, textures, samplers and images to hm::scene. Images are decoded here (not by
 // tinygltf) so size limits apply before allocation and failures name the image.
+#include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -173,6 +175,92 @@ glm::vec4 vec_or(const Context& ctx, const std::vector<double>& v, size_t n, glm
     return out;
 }
 
+// A number of an extension object in [lo, hi] (or its default when absent); a value of the
+// wrong type or out of range is an error naming the material, the extension and the field.
+float ext_number(const Context& ctx, const tinygltf::Value& obj, const char* key, float fallback, float lo, float hi,
+                 const std::string& who) {
+    if (!obj.Has(key)) return fallback;
+    const tinygltf::Value& v = obj.Get(key);
+    if (!v.IsNumber()) ctx.fail(who + " " + key + " is not a number");
+    const float f = ctx.to_float(v.GetNumberAsDouble(), who + " " + key);
+    if (f < lo || f > hi) {
+        ctx.fail(who + " " + key + " is " + std::to_string(f) + "; the extension requires [" + std::to_string(lo) + ", " +
+                 (std::isinf(hi) ? std::string("inf") : std::to_string(hi)) + "]");
+    }
+    return f;
+}
+
+glm::vec3 ext_color(const Context& ctx, const tinygltf::Value& obj, const char* key, glm::vec3 fallback, float hi, const std::string& who) {
+    if (!obj.Has(key)) return fallback;
+    const tinygltf::Value& v = obj.Get(key);
+    if (!v.IsArray() || v.ArrayLen() != 3) ctx.fail(who + " " + key + " must be an array of 3 numbers");
+    glm::vec3 out;
+    for (int c = 0; c < 3; ++c) {
+        const tinygltf::Value& e = v.Get(c);
+        if (!e.IsNumber()) ctx.fail(who + " " + key + "[" + std::to_string(c) + "] is not a number");
+        out[c] = ctx.to_float(e.GetNumberAsDouble(), who + " " + key);
+        if (out[c] < 0.0f || out[c] > hi) {
+            ctx.fail(who + " " + key + "[" + std::to_string(c) + "] is " + std::to_string(out[c]) + "; the extension requires [0, " +
+                     (std::isinf(hi) ? std::string("inf") : std::to_string(hi)) + "]");
+        }
+    }
+    return out;
+}
+
+// The extensions' textures are not sampled yet: a material that names one renders with its
+// factors alone, and the load says so.
+void warn_ext_textures(const Context& ctx, const tinygltf::Value& obj, std::initializer_list<const char*> keys, const std::string& who) {
+    for (const char* k : keys)
+        if (obj.Has(k)) ctx.warn(who + " " + k + " is not supported yet; the factor alone is used");
+}
+
+// KHR_materials_ior, _specular, _unlit, _clearcoat and _sheen of one material (README,
+// "Material extensions"). Ranges are the extensions' schemas: ior 0 or >= 1, factors in [0, 1],
+// specularColorFactor >= 0 (it may exceed 1; the product with f0 is clamped in the shader).
+MaterialExtensions convert_extensions(const Context& ctx, const tinygltf::ExtensionMap& exts, const std::string& who) {
+    MaterialExtensions e;
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    auto find = [&](const char* name) -> const tinygltf::Value* {
+        auto it = exts.find(name);
+        if (it == exts.end()) return nullptr;
+        if (!it->second.IsObject()) ctx.fail(who + " " + name + " is not a JSON object");
+        return &it->second;
+    };
+    if (const auto* v = find("KHR_materials_ior")) {
+        const std::string w = who + " KHR_materials_ior";
+        e.ior = ext_number(ctx, *v, "ior", 1.5f, 0.0f, kInf, w);
+        if (e.ior > 0.0f && e.ior < 1.0f) ctx.fail(w + " ior is " + std::to_string(e.ior) + "; the extension requires 0 or a value >= 1");
+        e.used |= MaterialExtensions::kIor;
+    }
+    if (const auto* v = find("KHR_materials_specular")) {
+        const std::string w = who + " KHR_materials_specular";
+        e.specular = ext_number(ctx, *v, "specularFactor", 1.0f, 0.0f, 1.0f, w);
+        e.specular_color = ext_color(ctx, *v, "specularColorFactor", glm::vec3(1.0f), kInf, w);
+        warn_ext_textures(ctx, *v, {"specularTexture", "specularColorTexture"}, w);
+        e.used |= MaterialExtensions::kSpecular;
+    }
+    if (find("KHR_materials_unlit")) e.used |= MaterialExtensions::kUnlit;
+    if (const auto* v = find("KHR_materials_clearcoat")) {
+        const std::string w = who + " KHR_materials_clearcoat";
+        e.clearcoat = ext_number(ctx, *v, "clearcoatFactor", 0.0f, 0.0f, 1.0f, w);
+        e.clearcoat_roughness = ext_number(ctx, *v, "clearcoatRoughnessFactor", 0.0f, 0.0f, 1.0f, w);
+        warn_ext_textures(ctx, *v, {"clearcoatTexture", "clearcoatRoughnessTexture", "clearcoatNormalTexture"}, w);
+        if (e.clearcoat > 0.0f) e.used |= MaterialExtensions::kClearcoat;  // factor 0 disables the layer
+    }
+    if (const auto* v = find("KHR_materials_sheen")) {
+        const std::string w = who + " KHR_materials_sheen";
+        e.sheen_color = ext_color(ctx, *v, "sheenColorFactor", glm::vec3(0.0f), 1.0f, w);
+        e.sheen_roughness = ext_number(ctx, *v, "sheenRoughnessFactor", 0.0f, 0.0f, 1.0f, w);
+        warn_ext_textures(ctx, *v, {"sheenColorTexture", "sheenRoughnessTexture"}, w);
+        if (e.sheen_color != glm::vec3(0.0f)) e.used |= MaterialExtensions::kSheen;  // colour 0 disables the layer
+    }
+    if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
+        ctx.warn(who + " is KHR_materials_unlit and also uses a lit material extension; unlit wins, the others are ignored");
+        e.used = MaterialExtensions::kUnlit;
+    }
+    return e;
+}
+
 }  // namespace
 
 void convert_materials(const Context& ctx) {
@@ -209,6 +297,7 @@ void convert_materials(const Context& ctx) {
             mat.emissive_strength = number_or(ctx, it->second, "emissiveStrength", 1.0f, who + " KHR_materials_emissive_strength");
             if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
         }
+        mat.ext = convert_extensions(ctx, src.extensions, who);
         mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
                                          pbr.baseColorTexture.extensions, ColorSpace::Srgb, who + " baseColorTexture");
         mat.metallic_roughness =

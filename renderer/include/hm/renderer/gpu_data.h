@@ -107,6 +107,27 @@ static_assert(offsetof(GPUMaterialData, metallic_factor) == 32);
 static_assert(offsetof(GPUMaterialData, alpha_cutoff) == 48);
 static_assert(offsetof(GPUMaterialData, base_color_tex) == 64);
 
+// KHR_materials_* parameters of one material (shaders/common/material_ext.glsl): a storage
+// buffer of its own, indexed by material, created only when a material uses an extension, so
+// GPUMaterialData and scenes without extensions are unchanged. Flags: kMatExt* below.
+struct GPUMaterialExt {
+    glm::vec4 specular_color;  // rgb: specularColorFactor, a: specularFactor
+    glm::vec4 sheen;           // rgb: sheenColorFactor, a: sheenRoughnessFactor
+    float ior;
+    float clearcoat;
+    float clearcoat_roughness;
+    uint32_t flags;
+};
+static_assert(sizeof(GPUMaterialExt) == 48);
+static_assert(offsetof(GPUMaterialExt, sheen) == 16);
+static_assert(offsetof(GPUMaterialExt, ior) == 32);
+static_assert(offsetof(GPUMaterialExt, flags) == 44);
+// The buffer (MaterialExtBuffer) starts with the 16 x 16 sheen albedo table, then the records.
+constexpr size_t kMaterialExtTableBytes = 256 * sizeof(float);
+// MATEXT_* of material_ext.glsl; the same bits as scene::MaterialExtensions::Bit.
+constexpr uint32_t kMatExtIor = 1u << 0, kMatExtSpecular = 1u << 1, kMatExtUnlit = 1u << 2, kMatExtClearcoat = 1u << 3,
+                   kMatExtSheen = 1u << 4;
+
 // KHR_texture_transform + texCoord of each material texture: for texture t,
 // rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0).
 struct GPUTextureTransforms {

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "hm/renderer/gpu_data.h"
@@ -55,6 +56,12 @@ std::vector<scene::Material> materials_with_default(const scene::Scene& scene);
 // An instance's per-primitive GPU record: model and normal matrix, material, mirroring sign.
 GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
 
+// The extension records of `mats` (material_ext.cpp), and a line naming the extensions in `bits`.
+std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>& mats);
+// The whole extension buffer: the sheen albedo table (kMaterialExtTableBytes), then the records.
+std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats);
+std::string material_ext_names(uint32_t bits);
+
 class GpuScene {
 public:
     GpuScene(rhi::Device& device, const scene::Scene& scene, const rhi::BindGroupLayout& material_layout, const SceneOptions& options = {});
@@ -66,6 +73,12 @@ public:
     const rhi::Buffer& texture_transform_buffer() const { return *transforms_; }
     uint32_t bc5_textures() const { return bc5_textures_; }
     const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
+    // KHR_materials_*: the per-material records, null when no material uses an extension (then
+    // no buffer exists and no pass builds an extension variant); the extensions material m uses
+    // and those of the whole scene (kMatExt* bits).
+    const rhi::Buffer* material_ext_buffer() const { return material_ext_.get(); }
+    uint32_t material_extensions(uint32_t m) const { return m < material_ext_bits_.size() ? material_ext_bits_[m] : 0u; }
+    uint32_t material_extensions() const { return material_ext_union_; }
     const std::vector<DrawBatch>& batches() const { return batches_; }
 
     // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
@@ -86,6 +99,9 @@ private:
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
 
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_;
+    std::unique_ptr<rhi::Buffer> material_ext_;
+    std::vector<uint32_t> material_ext_bits_;
+    uint32_t material_ext_union_ = 0;
     uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;

@@ -103,6 +103,21 @@ struct SamplerInfo {
 enum class AlphaMode { Opaque, Mask, Blend };
 
 // glTF metallic-roughness material, factors and textures as the forward shader consumes them.
+// The ratified KHR_materials_* parameters the renderer implements (factors; the extensions'
+// textures are not read yet and warn). Defaults are each extension's own, so a material without
+// an extension reads as the core glTF material; `used` names which extensions the file set.
+struct MaterialExtensions {
+    enum Bit : uint32_t { kIor = 1u << 0, kSpecular = 1u << 1, kUnlit = 1u << 2, kClearcoat = 1u << 3, kSheen = 1u << 4 };
+    uint32_t used = 0;
+    float ior = 1.5f;                  // KHR_materials_ior (0 allowed: f0 = 1)
+    float specular = 1.0f;             // KHR_materials_specular specularFactor
+    glm::vec3 specular_color{1.0f};    // specularColorFactor (may exceed 1)
+    float clearcoat = 0.0f;            // KHR_materials_clearcoat clearcoatFactor
+    float clearcoat_roughness = 0.0f;  // clearcoatRoughnessFactor
+    glm::vec3 sheen_color{0.0f};       // KHR_materials_sheen sheenColorFactor
+    float sheen_roughness = 0.0f;      // sheenRoughnessFactor
+};
+
 struct Material {
     std::string name;
     glm::vec4 base_color_factor{1.0f};
@@ -120,6 +135,7 @@ struct Material {
     TextureRef normal;              // linear, tangent space
     TextureRef occlusion;           // linear; R = occlusion
     TextureRef emissive_tex;        // sRGB image
+    MaterialExtensions ext;
 };
 
 struct Primitive {
