@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "cli_parse.h"
 #include "options.h"
 
@@ -21,6 +23,7 @@
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/builtin_scenes.h"
+#include "hm/scene/geometry.h"
 #include "stats.h"
 
 using namespace hm;
@@ -44,7 +47,7 @@ struct Options {
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100;
-    std::vector<std::string> sections = {"scene", "scaling", "grid"};
+    std::vector<std::string> sections = {"scene", "scaling", "grid", "materials"};
     std::string csv = "bench-results.csv";
     std::string label;  // free text copied into every row (e.g. "nvidia" or "cpu-baseline")
 };
@@ -106,9 +109,10 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
-        .custom("--sections", "LIST", "any of scene,scaling,grid (default all)",
+        .custom("--sections", "LIST", "any of scene,scaling,grid,materials (default all)",
                 [&o](const std::string& n, const std::string& v) {
-                    o.sections = parse_list<std::string>(v, n, {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}});
+                    o.sections = parse_list<std::string>(
+                        v, n, {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}, {"materials", "materials"}});
                 })
         .integer("--warmup", "N", "untimed frames before each case (default 20)", o.warmup, 0u, 100000u)
         .integer("--frames", "N", "timed frames of each scene case (default 200)", o.frames, 1u, 100000u)
@@ -235,6 +239,47 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     std::fflush(stdout);
 }
 
+// The material-extension cost (issue 17): an 8 x 8 grid of spheres filling the view, every
+// sphere of one material, lit by one directional light; one scene per feature plus the core
+// material as the baseline the forward pass's time is divided by.
+scene::Scene material_grid(const std::string& feature) {
+    using X = scene::MaterialExtensions;
+    scene::Scene s;
+    s.name = "materials-" + feature;
+    scene::Material m;
+    m.base_color_factor = glm::vec4(0.7f, 0.3f, 0.2f, 1.0f);
+    m.metallic = 0.0f;
+    m.roughness = 0.5f;
+    if (feature == "ior-specular")
+        m.ext = {.used = X::kIor | X::kSpecular, .ior = 1.7f, .specular = 0.8f, .specular_color = glm::vec3(1.0f, 0.8f, 0.6f)};
+    if (feature == "clearcoat") m.ext = {.used = X::kClearcoat, .clearcoat = 1.0f, .clearcoat_roughness = 0.1f};
+    if (feature == "sheen") m.ext = {.used = X::kSheen, .sheen_color = glm::vec3(0.8f), .sheen_roughness = 0.5f};
+    if (feature == "unlit") m.ext = {.used = X::kUnlit};
+    if (feature == "all-lit")
+        m.ext = {.used = X::kIor | X::kSpecular | X::kClearcoat | X::kSheen,
+                 .ior = 1.7f,
+                 .specular = 0.8f,
+                 .specular_color = glm::vec3(1.0f),
+                 .clearcoat = 1.0f,
+                 .clearcoat_roughness = 0.1f,
+                 .sheen_color = glm::vec3(0.8f),
+                 .sheen_roughness = 0.5f};
+    s.materials.push_back(m);
+    scene::Primitive sphere = scene::make_uv_sphere(0.5f, 48, 24);
+    sphere.material = 0;
+    s.meshes.push_back({"sphere", {sphere}});
+    for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x)
+            s.instances.push_back({0, glm::translate(glm::mat4(1.0f), glm::vec3(float(x) - 3.5f, float(y) - 3.5f, 0.0f))});
+    s.directional_lights.push_back({glm::normalize(glm::vec3(-0.4f, -0.6f, -0.7f)), glm::vec3(1.0f), 3.0f, true});
+    scene::Camera cam;
+    cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 11.0f));
+    cam.yfov = 0.75f;
+    s.cameras.push_back(cam);
+    scene::compute_bounds(s);
+    return s;
+}
+
 void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw) {
     bench::GridCase c{.instances = spec.instances,
                       .triangles = spec.tris,
@@ -312,6 +357,12 @@ int main(int argc, char** argv) {
                         run_scene(o, csv, "scaling", api, name, s, sp, o.sizes.at(0), o.scaling_frames);
                     });
                 }
+            if (has(o.sections, "materials"))
+                for (const char* f : {"core", "ior-specular", "clearcoat", "sheen", "unlit", "all-lit"})
+                    guarded(backend + " materials " + f, [&] {
+                        run_scene(o, csv, "materials", api, std::string("materials-") + f, material_grid(f), {64, 48 * 24 * 2},
+                                  o.sizes.at(0), o.scaling_frames);
+                    });
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})
