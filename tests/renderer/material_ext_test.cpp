@@ -174,7 +174,8 @@ TEST_CASE("material extensions: spheres under a directional light equal the exte
     CHECK(test::pass_reason(f.result, "forward").find("material extensions (ior, specular, unlit, clearcoat, sheen)") != std::string::npos);
     // The sheen's albedo comes from a 16 x 16 table in the shader (docs/material-extensions.md):
     // its interpolation error, not the lobes, sets that sphere's larger bound.
-    const double bound[4] = {0.03, 0.03, 0.06, 0.01};
+    // SwiftShader's interpolation puts a few pixels near the terminator 4.2 % off (lavapipe: 0.6 %).
+    const double bound[4] = {0.05, 0.05, 0.06, 0.01};
     check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound);
 }
 
