@@ -304,6 +304,12 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
         punctual_ = upload_buffer(device, punctual_data_, 0, rhi::kBufferStorage, s.name + " punctual lights");
         punctual_count_ = uint32_t(punctual_data_.size());
     }
+    for (const auto& m : mats) {
+        material_ext_bits_.push_back(m.ext.used);
+        material_ext_union_ |= m.ext.used;
+    }
+    if (material_ext_union_ != 0)
+        material_ext_ = upload_buffer(device, material_ext_buffer_data(mats), 0, rhi::kBufferStorage, s.name + " material extensions");
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
 

@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "hm/renderer/gpu_data.h"
@@ -58,6 +59,11 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
 // The scene's KHR_lights_punctual lights as the shaders read them (world space; spot cone
 // scale and offset precomputed as the extension's text does). Empty for a scene without them.
 std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene);
+// The extension records of `mats` (material_ext.cpp), and a line naming the extensions in `bits`.
+std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>& mats);
+// The whole extension buffer: the sheen albedo table (kMaterialExtTableBytes), then the records.
+std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats);
+std::string material_ext_names(uint32_t bits);
 
 class GpuScene {
 public:
@@ -82,6 +88,12 @@ public:
     void set_punctual_shadow_layers(rhi::Device& device, const std::vector<float>& layers);
     uint32_t bc5_textures() const { return bc5_textures_; }
     const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
+    // KHR_materials_*: the per-material records, null when no material uses an extension (then
+    // no buffer exists and no pass builds an extension variant); the extensions material m uses
+    // and those of the whole scene (kMatExt* bits).
+    const rhi::Buffer* material_ext_buffer() const { return material_ext_.get(); }
+    uint32_t material_extensions(uint32_t m) const { return m < material_ext_bits_.size() ? material_ext_bits_[m] : 0u; }
+    uint32_t material_extensions() const { return material_ext_union_; }
     const std::vector<DrawBatch>& batches() const { return batches_; }
 
     // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
@@ -104,6 +116,9 @@ private:
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_, punctual_;
     uint32_t punctual_count_ = 0;
     std::vector<GPUPunctualLight> punctual_data_;  // what the punctual buffer holds
+    std::unique_ptr<rhi::Buffer> material_ext_;
+    std::vector<uint32_t> material_ext_bits_;
+    uint32_t material_ext_union_ = 0;
     uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;
