@@ -7,21 +7,15 @@
 #include <cstring>
 
 #include "../support/harness.h"
+#include "conformance_common.h"
 
 using namespace hm;
 using hm::test::Image;
 
 namespace {
 
-struct Push {
-    float offset_depth[4] = {0, 0, 0.5f, 0};
-    float tint[4] = {1, 1, 1, 1};
-};
-
-struct ColorVertex {
-    float x, y;
-    float r, g, b;
-};
+using test::ColorVertex;
+using test::Push;
 
 std::unique_ptr<rhi::Buffer> make_vertex_buffer(rhi::Device& d, const std::vector<ColorVertex>& v) {
     auto buf = d.create_buffer({.size = v.size() * sizeof(ColorVertex), .usage = rhi::kBufferVertex, .name = "vertices"});

@@ -7,18 +7,14 @@
 #include <cstring>
 
 #include "../support/harness.h"
+#include "conformance_common.h"
 
 using namespace hm;
 using Catch::Matchers::Contains;
 
-#define MISUSE(expr, text) REQUIRE_THROWS_WITH((expr), Contains(text))
-
 namespace {
 
-struct Push {
-    float offset_depth[4] = {0, 0, 0.5f, 0};
-    float tint[4] = {1, 1, 1, 1};
-};
+using test::Push;
 
 // A small world every case starts from: a device, a colour pipeline (color.vert/.frag: one
 // vertex buffer, 32 bytes of push constants), a textured pipeline (set 0: a sampled 2D texture)

@@ -11,23 +11,15 @@
 #include <cstring>
 
 #include "../support/harness.h"
+#include "conformance_common.h"
 
 using namespace hm;
 using Catch::Matchers::Contains;
 
-#define MISUSE(expr, text) REQUIRE_THROWS_WITH((expr), Contains(text))
-
 namespace {
 
-struct Push {
-    float offset_depth[4] = {0, 0, 0.5f, 0};
-    float tint[4] = {1, 1, 1, 1};
-};
-
-struct ColorVertex {
-    float x, y;
-    float r, g, b;
-};
+using test::ColorVertex;
+using test::Push;
 
 constexpr uint32_t kSize = 64;
 

@@ -25,12 +25,7 @@ namespace {
 
 // Only direct light: no AO, no contact shadows, no ambient, no shadows, single scattering.
 renderer::RenderSettings direct_only() {
-    renderer::RenderSettings s;
-    s.shadow.enabled = false;
-    s.ao.enabled = false;
-    s.contact.enabled = false;
-    s.ambient = glm::vec3(0.0f);
-    s.ibl.lut_size = 64;
+    renderer::RenderSettings s = direct_light_only();
     s.multiscatter = false;
     return s;
 }

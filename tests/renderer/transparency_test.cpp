@@ -24,12 +24,7 @@ namespace {
 
 // Only the term under test: no shadows, AO, contact shadows, ambient or sky.
 renderer::RenderSettings plain_settings() {
-    renderer::RenderSettings s;
-    s.shadow.enabled = false;
-    s.ao.enabled = false;
-    s.contact.enabled = false;
-    s.ambient = glm::vec3(0.0f);
-    s.ibl.lut_size = 64;
+    renderer::RenderSettings s = direct_light_only();
     s.tonemap = renderer::Tonemap::None;
     s.background = glm::vec4(0.1f, 0.2f, 0.3f, 1.0f);
     return s;

@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "hm/renderer/camera.h"
+#include "hm/renderer/settings.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/scene.h"
 
@@ -75,6 +76,17 @@ inline glm::dvec3 gltf_radiance(glm::dvec3 base, double metallic, double roughne
         out[c] = ((1.0 - metallic) * dielectric + metallic * metal) * lux * NdotL;
     }
     return out;
+}
+
+// Only the direct light under test: no shadows, AO, contact shadows or ambient; a small LUT.
+inline renderer::RenderSettings direct_light_only() {
+    renderer::RenderSettings s;
+    s.shadow.enabled = false;
+    s.ao.enabled = false;
+    s.contact.enabled = false;
+    s.ambient = glm::vec3(0.0f);
+    s.ibl.lut_size = 64;
+    return s;
 }
 
 inline scene::Material material(glm::vec3 base, float metallic, float roughness) {
