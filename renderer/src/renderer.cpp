@@ -452,9 +452,9 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     // Under MSAA the screen-space passes and the light culling read the prepass's single-sample
     // resolves (depth: one sample of each pixel; normals averaged) and the forward, sky and
     // transparent passes test against its multisampled depth (target_depth); docs/anti-aliasing.md.
-    const bool screen_space = GtaoPass::need(in).needed || ContactShadowPass::need(in).needed || LightCullPass::need(in).needed;
-    const auto pre =
-        passes_->prepass.add(graph, in, settings.prepass_normals || GtaoPass::need(in).needed, screen_space || settings.prepass_normals);
+    const bool gtao = GtaoPass::need(in).needed;
+    const bool screen_space = gtao || ContactShadowPass::need(in).needed || LightCullPass::need(in).needed;
+    const auto pre = passes_->prepass.add(graph, in, settings.prepass_normals || gtao, screen_space || settings.prepass_normals);
     if (settings.prepass_normals) {
         graph.mark_output(pre->normal);
         graph.mark_output(pre->roughness);
