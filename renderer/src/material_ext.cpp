@@ -1,4 +1,5 @@
 // KHR_materials_* records for the GPU (GPUMaterialExt, shaders/common/material_ext.glsl).
+#include <cmath>
 #include <cstring>
 
 #include "hm/renderer/gpu_scene.h"
@@ -9,7 +10,9 @@ namespace hm::renderer {
 static_assert(sizeof(kSheenAlbedoTable) == kMaterialExtTableBytes);
 static_assert(kMatExtIor == scene::MaterialExtensions::kIor && kMatExtSpecular == scene::MaterialExtensions::kSpecular &&
               kMatExtUnlit == scene::MaterialExtensions::kUnlit && kMatExtClearcoat == scene::MaterialExtensions::kClearcoat &&
-              kMatExtSheen == scene::MaterialExtensions::kSheen);
+              kMatExtSheen == scene::MaterialExtensions::kSheen && kMatExtTransmission == scene::MaterialExtensions::kTransmission &&
+              kMatExtVolume == scene::MaterialExtensions::kVolume && kMatExtDispersion == scene::MaterialExtensions::kDispersion &&
+              kMatExtIridescence == scene::MaterialExtensions::kIridescence && kMatExtAnisotropy == scene::MaterialExtensions::kAnisotropy);
 
 std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>& mats) {
     std::vector<GPUMaterialExt> out;
@@ -21,7 +24,19 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
                        .ior = e.ior,
                        .clearcoat = e.clearcoat,
                        .clearcoat_roughness = e.clearcoat_roughness,
-                       .flags = e.used});
+                       .flags = e.used,
+                       .attenuation = glm::vec4(e.attenuation_color, e.attenuation_distance),
+                       .transmission = e.transmission,
+                       .thickness = e.thickness,
+                       .dispersion = e.dispersion,
+                       .iridescence = e.iridescence,
+                       .iridescence_ior = e.iridescence_ior,
+                       .iridescence_thickness_min = e.iridescence_thickness_min,
+                       .iridescence_thickness_max = e.iridescence_thickness_max,
+                       .anisotropy = e.anisotropy,
+                       .anisotropy_direction = glm::vec2(std::cos(e.anisotropy_rotation), std::sin(e.anisotropy_rotation)),
+                       .textures = 0,
+                       ._pad0 = 0});
     }
     return out;
 }
@@ -39,7 +54,12 @@ std::string material_ext_names(uint32_t bits) {
                                                                   {kMatExtSpecular, "specular"},
                                                                   {kMatExtUnlit, "unlit"},
                                                                   {kMatExtClearcoat, "clearcoat"},
-                                                                  {kMatExtSheen, "sheen"}};
+                                                                  {kMatExtSheen, "sheen"},
+                                                                  {kMatExtTransmission, "transmission"},
+                                                                  {kMatExtVolume, "volume"},
+                                                                  {kMatExtDispersion, "dispersion"},
+                                                                  {kMatExtIridescence, "iridescence"},
+                                                                  {kMatExtAnisotropy, "anisotropy"}};
     std::string out;
     for (const auto& [bit, name] : kNames)
         if (bits & bit) out += (out.empty() ? "" : ", ") + std::string(name);

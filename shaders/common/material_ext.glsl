@@ -17,19 +17,36 @@
 #define MATEXT_UNLIT (1u << 2)
 #define MATEXT_CLEARCOAT (1u << 3)
 #define MATEXT_SHEEN (1u << 4)
+#define MATEXT_TRANSMISSION (1u << 5)
+#define MATEXT_VOLUME (1u << 6)
+#define MATEXT_DISPERSION (1u << 7)
+#define MATEXT_IRIDESCENCE (1u << 8)
+#define MATEXT_ANISOTROPY (1u << 9)
 
 // Sheen roughness is clamped like the base roughness: the Charlie distribution's exponent
 // 1 / alpha_g grows without bound at 0 (docs/material-extensions.md).
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
 #define HM_CLEARCOAT_F0 0.04  // the layer's fixed IOR 1.5
 
-struct GPUMaterialExt {           // 48 bytes, std430
+struct GPUMaterialExt {           // 112 bytes, std430
     vec4 specular_color;          // rgb: specularColorFactor, a: specularFactor
     vec4 sheen;                   // rgb: sheenColorFactor, a: sheenRoughnessFactor
     float ior;
     float clearcoat;
     float clearcoat_roughness;
     uint flags;                   // MATEXT_*
+    vec4 attenuation;             // rgb: attenuationColor, a: attenuationDistance (0: infinite)
+    float transmission;           // transmissionFactor
+    float thickness;              // thicknessFactor (object space)
+    float dispersion;             // 20 / Abbe number
+    float iridescence;            // iridescenceFactor
+    float iridescence_ior;
+    float iridescence_thickness_min;  // nanometres
+    float iridescence_thickness_max;
+    float anisotropy;             // anisotropyStrength
+    vec2 anisotropy_direction;    // (cos, sin) of anisotropyRotation in the tangent frame
+    uint textures;                // which extension textures the material samples
+    uint _pad0;
 };
 
 // KHR_materials_ior: f0 of a dielectric of this IOR in air; ior 0 reads as f0 = 1.

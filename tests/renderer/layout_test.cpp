@@ -132,15 +132,29 @@ TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {
     CHECK_OFFSET(b, renderer::GPUTextureTransforms, rows);
 }
 
-TEST_CASE("GPUMaterialExt matches the forward pass's material-extension variant", "[layout]") {
-    const auto b = block("forward_ext.frag", "GPUMaterialExt");
-    CHECK(b.size == sizeof(renderer::GPUMaterialExt));
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, specular_color);
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, sheen);
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, ior);
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat);
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat_roughness);
-    CHECK_OFFSET(b, renderer::GPUMaterialExt, flags);
+TEST_CASE("GPUMaterialExt matches the forward pass's and the path tracer's material-extension variants", "[layout]") {
+    for (const char* shader : {"forward_ext.frag", "path_trace_ext.comp"}) {
+        INFO(shader);
+        const auto b = block(shader, "GPUMaterialExt");
+        CHECK(b.size == sizeof(renderer::GPUMaterialExt));
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, specular_color);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, sheen);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, ior);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, clearcoat_roughness);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, flags);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, attenuation);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, transmission);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, thickness);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, dispersion);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, iridescence);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, iridescence_ior);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, iridescence_thickness_min);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, iridescence_thickness_max);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, anisotropy);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, anisotropy_direction);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, textures);
+    }
     // The base variant has no extension record at all: scenes without extensions pay nothing.
     const auto* base = shaders::builtin_shader("forward.frag");
     REQUIRE(base);

@@ -77,17 +77,78 @@ TEST_CASE("KHR_materials extensions: out-of-range values fail naming the materia
 TEST_CASE("KHR_materials extensions: an unsupported required one is an error naming it, an optional one a warning",
           "[gltf][material-ext]") {
     using Catch::Matchers::Contains;
-    CHECK_THROWS_WITH(
-        load(gltf_with(R"("KHR_materials_iridescence":{})", R"("KHR_materials_iridescence")", R"("KHR_materials_iridescence")")),
-        Contains("requires extension KHR_materials_iridescence") && Contains("KHR_materials_sheen"));
-    const scene::Scene s = load(gltf_with(R"("KHR_materials_iridescence":{})", R"("KHR_materials_iridescence")"));
+    // KHR_materials_diffuse_transmission is ratified and not implemented.
+    const std::string dt = R"("KHR_materials_diffuse_transmission")";
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{})", dt, dt)),
+                      Contains("requires extension KHR_materials_diffuse_transmission") && Contains("KHR_materials_sheen"));
+    const scene::Scene s = load(gltf_with(R"("KHR_materials_diffuse_transmission":{})", dt));
     bool warned = false;
-    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_iridescence is ignored") != std::string::npos;
+    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_diffuse_transmission is ignored") != std::string::npos;
     CHECK(warned);
-    // The extensions' textures are not sampled yet: named in a warning, never silently dropped.
-    const scene::Scene t = load(gltf_with(R"("KHR_materials_clearcoat":{"clearcoatFactor":1,"clearcoatTexture":{"index":0}})"));
-    bool tex_warned = false;
-    for (const auto& w : t.warnings)
-        tex_warned |= w.find("'coat' KHR_materials_clearcoat clearcoatTexture is not supported yet") != std::string::npos;
-    CHECK(tex_warned);
+    // An extension texture is a textureInfo like the core ones: a bad index fails naming the field.
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_clearcoat":{"clearcoatFactor":1,"clearcoatTexture":{"index":0}})")),
+                      Contains("'coat'") && Contains("KHR_materials_clearcoat clearcoatTexture") && Contains("index out of range"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_sheen":{"sheenColorTexture":{"texCoord":0}})")),
+                      Contains("'coat'") && Contains("sheenColorTexture has no texture index"));
+}
+
+TEST_CASE("KHR_materials transmission, volume, dispersion, iridescence, anisotropy: values, defaults and ranges", "[gltf][material-ext]") {
+    using Catch::Matchers::Contains;
+    using X = scene::MaterialExtensions;
+    const scene::Scene s =
+        load(gltf_with(R"("KHR_materials_transmission":{"transmissionFactor":0.8},)"
+                       R"("KHR_materials_volume":{"thicknessFactor":0.25,"attenuationDistance":2,"attenuationColor":[0.9,0.5,0.1]},)"
+                       R"("KHR_materials_dispersion":{"dispersion":0.4},)"
+                       R"("KHR_materials_iridescence":{"iridescenceFactor":1,"iridescenceIor":1.6,"iridescenceThicknessMaximum":800},)"
+                       R"("KHR_materials_anisotropy":{"anisotropyStrength":0.6,"anisotropyRotation":1.5})"));
+    const X& e = s.materials[0].ext;
+    CHECK(e.used == (X::kTransmission | X::kVolume | X::kDispersion | X::kIridescence | X::kAnisotropy));
+    CHECK(e.transmission == 0.8f);
+    CHECK(e.thickness == 0.25f);
+    CHECK(e.attenuation_distance == 2.0f);
+    CHECK(e.attenuation_color == glm::vec3(0.9f, 0.5f, 0.1f));
+    CHECK(e.dispersion == 0.4f);
+    CHECK(e.iridescence_ior == 1.6f);
+    CHECK(e.iridescence_thickness_min == 100.0f);  // the extension's default
+    CHECK(e.iridescence_thickness_max == 800.0f);
+    CHECK(e.anisotropy == 0.6f);
+    CHECK(e.anisotropy_rotation == 1.5f);
+    CHECK(s.warnings.empty());
+
+    // Defaults disable each one: factor 0 (transmission, iridescence, anisotropy), thickness 0
+    // (thin-walled: no volume), dispersion 0.
+    const scene::Scene d = load(gltf_with(R"("KHR_materials_transmission":{},"KHR_materials_iridescence":{},)"
+                                          R"("KHR_materials_anisotropy":{})"));
+    CHECK(d.materials[0].ext.used == 0u);
+    CHECK(d.materials[0].ext.iridescence_ior == 1.3f);
+    CHECK(d.materials[0].ext.iridescence_thickness_max == 400.0f);
+    const scene::Scene thin =
+        load(gltf_with(R"("KHR_materials_transmission":{"transmissionFactor":1},"KHR_materials_volume":{"attenuationDistance":1})"));
+    CHECK(thin.materials[0].ext.used == X::kTransmission);
+
+    // Volume without transmission, dispersion without a volume: each has nothing to act on.
+    auto warned = [](const scene::Scene& sc, const std::string& what) {
+        bool w = false;
+        for (const auto& m : sc.warnings) w |= m.find(what) != std::string::npos;
+        return w;
+    };
+    const scene::Scene v = load(gltf_with(R"("KHR_materials_volume":{"thicknessFactor":1})"));
+    CHECK(v.materials[0].ext.used == 0u);
+    CHECK(warned(v, "KHR_materials_volume has no effect without KHR_materials_transmission"));
+    const scene::Scene dn =
+        load(gltf_with(R"("KHR_materials_transmission":{"transmissionFactor":1},"KHR_materials_dispersion":{"dispersion":1})"));
+    CHECK(dn.materials[0].ext.used == X::kTransmission);
+    CHECK(warned(dn, "KHR_materials_dispersion needs KHR_materials_volume"));
+
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_transmission":{"transmissionFactor":2})")),
+                      Contains("'coat'") && Contains("transmissionFactor") && Contains("[0"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_volume":{"attenuationDistance":0})")),
+                      Contains("'coat'") && Contains("attenuationDistance must be greater than 0"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_volume":{"thicknessFactor":-1})")),
+                      Contains("'coat'") && Contains("thicknessFactor"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_iridescence":{"iridescenceIor":0.5})")),
+                      Contains("'coat'") && Contains("iridescenceIor"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_dispersion":{"dispersion":-0.1})")), Contains("'coat'") && Contains("dispersion"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_anisotropy":{"anisotropyStrength":1.5})")),
+                      Contains("'coat'") && Contains("anisotropyStrength"));
 }

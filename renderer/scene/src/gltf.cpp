@@ -25,10 +25,11 @@ namespace {
 using gltf_detail::Context;
 using gltf_detail::label;
 
-constexpr std::array<std::string_view, 10> kSupportedExtensions = {
-    "KHR_mesh_quantization",   "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
-    "KHR_lights_punctual",     "KHR_materials_ior",          "KHR_materials_specular",          "KHR_materials_unlit",
-    "KHR_materials_clearcoat", "KHR_materials_sheen"};
+constexpr std::array<std::string_view, 15> kSupportedExtensions = {
+    "KHR_mesh_quantization",    "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
+    "KHR_lights_punctual",      "KHR_materials_ior",          "KHR_materials_specular",          "KHR_materials_unlit",
+    "KHR_materials_clearcoat",  "KHR_materials_sheen",        "KHR_materials_transmission",      "KHR_materials_volume",
+    "KHR_materials_dispersion", "KHR_materials_iridescence",  "KHR_materials_anisotropy"};
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"

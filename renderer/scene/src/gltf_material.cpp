@@ -207,19 +207,38 @@ glm::vec3 ext_color(const Context& ctx, const tinygltf::Value& obj, const char* 
     return out;
 }
 
-// The extensions' textures are not sampled yet: a material that names one renders with its
-// factors alone, and the load says so.
-void warn_ext_textures(const Context& ctx, const tinygltf::Value& obj, std::initializer_list<const char*> keys, const std::string& who) {
-    for (const char* k : keys)
-        if (obj.Has(k)) ctx.warn(who + " " + k + " is not supported yet; the factor alone is used");
+// A textureInfo object of an extension (`{"index", "texCoord", "extensions"}`, and `scale` for a
+// normal texture) as a TextureRef; absent: an empty one. Malformed: an error naming the field.
+TextureRef ext_texture(const Context& ctx, ImageTable& images, const tinygltf::Value& obj, const char* key, ColorSpace space,
+                       const std::string& who, float* scale = nullptr) {
+    if (!obj.Has(key)) return {};
+    const tinygltf::Value& t = obj.Get(key);
+    const std::string w = who + " " + key;
+    if (!t.IsObject()) ctx.fail(w + " is not a JSON object");
+    if (!t.Has("index") || !t.Get("index").IsNumber()) ctx.fail(w + " has no texture index");
+    const int index = ctx.to_index(t.Get("index"), w + " index");
+    int texcoord = 0;
+    if (t.Has("texCoord")) {
+        if (!t.Get("texCoord").IsNumber()) ctx.fail(w + " texCoord is not a number");
+        texcoord = ctx.to_index(t.Get("texCoord"), w + " texCoord");
+    }
+    if (scale) *scale = number_or(ctx, t, "scale", 1.0f, w);
+    tinygltf::ExtensionMap exts;
+    if (t.Has("extensions") && t.Get("extensions").IsObject()) {
+        const tinygltf::Value& e = t.Get("extensions");
+        for (const std::string& k : e.Keys()) exts[k] = e.Get(k);
+    }
+    return convert_texture(ctx, images, index, texcoord, exts, space, w);
 }
 
-// KHR_materials_ior, _specular, _unlit, _clearcoat and _sheen of one material (README,
-// "Material extensions"). Ranges are the extensions' schemas: ior 0 or >= 1, factors in [0, 1],
-// specularColorFactor >= 0 (it may exceed 1; the product with f0 is clamped in the shader).
-MaterialExtensions convert_extensions(const Context& ctx, const tinygltf::ExtensionMap& exts, const std::string& who) {
+// The KHR_materials_* extensions of one material (docs/material-extensions.md). Ranges are the
+// extensions' schemas: ior 0 or >= 1, factors in [0, 1], specularColorFactor >= 0 (it may
+// exceed 1; the product with f0 is clamped in the shader), thickness >= 0, attenuationDistance
+// > 0, dispersion >= 0, the film's IOR >= 1 and its thicknesses >= 0.
+MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, const tinygltf::ExtensionMap& exts, const std::string& who) {
     MaterialExtensions e;
     constexpr float kInf = std::numeric_limits<float>::infinity();
+    using enum ColorSpace;
     auto find = [&](const char* name) -> const tinygltf::Value* {
         auto it = exts.find(name);
         if (it == exts.end()) return nullptr;
@@ -236,7 +255,8 @@ MaterialExtensions convert_extensions(const Context& ctx, const tinygltf::Extens
         const std::string w = who + " KHR_materials_specular";
         e.specular = ext_number(ctx, *v, "specularFactor", 1.0f, 0.0f, 1.0f, w);
         e.specular_color = ext_color(ctx, *v, "specularColorFactor", glm::vec3(1.0f), kInf, w);
-        warn_ext_textures(ctx, *v, {"specularTexture", "specularColorTexture"}, w);
+        e.specular_tex = ext_texture(ctx, images, *v, "specularTexture", Linear, w);
+        e.specular_color_tex = ext_texture(ctx, images, *v, "specularColorTexture", Srgb, w);
         e.used |= MaterialExtensions::kSpecular;
     }
     if (find("KHR_materials_unlit")) e.used |= MaterialExtensions::kUnlit;
@@ -244,16 +264,81 @@ MaterialExtensions convert_extensions(const Context& ctx, const tinygltf::Extens
         const std::string w = who + " KHR_materials_clearcoat";
         e.clearcoat = ext_number(ctx, *v, "clearcoatFactor", 0.0f, 0.0f, 1.0f, w);
         e.clearcoat_roughness = ext_number(ctx, *v, "clearcoatRoughnessFactor", 0.0f, 0.0f, 1.0f, w);
-        warn_ext_textures(ctx, *v, {"clearcoatTexture", "clearcoatRoughnessTexture", "clearcoatNormalTexture"}, w);
+        e.clearcoat_tex = ext_texture(ctx, images, *v, "clearcoatTexture", Linear, w);
+        e.clearcoat_roughness_tex = ext_texture(ctx, images, *v, "clearcoatRoughnessTexture", Linear, w);
+        e.clearcoat_normal_tex = ext_texture(ctx, images, *v, "clearcoatNormalTexture", Linear, w, &e.clearcoat_normal_scale);
         if (e.clearcoat > 0.0f) e.used |= MaterialExtensions::kClearcoat;  // factor 0 disables the layer
     }
     if (const auto* v = find("KHR_materials_sheen")) {
         const std::string w = who + " KHR_materials_sheen";
         e.sheen_color = ext_color(ctx, *v, "sheenColorFactor", glm::vec3(0.0f), 1.0f, w);
         e.sheen_roughness = ext_number(ctx, *v, "sheenRoughnessFactor", 0.0f, 0.0f, 1.0f, w);
-        warn_ext_textures(ctx, *v, {"sheenColorTexture", "sheenRoughnessTexture"}, w);
+        e.sheen_color_tex = ext_texture(ctx, images, *v, "sheenColorTexture", Srgb, w);
+        e.sheen_roughness_tex = ext_texture(ctx, images, *v, "sheenRoughnessTexture", Linear, w);
         if (e.sheen_color != glm::vec3(0.0f)) e.used |= MaterialExtensions::kSheen;  // colour 0 disables the layer
     }
+    if (const auto* v = find("KHR_materials_transmission")) {
+        const std::string w = who + " KHR_materials_transmission";
+        e.transmission = ext_number(ctx, *v, "transmissionFactor", 0.0f, 0.0f, 1.0f, w);
+        e.transmission_tex = ext_texture(ctx, images, *v, "transmissionTexture", Linear, w);
+        if (e.transmission > 0.0f) e.used |= MaterialExtensions::kTransmission;  // factor 0: opaque
+    }
+    if (const auto* v = find("KHR_materials_volume")) {
+        const std::string w = who + " KHR_materials_volume";
+        e.thickness = ext_number(ctx, *v, "thicknessFactor", 0.0f, 0.0f, kInf, w);
+        e.thickness_tex = ext_texture(ctx, images, *v, "thicknessTexture", Linear, w);
+        if (v->Has("attenuationDistance")) {
+            e.attenuation_distance = ext_number(ctx, *v, "attenuationDistance", 0.0f, 0.0f, kInf, w);
+            if (e.attenuation_distance <= 0.0f) ctx.fail(w + " attenuationDistance must be greater than 0");
+            if (std::isinf(e.attenuation_distance)) e.attenuation_distance = 0.0f;  // the default: no attenuation
+        }
+        e.attenuation_color = ext_color(ctx, *v, "attenuationColor", glm::vec3(1.0f), 1.0f, w);
+        if (!(e.used & MaterialExtensions::kTransmission)) {
+            ctx.warn(w + " has no effect without KHR_materials_transmission; ignored");
+        } else if (e.thickness > 0.0f) {
+            e.used |= MaterialExtensions::kVolume;  // thickness 0: thin-walled
+        }
+    }
+    if (const auto* v = find("KHR_materials_dispersion")) {
+        const std::string w = who + " KHR_materials_dispersion";
+        e.dispersion = ext_number(ctx, *v, "dispersion", 0.0f, 0.0f, kInf, w);
+        if (e.dispersion > 0.0f && !(e.used & MaterialExtensions::kVolume)) {
+            ctx.warn(w + " needs KHR_materials_volume with a thickness above 0 (a refracting volume); ignored");
+        } else if (e.dispersion > 0.0f) {
+            e.used |= MaterialExtensions::kDispersion;
+        }
+    }
+    if (const auto* v = find("KHR_materials_iridescence")) {
+        const std::string w = who + " KHR_materials_iridescence";
+        e.iridescence = ext_number(ctx, *v, "iridescenceFactor", 0.0f, 0.0f, 1.0f, w);
+        e.iridescence_tex = ext_texture(ctx, images, *v, "iridescenceTexture", Linear, w);
+        e.iridescence_ior = ext_number(ctx, *v, "iridescenceIor", 1.3f, 1.0f, kInf, w);
+        e.iridescence_thickness_min = ext_number(ctx, *v, "iridescenceThicknessMinimum", 100.0f, 0.0f, kInf, w);
+        e.iridescence_thickness_max = ext_number(ctx, *v, "iridescenceThicknessMaximum", 400.0f, 0.0f, kInf, w);
+        e.iridescence_thickness_tex = ext_texture(ctx, images, *v, "iridescenceThicknessTexture", Linear, w);
+        if (e.iridescence > 0.0f) e.used |= MaterialExtensions::kIridescence;
+    }
+    if (const auto* v = find("KHR_materials_anisotropy")) {
+        const std::string w = who + " KHR_materials_anisotropy";
+        e.anisotropy = ext_number(ctx, *v, "anisotropyStrength", 0.0f, 0.0f, 1.0f, w);
+        e.anisotropy_rotation = ext_number(ctx, *v, "anisotropyRotation", 0.0f, -kInf, kInf, w);
+        e.anisotropy_tex = ext_texture(ctx, images, *v, "anisotropyTexture", Linear, w);
+        if (e.anisotropy > 0.0f) e.used |= MaterialExtensions::kAnisotropy;
+    }
+    // Parsed (so a bad reference fails the load), not sampled yet: the factor alone is used.
+    for (const auto& [ref, name] : {std::pair{&e.specular_tex, "specularTexture"},
+                                    {&e.specular_color_tex, "specularColorTexture"},
+                                    {&e.clearcoat_tex, "clearcoatTexture"},
+                                    {&e.clearcoat_roughness_tex, "clearcoatRoughnessTexture"},
+                                    {&e.clearcoat_normal_tex, "clearcoatNormalTexture"},
+                                    {&e.sheen_color_tex, "sheenColorTexture"},
+                                    {&e.sheen_roughness_tex, "sheenRoughnessTexture"},
+                                    {&e.transmission_tex, "transmissionTexture"},
+                                    {&e.thickness_tex, "thicknessTexture"},
+                                    {&e.iridescence_tex, "iridescenceTexture"},
+                                    {&e.iridescence_thickness_tex, "iridescenceThicknessTexture"},
+                                    {&e.anisotropy_tex, "anisotropyTexture"}})
+        if (ref->valid()) ctx.warn(who + " " + name + " is not supported yet; the factor alone is used");
     if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
         ctx.warn(who + " is KHR_materials_unlit and also uses a lit material extension; unlit wins, the others are ignored");
         e.used = MaterialExtensions::kUnlit;
@@ -297,7 +382,7 @@ void convert_materials(const Context& ctx) {
             mat.emissive_strength = number_or(ctx, it->second, "emissiveStrength", 1.0f, who + " KHR_materials_emissive_strength");
             if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
         }
-        mat.ext = convert_extensions(ctx, src.extensions, who);
+        mat.ext = convert_extensions(ctx, images, src.extensions, who);
         mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
                                          pbr.baseColorTexture.extensions, ColorSpace::Srgb, who + " baseColorTexture");
         mat.metallic_roughness =

@@ -133,16 +133,34 @@ struct GPUMaterialExt {
     float clearcoat;
     float clearcoat_roughness;
     uint32_t flags;
+    glm::vec4 attenuation;  // rgb: attenuationColor, a: attenuationDistance (0: infinite, no attenuation)
+    float transmission;     // transmissionFactor
+    float thickness;        // thicknessFactor (object space)
+    float dispersion;       // 20 / Abbe number
+    float iridescence;      // iridescenceFactor
+    float iridescence_ior;
+    float iridescence_thickness_min;  // nanometres
+    float iridescence_thickness_max;
+    float anisotropy;                // anisotropyStrength
+    glm::vec2 anisotropy_direction;  // (cos, sin) of anisotropyRotation, in the tangent frame
+    uint32_t textures;               // which extension textures the material samples (bits for the texture work)
+    uint32_t _pad0;
 };
-static_assert(sizeof(GPUMaterialExt) == 48);
+static_assert(sizeof(GPUMaterialExt) == 112);
 static_assert(offsetof(GPUMaterialExt, sheen) == 16);
 static_assert(offsetof(GPUMaterialExt, ior) == 32);
 static_assert(offsetof(GPUMaterialExt, flags) == 44);
+static_assert(offsetof(GPUMaterialExt, attenuation) == 48);
+static_assert(offsetof(GPUMaterialExt, transmission) == 64);
+static_assert(offsetof(GPUMaterialExt, iridescence) == 76);
+static_assert(offsetof(GPUMaterialExt, anisotropy_direction) == 96);
+static_assert(offsetof(GPUMaterialExt, textures) == 104);
 // The buffer (MaterialExtBuffer) starts with the 16 x 16 sheen albedo table, then the records.
 constexpr size_t kMaterialExtTableBytes = 256 * sizeof(float);
 // MATEXT_* of material_ext.glsl; the same bits as scene::MaterialExtensions::Bit.
 constexpr uint32_t kMatExtIor = 1u << 0, kMatExtSpecular = 1u << 1, kMatExtUnlit = 1u << 2, kMatExtClearcoat = 1u << 3,
-                   kMatExtSheen = 1u << 4;
+                   kMatExtSheen = 1u << 4, kMatExtTransmission = 1u << 5, kMatExtVolume = 1u << 6, kMatExtDispersion = 1u << 7,
+                   kMatExtIridescence = 1u << 8, kMatExtAnisotropy = 1u << 9;
 
 // KHR_texture_transform + texCoord of each material texture: for texture t,
 // rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0).

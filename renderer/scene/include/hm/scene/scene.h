@@ -105,19 +105,55 @@ struct SamplerInfo {
 enum class AlphaMode { Opaque, Mask, Blend };
 
 // glTF metallic-roughness material, factors and textures as the forward shader consumes them.
-// The ratified KHR_materials_* parameters the renderer implements (factors; the extensions'
-// textures are not read yet and warn). Defaults are each extension's own, so a material without
-// an extension reads as the core glTF material; `used` names which extensions the file set.
+// The ratified KHR_materials_* parameters (docs/material-extensions.md). Defaults are each
+// extension's own, so a material without an extension reads as the core glTF material; `used`
+// names which extensions the file set (an extension whose factor disables it sets no bit).
+// Texture channels are each text's: the renderer reads the channel named beside the field.
 struct MaterialExtensions {
-    enum Bit : uint32_t { kIor = 1u << 0, kSpecular = 1u << 1, kUnlit = 1u << 2, kClearcoat = 1u << 3, kSheen = 1u << 4 };
+    enum Bit : uint32_t {
+        kIor = 1u << 0,
+        kSpecular = 1u << 1,
+        kUnlit = 1u << 2,
+        kClearcoat = 1u << 3,
+        kSheen = 1u << 4,
+        kTransmission = 1u << 5,
+        kVolume = 1u << 6,
+        kDispersion = 1u << 7,
+        kIridescence = 1u << 8,
+        kAnisotropy = 1u << 9,
+    };
     uint32_t used = 0;
-    float ior = 1.5f;                  // KHR_materials_ior (0 allowed: f0 = 1)
-    float specular = 1.0f;             // KHR_materials_specular specularFactor
-    glm::vec3 specular_color{1.0f};    // specularColorFactor (may exceed 1)
-    float clearcoat = 0.0f;            // KHR_materials_clearcoat clearcoatFactor
-    float clearcoat_roughness = 0.0f;  // clearcoatRoughnessFactor
-    glm::vec3 sheen_color{0.0f};       // KHR_materials_sheen sheenColorFactor
-    float sheen_roughness = 0.0f;      // sheenRoughnessFactor
+    float ior = 1.5f;                    // KHR_materials_ior (0 allowed: f0 = 1)
+    float specular = 1.0f;               // KHR_materials_specular specularFactor
+    glm::vec3 specular_color{1.0f};      // specularColorFactor (may exceed 1)
+    TextureRef specular_tex;             // A: specular
+    TextureRef specular_color_tex;       // sRGB, RGB: specular colour
+    float clearcoat = 0.0f;              // KHR_materials_clearcoat clearcoatFactor
+    float clearcoat_roughness = 0.0f;    // clearcoatRoughnessFactor
+    TextureRef clearcoat_tex;            // R: clearcoat
+    TextureRef clearcoat_roughness_tex;  // G: clearcoat roughness
+    TextureRef clearcoat_normal_tex;     // tangent-space normal of the coat
+    float clearcoat_normal_scale = 1.0f;
+    glm::vec3 sheen_color{0.0f};               // KHR_materials_sheen sheenColorFactor
+    float sheen_roughness = 0.0f;              // sheenRoughnessFactor
+    TextureRef sheen_color_tex;                // sRGB, RGB: sheen colour
+    TextureRef sheen_roughness_tex;            // A: sheen roughness
+    float transmission = 0.0f;                 // KHR_materials_transmission transmissionFactor
+    TextureRef transmission_tex;               // R: transmission
+    float thickness = 0.0f;                    // KHR_materials_volume thicknessFactor (0: thin-walled)
+    TextureRef thickness_tex;                  // G: thickness
+    float attenuation_distance = 0.0f;         // attenuationDistance; 0 here stands for the text's +infinity
+    glm::vec3 attenuation_color{1.0f};         // attenuationColor
+    float dispersion = 0.0f;                   // KHR_materials_dispersion (20 / Abbe number)
+    float iridescence = 0.0f;                  // KHR_materials_iridescence iridescenceFactor
+    TextureRef iridescence_tex;                // R: iridescence
+    float iridescence_ior = 1.3f;              // iridescenceIor (the thin film's)
+    float iridescence_thickness_min = 100.0f;  // nanometres
+    float iridescence_thickness_max = 400.0f;
+    TextureRef iridescence_thickness_tex;  // G: mix of min and max thickness
+    float anisotropy = 0.0f;               // KHR_materials_anisotropy anisotropyStrength
+    float anisotropy_rotation = 0.0f;      // anisotropyRotation (radians, counter-clockwise from the tangent)
+    TextureRef anisotropy_tex;             // RG: direction in [-1, 1], B: strength
 };
 
 struct Material {
