@@ -321,6 +321,7 @@ void Viewer::apply_pose() {
     scene::Scene posed = rest_;
     apps::pose_scene(posed, animation_, anim_time_);
     renderer_->update_pose(posed);
+    scene_.cameras = posed.cameras;  // a glTF camera on an animated node follows it
     scene_.bounds_min = posed.bounds_min;
     scene_.bounds_max = posed.bounds_max;
 }

@@ -1,6 +1,7 @@
 #include "hm/renderer/gpu_scene.h"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <map>
 #include <set>
@@ -338,6 +339,17 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
     if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
     batches_ = batch_instances(items, geometry.prims, mats);  // a pose may mirror an instance
     blend_draws_ = blend_draws_of(batches_, items);           // and moves the centres
+    // Lights on animated nodes move; their shadow layers (cone.z) are the frame's to assign.
+    std::vector<GPUPunctualLight> lights = punctual_light_data(s);
+    if (lights.size() != punctual_data_.size())
+        throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(lights.size()) +
+                         " punctual lights, the uploaded scene " + std::to_string(punctual_data_.size()) +
+                         " (not a pose of the same scene)");
+    for (size_t i = 0; i < lights.size(); ++i) lights[i].cone.z = punctual_data_[i].cone.z;
+    if (!lights.empty() && std::memcmp(lights.data(), punctual_data_.data(), lights.size() * sizeof(GPUPunctualLight)) != 0) {
+        punctual_data_ = std::move(lights);
+        device.write_buffer(*punctual_, 0, std::as_bytes(std::span(punctual_data_)));
+    }
 }
 
 // Textures and samplers (with the defaults a material without a texture or sampler uses).

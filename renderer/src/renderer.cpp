@@ -311,12 +311,16 @@ void Renderer::update_pose(const scene::Scene& posed) {
     if (!current_) throw rhi::Error("Renderer::update_pose: no scene; call set_scene first");
     device_.wait_idle();  // frames in flight read the vertex and instance buffers
     current_->gpu->update_pose(device_, posed);
-    // Only what a pose changes is copied (images stay as set_scene copied them).
+    // Only what a pose changes is copied (images stay as set_scene copied them): geometry,
+    // nodes, skins, and the cameras and lights that nodes place.
     scene::Scene& cpu = *current_->cpu;
     cpu.meshes = posed.meshes;
     cpu.instances = posed.instances;
     cpu.nodes = posed.nodes;
     cpu.skins = posed.skins;
+    cpu.cameras = posed.cameras;
+    cpu.directional_lights = posed.directional_lights;
+    cpu.punctual_lights = posed.punctual_lights;
     cpu.bounds_min = posed.bounds_min;
     cpu.bounds_max = posed.bounds_max;
     ++scene_generation_;

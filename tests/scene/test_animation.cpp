@@ -371,3 +371,52 @@ TEST_CASE("bad animation and skin data are errors naming the object", "[gltf][an
                    Contains("inverseBindMatrices of skin 'Arm'") && Contains("MAT4"));
     }
 }
+
+TEST_CASE("cameras and lights on animated nodes follow them: position and -Z direction against the samplers' values", "[gltf][animation]") {
+    TempDir dir;
+    AnimatedTri t;
+    const double quarter = glm::radians(90.0);
+    const float qs = float(std::sin(quarter / 2)), qc = float(std::cos(quarter / 2));
+    const int in = t.b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
+    const int rot = t.b.add(std::vector<float>{0, 0, 0, 1, 0, qs, 0, qc}, Component::Float, "VEC4");
+    const int move = t.b.add(std::vector<float>{0, 0, 0, 2, 4, -2}, Component::Float, "VEC3");
+    // Node 2 (child of the parent at (10, 0, 0)) carries camera 0 and spot light 0; node 3, a
+    // root, the directional light 1. Node 2 turns a quarter about +Y and moves; node 3 turns.
+    const std::string members =
+        R"("extensionsUsed":["KHR_lights_punctual"],"extensions":{"KHR_lights_punctual":{"lights":[)"
+        R"({"type":"spot","intensity":5,"spot":{"outerConeAngle":0.5}},{"type":"directional","intensity":2}]}},)"
+        R"("cameras":[{"type":"perspective","perspective":{"yfov":0.7,"znear":0.1}}],)"
+        R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
+        idx(t.pos) +
+        R"(}}]}],"nodes":[{"name":"Parent","translation":[10,0,0],"children":[1,2]},{"name":"Child","mesh":0},)"
+        R"({"name":"Rig","camera":0,"extensions":{"KHR_lights_punctual":{"light":0}}},)"
+        R"({"name":"Sun","extensions":{"KHR_lights_punctual":{"light":1}}}],"scenes":[{"nodes":[0,3]}],"scene":0,)"
+        R"("animations":[{"samplers":[{"input":)" +
+        idx(in) + R"(,"output":)" + idx(rot) + R"(},{"input":)" + idx(in) + R"(,"output":)" + idx(move) +
+        R"(}],"channels":[{"sampler":0,"target":{"node":2,"path":"rotation"}},{"sampler":1,"target":{"node":2,"path":"translation"}},)"
+        R"({"sampler":0,"target":{"node":3,"path":"rotation"}}]}])";
+    Scene s = load_gltf(t.b.write(dir, "rig.gltf", members, Mode::Embedded));
+    REQUIRE(s.cameras.size() == 1);
+    REQUIRE(s.punctual_lights.size() == 1);
+    REQUIRE(s.directional_lights.size() == 1);
+    CHECK(s.cameras[0].node == 2);
+    CHECK(s.punctual_lights[0].node == 2);
+    CHECK(s.directional_lights[0].node == 3);
+    for (double u : {0.0, 0.3, 0.75, 1.0}) {
+        evaluate(s, 0, float(u));
+        INFO("u = " << u);
+        // A turn by theta about +Y takes -Z to (-sin, 0, -cos) and +Z to (sin, 0, cos).
+        const double theta = u * quarter;
+        const dvec3 forward(-std::sin(theta), 0, -std::cos(theta));
+        const dvec3 where = dvec3(10, 0, 0) + u * dvec3(2, 4, -2);
+        CHECK(near(s.punctual_lights[0].position, where));
+        CHECK(near(s.punctual_lights[0].direction, forward));
+        CHECK(near(s.directional_lights[0].direction, forward));
+        CHECK(near(glm::vec3(s.cameras[0].world[3]), where));
+        CHECK(near(glm::vec3(s.cameras[0].world[2]), -forward));
+    }
+    // The rest pose puts them back where the file has them.
+    evaluate(s, -1, 0.0f);
+    CHECK(near(s.punctual_lights[0].position, {10, 0, 0}));
+    CHECK(near(s.directional_lights[0].direction, {0, 0, -1}));
+}

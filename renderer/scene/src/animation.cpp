@@ -29,6 +29,16 @@ glm::quat to_quat(const std::vector<float>& v) { return glm::quat(v[3], v[0], v[
 
 }  // namespace
 
+glm::mat4 without_scale(glm::mat4 m) {
+    for (int c = 0; c < 3; ++c) {
+        const float len = glm::length(glm::vec3(m[c]));
+        if (len > 0.0f) m[c] /= len;
+    }
+    return m;
+}
+
+glm::vec3 light_direction(const glm::mat4& world) { return glm::normalize(glm::mat3(world) * glm::vec3(0.0f, 0.0f, -1.0f)); }
+
 glm::mat4 trs_matrix(const glm::vec3& translation, const glm::quat& rotation, const glm::vec3& scale) {
     return glm::translate(glm::mat4(1.0f), translation) * glm::mat4_cast(rotation) * glm::scale(glm::mat4(1.0f), scale);
 }
@@ -124,6 +134,16 @@ void evaluate(Scene& scene, int animation, float time) {
         if (inst.node < 0) continue;
         inst.world = scene.nodes[size_t(inst.node)].world;
         inst.weights = weights[size_t(inst.node)];
+    }
+    // Cameras and lights follow their nodes as the loader placed them (gltf.cpp).
+    for (Camera& cam : scene.cameras)
+        if (cam.node >= 0) cam.world = without_scale(scene.nodes[size_t(cam.node)].world);
+    for (DirectionalLight& l : scene.directional_lights)
+        if (l.node >= 0) l.direction = light_direction(scene.nodes[size_t(l.node)].world);
+    for (PunctualLight& l : scene.punctual_lights) {
+        if (l.node < 0) continue;
+        l.position = glm::vec3(scene.nodes[size_t(l.node)].world[3]);
+        l.direction = light_direction(scene.nodes[size_t(l.node)].world);
     }
     for (Skin& skin : scene.skins) {
         skin.joint_matrices.resize(skin.joints.size());

@@ -239,15 +239,7 @@ std::vector<int> check_hierarchy(const Context& ctx) {
     return parent;
 }
 
-glm::mat4 without_scale(glm::mat4 m) {
-    for (int c = 0; c < 3; ++c) {
-        const float len = glm::length(glm::vec3(m[c]));
-        if (len > 0.0f) m[c] /= len;
-    }
-    return m;
-}
-
-void place_camera(const Context& ctx, int index, const glm::mat4& world) {
+void place_camera(const Context& ctx, int index, const glm::mat4& world, int node) {
     const auto& cams = ctx.model->cameras;
     if (index < 0 || size_t(index) >= cams.size()) {
         ctx.fail("a node refers to camera " + std::to_string(index) + " but the file has " + std::to_string(cams.size()) +
@@ -256,6 +248,7 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
     const tinygltf::Camera& src = cams[size_t(index)];
     Camera cam;
     cam.name = src.name;
+    cam.node = node;
     // The view matrix is inverse(world); scale in the camera's node would scale the view.
     cam.world = without_scale(world);
     if (src.type == "perspective") {
@@ -283,7 +276,7 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world) {
     ctx.scene->cameras.push_back(cam);
 }
 
-void place_light(const Context& ctx, int index, const glm::mat4& world) {
+void place_light(const Context& ctx, int index, const glm::mat4& world, int node) {
     const auto& lights = ctx.model->lights;
     if (index < 0 || size_t(index) >= lights.size()) {
         ctx.fail("a node refers to KHR_lights_punctual light " + std::to_string(index) + " but the file has " +
@@ -297,9 +290,10 @@ void place_light(const Context& ctx, int index, const glm::mat4& world) {
         color = glm::vec3(src.color[0], src.color[1], src.color[2]);
     }
     // Lights shine down their node's local -Z.
-    const glm::vec3 dir = glm::normalize(glm::mat3(world) * glm::vec3(0.0f, 0.0f, -1.0f));
+    const glm::vec3 dir = light_direction(world);
     if (src.type == "directional") {
         DirectionalLight light;
+        light.node = node;
         light.direction = dir;
         light.color = color;
         light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
@@ -308,6 +302,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world) {
     }
     PunctualLight light;
     light.name = src.name;
+    light.node = node;
     light.position = glm::vec3(world[3]);
     light.direction = dir;
     light.color = color;
@@ -389,12 +384,13 @@ void convert_nodes(const Context& ctx) {
             if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
             ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights});
         }
-        if (node.camera >= 0) place_camera(ctx, node.camera, world);
+        if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
         if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
             if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
                 ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
             }
-            place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world);
+            place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world,
+                        index);
         }
         for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
     }

@@ -17,6 +17,11 @@ namespace hm::scene {
 // The local matrix of a node: its matrix, or T * R * S of the given (possibly animated) TRS.
 glm::mat4 local_matrix(const Node& node);
 glm::mat4 trs_matrix(const glm::vec3& translation, const glm::quat& rotation, const glm::vec3& scale);
+// `m` with the scale of its three axes removed: a camera's world (its view is the inverse, and
+// a scaled node must not scale the view).
+glm::mat4 without_scale(glm::mat4 m);
+// The world direction a light on a node of this world matrix shines: its local -Z.
+glm::vec3 light_direction(const glm::mat4& world);
 
 // One sampler's value at `time` (seconds), as the glTF 2.0 spec's appendix on interpolation
 // defines it: times before the first key hold the first value, after the last the last; LINEAR
@@ -26,7 +31,7 @@ glm::mat4 trs_matrix(const glm::vec3& translation, const glm::quat& rotation, co
 std::vector<float> sample(const AnimationSampler& sampler, float time, bool quaternion);
 
 // Poses the scene for `animation` at `time`: node worlds, instance worlds and morph weights,
-// and skin joint matrices. Channels replace the node's rest translation / rotation / scale /
+// skin joint matrices, and the cameras and lights placed by nodes. Channels replace the node's rest translation / rotation / scale /
 // weights; everything else stays at rest. animation == -1 is the rest pose. Throws
 // std::out_of_range naming the animation when the index is invalid.
 void evaluate(Scene& scene, int animation, float time);

@@ -269,6 +269,7 @@ struct DirectionalLight {
     glm::vec3 color{1.0f};
     float intensity = 1.0f;  // lux
     bool casts_shadows = true;
+    int node = -1;  // the Scene::nodes entry that places it (-1: built-in); animation.h's evaluate() re-places it
 };
 
 enum class PunctualLightType { Point, Spot };
@@ -284,6 +285,7 @@ struct PunctualLight {
     float range = 0.0f;       // 0 = infinite
     float inner_cone = 0.0f;  // radians
     float outer_cone = 0.7853982f;
+    int node = -1;  // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
 };
 
 struct Camera {
@@ -296,6 +298,7 @@ struct Camera {
     float xmag = 1.0f;  // orthographic half extents
     float ymag = 1.0f;
     glm::mat4 world{1.0f};  // camera-to-world; the camera looks down its local -Z, +Y up
+    int node = -1;          // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
 };
 
 struct Environment {

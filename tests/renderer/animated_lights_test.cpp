@@ -1,0 +1,113 @@
+// Lights on animated nodes (issue 17): Renderer::update_pose moves a spot light and turns a
+// directional light as evaluate() poses their nodes, and the frame equals a fresh upload of the
+// same pose bit for bit; the lit spot lands where the node's transform puts it.
+#include <catch2/catch.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "render_scene.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/animation.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using test::Image;
+
+namespace {
+
+constexpr uint32_t kW = 96, kH = 96;
+
+// A 10 x 10 grey ground seen from above; node 0 holds a spot light pointing down from height 3
+// at (x, 3, 0), node 1 a dim directional light turned by `sun` radians about +X from straight
+// down. Both are placed by their nodes (PunctualLight::node, DirectionalLight::node).
+scene::Scene rig(float x, float sun) {
+    scene::Scene s;
+    s.name = "light rig";
+    scene::Mesh ground;
+    ground.primitives.push_back(scene::make_plane({10.0f, 10.0f}, 8));
+    ground.primitives[0].material = 0;
+    s.meshes.push_back(ground);
+    s.materials.push_back(scene::Material{.name = "grey", .base_color_factor = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f), .metallic = 0.0f,
+                                          .roughness = 1.0f});
+    s.instances.push_back(scene::Instance{.mesh = 0});
+    s.nodes.resize(2);
+    s.nodes[0].translation = {x, 3.0f, 0.0f};
+    s.nodes[0].rotation = glm::angleAxis(glm::radians(-90.0f), glm::vec3(1, 0, 0));  // -Z turned to -Y
+    s.nodes[1].rotation = glm::angleAxis(glm::radians(-90.0f) + sun, glm::vec3(1, 0, 0));
+    s.punctual_lights.push_back(scene::PunctualLight{.name = "spot",
+                                                     .type = scene::PunctualLightType::Spot,
+                                                     .intensity = 40.0f,
+                                                     .inner_cone = 0.2f,
+                                                     .outer_cone = 0.3f,
+                                                     .node = 0});
+    s.directional_lights.push_back(scene::DirectionalLight{.intensity = 0.2f, .casts_shadows = false, .node = 1});
+    scene::evaluate(s, -1, 0.0f);  // places the lights from their nodes
+    scene::compute_bounds(s);
+    return s;
+}
+
+renderer::RenderSettings settings() {
+    renderer::RenderSettings s;
+    s.shadow.enabled = false;
+    s.ao.enabled = false;
+    s.contact.enabled = false;
+    return s;
+}
+
+renderer::CameraView top_camera() {
+    renderer::CameraView c;
+    c.position = {0.0f, 12.0f, 0.001f};
+    c.view = glm::lookAt(c.position, glm::vec3(0.0f), glm::vec3(0, 0, -1));
+    c.yfov = glm::radians(45.0f);
+    c.projection = renderer::perspective_reverse_z(c.yfov, 1.0f, c.znear, c.zfar);
+    return c;
+}
+
+// Brightest column of the middle row: where the spot's cone is centred.
+uint32_t brightest_column(const Image& img) {
+    uint32_t best = 0;
+    float value = -1.0f;
+    for (uint32_t x = 0; x < kW; ++x)
+        if (img.channel(x, kH / 2, 0) > value) value = img.channel(x, kH / 2, 0), best = x;
+    return best;
+}
+
+}  // namespace
+
+TEST_CASE("lights on animated nodes: update_pose moves and turns them, equal to a fresh upload of the pose", "[renderer][animation]") {
+    const scene::Scene rest = rig(-2.0f, 0.0f);
+    const scene::Scene moved = rig(2.0f, 0.6f);
+    REQUIRE(moved.punctual_lights[0].position.x == Approx(2.0f));
+    REQUIRE(moved.punctual_lights[0].direction.y == Approx(-1.0f).margin(1e-6));
+    auto device = test::make_device(test::backend_under_test());
+    const auto cam = top_camera();
+    const test::Frame at_rest = test::render_frame(*device, rest, cam, settings(), kW, kH);
+    const test::Frame fresh = test::render_frame(*device, moved, cam, settings(), kW, kH);
+    REQUIRE(!fresh.hdr.bytes.empty());
+
+    renderer::Renderer r(*device);
+    r.set_scene(rest);
+    r.update_pose(moved);
+    auto target = device->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "rig target"});
+    r.render(cam, settings(), *target);
+    const Image updated = test::read_image(*device, *target);
+    test::require_no_messages(*device, "update_pose with lights");
+    CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
+    CHECK(r.scene()->punctual_lights[0].position.x == Approx(2.0f));
+    // The truth from the transforms: the camera looks straight down from (0, 12, 0) with a 45
+    // degree field, so x = +-2 on the ground is at column 48 +- 2 / (12 tan 22.5) * 48.
+    const double half = 12.0 * std::tan(glm::radians(22.5));
+    auto column = [&](double x) { return int(std::lround((x / half * 0.5 + 0.5) * kW)); };
+    // (The HDR target: the tonemapped spot may saturate.)
+    INFO("rest spot column " << brightest_column(at_rest.hdr) << ", moved " << brightest_column(fresh.hdr) << "; expected "
+                             << column(-2.0) << " and " << column(2.0));
+    CHECK(std::abs(int(brightest_column(at_rest.hdr)) - column(-2.0)) <= 2);
+    CHECK(std::abs(int(brightest_column(fresh.hdr)) - column(2.0)) <= 2);
+    // The turned sun lights the ground by cos(0.6) of the straight-down sun: away from the spot
+    // (a corner), the moved frame is darker.
+    const double ratio = fresh.hdr.channel(2, 2, 0) / at_rest.hdr.channel(2, 2, 0);
+    INFO("corner ratio " << ratio);
+    CHECK(ratio == Approx(std::cos(0.6)).epsilon(0.02));
+}
