@@ -130,6 +130,7 @@ void main() {
 #ifdef HM_MATERIAL_EXT
     // No clearcoat normal texture yet: the coat takes the surface normal before normal mapping.
     HmExtSurface g_ext = hm_ext_surface(material_ext[v_material], base.rgb, metallic, Ng, V);
+    hm_ext_anisotropy_frame(g_ext, N, v_tangent, vec3(1.0, 0.5, 1.0));  // no anisotropyTexture yet: its default texel
     f0 = hm_mix(g_ext.dielectric_f0, base.rgb, metallic);
 #endif
 
@@ -199,6 +200,9 @@ void main() {
     }
     vec3 ao_diffuse = global.ao_params.y > 0.5 ? gtao_multibounce(ao, diffuse_color) : vec3(ao);
     precise vec3 R = N * (2.0 * hm_dot(N, V)) - V;  // reflect() is not bit-identical across front ends
+#ifdef HM_MATERIAL_EXT
+    R = hm_ext_reflection(g_ext, N, V, R, roughness);  // anisotropy: the bent normal's reflection
+#endif
     float spec_occlusion = global.ao_params.x > 0.5 ? hm_specular_occlusion_gtso(bent, R, ao, roughness)
                                                     : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
     // Image-based (or constant ambient) light: specular gets its lobe's albedo, the dielectric
@@ -225,9 +229,11 @@ void main() {
         vec3 irradiance = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                                : global.ambient.rgb;
-        if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u) {
-            vec3 dielectric = fma(g_ext.dielectric_f0, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
-            spec_albedo = mix(dielectric, hm_specular_albedo(base.rgb, dfg, compensation), metallic);
+        if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u || g_ext.iridescence > 0.0) {
+            vec3 f0_d = g_ext.dielectric_f0, f0_m = base.rgb;
+            hm_ext_image_f0(g_ext, NdotV, f0_d, f0_m);  // iridescence: the film's split-sum f0
+            vec3 dielectric = fma(f0_d, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
+            spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, compensation), metallic);
             ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
             ambient_specular = prefiltered * spec_albedo;
         }

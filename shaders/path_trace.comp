@@ -130,6 +130,7 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
 #ifdef HM_MATERIAL_EXT
     s.ext = hm_ext_surface(material_ext[material], base.rgb, s.metallic, n_interp, -ray.dir);
+    hm_ext_anisotropy_frame(s.ext, N, tangent, vec3(1.0, 0.5, 1.0));  // the anisotropic lobe's tangent frame
     s.f0 = hm_mix(s.ext.dielectric_f0, base.rgb, s.metallic);
     if ((s.ext.ext.flags & MATEXT_UNLIT) != 0u) s.emissive = base.rgb;  // unlit: the base colour, no scattering (brdf_cos is 0)
 #endif

@@ -119,6 +119,137 @@ float hm_sheen_brdf(float NdotV, float NdotL, float NdotH, float sheen_roughness
     return D_Charlie(NdotH, ag) * V_Charlie(NdotV, NdotL, ag);
 }
 
+// KHR_materials_iridescence: the thin-film Fresnel of Belcour & Barla (2017) in the form the
+// extension text gives (Schlick at both interfaces, phase shifts 0 or pi, the first two orders
+// of the Airy series with the spectral sensitivity as Gaussians in XYZ), at the angle
+// cos_theta1 to the microfacet. Thickness in nanometres; the result is linear Rec. 709 (the
+// renderer's linear sRGB primaries), so the text's XYZ -> Rec. 709 matrix is the whole fold.
+// The base's IOR is inferred from its f0 (clamped to [0, 0.9999]: 1 has no finite IOR).
+#define HM_IRIDESCENCE_MAX_F0 0.9999
+const mat3 HM_XYZ_TO_REC709 = mat3(3.2404542, -0.9692660, 0.0556434, -1.5371385, 1.8760108, -0.2040259, -0.4985314, 0.0415560, 1.0572252);
+
+float hm_ior_to_f0(float transmitted_ior, float incident_ior) {
+    float r = (transmitted_ior - incident_ior) / (transmitted_ior + incident_ior);
+    return r * r;
+}
+
+vec3 hm_ior_to_f0(vec3 transmitted_ior, float incident_ior) {
+    vec3 r = (transmitted_ior - vec3(incident_ior)) / (transmitted_ior + vec3(incident_ior));
+    return r * r;
+}
+
+vec3 hm_f0_to_ior(vec3 f0) {
+    vec3 s = sqrt(clamp(f0, vec3(0.0), vec3(HM_IRIDESCENCE_MAX_F0)));
+    return (vec3(1.0) + s) / (vec3(1.0) - s);
+}
+
+// cos(2 pi cycles + shift), its argument reduced to [0, pi / 2] and the cosine a Taylor
+// polynomial to x^12 (error < 1e-8 there): the film's phases reach ~30 rad, and the GPU's cos
+// is specified only to 2^-11 within [-pi, pi] (SwiftShader's was 1.8e-4 off at 0.13 rad),
+// which the sensitivity's matrix would multiply by up to 5.
+vec3 hm_cos_cycles(vec3 cycles, vec3 shift) {
+    vec3 c = cycles + shift * (0.5 / HM_PI);
+    vec3 h = abs(c - round(c));  // [0, 0.5]: the same cosine
+    bvec3 far = greaterThan(h, vec3(0.25));
+    vec3 x = (2.0 * HM_PI) * mix(h, vec3(0.5) - h, far);
+    vec3 x2 = x * x;
+    vec3 p = fma(x2, vec3(1.0 / 479001600.0), vec3(-1.0 / 3628800.0));
+    p = fma(p, x2, vec3(1.0 / 40320.0));
+    p = fma(p, x2, vec3(-1.0 / 720.0));
+    p = fma(p, x2, vec3(1.0 / 24.0));
+    p = fma(p, x2, vec3(-0.5));
+    p = fma(p, x2, vec3(1.0));
+    return mix(p, -p, far);
+}
+
+// The sensitivity of the XYZ matching functions to an optical path difference `opd_nm` with
+// a phase `shift`, in linear Rec. 709. The Gaussians' centres (1/m) are applied to the phase
+// 2 pi OPD as cycles, so the cosine sees a reduced argument.
+vec3 hm_iridescence_sensitivity(float opd_nm, vec3 shift) {
+    float phase = (2.0 * HM_PI * 1.0e-9) * opd_nm;
+    const vec3 val = vec3(5.4856e-13, 4.4201e-13, 5.2481e-13);
+    const vec3 pos = vec3(1.6810e+06, 1.7953e+06, 2.2084e+06);
+    const vec3 var = vec3(4.3278e+09, 9.3046e+09, 6.6121e+09);
+    vec3 cycles = pos * (opd_nm * 1.0e-9);  // pos * phase / (2 pi)
+    vec3 xyz = val * sqrt(2.0 * HM_PI * var) * hm_cos_cycles(cycles, shift) * exp(-(phase * phase) * var);
+    float x2 = 9.7470e-14 * sqrt(2.0 * HM_PI * 4.5282e+09) * exp(-4.5282e+09 * (phase * phase));
+    xyz.x += x2 * hm_cos_cycles(vec3(2.2399e+06 * opd_nm * 1.0e-9), vec3(shift.x)).x;
+    return HM_XYZ_TO_REC709 * (xyz / 1.0685e-7);
+}
+
+vec3 hm_iridescent_fresnel(float outside_ior, float film_ior, vec3 base_f0, float thickness_nm, float cos_theta1) {
+    float c1 = clamp(cos_theta1, 0.0, 1.0);
+    float r = outside_ior / film_ior;
+    float cos2_sq = 1.0 - r * r * (1.0 - c1 * c1);
+    if (cos2_sq < 0.0) return vec3(1.0);  // total internal reflection in the film
+    float c2 = sqrt(cos2_sq);
+    // Outside -> film.
+    float R12 = hm_fresnel_f90(vec3(hm_ior_to_f0(film_ior, outside_ior)), 1.0, c1).x;
+    float T121 = 1.0 - R12;
+    float phi21 = HM_PI - (film_ior < outside_ior ? HM_PI : 0.0);
+    // Film -> base.
+    vec3 base_ior = hm_f0_to_ior(base_f0);
+    vec3 R23 = hm_fresnel_f90(hm_ior_to_f0(base_ior, film_ior), 1.0, c2);
+    vec3 phi23 = mix(vec3(0.0), vec3(HM_PI), lessThan(base_ior, vec3(film_ior)));
+    float opd = 2.0 * film_ior * thickness_nm * c2;
+    vec3 phi = vec3(phi21) + phi23;
+    // The series: the DC term and two pairs of Diracs.
+    vec3 R123 = clamp(R12 * R23, vec3(1e-5), vec3(0.9999));
+    vec3 r123 = sqrt(R123);
+    vec3 Rs = (T121 * T121) * R23 / (vec3(1.0) - R123);
+    vec3 I = vec3(R12) + Rs;
+    vec3 Cm = Rs - vec3(T121);
+    for (int m = 1; m <= 2; ++m) {
+        Cm *= r123;
+        I += Cm * (2.0 * hm_iridescence_sensitivity(float(m) * opd, float(m) * phi));
+    }
+    return max(I, vec3(0.0));
+}
+
+// The film's thickness from the material and the thickness texture's G (1 without a texture).
+float hm_iridescence_thickness(GPUMaterialExt e, float thickness_texel) {
+    return mix(e.iridescence_thickness_min, e.iridescence_thickness_max, thickness_texel);
+}
+
+// The film's weight: iridescenceFactor x the texture's R; a film of thickness 0 is no film
+// (the approximation above does not reduce to the base's Fresnel as the thickness goes to 0).
+float hm_iridescence_weight(float factor_x_texel, float thickness_nm) { return thickness_nm > 0.0 ? factor_x_texel : 0.0; }
+
+// Schlick's F0 that reproduces the Fresnel value f at this angle (for the split sum).
+vec3 hm_schlick_to_f0(vec3 f, float f90, float cos_theta) {
+    float x = clamp(1.0 - cos_theta, 0.0, 1.0);
+    float x5 = min(x * x * x * x * x, 0.9999);
+    return max((f - vec3(f90 * x5)) / (1.0 - x5), vec3(0.0));
+}
+
+// KHR_materials_anisotropy: GGX with alpha_t along the anisotropy direction t, alpha_b along b
+// (Burley's distribution), and its height-correlated Smith visibility (Heitz 2014) divided by
+// 4 NdotL NdotV. With alpha_t = alpha_b both are the isotropic D_GGX and V_SmithGGXCorrelated.
+float hm_anisotropy_alpha_t(float a, float strength) { return mix(a, 1.0, strength * strength); }
+
+float D_GGX_anisotropic(float NdotH, float TdotH, float BdotH, float at, float ab) {
+    float a2 = at * ab;
+    vec3 f = vec3(ab * TdotH, at * BdotH, a2 * NdotH);
+    float w2 = a2 / hm_dot(f, f);
+    return a2 * w2 * w2 / HM_PI;
+}
+
+float V_GGX_anisotropic(float NdotV, float NdotL, float TdotV, float BdotV, float TdotL, float BdotL, float at, float ab) {
+    float ggxv = NdotL * length(vec3(at * TdotV, ab * BdotV, NdotV));
+    float ggxl = NdotV * length(vec3(at * TdotL, ab * BdotL, NdotL));
+    float denom = ggxv + ggxl;
+    return denom > 0.0 ? 0.5 / denom : 0.0;
+}
+
+// The anisotropy direction in tangent space from the texture's RG (in [0, 1]; (1, 0.5)
+// without a texture: +X), rotated by anisotropyRotation given as (cos, sin).
+vec2 hm_anisotropy_direction(vec2 rotation_cs, vec2 texel_rg) {
+    vec2 d = fma(texel_rg, vec2(2.0), vec2(-1.0));
+    float len2 = dot(d, d);
+    d = len2 > 0.0 ? d * inversesqrt(len2) : vec2(1.0, 0.0);
+    return vec2(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
+}
+
 #ifdef HM_MATERIAL_EXT
 // Indexed by the material index; bound only by the extension variants: the forward pass's
 // (set 2, binding 9) and the path tracer's (HM_MATERIAL_EXT_SET / _BINDING before the include).
@@ -167,7 +298,17 @@ struct HmExtSurface {
     float dielectric_f90;  // specularFactor, or 1
     vec3 Nc;               // clearcoat normal
     float cc_weight;       // hm_clearcoat_weight(clearcoat, Nc.V): the coat's share, view-only
+    float iridescence;     // the film's weight (hm_iridescence_weight), 0 without a film
+    float iridescence_thickness;  // nanometres
+    vec3 aniso_t, aniso_b;  // anisotropy frame around the shading normal (t: the stretch direction)
+    float anisotropy;       // strength; 0 until hm_ext_anisotropy_frame finds a usable tangent
 };
+
+// The film from iridescenceTexture's R and iridescenceThicknessTexture's G (1, 1 without them).
+void hm_ext_iridescence(inout HmExtSurface s, float iridescence_texel, float thickness_texel) {
+    s.iridescence_thickness = hm_iridescence_thickness(s.ext, thickness_texel);
+    s.iridescence = (s.ext.flags & MATEXT_IRIDESCENCE) != 0u ? hm_iridescence_weight(s.ext.iridescence * iridescence_texel, s.iridescence_thickness) : 0.0;
+}
 
 HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic, vec3 Nc, vec3 V) {
     HmExtSurface s;
@@ -179,7 +320,77 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
     s.dielectric_f90 = spec ? ext.specular_color.a : 1.0;
     s.Nc = Nc;
     s.cc_weight = (ext.flags & MATEXT_CLEARCOAT) != 0u ? hm_clearcoat_weight(ext.clearcoat, max(hm_dot(Nc, V), HM_MIN_NDOTV)) : 0.0;
+    hm_ext_iridescence(s, 1.0, 1.0);  // the factors alone (textures: call again with the texels)
+    s.aniso_t = vec3(0.0);
+    s.aniso_b = vec3(0.0);
+    s.anisotropy = 0.0;
     return s;
+}
+
+// The anisotropy frame at a shading point: the vertex tangent (xyz, w = handedness) made
+// perpendicular to the shading normal N, the direction (hm_anisotropy_direction of the
+// anisotropyTexture's RGB, (1, 0.5, 1) without it) in its (t, b) plane, strength x texel B.
+// A degenerate tangent (a mesh without usable tangents) leaves the lobe isotropic.
+void hm_ext_anisotropy_frame(inout HmExtSurface s, vec3 N, vec4 tangent, vec3 texel) {
+    if ((s.ext.flags & MATEXT_ANISOTROPY) == 0u) return;
+    vec3 t = tangent.xyz - N * hm_dot(N, tangent.xyz);
+    float t_len2 = hm_dot(t, t);
+    if (t_len2 < 1e-12 || abs(tangent.w) < 0.5) return;
+    vec3 T = t * inversesqrt(t_len2);
+    vec3 B = hm_cross(N, T) * sign(tangent.w);
+    vec2 d = hm_anisotropy_direction(s.ext.anisotropy_direction, texel.rg);
+    s.aniso_t = hm_normalize(T * d.x + B * d.y);
+    s.aniso_b = hm_cross(N, s.aniso_t);
+    s.anisotropy = s.ext.anisotropy * texel.b;
+}
+
+// The base's Fresnel with the film mixed in by its weight (dielectric: from its f0; metal:
+// from the base colour), at the microfacet angle VdotH (KHR_materials_iridescence: the film
+// replaces the base's Fresnel term). Each side is evaluated only where it has weight.
+void hm_ext_iridescent_fresnel(HmExtSurface s, float VdotH, inout vec3 F_dielectric, inout vec3 F_metal) {
+    if (s.iridescence <= 0.0) return;
+    float film_ior = s.ext.iridescence_ior;
+    if (s.metallic < 1.0)
+        F_dielectric = mix(F_dielectric, hm_iridescent_fresnel(1.0, film_ior, s.dielectric_f0, s.iridescence_thickness, VdotH), s.iridescence);
+    if (s.metallic > 0.0) F_metal = mix(F_metal, hm_iridescent_fresnel(1.0, film_ior, s.base_color, s.iridescence_thickness, VdotH), s.iridescence);
+}
+
+// The split sum's f0 under image light (docs/material-extensions.md): the film's Fresnel at
+// the view angle turned back into a Schlick f0 (as the reference viewers do), mixed in by
+// its weight, for the dielectric (f90: its specular weight) and the metal (f90 = 1).
+void hm_ext_image_f0(HmExtSurface s, float NdotV, inout vec3 f0_dielectric, inout vec3 f0_metal) {
+    if (s.iridescence <= 0.0) return;
+    float film_ior = s.ext.iridescence_ior;
+    if (s.metallic < 1.0) {
+        vec3 F = hm_iridescent_fresnel(1.0, film_ior, s.dielectric_f0, s.iridescence_thickness, NdotV);
+        f0_dielectric = mix(f0_dielectric, hm_schlick_to_f0(F, s.dielectric_f90, NdotV), s.iridescence);
+    }
+    if (s.metallic > 0.0) {
+        vec3 F = hm_iridescent_fresnel(1.0, film_ior, s.base_color, s.iridescence_thickness, NdotV);
+        f0_metal = mix(f0_metal, hm_schlick_to_f0(F, 1.0, NdotV), s.iridescence);
+    }
+}
+
+// The base's specular D x V: anisotropic GGX in the (aniso_t, aniso_b, N) frame where the
+// material has anisotropy and a frame, else the isotropic lobe.
+float hm_ext_specular_dv(HmExtSurface s, vec3 V, vec3 L, vec3 H, float NdotV, float NdotL, float NdotH, float a) {
+    if (s.anisotropy <= 0.0) return D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a);
+    float at = hm_anisotropy_alpha_t(a, s.anisotropy);
+    return D_GGX_anisotropic(NdotH, hm_dot(s.aniso_t, H), hm_dot(s.aniso_b, H), at, a) *
+           V_GGX_anisotropic(NdotV, NdotL, hm_dot(s.aniso_t, V), hm_dot(s.aniso_b, V), hm_dot(s.aniso_t, L), hm_dot(s.aniso_b, L), at, a);
+}
+
+// The direction the prefiltered environment is read along for the base's specular: the
+// anisotropy text's bent normal (the lobe's centre leans toward the stretch direction) where
+// the material has anisotropy, else the mirror direction R.
+vec3 hm_ext_reflection(HmExtSurface s, vec3 N, vec3 V, vec3 R, float roughness) {
+    if (s.anisotropy <= 0.0) return R;
+    vec3 bent = hm_normalize(hm_cross(hm_cross(s.aniso_b, V), s.aniso_b));
+    float k = 1.0 - s.anisotropy * (1.0 - roughness);
+    k *= k;
+    bent = hm_normalize(mix(bent, N, k * k));
+    vec3 r = bent * (2.0 * hm_dot(bent, V)) - V;
+    return hm_normalize(mix(r, bent, roughness * roughness));
 }
 
 // The layered BRDF for one light direction (glTF Appendix B base with the IOR / specular
@@ -197,9 +408,11 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     // The dielectric's Fresnel runs from f0 to f90 and weights its diffuse by 1 - max(F); the
     // metal's is Schlick from the base colour to 1.
     vec3 F_d = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, VdotH);
-    vec3 F = mix(F_d, F_Schlick(s.base_color, VdotH), s.metallic);
+    vec3 F_m = F_Schlick(s.base_color, VdotH);
+    hm_ext_iridescent_fresnel(s, VdotH, F_d, F_m);
+    vec3 F = mix(F_d, F_m, s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
-    vec3 base_specular = D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F * compensation * radiance;
+    vec3 base_specular = hm_ext_specular_dv(s, V, L, H, NdotV, NdotL, NdotH, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
     if ((s.ext.flags & MATEXT_SHEEN) != 0u) {
         float scale = hm_sheen_scaling(s.ext.sheen.rgb, NdotV, NdotL, s.ext.sheen.a);

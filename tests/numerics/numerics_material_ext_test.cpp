@@ -14,6 +14,8 @@
 #include "numerics_common.h"
 #include "../../renderer/src/sheen_albedo_table.h"
 
+#include <glm/glm.hpp>
+
 using namespace hm;
 using namespace hm::test::matext;
 
@@ -122,4 +124,170 @@ TEST_CASE("numerics: KHR_materials ior, specular, clearcoat and sheen functions 
         }
     }
     for (const Bound* b : {&b_ior, &b_f0, &b_f, &b_cw, &b_cb, &b_D, &b_V, &b_sb, &b_E, &b_sc}) b->report();
+}
+
+namespace {
+
+// The anisotropy frame the text defines, in double: the tangent made perpendicular to N, the
+// glTF bitangent cross(N, t) x w, the texture's direction (2 rg - 1, normalised) rotated by the
+// rotation into that plane, b = N x t.
+struct AnisoFrame {
+    glm::dvec3 t, b;
+};
+AnisoFrame aniso_frame(glm::dvec3 N, glm::dvec4 tangent, glm::dvec2 rotation_cs, glm::dvec2 texel_rg) {
+    const glm::dvec3 t0 = glm::normalize(glm::dvec3(tangent) - N * glm::dot(N, glm::dvec3(tangent)));
+    const glm::dvec3 b0 = glm::cross(N, t0) * (tangent.w < 0.0 ? -1.0 : 1.0);
+    const glm::dvec2 d = glm::normalize(texel_rg * 2.0 - 1.0);
+    const glm::dvec2 r(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
+    const glm::dvec3 t = glm::normalize(r.x * t0 + r.y * b0);
+    return {t, glm::cross(N, t)};
+}
+
+glm::dvec3 dir(double theta, double phi) { return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)}; }
+
+}  // namespace
+
+TEST_CASE("numerics: KHR_materials iridescence and anisotropy functions against the extensions' equations", "[numerics]") {
+    const double cos1s[] = {0.05, 0.2, 0.5, 0.8, 1.0};
+    const float films[] = {1.0f, 1.2f, 1.33f, 1.8f, 2.2f};
+    const float thick[] = {0.0f, 10.0f, 100.0f, 250.0f, 400.0f, 700.0f, 1200.0f};
+    const float bases[5][3] = {{0.04f, 0.04f, 0.04f}, {1.0f, 0.78f, 0.34f}, {0.95f, 0.64f, 0.54f}, {0.0f, 0.0f, 0.0f}, {1.0f, 1.0f, 1.0f}};
+    const float metal[] = {0.0f, 0.5f, 1.0f}, rough[] = {0.05f, 0.3f, 0.6f, 1.0f}, strength[] = {0.0f, 0.3f, 0.7f, 1.0f};
+    const float rot[] = {0.0f, 0.8f, 1.5707964f, 2.5f};
+    const float texels[3][3] = {{1.0f, 0.5f, 1.0f}, {0.8f, 0.9f, 0.6f}, {0.2f, 0.5f, 1.0f}};
+    std::vector<float> in;
+    std::vector<glm::dvec3> Vs, Ls;
+    uint32_t cases = 0;
+    for (double c1 : cos1s)
+        for (float film : films)
+            for (float d : thick) {
+                const uint32_t k = cases;
+                // View and light above the surface (N = +Z), the tangent not perpendicular to N.
+                const glm::vec3 V = dir(0.1 + 1.4 * double((k * 7u) % 11u) / 10.0, 0.9 * k),
+                                L = dir(0.05 + 1.45 * double((k * 5u) % 13u) / 12.0, 2.3 + 1.7 * k);
+                const float* b = bases[k % 5];
+                const float ts = float(k % 7) / 6.0f;  // the thickness texel
+                const float r = rot[(k / 3u) % 4];
+                const glm::vec3 tan = glm::normalize(glm::vec3(std::cos(0.7f * k), std::sin(0.7f * k), 0.4f));
+                const float* tx = texels[(k / 2u) % 3];
+                in.insert(in.end(), {V.x,
+                                     V.y,
+                                     V.z,
+                                     float(c1),
+                                     L.x,
+                                     L.y,
+                                     L.z,
+                                     rough[k % 4],
+                                     film,
+                                     d * 0.5f,
+                                     d,
+                                     ts,
+                                     b[0],
+                                     b[1],
+                                     b[2],
+                                     metal[(k / 5u) % 3],
+                                     strength[(k / 4u) % 4],
+                                     std::cos(r),
+                                     std::sin(r),
+                                     (k % 6u) == 0u ? 0.0f : 0.8f,
+                                     tan.x,
+                                     tan.y,
+                                     tan.z,
+                                     (k % 2u) ? 1.0f : -1.0f,
+                                     tx[0],
+                                     tx[1],
+                                     tx[2],
+                                     0.0f});
+                Vs.push_back(V);
+                Ls.push_back(L);
+                ++cases;
+            }
+    const test::Image out = test::render_parity(
+        "numerics-material-layers",
+        [&](rhi::Device& d) { return numerics::run_numerics(d, "numerics_material_layers.comp", in, cases, 7); },
+        // Within a family, not bit for bit (as above).
+        1e-4f, {}, test::StoredReference::None);
+    auto o = [&](uint32_t i, uint32_t k, int c) { return double(out.channel(7 * i + k, 0, c)); };
+
+    // Bounds: ~10x the largest error measured on lavapipe, llvmpipe and SwiftShader (float
+    // chains of a few dozen operations; the film's cosine is a polynomial, not the GPU's cos).
+    Bound b_film{"film fresnel", 2e-5, 4e-6}, b_w{"film weight", 0.0, 0.0}, b_sens{"film sensitivity", 3e-5, 6e-6},
+        b_f0{"film schlick f0", 2e-5, 1e-5}, b_at{"alpha_t", 1e-6, 1e-7}, b_s{"anisotropy strength", 1e-6, 1e-7},
+        b_D{"anisotropic D", 2e-5, 1e-7}, b_V{"anisotropic V", 2e-5, 1e-7}, b_Di{"aniso D = isotropic", 2e-5, 1e-7},
+        b_Vi{"aniso V = isotropic", 2e-5, 1e-7}, b_t{"anisotropy direction", 0.0, 1e-6}, b_dv{"specular D*V", 1e-4, 1e-6},
+        b_ls{"ext light specular", 3e-5, 3e-6}, b_ld{"ext light diffuse", 3e-5, 1e-7};
+    uint32_t skipped = 0;
+    const glm::dvec3 N(0.0, 0.0, 1.0);
+    for (uint32_t i = 0; i < cases; ++i) {
+        const float* p = &in[28 * i];
+        const double c1 = p[3], film = p[8], dmin = p[9], dmax = p[10], tg = p[11], metallic = p[15], str0 = p[16], factor = p[19];
+        const Rgb base = {p[12], p[13], p[14]};
+        const double d = dmin + (dmax - dmin) * tg, a = ggx_alpha(p[7]);
+        std::ostringstream ctx;
+        ctx << "case " << i << " cos " << c1 << " film " << film << " thickness " << d << " base " << base[0] << "," << base[1] << ","
+            << base[2] << " metallic " << metallic << " roughness " << p[7] << " strength " << str0;
+        // A base whose IOR equals the film's flips the second interface's phase between 0 and pi
+        // on a rounding: those channels are not compared.
+        auto near_film = [&](double f0) { return std::fabs(f0_to_ior(f0) - film) < 1e-3; };
+        const Rgb F = film_fresnel(1.0, film, base, d, c1);
+        for (int c = 0; c < 3; ++c) {
+            if (near_film(base[size_t(c)])) {
+                ++skipped;
+                continue;
+            }
+            b_film.check(o(i, 0, c), F[size_t(c)], ctx.str());
+            // Schlick's f0 that gives F at this angle with f90 = 0.7 (held at 0 from below).
+            const double x5 = std::min(schlick_w(c1), 0.9999);
+            b_f0.check(o(i, 2, c), std::max((F[size_t(c)] - 0.7 * x5) / (1.0 - x5), 0.0), ctx.str());
+        }
+        b_w.check(o(i, 0, 3), d > 0.0 ? factor : 0.0, ctx.str());
+        const Rgb S = film_sensitivity(2.0 * d, {0.0, kPi, 4.0 * kPi});
+        for (int c = 0; c < 3; ++c) b_sens.check(o(i, 1, c), S[size_t(c)], ctx.str());
+        // KHR_materials_anisotropy: alpha_t = mix(alpha, 1, strength^2), alpha_b = alpha.
+        const double strength = str0 * p[26];
+        b_at.check(o(i, 1, 3), a + (1.0 - a) * str0 * str0, ctx.str());
+        b_s.check(o(i, 2, 3), strength, ctx.str());
+        const glm::dvec3 V(Vs[i]), L(Ls[i]), H = glm::normalize(V + L);
+        const AnisoFrame f = aniso_frame(N, glm::dvec4(p[20], p[21], p[22], p[23]), {p[17], p[18]}, {p[24], p[25]});
+        const double at = a + (1.0 - a) * str0 * str0;
+        const double NdotV = V.z, NdotL = L.z, NdotH = H.z, VdotH = glm::dot(V, H);
+        if (str0 > 0.0) {
+            for (int c = 0; c < 3; ++c) b_t.check(o(i, 4, c), f.t[c], ctx.str());
+            const double Dt = aniso_D(glm::dot(f.t, H), glm::dot(f.b, H), NdotH, at, a);
+            const double Vt = aniso_V(glm::dot(f.t, V), glm::dot(f.b, V), NdotV, glm::dot(f.t, L), glm::dot(f.b, L), NdotL, at, a);
+            b_D.check(o(i, 3, 0), Dt, ctx.str());
+            b_V.check(o(i, 3, 1), Vt, ctx.str());
+            // With alpha_t = alpha_b the lobe is the isotropic GGX of the core specification.
+            b_Di.check(o(i, 3, 2), ggx_D(NdotH, a), ctx.str());
+            b_Vi.check(o(i, 3, 3), ggx_V(NdotV, NdotL, a), ctx.str());
+        }
+        // The base's specular lobe with the material's strength (strength x the texel's B).
+        const double as = a + (1.0 - a) * strength * strength;
+        const double DV = strength > 0.0
+                              ? aniso_D(glm::dot(f.t, H), glm::dot(f.b, H), NdotH, as, a) *
+                                    aniso_V(glm::dot(f.t, V), glm::dot(f.b, V), NdotV, glm::dot(f.t, L), glm::dot(f.b, L), NdotL, as, a)
+                              : ggx_D(NdotH, a) * ggx_V(NdotV, NdotL, a);
+        b_dv.check(o(i, 4, 3), DV, ctx.str());
+        // hm_ext_light: the core BRDF (dielectric f0 0.04) with the film's Fresnel at VdotH mixed
+        // into the dielectric's and the metal's by the film's weight.
+        const double w = d > 0.0 ? factor : 0.0;
+        const Rgb Fd_film = film_fresnel(1.0, film, {0.04, 0.04, 0.04}, d, VdotH), Fm_film = film_fresnel(1.0, film, base, d, VdotH);
+        Rgb Fd, Fm;
+        for (int c = 0; c < 3; ++c) {
+            Fd[size_t(c)] = schlick(0.04, VdotH) * (1.0 - w) + Fd_film[size_t(c)] * w;
+            Fm[size_t(c)] = schlick(base[size_t(c)], VdotH) * (1.0 - w) + Fm_film[size_t(c)] * w;
+        }
+        const double Fd_max = std::max({Fd[0], Fd[1], Fd[2]});
+        bool metal_near = false;
+        for (int c = 0; c < 3; ++c) metal_near = metal_near || near_film(base[size_t(c)]);
+        if (w > 0.0 && metal_near && metallic > 0.0) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double F = (1.0 - metallic) * Fd[size_t(c)] + metallic * Fm[size_t(c)];
+            b_ls.check(o(i, 5, c), DV * F * NdotL, ctx.str());
+            b_ld.check(o(i, 6, c), (1.0 - Fd_max) * base[size_t(c)] * (1.0 - metallic) / kPi * NdotL, ctx.str());
+        }
+    }
+    INFO("skipped channels (base IOR = film IOR): " << skipped);
+    CHECK(skipped < cases);
+    for (const Bound* b : {&b_film, &b_w, &b_sens, &b_f0, &b_at, &b_s, &b_D, &b_V, &b_Di, &b_Vi, &b_t, &b_dv, &b_ls, &b_ld}) b->report();
 }

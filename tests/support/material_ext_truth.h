@@ -1,5 +1,5 @@
 // The KHR_materials_* equations (KhronosGroup/glTF, extensions/2.0/Khronos/KHR_materials_ior,
-// _specular, _clearcoat, _sheen) in double precision: the truth the numerics grid
+// _specular, _clearcoat, _sheen, _iridescence, _anisotropy) in double precision: the truth the numerics grid
 // (tests/numerics/numerics_material_ext_test.cpp) and the rendered spheres
 // (tests/renderer/material_ext_test.cpp) are checked against. Written from the extension texts,
 // not from shaders/common/material_ext.glsl; the two clamps the renderer adds (roughness >=
@@ -7,6 +7,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace hm::test::matext {
@@ -58,6 +59,77 @@ inline double sheen_albedo(double mu, double r) {
         }
     }
     return sum * (kPi / 2 / kT) * (kPi / kP) * 2.0;
+}
+
+// ---- KHR_materials_iridescence (the text's Belcour-Barla approximation) and
+// KHR_materials_anisotropy (Burley's GGX, Heitz's height-correlated Smith), in double.
+using Rgb = std::array<double, 3>;
+
+// The XYZ matching functions' response to an optical path difference (nm) with a phase shift
+// per channel, as the Gaussian fit of the iridescence text, converted to linear Rec. 709.
+inline Rgb film_sensitivity(double opd_nm, const Rgb& shift) {
+    const double phase = 2.0 * kPi * opd_nm * 1e-9;
+    const double val[3] = {5.4856e-13, 4.4201e-13, 5.2481e-13}, pos[3] = {1.6810e+06, 1.7953e+06, 2.2084e+06},
+                 var[3] = {4.3278e+09, 9.3046e+09, 6.6121e+09};
+    double xyz[3];
+    for (int i = 0; i < 3; ++i)
+        xyz[i] = val[i] * std::sqrt(2.0 * kPi * var[i]) * std::cos(pos[i] * phase + shift[i]) * std::exp(-phase * phase * var[i]);
+    xyz[0] +=
+        9.7470e-14 * std::sqrt(2.0 * kPi * 4.5282e+09) * std::cos(2.2399e+06 * phase + shift[0]) * std::exp(-4.5282e+09 * phase * phase);
+    for (double& v : xyz) v /= 1.0685e-7;
+    const double m[3][3] = {{3.2404542, -1.5371385, -0.4985314}, {-0.9692660, 1.8760108, 0.0415560}, {0.0556434, -0.2040259, 1.0572252}};
+    Rgb rgb;
+    for (int r = 0; r < 3; ++r) rgb[r] = m[r][0] * xyz[0] + m[r][1] * xyz[1] + m[r][2] * xyz[2];
+    return rgb;
+}
+
+inline double schlick(double f0, double c) { return f0 + (1.0 - f0) * schlick_w(c); }
+// The base's IOR from its f0 (the text's inversion; f0 held below 1, where it has no finite IOR).
+inline double f0_to_ior(double f0) {
+    const double s = std::sqrt(std::clamp(f0, 0.0, 0.9999));
+    return (1.0 + s) / (1.0 - s);
+}
+
+// iridescent_fresnel(outside_ior, film_ior, base_f0, thickness, cos_theta1) of the text.
+inline Rgb film_fresnel(double outside_ior, double film_ior, const Rgb& base_f0, double d_nm, double cos1) {
+    const double sin2_sq = std::pow(outside_ior / film_ior, 2.0) * (1.0 - cos1 * cos1);
+    if (1.0 - sin2_sq < 0.0) return {1.0, 1.0, 1.0};
+    const double cos2 = std::sqrt(1.0 - sin2_sq);
+    const double R12 = schlick(std::pow((film_ior - outside_ior) / (film_ior + outside_ior), 2.0), cos1), T121 = 1.0 - R12;
+    const double phi21 = kPi - (film_ior < outside_ior ? kPi : 0.0);
+    const double opd = 2.0 * film_ior * d_nm * cos2;
+    Rgb R23, phi, out;
+    for (int c = 0; c < 3; ++c) {
+        const double n3 = f0_to_ior(base_f0[c]);
+        R23[c] = schlick(std::pow((n3 - film_ior) / (n3 + film_ior), 2.0), cos2);
+        phi[c] = phi21 + (n3 < film_ior ? kPi : 0.0);
+    }
+    for (int c = 0; c < 3; ++c) {
+        const double R123 = std::clamp(R12 * R23[c], 1e-5, 0.9999), r123 = std::sqrt(R123);
+        const double Rs = T121 * T121 * R23[c] / (1.0 - R123);
+        double I = R12 + Rs, Cm = Rs - T121;
+        for (int m = 1; m <= 2; ++m) {
+            Cm *= r123;
+            const Rgb shift = {m * phi[0], m * phi[1], m * phi[2]};
+            I += Cm * 2.0 * film_sensitivity(m * opd, shift)[size_t(c)];
+        }
+        out[size_t(c)] = std::max(I, 0.0);
+    }
+    return out;
+}
+
+// Burley's anisotropic GGX as the anisotropy text writes it, in the (t, b, n) frame.
+inline double aniso_D(double TdotH, double BdotH, double NdotH, double at, double ab) {
+    const double k = TdotH * TdotH / (at * at) + BdotH * BdotH / (ab * ab) + NdotH * NdotH;
+    return 1.0 / (kPi * at * ab * k * k);
+}
+// Smith's Lambda of the anisotropic GGX for a direction (its dots with t, b, n).
+inline double aniso_lambda(double t, double b, double n, double at, double ab) {
+    return 0.5 * (-1.0 + std::sqrt(1.0 + (at * at * t * t + ab * ab * b * b) / (n * n)));
+}
+// Height-correlated G2 / (4 NdotV NdotL).
+inline double aniso_V(double TdotV, double BdotV, double NdotV, double TdotL, double BdotL, double NdotL, double at, double ab) {
+    return 1.0 / ((1.0 + aniso_lambda(TdotV, BdotV, NdotV, at, ab) + aniso_lambda(TdotL, BdotL, NdotL, at, ab)) * 4.0 * NdotV * NdotL);
 }
 
 }  // namespace hm::test::matext
