@@ -14,8 +14,6 @@
 #include "numerics_common.h"
 #include "../../renderer/src/sheen_albedo_table.h"
 
-#include <glm/glm.hpp>
-
 using namespace hm;
 using namespace hm::test::matext;
 
@@ -127,21 +125,6 @@ TEST_CASE("numerics: KHR_materials ior, specular, clearcoat and sheen functions 
 }
 
 namespace {
-
-// The anisotropy frame the text defines, in double: the tangent made perpendicular to N, the
-// glTF bitangent cross(N, t) x w, the texture's direction (2 rg - 1, normalised) rotated by the
-// rotation into that plane, b = N x t.
-struct AnisoFrame {
-    glm::dvec3 t, b;
-};
-AnisoFrame aniso_frame(glm::dvec3 N, glm::dvec4 tangent, glm::dvec2 rotation_cs, glm::dvec2 texel_rg) {
-    const glm::dvec3 t0 = glm::normalize(glm::dvec3(tangent) - N * glm::dot(N, glm::dvec3(tangent)));
-    const glm::dvec3 b0 = glm::cross(N, t0) * (tangent.w < 0.0 ? -1.0 : 1.0);
-    const glm::dvec2 d = glm::normalize(texel_rg * 2.0 - 1.0);
-    const glm::dvec2 r(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
-    const glm::dvec3 t = glm::normalize(r.x * t0 + r.y * b0);
-    return {t, glm::cross(N, t)};
-}
 
 glm::dvec3 dir(double theta, double phi) { return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)}; }
 

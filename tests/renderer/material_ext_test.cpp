@@ -1,5 +1,5 @@
-// Issue 17 (materials): spheres of KHR_materials_ior + _specular, _clearcoat, _sheen and _unlit
-// under one directional light, rendered on every backend (parity rule), each pixel compared
+// Issue 17 (materials): spheres of KHR_materials_ior + _specular, _clearcoat, _sheen, _unlit,
+// _iridescence and _anisotropy under one directional light, rendered on every backend (parity rule), each pixel compared
 // with the extensions' equations in double precision (tests/support/material_ext_truth.h); and
 // a scene without extensions builds no extension variant and allocates no extension buffer.
 #include <catch2/catch.hpp>
@@ -48,17 +48,29 @@ struct ExtCase {
     scene::Material m;
 };
 
-// The specification's layered BRDF times NdotL and lux (glTF Appendix B base, then sheen,
-// then clearcoat on top; the clearcoat normal is the surface normal).
-glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, glm::dvec3 L, double lux, const AlbedoCurve* sheen_e) {
+// The specification's layered BRDF times NdotL and lux (glTF Appendix B base with the
+// iridescence text's film Fresnel at VdotH and the anisotropy text's GGX in `frame`, then
+// sheen, then clearcoat on top; the clearcoat normal is the surface normal).
+glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, glm::dvec3 L, double lux, const AlbedoCurve* sheen_e,
+                        const mx::AnisoFrame* frame = nullptr) {
     const double NdotL = glm::dot(N, L), NdotV = glm::dot(N, V);
     const glm::dvec3 base(m.base_color_factor);
     if (m.ext.used & scene::MaterialExtensions::kUnlit) return base;
     if (NdotL <= 0.0 || NdotV <= 0.0) return glm::dvec3(0.0);
     const glm::dvec3 H = glm::normalize(L + V);
     const double NdotH = glm::dot(N, H), VdotH = glm::dot(V, H), w = mx::schlick_w(VdotH);
-    const double a = mx::ggx_alpha(m.roughness), DV = mx::ggx_D(NdotH, a) * mx::ggx_V(NdotV, NdotL, a);
     const scene::MaterialExtensions& e = m.ext;
+    const double a = mx::ggx_alpha(m.roughness);
+    double DV = mx::ggx_D(NdotH, a) * mx::ggx_V(NdotV, NdotL, a);
+    if ((e.used & scene::MaterialExtensions::kAnisotropy) && frame) {
+        // alpha_t = mix(alpha, 1, strength^2) along the anisotropy direction t, alpha_b = alpha.
+        const double at = a + (1.0 - a) * double(e.anisotropy) * double(e.anisotropy);
+        const glm::dvec3 t = frame->t, b = frame->b;
+        DV = mx::aniso_D(glm::dot(t, H), glm::dot(b, H), NdotH, at, a) *
+             mx::aniso_V(glm::dot(t, V), glm::dot(b, V), NdotV, glm::dot(t, L), glm::dot(b, L), NdotL, at, a);
+    }
+    // The film (no thickness texture: the maximum thickness); a film of thickness 0 is none.
+    const double film = (e.used & scene::MaterialExtensions::kIridescence) && e.iridescence_thickness_max > 0.0f ? e.iridescence : 0.0;
     const bool spec = e.used & (scene::MaterialExtensions::kIor | scene::MaterialExtensions::kSpecular);
     glm::dvec3 f0d, Fd, out;
     for (int c = 0; c < 3; ++c) {
@@ -66,10 +78,16 @@ glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, gl
         const double f90 = spec ? double(e.specular) : 1.0;
         Fd[c] = f0d[c] + (f90 - f0d[c]) * w;
     }
+    mx::Rgb film_d{}, film_m{};
+    if (film > 0.0) {
+        film_d = mx::film_fresnel(1.0, e.iridescence_ior, {f0d.x, f0d.y, f0d.z}, e.iridescence_thickness_max, VdotH);
+        film_m = mx::film_fresnel(1.0, e.iridescence_ior, {base.x, base.y, base.z}, e.iridescence_thickness_max, VdotH);
+        for (int c = 0; c < 3; ++c) Fd[c] = Fd[c] * (1.0 - film) + film_d[size_t(c)] * film;
+    }
     const double Fd_max = std::max({Fd.x, Fd.y, Fd.z});
     for (int c = 0; c < 3; ++c) {
         const double dielectric = (1.0 - Fd_max) * base[c] / mx::kPi + Fd[c] * DV;
-        const double metal = (base[c] + (1.0 - base[c]) * w) * DV;
+        const double metal = ((base[c] + (1.0 - base[c]) * w) * (1.0 - film) + film_m[size_t(c)] * film) * DV;
         out[c] = (1.0 - m.metallic) * dielectric + m.metallic * metal;
     }
     if (e.used & scene::MaterialExtensions::kSheen) {
@@ -90,7 +108,11 @@ struct ExtScene {
     scene::Scene scene;
     glm::vec3 light_dir;
     float lux = 3.0f;
+    double tangent_w = 1.0;  // the spheres' tangent handedness (generate_tangents)
 };
+
+// The uv sphere's tangent: along increasing u (longitude), (N.z, 0, -N.x) normalised.
+glm::dvec4 sphere_tangent(glm::dvec3 N, double w) { return glm::dvec4(glm::normalize(glm::dvec3(N.z, 0.0, -N.x)), w); }
 
 // Four spheres (IOR + specular; clearcoat over a half-metal; sheen; unlit), one light from
 // the left, above and behind, so the coat and the sheen meet grazing angles.
@@ -121,21 +143,31 @@ ExtScene ext_scene() {
 // mesh and the analytic sphere differ more than the shading under test) against the truth;
 // `bound[i]`: the largest relative error (floor 0.02 absolute) of sphere i.
 void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const renderer::CameraView& camera, uint32_t w, uint32_t h,
-                   const double bound[4]) {
-    const AlbedoCurve sheen_e(e.cases[2].m.ext.sheen_roughness);
+                   const double* bound, const std::vector<scene::Material>* truth_materials = nullptr) {
+    double sheen_r = 0.0;
+    for (const ExtCase& c : e.cases)
+        if (c.m.ext.used & scene::MaterialExtensions::kSheen) sheen_r = c.m.ext.sheen_roughness;
+    const AlbedoCurve sheen_e(sheen_r);
     const glm::dvec3 L = -glm::dvec3(e.light_dir);
-    for (int i = 0; i < 4; ++i) {
+    const int n = int(e.cases.size());
+    for (int i = 0; i < n; ++i) {
+        const scene::Material& m = truth_materials ? (*truth_materials)[size_t(i)] : e.cases[size_t(i)].m;
+        const bool aniso = (m.ext.used & scene::MaterialExtensions::kAnisotropy) != 0;
         uint64_t checked = 0, off = 0;
         double worst = 0.0;
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x) {
                 const Ray r = pixel_ray(camera, x, y, w, h);
-                const glm::dvec3 c(double(i) - 1.5, 0.0, 0.0);
+                const glm::dvec3 c(double(i) - 0.5 * (n - 1), 0.0, 0.0);
                 const double t = hit_sphere(r, c, 0.45);
                 if (t < 0.0) continue;
                 const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
-                if (glm::dot(N, V) < 0.3 || (i != 3 && glm::dot(N, L) < 0.1)) continue;
-                const glm::dvec3 ex = ext_radiance(e.cases[size_t(i)].m, N, V, L, e.lux, &sheen_e);
+                const bool unlit = (m.ext.used & scene::MaterialExtensions::kUnlit) != 0;
+                if (glm::dot(N, V) < 0.3 || (!unlit && glm::dot(N, L) < 0.1)) continue;
+                if (aniso && std::fabs(N.y) > 0.8) continue;  // near the poles the mesh's tangents turn fast
+                const mx::AnisoFrame frame = mx::aniso_frame(N, sphere_tangent(N, e.tangent_w),
+                                                             {std::cos(m.ext.anisotropy_rotation), std::sin(m.ext.anisotropy_rotation)});
+                const glm::dvec3 ex = ext_radiance(m, N, V, L, e.lux, &sheen_e, aniso ? &frame : nullptr);
                 for (uint32_t ch = 0; ch < 3; ++ch) {
                     const double err = std::fabs(hdr.channel(x, y, ch) - ex[ch]) / std::max(ex[ch], 0.02);
                     worst = std::max(worst, err);
@@ -152,6 +184,57 @@ void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const 
 }
 
 constexpr uint32_t kW = 160, kH = 48;
+
+// The handedness generate_tangents gave the uv sphere's tangents, after checking that they run
+// along (N.z, 0, -N.x), the direction the truth assumes.
+double uv_sphere_tangent_w(const scene::Primitive& p) {
+    double w = 0.0;
+    uint64_t checked = 0, off = 0;
+    for (const scene::Vertex& v : p.vertices) {
+        const glm::dvec3 N = glm::normalize(glm::dvec3(v.normal));
+        if (std::fabs(N.y) > 0.8) continue;
+        if (w == 0.0) w = v.tangent.w;
+        ++checked;
+        if (glm::dot(glm::dvec3(v.tangent), glm::dvec3(sphere_tangent(N, w))) < 0.99 || double(v.tangent.w) != w) ++off;
+    }
+    CHECK(checked > 0);
+    CHECK(off == 0);
+    return w;
+}
+
+// Four spheres: an iridescent dielectric (film IOR 1.3, 400 nm), an iridescent metal (film 1.8,
+// 250 nm, factor 0.8), an anisotropic metal (strength 0.7, rotation 0.6 rad) and a dielectric
+// whose film is 0 nm thick. The light from the left, above and behind, as above.
+ExtScene layer_scene() {
+    using X = scene::MaterialExtensions;
+    ExtScene e;
+    e.cases.resize(4);
+    e.cases[0] = {"iridescent dielectric", material(glm::vec3(0.1f, 0.1f, 0.15f), 0.0f, 0.35f)};
+    e.cases[0].m.ext = {.used = X::kIridescence, .iridescence = 1.0f, .iridescence_ior = 1.3f, .iridescence_thickness_max = 400.0f};
+    e.cases[1] = {"iridescent metal", material(glm::vec3(0.9f, 0.6f, 0.3f), 1.0f, 0.45f)};
+    e.cases[1].m.ext = {.used = X::kIridescence, .iridescence = 0.8f, .iridescence_ior = 1.8f, .iridescence_thickness_max = 250.0f};
+    e.cases[2] = {"anisotropic metal", material(glm::vec3(0.9f, 0.9f, 0.9f), 1.0f, 0.45f)};
+    e.cases[2].m.ext = {.used = X::kAnisotropy, .anisotropy = 0.7f, .anisotropy_rotation = 0.6f};
+    e.cases[3] = {"film of thickness 0", material(glm::vec3(0.1f, 0.1f, 0.15f), 0.0f, 0.35f)};
+    e.cases[3].m.ext = {.used = X::kIridescence,
+                        .iridescence = 1.0f,
+                        .iridescence_ior = 1.3f,
+                        .iridescence_thickness_min = 0.0f,
+                        .iridescence_thickness_max = 0.0f};
+    e.scene.name = "iridescence and anisotropy spheres";
+    // 1 lux: the metals' highlights stay near 1, where the parity rule's 5/255 is ~2 % (at 3 lux
+    // SwiftShader's interpolated normals moved 9 highlight pixels past it).
+    e.lux = 1.0f;
+    const scene::Primitive sphere = scene::make_uv_sphere(0.45f, 96, 48);
+    e.tangent_w = uv_sphere_tangent_w(sphere);
+    for (int i = 0; i < 4; ++i)
+        add_instance(e.scene, sphere, e.cases[size_t(i)].m, glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 1.5f, 0.0f, 0.0f)));
+    e.light_dir = glm::normalize(glm::vec3(-1.0f, -0.6f, -0.8f));
+    e.scene.directional_lights.push_back({e.light_dir, glm::vec3(1.0f), e.lux, false});
+    e.scene.cameras.push_back(camera_at({0.0f, 0.0f, 7.0f}, {0.0f, 0.0f, 0.0f}, 0.45f));
+    scene::compute_bounds(e.scene);
+    return e;
+}
 
 }  // namespace
 
@@ -172,6 +255,104 @@ TEST_CASE("material extensions: spheres under a directional light equal the exte
     // SwiftShader's interpolation puts a few pixels near the terminator 4.2 % off (lavapipe: 0.6 %).
     const double bound[4] = {0.05, 0.05, 0.06, 0.01};
     check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound);
+}
+
+TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equations in double precision, a 0 nm film is none",
+          "[correctness][material-ext]") {
+    const ExtScene e = layer_scene();
+    test::Frame f;
+    test::render_parity(
+        "material-layers-spheres",
+        [&](rhi::Device& d) {
+            f = test::render_frame(d, e.scene, direct_only(), kW, kH, test::small_bake());
+            return f.hdr;
+        },
+        0.0f, {}, test::StoredReference::None);
+    CHECK(test::pass_reason(f.result, "forward").find("material extensions (iridescence, anisotropy)") != std::string::npos);
+    // The 0 nm film's truth is the core material: no iridescence term at all.
+    std::vector<scene::Material> truth;
+    for (const ExtCase& c : e.cases) truth.push_back(c.m);
+    truth[3].ext = {};
+    const double bound[4] = {0.05, 0.05, 0.05, 0.05};
+    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound, &truth);
+}
+
+// The spread (standard deviation, pixels) along x and y of an image's highlight: pixels above a
+// quarter of the peak, weighted by their luminance, around their centroid.
+glm::dvec2 highlight_spread(const std::vector<double>& lum, uint32_t w, uint32_t h) {
+    const double peak = *std::max_element(lum.begin(), lum.end());
+    double sw = 0.0, mx_ = 0.0, my = 0.0, mxx = 0.0, myy = 0.0;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const double l = lum[y * w + x];
+            if (!(peak > 0.0) || l < 0.25 * peak) continue;
+            sw += l;
+            mx_ += l * x;
+            my += l * y;
+            mxx += l * x * x;
+            myy += l * y * y;
+        }
+    if (!(sw > 0.0)) return glm::dvec2(0.0);
+    mx_ /= sw;
+    my /= sw;
+    return {std::sqrt(std::max(mxx / sw - mx_ * mx_, 0.0)), std::sqrt(std::max(myy / sw - my * my, 0.0))};
+}
+
+double luminance(glm::dvec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
+// A white anisotropic metal sphere in the middle of the view, lit from the camera, with
+// rotation 0 and pi / 2: the text's direction is "the direction in which highlights will be
+// stretched", the tangent by default (here: along increasing longitude, horizontal on screen at
+// the sphere's front). On a uv sphere the tangent field is not symmetric under a quarter turn
+// about the view axis (longitudes are horizontal circles everywhere), so the extents swap
+// only approximately: the truth's own spreads (the text's lobe on the analytic sphere) give
+// the amounts, 11.6 px against 9.3 px along the long axis.
+TEST_CASE("material extensions: the anisotropic highlight stretches along the tangent, and rotating by pi/2 swaps its extents",
+          "[correctness][material-ext]") {
+    using X = scene::MaterialExtensions;
+    constexpr uint32_t w = 64, h = 64;
+    const float rotation[2] = {0.0f, 1.5707964f};
+    glm::dvec2 got[2], want[2];
+    for (int i = 0; i < 2; ++i) {
+        scene::Scene s;
+        s.name = "anisotropic highlight";
+        scene::Material m = material(glm::vec3(1.0f), 1.0f, 0.4f);
+        m.ext = {.used = X::kAnisotropy, .anisotropy = 0.8f, .anisotropy_rotation = rotation[i]};
+        const scene::Primitive sphere = scene::make_uv_sphere(0.45f, 64, 32);
+        const double tangent_w = uv_sphere_tangent_w(sphere);
+        add_instance(s, sphere, m, glm::mat4(1.0f));
+        const glm::dvec3 L(0.0, 0.0, 1.0);
+        s.directional_lights.push_back({-glm::vec3(L), glm::vec3(1.0f), 3.0f, false});
+        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 0.45f));
+        scene::compute_bounds(s);
+        test::Frame f;
+        test::render_parity(
+            std::string("material-anisotropic-highlight-") + (i == 0 ? "0" : "90"),
+            [&](rhi::Device& d) {
+                f = test::render_frame(d, s, direct_only(), w, h, test::small_bake());
+                return f.hdr;
+            },
+            0.0f, {}, test::StoredReference::None);
+        std::vector<double> image(w * h), truth(w * h, 0.0);
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                image[y * w + x] = luminance({f.hdr.channel(x, y, 0), f.hdr.channel(x, y, 1), f.hdr.channel(x, y, 2)});
+                const Ray r = pixel_ray(f.camera, x, y, w, h);
+                const double t = hit_sphere(r, glm::dvec3(0.0), 0.45);
+                if (t < 0.0) continue;
+                const glm::dvec3 N = glm::normalize(r.o + t * r.d);
+                const mx::AnisoFrame frame =
+                    mx::aniso_frame(N, sphere_tangent(N, tangent_w), {std::cos(rotation[i]), std::sin(rotation[i])});
+                truth[y * w + x] = luminance(ext_radiance(m, N, -r.d, L, 3.0, nullptr, &frame));
+            }
+        got[i] = highlight_spread(image, w, h);
+        want[i] = highlight_spread(truth, w, h);
+        std::printf("[material-ext] %s anisotropic highlight, rotation %.2f: spread x %.2f px, y %.2f px (truth %.2f, %.2f)\n",
+                    test::backend_under_test().name.c_str(), double(rotation[i]), got[i].x, got[i].y, want[i].x, want[i].y);
+        for (int k = 0; k < 2; ++k) CHECK(std::fabs(got[i][k] - want[i][k]) < 0.1 * want[i][k] + 0.15);
+    }
+    CHECK(got[0].x > 4.0 * got[0].y);  // rotation 0: stretched along the tangent (screen x)
+    CHECK(got[1].y > 4.0 * got[1].x);  // rotation pi / 2: along the bitangent (screen y)
 }
 
 TEST_CASE("material extensions: a scene without them builds no extension variant and allocates no extension buffer", "[material-ext]") {

@@ -10,6 +10,8 @@
 #include <array>
 #include <cmath>
 
+#include <glm/glm.hpp>
+
 namespace hm::test::matext {
 
 inline constexpr double kPi = 3.14159265358979323846;
@@ -130,6 +132,21 @@ inline double aniso_lambda(double t, double b, double n, double at, double ab) {
 // Height-correlated G2 / (4 NdotV NdotL).
 inline double aniso_V(double TdotV, double BdotV, double NdotV, double TdotL, double BdotL, double NdotL, double at, double ab) {
     return 1.0 / ((1.0 + aniso_lambda(TdotV, BdotV, NdotV, at, ab) + aniso_lambda(TdotL, BdotL, NdotL, at, ab)) * 4.0 * NdotV * NdotL);
+}
+
+// The anisotropy frame the text defines: the tangent made perpendicular to N, the glTF
+// bitangent cross(N, t) x w, the texture's direction (2 rg - 1, normalised; (1, 0.5) without a
+// texture) rotated by anisotropyRotation (given as cos, sin) into that plane, b = N x t.
+struct AnisoFrame {
+    glm::dvec3 t, b;
+};
+inline AnisoFrame aniso_frame(glm::dvec3 N, glm::dvec4 tangent, glm::dvec2 rotation_cs, glm::dvec2 texel_rg = {1.0, 0.5}) {
+    const glm::dvec3 t0 = glm::normalize(glm::dvec3(tangent) - N * glm::dot(N, glm::dvec3(tangent)));
+    const glm::dvec3 b0 = glm::cross(N, t0) * (tangent.w < 0.0 ? -1.0 : 1.0);
+    const glm::dvec2 d = glm::normalize(texel_rg * 2.0 - 1.0);
+    const glm::dvec2 r(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
+    const glm::dvec3 t = glm::normalize(r.x * t0 + r.y * b0);
+    return {t, glm::cross(N, t)};
 }
 
 }  // namespace hm::test::matext
