@@ -240,6 +240,42 @@ TEST_CASE("tangents are generated for normal-mapped primitives", "[gltf][tangent
     }
 }
 
+namespace {
+
+// A quad with a KHR_materials_anisotropy material (no normal map) and no TANGENT; with or
+// without TEXCOORD_0.
+Scene load_anisotropic_quad(const TempDir& dir, bool with_uvs, const std::string& name) {
+    GltfBuilder b;
+    Quad q;
+    const int pos = b.add(q.positions, Component::Float, "VEC3");
+    const int nrm = b.add(q.normals, Component::Float, "VEC3");
+    const int uv = b.add(q.uvs, Component::Float, "VEC2");
+    const int idx = b.add(q.indices, Component::UnsignedShort, "SCALAR");
+    const std::string prim = R"({"attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) +
+                             (with_uvs ? R"(,"TEXCOORD_0":)" + std::to_string(uv) : std::string()) + R"(},"indices":)" +
+                             std::to_string(idx) + R"(,"material":0})";
+    const std::string more = R"("extensionsUsed":["KHR_materials_anisotropy"],)"
+                             R"("materials":[{"name":"brushed","extensions":{"KHR_materials_anisotropy":{"anisotropyStrength":0.5}}}])";
+    return load_gltf(b.write(dir, name, single_mesh_members(prim, "Quad", more), Mode::Embedded));
+}
+
+}  // namespace
+
+TEST_CASE("tangents are generated for anisotropic materials without TANGENT", "[gltf][tangent][material-ext]") {
+    TempDir dir;
+    SECTION("with TEXCOORD_0: +X tangent, w = +1, as for a normal map") {
+        const Scene s = load_anisotropic_quad(dir, true, "aniso.gltf");
+        for (const Vertex& v : s.meshes[0].primitives[0].vertices) CHECK(near4(v.tangent, {1, 0, 0, 1}));
+        CHECK(s.warnings.empty());
+    }
+    SECTION("without uvs: tangents stay zero, and a warning names the primitive and the consequence") {
+        const Scene s = load_anisotropic_quad(dir, false, "aniso-no-uv.gltf");
+        for (const Vertex& v : s.meshes[0].primitives[0].vertices) CHECK(v.tangent == glm::vec4(0.0f));
+        REQUIRE(s.warnings.size() == 1);
+        CHECK_THAT(s.warnings[0], Contains("Quad") && Contains("anisotropic material but no TEXCOORD_0") && Contains("isotropic"));
+    }
+}
+
 TEST_CASE("KHR_texture_transform and KHR_materials_emissive_strength", "[gltf]") {
     TempDir dir;
     write_bytes(dir / "e.png", tiny_png());

@@ -301,11 +301,17 @@ void convert_meshes(const Context& ctx) {
                 make_flat_normals(out);
             }
             const Material* mat = out.material >= 0 ? &scene.materials[size_t(out.material)] : nullptr;
-            if (a.tangent.empty() && mat && mat->normal.valid()) {
-                const int set = mat->normal.texcoord;
+            // KHR_materials_anisotropy needs a tangent frame as a normal map does: generated from
+            // the normal texture's uv set, else the anisotropy texture's, else TEXCOORD_0.
+            const bool anisotropic = mat && (mat->ext.used & MaterialExtensions::kAnisotropy) != 0;
+            if (a.tangent.empty() && mat && (mat->normal.valid() || anisotropic)) {
+                const int set = mat->normal.valid()               ? mat->normal.texcoord
+                                : mat->ext.anisotropy_tex.valid() ? mat->ext.anisotropy_tex.texcoord
+                                                                  : 0;
                 if ((set == 0 ? a.uv0 : a.uv1).empty()) {
-                    ctx.warn(who + " has a normal map but no TEXCOORD_" + std::to_string(set) +
-                             "; tangents left zero (the shader ignores the normal map)");
+                    ctx.warn(who + " has " + (mat->normal.valid() ? "a normal map" : "an anisotropic material") + " but no TEXCOORD_" +
+                             std::to_string(set) + "; tangents left zero (the shader ignores the " +
+                             (mat->normal.valid() ? "normal map" : "anisotropy: the highlight is isotropic") + ")");
                 } else {
                     generate_tangents(out, set);
                 }
