@@ -57,6 +57,8 @@ struct Options {
     // MSAA sample counts of the scene section (RenderSettings::msaa); a count other than 1 is
     // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
     std::vector<uint32_t> msaa = {1};
+    // The materials section's sphere grids (material_grid), in this order.
+    std::vector<std::string> materials = {"core", "ior-specular", "clearcoat", "sheen", "unlit", "all-lit", "iridescence", "anisotropy"};
 };
 
 std::vector<std::string> split(const std::string& s, char c) {
@@ -121,6 +123,19 @@ void add_options(apps::CommandLine& cl, Options& o) {
                     o.sections = parse_list<std::string>(
                         v, n,
                         {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}, {"lights", "lights"}, {"materials", "materials"}});
+                })
+        .custom("--materials", "LIST",
+                "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy (default all)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.materials = parse_list<std::string>(v, n,
+                                                          {{"core", "core"},
+                                                           {"ior-specular", "ior-specular"},
+                                                           {"clearcoat", "clearcoat"},
+                                                           {"sheen", "sheen"},
+                                                           {"unlit", "unlit"},
+                                                           {"all-lit", "all-lit"},
+                                                           {"iridescence", "iridescence"},
+                                                           {"anisotropy", "anisotropy"}});
                 })
         .custom("--lights", "N,...", "point/spot light counts of the lights section on the stress scene (default 1,16,256,1024)",
                 [&o](const std::string& n, const std::string& v) {
@@ -284,6 +299,10 @@ scene::Scene material_grid(const std::string& feature) {
     if (feature == "clearcoat") m.ext = {.used = X::kClearcoat, .clearcoat = 1.0f, .clearcoat_roughness = 0.1f};
     if (feature == "sheen") m.ext = {.used = X::kSheen, .sheen_color = glm::vec3(0.8f), .sheen_roughness = 0.5f};
     if (feature == "unlit") m.ext = {.used = X::kUnlit};
+    // The film (400 nm, the text's default maximum) on the dielectric: one film Fresnel per
+    // light and one for the image light; a metal or half-metal base doubles it.
+    if (feature == "iridescence") m.ext = {.used = X::kIridescence, .iridescence = 1.0f, .iridescence_ior = 1.3f};
+    if (feature == "anisotropy") m.ext = {.used = X::kAnisotropy, .anisotropy = 0.6f, .anisotropy_rotation = 0.5f};
     if (feature == "all-lit")
         m.ext = {.used = X::kIor | X::kSpecular | X::kClearcoat | X::kSheen,
                  .ior = 1.7f,
@@ -401,10 +420,10 @@ int main(int argc, char** argv) {
                         });
                     }
             if (has(o.sections, "materials"))
-                for (const char* f : {"core", "ior-specular", "clearcoat", "sheen", "unlit", "all-lit"})
+                for (const std::string& f : o.materials)
                     guarded(backend + " materials " + f, [&] {
-                        run_scene(o, csv, "materials", api, std::string("materials-") + f, material_grid(f), {64, 48 * 24 * 2},
-                                  o.sizes.at(0), o.scaling_frames);
+                        run_scene(o, csv, "materials", api, "materials-" + f, material_grid(f), {64, 48 * 24 * 2}, o.sizes.at(0),
+                                  o.scaling_frames);
                     });
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)

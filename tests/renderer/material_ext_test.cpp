@@ -236,47 +236,6 @@ ExtScene layer_scene() {
     return e;
 }
 
-}  // namespace
-
-TEST_CASE("material extensions: spheres under a directional light equal the extensions' equations in double precision",
-          "[correctness][material-ext]") {
-    const ExtScene e = ext_scene();
-    test::Frame f;
-    test::render_parity(
-        "material-ext-spheres",
-        [&](rhi::Device& d) {
-            f = test::render_frame(d, e.scene, direct_only(), kW, kH, test::small_bake());
-            return f.hdr;
-        },
-        0.0f, {}, test::StoredReference::None);
-    CHECK(test::pass_reason(f.result, "forward").find("material extensions (ior, specular, unlit, clearcoat, sheen)") != std::string::npos);
-    // The sheen's albedo comes from a 16 x 16 table in the shader (docs/material-extensions.md):
-    // its interpolation error, not the lobes, sets that sphere's larger bound.
-    // SwiftShader's interpolation puts a few pixels near the terminator 4.2 % off (lavapipe: 0.6 %).
-    const double bound[4] = {0.05, 0.05, 0.06, 0.01};
-    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound);
-}
-
-TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equations in double precision, a 0 nm film is none",
-          "[correctness][material-ext]") {
-    const ExtScene e = layer_scene();
-    test::Frame f;
-    test::render_parity(
-        "material-layers-spheres",
-        [&](rhi::Device& d) {
-            f = test::render_frame(d, e.scene, direct_only(), kW, kH, test::small_bake());
-            return f.hdr;
-        },
-        0.0f, {}, test::StoredReference::None);
-    CHECK(test::pass_reason(f.result, "forward").find("material extensions (iridescence, anisotropy)") != std::string::npos);
-    // The 0 nm film's truth is the core material: no iridescence term at all.
-    std::vector<scene::Material> truth;
-    for (const ExtCase& c : e.cases) truth.push_back(c.m);
-    truth[3].ext = {};
-    const double bound[4] = {0.05, 0.05, 0.05, 0.05};
-    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound, &truth);
-}
-
 // The spread (standard deviation, pixels) along x and y of an image's highlight: pixels above a
 // quarter of the peak, weighted by their luminance, around their centroid.
 glm::dvec2 highlight_spread(const std::vector<double>& lum, uint32_t w, uint32_t h) {
@@ -299,6 +258,47 @@ glm::dvec2 highlight_spread(const std::vector<double>& lum, uint32_t w, uint32_t
 }
 
 double luminance(glm::dvec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
+
+// Renders `s` with direct light only on the backend under test and the parity one (parity
+// rule; no stored reference: the truth is the equations) and returns the frame.
+test::Frame render_direct(const std::string& name, const scene::Scene& s, uint32_t w, uint32_t h) {
+    test::Frame f;
+    test::render_parity(
+        name,
+        [&](rhi::Device& d) {
+            f = test::render_frame(d, s, direct_only(), w, h, test::small_bake());
+            return f.hdr;
+        },
+        0.0f, {}, test::StoredReference::None);
+    return f;
+}
+
+}  // namespace
+
+TEST_CASE("material extensions: spheres under a directional light equal the extensions' equations in double precision",
+          "[correctness][material-ext]") {
+    const ExtScene e = ext_scene();
+    const test::Frame f = render_direct("material-ext-spheres", e.scene, kW, kH);
+    CHECK(test::pass_reason(f.result, "forward").find("material extensions (ior, specular, unlit, clearcoat, sheen)") != std::string::npos);
+    // The sheen's albedo comes from a 16 x 16 table in the shader (docs/material-extensions.md):
+    // its interpolation error, not the lobes, sets that sphere's larger bound.
+    // SwiftShader's interpolation puts a few pixels near the terminator 4.2 % off (lavapipe: 0.6 %).
+    const double bound[4] = {0.05, 0.05, 0.06, 0.01};
+    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound);
+}
+
+TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equations in double precision, a 0 nm film is none",
+          "[correctness][material-ext]") {
+    const ExtScene e = layer_scene();
+    const test::Frame f = render_direct("material-layers-spheres", e.scene, kW, kH);
+    CHECK(test::pass_reason(f.result, "forward").find("material extensions (iridescence, anisotropy)") != std::string::npos);
+    // The 0 nm film's truth is the core material: no iridescence term at all.
+    std::vector<scene::Material> truth;
+    for (const ExtCase& c : e.cases) truth.push_back(c.m);
+    truth[3].ext = {};
+    const double bound[4] = {0.05, 0.05, 0.05, 0.05};
+    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound, &truth);
+}
 
 // A white anisotropic metal sphere in the middle of the view, lit from the camera, with
 // rotation 0 and pi / 2: the text's direction is "the direction in which highlights will be
@@ -325,14 +325,7 @@ TEST_CASE("material extensions: the anisotropic highlight stretches along the ta
         s.directional_lights.push_back({-glm::vec3(L), glm::vec3(1.0f), 3.0f, false});
         s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 0.45f));
         scene::compute_bounds(s);
-        test::Frame f;
-        test::render_parity(
-            std::string("material-anisotropic-highlight-") + (i == 0 ? "0" : "90"),
-            [&](rhi::Device& d) {
-                f = test::render_frame(d, s, direct_only(), w, h, test::small_bake());
-                return f.hdr;
-            },
-            0.0f, {}, test::StoredReference::None);
+        const test::Frame f = render_direct(std::string("material-anisotropic-highlight-") + (i == 0 ? "0" : "90"), s, w, h);
         std::vector<double> image(w * h), truth(w * h, 0.0);
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x) {
