@@ -23,6 +23,7 @@ add_library(hm_renderer STATIC
   passes/skybox_pass.cpp
   passes/tonemap_pass.cpp
   passes/msaa_resolve_pass.cpp
-  passes/fxaa_pass.cpp)
+  passes/fxaa_pass.cpp
+  passes/transmission_copy_pass.cpp)
 target_include_directories(hm_renderer PUBLIC include)
 target_link_libraries(hm_renderer PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)

@@ -1,5 +1,10 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
+// The transmission variant (forward_transmission.frag) is the extension variant that also
+// samples the opaque scene behind the surface (KHR_materials_transmission, _volume, _dispersion).
+#ifdef HM_MATERIAL_TRANSMISSION
+#define HM_MATERIAL_EXT 1
+#endif
 // Forward PBR: five material textures, direct light from every directional light (Cook-Torrance
 // specular + Lambert diffuse), cascaded PCF shadows for the shadow-casting light, emissive,
 // double-sided surfaces lit from behind, and the debug render modes (which bypass lighting).
@@ -27,6 +32,12 @@ layout(location = 3) in vec2 v_uv;
 layout(location = 4) in vec4 v_color;
 layout(location = 5) flat in uint v_material;
 layout(location = 6) in vec2 v_uv1;
+#ifdef HM_MATERIAL_TRANSMISSION
+layout(location = 7) flat in vec3 v_model_scale;  // lengths of the model matrix's columns
+// The opaque scene and the sky, copied with a mip chain before the transmissive surfaces draw
+// (renderer/passes/transmission_copy_pass.h); never the target this pass writes.
+layout(set = 2, binding = 10) uniform sampler2D transmission_copy;
+#endif
 
 layout(location = 0) out vec4 out_color;
 
@@ -97,13 +108,62 @@ void surface_light(vec3 N, vec3 V, vec3 L, float NdotV, float NdotL, float a, ve
 // Direct light of one light into `acc` (surface_light), where it faces the surface.
 struct Direct {
     vec3 diffuse, specular;
+#ifdef HM_MATERIAL_TRANSMISSION
+    vec3 transmitted;  // light from behind through the thin wall (hm_ext_transmission_light)
+#endif
 };
 void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float NdotV, float a, vec3 f0, vec3 diffuse_color,
                 vec3 compensation HM_EXT_PARAM) {
     float NdotL = hm_dot(N, L);
+#ifdef HM_MATERIAL_TRANSMISSION
+    if (NdotL <= 0.0) acc.transmitted += hm_ext_transmission_light(g_ext, N, V, L, NdotV, a, radiance);
+#endif
     if (NdotL <= 0.0) return;
     surface_light(N, V, L, NdotV, NdotL, a, f0, diffuse_color, compensation, radiance, acc.diffuse, acc.specular HM_EXT_ARG);
 }
+
+#ifdef HM_MATERIAL_TRANSMISSION
+// Refraction of the view ray into the volume (Snell, eta = 1 / ior); written out because
+// refract() is not bit-identical across front ends. Total internal reflection cannot occur
+// entering a denser medium (eta <= 1).
+vec3 hm_refract_in(vec3 I, vec3 N, float eta) {
+    float c = -hm_dot(N, I);
+    float k = max(1.0 - eta * eta * (1.0 - c * c), 0.0);
+    precise vec3 t = I * eta + N * (eta * c - sqrt(k));
+    return t;
+}
+
+// The opaque scene behind the surface from the copy, blurred by roughness (the copy's mips),
+// per channel. Thin-walled (no volume, or thickness 0): the pixel itself, the view ray going
+// straight through. With KHR_materials_volume: the ray refracted by the IOR (per channel with
+// KHR_materials_dispersion) leaves after thickness x the model scale; its exit point projected
+// to the screen is where the copy is read, attenuated by Beer-Lambert over that length.
+// `d_volume`: the length (green channel's), 0 when thin-walled.
+vec3 scene_behind(GPUMaterialExt e, vec3 N, vec3 V, float roughness, out float d_volume) {
+    vec2 size = vec2(textureSize(transmission_copy, 0));
+    float ior = max(e.ior, 1.0);
+    float lod = hm_transmission_lod(max(size.x, size.y), roughness, ior);
+    d_volume = 0.0;
+    if ((e.flags & MATEXT_VOLUME) == 0u || e.thickness <= 0.0) return textureLod(transmission_copy, gl_FragCoord.xy / size, lod).rgb;
+    bool dispersion = (e.flags & MATEXT_DISPERSION) != 0u && e.dispersion > 0.0;
+    vec3 iors = dispersion ? hm_dispersion_iors(ior, e.dispersion) : vec3(ior);
+    vec3 result = vec3(0.0);
+    for (int c = 0; c < (dispersion ? 3 : 1); ++c) {
+        vec3 ray = hm_normalize(hm_refract_in(-V, N, 1.0 / iors[c])) * (e.thickness * v_model_scale);
+        float d = length(ray);
+        vec4 clip = hm_mul(global.view_projection, vec4(v_world + ray, 1.0));
+        vec2 uv = fma(clip.xy / clip.w, vec2(0.5), vec2(0.5));
+        vec3 through = textureLod(transmission_copy, uv, lod).rgb * hm_volume_attenuation(e.attenuation.rgb, e.attenuation.a, d);
+        if (!dispersion) {
+            d_volume = d;
+            return through;
+        }
+        result[c] = through[c];
+        if (c == 1) d_volume = d;
+    }
+    return result;
+}
+#endif
 
 void main() {
     HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
@@ -142,17 +202,30 @@ void main() {
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
-    Direct direct = Direct(vec3(0.0), vec3(0.0));
+    Direct direct;
+    direct.diffuse = vec3(0.0);
+    direct.specular = vec3(0.0);
+#ifdef HM_MATERIAL_TRANSMISSION
+    direct.transmitted = vec3(0.0);
+    // Lights behind the surface shine through it.
+    const bool back_lit = (g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u;
+#else
+    const bool back_lit = false;
+#endif
     // GTAO and contact shadows describe the surface in the prepass depth; a BLEND surface is not
     // in it (it lies in front of that surface), so it takes neither.
     bool screen_space = (m.flags & MATERIAL_ALPHA_BLEND) == 0u;
+#ifdef HM_MATERIAL_TRANSMISSION
+    screen_space = false;  // transmissive surfaces are not in the prepass either (they draw after the copy)
+    if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
+#endif
     float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
     for (uint i = 0u; i < global.light_count; ++i) {
         GPUDirectionalLight light = global.lights[i];
         vec3 L = -hm_normalize(light.direction_intensity.xyz);
         float NdotL = hm_dot(N, L);
         if (i == global.shadow_light) shadow_visibility = hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
-        if (NdotL <= 0.0) continue;
+        if (NdotL <= 0.0 && !back_lit) continue;
         float visibility = 1.0;
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
             visibility = shadow_factor(Ng, L, cascade);
@@ -183,7 +256,7 @@ void main() {
         uint li = from_grid ? texelFetch(light_grid, tile_base + ivec2(slot % uint(HM_LIGHT_TILE), slot / uint(HM_LIGHT_TILE)), 0).r : j;
         GPUPunctualLight pl = punctual_lights[li];
         HmPunctualSample ls = hm_punctual_irradiance(pl, v_world);
-        if (ls.irradiance == vec3(0.0) || hm_dot(N, ls.L) <= 0.0) continue;
+        if (ls.irradiance == vec3(0.0) || (hm_dot(N, ls.L) <= 0.0 && !back_lit)) continue;
         add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Ng, ls.L, ls.dist), NdotV, a, f0, diffuse_color,
                    compensation HM_EXT_ARG);
     }
@@ -262,6 +335,21 @@ void main() {
         }
     }
 #endif
+#ifdef HM_MATERIAL_TRANSMISSION
+    // KHR_materials_transmission: the base's diffuse gives way to the light through the surface
+    // in proportion to the factor; what the dielectric's specular does not reflect (1 - max of
+    // its split-sum albedo) passes, tinted by the base colour, from the opaque scene behind.
+    vec3 transmitted = vec3(0.0);
+    if ((g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u && (g_ext.ext.flags & MATEXT_UNLIT) == 0u) {
+        vec3 e = fma(g_ext.dielectric_f0, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
+        float d_volume;
+        vec3 behind = scene_behind(g_ext.ext, N, V, roughness, d_volume);
+        // Direct light from behind crosses the same medium (its length: thickness x model scale).
+        vec3 direct_through = direct.transmitted * hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
+        ambient_diffuse *= hm_ext_diffuse_weight(g_ext);
+        transmitted = direct_through + (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * base.rgb * behind;
+    }
+#endif
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;
 
     vec3 color;
@@ -292,5 +380,10 @@ void main() {
         case DEBUG_UV: color = vec3(fract(v_uv), 0.0); break;
         default: color = diffuse + specular + ambient + emissive; break;
     }
-    out_color = vec4(hm_sanitize(color), base.a);  // alpha used only by the blended pipeline
+    float alpha = base.a;  // used only by the blended pipeline
+#ifdef HM_MATERIAL_TRANSMISSION
+    if (debug == DEBUG_NONE || debug == DEBUG_DIFFUSE_ONLY) color += transmitted;
+    if ((m.flags & MATERIAL_ALPHA_BLEND) == 0u) alpha = 1.0;  // an OPAQUE or MASK transmissive surface covers what is behind
+#endif
+    out_color = vec4(hm_sanitize(color), alpha);
 }

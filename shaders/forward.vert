@@ -12,6 +12,7 @@ layout(location = 3) out vec2 v_uv;
 layout(location = 4) out vec4 v_color;
 layout(location = 5) flat out uint v_material;
 layout(location = 6) out vec2 v_uv1;
+layout(location = 7) flat out vec3 v_model_scale;  // KHR_materials_volume: thickness is in the mesh's space
 
 invariant gl_Position;
 
@@ -26,4 +27,5 @@ void main() {
     v_uv1 = in_uv1;
     v_color = in_color;
     v_material = inst.material_index;
+    v_model_scale = vec3(length(inst.model[0].xyz), length(inst.model[1].xyz), length(inst.model[2].xyz));
 }

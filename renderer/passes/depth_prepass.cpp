@@ -71,7 +71,8 @@ FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& i
                 const auto mode = masked ? scene::AlphaMode::Mask : scene::AlphaMode::Opaque;
                 auto& variants = masked ? masked_[w] : opaque_[w];
                 draw_batches(
-                    cmd, scene, masked || with_normals ? 1 : -1, [&](const DrawBatch& batch) { return batch.alpha == mode; },
+                    cmd, scene, masked || with_normals ? 1 : -1,
+                    [&](const DrawBatch& batch) { return batch.alpha == mode && !batch.transmission; },
                     [&](const DrawBatch& batch) -> const rhi::Pipeline& {
                         return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
                     },

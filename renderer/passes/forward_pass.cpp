@@ -39,13 +39,15 @@ void ForwardPass::rebuild_pipelines() {
     blended_.clear();
     opaque_ext_.clear();
     blended_ext_.clear();
+    blended_transmission_.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext,
+                                                  bool transmission) {
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
     d.vertex = &s_.shaders.get("forward.vert");
-    d.fragment = &s_.shaders.get(ext ? "forward_ext.frag" : "forward.frag");
+    d.fragment = &s_.shaders.get(transmission ? "forward_transmission.frag" : ext ? "forward_ext.frag" : "forward.frag");
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
     if (ext) {
@@ -55,6 +57,15 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
             ext_layout_ = s_.device.create_bind_group_layout({.entries = entries, .name = "forward inputs + material extensions (set 2)"});
         }
         inputs = ext_layout_.get();
+    }
+    if (transmission) {
+        if (!transmission_layout_) {
+            std::vector<rhi::BindingLayoutEntry> entries = ext_layout_->desc().entries;
+            entries.push_back({.binding = 10, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
+            transmission_layout_ = s_.device.create_bind_group_layout(
+                {.entries = entries, .name = "forward inputs + material extensions + transmission copy (set 2)"});
+        }
+        inputs = transmission_layout_.get();
     }
     d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), inputs}};
     set_batch_raster_state(d, batch);
@@ -71,25 +82,30 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(blended ? "forward blended" : "forward") + (ext ? " (material extensions)" : "");
+    d.name = std::string(blended ? "forward blended" : "forward") + (transmission ? " (transmission)"
+                                                                     : ext        ? " (material extensions)"
+                                                                                  : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
 const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& cache,
-                                                const rhi::Buffer* ext) {
+                                                const rhi::Buffer* ext, FgTexture copy) {
     // Kept across frames, made again when a texture in it was re-created (resize, quality
     // change, a new scene or LUT) or a stand-in takes or gives up its place.
     std::vector<uint64_t> key;
     for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact, in.light_grid, in.punctual_shadow_map})
         key.push_back(ctx.generation(t));
     key.push_back(uint64_t(reinterpret_cast<uintptr_t>(ext)));  // a new scene's buffer makes the group again
+    if (copy.valid()) key.push_back(ctx.generation(copy));
     return cache.get(std::move(key), [&] {
         const auto or_stand_in = [&](FgTexture t, const std::unique_ptr<rhi::Texture>& stand_in) {
             const rhi::Texture* tex = ctx.texture(t);
             return tex ? tex : stand_in.get();
         };
         rhi::BindGroupDesc desc{
-            .layout = ext ? ext_layout_.get() : s_.layouts.forward_inputs.get(),
+            .layout = copy.valid() ? transmission_layout_.get()
+                      : ext        ? ext_layout_.get()
+                                   : s_.layouts.forward_inputs.get(),
             .entries = {{.binding = 0, .texture = or_stand_in(in.shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
                         {.binding = 3, .texture = or_stand_in(in.prefiltered, no_env_), .sampler = linear_clamp_.get()},
                         {.binding = 4, .texture = or_stand_in(in.lut, no_lut_), .sampler = linear_clamp_.get()},
@@ -99,6 +115,7 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
                         {.binding = 8, .texture = or_stand_in(in.punctual_shadow_map, no_shadow_), .sampler = shadow_sampler_.get()}},
             .name = ext ? "forward inputs + material extensions" : "forward inputs"};
         if (ext) desc.entries.push_back({.binding = 9, .buffer = ext});
+        if (copy.valid()) desc.entries.push_back({.binding = 10, .texture = ctx.texture(copy), .sampler = linear_clamp_.get()});
         return s_.device.create_bind_group(desc);
     });
 }
@@ -111,6 +128,7 @@ void ForwardPass::declare_inputs(PassBuilder& b, const ForwardInputs& in) {
         if (t.valid()) b.sample(t);
     for (FgTexture t : {in.ao, in.contact, in.light_grid})
         if (t.valid()) b.sample(t, /*optional=*/true);
+    if (in.transmission_copy.valid()) b.sample(in.transmission_copy);
 }
 
 const rhi::BindGroup& ForwardPass::group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
@@ -128,7 +146,7 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
     bool ext = false;  // the variant of the pipeline pipeline_for returned last (draw_batches binds right after)
     draw_batches(
-        cmd, scene, 1, [&](const DrawBatch& batch) { return batch.alpha != scene::AlphaMode::Blend; },
+        cmd, scene, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             ext = scene.material_extensions(batch.material) != 0u;
             return (ext ? opaque_ext_ : opaque_).get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext); });
@@ -155,11 +173,16 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
         for (const rhi::CullMode cull : rounds) {
             const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
             const bool ext = scene.material_extensions(batch.material) != 0u;
-            const rhi::Pipeline& p = (ext ? blended_ext_ : blended_).get(key, [&] { return build(batch, true, cull, ext); });
+            // A transmissive surface reads the copy of the opaque scene (never this pass's target).
+            const bool transmission = batch.transmission && inputs.transmission_copy.valid();
+            PipelineVariants& variants = transmission ? blended_transmission_ : ext ? blended_ext_ : blended_;
+            const rhi::Pipeline& p = variants.get(key, [&] { return build(batch, true, cull, ext, transmission); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
-                cmd.set_bind_group(2, group_for(ext, ctx, inputs, transparent_group_, transparent_ext_group_, scene));
+                cmd.set_bind_group(
+                    2, transmission ? inputs_group(ctx, inputs, transmission_group_, scene.material_ext_buffer(), inputs.transmission_copy)
+                                    : group_for(ext, ctx, inputs, transparent_group_, transparent_ext_group_, scene));
                 bound = &p;
                 bound_material = UINT32_MAX;
             }
@@ -184,8 +207,11 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     // The variants this scene's materials call for (the extension variant only when one uses a
     // KHR_materials extension), named in the pass report.
     const uint32_t ext = in.scene ? in.scene->material_extensions() : 0u;
-    const std::string reason = ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")"
-                                   : std::string("shades every visible surface");
+    const bool transmission = in.scene && in.scene->has_transmission();
+    const std::string reason =
+        ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")" +
+                  (transmission ? ", transmission (transmissive surfaces draw in the transparent node, after the transmission copy)" : "")
+            : std::string("shades every visible surface");
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes(reason),
         [&](PassBuilder& b, ForwardData& data) {
@@ -205,18 +231,24 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
         });
 }
 
-FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque) {
+FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque,
+                                                 FgTexture transmission_copy) {
     const bool has_blend = in.scene && in.scene->has(scene::AlphaMode::Blend);
+    const bool has_transmission = in.scene && in.scene->has_transmission();
+    const std::string what = has_blend && has_transmission ? "blended (BLEND) and transmissive surfaces"
+                             : has_blend                   ? "blended (BLEND) surfaces"
+                                                           : "transmissive (KHR_materials_transmission) surfaces";
     return graph.add_pass<ForwardData>(
         "transparent", PassKind::Render,
-        has_blend ? PassNeed::yes("blended (BLEND) surfaces over the opaque scene and the sky")
-                  : PassNeed::no("no BLEND materials in the scene"),
+        has_blend || has_transmission ? PassNeed::yes(what + " over the opaque scene and the sky, back to front")
+                                      : PassNeed::no("no BLEND or transmissive materials in the scene"),
         [&](PassBuilder& b, ForwardData& data) {
             data.hdr = b.write_color(hdr);
             b.read_depth_attachment(opaque.depth);
             data.depth = opaque.depth;
             data.inputs = opaque.inputs;
-            declare_inputs(b, opaque.inputs);
+            data.inputs.transmission_copy = transmission_copy;
+            declare_inputs(b, data.inputs);
         },
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ForwardData& data) {
             if (!in.scene || in.scene->empty()) return;

@@ -19,6 +19,7 @@ namespace hm::renderer {
 // environment), and the stand-in shadow map.
 struct ForwardInputs {
     FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact, light_grid, punctual_shadow_map;
+    FgTexture transmission_copy;  // the transparent node's only: the opaque scene behind (invalid without transmission)
 };
 
 struct ForwardData {
@@ -33,37 +34,43 @@ public:
     // ao / contact / light_grid: outputs of the GTAO, contact-shadow and light-cull passes, or invalid.
     FgPass<ForwardData> add(FrameGraph& graph, const FrameInputs& in, FgTexture depth, FgTexture shadow_map, FgTexture ao,
                             FgTexture contact, FgTexture light_grid, FgTexture punctual_shadow_map);
-    // Blended surfaces over `hdr` (the newest version: after the sky) with the inputs of the
-    // opaque node; runs only when the scene has BLEND materials.
-    FgPass<ForwardData> add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque);
+    // Blended and transmissive surfaces over `hdr` (the newest version: after the sky and the
+    // transmission copy) with the inputs of the opaque node; runs only when the scene has BLEND
+    // or transmissive materials. `transmission_copy`: TransmissionCopyPass's, or invalid.
+    FgPass<ForwardData> add_transparent(FrameGraph& graph, const FrameInputs& in, FgTexture hdr, const ForwardData& opaque,
+                                        FgTexture transmission_copy = {});
     void rebuild_pipelines();
 
 private:
     // cull: the batch's own (opaque) or the face the transparent node draws in this round.
-    // ext: the KHR_materials variant (forward_ext.frag, set 2 with the extension buffer).
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false);
+    // ext: the KHR_materials variant (forward_ext.frag, set 2 with the extension buffer);
+    // transmission: its transmission variant (forward_transmission.frag, set 2 also with the copy).
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false,
+                                         bool transmission = false);
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);
     // One group per graph node: both are recorded into one command list, so neither may
-    // replace the other's.
+    // replace the other's. `copy`: binding 10 of the transmission variant.
     const rhi::BindGroup& inputs_group(const PassContext& ctx, const ForwardInputs& inputs, CachedBindGroup& cache,
-                                       const rhi::Buffer* ext = nullptr);
+                                       const rhi::Buffer* ext = nullptr, FgTexture copy = {});
     void declare_inputs(PassBuilder& b, const ForwardInputs& inputs);
     void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     PassServices s_;
-    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_;
+    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_, blended_transmission_;
     uint32_t samples_ = 1;  // of the pipelines in the variants (RenderSettings::msaa)
     // Set 2 of the extension variant: the forward inputs and binding 7, the extension buffer.
     // Made on first use, so a scene without extensions never has it.
     std::unique_ptr<rhi::BindGroupLayout> ext_layout_;
+    // The transmission variant's: the extension layout and binding 10, the copy (first use).
+    std::unique_ptr<rhi::BindGroupLayout> transmission_layout_;
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_, no_light_grid_;
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
-    CachedBindGroup group_, transparent_group_, ext_group_, transparent_ext_group_;
+    CachedBindGroup group_, transparent_group_, ext_group_, transparent_ext_group_, transmission_group_;
 };
 
 }  // namespace hm::renderer

@@ -67,7 +67,7 @@ FgPass<LightCullData> LightCullPass::add(FrameGraph& graph, const FrameInputs& i
             });
             CullPush push{};
             push.inv_projection = inv_projection;
-            push.params[0] = in.scene && in.scene->has(scene::AlphaMode::Blend) ? 1u : 0u;
+            push.params[0] = in.scene && (in.scene->has(scene::AlphaMode::Blend) || in.scene->has_transmission()) ? 1u : 0u;
             cmd.set_pipeline(pipeline());
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(3, group);

@@ -216,7 +216,7 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
 }
 
 // Batches of the sorted instances: a new batch where the material or the winding changes, a new
-// draw where the primitive changes, else one more instance of the last draw. A BLEND instance is
+// draw where the primitive changes, else one more instance of the last draw. A BLEND or transmissive instance is
 // always a draw of its own, so the transparent pass can order it (GpuScene::blend_order).
 std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, const std::vector<std::vector<PrimRef>>& prims,
                                        const std::vector<scene::Material>& mats) {
@@ -226,11 +226,13 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
         const PrimRef& pr = prims[it.mesh][it.prim];
         const bool same_batch =
             !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
+        const bool transmission = (mats[it.material].ext.used & scene::MaterialExtensions::kTransmission) != 0u;
         if (!same_batch)
-            batches.push_back({uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}});
+            batches.push_back(
+                {uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}, transmission});
         auto& draws = batches.back().draws;
-        const bool same_prim = same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim &&
-                               mats[it.material].alpha_mode != scene::AlphaMode::Blend;
+        const bool same_prim =
+            same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim && !batches.back().sorted();
         if (same_prim)
             ++draws.back().instance_count;
         else
@@ -239,11 +241,11 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
     return batches;
 }
 
-// The BLEND draws of the batches (each of one instance), with their instances' centres.
+// The BLEND and transmissive draws of the batches (each of one instance), with their instances' centres.
 std::vector<BlendDraw> blend_draws_of(const std::vector<DrawBatch>& batches, const std::vector<InstanceItem>& items) {
     std::vector<BlendDraw> draws;
     for (uint32_t b = 0; b < batches.size(); ++b) {
-        if (batches[b].alpha != scene::AlphaMode::Blend) continue;
+        if (!batches[b].sorted()) continue;
         for (uint32_t k = 0; k < batches[b].draws.size(); ++k) draws.push_back({b, k, items[batches[b].draws[k].first_instance].center});
     }
     return draws;
@@ -318,6 +320,7 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     vertex_count_ = geometry.vertices.size();
     batches_ = batch_instances(items, geometry.prims, mats);
     blend_draws_ = blend_draws_of(batches_, items);
+    for (const DrawBatch& b : batches_) has_transmission_ = has_transmission_ || b.transmission;
     std::vector<GPUInstanceData> gpu_instances;
     for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");

@@ -18,6 +18,7 @@
 #include "../passes/shadow_pass.h"
 #include "../passes/skybox_pass.h"
 #include "../passes/tonemap_pass.h"
+#include "../passes/transmission_copy_pass.h"
 
 namespace hm::renderer {
 
@@ -37,7 +38,9 @@ struct Renderer::Passes {
     PathTracePass path_trace;
     MsaaResolvePass msaa_resolve;
     FxaaPass fxaa;
+    TransmissionCopyPass transmission_copy;
     void rebuild() {
+        transmission_copy.rebuild_pipelines();
         fxaa.rebuild_pipelines();
         shadow.rebuild_pipelines();
         prepass.rebuild_pipelines();
@@ -263,7 +266,7 @@ Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
     passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s), ForwardPass(s),
-                             SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s)});
+                             SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s), TransmissionCopyPass(s)});
     global_ubo_ = device_.create_buffer(
         {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
     no_punctual_lights_ =
@@ -465,7 +468,10 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     const auto opaque =
         passes_->forward.add(graph, in, pre->target_depth, shadow->map, ao.ao, contact->out, cull->grid, punctual_shadow->map);
     const auto sky = passes_->skybox.add(graph, in, pre->target_depth, opaque->hdr);
-    const auto transparent = passes_->forward.add_transparent(graph, in, sky->hdr, opaque.data());
+    // Transmissive surfaces see the opaque scene and the sky as this copy (made only when a drawn
+    // material uses transmission); they draw after it, with the blended ones, into the target.
+    const TransmissionCopyOutputs behind = passes_->transmission_copy.add(graph, in, sky->hdr);
+    const auto transparent = passes_->forward.add_transparent(graph, in, behind.hdr, opaque.data(), behind.copy);
     const FgTexture hdr = passes_->msaa_resolve.add(graph, in, transparent->hdr);
     const rhi::Format format = output.desc().format;
     if (settings.fxaa) {

@@ -119,6 +119,57 @@ float hm_sheen_brdf(float NdotV, float NdotL, float NdotH, float sheen_roughness
     return D_Charlie(NdotH, ag) * V_Charlie(NdotV, NdotL, ag);
 }
 
+
+// ---- KHR_materials_transmission, _volume, _dispersion (pure functions) --------------------------
+// Thin-walled transmission: the specular BTDF of the transmission text's implementation notes,
+// specular_btdf = Vis_T * D_T, the GGX lobe "sampled along the line of sight through the
+// surface": L (behind the surface, N.L < 0) mirrored through the tangent plane gives the
+// transmission half vector H_T = normalize(V - 2 (N.L) N + L).
+vec3 hm_transmission_half(vec3 N, vec3 V, vec3 L) {
+    precise vec3 m = V + L - N * (2.0 * hm_dot(N, L));
+    return hm_normalize(m);
+}
+
+// Vis_T: the separable Smith masking-shadowing over 4 |N.L| |N.V| (with the step functions of
+// the text: zero where H_T lies on the other side of L or V than N does).
+float hm_transmission_vis(float NdotV, float NdotL, float HdotV, float HdotL, float a) {
+    if (HdotL * NdotL <= 0.0 || HdotV * NdotV <= 0.0) return 0.0;
+    precise float a2 = a * a;
+    precise float l = abs(NdotL) + sqrt(fma(1.0 - a2, NdotL * NdotL, a2));
+    precise float v = abs(NdotV) + sqrt(fma(1.0 - a2, NdotV * NdotV, a2));
+    return 1.0 / (l * v);
+}
+
+// specular_btdf(alpha) = Vis_T * D_T (colour 1; the caller applies transmission, base colour,
+// 1 - F and |N.L|).
+float hm_transmission_btdf(float NdotV, float NdotL, float NdotH, float HdotV, float HdotL, float a) {
+    if (NdotH <= 0.0) return 0.0;
+    return D_GGX(NdotH, a) * hm_transmission_vis(NdotV, NdotL, HdotV, HdotL, a);
+}
+
+// KHR_materials_volume: Beer-Lambert transmittance over a distance d through the medium,
+// attenuationColor^(d / attenuationDistance); distance 0 stands for the text's +infinity.
+vec3 hm_volume_attenuation(vec3 color, float distance, float d) {
+    if (distance <= 0.0) return vec3(1.0);
+    return pow(max(color, vec3(0.0)), vec3(d / distance));
+}
+
+// KHR_materials_dispersion: n(lambda) = max(n_d + (n_d - 1) / V_d (523655 / lambda^2 - 1.5168), 1)
+// with 1 / V_d = dispersion / 20, at the Fraunhofer C, d and F lines for red, green and blue
+// (656.27, 587.56, 486.13 nm; docs/material-extensions.md).
+vec3 hm_dispersion_iors(float ior, float dispersion) {
+    vec3 lambda = vec3(656.27, 587.56, 486.13);
+    vec3 n = vec3(ior) + vec3((ior - 1.0) * dispersion / 20.0) * (vec3(523655.0) / (lambda * lambda) - vec3(1.5168));
+    return max(n, vec3(1.0));
+}
+
+// The blur of the opaque scene behind a rough transmissive surface: the mip of the copy the
+// reference viewers pick (log2 of its size x roughness scaled by the IOR's strength,
+// clamp(2 ior - 2, 0, 1), so an IOR-1 surface does not blur); a viewer heuristic, not the text's.
+float hm_transmission_lod(float size, float roughness, float ior) {
+    return log2(size) * roughness * clamp(ior * 2.0 - 2.0, 0.0, 1.0);
+}
+
 #ifdef HM_MATERIAL_EXT
 // Indexed by the material index; bound only by the extension variants: the forward pass's
 // (set 2, binding 9) and the path tracer's (HM_MATERIAL_EXT_SET / _BINDING before the include).
@@ -182,6 +233,25 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
     return s;
 }
 
+// ---- Transmission with the material record (the forward pass's transmission variant) -----------
+// Share of the base's diffuse that transmission replaces: mix(diffuse, btdf * baseColor,
+// transmission) of the text's dielectric_brdf.
+float hm_ext_diffuse_weight(HmExtSurface s) { return (s.ext.flags & MATEXT_TRANSMISSION) != 0u ? 1.0 - s.ext.transmission : 1.0; }
+
+// Light from behind the surface (N.L < 0) through the thin wall: transmission x (1 - metallic) x
+// baseColor x (1 - max F(V.H_T)) x specular_btdf x |N.L| x light. Zero without transmission.
+vec3 hm_ext_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float a, vec3 light) {
+    if ((s.ext.flags & MATEXT_TRANSMISSION) == 0u || (s.ext.flags & MATEXT_UNLIT) != 0u) return vec3(0.0);
+    float NdotL = hm_dot(N, L);
+    if (NdotL >= 0.0) return vec3(0.0);
+    vec3 H = hm_transmission_half(N, V, L);
+    float NdotH = hm_dot(N, H), HdotV = hm_dot(H, V), HdotL = hm_dot(H, L);
+    vec3 F = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, clamp(HdotV, 0.0, 1.0));
+    float btdf = hm_transmission_btdf(NdotV, NdotL, NdotH, HdotV, HdotL, a);
+    return (s.ext.transmission * (1.0 - s.metallic) * (1.0 - hm_max3(F)) * btdf * abs(NdotL)) * s.base_color * light;
+}
+
+
 // The layered BRDF for one light direction (glTF Appendix B base with the IOR / specular
 // Fresnel, scaled under the sheen, the whole under the clearcoat), times `light` and the
 // cosine, added to `diffuse` and `specular` (the layers count as specular). `a`: the base's
@@ -199,6 +269,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     vec3 F_d = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, VdotH);
     vec3 F = mix(F_d, F_Schlick(s.base_color, VdotH), s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
+    base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission
     vec3 base_specular = D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
     if ((s.ext.flags & MATEXT_SHEEN) != 0u) {
@@ -220,6 +291,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     diffuse += base_diffuse * base_weight;
     specular += base_specular * base_weight + layers;
 }
+
 
 
 #endif  // HM_SHEEN_ALBEDO

@@ -31,9 +31,13 @@ struct DrawBatch {
     bool double_sided = false;
     bool mirrored = false;  // negative determinant: front-face winding flips
     std::vector<DrawCall> draws;
+    // KHR_materials_transmission: drawn after the transmission copy, by the transparent pass
+    // (sorted like BLEND), never in the depth prepass or the opaque forward pass.
+    bool transmission = false;
+    bool sorted() const { return alpha == scene::AlphaMode::Blend || transmission; }
 };
 
-// One BLEND instance (a draw of one instance, never merged): batches()[batch].draws[draw],
+// One BLEND or transmissive instance (a draw of one instance, never merged): batches()[batch].draws[draw],
 // with the world-space centre of its bounds, the point the transparent pass sorts by.
 struct BlendDraw {
     uint32_t batch = 0, draw = 0;
@@ -103,6 +107,8 @@ public:
     const std::vector<BlendDraw>& blend_draws() const { return blend_draws_; }
 
     bool has(scene::AlphaMode mode) const;
+    // Whether a drawn material uses KHR_materials_transmission (the transmission copy runs).
+    bool has_transmission() const { return has_transmission_; }
     bool empty() const { return batches_.empty(); }
     uint64_t triangle_count() const { return triangles_; }
     uint64_t instance_count() const { return instance_count_; }
@@ -127,6 +133,7 @@ private:
     std::vector<std::unique_ptr<rhi::BindGroup>> material_groups_;
     std::vector<DrawBatch> batches_;
     std::vector<BlendDraw> blend_draws_;
+    bool has_transmission_ = false;
     uint64_t triangles_ = 0;
     uint64_t instance_count_ = 0;
     uint64_t vertex_count_ = 0;
