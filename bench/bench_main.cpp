@@ -293,6 +293,17 @@ scene::Scene material_grid(const std::string& feature) {
                  .clearcoat_roughness = 0.1f,
                  .sheen_color = glm::vec3(0.8f),
                  .sheen_roughness = 0.5f};
+    // Transmission (issue 17): the spheres in front of an opaque wall (the scene they transmit),
+    // thin-walled or with a refracting, dispersive volume; "core-wall" is their baseline.
+    if (feature == "transmission") m.ext = {.used = X::kTransmission, .transmission = 1.0f};
+    if (feature == "volume-dispersion")
+        m.ext = {.used = X::kTransmission | X::kVolume | X::kDispersion,
+                 .transmission = 1.0f,
+                 .thickness = 0.5f,
+                 .attenuation_distance = 1.0f,
+                 .attenuation_color = glm::vec3(0.9f, 0.6f, 0.3f),
+                 .dispersion = 0.5f};
+    const bool wall = feature == "core-wall" || feature == "transmission" || feature == "volume-dispersion";
     s.materials.push_back(m);
     scene::Primitive sphere = scene::make_uv_sphere(0.5f, 48, 24);
     sphere.material = 0;
@@ -300,6 +311,16 @@ scene::Scene material_grid(const std::string& feature) {
     for (int y = 0; y < 8; ++y)
         for (int x = 0; x < 8; ++x)
             s.instances.push_back({0, glm::translate(glm::mat4(1.0f), glm::vec3(float(x) - 3.5f, float(y) - 3.5f, 0.0f))});
+    if (wall) {
+        scene::Material w;
+        w.base_color_factor = glm::vec4(0.3f, 0.5f, 0.7f, 1.0f);
+        s.materials.push_back(w);
+        scene::Primitive plane = scene::make_plane({20.0f, 20.0f});
+        plane.material = 1;
+        s.meshes.push_back({"wall", {plane}});
+        s.instances.push_back({1, glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -1.5f)) *
+                                      glm::rotate(glm::mat4(1.0f), glm::half_pi<float>(), glm::vec3(1.0f, 0.0f, 0.0f))});
+    }
     s.directional_lights.push_back({glm::normalize(glm::vec3(-0.4f, -0.6f, -0.7f)), glm::vec3(1.0f), 3.0f, true});
     scene::Camera cam;
     cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 11.0f));
@@ -401,7 +422,8 @@ int main(int argc, char** argv) {
                         });
                     }
             if (has(o.sections, "materials"))
-                for (const char* f : {"core", "ior-specular", "clearcoat", "sheen", "unlit", "all-lit"})
+                for (const char* f :
+                     {"core", "ior-specular", "clearcoat", "sheen", "unlit", "all-lit", "core-wall", "transmission", "volume-dispersion"})
                     guarded(backend + " materials " + f, [&] {
                         run_scene(o, csv, "materials", api, std::string("materials-") + f, material_grid(f), {64, 48 * 24 * 2},
                                   o.sizes.at(0), o.scaling_frames);

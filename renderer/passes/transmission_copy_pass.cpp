@@ -16,8 +16,9 @@ struct CopyPush {
 TransmissionCopyPass::TransmissionCopyPass(PassServices s) : s_(s) {
     using rhi::BindingType;
     layout_ = s_.device.create_bind_group_layout(
-        {.entries = {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
-                     {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA16F}},
+        {.entries =
+             {{.binding = 0, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute},
+              {.binding = 1, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA16F}},
          .name = "transmission copy (set 0)"});
     rhi::SamplerDesc nearest = nearest_clamp("transmission copy source");
     nearest.max_lod = 0.0f;
@@ -44,7 +45,8 @@ TransmissionCopyOutputs TransmissionCopyPass::add(FrameGraph& graph, const Frame
         // Reported as culled, declaring nothing: the HDR target keeps its version.
         for (const char* name : {"transmission_resolve", "transmission_copy"})
             graph.add_pass(
-                name, PassKind::Render, need, [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
+                name, PassKind::Render, need, [](PassBuilder&, FgNoData&) {},
+                [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
         return {hdr, {}};
     }
     FgTexture source = hdr;
@@ -61,9 +63,8 @@ TransmissionCopyOutputs TransmissionCopyPass::add(FrameGraph& graph, const Frame
         source = resolve->source;
     } else {
         graph.add_pass(
-            "transmission_resolve", PassKind::Render,
-            PassNeed::no("msaa is 1: the copy reads the single-sample HDR target itself"), [](PassBuilder&, FgNoData&) {},
-            [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
+            "transmission_resolve", PassKind::Render, PassNeed::no("msaa is 1: the copy reads the single-sample HDR target itself"),
+            [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     }
     const uint32_t mips = mip_count(in.width, in.height);
     const rhi::TextureDesc desc{.format = rhi::Format::RGBA16F,
@@ -80,18 +81,20 @@ TransmissionCopyOutputs TransmissionCopyPass::add(FrameGraph& graph, const Frame
         },
         [this, in, mips](rhi::CommandList& cmd, const PassContext& ctx, const CopyData& data) {
             if (!pipeline_)
-                pipeline_ = s_.device.create_compute_pipeline({.compute = &s_.shaders.get("transmission_copy.comp"),
-                                                               .layout = {.groups = {layout_.get()}, .push_constant_size = sizeof(CopyPush)},
-                                                               .name = "transmission copy"});
+                pipeline_ =
+                    s_.device.create_compute_pipeline({.compute = &s_.shaders.get("transmission_copy.comp"),
+                                                       .layout = {.groups = {layout_.get()}, .push_constant_size = sizeof(CopyPush)},
+                                                       .name = "transmission copy"});
             if (groups_.size() < mips) groups_.resize(mips);
             const rhi::Texture* target = ctx.texture(data.copy);
             cmd.set_pipeline(*pipeline_);
             for (uint32_t m = 0; m < mips; ++m) {
                 const rhi::BindGroup& group = groups_[m].get({ctx.generation(data.source), ctx.generation(data.copy)}, [&] {
-                    return s_.device.create_bind_group({.layout = layout_.get(),
-                                                        .entries = {{.binding = 0, .texture = ctx.texture(data.source), .sampler = nearest_.get()},
-                                                                    {.binding = 1, .texture = target, .mip = m}},
-                                                        .name = "transmission copy mip " + std::to_string(m)});
+                    return s_.device.create_bind_group(
+                        {.layout = layout_.get(),
+                         .entries = {{.binding = 0, .texture = ctx.texture(data.source), .sampler = nearest_.get()},
+                                     {.binding = 1, .texture = target, .mip = m}},
+                         .name = "transmission copy mip " + std::to_string(m)});
                 });
                 cmd.set_bind_group(0, group);
                 const CopyPush push{{m, 0, 0, 0}};

@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include <glm/glm.hpp>
+
 #include "material_ext_truth.h"
 #include "numerics_common.h"
 #include "../../renderer/src/sheen_albedo_table.h"
@@ -122,4 +124,104 @@ TEST_CASE("numerics: KHR_materials ior, specular, clearcoat and sheen functions 
         }
     }
     for (const Bound* b : {&b_ior, &b_f0, &b_f, &b_cw, &b_cb, &b_D, &b_V, &b_sb, &b_E, &b_sc}) b->report();
+}
+
+TEST_CASE("numerics: KHR_materials transmission, volume and dispersion functions against the extensions' equations", "[numerics]") {
+    // Directions on the view side (V) and on both sides (L; most behind: N.L < 0), the normal
+    // tilted three ways; alphas from the renderer's smallest (0.045^2) to 1.
+    const glm::dvec3 normals[3] = {{0, 0, 1}, glm::normalize(glm::dvec3(0.3, -0.2, 1.0)), glm::normalize(glm::dvec3(-0.7, 0.4, 0.6))};
+    const double alphas[] = {0.045 * 0.045, 0.04, 0.25, 0.6, 1.0};
+    const double iors[] = {1.0, 1.33, 1.5, 2.4};
+    const double dispersions[] = {0.0, 0.33, 1.0, 2.04, 10.0};
+    auto dir = [](double theta, double phi) {
+        return glm::dvec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+    };
+    // A frame around n: the directions are given relative to it.
+    auto frame = [](glm::dvec3 n, glm::dvec3 d) {
+        const glm::dvec3 t = glm::normalize(glm::cross(std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0), n));
+        return glm::normalize(d.x * t + d.y * glm::cross(n, t) + d.z * n);
+    };
+    std::vector<float> in;
+    std::vector<glm::dvec3> Ns, Vs, Ls;
+    uint32_t cases = 0;
+    for (const glm::dvec3& n : normals)
+        for (double tv : {0.05, 0.5, 1.0, 1.45})
+            for (double tl : {0.3, 1.2, 1.9, 2.4, 2.9, 3.1})
+                for (double pl : {0.0, 1.0, 2.5}) {
+                    const glm::dvec3 N = n, V = frame(n, dir(tv, 0.4)), L = frame(n, dir(tl, pl));
+                    // The dot products the BTDF takes, from float vectors as the shader would have them.
+                    const glm::vec3 Nf(N), Vf(V), Lf(L);
+                    const glm::dvec3 Hd =
+                        glm::normalize(glm::dvec3(Vf) - 2.0 * glm::dot(glm::dvec3(Nf), glm::dvec3(Lf)) * glm::dvec3(Nf) + glm::dvec3(Lf));
+                    const double a = alphas[cases % 5], ior = iors[cases % 4], disp = dispersions[(cases / 4) % 5];
+                    const float rough = float((cases * 7) % 11) / 10.0f, size = float(64u << (cases % 5)), d = float(cases % 9) * 0.4f;
+                    const float att[4] = {float((cases % 5) + 1) / 5.0f, 0.05f + float(cases % 3) * 0.45f, 1.0f,
+                                          cases % 6 == 0 ? 0.0f : 0.25f + float(cases % 4)};
+                    in.insert(in.end(), {Nf.x,
+                                         Nf.y,
+                                         Nf.z,
+                                         float(a),
+                                         Vf.x,
+                                         Vf.y,
+                                         Vf.z,
+                                         float(ior),
+                                         Lf.x,
+                                         Lf.y,
+                                         Lf.z,
+                                         float(disp),
+                                         float(glm::dot(glm::dvec3(Nf), glm::dvec3(Vf))),
+                                         float(glm::dot(glm::dvec3(Nf), glm::dvec3(Lf))),
+                                         float(glm::dot(glm::dvec3(Nf), Hd)),
+                                         float(glm::dot(Hd, glm::dvec3(Vf))),
+                                         float(glm::dot(Hd, glm::dvec3(Lf))),
+                                         rough,
+                                         size,
+                                         d,
+                                         att[0],
+                                         att[1],
+                                         att[2],
+                                         att[3]});
+                    Ns.push_back(N);
+                    Vs.push_back(V);
+                    Ls.push_back(L);
+                    ++cases;
+                }
+    const test::Image out = test::render_parity(
+        "numerics-transmission", [&](rhi::Device& d) { return numerics::run_numerics(d, "numerics_transmission.comp", in, cases, 3); },
+        1e-4f, {}, test::StoredReference::None);  // numbers against the double truth below
+    auto o = [&](uint32_t i, uint32_t k, int c) { return double(out.channel(3 * i + k, 0, c)); };
+    // The dispersion truth is Cauchy's fit from its definition (A, B from the three lines); the
+    // shader uses the text's rounded closed form (523655, 1.5168), 1.5e-5 relative apart at
+    // dispersion 10 (measured 1.4e-5): hence that bound.
+    // The BTDF's D grows as 1 / alpha^2 near N.H = 1: a float N.H's rounding (6e-8) moves it by up
+    // to 3e-8 / alpha^2 relative, 1.5 % at the smallest alpha; hence the BTDF's wider bound.
+    Bound b_h{"transmission H_T", 0.0, 2e-6}, b_btdf{"transmission BTDF", 2e-2, 1e-6}, b_vis{"transmission Vis_T", 2e-6, 1e-9},
+        b_att{"volume attenuation", 2e-6, 1e-7}, b_lod{"transmission lod", 2e-6, 1e-6}, b_ior{"dispersion iors", 3e-5, 1e-7};
+    uint64_t behind = 0, nonzero = 0;
+    for (uint32_t i = 0; i < cases; ++i) {
+        const float* p = &in[24 * i];
+        std::ostringstream ctx;
+        ctx << "case " << i << " alpha " << p[3] << " NdotV " << p[12] << " NdotL " << p[13] << " NdotH " << p[14];
+        const glm::dvec3 Nf(p[0], p[1], p[2]), Vf(p[4], p[5], p[6]), Lf(p[8], p[9], p[10]);
+        const glm::dvec3 H = glm::normalize(Vf - 2.0 * glm::dot(Nf, Lf) * Nf + Lf);
+        for (int c = 0; c < 3; ++c) b_h.check(o(i, 0, c), H[c], ctx.str());
+        const double btdf = transmission_btdf_dots(p[12], p[13], p[14], p[15], p[16], p[3]);
+        b_btdf.check(o(i, 0, 3), btdf, ctx.str());
+        behind += p[13] < 0.0f;
+        nonzero += btdf > 0.0;
+        // Vis_T alone, where the step functions let it through.
+        const double vis = btdf > 0.0 ? btdf / ggx_D(p[14], p[3]) : 0.0;
+        if (btdf > 0.0) b_vis.check(o(i, 2, 3), vis, ctx.str());
+        for (int c = 0; c < 3; ++c) {
+            b_att.check(o(i, 1, c), volume_transmittance(p[20 + c], p[23], p[19]), ctx.str());
+            const double lambda[3] = {656.27, 587.56, 486.13};
+            b_ior.check(o(i, 2, c), dispersion_ior(p[7], p[11], lambda[c]), ctx.str());
+        }
+        // The reference viewers' blur LOD (docs/material-extensions.md), not the text's.
+        b_lod.check(o(i, 1, 3), std::log2(double(p[18])) * p[17] * std::clamp(2.0 * p[7] - 2.0, 0.0, 1.0), ctx.str());
+    }
+    std::printf("[numerics] transmission grid: %u cases, %llu with the light behind, %llu with a non-zero BTDF\n", cases,
+                (unsigned long long)behind, (unsigned long long)nonzero);
+    CHECK(nonzero > cases / 4);
+    for (const Bound* b : {&b_h, &b_btdf, &b_vis, &b_att, &b_lod, &b_ior}) b->report();
 }

@@ -132,8 +132,9 @@ TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {
     CHECK_OFFSET(b, renderer::GPUTextureTransforms, rows);
 }
 
-TEST_CASE("GPUMaterialExt matches the forward pass's and the path tracer's material-extension variants", "[layout]") {
-    for (const char* shader : {"forward_ext.frag", "path_trace_ext.comp"}) {
+TEST_CASE("GPUMaterialExt matches the forward pass's (extension, transmission) and the path tracer's material-extension variants",
+          "[layout]") {
+    for (const char* shader : {"forward_ext.frag", "forward_transmission.frag", "path_trace_ext.comp"}) {
         INFO(shader);
         const auto b = block(shader, "GPUMaterialExt");
         CHECK(b.size == sizeof(renderer::GPUMaterialExt));

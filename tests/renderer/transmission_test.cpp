@@ -99,9 +99,9 @@ glm::dvec3 expected(const scene::Material& m, glm::dvec3 V) {
     for (int c = 0; c < 3; ++c) {
         const double base = m.base_color_factor[c];
         const double front = ((1.0 - t) * (1.0 - f) * base / mx::kPi + f * mx::ggx_D(NdotH, a) * mx::ggx_V(NdotV, 1.0, a)) * kLux;
-        const double T = (m.ext.used & X::kVolume) ? mx::volume_transmittance(m.ext.attenuation_color[c], m.ext.attenuation_distance,
-                                                                               m.ext.thickness)
-                                                   : 1.0;
+        const double T = (m.ext.used & X::kVolume)
+                             ? mx::volume_transmittance(m.ext.attenuation_color[c], m.ext.attenuation_distance, m.ext.thickness)
+                             : 1.0;
         out[c] = front + t * base * (1.0 - E) * T * kBackground[c];
     }
     return out;
@@ -179,7 +179,9 @@ TEST_CASE("transmission: dispersion shifts each channel of a refracted edge by i
     s.name = "dispersive slab";
     constexpr float kEdge = -0.425f;  // world x of the edge at z = -1
     add_quad(s, {3.0f, 4.0f}, unlit(glm::vec3(1.0f)), glm::translate(glm::mat4(1.0f), glm::vec3(kEdge - 1.5f, 0.0f, -1.0f)));
-    scene::Material slab = material(glm::vec3(1.0f), 0.0f, 0.0f);
+    // Roughness 0.25 blurs the edge over a few pixels (the copy's mips 1-2): a hard edge made
+    // SwiftShader's and lavapipe's filtering differ on a pixel or two a row (parity rule).
+    scene::Material slab = material(glm::vec3(1.0f), 0.0f, 0.25f);
     slab.ext = {.used = X::kTransmission | X::kVolume | X::kDispersion | X::kIor,
                 .ior = 1.5f,
                 .transmission = 1.0f,
@@ -222,15 +224,16 @@ TEST_CASE("transmission: dispersion shifts each channel of a refracted edge by i
                 const double v = f.hdr.channel(x, y, uint32_t(c));
                 if (white) white_expected[c] += 1.0;
                 if (v > 0.45) white_rendered[c] += 1.0;
-                if (std::fabs(px - edge_px) < 1.5) continue;  // on the edge: filtered
+                if (std::fabs(px - edge_px) < 3.5) continue;  // on the blurred edge
                 ++checked[c];
                 if (white != (v > 0.45)) ++off[c];
             }
         }
-    std::printf("[transmission] dispersion %s: white pixels (r g b) expected %.0f %.0f %.0f, rendered %.0f %.0f %.0f; off %llu %llu %llu of %llu\n",
-                test::backend_under_test().name.c_str(), white_expected[0], white_expected[1], white_expected[2], white_rendered[0],
-                white_rendered[1], white_rendered[2], (unsigned long long)off[0],
-                (unsigned long long)off[1], (unsigned long long)off[2], (unsigned long long)checked[0]);
+    std::printf(
+        "[transmission] dispersion %s: white pixels (r g b) expected %.0f %.0f %.0f, rendered %.0f %.0f %.0f; off %llu %llu %llu of %llu\n",
+        test::backend_under_test().name.c_str(), white_expected[0], white_expected[1], white_expected[2], white_rendered[0],
+        white_rendered[1], white_rendered[2], (unsigned long long)off[0], (unsigned long long)off[1], (unsigned long long)off[2],
+        (unsigned long long)checked[0]);
     for (int c = 0; c < 3; ++c) {
         CHECK(checked[c] > 200);
         CHECK(off[c] == 0);

@@ -65,6 +65,13 @@ inline double sheen_albedo(double mu, double r) {
 // for unit vectors N, V (N.V > 0) and L behind the surface (N.L < 0): H_T = normalize(V -
 // 2 (N.L) N + L), D_T the GGX distribution (zero where N.H_T <= 0), Vis_T the separable Smith
 // form with its step functions chi+(H_T.L / N.L) and chi+(H_T.V / N.V).
+inline double transmission_btdf_dots(double NdotV, double NdotL, double NdotH, double HdotV, double HdotL, double a) {
+    if (NdotH <= 0.0 || HdotL / NdotL <= 0.0 || HdotV / NdotV <= 0.0) return 0.0;
+    const double a2 = a * a;
+    const double vis = 1.0 / ((std::fabs(NdotL) + std::sqrt(a2 + (1.0 - a2) * NdotL * NdotL)) *
+                              (std::fabs(NdotV) + std::sqrt(a2 + (1.0 - a2) * NdotV * NdotV)));
+    return vis * ggx_D(NdotH, a);
+}
 template <class Vec>
 inline double transmission_btdf(const Vec& N, const Vec& V, const Vec& L, double a) {
     auto dot = [](const Vec& x, const Vec& y) { return double(x[0]) * y[0] + double(x[1]) * y[1] + double(x[2]) * y[2]; };
@@ -78,11 +85,7 @@ inline double transmission_btdf(const Vec& N, const Vec& V, const Vec& L, double
     for (double& x : h) x /= len;
     const double NdotH = h[0] * N[0] + h[1] * N[1] + h[2] * N[2];
     const double HdotL = h[0] * L[0] + h[1] * L[1] + h[2] * L[2], HdotV = h[0] * V[0] + h[1] * V[1] + h[2] * V[2];
-    if (NdotH <= 0.0 || HdotL / NdotL <= 0.0 || HdotV / NdotV <= 0.0) return 0.0;
-    const double a2 = a * a;
-    const double vis = 1.0 / ((std::fabs(NdotL) + std::sqrt(a2 + (1.0 - a2) * NdotL * NdotL)) *
-                              (std::fabs(NdotV) + std::sqrt(a2 + (1.0 - a2) * NdotV * NdotV)));
-    return vis * ggx_D(NdotH, a);
+    return transmission_btdf_dots(NdotV, NdotL, NdotH, HdotV, HdotL, a);
 }
 
 // KHR_materials_volume: Beer-Lambert, attenuationColor^(d / attenuationDistance) = exp(-sigma d)
