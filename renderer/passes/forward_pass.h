@@ -3,7 +3,9 @@
 // node ("transparent", GREATER_OR_EQUAL, no depth write) that the renderer adds after the
 // skybox, so the sky never overwrites them (issue 14, defect 2). The transparent node draws
 // each BLEND instance on its own, back to front by the view depth of its bounds' centre
-// (GpuScene::blend_order), a double-sided one back faces first, then front faces. Samples the
+// (GpuScene::blend_order), a double-sided one back faces first, then front faces. Transmissive
+// instances (KHR_materials_transmission) draw there too, after the transmission copy, with the
+// transmission variant that samples it (docs/material-extensions.md). Samples the
 // shadow map, the IBL textures, GTAO and contact shadows when those ran; stand-ins (never read:
 // their feature flag is off) otherwise.
 #pragma once

@@ -119,7 +119,6 @@ float hm_sheen_brdf(float NdotV, float NdotL, float NdotH, float sheen_roughness
     return D_Charlie(NdotH, ag) * V_Charlie(NdotV, NdotL, ag);
 }
 
-
 // ---- KHR_materials_transmission, _volume, _dispersion (pure functions) --------------------------
 // Thin-walled transmission: the specular BTDF of the transmission text's implementation notes,
 // specular_btdf = Vis_T * D_T, the GGX lobe "sampled along the line of sight through the
@@ -251,7 +250,6 @@ vec3 hm_ext_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float Ndo
     return (s.ext.transmission * (1.0 - s.metallic) * (1.0 - hm_max3(F)) * btdf * abs(NdotL)) * s.base_color * light;
 }
 
-
 // The layered BRDF for one light direction (glTF Appendix B base with the IOR / specular
 // Fresnel, scaled under the sheen, the whole under the clearcoat), times `light` and the
 // cosine, added to `diffuse` and `specular` (the layers count as specular). `a`: the base's
@@ -291,7 +289,6 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     diffuse += base_diffuse * base_weight;
     specular += base_specular * base_weight + layers;
 }
-
 
 
 #endif  // HM_SHEEN_ALBEDO
