@@ -248,6 +248,8 @@ vec2 hm_anisotropy_direction(vec2 rotation_cs, vec2 texel_rg) {
     float len2 = dot(d, d);
     d = len2 > 0.0 ? d * inversesqrt(len2) : vec2(1.0, 0.0);
     return vec2(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
+}
+
 // ---- KHR_materials_transmission, _volume, _dispersion (pure functions) --------------------------
 // Thin-walled transmission: the specular BTDF of the transmission text's implementation notes,
 // specular_btdf = Vis_T * D_T, the GGX lobe "sampled along the line of sight through the
@@ -439,6 +441,8 @@ vec3 hm_ext_reflection(HmExtSurface s, vec3 N, vec3 V, vec3 R, float roughness) 
     bent = hm_normalize(mix(bent, N, k * k));
     vec3 r = bent * (2.0 * hm_dot(bent, V)) - V;
     return hm_normalize(mix(r, bent, roughness * roughness));
+}
+
 // ---- Transmission with the material record (the forward pass's transmission variant) -----------
 // Share of the base's diffuse that transmission replaces: mix(diffuse, btdf * baseColor,
 // transmission) of the text's dielectric_brdf.
@@ -476,9 +480,8 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     hm_ext_iridescent_fresnel(s, VdotH, F_d, F_m);
     vec3 F = mix(F_d, F_m, s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
-    vec3 base_specular = hm_ext_specular_dv(s, V, L, H, NdotV, NdotL, NdotH, a) * F * compensation * radiance;
     base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission
-    vec3 base_specular = D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F * compensation * radiance;
+    vec3 base_specular = hm_ext_specular_dv(s, V, L, H, NdotV, NdotL, NdotH, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
     if ((s.ext.flags & MATEXT_SHEEN) != 0u) {
         float scale = hm_sheen_scaling(s.ext.sheen.rgb, NdotV, NdotL, s.ext.sheen.a);

@@ -275,6 +275,8 @@ TEST_CASE("numerics: KHR_materials iridescence and anisotropy functions against 
     INFO("skipped channels (base IOR = film IOR): " << skipped);
     CHECK(skipped < cases);
     for (const Bound* b : {&b_film, &b_w, &b_sens, &b_f0, &b_at, &b_s, &b_D, &b_V, &b_Di, &b_Vi, &b_t, &b_dv, &b_ls, &b_ld}) b->report();
+}
+
 TEST_CASE("numerics: KHR_materials transmission, volume and dispersion functions against the extensions' equations", "[numerics]") {
     // Directions on the view side (V) and on both sides (L; most behind: N.L < 0), the normal
     // tilted three ways; alphas from the renderer's smallest (0.045^2) to 1.

@@ -148,6 +148,8 @@ inline AnisoFrame aniso_frame(glm::dvec3 N, glm::dvec4 tangent, glm::dvec2 rotat
     const glm::dvec2 r(rotation_cs.x * d.x - rotation_cs.y * d.y, rotation_cs.y * d.x + rotation_cs.x * d.y);
     const glm::dvec3 t = glm::normalize(r.x * t0 + r.y * b0);
     return {t, glm::cross(N, t)};
+}
+
 // ---- KHR_materials_transmission, _volume, _dispersion ------------------------------------------
 // The thin-walled specular BTDF of the transmission text's implementation notes, Vis_T * D_T,
 // for unit vectors N, V (N.V > 0) and L behind the surface (N.L < 0): H_T = normalize(V -
