@@ -115,16 +115,6 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
-    // The tracer's KHR_materials lobes (path_trace_ext.comp) disagreed with the extensions'
-    // equations when compared on spheres (docs/material-extensions.md). A truth must not be
-    // wrong: until they agree, a scene that uses them has no path-traced reference.
-    uint32_t ext_used = 0;
-    for (const auto& m : s.materials) ext_used |= m.ext.used;
-    if (ext_used)
-        throw rhi::Error(s.name + ": the path-traced reference does not support the material extensions it uses (" +
-                         material_ext_names(ext_used) +
-                         ") yet: its KHR_materials lobes are not verified against the extensions' equations (issue 17); render this "
-                         "scene with the raster passes");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;

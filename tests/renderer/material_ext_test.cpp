@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -93,8 +94,10 @@ struct ExtScene {
 };
 
 // Four spheres (IOR + specular; clearcoat over a half-metal; sheen; unlit), one light from
-// the left, above and behind, so the coat and the sheen meet grazing angles.
-ExtScene ext_scene() {
+// the right, above and in front, so the coat and the sheen meet grazing angles. `with_unlit`
+// false: the first three (for the path tracer, where the unlit sphere is an emitter that lights
+// its neighbour, docs/material-extensions.md).
+ExtScene ext_scene(bool with_unlit = true) {
     using X = scene::MaterialExtensions;
     ExtScene e;
     e.cases.resize(4);
@@ -107,7 +110,7 @@ ExtScene ext_scene() {
     e.cases[3] = {"unlit", material(glm::vec3(0.25f, 0.5f, 0.75f), 0.0f, 0.5f)};
     e.cases[3].m.ext = {.used = X::kUnlit};
     e.scene.name = "material extension spheres";
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < (with_unlit ? 4 : 3); ++i)
         add_instance(e.scene, scene::make_uv_sphere(0.45f, 96, 48), e.cases[size_t(i)].m,
                      glm::translate(glm::mat4(1.0f), glm::vec3(float(i) - 1.5f, 0.0f, 0.0f)));
     e.light_dir = glm::normalize(glm::vec3(-1.0f, -0.6f, -0.8f));
@@ -149,6 +152,85 @@ void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const 
         CHECK(checked > 50);
         CHECK(off == 0);
     }
+}
+
+// The ray through point (px, py) of the image, in pixels (pixel_ray's convention).
+Ray image_ray(const renderer::CameraView& cam, double px, double py, uint32_t w, uint32_t h) {
+    const glm::dmat4 inv = glm::inverse(glm::dmat4(cam.projection) * glm::dmat4(cam.view));
+    const double nx = 2.0 * px / w - 1.0, ny = 2.0 * py / h - 1.0;
+    const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
+    const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
+    return {pa, glm::normalize(pb - pa)};
+}
+
+struct TracedCheck {
+    uint64_t checked = 0, off = 0;
+    double worst_z = 0.0, sum_z2 = 0.0, worst_rel = 0.0;
+    uint64_t channels = 0;
+    // Over the channels whose standard error is below 2 % of their value: the mean signed
+    // relative error (a wrong lobe weight shows as a bias the per-pixel bound hides).
+    double smooth_bias = 0.0;
+    uint64_t smooth = 0;
+};
+
+// The path tracer integrates each pixel over its area (jittered rays, a box filter), so its
+// truth is the mean of the equations over kBox x kBox points of the pixel, not their value at
+// the centre: a highlight narrower than a pixel (the coat's alpha is 0.0225) makes the two
+// differ by more than 100 %. With one delta light, no environment and no emitter the jitter is
+// the estimate's only randomness, so the variance of those points over the sample count is the
+// estimate's variance: each channel must lie within 5 standard errors of the mean plus
+// `systematic` (relative: the tessellated sphere against the analytic one) and 0.002 absolute.
+TracedCheck check_traced(const ExtScene& e, int i, const Image& hdr, const renderer::CameraView& camera, uint32_t w, uint32_t h,
+                         uint32_t samples, double systematic) {
+    constexpr int kBox = 32;
+    const AlbedoCurve sheen_e(e.cases[2].m.ext.sheen_roughness);
+    const glm::dvec3 L = -glm::dvec3(e.light_dir), c(double(i) - 1.5, 0.0, 0.0);
+    TracedCheck r;
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            glm::dvec3 sum(0.0), sum2(0.0);
+            bool ok = true;
+            for (int sy = 0; sy < kBox && ok; ++sy)
+                for (int sx = 0; sx < kBox && ok; ++sx) {
+                    const Ray ray = image_ray(camera, x + (sx + 0.5) / kBox, y + (sy + 0.5) / kBox, w, h);
+                    const double t = hit_sphere(ray, c, 0.45);
+                    if (t < 0.0) {
+                        ok = false;
+                        break;
+                    }
+                    const glm::dvec3 N = glm::normalize(ray.o + t * ray.d - c), V = -ray.d;
+                    ok = glm::dot(N, V) >= 0.3 && (i == 3 || glm::dot(N, L) >= 0.1);
+                    const glm::dvec3 v = ext_radiance(e.cases[size_t(i)].m, N, V, L, e.lux, &sheen_e);
+                    sum += v;
+                    sum2 += v * v;
+                }
+            if (!ok) continue;  // the whole pixel away from the silhouette and the terminator
+            const double n = double(kBox * kBox);
+            for (uint32_t ch = 0; ch < 3; ++ch) {
+                const double mean = sum[ch] / n, var = std::max(0.0, sum2[ch] / n - mean * mean);
+                const double se = std::sqrt(var / samples), err = std::fabs(hdr.channel(x, y, ch) - mean);
+                const double allowed = 5.0 * se + systematic * mean + 0.002;
+                if (err > allowed) ++r.off;
+                const double z = err / std::sqrt(se * se + std::pow(systematic * mean + 0.002, 2.0));
+                r.worst_z = std::max(r.worst_z, z);
+                r.sum_z2 += z * z;
+                r.worst_rel = std::max(r.worst_rel, err / std::max(mean, 0.02));
+                if (se < 0.02 * mean && mean > 0.02) {
+                    r.smooth_bias += (hdr.channel(x, y, ch) - mean) / mean;
+                    ++r.smooth;
+                }
+                ++r.channels;
+            }
+            ++r.checked;
+        }
+    if (r.smooth) r.smooth_bias /= double(r.smooth);
+    std::printf(
+        "[material-ext] traced %s %s: %llu pixels, %llu channels outside 5 sigma + %.1f %%, worst z %.2f, mean z^2 %.3f, worst "
+        "relative error %.4f; %llu smooth channels, mean relative error %+.4f\n",
+        test::backend_under_test().name.c_str(), e.cases[size_t(i)].what, (unsigned long long)r.checked, (unsigned long long)r.off,
+        systematic * 100.0, r.worst_z, r.channels ? r.sum_z2 / double(r.channels) : 0.0, r.worst_rel, (unsigned long long)r.smooth,
+        r.smooth_bias);
+    return r;
 }
 
 constexpr uint32_t kW = 160, kH = 48;
@@ -206,34 +288,51 @@ TEST_CASE("material extensions: a scene without them builds no extension variant
     test::require_no_messages(*d, "material extensions: variants");
 }
 
-TEST_CASE("material extensions: the path-traced reference refuses them with a clear error, and the raster view goes on", "[material-ext]") {
-    scene::Scene s;
-    s.name = "coated sphere";
-    scene::Material m = material(glm::vec3(0.5f), 0.0f, 0.5f);
-    m.ext = {.used = scene::MaterialExtensions::kClearcoat | scene::MaterialExtensions::kSheen, .clearcoat = 1.0f};
-    add_instance(s, scene::make_uv_sphere(0.45f, 24, 12), m, glm::mat4(1.0f));
-    s.directional_lights.push_back({glm::vec3(0.0f, -1.0f, 0.0f), glm::vec3(1.0f), 1.0f, false});
-    s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
-    scene::compute_bounds(s);
-    auto d = test::make_device(test::backend_under_test());
-    renderer::Renderer r(*d);
-    r.set_scene(s);
-    auto out = d->create_texture(
-        {.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "out"});
-    const auto cam = test::scene_camera(s, 32, 32);
-    try {
-        r.render_reference(cam, direct_only(), {}, *out);
-        FAIL("render_reference accepted a scene with material extensions");
-    } catch (const rhi::Error& e) {
-        const std::string what = e.what();
-        INFO(what);
-        CHECK(what.find("coated sphere") != std::string::npos);
-        CHECK(what.find("clearcoat, sheen") != std::string::npos);
-        CHECK(what.find("not verified") != std::string::npos);
+TEST_CASE("material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations",
+          "[correctness][material-ext][path-trace]") {
+    // Direct light only (no bounce after the first hit; emitters seen from it count), as the
+    // equations. The lit spheres without the unlit one: the tracer treats an unlit surface as an
+    // emitter of its base colour, which lights the sheen sphere next to it by up to 11 %
+    // (measured: 0.4 % worst without it, 11.3 % with it, 4096 samples).
+    const char* spp = std::getenv("HM_MATEXT_SPP");  // the noise measurement in docs/material-extensions.md
+    const uint32_t samples = spp ? uint32_t(std::atoi(spp)) : 64u;
+    for (bool with_unlit : {false, true}) {
+        const ExtScene e = ext_scene(with_unlit);
+        renderer::ReferenceSettings ref;
+        ref.samples = with_unlit ? 4u : samples;
+        ref.max_bounces = 0;
+        renderer::CameraView cam;
+        renderer::FrameResult f;
+        renderer::ReferenceNoise noise;
+        const auto trace = [&](rhi::Device& d) {
+            renderer::Renderer r(d);
+            r.set_scene(e.scene, test::small_bake());
+            auto out = d.create_texture(
+                {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "out"});
+            cam = test::scene_camera(e.scene, kW, kH);
+            f = r.render_reference(cam, direct_only(), ref, *out);
+            noise = r.reference_noise();
+            return test::read_image(d, *r.hdr());
+        };
+        Image hdr;
+        if (!with_unlit) {
+            hdr = test::render_parity(
+                "material-ext-traced", trace, 1e-4f,
+                {0.05f, 0.05f, "path tracer on an independent implementation: where a float result differs, a path takes another branch"},
+                test::StoredReference::None);  // Monte Carlo output, checked against the equations below
+        } else {
+            auto d = test::make_device(test::backend_under_test());
+            hdr = trace(*d);
+            test::require_no_messages(*d, "material extensions: path-traced unlit sphere");
+        }
+        CHECK(test::pass_reason(f, "path_trace").find("variant: material extensions") != std::string::npos);
+        CHECK(noise.rejected == 0);
+        for (int i = with_unlit ? 3 : 0; i < (with_unlit ? 4 : 3); ++i) {
+            const TracedCheck c = check_traced(e, i, hdr, cam, kW, kH, ref.samples, 0.02);
+            CHECK(c.checked > 50);
+            CHECK(c.off == 0);
+            CHECK(c.smooth > 50);
+            CHECK(std::fabs(c.smooth_bias) < 0.005);
+        }
     }
-    CHECK_FALSE(r.reference_allocated());
-    // The raster view of the same renderer still works.
-    const auto f = r.render(cam, direct_only(), *out);
-    CHECK(test::pass_ran(f, "forward"));
-    test::require_no_messages(*d, "material extensions: reference refused");
 }
