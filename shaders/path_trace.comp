@@ -63,6 +63,8 @@ struct Surface {
     vec2 dfg;
 #ifdef HM_MATERIAL_EXT
     HmExtSurface ext;
+    bool front;    // the ray hit the triangle's front side (entering a volume)
+    float p_t;     // probability of sampling the transmission lobe (0: none)
 #endif
 };
 
@@ -130,6 +132,11 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
 #ifdef HM_MATERIAL_EXT
     s.ext = hm_ext_surface(material_ext[material], base.rgb, s.metallic, n_interp, -ray.dir);
+    s.front = front;
+    // KHR_materials_transmission: the dielectric's transmitted share, sampled on its own (no
+    // MIS); the reflection lobes get the rest of the samples (bsdf_pdf).
+    float t_share = (s.ext.ext.flags & MATEXT_TRANSMISSION) != 0u ? s.ext.ext.transmission * (1.0 - s.metallic) : 0.0;
+    s.p_t = t_share > 0.0 ? clamp(t_share, 0.05, 0.9) : 0.0;
     s.f0 = hm_mix(s.ext.dielectric_f0, base.rgb, s.metallic);
     if ((s.ext.ext.flags & MATEXT_UNLIT) != 0u) s.emissive = base.rgb;  // unlit: the base colour, no scattering (brdf_cos is 0)
 #endif
@@ -168,8 +175,102 @@ float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
     if (NdotL <= 0.0) return 0.0;
     vec3 H = hm_normalize(V + L);
     float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
-    return p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
+    float pdf = p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
+#ifdef HM_MATERIAL_EXT
+    pdf *= 1.0 - s.p_t;  // the reflection lobes' share of the samples
+#endif
+    return pdf;
 }
+
+#ifdef HM_MATERIAL_EXT
+// The sampled wavelength of a path through a dispersive volume (KHR_materials_dispersion): one
+// colour channel per path, at these dominant wavelengths of the sRGB primaries (nm).
+const vec3 kChannelWavelength = vec3(611.0, 549.0, 464.0);
+
+// The text's IOR at wavelength lambda from the central IOR (n_d) and the Abbe number 20 / dispersion.
+float dispersion_ior(float nd, float dispersion, float lambda) {
+    return max(nd + (nd - 1.0) * dispersion / 20.0 * (523655.0 / (lambda * lambda) - 1.5168), 1.0);
+}
+
+float smith_g1(float NdotX, float a) {
+    float a2 = a * a;
+    return 2.0 * NdotX / (NdotX + sqrt(a2 + (1.0 - a2) * NdotX * NdotX));
+}
+
+// One sample of the transmission lobe (KHR_materials_transmission, _volume, _dispersion): a
+// microfacet normal h from the base's VNDF, then
+// - thin-walled (no volume): the reflection about h mirrored through the surface: the ray goes
+//   on without bending, blurred by the roughness (the text's H_T = normalize(V - 2 (N.L) N + L));
+// - volume: refraction about h by Snell's law with the IOR (entering: 1 -> ior, leaving: ior ->
+//   1), the text's Fresnel F_TR (Schlick on the dense side, 1 at total internal reflection);
+//   the share (1 - F_d(V.h)) the reflection lobe leaves is refracted with probability
+//   (1 - F_TR) / (1 - F_d) and reflected otherwise, so reflection totals F_TR.
+// `weight`: BTDF x |cos| / pdf = tint x (1 - metallic) x transmission x (1 - max F_d) x G2 / G1(V)
+// x the layers over it (sheen scaling, 1 - clearcoat weight), over p_t. `crossed`: the ray went
+// through the surface. `channel`: the path's colour channel (3: not chosen yet), chosen at the
+// first dispersive refraction (throughput x 3 for the chosen channel, 0 for the others).
+struct TransmissionSample {
+    vec3 L, weight;  // weight 0: no sample
+    bool crossed;
+};
+// (A struct, not out parameters: SPIRV-Cross made one inout, and Mesa's GL compiler warned
+// about the caller's uninitialized copy.)
+TransmissionSample sample_transmission(Surface s, vec3 V, vec4 u, inout uint channel, inout vec3 throughput) {
+    TransmissionSample r = TransmissionSample(vec3(0.0), vec3(0.0), false);
+    GPUMaterialExt e = s.ext.ext;
+    vec3 t, b;
+    hm_basis(s.n, t, b);
+    vec3 v_local = vec3(hm_dot(V, t), hm_dot(V, b), max(hm_dot(V, s.n), HM_MIN_NDOTV));
+    vec3 h = hm_to_world(pt_sample_vndf(normalize(v_local), s.a, u.xy), s.n);
+    float VdotH = hm_dot(V, h);
+    if (VdotH <= 0.0) return r;
+    vec3 F_d = hm_fresnel_f90(s.ext.dielectric_f0, s.ext.dielectric_f90, VdotH);
+    vec3 tint = s.base;
+    bool volume = (e.flags & MATEXT_VOLUME) != 0u && e.thickness > 0.0;
+    if (!volume) {
+        vec3 R = h * (2.0 * VdotH) - V;
+        float NdotR = hm_dot(s.n, R);
+        if (NdotR <= 0.0) return r;
+        r.L = R - s.n * (2.0 * NdotR);
+        r.crossed = true;
+    } else {
+        float nd = e.ior == 0.0 ? 1.5 : e.ior;
+        if ((e.flags & MATEXT_DISPERSION) != 0u && e.dispersion > 0.0) {
+            if (channel > 2u) {
+                channel = min(uint(u.w * 3.0), 2u);
+                vec3 mask = vec3(0.0);
+                mask[channel] = 3.0;
+                throughput *= mask;
+            }
+            nd = dispersion_ior(nd, e.dispersion, kChannelWavelength[channel]);
+        }
+        float eta = s.front ? 1.0 / nd : nd;  // eta_i / eta_o
+        float sin2_o = eta * eta * (1.0 - VdotH * VdotH);
+        float F_tr = 1.0;  // total internal reflection (f90 not scaled by specularFactor, as the volume text says)
+        if (sin2_o < 1.0) {
+            float cos_o = sqrt(1.0 - sin2_o);
+            F_tr = hm_max3(hm_fresnel_f90(s.ext.dielectric_f0, s.ext.dielectric_f90, eta <= 1.0 ? VdotH : cos_o));
+        }
+        float q = clamp((1.0 - F_tr) / max(1.0 - hm_max3(F_d), 1e-6), 0.0, 1.0);
+        if (u.z < q) {
+            float cos_o = sqrt(max(1.0 - sin2_o, 0.0));
+            r.L = hm_normalize(h * (eta * VdotH - cos_o) - V * eta);
+            if (hm_dot(r.L, s.n) >= 0.0 || hm_dot(r.L, h) >= 0.0) return r;
+            r.crossed = true;
+        } else {  // reflected inside the share: not tinted
+            r.L = h * (2.0 * VdotH) - V;
+            if (hm_dot(s.n, r.L) <= 0.0) return r;
+            tint = vec3(1.0);
+        }
+    }
+    float NdotL = abs(hm_dot(s.n, r.L));
+    float g = V_SmithGGXCorrelated(s.NdotV, NdotL, s.a) * 4.0 * s.NdotV * NdotL / smith_g1(s.NdotV, s.a);
+    float layers = 1.0 - s.ext.cc_weight;
+    if ((e.flags & MATEXT_SHEEN) != 0u) layers *= hm_sheen_scaling(e.sheen.rgb, s.NdotV, max(NdotL, HM_MIN_NDOTV), e.sheen.a);
+    r.weight = tint * ((1.0 - s.metallic) * e.transmission * (1.0 - hm_max3(F_d)) * g * layers / s.p_t);
+    return r;
+}
+#endif
 
 vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
     if (u.x < p_spec) {
@@ -235,9 +336,19 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     vec3 V = vec3(0.0);
     float p_spec = 0.0;
     uint k = 0u, candidates = 0u, lights = 0u, punctual = 0u;
+#ifdef HM_MATERIAL_EXT
+    uint channel = 3u;  // the colour channel of a dispersive path; 3: all
+    bool in_medium = false;
+    vec3 medium_sigma = vec3(0.0);  // KHR_materials_volume's attenuation coefficient inside
+#endif
     for (;;) {
         PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
+#ifdef HM_MATERIAL_EXT
+        // Beer-Lambert along a segment inside a volume (a shadow ray from inside is occluded by
+        // the volume's own boundary, so only path segments are attenuated).
+        if (!shadow && in_medium) throughput *= exp(-medium_sigma * (hit.tri == PT_NO_HIT ? PT_FAR : hit.t));
+#endif
         if (shadow) {
             if (hit.tri == PT_NO_HIT) radiance += pending;
         } else {
@@ -248,7 +359,8 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 }
                 if (has_env) {
                     float pe = pt_env_pdf(ray.dir, n);
-                    radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf / (last_pdf + pe));
+                    // last_pdf < 0: a transmission sample, which next-event estimation does not cover
+                    radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf < 0.0 ? 1.0 : last_pdf / (last_pdf + pe));
                 } else {
                     radiance += throughput * global.ambient.rgb;
                 }
@@ -323,6 +435,33 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
 
         // Continue the path by sampling the BSDF.
         vec4 u = rand4(st);
+#ifdef HM_MATERIAL_EXT
+        if (view == VIEW_FULL && s.p_t > 0.0) {
+            vec4 ut = rand4(st);
+            if (ut.x < s.p_t) {
+                TransmissionSample ts = sample_transmission(s, V, vec4(ut.yzw, u.w), channel, throughput);
+                if (ts.weight == vec3(0.0)) break;
+                bool crossed = ts.crossed;
+                throughput *= ts.weight;
+                last_pdf = -1.0;
+                if (crossed && (s.ext.ext.flags & MATEXT_VOLUME) != 0u && s.ext.ext.thickness > 0.0) {
+                    in_medium = s.front;
+                    vec4 att = s.ext.ext.attenuation;
+                    medium_sigma = att.a > 0.0 ? -log(max(att.rgb, vec3(1e-6))) / att.a : vec3(0.0);
+                }
+                if (bounce >= 3u) {
+                    float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);
+                    if (u.x >= q) break;
+                    throughput /= q;
+                }
+                ray = pt_make_ray(pt_offset(s.p, crossed ? -s.ng : s.ng), ts.L);
+                t_max = PT_FAR;
+                ++bounce;
+                alpha_seed = pt_hash(st);
+                continue;
+            }
+        }
+#endif
         vec3 L = sample_bsdf(s, V, p_spec, u.xyz);
         float pdf = bsdf_pdf(s, V, L, p_spec);
         vec3 f = brdf_cos(s, V, L);

@@ -111,7 +111,7 @@ hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_t
 target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.
-hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp)
+hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp renderer/path_trace_transmission_test.cpp)
 target_link_libraries(hm_path_trace_tests PRIVATE hm_test_render_support)
 
 # Issue 16: KHR_lights_punctual point and spot lights, their culling and shadows.

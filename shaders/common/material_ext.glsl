@@ -198,7 +198,11 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     // metal's is Schlick from the base colour to 1.
     vec3 F_d = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, VdotH);
     vec3 F = mix(F_d, F_Schlick(s.base_color, VdotH), s.metallic);
-    vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
+    // KHR_materials_transmission: base = mix(diffuse, btdf x baseColor, transmission); the
+    // BTDF (the other side of the surface) is the path tracer's (path_trace.comp), this is the
+    // diffuse's share.
+    float diffuse_share = (s.ext.flags & MATEXT_TRANSMISSION) != 0u ? 1.0 - s.ext.transmission : 1.0;
+    vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * diffuse_share * Fd_Lambert()) * radiance;
     vec3 base_specular = D_GGX(NdotH, a) * V_SmithGGXCorrelated(NdotV, NdotL, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
     if ((s.ext.flags & MATEXT_SHEEN) != 0u) {
