@@ -65,6 +65,8 @@ struct Surface {
     HmExtSurface ext;
     bool front;    // the ray hit the triangle's front side (entering a volume)
     float p_t;     // probability of sampling the transmission lobe (0: none)
+    float p_cc;    // of a reflection sample, the probability of the clearcoat's VNDF (0: no coat)
+    float a_cc;    // the coat's GGX alpha
 #endif
 };
 
@@ -136,7 +138,11 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     // KHR_materials_transmission: the dielectric's transmitted share, sampled on its own (no
     // MIS); the reflection lobes get the rest of the samples (bsdf_pdf).
     float t_share = (s.ext.ext.flags & MATEXT_TRANSMISSION) != 0u ? s.ext.ext.transmission * (1.0 - s.metallic) : 0.0;
-    s.p_t = t_share > 0.0 ? clamp(t_share, 0.05, 0.9) : 0.0;
+    s.p_t = t_share > 0.0 && pc.counts.z == VIEW_FULL ? clamp(t_share, 0.05, 0.9) : 0.0;  // the truth views reflect only
+    // The coat's lobe is narrower than the base's: sampled by its own VNDF in proportion to its
+    // view-dependent weight (at least 0.1 of the reflection samples, at most half).
+    s.p_cc = s.ext.cc_weight > 0.0 ? clamp(4.0 * s.ext.cc_weight, 0.1, 0.5) : 0.0;
+    s.a_cc = hm_alpha(s.ext.ext.clearcoat_roughness);
     s.f0 = hm_mix(s.ext.dielectric_f0, base.rgb, s.metallic);
     if ((s.ext.ext.flags & MATEXT_UNLIT) != 0u) s.emissive = base.rgb;  // unlit: the base colour, no scattering (brdf_cos is 0)
 #endif
@@ -177,6 +183,11 @@ float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
     float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
     float pdf = p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
 #ifdef HM_MATERIAL_EXT
+    if (s.p_cc > 0.0) {
+        float NcdotL = hm_dot(s.ext.Nc, L);
+        float coat = NcdotL > 0.0 ? pt_vndf_pdf(max(hm_dot(s.ext.Nc, V), HM_MIN_NDOTV), clamp(hm_dot(s.ext.Nc, H), 0.0, 1.0), s.a_cc) : 0.0;
+        pdf = mix(pdf, coat, s.p_cc);
+    }
     pdf *= 1.0 - s.p_t;  // the reflection lobes' share of the samples
 #endif
     return pdf;
@@ -273,6 +284,16 @@ TransmissionSample sample_transmission(Surface s, vec3 V, vec4 u, inout uint cha
 #endif
 
 vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
+#ifdef HM_MATERIAL_EXT
+    if (u.x < s.p_cc) {  // the clearcoat's VNDF about its own normal
+        vec3 t, b;
+        hm_basis(s.ext.Nc, t, b);
+        vec3 v_local = vec3(hm_dot(V, t), hm_dot(V, b), max(hm_dot(V, s.ext.Nc), HM_MIN_NDOTV));
+        vec3 h = hm_to_world(pt_sample_vndf(normalize(v_local), s.a_cc, u.yz), s.ext.Nc);
+        return h * (2.0 * hm_dot(V, h)) - V;
+    }
+    u.x = (u.x - s.p_cc) / (1.0 - s.p_cc);
+#endif
     if (u.x < p_spec) {
         vec3 t, b;
         hm_basis(s.n, t, b);

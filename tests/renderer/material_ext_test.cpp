@@ -336,3 +336,106 @@ TEST_CASE("material extensions: the path-traced reference's spheres under a dire
         }
     }
 }
+
+namespace {
+
+// The layered BRDF's directional albedo A(mu) = integral of f cos over the light directions, per
+// channel, by the midpoint rule in polar coordinates about the mirror direction (theta = pi u^2:
+// fine steps where the coat's narrow lobe lies), for the view at NdotV = mu.
+glm::dvec3 ext_albedo(const scene::Material& m, double mu, const AlbedoCurve* sheen_e) {
+    constexpr int kU = 512, kPhi = 128;
+    const glm::dvec3 N(0.0, 0.0, 1.0), V(std::sqrt(1.0 - mu * mu), 0.0, mu), R = 2.0 * mu * N - V;
+    const glm::dvec3 X = glm::normalize(glm::cross(glm::dvec3(0.0, 1.0, 0.0), R)), Y = glm::cross(R, X);
+    glm::dvec3 sum(0.0);
+    for (int i = 0; i < kU; ++i) {
+        const double u = (i + 0.5) / kU, th = mx::kPi * u * u, dth = 2.0 * mx::kPi * u / kU;
+        for (int j = 0; j < kPhi; ++j) {
+            const double ph = (j + 0.5) * 2.0 * mx::kPi / kPhi;
+            const glm::dvec3 L = std::cos(th) * R + std::sin(th) * (std::cos(ph) * X + std::sin(ph) * Y);
+            if (L.z <= 0.0) continue;
+            sum += ext_radiance(m, N, V, L, 1.0, sheen_e) * (std::sin(th) * dth * 2.0 * mx::kPi / kPhi);
+        }
+    }
+    return sum;
+}
+
+}  // namespace
+
+TEST_CASE("material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo",
+          "[correctness][material-ext][path-trace]") {
+    // The environment half of the tracer's estimate (next-event samples of the environment and
+    // BSDF samples, by MIS over the base VNDF, cosine and the coat's VNDF): one sphere in a
+    // uniform environment of radiance Le, direct light only, is Le x A(NdotV) at every pixel.
+    const ExtScene spheres = ext_scene();
+    constexpr uint32_t kSize = 32;
+    constexpr double kLe = 0.5;
+    for (int i : {1, 2}) {
+        const scene::Material& m = spheres.cases[size_t(i)].m;
+        scene::Scene s;
+        s.name = std::string("environment-lit ") + spheres.cases[size_t(i)].what;
+        add_instance(s, scene::make_uv_sphere(0.45f, 96, 48), m, glm::mat4(1.0f));
+        s.environment = uniform_environment(glm::vec3(float(kLe)));
+        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}, 0.35f));
+        scene::compute_bounds(s);
+        renderer::CameraView cam;
+        renderer::ReferenceNoise noise;
+        const Image hdr = test::render_parity(
+            std::string("material-ext-environment-") + spheres.cases[size_t(i)].what,
+            [&](rhi::Device& d) {
+                renderer::Renderer r(d);
+                r.set_scene(s, test::small_bake());
+                auto out = d.create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                             .width = kSize,
+                                             .height = kSize,
+                                             .usage = rhi::kTextureRenderTarget,
+                                             .name = "out"});
+                cam = test::scene_camera(s, kSize, kSize);
+                renderer::ReferenceSettings ref;
+                ref.samples = 64;
+                ref.max_bounces = 0;
+                r.render_reference(cam, direct_only(), ref, *out);
+                noise = r.reference_noise();
+                return test::read_image(d, *r.hdr());
+            },
+            1e-4f,
+            {0.05f, 0.05f, "path tracer on an independent implementation: where a float result differs, a path takes another branch"},
+            test::StoredReference::None);  // Monte Carlo output, checked against the equations below
+        {
+            // A(mu) on a grid of mu, linear in between.
+            const AlbedoCurve sheen_e(m.ext.sheen_roughness);
+            std::vector<glm::dvec3> table;
+            constexpr int kMu = 36;
+            for (int k = 0; k <= kMu; ++k) table.push_back(ext_albedo(m, 0.3 + 0.7 * k / kMu, &sheen_e));
+            uint64_t n = 0, off = 0;
+            double bias = 0.0, worst = 0.0;
+            for (uint32_t y = 0; y < kSize; ++y)
+                for (uint32_t x = 0; x < kSize; ++x) {
+                    const Ray ray = pixel_ray(cam, x, y, kSize, kSize);
+                    const double t = hit_sphere(ray, glm::dvec3(0.0), 0.45);
+                    if (t < 0.0) continue;
+                    const double mu = glm::dot(glm::normalize(ray.o + t * ray.d), -ray.d);
+                    if (mu < 0.35) continue;
+                    const double p = (mu - 0.3) / 0.7 * kMu;
+                    const int k = std::min(int(p), kMu - 1);
+                    const glm::dvec3 want = kLe * (table[size_t(k)] + (table[size_t(k) + 1] - table[size_t(k)]) * (p - k));
+                    const double lw = dot(want, glm::dvec3(0.2126, 0.7152, 0.0722));
+                    const double lg = 0.2126 * hdr.channel(x, y, 0) + 0.7152 * hdr.channel(x, y, 1) + 0.0722 * hdr.channel(x, y, 2);
+                    // Per pixel: 5 x the tracer's own 99th-percentile standard error + 2 % (the mesh).
+                    if (std::fabs(lg - lw) > 5.0 * noise.p99_std_error + 0.02 * lw) ++off;
+                    worst = std::max(worst, std::fabs(lg - lw) / lw);
+                    bias += (lg - lw) / lw;
+                    ++n;
+                }
+            bias /= double(std::max<uint64_t>(n, 1));
+            std::printf(
+                "[material-ext] environment %s %s: %llu pixels, mean relative error %+.4f, worst %.4f, %llu beyond 5 x p99 std "
+                "error (%.4f) + 2 %%; relative std error %.4f\n",
+                test::backend_under_test().name.c_str(), spheres.cases[size_t(i)].what, (unsigned long long)n, bias, worst,
+                (unsigned long long)off, noise.p99_std_error, noise.relative_std_error);
+            CHECK(n > 200);
+            CHECK(off == 0);
+            CHECK(std::fabs(bias) < 0.01);
+            CHECK(noise.rejected == 0);
+        }
+    }
+}
