@@ -181,16 +181,18 @@ float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
     if (NdotL <= 0.0) return 0.0;
     vec3 H = hm_normalize(V + L);
     float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
+#ifndef HM_MATERIAL_EXT
+    return p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
+#else
     float pdf = p_spec * pt_vndf_pdf(s.NdotV, NdotH, s.a) + (1.0 - p_spec) * NdotL / HM_PI;
-#ifdef HM_MATERIAL_EXT
     if (s.p_cc > 0.0) {
         float NcdotL = hm_dot(s.ext.Nc, L);
         float coat = NcdotL > 0.0 ? pt_vndf_pdf(max(hm_dot(s.ext.Nc, V), HM_MIN_NDOTV), clamp(hm_dot(s.ext.Nc, H), 0.0, 1.0), s.a_cc) : 0.0;
         pdf = mix(pdf, coat, s.p_cc);
     }
     pdf *= 1.0 - s.p_t;  // the reflection lobes' share of the samples
-#endif
     return pdf;
+#endif
 }
 
 #ifdef HM_MATERIAL_EXT
@@ -380,8 +382,12 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 }
                 if (has_env) {
                     float pe = pt_env_pdf(ray.dir, n);
+#ifdef HM_MATERIAL_EXT
                     // last_pdf < 0: a transmission sample, which next-event estimation does not cover
                     radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf < 0.0 ? 1.0 : last_pdf / (last_pdf + pe));
+#else
+                    radiance += throughput * pt_env_radiance(ray.dir) * (last_pdf / (last_pdf + pe));
+#endif
                 } else {
                     radiance += throughput * global.ambient.rgb;
                 }
