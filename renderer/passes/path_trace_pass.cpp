@@ -115,16 +115,6 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
-    // The tracer's KHR_materials lobes (path_trace_ext.comp) disagreed with the extensions'
-    // equations when compared on spheres (docs/material-extensions.md). A truth must not be
-    // wrong: until they agree, a scene that uses them has no path-traced reference.
-    uint32_t ext_used = 0;
-    for (const auto& m : s.materials) ext_used |= m.ext.used;
-    if (ext_used)
-        throw rhi::Error(s.name + ": the path-traced reference does not support the material extensions it uses (" +
-                         material_ext_names(ext_used) +
-                         ") yet: its KHR_materials lobes are not verified against the extensions' equations (issue 17); render this "
-                         "scene with the raster passes");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;
@@ -169,7 +159,11 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
             uint32_t flags = instances.back().det_sign < 0.0f ? kTriMirrored : 0u;
             if (mat < s.materials.size()) {
                 const auto& mm = s.materials[mat];
-                if (!mm.double_sided) flags |= kTriCullBack;
+                // A volume's boundary (KHR_materials_volume) is hit from inside too: doubleSided
+                // "has no effect on volume boundaries".
+                const bool volume = (mm.ext.used & scene::MaterialExtensions::kTransmission) &&
+                                    (mm.ext.used & scene::MaterialExtensions::kVolume) && mm.ext.thickness > 0.0f;
+                if (!mm.double_sided && !volume) flags |= kTriCullBack;
                 if (mm.alpha_mode == scene::AlphaMode::Mask) flags |= kTriAlphaMask;
                 if (mm.alpha_mode == scene::AlphaMode::Blend) flags |= kTriAlphaBlend;
             } else {
