@@ -4,4 +4,5 @@ file(GLOB pass_shaders CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CM
      ${CMAKE_CURRENT_SOURCE_DIR}/*.comp)
 hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
                       INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common
-                      VARIANTS forward.frag:forward_ext.frag:HM_MATERIAL_EXT path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT)
+                      VARIANTS forward.frag:forward_ext.frag:HM_MATERIAL_EXT forward.frag:forward_ext_tex.frag:HM_MATERIAL_EXT_TEXTURES
+                               path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT)

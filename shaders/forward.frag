@@ -1,5 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
+#ifdef HM_MATERIAL_EXT_TEXTURES  // forward_ext_tex.frag: the extension variant with set 3 (material_ext_textures.glsl)
+#define HM_MATERIAL_EXT 1
+#endif
 // Forward PBR: five material textures, direct light from every directional light (Cook-Torrance
 // specular + Lambert diffuse), cascaded PCF shadows for the shadow-casting light, emissive,
 // double-sided surfaces lit from behind, and the debug render modes (which bypass lighting).
@@ -19,6 +22,9 @@
 #include "gtao.glsl"
 #include "punctual.glsl"
 #include "material_ext.glsl"
+#ifdef HM_MATERIAL_EXT_TEXTURES
+#include "material_ext_textures.glsl"
+#endif
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -128,8 +134,17 @@ void main() {
     vec3 f0 = hm_mix(vec3(0.04), base.rgb, metallic);
     vec3 diffuse_color = base.rgb * (1.0 - metallic);
 #ifdef HM_MATERIAL_EXT
-    // No clearcoat normal texture yet: the coat takes the surface normal before normal mapping.
-    HmExtSurface g_ext = hm_ext_surface(material_ext[v_material], base.rgb, metallic, Ng, V);
+    // The coat's normal: the surface normal before normal mapping, or its clearcoatNormalTexture
+    // in the same tangent frame. The extension textures multiply the record's factors
+    // (hm_apply_ext_textures) before any lobe reads them; ext_tex keeps the sampled values.
+    GPUMaterialExt ext_rec = material_ext[v_material];
+    vec3 Nc = Ng;
+#ifdef HM_MATERIAL_EXT_TEXTURES
+    HmExtTextureValues ext_tex = hm_ext_textures(v_material, ext_rec.textures, uvs);
+    hm_apply_ext_textures(ext_rec, ext_tex);
+    if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(Ng, v_tangent, ext_tex.clearcoat_normal);
+#endif
+    HmExtSurface g_ext = hm_ext_surface(ext_rec, base.rgb, metallic, Nc, V);
     f0 = hm_mix(g_ext.dielectric_f0, base.rgb, metallic);
 #endif
 

@@ -39,13 +39,16 @@ void ForwardPass::rebuild_pipelines() {
     blended_.clear();
     opaque_ext_.clear();
     blended_ext_.clear();
+    opaque_ext_tex_.clear();
+    blended_ext_tex_.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext,
+                                                  bool tex) {
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
     d.vertex = &s_.shaders.get("forward.vert");
-    d.fragment = &s_.shaders.get(ext ? "forward_ext.frag" : "forward.frag");
+    d.fragment = &s_.shaders.get(tex ? "forward_ext_tex.frag" : ext ? "forward_ext.frag" : "forward.frag");
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
     if (ext) {
@@ -57,6 +60,10 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
         inputs = ext_layout_.get();
     }
     d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), inputs}};
+    if (tex) {
+        if (!ext_texture_layout_) ext_texture_layout_ = s_.device.create_bind_group_layout(material_ext_texture_layout_desc());
+        d.layout.groups.push_back(ext_texture_layout_.get());
+    }
     set_batch_raster_state(d, batch);
     if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
@@ -71,7 +78,9 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(blended ? "forward blended" : "forward") + (ext ? " (material extensions)" : "");
+    d.name = std::string(blended ? "forward blended" : "forward") + (tex   ? " (material extensions, textured)"
+                                                                     : ext ? " (material extensions)"
+                                                                           : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -131,11 +140,18 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
         cmd, scene, 1, [&](const DrawBatch& batch) { return batch.alpha != scene::AlphaMode::Blend; },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             ext = scene.material_extensions(batch.material) != 0u;
-            return (ext ? opaque_ext_ : opaque_).get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext); });
+            const bool tex = scene.material_ext_textures(batch.material) != 0u;
+            return (tex   ? opaque_ext_tex_
+                    : ext ? opaque_ext_
+                          : opaque_)
+                .get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext, tex); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, group_for(ext, ctx, inputs, group_, ext_group_, scene));
+        },
+        [&](const DrawBatch& batch) {
+            if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
         });
 }
 
@@ -155,7 +171,11 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
         for (const rhi::CullMode cull : rounds) {
             const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
             const bool ext = scene.material_extensions(batch.material) != 0u;
-            const rhi::Pipeline& p = (ext ? blended_ext_ : blended_).get(key, [&] { return build(batch, true, cull, ext); });
+            const bool tex = scene.material_ext_textures(batch.material) != 0u;
+            const rhi::Pipeline& p = (tex   ? blended_ext_tex_
+                                      : ext ? blended_ext_
+                                            : blended_)
+                                         .get(key, [&] { return build(batch, true, cull, ext, tex); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
@@ -165,6 +185,7 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             }
             if (batch.material != bound_material) {
                 cmd.set_bind_group(1, scene.material_group(batch.material));
+                if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
                 bound_material = batch.material;
             }
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
@@ -184,8 +205,10 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     // The variants this scene's materials call for (the extension variant only when one uses a
     // KHR_materials extension), named in the pass report.
     const uint32_t ext = in.scene ? in.scene->material_extensions() : 0u;
-    const std::string reason = ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")"
-                                   : std::string("shades every visible surface");
+    const uint32_t tex = in.scene ? in.scene->material_ext_textures() : 0u;
+    std::string reason = ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")"
+                             : std::string("shades every visible surface");
+    if (tex) reason += ", material extension textures (set 3: " + material_ext_texture_names(tex) + ")";
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes(reason),
         [&](PassBuilder& b, ForwardData& data) {

@@ -41,7 +41,9 @@ public:
 private:
     // cull: the batch's own (opaque) or the face the transparent node draws in this round.
     // ext: the KHR_materials variant (forward_ext.frag, set 2 with the extension buffer).
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false);
+    // tex: forward_ext_tex.frag, the extension variant that samples the extension textures (set 3).
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false,
+                                         bool tex = false);
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);
@@ -53,11 +55,14 @@ private:
     void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     PassServices s_;
-    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_;
+    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_, opaque_ext_tex_, blended_ext_tex_;
     uint32_t samples_ = 1;  // of the pipelines in the variants (RenderSettings::msaa)
     // Set 2 of the extension variant: the forward inputs and binding 7, the extension buffer.
     // Made on first use, so a scene without extensions never has it.
     std::unique_ptr<rhi::BindGroupLayout> ext_layout_;
+    // Set 3 of forward_ext_tex.frag (material_ext_texture_layout_desc, as GpuScene's groups),
+    // made on first use: only a scene whose materials sample an extension texture has it.
+    std::unique_ptr<rhi::BindGroupLayout> ext_texture_layout_;
     std::unique_ptr<rhi::Sampler> shadow_sampler_;
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.

@@ -79,10 +79,14 @@ void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& ba
 // calls `on_pipeline` (the pass binds its other groups and pushes its constants there, since
 // both belong to the pipeline's layout); binds each material group at `material_set` once per
 // batch (or not at all when material_set < 0). pipeline_for is called only for picked batches,
-// so a pipeline no batch needs is never built.
-template <class Pick, class PipelineFor, class OnPipeline>
+// so a pipeline no batch needs is never built. `on_batch` (optional) binds what a batch needs
+// beyond its material group (the forward pass's extension textures, set 3).
+struct NoBatchBinds {
+    void operator()(const DrawBatch&) const {}
+};
+template <class Pick, class PipelineFor, class OnPipeline, class OnBatch = NoBatchBinds>
 void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set, Pick pick, PipelineFor pipeline_for,
-                  OnPipeline on_pipeline) {
+                  OnPipeline on_pipeline, OnBatch on_batch = {}) {
     const rhi::Pipeline* bound = nullptr;
     for (const auto& batch : scene.batches()) {
         if (!pick(batch)) continue;
@@ -93,6 +97,7 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set
             bound = &p;
         }
         if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
+        on_batch(batch);
         for (const auto& d : batch.draws)
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }

@@ -132,9 +132,12 @@ std::set<int> bc5_normal_images(const rhi::Device& device, const scene::Scene& s
     if (!options.bc5_normal_maps || !device.info().bc_compression) return bc5_images;
     for (const auto& m : s.materials)
         if (m.normal.valid()) bc5_images.insert(m.normal.image);
-    for (const auto& m : s.materials)
+    for (const auto& m : s.materials) {
         for (const auto* t : {&m.base_color, &m.metallic_roughness, &m.occlusion, &m.emissive_tex})
             if (t->valid()) bc5_images.erase(t->image);
+        for (const auto* t : ext_texture_refs(m.ext))  // the clearcoat normal is decoded as RGB
+            if (t->valid()) bc5_images.erase(t->image);
+    }
     return bc5_images;
 }
 
@@ -307,11 +310,14 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     for (const auto& m : mats) {
         material_ext_bits_.push_back(m.ext.used);
         material_ext_union_ |= m.ext.used;
+        material_ext_tex_bits_.push_back(ext_texture_bits(m.ext));
+        material_ext_tex_union_ |= material_ext_tex_bits_.back();
     }
     if (material_ext_union_ != 0)
         material_ext_ = upload_buffer(device, material_ext_buffer_data(mats), 0, rhi::kBufferStorage, s.name + " material extensions");
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
+    create_ext_texture_groups(device, mats, s.name);
 
     const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
@@ -350,14 +356,44 @@ void GpuScene::upload_textures(rhi::Device& device, const scene::Scene& s, const
     flat_normal_ = solid_texture(device, 128, 128, 255, "default flat normal");
 }
 
+// A texture slot's entry: the image with its sampler, or the stand-in with the default sampler.
+rhi::BindGroupEntry GpuScene::texture_entry(uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) const {
+    rhi::BindGroupEntry e{.binding = binding};
+    e.texture = ref.valid() && size_t(ref.image) < textures_.size() ? textures_[ref.image].get() : &fallback;
+    e.sampler =
+        ref.valid() && ref.sampler >= 0 && size_t(ref.sampler) < samplers_.size() ? samplers_[ref.sampler].get() : default_sampler_.get();
+    return e;
+}
+
+// Set 3 of forward_ext_tex.frag, only for the materials that sample an extension texture: the
+// twelve slots (stand-ins where unused: never sampled, the record's bits say so) and the
+// transform buffer. Nothing is made when no material has one.
+void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name) {
+    if (std::all_of(material_ext_tex_bits_.begin(), material_ext_tex_bits_.end(), [](uint32_t b) { return b == 0u; })) return;
+    ext_texture_layout_ = device.create_bind_group_layout(material_ext_texture_layout_desc());
+    ext_transforms_ =
+        upload_buffer(device, ext_texture_transforms(mats), 0, rhi::kBufferStorage, scene_name + " extension texture transforms");
+    ext_texture_groups_.resize(mats.size());
+    for (size_t i = 0; i < mats.size(); ++i) {
+        if (material_ext_tex_bits_[i] == 0u) continue;
+        const auto refs = ext_texture_refs(mats[i].ext);
+        rhi::BindGroupDesc desc{.layout = ext_texture_layout_.get(),
+                                .name = "material " + std::to_string(i) + " '" + mats[i].name + "' extension textures"};
+        for (uint32_t t = 0; t < kMaterialExtTextureCount; ++t) {
+            // A texture whose extension is off is not sampled: the stand-in takes its place.
+            const bool used = (material_ext_tex_bits_[i] >> t) & 1u;
+            desc.entries.push_back(
+                texture_entry(t, used ? *refs[t] : scene::TextureRef{}, t == kExtTexClearcoatNormal ? *flat_normal_ : *white_));
+        }
+        desc.entries.push_back({.binding = kExtTextureTransformBinding, .buffer = ext_transforms_.get()});
+        ext_texture_groups_[i] = device.create_bind_group(desc);
+    }
+}
+
 // One bind group per material (set 1): its five textures, each with its sampler.
 void GpuScene::create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout) {
-    auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {
-        rhi::BindGroupEntry e{.binding = binding};
-        e.texture = ref.valid() && size_t(ref.image) < textures_.size() ? textures_[ref.image].get() : &fallback;
-        e.sampler = ref.valid() && ref.sampler >= 0 && size_t(ref.sampler) < samplers_.size() ? samplers_[ref.sampler].get()
-                                                                                              : default_sampler_.get();
-        return e;
+    const auto entry = [&](uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) {
+        return texture_entry(binding, ref, fallback);
     };
     for (size_t i = 0; i < mats.size(); ++i) {
         const auto& m = mats[i];

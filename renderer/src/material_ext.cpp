@@ -14,6 +14,70 @@ static_assert(kMatExtIor == scene::MaterialExtensions::kIor && kMatExtSpecular =
               kMatExtVolume == scene::MaterialExtensions::kVolume && kMatExtDispersion == scene::MaterialExtensions::kDispersion &&
               kMatExtIridescence == scene::MaterialExtensions::kIridescence && kMatExtAnisotropy == scene::MaterialExtensions::kAnisotropy);
 
+std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e) {
+    return {&e.specular_tex,
+            &e.specular_color_tex,
+            &e.clearcoat_tex,
+            &e.clearcoat_roughness_tex,
+            &e.clearcoat_normal_tex,
+            &e.sheen_color_tex,
+            &e.sheen_roughness_tex,
+            &e.transmission_tex,
+            &e.thickness_tex,
+            &e.iridescence_tex,
+            &e.iridescence_thickness_tex,
+            &e.anisotropy_tex};
+}
+
+uint32_t ext_texture_bits(const scene::MaterialExtensions& e) {
+    // The extension each slot belongs to: a texture counts only where its extension is on (a
+    // clearcoat of factor 0 or a black sheen is off, and so are their textures).
+    static constexpr uint32_t kOwner[kMaterialExtTextureCount] = {
+        kMatExtSpecular, kMatExtSpecular,     kMatExtClearcoat, kMatExtClearcoat,   kMatExtClearcoat,   kMatExtSheen,
+        kMatExtSheen,    kMatExtTransmission, kMatExtVolume,    kMatExtIridescence, kMatExtIridescence, kMatExtAnisotropy};
+    const auto refs = ext_texture_refs(e);
+    uint32_t bits = 0;
+    for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
+        if (refs[i]->valid() && (e.used & kOwner[i])) bits |= 1u << i;
+    return bits;
+}
+
+std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<scene::Material>& mats) {
+    std::vector<GPUExtTextureTransforms> out;
+    out.reserve(mats.size());
+    for (const auto& m : mats) {
+        GPUExtTextureTransforms t{};
+        const auto refs = ext_texture_refs(m.ext);
+        for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i) {
+            const glm::mat3 x = refs[i]->transform.matrix();
+            t.rows[2 * i] = glm::vec4(x[0][0], x[1][0], x[2][0], refs[i]->texcoord == 1 ? 1.0f : 0.0f);
+            t.rows[2 * i + 1] = glm::vec4(x[0][1], x[1][1], x[2][1], i == kExtTexClearcoatNormal ? m.ext.clearcoat_normal_scale : 0.0f);
+        }
+        out.push_back(t);
+    }
+    return out;
+}
+
+std::string material_ext_texture_names(uint32_t texture_bits) {
+    static constexpr const char* kNames[kMaterialExtTextureCount] = {
+        "specularTexture",           "specularColorTexture",        "clearcoatTexture",
+        "clearcoatRoughnessTexture", "clearcoatNormalTexture",      "sheenColorTexture",
+        "sheenRoughnessTexture",     "transmissionTexture",         "thicknessTexture",
+        "iridescenceTexture",        "iridescenceThicknessTexture", "anisotropyTexture"};
+    std::string out;
+    for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
+        if (texture_bits & (1u << i)) out += (out.empty() ? "" : ", ") + std::string(kNames[i]);
+    return out;
+}
+
+rhi::BindGroupLayoutDesc material_ext_texture_layout_desc() {
+    rhi::BindGroupLayoutDesc d{.name = "material extension textures (set 3)"};
+    for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
+        d.entries.push_back({.binding = i, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
+    d.entries.push_back({.binding = kExtTextureTransformBinding, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageFragment});
+    return d;
+}
+
 std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>& mats) {
     std::vector<GPUMaterialExt> out;
     out.reserve(mats.size());
@@ -35,7 +99,7 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
                        .iridescence_thickness_max = e.iridescence_thickness_max,
                        .anisotropy = e.anisotropy,
                        .anisotropy_direction = glm::vec2(std::cos(e.anisotropy_rotation), std::sin(e.anisotropy_rotation)),
-                       .textures = 0,
+                       .textures = ext_texture_bits(e),
                        ._pad0 = 0});
     }
     return out;

@@ -17,6 +17,7 @@ struct Variant {
     const char *name, *source, *define;
 };
 constexpr Variant kVariants[] = {{"forward_ext.frag", "forward.frag", "HM_MATERIAL_EXT"},
+                                 {"forward_ext_tex.frag", "forward.frag", "HM_MATERIAL_EXT_TEXTURES"},
                                  {"path_trace_ext.comp", "path_trace.comp", "HM_MATERIAL_EXT"}};
 
 // The variant recompiled as glslang -D does: the define right after the #version line.

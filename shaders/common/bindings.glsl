@@ -156,9 +156,8 @@ struct HmTexCoord {
 
 // The identity transform returns uv exactly (1 * x + 0 * y + 0 in fma form), so untransformed
 // materials are unaffected.
-HmTexCoord hm_material_uv(uint material, uint tex, HmUvInputs in_uv) {
-    vec4 r0 = uv_transforms[material].rows[2u * tex];
-    vec4 r1 = uv_transforms[material].rows[2u * tex + 1u];
+// r0, r1: a texture's two transform rows (GPUTextureTransforms layout; r0.w: texCoord).
+HmTexCoord hm_transform_uv(vec4 r0, vec4 r1, HmUvInputs in_uv) {
     bool set1 = r0.w > 0.5;
     vec2 uv = set1 ? in_uv.uv1 : in_uv.uv0;
     vec2 dx = set1 ? in_uv.dx1 : in_uv.dx0;
@@ -168,6 +167,10 @@ HmTexCoord hm_material_uv(uint material, uint tex, HmUvInputs in_uv) {
     precise vec2 gx = vec2(fma(r0.x, dx.x, r0.y * dx.y), fma(r1.x, dx.x, r1.y * dx.y));
     precise vec2 gy = vec2(fma(r0.x, dy.x, r0.y * dy.y), fma(r1.x, dy.x, r1.y * dy.y));
     return HmTexCoord(vec2(u, v), gx, gy);
+}
+
+HmTexCoord hm_material_uv(uint material, uint tex, HmUvInputs in_uv) {
+    return hm_transform_uv(uv_transforms[material].rows[2u * tex], uv_transforms[material].rows[2u * tex + 1u], in_uv);
 }
 
 #define hm_sample(tex_sampler, tc) textureGrad(tex_sampler, (tc).uv, (tc).dx, (tc).dy)

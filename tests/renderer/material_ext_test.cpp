@@ -49,8 +49,9 @@ struct ExtCase {
 };
 
 // The specification's layered BRDF times NdotL and lux (glTF Appendix B base, then sheen,
-// then clearcoat on top; the clearcoat normal is the surface normal).
-glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, glm::dvec3 L, double lux, const AlbedoCurve* sheen_e) {
+// then clearcoat on top; the clearcoat normal is `Nc`, by default the surface normal).
+glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, glm::dvec3 L, double lux, const AlbedoCurve* sheen_e,
+                        const glm::dvec3* Nc = nullptr) {
     const double NdotL = glm::dot(N, L), NdotV = glm::dot(N, V);
     const glm::dvec3 base(m.base_color_factor);
     if (m.ext.used & scene::MaterialExtensions::kUnlit) return base;
@@ -78,9 +79,13 @@ glm::dvec3 ext_radiance(const scene::Material& m, glm::dvec3 N, glm::dvec3 V, gl
         out = out * scale + glm::dvec3(e.sheen_color) * (mx::charlie_D(NdotH, ag) * mx::charlie_V(NdotV, NdotL, ag));
     }
     if (e.used & scene::MaterialExtensions::kClearcoat) {
-        const double wc = e.clearcoat * (0.04 + 0.96 * mx::schlick_w(NdotV));
+        // The coat's own dot products and cosine (the text's clearcoat_brdf with its normal).
+        const glm::dvec3 C = Nc ? *Nc : N;
+        const double CdotV = std::max(glm::dot(C, V), 1e-4), CdotL = glm::dot(C, L), CdotH = std::clamp(glm::dot(C, H), 0.0, 1.0);
+        const double wc = e.clearcoat * (0.04 + 0.96 * mx::schlick_w(CdotV));
         const double ac = mx::ggx_alpha(e.clearcoat_roughness);
-        out = out * (1.0 - wc) + glm::dvec3(wc * mx::ggx_D(NdotH, ac) * mx::ggx_V(NdotV, NdotL, ac));
+        const double coat = CdotL > 0.0 ? wc * mx::ggx_D(CdotH, ac) * mx::ggx_V(CdotV, CdotL, ac) * CdotL : 0.0;
+        return (out * ((1.0 - wc) * NdotL) + glm::dvec3(coat)) * lux;
     }
     return out * (lux * NdotL);
 }

@@ -325,15 +325,10 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         e.anisotropy_tex = ext_texture(ctx, images, *v, "anisotropyTexture", Linear, w);
         if (e.anisotropy > 0.0f) e.used |= MaterialExtensions::kAnisotropy;
     }
-    // Parsed (so a bad reference fails the load), not sampled yet: the factor alone is used.
-    for (const auto& [ref, name] : {std::pair{&e.specular_tex, "specularTexture"},
-                                    {&e.specular_color_tex, "specularColorTexture"},
-                                    {&e.clearcoat_tex, "clearcoatTexture"},
-                                    {&e.clearcoat_roughness_tex, "clearcoatRoughnessTexture"},
-                                    {&e.clearcoat_normal_tex, "clearcoatNormalTexture"},
-                                    {&e.sheen_color_tex, "sheenColorTexture"},
-                                    {&e.sheen_roughness_tex, "sheenRoughnessTexture"},
-                                    {&e.transmission_tex, "transmissionTexture"},
+    // The specular, clearcoat and sheen textures are sampled by the forward pass
+    // (forward_ext_tex.frag); these are sampled too, but no lobe reads their values yet
+    // (docs/material-extensions.md): the factor alone is used.
+    for (const auto& [ref, name] : {std::pair{&e.transmission_tex, "transmissionTexture"},
                                     {&e.thickness_tex, "thicknessTexture"},
                                     {&e.iridescence_tex, "iridescenceTexture"},
                                     {&e.iridescence_thickness_tex, "iridescenceThicknessTexture"},

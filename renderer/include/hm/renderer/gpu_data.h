@@ -143,7 +143,7 @@ struct GPUMaterialExt {
     float iridescence_thickness_max;
     float anisotropy;                // anisotropyStrength
     glm::vec2 anisotropy_direction;  // (cos, sin) of anisotropyRotation, in the tangent frame
-    uint32_t textures;               // which extension textures the material samples (bits for the texture work)
+    uint32_t textures;               // which extension textures the material samples: 1 << kExtTex*
     uint32_t _pad0;
 };
 static_assert(sizeof(GPUMaterialExt) == 112);
@@ -168,6 +168,34 @@ struct GPUTextureTransforms {
     glm::vec4 rows[2 * kMaterialTextureCount];
 };
 static_assert(sizeof(GPUTextureTransforms) == 160);
+
+// The KHR_materials_* extensions' textures (shaders/common/material_ext_textures.glsl EXTTEX_*):
+// set 3 bindings of forward_ext_tex.frag, GPUMaterialExt::textures bits (1 << slot) and
+// GPUExtTextureTransforms rows.
+enum MaterialExtTexture : uint32_t {
+    kExtTexSpecular = 0,          // A
+    kExtTexSpecularColor,         // sRGB RGB
+    kExtTexClearcoat,             // R
+    kExtTexClearcoatRoughness,    // G
+    kExtTexClearcoatNormal,       // tangent-space normal
+    kExtTexSheenColor,            // sRGB RGB
+    kExtTexSheenRoughness,        // A
+    kExtTexTransmission,          // R
+    kExtTexThickness,             // G
+    kExtTexIridescence,           // R
+    kExtTexIridescenceThickness,  // G
+    kExtTexAnisotropy,            // RG direction, B strength
+    kMaterialExtTextureCount
+};
+// Set 3 binding of the transform buffer (after the twelve textures).
+constexpr uint32_t kExtTextureTransformBinding = kMaterialExtTextureCount;
+
+// KHR_texture_transform + texCoord of each extension texture, as GPUTextureTransforms; the
+// w of row 2t+1 is 0 except for the clearcoat normal, whose scale it holds.
+struct GPUExtTextureTransforms {
+    glm::vec4 rows[2 * kMaterialExtTextureCount];
+};
+static_assert(sizeof(GPUExtTextureTransforms) == 384);
 
 struct GlobalUBO {
     glm::mat4 view;

@@ -5,6 +5,7 @@
 // Construction either completes or throws: no half-built GPU state survives a failed load.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <set>
 #include <string>
@@ -64,6 +65,14 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
 // The whole extension buffer: the sheen albedo table (kMaterialExtTableBytes), then the records.
 std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats);
 std::string material_ext_names(uint32_t bits);
+// The extension textures of a material in kExtTex* order (material_ext_textures.glsl), the
+// GPUMaterialExt::textures bits of those it samples (present, and their extension on), their
+// transforms, and the set-3 layout of forward_ext_tex.frag (twelve textures, the transforms).
+std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e);
+uint32_t ext_texture_bits(const scene::MaterialExtensions& e);
+std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<scene::Material>& mats);
+rhi::BindGroupLayoutDesc material_ext_texture_layout_desc();
+std::string material_ext_texture_names(uint32_t texture_bits);  // "clearcoat, sheenColor", the glTF names
 
 class GpuScene {
 public:
@@ -94,6 +103,15 @@ public:
     const rhi::Buffer* material_ext_buffer() const { return material_ext_.get(); }
     uint32_t material_extensions(uint32_t m) const { return m < material_ext_bits_.size() ? material_ext_bits_[m] : 0u; }
     uint32_t material_extensions() const { return material_ext_union_; }
+    // The extension textures material m samples (1 << kExtTex* bits; 0: it draws without set 3)
+    // and its set-3 group (null for such a material). The groups, their layout, the transform
+    // buffer and nothing else exist only when some material samples an extension texture.
+    uint32_t material_ext_textures(uint32_t m) const { return m < material_ext_tex_bits_.size() ? material_ext_tex_bits_[m] : 0u; }
+    uint32_t material_ext_textures() const { return material_ext_tex_union_; }
+    const rhi::BindGroup* material_ext_texture_group(uint32_t m) const {
+        return m < ext_texture_groups_.size() ? ext_texture_groups_[m].get() : nullptr;
+    }
+    const rhi::Buffer* ext_texture_transform_buffer() const { return ext_transforms_.get(); }
     const std::vector<DrawBatch>& batches() const { return batches_; }
 
     // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
@@ -112,6 +130,8 @@ private:
     std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5);
     void upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy);
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
+    void create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name);
+    rhi::BindGroupEntry texture_entry(uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) const;
 
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_, punctual_;
     uint32_t punctual_count_ = 0;
@@ -119,12 +139,17 @@ private:
     std::unique_ptr<rhi::Buffer> material_ext_;
     std::vector<uint32_t> material_ext_bits_;
     uint32_t material_ext_union_ = 0;
+    std::vector<uint32_t> material_ext_tex_bits_;
+    uint32_t material_ext_tex_union_ = 0;
+    std::unique_ptr<rhi::BindGroupLayout> ext_texture_layout_;
+    std::unique_ptr<rhi::Buffer> ext_transforms_;
     uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;
     std::unique_ptr<rhi::Sampler> default_sampler_;
     std::unique_ptr<rhi::Texture> white_, flat_normal_;
     std::vector<std::unique_ptr<rhi::BindGroup>> material_groups_;
+    std::vector<std::unique_ptr<rhi::BindGroup>> ext_texture_groups_;  // set 3; null where a material has none
     std::vector<DrawBatch> batches_;
     std::vector<BlendDraw> blend_draws_;
     uint64_t triangles_ = 0;
