@@ -2,9 +2,12 @@
 // offset, read back from the SPIR-V the build produced (SPIRV-Cross reflection).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdio>
 
 #include "hm/renderer/gpu_data.h"
+#include "hm/renderer/gpu_scene.h"
 #include "hm/rhi/reflection.h"
 
 namespace hm::shaders {
@@ -159,4 +162,42 @@ TEST_CASE("GPUMaterialExt matches the forward pass's and the path tracer's mater
     const auto* base = shaders::builtin_shader("forward.frag");
     REQUIRE(base);
     CHECK_FALSE(rhi::reflect_struct(*base, "GPUMaterialExt").has_value());
+}
+
+TEST_CASE("the extension-texture variant's set 3 is the layout GpuScene binds, and only it has one", "[layout]") {
+    const auto b = block("forward_ext_tex.frag", "GPUExtTextureTransforms");
+    CHECK(b.size == sizeof(renderer::GPUExtTextureTransforms));
+    CHECK_OFFSET(b, renderer::GPUExtTextureTransforms, rows);
+    const auto ext_record = block("forward_ext_tex.frag", "GPUMaterialExt");  // the record the textures multiply
+    CHECK(ext_record.size == sizeof(renderer::GPUMaterialExt));
+    CHECK(member(ext_record, "textures").offset == offsetof(renderer::GPUMaterialExt, textures));
+
+    const rhi::BindGroupLayoutDesc want = renderer::material_ext_texture_layout_desc();
+    const rhi::ShaderReflection tex = rhi::reflect(*shaders::builtin_shader("forward_ext_tex.frag"));
+    std::vector<rhi::ReflectedBinding> set3;
+    uint32_t textures = 0;
+    for (const auto& r : tex.bindings) {
+        if (r.set == 3) set3.push_back(r);
+        if (r.type == rhi::BindingType::SampledTexture) ++textures;
+    }
+    CHECK(set3.size() == want.entries.size());
+    for (const auto& e : want.entries) {
+        INFO("set 3 binding " << e.binding);
+        const auto it = std::find_if(set3.begin(), set3.end(), [&](const rhi::ReflectedBinding& r) { return r.binding == e.binding; });
+        REQUIRE(it != set3.end());
+        CHECK(it->type == e.type);
+    }
+    // The fragment stage's texture units: llvmpipe's GL has 32 per stage, lavapipe 32 samplers.
+    const rhi::ShaderReflection base = rhi::reflect(*shaders::builtin_shader("forward.frag"));
+    const auto base_textures = std::count_if(base.bindings.begin(), base.bindings.end(),
+                                             [](const rhi::ReflectedBinding& r) { return r.type == rhi::BindingType::SampledTexture; });
+    std::printf("[layout] forward_ext_tex.frag samples %u textures (forward.frag: %zu)\n", textures, size_t(base_textures));
+    CHECK(textures == uint32_t(base_textures) + renderer::kMaterialExtTextureCount);
+    CHECK(textures <= 32u);
+    // The other variants declare no set 3: a material without extension textures binds none.
+    for (const char* shader : {"forward.frag", "forward_ext.frag"}) {
+        INFO(shader);
+        const auto r = rhi::reflect(*shaders::builtin_shader(shader));
+        CHECK(std::none_of(r.bindings.begin(), r.bindings.end(), [](const rhi::ReflectedBinding& x) { return x.set == 3; }));
+    }
 }

@@ -4,16 +4,21 @@
 // a scene without extensions builds no extension variant and allocates no extension buffer.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <stb/stb_image_write.h>
 
 #include "harness.h"
 #include "material_ext_truth.h"
 #include "render_scene.h"
 #include "truth.h"
+#include "hm/renderer/gpu_scene.h"
 #include "hm/renderer/renderer.h"
+#include "hm/scene/gltf.h"
 #include "hm/scene/geometry.h"
 
 using namespace hm;
@@ -241,4 +246,276 @@ TEST_CASE("material extensions: the path-traced reference refuses them with a cl
     const auto f = r.render(cam, direct_only(), *out);
     CHECK(test::pass_ran(f, "forward"));
     test::require_no_messages(*d, "material extensions: reference refused");
+}
+
+// ---- The extensions' textures (forward_ext_tex.frag, set 3) -------------------------------------
+namespace {
+
+// A 1 x 2 RGBA texture: row 0 (v < 0.5, the spheres' upper half) `top`, row 1 `bottom`.
+struct Texel2 {
+    std::array<uint8_t, 4> top, bottom;
+};
+
+// The spheres of the textured test: each material's extension textures are two-valued (upper /
+// lower hemisphere, nearest filtering), so every pixel must shade like one of two factor-only
+// materials. 0: clearcoat R + roughness G from one image; 1: sheen colour (sRGB) + roughness
+// (A); 2: IOR + specular (A) + specular colour (sRGB); 3: sphere 0 with KHR_texture_transform
+// (offset v by 0.5: the halves swap) on the clearcoat texture; 4: a clearcoat normal texture
+// (tilted along the tangent above, flat below, scale 0.8).
+constexpr int kTexSpheres = 5;
+constexpr uint32_t kTexW = 200, kTexH = 64;
+const Texel2 kCoat{{{255, 128, 0, 255}}, {{77, 230, 0, 255}}};
+const Texel2 kSheenColor{{{255, 200, 128, 255}}, {{64, 128, 255, 255}}};
+const Texel2 kSheenRough{{{0, 0, 0, 77}}, {{0, 0, 0, 230}}};
+const Texel2 kSpec{{{0, 0, 0, 255}}, {{0, 0, 0, 102}}};
+const Texel2 kSpecColor{{{255, 255, 255, 255}}, {{255, 128, 64, 255}}};
+const Texel2 kCoatNormal{{{191, 128, 230, 255}}, {{128, 128, 255, 255}}};
+
+double unorm(uint8_t b) { return b / 255.0; }
+double srgb_to_linear(uint8_t b) {
+    const double c = b / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// The glTF: five uv spheres (positions, normals, tangents, uvs of make_uv_sphere) in a row,
+// their materials, six PNGs, one nearest sampler.
+std::filesystem::path write_textured_gltf(const test::TempDir& dir) {
+    const scene::Primitive sphere = scene::make_uv_sphere(0.45f, 96, 48);
+    std::vector<uint8_t> bin;
+    auto append = [&](const void* data, size_t bytes) {
+        const size_t off = bin.size();
+        bin.insert(bin.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+        while (bin.size() % 4) bin.push_back(0);
+        return off;
+    };
+    std::vector<float> pos, nrm, tan, uv;
+    for (const auto& v : sphere.vertices) {
+        pos.insert(pos.end(), {v.position.x, v.position.y, v.position.z});
+        nrm.insert(nrm.end(), {v.normal.x, v.normal.y, v.normal.z});
+        tan.insert(tan.end(), {v.tangent.x, v.tangent.y, v.tangent.z, v.tangent.w});
+        uv.insert(uv.end(), {v.uv0.x, v.uv0.y});
+    }
+    const size_t n = sphere.vertices.size();
+    const size_t offs[5] = {append(pos.data(), pos.size() * 4), append(nrm.data(), nrm.size() * 4), append(tan.data(), tan.size() * 4),
+                            append(uv.data(), uv.size() * 4), append(sphere.indices.data(), sphere.indices.size() * 4)};
+    const size_t sizes[5] = {pos.size() * 4, nrm.size() * 4, tan.size() * 4, uv.size() * 4, sphere.indices.size() * 4};
+    test::write_bytes(dir / "spheres.bin", bin);
+    const Texel2* images[] = {&kCoat, &kSheenColor, &kSheenRough, &kSpec, &kSpecColor, &kCoatNormal};
+    for (int i = 0; i < 6; ++i) {
+        uint8_t px[8];
+        std::copy(images[i]->top.begin(), images[i]->top.end(), px);
+        std::copy(images[i]->bottom.begin(), images[i]->bottom.end(), px + 4);
+        const std::string path = (dir / ("t" + std::to_string(i) + ".png")).string();
+        REQUIRE(stbi_write_png(path.c_str(), 1, 2, 4, px, 4) != 0);
+    }
+    std::string views, meshes, nodes;
+    for (int i = 0; i < 5; ++i)
+        views += std::string(i ? "," : "") + "{\"buffer\":0,\"byteOffset\":" + std::to_string(offs[i]) +
+                 ",\"byteLength\":" + std::to_string(sizes[i]) + "}";
+    const std::string accessors =
+        "{\"bufferView\":0,\"componentType\":5126,\"count\":" + std::to_string(n) +
+        ",\"type\":\"VEC3\",\"min\":[-0.45,-0.45,-0.45],\"max\":[0.45,0.45,0.45]},"
+        "{\"bufferView\":1,\"componentType\":5126,\"count\":" +
+        std::to_string(n) + ",\"type\":\"VEC3\"}," + "{\"bufferView\":2,\"componentType\":5126,\"count\":" + std::to_string(n) +
+        ",\"type\":\"VEC4\"}," + "{\"bufferView\":3,\"componentType\":5126,\"count\":" + std::to_string(n) + ",\"type\":\"VEC2\"}," +
+        "{\"bufferView\":4,\"componentType\":5125,\"count\":" + std::to_string(sphere.indices.size()) + ",\"type\":\"SCALAR\"}";
+    for (int i = 0; i < kTexSpheres; ++i) {
+        meshes +=
+            std::string(i ? "," : "") +
+            "{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TANGENT\":2,\"TEXCOORD_0\":3},\"indices\":4,\"material\":" +
+            std::to_string(i) + "}]}";
+        nodes += std::string(i ? "," : "") + "{\"mesh\":" + std::to_string(i) + ",\"translation\":[" + std::to_string(i - 2) + ",0,0]}";
+    }
+    const std::string coat_base =
+        R"("pbrMetallicRoughness":{"baseColorFactor":[0.2,0.4,0.8,1],"metallicFactor":0.5,"roughnessFactor":0.6})";
+    const std::string materials =
+        "{\"name\":\"coat\"," + coat_base +
+        R"(,"extensions":{"KHR_materials_clearcoat":{"clearcoatFactor":1.0,"clearcoatTexture":{"index":0},
+            "clearcoatRoughnessFactor":0.6,"clearcoatRoughnessTexture":{"index":0}}}},)"
+        R"({"name":"sheen","pbrMetallicRoughness":{"baseColorFactor":[0.3,0.1,0.1,1],"metallicFactor":0,"roughnessFactor":0.8},
+            "extensions":{"KHR_materials_sheen":{"sheenColorFactor":[0.9,0.8,0.7],"sheenColorTexture":{"index":1},
+            "sheenRoughnessFactor":0.9,"sheenRoughnessTexture":{"index":2}}}},)"
+        R"({"name":"specular","pbrMetallicRoughness":{"baseColorFactor":[0.8,0.3,0.2,1],"metallicFactor":0,"roughnessFactor":0.4},
+            "extensions":{"KHR_materials_ior":{"ior":1.8},"KHR_materials_specular":{"specularFactor":0.8,"specularTexture":{"index":3},
+            "specularColorFactor":[1.0,0.6,1.4],"specularColorTexture":{"index":4}}}},)"
+        "{\"name\":\"coat transformed\"," +
+        coat_base +
+        R"(,"extensions":{"KHR_materials_clearcoat":{"clearcoatFactor":1.0,
+            "clearcoatTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0,0.5]}}},
+            "clearcoatRoughnessFactor":0.6,"clearcoatRoughnessTexture":{"index":0}}}},)"
+        "{\"name\":\"coat normal\"," +
+        coat_base +
+        R"(,"extensions":{"KHR_materials_clearcoat":{"clearcoatFactor":1.0,"clearcoatRoughnessFactor":0.3,
+            "clearcoatNormalTexture":{"index":5,"scale":0.8}}}})";
+    std::string textures, imgs;
+    for (int i = 0; i < 6; ++i) {
+        textures += std::string(i ? "," : "") + "{\"source\":" + std::to_string(i) + ",\"sampler\":0}";
+        imgs += std::string(i ? "," : "") + "{\"uri\":\"t" + std::to_string(i) + ".png\"}";
+    }
+    const std::string gltf =
+        R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_clearcoat","KHR_materials_sheen","KHR_materials_ior",
+        "KHR_materials_specular","KHR_texture_transform"],"buffers":[{"uri":"spheres.bin","byteLength":)" +
+        std::to_string(bin.size()) + "}],\"bufferViews\":[" + views + "],\"accessors\":[" + accessors + "],\"meshes\":[" + meshes +
+        "],\"nodes\":[" + nodes + "],\"scenes\":[{\"nodes\":[0,1,2,3,4]}],\"scene\":0,\"materials\":[" + materials + "],\"textures\":[" +
+        textures + "],\"images\":[" + imgs + R"(],"samplers":[{"magFilter":9728,"minFilter":9728}]})";
+    test::write_text(dir / "spheres.gltf", gltf);
+    return dir / "spheres.gltf";
+}
+
+// Sphere i's material with its textures' values of one half (upper: top texels) multiplied into
+// its factors, and the textures dropped: what a pixel of that half must shade like.
+scene::Material factor_only(const scene::Material& textured, int i, bool upper) {
+    scene::Material m = textured;
+    scene::MaterialExtensions& e = m.ext;
+    auto pick = [&](const Texel2& t) { return upper ? t.top : t.bottom; };
+    if (i == 0 || i == 3) {
+        // Sphere 3's clearcoat texture is shifted by half the texture: its halves swap.
+        e.clearcoat *= float(unorm(i == 3 ? (upper ? kCoat.bottom[0] : kCoat.top[0]) : pick(kCoat)[0]));
+        e.clearcoat_roughness *= float(unorm(pick(kCoat)[1]));
+    } else if (i == 1) {
+        for (int c = 0; c < 3; ++c) e.sheen_color[c] *= float(srgb_to_linear(pick(kSheenColor)[c]));
+        e.sheen_roughness *= float(unorm(pick(kSheenRough)[3]));
+    } else if (i == 2) {
+        e.specular *= float(unorm(pick(kSpec)[3]));
+        for (int c = 0; c < 3; ++c) e.specular_color[c] *= float(srgb_to_linear(pick(kSpecColor)[c]));
+    }
+    for (const scene::TextureRef* t : renderer::ext_texture_refs(e)) const_cast<scene::TextureRef&>(*t) = {};
+    return m;
+}
+
+scene::Scene with_light_and_camera(scene::Scene s, glm::vec3 light_dir, float lux) {
+    s.directional_lights = {{light_dir, glm::vec3(1.0f), lux, false}};
+    s.cameras = {camera_at({0.0f, 0.0f, 7.0f}, {0.0f, 0.0f, 0.0f}, 0.3f)};
+    scene::compute_bounds(s);
+    return s;
+}
+
+}  // namespace
+
+// Two-valued clearcoat, sheen and specular textures shade per pixel like the two factor-only
+// materials and like the equations; a texture transform and the clearcoat normal are honoured.
+TEST_CASE("material extension textures: each pixel shades like its half's factor-only material and the equations",
+          "[correctness][material-ext]") {
+    test::TempDir dir("ext-textures");
+    const scene::Scene loaded = scene::load_gltf(write_textured_gltf(dir));
+    REQUIRE(loaded.materials.size() == size_t(kTexSpheres));
+    const glm::vec3 light_dir = glm::normalize(glm::vec3(-1.0f, -0.6f, -0.8f));
+    const float lux = 3.0f;
+    const scene::Scene textured = with_light_and_camera(loaded, light_dir, lux);
+    scene::Scene halves[2] = {textured, textured};  // [0]: upper-half values, [1]: lower
+    for (int h = 0; h < 2; ++h)
+        for (int i = 0; i < kTexSpheres; ++i) halves[h].materials[size_t(i)] = factor_only(textured.materials[size_t(i)], i, h == 0);
+
+    test::Frame f;
+    test::render_parity(
+        "material-ext-textures",
+        [&](rhi::Device& d) {
+            f = test::render_frame(d, textured, direct_only(), kTexW, kTexH);
+            return f.hdr;
+        },
+        0.0f, {}, test::StoredReference::None);  // checked against its own double-precision truth below
+    const std::string report = test::pass_reason(f.result, "forward");
+    INFO(report);
+    CHECK(report.find("material extension textures (set 3: specularTexture, specularColorTexture, clearcoatTexture, "
+                      "clearcoatRoughnessTexture, clearcoatNormalTexture, sheenColorTexture, sheenRoughnessTexture)") != std::string::npos);
+    auto d = test::make_device(test::backend_under_test());
+    const test::Frame half[2] = {test::render_frame(*d, halves[0], direct_only(), kTexW, kTexH),
+                                 test::render_frame(*d, halves[1], direct_only(), kTexW, kTexH)};
+    CHECK(test::pass_reason(half[0].result, "forward").find("extension textures") == std::string::npos);
+    test::require_no_messages(*d, "material extension textures: factor-only halves");
+
+    // The clearcoat normal of sphere 4 in the tangent frame (glTF: bitangent = cross(N, T) * w).
+    const float w_sign = scene::make_uv_sphere(0.45f, 96, 48).vertices[70].tangent.w;
+    const glm::dvec3 L = -glm::dvec3(light_dir);
+    for (int i = 0; i < kTexSpheres; ++i) {
+        std::vector<AlbedoCurve> sheen_e;  // the sheen sphere's albedo at each half's roughness
+        if (i == 1)
+            for (int h = 0; h < 2; ++h) sheen_e.emplace_back(halves[h].materials[size_t(i)].ext.sheen_roughness);
+        uint64_t checked[2] = {0, 0}, off_half = 0, off_truth = 0;
+        double worst_half = 0.0, worst_truth = 0.0;
+        for (uint32_t y = 0; y < kTexH; ++y)
+            for (uint32_t x = 0; x < kTexW; ++x) {
+                const Ray r = pixel_ray(f.camera, x, y, kTexW, kTexH);
+                const glm::dvec3 c(double(i - 2), 0.0, 0.0);
+                const double t = hit_sphere(r, c, 0.45);
+                if (t < 0.0) continue;
+                const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
+                // Away from the silhouette, the terminator and the equator (the texels' border).
+                if (glm::dot(N, V) < 0.3 || glm::dot(N, L) < 0.1 || std::fabs(N.y) < 0.12) continue;
+                const int h = N.y > 0.0 ? 0 : 1;
+                glm::dvec3 Nc = N;
+                if (i == 4) {
+                    const glm::dvec3 T = glm::normalize(glm::dvec3(N.z, 0.0, -N.x)), B = glm::cross(N, T) * double(w_sign);
+                    const auto& px = h == 0 ? kCoatNormal.top : kCoatNormal.bottom;
+                    const glm::dvec3 tn(0.8 * (2.0 * unorm(px[0]) - 1.0), 0.8 * (2.0 * unorm(px[1]) - 1.0), 2.0 * unorm(px[2]) - 1.0);
+                    Nc = glm::normalize(T * tn.x + B * tn.y + N * tn.z);
+                }
+                const glm::dvec3 ex =
+                    ext_radiance(halves[h].materials[size_t(i)], N, V, L, lux, sheen_e.empty() ? nullptr : &sheen_e[size_t(h)], &Nc);
+                for (uint32_t ch = 0; ch < 3; ++ch) {
+                    const double got = f.hdr.channel(x, y, ch);
+                    // The factor-only render of this half: the same mesh and raster, the product
+                    // of factor and texel computed on the CPU (sphere 4 has no factor form).
+                    if (i != 4) {
+                        const double want = half[h].hdr.channel(x, y, ch), err = std::fabs(got - want) / std::max(want, 0.01);
+                        worst_half = std::max(worst_half, err);
+                        if (err > 0.01) ++off_half;
+                    }
+                    const double err = std::fabs(got - ex[ch]) / std::max(ex[ch], 0.02);
+                    worst_truth = std::max(worst_truth, err);
+                    if (err > 0.06) ++off_truth;
+                }
+                ++checked[h];
+            }
+        std::printf(
+            "[material-ext-textures] %s sphere %d (%s): %llu + %llu pixels; vs factor-only: %llu channels off by > 1 %%, worst %.4f; "
+            "vs equations: %llu off by > 6 %%, worst %.4f\n",
+            test::backend_under_test().name.c_str(), i, textured.materials[size_t(i)].name.c_str(), (unsigned long long)checked[0],
+            (unsigned long long)checked[1], (unsigned long long)off_half, worst_half, (unsigned long long)off_truth, worst_truth);
+        CHECK(checked[0] > 50);
+        CHECK(checked[1] > 50);
+        CHECK(off_half == 0);
+        CHECK(off_truth == 0);
+    }
+    // The two halves differ, so a texture that was not sampled (or sampled in the wrong
+    // channel or half) cannot pass: the upper and lower factor-only renders of every sphere.
+    for (int i = 0; i < 4; ++i) {
+        const scene::Material& a = halves[0].materials[size_t(i)];
+        const scene::Material& b = halves[1].materials[size_t(i)];
+        CHECK((a.ext.clearcoat != b.ext.clearcoat || a.ext.sheen_color != b.ext.sheen_color || a.ext.specular != b.ext.specular));
+    }
+}
+
+TEST_CASE("material extension textures: only materials that sample one get a set-3 group, and none exists without them", "[material-ext]") {
+    test::TempDir dir("ext-textures-groups");
+    scene::Scene s = with_light_and_camera(scene::load_gltf(write_textured_gltf(dir)), glm::vec3(0.0f, -1.0f, 0.0f), 1.0f);
+    auto d = test::make_device(test::backend_under_test());
+    std::vector<rhi::BindingLayoutEntry> mat;
+    for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
+    auto material_layout = d->create_bind_group_layout({.entries = mat, .name = "test material layout"});
+    s.materials[1] = factor_only(s.materials[1], 1, true);  // the sheen sphere without textures
+    {
+        const renderer::GpuScene g(*d, s, *material_layout);
+        CHECK(g.ext_texture_transform_buffer() != nullptr);
+        CHECK(g.material_ext_textures(0) == ((1u << renderer::kExtTexClearcoat) | (1u << renderer::kExtTexClearcoatRoughness)));
+        CHECK(g.material_ext_texture_group(0) != nullptr);
+        CHECK(g.material_ext_textures(1) == 0u);
+        CHECK(g.material_ext_texture_group(1) == nullptr);
+        CHECK(g.material_ext_texture_group(uint32_t(s.materials.size())) == nullptr);  // the default material
+    }
+    // A clearcoat texture of a disabled clearcoat (factor 0) is not sampled either.
+    scene::Scene off = s;
+    for (int i = 0; i < kTexSpheres; ++i) off.materials[size_t(i)] = factor_only(s.materials[size_t(i)], i, true);
+    off.materials[0].ext.clearcoat_tex = s.materials[0].ext.clearcoat_tex;
+    off.materials[0].ext.clearcoat = 0.0f;
+    off.materials[0].ext.used &= ~scene::MaterialExtensions::kClearcoat;
+    {
+        const renderer::GpuScene g(*d, off, *material_layout);
+        CHECK(g.material_ext_textures() == 0u);
+        CHECK(g.ext_texture_transform_buffer() == nullptr);
+        for (uint32_t m = 0; m <= off.materials.size(); ++m) CHECK(g.material_ext_texture_group(m) == nullptr);
+    }
+    const test::Frame plain = test::render_frame(*d, off, direct_only(), 32, 32);
+    CHECK(test::pass_reason(plain.result, "forward").find("extension textures") == std::string::npos);
+    test::require_no_messages(*d, "material extension textures: groups");
 }
