@@ -399,6 +399,7 @@ TEST_CASE("material extension textures: each pixel shades like its half's factor
     test::TempDir dir("ext-textures");
     const scene::Scene loaded = scene::load_gltf(write_textured_gltf(dir));
     REQUIRE(loaded.materials.size() == size_t(kTexSpheres));
+    for (const std::string& w : loaded.warnings) CHECK(w.find("not supported") == std::string::npos);  // these textures are sampled
     const glm::vec3 light_dir = glm::normalize(glm::vec3(-1.0f, -0.6f, -0.8f));
     const float lux = 3.0f;
     const scene::Scene textured = with_light_and_camera(loaded, light_dir, lux);
@@ -503,6 +504,15 @@ TEST_CASE("material extension textures: only materials that sample one get a set
         CHECK(g.material_ext_texture_group(1) == nullptr);
         CHECK(g.material_ext_texture_group(uint32_t(s.materials.size())) == nullptr);  // the default material
     }
+    // With every forward input bound (shadows, GTAO, contact shadows, the light grid, the
+    // stand-ins of the image light): the textured variant stays within the fragment stage's
+    // texture units (llvmpipe GL: 32; the GL backend refuses a pipeline over its limit).
+    scene::Scene lit = s;
+    lit.directional_lights[0].casts_shadows = true;
+    const test::Frame full = test::render_frame(*d, lit, renderer::RenderSettings{}, 32, 32);
+    CHECK(test::pass_ran(full.result, "forward"));
+    CHECK(test::pass_ran(full.result, "shadow"));
+    CHECK(test::pass_reason(full.result, "forward").find("material extension textures (set 3: ") != std::string::npos);
     // A clearcoat texture of a disabled clearcoat (factor 0) is not sampled either.
     scene::Scene off = s;
     for (int i = 0; i < kTexSpheres; ++i) off.materials[size_t(i)] = factor_only(s.materials[size_t(i)], i, true);
