@@ -3,6 +3,8 @@
 //   set 0: per-frame data  - global uniforms, instances, materials
 //   set 1: one material    - five textures (per-material bind group, created at load)
 //   set 2: pass inputs     - intermediate targets of earlier passes (shadow maps, ...)
+//   set 3: forward_ext_tex.frag: one material's KHR_materials_* textures (material_ext_textures.glsl,
+//          per-material group, only for materials that sample one); the path tracer: its scene
 // No descriptor indexing: lavapipe lacks it and llvmpipe GL has 32 texture units, so material
 // textures are bound per material group (draws are sorted by material), never per draw.
 #ifndef HM_BINDINGS_GLSL
@@ -154,9 +156,9 @@ struct HmTexCoord {
     vec2 uv, dx, dy;
 };
 
-// The identity transform returns uv exactly (1 * x + 0 * y + 0 in fma form), so untransformed
+// r0, r1: a texture's two transform rows (GPUTextureTransforms layout; r0.w: texCoord). The
+// identity transform returns uv exactly (1 * x + 0 * y + 0 in fma form), so untransformed
 // materials are unaffected.
-// r0, r1: a texture's two transform rows (GPUTextureTransforms layout; r0.w: texCoord).
 HmTexCoord hm_transform_uv(vec4 r0, vec4 r1, HmUvInputs in_uv) {
     bool set1 = r0.w > 0.5;
     vec2 uv = set1 ? in_uv.uv1 : in_uv.uv0;
