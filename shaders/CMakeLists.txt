@@ -6,4 +6,6 @@ hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
                       INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/common
                       VARIANTS forward.frag:forward_ext.frag:HM_MATERIAL_EXT
                                forward.frag:forward_transmission.frag:HM_MATERIAL_TRANSMISSION
+                               forward.frag:forward_ext_tex.frag:HM_MATERIAL_EXT_TEXTURES
+                               forward.frag:forward_transmission_tex.frag:HM_MATERIAL_TRANSMISSION_TEXTURES
                                path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT)

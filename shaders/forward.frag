@@ -1,8 +1,16 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
+// forward_transmission_tex.frag: the transmission variant with the extension textures.
+#ifdef HM_MATERIAL_TRANSMISSION_TEXTURES
+#define HM_MATERIAL_TRANSMISSION 1
+#define HM_MATERIAL_EXT_TEXTURES 1
+#endif
 // The transmission variant (forward_transmission.frag) is the extension variant that also
 // samples the opaque scene behind the surface (KHR_materials_transmission, _volume, _dispersion).
 #ifdef HM_MATERIAL_TRANSMISSION
+#define HM_MATERIAL_EXT 1
+#endif
+#ifdef HM_MATERIAL_EXT_TEXTURES  // forward_ext_tex.frag: the extension variant with set 3 (material_ext_textures.glsl)
 #define HM_MATERIAL_EXT 1
 #endif
 // Forward PBR: five material textures, direct light from every directional light (Cook-Torrance
@@ -24,6 +32,9 @@
 #include "gtao.glsl"
 #include "punctual.glsl"
 #include "material_ext.glsl"
+#ifdef HM_MATERIAL_EXT_TEXTURES
+#include "material_ext_textures.glsl"
+#endif
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -188,9 +199,20 @@ void main() {
     vec3 f0 = hm_mix(vec3(0.04), base.rgb, metallic);
     vec3 diffuse_color = base.rgb * (1.0 - metallic);
 #ifdef HM_MATERIAL_EXT
-    // No clearcoat normal texture yet: the coat takes the surface normal before normal mapping.
-    HmExtSurface g_ext = hm_ext_surface(material_ext[v_material], base.rgb, metallic, Ng, V);
-    hm_ext_anisotropy_frame(g_ext, N, v_tangent, vec3(1.0, 0.5, 1.0));  // no anisotropyTexture yet: its default texel
+    // The coat's normal: the surface normal before normal mapping, or its clearcoatNormalTexture
+    // in the same tangent frame. The extension textures multiply the record's factors
+    // (hm_apply_ext_textures) before any lobe reads them; ext_tex keeps the sampled values.
+    GPUMaterialExt ext_rec = material_ext[v_material];
+    vec3 Nc = Ng;
+#ifdef HM_MATERIAL_EXT_TEXTURES
+    HmExtTextureValues ext_tex = hm_ext_textures(v_material, ext_rec.textures, uvs);
+    hm_apply_ext_textures(ext_rec, ext_tex);
+    if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(Ng, v_tangent, ext_tex.clearcoat_normal);
+#endif
+    HmExtSurface g_ext = hm_ext_surface(ext_rec, base.rgb, metallic, Nc, V);
+    // The anisotropy texture's direction and strength are folded into ext_rec above: the frame
+    // takes the default texel.
+    hm_ext_anisotropy_frame(g_ext, N, v_tangent, vec3(1.0, 0.5, 1.0));
     f0 = hm_mix(g_ext.dielectric_f0, base.rgb, metallic);
 #endif
 

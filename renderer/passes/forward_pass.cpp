@@ -40,14 +40,20 @@ void ForwardPass::rebuild_pipelines() {
     opaque_ext_.clear();
     blended_ext_.clear();
     blended_transmission_.clear();
+    opaque_ext_tex_.clear();
+    blended_ext_tex_.clear();
+    blended_transmission_tex_.clear();
 }
 
 std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext,
-                                                  bool transmission) {
+                                                  bool transmission, bool tex) {
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
     d.vertex = &s_.shaders.get("forward.vert");
-    d.fragment = &s_.shaders.get(transmission ? "forward_transmission.frag" : ext ? "forward_ext.frag" : "forward.frag");
+    d.fragment = &s_.shaders.get(transmission ? (tex ? "forward_transmission_tex.frag" : "forward_transmission.frag")
+                                 : tex        ? "forward_ext_tex.frag"
+                                 : ext        ? "forward_ext.frag"
+                                              : "forward.frag");
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
     if (ext) {
@@ -68,6 +74,10 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
         inputs = transmission_layout_.get();
     }
     d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), inputs}};
+    if (tex) {
+        if (!ext_texture_layout_) ext_texture_layout_ = s_.device.create_bind_group_layout(material_ext_texture_layout_desc());
+        d.layout.groups.push_back(ext_texture_layout_.get());
+    }
     set_batch_raster_state(d, batch);
     if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
@@ -84,7 +94,8 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     }
     d.name = std::string(blended ? "forward blended" : "forward") + (transmission ? " (transmission)"
                                                                      : ext        ? " (material extensions)"
-                                                                                  : "");
+                                                                                  : "") +
+             (tex ? " (extension textures)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -149,11 +160,18 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
         cmd, scene, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             ext = scene.material_extensions(batch.material) != 0u;
-            return (ext ? opaque_ext_ : opaque_).get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext); });
+            const bool tex = scene.material_ext_textures(batch.material) != 0u;
+            return (tex   ? opaque_ext_tex_
+                    : ext ? opaque_ext_
+                          : opaque_)
+                .get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext, tex); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, group_for(ext, ctx, inputs, group_, ext_group_, scene));
+        },
+        [&](const DrawBatch& batch) {
+            if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
         });
 }
 
@@ -175,8 +193,12 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             const bool ext = scene.material_extensions(batch.material) != 0u;
             // A transmissive surface reads the copy of the opaque scene (never this pass's target).
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
-            PipelineVariants& variants = transmission ? blended_transmission_ : ext ? blended_ext_ : blended_;
-            const rhi::Pipeline& p = variants.get(key, [&] { return build(batch, true, cull, ext, transmission); });
+            const bool tex = scene.material_ext_textures(batch.material) != 0u;
+            PipelineVariants& variants = transmission ? (tex ? blended_transmission_tex_ : blended_transmission_)
+                                         : tex        ? blended_ext_tex_
+                                         : ext        ? blended_ext_
+                                                      : blended_;
+            const rhi::Pipeline& p = variants.get(key, [&] { return build(batch, true, cull, ext, transmission, tex); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
@@ -188,6 +210,7 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             }
             if (batch.material != bound_material) {
                 cmd.set_bind_group(1, scene.material_group(batch.material));
+                if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
                 bound_material = batch.material;
             }
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
@@ -208,10 +231,12 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     // KHR_materials extension), named in the pass report.
     const uint32_t ext = in.scene ? in.scene->material_extensions() : 0u;
     const bool transmission = in.scene && in.scene->has_transmission();
-    const std::string reason =
+    const uint32_t tex = in.scene ? in.scene->material_ext_textures() : 0u;
+    std::string reason =
         ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")" +
                   (transmission ? ", transmission (transmissive surfaces draw in the transparent node, after the transmission copy)" : "")
             : std::string("shades every visible surface");
+    if (tex) reason += ", material extension textures (set 3: " + material_ext_texture_names(tex) + ")";
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes(reason),
         [&](PassBuilder& b, ForwardData& data) {

@@ -115,6 +115,20 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
+    // The tracer reads the KHR_materials factors, not the extensions' textures (its texel-buffer
+    // sampling does not have their slots yet: docs/material-extensions.md). A truth must not be
+    // wrong, so a scene whose materials sample one is refused, naming them.
+    uint32_t ext_textures = 0;
+    std::string textured;
+    for (const scene::Material& m : s.materials)
+        if (const uint32_t bits = ext_texture_bits(m.ext)) {
+            ext_textures |= bits;
+            if (textured.empty()) textured = "'" + m.name + "'";
+        }
+    if (ext_textures)
+        throw rhi::Error(s.name + ": the path-traced reference does not sample the material extensions' textures yet (" +
+                         material_ext_texture_names(ext_textures) + "; material " + textured +
+                         "); render this scene with the raster view");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;

@@ -18,6 +18,8 @@ struct Variant {
 };
 constexpr Variant kVariants[] = {{"forward_ext.frag", "forward.frag", "HM_MATERIAL_EXT"},
                                  {"forward_transmission.frag", "forward.frag", "HM_MATERIAL_TRANSMISSION"},
+                                 {"forward_ext_tex.frag", "forward.frag", "HM_MATERIAL_EXT_TEXTURES"},
+                                 {"forward_transmission_tex.frag", "forward.frag", "HM_MATERIAL_TRANSMISSION_TEXTURES"},
                                  {"path_trace_ext.comp", "path_trace.comp", "HM_MATERIAL_EXT"}};
 
 // The variant recompiled as glslang -D does: the define right after the #version line.

@@ -325,20 +325,6 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         e.anisotropy_tex = ext_texture(ctx, images, *v, "anisotropyTexture", Linear, w);
         if (e.anisotropy > 0.0f) e.used |= MaterialExtensions::kAnisotropy;
     }
-    // Parsed (so a bad reference fails the load), not sampled yet: the factor alone is used.
-    for (const auto& [ref, name] : {std::pair{&e.specular_tex, "specularTexture"},
-                                    {&e.specular_color_tex, "specularColorTexture"},
-                                    {&e.clearcoat_tex, "clearcoatTexture"},
-                                    {&e.clearcoat_roughness_tex, "clearcoatRoughnessTexture"},
-                                    {&e.clearcoat_normal_tex, "clearcoatNormalTexture"},
-                                    {&e.sheen_color_tex, "sheenColorTexture"},
-                                    {&e.sheen_roughness_tex, "sheenRoughnessTexture"},
-                                    {&e.transmission_tex, "transmissionTexture"},
-                                    {&e.thickness_tex, "thicknessTexture"},
-                                    {&e.iridescence_tex, "iridescenceTexture"},
-                                    {&e.iridescence_thickness_tex, "iridescenceThicknessTexture"},
-                                    {&e.anisotropy_tex, "anisotropyTexture"}})
-        if (ref->valid()) ctx.warn(who + " " + name + " is not supported yet; the factor alone is used");
     if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
         ctx.warn(who + " is KHR_materials_unlit and also uses a lit material extension; unlit wins, the others are ignored");
         e.used = MaterialExtensions::kUnlit;
