@@ -107,6 +107,10 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)
+        .choice("--skinning", "gpu|cpu",
+                "where skinned and morphed meshes are posed: the skinning compute\n"
+                "pass (default) or the CPU, uploading the posed vertices",
+                o.skinning, {{"gpu", renderer::Skinning::Gpu}, {"cpu", renderer::Skinning::Cpu}})
         .integer("--lights", "N", "add N point/spot lights on a grid over the scene (every 4th a spot)", o.lights, 0u, 65536u)
         .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation", o.no_multiscatter)
         .choice("--msaa", "1|2|4|8",
@@ -163,9 +167,9 @@ void pose_scene(scene::Scene& s, int animation, double time) {
         throw std::runtime_error("--animation " + std::to_string(animation) + ": the scene has " + std::to_string(s.animations.size()) +
                                  " animation(s)");
     if (animation >= 0) scene::evaluate(s, animation, float(time));
-    // Skinned / morphed instances are drawn from posed copies of their meshes (animation.h);
-    // a static scene has none and this does nothing.
-    scene::deform_instances(s);
+    // The renderer poses skinned / morphed vertices (GPU or CPU, RenderSettings::skinning); the
+    // bounds cover the pose without posing a vertex. A static scene is left as it is.
+    if (scene::has_deformations(s)) scene::compute_deformed_bounds(s);
 }
 
 scene::Scene load_rest_scene(const Options& o) {
@@ -238,6 +242,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.ao.enabled = !o.no_ao;
     r.contact.enabled = !o.no_contact && !o.no_shadows;
     r.light_culling = !o.no_light_culling;
+    r.skinning = o.skinning;
     r.shadow.enabled = !o.no_shadows;
     r.multiscatter = !o.no_multiscatter;
     r.msaa = o.msaa;

@@ -40,10 +40,11 @@ struct Options {
     bool no_contact = false;
     bool no_shadows = false;
     bool no_multiscatter = false;
-    uint32_t msaa = 1;              // --msaa: samples per pixel (1 = none)
-    bool fxaa = false;              // --fxaa
-    bool no_light_culling = false;  // every point/spot light at every pixel (--no-light-culling)
-    uint32_t lights = 0;            // point/spot lights added on a grid over the scene (--lights)
+    uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)
+    bool fxaa = false;                                      // --fxaa
+    bool no_light_culling = false;                          // every point/spot light at every pixel (--no-light-culling)
+    renderer::Skinning skinning = renderer::Skinning::Gpu;  // where skinned / morphed instances are posed (--skinning)
+    uint32_t lights = 0;                                    // point/spot lights added on a grid over the scene (--lights)
     bool background_given = false, ambient_given = false;
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)
@@ -65,8 +66,10 @@ void add_options(CommandLine& cl, Options& o);
 // pose_scene).
 scene::Scene load_scene(const Options& opt);
 scene::Scene load_rest_scene(const Options& opt);
-// Poses `s` (its rest pose when animation is -1) and replaces skinned / morphed instances'
-// meshes by posed ones (scene::deform_instances). Throws naming --animation when it is out of range.
+// Poses `s` (its rest pose when animation is -1): node, instance and joint matrices and morph
+// weights (scene::evaluate), bounds over the posed extent (scene::compute_deformed_bounds). The
+// renderer poses the skinned / morphed vertices themselves (RenderSettings::skinning). Throws
+// naming --animation when it is out of range.
 void pose_scene(scene::Scene& s, int animation, double time);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);

@@ -6,6 +6,7 @@ add_library(hm_renderer STATIC
   src/camera.cpp
   src/frame_graph.cpp
   src/gpu_scene.cpp
+  src/gpu_deformation.cpp
   src/material_ext.cpp
   src/ibl.cpp
   src/imgui_pass.cpp
@@ -23,6 +24,7 @@ add_library(hm_renderer STATIC
   passes/skybox_pass.cpp
   passes/tonemap_pass.cpp
   passes/msaa_resolve_pass.cpp
-  passes/fxaa_pass.cpp)
+  passes/fxaa_pass.cpp
+  passes/skinning_pass.cpp)
 target_include_directories(hm_renderer PUBLIC include)
 target_link_libraries(hm_renderer PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)

@@ -53,6 +53,12 @@ FgTexture FrameGraph::import(const std::string& name, const rhi::Texture& textur
     return {uint32_t(resources_.size() - 1), 0};
 }
 
+FgBuffer FrameGraph::import_buffer(const std::string& name, const rhi::Buffer&) {
+    // Nothing to allocate or declare to the RHI: only versions (culling and order) are kept.
+    resources_.push_back({name, std::nullopt, nullptr, kUntracked, {UINT32_MAX}, false});
+    return {uint32_t(resources_.size() - 1), 0};
+}
+
 void FrameGraph::mark_output(FgTexture t) {
     if (!t.valid() || t.index >= resources_.size()) throw rhi::Error("frame graph: mark_output() of an invalid texture handle");
     outputs_.push_back(t);
@@ -217,7 +223,8 @@ void FrameGraph::execute(rhi::CommandList& cmd) {
                     case Use::DepthReadOnly: d.depth = rhi::DepthAttachment{.texture = t, .load = load, .clear = u.clear[0]}; break;
                     case Use::Sampled: d.sampled.push_back(t); break;
                     case Use::Storage:
-                    case Use::Resolve: break;
+                    case Use::Resolve:
+                    case Use::Buffer: break;
                 }
             }
             for (const auto& u : pass.uses) {
@@ -259,6 +266,12 @@ FgTexture PassBuilder::create_resolve(FgTexture attachment, const std::string& n
                          "' from a texture it does not render to; create or write the attachment in the same pass first");
     return graph_.create(pass_, name, desc, {.access = FrameGraph::Use::Resolve, .source = attachment.index});
 }
+
+FgBuffer PassBuilder::write_buffer(FgBuffer b) {
+    const FgTexture t = graph_.write(pass_, {b.index, b.version}, FrameGraph::Use::Buffer);
+    return {t.index, t.version};
+}
+void PassBuilder::read_buffer(FgBuffer b) { graph_.read(pass_, {b.index, b.version}, FrameGraph::Use::Buffer, false); }
 
 FgTexture PassBuilder::write_color(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Color); }
 FgTexture PassBuilder::write_depth(FgTexture t) { return graph_.write(pass_, t, FrameGraph::Use::Depth); }

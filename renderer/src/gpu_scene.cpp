@@ -91,11 +91,7 @@ std::vector<uint8_t> encode_bc5(const scene::Image& img) {
 }
 
 // Where one primitive sits in the merged buffers.
-struct PrimRef {
-    uint32_t first_index, index_count;
-    int32_t vertex_offset;
-    int material;
-};
+using PrimRef = GpuPrimRange;
 
 // All primitives in one vertex and one index list; prims[mesh][primitive] says where each is.
 struct MergedGeometry {
@@ -104,11 +100,13 @@ struct MergedGeometry {
     std::vector<uint32_t> indices;
 };
 
-MergedGeometry merge_geometry(const scene::Scene& s) {
+// `posed_sources`: meshes appended again after the scene's own, in order (GpuDeformation: the
+// ranges deformed instances draw, holding the rest vertices until posed).
+MergedGeometry merge_geometry(const scene::Scene& s, const std::vector<uint32_t>& posed_sources = {}) {
     MergedGeometry g;
-    g.prims.resize(s.meshes.size());
-    for (size_t m = 0; m < s.meshes.size(); ++m)
-        for (const auto& p : s.meshes[m].primitives) {
+    g.prims.resize(s.meshes.size() + posed_sources.size());
+    for (size_t m = 0; m < g.prims.size(); ++m)
+        for (const auto& p : s.meshes[m < s.meshes.size() ? m : posed_sources[m - s.meshes.size()]].primitives) {
             g.prims[m].push_back({uint32_t(g.indices.size()), uint32_t(p.indices.size()), int32_t(g.vertices.size()), p.material});
             g.vertices.insert(g.vertices.end(), p.vertices.begin(), p.vertices.end());
             g.indices.insert(g.indices.end(), p.indices.begin(), p.indices.end());
@@ -290,8 +288,19 @@ std::unique_ptr<rhi::Texture> GpuScene::upload_image(rhi::Device& device, const 
 }
 
 GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGroupLayout& material_layout, const SceneOptions& options) {
-    const MergedGeometry geometry = merge_geometry(s);
-    vertices_ = upload_buffer(device, geometry.vertices, 16, rhi::kBufferVertex, s.name + " vertices");
+    // Skinned / morphed instances not yet deformed: their ranges follow the meshes (gpu_deformation.h).
+    if (scene::has_deformations(s)) deform_ = std::make_unique<GpuDeformation>(s);
+    const MergedGeometry geometry = merge_geometry(s, deform_ ? deform_->posed_sources() : std::vector<uint32_t>{});
+    if (deform_) {
+        std::vector<std::vector<int32_t>> first_vertex(geometry.prims.size());
+        for (size_t m = 0; m < geometry.prims.size(); ++m)
+            for (const PrimRef& p : geometry.prims[m]) first_vertex[m].push_back(p.vertex_offset);
+        deform_->set_vertex_offsets(first_vertex);
+        prims_ = geometry.prims;
+    }
+    // The skinning pass writes the posed ranges as storage.
+    vertices_ =
+        upload_buffer(device, geometry.vertices, 16, rhi::kBufferVertex | (deform_ ? rhi::kBufferStorage : 0u), s.name + " vertices");
     indices_ = upload_buffer(device, geometry.indices, 16, rhi::kBufferIndex, s.name + " indices");
 
     // Materials (index materials.size() is the default material for primitives without one).
@@ -313,7 +322,7 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
 
-    const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles_);
+    const std::vector<InstanceItem> items = sorted_instances(deform_ ? deform_->layout() : s, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
     vertex_count_ = geometry.vertices.size();
     batches_ = batch_instances(items, geometry.prims, mats);
@@ -324,6 +333,20 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
 }
 
 void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
+    if (deform_) {
+        // The vertices stay: the skinning pass or pose_on_cpu poses them for the frame.
+        deform_->pose(s);
+        const std::vector<scene::Material> mats = materials_with_default(s);
+        uint64_t triangles = 0;
+        const std::vector<InstanceItem> items = sorted_instances(deform_->layout(), prims_, mats, triangles);
+        std::vector<GPUInstanceData> gpu_instances;
+        for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+        if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
+        batches_ = batch_instances(items, prims_, mats);
+        blend_draws_ = blend_draws_of(batches_, items);
+        ++pose_serial_;
+        return;
+    }
     const MergedGeometry geometry = merge_geometry(s);
     const std::vector<scene::Material> mats = materials_with_default(s);
     uint64_t triangles = 0;
@@ -338,6 +361,11 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
     if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
     batches_ = batch_instances(items, geometry.prims, mats);  // a pose may mirror an instance
     blend_draws_ = blend_draws_of(batches_, items);           // and moves the centres
+}
+
+void GpuScene::pose_on_cpu(rhi::Device& device, const scene::Scene& posed) {
+    const std::vector<scene::Vertex> v = deform_->cpu_vertices(posed);
+    if (!v.empty()) device.write_buffer(*vertices_, uint64_t(deform_->posed_first()) * sizeof(scene::Vertex), std::as_bytes(std::span(v)));
 }
 
 // Textures and samplers (with the defaults a material without a texture or sampler uses).

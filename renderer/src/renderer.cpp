@@ -7,6 +7,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "hm/scene/animation.h"
+
 #include "../passes/depth_prepass.h"
 #include "../passes/contact_shadow_pass.h"
 #include "../passes/forward_pass.h"
@@ -16,6 +18,7 @@
 #include "../passes/light_cull_pass.h"
 #include "../passes/path_trace_pass.h"
 #include "../passes/shadow_pass.h"
+#include "../passes/skinning_pass.h"
 #include "../passes/skybox_pass.h"
 #include "../passes/tonemap_pass.h"
 
@@ -26,6 +29,7 @@ struct Renderer::LayoutsHolder {
 };
 
 struct Renderer::Passes {
+    SkinningPass skinning;
     ShadowPass shadow;
     DepthPrepass prepass;
     GtaoPass gtao;
@@ -39,6 +43,7 @@ struct Renderer::Passes {
     FxaaPass fxaa;
     void rebuild() {
         fxaa.rebuild_pipelines();
+        skinning.rebuild_pipelines();
         shadow.rebuild_pipelines();
         prepass.rebuild_pipelines();
         gtao.rebuild_pipelines();
@@ -262,8 +267,8 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
     PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s), ForwardPass(s),
-                             SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s)});
+    passes_.reset(new Passes{SkinningPass(s), ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s),
+                             ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s)});
     global_ubo_ = device_.create_buffer(
         {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
     no_punctual_lights_ =
@@ -294,6 +299,11 @@ std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, con
                       .buffer = r->gpu->punctual_light_buffer() ? r->gpu->punctual_light_buffer() : no_punctual_lights_.get()}},
          .name = "frame"});
     r->cpu = std::make_unique<scene::Scene>(s);
+    if (const GpuDeformation* d = r->gpu->deformation()) {
+        // Cascades and light selection see the posed extent (posed_bounds), not the rest one.
+        r->cpu->bounds_min = d->layout().bounds_min;
+        r->cpu->bounds_max = d->layout().bounds_max;
+    }
     return r;
 }
 
@@ -313,6 +323,16 @@ void Renderer::update_pose(const scene::Scene& posed) {
     current_->gpu->update_pose(device_, posed);
     // Only what a pose changes is copied (images stay as set_scene copied them).
     scene::Scene& cpu = *current_->cpu;
+    if (const GpuDeformation* d = current_->gpu->deformation()) {
+        // Posed in the next frame (skinning_need): the rest meshes stay as uploaded.
+        cpu.instances = posed.instances;
+        cpu.nodes = posed.nodes;
+        cpu.skins = posed.skins;
+        cpu.bounds_min = d->layout().bounds_min;
+        cpu.bounds_max = d->layout().bounds_max;
+        ++scene_generation_;
+        return;
+    }
     cpu.meshes = posed.meshes;
     cpu.instances = posed.instances;
     cpu.nodes = posed.nodes;
@@ -447,6 +467,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
 
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
+    const auto skinning = passes_->skinning.add(graph, in, skinning_need(settings));
     const auto shadow = passes_->shadow.add(graph, in);
     const auto punctual_shadow = passes_->shadow.add_punctual(graph, in);
     // Under MSAA the screen-space passes and the light culling read the prepass's single-sample
@@ -481,6 +502,10 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
         [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     if (graph_hook_) graph_hook_(graph);
     graph.compile();
+    if (skinning.ran()) {
+        current_->posed_serial = current_->gpu->pose_serial();
+        current_->posed_by = Skinning::Gpu;
+    }
     write_globals(in,
                   (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
                       (ao.gtao.ran() ? kFeatureAo : 0u) | (contact.ran() ? kFeatureContactShadows : 0u) |
@@ -494,7 +519,7 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
                                        const rhi::Texture& output) {
     const auto cpu_start = std::chrono::steady_clock::now();
     const FrameInputs in = frame_inputs(camera, settings, output, true);
-    passes_->path_trace.prepare(*current_->cpu, environment() ? environment()->cube.get() : nullptr, scene_generation_);
+    passes_->path_trace.prepare(traced_scene(), environment() ? environment()->cube.get() : nullptr, scene_generation_);
     // Restart the accumulation whenever anything the estimate depends on changed.
     ReferenceKey key{};
     key.view = camera.view;
@@ -546,6 +571,51 @@ void Renderer::reset_reference() { passes_->path_trace.restart(); }
 void Renderer::release_reference() {
     device_.wait_idle();
     passes_->path_trace.release();
+    traced_.reset();
+}
+
+// The path tracer's BVH is built on the CPU, so it takes the CPU pose (scene::deform_instances)
+// of a scene that the raster passes pose themselves: the same equations as the skinning pass,
+// computed only when the reference is the view and the pose changed (docs/animation.md).
+const scene::Scene& Renderer::traced_scene() {
+    if (!current_->gpu->deformation()) return *current_->cpu;
+    if (!traced_ || traced_generation_ != scene_generation_) {
+        traced_ = std::make_unique<scene::Scene>(*current_->cpu);
+        scene::deform_instances(*traced_);
+        traced_generation_ = scene_generation_;
+    }
+    return *traced_;
+}
+
+PassNeed Renderer::skinning_need(const RenderSettings& settings) {
+    GpuScene& g = *current_->gpu;
+    GpuDeformation* d = g.deformation();
+    if (!d)
+        return PassNeed::no(
+            "no skinned or morphed instances left to pose (none in the scene, or posed on the CPU before upload); "
+            "nothing of it is allocated");
+    const uint64_t serial = g.pose_serial();
+    const std::string what = std::to_string(d->posed_count()) + " vertices of " + std::to_string(d->jobs().size()) + " deformed primitives";
+    Skinning mode = settings.skinning;
+    std::string why;
+    if (mode == Skinning::Gpu && g.vertex_buffer().desc().size > kMaxSkinnedVertexBufferBytes) {
+        mode = Skinning::Cpu;
+        why = "the vertex buffer (" + std::to_string(g.vertex_buffer().desc().size >> 20) + " MiB) is larger than the " +
+              std::to_string(kMaxSkinnedVertexBufferBytes >> 20) + " MiB storage buffer every backend binds: " + what + " posed on the CPU";
+    }
+    if (mode == Skinning::Cpu) {
+        if (current_->posed_serial != serial || current_->posed_by != Skinning::Cpu) {
+            g.pose_on_cpu(device_, *current_->cpu);
+            current_->posed_serial = serial;
+            current_->posed_by = Skinning::Cpu;
+        }
+        return PassNeed::no(why.empty() ? "skinning = cpu: " + what + " posed on the CPU and uploaded" : why);
+    }
+    if (current_->posed_serial == serial && current_->posed_by == Skinning::Gpu)
+        return PassNeed::no("the vertex buffer already holds this pose (" + what + "; nothing moved since the pass last ran)");
+    if (!d->has_gpu_buffers()) d->create_gpu_buffers(device_, *current_->cpu);
+    d->upload_pose(device_, *current_->cpu);
+    return PassNeed::yes(what + " posed on the GPU (per pose only joint matrices and morph weights are uploaded)");
 }
 
 }  // namespace hm::renderer

@@ -36,6 +36,14 @@ bool parse_debug_mode(const char* name, DebugMode& out) {
     return false;
 }
 
+const char* to_string(Skinning s) { return s == Skinning::Cpu ? "cpu" : "gpu"; }
+
+bool parse_skinning(const std::string& name, Skinning& out) {
+    if (name != "gpu" && name != "cpu") return false;
+    out = name == "cpu" ? Skinning::Cpu : Skinning::Gpu;
+    return true;
+}
+
 bool debug_mode_skips_lighting(DebugMode m) {
     switch (m) {
         case DebugMode::None:

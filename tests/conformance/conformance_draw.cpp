@@ -106,6 +106,42 @@ TEST_CASE("triangle with per-vertex colour", "[conformance]") {
     CHECK(img.channel(60, 60, 3) == 1.0f);
 }
 
+// A buffer with kBufferStorage | kBufferVertex written by a compute pass is the vertex input of
+// a later render pass (the RHI orders all memory between passes: docs/porting.md), as the
+// renderer's skinning pass uses the scene's vertex buffer. The image is the uploaded triangle's.
+TEST_CASE("a compute pass writes a vertex buffer that a later render pass draws", "[conformance]") {
+    test::render_parity("triangle", [](rhi::Device& d) {
+        auto vs = test::load_shader(d, "color.vert");
+        auto fs = test::load_shader(d, "color.frag");
+        auto cs = test::load_shader(d, "vertex_write.comp");
+        auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+        auto layout = d.create_bind_group_layout(
+            {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}}, .name = "vertex write"});
+        auto writer = d.create_compute_pipeline({.compute = cs.get(), .layout = {.groups = {layout.get()}}, .name = "vertex write"});
+        auto vb = d.create_buffer({.size = kTriangle.size() * sizeof(ColorVertex),
+                                   .usage = rhi::kBufferVertex | rhi::kBufferStorage,
+                                   .name = "written vertices"});
+        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = vb.get()}}, .name = "vertex write"});
+        auto target = d.create_texture(
+            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+        auto cmd = d.begin_commands();
+        cmd->begin_compute_pass({.name = "write vertices"});
+        cmd->set_pipeline(*writer);
+        cmd->set_bind_group(0, *group);
+        cmd->dispatch(1);
+        cmd->end_compute_pass();
+        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
+        cmd->set_pipeline(*pipeline);
+        Push push;
+        cmd->push_constants(&push, sizeof(push));
+        cmd->set_vertex_buffer(0, *vb);
+        cmd->draw(3);
+        cmd->end_render_pass();
+        d.submit(*cmd);
+        return test::read_image(d, *target);
+    });
+}
+
 TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
     // The triangle above is clockwise on screen (y down). Culling back faces with
     // FrontFace::Clockwise keeps it; with CounterClockwise it disappears.

@@ -5,6 +5,7 @@
 #include <cstddef>
 
 #include "hm/renderer/gpu_data.h"
+#include "hm/renderer/skin_data.h"
 #include "hm/rhi/reflection.h"
 
 namespace hm::shaders {
@@ -145,4 +146,24 @@ TEST_CASE("GPUMaterialExt matches the forward pass's material-extension variant"
     const auto* base = shaders::builtin_shader("forward.frag");
     REQUIRE(base);
     CHECK_FALSE(rhi::reflect_struct(*base, "GPUMaterialExt").has_value());
+}
+
+TEST_CASE("GPUSkinJob and GPUSkinPush match skinning.comp", "[layout]") {
+    const auto j = block("skinning.comp", "GPUSkinJob");
+    CHECK(j.size == sizeof(renderer::GPUSkinJob));
+    using renderer::GPUSkinJob;
+    CHECK_OFFSET(j, GPUSkinJob, first);
+    CHECK_OFFSET(j, GPUSkinJob, vertex_count);
+    CHECK_OFFSET(j, GPUSkinJob, src_vertex);
+    CHECK_OFFSET(j, GPUSkinJob, dst_vertex);
+    CHECK_OFFSET(j, GPUSkinJob, influence_offset);
+    CHECK_OFFSET(j, GPUSkinJob, influences);
+    CHECK_OFFSET(j, GPUSkinJob, joint_offset);
+    CHECK_OFFSET(j, GPUSkinJob, target_offset);
+    CHECK_OFFSET(j, GPUSkinJob, target_count);
+    CHECK_OFFSET(j, GPUSkinJob, weight_offset);
+    const auto p = block("skinning.comp", "GPUSkinPush");
+    CHECK(p.size == sizeof(renderer::GPUSkinPush));
+    CHECK_OFFSET(p, renderer::GPUSkinPush, vertices);
+    CHECK_OFFSET(p, renderer::GPUSkinPush, jobs);
 }

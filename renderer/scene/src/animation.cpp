@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -134,14 +135,109 @@ void evaluate(Scene& scene, int animation, float time) {
 }
 
 bool has_deformations(const Scene& scene) {
-    for (const Instance& inst : scene.instances) {
-        if (inst.mesh < 0) continue;
-        if (inst.skin >= 0) return true;
-        for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
-            if (!p.targets.empty()) return true;
+    for (const Instance& inst : scene.instances)
+        if (is_deformed(scene, inst)) return true;
+    return false;
+}
+
+bool is_deformed(const Scene& scene, const Instance& inst) {
+    if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) return false;
+    if (inst.skin >= 0) return true;
+    for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives)
+        if (!p.targets.empty()) return true;
+    return false;
+}
+
+DeformBoundsData deform_bounds_data(const Primitive& prim) {
+    DeformBoundsData d;
+    d.rest_min = prim.bounds_min;
+    d.rest_max = prim.bounds_max;
+    if (!prim.vertices.empty()) {
+        d.rest_min = d.rest_max = prim.vertices[0].position;
+        for (const Vertex& v : prim.vertices) {
+            d.rest_min = glm::min(d.rest_min, v.position);
+            d.rest_max = glm::max(d.rest_max, v.position);
         }
     }
-    return false;
+    std::vector<int> slot;  // joint -> index into d.joints, -1 when none yet
+    auto add = [&](uint32_t joint, const glm::vec3& p) {
+        if (joint >= slot.size()) slot.resize(joint + 1, -1);
+        if (slot[joint] < 0) {
+            slot[joint] = int(d.joints.size());
+            d.joints.push_back({joint, p, p});
+        }
+        DeformBoundsData::JointBox& b = d.joints[size_t(slot[joint])];
+        b.lo = glm::min(b.lo, p);
+        b.hi = glm::max(b.hi, p);
+    };
+    for (size_t v = 0; v < prim.joints0.size() && v < prim.vertices.size(); ++v) {
+        float sum = 0.0f;
+        for (int i = 0; i < 4; ++i) {
+            if (prim.weights0[v][i] != 0.0f) add(prim.joints0[v][i], prim.vertices[v].position);
+            sum += std::abs(prim.weights0[v][i]);
+            if (v < prim.joints1.size()) {
+                if (prim.weights1[v][i] != 0.0f) add(prim.joints1[v][i], prim.vertices[v].position);
+                sum += std::abs(prim.weights1[v][i]);
+            }
+        }
+        if (sum == 0.0f) d.zero_weight_vertex = true;
+    }
+    for (const MorphTarget& t : prim.targets) {
+        glm::vec3 e(0.0f);
+        for (const glm::vec3& delta : t.position) e = glm::max(e, glm::abs(delta));
+        d.target_extent.push_back(e);
+    }
+    return d;
+}
+
+void posed_bounds(const DeformBoundsData& d, const std::vector<float>& weights, const Skin* skin, glm::vec3& lo, glm::vec3& hi) {
+    glm::vec3 grow(0.0f);
+    for (size_t t = 0; t < d.target_extent.size() && t < weights.size(); ++t) grow += std::abs(weights[t]) * d.target_extent[t];
+    const bool skinned = skin && !d.joints.empty() && !skin->joint_matrices.empty();
+    if (!skinned) {
+        lo = d.rest_min - grow;
+        hi = d.rest_max + grow;
+        return;
+    }
+    lo = glm::vec3(std::numeric_limits<float>::max());
+    hi = glm::vec3(std::numeric_limits<float>::lowest());
+    if (d.zero_weight_vertex) lo = hi = glm::vec3(0.0f);
+    for (const DeformBoundsData::JointBox& b : d.joints) {
+        const glm::mat4& m = skin->joint_matrices[b.joint];
+        const glm::vec3 blo = b.lo - grow, bhi = b.hi + grow;
+        for (int corner = 0; corner < 8; ++corner) {
+            const glm::vec3 local((corner & 1) ? bhi.x : blo.x, (corner & 2) ? bhi.y : blo.y, (corner & 4) ? bhi.z : blo.z);
+            const glm::vec3 p = glm::vec3(m * glm::vec4(local, 1.0f));
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    }
+}
+
+void compute_deformed_bounds(Scene& scene) {
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    bool any = false;
+    for (const Instance& inst : scene.instances) {
+        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+        const bool deformed = is_deformed(scene, inst);
+        const Skin* skin = inst.skin >= 0 ? &scene.skins[size_t(inst.skin)] : nullptr;
+        for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
+            if (p.vertices.empty()) continue;
+            glm::vec3 plo = p.bounds_min, phi = p.bounds_max;
+            if (deformed) posed_bounds(deform_bounds_data(p), inst.weights, skin, plo, phi);
+            // A skinned instance is drawn with the identity (deform_instances: the joints place it).
+            const glm::mat4 world = skin ? glm::mat4(1.0f) : inst.world;
+            for (int corner = 0; corner < 8; ++corner) {
+                const glm::vec3 local((corner & 1) ? phi.x : plo.x, (corner & 2) ? phi.y : plo.y, (corner & 4) ? phi.z : plo.z);
+                const glm::vec3 w = glm::vec3(world * glm::vec4(local, 1.0f));
+                lo = glm::min(lo, w);
+                hi = glm::max(hi, w);
+                any = true;
+            }
+        }
+    }
+    scene.bounds_min = any ? lo : glm::vec3(0.0f);
+    scene.bounds_max = any ? hi : glm::vec3(0.0f);
 }
 
 std::vector<Vertex> deformed_vertices(const Scene& scene, const Instance& inst, const Primitive& prim) {

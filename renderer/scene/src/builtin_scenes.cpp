@@ -177,8 +177,9 @@ Scene make_skinned_scene(uint32_t instance_count, uint32_t rings, uint32_t segme
         scene.nodes.insert(scene.nodes.end(), {body, root, elbow});
         Skin skin;
         skin.joints = {base + 1, base + 2};
-        skin.inverse_bind = {glm::translate(glm::mat4(1.0f), -root.translation),
-                             glm::translate(glm::mat4(1.0f), -root.translation - elbow.translation)};
+        // The tube is modelled at the origin: the bind pose's joints sit at the origin and at the
+        // elbow, so at rest each tube stands at its root's place on the grid.
+        skin.inverse_bind = {glm::mat4(1.0f), glm::translate(glm::mat4(1.0f), -elbow.translation)};
         scene.skins.push_back(skin);
         scene.instances.push_back(Instance{mesh, glm::mat4(1.0f), base, body.skin, {}});
         bend.channels.push_back({0, base + 2, AnimationPath::Rotation});

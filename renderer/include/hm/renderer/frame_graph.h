@@ -33,6 +33,15 @@ struct FgTexture {
     bool valid() const { return index != UINT32_MAX; }
 };
 
+// One version of a buffer that lives outside the graph (imported), written by a pass in place
+// (the skinning pass's posed vertices): versioned and culled like a texture; the RHI orders
+// all memory between passes, so a later pass sees the write.
+struct FgBuffer {
+    uint32_t index = UINT32_MAX;
+    uint32_t version = 0;
+    bool valid() const { return index != UINT32_MAX; }
+};
+
 // Whether the scene calls for a pass, and why (shown by --explain-passes).
 struct PassNeed {
     bool needed = true;
@@ -134,6 +143,9 @@ public:
     FgTexture import(const std::string& name, const rhi::Texture& texture, uint64_t generation = kUntracked);
     // This version must reach the end of the frame; compile() checks it is still the newest.
     void mark_output(FgTexture t);
+    // A buffer from outside the graph, and the version of it that must reach the end of the frame.
+    FgBuffer import_buffer(const std::string& name, const rhi::Buffer& buffer);
+    void mark_output(FgBuffer b) { mark_output(FgTexture{b.index, b.version}); }
 
     // Adds a pass with data of type Data: `setup(PassBuilder&, Data&)` runs now and declares its
     // resources into the data; `record(rhi::CommandList&, const PassContext&, const Data&)`
@@ -158,7 +170,7 @@ private:
     struct Use {
         FgTexture texture;  // the version read, or the version this pass makes
         enum Kind { Create, Write, Read } kind;
-        enum Access { Color, Depth, DepthReadOnly, Sampled, Storage, Resolve } access;
+        enum Access { Color, Depth, DepthReadOnly, Sampled, Storage, Resolve, Buffer } access;
         bool optional = false;
         std::array<float, 4> clear{0, 0, 0, 0};
         uint32_t layer = 0;
@@ -223,6 +235,9 @@ public:
     void sample(FgTexture t, bool optional = false);
     // Written (or read) as a storage image.
     FgTexture storage(FgTexture t);
+    // An imported buffer written in place by this pass (storage), and one read (by any stage).
+    [[nodiscard]] FgBuffer write_buffer(FgBuffer b);
+    void read_buffer(FgBuffer b);
 
 private:
     friend class FrameGraph;

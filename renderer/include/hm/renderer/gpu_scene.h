@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hm/renderer/gpu_data.h"
+#include "hm/renderer/gpu_deformation.h"
 #include "hm/renderer/settings.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
@@ -23,6 +24,13 @@ struct DrawCall {
     int32_t vertex_offset = 0;
     uint32_t first_instance = 0;
     uint32_t instance_count = 1;
+};
+
+// Where one primitive sits in the merged vertex and index buffers.
+struct GpuPrimRange {
+    uint32_t first_index, index_count;
+    int32_t vertex_offset;
+    int material;
 };
 
 struct DrawBatch {
@@ -73,7 +81,19 @@ public:
     // of the same rest scene): rewrites the vertex and instance buffers and the batches. Throws
     // rhi::Error when the vertex count or the instance count differs (another scene).
     // The caller makes sure no frame in flight reads the buffers (Renderer::update_pose waits).
+    // A scene uploaded with its deformations (deformation() not null) takes a pose that is only
+    // evaluated (scene::evaluate, no deform_instances): instance matrices, batches and posed
+    // bounds change here, the posed vertices when the frame poses them (GPU or CPU).
     void update_pose(rhi::Device& device, const scene::Scene& posed);
+
+    // Skinned or morphed instances uploaded undeformed: what poses them (null for a static
+    // scene, and for one deformed on the CPU before upload). pose_serial() changes with every
+    // update_pose, so the renderer knows when the posed ranges are stale.
+    const GpuDeformation* deformation() const { return deform_.get(); }
+    GpuDeformation* deformation() { return deform_.get(); }
+    uint64_t pose_serial() const { return pose_serial_; }
+    // Skinning::Cpu: poses every deformed range on the CPU and uploads it.
+    void pose_on_cpu(rhi::Device& device, const scene::Scene& posed);
 
     const rhi::Buffer& vertex_buffer() const { return *vertices_; }
     const rhi::Buffer& index_buffer() const { return *indices_; }
@@ -114,6 +134,9 @@ private:
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
 
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_, punctual_;
+    std::unique_ptr<GpuDeformation> deform_;
+    std::vector<std::vector<GpuPrimRange>> prims_;  // with deform_: where each layout primitive sits
+    uint64_t pose_serial_ = 1;
     uint32_t punctual_count_ = 0;
     std::vector<GPUPunctualLight> punctual_data_;  // what the punctual buffer holds
     std::unique_ptr<rhi::Buffer> material_ext_;

@@ -57,6 +57,10 @@ struct ResidentScene {
     std::unique_ptr<GpuScene> gpu;
     std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
     std::unique_ptr<rhi::BindGroup> frame_group;
+    // Skinned / morphed scenes (GpuScene::deformation): the pose the vertex buffer's posed
+    // ranges hold (GpuScene::pose_serial; 0: the rest vertices) and who posed it.
+    uint64_t posed_serial = 0;
+    Skinning posed_by = Skinning::Gpu;
 };
 
 class Renderer {
@@ -130,6 +134,11 @@ private:
     friend struct TestAccess;  // hm/renderer/test_access.h
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
     void choose_punctual_shadows(FrameInputs& in) const;
+    // Whether the skinning pass runs this frame; poses on the CPU instead under Skinning::Cpu.
+    PassNeed skinning_need(const RenderSettings& settings);
+    // What the path tracer builds its BVH from: the current scene, posed on the CPU when the
+    // raster passes pose it on the GPU.
+    const scene::Scene& traced_scene();
     // light_grid: the light-cull pass ran, so forward reads its tile lists.
     void write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid = false);
     // Records, submits and waits for a compiled graph; cpu_start is when the frame began.
@@ -166,6 +175,8 @@ private:
     // Runs on every graph before compile(); set only by TestAccess.
     std::function<void(FrameGraph&)> graph_hook_;
     ReferenceKey reference_key_{};
+    std::unique_ptr<scene::Scene> traced_;  // traced_scene()'s posed copy, while the reference is the view
+    uint64_t traced_generation_ = 0;
 };
 
 // Equirectangular HDR -> cube faces (+X -X +Y -Y +Z -Z), bilinear, on the CPU so every

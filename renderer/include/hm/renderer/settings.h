@@ -75,6 +75,15 @@ struct IblSettings {
     uint32_t lut_samples = 512;
 };
 
+// Where skinned and morphed instances are posed (docs/animation.md). Gpu: the skinning compute
+// pass writes the posed vertices into the vertex buffer the geometry passes read (joint
+// matrices and morph weights are the only per-pose upload). Cpu: scene::deformed_vertices on
+// the CPU, and the posed vertices uploaded. Both follow the same equations; a scene without
+// skins or morph targets does neither.
+enum class Skinning : uint32_t { Gpu = 0, Cpu = 1 };
+const char* to_string(Skinning s);
+bool parse_skinning(const std::string& name, Skinning& out);
+
 struct RenderSettings {
     DebugMode debug_mode = DebugMode::None;
     float exposure = 1.0f;
@@ -106,6 +115,7 @@ struct RenderSettings {
     // Point and spot lights through the light-cull pass's per-tile lists (true), or every light
     // at every pixel (false: the reference the culled path must equal; hm_render --no-light-culling).
     bool light_culling = true;
+    Skinning skinning = Skinning::Gpu;  // hm_render --skinning
 };
 
 enum class Quality { Low, Medium, High, Reference };

@@ -33,6 +33,32 @@ void evaluate(Scene& scene, int animation, float time);
 
 // Whether any instance is skinned or has morph targets: the scene needs deform_instances().
 bool has_deformations(const Scene& scene);
+// Whether this instance is drawn from posed vertices: it has a skin, or its mesh has morph targets.
+bool is_deformed(const Scene& scene, const Instance& instance);
+
+// What bounds a primitive's posed positions, from its rest vertices alone (computed once per
+// primitive): the rest box, and for each joint that moves a vertex (non-zero weight) the rest
+// box of the vertices it moves; for each morph target the largest |delta| per axis.
+struct DeformBoundsData {
+    glm::vec3 rest_min{0.0f}, rest_max{0.0f};
+    struct JointBox {
+        uint32_t joint = 0;
+        glm::vec3 lo{0.0f}, hi{0.0f};
+    };
+    std::vector<JointBox> joints;     // empty: not skinned
+    bool zero_weight_vertex = false;  // a skinned vertex whose weights are all 0 lands on the origin
+    std::vector<glm::vec3> target_extent;
+};
+DeformBoundsData deform_bounds_data(const Primitive& primitive);
+// A box that holds the primitive's posed positions for these morph weights and (skinned) the
+// skin's joint matrices of the last evaluate(), without posing a vertex: the morphed rest
+// boxes grow by sum |w_t| * extent_t, and a skinned position is a convex blend of its joints'
+// images (glTF: weights are not negative and sum to 1), so it lies in the union of the
+// joint-matrix images of the joint boxes. World space when skinned, object space otherwise.
+void posed_bounds(const DeformBoundsData& data, const std::vector<float>& weights, const Skin* skin, glm::vec3& lo, glm::vec3& hi);
+// The scene's world bounds with every deformed instance bounded by posed_bounds() (the rest
+// meshes are not touched): what GPU skinning uses, since the CPU never sees the posed vertices.
+void compute_deformed_bounds(Scene& scene);
 
 // The posed vertices of one primitive of an instance (morph targets, then skinning), from the
 // weights and joint matrices of the last evaluate(). Positions and frames of a skinned
