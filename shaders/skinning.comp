@@ -1,6 +1,7 @@
 #version 460
 // GPU skinning and morph targets (renderer/passes/skinning_pass.h): one invocation per posed
-// vertex. The same equations as the CPU reference scene::deformed_vertices, in its order:
+// vertex, each workgroup inside one job (the group table says which job and where in it), so
+// every branch on the job's influence and target counts is uniform across the group. The same equations as the CPU reference scene::deformed_vertices, in its order:
 // morph deltas first (targets with a zero weight skipped), then the weighted sum of the joint
 // matrices (influences in file order, 4 or 8), the position by it, the normal by its linear
 // part's inverse transpose, the tangent by its linear part (w kept); then the normal is
@@ -10,7 +11,6 @@
 layout(local_size_x = 64) in;  // kSkinGroupSize
 
 struct GPUSkinJob {
-    uint first;
     uint vertex_count;
     uint src_vertex;
     uint dst_vertex;
@@ -22,6 +22,7 @@ struct GPUSkinJob {
     uint weight_offset;
     uint pad0;
     uint pad1;
+    uint pad2;
 };
 
 // scene::Vertex as 18 floats: position 0..2, normal 3..5, tangent 6..9, uv0, uv1, colour.
@@ -31,12 +32,14 @@ layout(set = 0, binding = 2, std430) readonly buffer SkinInfluences { uint influ
 layout(set = 0, binding = 3, std430) readonly buffer MorphDeltas { float delta_data[]; };
 layout(set = 0, binding = 4, std430) readonly buffer JointMatrices { mat4 joint_matrices[]; };
 layout(set = 0, binding = 5, std430) readonly buffer MorphWeights { float morph_weights[]; };
+// Per workgroup: x the job, y its first vertex within the job.
+layout(set = 0, binding = 6, std430) readonly buffer SkinGroups { uvec2 skin_groups[]; };
 
 layout(push_constant, std430) uniform GPUSkinPush {
-    uint vertices;
-    uint jobs;
+    uint groups;  // entries of skin_groups
     uint pad0;
     uint pad1;
+    uint pad2;
 } pc;
 
 vec3 read3(uint at) { return vec3(vertex_data[at], vertex_data[at + 1u], vertex_data[at + 2u]); }
@@ -44,16 +47,12 @@ vec3 delta3(uint at) { return vec3(delta_data[at], delta_data[at + 1u], delta_da
 
 void main() {
     // Dispatched as x * y groups when one row of groups would pass 65535 (SkinningPass).
-    const uint i = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
-    if (i >= pc.vertices) return;
-    // The job holding posed vertex i: the last whose first <= i (jobs are in `first` order).
-    uint lo = 0u, hi = pc.jobs - 1u;
-    while (lo < hi) {
-        const uint mid = (lo + hi + 1u) / 2u;
-        if (jobs[mid].first <= i) lo = mid; else hi = mid - 1u;
-    }
-    const GPUSkinJob job = jobs[lo];
-    const uint v = i - job.first;
+    const uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    if (group >= pc.groups) return;
+    const uvec2 entry = skin_groups[group];
+    const GPUSkinJob job = jobs[entry.x];
+    const uint v = entry.y + gl_LocalInvocationID.x;
+    if (v >= job.vertex_count) return;
     const uint src = (job.src_vertex + v) * 18u;
     vec3 p = read3(src);
     vec3 n = read3(src + 3u);

@@ -8,7 +8,8 @@ namespace hm::renderer {
 
 SkinningPass::SkinningPass(PassServices s) : s_(s) {
     std::vector<rhi::BindingLayoutEntry> entries;
-    for (uint32_t b = 0; b < 6; ++b) entries.push_back({.binding = b, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute});
+    for (uint32_t b = 0; b < 7; ++b)
+        entries.push_back({.binding = b, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute});
     layout_ = s_.device.create_bind_group_layout({.entries = entries, .name = "skinning (set 0)"});
 }
 
@@ -30,10 +31,9 @@ FgPass<SkinningData> SkinningPass::add(FrameGraph& graph, const FrameInputs& in,
         },
         [this, scene](rhi::CommandList& cmd, const PassContext&, const SkinningData&) {
             const GpuDeformation& d = *scene->deformation();
-            const GPUSkinPush push{d.posed_count(), uint32_t(d.jobs().size()), 0, 0};
-            if (push.vertices == 0) return;
-            const uint32_t groups = (push.vertices + kSkinGroupSize - 1) / kSkinGroupSize;
-            const uint32_t x = std::min(groups, 65535u), y = (groups + x - 1) / x;
+            const GPUSkinPush push{d.group_count(), 0, 0, 0};
+            if (push.groups == 0) return;
+            const uint32_t x = std::min(push.groups, 65535u), y = (push.groups + x - 1) / x;
             cmd.set_pipeline(pipeline());
             cmd.set_bind_group(0, d.bind_group(s_.device, *layout_, scene->vertex_buffer()));
             cmd.push_constants(&push, sizeof(push));

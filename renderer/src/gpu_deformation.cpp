@@ -98,8 +98,9 @@ void GpuDeformation::pose(const scene::Scene& posed) {
     for (size_t i = 0; same && i < posed.instances.size(); ++i) {
         const scene::Instance& inst = posed.instances[i];
         const bool deformed = posed_mesh_of_[i] >= 0;
-        same = deformed ? scene::is_deformed(posed, inst) && posed_sources_[size_t(posed_mesh_of_[i]) - source_meshes] == uint32_t(inst.mesh)
-                        : inst.mesh == layout_.instances[i].mesh && !scene::is_deformed(posed, inst);
+        same = deformed
+                   ? scene::is_deformed(posed, inst) && posed_sources_[size_t(posed_mesh_of_[i]) - source_meshes] == uint32_t(inst.mesh)
+                   : inst.mesh == layout_.instances[i].mesh && !scene::is_deformed(posed, inst);
     }
     if (!same)
         throw rhi::Error("GpuScene::update_pose: '" + posed.name + "' has " + std::to_string(posed.meshes.size()) + " meshes and " +
@@ -165,18 +166,18 @@ void GpuDeformation::create_gpu_buffers(rhi::Device& device, const scene::Scene&
         so.target_offset = uint32_t(deltas.size());
         for (const scene::MorphTarget& t : p.targets)
             for (size_t v = 0; v < p.vertices.size(); ++v) {
-                const glm::vec3 d[3] = {t.position.empty() ? glm::vec3(0.0f) : t.position[v], t.normal.empty() ? glm::vec3(0.0f) : t.normal[v],
+                const glm::vec3 d[3] = {t.position.empty() ? glm::vec3(0.0f) : t.position[v],
+                                        t.normal.empty() ? glm::vec3(0.0f) : t.normal[v],
                                         t.tangent.empty() ? glm::vec3(0.0f) : t.tangent[v]};
                 for (const glm::vec3& x : d) deltas.insert(deltas.end(), {x.x, x.y, x.z});
             }
     }
     std::vector<GPUSkinJob> jobs;
-    uint32_t first = 0;
+    std::vector<glm::uvec2> groups;
     for (const Job& j : jobs_) {
         const Source& so = sources_[j.source];
         const scene::Instance& inst = rest.instances[j.instance];
         GPUSkinJob g{};
-        g.first = first;
         g.vertex_count = j.vertex_count;
         g.src_vertex = j.src_vertex;
         g.dst_vertex = j.dst_vertex;
@@ -186,10 +187,12 @@ void GpuDeformation::create_gpu_buffers(rhi::Device& device, const scene::Scene&
         g.target_offset = so.target_offset;
         g.target_count = so.target_count;
         g.weight_offset = weight_offset_[j.instance];
+        for (uint32_t v = 0; v < j.vertex_count; v += kSkinGroupSize) groups.push_back({uint32_t(jobs.size()), v});
         jobs.push_back(g);
-        first += j.vertex_count;
     }
+    group_count_ = uint32_t(groups.size());
     jobs_buffer_ = storage_buffer(device, jobs, name_ + " skinning jobs");
+    groups_ = storage_buffer(device, groups, name_ + " skinning groups");
     influences_ = storage_buffer(device, influences, name_ + " skin influences");
     deltas_ = storage_buffer(device, deltas, name_ + " morph deltas");
     joints_ = device.create_buffer({.size = std::max<uint64_t>(uint64_t(joint_count_) * sizeof(glm::mat4), 64),
@@ -222,7 +225,8 @@ void GpuDeformation::upload_pose(rhi::Device& device, const scene::Scene& posed)
     }
 }
 
-const rhi::BindGroup& GpuDeformation::bind_group(rhi::Device& device, const rhi::BindGroupLayout& layout, const rhi::Buffer& vertices) const {
+const rhi::BindGroup& GpuDeformation::bind_group(rhi::Device& device, const rhi::BindGroupLayout& layout,
+                                                 const rhi::Buffer& vertices) const {
     if (!group_)
         group_ = device.create_bind_group({.layout = &layout,
                                            .entries = {{.binding = 0, .buffer = &vertices},
@@ -230,14 +234,15 @@ const rhi::BindGroup& GpuDeformation::bind_group(rhi::Device& device, const rhi:
                                                        {.binding = 2, .buffer = influences_.get()},
                                                        {.binding = 3, .buffer = deltas_.get()},
                                                        {.binding = 4, .buffer = joints_.get()},
-                                                       {.binding = 5, .buffer = weights_.get()}},
+                                                       {.binding = 5, .buffer = weights_.get()},
+                                                       {.binding = 6, .buffer = groups_.get()}},
                                            .name = name_ + " skinning"});
     return *group_;
 }
 
 uint64_t GpuDeformation::gpu_bytes() const {
     uint64_t n = 0;
-    for (const auto* b : {jobs_buffer_.get(), influences_.get(), deltas_.get(), joints_.get(), weights_.get()})
+    for (const auto* b : {jobs_buffer_.get(), influences_.get(), deltas_.get(), joints_.get(), weights_.get(), groups_.get()})
         if (b) n += b->desc().size;
     return n;
 }

@@ -152,7 +152,6 @@ TEST_CASE("GPUSkinJob and GPUSkinPush match skinning.comp", "[layout]") {
     const auto j = block("skinning.comp", "GPUSkinJob");
     CHECK(j.size == sizeof(renderer::GPUSkinJob));
     using renderer::GPUSkinJob;
-    CHECK_OFFSET(j, GPUSkinJob, first);
     CHECK_OFFSET(j, GPUSkinJob, vertex_count);
     CHECK_OFFSET(j, GPUSkinJob, src_vertex);
     CHECK_OFFSET(j, GPUSkinJob, dst_vertex);
@@ -164,6 +163,5 @@ TEST_CASE("GPUSkinJob and GPUSkinPush match skinning.comp", "[layout]") {
     CHECK_OFFSET(j, GPUSkinJob, weight_offset);
     const auto p = block("skinning.comp", "GPUSkinPush");
     CHECK(p.size == sizeof(renderer::GPUSkinPush));
-    CHECK_OFFSET(p, renderer::GPUSkinPush, vertices);
-    CHECK_OFFSET(p, renderer::GPUSkinPush, jobs);
+    CHECK_OFFSET(p, renderer::GPUSkinPush, groups);
 }

@@ -55,7 +55,7 @@ public:
     // Skinning::Cpu: the posed vertices of every job, in posed_first.. order.
     std::vector<scene::Vertex> cpu_vertices(const scene::Scene& posed) const;
 
-    // Skinning::Gpu: the influence, morph-delta and job buffers (made once, from the rest scene)
+    // Skinning::Gpu: the influence, morph-delta, job and group-table buffers (made once, from the rest scene)
     // and the per-pose joint-matrix and morph-weight buffers. Until then nothing is allocated.
     void create_gpu_buffers(rhi::Device& device, const scene::Scene& rest);
     bool has_gpu_buffers() const { return jobs_buffer_ != nullptr; }
@@ -65,7 +65,8 @@ public:
     const rhi::Buffer& delta_buffer() const { return *deltas_; }
     const rhi::Buffer& joint_buffer() const { return *joints_; }
     const rhi::Buffer& weight_buffer() const { return *weights_; }
-    uint64_t gpu_bytes() const;  // the five buffers above
+    uint32_t group_count() const { return group_count_; }  // workgroups of the skinning dispatch (the group table)
+    uint64_t gpu_bytes() const;                            // the buffers above and the group table
     // The skinning pass's group over `vertices` and the buffers above, made on first use.
     const rhi::BindGroup& bind_group(rhi::Device& device, const rhi::BindGroupLayout& layout, const rhi::Buffer& vertices) const;
 
@@ -82,12 +83,13 @@ private:
     std::vector<int> posed_mesh_of_;  // per scene instance: the layout mesh it draws, -1 when not deformed
     std::vector<Job> jobs_;
     std::vector<Source> sources_;
-    std::vector<uint32_t> joint_offset_;   // per skin: its first joint matrix
+    std::vector<uint32_t> joint_offset_;    // per skin: its first joint matrix
     std::vector<uint32_t> weight_offset_;   // per scene instance: its first morph weight
     std::vector<uint32_t> weight_targets_;  // and how many (its mesh's most targets)
     uint32_t joint_count_ = 0, weight_count_ = 0;
     uint32_t posed_first_ = 0, posed_count_ = 0;
-    std::unique_ptr<rhi::Buffer> jobs_buffer_, influences_, deltas_, joints_, weights_;
+    std::unique_ptr<rhi::Buffer> jobs_buffer_, influences_, deltas_, joints_, weights_, groups_;
+    uint32_t group_count_ = 0;
     mutable std::unique_ptr<rhi::BindGroup> group_;
 };
 

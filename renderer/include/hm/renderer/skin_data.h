@@ -26,7 +26,6 @@ inline constexpr uint32_t kVertexFloats = 18;
 // src_vertex, its posed ones written at dst_vertex (the range deform_instances' layout gives
 // the instance's own mesh).
 struct GPUSkinJob {
-    uint32_t first;             // index of its first vertex among all posed vertices of the dispatch
     uint32_t vertex_count;      //
     uint32_t src_vertex;        // first rest vertex (vertex buffer, in vertices)
     uint32_t dst_vertex;        // first posed vertex
@@ -36,16 +35,17 @@ struct GPUSkinJob {
     uint32_t target_offset;     // first float of target 0 in the delta buffer
     uint32_t target_count;      //
     uint32_t weight_offset;     // first morph weight of the instance
-    uint32_t pad0, pad1;
+    uint32_t pad0, pad1, pad2;
 };
 static_assert(sizeof(GPUSkinJob) == 48);
-static_assert(offsetof(GPUSkinJob, influences) == 20);
-static_assert(offsetof(GPUSkinJob, weight_offset) == 36);
+static_assert(offsetof(GPUSkinJob, influences) == 16);
+static_assert(offsetof(GPUSkinJob, weight_offset) == 32);
 
+// The group table (binding 6) holds one glm::uvec2 per workgroup: its job and its first vertex
+// in that job, so no group straddles two jobs.
 struct GPUSkinPush {
-    uint32_t vertices;  // posed vertices in the dispatch
-    uint32_t jobs;
-    uint32_t pad0, pad1;
+    uint32_t groups;  // entries of the group table
+    uint32_t pad0, pad1, pad2;
 };
 static_assert(sizeof(GPUSkinPush) == 16);
 
