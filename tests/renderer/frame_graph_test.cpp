@@ -266,3 +266,50 @@ TEST_CASE("bind groups kept across frames follow every re-created texture", "[fr
     check(furnace, 96, 64, "shadow map re-created");
     test::require_no_messages(*d, "kept bind groups");
 }
+
+// Imported buffers (the skinning pass's posed vertices): a write is a version, kept when the
+// version is an output or read by a kept pass, culled otherwise; a culled writer's reader reads
+// the version before it, and a stale buffer version is refused like a texture's.
+TEST_CASE("frame graph: writes of an imported buffer are versioned and culled like a texture's", "[frame-graph]") {
+    Bench b;
+    auto buffer = b.d->create_buffer({.size = 64, .usage = rhi::kBufferStorage | rhi::kBufferVertex, .name = "posed"});
+    const renderer::FgBuffer v0 = b.g.import_buffer("posed", *buffer);
+    renderer::FgBuffer written, skipped;
+    const auto writer = b.g.add_pass(
+        "write", PassKind::Compute, PassNeed::yes(), [&](PassBuilder& p, FgNoData&) { written = p.write_buffer(v0); }, no_record);
+    const auto unwanted = b.g.add_pass(
+        "unwanted", PassKind::Compute, PassNeed::no("not needed"), [&](PassBuilder& p, FgNoData&) { skipped = p.write_buffer(written); },
+        no_record);
+    const auto reader = b.g.add_pass(
+        "draw", PassKind::Render, PassNeed::yes(),
+        [&](PassBuilder& p, FgNoData&) {
+            p.read_buffer(skipped);
+            b.out = p.write_color(b.out);
+        },
+        no_record);
+    const auto orphan = b.g.add_pass(
+        "orphan", PassKind::Compute, PassNeed::yes(), [&](PassBuilder& p, FgNoData&) { (void)p.write_buffer(skipped); }, no_record);
+    CHECK(written.version == 1);
+    CHECK(skipped.version == 2);
+    b.g.mark_output(b.out);
+    b.g.compile();
+    CHECK(writer.ran());  // the reader needs version 2, which the culled pass would have made from version 1
+    CHECK_FALSE(unwanted.ran());
+    CHECK_FALSE(orphan.ran());  // nothing reads or outputs what it writes
+    CHECK(reader.ran());
+    auto cmd = b.d->begin_commands();
+    b.g.execute(*cmd);
+    b.d->submit(*cmd);
+    b.d->wait_idle();
+
+    renderer::FrameGraph g2(b.pool);
+    const renderer::FgBuffer w0 = g2.import_buffer("posed", *buffer);
+    renderer::FgBuffer w1;
+    g2.add_pass(
+        "first", PassKind::Compute, PassNeed::yes(), [&](PassBuilder& p, FgNoData&) { w1 = p.write_buffer(w0); }, no_record);
+    CHECK_THROWS_WITH(
+        g2.add_pass(
+            "stale", PassKind::Compute, PassNeed::yes(), [&](PassBuilder& p, FgNoData&) { (void)p.write_buffer(w0); }, no_record),
+        Contains("'posed'") && Contains("pass 'first' wrote version 1"));
+    test::require_no_messages(*b.d, "buffer graph");
+}
