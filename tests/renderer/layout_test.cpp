@@ -8,6 +8,7 @@
 
 #include "hm/renderer/gpu_data.h"
 #include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/skin_data.h"
 #include "hm/rhi/reflection.h"
 
 namespace hm::shaders {
@@ -201,4 +202,22 @@ TEST_CASE("the extension-texture variant's set 3 is the layout GpuScene binds, a
         const auto r = rhi::reflect(*shaders::builtin_shader(shader));
         CHECK(std::none_of(r.bindings.begin(), r.bindings.end(), [](const rhi::ReflectedBinding& x) { return x.set == 3; }));
     }
+}
+
+TEST_CASE("GPUSkinJob and GPUSkinPush match skinning.comp", "[layout]") {
+    const auto j = block("skinning.comp", "GPUSkinJob");
+    CHECK(j.size == sizeof(renderer::GPUSkinJob));
+    using renderer::GPUSkinJob;
+    CHECK_OFFSET(j, GPUSkinJob, vertex_count);
+    CHECK_OFFSET(j, GPUSkinJob, src_vertex);
+    CHECK_OFFSET(j, GPUSkinJob, dst_vertex);
+    CHECK_OFFSET(j, GPUSkinJob, influence_offset);
+    CHECK_OFFSET(j, GPUSkinJob, influences);
+    CHECK_OFFSET(j, GPUSkinJob, joint_offset);
+    CHECK_OFFSET(j, GPUSkinJob, target_offset);
+    CHECK_OFFSET(j, GPUSkinJob, target_count);
+    CHECK_OFFSET(j, GPUSkinJob, weight_offset);
+    const auto p = block("skinning.comp", "GPUSkinPush");
+    CHECK(p.size == sizeof(renderer::GPUSkinPush));
+    CHECK_OFFSET(p, renderer::GPUSkinPush, groups);
 }
