@@ -58,9 +58,9 @@ struct Options {
     // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
     std::vector<uint32_t> msaa = {1};
     // The materials section's sphere grids (material_grid), in this order.
-    std::vector<std::string> materials = {"core",        "ior-specular", "clearcoat",  "sheen",        "unlit",
-                                          "all-lit",     "iridescence",  "anisotropy", "core-wall",    "transmission",
-                                          "volume-dispersion"};
+    std::vector<std::string> materials = {"core",      "ior-specular", "clearcoat",        "sheen",
+                                          "unlit",     "all-lit",      "iridescence",      "anisotropy",
+                                          "core-wall", "transmission", "volume-dispersion"};
 };
 
 std::vector<std::string> split(const std::string& s, char c) {

@@ -92,9 +92,10 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(blended ? "forward blended" : "forward") + (transmission ? " (transmission)"
-                                                                     : ext        ? " (material extensions)"
-                                                                                  : "") +
+    d.name = std::string(blended ? "forward blended" : "forward") +
+             (transmission ? " (transmission)"
+              : ext        ? " (material extensions)"
+                           : "") +
              (tex ? " (extension textures)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
@@ -164,7 +165,7 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
             return (tex   ? opaque_ext_tex_
                     : ext ? opaque_ext_
                           : opaque_)
-                .get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext, tex); });
+                .get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext, false, tex); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);

@@ -127,8 +127,7 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         }
     if (ext_textures)
         throw rhi::Error(s.name + ": the path-traced reference does not sample the material extensions' textures yet (" +
-                         material_ext_texture_names(ext_textures) + "; material " + textured +
-                         "); render this scene with the raster view");
+                         material_ext_texture_names(ext_textures) + "; material " + textured + "); render this scene with the raster view");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;

@@ -28,19 +28,15 @@ scene::Scene rig(float x, float sun) {
     ground.primitives.push_back(scene::make_plane({10.0f, 10.0f}, 8));
     ground.primitives[0].material = 0;
     s.meshes.push_back(ground);
-    s.materials.push_back(scene::Material{.name = "grey", .base_color_factor = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f), .metallic = 0.0f,
-                                          .roughness = 1.0f});
+    s.materials.push_back(
+        scene::Material{.name = "grey", .base_color_factor = glm::vec4(0.5f, 0.5f, 0.5f, 1.0f), .metallic = 0.0f, .roughness = 1.0f});
     s.instances.push_back(scene::Instance{.mesh = 0});
     s.nodes.resize(2);
     s.nodes[0].translation = {x, 3.0f, 0.0f};
     s.nodes[0].rotation = glm::angleAxis(glm::radians(-90.0f), glm::vec3(1, 0, 0));  // -Z turned to -Y
     s.nodes[1].rotation = glm::angleAxis(glm::radians(-90.0f) + sun, glm::vec3(1, 0, 0));
-    s.punctual_lights.push_back(scene::PunctualLight{.name = "spot",
-                                                     .type = scene::PunctualLightType::Spot,
-                                                     .intensity = 40.0f,
-                                                     .inner_cone = 0.2f,
-                                                     .outer_cone = 0.3f,
-                                                     .node = 0});
+    s.punctual_lights.push_back(scene::PunctualLight{
+        .name = "spot", .type = scene::PunctualLightType::Spot, .intensity = 40.0f, .inner_cone = 0.2f, .outer_cone = 0.3f, .node = 0});
     s.directional_lights.push_back(scene::DirectionalLight{.intensity = 0.2f, .casts_shadows = false, .node = 1});
     scene::evaluate(s, -1, 0.0f);  // places the lights from their nodes
     scene::compute_bounds(s);
@@ -101,8 +97,8 @@ TEST_CASE("lights on animated nodes: update_pose moves and turns them, equal to 
     const double half = 12.0 * std::tan(glm::radians(22.5));
     auto column = [&](double x) { return int(std::lround((x / half * 0.5 + 0.5) * kW)); };
     // (The HDR target: the tonemapped spot may saturate.)
-    INFO("rest spot column " << brightest_column(at_rest.hdr) << ", moved " << brightest_column(fresh.hdr) << "; expected "
-                             << column(-2.0) << " and " << column(2.0));
+    INFO("rest spot column " << brightest_column(at_rest.hdr) << ", moved " << brightest_column(fresh.hdr) << "; expected " << column(-2.0)
+                             << " and " << column(2.0));
     CHECK(std::abs(int(brightest_column(at_rest.hdr)) - column(-2.0)) <= 2);
     CHECK(std::abs(int(brightest_column(fresh.hdr)) - column(2.0)) <= 2);
     // The turned sun lights the ground by cos(0.6) of the straight-down sun: away from the spot

@@ -826,8 +826,8 @@ TEST_CASE("material extension textures: each pixel shades like its half's factor
                     const glm::dvec3 tn(0.8 * (2.0 * unorm(px[0]) - 1.0), 0.8 * (2.0 * unorm(px[1]) - 1.0), 2.0 * unorm(px[2]) - 1.0);
                     Nc = glm::normalize(T * tn.x + B * tn.y + N * tn.z);
                 }
-                const glm::dvec3 ex =
-                    ext_radiance(halves[h].materials[size_t(i)], N, V, L, lux, sheen_e.empty() ? nullptr : &sheen_e[size_t(h)], nullptr, &Nc);
+                const glm::dvec3 ex = ext_radiance(halves[h].materials[size_t(i)], N, V, L, lux,
+                                                   sheen_e.empty() ? nullptr : &sheen_e[size_t(h)], nullptr, &Nc);
                 for (uint32_t ch = 0; ch < 3; ++ch) {
                     const double got = f.hdr.channel(x, y, ch);
                     // The factor-only render of this half: the same mesh and raster, the product
@@ -902,5 +902,22 @@ TEST_CASE("material extension textures: only materials that sample one get a set
     }
     const test::Frame plain = test::render_frame(*d, off, direct_only(), 32, 32);
     CHECK(test::pass_reason(plain.result, "forward").find("extension textures") == std::string::npos);
+
+    // The path-traced reference reads factors only: a scene that samples an extension texture
+    // is refused with an error naming the textures and a material, and the raster view goes on.
+    renderer::Renderer r(*d);
+    r.set_scene(s);
+    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                  .width = 32,
+                                  .height = 32,
+                                  .usage = rhi::kTextureRenderTarget,
+                                  .name = "ext textures reference"});
+    const renderer::CameraView cam = test::scene_camera(s, 32, 32);
+    renderer::ReferenceSettings ref;
+    ref.samples = 1;
+    CHECK_THROWS_WITH(r.render_reference(cam, direct_only(), ref, *out),
+                      Catch::Matchers::Contains("does not sample the material extensions' textures") &&
+                          Catch::Matchers::Contains("clearcoat") && Catch::Matchers::Contains("material '"));
+    CHECK_NOTHROW(r.render(cam, direct_only(), *out));
     test::require_no_messages(*d, "material extension textures: groups");
 }
