@@ -155,6 +155,27 @@ TEST_CASE("transmission: a thin-walled quad and a volume before a constant backg
     check_quads("1x", t, f.hdr, f.camera, 0.03);
 }
 
+TEST_CASE("transmission: a transmissionTexture multiplies the factor (the textured transmission variant)", "[material-ext][transmission]") {
+    // The thin-walled quad again, its transmission 1 x a 1 x 1 texture of R = 204 / 255 = 0.8:
+    // the same answer as the factor 0.8, drawn by forward_transmission_tex.frag (set 3).
+    TransmissionScene t = transmission_scene();
+    scene::Image texel;
+    texel.width = texel.height = 1;
+    texel.rgba8 = {204, 0, 0, 255};
+    texel.source = "transmission texel";
+    t.scene.images.push_back(texel);
+    for (scene::Material& m : t.scene.materials)
+        if (m.ext.used == X::kTransmission) {
+            m.ext.transmission = 1.0f;
+            m.ext.transmission_tex.image = 0;
+        }
+    auto d = test::make_device(test::backend_under_test());
+    const test::Frame f = test::render_frame(*d, t.scene, settings_for(), kW, kH, test::small_bake());
+    CHECK(test::pass_reason(f.result, "forward").find("material extension textures (set 3: transmissionTexture)") != std::string::npos);
+    check_quads("textured", t, f.hdr, f.camera, 0.03);  // t.quads keeps the factor-0.8 material as the truth
+    test::require_no_messages(*d, "textured transmission");
+}
+
 TEST_CASE("transmission: under 4x MSAA the copy is a resolve of the opaque scene and the quads keep their values",
           "[material-ext][transmission]") {
     const TransmissionScene t = transmission_scene();
