@@ -35,25 +35,42 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
 }
 
 void ForwardPass::rebuild_pipelines() {
-    opaque_.clear();
-    blended_.clear();
-    opaque_ext_.clear();
-    blended_ext_.clear();
-    blended_transmission_.clear();
-    opaque_ext_tex_.clear();
-    blended_ext_tex_.clear();
-    blended_transmission_tex_.clear();
+    for (PipelineVariants& v : opaque_) v.clear();
+    for (PipelineVariants& v : blended_) v.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull, bool ext,
-                                                  bool transmission, bool tex) {
+namespace {
+
+struct VariantInfo {
+    const char* fragment;
+    const char* name;  // the pipeline name's suffix
+    bool ext, tex, transmission;
+};
+constexpr VariantInfo kVariants[] = {
+    {"forward.frag", "", false, false, false},
+    {"forward_ext.frag", " (material extensions)", true, false, false},
+    {"forward_ext_tex.frag", " (material extensions) (extension textures)", true, true, false},
+    {"forward_transmission.frag", " (transmission)", true, false, true},
+    {"forward_transmission_tex.frag", " (transmission) (extension textures)", true, true, true},
+};
+
+}  // namespace
+
+ForwardPass::Variant ForwardPass::variant_of(const GpuScene& scene, const DrawBatch& batch, bool transmission) {
+    const bool tex = scene.material_ext_textures(batch.material) != 0u;
+    if (transmission) return tex ? kTransmissionTex : kTransmission;
+    if (tex) return kExtTex;
+    return scene.material_extensions(batch.material) != 0u ? kExt : kBase;
+}
+
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant,
+                                                  std::optional<rhi::CullMode> cull) {
+    static_assert(std::size(kVariants) == kVariantCount);
+    const auto [fragment, suffix, ext, tex, transmission] = kVariants[variant];
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
     d.vertex = &s_.shaders.get("forward.vert");
-    d.fragment = &s_.shaders.get(transmission ? (tex ? "forward_transmission_tex.frag" : "forward_transmission.frag")
-                                 : tex        ? "forward_ext_tex.frag"
-                                 : ext        ? "forward_ext.frag"
-                                              : "forward.frag");
+    d.fragment = &s_.shaders.get(fragment);
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
     if (ext) {
@@ -92,11 +109,7 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(blended ? "forward blended" : "forward") +
-             (transmission ? " (transmission)"
-              : ext        ? " (material extensions)"
-                           : "") +
-             (tex ? " (extension textures)" : "");
+    d.name = std::string(blended ? "forward blended" : "forward") + suffix;
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -160,12 +173,9 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
     draw_batches(
         cmd, scene, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
-            ext = scene.material_extensions(batch.material) != 0u;
-            const bool tex = scene.material_ext_textures(batch.material) != 0u;
-            return (tex   ? opaque_ext_tex_
-                    : ext ? opaque_ext_
-                          : opaque_)
-                .get(batch, [&](const DrawBatch& b) { return build(b, false, {}, ext, false, tex); });
+            const Variant v = variant_of(scene, batch, false);
+            ext = kVariants[v].ext;
+            return opaque_[v].get(batch, [&](const DrawBatch& b) { return build(b, false, v); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
@@ -191,15 +201,11 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
         const std::span<const rhi::CullMode> rounds = batch.double_sided ? std::span(kBackThenFront) : std::span(kBackThenFront).subspan(1);
         for (const rhi::CullMode cull : rounds) {
             const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
-            const bool ext = scene.material_extensions(batch.material) != 0u;
             // A transmissive surface reads the copy of the opaque scene (never this pass's target).
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
-            const bool tex = scene.material_ext_textures(batch.material) != 0u;
-            PipelineVariants& variants = transmission ? (tex ? blended_transmission_tex_ : blended_transmission_)
-                                         : tex        ? blended_ext_tex_
-                                         : ext        ? blended_ext_
-                                                      : blended_;
-            const rhi::Pipeline& p = variants.get(key, [&] { return build(batch, true, cull, ext, transmission, tex); });
+            const Variant v = variant_of(scene, batch, transmission);
+            const bool ext = kVariants[v].ext;
+            const rhi::Pipeline& p = blended_[v].get(key, [&] { return build(batch, true, v, cull); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);

@@ -10,6 +10,7 @@
 // their feature flag is off) otherwise.
 #pragma once
 
+#include <array>
 #include <optional>
 
 #include "pass_common.h"
@@ -44,13 +45,15 @@ public:
     void rebuild_pipelines();
 
 private:
+    // The fragment shader a batch draws with: forward.frag or one of its compiled variants.
+    // Ext: forward_ext.frag (set 2 adds the extension buffer); ExtTex: forward_ext_tex.frag (and
+    // set 3, the extension textures); Transmission: forward_transmission.frag (set 2 also adds
+    // the copy of the opaque scene); TransmissionTex: forward_transmission_tex.frag (both).
+    enum Variant { kBase, kExt, kExtTex, kTransmission, kTransmissionTex, kVariantCount };
+    // `transmission`: the batch transmits and the copy exists (the transparent node only).
+    static Variant variant_of(const GpuScene& scene, const DrawBatch& batch, bool transmission);
     // cull: the batch's own (opaque) or the face the transparent node draws in this round.
-    // ext: the KHR_materials variant (forward_ext.frag, set 2 with the extension buffer);
-    // transmission: its transmission variant (forward_transmission.frag, set 2 also with the copy);
-    // tex: the variant that samples the extension textures (set 3: forward_ext_tex.frag, or
-    // forward_transmission_tex.frag with transmission).
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, std::optional<rhi::CullMode> cull = {}, bool ext = false,
-                                         bool transmission = false, bool tex = false);
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {});
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);
@@ -62,9 +65,8 @@ private:
     void draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     PassServices s_;
-    PipelineVariants opaque_, blended_, opaque_ext_, blended_ext_, blended_transmission_, opaque_ext_tex_, blended_ext_tex_,
-        blended_transmission_tex_;
-    uint32_t samples_ = 1;  // of the pipelines in the variants (RenderSettings::msaa)
+    std::array<PipelineVariants, kVariantCount> opaque_, blended_;  // indexed by Variant
+    uint32_t samples_ = 1;                                          // of the pipelines in the variants (RenderSettings::msaa)
     // Set 2 of the extension variant: the forward inputs and binding 7, the extension buffer.
     // Made on first use, so a scene without extensions never has it.
     std::unique_ptr<rhi::BindGroupLayout> ext_layout_;
