@@ -166,7 +166,7 @@ std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, bool
     }
     cached = false;
     Options no_env = job;
-    no_env.env.clear();
+    no_env.env = "none";  // the environment is added per job (load), the default one too
     auto m = std::make_shared<const scene::Scene>(load_scene(no_env));
     models_.put(key, m, scene_bytes(*m));
     return m;
@@ -184,7 +184,10 @@ LoadedScene WarmRenderer::load(const Options& job) {
     const renderer::RenderSettings settings = render_settings(job);
     const renderer::SceneOptions so = scene_options(job, settings);
     const std::string model_key = file_key(job.scene) + "|" + std::to_string(job.memory_budget);
-    const std::string env_key = job.env.empty() ? "" : file_key(job.env) + "|" + ibl_key(so.ibl);
+    const bool file_env = !job.env.empty() && job.env != "none";
+    // No job environment: a model with no lights gets the built-in neutral one, as hm_render
+    // gives it (add_default_environment); its bake is cached like a file's, under its own key.
+    const std::string env_key = file_env ? file_key(job.env) + "|" + ibl_key(so.ibl) : job.env.empty() ? "default|" + ibl_key(so.ibl) : "";
     const std::string key = model_key + "|" + env_key + "|" + (so.bc5_normal_maps ? "bc5" : "") + "|" + number_text(so.max_anisotropy);
     LoadedScene out{key, resident_.get(key), {}};
     if (!out.resident) {
@@ -192,12 +195,11 @@ LoadedScene WarmRenderer::load(const Options& job) {
         auto m = model(job, model_cached);
         std::shared_ptr<const renderer::IblEnvironment> bake;
         scene::Scene s = *m;
-        if (!job.env.empty()) {
-            s.environment = *environment_map(job.env);
-            bake = bakes_.get(env_key);
-        }
+        if (file_env) s.environment = *environment_map(job.env);
+        if (job.env.empty()) add_default_environment(s);
+        if (!env_key.empty()) bake = bakes_.get(env_key);
         out.resident = renderer_->upload_scene(s, so, bake);
-        if (!job.env.empty() && !bake && out.resident->ibl)
+        if (!env_key.empty() && !bake && out.resident->ibl)
             bakes_.put(env_key, out.resident->ibl,
                        texture_bytes(out.resident->ibl->cube.get()) + texture_bytes(out.resident->ibl->prefiltered.get()));
         resident_.put(key, out.resident, scene_bytes(s));

@@ -77,6 +77,8 @@ void CommandLine::parse(int argc, char* const* argv) const {
             continue;
         }
         if (i + 1 >= argc) throw UsageError(name + " needs a value");
+        // An empty value ('--camera ""') is never a choice: it would silently mean the default.
+        if (!*argv[i + 1]) throw UsageError(name + " needs a value, and it is empty");
         row->set(name, argv[++i]);
     }
 }

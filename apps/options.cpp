@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <tuple>
 #include <vector>
@@ -69,7 +70,10 @@ void add_options(CommandLine& cl, Options& o) {
         .text("--adapter", "TEXT", "pick the GPU / EGL device whose name contains TEXT", o.adapter)
         .size("--size", "output size in pixels (default 1280x720)", o.width, o.height)
         .text("--camera", "INDEX|NAME", "a glTF camera; default: automatic framing of the scene's bounds", o.camera)
-        .text("--env", "FILE", "environment map (.hdr or .exr, equirectangular): enables the skybox", o.env)
+        .text("--env", "FILE|none",
+              "environment map (.hdr or .exr, equirectangular): lights the scene and enables the skybox; default: a scene\n"
+              "with no lights is lit by the built-in neutral environment (not seen); none: no environment",
+              o.env)
         .real("--exposure", "X", "exposure multiplier (default 1)", o.exposure, 0.0, 1e30)
         .custom("--debug-mode", "MODE", debug_mode_list(),
                 [&o](const std::string&, const std::string& v) {
@@ -178,7 +182,7 @@ scene::Scene load_rest_scene(const Options& o) {
         s = scene::make_demo_scene();
     else if (o.scene == "demo-lights")
         s = scene::make_punctual_demo_scene();
-    else if (o.scene.rfind("stress", 0) == 0) {
+    else if (o.scene == "stress" || o.scene.rfind("stress:", 0) == 0) {
         uint32_t instances = 1000, tris = 1000;
         const auto p1 = o.scene.find(':');
         if (p1 != std::string::npos) {
@@ -192,11 +196,26 @@ scene::Scene load_rest_scene(const Options& o) {
         const uint32_t instances = o.scene == "skinned" ? 16 : parse_integer<uint32_t>(o.scene.substr(8), "skinned instances", 1, 100000);
         s = scene::make_skinned_scene(instances);
     } else {
+        // Built-in names match exactly; anything else is a file. A name that is neither is an
+        // error naming both possibilities ('stressful' is not the stress scene).
+        std::error_code ec;
+        if (!std::filesystem::exists(o.scene, ec))
+            throw std::runtime_error(o.scene +
+                                     ": file not found, and not the name of a built-in scene (demo, demo-lights, "
+                                     "stress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES])");
         s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
     }
-    if (!o.env.empty()) s.environment = scene::load_environment(o.env);
+    if (!o.env.empty() && o.env != "none") s.environment = scene::load_environment(o.env);
     scene::add_light_grid(s, o.lights);
+    if (o.env.empty()) add_default_environment(s);
     return s;
+}
+
+bool add_default_environment(scene::Scene& s) {
+    if (s.environment || !s.directional_lights.empty() || !s.punctual_lights.empty()) return false;
+    s.environment = scene::make_neutral_environment();
+    s.warnings.push_back(kDefaultEnvironmentNote);
+    return true;
 }
 
 rhi::DeviceDesc device_desc(const Options& o) {
@@ -213,7 +232,7 @@ renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
     if (o.camera.empty()) {
         // Built-in scenes and files without cameras: frame the bounds; the first glTF camera
         // is used only when asked for, so one command frames any file the same way.
-        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || o.scene.rfind("stress", 0) == 0) {
+        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || o.scene == "stress" || o.scene.rfind("stress:", 0) == 0) {
             if (!s.cameras.empty()) return renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
             return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
         }
@@ -265,7 +284,8 @@ uint64_t triangle_count(const scene::Scene& s) {
 }
 
 void print_scene_warnings(const scene::Scene& s, const char* program) {
-    for (const auto& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", program, w.c_str());
+    for (const auto& w : s.warnings)
+        std::fprintf(stderr, "%s: %s: %s\n", program, w == kDefaultEnvironmentNote ? "note" : "warning", w.c_str());
 }
 
 std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& r) {

@@ -65,6 +65,14 @@ void add_options(CommandLine& cl, Options& o);
 // The scene as --scene / --env name it, posed for --animation / --time (load_rest_scene, then
 // pose_scene).
 scene::Scene load_scene(const Options& opt);
+
+// A scene with no light and no environment, when --env names none, is lit by the built-in
+// neutral environment (scene::make_neutral_environment, issue 32), and says so in its warnings
+// (kDefaultEnvironmentNote). Returns whether it was added. `--env none` keeps such a scene unlit.
+bool add_default_environment(scene::Scene& s);
+inline constexpr const char* kDefaultEnvironmentNote =
+    "the scene has no lights and --env names no environment: it is lit by the built-in neutral environment "
+    "(--env none: no light at all)";
 scene::Scene load_rest_scene(const Options& opt);
 // Poses `s` (its rest pose when animation is -1): node, instance and joint matrices and morph
 // weights (scene::evaluate), bounds over the posed extent (scene::compute_deformed_bounds). The

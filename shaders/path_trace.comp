@@ -38,7 +38,7 @@ layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; uint pt_cut
 
 layout(push_constant, std140) uniform PtPush {
     vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
-    vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
+    vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
     uvec4 counts;     // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
     uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
     vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2)
@@ -379,7 +379,7 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             if (hit.tri == PT_NO_HIT) {
                 if (bounce == 0u) {
                     if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
-                    return has_env ? pt_env_radiance(ray.dir) : pc.background.rgb;
+                    return has_env && pc.background.a < 1.5 ? pt_env_radiance(ray.dir) : pc.background.rgb;
                 }
                 if (has_env) {
                     float pe = pt_env_pdf(ray.dir, n);

@@ -9,14 +9,35 @@ include(Catch)
 set(HM_SWIFTSHADER_ICD /usr/lib/chromium/vk_swiftshader_icd.json CACHE FILEPATH "SwiftShader's Vulkan ICD file")
 set(HM_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE FILEPATH "lavapipe's Vulkan ICD file")
 # null: the null backend (rhi_null/), which runs the contract's non-image cases (tag [contract]).
-if(EXISTS ${HM_SWIFTSHADER_ICD})
-  set(hm_default_backends vulkan gl-osmesa gl-egl vulkan-swiftshader null)
-else()
-  set(hm_default_backends vulkan gl-osmesa gl-egl null)
-  message(WARNING "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader tests are not registered "
-                  "(apt install chromium-common, as scripts/setup.sh does)")
+# No silent tier (issue 36): a device of the default matrix whose driver is missing fails the
+# configure step unless it is turned off explicitly, by -DHM_TEST_BACKENDS=<list without it> or
+# -DHM_TURN_OFF=<name;...>. Every turned-off device or tier is written to tiers-off.txt, which
+# scripts/test.sh prints in its summary.
+set(HM_TURN_OFF "" CACHE STRING "Test devices and tiers turned off on purpose (printed in the test summary)")
+set(hm_full_matrix vulkan gl-osmesa gl-egl vulkan-swiftshader null)
+set(hm_default_backends ${hm_full_matrix})
+if(NOT EXISTS ${HM_SWIFTSHADER_ICD} AND NOT DEFINED CACHE{HM_TEST_BACKENDS} AND NOT "vulkan-swiftshader" IN_LIST HM_TURN_OFF)
+  message(FATAL_ERROR "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader test device would drop out of the matrix. "
+                      "Install it (apt install chromium-common, as scripts/setup.sh does) or turn it off explicitly with "
+                      "-DHM_TURN_OFF=vulkan-swiftshader")
 endif()
+list(REMOVE_ITEM hm_default_backends ${HM_TURN_OFF})
 set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
+set(hm_tiers_off)
+foreach(device ${hm_full_matrix})
+  if(NOT device IN_LIST HM_TEST_BACKENDS)
+    list(APPEND hm_tiers_off "device ${device}")
+  endif()
+endforeach()
+# hm_tier_missing(<name> <why>): a test tier whose tool is missing. Fails the configure step
+# unless <name> is in HM_TURN_OFF; then it is recorded as turned off.
+function(hm_tier_missing name why)
+  if(NOT name IN_LIST HM_TURN_OFF)
+    message(FATAL_ERROR "${why}: the '${name}' tests would not be registered. Install it (scripts/setup.sh does) or turn "
+                        "the tier off explicitly with -DHM_TURN_OFF=${name}")
+  endif()
+  set(hm_tiers_off ${hm_tiers_off} "tier ${name} (${why})" PARENT_SCOPE)
+endfunction()
 set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
     "Environment for every test (lavapipe ICD only: halves instance creation time)")
 # Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
@@ -46,6 +67,69 @@ target_compile_definitions(hm_test_support PRIVATE HM_REFERENCE_DIR="${CMAKE_CUR
                                                    HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hm_test_support PUBLIC hm_rhi hm_rhi_backends hm_test_shaders Catch2::Catch2 ${HM_STB_LIBRARY})
 
+# Registration (issue 36: no test may pass by matching nothing).
+# hm_catch_spec(<name> <out>): the Catch2 test spec that matches exactly the case <name>. Every
+# character Catch's spec parser treats specially (',', '[', ']', '"', '~', '\') is escaped; names
+# it cannot express exactly ('*' or a space at either end) are refused here.
+function(hm_catch_spec name out)
+  if(name MATCHES "^[* ]" OR name MATCHES "[* ]$")
+    message(FATAL_ERROR "test case '${name}' starts or ends with '*' or a space, which a Catch2 test spec cannot match exactly")
+  endif()
+  set(spec "${name}")
+  foreach(char "\\" "," "[" "]" "\"" "~")
+    string(REPLACE "${char}" "\\${char}" spec "${spec}")
+  endforeach()
+  set(${out} "${spec}" PARENT_SCOPE)
+endfunction()
+
+# hm_catch_cases(<out> sources...): the TEST_CASE names in the sources (a TEST_CASE(" at the
+# start of a line). scripts/check_test_ran.py checks this list against each binary's own.
+function(hm_catch_cases out)
+  set(cases)
+  foreach(src ${ARGN})
+    file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\"")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+    foreach(line ${lines})
+      string(REGEX REPLACE "^TEST_CASE\\(\"([^\"]+)\".*" "\\1" name "${line}")
+      if(name MATCHES ";")
+        message(FATAL_ERROR "${src}: test case '${name}' contains ';', which CMake splits into two tests")
+      endif()
+      if(name MATCHES "\\\\")
+        message(FATAL_ERROR "${src}: test case '${name}' contains a backslash: the name read from source would not be the name "
+                            "Catch2 sees (write it without escapes)")
+      endif()
+      list(APPEND cases "${name}")
+    endforeach()
+  endforeach()
+  set(${out} "${cases}" PARENT_SCOPE)
+endfunction()
+
+# hm_register_case(<test name> <target> <case> <environment>): one ctest test running one case.
+# '-w NoTests' and support/main.cpp both make a spec that matches nothing fail; main.cpp also
+# logs the case it ran (HM_TEST_RAN_LOG) and exits 77, which ctest shows as skipped, when the
+# case reported a capability the device lacks (test::skip). Label 'catch' marks these tests for
+# scripts/check_test_ran.py.
+function(hm_register_case test target name env labels)
+  hm_catch_spec("${name}" spec)
+  add_test(NAME "${test}" COMMAND ${target} "${spec}" -w NoTests)
+  set_tests_properties("${test}" PROPERTIES ENVIRONMENT "${env}" TIMEOUT 300 LABELS "catch;${labels}" SKIP_RETURN_CODE 77)
+endfunction()
+
+# hm_add_catch_tests(<target>): a device-free Catch binary; each case registered once, by name.
+function(hm_add_catch_tests target)
+  get_target_property(srcs ${target} SOURCES)
+  get_target_property(dir ${target} SOURCE_DIR)
+  set(abs)
+  foreach(src ${srcs})
+    get_filename_component(a "${src}" ABSOLUTE BASE_DIR "${dir}")
+    list(APPEND abs "${a}")
+  endforeach()
+  hm_catch_cases(cases ${abs})
+  foreach(name ${cases})
+    hm_register_case("${name}" ${target} "${name}" "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output" "device-free")
+  endforeach()
+endfunction()
+
 # hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the
 # sources is registered once per backend as "<case> [<backend>]". (Catch2 v2's
 # catch_discover_tests cannot register one target twice, so the cases are read from source.)
@@ -57,17 +141,12 @@ function(hm_add_backend_tests target)
   set(cases)
   set(contract_cases)
   foreach(src ${ARGN})
-    file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\"")
-    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+    hm_catch_cases(src_cases ${src})
+    list(APPEND cases ${src_cases})
+    file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\".*\\[contract\\]")
     foreach(line ${lines})
       string(REGEX REPLACE "^TEST_CASE\\(\"([^\"]+)\".*" "\\1" name "${line}")
-      if(name MATCHES ";")
-        message(FATAL_ERROR "${src}: test case '${name}' contains ';', which CMake splits into two tests")
-      endif()
-      list(APPEND cases "${name}")
-      if(line MATCHES "\\[contract\\]")
-        list(APPEND contract_cases "${name}")
-      endif()
+      list(APPEND contract_cases "${name}")
     endforeach()
   endforeach()
   foreach(backend ${HM_TEST_BACKENDS})
@@ -83,12 +162,8 @@ function(hm_add_backend_tests target)
       if(backend STREQUAL "vulkan-swiftshader" AND name MATCHES "^soak")
         continue()
       endif()
-      # Catch treats ',' '[' and leading '~' specially in a test spec; escape commas.
-      string(REPLACE "," "\\," spec "${name}")
-      add_test(NAME "${name} [${backend}]" COMMAND ${target} "${spec}")
-      set_tests_properties("${name} [${backend}]" PROPERTIES
-        ENVIRONMENT "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${backend_env}"
-        TIMEOUT 300 LABELS "${backend}")
+      hm_register_case("${name} [${backend}]" ${target} "${name}"
+                       "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${backend_env}" "${backend}")
     endforeach()
   endforeach()
 endfunction()
@@ -122,12 +197,12 @@ target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 # Layout checks need no device: registered once.
 add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
 target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)
-catch_discover_tests(hm_layout_tests)
+hm_add_catch_tests(hm_layout_tests)
 
 # Quality presets need no device either.
 add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cpp support/main.cpp)
 target_link_libraries(hm_settings_tests PRIVATE hm_renderer Catch2::Catch2)
-catch_discover_tests(hm_settings_tests)
+hm_add_catch_tests(hm_settings_tests)
 
 add_subdirectory(scene)
 
@@ -140,13 +215,13 @@ add_subdirectory(fuzz)
 add_executable(hm_fuzz_regressions reliability/fuzz_regressions_test.cpp support/main.cpp)
 target_compile_definitions(hm_fuzz_regressions PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds hm_test_files Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
-catch_discover_tests(hm_fuzz_regressions)
+hm_add_catch_tests(hm_fuzz_regressions)
 
 # Issue 18: the loader against generated hostile inputs, each in a forked child with its time
 # and memory bound asserted.
 add_executable(hm_hostile_input_tests reliability/hostile_input_test.cpp support/main.cpp)
 target_link_libraries(hm_hostile_input_tests PRIVATE hm_scene Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
-catch_discover_tests(hm_hostile_input_tests)
+hm_add_catch_tests(hm_hostile_input_tests)
 
 hm_add_backend_tests(hm_reliability_tests
   reliability/soak_test.cpp
@@ -164,6 +239,11 @@ hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/num
                       numerics/numerics_material_ext_test.cpp)
 target_link_libraries(hm_numerics_tests PRIVATE hm_test_render_support)
 add_subdirectory(viewer)
+if(TARGET hm_render AND NOT HM_BUILD_VIEWER)
+  list(APPEND hm_tiers_off "tier viewer (HM_BUILD_VIEWER=OFF)")
+elseif(TARGET hm_render AND NOT (TARGET hm_viewer AND HM_XVFB_RUN))
+  hm_tier_missing(viewer "the viewer or xvfb-run is missing")
+endif()
 
 # Issue 5: GTAO (bent normals) and contact shadows: parity, plausibility, culling, debug modes.
 hm_add_backend_tests(hm_screen_space_tests renderer/screen_space_test.cpp)
@@ -171,6 +251,14 @@ target_link_libraries(hm_screen_space_tests PRIVATE hm_test_render_support)
 
 # Issue 14: hm_render's user-facing options and warnings (needs ImageMagick's convert).
 find_program(HM_CONVERT convert)
+find_program(HM_PYTHON3 python3)
+if(NOT TARGET hm_render)
+  list(APPEND hm_tiers_off "tier apps (HM_BUILD_APPS=OFF: hm_render, hm_parity, python and viewer tests)")
+elseif(NOT HM_CONVERT)
+  hm_tier_missing(hm-render-cli "ImageMagick's convert not found")
+elseif(NOT HM_PYTHON3)
+  hm_tier_missing(hm-render-python "python3 not found")
+endif()
 if(TARGET hm_render AND HM_CONVERT)
   add_test(NAME "hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_cli_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_cli)
@@ -178,14 +266,11 @@ if(TARGET hm_render AND HM_CONVERT)
     ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 18: hostile use of hm_render (atomic outputs, malformed environments, strict numbers).
-find_program(HM_PYTHON3 python3)
 if(TARGET hm_render AND HM_PYTHON3)
   add_test(NAME "hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_hostile_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_hostile)
   set_tests_properties("hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters" PROPERTIES
     ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
-elseif(TARGET hm_render)
-  message(WARNING "python3 not found: the hm_render hostile-use test is not registered (scripts/setup.sh installs it)")
 endif()
 # Issue 21: hm_render --jobs (batch mode: warm device and scenes, manifest, bad jobs fail alone).
 if(TARGET hm_render AND HM_PYTHON3)
@@ -197,9 +282,13 @@ endif()
 # Issue 21: hm_parity (agreeing devices pass, an impossible rule fails naming the pair, a corpus,
 # missing scenes). The strict case needs SwiftShader, an implementation that differs from Mesa.
 if(TARGET hm_parity AND HM_PYTHON3)
+  # Without the SwiftShader device (turned off explicitly, and so listed in tiers-off.txt) the
+  # strict case has no second implementation to fail against.
   set(hm_parity_swiftshader "")
   if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
     set(hm_parity_swiftshader swiftshader)
+  else()
+    list(APPEND hm_tiers_off "case hm_parity strict (needs the vulkan-swiftshader device)")
   endif()
   add_test(NAME "hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_parity_test.sh $<TARGET_FILE:hm_parity> ${CMAKE_BINARY_DIR}/test-output/hm_parity
@@ -208,6 +297,9 @@ if(TARGET hm_parity AND HM_PYTHON3)
     ENVIRONMENT "${HM_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: the himalaya Python module (python/), imported from the build tree, on lavapipe.
+if(TARGET hm_render AND NOT TARGET hm_python)
+  hm_tier_missing(python "the himalaya Python module is not built (python3-dev, pybind11-dev)")
+endif()
 if(TARGET hm_python)
   add_test(NAME "python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
            COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_himalaya.py)
@@ -222,7 +314,7 @@ if(TARGET hm_python)
     set_tests_properties("python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
       PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
   else()
-    message(WARNING "python3-distributed not found: the dask_render test is not registered (scripts/setup.sh installs it)")
+    hm_tier_missing(dask "python3-distributed not found")
   endif()
 endif()
 # Issue 19: the house style (.clang-format) holds for every tracked C++ file.
@@ -231,5 +323,23 @@ if(HM_CLANG_FORMAT)
   add_test(NAME "format: every C++ file follows .clang-format" COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
   set_tests_properties("format: every C++ file follows .clang-format" PROPERTIES TIMEOUT 300 LABELS "style")
 else()
-  message(WARNING "clang-format not found: the format test is not registered (scripts/setup.sh installs it)")
+  hm_tier_missing(format "clang-format not found")
 endif()
+
+# Issue 36: the harness's own honesty. A case whose name holds every character Catch's spec
+# parser treats specially must run; a spec that matches nothing must fail (WILL_FAIL); and the
+# ran-versus-registered check must fail on a case that did not run.
+add_executable(hm_harness_selftest support/harness_selftest.cpp support/main.cpp)
+target_include_directories(hm_harness_selftest PRIVATE support)
+target_link_libraries(hm_harness_selftest PRIVATE Catch2::Catch2)
+hm_add_catch_tests(hm_harness_selftest)
+add_test(NAME "harness: a spec that matches no case fails" COMMAND hm_harness_selftest "no case has this name" -w NoTests)
+set_tests_properties("harness: a spec that matches no case fails" PROPERTIES WILL_FAIL TRUE LABELS "device-free")
+add_test(NAME "harness: the ran-versus-registered check fails on a registered case that did not run"
+         COMMAND ${HM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_test_ran.py --self-test)
+set_tests_properties("harness: the ran-versus-registered check fails on a registered case that did not run" PROPERTIES LABELS "device-free")
+
+file(WRITE ${CMAKE_BINARY_DIR}/tiers-off.txt "")
+foreach(t ${hm_tiers_off})
+  file(APPEND ${CMAKE_BINARY_DIR}/tiers-off.txt "${t}\n")
+endforeach()

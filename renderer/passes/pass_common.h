@@ -43,6 +43,7 @@ struct FrameInputs {
     const scene::Scene* cpu_scene = nullptr;
     const rhi::BindGroup* frame_group = nullptr;
     const rhi::Texture* environment = nullptr;  // cubemap, or null
+    bool environment_visible = true;            // false: it lights the scene, the camera sees the background
     const rhi::Texture* prefiltered = nullptr;  // GGX-prefiltered cube (with environment)
     const rhi::Texture* brdf_lut = nullptr;     // split-sum LUT (with environment)
     // Generations (TexturePool::new_generation) to import them with: renewed whenever the

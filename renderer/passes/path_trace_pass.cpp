@@ -418,7 +418,9 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;
             const float ortho_pixel = cam.perspective ? 0.0f : 2.0f / (std::abs(cam.projection[1][1]) * float(in.height));
             push.camera = glm::vec4(pixel_angle, ortho_pixel, cam.znear, cam.perspective ? 1.0f : 0.0f);
-            push.background = glm::vec4(glm::vec3(in.settings.background), d.env_texels > 0 ? 1.0f : 0.0f);
+            // a: 0 no environment, 1 an environment the camera sees, 2 one that only lights.
+            push.background =
+                glm::vec4(glm::vec3(in.settings.background), d.env_texels == 0 ? 0.0f : (in.environment_visible ? 1.0f : 2.0f));
             push.counts[0] = target;
             push.counts[1] = count;
             push.counts[2] = uint32_t(ref.view);

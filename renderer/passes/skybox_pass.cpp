@@ -9,6 +9,7 @@ SkyboxPass::SkyboxPass(PassServices s) : s_(s) {
 
 PassNeed SkyboxPass::need(const FrameInputs& in) {
     if (!in.environment) return PassNeed::no("the scene has no environment map");
+    if (!in.environment_visible) return PassNeed::no("the environment lights the scene but is not seen (the built-in neutral environment)");
     if (in.settings.debug_mode != DebugMode::None)
         return PassNeed::no(std::string("debug mode '") + to_string(in.settings.debug_mode) + "' shows no sky");
     return PassNeed::yes("environment map behind the geometry");

@@ -368,6 +368,7 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.cpu_scene = current_->cpu.get();
     in.frame_group = current_->frame_group.get();
     in.environment = environment() ? environment()->cube.get() : nullptr;
+    in.environment_visible = !in.cpu_scene->environment || in.cpu_scene->environment->visible;
     // The split-sum LUT serves every lit frame, not only IBL: its E(NdotV, roughness) is the
     // multiple-scattering compensation of direct light too, and the specular albedo that
     // weights the ambient diffuse term.

@@ -19,8 +19,9 @@ for opt in --no-shadows --background --ambient --anisotropy --no-multiscatter "a
   grep -q -- "$opt" <<<"$help" || fail "--help does not mention $opt"
 done
 
-# 2. A glTF whose only lights are a point and a spot light, with an animation: the lights are
-#    ignored today, and hm_render must say so (it renders, exit 0); --animation poses it
+# 2. A glTF whose only lights are a point and a spot light, with an animation: the lights light
+#    the image (the same file without them renders differently) and no warning says they are
+#    not rendered (it was false once, issue 36); --animation poses it
 #    (issue 17) and an animation the file lacks is a clear error.
 tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
 times=$(printf '\x00\x00\x00\x00\x00\x00\x80\x3f' | base64 -w0)
@@ -43,7 +44,15 @@ cat > "$out/lights.gltf" <<JSON
 JSON
 "$render" --scene "$out/lights.gltf" --size 32x32 --output "$out/lights.png" >"$out/lights.stdout" 2>"$out/lights.stderr" ||
   { cat "$out/lights.stderr"; fail "hm_render failed on lights.gltf"; }
-grep -q "1 point and 1 spot light(s) are not rendered" "$out/lights.stderr" || { cat "$out/lights.stderr"; fail "point/spot lights not reported"; }
+# Point and spot lights render (tests/renderer/punctual_test.cpp): no warning may say otherwise,
+# and the two lights must light the image (issue 36: every warning the programs print is true).
+grep -qiE "light.*not rendered|lacks their light" "$out/lights.stderr" && { cat "$out/lights.stderr"; fail "a false warning: point/spot lights are rendered"; }
+grep -qiE "animation.*(ignored|not (rendered|supported))" "$out/lights.stderr" && { cat "$out/lights.stderr"; fail "a false warning: animations are evaluated"; }
+sed 's/,"extensions":{"KHR_lights_punctual":{"light":[01]}}//g' "$out/lights.gltf" > "$out/nolights.gltf"
+grep -q '"light":' "$out/nolights.gltf" && fail "the light-less copy still places a light"
+"$render" --scene "$out/nolights.gltf" --env none --size 32x32 --output "$out/unlit.png" >/dev/null 2>"$out/unlit.stderr" ||
+  { cat "$out/unlit.stderr"; fail "hm_render failed on the light-less copy of lights.gltf"; }
+cmp -s "$out/lights.png" "$out/unlit.png" && fail "the point and spot lights did not change the image"
 "$render" --scene "$out/lights.gltf" --animation 0 --time 1 --size 32x32 --output "$out/posed.png" >/dev/null 2>"$out/posed.stderr" ||
   { cat "$out/posed.stderr"; fail "hm_render --animation 0 --time 1 failed"; }
 cmp -s "$out/lights.png" "$out/posed.png" && fail "--animation 0 --time 1 rendered the rest pose (the triangle moves up by 1)"
@@ -95,4 +104,31 @@ for args in "--anisotropy 0" "--anisotropy 17" "--background 1,2" "--background 
   [ "$rc" -eq 2 ] || fail "'$args' exited $rc, expected 2"
   [ ! -e "$out/bad.png" ] || fail "'$args' left $out/bad.png behind"
 done
+# 7. Light by default (issue 32): a file with no lights and no --env is lit by the built-in
+#    neutral environment, says so in one line, and shows the background (the environment is not
+#    seen); --env none keeps it unlit. Mean brightness: the lit triangle raises it.
+"$render" --scene "$out/nolights.gltf" --size 32x32 --output "$out/neutral.png" >/dev/null 2>"$out/neutral.stderr" ||
+  { cat "$out/neutral.stderr"; fail "hm_render failed on a light-less file"; }
+[ "$(grep -c "note: the scene has no lights and --env names no environment: it is lit by the built-in neutral environment" "$out/neutral.stderr")" -eq 1 ] ||
+  { cat "$out/neutral.stderr"; fail "the built-in environment is not announced in exactly one line"; }
+grep -q "built-in neutral" "$out/unlit.stderr" && fail "--env none still announces the built-in environment"
+lit=$(convert "$out/neutral.png" -format '%[fx:int(1000*mean)]' info:)
+dark=$(convert "$out/unlit.png" -format '%[fx:int(1000*mean)]' info:)
+[ "$lit" -gt $((dark + 50)) ] || fail "the built-in environment does not light the triangle (mean $lit/1000 against $dark/1000 with --env none)"
+corner=$(convert "$out/neutral.png" -format '%[fx:int(255*p{0,0}.r+0.5)]' info:)
+corner_none=$(convert "$out/unlit.png" -format '%[fx:int(255*p{0,0}.r+0.5)]' info:)
+[ "$corner" = "$corner_none" ] || fail "the built-in environment is seen in the background ($corner against $corner_none)"
+
+# 8. Built-in scene names match exactly, and an empty option value is a usage error (issue 32).
+set +e
+"$render" --scene stressful --size 16x16 --output "$out/stressful.png" >/dev/null 2>"$out/stressful.stderr"
+rc=$?
+"$render" --camera '' --size 16x16 --output "$out/nocam.png" >/dev/null 2>"$out/nocam.stderr"
+rc2=$?
+set -e
+[ "$rc" -ne 0 ] && [ ! -e "$out/stressful.png" ] && grep -q "stressful: file not found, and not the name of a built-in scene (demo, " "$out/stressful.stderr" ||
+  { cat "$out/stressful.stderr"; fail "--scene stressful (rc $rc) is not an error naming the file and the built-in scenes"; }
+[ "$rc2" -eq 2 ] && [ ! -e "$out/nocam.png" ] && grep -q -- "--camera needs a value, and it is empty" "$out/nocam.stderr" ||
+  { cat "$out/nocam.stderr"; fail "--camera '' (rc $rc2) is not a usage error"; }
+"$render" --scene stress:4:20 --size 16x16 --output "$out/stress.png" >/dev/null 2>&1 || fail "--scene stress:4:20 no longer renders"
 echo "hm_render CLI: all checks passed"

@@ -80,25 +80,28 @@ TEST_CASE("clear D32F and read back", "[conformance]") {
     CHECK(img.channel(3, 3, 0) == 0.375f);
 }
 
+// The per-vertex-colour triangle from an uploaded vertex buffer (stored reference 'triangle').
+Image draw_uploaded_triangle(rhi::Device& d) {
+    auto vs = test::load_shader(d, "color.vert");
+    auto fs = test::load_shader(d, "color.frag");
+    auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+    auto vb = make_vertex_buffer(d, kTriangle);
+    auto target =
+        d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto cmd = d.begin_commands();
+    cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
+    cmd->set_pipeline(*pipeline);
+    Push push;
+    cmd->push_constants(&push, sizeof(push));
+    cmd->set_vertex_buffer(0, *vb);
+    cmd->draw(3);
+    cmd->end_render_pass();
+    d.submit(*cmd);
+    return test::read_image(d, *target);
+}
+
 TEST_CASE("triangle with per-vertex colour", "[conformance]") {
-    Image img = test::render_parity("triangle", [](rhi::Device& d) {
-        auto vs = test::load_shader(d, "color.vert");
-        auto fs = test::load_shader(d, "color.frag");
-        auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
-        auto vb = make_vertex_buffer(d, kTriangle);
-        auto target = d.create_texture(
-            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
-        auto cmd = d.begin_commands();
-        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
-        cmd->set_pipeline(*pipeline);
-        Push push;
-        cmd->push_constants(&push, sizeof(push));
-        cmd->set_vertex_buffer(0, *vb);
-        cmd->draw(3);
-        cmd->end_render_pass();
-        d.submit(*cmd);
-        return test::read_image(d, *target);
-    });
+    Image img = test::render_parity("triangle", draw_uploaded_triangle);
     // Near the first (red) vertex at the top left, near the blue vertex at the bottom.
     CHECK(img.channel(8, 12, 0) > 0.7f);
     CHECK(img.channel(26, 50, 2) > 0.6f);
@@ -110,36 +113,49 @@ TEST_CASE("triangle with per-vertex colour", "[conformance]") {
 // a later render pass (the RHI orders all memory between passes: docs/porting.md), as the
 // renderer's skinning pass uses the scene's vertex buffer. The image is the uploaded triangle's.
 TEST_CASE("a compute pass writes a vertex buffer that a later render pass draws", "[conformance]") {
-    test::render_parity("triangle", [](rhi::Device& d) {
-        auto vs = test::load_shader(d, "color.vert");
-        auto fs = test::load_shader(d, "color.frag");
-        auto cs = test::load_shader(d, "vertex_write.comp");
-        auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
-        auto layout = d.create_bind_group_layout(
-            {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}}, .name = "vertex write"});
-        auto writer = d.create_compute_pipeline({.compute = cs.get(), .layout = {.groups = {layout.get()}}, .name = "vertex write"});
-        auto vb = d.create_buffer({.size = kTriangle.size() * sizeof(ColorVertex),
-                                   .usage = rhi::kBufferVertex | rhi::kBufferStorage,
-                                   .name = "written vertices"});
-        auto group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = vb.get()}}, .name = "vertex write"});
-        auto target = d.create_texture(
-            {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
-        auto cmd = d.begin_commands();
-        cmd->begin_compute_pass({.name = "write vertices"});
-        cmd->set_pipeline(*writer);
-        cmd->set_bind_group(0, *group);
-        cmd->dispatch(1);
-        cmd->end_compute_pass();
-        cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
-        cmd->set_pipeline(*pipeline);
-        Push push;
-        cmd->push_constants(&push, sizeof(push));
-        cmd->set_vertex_buffer(0, *vb);
-        cmd->draw(3);
-        cmd->end_render_pass();
-        d.submit(*cmd);
-        return test::read_image(d, *target);
-    });
+    // Its own image name (one name per stored comparison, issue 36); the claim is checked
+    // directly: the image equals the uploaded triangle's on the same device, bit for bit.
+    const Image written = test::render_parity(
+        "triangle-compute-written",
+        [](rhi::Device& d) {
+            auto vs = test::load_shader(d, "color.vert");
+            auto fs = test::load_shader(d, "color.frag");
+            auto cs = test::load_shader(d, "vertex_write.comp");
+            auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+            auto layout = d.create_bind_group_layout(
+                {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}},
+                 .name = "vertex write"});
+            auto writer = d.create_compute_pipeline({.compute = cs.get(), .layout = {.groups = {layout.get()}}, .name = "vertex write"});
+            auto vb = d.create_buffer({.size = kTriangle.size() * sizeof(ColorVertex),
+                                       .usage = rhi::kBufferVertex | rhi::kBufferStorage,
+                                       .name = "written vertices"});
+            auto group =
+                d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = vb.get()}}, .name = "vertex write"});
+            auto target = d.create_texture(
+                {.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+            auto cmd = d.begin_commands();
+            cmd->begin_compute_pass({.name = "write vertices"});
+            cmd->set_pipeline(*writer);
+            cmd->set_bind_group(0, *group);
+            cmd->dispatch(1);
+            cmd->end_compute_pass();
+            cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
+            cmd->set_pipeline(*pipeline);
+            Push push;
+            cmd->push_constants(&push, sizeof(push));
+            cmd->set_vertex_buffer(0, *vb);
+            cmd->draw(3);
+            cmd->end_render_pass();
+            d.submit(*cmd);
+            return test::read_image(d, *target);
+        },
+        0.0f, {}, test::StoredReference::None);
+    auto d = test::make_device(test::backend_under_test());
+    const Image uploaded = draw_uploaded_triangle(*d);
+    REQUIRE(written.width == uploaded.width);
+    REQUIRE(written.height == uploaded.height);
+    CHECK(written.bytes == uploaded.bytes);
+    CHECK(written.channel(8, 12, 0) > 0.7f);  // drawn at all: the red vertex's corner
 }
 
 TEST_CASE("cull mode and front face agree across backends", "[conformance]") {

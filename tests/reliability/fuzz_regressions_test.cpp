@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <cstdio>
+#include <iterator>
 
 #include "hm/scene/gltf.h"
 #include "files.h"
@@ -11,8 +12,20 @@
 
 namespace fs = std::filesystem;
 
+// The inputs tests/fuzz/regressions/ is known to hold (issue 36: an empty or emptied folder must
+// fail, not pass). A new regression input is added to the folder and to this list.
+constexpr const char* kKnownRegressions[] = {
+    "glb-draco-attribute-index-beyond-int.glb",
+    "glb-tinygltf-throws-out-of-range.glb",
+    "gltf-buffer-uri-names-a-directory.gltf",
+};
+
 TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
     const fs::path dir = fs::path(HM_SOURCE_DIR) / "tests/fuzz/regressions";
+    for (const char* known : kKnownRegressions) {
+        INFO("known regression input " << (dir / known).string());
+        CHECK(fs::is_regular_file(dir / known));
+    }
     const hm::test::TempDir empty("fuzz-regressions");
     size_t files = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
@@ -30,6 +43,7 @@ TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
         }
     }
     std::printf("fuzz regressions: %zu inputs replayed\n", files);
+    CHECK(files >= std::size(kKnownRegressions));
 }
 
 TEST_CASE("every fuzz seed is a valid asset", "[fuzz]") {

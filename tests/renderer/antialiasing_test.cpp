@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "../support/render_scene.h"
+#include "../support/skip.h"
 #include "hm/scene/builtin_scenes.h"
 
 using namespace hm;
@@ -49,36 +50,52 @@ double mean_abs_error(const std::vector<float>& a, const std::vector<float>& b) 
     return sum / double(a.size());
 }
 
+// Mean |error| of a render of the edge scene at `msaa` / `fxaa` against the 8x supersampled
+// truth. Each image also agrees with the live parity device. FXAA's bilinear taps land up to
+// 3/255 apart on lavapipe and llvmpipe in a pixel (measured: 1 of 3456); across families the
+// silhouettes of this thumbnail differ as the demo scene's do (kDemoSceneRule). No stored
+// reference: the truth is the supersampled render.
+struct EdgeError {
+    rhi::Device& device;
+    scene::Scene scene = edge_scene();
+    std::vector<float> truth = linear_downsampled(test::render_frame(device, scene, unlit(1, false), kW* kSuper, kH* kSuper).ldr, kSuper);
+
+    double operator()(uint32_t msaa, bool fxaa) const {
+        const test::Image img = test::render_parity(
+            "aa-spheres-msaa" + std::to_string(msaa) + (fxaa ? "-fxaa" : ""),
+            [&](rhi::Device& dev) { return test::render_frame(dev, scene, unlit(msaa, fxaa), kW, kH).ldr; }, fxaa ? 4.0f / 255.0f : 0.0f,
+            test::kDemoSceneRule, test::StoredReference::None);
+        return mean_abs_error(linear_downsampled(img, 1), truth);
+    }
+};
+
 }  // namespace
 
 TEST_CASE("antialiasing: MSAA and FXAA reduce the edge error against an 8x supersampled render", "[renderer]") {
     auto d = test::make_device(test::backend_under_test());
-    const scene::Scene s = edge_scene();
-    const auto truth = linear_downsampled(test::render_frame(*d, s, unlit(1, false), kW * kSuper, kH * kSuper).ldr, kSuper);
-    const bool has8 = d->info().color_sample_counts & d->info().depth_sample_counts & 8u;
-    d.reset();  // render_parity makes its own devices (one GL context at a time)
-    auto error = [&](uint32_t msaa, bool fxaa) {
-        // Each image also agrees with the live parity device. FXAA's bilinear taps land up to
-        // 3/255 apart on lavapipe and llvmpipe in a pixel (measured: 1 of 3456); across families the
-        // silhouettes of this thumbnail differ as the demo scene's do (kDemoSceneRule). No stored
-        // reference: the truth is the supersampled render.
-        const test::Image img = test::render_parity(
-            "aa-spheres-msaa" + std::to_string(msaa) + (fxaa ? "-fxaa" : ""),
-            [&](rhi::Device& dev) { return test::render_frame(dev, s, unlit(msaa, fxaa), kW, kH).ldr; }, fxaa ? 4.0f / 255.0f : 0.0f,
-            test::kDemoSceneRule, test::StoredReference::None);
-        return mean_abs_error(linear_downsampled(img, 1), truth);
-    };
+    const EdgeError error{*d};
     const double none = error(1, false), msaa4 = error(4, false), fxaa = error(1, true);
     WARN("[aa] " << test::backend_under_test().name << " mean |error| vs 8x supersampled: none " << none << ", msaa 4 " << msaa4 << " ("
                  << msaa4 / none << "x), fxaa " << fxaa << " (" << fxaa / none << "x)");
     REQUIRE(none > 1e-3);  // the scene has edges to get wrong
     CHECK(msaa4 <= 0.5 * none);
     CHECK(fxaa <= 0.9 * none);
-    if (has8) {
-        const double msaa8 = error(8, false);
-        WARN("[aa] msaa 8 " << msaa8 << " (" << msaa8 / none << "x)");
-        CHECK(msaa8 <= msaa4 * 1.05);
-    }
+}
+
+// A device without 8x reports the case skipped with its reason (ctest counts it apart); the
+// renderer's refusal of 8x there is tested in conformance_msaa.cpp. No CPU device of the matrix
+// has 8x (PLATFORM.md), so this runs only on a GPU (bench/run_device.sh's parity stage).
+TEST_CASE("antialiasing: MSAA 8x is at least as close to the supersampled render as 4x", "[renderer]") {
+    auto d = test::make_device(test::backend_under_test());
+    const rhi::DeviceInfo& info = d->info();
+    if (!(info.color_sample_counts & info.depth_sample_counts & 8u))
+        return test::skip_optional("'" + info.device_name + "' has no 8x MSAA (colour " +
+                                   rhi::sample_counts_string(info.color_sample_counts) + ", depth " +
+                                   rhi::sample_counts_string(info.depth_sample_counts) + ")");
+    const EdgeError error{*d};
+    const double msaa4 = error(4, false), msaa8 = error(8, false);
+    WARN("[aa] msaa 4 " << msaa4 << ", msaa 8 " << msaa8 << " (" << msaa8 / msaa4 << "x)");
+    CHECK(msaa8 <= msaa4 * 1.05);
 }
 
 TEST_CASE("antialiasing: msaa 1 allocates no multisampled target, msaa 4 resolves before tonemapping", "[renderer]") {

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include <glm/gtc/constants.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "harness.h"
@@ -250,4 +251,82 @@ TEST_CASE("environment bakes are cached on disk by content", "[ibl]") {
     CHECK_FALSE(renderer::bake_environment(*d, shaders, changed, opts.ibl, dir).from_cache);
     std::printf("[ibl] bake %.1f ms, cached load %.1f ms (%s)\n", first.bake_ms, second.bake_ms, test::backend_under_test().name.c_str());
     test::require_no_messages(*d, "cache");
+}
+
+// Issue 32: a scene with no lights is lit by the built-in neutral environment. The truth is the
+// environment's own irradiance, integrated here in double over its texels: E(n) = sum L max(0,
+// n.w) dOmega. For the normals straight up and straight down it needs only each texel's
+// elevation (row 0 = up, scene.h), so no azimuth convention enters. A rough white-ish
+// dielectric sphere is seen from above and from below; in the diffuse-only view the centre
+// pixel is albedo * (1 - F) * E(n) / pi, and (1 - F) is the same at normal incidence in both.
+TEST_CASE("the built-in neutral environment lights a light-less scene by its irradiance and is not seen", "[ibl]") {
+    const scene::Environment env = scene::make_neutral_environment();
+    CHECK_FALSE(env.visible);
+    const auto& img = env.equirect;
+    double e_up = 0, e_down = 0;
+    const double pi = 3.14159265358979323846, dphi = 2 * pi / img.width, dtheta = pi / img.height;
+    for (uint32_t y = 0; y < img.height; ++y) {
+        const double el = pi / 2 - pi * (y + 0.5) / img.height;
+        const double d_omega = std::cos(el) * dphi * dtheta;
+        for (uint32_t x = 0; x < img.width; ++x) {
+            const double L = img.rgba32f[(size_t(y) * img.width + x) * 4];
+            CHECK(img.rgba32f[(size_t(y) * img.width + x) * 4 + 1] == float(L));  // colourless
+            (el > 0 ? e_up : e_down) += L * std::abs(std::sin(el)) * d_omega;
+        }
+    }
+    INFO("irradiance up " << e_up << ", down " << e_down);
+    REQUIRE(e_up > 2.0 * e_down);  // the room is lit from above
+
+    auto d = test::make_device(test::backend_under_test());
+    const float albedo = 0.8f;
+    auto centre = [&](bool from_above, test::Frame* keep) {
+        scene::Scene s;
+        s.name = "neutral";
+        scene::Material m;
+        m.name = "rough white";
+        m.base_color_factor = glm::vec4(albedo, albedo, albedo, 1.0f);
+        m.metallic = 0.0f;
+        m.roughness = 1.0f;
+        s.materials.push_back(m);
+        scene::Primitive p = scene::make_uv_sphere(0.5f, 48, 24);
+        p.material = 0;
+        s.meshes.push_back({m.name, {p}});
+        s.instances.push_back({0, glm::mat4(1.0f)});
+        s.environment = env;
+        scene::Camera cam;
+        cam.name = from_above ? "above" : "below";
+        cam.yfov = 0.5f;
+        cam.znear = 0.1f;
+        cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(0, from_above ? 5.0f : -5.0f, 0)) *
+                    glm::rotate(glm::mat4(1.0f), from_above ? -glm::half_pi<float>() : glm::half_pi<float>(), glm::vec3(1, 0, 0));
+        s.cameras.push_back(cam);
+        scene::compute_bounds(s);
+        auto settings = fast_settings();
+        settings.ao.enabled = false;
+        settings.debug_mode = renderer::DebugMode::DiffuseOnly;
+        const test::Frame f = render(*d, s, settings);
+        double sum = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) sum += f.hdr.channel(kW / 2 + dx, kH / 2 + dy, 0);
+        if (keep) *keep = f;
+        return sum / 9.0;
+    };
+    test::Frame above;
+    const double up = centre(true, &above), down = centre(false, nullptr);
+    INFO("raster: up " << up << ", down " << down << "; truth albedo E / pi: up " << albedo * e_up / pi << ", down "
+                       << albedo * e_down / pi);
+    // (1 - F) at normal incidence is 0.96 for f0 = 0.04. The raster's irradiance is order-2
+    // spherical harmonics, which ring below bright panels: measured on every device, the up
+    // value is 0.968 of albedo E / pi and the dim down value 0.815, an error of 0.031 there,
+    // 2 % of the up value. Bounds: up within [0.92, 1.0], down within 3 % of the up value.
+    const double truth_up = albedo * e_up / pi, truth_down = albedo * e_down / pi;
+    CHECK(up / truth_up > 0.92);
+    CHECK(up / truth_up < 1.0);
+    CHECK(std::abs(down - 0.96 * truth_down) < 0.03 * truth_up);
+    CHECK(down > 0.0);
+    // Not seen: the skybox does not run, and the corner shows the background colour.
+    CHECK_FALSE(test::pass_ran(above.result, "skybox"));
+    CHECK(test::pass_reason(above.result, "skybox").find("built-in neutral environment") != std::string::npos);
+    CHECK(above.hdr.channel(0, 0, 0) == Approx(fast_settings().background.r).epsilon(1e-3));
+    test::require_no_messages(*d, "neutral environment");
 }

@@ -5,7 +5,7 @@ find_package(draco REQUIRED CONFIG)
 include(Catch)
 
 add_executable(hm_scene_tests
-  main.cpp
+  ../support/main.cpp
   gltf_builder.cpp
   test_animation.cpp
   test_builtin.cpp
@@ -23,4 +23,4 @@ find_package(TinyGLTF REQUIRED CONFIG)
 target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
 target_link_libraries(hm_scene_tests PRIVATE hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
   TinyGLTF::TinyGLTF draco::draco_static)
-catch_discover_tests(hm_scene_tests)
+hm_add_catch_tests(hm_scene_tests)

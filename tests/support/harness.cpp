@@ -185,6 +185,9 @@ void require_parity(const std::string& test, const Image& reference, const Image
 
 }  // namespace
 
+// The anisotropy cap the stored references were made with (lavapipe: none).
+constexpr float kStoredReferenceAnisotropy = 1.0f;
+
 Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule, StoredReference stored) {
     const auto& cfg = backend_under_test();
     Image result, reference;
@@ -210,7 +213,20 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
         require_parity(test, reference, result, tolerance, rule);
     else
         std::printf("[parity] %s %s: HM_TEST_PARITY_BACKEND=none, stored reference only\n", test.c_str(), cfg.name.c_str());
-    if (stored == StoredReference::Compare) check_stored_reference(test, result);
+    if (stored == StoredReference::Compare) {
+        // The stored references were made on lavapipe, with no anisotropic filtering: they are
+        // compared with an image made at that setting, whatever the parity device allows
+        // (issue 34: at NVIDIA's 16x, five references failed only when a parity device was given).
+        if (max_anisotropy == kStoredReferenceAnisotropy) {
+            check_stored_reference(test, result);
+        } else {
+            auto device = make_device(cfg, true, kStoredReferenceAnisotropy);
+            const Image as_stored = render(*device);
+            device->wait_idle();
+            require_no_messages(*device, cfg.name + " (at the stored references' settings)");
+            check_stored_reference(test, as_stored);
+        }
+    }
     return result;
 }
 

@@ -1,6 +1,22 @@
-// The one Catch2 main of every test executable.
-#define CATCH_CONFIG_MAIN
+// The one Catch2 main of every test executable (issue 36: every test can fail).
+// - A run that matches no test case fails (exit 2), whatever flags it was given.
+// - Every case that ran is appended to $HM_TEST_RAN_LOG as "<device>\t<case>\t<result>", where
+//   result is "ran" or "skipped: <reason>"; scripts/check_test_ran.py compares the log with the
+//   registered tests after a ctest run.
+// - A single case that called test::skip() and failed nothing exits 77 (ctest: skipped).
+#define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "skip.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #include <dlfcn.h>
@@ -19,3 +35,84 @@ namespace {
 }();
 }  // namespace
 #endif
+
+namespace {
+
+constexpr int kSkippedExit = 77;  // SKIP_RETURN_CODE of every registered case (tests/CMakeLists.txt)
+
+struct CaseRecord {
+    std::string name;
+    std::string skip_reason;  // empty: ran
+    bool optional = false;    // test::skip_optional
+};
+
+std::vector<CaseRecord>& cases_run() {
+    static std::vector<CaseRecord> cases;
+    return cases;
+}
+
+struct RanListener : Catch::TestEventListenerBase {
+    using TestEventListenerBase::TestEventListenerBase;
+    void testCaseStarting(const Catch::TestCaseInfo& info) override { cases_run().push_back({info.name, {}}); }
+};
+
+void append_ran_log() {
+    const char* path = std::getenv("HM_TEST_RAN_LOG");
+    if (!path || !*path) return;
+    const char* device = std::getenv("HM_TEST_BACKEND");
+    std::string text;
+    for (const CaseRecord& c : cases_run())
+        text += std::string(device && *device ? device : "-") + "\t" + c.name + "\t" +
+                (c.skip_reason.empty() ? "ran" : (c.optional ? "skipped-optional: " : "skipped: ") + c.skip_reason) + "\n";
+    // One O_APPEND write per process: concurrent ctest jobs do not interleave their lines.
+    const int fd = ::open(path, O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd < 0) {
+        std::fprintf(stderr, "cannot append to HM_TEST_RAN_LOG '%s'\n", path);
+        return;
+    }
+    const ssize_t n = ::write(fd, text.data(), text.size());
+    ::close(fd);
+    if (n != ssize_t(text.size())) std::fprintf(stderr, "short write to HM_TEST_RAN_LOG '%s'\n", path);
+}
+
+}  // namespace
+
+CATCH_REGISTER_LISTENER(RanListener)
+
+namespace hm::test {
+
+void skip(const std::string& reason) {
+    if (cases_run().empty()) return;
+    cases_run().back().skip_reason = reason;
+    WARN("SKIPPED on this device: " << reason);
+}
+
+void skip_optional(const std::string& reason) {
+    skip(reason);
+    if (!cases_run().empty()) cases_run().back().optional = true;
+}
+
+}  // namespace hm::test
+
+int main(int argc, char* argv[]) {
+    Catch::Session session;
+    if (const int rc = session.applyCommandLine(argc, argv); rc != 0) return rc;
+    const Catch::ConfigData& config = session.configData();
+    const bool listing =
+        config.listTests || config.listTestNamesOnly || config.listTags || config.listReporters || config.showHelp || config.libIdentify;
+    const int rc = session.run();
+    if (listing) return rc;
+    append_ran_log();
+    if (cases_run().empty()) {
+        std::fprintf(stderr, "no test case matched the test spec: nothing ran, which is a failure\n");
+        return rc != 0 ? rc : 2;
+    }
+    size_t skipped = 0;
+    for (const CaseRecord& c : cases_run())
+        if (!c.skip_reason.empty()) {
+            ++skipped;
+            std::printf("SKIPPED: %s: %s\n", c.name.c_str(), c.skip_reason.c_str());
+        }
+    if (rc == 0 && skipped > 0 && skipped == cases_run().size()) return kSkippedExit;
+    return rc;
+}

@@ -410,4 +410,43 @@ Environment make_synthetic_sky(float uniform) {
     return env;
 }
 
+Environment make_neutral_environment() {
+    Environment env;
+    env.path = "built-in neutral environment";
+    env.visible = false;
+    auto& img = env.equirect;
+    img.width = 256;
+    img.height = 128;
+    img.hdr = true;
+    img.source = env.path;
+    img.rgba32f.resize(size_t(img.width) * img.height * 4);
+    // A panel: a rectangle in (azimuth, elevation), degrees, with its radiance. Azimuth 0 is the
+    // equirect's centre column; elevation 90 is straight up.
+    struct Panel {
+        float az0, az1, el0, el1, radiance;
+    };
+    constexpr Panel kPanels[] = {
+        {20.0f, 60.0f, 35.0f, 65.0f, 12.0f},    // key, above front-right
+        {-70.0f, -35.0f, 10.0f, 40.0f, 6.0f},   // fill, front-left
+        {160.0f, 200.0f, 25.0f, 55.0f, 8.0f},   // rim, behind
+        {95.0f, 105.0f, -5.0f, 45.0f, 4.0f},    // strip, right
+        {-105.0f, -95.0f, -5.0f, 45.0f, 4.0f},  // strip, left
+    };
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) {
+            const float el = 90.0f - 180.0f * (float(y) + 0.5f) / float(img.height);  // row 0 = up
+            const float az = 360.0f * (float(x) + 0.5f) / float(img.width) - 180.0f;
+            // Floor below the horizon, walls brightening toward the ceiling above it.
+            float L = el < -10.0f ? 0.2f : (el < 60.0f ? 0.5f + 0.1f * std::max(el, 0.0f) / 60.0f : 0.8f);
+            for (const Panel& p : kPanels) {
+                const float a = az < p.az0 - 180.0f ? az + 360.0f : az;  // the rim panel straddles +-180
+                if (a >= p.az0 && a <= p.az1 && el >= p.el0 && el <= p.el1) L = p.radiance;
+            }
+            float* t = &img.rgba32f[(size_t(y) * img.width + x) * 4];
+            t[0] = t[1] = t[2] = L;
+            t[3] = 1.0f;
+        }
+    return env;
+}
+
 }  // namespace hm::scene

@@ -513,12 +513,6 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     convert_nodes(ctx);
     gltf_detail::convert_skins(ctx);
     gltf_detail::convert_animations(ctx);
-    // Content that loads but does not render yet is reported, never dropped silently.
-    size_t points = 0, spots = 0;
-    for (const auto& l : scene.punctual_lights) (l.type == PunctualLightType::Point ? points : spots)++;
-    if (points + spots > 0)
-        ctx.warn("KHR_lights_punctual: " + std::to_string(points) + " point and " + std::to_string(spots) +
-                 " spot light(s) are not rendered (only directional lights are); the image lacks their light");
     // convert_nodes placed everything in the rest pose; skins still need their joint matrices
     // (one more pass over the nodes, only for a skinned file: a 100,000-node chain is a test).
     if (!scene.skins.empty()) evaluate(scene, -1, 0.0f);

@@ -245,7 +245,7 @@ struct ShadowPush {
 // Push constants of shaders/path_trace.comp (PtPush there, std140), checked by the layout test.
 struct PathTracePush {
     glm::vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
-    glm::vec4 background;  // rgb: camera rays that leave the scene without an environment; a: 1 with environment
+    glm::vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
     uint32_t
         counts[4];  // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
     uint32_t env[4];   // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation

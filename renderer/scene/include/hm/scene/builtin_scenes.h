@@ -42,4 +42,13 @@ void add_light_grid(Scene& scene, uint32_t count);
 // white furnace).
 Environment make_synthetic_sky(float uniform = -1.0f);
 
+// The built-in neutral environment (issue 32: a model without lights is lit out of the box, as
+// the glTF Sample Viewer, model-viewer's "neutral" and three.js's RoomEnvironment light it): a
+// 256x128 equirectangular studio room made in code, no asset file. Grey walls (radiance 0.5), a
+// darker floor (0.2) and a lighter ceiling (0.8), and five soft-box panels: a key light above
+// and to the front-right (radiance 12), a fill front-left (6), a rim behind (8) and two strip
+// lights at the sides (4). Colourless: every texel has R = G = B. `visible` is false: it lights
+// the scene, and the camera sees the background colour.
+Environment make_neutral_environment();
+
 }  // namespace hm::scene

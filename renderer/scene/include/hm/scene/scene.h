@@ -306,6 +306,10 @@ struct Environment {
     Image equirect;  // hdr, equirectangular, row 0 = up (+Y)
     float intensity = 1.0f;
     float rotation = 0.0f;  // radians about +Y
+    // Seen by the camera (the skybox, and the path tracer's camera rays that leave the scene).
+    // False: it only lights the scene, and the background colour is seen instead (the built-in
+    // neutral environment).
+    bool visible = true;
 };
 
 struct Scene {

@@ -1,3 +1,0 @@
-// The one translation unit that instantiates Catch2's runner.
-#define CATCH_CONFIG_MAIN
-#include <catch2/catch.hpp>
