@@ -203,6 +203,18 @@ void main() {
     // in the same tangent frame. The extension textures multiply the record's factors
     // (hm_apply_ext_textures) before any lobe reads them; ext_tex keeps the sampled values.
     GPUMaterialExt ext_rec = material_ext[v_material];
+    // KHR_materials_unlit: the base colour is the output, so no lobe, light, shadow or image
+    // term runs (issue 34: an unlit material costs no more than the core forward pass). The
+    // debug views still take the full path below, which shows the same unlit inputs.
+    if ((ext_rec.flags & MATEXT_UNLIT) != 0u && global.debug_mode == DEBUG_NONE) {
+        float unlit_alpha = base.a;
+#ifdef HM_MATERIAL_TRANSMISSION
+        if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
+        if ((m.flags & MATERIAL_ALPHA_BLEND) == 0u) unlit_alpha = 1.0;
+#endif
+        out_color = vec4(hm_sanitize(base.rgb), unlit_alpha);
+        return;
+    }
     vec3 Nc = Ng;
 #ifdef HM_MATERIAL_EXT_TEXTURES
     HmExtTextureValues ext_tex = hm_ext_textures(v_material, ext_rec.textures, uvs);

@@ -296,6 +296,40 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
     CHECK(wrong == 0);
 }
 
+// An environment that only lights (scene::Environment::visible = false, the built-in neutral
+// environment's way): camera rays that leave the scene see the background colour, and the
+// sphere still reflects the environment (the furnace above: the background's radiance).
+TEST_CASE("path tracer: an environment that is not seen lights the sphere, and the camera sees the background", "[path-trace]") {
+    scene::Scene s;
+    s.name = "hidden furnace";
+    add_instance(s, scene::make_uv_sphere(1.0f, 48, 24), material(glm::vec3(1.0f), 1.0f, 0.6f), glm::mat4(1.0f));
+    s.environment = uniform_environment(glm::vec3(0.5f));
+    s.environment->visible = false;
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 4.0f}, {0.0f, 0.0f, 0.0f}));
+    scene::compute_bounds(s);
+    auto settings = clean_settings();
+    settings.background = glm::vec4(0.25f, 0.125f, 0.0625f, 1.0f);
+    constexpr uint32_t kW = 32, kH = 32;
+    const Traced t = trace_checked("hidden furnace", s, samples(32), kW, kH, settings);
+    uint64_t background = 0, sphere = 0;
+    double sum = 0.0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+            const double b = glm::dot(-r.o, r.d), miss = glm::length(r.o + b * r.d);
+            if (miss > 1.05) {
+                ++background;
+                for (uint32_t c = 0; c < 3; ++c) CHECK(t.hdr.channel(x, y, c) == settings.background[c]);
+            } else if (miss < 0.9) {
+                ++sphere;
+                sum += t.hdr.channel(x, y, 1);
+            }
+        }
+    CHECK(background > 100);
+    REQUIRE(sphere > 200);
+    CHECK(sum / double(sphere) == Approx(0.5).epsilon(0.02));
+}
+
 TEST_CASE("path tracer: a scene with no geometry shows its background everywhere", "[path-trace]") {
     scene::Scene s;
     s.name = "empty";

@@ -384,15 +384,25 @@ Scene make_stress_scene(uint32_t instance_count, uint32_t triangles_per_instance
     return scene;
 }
 
-Environment make_synthetic_sky(float uniform) {
+namespace {
+
+// An environment of w x h RGBA32F texels, all zero, named `name`.
+Environment blank_environment(const std::string& name, uint32_t w, uint32_t h) {
     Environment env;
-    env.path = uniform >= 0 ? "uniform" : "synthetic sky";
+    env.path = name;
+    env.equirect.width = w;
+    env.equirect.height = h;
+    env.equirect.hdr = true;
+    env.equirect.source = name;
+    env.equirect.rgba32f.resize(size_t(w) * h * 4);
+    return env;
+}
+
+}  // namespace
+
+Environment make_synthetic_sky(float uniform) {
+    Environment env = blank_environment(uniform >= 0 ? "uniform" : "synthetic sky", 64, 32);
     auto& img = env.equirect;
-    img.width = 64;
-    img.height = 32;
-    img.hdr = true;
-    img.source = env.path;
-    img.rgba32f.resize(size_t(img.width) * img.height * 4);
     for (uint32_t y = 0; y < img.height; ++y)
         for (uint32_t x = 0; x < img.width; ++x) {
             float* p = &img.rgba32f[(size_t(y) * img.width + x) * 4];
@@ -411,15 +421,9 @@ Environment make_synthetic_sky(float uniform) {
 }
 
 Environment make_neutral_environment() {
-    Environment env;
-    env.path = "built-in neutral environment";
+    Environment env = blank_environment("built-in neutral environment", 256, 128);
     env.visible = false;
     auto& img = env.equirect;
-    img.width = 256;
-    img.height = 128;
-    img.hdr = true;
-    img.source = env.path;
-    img.rgba32f.resize(size_t(img.width) * img.height * 4);
     // A panel: a rectangle in (azimuth, elevation), degrees, with its radiance. Azimuth 0 is the
     // equirect's centre column; elevation 90 is straight up.
     struct Panel {
