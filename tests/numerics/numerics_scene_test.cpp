@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -33,8 +35,14 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct Hard {
     scene::Scene scene;
-    renderer::CameraView camera;
+    renderer::CameraView camera;  // what the renderer is given
+    // The same camera's numbers, for the coverage truth's own rays (never renderer::CameraView).
+    glm::dvec3 eye{0.0}, target{0.0, 0.0, -1.0};
+    double znear = 0.05;
     renderer::RenderSettings settings;
+    // OPEN defects of one device that the coverage check names (docs/testing.md): instances the
+    // device leaves undrawn, e.g. SwiftShader's grazing plane.
+    std::vector<int> undrawn_on_swiftshader;
 };
 
 renderer::RenderSettings settings() {
@@ -117,8 +125,151 @@ Image render_hdr(rhi::Device& d, const Hard& h) {
     return std::move(f.hdr);
 }
 
-renderer::CameraView camera(glm::vec3 eye, glm::vec3 target, float znear = 0.05f, float zfar = 0.0f) {
-    return renderer::look_at(eye, target, 0.8f, float(kW) / kH, znear, zfar);
+constexpr float kYfov = 0.8f;
+
+void set_camera(Hard& h, glm::vec3 eye, glm::vec3 target, float znear = 0.05f, float zfar = 0.0f) {
+    h.camera = renderer::look_at(eye, target, kYfov, float(kW) / kH, znear, zfar);
+    h.eye = eye;
+    h.target = target;
+    h.znear = znear;
+}
+
+// ---- Coverage truth: the scene's own triangles, ray-cast in double --------------------------
+// Rays through points of the image from the camera's numbers (eye, target, yfov 0.8, +Y up
+// unless looking along it; image row 0 at the top), not from renderer::CameraView.
+struct TruthRay {
+    glm::dvec3 o, d;
+};
+TruthRay truth_ray(const Hard& h, double px, double py) {
+    const glm::dvec3 f = glm::normalize(h.target - h.eye);
+    const glm::dvec3 up0 = std::fabs(f.y) > 0.999 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 r = glm::normalize(glm::cross(f, up0)), u = glm::cross(r, f);
+    const double t = std::tan(double(kYfov) * 0.5), sx = (2.0 * px / kW - 1.0) * t * double(kW) / kH, sy = (1.0 - 2.0 * py / kH) * t;
+    return {h.eye, glm::normalize(f + r * sx + u * sy)};
+}
+
+struct TruthTri {
+    glm::dvec3 a, b, c;
+    int instance;
+    bool double_sided;
+};
+
+// Every triangle in world space; a front face is counter-clockwise seen from outside in the
+// object's space, which a mirroring transform turns clockwise in world space (glTF 3.7.4).
+std::vector<TruthTri> world_triangles(const scene::Scene& s) {
+    std::vector<TruthTri> out;
+    for (size_t i = 0; i < s.instances.size(); ++i) {
+        const glm::dmat4 m(s.instances[i].world);
+        const bool mirror = glm::determinant(glm::dmat3(m)) < 0.0;
+        for (const auto& p : s.meshes[size_t(s.instances[i].mesh)].primitives) {
+            const bool ds = p.material >= 0 && s.materials[size_t(p.material)].double_sided;
+            for (size_t k = 0; k + 2 < p.indices.size(); k += 3) {
+                glm::dvec3 v[3];
+                for (int j = 0; j < 3; ++j) v[j] = glm::dvec3(m * glm::dvec4(glm::dvec3(p.vertices[p.indices[k + j]].position), 1.0));
+                out.push_back({v[0], mirror ? v[2] : v[1], mirror ? v[1] : v[2], int(i), ds});
+            }
+        }
+    }
+    return out;
+}
+
+// The instance the ray sees first (back faces of single-sided surfaces are culled, hits nearer
+// than the near plane are clipped), or -1.
+int first_hit(const std::vector<TruthTri>& tris, const TruthRay& r, double near_t, double* mu = nullptr) {
+    double best = 1e300;
+    int inst = -1;
+    for (const TruthTri& t : tris) {
+        const glm::dvec3 e1 = t.b - t.a, e2 = t.c - t.a, pv = glm::cross(r.d, e2);
+        const double det = glm::dot(e1, pv);
+        if (std::fabs(det) < 1e-300 || (!t.double_sided && det < 0.0)) continue;  // det < 0: back face (seen clockwise)
+        const glm::dvec3 tv = r.o - t.a;
+        const double u = glm::dot(tv, pv) / det;
+        if (u < 0.0 || u > 1.0) continue;
+        const glm::dvec3 qv = glm::cross(tv, e1);
+        const double v = glm::dot(r.d, qv) / det, d = glm::dot(e2, qv) / det;
+        if (v < 0.0 || u + v > 1.0 || d <= near_t || d >= best) continue;
+        best = d;
+        inst = t.instance;
+        if (mu) *mu = std::fabs(glm::dot(glm::normalize(glm::cross(e1, e2)), r.d));  // |NdotV| of the face
+    }
+    return inst;
+}
+
+// Per pixel: the instance seen by its centre and four points 0.45 px from it when all five see
+// the same one (covered), -1 when all five miss (empty), -2 otherwise (an edge: not classified);
+// and the smallest |NdotV| of the faces the five rays meet.
+struct PixelTruth {
+    int instance = -2;
+    double mu = 1.0;
+};
+std::vector<PixelTruth> coverage(const Hard& h) {
+    const std::vector<TruthTri> tris = world_triangles(h.scene);
+    const double off[5][2] = {{0.5, 0.5}, {0.05, 0.05}, {0.95, 0.05}, {0.05, 0.95}, {0.95, 0.95}};
+    std::vector<PixelTruth> out(kW * kH);
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            int hits = 0, first = -1;
+            bool same = true;
+            double mu_min = 1.0;
+            for (const auto& o : off) {
+                const TruthRay r = truth_ray(h, x + o[0], y + o[1]);
+                // The near plane is at view depth znear: along this ray, znear / cos(angle to the axis).
+                const double cosang = glm::dot(r.d, glm::normalize(h.target - h.eye));
+                double mu = 1.0;
+                const int inst = first_hit(tris, r, h.znear / cosang * 1.01, &mu);
+                if (inst >= 0) {
+                    if (hits == 0) first = inst;
+                    same = same && inst == first;
+                    mu_min = std::min(mu_min, mu);
+                    ++hits;
+                }
+            }
+            out[y * kW + x] = {hits == 5 && same ? first : (hits == 0 ? -1 : -2), mu_min};
+        }
+    return out;
+}
+
+// The coverage lower bound (issue 36): rendered with the base-colour debug view on the device
+// under test (every material here has a non-zero base colour, the background is black), each
+// pixel the truth sees covered must be non-black and each it sees empty must be black. A device's
+// named open defect (Hard::undrawn_on_swiftshader) is checked as what it is: those instances'
+// pixels black, every other pixel as above.
+void check_coverage(const std::string& name, const Hard& h, const std::vector<PixelTruth>& truth) {
+    Hard base = h;
+    base.settings.debug_mode = renderer::DebugMode::BaseColor;
+    auto d = test::make_device(test::backend_under_test());
+    test::Frame f = test::render_frame(*d, base.scene, base.camera, base.settings, kW, kH);
+    test::require_no_messages(*d, "numerics scene coverage " + name);
+    REQUIRE(!f.hdr.bytes.empty());
+    const bool swiftshader = test::backend_under_test().family == "swiftshader";
+    uint32_t covered = 0, empty = 0, missing = 0, extra = 0, defect = 0, defect_drawn = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const int t = truth[y * kW + x].instance;
+            if (t == -2) continue;
+            const bool drawn = f.hdr.channel(x, y, 0) + f.hdr.channel(x, y, 1) + f.hdr.channel(x, y, 2) > 0.0f;
+            const bool open = swiftshader && std::find(h.undrawn_on_swiftshader.begin(), h.undrawn_on_swiftshader.end(), t) !=
+                                                 h.undrawn_on_swiftshader.end();
+            if (open) {
+                ++defect;
+                if (drawn) ++defect_drawn;
+            } else if (t >= 0) {
+                ++covered;
+                if (!drawn) ++missing;
+            } else {
+                ++empty;
+                if (drawn) ++extra;
+            }
+        }
+    std::printf("[numerics] coverage %-22s %u covered (%u not drawn), %u empty (%u drawn), %u of a named open defect (%u drawn)\n",
+                name.c_str(), covered, missing, empty, extra, defect, defect_drawn);
+    INFO(name << ": pixels the truth sees covered but not drawn: " << missing << ", empty but drawn: " << extra);
+    CHECK(covered + defect > 0);
+    CHECK(missing == 0);
+    CHECK(extra == 0);
+    // When the defect is gone this fails: drop the exception (docs/testing.md).
+    INFO(name << ": the named open defect's pixels drawn: " << defect_drawn << " of " << defect);
+    CHECK(defect_drawn == 0);
 }
 
 // Largest half-angle between a view direction (towards the camera) and the direction towards
@@ -164,6 +315,67 @@ double radiance_bound(const Hard& h) {
     return std::min(bound * 1.01, 65504.0);  // 1%: half-float rounding of the output, interpolated normals
 }
 
+// E(mu, alpha): the single-scattering directional albedo of the glTF specification's specular
+// lobe with F = 1 (Appendix B: D_GGX, height-correlated V), integrated in double over the
+// half-vector hemisphere (dω_l = 4 VdotH dω_h). The renderer's energy compensation divides by
+// its LUT's value of it (shaders/common/brdf.glsl, hm_energy_compensation).
+double ggx_albedo(double mu, double a) {
+    const glm::dvec3 v(std::sqrt(std::max(0.0, 1.0 - mu * mu)), 0.0, mu);
+    const double a2 = a * a;
+    constexpr int kT = 600, kP = 96;
+    double sum = 0.0;
+    for (int i = 0; i < kT; ++i) {
+        const double t = (i + 0.5) / kT, th = 0.5 * kPi * t * t, dth = kPi * t / kT;
+        for (int j = 0; j < kP; ++j) {
+            const double ph = kPi * (j + 0.5) / kP;
+            const glm::dvec3 hv(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            const double vh = glm::dot(v, hv);
+            const glm::dvec3 l = 2.0 * vh * hv - v;
+            if (l.z <= 0.0 || vh <= 0.0) continue;
+            const double dd = hv.z * hv.z * (a2 - 1.0) + 1.0, D = a2 / (kPi * dd * dd);
+            const double V = 0.5 / (l.z * std::sqrt(mu * mu * (1.0 - a2) + a2) + mu * std::sqrt(l.z * l.z * (1.0 - a2) + a2));
+            sum += 2.0 * D * V * l.z * 4.0 * vh * std::sin(th) * dth * (kPi / kP);
+        }
+    }
+    return sum;
+}
+
+// The smallest E over [mu, 1] (E need not be monotone), on a grid of 1/32 from below mu.
+double ggx_albedo_min(double mu, double a) {
+    static std::map<std::pair<double, int>, double> cache;
+    double best = 1e300;
+    for (int k = int(std::floor(mu * 32.0)); k <= 32; ++k) {
+        const auto key = std::make_pair(a, k);
+        auto it = cache.find(key);
+        if (it == cache.end()) it = cache.emplace(key, ggx_albedo(std::max(k / 32.0, 1e-4), a)).first;
+        best = std::min(best, it->second);
+    }
+    return best;
+}
+
+// The bound of the header for one pixel that shows one material with |NdotV| >= mu (issue 36:
+// per surface, so that at 1e5 lux it lies below the half-float clamp where the surface allows).
+// F <= F0 + (1 - F0)(1 - VdotH)^5 with VdotH = cos(half the view-light angle) >= cos(theta_h)
+// (F0 = mix(0.04, base, metallic)); the multiple-scattering factor 1 + F0 (1 / E - 1) with E
+// the LUT's albedo, at least the integral above at mu - 0.05 (interpolated against face
+// normals) less 0.06 (the LUT test's bound of 0.03 on each of its terms, ibl_test.cpp).
+double pixel_bound(const Hard& h, const scene::Material& m, double mu) {
+    const double r = std::clamp<double>(m.roughness, 0.045, 1.0), a = r * r;
+    const double base = std::max({m.base_color_factor.r, m.base_color_factor.g, m.base_color_factor.b});
+    const double f0 = 0.04 + (base - 0.04) * m.metallic;
+    const double E = std::max(ggx_albedo_min(std::max(mu - 0.05, 1e-4), a) - 0.06, 1e-3);
+    const double K = h.settings.multiscatter ? 1.0 + f0 * (1.0 / E - 1.0) : 1.0;
+    double bound = 0.0;
+    for (const auto& l : h.scene.directional_lights) {
+        const double th = max_half_angle(h.camera, l.direction);
+        const double F = f0 + (1.0 - f0) * std::pow(1.0 - std::cos(th), 5.0);
+        bound +=
+            l.intensity * std::max({l.color.r, l.color.g, l.color.b}) * ((1.0 - m.metallic) * base / kPi + specular_bound(a, th) * F * K);
+    }
+    bound += 1.25 * std::max({h.settings.ambient.r, h.settings.ambient.g, h.settings.ambient.b});
+    return std::min(bound * 1.01, 65504.0);
+}
+
 struct Stats {
     float max_value = 0.0f;
     uint32_t lit = 0;  // pixels with any channel > 0
@@ -188,7 +400,9 @@ Stats stats(const Image& img) {
 
 // Renders on both backends (HDR parity, 0 differing pixels), checks finiteness and the bound.
 // `rule`: how closely an independent implementation (SwiftShader) must agree (harness.h).
-Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule = {}) {
+// `below_clamp`: where given, the number of covered pixels whose bound lies below the half-float
+// clamp (where the bound can fail).
+Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule = {}, uint32_t* below_clamp_out = nullptr) {
     scene::compute_bounds(h.scene);
     h.scene.name = name;
     // No stored reference: the radiances (up to 1e5 lux) are the result, checked against their
@@ -202,6 +416,45 @@ Image check_scene(const std::string& name, Hard h, const test::ImageRule& rule =
                 s.mean_lit);
     INFO(name << ": max radiance " << s.max_value << " bound " << bound);
     CHECK(s.max_value <= bound);
+    // Per pixel (issue 36): the bound of the one material the pixel shows, 0 where the truth
+    // sees nothing (black background, no environment), the scene's bound at edges.
+    const std::vector<PixelTruth> truth = coverage(h);
+    std::map<std::pair<int, int>, double> bounds;  // (material, mu bucket) -> bound
+    uint32_t over = 0, below_clamp = 0, covered = 0;
+    double worst = 0.0;
+    std::string first_over;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const PixelTruth& t = truth[y * kW + x];
+            double b = bound;
+            if (t.instance == -1) b = 0.0;
+            if (t.instance >= 0) {
+                const int mat = h.scene.meshes[size_t(h.scene.instances[size_t(t.instance)].mesh)].primitives[0].material;
+                const int bucket = int(std::floor(t.mu * 64.0));
+                auto it = bounds.find({mat, bucket});
+                if (it == bounds.end())
+                    it = bounds.emplace(std::make_pair(mat, bucket), pixel_bound(h, h.scene.materials[size_t(mat)], bucket / 64.0)).first;
+                b = it->second;
+                ++covered;
+                if (b < 65504.0) ++below_clamp;
+            }
+            float v = 0.0f;
+            for (uint32_t c = 0; c < 3; ++c) v = std::max(v, hdr.channel(x, y, c));
+            if (b > 0.0) worst = std::max(worst, double(v) / b);
+            if (!(double(v) <= b)) {
+                if (over++ == 0)
+                    first_over =
+                        "pixel (" + std::to_string(x) + ", " + std::to_string(y) + "): " + std::to_string(v) + " > " + std::to_string(b);
+            }
+        }
+    std::printf(
+        "[numerics] scene %-22s per-pixel bound: %u pixels over (first: %s), largest radiance / bound %.4g, %u of %u covered pixels "
+        "bounded below the half-float clamp\n",
+        name.c_str(), over, first_over.c_str(), worst, below_clamp, covered);
+    INFO(name << ": per-pixel bound: " << over << " pixels over, first " << first_over);
+    CHECK(over == 0);
+    if (below_clamp_out) *below_clamp_out = below_clamp;
+    check_coverage(name, h, truth);
     return hdr;
 }
 
@@ -270,7 +523,7 @@ TEST_CASE("numerics scene: mirror-smooth spheres under a sun", "[numerics]") {
     add_instance(h.scene, add_mesh(h.scene, sphere, glass), glm::translate(glm::mat4(1.0f), glm::vec3(1.1f, 0.0f, 0.0f)));
     add_instance(h.scene, add_mesh(h.scene, sphere, tiny), glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.6f, -1.0f)));
     add_sun(h.scene, glm::vec3(0.15f, -0.25f, -1.0f), 1.0f);
-    h.camera = camera(glm::vec3(0.0f, 0.5f, 5.5f), glm::vec3(0.0f, 0.3f, 0.0f));
+    set_camera(h, glm::vec3(0.0f, 0.5f, 5.5f), glm::vec3(0.0f, 0.3f, 0.0f));
     h.settings = settings();
     const Image hdr = check_scene("mirror-spheres", h);
     // A white diffuser under 1 lux reaches 1/pi; the clamped mirror lobe must be far brighter.
@@ -285,8 +538,9 @@ TEST_CASE("numerics scene: camera grazing a normal-mapped plane, backlit", "[num
     const int mat = add_material(h.scene, glm::vec3(0.9f), 0.0f, 0.7f, false, nm);
     add_instance(h.scene, add_mesh(h.scene, scene::make_plane(glm::vec2(400.0f), 1, 200.0f), mat), glm::mat4(1.0f));
     add_sun(h.scene, glm::vec3(0.0f, -0.08f, -1.0f), 2.0f);
-    h.camera = camera(glm::vec3(0.0f, 1e-3f, 0.0f), glm::vec3(0.0f, 1e-3f, 100.0f), 1e-4f);
+    set_camera(h, glm::vec3(0.0f, 1e-3f, 0.0f), glm::vec3(0.0f, 1e-3f, 100.0f), 1e-4f);
     h.settings = settings();
+    h.undrawn_on_swiftshader = {0};  // OPEN, below
     check_scene("grazing-plane", h,
                 {.max_fraction = 0.01, .why = "the horizon rows of a 400-unit plane seen from 1e-3 above: sub-pixel coverage"});
     // The same plane lit from behind the camera.
@@ -312,7 +566,7 @@ TEST_CASE("numerics scene: back faces of double-sided surfaces", "[numerics]") {
                  glm::translate(glm::mat4(1.0f), glm::vec3(0.9f, 0.0f, 0.0f)) *
                      glm::rotate(glm::mat4(1.0f), 3.14159265f, glm::vec3(0, 1, 0)) * glm::scale(glm::mat4(1.0f), glm::vec3(1.4f)));
     add_sun(h.scene, glm::vec3(0.0f, -0.4f, -1.0f), 1.0f, false);
-    h.camera = camera(glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f));
+    set_camera(h, glm::vec3(0.0f, 0.0f, 3.0f), glm::vec3(0.0f));
     h.settings = settings();
     const Image hdr = check_scene("double-sided-back", h,
                                   {.max_fraction = 0.01, .why = "lit quads: per-pixel arithmetic lands a few pixels just past 5/255"});
@@ -336,7 +590,7 @@ TEST_CASE("numerics scene: degenerate and zero tangents with a normal map", "[nu
                          glm::translate(glm::mat4(1.0f), glm::vec3(x, 0.0f, 0.0f)) * glm::scale(glm::mat4(1.0f), glm::vec3(0.75f)));
         }
         add_sun(h.scene, glm::vec3(0.3f, -0.5f, -1.0f), 1.0f);
-        h.camera = camera(glm::vec3(0.0f, 0.0f, 3.2f), glm::vec3(0.0f));
+        set_camera(h, glm::vec3(0.0f, 0.0f, 3.2f), glm::vec3(0.0f));
         h.settings = settings();
         return h;
     };
@@ -399,7 +653,7 @@ TEST_CASE("numerics scene: zero-area and sliver triangles, zero normals", "[nume
     }
     add_instance(h.scene, add_mesh(h.scene, p, mat), glm::rotate(glm::mat4(1.0f), -0.6f, glm::vec3(1, 0, 0)));
     add_sun(h.scene, glm::vec3(0.2f, -0.6f, -1.0f), 1.0f);
-    h.camera = camera(glm::vec3(0.0f, 0.0f, 3.5f), glm::vec3(0.0f));
+    set_camera(h, glm::vec3(0.0f, 0.0f, 3.5f), glm::vec3(0.0f));
     h.settings = settings();
     const Image hdr = check_scene("slivers", h);
     CHECK(stats(hdr).lit > 1000);
@@ -431,7 +685,7 @@ TEST_CASE("numerics scene: non-uniform and negative scale, mirrored twin", "[num
     add_instance(h.scene, box, twin_box);
     add_instance(h.scene, box, mirror * twin_box);
     add_sun(h.scene, glm::vec3(0.0f, -0.7f, -1.0f), 1.0f, false);
-    h.camera = camera(glm::vec3(0.0f, 0.4f, 5.0f), glm::vec3(0.0f, 0.0f, 0.0f));
+    set_camera(h, glm::vec3(0.0f, 0.4f, 5.0f), glm::vec3(0.0f, 0.0f, 0.0f));
     h.settings = settings();
     const Image hdr = check_scene("mirrored-twin", h);
     check_mirror_symmetric(hdr, 2e-3, 16);
@@ -450,7 +704,7 @@ TEST_CASE("numerics scene: objects at 1e-3 and at 1e5 units from the origin", "[
         // 1e-3 scale one shadow texel is half the sphere and the terminator moves; that is a
         // shadow-resolution limit, not an arithmetic one (docs/numerics.md).
         add_sun(h.scene, glm::vec3(0.3f, -1.0f, -0.5f), 1.0f, false);
-        h.camera = camera(center + glm::vec3(0.0f, 0.5f, 4.0f) * scale, center, 0.05f * scale);
+        set_camera(h, center + glm::vec3(0.0f, 0.5f, 4.0f) * scale, center, 0.05f * scale);
         h.settings = settings();
         return h;
     };
@@ -475,7 +729,7 @@ TEST_CASE("numerics scene: very near and very far geometry with reverse-Z", "[nu
     add_instance(h.scene, add_mesh(h.scene, scene::make_uv_sphere(1.0f, 32, 16), green),
                  glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, -1e6f)) * glm::scale(glm::mat4(1.0f), glm::vec3(1e5f)));
     add_sun(h.scene, glm::vec3(0.0f, -0.3f, -1.0f), 1.0f, false);
-    h.camera = camera(glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f), 1e-3f, 0.0f);
+    set_camera(h, glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f), 1e-3f, 0.0f);
     h.settings = settings();
     const Image hdr = check_scene("near-far", h);
     uint32_t near_px = 0, far_px = 0, wrong = 0;
@@ -499,14 +753,18 @@ TEST_CASE("numerics scene: lights of 1e-4 and 1e5 lux", "[numerics]") {
     for (float lux : {1e-4f, 1e5f}) {
         Hard h;
         h.scene = spheres_on_plane(true, lux);
-        h.camera = camera(glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
+        set_camera(h, glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
         h.settings = settings();
         h.settings.exposure = 1.0f / lux;
         // At 1e5 lux a shadow-map texel that the two rasterizers cover differently is a large HDR
         // difference along every shadow edge.
-        const Image hdr =
-            check_scene(lux < 1.0f ? "sun-1e-4" : "sun-1e5", h, {.max_fraction = 0.025, .why = "1e5 lux: shadow-map edge rasterization"});
+        uint32_t bounded = 0;
+        const Image hdr = check_scene(lux < 1.0f ? "sun-1e-4" : "sun-1e5", h,
+                                      {.max_fraction = 0.025, .why = "1e5 lux: shadow-map edge rasterization"}, &bounded);
         CHECK(stats(hdr).lit > 1000);
+        // The bound bites at 1e5 lux too (issue 36: the scene's bound is the clamp, 65504): the
+        // rough plane and spheres are bounded per pixel below it.
+        CHECK(bounded > 2000);
     }
 }
 
@@ -515,7 +773,7 @@ TEST_CASE("numerics scene: no light at all", "[numerics]") {
     // radiance <= A * (base + 0.25 f0) * ao <= 1.25 A.
     Hard h;
     h.scene = spheres_on_plane(false, 0.0f);
-    h.camera = camera(glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
+    set_camera(h, glm::vec3(0.0f, 2.5f, 6.5f), glm::vec3(0.0f, 0.5f, 0.0f));
     h.settings = settings();
     CHECK(stats(check_scene("no-light", h)).max_value == 0.0f);
     h.settings.ambient = glm::vec3(0.03f);

@@ -34,13 +34,16 @@ struct Bound {
     uint64_t checked = 0, failures = 0;
     std::string first_failure;
 
-    void check(double gpu, double ref, const std::string& ctx) {
+    // `tol` >= 0: this value's own bound in place of rel * |ref| + abs (a bound that depends on
+    // the inputs, as the shadow coordinates' does).
+    void check(double gpu, double ref, const std::string& ctx, double tol = -1.0) {
         ++checked;
         const double err = std::fabs(gpu - ref);
         // Vulkan lets an implementation flush denormals to zero (float controls; SwiftShader
         // does, Mesa does not): a denormal reference accepts 0.
         const bool flushed = gpu == 0.0 && ref != 0.0 && std::fabs(ref) < double(FLT_MIN);
-        const bool ok = std::isfinite(gpu) && (err <= rel * std::fabs(ref) + abs || flushed);
+        const double allowed = tol >= 0.0 ? tol : rel * std::fabs(ref) + abs;
+        const bool ok = std::isfinite(gpu) && (err <= allowed || flushed);
         max_abs = std::max(max_abs, err);
         if (std::fabs(ref) > abs / std::max(rel, 1e-300)) max_rel = std::max(max_rel, err / std::fabs(ref));
         if (!ok && failures++ == 0) {
@@ -324,8 +327,10 @@ TEST_CASE("numerics: cascade selection, shadow coordinates and PCF edges", "[num
     const test::Image out = parity_run("numerics-shadow", "numerics_shadow.comp", in, cases, 2, true);
 
     // Coordinates: error relative to the size of the terms summed (cond = sum |M_ij x_j|): the
-    // fma chain rounds at most 4 times, each within 0.5 ulp of the running sum.
-    Bound b_coord{"hm_shadow_coord", 0.0, 1.0}, b_cascade{"hm_select_cascade", 0.0, 0.0}, b_pcf{"hm_pcf", 0.0, 0.0};
+    // fma chain rounds at most 4 times, each within 0.5 ulp of the running sum. Each component
+    // has its own bound (Bound::check's tol); rel and abs below only label the report.
+    Bound b_coord{"hm_shadow_coord (4 ulp of terms)", 0.0, 0.0}, b_cascade{"hm_select_cascade", 0.0, 0.0}, b_pcf{"hm_pcf", 0.0, 0.0};
+    uint32_t pcf_ambiguous = 0;
     double worst_cond_ratio = 0.0;
     for (uint32_t i = 0; i < cases; ++i) {
         const float* p = &in[32 * i];
@@ -346,21 +351,134 @@ TEST_CASE("numerics: cascade selection, shadow coordinates and PCF edges", "[num
         const glm::dvec4 clip = M * x;
         const glm::dvec3 ndc = glm::dvec3(clip) / clip.w;
         const glm::dvec3 coord(ndc.x * 0.5 + 0.5, ndc.y * 0.5 + 0.5, ndc.z);
+        glm::dvec3 tols;
         for (int k = 0; k < 3; ++k) {
             double cond = 0.0;
             for (int j = 0; j < 4; ++j) cond += std::fabs(M[j][k] * x[j]);
             const double scale = k < 2 ? 0.5 : 1.0;
-            const double tol = 4.0 * 5.96e-8 * (cond / std::fabs(clip.w)) * scale + 1e-7;
-            const double err = std::fabs(o1[k] - coord[k]);
-            worst_cond_ratio = std::max(worst_cond_ratio, err / tol);
-            b_coord.check(err <= tol ? 0.0 : err, 0.0, ctx.str() + " coord component " + std::to_string(k));
+            tols[k] = 4.0 * 5.96e-8 * (cond / std::fabs(clip.w)) * scale + 1e-7;
+            worst_cond_ratio = std::max(worst_cond_ratio, std::fabs(o1[k] - coord[k]) / tols[k]);
+            b_coord.check(o1[k], coord[k], ctx.str() + " coord component " + std::to_string(k), tols[k]);
         }
         // PCF against a map cleared to 0.5, 3x3 taps: outside [0,1]^2 or z outside (0,1] -> 1 (lit);
         // inside: lit iff z >= 0.5 (GREATER_OR_EQUAL, reverse-Z). Clamp-to-edge keeps taps inside.
-        const glm::dvec3 gc(o1.x, o1.y, o1.z);
-        const bool outside = gc.x < 0.0 || gc.y < 0.0 || gc.x > 1.0 || gc.y > 1.0 || gc.z <= 0.0 || gc.z > 1.0;
-        b_pcf.check(o0.y, outside ? 1.0 : (gc.z >= 0.5 ? 1.0 : 0.0), ctx.str());
+        // The expectation comes from the reference coordinates, not the GPU's: where the reference
+        // lies within its bound of a decision edge (x or y at 0 or 1, z at 0, 0.5 or 1), either
+        // side is right and the case is counted, not checked.
+        const auto near_edge = [](double v, double e, double tol) { return std::fabs(v - e) <= tol; };
+        const bool ambiguous = near_edge(coord.x, 0.0, tols.x) || near_edge(coord.x, 1.0, tols.x) || near_edge(coord.y, 0.0, tols.y) ||
+                               near_edge(coord.y, 1.0, tols.y) || near_edge(coord.z, 0.0, tols.z) || near_edge(coord.z, 0.5, tols.z) ||
+                               near_edge(coord.z, 1.0, tols.z);
+        const bool outside = coord.x < 0.0 || coord.y < 0.0 || coord.x > 1.0 || coord.y > 1.0 || coord.z <= 0.0 || coord.z > 1.0;
+        // At an edge the result must still be hm_pcf's for the coordinate it was given (that
+        // coordinate is checked above): lit iff the GPU's z >= 0.5 inside the map, 1 outside.
+        const bool gpu_outside = o1.x < 0.0f || o1.y < 0.0f || o1.x > 1.0f || o1.y > 1.0f || o1.z <= 0.0f || o1.z > 1.0f;
+        if (ambiguous) {
+            ++pcf_ambiguous;
+            b_pcf.check(o0.y, gpu_outside ? 1.0 : (o1.z >= 0.5f ? 1.0 : 0.0), ctx.str() + " (at a decision edge)");
+        } else {
+            b_pcf.check(o0.y, outside ? 1.0 : (coord.z >= 0.5 ? 1.0 : 0.0), ctx.str());
+        }
     }
-    std::printf("[numerics] hm_shadow_coord: largest error / (4 ulp of the summed terms) = %.3g\n", worst_cond_ratio);
+    std::printf(
+        "[numerics] hm_shadow_coord: largest error / (4 ulp of the summed terms) = %.3g; hm_pcf: %u of %u cases at a decision edge\n",
+        worst_cond_ratio, pcf_ambiguous, cases);
+    CHECK(worst_cond_ratio <= 1.0);
+    // Most PCF results are checked against the reference coordinates (the grid puts some on the
+    // edges on purpose: the cascade's centre has z = 0.5 exactly).
+    CHECK(pcf_ambiguous * 4 < cases);
     for (const Bound* b : {&b_cascade, &b_coord, &b_pcf}) b->report();
+}
+
+namespace {
+
+// Numerical integration over the half-vector hemisphere around N = +Z for a view at NdotV mu:
+// sum of f(h, l) * dω_h, with theta = (pi/2) t^2 so the samples crowd where a narrow lobe is.
+template <class F>
+double integrate_h(double mu, int nt, int nphi, F f) {
+    const glm::dvec3 v(std::sqrt(std::max(0.0, 1.0 - mu * mu)), 0.0, mu);
+    double sum = 0.0;
+    for (int i = 0; i < nt; ++i) {
+        const double t = (i + 0.5) / nt, th = 0.5 * kPi * t * t, dth = kPi * t / nt;
+        for (int j = 0; j < nphi; ++j) {
+            const double ph = kPi * (j + 0.5) / nphi, dph = kPi / nphi;  // 0..pi, doubled: symmetric about the view plane
+            const glm::dvec3 h(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            const glm::dvec3 l = 2.0 * glm::dot(v, h) * h - v;
+            sum += 2.0 * f(v, h, l) * std::sin(th) * dth * dph;
+        }
+    }
+    return sum;
+}
+
+// The split-sum terms (Karis 2013): the specular lobe's directional albedo for F0 = 1 split into
+// the F0 scale A and the bias B, by integration of the references over l (dω_l = 4 VdotH dω_h).
+std::pair<double, double> split_sum(double mu, double roughness) {
+    const double a = ref_alpha(roughness);
+    double A = 0.0, B = 0.0;
+    const auto lobe = [&](glm::dvec3 v, glm::dvec3 h, glm::dvec3 l, bool bias) {
+        const double vh = glm::dot(v, h);
+        if (l.z <= 0.0 || vh <= 0.0) return 0.0;
+        const double fc = std::pow(1.0 - vh, 5.0);
+        return ref_D(h.z, a) * ref_V(mu, l.z, a) * l.z * 4.0 * vh * (bias ? fc : 1.0 - fc);
+    };
+    A = integrate_h(mu, 3000, 256, [&](glm::dvec3 v, glm::dvec3 h, glm::dvec3 l) { return lobe(v, h, l, false); });
+    B = integrate_h(mu, 3000, 256, [&](glm::dvec3 v, glm::dvec3 h, glm::dvec3 l) { return lobe(v, h, l, true); });
+    return {A, B};
+}
+
+}  // namespace
+
+TEST_CASE("numerics: the double references against numbers from outside the code", "[numerics]") {
+    // The references above are re-typed from the shaders on purpose (same clamps, same
+    // precision questions). Here they meet numbers that come from elsewhere.
+    // (1) glTF 2.0 Appendix B's closed forms at sample points, worked by hand from the text:
+    // D(NdotH = 1) = 1 / (pi alpha^2); V(1, 1) = 0.5 / (1 + 1) = 0.25 for every alpha;
+    // F(VdotH = 1) = F0, F(VdotH = 0) = 1, F(VdotH = 0.5) = F0 + (1 - F0) / 32.
+    for (double a : {0.01, 0.09, 0.25, 1.0}) {
+        CHECK(ref_D(1.0, a) == Approx(1.0 / (kPi * a * a)).epsilon(1e-12));
+        CHECK(ref_V(1.0, 1.0, a) == Approx(0.25).epsilon(1e-12));
+    }
+    for (double f0 : {0.04, 0.5, 1.0}) {
+        CHECK(ref_F(f0, 1.0) == Approx(f0).epsilon(1e-12));
+        CHECK(ref_F(f0, 0.0) == Approx(1.0).epsilon(1e-12));
+        CHECK(ref_F(f0, 0.5) == Approx(f0 + (1.0 - f0) / 32.0).epsilon(1e-12));
+    }
+    // (2) The microfacet normalisation (Walter et al. 2007, "Microfacet Models for Refraction",
+    // eq. 4): the projected microfacet area is the macro surface's, integral of D(h) NdotH = 1.
+    // (3) Heitz 2014 ("Understanding the Masking-Shadowing Function in Microfacet-Based BRDFs",
+    // JCGT 3(2), the weak white furnace, section 4): integral of G1(v) max(0, v.h) D(h) / NdotV
+    // = 1. G1 is read from the height-correlated V with l = N (Lambda(N) = 0): G1(v) = 4 NdotV V(NdotV, 1).
+    double worst_norm = 0.0, worst_furnace = 0.0;
+    for (double r : {0.2, 0.45, 0.7, 1.0}) {
+        const double a = ref_alpha(r);
+        const double norm = integrate_h(1.0, 4000, 8, [&](glm::dvec3, glm::dvec3 h, glm::dvec3) { return ref_D(h.z, a) * h.z; });
+        worst_norm = std::max(worst_norm, std::fabs(norm - 1.0));
+        for (double mu : {0.1, 0.5, 0.9}) {
+            const double g1 = 4.0 * mu * ref_V(mu, 1.0, a);
+            const double furnace = integrate_h(mu, 3000, 256, [&](glm::dvec3 v, glm::dvec3 h, glm::dvec3) {
+                return g1 * std::max(0.0, glm::dot(v, h)) * ref_D(h.z, a) / mu;
+            });
+            worst_furnace = std::max(worst_furnace, std::fabs(furnace - 1.0));
+        }
+    }
+    std::printf("[numerics] D normalisation: worst |integral - 1| %.3g; weak white furnace: worst |integral - 1| %.3g\n", worst_norm,
+                worst_furnace);
+    CHECK(worst_norm < 1e-4);
+    CHECK(worst_furnace < 1e-4);
+    // (4) The split-sum terms (Karis 2013, "Real Shading in Unreal Engine 4": A scales F0, B is
+    // added) from the references, at two points worked in closed form from the text:
+    // at roughness 1 (alpha = 1: D = 1 / pi, and sqrt(mu^2 (1 - a^2) + a^2) = 1) seen head on
+    // (v = N: l at twice the half vector's angle theta, NdotL = cos 2 theta, VdotH = cos theta),
+    //   A + B = integral over theta < pi/4 of (1/pi) (0.5 / (1 + cos 2 theta)) cos 2 theta
+    //           4 cos theta 2 pi sin theta d theta = integral of 2 sin 2 theta - 2 tan theta
+    //         = 1 - ln 2 = 0.30685;
+    // and at roughness 0 (clamped to HM_MIN_ROUGHNESS, nearly a mirror) A = 1, B = 0 head on.
+    // (Karis 2014's mobile fit of the LUT, "Physically Based Shading on Mobile", gives 0.452 at
+    // roughness 1 for every NdotV: a fit too coarse there to check against.)
+    const auto [A1, B1] = split_sum(1.0, 1.0);
+    std::printf("[numerics] split sum head on at roughness 1: A + B = %.6f (closed form 1 - ln 2 = %.6f)\n", A1 + B1, 1.0 - std::log(2.0));
+    CHECK(A1 + B1 == Approx(1.0 - std::log(2.0)).margin(1e-5));
+    const auto [A0, B0] = split_sum(1.0, 0.0);  // roughness 0 is clamped to HM_MIN_ROUGHNESS: nearly a mirror
+    CHECK(A0 == Approx(1.0).margin(2e-3));
+    CHECK(B0 == Approx(0.0).margin(2e-3));
 }

@@ -106,7 +106,7 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     double worst = 0.0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
             if (r.d.y >= -1e-3) continue;
             const double t = (double(offset.y) - r.o.y) / r.d.y;
             const glm::dvec3 p = r.o + t * r.d;
@@ -227,7 +227,7 @@ TEST_CASE("defect 3: a magnified texture on a finely tessellated plane shows its
     uint64_t checked = 0, wrong = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
             const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
             const double u = (p.x + 1.0) / 2.0 * 32.0;                                // make_plane: u along +X over the plane
             if (u < 0.0 || u >= 32.0 || std::abs(u - std::round(u)) < 0.1) continue;  // off the plane / on a texel edge
@@ -268,29 +268,48 @@ TEST_CASE("defect 4: direct light on spheres equals the glTF specification's BRD
     constexpr uint32_t kW = 360, kH = 144;
     const Frame f = render_checked("brdf-spheres", s, settings, kW, kH);
     const glm::dvec3 L = -glm::dvec3(light_dir);
-    uint64_t checked[3] = {}, off[3] = {};
-    double worst[3] = {};
-    for (uint32_t y = 0; y < kH; ++y)
-        for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
-            for (int i = 0; i < 3; ++i) {
-                const glm::dvec3 c(double(i) - 1.0, 0.0, 0.0);
-                const double t = hit_sphere(r, c, 0.45);
-                if (t < 0.0) continue;
-                const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
-                // Away from the silhouette and the terminator, where the tessellated mesh and
-                // the analytic sphere differ by more than the shading under test.
-                if (glm::dot(N, V) < 0.25 || glm::dot(N, L) < 0.1) continue;
-                const glm::dvec3 e = gltf_radiance(glm::dvec3(cases[i].base), cases[i].metallic, cases[i].roughness, N, V, L, kLux);
-                for (uint32_t ch = 0; ch < 3; ++ch) {
-                    const double got = f.hdr.channel(x, y, ch);
-                    const double err = std::fabs(got - e[ch]) / std::max(e[ch], 0.02);
-                    worst[i] = std::max(worst[i], err);
-                    if (err > 0.03) ++off[i];
+    struct Counts {
+        uint64_t checked[3] = {}, off[3] = {};
+        double worst[3] = {};
+    };
+    // The image against the truth seen through `cam` (the truth's own camera, truth.h).
+    const auto compare = [&](const Camera& cam) {
+        Counts k;
+        for (uint32_t y = 0; y < kH; ++y)
+            for (uint32_t x = 0; x < kW; ++x) {
+                const Ray r = pixel_ray(cam, x, y, kW, kH);
+                for (int i = 0; i < 3; ++i) {
+                    const glm::dvec3 c(double(i) - 1.0, 0.0, 0.0);
+                    const double t = hit_sphere(r, c, 0.45);
+                    if (t < 0.0) continue;
+                    const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
+                    // Away from the silhouette and the terminator, where the tessellated mesh and
+                    // the analytic sphere differ by more than the shading under test.
+                    if (glm::dot(N, V) < 0.25 || glm::dot(N, L) < 0.1) continue;
+                    const glm::dvec3 e = gltf_radiance(glm::dvec3(cases[i].base), cases[i].metallic, cases[i].roughness, N, V, L, kLux);
+                    for (uint32_t ch = 0; ch < 3; ++ch) {
+                        const double got = f.hdr.channel(x, y, ch);
+                        const double err = std::fabs(got - e[ch]) / std::max(e[ch], 0.02);
+                        k.worst[i] = std::max(k.worst[i], err);
+                        if (err > 0.03) ++k.off[i];
+                    }
+                    ++k.checked[i];
                 }
-                ++checked[i];
             }
-        }
+        return k;
+    };
+    const Counts k = compare(camera_of(s, kW, kH));
+    const uint64_t(&checked)[3] = k.checked;
+    const uint64_t(&off)[3] = k.off;
+    const double(&worst)[3] = k.worst;
+    // The comparison resolves the camera: the same image against a truth whose field of view is
+    // 1 % wider (issue 36) is off on the side spheres, so a renderer camera that far from the
+    // scene's camera definition fails above.
+    const Counts wide = compare(camera_of(s, kW, kH, 1.01));
+    std::printf("[brdf] %s against a truth camera with 1 %% more field of view: %llu, %llu, %llu channels off by > 3 %%\n",
+                test::backend_under_test().name.c_str(), (unsigned long long)wide.off[0], (unsigned long long)wide.off[1],
+                (unsigned long long)wide.off[2]);
+    CHECK(wide.off[0] + wide.off[1] + wide.off[2] > 0);
     for (int i = 0; i < 3; ++i) {
         std::printf("[brdf] %s sphere %d (metallic %.1f, roughness %.1f): %llu pixels, %llu channels off by > 3 %%, worst %.4f\n",
                     test::backend_under_test().name.c_str(), i, cases[i].metallic, cases[i].roughness, (unsigned long long)checked[i],
@@ -320,7 +339,7 @@ std::vector<double> furnace_errors(const renderer::RenderSettings& settings, con
     std::vector<double> worst(10, 0.0), sum(10, 0.0), n(10, 0.0);
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
             for (int k = 0; k < 10; ++k) {
                 const glm::dvec3 c(double(k % 5) - 2.0, k < 5 ? 0.5 : -0.5, 0.0);
                 const double t = hit_sphere(r, c, 0.45);
@@ -387,7 +406,7 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
         uint64_t sphere_pixels = 0, black = 0;
         for (uint32_t y = 0; y < kH; ++y)
             for (uint32_t x = 0; x < kW; ++x) {
-                const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+                const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
                 for (int i = 0; i < 3; ++i)
                     if (hit_sphere(r, glm::dvec3(double(i) - 1.0, 0.0, 0.0), 0.44) > 0.0) {
                         ++sphere_pixels;
@@ -416,7 +435,7 @@ TEST_CASE("defect 6: mirror-smooth metal spheres have no black rims under image 
     uint64_t n = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x)
-            if (hit_sphere(pixel_ray(f.camera, x, y, kW, kH), glm::dvec3(0.0), 0.44) > 0.0) {
+            if (hit_sphere(pixel_ray(camera_of(s, kW, kH), x, y, kW, kH), glm::dvec3(0.0), 0.44) > 0.0) {
                 const double v = f.hdr.channel(x, y, 0);
                 lowest = std::min(lowest, v);
                 sum += v;

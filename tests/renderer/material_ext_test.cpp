@@ -154,8 +154,8 @@ ExtScene ext_scene(bool with_unlit = true) {
 // Every sphere's pixels (away from the silhouette and the terminator, where the tessellated
 // mesh and the analytic sphere differ more than the shading under test) against the truth;
 // `bound[i]`: the largest relative error (floor 0.02 absolute) of sphere i.
-void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const renderer::CameraView& camera, uint32_t w, uint32_t h,
-                   const double* bound, const std::vector<scene::Material>* truth_materials = nullptr) {
+void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const Camera& camera, uint32_t w, uint32_t h, const double* bound,
+                   const std::vector<scene::Material>* truth_materials = nullptr) {
     double sheen_r = 0.0;
     for (const ExtCase& c : e.cases)
         if (c.m.ext.used & scene::MaterialExtensions::kSheen) sheen_r = c.m.ext.sheen_roughness;
@@ -195,15 +195,6 @@ void check_spheres(const char* what, const ExtScene& e, const Image& hdr, const 
     }
 }
 
-// The ray through point (px, py) of the image, in pixels (pixel_ray's convention).
-Ray image_ray(const renderer::CameraView& cam, double px, double py, uint32_t w, uint32_t h) {
-    const glm::dmat4 inv = glm::inverse(glm::dmat4(cam.projection) * glm::dmat4(cam.view));
-    const double nx = 2.0 * px / w - 1.0, ny = 2.0 * py / h - 1.0;
-    const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
-    const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
-    return {pa, glm::normalize(pb - pa)};
-}
-
 struct TracedCheck {
     uint64_t checked = 0, off = 0;
     double worst_z = 0.0, sum_z2 = 0.0, worst_rel = 0.0;
@@ -221,8 +212,8 @@ struct TracedCheck {
 // the estimate's only randomness, so the variance of those points over the sample count is the
 // estimate's variance: each channel must lie within 5 standard errors of the mean plus
 // `systematic` (relative: the tessellated sphere against the analytic one) and 0.002 absolute.
-TracedCheck check_traced(const ExtScene& e, int i, const Image& hdr, const renderer::CameraView& camera, uint32_t w, uint32_t h,
-                         uint32_t samples, double systematic) {
+TracedCheck check_traced(const ExtScene& e, int i, const Image& hdr, const Camera& camera, uint32_t w, uint32_t h, uint32_t samples,
+                         double systematic) {
     constexpr int kBox = 32;
     const AlbedoCurve sheen_e(e.cases[2].m.ext.sheen_roughness);
     const glm::dvec3 L = -glm::dvec3(e.light_dir), c(double(i) - 1.5, 0.0, 0.0);
@@ -373,9 +364,13 @@ TEST_CASE("material extensions: spheres under a directional light equal the exte
     CHECK(test::pass_reason(f.result, "forward").find("material extensions (ior, specular, unlit, clearcoat, sheen)") != std::string::npos);
     // The sheen's albedo comes from a 16 x 16 table in the shader (docs/material-extensions.md):
     // its interpolation error, not the lobes, sets that sphere's larger bound.
-    // SwiftShader's interpolation puts a few pixels near the terminator 4.2 % off (lavapipe: 0.6 %).
-    const double bound[4] = {0.05, 0.05, 0.06, 0.01};
-    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound);
+    // The lit spheres' bound per device (issue 36): 3 % on every device but SwiftShader, whose
+    // interpolation puts a few pixels near the terminator 4.2 % off (measured 2026-12-23; Mesa:
+    // lavapipe and llvmpipe 0.6 %), so it alone is allowed 5 %. A new device gets the tight bound.
+    const bool swiftshader = test::backend_under_test().family == "swiftshader";
+    const double lit = swiftshader ? 0.05 : 0.03;
+    const double bound[4] = {lit, lit, 0.06, 0.01};
+    check_spheres("raster", e, f.hdr, camera_of(e.scene, kW, kH), kW, kH, bound);
 }
 
 TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equations in double precision, a 0 nm film is none",
@@ -388,7 +383,7 @@ TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equ
     for (const ExtCase& c : e.cases) truth.push_back(c.m);
     truth[3].ext = {};
     const double bound[4] = {0.05, 0.05, 0.05, 0.05};
-    check_spheres("raster", e, f.hdr, f.camera, kW, kH, bound, &truth);
+    check_spheres("raster", e, f.hdr, camera_of(e.scene, kW, kH), kW, kH, bound, &truth);
 }
 
 // A white anisotropic metal sphere in the middle of the view, lit from the camera, with
@@ -421,7 +416,7 @@ TEST_CASE("material extensions: the anisotropic highlight stretches along the ta
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x) {
                 image[y * w + x] = luminance({f.hdr.channel(x, y, 0), f.hdr.channel(x, y, 1), f.hdr.channel(x, y, 2)});
-                const Ray r = pixel_ray(f.camera, x, y, w, h);
+                const Ray r = pixel_ray(camera_of(s, w, h), x, y, w, h);
                 const double t = hit_sphere(r, glm::dvec3(0.0), 0.45);
                 if (t < 0.0) continue;
                 const glm::dvec3 N = glm::normalize(r.o + t * r.d);
@@ -511,7 +506,7 @@ TEST_CASE("material extensions: the path-traced reference's spheres under a dire
         CHECK(test::pass_reason(f, "path_trace").find("variant: material extensions") != std::string::npos);
         CHECK(noise.rejected == 0);
         for (int i = with_unlit ? 3 : 0; i < (with_unlit ? 4 : 3); ++i) {
-            const TracedCheck c = check_traced(e, i, hdr, cam, kW, kH, ref.samples, 0.02);
+            const TracedCheck c = check_traced(e, i, hdr, camera_of(e.scene, kW, kH), kW, kH, ref.samples, 0.02);
             CHECK(c.checked > 50);
             CHECK(c.off == 0);
             CHECK(c.smooth > 50);
@@ -593,7 +588,7 @@ TEST_CASE("material extensions: the path-traced clearcoat and sheen in a uniform
             double bias = 0.0, worst = 0.0;
             for (uint32_t y = 0; y < kSize; ++y)
                 for (uint32_t x = 0; x < kSize; ++x) {
-                    const Ray ray = pixel_ray(cam, x, y, kSize, kSize);
+                    const Ray ray = pixel_ray(camera_of(s, kSize, kSize), x, y, kSize, kSize);
                     const double t = hit_sphere(ray, glm::dvec3(0.0), 0.45);
                     if (t < 0.0) continue;
                     const double mu = glm::dot(glm::normalize(ray.o + t * ray.d), -ray.d);
@@ -811,7 +806,7 @@ TEST_CASE("material extension textures: each pixel shades like its half's factor
         double worst_half = 0.0, worst_truth = 0.0;
         for (uint32_t y = 0; y < kTexH; ++y)
             for (uint32_t x = 0; x < kTexW; ++x) {
-                const Ray r = pixel_ray(f.camera, x, y, kTexW, kTexH);
+                const Ray r = pixel_ray(camera_of(textured, kTexW, kTexH), x, y, kTexW, kTexH);
                 const glm::dvec3 c(double(i - 2), 0.0, 0.0);
                 const double t = hit_sphere(r, c, 0.45);
                 if (t < 0.0) continue;

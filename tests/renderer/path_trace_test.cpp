@@ -25,6 +25,7 @@ namespace {
 struct Traced {
     Image hdr;
     renderer::CameraView camera;
+    Camera truth;  // the truths' camera, from the scene's camera definition (truth.h)
     renderer::ReferenceNoise noise;
     renderer::FrameResult result;
 };
@@ -48,6 +49,7 @@ Traced trace(rhi::Device& d, const scene::Scene& s, renderer::ReferenceSettings 
         {.format = rhi::Format::RGBA8_SRGB, .width = w, .height = h, .usage = rhi::kTextureRenderTarget, .name = "output"});
     Traced t;
     t.camera = test::scene_camera(s, w, h);
+    t.truth = camera_of(s, w, h);
     t.result = r.render_reference(t.camera, settings, ref, *out);
     t.hdr = test::read_image(d, *r.hdr());
     t.noise = r.reference_noise();
@@ -107,7 +109,7 @@ TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its
         uint64_t n = 0;
         for (uint32_t y = 0; y < kH; ++y)
             for (uint32_t x = 0; x < kW; ++x) {
-                const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+                const Ray r = pixel_ray(t.truth, x, y, kW, kH);
                 const double b = glm::dot(-r.o, r.d), miss = glm::length(r.o + b * r.d);      // distance of the ray from the centre
                 if (miss > 1.05) CHECK(t.hdr.channel(x, y, 1) == Approx(0.5).epsilon(1e-4));  // background
                 if (miss > 0.9) continue;
@@ -144,7 +146,7 @@ TEST_CASE("path tracer: an unshadowed plane under a directional light equals the
     double worst = 0.0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(t.truth, x, y, kW, kH);
             if (r.d.y >= -1e-3) continue;
             const double dist = -r.o.y / r.d.y;
             const glm::dvec3 p = r.o + dist * r.d;
@@ -183,11 +185,9 @@ TEST_CASE("path tracer: a plane under a point light equals I cos(theta) / d^2 in
     const Traced t = trace_checked("point-plane", s, samples(32), kW, kH, settings);
     const double peak = 8.0 / (1.5 * 1.5) * 0.8 / kPi;
     // The tracer box-filters each pixel: the truth is the mean over 4 x 4 points of the pixel.
-    const glm::dmat4 inv = glm::inverse(glm::dmat4(t.camera.projection) * glm::dmat4(t.camera.view));
     const auto plane_point = [&](double px, double py) {
-        const double nx = 2.0 * px / kW - 1.0, ny = 2.0 * py / kH - 1.0;
-        const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
-        const glm::dvec3 o = glm::dvec3(a) / a.w, dir = glm::normalize(glm::dvec3(b) / b.w - o);
+        const Ray r = image_ray(t.truth, px, py, kW, kH);
+        const glm::dvec3 o = r.o, dir = r.d;
         return std::pair(o + (-o.y / dir.y) * dir, dir);
     };
     uint64_t checked = 0, off = 0, outside = 0, outside_lit = 0;
@@ -246,7 +246,7 @@ TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk
     uint64_t checked = 0, wrong = 0, in_shadow = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(t.truth, x, y, kW, kH);
             if (hit_sphere(r, {0.0, height, 0.0}, radius * 1.02) > 0.0 || r.d.y >= -1e-3) continue;
             const double dist = -r.o.y / r.d.y;
             const glm::dvec3 p = r.o + dist * r.d;
@@ -281,7 +281,7 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
     uint64_t quad = 0, wrong = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(t.truth, x, y, kW, kH);
             const glm::dvec3 p = r.o + (-r.o.z / r.d.z) * r.d;
             const double edge = std::max(std::fabs(p.x), std::fabs(p.y));
             if (std::fabs(edge - 1.0) < 0.06) continue;  // pixels the quad's edge crosses

@@ -131,12 +131,13 @@ void check_slab(const Slab& slab, double bound) {
         test::StoredReference::None);  // Monte Carlo output, checked against the texts' equations below
     CHECK(test::pass_reason(f, "path_trace").find("variant: material extensions") != std::string::npos);
     CHECK(noise.rejected == 0);
+    const Camera truth_cam = camera_of(s, slab.size, slab.size);  // the truth's own camera (truth.h)
     glm::dvec3 got(0.0), want(0.0), got2(0.0);
     uint64_t n = 0;
     const double top = kSlabY + slab.thickness * 0.5;
     for (uint32_t y = 0; y < slab.size; ++y)
         for (uint32_t x = 0; x < slab.size; ++x) {
-            const Ray r = pixel_ray(cam, x, y, slab.size, slab.size);
+            const Ray r = pixel_ray(truth_cam, x, y, slab.size, slab.size);
             const double t = (top - r.o.y) / r.d.y;
             const glm::dvec3 p = r.o + t * r.d;
             if (t <= 0.0 || std::abs(p.x) > 2.5 || std::abs(p.z) > 2.5) continue;

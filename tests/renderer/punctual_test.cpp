@@ -117,12 +117,12 @@ std::ostream& operator<<(std::ostream& os, const PlaneCheck& c) {
 // expected value plus 0.2 % of `peak` (RGBA16F rounding, and the rasterizer's interpolated
 // position against the exact hit); where the truth is exactly 0 (past the range, outside the
 // outer cone) the image is exactly 0.
-PlaneCheck check_plane(const Frame& f, const std::vector<scene::PunctualLight>& lights, uint32_t w, uint32_t h, float half_size,
-                       double peak) {
+PlaneCheck check_plane(const Camera& cam, const Frame& f, const std::vector<scene::PunctualLight>& lights, uint32_t w, uint32_t h,
+                       float half_size, double peak) {
     PlaneCheck c;
     for (uint32_t y = 0; y < h; ++y)
         for (uint32_t x = 0; x < w; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, w, h);
+            const Ray r = pixel_ray(cam, x, y, w, h);
             if (r.d.y >= -1e-3) continue;
             const double t = -r.o.y / r.d.y;
             const glm::dvec3 p = r.o + t * r.d;
@@ -148,7 +148,7 @@ PlaneCheck render_plane(const std::string& tag, const scene::Scene& s, uint32_t 
                         Frame* frame = nullptr) {
     const Frame f = render_checked(tag, s, diffuse_settings(), w, h);
     CHECK(test::pass_ran(f.result, "light_cull"));
-    const PlaneCheck c = check_plane(f, s.punctual_lights, w, h, half_size, peak);
+    const PlaneCheck c = check_plane(camera_of(s, w, h), f, s.punctual_lights, w, h, half_size, peak);
     if (frame) *frame = f;
     return c;
 }
@@ -201,7 +201,7 @@ TEST_CASE("a spot light's cone is full inside the inner angle, zero past the out
     scene::compute_bounds(s);
     const Frame f = render_checked("punctual-spot-cone", s, diffuse_settings(), kW, kH);
     const double peak = 10.0 / (kHeight * kHeight) * kAlbedo / kPi;
-    const PlaneCheck c = check_plane(f, s.punctual_lights, kW, kH, kHalf, peak);
+    const PlaneCheck c = check_plane(camera_of(s, kW, kH), f, s.punctual_lights, kW, kH, kHalf, peak);
     INFO(c);
     CHECK(c.off == 0);
     CHECK(c.zero_wrong == 0);
@@ -214,7 +214,7 @@ TEST_CASE("a spot light's cone is full inside the inner angle, zero past the out
     std::vector<std::pair<double, double>> ramp;  // (angle, factor)
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
             const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
             if (std::abs(p.x) > kHalf - 0.05 || std::abs(p.z) > kHalf - 0.05) continue;
             const double angle = std::atan2(std::hypot(p.x, p.z), double(kHeight));
@@ -381,7 +381,7 @@ void check_box_shadow(const std::string& tag, const scene::PunctualLight& light,
     ShadowCheck c;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(camera_of(s, kW, kH), x, y, kW, kH);
             const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
             if (std::abs(p.x) > kHalf - 0.1 || std::abs(p.z) > kHalf - 0.1) continue;
             if (segment_hits_box(r.o, p, lo - 0.05, hi + 0.05)) continue;  // the box hides this point from the camera
@@ -493,7 +493,7 @@ TEST_CASE("KHR_lights_punctual from a glTF file: node transforms place the light
     scene::compute_bounds(s);
     const Frame f = render_checked("punctual-gltf-lights", s, diffuse_settings(), kW, kH);
     const double peak = 10.0 / 4.0 * kAlbedo / kPi;
-    const PlaneCheck c = check_plane(f, {spot, point}, kW, kH, kHalf, peak);
+    const PlaneCheck c = check_plane(camera_of(s, kW, kH), f, {spot, point}, kW, kH, kHalf, peak);
     INFO(c);
     CHECK(c.checked > kW * kH / 4);
     CHECK(c.zero_expected > kW * kH / 8);

@@ -148,7 +148,9 @@ TEST_CASE("skybox forced on without an environment leaves the image identical", 
     CHECK(test::compare(culled.ldr, forced.ldr).differing_pixels == 0);
 }
 
-TEST_CASE("stress scene renders without masked pipelines", "[renderer]") {
+// Named for what it checks (issue 36; it was "renders without masked pipelines", which nothing
+// here looks at): the pass list of a scene with no masked material, finite values, no messages.
+TEST_CASE("stress scene (16 x 200 instances, no masked material) runs the opaque passes, finite, without messages", "[renderer]") {
     auto d = test::make_device(test::backend_under_test());
     const auto s = scene::make_stress_scene(16, 200);
     const auto r = render_scene(*d, s, small_settings());
@@ -163,9 +165,21 @@ TEST_CASE("an empty scene clears to the background", "[renderer]") {
     empty.name = "empty";
     empty.bounds_min = glm::vec3(-1);
     empty.bounds_max = glm::vec3(1);
-    const auto r = render_scene(*d, empty, small_settings());
+    auto settings = small_settings();
+    settings.background = glm::vec4(0.25f, 0.5f, 0.75f, 1.0f);  // exact in half precision
+    const auto r = render_scene(*d, empty, settings);
     CHECK(test::ran_passes(r.result) == std::vector<std::string>{"depth_prepass", "forward", "tonemap"});
     CHECK(test::all_finite(r.hdr));
+    // The promise of the name: every HDR pixel is the background, exactly.
+    uint32_t other = 0;
+    for (uint32_t y = 0; y < r.hdr.height; ++y)
+        for (uint32_t x = 0; x < r.hdr.width; ++x)
+            for (uint32_t c = 0; c < 3; ++c)
+                if (r.hdr.channel(x, y, c) != settings.background[int(c)]) ++other;
+    INFO("channels that are not the background: " << other << ", first pixel " << r.hdr.channel(0, 0, 0) << " " << r.hdr.channel(0, 0, 1)
+                                                  << " " << r.hdr.channel(0, 0, 2));
+    CHECK(r.hdr.width == kW);
+    CHECK(other == 0);
     test::require_no_messages(*d, "empty");
 }
 

@@ -108,7 +108,7 @@ glm::dvec3 expected(const scene::Material& m, glm::dvec3 V) {
 }
 
 // Pixels whose ray meets a quad at least `margin` inside its edge, against expected().
-void check_quads(const char* what, const TransmissionScene& t, const Image& hdr, const renderer::CameraView& camera, double bound) {
+void check_quads(const char* what, const TransmissionScene& t, const Image& hdr, const Camera& camera, double bound) {
     for (const Quad& q : t.quads) {
         uint64_t checked = 0, off = 0;
         double worst = 0.0;
@@ -152,7 +152,7 @@ TEST_CASE("transmission: a thin-walled quad and a volume before a constant backg
     CHECK(test::pass_ran(f.result, "transparent"));
     CHECK(test::pass_reason(f.result, "forward").find("transmission") != std::string::npos);
     // The split-sum LUT (64 x 64, baked by Monte Carlo) sets the bound: E within ~1 %.
-    check_quads("1x", t, f.hdr, f.camera, 0.03);
+    check_quads("1x", t, f.hdr, camera_of(t.scene, kW, kH), 0.03);
 }
 
 TEST_CASE("transmission: a transmissionTexture multiplies the factor (the textured transmission variant)", "[material-ext][transmission]") {
@@ -172,7 +172,7 @@ TEST_CASE("transmission: a transmissionTexture multiplies the factor (the textur
     auto d = test::make_device(test::backend_under_test());
     const test::Frame f = test::render_frame(*d, t.scene, settings_for(), kW, kH, test::small_bake());
     CHECK(test::pass_reason(f.result, "forward").find("material extension textures (set 3: transmissionTexture)") != std::string::npos);
-    check_quads("textured", t, f.hdr, f.camera, 0.03);  // t.quads keeps the factor-0.8 material as the truth
+    check_quads("textured", t, f.hdr, camera_of(t.scene, kW, kH), 0.03);  // t.quads keeps the factor-0.8 material as the truth
     test::require_no_messages(*d, "textured transmission");
 }
 
@@ -188,7 +188,7 @@ TEST_CASE("transmission: under 4x MSAA the copy is a resolve of the opaque scene
     CHECK(test::pass_ran(f.result, "transmission_resolve"));
     CHECK(test::pass_ran(f.result, "transmission_copy"));
     CHECK(test::pass_ran(f.result, "msaa_resolve"));
-    check_quads("4x msaa", t, f.hdr, f.camera, 0.03);
+    check_quads("4x msaa", t, f.hdr, camera_of(t.scene, kW, kH), 0.03);
     test::require_no_messages(*d, "transmission: msaa");
 }
 
@@ -222,15 +222,14 @@ TEST_CASE("transmission: dispersion shifts each channel of a refracted edge by i
         0.0f, {}, test::StoredReference::None);  // classified against the texts' geometry below
 
     const glm::dvec3 N(std::sin(tilt), 0.0, std::cos(tilt));
-    const glm::dmat4 vp = glm::dmat4(f.camera.projection) * glm::dmat4(f.camera.view);
-    const glm::dvec4 edge_clip = vp * glm::dvec4(kEdge, 0.0, -1.0, 1.0);
-    const double edge_px = (edge_clip.x / edge_clip.w * 0.5 + 0.5) * kW;
+    const Camera cam = camera_of(s, kW, kH);  // the truth's own camera (truth.h)
+    const double edge_px = image_point(cam, glm::dvec3(kEdge, 0.0, -1.0), kW, kH).x;
     const double lambda[3] = {656.27, 587.56, 486.13};  // the channels' wavelengths (docs/material-extensions.md)
     uint64_t checked[3] = {0, 0, 0}, off[3] = {0, 0, 0};
     double white_expected[3] = {0, 0, 0}, white_rendered[3] = {0, 0, 0};  // per channel, over the 16 rows
     for (uint32_t y = kH / 2 - 8; y < kH / 2 + 8; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(f.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(cam, x, y, kW, kH);
             const double t = -glm::dot(r.o, N) / glm::dot(r.d, N);
             const glm::dvec3 p = r.o + t * r.d;
             const glm::dvec3 along = p - N * glm::dot(p, N);  // in the slab's plane
@@ -239,8 +238,7 @@ TEST_CASE("transmission: dispersion shifts each channel of a refracted edge by i
                 const double n = mx::dispersion_ior(1.5, 10.0, lambda[c]), eta = 1.0 / n;
                 const double cosi = -glm::dot(N, r.d), k = 1.0 - eta * eta * (1.0 - cosi * cosi);
                 const glm::dvec3 dir = glm::normalize(eta * r.d + (eta * cosi - std::sqrt(k)) * N);
-                const glm::dvec4 clip = vp * glm::dvec4(p + dir * 1.5, 1.0);
-                const double px = (clip.x / clip.w * 0.5 + 0.5) * kW;  // the column the copy is read at
+                const double px = image_point(cam, p + dir * 1.5, kW, kH).x;  // the column the copy is read at
                 const bool white = px < edge_px;
                 const double v = f.hdr.channel(x, y, uint32_t(c));
                 if (white) white_expected[c] += 1.0;

@@ -9,7 +9,6 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "hm/renderer/camera.h"
 #include "hm/renderer/settings.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/scene.h"
@@ -34,13 +33,56 @@ struct Ray {
     glm::dvec3 o, d;
 };
 
-// Vulkan framebuffer convention (row 0 at NDC y = -1); the GL backend renders the same rows.
-inline Ray pixel_ray(const renderer::CameraView& cam, uint32_t x, uint32_t y, uint32_t w, uint32_t h) {
-    const glm::dmat4 inv = glm::inverse(glm::dmat4(cam.projection) * glm::dmat4(cam.view));
-    const double nx = 2.0 * (x + 0.5) / w - 1.0, ny = 2.0 * (y + 0.5) / h - 1.0;
-    const glm::dvec4 a = inv * glm::dvec4(nx, ny, 1.0, 1.0), b = inv * glm::dvec4(nx, ny, 0.5, 1.0);
-    const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
-    return {pa, glm::normalize(pb - pa)};
+// The truths' own camera (issue 36): read from the glTF camera definition (scene::Camera: the
+// camera-to-world transform, "the camera looks down its local -Z, +Y up", yfov and aspectRatio;
+// glTF 2.0 section 3.10), never from renderer::CameraView or its projection matrix, so that a
+// projection or field-of-view error in the renderer shows in every per-pixel truth. Image row 0
+// is the top of the picture on every backend (docs/testing.md). No near plane: the scenes keep
+// their geometry well past it.
+struct Camera {
+    glm::dvec3 eye{0.0}, right{1, 0, 0}, up{0, 1, 0}, forward{0, 0, -1};
+    bool perspective = true;
+    double tan_half_y = 0.0, aspect = 1.0;  // perspective
+    double xmag = 1.0, ymag = 1.0;          // orthographic half extents
+};
+
+// `fov_scale` multiplies yfov (the permanent test that a 1 % error is seen uses it).
+inline Camera camera_of(const scene::Camera& c, uint32_t w, uint32_t h, double fov_scale = 1.0) {
+    const glm::dmat4 m(c.world);
+    Camera t;
+    t.eye = glm::dvec3(m[3]);
+    t.right = glm::normalize(glm::dvec3(m[0]));
+    t.up = glm::normalize(glm::dvec3(m[1]));
+    t.forward = -glm::normalize(glm::dvec3(m[2]));
+    t.perspective = c.perspective;
+    t.tan_half_y = std::tan(double(c.yfov) * fov_scale * 0.5);
+    // glTF: aspectRatio, when given, is the camera's; otherwise the viewport's.
+    t.aspect = c.aspect > 0.0f ? double(c.aspect) : double(w) / double(h);
+    t.xmag = c.xmag;
+    t.ymag = c.ymag;
+    return t;
+}
+// The scene's first camera (the one test::render_frame renders with).
+inline Camera camera_of(const scene::Scene& s, uint32_t w, uint32_t h, double fov_scale = 1.0) {
+    return camera_of(s.cameras.at(0), w, h, fov_scale);
+}
+
+// The ray through the point (px, py) of a w x h image, in pixels from its top-left corner.
+inline Ray image_ray(const Camera& cam, double px, double py, uint32_t w, uint32_t h) {
+    const double sx = 2.0 * px / w - 1.0, sy = 1.0 - 2.0 * py / h;  // -1 .. 1, +y up
+    if (!cam.perspective) return {cam.eye + cam.right * (sx * cam.xmag) + cam.up * (sy * cam.ymag), cam.forward};
+    const glm::dvec3 d = cam.forward + cam.right * (sx * cam.tan_half_y * cam.aspect) + cam.up * (sy * cam.tan_half_y);
+    return {cam.eye, glm::normalize(d)};
+}
+// The ray through the centre of pixel (x, y).
+inline Ray pixel_ray(const Camera& cam, uint32_t x, uint32_t y, uint32_t w, uint32_t h) { return image_ray(cam, x + 0.5, y + 0.5, w, h); }
+// Where a world point lands in a w x h image, in pixels from the top-left corner (image_ray's
+// inverse; perspective cameras).
+inline glm::dvec2 image_point(const Camera& cam, glm::dvec3 p, uint32_t w, uint32_t h) {
+    const glm::dvec3 v = p - cam.eye;
+    const double z = glm::dot(v, cam.forward);
+    const double sx = glm::dot(v, cam.right) / (z * cam.tan_half_y * cam.aspect), sy = glm::dot(v, cam.up) / (z * cam.tan_half_y);
+    return {(sx + 1.0) * 0.5 * w, (1.0 - sy) * 0.5 * h};
 }
 
 // Distance along the ray to a sphere, or -1.
