@@ -768,6 +768,42 @@ TEST_CASE("numerics scene: lights of 1e-4 and 1e5 lux", "[numerics]") {
     }
 }
 
+TEST_CASE("numerics scene: a highlight past the half-float range is clamped to 65504, not overflowed", "[numerics]") {
+    // A metal sphere of roughness 0.2 (alpha 0.04) at 1e5 lux, the sun almost behind the camera:
+    // at the highlight the glTF BRDF (Appendix B) gives E D V F NdotL up to 1e5 / (pi alpha^2)
+    // * 0.25 ~ 5e6, past the largest half float, so hm_sanitize's clamp must hold it at exactly
+    // 65504 (an unclamped value becomes infinity in the RGBA16F target). The pixels past the range
+    // come from the truth: the analytic sphere through each pixel centre, in double.
+    Hard h;
+    const int metal = add_material(h.scene, glm::vec3(1.0f), 1.0f, 0.2f);
+    add_instance(h.scene, add_mesh(h.scene, scene::make_uv_sphere(1.0f, 64, 32), metal), glm::mat4(1.0f));
+    const glm::vec3 sun = glm::normalize(glm::vec3(0.1f, -0.15f, -1.0f));
+    add_sun(h.scene, sun, 1e5f, false);
+    set_camera(h, glm::vec3(0.0f, 0.0f, 4.0f), glm::vec3(0.0f));
+    h.settings = settings();
+    h.settings.exposure = 1e-5f;
+    const double a = 0.04, a2 = a * a;
+    const glm::dvec3 L = -glm::dvec3(sun);
+    uint32_t past = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const TruthRay r = truth_ray(h, x + 0.5, y + 0.5);
+            const double b = glm::dot(r.o, r.d), q = glm::dot(r.o, r.o) - 1.0, disc = b * b - q;
+            if (disc < 0.0) continue;
+            const glm::dvec3 N = r.o + (-b - std::sqrt(disc)) * r.d, V = -r.d, H = glm::normalize(V + L);
+            const double nl = glm::dot(N, L), nv = glm::dot(N, V), nh = glm::dot(N, H);
+            if (nl <= 0.0 || nv <= 0.0) continue;
+            const double dd = nh * nh * (a2 - 1.0) + 1.0, D = a2 / (kPi * dd * dd);
+            const double Vis = 0.5 / (nl * std::sqrt(nv * nv * (1.0 - a2) + a2) + nv * std::sqrt(nl * nl * (1.0 - a2) + a2));
+            if (1e5 * D * Vis * nl > 10.0 * 65504.0) ++past;  // F = 1 for a white metal
+        }
+    const Image hdr = check_scene("highlight-1e5", h);
+    const Stats st = stats(hdr);
+    std::printf("[numerics] highlight-1e5: %u pixels past 10 x 65504 in the truth, largest output %.6g\n", past, st.max_value);
+    CHECK(past > 4);
+    CHECK(st.max_value == 65504.0f);
+}
+
 TEST_CASE("numerics scene: no light at all", "[numerics]") {
     // No light and no ambient: every pixel is exactly the black background. With ambient A:
     // radiance <= A * (base + 0.25 f0) * ao <= 1.25 A.
