@@ -797,7 +797,10 @@ TEST_CASE("numerics scene: a highlight past the half-float range is clamped to 6
             const double Vis = 0.5 / (nl * std::sqrt(nv * nv * (1.0 - a2) + a2) + nv * std::sqrt(nl * nl * (1.0 - a2) + a2));
             if (1e5 * D * Vis * nl > 10.0 * 65504.0) ++past;  // F = 1 for a white metal
         }
-    const Image hdr = check_scene("highlight-1e5", h);
+    // SwiftShader: 18 of 9,216 pixels (0.195 %) past 5/255 relative, all on the highlight's steep
+    // flanks, where a last-bit difference in the interpolated normal moves a value by up to 700.
+    const Image hdr = check_scene(
+        "highlight-1e5", h, {.max_fraction = 0.004, .why = "the steep flanks of a 1e5-lux highlight: interpolated normals (0.195 %)"});
     const Stats st = stats(hdr);
     std::printf("[numerics] highlight-1e5: %u pixels past 10 x 65504 in the truth, largest output %.6g\n", past, st.max_value);
     CHECK(past > 4);
