@@ -341,6 +341,13 @@ glm::dvec2 highlight_spread(const std::vector<double>& lum, uint32_t w, uint32_t
 
 double luminance(glm::dvec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 
+// The raster spheres' bound per device (issue 36), from the worst channel measured on
+// 2026-12-23: lavapipe and llvmpipe (vulkan, gl-osmesa, gl-egl, identical) 0.59 % and 0.68 %
+// (ior + specular, clearcoat), 0.39 .. 0.78 % (iridescence, anisotropy, 0 nm film), so 3 %;
+// SwiftShader 4.24 % and 3.77 %, 3.30 .. 4.82 %: its interpolation puts a few pixels near the
+// terminator that far off, so it alone is allowed 5 %. A new device gets the tight bound.
+double lit_sphere_bound() { return test::backend_under_test().family == "swiftshader" ? 0.05 : 0.03; }
+
 // Renders `s` with direct light only on the backend under test and the parity one (parity
 // rule; no stored reference: the truth is the equations) and returns the frame.
 test::Frame render_direct(const std::string& name, const scene::Scene& s, uint32_t w, uint32_t h) {
@@ -364,11 +371,7 @@ TEST_CASE("material extensions: spheres under a directional light equal the exte
     CHECK(test::pass_reason(f.result, "forward").find("material extensions (ior, specular, unlit, clearcoat, sheen)") != std::string::npos);
     // The sheen's albedo comes from a 16 x 16 table in the shader (docs/material-extensions.md):
     // its interpolation error, not the lobes, sets that sphere's larger bound.
-    // The lit spheres' bound per device (issue 36): 3 % on every device but SwiftShader, whose
-    // interpolation puts a few pixels near the terminator 4.2 % off (measured 2026-12-23; Mesa:
-    // lavapipe and llvmpipe 0.6 %), so it alone is allowed 5 %. A new device gets the tight bound.
-    const bool swiftshader = test::backend_under_test().family == "swiftshader";
-    const double lit = swiftshader ? 0.05 : 0.03;
+    const double lit = lit_sphere_bound();
     const double bound[4] = {lit, lit, 0.06, 0.01};
     check_spheres("raster", e, f.hdr, camera_of(e.scene, kW, kH), kW, kH, bound);
 }
@@ -382,7 +385,8 @@ TEST_CASE("material extensions: iridescent and anisotropic spheres equal the equ
     std::vector<scene::Material> truth;
     for (const ExtCase& c : e.cases) truth.push_back(c.m);
     truth[3].ext = {};
-    const double bound[4] = {0.05, 0.05, 0.05, 0.05};
+    const double lit = lit_sphere_bound();
+    const double bound[4] = {lit, lit, lit, lit};
     check_spheres("raster", e, f.hdr, camera_of(e.scene, kW, kH), kW, kH, bound, &truth);
 }
 
