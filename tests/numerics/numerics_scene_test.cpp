@@ -10,6 +10,11 @@
 // with delta = angle(N, H): NdotV >= cos(delta + theta_h), and
 //   radiance <= E * (1/pi + sup_delta D(cos delta) * 0.5 / max(a, cos(delta + theta_h) sqrt(1 - a^2)))
 // (theta_h = pi/2 gives the general 1/pi + 1/(2 pi a^3)), capped at 65504 by hm_sanitize.
+// Issue 36: that scene-wide bound is the clamp itself at 1e5 lux and has no lower side, so each
+// scene also meets a coverage truth (its own triangles ray-cast from the camera's numbers):
+// every pixel the truth sees covered must be drawn (base-colour view), every pixel it sees empty
+// black, and every covered pixel within the bound of the one material it shows, with F and the
+// multiple-scattering factor bounded per material (pixel_bound).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
