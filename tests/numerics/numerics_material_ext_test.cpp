@@ -376,3 +376,66 @@ TEST_CASE("numerics: KHR_materials transmission, volume and dispersion functions
     CHECK(nonzero > cases / 4);
     for (const Bound* b : {&b_h, &b_btdf, &b_vis, &b_att, &b_lod, &b_ior}) b->report();
 }
+
+namespace {
+
+// The integral of f(h) over the hemisphere around N = +Z (theta = (pi/2) t^2: samples crowd
+// near the normal, where narrow lobes are).
+template <class F>
+double hemisphere(int nt, int nphi, F f) {
+    double sum = 0.0;
+    for (int i = 0; i < nt; ++i) {
+        const double t = (i + 0.5) / nt, th = 0.5 * kPi * t * t, dth = kPi * t / nt;
+        for (int j = 0; j < nphi; ++j) {
+            const double ph = 2.0 * kPi * (j + 0.5) / nphi;
+            sum += f(dir(th, ph)) * std::sin(th) * dth * (2.0 * kPi / nphi);
+        }
+    }
+    return sum;
+}
+
+}  // namespace
+
+TEST_CASE("numerics: the extensions' references against numbers from outside the code", "[numerics]") {
+    // material_ext_truth.h is written from the extension texts; here its functions meet numbers
+    // the texts (or the theory they cite) state, worked independently of it.
+    // KHR_materials_ior: the default IOR 1.5 is the core model's F0 of 0.04.
+    CHECK(ior_f0(1.5) == Approx(0.04).epsilon(1e-12));
+    // KHR_materials_volume: the text defines attenuationColor as the colour white light turns
+    // after travelling attenuationDistance.
+    CHECK(volume_transmittance(0.3, 2.0, 2.0) == Approx(0.3).epsilon(1e-12));
+    // KHR_materials_dispersion: ior is n at the Fraunhofer d line (587.56 nm), and the Abbe number
+    // (n_d - 1) / (n_F - n_C) of the result is 20 / dispersion.
+    for (double disp : {0.5, 1.0, 10.0}) {
+        const double nd = dispersion_ior(1.5, disp, 587.56), nf = dispersion_ior(1.5, disp, 486.13), nc = dispersion_ior(1.5, disp, 656.27);
+        CHECK(nd == Approx(1.5).epsilon(1e-12));
+        CHECK((nd - 1.0) / (nf - nc) == Approx(20.0 / disp).epsilon(1e-9));
+    }
+    // Microfacet normalisation (Walter et al. 2007, eq. 4): integral of D(h) NdotH = 1, for the
+    // sheen text's Charlie D (Estevez and Kulla 2017) and the anisotropy text's Burley GGX; and
+    // Heitz 2014's weak white furnace for the anisotropic Smith Lambda: integral of
+    // max(0, v.h) D(h) / (NdotV (1 + Lambda(v))) = 1.
+    double worst = 0.0;
+    for (double r : {0.3, 0.6, 1.0}) {
+        const double ag = sheen_alpha(r);
+        worst = std::max(worst, std::fabs(hemisphere(4000, 8, [&](glm::dvec3 h) { return charlie_D(h.z, ag) * h.z; }) - 1.0));
+    }
+    for (auto [at, ab] : {std::pair{0.1, 0.3}, std::pair{0.5, 0.2}, std::pair{0.8, 0.8}}) {
+        worst = std::max(worst, std::fabs(hemisphere(3000, 512, [&](glm::dvec3 h) { return aniso_D(h.x, h.y, h.z, at, ab) * h.z; }) - 1.0));
+        for (const glm::dvec3 v : {dir(0.4, 0.3), dir(1.2, 2.0)}) {
+            const double lambda = aniso_lambda(v.x, v.y, v.z, at, ab);
+            const double w = hemisphere(3000, 512, [&](glm::dvec3 h) {
+                return std::max(0.0, glm::dot(v, h)) * aniso_D(h.x, h.y, h.z, at, ab) / (v.z * (1.0 + lambda));
+            });
+            worst = std::max(worst, std::fabs(w - 1.0));
+        }
+    }
+    std::printf("[numerics] extension lobes: worst |normalisation or weak furnace - 1| %.3g\n", worst);
+    CHECK(worst < 1e-5);  // measured 3.4e-7: the quadrature, not the formulas
+    // The split sum of ggx_dfg head on at roughness 1: 1 - ln 2 in closed form
+    // (numerics_shader_test.cpp works it from Appendix B).
+    double A = 0.0, B = 0.0;
+    ggx_dfg(1.0, 1.0, A, B, 256);
+    std::printf("[numerics] ggx_dfg head on at roughness 1: A + B = %.6f (1 - ln 2 = %.6f)\n", A + B, 1.0 - std::log(2.0));
+    CHECK(A + B == Approx(1.0 - std::log(2.0)).margin(1e-4));  // 256 x 256 strata: measured 2e-6
+}

@@ -463,8 +463,8 @@ TEST_CASE("numerics: the double references against numbers from outside the code
     }
     std::printf("[numerics] D normalisation: worst |integral - 1| %.3g; weak white furnace: worst |integral - 1| %.3g\n", worst_norm,
                 worst_furnace);
-    CHECK(worst_norm < 1e-4);
-    CHECK(worst_furnace < 1e-4);
+    CHECK(worst_norm < 1e-6);     // measured 5e-8: the quadrature
+    CHECK(worst_furnace < 1e-6);  // measured 4e-8
     // (4) The split-sum terms (Karis 2013, "Real Shading in Unreal Engine 4": A scales F0, B is
     // added) from the references, at two points worked in closed form from the text:
     // at roughness 1 (alpha = 1: D = 1 / pi, and sqrt(mu^2 (1 - a^2) + a^2) = 1) seen head on
