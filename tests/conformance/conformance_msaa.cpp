@@ -202,6 +202,10 @@ TEST_CASE("msaa: colour and depth resolves of every supported count", "[conforma
     const auto counts = multisample_counts(d->info());
     REQUIRE(!counts.empty());
     REQUIRE(d->info().depth_resolve);
+    // How far a resolve may sit from a multiple of 1/n, per device (issue 36): the rounding of the
+    // mean to 8 bits, half a step, everywhere but SwiftShader, which rounds its average of RGBA8
+    // samples by up to about 1.5/255, so it alone is allowed 2/255.
+    const float resolve_tol = (test::backend_under_test().family == "swiftshader" ? 2.0f : 0.5f) / 255.0f + 1e-6f;
     for (uint32_t n : counts) {
         INFO(n << " samples");
         const auto [img, z] = render_edge(*d, n, true);
@@ -211,10 +215,10 @@ TEST_CASE("msaa: colour and depth resolves of every supported count", "[conforma
         uint32_t steps_off = 0, blends = 0, inside = 0, outside = 0;
         for (uint32_t y = 0; y < kSize; ++y)
             for (uint32_t x = 0; x < kSize; ++x) {
-                // A colour resolve is the mean of n samples that are 0 or 1: a multiple of 1/n (SwiftShader
-                // rounds its average of RGBA8 samples by up to about 1.5/255).
+                // A colour resolve is the mean of n samples that are 0 or 1: a multiple of 1/n, up to
+                // the resolve's rounding (resolve_tol above).
                 const float v = img.channel(x, y, 0) * float(n);
-                if (std::abs(v - std::round(v)) > float(n) * 2.0f / 255.0f) ++steps_off;  // rounding of the resolve
+                if (std::abs(v - std::round(v)) > float(n) * resolve_tol) ++steps_off;
                 // The depth rule: one sample's depth (0.5 covered, 0 the clear), never a blend.
                 const float depth = z[size_t(y) * kSize + x];
                 if (depth == 0.5f)
