@@ -315,7 +315,7 @@ TEST_CASE("path tracer: an environment that is not seen lights the sphere, and t
     double sum = 0.0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {
-            const Ray r = pixel_ray(t.camera, x, y, kW, kH);
+            const Ray r = pixel_ray(t.truth, x, y, kW, kH);
             const double b = glm::dot(-r.o, r.d), miss = glm::length(r.o + b * r.d);
             if (miss > 1.05) {
                 ++background;
