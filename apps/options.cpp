@@ -1,5 +1,7 @@
 #include "options.h"
 
+#include "hm/rhi/pipeline_cache.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -153,6 +155,10 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--timings", "print per-pass GPU time", o.timings)
         .flag("--explain-passes", "print which passes ran and why each other pass did not", o.explain_passes)
         .flag("--validation", "enable the Vulkan validation layer / GL KHR_debug output", o.validation)
+        .flag("--no-pipeline-cache",
+              "neither read nor write the on-disk pipeline cache (default: on, in\n"
+              "$XDG_CACHE_HOME/himalaya, else ~/.cache/himalaya; docs/pipeline-cache.md)",
+              o.no_pipeline_cache)
         .flag("--help -h", "this text", o.help);
 }
 
@@ -205,6 +211,7 @@ rhi::DeviceDesc device_desc(const Options& o) {
     d.gl_context = o.gl_context;
     d.validation = o.validation;
     d.adapter = o.adapter;
+    if (!o.no_pipeline_cache) d.pipeline_cache_dir = rhi::default_pipeline_cache_dir();
     return d;
 }
 

@@ -33,6 +33,7 @@ struct Options {
     bool timings = false;
     bool explain_passes = false;
     bool validation = false;
+    bool no_pipeline_cache = false;  // --no-pipeline-cache: neither read nor write the on-disk pipeline cache
     uint32_t frames = 1;
     std::string adapter;
     bool bc5_normals = false;

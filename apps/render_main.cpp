@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
 
         auto device = rhi::create_device(apps::device_desc(opt));
         apps::print_device(*device);
+        if (const rhi::PipelineCacheStatus& pc = device->info().pipeline_cache; !pc.path.empty())
+            std::printf("pipeline cache: %s (%s)\n", pc.path.c_str(),
+                        pc.loaded ? ("warm, " + std::to_string(pc.loaded_bytes) + " bytes").c_str() : "cold");
+        else
+            std::printf("pipeline cache: %s\n", pc.note.c_str());
         for (const auto& note : device->info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
         renderer::Renderer r(*device);
         // Environment bakes are cached by content under ~/.cache/himalaya (HM_CACHE_DIR).

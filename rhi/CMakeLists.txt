@@ -3,7 +3,8 @@ add_library(hm_rhi STATIC
   src/types.cpp
   src/validation.cpp
   src/shader_compiler.cpp
-  src/reflection.cpp)
+  src/reflection.cpp
+  src/pipeline_cache.cpp)
 target_include_directories(hm_rhi PUBLIC include)
 target_link_libraries(hm_rhi
   PUBLIC Threads::Threads

@@ -6,6 +6,7 @@ add_library(hm_rhi_gl STATIC
   src/gl_context.cpp
   src/gl_formats.cpp
   src/gl_translate.cpp
+  src/gl_program_cache.cpp
   src/gl_resources.cpp
   src/gl_commands.cpp
   src/gl_swapchain.cpp

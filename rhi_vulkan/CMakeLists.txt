@@ -3,6 +3,7 @@ add_library(hm_rhi_vulkan STATIC
   src/device.cpp
   src/resources.cpp
   src/pipelines.cpp
+  src/pipeline_cache.cpp
   src/commands.cpp
   src/swapchain.cpp
   src/util.cpp)

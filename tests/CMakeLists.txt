@@ -19,6 +19,10 @@ endif()
 set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
 set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
     "Environment for every test (lavapipe ICD only: halves instance creation time)")
+# The programs' pipeline cache (hm_render, the viewer) is on by default in $XDG_CACHE_HOME/himalaya:
+# every test that runs them caches into the build tree instead of the user's cache (the
+# harness's own devices have the cache off, rhi::DeviceDesc::pipeline_cache_dir).
+list(APPEND HM_TEST_ENV "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-output/xdg-cache")
 # Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
 function(hm_backend_env backend out)
   if(backend STREQUAL "vulkan-swiftshader")
@@ -158,6 +162,12 @@ target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rh
 target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_rhi_null hm_fuzz_seeds
   TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
+# Issue 29: the on-disk pipeline cache on every device (warm = cold, damaged files ignored with a
+# warning, concurrent writers). It reads the GL backend's program table (rhi_gl/src).
+hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
+target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
+
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
 # hard-case scenes through the renderer, on every backend.
 hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp
@@ -186,6 +196,14 @@ if(TARGET hm_render AND HM_PYTHON3)
     ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 elseif(TARGET hm_render)
   message(WARNING "python3 not found: the hm_render hostile-use test is not registered (scripts/setup.sh installs it)")
+endif()
+# Issue 29: hm_render's pipeline cache: --no-pipeline-cache writes nothing, warm image = cold image,
+# XDG_CACHE_HOME / HOME, an unwritable directory is a warning, concurrent runs leave a valid file.
+if(TARGET hm_render)
+  add_test(NAME "hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_pipeline_cache_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_pipeline_cache)
+  set_tests_properties("hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning" PROPERTIES
+    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: hm_render --jobs (batch mode: warm device and scenes, manifest, bad jobs fail alone).
 if(TARGET hm_render AND HM_PYTHON3)

@@ -106,6 +106,9 @@ namespace hm::gl {
     X(LinkProgram, LINKPROGRAM)                                                                 \
     X(GetProgramiv, GETPROGRAMIV)                                                               \
     X(GetProgramInfoLog, GETPROGRAMINFOLOG)                                                     \
+    X(ProgramParameteri, PROGRAMPARAMETERI)                                                     \
+    X(GetProgramBinary, GETPROGRAMBINARY)                                                       \
+    X(ProgramBinary, PROGRAMBINARY)                                                             \
     X(UseProgram, USEPROGRAM)                                                                   \
     X(GetUniformLocation, GETUNIFORMLOCATION)                                                   \
     X(ProgramUniform1i, PROGRAMUNIFORM1I)                                                       \

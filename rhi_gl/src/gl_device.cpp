@@ -100,6 +100,7 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     push_ring_ = std::make_unique<PushConstantRing>(gl_, limits_.ubo_offset_alignment);
     spare_streams_.reserve(kSpareStreams);
     memory_allocated(uint64_t(push_ring_->capacity()));
+    program_cache_ = std::make_unique<ProgramCache>(*this, desc.pipeline_cache_dir, info_.pipeline_cache);
     check_errors("device creation");
 }
 
@@ -110,6 +111,7 @@ GlDevice::~GlDevice() {
     for (auto& [key, fb] : framebuffers_) gl_.DeleteFramebuffers(1, &fb.fbo);
     framebuffers_.clear();
     push_ring_.reset();
+    if (program_cache_) program_cache_->save();
     if (validation_) {
         gl_.DebugMessageCallback(nullptr, nullptr);
         gl_.Disable(GL_DEBUG_OUTPUT);

@@ -16,6 +16,7 @@
 #include "gl_api.h"
 #include "gl_commands.h"
 #include "gl_context.h"
+#include "gl_program_cache.h"
 #include "hm/rhi/device.h"
 
 namespace hm::gl {
@@ -135,6 +136,8 @@ public:
     void forget_texture(const GlTexture& texture);
 
     PushConstantRing& push_ring() { return *push_ring_; }
+    // Every pipeline's program comes through it (program binaries, DeviceDesc::pipeline_cache_dir).
+    ProgramCache& program_cache() { return *program_cache_; }
     // Streams of finished command lists, kept for their arrays' capacity: a list a frame then
     // records without allocating.
     CommandStream take_stream();
@@ -180,6 +183,7 @@ private:
     std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
 
     std::unique_ptr<PushConstantRing> push_ring_;
+    std::unique_ptr<ProgramCache> program_cache_;
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation
     bool storage_writes_pending_ = false;

@@ -200,7 +200,7 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
     for (const GlslStage& s : stages) dump_glsl_if_requested(desc.name, s);
 
     const GlApi& gl = device.gl();
-    program_ = build_program(gl, desc.name, stages);
+    program_ = device.program_cache().program(desc.name, stages);
     base_instance_location_ = gl.GetUniformLocation(program_, "SPIRV_Cross_BaseInstance");
 
     gl.CreateVertexArrays(1, &vao_);
@@ -225,7 +225,7 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc) :
     GlslStage stage{GL_COMPUTE_SHADER, desc.compute->name(),
                     translate_to_glsl(desc.compute->name(), rhi::kStageCompute, desc.compute->spirv(), slots_)};
     dump_glsl_if_requested(desc.name, stage);
-    program_ = build_program(device.gl(), desc.name, {stage});
+    program_ = device.program_cache().program(desc.name, {stage});
     device.label(GL_PROGRAM, program_, desc.name);
     device.check_errors("create_compute_pipeline");
 }

@@ -135,7 +135,7 @@ std::string offending_lines(const std::string& log, const std::string& source) {
 
 }  // namespace
 
-GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const std::vector<GlslStage>& stages) {
+GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const std::vector<GlslStage>& stages, bool retrievable) {
     std::vector<GLuint> shaders;
     auto cleanup = [&] {
         for (GLuint s : shaders) gl.DeleteShader(s);
@@ -161,6 +161,7 @@ GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const st
         }
     }
     GLuint program = gl.CreateProgram();
+    if (retrievable) gl.ProgramParameteri(program, GL_PROGRAM_BINARY_RETRIEVABLE_HINT, GL_TRUE);
     for (GLuint s : shaders) gl.AttachShader(program, s);
     gl.LinkProgram(program);
     for (GLuint s : shaders) gl.DetachShader(program, s);

@@ -51,8 +51,9 @@ struct GlslStage {
 };
 
 // Compiles and links; throws rhi::Error with the shader name, GL's info log and the generated
-// GLSL lines the log points at. The returned program is owned by the caller.
-GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const std::vector<GlslStage>& stages);
+// GLSL lines the log points at. The returned program is owned by the caller. `retrievable`:
+// link with GL_PROGRAM_BINARY_RETRIEVABLE_HINT (for the program cache).
+GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const std::vector<GlslStage>& stages, bool retrievable = false);
 
 // HM_GL_DUMP_SHADERS=<dir>: writes each generated GLSL to <dir>/<pipeline>.<shader>.glsl so a
 // porter can read exactly what GL compiled.

@@ -60,8 +60,10 @@ VulkanDevice::VulkanDevice(const rhi::DeviceDesc& desc) {
         create_instance(desc);
         pick_physical_device(desc);
         create_logical_device(desc);
+        open_pipeline_cache(desc);
     } catch (...) {
         // The destructor does not run for a throwing constructor: free what exists.
+        if (pipeline_cache_) vkDestroyPipelineCache(device_, pipeline_cache_, nullptr);
         if (device_) vkDestroyDevice(device_, nullptr);
         if (surface_) vkDestroySurfaceKHR(instance_, surface_, nullptr);
         if (messenger_) {
@@ -259,6 +261,7 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
     driver.pNext = &resolve;
     vkGetPhysicalDeviceProperties2(physical_, &props2);
     const auto& props = props2.properties;
+    physical_props_ = props;
     info_.api_version = "Vulkan " + version_string(props.apiVersion);
     info_.device_name = props.deviceName;
     info_.driver = std::string(driver.driverName) + " " + driver.driverInfo;
@@ -377,6 +380,7 @@ VulkanDevice::~VulkanDevice() {
             std::fprintf(stderr, "hm::vk: device destroyed with %llu RHI objects still alive\n", static_cast<unsigned long long>(live_));
         }
         for (auto& rec : spare_recordings_) free_recording(*rec);
+        save_pipeline_cache();
         for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(device_, p, nullptr);
         vkDestroyDescriptorSetLayout(device_, empty_set_layout_, nullptr);
         vkDestroyCommandPool(device_, command_pool_, nullptr);

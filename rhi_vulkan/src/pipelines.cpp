@@ -182,7 +182,7 @@ VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::GraphicsPipeline
     ci.pColorBlendState = &g.blend;
     ci.pDynamicState = &g.dynamic;
     ci.layout = layout_handle_;
-    const VkResult r = vkCreateGraphicsPipelines(device.device(), VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_);
+    const VkResult r = vkCreateGraphicsPipelines(device.device(), device.pipeline_cache(), 1, &ci, nullptr, &pipeline_);
     if (r != VK_SUCCESS) {
         vkDestroyPipelineLayout(device.device(), layout_handle_, nullptr);
         check(r, "vkCreateGraphicsPipelines", desc.name);
@@ -197,7 +197,7 @@ VulkanPipeline::VulkanPipeline(VulkanDevice& device, const rhi::ComputePipelineD
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = stage_info(VK_SHADER_STAGE_COMPUTE_BIT, static_cast<const VulkanShader&>(*desc.compute));
     ci.layout = layout_handle_;
-    VkResult r = vkCreateComputePipelines(device.device(), VK_NULL_HANDLE, 1, &ci, nullptr, &pipeline_);
+    VkResult r = vkCreateComputePipelines(device.device(), device.pipeline_cache(), 1, &ci, nullptr, &pipeline_);
     if (r != VK_SUCCESS) {
         vkDestroyPipelineLayout(device.device(), layout_handle_, nullptr);
         check(r, "vkCreateComputePipelines", desc.name);

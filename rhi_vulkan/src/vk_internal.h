@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "hm/rhi/device.h"
+#include "hm/rhi/pipeline_cache.h"
 
 namespace hm::vk {
 
@@ -324,6 +325,11 @@ public:
     VkDescriptorSetLayout empty_set_layout() const { return empty_set_layout_; }
     void set_object_name(VkObjectType type, uint64_t handle, const std::string& name) const;
 
+    // The pipeline cache every pipeline is created through (pipeline_cache.cpp): loaded from
+    // DeviceDesc::pipeline_cache_dir at creation, written back at destruction; an empty
+    // in-memory cache when the on-disk one is off.
+    VkPipelineCache pipeline_cache() const { return pipeline_cache_; }
+
     PFN_vkCmdBeginDebugUtilsLabelEXT cmd_begin_label = nullptr;
     PFN_vkCmdEndDebugUtilsLabelEXT cmd_end_label = nullptr;
 
@@ -342,6 +348,9 @@ private:
     void retire(bool block);
     void retire_one(InFlight& f);
     void run_deferred();
+    // pipeline_cache.cpp. open: never throws for a bad file (it warns and starts empty).
+    void open_pipeline_cache(const rhi::DeviceDesc& desc);
+    void save_pipeline_cache();
 
     rhi::DeviceInfo info_;
     DeviceCaps caps_;
@@ -352,6 +361,9 @@ private:
     VkSurfaceKHR surface_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
     VkPhysicalDeviceMemoryProperties memory_props_{};
+    VkPhysicalDeviceProperties physical_props_{};  // the pipeline cache's device identity
+    VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
+    std::optional<rhi::PipelineCacheFile> cache_file_;
     VkDevice device_ = VK_NULL_HANDLE;
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;

@@ -407,6 +407,20 @@ struct DeviceDesc {
     // Largest anisotropy any sampler of this device gets (the device's own limit may be lower;
     // DeviceInfo::max_anisotropy is the result). Parity runs cap it to what the other device has.
     float max_anisotropy = 16.0f;
+    // The on-disk pipeline cache (docs/pipeline-cache.md): the directory whose cache file the
+    // backend reads at creation and replaces at destruction (VkPipelineCache data; GL program
+    // binaries where the driver offers a format). Empty: off, the default, so that a library
+    // user or a test never writes into a user's cache unasked; hm_render and the viewer pass
+    // rhi::default_pipeline_cache_dir() unless --no-pipeline-cache.
+    std::string pipeline_cache_dir;
+};
+
+// What became of DeviceDesc::pipeline_cache_dir.
+struct PipelineCacheStatus {
+    std::string path;        // the device's cache file; empty when the cache is off
+    bool loaded = false;     // a valid file was found and handed to the driver (warm)
+    uint64_t loaded_bytes = 0;
+    std::string note;        // why the cache is off or was not loaded ("" when loaded or cold)
 };
 
 struct DeviceInfo {
@@ -434,6 +448,7 @@ struct DeviceInfo {
     // Driver defects this device is known to have and what the RHI does about each, with the
     // evidence (shown by hm_render / the viewer).
     std::vector<std::string> driver_notes;
+    PipelineCacheStatus pipeline_cache;
 };
 
 // The counts of a sample-count mask, for messages: "1, 2, 4, 8".
