@@ -5,11 +5,12 @@
 # .benchlib/vklayer holds the Khronos validation layer, so the parity stage runs with validation
 # (HM_TEST_VALIDATION stays 1) and performance notes of the driver are reported, not failed.
 # Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt,
-# sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt).
-# Stages: HM_STAGES="bench parity sweep" (default all three; one device call is at most 10 minutes,
-# so split them over two calls where needed). Extra arguments go to hm_bench.
+# sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt), pipeline-cache-nvidia.md.
+# Stages: HM_STAGES="bench parity sweep pcache" (default all four; one device call is at most 10
+# minutes, so split them over two calls where needed). Extra arguments go to hm_bench.
+# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL).
 set -u
-stages=" ${HM_STAGES:-bench parity sweep} "
+stages=" ${HM_STAGES:-bench parity sweep pcache} "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -54,4 +55,8 @@ if [[ $stages == *" sweep "* ]]; then
   } 2>&1 | tee /tmp/sweep/sweep-log.txt
   # The device tool returns at most 8 files: the sweep's outputs travel as one archive.
   tar -C /tmp/sweep -czf "$OUT/sweep-nvidia.tar.gz" .
+fi
+if [[ $stages == *" pcache "* ]]; then
+  HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl" timeout ${HM_PCACHE_TIMEOUT:-240} \
+    bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -20
 fi

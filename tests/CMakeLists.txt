@@ -167,6 +167,10 @@ target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_v
 hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
 target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
 target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
+# The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
+add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp support/main.cpp)
+target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_rhi hm_test_files Catch2::Catch2)
+catch_discover_tests(hm_pipeline_cache_file_tests)
 
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
 # hard-case scenes through the renderer, on every backend.

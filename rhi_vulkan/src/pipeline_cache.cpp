@@ -52,7 +52,8 @@ void VulkanDevice::open_pipeline_cache(const rhi::DeviceDesc& desc) {
             if (problem.empty())
                 initial = std::move(*payload);
             else
-                problem = cache_file_->path() + ": " + problem + "; ignored, pipelines are built from source (the file is replaced at exit)";
+                problem =
+                    cache_file_->path() + ": " + problem + "; ignored, pipelines are built from source (the file is replaced at exit)";
         }
         if (!problem.empty()) {
             status.note = problem;

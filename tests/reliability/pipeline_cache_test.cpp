@@ -11,7 +11,6 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -155,8 +154,10 @@ TEST_CASE("pipeline cache: a warm cache renders the cold cache's image, and the 
         test::require_no_messages(*d, "warm");
     }
     const test::Comparison c = test::compare(cold, warm, 0.0f);
-    if (c.differing) test::write_failure_images("pipeline-cache-warm", cold, warm);
-    CHECK(c.differing == 0);
+    INFO(c.summary());
+    if (c.changed_pixels) test::write_failure_images("pipeline-cache-warm", cold, warm);
+    CHECK(c.changed_pixels == 0);
+    CHECK(c.pixels == 96u * 64u);
 }
 
 TEST_CASE("pipeline cache: corrupt, truncated and foreign files are each ignored with a warning naming the file", "[pipeline-cache]") {
@@ -287,49 +288,23 @@ TEST_CASE("pipeline cache: concurrent writers never leave a torn file", "[pipeli
     CHECK(torn == 0);
     CHECK(reads > 0);
     // No temporary is left behind, and a device loads the survivor without a warning.
-    for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
-        CHECK(entry.path().extension() == ".hmpc");
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) CHECK(entry.path().extension() == ".hmpc");
     auto d = cached_device(dir.path());
     CHECK(d->info().pipeline_cache.loaded);
     require_probe(*d, 100);
     test::require_no_messages(*d, "after the race");
 }
 
-TEST_CASE("pipeline cache: an unwritable directory is a warning and the device works; the default directory follows XDG",
-          "[pipeline-cache]") {
+TEST_CASE("pipeline cache: an unwritable directory is a warning and the device works", "[pipeline-cache]") {
     test::TempDir dir("pcache-unwritable");
     // A directory under a regular file can be created by nobody, root included.
     test::write_text(dir / "file", "x");
     const std::filesystem::path bad = dir / "file" / "himalaya";
     {
         auto d = cached_device(bad);
+        CHECK_FALSE(d->info().pipeline_cache.loaded);
         require_probe(*d, 5);
         test::require_no_messages(*d, "unwritable cache directory");
-    }  // the store at destruction fails: a warning on stderr, no throw
+    }  // the store at destruction fails: a warning on stderr (tests/apps/hm_render_pipeline_cache_test.sh), no throw
     CHECK_FALSE(std::filesystem::exists(bad));
-
-    rhi::PipelineCacheFile file(bad.string(), "vulkan", "identity");
-    std::string problem;
-    const std::vector<std::byte> payload(16, std::byte{1});
-    CHECK_FALSE(file.store(payload, problem));
-    CHECK_THAT(problem, Catch::Contains(bad.string()));
-
-    // The default directory, under a controlled environment (restored after).
-    auto saved = [](const char* name) { return std::getenv(name) ? std::optional<std::string>(std::getenv(name)) : std::nullopt; };
-    const std::optional<std::string> xdg = saved("XDG_CACHE_HOME"), home = saved("HOME");
-    setenv("HOME", "/h", 1);
-    setenv("XDG_CACHE_HOME", "/x/cache", 1);
-    CHECK(rhi::default_pipeline_cache_dir() == "/x/cache/himalaya");
-    setenv("XDG_CACHE_HOME", "relative/cache", 1);  // not absolute: ignored (XDG base directory rule)
-    CHECK(rhi::default_pipeline_cache_dir() == "/h/.cache/himalaya");
-    unsetenv("XDG_CACHE_HOME");
-    CHECK(rhi::default_pipeline_cache_dir() == "/h/.cache/himalaya");
-    unsetenv("HOME");
-    CHECK(rhi::default_pipeline_cache_dir().empty());
-    for (const auto& [name, value] : {std::pair{"XDG_CACHE_HOME", xdg}, std::pair{"HOME", home}}) {
-        if (value)
-            setenv(name, value->c_str(), 1);
-        else
-            unsetenv(name);
-    }
 }
