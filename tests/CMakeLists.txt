@@ -19,10 +19,10 @@ endif()
 set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
 set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
     "Environment for every test (lavapipe ICD only: halves instance creation time)")
-# The programs' pipeline cache (hm_render, the viewer) is on by default in $XDG_CACHE_HOME/himalaya:
-# every test that runs them caches into the build tree instead of the user's cache (the
-# harness's own devices have the cache off, rhi::DeviceDesc::pipeline_cache_dir).
-list(APPEND HM_TEST_ENV "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-output/xdg-cache")
+# The programs' pipeline cache (hm_render, its batch mode, the viewer) is on by default in
+# $XDG_CACHE_HOME/himalaya: every test that runs them caches into the build tree instead of the
+# user's cache. The harness's own devices have the cache off (rhi::DeviceDesc::pipeline_cache_dir).
+set(HM_APP_TEST_ENV ${HM_TEST_ENV} "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-output/xdg-cache")
 # Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
 function(hm_backend_env backend out)
   if(backend STREQUAL "vulkan-swiftshader")
@@ -189,7 +189,7 @@ if(TARGET hm_render AND HM_CONVERT)
   add_test(NAME "hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_cli_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_cli)
   set_tests_properties("hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 18: hostile use of hm_render (atomic outputs, malformed environments, strict numbers).
 find_program(HM_PYTHON3 python3)
@@ -197,7 +197,7 @@ if(TARGET hm_render AND HM_PYTHON3)
   add_test(NAME "hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_hostile_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_hostile)
   set_tests_properties("hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 elseif(TARGET hm_render)
   message(WARNING "python3 not found: the hm_render hostile-use test is not registered (scripts/setup.sh installs it)")
 endif()
@@ -207,14 +207,14 @@ if(TARGET hm_render)
   add_test(NAME "hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_pipeline_cache_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_pipeline_cache)
   set_tests_properties("hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: hm_render --jobs (batch mode: warm device and scenes, manifest, bad jobs fail alone).
 if(TARGET hm_render AND HM_PYTHON3)
   add_test(NAME "hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_batch_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_batch)
   set_tests_properties("hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: hm_parity (agreeing devices pass, an impossible rule fails naming the pair, a corpus,
 # missing scenes). The strict case needs SwiftShader, an implementation that differs from Mesa.
@@ -227,14 +227,14 @@ if(TARGET hm_parity AND HM_PYTHON3)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_parity_test.sh $<TARGET_FILE:hm_parity> ${CMAKE_BINARY_DIR}/test-output/hm_parity
                    ${hm_parity_swiftshader})
   set_tests_properties("hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: the himalaya Python module (python/), imported from the build tree, on lavapipe.
 if(TARGET hm_python)
   add_test(NAME "python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
            COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_himalaya.py)
   set_tests_properties("python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
-    PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}"
+    PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_APP_TEST_ENV}"
     TIMEOUT 300 LABELS "python;vulkan")
   # python3 -m himalaya.dask_render on a local cluster of 2 workers (Debian's python3-distributed).
   execute_process(COMMAND ${HM_PYTHON_EXECUTABLE} -c "import distributed" RESULT_VARIABLE hm_no_distributed OUTPUT_QUIET ERROR_QUIET)
@@ -242,7 +242,7 @@ if(TARGET hm_python)
     add_test(NAME "python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
              COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask_render.py)
     set_tests_properties("python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
-      PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
+      PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
   else()
     message(WARNING "python3-distributed not found: the dask_render test is not registered (scripts/setup.sh installs it)")
   endif()

@@ -13,7 +13,8 @@ export HM_CACHE_DIR=$out/ibl  # the environment bakes' cache, kept apart from th
 
 "$render" --help | grep -q -- "--no-pipeline-cache" || fail "--help does not mention --no-pipeline-cache"
 
-files_in() { find "$1" -type f 2>/dev/null | wc -l; }
+# Files of ours under a directory (Mesa keeps its own shader cache in XDG_CACHE_HOME too).
+files_in() { find "$1" -path '*himalaya*' -type f 2>/dev/null | wc -l; }
 for backend in "vulkan" "gl --gl-context osmesa"; do
   tag=${backend%% *}
   dir=$out/$tag
@@ -27,14 +28,14 @@ for backend in "vulkan" "gl --gl-context osmesa"; do
 
   # 1. --no-pipeline-cache: nothing in XDG_CACHE_HOME nor in HOME.
   HOME=$dir/home XDG_CACHE_HOME=$dir/xdg run off --no-pipeline-cache
-  [ "$(files_in "$dir/xdg")" = 0 ] && [ "$(files_in "$dir/home")" = 0 ] || fail "$tag: --no-pipeline-cache wrote $(find "$dir/xdg" "$dir/home" -type f)"
+  [ "$(files_in "$dir/xdg")" = 0 ] && [ "$(files_in "$dir/home")" = 0 ] || fail "$tag: --no-pipeline-cache wrote $(find "$dir/xdg" "$dir/home" -path '*himalaya*' -type f)"
   grep -q "^pipeline cache: off" "$dir/off.out" || fail "$tag: --no-pipeline-cache not reported as off: $(grep 'pipeline cache' "$dir/off.out")"
 
   # 2. Cold, then warm, in XDG_CACHE_HOME/himalaya: the same image.
   HOME=$dir/home XDG_CACHE_HOME=$dir/xdg run cold
   grep -q "^pipeline cache: $dir/xdg/himalaya/.*(cold)" "$dir/cold.out" || fail "$tag: cold run: $(grep 'pipeline cache' "$dir/cold.out")"
   [ "$(find "$dir/xdg/himalaya" -name '*.hmpc' | wc -l)" = 1 ] || fail "$tag: expected one cache file, found: $(ls -la "$dir/xdg/himalaya")"
-  [ "$(files_in "$dir/home")" = 0 ] || fail "$tag: with XDG_CACHE_HOME set, HOME got $(find "$dir/home" -type f)"
+  [ "$(files_in "$dir/home")" = 0 ] || fail "$tag: with XDG_CACHE_HOME set, HOME got $(find "$dir/home" -path '*himalaya*' -type f)"
   HOME=$dir/home XDG_CACHE_HOME=$dir/xdg run warm
   grep -q "^pipeline cache: $dir/xdg/himalaya/.*(warm" "$dir/warm.out" || fail "$tag: warm run: $(grep 'pipeline cache' "$dir/warm.out")"
   ! grep -qi "pipeline cache" "$dir/warm.err" || fail "$tag: warm run warned: $(cat "$dir/warm.err")"
@@ -66,7 +67,7 @@ for backend in "vulkan" "gl --gl-context osmesa"; do
   HOME=$dir/home XDG_CACHE_HOME=$dir/race run race2 & p2=$!
   wait $p1 || fail "$tag: the first concurrent run failed"
   wait $p2 || fail "$tag: the second concurrent run failed"
-  [ "$(find "$dir/race" -type f | wc -l)" = 1 ] || fail "$tag: concurrent runs left $(find "$dir/race" -type f)"
+  [ "$(files_in "$dir/race")" = 1 ] || fail "$tag: concurrent runs left $(find "$dir/race" -path '*himalaya*' -type f)"
   HOME=$dir/home XDG_CACHE_HOME=$dir/race run race3
   grep -q "(warm" "$dir/race3.out" || fail "$tag: after concurrent runs: $(grep 'pipeline cache' "$dir/race3.out")"
   ! grep -qi "pipeline cache" "$dir/race3.err" || fail "$tag: after concurrent runs: $(cat "$dir/race3.err")"

@@ -7,6 +7,6 @@ if(TARGET hm_viewer AND HM_XVFB_RUN)
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh ${backend} $<TARGET_FILE:hm_render> $<TARGET_FILE:hm_viewer>
                      ${PROJECT_SOURCE_DIR}/shaders ${CMAKE_BINARY_DIR}/test-output/viewer-${backend})
     set_tests_properties("viewer: scripted session under Xvfb [${backend}]" PROPERTIES
-      ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 600 LABELS "viewer;${backend}")
+      ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 600 LABELS "viewer;${backend}")
   endforeach()
 endif()
