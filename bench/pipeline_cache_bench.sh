@@ -1,8 +1,13 @@
 #!/bin/bash
-# Issue 29: the first frame of a one-shot hm_render with a cold pipeline cache (empty directory)
-# against a warm one (the file the cold run left), per scene and device. Each run is a fresh
-# process; the figure is hm_render's own "N frame(s) X ms" (the frame loop: pipeline creation
-# plus the first frame's draws), and the process's wall time beside it.
+# Issue 29: the first frame of a one-shot hm_render with a cold pipeline cache against a warm
+# one, per scene and device. Each run is a fresh process with XDG_CACHE_HOME in a directory of
+# its own, and three runs share it in this order:
+#   cold     the directory is empty: our cache and the driver's own disk cache (Mesa's
+#            mesa_shader_cache and NVIDIA's GLCache follow XDG_CACHE_HOME too) are both cold;
+#   driver   --no-pipeline-cache: the driver's cache is warm (from the cold run), ours is off;
+#   warm     our cache is warm as well (the file the cold run left).
+# The figure is hm_render's own "1 frame(s) X ms" (pipeline creation plus the first frame's
+# draws), the median over RUNS directories; the process's wall time beside it.
 # Usage: bench/pipeline_cache_bench.sh HM_RENDER OUT.md [RUNS (default 3)]
 # HM_PCACHE_DEVICES: ';'-separated hm_render device arguments (default: lavapipe, llvmpipe GL
 # through OSMesa and EGL, SwiftShader; the GPU machine passes its own). HM_PCACHE_SCENES: scenes
@@ -17,45 +22,49 @@ swiftshader_icd=${HM_SWIFTSHADER_ICD:-/usr/lib/chromium/vk_swiftshader_icd.json}
 devices=${HM_PCACHE_DEVICES:-"--backend vulkan --adapter llvmpipe;--backend gl --gl-context osmesa;--backend gl --gl-context egl;--backend vulkan --adapter SwiftShader"}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-export HM_CACHE_DIR=$work/ibl  # environment bakes cached apart (they would otherwise differ between the first run and the rest)
+export HM_CACHE_DIR=$work/ibl # environment bakes: kept apart, and warm for every run (baked once below)
 
 median() { sort -n | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
-# one_run DIR DEVICE SCENE: prints "frame_ms wall_ms cache_line"
+# one_run XDG_DIR "DEVICE ARGS" SCENE [EXTRA]: prints "frame_ms wall_ms cache" (cache: the bytes
+# of the file it loaded, "cold", or "off")
 one_run() {
-  local dir=$1 dev=$2 scene=$3 t0 t1 log
+  local dir=$1 dev=$2 scene=$3 extra=${4:-} t0 t1 log frame
   t0=$(date +%s%N)
   # shellcheck disable=SC2086
-  log=$(XDG_CACHE_HOME=$dir "$render" $dev --scene "$scene" --size "$size" -o "$work/out.png" 2>&1) || { echo "FAILED: $log" >&2; echo "nan nan"; return; }
+  log=$(XDG_CACHE_HOME=$dir "$render" $dev --scene "$scene" --size "$size" -o "$work/out.png" $extra 2>&1) ||
+    { echo "FAILED: $dev $scene $extra: $log" >&2; echo "nan nan failed"; return; }
   t1=$(date +%s%N)
-  local frame
   frame=$(sed -n 's/.*1 frame(s) \([0-9.]*\) ms.*/\1/p' <<<"$log")
-  echo "$frame $(( (t1 - t0) / 1000000 ))"
-  grep "^pipeline cache:" <<<"$log" >"$work/cache-line"
+  cache=$(sed -n -e 's/^pipeline cache: .*(warm, \([0-9]*\) bytes)$/\1B/p' -e 's/^pipeline cache: .*(cold)$/cold/p' \
+    -e 's/^pipeline cache: off.*/off/p' <<<"$log")
+  echo "$frame $(((t1 - t0) / 1000000)) ${cache:-?}"
 }
+# SwiftShader needs its ICD named; the other devices keep the caller's loader settings.
+with_icd() { if [ -n "$icd" ]; then VK_ICD_FILENAMES=$icd "$@"; else "$@"; fi; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {if (b > 0) printf "%.2f", a / b; else printf "nan"}'; }
 
 {
-  echo "| device | scene | cold first frame (ms) | warm first frame (ms) | warm / cold | cold process (ms) | warm process (ms) | cache file |"
+  echo "Size $size, median of $runs fresh cache directories; first frame in ms (hm_render's frame loop), process wall time in ms in brackets."
+  echo
+  echo "| device | scene | cold (all caches empty) | driver cache only (--no-pipeline-cache) | warm (ours + driver's) | warm / cold | warm / driver only | our file (warm run) |"
   echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
 } >"$out"
 IFS=';' read -r -a device_list <<<"$devices"
 for dev in "${device_list[@]}"; do
-  env_icd=""
-  [[ $dev == *SwiftShader* ]] && env_icd=$swiftshader_icd
+  icd=${VK_ICD_FILENAMES:-}
+  [[ $dev == *SwiftShader* ]] && icd=$swiftshader_icd
   for scene in $scenes; do
-    cold_f=(); cold_w=(); warm_f=(); warm_w=()
+    with_icd one_run "$work/ibl-warmup" "$dev" "$scene" >/dev/null # bakes the environment into HM_CACHE_DIR
+    c_f=(); c_w=(); d_f=(); d_w=(); w_f=(); w_w=()
     for ((i = 0; i < runs; ++i)); do
       dir=$work/cache-$i
       rm -rf "$dir"
-      read -r f w < <(VK_ICD_FILENAMES=${env_icd:-${VK_ICD_FILENAMES:-}} one_run "$dir" "$dev" "$scene")
-      cold_f+=("$f"); cold_w+=("$w")
-      read -r f w < <(VK_ICD_FILENAMES=${env_icd:-${VK_ICD_FILENAMES:-}} one_run "$dir" "$dev" "$scene")
-      warm_f+=("$f"); warm_w+=("$w")
-      line=$(cat "$work/cache-line" 2>/dev/null)
+      read -r f w < <(with_icd one_run "$dir" "$dev" "$scene"); c_f+=("$f"); c_w+=("$w")
+      read -r f w < <(with_icd one_run "$dir" "$dev" "$scene" --no-pipeline-cache); d_f+=("$f"); d_w+=("$w")
+      read -r f w file < <(with_icd one_run "$dir" "$dev" "$scene"); w_f+=("$f"); w_w+=("$w")
     done
-    cf=$(printf '%s\n' "${cold_f[@]}" | median); wf=$(printf '%s\n' "${warm_f[@]}" | median)
-    cw=$(printf '%s\n' "${cold_w[@]}" | median); ww=$(printf '%s\n' "${warm_w[@]}" | median)
-    ratio=$(awk -v c="$cf" -v w="$wf" 'BEGIN {printf (c > 0 ? "%.2f" : "nan"), w / c}')
-    bytes=$(sed -n 's/.*warm, \([0-9]*\) bytes.*/\1 bytes/p' <<<"$line")
-    echo "| $dev | $scene | $cf | $wf | $ratio | $cw | $ww | ${bytes:-${line#pipeline cache: }} |" | tee -a "$out"
+    cf=$(printf '%s\n' "${c_f[@]}" | median); df=$(printf '%s\n' "${d_f[@]}" | median); wf=$(printf '%s\n' "${w_f[@]}" | median)
+    cw=$(printf '%s\n' "${c_w[@]}" | median); dw=$(printf '%s\n' "${d_w[@]}" | median); ww=$(printf '%s\n' "${w_w[@]}" | median)
+    echo "| $dev | $scene | $cf ($cw) | $df ($dw) | $wf ($ww) | $(ratio "$wf" "$cf") | $(ratio "$wf" "$df") | $file |" | tee -a "$out"
   done
 done

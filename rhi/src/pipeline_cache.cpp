@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -190,7 +191,23 @@ bool PipelineCacheFile::store(std::span<const std::byte> payload, std::string& p
     }
     loaded_checksum_ = fnv1a64(payload);
     loaded_length_ = payload.size();
+    remove_stale_temporaries();
     return true;
+}
+
+void PipelineCacheFile::remove_stale_temporaries() const {
+    // A writer killed between open and rename leaves its temporary; one older than any write
+    // can take is removed (a live writer's is young, and its rename would not need it anyway).
+    const std::string prefix = std::filesystem::path(path_).filename().string() + ".tmp-";
+    std::error_code ec;
+    const auto now = std::filesystem::file_time_type::clock::now();
+    for (const auto& entry : std::filesystem::directory_iterator(dir_, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind(prefix, 0) != 0) continue;
+        std::error_code e2;
+        const auto written = entry.last_write_time(e2);
+        if (!e2 && now - written > std::chrono::minutes(10)) std::filesystem::remove(entry.path(), e2);
+    }
 }
 
 }  // namespace hm::rhi

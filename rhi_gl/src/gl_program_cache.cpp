@@ -126,7 +126,10 @@ GLuint ProgramCache::program(const std::string& pipeline_name, const std::vector
             gl.ProgramBinary(program, GLenum(e.format), e.binary.data(), GLsizei(e.binary.size()));
             GLint ok = 0;
             gl.GetProgramiv(program, GL_LINK_STATUS, &ok);
-            if (ok) return program;
+            if (ok) {
+                used_.insert(key);
+                return program;
+            }
             gl.DeleteProgram(program);
         }
         // A driver may refuse a binary it wrote (the spec allows it); compile and replace it.
@@ -148,6 +151,7 @@ GLuint ProgramCache::program(const std::string& pipeline_name, const std::vector
             e.binary.resize(size_t(written));
             e.format = format;
             table_[key] = std::move(e);
+            used_.insert(key);
             changed_ = true;
         }
     }
@@ -156,8 +160,13 @@ GLuint ProgramCache::program(const std::string& pipeline_name, const std::vector
 
 void ProgramCache::save() {
     if (!file_ || !changed_) return;
+    std::vector<std::byte> payload = encode(table_);
+    if (payload.size() > kMaxBytes) {
+        std::erase_if(table_, [&](const auto& entry) { return !used_.count(entry.first); });
+        payload = encode(table_);
+    }
     std::string problem;
-    if (!file_->store(encode(table_), problem)) std::fprintf(stderr, "warning: GL %s\n", problem.c_str());
+    if (!file_->store(payload, problem)) std::fprintf(stderr, "warning: GL %s\n", problem.c_str());
     changed_ = false;
 }
 

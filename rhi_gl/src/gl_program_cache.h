@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "gl_api.h"
@@ -30,7 +31,11 @@ public:
     // build_program (and the new binary is kept for save()).
     GLuint program(const std::string& pipeline_name, const std::vector<GlslStage>& stages);
     // Writes the table back if it changed (device destruction; a failure is a warning on stderr).
+    // Entries of earlier sessions are kept, unless the table would pass kMaxBytes: then only
+    // the programs this device used are written (the file cannot grow without bound as shaders
+    // change, e.g. under the viewer's hot reload).
     void save();
+    static constexpr size_t kMaxBytes = size_t(64) << 20;
 
     // The table's encoding (the payload inside the envelope), for the tests.
     struct Entry {
@@ -48,6 +53,7 @@ private:
     std::optional<rhi::PipelineCacheFile> file_;
     std::vector<GLint> formats_;
     Table table_;
+    std::unordered_set<uint64_t> used_;  // keys this device linked or loaded
     bool changed_ = false;
 };
 

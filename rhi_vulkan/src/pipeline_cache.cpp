@@ -60,7 +60,9 @@ void VulkanDevice::open_pipeline_cache(const rhi::DeviceDesc& desc) {
             add_message(rhi::MessageSeverity::Warning, rhi::MessageType::Other, "Vulkan pipeline cache: " + problem);
         }
     } else {
+        // Off means off: pipelines are created without a cache object, as before the cache existed.
         status.note = "off (DeviceDesc::pipeline_cache_dir is empty)";
+        return;
     }
     VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
     ci.initialDataSize = initial.size();
@@ -82,7 +84,7 @@ void VulkanDevice::open_pipeline_cache(const rhi::DeviceDesc& desc) {
 
 void VulkanDevice::save_pipeline_cache() {
     if (!pipeline_cache_) return;
-    if (cache_file_) {
+    {
         size_t size = 0;
         std::vector<std::byte> data;
         VkResult r = vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr);

@@ -326,8 +326,8 @@ public:
     void set_object_name(VkObjectType type, uint64_t handle, const std::string& name) const;
 
     // The pipeline cache every pipeline is created through (pipeline_cache.cpp): loaded from
-    // DeviceDesc::pipeline_cache_dir at creation, written back at destruction; an empty
-    // in-memory cache when the on-disk one is off.
+    // DeviceDesc::pipeline_cache_dir at creation, written back at destruction; VK_NULL_HANDLE
+    // (no cache) when the on-disk one is off.
     VkPipelineCache pipeline_cache() const { return pipeline_cache_; }
 
     PFN_vkCmdBeginDebugUtilsLabelEXT cmd_begin_label = nullptr;

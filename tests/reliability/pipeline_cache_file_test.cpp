@@ -101,6 +101,17 @@ TEST_CASE("pipeline cache file: stored, loaded, and an unchanged payload is not 
     REQUIRE(b.store(payload_of(3, 100), problem));
     CHECK(std::filesystem::last_write_time(a.path()) != before - std::chrono::hours(1));
 
+    // A temporary left by a writer killed mid-write is removed once stale; a young one (a live
+    // writer's) is left alone.
+    const std::string stale = a.path() + ".tmp-999999-0", young = a.path() + ".tmp-999998-0";
+    test::write_text(stale, "half a file");
+    test::write_text(young, "half a file");
+    std::filesystem::last_write_time(stale, std::filesystem::file_time_type::clock::now() - std::chrono::hours(1));
+    REQUIRE(b.store(payload_of(6, 100), problem));
+    CHECK_FALSE(std::filesystem::exists(stale));
+    CHECK(std::filesystem::exists(young));
+    std::filesystem::remove(young);
+
     // Another identity gets another file, and refuses this one if it is copied over its own.
     rhi::PipelineCacheFile c((dir / "sub").string(), "vulkan", "device C");
     CHECK(c.path() != a.path());

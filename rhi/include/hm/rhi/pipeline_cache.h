@@ -61,9 +61,12 @@ public:
     // reader or a concurrent writer sees the old file or the new one, never a mix). Skipped
     // when `payload` equals what load() returned. False, with `problem`, when the directory
     // cannot be created or written: the cache is an optimisation, the caller warns and goes on.
+    // Temporaries of this file older than ten minutes (a writer killed mid-write) are removed.
     bool store(std::span<const std::byte> payload, std::string& problem);
 
 private:
+    void remove_stale_temporaries() const;
+
     std::string dir_;
     std::string path_;
     std::string identity_;
