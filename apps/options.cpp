@@ -1,7 +1,5 @@
 #include "options.h"
 
-#include "hm/rhi/pipeline_cache.h"
-
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -11,6 +9,7 @@
 
 #include <tinyexr.h>
 
+#include "hm/rhi/pipeline_cache.h"
 #include "hm/scene/animation.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"

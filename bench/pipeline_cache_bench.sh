@@ -1,13 +1,17 @@
 #!/bin/bash
 # Issue 29: the first frame of a one-shot hm_render with a cold pipeline cache against a warm
 # one, per scene and device. Each run is a fresh process with XDG_CACHE_HOME in a directory of
-# its own, and three runs share it in this order:
+# its own, and six runs share it in this order: cold, prime, driver, warm, warm, driver.
 #   cold     the directory is empty: our cache and the driver's own disk cache (Mesa's
 #            mesa_shader_cache and NVIDIA's GLCache follow XDG_CACHE_HOME too) are both cold;
 #   driver   --no-pipeline-cache: the driver's cache is warm (from the cold run), ours is off;
 #   warm     our cache is warm as well (the file the cold run left).
-# The figure is hm_render's own "1 frame(s) X ms" (pipeline creation plus the first frame's
-# draws), the median over RUNS directories; the process's wall time beside it.
+#   prime    --no-pipeline-cache, not counted: Mesa's cache keeps warming over the first two
+#            or three runs (measured on lavapipe, whose VkPipelineCache data is a 32-byte header:
+#            our cache cannot change its runs, and without this run the later ones looked faster).
+# driver and warm alternate (ABBA), so that a driver cache still warming up favours neither. The figure is hm_render's own "1 frame(s) X ms" (pipeline creation plus
+# the first frame's draws): the median over RUNS directories (cold) and twice as many samples
+# (driver, warm); the process's wall time beside it.
 # Usage: bench/pipeline_cache_bench.sh HM_RENDER OUT.md [RUNS (default 3)]
 # HM_PCACHE_DEVICES: ';'-separated hm_render device arguments (default: lavapipe, llvmpipe GL
 # through OSMesa and EGL, SwiftShader; the GPU machine passes its own). HM_PCACHE_SCENES: scenes
@@ -44,7 +48,7 @@ with_icd() { if [ -n "$icd" ]; then VK_ICD_FILENAMES=$icd "$@"; else "$@"; fi; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN {if (b > 0) printf "%.2f", a / b; else printf "nan"}'; }
 
 {
-  echo "Size $size, median of $runs fresh cache directories; first frame in ms (hm_render's frame loop), process wall time in ms in brackets."
+  echo "Size $size, $runs fresh cache directories (runs: cold, prime, driver, warm, warm, driver); median first frame in ms (hm_render's frame loop), process wall time in ms in brackets."
   echo
   echo "| device | scene | cold (all caches empty) | driver cache only (--no-pipeline-cache) | warm (ours + driver's) | warm / cold | warm / driver only | our file (warm run) |"
   echo "| --- | --- | --- | --- | --- | --- | --- | --- |"
@@ -60,8 +64,11 @@ for dev in "${device_list[@]}"; do
       dir=$work/cache-$i
       rm -rf "$dir"
       read -r f w < <(with_icd one_run "$dir" "$dev" "$scene"); c_f+=("$f"); c_w+=("$w")
+      with_icd one_run "$dir" "$dev" "$scene" --no-pipeline-cache >/dev/null
       read -r f w < <(with_icd one_run "$dir" "$dev" "$scene" --no-pipeline-cache); d_f+=("$f"); d_w+=("$w")
       read -r f w file < <(with_icd one_run "$dir" "$dev" "$scene"); w_f+=("$f"); w_w+=("$w")
+      read -r f w file < <(with_icd one_run "$dir" "$dev" "$scene"); w_f+=("$f"); w_w+=("$w")
+      read -r f w < <(with_icd one_run "$dir" "$dev" "$scene" --no-pipeline-cache); d_f+=("$f"); d_w+=("$w")
     done
     cf=$(printf '%s\n' "${c_f[@]}" | median); df=$(printf '%s\n' "${d_f[@]}" | median); wf=$(printf '%s\n' "${w_f[@]}" | median)
     cw=$(printf '%s\n' "${c_w[@]}" | median); dw=$(printf '%s\n' "${d_w[@]}" | median); ww=$(printf '%s\n' "${w_w[@]}" | median)

@@ -8,7 +8,8 @@
 # sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt), pipeline-cache-nvidia.md.
 # Stages: HM_STAGES="bench parity sweep pcache" (default all four; one device call is at most 10
 # minutes, so split them over two calls where needed). Extra arguments go to hm_bench.
-# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL).
+# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
+# pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
 stages=" ${HM_STAGES:-bench parity sweep pcache} "
 . bench/device_env.sh
@@ -57,6 +58,10 @@ if [[ $stages == *" sweep "* ]]; then
   tar -C /tmp/sweep -czf "$OUT/sweep-nvidia.tar.gz" .
 fi
 if [[ $stages == *" pcache "* ]]; then
-  HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl" timeout ${HM_PCACHE_TIMEOUT:-240} \
-    bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -20
+  # Twice: with the NVIDIA driver's own shader disk cache as it comes, and with it off
+  # (__GL_SHADER_DISK_CACHE=0, Vulkan and GL alike), which leaves our cache alone to measure.
+  export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl"
+  timeout ${HM_PCACHE_TIMEOUT:-200} bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
+  __GL_SHADER_DISK_CACHE=0 timeout ${HM_PCACHE_TIMEOUT:-200} \
+    bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia-no-driver-cache.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
 fi
