@@ -122,7 +122,14 @@ int main(int argc, char** argv) {
             for (const auto& t : frame.timers) std::printf("  %-16s %8.3f ms\n", t.name.c_str(), t.ms);
             std::printf("  %-16s %8.3f ms\n", "total", total);
         }
-        for (const auto& m : device->take_messages()) std::fprintf(stderr, "validation: %s\n", m.text.c_str());
+        for (const auto& m : device->take_messages()) {
+            // The validation layer's and KHR_debug's findings as before; the device's own notes
+            // (a pipeline cache file ignored, a driver's hint) say what they are.
+            const char* kind = m.type == rhi::MessageType::Validation     ? "validation"
+                               : m.severity == rhi::MessageSeverity::Info ? "hm_render: note"
+                                                                          : "hm_render: warning";
+            std::fprintf(stderr, "%s: %s\n", kind, m.text.c_str());
+        }
         for (const auto& f : files) std::printf("wrote %s\n", f.path.string().c_str());
         return 0;
     } catch (const apps::UsageError& e) {  // a value only checkable later (the stress scene's counts)

@@ -2,7 +2,8 @@
 # hm_render's on-disk pipeline cache (issue 29, docs/pipeline-cache.md), on lavapipe and on
 # llvmpipe GL: the cache file goes to $XDG_CACHE_HOME/himalaya, else $HOME/.cache/himalaya; a
 # warm run writes the image of a cold one; --no-pipeline-cache writes nothing; an unwritable
-# directory is a warning, never a failure; two concurrent runs leave a file a third run loads.
+# directory is a warning, never a failure; a damaged file is a warning and is replaced; two
+# concurrent runs leave a file a third run loads; a GL driver without binary formats is off.
 # Usage: hm_render_pipeline_cache_test.sh HM_RENDER OUT_DIR
 set -euo pipefail
 render=$1
@@ -57,7 +58,7 @@ for backend in "vulkan" "gl --gl-context osmesa"; do
   file=$(find "$dir/xdg/himalaya" -name '*.hmpc')
   head -c 100 "$file" >"$dir/short" && mv "$dir/short" "$file"
   HOME=$dir/home XDG_CACHE_HOME=$dir/xdg run damaged
-  grep -q "$file: truncated" "$dir/damaged.err" || fail "$tag: no warning naming the truncated file: $(cat "$dir/damaged.err")"
+  grep -q "^hm_render: warning: .*pipeline cache: $file: truncated" "$dir/damaged.err" || fail "$tag: no warning naming the truncated file: $(cat "$dir/damaged.err")"
   cmp -s "$dir/off.png" "$dir/damaged.png" || fail "$tag: the image differs after a damaged cache"
   HOME=$dir/home XDG_CACHE_HOME=$dir/xdg run repaired
   grep -q "(warm" "$dir/repaired.out" || fail "$tag: the damaged file was not replaced: $(grep 'pipeline cache' "$dir/repaired.out")"
@@ -72,4 +73,12 @@ for backend in "vulkan" "gl --gl-context osmesa"; do
   grep -q "(warm" "$dir/race3.out" || fail "$tag: after concurrent runs: $(grep 'pipeline cache' "$dir/race3.out")"
   ! grep -qi "pipeline cache" "$dir/race3.err" || fail "$tag: after concurrent runs: $(cat "$dir/race3.err")"
 done
+
+# 7. A GL driver that offers no program binary format (Mesa with its own cache disabled): the
+#    cache says it is off and why, and writes nothing.
+MESA_SHADER_CACHE_DISABLE=true XDG_CACHE_HOME=$out/noformats "$render" --backend gl --scene demo --size 96x64 -o "$out/noformats.png" \
+  >"$out/noformats.out" 2>"$out/noformats.err" || { cat "$out/noformats.err" >&2; fail "gl without binary formats: hm_render failed"; }
+grep -q "^pipeline cache: off: this GL driver offers no program binary format" "$out/noformats.out" ||
+  fail "gl without binary formats: $(grep 'pipeline cache' "$out/noformats.out")"
+[ "$(files_in "$out/noformats")" = 0 ] || fail "gl without binary formats: wrote $(find "$out/noformats" -path '*himalaya*' -type f)"
 echo "hm_render pipeline cache: all checks passed"
