@@ -417,10 +417,10 @@ struct DeviceDesc {
 
 // What became of DeviceDesc::pipeline_cache_dir.
 struct PipelineCacheStatus {
-    std::string path;        // the device's cache file; empty when the cache is off
-    bool loaded = false;     // a valid file was found and handed to the driver (warm)
+    std::string path;     // the device's cache file; empty when the cache is off
+    bool loaded = false;  // a valid file was found and handed to the driver (warm)
     uint64_t loaded_bytes = 0;
-    std::string note;        // why the cache is off or was not loaded ("" when loaded or cold)
+    std::string note;  // why the cache is off or was not loaded ("" when loaded or cold)
 };
 
 struct DeviceInfo {
