@@ -155,6 +155,8 @@ public:
         info_.driver = "hm_rhi_null";
         info_.context = desc.window ? "window" : "headless";
         info_.presentable = desc.window.has_value();
+        // Nothing is compiled, so nothing is cached (DeviceDesc::pipeline_cache_dir is ignored).
+        info_.pipeline_cache.note = "off: the null backend compiles nothing";
         info_.depth_clamp = true;
         info_.bc_compression = true;
         info_.max_texture_units = 16;
