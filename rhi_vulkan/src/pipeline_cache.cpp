@@ -42,27 +42,25 @@ std::string driver_header_problem(const std::vector<std::byte>& data, const VkPh
 
 void VulkanDevice::open_pipeline_cache(const rhi::DeviceDesc& desc) {
     rhi::PipelineCacheStatus& status = info_.pipeline_cache;
-    std::vector<std::byte> initial;
-    if (!desc.pipeline_cache_dir.empty()) {
-        cache_file_.emplace(desc.pipeline_cache_dir, "vulkan", identity_of(physical_props_, info_.driver));
-        status.path = cache_file_->path();
-        std::string problem;
-        if (auto payload = cache_file_->load(problem)) {
-            problem = driver_header_problem(*payload, physical_props_);
-            if (problem.empty())
-                initial = std::move(*payload);
-            else
-                problem =
-                    cache_file_->path() + ": " + problem + "; ignored, pipelines are built from source (the file is replaced at exit)";
-        }
-        if (!problem.empty()) {
-            status.note = problem;
-            add_message(rhi::MessageSeverity::Warning, rhi::MessageType::Other, "Vulkan pipeline cache: " + problem);
-        }
-    } else {
+    if (desc.pipeline_cache_dir.empty()) {
         // Off means off: pipelines are created without a cache object, as before the cache existed.
         status.note = "off (DeviceDesc::pipeline_cache_dir is empty)";
         return;
+    }
+    cache_file_.emplace(desc.pipeline_cache_dir, "vulkan", identity_of(physical_props_, info_.driver));
+    status.path = cache_file_->path();
+    std::vector<std::byte> initial;
+    std::string problem;
+    if (auto payload = cache_file_->load(problem)) {
+        problem = driver_header_problem(*payload, physical_props_);
+        if (problem.empty())
+            initial = std::move(*payload);
+        else
+            problem = cache_file_->path() + ": " + problem + "; ignored, pipelines are built from source (the file is replaced at exit)";
+    }
+    if (!problem.empty()) {
+        status.note = problem;
+        add_message(rhi::MessageSeverity::Warning, rhi::MessageType::Other, "Vulkan pipeline cache: " + problem);
     }
     VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
     ci.initialDataSize = initial.size();
@@ -84,25 +82,23 @@ void VulkanDevice::open_pipeline_cache(const rhi::DeviceDesc& desc) {
 
 void VulkanDevice::save_pipeline_cache() {
     if (!pipeline_cache_) return;
-    {
-        size_t size = 0;
-        std::vector<std::byte> data;
-        VkResult r = vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr);
-        if (r == VK_SUCCESS) {
-            data.resize(size);
-            r = vkGetPipelineCacheData(device_, pipeline_cache_, &size, data.data());
-            data.resize(size);
-        }
-        std::string problem;
-        if (r != VK_SUCCESS)
-            problem = std::string("vkGetPipelineCacheData failed: ") + result_string(r) + "; nothing cached";
-        else
-            cache_file_->store(data, problem);
-        // The device is going away: nobody will call take_messages() again.
-        if (!problem.empty()) std::fprintf(stderr, "warning: Vulkan %s\n", problem.c_str());
+    size_t size = 0;
+    std::vector<std::byte> data;
+    VkResult r = vkGetPipelineCacheData(device_, pipeline_cache_, &size, nullptr);
+    if (r == VK_SUCCESS) {
+        data.resize(size);
+        r = vkGetPipelineCacheData(device_, pipeline_cache_, &size, data.data());
+        data.resize(size);
     }
     vkDestroyPipelineCache(device_, pipeline_cache_, nullptr);
     pipeline_cache_ = VK_NULL_HANDLE;
+    std::string problem;
+    if (r != VK_SUCCESS)
+        problem = std::string("pipeline cache: vkGetPipelineCacheData failed: ") + result_string(r) + "; nothing cached";
+    else
+        cache_file_->store(data, problem);
+    // The device is going away: nobody will call take_messages() again.
+    if (!problem.empty()) std::fprintf(stderr, "warning: Vulkan %s\n", problem.c_str());
 }
 
 }  // namespace hm::vk
