@@ -40,6 +40,10 @@ function(hm_tier_missing name why)
 endfunction()
 set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
     "Environment for every test (lavapipe ICD only: halves instance creation time)")
+# The programs' pipeline cache (hm_render, its batch mode, the viewer) is on by default in
+# $XDG_CACHE_HOME/himalaya: every test that runs them caches into the build tree instead of the
+# user's cache. The harness's own devices have the cache off (rhi::DeviceDesc::pipeline_cache_dir).
+set(HM_APP_TEST_ENV ${HM_TEST_ENV} "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-output/xdg-cache")
 # Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
 function(hm_backend_env backend out)
   if(backend STREQUAL "vulkan-swiftshader")
@@ -233,6 +237,16 @@ target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rh
 target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_rhi_null hm_fuzz_seeds
   TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
+# Issue 29: the on-disk pipeline cache on every device (warm = cold, damaged files ignored with a
+# warning, concurrent writers). It reads the GL backend's program table (rhi_gl/src).
+hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
+target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
+# The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
+add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp support/main.cpp)
+target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_rhi hm_test_files Catch2::Catch2)
+hm_add_catch_tests(hm_pipeline_cache_file_tests)
+
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
 # hard-case scenes through the renderer, on every backend.
 hm_add_backend_tests(hm_numerics_tests numerics/numerics_common.cpp numerics/numerics_shader_test.cpp numerics/numerics_scene_test.cpp
@@ -263,21 +277,29 @@ if(TARGET hm_render AND HM_CONVERT)
   add_test(NAME "hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_cli_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_cli)
   set_tests_properties("hm_render: debug modes in --help, ignored content reported, --tonemap none, --no-shadows, usage errors" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 18: hostile use of hm_render (atomic outputs, malformed environments, strict numbers).
 if(TARGET hm_render AND HM_PYTHON3)
   add_test(NAME "hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_hostile_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_hostile)
   set_tests_properties("hm_render: outputs all or none, malformed environments refused, strict numbers, unmatched adapters" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+endif()
+# Issue 29: hm_render's pipeline cache: --no-pipeline-cache writes nothing, warm image = cold image,
+# XDG_CACHE_HOME / HOME, an unwritable directory is a warning, concurrent runs leave a valid file.
+if(TARGET hm_render)
+  add_test(NAME "hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_pipeline_cache_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_pipeline_cache)
+  set_tests_properties("hm_render: pipeline cache in XDG_CACHE_HOME, warm image equals cold, --no-pipeline-cache writes nothing, unwritable is a warning" PROPERTIES
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: hm_render --jobs (batch mode: warm device and scenes, manifest, bad jobs fail alone).
 if(TARGET hm_render AND HM_PYTHON3)
   add_test(NAME "hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_render_batch_test.sh $<TARGET_FILE:hm_render> ${CMAKE_BINARY_DIR}/test-output/hm_render_batch)
   set_tests_properties("hm_render --jobs: batch images equal single runs, manifest and checksums, bad jobs fail alone, cache eviction" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: hm_parity (agreeing devices pass, an impossible rule fails naming the pair, a corpus,
 # missing scenes). The strict case needs SwiftShader, an implementation that differs from Mesa.
@@ -294,7 +316,7 @@ if(TARGET hm_parity AND HM_PYTHON3)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_parity_test.sh $<TARGET_FILE:hm_parity> ${CMAKE_BINARY_DIR}/test-output/hm_parity
                    ${hm_parity_swiftshader})
   set_tests_properties("hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene" PROPERTIES
-    ENVIRONMENT "${HM_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
+    ENVIRONMENT "${HM_APP_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
 endif()
 # Issue 21: the himalaya Python module (python/), imported from the build tree, on lavapipe.
 if(TARGET hm_render AND NOT TARGET hm_python)
@@ -304,7 +326,7 @@ if(TARGET hm_python)
   add_test(NAME "python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
            COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_himalaya.py)
   set_tests_properties("python: himalaya.Renderer images equal hm_render's, analytic background, scene handles, errors as exceptions [vulkan]"
-    PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}"
+    PROPERTIES ENVIRONMENT "HM_TEST_BACKEND=vulkan;PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_APP_TEST_ENV}"
     TIMEOUT 300 LABELS "python;vulkan")
   # python3 -m himalaya.dask_render on a local cluster of 2 workers (Debian's python3-distributed).
   execute_process(COMMAND ${HM_PYTHON_EXECUTABLE} -c "import distributed" RESULT_VARIABLE hm_no_distributed OUTPUT_QUIET ERROR_QUIET)
@@ -312,7 +334,7 @@ if(TARGET hm_python)
     add_test(NAME "python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
              COMMAND ${HM_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_dask_render.py)
     set_tests_properties("python: dask_render on a local cluster of 2 workers: sharded, dead worker replaced and retried, bounded retries [vulkan]"
-      PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
+      PROPERTIES ENVIRONMENT "PYTHONPATH=${HM_PYTHON_DIR};HM_RENDER=$<TARGET_FILE:hm_render>;${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "python;vulkan")
   else()
     hm_tier_missing(dask "python3-distributed not found")
   endif()
