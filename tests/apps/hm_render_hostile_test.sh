@@ -111,7 +111,7 @@ for f in t n i; do [ ! -e "$out/$f.png" ] || fail "a failed run left $f.png behi
 expect 2 "--size width: expected an integer in 1..16384, got ' 64'" 2 -- --size " 64x64"
 expect 2 "--size width: expected an integer in 1..16384, got '\+64'" 2 -- --size +64x64
 expect 2 "--size height: expected an integer in 1..16384, got '64px'" 2 -- --size 64x64px
-expect 2 "--exposure: expected a finite number" 2 -- --exposure ''
+expect 2 "--exposure needs a value, and it is empty" 2 -- --exposure ''
 expect 2 "--exposure: expected a finite number" 2 -- --exposure 1.5x
 expect 2 "--exposure: expected a finite number" 2 -- --exposure nan
 expect 2 "--spp: expected an integer" 2 -- --spp 0x10
