@@ -3,6 +3,7 @@
 // message names the call, the object and, where there is one, the fix.
 #include <algorithm>
 #include <bit>
+#include <utility>
 
 #include "hm/rhi/device.h"
 #include "hm/rhi/reflection.h"
@@ -123,6 +124,8 @@ BindGroup::BindGroup(const BindGroupDesc& d) : Object(d.name), layout_(d.layout)
         for (const BindGroupEntry& e : d.entries)
             if (e.binding == l.binding) textures_.push_back({e.texture, l.binding, l.type == BindingType::StorageTexture, e.mip});
     }
+    for (const BindGroupEntry& e : d.entries)
+        if (e.buffer) buffers_.push_back(e.buffer);
 }
 
 // ---- Swapchain ---------------------------------------------------------------------------------
@@ -288,6 +291,13 @@ void Device::write_buffer(Buffer& b, uint64_t offset, std::span<const std::byte>
         fail("write_buffer(" + quoted(b.name()) + ")",
              num(data.size()) + " bytes at offset " + num(offset) + " exceed its size " + num(b.desc().size));
     if (data.empty()) return;
+    // Upload buffers are written in place: never under a submission that may still read them.
+    if (b.desc().memory == Memory::Upload && b.last_use_ > known_complete_ && !is_complete(b.last_use_))
+        fail("write_buffer(" + quoted(b.name()) + ")",
+             "submission " + num(b.last_use_) +
+                 " reads this Upload buffer and has not completed; write another copy (one per frame in flight, rhi::FrameRing) "
+                 "or wait(" +
+                 num(b.last_use_) + ") first");
     do_write_buffer(b, offset, data);
 }
 
@@ -316,6 +326,7 @@ void Device::write_texture(Texture& t, uint32_t mip, uint32_t layer, std::span<c
 
 std::vector<std::byte> Device::read_texture(const Texture& t, uint32_t mip, uint32_t layer) {
     check_subresource("read_texture", t, mip, layer);
+    wait_last();
     if (t.desc().samples > 1)
         fail("read_texture(" + quoted(t.name()) + ")", "the texture has " + num(t.desc().samples) +
                                                            " samples; resolve it into a single-sample texture "
@@ -332,12 +343,13 @@ std::vector<std::byte> Device::read_buffer(const Buffer& b, uint64_t offset, uin
         fail("read_buffer(" + quoted(b.name()) + ")", "range [" + num(offset) + ", +" + num(size) + ") exceeds its size " + num(total));
     if (size == 0) size = total - offset;
     if (size == 0) return {};
+    wait_last();
     return do_read_buffer(b, offset, size);
 }
 
 std::unique_ptr<CommandList> Device::begin_commands() { return do_begin_commands(); }
 
-void Device::submit(CommandList& list) {
+SubmissionId Device::submit(CommandList& list) {
     if (list.device_ != this) fail("submit", "the command list was made by another device");
     list.require_recording("submit");
     if (list.pass_ != CommandList::PassKind::None)
@@ -345,7 +357,76 @@ void Device::submit(CommandList& list) {
     if (list.timer_open_) fail("submit", "timer " + quoted(list.open_timer_) + " is still open; call end_timer()");
     if (list.labels_) fail("submit", num(list.labels_) + " debug label(s) are still open; call pop_label()");
     list.submitted_ = true;
-    do_submit(list);
+    const SubmissionId id = submitted_ + 1;
+    try {
+        do_submit(list, id);
+    } catch (const Error& e) {
+        throw Error("rhi::submit (submission " + num(id) + "): " + e.what());
+    }
+    submitted_ = id;
+    for (const Buffer* b : list.used_) b->last_use_ = id;
+    list.used_.clear();
+    // Results are kept for kKeptResults submissions: never let more be pending.
+    if (id > kKeptResults) wait(id - kKeptResults);
+    return id;
+}
+
+void Device::fail_pending(const std::string& call, SubmissionId id) const {
+    if (id > submitted_) fail(call, "submission " + num(id) + " was never made (the last is " + num(submitted_) + ")");
+    fail(call, "submission " + num(id) + " has not completed yet; wait(" + num(id) + ") or poll is_complete(" + num(id) + ") first");
+}
+
+void Device::completed(SubmissionId id) {
+    known_complete_ = std::max(known_complete_, id);
+    for (; collected_ < known_complete_; ++collected_) results_.emplace(collected_ + 1, do_collect(collected_ + 1));
+    while (results_.size() > kKeptResults) results_.erase(results_.begin());
+}
+
+void Device::wait(SubmissionId id, std::chrono::milliseconds timeout) {
+    if (id <= known_complete_) return;
+    const std::string call = "wait(" + num(id) + ")";
+    if (id > submitted_) fail(call, "submission " + num(id) + " was never made (the last is " + num(submitted_) + ")");
+    if (!do_wait(id, timeout))
+        fail(call, "submission " + num(id) + " did not complete within " + num(uint64_t(timeout.count())) +
+                       " ms; the GPU may be hung, or the bound is too short for this work");
+    completed(id);
+}
+
+bool Device::is_complete(SubmissionId id) {
+    if (id <= known_complete_) return true;
+    if (id > submitted_) fail_pending("is_complete(" + num(id) + ")", id);
+    if (!do_is_complete(id)) return false;
+    completed(id);
+    return true;
+}
+
+void Device::wait_idle() {
+    do_wait_idle();
+    completed(submitted_);
+}
+
+SubmissionId Device::wait_last() {
+    wait(submitted_);
+    return submitted_;
+}
+
+std::vector<TimerResult> Device::timer_results(SubmissionId id) {
+    if (id == 0) return {};
+    if (id > known_complete_) fail_pending("timer_results(" + num(id) + ")", id);
+    auto it = results_.find(id);
+    if (it == results_.end())
+        fail("timer_results(" + num(id) + ")", "the results of submission " + num(id) + " are no longer kept (the last " +
+                                                   num(kKeptResults) + " submissions are); read them sooner");
+    return it->second.timers;
+}
+
+std::vector<std::vector<std::byte>> Device::take_readbacks(SubmissionId id) {
+    if (id > known_complete_ || id == 0) fail_pending("take_readbacks(" + num(id) + ")", id);
+    auto it = results_.find(id);
+    if (it == results_.end())
+        fail("take_readbacks(" + num(id) + ")", "the results of submission " + num(id) + " are no longer kept (the last " +
+                                                    num(kKeptResults) + " submissions are); take them sooner");
+    return std::exchange(it->second.readbacks, {});
 }
 
 std::vector<Message> Device::take_messages() {
@@ -585,6 +666,7 @@ void CommandList::set_bind_group(uint32_t index, const BindGroup& g) {
     if constexpr (kCommandChecks) {
         groups_[index] = &g;
         groups_checked_ &= ~(1u << index);
+        for (const Buffer* b : g.buffers()) use(*b);
     }
 }
 
@@ -621,6 +703,7 @@ void CommandList::set_vertex_buffer(uint32_t slot, const Buffer& b, uint64_t off
     do_set_vertex_buffer(slot, b, offset);
     if constexpr (kCommandChecks) {
         vertex_slots_ |= 1u << slot;
+        use(b);
     }
 }
 
@@ -636,6 +719,7 @@ void CommandList::set_index_buffer(const Buffer& b, IndexType type, uint64_t off
     do_set_index_buffer(b, type, offset);
     if constexpr (kCommandChecks) {
         index_bound_ = true;
+        use(b);
     }
 }
 
@@ -715,6 +799,21 @@ void CommandList::end_timer() {
     if (!timer_open_) fail("end_timer", "no timer is open; call begin_timer() first");
     do_end_timer();
     timer_open_ = false;
+}
+
+void CommandList::read_texture(const Texture& t, uint32_t mip, uint32_t layer) {
+    require_recording("read_texture");
+    const std::string call = "read_texture(" + quoted(t.name()) + ")";
+    if (pass_ != PassKind::None) fail(call, "inside pass " + quoted(pass_name_) + "; read textures between passes");
+    if (mip >= t.desc().mips || layer >= t.desc().layers)
+        fail(call, "mip " + num(mip) + " layer " + num(layer) + " is out of range (the texture has " + num(t.desc().mips) + " mips, " +
+                       num(t.desc().layers) + " layers)");
+    if (t.desc().samples > 1)
+        fail(call, "the texture has " + num(t.desc().samples) + " samples; resolve it into a single-sample texture and read that");
+    if (readbacks_ >= kMaxReadbacksPerList)
+        fail(call, "more than kMaxReadbacksPerList (" + num(kMaxReadbacksPerList) + ") readbacks in one command list");
+    do_read_texture(t, mip, layer);
+    ++readbacks_;
 }
 
 void CommandList::push_label(const std::string& name) {

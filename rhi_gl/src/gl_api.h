@@ -59,6 +59,7 @@ namespace hm::gl {
     X(MapNamedBufferRange, MAPNAMEDBUFFERRANGE)                                                 \
     X(UnmapNamedBuffer, UNMAPNAMEDBUFFER)                                                       \
     X(BindBufferRange, BINDBUFFERRANGE)                                                         \
+    X(BindBuffer, BINDBUFFER)                                                                   \
     /* textures and samplers */                                                                 \
     X(CreateTextures, CREATETEXTURES)                                                           \
     X(DeleteTextures, DELETETEXTURES)                                                           \

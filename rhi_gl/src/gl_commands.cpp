@@ -82,6 +82,7 @@ const char* op_name(Op op) {
         case Op::EndTimer: return "end_timer";
         case Op::PushLabel: return "push_label";
         case Op::PopLabel: return "pop_label";
+        case Op::ReadTexture: return "read_texture";
     }
     return "command";
 }
@@ -219,6 +220,10 @@ void GlCommandList::do_end_timer() { record(Op::EndTimer); }
 void GlCommandList::do_push_label(const std::string& text) { record(Op::PushLabel).index = {name(text)}; }
 
 void GlCommandList::do_pop_label() { record(Op::PopLabel); }
+
+void GlCommandList::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    record(Op::ReadTexture).read = {&static_cast<const GlTexture&>(texture), mip, layer};
+}
 
 // ---- replay -------------------------------------------------------------------------------------
 namespace {
@@ -419,6 +424,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
         }
         case Op::PushLabel: gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str()); break;
         case Op::PopLabel: gl.PopDebugGroup(); break;
+        case Op::ReadTexture: device.read_into_buffer(*c.read.texture, c.read.mip, c.read.layer); break;
     }
 }
 

@@ -20,6 +20,7 @@ class GlDevice;
 class GlPipeline;
 class GlBindGroup;
 class GlBuffer;
+class GlTexture;
 
 enum class Op : uint8_t {
     BeginRenderPass,
@@ -40,6 +41,7 @@ enum class Op : uint8_t {
     EndTimer,
     PushLabel,
     PopLabel,
+    ReadTexture,
 };
 // The RHI call of each op, named in glGetError messages.
 const char* op_name(Op op);
@@ -81,6 +83,10 @@ struct Command {
     struct Dispatch {
         uint32_t x, y, z;
     };
+    struct Read {
+        const GlTexture* texture;
+        uint32_t mip, layer;
+    };
     Op op;
     union {
         Index index;
@@ -93,6 +99,7 @@ struct Command {
         IndexBuf index_buffer;
         Draw draw;
         Dispatch dispatch;
+        Read read;
     };
 };
 
@@ -188,6 +195,7 @@ public:
     void do_end_timer() override;
     void do_push_label(const std::string& name) override;
     void do_pop_label() override;
+    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
 
     // Replays every command; called by GlDevice::submit (the validation layer checked the list).
     void execute();

@@ -104,9 +104,9 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
 }
 
 GlDevice::~GlDevice() {
-    wait_idle();
-    clear_timers();
-    if (last_submit_) gl_.DeleteSync(last_submit_);
+    do_wait_idle();
+    for (Submission& sub : submissions_) free_results(sub);
+    submissions_.clear();
     for (auto& [key, fb] : framebuffers_) gl_.DeleteFramebuffers(1, &fb.fbo);
     framebuffers_.clear();
     push_ring_.reset();
@@ -338,13 +338,8 @@ std::unique_ptr<rhi::Swapchain> GlDevice::do_create_swapchain(uint32_t width, ui
 void GlDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) {
     auto& b = static_cast<GlBuffer&>(buffer);
     if (b.mapped()) {
-        // In place, like Vulkan's host-visible memory, but not under work still reading it:
-        // submit only flushes, so wait for the last submission first.
-        if (last_submit_) {
-            gl_.ClientWaitSync(last_submit_, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
-            gl_.DeleteSync(last_submit_);
-            last_submit_ = nullptr;
-        }
+        // In place, like Vulkan's host-visible memory: the validation layer has refused the
+        // write if a submission not known complete reads this buffer.
         std::memcpy(b.mapped() + offset, data.data(), data.size());
         return;
     }
@@ -419,32 +414,105 @@ void GlDevice::recycle_stream(CommandStream&& stream) noexcept {
     if (spare_streams_.size() < kSpareStreams) spare_streams_.push_back(std::move(stream));
 }
 
-void GlDevice::do_submit(rhi::CommandList& commands) {
-    clear_timers();
+void GlDevice::do_submit(rhi::CommandList& commands, rhi::SubmissionId id) {
+    timers_.clear();
+    readbacks_.clear();
     static_cast<GlCommandList&>(commands).execute();
-    if (last_submit_) gl_.DeleteSync(last_submit_);
-    last_submit_ = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    Submission sub{.id = id, .fence = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0)};
+    sub.timers = std::move(timers_);
+    sub.readbacks = std::move(readbacks_);
+    submissions_.push_back(std::move(sub));
+    submitted_id_ = id;
     gl_.Flush();
     check_errors("submit");
 }
 
-void GlDevice::wait_idle() {
-    gl_.Finish();
-    if (last_submit_) {
-        gl_.DeleteSync(last_submit_);
-        last_submit_ = nullptr;
+void GlDevice::read_into_buffer(const GlTexture& t, uint32_t mip, uint32_t layer) {
+    barrier_if_needed();
+    Readback rb{.size = t.image_size(mip)};
+    gl_.CreateBuffers(1, &rb.buffer);
+    gl_.NamedBufferStorage(rb.buffer, static_cast<GLsizeiptr>(rb.size), nullptr, GL_CLIENT_STORAGE_BIT);
+    const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
+    const GlFormat& f = t.format();
+    // With a pixel-pack buffer bound the copy is queued like a draw; `pixels` is its offset.
+    gl_.BindBuffer(GL_PIXEL_PACK_BUFFER, rb.buffer);
+    if (f.compressed)
+        gl_.GetCompressedTextureSubImage(t.id(), static_cast<GLint>(mip), 0, 0, static_cast<GLint>(layer), w, h, 1,
+                                         static_cast<GLsizei>(rb.size), nullptr);
+    else
+        gl_.GetTextureSubImage(t.id(), static_cast<GLint>(mip), 0, 0, static_cast<GLint>(layer), w, h, 1, f.format, f.type,
+                               static_cast<GLsizei>(rb.size), nullptr);
+    gl_.BindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    readbacks_.push_back(rb);
+}
+
+void GlDevice::completed(rhi::SubmissionId id) {
+    for (Submission& sub : submissions_) {
+        if (sub.id > id) break;
+        if (sub.fence) gl_.DeleteSync(std::exchange(sub.fence, nullptr));
+    }
+    completed_id_ = std::max(completed_id_, id);
+    while (!deferred_.empty() && deferred_.front().first <= completed_id_) {
+        auto fn = std::move(deferred_.front().second);
+        deferred_.pop_front();
+        fn();
     }
 }
 
-void GlDevice::clear_timers() {
-    for (PendingTimer& t : timers_)
-        if (t.queries[0]) gl_.DeleteQueries(2, t.queries);
-    timers_.clear();
+bool GlDevice::do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) {
+    if (id <= completed_id_) return true;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (Submission& sub : submissions_) {
+        if (sub.id > id) break;
+        if (!sub.fence) continue;
+        const auto left = std::max(std::chrono::nanoseconds(0), deadline - std::chrono::steady_clock::now());
+        const GLenum r = gl_.ClientWaitSync(sub.fence, GL_SYNC_FLUSH_COMMANDS_BIT, static_cast<GLuint64>(left.count()));
+        if (r == GL_TIMEOUT_EXPIRED) return false;
+        if (r == GL_WAIT_FAILED) throw rhi::Error("GL backend: glClientWaitSync failed on submission " + std::to_string(sub.id));
+        completed(sub.id);
+    }
+    completed(id);
+    return true;
 }
 
-std::vector<rhi::TimerResult> GlDevice::timer_results() {
-    std::vector<rhi::TimerResult> out;
-    for (const PendingTimer& t : timers_) {
+bool GlDevice::do_is_complete(rhi::SubmissionId id) {
+    for (Submission& sub : submissions_) {
+        if (sub.id > id || completed_id_ >= id) break;
+        if (!sub.fence) continue;
+        const GLenum r = gl_.ClientWaitSync(sub.fence, 0, 0);
+        if (r != GL_ALREADY_SIGNALED && r != GL_CONDITION_SATISFIED) return false;
+        completed(sub.id);
+    }
+    return completed_id_ >= id;
+}
+
+void GlDevice::do_wait_idle() {
+    gl_.Finish();
+    completed(submitted_id_);
+}
+
+void GlDevice::defer(std::function<void()> destroy) {
+    if (completed_id_ >= submitted_id_) {
+        destroy();
+        return;
+    }
+    deferred_.emplace_back(submitted_id_, std::move(destroy));
+}
+
+void GlDevice::free_results(Submission& sub) {
+    if (sub.fence) gl_.DeleteSync(std::exchange(sub.fence, nullptr));
+    for (PendingTimer& t : sub.timers)
+        if (t.queries[0]) gl_.DeleteQueries(2, t.queries);
+    for (Readback& rb : sub.readbacks) gl_.DeleteBuffers(1, &rb.buffer);
+    sub.timers.clear();
+    sub.readbacks.clear();
+}
+
+rhi::Device::SubmissionResults GlDevice::do_collect(rhi::SubmissionId id) {
+    SubmissionResults out;
+    auto it = std::find_if(submissions_.begin(), submissions_.end(), [&](const Submission& s) { return s.id == id; });
+    if (it == submissions_.end()) return out;
+    for (const PendingTimer& t : it->timers) {
         rhi::TimerResult r{.name = t.name};
         if (t.queries[0]) {
             GLuint64 a = 0, b = 0;
@@ -456,9 +524,15 @@ std::vector<rhi::TimerResult> GlDevice::timer_results() {
             r.ms = std::chrono::duration<double, std::milli>(t.end - t.start).count();
             r.source = rhi::TimerSource::WallClockFinish;
         }
-        out.push_back(std::move(r));
+        out.timers.push_back(std::move(r));
     }
-    check_errors("timer_results");
+    for (const Readback& rb : it->readbacks) {
+        out.readbacks.emplace_back(rb.size);
+        gl_.GetNamedBufferSubData(rb.buffer, 0, static_cast<GLsizeiptr>(rb.size), out.readbacks.back().data());
+    }
+    check_errors("collect (timers, readbacks)");
+    free_results(*it);
+    submissions_.erase(it);
     return out;
 }
 

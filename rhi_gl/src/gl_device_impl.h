@@ -6,6 +6,8 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -96,9 +98,11 @@ public:
     std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
 
     std::unique_ptr<rhi::CommandList> do_begin_commands() override;
-    void do_submit(rhi::CommandList& commands) override;
-    void wait_idle() override;
-    std::vector<rhi::TimerResult> timer_results() override;
+    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override;
+    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) override;
+    bool do_is_complete(rhi::SubmissionId id) override;
+    void do_wait_idle() override;
+    SubmissionResults do_collect(rhi::SubmissionId id) override;
     std::vector<rhi::Message> do_take_messages() override;
     uint64_t live_objects() const override { return live_.load(); }
     uint64_t allocated_bytes() const override { return allocated_.load(); }
@@ -153,12 +157,32 @@ public:
         std::chrono::steady_clock::time_point start{}, end{};  // wall-clock path
     };
     std::vector<PendingTimer>& pending_timers() { return timers_; }
+    // read_texture in a list: an asynchronous copy into a pixel-pack buffer, read once the
+    // submission's fence has signalled.
+    void read_into_buffer(const GlTexture& texture, uint32_t mip, uint32_t layer);
+    // Runs `destroy` (GL deletes) once every submission made so far has completed (its
+    // glFenceSync signalled); at once when none is pending.
+    void defer(std::function<void()> destroy);
 
 private:
+    struct Readback {
+        GLuint buffer = 0;
+        size_t size = 0;
+    };
+    // One submission until its results are collected: the fence (null once signalled), its
+    // timers and readbacks.
+    struct Submission {
+        rhi::SubmissionId id = 0;
+        GLsync fence = nullptr;
+        std::vector<PendingTimer> timers;
+        std::vector<Readback> readbacks;
+    };
     void check_errors_slow(const char* what);
     void init_state();
     void query_info();
-    void clear_timers();
+    void free_results(Submission& s);
+    // Marks every submission up to `id` complete (fences deleted) and runs the deferred deletes.
+    void completed(rhi::SubmissionId id);
 
     rhi::DeviceDesc desc_;
     std::unique_ptr<Context> context_;
@@ -183,8 +207,11 @@ private:
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation
     bool storage_writes_pending_ = false;
-    std::vector<PendingTimer> timers_;
-    GLsync last_submit_ = nullptr;
+    std::vector<PendingTimer> timers_;     // of the list being executed
+    std::vector<Readback> readbacks_;      // of the list being executed
+    std::deque<Submission> submissions_;  // in order; pending, or complete and not yet collected
+    rhi::SubmissionId submitted_id_ = 0, completed_id_ = 0;
+    std::deque<std::pair<rhi::SubmissionId, std::function<void()>>> deferred_;
 };
 
 }  // namespace hm::gl

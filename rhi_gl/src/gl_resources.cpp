@@ -51,10 +51,13 @@ GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(
     device_.memory_allocated(desc.size);
 }
 
+// The GL names are deleted once the submissions made so far completed (GlDevice::defer).
 GlBuffer::~GlBuffer() {
-    if (mapped_) device_.gl().UnmapNamedBuffer(id_);
-    device_.gl().DeleteBuffers(1, &id_);
-    device_.memory_freed(desc_.size);
+    device_.defer([d = &device_, id = id_, mapped = mapped_ != nullptr, bytes = desc_.size] {
+        if (mapped) d->gl().UnmapNamedBuffer(id);
+        d->gl().DeleteBuffers(1, &id);
+        d->memory_freed(bytes);
+    });
 }
 
 // ---- Texture ----------------------------------------------------------------------------------
@@ -86,9 +89,12 @@ GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc)
 }
 
 GlTexture::~GlTexture() {
+    // The cache is keyed by address, which a new texture may reuse: forget it now.
     device_.forget_texture(*this);
-    device_.gl().DeleteTextures(1, &id_);
-    device_.memory_freed(storage_bytes());
+    device_.defer([d = &device_, id = id_, bytes = storage_bytes()] {
+        d->gl().DeleteTextures(1, &id);
+        d->memory_freed(bytes);
+    });
 }
 
 uint64_t GlTexture::storage_bytes() const {
@@ -123,7 +129,9 @@ GlSampler::GlSampler(GlDevice& device, const rhi::SamplerDesc& desc) : rhi::Samp
     device_.check_errors("create_sampler");
 }
 
-GlSampler::~GlSampler() { device_.gl().DeleteSamplers(1, &id_); }
+GlSampler::~GlSampler() {
+    device_.defer([d = &device_, id = id_] { d->gl().DeleteSamplers(1, &id); });
+}
 
 // ---- Shader -----------------------------------------------------------------------------------
 GlShader::GlShader(GlDevice& device, const rhi::ShaderDesc& desc) : rhi::Shader(desc), live_(device) {}
@@ -231,8 +239,10 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc) :
 }
 
 GlPipeline::~GlPipeline() {
-    if (vao_) device_.gl().DeleteVertexArrays(1, &vao_);
-    device_.gl().DeleteProgram(program_);
+    device_.defer([d = &device_, vao = vao_, program = program_] {
+        if (vao) d->gl().DeleteVertexArrays(1, &vao);
+        d->gl().DeleteProgram(program);
+    });
 }
 
 }  // namespace hm::gl

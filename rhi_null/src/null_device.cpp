@@ -105,6 +105,7 @@ class NullCommandList final : public rhi::CommandList {
 public:
     explicit NullCommandList(const rhi::Device& device) : rhi::CommandList(device) {}
     std::vector<std::string> timers;  // in recording order
+    std::vector<std::vector<std::byte>> readbacks;
 
     void do_begin_render_pass(const rhi::RenderPassDesc&) override {}
     void do_end_render_pass() override {}
@@ -124,6 +125,8 @@ public:
     void do_end_timer() override {}
     void do_push_label(const std::string&) override {}
     void do_pop_label() override {}
+    // What the texture holds now: its uploaded level, or zeros (nothing draws here).
+    void do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) override;
 };
 
 class NullSwapchain final : public rhi::Swapchain {
@@ -145,6 +148,16 @@ private:
     rhi::Device& device_;
     std::unique_ptr<rhi::Texture> image_;
 };
+
+std::vector<std::byte> level_bytes(const rhi::Texture& t, uint32_t mip, uint32_t layer) {
+    const auto& levels = static_cast<const NullTexture&>(t).levels;
+    if (auto it = levels.find({mip, layer}); it != levels.end()) return it->second;
+    return std::vector<std::byte>(rhi::image_bytes(t.desc().format, t.width(mip), t.height(mip)));
+}
+
+void NullCommandList::do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) {
+    readbacks.push_back(level_bytes(t, mip, layer));
+}
 
 class NullDevice final : public rhi::Device {
 public:
@@ -168,8 +181,6 @@ public:
     }
 
     const rhi::DeviceInfo& info() const override { return info_; }
-    void wait_idle() override {}
-    std::vector<rhi::TimerResult> timer_results() override { return timers_; }
     uint64_t live_objects() const override { return counters_.live; }
     uint64_t allocated_bytes() const override { return counters_.allocated; }
     uint64_t peak_allocated_bytes() const override { return counters_.peak; }
@@ -208,9 +219,7 @@ protected:
         static_cast<NullTexture&>(t).levels[{mip, layer}].assign(data.begin(), data.end());
     }
     std::vector<std::byte> do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) override {
-        const auto& levels = static_cast<const NullTexture&>(t).levels;
-        if (auto it = levels.find({mip, layer}); it != levels.end()) return it->second;
-        return std::vector<std::byte>(rhi::image_bytes(t.desc().format, t.width(mip), t.height(mip)));
+        return level_bytes(t, mip, layer);
     }
     std::vector<std::byte> do_read_buffer(const rhi::Buffer& b, uint64_t offset, uint64_t size) override {
         std::vector<std::byte> out(size);
@@ -219,21 +228,40 @@ protected:
     }
 
     std::unique_ptr<rhi::CommandList> do_begin_commands() override { return std::make_unique<NullCommandList>(*this); }
-    void do_submit(rhi::CommandList& commands) override {
-        timers_.clear();
-        for (const std::string& name : static_cast<NullCommandList&>(commands).timers)
-            timers_.push_back({name, 0.0, rhi::TimerSource::NotMeasured});
+    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override {
+        auto& list = static_cast<NullCommandList&>(commands);
+        SubmissionResults r;
+        for (const std::string& name : list.timers) r.timers.push_back({name, 0.0, rhi::TimerSource::NotMeasured});
+        r.readbacks = std::move(list.readbacks);
+        results_.emplace(id, std::move(r));
+        last_ = id;
+        if (!held_) complete_ = id;
+    }
+    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds) override { return id <= complete_; }
+    bool do_is_complete(rhi::SubmissionId id) override { return id <= complete_; }
+    void do_wait_idle() override { complete_ = last_; }
+    SubmissionResults do_collect(rhi::SubmissionId id) override {
+        auto it = results_.find(id);
+        SubmissionResults r = std::move(it->second);
+        results_.erase(it);
+        return r;
     }
     std::vector<rhi::Message> do_take_messages() override { return std::exchange(messages_, {}); }
 
 public:
     void inject(rhi::Message m) { messages_.push_back(std::move(m)); }
+    void hold(bool h) {
+        held_ = h;
+        if (!h) complete_ = last_;
+    }
 
 private:
     std::vector<rhi::Message> messages_;
     rhi::DeviceInfo info_;
     Counters counters_;
-    std::vector<rhi::TimerResult> timers_;
+    std::map<rhi::SubmissionId, SubmissionResults> results_;  // submitted, not yet collected
+    rhi::SubmissionId last_ = 0, complete_ = 0;
+    bool held_ = false;
 };
 
 }  // namespace
@@ -241,5 +269,7 @@ private:
 std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc) { return std::make_unique<NullDevice>(desc); }
 
 void inject_message(rhi::Device& device, rhi::Message message) { dynamic_cast<NullDevice&>(device).inject(std::move(message)); }
+
+void hold_submissions(rhi::Device& device, bool hold) { dynamic_cast<NullDevice&>(device).hold(hold); }
 
 }  // namespace hm::null

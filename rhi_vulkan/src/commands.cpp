@@ -291,3 +291,27 @@ void VulkanCommandList::do_pop_label() {
 }
 
 }  // namespace hm::vk
+
+namespace hm::vk {
+
+void VulkanCommandList::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
+    const auto& t = static_cast<const VulkanTexture&>(texture);
+    const uint64_t bytes = rhi::image_bytes(t.desc().format, t.width(mip), t.height(mip));
+    rec_->readbacks.push_back(
+        std::make_unique<RawBuffer>(device_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, t.name() + " (readback)"));
+    const VkImageLayout before = t.layout(mip, layer);
+    std::vector<VkImageMemoryBarrier2> barriers;
+    add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    emit_barriers(cmd(), barriers);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {t.aspect(), mip, layer, 1};
+    region.imageExtent = {t.width(mip), t.height(mip), 1};
+    vkCmdCopyImageToBuffer(cmd(), t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, rec_->readbacks.back()->handle(), 1, &region);
+    // Back to where it was, so the layouts later commands assume stay true; the copy's write
+    // reaches the host through the fence (a host-visible, coherent readback buffer).
+    barriers.clear();
+    if (before != VK_IMAGE_LAYOUT_UNDEFINED) add_transition(barriers, t, mip, 1, layer, 1, before);
+    emit_barriers(cmd(), barriers);
+}
+
+}  // namespace hm::vk

@@ -542,7 +542,7 @@ void VulkanDevice::free_recording(Recording& rec) {
     rec = {};
 }
 
-uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, bool user) {
+uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, rhi::SubmissionId id) {
     check(vkEndCommandBuffer(rec->cmd), "vkEndCommandBuffer", "command list");
     const VkFence fence = rec->fence;
 
@@ -567,20 +567,24 @@ uint64_t VulkanDevice::submit_recording(std::unique_ptr<Recording> rec, VkSemaph
         check(r, "vkQueueSubmit2", "command list");
     }
     const uint64_t serial = next_serial_++;
-    if (user) last_user_serial_ = serial;
-    in_flight_.push_back({serial, std::move(rec), user});
+    in_flight_.push_back({serial, std::move(rec), id});
     retire(false);
     return serial;
 }
 
-void VulkanDevice::do_submit(rhi::CommandList& commands) {
+void VulkanDevice::do_submit(rhi::CommandList& commands, rhi::SubmissionId id) {
     auto& list = static_cast<VulkanCommandList&>(commands);
-    submit_recording(list.finish(), take_pending_acquire(), VK_NULL_HANDLE, true);
+    submit_recording(list.finish(), take_pending_acquire(), VK_NULL_HANDLE, id);
 }
 
 void VulkanDevice::retire_one(InFlight& f) {
-    if (f.user && f.serial == last_user_serial_) {
-        timer_results_.clear();
+    if (f.id) {
+        SubmissionResults& out = results_[f.id];
+        for (const auto& rb : f.rec->readbacks) {
+            out.readbacks.emplace_back(rb->size());
+            std::memcpy(out.readbacks.back().data(), rb->mapped(), rb->size());
+        }
+        f.rec->readbacks.clear();
         const auto& names = f.rec->timer_names;
         if (!names.empty()) {
             std::vector<uint64_t> ticks(names.size() * 2);
@@ -590,9 +594,10 @@ void VulkanDevice::retire_one(InFlight& f) {
             const uint64_t mask = caps_.timestamp_valid_bits >= 64 ? ~0ull : ((1ull << caps_.timestamp_valid_bits) - 1);
             for (size_t i = 0; i < names.size(); ++i) {
                 const uint64_t delta = (ticks[2 * i + 1] - ticks[2 * i]) & mask;
-                timer_results_.push_back({names[i], double(delta) * caps_.timestamp_period_ns * 1e-6, rhi::TimerSource::GpuTimestamp});
+                out.timers.push_back({names[i], double(delta) * caps_.timestamp_period_ns * 1e-6, rhi::TimerSource::GpuTimestamp});
             }
         }
+        completed_id_ = f.id;
     }
     completed_serial_ = std::max(completed_serial_, f.serial);
     // Kept for the next list: the command buffer and the fence are reset here, once the GPU is
@@ -648,12 +653,38 @@ void VulkanDevice::run_deferred() {
     }
 }
 
-void VulkanDevice::wait_idle() {
+void VulkanDevice::do_wait_idle() {
     check(vkDeviceWaitIdle(device_), "vkDeviceWaitIdle", "device");
     retire(true);
 }
 
-std::vector<rhi::TimerResult> VulkanDevice::timer_results() { return timer_results_; }
+bool VulkanDevice::do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (completed_id_ < id && !in_flight_.empty()) {
+        InFlight& f = in_flight_.front();
+        const auto left = std::max(std::chrono::nanoseconds(0), deadline - std::chrono::steady_clock::now());
+        const VkResult r = vkWaitForFences(device_, 1, &f.rec->fence, VK_TRUE, uint64_t(left.count()));
+        if (r == VK_TIMEOUT) return false;
+        check(r, "vkWaitForFences", "submission " + std::to_string(id));
+        retire_one(f);
+        in_flight_.pop_front();
+    }
+    run_deferred();
+    return true;
+}
+
+bool VulkanDevice::do_is_complete(rhi::SubmissionId id) {
+    retire(false);
+    return completed_id_ >= id;
+}
+
+rhi::Device::SubmissionResults VulkanDevice::do_collect(rhi::SubmissionId id) {
+    auto it = results_.find(id);
+    if (it == results_.end()) return {};
+    SubmissionResults r = std::move(it->second);
+    results_.erase(it);
+    return r;
+}
 
 void VulkanDevice::add_message(rhi::MessageSeverity severity, rhi::MessageType type, std::string text) {
     std::lock_guard lock(messages_mutex_);
@@ -672,7 +703,7 @@ void VulkanDevice::immediate(const std::function<void(VkCommandBuffer)>& record)
     emit_barriers(rec->cmd, {});
     record(rec->cmd);
     emit_barriers(rec->cmd, {});
-    wait_serial(submit_recording(std::move(rec), VK_NULL_HANDLE, VK_NULL_HANDLE, false));
+    wait_serial(submit_recording(std::move(rec), VK_NULL_HANDLE, VK_NULL_HANDLE, 0));
 }
 
 // ---- uploads and readbacks ---------------------------------------------------------------------
@@ -756,7 +787,7 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
 
 std::vector<std::byte> VulkanDevice::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
     const auto& t = static_cast<const VulkanTexture&>(texture);
-    wait_idle();
+    do_wait_idle();
     const uint64_t bytes = image_bytes(t.desc().format, t.width(mip), t.height(mip));
     RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, t.name() + " (readback)");
     const VkImageLayout before = t.layout(mip, layer);
@@ -780,7 +811,7 @@ std::vector<std::byte> VulkanDevice::do_read_texture(const rhi::Texture& texture
 
 std::vector<std::byte> VulkanDevice::do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     const auto& b = static_cast<const VulkanBuffer&>(buffer);
-    wait_idle();
+    do_wait_idle();
     std::vector<std::byte> out(size);
     if (b.mapped()) {
         std::memcpy(out.data(), b.mapped() + offset, size);

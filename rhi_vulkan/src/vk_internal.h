@@ -189,6 +189,7 @@ struct Recording {
     VkQueryPool queries = VK_NULL_HANDLE;  // kMaxTimersPerList * 2 timestamps, when the queue has them
     VkFence fence = VK_NULL_HANDLE;        // unsignalled until submitted
     std::vector<std::string> timer_names;  // timer i uses queries 2i and 2i+1
+    std::vector<std::unique_ptr<RawBuffer>> readbacks;  // read_texture copies, in order
 };
 
 class VulkanCommandList final : public rhi::CommandList {
@@ -215,6 +216,7 @@ public:
     void do_end_timer() override;
     void do_push_label(const std::string& name) override;
     void do_pop_label() override;
+    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
 
     // Ends recording and gives the command buffer to the device (called by Device::submit).
     std::unique_ptr<Recording> finish();
@@ -273,9 +275,11 @@ public:
     std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
 
     std::unique_ptr<rhi::CommandList> do_begin_commands() override;
-    void do_submit(rhi::CommandList& commands) override;
-    void wait_idle() override;
-    std::vector<rhi::TimerResult> timer_results() override;
+    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override;
+    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) override;
+    bool do_is_complete(rhi::SubmissionId id) override;
+    void do_wait_idle() override;
+    SubmissionResults do_collect(rhi::SubmissionId id) override;
     std::vector<rhi::Message> do_take_messages() override;
     uint64_t live_objects() const override { return live_; }
     uint64_t allocated_bytes() const override { return allocated_; }
@@ -312,7 +316,8 @@ public:
     // and waits for it. Used by uploads and readbacks.
     void immediate(const std::function<void(VkCommandBuffer)>& record);
     // Submits a finished command buffer; returns its serial. `wait`/`signal` are binary semaphores.
-    uint64_t submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, bool user);
+    // `id`: the RHI submission it is (0: the backend's own upload or readback).
+    uint64_t submit_recording(std::unique_ptr<Recording> rec, VkSemaphore wait, VkSemaphore signal, rhi::SubmissionId id);
     void wait_serial(uint64_t serial);
     // Frees a recording that was never submitted.
     void discard_recording(std::unique_ptr<Recording> rec);
@@ -331,7 +336,7 @@ private:
     struct InFlight {
         uint64_t serial;
         std::unique_ptr<Recording> rec;
-        bool user;
+        rhi::SubmissionId id;  // 0: internal
     };
     void free_recording(Recording& rec);
     static constexpr size_t kSpareRecordings = 4;
@@ -362,11 +367,11 @@ private:
 
     uint64_t next_serial_ = 1;
     uint64_t completed_serial_ = 0;
-    uint64_t last_user_serial_ = 0;
+    rhi::SubmissionId completed_id_ = 0;  // the last RHI submission retired
     std::deque<InFlight> in_flight_;
+    std::map<rhi::SubmissionId, SubmissionResults> results_;  // retired, not yet collected
     std::vector<std::unique_ptr<Recording>> spare_recordings_;  // retired, ready to record again
     std::deque<std::pair<uint64_t, std::function<void()>>> deferred_;
-    std::vector<rhi::TimerResult> timer_results_;
     VkSemaphore pending_acquire_ = VK_NULL_HANDLE;
 
     uint64_t live_ = 0;

@@ -9,6 +9,8 @@
 
 #include <cstdint>
 #include <algorithm>
+#include <chrono>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -20,6 +22,13 @@ namespace hm::rhi {
 
 class Device;
 class CommandList;
+
+// One Device::submit: ids count up from 1 per device (0 = no submission). Submissions complete
+// in the order they were made.
+using SubmissionId = uint64_t;
+// How long Device::wait waits unless told otherwise; past it the wait throws rhi::Error naming
+// the submission (nothing waits forever).
+inline constexpr std::chrono::milliseconds kDefaultWaitTimeout{30000};
 
 // How a texture subresource was last declared by a pass or an upload (validation state).
 enum class TextureAccess : uint8_t { Undefined, Sampled, Attachment, Storage };
@@ -46,6 +55,12 @@ public:
 protected:
     explicit Buffer(const BufferDesc& d) : Object(d.name), desc_(d) {}
     BufferDesc desc_;
+
+private:
+    friend class Device;
+    // The last submission that reads it (validation state: write_buffer refuses an in-place
+    // write while that submission is not known to be complete).
+    mutable SubmissionId last_use_ = 0;
 };
 
 class Texture : public Object {
@@ -107,11 +122,14 @@ public:
         uint32_t mip = 0;  // storage: the level bound as an image
     };
     const std::vector<TextureUse>& textures() const { return textures_; }
+    // The buffers the group binds (the validation layer marks them used by the submission).
+    const std::vector<const Buffer*>& buffers() const { return buffers_; }
 
 protected:
     explicit BindGroup(const BindGroupDesc& d);
     const BindGroupLayout* layout_;
     std::vector<TextureUse> textures_;
+    std::vector<const Buffer*> buffers_;
 };
 
 class Pipeline : public Object {
@@ -185,6 +203,20 @@ protected:
 //   storage_format; a Tex2D storage binding of an array texture binds layer 0.
 // - Timers: at most kMaxTimersPerList per list, never nested, anywhere in a list (inside or
 //   outside passes). Labels nest and are balanced at submit.
+// - Submissions (frames in flight): submit returns a SubmissionId and does not wait. A
+//   submission is known complete once wait(id) returned, is_complete(id) answered true, or
+//   wait_idle, read_texture or read_buffer ran after it (completion is in order: knowing id
+//   complete knows every earlier one). Results (timer_results(id), take_readbacks(id)) exist
+//   only for a submission known complete. write_buffer into an Upload buffer (written in
+//   place) that a submission not known complete reads (bind group, vertex or index buffer) is
+//   refused, naming the buffer and the submission: keep one copy per frame in flight and write
+//   the copy whose submission completed (FrameRing). GpuOnly buffers and textures are written
+//   in queue order and need no such care. wait(id) has a bound; past it, rhi::Error names the
+//   submission.
+// - Readbacks: read_texture in a list is outside any pass, on a single-sample texture, at most
+//   kMaxReadbacksPerList per list.
+// - Destruction: an object may be dropped right after the submit that uses it; every backend
+//   defers freeing what the GPU may still read until the submissions made so far completed.
 
 // Records work. One-shot: Device::begin_commands() -> record -> Device::submit(). Lists are
 // submitted in the order they were recorded (texture state is tracked at record time).
@@ -218,6 +250,10 @@ public:
     // GPU timers: one open at a time (they do not nest). Results after the submission finished.
     void begin_timer(const std::string& name);
     void end_timer();
+    // Copies the subresource, as it is at this point of the list, for the CPU: the bytes come
+    // back from Device::take_readbacks(submission) once the submission completed, in recording
+    // order (tightly packed rows, row 0 = top, as Device::read_texture). Outside passes.
+    void read_texture(const Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
     // Debug labels for RenderDoc / Nsight / KHR_debug; these nest.
     void push_label(const std::string& name);
     void pop_label();
@@ -245,9 +281,15 @@ protected:
     virtual void do_end_timer() = 0;
     virtual void do_push_label(const std::string& name) = 0;
     virtual void do_pop_label() = 0;
+    // Outside passes; the texture is single-sample and the subresource in range.
+    virtual void do_read_texture(const Texture& texture, uint32_t mip, uint32_t layer) = 0;
 
 private:
     friend class Device;
+    // Notes a buffer the list reads (for write_buffer's check against pending submissions).
+    void use(const Buffer& buffer) {
+        if (used_.empty() || used_.back() != &buffer) used_.push_back(&buffer);
+    }
     enum class PassKind : uint8_t { None, Render, Compute };
     // Throws unless a pass of `kind` is open (and the list is still recording).
     void require(PassKind kind, const char* call) const;
@@ -274,7 +316,9 @@ private:
     bool timer_open_ = false;
     std::string open_timer_;
     uint32_t timers_ = 0;
+    uint32_t readbacks_ = 0;
     uint32_t labels_ = 0;
+    std::vector<const Buffer*> used_;
 };
 
 // A window's presentable images. acquire() returns the texture to render into this frame
@@ -336,10 +380,27 @@ public:
     std::vector<std::byte> read_buffer(const Buffer& buffer, uint64_t offset = 0, uint64_t size = 0);
 
     std::unique_ptr<CommandList> begin_commands();
-    void submit(CommandList& commands);
-    virtual void wait_idle() = 0;
-    // Timers of the most recent submission, in recording order; valid after wait_idle().
-    virtual std::vector<TimerResult> timer_results() = 0;
+    // Hands the list to the GPU and returns at once (it does not wait for the GPU). Throws
+    // rhi::Error if the backend cannot submit it (the message names the submission).
+    SubmissionId submit(CommandList& commands);
+    // Blocks until submission `id` (and so every earlier one) completed; throws rhi::Error naming
+    // it after `timeout`, or if the device was lost. wait(0) returns at once.
+    void wait(SubmissionId id, std::chrono::milliseconds timeout = kDefaultWaitTimeout);
+    // Whether submission `id` completed; never blocks.
+    bool is_complete(SubmissionId id);
+    // The last submission made (0: none yet).
+    SubmissionId last_submission() const { return submitted_; }
+    // Waits for everything (teardown, tests, uploads); the frame path uses wait(id).
+    void wait_idle();
+    // Timers of submission `id`, in recording order; the submission must be known complete
+    // (wait, is_complete). Kept for the last kKeptResults submissions.
+    std::vector<TimerResult> timer_results(SubmissionId id);
+    // The bytes of the list's read_texture calls, in recording order; the submission must be
+    // known complete. Hands them over: a second call gets nothing.
+    std::vector<std::vector<std::byte>> take_readbacks(SubmissionId id);
+    // Timers of the most recent submission, in recording order (waits for it).
+    std::vector<TimerResult> timer_results() { return timer_results(wait_last()); }
+    static constexpr size_t kKeptResults = 64;
 
     // Validation-layer / KHR_debug / RHI messages since the last call. Tests fail on any Error
     // or Warning.
@@ -374,13 +435,58 @@ protected:
     // size > 0 and the range fits.
     virtual std::vector<std::byte> do_read_buffer(const Buffer& buffer, uint64_t offset, uint64_t size) = 0;
     virtual std::unique_ptr<CommandList> do_begin_commands() = 0;
-    // The list was made by this device's do_begin_commands and is complete.
-    virtual void do_submit(CommandList& commands) = 0;
+    // The list was made by this device's do_begin_commands and is complete; `id` is the
+    // submission's id (one more than the last). The backend keeps what freeing must wait for.
+    virtual void do_submit(CommandList& commands, SubmissionId id) = 0;
+    // Waits until submission `id` (<= the last submitted) completed; false when `timeout`
+    // passed first. Throws rhi::Error if the device was lost.
+    virtual bool do_wait(SubmissionId id, std::chrono::nanoseconds timeout) = 0;
+    virtual bool do_is_complete(SubmissionId id) = 0;
+    virtual void do_wait_idle() = 0;
+    // What a completed user submission produced: timers (recording order) and readbacks (the
+    // list's read_texture calls in order). Called once per submission, after it completed;
+    // the backend may then forget it.
+    struct SubmissionResults {
+        std::vector<TimerResult> timers;
+        std::vector<std::vector<std::byte>> readbacks;
+    };
+    virtual SubmissionResults do_collect(SubmissionId id) = 0;
     // The backend's own messages (validation layer, KHR_debug) since the last call.
     virtual std::vector<Message> do_take_messages() = 0;
 
 private:
+    // Records that every submission up to `id` completed, and collects their results.
+    void completed(SubmissionId id);
+    SubmissionId wait_last();
+    [[noreturn]] void fail_pending(const std::string& call, SubmissionId id) const;
     std::vector<Message> messages_;  // the validation layer's warnings
+    SubmissionId submitted_ = 0;     // the last submission
+    SubmissionId known_complete_ = 0;
+    SubmissionId collected_ = 0;  // results gathered up to here
+    std::map<SubmissionId, SubmissionResults> results_;
+};
+
+// K slots for what a renderer writes each frame (uniforms, light lists, instance data) with K
+// frames in flight: slot i's copies are written only once the submission that last read them
+// completed. K = 1 waits for the previous frame before writing, as a renderer without overlap.
+class FrameRing {
+public:
+    explicit FrameRing(uint32_t count) : used_(std::max(count, 1u), 0) {}
+    uint32_t count() const { return uint32_t(used_.size()); }
+    // Moves to the next slot and waits (bounded) for the submission that last used it.
+    uint32_t next(Device& device, std::chrono::milliseconds timeout = kDefaultWaitTimeout) {
+        slot_ = (slot_ + 1) % count();
+        device.wait(used_[slot_], timeout);
+        used_[slot_] = 0;
+        return slot_;
+    }
+    uint32_t slot() const { return slot_; }
+    // The submission that reads the current slot.
+    void submitted(SubmissionId id) { used_[slot_] = id; }
+
+private:
+    std::vector<SubmissionId> used_;
+    uint32_t slot_ = 0;
 };
 
 // Creates the backend the desc names. Throws rhi::Error if it cannot start (no driver, no

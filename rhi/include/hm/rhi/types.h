@@ -207,6 +207,8 @@ inline constexpr uint32_t kMaxVertexBuffers = 16;
 inline constexpr uint64_t kBufferOffsetAlignment = 256;
 // GPU timers one command list may hold.
 inline constexpr uint32_t kMaxTimersPerList = 64;
+// Texture readbacks (CommandList::read_texture) one command list may hold.
+inline constexpr uint32_t kMaxReadbacksPerList = 16;
 
 struct PipelineLayoutDesc {
     std::vector<const BindGroupLayout*> groups;  // index = set number

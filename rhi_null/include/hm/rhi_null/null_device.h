@@ -13,5 +13,9 @@ std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc);
 // above) returns `message` from its next take_messages(). Tests use it to reach the message
 // path on the null device as they do through KHR_debug and VK_EXT_debug_utils on the others.
 void inject_message(rhi::Device& device, rhi::Message message);
+// A GPU that stops (tests of the submission rules): while held, submissions made stay pending,
+// is_complete answers false and wait gives up at once as if its bound had passed. Releasing
+// completes them all.
+void hold_submissions(rhi::Device& device, bool hold);
 
 }  // namespace hm::null
