@@ -233,11 +233,14 @@ Rendered WarmRenderer::render(const LoadedScene& s, const Options& job, bool wan
     t = Clock::now();
     if (job.reference)
         out.frame = render_reference(*renderer_, job, cam, settings, *output);
-    else
-        for (uint32_t i = 0; i < std::max(1u, job.frames); ++i) out.frame = renderer_->render(cam, settings, *output);
+    else {
+        const uint32_t frames = std::max(1u, job.frames);
+        for (uint32_t i = 0; i < frames; ++i) out.frame = renderer_->render(cam, settings, *output, i + 1 == frames);
+        renderer_->complete(out.frame);
+    }
     out.render_ms = ms_since(t);
     t = Clock::now();
-    const auto pixels = device_->read_texture(*output);
+    const auto pixels = out.frame.pixels.empty() ? device_->read_texture(*output) : std::move(out.frame.pixels);
     out.width = job.width;
     out.height = job.height;
     out.rgba8.resize(pixels.size());

@@ -150,6 +150,10 @@ void add_options(CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.animation = int(parse_integer<uint32_t>(v, n, 0, 1u << 30)); })
         .real("--time", "SECONDS", "the time in --animation to render (default 0; clamped to its keys)", o.animation_time, -1e9, 1e9)
         .integer("--frames", "N", "render N frames (the last is written; timings are of the last)", o.frames, 1u, 16384u)
+        .integer("--frames-in-flight", "K",
+                 "frames the CPU records ahead of the GPU (1 waits for each frame; default 2); batch: images whose readback, "
+                 "encode and write overlap the next job's rendering",
+                 o.frames_in_flight, 1u, 3u)
         .flag("--timings", "print per-pass GPU time", o.timings)
         .flag("--explain-passes", "print which passes ran and why each other pass did not", o.explain_passes)
         .flag("--validation", "enable the Vulkan validation layer / GL KHR_debug output", o.validation)
@@ -236,6 +240,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     renderer::Quality q = renderer::Quality::High;
     renderer::parse_quality(o.quality, q);
     renderer::apply_quality(r, q);
+    r.frames_in_flight = o.frames_in_flight;
     r.exposure = o.exposure;
     r.debug_mode = o.debug_mode;
     r.tonemap = o.tonemap;

@@ -34,6 +34,7 @@ struct Options {
     bool explain_passes = false;
     bool validation = false;
     uint32_t frames = 1;
+    uint32_t frames_in_flight = 2;
     std::string adapter;
     bool bc5_normals = false;
     bool no_ao = false;

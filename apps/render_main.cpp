@@ -84,12 +84,16 @@ int main(int argc, char** argv) {
         if (opt.reference) {
             frame = apps::render_reference(r, opt, cam, settings, *output);
         } else {
-            for (uint32_t i = 0; i < std::max(1u, opt.frames); ++i) frame = r.render(cam, settings, *output);
+            // Frames overlap (settings.frames_in_flight): each render() waits only for the frame
+            // that used its per-frame slot; the last frame's list also copies the output back.
+            const uint32_t frames = std::max(1u, opt.frames);
+            for (uint32_t i = 0; i < frames; ++i) frame = r.render(cam, settings, *output, i + 1 == frames);
+            r.complete(frame);
         }
         const auto t_frame = clock::now();
 
         // Every output or none (apps/atomic_output.h): encoded first, then written and renamed.
-        const auto pixels = device->read_texture(*output);
+        const auto pixels = frame.pixels.empty() ? device->read_texture(*output) : std::move(frame.pixels);
         const std::filesystem::path out = opt.output;
         std::vector<apps::OutputFile> files{
             {out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), opt.width, opt.height)}};

@@ -233,6 +233,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     renderer::apply_quality(settings, renderer::Quality::High);
     settings.msaa = msaa;
     settings.light_culling = light_culling;
+    settings.frames_in_flight = 1;  // per-frame timers, as before (the throughput section overlaps)
 
     std::map<std::string, std::vector<double>> pass_ms;
     std::vector<std::string> order;

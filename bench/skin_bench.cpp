@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
                        {renderer::Skinning::Gpu, nullptr, {}, {}, {}, {}, {}, {}, {}, {}}};
         auto timed_frame = [&](Run& run, double* pass_ms) {
             const auto t0 = clock_type::now();
-            const renderer::FrameResult f = run.r->render(cam, run.settings, *target);
+            renderer::FrameResult f = run.r->render(cam, run.settings, *target);
+            run.r->complete(f);
             device->wait_idle();
             const double ms = ms_since(t0);
             if (pass_ms)

@@ -142,7 +142,8 @@ public:
         std::vector<double> total;
         for (uint32_t f = 0; f < 1 + o_.frames; ++f) {
             const auto t0 = clock::now();
-            const auto fr = renderer_->render(cam, cfg.rs, *output);
+            auto fr = renderer_->render(cam, cfg.rs, *output);
+            renderer_->complete(fr);
             if (f == 0) {
                 r.first_frame_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
                 continue;  // warm-up (absorbs the BRDF LUT bake and pipeline creation)

@@ -263,7 +263,7 @@ void Viewer::screenshot_window(const std::filesystem::path& path) {
     const ImGuiIO& io = ImGui::GetIO();
     auto cmd = device_->begin_commands();
     ui_pass_->record(*cmd, *capture, scene_image_.get(), lists, *font_, io.DisplaySize.x, io.DisplaySize.y);
-    device_->submit(*cmd);
+    ui_pass_->submitted(device_->submit(*cmd));
     const auto bytes = device_->read_texture(*capture);
     write_png(path, width_, height_, bytes.data());
     status_line_ = "wrote " + path.string();
@@ -362,7 +362,17 @@ bool Viewer::frame(double dt) {
             status_line_ = std::string("reference: ") + e.what();
         }
     }
-    if (!reference_view_) last_ = renderer_->render(view, settings_, *scene_image_);
+    if (!reference_view_) {
+        // The frame is submitted, not waited for; the panel shows the previous frame, whose
+        // timers have arrived by now (or arrive after a short wait).
+        renderer::FrameResult frame = renderer_->render(view, settings_, *scene_image_);
+        if (pending_.submission) {
+            renderer_->complete(pending_);
+            last_ = std::move(pending_);
+        }
+        pending_ = std::move(frame);
+        if (pending_.complete) last_ = pending_;
+    }
     frame_ms_ = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
     pixels_valid_ = false;
     if (want_screenshot_) screenshot(next_screenshot_path(""));
@@ -379,7 +389,7 @@ bool Viewer::frame(double dt) {
     const ImGuiIO& io = ImGui::GetIO();
     auto cmd = device_->begin_commands();
     ui_pass_->record(*cmd, *target, scene_image_.get(), lists, *font_, io.DisplaySize.x, io.DisplaySize.y);
-    device_->submit(*cmd);
+    ui_pass_->submitted(device_->submit(*cmd));
     swapchain_->present();
     pump_messages();
     return true;

@@ -110,6 +110,7 @@ private:
     renderer::RenderSettings settings_;
     renderer::Quality quality_ = renderer::Quality::High;
     renderer::FrameResult last_;
+    renderer::FrameResult pending_;  // submitted, results not yet taken
     double frame_ms_ = 0.0;
     std::vector<std::string> shader_errors_;
     std::string status_line_;

@@ -90,20 +90,21 @@ void ImguiPass::record(rhi::CommandList& cmd, const rhi::Texture& target, const 
     }
     if (indices.size() % 2) indices.push_back(0);  // keep the byte size a multiple of 4
     const uint64_t vbytes = vertices.size() * sizeof(UiVertex), ibytes = indices.size() * sizeof(uint16_t);
-    if (!vertex_buffer_ || vertex_buffer_->desc().size < vbytes) {
-        vertex_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(vbytes * 2, 64 * 1024),
-                                                .usage = rhi::kBufferVertex,
-                                                .memory = rhi::Memory::Upload,
-                                                .name = "imgui vertices"});
-    }
-    if (!index_buffer_ || index_buffer_->desc().size < ibytes) {
-        index_buffer_ = device_.create_buffer({.size = std::max<uint64_t>(ibytes * 2, 32 * 1024),
-                                               .usage = rhi::kBufferIndex,
+    Copy& copy = copies_[ring_.next(device_)];
+    if (!copy.vertices || copy.vertices->desc().size < vbytes) {
+        copy.vertices = device_.create_buffer({.size = std::max<uint64_t>(vbytes * 2, 64 * 1024),
+                                               .usage = rhi::kBufferVertex,
                                                .memory = rhi::Memory::Upload,
-                                               .name = "imgui indices"});
+                                               .name = "imgui vertices (copy " + std::to_string(ring_.slot()) + ")"});
     }
-    device_.write_buffer(*vertex_buffer_, 0, std::as_bytes(std::span(vertices)));
-    device_.write_buffer(*index_buffer_, 0, std::as_bytes(std::span(indices)));
+    if (!copy.indices || copy.indices->desc().size < ibytes) {
+        copy.indices = device_.create_buffer({.size = std::max<uint64_t>(ibytes * 2, 32 * 1024),
+                                              .usage = rhi::kBufferIndex,
+                                              .memory = rhi::Memory::Upload,
+                                              .name = "imgui indices (copy " + std::to_string(ring_.slot()) + ")"});
+    }
+    device_.write_buffer(*copy.vertices, 0, std::as_bytes(std::span(vertices)));
+    device_.write_buffer(*copy.indices, 0, std::as_bytes(std::span(indices)));
 
     // Bind groups first: creating them is not allowed to happen inside the pass on every
     // backend, and the sampled textures must be declared on the pass.
@@ -125,8 +126,8 @@ void ImguiPass::record(rhi::CommandList& cmd, const rhi::Texture& target, const 
     rp.name = "imgui";
     cmd.begin_render_pass(rp);
     cmd.set_pipeline(pipe);
-    cmd.set_vertex_buffer(0, *vertex_buffer_);
-    cmd.set_index_buffer(*index_buffer_, rhi::IndexType::U16);
+    cmd.set_vertex_buffer(0, *copy.vertices);
+    cmd.set_index_buffer(*copy.indices, rhi::IndexType::U16);
     const bool srgb = rhi::is_srgb(target.desc().format);
     ImguiPush push{};
     push.scale_translate[0] = 2.0f / bw;

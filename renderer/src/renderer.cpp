@@ -273,8 +273,6 @@ Renderer::Renderer(rhi::Device& device)
     passes_.reset(new Passes{SkinningPass(s), ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s),
                              ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s),
                              TransmissionCopyPass(s)});
-    global_ubo_ = device_.create_buffer(
-        {.size = sizeof(GlobalUBO), .usage = rhi::kBufferUniform, .memory = rhi::Memory::Upload, .name = "global UBO"});
     no_punctual_lights_ =
         device_.create_buffer({.size = sizeof(GPUPunctualLight), .usage = rhi::kBufferStorage, .name = "no punctual lights"});
 }
@@ -293,15 +291,6 @@ std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, con
         r->ibl = environment ? std::move(environment)
                              : std::make_shared<const IblEnvironment>(
                                    bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_));
-    r->frame_group = device_.create_bind_group(
-        {.layout = layouts_->layouts.frame.get(),
-         .entries = {{.binding = 0, .buffer = global_ubo_.get()},
-                     {.binding = 1, .buffer = &r->gpu->instance_buffer()},
-                     {.binding = 2, .buffer = &r->gpu->material_buffer()},
-                     {.binding = 3, .buffer = &r->gpu->texture_transform_buffer()},
-                     {.binding = 4,
-                      .buffer = r->gpu->punctual_light_buffer() ? r->gpu->punctual_light_buffer() : no_punctual_lights_.get()}},
-         .name = "frame"});
     r->cpu = std::make_unique<scene::Scene>(s);
     if (const GpuDeformation* d = r->gpu->deformation()) {
         // Cascades and light selection see the posed extent (posed_bounds), not the rest one.
@@ -361,12 +350,46 @@ std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& s
     return errors;
 }
 
+const rhi::BindGroup& Renderer::begin_frame(uint32_t frames_in_flight) {
+    if (frames_in_flight < 1 || frames_in_flight > 3)
+        throw rhi::Error("Renderer::render: frames_in_flight " + std::to_string(frames_in_flight) + " is not 1, 2 or 3");
+    if (global_ubos_.size() != frames_in_flight) {
+        // A new count: the old slots may still be read by frames in flight.
+        device_.wait_idle();
+        global_ubos_.clear();
+        for (uint32_t i = 0; i < frames_in_flight; ++i)
+            global_ubos_.push_back(device_.create_buffer({.size = sizeof(GlobalUBO),
+                                                          .usage = rhi::kBufferUniform,
+                                                          .memory = rhi::Memory::Upload,
+                                                          .name = "global UBO (frame slot " + std::to_string(i) + ")"}));
+        frame_slots_ = rhi::FrameRing(frames_in_flight);
+        ++slots_generation_;
+    }
+    ResidentScene& r = *current_;
+    if (r.frame_groups_generation != slots_generation_) {
+        r.frame_groups.clear();
+        for (uint32_t i = 0; i < frames_in_flight; ++i)
+            r.frame_groups.push_back(device_.create_bind_group(
+                {.layout = layouts_->layouts.frame.get(),
+                 .entries = {{.binding = 0, .buffer = global_ubos_[i].get()},
+                             {.binding = 1, .buffer = &r.gpu->instance_buffer()},
+                             {.binding = 2, .buffer = &r.gpu->material_buffer()},
+                             {.binding = 3, .buffer = &r.gpu->texture_transform_buffer()},
+                             {.binding = 4,
+                              .buffer = r.gpu->punctual_light_buffer() ? r.gpu->punctual_light_buffer() : no_punctual_lights_.get()}},
+                 .name = "frame (slot " + std::to_string(i) + ")"}));
+        r.frame_groups_generation = slots_generation_;
+    }
+    // Waits for the frame that last read this slot's UBO (frames_in_flight frames ago).
+    return *r.frame_groups[frame_slots_.next(device_)];
+}
+
 FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit) {
     if (!current_) throw rhi::Error("Renderer::render: no scene; call set_scene first");
     FrameInputs in;
     in.scene = current_->gpu.get();
     in.cpu_scene = current_->cpu.get();
-    in.frame_group = current_->frame_group.get();
+    in.frame_group = &begin_frame(settings.frames_in_flight);
     in.environment = environment() ? environment()->cube.get() : nullptr;
     // The split-sum LUT serves every lit frame, not only IBL: its E(NdotV, roughness) is the
     // multiple-scattering compensation of direct light too, and the specular albedo that
@@ -455,19 +478,31 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags, bool
             for (const PunctualShadowSlot& slot : in.punctual_shadows) layers[slot.light] = float(slot.first_layer);
         current_->gpu->set_punctual_shadow_layers(device_, layers);
     }
-    device_.write_buffer(*global_ubo_, 0, std::as_bytes(std::span(&g, 1)));
+    device_.write_buffer(*global_ubos_[frame_slots_.slot()], 0, std::as_bytes(std::span(&g, 1)));
 }
 
-FrameResult Renderer::execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start) {
+FrameResult Renderer::execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait, const rhi::Texture* read_back) {
     auto cmd = device_.begin_commands();
     graph.execute(*cmd);
-    device_.submit(*cmd);
-    const double cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
-    device_.wait_idle();
-    return {graph.report(), device_.timer_results(), cpu_submit_ms};
+    if (read_back) cmd->read_texture(*read_back);
+    FrameResult result{.passes = graph.report()};
+    result.submission = device_.submit(*cmd);
+    frame_slots_.submitted(result.submission);
+    result.cpu_submit_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cpu_start).count();
+    if (wait) complete(result);
+    return result;
 }
 
-FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output) {
+void Renderer::complete(FrameResult& frame, std::chrono::milliseconds timeout) {
+    if (frame.complete) return;
+    device_.wait(frame.submission, timeout);
+    frame.timers = device_.timer_results(frame.submission);
+    auto readbacks = device_.take_readbacks(frame.submission);
+    if (!readbacks.empty()) frame.pixels = std::move(readbacks.front());
+    frame.complete = true;
+}
+
+FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool read_output) {
     const auto cpu_start = std::chrono::steady_clock::now();
     // The reference's BVH and accumulation exist only while it is the view.
     if (passes_->path_trace.prepared()) release_reference();
@@ -523,7 +558,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
                       (punctual_shadow.ran() ? kFeaturePunctualShadows : 0u),
                   cull.ran());
 
-    return execute(graph, cpu_start);
+    return execute(graph, cpu_start, settings.frames_in_flight == 1, read_output ? &output : nullptr);
 }
 
 FrameResult Renderer::render_reference(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref,
@@ -557,7 +592,7 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
         graph.mark_output(passes_->tonemap.add(graph, in, trace->hdr, out, output.desc().format)->output);
         if (graph_hook_) graph_hook_(graph);
         graph.compile();
-        FrameResult step = execute(graph, cpu_start);
+        FrameResult step = execute(graph, cpu_start, true);
         done = passes_->path_trace.advance();
         if (result.passes.empty()) {
             result = std::move(step);

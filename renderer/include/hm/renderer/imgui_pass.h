@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <array>
 #include <map>
 #include <memory>
 #include <span>
@@ -48,10 +49,14 @@ public:
     // copied texel for texel when given (it must be at least the target's size; else the
     // target is cleared to black), then the lists in order, alpha-blended, scissored by their
     // clip rectangles. `display_w/h`: the UI's coordinate space (usually the target's size).
-    // Buffers are written in place: the previous frame's work must be finished (the renderer
-    // waits for each frame).
+    // Buffers are written in place, one pair per frame in flight (kCopies): record waits for
+    // the submission that used this frame's pair, which the caller names with submitted().
     void record(rhi::CommandList& cmd, const rhi::Texture& target, const rhi::Texture* background, std::span<const UiDrawList> lists,
                 const rhi::Texture& font, float display_w, float display_h);
+
+    // The submission of the list record() last recorded into.
+    void submitted(rhi::SubmissionId id) { ring_.submitted(id); }
+    static constexpr uint32_t kCopies = 3;
 
     // Recompiles imgui.vert/.frag from source_dir; a failure keeps the old pipeline.
     std::vector<std::string> reload_shaders(const std::filesystem::path& source_dir);
@@ -68,7 +73,11 @@ private:
     uint64_t generation_ = 0;
     // Per frame: groups made this frame (textures may be reallocated at the same address).
     std::map<const rhi::Texture*, std::unique_ptr<rhi::BindGroup>> groups_;
-    std::unique_ptr<rhi::Buffer> vertex_buffer_, index_buffer_;
+    struct Copy {
+        std::unique_ptr<rhi::Buffer> vertices, indices;
+    };
+    std::array<Copy, kCopies> copies_;
+    rhi::FrameRing ring_{kCopies};
 };
 
 }  // namespace hm::renderer

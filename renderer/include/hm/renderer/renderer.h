@@ -31,6 +31,13 @@ struct FrameResult {
     // render_reference: until the last dispatch's submit() returned, so it includes the waits
     // for the dispatches before it.
     double cpu_submit_ms = 0.0;
+    // The submission that renders the frame, and whether its results below have arrived
+    // (Renderer::complete; at once with frames_in_flight 1).
+    rhi::SubmissionId submission = 0;
+    bool complete = false;
+    // render(..., read_output = true): the output texture's bytes as this frame left them
+    // (tightly packed rows, row 0 = top), once complete.
+    std::vector<std::byte> pixels;
 };
 
 struct CascadeData {
@@ -56,7 +63,10 @@ struct ResidentScene {
     std::unique_ptr<scene::Scene> cpu;
     std::unique_ptr<GpuScene> gpu;
     std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
-    std::unique_ptr<rhi::BindGroup> frame_group;
+    // One per frame in flight, each binding that slot's global UBO (Renderer::frame_slots_);
+    // made for the renderer's slot generation.
+    std::vector<std::unique_ptr<rhi::BindGroup>> frame_groups;
+    uint64_t frame_groups_generation = 0;
     // Skinned / morphed scenes (GpuScene::deformation): the pose the vertex buffer's posed
     // ranges hold (GpuScene::pose_serial; 0: the rest vertices) and who posed it.
     uint64_t posed_serial = 0;
@@ -84,9 +94,15 @@ public:
     const GpuScene* gpu_scene() const { return current_ ? current_->gpu.get() : nullptr; }
     const scene::Scene* scene() const { return current_ ? current_->cpu.get() : nullptr; }
 
-    // Renders one frame into `output` (a render target of RGBA8_SRGB or similar), waits for
-    // it, and returns which passes ran and their timers.
-    FrameResult render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output);
+    // Renders one frame into `output` (a render target of RGBA8_SRGB or similar) and returns
+    // which passes ran. With settings.frames_in_flight 1 it waits for the frame and returns its
+    // timers (and pixels); with more it returns once the frame is submitted, and waits only
+    // for the frame that used this frame's per-frame buffers (frames_in_flight frames ago).
+    // read_output: the frame's list also copies `output` for the CPU (FrameResult::pixels).
+    FrameResult render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool read_output = false);
+    // Waits (bounded: rhi::Error names the submission) for the frame's submission and fills
+    // its timers and pixels. Frames may be completed in any order; a complete frame is left as is.
+    void complete(FrameResult& frame, std::chrono::milliseconds timeout = rhi::kDefaultWaitTimeout);
 
     // The path-traced reference of the same camera (reference.h): adds ref.samples samples per
     // pixel to the accumulation, which restarts whenever the camera, size or anything the
@@ -141,8 +157,13 @@ private:
     const scene::Scene& traced_scene();
     // light_grid: the light-cull pass ran, so forward reads its tile lists.
     void write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid = false);
-    // Records, submits and waits for a compiled graph; cpu_start is when the frame began.
-    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start);
+    // Records and submits a compiled graph (plus the output's readback when asked); waits for
+    // it when `wait`. cpu_start is when the frame began.
+    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait, const rhi::Texture* read_back = nullptr);
+    // The per-frame slots for `count` frames in flight (made again when the count changes) and
+    // the current scene's frame groups for them; returns the frame group of this frame's slot,
+    // whose global UBO is free to write.
+    const rhi::BindGroup& begin_frame(uint32_t frames_in_flight);
     struct ReferenceKey {
         glm::mat4 view, projection;
         glm::vec3 position;
@@ -163,7 +184,11 @@ private:
     IblSettings lut_settings_{};
     std::filesystem::path ibl_cache_dir_;
     ProgressFn ibl_progress_;
-    std::unique_ptr<rhi::Buffer> global_ubo_;
+    // Per frame in flight: the global UBO each slot's frame group binds (write_globals writes
+    // the current slot's), and the ring that says which slot's submission has completed.
+    std::vector<std::unique_ptr<rhi::Buffer>> global_ubos_;
+    rhi::FrameRing frame_slots_{1};
+    uint64_t slots_generation_ = 0;
     // Bound at set 0 binding 4 when the scene has no point or spot lights (64 bytes, never read:
     // GlobalUBO.punctual.x is 0), so such a scene allocates nothing of its own for them.
     std::unique_ptr<rhi::Buffer> no_punctual_lights_;

@@ -116,6 +116,11 @@ struct RenderSettings {
     // at every pixel (false: the reference the culled path must equal; hm_render --no-light-culling).
     bool light_culling = true;
     Skinning skinning = Skinning::Gpu;  // hm_render --skinning
+    // Frames the CPU may record ahead of the GPU (1, 2 or 3; hm_render --frames-in-flight).
+    // 1: render() waits for its frame, as before, and returns its timers. More: render()
+    // returns once the frame is submitted; Renderer::complete(frame) waits for it and delivers
+    // its timers and readback. The image is the same, pixel for pixel, at any count.
+    uint32_t frames_in_flight = 2;
 };
 
 enum class Quality { Low, Medium, High, Reference };
