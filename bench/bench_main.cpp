@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <deque>
 #include <map>
 #include <sstream>
 #include <string>
@@ -46,8 +47,8 @@ struct Options {
     std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000}, {1000, 100}, {1000, 4000}, {1000, 16000}};
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
-    uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100;
-    std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials"};
+    uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100, throughput_frames = 60;
+    std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput"};
     // Point/spot light counts of the lights section (scene::add_light_grid on the stress scene);
     // counts up to unculled_max also run with light culling off, for the ratio.
     std::vector<uint32_t> lights = {1, 16, 256, 1024};
@@ -120,7 +121,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
-        .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials (default all)",
+        .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials,throughput (default all)",
                 [&o](const std::string& n, const std::string& v) {
                     o.sections = parse_list<std::string>(
                         v, n,
@@ -153,6 +154,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .integer("--frames", "N", "timed frames of each scene case (default 200)", o.frames, 1u, 100000u)
         .integer("--scaling-frames", "N", "timed frames of each scaling case (default 60)", o.scaling_frames, 1u, 100000u)
         .integer("--grid-frames", "N", "timed frames of each grid case (default 100)", o.grid_frames, 1u, 100000u)
+        .integer("--throughput-frames", "N", "timed frames of each throughput case (default 60)", o.throughput_frames, 1u, 100000u)
         .text("--csv", "FILE", "append rows here (header written when the file is new)", o.csv)
         .text("--label", "TEXT", "copied into every row's label column", o.label)
         .custom("--msaa", "N,...",
@@ -287,6 +289,82 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     csv.add(row);
     std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90,
                 source.c_str());
+    std::fflush(stdout);
+}
+
+// Frames per second at 1, 2 and 3 frames in flight (issue 29): `frames` frames rendered back to
+// back, each completed (timers taken) only once `frames_in_flight` later frames were submitted,
+// as the viewer and hm_render --frames do. frame = wall time per frame over the run (1000 / fps),
+// cpu = record + submit time per frame, gpu = the frame's pass timers summed.
+void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::string& scene_name, const scene::Scene& s, Spec spec,
+                    Size size, uint32_t frames_in_flight) {
+    using clock = std::chrono::steady_clock;
+    rhi::DeviceDesc desc = o.device;
+    desc.backend = api;
+    auto device = rhi::create_device(desc);
+    const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
+    renderer::Renderer r(*device);
+    r.set_scene(s);
+    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                          .width = size.w,
+                                          .height = size.h,
+                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                          .name = "output"});
+    const float aspect = float(size.w) / float(size.h);
+    const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
+                                                       : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::High);
+    settings.frames_in_flight = frames_in_flight;
+    std::deque<renderer::FrameResult> pending;
+    std::vector<double> cpu, gpu;
+    std::string source = "none";
+    auto take = [&](bool timed) {
+        renderer::FrameResult& f = pending.front();
+        r.complete(f);
+        double sum = 0;
+        for (const auto& t : f.timers) {
+            sum += t.ms;
+            source = rhi::to_string(t.source);
+        }
+        if (timed) {
+            gpu.push_back(sum);
+            cpu.push_back(f.cpu_submit_ms);
+        }
+        pending.pop_front();
+    };
+    for (uint32_t f = 0; f < o.warmup; ++f) {
+        renderer::FrameResult warm = r.render(cam, settings, *output);
+        r.complete(warm);
+    }
+    const auto t0 = clock::now();
+    for (uint32_t f = 0; f < o.throughput_frames; ++f) {
+        pending.push_back(r.render(cam, settings, *output));
+        if (pending.size() > frames_in_flight) take(true);
+    }
+    while (!pending.empty()) take(true);
+    const double total_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+    for (const auto& m : device->take_messages()) std::fprintf(stderr, "%s: message: %s\n", backend.c_str(), m.text.c_str());
+    const double per_frame = total_ms / o.throughput_frames;
+    Row row{.section = "throughput",
+            .backend = backend,
+            .impl = "fif" + std::to_string(frames_in_flight),
+            .scene = scene_name,
+            .width = size.w,
+            .height = size.h,
+            .instances = uint32_t(s.instances.size()),
+            .tris_per_instance = spec.tris,
+            .triangles = apps::triangle_count(s),
+            .pass = "total",
+            .gpu = summarize(gpu),
+            .cpu = summarize(cpu),
+            .frame = {.median = per_frame, .p10 = per_frame, .p90 = per_frame, .mean = per_frame, .n = gpu.size()},
+            .peak_mib = double(device->peak_allocated_bytes()) / (1024.0 * 1024.0),
+            .timer_source = source,
+            .device = dev_name};
+    csv.add(row);
+    std::printf("%-10s %-6s %-22s %4ux%-4u fif %u | %7.2f fps | cpu %7.3f ms | gpu %8.3f ms (%s)\n", "throughput", backend.c_str(),
+                scene_name.c_str(), size.w, size.h, frames_in_flight, 1000.0 / per_frame, row.cpu.median, row.gpu.median, source.c_str());
     std::fflush(stdout);
 }
 
@@ -453,6 +531,16 @@ int main(int argc, char** argv) {
                         run_scene(o, csv, "materials", api, "materials-" + f, material_grid(f), {64, 48 * 24 * 2}, o.sizes.at(0),
                                   o.scaling_frames);
                     });
+            if (has(o.sections, "throughput")) {
+                const scene::Scene demo = scene::make_demo_scene();
+                const scene::Scene stress = scene::make_stress_scene(o.stress.instances, o.stress.tris);
+                const std::string stress_name = "stress-" + std::to_string(o.stress.instances) + "x" + std::to_string(o.stress.tris);
+                for (const uint32_t k : {1u, 2u, 3u}) {
+                    guarded(backend + " throughput demo", [&] { run_throughput(o, csv, api, "demo", demo, {0, 0}, o.sizes.at(0), k); });
+                    guarded(backend + " throughput stress",
+                            [&] { run_throughput(o, csv, api, stress_name, stress, o.stress, o.sizes.at(0), k); });
+                }
+            }
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})

@@ -481,7 +481,8 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags, bool
     device_.write_buffer(*global_ubos_[frame_slots_.slot()], 0, std::as_bytes(std::span(&g, 1)));
 }
 
-FrameResult Renderer::execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait, const rhi::Texture* read_back) {
+FrameResult Renderer::execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait,
+                              const rhi::Texture* read_back) {
     auto cmd = device_.begin_commands();
     graph.execute(*cmd);
     if (read_back) cmd->read_texture(*read_back);

@@ -207,8 +207,8 @@ private:
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation
     bool storage_writes_pending_ = false;
-    std::vector<PendingTimer> timers_;     // of the list being executed
-    std::vector<Readback> readbacks_;      // of the list being executed
+    std::vector<PendingTimer> timers_;    // of the list being executed
+    std::vector<Readback> readbacks_;     // of the list being executed
     std::deque<Submission> submissions_;  // in order; pending, or complete and not yet collected
     rhi::SubmissionId submitted_id_ = 0, completed_id_ = 0;
     std::deque<std::pair<rhi::SubmissionId, std::function<void()>>> deferred_;

@@ -186,9 +186,9 @@ VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severit
 // What a recorded list hands to the device on submit; lives until its fence has passed.
 struct Recording {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
-    VkQueryPool queries = VK_NULL_HANDLE;  // kMaxTimersPerList * 2 timestamps, when the queue has them
-    VkFence fence = VK_NULL_HANDLE;        // unsignalled until submitted
-    std::vector<std::string> timer_names;  // timer i uses queries 2i and 2i+1
+    VkQueryPool queries = VK_NULL_HANDLE;               // kMaxTimersPerList * 2 timestamps, when the queue has them
+    VkFence fence = VK_NULL_HANDLE;                     // unsignalled until submitted
+    std::vector<std::string> timer_names;               // timer i uses queries 2i and 2i+1
     std::vector<std::unique_ptr<RawBuffer>> readbacks;  // read_texture copies, in order
 };
 
@@ -369,7 +369,7 @@ private:
     uint64_t completed_serial_ = 0;
     rhi::SubmissionId completed_id_ = 0;  // the last RHI submission retired
     std::deque<InFlight> in_flight_;
-    std::map<rhi::SubmissionId, SubmissionResults> results_;  // retired, not yet collected
+    std::map<rhi::SubmissionId, SubmissionResults> results_;    // retired, not yet collected
     std::vector<std::unique_ptr<Recording>> spare_recordings_;  // retired, ready to record again
     std::deque<std::pair<uint64_t, std::function<void()>>> deferred_;
     VkSemaphore pending_acquire_ = VK_NULL_HANDLE;

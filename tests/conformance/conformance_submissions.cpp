@@ -78,7 +78,8 @@ TEST_CASE("timers of a submission come back for that submission once it is known
 
 TEST_CASE("write_buffer refuses an Upload buffer that a pending submission reads, naming both", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"});
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"});
     auto upload = d->create_buffer({.size = 256, .usage = rhi::kBufferVertex, .memory = rhi::Memory::Upload, .name = "per-frame copy 0"});
     auto other = d->create_buffer({.size = 256, .usage = rhi::kBufferVertex, .memory = rhi::Memory::Upload, .name = "per-frame copy 1"});
     auto gpu = d->create_buffer({.size = 256, .usage = rhi::kBufferVertex, .name = "gpu only"});
@@ -114,7 +115,8 @@ TEST_CASE("write_buffer refuses an Upload buffer that a pending submission reads
 
 TEST_CASE("rhi::FrameRing writes each copy only after the submission that read it completed", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"});
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"});
     for (uint32_t k : {1u, 2u, 3u}) {
         INFO("copies " << k);
         rhi::FrameRing ring(k);
@@ -153,7 +155,8 @@ TEST_CASE("read_texture in a list delivers the bytes for its own submission", "[
     CHECK(rb[1] == two);
     CHECK(d->take_readbacks(ia).empty());  // handed over once
 
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "rt"});
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "rt"});
     auto c = d->begin_commands();
     c->begin_render_pass({.colors = {{.texture = target.get()}}, .name = "open pass"});
     MISUSE(c->read_texture(*target), "read_texture('rt'): inside pass 'open pass'");
@@ -210,7 +213,8 @@ TEST_CASE("a wait past its bound is an error naming the submission (null device 
 // still to be delivered; each submission gets what its own list saw.
 TEST_CASE("each submission's readback holds its own frame while the next one overwrites the target", "[conformance]") {
     auto d = test::make_device(test::backend_under_test());
-    auto target = d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "frame"});
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 8, .usage = rhi::kTextureRenderTarget, .name = "frame"});
     const std::array<std::array<float, 4>, 3> colours{{{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}}};
     std::vector<rhi::SubmissionId> ids;
     for (const auto& c : colours) {

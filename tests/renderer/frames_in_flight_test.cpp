@@ -85,7 +85,8 @@ TEST_CASE("frames_in_flight outside 1..3 is an error naming the count", "[render
     const auto demo = scene::make_demo_scene();
     renderer::Renderer r(*d);
     r.set_scene(demo, test::small_bake());
-    auto output = d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "o"});
+    auto output =
+        d->create_texture({.format = rhi::Format::RGBA8_SRGB, .width = 16, .height = 16, .usage = rhi::kTextureRenderTarget, .name = "o"});
     renderer::RenderSettings s;
     for (uint32_t k : {0u, 4u}) {
         s.frames_in_flight = k;

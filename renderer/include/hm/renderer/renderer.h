@@ -159,7 +159,8 @@ private:
     void write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid = false);
     // Records and submits a compiled graph (plus the output's readback when asked); waits for
     // it when `wait`. cpu_start is when the frame began.
-    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait, const rhi::Texture* read_back = nullptr);
+    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait,
+                        const rhi::Texture* read_back = nullptr);
     // The per-frame slots for `count` frames in flight (made again when the count changes) and
     // the current scene's frame groups for them; returns the frame group of this frame's slot,
     // whose global UBO is free to write.
