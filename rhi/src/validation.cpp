@@ -292,12 +292,14 @@ void Device::write_buffer(Buffer& b, uint64_t offset, std::span<const std::byte>
              num(data.size()) + " bytes at offset " + num(offset) + " exceed its size " + num(b.desc().size));
     if (data.empty()) return;
     // Upload buffers are written in place: never under a submission that may still read them.
-    if (b.desc().memory == Memory::Upload && b.last_use_ > known_complete_ && !is_complete(b.last_use_))
-        fail("write_buffer(" + quoted(b.name()) + ")",
-             "submission " + num(b.last_use_) +
-                 " reads this Upload buffer and has not completed; write another copy (one per frame in flight, rhi::FrameRing) "
-                 "or wait(" +
-                 num(b.last_use_) + ") first");
+    // Decided on what the caller knows (wait, is_complete), never on a poll, so the same program
+    // is refused on every device however fast its GPU.
+    if (b.desc().memory == Memory::Upload && b.last_use_ > known_complete_)
+        fail("write_buffer(" + quoted(b.name()) + ")", "submission " + num(b.last_use_) +
+                                                           " reads this Upload buffer and is not known to have completed; write another "
+                                                           "copy (one per frame in flight, rhi::FrameRing) "
+                                                           "or wait(" +
+                                                           num(b.last_use_) + ") first");
     do_write_buffer(b, offset, data);
 }
 

@@ -5,11 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include <array>
-#include <chrono>
 
 #include "../support/harness.h"
 #include "conformance_common.h"
-#include "hm/rhi_null/null_device.h"
 
 using namespace hm;
 
@@ -159,7 +157,7 @@ TEST_CASE("read_texture in a list delivers the bytes for its own submission", "[
         d->create_texture({.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "rt"});
     auto c = d->begin_commands();
     c->begin_render_pass({.colors = {{.texture = target.get()}}, .name = "open pass"});
-    MISUSE(c->read_texture(*target), "read_texture('rt'): inside pass 'open pass'");
+    MISUSE(c->read_texture(*target), "inside pass 'open pass'; read textures between passes");
     c->end_render_pass();
     MISUSE(c->read_texture(*t, 1), "mip 1 layer 0 is out of range");
     test::require_no_messages(*d, "readbacks");
@@ -192,21 +190,6 @@ TEST_CASE("objects dropped right after the submit that uses them are freed once 
     d->wait_idle();
     CHECK(d->live_objects() == live);
     test::require_no_messages(*d, "drop after submit");
-}
-
-TEST_CASE("a wait past its bound is an error naming the submission (null device held)", "[conformance][contract]") {
-    auto d = null::create_device({});
-    const rhi::SubmissionId done = submit_empty(*d, "done");
-    d->wait(done);
-    null::hold_submissions(*d, true);
-    const rhi::SubmissionId held = submit_empty(*d, "held");
-    CHECK_FALSE(d->is_complete(held));
-    MISUSE(d->wait(held, std::chrono::milliseconds(10)),
-           "rhi::wait(" + std::to_string(held) + "): submission " + std::to_string(held) + " did not complete within 10 ms");
-    MISUSE(d->timer_results(held), "has not completed yet");
-    null::hold_submissions(*d, false);
-    d->wait(held);
-    CHECK(d->timer_results(held).at(0).name == "held");
 }
 
 // Frames overlap: the second list clears the same target while the first one's copy of it is

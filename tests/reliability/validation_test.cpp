@@ -127,3 +127,29 @@ TEST_CASE("performance notes are reported without failing a test, validation war
     }
     test::require_no_messages(*d, "at the end");
 }
+
+namespace {
+rhi::SubmissionId submit_timer(rhi::Device& d, const std::string& timer) {
+    auto cmd = d.begin_commands();
+    cmd->begin_timer(timer);
+    cmd->end_timer();
+    return d.submit(*cmd);
+}
+}  // namespace
+
+// A GPU that never finishes, on the null device (null::hold_submissions): every wait has a bound.
+TEST_CASE("a wait past its bound is an error naming the submission (null device held)", "[reliability][validation][contract]") {
+    auto d = null::create_device({});
+    const rhi::SubmissionId done = submit_timer(*d, "done");
+    d->wait(done);
+    null::hold_submissions(*d, true);
+    const rhi::SubmissionId held = submit_timer(*d, "held");
+    CHECK_FALSE(d->is_complete(held));
+    REQUIRE_THROWS_WITH(d->wait(held, std::chrono::milliseconds(10)),
+                        Catch::Matchers::Contains("rhi::wait(" + std::to_string(held) + "): submission " + std::to_string(held) +
+                                                  " did not complete within 10 ms"));
+    REQUIRE_THROWS_WITH(d->timer_results(held), Catch::Matchers::Contains("has not completed yet"));
+    null::hold_submissions(*d, false);
+    d->wait(held);
+    CHECK(d->timer_results(held).at(0).name == "held");
+}
