@@ -4,10 +4,14 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <future>
+#include <memory>
+#include <optional>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
@@ -208,49 +212,89 @@ LoadedScene WarmRenderer::load(const Options& job) {
 }
 
 Rendered WarmRenderer::render(const Options& job, bool want_hdr) {
-    const auto t0 = Clock::now();
-    const uint64_t hits = resident_.hits();
-    LoadedScene s = load(job);
-    Rendered r = render(s, job, want_hdr);
-    r.scene_cached = resident_.hits() > hits;
-    r.load_ms = ms_since(t0) - r.upload_ms - r.render_ms - r.readback_ms;
-    return r;
+    PendingRender p = submit(job, want_hdr);
+    return finish(p);
 }
 
 Rendered WarmRenderer::render(const LoadedScene& s, const Options& job, bool want_hdr) {
-    Rendered out;
+    PendingRender p = submit(s, job, want_hdr);
+    return finish(p);
+}
+
+PendingRender WarmRenderer::submit(const Options& job, bool want_hdr) {
+    const auto t0 = Clock::now();
+    const uint64_t hits = resident_.hits();
+    LoadedScene s = load(job);
+    const double load_ms = ms_since(t0);
+    PendingRender p = submit(s, job, want_hdr);
+    p.out.scene_cached = resident_.hits() > hits;
+    p.out.load_ms = load_ms;
+    return p;
+}
+
+PendingRender WarmRenderer::submit(const LoadedScene& s, const Options& job, bool want_hdr) {
+    PendingRender p;
+    p.scene = s;
+    Rendered& out = p.out;
     auto t = Clock::now();
     renderer_->use_scene(s.resident);
     out.upload_ms = ms_since(t);
     const renderer::RenderSettings settings = render_settings(job);
     const scene::Scene& cpu = *s.resident->cpu;
     const renderer::CameraView cam = pick_camera(job, cpu);
-    auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                           .width = job.width,
-                                           .height = job.height,
-                                           .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
-                                           .name = "output"});
-    t = Clock::now();
-    if (job.reference)
-        out.frame = render_reference(*renderer_, job, cam, settings, *output);
-    else {
-        const uint32_t frames = std::max(1u, job.frames);
-        for (uint32_t i = 0; i < frames; ++i) out.frame = renderer_->render(cam, settings, *output, i + 1 == frames);
-        renderer_->complete(out.frame);
-    }
-    out.render_ms = ms_since(t);
-    t = Clock::now();
-    const auto pixels = out.frame.pixels.empty() ? device_->read_texture(*output) : std::move(out.frame.pixels);
+    p.output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                        .width = job.width,
+                                        .height = job.height,
+                                        .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                        .name = "output"});
     out.width = job.width;
     out.height = job.height;
+    out.warnings = s.warnings;
+    out.triangles = triangle_count(cpu);
+    t = Clock::now();
+    if (job.reference) {
+        p.frame = render_reference(*renderer_, job, cam, settings, *p.output);
+        p.frame.complete = true;
+    } else {
+        const uint32_t frames = std::max(1u, job.frames);
+        for (uint32_t i = 0; i < frames; ++i) p.frame = renderer_->render(cam, settings, *p.output, i + 1 == frames);
+    }
+    out.render_ms = ms_since(t);
+    // The HDR buffer and the reference's accumulation belong to the renderer, and the next job
+    // replaces them: such a job is finished here.
+    if (want_hdr || job.reference) {
+        wait_for(p);
+        t = Clock::now();
+        if (want_hdr) {
+            p.out.hdr_rgba = read_hdr_rgba(*device_, *renderer_);
+            p.out.hdr_width = renderer_->hdr()->width();
+            p.out.hdr_height = renderer_->hdr()->height();
+        }
+        p.out.readback_ms += ms_since(t);
+    }
+    return p;
+}
+
+void WarmRenderer::wait_for(PendingRender& p) {
+    if (p.done) return;
+    Rendered& out = p.out;
+    auto t = Clock::now();
+    renderer_->complete(p.frame);
+    out.render_ms += ms_since(t);
+    t = Clock::now();
+    std::vector<std::byte> pixels = p.frame.pixels.empty() ? device_->read_texture(*p.output) : std::move(p.frame.pixels);
+    out.frame = std::move(p.frame);
     out.rgba8.resize(pixels.size());
     std::memcpy(out.rgba8.data(), pixels.data(), pixels.size());
-    if (want_hdr) out.hdr_rgba = read_hdr_rgba(*device_, *renderer_);
     out.readback_ms = ms_since(t);
-    out.warnings = s.warnings;
     for (const auto& m : device_->take_messages()) out.warnings.push_back("validation: " + m.text);
-    out.triangles = triangle_count(cpu);
-    return out;
+    p.output.reset();
+    p.done = true;
+}
+
+Rendered WarmRenderer::finish(PendingRender& p) {
+    wait_for(p);
+    return std::move(p.out);
 }
 
 std::string WarmRenderer::cache_summary() const {
@@ -343,33 +387,52 @@ std::string JobRecord::to_json() const {
     return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-JobRecord run_job(WarmRenderer& warm, const Job& job) {
-    const auto t0 = Clock::now();
+namespace {
+
+// The record's fields that come from the rendered image.
+void fill_record(const Rendered& img, JobRecord& rec) {
+    rec.width = img.width;
+    rec.height = img.height;
+    rec.load_ms = img.load_ms;
+    rec.upload_ms = img.upload_ms;
+    rec.render_ms = img.render_ms;
+    rec.readback_ms = img.readback_ms;
+    rec.scene_cached = img.scene_cached;
+    rec.warnings = img.warnings;
+}
+
+JobRecord new_record(const Job& job) {
     JobRecord rec;
     rec.id = job.id;
     rec.where = job.where;
     rec.scene = job.options.scene;
+    return rec;
+}
+
+}  // namespace
+
+void write_job(const Options& o, const Rendered& img, JobRecord& rec) {
+    const auto t_write = Clock::now();
     try {
-        const Options& o = job.options;
-        Rendered img = warm.render(o, !o.exr_output.empty());
-        rec.width = img.width;
-        rec.height = img.height;
-        rec.load_ms = img.load_ms;
-        rec.upload_ms = img.upload_ms;
-        rec.render_ms = img.render_ms;
-        rec.readback_ms = img.readback_ms;
-        rec.scene_cached = img.scene_cached;
-        rec.warnings = img.warnings;
-        const auto t_write = Clock::now();
         // Every output or none (atomic_output.h): encoded first, then written and renamed.
         std::vector<OutputFile> files{{o.output, encode_png(img.rgba8.data(), img.width, img.height)}};
-        if (!o.exr_output.empty()) {
-            const rhi::Texture* hdr = warm.renderer().hdr();
-            files.push_back({o.exr_output, encode_exr(img.hdr_rgba.data(), hdr->width(), hdr->height())});
-        }
+        if (!o.exr_output.empty()) files.push_back({o.exr_output, encode_exr(img.hdr_rgba.data(), img.hdr_width, img.hdr_height)});
         write_outputs(files);
         for (const auto& f : files) rec.outputs.push_back({f.path.string(), f.bytes.size(), fnv1a64(f.bytes)});
-        rec.write_ms = ms_since(t_write);
+    } catch (const std::exception& e) {
+        rec.status = "failed";
+        rec.error = e.what();
+    }
+    rec.write_ms = ms_since(t_write);
+}
+
+JobRecord run_job(WarmRenderer& warm, const Job& job) {
+    const auto t0 = Clock::now();
+    JobRecord rec = new_record(job);
+    try {
+        const Rendered img = warm.render(job.options, !job.options.exr_output.empty());
+        fill_record(img, rec);
+        write_job(job.options, img, rec);
     } catch (const std::exception& e) {
         rec.status = "failed";
         rec.error = e.what();
@@ -378,7 +441,38 @@ JobRecord run_job(WarmRenderer& warm, const Job& job) {
     return rec;
 }
 
-int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::path& manifest, const Options& process, CacheLimits limits) {
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+    g_stop_signal = sig;
+    std::signal(sig, SIG_DFL);  // a second one ends the process at once
+}
+
+// SIGINT and SIGTERM set g_stop_signal while a batch runs; the previous handlers come back after.
+class StopSignals {
+public:
+    StopSignals() {
+        g_stop_signal = 0;
+        int_ = std::signal(SIGINT, on_stop_signal);
+        if (int_ == SIG_IGN) std::signal(SIGINT, SIG_IGN);  // started ignoring it (a background job): keep so
+        term_ = std::signal(SIGTERM, on_stop_signal);
+    }
+    ~StopSignals() {
+        std::signal(SIGINT, int_);
+        std::signal(SIGTERM, term_);
+    }
+    int caught() const { return g_stop_signal; }
+
+private:
+    void (*int_)(int) = SIG_DFL;
+    void (*term_)(int) = SIG_DFL;
+};
+
+}  // namespace
+
+int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::path& manifest, const Options& process,
+              const BatchOptions& batch) {
     std::vector<Job> jobs;
     std::vector<BadLine> bad;
     read_jobs(jobs_file, process, jobs, bad);
@@ -407,13 +501,12 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
         std::fprintf(stderr, "[%zu/%zu] %s: invalid job: %s\n", done, total, b.id.c_str(), b.error.c_str());
     }
     const auto t0 = Clock::now();
-    WarmRenderer warm(process, limits);
+    WarmRenderer warm(process, batch.limits);
     print_device(warm.device());
     for (const auto& note : warm.device().info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
     const double device_ms = ms_since(t0);
     const auto t_jobs = Clock::now();
-    for (const auto& job : jobs) {
-        const JobRecord rec = run_job(warm, job);
+    const auto report = [&](const Job& job, const JobRecord& rec) {
         emit(rec);
         ++done;
         if (rec.status == "ok") {
@@ -424,8 +517,89 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
             ++failed;
             std::fprintf(stderr, "[%zu/%zu] %s (%s): failed: %s\n", done, total, job.id.c_str(), job.where.c_str(), rec.error.c_str());
         }
+    };
+    // A pipeline of three stages, one job in each: the job being recorded and submitted (this
+    // loop), the job submitted before it (`gpu`: its frames run meanwhile), and the job before
+    // that being encoded and written (`writing`, on a writer thread). Records are emitted in
+    // the list's order. A job's total is the sum of its own parts (load, upload, its frames'
+    // recording and the wait for them, readback, write): with overlap those parts of
+    // neighbouring jobs run at the same time, so the totals add up to more than the wall time.
+    struct Submitted {
+        const Job* job;
+        JobRecord rec;
+        PendingRender pending;
+    };
+    std::optional<Submitted> gpu;
+    struct Writing {
+        const Job* job;
+        std::future<JobRecord> rec;
+    };
+    std::optional<Writing> writing;
+    const auto finish_write = [&] {
+        if (!writing) return;
+        Writing w = std::move(*writing);
+        writing.reset();
+        report(*w.job, w.rec.get());
+    };
+    const auto retire_gpu = [&] {
+        if (!gpu) return;
+        Submitted s = std::move(*gpu);
+        gpu.reset();
+        auto img = std::make_shared<Rendered>();
+        try {
+            *img = warm.finish(s.pending);
+            fill_record(*img, s.rec);
+        } catch (const std::exception& e) {
+            s.rec.status = "failed";
+            s.rec.error = e.what();
+        }
+        s.pending = {};
+        finish_write();  // one write at a time, records in order
+        if (s.rec.status != "ok") {
+            report(*s.job, s.rec);
+            return;
+        }
+        const Job* job = s.job;
+        writing = Writing{job, std::async(std::launch::async, [job, img, rec = std::move(s.rec)]() mutable {
+                              write_job(job->options, *img, rec);
+                              rec.total_ms = rec.load_ms + rec.upload_ms + rec.render_ms + rec.readback_ms + rec.write_ms;
+                              return rec;
+                          })};
+    };
+    const StopSignals signals;
+    size_t started = 0;
+    for (const auto& job : jobs) {
+        if (signals.caught()) break;
+        ++started;
+        Submitted s{&job, new_record(job), {}};
+        const auto t_job = Clock::now();
+        try {
+            s.pending = warm.submit(job.options, !job.options.exr_output.empty());
+        } catch (const std::exception& e) {
+            s.rec.status = "failed";
+            s.rec.error = e.what();
+            s.rec.total_ms = ms_since(t_job);
+            retire_gpu();
+            finish_write();
+            report(job, s.rec);
+            continue;
+        }
+        retire_gpu();  // the job before: its frames ran while this one was recorded
+        gpu = std::move(s);
+        if (!batch.overlap) {
+            retire_gpu();
+            finish_write();
+        }
     }
+    retire_gpu();
+    finish_write();
     const double jobs_ms = ms_since(t_jobs);
+    if (signals.caught()) {
+        std::fprintf(stderr, "batch: stopped by signal %d after %zu of %zu jobs (%zu succeeded); the rest did not start\n",
+                     signals.caught(), started + bad.size(), total, done - failed);
+        std::printf("manifest %s: %zu records\n", manifest.string().c_str(), done);
+        return 130;
+    }
     std::fprintf(stderr, "batch: %zu of %zu jobs succeeded; device %.1f ms, jobs %.1f ms (%.1f ms per job); %s\n", total - failed, total,
                  device_ms, jobs_ms, jobs.empty() ? 0.0 : jobs_ms / double(jobs.size()), warm.cache_summary().c_str());
     std::printf("manifest %s: %zu records\n", manifest.string().c_str(), total);

@@ -108,6 +108,7 @@ struct Rendered {
     uint32_t width = 0, height = 0;
     std::vector<uint8_t> rgba8;
     std::vector<float> hdr_rgba;  // empty unless asked for
+    uint32_t hdr_width = 0, hdr_height = 0;
     renderer::FrameResult frame;
     std::vector<std::string> warnings;  // the scene loader's, for this job's scene
     double load_ms = 0, upload_ms = 0, render_ms = 0, readback_ms = 0;
@@ -122,6 +123,16 @@ struct LoadedScene {
     std::vector<std::string> warnings;
 };
 
+// A job whose frames were submitted and not yet read back (WarmRenderer::submit). It holds
+// the job's scene and output texture, so neither goes while its frames run.
+struct PendingRender {
+    LoadedScene scene;
+    std::unique_ptr<rhi::Texture> output;
+    renderer::FrameResult frame;
+    Rendered out;  // complete already when out.rgba8 is filled (HDR and reference jobs)
+    bool done = false;
+};
+
 // A device, its renderer and the warm caches. Jobs must not name a process option (the device
 // is the one given at construction).
 class WarmRenderer {
@@ -133,12 +144,23 @@ public:
     // Renders one job; throws on any failure of the job (the caches stay valid).
     Rendered render(const Options& job, bool want_hdr);
     Rendered render(const LoadedScene& scene, const Options& job, bool want_hdr);
+    // render() in two halves, so a batch overlaps one job's readback, encoding and writing
+    // with the next job's frames: submit() loads the scene and submits the job's frames (the
+    // last one copies the output back) and returns without waiting (with frames_in_flight
+    // above 1); finish() waits for them and delivers the image. Other jobs may be submitted
+    // in between. A job that wants the HDR buffer, or the reference, is finished within
+    // submit() (both read renderer state the next job replaces). render_ms counts this job's
+    // own time: recording and submitting its frames plus the wait for them in finish().
+    PendingRender submit(const Options& job, bool want_hdr);
+    PendingRender submit(const LoadedScene& scene, const Options& job, bool want_hdr);
+    Rendered finish(PendingRender& pending);
     rhi::Device& device() { return *device_; }
     renderer::Renderer& renderer() { return *renderer_; }
     std::string cache_summary() const;
 
 private:
     std::shared_ptr<const scene::Scene> model(const Options& job, bool& cached);
+    void wait_for(PendingRender& pending);  // fills pending.out, sets done
     std::shared_ptr<const scene::Environment> environment_map(const std::string& path);
     std::unique_ptr<rhi::Device> device_;
     std::unique_ptr<renderer::Renderer> renderer_;
@@ -174,14 +196,29 @@ struct JobRecord {
 // Renders one job and writes its outputs (every output or none, atomic_output.h); never
 // throws for the job's own failure, which goes into the record.
 JobRecord run_job(WarmRenderer& warm, const Job& job);
+// The second half of run_job, on its own (run_batch runs it on a writer thread): encodes the
+// image (PNG, EXR when asked for), writes every output or none, fills rec's outputs and
+// write_ms, or its error. Touches no device.
+void write_job(const Options& job, const Rendered& img, JobRecord& rec);
+
+// How run_batch runs the list. overlap: job N's wait, readback, encoding and writing run while
+// job N+1 is recorded and rendered (a writer thread, one job at a time); the images and the
+// manifest's order are the same either way.
+struct BatchOptions {
+    CacheLimits limits;
+    bool overlap = true;
+};
 
 // FNV-1a 64 of `bytes` as 16 hex digits (the manifest's checksum).
 std::string fnv1a64(const std::vector<uint8_t>& bytes);
 
 // hm_render --jobs: reads the list, renders it on one device (`process` holds the device
 // options and the defaults of every job), appends each record to `manifest` as it finishes,
-// reports progress on stderr. Returns 0 when every job succeeded, 1 otherwise.
+// reports progress on stderr. Returns 0 when every job succeeded, 1 otherwise. SIGINT or
+// SIGTERM stops it between jobs: no new job starts, the jobs already started finish and are
+// written (every output or none) and recorded, and it returns 130 (a second signal kills at
+// once, as usual; atomic_output.h still leaves no partial target then).
 int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::path& manifest, const Options& process,
-              CacheLimits limits = {});
+              const BatchOptions& batch = {});
 
 }  // namespace hm::apps

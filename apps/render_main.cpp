@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
     apps::CommandLine cl("hm_render", "Renders a glTF 2.0 scene or a built-in scene with Himalaya.");
     apps::add_options(cl, opt);
     std::string jobs, manifest;
-    apps::CacheLimits limits;
+    apps::BatchOptions batch;
+    bool no_overlap = false;
     cl.note("\nBatch mode (one process, the device and loaded scenes kept warm):\n")
         .text("--jobs", "FILE",
               "render the jobs of FILE, one JSON object a line: hm_render's options\n"
@@ -37,15 +38,22 @@ int main(int argc, char** argv) {
               jobs)
         .text("--manifest", "FILE", "one JSON record a job (default: the job file's name + .manifest.jsonl)", manifest)
         .custom("--cache-mib", "MIB", "what the warm scenes, and apart the environments, may hold (default 1024)",
-                [&limits](const std::string& n, const std::string& v) {
-                    limits.scene_bytes = limits.environment_bytes = apps::parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20;
-                });
-    cl.note("\nExit status: 0 on success (batch: every job), 1 on any failure (with a message), 2 on bad arguments.\n");
+                [&batch](const std::string& n, const std::string& v) {
+                    batch.limits.scene_bytes = batch.limits.environment_bytes = apps::parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20;
+                })
+        .flag("--no-overlap",
+              "one job at a time: by default a job's wait, readback, PNG encoding and\n"
+              "write run while the next job renders (the same images and manifest)",
+              no_overlap);
+    cl.note(
+        "\nExit status: 0 on success (batch: every job), 1 on any failure (with a message), 2 on bad arguments,\n130 when a batch was "
+        "stopped by SIGINT or SIGTERM (the jobs begun are finished and written).\n");
     if (const auto status = cl.parse_for_main(argc, argv, opt.help)) return *status;
     if (!jobs.empty()) {
         try {
             if (manifest.empty()) manifest = std::filesystem::path(jobs).replace_extension().string() + ".manifest.jsonl";
-            return apps::run_batch(jobs, manifest, opt, limits);
+            batch.overlap = !no_overlap;
+            return apps::run_batch(jobs, manifest, opt, batch);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "hm_render: error: %s\n", e.what());
             return 1;

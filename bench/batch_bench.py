@@ -5,6 +5,7 @@ image, at 256x256 and 512x512 on lavapipe (vulkan) and llvmpipe (gl), and the th
 `python3 -m himalaya.dask_render` with 1 and 2 local workers on lavapipe.
 
     python3 bench/batch_bench.py BUILD_DIR OUT_DIR [--images N] [--dask-jobs N]
+    python3 bench/batch_bench.py BUILD_DIR OUT_DIR --overlap [--images 16] [--repeats 3] [--devices lavapipe,llvmpipe,swiftshader]
 
 Writes OUT_DIR/results.json and OUT_DIR/results.md. Figures per configuration:
   process/image   wall time of one hm_render process (median of N)
@@ -12,6 +13,13 @@ Writes OUT_DIR/results.json and OUT_DIR/results.md. Figures per configuration:
   warm job        median manifest total_ms of jobs 2..N (load, upload, frame, readback, PNG, write)
   frame           median manifest render_ms of jobs 2..N (the renderer's frame, waited for)
 The issue's criterion: warm job within 1.5x of frame.
+
+--overlap (issue 29): images per second of one `hm_render --jobs` run of N jobs (default 16) at
+256x256 and 512x512, with the default overlap (job N's wait, readback, PNG encoding and write
+while job N+1 renders) and with --no-overlap, each configuration run --repeats times, the two
+modes alternating so load changes on a shared machine hit both. images/s = N / the batch's job
+phase (its "jobs ... ms" summary: device creation excluded); also per whole process. Writes
+OUT_DIR/overlap.json and OUT_DIR/overlap.md.
 """
 
 import argparse
@@ -77,16 +85,99 @@ def bench_dask(build, workers, n, size, tmp, env):
     return {"workers": workers, "jobs": n, "size": size, "run_s": run_s, "jobs_per_s": n / run_s, "wall_with_cluster_start_s": wall}
 
 
+DEVICES = {
+    "lavapipe": (["--backend", "vulkan"], {"VK_ICD_FILENAMES": LAVAPIPE}),
+    "llvmpipe": (["--backend", "gl", "--gl-context", "egl"], {}),
+    "swiftshader": (["--backend", "vulkan"], {"VK_ICD_FILENAMES": "/usr/lib/chromium/vk_swiftshader_icd.json"}),
+}
+
+
+def overlap_run(render, device, size, n, overlap, tmp, env, k):
+    args, extra = DEVICES[device]
+    jobs = os.path.join(tmp, "ov-%s-%d-%d-%d.jsonl" % (device, size, overlap, k))
+    d = os.path.join(tmp, "ov-%s-%d-%d-%d" % (device, size, overlap, k))
+    with open(jobs, "w") as f:
+        for j in range(n):
+            f.write(json.dumps({"id": "j%d" % j, "size": [size, size], "exposure": 1 + j / 10, "output": os.path.join(d, "j%d.png" % j)}) + "\n")
+    manifest = jobs + ".manifest"
+    cmd = [render] + args + ["--quality", "high", "--jobs", jobs, "--manifest", manifest] + ([] if overlap else ["--no-overlap"])
+    t = time.perf_counter()
+    p = subprocess.run(cmd, env=dict(env, **extra), capture_output=True, text=True)
+    wall = time.perf_counter() - t
+    if p.returncode != 0:
+        raise RuntimeError("%s failed (%d): %s" % (" ".join(cmd), p.returncode, p.stderr[-2000:]))
+    line = [l for l in p.stderr.splitlines() if l.startswith("batch: ")][-1]
+    jobs_ms = float(line.split(" jobs ")[1].split(" ms")[0])
+    with open(manifest) as f:
+        recs = [json.loads(l) for l in f]
+    assert len(recs) == n and all(r["status"] == "ok" for r in recs), recs
+    sums = {k: sum(r["ms"][k] for r in recs[1:]) / (n - 1) for k in ("render", "readback", "write", "total")}
+    return {"jobs_ms": jobs_ms, "wall_ms": 1e3 * wall, "warm_parts_ms": sums,
+            "checksums": [r["outputs"][0]["fnv1a64"] for r in recs]}
+
+
+def overlap_main(a, render, env):
+    results = {"machine": "%s, %d cores, load average before %s" % (platform.platform(), os.cpu_count(), os.getloadavg()),
+               "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "images": a.images, "repeats": a.repeats, "cases": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for device in a.devices.split(","):
+            for size in (256, 512):
+                runs = {True: [], False: []}
+                for k in range(a.repeats):
+                    for overlap in ((True, False) if k % 2 == 0 else (False, True)):
+                        runs[overlap].append(overlap_run(render, device, size, a.images, overlap, tmp, env, k))
+                same = all(r["checksums"] == runs[True][0]["checksums"] for r in runs[True] + runs[False])
+                case = {"device": device, "size": size, "same_images": same}
+                for overlap, name in ((True, "overlap"), (False, "sequential")):
+                    rs = runs[overlap]
+                    case[name] = {
+                        "images_per_s": statistics.median(a.images / (r["jobs_ms"] / 1e3) for r in rs),
+                        "images_per_s_process": statistics.median(a.images / (r["wall_ms"] / 1e3) for r in rs),
+                        "jobs_ms": [round(r["jobs_ms"], 1) for r in rs],
+                        "warm_parts_ms": {k: statistics.median(r["warm_parts_ms"][k] for r in rs) for k in ("render", "readback", "write", "total")},
+                    }
+                print(json.dumps(case), file=sys.stderr)
+                results["cases"].append(case)
+    results["load_average_after"] = os.getloadavg()
+    with open(os.path.join(a.out, "overlap.json"), "w") as f:
+        json.dump(results, f, indent=2)
+    md = ["# Batch overlap benchmark (bench/batch_bench.py --overlap)", "", "Machine: " + results["machine"],
+          "Date: " + results["date"], "Load average after: %s" % (results["load_average_after"],), "",
+          "Demo scene, --quality high, %d jobs a run (exposures differ), median of %d runs a mode, modes alternating." % (a.images, a.repeats),
+          "images/s over the batch's job phase (device creation excluded); 'process' over the whole hm_render run.",
+          "Per-job parts: medians over runs of the mean of jobs 2..N (manifest ms).", "",
+          "| device | size | overlap images/s | sequential images/s | ratio | process ratio | render / readback / write ms (overlap) | (sequential) | same images |",
+          "| --- | ---: | ---: | ---: | ---: | ---: | --- | --- | --- |"]
+    for c in results["cases"]:
+        o, q = c["overlap"], c["sequential"]
+        parts = lambda x: "%.1f / %.1f / %.1f" % (x["warm_parts_ms"]["render"], x["warm_parts_ms"]["readback"], x["warm_parts_ms"]["write"])
+        md.append("| %s | %d | %.2f | %.2f | %.2f | %.2f | %s | %s | %s |" % (
+            c["device"], c["size"], o["images_per_s"], q["images_per_s"], o["images_per_s"] / q["images_per_s"],
+            o["images_per_s_process"] / q["images_per_s_process"], parts(o), parts(q), "yes" if c["same_images"] else "NO"))
+    md.append("")
+    with open(os.path.join(a.out, "overlap.md"), "w") as f:
+        f.write("\n".join(md))
+    print("\n".join(md))
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("build")
     p.add_argument("out")
-    p.add_argument("--images", type=int, default=6)
+    p.add_argument("--images", type=int, default=None, help="images a configuration (default 6; --overlap: 16)")
     p.add_argument("--dask-jobs", type=int, default=16)
+    p.add_argument("--overlap", action="store_true", help="the overlap benchmark (issue 29) instead")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--devices", default="lavapipe,llvmpipe,swiftshader")
     a = p.parse_args()
     render = os.path.join(a.build, "apps", "hm_render")
     env = dict(os.environ, VK_ICD_FILENAMES=LAVAPIPE)
     os.makedirs(a.out, exist_ok=True)
+    if a.overlap:
+        a.images = a.images or 16
+        overlap_main(a, render, env)
+        return
+    a.images = a.images or 6
     results = {"machine": "%s, %d cores, load average before %s" % (platform.platform(), os.cpu_count(), os.getloadavg()),
                "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "batch": [], "dask": []}
     with tempfile.TemporaryDirectory() as tmp:

@@ -123,9 +123,13 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
         .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials,throughput (default all)",
                 [&o](const std::string& n, const std::string& v) {
-                    o.sections = parse_list<std::string>(
-                        v, n,
-                        {{"scene", "scene"}, {"scaling", "scaling"}, {"grid", "grid"}, {"lights", "lights"}, {"materials", "materials"}});
+                    o.sections = parse_list<std::string>(v, n,
+                                                         {{"scene", "scene"},
+                                                          {"scaling", "scaling"},
+                                                          {"grid", "grid"},
+                                                          {"lights", "lights"},
+                                                          {"materials", "materials"},
+                                                          {"throughput", "throughput"}});
                 })
         .custom("--materials", "LIST",
                 "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy,core-wall,"

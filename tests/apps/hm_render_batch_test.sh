@@ -4,6 +4,8 @@
 # record a job with checksums that match the files; a bad job (missing scene, unwritable output)
 # fails alone; malformed lines are errors naming the file and line; the exit status says whether
 # all succeeded; scenes stay warm and a small cache evicts. Usage: hm_render_batch_test.sh HM_RENDER OUT_DIR
+# Issue 29: overlapped jobs (the default) give the files and manifest of --no-overlap; SIGINT stops
+# between jobs (exit 130) leaving only complete, recorded outputs.
 set -euo pipefail
 render=$1
 out=$2
@@ -134,6 +136,90 @@ grep -qE "environment bakes 1 \([0-9.]+ MiB, 1 hits\)" "$out/env.stderr" || { ca
 "$render" --quality low --scene "$out/tri.gltf" --size 40x40 --env "$out/sky.hdr" --output "$out/single-e2.png" >/dev/null 2>&1
 cmp -s "$out/e1.png" "$out/single-e1.png" && cmp -s "$out/e2.png" "$out/single-e2.png" || fail "environment batch images differ from single runs"
 unset HM_CACHE_DIR
+
+# Overlap (issue 29): by default a job's wait, readback, encoding and write run while the next
+# job renders. Alternating scenes and sizes (the renderer's targets are remade while a frame is
+# in flight), an EXR job, a failing job, several frames and 1 or 3 frames in flight: the files,
+# statuses, checksums and order equal --no-overlap's, and the first image equals a fresh process's.
+mkdir -p "$out/ov" "$out/seq"
+cat > "$out/ov.jsonl" <<JSON
+{"id": "m1", "size": [64, 40], "output": "$out/ov/m1.png"}
+{"id": "m2", "scene": "$out/tri.gltf", "size": [40, 40], "exposure": 2, "no_shadows": true, "output": "$out/ov/m2.png"}
+{"id": "m3", "size": [48, 32], "debug_mode": "normals", "camera": 0, "exr": "$out/ov/m3.exr", "output": "$out/ov/m3.png"}
+{"id": "m4", "size": [32, 32], "output": "$out/not-a-dir/m4.png"}
+{"id": "m5", "size": [64, 40], "exposure": 0.5, "frames": 3, "frames_in_flight": 3, "output": "$out/ov/m5.png"}
+{"id": "m6", "scene": "$out/tri.gltf", "size": [40, 40], "frames_in_flight": 1, "output": "$out/ov/m6.png"}
+{"id": "m7", "size": [56, 56], "output": "$out/ov/m7.png"}
+JSON
+sed "s#$out/ov/#$out/seq/#g" "$out/ov.jsonl" > "$out/seq.jsonl"
+set +e
+"$render" --jobs "$out/ov.jsonl" --quality low >/dev/null 2>"$out/ov.stderr"; rc_ov=$?
+"$render" --jobs "$out/seq.jsonl" --quality low --no-overlap >/dev/null 2>"$out/seq.stderr"; rc_seq=$?
+set -e
+[ "$rc_ov" -eq 1 ] && [ "$rc_seq" -eq 1 ] || { cat "$out/ov.stderr" "$out/seq.stderr"; fail "overlap batches exited $rc_ov / $rc_seq, expected 1 (m4 fails)"; }
+python3 - "$out/ov.manifest.jsonl" "$out/seq.manifest.jsonl" <<'PY' || fail "overlapped batch differs from --no-overlap"
+import json, sys
+ov = [json.loads(l) for l in open(sys.argv[1])]
+seq = [json.loads(l) for l in open(sys.argv[2])]
+ids = ["m1", "m2", "m3", "m4", "m5", "m6", "m7"]
+assert [r["id"] for r in ov] == ids and [r["id"] for r in seq] == ids, ([r["id"] for r in ov], [r["id"] for r in seq])
+want = {i: "failed" if i == "m4" else "ok" for i in ids}
+for recs in (ov, seq):
+    assert {r["id"]: r["status"] for r in recs} == want, [(r["id"], r["status"], r.get("error")) for r in recs]
+for a, b in zip(ov, seq):
+    assert [(o["bytes"], o["fnv1a64"]) for o in a["outputs"]] == [(o["bytes"], o["fnv1a64"]) for o in b["outputs"]], (a, b)
+    assert a["size"] == b["size"] and a["scene_cached"] == b["scene_cached"], (a, b)
+    parts = sum(a["ms"][k] for k in ("load", "upload", "render", "readback", "write"))
+    assert a["status"] != "ok" or abs(a["ms"]["total"] - parts) < 0.01, a["ms"]
+    for o in a["outputs"]:
+        assert open(o["path"], "rb").read() == open(o["path"].replace("/ov/", "/seq/"), "rb").read(), o["path"]
+m3 = next(r for r in ov if r["id"] == "m3")
+assert [o["path"].rsplit(".", 1)[1] for o in m3["outputs"]] == ["png", "exr"], m3
+PY
+cmp -s "$out/ov/m1.png" "$out/single-demo.png" || fail "the overlapped batch's first image differs from a fresh process's"
+[ ! -e "$out/not-a-dir/m4.png" ] && [ -z "$(find "$out/ov" "$out/seq" -name '*.tmp*' -o -name '.*hm*')" ] || fail "an overlapped batch left a temporary or a failed output"
+
+# SIGINT (Ctrl-C) mid-batch: no new job starts, the jobs begun finish; exit 130; every file in
+# the output folder is a complete output named by an ok record (checksums match), no temporary.
+python3 - "$render" "$out" <<'PY' || fail "interrupted batch check failed"
+import json, os, signal, subprocess, sys, time
+render, out = sys.argv[1], sys.argv[2]
+d = os.path.join(out, "sig")
+os.makedirs(d, exist_ok=True)
+jobs, manifest = os.path.join(out, "sig.jsonl"), os.path.join(out, "sig.manifest.jsonl")
+n = 400
+with open(jobs, "w") as f:
+    for k in range(n):
+        f.write(json.dumps({"id": "s%d" % k, "size": [96, 96], "exposure": 1 + k / 100, "output": os.path.join(d, "s%d.png" % k)}) + "\n")
+p = subprocess.Popen([render, "--jobs", jobs, "--quality", "low", "--manifest", manifest],
+                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+deadline = time.time() + 120
+while time.time() < deadline and p.poll() is None:
+    if os.path.exists(manifest) and sum(1 for _ in open(manifest)) >= 3:
+        break
+    time.sleep(0.02)
+p.send_signal(signal.SIGINT)
+err = p.communicate(timeout=120)[1]
+assert p.returncode == 130, (p.returncode, err[-2000:])
+assert "stopped by signal 2" in err, err[-2000:]
+recs = [json.loads(l) for l in open(manifest)]
+assert 3 <= len(recs) < n, len(recs)
+assert [r["id"] for r in recs] == ["s%d" % k for k in range(len(recs))]
+assert all(r["status"] == "ok" for r in recs), [r for r in recs if r["status"] != "ok"]
+def fnv(data):
+    h = 0xcbf29ce484222325
+    for b in data:
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return "%016x" % h
+named = {}
+for r in recs:
+    for o in r["outputs"]:
+        named[os.path.basename(o["path"])] = o
+assert sorted(os.listdir(d)) == sorted(named), (sorted(set(os.listdir(d)) ^ set(named)))
+for name, o in named.items():
+    data = open(os.path.join(d, name), "rb").read()
+    assert len(data) == o["bytes"] and fnv(data) == o["fnv1a64"], name
+PY
 
 # A job file that cannot be read is an error naming it; a usage error in the defaults is exit 2.
 set +e
