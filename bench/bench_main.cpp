@@ -48,6 +48,7 @@ struct Options {
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100, throughput_frames = 60;
+    renderer::Quality throughput_quality = renderer::Quality::High;
     std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput"};
     // Point/spot light counts of the lights section (scene::add_light_grid on the stress scene);
     // counts up to unculled_max also run with light culling off, for the ratio.
@@ -159,6 +160,11 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .integer("--scaling-frames", "N", "timed frames of each scaling case (default 60)", o.scaling_frames, 1u, 100000u)
         .integer("--grid-frames", "N", "timed frames of each grid case (default 100)", o.grid_frames, 1u, 100000u)
         .integer("--throughput-frames", "N", "timed frames of each throughput case (default 60)", o.throughput_frames, 1u, 100000u)
+        .custom("--throughput-quality", "PRESET", "quality preset of the throughput cases: low, medium, high (default)",
+                [&o](const std::string& n, const std::string& v) {
+                    if (!renderer::parse_quality(v, o.throughput_quality) || o.throughput_quality == renderer::Quality::Reference)
+                        throw apps::UsageError(n + ": expected low, medium or high, got '" + v + "'");
+                })
         .text("--csv", "FILE", "append rows here (header written when the file is new)", o.csv)
         .text("--label", "TEXT", "copied into every row's label column", o.label)
         .custom("--msaa", "N,...",
@@ -318,7 +324,7 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
                                                        : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
     renderer::RenderSettings settings;
-    renderer::apply_quality(settings, renderer::Quality::High);
+    renderer::apply_quality(settings, o.throughput_quality);
     settings.frames_in_flight = frames_in_flight;
     std::deque<renderer::FrameResult> pending;
     std::vector<double> cpu, gpu;
@@ -352,7 +358,7 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     const double per_frame = total_ms / o.throughput_frames;
     Row row{.section = "throughput",
             .backend = backend,
-            .impl = "fif" + std::to_string(frames_in_flight),
+            .impl = "fif" + std::to_string(frames_in_flight) + "-" + renderer::to_string(o.throughput_quality),
             .scene = scene_name,
             .width = size.w,
             .height = size.h,
@@ -367,8 +373,9 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
             .timer_source = source,
             .device = dev_name};
     csv.add(row);
-    std::printf("%-10s %-6s %-22s %4ux%-4u fif %u | %7.2f fps | cpu %7.3f ms | gpu %8.3f ms (%s)\n", "throughput", backend.c_str(),
-                scene_name.c_str(), size.w, size.h, frames_in_flight, 1000.0 / per_frame, row.cpu.median, row.gpu.median, source.c_str());
+    std::printf("%-10s %-6s %-22s %4ux%-4u %s fif %u | %7.2f fps | cpu %7.3f ms | gpu %8.3f ms (%s)\n", "throughput", backend.c_str(),
+                scene_name.c_str(), size.w, size.h, renderer::to_string(o.throughput_quality), frames_in_flight, 1000.0 / per_frame,
+                row.cpu.median, row.gpu.median, source.c_str());
     std::fflush(stdout);
 }
 

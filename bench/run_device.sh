@@ -4,12 +4,16 @@
 # (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along;
 # .benchlib/vklayer holds the Khronos validation layer, so the parity stage runs with validation
 # (HM_TEST_VALIDATION stays 1) and performance notes of the driver are reported, not failed.
-# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-parity.txt,
-# sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt).
-# Stages: HM_STAGES="bench parity sweep" (default all three; one device call is at most 10 minutes,
-# so split them over two calls where needed). Extra arguments go to hm_bench.
+# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-throughput.csv,
+# throughput-log.txt, nvidia-parity.txt, sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp},
+# sweep-log.txt).
+# Stages: HM_STAGES="bench throughput parity sweep" (default all four; one device call is at most
+# 10 minutes, so split them over two calls where needed). Extra arguments go to hm_bench (both
+# its stages). The bench stage runs every section but throughput; the throughput stage (issue 29:
+# frames per second of the demo and the stress scene at 1, 2 and 3 frames in flight, with CPU
+# record and GPU time per frame) runs on its own, so a cut-short bench stage does not lose it.
 set -u
-stages=" ${HM_STAGES:-bench parity sweep} "
+stages=" ${HM_STAGES:-bench throughput parity sweep} "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -24,8 +28,15 @@ B=.benchbin
 chmod +x $B/* 2>/dev/null
 ldd $B/hm_bench | grep "not found"
 if [[ $stages == *" bench "* ]]; then
-timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" "$@" 2>&1 | tee "$OUT/bench-log.txt"
+timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" \
+  --sections scene,scaling,grid,lights,materials "$@" 2>&1 | tee "$OUT/bench-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/bench-log.txt"
+fi
+if [[ $stages == *" throughput "* ]]; then
+timeout ${HM_THROUGHPUT_TIMEOUT:-150} $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \
+  --sections throughput --sizes ${HM_THROUGHPUT_SIZE:-1920x1080} --throughput-frames ${HM_THROUGHPUT_FRAMES:-200} "$@" 2>&1 |
+  tee "$OUT/throughput-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/throughput-log.txt"
 fi
 if [[ $stages == *" parity "* ]]; then
 mkdir -p /tmp/hm-test-output
