@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -92,7 +93,7 @@ DEVICES = {
 }
 
 
-def overlap_run(render, device, size, n, overlap, tmp, env, k):
+def overlap_run(render, device, size, n, overlap, tmp, env, k, quality):
     args, extra = DEVICES[device]
     jobs = os.path.join(tmp, "ov-%s-%d-%d-%d.jsonl" % (device, size, overlap, k))
     d = os.path.join(tmp, "ov-%s-%d-%d-%d" % (device, size, overlap, k))
@@ -100,14 +101,14 @@ def overlap_run(render, device, size, n, overlap, tmp, env, k):
         for j in range(n):
             f.write(json.dumps({"id": "j%d" % j, "size": [size, size], "exposure": 1 + j / 10, "output": os.path.join(d, "j%d.png" % j)}) + "\n")
     manifest = jobs + ".manifest"
-    cmd = [render] + args + ["--quality", "high", "--jobs", jobs, "--manifest", manifest] + ([] if overlap else ["--no-overlap"])
+    cmd = [render] + args + ["--quality", quality, "--jobs", jobs, "--manifest", manifest] + ([] if overlap else ["--no-overlap"])
     t = time.perf_counter()
     p = subprocess.run(cmd, env=dict(env, **extra), capture_output=True, text=True)
     wall = time.perf_counter() - t
     if p.returncode != 0:
         raise RuntimeError("%s failed (%d): %s" % (" ".join(cmd), p.returncode, p.stderr[-2000:]))
     line = [l for l in p.stderr.splitlines() if l.startswith("batch: ")][-1]
-    jobs_ms = float(line.split(" jobs ")[1].split(" ms")[0])
+    jobs_ms = float(re.search(r", jobs ([0-9.]+) ms", line).group(1))
     with open(manifest) as f:
         recs = [json.loads(l) for l in f]
     assert len(recs) == n and all(r["status"] == "ok" for r in recs), recs
@@ -125,7 +126,7 @@ def overlap_main(a, render, env):
                 runs = {True: [], False: []}
                 for k in range(a.repeats):
                     for overlap in ((True, False) if k % 2 == 0 else (False, True)):
-                        runs[overlap].append(overlap_run(render, device, size, a.images, overlap, tmp, env, k))
+                        runs[overlap].append(overlap_run(render, device, size, a.images, overlap, tmp, env, k, a.quality))
                 same = all(r["checksums"] == runs[True][0]["checksums"] for r in runs[True] + runs[False])
                 case = {"device": device, "size": size, "same_images": same}
                 for overlap, name in ((True, "overlap"), (False, "sequential")):
@@ -143,7 +144,7 @@ def overlap_main(a, render, env):
         json.dump(results, f, indent=2)
     md = ["# Batch overlap benchmark (bench/batch_bench.py --overlap)", "", "Machine: " + results["machine"],
           "Date: " + results["date"], "Load average after: %s" % (results["load_average_after"],), "",
-          "Demo scene, --quality high, %d jobs a run (exposures differ), median of %d runs a mode, modes alternating." % (a.images, a.repeats),
+          "Demo scene, --quality %s, %d jobs a run (exposures differ), median of %d runs a mode, modes alternating." % (a.quality, a.images, a.repeats),
           "images/s over the batch's job phase (device creation excluded); 'process' over the whole hm_render run.",
           "Per-job parts: medians over runs of the mean of jobs 2..N (manifest ms).", "",
           "| device | size | overlap images/s | sequential images/s | ratio | process ratio | render / readback / write ms (overlap) | (sequential) | same images |",
@@ -168,6 +169,7 @@ def main():
     p.add_argument("--dask-jobs", type=int, default=16)
     p.add_argument("--overlap", action="store_true", help="the overlap benchmark (issue 29) instead")
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--quality", default="high", help="--overlap: the jobs' quality preset (default high)")
     p.add_argument("--devices", default="lavapipe,llvmpipe,swiftshader")
     a = p.parse_args()
     render = os.path.join(a.build, "apps", "hm_render")
