@@ -35,6 +35,7 @@ struct Options {
     bool validation = false;
     bool no_pipeline_cache = false;  // --no-pipeline-cache: neither read nor write the on-disk pipeline cache
     uint32_t frames = 1;
+    uint32_t frames_in_flight = 2;
     std::string adapter;
     bool bc5_normals = false;
     bool no_ao = false;
