@@ -13,6 +13,7 @@ add_executable(hm_scene_tests
   test_gltf_errors.cpp
   test_gltf_load.cpp
   test_image.cpp
+  test_gltf_load_ext.cpp
   test_material_ext.cpp
 )
 # stb (image writing), tinyexr (EXR writing) and draco (encoding) are used directly by the

@@ -133,7 +133,7 @@ void evaluate(Scene& scene, int animation, float time) {
     }
     for (Instance& inst : scene.instances) {
         if (inst.node < 0) continue;
-        inst.world = scene.nodes[size_t(inst.node)].world;
+        inst.world = scene.nodes[size_t(inst.node)].world * inst.instance_transform;
         inst.weights = weights[size_t(inst.node)];
     }
     // Cameras and lights follow their nodes as the loader placed them (gltf.cpp).

@@ -25,11 +25,13 @@ namespace {
 using gltf_detail::Context;
 using gltf_detail::label;
 
-constexpr std::array<std::string_view, 15> kSupportedExtensions = {
-    "KHR_mesh_quantization",    "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
-    "KHR_lights_punctual",      "KHR_materials_ior",          "KHR_materials_specular",          "KHR_materials_unlit",
-    "KHR_materials_clearcoat",  "KHR_materials_sheen",        "KHR_materials_transmission",      "KHR_materials_volume",
-    "KHR_materials_dispersion", "KHR_materials_iridescence",  "KHR_materials_anisotropy"};
+constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
+    {"KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
+     "KHR_lights_punctual", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_unlit", "KHR_materials_clearcoat",
+     "KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion", "KHR_materials_iridescence",
+     "KHR_materials_anisotropy",
+     // Decided at load (docs/gltf-extensions.md): converted or resolved before the renderer sees the scene.
+     "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants"});
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
@@ -320,6 +322,85 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
     ctx.scene->punctual_lights.push_back(light);
 }
 
+// EXT_mesh_gpu_instancing: one transform per instance, Translation * Rotation * Scale from the
+// TRANSLATION (VEC3 float), ROTATION (VEC4 float or normalized BYTE / SHORT) and SCALE (VEC3
+// float) accessors, all of one count, as the text requires. Empty: the node has no extension.
+std::vector<glm::mat4> instance_transforms(const Context& ctx, const tinygltf::Node& node, int index) {
+    auto ext = node.extensions.find("EXT_mesh_gpu_instancing");
+    if (ext == node.extensions.end()) return {};
+    const std::string who = label("node", index, node.name) + " EXT_mesh_gpu_instancing";
+    // tinygltf drops an empty "attributes" object: missing and empty read the same.
+    if (!ext->second.IsObject() || !ext->second.Has("attributes"))
+        ctx.fail(who + " has no attributes (none of TRANSLATION, ROTATION, SCALE)");
+    const tinygltf::Value& attributes = ext->second.Get("attributes");
+    if (!attributes.IsObject()) ctx.fail(who + " attributes is not a JSON object");
+    struct Attribute {
+        const char* name;
+        int components;
+        gltf_detail::AttributeRules rules;
+        std::vector<float> values;
+        bool present = false;
+    };
+    using gltf_detail::AttributeRules;
+    Attribute attrs[3] = {{"TRANSLATION", 3, AttributeRules::Float, {}},
+                          {"ROTATION", 4, AttributeRules::Direction, {}},  // float, or normalized signed byte / short
+                          {"SCALE", 3, AttributeRules::Float, {}}};
+    size_t count = 0;
+    const char* first = nullptr;
+    int accessors[3] = {-1, -1, -1};
+    for (int k = 0; k < 3; ++k) {
+        Attribute& a = attrs[k];
+        if (!attributes.Has(a.name)) continue;
+        const std::string what = who + " " + a.name;
+        accessors[k] = ctx.to_index(attributes.Get(a.name), what + " accessor");
+        const size_t n = gltf_detail::accessor_count(ctx, accessors[k], what);
+        if (first && n != count) {
+            ctx.fail(what + " has " + std::to_string(n) + " elements but " + first + " has " + std::to_string(count) +
+                     "; every attribute must have the same count");
+        }
+        count = n;
+        first = a.name;
+    }
+    if (!first) ctx.fail(who + " has none of TRANSLATION, ROTATION, SCALE");
+    if (count == 0) ctx.fail(who + " " + first + " has count 0");
+    // Each element becomes a scene Instance; charged before anything is read.
+    ctx.charge(uint64_t(count) * sizeof(Instance), who + " (" + std::to_string(count) + " instances)");
+    for (int k = 0; k < 3; ++k) {
+        if (accessors[k] < 0) continue;
+        attrs[k].values =
+            gltf_detail::read_float_accessor(ctx, accessors[k], attrs[k].components, attrs[k].rules, who + " " + attrs[k].name);
+        attrs[k].present = true;
+    }
+    std::vector<glm::mat4> out(count);
+    for (size_t i = 0; i < count; ++i) {
+        glm::vec3 t(0.0f), sc(1.0f);
+        glm::quat r(1.0f, 0.0f, 0.0f, 0.0f);
+        if (attrs[0].present) t = glm::make_vec3(&attrs[0].values[i * 3]);
+        if (attrs[1].present) {
+            const float* q = &attrs[1].values[i * 4];
+            r = glm::quat(q[3], q[0], q[1], q[2]);  // glTF: x, y, z, w
+            const float len = glm::length(r);
+            if (len < 1e-6f) ctx.fail(who + " ROTATION " + std::to_string(i) + " is a zero-length quaternion");
+            r = r / len;
+        }
+        if (attrs[2].present) sc = glm::make_vec3(&attrs[2].values[i * 3]);
+        out[i] = glm::translate(glm::mat4(1.0f), t) * glm::mat4_cast(r) * glm::scale(glm::mat4(1.0f), sc);
+    }
+    return out;
+}
+
+// KHR_node_visibility's `visible` (default true).
+bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) {
+    auto ext = node.extensions.find("KHR_node_visibility");
+    if (ext == node.extensions.end()) return true;
+    const std::string who = label("node", index, node.name) + " KHR_node_visibility";
+    if (!ext->second.IsObject()) ctx.fail(who + " is not a JSON object");
+    if (!ext->second.Has("visible")) return true;
+    const tinygltf::Value& v = ext->second.Get("visible");
+    if (!v.IsBool()) ctx.fail(who + " visible is not a boolean (true or false)");
+    return v.Get<bool>();
+}
+
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
@@ -354,11 +435,16 @@ void convert_nodes(const Context& ctx) {
     }
 
     // Iterative so a deep (but acyclic) hierarchy cannot exhaust the stack.
-    std::vector<std::pair<int, glm::mat4>> stack;
+    struct Pending {
+        int index;
+        glm::mat4 parent_world;
+        bool parent_visible;  // KHR_node_visibility: every ancestor is visible
+    };
+    std::vector<Pending> stack;
     std::vector<bool> visited(m.nodes.size(), false);
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::mat4(1.0f));
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::mat4(1.0f), true});
     while (!stack.empty()) {
-        auto [index, parent_world] = stack.back();
+        const auto [index, parent_world, parent_visible] = stack.back();
         stack.pop_back();
         if (visited[size_t(index)]) {
             ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
@@ -369,6 +455,20 @@ void convert_nodes(const Context& ctx) {
         const glm::mat4 world = parent_world * local_matrix(kept);
         kept.world = world;
         kept.in_scene = true;
+        kept.visible = node_visibility(ctx, node, index);
+        // The text: a node is visible only if it and all its parents are; a hidden node's
+        // meshes and lights are not rendered, its cameras are unaffected.
+        const bool visible = parent_visible && kept.visible;
+        if (!visible) {
+            // Checked as for a visible node, so hiding a node never hides a broken reference.
+            if (node.mesh >= 0 && size_t(node.mesh) >= ctx.scene->meshes.size()) {
+                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                         std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
+            }
+            if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
+            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false});
+            continue;
+        }
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
                 ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
@@ -382,7 +482,17 @@ void convert_nodes(const Context& ctx) {
                          label("mesh", node.mesh, mesh.name) + " has " + std::to_string(targets) + " morph targets");
             }
             if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
-            ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights});
+            const std::vector<glm::mat4> transforms = instance_transforms(ctx, node, index);
+            if (transforms.empty()) {
+                ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights});
+            } else {
+                // The text: the mesh is drawn once per instance and not on its own.
+                for (const glm::mat4& t : transforms)
+                    ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t});
+            }
+        } else if (node.extensions.count("EXT_mesh_gpu_instancing")) {
+            ctx.warn(label("node", index, node.name) +
+                     " has EXT_mesh_gpu_instancing but no mesh; the text defines nothing for it, ignored");
         }
         if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
         if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
@@ -392,7 +502,39 @@ void convert_nodes(const Context& ctx) {
             place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world,
                         index);
         }
-        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.emplace_back(*c, world);
+        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, true});
+    }
+}
+
+// KHR_materials_variants: the file's variant names into Scene::variants, and the index of the
+// one LoadOptions names (absent from the file: an error listing those it has).
+void select_variant(Context& ctx, const std::string& wanted) {
+    const tinygltf::Model& m = *ctx.model;
+    if (auto ext = m.extensions.find("KHR_materials_variants"); ext != m.extensions.end()) {
+        const std::string who = "KHR_materials_variants";
+        if (!ext->second.IsObject() || !ext->second.Has("variants") || !ext->second.Get("variants").IsArray())
+            ctx.fail(who + " has no variants array");
+        const tinygltf::Value& vs = ext->second.Get("variants");
+        for (size_t i = 0; i < vs.ArrayLen(); ++i) {
+            const tinygltf::Value& v = vs.Get(int(i));
+            if (!v.IsObject() || !v.Has("name") || !v.Get("name").IsString())
+                ctx.fail(who + " variant " + std::to_string(i) + " has no name (a string is required)");
+            ctx.scene->variants.push_back(v.Get("name").Get<std::string>());
+        }
+    }
+    const std::vector<std::string>& names = ctx.scene->variants;
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
+    if (!wanted.empty()) {
+        for (size_t i = 0; i < names.size() && ctx.variant < 0; ++i) {
+            if (names[i] == wanted) ctx.variant = int(i);
+        }
+        if (ctx.variant < 0) {
+            ctx.fail("has no material variant '" + wanted + "' (" +
+                     (names.empty() ? std::string("the file has no KHR_materials_variants") : "its variants: " + list) + ")");
+        }
+    } else if (!names.empty()) {
+        ctx.warn("has material variants " + list + "; the default materials are shown (hm_render --variant NAME)");
     }
 }
 
@@ -508,6 +650,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     for (const std::string& used : model.extensionsUsed) {
         if (!is_supported_gltf_extension(used)) ctx.warn("optional extension " + used + " is ignored");
     }
+    select_variant(ctx, options.variant);
     gltf_detail::convert_materials(ctx);
     gltf_detail::convert_meshes(ctx);
     convert_nodes(ctx);

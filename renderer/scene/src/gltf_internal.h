@@ -23,6 +23,7 @@ struct Context {
     Scene* scene = nullptr;
 
     uint64_t memory_budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
+    int variant = -1;                               // KHR_materials_variants: LoadOptions::variant's index, -1 none
     mutable uint64_t charged = 0;                   // bytes of scene content so far
 
     [[noreturn]] void fail(const std::string& what) const { throw LoadError(file + ": " + what); }

@@ -1,5 +1,6 @@
 // glTF materials, textures, samplers and images to hm::scene. Images are decoded here (not by
 // tinygltf) so size limits apply before allocation and failures name the image.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -76,6 +77,38 @@ public:
 
     bool used(int gltf_image) const { return decoded_.count(gltf_image) != 0; }
 
+    // KHR_materials_pbrSpecularGlossiness: a metallic-roughness image made from a
+    // specularGlossinessTexture, G = roughness = 1 - glossinessFactor * A (the factor folded in,
+    // because roughness is not a product of a factor and the glossiness texel), B = metallic = 0,
+    // R = 255 (unused occlusion), A = 255. A new linear image per (glTF image, factor), charged.
+    int roughness_from_glossiness(int gltf_image, float glossiness) {
+        const auto key = std::make_pair(gltf_image, glossiness);
+        if (auto it = roughness_index_.find(key); it != roughness_index_.end()) return it->second;
+        const std::string who = label("image", gltf_image, ctx_.model->images[size_t(gltf_image)].name);
+        auto& decoded = decoded_[gltf_image];
+        if (!decoded) decoded = decode(gltf_image);
+        if (decoded->hdr) ctx_.fail(who + " is a float image; a specularGlossinessTexture must be 8-bit");
+        charge(*decoded, who + " (roughness converted from glossiness)");
+        Image out;
+        out.width = decoded->width;
+        out.height = decoded->height;
+        out.channels = 4;
+        out.color_space = ColorSpace::Linear;
+        out.source = decoded->source + " (roughness = 1 - glossiness)";
+        out.rgba8.resize(decoded->rgba8.size());
+        for (size_t t = 0; t + 3 < out.rgba8.size(); t += 4) {
+            const float roughness = 1.0f - glossiness * (float(decoded->rgba8[t + 3]) / 255.0f);
+            out.rgba8[t + 0] = 255;
+            out.rgba8[t + 1] = uint8_t(std::lround(std::clamp(roughness, 0.0f, 1.0f) * 255.0f));
+            out.rgba8[t + 2] = 0;
+            out.rgba8[t + 3] = 255;
+        }
+        const int index = int(ctx_.scene->images.size());
+        ctx_.scene->images.push_back(std::move(out));
+        roughness_index_[key] = index;
+        return index;
+    }
+
 private:
     Image decode(int index) const {
         const tinygltf::Image& img = ctx_.model->images[size_t(index)];
@@ -109,6 +142,7 @@ private:
     const Context& ctx_;
     std::map<int, std::optional<Image>> decoded_;
     std::map<std::pair<int, ColorSpace>, int> scene_index_;
+    std::map<std::pair<int, float>, int> roughness_index_;
 };
 
 float number_or(const Context& ctx, const tinygltf::Value& obj, const char* key, float fallback, const std::string& who) {
@@ -332,6 +366,54 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
     return e;
 }
 
+// KHR_materials_pbrSpecularGlossiness as metallic-roughness, the lossless mapping the text of
+// KHR_materials_specular gives ("Specular-glossiness materials"): every material is a dielectric
+// (metallic 0) with ior 0, so f0 = 1 and F0 = specularColor = the specular colour; base colour =
+// diffuse (factor, texture and its alpha unchanged); roughness = 1 - glossiness. The diffuse
+// lobe of KHR_materials_specular is scaled by 1 - max(F), at normal incidence the extension's
+// c_diff = diffuse * (1 - max(specular)). specularGlossinessTexture is sRGB RGB like
+// specularColorTexture and is used as one; its A (glossiness) becomes a new roughness image.
+void convert_specular_glossiness(const Context& ctx, ImageTable& images, const tinygltf::Value& v, Material& mat, const std::string& who) {
+    const std::string w = who + " KHR_materials_pbrSpecularGlossiness";
+    if (!v.IsObject()) ctx.fail(w + " is not a JSON object");
+    glm::vec4 diffuse(1.0f);
+    if (v.Has("diffuseFactor")) {
+        const tinygltf::Value& d = v.Get("diffuseFactor");
+        if (!d.IsArray() || d.ArrayLen() != 4) ctx.fail(w + " diffuseFactor must be an array of 4 numbers");
+        for (int c = 0; c < 4; ++c) {
+            if (!d.Get(c).IsNumber()) ctx.fail(w + " diffuseFactor[" + std::to_string(c) + "] is not a number");
+            diffuse[c] = ctx.to_float(d.Get(c).GetNumberAsDouble(), w + " diffuseFactor");
+            if (diffuse[c] < 0.0f || diffuse[c] > 1.0f) {
+                ctx.fail(w + " diffuseFactor[" + std::to_string(c) + "] is " + std::to_string(diffuse[c]) +
+                         "; the extension requires [0, 1]");
+            }
+        }
+    }
+    const glm::vec3 specular = ext_color(ctx, v, "specularFactor", glm::vec3(1.0f), 1.0f, w);
+    const float glossiness = ext_number(ctx, v, "glossinessFactor", 1.0f, 0.0f, 1.0f, w);
+    mat.base_color_factor = diffuse;
+    mat.base_color = ext_texture(ctx, images, v, "diffuseTexture", ColorSpace::Srgb, w);
+    mat.metallic = 0.0f;
+    mat.roughness = 1.0f - glossiness;
+    mat.metallic_roughness = {};
+    MaterialExtensions& e = mat.ext;
+    if (e.used & (MaterialExtensions::kSpecular | MaterialExtensions::kIor)) {
+        ctx.warn(w + " replaces the material's KHR_materials_specular / KHR_materials_ior (the texts exclude using both)");
+    }
+    e.ior = 0.0f;
+    e.specular = 1.0f;
+    e.specular_tex = {};
+    e.specular_color = specular;
+    e.specular_color_tex = ext_texture(ctx, images, v, "specularGlossinessTexture", ColorSpace::Srgb, w);
+    if (e.specular_color_tex.valid()) {
+        const int source = ctx.model->textures[size_t(ctx.to_index(v.Get("specularGlossinessTexture").Get("index"), w))].source;
+        mat.metallic_roughness = e.specular_color_tex;
+        mat.metallic_roughness.image = images.roughness_from_glossiness(source, glossiness);
+        mat.roughness = 1.0f;  // folded into the image
+    }
+    if (!(e.used & MaterialExtensions::kUnlit)) e.used |= MaterialExtensions::kIor | MaterialExtensions::kSpecular;
+}
+
 }  // namespace
 
 void convert_materials(const Context& ctx) {
@@ -369,11 +451,16 @@ void convert_materials(const Context& ctx) {
             if (mat.emissive_strength < 0.0f) ctx.fail(who + " has a negative emissiveStrength");
         }
         mat.ext = convert_extensions(ctx, images, src.extensions, who);
-        mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                                         pbr.baseColorTexture.extensions, ColorSpace::Srgb, who + " baseColorTexture");
-        mat.metallic_roughness =
-            convert_texture(ctx, images, pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
-                            pbr.metallicRoughnessTexture.extensions, ColorSpace::Linear, who + " metallicRoughnessTexture");
+        if (auto sg = src.extensions.find("KHR_materials_pbrSpecularGlossiness"); sg != src.extensions.end()) {
+            // The text: a client that supports it renders it, not the metallic-roughness fallback.
+            convert_specular_glossiness(ctx, images, sg->second, mat, who);
+        } else {
+            mat.base_color = convert_texture(ctx, images, pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                             pbr.baseColorTexture.extensions, ColorSpace::Srgb, who + " baseColorTexture");
+            mat.metallic_roughness =
+                convert_texture(ctx, images, pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                pbr.metallicRoughnessTexture.extensions, ColorSpace::Linear, who + " metallicRoughnessTexture");
+        }
         mat.normal = convert_texture(ctx, images, src.normalTexture.index, src.normalTexture.texCoord, src.normalTexture.extensions,
                                      ColorSpace::Linear, who + " normalTexture");
         mat.occlusion = convert_texture(ctx, images, src.occlusionTexture.index, src.occlusionTexture.texCoord,

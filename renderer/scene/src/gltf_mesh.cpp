@@ -211,6 +211,47 @@ std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector
     }
 }
 
+// KHR_materials_variants: the primitive's material under the active variant (ctx.variant), else
+// its own. Every mapping is checked whether or not a variant is active: a material or variant
+// index in range, each variant named by at most one mapping of the primitive (the text's rule).
+int variant_material(const Context& ctx, const tinygltf::Primitive& prim, const std::string& who) {
+    auto ext = prim.extensions.find("KHR_materials_variants");
+    if (ext == prim.extensions.end()) return prim.material;
+    const std::string w = who + " KHR_materials_variants";
+    const size_t variant_count = ctx.scene->variants.size();
+    if (!ext->second.IsObject() || !ext->second.Has("mappings") || !ext->second.Get("mappings").IsArray())
+        ctx.fail(w + " has no mappings array");
+    const tinygltf::Value& mappings = ext->second.Get("mappings");
+    std::vector<int> mapped_by(variant_count, -1);
+    int material = prim.material;
+    for (size_t k = 0; k < mappings.ArrayLen(); ++k) {
+        const tinygltf::Value& map = mappings.Get(int(k));
+        const std::string mw = w + " mapping " + std::to_string(k);
+        if (!map.IsObject() || !map.Has("material") || !map.Has("variants") || !map.Get("variants").IsArray())
+            ctx.fail(mw + " needs a material and a variants array");
+        const int mat = ctx.to_index(map.Get("material"), mw + " material");
+        if (size_t(mat) >= ctx.scene->materials.size()) {
+            ctx.fail(mw + " refers to material " + std::to_string(mat) + " but the file has " +
+                     std::to_string(ctx.scene->materials.size()) + " materials (index out of range)");
+        }
+        const tinygltf::Value& vs = map.Get("variants");
+        for (size_t j = 0; j < vs.ArrayLen(); ++j) {
+            const int v = ctx.to_index(vs.Get(int(j)), mw + " variants[" + std::to_string(j) + "]");
+            if (size_t(v) >= variant_count) {
+                ctx.fail(mw + " refers to variant " + std::to_string(v) + " but the file has " + std::to_string(variant_count) +
+                         " variants (index out of range)");
+            }
+            if (mapped_by[size_t(v)] >= 0) {
+                ctx.fail(mw + " maps variant " + std::to_string(v) + ", which mapping " + std::to_string(mapped_by[size_t(v)]) +
+                         " maps too; each variant may be used once per primitive");
+            }
+            mapped_by[size_t(v)] = int(k);
+            if (v == ctx.variant) material = mat;
+        }
+    }
+    return material;
+}
+
 }  // namespace
 
 void convert_meshes(const Context& ctx) {
@@ -238,7 +279,7 @@ void convert_meshes(const Context& ctx) {
             }
             Attributes a = gather(ctx, prim, who);
             Primitive out;
-            out.material = prim.material;
+            out.material = variant_material(ctx, prim, who);
             // Charged before the allocations: the vertices and indices as read, the generated
             // indices of a non-indexed primitive, strips and fans as lists (3 per index at
             // most), and without normals one vertex per index (make_flat_normals un-indexes).

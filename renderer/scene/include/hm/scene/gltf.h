@@ -42,6 +42,10 @@ struct LoadOptions {
     // decoding temporary beside them), checked before each allocation: an asset over it is a
     // LoadError naming what did not fit. hm_render --memory-budget MiB.
     uint64_t memory_budget = kDefaultMemoryBudget;
+    // KHR_materials_variants: the variant (by name) whose mapped materials the primitives get;
+    // empty: none, every primitive keeps its own material. A name the file lacks is a LoadError
+    // listing the file's variants (Scene::variants). hm_render --variant NAME.
+    std::string variant;
 };
 
 Scene load_gltf(const std::filesystem::path& path, const LoadOptions& options = {});

@@ -211,6 +211,9 @@ struct Instance {
     int node = -1;               // the Scene::nodes entry that places it; -1 for built-in scenes without nodes
     int skin = -1;               // Scene::skins; the world matrix is then unused (glTF: joints place the mesh)
     std::vector<float> weights;  // morph weights of the last evaluate() (the node's rest weights after loading)
+    // EXT_mesh_gpu_instancing: the instance's own Translation * Rotation * Scale, applied before
+    // the node's: world = node world * instance_transform. Identity for a plain mesh node.
+    glm::mat4 instance_transform{1.0f};
 };
 
 // The node hierarchy as the file has it, kept so animation (animation.h) can recompute world
@@ -231,6 +234,9 @@ struct Node {
     std::vector<float> weights;  // morph weights: the node's, else the mesh's, else empty
     glm::mat4 world{1.0f};       // of the last evaluate() (the rest pose after loading)
     bool in_scene = false;       // reached from the default scene's roots
+    // KHR_node_visibility's own `visible` (the animatable property): false hides this node and
+    // its descendants, so the loader makes no instances or lights for them (cameras stay).
+    bool visible = true;
 };
 
 struct Skin {
@@ -326,6 +332,8 @@ struct Scene {
     std::vector<PunctualLight> punctual_lights;
     std::vector<Camera> cameras;
     std::optional<Environment> environment;
+    // KHR_materials_variants: the file's variant names, in order (LoadOptions::variant picks one).
+    std::vector<std::string> variants;
     glm::vec3 bounds_min{0.0f};  // world space, over all instances; both 0 for an empty scene
     glm::vec3 bounds_max{0.0f};
     // Things that were loaded with a documented fallback (skipped line primitives, unused images,

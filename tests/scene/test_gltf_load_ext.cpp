@@ -1,0 +1,317 @@
+// Issue 32: the glTF extensions decided at load time (docs/gltf-extensions.md). Each case
+// writes its own asset and computes what it expects from the extension's text, in double.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <stb_image_write.h>
+
+#include "gltf_builder.h"
+#include "hm/scene/gltf.h"
+
+using namespace hm;
+using Catch::Matchers::Contains;
+
+namespace {
+
+scene::Scene load(const std::string& json, const scene::LoadOptions& options = {}) {
+    return scene::load_gltf_from_memory(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(json.data()), json.size()), "ext.gltf",
+                                        options);
+}
+
+std::vector<uint8_t> png_rgba(int w, int h, const std::vector<uint8_t>& texels) {
+    std::vector<uint8_t> out;
+    stbi_write_png_to_func(
+        [](void* ctx, void* data, int size) {
+            auto* v = static_cast<std::vector<uint8_t>*>(ctx);
+            v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &out, w, h, 4, texels.data(), w * 4);
+    return out;
+}
+
+// One material named "sg" with `ext` as its KHR_materials_pbrSpecularGlossiness object, plus
+// `more` top-level members (images, textures).
+std::string spec_gloss_gltf(const std::string& ext, const std::string& more = "") {
+    return R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_pbrSpecularGlossiness"],)" + more +
+           R"("materials":[{"name":"sg","extensions":{"KHR_materials_pbrSpecularGlossiness":)" + ext + "}}]}";
+}
+
+double max3(double a, double b, double c) { return std::max(a, std::max(b, c)); }
+
+}  // namespace
+
+TEST_CASE("KHR_materials_pbrSpecularGlossiness factors become metallic-roughness with the same c_diff, F0 and alpha",
+          "[gltf][load-ext]") {
+    const double diffuse[4] = {0.5, 0.25, 0.125, 0.75}, specular[3] = {0.9, 0.6, 0.3}, glossiness = 0.8;
+    const scene::Scene s = load(spec_gloss_gltf(R"({"diffuseFactor":[0.5,0.25,0.125,0.75],"specularFactor":[0.9,0.6,0.3],)"
+                                                R"("glossinessFactor":0.8})"));
+    REQUIRE(s.materials.size() == 1);
+    const scene::Material& m = s.materials[0];
+    CHECK(s.warnings.empty());
+    using X = scene::MaterialExtensions;
+    CHECK((m.ext.used & (X::kIor | X::kSpecular)) == (X::kIor | X::kSpecular));
+    // The text's BRDF inputs: c_diff = diffuse.rgb * (1 - max(specular)), F0 = specular,
+    // alpha = (1 - glossiness)^2, opacity = diffuse.a.
+    // The converted material's, from glTF's metallic-roughness with KHR_materials_ior
+    // (f0 = ((ior - 1) / (ior + 1))^2) and KHR_materials_specular (dielectric_f0 =
+    // min(f0 * specularColor, 1) * specular, dielectric_brdf = fresnel * specular_brdf +
+    // (1 - max(fresnel)) * diffuse_brdf, fresnel = dielectric_f0 at normal incidence), metallic
+    // blending the dielectric and the metal: F0 = mix(dielectric_f0, baseColor, metallic).
+    const double ior = m.ext.ior, f0 = ((ior - 1.0) / (ior + 1.0)) * ((ior - 1.0) / (ior + 1.0));
+    double f0_conv[3], max_f0 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        const double dielectric = std::min(f0 * double(m.ext.specular_color[c]), 1.0) * double(m.ext.specular);
+        f0_conv[c] = dielectric * (1.0 - double(m.metallic)) + double(m.base_color_factor[c]) * double(m.metallic);
+        max_f0 = std::max(max_f0, dielectric);
+    }
+    for (int c = 0; c < 3; ++c) {
+        const double cdiff_text = diffuse[c] * (1.0 - max3(specular[0], specular[1], specular[2]));
+        const double cdiff_conv = double(m.base_color_factor[c]) * (1.0 - double(m.metallic)) * (1.0 - max_f0);
+        CHECK(cdiff_conv == Approx(cdiff_text).margin(1e-6));
+        CHECK(f0_conv[c] == Approx(specular[c]).margin(1e-6));
+    }
+    CHECK(double(m.base_color_factor[3]) == Approx(diffuse[3]).margin(1e-7));
+    const double alpha_text = (1.0 - glossiness) * (1.0 - glossiness);
+    CHECK(double(m.roughness) * double(m.roughness) == Approx(alpha_text).margin(1e-6));
+
+    // Defaults (diffuse 1, specular 1, glossiness 1): F0 = 1, c_diff = 0, alpha = 0.
+    const scene::Material d = load(spec_gloss_gltf("{}")).materials[0];
+    CHECK(d.metallic == 0.0f);
+    CHECK(d.roughness == 0.0f);
+    CHECK(d.base_color_factor == glm::vec4(1.0f));
+    CHECK(d.ext.specular_color == glm::vec3(1.0f));
+}
+
+TEST_CASE("KHR_materials_pbrSpecularGlossiness textures: diffuse and specular stay sRGB, glossiness becomes a roughness image",
+          "[gltf][load-ext]") {
+    // 2x2 RGBA: RGB = specular (sRGB), A = glossiness (linear), four different alphas.
+    const std::vector<uint8_t> texels = {200, 100, 50, 0, 10, 20, 30, 64, 255, 255, 255, 128, 0, 0, 0, 255};
+    const std::string uri = "data:image/png;base64," + scene::test::base64(png_rgba(2, 2, texels));
+    const std::string diffuse_uri = "data:image/png;base64," + scene::test::base64(scene::test::tiny_png());
+    const double glossiness = 0.6;
+    const scene::Scene s =
+        load(spec_gloss_gltf(R"({"glossinessFactor":0.6,"specularGlossinessTexture":{"index":0},"diffuseTexture":{"index":1}})",
+                             R"("images":[{"uri":")" + uri + R"("},{"uri":")" + diffuse_uri + R"("}],)" +
+                                 R"("textures":[{"source":0},{"source":1}],)"));
+    const scene::Material& m = s.materials[0];
+    REQUIRE(m.base_color.valid());
+    REQUIRE(m.ext.specular_color_tex.valid());
+    REQUIRE(m.metallic_roughness.valid());
+    CHECK(s.images[size_t(m.base_color.image)].srgb());
+    const scene::Image& spec = s.images[size_t(m.ext.specular_color_tex.image)];
+    CHECK(spec.srgb());
+    for (size_t t = 0; t < 4; ++t) {
+        for (size_t c = 0; c < 3; ++c) CHECK(spec.rgba8[t * 4 + c] == texels[t * 4 + c]);  // the specular colour, as stored
+    }
+    const scene::Image& mr = s.images[size_t(m.metallic_roughness.image)];
+    CHECK(!mr.srgb());
+    REQUIRE(mr.width == 2);
+    REQUIRE(mr.height == 2);
+    CHECK(m.metallic == 0.0f);
+    for (size_t t = 0; t < 4; ++t) {
+        // roughness = 1 - glossinessFactor * A; the image stores it in G (roughnessFactor 1).
+        const double expected = 1.0 - glossiness * double(texels[t * 4 + 3]) / 255.0;
+        const double got = double(m.roughness) * double(mr.rgba8[t * 4 + 1]) / 255.0;
+        CHECK(std::fabs(got - expected) <= 0.5 / 255.0 + 1e-9);
+        CHECK(double(m.metallic) * double(mr.rgba8[t * 4 + 2]) == 0.0);
+    }
+}
+
+TEST_CASE("KHR_materials_pbrSpecularGlossiness values out of range are errors naming the material and the field", "[gltf][load-ext]") {
+    CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"glossinessFactor":1.5})")),
+                      Contains("ext.gltf") && Contains("material 'sg'") && Contains("glossinessFactor") && Contains("[0"));
+    CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"diffuseFactor":[1,1,1]})")),
+                      Contains("material 'sg'") && Contains("diffuseFactor must be an array of 4"));
+    CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"specularFactor":[0.5,2,0]})")), Contains("'sg'") && Contains("specularFactor[1]"));
+    CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"specularGlossinessTexture":{"index":4}})")),
+                      Contains("'sg'") && Contains("specularGlossinessTexture") && Contains("texture 4"));
+}
+
+namespace {
+
+using scene::test::Component;
+using scene::test::GltfBuilder;
+
+const std::vector<float> kTri = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+
+// A triangle mesh used by node 0 (translated by 10 along x) with `instancing` as its
+// EXT_mesh_gpu_instancing object, and by node 1 without it.
+std::string instanced_gltf(const GltfBuilder& b, int pos, const std::string& instancing) {
+    const std::string members = R"("extensionsUsed":["EXT_mesh_gpu_instancing"],"meshes":[{"primitives":[{"attributes":{"POSITION":)" +
+                                std::to_string(pos) +
+                                R"(}}]}],"nodes":[{"mesh":0,"translation":[10,0,0],"extensions":{"EXT_mesh_gpu_instancing":)" + instancing +
+                                R"(}},{"mesh":0}],"scenes":[{"nodes":[0,1]}],"scene":0)";
+    return b.json(members, GltfBuilder::BufferMode::Embedded);
+}
+
+glm::vec3 apply(const glm::mat4& m, glm::vec3 p) { return glm::vec3(m * glm::vec4(p, 1.0f)); }
+
+}  // namespace
+
+TEST_CASE("EXT_mesh_gpu_instancing: one instance per element, world = node world * T * R * S", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const int t = b.add(std::vector<float>{1, 2, 3, 0, 0, 0}, Component::Float, "VEC3");
+    const double h = std::sqrt(0.5);  // 90 degrees about +z: (0, 0, sin 45, cos 45)
+    const int r = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, float(h), float(h)}, Component::Float, "VEC4");
+    const int s = b.add(std::vector<float>{1, 1, 1, 2, 3, 4}, Component::Float, "VEC3");
+    const scene::Scene sc = load(instanced_gltf(b, pos,
+                                                R"({"attributes":{"TRANSLATION":)" + std::to_string(t) + R"(,"ROTATION":)" +
+                                                    std::to_string(r) + R"(,"SCALE":)" + std::to_string(s) + "}}"));
+    CHECK(sc.warnings.empty());
+    // Two instances of node 0 (the mesh is not drawn on its own there), one of node 1.
+    REQUIRE(sc.instances.size() == 3);
+    CHECK(sc.instances[0].node == 0);
+    CHECK(sc.instances[1].node == 0);
+    CHECK(sc.instances[2].node == 1);
+    // Instance 0: translate(10,0,0) * translate(1,2,3): a point p goes to p + (11, 2, 3).
+    const glm::vec3 p(1.0f, 1.0f, 1.0f);
+    const glm::vec3 a = apply(sc.instances[0].world, p);
+    CHECK(a.x == Approx(12.0f));
+    CHECK(a.y == Approx(3.0f));
+    CHECK(a.z == Approx(4.0f));
+    // Instance 1: scale (2,3,4) -> (2,3,4); rotate 90 about z: (x, y) -> (-y, x) -> (-3, 2, 4);
+    // the node's translation -> (7, 2, 4).
+    const glm::vec3 c = apply(sc.instances[1].world, p);
+    CHECK(c.x == Approx(7.0f).margin(1e-5));
+    CHECK(c.y == Approx(2.0f).margin(1e-5));
+    CHECK(c.z == Approx(4.0f).margin(1e-5));
+    // Node 1 has no extension: its world is the identity.
+    CHECK(sc.instances[2].world == glm::mat4(1.0f));
+    // Bounds cover the instances, not the un-instanced mesh at node 0: x reaches 11 + 1 = 12.
+    CHECK(sc.bounds_max.x == Approx(12.0f));
+}
+
+TEST_CASE("EXT_mesh_gpu_instancing: a normalized SHORT rotation is read as the text's quaternion", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const int16_t q = int16_t(std::lround(std::sqrt(0.5) * 32767.0));
+    const int r = b.add(std::vector<int16_t>{0, 0, q, q}, Component::Short, "VEC4", true);
+    const scene::Scene sc = load(instanced_gltf(b, pos, R"({"attributes":{"ROTATION":)" + std::to_string(r) + "}}"));
+    REQUIRE(sc.instances.size() == 2);
+    const glm::vec3 c = apply(sc.instances[0].world, glm::vec3(1.0f, 0.0f, 0.0f));  // (1,0,0) -> (0,1,0), then + (10,0,0)
+    CHECK(c.x == Approx(10.0f).margin(1e-4));
+    CHECK(c.y == Approx(1.0f).margin(1e-4));
+}
+
+TEST_CASE("EXT_mesh_gpu_instancing: a wrong type, component type or count is an error naming the node and the attribute",
+          "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const int t2 = b.add(std::vector<float>{1, 2, 3, 4}, Component::Float, "VEC2");
+    const int t3 = b.add(std::vector<float>{1, 2, 3, 4, 5, 6}, Component::Float, "VEC3");
+    const int s1 = b.add(std::vector<float>{1, 1, 1}, Component::Float, "VEC3");
+    const int ru = b.add(std::vector<uint8_t>{0, 0, 0, 255}, Component::UnsignedByte, "VEC4", true);
+    auto attrs = [&](const std::string& a) { return instanced_gltf(b, pos, R"({"attributes":{)" + a + "}}"); };
+    CHECK_THROWS_WITH(load(attrs(R"("TRANSLATION":)" + std::to_string(t2))),
+                      Contains("ext.gltf") && Contains("node 0") && Contains("TRANSLATION") && Contains("3 are required"));
+    CHECK_THROWS_WITH(load(attrs(R"("TRANSLATION":)" + std::to_string(t3) + R"(,"SCALE":)" + std::to_string(s1))),
+                      Contains("node 0") && Contains("SCALE has 1 elements but TRANSLATION has 2") && Contains("same count"));
+    CHECK_THROWS_WITH(load(attrs(R"("ROTATION":)" + std::to_string(ru))), Contains("node 0") && Contains("ROTATION") &&
+                                                                              Contains("UNSIGNED_BYTE"));
+    CHECK_THROWS_WITH(load(attrs(R"("TRANSLATION":99)")), Contains("node 0") && Contains("TRANSLATION"));
+    CHECK_THROWS_WITH(load(attrs("")), Contains("node 0") && Contains("none of TRANSLATION, ROTATION, SCALE"));
+}
+
+TEST_CASE("KHR_node_visibility: visible false hides the node and all its descendants, cameras stay", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const std::string hidden = R"("extensions":{"KHR_node_visibility":{"visible":false}})";
+    const std::string shown = R"("extensions":{"KHR_node_visibility":{"visible":true}})";
+    // 0 hidden with child 1 (visible itself, but under a hidden parent: the text hides it, its
+    // light too, not its camera); 2 plain with a hidden child 3; 4 visible.
+    const std::string members =
+        R"("extensionsUsed":["KHR_node_visibility","KHR_lights_punctual"],)"
+        R"("extensions":{"KHR_lights_punctual":{"lights":[{"type":"point"}]}},)"
+        R"("cameras":[{"type":"perspective","perspective":{"yfov":0.8,"znear":0.1}}],)"
+        R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
+        std::to_string(pos) + R"(}}]}],"nodes":[{"mesh":0,"children":[1],)" + hidden +
+        R"(},{"mesh":0,"camera":0,"extensions":{"KHR_node_visibility":{"visible":true},"KHR_lights_punctual":{"light":0}}},)"
+        R"({"mesh":0,"children":[3]},{"mesh":0,)" +
+        hidden + R"(},{"mesh":0,)" + shown + R"(}],"scenes":[{"nodes":[0,2,4]}],"scene":0)";
+    const scene::Scene s = load(b.json(members, GltfBuilder::BufferMode::Embedded));
+    CHECK(s.warnings.empty());
+    REQUIRE(s.instances.size() == 2);
+    CHECK(s.instances[0].node == 2);
+    CHECK(s.instances[1].node == 4);
+    CHECK(s.punctual_lights.empty());
+    REQUIRE(s.cameras.size() == 1);
+    CHECK(s.cameras[0].node == 1);
+    REQUIRE(s.nodes.size() == 5);
+    CHECK(!s.nodes[0].visible);
+    CHECK(s.nodes[1].visible);  // its own property; hidden through node 0
+    CHECK(s.nodes[2].visible);
+    CHECK(!s.nodes[3].visible);
+    CHECK(s.nodes[4].visible);
+}
+
+TEST_CASE("KHR_node_visibility: a visible that is not a boolean is an error naming the node", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const std::string members = R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" + std::to_string(pos) +
+                                R"(}}]}],"nodes":[{"name":"lamp","mesh":0,"extensions":{"KHR_node_visibility":{"visible":"no"}}}],)"
+                                R"("scenes":[{"nodes":[0]}])";
+    CHECK_THROWS_WITH(load(b.json(members, GltfBuilder::BufferMode::Embedded)),
+                      Contains("ext.gltf") && Contains("node 'lamp'") && Contains("KHR_node_visibility visible is not a boolean"));
+}
+
+namespace {
+
+// Materials base / red / blue; variants Red, Blue, Green; one primitive with material 0 and
+// `mappings` as its KHR_materials_variants mappings.
+std::string variants_gltf(const GltfBuilder& b, int pos, const std::string& mappings) {
+    const std::string members = R"("extensionsUsed":["KHR_materials_variants"],)"
+                                R"("extensions":{"KHR_materials_variants":{"variants":[{"name":"Red"},{"name":"Blue"},{"name":"Green"}]}},)"
+                                R"("materials":[{"name":"base"},{"name":"red"},{"name":"blue"}],)"
+                                R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
+                                std::to_string(pos) + R"(},"material":0,"extensions":{"KHR_materials_variants":{"mappings":)" + mappings +
+                                R"(}}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}])";
+    return b.json(members, GltfBuilder::BufferMode::Embedded);
+}
+
+scene::LoadOptions variant(const std::string& name) {
+    scene::LoadOptions o;
+    o.variant = name;
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("KHR_materials_variants: the chosen variant's mapped material replaces the primitive's, others fall back", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const std::string json = variants_gltf(b, pos, R"([{"material":1,"variants":[0]},{"material":2,"variants":[1]}])");
+    // No active variant: the text's "vanilla glTF behaviour", and the names are listed.
+    const scene::Scene none = load(json);
+    CHECK(none.variants == std::vector<std::string>{"Red", "Blue", "Green"});
+    CHECK(none.meshes[0].primitives[0].material == 0);
+    REQUIRE(none.warnings.size() == 1);
+    CHECK_THAT(none.warnings[0], Contains("'Red', 'Blue', 'Green'") && Contains("--variant"));
+    // The active variant referenced in a mapping: its material is applied.
+    CHECK(load(json, variant("Red")).meshes[0].primitives[0].material == 1);
+    CHECK(load(json, variant("Blue")).meshes[0].primitives[0].material == 2);
+    // No mapping contains the active variant: the primitive keeps its own material.
+    CHECK(load(json, variant("Green")).meshes[0].primitives[0].material == 0);
+    CHECK(load(json, variant("Blue")).warnings.empty());
+}
+
+TEST_CASE("KHR_materials_variants: an unknown name, an index past the lists or a variant mapped twice is a named error",
+          "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0]}])"), variant("Purple")),
+                      Contains("ext.gltf") && Contains("no material variant 'Purple'") && Contains("'Red', 'Blue', 'Green'"));
+    CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0,5]}])")),
+                      Contains("mesh 0 primitive 0 KHR_materials_variants mapping 0") && Contains("variant 5") &&
+                          Contains("has 3 variants"));
+    CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":7,"variants":[0]}])")),
+                      Contains("mapping 0") && Contains("material 7") && Contains("3 materials"));
+    CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0]},{"material":2,"variants":[0]}])")),
+                      Contains("mapping 1 maps variant 0, which mapping 0 maps too"));
+    const std::string plain = R"({"asset":{"version":"2.0"}})";
+    CHECK_THROWS_WITH(load(plain, variant("Red")), Contains("no material variant 'Red'") && Contains("no KHR_materials_variants"));
+}
