@@ -9,6 +9,9 @@ find_package(draco REQUIRED CONFIG)
 # implementation (stb_image, stb_image_write) in libstb.
 find_path(HM_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(HM_STB_LIBRARY stb REQUIRED)
+# EXT_texture_webp: Debian's libwebp-dev (pkg-config only).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HM_WEBP REQUIRED IMPORTED_TARGET libwebp)
 
 add_library(hm_scene STATIC
   src/animation.cpp
@@ -37,4 +40,4 @@ target_include_directories(hm_scene
 # Never link draco::draco (shared) into a binary that uses hm_scene.
 target_link_libraries(hm_scene
   PUBLIC glm::glm
-  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} ${CMAKE_DL_LIBS})
+  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} PkgConfig::HM_WEBP ${CMAKE_DL_LIBS})

@@ -24,4 +24,8 @@ find_package(TinyGLTF REQUIRED CONFIG)
 target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
 target_link_libraries(hm_scene_tests PRIVATE hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
   TinyGLTF::TinyGLTF draco::draco_static)
+# libwebp's encoder authors the EXT_texture_webp inputs (hm_scene links only its decoder).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HM_WEBP_TEST REQUIRED IMPORTED_TARGET libwebp)
+target_link_libraries(hm_scene_tests PRIVATE PkgConfig::HM_WEBP_TEST)
 hm_add_catch_tests(hm_scene_tests)

@@ -8,9 +8,11 @@
 #include <vector>
 
 #include <stb_image_write.h>
+#include <webp/encode.h>
 
 #include "gltf_builder.h"
 #include "hm/scene/gltf.h"
+#include "hm/scene/image.h"
 
 using namespace hm;
 using Catch::Matchers::Contains;
@@ -44,8 +46,7 @@ double max3(double a, double b, double c) { return std::max(a, std::max(b, c)); 
 
 }  // namespace
 
-TEST_CASE("KHR_materials_pbrSpecularGlossiness factors become metallic-roughness with the same c_diff, F0 and alpha",
-          "[gltf][load-ext]") {
+TEST_CASE("KHR_materials_pbrSpecularGlossiness factors become metallic-roughness with the same c_diff, F0 and alpha", "[gltf][load-ext]") {
     const double diffuse[4] = {0.5, 0.25, 0.125, 0.75}, specular[3] = {0.9, 0.6, 0.3}, glossiness = 0.8;
     const scene::Scene s = load(spec_gloss_gltf(R"({"diffuseFactor":[0.5,0.25,0.125,0.75],"specularFactor":[0.9,0.6,0.3],)"
                                                 R"("glossinessFactor":0.8})"));
@@ -93,10 +94,9 @@ TEST_CASE("KHR_materials_pbrSpecularGlossiness textures: diffuse and specular st
     const std::string uri = "data:image/png;base64," + scene::test::base64(png_rgba(2, 2, texels));
     const std::string diffuse_uri = "data:image/png;base64," + scene::test::base64(scene::test::tiny_png());
     const double glossiness = 0.6;
-    const scene::Scene s =
-        load(spec_gloss_gltf(R"({"glossinessFactor":0.6,"specularGlossinessTexture":{"index":0},"diffuseTexture":{"index":1}})",
-                             R"("images":[{"uri":")" + uri + R"("},{"uri":")" + diffuse_uri + R"("}],)" +
-                                 R"("textures":[{"source":0},{"source":1}],)"));
+    const scene::Scene s = load(spec_gloss_gltf(
+        R"({"glossinessFactor":0.6,"specularGlossinessTexture":{"index":0},"diffuseTexture":{"index":1}})",
+        R"("images":[{"uri":")" + uri + R"("},{"uri":")" + diffuse_uri + R"("}],)" + R"("textures":[{"source":0},{"source":1}],)"));
     const scene::Material& m = s.materials[0];
     REQUIRE(m.base_color.valid());
     REQUIRE(m.ext.specular_color_tex.valid());
@@ -211,8 +211,8 @@ TEST_CASE("EXT_mesh_gpu_instancing: a wrong type, component type or count is an 
                       Contains("ext.gltf") && Contains("node 0") && Contains("TRANSLATION") && Contains("3 are required"));
     CHECK_THROWS_WITH(load(attrs(R"("TRANSLATION":)" + std::to_string(t3) + R"(,"SCALE":)" + std::to_string(s1))),
                       Contains("node 0") && Contains("SCALE has 1 elements but TRANSLATION has 2") && Contains("same count"));
-    CHECK_THROWS_WITH(load(attrs(R"("ROTATION":)" + std::to_string(ru))), Contains("node 0") && Contains("ROTATION") &&
-                                                                              Contains("UNSIGNED_BYTE"));
+    CHECK_THROWS_WITH(load(attrs(R"("ROTATION":)" + std::to_string(ru))),
+                      Contains("node 0") && Contains("ROTATION") && Contains("UNSIGNED_BYTE"));
     CHECK_THROWS_WITH(load(attrs(R"("TRANSLATION":99)")), Contains("node 0") && Contains("TRANSLATION"));
     CHECK_THROWS_WITH(load(attrs("")), Contains("node 0") && Contains("none of TRANSLATION, ROTATION, SCALE"));
 }
@@ -305,13 +305,92 @@ TEST_CASE("KHR_materials_variants: an unknown name, an index past the lists or a
     const int pos = b.add(kTri, Component::Float, "VEC3");
     CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0]}])"), variant("Purple")),
                       Contains("ext.gltf") && Contains("no material variant 'Purple'") && Contains("'Red', 'Blue', 'Green'"));
-    CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0,5]}])")),
-                      Contains("mesh 0 primitive 0 KHR_materials_variants mapping 0") && Contains("variant 5") &&
-                          Contains("has 3 variants"));
+    CHECK_THROWS_WITH(
+        load(variants_gltf(b, pos, R"([{"material":1,"variants":[0,5]}])")),
+        Contains("mesh 0 primitive 0 KHR_materials_variants mapping 0") && Contains("variant 5") && Contains("has 3 variants"));
     CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":7,"variants":[0]}])")),
                       Contains("mapping 0") && Contains("material 7") && Contains("3 materials"));
     CHECK_THROWS_WITH(load(variants_gltf(b, pos, R"([{"material":1,"variants":[0]},{"material":2,"variants":[0]}])")),
                       Contains("mapping 1 maps variant 0, which mapping 0 maps too"));
     const std::string plain = R"({"asset":{"version":"2.0"}})";
     CHECK_THROWS_WITH(load(plain, variant("Red")), Contains("no material variant 'Red'") && Contains("no KHR_materials_variants"));
+}
+
+namespace {
+
+// 3x2 RGBA texels, no alpha 0: libwebp's simple lossless encoder may rewrite the RGB of fully
+// transparent texels (encode.h), which would make a bit-exact round trip meaningless.
+const std::vector<uint8_t> kWebpTexels = {255, 0,  0,  255, 0,   255, 0,   128, 0,   0,   255, 1,
+                                          12,  34, 56, 78,  250, 251, 252, 253, 128, 128, 128, 255};
+
+std::vector<uint8_t> encode_webp_lossless(const std::vector<uint8_t>& rgba, int w, int h) {
+    uint8_t* out = nullptr;
+    const size_t size = WebPEncodeLosslessRGBA(rgba.data(), w, h, w * 4, &out);
+    REQUIRE(size > 0);
+    std::vector<uint8_t> bytes(out, out + size);
+    WebPFree(out);
+    return bytes;
+}
+
+}  // namespace
+
+TEST_CASE("EXT_texture_webp: a lossless WebP decodes bit-exactly, within the image limits", "[gltf][load-ext][image]") {
+    const std::vector<uint8_t> webp = encode_webp_lossless(kWebpTexels, 3, 2);
+    const scene::Image img = scene::decode_image(webp, "t.webp");
+    CHECK(img.width == 3);
+    CHECK(img.height == 2);
+    CHECK(!img.hdr);
+    CHECK(img.rgba8 == kWebpTexels);
+    // The limits decode_image applies to PNG and JPEG apply before the WebP is decoded.
+    CHECK_THROWS_WITH(scene::decode_image(webp, "t.webp", scene::ImageLimits{.max_dimension = 2}),
+                      Contains("t.webp") && Contains("3x2, too large"));
+    CHECK_THROWS_WITH(scene::decode_image(webp, "t.webp", scene::ImageLimits{.max_bytes = 16}),
+                      Contains("t.webp") && Contains("too large"));
+}
+
+TEST_CASE("EXT_texture_webp: the texture samples the extension's WebP source, not its PNG fallback", "[gltf][load-ext]") {
+    const std::string png = "data:image/png;base64," + scene::test::base64(scene::test::tiny_png());
+    const std::string webp = "data:image/webp;base64," + scene::test::base64(encode_webp_lossless(kWebpTexels, 3, 2));
+    const std::string json = R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_texture_webp"],)"
+                             R"("images":[{"uri":")" +
+                             png + R"("},{"uri":")" + webp +
+                             R"("}],"textures":[{"source":0,"extensions":{"EXT_texture_webp":{"source":1}}},)"
+                             R"({"extensions":{"EXT_texture_webp":{"source":1}}}],)"
+                             R"("materials":[{"name":"w","pbrMetallicRoughness":{"baseColorTexture":{"index":0}}},)"
+                             R"({"name":"nofallback","emissiveTexture":{"index":1}}]})";
+    const scene::Scene s = load(json);
+    REQUIRE(s.materials.size() == 2);
+    REQUIRE(s.materials[0].base_color.valid());
+    const scene::Image& img = s.images[size_t(s.materials[0].base_color.image)];
+    CHECK(img.width == 3);
+    CHECK(img.rgba8 == kWebpTexels);
+    REQUIRE(s.materials[1].emissive_tex.valid());  // a texture with only the extension's source
+    CHECK(s.images[size_t(s.materials[1].emissive_tex.image)].rgba8 == kWebpTexels);
+    // The PNG fallback is never decoded, and says so.
+    REQUIRE(s.warnings.size() == 1);
+    CHECK_THAT(s.warnings[0], Contains("image 0") && Contains("not used"));
+}
+
+TEST_CASE("EXT_texture_webp: a corrupt or truncated WebP is an error naming the file and the image", "[gltf][load-ext]") {
+    std::vector<uint8_t> bad = encode_webp_lossless(kWebpTexels, 3, 2);
+    auto gltf = [](const std::vector<uint8_t>& bytes) {
+        return R"({"asset":{"version":"2.0"},"images":[{"uri":"data:image/webp;base64,)" + scene::test::base64(bytes) +
+               R"("}],"textures":[{"extensions":{"EXT_texture_webp":{"source":0}}}],)"
+               R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}]})";
+    };
+    // The bitstream after the headers overwritten: the header parses, the decode fails.
+    std::vector<uint8_t> corrupt = bad;
+    for (size_t i = 25; i < corrupt.size(); ++i) corrupt[i] = uint8_t(0xFF ^ corrupt[i]);
+    CHECK_THROWS_WITH(load(gltf(corrupt)), Contains("ext.gltf") && Contains("image 0") && Contains("WebP"));
+    bad.resize(bad.size() / 2);  // truncated
+    CHECK_THROWS_WITH(load(gltf(bad)), Contains("ext.gltf") && Contains("image 0") && Contains("WebP"));
+    // A RIFF/WEBP header and nothing usable after it.
+    const std::vector<uint8_t> header_only = {'R', 'I', 'F', 'F', 4, 0, 0, 0, 'W', 'E', 'B', 'P'};
+    CHECK_THROWS_WITH(load(gltf(header_only)), Contains("image 0") && Contains("cannot decode WebP image"));
+    std::string not_base64 = gltf(header_only);
+    not_base64.replace(not_base64.find(";base64,") + 8, 4, "@@@@");
+    CHECK_THROWS_WITH(load(not_base64), Contains("image 0") && Contains("not base64"));
+    CHECK_THROWS_WITH(load(R"({"asset":{"version":"2.0"},"textures":[{"extensions":{"EXT_texture_webp":{}}}],)"
+                           R"("materials":[{"name":"m","pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}]})"),
+                      Contains("material 'm'") && Contains("EXT_texture_webp has no source"));
 }

@@ -31,7 +31,8 @@ constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
      "KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion", "KHR_materials_iridescence",
      "KHR_materials_anisotropy",
      // Decided at load (docs/gltf-extensions.md): converted or resolved before the renderer sees the scene.
-     "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants"});
+     "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants",
+     "EXT_texture_webp"});
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"

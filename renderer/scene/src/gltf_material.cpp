@@ -55,6 +55,35 @@ SamplerInfo convert_sampler(const Context& ctx, const tinygltf::Sampler& s, int 
 }
 
 bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+constexpr std::string_view kWebpDataUri = "data:image/webp;base64,";
+
+// RFC 4648 base64 (padding optional); a character outside the alphabet is an error.
+std::vector<uint8_t> decode_base64(const Context& ctx, std::string_view text, const std::string& who) {
+    auto value = [](char c) -> int {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+') return 62;
+        if (c == '/') return 63;
+        return -1;
+    };
+    while (!text.empty() && text.back() == '=') text.remove_suffix(1);
+    std::vector<uint8_t> out;
+    out.reserve(text.size() / 4 * 3 + 3);
+    uint32_t bits = 0;
+    int count = 0;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const int v = value(text[i]);
+        if (v < 0) ctx.fail(who + ": data URI has a character that is not base64 at offset " + std::to_string(i));
+        bits = (bits << 6) | uint32_t(v);
+        count += 6;
+        if (count >= 8) {
+            count -= 8;
+            out.push_back(uint8_t(bits >> count));
+        }
+    }
+    return out;
+}
 
 // Decodes glTF images on first use and hands out one scene image per (image, colour space).
 class ImageTable {
@@ -120,6 +149,16 @@ private:
             out.source = "embedded image " + std::to_string(index);
             return out;
         }
+        if (img.image.empty() && img.uri.rfind(kWebpDataUri, 0) == 0) {
+            // tinygltf decodes data URIs of the MIME types it knows only, and WebP is not one.
+            const size_t encoded = img.uri.size() - kWebpDataUri.size();
+            ctx_.fits(encoded, who + " (its base64 WebP data)");
+            const std::vector<uint8_t> raw = decode_base64(ctx_, std::string_view(img.uri).substr(kWebpDataUri.size()), who);
+            Image out = decode_image(raw, ctx_.file + ": " + who);
+            charge(out, who);
+            out.source = "embedded image " + std::to_string(index);
+            return out;
+        }
         if (img.image.empty()) {
             if (is_data_uri(img.uri)) ctx_.fail(who + ": data URI holds no image data");
             const std::filesystem::path resolved = ctx_.base_dir / img.uri;
@@ -151,6 +190,17 @@ float number_or(const Context& ctx, const tinygltf::Value& obj, const char* key,
     return v.IsNumber() ? ctx.to_float(v.GetNumberAsDouble(), who + " " + key) : fallback;
 }
 
+// The image a texture samples: EXT_texture_webp's source where the texture has one (the text: a
+// client that supports it uses the WebP image, `source` is then only the fallback), else its
+// own. -1 when it has neither (an image format behind an extension not supported, KTX2).
+int texture_source(const Context& ctx, const tinygltf::Texture& tex, int texture, const std::string& who) {
+    auto it = tex.extensions.find("EXT_texture_webp");
+    if (it == tex.extensions.end()) return tex.source;
+    const std::string w = who + ": texture " + std::to_string(texture) + " EXT_texture_webp";
+    if (!it->second.IsObject() || !it->second.Has("source")) ctx.fail(w + " has no source");
+    return ctx.to_index(it->second.Get("source"), w + " source");
+}
+
 TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, int texcoord, const tinygltf::ExtensionMap& extensions,
                            ColorSpace space, const std::string& who) {
     TextureRef ref;
@@ -161,13 +211,14 @@ TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, 
                  " textures (index out of range)");
     }
     const tinygltf::Texture& tex = textures[size_t(texture)];
-    if (tex.source < 0) {
-        // Only image formats behind extensions we do not support (KTX2, WebP) lack a source.
-        ctx.warn(who + ": texture " + std::to_string(texture) + " has no PNG/JPEG source; the texture is ignored");
+    const int source = texture_source(ctx, tex, texture, who);
+    if (source < 0) {
+        // Only image formats behind extensions we do not support (KTX2) lack a source.
+        ctx.warn(who + ": texture " + std::to_string(texture) + " has no PNG/JPEG/WebP source; the texture is ignored");
         return ref;
     }
-    if (size_t(tex.source) >= ctx.model->images.size()) {
-        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to image " + std::to_string(tex.source) + " but the file has " +
+    if (size_t(source) >= ctx.model->images.size()) {
+        ctx.fail(who + ": texture " + std::to_string(texture) + " refers to image " + std::to_string(source) + " but the file has " +
                  std::to_string(ctx.model->images.size()) + " images (index out of range)");
     }
     if (tex.sampler >= 0 && size_t(tex.sampler) >= ctx.model->samplers.size()) {
@@ -195,7 +246,7 @@ TextureRef convert_texture(const Context& ctx, ImageTable& images, int texture, 
     if (ref.texcoord < 0 || ref.texcoord >= kMaxTexcoordSets) {
         ctx.fail(who + " uses TEXCOORD_" + std::to_string(ref.texcoord) + "; only TEXCOORD_0 and TEXCOORD_1 are supported");
     }
-    ref.image = images.get(tex.source, space);
+    ref.image = images.get(source, space);
     return ref;
 }
 
@@ -406,7 +457,8 @@ void convert_specular_glossiness(const Context& ctx, ImageTable& images, const t
     e.specular_color = specular;
     e.specular_color_tex = ext_texture(ctx, images, v, "specularGlossinessTexture", ColorSpace::Srgb, w);
     if (e.specular_color_tex.valid()) {
-        const int source = ctx.model->textures[size_t(ctx.to_index(v.Get("specularGlossinessTexture").Get("index"), w))].source;
+        const int texture = ctx.to_index(v.Get("specularGlossinessTexture").Get("index"), w);
+        const int source = texture_source(ctx, ctx.model->textures[size_t(texture)], texture, w + " specularGlossinessTexture");
         mat.metallic_roughness = e.specular_color_tex;
         mat.metallic_roughness.image = images.roughness_from_glossiness(source, glossiness);
         mat.roughness = 1.0f;  // folded into the image

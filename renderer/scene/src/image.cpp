@@ -1,4 +1,5 @@
-// Image decoding (stb_image for PNG/JPEG/HDR..., OpenEXR for .exr), environments, CPU mips.
+// Image decoding (stb_image for PNG/JPEG/HDR..., OpenEXR for .exr, libwebp for WebP),
+// environments, CPU mips.
 #include "hm/scene/image.h"
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <memory>
 
 #include <stb_image.h>
+#include <webp/decode.h>
 #include <OpenEXR/ImfArray.h>
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfRgbaFile.h>
@@ -225,8 +227,48 @@ Image downsample(const Image& src, bool srgb) {
 
 }  // namespace
 
+bool is_webp(std::span<const uint8_t> b) {
+    return b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0;
+}
+
+const char* webp_status(VP8StatusCode s) {
+    switch (s) {
+        case VP8_STATUS_OK: return "ok";
+        case VP8_STATUS_OUT_OF_MEMORY: return "out of memory";
+        case VP8_STATUS_INVALID_PARAM: return "invalid parameter";
+        case VP8_STATUS_BITSTREAM_ERROR: return "bitstream error (corrupt data)";
+        case VP8_STATUS_UNSUPPORTED_FEATURE: return "unsupported feature";
+        case VP8_STATUS_SUSPENDED: return "suspended";
+        case VP8_STATUS_USER_ABORT: return "aborted";
+        case VP8_STATUS_NOT_ENOUGH_DATA: return "not enough data (truncated)";
+    }
+    return "unknown error";
+}
+
+// EXT_texture_webp. The header is read first (WebPGetFeatures) so the size limits apply
+// before anything is allocated, then libwebp decodes into the one buffer the Image keeps.
+Image decode_webp(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits) {
+    WebPBitstreamFeatures f;
+    const VP8StatusCode status = WebPGetFeatures(bytes.data(), bytes.size(), &f);
+    if (status != VP8_STATUS_OK) fail(source, std::string("cannot decode WebP image: ") + webp_status(status));
+    if (f.has_animation) fail(source, "cannot decode WebP image: it is animated (a texture must be a still image)");
+    check_size(source, f.width, f.height, false, limits);
+    Image image;
+    image.channels = f.has_alpha ? 4 : 3;
+    image.source = source;
+    image.width = uint32_t(f.width);
+    image.height = uint32_t(f.height);
+    image.rgba8.resize(size_t(f.width) * size_t(f.height) * 4);
+    if (!WebPDecodeRGBAInto(bytes.data(), bytes.size(), image.rgba8.data(), image.rgba8.size(), f.width * 4)) {
+        fail(source, "cannot decode WebP image: the data is corrupt or truncated (the header reads " + std::to_string(f.width) + "x" +
+                         std::to_string(f.height) + ")");
+    }
+    return image;
+}
+
 Image decode_image(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits) {
     if (bytes.empty()) fail(source, "cannot decode image: no data");
+    if (is_webp(bytes)) return decode_webp(bytes, source, limits);
     if (bytes.size() >= 4 && std::memcmp(bytes.data(), kExrMagic, 4) == 0) {
         return decode_exr(bytes, source, limits);
     }

@@ -22,7 +22,7 @@ struct ImageLimits {
     uint64_t max_bytes = kMaxImageBytes;
 };
 
-// Decodes PNG / JPEG / BMP / TGA (8-bit), Radiance HDR (float) or OpenEXR (float) from memory.
+// Decodes PNG / JPEG / BMP / TGA / WebP (8-bit), Radiance HDR (float) or OpenEXR (float) from memory.
 // The header is inspected before decoding so an absurd size is refused without allocating.
 // `source` names the image in messages ("scene.glb: embedded image 2: ..."). Throws LoadError.
 Image decode_image(std::span<const uint8_t> bytes, const std::string& source, const ImageLimits& limits = {});
