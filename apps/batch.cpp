@@ -159,7 +159,7 @@ WarmRenderer::WarmRenderer(const Options& device_options, CacheLimits limits)
 WarmRenderer::~WarmRenderer() = default;
 
 std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, bool& cached) {
-    const std::string key = file_key(job.scene) + "|" + std::to_string(job.memory_budget);
+    const std::string key = file_key(job.scene) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
     if (auto m = models_.get(key)) {
         cached = true;
         return m;
@@ -183,7 +183,7 @@ std::shared_ptr<const scene::Environment> WarmRenderer::environment_map(const st
 LoadedScene WarmRenderer::load(const Options& job) {
     const renderer::RenderSettings settings = render_settings(job);
     const renderer::SceneOptions so = scene_options(job, settings);
-    const std::string model_key = file_key(job.scene) + "|" + std::to_string(job.memory_budget);
+    const std::string model_key = file_key(job.scene) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
     const bool file_env = !job.env.empty() && job.env != "none";
     // No job environment: a model with no lights gets the built-in neutral one, as hm_render
     // gives it (add_default_environment); its bake is cached like a file's, under its own key.

@@ -150,6 +150,10 @@ void add_options(CommandLine& cl, Options& o) {
                 "what a loaded glTF may occupy in memory (default 2048); an asset\n"
                 "over it is refused before the allocation",
                 [&o](const std::string& n, const std::string& v) { o.memory_budget = parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20; })
+        .text("--variant", "NAME",
+              "show the glTF file's KHR_materials_variants variant NAME (the\n"
+              "warnings list the file's variants; a name it lacks is an error)",
+              o.variant)
         .custom("--animation", "N", "pose the glTF scene with its animation N (0-based; default: rest pose)",
                 [&o](const std::string& n, const std::string& v) { o.animation = int(parse_integer<uint32_t>(v, n, 0, 1u << 30)); })
         .real("--time", "SECONDS", "the time in --animation to render (default 0; clamped to its keys)", o.animation_time, -1e9, 1e9)
@@ -178,6 +182,7 @@ void pose_scene(scene::Scene& s, int animation, double time) {
 
 scene::Scene load_rest_scene(const Options& o) {
     scene::Scene s;
+    bool from_file = false;
     if (o.scene == "demo")
         s = scene::make_demo_scene();
     else if (o.scene == "demo-lights")
@@ -203,8 +208,11 @@ scene::Scene load_rest_scene(const Options& o) {
             throw std::runtime_error(o.scene +
                                      ": file not found, and not the name of a built-in scene (demo, demo-lights, "
                                      "stress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES])");
-        s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget});
+        s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget, .variant = o.variant});
+        from_file = true;
     }
+    if (!o.variant.empty() && !from_file)
+        throw std::runtime_error("--variant " + o.variant + ": the built-in scene '" + o.scene + "' has no material variants");
     if (!o.env.empty() && o.env != "none") s.environment = scene::load_environment(o.env);
     scene::add_light_grid(s, o.lights);
     if (o.env.empty()) add_default_environment(s);

@@ -55,6 +55,7 @@ struct Options {
     double time_limit_s = 0.0;                             // stop earlier after this many seconds of tracing (--time-limit; 0 = none)
     renderer::ReferenceSettings reference_settings;        // view, bounces, seed
     uint64_t memory_budget = scene::kDefaultMemoryBudget;  // what a loaded glTF may occupy (--memory-budget MiB)
+    std::string variant;                                   // KHR_materials_variants variant to show (--variant; empty: none)
     int animation = -1;                                    // glTF animation to pose (--animation; -1 = rest pose)
     double animation_time = 0.0;                           // seconds into it (--time)
 };

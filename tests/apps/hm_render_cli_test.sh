@@ -131,4 +131,36 @@ set -e
 [ "$rc2" -eq 2 ] && [ ! -e "$out/nocam.png" ] && grep -q -- "--camera needs a value, and it is empty" "$out/nocam.stderr" ||
   { cat "$out/nocam.stderr"; fail "--camera '' (rc $rc2) is not a usage error"; }
 "$render" --scene stress:4:20 --size 16x16 --output "$out/stress.png" >/dev/null 2>&1 || fail "--scene stress:4:20 no longer renders"
+
+# 9. KHR_materials_variants (issue 32, docs/gltf-extensions.md): without --variant the warnings
+#    list the file's variants; --variant NAME draws its mapped material; a name the file lacks,
+#    or --variant on a built-in scene, is an error naming the variants.
+cat > "$out/variants.gltf" <<JSON
+{"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_variants"],
+ "extensions":{"KHR_materials_variants":{"variants":[{"name":"Red"},{"name":"Blue"}]}},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"}],
+ "bufferViews":[{"buffer":0,"byteLength":36}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+ "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]},"doubleSided":true},
+              {"pbrMetallicRoughness":{"baseColorFactor":[0,0,1,1]},"doubleSided":true}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0,
+   "extensions":{"KHR_materials_variants":{"mappings":[{"material":1,"variants":[1]}]}}}]}],
+ "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}
+JSON
+"$render" --scene "$out/variants.gltf" --size 32x32 --output "$out/variant-none.png" >/dev/null 2>"$out/variant-none.stderr" ||
+  { cat "$out/variant-none.stderr"; fail "hm_render failed on variants.gltf"; }
+grep -q "has material variants 'Red', 'Blue'" "$out/variant-none.stderr" || { cat "$out/variant-none.stderr"; fail "the variants are not listed"; }
+"$render" --scene "$out/variants.gltf" --variant Blue --size 32x32 --output "$out/variant-blue.png" >/dev/null 2>"$out/variant-blue.stderr" ||
+  { cat "$out/variant-blue.stderr"; fail "hm_render --variant Blue failed"; }
+cmp -s "$out/variant-none.png" "$out/variant-blue.png" && fail "--variant Blue rendered the default (red) material"
+set +e
+"$render" --scene "$out/variants.gltf" --variant Green --size 32x32 --output "$out/variant-green.png" >/dev/null 2>"$out/variant-green.stderr"
+rc=$?
+"$render" --scene demo --variant Blue --size 16x16 --output "$out/variant-demo.png" >/dev/null 2>"$out/variant-demo.stderr"
+rc2=$?
+set -e
+[ "$rc" -ne 0 ] && [ ! -e "$out/variant-green.png" ] && grep -q "no material variant 'Green' (its variants: 'Red', 'Blue')" "$out/variant-green.stderr" ||
+  { cat "$out/variant-green.stderr"; fail "--variant Green (rc $rc) is not an error listing the variants"; }
+[ "$rc2" -ne 0 ] && grep -q "has no material variants" "$out/variant-demo.stderr" ||
+  { cat "$out/variant-demo.stderr"; fail "--variant on the demo scene (rc $rc2) is not an error"; }
 echo "hm_render CLI: all checks passed"
