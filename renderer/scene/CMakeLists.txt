@@ -11,7 +11,9 @@ find_path(HM_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_library(HM_STB_LIBRARY stb REQUIRED)
 # EXT_texture_webp: Debian's libwebp-dev (pkg-config only).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HM_WEBP REQUIRED IMPORTED_TARGET libwebp)
+pkg_check_modules(HM_WEBP REQUIRED IMPORTED_TARGET GLOBAL libwebp)
+# EXT_ / KHR_meshopt_compression: Debian's libmeshoptimizer-dev (0.18, shared).
+find_package(meshoptimizer REQUIRED CONFIG)
 
 add_library(hm_scene STATIC
   src/animation.cpp
@@ -25,6 +27,7 @@ add_library(hm_scene STATIC
   src/gltf_json_patch.cpp
   src/gltf_material.cpp
   src/gltf_mesh.cpp
+  src/gltf_meshopt.cpp
   src/image.cpp
   src/scene.cpp
 )
@@ -40,4 +43,4 @@ target_include_directories(hm_scene
 # Never link draco::draco (shared) into a binary that uses hm_scene.
 target_link_libraries(hm_scene
   PUBLIC glm::glm
-  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} PkgConfig::HM_WEBP ${CMAKE_DL_LIBS})
+  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR tinyexr::tinyexr draco::draco_static ${HM_STB_LIBRARY} PkgConfig::HM_WEBP meshoptimizer::meshoptimizer ${CMAKE_DL_LIBS})

@@ -13,6 +13,10 @@ target_link_libraries(hm_fuzz_seeds PUBLIC hm_test_files TinyGLTF::TinyGLTF ${HM
 
 add_executable(hm_make_seeds make_seeds.cpp)
 target_link_libraries(hm_make_seeds PRIVATE hm_fuzz_seeds TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+# libwebp's encoder writes the WebP image seeds (hm_scene links only its decoder).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HM_WEBP_SEEDS REQUIRED IMPORTED_TARGET libwebp)
+target_link_libraries(hm_make_seeds PRIVATE PkgConfig::HM_WEBP_SEEDS)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   # gltf_mutator.cpp: the structure-aware mutator (edits the parsed JSON, re-serializes it).

@@ -1,5 +1,5 @@
 // libFuzzer target for the image decoders (PNG, JPEG and Radiance HDR through stb_image, EXR
-// through OpenEXR): decode_image must return an image whose texel count matches its size, or
+// through OpenEXR, WebP through libwebp, EXT_texture_webp): decode_image must return an image whose texel count matches its size, or
 // throw scene::LoadError; anything else (a crash, a sanitizer report, another exception, an
 // allocation over -rss_limit_mb) is a bug. HDR results also go through the environment's
 // finiteness rule, as load_environment applies it.

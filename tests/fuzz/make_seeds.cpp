@@ -1,8 +1,10 @@
 // Writes the fuzzers' seed corpora: the glTF seeds (seeds.cpp) into argv[1] and, when given,
 // image seeds for hm_image_fuzzer into argv[2]: a PNG, a JPEG, a run-length Radiance HDR (all
-// through stb_image_write) and an uncompressed float EXR (written here, field by field).
+// through stb_image_write), an uncompressed float EXR (written here, field by field) and a
+// lossless and a lossy WebP (libwebp's encoder; EXT_texture_webp).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include <stb/stb_image_write.h>
+#include <webp/encode.h>
 
 #include "seeds.h"
 
@@ -107,7 +110,18 @@ int main(int argc, char** argv) {
         save(dir / "seed.jpg", jpg);
         save(dir / "seed.hdr", hdr);
         save(dir / "seed.exr", exr(kW, kH));
-        std::printf("4 image seeds written to %s\n", argv[2]);
+        auto save_webp = [&](const std::filesystem::path& p, size_t size, uint8_t* bytes) {
+            if (size == 0) {
+                std::fprintf(stderr, "libwebp could not encode %s\n", p.string().c_str());
+                std::exit(1);
+            }
+            save(p, std::vector<uint8_t>(bytes, bytes + size));
+            WebPFree(bytes);
+        };
+        uint8_t* webp = nullptr;
+        save_webp(dir / "seed-lossless.webp", WebPEncodeLosslessRGBA(rgba.data(), kW, kH, kW * 4, &webp), webp);
+        save_webp(dir / "seed-lossy.webp", WebPEncodeRGBA(rgba.data(), kW, kH, kW * 4, 75.0f, &webp), webp);
+        std::printf("6 image seeds written to %s\n", argv[2]);
     }
     return 0;
 }

@@ -28,4 +28,7 @@ target_link_libraries(hm_scene_tests PRIVATE hm_scene hm_test_files Catch2::Catc
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HM_WEBP_TEST REQUIRED IMPORTED_TARGET libwebp)
 target_link_libraries(hm_scene_tests PRIVATE PkgConfig::HM_WEBP_TEST)
+# meshoptimizer's encoder authors the EXT_meshopt_compression inputs.
+find_package(meshoptimizer REQUIRED CONFIG)
+target_link_libraries(hm_scene_tests PRIVATE meshoptimizer::meshoptimizer)
 hm_add_catch_tests(hm_scene_tests)

@@ -215,9 +215,9 @@ TEST_CASE("unsupported required extension", "[gltf][errors]") {
     TempDir dir;
     GltfBuilder b;
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
-    const std::string more = R"("extensionsUsed":["EXT_meshopt_compression"],"extensionsRequired":["EXT_meshopt_compression"])";
+    const std::string more = R"("extensionsUsed":["KHR_texture_basisu"],"extensionsRequired":["KHR_texture_basisu"])";
     const auto path = b.write(dir, "ext.gltf", single_mesh_members(tri_prim(pos), "Tri", more), Mode::Embedded);
-    CHECK_THAT(load_error(path), Contains("ext.gltf") && Contains("EXT_meshopt_compression") && Contains("not supported"));
+    CHECK_THAT(load_error(path), Contains("ext.gltf") && Contains("KHR_texture_basisu") && Contains("not supported"));
 }
 
 TEST_CASE("NaN and Inf positions", "[gltf][errors]") {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <stb_image_write.h>
+#include <meshoptimizer.h>
 #include <webp/encode.h>
 
 #include "gltf_builder.h"
@@ -393,4 +394,94 @@ TEST_CASE("EXT_texture_webp: a corrupt or truncated WebP is an error naming the 
     CHECK_THROWS_WITH(load(R"({"asset":{"version":"2.0"},"textures":[{"extensions":{"EXT_texture_webp":{}}}],)"
                            R"("materials":[{"name":"m","pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}]})"),
                       Contains("material 'm'") && Contains("EXT_texture_webp has no source"));
+}
+
+namespace {
+
+// A quad's positions (ATTRIBUTES) and indices (INDICES), compressed with meshoptimizer's
+// encoder into buffer 0; buffer 1 is the texts' placeholder (no uri) the views belong to.
+struct MeshoptQuad {
+    std::vector<float> positions = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    std::vector<uint16_t> indices = {0, 1, 2, 0, 2, 3};
+    std::vector<uint8_t> bin;
+    size_t vertex_bytes = 0, index_offset = 0, index_bytes = 0;
+
+    MeshoptQuad() {
+        bin.resize(meshopt_encodeVertexBufferBound(4, 12));
+        vertex_bytes = meshopt_encodeVertexBuffer(bin.data(), bin.size(), positions.data(), 4, 12);
+        REQUIRE(vertex_bytes > 0);
+        bin.resize((vertex_bytes + 3) / 4 * 4);
+        index_offset = bin.size();
+        std::vector<uint8_t> idx(meshopt_encodeIndexSequenceBound(6, 3));
+        index_bytes = meshopt_encodeIndexSequence(idx.data(), idx.size(), std::vector<unsigned>{0, 1, 2, 0, 2, 3}.data(), 6);
+        REQUIRE(index_bytes > 0);
+        bin.insert(bin.end(), idx.begin(), idx.begin() + std::ptrdiff_t(index_bytes));
+    }
+
+    // `vertex_ext` / `index_ext` replace the views' extension objects when given.
+    std::string gltf(const std::string& ext = "EXT_meshopt_compression", std::string vertex_ext = "", std::string index_ext = "") const {
+        if (vertex_ext.empty()) {
+            vertex_ext =
+                R"({"buffer":0,"byteLength":)" + std::to_string(vertex_bytes) + R"(,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})";
+        }
+        if (index_ext.empty()) {
+            index_ext = R"({"buffer":0,"byteOffset":)" + std::to_string(index_offset) + R"(,"byteLength":)" + std::to_string(index_bytes) +
+                        R"(,"byteStride":2,"count":6,"mode":"INDICES"})";
+        }
+        return R"({"asset":{"version":"2.0"},"extensionsUsed":[")" + ext + R"("],"extensionsRequired":[")" + ext + R"("],)" +
+               R"("buffers":[{"byteLength":)" + std::to_string(bin.size()) + R"(,"uri":"data:application/octet-stream;base64,)" +
+               scene::test::base64(bin) + R"("},{"byteLength":60,"extensions":{")" + ext + R"(":{"fallback":true}}}],)" +
+               R"("bufferViews":[{"buffer":1,"byteLength":48,"byteStride":12,"extensions":{")" + ext + R"(":)" + vertex_ext + "}}," +
+               R"({"buffer":1,"byteOffset":48,"byteLength":12,"extensions":{")" + ext + R"(":)" + index_ext + "}}]," +
+               R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+               R"({"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}],)"
+               R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})";
+    }
+};
+
+}  // namespace
+
+TEST_CASE("EXT_meshopt_compression and KHR_meshopt_compression: compressed views decode to the encoded data", "[gltf][load-ext]") {
+    const MeshoptQuad q;
+    for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
+        INFO(ext);
+        const scene::Scene s = load(q.gltf(ext));
+        REQUIRE(s.meshes.size() == 1);
+        const scene::Primitive& p = s.meshes[0].primitives[0];
+        // Without normals the loader un-indexes (flat normals): vertex i is position indices[i].
+        REQUIRE(p.vertices.size() == q.indices.size());
+        for (size_t i = 0; i < q.indices.size(); ++i) {
+            const float* expected = &q.positions[size_t(q.indices[i]) * 3];
+            CHECK(p.vertices[i].position == glm::vec3(expected[0], expected[1], expected[2]));
+        }
+        CHECK(s.warnings.empty());
+    }
+}
+
+TEST_CASE("EXT_meshopt_compression: declared sizes that lie and rule breaks are errors naming the bufferView", "[gltf][load-ext]") {
+    const MeshoptQuad q;
+    const std::string n = std::to_string(q.vertex_bytes);
+    // The compressed range past the end of its buffer.
+    CHECK_THROWS_WITH(load(q.gltf("EXT_meshopt_compression",
+                                  R"({"buffer":0,"byteOffset":8,"byteLength":100000,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})")),
+                      Contains("ext.gltf") && Contains("bufferView 0") && Contains("EXT_meshopt_compression") && Contains("out of range"));
+    // count x byteStride must equal the view's byteLength (48).
+    CHECK_THROWS_WITH(
+        load(q.gltf("EXT_meshopt_compression", R"({"buffer":0,"byteLength":)" + n + R"(,"byteStride":12,"count":5,"mode":"ATTRIBUTES"})")),
+        Contains("bufferView 0") && Contains("count 5 x byteStride 12") && Contains("byteLength is 48"));
+    // A stream cut short: the decoder's own check.
+    CHECK_THROWS_WITH(load(q.gltf("EXT_meshopt_compression", R"({"buffer":0,"byteLength":)" + std::to_string(q.vertex_bytes / 2) +
+                                                                 R"(,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})")),
+                      Contains("bufferView 0") && Contains("does not decode"));
+    CHECK_THROWS_WITH(
+        load(q.gltf("EXT_meshopt_compression", R"({"buffer":0,"byteLength":)" + n + R"(,"byteStride":12,"count":4,"mode":"POINTS"})")),
+        Contains("bufferView 0") && Contains("mode 'POINTS'"));
+    CHECK_THROWS_WITH(load(q.gltf("EXT_meshopt_compression", "",
+                                  R"({"buffer":0,"byteLength":4,"byteStride":2,"count":6,"mode":"INDICES","filter":"OCTAHEDRAL"})")),
+                      Contains("bufferView 1") && Contains("allows no filter"));
+    CHECK_THROWS_WITH(
+        load(q.gltf("EXT_meshopt_compression", R"({"buffer":7,"byteLength":1,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})")),
+        Contains("bufferView 0") && Contains("buffer 7") && Contains("index out of range"));
+    CHECK_THROWS_WITH(load(q.gltf("EXT_meshopt_compression", R"({"buffer":0,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})")),
+                      Contains("bufferView 0") && Contains("no byteLength"));
 }

@@ -31,8 +31,8 @@ constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
      "KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion", "KHR_materials_iridescence",
      "KHR_materials_anisotropy",
      // Decided at load (docs/gltf-extensions.md): converted or resolved before the renderer sees the scene.
-     "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants",
-     "EXT_texture_webp"});
+     "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants", "EXT_texture_webp",
+     "EXT_meshopt_compression", "KHR_meshopt_compression"});
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
@@ -596,7 +596,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
             const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
             check_json_depth(file, json);
-            if (auto patched = gltf_detail::patch_draco_index_accessors(json)) {
+            if (auto patched = gltf_detail::patch_for_tinygltf(json, true)) {
                 // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
                 while (patched->size() % 4) *patched += ' ';
                 std::vector<uint8_t> glb(bytes.begin(), bytes.begin() + 20);
@@ -612,7 +612,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
         } else {
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
             check_json_depth(file, json);
-            const std::optional<std::string> patched = gltf_detail::patch_draco_index_accessors(json);
+            const std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, false);
             const std::string_view text = patched ? std::string_view(*patched) : json;
             ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
         }

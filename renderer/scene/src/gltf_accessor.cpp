@@ -202,6 +202,8 @@ std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const s
                  " bufferViews (index out of range)");
     }
     const tinygltf::BufferView& bv = views[size_t(view)];
+    const char* meshopt = nullptr;
+    if (meshopt_extension(bv, &meshopt)) return meshopt_view_bytes(ctx, view, what);
     const auto& buffers = ctx.model->buffers;
     if (bv.buffer < 0 || size_t(bv.buffer) >= buffers.size()) {
         ctx.fail("bufferView " + std::to_string(view) + " (used by " + what + ") refers to buffer " + std::to_string(bv.buffer) +

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -25,6 +27,8 @@ struct Context {
     uint64_t memory_budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
     int variant = -1;                               // KHR_materials_variants: LoadOptions::variant's index, -1 none
     mutable uint64_t charged = 0;                   // bytes of scene content so far
+    // EXT_ / KHR_meshopt_compression bufferViews decoded so far (gltf_meshopt.cpp), by index.
+    mutable std::map<int, std::vector<uint8_t>> decoded_views;
 
     [[noreturn]] void fail(const std::string& what) const { throw LoadError(file + ": " + what); }
     void warn(const std::string& what) const { scene->warnings.push_back(file + ": " + what); }
@@ -60,8 +64,12 @@ struct Context {
 // "mesh 'Cube'" or "mesh 3" when unnamed; the same for the other named objects.
 std::string label(const char* kind, int index, const std::string& name);
 
-// The bytes of a bufferView, after checking the view lies inside its buffer.
+// The bytes of a bufferView, after checking the view lies inside its buffer; for a view with
+// EXT_ / KHR_meshopt_compression, the decoded bytes (decoded once, on first use).
 std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const std::string& what);
+// The view's meshopt extension object and its name, or nullptr (gltf_meshopt.cpp).
+const tinygltf::Value* meshopt_extension(const tinygltf::BufferView& bv, const char** name);
+std::span<const uint8_t> meshopt_view_bytes(const Context& ctx, int view, const std::string& what);
 
 // Which normalisations an attribute accepts (core glTF plus KHR_mesh_quantization).
 enum class AttributeRules {

@@ -1,8 +1,9 @@
-// One workaround, on the JSON tree of gltf_json.h: Debian's tinygltf 2.7.0 rejects a
+// Two workarounds, on the JSON tree of gltf_json.h. Draco: Debian's tinygltf 2.7.0 rejects a
 // primitive whose index accessor has no bufferView ("accessor[N] invalid bufferView"), which
 // is exactly how KHR_draco_mesh_compression files describe their (compressed) indices. Before
 // tinygltf sees such a file, those accessors get the Draco bufferView; load_gltf never reads
 // them (indices come from the Draco stream), so the value only satisfies tinygltf's check.
+// Meshopt: placeholder buffers without a uri (patch_meshopt below).
 #include "gltf_json_patch.h"
 
 #include "gltf_json.h"
@@ -26,17 +27,11 @@ bool to_index(const Json* j, size_t& out) {
     return ec == std::errc() && end == j->raw.data() + j->raw.size();
 }
 
-}  // namespace
-
-std::optional<std::string> patch_draco_index_accessors(std::string_view json) {
-    if (json.find("KHR_draco_mesh_compression") == std::string_view::npos) return std::nullopt;
-    Json root;
-    if (!parse_json(json, root) || root.type != Json::Type::Object) return std::nullopt;
+// Draco: index accessors without a bufferView get the Draco one. True when something changed.
+bool patch_draco(Json& root) {
     Json* meshes = root.find("meshes");
     Json* accessors = root.find("accessors");
-    if (!meshes || !accessors || meshes->type != Json::Type::Array || accessors->type != Json::Type::Array) {
-        return std::nullopt;
-    }
+    if (!meshes || !accessors || meshes->type != Json::Type::Array || accessors->type != Json::Type::Array) return false;
     bool changed = false;
     for (Json& mesh : meshes->items) {
         Json* prims = mesh.type == Json::Type::Object ? mesh.find("primitives") : nullptr;
@@ -57,6 +52,53 @@ std::optional<std::string> patch_draco_index_accessors(std::string_view json) {
             changed = true;
         }
     }
+    return changed;
+}
+
+// Meshopt: a buffer without a uri (other than a GLB's buffer 0, its BIN chunk) that a
+// compressed bufferView names as its parent is the texts' placeholder ("can contain no URI"),
+// never read; tinygltf refuses it ('uri' is missing) or fills it from the BIN chunk. It gets a
+// 3-byte data URI, which satisfies tinygltf; load_gltf reads those views from the decoded data.
+bool patch_meshopt(Json& root, bool is_glb) {
+    Json* buffers = root.find("buffers");
+    Json* views = root.find("bufferViews");
+    if (!buffers || !views || buffers->type != Json::Type::Array || views->type != Json::Type::Array) return false;
+    std::vector<bool> placeholder(buffers->items.size(), false);
+    for (Json& view : views->items) {
+        Json* ext = view.type == Json::Type::Object ? view.find("extensions") : nullptr;
+        if (!ext || ext->type != Json::Type::Object) continue;
+        if (!ext->find("EXT_meshopt_compression") && !ext->find("KHR_meshopt_compression")) continue;
+        size_t b = 0;
+        if (to_index(view.find("buffer"), b) && b < placeholder.size()) placeholder[b] = true;
+    }
+    bool changed = false;
+    for (size_t i = 0; i < buffers->items.size(); ++i) {
+        Json& buf = buffers->items[i];
+        if (!placeholder[i] || buf.type != Json::Type::Object || buf.find("uri") || (is_glb && i == 0)) continue;
+        Json* length = buf.find("byteLength");
+        if (!length) continue;  // tinygltf reports the missing byteLength
+        length->type = Json::Type::Scalar;
+        length->raw = "3";
+        Json uri;
+        uri.type = Json::Type::String;
+        uri.raw = "\"data:application/octet-stream;base64,AAAA\"";
+        buf.members.push_back({"\"uri\"", std::move(uri)});
+        changed = true;
+    }
+    return changed;
+}
+
+}  // namespace
+
+std::optional<std::string> patch_for_tinygltf(std::string_view json, bool is_glb) {
+    const bool draco = json.find("KHR_draco_mesh_compression") != std::string_view::npos;
+    const bool meshopt = json.find("_meshopt_compression") != std::string_view::npos;
+    if (!draco && !meshopt) return std::nullopt;
+    Json root;
+    if (!parse_json(json, root) || root.type != Json::Type::Object) return std::nullopt;
+    bool changed = false;
+    if (draco) changed |= patch_draco(root);
+    if (meshopt) changed |= patch_meshopt(root, is_glb);
     if (!changed) return std::nullopt;
     std::string out;
     out.reserve(json.size() + 64);

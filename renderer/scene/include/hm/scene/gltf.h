@@ -20,7 +20,11 @@ namespace hm::scene {
 // (LINEAR / STEP / CUBICSPLINE on translation, rotation, scale, weights; animation.h evaluates
 // them; cameras and lights stay where the rest pose puts them), and the extensions
 // KHR_mesh_quantization, KHR_draco_mesh_compression, KHR_materials_emissive_strength,
-// KHR_texture_transform, KHR_lights_punctual.
+// KHR_texture_transform, KHR_lights_punctual, the KHR_materials_* of docs/material-extensions.md,
+// and, resolved here at load (docs/gltf-extensions.md), KHR_materials_pbrSpecularGlossiness
+// (converted to metallic-roughness), EXT_mesh_gpu_instancing (one Instance per element),
+// KHR_node_visibility, KHR_materials_variants (LoadOptions::variant), EXT_texture_webp and
+// EXT_ / KHR_meshopt_compression.
 //
 // Decisions where glTF leaves room:
 //  - meshes and materials keep their glTF indices; images do not: an image is created per
