@@ -118,9 +118,13 @@ int main(int argc, char** argv) {
             save(p, std::vector<uint8_t>(bytes, bytes + size));
             WebPFree(bytes);
         };
+        // The size first, then the pointer it set (both in one call's arguments would read the
+        // pointer before the encoder wrote it).
         uint8_t* webp = nullptr;
-        save_webp(dir / "seed-lossless.webp", WebPEncodeLosslessRGBA(rgba.data(), kW, kH, kW * 4, &webp), webp);
-        save_webp(dir / "seed-lossy.webp", WebPEncodeRGBA(rgba.data(), kW, kH, kW * 4, 75.0f, &webp), webp);
+        const size_t lossless = WebPEncodeLosslessRGBA(rgba.data(), kW, kH, kW * 4, &webp);
+        save_webp(dir / "seed-lossless.webp", lossless, webp);
+        const size_t lossy = WebPEncodeRGBA(rgba.data(), kW, kH, kW * 4, 75.0f, &webp);
+        save_webp(dir / "seed-lossy.webp", lossy, webp);
         std::printf("6 image seeds written to %s\n", argv[2]);
     }
     return 0;
