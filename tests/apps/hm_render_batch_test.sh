@@ -135,6 +135,30 @@ grep -qE "environment bakes 1 \([0-9.]+ MiB, 1 hits\)" "$out/env.stderr" || { ca
 cmp -s "$out/e1.png" "$out/single-e1.png" && cmp -s "$out/e2.png" "$out/single-e2.png" || fail "environment batch images differ from single runs"
 unset HM_CACHE_DIR
 
+# The job field "variant" (KHR_materials_variants, issue 32): the warm model cache keeps one scene
+# per variant, so a job with a variant after one without it (same file) draws the variant's
+# material, as a fresh process does.
+cat > "$out/variants.gltf" <<JSON
+{"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_variants"],
+ "extensions":{"KHR_materials_variants":{"variants":[{"name":"Blue"}]}},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"}],
+ "bufferViews":[{"buffer":0,"byteLength":36}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+ "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]},"doubleSided":true},
+              {"pbrMetallicRoughness":{"baseColorFactor":[0,0,1,1]},"doubleSided":true}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0,
+   "extensions":{"KHR_materials_variants":{"mappings":[{"material":1,"variants":[0]}]}}}]}],
+ "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}
+JSON
+cat > "$out/variants.jsonl" <<JSON
+{"id": "v-default", "scene": "$out/variants.gltf", "size": [32, 32], "output": "$out/v-default.png"}
+{"id": "v-blue", "scene": "$out/variants.gltf", "variant": "Blue", "size": [32, 32], "output": "$out/v-blue.png"}
+JSON
+"$render" --jobs "$out/variants.jsonl" --quality low >/dev/null 2>"$out/variants.stderr" || { cat "$out/variants.stderr"; fail "the variants batch failed"; }
+"$render" --quality low --scene "$out/variants.gltf" --variant Blue --size 32x32 --output "$out/single-v-blue.png" >/dev/null 2>&1
+cmp -s "$out/v-default.png" "$out/v-blue.png" && fail "the batch job with \"variant\": \"Blue\" drew the default material (a cached scene?)"
+cmp -s "$out/v-blue.png" "$out/single-v-blue.png" || fail "the batch variant image differs from a single run's"
+
 # A job file that cannot be read is an error naming it; a usage error in the defaults is exit 2.
 set +e
 "$render" --jobs "$out/none.jsonl" >/dev/null 2>"$out/none.stderr"; rc=$?
