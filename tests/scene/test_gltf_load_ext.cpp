@@ -485,3 +485,62 @@ TEST_CASE("EXT_meshopt_compression: declared sizes that lie and rule breaks are 
     CHECK_THROWS_WITH(load(q.gltf("EXT_meshopt_compression", R"({"buffer":0,"byteStride":12,"count":4,"mode":"ATTRIBUTES"})")),
                       Contains("bufferView 0") && Contains("no byteLength"));
 }
+
+TEST_CASE("EXT_meshopt_compression: TRIANGLES indices and EXPONENTIAL positions decode to the encoded quad", "[gltf][load-ext]") {
+    MeshoptQuad q;
+    q.positions = {0.3f, -1.25f, 0.0f, 2.0f, 0.1f, 0.0f, 2.0f, 3.5f, 0.0f, 0.3f, 3.5f, 0.0f};
+    constexpr int kBits = 16;  // mantissa bits of the exponential filter
+    std::vector<uint32_t> filtered(12);
+    meshopt_encodeFilterExp(filtered.data(), 4, 12, kBits, q.positions.data());
+    q.bin.assign(meshopt_encodeVertexBufferBound(4, 12), 0);
+    q.vertex_bytes = meshopt_encodeVertexBuffer(q.bin.data(), q.bin.size(), filtered.data(), 4, 12);
+    REQUIRE(q.vertex_bytes > 0);
+    q.bin.resize((q.vertex_bytes + 3) / 4 * 4);
+    q.index_offset = q.bin.size();
+    const std::vector<unsigned> tris = {0, 1, 2, 0, 2, 3};
+    std::vector<uint8_t> idx(meshopt_encodeIndexBufferBound(6, 4));
+    q.index_bytes = meshopt_encodeIndexBuffer(idx.data(), idx.size(), tris.data(), 6);
+    REQUIRE(q.index_bytes > 0);
+    q.bin.insert(q.bin.end(), idx.begin(), idx.begin() + std::ptrdiff_t(q.index_bytes));
+    const std::string n = std::to_string(q.vertex_bytes);
+    const scene::Scene s =
+        load(q.gltf("EXT_meshopt_compression",
+                    R"({"buffer":0,"byteLength":)" + n + R"(,"byteStride":12,"count":4,"mode":"ATTRIBUTES","filter":"EXPONENTIAL"})",
+                    R"({"buffer":0,"byteOffset":)" + std::to_string(q.index_offset) + R"(,"byteLength":)" + std::to_string(q.index_bytes) +
+                        R"(,"byteStride":2,"count":6,"mode":"TRIANGLES"})"));
+    const scene::Primitive& p = s.meshes[0].primitives[0];
+    REQUIRE(p.vertices.size() == 6);  // un-indexed (no normals): three vertices per triangle
+    // The triangle codec keeps the triangles and their winding but may rotate each one's
+    // vertices; the exponential filter keeps each vector to kBits of mantissa under a shared
+    // exponent, so a component is within max|component| * 2^-(kBits - 2) of the original.
+    auto near = [&](glm::vec3 got, unsigned v) {
+        const float* e = &q.positions[size_t(v) * 3];
+        const double scale = std::max({std::fabs(e[0]), std::fabs(e[1]), std::fabs(e[2])});
+        const double tol = scale * std::ldexp(1.0, -(kBits - 2));
+        return std::fabs(got.x - e[0]) <= tol && std::fabs(got.y - e[1]) <= tol && std::fabs(got.z - e[2]) <= tol;
+    };
+    for (size_t t = 0; t < 2; ++t) {
+        bool matched = false;
+        for (size_t r = 0; r < 3 && !matched; ++r) {
+            matched = near(p.vertices[t * 3].position, tris[t * 3 + r]) &&
+                      near(p.vertices[t * 3 + 1].position, tris[t * 3 + (r + 1) % 3]) &&
+                      near(p.vertices[t * 3 + 2].position, tris[t * 3 + (r + 2) % 3]);
+        }
+        CHECK(matched);
+    }
+}
+
+TEST_CASE("EXT_texture_webp: a decoded WebP counts against the memory budget", "[gltf][load-ext]") {
+    // 300 x 200 RGBA8 is 240,000 bytes, 320,000 with its mips: over a 0.25 MiB (262,144-byte) budget.
+    const std::vector<uint8_t> texels(300 * 200 * 4, 200);
+    const std::string webp = "data:image/webp;base64," + scene::test::base64(encode_webp_lossless(texels, 300, 200));
+    const std::string json = R"({"asset":{"version":"2.0"},"images":[{"uri":")" + webp +
+                             R"("}],"textures":[{"extensions":{"EXT_texture_webp":{"source":0}}}],)"
+                             R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}]})";
+    scene::LoadOptions small;
+    small.memory_budget = 256u << 10;
+    CHECK_THROWS_WITH(load(json, small), Contains("ext.gltf") && Contains("image 0") && Contains("memory budget"));
+    scene::LoadOptions enough;
+    enough.memory_budget = 4u << 20;
+    CHECK(load(json, enough).images.at(0).width == 300);
+}
