@@ -109,7 +109,7 @@ private:
     apps::Options parse(const std::string& json, const std::string& where, bool process, const apps::Options* loaded = nullptr) const {
         const auto words = apps::job_words(json, where, nullptr, process);
         if (loaded) {
-            for (const char* k : {"--scene", "--env", "--memory-budget", "--bc5-normals", "--anisotropy"})
+            for (const char* k : {"--scene", "--env", "--memory-budget", "--variant", "--bc5-normals", "--anisotropy"})
                 for (const auto& w : words)
                     if (w == k)
                         throw apps::UsageError(where + ": " + std::string(k + 2) +

@@ -65,7 +65,7 @@ class Renderer:
 
     def load(self, scene, **options):
         """Loads `scene` (a .gltf/.glb path, "demo" or "stress:...") with its scene options (env,
-        memory_budget, bc5_normals, anisotropy; quality sets the environment bake) and keeps it
+        memory_budget, variant, bc5_normals, anisotropy; quality sets the environment bake) and keeps it
         loaded while the returned handle lives."""
         return self._r.load(_options_json(dict(options, scene=scene)))
 

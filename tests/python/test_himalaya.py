@@ -3,6 +3,8 @@ numpy images that equal hm_render's PNG of the same options, analytic background
 the display and the HDR image, scene handles that stay loaded, and errors as Python exceptions
 with the renderer's messages. Run by ctest with PYTHONPATH=<build>/python and HM_RENDER set."""
 
+import base64
+import json
 import os
 import struct
 import subprocess
@@ -125,6 +127,34 @@ class HimalayaTest(unittest.TestCase):
             himalaya.Renderer(backend="metal")
         # The renderer still works after every failure.
         self.assertEqual(self.r.render("demo", size=(16, 16), quality="low").display.shape, (16, 16, 4))
+
+    def test_gltf_file_and_its_variants(self):
+        # A glTF file through the module (it once failed: libstb linked after the static draco
+        # brought draco's tinygltf into the module), and KHR_materials_variants as a scene option.
+        tri = base64.b64encode(struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)).decode()
+        doc = {"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_materials_variants"],
+               "extensions": {"KHR_materials_variants": {"variants": [{"name": "Blue"}]}},
+               "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," + tri}],
+               "bufferViews": [{"buffer": 0, "byteLength": 36}],
+               "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+               "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}, "doubleSided": True},
+                             {"pbrMetallicRoughness": {"baseColorFactor": [0, 0, 1, 1]}, "doubleSided": True}],
+               "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0, "extensions": {
+                   "KHR_materials_variants": {"mappings": [{"material": 1, "variants": [0]}]}}}]}],
+               "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}
+        path = os.path.join(self.tmp.name, "variants.gltf")
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        plain = self.r.render(self.r.load(path), size=(24, 24), quality="low")
+        self.assertTrue(any("'Blue'" in w for w in plain.warnings), plain.warnings)
+        blue = self.r.render(self.r.load(path, variant="Blue"), size=(24, 24), quality="low")
+        self.assertFalse(np.array_equal(plain.display, blue.display))
+        with self.assertRaises(himalaya.UsageError) as e:
+            self.r.render(self.r.load(path), variant="Blue")
+        self.assertIn("variant belongs to the scene handle", str(e.exception))
+        with self.assertRaises(himalaya.RenderError) as e:
+            self.r.load(path, variant="Red")
+        self.assertIn("no material variant 'Red' (its variants: 'Blue')", str(e.exception))
 
     def test_run_job_writes_and_reports(self):
         out = os.path.join(self.tmp.name, "job.png")
