@@ -130,6 +130,15 @@ TEST_CASE("KHR_materials_pbrSpecularGlossiness values out of range are errors na
     CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"specularFactor":[0.5,2,0]})")), Contains("'sg'") && Contains("specularFactor[1]"));
     CHECK_THROWS_WITH(load(spec_gloss_gltf(R"({"specularGlossinessTexture":{"index":4}})")),
                       Contains("'sg'") && Contains("specularGlossinessTexture") && Contains("texture 4"));
+    // The texts exclude KHR_materials_specular beside it: specular-glossiness wins, and says so.
+    const std::string both = R"({"asset":{"version":"2.0"},"materials":[{"name":"sg","extensions":{)"
+                             R"("KHR_materials_pbrSpecularGlossiness":{"specularFactor":[0.2,0.3,0.4]},)"
+                             R"("KHR_materials_specular":{"specularFactor":0.5,"specularColorFactor":[1,1,1]}}}]})";
+    const scene::Scene s = load(both);
+    CHECK(s.materials[0].ext.specular == 1.0f);
+    CHECK(s.materials[0].ext.specular_color == glm::vec3(0.2f, 0.3f, 0.4f));
+    REQUIRE(s.warnings.size() == 1);
+    CHECK_THAT(s.warnings[0], Contains("material 'sg'") && Contains("replaces the material's KHR_materials_specular"));
 }
 
 namespace {
@@ -248,6 +257,19 @@ TEST_CASE("KHR_node_visibility: visible false hides the node and all its descend
     CHECK(s.nodes[2].visible);
     CHECK(!s.nodes[3].visible);
     CHECK(s.nodes[4].visible);
+}
+
+TEST_CASE("KHR_node_visibility: a hidden EXT_mesh_gpu_instancing node makes none of its instances", "[gltf][load-ext]") {
+    GltfBuilder b;
+    const int pos = b.add(kTri, Component::Float, "VEC3");
+    const int t = b.add(std::vector<float>{1, 2, 3, 4, 5, 6}, Component::Float, "VEC3");
+    const std::string members = R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" + std::to_string(pos) +
+                                R"(}}]}],"nodes":[{"children":[1],"extensions":{"KHR_node_visibility":{"visible":false}}},)"
+                                R"({"mesh":0,"extensions":{"EXT_mesh_gpu_instancing":{"attributes":{"TRANSLATION":)" +
+                                std::to_string(t) + R"(}}}},{"mesh":0}],"scenes":[{"nodes":[0,2]}])";
+    const scene::Scene s = load(b.json(members, GltfBuilder::BufferMode::Embedded));
+    REQUIRE(s.instances.size() == 1);
+    CHECK(s.instances[0].node == 2);
 }
 
 TEST_CASE("KHR_node_visibility: a visible that is not a boolean is an error naming the node", "[gltf][load-ext]") {
