@@ -176,6 +176,22 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .flag("--help -h", "this text", o.help);
 }
 
+// The RGBA8 output a bench frame renders into, and the view it looks through: the scene's first
+// camera, or one framing its bounds.
+std::unique_ptr<rhi::Texture> make_output(rhi::Device& device, Size size) {
+    return device.create_texture({.format = rhi::Format::RGBA8_SRGB,
+                                  .width = size.w,
+                                  .height = size.h,
+                                  .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                  .name = "output"});
+}
+
+renderer::CameraView scene_view(const scene::Scene& s, Size size) {
+    const float aspect = float(size.w) / float(size.h);
+    return s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
+                             : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+}
+
 struct Row {
     std::string section, backend, impl, scene;
     uint32_t width = 0, height = 0, instances = 0, tris_per_instance = 0;
@@ -233,14 +249,8 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     }
     renderer::Renderer r(*device);
     r.set_scene(s);
-    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                          .width = size.w,
-                                          .height = size.h,
-                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
-                                          .name = "output"});
-    const float aspect = float(size.w) / float(size.h);
-    const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
-                                                       : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+    auto output = make_output(*device, size);
+    const renderer::CameraView cam = scene_view(s, size);
     renderer::RenderSettings settings;
     renderer::apply_quality(settings, renderer::Quality::High);
     settings.msaa = msaa;
@@ -315,14 +325,8 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
     renderer::Renderer r(*device);
     r.set_scene(s);
-    auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                          .width = size.w,
-                                          .height = size.h,
-                                          .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
-                                          .name = "output"});
-    const float aspect = float(size.w) / float(size.h);
-    const renderer::CameraView cam = s.cameras.empty() ? renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect)
-                                                       : renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
+    auto output = make_output(*device, size);
+    const renderer::CameraView cam = scene_view(s, size);
     renderer::RenderSettings settings;
     renderer::apply_quality(settings, o.throughput_quality);
     settings.frames_in_flight = frames_in_flight;

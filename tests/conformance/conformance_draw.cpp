@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <functional>
 #include <cstring>
 
 #include "../support/harness.h"
@@ -80,14 +81,17 @@ TEST_CASE("clear D32F and read back", "[conformance]") {
     CHECK(img.channel(3, 3, 0) == 0.375f);
 }
 
-// The per-vertex-colour triangle from an uploaded vertex buffer (stored reference 'triangle').
-Image draw_uploaded_triangle(rhi::Device& d) {
+// The per-vertex-colour triangle from an uploaded vertex buffer (stored reference 'triangle'),
+// on a `size` x `size` target, through a pipeline `raster` may change (cull mode, front face).
+Image draw_uploaded_triangle(rhi::Device& d, uint32_t size = 64, const std::function<void(rhi::GraphicsPipelineDesc&)>& raster = {}) {
     auto vs = test::load_shader(d, "color.vert");
     auto fs = test::load_shader(d, "color.frag");
-    auto pipeline = d.create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+    auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8);
+    if (raster) raster(desc);
+    auto pipeline = d.create_graphics_pipeline(desc);
     auto vb = make_vertex_buffer(d, kTriangle);
-    auto target =
-        d.create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    auto target = d.create_texture(
+        {.format = rhi::Format::RGBA8, .width = size, .height = size, .usage = rhi::kTextureRenderTarget, .name = "target"});
     auto cmd = d.begin_commands();
     cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "triangle"});
     cmd->set_pipeline(*pipeline);
@@ -101,7 +105,7 @@ Image draw_uploaded_triangle(rhi::Device& d) {
 }
 
 TEST_CASE("triangle with per-vertex colour", "[conformance]") {
-    Image img = test::render_parity("triangle", draw_uploaded_triangle);
+    Image img = test::render_parity("triangle", [](rhi::Device& d) { return draw_uploaded_triangle(d); });
     // Near the first (red) vertex at the top left, near the blue vertex at the bottom.
     CHECK(img.channel(8, 12, 0) > 0.7f);
     CHECK(img.channel(26, 50, 2) > 0.6f);
@@ -164,25 +168,10 @@ TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
     for (auto front : {rhi::FrontFace::Clockwise, rhi::FrontFace::CounterClockwise}) {
         const bool expect_visible = front == rhi::FrontFace::Clockwise;
         Image img = test::render_parity(expect_visible ? "cull-cw" : "cull-ccw", [&](rhi::Device& d) {
-            auto vs = test::load_shader(d, "color.vert");
-            auto fs = test::load_shader(d, "color.frag");
-            auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8);
-            desc.cull = rhi::CullMode::Back;
-            desc.front_face = front;
-            auto pipeline = d.create_graphics_pipeline(desc);
-            auto vb = make_vertex_buffer(d, kTriangle);
-            auto target = d.create_texture(
-                {.format = rhi::Format::RGBA8, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "target"});
-            auto cmd = d.begin_commands();
-            cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "cull"});
-            cmd->set_pipeline(*pipeline);
-            Push push;
-            cmd->push_constants(&push, sizeof(push));
-            cmd->set_vertex_buffer(0, *vb);
-            cmd->draw(3);
-            cmd->end_render_pass();
-            d.submit(*cmd);
-            return test::read_image(d, *target);
+            return draw_uploaded_triangle(d, 32, [&](rhi::GraphicsPipelineDesc& desc) {
+                desc.cull = rhi::CullMode::Back;
+                desc.front_face = front;
+            });
         });
         const float sum = img.channel(10, 12, 0) + img.channel(10, 12, 1) + img.channel(10, 12, 2);
         CHECK((sum > 0.0f) == expect_visible);
