@@ -63,8 +63,8 @@ ForwardPass::Variant ForwardPass::variant_of(const GpuScene& scene, const DrawBa
     return scene.material_extensions(batch.material) != 0u ? kExt : kBase;
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant,
-                                                  std::optional<rhi::CullMode> cull) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull,
+                                                  BlendRound round) {
     static_assert(std::size(kVariants) == kVariantCount);
     const auto [fragment, suffix, ext, tex, transmission] = kVariants[variant];
     rhi::GraphicsPipelineDesc d;
@@ -99,8 +99,12 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
     d.depth_format = rhi::Format::D32F;
-    if (blended) {
-        d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::GreaterOrEqual};
+    if (blended && round == BlendRound::Depth) {
+        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::GreaterOrEqual};
+        d.blend = {{.enable = false, .write_mask = 0}};
+    } else if (blended) {
+        d.depth = {
+            .test = true, .write = false, .compare = round == BlendRound::Equal ? rhi::CompareOp::Equal : rhi::CompareOp::GreaterOrEqual};
         d.blend = {{.enable = true,
                     .src_color = rhi::BlendFactor::SrcAlpha,
                     .dst_color = rhi::BlendFactor::OneMinusSrcAlpha,
@@ -109,7 +113,7 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(blended ? "forward blended" : "forward") + suffix;
+    d.name = std::string(!blended ? "forward" : round == BlendRound::Depth ? "forward blended depth" : "forward blended") + suffix;
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -192,20 +196,30 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
     const rhi::Pipeline* bound = nullptr;
     uint32_t bound_material = UINT32_MAX;
-    // A double-sided surface draws its back faces first, then its front faces, so a closed
-    // convex shape composites its far side under its near side.
-    static constexpr rhi::CullMode kBackThenFront[] = {rhi::CullMode::Front, rhi::CullMode::Back};
+    // Without transparent_depth, a double-sided surface draws its back faces first, then its
+    // front faces, so a closed convex shape composites its far side under its near side.
+    // With transparent_depth: the instance's depth first, then its nearest surface, each with the
+    // batch's own cull mode (a double-sided surface: both faces, the nearer wins).
+    struct Round {
+        std::optional<rhi::CullMode> cull;
+        BlendRound blend;
+    };
+    static constexpr Round kDepthThenEqual[] = {{std::nullopt, BlendRound::Depth}, {std::nullopt, BlendRound::Equal}};
+    static constexpr Round kOver[] = {{rhi::CullMode::Front, BlendRound::Over}, {rhi::CullMode::Back, BlendRound::Over}};
+    const bool depth_first = in.settings.transparent_depth;
     for (const BlendDraw& item : scene.blend_order(in.camera.view)) {
         const DrawBatch& batch = scene.batches()[item.batch];
         const DrawCall& d = batch.draws[item.draw];
-        const std::span<const rhi::CullMode> rounds = batch.double_sided ? std::span(kBackThenFront) : std::span(kBackThenFront).subspan(1);
-        for (const rhi::CullMode cull : rounds) {
-            const int key = int(cull) * 2 + (batch.mirrored ? 1 : 0);
+        const std::span<const Round> rounds = depth_first          ? std::span(kDepthThenEqual)
+                                              : batch.double_sided ? std::span(kOver)
+                                                                   : std::span(kOver).subspan(1);
+        for (const Round& round : rounds) {
+            const int key = (round.cull ? int(*round.cull) + 1 : 0) * 8 + int(round.blend) * 2 + (batch.mirrored ? 1 : 0);
             // A transmissive surface reads the copy of the opaque scene (never this pass's target).
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
             const Variant v = variant_of(scene, batch, transmission);
             const bool ext = kVariants[v].ext;
-            const rhi::Pipeline& p = blended_[v].get(key, [&] { return build(batch, true, v, cull); });
+            const rhi::Pipeline& p = blended_[v].get(key, [&] { return build(batch, true, v, round.cull, round.blend); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
@@ -276,8 +290,13 @@ FgPass<ForwardData> ForwardPass::add_transparent(FrameGraph& graph, const FrameI
                                       : PassNeed::no("no BLEND or transmissive materials in the scene"),
         [&](PassBuilder& b, ForwardData& data) {
             data.hdr = b.write_color(hdr);
-            b.read_depth_attachment(opaque.depth);
-            data.depth = opaque.depth;
+            // transparent_depth: each instance writes its own depth (issue 33), over the opaque scene's.
+            if (in.settings.transparent_depth) {
+                data.depth = b.write_depth(opaque.depth);
+            } else {
+                b.read_depth_attachment(opaque.depth);
+                data.depth = opaque.depth;
+            }
             data.inputs = opaque.inputs;
             data.inputs.transmission_copy = transmission_copy;
             declare_inputs(b, data.inputs);

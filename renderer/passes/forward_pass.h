@@ -3,7 +3,9 @@
 // node ("transparent", GREATER_OR_EQUAL, no depth write) that the renderer adds after the
 // skybox, so the sky never overwrites them (issue 14, defect 2). The transparent node draws
 // each BLEND instance on its own, back to front by the view depth of its bounds' centre
-// (GpuScene::blend_order), a double-sided one back faces first, then front faces. Transmissive
+// (GpuScene::blend_order): its depth first, then its nearest surface blended (depth EQUAL; with
+// RenderSettings::transparent_depth off, every face, a double-sided one back faces first).
+// Transmissive
 // instances (KHR_materials_transmission) draw there too, after the transmission copy, with the
 // transmission variant that samples it (docs/material-extensions.md). Samples the
 // shadow map, the IBL textures, GTAO and contact shadows when those ran; stand-ins (never read:
@@ -53,7 +55,11 @@ private:
     // `transmission`: the batch transmits and the copy exists (the transparent node only).
     static Variant variant_of(const GpuScene& scene, const DrawBatch& batch, bool transmission);
     // cull: the batch's own (opaque) or the face the transparent node draws in this round.
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {});
+    // Blended rounds (RenderSettings::transparent_depth): Depth writes the instance's depth and
+    // no colour; Equal then blends its nearest surface only; Over blends every face.
+    enum class BlendRound { Over, Depth, Equal };
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {},
+                                         BlendRound round = BlendRound::Over);
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);

@@ -237,3 +237,59 @@ TEST_CASE("a BLEND surface takes no screen-space AO", "[transparency]") {
     REQUIRE(corner_change > 1.0);  // GTAO does darken the corner (else the test shows nothing)
     CHECK(square_change == Approx(0.5 * corner_change).epsilon(0.03));
 }
+
+namespace {
+
+// One primitive made of two spheres, the near one's triangles first: drawn in index order with
+// no depth write, the far sphere's triangles would land over the near one where they overlap on
+// screen (the bunny whose far ear shows through its near one, issue 33).
+scene::Scene two_spheres_one_mesh(scene::AlphaMode mode) {
+    scene::Scene s;
+    s.name = "two spheres, one mesh";
+    scene::Primitive p = scene::make_uv_sphere(0.5f, 32, 16);
+    const scene::Primitive far = scene::make_uv_sphere(0.5f, 32, 16);
+    const uint32_t base = uint32_t(p.vertices.size());
+    for (scene::Vertex v : far.vertices) {
+        v.position += glm::vec3(0.45f, 0.0f, -0.9f);
+        p.vertices.push_back(v);
+    }
+    for (uint32_t i : far.indices) p.indices.push_back(base + i);
+    p.bounds_min = glm::min(p.bounds_min, far.bounds_min + glm::vec3(0.45f, 0.0f, -0.9f));
+    p.bounds_max = glm::max(p.bounds_max, far.bounds_max + glm::vec3(0.45f, 0.0f, -0.9f));
+    scene::Material m = material(glm::vec3(0.8f, 0.5f, 0.3f), 0.0f, 0.5f);
+    m.alpha_mode = mode;  // alpha 1 either way
+    add_instance(s, p, m, glm::mat4(1.0f));
+    s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f)), glm::vec3(1.0f), 3.0f, false});
+    s.cameras.push_back(camera_at({0.2f, 0.3f, 3.0f}, {0.2f, 0.0f, -0.4f}));
+    scene::compute_bounds(s);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("an alpha-1 BLEND mesh renders like its opaque twin, and with every face blended its far part shows through", "[transparency]") {
+    renderer::RenderSettings settings = plain_settings();
+    constexpr uint32_t kSize = 64;
+    Image opaque, blended, every_face;
+    test::render_parity(
+        "blend-self-occlusion",
+        [&](rhi::Device& d) {
+            opaque = test::render_frame(d, two_spheres_one_mesh(scene::AlphaMode::Opaque), settings, kSize, kSize).ldr;
+            const test::Frame f = test::render_frame(d, two_spheres_one_mesh(scene::AlphaMode::Blend), settings, kSize, kSize);
+            CHECK(test::pass_ran(f.result, "transparent"));
+            blended = f.ldr;
+            renderer::RenderSettings over = settings;
+            over.transparent_depth = false;
+            every_face = test::render_frame(d, two_spheres_one_mesh(scene::AlphaMode::Blend), over, kSize, kSize).ldr;
+            return blended;
+        },
+        0.0f, {}, test::StoredReference::None);
+    // The opaque twin is the truth: depth-tested, its near sphere hides the far one.
+    const auto same = test::compare(opaque, blended, 5.0f / 255.0f);
+    INFO("BLEND against its opaque twin: " << same.summary());
+    CHECK(same.fraction() <= 0.001);
+    // The test's power: blending every face in index order puts the far sphere over the near one.
+    const auto wrong = test::compare(opaque, every_face, 5.0f / 255.0f);
+    INFO("every face blended against the opaque twin: " << wrong.summary());
+    CHECK(wrong.differing_pixels > 50);
+}

@@ -115,6 +115,13 @@ struct RenderSettings {
     // Point and spot lights through the light-cull pass's per-tile lists (true), or every light
     // at every pixel (false: the reference the culled path must equal; hm_render --no-light-culling).
     bool light_culling = true;
+    // Each BLEND or transmissive instance first writes its own depth, then shades only its
+    // nearest surface (depth EQUAL), so a closed mesh never shows its far side through its near
+    // side and an alpha-1 BLEND mesh looks like its opaque twin (issue 33; Filament's
+    // TWO_PASSES_ONE_SIDE, three.js's depthWrite on transparent materials). Instances still
+    // composite over each other back to front. False: every face of the instance blends, in
+    // index order (the inner faces of a closed glass shape show; so does the far ear of a bunny).
+    bool transparent_depth = true;
     Skinning skinning = Skinning::Gpu;  // hm_render --skinning
     // Frames the CPU may record ahead of the GPU (1, 2 or 3; hm_render --frames-in-flight).
     // 1: render() waits for its frame, as before, and returns its timers. More: render()
