@@ -12,11 +12,13 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <span>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
 
 #include "atomic_output.h"
+#include "hm/rhi/pipeline_cache.h"
 #include "hm/scene/image.h"
 
 namespace hm::apps {
@@ -162,13 +164,8 @@ WarmRenderer::WarmRenderer(const Options& device_options, CacheLimits limits)
 
 WarmRenderer::~WarmRenderer() = default;
 
-std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, bool& cached) {
-    const std::string key = file_key(job.scene) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
-    if (auto m = models_.get(key)) {
-        cached = true;
-        return m;
-    }
-    cached = false;
+std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, const std::string& key) {
+    if (auto m = models_.get(key)) return m;
     Options no_env = job;
     no_env.env = "none";  // the environment is added per job (load), the default one too
     auto m = std::make_shared<const scene::Scene>(load_scene(no_env));
@@ -176,8 +173,7 @@ std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, bool
     return m;
 }
 
-std::shared_ptr<const scene::Environment> WarmRenderer::environment_map(const std::string& path) {
-    const std::string key = file_key(path);
+std::shared_ptr<const scene::Environment> WarmRenderer::environment_map(const std::string& path, const std::string& key) {
     if (auto e = env_maps_.get(key)) return e;
     auto e = std::make_shared<const scene::Environment>(scene::load_environment(path));
     env_maps_.put(key, e, image_bytes(e->equirect));
@@ -191,15 +187,15 @@ LoadedScene WarmRenderer::load(const Options& job) {
     const bool file_env = !job.env.empty() && job.env != "none";
     // No job environment: a model with no lights gets the built-in neutral one, as hm_render
     // gives it (add_default_environment); its bake is cached like a file's, under its own key.
-    const std::string env_key = file_env ? file_key(job.env) + "|" + ibl_key(so.ibl) : job.env.empty() ? "default|" + ibl_key(so.ibl) : "";
+    const std::string env_file_key = file_env ? file_key(job.env) : "";
+    const std::string env_key = file_env ? env_file_key + "|" + ibl_key(so.ibl) : job.env.empty() ? "default|" + ibl_key(so.ibl) : "";
     const std::string key = model_key + "|" + env_key + "|" + (so.bc5_normal_maps ? "bc5" : "") + "|" + number_text(so.max_anisotropy);
     LoadedScene out{key, resident_.get(key), {}};
     if (!out.resident) {
-        bool model_cached = false;
-        auto m = model(job, model_cached);
+        auto m = model(job, model_key);
         std::shared_ptr<const renderer::IblEnvironment> bake;
         scene::Scene s = *m;
-        if (file_env) s.environment = *environment_map(job.env);
+        if (file_env) s.environment = *environment_map(job.env, env_file_key);
         if (job.env.empty()) add_default_environment(s);
         if (!env_key.empty()) bake = bakes_.get(env_key);
         out.resident = renderer_->upload_scene(s, so, bake);
@@ -364,8 +360,7 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt
 }
 
 std::string fnv1a64(const std::vector<uint8_t>& bytes) {
-    uint64_t h = 0xcbf29ce484222325ull;
-    for (const uint8_t b : bytes) h = (h ^ b) * 0x100000001b3ull;
+    const uint64_t h = rhi::fnv1a64(std::as_bytes(std::span(bytes)));
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
     return buf;

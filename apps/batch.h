@@ -159,9 +159,11 @@ public:
     std::string cache_summary() const;
 
 private:
-    std::shared_ptr<const scene::Scene> model(const Options& job, bool& cached);
+    // The job's scene, posed and without environment, from the model cache under `key` (file,
+    // memory budget and variant: load() makes it once per job).
+    std::shared_ptr<const scene::Scene> model(const Options& job, const std::string& key);
     void wait_for(PendingRender& pending);  // fills pending.out, sets done
-    std::shared_ptr<const scene::Environment> environment_map(const std::string& path);
+    std::shared_ptr<const scene::Environment> environment_map(const std::string& path, const std::string& key);  // key: file_key(path)
     std::unique_ptr<rhi::Device> device_;
     std::unique_ptr<renderer::Renderer> renderer_;
     SizedCache<const scene::Scene> models_;

@@ -196,7 +196,7 @@ scene::Scene load_rest_scene(const Options& o) {
         s = scene::make_demo_scene();
     else if (o.scene == "demo-lights")
         s = scene::make_punctual_demo_scene();
-    else if (o.scene == "stress" || o.scene.rfind("stress:", 0) == 0) {
+    else if (is_stress_scene(o.scene)) {
         uint32_t instances = 1000, tris = 1000;
         const auto p1 = o.scene.find(':');
         if (p1 != std::string::npos) {
@@ -250,7 +250,7 @@ renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
     if (o.camera.empty()) {
         // Built-in scenes and files without cameras: frame the bounds; the first glTF camera
         // is used only when asked for, so one command frames any file the same way.
-        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || o.scene == "stress" || o.scene.rfind("stress:", 0) == 0) {
+        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || is_stress_scene(o.scene)) {
             if (!s.cameras.empty()) return renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
             return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
         }

@@ -77,6 +77,10 @@ inline constexpr const char* kDefaultEnvironmentNote =
     "the scene has no lights and --env names no environment: it is lit by the built-in neutral environment "
     "(--env none: no light at all)";
 scene::Scene load_rest_scene(const Options& opt);
+
+// The built-in stress scene's names: exactly "stress" or "stress:INSTANCES[:TRIANGLES]" (never a
+// prefix: "stressful" is a file name).
+inline bool is_stress_scene(const std::string& name) { return name == "stress" || name.rfind("stress:", 0) == 0; }
 // Poses `s` (its rest pose when animation is -1): node, instance and joint matrices and morph
 // weights (scene::evaluate), bounds over the posed extent (scene::compute_deformed_bounds). The
 // renderer poses the skinned / morphed vertices themselves (RenderSettings::skinning). Throws

@@ -187,10 +187,9 @@ int main(int argc, char** argv) {
                 jobs.push_back(j);
             }
         } else {
-            if (opt.scene != "demo" && opt.scene.rfind("stress", 0) != 0 && !fs::exists(opt.scene))
+            if (opt.scene != "demo" && !apps::is_stress_scene(opt.scene) && !fs::exists(opt.scene))
                 throw std::runtime_error(opt.scene + ": file not found");
-            const std::string stem =
-                opt.scene == "demo" || opt.scene.rfind("stress", 0) == 0 ? "demo" : fs::path(opt.scene).stem().string();
+            const std::string stem = opt.scene == "demo" || apps::is_stress_scene(opt.scene) ? "demo" : fs::path(opt.scene).stem().string();
             jobs.push_back({{"id", stem}});
         }
         // The command line's job options go to hm_render as every job's defaults.

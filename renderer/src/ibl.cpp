@@ -4,20 +4,16 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <span>
 
 #include "hm/renderer/renderer.h"
+#include "hm/rhi/pipeline_cache.h"
 
 namespace hm::renderer {
 namespace {
 
 constexpr uint32_t kCacheMagic = 0x4C424948;  // "HIBL"
 constexpr uint32_t kCacheVersion = 1;
-
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
-    const auto* p = static_cast<const uint8_t*>(data);
-    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
-}
 
 uint32_t mip_levels(uint32_t size) {
     uint32_t n = 1;
@@ -134,9 +130,11 @@ IblEnvironment bake_environment(rhi::Device& device, ShaderLibrary& shaders, con
                                              .name = "prefiltered " + env.path});
 
     // Disk cache: content hash of the pixels and every setting that changes the result.
-    uint64_t key = fnv1a(env.equirect.rgba32f.data(), env.equirect.rgba32f.size() * sizeof(float));
+    // The seed the bake cache has always used (not FNV's offset basis), so existing cache files
+    // keep their names.
+    uint64_t key = rhi::fnv1a64(std::as_bytes(std::span(env.equirect.rgba32f)), 1469598103934665603ull);
     const uint32_t params[5] = {env.equirect.width, env.equirect.height, size, s.prefilter_samples, kCacheVersion};
-    key = fnv1a(params, sizeof(params), key);
+    key = rhi::fnv1a64(std::as_bytes(std::span(params)), key);
     std::filesystem::path cache_file;
     if (!cache_dir.empty()) {
         char name[64];

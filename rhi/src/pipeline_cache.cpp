@@ -17,12 +17,6 @@ namespace hm::rhi {
 namespace {
 
 template <class T>
-void put(std::vector<std::byte>& out, T v) {
-    const auto* p = reinterpret_cast<const std::byte*>(&v);
-    out.insert(out.end(), p, p + sizeof(T));
-}
-
-template <class T>
 T get(std::span<const std::byte> in, size_t offset) {
     T v;
     std::memcpy(&v, in.data() + offset, sizeof(T));
@@ -64,13 +58,13 @@ std::vector<std::byte> encode_pipeline_cache(std::string_view identity, std::spa
     std::vector<std::byte> out;
     out.reserve(kPipelineCacheHeaderBytes + identity.size() + payload.size());
     for (char c : kPipelineCacheMagic) out.push_back(std::byte(c));
-    put<uint32_t>(out, kPipelineCacheVersion);
-    put<uint32_t>(out, uint32_t(identity.size()));
-    put<uint64_t>(out, uint64_t(payload.size()));
-    put<uint64_t>(out, fnv1a64(as_bytes(identity)));
-    put<uint64_t>(out, fnv1a64(payload));
+    append_pod<uint32_t>(out, kPipelineCacheVersion);
+    append_pod<uint32_t>(out, uint32_t(identity.size()));
+    append_pod<uint64_t>(out, uint64_t(payload.size()));
+    append_pod<uint64_t>(out, fnv1a64(as_bytes(identity)));
+    append_pod<uint64_t>(out, fnv1a64(payload));
     const uint64_t header_sum = fnv1a64(as_bytes(identity), fnv1a64(out));
-    put<uint64_t>(out, header_sum);
+    append_pod<uint64_t>(out, header_sum);
     const std::span<const std::byte> id = as_bytes(identity);
     out.insert(out.end(), id.begin(), id.end());
     out.insert(out.end(), payload.begin(), payload.end());

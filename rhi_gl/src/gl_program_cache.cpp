@@ -9,12 +9,6 @@
 namespace hm::gl {
 namespace {
 
-template <class T>
-void put(std::vector<std::byte>& out, T v) {
-    const auto* p = reinterpret_cast<const std::byte*>(&v);
-    out.insert(out.end(), p, p + sizeof(T));
-}
-
 std::string gl_str(const GlApi& gl, GLenum name) {
     const auto* s = reinterpret_cast<const char*>(gl.GetString(name));
     return s ? s : "?";
@@ -41,12 +35,12 @@ std::vector<std::byte> ProgramCache::encode(const Table& table) {
     for (const auto& [k, e] : table) keys.push_back(k);
     std::sort(keys.begin(), keys.end());
     std::vector<std::byte> out;
-    put<uint32_t>(out, uint32_t(keys.size()));
+    rhi::append_pod<uint32_t>(out, uint32_t(keys.size()));
     for (uint64_t k : keys) {
         const Entry& e = table.at(k);
-        put<uint64_t>(out, k);
-        put<uint32_t>(out, e.format);
-        put<uint32_t>(out, uint32_t(e.binary.size()));
+        rhi::append_pod<uint64_t>(out, k);
+        rhi::append_pod<uint32_t>(out, e.format);
+        rhi::append_pod<uint32_t>(out, uint32_t(e.binary.size()));
         out.insert(out.end(), e.binary.begin(), e.binary.end());
     }
     return out;

@@ -19,6 +19,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace hm::rhi {
@@ -31,7 +32,17 @@ inline constexpr size_t kPipelineCacheHeaderBytes = 8 + 4 + 4 + 8 + 8 + 8 + 8;
 // rule), else $HOME/.cache/himalaya, else empty (no cache: nowhere to put one).
 std::string default_pipeline_cache_dir();
 
+// 64-bit FNV-1a of `bytes`, continuing from `seed` (the offset basis by default): the cache's
+// checksums and keys, and the content hashes of the IBL bake cache and the batch manifest.
 uint64_t fnv1a64(std::span<const std::byte> bytes, uint64_t seed = 0xcbf29ce484222325ull);
+
+// Appends the bytes of the trivially copyable `v` (the caches' little-endian records).
+template <class T>
+void append_pod(std::vector<std::byte>& out, const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const std::byte*>(&v);
+    out.insert(out.end(), p, p + sizeof(T));
+}
 
 // The whole file for `payload`, written for the device `identity`.
 std::vector<std::byte> encode_pipeline_cache(std::string_view identity, std::span<const std::byte> payload);
