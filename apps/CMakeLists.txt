@@ -15,6 +15,13 @@ add_executable(hm_parity parity_main.cpp)
 target_link_libraries(hm_parity PRIVATE hm_app_options hm_image_compare nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
 add_dependencies(hm_parity hm_render)
 
+# hm_compare: Himalaya against the Khronos glTF Sample Viewer (issue 33): an hm_render process and
+# the Sample Viewer's engine in headless Chromium, driven by apps/compare/sample_viewer.mjs.
+add_executable(hm_compare compare_main.cpp)
+target_link_libraries(hm_compare PRIVATE hm_app_options hm_image_compare nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
+target_compile_definitions(hm_compare PRIVATE HM_COMPARE_DRIVER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/compare")
+add_dependencies(hm_compare hm_render)
+
 # hm_viewer: the desktop viewer (GLFW + Dear ImGui from Debian). Only the viewer links GLFW;
 # hm_render stays headless.
 if(HM_BUILD_VIEWER)

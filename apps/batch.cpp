@@ -189,7 +189,8 @@ LoadedScene WarmRenderer::load(const Options& job) {
     // gives it (add_default_environment); its bake is cached like a file's, under its own key.
     const std::string env_file_key = file_env ? file_key(job.env) : "";
     const std::string env_key = file_env ? env_file_key + "|" + ibl_key(so.ibl) : job.env.empty() ? "default|" + ibl_key(so.ibl) : "";
-    const std::string key = model_key + "|" + env_key + "|" + (so.bc5_normal_maps ? "bc5" : "") + "|" + number_text(so.max_anisotropy);
+    const std::string key = model_key + "|" + env_key + "|" + (so.bc5_normal_maps ? "bc5" : "") + "|" + number_text(so.max_anisotropy) +
+                            (job.no_sky ? "|no-sky" : "");
     LoadedScene out{key, resident_.get(key), {}};
     if (!out.resident) {
         auto m = model(job, model_key);
@@ -197,6 +198,7 @@ LoadedScene WarmRenderer::load(const Options& job) {
         scene::Scene s = *m;
         if (file_env) s.environment = *environment_map(job.env, env_file_key);
         if (job.env.empty()) add_default_environment(s);
+        if (job.no_sky && s.environment) s.environment->visible = false;
         if (!env_key.empty()) bake = bakes_.get(env_key);
         out.resident = renderer_->upload_scene(s, so, bake);
         if (!env_key.empty() && !bake && out.resident->ibl)

@@ -124,4 +124,58 @@ Image heat_map(const Image& a, const Image& b) {
     return diff;
 }
 
+double yiq_delta(const uint8_t a[3], const uint8_t b[3]) {
+    // pixelmatch's colorDelta (Kotsarenko and Ramos 2010, "Measuring perceived color difference
+    // using YIQ NTSC transmission color space"), without its alpha blend: the images are opaque.
+    const double dr = double(a[0]) - b[0], dg = double(a[1]) - b[1], db = double(a[2]) - b[2];
+    const double y = dr * 0.29889531 + dg * 0.58662247 + db * 0.11448223;
+    const double i = dr * 0.59597799 - dg * 0.27417610 - db * 0.32180189;
+    const double q = dr * 0.21147017 - dg * 0.52261711 + db * 0.31114694;
+    return 0.5053 * y * y + 0.299 * i * i + 0.1957 * q * q;
+}
+
+Fidelity fidelity(const Image& a, const Image& b, const std::vector<bool>& model) {
+    require_same_shape(a, b);
+    if (a.format != rhi::Format::RGBA8) throw std::invalid_argument("fidelity: the images must be RGBA8");
+    const size_t n = size_t(a.width) * a.height;
+    if (model.size() != n)
+        throw std::invalid_argument("fidelity: the model mask has " + std::to_string(model.size()) + " flags for " + std::to_string(n) +
+                                    " pixels");
+    Fidelity f;
+    f.pixels = n;
+    double sum_all = 0.0, sum_model = 0.0, sq_model = 0.0;
+    uint64_t past5 = 0, past20 = 0;
+    const auto* pa = reinterpret_cast<const uint8_t*>(a.bytes.data());
+    const auto* pb = reinterpret_cast<const uint8_t*>(b.bytes.data());
+    for (size_t k = 0; k < n; ++k) {
+        const uint8_t *ca = pa + 4 * k, *cb = pb + 4 * k;
+        const double d = yiq_delta(ca, cb);
+        sum_all += d * d;
+        if (!model[k]) continue;
+        ++f.model_pixels;
+        sum_model += d * d;
+        int worst = 0;
+        for (int c = 0; c < 3; ++c) {
+            const int diff = std::abs(int(ca[c]) - int(cb[c]));
+            worst = std::max(worst, diff);
+            sq_model += double(diff) * diff;
+        }
+        past5 += worst > 5;
+        past20 += worst > 20;
+    }
+    const auto db = [](double sum, uint64_t count) {
+        if (count == 0) return double(NAN);
+        const double ratio = std::sqrt(sum / double(count)) / kYiqDeltaMax;
+        return ratio == 0.0 ? -double(INFINITY) : 10.0 * std::log10(ratio);
+    };
+    f.db_all = db(sum_all, n);
+    f.db_model = db(sum_model, f.model_pixels);
+    if (f.model_pixels) {
+        f.rmse_model = std::sqrt(sq_model / (3.0 * double(f.model_pixels)));
+        f.past5_model = double(past5) / double(f.model_pixels);
+        f.past20_model = double(past20) / double(f.model_pixels);
+    }
+    return f;
+}
+
 }  // namespace hm::apps

@@ -49,4 +49,23 @@ struct ImageRule {
 // largest channel difference (log scale; any bit difference shows, even below one unorm step).
 Image heat_map(const Image& a, const Image& b);
 
+// Agreement with another renderer (hm_compare, issue 33), on two RGBA8 images of one size.
+// The score is the one of model-viewer's render-fidelity tools: per pixel the YIQ colour delta
+// of pixelmatch (yiq_delta, 0 to kYiqDeltaMax, from 0-255 RGB), then
+// rmsDistanceRatio = sqrt(sum(delta^2) / n) / kYiqDeltaMax and dB = 10 log10(rmsDistanceRatio)
+// (0 dB: as far apart as possible; lower is closer; -infinity: identical).
+inline constexpr double kYiqDeltaMax = 35215.0;
+double yiq_delta(const uint8_t a[3], const uint8_t b[3]);
+
+struct Fidelity {
+    uint64_t pixels = 0, model_pixels = 0;
+    double db_all = 0.0, db_model = 0.0;           // -INFINITY when the pixels are identical; NAN with no model pixel
+    double rmse_model = 0.0;                       // RMS of the RGB channel differences over model pixels, in 1/255 steps
+    double past5_model = 0.0, past20_model = 0.0;  // share of model pixels with a channel off by more than 5 (20) / 255
+};
+// `model`: one flag a pixel (row-major), true where either renderer drew the model; the "_model"
+// figures are over those pixels, db_all over every pixel. Throws std::invalid_argument on
+// images that are not RGBA8 of one size, or a mask of another size.
+Fidelity fidelity(const Image& a, const Image& b, const std::vector<bool>& model);
+
 }  // namespace hm::apps

@@ -117,7 +117,16 @@ void add_options(CommandLine& cl, Options& o) {
                 "pass (default) or the CPU, uploading the posed vertices",
                 o.skinning, {{"gpu", renderer::Skinning::Gpu}, {"cpu", renderer::Skinning::Cpu}})
         .integer("--lights", "N", "add N point/spot lights on a grid over the scene (every 4th a spot)", o.lights, 0u, 65536u)
-        .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation", o.no_multiscatter)
+        .flag("--no-sky",
+              "the environment lights the scene but is not seen: --background shows where it\n"
+              "would (the Sample Viewer's renderEnvironmentMap = false; hm_compare sets it)",
+              o.no_sky)
+        .flag("--no-multiscatter", "turn off the GGX multiple-scattering energy compensation (--multiscatter off)", o.no_multiscatter)
+        .choice("--multiscatter", "both|image-only|off",
+                "GGX multiple-scattering energy compensation: on image and direct light\n"
+                "(default, Filament's choice), on image light only (the Khronos Sample\n"
+                "Viewer's choice), or off",
+                o.multiscatter, {{"both", Multiscatter::Both}, {"image-only", Multiscatter::ImageOnly}, {"off", Multiscatter::Off}})
         .choice("--msaa", "1|2|4|8",
                 "multisample anti-aliasing: samples per pixel (default 1 = off); a count\n"
                 "the device lacks is an error that names the counts it has",
@@ -223,6 +232,7 @@ scene::Scene load_rest_scene(const Options& o) {
     if (!o.variant.empty() && !from_file)
         throw std::runtime_error("--variant " + o.variant + ": the built-in scene '" + o.scene + "' has no material variants");
     if (!o.env.empty() && o.env != "none") s.environment = scene::load_environment(o.env);
+    if (o.no_sky && s.environment) s.environment->visible = false;
     scene::add_light_grid(s, o.lights);
     if (o.env.empty()) add_default_environment(s);
     return s;
@@ -282,7 +292,8 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.light_culling = !o.no_light_culling;
     r.skinning = o.skinning;
     r.shadow.enabled = !o.no_shadows;
-    r.multiscatter = !o.no_multiscatter;
+    r.multiscatter = !o.no_multiscatter && o.multiscatter != Multiscatter::Off;
+    r.multiscatter_direct = o.multiscatter == Multiscatter::Both;
     r.msaa = o.msaa;
     r.fxaa = o.fxaa;
     if (o.background_given) r.background = glm::vec4(o.background, 1.0f);

@@ -15,6 +15,9 @@
 
 namespace hm::apps {
 
+// Where the GGX energy compensation applies (--multiscatter).
+enum class Multiscatter { Both, ImageOnly, Off };
+
 struct Options {
     bool help = false;
     std::string scene = "demo";  // "demo", "stress[:INSTANCES[:TRIANGLES]]", or a .gltf/.glb path
@@ -22,8 +25,9 @@ struct Options {
     rhi::GlContext gl_context = rhi::GlContext::Osmesa;
     bool gl_context_given = false;
     uint32_t width = 1280, height = 720;
-    std::string camera;  // "" = auto framing, else glTF camera index or name
-    std::string env;     // environment map (.hdr / .exr)
+    std::string camera;   // "" = auto framing, else glTF camera index or name
+    std::string env;      // environment map (.hdr / .exr)
+    bool no_sky = false;  // --no-sky: the environment lights the scene but is not seen (the background shows)
     float exposure = 1.0f;
     renderer::DebugMode debug_mode = renderer::DebugMode::None;
     std::string quality = "high";
@@ -41,7 +45,8 @@ struct Options {
     bool no_ao = false;
     bool no_contact = false;
     bool no_shadows = false;
-    bool no_multiscatter = false;
+    bool no_multiscatter = false;                           // --no-multiscatter: the same as --multiscatter off
+    Multiscatter multiscatter = Multiscatter::Both;         // --multiscatter
     uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)
     bool fxaa = false;                                      // --fxaa
     bool no_light_culling = false;                          // every point/spot light at every pixel (--no-light-culling)

@@ -23,6 +23,9 @@ packages=(
   # vulkan-swiftshader test backend (/usr/lib/chromium/libvk_swiftshader.so). chromium-common
   # ships it without the browser (31 MB download, no GPU or X libraries needed by the driver).
   chromium-common
+  # hm_compare (issue 33): the Khronos glTF Sample Viewer's engine runs in Debian's Chromium,
+  # headless, WebGL2 on SwiftShader; node runs its driver (apps/compare/sample_viewer.mjs).
+  chromium nodejs npm
 )
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
@@ -30,6 +33,12 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# hm_compare's npm packages (@khronosgroup/gltf-viewer, puppeteer-core, which never downloads a
+# browser, and fast-png), pinned by apps/compare/package-lock.json, into apps/compare/node_modules.
+if [ ! -d apps/compare/node_modules/puppeteer-core ] || [ apps/compare/package-lock.json -nt apps/compare/node_modules ]; then
+  (cd apps/compare && npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${HM_CMAKE_ARGS:-}

@@ -234,6 +234,8 @@ void main() {
     bool multiscatter = (global.feature_flags & FEATURE_MULTISCATTER) != 0u;
     vec3 compensation = multiscatter ? hm_energy_compensation(f0, dfg) : vec3(1.0);
     vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);
+    // Direct light takes it too unless --multiscatter image-only (the Sample Viewer's choice).
+    vec3 direct_compensation = (global.feature_flags & FEATURE_MULTISCATTER_DIRECT) != 0u ? compensation : vec3(1.0);
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
@@ -270,7 +272,7 @@ void main() {
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
         add_direct(direct, N, V, L, light.color_shadow.rgb * (light.direction_intensity.w * visibility), NdotV, a, f0, diffuse_color,
-                   compensation HM_EXT_ARG);
+                   direct_compensation HM_EXT_ARG);
     }
     // Punctual lights: the tile's list from the light grid, or every light where there is no
     // grid or the tile's list overflowed its block (count > capacity: shaded, never dropped).
@@ -293,7 +295,7 @@ void main() {
         HmPunctualSample ls = hm_punctual_irradiance(pl, v_world);
         if (ls.irradiance == vec3(0.0) || (hm_dot(N, ls.L) <= 0.0 && !back_lit)) continue;
         add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Ng, ls.L, ls.dist), NdotV, a, f0, diffuse_color,
-                   compensation HM_EXT_ARG);
+                   direct_compensation HM_EXT_ARG);
     }
     vec3 diffuse = direct.diffuse, specular = direct.specular;
     // Ambient occlusion: the material's baked AO and GTAO (smaller wins), bent normal for the

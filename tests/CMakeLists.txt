@@ -205,6 +205,11 @@ add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cp
 target_link_libraries(hm_settings_tests PRIVATE hm_renderer Catch2::Catch2)
 hm_add_catch_tests(hm_settings_tests)
 
+# hm_compare's fidelity metric (apps/image_compare.h) against hand-computed values: no device.
+add_executable(hm_compare_metric_tests apps/compare_metric_test.cpp support/main.cpp)
+target_link_libraries(hm_compare_metric_tests PRIVATE hm_image_compare Catch2::Catch2)
+hm_add_catch_tests(hm_compare_metric_tests)
+
 add_subdirectory(scene)
 
 # ---- Reliability (issue 9): fuzz target + seeds, fuzz regressions, soak / failure paths /
@@ -314,6 +319,15 @@ if(TARGET hm_parity AND HM_PYTHON3)
                    ${hm_parity_swiftshader})
   set_tests_properties("hm_parity: agreeing devices pass, an impossible tolerance fails naming the pair, corpus, missing scene" PROPERTIES
     ENVIRONMENT "${HM_APP_TEST_ENV};HM_SWIFTSHADER_ICD=${HM_SWIFTSHADER_ICD}" TIMEOUT 300 LABELS "apps")
+endif()
+# Issue 33: hm_compare's failure paths (usage, files refused before a browser starts, and in
+# Chromium: a file the Sample Viewer cannot load, one that hangs it, the browser always shut down).
+if(TARGET hm_compare AND HM_PYTHON3)
+  add_test(NAME "hm_compare: usage errors, refused files named before any browser, the Sample Viewer's bad and hanging files bounded, browser gone"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/hm_compare_test.sh $<TARGET_FILE:hm_compare> ${PROJECT_SOURCE_DIR}/apps/compare
+                   ${CMAKE_BINARY_DIR}/test-output/hm_compare)
+  set_tests_properties("hm_compare: usage errors, refused files named before any browser, the Sample Viewer's bad and hanging files bounded, browser gone"
+    PROPERTIES ENVIRONMENT "${HM_APP_TEST_ENV}" TIMEOUT 300 LABELS "apps" SKIP_RETURN_CODE 77)
 endif()
 # Issue 21: the himalaya Python module (python/), imported from the build tree, on lavapipe.
 if(TARGET hm_render AND NOT TARGET hm_python)

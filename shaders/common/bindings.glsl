@@ -44,6 +44,7 @@
 #define FEATURE_AO (1u << 2)
 #define FEATURE_CONTACT_SHADOWS (1u << 3)
 #define FEATURE_MULTISCATTER (1u << 4)
+#define FEATURE_MULTISCATTER_DIRECT (1u << 6)
 #define FEATURE_PUNCTUAL_SHADOWS (1u << 5)
 
 // Material flags (GPUMaterialData.flags).

@@ -477,3 +477,49 @@ TEST_CASE("a uniform environment stays uniform through the bake: every cube and 
     for (int c = 0; c < 3; ++c) CHECK(env.sh[0][c] > 0.0f);
     test::require_no_messages(*d, "uniform bake");
 }
+
+TEST_CASE("issue 33: --multiscatter image-only compensates image light only: direct light as with it off, image light as with both",
+          "[correctness]") {
+    // A white metal of roughness 1. Under a sun alone, image-only must equal off (the
+    // compensation leaves direct light); under a uniform sky alone it must equal both (it keeps
+    // image light). Each pair renders identical arithmetic, so the images are bit-identical. The
+    // default differs from off under the sun: GGX at roughness 1 with F0 = 1 keeps well under 70 %
+    // of the energy in one scattering (Kulla and Conty 2017, fig. 2), so the compensation
+    // 1 + F0 (1 / E - 1) is above 1.4 wherever the sphere is lit.
+    const auto make = [](bool sun) {
+        scene::Scene s;
+        s.name = sun ? "white rough metal, sun" : "white rough metal, sky";
+        add_instance(s, scene::make_uv_sphere(0.8f, 64, 32), material(glm::vec3(1.0f), 1.0f, 1.0f), glm::mat4(1.0f));
+        if (sun)
+            s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -0.5f, -1.0f)), glm::vec3(1.0f), 3.0f, false});
+        else
+            s.environment = uniform_environment(glm::vec3(0.5f));
+        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
+        scene::compute_bounds(s);
+        return s;
+    };
+    constexpr uint32_t kW = 48, kH = 48;
+    auto device = test::make_device(test::backend_under_test());
+    const auto hdr = [&](const scene::Scene& s, bool on, bool direct) {
+        auto settings = clean_settings();
+        settings.shadow.enabled = false;
+        settings.multiscatter = on;
+        settings.multiscatter_direct = direct;
+        return render(*device, s, settings, kW, kH).hdr;
+    };
+    const scene::Scene sun = make(true), sky = make(false);
+    const Image sun_off = hdr(sun, false, false), sun_image = hdr(sun, true, false), sun_both = hdr(sun, true, true);
+    CHECK(sun_image.bytes == sun_off.bytes);
+    std::vector<double> ratios;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x)
+            if (sun_off.channel(x, y, 1) > 0.02f) ratios.push_back(sun_both.channel(x, y, 1) / sun_off.channel(x, y, 1));
+    REQUIRE(ratios.size() > kW * kH / 8);
+    std::sort(ratios.begin(), ratios.end());
+    INFO("lit pixels " << ratios.size() << ", both / off: min " << ratios.front() << ", median " << ratios[ratios.size() / 2]);
+    CHECK(ratios[ratios.size() / 2] > 1.4);
+    const Image sky_off = hdr(sky, false, false), sky_image = hdr(sky, true, false), sky_both = hdr(sky, true, true);
+    CHECK(sky_image.bytes == sky_both.bytes);
+    CHECK(sky_image.bytes != sky_off.bytes);
+    test::require_no_messages(*device, "multiscatter image-only");
+}

@@ -52,6 +52,7 @@ enum FeatureFlags : uint32_t {
     kFeatureContactShadows = 1u << 3,
     kFeatureMultiscatter = 1u << 4,  // GGX energy compensation (RenderSettings::multiscatter)
     kFeaturePunctualShadows = 1u << 5,
+    kFeatureMultiscatterDirect = 1u << 6,  // the compensation on direct light too (RenderSettings::multiscatter_direct)
 };
 
 enum MaterialFlags : uint32_t {

@@ -93,8 +93,11 @@ struct RenderSettings {
     AoSettings ao;
     ContactShadowSettings contact;
     IblSettings ibl;
-    // GGX multiple-scattering energy compensation (direct and image-based specular share it).
+    // GGX multiple-scattering energy compensation (Fdez-Aguera): on image light, and with
+    // multiscatter_direct on punctual and directional light too (Filament's choice, the default).
+    // multiscatter_direct = false is the Khronos Sample Viewer's choice (image light only).
     bool multiscatter = true;
+    bool multiscatter_direct = true;
     // Constant ambient radiance where the scene has no environment: none unless asked for, so
     // an image compares honestly with other renderers (hm_render --ambient).
     glm::vec3 ambient{0.0f};
