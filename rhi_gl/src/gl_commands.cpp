@@ -64,25 +64,10 @@ void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
 
 const char* op_name(Op op) {
     switch (op) {
-        case Op::BeginRenderPass: return "begin_render_pass";
-        case Op::EndRenderPass: return "end_render_pass";
-        case Op::BeginComputePass: return "begin_compute_pass";
-        case Op::EndComputePass: return "end_compute_pass";
-        case Op::Viewport: return "set_viewport";
-        case Op::Scissor: return "set_scissor";
-        case Op::Pipeline: return "set_pipeline";
-        case Op::BindGroup: return "set_bind_group";
-        case Op::PushConstants: return "push_constants";
-        case Op::VertexBuffer: return "set_vertex_buffer";
-        case Op::IndexBuffer: return "set_index_buffer";
-        case Op::Draw: return "draw";
-        case Op::DrawIndexed: return "draw_indexed";
-        case Op::Dispatch: return "dispatch";
-        case Op::BeginTimer: return "begin_timer";
-        case Op::EndTimer: return "end_timer";
-        case Op::PushLabel: return "push_label";
-        case Op::PopLabel: return "pop_label";
-        case Op::ReadTexture: return "read_texture";
+#define HM_GL_OP_NAME(ret, name, params) \
+    case Op::name: return #name;
+        HM_RHI_COMMAND_LIST_COMMANDS(HM_GL_OP_NAME)
+#undef HM_GL_OP_NAME
     }
     return "command";
 }
@@ -160,69 +145,71 @@ void GlCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
     const uint32_t mip = desc.colors.empty() ? 0 : desc.colors[0].mip;
     compute_pass_ = false;
     stream_.render_passes.push_back({desc, first.width(mip), first.height(mip)});
-    record(Op::BeginRenderPass).index = {uint32_t(stream_.render_passes.size() - 1)};
+    record(Op::begin_render_pass).index = {uint32_t(stream_.render_passes.size() - 1)};
 }
 
-void GlCommandList::do_end_render_pass() { record(Op::EndRenderPass); }
+void GlCommandList::do_end_render_pass() { record(Op::end_render_pass); }
 
 void GlCommandList::do_begin_compute_pass(const rhi::ComputePassDesc& desc) {
     compute_pass_ = true;
-    record(Op::BeginComputePass).index = {name(desc.name)};
+    record(Op::begin_compute_pass).index = {name(desc.name)};
 }
 
-void GlCommandList::do_end_compute_pass() { record(Op::EndComputePass); }
+void GlCommandList::do_end_compute_pass() { record(Op::end_compute_pass); }
 
-void GlCommandList::do_set_viewport(float x, float y, float width, float height) { record(Op::Viewport).viewport = {x, y, width, height}; }
+void GlCommandList::do_set_viewport(float x, float y, float width, float height) {
+    record(Op::set_viewport).viewport = {x, y, width, height};
+}
 
 void GlCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) {
-    record(Op::Scissor).scissor = {x, y, width, height};
+    record(Op::set_scissor).scissor = {x, y, width, height};
 }
 
 void GlCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
-    record(Op::Pipeline).pipeline = &static_cast<const GlPipeline&>(pipeline);
+    record(Op::set_pipeline).pipeline = &static_cast<const GlPipeline&>(pipeline);
 }
 
 void GlCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& group) {
-    record(Op::BindGroup).group = {static_cast<const GlBindGroup*>(&group), uint32_t(bind_point(compute_pass_)), index};
+    record(Op::set_bind_group).group = {static_cast<const GlBindGroup*>(&group), uint32_t(bind_point(compute_pass_)), index};
 }
 
 void GlCommandList::do_push_constants(const void* data, uint32_t size, uint32_t offset) {
     const auto at = uint32_t(stream_.push_bytes.size());
     const auto* bytes = static_cast<const std::byte*>(data);
     stream_.push_bytes.insert(stream_.push_bytes.end(), bytes, bytes + size);
-    record(Op::PushConstants).push = {at, size, offset};
+    record(Op::push_constants).push = {at, size, offset};
 }
 
 void GlCommandList::do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
-    record(Op::VertexBuffer).vertex = {offset, static_cast<const GlBuffer&>(buffer).id(), slot};
+    record(Op::set_vertex_buffer).vertex = {offset, static_cast<const GlBuffer&>(buffer).id(), slot};
 }
 
 void GlCommandList::do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) {
-    record(Op::IndexBuffer).index_buffer = {offset, static_cast<const GlBuffer&>(buffer).id(),
-                                            GLenum(type == rhi::IndexType::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT)};
+    record(Op::set_index_buffer).index_buffer = {offset, static_cast<const GlBuffer&>(buffer).id(),
+                                                 GLenum(type == rhi::IndexType::U16 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT)};
 }
 
 void GlCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
-    record(Op::Draw).draw = {vertex_count, instance_count, first_vertex, first_instance, 0};
+    record(Op::draw).draw = {vertex_count, instance_count, first_vertex, first_instance, 0};
 }
 
 void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
                                     uint32_t first_instance) {
-    record(Op::DrawIndexed).draw = {index_count, instance_count, first_index, first_instance, vertex_offset};
+    record(Op::draw_indexed).draw = {index_count, instance_count, first_index, first_instance, vertex_offset};
 }
 
-void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) { record(Op::Dispatch).dispatch = {x, y, z}; }
+void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) { record(Op::dispatch).dispatch = {x, y, z}; }
 
-void GlCommandList::do_begin_timer(const std::string& text) { record(Op::BeginTimer).index = {name(text)}; }
+void GlCommandList::do_begin_timer(const std::string& text) { record(Op::begin_timer).index = {name(text)}; }
 
-void GlCommandList::do_end_timer() { record(Op::EndTimer); }
+void GlCommandList::do_end_timer() { record(Op::end_timer); }
 
-void GlCommandList::do_push_label(const std::string& text) { record(Op::PushLabel).index = {name(text)}; }
+void GlCommandList::do_push_label(const std::string& text) { record(Op::push_label).index = {name(text)}; }
 
-void GlCommandList::do_pop_label() { record(Op::PopLabel); }
+void GlCommandList::do_pop_label() { record(Op::pop_label); }
 
 void GlCommandList::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
-    record(Op::ReadTexture).read = {&static_cast<const GlTexture&>(texture), mip, layer};
+    record(Op::read_texture).read = {&static_cast<const GlTexture&>(texture), mip, layer};
 }
 
 // ---- replay -------------------------------------------------------------------------------------
@@ -334,18 +321,18 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
     GlDevice& device = device_;
     const GlApi& gl = device.gl();
     switch (c.op) {
-        case Op::BeginRenderPass: replay_begin_render_pass(device, gl, s, stream_.render_passes[c.index.at]); break;
-        case Op::EndRenderPass:
+        case Op::begin_render_pass: replay_begin_render_pass(device, gl, s, stream_.render_passes[c.index.at]); break;
+        case Op::end_render_pass:
             if (s.pass) replay_resolves(device, gl, *s.pass);
             s.pass = nullptr;
             if (!s.invalidate_at_end.empty())
                 gl.InvalidateNamedFramebufferData(s.fbo, static_cast<GLsizei>(s.invalidate_at_end.size()), s.invalidate_at_end.data());
             [[fallthrough]];
-        case Op::EndComputePass:
+        case Op::end_compute_pass:
             if (s.labelled_pass) gl.PopDebugGroup();
             s.labelled_pass = false;
             break;
-        case Op::BeginComputePass: {
+        case Op::begin_compute_pass: {
             device.barrier_if_needed();
             const std::string& name = stream_.names[c.index.at];
             s.labelled_pass = !name.empty();
@@ -353,35 +340,37 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             s.forget_bindings();
             break;
         }
-        case Op::Viewport:
+        case Op::set_viewport:
             // Vulkan and GL rows coincide in this setup (row 0 = y 0), so the rectangle maps as is.
             gl.ViewportIndexedf(0, c.viewport.x, c.viewport.y, c.viewport.w, c.viewport.h);
             break;
-        case Op::Scissor: gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h)); break;
-        case Op::Pipeline: s.pipelines[bind_point(c.pipeline->is_compute())] = c.pipeline; break;
-        case Op::BindGroup: s.groups[c.group.point][c.group.index] = c.group.group; break;
-        case Op::PushConstants:
+        case Op::set_scissor:
+            gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h));
+            break;
+        case Op::set_pipeline: s.pipelines[bind_point(c.pipeline->is_compute())] = c.pipeline; break;
+        case Op::set_bind_group: s.groups[c.group.point][c.group.index] = c.group.group; break;
+        case Op::push_constants:
             std::memcpy(s.push.data() + c.push.offset, stream_.push_bytes.data() + c.push.at, c.push.size);
             s.push_dirty = true;
             break;
-        case Op::VertexBuffer:
+        case Op::set_vertex_buffer:
             s.vertex_buffers[c.vertex.slot] = {c.vertex.buffer, static_cast<GLintptr>(c.vertex.offset)};
             s.vertex_dirty = true;
             break;
-        case Op::IndexBuffer:
+        case Op::set_index_buffer:
             s.index_buffer = c.index_buffer.buffer;
             s.index_type = c.index_buffer.type;
             s.index_offset = c.index_buffer.offset;
             s.vertex_dirty = true;
             break;
-        case Op::Draw: {
+        case Op::draw: {
             const Command::Draw& d = c.draw;
             prepare_draw(device, gl, s, d.first_instance);
             gl.DrawArraysInstancedBaseInstance(s.pipeline->topology(), static_cast<GLint>(d.first), static_cast<GLsizei>(d.count),
                                                static_cast<GLsizei>(d.instances), d.first_instance);
             break;
         }
-        case Op::DrawIndexed: {
+        case Op::draw_indexed: {
             const Command::Draw& d = c.draw;
             prepare_draw(device, gl, s, d.first_instance);
             const uint64_t index_size = s.index_type == GL_UNSIGNED_SHORT ? 2 : 4;
@@ -390,14 +379,14 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
                                                            static_cast<GLsizei>(d.instances), d.vertex_offset, d.first_instance);
             break;
         }
-        case Op::Dispatch:
+        case Op::dispatch:
             // Dispatches in one pass see each other's writes, as the Vulkan backend's do.
             device.barrier_if_needed();
             s.use(gl, true);
             bind_resources(device, gl, s, 0);
             gl.DispatchCompute(c.dispatch.x, c.dispatch.y, c.dispatch.z);
             break;
-        case Op::BeginTimer: {
+        case Op::begin_timer: {
             auto& timers = device.pending_timers();
             timers.push_back({stream_.names[c.index.at]});
             s.open_timer = static_cast<int>(timers.size()) - 1;
@@ -411,7 +400,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             }
             break;
         }
-        case Op::EndTimer: {
+        case Op::end_timer: {
             auto& t = device.pending_timers()[static_cast<size_t>(s.open_timer)];
             if (device.info().software) {
                 gl.Finish();
@@ -422,9 +411,9 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             s.open_timer = -1;
             break;
         }
-        case Op::PushLabel: gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str()); break;
-        case Op::PopLabel: gl.PopDebugGroup(); break;
-        case Op::ReadTexture: device.read_into_buffer(*c.read.texture, c.read.mip, c.read.layer); break;
+        case Op::push_label: gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str()); break;
+        case Op::pop_label: gl.PopDebugGroup(); break;
+        case Op::read_texture: device.read_into_buffer(*c.read.texture, c.read.mip, c.read.layer); break;
     }
 }
 

@@ -22,28 +22,14 @@ class GlBindGroup;
 class GlBuffer;
 class GlTexture;
 
+// One op per RHI command, named as the command (Op::draw records CommandList::draw): made from
+// the list in hm/rhi/commands.h, so a new command is a new op, and run()'s switch says so.
 enum class Op : uint8_t {
-    BeginRenderPass,
-    EndRenderPass,
-    BeginComputePass,
-    EndComputePass,
-    Viewport,
-    Scissor,
-    Pipeline,
-    BindGroup,
-    PushConstants,
-    VertexBuffer,
-    IndexBuffer,
-    Draw,
-    DrawIndexed,
-    Dispatch,
-    BeginTimer,
-    EndTimer,
-    PushLabel,
-    PopLabel,
-    ReadTexture,
+#define HM_GL_OP(ret, name, params) name,
+    HM_RHI_COMMAND_LIST_COMMANDS(HM_GL_OP)
+#undef HM_GL_OP
 };
-// The RHI call of each op, named in glGetError messages.
+// The RHI call of each op (its name), named in glGetError messages.
 const char* op_name(Op op);
 
 // One recorded command: an op and its arguments (32 bytes). Names, render-pass descs and
@@ -176,26 +162,7 @@ public:
     explicit GlCommandList(GlDevice& device);
     ~GlCommandList() override;
 
-    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void do_end_render_pass() override;
-    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void do_end_compute_pass() override;
-    void do_set_viewport(float x, float y, float width, float height) override;
-    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
-    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
-    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                         uint32_t first_instance) override;
-    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void do_begin_timer(const std::string& name) override;
-    void do_end_timer() override;
-    void do_push_label(const std::string& name) override;
-    void do_pop_label() override;
-    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    HM_RHI_COMMAND_LIST_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 
     // Replays every command; called by GlDevice::submit (the validation layer checked the list).
     void execute();

@@ -107,26 +107,7 @@ public:
     std::vector<std::string> timers;  // in recording order
     std::vector<std::vector<std::byte>> readbacks;
 
-    void do_begin_render_pass(const rhi::RenderPassDesc&) override {}
-    void do_end_render_pass() override {}
-    void do_begin_compute_pass(const rhi::ComputePassDesc&) override {}
-    void do_end_compute_pass() override {}
-    void do_set_viewport(float, float, float, float) override {}
-    void do_set_scissor(int32_t, int32_t, uint32_t, uint32_t) override {}
-    void do_set_pipeline(const rhi::Pipeline&) override {}
-    void do_set_bind_group(uint32_t, const rhi::BindGroup&) override {}
-    void do_push_constants(const void*, uint32_t, uint32_t) override {}
-    void do_set_vertex_buffer(uint32_t, const rhi::Buffer&, uint64_t) override {}
-    void do_set_index_buffer(const rhi::Buffer&, rhi::IndexType, uint64_t) override {}
-    void do_draw(uint32_t, uint32_t, uint32_t, uint32_t) override {}
-    void do_draw_indexed(uint32_t, uint32_t, uint32_t, int32_t, uint32_t) override {}
-    void do_dispatch(uint32_t, uint32_t, uint32_t) override {}
-    void do_begin_timer(const std::string& name) override { timers.push_back(name); }
-    void do_end_timer() override {}
-    void do_push_label(const std::string&) override {}
-    void do_pop_label() override {}
-    // What the texture holds now: its uploaded level, or zeros (nothing draws here).
-    void do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) override;
+    HM_RHI_COMMAND_LIST_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 };
 
 class NullSwapchain final : public rhi::Swapchain {
@@ -155,6 +136,26 @@ std::vector<std::byte> level_bytes(const rhi::Texture& t, uint32_t mip, uint32_t
     return std::vector<std::byte>(rhi::image_bytes(t.desc().format, t.width(mip), t.height(mip)));
 }
 
+// Recording keeps only what a caller can observe: timer names and readbacks.
+void NullCommandList::do_begin_render_pass(const rhi::RenderPassDesc&) {}
+void NullCommandList::do_end_render_pass() {}
+void NullCommandList::do_begin_compute_pass(const rhi::ComputePassDesc&) {}
+void NullCommandList::do_end_compute_pass() {}
+void NullCommandList::do_set_viewport(float, float, float, float) {}
+void NullCommandList::do_set_scissor(int32_t, int32_t, uint32_t, uint32_t) {}
+void NullCommandList::do_set_pipeline(const rhi::Pipeline&) {}
+void NullCommandList::do_set_bind_group(uint32_t, const rhi::BindGroup&) {}
+void NullCommandList::do_push_constants(const void*, uint32_t, uint32_t) {}
+void NullCommandList::do_set_vertex_buffer(uint32_t, const rhi::Buffer&, uint64_t) {}
+void NullCommandList::do_set_index_buffer(const rhi::Buffer&, rhi::IndexType, uint64_t) {}
+void NullCommandList::do_draw(uint32_t, uint32_t, uint32_t, uint32_t) {}
+void NullCommandList::do_draw_indexed(uint32_t, uint32_t, uint32_t, int32_t, uint32_t) {}
+void NullCommandList::do_dispatch(uint32_t, uint32_t, uint32_t) {}
+void NullCommandList::do_begin_timer(const std::string& name) { timers.push_back(name); }
+void NullCommandList::do_end_timer() {}
+void NullCommandList::do_push_label(const std::string&) {}
+void NullCommandList::do_pop_label() {}
+// What the texture holds now: its uploaded level, or zeros (nothing draws here).
 void NullCommandList::do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) {
     readbacks.push_back(level_bytes(t, mip, layer));
 }
@@ -188,67 +189,7 @@ public:
     uint64_t peak_allocated_bytes() const override { return counters_.peak; }
 
 protected:
-    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& d) override { return std::make_unique<NullBuffer>(counters_, d); }
-    std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& d) override {
-        return std::make_unique<NullTexture>(counters_, d);
-    }
-    std::unique_ptr<rhi::Sampler> do_create_sampler(const rhi::SamplerDesc& d) override {
-        return std::make_unique<NullObject<rhi::Sampler, rhi::SamplerDesc>>(counters_, d);
-    }
-    std::unique_ptr<rhi::Shader> do_create_shader(const rhi::ShaderDesc& d) override {
-        return std::make_unique<NullObject<rhi::Shader, rhi::ShaderDesc>>(counters_, d);
-    }
-    std::unique_ptr<rhi::BindGroupLayout> do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& d) override {
-        return std::make_unique<NullObject<rhi::BindGroupLayout, rhi::BindGroupLayoutDesc>>(counters_, d);
-    }
-    std::unique_ptr<rhi::BindGroup> do_create_bind_group(const rhi::BindGroupDesc& d) override {
-        return std::make_unique<NullObject<rhi::BindGroup, rhi::BindGroupDesc>>(counters_, d);
-    }
-    std::unique_ptr<rhi::Pipeline> do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& d) override {
-        return std::make_unique<NullPipeline>(counters_, d);
-    }
-    std::unique_ptr<rhi::Pipeline> do_create_compute_pipeline(const rhi::ComputePipelineDesc& d) override {
-        return std::make_unique<NullPipeline>(counters_, d);
-    }
-    std::unique_ptr<rhi::Swapchain> do_create_swapchain(uint32_t w, uint32_t h, bool) override {
-        return std::make_unique<NullSwapchain>(*this, w, h);
-    }
-
-    void do_write_buffer(rhi::Buffer& b, uint64_t offset, std::span<const std::byte> data) override {
-        std::memcpy(static_cast<NullBuffer&>(b).bytes().data() + offset, data.data(), data.size());
-    }
-    void do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override {
-        static_cast<NullTexture&>(t).levels[{mip, layer}].assign(data.begin(), data.end());
-    }
-    std::vector<std::byte> do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) override {
-        return level_bytes(t, mip, layer);
-    }
-    std::vector<std::byte> do_read_buffer(const rhi::Buffer& b, uint64_t offset, uint64_t size) override {
-        std::vector<std::byte> out(size);
-        if (const auto* stored = static_cast<const NullBuffer&>(b).stored()) std::memcpy(out.data(), stored->data() + offset, size);
-        return out;
-    }
-
-    std::unique_ptr<rhi::CommandList> do_begin_commands() override { return std::make_unique<NullCommandList>(*this); }
-    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override {
-        auto& list = static_cast<NullCommandList&>(commands);
-        SubmissionResults r;
-        for (const std::string& name : list.timers) r.timers.push_back({name, 0.0, rhi::TimerSource::NotMeasured});
-        r.readbacks = std::move(list.readbacks);
-        results_.emplace(id, std::move(r));
-        last_ = id;
-        if (!held_) complete_ = id;
-    }
-    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds) override { return id <= complete_; }
-    bool do_is_complete(rhi::SubmissionId id) override { return id <= complete_; }
-    void do_wait_idle() override { complete_ = last_; }
-    SubmissionResults do_collect(rhi::SubmissionId id) override {
-        auto it = results_.find(id);
-        SubmissionResults r = std::move(it->second);
-        results_.erase(it);
-        return r;
-    }
-    std::vector<rhi::Message> do_take_messages() override { return std::exchange(messages_, {}); }
+    HM_RHI_DEVICE_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 
 public:
     void inject(rhi::Message m) { messages_.push_back(std::move(m)); }
@@ -265,6 +206,68 @@ private:
     rhi::SubmissionId last_ = 0, complete_ = 0;
     bool held_ = false;
 };
+
+std::unique_ptr<rhi::Buffer> NullDevice::do_create_buffer(const rhi::BufferDesc& d) { return std::make_unique<NullBuffer>(counters_, d); }
+std::unique_ptr<rhi::Texture> NullDevice::do_create_texture(const rhi::TextureDesc& d) {
+    return std::make_unique<NullTexture>(counters_, d);
+}
+std::unique_ptr<rhi::Sampler> NullDevice::do_create_sampler(const rhi::SamplerDesc& d) {
+    return std::make_unique<NullObject<rhi::Sampler, rhi::SamplerDesc>>(counters_, d);
+}
+std::unique_ptr<rhi::Shader> NullDevice::do_create_shader(const rhi::ShaderDesc& d) {
+    return std::make_unique<NullObject<rhi::Shader, rhi::ShaderDesc>>(counters_, d);
+}
+std::unique_ptr<rhi::BindGroupLayout> NullDevice::do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& d) {
+    return std::make_unique<NullObject<rhi::BindGroupLayout, rhi::BindGroupLayoutDesc>>(counters_, d);
+}
+std::unique_ptr<rhi::BindGroup> NullDevice::do_create_bind_group(const rhi::BindGroupDesc& d) {
+    return std::make_unique<NullObject<rhi::BindGroup, rhi::BindGroupDesc>>(counters_, d);
+}
+std::unique_ptr<rhi::Pipeline> NullDevice::do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& d) {
+    return std::make_unique<NullPipeline>(counters_, d);
+}
+std::unique_ptr<rhi::Pipeline> NullDevice::do_create_compute_pipeline(const rhi::ComputePipelineDesc& d) {
+    return std::make_unique<NullPipeline>(counters_, d);
+}
+std::unique_ptr<rhi::Swapchain> NullDevice::do_create_swapchain(uint32_t w, uint32_t h, bool) {
+    return std::make_unique<NullSwapchain>(*this, w, h);
+}
+
+void NullDevice::do_write_buffer(rhi::Buffer& b, uint64_t offset, std::span<const std::byte> data) {
+    std::memcpy(static_cast<NullBuffer&>(b).bytes().data() + offset, data.data(), data.size());
+}
+void NullDevice::do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
+    static_cast<NullTexture&>(t).levels[{mip, layer}].assign(data.begin(), data.end());
+}
+std::vector<std::byte> NullDevice::do_read_texture(const rhi::Texture& t, uint32_t mip, uint32_t layer) {
+    return level_bytes(t, mip, layer);
+}
+std::vector<std::byte> NullDevice::do_read_buffer(const rhi::Buffer& b, uint64_t offset, uint64_t size) {
+    std::vector<std::byte> out(size);
+    if (const auto* stored = static_cast<const NullBuffer&>(b).stored()) std::memcpy(out.data(), stored->data() + offset, size);
+    return out;
+}
+
+std::unique_ptr<rhi::CommandList> NullDevice::do_begin_commands() { return std::make_unique<NullCommandList>(*this); }
+void NullDevice::do_submit(rhi::CommandList& commands, rhi::SubmissionId id) {
+    auto& list = static_cast<NullCommandList&>(commands);
+    SubmissionResults r;
+    for (const std::string& name : list.timers) r.timers.push_back({name, 0.0, rhi::TimerSource::NotMeasured});
+    r.readbacks = std::move(list.readbacks);
+    results_.emplace(id, std::move(r));
+    last_ = id;
+    if (!held_) complete_ = id;
+}
+bool NullDevice::do_wait(rhi::SubmissionId id, std::chrono::nanoseconds) { return id <= complete_; }
+bool NullDevice::do_is_complete(rhi::SubmissionId id) { return id <= complete_; }
+void NullDevice::do_wait_idle() { complete_ = last_; }
+rhi::Device::SubmissionResults NullDevice::do_collect(rhi::SubmissionId id) {
+    auto it = results_.find(id);
+    SubmissionResults r = std::move(it->second);
+    results_.erase(it);
+    return r;
+}
+std::vector<rhi::Message> NullDevice::do_take_messages() { return std::exchange(messages_, {}); }
 
 }  // namespace
 

@@ -198,26 +198,7 @@ public:
     explicit VulkanCommandList(VulkanDevice& device);
     ~VulkanCommandList() override;
 
-    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void do_end_render_pass() override;
-    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void do_end_compute_pass() override;
-    void do_set_viewport(float x, float y, float width, float height) override;
-    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
-    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
-    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                         uint32_t first_instance) override;
-    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void do_begin_timer(const std::string& name) override;
-    void do_end_timer() override;
-    void do_push_label(const std::string& name) override;
-    void do_pop_label() override;
-    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    HM_RHI_COMMAND_LIST_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 
     // Ends recording and gives the command buffer to the device (called by Device::submit).
     std::unique_ptr<Recording> finish();
@@ -260,28 +241,7 @@ public:
     ~VulkanDevice() override;
 
     const rhi::DeviceInfo& info() const override { return info_; }
-    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& desc) override;
-    std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& desc) override;
-    std::unique_ptr<rhi::Sampler> do_create_sampler(const rhi::SamplerDesc& desc) override;
-    std::unique_ptr<rhi::Shader> do_create_shader(const rhi::ShaderDesc& desc) override;
-    std::unique_ptr<rhi::BindGroupLayout> do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
-    std::unique_ptr<rhi::BindGroup> do_create_bind_group(const rhi::BindGroupDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
-    std::unique_ptr<rhi::Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
-
-    void do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
-    void do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
-    std::vector<std::byte> do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
-    std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
-
-    std::unique_ptr<rhi::CommandList> do_begin_commands() override;
-    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override;
-    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) override;
-    bool do_is_complete(rhi::SubmissionId id) override;
-    void do_wait_idle() override;
-    SubmissionResults do_collect(rhi::SubmissionId id) override;
-    std::vector<rhi::Message> do_take_messages() override;
+    HM_RHI_DEVICE_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
     uint64_t live_objects() const override { return live_; }
     uint64_t allocated_bytes() const override { return allocated_; }
     uint64_t peak_allocated_bytes() const override { return peak_allocated_; }

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "hm/rhi/commands.h"
 #include "hm/rhi/types.h"
 
 namespace hm::rhi {
@@ -261,28 +262,9 @@ public:
 protected:
     explicit CommandList(const Device& device) : device_(&device) {}
 
-    // The backend contract: called only after the checks above passed.
-    virtual void do_begin_render_pass(const RenderPassDesc& desc) = 0;
-    virtual void do_end_render_pass() = 0;
-    virtual void do_begin_compute_pass(const ComputePassDesc& desc) = 0;
-    virtual void do_end_compute_pass() = 0;
-    virtual void do_set_viewport(float x, float y, float width, float height) = 0;
-    virtual void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) = 0;
-    virtual void do_set_pipeline(const Pipeline& pipeline) = 0;
-    virtual void do_set_bind_group(uint32_t index, const BindGroup& group) = 0;
-    virtual void do_push_constants(const void* data, uint32_t size, uint32_t offset) = 0;
-    virtual void do_set_vertex_buffer(uint32_t slot, const Buffer& buffer, uint64_t offset) = 0;
-    virtual void do_set_index_buffer(const Buffer& buffer, IndexType type, uint64_t offset) = 0;
-    virtual void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) = 0;
-    virtual void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                                 uint32_t first_instance) = 0;
-    virtual void do_dispatch(uint32_t x, uint32_t y, uint32_t z) = 0;
-    virtual void do_begin_timer(const std::string& name) = 0;
-    virtual void do_end_timer() = 0;
-    virtual void do_push_label(const std::string& name) = 0;
-    virtual void do_pop_label() = 0;
-    // Outside passes; the texture is single-sample and the subresource in range.
-    virtual void do_read_texture(const Texture& texture, uint32_t mip, uint32_t layer) = 0;
+    // The backend contract: every do_ hook of HM_RHI_COMMAND_LIST_COMMANDS (commands.h), called
+    // only after the checks above passed (docs/porting.md: what each may assume and must do).
+    HM_RHI_COMMAND_LIST_COMMANDS(HM_RHI_DECLARE_HOOK)
 
 private:
     friend class Device;
@@ -417,42 +399,22 @@ public:
 protected:
     Device() = default;
 
-    // The backend contract: called only after the checks above passed.
-    virtual std::unique_ptr<Buffer> do_create_buffer(const BufferDesc& desc) = 0;
-    virtual std::unique_ptr<Texture> do_create_texture(const TextureDesc& desc) = 0;
-    virtual std::unique_ptr<Sampler> do_create_sampler(const SamplerDesc& desc) = 0;
-    virtual std::unique_ptr<Shader> do_create_shader(const ShaderDesc& desc) = 0;
-    virtual std::unique_ptr<BindGroupLayout> do_create_bind_group_layout(const BindGroupLayoutDesc& desc) = 0;
-    virtual std::unique_ptr<BindGroup> do_create_bind_group(const BindGroupDesc& desc) = 0;
-    virtual std::unique_ptr<Pipeline> do_create_graphics_pipeline(const GraphicsPipelineDesc& desc) = 0;
-    virtual std::unique_ptr<Pipeline> do_create_compute_pipeline(const ComputePipelineDesc& desc) = 0;
-    virtual std::unique_ptr<Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) = 0;
-    // `data` is not empty and fits the buffer.
-    virtual void do_write_buffer(Buffer& buffer, uint64_t offset, std::span<const std::byte> data) = 0;
-    // `data` is exactly one tightly packed level (image_bytes()).
-    virtual void do_write_texture(Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) = 0;
-    virtual std::vector<std::byte> do_read_texture(const Texture& texture, uint32_t mip, uint32_t layer) = 0;
-    // size > 0 and the range fits.
-    virtual std::vector<std::byte> do_read_buffer(const Buffer& buffer, uint64_t offset, uint64_t size) = 0;
-    virtual std::unique_ptr<CommandList> do_begin_commands() = 0;
-    // The list was made by this device's do_begin_commands and is complete; `id` is the
-    // submission's id (one more than the last). The backend keeps what freeing must wait for.
-    virtual void do_submit(CommandList& commands, SubmissionId id) = 0;
-    // Waits until submission `id` (<= the last submitted) completed; false when `timeout`
-    // passed first. Throws rhi::Error if the device was lost.
-    virtual bool do_wait(SubmissionId id, std::chrono::nanoseconds timeout) = 0;
-    virtual bool do_is_complete(SubmissionId id) = 0;
-    virtual void do_wait_idle() = 0;
     // What a completed user submission produced: timers (recording order) and readbacks (the
-    // list's read_texture calls in order). Called once per submission, after it completed;
-    // the backend may then forget it.
+    // list's read_texture calls in order), returned once by do_collect(id).
     struct SubmissionResults {
         std::vector<TimerResult> timers;
         std::vector<std::vector<std::byte>> readbacks;
     };
-    virtual SubmissionResults do_collect(SubmissionId id) = 0;
-    // The backend's own messages (validation layer, KHR_debug) since the last call.
-    virtual std::vector<Message> do_take_messages() = 0;
+    // The backend contract: every do_ hook of HM_RHI_DEVICE_COMMANDS (commands.h), called only
+    // after the checks above passed (docs/porting.md: what each may assume and must do). In
+    // short: do_write_buffer's data is not empty and fits; do_write_texture's is exactly one
+    // tightly packed level (image_bytes()); do_read_buffer's size is > 0 and fits; do_submit's
+    // list came from this device's do_begin_commands, is complete, and `id` is one more than the
+    // last; do_wait(id <= last submitted) returns false once `timeout` passed and throws on
+    // device loss; do_collect(id) is called once per submission, after it completed, and the
+    // backend may then forget it; do_take_messages returns the API's own messages since the
+    // last call.
+    HM_RHI_DEVICE_COMMANDS(HM_RHI_DECLARE_HOOK)
 
 private:
     // Records that every submission up to `id` completed, and collects their results.
