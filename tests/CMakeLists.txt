@@ -350,8 +350,14 @@ endif()
 # ran-versus-registered check must fail on a case that did not run.
 add_executable(hm_harness_selftest support/harness_selftest.cpp support/main.cpp)
 target_include_directories(hm_harness_selftest PRIVATE support)
+# The RHI's headers only (rhi::Error and its codes, header-only): the Unsupported probes.
+target_include_directories(hm_harness_selftest PRIVATE ${PROJECT_SOURCE_DIR}/rhi/include)
 target_link_libraries(hm_harness_selftest PRIVATE Catch2::Catch2)
 hm_add_catch_tests(hm_harness_selftest)
+add_test(NAME "harness: an Unsupported rhi::Error escaping a case is a skip naming the feature, any other error a failure"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/unsupported_probe.sh $<TARGET_FILE:hm_harness_selftest>)
+set_tests_properties("harness: an Unsupported rhi::Error escaping a case is a skip naming the feature, any other error a failure"
+                     PROPERTIES LABELS "device-free")
 add_test(NAME "harness: a spec that matches no case fails" COMMAND hm_harness_selftest "no case has this name" -w NoTests)
 set_tests_properties("harness: a spec that matches no case fails" PROPERTIES WILL_FAIL TRUE LABELS "device-free")
 add_test(NAME "harness: the ran-versus-registered check fails on a registered case that did not run"

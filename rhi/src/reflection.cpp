@@ -99,35 +99,36 @@ void validate_layout(const std::string& shader_name, ShaderStage stage, const st
     try {
         refl = reflect(spirv);
     } catch (const std::exception& e) {
-        throw Error(shader_name + ": not valid SPIR-V (" + e.what() + ")");
+        throw Error(ErrorCode::Misuse, shader_name + ": not valid SPIR-V (" + e.what() + ")");
     }
     for (const auto& b : refl.bindings) {
         std::ostringstream where;
         where << shader_name << " (" << to_string(stage) << "): '" << b.name << "' at set " << b.set << ", binding " << b.binding << " ("
               << to_string(b.type) << ")";
         if (b.set >= layout.groups.size() || layout.groups[b.set] == nullptr)
-            throw Error(where.str() + " has no bind group layout at set " + std::to_string(b.set) +
-                        " in the pipeline layout; add one to PipelineLayoutDesc::groups");
+            throw Error(ErrorCode::Misuse, where.str() + " has no bind group layout at set " + std::to_string(b.set) +
+                                               " in the pipeline layout; add one to PipelineLayoutDesc::groups");
         const auto& entries = layout.groups[b.set]->desc().entries;
         const BindingLayoutEntry* e = nullptr;
         for (const auto& x : entries)
             if (x.binding == b.binding) e = &x;
         const std::string group_name = layout.groups[b.set]->name();
-        if (!e) throw Error(where.str() + " is not in bind group layout '" + group_name + "'; add the binding to its desc");
+        if (!e)
+            throw Error(ErrorCode::Misuse, where.str() + " is not in bind group layout '" + group_name + "'; add the binding to its desc");
         if (e->type != b.type)
-            throw Error(where.str() + " is declared as " + to_string(e->type) + " in bind group layout '" + group_name +
-                        "'; the shader and the layout must agree");
+            throw Error(ErrorCode::Misuse, where.str() + " is declared as " + to_string(e->type) + " in bind group layout '" + group_name +
+                                               "'; the shader and the layout must agree");
         if (!(e->stages & stage))
-            throw Error(where.str() + " is used by the " + to_string(stage) + " stage, but bind group layout '" + group_name +
-                        "' does not list that stage");
+            throw Error(ErrorCode::Misuse, where.str() + " is used by the " + to_string(stage) + " stage, but bind group layout '" +
+                                               group_name + "' does not list that stage");
         if ((b.type == BindingType::SampledTexture || b.type == BindingType::StorageTexture) && e->texture_type != b.texture_type)
-            throw Error(where.str() + " is a " + to_string(b.texture_type) + " texture in the shader but a " + to_string(e->texture_type) +
-                        " texture in bind group layout '" + group_name + "'");
+            throw Error(ErrorCode::Misuse, where.str() + " is a " + to_string(b.texture_type) + " texture in the shader but a " +
+                                               to_string(e->texture_type) + " texture in bind group layout '" + group_name + "'");
     }
     if (refl.push_constant_size > layout.push_constant_size)
-        throw Error(shader_name + " (" + to_string(stage) + "): push-constant block is " + std::to_string(refl.push_constant_size) +
-                    " bytes but the pipeline layout declares " + std::to_string(layout.push_constant_size) +
-                    "; raise PipelineLayoutDesc::push_constant_size");
+        throw Error(ErrorCode::Misuse, shader_name + " (" + to_string(stage) + "): push-constant block is " +
+                                           std::to_string(refl.push_constant_size) + " bytes but the pipeline layout declares " +
+                                           std::to_string(layout.push_constant_size) + "; raise PipelineLayoutDesc::push_constant_size");
 }
 
 }  // namespace hm::rhi

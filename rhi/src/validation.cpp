@@ -22,7 +22,13 @@ constexpr bool kCommandChecks = HM_RHI_VALIDATION != 0;
 std::string quoted(const std::string& name) { return "'" + name + "'"; }
 std::string num(uint64_t v) { return std::to_string(v); }
 
-[[noreturn]] void fail(const std::string& call, const std::string& problem) { throw Error("rhi::" + call + ": " + problem); }
+[[noreturn]] void fail(const std::string& call, const std::string& problem) {
+    throw Error(ErrorCode::Misuse, "rhi::" + call + ": " + problem);
+}
+// The device lacks `feature`: an Unsupported error (tests skip the case on that device).
+[[noreturn]] void unsupported(const std::string& call, std::string feature, const std::string& problem) {
+    throw Error::unsupported(std::move(feature), "rhi::" + call + ": " + problem);
+}
 
 bool storage_format_ok(Format f) { return f != Format::Undefined && !is_srgb(f) && !is_depth(f) && !is_compressed(f); }
 
@@ -50,16 +56,7 @@ std::string formats(const std::vector<Format>& colors, Format depth) {
 
 // The sample count of a texture or pipeline: a known count and one this device has.
 void check_samples(const DeviceInfo& info, uint32_t samples, bool color, bool depth, const std::string& call) {
-    if (samples == 0 || !std::has_single_bit(samples) || !(samples & kKnownSampleCounts))
-        fail(call, "samples " + num(samples) + " is not a sample count; use 1, 2, 4 or 8");
-    const uint32_t have = (color ? info.color_sample_counts : kKnownSampleCounts) & (depth ? info.depth_sample_counts : kKnownSampleCounts);
-    if (!(samples & have))
-        fail(call, num(samples) + " samples are not supported by '" + info.device_name + "' for " +
-                       (color && depth ? "colour and depth"
-                        : color        ? "colour"
-                                       : "depth") +
-                       " targets; it has " + sample_counts_string(have) +
-                       " (DeviceInfo::" + (color ? "color_sample_counts" : "depth_sample_counts") + ")");
+    check_sample_count(info, samples, color, depth, "rhi::" + call);
 }
 
 bool is_integer(Format f) { return f == Format::R32UI; }
@@ -80,8 +77,9 @@ void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
         fail(call, std::string("format ") + to_string(d.format) + " cannot be a storage image; use a linear, uncompressed colour format");
     if ((d.usage & kTextureRenderTarget) && is_compressed(d.format)) fail(call, "a compressed format cannot be a render target");
     if (is_compressed(d.format) && !info.bc_compression)
-        fail(call, std::string("format ") + to_string(d.format) + " is not supported by '" + info.device_name +
-                       "' (DeviceInfo::bc_compression is false)");
+        unsupported(call, "BC compression",
+                    std::string("format ") + to_string(d.format) + " is not supported by '" + info.device_name +
+                        "' (DeviceInfo::bc_compression is false)");
     check_samples(info, d.samples, !is_depth(d.format), is_depth(d.format), call);
     if (d.samples > 1) {
         if (d.type != TextureType::Tex2D || d.mips != 1 || d.layers != 1)
@@ -96,8 +94,9 @@ void check_texture_desc(const DeviceInfo& info, const TextureDesc& d) {
             fail(call, std::string("format ") + to_string(d.format) + " is an integer format and cannot be multisampled");
     }
     if (info.max_texture_size && (d.width > info.max_texture_size || d.height > info.max_texture_size))
-        fail(call,
-             num(d.width) + "x" + num(d.height) + " exceeds this device's largest texture (" + num(info.max_texture_size) + " per side)");
+        unsupported(
+            call, "textures larger than " + num(info.max_texture_size) + " per side",
+            num(d.width) + "x" + num(d.height) + " exceeds this device's largest texture (" + num(info.max_texture_size) + " per side)");
 }
 
 void check_layout_desc(const PipelineLayoutDesc& l, const std::string& call) {
@@ -117,6 +116,18 @@ void check_shader_slot(const Shader* s, ShaderStage stage, const std::string& ca
 }  // namespace
 
 // ---- objects ---------------------------------------------------------------------------------
+
+void check_sample_count(const DeviceInfo& info, uint32_t samples, bool color, bool depth, const std::string& who) {
+    if (samples == 0 || !std::has_single_bit(samples) || !(samples & kKnownSampleCounts))
+        throw Error(ErrorCode::Misuse, who + ": samples " + num(samples) + " is not a sample count; use 1, 2, 4 or 8");
+    const uint32_t have = (color ? info.color_sample_counts : kKnownSampleCounts) & (depth ? info.depth_sample_counts : kKnownSampleCounts);
+    const char* kind = color && depth ? "colour and depth" : color ? "colour" : "depth";
+    if (!(samples & have))
+        throw Error::unsupported(num(samples) + "x MSAA " + kind + " targets",
+                                 who + ": " + num(samples) + " samples are not supported by '" + info.device_name + "' for " + kind +
+                                     " targets; it has " + sample_counts_string(have) +
+                                     " (DeviceInfo::" + (color ? "color_sample_counts" : "depth_sample_counts") + ")");
+}
 
 BindGroup::BindGroup(const BindGroupDesc& d) : Object(d.name), layout_(d.layout) {
     for (const BindingLayoutEntry& l : d.layout->desc().entries) {
@@ -261,7 +272,8 @@ std::unique_ptr<Pipeline> Device::create_graphics_pipeline(const GraphicsPipelin
         fail(call,
              num(d.blend.size()) + " blend states for " + num(d.color_formats.size()) + " colour formats; give one per target or none");
     check_samples(info(), d.samples, !d.color_formats.empty(), d.depth_format != Format::Undefined, call);
-    if (d.depth.clamp && !info().depth_clamp) fail(call, "depth clamp is not supported by this device (DeviceInfo::depth_clamp)");
+    if (d.depth.clamp && !info().depth_clamp)
+        unsupported(call, "depth clamp", "depth clamp is not supported by this device (DeviceInfo::depth_clamp)");
     if (d.vertex_buffers.size() > kMaxVertexBuffers)
         fail(call, num(d.vertex_buffers.size()) + " vertex buffers; at most kMaxVertexBuffers (" + num(kMaxVertexBuffers) + ")");
     for (const VertexAttribute& a : d.attributes)
@@ -363,7 +375,7 @@ SubmissionId Device::submit(CommandList& list) {
     try {
         do_submit(list, id);
     } catch (const Error& e) {
-        throw Error("rhi::submit (submission " + num(id) + "): " + e.what());
+        throw Error(e.code(), "rhi::submit (submission " + num(id) + "): " + e.what(), e.feature());
     }
     submitted_ = id;
     for (const Buffer* b : list.used_) b->last_use_ = id;
@@ -389,8 +401,9 @@ void Device::wait(SubmissionId id, std::chrono::milliseconds timeout) {
     const std::string call = "wait(" + num(id) + ")";
     if (id > submitted_) fail(call, "submission " + num(id) + " was never made (the last is " + num(submitted_) + ")");
     if (!do_wait(id, timeout))
-        fail(call, "submission " + num(id) + " did not complete within " + num(uint64_t(timeout.count())) +
-                       " ms; the GPU may be hung, or the bound is too short for this work");
+        throw Error(ErrorCode::Timeout, "rhi::" + call + ": submission " + num(id) + " did not complete within " +
+                                            num(uint64_t(timeout.count())) +
+                                            " ms; the GPU may be hung, or the bound is too short for this work");
     completed(id);
 }
 
@@ -442,21 +455,23 @@ std::vector<Message> Device::take_messages() {
 
 void CommandList::fail(const std::string& call, const std::string& problem) const {
     const std::string where = pass_ == PassKind::None ? "" : " in pass " + quoted(pass_name_);
-    throw Error("rhi::" + call + where + ": " + problem);
+    throw Error(ErrorCode::Misuse, "rhi::" + call + where + ": " + problem);
 }
 
 void CommandList::require_recording(const char* call) const {
     if (submitted_)
-        throw Error(std::string("rhi::") + call +
-                    ": the command list was already submitted; lists are one-shot, call Device::begin_commands() again");
+        throw Error(ErrorCode::Misuse,
+                    std::string("rhi::") + call +
+                        ": the command list was already submitted; lists are one-shot, call Device::begin_commands() again");
 }
 
 void CommandList::require(PassKind kind, const char* call) const {
     require_recording(call);
     if (pass_ == kind) return;
     if (pass_ == PassKind::None)
-        throw Error(std::string("rhi::") + call + ": outside a pass; record it inside " +
-                    (kind == PassKind::Render ? "begin_render_pass / end_render_pass" : "begin_compute_pass / end_compute_pass"));
+        throw Error(ErrorCode::Misuse,
+                    std::string("rhi::") + call + ": outside a pass; record it inside " +
+                        (kind == PassKind::Render ? "begin_render_pass / end_render_pass" : "begin_compute_pass / end_compute_pass"));
     fail(call, std::string("belongs in a ") + (kind == PassKind::Render ? "render" : "compute") + " pass");
 }
 
@@ -533,8 +548,9 @@ void CommandList::begin_render_pass(const RenderPassDesc& d) {
     for (size_t i = 0; i < d.colors.size(); ++i) resolve(d.colors[i].texture, d.colors[i].resolve, "colour attachment " + num(i));
     if (d.depth && d.depth->resolve) {
         if (!device_->info().depth_resolve)
-            fail(call, "depth resolve is not supported by '" + device_->info().device_name +
-                           "' (DeviceInfo::depth_resolve is false); render depth single-sampled where it must be read");
+            unsupported(call, "depth resolve",
+                        "depth resolve is not supported by '" + device_->info().device_name +
+                            "' (DeviceInfo::depth_resolve is false); render depth single-sampled where it must be read");
         resolve(d.depth->texture, d.depth->resolve, "the depth attachment");
     }
     for (const Texture* s : d.sampled) {

@@ -27,7 +27,8 @@ namespace {
 
 [[noreturn]] void fail(rhi::GlContext provider, const std::string& reason) {
     const char* name = provider == rhi::GlContext::Osmesa ? "osmesa" : provider == rhi::GlContext::Egl ? "egl" : "external";
-    throw rhi::Error(std::string("GL context provider '") + name + "' failed: " + reason + ". " + provider_alternatives(provider));
+    throw rhi::Error(rhi::ErrorCode::Driver,
+                     std::string("GL context provider '") + name + "' failed: " + reason + ". " + provider_alternatives(provider));
 }
 
 bool is_software_renderer(const char* renderer) {
@@ -316,7 +317,7 @@ std::unique_ptr<Context> create_context(const rhi::DeviceDesc& desc) {
                      "(the window's context must be current on this thread)");
             return std::make_unique<ExternalContextProvider>(desc.window->gl->get_proc_address);
     }
-    throw rhi::Error("GL backend: unknown GlContext value");
+    throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: unknown GlContext value");
 }
 
 }  // namespace hm::gl

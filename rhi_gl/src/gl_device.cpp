@@ -47,7 +47,7 @@ PushConstantRing::PushConstantRing(const GlApi& gl, GLint alignment) : gl_(gl) {
     gl_.CreateBuffers(1, &buffer_);
     gl_.NamedBufferStorage(buffer_, capacity(), nullptr, flags);
     mapped_ = static_cast<std::byte*>(gl_.MapNamedBufferRange(buffer_, 0, capacity(), flags));
-    if (!mapped_) throw rhi::Error("GL backend: cannot map the push-constant ring buffer");
+    if (!mapped_) throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: cannot map the push-constant ring buffer");
     gl_.ObjectLabel(GL_BUFFER, buffer_, -1, "push constants");
 }
 
@@ -85,8 +85,9 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     gl_.GetIntegerv(GL_MAJOR_VERSION, &major);
     gl_.GetIntegerv(GL_MINOR_VERSION, &minor);
     if (major * 10 + minor < 45)
-        throw rhi::Error(std::string("GL context provider '") + context_->kind() + "' gave OpenGL " + gl_string(gl_, GL_VERSION) +
-                         "; the GL backend needs 4.5 core. " + provider_alternatives(desc.gl_context));
+        throw rhi::Error(rhi::ErrorCode::Driver, std::string("GL context provider '") + context_->kind() + "' gave OpenGL " +
+                                                     gl_string(gl_, GL_VERSION) + "; the GL backend needs 4.5 core. " +
+                                                     provider_alternatives(desc.gl_context));
     if (validation_) {
         gl_.Enable(GL_DEBUG_OUTPUT);
         // Synchronous, so a message arrives inside the call that caused it and the glGetError
@@ -153,8 +154,8 @@ void GlDevice::query_info() {
     // EGL picks its device by the adapter string; OSMesa and a window's context have one
     // renderer each, which must match it too (an unmatched --adapter is an error everywhere).
     if (!desc_.adapter.empty() && info_.device_name.find(desc_.adapter) == std::string::npos)
-        throw rhi::Error(std::string("GL (") + context_->kind() + "): the renderer is '" + info_.device_name +
-                         "', which does not contain the adapter '" + desc_.adapter + "'");
+        throw rhi::Error(rhi::ErrorCode::Driver, std::string("GL (") + context_->kind() + "): the renderer is '" + info_.device_name +
+                                                     "', which does not contain the adapter '" + desc_.adapter + "'");
     info_.software = info_.device_name.find("llvmpipe") != std::string::npos || info_.device_name.find("softpipe") != std::string::npos;
     // BC5 maps to RGTC2, core since GL 3.0.
     info_.bc_compression = true;
@@ -293,11 +294,12 @@ GLuint GlDevice::framebuffer(std::span<const FramebufferAttachment> colors, cons
         gl_.DeleteFramebuffers(1, &fb.fbo);
         std::string names;
         for (const GlTexture* t : fb.textures) names += " '" + t->name() + "' (" + rhi::to_string(t->desc().format) + ")";
-        throw rhi::Error("GL backend: framebuffer of" + names + " is incomplete (status 0x" + [&] {
-            char b[8];
-            std::snprintf(b, sizeof b, "%04x", status);
-            return std::string(b);
-        }() + "); check formats and sizes");
+        throw rhi::Error(
+            rhi::ErrorCode::Driver, "GL backend: framebuffer of" + names + " is incomplete (status 0x" + [&] {
+                char b[8];
+                std::snprintf(b, sizeof b, "%04x", status);
+                return std::string(b);
+            }() + "); check formats and sizes");
     }
     return framebuffers_.emplace(std::move(key), std::move(fb)).first->second.fbo;
 }
@@ -470,7 +472,8 @@ bool GlDevice::do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) {
         const auto left = std::max(std::chrono::nanoseconds(0), deadline - std::chrono::steady_clock::now());
         const GLenum r = gl_.ClientWaitSync(sub.fence, GL_SYNC_FLUSH_COMMANDS_BIT, static_cast<GLuint64>(left.count()));
         if (r == GL_TIMEOUT_EXPIRED) return false;
-        if (r == GL_WAIT_FAILED) throw rhi::Error("GL backend: glClientWaitSync failed on submission " + std::to_string(sub.id));
+        if (r == GL_WAIT_FAILED)
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: glClientWaitSync failed on submission " + std::to_string(sub.id));
         completed(sub.id);
     }
     completed(id);

@@ -29,7 +29,7 @@ GlFormat gl_format(rhi::Format f) {
         case F::D32F: return {GL_DEPTH_COMPONENT32F, GL_DEPTH_COMPONENT, GL_FLOAT};
         case F::Undefined: break;
     }
-    throw rhi::Error("GL backend: texture format Undefined has no GL equivalent");
+    throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: texture format Undefined has no GL equivalent");
 }
 
 GLenum gl_image_format(rhi::Format f) {
@@ -44,7 +44,7 @@ GLenum gl_image_format(rhi::Format f) {
         case F::Undefined: break;
         default: return gl_format(f).internal;
     }
-    throw rhi::Error(std::string("GL backend: format ") + rhi::to_string(f) + " cannot be a storage image");
+    throw rhi::Error(rhi::ErrorCode::Driver, std::string("GL backend: format ") + rhi::to_string(f) + " cannot be a storage image");
 }
 
 GLenum gl_compare(rhi::CompareOp op) {

@@ -50,7 +50,8 @@ ProgramCache::Table ProgramCache::decode(const std::vector<std::byte>& payload) 
     size_t at = 0;
     auto take = [&](void* dst, size_t n, const char* what) {
         if (payload.size() - at < n)
-            throw rhi::Error(std::string("the program table ends inside ") + what + " (" + std::to_string(payload.size()) + " bytes)");
+            throw rhi::Error(rhi::ErrorCode::Driver,
+                             std::string("the program table ends inside ") + what + " (" + std::to_string(payload.size()) + " bytes)");
         std::memcpy(dst, payload.data() + at, n);
         at += n;
     };
@@ -65,13 +66,15 @@ ProgramCache::Table ProgramCache::decode(const std::vector<std::byte>& payload) 
         take(&e.format, sizeof e.format, "an entry's format");
         take(&length, sizeof length, "an entry's length");
         if (payload.size() - at < length)
-            throw rhi::Error("the program table's entry " + std::to_string(i) + " claims " + std::to_string(length) + " bytes, " +
-                             std::to_string(payload.size() - at) + " remain");
+            throw rhi::Error(rhi::ErrorCode::Driver, "the program table's entry " + std::to_string(i) + " claims " +
+                                                         std::to_string(length) + " bytes, " + std::to_string(payload.size() - at) +
+                                                         " remain");
         e.binary.assign(payload.begin() + std::ptrdiff_t(at), payload.begin() + std::ptrdiff_t(at + length));
         at += length;
         table[key] = std::move(e);
     }
-    if (at != payload.size()) throw rhi::Error("the program table has " + std::to_string(payload.size() - at) + " trailing bytes");
+    if (at != payload.size())
+        throw rhi::Error(rhi::ErrorCode::Driver, "the program table has " + std::to_string(payload.size() - at) + " trailing bytes");
     return table;
 }
 

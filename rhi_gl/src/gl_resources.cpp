@@ -35,15 +35,16 @@ GlBuffer::GlBuffer(GlDevice& device, const rhi::BufferDesc& desc) : rhi::Buffer(
     gl.NamedBufferStorage(id_, static_cast<GLsizeiptr>(desc.size), nullptr, flags);
     if (const GLenum e = gl.GetError(); e != GL_NO_ERROR) {
         gl.DeleteBuffers(1, &id_);
-        throw rhi::Error("GL backend: cannot allocate buffer " + quoted(desc.name) + " of " + std::to_string(desc.size) + " bytes (" +
-                         (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
+        throw rhi::Error(rhi::ErrorCode::Driver,
+                         "GL backend: cannot allocate buffer " + quoted(desc.name) + " of " + std::to_string(desc.size) + " bytes (" +
+                             (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
     }
     if (desc.memory == rhi::Memory::Upload) {
         mapped_ = static_cast<std::byte*>(gl.MapNamedBufferRange(id_, 0, static_cast<GLsizeiptr>(desc.size),
                                                                  GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT));
         if (!mapped_) {
             gl.DeleteBuffers(1, &id_);
-            throw rhi::Error("GL backend: cannot map Upload buffer " + quoted(desc.name) + " persistently");
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: cannot map Upload buffer " + quoted(desc.name) + " persistently");
         }
     }
     device_.label(GL_BUFFER, id_, desc.name);
@@ -80,8 +81,9 @@ GlTexture::GlTexture(GlDevice& device, const rhi::TextureDesc& desc)
         gl.TextureStorage2D(id_, static_cast<GLsizei>(desc.mips), format_.internal, w, h);
     if (const GLenum e = gl.GetError(); e != GL_NO_ERROR) {
         gl.DeleteTextures(1, &id_);
-        throw rhi::Error(who + ": cannot allocate its storage (" +
-                         (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
+        throw rhi::Error(rhi::ErrorCode::Driver,
+                         who + ": cannot allocate its storage (" +
+                             (e == GL_OUT_OF_MEMORY ? std::string("out of memory") : "GL error " + std::to_string(e)) + ")");
     }
     device_.label(GL_TEXTURE, id_, desc.name);
     device_.check_errors("create_texture (glTextureStorage)");
@@ -182,8 +184,8 @@ void GlPipeline::build_slots(GlDevice& device) {
     const GlLimits& lim = device.limits();
     auto check = [&](uint32_t used, GLint max, const char* what) {
         if (used > static_cast<uint32_t>(max))
-            throw rhi::Error("GL backend: pipeline '" + name() + "' needs " + std::to_string(used) + " " + what + "; this GL has " +
-                             std::to_string(max));
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: pipeline '" + name() + "' needs " + std::to_string(used) + " " + what +
+                                                         "; this GL has " + std::to_string(max));
     };
     check(slots_.ubo_count + (layout_.push_constant_size ? 1 : 0), lim.max_ubo_bindings, "uniform buffer binding points");
     check(slots_.ssbo_count, lim.max_ssbo_bindings, "shader storage binding points");

@@ -54,13 +54,14 @@ void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const 
         const uint32_t binding = c.get_decoration(r.id, spv::DecorationBinding);
         const SlotAssignment* a = slots.find(set, binding);
         if (!a)
-            throw rhi::Error("GL backend: shader '" + shader_name + "' uses set " + std::to_string(set) + " binding " +
-                             std::to_string(binding) + " ('" + r.name +
-                             "'), which the pipeline layout does not declare: add it to bind group layout " + std::to_string(set));
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name + "' uses set " + std::to_string(set) +
+                                                         " binding " + std::to_string(binding) + " ('" + r.name +
+                                                         "'), which the pipeline layout does not declare: add it to bind group layout " +
+                                                         std::to_string(set));
         if (a->type != type)
-            throw rhi::Error("GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) + " binding " +
-                             std::to_string(binding) + " ('" + r.name + "') as " + rhi::to_string(type) + " but the layout says " +
-                             rhi::to_string(a->type));
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) +
+                                                         " binding " + std::to_string(binding) + " ('" + r.name + "') as " +
+                                                         rhi::to_string(type) + " but the layout says " + rhi::to_string(a->type));
         c.unset_decoration(r.id, spv::DecorationDescriptorSet);
         c.set_decoration(r.id, spv::DecorationBinding, a->slot);
     }
@@ -92,11 +93,12 @@ std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage s
         c.set_enabled_interface_variables(active);
         const spirv_cross::ShaderResources res = c.get_shader_resources(active);
         if (!res.separate_images.empty() || !res.separate_samplers.empty())
-            throw rhi::Error("GL backend: shader '" + shader_name +
-                             "' uses separate texture/sampler objects; the RHI binds combined image samplers "
-                             "(sampler2D etc.) only");
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name +
+                                                         "' uses separate texture/sampler objects; the RHI binds combined image samplers "
+                                                         "(sampler2D etc.) only");
         if (!res.subpass_inputs.empty())
-            throw rhi::Error("GL backend: shader '" + shader_name + "' uses subpass inputs, which the RHI does not have");
+            throw rhi::Error(rhi::ErrorCode::Driver,
+                             "GL backend: shader '" + shader_name + "' uses subpass inputs, which the RHI does not have");
         rebind(c, shader_name, res.uniform_buffers, rhi::BindingType::UniformBuffer, slots);
         rebind(c, shader_name, res.storage_buffers, rhi::BindingType::StorageBuffer, slots);
         rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots);
@@ -105,10 +107,10 @@ std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage s
             c.set_decoration(r.id, spv::DecorationBinding, slots.push_constant_ubo);
         return c.compile();
     } catch (const spirv_cross::CompilerError& e) {
-        throw rhi::Error("GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) + " shader '" + shader_name +
-                         "': " + e.what() +
-                         " (push constants become a std140 UBO: use vec4/mat4 members or declare "
-                         "layout(push_constant, std140))");
+        throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) +
+                                                     " shader '" + shader_name + "': " + e.what() +
+                                                     " (push constants become a std140 UBO: use vec4/mat4 members or declare "
+                                                     "layout(push_constant, std140))");
     }
 }
 
@@ -155,9 +157,10 @@ GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const st
             gl.GetShaderInfoLog(s, len, nullptr, log.data());
             log.resize(std::strlen(log.c_str()));
             cleanup();
-            throw rhi::Error("GL backend: pipeline '" + pipeline_name + "': GL cannot compile the GLSL generated from '" + st.shader_name +
-                             "':\n" + log + "\n  generated GLSL:\n" + offending_lines(log, st.source) +
-                             "  (set HM_GL_DUMP_SHADERS=<dir> to get the whole file)");
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: pipeline '" + pipeline_name +
+                                                         "': GL cannot compile the GLSL generated from '" + st.shader_name + "':\n" + log +
+                                                         "\n  generated GLSL:\n" + offending_lines(log, st.source) +
+                                                         "  (set HM_GL_DUMP_SHADERS=<dir> to get the whole file)");
         }
     }
     GLuint program = gl.CreateProgram();
@@ -177,9 +180,9 @@ GLuint build_program(const GlApi& gl, const std::string& pipeline_name, const st
         gl.DeleteProgram(program);
         std::string names;
         for (const GlslStage& st : stages) names += (names.empty() ? "'" : ", '") + st.shader_name + "'";
-        throw rhi::Error("GL backend: pipeline '" + pipeline_name + "': GL cannot link " + names + ":\n" + log +
-                         "\n  (stages must agree on block declarations of the same name, including the "
-                         "push-constant block; set HM_GL_DUMP_SHADERS=<dir> to see the GLSL)");
+        throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: pipeline '" + pipeline_name + "': GL cannot link " + names + ":\n" + log +
+                                                     "\n  (stages must agree on block declarations of the same name, including the "
+                                                     "push-constant block; set HM_GL_DUMP_SHADERS=<dir> to see the GLSL)");
     }
     return program;
 }

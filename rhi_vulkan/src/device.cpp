@@ -401,11 +401,8 @@ std::unique_ptr<rhi::Buffer> VulkanDevice::do_create_buffer(const rhi::BufferDes
     return std::make_unique<VulkanBuffer>(*this, desc);
 }
 std::unique_ptr<rhi::Texture> VulkanDevice::do_create_texture(const rhi::TextureDesc& desc) {
-    // Checked here rather than left to the driver: creating an image past the limit is
-    // undefined behaviour in Vulkan, not an error code.
-    if (desc.width > info_.max_texture_size || desc.height > info_.max_texture_size)
-        throw rhi::Error("Vulkan: create_texture('" + desc.name + "'): " + std::to_string(desc.width) + "x" + std::to_string(desc.height) +
-                         " exceeds this device's largest texture (" + std::to_string(info_.max_texture_size) + " per side)");
+    // The size limit (past it Vulkan's behaviour is undefined, not an error code) is checked once,
+    // in the validation layer, against DeviceInfo::max_texture_size.
     return std::make_unique<VulkanTexture>(*this, desc);
 }
 std::unique_ptr<rhi::Sampler> VulkanDevice::do_create_sampler(const rhi::SamplerDesc& desc) {

@@ -109,8 +109,10 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
     VkImageFormatProperties fp;
     if (vkGetPhysicalDeviceImageFormatProperties(device.physical(), ci.format, ci.imageType, ci.tiling, ci.usage, ci.flags, &fp) !=
         VK_SUCCESS) {
-        fail("Vulkan: create_texture('" + desc.name + "'): format " + rhi::to_string(desc.format) + " does not support this usage on '" +
-             device.info().device_name + "'" + (desc.format == rhi::Format::BC5 ? " (check DeviceInfo::bc_compression)" : ""));
+        throw rhi::Error::unsupported(std::string("format ") + rhi::to_string(desc.format) + " with this usage",
+                                      "Vulkan: create_texture('" + desc.name + "'): format " + rhi::to_string(desc.format) +
+                                          " does not support this usage on '" + device.info().device_name + "'" +
+                                          (desc.format == rhi::Format::BC5 ? " (check DeviceInfo::bc_compression)" : ""));
     }
     check(vkCreateImage(dev, &ci, nullptr, &image_), "vkCreateImage", desc.name);
     VkMemoryRequirements req;

@@ -3,7 +3,7 @@
 
 namespace hm::vk {
 
-void fail(const std::string& message) { throw rhi::Error(message); }
+void fail(const std::string& message) { throw rhi::Error(rhi::ErrorCode::Driver, message); }
 
 const char* result_string(VkResult r) {
     switch (r) {

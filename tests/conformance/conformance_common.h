@@ -1,11 +1,16 @@
 // What the conformance cases share: the push-constant block of color.vert / color.frag, the
-// vertex of the colour pipeline, and MISUSE (a call the validation layer must refuse with a
-// message containing `text`).
+// vertex of the colour pipeline, MISUSE (a call the validation layer must refuse: an rhi::Error
+// of code Misuse whose message contains `text`, the words a user reads) and UNSUPPORTED (a call
+// the device cannot do: code Unsupported, naming `feature`).
 #pragma once
 
 #include <catch2/catch.hpp>
 
-#define MISUSE(expr, text) REQUIRE_THROWS_WITH((expr), Catch::Matchers::Contains(text))
+#include "rhi_error.h"
+
+#define MISUSE(expr, text) REQUIRE_THROWS_MATCHES((expr), hm::rhi::Error, hm::test::IsRhiError(hm::rhi::ErrorCode::Misuse, text))
+#define UNSUPPORTED(expr, feature) \
+    REQUIRE_THROWS_MATCHES((expr), hm::rhi::Error, hm::test::IsRhiError(hm::rhi::ErrorCode::Unsupported, {}, feature))
 
 namespace hm::test {
 

@@ -126,7 +126,7 @@ TEST_CASE("misuse: buffer, texture, sampler and shader descriptions", "[conforma
     MISUSE(d.create_texture({.format = rhi::Format::RGBA8_SRGB, .usage = rhi::kTextureStorage, .name = "t"}), "cannot be a storage image");
     MISUSE(d.create_texture({.format = rhi::Format::BC5, .width = 4, .height = 4, .usage = rhi::kTextureRenderTarget, .name = "t"}),
            "a compressed format cannot be a render target");
-    MISUSE(d.create_texture({.width = d.info().max_texture_size + 1, .name = "t"}), "exceeds this device's largest texture");
+    UNSUPPORTED(d.create_texture({.width = d.info().max_texture_size + 1, .name = "t"}), "textures larger than");
     MISUSE(d.create_sampler({.min_lod = 2, .max_lod = 1, .name = "s"}), "rhi::create_sampler('s'): min_lod");
     MISUSE(d.create_sampler({.max_anisotropy = 0.5f, .name = "s"}), "max_anisotropy must be at least 1");
     MISUSE(d.create_shader({.stage = rhi::kStageVertex, .spirv = {1, 2, 3}, .name = "x.vert"}), "rhi::create_shader('x.vert'): not SPIR-V");
@@ -235,7 +235,7 @@ TEST_CASE("misuse: pipeline descriptions", "[conformance][contract]") {
     if (!d.info().depth_clamp) {
         p = w.color_desc();
         p.depth.clamp = true;
-        MISUSE(d.create_graphics_pipeline(p), "depth clamp is not supported");
+        UNSUPPORTED(d.create_graphics_pipeline(p), "depth clamp");
     }
     MISUSE(d.create_compute_pipeline({.compute = nullptr, .name = "c"}), "rhi::create_compute_pipeline('c'): needs a compute shader");
     MISUSE(d.create_compute_pipeline({.compute = w.color_vs.get(), .name = "c"}), "is a vertex shader but is used as the compute shader");

@@ -252,9 +252,13 @@ TEST_CASE("misuse: multisampled textures, pipelines and resolves", "[conformance
            "R32UI is an integer format and cannot be multisampled");
     for (uint32_t n : {2u, 8u})
         if (!(d.info().color_sample_counts & n))
-            MISUSE(d.create_texture({.usage = rt, .samples = n, .name = "t"}),
-                   std::to_string(n) + " samples are not supported by '" + d.info().device_name + "' for colour targets; it has " +
-                       rhi::sample_counts_string(d.info().color_sample_counts) + " (DeviceInfo::color_sample_counts)");
+            REQUIRE_THROWS_MATCHES(
+                d.create_texture({.usage = rt, .samples = n, .name = "t"}), rhi::Error,
+                test::IsRhiError(rhi::ErrorCode::Unsupported,
+                                 std::to_string(n) + " samples are not supported by '" + d.info().device_name +
+                                     "' for colour targets; it has " + rhi::sample_counts_string(d.info().color_sample_counts) +
+                                     " (DeviceInfo::color_sample_counts)",
+                                 std::to_string(n) + "x MSAA colour targets"));
 
     auto vs = test::load_shader(d, "color.vert");
     auto fs = test::load_shader(d, "color.frag");

@@ -10,6 +10,7 @@
 #include "gl_device_impl.h"
 #include "harness.h"
 #include "hm/rhi_null/null_device.h"
+#include "rhi_error.h"
 #include "vk_internal.h"
 
 using namespace hm;
@@ -145,10 +146,10 @@ TEST_CASE("a wait past its bound is an error naming the submission (null device 
     null::hold_submissions(*d, true);
     const rhi::SubmissionId held = submit_timer(*d, "held");
     CHECK_FALSE(d->is_complete(held));
-    REQUIRE_THROWS_WITH(d->wait(held, std::chrono::milliseconds(10)),
-                        Catch::Matchers::Contains("rhi::wait(" + std::to_string(held) + "): submission " + std::to_string(held) +
-                                                  " did not complete within 10 ms"));
-    REQUIRE_THROWS_WITH(d->timer_results(held), Catch::Matchers::Contains("has not completed yet"));
+    REQUIRE_THROWS_MATCHES(d->wait(held, std::chrono::milliseconds(10)), rhi::Error,
+                           test::IsRhiError(rhi::ErrorCode::Timeout, "rhi::wait(" + std::to_string(held) + "): submission " +
+                                                                         std::to_string(held) + " did not complete within 10 ms"));
+    REQUIRE_THROWS_MATCHES(d->timer_results(held), rhi::Error, test::IsRhiError(rhi::ErrorCode::Misuse, "has not completed yet"));
     null::hold_submissions(*d, false);
     d->wait(held);
     CHECK(d->timer_results(held).at(0).name == "held");

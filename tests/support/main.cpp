@@ -4,6 +4,8 @@
 //   result is "ran" or "skipped: <reason>"; scripts/check_test_ran.py compares the log with the
 //   registered tests after a ctest run.
 // - A single case that called test::skip() and failed nothing exits 77 (ctest: skipped).
+// - So does a case that an rhi::Error of code Unsupported escaped (issue 28): the device lacks
+//   the feature it names, which is the skip's reason. Anything else that escapes fails the case.
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
@@ -17,6 +19,12 @@
 #include <vector>
 
 #include "skip.h"
+
+// Executables that see the RHI's headers learn its error codes; the device-free ones link none.
+#if __has_include("hm/rhi/types.h")
+#include "hm/rhi/types.h"
+#define HM_TEST_KNOWS_RHI 1
+#endif
 
 #if defined(__SANITIZE_ADDRESS__)
 #include <dlfcn.h>
@@ -42,8 +50,10 @@ constexpr int kSkippedExit = 77;  // SKIP_RETURN_CODE of every registered case (
 
 struct CaseRecord {
     std::string name;
-    std::string skip_reason;  // empty: ran
-    bool optional = false;    // test::skip_optional
+    std::string skip_reason;   // empty: ran
+    bool optional = false;     // test::skip_optional
+    uint64_t failed = 0;       // failed assertions, the escaped exception included
+    bool unsupported = false;  // an Unsupported rhi::Error escaped the case (counted in `failed`)
 };
 
 std::vector<CaseRecord>& cases_run() {
@@ -51,9 +61,29 @@ std::vector<CaseRecord>& cases_run() {
     return cases;
 }
 
+// The reason of the last Unsupported rhi::Error translated (CATCH_TRANSLATE_EXCEPTION below).
+// Catch translates both an exception a THROWS assertion expected and one that escaped; only the
+// latter ends as a ThrewException assertion, which is where the reason is taken.
+std::string& unsupported_reason() {
+    static std::string reason;
+    return reason;
+}
+
 struct RanListener : Catch::TestEventListenerBase {
     using TestEventListenerBase::TestEventListenerBase;
     void testCaseStarting(const Catch::TestCaseInfo& info) override { cases_run().push_back({info.name, {}}); }
+    bool assertionEnded(const Catch::AssertionStats& stats) override {
+        const std::string reason = std::exchange(unsupported_reason(), {});
+        if (stats.assertionResult.getResultType() == Catch::ResultWas::ThrewException && !reason.empty() && !cases_run().empty()) {
+            CaseRecord& c = cases_run().back();
+            c.unsupported = true;
+            if (c.skip_reason.empty()) c.skip_reason = reason;
+        }
+        return true;
+    }
+    void testCaseEnded(const Catch::TestCaseStats& stats) override {
+        if (!cases_run().empty()) cases_run().back().failed = stats.totals.assertions.failed;
+    }
 };
 
 void append_ran_log() {
@@ -79,6 +109,13 @@ void append_ran_log() {
 
 CATCH_REGISTER_LISTENER(RanListener)
 
+#ifdef HM_TEST_KNOWS_RHI
+CATCH_TRANSLATE_EXCEPTION(const hm::rhi::Error& e) {
+    if (e.code() == hm::rhi::ErrorCode::Unsupported) unsupported_reason() = "Unsupported: " + e.feature() + " (" + e.what() + ")";
+    return std::string("rhi::Error ") + hm::rhi::to_string(e.code()) + ": " + e.what();
+}
+#endif
+
 namespace hm::test {
 
 void skip(const std::string& reason) {
@@ -102,17 +139,27 @@ int main(int argc, char* argv[]) {
         config.listTests || config.listTestNamesOnly || config.listTags || config.listReporters || config.showHelp || config.libIdentify;
     const int rc = session.run();
     if (listing) return rc;
+    // An Unsupported error that escaped after another failure is no skip: the case failed.
+    for (CaseRecord& c : cases_run())
+        if (c.unsupported && c.failed > 1) {
+            c.unsupported = false;
+            c.skip_reason.clear();
+        }
     append_ran_log();
     if (cases_run().empty()) {
         std::fprintf(stderr, "no test case matched the test spec: nothing ran, which is a failure\n");
         return rc != 0 ? rc : 2;
     }
     size_t skipped = 0;
-    for (const CaseRecord& c : cases_run())
+    bool failed = false;  // a failure other than an escaped Unsupported error
+    for (const CaseRecord& c : cases_run()) {
+        if (c.failed > (c.unsupported ? 1u : 0u)) failed = true;
         if (!c.skip_reason.empty()) {
             ++skipped;
             std::printf("SKIPPED: %s: %s\n", c.name.c_str(), c.skip_reason.c_str());
         }
-    if (rc == 0 && skipped > 0 && skipped == cases_run().size()) return kSkippedExit;
-    return rc;
+    }
+    if (failed) return rc != 0 ? rc : 1;
+    if (skipped > 0 && skipped == cases_run().size()) return kSkippedExit;
+    return 0;
 }

@@ -10,14 +10,47 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hm::rhi {
 
-// Every RHI failure (misuse, unsupported feature, driver error) is thrown as this, with a
-// message that names the object and, where there is one, the fix.
+// What kind of failure an rhi::Error is. Callers and tests match the code (and, for
+// Unsupported, the feature), never the message text.
+enum class ErrorCode : uint8_t {
+    Misuse,       // a call broke a rule of the validation layer (device.h); the message names the fix
+    Unsupported,  // the device lacks a feature or limit the call needs; Error::feature() names it
+    Driver,       // the API, driver or shader compiler refused: out of memory, compile error, device lost
+    Timeout,      // a bounded wait passed its bound
+    Failed,       // anything else: bad input above the RHI (a file, an option), a renderer rule
+};
+inline const char* to_string(ErrorCode c) {
+    switch (c) {
+        case ErrorCode::Misuse: return "Misuse";
+        case ErrorCode::Unsupported: return "Unsupported";
+        case ErrorCode::Driver: return "Driver";
+        case ErrorCode::Timeout: return "Timeout";
+        case ErrorCode::Failed: return "Failed";
+    }
+    return "?";
+}
+
+// Every RHI failure is thrown as this: a code, and a message that names the object and, where
+// there is one, the fix. An Unsupported error also names the feature the device lacks.
 struct Error : std::runtime_error {
-    using std::runtime_error::runtime_error;
+    explicit Error(const std::string& message) : std::runtime_error(message) {}
+    Error(ErrorCode code, const std::string& message, std::string feature = {})
+        : std::runtime_error(message), code_(code), feature_(std::move(feature)) {}
+    // The device lacks `feature` (e.g. "depth clamp", "8x MSAA colour targets").
+    static Error unsupported(std::string feature, const std::string& message) {
+        return Error(ErrorCode::Unsupported, message, std::move(feature));
+    }
+    ErrorCode code() const { return code_; }
+    const std::string& feature() const { return feature_; }
+
+private:
+    ErrorCode code_ = ErrorCode::Failed;
+    std::string feature_;
 };
 
 // Null: no GPU; validates and records every call, draws nothing (rhi_null/, for CI of the
@@ -455,6 +488,11 @@ struct DeviceInfo {
 
 // The counts of a sample-count mask, for messages: "1, 2, 4, 8".
 std::string sample_counts_string(uint32_t mask);
+// The one check of a sample count (the validation layer's, and any caller's that wants to ask
+// before it makes targets): throws a Misuse rhi::Error unless `samples` is 1, 2, 4 or 8, and an
+// Unsupported one (feature "<n>x MSAA <kind> targets") unless the device has it for colour
+// and/or depth targets. `who` starts the message.
+void check_sample_count(const DeviceInfo& info, uint32_t samples, bool color, bool depth, const std::string& who);
 // The sample counts the RHI knows: 1, 2, 4 and 8.
 inline constexpr uint32_t kKnownSampleCounts = 1u | 2u | 4u | 8u;
 
