@@ -62,7 +62,14 @@ hm_add_shader_library(hm_test_shaders FUNCTION test_shader SOURCES ${test_shader
 add_library(hm_test_files STATIC support/files.cpp)
 target_include_directories(hm_test_files PUBLIC support)
 
-add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp support/main.cpp)
+# The one Catch2 main (support/main.cpp, with Catch's implementation: about 30 s to compile) is
+# compiled once and linked into every test executable, in every build (main, sanitize, fuzz).
+add_library(hm_catch_main OBJECT support/main.cpp)
+target_include_directories(hm_catch_main PUBLIC support)
+target_link_libraries(hm_catch_main PUBLIC Catch2::Catch2)
+
+add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp)
+target_link_libraries(hm_test_support PUBLIC hm_catch_main)
 target_include_directories(hm_test_support PUBLIC support)
 target_link_libraries(hm_test_support PUBLIC hm_test_files hm_image_compare)
 # Stored reference images (issue 19, tests/support/reference.h): read from, and with
@@ -196,13 +203,13 @@ hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.
-add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
-target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)
+add_executable(hm_layout_tests renderer/layout_test.cpp)
+target_link_libraries(hm_layout_tests PRIVATE hm_catch_main hm_renderer hm_shaders hm_rhi Catch2::Catch2)
 hm_add_catch_tests(hm_layout_tests)
 
 # Quality presets need no device either.
-add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cpp support/main.cpp)
-target_link_libraries(hm_settings_tests PRIVATE hm_renderer Catch2::Catch2)
+add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cpp)
+target_link_libraries(hm_settings_tests PRIVATE hm_catch_main hm_renderer Catch2::Catch2)
 hm_add_catch_tests(hm_settings_tests)
 
 add_subdirectory(scene)
@@ -213,15 +220,15 @@ find_package(TinyGLTF REQUIRED CONFIG)
 find_package(draco REQUIRED CONFIG)
 add_subdirectory(fuzz)
 
-add_executable(hm_fuzz_regressions reliability/fuzz_regressions_test.cpp support/main.cpp)
+add_executable(hm_fuzz_regressions reliability/fuzz_regressions_test.cpp)
 target_compile_definitions(hm_fuzz_regressions PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(hm_fuzz_regressions PRIVATE hm_scene hm_fuzz_seeds hm_test_files Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+target_link_libraries(hm_fuzz_regressions PRIVATE hm_catch_main hm_scene hm_fuzz_seeds hm_test_files Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 hm_add_catch_tests(hm_fuzz_regressions)
 
 # Issue 18: the loader against generated hostile inputs, each in a forked child with its time
 # and memory bound asserted.
-add_executable(hm_hostile_input_tests reliability/hostile_input_test.cpp support/main.cpp)
-target_link_libraries(hm_hostile_input_tests PRIVATE hm_scene Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+add_executable(hm_hostile_input_tests reliability/hostile_input_test.cpp)
+target_link_libraries(hm_hostile_input_tests PRIVATE hm_catch_main hm_scene Catch2::Catch2 TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 hm_add_catch_tests(hm_hostile_input_tests)
 
 hm_add_backend_tests(hm_reliability_tests
@@ -240,8 +247,8 @@ hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp
 target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
 target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
 # The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
-add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp support/main.cpp)
-target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_rhi hm_test_files Catch2::Catch2)
+add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp)
+target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_catch_main hm_rhi hm_test_files Catch2::Catch2)
 hm_add_catch_tests(hm_pipeline_cache_file_tests)
 
 # Issue 7: numerics harness (real shaders/common functions in compute, double references) and
@@ -348,9 +355,9 @@ endif()
 # Issue 36: the harness's own honesty. A case whose name holds every character Catch's spec
 # parser treats specially must run; a spec that matches nothing must fail (WILL_FAIL); and the
 # ran-versus-registered check must fail on a case that did not run.
-add_executable(hm_harness_selftest support/harness_selftest.cpp support/main.cpp)
+add_executable(hm_harness_selftest support/harness_selftest.cpp)
 target_include_directories(hm_harness_selftest PRIVATE support)
-target_link_libraries(hm_harness_selftest PRIVATE Catch2::Catch2)
+target_link_libraries(hm_harness_selftest PRIVATE hm_catch_main Catch2::Catch2)
 hm_add_catch_tests(hm_harness_selftest)
 add_test(NAME "harness: a spec that matches no case fails" COMMAND hm_harness_selftest "no case has this name" -w NoTests)
 set_tests_properties("harness: a spec that matches no case fails" PROPERTIES WILL_FAIL TRUE LABELS "device-free")

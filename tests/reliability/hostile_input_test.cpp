@@ -33,7 +33,8 @@ constexpr double kTimeScale = 5.0;
 #else
 constexpr double kTimeScale = 1.0;
 #endif
-constexpr double kSeconds = 2.0;
+constexpr double kSeconds = 2.0;        // CPU seconds a hostile file may cost the loader
+constexpr double kWatchdogScale = 4.0;  // wall clock past kSeconds * this: a hang, killed
 constexpr long kMiB = 256;
 
 long rss_kib() {
@@ -48,10 +49,11 @@ long rss_kib() {
 
 struct Outcome {
     bool loaded = false;
-    std::string error;  // the LoadError's message
-    double seconds = 0.0;
-    long peak_mib = 0;    // above what the child inherited
-    std::string failure;  // anything else: a crash, another exception, a timeout
+    std::string error;         // the LoadError's message
+    double seconds = 0.0;      // wall clock, for the watchdog and the log
+    double cpu_seconds = 0.0;  // the child's user + system time: the bound, steady under load
+    long peak_mib = 0;         // above what the child inherited
+    std::string failure;       // anything else: a crash, another exception, a timeout
 };
 
 Outcome bounded_load(const std::string& json, const std::string& name) {
@@ -81,7 +83,9 @@ Outcome bounded_load(const std::string& json, const std::string& name) {
     }
     close(pipefd[1]);
     Outcome o;
-    const double limit = kSeconds * kTimeScale;
+    // The bound is on the child's CPU time (a machine busy with other work stretches the wall
+    // clock, not the loader's work); the wall-clock watchdog only kills a hang.
+    const double limit = kSeconds * kTimeScale * kWatchdogScale;
     int status = 0;
     rusage usage{};
     for (;;) {
@@ -101,6 +105,7 @@ Outcome bounded_load(const std::string& json, const std::string& name) {
     for (ssize_t n; (n = read(pipefd[0], buf, sizeof buf)) > 0;) msg.append(buf, size_t(n));
     close(pipefd[0]);
     o.peak_mib = std::max(0L, (usage.ru_maxrss - inherited) / 1024);
+    o.cpu_seconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) + double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
     if (o.failure.empty()) {
         if (WIFSIGNALED(status))
             o.failure = std::string("killed by signal ") + strsignal(WTERMSIG(status));
@@ -111,17 +116,17 @@ Outcome bounded_load(const std::string& json, const std::string& name) {
         else
             o.failure = "exit " + std::to_string(WEXITSTATUS(status)) + ": " + msg;
     }
-    std::printf("[hostile] %s: %s in %.3f s, %ld MiB\n", name.c_str(),
+    std::printf("[hostile] %s: %s in %.3f s CPU (%.3f s wall), %ld MiB\n", name.c_str(),
                 o.loaded          ? "loaded"
                 : o.error.empty() ? o.failure.c_str()
                                   : o.error.c_str(),
-                o.seconds, o.peak_mib);
+                o.cpu_seconds, o.seconds, o.peak_mib);
     return o;
 }
 
 void check_bounds(const Outcome& o) {
     CHECK(o.failure.empty());
-    CHECK(o.seconds < kSeconds * kTimeScale);
+    CHECK(o.cpu_seconds < kSeconds * kTimeScale);
     CHECK(o.peak_mib < kMiB);
 }
 

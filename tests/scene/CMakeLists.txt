@@ -5,7 +5,6 @@ find_package(draco REQUIRED CONFIG)
 include(Catch)
 
 add_executable(hm_scene_tests
-  ../support/main.cpp
   gltf_builder.cpp
   test_animation.cpp
   test_builtin.cpp
@@ -22,7 +21,7 @@ add_executable(hm_scene_tests
 # object is pulled in and shadows libtinygltf.
 find_package(TinyGLTF REQUIRED CONFIG)
 target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
-target_link_libraries(hm_scene_tests PRIVATE hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
+target_link_libraries(hm_scene_tests PRIVATE hm_catch_main hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
   TinyGLTF::TinyGLTF draco::draco_static)
 # libwebp's encoder authors the EXT_texture_webp inputs (hm_scene links only its decoder).
 find_package(PkgConfig REQUIRED)
