@@ -164,9 +164,12 @@ function(hm_add_backend_tests target)
       set(backend_cases ${contract_cases})
     endif()
     foreach(name ${backend_cases})
-      # Soaks measure our code's leaks and growth over thousands of frames; they run on the Mesa
-      # devices, and on SwiftShader they would only add minutes of its JIT (no image is compared).
-      if(backend STREQUAL "vulkan-swiftshader" AND name MATCHES "^soak")
+      # Soaks measure our code's leaks and growth over thousands of frames: they run once per
+      # backend implementation, on lavapipe (Vulkan) and on llvmpipe through EGL (GL). On
+      # SwiftShader they would only add minutes of its JIT (no image is compared), and gl-osmesa
+      # runs the same GL backend code as gl-egl with another context provider, which every other
+      # test exercises (about 50 s of the suite).
+      if((backend STREQUAL "vulkan-swiftshader" OR backend STREQUAL "gl-osmesa") AND name MATCHES "^soak")
         continue()
       endif()
       hm_register_case("${name} [${backend}]" ${target} "${name}"
