@@ -19,12 +19,7 @@
 #include <vector>
 
 #include "skip.h"
-
-// Executables that see the RHI's headers learn its error codes; the device-free ones link none.
-#if __has_include("hm/rhi/types.h")
-#include "hm/rhi/types.h"
-#define HM_TEST_KNOWS_RHI 1
-#endif
+#include "hm/rhi/types.h"  // rhi::Error and its codes, header-only
 
 #if defined(__SANITIZE_ADDRESS__)
 #include <dlfcn.h>
@@ -109,12 +104,10 @@ void append_ran_log() {
 
 CATCH_REGISTER_LISTENER(RanListener)
 
-#ifdef HM_TEST_KNOWS_RHI
 CATCH_TRANSLATE_EXCEPTION(const hm::rhi::Error& e) {
     if (e.code() == hm::rhi::ErrorCode::Unsupported) unsupported_reason() = "Unsupported: " + e.feature() + " (" + e.what() + ")";
     return std::string("rhi::Error ") + hm::rhi::to_string(e.code()) + ": " + e.what();
 }
-#endif
 
 namespace hm::test {
 
