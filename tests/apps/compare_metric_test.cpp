@@ -1,7 +1,7 @@
 // hm_compare's fidelity metric (apps/image_compare.h, issue 33) against values computed by hand
 // from model-viewer's description: pixelmatch's YIQ delta, rmsDistanceRatio =
 // sqrt(sum(delta^2) / n) / 35215, dB = 10 log10 of it. The expected numbers below were worked out
-// with the formulas on paper (and a calculator), not by the code under test.
+// from those formulas by hand with a calculator (a few lines of Python), not by the code under test.
 #include <catch2/catch.hpp>
 
 #include <cmath>
