@@ -1,5 +1,6 @@
 #!/bin/bash
-# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests and hm_render from BUILD_DIR into .benchbin/ (gzipped) and the
+# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests and hm_render from BUILD_DIR (and
+# hm_bench of HM_RELEASE_BUILD as hm_bench_release) into .benchbin/ (gzipped) and the
 # Debian shared libraries they link that the GPU machine lacks into .benchlib/ (both gitignored),
 # for the device tool's `carry`. Loader and base libraries (libc, libstdc++, libvulkan, libEGL,
 # libGLdispatch, libz) are left out: the GPU machine has them (loaders: .gl/*.deb).
@@ -14,6 +15,12 @@ mkdir -p .benchbin .benchlib
 for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests apps/hm_render; do
   [ -f "$build/$b" ] && cp "$build/$b" .benchbin/ && strip .benchbin/$(basename $b)
 done
+# HM_RELEASE_BUILD: a second tree configured -DHM_RHI_VALIDATION=OFF -DHM_BUILD_TESTS=OFF; its
+# hm_bench travels as hm_bench_release (run_device.sh's release and materials stages).
+if [ -n "${HM_RELEASE_BUILD:-}" ]; then
+  [ -f "$HM_RELEASE_BUILD/bench/hm_bench" ] || { echo "collect.sh: no $HM_RELEASE_BUILD/bench/hm_bench" >&2; exit 1; }
+  cp "$HM_RELEASE_BUILD/bench/hm_bench" .benchbin/hm_bench_release && strip .benchbin/hm_bench_release
+fi
 skip='^(linux-vdso|libc\.|libm\.|libdl\.|libpthread\.|librt\.|libstdc\+\+|libgcc_s|ld-linux|libvulkan|libEGL|libGL|libGLdispatch|libGLX|libOpenGL|libz\.)'
 for b in .benchbin/*; do
   ldd "$b" | awk '$3 ~ /^\// {print $1, $3}' | while read name path; do

@@ -1,21 +1,33 @@
 #!/bin/bash
 # The GPU-machine half of the benchmark: run from the repository root on the device machine,
 # with .gl (loader .debs), .benchlib (Debian shared libraries the binaries need) and .benchbin
-# (hm_bench, hm_conformance, hm_renderer_tests built on the Debian machine) carried along;
-# .benchlib/vklayer holds the Khronos validation layer, so the parity stage runs with validation
-# (HM_TEST_VALIDATION stays 1) and performance notes of the driver are reported, not failed.
-# Writes into $OUT (or ./bench-out): device.txt, nvidia.csv, bench-log.txt, nvidia-throughput.csv,
-# throughput-log.txt, nvidia-parity.txt, sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp},
-# sweep-log.txt), pipeline-cache-nvidia.md.
-# Stages: HM_STAGES="bench throughput parity sweep pcache" (default all five; one device call is at
-# most 10 minutes, so split them over two calls where needed). Extra arguments go to hm_bench (both
-# its stages). The bench stage runs every section but throughput; the throughput stage (issue 29:
-# frames per second of the demo and the stress scene at 1, 2 and 3 frames in flight, with CPU
-# record and GPU time per frame) runs on its own, so a cut-short bench stage does not lose it.
+# (hm_bench, hm_conformance, hm_renderer_tests, hm_render, hm_sweep built on the Debian machine,
+# and hm_bench_release: the same benchmark with the RHI's per-command checks compiled out) carried
+# along; .benchlib/vklayer holds the Khronos validation layer, so the parity stage runs with
+# validation (HM_TEST_VALIDATION stays 1) and performance notes of the driver are reported, not failed.
+# Writes into $OUT (or ./bench-out): device.txt, stages.txt (seconds per stage), and per stage:
+#   bench       nvidia.csv, bench-log.txt: every hm_bench section but throughput (validation on)
+#   release     nvidia-release.csv, release-log.txt: hm_bench_release, grid (RHI against raw Vulkan / GL
+#               loops, per draw and instanced) and the scenes at 1920x1080: the per-draw and per-pass goals
+#   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build)
+#   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
+#   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
+#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL) and hm_renderer_tests (GL against Vulkan)
+#   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
+#               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
+#               APIs come from the GL compiler's fast math (docs/testing.md)
+#   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
+#   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
+# HM_STAGES picks stages (default "bench release throughput pathtrace parity sweep pcache": more than
+# one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
+# (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
+# arguments go to hm_bench in the bench and throughput stages. Each stage has a timeout
+# (HM_<STAGE>_TIMEOUT, seconds).
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench throughput parity sweep pcache} "
+stages=" ${HM_STAGES:-bench release throughput pathtrace parity sweep pcache} "
+[ "$stages" = " issue34 " ] && stages=" release materials pathtrace parity glmath "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -29,16 +41,55 @@ cat "$OUT/device.txt"
 B=.benchbin
 chmod +x $B/* 2>/dev/null
 ldd $B/hm_bench | grep "not found"
+# The release benchmark where collect.sh was given one (HM_RELEASE_BUILD), else the checked build.
+R=$B/hm_bench_release
+[ -x $R ] || { echo "no $R (bench/collect.sh with HM_RELEASE_BUILD): the release and materials stages use hm_bench, validation on"; R=$B/hm_bench; }
+: > "$OUT/stages.txt"
+stage_start=$SECONDS
+# Records how long the stage that just ended took (stages.txt), for the next run's plan.
+stage_done() {
+  echo "stage $1: $((SECONDS - stage_start)) s" | tee -a "$OUT/stages.txt"
+  stage_start=$SECONDS
+}
 if [[ $stages == *" bench "* ]]; then
 timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" \
   --sections scene,scaling,grid,lights,materials "$@" 2>&1 | tee "$OUT/bench-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/bench-log.txt"
+stage_done bench
+fi
+if [[ $stages == *" release "* ]]; then
+timeout ${HM_RELEASE_TIMEOUT:-150} $R --label nvidia-release --csv "$OUT/nvidia-release.csv" --sections grid,scene \
+  --sizes 1920x1080 --warmup 10 --frames 100 --grid-frames 100 2>&1 | tee "$OUT/release-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/release-log.txt"
+stage_done release
+fi
+if [[ $stages == *" materials "* ]]; then
+timeout ${HM_MATERIALS_TIMEOUT:-120} $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
+  --sizes 1920x1080 --warmup 10 --frames 60 2>&1 | tee "$OUT/materials-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
+stage_done materials
 fi
 if [[ $stages == *" throughput "* ]]; then
 timeout ${HM_THROUGHPUT_TIMEOUT:-150} $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \
   --sections throughput --sizes ${HM_THROUGHPUT_SIZE:-1920x1080} --throughput-frames ${HM_THROUGHPUT_FRAMES:-200} "$@" 2>&1 |
   tee "$OUT/throughput-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/throughput-log.txt"
+stage_done throughput
+fi
+if [[ $stages == *" pathtrace "* ]]; then
+  # The path tracer's rates (issue 15, issue 34: GL was 2.5x slower than Vulkan): 64 spp of the demo
+  # and 8 of the stress scene at HM_PT_SIZE; each line "reference rate: ... rays/s".
+  for backend in vulkan gl; do
+    ctx=""; [ $backend = gl ] && ctx="--gl-context egl"
+    for scene in demo stress; do
+      spp=64; [ $scene = stress ] && spp=8
+      timeout ${HM_PATHTRACE_TIMEOUT:-60} $B/hm_render --scene $scene --backend $backend $ctx --size ${HM_PT_SIZE:-1920x1080} \
+        --reference path --spp $spp --timings --output /tmp/ref-$backend-$scene.png > "$OUT/reference-$backend-$scene.txt" 2>&1
+      echo "exit: $?" >> "$OUT/reference-$backend-$scene.txt"
+      grep -E "^device|^reference rate|exit" "$OUT/reference-$backend-$scene.txt"
+    done
+  done
+  stage_done pathtrace
 fi
 if [[ $stages == *" parity "* ]]; then
 mkdir -p /tmp/hm-test-output
@@ -52,6 +103,19 @@ mkdir -p /tmp/hm-test-output
   echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
+stage_done parity
+fi
+if [[ $stages == *" glmath "* ]]; then
+  # Each variant: pragmas separated by ';' (the GL backend puts "#pragma <each>" after #version).
+  IFS='|' read -ra variants <<< "${HM_GLMATH_PRAGMAS:-optionNV(fastmath off)|optionNV(fastmath off);optionNV(fastprecision on)}"
+  for v in "${variants[@]}"; do
+    echo "== HM_GL_PRAGMAS='$v' HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
+    HM_GL_PRAGMAS="$v" HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan \
+      timeout ${HM_GLMATH_TIMEOUT:-100} $B/hm_renderer_tests 2>&1
+    echo "exit: $?"
+  done > "$OUT/nvidia-glmath.txt"
+  grep -E "^==|\[parity\].*: [1-9][0-9]* differing|test cases|exit:" "$OUT/nvidia-glmath.txt" | tail -40
+  stage_done glmath
 fi
 if [[ $stages == *" sweep "* ]]; then
   size=${HM_SWEEP_SIZE:-1920x1080}
@@ -67,6 +131,7 @@ if [[ $stages == *" sweep "* ]]; then
   } 2>&1 | tee /tmp/sweep/sweep-log.txt
   # The device tool returns at most 8 files: the sweep's outputs travel as one archive.
   tar -C /tmp/sweep -czf "$OUT/sweep-nvidia.tar.gz" .
+  stage_done sweep
 fi
 if [[ $stages == *" pcache "* ]]; then
   # Twice: with the NVIDIA driver's own shader disk cache as it comes, and with it off
@@ -75,4 +140,13 @@ if [[ $stages == *" pcache "* ]]; then
   timeout ${HM_PCACHE_TIMEOUT:-200} bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
   __GL_SHADER_DISK_CACHE=0 timeout ${HM_PCACHE_TIMEOUT:-200} \
     bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia-no-driver-cache.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
+  stage_done pcache
+fi
+# The device tool brings back at most 8 files: past that, everything but device.txt and
+# stages.txt travels as one archive (tar -xzf nvidia-results.tar.gz).
+files=$(find "$OUT" -maxdepth 1 -type f | wc -l)
+if [ "$files" -gt 8 ]; then
+  (cd "$OUT" && find . -maxdepth 1 -type f ! -name device.txt ! -name stages.txt ! -name nvidia-results.tar.gz -printf '%P\n' |
+    tar -czf nvidia-results.tar.gz -T - --remove-files)
+  echo "$files files in $OUT: packed into nvidia-results.tar.gz"
 fi

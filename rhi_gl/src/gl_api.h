@@ -113,6 +113,27 @@ namespace hm::gl {
     X(UseProgram, USEPROGRAM)                                                                   \
     X(GetUniformLocation, GETUNIFORMLOCATION)                                                   \
     X(ProgramUniform1i, PROGRAMUNIFORM1I)                                                       \
+    X(ProgramUniform1fv, PROGRAMUNIFORM1FV)                                                     \
+    X(ProgramUniform2fv, PROGRAMUNIFORM2FV)                                                     \
+    X(ProgramUniform3fv, PROGRAMUNIFORM3FV)                                                     \
+    X(ProgramUniform4fv, PROGRAMUNIFORM4FV)                                                     \
+    X(ProgramUniform1iv, PROGRAMUNIFORM1IV)                                                     \
+    X(ProgramUniform2iv, PROGRAMUNIFORM2IV)                                                     \
+    X(ProgramUniform3iv, PROGRAMUNIFORM3IV)                                                     \
+    X(ProgramUniform4iv, PROGRAMUNIFORM4IV)                                                     \
+    X(ProgramUniform1uiv, PROGRAMUNIFORM1UIV)                                                   \
+    X(ProgramUniform2uiv, PROGRAMUNIFORM2UIV)                                                   \
+    X(ProgramUniform3uiv, PROGRAMUNIFORM3UIV)                                                   \
+    X(ProgramUniform4uiv, PROGRAMUNIFORM4UIV)                                                   \
+    X(ProgramUniformMatrix2fv, PROGRAMUNIFORMMATRIX2FV)                                         \
+    X(ProgramUniformMatrix3fv, PROGRAMUNIFORMMATRIX3FV)                                         \
+    X(ProgramUniformMatrix4fv, PROGRAMUNIFORMMATRIX4FV)                                         \
+    X(ProgramUniformMatrix2x3fv, PROGRAMUNIFORMMATRIX2X3FV)                                     \
+    X(ProgramUniformMatrix3x2fv, PROGRAMUNIFORMMATRIX3X2FV)                                     \
+    X(ProgramUniformMatrix2x4fv, PROGRAMUNIFORMMATRIX2X4FV)                                     \
+    X(ProgramUniformMatrix4x2fv, PROGRAMUNIFORMMATRIX4X2FV)                                     \
+    X(ProgramUniformMatrix3x4fv, PROGRAMUNIFORMMATRIX3X4FV)                                     \
+    X(ProgramUniformMatrix4x3fv, PROGRAMUNIFORMMATRIX4X3FV)                                     \
     /* vertex input */                                                                          \
     X(CreateVertexArrays, CREATEVERTEXARRAYS)                                                   \
     X(DeleteVertexArrays, DELETEVERTEXARRAYS)                                                   \

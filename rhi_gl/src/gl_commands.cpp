@@ -103,7 +103,6 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
         // Another slot table: every group goes to its new slots (and may cover the push slot).
         s.bound_groups = {};
         s.groups_for = &p;
-        s.push_bound_slot = -1;
     }
     for (uint32_t set = 0; set < p.layout().groups.size(); ++set) {
         const GlBindGroup* g = groups[set];
@@ -112,35 +111,40 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
         const std::vector<uint32_t>& slots = p.set_slots(set);
         const auto& res = g->resolved();
         for (size_t j = 0; j < res.size() && j < slots.size(); ++j) {
+            if (!p.slot_used(set, j)) continue;
             const GlBindGroup::Resolved& r = res[j];
             const GLuint slot = slots[j];
+            // True when `held` (if the slot is tracked) already holds `want`; else records it.
+            auto held = [slot](auto& table, const auto& want) {
+                if (slot >= table.size()) return false;
+                if (table[slot] == want) return true;
+                table[slot] = want;
+                return false;
+            };
             switch (r.type) {
-                case rhi::BindingType::UniformBuffer: gl.BindBufferRange(GL_UNIFORM_BUFFER, slot, r.buffer, r.offset, r.size); break;
-                case rhi::BindingType::StorageBuffer: gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, r.offset, r.size); break;
+                case rhi::BindingType::UniformBuffer:
+                    if (!held(s.ubo_bound, ReplayState::Range{r.buffer, r.offset, r.size}))
+                        gl.BindBufferRange(GL_UNIFORM_BUFFER, slot, r.buffer, r.offset, r.size);
+                    break;
+                case rhi::BindingType::StorageBuffer:
+                    if (!held(s.ssbo_bound, ReplayState::Range{r.buffer, r.offset, r.size}))
+                        gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, r.offset, r.size);
+                    break;
                 case rhi::BindingType::SampledTexture:
-                    gl.BindTextureUnit(slot, r.texture);
-                    gl.BindSampler(slot, r.sampler);
+                    if (!held(s.texture_bound, r.texture)) gl.BindTextureUnit(slot, r.texture);
+                    if (!held(s.sampler_bound, r.sampler)) gl.BindSampler(slot, r.sampler);
                     break;
                 case rhi::BindingType::StorageTexture:
-                    gl.BindImageTexture(slot, r.texture, r.mip, r.layered, 0, GL_READ_WRITE, r.image_format);
+                    if (!held(s.image_bound, ReplayState::Image{r.texture, r.mip, r.layered, r.image_format}))
+                        gl.BindImageTexture(slot, r.texture, r.mip, r.layered, 0, GL_READ_WRITE, r.image_format);
                     break;
             }
         }
     }
-    if (const uint32_t size = p.layout().push_constant_size; size > 0) {
-        PushConstantRing& ring = device.push_ring();
-        if (s.push_dirty) {
-            s.push_offset = ring.push(s.push.data(), size);
-            s.push_dirty = false;
-        }
-        const GLint slot = GLint(p.slots().push_constant_ubo);
-        if (s.push_bound_slot != slot || s.push_bound_offset != s.push_offset) {
-            // One range size for every pipeline (the largest block), so a pipeline change that
-            // keeps the slot and the slice needs no new binding.
-            gl.BindBufferRange(GL_UNIFORM_BUFFER, GLuint(slot), ring.buffer(), s.push_offset, PushConstantRing::kBindSize);
-            s.push_bound_slot = slot;
-            s.push_bound_offset = s.push_offset;
-        }
+    if (p.has_push_constants() && (s.push_dirty || s.push_synced != &p)) {
+        p.sync_push_constants(gl, s.push.data());
+        s.push_synced = &p;
+        s.push_dirty = false;
     }
     if (p.base_instance_location() >= 0 && (s.base_instance_program != p.program() || s.base_instance != GLint(first_instance))) {
         gl.ProgramUniform1i(p.program(), p.base_instance_location(), static_cast<GLint>(first_instance));

@@ -125,6 +125,13 @@ struct CommandStream {
 // State while replaying one command list; reset for every submission, like a Vulkan command
 // buffer's state. The `bound_*` / `*_for` members remember what GL holds already, so that a
 // draw repeats no binding that has not changed.
+template <size_t N>
+constexpr std::array<GLuint, N> filled(GLuint v) {
+    std::array<GLuint, N> a{};
+    a.fill(v);
+    return a;
+}
+
 struct ReplayState {
     std::array<const GlPipeline*, 2> pipelines{};  // per bind point, see groups
     const GlPipeline* pipeline = nullptr;          // of the draw/dispatch being executed
@@ -136,6 +143,25 @@ struct ReplayState {
     // while groups_for (whose slot table placed them) stays the pipeline in use.
     const GlPipeline* groups_for = nullptr;
     std::array<const GlBindGroup*, rhi::kMaxBindGroups> bound_groups{};
+    // What GL's binding points hold, as far as this replay set them (slots past the arrays are
+    // always set): an entry equal to it is not bound again. Materials share textures, and
+    // every pipeline change rebinds its groups, so most rebinds repeat what is there.
+    struct Range {
+        GLuint buffer = ~0u;
+        GLintptr offset = -1;
+        GLsizeiptr size = -1;
+        bool operator==(const Range&) const = default;
+    };
+    struct Image {
+        GLuint texture = ~0u;
+        GLint mip = -1;
+        GLboolean layered = GL_FALSE;
+        GLenum format = 0;
+        bool operator==(const Image&) const = default;
+    };
+    std::array<Range, 32> ubo_bound, ssbo_bound;
+    std::array<GLuint, 64> texture_bound = filled<64>(~0u), sampler_bound = filled<64>(~0u);
+    std::array<Image, 16> image_bound;
     struct VertexBuffer {
         GLuint buffer = 0;
         GLintptr offset = 0;
@@ -149,10 +175,8 @@ struct ReplayState {
     bool vertex_dirty = true;
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
     bool push_dirty = true;
-    GLintptr push_offset = -1;   // slice in the ring holding `push`
-    GLint push_bound_slot = -1;  // UBO slot where push_offset is bound
-    GLintptr push_bound_offset = -1;
-    GLuint base_instance_program = 0;  // whose base-instance uniform holds base_instance
+    const GlPipeline* push_synced = nullptr;  // whose uniforms hold `push` unless push_dirty
+    GLuint base_instance_program = 0;         // whose base-instance uniform holds base_instance
     GLint base_instance = 0;
     // The pass being replayed: attachments to invalidate at its end (StoreOp::DontCare).
     GLuint fbo = 0;
@@ -167,7 +191,6 @@ struct ReplayState {
         groups_for = nullptr;
         vertex_for = nullptr;
         vertex_dirty = true;
-        push_bound_slot = -1;
     }
 };
 

@@ -36,47 +36,6 @@ std::string gl_string(const GlApi& gl, GLenum name) {
 
 }  // namespace
 
-// ---- PushConstantRing -------------------------------------------------------------------------
-PushConstantRing::PushConstantRing(const GlApi& gl, GLint alignment) : gl_(gl) {
-    align_ = std::max<GLsizeiptr>(alignment, 16);
-    // Room for 16384 of the largest blocks (4 MiB at a 256-byte alignment): a frame of 10,000
-    // draws with a push each fits in one lap, so no chunk waits on the frame being recorded.
-    capacity_ = (rhi::kMaxPushConstantBytes + align_ - 1) / align_ * align_ * 16384;
-    chunk_size_ = capacity_ / GLsizeiptr(kChunks);  // a multiple of align_: 16384 is
-    const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
-    gl_.CreateBuffers(1, &buffer_);
-    gl_.NamedBufferStorage(buffer_, capacity(), nullptr, flags);
-    mapped_ = static_cast<std::byte*>(gl_.MapNamedBufferRange(buffer_, 0, capacity(), flags));
-    if (!mapped_) throw rhi::Error("GL backend: cannot map the push-constant ring buffer");
-    gl_.ObjectLabel(GL_BUFFER, buffer_, -1, "push constants");
-}
-
-PushConstantRing::~PushConstantRing() {
-    for (GLsync f : fences_)
-        if (f) gl_.DeleteSync(f);
-    gl_.UnmapNamedBuffer(buffer_);
-    gl_.DeleteBuffers(1, &buffer_);
-}
-
-GLintptr PushConstantRing::push(const void* data, size_t size) {
-    const GLsizeiptr step = (std::max<GLsizeiptr>(GLsizeiptr(size), 1) + align_ - 1) / align_ * align_;
-    if (next_ + step > GLsizeiptr(chunk_ + 1) * chunk_size_) {
-        // Leaving this chunk: fence the draws that read it, then wait for the next chunk's
-        // readers of one lap ago (none on the first lap).
-        fences_[chunk_] = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
-        chunk_ = (chunk_ + 1) % kChunks;
-        if (GLsync f = std::exchange(fences_[chunk_], nullptr)) {
-            gl_.ClientWaitSync(f, GL_SYNC_FLUSH_COMMANDS_BIT, ~GLuint64{0});
-            gl_.DeleteSync(f);
-        }
-        next_ = GLsizeiptr(chunk_) * chunk_size_;
-    }
-    const GLintptr at = next_;
-    std::memcpy(mapped_ + at, data, std::min<size_t>(size, size_t(kBindSize)));
-    next_ += step;
-    return at;
-}
-
 // ---- GlDevice ---------------------------------------------------------------------------------
 GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.validation) {
     context_ = create_context(desc);
@@ -97,9 +56,7 @@ GlDevice::GlDevice(const rhi::DeviceDesc& desc) : desc_(desc), validation_(desc.
     }
     query_info();
     init_state();
-    push_ring_ = std::make_unique<PushConstantRing>(gl_, limits_.ubo_offset_alignment);
     spare_streams_.reserve(kSpareStreams);
-    memory_allocated(uint64_t(push_ring_->capacity()));
     program_cache_ = std::make_unique<ProgramCache>(*this, desc.pipeline_cache_dir, info_.pipeline_cache);
     check_errors("device creation");
 }
@@ -110,7 +67,6 @@ GlDevice::~GlDevice() {
     submissions_.clear();
     for (auto& [key, fb] : framebuffers_) gl_.DeleteFramebuffers(1, &fb.fbo);
     framebuffers_.clear();
-    push_ring_.reset();
     if (program_cache_) program_cache_->save();
     if (validation_) {
         gl_.DebugMessageCallback(nullptr, nullptr);

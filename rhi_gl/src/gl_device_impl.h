@@ -44,39 +44,6 @@ struct FramebufferAttachment {
     uint32_t layer = 0;
 };
 
-// Push constants live in a persistently mapped ring of UBO slices: writing a fresh slice per
-// change needs no GL call (glNamedBufferSubData on a buffer a queued draw reads would make
-// llvmpipe flush and wait per draw). A slice takes the block's size rounded up to the UBO
-// offset alignment. The ring is cut into kChunks chunks with a fence each: entering a chunk
-// waits only for the draws that read it one lap earlier (one wait for every queued draw at each
-// wrap idled the GPU twice a frame at 10,000 draws).
-class PushConstantRing {
-public:
-    // Every slice is bound with this size, the largest block (std140 sizes are multiples of 16).
-    static constexpr GLsizeiptr kBindSize = rhi::kMaxPushConstantBytes;
-    static constexpr size_t kChunks = 8;
-    PushConstantRing(const GlApi& gl, GLint alignment);
-    ~PushConstantRing();
-    PushConstantRing(const PushConstantRing&) = delete;
-    PushConstantRing& operator=(const PushConstantRing&) = delete;
-    // Copies `size` bytes of `data` into a fresh slice; returns its offset.
-    GLintptr push(const void* data, size_t size);
-    GLuint buffer() const { return buffer_; }
-    // Bytes of the buffer: the slices plus room to bind kBindSize at the last one.
-    GLsizeiptr capacity() const { return capacity_ + kBindSize; }
-
-private:
-    const GlApi& gl_;
-    GLuint buffer_ = 0;
-    std::byte* mapped_ = nullptr;
-    GLsizeiptr align_ = 0;
-    GLsizeiptr capacity_ = 0;
-    GLsizeiptr chunk_size_ = 0;
-    GLsizeiptr next_ = 0;
-    size_t chunk_ = 0;
-    std::array<GLsync, kChunks> fences_{};
-};
-
 class GlDevice final : public rhi::Device {
 public:
     explicit GlDevice(const rhi::DeviceDesc& desc);
@@ -139,7 +106,6 @@ public:
     // Drops cached FBOs that reference `texture` (its GL name may be reused).
     void forget_texture(const GlTexture& texture);
 
-    PushConstantRing& push_ring() { return *push_ring_; }
     // Every pipeline's program comes through it (program binaries, DeviceDesc::pipeline_cache_dir).
     ProgramCache& program_cache() { return *program_cache_; }
     // Streams of finished command lists, kept for their arrays' capacity: a list a frame then
@@ -206,7 +172,6 @@ private:
     };
     std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
 
-    std::unique_ptr<PushConstantRing> push_ring_;
     std::unique_ptr<ProgramCache> program_cache_;
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation

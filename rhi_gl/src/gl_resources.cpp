@@ -185,7 +185,7 @@ void GlPipeline::build_slots(GlDevice& device) {
             throw rhi::Error("GL backend: pipeline '" + name() + "' needs " + std::to_string(used) + " " + what + "; this GL has " +
                              std::to_string(max));
     };
-    check(slots_.ubo_count + (layout_.push_constant_size ? 1 : 0), lim.max_ubo_bindings, "uniform buffer binding points");
+    check(slots_.ubo_count, lim.max_ubo_bindings, "uniform buffer binding points");
     check(slots_.ssbo_count, lim.max_ssbo_bindings, "shader storage binding points");
     check(slots_.texture_count, lim.max_texture_units, "texture units");
     check(slots_.image_count, lim.max_image_units, "image units");
@@ -199,17 +199,19 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
     : rhi::Pipeline(desc), device_(device), live_(device), graphics_(desc), topology_(gl_topology(desc.topology)) {
     build_slots(device);
 
+    const TranslatedShader vs = translate_to_glsl(desc.vertex->name(), rhi::kStageVertex, desc.vertex->spirv(), slots_);
+    TranslatedShader fs;
+    if (desc.fragment) fs = translate_to_glsl(desc.fragment->name(), rhi::kStageFragment, desc.fragment->spirv(), slots_);
     std::vector<GlslStage> stages;
-    stages.push_back(
-        {GL_VERTEX_SHADER, desc.vertex->name(), translate_to_glsl(desc.vertex->name(), rhi::kStageVertex, desc.vertex->spirv(), slots_)});
-    if (desc.fragment)
-        stages.push_back({GL_FRAGMENT_SHADER, desc.fragment->name(),
-                          translate_to_glsl(desc.fragment->name(), rhi::kStageFragment, desc.fragment->spirv(), slots_)});
+    stages.push_back({GL_VERTEX_SHADER, desc.vertex->name(), vs.glsl});
+    if (desc.fragment) stages.push_back({GL_FRAGMENT_SHADER, desc.fragment->name(), fs.glsl});
     for (const GlslStage& s : stages) dump_glsl_if_requested(desc.name, s);
 
     const GlApi& gl = device.gl();
     program_ = device.program_cache().program(desc.name, stages);
     base_instance_location_ = gl.GetUniformLocation(program_, "SPIRV_Cross_BaseInstance");
+    find_push_uniforms(gl, {&vs, &fs});
+    mark_used({&vs, &fs});
 
     gl.CreateVertexArrays(1, &vao_);
     for (const rhi::VertexAttribute& a : desc.attributes) {
@@ -230,12 +232,113 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
 
 GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc) : rhi::Pipeline(desc), device_(device), live_(device) {
     build_slots(device);
-    GlslStage stage{GL_COMPUTE_SHADER, desc.compute->name(),
-                    translate_to_glsl(desc.compute->name(), rhi::kStageCompute, desc.compute->spirv(), slots_)};
+    const TranslatedShader cs = translate_to_glsl(desc.compute->name(), rhi::kStageCompute, desc.compute->spirv(), slots_);
+    GlslStage stage{GL_COMPUTE_SHADER, desc.compute->name(), cs.glsl};
     dump_glsl_if_requested(desc.name, stage);
     program_ = device.program_cache().program(desc.name, {stage});
+    find_push_uniforms(device.gl(), {&cs});
+    mark_used({&cs});
     device.label(GL_PROGRAM, program_, desc.name);
     device.check_errors("create_compute_pipeline");
+}
+
+void GlPipeline::mark_used(const std::vector<const TranslatedShader*>& stages) {
+    std::array<size_t, rhi::kMaxBindGroups> index{};
+    for (uint32_t set = 0; set < rhi::kMaxBindGroups; ++set) set_used_[set].assign(set_slots_[set].size(), false);
+    for (const SlotAssignment& a : slots_.entries) {
+        const size_t j = index[a.set]++;
+        for (const TranslatedShader* t : stages)
+            for (const auto& [set, binding] : t->used)
+                if (set == a.set && binding == a.binding) set_used_[a.set][j] = true;
+    }
+}
+
+void GlPipeline::find_push_uniforms(const GlApi& gl, const std::vector<const TranslatedShader*>& stages) {
+    for (const TranslatedShader* t : stages) {
+        for (const PushMember& m : t->push) {
+            // Stages that share the block declare the same members (the link checks it).
+            if (std::any_of(push_uniforms_.begin(), push_uniforms_.end(), [&](const PushUniform& u) { return u.member.name == m.name; }))
+                continue;
+            if (m.offset + m.extent() > rhi::kMaxPushConstantBytes)
+                throw rhi::Error("GL backend: pipeline '" + name() + "': push-constant member '" + m.name + "' ends at byte " +
+                                 std::to_string(m.offset + m.extent()) + ", past the " + std::to_string(rhi::kMaxPushConstantBytes) +
+                                 "-byte push-constant range");
+            const GLint location = gl.GetUniformLocation(program_, m.name.c_str());
+            if (location >= 0) push_uniforms_.push_back({location, m});  // -1: unused, the compiler removed it
+        }
+    }
+}
+
+namespace {
+
+// One member's bytes to its uniform. GL takes each element's vectors packed, so members whose
+// strides leave gaps (std140 arrays of scalars, mat3 columns) are packed first; bits are copied,
+// never converted.
+void set_push_uniform(const GlApi& gl, GLuint program, GLint location, const PushMember& m, const std::byte* at) {
+    const uint32_t vectors = m.row_major ? m.rows : m.columns, width = m.row_major ? m.columns : m.rows;
+    const uint32_t vector_stride = m.columns > 1 ? m.matrix_stride : width * 4;
+    const uint32_t element = vectors * width * 4, element_stride = m.array_size > 1 ? m.array_stride : element;
+    std::array<uint32_t, rhi::kMaxPushConstantBytes / 4> packed;
+    const void* data = at;
+    if (vector_stride != width * 4 || element_stride != element) {
+        size_t w = 0;
+        for (uint32_t a = 0; a < m.array_size; ++a)
+            for (uint32_t v = 0; v < vectors && w + width <= packed.size(); ++v, w += width)
+                std::memcpy(&packed[w], at + a * element_stride + v * vector_stride, width * 4);
+        data = packed.data();
+    }
+    const auto n = static_cast<GLsizei>(m.array_size);
+    const auto* f = static_cast<const GLfloat*>(data);
+    if (m.columns > 1) {
+        const GLboolean t = m.row_major ? GL_TRUE : GL_FALSE;
+        switch (m.columns * 10 + m.rows) {
+            case 22: gl.ProgramUniformMatrix2fv(program, location, n, t, f); break;
+            case 33: gl.ProgramUniformMatrix3fv(program, location, n, t, f); break;
+            case 44: gl.ProgramUniformMatrix4fv(program, location, n, t, f); break;
+            case 23: gl.ProgramUniformMatrix2x3fv(program, location, n, t, f); break;
+            case 32: gl.ProgramUniformMatrix3x2fv(program, location, n, t, f); break;
+            case 24: gl.ProgramUniformMatrix2x4fv(program, location, n, t, f); break;
+            case 42: gl.ProgramUniformMatrix4x2fv(program, location, n, t, f); break;
+            case 34: gl.ProgramUniformMatrix3x4fv(program, location, n, t, f); break;
+            case 43: gl.ProgramUniformMatrix4x3fv(program, location, n, t, f); break;
+        }
+        return;
+    }
+    const auto* i = static_cast<const GLint*>(data);
+    const auto* u = static_cast<const GLuint*>(data);
+    switch (m.kind) {
+        case PushMember::Kind::Float: {
+            const decltype(gl.ProgramUniform1fv) set[] = {gl.ProgramUniform1fv, gl.ProgramUniform2fv, gl.ProgramUniform3fv,
+                                                          gl.ProgramUniform4fv};
+            set[m.rows - 1](program, location, n, f);
+            break;
+        }
+        case PushMember::Kind::Int: {
+            const decltype(gl.ProgramUniform1iv) set[] = {gl.ProgramUniform1iv, gl.ProgramUniform2iv, gl.ProgramUniform3iv,
+                                                          gl.ProgramUniform4iv};
+            set[m.rows - 1](program, location, n, i);
+            break;
+        }
+        case PushMember::Kind::Uint: {
+            const decltype(gl.ProgramUniform1uiv) set[] = {gl.ProgramUniform1uiv, gl.ProgramUniform2uiv, gl.ProgramUniform3uiv,
+                                                           gl.ProgramUniform4uiv};
+            set[m.rows - 1](program, location, n, u);
+            break;
+        }
+    }
+}
+
+}  // namespace
+
+void GlPipeline::sync_push_constants(const GlApi& gl, const std::byte* push) const {
+    for (const PushUniform& u : push_uniforms_) {
+        const PushMember& m = u.member;
+        const uint32_t extent = m.extent();
+        if (push_held_known_ && std::memcmp(push_held_.data() + m.offset, push + m.offset, extent) == 0) continue;
+        set_push_uniform(gl, program_, u.location, m, push + m.offset);
+        std::memcpy(push_held_.data() + m.offset, push + m.offset, extent);
+    }
+    push_held_known_ = true;
 }
 
 GlPipeline::~GlPipeline() {

@@ -132,15 +132,30 @@ public:
     const SlotTable& slots() const { return slots_; }
     // GL slot of each entry of set `set`, in the set layout's binding order.
     const std::vector<uint32_t>& set_slots(uint32_t set) const { return set_slots_[set]; }
+    // Whether a stage of the pipeline uses entry `index` (binding order) of set `set`: a layout
+    // may declare more than a pipeline's shaders read (the depth prepass and the material
+    // textures), and binding those costs GL calls and driver state changes for nothing.
+    bool slot_used(uint32_t set, size_t index) const { return set_used_[set][index]; }
     const rhi::GraphicsPipelineDesc& graphics() const { return graphics_; }
     GLenum topology() const { return topology_; }
     // >= 0 when the driver lacks ARB_shader_draw_parameters and SPIRV-Cross fell back to a
     // plain uniform for the base instance, which must then be set per draw.
     GLint base_instance_location() const { return base_instance_location_; }
     bool writes_storage() const { return writes_storage_; }
+    bool has_push_constants() const { return !push_uniforms_.empty(); }
+    // Makes the program's push-constant uniforms hold `push` (rhi::kMaxPushConstantBytes bytes):
+    // one glProgramUniform* for each member whose bytes differ from what the program holds.
+    void sync_push_constants(const GlApi& gl, const std::byte* push) const;
 
 private:
+    struct PushUniform {
+        GLint location = -1;
+        PushMember member;
+    };
     void build_slots(GlDevice& device);
+    // Locations of the stages' push-constant members (those the GL compiler kept).
+    void find_push_uniforms(const GlApi& gl, const std::vector<const TranslatedShader*>& stages);
+    void mark_used(const std::vector<const TranslatedShader*>& stages);
 
     GlDevice& device_;
     LiveToken live_;
@@ -148,10 +163,16 @@ private:
     GLuint vao_ = 0;
     SlotTable slots_;
     std::array<std::vector<uint32_t>, rhi::kMaxBindGroups> set_slots_;
+    std::array<std::vector<bool>, rhi::kMaxBindGroups> set_used_;
     rhi::GraphicsPipelineDesc graphics_;
     GLenum topology_ = GL_TRIANGLES;
     GLint base_instance_location_ = -1;
     bool writes_storage_ = false;
+    std::vector<PushUniform> push_uniforms_;
+    // What the program's uniforms hold (GL keeps uniform values per program); nothing is known
+    // before the first sync.
+    mutable std::array<std::byte, rhi::kMaxPushConstantBytes> push_held_{};
+    mutable bool push_held_known_ = false;
 };
 
 }  // namespace hm::gl

@@ -39,7 +39,6 @@ SlotTable build_slot_table(const rhi::PipelineLayoutDesc& layout) {
             t.entries.push_back({set, e.binding, e.type, (*counter)++});
         }
     }
-    t.push_constant_ubo = t.ubo_count;
     return t;
 }
 
@@ -48,10 +47,11 @@ namespace {
 const char* stage_name(rhi::ShaderStage s) { return s == rhi::kStageVertex ? "vertex" : s == rhi::kStageFragment ? "fragment" : "compute"; }
 
 void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const spirv_cross::SmallVector<spirv_cross::Resource>& resources,
-            rhi::BindingType type, const SlotTable& slots) {
+            rhi::BindingType type, const SlotTable& slots, std::vector<std::pair<uint32_t, uint32_t>>& used) {
     for (const spirv_cross::Resource& r : resources) {
         const uint32_t set = c.get_decoration(r.id, spv::DecorationDescriptorSet);
         const uint32_t binding = c.get_decoration(r.id, spv::DecorationBinding);
+        used.emplace_back(set, binding);
         const SlotAssignment* a = slots.find(set, binding);
         if (!a)
             throw rhi::Error("GL backend: shader '" + shader_name + "' uses set " + std::to_string(set) + " binding " +
@@ -66,17 +66,84 @@ void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const 
     }
 }
 
+// The push-constant block as a uniform struct with names of our own (members "m<i>_<name>": never a
+// GLSL keyword, the same in every stage that declares the block), and what each member holds.
+std::vector<PushMember> prepare_push_block(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const spirv_cross::Resource& r) {
+    const spirv_cross::SPIRType& block = c.get_type(r.base_type_id);
+    c.set_name(r.id, "hm_push");
+    c.set_name(block.self, "HmPush");
+    std::vector<PushMember> out;
+    for (uint32_t i = 0; i < block.member_types.size(); ++i) {
+        const spirv_cross::SPIRType& t = c.get_type(block.member_types[i]);
+        const std::string original = c.get_member_name(block.self, i);
+        const std::string member = "m" + std::to_string(i) + (original.empty() ? "" : "_" + original);
+        c.set_member_name(block.self, i, member);
+        auto refuse = [&](const std::string& why) {
+            throw rhi::Error("GL backend: shader '" + shader_name + "': push-constant member " + std::to_string(i) + " ('" + original +
+                             "') is " + why + "; GL uniforms hold 32-bit scalars, vectors and matrices and one-dimensional arrays of them");
+        };
+        PushMember m;
+        m.offset = c.type_struct_member_offset(block, i);
+        switch (t.basetype) {
+            case spirv_cross::SPIRType::Float: m.kind = PushMember::Kind::Float; break;
+            case spirv_cross::SPIRType::Int: m.kind = PushMember::Kind::Int; break;
+            case spirv_cross::SPIRType::UInt: m.kind = PushMember::Kind::Uint; break;
+            case spirv_cross::SPIRType::Struct: refuse("a struct"); break;
+            default: refuse("not a 32-bit float, int or uint type"); break;
+        }
+        if (t.array.size() > 1) refuse("a multi-dimensional array");
+        m.columns = t.columns;
+        m.rows = t.vecsize;
+        if (t.columns > 1) {
+            m.row_major = c.has_member_decoration(block.self, i, spv::DecorationRowMajor);
+            m.matrix_stride = c.type_struct_member_matrix_stride(block, i);
+        }
+        m.name = "hm_push." + member;
+        if (!t.array.empty()) {
+            if (!t.array_size_literal[0] || t.array[0] == 0) refuse("an array without a literal size");
+            m.array_size = t.array[0];
+            m.array_stride = c.type_struct_member_array_stride(block, i);
+            m.name += "[0]";
+        }
+        out.push_back(std::move(m));
+    }
+    return out;
+}
+
+// HM_GL_PRAGMAS="a;b": "#pragma a" and "#pragma b" after the #version line of every generated
+// shader, for experiments with a driver's compiler options (bench/run_device.sh stage glmath,
+// e.g. "optionNV(fastmath off)"). Unset: the GLSL is SPIRV-Cross's as it is.
+std::string with_pragmas(std::string glsl) {
+    const char* env = std::getenv("HM_GL_PRAGMAS");
+    if (!env || !*env) return glsl;
+    std::string lines;
+    std::istringstream in(env);
+    for (std::string p; std::getline(in, p, ';');)
+        if (!p.empty()) lines += "#pragma " + p + "\n";
+    const size_t eol = glsl.find('\n');
+    return eol == std::string::npos ? glsl : glsl.insert(eol + 1, lines);
+}
+
 }  // namespace
 
-std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
-                              const SlotTable& slots) {
+uint32_t PushMember::extent() const {
+    const uint32_t vectors = row_major ? rows : columns, width = row_major ? columns : rows;
+    const uint32_t element = columns > 1 ? (vectors - 1) * matrix_stride + width * 4 : rows * 4;
+    return (array_size - 1) * array_stride + element;
+}
+
+TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
+                                   const SlotTable& slots) {
     try {
         spirv_cross::CompilerGLSL c(spirv);
         spirv_cross::CompilerGLSL::Options o;
         o.version = 450;
         o.es = false;
         o.vulkan_semantics = false;
-        o.emit_push_constant_as_uniform_buffer = true;
+        // A uniform struct set with glProgramUniform*, not a UBO: a UBO slice needs a buffer write
+        // and a glBindBufferRange per change, which cost the GL backend more than twice a direct
+        // GL loop per draw (bench/results/gl-per-draw-cpu.md).
+        o.emit_push_constant_as_uniform_buffer = false;
         // gl_InstanceIndex -> gl_InstanceID + gl_BaseInstanceARB, so first_instance works.
         o.vertex.support_nonzero_base_instance = true;
         // The clip-space conventions already agree (glClipControl(LOWER_LEFT, ZERO_TO_ONE) and
@@ -97,18 +164,23 @@ std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage s
                              "(sampler2D etc.) only");
         if (!res.subpass_inputs.empty())
             throw rhi::Error("GL backend: shader '" + shader_name + "' uses subpass inputs, which the RHI does not have");
-        rebind(c, shader_name, res.uniform_buffers, rhi::BindingType::UniformBuffer, slots);
-        rebind(c, shader_name, res.storage_buffers, rhi::BindingType::StorageBuffer, slots);
-        rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots);
-        rebind(c, shader_name, res.storage_images, rhi::BindingType::StorageTexture, slots);
-        for (const spirv_cross::Resource& r : res.push_constant_buffers)
-            c.set_decoration(r.id, spv::DecorationBinding, slots.push_constant_ubo);
-        return c.compile();
+        // SPIR-V assumes memory objects do not alias unless decorated Aliased; GLSL assumes they may
+        // unless declared restrict. Without `restrict` a GL compiler must reload every storage buffer
+        // and image after any store, and may not use a read-only cache for them.
+        for (const auto* list : {&res.storage_buffers, &res.storage_images})
+            for (const spirv_cross::Resource& r : *list)
+                if (!c.has_decoration(r.id, spv::DecorationAliased)) c.set_decoration(r.id, spv::DecorationRestrict);
+        TranslatedShader out;
+        rebind(c, shader_name, res.uniform_buffers, rhi::BindingType::UniformBuffer, slots, out.used);
+        rebind(c, shader_name, res.storage_buffers, rhi::BindingType::StorageBuffer, slots, out.used);
+        rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots, out.used);
+        rebind(c, shader_name, res.storage_images, rhi::BindingType::StorageTexture, slots, out.used);
+        for (const spirv_cross::Resource& r : res.push_constant_buffers) out.push = prepare_push_block(c, shader_name, r);
+        out.glsl = with_pragmas(c.compile());
+        return out;
     } catch (const spirv_cross::CompilerError& e) {
         throw rhi::Error("GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) + " shader '" + shader_name +
-                         "': " + e.what() +
-                         " (push constants become a std140 UBO: use vec4/mat4 members or declare "
-                         "layout(push_constant, std140))");
+                         "': " + e.what());
     }
 }
 

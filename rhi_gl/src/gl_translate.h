@@ -4,14 +4,15 @@
 // points are four separate flat namespaces. The rule (docs/binding-model.md):
 //   walk the pipeline layout's groups in set order and each group's entries in binding order;
 //   every entry takes the next free slot of its kind's namespace, starting at 0.
-//   The push-constant block takes the UBO slot right after the layout's UBOs
-//   (push_constant_ubo == number of UniformBuffer entries in the whole layout).
+// The push-constant block takes no slot: it becomes a plain uniform struct (`hm_push`), set
+// member by member with glProgramUniform* (PushMember), which is what a direct GL loop does.
 // Shaders are translated per pipeline because the slot of (set, binding) depends on the
 // whole layout, which is only known at pipeline creation.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gl_api.h"
@@ -32,17 +33,42 @@ struct SlotTable {
     uint32_t ssbo_count = 0;
     uint32_t texture_count = 0;
     uint32_t image_count = 0;
-    uint32_t push_constant_ubo = 0;
 
     const SlotAssignment* find(uint32_t set, uint32_t binding) const;
 };
 
 SlotTable build_slot_table(const rhi::PipelineLayoutDesc& layout);
 
-// Returns GLSL 450 for `spirv` with every resource binding rewritten to its GL slot. Throws
-// rhi::Error naming the shader if SPIRV-Cross refuses it or a resource has no slot.
-std::string translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
-                              const SlotTable& slots);
+// One member of the push-constant block, which the GLSL declares as `uniform HmPush hm_push;`
+// (a uniform struct: GL has no push constants). Its bytes in the push-constant range go to the
+// uniform `name` with the glProgramUniform* call of its type: the values are copied, not converted.
+struct PushMember {
+    enum class Kind : uint8_t { Float, Int, Uint };
+    std::string name;     // for glGetUniformLocation: "hm_push.m1_draw", arrays "hm_push.m0_w[0]"
+    uint32_t offset = 0;  // byte offset in the push-constant range (SPIR-V Offset)
+    Kind kind = Kind::Float;
+    uint32_t columns = 1;  // > 1: a matrix of that many columns
+    uint32_t rows = 1;     // components of a vector, rows of a matrix
+    bool row_major = false;
+    uint32_t matrix_stride = 0;  // bytes between columns (rows when row_major); matrices only
+    uint32_t array_size = 1;
+    uint32_t array_stride = 0;  // bytes between elements; arrays only
+    // Bytes it covers in the push-constant range, from `offset`.
+    uint32_t extent() const;
+};
+
+struct TranslatedShader {
+    std::string glsl;
+    std::vector<PushMember> push;  // empty when the shader declares no push-constant block
+    // (set, binding) of every resource the entry point uses: only those are bound at a draw.
+    std::vector<std::pair<uint32_t, uint32_t>> used;
+};
+
+// Returns GLSL 450 for `spirv` with every resource binding rewritten to its GL slot, and the
+// push-constant members. Throws rhi::Error naming the shader if SPIRV-Cross refuses it, a
+// resource has no slot or a push-constant member has a type GL uniforms cannot hold as is.
+TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
+                                   const SlotTable& slots);
 
 struct GlslStage {
     GLenum type = 0;  // GL_VERTEX_SHADER ...

@@ -74,7 +74,7 @@ void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>
 // ---- lifetime ----------------------------------------------------------------------------------
 
 VulkanCommandList::VulkanCommandList(VulkanDevice& device)
-    : rhi::CommandList(device), device_(device), rec_(device.begin_recording()), cmd_(rec_->cmd) {
+    : rhi::CommandList(device), device_(device), rec_(device.begin_recording()), cmd_(rec_->cmd), fn_(device.command_fns()) {
     // Reset here because a reset is not allowed inside a render pass, where a timer may begin.
     if (rec_->queries) vkCmdResetQueryPool(rec_->cmd, rec_->queries, 0, rhi::kMaxTimersPerList * 2);
 }
@@ -203,7 +203,7 @@ void VulkanCommandList::do_set_scissor(int32_t x, int32_t y, uint32_t width, uin
 
 void VulkanCommandList::do_set_pipeline(const rhi::Pipeline& pipeline) {
     const auto& p = static_cast<const VulkanPipeline&>(pipeline);
-    vkCmdBindPipeline(cmd(), p.bind_point(), p.handle());
+    fn_.bind_pipeline(cmd(), p.bind_point(), p.handle());
     // Sets stay bound across a pipeline change for as long as the two layouts are compatible
     // (Vulkan's rule: the same set layouts up to that set, the same push-constant range); from
     // the first set that differs on, rebind under the new layout.
@@ -224,45 +224,46 @@ void VulkanCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& 
 }
 
 void VulkanCommandList::flush_bind_groups() {
+    if (!dirty_groups_) return;
     const auto& groups = pipeline_->layout().groups;
     for (uint32_t i = 0; i < groups.size(); ++i) {
         if (!(dirty_groups_ & (1u << i)) || !groups[i]) continue;
         VkDescriptorSet set = groups_[i]->handle();
-        vkCmdBindDescriptorSets(cmd(), pipeline_->bind_point(), pipeline_->layout_handle(), i, 1, &set, 0, nullptr);
+        fn_.bind_descriptor_sets(cmd(), pipeline_->bind_point(), pipeline_->layout_handle(), i, 1, &set, 0, nullptr);
         dirty_groups_ &= ~(1u << i);
     }
 }
 
 void VulkanCommandList::do_push_constants(const void* data, uint32_t size, uint32_t offset) {
-    vkCmdPushConstants(cmd(), pipeline_->layout_handle(), pipeline_->push_stages(), offset, size, data);
+    fn_.push_constants(cmd(), pipeline_->layout_handle(), pipeline_->push_stages(), offset, size, data);
 }
 
 void VulkanCommandList::do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
     VkBuffer h = static_cast<const VulkanBuffer&>(buffer).handle();
-    vkCmdBindVertexBuffers(cmd(), slot, 1, &h, &offset);
+    fn_.bind_vertex_buffers(cmd(), slot, 1, &h, &offset);
 }
 
 void VulkanCommandList::do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) {
-    vkCmdBindIndexBuffer(cmd(), static_cast<const VulkanBuffer&>(buffer).handle(), offset,
-                         type == rhi::IndexType::U16 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32);
+    fn_.bind_index_buffer(cmd(), static_cast<const VulkanBuffer&>(buffer).handle(), offset,
+                          type == rhi::IndexType::U16 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32);
 }
 
 // ---- work --------------------------------------------------------------------------------------
 
 void VulkanCommandList::do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) {
     flush_bind_groups();
-    vkCmdDraw(cmd(), vertex_count, instance_count, first_vertex, first_instance);
+    fn_.draw(cmd(), vertex_count, instance_count, first_vertex, first_instance);
 }
 
 void VulkanCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
                                         uint32_t first_instance) {
     flush_bind_groups();
-    vkCmdDrawIndexed(cmd(), index_count, instance_count, first_index, vertex_offset, first_instance);
+    fn_.draw_indexed(cmd(), index_count, instance_count, first_index, vertex_offset, first_instance);
 }
 
 void VulkanCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) {
     flush_bind_groups();
-    vkCmdDispatch(cmd(), x, y, z);
+    fn_.dispatch(cmd(), x, y, z);
 }
 
 // ---- timers and labels -------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <type_traits>
 
 #include "hm/rhi_vulkan/vulkan_device.h"
 #include "vk_internal.h"
@@ -358,6 +359,18 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
         fail(std::string("Vulkan: vkCreateDevice failed for '") + info_.device_name + "': " + result_string(r) + kTryGl);
     }
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    auto load = [&](auto& f, const char* name) {
+        f = reinterpret_cast<std::remove_reference_t<decltype(f)>>(vkGetDeviceProcAddr(device_, name));
+        if (!f) fail(std::string("Vulkan: '") + info_.device_name + "' gives no " + name + kTryGl);
+    };
+    load(command_fns_.bind_pipeline, "vkCmdBindPipeline");
+    load(command_fns_.bind_descriptor_sets, "vkCmdBindDescriptorSets");
+    load(command_fns_.push_constants, "vkCmdPushConstants");
+    load(command_fns_.bind_vertex_buffers, "vkCmdBindVertexBuffers");
+    load(command_fns_.bind_index_buffer, "vkCmdBindIndexBuffer");
+    load(command_fns_.draw, "vkCmdDraw");
+    load(command_fns_.draw_indexed, "vkCmdDrawIndexed");
+    load(command_fns_.dispatch, "vkCmdDispatch");
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     // Reset per buffer: retired recordings are recorded again (begin_recording).

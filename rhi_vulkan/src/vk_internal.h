@@ -184,6 +184,21 @@ VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severit
 
 // ---- commands (commands.cpp) -----------------------------------------------------------------
 
+// The per-draw commands' device-level entry points (vkGetDeviceProcAddr): a call through them
+// skips the loader's trampoline, a dispatch-table lookup per command that a loop linked against
+// the loader pays (bench/results/rhi-overhead-cpu.md). With layers enabled these are the
+// layers' entry points, so validation sees every call as before.
+struct CommandFns {
+    PFN_vkCmdBindPipeline bind_pipeline = nullptr;
+    PFN_vkCmdBindDescriptorSets bind_descriptor_sets = nullptr;
+    PFN_vkCmdPushConstants push_constants = nullptr;
+    PFN_vkCmdBindVertexBuffers bind_vertex_buffers = nullptr;
+    PFN_vkCmdBindIndexBuffer bind_index_buffer = nullptr;
+    PFN_vkCmdDraw draw = nullptr;
+    PFN_vkCmdDrawIndexed draw_indexed = nullptr;
+    PFN_vkCmdDispatch dispatch = nullptr;
+};
+
 // What a recorded list hands to the device on submit; lives until its fence has passed.
 struct Recording {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -229,6 +244,7 @@ private:
     VulkanDevice& device_;
     std::unique_ptr<Recording> rec_;
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // rec_->cmd, one indirection less per command
+    const CommandFns& fn_;                  // the device's
     const VulkanPipeline* pipeline_ = nullptr;
     std::array<const VulkanBindGroup*, rhi::kMaxBindGroups> groups_{};
     uint32_t dirty_groups_ = 0;  // bit i: group i must be (re)bound before the next draw
@@ -290,6 +306,7 @@ public:
     VkInstance instance() const { return instance_; }
     VkPhysicalDevice physical() const { return physical_; }
     VkDevice device() const { return device_; }
+    const CommandFns& command_fns() const { return command_fns_; }
     VkQueue queue() const { return queue_; }
     uint32_t queue_family() const { return queue_family_; }
     VkSurfaceKHR surface() const { return surface_; }
@@ -370,6 +387,7 @@ private:
     VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
     std::optional<rhi::PipelineCacheFile> cache_file_;
     VkDevice device_ = VK_NULL_HANDLE;
+    CommandFns command_fns_;
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;
     VkCommandPool command_pool_ = VK_NULL_HANDLE;

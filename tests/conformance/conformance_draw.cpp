@@ -379,3 +379,74 @@ TEST_CASE("timer queries return plausible values", "[conformance]") {
     if (d->info().backend == rhi::Backend::GL && d->info().software) CHECK(timers[0].source == rhi::TimerSource::WallClockFinish);
     test::require_no_messages(*d, "timers");
 }
+
+TEST_CASE("push constants of every member type reach the shader bit for bit", "[conformance]") {
+    // push_layout.comp writes each member of a 128-byte std430 block back as raw bits. On GL
+    // the block is a uniform struct set member by member, only where a member changed since the
+    // program last held it (rhi_gl), so the sequence switches pipelines, changes some members
+    // and keeps others, and starts a second list with values the program no longer holds.
+    auto d = test::make_device(test::backend_under_test());
+    auto cs = test::load_shader(*d, "push_layout.comp");
+    auto layout = d->create_bind_group_layout(
+        {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}}, .name = "push layout"});
+    const rhi::ComputePipelineDesc desc{
+        .compute = cs.get(), .layout = {.groups = {layout.get()}, .push_constant_size = 128}, .name = "push a"};
+    auto a = d->create_compute_pipeline(desc);
+    auto b = d->create_compute_pipeline({.compute = cs.get(), .layout = desc.layout, .name = "push b"});
+    constexpr uint32_t kStride = 32, kDispatches = 4;
+    auto out = d->create_buffer({.size = kStride * kDispatches * 4, .usage = rhi::kBufferStorage, .name = "push words"});
+    auto group = d->create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = out.get()}}, .name = "push layout"});
+    using Block = std::array<uint32_t, 32>;
+    auto bits = [](float v) {
+        uint32_t u;
+        std::memcpy(&u, &v, 4);
+        return u;
+    };
+    // std430 offsets in words: f 0, i 1, u 2, v2 4-5, v3 8-10, w 11-13, m columns 16, 20, 24 (3 each), tag 28-31.
+    auto block = [&](float seed, uint32_t first) {
+        Block w{};
+        for (uint32_t k = 0; k < 32; ++k) w[k] = bits(seed * 100.0f + float(k) + 0.25f);
+        w[1] = uint32_t(-7 - int(seed));
+        w[2] = 0xdeadbe00u + uint32_t(seed);
+        w[9] = bits(-0.0f);
+        w[28] = first;
+        w[29] = 0x80000000u;
+        w[30] = 0xffffffffu;
+        w[31] = uint32_t(seed);
+        return w;
+    };
+    const std::array<uint32_t, 24> kWritten = {0, 1, 2, 4, 5, 8, 9, 10, 11, 12, 13, 16, 17, 18, 20, 21, 22, 24, 25, 26, 28, 29, 30, 31};
+    const Block x = block(1, 0), y = block(2, kStride);
+    Block z = x;  // x with f, one matrix column and the tag changed, the rest as the program holds it
+    z[0] = bits(-3.5f);
+    z[20] = bits(1e-3f);
+    z[28] = 2 * kStride;
+    Block x_again = x;
+    x_again[28] = 3 * kStride;
+    auto run = [&](const std::vector<std::pair<const rhi::Pipeline*, const Block*>>& steps) {
+        auto cmd = d->begin_commands();
+        cmd->begin_compute_pass({.name = "push layout"});
+        for (const auto& [pipeline, values] : steps) {
+            cmd->set_pipeline(*pipeline);
+            cmd->set_bind_group(0, *group);
+            cmd->push_constants(values->data(), 128);
+            cmd->dispatch(1);
+        }
+        cmd->end_compute_pass();
+        d->submit(*cmd);
+    };
+    run({{a.get(), &x}, {b.get(), &y}, {a.get(), &z}});
+    run({{a.get(), &x_again}});
+    const std::vector<std::byte> bytes = d->read_buffer(*out);
+    REQUIRE(bytes.size() == kStride * kDispatches * 4);
+    const Block* sent[kDispatches] = {&x, &y, &z, &x_again};
+    for (uint32_t n = 0; n < kDispatches; ++n) {
+        for (uint32_t k = 0; k < kWritten.size(); ++k) {
+            uint32_t got;
+            std::memcpy(&got, bytes.data() + (n * kStride + k) * 4, 4);
+            INFO("dispatch " << n << ", block word " << kWritten[k]);
+            CHECK(got == (*sent[n])[kWritten[k]]);
+        }
+    }
+    test::require_no_messages(*d, "push constants");
+}
