@@ -44,6 +44,7 @@
 #include <vector>
 #include <tuple>
 
+#include "atomic_output.h"
 #include "cli_parse.h"
 #include "options.h"
 
@@ -66,6 +67,13 @@ struct Options {
     double truth_seconds = 600.0;   // tracing budget for the truth
     // demo, or demo-lights (point and spot lights only: adds the punctual shadow knobs).
     std::string scene = "demo";
+    // Issue 35: the components against their own truths, and where their error lies.
+    bool components_only = false;  // skip the knob series: the presets' components (and full image) only
+    uint32_t component_spp = 64;   // per half of each component's truth
+    std::string truth_cache;       // a folder for traced truths, reused by a later run of the same key
+    std::string maps;              // a folder for per-component error maps (PNG) of the presets
+    std::vector<std::string> presets{"low", "medium", "high", "reference"};
+    std::string shader_dir;  // recompile the pass shaders from here (hot reload): old against new in one binary
 };
 
 struct Config {
@@ -101,6 +109,13 @@ struct Component {
     std::string preset, what;
     double rmse = 0, noise = 0, raster_ms = 0, truth_ms = 0;
     double fraction = 0;  // of the pixels: those with geometry (the sky is left out)
+    // rmse and noise are against the truth through pixel centres (where the raster samples);
+    // rmse_box against the box-filtered truth (the table before issue 35: aliasing included).
+    // Attribution (issue 35), over the pixels whose 2x2 supersampled raster shows geometry in
+    // all four samples: the raster supersampled against the box-filtered truth, the share of the squared 1x error in edge pixels (the four
+    // samples' values span more than kEdgeSpan), the fraction of such pixels, and the mean
+    // signed error (raster - truth) off the edges: a bias of the model, not noise.
+    double rmse_box = 0, rmse_ss = 0, edge_share = 0, edge_fraction = 0, bias_interior = 0;
 };
 
 // The display curve's inverse (exposure 1): the HDR value whose display() is the sRGB-encoded
@@ -120,6 +135,14 @@ public:
         scene_ = o.scene == "demo-lights" ? scene::make_punctual_demo_scene() : scene::make_demo_scene();
         scene_.environment = scene::make_synthetic_sky();
     }
+    // --shader-dir: the renderer loads a shader when a pass first needs it, and hot reload
+    // recompiles the loaded ones, so this runs after every first use (unchanged SPIR-V is kept).
+    void reload_shaders() {
+        if (o_.shader_dir.empty()) return;
+        const auto errors = renderer_->reload_shaders(o_.shader_dir);
+        for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
+        if (!errors.empty()) throw std::runtime_error("--shader-dir " + o_.shader_dir + ": shaders failed to compile");
+    }
     const std::string& device_name() const { return device_name_; }
     // MSAA counts the renderer accepts on this device (colour and depth).
     uint32_t sample_counts() const { return device_->info().color_sample_counts & device_->info().depth_sample_counts; }
@@ -127,7 +150,7 @@ public:
 
     // Renders `cfg` at `scale` x the output size; returns the HDR (RGB floats) box-downsampled
     // to the output size, and fills the timings of `r`.
-    std::vector<float> run(const Config& cfg, uint32_t scale, Result& r) {
+    std::vector<float> run(const Config& cfg, uint32_t scale, Result& r, bool box = true) {
         using clock = std::chrono::steady_clock;
         r.bake_ms = ensure_scene(cfg.rs.ibl);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
@@ -146,6 +169,11 @@ public:
             renderer_->complete(fr);
             if (f == 0) {
                 r.first_frame_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+                if (!o_.shader_dir.empty()) {  // the shaders this configuration uses are loaded now: reload, warm up again
+                    reload_shaders();
+                    auto again = renderer_->render(cam, cfg.rs, *output);
+                    renderer_->complete(again);
+                }
                 continue;  // warm-up (absorbs the BRDF LUT bake and pipeline creation)
             }
             double sum = 0;
@@ -160,13 +188,13 @@ public:
         r.total_ms = bench::summarize(total).median;
         for (const auto& m : device_->take_messages()) std::fprintf(stderr, "message: %s\n", m.text.c_str());
 
-        return cfg.ldr ? read_ldr(*output) : read_hdr(scale);
+        return cfg.ldr ? read_ldr(*output) : box ? read_hdr(scale) : read_hdr_full(scale);
     }
 
     // The path-traced truth of `view` at 1x: `spp` samples per pixel from `seed`, continuing
     // the accumulation when only the sample count grew. Returns the mean; adds the GPU time.
-    std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp,
-                             double& gpu_ms) {
+    std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp, double& gpu_ms,
+                             renderer::PixelFilter pixel = renderer::PixelFilter::Box) {
         ensure_scene(rs.ibl);
         auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
                                                .width = o_.w,
@@ -178,7 +206,14 @@ public:
         ref.view = view;
         ref.seed = seed;
         ref.ao_radius = rs.ao.radius;
-        if (traced_seed_ != seed || traced_view_ != view) renderer_->reset_reference();
+        ref.pixel = pixel;
+        if (traced_seed_ != seed || traced_view_ != view || traced_pixel_ != pixel) renderer_->reset_reference();
+        if (!o_.shader_dir.empty() && renderer_->reference_samples() == 0) {  // load the tracer, reload it from --shader-dir
+            ref.samples = 1;
+            renderer_->render_reference(cam, rs, ref, *output);
+            reload_shaders();
+            renderer_->reset_reference();
+        }
         while (renderer_->reference_samples() < spp) {
             ref.samples = std::min(16u, spp - renderer_->reference_samples());
             for (const auto& t : renderer_->render_reference(cam, rs, ref, *output).timers)
@@ -186,6 +221,7 @@ public:
         }
         traced_seed_ = seed;
         traced_view_ = view;
+        traced_pixel_ = pixel;
         return read_hdr(1);
     }
     void release_trace() { renderer_->release_reference(); }
@@ -222,6 +258,17 @@ private:
         return out;
     }
 
+    // The HDR buffer at `scale` x the output size, RGB, not downsampled.
+    std::vector<float> read_hdr_full(uint32_t scale) {
+        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const size_t n = size_t(o_.w) * scale * o_.h * scale;
+        if (rgba.size() != n * 4) throw std::runtime_error("unexpected HDR size");
+        std::vector<float> out(n * 3);
+        for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c) out[i * 3 + c] = rgba[i * 4 + c];
+        return out;
+    }
+
     // The tonemapped RGBA8_SRGB output as the HDR values display() maps back onto it.
     std::vector<float> read_ldr(const rhi::Texture& output) {
         const auto bytes = device_->read_texture(output);
@@ -233,6 +280,7 @@ private:
 
     uint32_t traced_seed_ = UINT32_MAX;
     renderer::ReferenceView traced_view_ = renderer::ReferenceView::Full;
+    renderer::PixelFilter traced_pixel_ = renderer::PixelFilter::Box;
     Options o_;
     std::unique_ptr<rhi::Device> device_;
     std::unique_ptr<renderer::Renderer> renderer_;
@@ -274,6 +322,175 @@ void compare(const std::vector<float>& ref, const std::vector<float>& img, float
     r.psnr_hdr = mse > 0 ? 10.0 * std::log10(peak * peak / mse) : 999.0;
     r.max_err = worst;
     r.frac = double(over) / double(n);
+}
+
+// Traced truths cached on disk (issue 35: a 64-spp truth costs minutes on a CPU device): raw
+// RGB floats behind a header of the size, keyed by everything the trace depends on except the
+// tracer itself. Delete the folder when the tracer changes.
+std::string cache_key(const Options& o, renderer::ReferenceView view, uint32_t seed, uint32_t spp, float ao_radius,
+                      renderer::PixelFilter pixel) {
+    char b[160];
+    std::snprintf(b, sizeof b, "%s-%s-%ux%u-%uspp-seed%u-r%g%s.f32", o.scene.c_str(), renderer::to_string(view), o.w, o.h, spp, seed,
+                  view == renderer::ReferenceView::AmbientOcclusion ? ao_radius : 0.0f,
+                  pixel == renderer::PixelFilter::Centre ? "-centre" : "");
+    return b;
+}
+
+std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::ReferenceView view, const renderer::RenderSettings& rs,
+                                uint32_t seed, uint32_t spp, double& gpu_ms, renderer::PixelFilter pixel = renderer::PixelFilter::Box) {
+    const size_t n = size_t(o.w) * o.h * 3;
+    std::filesystem::path path;
+    if (!o.truth_cache.empty()) {
+        path = std::filesystem::path(o.truth_cache) / cache_key(o, view, seed, spp, rs.ao.radius, pixel);
+        std::ifstream f(path, std::ios::binary);
+        uint32_t wh[2] = {0, 0};
+        std::vector<float> v(n);
+        if (f && f.read(reinterpret_cast<char*>(wh), sizeof wh) && wh[0] == o.w && wh[1] == o.h &&
+            f.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(float)))) {
+            std::printf("truth read from the cache: %s\n", path.string().c_str());
+            return v;
+        }
+    }
+    auto v = sweep.trace(view, rs, seed, spp, gpu_ms, pixel);
+    if (!path.empty()) {
+        std::filesystem::create_directories(path.parent_path());
+        std::ofstream f(path, std::ios::binary);
+        const uint32_t wh[2] = {o.w, o.h};
+        f.write(reinterpret_cast<const char*>(wh), sizeof wh);
+        f.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(float)));
+        if (!f) throw std::runtime_error(path.string() + ": could not write the cached truth");
+    }
+    return v;
+}
+
+// A pixel whose four supersampled raster values span more than this is an edge (of geometry,
+// a shadow or an occluder): its 1x value is one sample of a discontinuity the truth box-filters.
+constexpr float kEdgeSpan = 0.25f;
+
+void write_png_file(const std::filesystem::path& path, const std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
+    const auto bytes = apps::encode_png(rgba.data(), w, h);
+    std::ofstream f(path, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    if (!f) throw std::runtime_error(path.string() + ": could not write the map");
+}
+
+// Truth, raster and signed error of one component as PNGs: values through the display curve
+// for the image light, as they are for visibility; error red where the raster is brighter,
+// blue where darker, full at +-0.5 (visibility) or +-0.25 display units (image light); the sky grey.
+void write_maps(const Options& o, const std::string& stem, bool radiance, const std::vector<float>& truth,
+                const std::vector<float>& raster) {
+    const uint32_t w = o.w, h = o.h;
+    std::vector<uint8_t> t(size_t(w) * h * 4, 255), r = t, e = t;
+    auto val = [&](float v) { return radiance ? display(v, 1.0f) : std::clamp(v, 0.0f, 1.0f); };
+    for (size_t i = 0; i < size_t(w) * h; ++i) {
+        const bool sky = raster[i * 3] < -0.5f;
+        for (int c = 0; c < 3; ++c) {
+            t[i * 4 + c] = uint8_t(std::lround(255.0f * val(truth[i * 3 + c])));
+            r[i * 4 + c] = sky ? 128 : uint8_t(std::lround(255.0f * val(raster[i * 3 + c])));
+        }
+        const double d = sky ? 0.0 : (double(val(raster[i * 3 + 1])) - val(truth[i * 3 + 1])) / (radiance ? 0.25 : 0.5);
+        const double m = std::clamp(std::abs(d), 0.0, 1.0);
+        const uint8_t hi = 255, lo = uint8_t(std::lround(255.0 * (1.0 - m)));
+        e[i * 4 + 0] = sky ? 160 : d > 0 ? hi : lo;
+        e[i * 4 + 1] = sky ? 160 : lo;
+        e[i * 4 + 2] = sky ? 160 : d < 0 ? hi : lo;
+    }
+    const std::filesystem::path dir(o.maps);
+    std::filesystem::create_directories(dir);
+    write_png_file(dir / (stem + "-truth.png"), t, w, h);
+    write_png_file(dir / (stem + "-raster.png"), r, w, h);
+    write_png_file(dir / (stem + "-error.png"), e, w, h);
+}
+
+// Each preset's components against their own truths (values in [0, 1]: RMSE, no display curve;
+// the image light in linear radiance), with the attribution fields of Component.
+std::vector<Component> measure_components(Sweep& sweep, const Options& o) {
+    std::vector<Component> components;
+    for (const auto& name : o.presets) {
+        renderer::Quality q;
+        if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
+        renderer::RenderSettings rs;
+        renderer::apply_quality(rs, q);
+        for (auto [view, mode, what] :
+             {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
+              std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
+              std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
+            Component c;
+            c.preset = renderer::to_string(q);
+            c.what = what;
+            double gpu = 0;
+            // The truth at pixel centres (where the raster samples: the approximation's error), and
+            // box-filtered (what the display shows: that error plus the raster's aliasing).
+            const auto ta = cached_trace(sweep, o, view, rs, 0, o.component_spp, gpu, renderer::PixelFilter::Centre);
+            const auto tb = cached_trace(sweep, o, view, rs, 1, o.component_spp, gpu, renderer::PixelFilter::Centre);
+            const auto ba = cached_trace(sweep, o, view, rs, 0, o.component_spp, gpu);
+            const auto bb = cached_trace(sweep, o, view, rs, 1, o.component_spp, gpu);
+            Config cfg;
+            cfg.rs = rs;
+            cfg.rs.debug_mode = mode;
+            cfg.rs.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);  // marks the sky, which neither component covers
+            Result r;
+            const auto img = sweep.run(cfg, 1, r);
+            const auto ss = sweep.run(cfg, 2, r, false);
+            c.raster_ms = r.total_ms;
+            c.truth_ms = gpu;
+            double se = 0, sn = 0, se_box = 0, se_ss = 0, se_edge = 0, se_all_m = 0, bias = 0;
+            size_t n = 0, n_m = 0, n_edge = 0, n_int = 0;
+            std::vector<float> truth(img.size());
+            const uint32_t W = 2 * o.w;
+            for (size_t i = 0; i < img.size(); ++i) {
+                const double t = 0.5 * (ta[i] + tb[i]);
+                truth[i] = float(t);
+                if (img[i] < -0.5f) continue;
+                ++n;
+                se += (img[i] - t) * (img[i] - t);
+                sn += (ta[i] - tb[i]) * (ta[i] - tb[i]);
+                const double box = 0.5 * (ba[i] + bb[i]);
+                se_box += (img[i] - box) * (img[i] - box);
+                // The pixel's four supersampled values (channel i % 3).
+                const size_t px = i / 3, x = px % o.w, y = px / o.w, ch = i % 3;
+                float lo = 1e30f, hi = -1e30f, mean = 0;
+                for (uint32_t s = 0; s < 4; ++s) {
+                    const float v = ss[((2 * y + s / 2) * W + 2 * x + s % 2) * 3 + ch];
+                    lo = std::min(lo, v), hi = std::max(hi, v), mean += 0.25f * v;
+                }
+                if (lo < -0.5f) continue;  // part sky at 2x2: left out of the attribution
+                ++n_m;
+                const double e = img[i] - t;
+                se_all_m += e * e;
+                se_ss += (mean - box) * (mean - box);
+                if (hi - lo > kEdgeSpan) {
+                    ++n_edge;
+                    se_edge += e * e;
+                } else {
+                    ++n_int;
+                    bias += e;
+                }
+            }
+            c.rmse = std::sqrt(se / double(std::max<size_t>(n, 1)));
+            c.noise = std::sqrt(sn / double(std::max<size_t>(n, 1))) / 2.0;
+            c.fraction = double(n) / double(img.size());
+            c.rmse_box = std::sqrt(se_box / double(std::max<size_t>(n, 1)));
+            c.rmse_ss = std::sqrt(se_ss / double(std::max<size_t>(n_m, 1)));
+            c.edge_share = se_all_m > 0 ? se_edge / se_all_m : 0.0;
+            c.edge_fraction = double(n_edge) / double(std::max<size_t>(n_m, 1));
+            c.bias_interior = bias / double(std::max<size_t>(n_int, 1));
+            std::printf(
+                "component %-17s preset %-9s rmse %.5f (truth noise %.5f) | box-filtered truth: 1x %.5f, ss2x %.5f | edges "
+                "%.1f%% of pixels, %.1f%% of the squared error | interior bias %+.5f\n",
+                what, c.preset.c_str(), c.rmse, c.noise, c.rmse_box, c.rmse_ss, 100.0 * c.edge_fraction, 100.0 * c.edge_share,
+                c.bias_interior);
+            std::fflush(stdout);
+            if (!o.maps.empty()) {
+                std::string stem = c.preset + "-" + what;
+                std::replace(stem.begin(), stem.end(), ' ', '-');
+                write_maps(o, stem, view == renderer::ReferenceView::IblOneBounce, truth, img);
+            }
+            components.push_back(c);
+        }
+    }
+    sweep.release_trace();
+    return components;
 }
 
 std::vector<Config> configs(bool punctual_lights) {
@@ -356,6 +573,24 @@ void add_options(apps::CommandLine& cl, Options& o) {
                     if (v != "demo" && v != "demo-lights") throw apps::UsageError(n + ": expected demo or demo-lights, got '" + v + "'");
                     o.scene = v;
                 })
+        .flag("--components-only",
+              "only the presets' components against their own truths and the presets'\nwhole image against "
+              "the truth (--truth-spp per half), with their attribution (issue 35)",
+              o.components_only)
+        .integer("--component-spp", "N", "samples per pixel per half of each component's truth (default 64)", o.component_spp, 1u, 1u << 20)
+        .text("--truth-cache", "DIR", "keep traced truths in DIR and reuse them (delete it when the tracer changes)", o.truth_cache)
+        .text("--maps", "DIR", "write each preset's per-component truth, raster and error maps (PNG) into DIR", o.maps)
+        .custom("--component-presets", "LIST", "comma-separated presets for the components (default low,medium,high,reference)",
+                [&o](const std::string&, const std::string& v) {
+                    o.presets.clear();
+                    std::stringstream ss(v);
+                    for (std::string item; std::getline(ss, item, ',');)
+                        if (!item.empty()) o.presets.push_back(item);
+                })
+        .text("--shader-dir", "DIR",
+              "compile the pass shaders from DIR instead of the built-in ones (e.g. an older checkout's\n"
+              "shaders/, to measure the old approximation against the same truth)",
+              o.shader_dir)
         .flag("--help -h", "this text", o.help);
 }
 
@@ -363,6 +598,80 @@ std::string fmt(double v, const char* f = "%.3f") {
     char b[64];
     std::snprintf(b, sizeof b, f, v);
     return b;
+}
+
+// The components table of PREFIX.md and PREFIX-components.md.
+void write_components_table(std::ostream& f, const Options& o, const std::vector<Component>& components) {
+    f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
+         "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of "
+         "visibility in [0, 1], or for the image light of linear radiance; truth: 2 x "
+      << o.component_spp
+      << " samples per pixel through each pixel's centre, where the raster samples (`RMSE`: the approximation's error; "
+         "its noise measured the same way). `box`: against the box-filtered truth (each pixel's area, as the display shows it: "
+         "the approximation's error plus the raster's aliasing), the raster at 1x and at 2x2 supersampling. `edges` = pixels "
+         "whose four supersampled raster values span more than "
+      << kEdgeSpan
+      << " (share of the pixels / share of the squared error); `bias` = mean signed error (raster - truth) off the edges "
+         "(positive: the raster too bright, too little occlusion).\n\n"
+         "| preset | component | raster (debug mode) | truth | RMSE | truth noise | box 1x | box ss2x | edges: pixels / error | bias |\n"
+         "|---|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& c : components)
+        f << "| " << c.preset << " | " << c.what << " | "
+          << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)"
+              : c.what == std::string("image light")     ? "split-sum prefiltered cube + SH irradiance (`image-light`)"
+                                                         : "shadow maps + PCF + contact shadows (`shadow-visibility`)")
+          << " | "
+          << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius"
+              : c.what == std::string("image light")     ? "the environment through the BRDF once, no visibility (`ibl-one-bounce`)"
+                                                         : "a shadow ray to the light")
+          << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " | " << fmt(c.rmse_box, "%.5f") << " | "
+          << fmt(c.rmse_ss, "%.5f") << " | " << fmt(100.0 * c.edge_fraction, "%.1f") << "% / " << fmt(100.0 * c.edge_share, "%.1f")
+          << "% | " << fmt(c.bias_interior, "%+.4f") << " |\n";
+}
+
+// --components-only: the components with their attribution, and each preset's whole image (1x,
+// and the reference preset at 2x2) against the whole-image truth of --truth-spp per half.
+int components_only(Sweep& sweep, const Options& o, const std::string& backend, float exposure) {
+    struct Row {
+        std::string name;
+        double rmse = 0, ms = 0;
+    };
+    std::vector<Row> rows;
+    const uint32_t spp = std::min(o.truth_max_spp, 4096u);
+    double gpu = 0;
+    renderer::RenderSettings rs;
+    renderer::apply_quality(rs, renderer::Quality::Reference);
+    const auto a = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 0, spp, gpu);
+    const auto b = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 1, spp, gpu);
+    sweep.release_trace();
+    std::vector<float> truth(a.size());
+    for (size_t i = 0; i < a.size(); ++i) truth[i] = 0.5f * (a[i] + b[i]);
+    Result noise;
+    compare(a, b, exposure, noise);
+    for (const auto& name : o.presets) {
+        Config c;
+        renderer::Quality q;
+        if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
+        renderer::apply_quality(c.rs, q);
+        for (uint32_t scale : {1u, 2u}) {
+            if (scale == 2 && q != renderer::Quality::Reference) continue;
+            Result r;
+            const auto img = sweep.run(c, scale, r);
+            compare(truth, img, exposure, r);
+            rows.push_back({name + (scale == 2 ? " ss2x" : ""), r.rmse, r.total_ms});
+            std::printf("preset %-14s total %8.3f ms | display rmse vs truth %.5f\n", rows.back().name.c_str(), r.total_ms, r.rmse);
+        }
+    }
+    const auto components = measure_components(sweep, o);
+    std::ofstream f(o.out + "-components.md");
+    f << "# hm_sweep --components-only: the presets against the truth, by component\n\n";
+    f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), " << o.w << "x" << o.h << ", median of " << o.frames
+      << " frames after 1 warm-up. Whole-image truth: 2 x " << spp << " samples per pixel, display noise (halves' RMSE / 2) "
+      << fmt(noise.rmse / 2.0, "%.5f") << ".\n\n| preset | total ms | display RMSE vs truth |\n|---|---:|---:|\n";
+    for (const auto& r : rows) f << "| " << r.name << " | " << fmt(r.ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " |\n";
+    write_components_table(f, o, components);
+    std::printf("wrote %s-components.md\n", o.out.c_str());
+    return 0;
 }
 
 }  // namespace
@@ -379,6 +688,7 @@ int main(int argc, char** argv) {
     Sweep sweep(o);
     std::printf("device: %s (%s)\n", sweep.device_name().c_str(), backend.c_str());
     const float exposure = 1.0f;
+    if (o.components_only) return components_only(sweep, o, backend, exposure);
 
     // The raster configurations first: the truth's noise target is their smallest step.
     Result ref;
@@ -475,45 +785,7 @@ int main(int argc, char** argv) {
             r.cfg.knob.c_str(), r.cfg.value.c_str(), r.total_ms, r.rmse, r.psnr, r.max_err, r.frac, r.rmse_knob);
     }
 
-    // Components of each preset against their own truths (values in [0, 1]: RMSE, no display curve).
-    std::vector<Component> components;
-    for (auto q : {renderer::Quality::Low, renderer::Quality::Medium, renderer::Quality::High, renderer::Quality::Reference}) {
-        renderer::RenderSettings rs;
-        renderer::apply_quality(rs, q);
-        for (auto [view, mode, what] :
-             {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
-              std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
-              std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
-            Component c;
-            c.preset = renderer::to_string(q);
-            c.what = what;
-            double gpu = 0;
-            const auto ta = sweep.trace(view, rs, 0, 64, gpu), tb = sweep.trace(view, rs, 1, 64, gpu);
-            Config cfg;
-            cfg.rs = rs;
-            cfg.rs.debug_mode = mode;
-            cfg.rs.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);  // marks the sky, which neither component covers
-            Result r;
-            const auto img = sweep.run(cfg, 1, r);
-            c.raster_ms = r.total_ms;
-            c.truth_ms = gpu;
-            double se = 0, sn = 0;
-            size_t n = 0;
-            for (size_t i = 0; i < img.size(); ++i) {
-                if (img[i] < -0.5f) continue;
-                ++n;
-                const double t = 0.5 * (ta[i] + tb[i]);
-                se += (img[i] - t) * (img[i] - t);
-                sn += (ta[i] - tb[i]) * (ta[i] - tb[i]);
-            }
-            c.rmse = std::sqrt(se / double(std::max<size_t>(n, 1)));
-            c.noise = std::sqrt(sn / double(std::max<size_t>(n, 1))) / 2.0;
-            c.fraction = double(n) / double(img.size());
-            std::printf("component %-17s preset %-9s rmse %.5f (truth noise %.5f)\n", what, c.preset.c_str(), c.rmse, c.noise);
-            components.push_back(c);
-        }
-    }
-    sweep.release_trace();
+    const std::vector<Component> components = measure_components(sweep, o);
 
     // Pareto front over (total GPU ms, RMSE against the 1x reference preset), both minimised.
     for (auto& a : results) {
@@ -604,21 +876,7 @@ int main(int argc, char** argv) {
         f << "| aliasing floor | reference 1x vs ss2x | ";
         for (size_t i = 0; i < passes.size(); ++i) f << " |";
         f << " | | " << fmt(floor.rmse, "%.5f") << " | | | | | | |\n";
-        f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
-             "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of "
-             "visibility in [0, 1], or for the image light of linear radiance; "
-             "truth: 2 x 64 samples per pixel, its noise measured the same way.\n\n| preset | component | raster (debug mode) | truth | "
-             "RMSE | truth noise |\n|---|---|---|---|---:|---:|\n";
-        for (const auto& c : components)
-            f << "| " << c.preset << " | " << c.what << " | "
-              << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)"
-                  : c.what == std::string("image light")     ? "split-sum prefiltered cube + SH irradiance (`image-light`)"
-                                                             : "shadow maps + PCF + contact shadows (`shadow-visibility`)")
-              << " | "
-              << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius"
-                  : c.what == std::string("image light")     ? "the environment through the BRDF once, no visibility (`ibl-one-bounce`)"
-                                                             : "a shadow ray to the light")
-              << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " |\n";
+        write_components_table(f, o, components);
         // Where each preset sits against the front: the front's best error at no more time, and
         // the front's fastest time at no more error.
         f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE | front's best RMSE at <= its time | "

@@ -41,7 +41,7 @@ layout(push_constant, std140) uniform PtPush {
     vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
     uvec4 counts;     // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
     uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
-    vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2)
+    vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2), z: 1 = rays through pixel centres (PixelFilter::Centre)
 } pc;
 
 #define VIEW_FULL 0u
@@ -337,7 +337,8 @@ PtRay camera_ray(vec2 pixel, out float t_near) {
 // around the traversal; the bounce loop with a light loop inside it never finished compiling.
 vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint st = pt_hash(uint(px.x) + pt_hash(uint(px.y) + pt_hash(sample_index + pt_hash(pc.env.z))));
-    vec2 jitter = vec2(pt_rand(st), pt_rand(st));
+    vec2 jitter = vec2(pt_rand(st), pt_rand(st));  // drawn either way: the rest of the sequence stays
+    if (pc.params.z > 0.5) jitter = vec2(0.5);
     float t_near;
     PtRay ray = camera_ray(vec2(px) + jitter, t_near);
     // Primary hits start at the near plane: move the origin there (t_min of a watertight test is 0).

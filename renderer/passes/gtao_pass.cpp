@@ -22,7 +22,12 @@ struct FilterPush {
 };
 static_assert(sizeof(FilterPush) == 48);
 
-constexpr float kFalloffRange = 0.615f;         // XeGTAO's default: the outer 61.5% of the radius fades
+// Occluders fade out over the outer 5% of the radius. XeGTAO's default fades the outer 61.5%,
+// but the truth (the path tracer's AO view, docs/accuracy.md) counts every occluder within the
+// radius fully: against it the demo's AO error fell from 0.066 to 0.041 (320x180, reference
+// preset; 0.615 / 0.1 / 0.05 / 0.01: 0.066 / 0.042 / 0.041 / 0.040). A little fade is kept so an
+// occluder crossing the radius does not pop.
+constexpr float kFalloffRange = 0.05f;
 constexpr float kMaxRadiusScreen = 0.25f;       // screen radius is capped at a quarter of the height
 constexpr float kFilterDepthTolerance = 0.04f;  // taps more than 4% of the view depth away get no weight
 

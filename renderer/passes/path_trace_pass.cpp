@@ -429,7 +429,7 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             push.env[1] = d.env_texels;
             push.env[2] = ref.seed;
             push.env[3] = restart ? 1u : 0u;
-            push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 2.0f, 0.0f, 0.0f);
+            push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 2.0f, ref.pixel == PixelFilter::Centre ? 1.0f : 0.0f, 0.0f);
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(3, group);

@@ -574,7 +574,7 @@ FrameResult Renderer::render_reference(const CameraView& camera, const RenderSet
     key.projection = camera.projection;
     key.position = camera.position;
     key.size = glm::uvec2(in.width, in.height);
-    key.mode = glm::uvec4(uint32_t(ref.view), ref.max_bounces, ref.seed, settings.multiscatter ? 1u : 0u);
+    key.mode = glm::uvec4(uint32_t(ref.view) | uint32_t(ref.pixel) << 8, ref.max_bounces, ref.seed, settings.multiscatter ? 1u : 0u);
     key.params = glm::vec4(ref.ao_radius, settings.env_rotation, settings.env_intensity, camera.znear);
     key.ambient = glm::vec4(settings.ambient, 0.0f);
     key.background = settings.background;

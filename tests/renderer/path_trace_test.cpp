@@ -266,6 +266,32 @@ TEST_CASE("path tracer: a sphere under a vertical light shadows exactly the disk
     CHECK(in_shadow > 100);
     CHECK(checked > 4000);
     CHECK(wrong == 0);
+
+    // Through pixel centres (PixelFilter::Centre, what the raster samples; issue 35) the rim's
+    // pixels are exact too: each is the disk test at its centre ray, up to the tessellation
+    // (0.2 % of the radius). Box-filtered, some rim pixels are partly shadowed.
+    auto centre = samples(4, renderer::ReferenceView::ShadowVisibility);
+    centre.pixel = renderer::PixelFilter::Centre;
+    const Traced c = trace_checked("shadow-footprint-centre", s, centre, kW, kH);
+    uint64_t rim = 0, rim_wrong = 0, box_partial = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(t.truth, x, y, kW, kH);
+            if (hit_sphere(r, {0.0, height, 0.0}, radius * 1.02) > 0.0 || r.d.y >= -1e-3) continue;
+            const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
+            const double dist = -r.o.y / r.d.y, d = std::hypot(p.x, p.z);
+            const double footprint = 2.0 * dist * pixel_angle / std::fabs(r.d.y);
+            if (std::abs(p.x) > 2.9 || std::abs(p.z) > 2.9 || std::fabs(d - radius) >= footprint + 0.01 || std::fabs(d - radius) < 0.005)
+                continue;
+            ++rim;
+            rim_wrong += std::fabs(c.hdr.channel(x, y, 0) - (d < radius ? 0.0f : 1.0f)) > 1e-4;
+            box_partial += t.hdr.channel(x, y, 0) > 0.01f && t.hdr.channel(x, y, 0) < 0.99f;
+        }
+    std::printf("[shadow footprint] %s: through pixel centres %llu rim pixels, %llu wrong; box-filtered %llu of them partly shadowed\n",
+                backend(), (unsigned long long)rim, (unsigned long long)rim_wrong, (unsigned long long)box_partial);
+    CHECK(rim > 50);
+    CHECK(rim_wrong == 0);
+    CHECK(box_partial > 10);
 }
 
 TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactly", "[path-trace]") {
@@ -474,7 +500,52 @@ constexpr double kShadowBound = 0.03;
 // visibility) under the uniform sky: 0.038, mostly the truth's own noise at 64 samples: bound 0.06.
 constexpr double kImageLightBound = 0.06;
 
+// GTAO against the traced ambient occlusion (cosine-weighted visibility within the AO radius,
+// through pixel centres) on sphere_on_plane at 64x48, 128 samples, RMSE over the pixels with
+// geometry. Measured on lavapipe 2026-12-23: 0.028; before issue 35 (occluders faded over the
+// outer 61.5 % of the radius, where the truth counts them fully) 0.059; AO off 0.114: bound 0.04.
+constexpr double kAoBound = 0.04;
+
+double rmse_over_geometry(const Image& raster_img, const Image& truth) {
+    double se = 0.0;
+    uint64_t n = 0;
+    for (uint32_t y = 0; y < truth.height; ++y)
+        for (uint32_t x = 0; x < truth.width; ++x) {
+            if (raster_img.channel(x, y, 0) < -0.5f) continue;  // the sky (marked by the background)
+            const double e = raster_img.channel(x, y, 0) - truth.channel(x, y, 0);
+            se += e * e;
+            ++n;
+        }
+    return std::sqrt(se / double(std::max<uint64_t>(n, 1)));
+}
+
 }  // namespace
+
+TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the traced ambient occlusion, and AO off is not",
+          "[path-trace]") {
+    const auto s = sphere_on_plane();
+    constexpr uint32_t kW = 64, kH = 48;
+    auto d = test::make_device(test::backend_under_test());
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::Reference);
+    settings.ibl.lut_size = 64;
+    settings.ibl.lut_samples = 512;
+    auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
+    ref.ao_radius = settings.ao.radius;
+    ref.pixel = renderer::PixelFilter::Centre;
+    const Traced truth = trace(*d, s, ref, kW, kH, settings);
+    auto ao = settings;
+    ao.debug_mode = renderer::DebugMode::AO;
+    ao.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);
+    const double e_good = rmse_over_geometry(raster(*d, s, ao, kW, kH), truth.hdr);
+    ao.ao.enabled = false;
+    const double e_off = rmse_over_geometry(raster(*d, s, ao, kW, kH), truth.hdr);
+    std::printf("[raster vs truth] %s: GTAO RMSE against the traced AO %.4f (bound %.3f; AO off %.4f)\n", backend(), e_good, kAoBound,
+                e_off);
+    CHECK(e_good < kAoBound);
+    CHECK(e_off > kAoBound);
+    test::require_no_messages(*d, "gtao vs truth");
+}
 
 TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not",
           "[path-trace]") {

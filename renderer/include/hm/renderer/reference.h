@@ -19,12 +19,21 @@ enum class ReferenceView : uint32_t {
 const char* to_string(ReferenceView v);
 bool parse_reference_view(const std::string& name, ReferenceView& out);
 
+// Where a camera ray crosses its pixel. Box: a uniform point (the pixel box-filtered: what a
+// display pixel shows, the truth of the whole image). Centre: the pixel's centre, where the
+// raster samples, so a component's truth measures the approximation and not the raster's
+// aliasing (issue 35: at the demo's 320x180, 81 % of the shadow visibility's and 74 % of the
+// image light's squared error against a box-filtered truth lay on edges). Each sample still
+// draws the same random numbers, so the paths after the camera hit keep their sequence.
+enum class PixelFilter : uint32_t { Box = 0, Centre = 1 };
+
 struct ReferenceSettings {
     ReferenceView view = ReferenceView::Full;
     uint32_t samples = 1;      // samples per pixel this call adds to the accumulation
     uint32_t max_bounces = 8;  // path vertices after the camera hit (Russian roulette from bounce 3)
     float ao_radius = 0.75f;   // AmbientOcclusion only: world units (the raster AO radius to compare with)
     uint32_t seed = 0;         // the sample sequence; equal seeds give equal images
+    PixelFilter pixel = PixelFilter::Box;
     // At most this many samples per pixel in one dispatch. Lower on Mesa's drivers by itself:
     // their loop limiter (65535 iterations per invocation) makes the tracer retry a cut
     // dispatch with half as many, and remember that for the scene. Results do not depend on it.
