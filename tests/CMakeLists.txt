@@ -65,7 +65,9 @@ target_include_directories(hm_test_files PUBLIC support)
 # The one Catch2 main (support/main.cpp, with Catch's implementation: about 30 s to compile) is
 # compiled once and linked into every test executable, in every build (main, sanitize, fuzz).
 add_library(hm_catch_main OBJECT support/main.cpp)
-target_include_directories(hm_catch_main PUBLIC support)
+# The RHI's headers (rhi::Error and its codes, header-only; nothing of hm_rhi is linked): an
+# Unsupported error that escapes a case makes it a skip (issue 28).
+target_include_directories(hm_catch_main PUBLIC support ${PROJECT_SOURCE_DIR}/rhi/include)
 target_link_libraries(hm_catch_main PUBLIC Catch2::Catch2)
 
 add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp)
@@ -362,6 +364,10 @@ add_executable(hm_harness_selftest support/harness_selftest.cpp)
 target_include_directories(hm_harness_selftest PRIVATE support)
 target_link_libraries(hm_harness_selftest PRIVATE hm_catch_main Catch2::Catch2)
 hm_add_catch_tests(hm_harness_selftest)
+add_test(NAME "harness: an Unsupported rhi::Error escaping a case is a skip naming the feature, any other error a failure"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/unsupported_probe.sh $<TARGET_FILE:hm_harness_selftest>)
+set_tests_properties("harness: an Unsupported rhi::Error escaping a case is a skip naming the feature, any other error a failure"
+                     PROPERTIES LABELS "device-free")
 add_test(NAME "harness: a spec that matches no case fails" COMMAND hm_harness_selftest "no case has this name" -w NoTests)
 set_tests_properties("harness: a spec that matches no case fails" PROPERTIES WILL_FAIL TRUE LABELS "device-free")
 add_test(NAME "harness: the ran-versus-registered check fails on a registered case that did not run"
