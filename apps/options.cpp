@@ -112,6 +112,7 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)
+        .flag("--no-culling", "draw every instance in every view (camera, cascades, shadow layers); the same image", o.no_culling)
         .choice("--skinning", "gpu|cpu",
                 "where skinned and morphed meshes are posed: the skinning compute\n"
                 "pass (default) or the CPU, uploading the posed vertices",
@@ -280,6 +281,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.ao.enabled = !o.no_ao;
     r.contact.enabled = !o.no_contact && !o.no_shadows;
     r.light_culling = !o.no_light_culling;
+    r.cull_views = !o.no_culling;
     r.skinning = o.skinning;
     r.shadow.enabled = !o.no_shadows;
     r.multiscatter = !o.no_multiscatter;

@@ -45,6 +45,7 @@ struct Options {
     uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)
     bool fxaa = false;                                      // --fxaa
     bool no_light_culling = false;                          // every point/spot light at every pixel (--no-light-culling)
+    bool no_culling = false;                                // every instance in every view (--no-culling)
     renderer::Skinning skinning = renderer::Skinning::Gpu;  // where skinned / morphed instances are posed (--skinning)
     uint32_t lights = 0;                                    // point/spot lights added on a grid over the scene (--lights)
     bool background_given = false, ambient_given = false;

@@ -81,8 +81,14 @@ int main(int argc, char** argv) {
         const std::filesystem::path cache = cache_env ? cache_env : home ? std::filesystem::path(home) / ".cache/himalaya" : "";
         r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
         const renderer::RenderSettings settings = apps::render_settings(opt);
+        // Framed and counted before the renderer takes the scene (moved in: no copy of its nodes).
+        const renderer::CameraView cam = apps::pick_camera(opt, scene);
+        const uint64_t tris = apps::triangle_count(scene);
+        const std::string counts = "scene '" + scene.name + "': " + std::to_string(tris) + " triangles, " +
+                                   std::to_string(scene.instances.size()) + " instances, " + std::to_string(scene.materials.size()) +
+                                   " materials, " + std::to_string(scene.directional_lights.size()) + " directional lights\n";
         // The environment is baked with the quality preset's prefilter settings.
-        r.set_scene(scene, apps::scene_options(opt, settings));
+        r.set_scene(std::move(scene), apps::scene_options(opt, settings));
         if (const auto* env = r.environment())
             std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();
@@ -92,7 +98,6 @@ int main(int argc, char** argv) {
                                               .height = opt.height,
                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
                                               .name = "output"});
-        const renderer::CameraView cam = apps::pick_camera(opt, scene);
         renderer::FrameResult frame;
         if (opt.reference) {
             frame = apps::render_reference(r, opt, cam, settings, *output);
@@ -118,9 +123,7 @@ int main(int argc, char** argv) {
         apps::write_outputs(files);
 
         const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-        const uint64_t tris = apps::triangle_count(scene);
-        std::printf("scene '%s': %llu triangles, %zu instances, %zu materials, %zu directional lights\n", scene.name.c_str(),
-                    (unsigned long long)tris, scene.instances.size(), scene.materials.size(), scene.directional_lights.size());
+        std::fputs(counts.c_str(), stdout);
         std::printf("load %.1f ms, upload %.1f ms, %u frame(s) %.1f ms (first includes pipeline creation)\n", ms(t0, t_load),
                     ms(t_load, t_upload), std::max(1u, opt.frames), ms(t_upload, t_frame));
         if (opt.explain_passes) {

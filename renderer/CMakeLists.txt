@@ -3,6 +3,7 @@ add_subdirectory(scene)
 
 add_library(hm_renderer STATIC
   src/bvh.cpp
+  src/culling.cpp
   src/camera.cpp
   src/frame_graph.cpp
   src/gpu_scene.cpp

@@ -195,6 +195,10 @@ target_link_libraries(hm_path_trace_tests PRIVATE hm_test_render_support)
 hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
+# Issue 31: per-view culling (counts from placed boxes; culled image = unculled image).
+hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp)
+target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
+
 # Layout checks need no device: registered once.
 add_executable(hm_layout_tests renderer/layout_test.cpp support/main.cpp)
 target_link_libraries(hm_layout_tests PRIVATE hm_renderer hm_shaders hm_rhi Catch2::Catch2)

@@ -36,7 +36,9 @@ FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& i
     const bool any_geometry = in.scene && !in.scene->empty();
     return graph.add_pass<PrepassOutputs>(
         "depth_prepass", PassKind::Render,
-        PassNeed::yes(any_geometry ? "opaque/masked geometry needs depth for the EQUAL forward pass" : "clears depth (empty scene)"),
+        PassNeed::yes(any_geometry ? "opaque/masked geometry needs depth for the EQUAL forward pass; in view: " +
+                                         draw_counts({in.draws->camera}, in.scene->instance_count())
+                                   : "clears depth (empty scene)"),
         [&](PassBuilder& b, PrepassOutputs& out) {
             const uint32_t n = in.settings.msaa;
             // Without MSAA each target is the sampled one; with it each is rendered
@@ -71,7 +73,7 @@ FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& i
                 const auto mode = masked ? scene::AlphaMode::Mask : scene::AlphaMode::Opaque;
                 auto& variants = masked ? masked_[w] : opaque_[w];
                 draw_batches(
-                    cmd, scene, masked || with_normals ? 1 : -1,
+                    cmd, scene, in.draws->camera, masked || with_normals ? 1 : -1,
                     [&](const DrawBatch& batch) { return batch.alpha == mode && !batch.transmission; },
                     [&](const DrawBatch& batch) -> const rhi::Pipeline& {
                         return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });

@@ -175,7 +175,7 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
     bool ext = false;  // the variant of the pipeline pipeline_for returned last (draw_batches binds right after)
     draw_batches(
-        cmd, scene, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
+        cmd, scene, in.draws->camera, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             const Variant v = variant_of(scene, batch, false);
             ext = kVariants[v].ext;

@@ -44,4 +44,10 @@ const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::uni
     return *it->second;
 }
 
+std::string draw_counts(const std::vector<ViewDraws>& views, uint64_t total) {
+    std::string s;
+    for (size_t i = 0; i < views.size(); ++i) s += (i ? ", " : "") + std::to_string(views[i].instances);
+    return s + " of " + std::to_string(total) + " instances";
+}
+
 }  // namespace hm::renderer

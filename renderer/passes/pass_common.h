@@ -38,6 +38,18 @@ struct PunctualShadowSlot {
     uint32_t layers = 1;
 };
 
+// The instances each view draws this frame (culling.h, RenderSettings::cull_views).
+struct FrameDraws {
+    ViewDraws camera;                 // the depth prepass and the opaque forward pass
+    std::vector<ViewDraws> cascades;  // per shadow cascade
+    std::vector<ViewDraws> punctual;  // per punctual shadow layer
+    ViewDraws all;                    // every instance (a layer no light gave a volume: a pass forced on)
+    const ViewDraws& cascade(uint32_t c) const { return c < cascades.size() ? cascades[c] : all; }
+    const ViewDraws& punctual_layer(uint32_t l) const { return l < punctual.size() ? punctual[l] : all; }
+};
+// "1200 of 10^6" style counts of views, for the passes' reasons (--explain-passes).
+std::string draw_counts(const std::vector<ViewDraws>& views, uint64_t total);
+
 struct FrameInputs {
     const GpuScene* scene = nullptr;
     const scene::Scene* cpu_scene = nullptr;
@@ -59,6 +71,7 @@ struct FrameInputs {
     uint32_t punctual_shadow_layers = 0;   // layers used (sum over punctual_shadows)
     uint32_t punctual_shadow_visible = 0;  // lights whose range reaches a visible receiver
     std::array<glm::mat4, kMaxPunctualShadowLayers> punctual_shadow_vp{};
+    std::shared_ptr<const FrameDraws> draws;  // set with the scene (Renderer::frame_inputs)
 };
 
 // A render target of the frame's size: single-sample and sampled later when samples == 1, else
@@ -85,12 +98,14 @@ void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& ba
 struct NoBatchBinds {
     void operator()(const DrawBatch&) const {}
 };
+// `view`: the draws of one view (FrameDraws); a batch with none there is skipped.
 template <class Pick, class PipelineFor, class OnPipeline, class OnBatch = NoBatchBinds>
-void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set, Pick pick, PipelineFor pipeline_for,
-                  OnPipeline on_pipeline, OnBatch on_batch = {}) {
+void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, const ViewDraws& view, int material_set, Pick pick,
+                  PipelineFor pipeline_for, OnPipeline on_pipeline, OnBatch on_batch = {}) {
     const rhi::Pipeline* bound = nullptr;
-    for (const auto& batch : scene.batches()) {
-        if (!pick(batch)) continue;
+    for (size_t b = 0; b < scene.batches().size(); ++b) {
+        const DrawBatch& batch = scene.batches()[b];
+        if (!pick(batch) || view.batches[b].empty()) continue;
         const rhi::Pipeline& p = pipeline_for(batch);
         if (&p != bound) {
             cmd.set_pipeline(p);
@@ -99,7 +114,7 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, int material_set
         }
         if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
         on_batch(batch);
-        for (const auto& d : batch.draws)
+        for (const auto& d : view.batches[b])
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }
 }

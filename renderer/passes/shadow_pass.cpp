@@ -8,7 +8,8 @@ PassNeed ShadowPass::need(const FrameInputs& in) {
     if (!in.settings.shadow.enabled) return PassNeed::no("shadows are off (ShadowSettings::enabled, hm_render --no-shadows)");
     if (in.shadow_light < 0) return PassNeed::no("no shadow-casting directional light");
     if (!in.scene || in.scene->empty()) return PassNeed::no("no geometry to cast shadows");
-    return PassNeed::yes("directional light " + std::to_string(in.shadow_light) + " casts shadows");
+    return PassNeed::yes("directional light " + std::to_string(in.shadow_light) +
+                         " casts shadows; casters per cascade: " + draw_counts(in.draws->cascades, in.scene->instance_count()));
 }
 
 void ShadowPass::rebuild_pipelines() {
@@ -50,7 +51,7 @@ const rhi::Pipeline& ShadowPass::masked() {
     return *masked_;
 }
 
-void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ShadowPush& push) {
+void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ViewDraws& view, const ShadowPush& push) {
     const GpuScene& scene = *in.scene;
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
@@ -63,10 +64,10 @@ void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, cons
         cmd.push_constants(&push, sizeof(push));
     };
     draw_batches(
-        cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
+        cmd, scene, view, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
         [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
     draw_batches(
-        cmd, scene, 1, [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque; },
+        cmd, scene, view, 1, [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque; },
         [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
 }
 
@@ -87,7 +88,8 @@ PassNeed ShadowPass::need_punctual(const FrameInputs& in) {
                             " lights that reach a visible receiver");
     return PassNeed::yes(std::to_string(in.punctual_shadows.size()) + " of " + std::to_string(in.punctual_shadow_visible) +
                          " point/spot lights reaching a visible receiver cast shadows (" + std::to_string(in.punctual_shadow_layers) +
-                         " of " + std::to_string(in.settings.punctual_shadow.budget) + " budgeted layers)");
+                         " of " + std::to_string(in.settings.punctual_shadow.budget) +
+                         " budgeted layers); casters per layer: " + draw_counts(in.draws->punctual, in.scene->instance_count()));
 }
 
 FgPass<ShadowData> ShadowPass::add_punctual(FrameGraph& graph, const FrameInputs& in) {
@@ -105,7 +107,7 @@ FgPass<ShadowData> ShadowPass::add_punctual(FrameGraph& graph, const FrameInputs
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
             for (uint32_t layer = 0; layer < in.punctual_shadow_layers; ++layer) {
                 ctx.begin_depth_layer(cmd, data.map, layer, "punctual shadow layer " + std::to_string(layer));
-                draw_casters(cmd, in, ShadowPush{{layer, 1, 0, 0}});
+                draw_casters(cmd, in, in.draws->punctual_layer(layer), ShadowPush{{layer, 1, 0, 0}});
                 cmd.end_render_pass();
             }
         });
@@ -130,7 +132,7 @@ FgPass<ShadowData> ShadowPass::add(FrameGraph& graph, const FrameInputs& in) {
         [this, in](rhi::CommandList& cmd, const PassContext& ctx, const ShadowData& data) {
             for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c) {
                 ctx.begin_depth_layer(cmd, data.map, c, "shadow cascade " + std::to_string(c));
-                draw_casters(cmd, in, ShadowPush{{c, 0, 0, 0}});
+                draw_casters(cmd, in, in.draws->cascade(c), ShadowPush{{c, 0, 0, 0}});
                 cmd.end_render_pass();
             }
         });

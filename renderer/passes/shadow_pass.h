@@ -25,7 +25,7 @@ public:
     void rebuild_pipelines();
 
 private:
-    void draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ShadowPush& push);
+    void draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ViewDraws& view, const ShadowPush& push);
     // Both caster pipelines: depth only, double-sided, reverse-Z with the settings' bias.
     rhi::GraphicsPipelineDesc caster_desc(const char* name) const;
     const rhi::Pipeline& opaque();

@@ -189,9 +189,20 @@ struct InstanceItem {
     int alpha, material;
     bool mirrored;
     uint32_t mesh, prim;
-    GPUInstanceData data;
+    uint32_t instance;  // index into Scene::instances (its GPU record is made from it after sorting)
+    uint32_t material_index;
     glm::vec3 center;  // world-space centre of the primitive's bounds (an affine map keeps it the centre)
+    Bounds bounds;     // world-space box of the primitive's bounds
 };
+
+// The world box of an object-space box under an affine map: the centre maps, the half extent
+// grows by the absolute values of the linear part.
+Bounds world_bounds(const glm::mat4& m, glm::vec3 lo, glm::vec3 hi) {
+    const glm::vec3 c = glm::vec3(m * glm::vec4(0.5f * (lo + hi), 1.0f)), e = 0.5f * (hi - lo);
+    glm::vec3 we(0.0f);
+    for (int col = 0; col < 3; ++col) we += glm::abs(glm::vec3(m[col])) * e[col];
+    return {c - we, c + we};
+}
 
 // The instances sorted so that equal (alpha mode, material, winding, primitive) are contiguous
 // and draw as one instanced call; adds their triangles to `triangles`.
@@ -199,22 +210,50 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
                                            const std::vector<scene::Material>& mats, uint64_t& triangles) {
     const uint32_t default_material = uint32_t(mats.size() - 1);
     std::vector<InstanceItem> items;
+    items.reserve(s.instances.size());
     for (const auto& inst : s.instances) {
         if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
         for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
             const PrimRef& pr = prims[inst.mesh][p];
             const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
-            const GPUInstanceData d = instance_data(inst.world, mat);
+            const bool mirrored = glm::determinant(glm::mat3(inst.world)) < 0.0f;  // as instance_data's det_sign
             const scene::Primitive& prim = s.meshes[inst.mesh].primitives[p];
             const glm::vec3 center = glm::vec3(inst.world * glm::vec4(0.5f * (prim.bounds_min + prim.bounds_max), 1.0f));
-            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d, center});
+            items.push_back({int(mats[mat].alpha_mode), int(mat), mirrored, uint32_t(inst.mesh), p, uint32_t(&inst - s.instances.data()),
+                             mat, center, world_bounds(inst.world, prim.bounds_min, prim.bounds_max)});
             triangles += pr.index_count / 3;
         }
     }
-    std::stable_sort(items.begin(), items.end(), [](const InstanceItem& a, const InstanceItem& b) {
+    // Sorted through an index list: 10^6 items moved by a stable sort cost more than the rest
+    // of the upload.
+    std::vector<uint32_t> order(items.size());
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t i, uint32_t j) {
+        const InstanceItem &a = items[i], &b = items[j];
         return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
     });
-    return items;
+    bool sorted = true;
+    for (uint32_t i = 0; i < order.size() && sorted; ++i) sorted = order[i] == i;
+    if (sorted) return items;
+    std::vector<InstanceItem> out;
+    out.reserve(items.size());
+    for (uint32_t i : order) out.push_back(items[i]);
+    return out;
+}
+
+// The GPU records of the sorted items, in instance-buffer order.
+std::vector<GPUInstanceData> gpu_instances_of(const scene::Scene& s, const std::vector<InstanceItem>& items) {
+    std::vector<GPUInstanceData> out;
+    out.reserve(items.size());
+    for (const InstanceItem& it : items) out.push_back(instance_data(s.instances[it.instance].world, it.material_index));
+    return out;
+}
+
+std::vector<Bounds> bounds_of(const std::vector<InstanceItem>& items) {
+    std::vector<Bounds> b;
+    b.reserve(items.size());
+    for (const InstanceItem& it : items) b.push_back(it.bounds);
+    return b;
 }
 
 // Batches of the sorted instances: a new batch where the material or the winding changes, a new
@@ -331,14 +370,15 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     create_material_groups(device, mats, material_layout);
     create_ext_texture_groups(device, mats, s.name);
 
-    const std::vector<InstanceItem> items = sorted_instances(deform_ ? deform_->layout() : s, geometry.prims, mats, triangles_);
+    const scene::Scene& layout = deform_ ? deform_->layout() : s;
+    const std::vector<InstanceItem> items = sorted_instances(layout, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
     vertex_count_ = geometry.vertices.size();
     batches_ = batch_instances(items, geometry.prims, mats);
     blend_draws_ = blend_draws_of(batches_, items);
     for (const DrawBatch& b : batches_) has_transmission_ = has_transmission_ || b.transmission;
-    std::vector<GPUInstanceData> gpu_instances;
-    for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+    set_bounds(bounds_of(items));
+    const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(layout, items);
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
 }
 
@@ -349,8 +389,7 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
         const std::vector<scene::Material> mats = materials_with_default(s);
         uint64_t triangles = 0;
         const std::vector<InstanceItem> items = sorted_instances(deform_->layout(), prims_, mats, triangles);
-        std::vector<GPUInstanceData> gpu_instances;
-        for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+        const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(deform_->layout(), items);
         if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
         batches_ = batch_instances(items, prims_, mats);
         blend_draws_ = blend_draws_of(batches_, items);
@@ -366,11 +405,11 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
                          std::to_string(items.size()) + " instance draws, the uploaded scene " + std::to_string(vertex_count_) + " and " +
                          std::to_string(instance_count_) + " (not a pose of the same scene)");
     if (!geometry.vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(geometry.vertices)));
-    std::vector<GPUInstanceData> gpu_instances;
-    for (const InstanceItem& it : items) gpu_instances.push_back(it.data);
+    const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(s, items);
     if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
     batches_ = batch_instances(items, geometry.prims, mats);  // a pose may mirror an instance
     blend_draws_ = blend_draws_of(batches_, items);           // and moves the centres
+    set_bounds(bounds_of(items));
     // Lights on animated nodes move; their shadow layers (cone.z) are the frame's to assign.
     std::vector<GPUPunctualLight> lights = punctual_light_data(s);
     if (lights.size() != punctual_data_.size())
@@ -382,6 +421,69 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
         punctual_data_ = std::move(lights);
         device.write_buffer(*punctual_, 0, std::as_bytes(std::span(punctual_data_)));
     }
+}
+
+// Deformed instances (skinned, morphed) have no bounds here: their posed extent is the GPU's
+// to know, so a scene with them is never culled.
+void GpuScene::set_bounds(std::vector<Bounds> bounds) {
+    cluster_bounds_.clear();
+    instance_bounds_.clear();
+    if (deform_) return;
+    instance_bounds_ = std::move(bounds);
+    cluster_bounds_.reserve((instance_bounds_.size() + kCullClusterSize - 1) / kCullClusterSize);
+    for (size_t i = 0; i < instance_bounds_.size(); i += kCullClusterSize) {
+        Bounds b = instance_bounds_[i];
+        for (size_t k = i + 1; k < std::min(instance_bounds_.size(), i + kCullClusterSize); ++k) {
+            b.lo = glm::min(b.lo, instance_bounds_[k].lo);
+            b.hi = glm::max(b.hi, instance_bounds_[k].hi);
+        }
+        cluster_bounds_.push_back(b);
+    }
+}
+
+ViewDraws GpuScene::view_draws(const CullVolume* volume) const {
+    ViewDraws out;
+    out.batches.resize(batches_.size());
+    const bool cull = volume && !instance_bounds_.empty();
+    for (size_t b = 0; b < batches_.size(); ++b) {
+        std::vector<DrawCall>& draws = out.batches[b];
+        for (const DrawCall& d : batches_[b].draws) {
+            if (!cull) {
+                draws.push_back(d);
+                out.instances += d.instance_count;
+                continue;
+            }
+            // Runs of consecutive visible instances become one draw each, in instance order.
+            const uint32_t end = d.first_instance + d.instance_count;
+            uint32_t run = end;  // first instance of the open run (end: none open)
+            const auto close = [&](uint32_t i) {
+                if (run == end) return;
+                draws.push_back({d.index_count, d.first_index, d.vertex_offset, run, i - run});
+                out.instances += i - run;
+                run = end;
+            };
+            for (uint32_t i = d.first_instance; i < end;) {
+                const uint32_t c = i / kCullClusterSize, cluster_end = std::min(end, (c + 1) * kCullClusterSize);
+                const Bounds& cb = cluster_bounds_[c];
+                if (volume->outside(cb) || volume->covers_no_sample(cb)) {
+                    close(i);
+                } else if (volume->viewport.x <= 0.0f && volume->inside(cb)) {
+                    if (run == end) run = i;
+                } else {
+                    for (uint32_t k = i; k < cluster_end; ++k) {
+                        if (volume->outside(instance_bounds_[k]) || volume->covers_no_sample(instance_bounds_[k]))
+                            close(k);
+                        else if (run == end)
+                            run = k;
+                    }
+                }
+                i = cluster_end;
+            }
+            close(end);
+        }
+        out.draws += draws.size();
+    }
+    return out;
 }
 
 void GpuScene::pose_on_cpu(rhi::Device& device, const scene::Scene& posed) {

@@ -186,6 +186,37 @@ void Renderer::choose_punctual_shadows(FrameInputs& in) const {
     }
 }
 
+// What each view draws (culling.h): with RenderSettings::cull_views, the instances that meet
+// the camera's frustum and cover a pixel centre, and for each shadow layer the casters in its
+// volume; without it, every instance in every view.
+std::shared_ptr<const FrameDraws> Renderer::cull_views(const FrameInputs& in) const {
+    auto out = std::make_shared<FrameDraws>();
+    const GpuScene& g = *in.scene;
+    const scene::Scene& s = *in.cpu_scene;
+    const bool cull = in.settings.cull_views;
+    const auto draws = [&](const CullVolume& v) { return g.view_draws(cull ? &v : nullptr); };
+    // Multisampled targets sample off the pixel centres: no sub-pixel test there.
+    const glm::vec2 screen = in.settings.msaa == 1 ? glm::vec2(in.width, in.height) : glm::vec2(0.0f);
+    out->camera = draws(camera_volume(in.camera.projection * in.camera.view, screen));
+    out->all = g.view_draws(nullptr);
+    if (in.shadow_light >= 0 && in.settings.shadow.enabled && !debug_mode_skips_lighting(in.settings.debug_mode)) {
+        const CascadeData cd =
+            compute_cascades(in.camera, s.directional_lights[in.shadow_light].direction, in.settings.shadow, s.bounds_min, s.bounds_max);
+        const float res = float(in.settings.shadow.resolution);
+        for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c)
+            out->cascades.push_back(draws(caster_volume(cd.view_projection[std::min(c, cd.count - 1)], glm::vec2(res))));
+    }
+    const float pres = float(in.settings.punctual_shadow.resolution);
+    out->punctual.resize(in.punctual_shadow_layers);
+    for (const PunctualShadowSlot& slot : in.punctual_shadows) {
+        const scene::PunctualLight& l = s.punctual_lights[slot.light];
+        for (uint32_t k = 0; k < slot.layers; ++k)
+            out->punctual[slot.first_layer + k] =
+                draws(caster_volume(in.punctual_shadow_vp[slot.first_layer + k], glm::vec2(pres), l.position, l.range));
+    }
+    return out;
+}
+
 CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 smin, glm::vec3 smax) {
     CascadeData out;
     out.count = std::clamp(s.cascades, 1u, kMaxCascades);
@@ -280,8 +311,14 @@ Renderer::Renderer(rhi::Device& device)
 Renderer::~Renderer() { device_.wait_idle(); }
 
 void Renderer::set_scene(const scene::Scene& s, const SceneOptions& options) { use_scene(upload_scene(s, options)); }
+void Renderer::set_scene(scene::Scene&& s, const SceneOptions& options) { use_scene(upload_scene(std::move(s), options)); }
 
 std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, const SceneOptions& options,
+                                                      std::shared_ptr<const IblEnvironment> environment) {
+    return upload_scene(scene::Scene(s), options, std::move(environment));
+}
+
+std::shared_ptr<ResidentScene> Renderer::upload_scene(scene::Scene&& s, const SceneOptions& options,
                                                       std::shared_ptr<const IblEnvironment> environment) {
     auto r = std::make_shared<ResidentScene>();
     r->owner = this;
@@ -291,7 +328,7 @@ std::shared_ptr<ResidentScene> Renderer::upload_scene(const scene::Scene& s, con
         r->ibl = environment ? std::move(environment)
                              : std::make_shared<const IblEnvironment>(
                                    bake_environment(device_, shaders_, *s.environment, options.ibl, ibl_cache_dir_, ibl_progress_));
-    r->cpu = std::make_unique<scene::Scene>(s);
+    r->cpu = std::make_unique<scene::Scene>(std::move(s));
     if (const GpuDeformation* d = r->gpu->deformation()) {
         // Cascades and light selection see the posed extent (posed_bounds), not the rest one.
         r->cpu->bounds_min = d->layout().bounds_min;
@@ -421,6 +458,7 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.height = output.height();
     in.shadow_light = find_shadow_light(*current_->cpu);
     choose_punctual_shadows(in);
+    in.draws = cull_views(in);
     return in;
 }
 

@@ -405,6 +405,7 @@ bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) 
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
+    ctx.scene->nodes.reserve(m.nodes.size());
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));
         ctx.scene->nodes.back().parent = parent[i];

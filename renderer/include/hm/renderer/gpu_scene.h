@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hm/renderer/culling.h"
 #include "hm/renderer/gpu_data.h"
 #include "hm/renderer/gpu_deformation.h"
 #include "hm/renderer/settings.h"
@@ -137,6 +138,11 @@ public:
     }
     const rhi::Buffer* ext_texture_transform_buffer() const { return ext_transforms_.get(); }
     const std::vector<DrawBatch>& batches() const { return batches_; }
+    // The batches' draws restricted to the instances that meet `volume` (culling.h), in the
+    // same order; every draw when volume is null or the scene cannot be culled (deformed
+    // instances, whose posed bounds only the GPU knows).
+    ViewDraws view_draws(const CullVolume* volume) const;
+    bool cullable() const { return !instance_bounds_.empty(); }
 
     // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
     // depth) first, scene order between equal depths. The rule for intersecting objects
@@ -155,6 +161,7 @@ public:
 private:
     std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5);
     void upload_textures(rhi::Device& device, const scene::Scene& s, const std::set<int>& bc5_images, float max_anisotropy);
+    void set_bounds(std::vector<Bounds> bounds);
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
     void create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name);
     rhi::BindGroupEntry texture_entry(uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) const;
@@ -181,6 +188,8 @@ private:
     std::vector<std::unique_ptr<rhi::BindGroup>> ext_texture_groups_;  // set 3; null where a material has none
     std::vector<DrawBatch> batches_;
     std::vector<BlendDraw> blend_draws_;
+    std::vector<Bounds> instance_bounds_;  // per instance-buffer entry; empty: not cullable
+    std::vector<Bounds> cluster_bounds_;   // per kCullClusterSize entries
     bool has_transmission_ = false;
     uint64_t triangles_ = 0;
     uint64_t instance_count_ = 0;

@@ -22,6 +22,7 @@
 namespace hm::renderer {
 
 struct FrameInputs;  // renderer/passes/pass_common.h
+struct FrameDraws;
 
 struct FrameResult {
     std::vector<PassReport> passes;        // every pass, ran or culled with the reason
@@ -81,9 +82,13 @@ public:
     // Uploads a scene (and its environment) and makes it current. On failure throws and keeps
     // the previous scene.
     void set_scene(const scene::Scene& scene, const SceneOptions& options = {});
+    // The same, keeping `scene` itself as the CPU copy (no copy of 10^6 nodes; scene() reads it).
+    void set_scene(scene::Scene&& scene, const SceneOptions& options = {});
     // Uploads a scene without making it current. `environment`: a bake of this scene's
     // environment with options.ibl to use instead of baking again (null: bake).
     std::shared_ptr<ResidentScene> upload_scene(const scene::Scene& scene, const SceneOptions& options = {},
+                                                std::shared_ptr<const IblEnvironment> environment = {});
+    std::shared_ptr<ResidentScene> upload_scene(scene::Scene&& scene, const SceneOptions& options = {},
                                                 std::shared_ptr<const IblEnvironment> environment = {});
     // Makes a scene of this renderer current (waits for the device first).
     void use_scene(std::shared_ptr<ResidentScene> scene);
@@ -150,6 +155,7 @@ private:
     friend struct TestAccess;  // hm/renderer/test_access.h
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
     void choose_punctual_shadows(FrameInputs& in) const;
+    std::shared_ptr<const FrameDraws> cull_views(const FrameInputs& in) const;
     // Whether the skinning pass runs this frame; poses on the CPU instead under Skinning::Cpu.
     PassNeed skinning_need(const RenderSettings& settings);
     // What the path tracer builds its BVH from: the current scene, posed on the CPU when the

@@ -122,6 +122,10 @@ struct RenderSettings {
     // composite over each other back to front. False: every face of the instance blends, in
     // index order (the inner faces of a closed glass shape show; so does the far ear of a bunny).
     bool transparent_depth = true;
+    // Each view (the camera, each shadow cascade, each punctual shadow layer) draws only the
+    // instances that can reach its pixels (culling.h); the image is the same, pixel for pixel,
+    // as with false (every instance in every view; hm_render --no-culling).
+    bool cull_views = true;
     Skinning skinning = Skinning::Gpu;  // hm_render --skinning
     // Frames the CPU may record ahead of the GPU (1, 2 or 3; hm_render --frames-in-flight).
     // 1: render() waits for its frame, as before, and returns its timers. More: render()

@@ -1,0 +1,158 @@
+// Per-view culling (issue 31, renderer/include/hm/renderer/culling.h): each view draws only the
+// instances that can reach its pixels, and the image equals the one drawn with every instance
+// in every view, pixel for pixel, on every device. The counts are checked against boxes placed
+// so that the visible ones follow from the geometry alone.
+#include <catch2/catch.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "harness.h"
+#include "render_scene.h"
+#include "truth.h"
+#include "hm/renderer/culling.h"
+#include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/renderer.h"
+#include "hm/scene/geometry.h"
+
+using namespace hm;
+using namespace hm::test::truth;
+
+namespace {
+
+// n x n unit boxes (half extent 0.5) of one mesh and material, `spacing` apart in X and Z,
+// centred on the origin, and a camera above.
+scene::Scene box_grid(int n, float spacing, bool lights) {
+    scene::Scene s;
+    s.name = "culling grid";
+    s.materials.push_back(material(glm::vec3(0.7f), 0.0f, 0.6f));
+    scene::Primitive box = scene::make_box(glm::vec3(0.5f));
+    box.material = 0;
+    s.meshes.push_back({"box", {box}});
+    for (int z = 0; z < n; ++z)
+        for (int x = 0; x < n; ++x)
+            s.instances.push_back(
+                {0, glm::translate(glm::mat4(1.0f), glm::vec3((x - (n - 1) * 0.5f) * spacing, 0.0f, (z - (n - 1) * 0.5f) * spacing))});
+    // A floor under them receives the shadows.
+    add_instance(s, scene::make_plane({n * spacing * 2.0f, n * spacing * 2.0f}), material(glm::vec3(0.5f), 0.0f, 1.0f),
+                 glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, -0.5f, 0.0f)));
+    if (lights) {
+        s.directional_lights.push_back({.direction = glm::normalize(glm::vec3(0.4f, -1.0f, 0.3f)), .intensity = 2.0f});
+        scene::PunctualLight p;
+        p.position = {0.3f, 2.5f, -0.2f};
+        p.intensity = 8.0f;
+        p.range = 6.0f;
+        s.punctual_lights.push_back(p);
+    }
+    scene::compute_bounds(s);
+    return s;
+}
+
+// An orthographic view down -Y over x, z in [-half, half] (reverse-Z, as the renderer's).
+glm::mat4 top_ortho(float half) {
+    return renderer::ortho_reverse_z(-half, half, -half, half, 0.1f, 100.0f) *
+           glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f));
+}
+
+}  // namespace
+
+TEST_CASE("culling keeps exactly the instances whose boxes meet the view, in runs of consecutive instances", "[culling][contract]") {
+    auto device = test::make_device(test::backend_under_test());
+    // The material layout (set 1) GpuScene's groups follow: five sampled textures.
+    rhi::BindGroupLayoutDesc material_layout{.entries = {}, .name = "material (set 1)"};
+    for (uint32_t i = 0; i < 5; ++i)
+        material_layout.entries.push_back({.binding = i, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
+    auto layout = device->create_bind_group_layout(material_layout);
+    // 11 x 11 boxes 10 apart: centres at -50, -40, ..., 50.
+    const scene::Scene s = box_grid(11, 10.0f, false);
+    renderer::GpuScene g(*device, s, *layout);
+    const uint64_t total = 11 * 11 + 1;  // and the floor
+    REQUIRE(g.instance_count() == total);
+    REQUIRE(g.cullable());
+
+    // |x|, |z| <= 25 reach boxes with |centre| <= 20 (edges at 20.5; 30 - 0.5 is past 25): 5 x 5,
+    // and the floor, which spans every view here.
+    const renderer::CullVolume v = renderer::camera_volume(top_ortho(25.0f));
+    const renderer::ViewDraws d = g.view_draws(&v);
+    CHECK(d.instances == 5 * 5 + 1);
+    // The boxes are one instanced draw in row order: the five visible of each of five rows are
+    // consecutive, so five draws of five, and one for the floor.
+    CHECK(d.draws == 5 + 1);
+    // A box edge exactly on the boundary (half 20.5: the boxes at 20 touch it) is kept.
+    const renderer::CullVolume touch = renderer::camera_volume(top_ortho(19.5f));
+    CHECK(g.view_draws(&touch).instances == 5 * 5 + 1);
+    const renderer::CullVolume narrow = renderer::camera_volume(top_ortho(19.4f));
+    CHECK(g.view_draws(&narrow).instances == 3 * 3 + 1);
+    // No volume: every instance, as uploaded.
+    const renderer::ViewDraws all = g.view_draws(nullptr);
+    CHECK(all.instances == total);
+
+    // A caster volume has no near plane: boxes behind the eye (between the light and its near
+    // plane) still cast. The light looks down from y = 50 with its near plane at y = -10.
+    const glm::mat4 low_near = renderer::ortho_reverse_z(-25.0f, 25.0f, -25.0f, 25.0f, 60.0f, 100.0f) *
+                               glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f));
+    const renderer::CullVolume cam_low = renderer::camera_volume(low_near);
+    const renderer::CullVolume cast_low = renderer::caster_volume(low_near, glm::vec2(0.0f));
+    CHECK(g.view_draws(&cam_low).instances == 0);
+    CHECK(g.view_draws(&cast_low).instances == 5 * 5 + 1);
+    // The range sphere of a point light at the origin, radius 11: the boxes at distance <= 11 of
+    // it (the centre one, its four neighbours at 10; the diagonal ones' nearest corner is at
+    // sqrt(2) * 9.5 = 13.4) and the floor.
+    const renderer::CullVolume range = renderer::caster_volume(top_ortho(100.0f), glm::vec2(0.0f), glm::vec3(0.0f), 11.0f);
+    CHECK(g.view_draws(&range).instances == 5 + 1);
+    test::require_no_messages(*device, "culling counts");
+}
+
+TEST_CASE("a box between pixel centres covers no sample, one over a centre does", "[culling][contract]") {
+    // A 4 x 4 viewport over x, z in [-2, 2]: pixel centres at -1.5, -0.5, 0.5, 1.5 world units.
+    const glm::mat4 vp = top_ortho(2.0f);
+    const renderer::CullVolume v = renderer::camera_volume(vp, glm::vec2(4.0f, 4.0f));
+    const auto box = [](glm::vec3 c, float h) { return renderer::Bounds{c - glm::vec3(h, 0.0f, h), c + glm::vec3(h, 0.0f, h)}; };
+    CHECK(v.covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.2f)));         // between four centres
+    CHECK_FALSE(v.covers_no_sample(box({0.5f, 0.0f, 0.5f}, 0.1f)));   // over one
+    CHECK_FALSE(v.covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.45f)));  // within the margin of four
+    CHECK(v.covers_no_sample(box({1.0f, 0.0f, 0.0f}, 0.3f)));         // between columns, any row
+    // No viewport (multisampled views): never.
+    CHECK_FALSE(renderer::camera_volume(vp).covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.2f)));
+}
+
+TEST_CASE("culled views draw the image of every instance in every view, pixel for pixel", "[culling]") {
+    // Boxes smaller than a pixel far away, boxes outside the view, a directional light's four
+    // cascades and a point light's six faces with a range: every kind of culling happens.
+    scene::Scene s = box_grid(48, 1.6f, true);
+    scene::Camera cam;
+    cam.yfov = 0.9f;
+    cam.world = glm::inverse(glm::lookAt(glm::vec3(3.0f, 3.0f, 9.0f), glm::vec3(-2.0f, 0.0f, -8.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+    s.cameras.push_back(cam);
+    renderer::RenderSettings culled;
+    culled.ao.enabled = false;
+    culled.ambient = glm::vec3(0.02f);
+    culled.ibl.lut_size = 32;
+    culled.ibl.lut_samples = 64;
+    culled.shadow.resolution = 256;
+    culled.punctual_shadow.resolution = 64;
+    renderer::RenderSettings all = culled;
+    all.cull_views = false;
+    auto device = test::make_device(test::backend_under_test());
+    const test::Frame a = test::render_frame(*device, s, culled, 96, 64);
+    const test::Frame b = test::render_frame(*device, s, all, 96, 64);
+    REQUIRE(test::pass_ran(a.result, "shadow"));
+    REQUIRE(test::pass_ran(a.result, "punctual_shadow"));
+    INFO("culled: " << test::pass_reason(a.result, "depth_prepass") << "; " << test::pass_reason(a.result, "shadow") << "; "
+                    << test::pass_reason(a.result, "punctual_shadow"));
+    // Culling happened in every kind of view (the counts the passes report).
+    const std::string total = " of " + std::to_string(48 * 48 + 1) + " instances";
+    CHECK(test::pass_reason(a.result, "depth_prepass").find(std::to_string(48 * 48 + 1) + total) == std::string::npos);
+    CHECK(test::pass_reason(b.result, "depth_prepass").find(std::to_string(48 * 48 + 1) + total) != std::string::npos);
+    CHECK(test::pass_reason(a.result, "punctual_shadow").find(std::to_string(48 * 48 + 1) + ",") == std::string::npos);
+    REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
+    uint64_t lit = 0, differ = 0;
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 96; ++x) {
+            lit += a.hdr.channel(x, y, 0) > 0.05f ? 1 : 0;
+            for (int c = 0; c < 4; ++c) differ += a.hdr.channel(x, y, c) != b.hdr.channel(x, y, c) ? 1 : 0;
+        }
+    CHECK(lit > 96 * 64 / 4);
+    CHECK(differ == 0);
+    CHECK(a.ldr.bytes == b.ldr.bytes);
+    test::require_no_messages(*device, "culled against unculled views");
+}
