@@ -21,8 +21,8 @@
 # HM_STAGES picks stages (default "bench release throughput pathtrace parity sweep pcache": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
-# arguments go to hm_bench in the bench and throughput stages. Each stage has a timeout
-# (HM_<STAGE>_TIMEOUT, seconds).
+# arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
+# replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds).
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
@@ -59,13 +59,13 @@ stage_done bench
 fi
 if [[ $stages == *" release "* ]]; then
 timeout ${HM_RELEASE_TIMEOUT:-150} $R --label nvidia-release --csv "$OUT/nvidia-release.csv" --sections grid,scene \
-  --sizes 1920x1080 --warmup 10 --frames 100 --grid-frames 100 2>&1 | tee "$OUT/release-log.txt"
+  ${HM_RELEASE_ARGS:---sizes 1920x1080 --warmup 10 --frames 100 --grid-frames 100} 2>&1 | tee "$OUT/release-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/release-log.txt"
 stage_done release
 fi
 if [[ $stages == *" materials "* ]]; then
 timeout ${HM_MATERIALS_TIMEOUT:-120} $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
-  --sizes 1920x1080 --warmup 10 --frames 60 2>&1 | tee "$OUT/materials-log.txt"
+  ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
 stage_done materials
 fi

@@ -262,9 +262,9 @@ void GlPipeline::find_push_uniforms(const GlApi& gl, const std::vector<const Tra
             if (std::any_of(push_uniforms_.begin(), push_uniforms_.end(), [&](const PushUniform& u) { return u.member.name == m.name; }))
                 continue;
             if (m.offset + m.extent() > rhi::kMaxPushConstantBytes)
-                throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: pipeline '" + name() + "': push-constant member '" + m.name + "' ends at byte " +
-                                 std::to_string(m.offset + m.extent()) + ", past the " + std::to_string(rhi::kMaxPushConstantBytes) +
-                                 "-byte push-constant range");
+                throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: pipeline '" + name() + "': push-constant member '" + m.name +
+                                                             "' ends at byte " + std::to_string(m.offset + m.extent()) + ", past the " +
+                                                             std::to_string(rhi::kMaxPushConstantBytes) + "-byte push-constant range");
             const GLint location = gl.GetUniformLocation(program_, m.name.c_str());
             if (location >= 0) push_uniforms_.push_back({location, m});  // -1: unused, the compiler removed it
         }

@@ -80,8 +80,10 @@ std::vector<PushMember> prepare_push_block(spirv_cross::CompilerGLSL& c, const s
         const std::string member = "m" + std::to_string(i) + (original.empty() ? "" : "_" + original);
         c.set_member_name(block.self, i, member);
         auto refuse = [&](const std::string& why) {
-            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name + "': push-constant member " + std::to_string(i) + " ('" + original +
-                             "') is " + why + "; GL uniforms hold 32-bit scalars, vectors and matrices and one-dimensional arrays of them");
+            throw rhi::Error(rhi::ErrorCode::Driver,
+                             "GL backend: shader '" + shader_name + "': push-constant member " + std::to_string(i) + " ('" + original +
+                                 "') is " + why +
+                                 "; GL uniforms hold 32-bit scalars, vectors and matrices and one-dimensional arrays of them");
         };
         PushMember m;
         m.offset = c.type_struct_member_offset(block, i);
