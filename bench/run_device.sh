@@ -22,7 +22,8 @@
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
-# replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds).
+# replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds),
+# cut to what is left of HM_DEADLINE (default 540 s) so that one call always ends with its results.
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
@@ -46,31 +47,39 @@ R=$B/hm_bench_release
 [ -x $R ] || { echo "no $R (bench/collect.sh with HM_RELEASE_BUILD): the release and materials stages use hm_bench, validation on"; R=$B/hm_bench; }
 : > "$OUT/stages.txt"
 stage_start=$SECONDS
+# One device call runs at most 10 minutes: every stage's timeout is cut to what is left of
+# HM_DEADLINE seconds (default 540), so the archive below is always written.
+deadline=${HM_DEADLINE:-540}
+budget() {
+  local left=$((deadline - SECONDS))
+  [ $left -lt 1 ] && left=1
+  echo $(( $1 < left ? $1 : left ))
+}
 # Records how long the stage that just ended took (stages.txt), for the next run's plan.
 stage_done() {
   echo "stage $1: $((SECONDS - stage_start)) s" | tee -a "$OUT/stages.txt"
   stage_start=$SECONDS
 }
 if [[ $stages == *" bench "* ]]; then
-timeout ${HM_BENCH_TIMEOUT:-330} $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" \
+timeout $(budget ${HM_BENCH_TIMEOUT:-330}) $B/hm_bench --label nvidia --csv "$OUT/nvidia.csv" \
   --sections scene,scaling,grid,lights,materials "$@" 2>&1 | tee "$OUT/bench-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/bench-log.txt"
 stage_done bench
 fi
 if [[ $stages == *" release "* ]]; then
-timeout ${HM_RELEASE_TIMEOUT:-150} $R --label nvidia-release --csv "$OUT/nvidia-release.csv" --sections grid,scene \
+timeout $(budget ${HM_RELEASE_TIMEOUT:-150}) $R --label nvidia-release --csv "$OUT/nvidia-release.csv" --sections grid,scene \
   ${HM_RELEASE_ARGS:---sizes 1920x1080 --warmup 10 --frames 100 --grid-frames 100} 2>&1 | tee "$OUT/release-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/release-log.txt"
 stage_done release
 fi
 if [[ $stages == *" materials "* ]]; then
-timeout ${HM_MATERIALS_TIMEOUT:-120} $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
+timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
   ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
 stage_done materials
 fi
 if [[ $stages == *" throughput "* ]]; then
-timeout ${HM_THROUGHPUT_TIMEOUT:-150} $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \
+timeout $(budget ${HM_THROUGHPUT_TIMEOUT:-150}) $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \
   --sections throughput --sizes ${HM_THROUGHPUT_SIZE:-1920x1080} --throughput-frames ${HM_THROUGHPUT_FRAMES:-200} "$@" 2>&1 |
   tee "$OUT/throughput-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/throughput-log.txt"
@@ -83,7 +92,7 @@ if [[ $stages == *" pathtrace "* ]]; then
     ctx=""; [ $backend = gl ] && ctx="--gl-context egl"
     for scene in demo stress; do
       spp=64; [ $scene = stress ] && spp=8
-      timeout ${HM_PATHTRACE_TIMEOUT:-60} $B/hm_render --scene $scene --backend $backend $ctx --size ${HM_PT_SIZE:-1920x1080} \
+      timeout $(budget ${HM_PATHTRACE_TIMEOUT:-60}) $B/hm_render --scene $scene --backend $backend $ctx --size ${HM_PT_SIZE:-1920x1080} \
         --reference path --spp $spp --timings --output /tmp/ref-$backend-$scene.png > "$OUT/reference-$backend-$scene.txt" 2>&1
       echo "exit: $?" >> "$OUT/reference-$backend-$scene.txt"
       grep -E "^device|^reference rate|exit" "$OUT/reference-$backend-$scene.txt"
@@ -96,10 +105,10 @@ mkdir -p /tmp/hm-test-output
 {
   echo "VK_LAYER_PATH=${VK_LAYER_PATH:-(unset)} HM_TEST_VALIDATION=${HM_TEST_VALIDATION:-1}"
   echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl hm_conformance"
-  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_conformance 2>&1
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=gl-egl timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_conformance 2>&1
   echo "exit: $?"
   echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
-  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout ${HM_PARITY_TIMEOUT:-100} $B/hm_renderer_tests 2>&1
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
   echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
@@ -111,7 +120,7 @@ if [[ $stages == *" glmath "* ]]; then
   for v in "${variants[@]}"; do
     echo "== HM_GL_PRAGMAS='$v' HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
     HM_GL_PRAGMAS="$v" HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan \
-      timeout ${HM_GLMATH_TIMEOUT:-100} $B/hm_renderer_tests 2>&1
+      timeout $(budget ${HM_GLMATH_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
     echo "exit: $?"
   done > "$OUT/nvidia-glmath.txt"
   grep -E "^==|\[parity\].*: [1-9][0-9]* differing|test cases|exit:" "$OUT/nvidia-glmath.txt" | tail -40
@@ -123,10 +132,10 @@ if [[ $stages == *" sweep "* ]]; then
   mkdir -p /tmp/sweep
   {
     echo "== hm_sweep vulkan $size"
-    timeout ${HM_SWEEP_TIMEOUT:-240} $B/hm_sweep --backend vulkan --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-vulkan
+    timeout $(budget ${HM_SWEEP_TIMEOUT:-240}) $B/hm_sweep --backend vulkan --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-vulkan
     echo "exit: $?"
     echo "== hm_sweep gl (egl) $size"
-    timeout ${HM_SWEEP_TIMEOUT:-240} $B/hm_sweep --backend gl --gl-context egl --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-gl
+    timeout $(budget ${HM_SWEEP_TIMEOUT:-240}) $B/hm_sweep --backend gl --gl-context egl --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-gl
     echo "exit: $?"
   } 2>&1 | tee /tmp/sweep/sweep-log.txt
   # The device tool returns at most 8 files: the sweep's outputs travel as one archive.
@@ -137,8 +146,8 @@ if [[ $stages == *" pcache "* ]]; then
   # Twice: with the NVIDIA driver's own shader disk cache as it comes, and with it off
   # (__GL_SHADER_DISK_CACHE=0, Vulkan and GL alike), which leaves our cache alone to measure.
   export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl"
-  timeout ${HM_PCACHE_TIMEOUT:-200} bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
-  __GL_SHADER_DISK_CACHE=0 timeout ${HM_PCACHE_TIMEOUT:-200} \
+  timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
+  __GL_SHADER_DISK_CACHE=0 timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) \
     bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia-no-driver-cache.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
   stage_done pcache
 fi
