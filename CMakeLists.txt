@@ -1,5 +1,6 @@
 # Himalaya: a physically based renderer that runs the same passes on Vulkan and OpenGL 4.5.
-# Layering (enforced by target links): rhi <- rhi_vulkan, rhi_gl; rhi <- renderer <- apps.
+# Layering (enforced by target links): rhi <- rhi_vulkan, rhi_gl, rhi_null <- rhi_backends;
+# scene (no GPU) and rhi <- renderer <- frontend <- apps, bench, python (scripts/layout_report.py).
 cmake_minimum_required(VERSION 3.25)
 project(himalaya LANGUAGES C CXX)
 
@@ -55,14 +56,11 @@ add_subdirectory(rhi_gl)
 add_subdirectory(rhi_null)
 add_subdirectory(rhi_backends)  # rhi::create_device, beside the backends it links (not inside rhi/)
 add_subdirectory(shaders)
+add_subdirectory(scene)     # glTF and images to a CPU scene; no GPU, no RHI
 add_subdirectory(renderer)
-# The parity rule's image statistics (apps/image_compare.h): one implementation that hm_parity
-# and the parity tests share, so it is built even where the apps are not.
-add_library(hm_image_compare STATIC apps/image_compare.cpp)
-target_include_directories(hm_image_compare PUBLIC apps)
-target_link_libraries(hm_image_compare PUBLIC hm_rhi)
+add_subdirectory(frontend)  # options, jobs, batch, the warm renderer, image comparison
 if(HM_BUILD_APPS)
-  add_subdirectory(apps)
+  add_subdirectory(apps)    # only the programs' mains
   add_subdirectory(bench)
   if(HM_BUILD_PYTHON)
     add_subdirectory(python)

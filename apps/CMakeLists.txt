@@ -1,18 +1,13 @@
-# apps/: the headless render command (main job) and the viewer.
-find_package(tinyexr REQUIRED CONFIG)
+# apps/: the programs' mains only: the headless render command, the parity report and the viewer.
+# What they share is the front-end library (frontend/, hm_frontend).
 find_package(nlohmann_json 3 REQUIRED CONFIG)
-# hm_app_options: what every program shares (the benchmarks too): the command-line parser, the
-# device words, scene loading and camera choice from options, HDR readback, the output writer.
-add_library(hm_app_options STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
-target_include_directories(hm_app_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hm_app_options PUBLIC hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
 
 add_executable(hm_render render_main.cpp)
-target_link_libraries(hm_render PRIVATE hm_app_options hm_renderer hm_rhi_backends ${HM_STB_LIBRARY})
+target_link_libraries(hm_render PRIVATE hm_frontend hm_renderer hm_rhi_backends ${HM_STB_LIBRARY})
 
 # hm_parity: the parity report of any scene on several devices (each in an hm_render process).
 add_executable(hm_parity parity_main.cpp)
-target_link_libraries(hm_parity PRIVATE hm_app_options hm_image_compare nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
+target_link_libraries(hm_parity PRIVATE hm_frontend hm_image_compare nlohmann_json::nlohmann_json ${HM_STB_LIBRARY})
 add_dependencies(hm_parity hm_render)
 
 # hm_viewer: the desktop viewer (GLFW + Dear ImGui from Debian). Only the viewer links GLFW;
@@ -25,7 +20,7 @@ if(HM_BUILD_VIEWER)
     target_include_directories(hm_viewer PRIVATE viewer)
     target_compile_definitions(hm_viewer PRIVATE HM_VIEWER_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
     # Vulkan headers only (glfwCreateWindowSurface's types): the backend links the loader.
-    target_link_libraries(hm_viewer PRIVATE hm_app_options hm_renderer hm_rhi_backends glfw PkgConfig::IMGUI Vulkan::Headers
+    target_link_libraries(hm_viewer PRIVATE hm_frontend hm_renderer hm_rhi_backends glfw PkgConfig::IMGUI Vulkan::Headers
                                             ${HM_STB_LIBRARY})
   else()
     message(STATUS "hm_viewer not built: needs GLFW 3.3 (libglfw3-dev) and Dear ImGui (libimgui-dev)")

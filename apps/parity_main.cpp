@@ -1,7 +1,7 @@
 // hm_parity: the parity report for any scene (issue 21). Renders the same job (or every job of
 // a --jobs list) on each device of --devices, each device in its own `hm_render --jobs`
 // process (a device may need its own Vulkan ICD list), then compares every pair of devices with
-// the parity tests' statistics (apps/image_compare.h): pixels that differ, pixels past the
+// the parity tests' statistics (frontend/image_compare.h): pixels that differ, pixels past the
 // tolerance, the largest difference, a heat map per pair, and a Markdown and JSON summary.
 // Exit 0 when every pair keeps the rule, 1 when one breaks it or a render failed, 2 on bad
 // arguments.

@@ -1,7 +1,7 @@
 // hm_render: the headless render command (the project's main job). Renders a glTF file or a
 // built-in scene to a PNG (and optionally the HDR buffer to EXR) on the backend chosen at run
 // time. Exit 0 on success, 1 with a message on any failure, 2 on bad arguments. With --jobs it
-// renders a list of jobs in one process (apps/batch.h).
+// renders a list of jobs in one process (frontend/batch.h).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
         }
         const auto t_frame = clock::now();
 
-        // Every output or none (apps/atomic_output.h): encoded first, then written and renamed.
+        // Every output or none (frontend/atomic_output.h): encoded first, then written and renamed.
         const auto pixels = frame.pixels.empty() ? device->read_texture(*output) : std::move(frame.pixels);
         const std::filesystem::path out = opt.output;
         std::vector<apps::OutputFile> files{

@@ -1,5 +1,5 @@
 // The grid drawn by a minimal direct OpenGL 4.5 loop (no RHI): the baseline for the RHI's own
-// cost on GL. Only the context comes from the GL backend's provider code (EGL device /
+// cost on GL. Only the context comes from the GL backend's providers (hm/rhi_gl/context.h: EGL device /
 // surfaceless or OSMesa); every GL call below is made here, directly. Same geometry, attachments
 // and draws as run_rhi_grid; push constants become glUniform4ui (GL's natural equivalent).
 #include <chrono>
@@ -7,8 +7,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "gl_context.h"  // rhi_gl/src: hm::gl::create_context, GL/glcorearb.h
+#include <GL/glcorearb.h>
+
 #include "grid.h"
+#include "hm/rhi_gl/context.h"  // the GL backend's context providers, its public seam
 
 namespace hm::bench {
 namespace {

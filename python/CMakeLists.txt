@@ -15,8 +15,8 @@ set(HM_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "where the himalaya 
 pybind11_add_module(_himalaya MODULE himalaya_module.cpp)
 # libstb named here, as hm_render does, so it precedes the static draco on the link line: otherwise
 # stbi_* resolves to draco's bundled tiny_gltf_utils.o, which brings draco's tinygltf along and
-# load_gltf refuses to parse (renderer/scene/CMakeLists.txt).
-target_link_libraries(_himalaya PRIVATE hm_app_options ${HM_STB_LIBRARY})
+# load_gltf refuses to parse (scene/CMakeLists.txt).
+target_link_libraries(_himalaya PRIVATE hm_frontend ${HM_STB_LIBRARY})
 set_target_properties(_himalaya PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${HM_PYTHON_DIR}/himalaya)
 file(GLOB hm_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/himalaya/*.py)
 set(hm_python_copies)

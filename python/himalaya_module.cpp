@@ -1,4 +1,4 @@
-// _himalaya: the Python binding of the warm renderer (apps/batch.h), wrapped by the pure-Python
+// _himalaya: the Python binding of the warm renderer (frontend/batch.h), wrapped by the pure-Python
 // package himalaya (python/himalaya/__init__.py). A job's options arrive as a JSON object, read
 // by the same code as a line of hm_render --jobs, so Python keywords are hm_render's options.
 // Errors: bad options raise UsageError (a ValueError), everything else RenderError (a
@@ -127,7 +127,7 @@ private:
 }  // namespace
 
 PYBIND11_MODULE(_himalaya, m) {
-    m.doc() = "Himalaya's warm renderer (apps/batch.h); use the himalaya package, not this module";
+    m.doc() = "Himalaya's warm renderer (frontend/batch.h); use the himalaya package, not this module";
     static py::exception<apps::UsageError> usage(m, "UsageError", PyExc_ValueError);
     static py::exception<std::exception> render_error(m, "RenderError", PyExc_RuntimeError);
     py::register_exception_translator([](std::exception_ptr p) {

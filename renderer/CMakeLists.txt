@@ -1,18 +1,26 @@
-# renderer/: scene upload, frame graph and passes. Depends on hm_rhi only (never a backend).
-add_subdirectory(scene)
+# renderer/: three libraries, each above the one before it (no include runs up; the links
+# enforce it). Depends on hm_rhi and hm_scene, never on a backend.
+# - foundations/: the frame graph, GPU scene and deformation, shader library, IBL bakes, camera,
+#   BVH, settings: what passes are written with.
+# - passes/: one class per pass (setup / record), each over the foundations; private to the
+#   renderer (only the orchestrator includes them).
+# - orchestrator/: Renderer, which builds the frame from the passes.
 
-add_library(hm_renderer STATIC
-  src/bvh.cpp
-  src/camera.cpp
-  src/frame_graph.cpp
-  src/gpu_scene.cpp
-  src/gpu_deformation.cpp
-  src/material_ext.cpp
-  src/ibl.cpp
-  src/imgui_pass.cpp
-  src/renderer.cpp
-  src/settings.cpp
-  src/shader_library.cpp
+add_library(hm_renderer_foundations STATIC
+  foundations/src/bvh.cpp
+  foundations/src/camera.cpp
+  foundations/src/frame_graph.cpp
+  foundations/src/gpu_scene.cpp
+  foundations/src/gpu_deformation.cpp
+  foundations/src/material_ext.cpp
+  foundations/src/ibl.cpp
+  foundations/src/imgui_pass.cpp
+  foundations/src/settings.cpp
+  foundations/src/shader_library.cpp)
+target_include_directories(hm_renderer_foundations PUBLIC foundations/include)
+target_link_libraries(hm_renderer_foundations PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)
+
+add_library(hm_renderer_passes STATIC
   passes/pass_common.cpp
   passes/depth_prepass.cpp
   passes/forward_pass.cpp
@@ -27,5 +35,9 @@ add_library(hm_renderer STATIC
   passes/fxaa_pass.cpp
   passes/transmission_copy_pass.cpp
   passes/skinning_pass.cpp)
-target_include_directories(hm_renderer PUBLIC include)
-target_link_libraries(hm_renderer PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)
+target_include_directories(hm_renderer_passes PUBLIC passes)
+target_link_libraries(hm_renderer_passes PUBLIC hm_renderer_foundations PRIVATE hm_shaders)
+
+add_library(hm_renderer STATIC orchestrator/src/renderer.cpp)
+target_include_directories(hm_renderer PUBLIC orchestrator/include)
+target_link_libraries(hm_renderer PUBLIC hm_renderer_foundations PRIVATE hm_renderer_passes hm_shaders)

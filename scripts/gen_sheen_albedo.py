@@ -2,7 +2,7 @@
 """Prints the directional albedo table E(NdotV, sheenRoughness) of the KHR_materials_sheen
 "Charlie" lobe (Charlie distribution x Charlie visibility, sheen colour 1) that
 shaders/common/material_ext.glsl interpolates for the extension's albedo scaling: the rows of
-renderer/src/sheen_albedo_table.h (the renderer uploads it ahead of the material records).
+renderer/foundations/src/sheen_albedo_table.h (the renderer uploads it ahead of the material records).
 E(mu, r) = integral over the hemisphere of D(NdotH) V(NdotV, NdotL) NdotL dw_L, by the midpoint
 rule in (theta_L, phi_L). Nodes: mu = max(i / (N - 1), MIN_NDOTV), r = max(j / (N - 1), MIN_ROUGH).
 Checked against an independent, finer C++ quadrature by tests/numerics (material extensions)."""

@@ -59,7 +59,8 @@ SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc", ".c", ".inc")
 SHADER_EXT = (".glsl", ".vert", ".frag", ".comp")
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 # Libraries whose src/ is private to them (a file in <lib>/src/ included from outside <lib>/).
-PRIVATE_ROOTS = ["rhi", "rhi_null", "rhi_gl", "rhi_vulkan", "rhi_webgpu", "renderer/scene", "scene", "renderer", "frontend"]
+PRIVATE_ROOTS = ["rhi", "rhi_null", "rhi_gl", "rhi_vulkan", "rhi_webgpu", "renderer/scene", "scene", "renderer/foundations",
+                 "renderer/orchestrator", "renderer", "frontend"]
 
 
 def layer_of(path):

@@ -10,8 +10,8 @@ packages=(
   glslang-dev glslang-tools spirv-cross libspirv-cross-c-shared-dev
   libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libglfw3-dev libimgui-dev libglm-dev libtinygltf-dev libstb-dev libtinyexr-dev libopenexr-dev libdraco-dev
-  libwebp-dev  # EXT_texture_webp (renderer/scene/src/image.cpp)
-  libmeshoptimizer-dev  # EXT_ / KHR_meshopt_compression (renderer/scene/src/gltf_meshopt.cpp)
+  libwebp-dev  # EXT_texture_webp (scene/src/image.cpp)
+  libmeshoptimizer-dev  # EXT_ / KHR_meshopt_compression (scene/src/gltf_meshopt.cpp)
   catch2 xvfb xauth imagemagick
   python3  # tests/apps/hm_render_hostile_test.sh writes its malformed HDR and EXR files with it
   nlohmann-json3-dev  # hm_render --jobs's job lines and manifest, hm_parity's summary

@@ -1,5 +1,5 @@
 #version 460
-// The viewer's panel (Dear ImGui draw lists, drawn through the RHI by renderer/src/imgui_pass.cpp):
+// The viewer's panel (Dear ImGui draw lists, drawn through the RHI by renderer/foundations/src/imgui_pass.cpp):
 // pixel positions -> clip space. Clip y = -1 is the top row on every backend (the RHI's clip
 // convention), so pixel y = 0 maps to -1 with no flip.
 layout(location = 0) in vec2 in_pos;

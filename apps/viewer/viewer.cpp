@@ -23,7 +23,7 @@ using clock = std::chrono::steady_clock;
 void key_callback(GLFWwindow* w, int key, int scancode, int action, int mods);
 void scroll_callback(GLFWwindow* w, double dx, double dy);
 
-// Screenshots go through the same all-or-nothing writer as hm_render (apps/atomic_output.h).
+// Screenshots go through the same all-or-nothing writer as hm_render (frontend/atomic_output.h).
 void write_png(const std::filesystem::path& path, uint32_t w, uint32_t h, const void* rgba) {
     apps::write_outputs({{path, apps::encode_png(static_cast<const uint8_t*>(rgba), w, h)}});
 }

@@ -6,7 +6,6 @@
 #include <cstring>
 
 #include "hm/renderer/ibl.h"
-#include "hm/renderer/renderer.h"
 #include "hm/scene/image.h"
 
 namespace hm::renderer {

@@ -1,4 +1,4 @@
-// The binding model shared by every pass (C++ side: renderer/include/hm/renderer/gpu_data.h,
+// The binding model shared by every pass (C++ side: renderer/foundations/include/hm/renderer/gpu_data.h,
 // checked against this file by tests/renderer/layout_test.cpp through SPIR-V reflection).
 //   set 0: per-frame data  - global uniforms, instances, materials
 //   set 1: one material    - five textures (per-material bind group, created at load)

@@ -1,7 +1,7 @@
 // The KHR_materials_* extensions' textures (forward_ext_tex.frag: forward.frag with
 // HM_MATERIAL_EXT_TEXTURES): set 3, one bind group per material that names at least one of them
 // (C++: GpuScene::material_ext_texture_group, layout material_ext_texture_layout_desc() in
-// renderer/include/hm/renderer/gpu_data.h, checked by tests/renderer/layout_test.cpp). A
+// renderer/foundations/include/hm/renderer/gpu_data.h, checked by tests/renderer/layout_test.cpp). A
 // material without them keeps forward_ext.frag (or forward.frag) and binds no set 3.
 // Twelve textures (stand-ins, white or a flat normal, in the slots it does not use; the shader
 // never samples those: GPUMaterialExt.textures has a bit per slot it uses) and, at binding 12,

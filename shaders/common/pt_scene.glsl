@@ -1,5 +1,5 @@
 // The path tracer's scene (set 3 of shaders/path_trace.comp; C++: renderer/passes/path_trace_pass.cpp):
-// a BVH of world-space triangles (renderer/include/hm/renderer/bvh.h), the object-space
+// a BVH of world-space triangles (renderer/foundations/include/hm/renderer/bvh.h), the object-space
 // vertices and indices they came from, per-instance transforms and materials, every material
 // texel for software filtering, and the environment's sampling distribution.
 // Traversal is a stack walk that fits GL 4.5 compute and lavapipe (no ray-tracing extension);

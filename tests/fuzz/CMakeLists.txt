@@ -8,7 +8,7 @@ find_package(draco REQUIRED CONFIG)
 add_library(hm_fuzz_seeds STATIC seeds.cpp ${PROJECT_SOURCE_DIR}/tests/scene/gltf_builder.cpp)
 target_include_directories(hm_fuzz_seeds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/scene
                            PRIVATE ${HM_STB_INCLUDE_DIR})
-# TinyGLTF before the static draco (see renderer/scene/CMakeLists.txt).
+# TinyGLTF before the static draco (see scene/CMakeLists.txt).
 target_link_libraries(hm_fuzz_seeds PUBLIC hm_test_files TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 
 add_executable(hm_make_seeds make_seeds.cpp)
@@ -25,7 +25,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(hm_gltf_fuzzer PRIVATE -fsanitize=fuzzer)
   # libstb before the static draco: otherwise stbi_* (hm_scene image.cpp) resolves to the copy in
   # draco's tiny_gltf_utils.o, which drags in draco's incompatible tinygltf.
-  target_include_directories(hm_gltf_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/renderer/scene/src)  # gltf_json.h
+  target_include_directories(hm_gltf_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/scene/src)  # gltf_json.h
   target_link_libraries(hm_gltf_fuzzer PRIVATE hm_scene TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
 endif()
 
@@ -36,7 +36,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(hm_image_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_libraries(hm_image_fuzzer PRIVATE hm_scene TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
   add_executable(hm_cli_fuzzer cli_fuzzer.cpp)
-  target_include_directories(hm_cli_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+  target_include_directories(hm_cli_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/frontend)
   target_compile_options(hm_cli_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_options(hm_cli_fuzzer PRIVATE -fsanitize=fuzzer)
 endif()

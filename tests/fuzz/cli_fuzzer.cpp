@@ -1,4 +1,4 @@
-// libFuzzer target for the strict command-line number parser (apps/cli_parse.h) that hm_render,
+// libFuzzer target for the strict command-line number parser (frontend/cli_parse.h) that hm_render,
 // the viewer's scripts, hm_bench and hm_sweep share. Properties: a value is accepted only when
 // it is consumed whole and lies in range (checked against an independent reading with strtoull /
 // strtod on the same text), and anything else throws UsageError naming the option.

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "gltf_json.h"  // the loader's own JSON tree (renderer/scene/src)
+#include "gltf_json.h"  // the loader's own JSON tree (scene/src)
 
 extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size);
 

@@ -14,7 +14,7 @@
 
 #include "material_ext_truth.h"
 #include "numerics_common.h"
-#include "../../renderer/src/sheen_albedo_table.h"
+#include "../../renderer/foundations/src/sheen_albedo_table.h"
 
 using namespace hm;
 using namespace hm::test::matext;
@@ -55,7 +55,7 @@ TEST_CASE("numerics: KHR_materials ior, specular, clearcoat and sheen functions 
     const float iors[] = {0.0f, 1.0f, 1.33f, 1.5f, 2.4f};
     const float rough[] = {0.0f, 0.2f, 0.5f, 0.8f, 1.0f};
     const float colors[3][3] = {{1.0f, 1.0f, 1.0f}, {2.0f, 0.5f, 0.0f}, {0.3f, 0.9f, 0.6f}};
-    // The table the renderer uploads ahead of its records (renderer/src/sheen_albedo_table.h).
+    // The table the renderer uploads ahead of its records (renderer/foundations/src/sheen_albedo_table.h).
     std::vector<float> in(std::begin(renderer::kSheenAlbedoTable), std::end(renderer::kSheenAlbedoTable));
     uint32_t cases = 0;
     for (float v : dots)

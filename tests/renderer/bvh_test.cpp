@@ -1,4 +1,4 @@
-// The path tracer's BVH (renderer/src/bvh.cpp), checked on the CPU: every primitive in exactly
+// The path tracer's BVH (renderer/foundations/src/bvh.cpp), checked on the CPU: every primitive in exactly
 // one leaf, every box inside its parent's, depth within what the GPU stack holds, and better
 // than no hierarchy by the surface-area heuristic, for real scenes and hostile inputs.
 #include <catch2/catch.hpp>

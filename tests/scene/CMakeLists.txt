@@ -17,7 +17,7 @@ add_executable(hm_scene_tests
 )
 # stb (image writing), tinyexr (EXR writing) and draco (encoding) are used directly by the
 # tests to author inputs; hm_scene itself keeps them private. TinyGLTF must precede the static
-# draco here too (see renderer/scene/CMakeLists.txt): otherwise draco's bundled tinygltf
+# draco here too (see scene/CMakeLists.txt): otherwise draco's bundled tinygltf
 # object is pulled in and shadows libtinygltf.
 find_package(TinyGLTF REQUIRED CONFIG)
 target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})

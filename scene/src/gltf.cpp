@@ -541,7 +541,7 @@ void select_variant(Context& ctx, const std::string& wanted) {
 
 // Debian's libdraco exports its own, layout-incompatible tinygltf. If a binary links it
 // shared (or in the wrong order), tinygltf calls land there and silently corrupt memory; turn
-// that into a clear error instead. See renderer/scene/CMakeLists.txt.
+// that into a clear error instead. See scene/CMakeLists.txt.
 void check_tinygltf_binding(const std::string& file) {
     Dl_info info{};
     if (dladdr(reinterpret_cast<void*>(&tinygltf::FileExists), &info) == 0 || info.dli_fname == nullptr) return;

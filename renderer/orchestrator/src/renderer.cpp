@@ -9,19 +9,19 @@
 
 #include "hm/scene/animation.h"
 
-#include "../passes/depth_prepass.h"
-#include "../passes/contact_shadow_pass.h"
-#include "../passes/forward_pass.h"
-#include "../passes/fxaa_pass.h"
-#include "../passes/gtao_pass.h"
-#include "../passes/msaa_resolve_pass.h"
-#include "../passes/light_cull_pass.h"
-#include "../passes/path_trace_pass.h"
-#include "../passes/shadow_pass.h"
-#include "../passes/skinning_pass.h"
-#include "../passes/skybox_pass.h"
-#include "../passes/tonemap_pass.h"
-#include "../passes/transmission_copy_pass.h"
+#include "depth_prepass.h"
+#include "contact_shadow_pass.h"
+#include "forward_pass.h"
+#include "fxaa_pass.h"
+#include "gtao_pass.h"
+#include "msaa_resolve_pass.h"
+#include "light_cull_pass.h"
+#include "path_trace_pass.h"
+#include "shadow_pass.h"
+#include "skinning_pass.h"
+#include "skybox_pass.h"
+#include "tonemap_pass.h"
+#include "transmission_copy_pass.h"
 
 namespace hm::renderer {
 
@@ -236,35 +236,6 @@ CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const S
         prev = split;
     }
     return out;
-}
-
-std::vector<std::vector<float>> equirect_to_cube(const scene::Image& img, uint32_t n) {
-    std::vector<std::vector<float>> faces(6, std::vector<float>(size_t(n) * n * 4));
-    auto fetch = [&](int x, int y, int c) {
-        x = (x % int(img.width) + int(img.width)) % int(img.width);
-        y = std::clamp(y, 0, int(img.height) - 1);
-        const size_t i = (size_t(y) * img.width + x) * 4 + c;
-        return img.hdr ? img.rgba32f[i] : float(img.rgba8[i]) / 255.0f;
-    };
-    for (uint32_t f = 0; f < 6; ++f)
-        for (uint32_t y = 0; y < n; ++y)
-            for (uint32_t x = 0; x < n; ++x) {
-                // Vulkan/GL cube face orientation (s, t in [-1, 1], t down the rows).
-                const float s = 2.0f * (x + 0.5f) / n - 1.0f, t = 2.0f * (y + 0.5f) / n - 1.0f;
-                glm::vec3 d = cube_face_direction<glm::vec3>(f, s, t);
-                d = glm::normalize(d);
-                const float u = 0.5f + std::atan2(d.x, -d.z) / (2.0f * float(M_PI));
-                const float v = std::acos(std::clamp(d.y, -1.0f, 1.0f)) / float(M_PI);
-                const float px = u * img.width - 0.5f, py = v * img.height - 0.5f;
-                const int x0 = int(std::floor(px)), y0 = int(std::floor(py));
-                const float fx = px - x0, fy = py - y0;
-                float* out = &faces[f][(size_t(y) * n + x) * 4];
-                for (int c = 0; c < 3; ++c)
-                    out[c] = (fetch(x0, y0, c) * (1 - fx) + fetch(x0 + 1, y0, c) * fx) * (1 - fy) +
-                             (fetch(x0, y0 + 1, c) * (1 - fx) + fetch(x0 + 1, y0 + 1, c) * fx) * fy;
-                out[3] = 1.0f;
-            }
-    return faces;
 }
 
 Renderer::Renderer(rhi::Device& device)

@@ -53,6 +53,10 @@ V cube_face_direction(uint32_t f, typename V::value_type s, typename V::value_ty
     }
 }
 
+// Equirectangular HDR -> cube faces (+X -X +Y -Y +Z -Z), bilinear, on the CPU so every
+// backend gets identical texels. face_size texels per side, RGBA32F.
+std::vector<std::vector<float>> equirect_to_cube(const scene::Image& equirect, uint32_t face_size);
+
 // CPU helpers (also used by tests).
 std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<float>>& faces, uint32_t face_size);
 std::vector<std::vector<float>> downsample_cube(const std::vector<std::vector<float>>& faces, uint32_t face_size);

@@ -56,7 +56,7 @@ class Renderer;
 
 // A scene as one renderer holds it on its device (buffers, textures, bind groups, environment
 // bake): made by Renderer::upload_scene, made current by use_scene as often as wanted, so a
-// batch of jobs switches between loaded scenes without uploading or baking again (apps/batch).
+// batch of jobs switches between loaded scenes without uploading or baking again (frontend/batch).
 // It belongs to the renderer that made it; the bake may be shared between scenes.
 struct ResidentScene {
     const Renderer* owner = nullptr;
@@ -204,9 +204,5 @@ private:
     std::unique_ptr<scene::Scene> traced_;  // traced_scene()'s posed copy, while the reference is the view
     uint64_t traced_generation_ = 0;
 };
-
-// Equirectangular HDR -> cube faces (+X -X +Y -Y +Z -Z), bilinear, on the CPU so every
-// backend gets identical texels. face_size texels per side, RGBA32F.
-std::vector<std::vector<float>> equirect_to_cube(const scene::Image& equirect, uint32_t face_size);
 
 }  // namespace hm::renderer

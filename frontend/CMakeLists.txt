@@ -1,0 +1,17 @@
+# frontend/: what every program shares between its main and the renderer (apps/, bench/, python/).
+# hm_image_compare: the parity rule's image statistics, one implementation that hm_parity and
+# the parity tests share, so it is built even where the programs are not.
+add_library(hm_image_compare STATIC image_compare.cpp)
+target_include_directories(hm_image_compare PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hm_image_compare PUBLIC hm_rhi)
+
+if(HM_BUILD_APPS)
+  find_package(tinyexr REQUIRED CONFIG)
+  find_package(nlohmann_json 3 REQUIRED CONFIG)
+  # hm_frontend: the command-line parser, the device words, scene loading and camera choice from
+  # options, HDR readback, the output writer, batch jobs and the warm renderer.
+  add_library(hm_frontend STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
+  target_include_directories(hm_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hm_frontend PUBLIC hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json
+                                                                                     ${HM_STB_LIBRARY})
+endif()
