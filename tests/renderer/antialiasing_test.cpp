@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "../support/render_scene.h"
+#include "../support/rhi_error.h"
 #include "../support/skip.h"
 #include "hm/scene/builtin_scenes.h"
 
@@ -131,13 +132,17 @@ TEST_CASE("antialiasing: an msaa count the device lacks is an error naming its c
     const scene::Scene s = scene::make_stress_scene(1, 40);
     renderer::RenderSettings settings;
     settings.msaa = 3;
-    REQUIRE_THROWS_WITH(test::render_frame(*d, s, settings, 16, 16), Catch::Matchers::Contains("msaa 3 is not a sample count"));
+    REQUIRE_THROWS_MATCHES(test::render_frame(*d, s, settings, 16, 16), rhi::Error,
+                           test::IsRhiError(rhi::ErrorCode::Misuse, "msaa 3: samples 3 is not a sample count"));
     const uint32_t have = d->info().color_sample_counts & d->info().depth_sample_counts;
     for (uint32_t n : {2u, 8u})
         if (!(have & n)) {
             settings.msaa = n;
-            REQUIRE_THROWS_WITH(test::render_frame(*d, s, settings, 16, 16),
-                                Catch::Matchers::Contains("msaa " + std::to_string(n) + " is not supported by '" + d->info().device_name +
-                                                          "'; it has " + rhi::sample_counts_string(have)));
+            REQUIRE_THROWS_MATCHES(
+                test::render_frame(*d, s, settings, 16, 16), rhi::Error,
+                test::IsRhiError(rhi::ErrorCode::Unsupported,
+                                 "msaa " + std::to_string(n) + ": " + std::to_string(n) + " samples are not supported by '" +
+                                     d->info().device_name + "' for colour and depth targets; it has " + rhi::sample_counts_string(have),
+                                 std::to_string(n) + "x MSAA colour and depth targets"));
         }
 }

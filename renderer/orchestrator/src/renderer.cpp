@@ -379,14 +379,9 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.environment_generation = ibl_generation_;
     in.settings = settings;
     in.settings.shadow.cascades = std::clamp(settings.shadow.cascades, 1u, kMaxCascades);
-    // MSAA: a count the device lacks is an error, never a silent clamp (settings.h).
-    const rhi::DeviceInfo& info = device_.info();
-    const uint32_t have = info.color_sample_counts & info.depth_sample_counts;
-    if (settings.msaa == 0 || (settings.msaa & (settings.msaa - 1)) || !(settings.msaa & rhi::kKnownSampleCounts))
-        throw rhi::Error("Renderer::render: msaa " + std::to_string(settings.msaa) + " is not a sample count; use 1, 2, 4 or 8");
-    if (!(settings.msaa & have))
-        throw rhi::Error("Renderer::render: msaa " + std::to_string(settings.msaa) + " is not supported by '" + info.device_name +
-                         "'; it has " + rhi::sample_counts_string(have) + " (colour and depth)");
+    // MSAA: a count the device lacks is an error, never a silent clamp (settings.h). Asked before
+    // anything is made, through the RHI's one check of sample counts.
+    rhi::check_sample_count(device_.info(), settings.msaa, true, true, "Renderer::render: msaa " + std::to_string(settings.msaa));
     in.camera = camera;
     in.width = output.width();
     in.height = output.height();
