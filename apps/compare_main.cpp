@@ -3,7 +3,7 @@
 // Chromium on SwiftShader, everything served from 127.0.0.1) at matched settings: Himalaya's
 // camera on both sides, the same size, no tonemapper unless --tonemap names one, no shadows, no
 // AO, no MSAA, the same environment or none (punctual light only), the file's lights. Writes both
-// images, a heat map and model-viewer's fidelity metrics (apps/image_compare.h) as Markdown and
+// images, a heat map and model-viewer's fidelity metrics (frontend/image_compare.h) as Markdown and
 // JSON. Exit 0 when every comparison was made, 1 when a render failed (the report says which and
 // why), 2 on bad arguments. The browser is shut down on every path, within --viewer-timeout.
 #include <fcntl.h>
@@ -53,7 +53,7 @@ const char* const kByDesign[] = {
     "2048, with its own GGX LUT); Himalaya bakes SH irradiance on the CPU and a GGX prefilter with PDF-based source mips. The "
     "Sample Viewer applies multiple-scattering energy compensation to image light only (Himalaya: --multiscatter).",
     "Sheen albedo scaling: the Sample Viewer's lut_sheen_E.png is not in its npm package; it is given Himalaya's table "
-    "(renderer/src/sheen_albedo_table.h), so the sheen rows do not test that table.",
+    "(renderer/foundations/src/sheen_albedo_table.h), so the sheen rows do not test that table.",
     "Punctual light only (--env none): the Sample Viewer needs an environment even with image light off; it gets a black one.",
     "Environment orientation: the Sample Viewer's environmentRotation is 90 degrees (its default); checked only on uniform "
     "environments here.",
