@@ -43,12 +43,13 @@ const mime = {
 
 // The engine asks for its sheen albedo table (E(NdotV, sheenRoughness) in red) at
 // assets/images/lut_sheen_E.png, which its npm package does not ship. It gets Himalaya's table
-// (renderer/src/sheen_albedo_table.h, 16 x 16, made by scripts/gen_sheen_albedo.py), so the two
+// (renderer/foundations/src/sheen_albedo_table.h, 16 x 16, made by scripts/gen_sheen_albedo.py), so the two
 // sheen albedo scalings use one table: a difference the report names.
 function sheenLut() {
-    const text = fs.readFileSync(path.join(here, "../../renderer/src/sheen_albedo_table.h"), "utf8");
+    const table = "renderer/foundations/src/sheen_albedo_table.h";
+    const text = fs.readFileSync(path.join(here, "../..", table), "utf8");
     const values = [...text.slice(text.indexOf("{")).matchAll(/([0-9.]+)f/g)].map((m) => Number(m[1]));
-    if (values.length !== 256) throw new Error("renderer/src/sheen_albedo_table.h: expected 256 values, found " + values.length);
+    if (values.length !== 256) throw new Error(`${table}: expected 256 values, found ${values.length}`);
     const data = new Uint8Array(256 * 4);
     values.forEach((e, k) => { data.set([Math.round(255 * Math.min(e, 1)), 0, 0, 255], 4 * k); });
     return Buffer.from(encodePng({ width: 16, height: 16, data, channels: 4, depth: 8 }));
@@ -64,7 +65,12 @@ function serve(roots) {
         const parts = decodeURIComponent(url.pathname).split("/").filter(Boolean);
         let base = null, rest = [];
         if (parts[0] === "page.html" && parts.length === 1) { base = here; rest = ["page.html"]; }
-        else if (url.pathname === "/assets/images/lut_sheen_E.png") { res.writeHead(200, { "Content-Type": "image/png" }).end(sheenLut()); return; }
+        else if (url.pathname === "/assets/images/lut_sheen_E.png") {
+            // An error here is the request's (named on stderr, the engine sees a 500), never the server's.
+            try { res.writeHead(200, { "Content-Type": "image/png" }).end(sheenLut()); }
+            catch (e) { log(`error: the sheen table: ${e.message}`); res.writeHead(500).end(); }
+            return;
+        }
         else if (parts[0] === "engine") { base = engine; rest = parts.slice(1); }
         else if (parts[0] === "files" && roots[Number(parts[1])] !== undefined) { base = roots[Number(parts[1])]; rest = parts.slice(2); }
         const file = base && path.resolve(base, ...rest);
