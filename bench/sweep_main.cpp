@@ -6,7 +6,10 @@
 // buffer against the truth. Per preset also the error of two components against their own
 // truths: the shadow light's visibility (raster: shadow maps + PCF + contact shadows, debug
 // mode shadow-visibility) and ambient occlusion (GTAO against cosine-weighted visibility within
-// the same radius). Writes PREFIX.csv, PREFIX.md and (with gnuplot) PREFIX.png (+ .gp/.dat).
+// the same radius), and the image light (issue 35: against truths through pixel centres and
+// box-filtered, with the share of the error on edges and the bias off them; --components-only
+// runs only that, docs/accuracy.md). Writes PREFIX.csv, PREFIX.md and (with gnuplot) PREFIX.png
+// (+ .gp/.dat).
 //
 // The truth's own noise is measured, not assumed: it is traced as two independent halves
 // (seeds 0 and 1); the display RMSE between them over 2 is the standard error of their mean,
