@@ -53,6 +53,25 @@ add_subdirectory(rhi)
 add_subdirectory(rhi_vulkan)
 add_subdirectory(rhi_gl)
 add_subdirectory(rhi_null)
+# The WebGPU backend (issue 30): Dawn's library and header from the npm registry, fetched by
+# scripts/setup.sh into .webgpu/. No silent tier: without them configure fails unless the
+# backend is turned off explicitly (-DHM_TURN_OFF=webgpu), which tiers-off.txt then lists.
+set(HM_TURN_OFF "" CACHE STRING "Test devices and tiers turned off on purpose (printed in the test summary)")
+set(HM_WEBGPU_DIR ${CMAKE_CURRENT_SOURCE_DIR}/.webgpu CACHE PATH "Where scripts/setup.sh put Dawn (lib/libwebgpu_wrapper.so, include/webgpu/webgpu.h)")
+set(HM_WEBGPU_LIBRARY ${HM_WEBGPU_DIR}/lib/libwebgpu_wrapper.so)
+set(HM_WEBGPU_INCLUDE_DIR ${HM_WEBGPU_DIR}/include)
+set(HM_HAVE_WEBGPU OFF)
+if(EXISTS ${HM_WEBGPU_LIBRARY} AND EXISTS ${HM_WEBGPU_INCLUDE_DIR}/webgpu/webgpu.h AND NOT "webgpu" IN_LIST HM_TURN_OFF)
+  set(HM_HAVE_WEBGPU ON)
+  message(STATUS "WebGPU backend: Dawn from ${HM_WEBGPU_DIR}")
+  add_subdirectory(rhi_webgpu)
+elseif(NOT "webgpu" IN_LIST HM_TURN_OFF)
+  message(FATAL_ERROR "WebGPU backend: ${HM_WEBGPU_LIBRARY} or ${HM_WEBGPU_INCLUDE_DIR}/webgpu/webgpu.h not found. Run "
+                      "scripts/setup.sh (it fetches the npm packages bun-webgpu-linux-x64 and react-native-webgpu into .webgpu/), "
+                      "or turn the backend off explicitly with -DHM_TURN_OFF=webgpu")
+else()
+  message(STATUS "WebGPU backend: turned off (HM_TURN_OFF)")
+endif()
 add_subdirectory(rhi_backends)  # rhi::create_device, beside the backends it links (not inside rhi/)
 add_subdirectory(shaders)
 add_subdirectory(renderer)

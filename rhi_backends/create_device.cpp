@@ -3,6 +3,9 @@
 #include "hm/rhi_gl/gl_device.h"
 #include "hm/rhi_null/null_device.h"
 #include "hm/rhi_vulkan/vulkan_device.h"
+#if HM_HAVE_WEBGPU
+#include "hm/rhi_webgpu/webgpu_device.h"
+#endif
 
 namespace hm::rhi {
 
@@ -11,6 +14,12 @@ std::unique_ptr<Device> create_device(const DeviceDesc& desc) {
         case Backend::Vulkan: return vk::create_device(desc);
         case Backend::GL: return gl::create_device(desc);
         case Backend::Null: return null::create_device(desc);
+        case Backend::WebGPU:
+#if HM_HAVE_WEBGPU
+            return webgpu::create_device(desc);
+#else
+            throw Error("WebGPU backend unavailable: this build has none (configured with -DHM_TURN_OFF=webgpu, or Dawn was missing)");
+#endif
     }
     throw Error("rhi::create_device: unknown backend");
 }

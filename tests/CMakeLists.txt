@@ -15,6 +15,13 @@ set(HM_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE FILEPATH "
 # scripts/test.sh prints in its summary.
 set(HM_TURN_OFF "" CACHE STRING "Test devices and tiers turned off on purpose (printed in the test summary)")
 set(hm_full_matrix vulkan gl-osmesa gl-egl vulkan-swiftshader null)
+# webgpu: Dawn on SwiftShader's Vulkan driver (issue 30), compared with lavapipe under the image
+# rule; webgpu-null: Dawn's Null backend, the [contract] cases. Built where Dawn is (HM_HAVE_WEBGPU).
+if(HM_HAVE_WEBGPU)
+  list(APPEND hm_full_matrix webgpu webgpu-null)
+elseif("webgpu" IN_LIST HM_TURN_OFF)
+  list(APPEND hm_tiers_off_early "device webgpu (HM_TURN_OFF=webgpu)")
+endif()
 set(hm_default_backends ${hm_full_matrix})
 if(NOT EXISTS ${HM_SWIFTSHADER_ICD} AND NOT DEFINED CACHE{HM_TEST_BACKENDS} AND NOT "vulkan-swiftshader" IN_LIST HM_TURN_OFF)
   message(FATAL_ERROR "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader test device would drop out of the matrix. "
@@ -23,7 +30,7 @@ if(NOT EXISTS ${HM_SWIFTSHADER_ICD} AND NOT DEFINED CACHE{HM_TEST_BACKENDS} AND 
 endif()
 list(REMOVE_ITEM hm_default_backends ${HM_TURN_OFF})
 set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
-set(hm_tiers_off)
+set(hm_tiers_off ${hm_tiers_off_early})
 foreach(device ${hm_full_matrix})
   if(NOT device IN_LIST HM_TEST_BACKENDS)
     list(APPEND hm_tiers_off "device ${device}")
@@ -48,6 +55,10 @@ set(HM_APP_TEST_ENV ${HM_TEST_ENV} "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-outp
 function(hm_backend_env backend out)
   if(backend STREQUAL "vulkan-swiftshader")
     set(${out} "VK_ICD_FILENAMES=${HM_SWIFTSHADER_ICD}:${HM_LAVAPIPE_ICD}" PARENT_SCOPE)
+  elseif(backend MATCHES "^webgpu")
+    # Dawn's Vulkan backend on SwiftShader (it refuses lavapipe, the parity device) and a
+    # writable XDG_RUNTIME_DIR, which Dawn's Vulkan loader wants.
+    set(${out} "VK_ICD_FILENAMES=${HM_SWIFTSHADER_ICD}:${HM_LAVAPIPE_ICD};XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/test-output/xdg-runtime" PARENT_SCOPE)
   else()
     set(${out} "${HM_TEST_ENV}" PARENT_SCOPE)
   endif()
@@ -153,13 +164,13 @@ function(hm_add_backend_tests target)
     hm_backend_env(${backend} backend_env)
     # The null backend draws nothing: it runs only the cases tagged [contract] (no image).
     set(backend_cases ${cases})
-    if(backend STREQUAL "null")
+    if(backend STREQUAL "null" OR backend STREQUAL "webgpu-null")
       set(backend_cases ${contract_cases})
     endif()
     foreach(name ${backend_cases})
       # Soaks measure our code's leaks and growth over thousands of frames; they run on the Mesa
       # devices, and on SwiftShader they would only add minutes of its JIT (no image is compared).
-      if(backend STREQUAL "vulkan-swiftshader" AND name MATCHES "^soak")
+      if(backend MATCHES "^(vulkan-swiftshader|webgpu)" AND name MATCHES "^soak")
         continue()
       endif()
       hm_register_case("${name} [${backend}]" ${target} "${name}"
@@ -362,3 +373,4 @@ file(WRITE ${CMAKE_BINARY_DIR}/tiers-off.txt "")
 foreach(t ${hm_tiers_off})
   file(APPEND ${CMAKE_BINARY_DIR}/tiers-off.txt "${t}\n")
 endforeach()
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output/xdg-runtime)

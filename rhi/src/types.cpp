@@ -12,6 +12,7 @@ const char* to_string(Backend b) {
         case Backend::Vulkan: return "vulkan";
         case Backend::GL: return "gl";
         case Backend::Null: return "null";
+        case Backend::WebGPU: return "webgpu";
     }
     return "?";
 }
@@ -141,6 +142,7 @@ const char* to_string(TimerSource s) {
         case TimerSource::GpuTimestamp: return "gpu timestamps";
         case TimerSource::WallClockFinish: return "wall clock around glFinish (llvmpipe timer queries under-report)";
         case TimerSource::NotMeasured: return "not measured (null backend)";
+        case TimerSource::PassBoundary: return "GPU timestamps at pass boundaries (WebGPU: a point inside a pass counts at its end)";
     }
     return "?";
 }

@@ -31,7 +31,12 @@ BackendConfig parse_backend(const std::string& name) {
     if (name == "vulkan-swiftshader")
         return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
     if (name == "null") return {"null", rhi::Backend::Null, rhi::GlContext::Osmesa, "", "null"};
-    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader or null");
+    // WebGPU through Dawn: on SwiftShader's Vulkan driver (Dawn refuses lavapipe), and on Dawn's
+    // Null backend for the contract's non-image cases.
+    if (name == "webgpu") return {"webgpu", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, "SwiftShader", "dawn"};
+    if (name == "webgpu-null") return {"webgpu-null", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, "Null", "dawn-null"};
+    throw std::runtime_error("HM_TEST_BACKEND='" + name +
+                             "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader, webgpu, webgpu-null or null");
 }
 
 const BackendConfig& backend_under_test() {
@@ -46,7 +51,7 @@ const BackendConfig& parity_backend() {
     // HM_TEST_PARITY_BACKEND overrides (the GPU machine has no OSMesa: compare with gl-egl).
     static const BackendConfig cfg = [] {
         if (const char* env = std::getenv("HM_TEST_PARITY_BACKEND")) return parse_backend(env);
-        if (backend_under_test().family == "swiftshader") {
+        if (backend_under_test().family == "swiftshader" || backend_under_test().family == "dawn") {
             // Both ICDs are loaded in SwiftShader's test processes: pick lavapipe by name.
             BackendConfig lvp = parse_backend("vulkan");
             lvp.adapter = "llvmpipe";

@@ -21,8 +21,8 @@ struct Error : std::runtime_error {
 };
 
 // Null: no GPU; validates and records every call, draws nothing (rhi_null/, for CI of the
-// contract and for a porter's first build).
-enum class Backend : uint8_t { Vulkan, GL, Null };
+// contract and for a porter's first build). WebGPU: Dawn (rhi_webgpu/), where it was built.
+enum class Backend : uint8_t { Vulkan, GL, Null, WebGPU };
 const char* to_string(Backend b);
 
 // How the GL backend obtains its context. Chosen at run time so one binary serves a CPU box
@@ -346,8 +346,10 @@ enum class IndexType : uint8_t { U16, U32 };
 // ---- Timers -----------------------------------------------------------------------------------
 // How a timer was measured. llvmpipe GL timer queries under-report, so the GL backend on a
 // software driver times with the wall clock around glFinish and says so.
-// NotMeasured: the null backend, which runs nothing (ms is 0).
-enum class TimerSource : uint8_t { GpuTimestamp, WallClockFinish, NotMeasured };
+// NotMeasured: the null backend, which runs nothing (ms is 0). PassBoundary: GPU timestamps
+// written only where a pass begins or ends (WebGPU core): a timer point inside a pass counts at
+// that pass's end.
+enum class TimerSource : uint8_t { GpuTimestamp, WallClockFinish, NotMeasured, PassBoundary };
 const char* to_string(TimerSource s);
 
 struct TimerResult {

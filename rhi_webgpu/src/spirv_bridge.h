@@ -1,0 +1,32 @@
+// The one shader pipeline's WebGPU step: the same glslang SPIR-V every backend gets, rewritten
+// for Tint's SPIR-V reader (docs/porting.md, "Porting to WebGPU"):
+// - combined image samplers: Tint splits `sampler2D` at binding B into a texture at B and a
+//   sampler at B + 1, so every binding is first doubled (RHI binding B -> 2B, its sampler 2B + 1);
+// - push constants (a storage class Tint does not read): the block becomes a uniform block at
+//   (push_set, kPushBinding), fed from a per-device ring at a dynamic offset.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
+namespace hm::webgpu {
+
+// Where the RHI's binding B of a set lands in WebGPU, and its sampler.
+inline constexpr uint32_t texture_binding(uint32_t b) { return 2 * b; }
+inline constexpr uint32_t sampler_binding(uint32_t b) { return 2 * b + 1; }
+// The push-constant block's uniform binding (below WebGPU's 1000 bindings per group).
+inline constexpr uint32_t kPushBinding = 998;
+
+// Access the shader declares for each resource variable, by RHI (set, binding).
+struct ResourceAccess {
+    bool non_readable = false;  // GLSL writeonly
+    bool non_writable = false;  // GLSL readonly
+};
+std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv);
+
+// The rewritten module; push_set < 0: the shader has no push-constant block to move.
+std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set);
+
+}  // namespace hm::webgpu
