@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "hm/rhi/types.h"
+
 namespace hm::webgpu {
 
 // Where the RHI's binding B of a set lands in WebGPU, and its sampler.
@@ -25,6 +27,10 @@ struct ResourceAccess {
     bool non_writable = false;  // GLSL readonly
 };
 std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv);
+
+// The format a storage texture of `f` gets in WebGPU, whose core storage formats lack R8, RG8,
+// R16F and RG16F (the backend allocates the wider format and converts uploads and readbacks).
+rhi::Format storage_format(rhi::Format f);
 
 // The rewritten module; push_set < 0: the shader has no push-constant block to move.
 std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set);

@@ -152,11 +152,15 @@ WgBuffer::WgBuffer(WebGpuDevice& d, const rhi::BufferDesc& desc) : rhi::Buffer(d
 }
 WgBuffer::~WgBuffer() { device_.charge(-int64_t(size_)); }
 
-WgTexture::WgTexture(WebGpuDevice& d, const rhi::TextureDesc& desc) : rhi::Texture(desc), device_(d), live_(d.live()) {
+WgTexture::WgTexture(WebGpuDevice& d, const rhi::TextureDesc& desc)
+    : rhi::Texture(desc),
+      device_(d),
+      live_(d.live()),
+      wgpu_format_(desc.usage & rhi::kTextureStorage ? storage_format(desc.format) : desc.format) {
     WGPUTextureDescriptor td = WGPU_TEXTURE_DESCRIPTOR_INIT;
     td.label = view(desc.name);
     td.size = {desc.width, desc.height, desc.layers};
-    td.format = to_wgpu(desc.format);
+    td.format = to_wgpu(wgpu_format_);
     td.mipLevelCount = desc.mips;
     td.sampleCount = desc.samples;
     td.dimension = WGPUTextureDimension_2D;
@@ -170,7 +174,7 @@ WgTexture::WgTexture(WebGpuDevice& d, const rhi::TextureDesc& desc) : rhi::Textu
     }
     texture_ = TextureH(d.checked("create_texture '" + desc.name + "' (" + rhi::to_string(desc.format) + ")",
                                   [&] { return api().DeviceCreateTexture(d.device(), &td); }));
-    for (uint32_t m = 0; m < desc.mips; ++m) bytes_ += rhi::image_bytes(desc.format, width(m), height(m)) * desc.layers;
+    for (uint32_t m = 0; m < desc.mips; ++m) bytes_ += rhi::image_bytes(wgpu_format_, width(m), height(m)) * desc.layers;
     bytes_ *= desc.samples;
     d.charge(int64_t(bytes_));
 }
@@ -255,6 +259,11 @@ WGPUShaderModule WgShader::module(int push_set) const {
         WGPUShaderSourceSPIRV src = WGPU_SHADER_SOURCE_SPIRV_INIT;
         src.codeSize = uint32_t(words.size());
         src.code = words.data();
+        // WGSL's uniformity rule for derivatives (implicit-LOD and compare sampling) is stricter
+        // than GLSL's: Dawn's SPIR-V option relaxes it, as GLSL drivers behave.
+        WGPUDawnShaderModuleSPIRVOptionsDescriptor options = WGPU_DAWN_SHADER_MODULE_SPIRV_OPTIONS_DESCRIPTOR_INIT;
+        options.allowNonUniformDerivatives = true;
+        src.chain.next = &options.chain;
         WGPUShaderModuleDescriptor md = WGPU_SHADER_MODULE_DESCRIPTOR_INIT;
         md.nextInChain = &src.chain;
         md.label = view(name());
@@ -389,7 +398,7 @@ WGPUBindGroupLayout WebGpuDevice::bind_group_layout(const rhi::BindGroupLayoutDe
                     break;
                 }
                 case rhi::BindingType::StorageTexture:
-                    w.storageTexture.format = to_wgpu(e.storage_format);
+                    w.storageTexture.format = to_wgpu(storage_format(e.storage_format));
                     w.storageTexture.viewDimension =
                         e.texture_type == rhi::TextureType::Tex2D ? WGPUTextureViewDimension_2D : WGPUTextureViewDimension_2DArray;
                     w.storageTexture.access = acc == 'w'   ? WGPUStorageTextureAccess_WriteOnly
@@ -915,7 +924,16 @@ void WebGpuDevice::do_write_buffer(rhi::Buffer& b, uint64_t offset, std::span<co
 
 void WebGpuDevice::do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
     const auto& tex = static_cast<WgTexture&>(t);
-    CopyRows r = copy_rows(t.desc().format, t.width(mip), t.height(mip));
+    CopyRows r = copy_rows(tex.wgpu_format(), t.width(mip), t.height(mip));
+    std::vector<std::byte> wide;
+    if (tex.wgpu_format() != t.desc().format) {
+        // Widen each texel: the RHI's channels first, the rest zero.
+        uint32_t from = rhi::texel_size(t.desc().format), to = rhi::texel_size(tex.wgpu_format());
+        size_t texels = data.size() / from;
+        wide.assign(texels * to, std::byte{0});
+        for (size_t i = 0; i < texels; ++i) std::memcpy(wide.data() + i * to, data.data() + i * from, from);
+        data = wide;
+    }
     WGPUTexelCopyTextureInfo dst = WGPU_TEXEL_COPY_TEXTURE_INFO_INIT;
     dst.texture = tex.handle();
     dst.mipLevel = mip;
@@ -931,7 +949,10 @@ void WebGpuDevice::do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t laye
 }
 
 void WebGpuDevice::record_readback(WGPUCommandEncoder enc, const rhi::Texture& t, uint32_t mip, uint32_t layer, Readback& out) {
-    CopyRows r = copy_rows(t.desc().format, t.width(mip), t.height(mip));
+    const rhi::Format wf = static_cast<const WgTexture&>(t).wgpu_format();
+    CopyRows r = copy_rows(wf, t.width(mip), t.height(mip));
+    out.texel = rhi::texel_size(wf);
+    out.rhi_texel = rhi::texel_size(t.desc().format);
     out.width = t.width(mip);
     out.height = t.height(mip);
     out.row_bytes = r.row_bytes;

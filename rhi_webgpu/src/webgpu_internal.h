@@ -110,6 +110,8 @@ public:
     WgTexture(WebGpuDevice& d, const rhi::TextureDesc& desc);
     ~WgTexture() override;
     WGPUTexture handle() const { return texture_.get(); }
+    // The format WebGPU holds it in (wider than the RHI's for storage formats WebGPU lacks).
+    rhi::Format wgpu_format() const { return wgpu_format_; }
     // A 2D view of one mip and layer (attachments, resolve targets, storage).
     WGPUTextureView view_2d(uint32_t mip, uint32_t layer) const;
     // The whole texture as its RHI type (sampling).
@@ -121,6 +123,7 @@ private:
     WebGpuDevice& device_;
     Live live_;
     uint64_t bytes_ = 0;
+    rhi::Format wgpu_format_;
     TextureH texture_;
     mutable std::map<std::string, ViewH> views_;
 };
@@ -211,6 +214,7 @@ private:
 struct Readback {
     BufferH buffer;
     uint32_t width = 0, height = 0, row_bytes = 0, padded_row = 0, rows = 0;
+    uint32_t texel = 0, rhi_texel = 0;  // a widened storage format keeps the first rhi_texel bytes
 };
 
 class WebGpuDevice final : public rhi::Device {

@@ -19,8 +19,9 @@ using WgpuSetImmediateData = void (*)(void* encoder, uint32_t offset, void const
 
 #define HM_WGPU_FUNCTIONS(X)                                                                                                               \
     X(CreateInstance)                                                                                                                      \
-    X(InstanceRequestAdapter) X(InstanceProcessEvents) X(InstanceRelease) X(AdapterGetInfo) X(AdapterInfoFreeMembers) X(AdapterGetLimits)  \
-        X(AdapterHasFeature) X(AdapterRequestDevice) X(AdapterRelease) X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler) \
+    X(InstanceRequestAdapter)                                                                                                              \
+    X(InstanceProcessEvents) X(InstanceRelease) X(AdapterGetInfo) X(AdapterInfoFreeMembers) X(AdapterGetLimits) X(AdapterHasFeature)       \
+        X(AdapterRequestDevice) X(AdapterRelease) X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler)                      \
             X(DeviceCreateShaderModule) X(DeviceCreateBindGroupLayout) X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout)              \
                 X(DeviceCreateRenderPipeline) X(DeviceCreateComputePipeline) X(DeviceCreateCommandEncoder) X(DeviceCreateQuerySet) X(      \
                     DeviceGetQueue) X(DeviceRelease) X(DevicePushErrorScope) X(DevicePopErrorScope) X(DeviceHasFeature) X(DeviceGetLimits) \
