@@ -285,9 +285,16 @@ rhi::Format storage_format(rhi::Format f) {
 
 std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv) {
     std::vector<uint32_t> words = spirv;
-    std::map<uint32_t, uint32_t> set, binding;
-    std::map<uint32_t, ResourceAccess> access;
+    std::map<uint32_t, uint32_t> set, binding, var_type, pointee;
+    std::map<uint32_t, ResourceAccess> access, struct_access;
     for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
+        // glslang marks a readonly / writeonly buffer on its block's members.
+        if (op == kOpMemberDecorate && count >= 4 && words[i + 3] == kDecorationNonWritable)
+            struct_access[words[i + 1]].non_writable = true;
+        if (op == kOpMemberDecorate && count >= 4 && words[i + 3] == kDecorationNonReadable)
+            struct_access[words[i + 1]].non_readable = true;
+        if (op == kOpVariable && count >= 4) var_type[words[i + 2]] = words[i + 1];
+        if (op == kOpTypePointer && count == 4) pointee[words[i + 1]] = words[i + 3];
         if (op != kOpDecorate || count < 3) return;
         uint32_t id = words[i + 1], deco = words[i + 2];
         if (deco == kDecorationDescriptorSet && count > 3) set[id] = words[i + 3];
@@ -296,7 +303,14 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
         if (deco == kDecorationNonWritable) access[id].non_writable = true;
     });
     std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> out;
-    for (const auto& [id, b] : binding) out[{set.count(id) ? set[id] : 0, b}] = access[id];
+    for (const auto& [id, b] : binding) {
+        ResourceAccess a = access[id];
+        if (auto it = struct_access.find(pointee[var_type[id]]); it != struct_access.end()) {
+            a.non_writable |= it->second.non_writable;
+            a.non_readable |= it->second.non_readable;
+        }
+        out[{set.count(id) ? set[id] : 0, b}] = a;
+    }
     return out;
 }
 

@@ -723,6 +723,13 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     a.AdapterGetLimits(adapter_, &limits);
 
     WGPUDeviceDescriptor dd = WGPU_DEVICE_DESCRIPTOR_INIT;
+    // Dawn rounds timestamps to 100 us for the web's privacy rules unless told otherwise: a
+    // profiler wants them exact (the GPU passes here are often shorter than that).
+    const char* disabled[] = {"timestamp_quantization"};
+    WGPUDawnTogglesDescriptor toggles = WGPU_DAWN_TOGGLES_DESCRIPTOR_INIT;
+    toggles.disabledToggleCount = 1;
+    toggles.disabledToggles = disabled;
+    dd.nextInChain = &toggles.chain;
     dd.requiredFeatureCount = features.size();
     dd.requiredFeatures = features.data();
     dd.requiredLimits = &limits;  // everything the adapter has (WebGPU's defaults are lower)

@@ -20,19 +20,20 @@ using WgpuSetImmediateData = void (*)(void* encoder, uint32_t offset, void const
 #define HM_WGPU_FUNCTIONS(X)                                                                                                               \
     X(CreateInstance)                                                                                                                      \
     X(InstanceRequestAdapter)                                                                                                              \
-    X(InstanceProcessEvents) X(InstanceRelease) X(AdapterGetInfo) X(AdapterInfoFreeMembers) X(AdapterGetLimits) X(AdapterHasFeature)       \
-        X(AdapterRequestDevice) X(AdapterRelease) X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler)                      \
-            X(DeviceCreateShaderModule) X(DeviceCreateBindGroupLayout) X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout)              \
-                X(DeviceCreateRenderPipeline) X(DeviceCreateComputePipeline) X(DeviceCreateCommandEncoder) X(DeviceCreateQuerySet) X(      \
-                    DeviceGetQueue) X(DeviceRelease) X(DevicePushErrorScope) X(DevicePopErrorScope) X(DeviceHasFeature) X(DeviceGetLimits) \
-                    X(BufferMapAsync) X(BufferGetConstMappedRange) X(BufferUnmap) X(BufferRelease) X(TextureCreateView) X(TextureRelease)  \
-                        X(TextureViewRelease) X(SamplerRelease) X(ShaderModuleRelease) X(BindGroupLayoutRelease) X(BindGroupRelease)       \
-                            X(PipelineLayoutRelease) X(RenderPipelineRelease) X(ComputePipelineRelease) X(QuerySetRelease) X(QueueSubmit)  \
-                                X(QueueWriteBuffer) X(QueueWriteTexture) X(QueueOnSubmittedWorkDone) X(QueueRelease) X(                    \
-                                    CommandEncoderBeginRenderPass) X(CommandEncoderBeginComputePass) X(CommandEncoderCopyTextureToBuffer)  \
-                                    X(CommandEncoderCopyBufferToBuffer) X(CommandEncoderResolveQuerySet) X(CommandEncoderFinish)           \
-                                        X(CommandEncoderRelease) X(CommandEncoderPushDebugGroup) X(CommandEncoderPopDebugGroup)            \
-                                            X(CommandBufferRelease) X(RenderPassEncoderSetPipeline) X(RenderPassEncoderSetBindGroup)       \
+    X(InstanceProcessEvents)                                                                                                               \
+    X(InstanceRelease) X(AdapterGetInfo) X(AdapterInfoFreeMembers) X(AdapterGetLimits) X(AdapterHasFeature) X(AdapterRequestDevice)        \
+        X(AdapterRelease) X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler) X(DeviceCreateShaderModule) X(               \
+            DeviceCreateBindGroupLayout) X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout) X(DeviceCreateRenderPipeline)              \
+            X(DeviceCreateComputePipeline) X(DeviceCreateCommandEncoder) X(DeviceCreateQuerySet) X(DeviceGetQueue) X(DeviceRelease) X(     \
+                DevicePushErrorScope) X(DevicePopErrorScope) X(DeviceHasFeature) X(DeviceGetLimits) X(BufferMapAsync)                      \
+                X(BufferGetConstMappedRange) X(BufferUnmap) X(BufferRelease) X(TextureCreateView) X(TextureRelease) X(TextureViewRelease)  \
+                    X(SamplerRelease) X(ShaderModuleRelease) X(BindGroupLayoutRelease) X(BindGroupRelease) X(PipelineLayoutRelease)        \
+                        X(RenderPipelineRelease) X(ComputePipelineRelease) X(QuerySetRelease) X(QueueSubmit) X(QueueWriteBuffer)           \
+                            X(QueueWriteTexture) X(QueueOnSubmittedWorkDone) X(QueueRelease) X(CommandEncoderBeginRenderPass)              \
+                                X(CommandEncoderBeginComputePass) X(CommandEncoderCopyTextureToBuffer) X(CommandEncoderCopyBufferToBuffer) \
+                                    X(CommandEncoderResolveQuerySet) X(CommandEncoderFinish) X(CommandEncoderRelease)                      \
+                                        X(CommandEncoderPushDebugGroup) X(CommandEncoderPopDebugGroup) X(CommandBufferRelease)             \
+                                            X(RenderPassEncoderSetPipeline) X(RenderPassEncoderSetBindGroup)                               \
                                                 X(RenderPassEncoderSetVertexBuffer) X(RenderPassEncoderSetIndexBuffer)                     \
                                                     X(RenderPassEncoderSetViewport) X(RenderPassEncoderSetScissorRect)                     \
                                                         X(RenderPassEncoderDraw) X(RenderPassEncoderDrawIndexed) X(RenderPassEncoderEnd)   \

@@ -8,12 +8,13 @@
 
 namespace hm::webgpu::lib {
 
-#define HM_LIB_FORMATS(X)                                                                                                                \
-    X(R8Unorm, 0x01)                                                                                                                     \
-    X(R16Float, 0x07)                                                                                                                    \
-    X(RG8Unorm, 0x08) X(R32Float, 0x0C) X(R32Uint, 0x0D) X(RG16Float, 0x11) X(RGBA8Unorm, 0x12) X(RGBA8UnormSrgb, 0x13)                  \
-        X(BGRA8Unorm, 0x17) X(BGRA8UnormSrgb, 0x18) X(RGB10A2Unorm, 0x1A) X(RG11B10Ufloat, 0x1B) X(RG32Float, 0x1D) X(RGBA16Float, 0x22) \
-            X(RGBA32Float, 0x23) X(Depth32Float, 0x2A) X(BC5RGUnorm, 0x34)
+#define HM_LIB_FORMATS(X)                                                                                                                 \
+    X(R8Unorm, 0x01)                                                                                                                      \
+    X(R16Float, 0x07)                                                                                                                     \
+    X(RG8Unorm, 0x08)                                                                                                                     \
+    X(R32Float, 0x0C) X(R32Uint, 0x0D) X(RG16Float, 0x11) X(RGBA8Unorm, 0x12) X(RGBA8UnormSrgb, 0x13) X(BGRA8Unorm, 0x17)                 \
+        X(BGRA8UnormSrgb, 0x18) X(RGB10A2Unorm, 0x1A) X(RG11B10Ufloat, 0x1B) X(RG32Float, 0x1D) X(RGBA16Float, 0x22) X(RGBA32Float, 0x23) \
+            X(Depth32Float, 0x2A) X(BC5RGUnorm, 0x34)
 #define HM_LIB_FORMAT_CONST(name, value) inline constexpr WGPUTextureFormat name = WGPUTextureFormat(value);
 HM_LIB_FORMATS(HM_LIB_FORMAT_CONST)
 #undef HM_LIB_FORMAT_CONST

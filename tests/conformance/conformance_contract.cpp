@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "../support/harness.h"
+#include "../support/skip.h"
 
 using namespace hm;
 
@@ -18,6 +19,7 @@ std::vector<std::byte> pattern(size_t n, int seed) {
 
 TEST_CASE("buffers and textures read back what was written", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
+    if (test::runs_no_work(*d)) return test::skip(test::kNoWorkReason);
     for (rhi::Memory memory : {rhi::Memory::GpuOnly, rhi::Memory::Upload, rhi::Memory::Readback}) {
         auto b = d->create_buffer({.size = 1024, .usage = rhi::kBufferStorage, .memory = memory, .name = "b"});
         const auto data = pattern(1024, int(memory));

@@ -7,6 +7,7 @@
 #include <array>
 
 #include "../support/harness.h"
+#include "../support/skip.h"
 #include "conformance_common.h"
 
 using namespace hm;
@@ -107,7 +108,10 @@ TEST_CASE("write_buffer refuses an Upload buffer that a pending submission reads
     CHECK(id2 < id3);
     d->wait(id3);
     d->write_buffer(*storage, 0, data);
-    CHECK(d->read_buffer(*storage) == data);
+    if (test::runs_no_work(*d))
+        test::skip(test::kNoWorkReason);
+    else
+        CHECK(d->read_buffer(*storage) == data);
     test::require_no_messages(*d, "write refusal");
 }
 
@@ -133,6 +137,7 @@ TEST_CASE("rhi::FrameRing writes each copy only after the submission that read i
 
 TEST_CASE("read_texture in a list delivers the bytes for its own submission", "[conformance][contract]") {
     auto d = test::make_device(test::backend_under_test());
+    if (test::runs_no_work(*d)) return test::skip(test::kNoWorkReason);
     auto t = d->create_texture({.format = rhi::Format::RGBA8, .width = 8, .height = 4, .name = "uploaded"});
     const auto one = pattern(8 * 4 * 4, 1), two = pattern(8 * 4 * 4, 2);
     d->write_texture(*t, 0, 0, one);

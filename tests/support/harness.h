@@ -57,6 +57,12 @@ bool live_parity();
 // (compared under an ImageRule, not bit for bit).
 bool parity_is_independent();
 BackendConfig parse_backend(const std::string& name);
+// Dawn's Null backend (test device webgpu-null) validates every call and executes none: what a
+// copy or readback returns there is undefined, so contract cases skip their byte comparisons.
+inline bool runs_no_work(const rhi::Device& d) {
+    return d.info().backend == rhi::Backend::WebGPU && d.info().device_name == "Null backend";
+}
+inline constexpr const char* kNoWorkReason = "Dawn's Null backend executes no copies: readback bytes are undefined there";
 
 // A device with validation on (Vulkan: the Khronos layer; GL: KHR_debug). Fails the test
 // (throws) if the backend cannot start. `sync_validation`
