@@ -10,8 +10,9 @@
 
 namespace hm::apps {
 
-inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = {{"vulkan", rhi::Backend::Vulkan},
-                                                                                  {"gl", rhi::Backend::GL}};
+// webgpu: Dawn (rhi_webgpu/); a build without it says so when the device is made.
+inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = {
+    {"vulkan", rhi::Backend::Vulkan}, {"gl", rhi::Backend::GL}, {"webgpu", rhi::Backend::WebGPU}};
 inline const std::vector<std::pair<std::string, rhi::GlContext>> kGlContextChoices = {{"osmesa", rhi::GlContext::Osmesa},
                                                                                       {"egl", rhi::GlContext::Egl}};
 

@@ -62,13 +62,14 @@ void add_options(CommandLine& cl, Options& o) {
             "demo (default), demo-lights (point and spot lights only),\nstress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES] (animated "
             "skinned tubes),\nor a .gltf/.glb file",
             o.scene)
-        .choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.backend, kBackendChoices)
+        .choice("--backend", "vulkan|gl|webgpu", "rendering backend (default vulkan; webgpu: Dawn, --adapter picks its adapter)", o.backend,
+                kBackendChoices)
         .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
                 [&o](const std::string& n, const std::string& v) {
                     o.gl_context_given = true;
                     o.gl_context = CommandLine::pick(kGlContextChoices, n, v);
                 })
-        .text("--adapter", "TEXT", "pick the GPU / EGL device whose name contains TEXT", o.adapter)
+        .text("--adapter", "TEXT", "pick the GPU / EGL device / Dawn adapter whose name contains TEXT", o.adapter)
         .size("--size", "output size in pixels (default 1280x720)", o.width, o.height)
         .text("--camera", "INDEX|NAME", "a glTF camera; default: automatic framing of the scene's bounds", o.camera)
         .text("--env", "FILE|none",

@@ -4,6 +4,14 @@
 add_executable(hm_bench bench_main.cpp grid.cpp raw_vulkan.cpp raw_gl.cpp stats.cpp)
 target_include_directories(hm_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/rhi_gl/src)
 target_link_libraries(hm_bench PRIVATE hm_app_options hm_renderer hm_rhi_backends hm_rhi_gl hm_rhi Vulkan::Vulkan)
+# raw_webgpu.cpp: the raw WebGPU loop (issue 30), on Dawn's device from the WebGPU backend.
+if(HM_HAVE_WEBGPU)
+  target_sources(hm_bench PRIVATE raw_webgpu.cpp)
+  target_include_directories(hm_bench PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
+  target_link_libraries(hm_bench PRIVATE hm_rhi_webgpu)
+else()
+  target_sources(hm_bench PRIVATE raw_webgpu_missing.cpp)
+endif()
 
 # hm_sweep (issue 6): accuracy against time per quality knob, against a supersampled reference.
 add_executable(hm_sweep sweep_main.cpp stats.cpp)

@@ -101,8 +101,9 @@ const std::vector<std::pair<std::string, rhi::Backend>> kBenchBackends = [] {
 }();
 
 void add_options(apps::CommandLine& cl, Options& o) {
-    cl.custom("--backends", "vulkan,gl,null",
-              "which backends (default vulkan,gl; null: the grid through the validation layer and the null backend, no raw loop, for "
+    cl.custom("--backends", "vulkan,gl,webgpu,null",
+              "which backends (default vulkan,gl; webgpu: Dawn, --adapter picks its adapter; null: the grid through the validation layer "
+              "and the null backend, no raw loop, for "
               "the layer's own cost)",
               [&o](const std::string& n, const std::string& v) { o.backends = parse_list(v, n, kBenchBackends); })
         .choice("--gl-context", "egl|osmesa", "GL context provider (default egl: the GPU machine has only EGL)", o.device.gl_context,
@@ -460,7 +461,10 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
                       .device = o.device};
     const std::string backend = rhi::to_string(api);
     const bool vk = api == rhi::Backend::Vulkan;
-    const bench::GridResult g = raw ? (vk ? bench::run_raw_vulkan(c) : bench::run_raw_gl(c)) : bench::run_rhi_grid(c, api);
+    const bench::GridResult g = !raw                          ? bench::run_rhi_grid(c, api)
+                                : vk                          ? bench::run_raw_vulkan(c)
+                                : api == rhi::Backend::WebGPU ? bench::run_raw_webgpu(c)
+                                                              : bench::run_raw_gl(c);
     Row row{.section = "grid",
             .backend = backend,
             .impl = raw ? "raw" : "rhi",

@@ -37,6 +37,8 @@ else
   echo "collect.sh: no Khronos validation layer here (apt-get install vulkan-validationlayers); the parity stage needs it" >&2
   exit 1
 fi
+# Dawn for the webgpu stage (issue 30), gzipped (19.7 MB -> about 7): bench/device_env.sh unpacks it.
+[ -f .webgpu/lib/libwebgpu_wrapper.so ] && gzip -9 -c .webgpu/lib/libwebgpu_wrapper.so > .benchlib/libwebgpu_wrapper.so.gz
 du -sh .benchbin .benchlib .benchlib/vklayer
 ls .benchlib .benchlib/vklayer
 # What the device call carries: .benchbin, .benchlib and .gl (the loader .debs) together.

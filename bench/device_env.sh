@@ -27,3 +27,10 @@ if [ -f .benchlib/vklayer/libVkLayer_khronos_validation.so.gz ]; then
 else
   echo "device_env: no .benchlib/vklayer (run bench/collect.sh): the parity stage will fail without the layer" >&2
 fi
+# Dawn (the WebGPU backend's library) carried by bench/collect.sh.
+if [ -f .benchlib/libwebgpu_wrapper.so.gz ]; then
+  gzip -dc .benchlib/libwebgpu_wrapper.so.gz > /tmp/libwebgpu_wrapper.so
+  export HM_WEBGPU_LIBRARY=/tmp/libwebgpu_wrapper.so
+fi
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/hm-xdg-runtime}
+mkdir -p "$XDG_RUNTIME_DIR"

@@ -51,6 +51,8 @@ extern const char* const kGridFragmentGl;
 
 GridResult run_raw_vulkan(const GridCase& c);
 GridResult run_raw_gl(const GridCase& c);
+// Built where the WebGPU backend is (HM_HAVE_WEBGPU); elsewhere it throws, saying so.
+GridResult run_raw_webgpu(const GridCase& c);
 // `backend` Null isolates the validation layer's own cost per call (the null backend does
 // nothing per draw).
 GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend);

@@ -12,10 +12,13 @@
 # its stages). The bench stage runs every section but throughput; the throughput stage (issue 29:
 # frames per second of the demo and the stress scene at 1, 2 and 3 frames in flight, with CPU
 # record and GPU time per frame) runs on its own, so a cut-short bench stage does not lose it.
+# webgpu (issue 30): hm_bench's grid and scene sections and the conformance/renderer parity on
+# Dawn-on-NVIDIA (--backends webgpu --adapter NVIDIA), into webgpu-nvidia.csv, webgpu-log.txt and
+# webgpu-parity.txt; part of the bench and parity stages' work, its own stage so it can be run alone.
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench throughput parity sweep pcache} "
+stages=" ${HM_STAGES:-bench throughput parity webgpu sweep pcache} "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -52,6 +55,20 @@ mkdir -p /tmp/hm-test-output
   echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
+fi
+if [[ $stages == *" webgpu "* ]]; then
+timeout ${HM_WEBGPU_TIMEOUT:-200} $B/hm_bench --label nvidia-webgpu --csv "$OUT/webgpu-nvidia.csv" --backends webgpu --adapter NVIDIA \
+  --sections scene,grid "$@" 2>&1 | tee "$OUT/webgpu-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/webgpu-log.txt"
+{
+  for bin in hm_conformance hm_renderer_tests; do
+    echo "== HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan $bin"
+    HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan \
+      timeout ${HM_PARITY_TIMEOUT:-100} $B/$bin 2>&1
+    echo "exit: $?"
+  done
+} > "$OUT/webgpu-parity.txt"
+grep -E "parity|passed|failed|exit:|\[note\]" "$OUT/webgpu-parity.txt" | tail -40
 fi
 if [[ $stages == *" sweep "* ]]; then
   size=${HM_SWEEP_SIZE:-1920x1080}

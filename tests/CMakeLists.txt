@@ -154,6 +154,26 @@ endfunction()
 # hm_add_backend_tests(<target> sources...): one executable; each TEST_CASE found in the
 # sources is registered once per backend as "<case> [<backend>]". (Catch2 v2's
 # catch_discover_tests cannot register one target twice, so the cases are read from source.)
+# The webgpu devices (Dawn on SwiftShader, Dawn's Null backend) run the conformance suite and the
+# renderer tests by default; HM_WEBGPU_FULL registers every device test on them (issue 30: the
+# other binaries need features WebGPU core lacks or cost more minutes than CI has, docs/porting.md).
+option(HM_WEBGPU_FULL "Register every device test on the webgpu devices, not only conformance and renderer tests" OFF)
+set(hm_webgpu_targets hm_conformance hm_renderer_tests)
+# The renderer cases the webgpu device runs by default: a representative set (the demo's passes,
+# shadows, blending, skinning, frames in flight, the frame graph). The whole renderer set costs
+# about 12 minutes on Dawn + SwiftShader on the 2-core box (issue 30), past CI's budget.
+set(hm_webgpu_renderer_cases
+    "demo scene renders every pass it needs, identically on both backends"
+    "no shadow-casting light: no shadow pass and no shadow map"
+    "an empty scene clears to the background"
+    "defect 2: a blended quad keeps its colour over the sky"
+    "a bent two-joint skinned cylinder renders with parity, its arm where the skinning equation puts it"
+    "frames in flight 1, 2 and 3 render identical images, each frame its own"
+    "frame graph: a write makes a new version, and reading or writing an older one is refused"
+    "texture pool: the generation changes exactly when the texture is re-created")
+if(HM_HAVE_WEBGPU AND NOT HM_WEBGPU_FULL)
+  list(APPEND hm_tiers_off "webgpu devices: conformance and a representative renderer subset only (HM_WEBGPU_FULL=OFF)")
+endif()
 function(hm_add_backend_tests target)
   add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE hm_test_support)
@@ -161,6 +181,9 @@ function(hm_add_backend_tests target)
                                                HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   hm_catch_cases(cases contract_cases ${ARGN})
   foreach(backend ${HM_TEST_BACKENDS})
+    if(backend MATCHES "^webgpu" AND NOT HM_WEBGPU_FULL AND NOT target IN_LIST hm_webgpu_targets)
+      continue()
+    endif()
     hm_backend_env(${backend} backend_env)
     # The null backend draws nothing: it runs only the cases tagged [contract] (no image).
     set(backend_cases ${cases})
@@ -168,6 +191,9 @@ function(hm_add_backend_tests target)
       set(backend_cases ${contract_cases})
     endif()
     foreach(name ${backend_cases})
+      if(backend STREQUAL "webgpu" AND target STREQUAL "hm_renderer_tests" AND NOT HM_WEBGPU_FULL AND NOT name IN_LIST hm_webgpu_renderer_cases)
+        continue()
+      endif()
       # Soaks measure our code's leaks and growth over thousands of frames; they run on the Mesa
       # devices, and on SwiftShader they would only add minutes of its JIT (no image is compared).
       if(backend MATCHES "^(vulkan-swiftshader|webgpu)" AND name MATCHES "^soak")
@@ -374,3 +400,22 @@ foreach(t ${hm_tiers_off})
   file(APPEND ${CMAKE_BINARY_DIR}/tiers-off.txt "${t}\n")
 endforeach()
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output/xdg-runtime)
+
+# Issue 30: the WebGPU backend against the library it loads (functions, enum values), and a
+# missing or foreign library refused by name. Each case in its own process (the library is
+# loaded once per process).
+if(HM_HAVE_WEBGPU)
+  add_executable(hm_webgpu_library_tests webgpu/webgpu_library_test.cpp)
+  target_link_libraries(hm_webgpu_library_tests PRIVATE hm_test_support hm_rhi_webgpu)
+  target_include_directories(hm_webgpu_library_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
+  hm_backend_env(webgpu hm_webgpu_env)
+  set(hm_webgpu_out "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output")
+  foreach(name "webgpu library: every wgpu function the backend calls is exported"
+               "webgpu library: each texture format value names the format the backend means")
+    hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};${hm_webgpu_env}" "webgpu")
+  endforeach()
+  set(name "webgpu library: a missing library is 'WebGPU backend unavailable' naming the file")
+  hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=${CMAKE_BINARY_DIR}/no-such-libwebgpu.so" "webgpu")
+  set(name "webgpu library: a library without Dawn's functions is refused, naming what it lacks")
+  hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=libm.so.6" "webgpu")
+endif()

@@ -24,8 +24,9 @@ constexpr uint32_t kOpLoad = 61, kOpCopyObject = 83, kOpFunctionCall = 57, kOpTy
                    kOpFSub = 131, kOpLogicalNot = 168, kOpLogicalAnd = 167, kOpSelect = 169, kOpExtInst = 12, kOpFirstConvert = 109,
                    kOpLastArithmetic = 152, kOpVectorShuffle = 79;
 constexpr uint32_t kExtendMask = 0x1000u | 0x2000u;
-constexpr uint32_t kOpTypeImage = 25, kSampledStorage = 2, kDimCube = 3, kDim2D = 1, kImageFormatRgba8 = 4, kImageFormatRgba16f = 2,
-                   kImageFormatR8 = 15, kImageFormatRg8 = 13, kImageFormatRg16f = 7, kImageFormatR16f = 9;
+constexpr uint32_t kOpTypeInt = 21, kOpTypeSampledImage = 27, kOpTypeImage = 25, kSampledStorage = 2, kDimCube = 3, kDim2D = 1,
+                   kImageFormatRgba8 = 4, kImageFormatRgba16f = 2, kImageFormatR8 = 15, kImageFormatRg8 = 13, kImageFormatRg16f = 7,
+                   kImageFormatR16f = 9;
 constexpr uint32_t kOpTypeVector = 23, kOpAccessChain = 65, kOpStore = 62, kOpConstant = 43, kOpMemberDecorate = 72,
                    kOpCompositeExtract = 81, kOpCompositeInsert = 82, kOpFNegate = 127;
 
@@ -285,7 +286,8 @@ rhi::Format storage_format(rhi::Format f) {
 
 std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv) {
     std::vector<uint32_t> words = spirv;
-    std::map<uint32_t, uint32_t> set, binding, var_type, pointee;
+    std::map<uint32_t, uint32_t> set, binding, var_type, pointee, element;
+    std::map<uint32_t, bool> int_types, integer_images;
     std::map<uint32_t, ResourceAccess> access, struct_access;
     for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
         // glslang marks a readonly / writeonly buffer on its block's members.
@@ -295,6 +297,10 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
             struct_access[words[i + 1]].non_readable = true;
         if (op == kOpVariable && count >= 4) var_type[words[i + 2]] = words[i + 1];
         if (op == kOpTypePointer && count == 4) pointee[words[i + 1]] = words[i + 3];
+        if (op == kOpTypeInt) int_types[words[i + 1]] = true;
+        if (op == kOpTypeSampledImage && count == 3) element[words[i + 1]] = words[i + 2];
+        if (op == kOpTypeArray && count == 4) element[words[i + 1]] = words[i + 2];
+        if (op == kOpTypeImage && count >= 3 && int_types.count(words[i + 2])) integer_images[words[i + 1]] = true;
         if (op != kOpDecorate || count < 3) return;
         uint32_t id = words[i + 1], deco = words[i + 2];
         if (deco == kDecorationDescriptorSet && count > 3) set[id] = words[i + 3];
@@ -305,6 +311,9 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
     std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> out;
     for (const auto& [id, b] : binding) {
         ResourceAccess a = access[id];
+        uint32_t type = pointee[var_type[id]];
+        while (element.count(type)) type = element[type];
+        a.integer = integer_images.count(type) > 0;
         if (auto it = struct_access.find(pointee[var_type[id]]); it != struct_access.end()) {
             a.non_writable |= it->second.non_writable;
             a.non_readable |= it->second.non_readable;

@@ -25,6 +25,7 @@ inline constexpr uint32_t kPushBinding = 998;
 struct ResourceAccess {
     bool non_readable = false;  // GLSL writeonly
     bool non_writable = false;  // GLSL readonly
+    bool integer = false;       // an integer image (usampler2D, uimage2D)
 };
 std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv);
 

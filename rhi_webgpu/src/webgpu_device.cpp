@@ -434,6 +434,7 @@ WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::GraphicsPipelineDesc& desc)
                 auto& acc = access_[k];
                 acc.non_readable |= a.non_readable;
                 acc.non_writable |= a.non_writable;
+                acc.integer |= a.integer;
             }
     init_layout();
     std::array<std::string, rhi::kMaxBindGroups> keys;
@@ -480,8 +481,10 @@ std::string WgPipeline::set_key(uint32_t s, const WgBindGroup* group) const {
             if (group) {
                 k = group->kinds()[i];
             } else {
-                // Before any group is known: the shader's shadow samplers are depth, the rest float.
+                // Before any group is known: the shader's shadow samplers are depth, integer
+                // samplers uint, the rest float.
                 k = 'f';
+                if (auto it = access_.find({s, e.binding}); it != access_.end() && it->second.integer) k = 'i';
                 for (const rhi::Shader* sh : {gdesc_.vertex, gdesc_.fragment, cdesc_.compute})
                     if (sh)
                         for (const auto& b : rhi::reflect(sh->spirv()).bindings)

@@ -17,33 +17,30 @@ namespace hm::webgpu {
 // The library's immediate-data entry points (the header calls them ...SetImmediates).
 using WgpuSetImmediateData = void (*)(void* encoder, uint32_t offset, void const* data, size_t size);
 
-#define HM_WGPU_FUNCTIONS(X)                                                                                                               \
-    X(CreateInstance)                                                                                                                      \
-    X(InstanceRequestAdapter)                                                                                                              \
-    X(InstanceProcessEvents)                                                                                                               \
-    X(InstanceRelease) X(AdapterGetInfo) X(AdapterInfoFreeMembers) X(AdapterGetLimits) X(AdapterHasFeature) X(AdapterRequestDevice)        \
-        X(AdapterRelease) X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler) X(DeviceCreateShaderModule) X(               \
-            DeviceCreateBindGroupLayout) X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout) X(DeviceCreateRenderPipeline)              \
-            X(DeviceCreateComputePipeline) X(DeviceCreateCommandEncoder) X(DeviceCreateQuerySet) X(DeviceGetQueue) X(DeviceRelease) X(     \
-                DevicePushErrorScope) X(DevicePopErrorScope) X(DeviceHasFeature) X(DeviceGetLimits) X(BufferMapAsync)                      \
-                X(BufferGetConstMappedRange) X(BufferUnmap) X(BufferRelease) X(TextureCreateView) X(TextureRelease) X(TextureViewRelease)  \
-                    X(SamplerRelease) X(ShaderModuleRelease) X(BindGroupLayoutRelease) X(BindGroupRelease) X(PipelineLayoutRelease)        \
-                        X(RenderPipelineRelease) X(ComputePipelineRelease) X(QuerySetRelease) X(QueueSubmit) X(QueueWriteBuffer)           \
-                            X(QueueWriteTexture) X(QueueOnSubmittedWorkDone) X(QueueRelease) X(CommandEncoderBeginRenderPass)              \
-                                X(CommandEncoderBeginComputePass) X(CommandEncoderCopyTextureToBuffer) X(CommandEncoderCopyBufferToBuffer) \
-                                    X(CommandEncoderResolveQuerySet) X(CommandEncoderFinish) X(CommandEncoderRelease)                      \
-                                        X(CommandEncoderPushDebugGroup) X(CommandEncoderPopDebugGroup) X(CommandBufferRelease)             \
-                                            X(RenderPassEncoderSetPipeline) X(RenderPassEncoderSetBindGroup)                               \
-                                                X(RenderPassEncoderSetVertexBuffer) X(RenderPassEncoderSetIndexBuffer)                     \
-                                                    X(RenderPassEncoderSetViewport) X(RenderPassEncoderSetScissorRect)                     \
-                                                        X(RenderPassEncoderDraw) X(RenderPassEncoderDrawIndexed) X(RenderPassEncoderEnd)   \
-                                                            X(RenderPassEncoderRelease) X(RenderPassEncoderPushDebugGroup)                 \
-                                                                X(RenderPassEncoderPopDebugGroup) X(ComputePassEncoderSetPipeline)         \
-                                                                    X(ComputePassEncoderSetBindGroup)                                      \
-                                                                        X(ComputePassEncoderDispatchWorkgroups) X(ComputePassEncoderEnd)   \
-                                                                            X(ComputePassEncoderRelease)                                   \
-                                                                                X(ComputePassEncoderPushDebugGroup)                        \
-                                                                                    X(ComputePassEncoderPopDebugGroup)
+// An X-macro list, kept by hand (clang-format re-indents each line after the first).
+// clang-format off
+#define HM_WGPU_FUNCTIONS(X)                                                                                          \
+    X(CreateInstance) X(InstanceRequestAdapter) X(InstanceProcessEvents) X(InstanceRelease) X(AdapterGetInfo)         \
+    X(AdapterInfoFreeMembers) X(AdapterGetLimits) X(AdapterHasFeature) X(AdapterRequestDevice) X(AdapterRelease)      \
+    X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateSampler) X(DeviceCreateShaderModule)                   \
+    X(DeviceCreateBindGroupLayout) X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout)                             \
+    X(DeviceCreateRenderPipeline) X(DeviceCreateComputePipeline) X(DeviceCreateCommandEncoder)                        \
+    X(DeviceCreateQuerySet) X(DeviceGetQueue) X(DeviceRelease) X(DevicePushErrorScope) X(DevicePopErrorScope)         \
+    X(DeviceHasFeature) X(DeviceGetLimits) X(BufferMapAsync) X(BufferGetConstMappedRange) X(BufferUnmap)              \
+    X(BufferRelease) X(TextureCreateView) X(TextureRelease) X(TextureViewRelease) X(SamplerRelease)                   \
+    X(ShaderModuleRelease) X(BindGroupLayoutRelease) X(BindGroupRelease) X(PipelineLayoutRelease)                     \
+    X(RenderPipelineRelease) X(ComputePipelineRelease) X(QuerySetRelease) X(QueueSubmit) X(QueueWriteBuffer)          \
+    X(QueueWriteTexture) X(QueueOnSubmittedWorkDone) X(QueueRelease) X(CommandEncoderBeginRenderPass)                 \
+    X(CommandEncoderBeginComputePass) X(CommandEncoderCopyTextureToBuffer) X(CommandEncoderCopyBufferToBuffer)        \
+    X(CommandEncoderResolveQuerySet) X(CommandEncoderFinish) X(CommandEncoderRelease)                                 \
+    X(CommandEncoderPushDebugGroup) X(CommandEncoderPopDebugGroup) X(CommandBufferRelease)                            \
+    X(RenderPassEncoderSetPipeline) X(RenderPassEncoderSetBindGroup) X(RenderPassEncoderSetVertexBuffer)              \
+    X(RenderPassEncoderSetIndexBuffer) X(RenderPassEncoderSetViewport) X(RenderPassEncoderSetScissorRect)             \
+    X(RenderPassEncoderDraw) X(RenderPassEncoderDrawIndexed) X(RenderPassEncoderEnd) X(RenderPassEncoderRelease)      \
+    X(RenderPassEncoderPushDebugGroup) X(RenderPassEncoderPopDebugGroup) X(ComputePassEncoderSetPipeline)             \
+    X(ComputePassEncoderSetBindGroup) X(ComputePassEncoderDispatchWorkgroups) X(ComputePassEncoderEnd)                \
+    X(ComputePassEncoderRelease) X(ComputePassEncoderPushDebugGroup) X(ComputePassEncoderPopDebugGroup)
+// clang-format on
 
 struct Api {
 #define HM_WGPU_MEMBER(name) WGPUProc##name name = nullptr;

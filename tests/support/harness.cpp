@@ -33,7 +33,11 @@ BackendConfig parse_backend(const std::string& name) {
     if (name == "null") return {"null", rhi::Backend::Null, rhi::GlContext::Osmesa, "", "null"};
     // WebGPU through Dawn: on SwiftShader's Vulkan driver (Dawn refuses lavapipe), and on Dawn's
     // Null backend for the contract's non-image cases.
-    if (name == "webgpu") return {"webgpu", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, "SwiftShader", "dawn"};
+    // HM_TEST_WEBGPU_ADAPTER picks another of Dawn's adapters (the GPU machine: NVIDIA).
+    if (name == "webgpu") {
+        const char* adapter = std::getenv("HM_TEST_WEBGPU_ADAPTER");
+        return {"webgpu", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, adapter ? adapter : "SwiftShader", "dawn"};
+    }
     if (name == "webgpu-null") return {"webgpu-null", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, "Null", "dawn-null"};
     throw std::runtime_error("HM_TEST_BACKEND='" + name +
                              "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader, webgpu, webgpu-null or null");

@@ -1,0 +1,71 @@
+// The WebGPU backend against the library it loads (issue 30): the header is a newer Dawn than
+// the library, so what the backend declares is checked here against the library itself:
+// every wgpu* function it calls exists, every enum value it declares (wgpu_enums.h) names the
+// format or feature the backend means, and a missing or foreign library is a clear error.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <string>
+
+#include "../support/harness.h"
+#include "hm/rhi_webgpu/webgpu_device.h"
+#include "webgpu_internal.h"
+#include "wgpu_enums.h"
+
+using namespace hm;
+
+TEST_CASE("webgpu library: every wgpu function the backend calls is exported", "[webgpu]") {
+    const auto missing = webgpu::missing_functions();
+    std::string names;
+    for (const auto& n : missing) names += n + " ";
+    INFO("missing from " << webgpu::library_path() << ": " << names);
+    CHECK(missing.empty());
+}
+
+TEST_CASE("webgpu library: each texture format value names the format the backend means", "[webgpu]") {
+    auto device = test::make_device(test::parse_backend("webgpu"));
+    auto& d = static_cast<webgpu::WebGpuDevice&>(*device);
+    const auto& api = webgpu::api();
+    // Dawn names both formats when a view's format is incompatible with its texture's: view an
+    // R8Unorm texture as each value and read the name back from the message.
+    WGPUTextureDescriptor td = WGPU_TEXTURE_DESCRIPTOR_INIT;
+    td.size = {4, 4, 1};
+    td.format = webgpu::lib::R8Unorm;
+    td.usage = WGPUTextureUsage_TextureBinding;
+    WGPUTexture texture = api.DeviceCreateTexture(d.device(), &td);
+    REQUIRE(texture);
+    const std::pair<const char*, WGPUTextureFormat> formats[] = {
+#define HM_FORMAT_ENTRY(name, value) {#name, webgpu::lib::name},
+        HM_LIB_FORMATS(HM_FORMAT_ENTRY)
+#undef HM_FORMAT_ENTRY
+    };
+    for (const auto& [name, value] : formats) {
+        if (value == webgpu::lib::R8Unorm) continue;
+        WGPUTextureViewDescriptor vd = WGPU_TEXTURE_VIEW_DESCRIPTOR_INIT;
+        vd.format = value;
+        std::string message;
+        try {
+            d.checked("view", [&] { return api.TextureCreateView(texture, &vd); });
+        } catch (const rhi::Error& e) {
+            message = e.what();
+        }
+        INFO(name << " = " << int(value) << ": " << message);
+        CHECK(message.find(std::string("(TextureFormat::") + name + ")") != std::string::npos);
+    }
+    api.TextureRelease(texture);
+    device->take_messages();
+}
+
+TEST_CASE("webgpu library: a missing library is 'WebGPU backend unavailable' naming the file", "[webgpu]") {
+    // Run by ctest with HM_WEBGPU_LIBRARY set to a file that does not exist.
+    rhi::DeviceDesc desc{.backend = rhi::Backend::WebGPU};
+    REQUIRE_THROWS_WITH(rhi::create_device(desc), Catch::Matchers::Contains("WebGPU backend unavailable: cannot load") &&
+                                                      Catch::Matchers::Contains(std::getenv("HM_WEBGPU_LIBRARY")));
+}
+
+TEST_CASE("webgpu library: a library without Dawn's functions is refused, naming what it lacks", "[webgpu]") {
+    // Run by ctest with HM_WEBGPU_LIBRARY set to a shared library that is not Dawn (libm).
+    rhi::DeviceDesc desc{.backend = rhi::Backend::WebGPU};
+    REQUIRE_THROWS_WITH(rhi::create_device(desc),
+                        Catch::Matchers::Contains("WebGPU backend unavailable:") && Catch::Matchers::Contains("lacks wgpuCreateInstance"));
+}
