@@ -18,16 +18,19 @@
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
-# HM_STAGES picks stages (default "bench release throughput pathtrace parity sweep pcache": more than
+# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
 # replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds),
 # cut to what is left of HM_DEADLINE (default 540 s) so that one call always ends with its results.
+# webgpu (issue 30): hm_bench's grid and scene sections and the conformance/renderer parity on
+# Dawn-on-NVIDIA (--backends webgpu --adapter NVIDIA), into webgpu-nvidia.csv, webgpu-log.txt and
+# webgpu-parity.txt; part of the bench and parity stages' work, its own stage so it can be run alone.
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench release throughput pathtrace parity sweep pcache} "
+stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache} "
 [ "$stages" = " issue34 " ] && stages=" release materials pathtrace parity glmath "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
@@ -125,6 +128,21 @@ if [[ $stages == *" glmath "* ]]; then
   done > "$OUT/nvidia-glmath.txt"
   grep -E "^==|\[parity\].*: [1-9][0-9]* differing|test cases|exit:" "$OUT/nvidia-glmath.txt" | tail -40
   stage_done glmath
+fi
+if [[ $stages == *" webgpu "* ]]; then
+timeout $(budget ${HM_WEBGPU_TIMEOUT:-200}) $B/hm_bench --label nvidia-webgpu --csv "$OUT/webgpu-nvidia.csv" --backends webgpu --adapter NVIDIA \
+  --sections scene,grid "$@" 2>&1 | tee "$OUT/webgpu-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/webgpu-log.txt"
+{
+  for bin in hm_conformance hm_renderer_tests; do
+    echo "== HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan $bin"
+    HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan \
+      timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/$bin 2>&1
+    echo "exit: $?"
+  done
+} > "$OUT/webgpu-parity.txt"
+grep -E "parity|passed|failed|exit:|\[note\]" "$OUT/webgpu-parity.txt" | tail -40
+stage_done webgpu
 fi
 if [[ $stages == *" sweep "* ]]; then
   size=${HM_SWEEP_SIZE:-1920x1080}
