@@ -46,8 +46,12 @@ const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::uni
 
 std::string draw_counts(const std::vector<ViewDraws>& views, uint64_t total) {
     std::string s;
-    for (size_t i = 0; i < views.size(); ++i) s += (i ? ", " : "") + std::to_string(views[i].instances);
-    return s + " of " + std::to_string(total) + " instances";
+    uint64_t draws = 0;
+    for (size_t i = 0; i < views.size(); ++i) {
+        s += (i ? ", " : "") + std::to_string(views[i].instances);
+        draws += views[i].draws;
+    }
+    return s + " of " + std::to_string(total) + " instances (" + std::to_string(draws) + " draws)";
 }
 
 }  // namespace hm::renderer

@@ -453,13 +453,21 @@ ViewDraws GpuScene::view_draws(const CullVolume* volume) const {
                 out.instances += d.instance_count;
                 continue;
             }
-            // Runs of consecutive visible instances become one draw each, in instance order.
+            // Runs of consecutive visible instances become one draw each, in instance order. A
+            // gap of at most kCullMaxGap culled instances is drawn too (a culled instance adds
+            // nothing to the image): fewer, longer draws where sub-pixel culling thins a run.
             const uint32_t end = d.first_instance + d.instance_count;
+            const size_t first_draw = draws.size();
             uint32_t run = end;  // first instance of the open run (end: none open)
             const auto close = [&](uint32_t i) {
                 if (run == end) return;
-                draws.push_back({d.index_count, d.first_index, d.vertex_offset, run, i - run});
-                out.instances += i - run;
+                if (draws.size() > first_draw && run - (draws.back().first_instance + draws.back().instance_count) <= kCullMaxGap) {
+                    out.instances += i - (draws.back().first_instance + draws.back().instance_count);
+                    draws.back().instance_count = i - draws.back().first_instance;
+                } else {
+                    draws.push_back({d.index_count, d.first_index, d.vertex_offset, run, i - run});
+                    out.instances += i - run;
+                }
                 run = end;
             };
             for (uint32_t i = d.first_instance; i < end;) {

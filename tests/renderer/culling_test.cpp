@@ -62,10 +62,12 @@ TEST_CASE("culling keeps exactly the instances whose boxes meet the view, in run
     for (uint32_t i = 0; i < 5; ++i)
         material_layout.entries.push_back({.binding = i, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
     auto layout = device->create_bind_group_layout(material_layout);
-    // 11 x 11 boxes 10 apart: centres at -50, -40, ..., 50.
-    const scene::Scene s = box_grid(11, 10.0f, false);
+    // 31 x 31 boxes 10 apart: centres at -150, -140, ..., 150. A row's culled gap between two
+    // views' worth of boxes (26) is past kCullMaxGap, so every run is its own draw.
+    static_assert(renderer::kCullMaxGap < 26);
+    const scene::Scene s = box_grid(31, 10.0f, false);
     renderer::GpuScene g(*device, s, *layout);
-    const uint64_t total = 11 * 11 + 1;  // and the floor
+    const uint64_t total = 31 * 31 + 1;  // and the floor
     REQUIRE(g.instance_count() == total);
     REQUIRE(g.cullable());
 
@@ -85,6 +87,14 @@ TEST_CASE("culling keeps exactly the instances whose boxes meet the view, in run
     // No volume: every instance, as uploaded.
     const renderer::ViewDraws all = g.view_draws(nullptr);
     CHECK(all.instances == total);
+    // 11 x 11: a gap of 6 (the rest of a row and the start of the next) is drawn with the runs
+    // around it: one draw from the first visible box to the last, 5 + 4 x 11 boxes.
+    static_assert(renderer::kCullMaxGap >= 6);
+    const scene::Scene small = box_grid(11, 10.0f, false);
+    renderer::GpuScene gs(*device, small, *layout);
+    const renderer::ViewDraws merged = gs.view_draws(&v);
+    CHECK(merged.draws == 1 + 1);
+    CHECK(merged.instances == 5 + 4 * 11 + 1);
 
     // A caster volume has no near plane: boxes behind the eye (between the light and its near
     // plane) still cast. The light looks down from y = 50 with its near plane at y = -10.

@@ -181,6 +181,36 @@ TEST_CASE("external files count against the memory budget as they are read", "[g
     CHECK(load_gltf(dir / "many.gltf", LoadOptions{.memory_budget = 8u << 20}).meshes.size() == 1);
 }
 
+TEST_CASE("nodes and their instances count against the memory budget before they are made", "[gltf][errors]") {
+    // 20,000 nodes of one triangle: each a Node and an instance (the scene's, and the renderer's
+    // GPU record and culling box): some 13 MiB, over a 4 MiB budget, with the count named.
+    TempDir dir;
+    GltfBuilder b;
+    const int pos = b.add(kTriPositions, Component::Float, "VEC3");
+    write_bytes(dir / "tri.bin", b.bin());
+    std::string json = b.json(single_mesh_members(tri_prim(pos)), Mode::External, "tri.bin");
+    constexpr int kNodes = 20000;
+    std::string nodes = R"("nodes":[)", roots = R"("scenes":[{"nodes":[)";
+    for (int i = 0; i < kNodes; ++i) {
+        nodes += std::string(i ? "," : "") + R"({"mesh":0,"translation":[)" + std::to_string(i) + ",0,0]}";
+        roots += std::string(i ? "," : "") + std::to_string(i);
+    }
+    json.replace(json.find(R"("nodes":[{"mesh":0}])"), std::string(R"("nodes":[{"mesh":0}])").size(), nodes + "]");
+    json.replace(json.find(R"("scenes":[{"nodes":[0]}])"), std::string(R"("scenes":[{"nodes":[0]}])").size(), roots + "]}]");
+    write_text(dir / "nodes.gltf", json);
+    const uint64_t per = sizeof(Node) + sizeof(Instance) + kInstanceUploadBytes;
+    REQUIRE(per * kNodes > (4u << 20));
+    try {
+        (void)load_gltf(dir / "nodes.gltf", LoadOptions{.memory_budget = 4u << 20});
+        FAIL("20,000 nodes fit a 4 MiB budget");
+    } catch (const LoadError& e) {
+        CHECK_THAT(std::string(e.what()), Contains("nodes.gltf") && Contains("20000 nodes") && Contains("20000 mesh instances") &&
+                                              Contains("needs " + std::to_string((per * kNodes) >> 20) + " MiB") &&
+                                              Contains("over the memory budget of 4 MiB"));
+    }
+    CHECK(load_gltf(dir / "nodes.gltf", LoadOptions{.memory_budget = 64u << 20}).instances.size() == kNodes);
+}
+
 TEST_CASE("missing image file", "[gltf][errors]") {
     TempDir dir;
     TexturedTri t;

@@ -365,7 +365,7 @@ std::vector<glm::mat4> instance_transforms(const Context& ctx, const tinygltf::N
     if (!first) ctx.fail(who + " has none of TRANSLATION, ROTATION, SCALE");
     if (count == 0) ctx.fail(who + " " + first + " has count 0");
     // Each element becomes a scene Instance; charged before anything is read.
-    ctx.charge(uint64_t(count) * sizeof(Instance), who + " (" + std::to_string(count) + " instances)");
+    ctx.charge(uint64_t(count) * (sizeof(Instance) + kInstanceUploadBytes), who + " (" + std::to_string(count) + " instances)");
     for (int k = 0; k < 3; ++k) {
         if (accessors[k] < 0) continue;
         attrs[k].values =
@@ -405,6 +405,15 @@ bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) 
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
+    // Every node is kept, and every mesh node (without EXT_mesh_gpu_instancing, charged with its
+    // accessors) is an instance: both before anything is allocated for them. Mesh nodes outside
+    // the default scene count too (an upper bound).
+    uint64_t mesh_nodes = 0;
+    for (const auto& n : m.nodes) mesh_nodes += n.mesh >= 0 && !n.extensions.count("EXT_mesh_gpu_instancing") ? 1 : 0;
+    ctx.charge(uint64_t(m.nodes.size()) * sizeof(Node) + mesh_nodes * (sizeof(Instance) + kInstanceUploadBytes),
+               "the file's " + std::to_string(m.nodes.size()) + " nodes (" + std::to_string(sizeof(Node)) + " bytes each) and " +
+                   std::to_string(mesh_nodes) + " mesh instances (" + std::to_string(sizeof(Instance) + kInstanceUploadBytes) +
+                   " bytes each, the renderer's GPU record and culling box included)");
     ctx.scene->nodes.reserve(m.nodes.size());
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));

@@ -55,12 +55,15 @@ CullVolume caster_volume(const glm::mat4& view_projection, glm::vec2 viewport, g
 // draws of its instances that meet the view, split into runs of consecutive instances.
 struct ViewDraws {
     std::vector<std::vector<DrawCall>> batches;
-    uint64_t instances = 0;  // instances drawn
+    uint64_t instances = 0;  // instances drawn (those in view and the gaps drawn with them)
     uint64_t draws = 0;      // draw calls recorded
 };
 
 // Instances per cluster of the two-level test: a cluster's box is tested first, its instances
 // only when the box straddles the volume.
 inline constexpr uint32_t kCullClusterSize = 64;
+// Culled instances between two visible ones that are drawn anyway rather than starting a new
+// draw: a draw costs a software rasteriser more than a few culled instances' vertices.
+inline constexpr uint32_t kCullMaxGap = 16;
 
 }  // namespace hm::renderer

@@ -21,6 +21,10 @@ namespace hm::scene {
 // 0) reads bytes 0..960 of a 480-byte bufferView"), so it can be shown to a user unchanged.
 // The scene loader's default memory budget (gltf.h, LoadOptions).
 inline constexpr uint64_t kDefaultMemoryBudget = 2ull << 30;
+// What the renderer holds per drawn instance beyond the scene's Instance, charged to the memory
+// budget with it: its GPU record (renderer::GPUInstanceData, 128 bytes), its culling box (24)
+// and the upload's sort and batching lists (about 100). A node costs sizeof(Node) besides.
+inline constexpr uint64_t kInstanceUploadBytes = 256;
 
 class LoadError : public std::runtime_error {
 public:
