@@ -85,7 +85,8 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
     const GlPipeline& p = *s.pipeline;
     const auto& groups = s.groups[bind_point(p.is_compute())];
     if (s.groups_for != &p) {
-        // Another slot table: every group goes to its new slots (and may cover the push slot).
+        // Another slot table: every group goes to its new slots (the slots that already hold an
+        // entry are skipped below).
         s.bound_groups = {};
         s.groups_for = &p;
     }
