@@ -52,6 +52,10 @@ ShaderReflection reflect(const std::vector<uint32_t>& spirv) {
             std::max<uint32_t>(out.push_constant_size, uint32_t(c.get_declared_struct_size(c.get_type(pc.base_type_id))));
     if (c.get_execution_model() == spv::ExecutionModelGLCompute)
         for (uint32_t i = 0; i < 3; ++i) out.workgroup_size[i] = c.get_execution_mode_argument(spv::ExecutionModeLocalSize, i);
+    // Accessed by the code the entry point reaches, not merely declared: glslang declares
+    // gl_PointSize in every vertex shader's gl_PerVertex block.
+    c.update_active_builtins();
+    out.writes_point_size = c.has_active_builtin(spv::BuiltInPointSize, spv::StorageClassOutput);
     return out;
 }
 

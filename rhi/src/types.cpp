@@ -103,6 +103,17 @@ const char* to_string(TextureType t) {
     return "?";
 }
 
+const char* to_string(Topology t) {
+    switch (t) {
+        case Topology::TriangleList: return "TriangleList";
+        case Topology::TriangleStrip: return "TriangleStrip";
+        case Topology::LineList: return "LineList";
+        case Topology::LineStrip: return "LineStrip";
+        case Topology::PointList: return "PointList";
+    }
+    return "?";
+}
+
 const char* to_string(CompareOp op) {
     switch (op) {
         case CompareOp::Never: return "NEVER";

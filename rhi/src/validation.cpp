@@ -270,6 +270,9 @@ std::unique_ptr<Pipeline> Device::create_graphics_pipeline(const GraphicsPipelin
                            num(d.vertex_buffers.size()) + " are described");
     validate_layout(d.vertex->name(), kStageVertex, d.vertex->spirv(), d.layout);
     if (d.fragment) validate_layout(d.fragment->name(), kStageFragment, d.fragment->spirv(), d.layout);
+    if (d.topology == Topology::PointList && !reflect(d.vertex->spirv()).writes_point_size)
+        fail(call, "topology PointList but vertex shader " + quoted(d.vertex->name()) +
+                       " does not write gl_PointSize (Vulkan leaves the size of its points undefined); write gl_PointSize = 1.0");
     return do_create_graphics_pipeline(d);
 }
 

@@ -115,6 +115,7 @@ GLenum gl_topology(rhi::Topology t) {
         case T::TriangleList: return GL_TRIANGLES;
         case T::TriangleStrip: return GL_TRIANGLE_STRIP;
         case T::LineList: return GL_LINES;
+        case T::LineStrip: return GL_LINE_STRIP;
         case T::PointList: return GL_POINTS;
     }
     return GL_TRIANGLES;

@@ -40,6 +40,7 @@ VkPrimitiveTopology to_vk(rhi::Topology t) {
         case rhi::Topology::TriangleList: return VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
         case rhi::Topology::TriangleStrip: return VK_PRIMITIVE_TOPOLOGY_TRIANGLE_STRIP;
         case rhi::Topology::LineList: return VK_PRIMITIVE_TOPOLOGY_LINE_LIST;
+        case rhi::Topology::LineStrip: return VK_PRIMITIVE_TOPOLOGY_LINE_STRIP;
         case rhi::Topology::PointList: return VK_PRIMITIVE_TOPOLOGY_POINT_LIST;
     }
     return VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <cstring>
 
@@ -176,6 +177,126 @@ TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
         const float sum = img.channel(10, 12, 0) + img.channel(10, 12, 1) + img.channel(10, 12, 2);
         CHECK((sum > 0.0f) == expect_visible);
     }
+}
+
+// Every rhi::Topology against the rasterization rules, expected pixels computed here. The
+// geometry keeps every sample away from the rules' ties, so the rules of Vulkan (Bresenham and
+// rectangular lines alike) and GL (diamond exit) give the same pixels: a 1-pixel point covers
+// the pixel it lies in; a 1-pixel x-major line covers, in each column whose centre lies in
+// [x0, x1), the pixel whose centre is nearest the line (every |offset| <= 0.4 here), and a
+// y-major one likewise per row; a triangle covers the pixel centres strictly inside it. A
+// LINE_STRIP of 3 vertices draws 2 segments (a list would draw 1), a TRIANGLE_STRIP of 4 a quad.
+TEST_CASE("primitive topologies: points, lines, line strips, triangles and triangle strips", "[conformance]") {
+    constexpr uint32_t kSize = 32;
+    struct Px {
+        double x, y;  // framebuffer pixels, y down
+    };
+    struct Draw {
+        rhi::Topology topology;
+        std::array<float, 3> color;
+        std::vector<Px> v;
+    };
+    const std::vector<Draw> draws = {
+        {rhi::Topology::PointList, {1, 0, 0}, {{1.3, 1.6}, {5.7, 2.2}, {9.25, 1.75}}},
+        {rhi::Topology::LineList, {0, 1, 0}, {{2.25, 5.5}, {12.25, 5.5}, {20.5, 3.25}, {20.5, 14.25}, {3.25, 16.5625}, {27.25, 22.5625}}},
+        {rhi::Topology::LineStrip, {0, 0, 1}, {{2.25, 27.5625}, {10.25, 27.5625}, {18.25, 29.5625}}},
+        {rhi::Topology::TriangleList, {1, 1, 0}, {{24, 2}, {31, 2}, {31, 6}}},
+        {rhi::Topology::TriangleStrip, {1, 1, 1}, {{22, 24}, {30, 24}, {22, 31}, {30, 31}}},
+    };
+    // The expected image: colour per pixel (black: not covered).
+    std::vector<std::array<float, 3>> expected(kSize * kSize, {0, 0, 0});
+    auto cover = [&](int x, int y, const std::array<float, 3>& c) {
+        REQUIRE((x >= 0 && y >= 0 && x < int(kSize) && y < int(kSize)));
+        expected[size_t(y) * kSize + size_t(x)] = c;
+    };
+    auto line = [&](Px a, Px b, const std::array<float, 3>& c) {
+        const bool x_major = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
+        const double a0 = x_major ? a.x : a.y, a1 = x_major ? b.x : b.y;  // major axis
+        for (int i = int(std::ceil(std::min(a0, a1) - 0.5)); i + 0.5 < std::max(a0, a1); ++i) {
+            const double t = (i + 0.5 - a0) / (a1 - a0);
+            const double minor = x_major ? a.y + t * (b.y - a.y) : a.x + t * (b.x - a.x);
+            const double offset = minor - (std::floor(minor) + 0.5);
+            REQUIRE(std::abs(offset) <= 0.4);  // the geometry stays clear of the rules' ties
+            if (x_major)
+                cover(i, int(std::floor(minor)), c);
+            else
+                cover(int(std::floor(minor)), i, c);
+        }
+    };
+    auto triangle = [&](Px a, Px b, Px c, const std::array<float, 3>& color) {
+        auto edge = [](Px p, Px q, double x, double y) { return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x); };
+        for (uint32_t y = 0; y < kSize; ++y)
+            for (uint32_t x = 0; x < kSize; ++x) {
+                const double e[3] = {edge(a, b, x + 0.5, y + 0.5), edge(b, c, x + 0.5, y + 0.5), edge(c, a, x + 0.5, y + 0.5)};
+                REQUIRE((e[0] != 0 && e[1] != 0 && e[2] != 0));  // no centre on an edge
+                if ((e[0] > 0 && e[1] > 0 && e[2] > 0) || (e[0] < 0 && e[1] < 0 && e[2] < 0)) cover(int(x), int(y), color);
+            }
+    };
+    for (const Draw& d : draws) {
+        switch (d.topology) {
+            case rhi::Topology::PointList:
+                for (Px p : d.v) cover(int(std::floor(p.x)), int(std::floor(p.y)), d.color);
+                break;
+            case rhi::Topology::LineList:
+                for (size_t i = 0; i + 1 < d.v.size(); i += 2) line(d.v[i], d.v[i + 1], d.color);
+                break;
+            case rhi::Topology::LineStrip:
+                for (size_t i = 0; i + 1 < d.v.size(); ++i) line(d.v[i], d.v[i + 1], d.color);
+                break;
+            case rhi::Topology::TriangleList:
+                for (size_t i = 0; i + 2 < d.v.size(); i += 3) triangle(d.v[i], d.v[i + 1], d.v[i + 2], d.color);
+                break;
+            case rhi::Topology::TriangleStrip:
+                for (size_t i = 0; i + 2 < d.v.size(); ++i) triangle(d.v[i], d.v[i + 1], d.v[i + 2], d.color);
+                break;
+        }
+    }
+    // The pixels are the truth here: no stored picture (StoredReference::None).
+    Image img = test::render_parity(
+        "primitive-topologies",
+        [&](rhi::Device& dev) {
+            auto vs = test::load_shader(dev, "point.vert");
+            auto fs = test::load_shader(dev, "color.frag");
+            std::vector<ColorVertex> vertices;
+            for (const Draw& d : draws)
+                for (Px p : d.v)
+                    vertices.push_back(
+                        {float(p.x / (kSize / 2.0) - 1.0), float(p.y / (kSize / 2.0) - 1.0), d.color[0], d.color[1], d.color[2]});
+            auto vb = make_vertex_buffer(dev, vertices);
+            std::vector<std::unique_ptr<rhi::Pipeline>> pipelines;
+            for (const Draw& d : draws) {
+                auto desc = color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8);
+                desc.topology = d.topology;
+                desc.name = std::string("color ") + rhi::to_string(d.topology);
+                pipelines.push_back(dev.create_graphics_pipeline(desc));
+            }
+            auto target = dev.create_texture(
+                {.format = rhi::Format::RGBA8, .width = kSize, .height = kSize, .usage = rhi::kTextureRenderTarget, .name = "target"});
+            auto cmd = dev.begin_commands();
+            cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "topologies"});
+            uint32_t first = 0;
+            for (size_t i = 0; i < draws.size(); ++i) {
+                cmd->set_pipeline(*pipelines[i]);
+                Push push;
+                cmd->push_constants(&push, sizeof(push));
+                cmd->set_vertex_buffer(0, *vb);
+                cmd->draw(uint32_t(draws[i].v.size()), 1, first);
+                first += uint32_t(draws[i].v.size());
+            }
+            cmd->end_render_pass();
+            dev.submit(*cmd);
+            return test::read_image(dev, *target);
+        },
+        0.0f, {}, test::StoredReference::None);
+    uint32_t wrong = 0;
+    for (uint32_t y = 0; y < kSize; ++y)
+        for (uint32_t x = 0; x < kSize; ++x)
+            for (uint32_t c = 0; c < 3; ++c)
+                if (img.channel(x, y, c) != expected[size_t(y) * kSize + x][c]) {
+                    if (wrong < 16) UNSCOPED_INFO("pixel " << x << "," << y << " channel " << c << ": " << img.channel(x, y, c));
+                    ++wrong;
+                }
+    CHECK(wrong == 0);
 }
 
 TEST_CASE("indexed instanced draw with a non-zero first instance", "[conformance]") {

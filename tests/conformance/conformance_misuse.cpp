@@ -237,6 +237,16 @@ TEST_CASE("misuse: pipeline descriptions", "[conformance][contract]") {
         p.depth.clamp = true;
         MISUSE(d.create_graphics_pipeline(p), "depth clamp is not supported");
     }
+    // Points take their size from the vertex shader: color.vert writes none.
+    p = w.color_desc();
+    p.topology = rhi::Topology::PointList;
+    MISUSE(d.create_graphics_pipeline(p), "topology PointList but vertex shader 'color.vert' does not write gl_PointSize");
+    auto point_vs = test::load_shader(d, "point.vert");
+    p.vertex = point_vs.get();
+    CHECK(d.create_graphics_pipeline(p)->topology() == rhi::Topology::PointList);
+    p = w.color_desc();
+    p.topology = rhi::Topology::LineStrip;  // lines need no point size
+    CHECK(d.create_graphics_pipeline(p)->topology() == rhi::Topology::LineStrip);
     MISUSE(d.create_compute_pipeline({.compute = nullptr, .name = "c"}), "rhi::create_compute_pipeline('c'): needs a compute shader");
     MISUSE(d.create_compute_pipeline({.compute = w.color_vs.get(), .name = "c"}), "is a vertex shader but is used as the compute shader");
     MISUSE(d.create_swapchain(64, 64, false), "rhi::create_swapchain: this device is headless");

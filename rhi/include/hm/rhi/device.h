@@ -141,6 +141,7 @@ public:
     Format depth_format() const { return depth_format_; }
     uint32_t samples() const { return samples_; }
     uint32_t vertex_buffer_count() const { return vertex_buffer_count_; }
+    Topology topology() const { return topology_; }
 
 protected:
     explicit Pipeline(const GraphicsPipelineDesc& d)
@@ -150,7 +151,8 @@ protected:
           color_formats_(d.color_formats),
           depth_format_(d.depth_format),
           samples_(d.samples),
-          vertex_buffer_count_(uint32_t(d.vertex_buffers.size())) {}
+          vertex_buffer_count_(uint32_t(d.vertex_buffers.size())),
+          topology_(d.topology) {}
     explicit Pipeline(const ComputePipelineDesc& d) : Object(d.name), compute_(true), layout_(d.layout) {}
     bool compute_;
     PipelineLayoutDesc layout_;
@@ -158,6 +160,7 @@ protected:
     Format depth_format_ = Format::Undefined;
     uint32_t samples_ = 1;
     uint32_t vertex_buffer_count_ = 0;
+    Topology topology_ = Topology::TriangleList;
 };
 
 // ---- The validation layer and the backend contract --------------------------------------------

@@ -37,6 +37,7 @@ struct ShaderReflection {
     std::vector<ReflectedBinding> bindings;
     uint32_t push_constant_size = 0;  // 0 if none
     std::array<uint32_t, 3> workgroup_size{1, 1, 1};
+    bool writes_point_size = false;  // a vertex shader whose entry point writes gl_PointSize
 };
 
 ShaderReflection reflect(const std::vector<uint32_t>& spirv);

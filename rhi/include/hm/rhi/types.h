@@ -231,7 +231,12 @@ struct VertexBufferLayout {
     bool per_instance = false;
 };
 
-enum class Topology : uint8_t { TriangleList, TriangleStrip, LineList, PointList };
+// What the vertices of a draw make (LineStrip last so the values of the others stay as they
+// were). Lines are one pixel wide on every backend. A PointList pipeline's vertex shader must
+// write gl_PointSize (create_graphics_pipeline refuses one that does not: Vulkan leaves the size
+// undefined); the renderer's points are one pixel. Loops and fans are for the caller to convert.
+enum class Topology : uint8_t { TriangleList, TriangleStrip, LineList, PointList, LineStrip };
+const char* to_string(Topology t);
 enum class CullMode : uint8_t { None, Front, Back };
 // Winding as seen in framebuffer space with the RHI's clip convention (Y flip in the
 // projection, docs/binding-model.md): identical meaning on every backend.
