@@ -343,6 +343,7 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt
     std::printf("reference: %s, %u samples per pixel in %.2f s, BVH of %llu triangles (%llu nodes, depth %u) built in %.1f ms, %.1f MiB\n",
                 renderer::to_string(ref.view), noise.samples, seconds, (unsigned long long)info.triangles,
                 (unsigned long long)info.bvh_nodes, info.bvh_depth, info.bvh_build_ms, double(info.gpu_bytes) / (1 << 20));
+    if (!info.note.empty()) std::fprintf(stderr, "hm_render: note: %s\n", info.note.c_str());
     std::printf(
         "reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
         noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,

@@ -298,7 +298,8 @@ uint64_t triangle_count(const scene::Scene& s) {
     uint64_t tris = 0;
     for (const auto& inst : s.instances)
         if (inst.mesh >= 0 && size_t(inst.mesh) < s.meshes.size())
-            for (const auto& p : s.meshes[inst.mesh].primitives) tris += p.indices.size() / 3;
+            for (const auto& p : s.meshes[inst.mesh].primitives)
+                if (p.topology == scene::Topology::Triangles) tris += p.indices.size() / 3;
     return tris;
 }
 

@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
     std::string jobs, manifest;
     apps::BatchOptions batch;
     bool no_overlap = false;
+    bool list_variants = false;
+    cl.flag("--list-variants",
+            "print the --scene file's KHR_materials_variants variants, one a line\n"
+            "(index and name, the names --variant takes), and render nothing",
+            list_variants);
     cl.note("\nBatch mode (one process, the device and loaded scenes kept warm):\n")
         .text("--jobs", "FILE",
               "render the jobs of FILE, one JSON object a line: hm_render's options\n"
@@ -54,6 +59,17 @@ int main(int argc, char** argv) {
             if (manifest.empty()) manifest = std::filesystem::path(jobs).replace_extension().string() + ".manifest.jsonl";
             batch.overlap = !no_overlap;
             return apps::run_batch(jobs, manifest, opt, batch);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "hm_render: error: %s\n", e.what());
+            return 1;
+        }
+    }
+    if (list_variants) {
+        try {
+            const scene::Scene s = apps::load_scene(opt);
+            if (s.variants.empty()) std::printf("%s: no material variants (KHR_materials_variants)\n", opt.scene.c_str());
+            for (size_t i = 0; i < s.variants.size(); ++i) std::printf("%zu %s\n", i, s.variants[i].c_str());
+            return 0;
         } catch (const std::exception& e) {
             std::fprintf(stderr, "hm_render: error: %s\n", e.what());
             return 1;

@@ -23,4 +23,5 @@ void main() {
     v_uv = in_uv0;
     v_uv1 = in_uv1;
     v_material = inst.material_index;
+    gl_PointSize = 1.0;  // as forward.vert: a point covers the same pixel in both passes
 }

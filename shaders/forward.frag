@@ -43,6 +43,7 @@ layout(location = 3) in vec2 v_uv;
 layout(location = 4) in vec4 v_color;
 layout(location = 5) flat in uint v_material;
 layout(location = 6) in vec2 v_uv1;
+layout(location = 8) flat in uint v_instance_flags;  // INSTANCE_UNLIT: a point or line without NORMAL
 #ifdef HM_MATERIAL_TRANSMISSION
 layout(location = 7) flat in vec3 v_model_scale;  // lengths of the model matrix's columns
 // The opaque scene and the sky, copied with a mip chain before the transmissive surfaces draw
@@ -185,6 +186,18 @@ void main() {
     float roughness = clamp(mr.g * m.roughness_factor, 0.0, 1.0);
     float ao = hm_mixf(1.0, hm_sample(occlusion_tex, hm_material_uv(v_material, TEX_OCCLUSION, uvs)).r, m.occlusion_strength);
     vec3 emissive = hm_sample(emissive_tex, hm_material_uv(v_material, TEX_EMISSIVE, uvs)).rgb * m.emissive_factor.rgb;
+    // A point or line without NORMAL: "the sum of the base color value (multiplied by COLOR_0
+    // when present) and the emissive value", without lighting (glTF 2.0, "Point and Line
+    // Materials"). The debug views take the full path with its zero-normal guard.
+    if ((v_instance_flags & INSTANCE_UNLIT) != 0u && global.debug_mode == DEBUG_NONE) {
+        float unlit_alpha = base.a;
+#ifdef HM_MATERIAL_TRANSMISSION
+        if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
+        if ((m.flags & MATERIAL_ALPHA_BLEND) == 0u) unlit_alpha = 1.0;
+#endif
+        out_color = vec4(hm_sanitize(base.rgb + emissive), unlit_alpha);
+        return;
+    }
 
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;

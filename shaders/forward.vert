@@ -13,6 +13,7 @@ layout(location = 4) out vec4 v_color;
 layout(location = 5) flat out uint v_material;
 layout(location = 6) out vec2 v_uv1;
 layout(location = 7) flat out vec3 v_model_scale;  // KHR_materials_volume: thickness is in the mesh's space
+layout(location = 8) flat out uint v_instance_flags;  // INSTANCE_UNLIT: a point or line without NORMAL
 
 invariant gl_Position;
 
@@ -28,4 +29,6 @@ void main() {
     v_color = in_color;
     v_material = inst.material_index;
     v_model_scale = vec3(length(inst.model[0].xyz), length(inst.model[1].xyz), length(inst.model[2].xyz));
+    v_instance_flags = inst.flags;
+    gl_PointSize = 1.0;  // points are one pixel (glTF 2.0 recommends 1px); ignored by lines and triangles
 }

@@ -146,7 +146,8 @@ private:
             {"print-passes", {0, &ScriptRunner::print_passes}},
             {"watch", {1, [](ScriptRunner& r, const Args& a) { r.v_.set_watch_shaders(a[1] == "on"); }}},  // reload on file changes
             {"animation",
-             {2, [](ScriptRunner& r, const Args& a) { r.v_.set_animation(int(parse_f(a[1])), parse_f(a[2])); }}},  // N|-1 SECONDS
+             {2, [](ScriptRunner& r, const Args& a) { r.v_.set_animation(int(parse_f(a[1])), parse_f(a[2])); }}},       // N|-1 SECONDS
+            {"variant", {1, [](ScriptRunner& r, const Args& a) { r.v_.select_variant(a[1] == "none" ? "" : a[1]); }}},  // NAME|none
             {"play", {1, [](ScriptRunner& r, const Args& a) { r.v_.set_playing(a[1] == "on"); }}},
             {"sleep", {1, [](ScriptRunner&, const Args& a) { std::this_thread::sleep_for(std::chrono::milliseconds(parse_u(a[1]))); }}},
             {"quit", {0, [](ScriptRunner& r, const Args&) { r.quit_ = true; }}},

@@ -315,6 +315,23 @@ void Viewer::set_animation(int index, double time) {
     pose_dirty_ = true;
 }
 
+void Viewer::select_variant(const std::string& name) {
+    apps::Options o = opt_.common;
+    o.variant = name;
+    scene::Scene rest = apps::load_rest_scene(o);  // throws, naming the file's variants, for a name it lacks
+    opt_.common.variant = name;
+    rest_ = std::move(rest);
+    const std::vector<scene::Camera> cameras = scene_.cameras;  // the pose's, as apply_pose left them
+    scene_ = rest_;
+    scene_.cameras = cameras;
+    rest_.images.clear();
+    rest_.environment.reset();
+    device_->wait_idle();
+    renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+    pose_dirty_ = true;
+    status_line_ = "material variant: " + (name.empty() ? std::string("none") : name);
+}
+
 void Viewer::apply_pose() {
     pose_dirty_ = false;
     if (rest_.animations.empty() && !scene::has_deformations(rest_)) return;  // static: nothing ever moves
@@ -509,6 +526,7 @@ void Viewer::build_panel() {
         const auto ri = renderer_->reference_info();
         ImGui::SameLine();
         ImGui::Text("%u spp, BVH %llu tris", renderer_->reference_samples(), (unsigned long long)ri.triangles);
+        if (!ri.note.empty()) ImGui::TextWrapped("%s", ri.note.c_str());
     }
     if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
         int mode = int(settings_.debug_mode);
@@ -531,6 +549,15 @@ void Viewer::build_panel() {
         ImGui::SliderFloat("env intensity", &settings_.env_intensity, 0.0f, 4.0f);
         if (!scene_.environment) ImGui::TextDisabled("(no environment: start with --env FILE)");
         ImGui::ColorEdit3("ambient", &settings_.ambient.x, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR);
+    }
+    if (!scene_.variants.empty() && ImGui::CollapsingHeader("Material variants", ImGuiTreeNodeFlags_DefaultOpen)) {
+        const std::string& current = opt_.common.variant;
+        if (ImGui::BeginCombo("variant", current.empty() ? "(none)" : current.c_str())) {
+            if (ImGui::Selectable("(none)", current.empty())) select_variant("");
+            for (const std::string& v : scene_.variants)
+                if (ImGui::Selectable(v.c_str(), v == current)) select_variant(v);
+            ImGui::EndCombo();
+        }
     }
     if (!rest_.animations.empty() && ImGui::CollapsingHeader("Animation", ImGuiTreeNodeFlags_DefaultOpen)) {
         auto name = [&](int i) { return i < 0 ? std::string("rest pose") : std::to_string(i) + ": " + rest_.animations[size_t(i)].name; };

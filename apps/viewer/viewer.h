@@ -76,6 +76,9 @@ public:
     // The timeline: pose the scene with glTF animation `index` (-1: rest pose) at `time`
     // seconds; the next frame draws it (vertices, instances and shadows from the new pose).
     void set_animation(int index, double time);
+    // KHR_materials_variants: shows variant `name` (empty: none) by loading the file again with
+    // it (the loaded scene keeps only the chosen materials), keeping the view and the pose.
+    void select_variant(const std::string& name);
     void set_playing(bool on) { playing_ = on; }
 
 private:

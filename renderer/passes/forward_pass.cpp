@@ -210,11 +210,14 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
     for (const BlendDraw& item : scene.blend_order(in.camera.view)) {
         const DrawBatch& batch = scene.batches()[item.batch];
         const DrawCall& d = batch.draws[item.draw];
-        const std::span<const Round> rounds = depth_first          ? std::span(kDepthThenEqual)
-                                              : batch.double_sided ? std::span(kOver)
-                                                                   : std::span(kOver).subspan(1);
+        // Points and lines have no back faces: one round.
+        const bool two_faces = batch.double_sided && batch.topology == scene::Topology::Triangles;
+        const std::span<const Round> rounds = depth_first ? std::span(kDepthThenEqual)
+                                              : two_faces ? std::span(kOver)
+                                                          : std::span(kOver).subspan(1);
         for (const Round& round : rounds) {
-            const int key = (round.cull ? int(*round.cull) + 1 : 0) * 8 + int(round.blend) * 2 + (batch.mirrored ? 1 : 0);
+            const int key = ((round.cull ? int(*round.cull) + 1 : 0) * 8 + int(round.blend) * 2 + (batch.mirrored ? 1 : 0)) * 16 +
+                            PipelineVariants::raster_key(batch);
             // A transmissive surface reads the copy of the opaque scene (never this pass's target).
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
             const Variant v = variant_of(scene, batch, transmission);

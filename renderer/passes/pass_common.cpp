@@ -29,13 +29,28 @@ void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& d) {
                     {.location = 5, .format = rhi::VertexFormat::Float4, .offset = 56}};
 }
 
+rhi::Topology batch_topology(const DrawBatch& batch) {
+    switch (batch.topology) {
+        case scene::Topology::Triangles: return rhi::Topology::TriangleList;
+        case scene::Topology::Lines: return rhi::Topology::LineList;
+        case scene::Topology::Points: return rhi::Topology::PointList;
+    }
+    return rhi::Topology::TriangleList;
+}
+
 void set_batch_raster_state(rhi::GraphicsPipelineDesc& d, const DrawBatch& batch) {
-    d.cull = batch.double_sided ? rhi::CullMode::None : rhi::CullMode::Back;
+    d.topology = batch_topology(batch);
+    // Points and lines have no faces to cull.
+    d.cull = batch.double_sided || batch.topology != scene::Topology::Triangles ? rhi::CullMode::None : rhi::CullMode::Back;
     d.front_face = batch.mirrored ? rhi::FrontFace::Clockwise : rhi::FrontFace::CounterClockwise;
 }
 
 const rhi::Pipeline& PipelineVariants::get(const DrawBatch& batch, const Build& build) {
-    return get((batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0), [&] { return build(batch); });
+    return get(raster_key(batch), [&] { return build(batch); });
+}
+
+int PipelineVariants::raster_key(const DrawBatch& batch) {
+    return (batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0) | int(batch.topology) << 2;
 }
 
 const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build) {

@@ -71,8 +71,10 @@ rhi::SamplerDesc nearest_clamp(std::string name);
 // The vertex layout of scene::Vertex (72 bytes), shared by every geometry pipeline.
 void set_scene_vertex_layout(rhi::GraphicsPipelineDesc& desc);
 
-// Cull mode and winding of a batch: double-sided draws both faces; mirrored instances
-// (negative determinant) flip the front face. glTF front faces are counter-clockwise.
+// Topology, cull mode and winding of a batch: double-sided draws both faces; mirrored instances
+// (negative determinant) flip the front face. glTF front faces are counter-clockwise. Points
+// and lines are one pixel (the scene vertex shaders write gl_PointSize = 1) and never culled.
+rhi::Topology batch_topology(const DrawBatch& batch);
 void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& batch);
 
 // Records every draw of the batches for which `pick` is true, the one loop over draw batches
@@ -129,7 +131,7 @@ private:
     std::unique_ptr<rhi::BindGroup> group_;
 };
 
-// Pipelines keyed by raster variant (cull, winding), created on first use so that a variant
+// Pipelines keyed by raster variant (cull, winding, topology), created on first use so that a variant
 // the scene never draws is never built.
 class PipelineVariants {
 public:
@@ -138,6 +140,8 @@ public:
     // The same under a key of the pass's own (for variants beyond the batch's raster state).
     const rhi::Pipeline& get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build);
     void clear() { pipelines_.clear(); }
+    // The key get(batch) uses (4 bits): a pass's own keys add it to their multiples of 16.
+    static int raster_key(const DrawBatch& batch);
     size_t size() const { return pipelines_.size(); }
 
 private:

@@ -165,6 +165,10 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         const auto& mesh = s.meshes[inst.mesh];
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const auto& prim = mesh.primitives[p];
+            if (prim.topology != scene::Topology::Triangles) {
+                ++data->info.skipped_points_lines;
+                continue;
+            }
             const uint32_t mat =
                 prim.material >= 0 && size_t(prim.material) < s.materials.size() ? uint32_t(prim.material) : default_material;
             const uint32_t instance = uint32_t(instances.size());
@@ -220,6 +224,9 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         packed.push_back(glm::vec4(t.p[2], bits(t.flags)));
     }
     data->info.triangles = tris.size();
+    if (const uint64_t n = data->info.skipped_points_lines)
+        data->info.note = "the path-traced reference leaves out " + std::to_string(n) + " point and line primitive" + (n == 1 ? "" : "s") +
+                          " (no area for a path to hit); the raster view draws them";
     data->info.bvh_nodes = bvh.nodes.size();
     data->info.bvh_depth = bvh.depth;
     data->info.bvh_build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

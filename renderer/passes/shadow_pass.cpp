@@ -62,11 +62,12 @@ void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, cons
         cmd.set_bind_group(0, *in.frame_group);
         cmd.push_constants(&push, sizeof(push));
     };
+    // Points and lines cast no shadow (the raster draws them; a one-pixel line is no occluder).
     draw_batches(
-        cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque; },
+        cmd, scene, -1, [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque && b.topology == scene::Topology::Triangles; },
         [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
     draw_batches(
-        cmd, scene, 1, [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque; },
+        cmd, scene, 1, [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque && b.topology == scene::Topology::Triangles; },
         [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
 }
 

@@ -8,13 +8,15 @@
 namespace hm::renderer {
 namespace {
 
-// A mesh reduced to what batching reads: its primitives' bounds and materials.
+// A mesh reduced to what batching reads: its primitives' bounds, materials and topologies.
 scene::Mesh stub_mesh(const scene::Mesh& m, const std::string& name) {
     scene::Mesh out;
     out.name = name;
     for (const scene::Primitive& p : m.primitives) {
         scene::Primitive q;
         q.material = p.material;
+        q.topology = p.topology;
+        q.unlit = p.unlit;
         q.bounds_min = p.bounds_min;
         q.bounds_max = p.bounds_max;
         out.primitives.push_back(std::move(q));

@@ -187,14 +187,15 @@ std::vector<GPUTextureTransforms> texture_transforms(const std::vector<scene::Ma
 // One entry per (scene instance, primitive).
 struct InstanceItem {
     int alpha, material;
+    scene::Topology topology;
     bool mirrored;
     uint32_t mesh, prim;
     GPUInstanceData data;
     glm::vec3 center;  // world-space centre of the primitive's bounds (an affine map keeps it the centre)
 };
 
-// The instances sorted so that equal (alpha mode, material, winding, primitive) are contiguous
-// and draw as one instanced call; adds their triangles to `triangles`.
+// The instances sorted so that equal (alpha mode, material, topology, winding, primitive) are
+// contiguous and draw as one instanced call; adds their triangles to `triangles`.
 std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vector<std::vector<PrimRef>>& prims,
                                            const std::vector<scene::Material>& mats, uint64_t& triangles) {
     const uint32_t default_material = uint32_t(mats.size() - 1);
@@ -204,20 +205,21 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
         for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
             const PrimRef& pr = prims[inst.mesh][p];
             const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
-            const GPUInstanceData d = instance_data(inst.world, mat);
             const scene::Primitive& prim = s.meshes[inst.mesh].primitives[p];
+            const GPUInstanceData d = instance_data(inst.world, mat, prim.unlit ? kInstanceUnlit : 0u);
             const glm::vec3 center = glm::vec3(inst.world * glm::vec4(0.5f * (prim.bounds_min + prim.bounds_max), 1.0f));
-            items.push_back({int(mats[mat].alpha_mode), int(mat), d.det_sign < 0.0f, uint32_t(inst.mesh), p, d, center});
-            triangles += pr.index_count / 3;
+            items.push_back({int(mats[mat].alpha_mode), int(mat), prim.topology, d.det_sign < 0.0f, uint32_t(inst.mesh), p, d, center});
+            if (prim.topology == scene::Topology::Triangles) triangles += pr.index_count / 3;
         }
     }
     std::stable_sort(items.begin(), items.end(), [](const InstanceItem& a, const InstanceItem& b) {
-        return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
+        return std::tie(a.alpha, a.material, a.topology, a.mirrored, a.mesh, a.prim) <
+               std::tie(b.alpha, b.material, b.topology, b.mirrored, b.mesh, b.prim);
     });
     return items;
 }
 
-// Batches of the sorted instances: a new batch where the material or the winding changes, a new
+// Batches of the sorted instances: a new batch where the material, topology or winding changes, a new
 // draw where the primitive changes, else one more instance of the last draw. A BLEND or transmissive instance is
 // always a draw of its own, so the transparent pass can order it (GpuScene::blend_order).
 std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, const std::vector<std::vector<PrimRef>>& prims,
@@ -226,12 +228,17 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
     for (size_t i = 0; i < items.size(); ++i) {
         const InstanceItem& it = items[i];
         const PrimRef& pr = prims[it.mesh][it.prim];
-        const bool same_batch =
-            !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
+        const bool same_batch = !batches.empty() && batches.back().material == uint32_t(it.material) &&
+                                batches.back().topology == it.topology && batches.back().mirrored == it.mirrored;
         const bool transmission = (mats[it.material].ext.used & scene::MaterialExtensions::kTransmission) != 0u;
         if (!same_batch)
-            batches.push_back(
-                {uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}, transmission});
+            batches.push_back({uint32_t(it.material),
+                               it.topology,
+                               mats[it.material].alpha_mode,
+                               mats[it.material].double_sided,
+                               it.mirrored,
+                               {},
+                               transmission});
         auto& draws = batches.back().draws;
         const bool same_prim =
             same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim && !batches.back().sorted();
@@ -487,7 +494,7 @@ void GpuScene::set_punctual_shadow_layers(rhi::Device& device, const std::vector
     if (changed) device.write_buffer(*punctual_, 0, std::as_bytes(std::span(punctual_data_)));
 }
 
-GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
+GPUInstanceData instance_data(const glm::mat4& world, uint32_t material, uint32_t flags) {
     const glm::mat3 m3(world);
     const glm::mat3 nm = glm::inverseTranspose(m3);
     GPUInstanceData d{};
@@ -495,6 +502,7 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
     for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
     d.material_index = material;
     d.det_sign = glm::determinant(m3) < 0.0f ? -1.0f : 1.0f;
+    d.flags = flags;
     return d;
 }
 

@@ -78,8 +78,11 @@ struct GPUInstanceData {          // 128 bytes
     mat3 normal_matrix;           // std430: three vec4 columns (48 bytes)
     uint material_index;
     float det_sign;               // sign of det(model): flips tangent handedness when mirrored
-    uint _pad1, _pad2;
+    uint flags;                   // INSTANCE_* bits
+    uint _pad;
 };
+// A point or line primitive without NORMAL: base colour + emissive, unlit (kInstanceUnlit).
+#define INSTANCE_UNLIT (1u << 0)
 
 struct GPUMaterialData {          // 80 bytes
     vec4 base_color_factor;

@@ -163,4 +163,12 @@ set -e
   { cat "$out/variant-green.stderr"; fail "--variant Green (rc $rc) is not an error listing the variants"; }
 [ "$rc2" -ne 0 ] && grep -q "has no material variants" "$out/variant-demo.stderr" ||
   { cat "$out/variant-demo.stderr"; fail "--variant on the demo scene (rc $rc2) is not an error"; }
+# --list-variants prints the file's variants (index and name) and renders nothing; a scene
+# without variants says so.
+"$render" --scene "$out/variants.gltf" --list-variants --output "$out/listed.png" >"$out/list.stdout" 2>"$out/list.stderr" ||
+  { cat "$out/list.stderr"; fail "hm_render --list-variants failed"; }
+[ "$(cat "$out/list.stdout")" = "$(printf '0 Red\n1 Blue')" ] || { cat "$out/list.stdout"; fail "--list-variants did not print 0 Red, 1 Blue"; }
+[ ! -e "$out/listed.png" ] || fail "--list-variants rendered an image"
+"$render" --scene demo --list-variants >"$out/list-demo.stdout" 2>&1 || { cat "$out/list-demo.stdout"; fail "--list-variants on demo failed"; }
+grep -q "demo: no material variants" "$out/list-demo.stdout" || { cat "$out/list-demo.stdout"; fail "--list-variants on demo printed no note"; }
 echo "hm_render CLI: all checks passed"

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "../support/harness.h"
+#include "../support/raster_truth.h"
 #include "conformance_common.h"
 
 using namespace hm;
@@ -179,18 +180,12 @@ TEST_CASE("cull mode and front face agree across backends", "[conformance]") {
     }
 }
 
-// Every rhi::Topology against the rasterization rules, expected pixels computed here. The
-// geometry keeps every sample away from the rules' ties, so the rules of Vulkan (Bresenham and
-// rectangular lines alike) and GL (diamond exit) give the same pixels: a 1-pixel point covers
-// the pixel it lies in; a 1-pixel x-major line covers, in each column whose centre lies in
-// [x0, x1), the pixel whose centre is nearest the line (every |offset| <= 0.4 here), and a
-// y-major one likewise per row; a triangle covers the pixel centres strictly inside it. A
-// LINE_STRIP of 3 vertices draws 2 segments (a list would draw 1), a TRIANGLE_STRIP of 4 a quad.
+// Every rhi::Topology against the rasterization rules (support/raster_truth.h), expected pixels
+// computed here. A LINE_STRIP of 3 vertices draws 2 segments (a list would draw 1), a
+// TRIANGLE_STRIP of 4 a quad (a list: one triangle).
 TEST_CASE("primitive topologies: points, lines, line strips, triangles and triangle strips", "[conformance]") {
     constexpr uint32_t kSize = 32;
-    struct Px {
-        double x, y;  // framebuffer pixels, y down
-    };
+    using test::raster::Px;
     struct Draw {
         rhi::Topology topology;
         std::array<float, 3> color;
@@ -205,37 +200,18 @@ TEST_CASE("primitive topologies: points, lines, line strips, triangles and trian
     };
     // The expected image: colour per pixel (black: not covered).
     std::vector<std::array<float, 3>> expected(kSize * kSize, {0, 0, 0});
-    auto cover = [&](int x, int y, const std::array<float, 3>& c) {
+    std::array<float, 3> color{};
+    const test::raster::Cover cover = [&](int x, int y) {
         REQUIRE((x >= 0 && y >= 0 && x < int(kSize) && y < int(kSize)));
-        expected[size_t(y) * kSize + size_t(x)] = c;
+        expected[size_t(y) * kSize + size_t(x)] = color;
     };
-    auto line = [&](Px a, Px b, const std::array<float, 3>& c) {
-        const bool x_major = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
-        const double a0 = x_major ? a.x : a.y, a1 = x_major ? b.x : b.y;  // major axis
-        for (int i = int(std::ceil(std::min(a0, a1) - 0.5)); i + 0.5 < std::max(a0, a1); ++i) {
-            const double t = (i + 0.5 - a0) / (a1 - a0);
-            const double minor = x_major ? a.y + t * (b.y - a.y) : a.x + t * (b.x - a.x);
-            const double offset = minor - (std::floor(minor) + 0.5);
-            REQUIRE(std::abs(offset) <= 0.4);  // the geometry stays clear of the rules' ties
-            if (x_major)
-                cover(i, int(std::floor(minor)), c);
-            else
-                cover(int(std::floor(minor)), i, c);
-        }
-    };
-    auto triangle = [&](Px a, Px b, Px c, const std::array<float, 3>& color) {
-        auto edge = [](Px p, Px q, double x, double y) { return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x); };
-        for (uint32_t y = 0; y < kSize; ++y)
-            for (uint32_t x = 0; x < kSize; ++x) {
-                const double e[3] = {edge(a, b, x + 0.5, y + 0.5), edge(b, c, x + 0.5, y + 0.5), edge(c, a, x + 0.5, y + 0.5)};
-                REQUIRE((e[0] != 0 && e[1] != 0 && e[2] != 0));  // no centre on an edge
-                if ((e[0] > 0 && e[1] > 0 && e[2] > 0) || (e[0] < 0 && e[1] < 0 && e[2] < 0)) cover(int(x), int(y), color);
-            }
-    };
+    auto line = [&](Px a, Px b, const std::array<float, 3>&) { test::raster::line(a, b, cover); };
+    auto triangle = [&](Px a, Px b, Px c, const std::array<float, 3>&) { test::raster::triangle(a, b, c, kSize, kSize, cover); };
     for (const Draw& d : draws) {
+        color = d.color;
         switch (d.topology) {
             case rhi::Topology::PointList:
-                for (Px p : d.v) cover(int(std::floor(p.x)), int(std::floor(p.y)), d.color);
+                for (Px p : d.v) test::raster::point(p, cover);
                 break;
             case rhi::Topology::LineList:
                 for (size_t i = 0; i + 1 < d.v.size(); i += 2) line(d.v[i], d.v[i + 1], d.color);

@@ -46,6 +46,7 @@ TEST_CASE("GPUInstanceData matches the shader", "[layout]") {
     CHECK_OFFSET(b, renderer::GPUInstanceData, normal_matrix);
     CHECK_OFFSET(b, renderer::GPUInstanceData, material_index);
     CHECK_OFFSET(b, renderer::GPUInstanceData, det_sign);
+    CHECK_OFFSET(b, renderer::GPUInstanceData, flags);
 }
 
 TEST_CASE("GPUMaterialData matches the shader", "[layout]") {

@@ -399,10 +399,35 @@ TEST_CASE("path tracer: its BVH and accumulation exist only while the reference 
     CHECK(d->allocated_bytes() >= r.reference_info().gpu_bytes);
     for (const auto& p : ref.passes) CHECK((p.name == "path_trace" || p.name == "tonemap"));
 
+    CHECK(r.reference_info().skipped_points_lines == 0);
+    CHECK(r.reference_info().note.empty());
+
     r.render(cam, {}, *out);
     CHECK(!r.reference_allocated());
     CHECK(r.reference_info().triangles == 0);
     CHECK(d->allocated_bytes() <= raster_bytes);
+
+    // Points and lines (here one of each, with the demo's instances) are no surface a path can
+    // hit: the reference leaves them out, says how many in its note, and traces the triangles.
+    scene::Scene with = s;
+    for (scene::Topology t : {scene::Topology::Lines, scene::Topology::Points}) {
+        scene::Primitive p;
+        p.topology = t;
+        p.unlit = true;
+        p.vertices.resize(2);
+        p.vertices[1].position = {1.0f, 1.0f, 0.0f};
+        p.indices = {0, 1};
+        scene::compute_primitive_bounds(p);
+        add_instance(with, p, material(glm::vec3(1.0f), 0.0f, 1.0f), glm::mat4(1.0f));
+    }
+    scene::compute_bounds(with);
+    r.set_scene(with);
+    r.render_reference(cam, {}, samples(1), *out);
+    CHECK(r.reference_info().triangles == r.gpu_scene()->triangle_count());
+    CHECK(r.gpu_scene()->triangle_count() > 0);
+    CHECK(r.reference_info().skipped_points_lines == 2);
+    CHECK_THAT(r.reference_info().note, Catch::Matchers::Contains("leaves out 2 point and line primitives") &&
+                                            Catch::Matchers::Contains("the raster view draws them"));
     test::require_no_messages(*d, "reference lifetime");
 }
 

@@ -393,21 +393,66 @@ TEST_CASE("KHR_mesh_quantization attributes", "[gltf]") {
     CHECK(near4(p.vertices[2].color, {0, 0, 0.2f, 1}));
 }
 
-TEST_CASE("strips and fans are converted, lines are skipped with a warning", "[gltf]") {
+// glTF 2.0, "Topology types": each of the seven modes becomes a list of the primitive's
+// topology, expected indices written out from the text's equations for 4 vertices.
+TEST_CASE("all seven primitive modes become lists: strips and fans with the spec's winding, line strips and loops as segments", "[gltf]") {
     TempDir dir;
     GltfBuilder b;
     const int pos = b.add(Quad{}.positions, Component::Float, "VEC3");
     const int nrm = b.add(Quad{}.normals, Component::Float, "VEC3");
     const int strip = b.add(std::vector<uint8_t>{0, 1, 3, 2}, Component::UnsignedByte, "SCALAR");
-    const std::string attrs = R"("attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) + "}";
-    const std::string prims = "{" + attrs + R"(,"indices":)" + std::to_string(strip) + R"(,"mode":5},)" + "{" + attrs + R"(,"mode":6},{)" +
-                              attrs + R"(,"mode":1})";
+    const int three = b.add(std::vector<uint8_t>{0, 1, 2}, Component::UnsignedByte, "SCALAR");
+    const std::string lit = R"("attributes":{"POSITION":)" + std::to_string(pos) + R"(,"NORMAL":)" + std::to_string(nrm) + "}";
+    const std::string bare = R"("attributes":{"POSITION":)" + std::to_string(pos) + "}";
+    auto prim = [](const std::string& attrs, int mode, int indices = -1) {
+        return "{" + attrs + (indices >= 0 ? R"(,"indices":)" + std::to_string(indices) : std::string()) + R"(,"mode":)" +
+               std::to_string(mode) + "}";
+    };
+    const std::string prims = prim(bare, 0) + "," + prim(lit, 1) + "," + prim(bare, 2) + "," + prim(lit, 3) + "," + prim(lit, 4, three) +
+                              "," + prim(lit, 5, strip) + "," + prim(lit, 6);
     const Scene s = load_gltf(b.write(dir, "modes.gltf", single_mesh_members(prims), Mode::Embedded));
-    REQUIRE(s.meshes[0].primitives.size() == 2);
-    CHECK(s.meshes[0].primitives[0].indices == std::vector<uint32_t>{0, 1, 3, 1, 2, 3});
-    CHECK(s.meshes[0].primitives[1].indices == std::vector<uint32_t>{1, 2, 0, 2, 3, 0});
-    REQUIRE(s.warnings.size() == 1);
-    CHECK_THAT(s.warnings[0], Contains("modes.gltf") && Contains("lines"));
+    const auto& p = s.meshes[0].primitives;
+    REQUIRE(p.size() == 7);
+    const std::vector<std::pair<Topology, std::vector<uint32_t>>> expected = {
+        {Topology::Points, {0, 1, 2, 3}},             // POINTS: p_i = {v_i}
+        {Topology::Lines, {0, 1, 2, 3}},              // LINES: {v_2i, v_2i+1}
+        {Topology::Lines, {0, 1, 1, 2, 2, 3, 3, 0}},  // LINE_LOOP: the strip and {v_n-1, v_0}
+        {Topology::Lines, {0, 1, 1, 2, 2, 3}},        // LINE_STRIP: {v_i, v_i+1}
+        {Topology::Triangles, {0, 1, 2}},             // TRIANGLES
+        {Topology::Triangles, {0, 1, 3, 1, 2, 3}},    // TRIANGLE_STRIP of indices 0 1 3 2: {v_i, v_i+(1+i%2), v_i+(2-i%2)}
+        {Topology::Triangles, {1, 2, 0, 2, 3, 0}},    // TRIANGLE_FAN: {v_i+1, v_i+2, v_0}
+    };
+    for (size_t i = 0; i < 7; ++i) {
+        INFO("mode " << i);
+        CHECK(p[i].topology == expected[i].first);
+        CHECK(p[i].indices == expected[i].second);
+    }
+    // Points and lines without NORMAL are unlit with zero normals and keep their 4 vertices (no
+    // flat normals); with NORMAL they are lit and keep the file's normals.
+    CHECK(p[0].unlit);
+    CHECK(p[2].unlit);
+    CHECK(p[0].vertices.size() == 4);
+    CHECK(p[0].vertices[1].normal == glm::vec3(0.0f));
+    CHECK_FALSE(p[1].unlit);
+    CHECK_FALSE(p[3].unlit);
+    CHECK(near(p[1].vertices[0].normal, {0, 0, 1}));
+    CHECK_FALSE(p[4].unlit);
+    CHECK(s.warnings.empty());
+    // The counts the text requires of each mode.
+    auto fails = [&](const std::string& one_prim, const char* text) {
+        GltfBuilder c;
+        c.add(Quad{}.positions, Component::Float, "VEC3");
+        c.add(std::vector<uint8_t>{0, 1, 2}, Component::UnsignedByte, "SCALAR");
+        c.add(std::vector<uint8_t>{0}, Component::UnsignedByte, "SCALAR");
+        CHECK_THROWS_WITH(load_gltf(c.write(dir, "bad_mode.gltf", single_mesh_members(one_prim), Mode::Embedded)),
+                          Contains("bad_mode.gltf") && Contains("primitive 0") && Contains(text));
+    };
+    const std::string p0 = R"("attributes":{"POSITION":0})";
+    fails(prim(p0, 1, 1), "has 3 indices; glTF requires a non-zero multiple of 2 for LINES");
+    fails(prim(p0, 3, 2), "has 1 indices; glTF requires at least 2 for LINE_STRIP");
+    fails(prim(p0, 2, 2), "at least 2 for LINE_LOOP");
+    fails(prim(p0, 5, 2), "at least 3 for TRIANGLE_STRIP");
+    fails(prim(p0, 7), "invalid mode 7");
 }
 
 TEST_CASE("sparse accessor overrides base values", "[gltf]") {

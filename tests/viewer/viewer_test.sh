@@ -91,5 +91,29 @@ cmp rest.png rest-ref.png || { echo "the viewer's rest pose differs from hm_rend
 cmp posed.png anim-ref.png || { echo "the viewer at animation 0, 0.75 s differs from hm_render --animation 0 --time 0.75"; exit 1; }
 cmp -s rest.png posed.png && { echo "the timeline did not move the triangle"; exit 1; }
 echo "viewer timeline = hm_render --animation 0 --time 0.75"
+# KHR_materials_variants (issue 32): the viewer's variant selector (script step 'variant') shows
+# exactly hm_render --variant's image, and back to none hm_render's without one.
+cat > variants.gltf <<JSON
+{"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_variants"],
+ "extensions":{"KHR_materials_variants":{"variants":[{"name":"Red"},{"name":"Blue"}]}},
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"}],
+ "bufferViews":[{"buffer":0,"byteLength":36}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+ "materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]},"doubleSided":true},
+              {"pbrMetallicRoughness":{"baseColorFactor":[0,0,1,1]},"doubleSided":true}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0,
+   "extensions":{"KHR_materials_variants":{"mappings":[{"material":1,"variants":[1]}]}}}]}],
+ "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}],"scene":0}
+JSON
+var=(--backend "$backend" --scene variants.gltf --ambient 0.5,0.5,0.5)
+"$render" "${var[@]}" --size 64x48 --output variant-none-ref.png 2>/dev/null
+"$render" "${var[@]}" --size 64x48 --variant Blue --output variant-blue-ref.png 2>/dev/null
+printf 'frames 1\nvariant Blue\nframes 1\nscreenshot variant-blue.png\nvariant none\nframes 1\nscreenshot variant-none.png\nexpect-no-messages\nquit\n' > variant.steps
+xvfb-run -a -s "-screen 0 1024x768x24" "$viewer" "${var[@]}" --size 64x48 --validation --no-vsync --script variant.steps 2>/dev/null ||
+  { echo "hm_viewer --script variant.steps failed"; exit 1; }
+cmp variant-blue.png variant-blue-ref.png || { echo "the viewer's variant Blue differs from hm_render --variant Blue"; exit 1; }
+cmp variant-none.png variant-none-ref.png || { echo "the viewer back at no variant differs from hm_render's"; exit 1; }
+cmp -s variant-blue.png variant-none.png && { echo "the variant selector changed nothing"; exit 1; }
+echo "viewer variant selector = hm_render --variant"
 
 echo "viewer test on $backend passed"

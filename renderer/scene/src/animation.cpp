@@ -312,6 +312,8 @@ void deform_instances(Scene& scene) {
             q.vertices = deformed_vertices(scene, inst, p);
             q.indices = p.indices;
             q.material = p.material;
+            q.topology = p.topology;
+            q.unlit = p.unlit;
             posed.primitives.push_back(std::move(q));
         }
         if (inst.skin >= 0) inst.world = glm::mat4(1.0f);

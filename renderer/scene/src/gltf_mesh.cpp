@@ -189,8 +189,44 @@ void unindex(std::vector<T>& v, const std::vector<uint32_t>& indices) {
     v = std::move(out);
 }
 
-// Strips and fans to lists with the winding rules of the glTF spec (section 3.7.2.1).
-std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector<uint32_t> idx, const std::string& who) {
+// The index count the text requires of each mode (glTF 2.0, "Meshes": points non-zero, line
+// strips and loops 2 or more, triangle strips and fans 3 or more, lines a non-zero multiple of
+// 2). TRIANGLES keeps the loader's older rule (a multiple of 3) in to_list.
+void check_index_count(const Context& ctx, int mode, size_t n, const std::string& who) {
+    const char* need = nullptr;
+    switch (mode) {
+        case TINYGLTF_MODE_POINTS: need = n == 0 ? "at least 1 for POINTS" : nullptr; break;
+        case TINYGLTF_MODE_LINE: need = n == 0 || n % 2 != 0 ? "a non-zero multiple of 2 for LINES" : nullptr; break;
+        case TINYGLTF_MODE_LINE_LOOP: need = n < 2 ? "at least 2 for LINE_LOOP" : nullptr; break;
+        case TINYGLTF_MODE_LINE_STRIP: need = n < 2 ? "at least 2 for LINE_STRIP" : nullptr; break;
+        case TINYGLTF_MODE_TRIANGLE_STRIP: need = n < 3 ? "at least 3 for TRIANGLE_STRIP" : nullptr; break;
+        case TINYGLTF_MODE_TRIANGLE_FAN: need = n < 3 ? "at least 3 for TRIANGLE_FAN" : nullptr; break;
+        default: break;
+    }
+    if (need) ctx.fail(who + " has " + std::to_string(n) + " indices; glTF requires " + need);
+}
+
+Topology topology_of(int mode) {
+    if (mode == TINYGLTF_MODE_POINTS) return Topology::Points;
+    if (mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP || mode == TINYGLTF_MODE_LINE_STRIP) return Topology::Lines;
+    return Topology::Triangles;
+}
+
+// The length of to_list's result for n indices (charged before it is built).
+uint64_t list_length(int mode, uint64_t n) {
+    switch (mode) {
+        case TINYGLTF_MODE_LINE_LOOP: return 2 * n;
+        case TINYGLTF_MODE_LINE_STRIP: return n < 2 ? 0 : 2 * (n - 1);
+        case TINYGLTF_MODE_TRIANGLE_STRIP:
+        case TINYGLTF_MODE_TRIANGLE_FAN: return n < 3 ? 0 : 3 * (n - 2);
+        default: return n;
+    }
+}
+
+// Strips, fans and loops to lists (glTF 2.0, "Topology types"): triangle strips and fans with
+// the winding rules of the spec, line strips and loops as one segment per consecutive pair
+// (and a loop's last vertex back to its first). Points, lines and triangles stay as they are.
+std::vector<uint32_t> to_list(const Context& ctx, int mode, std::vector<uint32_t> idx, const std::string& who) {
     std::vector<uint32_t> out;
     switch (mode) {
         case TINYGLTF_MODE_TRIANGLES:
@@ -207,7 +243,12 @@ std::vector<uint32_t> to_triangle_list(const Context& ctx, int mode, std::vector
         case TINYGLTF_MODE_TRIANGLE_FAN:
             for (size_t i = 0; i + 2 < idx.size(); ++i) out.insert(out.end(), {idx[i + 1], idx[i + 2], idx[0]});
             return out;
-        default: return out;
+        case TINYGLTF_MODE_LINE_STRIP:
+        case TINYGLTF_MODE_LINE_LOOP:
+            for (size_t i = 0; i + 1 < idx.size(); ++i) out.insert(out.end(), {idx[i], idx[i + 1]});
+            if (mode == TINYGLTF_MODE_LINE_LOOP) out.insert(out.end(), {idx.back(), idx.front()});
+            return out;
+        default: return idx;  // POINTS, LINES
     }
 }
 
@@ -264,14 +305,8 @@ void convert_meshes(const Context& ctx) {
         for (size_t pi = 0; pi < src.primitives.size(); ++pi) {
             const tinygltf::Primitive& prim = src.primitives[pi];
             const std::string who = label("mesh", int(mi), src.name) + " primitive " + std::to_string(pi);
-            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-                prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-                if (prim.mode < TINYGLTF_MODE_POINTS || prim.mode > TINYGLTF_MODE_TRIANGLE_FAN) {
-                    ctx.fail(who + " has invalid mode " + std::to_string(prim.mode));
-                }
-                ctx.warn(who + " is made of points or lines (mode " + std::to_string(prim.mode) +
-                         "), which the renderer does not draw; skipped");
-                continue;
+            if (prim.mode < TINYGLTF_MODE_POINTS || prim.mode > TINYGLTF_MODE_TRIANGLE_FAN) {
+                ctx.fail(who + " has invalid mode " + std::to_string(prim.mode));
             }
             if (prim.material >= 0 && size_t(prim.material) >= scene.materials.size()) {
                 ctx.fail(who + " refers to material " + std::to_string(prim.material) + " but the file has " +
@@ -280,13 +315,19 @@ void convert_meshes(const Context& ctx) {
             Attributes a = gather(ctx, prim, who);
             Primitive out;
             out.material = variant_material(ctx, prim, who);
+            out.topology = topology_of(prim.mode);
+            const bool triangles = out.topology == Topology::Triangles;
+            // Points and lines without NORMAL are unlit (glTF 2.0, "Point and Line Materials"):
+            // no flat normals, their normals stay zero.
+            out.unlit = !triangles && a.normal.empty();
             // Charged before the allocations: the vertices and indices as read, the generated
-            // indices of a non-indexed primitive, strips and fans as lists (3 per index at
-            // most), and without normals one vertex per index (make_flat_normals un-indexes).
+            // indices of a non-indexed primitive, strips, fans and loops as lists, and for
+            // triangles without normals one vertex per index (make_flat_normals un-indexes).
             const uint64_t read_indices = a.indices ? a.indices->size() : a.count;
-            const uint64_t list_indices = prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1 ? read_indices : 3 * read_indices;
+            check_index_count(ctx, prim.mode, read_indices, who);
+            const uint64_t list_indices = list_length(prim.mode, read_indices);
             ctx.charge(uint64_t(a.count) * sizeof(Vertex) + (read_indices + list_indices) * sizeof(uint32_t), who);
-            if (a.normal.empty()) ctx.charge(list_indices * sizeof(Vertex), who + " (flat normals: one vertex per index)");
+            if (a.normal.empty() && triangles) ctx.charge(list_indices * sizeof(Vertex), who + " (flat normals: one vertex per index)");
             out.vertices.resize(a.count);
             for (size_t v = 0; v < a.count; ++v) {
                 Vertex& vx = out.vertices[v];
@@ -296,6 +337,8 @@ void convert_meshes(const Context& ctx) {
                     // Quantized normals are only approximately unit length.
                     const float len = glm::length(n);
                     vx.normal = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+                } else if (out.unlit) {
+                    vx.normal = glm::vec3(0.0f);
                 }
                 if (!a.tangent.empty()) {
                     vx.tangent = {a.tangent[v * 4], a.tangent[v * 4 + 1], a.tangent[v * 4 + 2], a.tangent[v * 4 + 3]};
@@ -314,7 +357,7 @@ void convert_meshes(const Context& ctx) {
                 indices.resize(a.count);
                 for (uint32_t i = 0; i < indices.size(); ++i) indices[i] = i;
             }
-            out.indices = to_triangle_list(ctx, prim.mode, std::move(indices), who);
+            out.indices = to_list(ctx, prim.mode, std::move(indices), who);
             auto to_vec4s = [&](const std::vector<float>& f, auto& dst) {
                 dst.resize(f.size() / 4);
                 for (size_t v = 0; v < dst.size(); ++v) {
@@ -329,7 +372,9 @@ void convert_meshes(const Context& ctx) {
             to_vec4s(a.weights1, out.weights1);
             out.targets = read_targets(ctx, prim, a.count, who);
 
-            if (a.normal.empty()) {
+            if (out.unlit) {
+                for (MorphTarget& t : out.targets) t.normal.clear();  // nothing is lit, no normal moves
+            } else if (a.normal.empty()) {
                 unindex(out.joints0, out.indices);
                 unindex(out.joints1, out.indices);
                 unindex(out.weights0, out.indices);
@@ -345,7 +390,10 @@ void convert_meshes(const Context& ctx) {
             // KHR_materials_anisotropy needs a tangent frame as a normal map does: generated from
             // the normal texture's uv set, else the anisotropy texture's, else TEXCOORD_0.
             const bool anisotropic = mat && (mat->ext.used & MaterialExtensions::kAnisotropy) != 0;
-            if (a.tangent.empty() && mat && (mat->normal.valid() || anisotropic)) {
+            // Points and lines get no generated tangents (no triangle to take them from): with
+            // NORMAL and without TANGENT they are lit and ignore the normal texture, as the text
+            // recommends (the shader's zero-tangent guard).
+            if (a.tangent.empty() && triangles && mat && (mat->normal.valid() || anisotropic)) {
                 const int set = mat->normal.valid()               ? mat->normal.texcoord
                                 : mat->ext.anisotropy_tex.valid() ? mat->ext.anisotropy_tex.texcoord
                                                                   : 0;

@@ -8,6 +8,15 @@
 
 namespace hm::scene {
 
+const char* to_string(Topology t) {
+    switch (t) {
+        case Topology::Triangles: return "triangles";
+        case Topology::Lines: return "lines";
+        case Topology::Points: return "points";
+    }
+    return "?";
+}
+
 glm::mat3 TextureTransform::matrix() const {
     // Column-major, written exactly as the KHR_texture_transform README's GLSL so the two can be
     // compared by eye: translation * rotation * scale.

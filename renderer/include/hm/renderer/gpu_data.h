@@ -99,8 +99,12 @@ struct GPUInstanceData {
     GPUMat3 normal_matrix;
     uint32_t material_index;
     float det_sign;
-    uint32_t _pad1, _pad2;
+    uint32_t flags;  // kInstance* bits
+    uint32_t _pad;
 };
+// A point or line primitive without NORMAL: base colour + emissive, no lighting (glTF 2.0,
+// "Point and Line Materials"; scene::Primitive::unlit).
+inline constexpr uint32_t kInstanceUnlit = 1u << 0;
 static_assert(sizeof(GPUInstanceData) == 128);
 static_assert(offsetof(GPUInstanceData, normal_matrix) == 64);
 static_assert(offsetof(GPUInstanceData, material_index) == 112);

@@ -36,6 +36,8 @@ struct GpuPrimRange {
 
 struct DrawBatch {
     uint32_t material = 0;
+    // Points and lines draw in the depth prepass and the forward passes, never in shadow maps.
+    scene::Topology topology = scene::Topology::Triangles;
     scene::AlphaMode alpha = scene::AlphaMode::Opaque;
     bool double_sided = false;
     bool mirrored = false;  // negative determinant: front-face winding flips
@@ -67,7 +69,7 @@ struct SceneOptions {
 // index is scene.materials.size()); GpuScene and the path tracer index the same list.
 std::vector<scene::Material> materials_with_default(const scene::Scene& scene);
 // An instance's per-primitive GPU record: model and normal matrix, material, mirroring sign.
-GPUInstanceData instance_data(const glm::mat4& world, uint32_t material);
+GPUInstanceData instance_data(const glm::mat4& world, uint32_t material, uint32_t flags = 0);
 
 // The scene's KHR_lights_punctual lights as the shaders read them (world space; spot cone
 // scale and offset precomputed as the extension's text does). Empty for a scene without them.
@@ -148,7 +150,7 @@ public:
     // Whether a drawn material uses KHR_materials_transmission (the transmission copy runs).
     bool has_transmission() const { return has_transmission_; }
     bool empty() const { return batches_.empty(); }
-    uint64_t triangle_count() const { return triangles_; }
+    uint64_t triangle_count() const { return triangles_; }  // of triangle primitives (points and lines not counted)
     uint64_t instance_count() const { return instance_count_; }
     uint32_t material_count() const { return uint32_t(material_groups_.size()); }
 

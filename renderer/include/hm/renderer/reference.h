@@ -51,6 +51,10 @@ struct ReferenceInfo {
     uint32_t bvh_depth = 0;
     double bvh_build_ms = 0.0;
     uint64_t gpu_bytes = 0;  // scene data for the tracer (BVH, triangles, texels, environment CDF)
+    // Point and line primitives (per instance) left out: a path never hits what has no area;
+    // the raster draws them. `note` says so in a line (empty when there are none).
+    uint64_t skipped_points_lines = 0;
+    std::string note;
 };
 
 }  // namespace hm::renderer

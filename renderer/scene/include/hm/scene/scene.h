@@ -182,10 +182,20 @@ struct MorphTarget {
     std::vector<glm::vec3> position, normal, tangent;
 };
 
+// What a primitive's indices make. The loader turns glTF's seven modes into these three lists:
+// strips and fans into triangles, strips and loops into line segments (glTF 2.0, "Topology types").
+enum class Topology : uint8_t { Triangles, Lines, Points };
+const char* to_string(Topology t);
+
 struct Primitive {
     std::vector<Vertex> vertices;
-    // Always filled, triangle list: non-indexed sources get 0..n-1 so the renderer has one path.
+    // Always filled, a list of `topology` (3, 2 or 1 per primitive): non-indexed sources get
+    // 0..n-1 so the renderer has one path.
     std::vector<uint32_t> indices;
+    Topology topology = Topology::Triangles;
+    // Points and lines without NORMAL: drawn without lighting as base colour + emissive (glTF
+    // 2.0, "Point and Line Materials"); their normals stay zero. Triangles never are.
+    bool unlit = false;
     int material = -1;           // index into Scene::materials; -1 = the renderer's default material
     glm::vec3 bounds_min{0.0f};  // object space
     glm::vec3 bounds_max{0.0f};
