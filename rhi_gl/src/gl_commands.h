@@ -22,28 +22,14 @@ class GlBindGroup;
 class GlBuffer;
 class GlTexture;
 
+// One op per RHI command, named as the command (Op::draw records CommandList::draw): made from
+// the list in hm/rhi/commands.h, so a new command is a new op, and run()'s switch says so.
 enum class Op : uint8_t {
-    BeginRenderPass,
-    EndRenderPass,
-    BeginComputePass,
-    EndComputePass,
-    Viewport,
-    Scissor,
-    Pipeline,
-    BindGroup,
-    PushConstants,
-    VertexBuffer,
-    IndexBuffer,
-    Draw,
-    DrawIndexed,
-    Dispatch,
-    BeginTimer,
-    EndTimer,
-    PushLabel,
-    PopLabel,
-    ReadTexture,
+#define HM_GL_OP(ret, name, params) name,
+    HM_RHI_COMMAND_LIST_COMMANDS(HM_GL_OP)
+#undef HM_GL_OP
 };
-// The RHI call of each op, named in glGetError messages.
+// The RHI call of each op (its name), named in glGetError messages.
 const char* op_name(Op op);
 
 // One recorded command: an op and its arguments (32 bytes). Names, render-pass descs and
@@ -125,6 +111,13 @@ struct CommandStream {
 // State while replaying one command list; reset for every submission, like a Vulkan command
 // buffer's state. The `bound_*` / `*_for` members remember what GL holds already, so that a
 // draw repeats no binding that has not changed.
+template <size_t N>
+constexpr std::array<GLuint, N> filled(GLuint v) {
+    std::array<GLuint, N> a{};
+    a.fill(v);
+    return a;
+}
+
 struct ReplayState {
     std::array<const GlPipeline*, 2> pipelines{};  // per bind point, see groups
     const GlPipeline* pipeline = nullptr;          // of the draw/dispatch being executed
@@ -136,6 +129,25 @@ struct ReplayState {
     // while groups_for (whose slot table placed them) stays the pipeline in use.
     const GlPipeline* groups_for = nullptr;
     std::array<const GlBindGroup*, rhi::kMaxBindGroups> bound_groups{};
+    // What GL's binding points hold, as far as this replay set them (slots past the arrays are
+    // always set): an entry equal to it is not bound again. Materials share textures, and
+    // every pipeline change rebinds its groups, so most rebinds repeat what is there.
+    struct Range {
+        GLuint buffer = ~0u;
+        GLintptr offset = -1;
+        GLsizeiptr size = -1;
+        bool operator==(const Range&) const = default;
+    };
+    struct Image {
+        GLuint texture = ~0u;
+        GLint mip = -1;
+        GLboolean layered = GL_FALSE;
+        GLenum format = 0;
+        bool operator==(const Image&) const = default;
+    };
+    std::array<Range, 32> ubo_bound, ssbo_bound;
+    std::array<GLuint, 64> texture_bound = filled<64>(~0u), sampler_bound = filled<64>(~0u);
+    std::array<Image, 16> image_bound;
     struct VertexBuffer {
         GLuint buffer = 0;
         GLintptr offset = 0;
@@ -149,10 +161,8 @@ struct ReplayState {
     bool vertex_dirty = true;
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
     bool push_dirty = true;
-    GLintptr push_offset = -1;   // slice in the ring holding `push`
-    GLint push_bound_slot = -1;  // UBO slot where push_offset is bound
-    GLintptr push_bound_offset = -1;
-    GLuint base_instance_program = 0;  // whose base-instance uniform holds base_instance
+    const GlPipeline* push_synced = nullptr;  // whose uniforms hold `push` unless push_dirty
+    GLuint base_instance_program = 0;         // whose base-instance uniform holds base_instance
     GLint base_instance = 0;
     // The pass being replayed: attachments to invalidate at its end (StoreOp::DontCare).
     GLuint fbo = 0;
@@ -167,7 +177,6 @@ struct ReplayState {
         groups_for = nullptr;
         vertex_for = nullptr;
         vertex_dirty = true;
-        push_bound_slot = -1;
     }
 };
 
@@ -176,26 +185,7 @@ public:
     explicit GlCommandList(GlDevice& device);
     ~GlCommandList() override;
 
-    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void do_end_render_pass() override;
-    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void do_end_compute_pass() override;
-    void do_set_viewport(float x, float y, float width, float height) override;
-    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
-    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
-    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                         uint32_t first_instance) override;
-    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void do_begin_timer(const std::string& name) override;
-    void do_end_timer() override;
-    void do_push_label(const std::string& name) override;
-    void do_pop_label() override;
-    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    HM_RHI_COMMAND_LIST_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 
     // Replays every command; called by GlDevice::submit (the validation layer checked the list).
     void execute();

@@ -44,67 +44,13 @@ struct FramebufferAttachment {
     uint32_t layer = 0;
 };
 
-// Push constants live in a persistently mapped ring of UBO slices: writing a fresh slice per
-// change needs no GL call (glNamedBufferSubData on a buffer a queued draw reads would make
-// llvmpipe flush and wait per draw). A slice takes the block's size rounded up to the UBO
-// offset alignment. The ring is cut into kChunks chunks with a fence each: entering a chunk
-// waits only for the draws that read it one lap earlier (one wait for every queued draw at each
-// wrap idled the GPU twice a frame at 10,000 draws).
-class PushConstantRing {
-public:
-    // Every slice is bound with this size, the largest block (std140 sizes are multiples of 16).
-    static constexpr GLsizeiptr kBindSize = rhi::kMaxPushConstantBytes;
-    static constexpr size_t kChunks = 8;
-    PushConstantRing(const GlApi& gl, GLint alignment);
-    ~PushConstantRing();
-    PushConstantRing(const PushConstantRing&) = delete;
-    PushConstantRing& operator=(const PushConstantRing&) = delete;
-    // Copies `size` bytes of `data` into a fresh slice; returns its offset.
-    GLintptr push(const void* data, size_t size);
-    GLuint buffer() const { return buffer_; }
-    // Bytes of the buffer: the slices plus room to bind kBindSize at the last one.
-    GLsizeiptr capacity() const { return capacity_ + kBindSize; }
-
-private:
-    const GlApi& gl_;
-    GLuint buffer_ = 0;
-    std::byte* mapped_ = nullptr;
-    GLsizeiptr align_ = 0;
-    GLsizeiptr capacity_ = 0;
-    GLsizeiptr chunk_size_ = 0;
-    GLsizeiptr next_ = 0;
-    size_t chunk_ = 0;
-    std::array<GLsync, kChunks> fences_{};
-};
-
 class GlDevice final : public rhi::Device {
 public:
     explicit GlDevice(const rhi::DeviceDesc& desc);
     ~GlDevice() override;
 
     const rhi::DeviceInfo& info() const override { return info_; }
-    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& desc) override;
-    std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& desc) override;
-    std::unique_ptr<rhi::Sampler> do_create_sampler(const rhi::SamplerDesc& desc) override;
-    std::unique_ptr<rhi::Shader> do_create_shader(const rhi::ShaderDesc& desc) override;
-    std::unique_ptr<rhi::BindGroupLayout> do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
-    std::unique_ptr<rhi::BindGroup> do_create_bind_group(const rhi::BindGroupDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
-    std::unique_ptr<rhi::Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
-
-    void do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
-    void do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
-    std::vector<std::byte> do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
-    std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
-
-    std::unique_ptr<rhi::CommandList> do_begin_commands() override;
-    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override;
-    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) override;
-    bool do_is_complete(rhi::SubmissionId id) override;
-    void do_wait_idle() override;
-    SubmissionResults do_collect(rhi::SubmissionId id) override;
-    std::vector<rhi::Message> do_take_messages() override;
+    HM_RHI_DEVICE_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
     uint64_t live_objects() const override { return live_.load(); }
     uint64_t allocated_bytes() const override { return allocated_.load(); }
     uint64_t peak_allocated_bytes() const override { return peak_allocated_.load(); }
@@ -139,7 +85,6 @@ public:
     // Drops cached FBOs that reference `texture` (its GL name may be reused).
     void forget_texture(const GlTexture& texture);
 
-    PushConstantRing& push_ring() { return *push_ring_; }
     // Every pipeline's program comes through it (program binaries, DeviceDesc::pipeline_cache_dir).
     ProgramCache& program_cache() { return *program_cache_; }
     // Streams of finished command lists, kept for their arrays' capacity: a list a frame then
@@ -206,7 +151,6 @@ private:
     };
     std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
 
-    std::unique_ptr<PushConstantRing> push_ring_;
     std::unique_ptr<ProgramCache> program_cache_;
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <type_traits>
 
 #include "hm/rhi_vulkan/vulkan_device.h"
 #include "vk_internal.h"
@@ -358,6 +359,18 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
         fail(std::string("Vulkan: vkCreateDevice failed for '") + info_.device_name + "': " + result_string(r) + kTryGl);
     }
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    auto load = [&](auto& f, const char* name) {
+        f = reinterpret_cast<std::remove_reference_t<decltype(f)>>(vkGetDeviceProcAddr(device_, name));
+        if (!f) fail(std::string("Vulkan: '") + info_.device_name + "' gives no " + name + kTryGl);
+    };
+    load(command_fns_.bind_pipeline, "vkCmdBindPipeline");
+    load(command_fns_.bind_descriptor_sets, "vkCmdBindDescriptorSets");
+    load(command_fns_.push_constants, "vkCmdPushConstants");
+    load(command_fns_.bind_vertex_buffers, "vkCmdBindVertexBuffers");
+    load(command_fns_.bind_index_buffer, "vkCmdBindIndexBuffer");
+    load(command_fns_.draw, "vkCmdDraw");
+    load(command_fns_.draw_indexed, "vkCmdDrawIndexed");
+    load(command_fns_.dispatch, "vkCmdDispatch");
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     // Reset per buffer: retired recordings are recorded again (begin_recording).
@@ -401,11 +414,8 @@ std::unique_ptr<rhi::Buffer> VulkanDevice::do_create_buffer(const rhi::BufferDes
     return std::make_unique<VulkanBuffer>(*this, desc);
 }
 std::unique_ptr<rhi::Texture> VulkanDevice::do_create_texture(const rhi::TextureDesc& desc) {
-    // Checked here rather than left to the driver: creating an image past the limit is
-    // undefined behaviour in Vulkan, not an error code.
-    if (desc.width > info_.max_texture_size || desc.height > info_.max_texture_size)
-        throw rhi::Error("Vulkan: create_texture('" + desc.name + "'): " + std::to_string(desc.width) + "x" + std::to_string(desc.height) +
-                         " exceeds this device's largest texture (" + std::to_string(info_.max_texture_size) + " per side)");
+    // The size limit (past it Vulkan's behaviour is undefined, not an error code) is checked once,
+    // in the validation layer, against DeviceInfo::max_texture_size.
     return std::make_unique<VulkanTexture>(*this, desc);
 }
 std::unique_ptr<rhi::Sampler> VulkanDevice::do_create_sampler(const rhi::SamplerDesc& desc) {

@@ -184,6 +184,21 @@ VkBool32 VKAPI_PTR debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severit
 
 // ---- commands (commands.cpp) -----------------------------------------------------------------
 
+// The per-draw commands' device-level entry points (vkGetDeviceProcAddr): a call through them
+// skips the loader's trampoline, a dispatch-table lookup per command that a loop linked against
+// the loader pays (bench/results/rhi-overhead-cpu.md). With layers enabled these are the
+// layers' entry points, so validation sees every call as before.
+struct CommandFns {
+    PFN_vkCmdBindPipeline bind_pipeline = nullptr;
+    PFN_vkCmdBindDescriptorSets bind_descriptor_sets = nullptr;
+    PFN_vkCmdPushConstants push_constants = nullptr;
+    PFN_vkCmdBindVertexBuffers bind_vertex_buffers = nullptr;
+    PFN_vkCmdBindIndexBuffer bind_index_buffer = nullptr;
+    PFN_vkCmdDraw draw = nullptr;
+    PFN_vkCmdDrawIndexed draw_indexed = nullptr;
+    PFN_vkCmdDispatch dispatch = nullptr;
+};
+
 // What a recorded list hands to the device on submit; lives until its fence has passed.
 struct Recording {
     VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -198,26 +213,7 @@ public:
     explicit VulkanCommandList(VulkanDevice& device);
     ~VulkanCommandList() override;
 
-    void do_begin_render_pass(const rhi::RenderPassDesc& desc) override;
-    void do_end_render_pass() override;
-    void do_begin_compute_pass(const rhi::ComputePassDesc& desc) override;
-    void do_end_compute_pass() override;
-    void do_set_viewport(float x, float y, float width, float height) override;
-    void do_set_scissor(int32_t x, int32_t y, uint32_t width, uint32_t height) override;
-    void do_set_pipeline(const rhi::Pipeline& pipeline) override;
-    void do_set_bind_group(uint32_t index, const rhi::BindGroup& group) override;
-    void do_push_constants(const void* data, uint32_t size, uint32_t offset) override;
-    void do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) override;
-    void do_set_index_buffer(const rhi::Buffer& buffer, rhi::IndexType type, uint64_t offset) override;
-    void do_draw(uint32_t vertex_count, uint32_t instance_count, uint32_t first_vertex, uint32_t first_instance) override;
-    void do_draw_indexed(uint32_t index_count, uint32_t instance_count, uint32_t first_index, int32_t vertex_offset,
-                         uint32_t first_instance) override;
-    void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override;
-    void do_begin_timer(const std::string& name) override;
-    void do_end_timer() override;
-    void do_push_label(const std::string& name) override;
-    void do_pop_label() override;
-    void do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
+    HM_RHI_COMMAND_LIST_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
 
     // Ends recording and gives the command buffer to the device (called by Device::submit).
     std::unique_ptr<Recording> finish();
@@ -229,6 +225,7 @@ private:
     VulkanDevice& device_;
     std::unique_ptr<Recording> rec_;
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;  // rec_->cmd, one indirection less per command
+    const CommandFns& fn_;                  // the device's
     const VulkanPipeline* pipeline_ = nullptr;
     std::array<const VulkanBindGroup*, rhi::kMaxBindGroups> groups_{};
     uint32_t dirty_groups_ = 0;  // bit i: group i must be (re)bound before the next draw
@@ -260,28 +257,7 @@ public:
     ~VulkanDevice() override;
 
     const rhi::DeviceInfo& info() const override { return info_; }
-    std::unique_ptr<rhi::Buffer> do_create_buffer(const rhi::BufferDesc& desc) override;
-    std::unique_ptr<rhi::Texture> do_create_texture(const rhi::TextureDesc& desc) override;
-    std::unique_ptr<rhi::Sampler> do_create_sampler(const rhi::SamplerDesc& desc) override;
-    std::unique_ptr<rhi::Shader> do_create_shader(const rhi::ShaderDesc& desc) override;
-    std::unique_ptr<rhi::BindGroupLayout> do_create_bind_group_layout(const rhi::BindGroupLayoutDesc& desc) override;
-    std::unique_ptr<rhi::BindGroup> do_create_bind_group(const rhi::BindGroupDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_graphics_pipeline(const rhi::GraphicsPipelineDesc& desc) override;
-    std::unique_ptr<rhi::Pipeline> do_create_compute_pipeline(const rhi::ComputePipelineDesc& desc) override;
-    std::unique_ptr<rhi::Swapchain> do_create_swapchain(uint32_t width, uint32_t height, bool vsync) override;
-
-    void do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<const std::byte> data) override;
-    void do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) override;
-    std::vector<std::byte> do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) override;
-    std::vector<std::byte> do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) override;
-
-    std::unique_ptr<rhi::CommandList> do_begin_commands() override;
-    void do_submit(rhi::CommandList& commands, rhi::SubmissionId id) override;
-    bool do_wait(rhi::SubmissionId id, std::chrono::nanoseconds timeout) override;
-    bool do_is_complete(rhi::SubmissionId id) override;
-    void do_wait_idle() override;
-    SubmissionResults do_collect(rhi::SubmissionId id) override;
-    std::vector<rhi::Message> do_take_messages() override;
+    HM_RHI_DEVICE_OVERRIDES  // every do_ hook of rhi/include/hm/rhi/commands.h
     uint64_t live_objects() const override { return live_; }
     uint64_t allocated_bytes() const override { return allocated_; }
     uint64_t peak_allocated_bytes() const override { return peak_allocated_; }
@@ -290,6 +266,7 @@ public:
     VkInstance instance() const { return instance_; }
     VkPhysicalDevice physical() const { return physical_; }
     VkDevice device() const { return device_; }
+    const CommandFns& command_fns() const { return command_fns_; }
     VkQueue queue() const { return queue_; }
     uint32_t queue_family() const { return queue_family_; }
     VkSurfaceKHR surface() const { return surface_; }
@@ -370,6 +347,7 @@ private:
     VkPipelineCache pipeline_cache_ = VK_NULL_HANDLE;
     std::optional<rhi::PipelineCacheFile> cache_file_;
     VkDevice device_ = VK_NULL_HANDLE;
+    CommandFns command_fns_;
     VkQueue queue_ = VK_NULL_HANDLE;
     uint32_t queue_family_ = 0;
     VkCommandPool command_pool_ = VK_NULL_HANDLE;
