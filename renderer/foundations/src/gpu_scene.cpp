@@ -187,6 +187,7 @@ std::vector<GPUTextureTransforms> texture_transforms(const std::vector<scene::Ma
 // One entry per (scene instance, primitive).
 struct InstanceItem {
     int alpha, material;
+    scene::Topology topology;
     bool mirrored;
     uint32_t mesh, prim;
     uint32_t instance;  // index into Scene::instances (its GPU record is made from it after sorting)
@@ -204,8 +205,8 @@ Bounds world_bounds(const glm::mat4& m, glm::vec3 lo, glm::vec3 hi) {
     return {c - we, c + we};
 }
 
-// The instances sorted so that equal (alpha mode, material, winding, primitive) are contiguous
-// and draw as one instanced call; adds their triangles to `triangles`.
+// The instances sorted so that equal (alpha mode, material, topology, winding, primitive) are
+// contiguous and draw as one instanced call; adds their triangles to `triangles`.
 std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vector<std::vector<PrimRef>>& prims,
                                            const std::vector<scene::Material>& mats, uint64_t& triangles) {
     const uint32_t default_material = uint32_t(mats.size() - 1);
@@ -219,9 +220,10 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
             const bool mirrored = glm::determinant(glm::mat3(inst.world)) < 0.0f;  // as instance_data's det_sign
             const scene::Primitive& prim = s.meshes[inst.mesh].primitives[p];
             const glm::vec3 center = glm::vec3(inst.world * glm::vec4(0.5f * (prim.bounds_min + prim.bounds_max), 1.0f));
-            items.push_back({int(mats[mat].alpha_mode), int(mat), mirrored, uint32_t(inst.mesh), p, uint32_t(&inst - s.instances.data()),
-                             mat, center, world_bounds(inst.world, prim.bounds_min, prim.bounds_max)});
-            triangles += pr.index_count / 3;
+            items.push_back({int(mats[mat].alpha_mode), int(mat), prim.topology, mirrored, uint32_t(inst.mesh), p,
+                             uint32_t(&inst - s.instances.data()), mat, center,
+                             world_bounds(inst.world, prim.bounds_min, prim.bounds_max)});
+            if (prim.topology == scene::Topology::Triangles) triangles += pr.index_count / 3;
         }
     }
     // Sorted through an index list: 10^6 items moved by a stable sort cost more than the rest
@@ -230,7 +232,8 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
     for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](uint32_t i, uint32_t j) {
         const InstanceItem &a = items[i], &b = items[j];
-        return std::tie(a.alpha, a.material, a.mirrored, a.mesh, a.prim) < std::tie(b.alpha, b.material, b.mirrored, b.mesh, b.prim);
+        return std::tie(a.alpha, a.material, a.topology, a.mirrored, a.mesh, a.prim) <
+               std::tie(b.alpha, b.material, b.topology, b.mirrored, b.mesh, b.prim);
     });
     bool sorted = true;
     for (uint32_t i = 0; i < order.size() && sorted; ++i) sorted = order[i] == i;
@@ -245,7 +248,10 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
 std::vector<GPUInstanceData> gpu_instances_of(const scene::Scene& s, const std::vector<InstanceItem>& items) {
     std::vector<GPUInstanceData> out;
     out.reserve(items.size());
-    for (const InstanceItem& it : items) out.push_back(instance_data(s.instances[it.instance].world, it.material_index));
+    for (const InstanceItem& it : items) {
+        const bool unlit = s.meshes[it.mesh].primitives[it.prim].unlit;  // a point or line without NORMAL
+        out.push_back(instance_data(s.instances[it.instance].world, it.material_index, unlit ? kInstanceUnlit : 0u));
+    }
     return out;
 }
 
@@ -256,7 +262,7 @@ std::vector<Bounds> bounds_of(const std::vector<InstanceItem>& items) {
     return b;
 }
 
-// Batches of the sorted instances: a new batch where the material or the winding changes, a new
+// Batches of the sorted instances: a new batch where the material, topology or winding changes, a new
 // draw where the primitive changes, else one more instance of the last draw. A BLEND or transmissive instance is
 // always a draw of its own, so the transparent pass can order it (GpuScene::blend_order).
 std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, const std::vector<std::vector<PrimRef>>& prims,
@@ -265,12 +271,17 @@ std::vector<DrawBatch> batch_instances(const std::vector<InstanceItem>& items, c
     for (size_t i = 0; i < items.size(); ++i) {
         const InstanceItem& it = items[i];
         const PrimRef& pr = prims[it.mesh][it.prim];
-        const bool same_batch =
-            !batches.empty() && batches.back().material == uint32_t(it.material) && batches.back().mirrored == it.mirrored;
+        const bool same_batch = !batches.empty() && batches.back().material == uint32_t(it.material) &&
+                                batches.back().topology == it.topology && batches.back().mirrored == it.mirrored;
         const bool transmission = (mats[it.material].ext.used & scene::MaterialExtensions::kTransmission) != 0u;
         if (!same_batch)
-            batches.push_back(
-                {uint32_t(it.material), mats[it.material].alpha_mode, mats[it.material].double_sided, it.mirrored, {}, transmission});
+            batches.push_back({uint32_t(it.material),
+                               it.topology,
+                               mats[it.material].alpha_mode,
+                               mats[it.material].double_sided,
+                               it.mirrored,
+                               {},
+                               transmission});
         auto& draws = batches.back().draws;
         const bool same_prim =
             same_batch && i > 0 && items[i - 1].mesh == it.mesh && items[i - 1].prim == it.prim && !batches.back().sorted();
@@ -597,7 +608,7 @@ void GpuScene::set_punctual_shadow_layers(rhi::Device& device, const std::vector
     if (changed) device.write_buffer(*punctual_, 0, std::as_bytes(std::span(punctual_data_)));
 }
 
-GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
+GPUInstanceData instance_data(const glm::mat4& world, uint32_t material, uint32_t flags) {
     const glm::mat3 m3(world);
     const glm::mat3 nm = glm::inverseTranspose(m3);
     GPUInstanceData d{};
@@ -605,6 +616,7 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material) {
     for (int c = 0; c < 3; ++c) d.normal_matrix.cols[c] = glm::vec4(nm[c], 0.0f);
     d.material_index = material;
     d.det_sign = glm::determinant(m3) < 0.0f ? -1.0f : 1.0f;
+    d.flags = flags;
     return d;
 }
 

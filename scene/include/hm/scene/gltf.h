@@ -13,8 +13,8 @@ namespace hm::scene {
 // Loads a glTF asset. Throws LoadError on anything invalid and never returns a partial scene:
 // every accessor, bufferView, buffer, index and reference is range-checked before it is read.
 //
-// Supported: node hierarchy (matrix or TRS), TRIANGLES (TRIANGLE_STRIP / TRIANGLE_FAN are
-// converted to lists), POSITION / NORMAL / TANGENT / TEXCOORD_0/1 / COLOR_0, sparse accessors,
+// Supported: node hierarchy (matrix or TRS), all seven primitive modes (strips, fans and line
+// loops converted to triangle, line or point lists: Primitive::topology), POSITION / NORMAL / TANGENT / TEXCOORD_0/1 / COLOR_0, sparse accessors,
 // u8/u16/u32 indices, metallic-roughness materials, samplers, cameras, skins (JOINTS_0/1,
 // WEIGHTS_0/1: up to 8 influences), morph targets (POSITION / NORMAL / TANGENT), animations
 // (LINEAR / STEP / CUBICSPLINE on translation, rotation, scale, weights; animation.h evaluates
