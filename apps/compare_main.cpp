@@ -30,7 +30,6 @@
 
 #include <glm/gtc/type_ptr.hpp>
 #include <nlohmann/json.hpp>
-#include <stb/stb_image.h>
 
 #include "atomic_output.h"
 #include "image_compare.h"
@@ -112,17 +111,6 @@ std::string self_dir() {
     std::error_code ec;
     const fs::path self = fs::read_symlink("/proc/self/exe", ec);
     return (ec ? fs::path(".") : self.parent_path()).string();
-}
-
-std::optional<apps::Image> load_png(const fs::path& p) {
-    int w = 0, h = 0, n = 0;
-    stbi_uc* data = stbi_load(p.c_str(), &w, &h, &n, 4);
-    if (!data) return std::nullopt;
-    apps::Image img{uint32_t(w), uint32_t(h), rhi::Format::RGBA8, {}};
-    img.bytes.resize(size_t(w) * h * 4);
-    std::memcpy(img.bytes.data(), data, img.bytes.size());
-    stbi_image_free(data);
-    return img;
 }
 
 // The viewer's pow(1/2.2) encoding, re-encoded with the sRGB curve.
@@ -465,7 +453,7 @@ int main(int argc, char** argv) {
                                                                            : viewer_failure));
                 continue;
             }
-            auto vb = load_png(work / r.id / "viewer-black.png"), vm = load_png(work / r.id / "viewer-magenta.png");
+            auto vb = apps::load_png(work / r.id / "viewer-black.png"), vm = apps::load_png(work / r.id / "viewer-magenta.png");
             if (!vb || !vm) {
                 fail("", "Sample Viewer: its image cannot be read");
                 continue;
@@ -484,7 +472,7 @@ int main(int argc, char** argv) {
                     fail(vname, "Himalaya: " + (bad.is_null() ? std::string("no record") : bad.value("error", std::string("failed"))));
                     continue;
                 }
-                auto hb = load_png(work / r.id / (vname + "-black.png")), hm = load_png(work / r.id / (vname + "-magenta.png"));
+                auto hb = apps::load_png(work / r.id / (vname + "-black.png")), hm = apps::load_png(work / r.id / (vname + "-magenta.png"));
                 if (!hb || !hm) {
                     fail(vname, "Himalaya: its image cannot be read");
                     continue;

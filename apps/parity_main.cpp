@@ -22,7 +22,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <stb/stb_image.h>
 
 #include "atomic_output.h"
 #include "batch.h"
@@ -95,17 +94,6 @@ std::string hm_render_path() {
     std::error_code ec;
     const fs::path self = fs::read_symlink("/proc/self/exe", ec);
     return (ec ? fs::path(".") : self.parent_path()) / "hm_render";
-}
-
-std::optional<apps::Image> load_png(const fs::path& p) {
-    int w = 0, h = 0, n = 0;
-    stbi_uc* data = stbi_load(p.c_str(), &w, &h, &n, 4);
-    if (!data) return std::nullopt;
-    apps::Image img{uint32_t(w), uint32_t(h), rhi::Format::RGBA8, {}};
-    img.bytes.resize(size_t(w) * h * 4);
-    std::memcpy(img.bytes.data(), data, img.bytes.size());
-    stbi_image_free(data);
-    return img;
 }
 
 std::string first_line_starting(const fs::path& file, const std::string& prefix) {
@@ -267,7 +255,7 @@ int main(int argc, char** argv) {
                     md << "| " << id << " | " << d.name << " | | | | | render failed: " << err << " | |\n";
                     continue;
                 }
-                if (auto img = load_png(out / d.name / (id + ".png")))
+                if (auto img = apps::load_png(out / d.name / (id + ".png")))
                     images[d.name] = std::move(*img);
                 else
                     throw std::runtime_error((out / d.name / (id + ".png")).string() + ": cannot read the rendered image");

@@ -12,6 +12,6 @@ if(HM_BUILD_APPS)
   # options, HDR readback, the output writer, batch jobs and the warm renderer.
   add_library(hm_frontend STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
   target_include_directories(hm_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(hm_frontend PUBLIC hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json
+  target_link_libraries(hm_frontend PUBLIC hm_image_compare hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json
                                                                                      ${HM_STB_LIBRARY})
 endif()

@@ -8,6 +8,7 @@
 #include <system_error>
 #include <unistd.h>
 
+#include <stb/stb_image.h>
 #include <stb/stb_image_write.h>
 #include <tinyexr.h>
 
@@ -181,6 +182,17 @@ std::vector<uint8_t> encode_exr(const float* rgba32f, uint32_t width, uint32_t h
     std::vector<uint8_t> out(mem, mem + size);
     std::free(mem);
     return out;
+}
+
+std::optional<Image> load_png(const fs::path& p) {
+    int w = 0, h = 0, n = 0;
+    stbi_uc* data = stbi_load(p.c_str(), &w, &h, &n, 4);
+    if (!data) return std::nullopt;
+    Image img{uint32_t(w), uint32_t(h), rhi::Format::RGBA8, {}};
+    img.bytes.resize(size_t(w) * size_t(h) * 4);
+    std::memcpy(img.bytes.data(), data, img.bytes.size());
+    stbi_image_free(data);
+    return img;
 }
 
 }  // namespace hm::apps

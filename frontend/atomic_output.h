@@ -11,8 +11,11 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "image_compare.h"
 
 namespace hm::apps {
 
@@ -26,5 +29,8 @@ void write_outputs(const std::vector<OutputFile>& files);
 // PNG (RGBA8) and EXR (RGBA, half floats) encoded in memory.
 std::vector<uint8_t> encode_png(const uint8_t* rgba8, uint32_t width, uint32_t height);
 std::vector<uint8_t> encode_exr(const float* rgba32f, uint32_t width, uint32_t height);
+// A PNG file as RGBA8 (hm_parity and hm_compare read back their devices' and the viewer's images);
+// nullopt when it cannot be read or decoded.
+std::optional<Image> load_png(const std::filesystem::path& path);
 
 }  // namespace hm::apps

@@ -117,12 +117,17 @@ async function main() {
     let browser = null, chrome = null;
     let status = 0;
     const shutdown = async () => {
+        // The driver ends only once the browser process has ended: Browser.close and SIGKILL
+        // both return before the process is gone.
+        const running = chrome && chrome.exitCode === null && chrome.signalCode === null;
+        const exited = running ? new Promise((resolve) => chrome.once("exit", resolve)) : null;
         if (browser) {
             const b = browser;
             browser = null;
             await within(b.close(), 10, "closing the browser").catch(() => {});
         }
         if (chrome && chrome.exitCode === null && chrome.signalCode === null) chrome.kill("SIGKILL");
+        if (exited) await within(exited, 10, "the browser's exit").catch(() => {});
         server.close();
     };
     for (const sig of ["SIGINT", "SIGTERM", "SIGHUP"])
@@ -147,7 +152,12 @@ async function main() {
             "--proxy-bypass-list=127.0.0.1", "--remote-debugging-port=0", `--user-data-dir=${userDir}`,
             "about:blank",
         ], { stdio: ["ignore", "ignore", "pipe"] });
-        chrome.on("exit", () => fs.rmSync(userDir, { recursive: true, force: true }));
+        // Its helper processes may still be writing there for a moment after it ends: retried, and
+        // a folder left in TMPDIR is never worth a crash of the driver.
+        chrome.on("exit", () => {
+            try { fs.rmSync(userDir, { recursive: true, force: true, maxRetries: 10, retryDelay: 100 }); }
+            catch (e) { log(`could not remove ${userDir}: ${e.message}`); }
+        });
         log(`browser pid ${chrome.pid}`);
         const wsUrl = await within(new Promise((resolve, reject) => {
             let buf = "";
