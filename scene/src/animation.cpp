@@ -9,6 +9,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "hm/scene/bounds.h"
 #include "hm/scene/geometry.h"
 
 namespace hm::scene {
@@ -224,13 +225,7 @@ void posed_bounds(const DeformBoundsData& d, const std::vector<float>& weights, 
     if (d.zero_weight_vertex) lo = hi = glm::vec3(0.0f);
     for (const DeformBoundsData::JointBox& b : d.joints) {
         const glm::mat4& m = skin->joint_matrices[b.joint];
-        const glm::vec3 blo = b.lo - grow, bhi = b.hi + grow;
-        for (int corner = 0; corner < 8; ++corner) {
-            const glm::vec3 local((corner & 1) ? bhi.x : blo.x, (corner & 2) ? bhi.y : blo.y, (corner & 4) ? bhi.z : blo.z);
-            const glm::vec3 p = glm::vec3(m * glm::vec4(local, 1.0f));
-            lo = glm::min(lo, p);
-            hi = glm::max(hi, p);
-        }
+        grow_by_box(m, b.lo - grow, b.hi + grow, lo, hi);
     }
 }
 
@@ -247,13 +242,8 @@ void compute_deformed_bounds(Scene& scene) {
             if (deformed) posed_bounds(deform_bounds_data(p), inst.weights, skin, plo, phi);
             // A skinned instance is drawn with the identity (deform_instances: the joints place it).
             const glm::mat4 world = skin ? glm::mat4(1.0f) : inst.world;
-            for (int corner = 0; corner < 8; ++corner) {
-                const glm::vec3 local((corner & 1) ? phi.x : plo.x, (corner & 2) ? phi.y : plo.y, (corner & 4) ? phi.z : plo.z);
-                const glm::vec3 w = glm::vec3(world * glm::vec4(local, 1.0f));
-                lo = glm::min(lo, w);
-                hi = glm::max(hi, w);
-                any = true;
-            }
+            grow_by_box(world, plo, phi, lo, hi);
+            any = true;
         }
     }
     scene.bounds_min = any ? lo : glm::vec3(0.0f);

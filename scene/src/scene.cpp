@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hm/scene/bounds.h"
 #include "hm/scene/geometry.h"
 
 namespace hm::scene {
@@ -38,14 +39,8 @@ void compute_bounds(Scene& scene) {
         if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
         for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
             if (p.vertices.empty()) continue;
-            for (int corner = 0; corner < 8; ++corner) {
-                const glm::vec3 local((corner & 1) ? p.bounds_max.x : p.bounds_min.x, (corner & 2) ? p.bounds_max.y : p.bounds_min.y,
-                                      (corner & 4) ? p.bounds_max.z : p.bounds_min.z);
-                const glm::vec3 world = glm::vec3(inst.world * glm::vec4(local, 1.0f));
-                lo = glm::min(lo, world);
-                hi = glm::max(hi, world);
-                any = true;
-            }
+            grow_by_box(inst.world, p.bounds_min, p.bounds_max, lo, hi);
+            any = true;
         }
     }
     scene.bounds_min = any ? lo : glm::vec3(0.0f);

@@ -1,5 +1,7 @@
 #include "hm/renderer/gpu_deformation.h"
 
+#include "hm/scene/bounds.h"
+
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -121,15 +123,10 @@ void GpuDeformation::pose(const scene::Scene& posed) {
     bool any = false;
     for (const scene::Instance& inst : layout_.instances) {
         if (inst.mesh < 0) continue;
-        for (const scene::Primitive& p : layout_.meshes[size_t(inst.mesh)].primitives)
-            for (int corner = 0; corner < 8; ++corner) {
-                const glm::vec3 local((corner & 1) ? p.bounds_max.x : p.bounds_min.x, (corner & 2) ? p.bounds_max.y : p.bounds_min.y,
-                                      (corner & 4) ? p.bounds_max.z : p.bounds_min.z);
-                const glm::vec3 w = glm::vec3(inst.world * glm::vec4(local, 1.0f));
-                lo = glm::min(lo, w);
-                hi = glm::max(hi, w);
-                any = true;
-            }
+        for (const scene::Primitive& p : layout_.meshes[size_t(inst.mesh)].primitives) {
+            scene::grow_by_box(inst.world, p.bounds_min, p.bounds_max, lo, hi);
+            any = true;
+        }
     }
     layout_.bounds_min = any ? lo : glm::vec3(0.0f);
     layout_.bounds_max = any ? hi : glm::vec3(0.0f);
