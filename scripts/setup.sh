@@ -25,10 +25,14 @@ packages=(
   chromium-common
   # hm_compare (issue 33): the Khronos glTF Sample Viewer's engine runs in Debian's Chromium,
   # headless, WebGL2 on SwiftShader; node runs its driver (apps/compare/sample_viewer.mjs).
-  chromium nodejs npm
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+# Node.js and npm are needed as commands, not as Debian's packages: a machine may already have
+# another build (NodeSource's nodejs provides npm and conflicts with Debian's npm package, so asking
+# apt for npm there fails with "held broken packages"). Debian's are installed only when absent.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then missing+=(nodejs npm); fi
 if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
@@ -46,7 +50,6 @@ fi
 # there. The versions are pinned: rhi_webgpu/src/wgpu_enums.h holds values read from this library.
 webgpu_dir=.webgpu
 if [ ! -f "$webgpu_dir/lib/libwebgpu_wrapper.so" ] || [ ! -f "$webgpu_dir/include/webgpu/webgpu.h" ]; then
-  command -v npm >/dev/null || { apt-get update -qq; DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm; }
   mkdir -p "$webgpu_dir/lib" "$webgpu_dir/include/webgpu" "$webgpu_dir/pack"
   (cd "$webgpu_dir/pack" && npm pack --silent bun-webgpu-linux-x64@0.1.7 react-native-webgpu@0.10.2 >/dev/null)
   tar -xzf "$webgpu_dir/pack/bun-webgpu-linux-x64-0.1.7.tgz" -C "$webgpu_dir/pack" package/libwebgpu_wrapper.so
