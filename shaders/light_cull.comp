@@ -56,8 +56,12 @@ void main() {
         dmax = 1.0;                 // the near plane
         dmin = min(dmin, 1e-6);     // as far as the projection reaches (infinite far: depth 0)
     }
+    // An empty tile keeps no light, but runs the loop below like every tile: WebGPU (WGSL)
+    // allows barrier() only in uniform control flow, and to WGSL a value read from shared
+    // memory is not uniform (Tint: "workgroupBarrier must only be called from uniform control
+    // flow"). The stores are the same as with an early exit: none, and a count of 0.
     bool empty = s_depth_max == 0u && !blended;
-    if (!empty) {
+    {
         dmin = max(dmin, 1e-6);  // depth 0 of an infinite projection unprojects to w = 0
         ivec2 tile = ivec2(gl_WorkGroupID.xy);
         vec2 lo = vec2(tile * HM_LIGHT_TILE) * 2.0 * global.screen_size.zw - 1.0;
@@ -77,7 +81,7 @@ void main() {
         for (uint base = 0u; base < n; base += kGroupSize) {
             uint i = base + lid;
             uint hit = 0u;
-            if (i < n) {
+            if (i < n && !empty) {
                 GPUPunctualLight l = punctual_lights[i];
                 float range = l.position_range.w;
                 hit = 1u;

@@ -440,12 +440,14 @@ file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output/xdg-runtime)
 # loaded once per process).
 if(HM_HAVE_WEBGPU)
   add_executable(hm_webgpu_library_tests webgpu/webgpu_library_test.cpp)
-  target_link_libraries(hm_webgpu_library_tests PRIVATE hm_test_support hm_rhi_webgpu)
+  target_link_libraries(hm_webgpu_library_tests PRIVATE hm_test_support hm_rhi_webgpu SPIRV-Tools-opt)
+  target_compile_definitions(hm_webgpu_library_tests PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_include_directories(hm_webgpu_library_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
   hm_backend_env(webgpu hm_webgpu_env)
   set(hm_webgpu_out "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output")
   foreach(name "webgpu library: every wgpu function the backend calls is exported"
-               "webgpu library: each texture format value names the format the backend means")
+               "webgpu library: each texture format value names the format the backend means"
+               "webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.1")
     hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};${hm_webgpu_env}" "webgpu")
   endforeach()
   set(name "webgpu library: a missing library is 'WebGPU backend unavailable' naming the file")

@@ -14,6 +14,8 @@ namespace {
 
 constexpr uint32_t kOpEntryPoint = 15, kOpTypePointer = 32, kOpVariable = 59, kOpDecorate = 71;
 constexpr uint32_t kDecorationBinding = 33, kDecorationDescriptorSet = 34, kDecorationNonWritable = 24, kDecorationNonReadable = 25;
+constexpr uint32_t kDecorationArrayStride = 6, kDecorationMatrixStride = 7, kDecorationOffset = 35, kOpTypeRuntimeArray = 29,
+                   kStorageStorageBuffer = 12;
 constexpr uint32_t kStoragePushConstant = 9, kStorageUniform = 2, kStorageInput = 1, kStorageOutput = 3, kStoragePrivate = 6,
                    kStorageFunction = 7;
 constexpr uint32_t kSpirv13 = 0x00010300;
@@ -326,7 +328,8 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
 // Storage images WebGPU core lacks: a cube becomes a 2D array (the same (x, y, face)
 // coordinates), and formats WebGPU cannot store become the wider ones the backend allocates
 // (storage_format in spirv_bridge.h).
-void bridge_storage_images(std::vector<uint32_t>& words) {
+bool bridge_storage_images(std::vector<uint32_t>& words) {
+    bool changed = false;
     for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
         if (op != kOpTypeImage || count < 9 || words[i + 7] != kSampledStorage) return;
         if (words[i + 3] == kDimCube) {
@@ -335,42 +338,102 @@ void bridge_storage_images(std::vector<uint32_t>& words) {
         }
         switch (words[i + 8]) {
             case kImageFormatR8:
-            case kImageFormatRg8: words[i + 8] = kImageFormatRgba8; break;
+            case kImageFormatRg8:
+                words[i + 8] = kImageFormatRgba8;
+                changed = true;
+                break;
             case kImageFormatRg16f:
-            case kImageFormatR16f: words[i + 8] = kImageFormatRgba16f; break;
+            case kImageFormatR16f:
+                words[i + 8] = kImageFormatRgba16f;
+                changed = true;
+                break;
             default: break;
         }
     });
+    return changed;
 }
 
-std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set) {
+bool push_block_needs_storage(const std::vector<uint32_t>& spirv) {
+    std::vector<uint32_t> words = spirv;
+    std::map<uint32_t, uint32_t> pointee, stride;
+    std::map<uint32_t, std::vector<uint32_t>> members;  // struct or array type -> member types
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> offset, matrix_stride;
+    uint32_t block = 0;
+    for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
+        if (op == kOpTypePointer && count == 4) pointee[words[i + 1]] = words[i + 3];
+        if (op == kOpVariable && count >= 4 && words[i + 3] == kStoragePushConstant) block = pointee[words[i + 1]];
+        if (op == kOpTypeStruct) members[words[i + 1]].assign(words.begin() + ptrdiff_t(i + 2), words.begin() + ptrdiff_t(i + count));
+        if ((op == kOpTypeArray || op == kOpTypeRuntimeArray) && count >= 3) members[words[i + 1]] = {words[i + 2]};
+        if (op == kOpDecorate && count == 4 && words[i + 2] == kDecorationArrayStride) stride[words[i + 1]] = words[i + 3];
+        if (op == kOpMemberDecorate && count == 5 && words[i + 3] == kDecorationOffset) offset[{words[i + 1], words[i + 2]}] = words[i + 4];
+        if (op == kOpMemberDecorate && count == 5 && words[i + 3] == kDecorationMatrixStride)
+            matrix_stride[{words[i + 1], words[i + 2]}] = words[i + 4];
+    });
+    // Vulkan's uniform layout (std140, relaxed): arrays and structs inside start at multiples of
+    // 16, arrays and matrix columns step in multiples of 16. glslang lays push constants out std430.
+    std::function<bool(uint32_t)> std140 = [&](uint32_t type) {
+        if (stride.count(type) && stride[type] % 16 != 0) return false;
+        auto it = members.find(type);
+        if (it == members.end()) return true;
+        for (uint32_t m = 0; m < it->second.size(); ++m) {
+            const uint32_t t = it->second[m];
+            if (members.count(t) && offset.count({type, m}) && offset[{type, m}] % 16 != 0) return false;
+            if (matrix_stride.count({type, m}) && matrix_stride[{type, m}] % 16 != 0) return false;
+            if (!std140(t)) return false;
+        }
+        return true;
+    };
+    return block && !std140(block);
+}
+
+std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set, bool push_storage) {
     std::vector<uint32_t> words = flip_position_y(spirv);
-    bridge_storage_images(words);
-    uint32_t push_var = 0;
+    const bool widened = bridge_storage_images(words);
+    uint32_t push_var = 0, block = 0, block_members = 0;
     size_t first_decorate = 0;
+    std::map<uint32_t, uint32_t> pointee, member_count;
+    for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
+        if (op == kOpTypePointer && count == 4) pointee[words[i + 1]] = words[i + 3];
+        if (op == kOpTypeStruct) member_count[words[i + 1]] = count - 2;
+        if (op == kOpVariable && count >= 4 && words[i + 3] == kStoragePushConstant) {
+            block = pointee[words[i + 1]];
+            block_members = member_count[block];
+        }
+    });
     for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
         if (op == kOpDecorate && count > 3 && words[i + 2] == kDecorationBinding) words[i + 3] = texture_binding(words[i + 3]);
         if (op == kOpDecorate && !first_decorate) first_decorate = i;
         if (push_set < 0) return;
-        if (op == kOpTypePointer && count == 4 && words[i + 2] == kStoragePushConstant) words[i + 2] = kStorageUniform;
+        const uint32_t moved = push_storage ? kStorageStorageBuffer : kStorageUniform;
+        if (op == kOpTypePointer && count == 4 && words[i + 2] == kStoragePushConstant) words[i + 2] = moved;
         if (op == kOpVariable && count >= 4 && words[i + 3] == kStoragePushConstant) {
-            words[i + 3] = kStorageUniform;
+            words[i + 3] = moved;
             push_var = words[i + 2];
         }
     });
-    if (!push_var) return to_spirv_13(words);
-    if (!first_decorate) throw rhi::Error("WebGPU: push-constant block without decorations in SPIR-V");
-    const uint32_t decorations[] = {(4u << 16) | kOpDecorate, push_var, kDecorationDescriptorSet, uint32_t(push_set),
-                                    (4u << 16) | kOpDecorate, push_var, kDecorationBinding,       kPushBinding};
-    words.insert(words.begin() + ptrdiff_t(first_decorate), std::begin(decorations), std::end(decorations));
+    if (!push_var && !widened) return to_spirv_13(words);
+    if (push_var) {
+        if (!first_decorate) throw rhi::Error("WebGPU: push-constant block without decorations in SPIR-V");
+        std::vector<uint32_t> decorations = {(4u << 16) | kOpDecorate, push_var, kDecorationDescriptorSet, uint32_t(push_set),
+                                             (4u << 16) | kOpDecorate, push_var, kDecorationBinding,       kPushBinding};
+        // A read-only storage block: NonWritable on every member, as glslang marks a readonly buffer.
+        if (push_storage)
+            for (uint32_t m = 0; m < block_members; ++m)
+                decorations.insert(decorations.end(), {(4u << 16) | kOpMemberDecorate, block, m, kDecorationNonWritable});
+        words.insert(words.begin() + ptrdiff_t(first_decorate), decorations.begin(), decorations.end());
+    }
+    // Both rewrites can make two types equal (two pointer types, or r8 and rg8 images both
+    // rgba8), which SPIR-V forbids: SPIRV-Tools merges them.
     spvtools::Optimizer opt(SPV_ENV_UNIVERSAL_1_5);
     std::string messages;
     opt.SetMessageConsumer(
         [&](spv_message_level_t, const char*, const spv_position_t&, const char* m) { messages += std::string(m) + "; "; });
     opt.RegisterPass(spvtools::CreateRemoveDuplicatesPass());
     std::vector<uint32_t> out;
-    if (!opt.Run(words.data(), words.size(), &out))
-        throw rhi::Error("WebGPU: SPIRV-Tools could not rewrite the push-constant block: " + messages);
+    spvtools::OptimizerOptions options;
+    options.set_run_validator(false);  // the input has the duplicates this pass removes
+    if (!opt.Run(words.data(), words.size(), &out, options))
+        throw rhi::Error("WebGPU: SPIRV-Tools could not merge the types the bridge made equal: " + messages);
     return to_spirv_13(out);
 }
 

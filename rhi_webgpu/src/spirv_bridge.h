@@ -2,7 +2,8 @@
 // for Tint's SPIR-V reader (docs/porting.md, "Porting to WebGPU"):
 // - combined image samplers: Tint splits `sampler2D` at binding B into a texture at B and a
 //   sampler at B + 1, so every binding is first doubled (RHI binding B -> 2B, its sampler 2B + 1);
-// - push constants (a storage class Tint does not read): the block becomes a uniform block at
+// - push constants (a storage class Tint does not read): the block becomes a uniform block (or a
+//   read-only storage block where its std430 layout is no valid uniform layout) at
 //   (push_set, kPushBinding), fed from a per-device ring at a dynamic offset.
 #pragma once
 
@@ -20,6 +21,8 @@ inline constexpr uint32_t texture_binding(uint32_t b) { return 2 * b; }
 inline constexpr uint32_t sampler_binding(uint32_t b) { return 2 * b + 1; }
 // The push-constant block's uniform binding (below WebGPU's 1000 bindings per group).
 inline constexpr uint32_t kPushBinding = 998;
+// How a layout key marks the push entry: a uniform or a read-only storage block.
+inline constexpr char kPushUniform = 'P', kPushStorage = 'S';
 
 // Access the shader declares for each resource variable, by RHI (set, binding).
 struct ResourceAccess {
@@ -33,7 +36,14 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
 // R16F and RG16F (the backend allocates the wider format and converts uploads and readbacks).
 rhi::Format storage_format(rhi::Format f);
 
-// The rewritten module; push_set < 0: the shader has no push-constant block to move.
-std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set);
+// Whether the push-constant block breaks Vulkan's uniform layout rules (std430 arrays of
+// stride 4, arrays or structs at offsets that are not multiples of 16), which Dawn's SPIR-V
+// validation refuses for a uniform block ("Produced invalid SPIRV", NVIDIA): such a block
+// becomes a read-only storage block instead, where std430 is valid.
+bool push_block_needs_storage(const std::vector<uint32_t>& spirv);
+
+// The rewritten module; push_set < 0: the shader has no push-constant block to move;
+// push_storage: the block becomes a read-only storage block rather than a uniform block.
+std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_set, bool push_storage = false);
 
 }  // namespace hm::webgpu

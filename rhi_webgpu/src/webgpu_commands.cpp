@@ -155,7 +155,7 @@ public:
             bool push = int(s) == p.push_set();
             WGPUBindGroup g;
             if (push && p.push_dedicated())
-                g = device_.push_group();
+                g = device_.push_group(p.push_storage());
             else if (s < p.layout().groups.size() && p.layout().groups[s])
                 g = groups_[s]->group(keys[s], device_.bind_group_layout(&p.layout().groups[s]->desc(), keys[s]), push);
             else

@@ -248,14 +248,18 @@ WgSampler::WgSampler(WebGpuDevice& d, const rhi::SamplerDesc& desc) : rhi::Sampl
 }
 
 WgShader::WgShader(WebGpuDevice& d, const rhi::ShaderDesc& desc)
-    : rhi::Shader(desc), device_(d), live_(d.live()), access_(resource_access(desc.spirv)) {
-    module(rhi::reflect(desc.spirv).push_constant_size ? 0 : -1);  // Tint's errors surface here
+    : rhi::Shader(desc),
+      device_(d),
+      live_(d.live()),
+      access_(resource_access(desc.spirv)),
+      push_needs_storage_(push_block_needs_storage(desc.spirv)) {
+    module(rhi::reflect(desc.spirv).push_constant_size ? 0 : -1, push_needs_storage_);  // Tint's errors surface here
 }
 
-WGPUShaderModule WgShader::module(int push_set) const {
-    auto& m = modules_[push_set];
+WGPUShaderModule WgShader::module(int push_set, bool push_storage) const {
+    auto& m = modules_[{push_set, push_storage}];
     if (!m) {
-        std::vector<uint32_t> words = bridge_spirv(spirv_, push_set);
+        std::vector<uint32_t> words = bridge_spirv(spirv_, push_set, push_storage);
         WGPUShaderSourceSPIRV src = WGPU_SHADER_SOURCE_SPIRV_INIT;
         src.codeSize = uint32_t(words.size());
         src.code = words.data();
@@ -348,14 +352,14 @@ WGPUBindGroup WgBindGroup::group(const std::string& key, WGPUBindGroupLayout lay
     return g.get();
 }
 
-std::string WebGpuDevice::layout_key(const rhi::BindGroupLayoutDesc& desc, const std::string& kinds, const std::string& access, bool push) {
+std::string WebGpuDevice::layout_key(const rhi::BindGroupLayoutDesc& desc, const std::string& kinds, const std::string& access, char push) {
     std::string key;
     for (size_t i = 0; i < desc.entries.size(); ++i) {
         const auto& e = desc.entries[i];
         key += std::to_string(e.binding) + ":" + std::to_string(int(e.type)) + ":" + std::to_string(e.stages) + ":" +
                std::to_string(int(e.texture_type)) + ":" + std::to_string(int(e.storage_format)) + ":" + kinds[i] + access[i] + ";";
     }
-    if (push) key += "P";
+    if (push) key += push;
     return key;
 }
 
@@ -409,11 +413,11 @@ WGPUBindGroupLayout WebGpuDevice::bind_group_layout(const rhi::BindGroupLayoutDe
             entries.push_back(w);
         }
     }
-    if (!key.empty() && key.back() == 'P') {
+    if (!key.empty() && (key.back() == kPushUniform || key.back() == kPushStorage)) {
         WGPUBindGroupLayoutEntry w = WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT;
         w.binding = kPushBinding;
         w.visibility = WGPUShaderStage_Vertex | WGPUShaderStage_Fragment | WGPUShaderStage_Compute;
-        w.buffer.type = WGPUBufferBindingType_Uniform;
+        w.buffer.type = key.back() == kPushStorage ? WGPUBufferBindingType_ReadOnlyStorage : WGPUBufferBindingType_Uniform;
         w.buffer.hasDynamicOffset = true;
         entries.push_back(w);
     }
@@ -436,6 +440,8 @@ WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::GraphicsPipelineDesc& desc)
                 acc.non_writable |= a.non_writable;
                 acc.integer |= a.integer;
             }
+    for (const rhi::Shader* s : {desc.vertex, desc.fragment})
+        if (s) push_storage_ |= static_cast<const WgShader&>(*s).push_needs_storage();
     init_layout();
     std::array<std::string, rhi::kMaxBindGroups> keys;
     for (uint32_t s = 0; s < set_count_; ++s) keys[s] = set_key(s, nullptr);
@@ -445,6 +451,7 @@ WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::GraphicsPipelineDesc& desc)
 WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::ComputePipelineDesc& desc)
     : rhi::Pipeline(desc), device_(d), live_(d.live()), cdesc_(desc) {
     access_ = static_cast<const WgShader&>(*desc.compute).access();
+    push_storage_ = static_cast<const WgShader&>(*desc.compute).push_needs_storage();
     init_layout();
     std::array<std::string, rhi::kMaxBindGroups> keys;
     for (uint32_t s = 0; s < set_count_; ++s) keys[s] = set_key(s, nullptr);
@@ -453,6 +460,7 @@ WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::ComputePipelineDesc& desc)
 
 void WgPipeline::init_layout() {
     const rhi::PipelineLayoutDesc& l = layout();
+    check_webgpu_limits();
     set_count_ = uint32_t(l.groups.size());
     if (l.push_constant_size) {
         // A group of its own after the RHI's sets, or, with all four in use, the last one.
@@ -467,11 +475,48 @@ void WgPipeline::init_layout() {
     }
 }
 
+// What WebGPU core cannot bind, refused as Unsupported (a named skip for a test, a clear error
+// for a program) before Dawn's validation would fail the pipeline with its own words.
+void WgPipeline::check_webgpu_limits() const {
+    const std::string call = std::string(is_compute() ? "create_compute_pipeline" : "create_graphics_pipeline") + " '" + name() + "'";
+    const rhi::PipelineLayoutDesc& l = layout();
+    std::map<uint32_t, uint32_t> sampled_per_stage;
+    for (uint32_t s = 0; s < l.groups.size(); ++s) {
+        if (!l.groups[s]) continue;
+        for (const rhi::BindingLayoutEntry& e : l.groups[s]->desc().entries) {
+            if (e.type == rhi::BindingType::SampledTexture)
+                for (uint32_t bit : {rhi::kStageVertex, rhi::kStageFragment, rhi::kStageCompute})
+                    if (e.stages & bit) ++sampled_per_stage[bit];
+            if (e.type != rhi::BindingType::StorageTexture) continue;
+            auto it = access_.find({s, e.binding});
+            const bool read_write = it != access_.end() && !it->second.non_readable && !it->second.non_writable;
+            const bool r32 = e.storage_format == rhi::Format::R32F || e.storage_format == rhi::Format::R32UI;
+            if (read_write && !r32)
+                throw rhi::Error::unsupported(std::string("read-write storage texture ") + rhi::to_string(e.storage_format),
+                                              "WebGPU: " + call + ": set " + std::to_string(s) + " binding " + std::to_string(e.binding) +
+                                                  " is a read-write storage image of " + rhi::to_string(e.storage_format) +
+                                                  "; WebGPU core reads and writes one storage image only in r32float, r32uint "
+                                                  "or r32sint");
+        }
+    }
+    const uint32_t limit = device_.info().max_texture_units;
+    for (const auto& [stage, count] : sampled_per_stage)
+        if (count > limit)
+            throw rhi::Error::unsupported("more than " + std::to_string(limit) + " sampled textures per shader stage",
+                                          "WebGPU: " + call + ": the layout binds " + std::to_string(count) + " sampled textures to the " +
+                                              (stage == rhi::kStageVertex     ? "vertex"
+                                               : stage == rhi::kStageFragment ? "fragment"
+                                                                              : "compute") +
+                                              " stage; this device allows " + std::to_string(limit) +
+                                              " (maxSampledTexturesPerShaderStage)");
+}
+
 std::string WgPipeline::set_key(uint32_t s, const WgBindGroup* group) const {
     bool push = int(s) == push_set_;
-    if (push && push_dedicated_) return "P";
+    const char push_kind = push_storage_ ? kPushStorage : kPushUniform;
+    if (push && push_dedicated_) return std::string(1, push_kind);
     const rhi::BindGroupLayout* bgl = s < layout().groups.size() ? layout().groups[s] : nullptr;
-    if (!bgl) return push ? "P" : "";
+    if (!bgl) return push ? std::string(1, push_kind) : "";
     std::string kinds, access;
     const auto& entries = bgl->desc().entries;
     for (size_t i = 0; i < entries.size(); ++i) {
@@ -499,7 +544,7 @@ std::string WgPipeline::set_key(uint32_t s, const WgBindGroup* group) const {
         kinds += k;
         access += a;
     }
-    return WebGpuDevice::layout_key(bgl->desc(), kinds, access, push);
+    return WebGpuDevice::layout_key(bgl->desc(), kinds, access, push ? push_kind : '\0');
 }
 
 WGPUPipelineLayout WgPipeline::pipeline_layout(const std::array<std::string, rhi::kMaxBindGroups>& keys) const {
@@ -547,7 +592,7 @@ WGPURenderPipeline WgPipeline::render(const std::array<std::string, rhi::kMaxBin
     WGPURenderPipelineDescriptor rd = WGPU_RENDER_PIPELINE_DESCRIPTOR_INIT;
     rd.label = view(name());
     rd.layout = pipeline_layout(keys);
-    rd.vertex.module = static_cast<const WgShader&>(*d.vertex).module(push_set_);
+    rd.vertex.module = static_cast<const WgShader&>(*d.vertex).module(push_set_, push_storage_);
     rd.vertex.entryPoint = {"main", 4};
     rd.vertex.bufferCount = buffers.size();
     rd.vertex.buffers = buffers.data();
@@ -556,6 +601,7 @@ WGPURenderPipeline WgPipeline::render(const std::array<std::string, rhi::kMaxBin
         case rhi::Topology::TriangleStrip: rd.primitive.topology = WGPUPrimitiveTopology_TriangleStrip; break;
         case rhi::Topology::LineList: rd.primitive.topology = WGPUPrimitiveTopology_LineList; break;
         case rhi::Topology::PointList: rd.primitive.topology = WGPUPrimitiveTopology_PointList; break;
+        case rhi::Topology::LineStrip: rd.primitive.topology = WGPUPrimitiveTopology_LineStrip; break;
     }
     rd.primitive.frontFace = d.front_face == rhi::FrontFace::CounterClockwise ? WGPUFrontFace_CCW : WGPUFrontFace_CW;
     rd.primitive.cullMode = d.cull == rhi::CullMode::None    ? WGPUCullMode_None
@@ -593,7 +639,7 @@ WGPURenderPipeline WgPipeline::render(const std::array<std::string, rhi::kMaxBin
     }
     WGPUFragmentState fs = WGPU_FRAGMENT_STATE_INIT;
     if (d.fragment) {
-        fs.module = static_cast<const WgShader&>(*d.fragment).module(push_set_);
+        fs.module = static_cast<const WgShader&>(*d.fragment).module(push_set_, push_storage_);
         fs.entryPoint = {"main", 4};
         fs.targetCount = targets.size();
         fs.targets = targets.data();
@@ -612,7 +658,7 @@ WGPUComputePipeline WgPipeline::compute(const std::array<std::string, rhi::kMaxB
     WGPUComputePipelineDescriptor cd = WGPU_COMPUTE_PIPELINE_DESCRIPTOR_INIT;
     cd.label = view(name());
     cd.layout = pipeline_layout(keys);
-    cd.compute.module = static_cast<const WgShader&>(*cdesc_.compute).module(push_set_);
+    cd.compute.module = static_cast<const WgShader&>(*cdesc_.compute).module(push_set_, push_storage_);
     cd.compute.entryPoint = {"main", 4};
     p = ComputePipelineH(device_.checked("create_compute_pipeline '" + name() + "'",
                                          [&] { return api().DeviceCreateComputePipeline(device_.device(), &cd); }));
@@ -789,7 +835,7 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     WGPUBufferDescriptor rb = WGPU_BUFFER_DESCRIPTOR_INIT;
     rb.label = view(std::string("push-constant ring"));
     rb.size = uint64_t(kRingSlots) * kRingSlot;
-    rb.usage = WGPUBufferUsage_Uniform | WGPUBufferUsage_CopyDst;
+    rb.usage = WGPUBufferUsage_Uniform | WGPUBufferUsage_Storage | WGPUBufferUsage_CopyDst;
     ring_ = BufferH(a.DeviceCreateBuffer(device_, &rb));
 }
 
@@ -798,7 +844,7 @@ WebGpuDevice::~WebGpuDevice() {
         if (device_) wait_all();
     } catch (...) {}
     layouts_.clear();
-    push_group_.reset();
+    for (GroupH& g : push_groups_) g.reset();
     empty_group_.reset();
     ring_.reset();
     pending_.clear();
@@ -851,19 +897,20 @@ void WebGpuDevice::throw_if_lost(const std::string& call) const {
     if (lost_) throw rhi::Error("WebGPU: " + call + ": the device was lost (" + lost_message_ + ")");
 }
 
-WGPUBindGroup WebGpuDevice::push_group() {
-    if (!push_group_) {
+WGPUBindGroup WebGpuDevice::push_group(bool storage) {
+    GroupH& group = push_groups_[storage ? 1 : 0];
+    if (!group) {
         WGPUBindGroupEntry e = WGPU_BIND_GROUP_ENTRY_INIT;
         e.binding = kPushBinding;
         e.buffer = ring_.get();
         e.size = rhi::kMaxPushConstantBytes;
         WGPUBindGroupDescriptor gd = WGPU_BIND_GROUP_DESCRIPTOR_INIT;
-        gd.layout = bind_group_layout(nullptr, "P");
+        gd.layout = bind_group_layout(nullptr, std::string(1, storage ? kPushStorage : kPushUniform));
         gd.entryCount = 1;
         gd.entries = &e;
-        push_group_ = GroupH(api().DeviceCreateBindGroup(device_, &gd));
+        group = GroupH(api().DeviceCreateBindGroup(device_, &gd));
     }
-    return push_group_.get();
+    return group.get();
 }
 
 WGPUBindGroup WebGpuDevice::empty_group() {
@@ -1016,6 +1063,13 @@ std::vector<std::byte> WebGpuDevice::finish_readback(Readback& rb) {
     for (uint32_t y = 0; y < rb.rows; ++y)
         std::memcpy(out.data() + size_t(y) * rb.row_bytes, padded.data() + size_t(y) * rb.padded_row, rb.row_bytes);
     rb.buffer.reset();
+    if (rb.texel == rb.rhi_texel) return out;
+    // A widened storage format (storage_format in spirv_bridge.h): keep each texel's first
+    // rhi_texel bytes, the RHI format's channels.
+    std::vector<std::byte> narrow(size_t(rb.width) * rb.rows * rb.rhi_texel);
+    for (size_t i = 0; i < size_t(rb.width) * rb.rows; ++i)
+        std::memcpy(narrow.data() + i * rb.rhi_texel, out.data() + i * rb.texel, rb.rhi_texel);
+    return narrow;
     return out;
 }
 

@@ -144,14 +144,17 @@ class WgShader final : public rhi::Shader {
 public:
     WgShader(WebGpuDevice& d, const rhi::ShaderDesc& desc);
     // The module for this shader with its push-constant block moved to `push_set` (-1: none).
-    WGPUShaderModule module(int push_set) const;
+    // push_storage: as a read-only storage block (push_block_needs_storage in spirv_bridge.h).
+    WGPUShaderModule module(int push_set, bool push_storage) const;
     const std::map<std::pair<uint32_t, uint32_t>, ResourceAccess>& access() const { return access_; }
+    bool push_needs_storage() const { return push_needs_storage_; }
 
 private:
     WebGpuDevice& device_;
     Live live_;
     std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> access_;
-    mutable std::map<int, ModuleH> modules_;
+    bool push_needs_storage_ = false;
+    mutable std::map<std::pair<int, bool>, ModuleH> modules_;
 };
 
 class WgBindGroupLayout final : public rhi::BindGroupLayout {
@@ -188,6 +191,7 @@ public:
     // The set the push-constant block lives in (-1: none) and whether it has a group of its own.
     int push_set() const { return push_set_; }
     bool push_dedicated() const { return push_dedicated_; }
+    bool push_storage() const { return push_storage_; }
     uint32_t set_count() const { return set_count_; }
     // The layout key of set s given the groups bound (null where none is needed).
     std::string set_key(uint32_t s, const WgBindGroup* group) const;
@@ -196,6 +200,7 @@ public:
 
 private:
     void init_layout();
+    void check_webgpu_limits() const;
     WGPUPipelineLayout pipeline_layout(const std::array<std::string, rhi::kMaxBindGroups>& keys) const;
     WebGpuDevice& device_;
     Live live_;
@@ -203,6 +208,7 @@ private:
     rhi::ComputePipelineDesc cdesc_;
     int push_set_ = -1;
     bool push_dedicated_ = false;
+    bool push_storage_ = false;  // the push block is a read-only storage block in every stage
     uint32_t set_count_ = 0;
     std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> access_;
     mutable std::map<std::string, RenderPipelineH> render_;
@@ -247,10 +253,11 @@ public:
     void pop_scope(const std::string& what);
     // The bind group layout for a key (device-wide cache; Dawn dedupes equal layouts anyway).
     WGPUBindGroupLayout bind_group_layout(const rhi::BindGroupLayoutDesc* desc, const std::string& key);
-    // Layout key: one char per entry (kind, storage access), plus 'P' when it carries the ring.
-    static std::string layout_key(const rhi::BindGroupLayoutDesc& desc, const std::string& kinds, const std::string& access, bool push);
+    // Layout key: one char per entry (kind, storage access), plus kPushUniform or kPushStorage
+    // when it carries the ring ('\0': it does not).
+    static std::string layout_key(const rhi::BindGroupLayoutDesc& desc, const std::string& kinds, const std::string& access, char push);
     WGPUBuffer push_ring() const { return ring_.get(); }
-    WGPUBindGroup push_group();
+    WGPUBindGroup push_group(bool storage);
     WGPUBindGroup empty_group();
     // Reserves a 256-byte slot of the push ring for data written at the next submit.
     uint32_t push_slot();
@@ -292,7 +299,7 @@ private:
     std::string lost_message_;
     std::map<std::string, LayoutH> layouts_;
     BufferH ring_;
-    GroupH push_group_, empty_group_;
+    GroupH push_groups_[2], empty_group_;  // the push group: uniform, read-only storage
     uint32_t ring_head_ = 0;
     std::vector<std::byte> ring_cpu_;  // the ring's bytes; [dirty_lo_, dirty_hi_) not yet written
     uint32_t dirty_lo_ = UINT32_MAX, dirty_hi_ = 0;

@@ -323,10 +323,15 @@ TEST_CASE("misuse: multisampled textures, pipelines and resolves", "[conformance
         cmd->end_render_pass();
         d.submit(*cmd);
     } else {
-        // A device without it (WebGPU resolves colour only) refuses the depth resolve by name.
-        MISUSE(begin({.colors = {{.texture = ms.get(), .resolve = single.get()}},
-                      .depth = rhi::DepthAttachment{.texture = ms_depth.get(), .resolve = depth1.get()}}),
-               "depth resolve is not supported by");
+        // A device without it (WebGPU resolves colour only) refuses the depth resolve as
+        // Unsupported, naming the device and the feature (a device limit, not a misuse).
+        REQUIRE_THROWS_MATCHES(begin({.colors = {{.texture = ms.get(), .resolve = single.get()}},
+                                      .depth = rhi::DepthAttachment{.texture = ms_depth.get(), .resolve = depth1.get()}}),
+                               rhi::Error,
+                               test::IsRhiError(rhi::ErrorCode::Unsupported,
+                                                "rhi::begin_render_pass('p'): depth resolve is not supported by '" + d.info().device_name +
+                                                    "' (DeviceInfo::depth_resolve is false)",
+                                                "depth resolve"));
     }
     // After a resolve the target reads like any other texture.
     REQUIRE(d.read_texture(*single).size() == 8 * 8 * 4);

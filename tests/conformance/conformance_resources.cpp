@@ -354,3 +354,66 @@ TEST_CASE("compute writes a storage buffer and an image, a later pass reads them
     CHECK(img.channel(8, 4, 0) == 0.5f);
     CHECK(img.channel(8, 4, 1) == 0.25f);
 }
+
+TEST_CASE("storage images of every small format read back what compute and uploads wrote", "[conformance]") {
+    // r8, rg8, r16f and rg16f are storage formats here but not in WebGPU core, whose backend
+    // stores them in rgba8 / rgba16f: readbacks must still return the RHI format's texels
+    // (the BRDF LUT is rg16f).
+    auto d = test::make_device(test::backend_under_test());
+    constexpr uint32_t kSize = 16;
+    const rhi::Format formats[] = {rhi::Format::R8, rhi::Format::RG8, rhi::Format::R16F, rhi::Format::RG16F};
+    std::vector<std::unique_ptr<rhi::Texture>> images;
+    std::vector<rhi::BindingLayoutEntry> entries;
+    std::vector<rhi::BindGroupEntry> bound;
+    for (uint32_t i = 0; i < 4; ++i) {
+        images.push_back(d->create_texture({.format = formats[i],
+                                            .width = kSize,
+                                            .height = kSize,
+                                            .usage = rhi::kTextureStorage | rhi::kTextureSampled,
+                                            .name = std::string("storage ") + rhi::to_string(formats[i])}));
+        entries.push_back(
+            {.binding = i, .type = rhi::BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = formats[i]});
+        bound.push_back({.binding = i, .texture = images.back().get()});
+    }
+    auto shader = test::load_shader(*d, "storage_formats.comp");
+    auto layout = d->create_bind_group_layout({.entries = entries, .name = "storage formats"});
+    auto pipeline = d->create_compute_pipeline({.compute = shader.get(), .layout = {.groups = {layout.get()}}, .name = "storage formats"});
+    auto group = d->create_bind_group({.layout = layout.get(), .entries = bound, .name = "storage formats"});
+    auto cmd = d->begin_commands();
+    cmd->begin_compute_pass({.storage = {images[0].get(), images[1].get(), images[2].get(), images[3].get()}, .name = "write"});
+    cmd->set_pipeline(*pipeline);
+    cmd->set_bind_group(0, *group);
+    cmd->dispatch(kSize / 8, kSize / 8);
+    cmd->end_compute_pass();
+    d->submit(*cmd);
+    d->wait_idle();
+    auto half = [](const std::vector<std::byte>& b, size_t i) {
+        uint16_t h;
+        std::memcpy(&h, b.data() + 2 * i, 2);
+        return rhi::half_to_float(h);
+    };
+    for (uint32_t i = 0; i < 4; ++i) {
+        const auto bytes = d->read_texture(*images[i]);
+        const uint32_t channels = (i % 2) + 1, texel = rhi::texel_size(formats[i]);
+        INFO(rhi::to_string(formats[i]));
+        REQUIRE(bytes.size() == size_t(kSize) * kSize * texel);
+        for (uint32_t y = 0; y < kSize; y += 5)
+            for (uint32_t x = 0; x < kSize; x += 3) {
+                INFO("texel " << x << "," << y);
+                const size_t t = size_t(y) * kSize + x;
+                if (i < 2) {
+                    CHECK(uint32_t(bytes[t * channels]) == x * 8);
+                    if (channels == 2) CHECK(uint32_t(bytes[t * channels + 1]) == y * 8);
+                } else {
+                    CHECK(half(bytes, t * channels) == float(x) / 16.0f);
+                    if (channels == 2) CHECK(half(bytes, t * channels + 1) == float(y) / 16.0f + 2.0f);
+                }
+            }
+        // An upload comes back byte for byte.
+        std::vector<std::byte> pattern(bytes.size());
+        for (size_t b = 0; b < pattern.size(); ++b) pattern[b] = std::byte(uint8_t(b * 7 + 3) & 0x3f);  // finite halves
+        d->write_texture(*images[i], 0, 0, pattern);
+        CHECK(d->read_texture(*images[i]) == pattern);
+    }
+    test::require_no_messages(*d, "storage formats");
+}

@@ -302,19 +302,27 @@ TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both back
         r.render(test::scene_camera(demo, kW, kH), settings, *out);
         return test::read_image(d, *out);
     };
-    Image rgb;
-    const Image bc5 = test::render_parity(
+    // One (RGB, BC5) pair per render: render_parity renders on the parity device, the device
+    // under test and, where their anisotropy differs, again at the stored references' setting.
+    // Each pair comes from one device at one setting (comparing across them measured the
+    // anisotropy, not BC5: 13 pixels on Dawn-on-NVIDIA).
+    std::vector<std::pair<Image, Image>> pairs;
+    test::render_parity(
         "bc5-normals",
         [&](rhi::Device& d) {
-            rgb = render(d, false);
-            return render(d, true);
+            Image rgb = render(d, false);
+            pairs.emplace_back(std::move(rgb), render(d, true));
+            return pairs.back().second;
         },
         0.0f, test::kDemoSceneRule);
-    // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
-    // 8-bit steps at most where the bump map has detail.
-    const auto cmp = test::compare(rgb, bc5, 0.08f);
-    INFO(cmp.summary());
-    CHECK(cmp.differing_pixels == 0);
-    CHECK(cmp.max_channel_difference > 0.0f);  // the BC5 path really shaded the torus
-    std::printf("[bc5] largest normal-debug difference vs RGB: %g\n", cmp.max_channel_difference);
+    REQUIRE(!pairs.empty());
+    for (const auto& [rgb, bc5] : pairs) {
+        // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
+        // 8-bit steps at most where the bump map has detail.
+        const auto cmp = test::compare(rgb, bc5, 0.08f);
+        INFO(cmp.summary());
+        CHECK(cmp.differing_pixels == 0);
+        CHECK(cmp.max_channel_difference > 0.0f);  // the BC5 path really shaded the torus
+        std::printf("[bc5] largest normal-debug difference vs RGB: %g\n", cmp.max_channel_difference);
+    }
 }

@@ -5,10 +5,14 @@
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
+#include <filesystem>
+#include <spirv-tools/libspirv.hpp>
 #include <string>
 
 #include "../support/harness.h"
+#include "hm/rhi/shader_compiler.h"
 #include "hm/rhi_webgpu/webgpu_device.h"
+#include "spirv_bridge.h"
 #include "webgpu_internal.h"
 #include "wgpu_enums.h"
 
@@ -68,4 +72,43 @@ TEST_CASE("webgpu library: a library without Dawn's functions is refused, naming
     rhi::DeviceDesc desc{.backend = rhi::Backend::WebGPU};
     REQUIRE_THROWS_WITH(rhi::create_device(desc),
                         Catch::Matchers::Contains("WebGPU backend unavailable:") && Catch::Matchers::Contains("lacks wgpuCreateInstance"));
+}
+
+TEST_CASE("webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.1", "[webgpu]") {
+    // Dawn validates the SPIR-V it is given against Vulkan 1.1's rules ("Produced invalid SPIRV"
+    // on NVIDIA for push_layout.comp), so the bridge's output must be valid there: in particular
+    // the push-constant block, which becomes a uniform block, where std430 arrays of stride 4
+    // are invalid.
+    const std::filesystem::path dirs[] = {std::filesystem::path(HM_SOURCE_DIR) / "shaders",
+                                          std::filesystem::path(HM_SOURCE_DIR) / "tests" / "shaders"};
+    spvtools::SpirvTools tools(SPV_ENV_VULKAN_1_1);
+    std::string messages;
+    tools.SetMessageConsumer([&](spv_message_level_t, const char*, const spv_position_t&, const char* m) { messages += m; });
+    int checked = 0;
+    for (const auto& dir : dirs)
+        for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+            const auto ext = entry.path().extension();
+            if (ext != ".vert" && ext != ".frag" && ext != ".comp") continue;
+            const auto compiled = rhi::compile_glsl_file(entry.path(), {std::filesystem::path(HM_SOURCE_DIR) / "shaders" / "common"});
+            INFO(entry.path().string() << ": " << compiled.error);
+            REQUIRE(compiled.ok());
+            const bool storage = webgpu::push_block_needs_storage(compiled.spirv);
+            for (int push_set : {-1, 1}) {
+                messages.clear();
+                const bool valid = tools.Validate(webgpu::bridge_spirv(compiled.spirv, push_set, storage));
+                INFO("push set " << push_set << (storage ? " (read-only storage block)" : "") << ": " << messages);
+                CHECK(valid);
+            }
+            if (entry.path().filename() == "push_layout.comp") {
+                // Its std430 block (float w[3] at offset 44, stride 4) is no uniform layout: as a
+                // uniform block the validator refuses it, so the bridge makes it a storage block.
+                CHECK(storage);
+                messages.clear();
+                CHECK_FALSE(tools.Validate(webgpu::bridge_spirv(compiled.spirv, 1, false)));
+                CHECK(messages.find("not aligned to 16") != std::string::npos);
+            }
+            if (entry.path().filename() == "compute_write.comp") CHECK_FALSE(storage);  // std140 block: stays uniform
+            ++checked;
+        }
+    CHECK(checked > 40);
 }
