@@ -170,7 +170,8 @@ option(HM_WEBGPU_FULL "Register every device test on the webgpu devices, not onl
 set(hm_webgpu_targets hm_conformance hm_renderer_tests)
 # The renderer cases the webgpu device runs by default: a representative set (the demo's passes,
 # shadows, blending, skinning, frames in flight, the frame graph). The whole renderer set costs
-# about 12 minutes on Dawn + SwiftShader on the 2-core box (issue 30), past CI's budget.
+# about 11 minutes on Dawn + SwiftShader on the 2-core box (issue 30: 656 s at -j2), past CI's
+# budget; bench/run_device.sh runs all of it on Dawn-on-NVIDIA, and HM_WEBGPU_FULL here.
 set(hm_webgpu_renderer_cases
     "demo scene renders every pass it needs, identically on both backends"
     "no shadow-casting light: no shadow pass and no shadow map"
