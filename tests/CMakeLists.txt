@@ -292,6 +292,11 @@ hm_add_backend_tests(hm_reliability_tests
 target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_vulkan/src ${PROJECT_SOURCE_DIR}/rhi_gl/src)
 target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_rhi_null hm_fuzz_seeds
   TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
+if(HM_HAVE_WEBGPU)
+  target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
+  target_link_libraries(hm_reliability_tests PRIVATE hm_rhi_webgpu)
+  target_compile_definitions(hm_reliability_tests PRIVATE HM_HAVE_WEBGPU)
+endif()
 
 # Issue 29: the on-disk pipeline cache on every device (warm = cold, damaged files ignored with a
 # warning, concurrent writers). It reads the GL backend's program table (rhi_gl/src).

@@ -246,7 +246,9 @@ void check_coverage(const std::string& name, const Hard& h, const std::vector<Pi
     test::Frame f = test::render_frame(*d, base.scene, base.camera, base.settings, kW, kH);
     test::require_no_messages(*d, "numerics scene coverage " + name);
     REQUIRE(!f.hdr.bytes.empty());
-    const bool swiftshader = test::backend_under_test().family == "swiftshader";
+    // SwiftShader directly, or under Dawn (the webgpu device here; on NVIDIA it is not).
+    const bool swiftshader =
+        test::backend_under_test().family == "swiftshader" || d->info().device_name.find("SwiftShader") != std::string::npos;
     uint32_t covered = 0, empty = 0, missing = 0, extra = 0, defect = 0, defect_drawn = 0;
     for (uint32_t y = 0; y < kH; ++y)
         for (uint32_t x = 0; x < kW; ++x) {

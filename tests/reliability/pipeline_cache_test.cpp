@@ -16,6 +16,7 @@
 
 #include "gl_program_cache.h"
 #include "harness.h"
+#include "skip.h"
 #include "hm/rhi/pipeline_cache.h"
 #include "hm/rhi/shader_compiler.h"
 #include "hm/scene/builtin_scenes.h"
@@ -25,6 +26,14 @@ namespace {
 using namespace hm;
 
 // As test::make_device, with the cache in `dir`.
+// WebGPU has no pipeline cache to serialize (Dawn's C API exposes none): the cases that need
+// one skip, naming that; the unwritable-directory case still runs (the device must work).
+bool no_cache_api() {
+    if (test::backend_under_test().backend != rhi::Backend::WebGPU) return false;
+    test::skip("WebGPU: no pipeline cache (Dawn's C API has no pipeline cache data to serialize)");
+    return true;
+}
+
 std::unique_ptr<rhi::Device> cached_device(const std::filesystem::path& dir) {
     const test::BackendConfig& cfg = test::backend_under_test();
     rhi::DeviceDesc desc;
@@ -127,6 +136,7 @@ void require_ignored(const std::filesystem::path& dir, const std::string& path, 
 }  // namespace
 
 TEST_CASE("pipeline cache: a warm cache renders the cold cache's image, and the file is this device's", "[pipeline-cache]") {
+    if (no_cache_api()) return;
     test::TempDir dir("pcache-warm");
     const scene::Scene s = scene::make_demo_scene();
     renderer::RenderSettings settings;
@@ -161,6 +171,7 @@ TEST_CASE("pipeline cache: a warm cache renders the cold cache's image, and the 
 }
 
 TEST_CASE("pipeline cache: corrupt, truncated and foreign files are each ignored with a warning naming the file", "[pipeline-cache]") {
+    if (no_cache_api()) return;
     test::TempDir dir("pcache-damage");
     const std::string path = make_cache(dir.path());
     const std::vector<std::byte> good = read_file(path);
@@ -200,6 +211,7 @@ TEST_CASE("pipeline cache: corrupt, truncated and foreign files are each ignored
 // own header names another device is stopped before the driver sees it (a warning); a GL binary
 // the driver rejects (GL_LINK_STATUS false after glProgramBinary) is compiled from source.
 TEST_CASE("pipeline cache: driver data of another device, or a binary the driver refuses, never breaks a pipeline", "[pipeline-cache]") {
+    if (no_cache_api()) return;
     test::TempDir dir("pcache-driver");
     const std::string path = make_cache(dir.path());
     const std::vector<std::byte> good = read_file(path);
@@ -232,6 +244,7 @@ TEST_CASE("pipeline cache: driver data of another device, or a binary the driver
 // Two processes create pipelines and write the same file over and over while this one reads
 // it: every read is a whole, valid file (the writers rename a complete temporary over it).
 TEST_CASE("pipeline cache: concurrent writers never leave a torn file", "[pipeline-cache]") {
+    if (no_cache_api()) return;
     test::TempDir dir("pcache-race");
     constexpr int kWriters = 2, kRounds = 4;
     std::vector<pid_t> children;

@@ -9,9 +9,14 @@
 
 #include "gl_device_impl.h"
 #include "harness.h"
+#include "skip.h"
 #include "hm/rhi_null/null_device.h"
 #include "rhi_error.h"
 #include "vk_internal.h"
+#ifdef HM_HAVE_WEBGPU
+#include "hm/rhi_webgpu/webgpu_device.h"
+#include "webgpu_internal.h"
+#endif
 
 using namespace hm;
 
@@ -65,6 +70,22 @@ TEST_CASE("a deliberate misuse below the RHI is reported by the validation the t
         INFO(joined(msgs));
         REQUIRE(!msgs.empty());
         CHECK((any_contains(msgs, "INVALID_ENUM") || any_contains(msgs, "invalid enum") || any_contains(msgs, "GL_INVALID")));
+#ifdef HM_HAVE_WEBGPU
+    } else if (cfg.backend == rhi::Backend::WebGPU) {
+        // Dawn validates every call: a buffer that is both MapRead and Storage is refused, outside
+        // any error scope, so it arrives through the uncaptured-error callback.
+        auto& wd = dynamic_cast<webgpu::WebGpuDevice&>(*d);
+        test::require_no_messages(*d, "before the WebGPU error");
+        WGPUBufferDescriptor bd = WGPU_BUFFER_DESCRIPTOR_INIT;
+        bd.size = 16;
+        bd.usage = WGPUBufferUsage_MapRead | WGPUBufferUsage_Storage;
+        if (WGPUBuffer b = webgpu::api().DeviceCreateBuffer(wd.device(), &bd)) webgpu::api().BufferRelease(b);
+        wd.process_events();
+        const auto msgs = d->take_messages();
+        INFO(joined(msgs));
+        REQUIRE(!msgs.empty());
+        CHECK(any_contains(msgs, "MapRead"));
+#endif
     } else {
         FAIL("no below-the-RHI validation is known for backend " << cfg.name << "; add its deliberate error here");
     }
@@ -99,6 +120,10 @@ void fabricate(rhi::Device& d, rhi::MessageType type, const char* text) {
 }  // namespace
 
 TEST_CASE("performance notes are reported without failing a test, validation warnings fail it", "[reliability][validation][contract]") {
+    // Dawn reports errors only (uncaptured errors, device loss): it has no warning or performance
+    // note to classify, and the backend no debug path to send one through.
+    if (test::backend_under_test().backend == rhi::Backend::WebGPU)
+        return test::skip("WebGPU: Dawn has no performance-note or warning messages (only errors)");
     auto d = test::make_device(test::backend_under_test());
     test::require_no_messages(*d, "a fresh device");
 
