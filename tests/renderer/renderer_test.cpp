@@ -302,19 +302,26 @@ TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both back
         r.render(test::scene_camera(demo, kW, kH), settings, *out);
         return test::read_image(d, *out);
     };
-    Image rgb;
-    const Image bc5 = test::render_parity(
-        "bc5-normals",
-        [&](rhi::Device& d) {
-            rgb = render(d, false);
-            return render(d, true);
-        },
-        0.0f, test::kDemoSceneRule);
-    // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few
-    // 8-bit steps at most where the bump map has detail.
-    const auto cmp = test::compare(rgb, bc5, 0.08f);
-    INFO(cmp.summary());
-    CHECK(cmp.differing_pixels == 0);
-    CHECK(cmp.max_channel_difference > 0.0f);  // the BC5 path really shaded the torus
-    std::printf("[bc5] largest normal-debug difference vs RGB: %g\n", cmp.max_channel_difference);
+    // BC5 is compared with RGB on the same device, at the same settings, on every device that
+    // render_parity makes (the parity device, the device under test, and the device under test
+    // again at the stored references' anisotropy where that differs): comparing one device's BC5
+    // image with another device's RGB image measured anisotropic filtering, not compression
+    // (NVIDIA GL at 16x against its own image at 1x: 13 pixels off by 0.267, issue 34).
+    int devices = 0;
+    auto render_both = [&](rhi::Device& d) {
+        const Image rgb = render(d, false);
+        const Image bc5 = render(d, true);
+        // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a
+        // few 8-bit steps at most where the bump map has detail.
+        const auto cmp = test::compare(rgb, bc5, 0.08f);
+        const std::string device = std::string(rhi::to_string(d.info().backend)) + " " + d.info().device_name;
+        INFO(device << ": " << cmp.summary());
+        CHECK(cmp.differing_pixels == 0);
+        CHECK(cmp.max_channel_difference > 0.0f);  // the BC5 path really shaded the torus
+        std::printf("[bc5] %s: largest normal-debug difference vs RGB: %g\n", device.c_str(), cmp.max_channel_difference);
+        ++devices;
+        return bc5;
+    };
+    test::render_parity("bc5-normals", render_both, 0.0f, test::kDemoSceneRule);
+    CHECK(devices >= 1);
 }
