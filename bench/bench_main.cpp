@@ -450,10 +450,12 @@ scene::Scene material_grid(const std::string& feature) {
     return s;
 }
 
-void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw) {
+// rhi_calls: the raw GL loop with the GL backend's entry points (impl "raw-rhicalls").
+void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw, bool rhi_calls = false) {
     bench::GridCase c{.instances = spec.instances,
                       .triangles = spec.tris,
                       .per_draw = per_draw,
+                      .rhi_calls = rhi_calls,
                       .width = o.sizes.at(0).w,
                       .height = o.sizes.at(0).h,
                       .warmup = o.warmup,
@@ -467,7 +469,9 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
                                                               : bench::run_raw_gl(c);
     Row row{.section = "grid",
             .backend = backend,
-            .impl = raw ? "raw" : "rhi",
+            .impl = !raw        ? "rhi"
+                    : rhi_calls ? "raw-rhicalls"
+                                : "raw",
             .scene = per_draw ? "grid-per-draw" : "grid-instanced",
             .width = c.width,
             .height = c.height,
@@ -564,8 +568,13 @@ int main(int argc, char** argv) {
                 for (const Spec sp : o.grid)
                     for (bool per_draw : {true, false})
                         for (bool raw : {false, true})
-                            if (!raw || api != rhi::Backend::Null)  // the null backend has no raw loop
+                            if (!raw || api != rhi::Backend::Null) {  // the null backend has no raw loop
                                 guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
+                                // GL per draw: also the raw loop with the GL backend's own calls,
+                                // which splits RHI/raw into record-and-replay and entry-point cost.
+                                if (raw && per_draw && api == rhi::Backend::GL)
+                                    guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, true); });
+                            }
         }
         std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
         return failures ? 1 : 0;

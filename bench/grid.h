@@ -27,6 +27,9 @@ struct GridCase {
     uint32_t instances = 1000;
     uint32_t triangles = 100;  // per instance (requested; actual from the mesh)
     bool per_draw = true;
+    // Raw GL, per draw: glProgramUniform4uiv and glDrawElementsInstancedBaseVertexBaseInstance
+    // (the calls the GL backend replays) instead of glUniform4ui and glDrawElements (issue 34).
+    bool rhi_calls = false;
     uint32_t width = 1920, height = 1080;
     uint32_t warmup = 20, frames = 100;
     rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // adapter (device-name substring) and GL context; the backend is the run's

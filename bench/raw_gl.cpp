@@ -1,7 +1,9 @@
 // The grid drawn by a minimal direct OpenGL 4.5 loop (no RHI): the baseline for the RHI's own
 // cost on GL. Only the context comes from the GL backend's providers (hm/rhi_gl/context.h: EGL device /
 // surfaceless or OSMesa); every GL call below is made here, directly. Same geometry, attachments
-// and draws as run_rhi_grid; push constants become glUniform4ui (GL's natural equivalent).
+// and draws as run_rhi_grid; push constants become glUniform4ui (GL's natural equivalent). With
+// GridCase::rhi_calls the loop makes the GL backend's own per-draw calls instead, so the RHI's
+// record-and-replay cost separates from the driver's cost of those entry points.
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
@@ -37,6 +39,8 @@ namespace {
     X(BindFramebuffer, BINDFRAMEBUFFER) X(DeleteFramebuffers, DELETEFRAMEBUFFERS)                    \
     X(ClearNamedFramebufferfv, CLEARNAMEDFRAMEBUFFERFV) X(DrawElementsInstanced, DRAWELEMENTSINSTANCED) \
     X(DrawElements, DRAWELEMENTS) X(CreateQueries, CREATEQUERIES) X(DeleteQueries, DELETEQUERIES)    \
+    X(ProgramUniform4uiv, PROGRAMUNIFORM4UIV)                                                        \
+    X(DrawElementsInstancedBaseVertexBaseInstance, DRAWELEMENTSINSTANCEDBASEVERTEXBASEINSTANCE)      \
     X(QueryCounter, QUERYCOUNTER) X(GetQueryObjectui64v, GETQUERYOBJECTUI64V) X(GetError, GETERROR)
 // clang-format on
 
@@ -146,7 +150,15 @@ GridResult run_raw_gl(const GridCase& c) {
         gl.BindVertexArray(vao);
         gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sb);
         gl.UniformMatrix4fv(loc_vp, 1, GL_FALSE, identity);
-        if (c.per_draw) {
+        if (c.per_draw && c.rhi_calls) {
+            // The GL backend's replay of the same frame: the same two calls a draw, through the
+            // entry points it uses (GlPipeline::sync_push_constants, the draw of CommandList).
+            for (uint32_t i = 0; i < c.instances; ++i) {
+                const GLuint pc[4] = {i, 0, 0, 0};
+                gl.ProgramUniform4uiv(prog, loc_draw, 1, pc);
+                gl.DrawElementsInstancedBaseVertexBaseInstance(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr, 1, 0, 0);
+            }
+        } else if (c.per_draw) {
             for (uint32_t i = 0; i < c.instances; ++i) {
                 gl.Uniform4ui(loc_draw, i, 0, 0, 0);
                 gl.DrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
