@@ -22,7 +22,12 @@ ctest_args=${HM_ASAN_CTEST_ARGS--LE gl-osmesa|vulkan-swiftshader|webgpu}
 # layer's reports ("a deliberate misuse below the RHI ..." on vulkan) therefore runs in stage 1
 # only.
 export HM_TEST_VALIDATION=gl-only
-exclude='deliberate misuse below the RHI.*\[vulkan\]'
+# Also left to stage 1, which runs them unsanitized (CI budget): the format check (clang-format,
+# none of our code runs), the soaks (thousands of repeats of reload, resize and rebuild paths
+# that single tests here run under ASan too; their leak and growth checks run in stage 1), and
+# the two longest path-tracer convergence cases (a shader's statistics; the host code they run
+# is the same dispatch loop the short path-tracer cases run here).
+exclude="deliberate misuse below the RHI.*\\[vulkan\\]|^format: |^soak|^raster against the path tracer: the reference preset|^path tracer: a dispatch Mesa's loop limiter"
 
 start=$(date +%s)
 cmake -S . -B ${HM_ASAN_BUILD_DIR:-build-asan} -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS='-O1 -g1' -DCMAKE_C_FLAGS='-O1 -g1' -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF -DHM_BUILD_APPS=OFF >/dev/null

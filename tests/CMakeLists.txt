@@ -180,6 +180,20 @@ set(hm_webgpu_renderer_cases
     "frames in flight 1, 2 and 3 render identical images, each frame its own"
     "frame graph: a write makes a new version, and reading or writing an older one is refused"
     "texture pool: the generation changes exactly when the texture is re-created")
+# The path tracer's long convergence cases (9-43 s each on SwiftShader, about 107 s of the suite
+# there) run the same SPIR-V on lavapipe, on llvmpipe through EGL and OSMesa, and on NVIDIA in
+# bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
+# is about Mesa's limiter, which SwiftShader does not have.
+set(hm_swiftshader_long_cases
+    "raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not"
+    "path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching"
+    "path tracer: a white metal sphere in a uniform environment equals its background within 1 %"
+    "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
+    "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations")
+if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
+  list(LENGTH hm_swiftshader_long_cases hm_n)
+  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan, gl-egl, gl-osmesa)")
+endif()
 if(HM_HAVE_WEBGPU AND NOT HM_WEBGPU_FULL)
   list(APPEND hm_tiers_off "webgpu devices: conformance and a representative renderer subset only (HM_WEBGPU_FULL=OFF)")
 endif()
@@ -209,6 +223,9 @@ function(hm_add_backend_tests target)
       # runs the same GL backend code as gl-egl with another context provider, which every other
       # test exercises (about 50 s of the suite).
       if((backend MATCHES "^(vulkan-swiftshader|webgpu)" OR backend STREQUAL "gl-osmesa") AND name MATCHES "^soak")
+        continue()
+      endif()
+      if(backend STREQUAL "vulkan-swiftshader" AND name IN_LIST hm_swiftshader_long_cases)
         continue()
       endif()
       hm_register_case("${name} [${backend}]" ${target} "${name}"
@@ -452,4 +469,36 @@ if(HM_HAVE_WEBGPU)
   hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=${CMAKE_BINARY_DIR}/no-such-libwebgpu.so" "webgpu")
   set(name "webgpu library: a library without Dawn's functions is refused, naming what it lacks")
   hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=libm.so.6" "webgpu")
+endif()
+
+# CI time (2 cores): the Catch test-case sources compile at -Og -g1 instead of the build type's
+# flags (-O2 -g for RelWithDebInfo: 7.1 s against 3.6 s for tests/renderer/ibl_test.cpp here).
+# Their own code is assertions and scene set-up; what runs long in a test is the renderer, the
+# drivers and tests/support (harness, image comparison, references), which keep the build's
+# flags, as do the fuzz targets. -g1 keeps line tables for backtraces. HM_TEST_CASE_FLAGS= (empty)
+# compiles them like the rest.
+set(HM_TEST_CASE_FLAGS "-Og;-g1" CACHE STRING "Compile options for the test-case sources (not tests/support, not the fuzzers)")
+function(hm_test_case_flags dir)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(t ${targets})
+    get_target_property(type ${t} TYPE)
+    if(NOT type STREQUAL "EXECUTABLE")
+      continue()
+    endif()
+    get_target_property(srcs ${t} SOURCES)
+    get_target_property(src_dir ${t} SOURCE_DIR)
+    foreach(s ${srcs})
+      if(NOT IS_ABSOLUTE "${s}")
+        set(s "${src_dir}/${s}")
+      endif()
+      if(s MATCHES "\\.cpp$" AND NOT s MATCHES "/tests/support/")
+        set_source_files_properties(${s} TARGET_DIRECTORY ${t} PROPERTIES COMPILE_OPTIONS "${HM_TEST_CASE_FLAGS}")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+if(HM_TEST_CASE_FLAGS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  foreach(dir ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/scene)
+    hm_test_case_flags(${dir})
+  endforeach()
 endif()
