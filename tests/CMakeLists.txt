@@ -224,7 +224,8 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_misuse.cpp
   conformance/conformance_msaa.cpp
   conformance/conformance_contract.cpp
-  conformance/conformance_submissions.cpp)
+  conformance/conformance_submissions.cpp
+  conformance/conformance_indirect.cpp)
 
 # Scenes through the renderer (support/render_scene.h): the renderer-level tests' frame helper.
 add_library(hm_test_render_support STATIC support/render_scene.cpp)

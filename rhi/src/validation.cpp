@@ -486,6 +486,7 @@ void CommandList::reset_pass_state(PassKind kind, const std::string& name) {
     groups_checked_ = 0;
     vertex_slots_ = 0;
     index_bound_ = false;
+    index_offset_ = 0;
     push_words_ = 0;
 }
 
@@ -740,6 +741,7 @@ void CommandList::set_index_buffer(const Buffer& b, IndexType type, uint64_t off
     do_set_index_buffer(b, type, offset);
     if constexpr (kCommandChecks) {
         index_bound_ = true;
+        index_offset_ = offset;
         use(b);
     }
 }
@@ -800,6 +802,77 @@ void CommandList::dispatch(uint32_t x, uint32_t y, uint32_t z) {
         check_bindings("dispatch", false);
     }
     do_dispatch(x, y, z);
+}
+
+void CommandList::check_indirect(const char* call, const Buffer& b, uint64_t offset, uint32_t count, uint32_t stride, uint32_t size) const {
+    auto where = [&] { return std::string(call) + "(" + quoted(b.name()) + ")"; };  // built only on failure
+    if (!(b.desc().usage & kBufferIndirect)) fail(where(), "the buffer lacks kBufferIndirect; add it to BufferDesc::usage");
+    if (offset % kIndirectOffsetAlignment)
+        fail(where(), "offset " + num(offset) + " is not a multiple of kIndirectOffsetAlignment (" + num(kIndirectOffsetAlignment) + ")");
+    if (count == 0) fail(where(), "the draw count is 0; record nothing instead, or pass at least 1");
+    if (stride < size || stride % 4)
+        fail(where(), "stride " + num(stride) + " must be a multiple of 4 and at least the record's " + num(size) + " bytes");
+    const uint64_t end = offset + uint64_t(count - 1) * stride + size;
+    if (end > b.desc().size)
+        fail(where(), num(count) + " record(s) of " + num(size) + " bytes every " + num(stride) + " from offset " + num(offset) +
+                          " end at byte " + num(end) + ", past the buffer's " + num(b.desc().size) + " bytes");
+}
+
+void CommandList::check_indirect_index_offset(const char* call) const {
+    if (index_offset_ != 0)
+        fail(call, "the index buffer is bound at offset " + num(index_offset_) +
+                       "; indirect draws read first_index from the start of the index buffer on every backend: bind it at offset 0 "
+                       "and add the offset (in indices) to first_index");
+}
+
+void CommandList::draw_indirect(const Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "draw_indirect");
+        check_bindings("draw_indirect", false);
+        check_indirect("draw_indirect", args, offset, draw_count, stride, sizeof(DrawIndirectArgs));
+        use(args);
+    }
+    do_draw_indirect(args, offset, draw_count, stride);
+}
+
+void CommandList::draw_indexed_indirect(const Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "draw_indexed_indirect");
+        check_bindings("draw_indexed_indirect", true);
+        check_indirect_index_offset("draw_indexed_indirect");
+        check_indirect("draw_indexed_indirect", args, offset, draw_count, stride, sizeof(DrawIndexedIndirectArgs));
+        use(args);
+    }
+    do_draw_indexed_indirect(args, offset, draw_count, stride);
+}
+
+void CommandList::draw_indexed_indirect_count(const Buffer& args, uint64_t offset, const Buffer& count, uint64_t count_offset,
+                                              uint32_t max_draws, uint32_t stride) {
+    if constexpr (kCommandChecks) {
+        require(PassKind::Render, "draw_indexed_indirect_count");
+        if (!device_->info().draw_indirect_count)
+            unsupported("draw_indexed_indirect_count", "indirect draw count",
+                        "device '" + device_->info().device_name +
+                            "' cannot read the draw count from a buffer (DeviceInfo::draw_indirect_count is false); use "
+                            "draw_indexed_indirect with a fixed number of records whose unused ones have instance_count 0");
+        check_bindings("draw_indexed_indirect_count", true);
+        check_indirect_index_offset("draw_indexed_indirect_count");
+        check_indirect("draw_indexed_indirect_count", args, offset, max_draws, stride, sizeof(DrawIndexedIndirectArgs));
+        check_indirect("draw_indexed_indirect_count", count, count_offset, 1, 4, 4);  // the count word
+        use(args);
+        use(count);
+    }
+    do_draw_indexed_indirect_count(args, offset, count, count_offset, max_draws, stride);
+}
+
+void CommandList::dispatch_indirect(const Buffer& args, uint64_t offset) {
+    if constexpr (kCommandChecks) {
+        require(PassKind::Compute, "dispatch_indirect");
+        check_bindings("dispatch_indirect", false);
+        check_indirect("dispatch_indirect", args, offset, 1, sizeof(DispatchIndirectArgs), sizeof(DispatchIndirectArgs));
+        use(args);
+    }
+    do_dispatch_indirect(args, offset);
 }
 
 // ---- CommandList: timers and labels ------------------------------------------------------------

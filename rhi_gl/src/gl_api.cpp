@@ -103,6 +103,14 @@ GlApi load_gl_api(const GetProcAddress& get_proc, const std::string& provider) {
                                                      " (OpenGL 4.5 core needs it). Try another GL context provider or --backend vulkan.");
     HM_GL_FUNCTIONS(HM_GL_LOAD)
 #undef HM_GL_LOAD
+    // The ARB entry point has the same signature as the 4.6 core one. A provider may return a
+    // pointer for a name the driver lacks: the device uses it only where the version or the
+    // extension string says it exists.
+    api.MultiDrawElementsIndirectCount =
+        reinterpret_cast<PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTPROC>(get_proc("glMultiDrawElementsIndirectCount"));
+    if (!api.MultiDrawElementsIndirectCount)
+        api.MultiDrawElementsIndirectCount =
+            reinterpret_cast<PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTPROC>(get_proc("glMultiDrawElementsIndirectCountARB"));
     if (call_log()) {
 #define HM_GL_COUNT(name, upper)                           \
     Counted<k##name, PFNGL##upper##PROC>::real = api.name; \

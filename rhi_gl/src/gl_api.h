@@ -149,6 +149,9 @@ namespace hm::gl {
     X(DrawArraysInstancedBaseInstance, DRAWARRAYSINSTANCEDBASEINSTANCE)                         \
     X(DrawElementsInstancedBaseVertexBaseInstance, DRAWELEMENTSINSTANCEDBASEVERTEXBASEINSTANCE) \
     X(DispatchCompute, DISPATCHCOMPUTE)                                                         \
+    X(MultiDrawArraysIndirect, MULTIDRAWARRAYSINDIRECT)                                         \
+    X(MultiDrawElementsIndirect, MULTIDRAWELEMENTSINDIRECT)                                     \
+    X(DispatchComputeIndirect, DISPATCHCOMPUTEINDIRECT)                                         \
     /* sync and timers */                                                                       \
     X(FenceSync, FENCESYNC)                                                                     \
     X(ClientWaitSync, CLIENTWAITSYNC)                                                           \
@@ -162,6 +165,9 @@ struct GlApi {
 #define HM_GL_MEMBER(name, upper) PFNGL##upper##PROC name = nullptr;
     HM_GL_FUNCTIONS(HM_GL_MEMBER)
 #undef HM_GL_MEMBER
+    // Optional (GL 4.6 or ARB_indirect_parameters): null where the driver has neither; the
+    // device reports it as DeviceInfo::draw_indirect_count.
+    PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTPROC MultiDrawElementsIndirectCount = nullptr;
 };
 
 using GetProcAddress = std::function<void*(const char* name)>;

@@ -205,6 +205,30 @@ void GlCommandList::do_draw_indexed(uint32_t index_count, uint32_t instance_coun
 
 void GlCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) { record(Op::dispatch).dispatch = {x, y, z}; }
 
+void GlCommandList::do_draw_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    record_indirect(Op::draw_indirect,
+                    {.offset = offset, .buffer = static_cast<const GlBuffer&>(args).id(), .draw_count = draw_count, .stride = stride});
+}
+
+void GlCommandList::do_draw_indexed_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    record_indirect(Op::draw_indexed_indirect,
+                    {.offset = offset, .buffer = static_cast<const GlBuffer&>(args).id(), .draw_count = draw_count, .stride = stride});
+}
+
+void GlCommandList::do_draw_indexed_indirect_count(const rhi::Buffer& args, uint64_t offset, const rhi::Buffer& count,
+                                                   uint64_t count_offset, uint32_t max_draws, uint32_t stride) {
+    record_indirect(Op::draw_indexed_indirect_count, {.offset = offset,
+                                                      .count_offset = count_offset,
+                                                      .buffer = static_cast<const GlBuffer&>(args).id(),
+                                                      .count_buffer = static_cast<const GlBuffer&>(count).id(),
+                                                      .draw_count = max_draws,
+                                                      .stride = stride});
+}
+
+void GlCommandList::do_dispatch_indirect(const rhi::Buffer& args, uint64_t offset) {
+    record_indirect(Op::dispatch_indirect, {.offset = offset, .buffer = static_cast<const GlBuffer&>(args).id()});
+}
+
 void GlCommandList::do_begin_timer(const std::string& text) { record(Op::begin_timer).index = {name(text)}; }
 
 void GlCommandList::do_end_timer() { record(Op::end_timer); }
@@ -391,6 +415,49 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             bind_resources(device, gl, s, 0);
             gl.DispatchCompute(c.dispatch.x, c.dispatch.y, c.dispatch.z);
             break;
+        case Op::draw_indirect:
+        case Op::draw_indexed_indirect:
+        case Op::draw_indexed_indirect_count: {
+            const CommandStream::Indirect& d = stream_.indirect[c.index.at];
+            // first_instance comes from the buffer (gl_BaseInstance); the uniform fallback of a
+            // driver without draw parameters reads 0 (DeviceInfo::indirect_first_instance).
+            prepare_draw(device, gl, s, 0);
+            if (s.draw_indirect_buffer != d.buffer) {
+                gl.BindBuffer(GL_DRAW_INDIRECT_BUFFER, d.buffer);
+                s.draw_indirect_buffer = d.buffer;
+            }
+            const auto* at = reinterpret_cast<const void*>(static_cast<uintptr_t>(d.offset));
+            const auto count = static_cast<GLsizei>(d.draw_count), stride = static_cast<GLsizei>(d.stride);
+            if (c.op == Op::draw_indirect) {
+                gl.MultiDrawArraysIndirect(s.pipeline->topology(), at, count, stride);
+                break;
+            }
+            // GL reads first_index from the start of the element buffer: the validation layer
+            // requires set_index_buffer's offset to be 0 for indexed indirect draws.
+            if (c.op == Op::draw_indexed_indirect) {
+                gl.MultiDrawElementsIndirect(s.pipeline->topology(), s.index_type, at, count, stride);
+            } else {
+                if (s.parameter_buffer != d.count_buffer) {
+                    gl.BindBuffer(GL_PARAMETER_BUFFER, d.count_buffer);
+                    s.parameter_buffer = d.count_buffer;
+                }
+                gl.MultiDrawElementsIndirectCount(s.pipeline->topology(), s.index_type, at, static_cast<GLintptr>(d.count_offset), count,
+                                                  stride);
+            }
+            break;
+        }
+        case Op::dispatch_indirect: {
+            const CommandStream::Indirect& d = stream_.indirect[c.index.at];
+            device.barrier_if_needed();  // an earlier dispatch may have written the arguments
+            s.use(gl, true);
+            bind_resources(device, gl, s, 0);
+            if (s.dispatch_indirect_buffer != d.buffer) {
+                gl.BindBuffer(GL_DISPATCH_INDIRECT_BUFFER, d.buffer);
+                s.dispatch_indirect_buffer = d.buffer;
+            }
+            gl.DispatchComputeIndirect(static_cast<GLintptr>(d.offset));
+            break;
+        }
         case Op::begin_timer: {
             auto& timers = device.pending_timers();
             timers.push_back({stream_.names[c.index.at]});

@@ -100,11 +100,19 @@ struct CommandStream {
     std::vector<RenderPass> render_passes;
     std::vector<std::string> names;  // compute passes, timers, labels
     std::vector<std::byte> push_bytes;
+    // The arguments of indirect draws and dispatches (too large for a Command).
+    struct Indirect {
+        uint64_t offset = 0, count_offset = 0;
+        GLuint buffer = 0, count_buffer = 0;
+        uint32_t draw_count = 1, stride = 0;
+    };
+    std::vector<Indirect> indirect;
     void clear() {
         commands.clear();
         render_passes.clear();
         names.clear();
         push_bytes.clear();
+        indirect.clear();
     }
 };
 
@@ -162,6 +170,9 @@ struct ReplayState {
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
     bool push_dirty = true;
     const GlPipeline* push_synced = nullptr;  // whose uniforms hold `push` unless push_dirty
+    GLuint draw_indirect_buffer = 0;          // in GL_DRAW_INDIRECT_BUFFER
+    GLuint dispatch_indirect_buffer = 0;      // in GL_DISPATCH_INDIRECT_BUFFER
+    GLuint parameter_buffer = 0;              // in GL_PARAMETER_BUFFER
     GLuint base_instance_program = 0;         // whose base-instance uniform holds base_instance
     GLint base_instance = 0;
     // The pass being replayed: attachments to invalidate at its end (StoreOp::DontCare).
@@ -195,6 +206,10 @@ private:
         Command& c = stream_.commands.emplace_back();
         c.op = op;
         return c;
+    }
+    void record_indirect(Op op, const CommandStream::Indirect& args) {
+        stream_.indirect.push_back(args);
+        record(op).index = {uint32_t(stream_.indirect.size() - 1)};
     }
     uint32_t name(const std::string& text) {
         stream_.names.push_back(text);

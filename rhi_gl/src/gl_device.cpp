@@ -140,6 +140,12 @@ void GlDevice::query_info() {
     info_.color_sample_counts = counts({rhi::Format::RGBA8, rhi::Format::RGBA8_SRGB, rhi::Format::RGBA16F, rhi::Format::RGBA32F});
     info_.depth_sample_counts = counts({rhi::Format::D32F});
     info_.depth_resolve = true;
+    info_.draw_indirect_count = (get(GL_MAJOR_VERSION) * 10 + get(GL_MINOR_VERSION) >= 46 || has("GL_ARB_indirect_parameters")) &&
+                                gl_.MultiDrawElementsIndirectCount != nullptr;
+    if (!info_.draw_indirect_count) gl_.MultiDrawElementsIndirectCount = nullptr;
+    // Without ARB_shader_draw_parameters gl_BaseInstance is a uniform, which an indirect
+    // draw's first_instance (in GPU memory) cannot set.
+    info_.indirect_first_instance = limits_.draw_parameters;
     rhi::apply_known_driver_defects(info_, desc_);
     if (!limits_.draw_parameters)
         report(rhi::MessageSeverity::Info, rhi::MessageType::Other,

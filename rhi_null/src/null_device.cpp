@@ -151,6 +151,10 @@ void NullCommandList::do_set_index_buffer(const rhi::Buffer&, rhi::IndexType, ui
 void NullCommandList::do_draw(uint32_t, uint32_t, uint32_t, uint32_t) {}
 void NullCommandList::do_draw_indexed(uint32_t, uint32_t, uint32_t, int32_t, uint32_t) {}
 void NullCommandList::do_dispatch(uint32_t, uint32_t, uint32_t) {}
+void NullCommandList::do_draw_indirect(const rhi::Buffer&, uint64_t, uint32_t, uint32_t) {}
+void NullCommandList::do_draw_indexed_indirect(const rhi::Buffer&, uint64_t, uint32_t, uint32_t) {}
+void NullCommandList::do_draw_indexed_indirect_count(const rhi::Buffer&, uint64_t, const rhi::Buffer&, uint64_t, uint32_t, uint32_t) {}
+void NullCommandList::do_dispatch_indirect(const rhi::Buffer&, uint64_t) {}
 void NullCommandList::do_begin_timer(const std::string& name) { timers.push_back(name); }
 void NullCommandList::do_end_timer() {}
 void NullCommandList::do_push_label(const std::string&) {}
@@ -180,6 +184,8 @@ public:
         info_.color_sample_counts = rhi::kKnownSampleCounts;
         info_.depth_sample_counts = rhi::kKnownSampleCounts;
         info_.depth_resolve = true;
+        info_.draw_indirect_count = true;  // the whole contract, so the count form's checks run here too
+        info_.indirect_first_instance = true;
         rhi::apply_known_driver_defects(info_, desc);
     }
 

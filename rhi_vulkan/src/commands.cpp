@@ -266,6 +266,32 @@ void VulkanCommandList::do_dispatch(uint32_t x, uint32_t y, uint32_t z) {
     fn_.dispatch(cmd(), x, y, z);
 }
 
+void VulkanCommandList::do_draw_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    flush_bind_groups();
+    VkBuffer h = static_cast<const VulkanBuffer&>(args).handle();
+    if (fn_.multi_draw_indirect) return fn_.draw_indirect(cmd(), h, offset, draw_count, stride);
+    for (uint32_t i = 0; i < draw_count; ++i) fn_.draw_indirect(cmd(), h, offset + uint64_t(i) * stride, 1, stride);
+}
+
+void VulkanCommandList::do_draw_indexed_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) {
+    flush_bind_groups();
+    VkBuffer h = static_cast<const VulkanBuffer&>(args).handle();
+    if (fn_.multi_draw_indirect) return fn_.draw_indexed_indirect(cmd(), h, offset, draw_count, stride);
+    for (uint32_t i = 0; i < draw_count; ++i) fn_.draw_indexed_indirect(cmd(), h, offset + uint64_t(i) * stride, 1, stride);
+}
+
+void VulkanCommandList::do_draw_indexed_indirect_count(const rhi::Buffer& args, uint64_t offset, const rhi::Buffer& count,
+                                                       uint64_t count_offset, uint32_t max_draws, uint32_t stride) {
+    flush_bind_groups();
+    fn_.draw_indexed_indirect_count(cmd(), static_cast<const VulkanBuffer&>(args).handle(), offset,
+                                    static_cast<const VulkanBuffer&>(count).handle(), count_offset, max_draws, stride);
+}
+
+void VulkanCommandList::do_dispatch_indirect(const rhi::Buffer& args, uint64_t offset) {
+    flush_bind_groups();
+    fn_.dispatch_indirect(cmd(), static_cast<const VulkanBuffer&>(args).handle(), offset);
+}
+
 // ---- timers and labels -------------------------------------------------------------------------
 
 void VulkanCommandList::do_begin_timer(const std::string& name) {

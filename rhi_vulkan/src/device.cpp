@@ -303,6 +303,9 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     info_.depth_clamp = caps_.depth_clamp;
     caps_.anisotropy = f2.features.samplerAnisotropy;
     info_.max_anisotropy = caps_.anisotropy ? caps_.max_anisotropy : 1.0f;
+    // A count past one record needs multiDrawIndirect too (maxDrawCount <= 1 without it).
+    info_.draw_indirect_count = f12.drawIndirectCount && f2.features.multiDrawIndirect;
+    info_.indirect_first_instance = f2.features.drawIndirectFirstInstance;
     rhi::apply_known_driver_defects(info_, desc);
     // A Vulkan-level workaround, so it lives here (write_texture): see cube_blit_refresh_.
     cube_blit_refresh_ = info_.device_name.find("SwiftShader") != std::string::npos;
@@ -325,6 +328,8 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     want.shaderClipDistance = have.shaderClipDistance;
     want.depthBiasClamp = have.depthBiasClamp;
     want.fillModeNonSolid = have.fillModeNonSolid;
+    want.multiDrawIndirect = have.multiDrawIndirect;
+    want.drawIndirectFirstInstance = have.drawIndirectFirstInstance;
 
     VkPhysicalDeviceVulkan13Features e13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     e13.dynamicRendering = VK_TRUE;
@@ -334,7 +339,10 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     e13.maintenance4 = f13.maintenance4;
     VkPhysicalDeviceVulkan11Features e11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
     e11.shaderDrawParameters = f11.shaderDrawParameters;  // gl_BaseInstance / gl_DrawID
-    e13.pNext = &e11;
+    VkPhysicalDeviceVulkan12Features e12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    e12.drawIndirectCount = info_.draw_indirect_count;  // draw_indexed_indirect_count
+    e13.pNext = &e12;
+    e12.pNext = &e11;
     VkPhysicalDeviceFeatures2 enable{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     enable.features = want;
     enable.pNext = &e13;
@@ -371,6 +379,11 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     load(command_fns_.draw, "vkCmdDraw");
     load(command_fns_.draw_indexed, "vkCmdDrawIndexed");
     load(command_fns_.dispatch, "vkCmdDispatch");
+    load(command_fns_.draw_indirect, "vkCmdDrawIndirect");
+    load(command_fns_.draw_indexed_indirect, "vkCmdDrawIndexedIndirect");
+    load(command_fns_.dispatch_indirect, "vkCmdDispatchIndirect");
+    if (info_.draw_indirect_count) load(command_fns_.draw_indexed_indirect_count, "vkCmdDrawIndexedIndirectCount");
+    command_fns_.multi_draw_indirect = have.multiDrawIndirect;
 
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     // Reset per buffer: retired recordings are recorded again (begin_recording).

@@ -55,6 +55,7 @@ VkBufferUsageFlags buffer_usage(uint32_t u) {
     if (u & rhi::kBufferIndex) out |= VK_BUFFER_USAGE_INDEX_BUFFER_BIT;
     if (u & rhi::kBufferUniform) out |= VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT;
     if (u & rhi::kBufferStorage) out |= VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    if (u & rhi::kBufferIndirect) out |= VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT;
     return out;
 }
 

@@ -197,6 +197,11 @@ struct CommandFns {
     PFN_vkCmdDraw draw = nullptr;
     PFN_vkCmdDrawIndexed draw_indexed = nullptr;
     PFN_vkCmdDispatch dispatch = nullptr;
+    PFN_vkCmdDrawIndirect draw_indirect = nullptr;
+    PFN_vkCmdDrawIndexedIndirect draw_indexed_indirect = nullptr;
+    PFN_vkCmdDrawIndexedIndirectCount draw_indexed_indirect_count = nullptr;  // null without drawIndirectCount
+    PFN_vkCmdDispatchIndirect dispatch_indirect = nullptr;
+    bool multi_draw_indirect = false;  // else one vkCmdDraw*Indirect per record
 };
 
 // What a recorded list hands to the device on submit; lives until its fence has passed.

@@ -184,6 +184,25 @@ public:
         flush();
         api().ComputePassEncoderDispatchWorkgroups(compute_, x, y, z);
     }
+    // WebGPU has no multi-draw: one indirect draw per record. No count form
+    // (DeviceInfo::draw_indirect_count is false, so the validation layer refuses it).
+    void do_draw_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) override {
+        flush();
+        WGPUBuffer b = static_cast<const WgBuffer&>(args).handle();
+        for (uint32_t i = 0; i < draw_count; ++i) api().RenderPassEncoderDrawIndirect(render_, b, offset + uint64_t(i) * stride);
+    }
+    void do_draw_indexed_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) override {
+        flush();
+        WGPUBuffer b = static_cast<const WgBuffer&>(args).handle();
+        for (uint32_t i = 0; i < draw_count; ++i) api().RenderPassEncoderDrawIndexedIndirect(render_, b, offset + uint64_t(i) * stride);
+    }
+    void do_draw_indexed_indirect_count(const rhi::Buffer&, uint64_t, const rhi::Buffer&, uint64_t, uint32_t, uint32_t) override {
+        throw rhi::Error::unsupported("indirect draw count", "WebGPU backend: WebGPU has no indirect draw count");
+    }
+    void do_dispatch_indirect(const rhi::Buffer& args, uint64_t offset) override {
+        flush();
+        api().ComputePassEncoderDispatchWorkgroupsIndirect(compute_, static_cast<const WgBuffer&>(args).handle(), offset);
+    }
 
     // A timestamp outside any pass is an empty compute pass that writes it at its beginning
     // (WebGPU core writes timestamps only at pass boundaries); inside a pass, at the pass's end.

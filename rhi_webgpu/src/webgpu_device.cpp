@@ -147,6 +147,7 @@ WgBuffer::WgBuffer(WebGpuDevice& d, const rhi::BufferDesc& desc) : rhi::Buffer(d
     if (desc.usage & rhi::kBufferIndex) bd.usage |= WGPUBufferUsage_Index;
     if (desc.usage & rhi::kBufferUniform) bd.usage |= WGPUBufferUsage_Uniform;
     if (desc.usage & rhi::kBufferStorage) bd.usage |= WGPUBufferUsage_Storage;
+    if (desc.usage & rhi::kBufferIndirect) bd.usage |= WGPUBufferUsage_Indirect;
     buffer_ = BufferH(d.checked("create_buffer '" + desc.name + "'", [&] { return api().DeviceCreateBuffer(d.device(), &bd); }));
     d.charge(int64_t(size_));
 }
@@ -783,6 +784,10 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     info_.color_sample_counts = 1 | 4;
     info_.depth_sample_counts = 1 | 4;
     info_.depth_resolve = false;  // WebGPU resolves colour only
+    // No count form in WebGPU; "indirect-first-instance" is not requested (its value in the
+    // library's enum is unverified), so indirect records keep first_instance 0 here.
+    info_.draw_indirect_count = false;
+    info_.indirect_first_instance = false;
     info_.pipeline_cache.note = "off: Dawn's C API has no pipeline cache data to serialize";
     rhi::apply_known_driver_defects(info_, desc);
 

@@ -37,6 +37,7 @@ using WgpuSetImmediateData = void (*)(void* encoder, uint32_t offset, void const
     X(RenderPassEncoderSetPipeline) X(RenderPassEncoderSetBindGroup) X(RenderPassEncoderSetVertexBuffer)              \
     X(RenderPassEncoderSetIndexBuffer) X(RenderPassEncoderSetViewport) X(RenderPassEncoderSetScissorRect)             \
     X(RenderPassEncoderDraw) X(RenderPassEncoderDrawIndexed) X(RenderPassEncoderEnd) X(RenderPassEncoderRelease)      \
+    X(RenderPassEncoderDrawIndirect) X(RenderPassEncoderDrawIndexedIndirect) X(ComputePassEncoderDispatchWorkgroupsIndirect) \
     X(RenderPassEncoderPushDebugGroup) X(RenderPassEncoderPopDebugGroup) X(ComputePassEncoderSetPipeline)             \
     X(ComputePassEncoderSetBindGroup) X(ComputePassEncoderDispatchWorkgroups) X(ComputePassEncoderEnd)                \
     X(ComputePassEncoderRelease) X(ComputePassEncoderPushDebugGroup) X(ComputePassEncoderPopDebugGroup)

@@ -31,6 +31,11 @@
     X(void, draw_indexed, (uint32_t index_count, uint32_t instance_count, uint32_t first_index,                       \
                            int32_t vertex_offset, uint32_t first_instance))                                           \
     X(void, dispatch, (uint32_t x, uint32_t y, uint32_t z))                                                           \
+    X(void, draw_indirect, (const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride))          \
+    X(void, draw_indexed_indirect, (const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride))  \
+    X(void, draw_indexed_indirect_count, (const rhi::Buffer& args, uint64_t offset, const rhi::Buffer& count,         \
+                                         uint64_t count_offset, uint32_t max_draws, uint32_t stride))                 \
+    X(void, dispatch_indirect, (const rhi::Buffer& args, uint64_t offset))                                            \
     X(void, begin_timer, (const std::string& name))                                                                   \
     X(void, end_timer, ())                                                                                            \
     X(void, push_label, (const std::string& name))                                                                    \

@@ -217,6 +217,13 @@ protected:
 //   the copy whose submission completed (FrameRing). GpuOnly buffers and textures are written
 //   in queue order and need no such care. wait(id) has a bound; past it, rhi::Error names the
 //   submission.
+// - Indirect commands: the argument (and count) buffers have kBufferIndirect, offsets are
+//   multiples of kIndirectOffsetAlignment, every record lies inside the buffer, draw_count and
+//   max_draws are > 0 and stride is a multiple of 4 no smaller than the record. Indexed
+//   indirect draws need the index buffer bound at offset 0 (GL reads first_index from the
+//   buffer's start): put an offset into first_index instead. The values
+//   themselves are the GPU's: a draw's vertices and instances must lie in what is bound, as for
+//   direct draws. The count form needs DeviceInfo::draw_indirect_count.
 // - Readbacks: read_texture in a list is outside any pass, on a single-sample texture, at most
 //   kMaxReadbacksPerList per list.
 // - Destruction: an object may be dropped right after the submit that uses it; every backend
@@ -251,6 +258,24 @@ public:
                       uint32_t first_instance = 0);
     void dispatch(uint32_t x, uint32_t y = 1, uint32_t z = 1);
 
+    // Indirect work: the arguments are read by the GPU from `args` (kBufferIndirect) when the
+    // command runs, so a compute pass earlier in the list may write them (the RHI orders all
+    // memory between passes). `draw_count` records of `stride` bytes (at least the record's
+    // size, a multiple of 4) start at `offset` (a multiple of kIndirectOffsetAlignment) and lie
+    // inside the buffer; draw_count > 0. Backends without multi-draw loop over the records.
+    void draw_indirect(const Buffer& args, uint64_t offset = 0, uint32_t draw_count = 1, uint32_t stride = sizeof(DrawIndirectArgs));
+    void draw_indexed_indirect(const Buffer& args, uint64_t offset = 0, uint32_t draw_count = 1,
+                               uint32_t stride = sizeof(DrawIndexedIndirectArgs));
+    // As draw_indexed_indirect, but the GPU reads the number of draws from the uint32 at
+    // `count_offset` of `count` (kBufferIndirect) and draws min(that, max_draws) records:
+    // a count past max_draws never reads past the records checked here. Needs
+    // DeviceInfo::draw_indirect_count (else Unsupported, feature "indirect draw count").
+    void draw_indexed_indirect_count(const Buffer& args, uint64_t offset, const Buffer& count, uint64_t count_offset, uint32_t max_draws,
+                                     uint32_t stride = sizeof(DrawIndexedIndirectArgs));
+    // One DispatchIndirectArgs at `offset`; a compute pass. Group counts past the device's limit
+    // are undefined (the GPU reads them; nothing can check them here).
+    void dispatch_indirect(const Buffer& args, uint64_t offset = 0);
+
     // GPU timers: one open at a time (they do not nest). Results after the submission finished.
     void begin_timer(const std::string& name);
     void end_timer();
@@ -282,6 +307,10 @@ private:
     void reset_pass_state(PassKind kind, const std::string& name);
     // Checks bind groups, vertex/index buffers and push constants before a draw or dispatch.
     void check_bindings(const char* call, bool indexed);
+    // Checks an indirect buffer range: kBufferIndirect, offset alignment, `count` records of
+    // `size` bytes every `stride` inside the buffer.
+    void check_indirect(const char* call, const Buffer& args, uint64_t offset, uint32_t count, uint32_t stride, uint32_t size) const;
+    void check_indirect_index_offset(const char* call) const;
     void check_group_access(uint32_t index, const BindGroup& group) const;
     [[noreturn]] void fail(const std::string& call, const std::string& problem) const;
 
@@ -297,7 +326,8 @@ private:
     uint32_t groups_checked_ = 0;  // sets found compatible with pipeline_ since it was set
     uint32_t vertex_slots_ = 0;    // bit per slot set in this pass
     bool index_bound_ = false;
-    uint32_t push_words_ = 0;  // 4-byte words of the block written since set_pipeline
+    uint64_t index_offset_ = 0;  // of the bound index buffer (indexed indirect draws need 0)
+    uint32_t push_words_ = 0;    // 4-byte words of the block written since set_pipeline
     bool timer_open_ = false;
     std::string open_timer_;
     uint32_t timers_ = 0;

@@ -126,7 +126,32 @@ enum BufferUsage : uint32_t {
     kBufferIndex = 1u << 1,
     kBufferUniform = 1u << 2,
     kBufferStorage = 1u << 3,
+    // The arguments of draw_indirect / draw_indexed_indirect / dispatch_indirect and the count
+    // of draw_indexed_indirect_count (CommandList).
+    kBufferIndirect = 1u << 4,
 };
+
+// The records an indirect buffer holds, laid out as Vulkan's VkDraw*IndirectCommand,
+// GL's Draw*IndirectCommand and WebGPU's indirect buffers (tightly packed 32-bit words).
+struct DrawIndirectArgs {
+    uint32_t vertex_count = 0;
+    uint32_t instance_count = 0;
+    uint32_t first_vertex = 0;
+    uint32_t first_instance = 0;  // non-zero only where DeviceInfo::indirect_first_instance
+};
+struct DrawIndexedIndirectArgs {
+    uint32_t index_count = 0;
+    uint32_t instance_count = 0;
+    uint32_t first_index = 0;
+    int32_t vertex_offset = 0;
+    uint32_t first_instance = 0;  // non-zero only where DeviceInfo::indirect_first_instance
+};
+struct DispatchIndirectArgs {
+    uint32_t x = 0, y = 0, z = 0;
+};
+static_assert(sizeof(DrawIndirectArgs) == 16 && sizeof(DrawIndexedIndirectArgs) == 20 && sizeof(DispatchIndirectArgs) == 12);
+// Offsets into an indirect buffer (arguments and count) are multiples of this.
+inline constexpr uint64_t kIndirectOffsetAlignment = 4;
 
 // Where a buffer lives. GpuOnly is written through Device::write_buffer (staged); Upload is
 // host-visible and written in place (per-frame uniforms); Readback is host-visible for results.
@@ -487,6 +512,13 @@ struct DeviceInfo {
     uint32_t depth_sample_counts = 1;
     // DepthAttachment::resolve works (Vulkan 1.2 depth-stencil resolve with SAMPLE_ZERO; GL blit).
     bool depth_resolve = false;
+    // CommandList::draw_indexed_indirect_count works (Vulkan 1.2 drawIndirectCount, GL
+    // ARB_indirect_parameters); elsewhere it throws Unsupported ("indirect draw count").
+    bool draw_indirect_count = false;
+    // An indirect draw's first_instance may be non-zero (Vulkan drawIndirectFirstInstance, GL
+    // ARB_shader_draw_parameters, WebGPU "indirect-first-instance"). Where false the GPU
+    // ignores it (reads 0) or skips the draw: write 0 there.
+    bool indirect_first_instance = false;
     // Driver defects this device is known to have and what the RHI does about each, with the
     // evidence (shown by hm_render / the viewer).
     std::vector<std::string> driver_notes;
