@@ -12,6 +12,7 @@ add_library(hm_renderer_foundations STATIC
   foundations/src/camera.cpp
   foundations/src/frame_graph.cpp
   foundations/src/gpu_scene.cpp
+  foundations/src/gpu_cull.cpp
   foundations/src/gpu_deformation.cpp
   foundations/src/material_ext.cpp
   foundations/src/ibl.cpp

@@ -246,7 +246,7 @@ hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
 # Issue 31: per-view culling (counts from placed boxes; culled image = unculled image).
-hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp)
+hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp)
 target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.

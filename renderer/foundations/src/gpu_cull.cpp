@@ -1,0 +1,113 @@
+#include "hm/renderer/gpu_cull.h"
+
+#include <algorithm>
+#include <array>
+
+#include "hm/renderer/gpu_scene.h"
+
+namespace hm::renderer {
+namespace {
+
+// instance_cull.comp's structs and push block, declared once per side.
+struct GpuBox {
+    glm::vec4 lo, hi;
+};
+struct GpuCluster {
+    uint32_t first_instance, instance_count, index_count, first_index;
+    int32_t vertex_offset;
+    uint32_t pad[3];
+};
+struct CullPush {
+    std::array<glm::vec4, 6> planes;
+    glm::vec4 sphere;
+    std::array<uint32_t, 4> counts;  // planes, capacity, clusters, mode (0 reset, 1 cull)
+};
+static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 128);
+constexpr uint32_t kWorkgroup = 64;  // local_size_x of instance_cull.comp
+static_assert(kWorkgroup == kCullClusterSize);
+
+template <typename T>
+std::span<const std::byte> bytes_of(const std::vector<T>& v) {
+    return std::as_bytes(std::span(v));
+}
+
+}  // namespace
+
+bool gpu_cull_supported(const rhi::DeviceInfo& info) { return info.indirect_first_instance; }
+
+GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
+                     const std::vector<std::vector<DrawCall>>& batches, uint32_t capacity, uint32_t guard_slots)
+    : device_(device) {
+    if (!gpu_cull_supported(device.info()))
+        throw rhi::Error::unsupported("indirect first instance", "GPU culling: device '" + device.info().device_name +
+                                                                    "' does not read first_instance from indirect records");
+    std::vector<GpuCluster> clusters;
+    batch_first_.push_back(0);
+    for (const auto& draws : batches) {
+        for (const DrawCall& d : draws)
+            for (uint32_t i = 0; i < d.instance_count; i += kCullClusterSize)
+                clusters.push_back({d.first_instance + i, std::min(kCullClusterSize, d.instance_count - i), d.index_count, d.first_index,
+                                    d.vertex_offset, {}});
+        batch_first_.push_back(uint32_t(clusters.size()));
+    }
+    clusters_ = clusters.size();
+    capacity_ = capacity ? capacity : uint32_t(std::max<size_t>(boxes.size(), 1));
+    std::vector<GpuBox> gpu_boxes(std::max<size_t>(boxes.size(), 1));
+    for (size_t i = 0; i < boxes.size(); ++i) gpu_boxes[i] = {glm::vec4(boxes[i].lo, 0.0f), glm::vec4(boxes[i].hi, 0.0f)};
+    if (clusters.empty()) clusters.push_back({});  // a buffer is never empty
+
+    using rhi::BindingType;
+    auto entry = [](uint32_t binding) { return rhi::BindingLayoutEntry{.binding = binding, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute}; };
+    layout_ = device.create_bind_group_layout({.entries = {entry(0), entry(1), entry(2), entry(3), entry(4)}, .name = "instance cull"});
+    pipeline_ = device.create_compute_pipeline(
+        {.compute = &shader, .layout = {.groups = {layout_.get()}, .push_constant_size = sizeof(CullPush)}, .name = "instance cull"});
+    boxes_ = device.create_buffer({.size = gpu_boxes.size() * sizeof(GpuBox), .usage = rhi::kBufferStorage, .name = "cull boxes"});
+    device.write_buffer(*boxes_, 0, bytes_of(gpu_boxes));
+    cluster_buffer_ = device.create_buffer({.size = clusters.size() * sizeof(GpuCluster), .usage = rhi::kBufferStorage, .name = "cull clusters"});
+    device.write_buffer(*cluster_buffer_, 0, bytes_of(clusters));
+    const std::vector<uint32_t> unwritten(size_t(capacity_) + guard_slots, kUnwrittenSlot);
+    visible_ = device.create_buffer({.size = unwritten.size() * 4, .usage = rhi::kBufferStorage, .name = "cull visible instances"});
+    device.write_buffer(*visible_, 0, bytes_of(unwritten));
+    args_ = device.create_buffer({.size = clusters.size() * sizeof(rhi::DrawIndexedIndirectArgs),
+                                  .usage = rhi::kBufferStorage | rhi::kBufferIndirect,
+                                  .name = "cull draw records"});
+    counter_ = device.create_buffer({.size = 4, .usage = rhi::kBufferStorage, .name = "cull slot counter"});
+    group_ = device.create_bind_group({.layout = layout_.get(),
+                                       .entries = {{.binding = 0, .buffer = boxes_.get()},
+                                                   {.binding = 1, .buffer = cluster_buffer_.get()},
+                                                   {.binding = 2, .buffer = visible_.get()},
+                                                   {.binding = 3, .buffer = args_.get()},
+                                                   {.binding = 4, .buffer = counter_.get()}},
+                                       .name = "instance cull"});
+}
+
+void GpuCuller::record(rhi::CommandList& cmd, const CullVolume& view) const {
+    CullPush push{};
+    for (uint32_t i = 0; i < view.plane_count; ++i) push.planes[i] = view.planes[i];
+    push.sphere = view.sphere;
+    push.counts = {view.plane_count, capacity_, uint32_t(clusters_), 0};
+    // Two passes: the RHI orders memory between passes, so the reset is seen by every workgroup.
+    cmd.begin_compute_pass({.name = "instance cull reset"});
+    cmd.set_pipeline(*pipeline_);
+    cmd.set_bind_group(0, *group_);
+    cmd.push_constants(&push, sizeof(push));
+    cmd.dispatch(1);
+    cmd.end_compute_pass();
+    if (clusters_ == 0) return;
+    push.counts[3] = 1;
+    cmd.begin_compute_pass({.name = "instance cull"});
+    cmd.set_pipeline(*pipeline_);
+    cmd.set_bind_group(0, *group_);
+    cmd.push_constants(&push, sizeof(push));
+    // One workgroup per cluster; past the per-dimension limit the rest go to y.
+    constexpr uint32_t kMaxGroupsX = 65535;
+    const uint32_t n = uint32_t(clusters_);
+    cmd.dispatch(std::min(n, kMaxGroupsX), (n + kMaxGroupsX - 1) / kMaxGroupsX);
+    cmd.end_compute_pass();
+}
+
+uint64_t GpuCuller::bytes() const {
+    return boxes_->desc().size + cluster_buffer_->desc().size + visible_->desc().size + args_->desc().size + counter_->desc().size;
+}
+
+}  // namespace hm::renderer
