@@ -4,6 +4,7 @@
 // GPU memory. See bench/README.md for the commands (GPU machine and CPU baseline).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -49,7 +50,7 @@ struct Options {
     std::vector<Spec> grid = {{10000, 100}};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100, throughput_frames = 60;
     renderer::Quality throughput_quality = renderer::Quality::High;
-    std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput"};
+    std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput", "instances"};
     // Point/spot light counts of the lights section (scene::add_light_grid on the stress scene);
     // counts up to unculled_max also run with light culling off, for the ratio.
     std::vector<uint32_t> lights = {1, 16, 256, 1024};
@@ -60,6 +61,11 @@ struct Options {
     // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
     std::vector<uint32_t> msaa = {1};
     // The materials section's sphere grids (material_grid), in this order.
+    // The instances section (issue 31): instance counts of one small mesh, and the material
+    // counts the 10^4-instance case runs with; each scene has one point light.
+    std::vector<uint32_t> instance_counts = {1000, 10000, 100000, 1000000};
+    std::vector<uint32_t> instance_materials = {1, 100, 10000};
+    uint32_t instance_warmup = 2, instance_frames = 10;
     std::vector<std::string> materials = {"core",      "ior-specular", "clearcoat",        "sheen",
                                           "unlit",     "all-lit",      "iridescence",      "anisotropy",
                                           "core-wall", "transmission", "volume-dispersion"};
@@ -123,7 +129,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
-        .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials,throughput (default all)",
+        .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials,throughput,instances (default all)",
                 [&o](const std::string& n, const std::string& v) {
                     o.sections = parse_list<std::string>(v, n,
                                                          {{"scene", "scene"},
@@ -131,7 +137,26 @@ void add_options(apps::CommandLine& cl, Options& o) {
                                                           {"grid", "grid"},
                                                           {"lights", "lights"},
                                                           {"materials", "materials"},
-                                                          {"throughput", "throughput"}});
+                                                          {"throughput", "throughput"},
+                                                          {"instances", "instances"}});
+                })
+        .custom("--instances", "N,...", "instance counts of the instances section (default 1000,10000,100000,1000000)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.instance_counts.clear();
+                    for (const auto& x : split(v, ',')) o.instance_counts.push_back(apps::parse_integer<uint32_t>(x, n, 1, 1000000));
+                })
+        .custom("--instance-materials", "M,...", "material counts of the instances section's 10^4-instance case (default 1,100,10000)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.instance_materials.clear();
+                    for (const auto& x : split(v, ',')) o.instance_materials.push_back(apps::parse_integer<uint32_t>(x, n, 1, 10000));
+                })
+        .custom("--instance-frames", "W:F",
+                "warm-up and timed frames per instances case (default 2:10; 10^6 instances cost seconds a frame on a CPU)",
+                [&o](const std::string& n, const std::string& v) {
+                    const auto q = split(v, ':');
+                    if (q.size() != 2) throw apps::UsageError(n + ": expected WARMUP:FRAMES, got '" + v + "'");
+                    o.instance_warmup = apps::parse_integer<uint32_t>(q[0], n + " warm-up", 0, 1000);
+                    o.instance_frames = apps::parse_integer<uint32_t>(q[1], n + " frames", 1, 10000);
                 })
         .custom("--materials", "LIST",
                 "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy,core-wall,"
@@ -384,6 +409,40 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     std::fflush(stdout);
 }
 
+// The instances section (issue 31): `count` unit boxes (12 triangles) on a square grid, 2 apart
+// on the ground plane, instance i of material i % `materials` (one mesh per material, as a glTF
+// file with per-material meshes has), and one point light above the centre. The camera frames
+// the bounds, so every instance is in view: culling saves nothing, the CPU cost per instance is
+// what grows.
+scene::Scene instance_grid(uint32_t count, uint32_t materials) {
+    scene::Scene s;
+    s.name = "instances-" + std::to_string(count) + "-m" + std::to_string(materials);
+    for (uint32_t m = 0; m < materials; ++m) {
+        scene::Material mat;
+        const float t = materials > 1 ? float(m) / float(materials - 1) : 0.0f;
+        mat.base_color_factor = glm::vec4(0.3f + 0.6f * t, 0.5f, 0.9f - 0.6f * t, 1.0f);
+        mat.metallic = 0.0f;
+        mat.roughness = 0.6f;
+        s.materials.push_back(mat);
+        scene::Primitive box = scene::make_box(glm::vec3(0.5f));
+        box.material = int(m);
+        s.meshes.push_back({"box " + std::to_string(m), {box}});
+    }
+    const auto side = uint32_t(std::ceil(std::sqrt(double(count))));
+    const float half = float(side - 1);
+    s.instances.reserve(count);
+    for (uint32_t i = 0; i < count; ++i) {
+        const glm::vec3 at(2.0f * float(i % side) - half, 0.0f, 2.0f * float(i / side) - half);
+        s.instances.push_back({int(i % materials), glm::translate(glm::mat4(1.0f), at)});
+    }
+    scene::PunctualLight light;
+    light.position = {0.0f, 4.0f + 0.25f * half, 0.0f};
+    light.intensity = 50.0f * (1.0f + half * half * 0.01f);
+    s.punctual_lights.push_back(light);
+    scene::compute_bounds(s);
+    return s;
+}
+
 // The material-extension cost (issue 17): an 8 x 8 grid of spheres filling the view, every
 // sphere of one material, lit by one directional light; one scene per feature plus the core
 // material as the baseline the forward pass's time is divided by.
@@ -559,6 +618,20 @@ int main(int argc, char** argv) {
                     guarded(backend + " throughput stress",
                             [&] { run_throughput(o, csv, api, stress_name, stress, o.stress, o.sizes.at(0), k); });
                 }
+            }
+            if (has(o.sections, "instances")) {
+                Options io = o;  // fewer frames: a 10^6-instance frame costs seconds on a CPU device
+                io.warmup = o.instance_warmup;
+                auto one = [&](uint32_t count, uint32_t materials) {
+                    const std::string name = "instances-" + std::to_string(count) + "-m" + std::to_string(materials);
+                    guarded(backend + " " + name, [&] {
+                        run_scene(io, csv, "instances", api, name, instance_grid(count, materials), {count, 12}, o.sizes.at(0),
+                                  o.instance_frames);
+                    });
+                };
+                for (const uint32_t n : o.instance_counts) one(n, 1);
+                for (const uint32_t m : o.instance_materials)
+                    if (m != 1) one(10000, m);
             }
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)

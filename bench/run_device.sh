@@ -18,7 +18,10 @@
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
-# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache": more than
+#   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
+#               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
+#               1920x1080: CPU record + submit and GPU time per frame and peak memory per case
+# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache instances": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
@@ -30,8 +33,9 @@
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache} "
+stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
 [ "$stages" = " issue34 " ] && stages=" release materials pathtrace parity glmath "
+[ "$stages" = " issue31 " ] && stages=" instances "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -80,6 +84,12 @@ timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "
   ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
 stage_done materials
+fi
+if [[ $stages == *" instances "* ]]; then
+timeout $(budget ${HM_INSTANCES_TIMEOUT:-180}) $R --label nvidia-release --csv "$OUT/nvidia-instances.csv" --sections instances \
+  ${HM_INSTANCES_ARGS:---sizes 1920x1080 --instance-frames 5:30} 2>&1 | tee "$OUT/instances-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/instances-log.txt"
+stage_done instances
 fi
 if [[ $stages == *" throughput "* ]]; then
 timeout $(budget ${HM_THROUGHPUT_TIMEOUT:-150}) $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \

@@ -24,8 +24,9 @@ using test::Push;
 constexpr uint32_t kSize = 32;
 
 // Two quad shapes (vertex_offset 0: a 0.4-wide quad around the instance's offset; 4: a small
-// quad at the bottom right) and three instances: red top left, green top right, blue bottom left.
-const std::vector<float> kQuads = {-0.2f, -0.2f, 0.2f, -0.2f, 0.2f, 0.2f, -0.2f, 0.2f,  // shape A
+// quad at (0.5..0.9), which instance 0 moves next to the centre) and three instances: red top
+// left, green top right, blue bottom left.
+const std::vector<float> kQuads = {-0.2f, -0.2f, 0.2f, -0.2f, 0.2f, 0.2f, -0.2f, 0.2f,   // shape A
                                    0.5f,  0.5f,  0.9f, 0.5f,  0.9f, 0.9f, 0.5f,  0.9f};  // shape B
 const std::vector<uint16_t> kQuadIndices = {0, 1, 2, 0, 2, 3};
 const std::vector<float> kInstances = {
@@ -50,7 +51,8 @@ struct Scene {
         {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageVertex}}, .name = "instances"});
     std::unique_ptr<rhi::Pipeline> pipeline = d.create_graphics_pipeline(pipeline_desc());
     std::unique_ptr<rhi::Buffer> vb = d.create_buffer({.size = kQuads.size() * 4, .usage = rhi::kBufferVertex, .name = "quads"});
-    std::unique_ptr<rhi::Buffer> ib = d.create_buffer({.size = kQuadIndices.size() * 2, .usage = rhi::kBufferIndex, .name = "quad indices"});
+    std::unique_ptr<rhi::Buffer> ib =
+        d.create_buffer({.size = kQuadIndices.size() * 2, .usage = rhi::kBufferIndex, .name = "quad indices"});
     std::unique_ptr<rhi::Buffer> sb = d.create_buffer({.size = kInstances.size() * 4, .usage = rhi::kBufferStorage, .name = "instances"});
     std::unique_ptr<rhi::BindGroup> group =
         d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = sb.get()}}, .name = "instances"});
@@ -164,8 +166,8 @@ TEST_CASE("a compute pass writes the indirect arguments that a later draw consum
     auto cs = test::load_shader(*dev, "indirect_args.comp");
     auto layout = dev->create_bind_group_layout(
         {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}}, .name = "args"});
-    auto writer =
-        dev->create_compute_pipeline({.compute = cs.get(), .layout = {.groups = {layout.get()}, .push_constant_size = 64}, .name = "write args"});
+    auto writer = dev->create_compute_pipeline(
+        {.compute = cs.get(), .layout = {.groups = {layout.get()}, .push_constant_size = 64}, .name = "write args"});
     // Starts as two empty records: only the compute pass's values can draw anything.
     auto a = s.args(std::vector<uint32_t>(10, 0), rhi::kBufferIndirect | rhi::kBufferStorage);
     auto group = dev->create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = a.get()}}, .name = "args"});
@@ -199,8 +201,8 @@ TEST_CASE("dispatch_indirect runs the workgroups its buffer names, also when a c
     auto layout = d.create_bind_group_layout(
         {.entries = {{.binding = 0, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageCompute}}, .name = "one buffer"});
     auto ids = d.create_compute_pipeline({.compute = ids_cs.get(), .layout = {.groups = {layout.get()}}, .name = "workgroup ids"});
-    auto writer =
-        d.create_compute_pipeline({.compute = args_cs.get(), .layout = {.groups = {layout.get()}, .push_constant_size = 64}, .name = "write args"});
+    auto writer = d.create_compute_pipeline(
+        {.compute = args_cs.get(), .layout = {.groups = {layout.get()}, .push_constant_size = 64}, .name = "write args"});
     auto out = d.create_buffer({.size = 16 * 4, .usage = rhi::kBufferStorage, .name = "ids"});
     auto out_group = d.create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .buffer = out.get()}}, .name = "ids"});
     auto args = d.create_buffer({.size = 16, .usage = rhi::kBufferIndirect | rhi::kBufferStorage, .name = "dispatch args"});
@@ -321,7 +323,8 @@ TEST_CASE("misuse: indirect draws and dispatches", "[conformance][contract]") {
     if (d.info().draw_indirect_count) {
         auto count = s.args({1});
         MISUSE(in_pass()->draw_indexed_indirect_count(*a, 0, *count, 4, 1), "end at byte 8, past the buffer's 4 bytes");
-        MISUSE(in_pass()->draw_indexed_indirect_count(*a, 0, *plain, 0, 1), "rhi::draw_indexed_indirect_count('plain') in pass 'misuse': the buffer lacks kBufferIndirect");
+        MISUSE(in_pass()->draw_indexed_indirect_count(*a, 0, *plain, 0, 1),
+               "rhi::draw_indexed_indirect_count('plain') in pass 'misuse': the buffer lacks kBufferIndirect");
         MISUSE(in_pass()->draw_indexed_indirect_count(*a, 0, *count, 0, 2), "end at byte 40, past the buffer's 20 bytes");
         MISUSE(in_pass()->draw_indexed_indirect_count(*a, 0, *count, 0, 0), "the draw count is 0");
     } else {
