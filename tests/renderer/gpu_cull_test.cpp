@@ -41,9 +41,7 @@ renderer::CullVolume top_view() {
 }
 
 // Two batches: instances [0, 1000) in two draws of different meshes, [1000, 1600) in one.
-std::vector<std::vector<DrawCall>> grid_batches() {
-    return {{{36, 0, 0, 0, 700}, {6, 36, 24, 700, 300}}, {{36, 0, 0, 1000, 600}}};
-}
+std::vector<std::vector<DrawCall>> grid_batches() { return {{{36, 0, 0, 0, 700}, {6, 36, 24, 700, 300}}, {{36, 0, 0, 1000, 600}}}; }
 
 std::vector<uint32_t> words(rhi::Device& d, const rhi::Buffer& b) {
     const auto bytes = d.read_buffer(b);
@@ -89,7 +87,8 @@ TEST_CASE("GPU culling keeps the instances CPU culling keeps, per cluster in ins
         for (const DrawCall& d : batches[b])
             for (uint32_t i = 0; i < d.instance_count; i += renderer::kCullClusterSize, ++r) {
                 std::vector<uint32_t> want;
-                for (uint32_t k = d.first_instance + i; k < d.first_instance + std::min(d.instance_count, i + renderer::kCullClusterSize); ++k)
+                for (uint32_t k = d.first_instance + i; k < d.first_instance + std::min(d.instance_count, i + renderer::kCullClusterSize);
+                     ++k)
                     if (!view.outside(boxes[k])) want.push_back(k);
                 const rhi::DrawIndexedIndirectArgs& rec = got.records[r];
                 INFO("record " << r);

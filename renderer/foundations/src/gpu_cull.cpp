@@ -40,14 +40,18 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
     : device_(device) {
     if (!gpu_cull_supported(device.info()))
         throw rhi::Error::unsupported("indirect first instance", "GPU culling: device '" + device.info().device_name +
-                                                                    "' does not read first_instance from indirect records");
+                                                                     "' does not read first_instance from indirect records");
     std::vector<GpuCluster> clusters;
     batch_first_.push_back(0);
     for (const auto& draws : batches) {
         for (const DrawCall& d : draws)
             for (uint32_t i = 0; i < d.instance_count; i += kCullClusterSize)
-                clusters.push_back({d.first_instance + i, std::min(kCullClusterSize, d.instance_count - i), d.index_count, d.first_index,
-                                    d.vertex_offset, {}});
+                clusters.push_back({d.first_instance + i,
+                                    std::min(kCullClusterSize, d.instance_count - i),
+                                    d.index_count,
+                                    d.first_index,
+                                    d.vertex_offset,
+                                    {}});
         batch_first_.push_back(uint32_t(clusters.size()));
     }
     clusters_ = clusters.size();
@@ -57,13 +61,16 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
     if (clusters.empty()) clusters.push_back({});  // a buffer is never empty
 
     using rhi::BindingType;
-    auto entry = [](uint32_t binding) { return rhi::BindingLayoutEntry{.binding = binding, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute}; };
+    auto entry = [](uint32_t binding) {
+        return rhi::BindingLayoutEntry{.binding = binding, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute};
+    };
     layout_ = device.create_bind_group_layout({.entries = {entry(0), entry(1), entry(2), entry(3), entry(4)}, .name = "instance cull"});
     pipeline_ = device.create_compute_pipeline(
         {.compute = &shader, .layout = {.groups = {layout_.get()}, .push_constant_size = sizeof(CullPush)}, .name = "instance cull"});
     boxes_ = device.create_buffer({.size = gpu_boxes.size() * sizeof(GpuBox), .usage = rhi::kBufferStorage, .name = "cull boxes"});
     device.write_buffer(*boxes_, 0, bytes_of(gpu_boxes));
-    cluster_buffer_ = device.create_buffer({.size = clusters.size() * sizeof(GpuCluster), .usage = rhi::kBufferStorage, .name = "cull clusters"});
+    cluster_buffer_ =
+        device.create_buffer({.size = clusters.size() * sizeof(GpuCluster), .usage = rhi::kBufferStorage, .name = "cull clusters"});
     device.write_buffer(*cluster_buffer_, 0, bytes_of(clusters));
     const std::vector<uint32_t> unwritten(size_t(capacity_) + guard_slots, kUnwrittenSlot);
     visible_ = device.create_buffer({.size = unwritten.size() * 4, .usage = rhi::kBufferStorage, .name = "cull visible instances"});
