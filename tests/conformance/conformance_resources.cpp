@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <span>
 
 #include "../support/harness.h"
+#include "../support/rhi_error.h"
 
 using namespace hm;
 using hm::test::Image;
@@ -416,4 +418,44 @@ TEST_CASE("storage images of every small format read back what compute and uploa
         CHECK(d->read_texture(*images[i]) == pattern);
     }
     test::require_no_messages(*d, "storage formats");
+}
+
+TEST_CASE("a read-write rgba32f storage image updates in place, or is Unsupported by name", "[conformance]") {
+    auto d = test::make_device(test::backend_under_test());
+    auto image = d->create_texture(
+        {.format = rhi::Format::RGBA32F, .width = 4, .height = 4, .usage = rhi::kTextureStorage | rhi::kTextureSampled, .name = "rw"});
+    std::vector<float> texels(4 * 4 * 4);
+    for (size_t i = 0; i < texels.size(); ++i) texels[i] = float(i);
+    d->write_texture(*image, 0, 0, std::as_bytes(std::span(texels)));
+    auto shader = test::load_shader(*d, "storage_rw.comp");
+    auto layout = d->create_bind_group_layout({.entries = {{.binding = 0,
+                                                            .type = rhi::BindingType::StorageTexture,
+                                                            .stages = rhi::kStageCompute,
+                                                            .storage_format = rhi::Format::RGBA32F}},
+                                               .name = "rw"});
+    const rhi::ComputePipelineDesc desc{.compute = shader.get(), .layout = {.groups = {layout.get()}}, .name = "rw"};
+    if (d->info().backend == rhi::Backend::WebGPU) {
+        // WebGPU core: read-write storage only for r32float, r32uint, r32sint (the backend says so).
+        REQUIRE_THROWS_MATCHES(
+            d->create_compute_pipeline(desc), rhi::Error,
+            test::IsRhiError(rhi::ErrorCode::Unsupported,
+                             "WebGPU: create_compute_pipeline 'rw': set 0 binding 0 is a read-write storage image of RGBA32F",
+                             "read-write storage texture RGBA32F"));
+        return;
+    }
+    auto pipeline = d->create_compute_pipeline(desc);
+    auto group = d->create_bind_group({.layout = layout.get(), .entries = {{.binding = 0, .texture = image.get()}}, .name = "rw"});
+    auto cmd = d->begin_commands();
+    cmd->begin_compute_pass({.storage = {image.get()}, .name = "rw"});
+    cmd->set_pipeline(*pipeline);
+    cmd->set_bind_group(0, *group);
+    cmd->dispatch(1, 1);
+    cmd->end_compute_pass();
+    d->submit(*cmd);
+    const auto bytes = d->read_texture(*image);
+    REQUIRE(bytes.size() == texels.size() * 4);
+    std::vector<float> out(texels.size());
+    std::memcpy(out.data(), bytes.data(), bytes.size());
+    for (size_t i = 0; i < out.size(); ++i) CHECK(out[i] == 2.0f * float(i) + 1.0f);
+    test::require_no_messages(*d, "read-write storage");
 }
