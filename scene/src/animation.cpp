@@ -87,6 +87,58 @@ std::vector<float> sample(const AnimationSampler& s, float time, bool quaternion
     return out;
 }
 
+void write_property(Scene& scene, const PointerTarget& p, const float* v) {
+    const size_t i = size_t(p.index);
+    switch (p.property) {
+        case PointerProperty::MaterialBaseColorFactor: scene.materials[i].base_color_factor = {v[0], v[1], v[2], v[3]}; return;
+        case PointerProperty::MaterialMetallicFactor: scene.materials[i].metallic = v[0]; return;
+        case PointerProperty::MaterialRoughnessFactor: scene.materials[i].roughness = v[0]; return;
+        case PointerProperty::MaterialEmissiveFactor: scene.materials[i].emissive = {v[0], v[1], v[2]}; return;
+        case PointerProperty::MaterialEmissiveStrength: scene.materials[i].emissive_strength = v[0]; return;
+        case PointerProperty::MaterialAlphaCutoff: scene.materials[i].alpha_cutoff = v[0]; return;
+        case PointerProperty::MaterialNormalScale: scene.materials[i].normal_scale = v[0]; return;
+        case PointerProperty::MaterialOcclusionStrength: scene.materials[i].occlusion_strength = v[0]; return;
+        case PointerProperty::LightColor:
+        case PointerProperty::LightIntensity:
+            // Every node that places the light carries a copy of it.
+            for (DirectionalLight& l : scene.directional_lights) {
+                if (l.gltf_light != p.index) continue;
+                if (p.property == PointerProperty::LightColor)
+                    l.color = {v[0], v[1], v[2]};
+                else
+                    l.intensity = v[0];
+            }
+            [[fallthrough]];
+        case PointerProperty::LightRange:
+        case PointerProperty::LightSpotInnerConeAngle:
+        case PointerProperty::LightSpotOuterConeAngle:
+            for (PunctualLight& l : scene.punctual_lights) {
+                if (l.gltf_light != p.index) continue;
+                switch (p.property) {
+                    case PointerProperty::LightColor: l.color = {v[0], v[1], v[2]}; break;
+                    case PointerProperty::LightIntensity: l.intensity = v[0]; break;
+                    case PointerProperty::LightRange: l.range = v[0]; break;
+                    case PointerProperty::LightSpotInnerConeAngle: l.inner_cone = v[0]; break;
+                    default: l.outer_cone = v[0]; break;
+                }
+            }
+            return;
+        default: break;
+    }
+    for (Camera& c : scene.cameras) {
+        if (c.gltf_camera != p.index) continue;
+        switch (p.property) {
+            case PointerProperty::CameraYfov: c.yfov = v[0]; break;
+            case PointerProperty::CameraAspectRatio: c.aspect = v[0]; break;
+            case PointerProperty::CameraZnear: c.znear = v[0]; break;
+            case PointerProperty::CameraZfar: c.zfar = v[0]; break;
+            case PointerProperty::CameraXmag: c.xmag = v[0]; break;
+            case PointerProperty::CameraYmag: c.ymag = v[0]; break;
+            default: break;
+        }
+    }
+}
+
 void evaluate(Scene& scene, int animation, float time) {
     if (animation < -1 || animation >= int(scene.animations.size())) {
         throw std::out_of_range("animation " + std::to_string(animation) + " does not exist (the scene has " +
@@ -103,18 +155,28 @@ void evaluate(Scene& scene, int animation, float time) {
         s[i] = scene.nodes[i].scale;
         weights[i] = scene.nodes[i].weights;
     }
+    // KHR_animation_pointer: every animated property starts from its loaded value, so a pose
+    // never keeps what another animation (or time) wrote.
+    for (const Animation& a : scene.animations)
+        for (const AnimationChannel& ch : a.channels)
+            if (ch.path == AnimationPath::Pointer) write_property(scene, ch.pointer, ch.pointer.rest.data());
     if (animation >= 0) {
         const Animation& a = scene.animations[size_t(animation)];
         for (const AnimationChannel& ch : a.channels) {
             const AnimationSampler& sm = a.samplers[size_t(ch.sampler)];
-            const size_t n = size_t(ch.node);
             const std::vector<float> v = sample(sm, time, ch.path == AnimationPath::Rotation);
+            if (ch.path == AnimationPath::Pointer) {
+                write_property(scene, ch.pointer, v.data());
+                continue;
+            }
+            const size_t n = size_t(ch.node);
             animated[n] = true;
             switch (ch.path) {
                 case AnimationPath::Translation: t[n] = {v[0], v[1], v[2]}; break;
                 case AnimationPath::Rotation: r[n] = glm::normalize(to_quat(v)); break;
                 case AnimationPath::Scale: s[n] = {v[0], v[1], v[2]}; break;
                 case AnimationPath::Weights: weights[n] = v; break;
+                case AnimationPath::Pointer: break;
             }
         }
     }

@@ -32,7 +32,9 @@ constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
      "KHR_materials_anisotropy",
      // Decided at load (docs/gltf-extensions.md): converted or resolved before the renderer sees the scene.
      "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants", "EXT_texture_webp",
-     "EXT_meshopt_compression", "KHR_meshopt_compression"});
+     "EXT_meshopt_compression", "KHR_meshopt_compression",
+     // Animated through scene::evaluate (animation.h): node, material, light and camera properties.
+     "KHR_animation_pointer"});
 
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbJsonChunk = 0x4E4F534A;  // "JSON"
@@ -252,6 +254,7 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world, int nod
     Camera cam;
     cam.name = src.name;
     cam.node = node;
+    cam.gltf_camera = index;
     // The view matrix is inverse(world); scale in the camera's node would scale the view.
     cam.world = without_scale(world);
     if (src.type == "perspective") {
@@ -297,6 +300,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
     if (src.type == "directional") {
         DirectionalLight light;
         light.node = node;
+        light.gltf_light = index;
         light.direction = dir;
         light.color = color;
         light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
@@ -306,6 +310,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
     PunctualLight light;
     light.name = src.name;
     light.node = node;
+    light.gltf_light = index;
     light.position = glm::vec3(world[3]);
     light.direction = dir;
     light.color = color;

@@ -1,6 +1,8 @@
 // glTF skins and animations into hm::scene (after the nodes and meshes): every index, count,
 // accessor type and key time is checked here so evaluate() (animation.cpp) can trust the data.
+#include <algorithm>
 #include <map>
+#include <set>
 
 #include "gltf_internal.h"
 
@@ -62,10 +64,251 @@ const char* path_name(AnimationPath p) {
         case AnimationPath::Rotation: return "rotation";
         case AnimationPath::Scale: return "scale";
         case AnimationPath::Weights: return "weights";
+        case AnimationPath::Pointer: return "pointer";
     }
     return "?";
 }
 
+// KHR_animation_pointer: a JSON pointer (RFC 6901) split into its reference tokens.
+std::vector<std::string> pointer_tokens(const Context& ctx, const std::string& pointer, const std::string& who) {
+    if (pointer.empty() || pointer[0] != '/') ctx.fail(who + " pointer '" + pointer + "' is not a JSON pointer (it must start with '/')");
+    std::vector<std::string> tokens;
+    std::string token;
+    for (size_t i = 1; i <= pointer.size(); ++i) {
+        if (i == pointer.size() || pointer[i] == '/') {
+            tokens.push_back(token);
+            token.clear();
+        } else if (pointer[i] == '~') {
+            const char next = i + 1 < pointer.size() ? pointer[i + 1] : '\0';
+            if (next != '0' && next != '1') ctx.fail(who + " pointer '" + pointer + "' has '~' not followed by 0 or 1 (RFC 6901)");
+            token += next == '0' ? '~' : '/';
+            ++i;
+        } else {
+            token += pointer[i];
+        }
+    }
+    return tokens;
+}
+
+// A pointer token that must be an index below `count` (of `what`).
+int pointer_index(const Context& ctx, const std::string& token, size_t count, const char* what, const std::string& who,
+                  const std::string& pointer) {
+    const bool digits = !token.empty() && token.size() <= 9 && token.find_first_not_of("0123456789") == std::string::npos &&
+                        (token.size() == 1 || token[0] != '0');
+    if (!digits) ctx.fail(who + " pointer '" + pointer + "': '" + token + "' is not an index into " + what);
+    const size_t i = std::stoul(token);
+    if (i >= count) {
+        ctx.fail(who + " pointer '" + pointer + "' names " + what + " " + token + " but the file has " + std::to_string(count) +
+                 " (index out of range)");
+    }
+    return int(i);
+}
+
+int pointer_components(PointerProperty p) {
+    switch (p) {
+        case PointerProperty::MaterialBaseColorFactor: return 4;
+        case PointerProperty::MaterialEmissiveFactor:
+        case PointerProperty::LightColor: return 3;
+        default: return 1;
+    }
+}
+
+// What a resolved pointer names: a node path (node >= 0), a property, or nothing we animate
+// (`ignored`, with the reason for the warning). Fails for a pointer to no property of the
+// object model, or to a property the asset does not define (the extension's text).
+struct ResolvedPointer {
+    int node = -1;
+    AnimationPath path = AnimationPath::Pointer;
+    PointerTarget target;
+    std::string ignored;
+};
+
+ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, const std::string& who) {
+    const tinygltf::Model& m = *ctx.model;
+    const std::vector<std::string> t = pointer_tokens(ctx, pointer, who);
+    ResolvedPointer r;
+    r.target.pointer = pointer;
+    auto is = [&](std::initializer_list<const char*> want, size_t from) {
+        if (t.size() != from + want.size()) return false;
+        size_t i = from;
+        for (const char* w : want)
+            if (t[i++] != w) return false;
+        return true;
+    };
+    auto none = [&]() -> ResolvedPointer {
+        ctx.fail(who + " pointer '" + pointer + "' names no animatable property of the glTF object model");
+    };
+    auto undefined = [&](const std::string& why) -> ResolvedPointer {
+        ctx.fail(who + " pointer '" + pointer + "' names a property the file does not define (" + why + ")");
+    };
+    auto set = [&](PointerProperty p, int index) {
+        r.target.property = p;
+        r.target.index = index;
+        return r;
+    };
+    // Properties of the object model Himalaya does not animate: a warning, and the channel is ignored.
+    for (size_t i = 0; i < t.size(); ++i) {
+        if (t[i] == "extras") {
+            r.ignored = "'extras' are application-specific";
+            return r;
+        }
+    }
+    if (t.size() >= 2 && t[0] == "nodes") {
+        const int n = pointer_index(ctx, t[1], m.nodes.size(), "nodes", who, pointer);
+        r.node = n;
+        if (is({"translation"}, 2))
+            r.path = AnimationPath::Translation;
+        else if (is({"rotation"}, 2))
+            r.path = AnimationPath::Rotation;
+        else if (is({"scale"}, 2))
+            r.path = AnimationPath::Scale;
+        else if (is({"weights"}, 2))
+            r.path = AnimationPath::Weights;
+        else if (is({"extensions", "KHR_node_visibility", "visible"}, 2)) {
+            r.node = -1;
+            r.ignored = "animated node visibility is not rendered (hidden nodes make no instances at load)";
+        } else if (t.size() >= 4 && t[2] == "extensions") {
+            r.node = -1;
+            r.ignored = "the node extension '" + t[3] + "' is not animated";
+        } else {
+            return none();
+        }
+        return r;
+    }
+    if (t.size() >= 3 && t[0] == "materials") {
+        const int i = pointer_index(ctx, t[1], m.materials.size(), "materials", who, pointer);
+        const tinygltf::Material& mat = m.materials[size_t(i)];
+        if (is({"pbrMetallicRoughness", "baseColorFactor"}, 2)) return set(PointerProperty::MaterialBaseColorFactor, i);
+        if (is({"pbrMetallicRoughness", "metallicFactor"}, 2)) return set(PointerProperty::MaterialMetallicFactor, i);
+        if (is({"pbrMetallicRoughness", "roughnessFactor"}, 2)) return set(PointerProperty::MaterialRoughnessFactor, i);
+        if (is({"emissiveFactor"}, 2)) return set(PointerProperty::MaterialEmissiveFactor, i);
+        if (is({"alphaCutoff"}, 2)) return set(PointerProperty::MaterialAlphaCutoff, i);
+        if (is({"normalTexture", "scale"}, 2)) {
+            if (mat.normalTexture.index < 0) return undefined("the material has no normalTexture");
+            return set(PointerProperty::MaterialNormalScale, i);
+        }
+        if (is({"occlusionTexture", "strength"}, 2)) {
+            if (mat.occlusionTexture.index < 0) return undefined("the material has no occlusionTexture");
+            return set(PointerProperty::MaterialOcclusionStrength, i);
+        }
+        if (is({"extensions", "KHR_materials_emissive_strength", "emissiveStrength"}, 2)) {
+            if (!mat.extensions.count("KHR_materials_emissive_strength"))
+                return undefined("the material has no KHR_materials_emissive_strength");
+            return set(PointerProperty::MaterialEmissiveStrength, i);
+        }
+        if (t.size() >= 4 && (t[2] == "extensions" || std::find(t.begin(), t.end(), "KHR_texture_transform") != t.end())) {
+            r.ignored = "material extension and texture-transform properties are not animated yet";
+            return r;
+        }
+        return none();
+    }
+    if (t.size() >= 5 && t[0] == "extensions" && t[1] == "KHR_lights_punctual" && t[2] == "lights") {
+        const int i = pointer_index(ctx, t[3], m.lights.size(), "KHR_lights_punctual lights", who, pointer);
+        const tinygltf::Light& l = m.lights[size_t(i)];
+        if (is({"color"}, 4)) return set(PointerProperty::LightColor, i);
+        if (is({"intensity"}, 4)) return set(PointerProperty::LightIntensity, i);
+        if (is({"range"}, 4)) {
+            if (l.type == "directional" || !(l.range > 0.0)) return undefined("the light has no range");
+            return set(PointerProperty::LightRange, i);
+        }
+        if (is({"spot", "innerConeAngle"}, 4) || is({"spot", "outerConeAngle"}, 4)) {
+            if (l.type != "spot") return undefined("the light is a " + l.type + " light, not a spot");
+            return set(t[5] == "innerConeAngle" ? PointerProperty::LightSpotInnerConeAngle : PointerProperty::LightSpotOuterConeAngle, i);
+        }
+        return none();
+    }
+    if (t.size() >= 4 && t[0] == "cameras") {
+        const int i = pointer_index(ctx, t[1], m.cameras.size(), "cameras", who, pointer);
+        const tinygltf::Camera& c = m.cameras[size_t(i)];
+        const bool persp = t[2] == "perspective", ortho = t[2] == "orthographic";
+        if (!persp && !ortho) return none();
+        if (c.type != t[2]) return undefined("the camera is " + c.type);
+        if (persp && is({"yfov"}, 3)) return set(PointerProperty::CameraYfov, i);
+        if (persp && is({"aspectRatio"}, 3)) {
+            if (!(c.perspective.aspectRatio > 0.0)) return undefined("the camera has no aspectRatio");
+            return set(PointerProperty::CameraAspectRatio, i);
+        }
+        if (is({"znear"}, 3)) return set(PointerProperty::CameraZnear, i);
+        if (is({"zfar"}, 3)) {
+            if (persp && !(c.perspective.zfar > 0.0)) return undefined("the camera has no zfar (it is infinite)");
+            return set(PointerProperty::CameraZfar, i);
+        }
+        if (ortho && is({"xmag"}, 3)) return set(PointerProperty::CameraXmag, i);
+        if (ortho && is({"ymag"}, 3)) return set(PointerProperty::CameraYmag, i);
+        return none();
+    }
+    if (t.size() >= 2 && t[0] == "extensions") {
+        r.ignored = "the extension '" + t[1] + "' is not animated";
+        return r;
+    }
+    return none();
+}
+
+// The rest value of a property (as loaded), which evaluate() restores before each pose.
+std::vector<float> rest_value(const Context& ctx, const PointerTarget& p) {
+    const tinygltf::Model& m = *ctx.model;
+    const Scene& scene = *ctx.scene;
+    const Material* mat = p.index >= 0 && size_t(p.index) < scene.materials.size() ? &scene.materials[size_t(p.index)] : nullptr;
+    const tinygltf::Light* l = p.index >= 0 && size_t(p.index) < m.lights.size() ? &m.lights[size_t(p.index)] : nullptr;
+    const tinygltf::Camera* c = p.index >= 0 && size_t(p.index) < m.cameras.size() ? &m.cameras[size_t(p.index)] : nullptr;
+    const bool persp = c && c->type == "perspective";
+    switch (p.property) {
+        case PointerProperty::MaterialBaseColorFactor: {
+            const glm::vec4 v = mat->base_color_factor;
+            return {v.x, v.y, v.z, v.w};
+        }
+        case PointerProperty::MaterialMetallicFactor: return {mat->metallic};
+        case PointerProperty::MaterialRoughnessFactor: return {mat->roughness};
+        case PointerProperty::MaterialEmissiveFactor: return {mat->emissive.x, mat->emissive.y, mat->emissive.z};
+        case PointerProperty::MaterialEmissiveStrength: return {mat->emissive_strength};
+        case PointerProperty::MaterialAlphaCutoff: return {mat->alpha_cutoff};
+        case PointerProperty::MaterialNormalScale: return {mat->normal_scale};
+        case PointerProperty::MaterialOcclusionStrength: return {mat->occlusion_strength};
+        case PointerProperty::LightColor:
+            if (l->color.size() == 3) return {float(l->color[0]), float(l->color[1]), float(l->color[2])};
+            return {1.0f, 1.0f, 1.0f};
+        case PointerProperty::LightIntensity: return {float(l->intensity)};
+        case PointerProperty::LightRange: return {float(l->range)};
+        case PointerProperty::LightSpotInnerConeAngle: return {float(l->spot.innerConeAngle)};
+        case PointerProperty::LightSpotOuterConeAngle: return {float(l->spot.outerConeAngle)};
+        case PointerProperty::CameraYfov: return {float(c->perspective.yfov)};
+        case PointerProperty::CameraAspectRatio: return {float(c->perspective.aspectRatio)};
+        case PointerProperty::CameraZnear: return {float(persp ? c->perspective.znear : c->orthographic.znear)};
+        case PointerProperty::CameraZfar: return {float(persp ? c->perspective.zfar : c->orthographic.zfar)};
+        case PointerProperty::CameraXmag: return {float(c->orthographic.xmag)};
+        case PointerProperty::CameraYmag: return {float(c->orthographic.ymag)};
+    }
+    return {};
+}
+
+// Whether `v` is a valid value of the property (the glTF schema's ranges); else why not.
+std::string invalid_value(PointerProperty p, const float* v) {
+    auto in01 = [](float x) { return x >= 0.0f && x <= 1.0f; };
+    switch (p) {
+        case PointerProperty::MaterialBaseColorFactor:
+            return in01(v[0]) && in01(v[1]) && in01(v[2]) && in01(v[3]) ? "" : "each component must be in [0, 1]";
+        case PointerProperty::MaterialMetallicFactor:
+        case PointerProperty::MaterialRoughnessFactor:
+        case PointerProperty::MaterialOcclusionStrength: return in01(v[0]) ? "" : "must be in [0, 1]";
+        case PointerProperty::MaterialEmissiveFactor:
+            return in01(v[0]) && in01(v[1]) && in01(v[2]) ? "" : "each component must be in [0, 1]";
+        case PointerProperty::MaterialEmissiveStrength:
+        case PointerProperty::MaterialAlphaCutoff:
+        case PointerProperty::LightIntensity:
+        case PointerProperty::LightSpotInnerConeAngle: return v[0] >= 0.0f ? "" : "must not be negative";
+        case PointerProperty::MaterialNormalScale: return "";
+        case PointerProperty::LightColor: return v[0] >= 0.0f && v[1] >= 0.0f && v[2] >= 0.0f ? "" : "no component may be negative";
+        case PointerProperty::LightRange:
+        case PointerProperty::CameraYfov:
+        case PointerProperty::CameraAspectRatio:
+        case PointerProperty::CameraZfar: return v[0] > 0.0f ? "" : "must be positive";
+        case PointerProperty::LightSpotOuterConeAngle: return v[0] > 0.0f && v[0] <= 1.5707964f ? "" : "must be in (0, pi/2]";
+        case PointerProperty::CameraZnear: return v[0] >= 0.0f ? "" : "must not be negative";
+        case PointerProperty::CameraXmag:
+        case PointerProperty::CameraYmag: return v[0] != 0.0f ? "" : "must not be zero";
+    }
+    return "";
+}
 }  // namespace
 
 void convert_skins(const Context& ctx) {
@@ -132,6 +375,7 @@ void convert_animations(const Context& ctx) {
             out.samplers.push_back(std::move(sampler));
         }
         std::map<int, AnimationPath> sampler_path;  // outputs are read once per sampler
+        std::map<std::string, int> targeted;        // each property's channel
         for (size_t ci = 0; ci < src.channels.size(); ++ci) {
             const tinygltf::AnimationChannel& c = src.channels[ci];
             const std::string who = anim + " channel " + std::to_string(ci);
@@ -139,26 +383,64 @@ void convert_animations(const Context& ctx) {
                 ctx.fail(who + " refers to sampler " + std::to_string(c.sampler) + " but the animation has " +
                          std::to_string(out.samplers.size()) + " samplers (index out of range)");
             }
-            if (c.target_node < 0) {
-                ctx.warn(who + " has no target node (an extension's target?); ignored");
-                continue;
-            }
-            if (size_t(c.target_node) >= scene.nodes.size()) {
-                ctx.fail(who + " targets node " + std::to_string(c.target_node) + " but the file has " +
-                         std::to_string(scene.nodes.size()) + " nodes (index out of range)");
-            }
             AnimationChannel ch;
             ch.sampler = c.sampler;
-            ch.node = c.target_node;
-            ch.path = parse_path(ctx, c.target_path, who);
-            const Node& node = scene.nodes[size_t(ch.node)];
-            const std::string node_name = label("node", ch.node, node.name);
-            if (node.has_matrix) ctx.fail(who + " animates " + node_name + ", which has a matrix (glTF allows animating only TRS nodes)");
-            int components = ch.path == AnimationPath::Rotation ? 4 : 3;
-            if (ch.path == AnimationPath::Weights) {
-                const Mesh* mesh = node.mesh >= 0 && size_t(node.mesh) < scene.meshes.size() ? &scene.meshes[size_t(node.mesh)] : nullptr;
-                components = mesh && !mesh->primitives.empty() ? int(mesh->primitives[0].targets.size()) : 0;
-                if (components == 0) ctx.fail(who + " animates the weights of " + node_name + ", whose mesh has no morph targets");
+            if (c.target_path == "pointer") {
+                // KHR_animation_pointer: the target is the extension's JSON pointer, never a node.
+                const auto ext = c.target_extensions.find("KHR_animation_pointer");
+                if (ext == c.target_extensions.end() || !ext->second.Has("pointer") || !ext->second.Get("pointer").IsString())
+                    ctx.fail(who + " has path 'pointer' but no KHR_animation_pointer object with a string 'pointer'");
+                if (c.target_node >= 0) ctx.fail(who + " has path 'pointer' and a node (KHR_animation_pointer: the node must not be set)");
+                const std::string pointer = ext->second.Get("pointer").Get<std::string>();
+                ResolvedPointer r = resolve_pointer(ctx, pointer, who);
+                if (!r.ignored.empty()) {
+                    ctx.warn(who + " animates '" + pointer + "': " + r.ignored + "; the channel is ignored");
+                    continue;
+                }
+                if (r.node >= 0) {
+                    ch.node = r.node;
+                    ch.path = r.path;
+                } else {
+                    ch.path = AnimationPath::Pointer;
+                    ch.pointer = std::move(r.target);
+                    ch.pointer.rest = rest_value(ctx, ch.pointer);
+                }
+            } else {
+                if (c.target_node < 0) {
+                    ctx.warn(who + " has no target node (an extension's target?); ignored");
+                    continue;
+                }
+                if (size_t(c.target_node) >= scene.nodes.size()) {
+                    ctx.fail(who + " targets node " + std::to_string(c.target_node) + " but the file has " +
+                             std::to_string(scene.nodes.size()) + " nodes (index out of range)");
+                }
+                ch.node = c.target_node;
+                ch.path = parse_path(ctx, c.target_path, who);
+            }
+            // Each property once per animation (glTF 2.0 for node paths; KHR_animation_pointer also
+            // across a pointer and a plain target of the same node property).
+            const std::string key = ch.path == AnimationPath::Pointer
+                                        ? std::to_string(int(ch.pointer.property)) + "/" + std::to_string(ch.pointer.index)
+                                        : "node" + std::to_string(ch.node) + "/" + path_name(ch.path);
+            if (auto [it, fresh] = targeted.emplace(key, int(ci)); !fresh) {
+                ctx.fail(who + " animates the property channel " + std::to_string(it->second) +
+                         " already animates (a property is animated at most once per animation)");
+            }
+            int components = 0;
+            if (ch.path == AnimationPath::Pointer) {
+                components = pointer_components(ch.pointer.property);
+            } else {
+                const Node& node = scene.nodes[size_t(ch.node)];
+                const std::string node_name = label("node", ch.node, node.name);
+                if (node.has_matrix)
+                    ctx.fail(who + " animates " + node_name + ", which has a matrix (glTF allows animating only TRS nodes)");
+                components = ch.path == AnimationPath::Rotation ? 4 : 3;
+                if (ch.path == AnimationPath::Weights) {
+                    const Mesh* mesh =
+                        node.mesh >= 0 && size_t(node.mesh) < scene.meshes.size() ? &scene.meshes[size_t(node.mesh)] : nullptr;
+                    components = mesh && !mesh->primitives.empty() ? int(mesh->primitives[0].targets.size()) : 0;
+                    if (components == 0) ctx.fail(who + " animates the weights of " + node_name + ", whose mesh has no morph targets");
+                }
             }
             AnimationSampler& sampler = out.samplers[size_t(c.sampler)];
             if (auto it = sampler_path.find(c.sampler); it != sampler_path.end()) {
@@ -173,12 +455,15 @@ void convert_animations(const Context& ctx) {
                 const int want = ch.path == AnimationPath::Weights ? 1 : components;
                 if (acc_components != want) {
                     ctx.fail(what + " accessor has " + std::to_string(acc_components) + " components per element; " +
-                             std::string(ch.path == AnimationPath::Weights ? "SCALAR"
-                                         : components == 4                 ? "VEC4"
-                                                                           : "VEC3") +
-                             " is required");
+                             std::string(want == 1   ? "SCALAR"
+                                         : want == 4 ? "VEC4"
+                                         : want == 3 ? "VEC3"
+                                                     : "VEC2") +
+                             " is required" + (ch.path == AnimationPath::Pointer ? " by '" + ch.pointer.pointer + "'" : ""));
                 }
-                const bool quantizable = ch.path == AnimationPath::Rotation || ch.path == AnimationPath::Weights;
+                // KHR_animation_pointer: float properties take float or normalized integer outputs.
+                const bool quantizable =
+                    ch.path == AnimationPath::Rotation || ch.path == AnimationPath::Weights || ch.path == AnimationPath::Pointer;
                 sampler.output =
                     read_float_accessor(ctx, s.output, want, quantizable ? AttributeRules::Normalized : AttributeRules::Float, what);
                 sampler.components = components;
@@ -189,6 +474,15 @@ void convert_animations(const Context& ctx) {
                              std::to_string(sampler.input.size() * per_key / size_t(components)) + " are required (count mismatch)");
                 }
                 sampler_path[c.sampler] = ch.path;
+            }
+            if (ch.path == AnimationPath::Pointer) {
+                // The values (not a CUBICSPLINE's tangents) must be valid for the property.
+                const size_t per_key = size_t(components) * (sampler.interpolation == Interpolation::CubicSpline ? 3 : 1);
+                const size_t value_at = sampler.interpolation == Interpolation::CubicSpline ? size_t(components) : 0;
+                for (size_t k = 0; k < sampler.input.size(); ++k) {
+                    const std::string why = invalid_value(ch.pointer.property, &sampler.output[k * per_key + value_at]);
+                    if (!why.empty()) ctx.fail(who + " key " + std::to_string(k) + " for '" + ch.pointer.pointer + "': the value " + why);
+                }
             }
             out.channels.push_back(ch);
         }

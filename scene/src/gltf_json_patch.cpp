@@ -3,7 +3,8 @@
 // is exactly how KHR_draco_mesh_compression files describe their (compressed) indices. Before
 // tinygltf sees such a file, those accessors get the Draco bufferView; load_gltf never reads
 // them (indices come from the Draco stream), so the value only satisfies tinygltf's check.
-// Meshopt: placeholder buffers without a uri (patch_meshopt below).
+// Meshopt: placeholder buffers without a uri (patch_meshopt below). KHR_animation_pointer:
+// channel targets without a node (patch_animation_pointer below).
 #include "gltf_json_patch.h"
 
 #include "gltf_json.h"
@@ -88,17 +89,43 @@ bool patch_meshopt(Json& root, bool is_glb) {
     return changed;
 }
 
+// KHR_animation_pointer: a channel target with path "pointer" has no "node" (the text forbids
+// it), and tinygltf 2.7 refuses any target without one ("`node` field is missing"). Such targets
+// get "node": -1, which tinygltf keeps as target_node -1; convert_animations reads the pointer.
+bool patch_animation_pointer(Json& root) {
+    Json* animations = root.find("animations");
+    if (!animations || animations->type != Json::Type::Array) return false;
+    bool changed = false;
+    for (Json& anim : animations->items) {
+        Json* channels = anim.type == Json::Type::Object ? anim.find("channels") : nullptr;
+        if (!channels || channels->type != Json::Type::Array) continue;
+        for (Json& ch : channels->items) {
+            Json* target = ch.type == Json::Type::Object ? ch.find("target") : nullptr;
+            if (!target || target->type != Json::Type::Object || target->find("node")) continue;
+            Json* path = target->find("path");
+            if (!path || path->type != Json::Type::String || path->raw != "\"pointer\"") continue;
+            Json node;
+            node.raw = "-1";
+            target->members.push_back({"\"node\"", std::move(node)});
+            changed = true;
+        }
+    }
+    return changed;
+}
+
 }  // namespace
 
 std::optional<std::string> patch_for_tinygltf(std::string_view json, bool is_glb) {
     const bool draco = json.find("KHR_draco_mesh_compression") != std::string_view::npos;
     const bool meshopt = json.find("_meshopt_compression") != std::string_view::npos;
-    if (!draco && !meshopt) return std::nullopt;
+    const bool pointer = json.find("KHR_animation_pointer") != std::string_view::npos;
+    if (!draco && !meshopt && !pointer) return std::nullopt;
     Json root;
     if (!parse_json(json, root) || root.type != Json::Type::Object) return std::nullopt;
     bool changed = false;
     if (draco) changed |= patch_draco(root);
     if (meshopt) changed |= patch_meshopt(root, is_glb);
+    if (pointer) changed |= patch_animation_pointer(root);
     if (!changed) return std::nullopt;
     std::string out;
     out.reserve(json.size() + 64);

@@ -107,3 +107,61 @@ TEST_CASE("lights on animated nodes: update_pose moves and turns them, equal to 
     INFO("corner ratio " << ratio);
     CHECK(ratio == Approx(std::cos(0.6)).epsilon(0.02));
 }
+
+// KHR_animation_pointer (issue 32): a pose that changes a material factor and a light's
+// intensity reaches the GPU through update_pose (the material and light buffers are rewritten),
+// equal to a fresh upload of the same pose; only the animated channel of the albedo changes.
+TEST_CASE("animation pointers: update_pose rewrites material factors and light intensities, equal to a fresh upload",
+          "[renderer][animation]") {
+    scene::Scene rest = rig(-2.0f, 0.0f);
+    rest.punctual_lights[0].gltf_light = 0;
+    scene::Animation a;
+    a.samplers.push_back({.input = {0.0f, 1.0f}, .output = {0.5f, 0.5f, 0.5f, 1.0f, 0.5f, 0.125f, 0.5f, 1.0f}, .components = 4});
+    a.samplers.push_back({.input = {0.0f, 1.0f}, .output = {40.0f, 80.0f}, .components = 1});
+    a.channels.push_back({.sampler = 0,
+                          .path = scene::AnimationPath::Pointer,
+                          .pointer = {.property = scene::PointerProperty::MaterialBaseColorFactor,
+                                      .index = 0,
+                                      .pointer = "/materials/0/pbrMetallicRoughness/baseColorFactor",
+                                      .rest = {0.5f, 0.5f, 0.5f, 1.0f}}});
+    a.channels.push_back({.sampler = 1,
+                          .path = scene::AnimationPath::Pointer,
+                          .pointer = {.property = scene::PointerProperty::LightIntensity,
+                                      .index = 0,
+                                      .pointer = "/extensions/KHR_lights_punctual/lights/0/intensity",
+                                      .rest = {40.0f}}});
+    a.end = 1.0f;
+    rest.animations.push_back(a);
+    scene::Scene moved = rest;
+    scene::evaluate(moved, 0, 1.0f);
+    REQUIRE(moved.materials[0].base_color_factor == glm::vec4(0.5f, 0.125f, 0.5f, 1.0f));
+    REQUIRE(moved.punctual_lights[0].intensity == 80.0f);
+    // The directional light alone (the spot off) shows the albedo: only green changes.
+    scene::Scene rest_sun = rest, moved_sun = moved;
+    rest_sun.punctual_lights[0].intensity = moved_sun.punctual_lights[0].intensity = 0.0f;
+
+    auto device = test::make_device(test::backend_under_test());
+    const auto cam = top_camera();
+    const test::Frame fresh = test::render_frame(*device, moved, cam, settings(), kW, kH);
+    const test::Frame sun_rest = test::render_frame(*device, rest_sun, cam, settings(), kW, kH);
+    const test::Frame sun_moved = test::render_frame(*device, moved_sun, cam, settings(), kW, kH);
+    REQUIRE(!fresh.hdr.bytes.empty());
+    renderer::Renderer r(*device);
+    r.set_scene(rest);
+    r.update_pose(moved);
+    auto target = device->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "pointer target"});
+    r.render(cam, settings(), *target);
+    const Image updated = test::read_image(*device, *target);
+    test::require_no_messages(*device, "update_pose with animation pointers");
+    CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
+    CHECK(r.scene()->materials[0].base_color_factor.g == 0.125f);
+    // Red and blue albedo are the same in both poses: those channels are equal wherever lit; the
+    // green diffuse term is a quarter (a non-metal's specular does not depend on the albedo, so
+    // green falls by less than 4x but must fall).
+    const uint32_t x = 8, y = 8;
+    CHECK(sun_moved.hdr.channel(x, y, 0) == sun_rest.hdr.channel(x, y, 0));
+    CHECK(sun_moved.hdr.channel(x, y, 2) == sun_rest.hdr.channel(x, y, 2));
+    CHECK(sun_moved.hdr.channel(x, y, 1) < 0.75f * sun_rest.hdr.channel(x, y, 1));
+    CHECK(sun_moved.hdr.channel(x, y, 1) > 0.25f * sun_rest.hdr.channel(x, y, 1));
+}

@@ -7,6 +7,7 @@ include(Catch)
 add_executable(hm_scene_tests
   gltf_builder.cpp
   test_animation.cpp
+  test_animation_pointer.cpp
   test_builtin.cpp
   test_draco.cpp
   test_gltf_errors.cpp

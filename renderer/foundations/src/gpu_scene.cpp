@@ -360,9 +360,11 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     indices_ = upload_buffer(device, geometry.indices, 16, rhi::kBufferIndex, s.name + " indices");
 
     // Materials (index materials.size() is the default material for primitives without one).
-    const std::set<int> bc5_images = bc5_normal_images(device, s, options);
+    bc5_images_ = bc5_normal_images(device, s, options);
+    const std::set<int>& bc5_images = bc5_images_;
     const std::vector<scene::Material> mats = materials_with_default(s);
-    materials_ = upload_buffer(device, gpu_materials(mats, bc5_images), 0, rhi::kBufferStorage, s.name + " materials");
+    material_data_ = gpu_materials(mats, bc5_images);
+    materials_ = upload_buffer(device, material_data_, 0, rhi::kBufferStorage, s.name + " materials");
     transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
     punctual_data_ = punctual_light_data(s);
     if (!punctual_data_.empty()) {
@@ -393,7 +395,18 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
 }
 
+void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s) {
+    std::vector<GPUMaterialData> data = gpu_materials(materials_with_default(s), bc5_images_);
+    if (data.size() != material_data_.size())
+        throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(data.size() - 1) +
+                         " materials, the uploaded scene " + std::to_string(material_data_.size() - 1) + " (not a pose of the same scene)");
+    if (std::memcmp(data.data(), material_data_.data(), data.size() * sizeof(GPUMaterialData)) == 0) return;
+    material_data_ = std::move(data);
+    device.write_buffer(*materials_, 0, std::as_bytes(std::span(material_data_)));
+}
+
 void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
+    update_materials(device, s);
     if (deform_) {
         // The vertices stay: the skinning pass or pose_on_cpu poses them for the frame.
         deform_->pose(s);
@@ -405,6 +418,7 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
         batches_ = batch_instances(items, prims_, mats);
         blend_draws_ = blend_draws_of(batches_, items);
         ++pose_serial_;
+        update_punctual_lights(device, s);
         return;
     }
     const MergedGeometry geometry = merge_geometry(s);
@@ -421,7 +435,12 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
     batches_ = batch_instances(items, geometry.prims, mats);  // a pose may mirror an instance
     blend_draws_ = blend_draws_of(batches_, items);           // and moves the centres
     set_bounds(bounds_of(items));
-    // Lights on animated nodes move; their shadow layers (cone.z) are the frame's to assign.
+    update_punctual_lights(device, s);
+}
+
+void GpuScene::update_punctual_lights(rhi::Device& device, const scene::Scene& s) {
+    // Lights on animated nodes move, and animation pointers change their colour, intensity,
+    // range and cones; their shadow layers (cone.z) are the frame's to assign.
     std::vector<GPUPunctualLight> lights = punctual_light_data(s);
     if (lights.size() != punctual_data_.size())
         throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(lights.size()) +

@@ -323,8 +323,13 @@ void Renderer::update_pose(const scene::Scene& posed) {
     device_.wait_idle();  // frames in flight read the vertex and instance buffers
     current_->gpu->update_pose(device_, posed);
     // Only what a pose changes is copied (images stay as set_scene copied them): geometry,
-    // nodes, skins, and the cameras and lights that nodes place.
+    // nodes, skins, the cameras and lights that nodes place, and material factors.
     scene::Scene& cpu = *current_->cpu;
+    // Animation pointers change material factors, lights and cameras, with or without skins.
+    cpu.materials = posed.materials;
+    cpu.cameras = posed.cameras;
+    cpu.directional_lights = posed.directional_lights;
+    cpu.punctual_lights = posed.punctual_lights;
     if (const GpuDeformation* d = current_->gpu->deformation()) {
         // Posed in the next frame (skinning_need): the rest meshes stay as uploaded.
         cpu.instances = posed.instances;
@@ -339,9 +344,6 @@ void Renderer::update_pose(const scene::Scene& posed) {
     cpu.instances = posed.instances;
     cpu.nodes = posed.nodes;
     cpu.skins = posed.skins;
-    cpu.cameras = posed.cameras;
-    cpu.directional_lights = posed.directional_lights;
-    cpu.punctual_lights = posed.punctual_lights;
     cpu.bounds_min = posed.bounds_min;
     cpu.bounds_max = posed.bounds_max;
     ++scene_generation_;

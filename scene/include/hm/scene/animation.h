@@ -30,9 +30,14 @@ glm::vec3 light_direction(const glm::mat4& world);
 // quaternion result is normalised). Returns `components` floats.
 std::vector<float> sample(const AnimationSampler& sampler, float time, bool quaternion);
 
+// Writes `v` (the property's component count of floats) into what a KHR_animation_pointer
+// target names: the material, or every light or camera placed from the glTF light or camera.
+void write_property(Scene& scene, const PointerTarget& target, const float* v);
+
 // Poses the scene for `animation` at `time`: node worlds, instance worlds and morph weights,
 // skin joint matrices, and the cameras and lights placed by nodes. Channels replace the node's rest translation / rotation / scale /
-// weights; everything else stays at rest. animation == -1 is the rest pose. Throws
+// weights, and KHR_animation_pointer channels the material, light and camera properties they
+// name (every such property is first restored to its loaded value); everything else stays at rest. animation == -1 is the rest pose. Throws
 // std::out_of_range naming the animation when the index is invalid.
 void evaluate(Scene& scene, int animation, float time);
 

@@ -260,7 +260,39 @@ struct Skin {
     std::vector<glm::mat4> joint_matrices;  // world(joint) * inverse_bind, of the last evaluate()
 };
 
-enum class AnimationPath { Translation, Rotation, Scale, Weights };
+// Pointer: KHR_animation_pointer, a property the channel's PointerTarget names (the node paths
+// of a pointer become the four node paths, so only non-node properties are Pointer).
+enum class AnimationPath { Translation, Rotation, Scale, Weights, Pointer };
+
+// What a KHR_animation_pointer channel animates: a material, light or camera property of the
+// glTF object model that the renderer reads (docs/material-extensions.md lists them).
+enum class PointerProperty : uint8_t {
+    MaterialBaseColorFactor,    // float4 /materials/i/pbrMetallicRoughness/baseColorFactor
+    MaterialMetallicFactor,     // float
+    MaterialRoughnessFactor,    // float
+    MaterialEmissiveFactor,     // float3 /materials/i/emissiveFactor
+    MaterialEmissiveStrength,   // float  .../extensions/KHR_materials_emissive_strength/emissiveStrength
+    MaterialAlphaCutoff,        // float
+    MaterialNormalScale,        // float  /materials/i/normalTexture/scale
+    MaterialOcclusionStrength,  // float  /materials/i/occlusionTexture/strength
+    LightColor,                 // float3 /extensions/KHR_lights_punctual/lights/i/color
+    LightIntensity,             // float
+    LightRange,                 // float (point and spot lights that define it)
+    LightSpotInnerConeAngle,    // float
+    LightSpotOuterConeAngle,    // float
+    CameraYfov,                 // float  /cameras/i/perspective/yfov
+    CameraAspectRatio,          // float  (defined in the file)
+    CameraZnear,                // float  perspective or orthographic
+    CameraZfar,                 // float  (defined in the file)
+    CameraXmag,                 // float  /cameras/i/orthographic/xmag
+    CameraYmag,                 // float
+};
+struct PointerTarget {
+    PointerProperty property = PointerProperty::MaterialBaseColorFactor;
+    int index = -1;           // the glTF material, light or camera index
+    std::string pointer;      // as written in the file, for messages
+    std::vector<float> rest;  // the property's value as loaded (evaluate() restores it)
+};
 enum class Interpolation { Linear, Step, CubicSpline };
 
 struct AnimationSampler {
@@ -272,8 +304,9 @@ struct AnimationSampler {
 
 struct AnimationChannel {
     int sampler = -1;
-    int node = -1;
+    int node = -1;  // -1 for AnimationPath::Pointer
     AnimationPath path = AnimationPath::Translation;
+    PointerTarget pointer;  // AnimationPath::Pointer only
 };
 
 struct Animation {
@@ -289,7 +322,8 @@ struct DirectionalLight {
     glm::vec3 color{1.0f};
     float intensity = 1.0f;  // lux
     bool casts_shadows = true;
-    int node = -1;  // the Scene::nodes entry that places it (-1: built-in); animation.h's evaluate() re-places it
+    int node = -1;        // the Scene::nodes entry that places it (-1: built-in); animation.h's evaluate() re-places it
+    int gltf_light = -1;  // its KHR_lights_punctual index (animation pointers name lights by it)
 };
 
 enum class PunctualLightType { Point, Spot };
@@ -305,7 +339,8 @@ struct PunctualLight {
     float range = 0.0f;       // 0 = infinite
     float inner_cone = 0.0f;  // radians
     float outer_cone = 0.7853982f;
-    int node = -1;  // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
+    int node = -1;        // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
+    int gltf_light = -1;  // its KHR_lights_punctual index (animation pointers name lights by it)
 };
 
 struct Camera {
@@ -319,6 +354,7 @@ struct Camera {
     float ymag = 1.0f;
     glm::mat4 world{1.0f};  // camera-to-world; the camera looks down its local -Z, +Y up
     int node = -1;          // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
+    int gltf_camera = -1;   // its glTF camera index (animation pointers name cameras by it)
 };
 
 struct Environment {

@@ -1,0 +1,174 @@
+// KHR_animation_pointer: generated assets whose channels animate material, light, camera and
+// node properties through JSON pointers, evaluated at and between keys against the extension's
+// text (the LINEAR lerp of glTF 2.0's appendix C, restored values between animations), and the
+// malformed pointers the text forbids, each refused by name. No device needed.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "gltf_builder.h"
+#include "load_error.h"
+#include "hm/scene/animation.h"
+#include "hm/scene/gltf.h"
+
+using namespace hm::scene;
+using namespace hm::scene::test;
+using Mode = GltfBuilder::BufferMode;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string idx(int i) { return std::to_string(i); }
+
+// A triangle with material 0 (base colour (1,1,1,1), metallic 0.5, an emissive strength), a
+// spot light and a perspective camera, each on its own node; `animations` animates them.
+struct PointerScene {
+    GltfBuilder b;
+    int pos = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, Component::Float, "VEC3");
+    int times = b.add(std::vector<float>{0.0f, 2.0f}, Component::Float, "SCALAR");
+    std::string members(const std::string& channels, const std::string& samplers) const {
+        return R"("extensionsUsed":["KHR_animation_pointer","KHR_lights_punctual","KHR_materials_emissive_strength"],)"
+               R"("extensions":{"KHR_lights_punctual":{"lights":[{"type":"spot","color":[1,1,1],"intensity":10,"range":20,)"
+               R"("spot":{"innerConeAngle":0.1,"outerConeAngle":0.5}},{"type":"directional","intensity":3}]}},)"
+               R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0.5},)"
+               R"("emissiveFactor":[1,1,1],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":2}}}],)"
+               R"("cameras":[{"type":"perspective","perspective":{"yfov":0.8,"znear":0.1}}],)"
+               R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
+               idx(pos) +
+               R"(},"material":0}]}],"nodes":[{"mesh":0},{"extensions":{"KHR_lights_punctual":{"light":0}}},)"
+               R"({"camera":0,"translation":[0,0,5]},{"extensions":{"KHR_lights_punctual":{"light":1}}}],)"
+               R"("scenes":[{"nodes":[0,1,2,3]}],"scene":0,"animations":[{"name":"A","channels":[)" +
+               channels + R"(],"samplers":[)" + samplers + "]}]";
+    }
+    // A LINEAR sampler from `times` to a new output accessor of `type` holding `values`.
+    std::string sampler(const std::vector<float>& values, const std::string& type, const std::string& interpolation = "LINEAR") {
+        const int out = b.add(values, Component::Float, type);
+        return R"({"input":)" + idx(times) + R"(,"output":)" + idx(out) + R"(,"interpolation":")" + interpolation + R"("})";
+    }
+    static std::string channel(int sampler, const std::string& pointer) {
+        return R"({"sampler":)" + idx(sampler) + R"(,"target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":")" +
+               pointer + R"("}}}})";
+    }
+};
+
+bool near(float a, double b) { return std::abs(double(a) - b) < 1e-6; }
+
+}  // namespace
+
+TEST_CASE("KHR_animation_pointer: material, light and camera properties follow their keys, and each pose starts from the loaded values",
+          "[gltf][animation][pointer]") {
+    TempDir dir;
+    PointerScene p;
+    const std::string samplers = p.sampler({1, 1, 1, 1, 0, 0.5f, 1, 0.25f}, "VEC4") + "," + p.sampler({0.5f, 1.0f}, "SCALAR") + "," +
+                                 p.sampler({10, 30}, "SCALAR") + "," + p.sampler({0.5f, 0.3f}, "SCALAR") + "," +
+                                 p.sampler({0.8f, 0.4f}, "SCALAR") + "," + p.sampler({2, 6}, "SCALAR") + "," +
+                                 p.sampler({3, 0}, "SCALAR") + "," + p.sampler({1, 1, 1, 0, 1, 0}, "VEC3");
+    const std::string channels =
+        PointerScene::channel(0, "/materials/0/pbrMetallicRoughness/baseColorFactor") + "," +
+        PointerScene::channel(1, "/materials/0/pbrMetallicRoughness/metallicFactor") + "," +
+        PointerScene::channel(2, "/extensions/KHR_lights_punctual/lights/0/intensity") + "," +
+        PointerScene::channel(3, "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle") + "," +
+        PointerScene::channel(4, "/cameras/0/perspective/yfov") + "," +
+        PointerScene::channel(5, "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength") + "," +
+        PointerScene::channel(6, "/extensions/KHR_lights_punctual/lights/1/intensity") + "," +
+        PointerScene::channel(7, "/extensions/KHR_lights_punctual/lights/0/color");
+    Scene s = load_gltf(p.b.write(dir, "pointer.gltf", p.members(channels, samplers), Mode::Embedded));
+    REQUIRE(s.animations.size() == 1);
+    REQUIRE(s.animations[0].channels.size() == 8);
+    REQUIRE(s.punctual_lights.size() == 1);
+    REQUIRE(s.directional_lights.size() == 1);
+    REQUIRE(s.cameras.size() == 1);
+    for (double t : {0.0, 0.5, 1.0, 2.0}) {
+        INFO("t = " << t);
+        evaluate(s, 0, float(t));
+        const double u = t / 2.0;  // keys at 0 and 2 s: the lerp weight
+        const Material& m = s.materials[0];
+        CHECK(near(m.base_color_factor.r, 1.0 - u));
+        CHECK(near(m.base_color_factor.g, 1.0 - 0.5 * u));
+        CHECK(near(m.base_color_factor.b, 1.0));
+        CHECK(near(m.base_color_factor.a, 1.0 - 0.75 * u));
+        CHECK(near(m.metallic, 0.5 + 0.5 * u));
+        CHECK(near(m.emissive_strength, 2.0 + 4.0 * u));
+        CHECK(near(s.punctual_lights[0].intensity, 10.0 + 20.0 * u));
+        CHECK(near(s.punctual_lights[0].outer_cone, 0.5 - 0.2 * u));
+        CHECK(near(s.punctual_lights[0].color.r, 1.0 - u));  // keys (1, 1, 1) and (0, 1, 0)
+        CHECK(near(s.punctual_lights[0].color.g, 1.0));
+        CHECK(near(s.punctual_lights[0].color.b, 1.0 - u));
+        CHECK(near(s.directional_lights[0].intensity, 3.0 - 3.0 * u));
+        CHECK(near(s.cameras[0].yfov, 0.8 - 0.4 * u));
+        // What no channel animates stays as loaded.
+        CHECK(near(s.materials[0].roughness, 1.0));
+        CHECK(near(s.punctual_lights[0].range, 20.0));
+        CHECK(near(s.punctual_lights[0].inner_cone, 0.1));
+    }
+    // The rest pose restores every animated property to the file's value.
+    evaluate(s, -1, 1.0f);
+    CHECK(s.materials[0].base_color_factor == glm::vec4(1.0f));
+    CHECK(near(s.materials[0].metallic, 0.5));
+    CHECK(near(s.materials[0].emissive_strength, 2.0));
+    CHECK(near(s.punctual_lights[0].intensity, 10.0));
+    CHECK(near(s.punctual_lights[0].outer_cone, 0.5));
+    CHECK(s.punctual_lights[0].color == glm::vec3(1.0f));
+    CHECK(near(s.directional_lights[0].intensity, 3.0));
+    CHECK(near(s.cameras[0].yfov, 0.8));
+}
+
+TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, unsupported properties warn and are ignored",
+          "[gltf][animation][pointer]") {
+    TempDir dir;
+    PointerScene p;
+    const std::string samplers = p.sampler({0, 0, 0, 4, 0, 0}, "VEC3") + "," + p.sampler({0, 1}, "SCALAR") + "," +
+                                 p.sampler({0, 0, 1, 1}, "VEC2");
+    const std::string channels = PointerScene::channel(0, "/nodes/0/translation") + "," +
+                                 PointerScene::channel(1, "/materials/0/extras/glow") + "," +
+                                 PointerScene::channel(2, "/materials/0/normalTexture/extensions/KHR_texture_transform/offset");
+    Scene s = load_gltf(p.b.write(dir, "node.gltf", p.members(channels, samplers), Mode::Embedded));
+    REQUIRE(s.animations[0].channels.size() == 1);
+    CHECK(s.animations[0].channels[0].path == AnimationPath::Translation);
+    CHECK(s.animations[0].channels[0].node == 0);
+    evaluate(s, 0, 1.0f);
+    CHECK(near(s.instances[0].world[3].x, 2.0));
+    std::string warnings;
+    for (const std::string& w : s.warnings) warnings += w + "\n";
+    CHECK_THAT(warnings, Contains("'/materials/0/extras/glow': 'extras' are application-specific; the channel is ignored"));
+    CHECK_THAT(warnings, Contains("KHR_texture_transform/offset': material extension and texture-transform properties are not animated yet"));
+}
+
+TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wrong types and invalid values are refused by name",
+          "[gltf][animation][pointer]") {
+    TempDir dir;
+    int n = 0;
+    auto refused = [&](const std::string& pointer, const std::vector<float>& values, const std::string& type) {
+        PointerScene p;
+        const std::string samplers = p.sampler(values, type);
+        return load_error(p.b.write(dir, "bad" + std::to_string(n++) + ".gltf", p.members(PointerScene::channel(0, pointer), samplers),
+                                    Mode::Embedded));
+    };
+    CHECK_THAT(refused("materials/0/alphaCutoff", {0, 1}, "SCALAR"), Contains("is not a JSON pointer (it must start with '/')"));
+    CHECK_THAT(refused("/materials/3/alphaCutoff", {0, 1}, "SCALAR"),
+               Contains("names materials 3 but the file has 1 (index out of range)"));
+    CHECK_THAT(refused("/materials/x/alphaCutoff", {0, 1}, "SCALAR"), Contains("'x' is not an index into materials"));
+    CHECK_THAT(refused("/materials/0/shininess", {0, 1}, "SCALAR"),
+               Contains("'/materials/0/shininess' names no animatable property of the glTF object model"));
+    CHECK_THAT(refused("/materials/0/normalTexture/scale", {0, 1}, "SCALAR"),
+               Contains("names a property the file does not define (the material has no normalTexture)"));
+    CHECK_THAT(refused("/cameras/0/perspective/zfar", {10, 20}, "SCALAR"),
+               Contains("names a property the file does not define (the camera has no zfar (it is infinite))"));
+    CHECK_THAT(refused("/cameras/0/orthographic/xmag", {1, 2}, "SCALAR"),
+               Contains("names a property the file does not define (the camera is perspective)"));
+    CHECK_THAT(refused("/extensions/KHR_lights_punctual/lights/1/spot/innerConeAngle", {0, 0.1f}, "SCALAR"),
+               Contains("(the light is a directional light, not a spot)"));
+    CHECK_THAT(refused("/materials/0/pbrMetallicRoughness/baseColorFactor", {1, 1, 1, 0, 0, 0}, "VEC3"),
+               Contains("accessor has 3 components per element; VEC4 is required by '/materials/0/pbrMetallicRoughness/baseColorFactor'"));
+    CHECK_THAT(refused("/materials/0/pbrMetallicRoughness/roughnessFactor", {0.5f, 1.5f}, "SCALAR"),
+               Contains("key 1 for '/materials/0/pbrMetallicRoughness/roughnessFactor': the value must be in [0, 1]"));
+    CHECK_THAT(refused("/extensions/KHR_lights_punctual/lights/0/intensity", {1, -1}, "SCALAR"),
+               Contains("key 1 for '/extensions/KHR_lights_punctual/lights/0/intensity': the value must not be negative"));
+    CHECK_THAT(refused("/materials/0/alpha~2Cutoff", {0, 1}, "SCALAR"), Contains("has '~' not followed by 0 or 1 (RFC 6901)"));
+    // The same property twice in one animation, by pointer and by a plain node target.
+    PointerScene p;
+    const std::string samplers = p.sampler({0, 0, 0, 1, 1, 1}, "VEC3");
+    const std::string twice = PointerScene::channel(0, "/nodes/0/translation") + R"(,{"sampler":0,"target":{"node":0,"path":"translation"}})";
+    CHECK_THAT(load_error(p.b.write(dir, "twice.gltf", p.members(twice, samplers), Mode::Embedded)),
+               Contains("twice.gltf: animation 'A' channel 1 animates the property channel 0 already animates"));
+}
