@@ -60,9 +60,9 @@ struct Options {
     // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
     std::vector<uint32_t> msaa = {1};
     // The materials section's sphere grids (material_grid), in this order.
-    std::vector<std::string> materials = {"core",      "ior-specular", "clearcoat",        "sheen",
-                                          "unlit",     "all-lit",      "iridescence",      "anisotropy",
-                                          "core-wall", "transmission", "volume-dispersion"};
+    std::vector<std::string> materials = {"core",      "ior-specular", "clearcoat",         "sheen",
+                                          "unlit",     "all-lit",      "iridescence",       "anisotropy",
+                                          "core-wall", "transmission", "volume-dispersion", "diffuse-transmission"};
 };
 
 std::vector<std::string> split(const std::string& s, char c) {
@@ -135,7 +135,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 })
         .custom("--materials", "LIST",
                 "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy,core-wall,"
-                "transmission,volume-dispersion (default all)",
+                "transmission,volume-dispersion,diffuse-transmission (default all)",
                 [&o](const std::string& n, const std::string& v) {
                     o.materials = parse_list<std::string>(v, n,
                                                           {{"core", "core"},
@@ -148,7 +148,8 @@ void add_options(apps::CommandLine& cl, Options& o) {
                                                            {"anisotropy", "anisotropy"},
                                                            {"core-wall", "core-wall"},
                                                            {"transmission", "transmission"},
-                                                           {"volume-dispersion", "volume-dispersion"}});
+                                                           {"volume-dispersion", "volume-dispersion"},
+                                                           {"diffuse-transmission", "diffuse-transmission"}});
                 })
         .custom("--lights", "N,...", "point/spot light counts of the lights section on the stress scene (default 1,16,256,1024)",
                 [&o](const std::string& n, const std::string& v) {
@@ -404,6 +405,10 @@ scene::Scene material_grid(const std::string& feature) {
     // light and one for the image light; a metal or half-metal base doubles it.
     if (feature == "iridescence") m.ext = {.used = X::kIridescence, .iridescence = 1.0f, .iridescence_ior = 1.3f};
     if (feature == "anisotropy") m.ext = {.used = X::kAnisotropy, .anisotropy = 0.6f, .anisotropy_rotation = 0.5f};
+    // Diffuse transmission (issue 32): the unlit hemispheres take the light from behind through
+    // the BTDF, the image light from -N; no copy of the scene (no wall).
+    if (feature == "diffuse-transmission")
+        m.ext = {.used = X::kDiffuseTransmission, .diffuse_transmission = 0.5f, .diffuse_transmission_color = glm::vec3(0.9f, 0.5f, 0.2f)};
     if (feature == "all-lit")
         m.ext = {.used = X::kIor | X::kSpecular | X::kClearcoat | X::kSheen,
                  .ior = 1.7f,

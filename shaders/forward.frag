@@ -130,6 +130,10 @@ void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float N
 #ifdef HM_MATERIAL_TRANSMISSION
     if (NdotL <= 0.0) acc.transmitted += hm_ext_transmission_light(g_ext, N, V, L, NdotV, a, radiance);
 #endif
+#ifdef HM_MATERIAL_EXT
+    // KHR_materials_diffuse_transmission: the Lambertian BTDF's share of a light behind.
+    if (NdotL < 0.0) acc.diffuse += hm_ext_diffuse_transmission_light(g_ext, N, V, L, NdotV, radiance);
+#endif
     if (NdotL <= 0.0) return;
     surface_light(N, V, L, NdotV, NdotL, a, f0, diffuse_color, compensation, radiance, acc.diffuse, acc.specular HM_EXT_ARG);
 }
@@ -257,8 +261,10 @@ void main() {
     direct.specular = vec3(0.0);
 #ifdef HM_MATERIAL_TRANSMISSION
     direct.transmitted = vec3(0.0);
-    // Lights behind the surface shine through it.
-    const bool back_lit = (g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u;
+#endif
+#ifdef HM_MATERIAL_EXT
+    // Lights behind the surface shine through it (specular or diffuse transmission).
+    const bool back_lit = (g_ext.ext.flags & (MATEXT_TRANSMISSION | MATEXT_DIFFUSE_TRANSMISSION)) != 0u;
 #else
     const bool back_lit = false;
 #endif
@@ -277,10 +283,20 @@ void main() {
         if (i == global.shadow_light) shadow_visibility = hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
         if (NdotL <= 0.0 && !back_lit) continue;
         float visibility = 1.0;
+#ifdef HM_MATERIAL_EXT
+        // A light behind a back-lit surface: the receiver is pushed toward the light (its own
+        // side of the surface), so the surface does not shadow itself; the screen-space contact
+        // shadow marches the front's depth and does not apply.
+        const bool behind = hm_dot(Ng, L) < 0.0;
+        const vec3 Ns = behind && back_lit ? -Ng : Ng;
+#else
+        const bool behind = false;
+        const vec3 Ns = Ng;
+#endif
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
-            visibility = shadow_factor(Ng, L, cascade);
+            visibility = shadow_factor(Ns, L, cascade);
         }
-        if (screen_space && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
+        if (screen_space && !behind && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
@@ -307,7 +323,12 @@ void main() {
         GPUPunctualLight pl = punctual_lights[li];
         HmPunctualSample ls = hm_punctual_irradiance(pl, v_world);
         if (ls.irradiance == vec3(0.0) || (hm_dot(N, ls.L) <= 0.0 && !back_lit)) continue;
-        add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Ng, ls.L, ls.dist), NdotV, a, f0, diffuse_color,
+#ifdef HM_MATERIAL_EXT
+        const vec3 Np = back_lit && hm_dot(Ng, ls.L) < 0.0 ? -Ng : Ng;  // as for the directional lights above
+#else
+        const vec3 Np = Ng;
+#endif
+        add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Np, ls.L, ls.dist), NdotV, a, f0, diffuse_color,
                    direct_compensation HM_EXT_ARG);
     }
     vec3 diffuse = direct.diffuse, specular = direct.specular;
@@ -351,6 +372,7 @@ void main() {
         vec3 irradiance = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                                : global.ambient.rgb;
+        float amb_weight = diffuse_weight;  // the share of the diffuse base the dielectric's specular leaves
         if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u || g_ext.iridescence > 0.0) {
             vec3 f0_d = g_ext.dielectric_f0, f0_m = base.rgb;
             hm_ext_image_f0(g_ext, NdotV, f0_d, f0_m);  // iridescence: the film's split-sum f0
@@ -358,6 +380,16 @@ void main() {
             spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, compensation), metallic);
             ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
             ambient_specular = prefiltered * spec_albedo;
+            amb_weight = 1.0 - hm_max3(dielectric);
+        }
+        // KHR_materials_diffuse_transmission: the diffuse base mixes in the light arriving at the
+        // back (the irradiance about -N), tinted by the transmission colour, with the same share
+        // of what the dielectric's specular does not reflect.
+        float dt = hm_ext_diffuse_transmission(g_ext);
+        if (dt > 0.0) {
+            vec3 back_irradiance = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(-N, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
+            vec3 through = (1.0 - metallic) * amb_weight * g_ext.ext.diffuse_transmission.rgb * back_irradiance;
+            ambient_diffuse = ambient_diffuse * (1.0 - dt) + through * dt;
         }
         vec3 layer = vec3(0.0);
         if ((g_ext.ext.flags & MATEXT_SHEEN) != 0u) {
@@ -401,7 +433,7 @@ void main() {
         vec3 behind = scene_behind(g_ext.ext, N, V, roughness, d_volume);
         // Direct light from behind crosses the same medium (its length: thickness x model scale).
         vec3 direct_through = direct.transmitted * hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
-        ambient_diffuse *= hm_ext_diffuse_weight(g_ext);
+        ambient_diffuse *= hm_ext_transmission_weight(g_ext);  // the diffuse transmission's share is in ambient_diffuse already
         transmitted = direct_through + (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * base.rgb * behind;
     }
 #endif

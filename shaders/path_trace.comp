@@ -67,6 +67,7 @@ struct Surface {
     float p_t;     // probability of sampling the transmission lobe (0: none)
     float p_cc;    // of a reflection sample, the probability of the clearcoat's VNDF (0: no coat)
     float a_cc;    // the coat's GGX alpha
+    float p_dt;    // of a reflection-lobe sample, the probability of the diffuse BTDF's (0: none)
 #endif
 };
 
@@ -144,6 +145,10 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     // view-dependent weight (at least 0.1 of the reflection samples, at most half).
     s.p_cc = s.ext.cc_weight > 0.0 ? clamp(4.0 * s.ext.cc_weight, 0.1, 0.5) : 0.0;
     s.a_cc = hm_alpha(s.ext.ext.clearcoat_roughness);
+    // KHR_materials_diffuse_transmission: the Lambertian BTDF is cosine-sampled about -n in
+    // proportion to its share of the dielectric's diffuse (held in [0.05, 0.9]).
+    float dt_share = hm_ext_diffuse_transmission(s.ext) * (1.0 - s.metallic);
+    s.p_dt = dt_share > 0.0 && (s.ext.ext.flags & MATEXT_UNLIT) == 0u ? clamp(dt_share, 0.05, 0.9) : 0.0;
     s.f0 = hm_mix(s.ext.dielectric_f0, base.rgb, s.metallic);
     if ((s.ext.ext.flags & MATEXT_UNLIT) != 0u) s.emissive = base.rgb;  // unlit: the base colour, no scattering (brdf_cos is 0)
 #endif
@@ -154,6 +159,11 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
 // BRDF x cos(theta_L): the forward pass's direct-light expression for one direction.
 vec3 brdf_cos(Surface s, vec3 V, vec3 L) {
     float NdotL = hm_dot(s.n, L);
+#ifdef HM_MATERIAL_EXT
+    // KHR_materials_diffuse_transmission: a direction behind the surface (both normals) meets
+    // the diffuse BTDF (the forward pass's hm_ext_diffuse_transmission_light).
+    if (s.p_dt > 0.0 && NdotL < 0.0 && hm_dot(s.ng, L) < 0.0) return hm_ext_diffuse_transmission_light(s.ext, s.n, V, L, s.NdotV, vec3(1.0));
+#endif
     if (NdotL <= 0.0 || hm_dot(s.ng, L) <= 0.0) return vec3(0.0);
 #ifdef HM_MATERIAL_EXT
     vec3 d = vec3(0.0), sp = vec3(0.0);
@@ -179,6 +189,9 @@ float specular_probability(Surface s) {
 
 float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
     float NdotL = hm_dot(s.n, L);
+#ifdef HM_MATERIAL_EXT
+    if (s.p_dt > 0.0 && NdotL < 0.0) return (1.0 - s.p_t) * s.p_dt * -NdotL / HM_PI;  // the diffuse BTDF's cosine lobe about -n
+#endif
     if (NdotL <= 0.0) return 0.0;
     vec3 H = hm_normalize(V + L);
     float NdotH = clamp(hm_dot(s.n, H), 0.0, 1.0);
@@ -191,7 +204,7 @@ float bsdf_pdf(Surface s, vec3 V, vec3 L, float p_spec) {
         float coat = NcdotL > 0.0 ? pt_vndf_pdf(max(hm_dot(s.ext.Nc, V), HM_MIN_NDOTV), clamp(hm_dot(s.ext.Nc, H), 0.0, 1.0), s.a_cc) : 0.0;
         pdf = mix(pdf, coat, s.p_cc);
     }
-    pdf *= 1.0 - s.p_t;  // the reflection lobes' share of the samples
+    pdf *= (1.0 - s.p_t) * (1.0 - s.p_dt);  // the reflection lobes' share of the samples
     return pdf;
 #endif
 }
@@ -288,6 +301,8 @@ TransmissionSample sample_transmission(Surface s, vec3 V, vec4 u, inout uint cha
 
 vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
 #ifdef HM_MATERIAL_EXT
+    if (u.x < s.p_dt) return hm_to_world(pt_cosine_sample(u.yz), -s.n);  // the diffuse BTDF (bsdf_pdf)
+    u.x = (u.x - s.p_dt) / (1.0 - s.p_dt);
     if (u.x < s.p_cc) {  // the clearcoat's VNDF about its own normal
         vec3 t, b;
         hm_basis(s.ext.Nc, t, b);
@@ -457,7 +472,11 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             shadow = true;
             pending = value;
             t_max = t_light;
+#ifdef HM_MATERIAL_EXT
+            ray = pt_make_ray(pt_offset(s.p, hm_dot(s.ng, L) < 0.0 ? -s.ng : s.ng), L);  // behind: the diffuse BTDF's side
+#else
             ray = pt_make_ray(pt_offset(s.p, s.ng), L);
+#endif
         }
         if (shadow) continue;
         if (view == VIEW_SHADOW || view == VIEW_AO) return candidates == 0u ? vec3(1.0) : radiance;
@@ -507,7 +526,11 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             if (u.w >= q) break;
             throughput /= q;
         }
+#ifdef HM_MATERIAL_EXT
+        ray = pt_make_ray(pt_offset(s.p, hm_dot(s.ng, L) < 0.0 ? -s.ng : s.ng), L);  // a diffuse BTDF sample leaves behind
+#else
         ray = pt_make_ray(pt_offset(s.p, s.ng), L);
+#endif
         t_max = PT_FAR;
         ++bounce;
         alpha_seed = pt_hash(st);

@@ -233,7 +233,8 @@ target_link_libraries(hm_test_render_support PUBLIC hm_test_support hm_renderer)
 hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_test.cpp renderer/correctness_test.cpp
   renderer/antialiasing_test.cpp renderer/frame_graph_test.cpp renderer/transparency_test.cpp renderer/skinning_test.cpp
   renderer/animated_lights_test.cpp
-  renderer/material_ext_test.cpp renderer/transmission_test.cpp renderer/frames_in_flight_test.cpp renderer/primitive_modes_test.cpp)
+  renderer/material_ext_test.cpp renderer/transmission_test.cpp renderer/diffuse_transmission_test.cpp renderer/frames_in_flight_test.cpp
+  renderer/primitive_modes_test.cpp)
 target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.

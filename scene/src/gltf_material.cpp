@@ -319,7 +319,9 @@ TextureRef ext_texture(const Context& ctx, ImageTable& images, const tinygltf::V
 // The KHR_materials_* extensions of one material (docs/material-extensions.md). Ranges are the
 // extensions' schemas: ior 0 or >= 1, factors in [0, 1], specularColorFactor >= 0 (it may
 // exceed 1; the product with f0 is clamped in the shader), thickness >= 0, attenuationDistance
-// > 0, dispersion >= 0, the film's IOR >= 1 and its thicknesses >= 0.
+// > 0, dispersion >= 0, the film's IOR >= 1 and its thicknesses >= 0, diffuseTransmissionFactor and
+// diffuseTransmissionColorFactor in [0, 1] (the schema's bounds; a colour above 1 would transmit more
+// light than arrives).
 MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, const tinygltf::ExtensionMap& exts, const std::string& who) {
     MaterialExtensions e;
     constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -409,6 +411,15 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         e.anisotropy_rotation = ext_number(ctx, *v, "anisotropyRotation", 0.0f, -kInf, kInf, w);
         e.anisotropy_tex = ext_texture(ctx, images, *v, "anisotropyTexture", Linear, w);
         if (e.anisotropy > 0.0f) e.used |= MaterialExtensions::kAnisotropy;
+    }
+    if (const auto* v = find("KHR_materials_diffuse_transmission")) {
+        const std::string w = who + " KHR_materials_diffuse_transmission";
+        e.diffuse_transmission = ext_number(ctx, *v, "diffuseTransmissionFactor", 0.0f, 0.0f, 1.0f, w);
+        e.diffuse_transmission_tex = ext_texture(ctx, images, *v, "diffuseTransmissionTexture", Linear, w);
+        e.diffuse_transmission_color = ext_color(ctx, *v, "diffuseTransmissionColorFactor", glm::vec3(1.0f), 1.0f, w);
+        e.diffuse_transmission_color_tex = ext_texture(ctx, images, *v, "diffuseTransmissionColorTexture", Srgb, w);
+        // Factor 0 is the core material (the text's mix with weight 0): no bit, no cost.
+        if (e.diffuse_transmission > 0.0f) e.used |= MaterialExtensions::kDiffuseTransmission;
     }
     if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
         ctx.warn(who + " is KHR_materials_unlit and also uses a lit material extension; unlit wins, the others are ignored");

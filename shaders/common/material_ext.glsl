@@ -1,7 +1,8 @@
 // The ratified KHR_materials_* lobes both the forward pass (its HM_MATERIAL_EXT variant) and the
 // tests evaluate: IOR and specular (dielectric f0 / f90), clearcoat (a GGX layer over the base,
 // Fresnel-weighted by the view angle to its normal), sheen (Charlie distribution and visibility
-// with the albedo scaling of the base) and unlit. Pure functions of dot products and factors;
+// with the albedo scaling of the base), diffuse transmission (a Lambertian BTDF mixed into the
+// dielectric's diffuse) and unlit. Pure functions of dot products and factors;
 // the material record GPUMaterialExt (C++: renderer/foundations/include/hm/renderer/gpu_data.h, checked by
 // tests/renderer/layout_test.cpp) and its buffer are declared only when HM_MATERIAL_EXT is set.
 // Equations: the extensions' README texts (KhronosGroup/glTF, extensions/2.0/Khronos); the
@@ -22,13 +23,14 @@
 #define MATEXT_DISPERSION (1u << 7)
 #define MATEXT_IRIDESCENCE (1u << 8)
 #define MATEXT_ANISOTROPY (1u << 9)
+#define MATEXT_DIFFUSE_TRANSMISSION (1u << 10)
 
 // Sheen roughness is clamped like the base roughness: the Charlie distribution's exponent
 // 1 / alpha_g grows without bound at 0 (docs/material-extensions.md).
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
 #define HM_CLEARCOAT_F0 0.04  // the layer's fixed IOR 1.5
 
-struct GPUMaterialExt {           // 112 bytes, std430
+struct GPUMaterialExt {           // 128 bytes, std430
     vec4 specular_color;          // rgb: specularColorFactor, a: specularFactor
     vec4 sheen;                   // rgb: sheenColorFactor, a: sheenRoughnessFactor
     float ior;
@@ -47,6 +49,7 @@ struct GPUMaterialExt {           // 112 bytes, std430
     vec2 anisotropy_direction;    // (cos, sin) of anisotropyRotation in the tangent frame
     uint textures;                // which extension textures the material samples
     uint _pad0;
+    vec4 diffuse_transmission;    // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
 };
 
 // KHR_materials_ior: f0 of a dielectric of this IOR in air; ior 0 reads as f0 = 1.
@@ -444,9 +447,36 @@ vec3 hm_ext_reflection(HmExtSurface s, vec3 N, vec3 V, vec3 R, float roughness) 
 }
 
 // ---- Transmission with the material record (the forward pass's transmission variant) -----------
-// Share of the base's diffuse that transmission replaces: mix(diffuse, btdf * baseColor,
-// transmission) of the text's dielectric_brdf.
-float hm_ext_diffuse_weight(HmExtSurface s) { return (s.ext.flags & MATEXT_TRANSMISSION) != 0u ? 1.0 - s.ext.transmission : 1.0; }
+// Share of the dielectric's base that transmission leaves to the diffuse: mix(diffuse_bsdf,
+// specular_btdf * baseColor, transmission) of the transmission text's dielectric_brdf.
+float hm_ext_transmission_weight(HmExtSurface s) { return (s.ext.flags & MATEXT_TRANSMISSION) != 0u ? 1.0 - s.ext.transmission : 1.0; }
+
+// KHR_materials_diffuse_transmission: the share of that diffuse base the Lambertian BTDF takes,
+// diffuse_bsdf = mix(diffuse_brdf(baseColor), diffuse_btdf(diffuseTransmissionColor), diffuseTransmission).
+float hm_ext_diffuse_transmission(HmExtSurface s) {
+    return (s.ext.flags & MATEXT_DIFFUSE_TRANSMISSION) != 0u ? s.ext.diffuse_transmission.a : 0.0;
+}
+
+// Share of the base's diffuse reflection that remains: (1 - transmission) (1 - diffuseTransmission).
+float hm_ext_diffuse_weight(HmExtSurface s) { return hm_ext_transmission_weight(s) * (1.0 - hm_ext_diffuse_transmission(s)); }
+
+// Light from behind the surface (N.L < 0) through the diffuse BTDF (the text's diffuse_btdf,
+// colour / pi on the opposite hemisphere): (1 - transmission) x diffuseTransmission x
+// (1 - metallic) x diffuseTransmissionColor / pi x (1 - max F(V.H_T)) x |N.L| x light, under the
+// layers as the base (the sheen's albedo scaling at |N.L|, 1 - the clearcoat weight). The
+// dielectric's Fresnel is the text's fresnel_mix over the base, evaluated at the mirrored light's
+// half vector H_T, as for the specular BTDF. Zero without the extension or from the front.
+vec3 hm_ext_diffuse_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, vec3 light) {
+    float dt = hm_ext_diffuse_transmission(s);
+    if (dt <= 0.0 || (s.ext.flags & MATEXT_UNLIT) != 0u) return vec3(0.0);
+    float NdotL = hm_dot(N, L);
+    if (NdotL >= 0.0) return vec3(0.0);
+    vec3 H = hm_transmission_half(N, V, L);
+    vec3 F = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, clamp(hm_dot(H, V), 0.0, 1.0));
+    float w = hm_ext_transmission_weight(s) * dt * (1.0 - s.metallic) * (1.0 - hm_max3(F)) * (1.0 - s.cc_weight);
+    if ((s.ext.flags & MATEXT_SHEEN) != 0u) w *= hm_sheen_scaling(s.ext.sheen.rgb, NdotV, max(-NdotL, HM_MIN_NDOTV), s.ext.sheen.a);
+    return s.ext.diffuse_transmission.rgb * (w * Fd_Lambert() * -NdotL) * light;
+}
 
 // Light from behind the surface (N.L < 0) through the thin wall: transmission x (1 - metallic) x
 // baseColor x (1 - max F(V.H_T)) x specular_btdf x |N.L| x light. Zero without transmission.
@@ -480,7 +510,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     hm_ext_iridescent_fresnel(s, VdotH, F_d, F_m);
     vec3 F = mix(F_d, F_m, s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
-    base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission
+    base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission, _diffuse_transmission
     vec3 base_specular = hm_ext_specular_dv(s, V, L, H, NdotV, NdotL, NdotH, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
     if ((s.ext.flags & MATEXT_SHEEN) != 0u) {

@@ -22,12 +22,14 @@
 #define EXTTEX_IRIDESCENCE 9u             // R: iridescenceFactor
 #define EXTTEX_IRIDESCENCE_THICKNESS 10u  // G: mix of the film's minimum and maximum thickness
 #define EXTTEX_ANISOTROPY 11u             // RG: direction in [-1, 1] (tangent frame), B: strength
-#define EXTTEX_COUNT 12u
+#define EXTTEX_DIFFUSE_TRANSMISSION 12u        // A: diffuseTransmissionFactor
+#define EXTTEX_DIFFUSE_TRANSMISSION_COLOR 13u  // sRGB RGB: diffuseTransmissionColorFactor
+#define EXTTEX_COUNT 14u
 
 // For texture t: rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, w) as in
 // GPUTextureTransforms; w is 0 except for the clearcoat normal: its scale.
-struct GPUExtTextureTransforms {  // 384 bytes
-    vec4 rows[24];
+struct GPUExtTextureTransforms {  // 448 bytes
+    vec4 rows[28];
 };
 
 // What the textures give at this point, as the texts define each product's texture factor
@@ -48,6 +50,8 @@ struct HmExtTextureValues {
     bool has_iridescence_thickness;
     float iridescence_thickness;  // iridescenceThicknessTexture.g (0 = minimum, 1 = maximum)
     vec3 anisotropy;              // anisotropyTexture.rgb: rg direction (0..1 encoded), b strength; (1, 0.5, 1) without
+    float diffuse_transmission;        // diffuseTransmissionTexture.a
+    vec3 diffuse_transmission_color;   // diffuseTransmissionColorTexture.rgb (linear)
 };
 
 // The record with every factor multiplied by its texture (the texts' products), so the lobes
@@ -56,7 +60,8 @@ struct HmExtTextureValues {
 //   RGB, sheen roughness x A, transmission x R, thickness x G, iridescence x R; the film's
 //   thickness mix(min, max, G) in iridescence_thickness_max (the value the text uses, which is
 //   the maximum without the texture); anisotropy strength x B and the direction the texture's
-//   RG (mapped to [-1, 1], normalized) turned by anisotropyRotation.
+//   RG (mapped to [-1, 1], normalized) turned by anisotropyRotation; diffuse transmission x A,
+//   its colour x RGB.
 void hm_apply_ext_textures(inout GPUMaterialExt e, HmExtTextureValues t) {
     e.specular_color = vec4(e.specular_color.rgb * t.specular_color, e.specular_color.a * t.specular);
     e.clearcoat *= t.clearcoat;
@@ -71,6 +76,7 @@ void hm_apply_ext_textures(inout GPUMaterialExt e, HmExtTextureValues t) {
     vec2 r = e.anisotropy_direction;  // (cos, sin) of the rotation
     e.anisotropy_direction = vec2(r.x * d.x - r.y * d.y, r.y * d.x + r.x * d.y);
     e.anisotropy *= t.anisotropy.b;
+    e.diffuse_transmission = vec4(e.diffuse_transmission.rgb * t.diffuse_transmission_color, e.diffuse_transmission.a * t.diffuse_transmission);
 }
 
 #endif  // HM_MATERIAL_EXT_TEXTURE_VALUES_GLSL
@@ -103,6 +109,8 @@ HmExtTextureValues hm_ext_textures(uint material, uint bits, HmUvInputs uvs) {
     t.has_iridescence_thickness = (bits & (1u << EXTTEX_IRIDESCENCE_THICKNESS)) != 0u;
     t.iridescence_thickness = HM_EXT_SAMPLE(ext_iridescence_thickness_tex, EXTTEX_IRIDESCENCE_THICKNESS, vec4(1.0)).g;
     t.anisotropy = HM_EXT_SAMPLE(ext_anisotropy_tex, EXTTEX_ANISOTROPY, vec4(1.0, 0.5, 1.0, 1.0)).rgb;
+    t.diffuse_transmission = HM_EXT_SAMPLE(ext_diffuse_transmission_tex, EXTTEX_DIFFUSE_TRANSMISSION, vec4(1.0)).a;
+    t.diffuse_transmission_color = HM_EXT_SAMPLE(ext_diffuse_transmission_color_tex, EXTTEX_DIFFUSE_TRANSMISSION_COLOR, vec4(1.0)).rgb;
     return t;
 }
 

@@ -92,6 +92,7 @@ const char* const kMembers[] = {
     R"("extensions":{"KHR_node_visibility":{"visible":0}})",
     R"("extensions":{"KHR_materials_variants":{"mappings":[{"material":99,"variants":[0,0,7]}]}})",
     R"("extensions":{"KHR_materials_variants":{"variants":[{"name":""},{"name":""}]}})",
+    R"("extensions":{"KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":7,"diffuseTransmissionColorFactor":[1,-2],"diffuseTransmissionTexture":{"index":99},"diffuseTransmissionColorTexture":{"index":0,"texCoord":9}}})",
     R"("extensions":{"EXT_texture_webp":{"source":99}})", R"("uri":"data:image/webp;base64,UklGRgAAAABXRUJQ")",
     R"("extensions":{"EXT_meshopt_compression":{"buffer":0,"byteLength":4294967295,"byteStride":256,"count":1000000000,"mode":"TRIANGLES","filter":"OCTAHEDRAL"}})",
     R"("extensions":{"KHR_meshopt_compression":{"buffer":0,"byteOffset":3,"byteLength":1,"byteStride":6,"count":2,"mode":"ATTRIBUTES","filter":"COLOR"}})",

@@ -205,3 +205,28 @@ TEST_CASE("hostile glTF: a Draco extension whose indices is 1e30 written out is 
     CHECK_THAT(o.error, Contains("draco.gltf"));
     CHECK_THAT(o.error, !Contains("stoull"));
 }
+
+TEST_CASE("hostile glTF: KHR_materials_diffuse_transmission with a factor past float, a 1e30 texture index, or on 20,000 materials",
+          "[hostile]") {
+    const std::string head = R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_diffuse_transmission"],)";
+    // 1e39 is a double but no float: a named error, not an infinity clamped to 1.
+    const Outcome inf = bounded_load(head + R"("materials":[{"name":"leaf","extensions":{"KHR_materials_diffuse_transmission":)"
+                                            R"({"diffuseTransmissionFactor":1e39}}}]})",
+                                     "dt-inf.gltf");
+    check_bounds(inf);
+    CHECK_THAT(inf.error, Contains("dt-inf.gltf") && Contains("'leaf'") && Contains("diffuseTransmissionFactor"));
+    const Outcome index = bounded_load(head + R"("materials":[{"name":"leaf","extensions":{"KHR_materials_diffuse_transmission":)"
+                                              R"({"diffuseTransmissionFactor":1,"diffuseTransmissionColorTexture":{"index":1e30}}}}]})",
+                                       "dt-index.gltf");
+    check_bounds(index);
+    CHECK_THAT(index.error, Contains("dt-index.gltf") && Contains("diffuseTransmissionColorTexture"));
+    // Many valid materials: loads, in the time and memory bounds. (100,000 exceed them with or
+    // without the extension: 2.3 s CPU and 368 MiB plain, 2.6 s and 452 MiB with it, measured.)
+    std::string many = head + R"("materials":[)";
+    for (int i = 0; i < 20000; ++i)
+        many += std::string(i ? "," : "") + R"({"extensions":{"KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":0.5}}})";
+    many += "]}";
+    const Outcome m = bounded_load(many, "dt-many.gltf");
+    check_bounds(m);
+    CHECK(m.loaded);
+}

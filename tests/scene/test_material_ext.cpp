@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "gltf_builder.h"
 #include "hm/scene/gltf.h"
 
 using namespace hm;
@@ -77,13 +78,13 @@ TEST_CASE("KHR_materials extensions: out-of-range values fail naming the materia
 TEST_CASE("KHR_materials extensions: an unsupported required one is an error naming it, an optional one a warning",
           "[gltf][material-ext]") {
     using Catch::Matchers::Contains;
-    // KHR_materials_diffuse_transmission is ratified and not implemented.
-    const std::string dt = R"("KHR_materials_diffuse_transmission")";
-    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{})", dt, dt)),
-                      Contains("requires extension KHR_materials_diffuse_transmission") && Contains("KHR_materials_sheen"));
-    const scene::Scene s = load(gltf_with(R"("KHR_materials_diffuse_transmission":{})", dt));
+    // KHR_materials_volume_scatter is a Khronos extension the renderer does not implement.
+    const std::string vs = R"("KHR_materials_volume_scatter")";
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_volume_scatter":{})", vs, vs)),
+                      Contains("requires extension KHR_materials_volume_scatter") && Contains("KHR_materials_sheen"));
+    const scene::Scene s = load(gltf_with(R"("KHR_materials_volume_scatter":{})", vs));
     bool warned = false;
-    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_diffuse_transmission is ignored") != std::string::npos;
+    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_volume_scatter is ignored") != std::string::npos;
     CHECK(warned);
     // An extension texture is a textureInfo like the core ones: a bad index fails naming the field.
     CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_clearcoat":{"clearcoatFactor":1,"clearcoatTexture":{"index":0}})")),
@@ -151,4 +152,63 @@ TEST_CASE("KHR_materials transmission, volume, dispersion, iridescence, anisotro
     CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_dispersion":{"dispersion":-0.1})")), Contains("'coat'") && Contains("dispersion"));
     CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_anisotropy":{"anisotropyStrength":1.5})")),
                       Contains("'coat'") && Contains("anisotropyStrength"));
+}
+
+TEST_CASE("KHR_materials_diffuse_transmission: values, defaults, textures and ranges named by file, material and field",
+          "[gltf][material-ext]") {
+    using Catch::Matchers::Contains;
+    using X = scene::MaterialExtensions;
+    const std::string dt = R"("KHR_materials_diffuse_transmission")";
+    const scene::Scene s = load(gltf_with(
+        R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":0.25,"diffuseTransmissionColorFactor":[1,0.9,0.85]})", dt,
+        dt));
+    const X& e = s.materials[0].ext;
+    CHECK(e.used == X::kDiffuseTransmission);
+    CHECK(e.diffuse_transmission == 0.25f);
+    CHECK(e.diffuse_transmission_color == glm::vec3(1.0f, 0.9f, 0.85f));
+    CHECK(!e.diffuse_transmission_tex.valid());
+    CHECK(s.warnings.empty());  // supported: required is no error, optional no warning
+
+    // The text's defaults: factor 0 (the core material: no bit, so the material pays nothing),
+    // colour white.
+    const scene::Scene d = load(gltf_with(R"("KHR_materials_diffuse_transmission":{})", dt));
+    CHECK(d.materials[0].ext.used == 0u);
+    CHECK(d.materials[0].ext.diffuse_transmission == 0.0f);
+    CHECK(d.materials[0].ext.diffuse_transmission_color == glm::vec3(1.0f));
+    CHECK(d.warnings.empty());
+
+    // Textures: a textureInfo each (the factor's A channel, the colour's sRGB RGB), with texCoord
+    // and KHR_texture_transform.
+    const std::string textured =
+        R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_materials_diffuse_transmission","KHR_texture_transform"],)"
+        R"("images":[{"uri":"data:image/png;base64,)" +
+        scene::test::base64(scene::test::tiny_png()) +
+        R"("}],)"
+        R"("textures":[{"source":0}],)"
+        R"("materials":[{"name":"leaf","extensions":{"KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1,)"
+        R"("diffuseTransmissionTexture":{"index":0,"texCoord":1},)"
+        R"("diffuseTransmissionColorTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.5,0.25]}}}}}}]})";
+    const scene::Scene t = load(textured);
+    const X& te = t.materials[0].ext;
+    CHECK(te.used == X::kDiffuseTransmission);
+    CHECK(te.diffuse_transmission_tex.valid());
+    CHECK(te.diffuse_transmission_tex.texcoord == 1);
+    CHECK(te.diffuse_transmission_color_tex.valid());
+    CHECK(te.diffuse_transmission_color_tex.transform.offset == glm::vec2(0.5f, 0.25f));
+
+    // Bad values: each error names the file, the material, the extension and the field.
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1.5})")),
+                      Contains("ext.gltf") && Contains("'coat'") &&
+                          Contains("KHR_materials_diffuse_transmission diffuseTransmissionFactor") && Contains("[0"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":-0.1})")),
+                      Contains("ext.gltf") && Contains("diffuseTransmissionFactor"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":"half"})")),
+                      Contains("'coat'") && Contains("diffuseTransmissionFactor is not a number"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionColorFactor":[1,2,0]})")),
+                      Contains("'coat'") && Contains("diffuseTransmissionColorFactor[1]"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionColorFactor":[1,1]})")),
+                      Contains("'coat'") && Contains("diffuseTransmissionColorFactor must be an array of 3"));
+    CHECK_THROWS_WITH(
+        load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1,"diffuseTransmissionTexture":{"index":3}})")),
+        Contains("'coat'") && Contains("KHR_materials_diffuse_transmission diffuseTransmissionTexture") && Contains("index out of range"));
 }

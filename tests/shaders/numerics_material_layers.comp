@@ -47,6 +47,7 @@ void main() {
     e.anisotropy_direction = an.yz;
     e.textures = 0u;
     e._pad0 = 0u;
+    e.diffuse_transmission = vec4(1.0, 1.0, 1.0, 0.0);
 
     vec3 N = vec3(0.0, 0.0, 1.0), V = in_v.xyz, L = in_l.xyz;
     float a = hm_alpha(in_l.w);

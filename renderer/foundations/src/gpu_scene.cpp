@@ -530,7 +530,7 @@ rhi::BindGroupEntry GpuScene::texture_entry(uint32_t binding, const scene::Textu
 }
 
 // Set 3 of forward_ext_tex.frag, only for the materials that sample an extension texture: the
-// twelve slots (stand-ins where unused: never sampled, the record's bits say so) and the
+// fourteen slots (stand-ins where unused: never sampled, the record's bits say so) and the
 // transform buffer. Nothing is made when no material has one.
 void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name) {
     if (std::all_of(material_ext_tex_bits_.begin(), material_ext_tex_bits_.end(), [](uint32_t b) { return b == 0u; })) return;

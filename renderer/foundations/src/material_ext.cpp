@@ -12,7 +12,9 @@ static_assert(kMatExtIor == scene::MaterialExtensions::kIor && kMatExtSpecular =
               kMatExtUnlit == scene::MaterialExtensions::kUnlit && kMatExtClearcoat == scene::MaterialExtensions::kClearcoat &&
               kMatExtSheen == scene::MaterialExtensions::kSheen && kMatExtTransmission == scene::MaterialExtensions::kTransmission &&
               kMatExtVolume == scene::MaterialExtensions::kVolume && kMatExtDispersion == scene::MaterialExtensions::kDispersion &&
-              kMatExtIridescence == scene::MaterialExtensions::kIridescence && kMatExtAnisotropy == scene::MaterialExtensions::kAnisotropy);
+              kMatExtIridescence == scene::MaterialExtensions::kIridescence &&
+              kMatExtAnisotropy == scene::MaterialExtensions::kAnisotropy &&
+              kMatExtDiffuseTransmission == scene::MaterialExtensions::kDiffuseTransmission);
 
 std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e) {
     return {&e.specular_tex,
@@ -26,15 +28,28 @@ std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(
             &e.thickness_tex,
             &e.iridescence_tex,
             &e.iridescence_thickness_tex,
-            &e.anisotropy_tex};
+            &e.anisotropy_tex,
+            &e.diffuse_transmission_tex,
+            &e.diffuse_transmission_color_tex};
 }
 
 uint32_t ext_texture_bits(const scene::MaterialExtensions& e) {
     // The extension each slot belongs to: a texture counts only where its extension is on (a
     // clearcoat of factor 0 or a black sheen is off, and so are their textures).
-    static constexpr uint32_t kOwner[kMaterialExtTextureCount] = {
-        kMatExtSpecular, kMatExtSpecular,     kMatExtClearcoat, kMatExtClearcoat,   kMatExtClearcoat,   kMatExtSheen,
-        kMatExtSheen,    kMatExtTransmission, kMatExtVolume,    kMatExtIridescence, kMatExtIridescence, kMatExtAnisotropy};
+    static constexpr uint32_t kOwner[kMaterialExtTextureCount] = {kMatExtSpecular,
+                                                                  kMatExtSpecular,
+                                                                  kMatExtClearcoat,
+                                                                  kMatExtClearcoat,
+                                                                  kMatExtClearcoat,
+                                                                  kMatExtSheen,
+                                                                  kMatExtSheen,
+                                                                  kMatExtTransmission,
+                                                                  kMatExtVolume,
+                                                                  kMatExtIridescence,
+                                                                  kMatExtIridescence,
+                                                                  kMatExtAnisotropy,
+                                                                  kMatExtDiffuseTransmission,
+                                                                  kMatExtDiffuseTransmission};
     const auto refs = ext_texture_refs(e);
     uint32_t bits = 0;
     for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
@@ -59,11 +74,20 @@ std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<sc
 }
 
 std::string material_ext_texture_names(uint32_t texture_bits) {
-    static constexpr const char* kNames[kMaterialExtTextureCount] = {
-        "specularTexture",           "specularColorTexture",        "clearcoatTexture",
-        "clearcoatRoughnessTexture", "clearcoatNormalTexture",      "sheenColorTexture",
-        "sheenRoughnessTexture",     "transmissionTexture",         "thicknessTexture",
-        "iridescenceTexture",        "iridescenceThicknessTexture", "anisotropyTexture"};
+    static constexpr const char* kNames[kMaterialExtTextureCount] = {"specularTexture",
+                                                                     "specularColorTexture",
+                                                                     "clearcoatTexture",
+                                                                     "clearcoatRoughnessTexture",
+                                                                     "clearcoatNormalTexture",
+                                                                     "sheenColorTexture",
+                                                                     "sheenRoughnessTexture",
+                                                                     "transmissionTexture",
+                                                                     "thicknessTexture",
+                                                                     "iridescenceTexture",
+                                                                     "iridescenceThicknessTexture",
+                                                                     "anisotropyTexture",
+                                                                     "diffuseTransmissionTexture",
+                                                                     "diffuseTransmissionColorTexture"};
     std::string out;
     for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
         if (texture_bits & (1u << i)) out += (out.empty() ? "" : ", ") + std::string(kNames[i]);
@@ -100,7 +124,8 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
                        .anisotropy = e.anisotropy,
                        .anisotropy_direction = glm::vec2(std::cos(e.anisotropy_rotation), std::sin(e.anisotropy_rotation)),
                        .textures = ext_texture_bits(e),
-                       ._pad0 = 0});
+                       ._pad0 = 0,
+                       .diffuse_transmission = glm::vec4(e.diffuse_transmission_color, e.diffuse_transmission)});
     }
     return out;
 }
@@ -123,7 +148,8 @@ std::string material_ext_names(uint32_t bits) {
                                                                   {kMatExtVolume, "volume"},
                                                                   {kMatExtDispersion, "dispersion"},
                                                                   {kMatExtIridescence, "iridescence"},
-                                                                  {kMatExtAnisotropy, "anisotropy"}};
+                                                                  {kMatExtAnisotropy, "anisotropy"},
+                                                                  {kMatExtDiffuseTransmission, "diffuse transmission"}};
     std::string out;
     for (const auto& [bit, name] : kNames)
         if (bits & bit) out += (out.empty() ? "" : ", ") + std::string(name);

@@ -125,6 +125,7 @@ struct MaterialExtensions {
         kDispersion = 1u << 7,
         kIridescence = 1u << 8,
         kAnisotropy = 1u << 9,
+        kDiffuseTransmission = 1u << 10,
     };
     uint32_t used = 0;
     float ior = 1.5f;                    // KHR_materials_ior (0 allowed: f0 = 1)
@@ -154,10 +155,14 @@ struct MaterialExtensions {
     float iridescence_ior = 1.3f;              // iridescenceIor (the thin film's)
     float iridescence_thickness_min = 100.0f;  // nanometres
     float iridescence_thickness_max = 400.0f;
-    TextureRef iridescence_thickness_tex;  // G: mix of min and max thickness
-    float anisotropy = 0.0f;               // KHR_materials_anisotropy anisotropyStrength
-    float anisotropy_rotation = 0.0f;      // anisotropyRotation (radians, counter-clockwise from the tangent)
-    TextureRef anisotropy_tex;             // RG: direction in [-1, 1], B: strength
+    TextureRef iridescence_thickness_tex;        // G: mix of min and max thickness
+    float anisotropy = 0.0f;                     // KHR_materials_anisotropy anisotropyStrength
+    float anisotropy_rotation = 0.0f;            // anisotropyRotation (radians, counter-clockwise from the tangent)
+    TextureRef anisotropy_tex;                   // RG: direction in [-1, 1], B: strength
+    float diffuse_transmission = 0.0f;           // KHR_materials_diffuse_transmission diffuseTransmissionFactor
+    TextureRef diffuse_transmission_tex;         // A: diffuse transmission
+    glm::vec3 diffuse_transmission_color{1.0f};  // diffuseTransmissionColorFactor
+    TextureRef diffuse_transmission_color_tex;   // sRGB, RGB: colour of the transmitted light
 };
 
 struct Material {

@@ -150,8 +150,9 @@ struct GPUMaterialExt {
     glm::vec2 anisotropy_direction;  // (cos, sin) of anisotropyRotation, in the tangent frame
     uint32_t textures;               // which extension textures the material samples: 1 << kExtTex*
     uint32_t _pad0;
+    glm::vec4 diffuse_transmission;  // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
 };
-static_assert(sizeof(GPUMaterialExt) == 112);
+static_assert(sizeof(GPUMaterialExt) == 128);
 static_assert(offsetof(GPUMaterialExt, sheen) == 16);
 static_assert(offsetof(GPUMaterialExt, ior) == 32);
 static_assert(offsetof(GPUMaterialExt, flags) == 44);
@@ -160,12 +161,13 @@ static_assert(offsetof(GPUMaterialExt, transmission) == 64);
 static_assert(offsetof(GPUMaterialExt, iridescence) == 76);
 static_assert(offsetof(GPUMaterialExt, anisotropy_direction) == 96);
 static_assert(offsetof(GPUMaterialExt, textures) == 104);
+static_assert(offsetof(GPUMaterialExt, diffuse_transmission) == 112);
 // The buffer (MaterialExtBuffer) starts with the 16 x 16 sheen albedo table, then the records.
 constexpr size_t kMaterialExtTableBytes = 256 * sizeof(float);
 // MATEXT_* of material_ext.glsl; the same bits as scene::MaterialExtensions::Bit.
 constexpr uint32_t kMatExtIor = 1u << 0, kMatExtSpecular = 1u << 1, kMatExtUnlit = 1u << 2, kMatExtClearcoat = 1u << 3,
                    kMatExtSheen = 1u << 4, kMatExtTransmission = 1u << 5, kMatExtVolume = 1u << 6, kMatExtDispersion = 1u << 7,
-                   kMatExtIridescence = 1u << 8, kMatExtAnisotropy = 1u << 9;
+                   kMatExtIridescence = 1u << 8, kMatExtAnisotropy = 1u << 9, kMatExtDiffuseTransmission = 1u << 10;
 
 // KHR_texture_transform + texCoord of each material texture: for texture t,
 // rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0).
@@ -178,21 +180,23 @@ static_assert(sizeof(GPUTextureTransforms) == 160);
 // set 3 bindings of forward_ext_tex.frag, GPUMaterialExt::textures bits (1 << slot) and
 // GPUExtTextureTransforms rows.
 enum MaterialExtTexture : uint32_t {
-    kExtTexSpecular = 0,          // A
-    kExtTexSpecularColor,         // sRGB RGB
-    kExtTexClearcoat,             // R
-    kExtTexClearcoatRoughness,    // G
-    kExtTexClearcoatNormal,       // tangent-space normal
-    kExtTexSheenColor,            // sRGB RGB
-    kExtTexSheenRoughness,        // A
-    kExtTexTransmission,          // R
-    kExtTexThickness,             // G
-    kExtTexIridescence,           // R
-    kExtTexIridescenceThickness,  // G
-    kExtTexAnisotropy,            // RG direction, B strength
+    kExtTexSpecular = 0,              // A
+    kExtTexSpecularColor,             // sRGB RGB
+    kExtTexClearcoat,                 // R
+    kExtTexClearcoatRoughness,        // G
+    kExtTexClearcoatNormal,           // tangent-space normal
+    kExtTexSheenColor,                // sRGB RGB
+    kExtTexSheenRoughness,            // A
+    kExtTexTransmission,              // R
+    kExtTexThickness,                 // G
+    kExtTexIridescence,               // R
+    kExtTexIridescenceThickness,      // G
+    kExtTexAnisotropy,                // RG direction, B strength
+    kExtTexDiffuseTransmission,       // A
+    kExtTexDiffuseTransmissionColor,  // sRGB RGB
     kMaterialExtTextureCount
 };
-// Set 3 binding of the transform buffer (after the twelve textures).
+// Set 3 binding of the transform buffer (after the fourteen textures).
 constexpr uint32_t kExtTextureTransformBinding = kMaterialExtTextureCount;
 
 // KHR_texture_transform + texCoord of each extension texture, as GPUTextureTransforms; the
@@ -200,7 +204,7 @@ constexpr uint32_t kExtTextureTransformBinding = kMaterialExtTextureCount;
 struct GPUExtTextureTransforms {
     glm::vec4 rows[2 * kMaterialExtTextureCount];
 };
-static_assert(sizeof(GPUExtTextureTransforms) == 384);
+static_assert(sizeof(GPUExtTextureTransforms) == 448);
 
 struct GlobalUBO {
     glm::mat4 view;

@@ -82,7 +82,7 @@ std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Materia
 std::string material_ext_names(uint32_t bits);
 // The extension textures of a material in kExtTex* order (material_ext_textures.glsl), the
 // GPUMaterialExt::textures bits of those it samples (present, and their extension on), their
-// transforms, and the set-3 layout of forward_ext_tex.frag (twelve textures, the transforms).
+// transforms, and the set-3 layout of forward_ext_tex.frag (fourteen textures, the transforms).
 std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e);
 uint32_t ext_texture_bits(const scene::MaterialExtensions& e);
 std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<scene::Material>& mats);
