@@ -180,7 +180,7 @@ set(hm_webgpu_renderer_cases
     "frames in flight 1, 2 and 3 render identical images, each frame its own"
     "frame graph: a write makes a new version, and reading or writing an older one is refused"
     "texture pool: the generation changes exactly when the texture is re-created")
-# The path tracer's long convergence cases (9-43 s each on SwiftShader, about 107 s of the suite
+# The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
 # there) run the same SPIR-V on lavapipe, on llvmpipe through EGL and OSMesa, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
 # is about Mesa's limiter, which SwiftShader does not have.
@@ -189,7 +189,8 @@ set(hm_swiftshader_long_cases
     "path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching"
     "path tracer: a white metal sphere in a uniform environment equals its background within 1 %"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
-    "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations")
+    "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
+    "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan, gl-egl, gl-osmesa)")
