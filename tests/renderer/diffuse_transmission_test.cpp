@@ -216,6 +216,36 @@ TEST_CASE("diffuse transmission: lit from behind E cos x colour x factor / pi, f
     const apps::Comparison c = apps::compare(a, b);
     std::printf("[diffuse-transmission] factor 0 %s: %s\n", test::backend_under_test().name.c_str(), c.summary().c_str());
     CHECK(c.changed_pixels == 0);
+
+    // The textures multiply the factors (forward_ext_tex.frag, set 3): diffuseTransmissionTexture's
+    // A of 153 / 255 under factor 1, diffuseTransmissionColorTexture's sRGB texel (255, 128, 64)
+    // under the colour factor; the truth is the factor-only material with those products.
+    Sheets textured = sheets(1.0f, true, kFromBehind);
+    Sheets truth = sheets(1.0f, true, kFromBehind);
+    auto texel = [](std::vector<uint8_t> rgba, scene::ColorSpace cs, const char* what) {
+        scene::Image i;
+        i.width = i.height = 1;
+        i.rgba8 = std::move(rgba);
+        i.color_space = cs;
+        i.source = what;
+        return i;
+    };
+    textured.scene.images = {texel({0, 0, 0, 153}, scene::ColorSpace::Linear, "diffuse transmission texel"),
+                             texel({255, 128, 64, 255}, scene::ColorSpace::Srgb, "diffuse transmission colour texel")};
+    const auto srgb = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
+    const glm::dvec3 colour_texel(srgb(1.0), srgb(128.0 / 255.0), srgb(64.0 / 255.0));
+    for (size_t i = 0; i < textured.scene.materials.size(); ++i) {
+        scene::MaterialExtensions& e = textured.scene.materials[i].ext;
+        e.diffuse_transmission_tex.image = 0;
+        e.diffuse_transmission_color_tex.image = 1;
+        scene::MaterialExtensions& te = truth.quads[i].m.ext;
+        te.diffuse_transmission = float(153.0 / 255.0);
+        te.diffuse_transmission_color = glm::vec3(glm::dvec3(te.diffuse_transmission_color) * colour_texel);
+    }
+    renderer::FrameResult ft;
+    const Image ht = v.raster(textured.scene, settings_for(), &ft);
+    CHECK(test::pass_reason(ft, "forward").find("set 3: diffuseTransmissionTexture, diffuseTransmissionColorTexture") != std::string::npos);
+    check_quads("textured, lit from behind", truth, ht, 0.01, truth_back);
     test::require_no_messages(*d, "diffuse transmission");
 }
 
