@@ -61,17 +61,16 @@ TEST_CASE("KHR_animation_pointer: material, light and camera properties follow t
     PointerScene p;
     const std::string samplers = p.sampler({1, 1, 1, 1, 0, 0.5f, 1, 0.25f}, "VEC4") + "," + p.sampler({0.5f, 1.0f}, "SCALAR") + "," +
                                  p.sampler({10, 30}, "SCALAR") + "," + p.sampler({0.5f, 0.3f}, "SCALAR") + "," +
-                                 p.sampler({0.8f, 0.4f}, "SCALAR") + "," + p.sampler({2, 6}, "SCALAR") + "," +
-                                 p.sampler({3, 0}, "SCALAR") + "," + p.sampler({1, 1, 1, 0, 1, 0}, "VEC3");
-    const std::string channels =
-        PointerScene::channel(0, "/materials/0/pbrMetallicRoughness/baseColorFactor") + "," +
-        PointerScene::channel(1, "/materials/0/pbrMetallicRoughness/metallicFactor") + "," +
-        PointerScene::channel(2, "/extensions/KHR_lights_punctual/lights/0/intensity") + "," +
-        PointerScene::channel(3, "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle") + "," +
-        PointerScene::channel(4, "/cameras/0/perspective/yfov") + "," +
-        PointerScene::channel(5, "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength") + "," +
-        PointerScene::channel(6, "/extensions/KHR_lights_punctual/lights/1/intensity") + "," +
-        PointerScene::channel(7, "/extensions/KHR_lights_punctual/lights/0/color");
+                                 p.sampler({0.8f, 0.4f}, "SCALAR") + "," + p.sampler({2, 6}, "SCALAR") + "," + p.sampler({3, 0}, "SCALAR") +
+                                 "," + p.sampler({1, 1, 1, 0, 1, 0}, "VEC3");
+    const std::string channels = PointerScene::channel(0, "/materials/0/pbrMetallicRoughness/baseColorFactor") + "," +
+                                 PointerScene::channel(1, "/materials/0/pbrMetallicRoughness/metallicFactor") + "," +
+                                 PointerScene::channel(2, "/extensions/KHR_lights_punctual/lights/0/intensity") + "," +
+                                 PointerScene::channel(3, "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle") + "," +
+                                 PointerScene::channel(4, "/cameras/0/perspective/yfov") + "," +
+                                 PointerScene::channel(5, "/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength") +
+                                 "," + PointerScene::channel(6, "/extensions/KHR_lights_punctual/lights/1/intensity") + "," +
+                                 PointerScene::channel(7, "/extensions/KHR_lights_punctual/lights/0/color");
     Scene s = load_gltf(p.b.write(dir, "pointer.gltf", p.members(channels, samplers), Mode::Embedded));
     REQUIRE(s.animations.size() == 1);
     REQUIRE(s.animations[0].channels.size() == 8);
@@ -117,8 +116,8 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
           "[gltf][animation][pointer]") {
     TempDir dir;
     PointerScene p;
-    const std::string samplers = p.sampler({0, 0, 0, 4, 0, 0}, "VEC3") + "," + p.sampler({0, 1}, "SCALAR") + "," +
-                                 p.sampler({0, 0, 1, 1}, "VEC2");
+    const std::string samplers =
+        p.sampler({0, 0, 0, 4, 0, 0}, "VEC3") + "," + p.sampler({0, 1}, "SCALAR") + "," + p.sampler({0, 0, 1, 1}, "VEC2");
     const std::string channels = PointerScene::channel(0, "/nodes/0/translation") + "," +
                                  PointerScene::channel(1, "/materials/0/extras/glow") + "," +
                                  PointerScene::channel(2, "/materials/0/normalTexture/extensions/KHR_texture_transform/offset");
@@ -131,7 +130,8 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
     std::string warnings;
     for (const std::string& w : s.warnings) warnings += w + "\n";
     CHECK_THAT(warnings, Contains("'/materials/0/extras/glow': 'extras' are application-specific; the channel is ignored"));
-    CHECK_THAT(warnings, Contains("KHR_texture_transform/offset': material extension and texture-transform properties are not animated yet"));
+    CHECK_THAT(warnings,
+               Contains("KHR_texture_transform/offset': material extension and texture-transform properties are not animated yet"));
 }
 
 TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wrong types and invalid values are refused by name",
@@ -141,8 +141,8 @@ TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wron
     auto refused = [&](const std::string& pointer, const std::vector<float>& values, const std::string& type) {
         PointerScene p;
         const std::string samplers = p.sampler(values, type);
-        return load_error(p.b.write(dir, "bad" + std::to_string(n++) + ".gltf", p.members(PointerScene::channel(0, pointer), samplers),
-                                    Mode::Embedded));
+        return load_error(
+            p.b.write(dir, "bad" + std::to_string(n++) + ".gltf", p.members(PointerScene::channel(0, pointer), samplers), Mode::Embedded));
     };
     CHECK_THAT(refused("materials/0/alphaCutoff", {0, 1}, "SCALAR"), Contains("is not a JSON pointer (it must start with '/')"));
     CHECK_THAT(refused("/materials/3/alphaCutoff", {0, 1}, "SCALAR"),
@@ -168,7 +168,8 @@ TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wron
     // The same property twice in one animation, by pointer and by a plain node target.
     PointerScene p;
     const std::string samplers = p.sampler({0, 0, 0, 1, 1, 1}, "VEC3");
-    const std::string twice = PointerScene::channel(0, "/nodes/0/translation") + R"(,{"sampler":0,"target":{"node":0,"path":"translation"}})";
+    const std::string twice =
+        PointerScene::channel(0, "/nodes/0/translation") + R"(,{"sampler":0,"target":{"node":0,"path":"translation"}})";
     CHECK_THAT(load_error(p.b.write(dir, "twice.gltf", p.members(twice, samplers), Mode::Embedded)),
                Contains("twice.gltf: animation 'A' channel 1 animates the property channel 0 already animates"));
 }
