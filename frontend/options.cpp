@@ -110,12 +110,14 @@ void add_options(CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.anisotropy = float(parse_integer<uint32_t>(v, n, 1, 16)); })
         .flag("--bc5-normals", "compress normal maps to BC5 where the device supports it", o.bc5_normals)
         .flag("--no-shadows", "turn off shadow maps (and contact shadows)", o.no_shadows)
-        .integer("--shadow-resolution", "N", "texels per side of each sun cascade (default: the --quality preset's)", o.shadow_resolution, 64u, 8192u)
+        .integer("--shadow-resolution", "N", "texels per side of each sun cascade (default: the --quality preset's)", o.shadow_resolution,
+                 64u, 8192u)
         .real("--shadow-bias-slope", "S",
               "rasterizer slope bias of shadow casters, in units of the caster's depth slope\n"
               "(default 1; the slope is implementation-defined: Vulkan allows max(|dz/dx|, |dz/dy|))",
               o.shadow_bias_slope, 0.0, 64.0)
-        .real("--shadow-normal-offset", "T", "receiver offset along its normal, in cascade texels (default 1)", o.shadow_normal_offset, 0.0, 64.0)
+        .real("--shadow-normal-offset", "T", "receiver offset along its normal, in cascade texels (default 1)", o.shadow_normal_offset, 0.0,
+              64.0)
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)

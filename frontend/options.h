@@ -45,9 +45,9 @@ struct Options {
     bool no_ao = false;
     bool no_contact = false;
     bool no_shadows = false;
-    uint32_t shadow_resolution = 0;      // 0: the --quality preset's
-    double shadow_bias_slope = -1.0;     // < 0: RenderSettings' default
-    double shadow_normal_offset = -1.0;  // < 0: RenderSettings' default
+    uint32_t shadow_resolution = 0;                         // 0: the --quality preset's
+    double shadow_bias_slope = -1.0;                        // < 0: RenderSettings' default
+    double shadow_normal_offset = -1.0;                     // < 0: RenderSettings' default
     bool no_multiscatter = false;                           // --no-multiscatter: the same as --multiscatter off
     Multiscatter multiscatter = Multiscatter::Both;         // --multiscatter
     uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)

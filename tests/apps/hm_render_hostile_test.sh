@@ -113,6 +113,8 @@ expect 2 "--size width: expected an integer in 1..16384, got '\+64'" 2 -- --size
 expect 2 "--size height: expected an integer in 1..16384, got '64px'" 2 -- --size 64x64px
 expect 2 "--exposure needs a value, and it is empty" 2 -- --exposure ''
 expect 2 "--exposure: expected a finite number" 2 -- --exposure 1.5x
+expect 2 "--shadow-resolution: expected an integer in 64..8192, got '10'" 2 -- --shadow-resolution 10
+expect 2 "--shadow-bias-slope: expected a finite number in \\[0, 64\\], got '-1'" 2 -- --shadow-bias-slope -1
 expect 2 "--exposure: expected a finite number" 2 -- --exposure nan
 expect 2 "--spp: expected an integer" 2 -- --spp 0x10
 expect 2 "--bounces: expected an integer in 0..64, got '-1'" 2 -- --bounces -1
