@@ -18,20 +18,25 @@
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
-# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache": more than
+#   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
+#               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
+#               1920x1080: CPU record + submit and GPU time per frame and peak memory per case
+# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache instances": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
 # replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds),
 # cut to what is left of HM_DEADLINE (default 540 s) so that one call always ends with its results.
-# webgpu (issue 30): hm_bench's grid and scene sections and the conformance/renderer parity on
-# Dawn-on-NVIDIA (--backends webgpu --adapter NVIDIA), into webgpu-nvidia.csv, webgpu-log.txt and
-# webgpu-parity.txt; part of the bench and parity stages' work, its own stage so it can be run alone.
+# webgpu (issue 30): hm_bench's grid and scene sections and every case of hm_conformance and
+# hm_renderer_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
+# webgpu-nvidia.csv, webgpu-log.txt and webgpu-parity.txt; its own stage so it can be run alone
+# (HM_STAGES=webgpu: about 5 minutes; after other stages HM_DEADLINE may cut the renderer tests).
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache} "
+stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
 [ "$stages" = " issue34 " ] && stages=" release materials pathtrace parity glmath "
+[ "$stages" = " issue31 " ] && stages=" instances "
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -80,6 +85,12 @@ timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "
   ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
 stage_done materials
+fi
+if [[ $stages == *" instances "* ]]; then
+timeout $(budget ${HM_INSTANCES_TIMEOUT:-180}) $R --label nvidia-release --csv "$OUT/nvidia-instances.csv" --sections instances \
+  ${HM_INSTANCES_ARGS:---sizes 1920x1080 --instance-frames 5:30} 2>&1 | tee "$OUT/instances-log.txt"
+echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/instances-log.txt"
+stage_done instances
 fi
 if [[ $stages == *" throughput "* ]]; then
 timeout $(budget ${HM_THROUGHPUT_TIMEOUT:-150}) $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \
@@ -133,12 +144,17 @@ if [[ $stages == *" webgpu "* ]]; then
 timeout $(budget ${HM_WEBGPU_TIMEOUT:-200}) $B/hm_bench --label nvidia-webgpu --csv "$OUT/webgpu-nvidia.csv" --backends webgpu --adapter NVIDIA \
   --sections scene,grid "$@" 2>&1 | tee "$OUT/webgpu-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/webgpu-log.txt"
+# Every case of both binaries (CI registers only a subset on webgpu: tests/CMakeLists.txt); the
+# renderer set needs about 2-4 minutes here, so its own timeout (exit 124 = cut short, say so).
 {
   for bin in hm_conformance hm_renderer_tests; do
     echo "== HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan $bin"
+    t0=$SECONDS
     HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan \
-      timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/$bin 2>&1
-    echo "exit: $?"
+      timeout $(budget ${HM_WEBGPU_TESTS_TIMEOUT:-300}) $B/$bin 2>&1
+    rc=$?
+    echo "exit: $rc ($((SECONDS - t0)) s)"
+    [ $rc -eq 124 ] && echo "[note] $bin on webgpu cut short by its timeout (HM_WEBGPU_TESTS_TIMEOUT or HM_DEADLINE): not every case ran"
   done
 } > "$OUT/webgpu-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]" "$OUT/webgpu-parity.txt" | tail -40

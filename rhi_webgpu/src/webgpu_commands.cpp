@@ -155,7 +155,7 @@ public:
             bool push = int(s) == p.push_set();
             WGPUBindGroup g;
             if (push && p.push_dedicated())
-                g = device_.push_group();
+                g = device_.push_group(p.push_storage());
             else if (s < p.layout().groups.size() && p.layout().groups[s])
                 g = groups_[s]->group(keys[s], device_.bind_group_layout(&p.layout().groups[s]->desc(), keys[s]), push);
             else
@@ -183,6 +183,25 @@ public:
     void do_dispatch(uint32_t x, uint32_t y, uint32_t z) override {
         flush();
         api().ComputePassEncoderDispatchWorkgroups(compute_, x, y, z);
+    }
+    // WebGPU has no multi-draw: one indirect draw per record. No count form
+    // (DeviceInfo::draw_indirect_count is false, so the validation layer refuses it).
+    void do_draw_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) override {
+        flush();
+        WGPUBuffer b = static_cast<const WgBuffer&>(args).handle();
+        for (uint32_t i = 0; i < draw_count; ++i) api().RenderPassEncoderDrawIndirect(render_, b, offset + uint64_t(i) * stride);
+    }
+    void do_draw_indexed_indirect(const rhi::Buffer& args, uint64_t offset, uint32_t draw_count, uint32_t stride) override {
+        flush();
+        WGPUBuffer b = static_cast<const WgBuffer&>(args).handle();
+        for (uint32_t i = 0; i < draw_count; ++i) api().RenderPassEncoderDrawIndexedIndirect(render_, b, offset + uint64_t(i) * stride);
+    }
+    void do_draw_indexed_indirect_count(const rhi::Buffer&, uint64_t, const rhi::Buffer&, uint64_t, uint32_t, uint32_t) override {
+        throw rhi::Error::unsupported("indirect draw count", "WebGPU backend: WebGPU has no indirect draw count");
+    }
+    void do_dispatch_indirect(const rhi::Buffer& args, uint64_t offset) override {
+        flush();
+        api().ComputePassEncoderDispatchWorkgroupsIndirect(compute_, static_cast<const WgBuffer&>(args).handle(), offset);
     }
 
     // A timestamp outside any pass is an empty compute pass that writes it at its beginning
