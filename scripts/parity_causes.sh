@@ -8,7 +8,9 @@
 #      references), unless --demo-only.
 # usage: scripts/parity_causes.sh [--demo-only] [BUILD_DIR (default build)]
 # Needs hm_parity and hm_render built (and, for 2, the test binaries); writes into
-# BUILD_DIR/parity-causes/. About 1 minute for 1 and 6 minutes for 2 on the 2-core CI machine.
+# BUILD_DIR/parity-causes/. About 1 minute for 1 on the 2-core CI machine; 2 runs five test binaries on
+# SwiftShader (hm_renderer_tests alone took 21 minutes there under load). Not a GPU benchmark, so
+# bench/run_device.sh does not run it: it compares the two CPU implementations.
 # Results: bench/results/parity-swiftshader-lavapipe.md.
 set -euo pipefail
 demo_only=0
