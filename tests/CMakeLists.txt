@@ -182,7 +182,7 @@ set(hm_webgpu_renderer_cases
     "frame graph: a write makes a new version, and reading or writing an older one is refused"
     "texture pool: the generation changes exactly when the texture is re-created")
 # The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
-# there) run the same SPIR-V on lavapipe, on llvmpipe through EGL and OSMesa, and on NVIDIA in
+# there) run the same SPIR-V on lavapipe, on llvmpipe through EGL, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
 # is about Mesa's limiter, which SwiftShader does not have.
 set(hm_swiftshader_long_cases
@@ -194,7 +194,16 @@ set(hm_swiftshader_long_cases
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
-  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan, gl-egl, gl-osmesa)")
+  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
+endif()
+# gl-osmesa runs the device-level binaries (conformance, reliability, pipeline cache). The
+# renderer-level ones run on gl-egl, the same GL backend code with another context provider, and
+# every render_parity case registered on vulkan renders on llvmpipe through OSMesa as its parity
+# device, bit for bit: on gl-osmesa they would repeat both (about 65 s of the suite at -j2).
+set(hm_osmesa_targets hm_conformance hm_reliability_tests hm_pipeline_cache_tests)
+if("gl-osmesa" IN_LIST HM_TEST_BACKENDS)
+  string(REPLACE ";" ", " hm_osmesa_list "${hm_osmesa_targets}")
+  list(APPEND hm_tiers_off "gl-osmesa: device-level tests only (${hm_osmesa_list}): the renderer-level ones run on gl-egl, and OSMesa renders as the vulkan cases' parity device")
 endif()
 if(HM_HAVE_WEBGPU AND NOT HM_WEBGPU_FULL)
   list(APPEND hm_tiers_off "webgpu devices: conformance and a representative renderer subset only (HM_WEBGPU_FULL=OFF)")
@@ -207,6 +216,9 @@ function(hm_add_backend_tests target)
   hm_catch_cases(cases contract_cases ${ARGN})
   foreach(backend ${HM_TEST_BACKENDS})
     if(backend MATCHES "^webgpu" AND NOT HM_WEBGPU_FULL AND NOT target IN_LIST hm_webgpu_targets)
+      continue()
+    endif()
+    if(backend STREQUAL "gl-osmesa" AND NOT target IN_LIST hm_osmesa_targets)
       continue()
     endif()
     hm_backend_env(${backend} backend_env)
