@@ -395,8 +395,8 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
 }
 
-void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s) {
-    std::vector<GPUMaterialData> data = gpu_materials(materials_with_default(s), bc5_images_);
+void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s, const std::vector<scene::Material>& mats) {
+    std::vector<GPUMaterialData> data = gpu_materials(mats, bc5_images_);
     if (data.size() != material_data_.size())
         throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(data.size() - 1) +
                          " materials, the uploaded scene " + std::to_string(material_data_.size() - 1) + " (not a pose of the same scene)");
@@ -406,11 +406,11 @@ void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s) {
 }
 
 void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
-    update_materials(device, s);
+    const std::vector<scene::Material> mats = materials_with_default(s);
+    update_materials(device, s, mats);
     if (deform_) {
         // The vertices stay: the skinning pass or pose_on_cpu poses them for the frame.
         deform_->pose(s);
-        const std::vector<scene::Material> mats = materials_with_default(s);
         uint64_t triangles = 0;
         const std::vector<InstanceItem> items = sorted_instances(deform_->layout(), prims_, mats, triangles);
         const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(deform_->layout(), items);
@@ -422,7 +422,6 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
         return;
     }
     const MergedGeometry geometry = merge_geometry(s);
-    const std::vector<scene::Material> mats = materials_with_default(s);
     uint64_t triangles = 0;
     const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles);
     if (geometry.vertices.size() != vertex_count_ || items.size() != instance_count_)

@@ -177,7 +177,7 @@ private:
     std::vector<GPUMaterialData> material_data_;   // what the material buffer holds
     std::set<int> bc5_images_;                     // normal maps uploaded as BC5 (the material flag)
     // KHR_animation_pointer: a pose may change material factors; rewrites the buffer if so.
-    void update_materials(rhi::Device& device, const scene::Scene& posed);
+    void update_materials(rhi::Device& device, const scene::Scene& posed, const std::vector<scene::Material>& mats);
     void update_punctual_lights(rhi::Device& device, const scene::Scene& posed);
     std::unique_ptr<rhi::Buffer> material_ext_;
     std::vector<uint32_t> material_ext_bits_;
