@@ -37,6 +37,7 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
 void ForwardPass::rebuild_pipelines() {
     for (PipelineVariants& v : opaque_) v.clear();
     for (PipelineVariants& v : blended_) v.clear();
+    depth_round_.clear();
 }
 
 namespace {
@@ -99,10 +100,7 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     if (cull) d.cull = *cull;
     d.color_formats = {rhi::Format::RGBA16F};
     d.depth_format = rhi::Format::D32F;
-    if (blended && round == BlendRound::Depth) {
-        d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::GreaterOrEqual};
-        d.blend = {{.enable = false, .write_mask = 0}};
-    } else if (blended) {
+    if (blended) {
         d.depth = {
             .test = true, .write = false, .compare = round == BlendRound::Equal ? rhi::CompareOp::Equal : rhi::CompareOp::GreaterOrEqual};
         d.blend = {{.enable = true,
@@ -113,7 +111,28 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(!blended ? "forward" : round == BlendRound::Depth ? "forward blended depth" : "forward blended") + suffix;
+    d.name = std::string(blended ? "forward blended" : "forward") + suffix;
+    return s_.device.create_graphics_pipeline(d);
+}
+
+std::unique_ptr<rhi::Pipeline> ForwardPass::build_depth_round(const DrawBatch& batch, bool masked) {
+    // The round only writes the instance's depth for the Equal round after it. Running the
+    // forward shader here with its colour masked shaded every covered pixel twice (the NVIDIA run
+    // of 2026-12-23: the transparent pass 1.33x on Vulkan, 2.06x on GL).
+    rhi::GraphicsPipelineDesc d;
+    d.samples = samples_;
+    d.vertex = &s_.shaders.get("depth_prepass.vert");
+    d.fragment = &s_.shaders.get(masked ? "shadow_masked.frag" : "blend_depth.frag");
+    set_scene_vertex_layout(d);
+    d.layout = masked ? rhi::PipelineLayoutDesc{.groups = {s_.layouts.frame.get(), s_.layouts.material.get()}}
+                      : rhi::PipelineLayoutDesc{.groups = {s_.layouts.frame.get()}};
+    set_batch_raster_state(d, batch);
+    // The pass's HDR target is bound: the pipeline names it, and writes none of it.
+    d.color_formats = {rhi::Format::RGBA16F};
+    d.blend = {{.enable = false, .write_mask = 0}};
+    d.depth_format = rhi::Format::D32F;
+    d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::GreaterOrEqual};
+    d.name = std::string("transparent depth round") + (masked ? " (alpha test)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -222,19 +241,27 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
             const Variant v = variant_of(scene, batch, transmission);
             const bool ext = kVariants[v].ext;
-            const rhi::Pipeline& p = blended_[v].get(key, [&] { return build(batch, true, v, round.cull, round.blend); });
+            // The Depth round shades nothing; a MASK material (a transmissive one: BLEND has no
+            // cutoff) keeps its alpha test there, so the Equal round finds no depth where it cuts out.
+            const bool depth_round = round.blend == BlendRound::Depth;
+            const bool masked = depth_round && batch.alpha == scene::AlphaMode::Mask;
+            const rhi::Pipeline& p = depth_round ? depth_round_.get((masked ? 16 : 0) + PipelineVariants::raster_key(batch),
+                                                                    [&] { return build_depth_round(batch, masked); })
+                                                 : blended_[v].get(key, [&] { return build(batch, true, v, round.cull, round.blend); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);
-                cmd.set_bind_group(
-                    2, transmission ? inputs_group(ctx, inputs, transmission_group_, scene.material_ext_buffer(), inputs.transmission_copy)
-                                    : group_for(ext, ctx, inputs, transparent_group_, transparent_ext_group_, scene));
+                if (!depth_round)
+                    cmd.set_bind_group(2, transmission ? inputs_group(ctx, inputs, transmission_group_, scene.material_ext_buffer(),
+                                                                      inputs.transmission_copy)
+                                                       : group_for(ext, ctx, inputs, transparent_group_, transparent_ext_group_, scene));
                 bound = &p;
                 bound_material = UINT32_MAX;
             }
-            if (batch.material != bound_material) {
+            if ((!depth_round || masked) && batch.material != bound_material) {
                 cmd.set_bind_group(1, scene.material_group(batch.material));
-                if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
+                if (!depth_round)
+                    if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
                 bound_material = batch.material;
             }
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);

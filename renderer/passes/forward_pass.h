@@ -3,8 +3,9 @@
 // node ("transparent", GREATER_OR_EQUAL, no depth write) that the renderer adds after the
 // skybox, so the sky never overwrites them (issue 14, defect 2). The transparent node draws
 // each BLEND instance on its own, back to front by the view depth of its bounds' centre
-// (GpuScene::blend_order): its depth first, then its nearest surface blended (depth EQUAL; with
-// RenderSettings::transparent_depth off, every face, a double-sided one back faces first).
+// (GpuScene::blend_order): its depth first (a depth-only round that shades nothing), then its
+// nearest surface blended (depth EQUAL; with RenderSettings::transparent_depth off, every face,
+// a double-sided one back faces first).
 // Transmissive
 // instances (KHR_materials_transmission) draw there too, after the transmission copy, with the
 // transmission variant that samples it (docs/material-extensions.md). Samples the
@@ -60,6 +61,10 @@ private:
     enum class BlendRound { Over, Depth, Equal };
     std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {},
                                          BlendRound round = BlendRound::Over);
+    // The Depth round's pipeline: depth_prepass.vert (the same position as forward.vert, bit
+    // for bit) and no shading: blend_depth.frag, or the alpha test of shadow_masked.frag for a
+    // MASK material. Set 0 only, or sets 0 and 1 when masked.
+    std::unique_ptr<rhi::Pipeline> build_depth_round(const DrawBatch& batch, bool masked);
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);
@@ -72,6 +77,7 @@ private:
     void draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs);
     PassServices s_;
     std::array<PipelineVariants, kVariantCount> opaque_, blended_;  // indexed by Variant
+    PipelineVariants depth_round_;                                  // build_depth_round's
     uint32_t samples_ = 1;                                          // of the pipelines in the variants (RenderSettings::msaa)
     // Set 2 of the extension variant: the forward inputs and binding 7, the extension buffer.
     // Made on first use, so a scene without extensions never has it.
