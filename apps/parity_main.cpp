@@ -40,9 +40,21 @@ struct DeviceSpec {
     std::string name;
     std::vector<std::string> args;
     std::vector<std::string> env;  // "NAME=VALUE" set for its process
+    fs::path stored;               // stored:NAME=DIR: the images of an earlier run, not rendered
 };
 
 DeviceSpec device_spec(const std::string& word) {
+    if (word.rfind("stored:", 0) == 0) {
+        // A device that is not on this machine (lavapipe's images carried to the GPU machine):
+        // DIR is an earlier hm_parity --out's device folder, <job id>.png each, of the same jobs.
+        const size_t eq = word.find('=');
+        if (eq == std::string::npos || eq == 7 || eq + 1 == word.size())
+            throw apps::UsageError("--devices: '" + word +
+                                   "': write stored:NAME=DIR (the images of an earlier hm_parity run's device folder)");
+        const std::string name = word.substr(7, eq - 7), dir = word.substr(eq + 1);
+        if (!fs::is_directory(dir)) throw apps::UsageError("--devices: " + word + ": " + dir + " is not a directory");
+        return {name, {}, {}, dir};
+    }
     if (word == "vulkan") return {word, {"--backend", "vulkan"}, {}};
     if (word == "gl" || word == "gl-osmesa") return {word, {"--backend", "gl", "--gl-context", "osmesa"}, {}};
     if (word == "gl-egl") return {word, {"--backend", "gl", "--gl-context", "egl"}, {}};
@@ -52,9 +64,12 @@ DeviceSpec device_spec(const std::string& word) {
         const char* icd = std::getenv("HM_SWIFTSHADER_ICD");
         return {word,
                 {"--backend", "vulkan", "--adapter", "SwiftShader"},
-                {std::string("VK_ICD_FILENAMES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json")}};
+                // VK_DRIVER_FILES too: newer loaders prefer it, and the GPU machine sets it to NVIDIA's.
+                {std::string("VK_ICD_FILENAMES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json"),
+                 std::string("VK_DRIVER_FILES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json")}};
     }
-    throw apps::UsageError("--devices: unknown device '" + word + "' (expected vulkan, gl, gl-osmesa, gl-egl or vulkan-swiftshader)");
+    throw apps::UsageError("--devices: unknown device '" + word +
+                           "' (expected vulkan, gl, gl-osmesa, gl-egl, vulkan-swiftshader or stored:NAME=DIR)");
 }
 
 // Runs `argv` with `extra_env` added, stdout and stderr to `log`; returns its exit status.
@@ -128,7 +143,9 @@ int main(int argc, char** argv) {
     double channel_steps = 5.0, max_percent = 0.1;
     cl.note("Parity (the options below are hm_parity's; every other one is a job option of hm_render):\n")
         .text("--devices", "LIST",
-              "devices to compare: vulkan gl gl-osmesa gl-egl vulkan-swiftshader\n(comma-separated; default vulkan,gl)", devices_text)
+              "devices to compare: vulkan gl gl-osmesa gl-egl vulkan-swiftshader, or\nstored:NAME=DIR (the images of an earlier run's "
+              "device folder, read, not\nrendered); comma-separated; default vulkan,gl",
+              devices_text)
         .text("--jobs", "FILE", "a job list (hm_render --jobs's format) instead of one scene", jobs_file)
         .text("--out", "DIR", "where the images, heat maps and summary go (default parity/)", out_text)
         .real("--tolerance", "STEPS", "a pixel is off when a channel differs by more than STEPS/255 (default 5)", channel_steps, 0.0, 255.0)
@@ -193,6 +210,19 @@ int main(int argc, char** argv) {
         std::map<std::string, std::map<std::string, nlohmann::json>> records;  // device -> id -> manifest record
         std::map<std::string, std::string> device_lines;
         for (const auto& dev : devices) {
+            if (!dev.stored.empty()) {
+                // Read, not rendered: the folder's log names the device that made the images.
+                const std::string made_by = first_line_starting(dev.stored / "log.txt", "device: ");
+                device_lines[dev.name] = "stored images of " + dev.stored.string() + (made_by.empty() ? "" : " (" + made_by + ")");
+                for (const auto& j : jobs) {
+                    const std::string id = j["id"].get<std::string>();
+                    const fs::path png = dev.stored / (id + ".png");
+                    records[dev.name][id] = fs::exists(png) ? nlohmann::json{{"status", "ok"}}
+                                                            : nlohmann::json{{"status", "failed"}, {"error", png.string() + " not found"}};
+                }
+                std::fprintf(stderr, "[parity] %s: %s\n", dev.name.c_str(), device_lines[dev.name].c_str());
+                continue;
+            }
             const fs::path dir = out / dev.name;
             fs::create_directories(dir);
             std::ofstream jl(dir / "jobs.jsonl", std::ios::trunc);
@@ -255,10 +285,11 @@ int main(int argc, char** argv) {
                     md << "| " << id << " | " << d.name << " | | | | | render failed: " << err << " | |\n";
                     continue;
                 }
-                if (auto img = apps::load_png(out / d.name / (id + ".png")))
+                const fs::path png = (d.stored.empty() ? out / d.name : d.stored) / (id + ".png");
+                if (auto img = apps::load_png(png))
                     images[d.name] = std::move(*img);
                 else
-                    throw std::runtime_error((out / d.name / (id + ".png")).string() + ": cannot read the rendered image");
+                    throw std::runtime_error(png.string() + ": cannot read the image");
             }
             for (size_t a = 0; a < devices.size(); ++a)
                 for (size_t b = a + 1; b < devices.size(); ++b) {

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests and hm_render from BUILD_DIR (and
+# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests, hm_render and hm_parity from BUILD_DIR (and
 # hm_bench of HM_RELEASE_BUILD as hm_bench_release) into .benchbin/ (gzipped) and the
 # Debian shared libraries they link that the GPU machine lacks into .benchlib/ (both gitignored),
 # for the device tool's `carry`. Loader and base libraries (libc, libstdc++, libvulkan, libEGL,
@@ -12,7 +12,7 @@ set -eu
 build=${1:-build-bench}
 rm -rf .benchbin .benchlib
 mkdir -p .benchbin .benchlib
-for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests apps/hm_render; do
+for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests apps/hm_render apps/hm_parity; do
   [ -f "$build/$b" ] && cp "$build/$b" .benchbin/ && strip .benchbin/$(basename $b)
 done
 # HM_RELEASE_BUILD: a second tree configured -DHM_RHI_VALIDATION=OFF -DHM_BUILD_TESTS=OFF; its
@@ -44,6 +44,21 @@ else
   echo "collect.sh: no Khronos validation layer here (apt-get install vulkan-validationlayers); the parity stage needs it" >&2
   exit 1
 fi
+# The parity stage's other two implementations (issue 33, item 5): SwiftShader's Vulkan driver
+# (Debian's chromium-common, 5 MiB, links only libc/libm/libgcc; device_env.sh unpacks it and
+# sets HM_SWIFTSHADER_ICD) runs there; lavapipe cannot travel (it links LLVM), so its images of
+# bench/parity_jobs.jsonl are rendered here and carried (hm_parity's stored:lavapipe=DIR).
+if [ -f /usr/lib/chromium/libvk_swiftshader.so ]; then
+  mkdir -p .benchlib/swiftshader
+  gzip -9 -c /usr/lib/chromium/libvk_swiftshader.so > .benchlib/swiftshader/libvk_swiftshader.so.gz
+else
+  echo "collect.sh: no SwiftShader here (apt-get install chromium): the parity stage compares NVIDIA with lavapipe only" >&2
+fi
+rm -rf /tmp/hm-collect-parity
+"$build/apps/hm_parity" --devices vulkan,gl --jobs bench/parity_jobs.jsonl --anisotropy 1 --out /tmp/hm-collect-parity > /dev/null ||
+  { echo "collect.sh: lavapipe's parity images (hm_parity on bench/parity_jobs.jsonl) failed" >&2; exit 1; }
+mkdir -p .benchbin/parity-lavapipe
+cp /tmp/hm-collect-parity/vulkan/*.png /tmp/hm-collect-parity/vulkan/log.txt .benchbin/parity-lavapipe/
 # Dawn for the webgpu stage (issue 30), gzipped (19.7 MB -> about 7): bench/device_env.sh unpacks it.
 [ -f .webgpu/lib/libwebgpu_wrapper.so ] && gzip -9 -c .webgpu/lib/libwebgpu_wrapper.so > .benchlib/libwebgpu_wrapper.so.gz
 du -sh .benchbin .benchlib .benchlib/vklayer

@@ -27,6 +27,15 @@ if [ -f .benchlib/vklayer/libVkLayer_khronos_validation.so.gz ]; then
 else
   echo "device_env: no .benchlib/vklayer (run bench/collect.sh): the parity stage will fail without the layer" >&2
 fi
+# SwiftShader's Vulkan driver carried by bench/collect.sh (the parity stage's third implementation):
+# an ICD manifest of its own, named to hm_parity through HM_SWIFTSHADER_ICD.
+if [ -f .benchlib/swiftshader/libvk_swiftshader.so.gz ]; then
+  mkdir -p /tmp/hm-swiftshader
+  gzip -dc .benchlib/swiftshader/libvk_swiftshader.so.gz > /tmp/hm-swiftshader/libvk_swiftshader.so
+  printf '{"file_format_version": "1.0.0", "ICD": {"library_path": "/tmp/hm-swiftshader/libvk_swiftshader.so", "api_version": "1.0.5"}}\n' \
+    > /tmp/hm-swiftshader/vk_swiftshader_icd.json
+  export HM_SWIFTSHADER_ICD=/tmp/hm-swiftshader/vk_swiftshader_icd.json
+fi
 # Dawn (the WebGPU backend's library) carried by bench/collect.sh.
 if [ -f .benchlib/libwebgpu_wrapper.so.gz ]; then
   gzip -dc .benchlib/libwebgpu_wrapper.so.gz > /tmp/libwebgpu_wrapper.so

@@ -12,7 +12,10 @@
 #   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build)
 #   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
 #   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
-#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL) and hm_renderer_tests (GL against Vulkan)
+#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL), hm_renderer_tests (GL against Vulkan,
+#               then Vulkan against the stored references only); nvidia-parity-like.txt and parity-like/:
+#               hm_parity of bench/parity_jobs.jsonl at --anisotropy 1, every pair of NVIDIA Vulkan, NVIDIA GL,
+#               SwiftShader (carried) and lavapipe (images carried by collect.sh) (issue 33)
 #   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
@@ -124,8 +127,25 @@ mkdir -p /tmp/hm-test-output
   echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
   HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
   echo "exit: $?"
+  # Issue 33, item 5: NVIDIA's renderer images on Vulkan against lavapipe's stored references
+  # (the "[reference]" lines; the run above gave them for GL): scripts/parity_groups.py references.
+  echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none hm_renderer_tests (stored references only)"
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
+  echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
+# Issue 33, item 5: like for like (--anisotropy 1) on the jobs of bench/parity_jobs.jsonl, every
+# pair of NVIDIA Vulkan, NVIDIA GL (EGL), SwiftShader (its driver carried, on this CPU) and
+# lavapipe (its images made by bench/collect.sh): % of pixels past 5/255 and the largest
+# difference per pair, images and heat maps in parity-like/.
+like="vulkan,gl-egl"
+[ -n "${HM_SWIFTSHADER_ICD:-}" ] && like="$like,vulkan-swiftshader"
+[ -d $B/parity-lavapipe ] && like="$like,stored:lavapipe=$B/parity-lavapipe"
+echo "== like-for-like parity: hm_parity --devices $like --jobs bench/parity_jobs.jsonl --anisotropy 1" | tee "$OUT/nvidia-parity-like.txt"
+timeout $(budget ${HM_PARITY_LIKE_TIMEOUT:-120}) $B/hm_parity --devices "$like" --jobs bench/parity_jobs.jsonl --anisotropy 1 \
+  --out "$OUT/parity-like" >> "$OUT/nvidia-parity-like.txt" 2>&1
+echo "exit: $? (1: some pair past 0.1 %, expected)" >> "$OUT/nvidia-parity-like.txt"
+grep -E "^\[parity\] .* past|exit:" "$OUT/nvidia-parity-like.txt"
 stage_done parity
 fi
 if [[ $stages == *" glmath "* ]]; then

@@ -2,7 +2,7 @@
 # hm_parity (issue 21): two agreeing devices (lavapipe and llvmpipe, bit-identical) pass with a
 # summary that says so; a deliberately impossible rule (no pixel may differ at all) on lavapipe
 # against SwiftShader fails, exit 1, and the summary names the pair; a job list checks a corpus;
-# a missing scene is an error naming the file. Usage: hm_parity_test.sh HM_PARITY OUT_DIR [swiftshader]
+# a missing scene is an error naming the file; a stored device's images are read, not rendered. Usage: hm_parity_test.sh HM_PARITY OUT_DIR [swiftshader]
 set -euo pipefail
 parity=$1
 out=$2
@@ -28,6 +28,27 @@ assert pair["differing_pixels"] == 0 and pair["past_tolerance"] == 0 and pair["p
 assert [d["device"].split(" | ")[0] for d in s["devices"]] == ["vulkan", "gl"], s["devices"]
 PY
 grep -q "All pairs keep the rule" "$out/agree/summary.md" || fail "summary.md does not say the pairs agree"
+
+# 1b. A stored device (issue 33: lavapipe's images carried to a machine without lavapipe): the
+# images of step 1's vulkan folder, read, not rendered, against llvmpipe: bit-identical; a stored
+# folder without the job's image fails that job naming the file; a malformed word is a usage error.
+"$parity" --devices gl,stored:lavapipe="$out/agree/vulkan" --size 64x40 --quality low --out "$out/stored" >/dev/null 2>"$out/stored.stderr" ||
+  { cat "$out/stored.stderr"; fail "gl against the stored vulkan images failed"; }
+[ ! -e "$out/stored/lavapipe" ] || fail "the stored device rendered into the output folder"
+python3 - "$out/stored/summary.json" "$out/agree/vulkan" <<'PY' || fail "stored summary wrong"
+import json, sys
+s = json.load(open(sys.argv[1]))
+(pair,) = s["jobs"][0]["pairs"]
+assert s["pass"] and (pair["a"], pair["b"]) == ("gl", "lavapipe") and pair["differing_pixels"] == 0, pair
+assert s["devices"][1]["device"].startswith("stored images of " + sys.argv[2]) and "llvmpipe" in s["devices"][1]["device"], s["devices"]
+PY
+set +e
+"$parity" --devices gl,stored:empty="$out/stored" --size 64x40 --quality low --out "$out/stored-missing" >"$out/stored-missing.stdout" 2>&1; rc=$?
+"$parity" --devices gl,stored:="$out" --out "$out/bad-stored" >/dev/null 2>"$out/bad-stored.stderr"; rc2=$?
+set -e
+[ "$rc" -eq 1 ] && grep -q "demo: empty: .*stored/demo.png not found" "$out/stored-missing.stdout" ||
+  { cat "$out/stored-missing.stdout"; fail "a stored folder without the image: rc $rc"; }
+[ "$rc2" -eq 2 ] && grep -q "write stored:NAME=DIR" "$out/bad-stored.stderr" || fail "stored: without a name: rc $rc2, $(cat "$out/bad-stored.stderr")"
 
 # 2. A corpus through --jobs: two scenes, both agree; a job whose scene is missing fails alone.
 tri=$(printf '\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x3f\x00\x00\x00\x00' | base64 -w0)
