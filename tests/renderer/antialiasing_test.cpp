@@ -54,7 +54,7 @@ double mean_abs_error(const std::vector<float>& a, const std::vector<float>& b) 
 // Mean |error| of a render of the edge scene at `msaa` / `fxaa` against the 8x supersampled
 // truth. Each image also agrees with the live parity device. FXAA's bilinear taps land up to
 // 3/255 apart on lavapipe and llvmpipe in a pixel (measured: 1 of 3456); across families the
-// silhouettes of this thumbnail differ as the demo scene's do (kDemoSceneRule). No stored
+// silhouettes of this thumbnail differ as the demo scene's do (test::demo_scene_rule). No stored
 // reference: the truth is the supersampled render.
 struct EdgeError {
     rhi::Device& device;
@@ -62,10 +62,10 @@ struct EdgeError {
     std::vector<float> truth = linear_downsampled(test::render_frame(device, scene, unlit(1, false), kW* kSuper, kH* kSuper).ldr, kSuper);
 
     double operator()(uint32_t msaa, bool fxaa) const {
+        const std::string name = "aa-spheres-msaa" + std::to_string(msaa) + (fxaa ? "-fxaa" : "");
         const test::Image img = test::render_parity(
-            "aa-spheres-msaa" + std::to_string(msaa) + (fxaa ? "-fxaa" : ""),
-            [&](rhi::Device& dev) { return test::render_frame(dev, scene, unlit(msaa, fxaa), kW, kH).ldr; }, fxaa ? 4.0f / 255.0f : 0.0f,
-            test::kDemoSceneRule, test::StoredReference::None);
+            name, [&](rhi::Device& dev) { return test::render_frame(dev, scene, unlit(msaa, fxaa), kW, kH).ldr; },
+            fxaa ? 4.0f / 255.0f : 0.0f, test::demo_scene_rule(name), test::StoredReference::None);
         return mean_abs_error(linear_downsampled(img, 1), truth);
     }
 };

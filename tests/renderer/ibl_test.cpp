@@ -190,7 +190,7 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
             mine = render(d, s, fast_settings());
             return mine.hdr;
         },
-        0.0f, test::kDemoSceneRule);
+        0.0f, test::demo_scene_rule("ibl-demo"));
     bool skybox = false;
     for (const auto& p : mine.result.passes) skybox |= p.name == "skybox" && p.ran;
     CHECK(skybox);
@@ -205,9 +205,9 @@ TEST_CASE("environment scene with IBL renders identically on both backends", "[i
     for (auto mode : {renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly, renderer::DebugMode::SpecularOcclusion}) {
         auto settings = fast_settings();
         settings.debug_mode = mode;
+        const std::string name = std::string("ibl-") + renderer::to_string(mode);
         test::render_parity(
-            std::string("ibl-") + renderer::to_string(mode), [&](rhi::Device& d) { return render(d, s, settings).ldr; }, 0.0f,
-            test::kDemoSceneRule);
+            name, [&](rhi::Device& d) { return render(d, s, settings).ldr; }, 0.0f, test::demo_scene_rule(name));
     }
 }
 

@@ -58,7 +58,7 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
             mine = render_scene(d, demo, default_small_settings());
             return mine.ldr;
         },
-        0.0f, test::kDemoSceneRule);
+        0.0f, test::demo_scene_rule("demo"));
     CHECK(test::ran_passes(mine.result) ==
           std::vector<std::string>{"shadow", "depth_prepass", "gtao", "gtao_filter", "contact_shadows", "forward", "tonemap"});
     CHECK(test::all_finite(mine.hdr));
@@ -72,7 +72,7 @@ TEST_CASE("demo scene renders every pass it needs, identically on both backends"
 TEST_CASE("HDR buffer of the demo agrees across backends", "[renderer]") {
     const auto demo = scene::make_demo_scene();
     test::render_parity(
-        "demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; }, 0.0f, test::kDemoSceneRule);
+        "demo-hdr", [&](rhi::Device& d) { return render_scene(d, demo, small_settings()).hdr; }, 0.0f, test::demo_scene_rule("demo-hdr"));
 }
 
 TEST_CASE("no shadow-casting light: no shadow pass and no shadow map", "[renderer]") {
@@ -114,9 +114,9 @@ TEST_CASE("each debug mode renders identically on both backends", "[renderer]") 
                       renderer::DebugMode::ShadowCascades, renderer::DebugMode::DiffuseOnly, renderer::DebugMode::SpecularOnly}) {
         auto settings = small_settings();
         settings.debug_mode = mode;
+        const std::string name = std::string("debug-") + renderer::to_string(mode);
         test::render_parity(
-            std::string("debug-") + renderer::to_string(mode), [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; }, 0.0f,
-            test::kDemoSceneRule);
+            name, [&](rhi::Device& d) { return render_scene(d, demo, settings).ldr; }, 0.0f, test::demo_scene_rule(name));
     }
 }
 
@@ -314,7 +314,7 @@ TEST_CASE("BC5 normal maps render like RGB normal maps, identically on both back
             pairs.emplace_back(std::move(rgb), render(d, true));
             return pairs.back().second;
         },
-        0.0f, test::kDemoSceneRule);
+        0.0f, test::demo_scene_rule("bc5-normals"));
     REQUIRE(!pairs.empty());
     for (const auto& [rgb, bc5] : pairs) {
         // Compression error: the normal (0.5 + 0.5 n, sRGB-encoded in debug output) moves by a few

@@ -81,7 +81,7 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
             mine = render_scene(d, demo, small_settings());
             return mine.hdr;
         },
-        0.0f, test::kDemoSceneRule);
+        0.0f, test::demo_scene_rule("screen-space-demo"));
     dump("demo", mine.ldr);
     CHECK(test::pass_ran(mine.result, "gtao"));
     CHECK(test::pass_ran(mine.result, "gtao_filter"));
@@ -98,7 +98,7 @@ TEST_CASE("demo with GTAO and contact shadows renders identically on both backen
             mine = render_scene(d, demo, settings);
             return mine.hdr;
         },
-        0.0f, test::kDemoSceneRule);
+        0.0f, test::demo_scene_rule("screen-space-demo-unfiltered"));
     CHECK(test::pass_ran(mine.result, "gtao"));
     CHECK_FALSE(test::pass_ran(mine.result, "gtao_filter"));
     CHECK(allocated(mine, "ao_bent"));
@@ -226,13 +226,14 @@ TEST_CASE("AO, bent-normal, specular-occlusion and contact-shadow debug modes ar
         auto settings = small_settings();
         settings.debug_mode = mode;
         test::Frame mine;
+        const std::string name = std::string("screen-space-debug-") + renderer::to_string(mode);
         test::render_parity(
-            std::string("screen-space-debug-") + renderer::to_string(mode),
+            name,
             [&](rhi::Device& d) {
                 mine = render_scene(d, demo, settings);
                 return mine.hdr;
             },
-            0.0f, test::kDemoSceneRule);
+            0.0f, test::demo_scene_rule(name));
         INFO(renderer::to_string(mode));
         CHECK(test::all_finite(mine.hdr));
         dump(std::string("debug-") + renderer::to_string(mode), mine.ldr);

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <stb/stb_image_write.h>
@@ -196,6 +197,43 @@ void require_parity(const std::string& test, const Image& reference, const Image
 
 // The anisotropy cap the stored references were made with (lavapipe: none).
 constexpr float kStoredReferenceAnisotropy = 1.0f;
+
+const ImageRule& demo_scene_rule(const std::string& image) {
+    // SwiftShader against lavapipe, % of the pixels past 5/255 (the live [parity] figures,
+    // 2026-12-24, docs/testing.md), and the rule: twice that, rounded up. The HDR images
+    // (demo-hdr, ibl-demo, screen-space-*) count relative differences, so their figures are
+    // not the stored thumbnails' (tests/reference/tolerances.txt).
+    static const std::map<std::string, ImageRule> rules = {
+        {"demo", {5.0f / 255.0f, 0.025, "demo thumbnail: silhouettes, torus checker, shadow edges (SwiftShader 1.17 %)"}},
+        {"demo-hdr", {5.0f / 255.0f, 0.025, "demo HDR thumbnail: silhouettes, torus checker, shadow edges (SwiftShader 1.11 %)"}},
+        {"debug-normals", {5.0f / 255.0f, 0.003, "demo normals: silhouettes, grille-hole contours (SwiftShader 0.150 %)"}},
+        {"debug-base-color", {5.0f / 255.0f, 0.01, "demo base colour: the torus checker's cell edges (SwiftShader 0.358 %)"}},
+        {"debug-roughness", {5.0f / 255.0f, 0.002, "demo roughness: silhouettes (SwiftShader 0.052 %)"}},
+        {"debug-shadow-cascades", {5.0f / 255.0f, 0.003, "demo cascades: silhouettes, torus checker (SwiftShader 0.124 %)"}},
+        {"debug-diffuse-only", {5.0f / 255.0f, 0.025, "demo diffuse: torus checker, shadow edges (SwiftShader 1.11 %)"}},
+        {"debug-specular-only", {5.0f / 255.0f, 0.005, "demo specular: silhouettes, bump map (SwiftShader 0.195 %)"}},
+        {"bc5-normals", {5.0f / 255.0f, 0.003, "demo normals with BC5: silhouettes, grille-hole contours (SwiftShader 0.124 %)"}},
+        {"ibl-demo", {5.0f / 255.0f, 0.025, "demo under the sky, HDR: silhouettes, torus checker, shadow edges (SwiftShader 1.67 %)"}},
+        {"ibl-diffuse-only", {5.0f / 255.0f, 0.02, "demo under the sky, diffuse: torus checker, shadow edges (SwiftShader 0.964 %)"}},
+        {"ibl-specular-only", {5.0f / 255.0f, 0.005, "demo under the sky, specular: silhouettes, bump map (SwiftShader 0.247 %)"}},
+        {"ibl-specular-occlusion", {5.0f / 255.0f, 0.002, "demo specular occlusion: silhouettes (SwiftShader 0.098 %)"}},
+        {"screen-space-demo", {5.0f / 255.0f, 0.025, "demo with GTAO and contact shadows, HDR: edges (SwiftShader 1.46 %)"}},
+        {"screen-space-demo-unfiltered", {5.0f / 255.0f, 0.025, "demo with unfiltered GTAO, HDR: edges (SwiftShader 1.46 %)"}},
+        {"screen-space-debug-ao", {5.0f / 255.0f, 0.01, "GTAO at silhouettes: depth edges move with rasterization (SwiftShader 0.391 %)"}},
+        {"screen-space-debug-bent-normals", {5.0f / 255.0f, 0.01, "GTAO at silhouettes (SwiftShader 0.326 %)"}},
+        {"screen-space-debug-specular-occlusion", {5.0f / 255.0f, 0.01, "GTAO at silhouettes (SwiftShader 0.277 %)"}},
+        {"screen-space-debug-contact-shadows",
+         {5.0f / 255.0f, 0.003, "contact-shadow edges move with rasterization (SwiftShader 0.106 %)"}},
+        {"aa-spheres-msaa1", {5.0f / 255.0f, 0.002, "sphere silhouettes, no MSAA (SwiftShader 0.087 %)"}},
+        {"aa-spheres-msaa1-fxaa", {5.0f / 255.0f, 0.01, "sphere silhouettes under FXAA (SwiftShader 0.289 %)"}},
+        {"aa-spheres-msaa4", {5.0f / 255.0f, 0.025, "sphere silhouettes, 4 samples: every edge pixel's coverage (SwiftShader 1.01 %)"}},
+        // SwiftShader has 1 and 4 samples only: no figure, the demo-scene bound.
+        {"aa-spheres-msaa8", kDemoSceneRule},
+    };
+    const auto it = rules.find(image);
+    if (it == rules.end()) throw std::runtime_error("demo_scene_rule: no rule for '" + image + "' (tests/support/harness.cpp): measure it");
+    return it->second;
+}
 
 Image render_parity(const std::string& test, const RenderFn& render, float tolerance, const ImageRule& rule, StoredReference stored) {
     const auto& cfg = backend_under_test();

@@ -45,6 +45,11 @@ using apps::ImageRule;  // frontend/image_compare.h: the one implementation hm_p
 // (allowed) LOD approximation; shadow-map and contact-shadow edges move with the caster's
 // rasterization. Every such pixel is an edge: interiors agree.
 inline constexpr ImageRule kDemoSceneRule{5.0f / 255.0f, 0.025, "demo scene at thumbnail size: edges, minified checker, shadow edges"};
+// The live rule of one demo-scene image (issue 33): 5/255 on twice the fraction SwiftShader was
+// measured to need against lavapipe on that image, rounded up to 0.2, 0.3, 0.5, 1, 2 or 2.5 %
+// (never more than kDemoSceneRule), so each image is held to its own figure. docs/testing.md
+// lists the figures and what the differing pixels are. An image without an entry throws.
+const ImageRule& demo_scene_rule(const std::string& image);
 
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
