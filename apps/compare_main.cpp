@@ -51,6 +51,17 @@ const char* const kByDesign[] = {
     "Image light: the Sample Viewer prefilters by importance sampling on the GPU (a 256-texel cube, GGX 1024 samples, Lambertian "
     "2048, with its own GGX LUT); Himalaya bakes SH irradiance on the CPU and a GGX prefilter with PDF-based source mips. The "
     "Sample Viewer applies multiple-scattering energy compensation to image light only (Himalaya: --multiscatter).",
+    "Image-light Fresnel: the Sample Viewer puts Fdez-Aguera's roughness-dependent Schlick term f0 + (max(1 - roughness, f0) - f0) "
+    "(1 - N.V)^5 in place of f0 in its split sum, which brightens grazing angles; Himalaya uses the split sum f0 A + B as it is "
+    "(--ibl-fresnel roughness takes the Sample Viewer's choice).",
+    "Thin film (KHR_materials_iridescence) under direct light: the Sample Viewer evaluates it once per pixel at N.V for every "
+    "light, Himalaya per light at V.H (--iridescence-angle view takes the Sample Viewer's choice).",
+    "Image-light sheen: the Sample Viewer's Charlie LUT integrates Ashikhmin's visibility (its direct sheen, like Himalaya's, the "
+    "Conty-Kulla fit of the extension's text); its image-light sheen is 1.16-1.22x brighter at sheen roughness 0.5. Not "
+    "switchable.",
+    "Direct light through a transmissive surface: the Sample Viewer's punctual transmission lobe is not zero for a light on the "
+    "viewer's side (its V_GGX at N.L = 0 is 0.5 / (N.V alpha), and the lobe has no cosine), so a glass in front of black shows a "
+    "grey glow where Himalaya shows the black behind it (a defect of the Sample Viewer 1.1.0).",
     "Sheen albedo scaling: the Sample Viewer's lut_sheen_E.png is not in its npm package; it is given Himalaya's table "
     "(renderer/foundations/src/sheen_albedo_table.h), so the sheen rows do not test that table.",
     "Punctual light only (--env none): the Sample Viewer needs an environment even with image light off; it gets a black one.",

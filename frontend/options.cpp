@@ -137,6 +137,16 @@ void add_options(CommandLine& cl, Options& o) {
                 "(default, Filament's choice), on image light only (the Khronos Sample\n"
                 "Viewer's choice), or off",
                 o.multiscatter, {{"both", Multiscatter::Both}, {"image-only", Multiscatter::ImageOnly}, {"off", Multiscatter::Off}})
+        .choice("--ibl-fresnel", "exact|roughness",
+                "the image light's split-sum Fresnel: f0 A + B (default, the exact split\n"
+                "sum), or Fdez-Aguera's roughness-dependent Schlick term in place of f0\n"
+                "(the Khronos Sample Viewer's choice: brighter towards grazing angles)",
+                o.ibl_rough_fresnel, {{"exact", false}, {"roughness", true}})
+        .choice("--iridescence-angle", "half|view",
+                "KHR_materials_iridescence under direct light: the film at each light's\n"
+                "microfacet angle V.H (default), or once at N.V for every light (the\n"
+                "Khronos Sample Viewer's choice)",
+                o.iridescence_view_angle, {{"half", false}, {"view", true}})
         .choice("--msaa", "1|2|4|8",
                 "multisample anti-aliasing: samples per pixel (default 1 = off); a count\n"
                 "the device lacks is an error that names the counts it has",
@@ -308,6 +318,8 @@ renderer::RenderSettings render_settings(const Options& o) {
     if (o.shadow_normal_offset >= 0.0) r.shadow.normal_offset = float(o.shadow_normal_offset);
     r.multiscatter = !o.no_multiscatter && o.multiscatter != Multiscatter::Off;
     r.multiscatter_direct = o.multiscatter == Multiscatter::Both;
+    r.ibl_rough_fresnel = o.ibl_rough_fresnel;
+    r.iridescence_view_angle = o.iridescence_view_angle;
     r.msaa = o.msaa;
     r.fxaa = o.fxaa;
     if (o.background_given) r.background = glm::vec4(o.background, 1.0f);

@@ -50,6 +50,8 @@ struct Options {
     double shadow_normal_offset = -1.0;                     // < 0: RenderSettings' default
     bool no_multiscatter = false;                           // --no-multiscatter: the same as --multiscatter off
     Multiscatter multiscatter = Multiscatter::Both;         // --multiscatter
+    bool ibl_rough_fresnel = false;                         // --ibl-fresnel roughness
+    bool iridescence_view_angle = false;                    // --iridescence-angle view
     uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)
     bool fxaa = false;                                      // --fxaa
     bool no_light_culling = false;                          // every point/spot light at every pixel (--no-light-culling)

@@ -181,6 +181,11 @@ vec3 scene_behind(GPUMaterialExt e, vec3 N, vec3 V, float roughness, out float d
 }
 #endif
 
+// RenderSettings::ibl_rough_fresnel: f0 + (max(1 - roughness, f0) - f0) (1 - N.V)^5 (`grazing5`).
+vec3 hm_image_f0(vec3 f0, bool rough_fresnel, float roughness, float grazing5) {
+    return rough_fresnel ? fma(max(vec3(1.0 - roughness), f0) - f0, vec3(grazing5), f0) : f0;
+}
+
 void main() {
     HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
     GPUMaterialData m = materials[v_material];
@@ -239,6 +244,8 @@ void main() {
     if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(Ng, v_tangent, ext_tex.clearcoat_normal);
 #endif
     HmExtSurface g_ext = hm_ext_surface(ext_rec, base.rgb, metallic, Nc, V);
+    // --iridescence-angle view (the Sample Viewer's choice): the film at N.V for every light too.
+    if ((global.feature_flags & FEATURE_IRIDESCENCE_VIEW) != 0u) g_ext.film_cos_view = NdotV;
     // The anisotropy texture's direction and strength are folded into ext_rec above: the frame
     // takes the default texel.
     hm_ext_anisotropy_frame(g_ext, N, v_tangent, vec3(1.0, 0.5, 1.0));
@@ -253,6 +260,11 @@ void main() {
     vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);
     // Direct light takes it too unless --multiscatter image-only (the Sample Viewer's choice).
     vec3 direct_compensation = (global.feature_flags & FEATURE_MULTISCATTER_DIRECT) != 0u ? compensation : vec3(1.0);
+    // The image light's split sum takes f0 as it is, or with --ibl-fresnel roughness (the Sample
+    // Viewer's choice) Fdez-Aguera's roughness-dependent Schlick term in its place
+    // (RenderSettings::ibl_rough_fresnel; f0 at N.V = 1, brighter towards grazing angles).
+    const bool rough_fresnel = (global.feature_flags & FEATURE_IBL_ROUGH_FRESNEL) != 0u;
+    const float grazing5 = pow(1.0 - NdotV, 5.0);
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
@@ -350,8 +362,9 @@ void main() {
                                                     : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
     // Image-based (or constant ambient) light: specular gets its lobe's albedo, the dielectric
     // diffuse what the dielectric's specular does not reflect, so a white furnace returns 1.
-    vec3 spec_albedo = hm_specular_albedo(f0, dfg, compensation);
-    float diffuse_weight = 1.0 - hm_specular_albedo(vec3(HM_DIELECTRIC_F0), dfg, dielectric_compensation).x;
+    vec3 spec_albedo = hm_specular_albedo(hm_image_f0(f0, rough_fresnel, roughness, grazing5), dfg, compensation);
+    float diffuse_weight =
+        1.0 - hm_specular_albedo(hm_image_f0(vec3(HM_DIELECTRIC_F0), rough_fresnel, roughness, grazing5), dfg, dielectric_compensation).x;
     vec3 ambient_diffuse, ambient_specular;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
@@ -376,6 +389,8 @@ void main() {
         if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u || g_ext.iridescence > 0.0) {
             vec3 f0_d = g_ext.dielectric_f0, f0_m = base.rgb;
             hm_ext_image_f0(g_ext, NdotV, f0_d, f0_m);  // iridescence: the film's split-sum f0
+            f0_d = hm_image_f0(f0_d, rough_fresnel, roughness, grazing5);
+            f0_m = hm_image_f0(f0_m, rough_fresnel, roughness, grazing5);
             vec3 dielectric = fma(f0_d, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
             spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, compensation), metallic);
             ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
@@ -428,7 +443,8 @@ void main() {
     // its split-sum albedo) passes, tinted by the base colour, from the opaque scene behind.
     vec3 transmitted = vec3(0.0);
     if ((g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u && (g_ext.ext.flags & MATEXT_UNLIT) == 0u) {
-        vec3 e = fma(g_ext.dielectric_f0, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
+        vec3 e = fma(hm_image_f0(g_ext.dielectric_f0, rough_fresnel, roughness, grazing5), vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) *
+                 dielectric_compensation;
         float d_volume;
         vec3 behind = scene_behind(g_ext.ext, N, V, roughness, d_volume);
         // Direct light from behind crosses the same medium (its length: thickness x model scale).

@@ -45,6 +45,8 @@
 #define FEATURE_CONTACT_SHADOWS (1u << 3)
 #define FEATURE_MULTISCATTER (1u << 4)
 #define FEATURE_MULTISCATTER_DIRECT (1u << 6)
+#define FEATURE_IBL_ROUGH_FRESNEL (1u << 7)
+#define FEATURE_IRIDESCENCE_VIEW (1u << 8)
 #define FEATURE_PUNCTUAL_SHADOWS (1u << 5)
 
 // Material flags (GPUMaterialData.flags).

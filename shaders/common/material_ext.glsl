@@ -353,6 +353,7 @@ struct HmExtSurface {
     float cc_weight;       // hm_clearcoat_weight(clearcoat, Nc.V): the coat's share, view-only
     float iridescence;     // the film's weight (hm_iridescence_weight), 0 without a film
     float iridescence_thickness;  // nanometres
+    float film_cos_view;          // > 0: the film's angle for every light (N.V, FEATURE_IRIDESCENCE_VIEW), else each light's V.H
     vec3 aniso_t, aniso_b;  // anisotropy frame around the shading normal (t: the stretch direction)
     float anisotropy;       // strength; 0 until hm_ext_anisotropy_frame finds a usable tangent
 };
@@ -374,6 +375,7 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
     s.Nc = Nc;
     s.cc_weight = (ext.flags & MATEXT_CLEARCOAT) != 0u ? hm_clearcoat_weight(ext.clearcoat, max(hm_dot(Nc, V), HM_MIN_NDOTV)) : 0.0;
     hm_ext_iridescence(s, 1.0, 1.0);  // the factors alone (textures: call again with the texels)
+    s.film_cos_view = 0.0;
     s.aniso_t = vec3(0.0);
     s.aniso_b = vec3(0.0);
     s.anisotropy = 0.0;
@@ -507,7 +509,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     // metal's is Schlick from the base colour to 1.
     vec3 F_d = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, VdotH);
     vec3 F_m = F_Schlick(s.base_color, VdotH);
-    hm_ext_iridescent_fresnel(s, VdotH, F_d, F_m);
+    hm_ext_iridescent_fresnel(s, s.film_cos_view > 0.0 ? s.film_cos_view : VdotH, F_d, F_m);
     vec3 F = mix(F_d, F_m, s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
     base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission, _diffuse_transmission

@@ -523,3 +523,62 @@ TEST_CASE("issue 33: --multiscatter image-only compensates image light only: dir
     CHECK(sky_image.bytes != sky_off.bytes);
     test::require_no_messages(*device, "multiscatter image-only");
 }
+
+TEST_CASE("issue 33: --ibl-fresnel roughness and --iridescence-angle view change only what they name (the Sample Viewer's choices)",
+          "[correctness]") {
+    // A black dielectric of roughness 0.1 (specular only), and the same with a thin film, each
+    // under a uniform sky alone and under a sun alone. --ibl-fresnel roughness replaces f0 by
+    // f0 + (0.9 - f0) (1 - N.V)^5 in the image light's split sum: the sky's sphere keeps its
+    // centre (N.V = 1: the same f0) and is brighter at the rim; the sun's image is bit-identical.
+    // --iridescence-angle view moves the film's angle from each light's V.H to N.V: the sun's
+    // filmed sphere changes; the sky's is bit-identical (image light already uses N.V).
+    const auto make = [](bool sun, bool film) {
+        scene::Scene s;
+        s.name = std::string(film ? "filmed" : "black") + " dielectric, " + (sun ? "sun" : "sky");
+        scene::Material m = material(glm::vec3(0.0f), 0.0f, 0.1f);
+        if (film)
+            m.ext = {.used = scene::MaterialExtensions::kIridescence,
+                     .iridescence = 1.0f,
+                     .iridescence_ior = 1.3f,
+                     .iridescence_thickness_max = 400.0f};
+        add_instance(s, scene::make_uv_sphere(0.8f, 64, 32), m, glm::mat4(1.0f));
+        if (sun)
+            s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -0.5f, -1.0f)), glm::vec3(1.0f), 3.0f, false});
+        else
+            s.environment = uniform_environment(glm::vec3(0.5f));
+        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
+        scene::compute_bounds(s);
+        return s;
+    };
+    constexpr uint32_t kW = 48, kH = 48;
+    auto device = test::make_device(test::backend_under_test());
+    const auto hdr = [&](const scene::Scene& s, bool rough_fresnel, bool view_angle) {
+        auto settings = clean_settings();
+        settings.shadow.enabled = false;
+        settings.ibl_rough_fresnel = rough_fresnel;
+        settings.iridescence_view_angle = view_angle;
+        // A uniform sky prefilters to itself: a small, cheap bake is exact.
+        settings.ibl.prefilter_size = 16;
+        settings.ibl.prefilter_samples = 16;
+        return render(*device, s, settings, kW, kH).hdr;
+    };
+    const scene::Scene sky = make(false, false), sun = make(true, false);
+    const Image sky_exact = hdr(sky, false, false), sky_rough = hdr(sky, true, false);
+    CHECK(hdr(sun, true, false).bytes == hdr(sun, false, false).bytes);
+    const float centre_exact = sky_exact.channel(kW / 2, kH / 2, 1), centre_rough = sky_rough.channel(kW / 2, kH / 2, 1);
+    INFO("sky, centre: exact " << centre_exact << ", roughness " << centre_rough);
+    REQUIRE(centre_exact > 0.0f);
+    CHECK(std::abs(centre_rough - centre_exact) <= 1e-3f * centre_exact);
+    // Towards the rim (the middle row) the term grows; the corner (sky or background) is untouched.
+    float largest = 0.0f;
+    for (uint32_t x = 0; x < kW; ++x)
+        if (sky_exact.channel(x, kH / 2, 1) > 0.0f)
+            largest = std::max(largest, sky_rough.channel(x, kH / 2, 1) / sky_exact.channel(x, kH / 2, 1));
+    INFO("sky, largest roughness / exact on the middle row: " << largest);
+    CHECK(largest > 1.1f);
+    CHECK(sky_rough.channel(0, 0, 1) == sky_exact.channel(0, 0, 1));
+    const scene::Scene filmed_sky = make(false, true), filmed_sun = make(true, true);
+    CHECK(hdr(filmed_sky, false, true).bytes == hdr(filmed_sky, false, false).bytes);
+    CHECK(hdr(filmed_sun, false, true).bytes != hdr(filmed_sun, false, false).bytes);
+    test::require_no_messages(*device, "ibl-fresnel, iridescence-angle");
+}

@@ -53,6 +53,8 @@ enum FeatureFlags : uint32_t {
     kFeatureMultiscatter = 1u << 4,  // GGX energy compensation (RenderSettings::multiscatter)
     kFeaturePunctualShadows = 1u << 5,
     kFeatureMultiscatterDirect = 1u << 6,  // the compensation on direct light too (RenderSettings::multiscatter_direct)
+    kFeatureIblRoughFresnel = 1u << 7,     // RenderSettings::ibl_rough_fresnel
+    kFeatureIridescenceView = 1u << 8,     // RenderSettings::iridescence_view_angle
 };
 
 enum MaterialFlags : uint32_t {

@@ -98,6 +98,14 @@ struct RenderSettings {
     // multiscatter_direct = false is the Khronos Sample Viewer's choice (image light only).
     bool multiscatter = true;
     bool multiscatter_direct = true;
+    // Two more of the Khronos Sample Viewer's choices, off by default (issue 33's fidelity report,
+    // bench/results/fidelity/): ibl_rough_fresnel puts Fdez-Aguera's roughness-dependent Schlick
+    // term f0 + (max(1 - roughness, f0) - f0) (1 - N.V)^5 in place of f0 in the image light's split
+    // sum (the exact split sum f0 A + B already holds the Fresnel rise, so this brightens grazing
+    // angles); iridescence_view_angle evaluates a thin film once per pixel at N.V for every light
+    // instead of per light at the microfacet angle V.H.
+    bool ibl_rough_fresnel = false;
+    bool iridescence_view_angle = false;
     // Constant ambient radiance where the scene has no environment: none unless asked for, so
     // an image compares honestly with other renderers (hm_render --ambient).
     glm::vec3 ambient{0.0f};
