@@ -48,6 +48,8 @@ struct Options {
     std::vector<Spec> scaling = {{100, 1000}, {1000, 1000}, {4000, 1000}, {16000, 1000}, {1000, 100}, {1000, 4000}, {1000, 16000}};
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
+    // Which grid loops and modes run (a profiler run picks one: bench/run_device.sh's glprofile).
+    std::vector<std::string> grid_impls = {"rhi", "raw", "raw-rhicalls", "raw-rhishader"}, grid_modes = {"per-draw", "instanced"};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100, throughput_frames = 60;
     renderer::Quality throughput_quality = renderer::Quality::High;
     std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput", "instances"};
@@ -129,6 +131,16 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 [&o](const std::string& n, const std::string& v) { o.scaling = parse_specs(v, n); })
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
+        .custom("--grid-impls", "LIST",
+                "grid loops, any of rhi,raw,raw-rhicalls,raw-rhishader (default all; the last two: GL per draw only)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.grid_impls = parse_list<std::string>(
+                        v, n, {{"rhi", "rhi"}, {"raw", "raw"}, {"raw-rhicalls", "raw-rhicalls"}, {"raw-rhishader", "raw-rhishader"}});
+                })
+        .custom("--grid-modes", "LIST", "grid modes, any of per-draw,instanced (default both)",
+                [&o](const std::string& n, const std::string& v) {
+                    o.grid_modes = parse_list<std::string>(v, n, {{"per-draw", "per-draw"}, {"instanced", "instanced"}});
+                })
         .custom("--sections", "LIST", "any of scene,scaling,grid,lights,materials,throughput,instances (default all)",
                 [&o](const std::string& n, const std::string& v) {
                     o.sections = parse_list<std::string>(v, n,
@@ -514,12 +526,15 @@ scene::Scene material_grid(const std::string& feature) {
     return s;
 }
 
-// rhi_calls: the raw GL loop with the GL backend's entry points (impl "raw-rhicalls").
-void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw, bool rhi_calls = false) {
+// rhi_calls: the raw GL loop with the GL backend's entry points (impl "raw-rhicalls"); rhi_shader:
+// also with the shader features of the RHI's translated GLSL (impl "raw-rhishader").
+void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw, bool rhi_calls = false,
+              bool rhi_shader = false) {
     bench::GridCase c{.instances = spec.instances,
                       .triangles = spec.tris,
                       .per_draw = per_draw,
                       .rhi_calls = rhi_calls,
+                      .rhi_shader = rhi_shader,
                       .width = o.sizes.at(0).w,
                       .height = o.sizes.at(0).h,
                       .warmup = o.warmup,
@@ -533,9 +548,10 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
                                                               : bench::run_raw_gl(c);
     Row row{.section = "grid",
             .backend = backend,
-            .impl = !raw        ? "rhi"
-                    : rhi_calls ? "raw-rhicalls"
-                                : "raw",
+            .impl = !raw         ? "rhi"
+                    : rhi_shader ? "raw-rhishader"
+                    : rhi_calls  ? "raw-rhicalls"
+                                 : "raw",
             .scene = per_draw ? "grid-per-draw" : "grid-instanced",
             .width = c.width,
             .height = c.height,
@@ -553,6 +569,14 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
     std::printf("grid    %-6s %-3s %-14s %6u draws %9llu tris | cpu %8.3f ms (p10 %7.3f p90 %7.3f) | gpu %8.3f ms (p10 %7.3f p90 %7.3f)\n",
                 backend.c_str(), row.impl.c_str(), row.scene.c_str(), g.draws, (unsigned long long)g.triangles, row.cpu.median, row.cpu.p10,
                 row.cpu.p90, row.gpu.median, row.gpu.p10, row.gpu.p90);
+    if (!g.record_ms.empty()) {
+        // cpu = record + submit: where the RHI's own time goes (GL: the submit is the replay).
+        std::vector<double> submit_ms(g.cpu_ms.size());
+        for (size_t i = 0; i < submit_ms.size(); ++i) submit_ms[i] = g.cpu_ms[i] - g.record_ms[i];
+        const bench::Summary rec = summarize(g.record_ms), sub = summarize(submit_ms);
+        std::printf("    record     cpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n    submit     cpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n",
+                    rec.median, rec.p10, rec.p90, sub.median, sub.p10, sub.p90);
+    }
     std::fflush(stdout);
 }
 
@@ -644,15 +668,20 @@ int main(int argc, char** argv) {
             }
             if (has(o.sections, "grid"))
                 for (const Spec sp : o.grid)
-                    for (bool per_draw : {true, false})
+                    for (bool per_draw : {true, false}) {
+                        if (!has(o.grid_modes, per_draw ? "per-draw" : "instanced")) continue;
                         for (bool raw : {false, true})
                             if (!raw || api != rhi::Backend::Null) {  // the null backend has no raw loop
-                                guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
+                                if (has(o.grid_impls, raw ? "raw" : "rhi"))
+                                    guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw); });
                                 // GL per draw: also the raw loop with the GL backend's own calls,
                                 // which splits RHI/raw into record-and-replay and entry-point cost.
-                                if (raw && per_draw && api == rhi::Backend::GL)
+                                if (raw && per_draw && api == rhi::Backend::GL && has(o.grid_impls, "raw-rhicalls"))
                                     guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, true); });
+                                if (raw && per_draw && api == rhi::Backend::GL && has(o.grid_impls, "raw-rhishader"))
+                                    guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, true, true); });
                             }
+                    }
         }
         std::printf("wrote %s%s\n", o.csv.c_str(), failures ? " (with failures, see stderr)" : "");
         return failures ? 1 : 0;

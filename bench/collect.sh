@@ -19,7 +19,8 @@ done
 # hm_bench travels as hm_bench_release (run_device.sh's release and materials stages).
 if [ -n "${HM_RELEASE_BUILD:-}" ]; then
   [ -f "$HM_RELEASE_BUILD/bench/hm_bench" ] || { echo "collect.sh: no $HM_RELEASE_BUILD/bench/hm_bench" >&2; exit 1; }
-  cp "$HM_RELEASE_BUILD/bench/hm_bench" .benchbin/hm_bench_release && strip .benchbin/hm_bench_release
+  # Debug info goes, the symbol table stays: the glprofile stage's perf names our functions.
+  cp "$HM_RELEASE_BUILD/bench/hm_bench" .benchbin/hm_bench_release && strip --strip-debug .benchbin/hm_bench_release
 fi
 skip='^(linux-vdso|libc\.|libm\.|libdl\.|libpthread\.|librt\.|libstdc\+\+|libgcc_s|ld-linux|libvulkan|libEGL|libGL|libGLdispatch|libGLX|libOpenGL|libz\.)'
 for b in .benchbin/*; do
@@ -43,6 +44,18 @@ if [ -f "$layer_dir/libVkLayer_khronos_validation.so" ] && [ -f "$manifest" ]; t
 else
   echo "collect.sh: no Khronos validation layer here (apt-get install vulkan-validationlayers); the parity stage needs it" >&2
   exit 1
+fi
+# HM_PERF=1: Debian's perf and the libraries it links that the GPU machine lacks, for
+# run_device.sh's glprofile stage (one archive; bench/device_env.sh unpacks it to /tmp/hm-perf).
+if [ "${HM_PERF:-0}" = 1 ]; then
+  perf_bin=$(command -v perf) || { echo "collect.sh: HM_PERF=1 but no perf here (apt-get install linux-perf)" >&2; exit 1; }
+  rm -rf /tmp/hm-perf-pack && mkdir -p /tmp/hm-perf-pack/lib
+  cp -L "$perf_bin" /tmp/hm-perf-pack/perf
+  ldd "$perf_bin" | awk '$3 ~ /^\// {print $1, $3}' | while read name path; do
+    echo "$name" | grep -Eq "$skip" || cp -L "$path" /tmp/hm-perf-pack/lib/"$name"
+  done
+  mkdir -p .benchlib/perf
+  tar -C /tmp/hm-perf-pack -czf .benchlib/perf/perf.tar.gz .
 fi
 # Dawn for the webgpu stage (issue 30), gzipped (19.7 MB -> about 7): bench/device_env.sh unpacks it.
 [ -f .webgpu/lib/libwebgpu_wrapper.so ] && gzip -9 -c .webgpu/lib/libwebgpu_wrapper.so > .benchlib/libwebgpu_wrapper.so.gz

@@ -34,3 +34,9 @@ if [ -f .benchlib/libwebgpu_wrapper.so.gz ]; then
 fi
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/hm-xdg-runtime}
 mkdir -p "$XDG_RUNTIME_DIR"
+# Debian's perf carried by bench/collect.sh (HM_PERF=1), for run_device.sh's glprofile stage: its
+# libraries stay off LD_LIBRARY_PATH, so nothing else loads them.
+if [ -f .benchlib/perf/perf.tar.gz ]; then
+  mkdir -p /tmp/hm-perf && tar -C /tmp/hm-perf -xzf .benchlib/perf/perf.tar.gz
+  export HM_PERF="env LD_LIBRARY_PATH=/tmp/hm-perf/lib:$LD_LIBRARY_PATH /tmp/hm-perf/perf"
+fi

@@ -144,6 +144,7 @@ GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
         }
         cmd->end_render_pass();
         cmd->end_timer();
+        const auto t_rec = clock::now();
         dev->submit(*cmd);
         const auto t1 = clock::now();
         dev->wait_idle();
@@ -151,6 +152,7 @@ GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
         const auto t2 = clock::now();
         if (f < c.warmup) continue;
         r.cpu_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        r.record_ms.push_back(std::chrono::duration<double, std::milli>(t_rec - t0).count());
         r.frame_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t0).count());
         r.gpu_ms.push_back(timers.empty() ? 0.0 : timers.front().ms);
         r.gpu_wall_clock = !timers.empty() && timers.front().source == TimerSource::WallClockFinish;

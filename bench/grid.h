@@ -30,14 +30,21 @@ struct GridCase {
     // Raw GL, per draw: glProgramUniform4uiv and glDrawElementsInstancedBaseVertexBaseInstance
     // (the calls the GL backend replays) instead of glUniform4ui and glDrawElements (issue 34).
     bool rhi_calls = false;
+    // With rhi_calls: also the shader features of the GLSL that SPIRV-Cross makes of the RHI's
+    // grid shader: the instance index through ARB_shader_draw_parameters' gl_BaseInstanceARB, and
+    // the push constants as one uniform struct (impl "raw-rhishader").
+    bool rhi_shader = false;
     uint32_t width = 1920, height = 1080;
     uint32_t warmup = 20, frames = 100;
     rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // adapter (device-name substring) and GL context; the backend is the run's
 };
 
 struct GridResult {
-    std::string device;            // as the API names it
-    std::vector<double> cpu_ms;    // record + submit per frame (before the wait)
+    std::string device;          // as the API names it
+    std::vector<double> cpu_ms;  // record + submit per frame (before the wait)
+    // The RHI loop only: recording alone (cpu_ms less the submit; on GL the submit replays the
+    // recorded stream into GL calls, on Vulkan it is vkQueueSubmit). Empty for the raw loops.
+    std::vector<double> record_ms;
     std::vector<double> gpu_ms;    // GPU time of the pass per frame
     std::vector<double> frame_ms;  // whole frame incl. waiting, per frame
     bool gpu_wall_clock = false;   // GL on a software rasterizer: wall clock around glFinish

@@ -81,6 +81,22 @@ GLuint program(const Gl& gl, const char* vs_src, const char* fs_src) {
     return p;
 }
 
+// kGridVertexGl with the features of SPIRV-Cross's translation of kGridVertexVk (GridCase::rhi_shader).
+const char* const kGridVertexGlRhiFeatures = R"(#version 450 core
+#extension GL_ARB_shader_draw_parameters : require
+layout(location = 0) in vec3 a_pos;
+layout(std430, binding = 0) restrict readonly buffer Instances { vec4 offsets[]; };
+struct Push { mat4 view_proj; uvec4 draw; };
+uniform Push pc;
+layout(location = 0) out vec3 v_color;
+void main() {
+    vec4 o = offsets[pc.draw.x + uint(gl_InstanceID + gl_BaseInstanceARB)];
+    vec3 p = vec3(a_pos.xy * o.w + o.xy, o.z + a_pos.z * o.w * 0.25);
+    gl_Position = pc.view_proj * vec4(p, 1.0);
+    v_color = fract(o.xyz * 7.31 + a_pos * 0.5) * 0.8 + 0.2;
+}
+)";
+
 }  // namespace
 
 GridResult run_raw_gl(const GridCase& c) {
@@ -125,8 +141,10 @@ GridResult run_raw_gl(const GridCase& c) {
     gl.CreateFramebuffers(1, &fbo);
     gl.NamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, tex[0], 0);
     gl.NamedFramebufferTexture(fbo, GL_DEPTH_ATTACHMENT, tex[1], 0);
-    const GLuint prog = program(gl, kGridVertexGl, kGridFragmentGl);
-    const GLint loc_vp = gl.GetUniformLocation(prog, "view_proj"), loc_draw = gl.GetUniformLocation(prog, "draw");
+    const GLuint prog = program(gl, c.rhi_shader ? kGridVertexGlRhiFeatures : kGridVertexGl, kGridFragmentGl);
+    const GLint loc_vp = gl.GetUniformLocation(prog, c.rhi_shader ? "pc.view_proj" : "view_proj"),
+                loc_draw = gl.GetUniformLocation(prog, c.rhi_shader ? "pc.draw" : "draw");
+    if (loc_vp < 0 || loc_draw < 0) throw std::runtime_error("raw GL: the grid program has no view_proj / draw uniform");
     GLuint queries[2];
     gl.CreateQueries(GL_TIMESTAMP, 2, queries);
     gl.ClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);

@@ -17,6 +17,8 @@
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
+#   glprofile   glprofile.txt: perf samples of the GL grid per draw, RHI and raw-rhicalls (issue 34; perf is
+#               carried only when collect.sh ran with HM_PERF=1, else the stage says so)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
 #   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
@@ -79,6 +81,32 @@ timeout $(budget ${HM_RELEASE_TIMEOUT:-150}) $R --label nvidia-release --csv "$O
   ${HM_RELEASE_ARGS:---sizes 1920x1080 --warmup 10 --frames 100 --grid-frames 100} 2>&1 | tee "$OUT/release-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/release-log.txt"
 stage_done release
+fi
+# glprofile (issue 34): perf (carried by bench/collect.sh with HM_PERF=1) samples the GL grid per
+# draw, once through the RHI and once as the raw loop with the backend's own calls, so the
+# difference between the two (RHI record and replay, against the same GL calls) is named by
+# function: glprofile.txt, per DSO and per symbol.
+if [[ $stages == *" glprofile "* ]]; then
+  if [ -z "${HM_PERF:-}" ]; then
+    echo "glprofile: no perf carried (HM_PERF=1 bash bench/collect.sh ...): stage not run" | tee "$OUT/glprofile.txt"
+  else
+    for impl in rhi raw-rhicalls; do
+      {
+        echo "== perf record -F 2999 -g: hm_bench_release --backends gl --sections grid --grid-impls $impl --grid-modes per-draw"
+        timeout $(budget 60) $HM_PERF record -F 2999 -g -o /tmp/glprofile-$impl.data -- $R --backends gl --sections grid \
+          --grid-impls $impl --grid-modes per-draw --sizes 1920x1080 --warmup 20 --grid-frames 1000 2>&1
+        echo "perf record exit: $?"
+        echo "-- by DSO"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --no-children --sort dso -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -25
+        echo "-- by symbol (self)"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --no-children --sort dso,sym -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -60
+        echo "-- by symbol (with children), hm_bench_release"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --children --dsos hm_bench_release --sort sym -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -40
+      } >> "$OUT/glprofile.txt" 2>&1
+    done
+    grep -E "^==|^grid|record|submit|exit" "$OUT/glprofile.txt"
+  fi
+  stage_done glprofile
 fi
 if [[ $stages == *" materials "* ]]; then
 timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \

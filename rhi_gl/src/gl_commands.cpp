@@ -493,7 +493,7 @@ void GlCommandList::execute() {
     ReplayState s;
     for (const Command& c : stream_.commands) {
         run(c, s);
-        device_.check_errors(op_name(c.op));
+        if (device_.validating()) device_.check_errors(op_name(c.op));
     }
     stream_.clear();
 }

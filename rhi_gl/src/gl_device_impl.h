@@ -71,6 +71,7 @@ public:
     void memory_freed(uint64_t bytes) { allocated_ -= bytes; }
 
     // Drains glGetError into messages naming `what` (validation only).
+    bool validating() const { return validation_; }
     void check_errors(const char* what) {
         if (validation_) check_errors_slow(what);
     }
