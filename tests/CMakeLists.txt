@@ -180,7 +180,10 @@ set(hm_webgpu_renderer_cases
     "a bent two-joint skinned cylinder renders with parity, its arm where the skinning equation puts it"
     "frames in flight 1, 2 and 3 render identical images, each frame its own"
     "frame graph: a write makes a new version, and reading or writing an older one is refused"
-    "texture pool: the generation changes exactly when the texture is re-created")
+    "texture pool: the generation changes exactly when the texture is re-created"
+    # 1 s: SwiftShader's cube borders under Dawn (rhi_webgpu refresh_cube_borders); without the
+    # refresh the prefiltered mips 1-4 of a uniform 0.5 sky came out 0.395 .. 0.493.
+    "a uniform environment stays uniform through the bake: every cube and prefiltered texel is its radiance")
 # The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
 # there) run the same SPIR-V on lavapipe, on llvmpipe through EGL, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case

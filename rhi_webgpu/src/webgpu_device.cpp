@@ -178,8 +178,15 @@ WgTexture::WgTexture(WebGpuDevice& d, const rhi::TextureDesc& desc)
     for (uint32_t m = 0; m < desc.mips; ++m) bytes_ += rhi::image_bytes(wgpu_format_, width(m), height(m)) * desc.layers;
     bytes_ *= desc.samples;
     d.charge(int64_t(bytes_));
+    if (desc.type == rhi::TextureType::Cube) faces_written_.assign(desc.mips, 0);
 }
 WgTexture::~WgTexture() { device_.charge(-int64_t(bytes_)); }
+
+bool WgTexture::note_cube_write(uint32_t mip, uint32_t layer) {
+    if (mip >= faces_written_.size() || layer >= 6) return false;
+    faces_written_[mip] |= uint8_t(1u << layer);
+    return faces_written_[mip] == 0x3F;
+}
 
 WGPUTextureView WgTexture::view_2d(uint32_t mip, uint32_t layer) const {
     std::string key = "2d:" + std::to_string(mip) + ":" + std::to_string(layer);
@@ -836,6 +843,11 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     info_.indirect_first_instance = false;
     info_.pipeline_cache.note = "off: Dawn's C API has no pipeline cache data to serialize";
     rhi::apply_known_driver_defects(info_, desc);
+    cube_border_refresh_ = pick->backend == WGPUBackendType_Vulkan && pick->name.find("SwiftShader") != std::string::npos;
+    if (cube_border_refresh_)
+        info_.driver_notes.push_back(
+            "SwiftShader prepares cube-map face borders only for draws and blits, not compute: each uploaded cube level gets "
+            "a 1x1 draw that samples it (rhi_webgpu do_write_texture)");
 
     WGPUBufferDescriptor rb = WGPU_BUFFER_DESCRIPTOR_INIT;
     rb.label = view(std::string("push-constant ring"));
@@ -848,6 +860,7 @@ WebGpuDevice::~WebGpuDevice() {
     try {
         if (device_) wait_all();
     } catch (...) {}
+    cube_refresh_ = CubeRefresh{};
     layouts_.clear();
     for (GroupH& g : push_groups_) g.reset();
     empty_group_.reset();
@@ -985,7 +998,7 @@ void WebGpuDevice::do_write_buffer(rhi::Buffer& b, uint64_t offset, std::span<co
 }
 
 void WebGpuDevice::do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
-    const auto& tex = static_cast<WgTexture&>(t);
+    auto& tex = static_cast<WgTexture&>(t);
     CopyRows r = copy_rows(tex.wgpu_format(), t.width(mip), t.height(mip));
     std::vector<std::byte> wide;
     if (tex.wgpu_format() != t.desc().format) {
@@ -1008,6 +1021,109 @@ void WebGpuDevice::do_write_texture(rhi::Texture& t, uint32_t mip, uint32_t laye
     // A compressed mip smaller than a block covers the whole block in WebGPU's copy size rules,
     // which Dawn accepts only at the mip's physical size: clamp to what the level holds.
     api().QueueWriteTexture(queue_, &dst, data.data(), data.size(), &layout, &size);
+    if (cube_border_refresh_ && tex.note_cube_write(mip, layer)) refresh_cube_borders(tex, mip);
+}
+
+namespace {
+// The cube-border refresh's shaders: a full-target triangle whose fragments read the cube level.
+constexpr const char* kCubeRefreshWgsl = R"(
+@group(0) @binding(0) var cube: texture_cube<f32>;
+@group(0) @binding(1) var smp: sampler;
+@vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
+    return vec4f(f32((i << 1u) & 2u) * 2.0 - 1.0, f32(i & 2u) * 2.0 - 1.0, 0.0, 1.0);
+}
+@fragment fn fs() -> @location(0) vec4f {
+    return textureSampleLevel(cube, smp, vec3f(1.0, 0.0, 0.0), 0.0);
+}
+)";
+}  // namespace
+
+void WebGpuDevice::refresh_cube_borders(const WgTexture& t, uint32_t mip) {
+    const rhi::Format f = t.wgpu_format();
+    // Depth and integer cubes cannot bind as float textures (and nothing here uploads them).
+    if (f == rhi::Format::D32F || f == rhi::Format::R32UI) return;
+    const Api& a = api();
+    CubeRefresh& c = cube_refresh_;
+    if (!c.pipeline) {
+        WGPUShaderSourceWGSL src = WGPU_SHADER_SOURCE_WGSL_INIT;
+        src.code = {kCubeRefreshWgsl, WGPU_STRLEN};
+        WGPUShaderModuleDescriptor md = WGPU_SHADER_MODULE_DESCRIPTOR_INIT;
+        md.nextInChain = &src.chain;
+        c.module = ModuleH(checked("cube border refresh shader", [&] { return a.DeviceCreateShaderModule(device_, &md); }));
+        WGPUBindGroupLayoutEntry e[2] = {WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT, WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT};
+        e[0].binding = 0;
+        e[0].visibility = WGPUShaderStage_Fragment;
+        // Unfilterable float takes every float format, filterable or not (RGBA32F is not, here).
+        e[0].texture.sampleType = WGPUTextureSampleType_UnfilterableFloat;
+        e[0].texture.viewDimension = WGPUTextureViewDimension_Cube;
+        e[1].binding = 1;
+        e[1].visibility = WGPUShaderStage_Fragment;
+        e[1].sampler.type = WGPUSamplerBindingType_NonFiltering;
+        WGPUBindGroupLayoutDescriptor ld = WGPU_BIND_GROUP_LAYOUT_DESCRIPTOR_INIT;
+        ld.entryCount = 2;
+        ld.entries = e;
+        c.layout = LayoutH(a.DeviceCreateBindGroupLayout(device_, &ld));
+        WGPUBindGroupLayout l = c.layout.get();
+        WGPUPipelineLayoutDescriptor pd = WGPU_PIPELINE_LAYOUT_DESCRIPTOR_INIT;
+        pd.bindGroupLayoutCount = 1;
+        pd.bindGroupLayouts = &l;
+        c.pipeline_layout = PipelineLayoutH(a.DeviceCreatePipelineLayout(device_, &pd));
+        WGPUColorTargetState target = WGPU_COLOR_TARGET_STATE_INIT;
+        target.format = lib::RGBA8Unorm;
+        WGPUFragmentState fs = WGPU_FRAGMENT_STATE_INIT;
+        fs.module = c.module.get();
+        fs.entryPoint = {"fs", 2};
+        fs.targetCount = 1;
+        fs.targets = &target;
+        WGPURenderPipelineDescriptor rd = WGPU_RENDER_PIPELINE_DESCRIPTOR_INIT;
+        rd.layout = c.pipeline_layout.get();
+        rd.vertex.module = c.module.get();
+        rd.vertex.entryPoint = {"vs", 2};
+        rd.fragment = &fs;
+        c.pipeline = RenderPipelineH(checked("cube border refresh pipeline", [&] { return a.DeviceCreateRenderPipeline(device_, &rd); }));
+        WGPUTextureDescriptor td = WGPU_TEXTURE_DESCRIPTOR_INIT;
+        td.size = {1, 1, 1};
+        td.format = lib::RGBA8Unorm;
+        td.usage = WGPUTextureUsage_RenderAttachment;
+        c.target = TextureH(a.DeviceCreateTexture(device_, &td));
+        c.target_view = ViewH(a.TextureCreateView(c.target.get(), nullptr));
+        WGPUSamplerDescriptor sd = WGPU_SAMPLER_DESCRIPTOR_INIT;
+        c.sampler = SamplerH(a.DeviceCreateSampler(device_, &sd));
+    }
+    WGPUTextureViewDescriptor vd = WGPU_TEXTURE_VIEW_DESCRIPTOR_INIT;
+    vd.dimension = WGPUTextureViewDimension_Cube;
+    vd.baseMipLevel = mip;
+    vd.mipLevelCount = 1;
+    vd.arrayLayerCount = 6;
+    ViewH level(a.TextureCreateView(t.handle(), &vd));
+    WGPUBindGroupEntry be[2] = {WGPU_BIND_GROUP_ENTRY_INIT, WGPU_BIND_GROUP_ENTRY_INIT};
+    be[0].binding = 0;
+    be[0].textureView = level.get();
+    be[1].binding = 1;
+    be[1].sampler = c.sampler.get();
+    WGPUBindGroupDescriptor gd = WGPU_BIND_GROUP_DESCRIPTOR_INIT;
+    gd.layout = c.layout.get();
+    gd.entryCount = 2;
+    gd.entries = be;
+    GroupH group(a.DeviceCreateBindGroup(device_, &gd));
+    EncoderH enc(a.DeviceCreateCommandEncoder(device_, nullptr));
+    WGPURenderPassColorAttachment ca = WGPU_RENDER_PASS_COLOR_ATTACHMENT_INIT;
+    ca.view = c.target_view.get();
+    ca.loadOp = WGPULoadOp_Clear;
+    ca.storeOp = WGPUStoreOp_Discard;
+    WGPURenderPassDescriptor rp = WGPU_RENDER_PASS_DESCRIPTOR_INIT;
+    rp.colorAttachmentCount = 1;
+    rp.colorAttachments = &ca;
+    WGPURenderPassEncoder pass = a.CommandEncoderBeginRenderPass(enc.get(), &rp);
+    a.RenderPassEncoderSetPipeline(pass, c.pipeline.get());
+    a.RenderPassEncoderSetBindGroup(pass, 0, group.get(), 0, nullptr);
+    a.RenderPassEncoderDraw(pass, 3, 1, 0, 0);
+    a.RenderPassEncoderEnd(pass);
+    a.RenderPassEncoderRelease(pass);
+    CommandBufferH cb(a.CommandEncoderFinish(enc.get(), nullptr));
+    WGPUCommandBuffer raw = cb.get();
+    // Queue order puts it after the upload and before any later submission that samples the cube.
+    a.QueueSubmit(queue_, 1, &raw);
 }
 
 void WebGpuDevice::record_readback(WGPUCommandEncoder enc, const rhi::Texture& t, uint32_t mip, uint32_t layer, Readback& out) {

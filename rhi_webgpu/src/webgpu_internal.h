@@ -118,6 +118,9 @@ public:
     WGPUTextureView sampled_view() const;
     // Storage binding: every layer of one mip as the layout's type.
     WGPUTextureView storage_view(uint32_t mip, rhi::TextureType type) const;
+    // Records that `layer` of `mip` was written; true once all six faces of that cube level have
+    // been (WebGpuDevice::refresh_cube_borders).
+    bool note_cube_write(uint32_t mip, uint32_t layer);
 
 private:
     WebGpuDevice& device_;
@@ -126,6 +129,7 @@ private:
     rhi::Format wgpu_format_;
     TextureH texture_;
     mutable std::map<std::string, ViewH> views_;
+    std::vector<uint8_t> faces_written_;  // per mip of a cube: a bit per face written
 };
 
 class WgSampler final : public rhi::Sampler {
@@ -284,6 +288,9 @@ private:
     };
     void submit_buffer(WGPUCommandBuffer cb, rhi::SubmissionId id);
     void throw_if_lost(const std::string& call) const;
+    // SwiftShader: a draw that samples one cube level, so its cross-face borders are prepared
+    // before a compute shader samples it (see cube_border_refresh_).
+    void refresh_cube_borders(const WgTexture& t, uint32_t mip);
 
     rhi::DeviceInfo info_;
     WGPUInstance instance_ = nullptr;
@@ -292,6 +299,19 @@ private:
     WGPUQueue queue_ = nullptr;
     bool float32_filterable_ = false;
     bool timestamps_ = false;
+    // SwiftShader derives the border texels seamless cube filtering reads only when a draw or a
+    // blit reads the image, never for a compute dispatch (rhi_vulkan's do_write_texture has the
+    // same workaround with a blit, which WebGPU lacks): written cube levels get a 1x1 draw.
+    bool cube_border_refresh_ = false;
+    struct CubeRefresh {
+        ModuleH module;
+        LayoutH layout;
+        PipelineLayoutH pipeline_layout;
+        RenderPipelineH pipeline;
+        TextureH target;
+        ViewH target_view;
+        SamplerH sampler;
+    } cube_refresh_;
     uint64_t live_ = 0, allocated_ = 0, peak_ = 0;
     std::vector<rhi::Message> messages_;
     std::vector<std::string> scope_errors_;

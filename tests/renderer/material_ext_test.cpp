@@ -345,8 +345,10 @@ double luminance(glm::dvec3 c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c
 // 2026-12-23: lavapipe and llvmpipe (vulkan, gl-osmesa, gl-egl, identical) 0.59 % and 0.68 %
 // (ior + specular, clearcoat), 0.39 .. 0.78 % (iridescence, anisotropy, 0 nm film), so 3 %;
 // SwiftShader 4.24 % and 3.77 %, 3.30 .. 4.82 %: its interpolation puts a few pixels near the
-// terminator that far off, so it alone is allowed 5 %. A new device gets the tight bound.
-double lit_sphere_bound() { return test::backend_under_test().family == "swiftshader" ? 0.05 : 0.03; }
+// terminator that far off, so it alone is allowed 5 %, directly or under Dawn (the webgpu
+// device: the same rasterizer; Dawn over SwiftShader measured the same worst channels, 4.24 % and
+// 3.77 %, 3.30 .. 4.82 %, on 2026-12-24). A new device gets the tight bound.
+double lit_sphere_bound() { return test::rasterizes_on_swiftshader() ? 0.05 : 0.03; }
 
 // Renders `s` with direct light only on the backend under test and the parity one (parity
 // rule; no stored reference: the truth is the equations) and returns the frame.

@@ -57,6 +57,13 @@ bool live_parity();
 // (compared under an ImageRule, not bit for bit).
 bool parity_is_independent();
 BackendConfig parse_backend(const std::string& name);
+// True when the backend under test rasterizes on SwiftShader: directly (vulkan-swiftshader) or
+// under Dawn (webgpu, whose default adapter is SwiftShader's; on the GPU machine it is not).
+// Bounds set by SwiftShader's own arithmetic (its interpolation) apply to both.
+inline bool rasterizes_on_swiftshader() {
+    const BackendConfig& b = backend_under_test();
+    return b.family == "swiftshader" || (b.family == "dawn" && b.adapter.find("SwiftShader") != std::string::npos);
+}
 // Dawn's Null backend (test device webgpu-null) validates every call and executes none: what a
 // copy or readback returns there is undefined, so contract cases skip their byte comparisons.
 inline bool runs_no_work(const rhi::Device& d) {
