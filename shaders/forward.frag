@@ -122,6 +122,7 @@ struct Direct {
     vec3 diffuse, specular;
 #ifdef HM_MATERIAL_TRANSMISSION
     vec3 transmitted;  // light from behind through the thin wall (hm_ext_transmission_light)
+    vec3 scattered;    // KHR_materials_volume_scatter: irradiance from both sides, sum of E |N.L|
 #endif
 };
 void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float NdotV, float a, vec3 f0, vec3 diffuse_color,
@@ -129,6 +130,7 @@ void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float N
     float NdotL = hm_dot(N, L);
 #ifdef HM_MATERIAL_TRANSMISSION
     if (NdotL <= 0.0) acc.transmitted += hm_ext_transmission_light(g_ext, N, V, L, NdotV, a, radiance);
+    if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u) acc.scattered += radiance * abs(NdotL);
 #endif
 #ifdef HM_MATERIAL_EXT
     // KHR_materials_diffuse_transmission: the Lambertian BTDF's share of a light behind.
@@ -261,6 +263,7 @@ void main() {
     direct.specular = vec3(0.0);
 #ifdef HM_MATERIAL_TRANSMISSION
     direct.transmitted = vec3(0.0);
+    direct.scattered = vec3(0.0);
 #endif
 #ifdef HM_MATERIAL_EXT
     // Lights behind the surface shine through it (specular or diffuse transmission).
@@ -435,6 +438,24 @@ void main() {
         vec3 direct_through = direct.transmitted * hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
         ambient_diffuse *= hm_ext_transmission_weight(g_ext);  // the diffuse transmission's share is in ambient_diffuse already
         transmitted = direct_through + (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * base.rgb * behind;
+        // KHR_materials_volume_scatter (docs/material-extensions.md, a documented approximation):
+        // of the light that enters, the share the medium takes from the straight path,
+        // 1 - T(d) with T the Beer-Lambert transmittance over the refracted length, comes back
+        // out as from a diffuse body whose albedo is the multi-scatter albedo (the text's
+        // "perceived color ... after many bounces"), lit from both sides: every light's
+        // E |N.L| / pi and the mean of the irradiance about N and -N. Isotropic (the anisotropy
+        // washes out over many bounces). In a uniform surround with F = 0 and rho_ms = 1 this
+        // returns the surround (T + (1 - T)), as the medium conserves energy.
+        if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u && d_volume > 0.0) {
+            bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
+            vec3 around = ibl ? (hm_sh_irradiance(global.ibl_sh, hm_rotate_y(N, global.ibl_rotation)) +
+                                 hm_sh_irradiance(global.ibl_sh, hm_rotate_y(-N, global.ibl_rotation))) *
+                                    (0.5 * global.ibl_intensity)
+                              : global.ambient.rgb;
+            vec3 T = hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
+            transmitted += (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * g_ext.ext.scatter.rgb * (vec3(1.0) - T) *
+                           (direct.scattered * (1.0 / HM_PI) + around);
+        }
     }
 #endif
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;

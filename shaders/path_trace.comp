@@ -380,14 +380,51 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint channel = 3u;  // the colour channel of a dispersive path; 3: all
     bool in_medium = false;
     vec3 medium_sigma = vec3(0.0);  // KHR_materials_volume's attenuation coefficient inside
+    vec4 medium_scatter = vec4(0.0);  // KHR_materials_volume_scatter: rgb single-scatter albedo, a: g
 #endif
     for (;;) {
         PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
 #ifdef HM_MATERIAL_EXT
-        // Beer-Lambert along a segment inside a volume (a shadow ray from inside is occluded by
-        // the volume's own boundary, so only path segments are attenuated).
-        if (!shadow && in_medium) throughput *= exp(-medium_sigma * (hit.tri == PT_NO_HIT ? PT_FAR : hit.t));
+        // Along a segment inside a volume (a shadow ray from inside is occluded by the volume's
+        // own boundary, so only path segments are attenuated): Beer-Lambert, or with
+        // KHR_materials_volume_scatter a free flight. The distance is sampled from one channel's
+        // sigma_t, the channel picked in proportion to the throughput (the one-sample model over
+        // the three channels' exponentials: pdf = sum_c w_c sigma_c exp(-sigma_c t)); short of
+        // the boundary the path scatters there (weight sigma_s exp(-sigma_t t) / pdf, then a
+        // Henyey-Greenstein direction), else it reaches the boundary (exp(-sigma_t d) / P(t > d)).
+        if (!shadow && in_medium) {
+            float d = hit.tri == PT_NO_HIT ? PT_FAR : hit.t;
+            float wsum = throughput.x + throughput.y + throughput.z;
+            if (medium_scatter.rgb != vec3(0.0) && wsum > 0.0) {
+                vec3 w = throughput / wsum;
+                float uc = pt_rand(st), uf = pt_rand(st);
+                uint c = uc < w.x ? 0u : uc < w.x + w.y ? 1u : 2u;
+                float t = medium_sigma[c] > 0.0 ? -log(1.0 - uf) / medium_sigma[c] : PT_FAR;
+                if (t < d) {
+                    vec3 tr = exp(-medium_sigma * t);
+                    throughput *= medium_sigma * medium_scatter.rgb * tr / dot(w, medium_sigma * tr);
+                    if (view != VIEW_FULL || bounce > pc.counts.w) break;  // a scattering event is a path vertex
+                    vec3 dir = pt_sample_hg(ray.dir, medium_scatter.a, vec2(pt_rand(st), pt_rand(st)));
+                    ray = pt_make_ray(ray.org + ray.dir * t, dir);
+                    last_pdf = -1.0;  // next-event estimation does not reach into a volume: the light found counts in full
+                    if (bounce >= 3u) {
+                        float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);
+                        if (pt_rand(st) >= q) break;
+                        throughput /= q;
+                    }
+                    t_max = PT_FAR;
+                    ++bounce;
+                    alpha_seed = pt_hash(st);
+                    continue;
+                }
+                vec3 tr = exp(-medium_sigma * d);
+                float p_pass = dot(w, tr);
+                throughput = p_pass > 0.0 ? throughput * tr / p_pass : vec3(0.0);
+            } else {
+                throughput *= exp(-medium_sigma * d);
+            }
+        }
 #endif
         if (shadow) {
             if (hit.tri == PT_NO_HIT) radiance += pending;
@@ -496,6 +533,8 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                     in_medium = s.front;
                     vec4 att = s.ext.ext.attenuation;
                     medium_sigma = att.a > 0.0 ? -log(max(att.rgb, vec3(1e-6))) / att.a : vec3(0.0);
+                    bool scatters = (s.ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u;
+                    medium_scatter = scatters ? vec4(hm_single_scatter_albedo(s.ext.ext.scatter.rgb), s.ext.ext.scatter.a) : vec4(0.0);
                 }
                 if (bounce >= 3u) {
                     float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);

@@ -191,7 +191,9 @@ set(hm_swiftshader_long_cases
     "path tracer: a white metal sphere in a uniform environment equals its background within 1 %"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
-    "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster")
+    "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"
+    "path tracer: light scattered once in a KHR_materials_volume_scatter slab equals the text's single-scattering integral"
+    "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
@@ -270,7 +272,8 @@ hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_t
 target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.
-hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp renderer/path_trace_transmission_test.cpp)
+hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp renderer/path_trace_transmission_test.cpp
+  renderer/volume_scatter_test.cpp)
 target_link_libraries(hm_path_trace_tests PRIVATE hm_test_render_support)
 
 # Issue 16: KHR_lights_punctual point and spot lights, their culling and shadows.

@@ -29,7 +29,7 @@ constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
     {"KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
      "KHR_lights_punctual", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_unlit", "KHR_materials_clearcoat",
      "KHR_materials_sheen", "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_dispersion", "KHR_materials_iridescence",
-     "KHR_materials_anisotropy", "KHR_materials_diffuse_transmission",
+     "KHR_materials_anisotropy", "KHR_materials_diffuse_transmission", "KHR_materials_volume_scatter",
      // Decided at load (docs/gltf-extensions.md): converted or resolved before the renderer sees the scene.
      "KHR_materials_pbrSpecularGlossiness", "EXT_mesh_gpu_instancing", "KHR_node_visibility", "KHR_materials_variants", "EXT_texture_webp",
      "EXT_meshopt_compression", "KHR_meshopt_compression",

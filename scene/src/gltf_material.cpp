@@ -421,6 +421,27 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         // Factor 0 is the core material (the text's mix with weight 0): no bit, no cost.
         if (e.diffuse_transmission > 0.0f) e.used |= MaterialExtensions::kDiffuseTransmission;
     }
+    if (const auto* v = find("KHR_materials_volume_scatter")) {
+        const std::string w = who + " KHR_materials_volume_scatter";
+        // The text renamed the schema's `multiscatterColor` to `multiscatterColorFactor`;
+        // files (and gltf-transform) use both, so both are read, but not together.
+        const bool factor = v->Has("multiscatterColorFactor"), old_name = v->Has("multiscatterColor");
+        if (factor && old_name) ctx.fail(w + " has both multiscatterColorFactor and multiscatterColor (the older name of the same field)");
+        e.multiscatter_color = ext_color(ctx, *v, old_name ? "multiscatterColor" : "multiscatterColorFactor", glm::vec3(0.0f), 1.0f, w);
+        e.multiscatter_color_tex = ext_texture(ctx, images, *v, "multiscatterColorTexture", Srgb, w);
+        // The schema's closed range; the text's (-1, 1) excludes the delta phase functions at
+        // +-1, which the sampler handles (every direction forward or backward).
+        e.scatter_anisotropy = ext_number(ctx, *v, "scatterAnisotropy", 0.0f, -1.0f, 1.0f, w);
+        if (!(e.used & MaterialExtensions::kVolume)) {
+            ctx.warn(w + " has no effect without KHR_materials_volume (a thickness above 0, with KHR_materials_transmission); ignored");
+        } else if (e.multiscatter_color != glm::vec3(0.0f)) {
+            // Multi-scatter albedo 0 maps to single-scatter albedo 0: the absorbing volume it extends.
+            e.used |= MaterialExtensions::kVolumeScatter;
+            if (e.multiscatter_color_tex.valid()) {
+                ctx.warn(w + " multiscatterColorTexture is not sampled yet; multiscatterColorFactor alone sets the medium");
+            }
+        }
+    }
     if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
         ctx.warn(who + " is KHR_materials_unlit and also uses a lit material extension; unlit wins, the others are ignored");
         e.used = MaterialExtensions::kUnlit;

@@ -24,13 +24,14 @@
 #define MATEXT_IRIDESCENCE (1u << 8)
 #define MATEXT_ANISOTROPY (1u << 9)
 #define MATEXT_DIFFUSE_TRANSMISSION (1u << 10)
+#define MATEXT_VOLUME_SCATTER (1u << 11)
 
 // Sheen roughness is clamped like the base roughness: the Charlie distribution's exponent
 // 1 / alpha_g grows without bound at 0 (docs/material-extensions.md).
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
 #define HM_CLEARCOAT_F0 0.04  // the layer's fixed IOR 1.5
 
-struct GPUMaterialExt {           // 128 bytes, std430
+struct GPUMaterialExt {           // 144 bytes, std430
     vec4 specular_color;          // rgb: specularColorFactor, a: specularFactor
     vec4 sheen;                   // rgb: sheenColorFactor, a: sheenRoughnessFactor
     float ior;
@@ -50,6 +51,7 @@ struct GPUMaterialExt {           // 128 bytes, std430
     uint textures;                // which extension textures the material samples
     uint _pad0;
     vec4 diffuse_transmission;    // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
+    vec4 scatter;                 // rgb: multiscatterColorFactor (KHR_materials_volume_scatter), a: scatterAnisotropy
 };
 
 // KHR_materials_ior: f0 of a dielectric of this IOR in air; ior 0 reads as f0 = 1.
@@ -285,6 +287,15 @@ float hm_transmission_btdf(float NdotV, float NdotL, float NdotH, float HdotV, f
 vec3 hm_volume_attenuation(vec3 color, float distance, float d) {
     if (distance <= 0.0) return vec3(1.0);
     return pow(max(color, vec3(0.0)), vec3(d / distance));
+}
+
+// KHR_materials_volume_scatter: the single-scatter albedo rho_ss = sigma_s / sigma_t from the
+// multi-scatter albedo rho_ms by the text's mapping (Kulla and Conty 2017):
+// 1 - (4.09712 + 4.20863 rho_ms - sqrt(9.59217 + 41.6808 rho_ms + 17.7126 rho_ms^2))^2.
+vec3 hm_single_scatter_albedo(vec3 ms) {
+    vec3 m = clamp(ms, vec3(0.0), vec3(1.0));
+    precise vec3 r = vec3(4.09712) + vec3(4.20863) * m - sqrt(vec3(9.59217) + vec3(41.6808) * m + vec3(17.7126) * m * m);
+    return clamp(vec3(1.0) - r * r, vec3(0.0), vec3(1.0));
 }
 
 // KHR_materials_dispersion: n(lambda) = max(n_d + (n_d - 1) / V_d (523655 / lambda^2 - 1.5168), 1)

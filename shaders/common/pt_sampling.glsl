@@ -47,6 +47,23 @@ float pt_vndf_pdf(float NdotV, float NdotH, float a) {
     return D_GGX(NdotH, a) * pt_g1(NdotV, a) / (4.0 * NdotV);
 }
 
+// A new direction at a scattering event of KHR_materials_volume_scatter, from the
+// Henyey-Greenstein phase function about the travel direction `fwd`: the text's
+// p(v, l; g) = (1 - g^2) / (4 pi (1 + g^2 + 2 g v.l)^(3/2)) with v = -fwd, so g > 0 scatters
+// forward. The sample is exact (inverse CDF of cos theta = fwd.l), so phase / pdf = 1.
+vec3 pt_sample_hg(vec3 fwd, float g, vec2 u) {
+    float c;
+    if (abs(g) < 1e-3) {
+        c = 1.0 - 2.0 * u.x;
+    } else {
+        float q = (1.0 - g * g) / (1.0 - g + 2.0 * g * u.x);
+        c = (1.0 + g * g - q * q) / (2.0 * g);
+    }
+    c = clamp(c, -1.0, 1.0);
+    float sn = sqrt(max(0.0, 1.0 - c * c)), phi = 2.0 * HM_PI * u.y;
+    return hm_to_world(vec3(sn * cos(phi), sn * sin(phi), c), fwd);
+}
+
 // ---- Environment --------------------------------------------------------------------------------
 // Radiance from world direction d, as the skybox shows it.
 vec3 pt_env_radiance(vec3 d) { return textureLod(pt_env, hm_rotate_y(d, global.ibl_rotation), 0.0).rgb * global.ibl_intensity; }

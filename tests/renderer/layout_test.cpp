@@ -161,6 +161,7 @@ TEST_CASE("GPUMaterialExt matches the forward pass's (extension, transmission) a
         CHECK_OFFSET(b, renderer::GPUMaterialExt, anisotropy_direction);
         CHECK_OFFSET(b, renderer::GPUMaterialExt, textures);
         CHECK_OFFSET(b, renderer::GPUMaterialExt, diffuse_transmission);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, scatter);
     }
     // The base variant has no extension record at all: scenes without extensions pay nothing.
     const auto* base = shaders::builtin_shader("forward.frag");

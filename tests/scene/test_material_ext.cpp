@@ -78,13 +78,13 @@ TEST_CASE("KHR_materials extensions: out-of-range values fail naming the materia
 TEST_CASE("KHR_materials extensions: an unsupported required one is an error naming it, an optional one a warning",
           "[gltf][material-ext]") {
     using Catch::Matchers::Contains;
-    // KHR_materials_volume_scatter is a Khronos extension the renderer does not implement.
-    const std::string vs = R"("KHR_materials_volume_scatter")";
-    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_volume_scatter":{})", vs, vs)),
-                      Contains("requires extension KHR_materials_volume_scatter") && Contains("KHR_materials_sheen"));
-    const scene::Scene s = load(gltf_with(R"("KHR_materials_volume_scatter":{})", vs));
+    // KHR_materials_sss (a Khronos draft) is an extension the renderer does not implement.
+    const std::string vs = R"("KHR_materials_sss")";
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_sss":{})", vs, vs)),
+                      Contains("requires extension KHR_materials_sss") && Contains("KHR_materials_sheen"));
+    const scene::Scene s = load(gltf_with(R"("KHR_materials_sss":{})", vs));
     bool warned = false;
-    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_volume_scatter is ignored") != std::string::npos;
+    for (const auto& w : s.warnings) warned |= w.find("KHR_materials_sss is ignored") != std::string::npos;
     CHECK(warned);
     // An extension texture is a textureInfo like the core ones: a bad index fails naming the field.
     CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_clearcoat":{"clearcoatFactor":1,"clearcoatTexture":{"index":0}})")),
@@ -211,4 +211,49 @@ TEST_CASE("KHR_materials_diffuse_transmission: values, defaults, textures and ra
     CHECK_THROWS_WITH(
         load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1,"diffuseTransmissionTexture":{"index":3}})")),
         Contains("'coat'") && Contains("KHR_materials_diffuse_transmission diffuseTransmissionTexture") && Contains("index out of range"));
+}
+
+TEST_CASE("KHR_materials_volume_scatter: values, defaults, the older field name, ranges and the volume it needs", "[gltf][material-ext]") {
+    using Catch::Matchers::Contains;
+    using X = scene::MaterialExtensions;
+    const std::string volume = R"("KHR_materials_transmission":{"transmissionFactor":1},"KHR_materials_volume":{"thicknessFactor":0.5},)";
+    const std::string used = R"("KHR_materials_transmission","KHR_materials_volume","KHR_materials_volume_scatter")";
+    const scene::Scene s = load(gltf_with(
+        volume + R"("KHR_materials_volume_scatter":{"multiscatterColorFactor":[0.572,0.227,0.075],"scatterAnisotropy":-0.3})", used));
+    const X& e = s.materials[0].ext;
+    CHECK(e.used == (X::kTransmission | X::kVolume | X::kVolumeScatter));
+    CHECK(e.multiscatter_color == glm::vec3(0.572f, 0.227f, 0.075f));
+    CHECK(e.scatter_anisotropy == -0.3f);
+    CHECK(s.warnings.empty());  // supported: no "ignored" warning
+    // The schema's older name of the colour reads the same; both at once is an error.
+    const scene::Scene o = load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"multiscatterColor":[1,0.5,0.25]})"));
+    CHECK(o.materials[0].ext.multiscatter_color == glm::vec3(1.0f, 0.5f, 0.25f));
+    CHECK(o.materials[0].ext.scatter_anisotropy == 0.0f);  // the default: isotropic
+    CHECK_THROWS_WITH(
+        load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"multiscatterColor":[1,1,1],"multiscatterColorFactor":[1,1,1]})")),
+        Contains("'coat'") && Contains("both multiscatterColorFactor and multiscatterColor"));
+    // The default colour 0 is single-scatter albedo 0: the absorbing volume alone, no bit.
+    CHECK(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{})")).materials[0].ext.used == (X::kTransmission | X::kVolume));
+    // Ranges: the colour in [0, 1], g in [-1, 1] (the schema), numbers only.
+    CHECK_THROWS_WITH(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"multiscatterColorFactor":[0.5,1.5,0]})")),
+                      Contains("'coat' KHR_materials_volume_scatter multiscatterColorFactor[1]") && Contains("[0, 1"));
+    CHECK_THROWS_WITH(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"scatterAnisotropy":-1.01})")),
+                      Contains("'coat' KHR_materials_volume_scatter scatterAnisotropy") && Contains("[-1"));
+    CHECK_THROWS_WITH(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"scatterAnisotropy":"forward"})")),
+                      Contains("scatterAnisotropy is not a number"));
+    CHECK_THROWS_WITH(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"multiscatterColorFactor":[1,1]})")),
+                      Contains("multiscatterColorFactor must be an array of 3"));
+    CHECK(load(gltf_with(volume + R"("KHR_materials_volume_scatter":{"scatterAnisotropy":1})")).materials[0].ext.scatter_anisotropy ==
+          1.0f);
+    // Without a volume (no thickness, or no transmission) it has nothing to scatter in: a warning.
+    for (const std::string& no_volume :
+         {std::string(R"("KHR_materials_transmission":{"transmissionFactor":1},)"),
+          std::string(R"("KHR_materials_transmission":{"transmissionFactor":1},"KHR_materials_volume":{},)")}) {
+        const scene::Scene w = load(gltf_with(no_volume + R"("KHR_materials_volume_scatter":{"multiscatterColorFactor":[1,1,1]})"));
+        CHECK((w.materials[0].ext.used & X::kVolumeScatter) == 0u);
+        bool warned = false;
+        for (const auto& m : w.warnings)
+            warned |= m.find("KHR_materials_volume_scatter has no effect without KHR_materials_volume") != std::string::npos;
+        CHECK(warned);
+    }
 }

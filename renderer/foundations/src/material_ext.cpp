@@ -14,7 +14,8 @@ static_assert(kMatExtIor == scene::MaterialExtensions::kIor && kMatExtSpecular =
               kMatExtVolume == scene::MaterialExtensions::kVolume && kMatExtDispersion == scene::MaterialExtensions::kDispersion &&
               kMatExtIridescence == scene::MaterialExtensions::kIridescence &&
               kMatExtAnisotropy == scene::MaterialExtensions::kAnisotropy &&
-              kMatExtDiffuseTransmission == scene::MaterialExtensions::kDiffuseTransmission);
+              kMatExtDiffuseTransmission == scene::MaterialExtensions::kDiffuseTransmission &&
+              kMatExtVolumeScatter == scene::MaterialExtensions::kVolumeScatter);
 
 std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e) {
     return {&e.specular_tex,
@@ -125,7 +126,8 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
                        .anisotropy_direction = glm::vec2(std::cos(e.anisotropy_rotation), std::sin(e.anisotropy_rotation)),
                        .textures = ext_texture_bits(e),
                        ._pad0 = 0,
-                       .diffuse_transmission = glm::vec4(e.diffuse_transmission_color, e.diffuse_transmission)});
+                       .diffuse_transmission = glm::vec4(e.diffuse_transmission_color, e.diffuse_transmission),
+                       .scatter = glm::vec4(e.multiscatter_color, e.scatter_anisotropy)});
     }
     return out;
 }
@@ -149,7 +151,8 @@ std::string material_ext_names(uint32_t bits) {
                                                                   {kMatExtDispersion, "dispersion"},
                                                                   {kMatExtIridescence, "iridescence"},
                                                                   {kMatExtAnisotropy, "anisotropy"},
-                                                                  {kMatExtDiffuseTransmission, "diffuse transmission"}};
+                                                                  {kMatExtDiffuseTransmission, "diffuse transmission"},
+                                                                  {kMatExtVolumeScatter, "volume scatter"}};
     std::string out;
     for (const auto& [bit, name] : kNames)
         if (bits & bit) out += (out.empty() ? "" : ", ") + std::string(name);

@@ -126,6 +126,7 @@ struct MaterialExtensions {
         kIridescence = 1u << 8,
         kAnisotropy = 1u << 9,
         kDiffuseTransmission = 1u << 10,
+        kVolumeScatter = 1u << 11,
     };
     uint32_t used = 0;
     float ior = 1.5f;                    // KHR_materials_ior (0 allowed: f0 = 1)
@@ -163,6 +164,9 @@ struct MaterialExtensions {
     TextureRef diffuse_transmission_tex;         // A: diffuse transmission
     glm::vec3 diffuse_transmission_color{1.0f};  // diffuseTransmissionColorFactor
     TextureRef diffuse_transmission_color_tex;   // sRGB, RGB: colour of the transmitted light
+    glm::vec3 multiscatter_color{0.0f};          // KHR_materials_volume_scatter multiscatterColorFactor
+    TextureRef multiscatter_color_tex;           // sRGB, RGB: multi-scatter albedo at the entry point
+    float scatter_anisotropy = 0.0f;             // scatterAnisotropy: Henyey-Greenstein g in [-1, 1]
 };
 
 struct Material {

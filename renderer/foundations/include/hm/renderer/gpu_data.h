@@ -151,8 +151,9 @@ struct GPUMaterialExt {
     uint32_t textures;               // which extension textures the material samples: 1 << kExtTex*
     uint32_t _pad0;
     glm::vec4 diffuse_transmission;  // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
+    glm::vec4 scatter;               // rgb: multiscatterColorFactor (KHR_materials_volume_scatter), a: scatterAnisotropy
 };
-static_assert(sizeof(GPUMaterialExt) == 128);
+static_assert(sizeof(GPUMaterialExt) == 144);
 static_assert(offsetof(GPUMaterialExt, sheen) == 16);
 static_assert(offsetof(GPUMaterialExt, ior) == 32);
 static_assert(offsetof(GPUMaterialExt, flags) == 44);
@@ -162,12 +163,14 @@ static_assert(offsetof(GPUMaterialExt, iridescence) == 76);
 static_assert(offsetof(GPUMaterialExt, anisotropy_direction) == 96);
 static_assert(offsetof(GPUMaterialExt, textures) == 104);
 static_assert(offsetof(GPUMaterialExt, diffuse_transmission) == 112);
+static_assert(offsetof(GPUMaterialExt, scatter) == 128);
 // The buffer (MaterialExtBuffer) starts with the 16 x 16 sheen albedo table, then the records.
 constexpr size_t kMaterialExtTableBytes = 256 * sizeof(float);
 // MATEXT_* of material_ext.glsl; the same bits as scene::MaterialExtensions::Bit.
 constexpr uint32_t kMatExtIor = 1u << 0, kMatExtSpecular = 1u << 1, kMatExtUnlit = 1u << 2, kMatExtClearcoat = 1u << 3,
                    kMatExtSheen = 1u << 4, kMatExtTransmission = 1u << 5, kMatExtVolume = 1u << 6, kMatExtDispersion = 1u << 7,
-                   kMatExtIridescence = 1u << 8, kMatExtAnisotropy = 1u << 9, kMatExtDiffuseTransmission = 1u << 10;
+                   kMatExtIridescence = 1u << 8, kMatExtAnisotropy = 1u << 9, kMatExtDiffuseTransmission = 1u << 10,
+                   kMatExtVolumeScatter = 1u << 11;
 
 // KHR_texture_transform + texCoord of each material texture: for texture t,
 // rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, 0).
