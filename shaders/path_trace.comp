@@ -29,6 +29,17 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #define HM_MATERIAL_EXT_BINDING 15
 #endif
 #include "material_ext.glsl"
+#ifdef HM_MATERIAL_EXT
+// The extension textures (docs/material-extensions.md, "Extension textures"), from the same
+// slots, channels and transforms as the forward pass's set 3, read from the texel buffer:
+// surface_at fills pt_ext_texel in the loop that samples the core textures (one pt_sample call
+// site: every call is inlined), then hm_ext_textures reads it.
+vec4 pt_ext_texel[14];
+vec4 pt_ext_row(uint material, uint slot, uint k) { return uintBitsToFloat(pt_material_tex[material * PT_TEX_STRIDE + PT_EXT_ROW + 2u * slot + k]); }
+#define HM_EXT_TEXEL(tex, slot, fallback) pt_ext_texel[slot]
+#define HM_EXT_ROW(slot, k) pt_ext_row(material, slot, k)
+#include "material_ext_texture_values.glsl"
+#endif
 
 layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
 layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
@@ -111,9 +122,28 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     uvs.dx1 = vec2(g1, 0.0);
     uvs.dy1 = vec2(0.0, g1);
 
-    // One pt_sample call site for all material textures (every call is inlined).
+    // One pt_sample call site for all material textures (every call is inlined): the five core
+    // ones, then (extension variant) the extension textures the material samples.
     vec4 texel[5];
-    for (uint t = 0u; t < 5u; ++t) texel[t] = t == TEX_OCCLUSION ? vec4(1.0) : pt_sample(material, t, hm_material_uv(material, t, uvs));
+#ifdef HM_MATERIAL_EXT
+    GPUMaterialExt ext_rec = material_ext[material];
+    const uint ext_bits = ext_rec.textures;
+    const uint n_tex = ext_bits != 0u ? PT_EXT_SLOT + EXTTEX_COUNT : 5u;
+#else
+    const uint n_tex = 5u;
+#endif
+    for (uint t = 0u; t < n_tex; ++t) {
+        if (t < 5u) {
+            texel[t] = t == TEX_OCCLUSION ? vec4(1.0) : pt_sample(material, t, hm_material_uv(material, t, uvs));
+            continue;
+        }
+#ifdef HM_MATERIAL_EXT
+        uint slot = t - PT_EXT_SLOT;
+        pt_ext_texel[slot] = vec4(1.0);
+        if ((ext_bits & (1u << slot)) != 0u)
+            pt_ext_texel[slot] = pt_sample(material, t, hm_transform_uv(pt_ext_row(material, slot, 0u), pt_ext_row(material, slot, 1u), uvs));
+#endif
+    }
     vec4 base = texel[TEX_BASE_COLOR] * m.base_color_factor * color;
     vec4 mr = texel[TEX_METALLIC_ROUGHNESS];
     s.metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
@@ -134,7 +164,15 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.NdotV = max(hm_dot(N, -ray.dir), HM_MIN_NDOTV);
     s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
 #ifdef HM_MATERIAL_EXT
-    s.ext = hm_ext_surface(material_ext[material], base.rgb, s.metallic, n_interp, -ray.dir);
+    vec3 Nc = n_interp;  // the coat's normal: before normal mapping, or its own texture in the same frame
+    if (ext_bits != 0u) {
+        HmExtTextureValues ext_tex = hm_ext_textures(material, ext_bits, uvs);
+        float thickness = ext_rec.thickness;
+        hm_apply_ext_textures(ext_rec, ext_tex);
+        ext_rec.thickness = thickness;  // the volume text: ray tracers ignore the thickness texture (they trace the distance)
+        if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(n_interp, tangent, ext_tex.clearcoat_normal);
+    }
+    s.ext = hm_ext_surface(ext_rec, base.rgb, s.metallic, Nc, -ray.dir);
     hm_ext_anisotropy_frame(s.ext, N, tangent, vec3(1.0, 0.5, 1.0));  // the anisotropic lobe's tangent frame
     s.front = front;
     // KHR_materials_transmission: the dielectric's transmitted share, sampled on its own (no

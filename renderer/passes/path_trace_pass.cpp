@@ -114,19 +114,6 @@ ReferenceInfo PathTracePass::info() const { return scene_ ? scene_->info : Refer
 
 void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environment_cube, uint64_t generation) {
     if (scene_ && scene_generation_ == generation) return;
-    // The tracer reads the KHR_materials factors, not the extensions' textures (its texel-buffer
-    // sampling does not have their slots yet: docs/material-extensions.md). A truth must not be
-    // wrong, so a scene whose materials sample one is refused, naming them.
-    uint32_t ext_textures = 0;
-    std::string textured;
-    for (const scene::Material& m : s.materials)
-        if (const uint32_t bits = ext_texture_bits(m.ext)) {
-            ext_textures |= bits;
-            if (textured.empty()) textured = "'" + m.name + "'";
-        }
-    if (ext_textures)
-        throw rhi::Error(s.name + ": the path-traced reference does not sample the material extensions' textures yet (" +
-                         material_ext_texture_names(ext_textures) + "; material " + textured + "); render this scene with the raster view");
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;
@@ -253,23 +240,40 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         }
         if (texels.size() * 4 > kMaxStorageBytes) break;  // upload() below reports it
     }
+    // Per material (pt_scene.glsl, PT_TEX_STRIDE): the five core textures' (image, sampler bits);
+    // with the extension variant also the fourteen extension textures' (the same slots as the
+    // forward pass's set 3, PT_EXT_SLOT) and their transform rows as float bits (PT_EXT_ROW), so
+    // the tracer samples every texture the raster samples from the one texel buffer.
+    const std::vector<scene::Material> mats = materials_with_default(s);
+    uint32_t used = 0;
+    for (const auto& m : mats) used |= m.ext.used;
+    auto slot_of = [&](const scene::TextureRef& t, bool sampled) {
+        const bool ok = sampled && t.valid() && size_t(t.image) < s.images.size();
+        const scene::SamplerInfo si =
+            t.sampler >= 0 && size_t(t.sampler) < s.samplers.size() ? s.samplers[t.sampler] : scene::SamplerInfo{};
+        return glm::uvec4(ok ? uint32_t(t.image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0);
+    };
+    const std::vector<GPUExtTextureTransforms> ext_rows = used ? ext_texture_transforms(mats) : std::vector<GPUExtTextureTransforms>{};
     std::vector<glm::uvec4> slots;
-    for (const auto& m : materials_with_default(s))
-        for (const scene::TextureRef* t : {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex}) {
-            const bool ok = t->valid() && size_t(t->image) < s.images.size();
-            const scene::SamplerInfo si =
-                t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};
-            slots.push_back(glm::uvec4(ok ? uint32_t(t->image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0));
+    for (size_t i = 0; i < mats.size(); ++i) {
+        const scene::Material& m = mats[i];
+        for (const scene::TextureRef* t : {&m.base_color, &m.normal, &m.metallic_roughness, &m.occlusion, &m.emissive_tex})
+            slots.push_back(slot_of(*t, true));
+        if (!used) continue;
+        const uint32_t bits = ext_texture_bits(m.ext);
+        const auto refs = ext_texture_refs(m.ext);
+        for (uint32_t k = 0; k < kMaterialExtTextureCount; ++k) slots.push_back(slot_of(*refs[k], (bits >> k) & 1u));
+        for (const glm::vec4& row : ext_rows[i].rows) {
+            glm::uvec4 u;
+            std::memcpy(&u, &row, sizeof(u));
+            slots.push_back(u);
         }
+    }
+    static_assert(5 + kMaterialExtTextureCount + 2 * kMaterialExtTextureCount == 47, "PT_TEX_STRIDE of pt_scene.glsl");
     data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
-    {
-        const std::vector<scene::Material> mats = materials_with_default(s);
-        uint32_t used = 0;
-        for (const auto& m : mats) used |= m.ext.used;
-        if (used) {
-            const std::vector<std::byte> ext = material_ext_buffer_data(mats);
-            data->material_ext = upload(ext.data(), ext.size(), "material extensions");
-        }
+    if (used) {
+        const std::vector<std::byte> ext = material_ext_buffer_data(mats);
+        data->material_ext = upload(ext.data(), ext.size(), "material extensions");
     }
     data->images = upload(images.data(), images.size() * sizeof(glm::uvec4), "image table");
     data->texels = upload(texels.data(), texels.size() * 4, "texels");

@@ -23,7 +23,18 @@ layout(set = 3, binding = 1, std430) readonly buffer PtTriangles { vec4 pt_tris[
 layout(set = 3, binding = 2, std430) readonly buffer PtVertices { float pt_vertices[]; }; // scene::Vertex, 18 floats
 layout(set = 3, binding = 3, std430) readonly buffer PtIndices { uint pt_indices[]; };
 layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceData pt_instances[]; };
-layout(set = 3, binding = 5, std430) readonly buffer PtMaterialTextures { uvec4 pt_material_tex[]; };  // 5 per material: (image, sampler bits)
+// Per material: the 5 core textures' (image, sampler bits); the material-extension variant
+// (path_trace_ext.comp) then has the 14 extension textures' (PT_EXT_SLOT + slot, the
+// EXTTEX_* slots of material_ext_texture_values.glsl) and their 28 GPUExtTextureTransforms rows
+// as float bits (PT_EXT_ROW + row): 47 entries a material (renderer/passes/path_trace_pass.cpp).
+#ifdef HM_MATERIAL_EXT
+#define PT_TEX_STRIDE 47u
+#else
+#define PT_TEX_STRIDE 5u
+#endif
+#define PT_EXT_SLOT 5u
+#define PT_EXT_ROW 19u
+layout(set = 3, binding = 5, std430) readonly buffer PtMaterialTextures { uvec4 pt_material_tex[]; };
 layout(set = 3, binding = 6, std430) readonly buffer PtImages { uvec4 pt_images[]; };     // (first texel, width, height, mips | srgb << 16)
 layout(set = 3, binding = 7, std430) readonly buffer PtTexels { uint pt_texels[]; };      // RGBA8
 layout(set = 3, binding = 8, std430) readonly buffer PtEnvCdf { float pt_env_cdf[]; };    // rows (6n), then each row's texels (n)
@@ -131,7 +142,7 @@ vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
 // over levels and taps with one texel fetch in the body: SwiftShader and Mesa inline every
 // call, and the tracer calls this at every hit and in every alpha test.
 vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
-    uvec4 slot = pt_material_tex[material * 5u + tex];
+    uvec4 slot = pt_material_tex[material * PT_TEX_STRIDE + tex];
     if (slot.x == PT_NO_TEXTURE) return tex == TEX_NORMAL ? vec4(0.5, 0.5, 1.0, 1.0) : vec4(1.0);
     uvec4 img = pt_images[slot.x];
     uint bits = slot.y;

@@ -284,6 +284,33 @@ TEST_CASE("diffuse transmission: the path tracer's sheets lit from behind and in
     CHECK(n > 400);
     CHECK(worst < 0.01);
 
+    // Its two textures, sampled from the tracer's texel buffer (issue 32): the factor-only truth
+    // of their products, as for the raster above.
+    Sheets tex = sheets(1.0f, true, kFromBehind);
+    Sheets tex_truth = sheets(1.0f, true, kFromBehind);
+    auto texel = [](std::vector<uint8_t> rgba, scene::ColorSpace cs, const char* what) {
+        scene::Image i;
+        i.width = i.height = 1;
+        i.rgba8 = std::move(rgba);
+        i.color_space = cs;
+        i.source = what;
+        return i;
+    };
+    tex.scene.images = {texel({0, 0, 0, 153}, scene::ColorSpace::Linear, "diffuse transmission texel"),
+                        texel({255, 128, 64, 255}, scene::ColorSpace::Srgb, "diffuse transmission colour texel")};
+    const auto srgb = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+    const glm::dvec3 colour_texel(srgb(1.0), srgb(128.0 / 255.0), srgb(64.0 / 255.0));
+    for (size_t i = 0; i < tex.scene.materials.size(); ++i) {
+        scene::MaterialExtensions& e = tex.scene.materials[i].ext;
+        e.diffuse_transmission_tex.image = 0;
+        e.diffuse_transmission_color_tex.image = 1;
+        scene::MaterialExtensions& te = tex_truth.quads[i].m.ext;
+        te.diffuse_transmission = float(153.0 / 255.0);
+        te.diffuse_transmission_color = glm::vec3(glm::dvec3(te.diffuse_transmission_color) * colour_texel);
+    }
+    check_quads("path tracer, textured, lit from behind", tex_truth, v.trace(tex.scene, settings_for(), 4), 0.01,
+                [](const scene::Material& m, glm::dvec3 V) { return expected(m, V, kFromBehind); });
+
     // Ambient light L_e = 1 and no lights: the Lambertian BRDF and BTDF each integrate to their
     // colour over their hemisphere. The "no Fresnel" quad (specularFactor 0) has no other term.
     Sheets t = sheets(0.6f, true, kFromBehind);

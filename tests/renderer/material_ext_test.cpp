@@ -902,21 +902,76 @@ TEST_CASE("material extension textures: only materials that sample one get a set
     const test::Frame plain = test::render_frame(*d, off, direct_only(), 32, 32);
     CHECK(test::pass_reason(plain.result, "forward").find("extension textures") == std::string::npos);
 
-    // The path-traced reference reads factors only: a scene that samples an extension texture
-    // is refused with an error naming the textures and a material, and the raster view goes on.
-    renderer::Renderer r(*d);
-    r.set_scene(s);
-    auto out = d->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                  .width = 32,
-                                  .height = 32,
-                                  .usage = rhi::kTextureRenderTarget,
-                                  .name = "ext textures reference"});
-    const renderer::CameraView cam = test::scene_camera(s, 32, 32);
-    renderer::ReferenceSettings ref;
-    ref.samples = 1;
-    CHECK_THROWS_WITH(r.render_reference(cam, direct_only(), ref, *out),
-                      Catch::Matchers::Contains("does not sample the material extensions' textures") &&
-                          Catch::Matchers::Contains("clearcoat") && Catch::Matchers::Contains("material '"));
-    CHECK_NOTHROW(r.render(cam, direct_only(), *out));
     test::require_no_messages(*d, "material extension textures: groups");
+}
+
+// The path tracer samples the same slots from its texel buffer (issue 32): direct light only,
+// one delta light and no environment, so a pixel's samples differ only by their jitter, which
+// the same seed repeats in every render; away from the equator every sample of a pixel meets
+// one half, so each traced pixel equals the trace of its half's factor-only material (the
+// products computed on the CPU), up to float rounding. The factor-only tracer is checked against
+// the equations by "the path-traced reference's spheres ..." above.
+TEST_CASE("material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace",
+          "[correctness][material-ext][path-trace]") {
+    test::TempDir dir("ext-textures-traced");
+    const glm::vec3 light_dir = glm::normalize(glm::vec3(-1.0f, -0.6f, -0.8f));
+    const scene::Scene textured = with_light_and_camera(scene::load_gltf(write_textured_gltf(dir)), light_dir, 3.0f);
+    scene::Scene halves[2] = {textured, textured};
+    for (int h = 0; h < 2; ++h)
+        for (int i = 0; i < kTexSpheres; ++i) halves[h].materials[size_t(i)] = factor_only(textured.materials[size_t(i)], i, h == 0);
+    constexpr uint32_t kW = kTexW / 2, kH = kTexH / 2;
+    auto trace = [&](rhi::Device& d, const scene::Scene& s, renderer::FrameResult* f) {
+        renderer::Renderer r(d);
+        r.set_scene(s, test::small_bake());
+        auto out = d.create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "out"});
+        renderer::ReferenceSettings ref;
+        ref.samples = 4;
+        ref.max_bounces = 0;
+        const renderer::FrameResult fr = r.render_reference(test::scene_camera(s, kW, kH), direct_only(), ref, *out);
+        if (f) *f = fr;
+        return test::read_image(d, *r.hdr());
+    };
+    renderer::FrameResult f;
+    const Image got = test::render_parity(
+        "material-ext-textures-traced", [&](rhi::Device& d) { return trace(d, textured, &f); }, 1e-4f,
+        {0.05f, 0.05f, "path tracer on an independent implementation: where a float result differs, a path takes another branch"},
+        test::StoredReference::None);  // checked against the factor-only traces below
+    CHECK(test::pass_reason(f, "path_trace").find("variant: material extensions") != std::string::npos);
+    auto d = test::make_device(test::backend_under_test());
+    const Image half[2] = {trace(*d, halves[0], nullptr), trace(*d, halves[1], nullptr)};
+    const Camera cam = camera_of(textured, kW, kH);
+    const glm::dvec3 L = -glm::dvec3(light_dir);
+    for (int i = 0; i < kTexSpheres; ++i) {
+        if (i == 4) continue;  // the clearcoat normal has no factor form (the raster case checks it against the equations)
+        uint64_t checked = 0, off = 0;
+        double worst = 0.0, differ = 0.0;
+        for (uint32_t y = 0; y < kH; ++y)
+            for (uint32_t x = 0; x < kW; ++x) {
+                const Ray r = pixel_ray(cam, x, y, kW, kH);
+                const glm::dvec3 c(double(i - 2), 0.0, 0.0);
+                const double t = hit_sphere(r, c, 0.45);
+                if (t < 0.0) continue;
+                const glm::dvec3 N = glm::normalize(r.o + t * r.d - c), V = -r.d;
+                if (glm::dot(N, V) < 0.3 || glm::dot(N, L) < 0.1 || std::fabs(N.y) < 0.2) continue;
+                const int h = N.y > 0.0 ? 0 : 1;
+                for (uint32_t ch = 0; ch < 3; ++ch) {
+                    const double want = half[h].channel(x, y, ch), err = std::fabs(got.channel(x, y, ch) - want) / std::max(want, 0.01);
+                    const double other = half[1 - h].channel(x, y, ch);
+                    worst = std::max(worst, err);
+                    differ = std::max(differ, std::fabs(other - want) / std::max(want, 0.01));
+                    if (err > 0.002) ++off;
+                }
+                ++checked;
+            }
+        std::printf(
+            "[material-ext-textures] traced %s sphere %d (%s): %llu pixels, %llu channels off by > 0.2 %%, worst %.6f "
+            "(the other half's material: up to %.3f)\n",
+            test::backend_under_test().name.c_str(), i, textured.materials[size_t(i)].name.c_str(), (unsigned long long)checked,
+            (unsigned long long)off, worst, differ);
+        CHECK(checked > 60);
+        CHECK(off == 0);
+        CHECK(differ > 0.05);  // the halves differ: an unsampled texture cannot pass
+    }
+    test::require_no_messages(*d, "material extension textures: traced");
 }
