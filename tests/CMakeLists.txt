@@ -181,7 +181,7 @@ set(hm_webgpu_renderer_cases
     "frames in flight 1, 2 and 3 render identical images, each frame its own"
     "frame graph: a write makes a new version, and reading or writing an older one is refused"
     "texture pool: the generation changes exactly when the texture is re-created")
-# The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
+# The path tracer's long cases (9-120 s each on SwiftShader, about 400 s of the suite
 # there) run the same SPIR-V on lavapipe, on llvmpipe through EGL, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
 # is about Mesa's limiter, which SwiftShader does not have.
@@ -193,7 +193,8 @@ set(hm_swiftshader_long_cases
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"
     "path tracer: light scattered once in a KHR_materials_volume_scatter slab equals the text's single-scattering integral"
-    "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment")
+    "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
+    "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
