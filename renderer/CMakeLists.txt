@@ -40,6 +40,6 @@ add_library(hm_renderer_passes STATIC
 target_include_directories(hm_renderer_passes PUBLIC passes)
 target_link_libraries(hm_renderer_passes PUBLIC hm_renderer_foundations PRIVATE hm_shaders)
 
-add_library(hm_renderer STATIC orchestrator/src/renderer.cpp)
+add_library(hm_renderer STATIC orchestrator/src/renderer.cpp orchestrator/src/pass_table.cpp)
 target_include_directories(hm_renderer PUBLIC orchestrator/include)
 target_link_libraries(hm_renderer PUBLIC hm_renderer_foundations PRIVATE hm_renderer_passes hm_shaders)

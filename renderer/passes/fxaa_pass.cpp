@@ -26,10 +26,6 @@ rhi::TextureDesc FxaaPass::input_desc(const FrameInputs& in, rhi::Format output_
 }
 
 FgPass<FxaaData> FxaaPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture input, FgTexture output, rhi::Format output_format) {
-    if (!in.settings.fxaa)  // reported as culled; declares nothing
-        return graph.add_pass<FxaaData>(
-            "fxaa", PassKind::Render, need(in), [](PassBuilder&, FxaaData&) {},
-            [](rhi::CommandList&, const PassContext&, const FxaaData&) {});
     return graph.add_pass<FxaaData>(
         "fxaa", PassKind::Render, need(in),
         [&](PassBuilder& b, FxaaData& data) {

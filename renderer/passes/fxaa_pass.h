@@ -3,7 +3,8 @@
 // whether the edge runs horizontally or vertically, walk along it to both ends, and resample the
 // pixel toward the neighbouring side by how far it sits from the nearer end (plus a sub-pixel
 // blend for single-pixel features). Tonemapping then writes an intermediate "ldr" target and
-// this pass writes the output. Exists only when RenderSettings::fxaa is on.
+// this pass writes the output. Added only when RenderSettings::fxaa is on (otherwise the report's
+// row says why: need(), pass_table.h).
 #pragma once
 
 #include "pass_common.h"
@@ -21,7 +22,7 @@ public:
     static PassNeed need(const FrameInputs& in);
     // The intermediate target tonemapping writes when FXAA runs (the output's format, sampled).
     static rhi::TextureDesc input_desc(const FrameInputs& in, rhi::Format output_format);
-    // Without RenderSettings::fxaa the pass declares nothing (input and output may be invalid).
+    // Called only with RenderSettings::fxaa on.
     FgPass<FxaaData> add(FrameGraph& graph, const FrameInputs& in, FgTexture input, FgTexture output, rhi::Format output_format);
     void rebuild_pipelines() { pipeline_.reset(); }
 

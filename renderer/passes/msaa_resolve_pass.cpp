@@ -8,17 +8,16 @@ struct ResolveData {
 };
 }  // namespace
 
+PassNeed MsaaResolvePass::need(const FrameInputs& in) {
+    if (in.settings.msaa == 1) return PassNeed::no("msaa is 1: the forward passes draw the single-sample HDR target (hm_render --msaa N)");
+    return PassNeed::yes(std::to_string(in.settings.msaa) + "x MSAA: the HDR colour is averaged before tonemapping");
+}
+
 FgTexture MsaaResolvePass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr) {
-    const uint32_t n = in.settings.msaa;
-    if (n == 1) {
-        graph.add_pass(
-            "msaa_resolve", PassKind::Render,
-            PassNeed::no("msaa is 1: the forward passes draw the single-sample HDR target (hm_render --msaa N)"),
-            [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
-        return hdr;
-    }
+    const PassNeed need = MsaaResolvePass::need(in);
+    if (!need.needed) return hdr;  // the report's row says why (pass_table.h)
     const auto pass = graph.add_pass<ResolveData>(
-        "msaa_resolve", PassKind::Render, PassNeed::yes(std::to_string(n) + "x MSAA: the HDR colour is averaged before tonemapping"),
+        "msaa_resolve", PassKind::Render, need,
         [&](PassBuilder& b, ResolveData& data) {
             const FgTexture loaded = b.write_color(hdr);
             data.resolved = b.create_resolve(loaded, "hdr", frame_target(in, rhi::Format::RGBA16F, 1));

@@ -11,9 +11,11 @@ namespace hm::renderer {
 class MsaaResolvePass {
 public:
     explicit MsaaResolvePass(PassServices) {}
+    static PassNeed need(const FrameInputs& in);
     // Returns what tonemapping samples: the resolve of `hdr`, or `hdr` itself without MSAA (the
-    // pass is then reported as culled and allocates nothing).
+    // pass is then not added: the report's row says why, and nothing is allocated).
     FgTexture add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr);
+    void rebuild_pipelines() {}  // none: the resolve is the render pass's own
 };
 
 }  // namespace hm::renderer

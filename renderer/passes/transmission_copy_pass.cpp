@@ -38,22 +38,22 @@ PassNeed TransmissionCopyPass::need(const FrameInputs& in) {
                          std::to_string(mip_count(in.width, in.height)) + " mips");
 }
 
+PassNeed TransmissionCopyPass::resolve_need(const FrameInputs& in) {
+    PassNeed copy = need(in);
+    if (!copy.needed) return copy;
+    if (in.settings.msaa == 1) return PassNeed::no("msaa is 1: the copy reads the single-sample HDR target itself");
+    return PassNeed::yes(std::to_string(in.settings.msaa) + "x MSAA: the opaque scene resolved to one sample for the transmission copy");
+}
+
 TransmissionCopyOutputs TransmissionCopyPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr) {
     const PassNeed need = TransmissionCopyPass::need(in);
-    const uint32_t n = in.settings.msaa;
-    if (!need.needed) {
-        // Reported as culled, declaring nothing: the HDR target keeps its version.
-        for (const char* name : {"transmission_resolve", "transmission_copy"})
-            graph.add_pass(
-                name, PassKind::Render, need, [](PassBuilder&, FgNoData&) {},
-                [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
-        return {hdr, {}};
-    }
+    // Not added when not needed (the report's rows say why, pass_table.h): the HDR target keeps
+    // its version.
+    if (!need.needed) return {hdr, {}};
     FgTexture source = hdr;
-    if (n > 1) {
+    if (const PassNeed resolve_need = TransmissionCopyPass::resolve_need(in); resolve_need.needed) {
         const auto resolve = graph.add_pass<ResolveData>(
-            "transmission_resolve", PassKind::Render,
-            PassNeed::yes(std::to_string(n) + "x MSAA: the opaque scene resolved to one sample for the transmission copy"),
+            "transmission_resolve", PassKind::Render, resolve_need,
             [&](PassBuilder& b, ResolveData& data) {
                 data.hdr = b.write_color(hdr);
                 data.source = b.create_resolve(data.hdr, "transmission_source", frame_target(in, rhi::Format::RGBA16F, 1));
@@ -61,10 +61,6 @@ TransmissionCopyOutputs TransmissionCopyPass::add(FrameGraph& graph, const Frame
             [](rhi::CommandList&, const PassContext&, const ResolveData&) {});
         hdr = resolve->hdr;
         source = resolve->source;
-    } else {
-        graph.add_pass(
-            "transmission_resolve", PassKind::Render, PassNeed::no("msaa is 1: the copy reads the single-sample HDR target itself"),
-            [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     }
     const uint32_t mips = mip_count(in.width, in.height);
     const rhi::TextureDesc desc{.format = rhi::Format::RGBA16F,

@@ -7,8 +7,9 @@
 //                          multisampled HDR target into "transmission_source" (single-sample);
 //   "transmission_copy"    a compute pass writing every mip as a box average of the source
 //                          (shaders/transmission_copy.comp), each level from the source.
-// Both exist only when a drawn material uses transmission (GpuScene::has_transmission); the
-// frame graph culls them otherwise and nothing is allocated (the report says why).
+// Both are added only when a drawn material uses transmission (GpuScene::has_transmission), the
+// resolve only under MSAA; otherwise nothing is allocated and the report's rows say why
+// (need, resolve_need; pass_table.h).
 #pragma once
 
 #include "pass_common.h"
@@ -24,6 +25,8 @@ class TransmissionCopyPass {
 public:
     explicit TransmissionCopyPass(PassServices s);
     static PassNeed need(const FrameInputs& in);
+    // "transmission_resolve": only under MSAA, when the copy is needed.
+    static PassNeed resolve_need(const FrameInputs& in);
     // hdr: the newest version after the sky (multisampled "hdr_msaa" under MSAA).
     TransmissionCopyOutputs add(FrameGraph& graph, const FrameInputs& in, FgTexture hdr);
     void rebuild_pipelines() { pipeline_.reset(); }

@@ -110,6 +110,8 @@ TEST_CASE("antialiasing: msaa 1 allocates no multisampled target, msaa 4 resolve
     CHECK(plain.max_target_samples == 1u);
     CHECK_FALSE(test::pass_ran(plain.result, "msaa_resolve"));
     CHECK_FALSE(test::pass_ran(plain.result, "fxaa"));
+    // A pass that is not in the frame's graph is still a row of the report (the pass table).
+    CHECK(test::pass_reason(plain.result, "fxaa").find("FXAA is off") != std::string::npos);
     CHECK(test::pass_reason(plain.result, "msaa_resolve").find("msaa is 1") != std::string::npos);
     for (const std::string& name : plain.allocated) CHECK(name.find("_msaa") == std::string::npos);
 

@@ -9,19 +9,7 @@
 
 #include "hm/scene/animation.h"
 
-#include "depth_prepass.h"
-#include "contact_shadow_pass.h"
-#include "forward_pass.h"
-#include "fxaa_pass.h"
-#include "gtao_pass.h"
-#include "msaa_resolve_pass.h"
-#include "light_cull_pass.h"
-#include "path_trace_pass.h"
-#include "shadow_pass.h"
-#include "skinning_pass.h"
-#include "skybox_pass.h"
-#include "tonemap_pass.h"
-#include "transmission_copy_pass.h"
+#include "pass_table.h"
 
 namespace hm::renderer {
 
@@ -29,34 +17,20 @@ struct Renderer::LayoutsHolder {
     Layouts layouts;
 };
 
+// The pass objects, declared, built and rebuilt from the one table (pass_table.h).
 struct Renderer::Passes {
-    SkinningPass skinning;
-    ShadowPass shadow;
-    DepthPrepass prepass;
-    GtaoPass gtao;
-    ContactShadowPass contact;
-    LightCullPass light_cull;
-    ForwardPass forward;
-    SkyboxPass skybox;
-    TonemapPass tonemap;
-    PathTracePass path_trace;
-    MsaaResolvePass msaa_resolve;
-    FxaaPass fxaa;
-    TransmissionCopyPass transmission_copy;
+    explicit Passes(PassServices s) : services(s) {}
+    PassServices services;
+#define HM_PASS_OBJECT(Type, member, row, absent) Type member{services};
+#define HM_NO_OBJECT(member, row, absent)
+    HM_RENDERER_PASSES(HM_PASS_OBJECT, HM_NO_OBJECT)
+#undef HM_PASS_OBJECT
     void rebuild() {
-        transmission_copy.rebuild_pipelines();
-        fxaa.rebuild_pipelines();
-        skinning.rebuild_pipelines();
-        shadow.rebuild_pipelines();
-        prepass.rebuild_pipelines();
-        gtao.rebuild_pipelines();
-        contact.rebuild_pipelines();
-        light_cull.rebuild_pipelines();
-        forward.rebuild_pipelines();
-        skybox.rebuild_pipelines();
-        tonemap.rebuild_pipelines();
-        path_trace.rebuild_pipelines();
+#define HM_PASS_REBUILD(Type, member, row, absent) member.rebuild_pipelines();
+        HM_RENDERER_PASSES(HM_PASS_REBUILD, HM_NO_OBJECT)
+#undef HM_PASS_REBUILD
     }
+#undef HM_NO_OBJECT
 };
 
 namespace {
@@ -271,10 +245,7 @@ CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const S
 
 Renderer::Renderer(rhi::Device& device)
     : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
-    PassServices s{device_, shaders_, layouts_->layouts};
-    passes_.reset(new Passes{SkinningPass(s), ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s),
-                             ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s),
-                             TransmissionCopyPass(s)});
+    passes_ = std::make_unique<Passes>(PassServices{device_, shaders_, layouts_->layouts});
     no_punctual_lights_ =
         device_.create_buffer({.size = sizeof(GPUPunctualLight), .usage = rhi::kBufferStorage, .name = "no punctual lights"});
 }
@@ -549,12 +520,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
         graph.mark_output(passes_->fxaa.add(graph, in, tonemap->output, out, format)->output);
     } else {
         graph.mark_output(passes_->tonemap.add(graph, in, hdr, out, format)->output);
-        passes_->fxaa.add(graph, in, {}, {}, format);
     }
-    graph.add_pass(
-        "path_trace", PassKind::Compute,
-        PassNeed::no("the path-traced reference is not the view (hm_render --reference path); nothing of it is allocated"),
-        [](PassBuilder&, FgNoData&) {}, [](rhi::CommandList&, const PassContext&, const FgNoData&) {});
     if (graph_hook_) graph_hook_(graph);
     graph.compile();
     if (skinning.ran()) {
@@ -567,7 +533,9 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
                       (punctual_shadow.ran() ? kFeaturePunctualShadows : 0u),
                   cull.ran());
 
-    return execute(graph, cpu_start, settings.frames_in_flight == 1, read_output ? &output : nullptr);
+    FrameResult result = execute(graph, cpu_start, settings.frames_in_flight == 1, read_output ? &output : nullptr);
+    result.passes = raster_report(result.passes, in);
+    return result;
 }
 
 FrameResult Renderer::render_reference(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref,
