@@ -1,7 +1,8 @@
 // The grid drawn by a minimal direct WebGPU loop (no RHI): the baseline for the RHI's own cost
 // on WebGPU, beside raw_vulkan.cpp and raw_gl.cpp. Only Dawn's instance, adapter and device come
-// from the WebGPU backend (as raw_gl.cpp takes its context from the GL backend); every wgpu call
-// below is made here, directly, with WGSL shaders. Same geometry, attachments and draws as
+// from the WebGPU backend, through its public seam hm/rhi_webgpu/raw.h (as raw_gl.cpp takes its
+// context from the GL backend's); every wgpu call below is made here, directly, through entry
+// points this file resolves itself, with WGSL shaders. Same geometry, attachments and draws as
 // run_rhi_grid; the per-draw push constant becomes a dynamic offset into one uniform buffer
 // written once per frame (WebGPU's natural equivalent).
 #include <chrono>
@@ -10,11 +11,51 @@
 #include <string>
 
 #include "grid.h"
+#include "hm/rhi_webgpu/raw.h"  // the WebGPU backend's device, its public seam
 #include "hm/rhi_webgpu/webgpu_device.h"
-#include "webgpu_internal.h"  // rhi_webgpu/src: the Api table and the device's handles
 
 namespace hm::bench {
 namespace {
+
+// The wgpu functions this loop calls, resolved from the backend's library.
+// clang-format off
+#define HM_RAW_WGPU_FUNCTIONS(X)                                                                                    \
+    X(DeviceCreateBuffer) X(DeviceCreateTexture) X(DeviceCreateShaderModule) X(DeviceCreateBindGroupLayout)          \
+    X(DeviceCreateBindGroup) X(DeviceCreatePipelineLayout) X(DeviceCreateRenderPipeline) X(DeviceCreateQuerySet)     \
+    X(DeviceCreateCommandEncoder) X(QueueWriteBuffer) X(QueueSubmit) X(TextureCreateView)                            \
+    X(CommandEncoderBeginRenderPass) X(CommandEncoderResolveQuerySet) X(CommandEncoderCopyBufferToBuffer)            \
+    X(CommandEncoderFinish) X(CommandEncoderRelease) X(CommandBufferRelease) X(RenderPassEncoderSetPipeline)         \
+    X(RenderPassEncoderSetVertexBuffer) X(RenderPassEncoderSetIndexBuffer) X(RenderPassEncoderSetBindGroup)          \
+    X(RenderPassEncoderDrawIndexed) X(RenderPassEncoderEnd) X(RenderPassEncoderRelease) X(BufferMapAsync)            \
+    X(BufferGetConstMappedRange) X(BufferUnmap) X(BufferRelease) X(QuerySetRelease) X(TextureViewRelease)            \
+    X(TextureRelease) X(RenderPipelineRelease) X(PipelineLayoutRelease) X(BindGroupRelease) X(BindGroupLayoutRelease) \
+    X(ShaderModuleRelease)
+// clang-format on
+
+struct RawApi {
+#define HM_RAW_WGPU_MEMBER(name) WGPUProc##name name = nullptr;
+    HM_RAW_WGPU_FUNCTIONS(HM_RAW_WGPU_MEMBER)
+#undef HM_RAW_WGPU_MEMBER
+};
+
+RawApi load_raw_api() {
+    RawApi a;
+#define HM_RAW_WGPU_RESOLVE(name)                                                      \
+    a.name = reinterpret_cast<WGPUProc##name>(webgpu::get_proc_address("wgpu" #name)); \
+    if (!a.name) throw std::runtime_error("raw WebGPU: the library lacks wgpu" #name);
+    HM_RAW_WGPU_FUNCTIONS(HM_RAW_WGPU_RESOLVE)
+#undef HM_RAW_WGPU_RESOLVE
+    return a;
+}
+
+// `make` inside a validation error scope: throws rhi::Error "WebGPU: <what>: <Dawn's message>".
+template <class F>
+auto checked(rhi::Device& device, const std::string& what, F&& make) {
+    webgpu::push_error_scope(device);
+    auto result = make();
+    webgpu::pop_error_scope(device, what);
+    return result;
+}
 
 const char* const kGridWgsl = R"(
 struct Draw { view_proj: mat4x4f, draw: vec4u };
@@ -43,10 +84,11 @@ GridResult run_raw_webgpu(const GridCase& c) {
     rhi::DeviceDesc dd = c.device;
     dd.backend = rhi::Backend::WebGPU;
     auto owner = webgpu::create_device(dd);
-    auto& d = static_cast<webgpu::WebGpuDevice&>(*owner);
-    const webgpu::Api& a = webgpu::api();
-    WGPUDevice dev = d.device();
-    WGPUQueue queue = d.queue();
+    rhi::Device& d = *owner;
+    const webgpu::RawDevice raw = webgpu::raw_device(d);
+    const RawApi a = load_raw_api();
+    WGPUDevice dev = raw.device;
+    WGPUQueue queue = raw.queue;
     GridResult r;
     r.device = d.info().device_name;
 
@@ -71,14 +113,14 @@ GridResult run_raw_webgpu(const GridCase& c) {
         td.usage = WGPUTextureUsage_RenderAttachment;
         return a.DeviceCreateTexture(dev, &td);
     };
-    WGPUTexture color = texture(webgpu::to_wgpu(rhi::Format::RGBA8)), depth = texture(webgpu::to_wgpu(rhi::Format::D32F));
+    WGPUTexture color = texture(webgpu::texture_format(rhi::Format::RGBA8)), depth = texture(webgpu::texture_format(rhi::Format::D32F));
     WGPUTextureView color_view = a.TextureCreateView(color, nullptr), depth_view = a.TextureCreateView(depth, nullptr);
 
     WGPUShaderSourceWGSL wgsl = WGPU_SHADER_SOURCE_WGSL_INIT;
     wgsl.code = {kGridWgsl, WGPU_STRLEN};
     WGPUShaderModuleDescriptor md = WGPU_SHADER_MODULE_DESCRIPTOR_INIT;
     md.nextInChain = &wgsl.chain;
-    WGPUShaderModule module = d.checked("raw WebGPU: grid shader", [&] { return a.DeviceCreateShaderModule(dev, &md); });
+    WGPUShaderModule module = checked(d, "raw WebGPU: grid shader", [&] { return a.DeviceCreateShaderModule(dev, &md); });
 
     WGPUBindGroupLayoutEntry le[2] = {WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT, WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT};
     le[0].binding = 0;
@@ -116,14 +158,14 @@ GridResult run_raw_webgpu(const GridCase& c) {
     vbl.attributeCount = 1;
     vbl.attributes = &attr;
     WGPUColorTargetState target = WGPU_COLOR_TARGET_STATE_INIT;
-    target.format = webgpu::to_wgpu(rhi::Format::RGBA8);
+    target.format = webgpu::texture_format(rhi::Format::RGBA8);
     WGPUFragmentState fs = WGPU_FRAGMENT_STATE_INIT;
     fs.module = module;
     fs.entryPoint = {"fs", 2};
     fs.targetCount = 1;
     fs.targets = &target;
     WGPUDepthStencilState ds = WGPU_DEPTH_STENCIL_STATE_INIT;
-    ds.format = webgpu::to_wgpu(rhi::Format::D32F);
+    ds.format = webgpu::texture_format(rhi::Format::D32F);
     ds.depthWriteEnabled = WGPUOptionalBool_True;
     ds.depthCompare = WGPUCompareFunction_Greater;
     WGPURenderPipelineDescriptor rd = WGPU_RENDER_PIPELINE_DESCRIPTOR_INIT;
@@ -134,11 +176,11 @@ GridResult run_raw_webgpu(const GridCase& c) {
     rd.vertex.buffers = &vbl;
     rd.depthStencil = &ds;
     rd.fragment = &fs;
-    WGPURenderPipeline pipeline = d.checked("raw WebGPU: grid pipeline", [&] { return a.DeviceCreateRenderPipeline(dev, &rd); });
+    WGPURenderPipeline pipeline = checked(d, "raw WebGPU: grid pipeline", [&] { return a.DeviceCreateRenderPipeline(dev, &rd); });
 
     WGPUQuerySet queries = nullptr;
     WGPUBuffer resolve = nullptr, readback = nullptr;
-    if (d.has_timestamps()) {
+    if (raw.timestamps) {
         WGPUQuerySetDescriptor qd = WGPU_QUERY_SET_DESCRIPTOR_INIT;
         qd.type = WGPUQueryType_Timestamp;
         qd.count = 2;
@@ -220,7 +262,7 @@ GridResult run_raw_webgpu(const GridCase& c) {
             mc.callback = [](WGPUMapAsyncStatus, WGPUStringView, void* u, void*) { static_cast<Done*>(u)->done = true; };
             mc.userdata1 = &done;
             a.BufferMapAsync(readback, WGPUMapMode_Read, 0, 16, mc);
-            d.wait_for(done.done, "raw WebGPU: timestamp readback");
+            webgpu::wait_for(d, done.done, "raw WebGPU: timestamp readback");
             uint64_t stamps[2];
             std::memcpy(stamps, a.BufferGetConstMappedRange(readback, 0, 16), 16);
             a.BufferUnmap(readback);

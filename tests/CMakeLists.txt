@@ -485,6 +485,7 @@ if(HM_HAVE_WEBGPU)
   set(hm_webgpu_out "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output")
   foreach(name "webgpu library: every wgpu function the backend calls is exported"
                "webgpu library: each texture format value names the format the backend means"
+               "webgpu raw seam: Dawn's device and entry points for a raw loop, another backend's device refused"
                "webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.1")
     hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};${hm_webgpu_env}" "webgpu")
   endforeach()

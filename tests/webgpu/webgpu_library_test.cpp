@@ -11,6 +11,7 @@
 
 #include "../support/harness.h"
 #include "hm/rhi/shader_compiler.h"
+#include "hm/rhi_webgpu/raw.h"
 #include "hm/rhi_webgpu/webgpu_device.h"
 #include "spirv_bridge.h"
 #include "webgpu_internal.h"
@@ -58,6 +59,31 @@ TEST_CASE("webgpu library: each texture format value names the format the backen
     }
     api.TextureRelease(texture);
     device->take_messages();
+}
+
+TEST_CASE("webgpu raw seam: Dawn's device and entry points for a raw loop, another backend's device refused", "[webgpu]") {
+    // hm/rhi_webgpu/raw.h, what bench/raw_webgpu.cpp takes instead of the backend's private headers.
+    auto device = test::make_device(test::parse_backend("webgpu"));
+    const webgpu::RawDevice raw = webgpu::raw_device(*device);
+    CHECK(raw.device != nullptr);
+    CHECK(raw.queue != nullptr);
+    CHECK(webgpu::get_proc_address("wgpuDeviceCreateBuffer") == reinterpret_cast<WGPUProc>(webgpu::api().DeviceCreateBuffer));
+    CHECK(webgpu::get_proc_address("wgpuNoSuchFunction") == nullptr);
+    CHECK(webgpu::texture_format(rhi::Format::RGBA8) == webgpu::lib::RGBA8Unorm);
+    CHECK(webgpu::texture_format(rhi::Format::D32F) == webgpu::lib::Depth32Float);
+    // A raw call Dawn refuses (MapRead combines only with CopyDst) is an error naming the step.
+    webgpu::push_error_scope(*device);
+    WGPUBufferDescriptor bd = WGPU_BUFFER_DESCRIPTOR_INIT;
+    bd.size = 16;
+    bd.usage = WGPUBufferUsage_MapRead | WGPUBufferUsage_Vertex;
+    WGPUBuffer buffer = webgpu::api().DeviceCreateBuffer(raw.device, &bd);
+    REQUIRE_THROWS_WITH(webgpu::pop_error_scope(*device, "raw seam test buffer"),
+                        Catch::Matchers::Contains("WebGPU: raw seam test buffer: Buffer usages"));
+    if (buffer) webgpu::api().BufferRelease(buffer);
+    device->take_messages();
+
+    auto other = test::make_device(test::parse_backend("null"));
+    REQUIRE_THROWS_WITH(webgpu::raw_device(*other), Catch::Matchers::Contains("not a WebGPU device"));
 }
 
 TEST_CASE("webgpu library: a missing library is 'WebGPU backend unavailable' naming the file", "[webgpu]") {
