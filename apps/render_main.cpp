@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
     try {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
-        scene::Scene scene = apps::load_scene(opt);
+        const apps::RenderRequest req = apps::render_request(opt);  // the edge: what follows reads req
+        scene::Scene scene = apps::load_scene(req.scene);
         apps::print_scene_warnings(scene, "hm_render");
         const auto t_load = clock::now();
 
@@ -96,31 +97,31 @@ int main(int argc, char** argv) {
         const char* home = std::getenv("HOME");
         const std::filesystem::path cache = cache_env ? cache_env : home ? std::filesystem::path(home) / ".cache/himalaya" : "";
         r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
-        const renderer::RenderSettings settings = apps::render_settings(opt);
+        const renderer::RenderSettings& settings = req.settings;
         // Framed and counted before the renderer takes the scene (moved in: no copy of its nodes).
-        const renderer::CameraView cam = apps::pick_camera(opt, scene);
+        const renderer::CameraView cam = apps::pick_camera(req, scene);
         const uint64_t tris = apps::triangle_count(scene);
         const std::string counts = "scene '" + scene.name + "': " + std::to_string(tris) + " triangles, " +
                                    std::to_string(scene.instances.size()) + " instances, " + std::to_string(scene.materials.size()) +
                                    " materials, " + std::to_string(scene.directional_lights.size()) + " directional lights\n";
         // The environment is baked with the quality preset's prefilter settings.
-        r.set_scene(std::move(scene), apps::scene_options(opt, settings));
+        r.set_scene(std::move(scene), req.scene.options);
         if (const auto* env = r.environment())
             std::printf("environment: %s in %.1f ms\n", env->from_cache ? "loaded from cache" : "baked", env->bake_ms);
         const auto t_upload = clock::now();
 
         auto output = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                              .width = opt.width,
-                                              .height = opt.height,
+                                              .width = req.view.width,
+                                              .height = req.view.height,
                                               .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
                                               .name = "output"});
         renderer::FrameResult frame;
-        if (opt.reference) {
-            frame = apps::render_reference(r, opt, cam, settings, *output);
+        if (req.reference) {
+            frame = apps::render_reference(r, *req.reference, cam, settings, *output);
         } else {
             // Frames overlap (settings.frames_in_flight): each render() waits only for the frame
             // that used its per-frame slot; the last frame's list also copies the output back.
-            const uint32_t frames = std::max(1u, opt.frames);
+            const uint32_t frames = std::max(1u, req.frames);
             for (uint32_t i = 0; i < frames; ++i) frame = r.render(cam, settings, *output, i + 1 == frames);
             r.complete(frame);
         }
@@ -128,20 +129,20 @@ int main(int argc, char** argv) {
 
         // Every output or none (frontend/atomic_output.h): encoded first, then written and renamed.
         const auto pixels = frame.pixels.empty() ? device->read_texture(*output) : std::move(frame.pixels);
-        const std::filesystem::path out = opt.output;
+        const std::filesystem::path out = req.output;
         std::vector<apps::OutputFile> files{
-            {out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), opt.width, opt.height)}};
-        if (!opt.exr_output.empty()) {
+            {out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), req.view.width, req.view.height)}};
+        if (!req.exr_output.empty()) {
             const rhi::Texture* hdr = r.hdr();
             const std::vector<float> rgba = apps::read_hdr_rgba(*device, r);
-            files.push_back({opt.exr_output, apps::encode_exr(rgba.data(), hdr->width(), hdr->height())});
+            files.push_back({req.exr_output, apps::encode_exr(rgba.data(), hdr->width(), hdr->height())});
         }
         apps::write_outputs(files);
 
         const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
         std::fputs(counts.c_str(), stdout);
         std::printf("load %.1f ms, upload %.1f ms, %u frame(s) %.1f ms (first includes pipeline creation)\n", ms(t0, t_load),
-                    ms(t_load, t_upload), std::max(1u, opt.frames), ms(t_upload, t_frame));
+                    ms(t_load, t_upload), std::max(1u, req.frames), ms(t_upload, t_frame));
         if (opt.explain_passes) {
             std::printf("passes:\n");
             for (const auto& p : frame.passes) std::printf("  %-16s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());

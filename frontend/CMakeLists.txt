@@ -8,9 +8,10 @@ target_link_libraries(hm_image_compare PUBLIC hm_rhi)
 if(HM_BUILD_APPS)
   find_package(tinyexr REQUIRED CONFIG)
   find_package(nlohmann_json 3 REQUIRED CONFIG)
-  # hm_frontend: the command-line parser, the device words, scene loading and camera choice from
-  # options, HDR readback, the output writer, batch jobs and the warm renderer.
-  add_library(hm_frontend STATIC options.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
+  # hm_frontend: the command-line parser, the device words, options made a RenderRequest at the
+  # edge (options.cpp), scene loading and camera choice from a request (render_request.cpp), HDR
+  # readback, the output writer, batch jobs and the warm renderer.
+  add_library(hm_frontend STATIC options.cpp render_request.cpp atomic_output.cpp cli_parse.cpp device_options.cpp batch.cpp)
   target_include_directories(hm_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(hm_frontend PUBLIC hm_image_compare hm_renderer hm_rhi hm_rhi_backends PRIVATE tinyexr::tinyexr nlohmann_json::nlohmann_json
                                                                                      ${HM_STB_LIBRARY})

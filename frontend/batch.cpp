@@ -148,26 +148,26 @@ void read_jobs(const std::filesystem::path& file, const Options& defaults, std::
             } catch (const UsageError& e) {
                 throw UsageError(where + ": " + e.what());
             }
-            jobs.push_back({std::move(o), id, where});
+            jobs.push_back({render_request(o), id, where});  // the edge: Options go no further
         } catch (const UsageError& e) {
             bad.push_back({id, where, e.what()});
         }
     }
 }
 
-WarmRenderer::WarmRenderer(const Options& device_options, CacheLimits limits)
+WarmRenderer::WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits)
     : models_(limits.scene_bytes), resident_(limits.scene_bytes), env_maps_(limits.environment_bytes), bakes_(limits.environment_bytes) {
-    device_ = rhi::create_device(device_desc(device_options));
+    device_ = rhi::create_device(device);
     renderer_ = std::make_unique<renderer::Renderer>(*device_);
     renderer_->set_ibl_cache(ibl_cache_dir(), [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
 }
 
 WarmRenderer::~WarmRenderer() = default;
 
-std::shared_ptr<const scene::Scene> WarmRenderer::model(const Options& job, const std::string& key) {
+std::shared_ptr<const scene::Scene> WarmRenderer::model(const SceneRequest& job, const std::string& key) {
     if (auto m = models_.get(key)) return m;
-    Options no_env = job;
-    no_env.env = "none";  // the environment is added per job (load), the default one too
+    SceneRequest no_env = job;
+    no_env.environment = "none";  // the environment is added per job (load), the default one too
     auto m = std::make_shared<const scene::Scene>(load_scene(no_env));
     models_.put(key, m, scene_bytes(*m));
     return m;
@@ -180,15 +180,16 @@ std::shared_ptr<const scene::Environment> WarmRenderer::environment_map(const st
     return e;
 }
 
-LoadedScene WarmRenderer::load(const Options& job) {
-    const renderer::RenderSettings settings = render_settings(job);
-    const renderer::SceneOptions so = scene_options(job, settings);
-    const std::string model_key = file_key(job.scene) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
-    const bool file_env = !job.env.empty() && job.env != "none";
+LoadedScene WarmRenderer::load(const SceneRequest& job) {
+    const renderer::SceneOptions& so = job.options;
+    const std::string model_key = file_key(job.source) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
+    const bool file_env = !job.environment.empty() && job.environment != "none";
     // No job environment: a model with no lights gets the built-in neutral one, as hm_render
     // gives it (add_default_environment); its bake is cached like a file's, under its own key.
-    const std::string env_file_key = file_env ? file_key(job.env) : "";
-    const std::string env_key = file_env ? env_file_key + "|" + ibl_key(so.ibl) : job.env.empty() ? "default|" + ibl_key(so.ibl) : "";
+    const std::string env_file_key = file_env ? file_key(job.environment) : "";
+    const std::string env_key = file_env                  ? env_file_key + "|" + ibl_key(so.ibl)
+                                : job.environment.empty() ? "default|" + ibl_key(so.ibl)
+                                                          : "";
     const std::string key = model_key + "|" + env_key + "|" + (so.bc5_normal_maps ? "bc5" : "") + "|" + number_text(so.max_anisotropy) +
                             (job.no_sky ? "|no-sky" : "");
     LoadedScene out{key, resident_.get(key), {}};
@@ -196,8 +197,8 @@ LoadedScene WarmRenderer::load(const Options& job) {
         auto m = model(job, model_key);
         std::shared_ptr<const renderer::IblEnvironment> bake;
         scene::Scene s = *m;
-        if (file_env) s.environment = *environment_map(job.env, env_file_key);
-        if (job.env.empty()) add_default_environment(s);
+        if (file_env) s.environment = *environment_map(job.environment, env_file_key);
+        if (job.environment.empty()) add_default_environment(s);
         if (job.no_sky && s.environment) s.environment->visible = false;
         if (!env_key.empty()) bake = bakes_.get(env_key);
         out.resident = renderer_->upload_scene(s, so, bake);
@@ -211,20 +212,20 @@ LoadedScene WarmRenderer::load(const Options& job) {
     return out;
 }
 
-Rendered WarmRenderer::render(const Options& job, bool want_hdr) {
+Rendered WarmRenderer::render(const RenderRequest& job, bool want_hdr) {
     PendingRender p = submit(job, want_hdr);
     return finish(p);
 }
 
-Rendered WarmRenderer::render(const LoadedScene& s, const Options& job, bool want_hdr) {
+Rendered WarmRenderer::render(const LoadedScene& s, const RenderRequest& job, bool want_hdr) {
     PendingRender p = submit(s, job, want_hdr);
     return finish(p);
 }
 
-PendingRender WarmRenderer::submit(const Options& job, bool want_hdr) {
+PendingRender WarmRenderer::submit(const RenderRequest& job, bool want_hdr) {
     const auto t0 = Clock::now();
     const uint64_t hits = resident_.hits();
-    LoadedScene s = load(job);
+    LoadedScene s = load(job.scene);
     const double load_ms = ms_since(t0);
     PendingRender p = submit(s, job, want_hdr);
     p.out.scene_cached = resident_.hits() > hits;
@@ -232,28 +233,28 @@ PendingRender WarmRenderer::submit(const Options& job, bool want_hdr) {
     return p;
 }
 
-PendingRender WarmRenderer::submit(const LoadedScene& s, const Options& job, bool want_hdr) {
+PendingRender WarmRenderer::submit(const LoadedScene& s, const RenderRequest& job, bool want_hdr) {
     PendingRender p;
     p.scene = s;
     Rendered& out = p.out;
     auto t = Clock::now();
     renderer_->use_scene(s.resident);
     out.upload_ms = ms_since(t);
-    const renderer::RenderSettings settings = render_settings(job);
+    const renderer::RenderSettings& settings = job.settings;
     const scene::Scene& cpu = *s.resident->cpu;
     const renderer::CameraView cam = pick_camera(job, cpu);
     p.output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
-                                        .width = job.width,
-                                        .height = job.height,
+                                        .width = job.view.width,
+                                        .height = job.view.height,
                                         .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
                                         .name = "output"});
-    out.width = job.width;
-    out.height = job.height;
+    out.width = job.view.width;
+    out.height = job.view.height;
     out.warnings = s.warnings;
     out.triangles = triangle_count(cpu);
     t = Clock::now();
     if (job.reference) {
-        p.frame = render_reference(*renderer_, job, cam, settings, *p.output);
+        p.frame = render_reference(*renderer_, *job.reference, cam, settings, *p.output);
         p.frame.complete = true;
     } else {
         const uint32_t frames = std::max(1u, job.frames);
@@ -306,10 +307,10 @@ std::string WarmRenderer::cache_summary() const {
     return buf;
 }
 
-renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt, const renderer::CameraView& cam,
+renderer::FrameResult render_reference(renderer::Renderer& r, const ReferenceRequest& opt, const renderer::CameraView& cam,
                                        const renderer::RenderSettings& settings, const rhi::Texture& output) {
     using clock = std::chrono::steady_clock;
-    renderer::ReferenceSettings ref = opt.reference_settings;
+    renderer::ReferenceSettings ref = opt.settings;
     ref.ao_radius = settings.ao.radius;
     const auto start = clock::now();
     uint32_t done = 0, batch = 1;
@@ -320,7 +321,7 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt
         ref.samples = std::min(batch, opt.spp - done);
         const auto t0 = clock::now();
         last = r.render_reference(cam, settings, ref, output);
-        if (opt.timings) rays += r.reference_rays();
+        if (opt.report_rate) rays += r.reference_rays();
         const double batch_s = std::chrono::duration<double>(clock::now() - t0).count();
         done += ref.samples;
         for (const auto& t : last.timers) {
@@ -350,7 +351,7 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt
         "reference noise: mean luminance %.5g, standard error %.3g (%.2f %%), 99th percentile %.3g, %llu non-finite samples dropped\n",
         noise.mean_luminance, noise.mean_std_error, 100.0 * noise.relative_std_error, noise.p99_std_error,
         (unsigned long long)noise.rejected);
-    if (opt.timings) {
+    if (opt.report_rate) {
         double gpu_ms = 0;
         for (const auto& t : timers)
             if (t.name == "path_trace") gpu_ms += t.ms;
@@ -405,13 +406,13 @@ JobRecord new_record(const Job& job) {
     JobRecord rec;
     rec.id = job.id;
     rec.where = job.where;
-    rec.scene = job.options.scene;
+    rec.scene = job.request.scene.source;
     return rec;
 }
 
 }  // namespace
 
-void write_job(const Options& o, const Rendered& img, JobRecord& rec) {
+void write_job(const RenderRequest& o, const Rendered& img, JobRecord& rec) {
     const auto t_write = Clock::now();
     try {
         // Every output or none (atomic_output.h): encoded first, then written and renamed.
@@ -430,9 +431,9 @@ JobRecord run_job(WarmRenderer& warm, const Job& job) {
     const auto t0 = Clock::now();
     JobRecord rec = new_record(job);
     try {
-        const Rendered img = warm.render(job.options, !job.options.exr_output.empty());
+        const Rendered img = warm.render(job.request, !job.request.exr_output.empty());
         fill_record(img, rec);
-        write_job(job.options, img, rec);
+        write_job(job.request, img, rec);
     } catch (const std::exception& e) {
         rec.status = "failed";
         rec.error = e.what();
@@ -501,7 +502,7 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
         std::fprintf(stderr, "[%zu/%zu] %s: invalid job: %s\n", done, total, b.id.c_str(), b.error.c_str());
     }
     const auto t0 = Clock::now();
-    WarmRenderer warm(process, batch.limits);
+    WarmRenderer warm(device_desc(process), batch.limits);
     print_device(warm.device());
     for (const auto& note : warm.device().info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
     const double device_ms = ms_since(t0);
@@ -561,7 +562,7 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
         }
         const Job* job = s.job;
         writing = Writing{job, std::async(std::launch::async, [job, img, rec = std::move(s.rec)]() mutable {
-                              write_job(job->options, *img, rec);
+                              write_job(job->request, *img, rec);
                               rec.total_ms = rec.load_ms + rec.upload_ms + rec.render_ms + rec.readback_ms + rec.write_ms;
                               return rec;
                           })};
@@ -574,7 +575,7 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
         Submitted s{&job, new_record(job), {}};
         const auto t_job = Clock::now();
         try {
-            s.pending = warm.submit(job.options, !job.options.exr_output.empty());
+            s.pending = warm.submit(job.request, !job.request.exr_output.empty());
         } catch (const std::exception& e) {
             s.rec.status = "failed";
             s.rec.error = e.what();

@@ -25,10 +25,11 @@ namespace hm::apps {
 // Options fixed for a whole process (the device): a job that names one is refused.
 inline const std::vector<std::string> kProcessOptions = {"backend", "gl-context", "adapter", "validation", "help"};
 
-// One job of a list: its options (the process's options overlaid with the job's own), its name
-// in the manifest ("id", default "job-LINE"), and where it was read.
+// One job of a list: what it asks for (the process's options overlaid with the job's own, made a
+// request where the line is read), its name in the manifest ("id", default "job-LINE"), and
+// where it was read.
 struct Job {
-    Options options;
+    RenderRequest request;
     std::string id;
     std::string where;  // "FILE:LINE"
 };
@@ -137,13 +138,13 @@ struct PendingRender {
 // is the one given at construction).
 class WarmRenderer {
 public:
-    explicit WarmRenderer(const Options& device_options, CacheLimits limits = {});
+    explicit WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits = {});
     ~WarmRenderer();
     // Loads (or finds warm) the job's scene with its environment and scene options.
-    LoadedScene load(const Options& job);
+    LoadedScene load(const SceneRequest& scene);
     // Renders one job; throws on any failure of the job (the caches stay valid).
-    Rendered render(const Options& job, bool want_hdr);
-    Rendered render(const LoadedScene& scene, const Options& job, bool want_hdr);
+    Rendered render(const RenderRequest& job, bool want_hdr);
+    Rendered render(const LoadedScene& scene, const RenderRequest& job, bool want_hdr);
     // render() in two halves, so a batch overlaps one job's readback, encoding and writing
     // with the next job's frames: submit() loads the scene and submits the job's frames (the
     // last one copies the output back) and returns without waiting (with frames_in_flight
@@ -151,8 +152,8 @@ public:
     // in between. A job that wants the HDR buffer, or the reference, is finished within
     // submit() (both read renderer state the next job replaces). render_ms counts this job's
     // own time: recording and submitting its frames plus the wait for them in finish().
-    PendingRender submit(const Options& job, bool want_hdr);
-    PendingRender submit(const LoadedScene& scene, const Options& job, bool want_hdr);
+    PendingRender submit(const RenderRequest& job, bool want_hdr);
+    PendingRender submit(const LoadedScene& scene, const RenderRequest& job, bool want_hdr);
     Rendered finish(PendingRender& pending);
     rhi::Device& device() { return *device_; }
     renderer::Renderer& renderer() { return *renderer_; }
@@ -161,7 +162,7 @@ public:
 private:
     // The job's scene, posed and without environment, from the model cache under `key` (file,
     // memory budget and variant: load() makes it once per job).
-    std::shared_ptr<const scene::Scene> model(const Options& job, const std::string& key);
+    std::shared_ptr<const scene::Scene> model(const SceneRequest& scene, const std::string& key);
     void wait_for(PendingRender& pending);  // fills pending.out, sets done
     std::shared_ptr<const scene::Environment> environment_map(const std::string& path, const std::string& key);  // key: file_key(path)
     std::unique_ptr<rhi::Device> device_;
@@ -175,7 +176,7 @@ private:
 
 // The path-traced reference (--reference path): batches of samples sized to about half a second
 // each, progress on stderr, until --spp samples or --time-limit seconds; prints its noise.
-renderer::FrameResult render_reference(renderer::Renderer& r, const Options& opt, const renderer::CameraView& cam,
+renderer::FrameResult render_reference(renderer::Renderer& r, const ReferenceRequest& ref, const renderer::CameraView& cam,
                                        const renderer::RenderSettings& settings, const rhi::Texture& output);
 
 // A job's record in the manifest: one JSON object a line.
@@ -201,7 +202,7 @@ JobRecord run_job(WarmRenderer& warm, const Job& job);
 // The second half of run_job, on its own (run_batch runs it on a writer thread): encodes the
 // image (PNG, EXR when asked for), writes every output or none, fills rec's outputs and
 // write_ms, or its error. Touches no device.
-void write_job(const Options& job, const Rendered& img, JobRecord& rec);
+void write_job(const RenderRequest& job, const Rendered& img, JobRecord& rec);
 
 // How run_batch runs the list. overlap: job N's wait, readback, encoding and writing run while
 // job N+1 is recorded and rendered (a writer thread, one job at a time); the images and the

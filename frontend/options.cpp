@@ -192,68 +192,35 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--help -h", "this text", o.help);
 }
 
-scene::Scene load_scene(const Options& o) {
-    scene::Scene s = load_rest_scene(o);
-    pose_scene(s, o.animation, o.animation_time);
-    return s;
+SceneRequest scene_request(const Options& o, const renderer::RenderSettings& settings) {
+    return {.source = o.scene,
+            .environment = o.env,
+            .no_sky = o.no_sky,
+            .memory_budget = o.memory_budget,
+            .variant = o.variant,
+            .lights = o.lights,
+            .animation = o.animation,
+            .animation_time = o.animation_time,
+            .options = scene_options(o, settings)};
 }
 
-void pose_scene(scene::Scene& s, int animation, double time) {
-    if (animation >= int(s.animations.size()))
-        throw std::runtime_error("--animation " + std::to_string(animation) + ": the scene has " + std::to_string(s.animations.size()) +
-                                 " animation(s)");
-    if (animation >= 0) scene::evaluate(s, animation, float(time));
-    // The renderer poses skinned / morphed vertices (GPU or CPU, RenderSettings::skinning); the
-    // bounds cover the pose without posing a vertex. A static scene is left as it is.
-    if (scene::has_deformations(s)) scene::compute_deformed_bounds(s);
+RenderRequest render_request(const Options& o) {
+    RenderRequest r;
+    r.settings = render_settings(o);
+    r.scene = scene_request(o, r.settings);
+    r.view = {.camera = o.camera, .width = o.width, .height = o.height};
+    r.frames = o.frames;
+    if (o.reference)
+        r.reference =
+            ReferenceRequest{.spp = o.spp, .time_limit_s = o.time_limit_s, .settings = o.reference_settings, .report_rate = o.timings};
+    r.output = o.output;
+    r.exr_output = o.exr_output;
+    return r;
 }
 
-scene::Scene load_rest_scene(const Options& o) {
-    scene::Scene s;
-    bool from_file = false;
-    if (o.scene == "demo")
-        s = scene::make_demo_scene();
-    else if (o.scene == "demo-lights")
-        s = scene::make_punctual_demo_scene();
-    else if (is_stress_scene(o.scene)) {
-        uint32_t instances = 1000, tris = 1000;
-        const auto p1 = o.scene.find(':');
-        if (p1 != std::string::npos) {
-            const auto p2 = o.scene.find(':', p1 + 1);
-            instances = parse_integer<uint32_t>(o.scene.substr(p1 + 1, p2 == std::string::npos ? std::string::npos : p2 - p1 - 1),
-                                                "stress instances", 1, 1000000);
-            if (p2 != std::string::npos) tris = parse_integer<uint32_t>(o.scene.substr(p2 + 1), "stress triangles", 1, 10000000);
-        }
-        s = scene::make_stress_scene(instances, tris);
-    } else if (o.scene == "skinned" || o.scene.rfind("skinned:", 0) == 0) {
-        const uint32_t instances = o.scene == "skinned" ? 16 : parse_integer<uint32_t>(o.scene.substr(8), "skinned instances", 1, 100000);
-        s = scene::make_skinned_scene(instances);
-    } else {
-        // Built-in names match exactly; anything else is a file. A name that is neither is an
-        // error naming both possibilities ('stressful' is not the stress scene).
-        std::error_code ec;
-        if (!std::filesystem::exists(o.scene, ec))
-            throw std::runtime_error(o.scene +
-                                     ": file not found, and not the name of a built-in scene (demo, demo-lights, "
-                                     "stress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES])");
-        s = scene::load_gltf(o.scene, scene::LoadOptions{.memory_budget = o.memory_budget, .variant = o.variant});
-        from_file = true;
-    }
-    if (!o.variant.empty() && !from_file)
-        throw std::runtime_error("--variant " + o.variant + ": the built-in scene '" + o.scene + "' has no material variants");
-    if (!o.env.empty() && o.env != "none") s.environment = scene::load_environment(o.env);
-    if (o.no_sky && s.environment) s.environment->visible = false;
-    scene::add_light_grid(s, o.lights);
-    if (o.env.empty()) add_default_environment(s);
-    return s;
-}
-
-bool add_default_environment(scene::Scene& s) {
-    if (s.environment || !s.directional_lights.empty() || !s.punctual_lights.empty()) return false;
-    s.environment = scene::make_neutral_environment();
-    s.warnings.push_back(kDefaultEnvironmentNote);
-    return true;
-}
+scene::Scene load_scene(const Options& o) { return load_scene(scene_request(o, render_settings(o))); }
+scene::Scene load_rest_scene(const Options& o) { return load_rest_scene(scene_request(o, render_settings(o))); }
+renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) { return pick_camera(render_request(o), s); }
 
 rhi::DeviceDesc device_desc(const Options& o) {
     rhi::DeviceDesc d;
@@ -263,29 +230,6 @@ rhi::DeviceDesc device_desc(const Options& o) {
     d.adapter = o.adapter;
     if (!o.no_pipeline_cache) d.pipeline_cache_dir = rhi::default_pipeline_cache_dir();
     return d;
-}
-
-renderer::CameraView pick_camera(const Options& o, const scene::Scene& s) {
-    const float aspect = float(o.width) / float(o.height);
-    if (o.camera.empty()) {
-        // Built-in scenes and files without cameras: frame the bounds; the first glTF camera
-        // is used only when asked for, so one command frames any file the same way.
-        if (s.cameras.empty() || o.scene == "demo" || o.scene == "demo-lights" || is_stress_scene(o.scene)) {
-            if (!s.cameras.empty()) return renderer::from_scene_camera(s.cameras[0], aspect, s.bounds_min, s.bounds_max);
-            return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
-        }
-        return renderer::frame_bounds(s.bounds_min, s.bounds_max, aspect);
-    }
-    long idx = 0;
-    const auto [end, ec] = std::from_chars(o.camera.data(), o.camera.data() + o.camera.size(), idx);
-    if (ec == std::errc() && end == o.camera.data() + o.camera.size()) {
-        if (idx < 0 || size_t(idx) >= s.cameras.size())
-            throw std::runtime_error("--camera " + o.camera + ": the scene has " + std::to_string(s.cameras.size()) + " camera(s)");
-        return renderer::from_scene_camera(s.cameras[idx], aspect, s.bounds_min, s.bounds_max);
-    }
-    for (const auto& c : s.cameras)
-        if (c.name == o.camera) return renderer::from_scene_camera(c, aspect, s.bounds_min, s.bounds_max);
-    throw std::runtime_error("--camera '" + o.camera + "': no camera of that name in the scene");
 }
 
 renderer::RenderSettings render_settings(const Options& o) {

@@ -8,6 +8,7 @@
 
 #include "cli_parse.h"
 #include "device_options.h"
+#include "render_request.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -74,27 +75,14 @@ struct Options {
 // hm_render's options as rows of `cl`, writing into `o` (which must outlive `cl`); the viewer
 // adds its own rows after them.
 void add_options(CommandLine& cl, Options& o);
-// The scene as --scene / --env name it, posed for --animation / --time (load_rest_scene, then
-// pose_scene).
+// The edge: the options as what they ask of the scene loader and the renderer (render_request.h),
+// made once per image; nothing past it reads Options.
+RenderRequest render_request(const Options& opt);
+SceneRequest scene_request(const Options& opt, const renderer::RenderSettings& settings);
+// The same as render_request.h's, for programs that hold Options (hm_render, the viewer, hm_compare,
+// the benchmarks): converted, then loaded or picked.
 scene::Scene load_scene(const Options& opt);
-
-// A scene with no light and no environment, when --env names none, is lit by the built-in
-// neutral environment (scene::make_neutral_environment, issue 32), and says so in its warnings
-// (kDefaultEnvironmentNote). Returns whether it was added. `--env none` keeps such a scene unlit.
-bool add_default_environment(scene::Scene& s);
-inline constexpr const char* kDefaultEnvironmentNote =
-    "the scene has no lights and --env names no environment: it is lit by the built-in neutral environment "
-    "(--env none: no light at all)";
 scene::Scene load_rest_scene(const Options& opt);
-
-// The built-in stress scene's names: exactly "stress" or "stress:INSTANCES[:TRIANGLES]" (never a
-// prefix: "stressful" is a file name).
-inline bool is_stress_scene(const std::string& name) { return name == "stress" || name.rfind("stress:", 0) == 0; }
-// Poses `s` (its rest pose when animation is -1): node, instance and joint matrices and morph
-// weights (scene::evaluate), bounds over the posed extent (scene::compute_deformed_bounds). The
-// renderer poses the skinned / morphed vertices themselves (RenderSettings::skinning). Throws
-// naming --animation when it is out of range.
-void pose_scene(scene::Scene& s, int animation, double time);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
 renderer::RenderSettings render_settings(const Options& opt);

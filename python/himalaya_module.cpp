@@ -33,7 +33,7 @@ public:
         apps::CacheLimits limits;
         limits.scene_bytes = limits.environment_bytes = cache_mib << 20;
         py::gil_scoped_release unlocked;
-        warm_ = std::make_unique<apps::WarmRenderer>(device, limits);
+        warm_ = std::make_unique<apps::WarmRenderer>(apps::device_desc(device), limits);
         device_ = device;
     }
 
@@ -41,12 +41,12 @@ public:
         auto s = std::make_shared<PyScene>();
         s->options = parse(job_json, "load()", false);
         py::gil_scoped_release unlocked;
-        s->scene = warm_->load(s->options);
+        s->scene = warm_->load(apps::render_request(s->options).scene);
         return s;
     }
 
     py::tuple render(const std::string& job_json, const std::shared_ptr<PyScene>& scene, bool hdr) {
-        apps::Options job = parse(job_json, "render()", false, scene ? &scene->options : nullptr);
+        const apps::RenderRequest job = apps::render_request(parse(job_json, "render()", false, scene ? &scene->options : nullptr));
         apps::Rendered r;
         {
             py::gil_scoped_release unlocked;
@@ -80,7 +80,7 @@ public:
         job.where = where;
         const auto words = apps::job_words(job_json, where, &id);
         try {
-            job.options = apps::job_options(words, device_);
+            job.request = apps::render_request(apps::job_options(words, device_));
         } catch (const apps::UsageError& e) {
             throw apps::UsageError(where + ": " + e.what());  // as hm_render --jobs says it
         }
