@@ -182,7 +182,10 @@ std::shared_ptr<const scene::Environment> WarmRenderer::environment_map(const st
 
 LoadedScene WarmRenderer::load(const SceneRequest& job) {
     const renderer::SceneOptions& so = job.options;
-    const std::string model_key = file_key(job.source) + "|" + std::to_string(job.memory_budget) + "|" + job.variant;
+    // Everything load_scene applies to the model: the file, budget and variant, the added light
+    // grid and the pose (two jobs that differ only in --lights or --time are two models).
+    const std::string model_key = file_key(job.source) + "|" + std::to_string(job.memory_budget) + "|" + job.variant + "|" +
+                                  std::to_string(job.lights) + "|" + std::to_string(job.animation) + "|" + number_text(job.animation_time);
     const bool file_env = !job.environment.empty() && job.environment != "none";
     // No job environment: a model with no lights gets the built-in neutral one, as hm_render
     // gives it (add_default_environment); its bake is cached like a file's, under its own key.

@@ -161,7 +161,7 @@ public:
 
 private:
     // The job's scene, posed and without environment, from the model cache under `key` (file,
-    // memory budget and variant: load() makes it once per job).
+    // memory budget, variant, light grid and pose: load() makes it once per job).
     std::shared_ptr<const scene::Scene> model(const SceneRequest& scene, const std::string& key);
     void wait_for(PendingRender& pending);  // fills pending.out, sets done
     std::shared_ptr<const scene::Environment> environment_map(const std::string& path, const std::string& key);  // key: file_key(path)

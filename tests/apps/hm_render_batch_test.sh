@@ -111,6 +111,23 @@ cmp -s "$out/d2.png" "$out/single-demo.png" && cmp -s "$out/t1.png" "$out/single
 "$render" --jobs "$out/good.jsonl" --quality low --manifest "$out/big-cache.jsonl" >/dev/null 2>&1 || fail "default-cache batch failed"
 [ "$(grep -c '"scene_cached":true' "$out/big-cache.jsonl")" -eq 1 ] || fail "the default cache did not keep the demo warm for d2"
 
+# What load_scene adds to a model (--lights, the pose of --animation / --time) is part of its cache
+# key: a job that differs from the one before only there is not the warm model of that one.
+cat > "$out/model.jsonl" <<JSON
+{"id": "plain", "size": [64, 40], "output": "$out/plain.png"}
+{"id": "lit", "size": [64, 40], "lights": 16, "output": "$out/lit.png"}
+{"id": "rest", "scene": "skinned:2", "size": [48, 32], "output": "$out/rest.png"}
+{"id": "posed", "scene": "skinned:2", "size": [48, 32], "animation": 0, "time": 0.5, "output": "$out/posed.png"}
+JSON
+"$render" --jobs "$out/model.jsonl" --quality low --manifest "$out/model.manifest.jsonl" >/dev/null 2>"$out/model.stderr" ||
+  { cat "$out/model.stderr"; fail "the model-key batch failed"; }
+"$render" --quality low --size 64x40 --lights 16 --output "$out/single-lit.png" >/dev/null 2>&1
+"$render" --quality low --scene skinned:2 --size 48x32 --animation 0 --time 0.5 --output "$out/single-posed.png" >/dev/null 2>&1
+cmp -s "$out/plain.png" "$out/single-demo.png" || fail "batch image plain differs from the single-process image"
+cmp -s "$out/lit.png" "$out/single-lit.png" || fail "a job with --lights 16 after one without got the first job's model"
+cmp -s "$out/posed.png" "$out/single-posed.png" || fail "a job with --time 0.5 after the rest pose got the rest pose's model"
+! cmp -s "$out/rest.png" "$out/posed.png" || fail "the skinned scene's animation 0 at 0.5 s looks like its rest pose: the check above proves nothing"
+
 # Environments: two scenes under one sky share one bake (baked once, found warm for the
 # second scene); the images equal fresh processes'. Bakes are cached on disk too: a private
 # cache directory, so the first batch job really bakes.
