@@ -27,8 +27,8 @@
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
 # replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds),
 # cut to what is left of HM_DEADLINE (default 540 s) so that one call always ends with its results.
-# webgpu (issue 30): hm_bench's grid and scene sections and every case of hm_conformance and
-# hm_renderer_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
+# webgpu (issue 30): hm_bench's grid and scene sections and every case of hm_conformance,
+# hm_renderer_tests, hm_path_trace_tests and hm_pipeline_cache_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
 # webgpu-nvidia.csv, webgpu-log.txt and webgpu-parity.txt; its own stage so it can be run alone
 # (HM_STAGES=webgpu: about 5 minutes; after other stages HM_DEADLINE may cut the renderer tests).
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
@@ -144,10 +144,11 @@ if [[ $stages == *" webgpu "* ]]; then
 timeout $(budget ${HM_WEBGPU_TIMEOUT:-200}) $B/hm_bench --label nvidia-webgpu --csv "$OUT/webgpu-nvidia.csv" --backends webgpu --adapter NVIDIA \
   --sections scene,grid "$@" 2>&1 | tee "$OUT/webgpu-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/webgpu-log.txt"
-# Every case of both binaries (CI registers only a subset on webgpu: tests/CMakeLists.txt); the
-# renderer set needs about 2-4 minutes here, so its own timeout (exit 124 = cut short, say so).
+# Every case of these binaries (CI registers only a subset on webgpu: tests/CMakeLists.txt); the
+# renderer set needs about 2-4 minutes here, so each its own timeout (exit 124 = cut short, say
+# so). The path tracer and the pipeline cache run on WebGPU since 2026-12-24 (issue 30).
 {
-  for bin in hm_conformance hm_renderer_tests; do
+  for bin in hm_conformance hm_renderer_tests hm_path_trace_tests hm_pipeline_cache_tests; do
     echo "== HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan $bin"
     t0=$SECONDS
     HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan \

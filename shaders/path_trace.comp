@@ -16,6 +16,16 @@
 // than the pixel footprint (unbiased, at the cost of some noise).
 layout(local_size_x = 8, local_size_y = 8) in;
 
+// Before the includes: pt_scene.glsl finds its tables through pc.bases.
+layout(push_constant, std140) uniform PtPush {
+    vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
+    vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
+    uvec4 counts;     // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
+    uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
+    vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2), z: 1 = rays through pixel centres (PixelFilter::Centre)
+    uvec4 bases;      // pt_scene.glsl's second tables: x triangles, y environment CDF, z texels, w images
+} pc;
+
 #include "bindings.glsl"
 #include "parity.glsl"
 #include "brdf.glsl"
@@ -30,19 +40,15 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #endif
 #include "material_ext.glsl"
 
-layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
-layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
+// The running sums, one r32f layer per value: layers 0-3 the sum (rgb: radiance, a: luminance),
+// 4-7 the second sum (x: luminance^2, y: the pixel's samples, w: rejected samples). WebGPU core
+// reads and writes storage images only in r32 formats; float32 layers hold the same values as
+// the two rgba32f images they replace.
+layout(set = 3, binding = 11, r32f) uniform image2DArray pt_accum;
 layout(set = 3, binding = 13, rgba32f) uniform writeonly image2D pt_hdr;
 // x: rays traced by this dispatch (benchmarks); y: invocations whose loops Mesa's limiter cut.
 layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; uint pt_cut; };
 
-layout(push_constant, std140) uniform PtPush {
-    vec4 camera;      // x: pixel spread angle (rad), y: orthographic pixel size (world), z: near distance, w: 1 perspective
-    vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
-    uvec4 counts;     // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
-    uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
-    vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2), z: 1 = rays through pixel centres (PixelFilter::Centre)
-} pc;
 
 #define VIEW_FULL 0u
 #define VIEW_SHADOW 1u
@@ -77,7 +83,7 @@ vec3 bary_vec3(vec3 a, vec3 b, vec3 c, vec3 w) { return a * w.x + b * w.y + c * 
 Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     Surface s;
     uint tri = hit.tri;
-    vec4 t0 = pt_tris[tri * 3u], t1 = pt_tris[tri * 3u + 1u], t2 = pt_tris[tri * 3u + 2u];
+    vec4 t0 = pt_geometry[PT_TRIANGLES + tri * 3u], t1 = pt_geometry[PT_TRIANGLES + tri * 3u + 1u], t2 = pt_geometry[PT_TRIANGLES + tri * 3u + 2u];
     GPUInstanceData inst = pt_instances[floatBitsToUint(t0.w)];
     uint material = inst.material_index;
     GPUMaterialData m = materials[material];
@@ -545,14 +551,23 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
 // cut short, the limiter fired somewhere in this invocation, and the pixel's sums stay as they
 // were (the host retries with fewer samples per dispatch). The sum_sq image's y holds how many
 // samples the pixel has, so pixels may advance by different amounts between dispatches.
+vec4 pt_load_sums(ivec2 px, int layer) {
+    return vec4(imageLoad(pt_accum, ivec3(px, layer)).x, imageLoad(pt_accum, ivec3(px, layer + 1)).x,
+                imageLoad(pt_accum, ivec3(px, layer + 2)).x, imageLoad(pt_accum, ivec3(px, layer + 3)).x);
+}
+
+void pt_store_sums(ivec2 px, int layer, vec4 v) {
+    for (int k = 0; k < 4; ++k) imageStore(pt_accum, ivec3(px, layer + k), vec4(v[k]));
+}
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (px.x >= int(global.screen_size.x) || px.y >= int(global.screen_size.y)) return;
     uint rays = 0u;
     vec4 sum = vec4(0.0), sq = vec4(0.0);
     if (pc.env.w == 0u) {
-        sum = imageLoad(pt_sum, px);
-        sq = imageLoad(pt_sum_sq, px);
+        sum = pt_load_sums(px, 0);
+        sq = pt_load_sums(px, 4);
     }
     uint have = uint(sq.y);
     uint todo = pc.counts.x > have ? min(pc.counts.x - have, pc.counts.y) : 0u;
@@ -577,7 +592,7 @@ void main() {
     } else {
         atomicAdd(pt_cut, 1u);
     }
-    imageStore(pt_sum, px, sum);
-    imageStore(pt_sum_sq, px, sq);
+    pt_store_sums(px, 0, sum);
+    pt_store_sums(px, 4, sq);
     imageStore(pt_hdr, px, vec4(sq.y > 0.0 ? sum.rgb / sq.y : vec3(0.0), 1.0));
 }

@@ -167,9 +167,11 @@ endfunction()
 # renderer tests by default; HM_WEBGPU_FULL registers every device test on them (issue 30: the
 # other binaries need features WebGPU core lacks or cost more minutes than CI has, docs/porting.md).
 option(HM_WEBGPU_FULL "Register every device test on the webgpu devices, not only conformance and renderer tests" OFF)
-set(hm_webgpu_targets hm_conformance hm_renderer_tests)
-# The renderer cases the webgpu device runs by default: a representative set (the demo's passes,
-# shadows, blending, skinning, frames in flight, the frame graph). The whole renderer set costs
+# hm_pipeline_cache_tests: Dawn's blob cache (5 cases, 19 s together on a loaded box).
+set(hm_webgpu_targets hm_conformance hm_renderer_tests hm_path_trace_tests hm_pipeline_cache_tests)
+# The renderer and path-tracer cases the webgpu device runs by default: a representative set (the
+# demo's passes, shadows, blending, skinning, frames in flight, the frame graph, the IBL bake, the
+# path tracer). The whole renderer set costs
 # about 11 minutes on Dawn + SwiftShader on the 2-core box (issue 30: 656 s at -j2), past CI's
 # budget; bench/run_device.sh runs all of it on Dawn-on-NVIDIA, and HM_WEBGPU_FULL here.
 set(hm_webgpu_renderer_cases
@@ -183,7 +185,11 @@ set(hm_webgpu_renderer_cases
     "texture pool: the generation changes exactly when the texture is re-created"
     # 1 s: SwiftShader's cube borders under Dawn (rhi_webgpu refresh_cube_borders); without the
     # refresh the prefiltered mips 1-4 of a uniform 0.5 sky came out 0.395 .. 0.493.
-    "a uniform environment stays uniform through the bake: every cube and prefiltered texel is its radiance")
+    "a uniform environment stays uniform through the bake: every cube and prefiltered texel is its radiance"
+    # The path-traced reference on WebGPU (its sums in r32f layers, its scene in four buffers):
+    # two short analytic cases, 11 s each on a loaded box (hm_path_trace_tests).
+    "path tracer: a scene with no geometry shows its background everywhere"
+    "path tracer: an emissive quad seen directly shows its emission exactly")
 # The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
 # there) run the same SPIR-V on lavapipe, on llvmpipe through EGL, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
@@ -209,7 +215,7 @@ if("gl-osmesa" IN_LIST HM_TEST_BACKENDS)
   list(APPEND hm_tiers_off "gl-osmesa: device-level tests only (${hm_osmesa_list}): the renderer-level ones run on gl-egl, and OSMesa renders as the vulkan cases' parity device")
 endif()
 if(HM_HAVE_WEBGPU AND NOT HM_WEBGPU_FULL)
-  list(APPEND hm_tiers_off "webgpu devices: conformance and a representative renderer subset only (HM_WEBGPU_FULL=OFF)")
+  list(APPEND hm_tiers_off "webgpu devices: conformance, the pipeline cache and a representative renderer and path-tracer subset only; no webgpu viewer session (HM_WEBGPU_FULL=OFF)")
 endif()
 function(hm_add_backend_tests target)
   add_executable(${target} ${ARGN})
@@ -231,7 +237,8 @@ function(hm_add_backend_tests target)
       set(backend_cases ${contract_cases})
     endif()
     foreach(name ${backend_cases})
-      if(backend STREQUAL "webgpu" AND target STREQUAL "hm_renderer_tests" AND NOT HM_WEBGPU_FULL AND NOT name IN_LIST hm_webgpu_renderer_cases)
+      if(backend STREQUAL "webgpu" AND target MATCHES "^hm_(renderer|path_trace)_tests$" AND NOT HM_WEBGPU_FULL
+         AND NOT name IN_LIST hm_webgpu_renderer_cases)
         continue()
       endif()
       # Soaks measure our code's leaks and growth over thousands of frames: they run once per
@@ -337,6 +344,12 @@ endif()
 # warning, concurrent writers). It reads the GL backend's program table (rhi_gl/src).
 hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
 target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+if(HM_HAVE_WEBGPU)
+  # The WebGPU case reads Dawn's blob table (rhi_webgpu/src/webgpu_pipeline_cache.h).
+  target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
+  target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_rhi_webgpu)
+  target_compile_definitions(hm_pipeline_cache_tests PRIVATE HM_HAVE_WEBGPU)
+endif()
 target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
 # The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
 add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp)

@@ -5,6 +5,11 @@
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
+// GLFW's X11 accessors (glfw3native.h would pull in the Xrandr headers for two declarations):
+// exported by Debian's libglfw3, which is built for X11.
+extern "C" void* glfwGetX11Display(void);
+extern "C" unsigned long glfwGetX11Window(GLFWwindow* window);
+
 namespace hm::viewer {
 namespace {
 
@@ -15,7 +20,7 @@ void on_glfw_error(int code, const char* text) {
     (void)code;
 }
 
-const char* other(rhi::Backend b) { return b == rhi::Backend::Vulkan ? "--backend gl" : "--backend vulkan"; }
+const char* other(rhi::Backend b) { return b == rhi::Backend::GL ? "--backend vulkan" : "--backend gl"; }
 
 }  // namespace
 
@@ -23,9 +28,19 @@ Window::Window(rhi::Backend backend, uint32_t width, uint32_t height, const std:
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit())
         throw std::runtime_error("cannot open a window: GLFW could not start (" + g_glfw_error +
-                                 "). Is there a display (DISPLAY / WAYLAND_DISPLAY)? Neither --backend vulkan nor --backend gl "
+                                 "). Is there a display (DISPLAY / WAYLAND_DISPLAY)? No backend (vulkan, gl, webgpu) "
                                  "can open a window without one: run it through xvfb-run -a, or render headless with hm_render.");
-    if (backend == rhi::Backend::Vulkan) {
+    if (backend == rhi::Backend::WebGPU) {
+        // WebGPU makes its own surface from the native window (X11 here); GLFW only opens it.
+        if (!glfwGetX11Display()) {
+            glfwTerminate();
+            throw std::runtime_error(
+                "--backend webgpu presents to X11 windows only (GLFW has no X11 display here); "
+                "run it under X11 or xvfb-run -a, render headless with hm_render --backend webgpu, or try "
+                "--backend vulkan.");
+        }
+        glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+    } else if (backend == rhi::Backend::Vulkan) {
         if (!glfwVulkanSupported()) {
             glfwTerminate();
             throw std::runtime_error("Vulkan cannot present to this window system (no Vulkan loader/ICD with surface support: " +
@@ -45,7 +60,10 @@ Window::Window(rhi::Backend backend, uint32_t width, uint32_t height, const std:
     if (!window_) {
         const std::string why = g_glfw_error;
         glfwTerminate();
-        throw std::runtime_error(std::string("cannot create a ") + (backend == rhi::Backend::Vulkan ? "Vulkan" : "OpenGL 4.5 core") +
+        throw std::runtime_error(std::string("cannot create a ") +
+                                 (backend == rhi::Backend::GL       ? "OpenGL 4.5 core"
+                                  : backend == rhi::Backend::WebGPU ? "WebGPU"
+                                                                    : "Vulkan") +
                                  " window: " + why + ". Try " + other(backend) + ".");
     }
     if (backend == rhi::Backend::GL) {
@@ -72,6 +90,10 @@ rhi::WindowSystem Window::window_system() const {
             if (glfwCreateWindowSurface(static_cast<VkInstance>(instance), w, nullptr, &surface) != VK_SUCCESS) return 0;
             return reinterpret_cast<uint64_t>(surface);
         };
+    } else if (backend_ == rhi::Backend::WebGPU) {
+        rhi::WebGpuWindow& wg = ws.webgpu.emplace();
+        wg.x11_display = glfwGetX11Display();
+        wg.x11_window = glfwGetX11Window(w);
     } else if (backend_ == rhi::Backend::GL) {
         rhi::GlWindow& gl = ws.gl.emplace();
         gl.get_proc_address = [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); };

@@ -28,13 +28,17 @@ uint32_t sampler_bits(const scene::SamplerInfo& s) {
 
 // The largest storage buffer every backend binds (lavapipe and llvmpipe: 2^27 bytes).
 constexpr uint64_t kMaxStorageBytes = uint64_t(1) << 27;
+// The accumulation's r32f layers (path_trace.comp's pt_accum): the sum's four, the second sum's four.
+constexpr uint32_t kSumLayers = 8;
 
 float luminance(const float* c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 
 }  // namespace
 
 struct PathTracePass::SceneData {
-    std::unique_ptr<rhi::Buffer> nodes, triangles, vertices, indices, instances, material_textures, images, texels, env_cdf;
+    // pt_scene.glsl's four merged buffers (two tables each; `bases` locates the second) and the instances.
+    std::unique_ptr<rhi::Buffer> geometry, floats, words, tables, instances;
+    uint32_t bases[4] = {};                     // triangles in geometry, env CDF in floats, texels in words, images in tables
     std::unique_ptr<rhi::Buffer> material_ext;  // KHR_materials_* records; null when no material uses one
     std::unique_ptr<rhi::Texture> black_cube;
     const rhi::Texture* env = nullptr;
@@ -45,12 +49,15 @@ struct PathTracePass::SceneData {
 PathTracePass::PathTracePass(PassServices s) : s_(s) {
     using rhi::BindingType;
     std::vector<rhi::BindingLayoutEntry> e;
-    for (uint32_t b = 0; b <= 8; ++b) e.push_back({.binding = b, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
+    for (uint32_t b = 0; b <= 4; ++b) e.push_back({.binding = b, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
     e.push_back({.binding = 9, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute, .texture_type = rhi::TextureType::Cube});
     e.push_back({.binding = 10, .type = BindingType::SampledTexture, .stages = rhi::kStageCompute});
-    for (uint32_t b = 11; b <= 13; ++b)
-        e.push_back(
-            {.binding = b, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
+    e.push_back({.binding = 11,
+                 .type = BindingType::StorageTexture,
+                 .stages = rhi::kStageCompute,
+                 .texture_type = rhi::TextureType::Tex2DArray,
+                 .storage_format = rhi::Format::R32F});
+    e.push_back({.binding = 13, .type = BindingType::StorageTexture, .stages = rhi::kStageCompute, .storage_format = rhi::Format::RGBA32F});
     e.push_back({.binding = 14, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
     layout_ = s_.device.create_bind_group_layout({.entries = e, .name = "path trace inputs (set 3)"});
     e.push_back({.binding = 15, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute});
@@ -106,7 +113,6 @@ void PathTracePass::release() {
     scene_.reset();
     chunk_ = kNoDispatchLimit;
     accum_.reset();
-    accum_sq_.reset();
     samples_ = 0;
 }
 
@@ -130,14 +136,24 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     const auto t0 = std::chrono::steady_clock::now();
     auto data = std::make_unique<SceneData>();
     rhi::Device& dev = s_.device;
-    auto upload = [&](const void* bytes, size_t size, const std::string& what) {
+    // `least`: the smallest binding WebGPU accepts for the shader's array (one element of it).
+    auto upload = [&](const void* bytes, size_t size, const std::string& what, size_t least = 16) {
         if (size > kMaxStorageBytes)
             throw rhi::Error("path-traced reference: scene '" + s.name + "' needs " + std::to_string(size >> 20) + " MiB of " + what +
                              ", more than the " + std::to_string(kMaxStorageBytes >> 20) + " MiB storage buffer every backend binds");
-        auto b = dev.create_buffer({.size = std::max<size_t>(size, 16), .usage = rhi::kBufferStorage, .name = "path trace " + what});
+        auto b = dev.create_buffer({.size = std::max(size, least), .usage = rhi::kBufferStorage, .name = "path trace " + what});
         if (size) dev.write_buffer(*b, 0, std::span(static_cast<const std::byte*>(bytes), size));
-        data->info.gpu_bytes += std::max<size_t>(size, 16);
+        data->info.gpu_bytes += std::max(size, least);
         return b;
+    };
+    // Two tables in one buffer (pt_scene.glsl): the second starts at element `first_bytes / element`.
+    auto upload_two = [&](const void* first, size_t first_bytes, const void* second, size_t second_bytes, size_t element,
+                          const std::string& what, uint32_t& base) {
+        std::vector<std::byte> both(first_bytes + second_bytes);
+        if (first_bytes) std::memcpy(both.data(), first, first_bytes);
+        if (second_bytes) std::memcpy(both.data() + first_bytes, second, second_bytes);
+        base = uint32_t(first_bytes / element);
+        return upload(both.data(), both.size(), what);
     };
 
     // Geometry: every primitive's vertices once (object space), indices rebased to them.
@@ -229,11 +245,10 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     data->info.bvh_nodes = bvh.nodes.size();
     data->info.bvh_depth = bvh.depth;
     data->info.bvh_build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    data->nodes = upload(bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode), "BVH nodes");
-    data->triangles = upload(packed.data(), packed.size() * sizeof(glm::vec4), "triangles");
-    data->vertices = upload(vertices.data(), vertices.size() * sizeof(scene::Vertex), "vertices");
-    data->indices = upload(indices.data(), indices.size() * 4, "indices");
-    data->instances = upload(instances.data(), instances.size() * sizeof(GPUInstanceData), "instances");
+    static_assert(sizeof(BvhNode) % sizeof(glm::vec4) == 0 && sizeof(scene::Vertex) == 18 * sizeof(float));
+    data->geometry = upload_two(bvh.nodes.data(), bvh.nodes.size() * sizeof(BvhNode), packed.data(), packed.size() * sizeof(glm::vec4),
+                                sizeof(glm::vec4), "BVH nodes and triangles", data->bases[0]);
+    data->instances = upload(instances.data(), instances.size() * sizeof(GPUInstanceData), "instances", sizeof(GPUInstanceData));
 
     // Material texels for software filtering (the tracer indexes any material's texture at any
     // hit; no descriptor indexing is needed). The same mip chain as the raster's textures.
@@ -261,7 +276,6 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
                 t->sampler >= 0 && size_t(t->sampler) < s.samplers.size() ? s.samplers[t->sampler] : scene::SamplerInfo{};
             slots.push_back(glm::uvec4(ok ? uint32_t(t->image) : 0xFFFFFFFFu, sampler_bits(si), 0, 0));
         }
-    data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
     {
         const std::vector<scene::Material> mats = materials_with_default(s);
         uint32_t used = 0;
@@ -271,8 +285,9 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
             data->material_ext = upload(ext.data(), ext.size(), "material extensions");
         }
     }
-    data->images = upload(images.data(), images.size() * sizeof(glm::uvec4), "image table");
-    data->texels = upload(texels.data(), texels.size() * 4, "texels");
+    data->tables = upload_two(slots.data(), slots.size() * sizeof(glm::uvec4), images.data(), images.size() * sizeof(glm::uvec4),
+                              sizeof(glm::uvec4), "material textures and image table", data->bases[3]);
+    data->words = upload_two(indices.data(), indices.size() * 4, texels.data(), texels.size() * 4, 4, "indices and texels", data->bases[2]);
 
     // Environment: a two-level CDF over the cube's texels (6n rows of n texels), weighted by
     // luminance x solid angle, with a floor so every direction keeps a positive density (the
@@ -329,7 +344,8 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         for (uint32_t f = 0; f < 6; ++f) dev.write_texture(*data->black_cube, 0, f, std::as_bytes(std::span(black)));
         data->env = data->black_cube.get();
     }
-    data->env_cdf = upload(cdf.data(), cdf.size() * 4, "environment CDF");
+    data->floats = upload_two(vertices.data(), vertices.size() * sizeof(scene::Vertex), cdf.data(), cdf.size() * 4, 4,
+                              "vertices and environment CDF", data->bases[1]);
 
     group_.reset();
     scene_ = std::move(data);
@@ -348,16 +364,13 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
         // Checked before the old sums are freed, so a refusal leaves them as they were.
         if (lowest_ > 0) throw rhi::Error("path_trace: the accumulation changed size without a restart");
         group_.reset();
-        accum_ = s_.device.create_texture({.format = rhi::Format::RGBA32F,
+        accum_ = s_.device.create_texture({.type = rhi::TextureType::Tex2DArray,
+                                           .format = rhi::Format::R32F,
                                            .width = in.width,
                                            .height = in.height,
+                                           .layers = kSumLayers,
                                            .usage = rhi::kTextureStorage,
-                                           .name = "path trace sum"});
-        accum_sq_ = s_.device.create_texture({.format = rhi::Format::RGBA32F,
-                                              .width = in.width,
-                                              .height = in.height,
-                                              .usage = rhi::kTextureStorage,
-                                              .name = "path trace sum of squares"});
+                                           .name = "path trace sums"});
         restart_ = true;
     }
     if (!stats_) stats_ = s_.device.create_buffer({.size = 16, .usage = rhi::kBufferStorage, .name = "path trace ray count"});
@@ -369,8 +382,7 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
     const uint32_t count = std::min({chunk_, std::max(1u, ref.dispatch_samples), target_ - lowest_});
     dispatched_ = count;
     const uint32_t first = lowest_;
-    const FgTexture sum = graph.import("path trace sum", *accum_);
-    const FgTexture sum_sq = graph.import("path trace sum of squares", *accum_sq_);
+    const FgTexture sums = graph.import("path trace sums", *accum_);
     const std::string why = std::string("path-traced reference (") + to_string(ref.view) + ", samples " + std::to_string(first + 1) + ".." +
                             std::to_string(first + count) + (scene_->material_ext ? "; variant: material extensions" : "") + ")";
     return graph.add_pass<PathTraceData>(
@@ -379,8 +391,7 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             data.lut = graph.import("brdf lut", *in.brdf_lut, in.lut_generation);
             b.sample(data.lut);
             b.sample(graph.import("path trace environment", *scene_->env));
-            b.storage(sum);
-            b.storage(sum_sq);
+            b.storage(sums);
             data.hdr = b.storage(b.create_color("hdr", desc));
         },
         [this, in, ref, target, count, restart, desc](rhi::CommandList& cmd, const PassContext& ctx, const PathTraceData& data) {
@@ -392,19 +403,14 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             const bool ext = d.material_ext != nullptr;
             const rhi::BindGroup& group = group_.get({ctx.generation(data.lut), ctx.generation(data.hdr)}, [&] {
                 rhi::BindGroupDesc desc{.layout = ext ? ext_layout_.get() : layout_.get(),
-                                        .entries = {{.binding = 0, .buffer = d.nodes.get()},
-                                                    {.binding = 1, .buffer = d.triangles.get()},
-                                                    {.binding = 2, .buffer = d.vertices.get()},
-                                                    {.binding = 3, .buffer = d.indices.get()},
+                                        .entries = {{.binding = 0, .buffer = d.geometry.get()},
+                                                    {.binding = 1, .buffer = d.floats.get()},
+                                                    {.binding = 2, .buffer = d.words.get()},
+                                                    {.binding = 3, .buffer = d.tables.get()},
                                                     {.binding = 4, .buffer = d.instances.get()},
-                                                    {.binding = 5, .buffer = d.material_textures.get()},
-                                                    {.binding = 6, .buffer = d.images.get()},
-                                                    {.binding = 7, .buffer = d.texels.get()},
-                                                    {.binding = 8, .buffer = d.env_cdf.get()},
                                                     {.binding = 9, .texture = d.env, .sampler = cube_sampler_.get()},
                                                     {.binding = 10, .texture = ctx.texture(data.lut), .sampler = linear_.get()},
                                                     {.binding = 11, .texture = accum_.get()},
-                                                    {.binding = 12, .texture = accum_sq_.get()},
                                                     {.binding = 13, .texture = ctx.texture(data.hdr)},
                                                     {.binding = 14, .buffer = stats_.get()}},
                                         .name = "path trace"};
@@ -436,6 +442,7 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             push.env[2] = ref.seed;
             push.env[3] = restart ? 1u : 0u;
             push.params = glm::vec4(std::max(ref.ao_radius, 1e-4f), 2.0f, ref.pixel == PixelFilter::Centre ? 1.0f : 0.0f, 0.0f);
+            std::copy(std::begin(d.bases), std::end(d.bases), push.bases);
             cmd.set_pipeline(*pipeline_);
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(3, group);
@@ -448,23 +455,26 @@ ReferenceNoise PathTracePass::noise() {
     ReferenceNoise r;
     r.samples = samples_;
     if (!accum_ || samples_ == 0) return r;
-    const auto sum = s_.device.read_texture(*accum_);
-    const auto sq = s_.device.read_texture(*accum_sq_);
-    const float* a = reinterpret_cast<const float*>(sum.data());
-    const float* b = reinterpret_cast<const float*>(sq.data());
-    const size_t px = sum.size() / 16;
+    // Layer k of pixel i (path_trace.comp's pt_accum): 0-3 the sum of (r, g, b, luminance); 4
+    // the sum of luminance^2, 5 the pixel's samples, 7 the rejected samples.
+    std::vector<std::vector<float>> layers(kSumLayers);
+    for (uint32_t k = 0; k < kSumLayers; ++k) {
+        const auto bytes = s_.device.read_texture(*accum_, 0, k);
+        layers[k].resize(bytes.size() / 4);
+        std::memcpy(layers[k].data(), bytes.data(), bytes.size());
+    }
+    const size_t px = layers[0].size();
+    auto plane = [&](size_t i, size_t k) { return layers[k][i]; };
     std::vector<double> errors(px);
     double lum = 0.0, err = 0.0;
     for (size_t i = 0; i < px; ++i) {
-        // a: sum of (r, g, b, luminance); b: sum of luminance^2 in x, the pixel's samples in y,
-        // rejected samples in w.
-        const double n = std::max(1.0f, b[i * 4 + 1]);
-        const double mean = a[i * 4 + 3] / n;
-        const double var = n > 1 ? std::max(0.0, (b[i * 4] / n - mean * mean) * n / (n - 1.0)) : 0.0;
+        const double n = std::max(1.0f, plane(i, 5));
+        const double mean = plane(i, 3) / n;
+        const double var = n > 1 ? std::max(0.0, (plane(i, 4) / n - mean * mean) * n / (n - 1.0)) : 0.0;
         errors[i] = std::sqrt(var / n);
         lum += mean;
         err += errors[i];
-        r.rejected += uint64_t(b[i * 4 + 3]);
+        r.rejected += uint64_t(plane(i, 7));
     }
     r.mean_luminance = lum / double(px);
     r.mean_std_error = err / double(px);

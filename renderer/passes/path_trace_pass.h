@@ -59,7 +59,8 @@ private:
     std::unique_ptr<rhi::Sampler> linear_, cube_sampler_;
     std::unique_ptr<SceneData> scene_;
     uint64_t scene_generation_ = 0;
-    std::unique_ptr<rhi::Texture> accum_, accum_sq_;
+    // The running sums: an r32f 2D array of eight layers (path_trace.comp's pt_accum).
+    std::unique_ptr<rhi::Texture> accum_;
     CachedBindGroup group_;
     std::unique_ptr<rhi::Buffer> stats_;
     uint32_t samples_ = 0;  // every pixel holds this many samples

@@ -12,7 +12,7 @@
 namespace hm::webgpu {
 namespace {
 
-constexpr uint32_t kOpEntryPoint = 15, kOpTypePointer = 32, kOpVariable = 59, kOpDecorate = 71;
+constexpr uint32_t kOpFunction = 54, kOpEntryPoint = 15, kOpTypePointer = 32, kOpVariable = 59, kOpDecorate = 71;
 constexpr uint32_t kDecorationBinding = 33, kDecorationDescriptorSet = 34, kDecorationNonWritable = 24, kDecorationNonReadable = 25;
 constexpr uint32_t kDecorationArrayStride = 6, kDecorationMatrixStride = 7, kDecorationOffset = 35, kOpTypeRuntimeArray = 29,
                    kStorageStorageBuffer = 12;
@@ -291,7 +291,15 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
     std::map<uint32_t, uint32_t> set, binding, var_type, pointee, element;
     std::map<uint32_t, bool> int_types, integer_images;
     std::map<uint32_t, ResourceAccess> access, struct_access;
+    std::map<uint32_t, bool> used;
+    bool in_functions = false;  // decorations precede every function (the module's layout rule)
     for_each_instruction(words, [&](size_t i, uint32_t op, uint32_t count) {
+        if (op == kOpFunction) in_functions = true;
+        if (in_functions) {
+            for (uint32_t k = 1; k < count; ++k)
+                if (binding.count(words[i + k])) used[words[i + k]] = true;
+            return;
+        }
         // glslang marks a readonly / writeonly buffer on its block's members.
         if (op == kOpMemberDecorate && count >= 4 && words[i + 3] == kDecorationNonWritable)
             struct_access[words[i + 1]].non_writable = true;
@@ -316,6 +324,7 @@ std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const st
         uint32_t type = pointee[var_type[id]];
         while (element.count(type)) type = element[type];
         a.integer = integer_images.count(type) > 0;
+        a.used = used.count(id) > 0;
         if (auto it = struct_access.find(pointee[var_type[id]]); it != struct_access.end()) {
             a.non_writable |= it->second.non_writable;
             a.non_readable |= it->second.non_readable;

@@ -29,6 +29,11 @@ struct ResourceAccess {
     bool non_readable = false;  // GLSL writeonly
     bool non_writable = false;  // GLSL readonly
     bool integer = false;       // an integer image (usampler2D, uimage2D)
+    // Some function of the module reads or writes it (glslang also declares resources of an
+    // included file that no code uses): WebGPU layouts need only these, and count every entry
+    // against per-stage limits (10 storage buffers under Dawn), so the backend leaves out
+    // storage buffers no stage uses.
+    bool used = false;
 };
 std::map<std::pair<uint32_t, uint32_t>, ResourceAccess> resource_access(const std::vector<uint32_t>& spirv);
 

@@ -310,8 +310,13 @@ WGPUBindGroup WgBindGroup::group(const std::string& key, WGPUBindGroupLayout lay
     if (g) return g.get();
     std::vector<WGPUBindGroupEntry> entries;
     const auto& layout_entries = desc_.layout->desc().entries;
+    size_t pos = 0;  // the key's entries, one ';' each (WebGpuDevice::layout_key)
     for (size_t i = 0; i < layout_entries.size(); ++i) {
         const rhi::BindingLayoutEntry& le = layout_entries[i];
+        const size_t end = key.find(';', pos);
+        const bool unused = end != std::string::npos && key[end - 1] == kUnusedEntry;
+        pos = end == std::string::npos ? pos : end + 1;
+        if (unused) continue;
         const rhi::BindGroupEntry* be = nullptr;
         for (const rhi::BindGroupEntry& e : desc_.entries)
             if (e.binding == le.binding) be = &e;
@@ -382,6 +387,7 @@ WGPUBindGroupLayout WebGpuDevice::bind_group_layout(const rhi::BindGroupLayoutDe
             size_t end = key.find(';', pos);
             char kind = key[end - 2], acc = key[end - 1];
             pos = end + 1;
+            if (acc == kUnusedEntry) continue;
             WGPUBindGroupLayoutEntry w = WGPU_BIND_GROUP_LAYOUT_ENTRY_INIT;
             w.binding = texture_binding(e.binding);
             w.visibility = stages(e.stages);
@@ -447,6 +453,7 @@ WgPipeline::WgPipeline(WebGpuDevice& d, const rhi::GraphicsPipelineDesc& desc)
                 acc.non_readable |= a.non_readable;
                 acc.non_writable |= a.non_writable;
                 acc.integer |= a.integer;
+                acc.used |= a.used;
             }
     for (const rhi::Shader* s : {desc.vertex, desc.fragment})
         if (s) push_storage_ |= static_cast<const WgShader&>(*s).push_needs_storage();
@@ -488,13 +495,17 @@ void WgPipeline::init_layout() {
 void WgPipeline::check_webgpu_limits() const {
     const std::string call = std::string(is_compute() ? "create_compute_pipeline" : "create_graphics_pipeline") + " '" + name() + "'";
     const rhi::PipelineLayoutDesc& l = layout();
-    std::map<uint32_t, uint32_t> sampled_per_stage;
+    std::map<uint32_t, uint32_t> sampled_per_stage, buffers_per_stage;
     for (uint32_t s = 0; s < l.groups.size(); ++s) {
         if (!l.groups[s]) continue;
         for (const rhi::BindingLayoutEntry& e : l.groups[s]->desc().entries) {
             if (e.type == rhi::BindingType::SampledTexture)
                 for (uint32_t bit : {rhi::kStageVertex, rhi::kStageFragment, rhi::kStageCompute})
                     if (e.stages & bit) ++sampled_per_stage[bit];
+            // Storage buffers no stage uses are left out of the WebGPU layout (set_key).
+            if (auto it = access_.find({s, e.binding}); e.type == rhi::BindingType::StorageBuffer && it != access_.end() && it->second.used)
+                for (uint32_t bit : {rhi::kStageVertex, rhi::kStageFragment, rhi::kStageCompute})
+                    if (e.stages & bit) ++buffers_per_stage[bit];
             if (e.type != rhi::BindingType::StorageTexture) continue;
             auto it = access_.find({s, e.binding});
             const bool read_write = it != access_.end() && !it->second.non_readable && !it->second.non_writable;
@@ -507,6 +518,16 @@ void WgPipeline::check_webgpu_limits() const {
                                                   "or r32sint");
         }
     }
+    const auto stage_name = [](uint32_t stage) {
+        return stage == rhi::kStageVertex ? "vertex" : stage == rhi::kStageFragment ? "fragment" : "compute";
+    };
+    const uint32_t buffer_limit = device_.max_storage_buffers_per_stage();
+    for (const auto& [stage, count] : buffers_per_stage)
+        if (count > buffer_limit)
+            throw rhi::Error::unsupported("more than " + std::to_string(buffer_limit) + " storage buffers per shader stage",
+                                          "WebGPU: " + call + ": the shaders use " + std::to_string(count) + " storage buffers in the " +
+                                              stage_name(stage) + " stage; this device allows " + std::to_string(buffer_limit) +
+                                              " (maxStorageBuffersPerShaderStage)");
     const uint32_t limit = device_.info().max_texture_units;
     for (const auto& [stage, count] : sampled_per_stage)
         if (count > limit)
@@ -548,6 +569,9 @@ std::string WgPipeline::set_key(uint32_t s, const WgBindGroup* group) const {
         if (e.type == rhi::BindingType::StorageBuffer || e.type == rhi::BindingType::StorageTexture) {
             auto it = access_.find({s, e.binding});
             a = it == access_.end() ? 'n' : it->second.non_writable ? 'r' : it->second.non_readable ? 'w' : 'b';
+            // A storage buffer no stage uses is left out ('x'): WebGPU counts layout entries,
+            // not uses, against maxStorageBuffersPerShaderStage (spirv_bridge.h, `used`).
+            if (e.type == rhi::BindingType::StorageBuffer && (it == access_.end() || !it->second.used)) a = kUnusedEntry;
         }
         kinds += k;
         access += a;
@@ -704,12 +728,28 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     instance_ = a.CreateInstance(&id);
     if (!instance_) throw rhi::Error("WebGPU backend unavailable: wgpuCreateInstance failed (" + a.path + ")");
 
+    if (desc.window && desc.window->webgpu) {
+        const rhi::WebGpuWindow& w = *desc.window->webgpu;
+        if (!w.x11_display || !w.x11_window)
+            throw rhi::Error("WebGPU: the window system gave no X11 display and window to make a surface from (only X11 is wired)");
+        WGPUSurfaceSourceXlibWindow x = WGPU_SURFACE_SOURCE_XLIB_WINDOW_INIT;
+        x.display = w.x11_display;
+        x.window = w.x11_window;
+        WGPUSurfaceDescriptor sd = WGPU_SURFACE_DESCRIPTOR_INIT;
+        sd.nextInChain = &x.chain;
+        surface_ = a.InstanceCreateSurface(instance_, &sd);
+        if (!surface_) throw rhi::Error("WebGPU: wgpuInstanceCreateSurface refused the X11 window (" + a.path + ")");
+    } else if (desc.window) {
+        throw rhi::Error("WebGPU: DeviceDesc::window has no WebGpuWindow (x11_display, x11_window) to make a surface from");
+    }
+
     // Dawn has no adapter list in its C API: ask per backend, Vulkan first, then the Null backend.
     std::vector<AdapterChoice> found;
     std::string refusals;
     for (WGPUBackendType bt : {WGPUBackendType_Vulkan, WGPUBackendType_Null}) {
         WGPURequestAdapterOptions o = WGPU_REQUEST_ADAPTER_OPTIONS_INIT;
         o.backendType = bt;
+        if (bt != WGPUBackendType_Null) o.compatibleSurface = surface_;  // an adapter that can present to it
         struct Result {
             WGPUAdapter adapter = nullptr;
             std::string message;
@@ -778,6 +818,7 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     timestamps_ = want(lib::TimestampQuery);
     WGPULimits limits = WGPU_LIMITS_INIT;
     a.AdapterGetLimits(adapter_, &limits);
+    max_storage_buffers_ = limits.maxStorageBuffersPerShaderStage;
 
     WGPUDeviceDescriptor dd = WGPU_DEVICE_DESCRIPTOR_INIT;
     // Dawn rounds timestamps to 100 us for the web's privacy rules unless told otherwise: a
@@ -787,6 +828,14 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     toggles.disabledToggleCount = 1;
     toggles.disabledToggles = disabled;
     dd.nextInChain = &toggles.chain;
+    // The pipeline cache: Dawn's blob cache (webgpu_pipeline_cache.h), named for this adapter and library.
+    std::string cache_warning;
+    blob_cache_.open(
+        desc.pipeline_cache_dir,
+        std::string("WebGPU | ") + pick->name + " | " + pick->description + " | " + backend_name(pick->backend) + " | " + a.path,
+        info_.pipeline_cache, cache_warning);
+    if (!cache_warning.empty()) messages_.push_back({rhi::MessageSeverity::Warning, cache_warning, rhi::MessageType::Other});
+    if (blob_cache_.enabled()) toggles.chain.next = blob_cache_.chain(nullptr);
     dd.requiredFeatureCount = features.size();
     dd.requiredFeatures = features.data();
     dd.requiredLimits = &limits;  // everything the adapter has (WebGPU's defaults are lower)
@@ -827,7 +876,7 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     info_.driver = (pick->description.empty() ? std::string("Dawn") : pick->description) + " via " + a.path;
     info_.context = desc.window ? "window" : "headless";
     info_.software = pick->name.find("SwiftShader") != std::string::npos || pick->backend == WGPUBackendType_Null;
-    info_.presentable = false;
+    info_.presentable = surface_ != nullptr;
     info_.depth_clamp = clamp;
     info_.bc_compression = bc;
     info_.max_texture_units = limits.maxSampledTexturesPerShaderStage;
@@ -841,7 +890,6 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     // library's enum is unverified), so indirect records keep first_instance 0 here.
     info_.draw_indirect_count = false;
     info_.indirect_first_instance = false;
-    info_.pipeline_cache.note = "off: Dawn's C API has no pipeline cache data to serialize";
     rhi::apply_known_driver_defects(info_, desc);
     cube_border_refresh_ = pick->backend == WGPUBackendType_Vulkan && pick->name.find("SwiftShader") != std::string::npos;
     if (cube_border_refresh_)
@@ -868,12 +916,14 @@ WebGpuDevice::~WebGpuDevice() {
     pending_.clear();
     const Api& a = api();
     if (queue_) a.QueueRelease(queue_);
+    if (surface_) a.SurfaceRelease(surface_);
     if (device_) a.DeviceRelease(device_);
     if (adapter_) a.AdapterRelease(adapter_);
     if (instance_) {
         a.InstanceProcessEvents(instance_);
         a.InstanceRelease(instance_);
     }
+    blob_cache_.save();
 }
 
 void WebGpuDevice::process_events() { api().InstanceProcessEvents(instance_); }
@@ -979,8 +1029,97 @@ std::unique_ptr<rhi::Pipeline> WebGpuDevice::do_create_graphics_pipeline(const r
 std::unique_ptr<rhi::Pipeline> WebGpuDevice::do_create_compute_pipeline(const rhi::ComputePipelineDesc& d) {
     return std::make_unique<WgPipeline>(*this, d);
 }
-std::unique_ptr<rhi::Swapchain> WebGpuDevice::do_create_swapchain(uint32_t, uint32_t, bool) {
-    throw rhi::Error("WebGPU backend: no swapchain yet (a wgpuSurface from the window is not implemented; render headless)");
+std::unique_ptr<rhi::Swapchain> WebGpuDevice::do_create_swapchain(uint32_t w, uint32_t h, bool vsync) {
+    return std::make_unique<WgSwapchain>(*this, w, h, vsync);
+}
+
+WgSwapchain::WgSwapchain(WebGpuDevice& d, uint32_t width, uint32_t height, bool vsync) : device_(d) {
+    const Api& a = api();
+    WGPUSurfaceCapabilities caps = WGPU_SURFACE_CAPABILITIES_INIT;
+    a.SurfaceGetCapabilities(d.surface(), d.adapter(), &caps);
+    // An 8-bit BGRA or RGBA surface; the frame is sRGB-encoded already, so the copy keeps its bytes.
+    std::string offered;
+    for (size_t i = 0; i < caps.formatCount; ++i) {
+        offered += (offered.empty() ? "" : ", ") + std::to_string(uint32_t(caps.formats[i]));
+        if (surface_format_ != WGPUTextureFormat_Undefined) continue;
+        if (caps.formats[i] == lib::BGRA8Unorm || caps.formats[i] == lib::BGRA8UnormSrgb) {
+            surface_format_ = caps.formats[i];
+            format_ = rhi::Format::BGRA8_SRGB;
+        } else if (caps.formats[i] == lib::RGBA8Unorm || caps.formats[i] == lib::RGBA8UnormSrgb) {
+            surface_format_ = caps.formats[i];
+            format_ = rhi::Format::RGBA8_SRGB;
+        }
+    }
+    bool copy_dst = (caps.usages & WGPUTextureUsage_CopyDst) != 0;
+    bool immediate = false, mailbox = false;
+    for (size_t i = 0; i < caps.presentModeCount; ++i) {
+        immediate |= caps.presentModes[i] == WGPUPresentMode_Immediate;
+        mailbox |= caps.presentModes[i] == WGPUPresentMode_Mailbox;
+    }
+    if (caps.alphaModeCount) alpha_ = caps.alphaModes[0];
+    a.SurfaceCapabilitiesFreeMembers(caps);
+    if (surface_format_ == WGPUTextureFormat_Undefined)
+        throw rhi::Error("WebGPU: create_swapchain: the surface offers no 8-bit BGRA or RGBA format (library values: " + offered + ")");
+    if (!copy_dst) throw rhi::Error("WebGPU: create_swapchain: the surface's textures cannot be copied into (no CopyDst usage)");
+    // Fifo is always there; without vsync the first that does not wait.
+    present_mode_ = vsync       ? WGPUPresentMode_Fifo
+                    : immediate ? WGPUPresentMode_Immediate
+                    : mailbox   ? WGPUPresentMode_Mailbox
+                                : WGPUPresentMode_Fifo;
+    do_resize(width, height);
+}
+
+WgSwapchain::~WgSwapchain() {
+    if (width_ && height_) api().SurfaceUnconfigure(device_.surface());
+}
+
+void WgSwapchain::do_resize(uint32_t width, uint32_t height) {
+    width_ = width;
+    height_ = height;
+    texture_.reset();
+    if (width == 0 || height == 0) {
+        api().SurfaceUnconfigure(device_.surface());
+        return;
+    }
+    WGPUSurfaceConfiguration sc = WGPU_SURFACE_CONFIGURATION_INIT;
+    sc.device = device_.device();
+    sc.format = surface_format_;
+    sc.usage = WGPUTextureUsage_RenderAttachment | WGPUTextureUsage_CopyDst;
+    sc.width = width;
+    sc.height = height;
+    sc.alphaMode = alpha_;
+    sc.presentMode = present_mode_;
+    device_.checked("Swapchain::resize (wgpuSurfaceConfigure)", [&] {
+        api().SurfaceConfigure(device_.surface(), &sc);
+        return 0;
+    });
+    texture_ = device_.create_texture({.format = format_,
+                                       .width = width,
+                                       .height = height,
+                                       .usage = rhi::kTextureRenderTarget | rhi::kTextureSampled,
+                                       .name = "swapchain image"});
+}
+
+void WgSwapchain::do_present() {
+    if (!texture_) return;
+    const Api& a = api();
+    WGPUSurfaceTexture st = WGPU_SURFACE_TEXTURE_INIT;
+    a.SurfaceGetCurrentTexture(device_.surface(), &st);
+    if (!st.texture)
+        throw rhi::Error("WebGPU: Swapchain::present: wgpuSurfaceGetCurrentTexture gave no texture (status " +
+                         std::to_string(int(st.status)) + ")");
+    TextureH surface_texture(st.texture);
+    EncoderH enc(a.DeviceCreateCommandEncoder(device_.device(), nullptr));
+    WGPUTexelCopyTextureInfo src = WGPU_TEXEL_COPY_TEXTURE_INFO_INIT;
+    src.texture = static_cast<const WgTexture&>(*texture_).handle();
+    WGPUTexelCopyTextureInfo dst = WGPU_TEXEL_COPY_TEXTURE_INFO_INIT;
+    dst.texture = st.texture;
+    WGPUExtent3D size{width_, height_, 1};
+    a.CommandEncoderCopyTextureToTexture(enc.get(), &src, &dst, &size);
+    CommandBufferH cb(a.CommandEncoderFinish(enc.get(), nullptr));
+    WGPUCommandBuffer raw = cb.get();
+    a.QueueSubmit(device_.queue(), 1, &raw);
+    a.SurfacePresent(device_.surface());
 }
 
 void WebGpuDevice::do_write_buffer(rhi::Buffer& b, uint64_t offset, std::span<const std::byte> data) {

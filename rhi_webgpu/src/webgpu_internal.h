@@ -12,6 +12,7 @@
 
 #include "hm/rhi/device.h"
 #include "spirv_bridge.h"
+#include "webgpu_pipeline_cache.h"
 #include "wgpu_api.h"
 
 namespace hm::webgpu {
@@ -90,6 +91,9 @@ private:
 // What a sampled texture binding needs in WebGPU, decided by the bound texture's format and
 // sampler (WebGPU types bind-group-layout entries by sample type; the RHI's layouts do not).
 enum class SampleKind : char { Float = 'f', Unfilterable = 'u', Depth = 'd', Uint = 'i' };
+// A layout key's access mark for an entry no stage of the pipeline uses (left out of the
+// WebGPU layout and bind group).
+inline constexpr char kUnusedEntry = 'x';
 
 class WgBuffer final : public rhi::Buffer {
 public:
@@ -220,6 +224,33 @@ private:
     mutable std::map<std::string, PipelineLayoutH> layouts_;
 };
 
+// The window's swapchain: the frame is drawn into a texture of the RHI's (the surface's format
+// with sRGB encoding), copied into the surface's current texture at present() (WebGPU lends a
+// surface texture only between getCurrentTexture and present; the RHI's acquire() hands out
+// one texture that stays valid until present()).
+class WgSwapchain final : public rhi::Swapchain {
+public:
+    WgSwapchain(WebGpuDevice& d, uint32_t width, uint32_t height, bool vsync);
+    ~WgSwapchain() override;
+    rhi::Format format() const override { return format_; }
+    uint32_t width() const override { return width_; }
+    uint32_t height() const override { return height_; }
+
+protected:
+    const rhi::Texture* do_acquire() override { return texture_.get(); }
+    void do_present() override;
+    void do_resize(uint32_t width, uint32_t height) override;
+
+private:
+    WebGpuDevice& device_;
+    WGPUTextureFormat surface_format_ = WGPUTextureFormat_Undefined;
+    rhi::Format format_ = rhi::Format::BGRA8_SRGB;
+    WGPUPresentMode present_mode_ = WGPUPresentMode_Fifo;
+    WGPUCompositeAlphaMode alpha_ = WGPUCompositeAlphaMode_Auto;
+    uint32_t width_ = 0, height_ = 0;
+    std::unique_ptr<rhi::Texture> texture_;
+};
+
 // One submission's pending work: its readback buffers and timer queries.
 struct Readback {
     BufferH buffer;
@@ -237,6 +268,8 @@ public:
     uint64_t peak_allocated_bytes() const override { return peak_; }
 
     WGPUDevice device() const { return device_; }
+    WGPUAdapter adapter() const { return adapter_; }
+    WGPUSurface surface() const { return surface_; }
     WGPUQueue queue() const { return queue_; }
     WGPUInstance instance() const { return instance_; }
     uint64_t& live() { return live_; }
@@ -245,6 +278,7 @@ public:
         peak_ = std::max(peak_, allocated_);
     }
     bool float32_filterable() const { return float32_filterable_; }
+    uint32_t max_storage_buffers_per_stage() const { return max_storage_buffers_; }
     // Runs `make` inside a validation error scope; throws rhi::Error "<what>: <Dawn's message>".
     template <class F>
     auto checked(const std::string& what, F&& make) {
@@ -293,12 +327,15 @@ private:
     void refresh_cube_borders(const WgTexture& t, uint32_t mip);
 
     rhi::DeviceInfo info_;
+    BlobCache blob_cache_;  // the on-disk pipeline cache (before the device: Dawn calls it)
     WGPUInstance instance_ = nullptr;
+    WGPUSurface surface_ = nullptr;  // from DeviceDesc::window (WebGpuWindow): the viewer's
     WGPUAdapter adapter_ = nullptr;
     WGPUDevice device_ = nullptr;
     WGPUQueue queue_ = nullptr;
     bool float32_filterable_ = false;
     bool timestamps_ = false;
+    uint32_t max_storage_buffers_ = 8;  // maxStorageBuffersPerShaderStage (WebGPU's default until the adapter says)
     // SwiftShader derives the border texels seamless cube filtering reads only when a draw or a
     // blit reads the image, never for a compute dispatch (rhi_vulkan's do_write_texture has the
     // same workaround with a blit, which WebGPU lacks): written cube levels get a 1x1 draw.

@@ -40,7 +40,10 @@ using WgpuSetImmediateData = void (*)(void* encoder, uint32_t offset, void const
     X(RenderPassEncoderDrawIndirect) X(RenderPassEncoderDrawIndexedIndirect) X(ComputePassEncoderDispatchWorkgroupsIndirect) \
     X(RenderPassEncoderPushDebugGroup) X(RenderPassEncoderPopDebugGroup) X(ComputePassEncoderSetPipeline)             \
     X(ComputePassEncoderSetBindGroup) X(ComputePassEncoderDispatchWorkgroups) X(ComputePassEncoderEnd)                \
-    X(ComputePassEncoderRelease) X(ComputePassEncoderPushDebugGroup) X(ComputePassEncoderPopDebugGroup)
+    X(ComputePassEncoderRelease) X(ComputePassEncoderPushDebugGroup) X(ComputePassEncoderPopDebugGroup)             \
+    X(InstanceCreateSurface) X(SurfaceGetCapabilities) X(SurfaceCapabilitiesFreeMembers) X(SurfaceConfigure)         \
+    X(SurfaceUnconfigure) X(SurfaceGetCurrentTexture) X(SurfacePresent) X(SurfaceRelease)                             \
+    X(CommandEncoderCopyTextureToTexture)
 // clang-format on
 
 struct Api {

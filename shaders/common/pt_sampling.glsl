@@ -82,13 +82,13 @@ uint pt_search(uint begin, uint n, float u) {
     uint lo = 0u, hi = n - 1u;
     while (lo < hi) {
         uint mid = (lo + hi) / 2u;
-        if (pt_env_cdf[begin + mid] > u) hi = mid;
+        if (pt_floats[PT_ENV_CDF + begin + mid] > u) hi = mid;
         else lo = mid + 1u;
     }
     return lo;
 }
 
-float pt_cdf_step(uint begin, uint i) { return pt_env_cdf[begin + i] - (i > 0u ? pt_env_cdf[begin + i - 1u] : 0.0); }
+float pt_cdf_step(uint begin, uint i) { return pt_floats[PT_ENV_CDF + begin + i] - (i > 0u ? pt_floats[PT_ENV_CDF + begin + i - 1u] : 0.0); }
 
 // Density (solid angle) of pt_env_sample choosing world direction d. n: face size.
 float pt_env_pdf(vec3 d, uint n) {

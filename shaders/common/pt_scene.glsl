@@ -18,15 +18,19 @@
 #define PT_NO_TEXTURE 0xFFFFFFFFu
 #define PT_NO_HIT 0xFFFFFFFFu
 
-layout(set = 3, binding = 0, std430) readonly buffer PtNodes { vec4 pt_nodes[]; };        // 2 per node: (min, first), (max, count)
-layout(set = 3, binding = 1, std430) readonly buffer PtTriangles { vec4 pt_tris[]; };     // 3 per triangle: (p0, instance), (p1, first index), (p2, flags)
-layout(set = 3, binding = 2, std430) readonly buffer PtVertices { float pt_vertices[]; }; // scene::Vertex, 18 floats
-layout(set = 3, binding = 3, std430) readonly buffer PtIndices { uint pt_indices[]; };
+// Four buffers by element type, each holding two tables (the second from a base in the push
+// block's `bases`, which the including shader declares before this file): WebGPU binds at most
+// 10 storage buffers per stage (Dawn's maxStorageBuffersPerShaderStage), and one table per
+// buffer with the frame group's took 14. Only addressing changed: every value read is the same.
+layout(set = 3, binding = 0, std430) readonly buffer PtGeometry { vec4 pt_geometry[]; };  // BVH nodes (2 per node: (min, first), (max, count)), then triangles (3 each: (p0, instance), (p1, first index), (p2, flags))
+layout(set = 3, binding = 1, std430) readonly buffer PtFloats { float pt_floats[]; };     // vertices (scene::Vertex, 18 floats), then the environment CDF (rows (6n), then each row's texels (n))
+layout(set = 3, binding = 2, std430) readonly buffer PtWords { uint pt_words[]; };        // indices, then texels (RGBA8)
+layout(set = 3, binding = 3, std430) readonly buffer PtTables { uvec4 pt_tables[]; };     // material textures (5 per material: (image, sampler bits)), then images ((first texel, width, height, mips | srgb << 16))
 layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceData pt_instances[]; };
-layout(set = 3, binding = 5, std430) readonly buffer PtMaterialTextures { uvec4 pt_material_tex[]; };  // 5 per material: (image, sampler bits)
-layout(set = 3, binding = 6, std430) readonly buffer PtImages { uvec4 pt_images[]; };     // (first texel, width, height, mips | srgb << 16)
-layout(set = 3, binding = 7, std430) readonly buffer PtTexels { uint pt_texels[]; };      // RGBA8
-layout(set = 3, binding = 8, std430) readonly buffer PtEnvCdf { float pt_env_cdf[]; };    // rows (6n), then each row's texels (n)
+#define PT_TRIANGLES (pc.bases.x)  // first triangle vec4 in pt_geometry
+#define PT_ENV_CDF (pc.bases.y)    // first CDF float in pt_floats
+#define PT_TEXELS (pc.bases.z)     // first texel in pt_words
+#define PT_IMAGES (pc.bases.w)     // first image record in pt_tables
 layout(set = 3, binding = 9) uniform samplerCube pt_env;   // the environment cube the skybox shows (mip 0)
 layout(set = 3, binding = 10) uniform sampler2D pt_brdf_lut;  // split-sum DFG: the energy compensation
 
@@ -121,7 +125,7 @@ vec3 pt_srgb_to_linear(vec3 c) {
 
 vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
     int x = pt_wrap(p.x, int(w), (bits >> 4) & 3u), y = pt_wrap(p.y, int(h), (bits >> 6) & 3u);
-    vec4 c = unpackUnorm4x8(pt_texels[off + uint(y) * w + uint(x)]);
+    vec4 c = unpackUnorm4x8(pt_words[PT_TEXELS + off + uint(y) * w + uint(x)]);
     if (((img.w >> 16) & 1u) != 0u) c.rgb = pt_srgb_to_linear(c.rgb);
     return c;
 }
@@ -131,9 +135,9 @@ vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
 // over levels and taps with one texel fetch in the body: SwiftShader and Mesa inline every
 // call, and the tracer calls this at every hit and in every alpha test.
 vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
-    uvec4 slot = pt_material_tex[material * 5u + tex];
+    uvec4 slot = pt_tables[material * 5u + tex];
     if (slot.x == PT_NO_TEXTURE) return tex == TEX_NORMAL ? vec4(0.5, 0.5, 1.0, 1.0) : vec4(1.0);
-    uvec4 img = pt_images[slot.x];
+    uvec4 img = pt_tables[PT_IMAGES + slot.x];
     uint bits = slot.y;
     vec2 size = vec2(img.y, img.z);
     float rho = max(length(tc.dx * size), length(tc.dy * size));
@@ -184,15 +188,15 @@ struct PtHit {
     uint tri;
 };
 
-vec3 pt_tri_vertex(uint tri, uint k) { return pt_tris[tri * 3u + k].xyz; }
+vec3 pt_tri_vertex(uint tri, uint k) { return pt_geometry[PT_TRIANGLES + tri * 3u + k].xyz; }
 
-uint pt_vertex_index(uint tri, uint k) { return pt_indices[floatBitsToUint(pt_tris[tri * 3u + 1u].w) + k]; }
+uint pt_vertex_index(uint tri, uint k) { return pt_words[floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 1u].w) + k]; }
 
-float pt_vertex_float(uint v, uint k) { return pt_vertices[v * 18u + k]; }
-vec2 pt_vertex_vec2(uint v, uint k) { return vec2(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u]); }
-vec3 pt_vertex_vec3(uint v, uint k) { return vec3(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u], pt_vertices[v * 18u + k + 2u]); }
+float pt_vertex_float(uint v, uint k) { return pt_floats[v * 18u + k]; }
+vec2 pt_vertex_vec2(uint v, uint k) { return vec2(pt_floats[v * 18u + k], pt_floats[v * 18u + k + 1u]); }
+vec3 pt_vertex_vec3(uint v, uint k) { return vec3(pt_floats[v * 18u + k], pt_floats[v * 18u + k + 1u], pt_floats[v * 18u + k + 2u]); }
 vec4 pt_vertex_vec4(uint v, uint k) {
-    return vec4(pt_vertices[v * 18u + k], pt_vertices[v * 18u + k + 1u], pt_vertices[v * 18u + k + 2u], pt_vertices[v * 18u + k + 3u]);
+    return vec4(pt_floats[v * 18u + k], pt_floats[v * 18u + k + 1u], pt_floats[v * 18u + k + 2u], pt_floats[v * 18u + k + 3u]);
 }
 
 // Interpolated uv sets of a hit (vertex offsets 10 and 12 of scene::Vertex).
@@ -205,7 +209,7 @@ void pt_hit_uvs(uint tri, vec3 bary, out vec2 uv0, out vec2 uv1) {
 // Coverage of an alpha-tested or blended triangle at a hit (level 0, as a hit has no footprint
 // here): base colour factor x vertex colour x texture alpha.
 float pt_alpha(uint tri, vec3 bary) {
-    uint inst = floatBitsToUint(pt_tris[tri * 3u].w);
+    uint inst = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u].w);
     uint material = pt_instances[inst].material_index;
     HmUvInputs uvs;
     pt_hit_uvs(tri, bary, uvs.uv0, uvs.uv1);
@@ -225,7 +229,7 @@ uint pt_hash(uint v) {
 // raster culls them), masked ones below their cutoff are holes, blended ones are hit with
 // probability alpha (stochastic transparency: in expectation, alpha-over compositing).
 bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
-    uint flags = floatBitsToUint(pt_tris[tri * 3u + 2u].w);
+    uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
     if ((flags & PT_TRI_CULL_BACK) != 0u) {
         vec3 p0 = pt_tri_vertex(tri, 0u);
         vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
@@ -235,7 +239,7 @@ bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
     if ((flags & (PT_TRI_ALPHA_MASK | PT_TRI_ALPHA_BLEND)) != 0u) {
         float alpha = pt_alpha(tri, bary);
         if ((flags & PT_TRI_ALPHA_MASK) != 0u) {
-            uint material = pt_instances[floatBitsToUint(pt_tris[tri * 3u].w)].material_index;
+            uint material = pt_instances[floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u].w)].material_index;
             if (alpha < materials[material].alpha_cutoff) return false;
         } else {
             float u = float(pt_hash(alpha_seed ^ pt_hash(tri)) >> 8) * (1.0 / 16777216.0);
@@ -254,14 +258,14 @@ shared uint pt_stack[PT_GROUP * PT_STACK];
 // Mesa's compiler then warns that the caller's copy is unset.
 PtHit pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed) {
     PtHit h = PtHit(t_max, vec3(0.0), PT_NO_HIT);
-    if (pt_box(pt_nodes[0].xyz, pt_nodes[1].xyz, r, t_max) >= t_max) return h;
+    if (pt_box(pt_geometry[0].xyz, pt_geometry[1].xyz, r, t_max) >= t_max) return h;
     // The stack lives in shared memory: Mesa lowers a dynamically indexed local array to a
     // ladder of selects per access, which made traversal hundreds of times slower.
     uint base = gl_LocalInvocationIndex * uint(PT_STACK);
     int sp = 0;
     uint node = 0u;
     for (;;) {
-        vec4 a = pt_nodes[2u * node], b = pt_nodes[2u * node + 1u];
+        vec4 a = pt_geometry[2u * node], b = pt_geometry[2u * node + 1u];
         uint first = floatBitsToUint(a.w), count = floatBitsToUint(b.w);
         // A leaf; or the root of an empty tree (an interior node's children come after it, so
         // only an empty root has first = 0 without triangles).
@@ -281,8 +285,8 @@ PtHit pt_trace(PtRay r, float t_max, bool any_hit, uint alpha_seed) {
             node = pt_stack[base + uint(--sp)];
             continue;
         }
-        float tl = pt_box(pt_nodes[2u * first].xyz, pt_nodes[2u * first + 1u].xyz, r, h.t);
-        float tr = pt_box(pt_nodes[2u * first + 2u].xyz, pt_nodes[2u * first + 3u].xyz, r, h.t);
+        float tl = pt_box(pt_geometry[2u * first].xyz, pt_geometry[2u * first + 1u].xyz, r, h.t);
+        float tr = pt_box(pt_geometry[2u * first + 2u].xyz, pt_geometry[2u * first + 3u].xyz, r, h.t);
         bool hl = tl < h.t, hr = tr < h.t;
         if (hl && hr) {
             uint near = tl <= tr ? first : first + 1u;

@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "gl_program_cache.h"
+#ifdef HM_HAVE_WEBGPU
+#include "webgpu_pipeline_cache.h"
+#endif
 #include "harness.h"
-#include "skip.h"
 #include "hm/rhi/pipeline_cache.h"
 #include "hm/rhi/shader_compiler.h"
 #include "hm/scene/builtin_scenes.h"
@@ -26,14 +28,6 @@ namespace {
 using namespace hm;
 
 // As test::make_device, with the cache in `dir`.
-// WebGPU has no pipeline cache to serialize (Dawn's C API exposes none): the cases that need
-// one skip, naming that; the unwritable-directory case still runs (the device must work).
-bool no_cache_api() {
-    if (test::backend_under_test().backend != rhi::Backend::WebGPU) return false;
-    test::skip("WebGPU: no pipeline cache (Dawn's C API has no pipeline cache data to serialize)");
-    return true;
-}
-
 std::unique_ptr<rhi::Device> cached_device(const std::filesystem::path& dir) {
     const test::BackendConfig& cfg = test::backend_under_test();
     rhi::DeviceDesc desc;
@@ -136,7 +130,6 @@ void require_ignored(const std::filesystem::path& dir, const std::string& path, 
 }  // namespace
 
 TEST_CASE("pipeline cache: a warm cache renders the cold cache's image, and the file is this device's", "[pipeline-cache]") {
-    if (no_cache_api()) return;
     test::TempDir dir("pcache-warm");
     const scene::Scene s = scene::make_demo_scene();
     renderer::RenderSettings settings;
@@ -171,7 +164,6 @@ TEST_CASE("pipeline cache: a warm cache renders the cold cache's image, and the 
 }
 
 TEST_CASE("pipeline cache: corrupt, truncated and foreign files are each ignored with a warning naming the file", "[pipeline-cache]") {
-    if (no_cache_api()) return;
     test::TempDir dir("pcache-damage");
     const std::string path = make_cache(dir.path());
     const std::vector<std::byte> good = read_file(path);
@@ -211,14 +203,33 @@ TEST_CASE("pipeline cache: corrupt, truncated and foreign files are each ignored
 // own header names another device is stopped before the driver sees it (a warning); a GL binary
 // the driver rejects (GL_LINK_STATUS false after glProgramBinary) is compiled from source.
 TEST_CASE("pipeline cache: driver data of another device, or a binary the driver refuses, never breaks a pipeline", "[pipeline-cache]") {
-    if (no_cache_api()) return;
     test::TempDir dir("pcache-driver");
     const std::string path = make_cache(dir.path());
     const std::vector<std::byte> good = read_file(path);
     const std::string identity = stored_identity(good);
     std::string problem;
     std::vector<std::byte> payload = *rhi::decode_pipeline_cache(good, identity, problem);
-    if (test::backend_under_test().backend == rhi::Backend::Vulkan) {
+    if (test::backend_under_test().backend == rhi::Backend::WebGPU) {
+#ifdef HM_HAVE_WEBGPU
+        // Dawn's blob cache: every key is Dawn's own (adapter, toggles, shader, isolation key).
+        // Keys of another device or Dawn build are entries that never match: with each key's
+        // last byte changed, every pipeline builds from source and the probe stays right.
+        std::optional<webgpu::BlobCache::Table> table = webgpu::BlobCache::decode(payload, problem);
+        REQUIRE(table);
+        REQUIRE(!table->empty());
+        webgpu::BlobCache::Table foreign;
+        for (auto& [key, value] : *table) {
+            std::string k = key;
+            k.back() = char(k.back() ^ 0x5a);
+            foreign[k] = value;
+        }
+        write_file(path, rhi::encode_pipeline_cache(identity, webgpu::BlobCache::encode(foreign)));
+        auto d = cached_device(dir.path());
+        CHECK(d->info().pipeline_cache.loaded);
+        require_probe(*d, 3);
+        test::require_no_messages(*d, "foreign Dawn blobs");
+#endif
+    } else if (test::backend_under_test().backend == rhi::Backend::Vulkan) {
         REQUIRE(payload.size() >= 32);
         payload[16] ^= std::byte{0xff};  // VkPipelineCacheHeaderVersionOne::pipelineCacheUUID[0]
         write_file(path, rhi::encode_pipeline_cache(identity, payload));
@@ -244,7 +255,6 @@ TEST_CASE("pipeline cache: driver data of another device, or a binary the driver
 // Two processes create pipelines and write the same file over and over while this one reads
 // it: every read is a whole, valid file (the writers rename a complete temporary over it).
 TEST_CASE("pipeline cache: concurrent writers never leave a torn file", "[pipeline-cache]") {
-    if (no_cache_api()) return;
     test::TempDir dir("pcache-race");
     constexpr int kWriters = 2, kRounds = 4;
     std::vector<pid_t> children;

@@ -129,6 +129,7 @@ TEST_CASE("PathTracePush matches the path tracer's push-constant block", "[layou
     CHECK_OFFSET(b, renderer::PathTracePush, counts);
     CHECK_OFFSET(b, renderer::PathTracePush, env);
     CHECK_OFFSET(b, renderer::PathTracePush, params);
+    CHECK_OFFSET(b, renderer::PathTracePush, bases);
 }
 
 TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {

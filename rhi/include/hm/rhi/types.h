@@ -450,10 +450,17 @@ struct GlWindow {
     std::function<void*(const char* name)> get_proc_address;
     std::function<void()> swap_buffers;
 };
+struct WebGpuWindow {
+    // The native window WebGPU makes its surface from (WGPUSurfaceSourceXlibWindow): an X11
+    // Display* and Window. Other window systems (Wayland, Win32, Metal layers) add theirs here.
+    void* x11_display = nullptr;
+    uint64_t x11_window = 0;
+};
 struct WindowSystem {
     std::function<void(uint32_t& w, uint32_t& h)> framebuffer_size;  // every backend
     std::optional<VulkanWindow> vulkan;
     std::optional<GlWindow> gl;
+    std::optional<WebGpuWindow> webgpu;
 };
 
 struct DeviceDesc {
