@@ -145,6 +145,13 @@ int main(int argc, char** argv) {
         if (opt.explain_passes) {
             std::printf("passes:\n");
             for (const auto& p : frame.passes) std::printf("  %-16s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
+            // Culled on the GPU, the counts are known only once the frame ran.
+            const auto counts = r.gpu_cull_counts();
+            if (!counts.empty()) {
+                std::printf("visible instances per view (instance_cull, of %llu):", (unsigned long long)r.gpu_scene()->instance_count());
+                for (size_t i = 0; i < counts.size(); ++i) std::printf("%s %s %u", i ? "," : "", counts[i].first.c_str(), counts[i].second);
+                std::printf("\n");
+            }
         }
         if (opt.timings) {
             double total = 0;

@@ -60,6 +60,8 @@ struct Options {
     // MSAA sample counts of the scene section (RenderSettings::msaa); a count other than 1 is
     // named in the scene column ("demo-msaa4"). Counts the device lacks are skipped, and said so.
     std::vector<uint32_t> msaa = {1};
+    // Where every section's views are culled (RenderSettings::culling; --culling).
+    renderer::GpuCulling culling = renderer::GpuCulling::Auto;
     // The instances section (issue 31): instance counts of one small mesh, and the material
     // counts the 10^4-instance case runs with; each scene has one point light.
     std::vector<uint32_t> instance_counts = {1000, 10000, 100000, 1000000};
@@ -150,6 +152,10 @@ void add_options(apps::CommandLine& cl, Options& o) {
                     o.instance_materials.clear();
                     for (const auto& x : split(v, ',')) o.instance_materials.push_back(apps::parse_integer<uint32_t>(x, n, 1, 10000));
                 })
+        .choice("--culling", "auto|gpu|cpu",
+                "where the views' instances are culled (RenderSettings::culling; default auto:\n"
+                "on the GPU from 4096 instances where the device can)",
+                o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
         .custom("--instance-frames", "W:F",
                 "warm-up and timed frames per instances case (default 2:10; 10^6 instances cost seconds a frame on a CPU)",
                 [&o](const std::string& n, const std::string& v) {
@@ -282,6 +288,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     renderer::apply_quality(settings, renderer::Quality::High);
     settings.msaa = msaa;
     settings.light_culling = light_culling;
+    settings.culling = o.culling;
     settings.frames_in_flight = 1;  // per-frame timers, as before (the throughput section overlaps)
 
     std::map<std::string, std::vector<double>> pass_ms;

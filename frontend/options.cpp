@@ -122,6 +122,10 @@ void add_options(CommandLine& cl, Options& o) {
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)
         .flag("--no-culling", "draw every instance in every view (camera, cascades, shadow layers); the same image", o.no_culling)
+        .choice("--culling", "auto|gpu|cpu",
+                "where the views' instances are culled and their draws built: auto (default)\n"
+                "culls on the GPU from 4096 instances where the device can, gpu always, cpu never",
+                o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
         .choice("--skinning", "gpu|cpu",
                 "where skinned and morphed meshes are posed: the skinning compute\n"
                 "pass (default) or the CPU, uploading the posed vertices",
@@ -301,6 +305,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.contact.enabled = !o.no_contact && !o.no_shadows;
     r.light_culling = !o.no_light_culling;
     r.cull_views = !o.no_culling;
+    r.culling = o.culling;
     r.skinning = o.skinning;
     r.shadow.enabled = !o.no_shadows;
     if (o.shadow_resolution) r.shadow.resolution = o.shadow_resolution;

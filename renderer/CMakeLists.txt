@@ -25,6 +25,7 @@ target_link_libraries(hm_renderer_foundations PUBLIC hm_rhi hm_scene glm::glm PR
 add_library(hm_renderer_passes STATIC
   passes/pass_common.cpp
   passes/depth_prepass.cpp
+  passes/instance_cull_pass.cpp
   passes/forward_pass.cpp
   passes/gtao_pass.cpp
   passes/path_trace_pass.cpp

@@ -8,4 +8,7 @@ hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
                                forward.frag:forward_transmission.frag:HM_MATERIAL_TRANSMISSION
                                forward.frag:forward_ext_tex.frag:HM_MATERIAL_EXT_TEXTURES
                                forward.frag:forward_transmission_tex.frag:HM_MATERIAL_TRANSMISSION_TEXTURES
-                               path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT)
+                               path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT
+                               depth_prepass.vert:depth_prepass_gpu_cull.vert:HM_GPU_CULL
+                               forward.vert:forward_gpu_cull.vert:HM_GPU_CULL
+                               shadow.vert:shadow_gpu_cull.vert:HM_GPU_CULL)

@@ -16,7 +16,7 @@ layout(location = 4) out vec4 v_tangent;
 invariant gl_Position;
 
 void main() {
-    GPUInstanceData inst = instances[gl_InstanceIndex];
+    GPUInstanceData inst = instances[HM_INSTANCE_INDEX];
     gl_Position = hm_mul(global.view_projection, hm_world_position(inst));
     v_normal = hm_mul3(inst.normal_matrix, in_normal);
     v_tangent = vec4(hm_mul3(mat3(inst.model), in_tangent.xyz), in_tangent.w * inst.det_sign);

@@ -18,7 +18,7 @@ layout(location = 8) flat out uint v_instance_flags;  // INSTANCE_UNLIT: a point
 invariant gl_Position;
 
 void main() {
-    GPUInstanceData inst = instances[gl_InstanceIndex];
+    GPUInstanceData inst = instances[HM_INSTANCE_INDEX];
     vec4 world = hm_world_position(inst);
     gl_Position = hm_mul(global.view_projection, world);
     v_world = world.xyz;

@@ -12,7 +12,7 @@ layout(location = 1) flat out uint v_material;
 layout(location = 2) out vec2 v_uv1;
 
 void main() {
-    GPUInstanceData inst = instances[gl_InstanceIndex];
+    GPUInstanceData inst = instances[HM_INSTANCE_INDEX];
     mat4 vp = pc.cascade.y != 0u ? global.punctual_shadow_vp[pc.cascade.x] : global.cascade_view_projection[pc.cascade.x];
     gl_Position = hm_mul(vp, hm_world_position(inst));
     v_uv = in_uv0;

@@ -5,14 +5,16 @@
 namespace hm::renderer {
 
 void DepthPrepass::rebuild_pipelines() {
-    for (auto& v : opaque_) v.clear();
-    for (auto& v : masked_) v.clear();
+    for (auto& path : opaque_)
+        for (auto& v : path) v.clear();
+    for (auto& path : masked_)
+        for (auto& v : path) v.clear();
 }
 
-std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool masked, bool with_normals) {
+std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool masked, bool with_normals, bool gpu) {
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
-    d.vertex = &s_.shaders.get("depth_prepass.vert");
+    d.vertex = &s_.shaders.get(gpu ? "depth_prepass_gpu_cull.vert" : "depth_prepass.vert");
     // Without normal outputs, opaque draws need no fragment shader at all and masked draws
     // only the alpha test (shadow_masked.frag reads the same first two varyings).
     if (with_normals)
@@ -28,7 +30,8 @@ std::unique_ptr<rhi::Pipeline> DepthPrepass::build(const DrawBatch& batch, bool 
     d.depth = {.test = true, .write = true, .compare = rhi::CompareOp::Greater};
     d.depth_format = rhi::Format::D32F;
     if (with_normals) d.color_formats = {rhi::Format::RGB10A2, rhi::Format::R8};
-    d.name = std::string("depth prepass ") + (masked ? "masked" : "opaque") + (with_normals ? " +normals" : "");
+    d.name =
+        std::string("depth prepass ") + (masked ? "masked" : "opaque") + (with_normals ? " +normals" : "") + (gpu ? " (GPU-culled)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -69,14 +72,15 @@ FgPass<PrepassOutputs> DepthPrepass::add(FrameGraph& graph, const FrameInputs& i
             cmd.set_vertex_buffer(0, scene.vertex_buffer());
             cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
             const int w = with_normals ? 1 : 0;
+            const bool gpu = in.draws->camera.gpu != nullptr;
             for (bool masked : {false, true}) {
                 const auto mode = masked ? scene::AlphaMode::Mask : scene::AlphaMode::Opaque;
-                auto& variants = masked ? masked_[w] : opaque_[w];
+                auto& variants = masked ? masked_[gpu][w] : opaque_[gpu][w];
                 draw_batches(
                     cmd, scene, in.draws->camera, masked || with_normals ? 1 : -1,
                     [&](const DrawBatch& batch) { return batch.alpha == mode && !batch.transmission; },
                     [&](const DrawBatch& batch) -> const rhi::Pipeline& {
-                        return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals); });
+                        return variants.get(batch, [&](const DrawBatch& b) { return build(b, masked, with_normals, gpu); });
                     },
                     [&] { cmd.set_bind_group(0, *in.frame_group); });
             }

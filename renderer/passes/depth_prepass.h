@@ -27,10 +27,11 @@ public:
     void rebuild_pipelines();
 
 private:
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool masked, bool with_normals);
+    // gpu: the vertex shader reads the instance-cull pass's visible list (depth_prepass_gpu_cull.vert).
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool masked, bool with_normals, bool gpu);
     PassServices s_;
-    PipelineVariants opaque_[2], masked_[2];  // [with_normals]
-    uint32_t samples_ = 1;                    // of the pipelines in opaque_ / masked_
+    PipelineVariants opaque_[2][2], masked_[2][2];  // [gpu][with_normals]
+    uint32_t samples_ = 1;                          // of the pipelines in opaque_ / masked_
 };
 
 }  // namespace hm::renderer

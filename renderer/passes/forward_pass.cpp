@@ -64,12 +64,12 @@ ForwardPass::Variant ForwardPass::variant_of(const GpuScene& scene, const DrawBa
 }
 
 std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull,
-                                                  BlendRound round) {
+                                                  BlendRound round, bool gpu) {
     static_assert(std::size(kVariants) == kVariantCount);
     const auto [fragment, suffix, ext, tex, transmission] = kVariants[variant];
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
-    d.vertex = &s_.shaders.get("forward.vert");
+    d.vertex = &s_.shaders.get(gpu ? "forward_gpu_cull.vert" : "forward.vert");
     d.fragment = &s_.shaders.get(fragment);
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
@@ -113,7 +113,10 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     } else {
         d.depth = {.test = true, .write = false, .compare = rhi::CompareOp::Equal};
     }
-    d.name = std::string(!blended ? "forward" : round == BlendRound::Depth ? "forward blended depth" : "forward blended") + suffix;
+    d.name = std::string(!blended                     ? "forward"
+                         : round == BlendRound::Depth ? "forward blended depth"
+                                                      : "forward blended") +
+             suffix + (gpu ? " (GPU-culled)" : "");
     return s_.device.create_graphics_pipeline(d);
 }
 
@@ -174,12 +177,15 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
     cmd.set_vertex_buffer(0, scene.vertex_buffer());
     cmd.set_index_buffer(scene.index_buffer(), rhi::IndexType::U32);
     bool ext = false;  // the variant of the pipeline pipeline_for returned last (draw_batches binds right after)
+    // The prepass's view and vertex-shader path: the EQUAL test sees the same geometry.
+    const bool gpu = in.draws->camera.gpu != nullptr;
     draw_batches(
         cmd, scene, in.draws->camera, 1, [&](const DrawBatch& batch) { return !batch.sorted(); },
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             const Variant v = variant_of(scene, batch, false);
             ext = kVariants[v].ext;
-            return opaque_[v].get(batch, [&](const DrawBatch& b) { return build(b, false, v); });
+            return opaque_[v].get(PipelineVariants::raster_key(batch) + (gpu ? 16 : 0),
+                                  [&] { return build(batch, false, v, std::nullopt, BlendRound::Over, gpu); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);

@@ -58,8 +58,9 @@ private:
     // Blended rounds (RenderSettings::transparent_depth): Depth writes the instance's depth and
     // no colour; Equal then blends its nearest surface only; Over blends every face.
     enum class BlendRound { Over, Depth, Equal };
+    // gpu: forward_gpu_cull.vert, which reads the instance-cull pass's visible list (opaque only).
     std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {},
-                                         BlendRound round = BlendRound::Over);
+                                         BlendRound round = BlendRound::Over, bool gpu = false);
     // The set-2 group of a batch: the extension variant's adds the scene's extension buffer.
     const rhi::BindGroup& group_for(bool ext, const PassContext& ctx, const ForwardInputs& in, CachedBindGroup& base,
                                     CachedBindGroup& with_ext, const GpuScene& scene);

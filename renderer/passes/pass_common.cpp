@@ -60,6 +60,11 @@ const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::uni
 }
 
 std::string draw_counts(const std::vector<ViewDraws>& views, uint64_t total) {
+    if (!views.empty() && views.front().gpu) {
+        const GpuCuller& g = *views.front().gpu;
+        return "culled on the GPU (instance_cull): " + std::to_string(views.size()) + (views.size() == 1 ? " view" : " views") + " of " +
+               std::to_string(total) + " instances, " + std::to_string(g.clusters()) + " indirect records each";
+    }
     std::string s;
     uint64_t draws = 0;
     for (size_t i = 0; i < views.size(); ++i) {

@@ -10,6 +10,7 @@
 
 #include "hm/renderer/camera.h"
 #include "hm/renderer/frame_graph.h"
+#include "hm/renderer/gpu_cull.h"
 #include "hm/renderer/gpu_scene.h"
 #include "hm/renderer/settings.h"
 #include "hm/renderer/shader_library.h"
@@ -38,7 +39,10 @@ struct PunctualShadowSlot {
     uint32_t layers = 1;
 };
 
-// The instances each view draws this frame (culling.h, RenderSettings::cull_views).
+// The instances each view draws this frame (culling.h, RenderSettings::cull_views). Culled on
+// the GPU (RenderSettings::culling), each view is one of gpu's views: the instance-cull pass
+// records gpu->record(gpu_volumes) first in the frame, and every view's ViewDraws names its
+// records (the camera is view 0, then the cascades, then the punctual layers).
 struct FrameDraws {
     ViewDraws camera;                 // the depth prepass and the opaque forward pass
     std::vector<ViewDraws> cascades;  // per shadow cascade
@@ -46,6 +50,9 @@ struct FrameDraws {
     ViewDraws all;                    // every instance (a layer no light gave a volume: a pass forced on)
     const ViewDraws& cascade(uint32_t c) const { return c < cascades.size() ? cascades[c] : all; }
     const ViewDraws& punctual_layer(uint32_t l) const { return l < punctual.size() ? punctual[l] : all; }
+    GpuCuller* gpu = nullptr;  // null: culled on the CPU
+    std::vector<CullVolume> gpu_volumes;
+    std::string path;  // why this path ("GPU: 10^6 instances >= kGpuCullThreshold", "CPU: ...")
 };
 // "1200 of 10^6" style counts of views, for the passes' reasons (--explain-passes).
 std::string draw_counts(const std::vector<ViewDraws>& views, uint64_t total);
@@ -107,7 +114,7 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, const ViewDraws&
     const rhi::Pipeline* bound = nullptr;
     for (size_t b = 0; b < scene.batches().size(); ++b) {
         const DrawBatch& batch = scene.batches()[b];
-        if (!pick(batch) || view.batches[b].empty()) continue;
+        if (!pick(batch) || (view.gpu ? view.gpu->records(b) == 0 : view.batches[b].empty())) continue;
         const rhi::Pipeline& p = pipeline_for(batch);
         if (&p != bound) {
             cmd.set_pipeline(p);
@@ -116,6 +123,12 @@ void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, const ViewDraws&
         }
         if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
         on_batch(batch);
+        if (view.gpu) {
+            // Culled clusters are records of zero instances: fixed slots, so the records keep
+            // the CPU path's order (and the count form is not needed).
+            cmd.draw_indexed_indirect(view.gpu->args(), view.gpu->args_offset(view.gpu_view, b), view.gpu->records(b));
+            continue;
+        }
         for (const auto& d : view.batches[b])
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }

@@ -13,13 +13,13 @@ PassNeed ShadowPass::need(const FrameInputs& in) {
 }
 
 void ShadowPass::rebuild_pipelines() {
-    opaque_.reset();
-    masked_.reset();
+    for (auto& p : opaque_) p.reset();
+    for (auto& p : masked_) p.reset();
 }
 
-rhi::GraphicsPipelineDesc ShadowPass::caster_desc(const char* name) const {
+rhi::GraphicsPipelineDesc ShadowPass::caster_desc(const char* name, bool gpu) const {
     rhi::GraphicsPipelineDesc d;
-    d.vertex = &s_.shaders.get("shadow.vert");
+    d.vertex = &s_.shaders.get(gpu ? "shadow_gpu_cull.vert" : "shadow.vert");
     set_scene_vertex_layout(d);
     d.layout = {.groups = {s_.layouts.frame.get()}, .push_constant_size = sizeof(ShadowPush)};
     // Casters are drawn double-sided: thin and open meshes still cast, and mirrored
@@ -32,23 +32,23 @@ rhi::GraphicsPipelineDesc ShadowPass::caster_desc(const char* name) const {
                .bias_slope = -built_for_.depth_bias_slope,
                .clamp = true};
     d.depth_format = rhi::Format::D32F;
-    d.name = name;
+    d.name = std::string(name) + (gpu ? " (GPU-culled)" : "");
     return d;
 }
 
-const rhi::Pipeline& ShadowPass::opaque() {
-    if (!opaque_) opaque_ = s_.device.create_graphics_pipeline(caster_desc("shadow opaque (depth only)"));
-    return *opaque_;
+const rhi::Pipeline& ShadowPass::opaque(bool gpu) {
+    if (!opaque_[gpu]) opaque_[gpu] = s_.device.create_graphics_pipeline(caster_desc("shadow opaque (depth only)", gpu));
+    return *opaque_[gpu];
 }
 
-const rhi::Pipeline& ShadowPass::masked() {
-    if (!masked_) {
-        rhi::GraphicsPipelineDesc d = caster_desc("shadow masked");
+const rhi::Pipeline& ShadowPass::masked(bool gpu) {
+    if (!masked_[gpu]) {
+        rhi::GraphicsPipelineDesc d = caster_desc("shadow masked", gpu);
         d.fragment = &s_.shaders.get("shadow_masked.frag");
         d.layout.groups.push_back(s_.layouts.material.get());
-        masked_ = s_.device.create_graphics_pipeline(d);
+        masked_[gpu] = s_.device.create_graphics_pipeline(d);
     }
-    return *masked_;
+    return *masked_[gpu];
 }
 
 void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ViewDraws& view, const ShadowPush& push) {
@@ -64,14 +64,15 @@ void ShadowPass::draw_casters(rhi::CommandList& cmd, const FrameInputs& in, cons
         cmd.push_constants(&push, sizeof(push));
     };
     // Points and lines cast no shadow (the raster draws them; a one-pixel line is no occluder).
+    const bool gpu = view.gpu != nullptr;
     draw_batches(
         cmd, scene, view, -1,
         [](const DrawBatch& b) { return b.alpha == scene::AlphaMode::Opaque && b.topology == scene::Topology::Triangles; },
-        [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(); }, bind);
+        [&](const DrawBatch&) -> const rhi::Pipeline& { return opaque(gpu); }, bind);
     draw_batches(
         cmd, scene, view, 1,
         [](const DrawBatch& b) { return b.alpha != scene::AlphaMode::Opaque && b.topology == scene::Topology::Triangles; },
-        [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(); }, bind);
+        [&](const DrawBatch&) -> const rhi::Pipeline& { return masked(gpu); }, bind);
 }
 
 PassNeed ShadowPass::need_punctual(const FrameInputs& in) {

@@ -27,11 +27,12 @@ public:
 private:
     void draw_casters(rhi::CommandList& cmd, const FrameInputs& in, const ViewDraws& view, const ShadowPush& push);
     // Both caster pipelines: depth only, double-sided, reverse-Z with the settings' bias.
-    rhi::GraphicsPipelineDesc caster_desc(const char* name) const;
-    const rhi::Pipeline& opaque();
-    const rhi::Pipeline& masked();
+    // gpu: shadow_gpu_cull.vert, which reads the instance-cull pass's visible list.
+    rhi::GraphicsPipelineDesc caster_desc(const char* name, bool gpu) const;
+    const rhi::Pipeline& opaque(bool gpu);
+    const rhi::Pipeline& masked(bool gpu);
     PassServices s_;
-    std::unique_ptr<rhi::Pipeline> opaque_, masked_;
+    std::unique_ptr<rhi::Pipeline> opaque_[2], masked_[2];  // [gpu]
     ShadowSettings built_for_;
 };
 

@@ -8,10 +8,13 @@
 
 #include "harness.h"
 #include "render_scene.h"
+#include "skip.h"
 #include "truth.h"
 #include "hm/renderer/culling.h"
+#include "hm/renderer/gpu_cull.h"
 #include "hm/renderer/gpu_scene.h"
 #include "hm/renderer/renderer.h"
+#include "hm/renderer/test_access.h"
 #include "hm/scene/geometry.h"
 
 using namespace hm;
@@ -165,4 +168,130 @@ TEST_CASE("culled views draw the image of every instance in every view, pixel fo
     CHECK(differ == 0);
     CHECK(a.ldr.bytes == b.ldr.bytes);
     test::require_no_messages(*device, "culled against unculled views");
+}
+
+namespace {
+
+// The box grid with both lights, seen from low over its edge (the scene of the case above).
+scene::Scene lit_grid(int n = 48) {
+    scene::Scene s = box_grid(n, 1.6f, true);
+    scene::Camera cam;
+    cam.yfov = 0.9f;
+    cam.world = glm::inverse(glm::lookAt(glm::vec3(3.0f, 3.0f, 9.0f), glm::vec3(-2.0f, 0.0f, -8.0f), glm::vec3(0.0f, 1.0f, 0.0f)));
+    s.cameras.push_back(cam);
+    return s;
+}
+
+renderer::RenderSettings small_settings(renderer::GpuCulling culling) {
+    renderer::RenderSettings r;
+    r.ao.enabled = false;
+    r.ambient = glm::vec3(0.02f);
+    r.ibl.lut_size = 32;
+    r.ibl.lut_samples = 64;
+    r.shadow.resolution = 256;
+    r.punctual_shadow.resolution = 64;
+    r.culling = culling;
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("the GPU culling path: the instance-cull pass runs first for every view and names its path", "[culling][contract]") {
+    auto device = test::make_device(test::backend_under_test());
+    if (!renderer::gpu_cull_supported(device->info()))
+        return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
+    const scene::Scene s = lit_grid(12);
+    // 145 instances: Auto culls on the CPU (below kGpuCullThreshold), Gpu on the GPU.
+    const test::Frame cpu = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Auto), 48, 32);
+    const test::Frame gpu = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Gpu), 48, 32);
+    CHECK(!test::pass_ran(cpu.result, "instance_cull"));
+    CHECK(test::pass_reason(cpu.result, "instance_cull").find("fewer than kGpuCullThreshold (4096)") != std::string::npos);
+    REQUIRE(test::pass_ran(gpu.result, "instance_cull"));
+    const std::vector<std::string> ran = test::ran_passes(gpu.result);
+    REQUIRE(ran.size() > 3);
+    CHECK(ran[0] == "instance_cull");
+    // One view per layer: the camera, four cascades, six faces of the point light.
+    CHECK(test::pass_reason(gpu.result, "instance_cull").find("11 views (camera, 4 cascades, 6 punctual shadow layers)") !=
+          std::string::npos);
+    for (const char* pass : {"depth_prepass", "shadow", "punctual_shadow"}) {
+        INFO(pass << ": " << test::pass_reason(gpu.result, pass));
+        CHECK(test::pass_reason(gpu.result, pass).find("culled on the GPU (instance_cull)") != std::string::npos);
+    }
+    test::require_no_messages(*device, "GPU culling path");
+}
+
+TEST_CASE("GPU-culled views draw the CPU-culled image, pixel for pixel", "[culling]") {
+    auto device = test::make_device(test::backend_under_test());
+    if (!renderer::gpu_cull_supported(device->info()))
+        return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
+    // The camera, four cascades and six point-light faces each culled on the GPU, against the
+    // same views culled on the CPU (which equal the unculled image: the case above).
+    const scene::Scene s = lit_grid();
+    const test::Frame a = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Gpu), 96, 64);
+    const test::Frame b = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Cpu), 96, 64);
+    REQUIRE(test::pass_ran(a.result, "instance_cull"));
+    REQUIRE(!test::pass_ran(b.result, "instance_cull"));
+    REQUIRE(test::pass_ran(a.result, "shadow"));
+    REQUIRE(test::pass_ran(a.result, "punctual_shadow"));
+    REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
+    uint64_t lit = 0, differ = 0;
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 96; ++x) {
+            lit += a.hdr.channel(x, y, 0) > 0.05f ? 1 : 0;
+            for (int c = 0; c < 4; ++c) differ += a.hdr.channel(x, y, c) != b.hdr.channel(x, y, c) ? 1 : 0;
+        }
+    CHECK(lit > 96 * 64 / 4);
+    CHECK(differ == 0);
+    CHECK(a.ldr.bytes == b.ldr.bytes);
+    test::require_no_messages(*device, "GPU-culled against CPU-culled views");
+}
+
+TEST_CASE("a view with more visible instances than slots draws exactly as many as there are slots", "[culling]") {
+    auto device = test::make_device(test::backend_under_test());
+    if (!renderer::gpu_cull_supported(device->info()))
+        return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
+    // 8 x 8 boxes 2 apart under an orthographic camera over [-8, 8]^2 at 4 pixels per unit: box
+    // (i, j) covers the pixels around (8 i + 4, 8 j + 4) alone. No light: one view.
+    scene::Scene s;
+    s.name = "clamp grid";
+    s.materials.push_back(material(glm::vec3(0.7f), 0.0f, 0.6f));
+    scene::Primitive box = scene::make_box(glm::vec3(0.5f));
+    box.material = 0;
+    s.meshes.push_back({"box", {box}});
+    for (int z = 0; z < 8; ++z)
+        for (int x = 0; x < 8; ++x)
+            s.instances.push_back({0, glm::translate(glm::mat4(1.0f), glm::vec3(x * 2.0f - 7.0f, 0.0f, z * 2.0f - 7.0f))});
+    scene::compute_bounds(s);
+    scene::Camera cam;
+    cam.perspective = false;
+    cam.xmag = cam.ymag = 8.0f;
+    cam.zfar = 100.0f;
+    cam.world = glm::inverse(glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
+    s.cameras.push_back(cam);
+    renderer::RenderSettings settings = small_settings(renderer::GpuCulling::Gpu);
+    settings.ambient = glm::vec3(0.5f);
+    const auto drawn = [&](uint32_t slots) {
+        renderer::Renderer r(*device);
+        renderer::TestAccess::set_gpu_cull_capacity(r, slots);
+        r.set_scene(s);
+        auto out = device->create_texture(
+            {.format = rhi::Format::RGBA8_SRGB, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "output"});
+        const renderer::CameraView view = test::scene_camera(s, 64, 64);
+        renderer::FrameResult f;
+        for (int frame = 0; frame < 3; ++frame) f = r.render(view, settings, *out, frame == 2);  // the counters alternate
+        r.complete(f);
+        REQUIRE(test::pass_ran(f, "instance_cull"));
+        const auto counts = r.gpu_cull_counts();
+        REQUIRE(counts.size() == 1);
+        CHECK(counts[0].first == "camera");
+        CHECK(counts[0].second == 64);  // visible, before the clamp
+        REQUIRE(f.pixels.size() == 64 * 64 * 4);
+        uint32_t boxes = 0;
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i) boxes += uint8_t(f.pixels[((8 * j + 4) * 64 + 8 * i + 4) * 4]) > 100 ? 1 : 0;
+        return boxes;
+    };
+    CHECK(drawn(0) == 64);  // one slot per instance: every box
+    CHECK(drawn(40) == 40);
+    test::require_no_messages(*device, "GPU culling clamp, end to end");
 }

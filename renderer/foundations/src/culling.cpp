@@ -90,6 +90,7 @@ CullVolume caster_volume(const glm::mat4& vp, glm::vec2 viewport, glm::vec3 ligh
     CullVolume v;
     v.view_projection = vp;
     v.viewport = viewport;
+    v.near_plane = false;
     const auto planes = clip_planes(vp);
     for (int i = 0; i < 5; ++i) add_plane(v, planes[i]);  // not the near plane (z <= w)
     if (range > 0.0f) v.sphere = glm::vec4(light, range);

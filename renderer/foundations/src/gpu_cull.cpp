@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
+#include <string>
 
 #include "hm/renderer/gpu_scene.h"
 
@@ -18,11 +20,12 @@ struct GpuCluster {
     uint32_t pad[3];
 };
 struct CullPush {
-    std::array<glm::vec4, 6> planes;
+    glm::mat4 view_projection;
     glm::vec4 sphere;
-    std::array<uint32_t, 4> counts;  // planes, capacity, clusters, mode (0 reset, 1 cull)
+    glm::vec4 viewport;              // pixels (0: no sub-pixel test), 1 = near plane, 0
+    std::array<uint32_t, 4> counts;  // capacity per view, clusters, view | parity << 16, 0
 };
-static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 128);
+static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 112);
 constexpr uint32_t kWorkgroup = 64;  // local_size_x of instance_cull.comp
 static_assert(kWorkgroup == kCullClusterSize);
 
@@ -36,8 +39,8 @@ std::span<const std::byte> bytes_of(const std::vector<T>& v) {
 bool gpu_cull_supported(const rhi::DeviceInfo& info) { return info.indirect_first_instance; }
 
 GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
-                     const std::vector<std::vector<DrawCall>>& batches, uint32_t capacity, uint32_t guard_slots)
-    : device_(device) {
+                     const std::vector<std::vector<DrawCall>>& batches, uint32_t views, uint32_t capacity, uint32_t guard_slots)
+    : device_(device), instances_(boxes.size()), views_(std::max(views, 1u)) {
     if (!gpu_cull_supported(device.info()))
         throw rhi::Error::unsupported("indirect first instance", "GPU culling: device '" + device.info().device_name +
                                                                      "' does not read first_instance from indirect records");
@@ -72,13 +75,15 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
     cluster_buffer_ =
         device.create_buffer({.size = clusters.size() * sizeof(GpuCluster), .usage = rhi::kBufferStorage, .name = "cull clusters"});
     device.write_buffer(*cluster_buffer_, 0, bytes_of(clusters));
-    const std::vector<uint32_t> unwritten(size_t(capacity_) + guard_slots, kUnwrittenSlot);
+    const std::vector<uint32_t> unwritten(size_t(capacity_) * views_ + guard_slots, kUnwrittenSlot);
     visible_ = device.create_buffer({.size = unwritten.size() * 4, .usage = rhi::kBufferStorage, .name = "cull visible instances"});
     device.write_buffer(*visible_, 0, bytes_of(unwritten));
-    args_ = device.create_buffer({.size = clusters.size() * sizeof(rhi::DrawIndexedIndirectArgs),
+    args_ = device.create_buffer({.size = clusters.size() * views_ * sizeof(rhi::DrawIndexedIndirectArgs),
                                   .usage = rhi::kBufferStorage | rhi::kBufferIndirect,
                                   .name = "cull draw records"});
-    counter_ = device.create_buffer({.size = 4, .usage = rhi::kBufferStorage, .name = "cull slot counter"});
+    const std::vector<uint32_t> zero(size_t(2) * views_, 0u);
+    counter_ = device.create_buffer({.size = zero.size() * 4, .usage = rhi::kBufferStorage, .name = "cull slot counters"});
+    device.write_buffer(*counter_, 0, bytes_of(zero));
     group_ = device.create_bind_group({.layout = layout_.get(),
                                        .entries = {{.binding = 0, .buffer = boxes_.get()},
                                                    {.binding = 1, .buffer = cluster_buffer_.get()},
@@ -88,29 +93,38 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
                                        .name = "instance cull"});
 }
 
-void GpuCuller::record(rhi::CommandList& cmd, const CullVolume& view) const {
-    CullPush push{};
-    for (uint32_t i = 0; i < view.plane_count; ++i) push.planes[i] = view.planes[i];
-    push.sphere = view.sphere;
-    push.counts = {view.plane_count, capacity_, uint32_t(clusters_), 0};
-    // Two passes: the RHI orders memory between passes, so the reset is seen by every workgroup.
-    cmd.begin_compute_pass({.name = "instance cull reset"});
+void GpuCuller::record(rhi::CommandList& cmd, std::span<const CullVolume> volumes) {
+    if (volumes.size() > views_)
+        throw rhi::Error("GpuCuller::record: " + std::to_string(volumes.size()) + " views, but the culler was made for " +
+                         std::to_string(views_));
+    last_views_ = uint32_t(volumes.size());
+    if (volumes.empty() || clusters_ == 0) return;
     cmd.set_pipeline(*pipeline_);
     cmd.set_bind_group(0, *group_);
-    cmd.push_constants(&push, sizeof(push));
-    cmd.dispatch(1);
-    cmd.end_compute_pass();
-    if (clusters_ == 0) return;
-    push.counts[3] = 1;
-    cmd.begin_compute_pass({.name = "instance cull"});
-    cmd.set_pipeline(*pipeline_);
-    cmd.set_bind_group(0, *group_);
-    cmd.push_constants(&push, sizeof(push));
     // One workgroup per cluster; past the per-dimension limit the rest go to y.
     constexpr uint32_t kMaxGroupsX = 65535;
     const uint32_t n = uint32_t(clusters_);
-    cmd.dispatch(std::min(n, kMaxGroupsX), (n + kMaxGroupsX - 1) / kMaxGroupsX);
-    cmd.end_compute_pass();
+    for (uint32_t v = 0; v < volumes.size(); ++v) {
+        const CullVolume& view = volumes[v];
+        // The shader derives the planes from the view-projection as camera_volume and
+        // caster_volume do (view.planes are those, normalised on the CPU).
+        const CullPush push{.view_projection = view.view_projection,
+                            .sphere = view.sphere,
+                            .viewport = glm::vec4(view.viewport, view.near_plane ? 1.0f : 0.0f, 0.0f),
+                            .counts = {capacity_, n, v | parity_ << 16, 0}};
+        cmd.push_constants(&push, sizeof(push));
+        cmd.dispatch(std::min(n, kMaxGroupsX), (n + kMaxGroupsX - 1) / kMaxGroupsX);
+    }
+    parity_ ^= 1u;
+}
+
+std::vector<uint32_t> GpuCuller::last_counts() const {
+    const auto bytes = device_.read_buffer(*counter_);
+    std::vector<uint32_t> words(bytes.size() / 4), out;
+    std::memcpy(words.data(), bytes.data(), words.size() * 4);
+    const uint32_t used = parity_ ^ 1u;  // record() flipped it after the dispatches
+    for (uint32_t v = 0; v < last_views_; ++v) out.push_back(clusters_ ? words[2 * v + used] : 0u);
+    return out;
 }
 
 uint64_t GpuCuller::bytes() const {

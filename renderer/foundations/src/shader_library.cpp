@@ -20,7 +20,10 @@ constexpr Variant kVariants[] = {{"forward_ext.frag", "forward.frag", "HM_MATERI
                                  {"forward_transmission.frag", "forward.frag", "HM_MATERIAL_TRANSMISSION"},
                                  {"forward_ext_tex.frag", "forward.frag", "HM_MATERIAL_EXT_TEXTURES"},
                                  {"forward_transmission_tex.frag", "forward.frag", "HM_MATERIAL_TRANSMISSION_TEXTURES"},
-                                 {"path_trace_ext.comp", "path_trace.comp", "HM_MATERIAL_EXT"}};
+                                 {"path_trace_ext.comp", "path_trace.comp", "HM_MATERIAL_EXT"},
+                                 {"depth_prepass_gpu_cull.vert", "depth_prepass.vert", "HM_GPU_CULL"},
+                                 {"forward_gpu_cull.vert", "forward.vert", "HM_GPU_CULL"},
+                                 {"shadow_gpu_cull.vert", "shadow.vert", "HM_GPU_CULL"}};
 
 // The variant recompiled as glslang -D does: the define right after the #version line.
 rhi::CompileResult compile_variant(const Variant& v, const std::filesystem::path& source_dir) {

@@ -14,6 +14,7 @@
 #include "forward_pass.h"
 #include "fxaa_pass.h"
 #include "gtao_pass.h"
+#include "instance_cull_pass.h"
 #include "msaa_resolve_pass.h"
 #include "light_cull_pass.h"
 #include "path_trace_pass.h"
@@ -43,6 +44,7 @@ struct Renderer::Passes {
     MsaaResolvePass msaa_resolve;
     FxaaPass fxaa;
     TransmissionCopyPass transmission_copy;
+    InstanceCullPass instance_cull;
     void rebuild() {
         transmission_copy.rebuild_pipelines();
         fxaa.rebuild_pipelines();
@@ -68,7 +70,9 @@ Layouts make_layouts(rhi::Device& d) {
                                                       {.binding = 1, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
                                                       {.binding = 2, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
                                                       {.binding = 3, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
-                                                      {.binding = 4, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll}},
+                                                      {.binding = 4, .type = BindingType::StorageBuffer, .stages = rhi::kStageAll},
+                                                      // The GPU-culled vertex shaders' visible list (gpu_cull.h).
+                                                      {.binding = 5, .type = BindingType::StorageBuffer, .stages = rhi::kStageVertex}},
                                           .name = "frame (set 0)"});
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
@@ -188,23 +192,36 @@ void Renderer::choose_punctual_shadows(FrameInputs& in) const {
 
 // What each view draws (culling.h): with RenderSettings::cull_views, the instances that meet
 // the camera's frustum and cover a pixel centre, and for each shadow layer the casters in its
-// volume; without it, every instance in every view.
-std::shared_ptr<const FrameDraws> Renderer::cull_views(const FrameInputs& in) const {
+// volume; without it, every instance in every view. `gpu`: the views' volumes go to the
+// scene's GpuCuller (the instance-cull pass) instead, and each view names its records.
+std::shared_ptr<const FrameDraws> Renderer::cull_views(const FrameInputs& in, bool gpu, std::string path) {
     auto out = std::make_shared<FrameDraws>();
     const GpuScene& g = *in.scene;
     const scene::Scene& s = *in.cpu_scene;
     const bool cull = in.settings.cull_views;
-    const auto draws = [&](const CullVolume& v) { return g.view_draws(cull ? &v : nullptr); };
+    out->path = std::move(path);
+    if (gpu) {
+        out->gpu = current_->culler.get();
+        gpu_view_names_.clear();
+    }
+    const auto draws = [&](const CullVolume& v, std::string name) {
+        if (!gpu) return g.view_draws(cull ? &v : nullptr);
+        ViewDraws d{.draws = out->gpu->clusters(), .gpu = out->gpu, .gpu_view = uint32_t(out->gpu_volumes.size())};
+        out->gpu_volumes.push_back(v);
+        gpu_view_names_.push_back(std::move(name));
+        return d;
+    };
     // Multisampled targets sample off the pixel centres: no sub-pixel test there.
     const glm::vec2 screen = in.settings.msaa == 1 ? glm::vec2(in.width, in.height) : glm::vec2(0.0f);
-    out->camera = draws(camera_volume(in.camera.projection * in.camera.view, screen));
-    out->all = g.view_draws(nullptr);
+    out->camera = draws(camera_volume(in.camera.projection * in.camera.view, screen), "camera");
+    if (!gpu) out->all = g.view_draws(nullptr);
     if (in.shadow_light >= 0 && in.settings.shadow.enabled && !debug_mode_skips_lighting(in.settings.debug_mode)) {
         const CascadeData cd =
             compute_cascades(in.camera, s.directional_lights[in.shadow_light].direction, in.settings.shadow, s.bounds_min, s.bounds_max);
         const float res = float(in.settings.shadow.resolution);
         for (uint32_t c = 0; c < in.settings.shadow.cascades; ++c)
-            out->cascades.push_back(draws(caster_volume(cd.view_projection[std::min(c, cd.count - 1)], glm::vec2(res))));
+            out->cascades.push_back(
+                draws(caster_volume(cd.view_projection[std::min(c, cd.count - 1)], glm::vec2(res)), "cascade " + std::to_string(c)));
     }
     const float pres = float(in.settings.punctual_shadow.resolution);
     out->punctual.resize(in.punctual_shadow_layers);
@@ -212,8 +229,82 @@ std::shared_ptr<const FrameDraws> Renderer::cull_views(const FrameInputs& in) co
         const scene::PunctualLight& l = s.punctual_lights[slot.light];
         for (uint32_t k = 0; k < slot.layers; ++k)
             out->punctual[slot.first_layer + k] =
-                draws(caster_volume(in.punctual_shadow_vp[slot.first_layer + k], glm::vec2(pres), l.position, l.range));
+                draws(caster_volume(in.punctual_shadow_vp[slot.first_layer + k], glm::vec2(pres), l.position, l.range),
+                      "punctual layer " + std::to_string(slot.first_layer + k));
     }
+    // A view the GPU did not cull this frame (a pass forced on without a light): every instance.
+    if (gpu) out->all = g.view_draws(nullptr);
+    return out;
+}
+
+namespace {
+
+// The views a scene's culler must hold: the camera, the cascades of a directional light (any:
+// an animated intensity may make one cast), and the punctual layers its point and spot lights
+// can take.
+uint32_t gpu_cull_views(const scene::Scene& s) {
+    uint32_t punctual = 0;
+    for (const auto& l : s.punctual_lights) punctual += l.type == scene::PunctualLightType::Spot ? 1u : 6u;
+    return 1 + (s.directional_lights.empty() ? 0u : kMaxCascades) + std::min(punctual, kMaxPunctualShadowLayers);
+}
+
+// The clusters GpuCuller would make of the scene's draws (of at most kCullClusterSize instances).
+uint64_t gpu_cull_clusters(const GpuScene& g) {
+    uint64_t n = 0;
+    for (const DrawBatch& b : g.batches())
+        for (const DrawCall& d : b.draws) n += (d.instance_count + kCullClusterSize - 1) / kCullClusterSize;
+    return n;
+}
+
+}  // namespace
+
+bool Renderer::use_gpu_culling(const RenderSettings& settings, std::string& why) {
+    const GpuScene& g = *current_->gpu;
+    const std::string n = std::to_string(g.instance_count()) + " instances";
+    bool gpu = false;
+    if (g.empty()) {
+        why = "no geometry to cull";
+    } else if (settings.culling == GpuCulling::Cpu) {
+        why = "culling on the CPU (RenderSettings::culling cpu, hm_render --culling cpu)";
+    } else if (!settings.cull_views) {
+        why = "no culling (RenderSettings::cull_views off, hm_render --no-culling): every instance in every view";
+        if (settings.culling == GpuCulling::Gpu)
+            throw rhi::Error("Renderer::render: culling gpu with cull_views off: the GPU path culls; turn one of them off");
+    } else if (!gpu_cull_supported(device_.info()) || !g.cullable()) {
+        const std::string cannot = !g.cullable()
+                                       ? "the scene's skinned or morphed instances have bounds only their posed vertices give"
+                                       : "device '" + device_.info().device_name +
+                                             "' does not read first_instance from indirect records (DeviceInfo::indirect_first_instance)";
+        if (settings.culling == GpuCulling::Gpu) throw rhi::Error("Renderer::render: culling gpu: " + cannot);
+        why = "culling on the CPU: " + cannot;
+    } else if (settings.culling == GpuCulling::Auto && g.instance_count() < kGpuCullThreshold) {
+        why = "culling on the CPU: " + n + ", fewer than kGpuCullThreshold (" + std::to_string(kGpuCullThreshold) + ")";
+    } else if (const uint64_t clusters = gpu_cull_clusters(g);
+               settings.culling == GpuCulling::Auto && clusters * kGpuCullMinClusterFill > g.instance_count()) {
+        why = "culling on the CPU: " + n + " in " + std::to_string(clusters) + " clusters, fewer than kGpuCullMinClusterFill (" +
+              std::to_string(kGpuCullMinClusterFill) + ") per cluster on average (each costs the GPU a workgroup)";
+    } else {
+        gpu = true;
+        why = settings.culling == GpuCulling::Gpu
+                  ? "culling on the GPU (RenderSettings::culling gpu), " + n
+                  : "culling on the GPU: " + n + ", at least kGpuCullThreshold (" + std::to_string(kGpuCullThreshold) + ")";
+    }
+    if (gpu && !current_->culler) {
+        std::vector<std::vector<DrawCall>> batches;
+        for (const DrawBatch& b : g.batches()) batches.push_back(b.draws);
+        current_->culler = std::make_unique<GpuCuller>(device_, shaders_.get("instance_cull.comp"), g.instance_bounds(), batches,
+                                                       gpu_cull_views(*current_->cpu), gpu_cull_capacity_);
+        ++current_->culler_serial;
+    }
+    return gpu;
+}
+
+std::vector<std::pair<std::string, uint32_t>> Renderer::gpu_cull_counts() {
+    std::vector<std::pair<std::string, uint32_t>> out;
+    if (!current_ || !current_->culler || gpu_view_names_.empty()) return out;
+    device_.wait_idle();
+    const std::vector<uint32_t> counts = current_->culler->last_counts();
+    for (size_t v = 0; v < counts.size() && v < gpu_view_names_.size(); ++v) out.emplace_back(gpu_view_names_[v], counts[v]);
     return out;
 }
 
@@ -274,9 +365,10 @@ Renderer::Renderer(rhi::Device& device)
     PassServices s{device_, shaders_, layouts_->layouts};
     passes_.reset(new Passes{SkinningPass(s), ShadowPass(s), DepthPrepass(s), GtaoPass(s), ContactShadowPass(s), LightCullPass(s),
                              ForwardPass(s), SkyboxPass(s), TonemapPass(s), PathTracePass(s), MsaaResolvePass(s), FxaaPass(s),
-                             TransmissionCopyPass(s)});
+                             TransmissionCopyPass(s), InstanceCullPass(s)});
     no_punctual_lights_ =
         device_.create_buffer({.size = sizeof(GPUPunctualLight), .usage = rhi::kBufferStorage, .name = "no punctual lights"});
+    no_visible_list_ = device_.create_buffer({.size = 4, .usage = rhi::kBufferStorage, .name = "no visible-instance list"});
 }
 
 Renderer::~Renderer() { device_.wait_idle(); }
@@ -322,6 +414,8 @@ void Renderer::update_pose(const scene::Scene& posed) {
     if (!current_) throw rhi::Error("Renderer::update_pose: no scene; call set_scene first");
     device_.wait_idle();  // frames in flight read the vertex and instance buffers
     current_->gpu->update_pose(device_, posed);
+    // Boxes and batches moved: the next GPU-culled frame makes a culler for the new pose.
+    current_->culler.reset();
     // Only what a pose changes is copied (images stay as set_scene copied them): geometry,
     // nodes, skins, the cameras and lights that nodes place, and material factors.
     scene::Scene& cpu = *current_->cpu;
@@ -376,7 +470,9 @@ const rhi::BindGroup& Renderer::begin_frame(uint32_t frames_in_flight) {
         ++slots_generation_;
     }
     ResidentScene& r = *current_;
-    if (r.frame_groups_generation != slots_generation_) {
+    const uint64_t culler = r.culler ? r.culler_serial : 0;
+    if (r.frame_groups_generation != slots_generation_ || r.frame_groups_culler != culler) {
+        if (!r.frame_groups.empty()) device_.wait_idle();  // a frame in flight may still bind them
         r.frame_groups.clear();
         for (uint32_t i = 0; i < frames_in_flight; ++i)
             r.frame_groups.push_back(device_.create_bind_group(
@@ -386,9 +482,11 @@ const rhi::BindGroup& Renderer::begin_frame(uint32_t frames_in_flight) {
                              {.binding = 2, .buffer = &r.gpu->material_buffer()},
                              {.binding = 3, .buffer = &r.gpu->texture_transform_buffer()},
                              {.binding = 4,
-                              .buffer = r.gpu->punctual_light_buffer() ? r.gpu->punctual_light_buffer() : no_punctual_lights_.get()}},
+                              .buffer = r.gpu->punctual_light_buffer() ? r.gpu->punctual_light_buffer() : no_punctual_lights_.get()},
+                             {.binding = 5, .buffer = r.culler ? &r.culler->visible() : no_visible_list_.get()}},
                  .name = "frame (slot " + std::to_string(i) + ")"}));
         r.frame_groups_generation = slots_generation_;
+        r.frame_groups_culler = culler;
     }
     // Waits for the frame that last read this slot's UBO (frames_in_flight frames ago).
     return *r.frame_groups[frame_slots_.next(device_)];
@@ -399,6 +497,8 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     FrameInputs in;
     in.scene = current_->gpu.get();
     in.cpu_scene = current_->cpu.get();
+    std::string cull_path;
+    const bool gpu_cull = use_gpu_culling(settings, cull_path);  // before the frame groups, which bind its list
     in.frame_group = &begin_frame(settings.frames_in_flight);
     in.environment = environment() ? environment()->cube.get() : nullptr;
     in.environment_visible = !in.cpu_scene->environment || in.cpu_scene->environment->visible;
@@ -426,7 +526,7 @@ FrameInputs Renderer::frame_inputs(const CameraView& camera, const RenderSetting
     in.height = output.height();
     in.shadow_light = find_shadow_light(*current_->cpu);
     choose_punctual_shadows(in);
-    in.draws = cull_views(in);
+    in.draws = cull_views(in, gpu_cull, std::move(cull_path));
     return in;
 }
 
@@ -520,6 +620,7 @@ FrameResult Renderer::render(const CameraView& camera, const RenderSettings& set
     FrameGraph graph(pool_);
     const FgTexture out = graph.import("output", output);
     const auto skinning = passes_->skinning.add(graph, in, skinning_need(settings));
+    passes_->instance_cull.add(graph, in);
     const auto shadow = passes_->shadow.add(graph, in);
     const auto punctual_shadow = passes_->shadow.add_punctual(graph, in);
     // Under MSAA the screen-space passes and the light culling read the prepass's single-sample

@@ -16,6 +16,7 @@
 namespace hm::renderer {
 
 struct DrawCall;
+class GpuCuller;
 
 // An axis-aligned box in world space.
 struct Bounds {
@@ -34,6 +35,9 @@ struct CullVolume {
     // multisampled views, whose samples are not at the centres.
     glm::mat4 view_projection{1.0f};
     glm::vec2 viewport{0.0f};
+    // Whether the near plane is one of the planes (a camera's volume, not a caster volume).
+    // GpuCuller derives the planes from view_projection and this, as the two functions below do.
+    bool near_plane = true;
     // Whether the box is surely outside (conservative: false when unsure).
     bool outside(const Bounds& b) const;
     // Whether the box is surely inside every plane and the sphere.
@@ -52,11 +56,14 @@ CullVolume camera_volume(const glm::mat4& view_projection, glm::vec2 viewport = 
 CullVolume caster_volume(const glm::mat4& view_projection, glm::vec2 viewport, glm::vec3 light = glm::vec3(0.0f), float range = 0.0f);
 
 // One view's draws: for each of the scene's batches (GpuScene::batches(), same indices) the
-// draws of its instances that meet the view, split into runs of consecutive instances.
+// draws of its instances that meet the view, split into runs of consecutive instances. Or,
+// culled on the GPU (gpu set, batches empty): view gpu_view's indirect records of the culler.
 struct ViewDraws {
     std::vector<std::vector<DrawCall>> batches;
     uint64_t instances = 0;  // instances drawn (those in view and the gaps drawn with them)
-    uint64_t draws = 0;      // draw calls recorded
+    uint64_t draws = 0;      // draw calls recorded (GPU: indirect records)
+    const GpuCuller* gpu = nullptr;
+    uint32_t gpu_view = 0;
 };
 
 // Instances per cluster of the two-level test: a cluster's box is tested first, its instances

@@ -145,6 +145,8 @@ public:
     // instances, whose posed bounds only the GPU knows).
     ViewDraws view_draws(const CullVolume* volume) const;
     bool cullable() const { return !instance_bounds_.empty(); }
+    // Every instance-buffer entry's world bounds (empty when not cullable): what GpuCuller tests.
+    const std::vector<Bounds>& instance_bounds() const { return instance_bounds_; }
 
     // The BLEND draws back to front for a camera's view matrix: farthest centre (view-space
     // depth) first, scene order between equal depths. The rule for intersecting objects

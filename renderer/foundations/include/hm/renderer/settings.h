@@ -84,6 +84,12 @@ enum class Skinning : uint32_t { Gpu = 0, Cpu = 1 };
 const char* to_string(Skinning s);
 bool parse_skinning(const std::string& name, Skinning& out);
 
+// Where the views' instances are culled and their draws built (issue 31, gpu_cull.h). Auto: on
+// the GPU for a cullable scene of at least kGpuCullThreshold instances on a device that reads
+// first_instance from indirect records, else on the CPU. Gpu: always on the GPU (an error on a
+// device that cannot). Cpu: always on the CPU. The image is the same, pixel for pixel.
+enum class GpuCulling : uint32_t { Auto = 0, Gpu = 1, Cpu = 2 };
+
 struct RenderSettings {
     DebugMode debug_mode = DebugMode::None;
     float exposure = 1.0f;
@@ -129,7 +135,8 @@ struct RenderSettings {
     // instances that can reach its pixels (culling.h); the image is the same, pixel for pixel,
     // as with false (every instance in every view; hm_render --no-culling).
     bool cull_views = true;
-    Skinning skinning = Skinning::Gpu;  // hm_render --skinning
+    GpuCulling culling = GpuCulling::Auto;  // hm_render --culling auto|gpu|cpu
+    Skinning skinning = Skinning::Gpu;      // hm_render --skinning
     // Frames the CPU may record ahead of the GPU (1, 2 or 3; hm_render --frames-in-flight).
     // 1: render() waits for its frame, as before, and returns its timers. More: render()
     // returns once the frame is submitted; Renderer::complete(frame) waits for it and delivers

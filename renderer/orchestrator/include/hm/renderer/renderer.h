@@ -11,6 +11,7 @@
 
 #include "hm/renderer/camera.h"
 #include "hm/renderer/frame_graph.h"
+#include "hm/renderer/gpu_cull.h"
 #include "hm/renderer/gpu_scene.h"
 #include "hm/renderer/ibl.h"
 #include "hm/renderer/reference.h"
@@ -72,6 +73,12 @@ struct ResidentScene {
     // ranges hold (GpuScene::pose_serial; 0: the rest vertices) and who posed it.
     uint64_t posed_serial = 0;
     Skinning posed_by = Skinning::Gpu;
+    // The GPU culling of its views (RenderSettings::culling), made on the first frame that culls
+    // on the GPU and dropped by a new pose; the frame groups bind its visible list (set 0
+    // binding 5). culler_serial counts the cullers made, frame_groups_culler is the one the
+    // frame groups bind.
+    std::unique_ptr<GpuCuller> culler;
+    uint64_t culler_serial = 0, frame_groups_culler = 0;
 };
 
 class Renderer {
@@ -131,6 +138,11 @@ public:
     // Starts the accumulation over at the next render_reference (keeps the BVH).
     void reset_reference();
 
+    // Culled on the GPU (RenderSettings::culling), the visible instances each view of the last
+    // frame found, by view name ("camera", "cascade 0", "punctual layer 0"); empty when it
+    // culled on the CPU. Waits for the device (reads the culler's counters back).
+    std::vector<std::pair<std::string, uint32_t>> gpu_cull_counts();
+
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
     // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
@@ -155,7 +167,10 @@ private:
     friend struct TestAccess;  // hm/renderer/test_access.h
     FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
     void choose_punctual_shadows(FrameInputs& in) const;
-    std::shared_ptr<const FrameDraws> cull_views(const FrameInputs& in) const;
+    std::shared_ptr<const FrameDraws> cull_views(const FrameInputs& in, bool gpu, std::string path);
+    // Whether this frame culls on the GPU (and why, or why not); makes the scene's culler on
+    // first use. Throws for RenderSettings::culling Gpu where it cannot.
+    bool use_gpu_culling(const RenderSettings& settings, std::string& why);
     // Whether the skinning pass runs this frame; poses on the CPU instead under Skinning::Cpu.
     PassNeed skinning_need(const RenderSettings& settings);
     // What the path tracer builds its BVH from: the current scene, posed on the CPU when the
@@ -199,6 +214,11 @@ private:
     // Bound at set 0 binding 4 when the scene has no point or spot lights (64 bytes, never read:
     // GlobalUBO.punctual.x is 0), so such a scene allocates nothing of its own for them.
     std::unique_ptr<rhi::Buffer> no_punctual_lights_;
+    // Bound at set 0 binding 5 while the scene has no culler (never read: only the GPU-culled
+    // vertex shaders read it); the names of the last GPU-culled frame's views.
+    std::unique_ptr<rhi::Buffer> no_visible_list_;
+    std::vector<std::string> gpu_view_names_;
+    uint32_t gpu_cull_capacity_ = 0;  // slots per view of the next culler (0: one per instance; TestAccess)
     uint64_t shader_generation_ = 0;
     uint64_t scene_generation_ = 0;
     // Generations (TexturePool::new_generation) of the environment textures (ibl_) and the
