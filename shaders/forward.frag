@@ -122,6 +122,7 @@ struct Direct {
     vec3 diffuse, specular;
 #ifdef HM_MATERIAL_TRANSMISSION
     vec3 transmitted;  // light from behind through the thin wall (hm_ext_transmission_light)
+    vec3 scattered;    // KHR_materials_volume_scatter: irradiance from both sides, sum of E |N.L|
 #endif
 };
 void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float NdotV, float a, vec3 f0, vec3 diffuse_color,
@@ -129,6 +130,7 @@ void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float N
     float NdotL = hm_dot(N, L);
 #ifdef HM_MATERIAL_TRANSMISSION
     if (NdotL <= 0.0) acc.transmitted += hm_ext_transmission_light(g_ext, N, V, L, NdotV, a, radiance);
+    if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u) acc.scattered += radiance * abs(NdotL);
 #endif
 #ifdef HM_MATERIAL_EXT
     // KHR_materials_diffuse_transmission: the Lambertian BTDF's share of a light behind.
@@ -180,6 +182,11 @@ vec3 scene_behind(GPUMaterialExt e, vec3 N, vec3 V, float roughness, out float d
     return result;
 }
 #endif
+
+// RenderSettings::ibl_rough_fresnel: f0 + (max(1 - roughness, f0) - f0) (1 - N.V)^5 (`grazing5`).
+vec3 hm_image_f0(vec3 f0, bool rough_fresnel, float roughness, float grazing5) {
+    return rough_fresnel ? fma(max(vec3(1.0 - roughness), f0) - f0, vec3(grazing5), f0) : f0;
+}
 
 void main() {
     HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
@@ -239,6 +246,8 @@ void main() {
     if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(Ng, v_tangent, ext_tex.clearcoat_normal);
 #endif
     HmExtSurface g_ext = hm_ext_surface(ext_rec, base.rgb, metallic, Nc, V);
+    // --iridescence-angle view (the Sample Viewer's choice): the film at N.V for every light too.
+    if ((global.feature_flags & FEATURE_IRIDESCENCE_VIEW) != 0u) g_ext.film_cos_view = NdotV;
     // The anisotropy texture's direction and strength are folded into ext_rec above: the frame
     // takes the default texel.
     hm_ext_anisotropy_frame(g_ext, N, v_tangent, vec3(1.0, 0.5, 1.0));
@@ -253,6 +262,11 @@ void main() {
     vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);
     // Direct light takes it too unless --multiscatter image-only (the Sample Viewer's choice).
     vec3 direct_compensation = (global.feature_flags & FEATURE_MULTISCATTER_DIRECT) != 0u ? compensation : vec3(1.0);
+    // The image light's split sum takes f0 as it is, or with --ibl-fresnel roughness (the Sample
+    // Viewer's choice) Fdez-Aguera's roughness-dependent Schlick term in its place
+    // (RenderSettings::ibl_rough_fresnel; f0 at N.V = 1, brighter towards grazing angles).
+    const bool rough_fresnel = (global.feature_flags & FEATURE_IBL_ROUGH_FRESNEL) != 0u;
+    const float grazing5 = pow(1.0 - NdotV, 5.0);
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
@@ -261,6 +275,7 @@ void main() {
     direct.specular = vec3(0.0);
 #ifdef HM_MATERIAL_TRANSMISSION
     direct.transmitted = vec3(0.0);
+    direct.scattered = vec3(0.0);
 #endif
 #ifdef HM_MATERIAL_EXT
     // Lights behind the surface shine through it (specular or diffuse transmission).
@@ -350,8 +365,9 @@ void main() {
                                                     : hm_specular_occlusion_lagarde(NdotV, ao, roughness);
     // Image-based (or constant ambient) light: specular gets its lobe's albedo, the dielectric
     // diffuse what the dielectric's specular does not reflect, so a white furnace returns 1.
-    vec3 spec_albedo = hm_specular_albedo(f0, dfg, compensation);
-    float diffuse_weight = 1.0 - hm_specular_albedo(vec3(HM_DIELECTRIC_F0), dfg, dielectric_compensation).x;
+    vec3 spec_albedo = hm_specular_albedo(hm_image_f0(f0, rough_fresnel, roughness, grazing5), dfg, compensation);
+    float diffuse_weight =
+        1.0 - hm_specular_albedo(hm_image_f0(vec3(HM_DIELECTRIC_F0), rough_fresnel, roughness, grazing5), dfg, dielectric_compensation).x;
     vec3 ambient_diffuse, ambient_specular;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
@@ -376,6 +392,8 @@ void main() {
         if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u || g_ext.iridescence > 0.0) {
             vec3 f0_d = g_ext.dielectric_f0, f0_m = base.rgb;
             hm_ext_image_f0(g_ext, NdotV, f0_d, f0_m);  // iridescence: the film's split-sum f0
+            f0_d = hm_image_f0(f0_d, rough_fresnel, roughness, grazing5);
+            f0_m = hm_image_f0(f0_m, rough_fresnel, roughness, grazing5);
             vec3 dielectric = fma(f0_d, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
             spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, compensation), metallic);
             ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
@@ -428,13 +446,32 @@ void main() {
     // its split-sum albedo) passes, tinted by the base colour, from the opaque scene behind.
     vec3 transmitted = vec3(0.0);
     if ((g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u && (g_ext.ext.flags & MATEXT_UNLIT) == 0u) {
-        vec3 e = fma(g_ext.dielectric_f0, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
+        vec3 e = fma(hm_image_f0(g_ext.dielectric_f0, rough_fresnel, roughness, grazing5), vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) *
+                 dielectric_compensation;
         float d_volume;
         vec3 behind = scene_behind(g_ext.ext, N, V, roughness, d_volume);
         // Direct light from behind crosses the same medium (its length: thickness x model scale).
         vec3 direct_through = direct.transmitted * hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
         ambient_diffuse *= hm_ext_transmission_weight(g_ext);  // the diffuse transmission's share is in ambient_diffuse already
         transmitted = direct_through + (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * base.rgb * behind;
+        // KHR_materials_volume_scatter (docs/material-extensions.md, a documented approximation):
+        // of the light that enters, the share the medium takes from the straight path,
+        // 1 - T(d) with T the Beer-Lambert transmittance over the refracted length, comes back
+        // out as from a diffuse body whose albedo is the multi-scatter albedo (the text's
+        // "perceived color ... after many bounces"), lit from both sides: every light's
+        // E |N.L| / pi and the mean of the irradiance about N and -N. Isotropic (the anisotropy
+        // washes out over many bounces). In a uniform surround with F = 0 and rho_ms = 1 this
+        // returns the surround (T + (1 - T)), as the medium conserves energy.
+        if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u && d_volume > 0.0) {
+            bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
+            vec3 around = ibl ? (hm_sh_irradiance(global.ibl_sh, hm_rotate_y(N, global.ibl_rotation)) +
+                                 hm_sh_irradiance(global.ibl_sh, hm_rotate_y(-N, global.ibl_rotation))) *
+                                    (0.5 * global.ibl_intensity)
+                              : global.ambient.rgb;
+            vec3 T = hm_volume_attenuation(g_ext.ext.attenuation.rgb, g_ext.ext.attenuation.a, d_volume);
+            transmitted += (g_ext.ext.transmission * (1.0 - metallic) * (1.0 - hm_max3(e))) * g_ext.ext.scatter.rgb * (vec3(1.0) - T) *
+                           (direct.scattered * (1.0 / HM_PI) + around);
+        }
     }
 #endif
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;

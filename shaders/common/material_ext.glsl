@@ -24,13 +24,14 @@
 #define MATEXT_IRIDESCENCE (1u << 8)
 #define MATEXT_ANISOTROPY (1u << 9)
 #define MATEXT_DIFFUSE_TRANSMISSION (1u << 10)
+#define MATEXT_VOLUME_SCATTER (1u << 11)
 
 // Sheen roughness is clamped like the base roughness: the Charlie distribution's exponent
 // 1 / alpha_g grows without bound at 0 (docs/material-extensions.md).
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
 #define HM_CLEARCOAT_F0 0.04  // the layer's fixed IOR 1.5
 
-struct GPUMaterialExt {           // 128 bytes, std430
+struct GPUMaterialExt {           // 144 bytes, std430
     vec4 specular_color;          // rgb: specularColorFactor, a: specularFactor
     vec4 sheen;                   // rgb: sheenColorFactor, a: sheenRoughnessFactor
     float ior;
@@ -50,6 +51,7 @@ struct GPUMaterialExt {           // 128 bytes, std430
     uint textures;                // which extension textures the material samples
     uint _pad0;
     vec4 diffuse_transmission;    // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
+    vec4 scatter;                 // rgb: multiscatterColorFactor (KHR_materials_volume_scatter), a: scatterAnisotropy
 };
 
 // KHR_materials_ior: f0 of a dielectric of this IOR in air; ior 0 reads as f0 = 1.
@@ -287,6 +289,15 @@ vec3 hm_volume_attenuation(vec3 color, float distance, float d) {
     return pow(max(color, vec3(0.0)), vec3(d / distance));
 }
 
+// KHR_materials_volume_scatter: the single-scatter albedo rho_ss = sigma_s / sigma_t from the
+// multi-scatter albedo rho_ms by the text's mapping (Kulla and Conty 2017):
+// 1 - (4.09712 + 4.20863 rho_ms - sqrt(9.59217 + 41.6808 rho_ms + 17.7126 rho_ms^2))^2.
+vec3 hm_single_scatter_albedo(vec3 ms) {
+    vec3 m = clamp(ms, vec3(0.0), vec3(1.0));
+    precise vec3 r = vec3(4.09712) + vec3(4.20863) * m - sqrt(vec3(9.59217) + vec3(41.6808) * m + vec3(17.7126) * m * m);
+    return clamp(vec3(1.0) - r * r, vec3(0.0), vec3(1.0));
+}
+
 // KHR_materials_dispersion: n(lambda) = max(n_d + (n_d - 1) / V_d (523655 / lambda^2 - 1.5168), 1)
 // with 1 / V_d = dispersion / 20, at the Fraunhofer C, d and F lines for red, green and blue
 // (656.27, 587.56, 486.13 nm; docs/material-extensions.md).
@@ -353,6 +364,7 @@ struct HmExtSurface {
     float cc_weight;       // hm_clearcoat_weight(clearcoat, Nc.V): the coat's share, view-only
     float iridescence;     // the film's weight (hm_iridescence_weight), 0 without a film
     float iridescence_thickness;  // nanometres
+    float film_cos_view;          // > 0: the film's angle for every light (N.V, FEATURE_IRIDESCENCE_VIEW), else each light's V.H
     vec3 aniso_t, aniso_b;  // anisotropy frame around the shading normal (t: the stretch direction)
     float anisotropy;       // strength; 0 until hm_ext_anisotropy_frame finds a usable tangent
 };
@@ -374,6 +386,7 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
     s.Nc = Nc;
     s.cc_weight = (ext.flags & MATEXT_CLEARCOAT) != 0u ? hm_clearcoat_weight(ext.clearcoat, max(hm_dot(Nc, V), HM_MIN_NDOTV)) : 0.0;
     hm_ext_iridescence(s, 1.0, 1.0);  // the factors alone (textures: call again with the texels)
+    s.film_cos_view = 0.0;
     s.aniso_t = vec3(0.0);
     s.aniso_b = vec3(0.0);
     s.anisotropy = 0.0;
@@ -507,7 +520,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     // metal's is Schlick from the base colour to 1.
     vec3 F_d = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, VdotH);
     vec3 F_m = F_Schlick(s.base_color, VdotH);
-    hm_ext_iridescent_fresnel(s, VdotH, F_d, F_m);
+    hm_ext_iridescent_fresnel(s, s.film_cos_view > 0.0 ? s.film_cos_view : VdotH, F_d, F_m);
     vec3 F = mix(F_d, F_m, s.metallic);
     vec3 base_diffuse = diffuse_color * ((1.0 - hm_max3(F_d)) * Fd_Lambert()) * radiance;
     base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission, _diffuse_transmission

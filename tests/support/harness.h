@@ -45,6 +45,11 @@ using apps::ImageRule;  // frontend/image_compare.h: the one implementation hm_p
 // (allowed) LOD approximation; shadow-map and contact-shadow edges move with the caster's
 // rasterization. Every such pixel is an edge: interiors agree.
 inline constexpr ImageRule kDemoSceneRule{5.0f / 255.0f, 0.025, "demo scene at thumbnail size: edges, minified checker, shadow edges"};
+// The live rule of one demo-scene image (issue 33): 5/255 on twice the fraction SwiftShader was
+// measured to need against lavapipe on that image, rounded up to 0.2, 0.3, 0.5, 1, 2 or 2.5 %
+// (never more than kDemoSceneRule), so each image is held to its own figure. docs/testing.md
+// lists the figures and what the differing pixels are. An image without an entry throws.
+const ImageRule& demo_scene_rule(const std::string& image);
 
 // The backend under test (HM_TEST_BACKEND, default "vulkan").
 const BackendConfig& backend_under_test();
@@ -57,6 +62,13 @@ bool live_parity();
 // (compared under an ImageRule, not bit for bit).
 bool parity_is_independent();
 BackendConfig parse_backend(const std::string& name);
+// True when the backend under test rasterizes on SwiftShader: directly (vulkan-swiftshader) or
+// under Dawn (webgpu, whose default adapter is SwiftShader's; on the GPU machine it is not).
+// Bounds set by SwiftShader's own arithmetic (its interpolation) apply to both.
+inline bool rasterizes_on_swiftshader() {
+    const BackendConfig& b = backend_under_test();
+    return b.family == "swiftshader" || (b.family == "dawn" && b.adapter.find("SwiftShader") != std::string::npos);
+}
 // Dawn's Null backend (test device webgpu-null) validates every call and executes none: what a
 // copy or readback returns there is undefined, so contract cases skip their byte comparisons.
 inline bool runs_no_work(const rhi::Device& d) {
