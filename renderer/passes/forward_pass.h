@@ -59,8 +59,9 @@ private:
     // Blended rounds (RenderSettings::transparent_depth): Depth writes the instance's depth and
     // no colour; Equal then blends its nearest surface only; Over blends every face.
     enum class BlendRound { Over, Depth, Equal };
+    // gpu: forward_gpu_cull.vert, which reads the instance-cull pass's visible list (opaque only).
     std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {},
-                                         BlendRound round = BlendRound::Over);
+                                         BlendRound round = BlendRound::Over, bool gpu = false);
     // The Depth round's pipeline: depth_prepass.vert (the same position as forward.vert, bit
     // for bit) and no shading: blend_depth.frag, or the alpha test of shadow_masked.frag for a
     // MASK material. Set 0 only, or sets 0 and 1 when masked.

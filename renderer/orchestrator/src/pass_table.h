@@ -22,6 +22,7 @@
 #include "forward_pass.h"
 #include "fxaa_pass.h"
 #include "gtao_pass.h"
+#include "instance_cull_pass.h"
 #include "light_cull_pass.h"
 #include "msaa_resolve_pass.h"
 #include "path_trace_pass.h"
@@ -49,6 +50,7 @@ inline std::string path_trace(const FrameInputs&) {
 // clang-format off
 #define HM_RENDERER_PASSES(PASS, ROW)                                                                 \
     PASS(SkinningPass, skinning, "skinning", nullptr)                                                 \
+    PASS(InstanceCullPass, instance_cull, "instance_cull", nullptr)                                   \
     PASS(ShadowPass, shadow, "shadow", nullptr)                                                       \
     ROW(shadow, "punctual_shadow", nullptr)                                                           \
     PASS(DepthPrepass, prepass, "depth_prepass", nullptr)                                             \
