@@ -57,7 +57,8 @@ const char* const kByDesign[] = {
     "Thin film (KHR_materials_iridescence) under direct light: the Sample Viewer evaluates it once per pixel at N.V for every "
     "light, Himalaya per light at V.H (--iridescence-angle view takes the Sample Viewer's choice).",
     "Image-light sheen: the Sample Viewer's Charlie LUT integrates Ashikhmin's visibility (its direct sheen, like Himalaya's, the "
-    "Conty-Kulla fit of the extension's text); its image-light sheen is 1.16-1.22x brighter at sheen roughness 0.5. Not "
+    "Conty-Kulla fit of the extension's text) and sums its Charlie-distributed half vectors as if uniformly drawn; at sheen "
+    "roughness 0.5 and N.V 0.5 it holds 0.320 where the Conty-Kulla albedo is 0.188, so its image-light sheen is brighter. Not "
     "switchable.",
     "Direct light through a transmissive surface: the Sample Viewer's punctual transmission lobe is not zero for a light on the "
     "viewer's side (its V_GGX at N.L = 0 is 0.5 / (N.V alpha), and the lobe has no cosine), so a glass in front of black shows a "
