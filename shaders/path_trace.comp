@@ -29,6 +29,17 @@ layout(local_size_x = 8, local_size_y = 8) in;
 #define HM_MATERIAL_EXT_BINDING 15
 #endif
 #include "material_ext.glsl"
+#ifdef HM_MATERIAL_EXT
+// The extension textures (docs/material-extensions.md, "Extension textures"), from the same
+// slots, channels and transforms as the forward pass's set 3, read from the texel buffer:
+// surface_at fills pt_ext_texel in the loop that samples the core textures (one pt_sample call
+// site: every call is inlined), then hm_ext_textures reads it.
+vec4 pt_ext_texel[14];
+vec4 pt_ext_row(uint material, uint slot, uint k) { return uintBitsToFloat(pt_material_tex[material * PT_TEX_STRIDE + PT_EXT_ROW + 2u * slot + k]); }
+#define HM_EXT_TEXEL(tex, slot, fallback) pt_ext_texel[slot]
+#define HM_EXT_ROW(slot, k) pt_ext_row(material, slot, k)
+#include "material_ext_texture_values.glsl"
+#endif
 
 layout(set = 3, binding = 11, rgba32f) uniform image2D pt_sum;     // rgb: radiance, a: luminance
 layout(set = 3, binding = 12, rgba32f) uniform image2D pt_sum_sq;  // x: luminance^2, w: rejected samples
@@ -111,9 +122,28 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     uvs.dx1 = vec2(g1, 0.0);
     uvs.dy1 = vec2(0.0, g1);
 
-    // One pt_sample call site for all material textures (every call is inlined).
+    // One pt_sample call site for all material textures (every call is inlined): the five core
+    // ones, then (extension variant) the extension textures the material samples.
     vec4 texel[5];
-    for (uint t = 0u; t < 5u; ++t) texel[t] = t == TEX_OCCLUSION ? vec4(1.0) : pt_sample(material, t, hm_material_uv(material, t, uvs));
+#ifdef HM_MATERIAL_EXT
+    GPUMaterialExt ext_rec = material_ext[material];
+    const uint ext_bits = ext_rec.textures;
+    const uint n_tex = ext_bits != 0u ? PT_EXT_SLOT + EXTTEX_COUNT : 5u;
+#else
+    const uint n_tex = 5u;
+#endif
+    for (uint t = 0u; t < n_tex; ++t) {
+        if (t < 5u) {
+            texel[t] = t == TEX_OCCLUSION ? vec4(1.0) : pt_sample(material, t, hm_material_uv(material, t, uvs));
+            continue;
+        }
+#ifdef HM_MATERIAL_EXT
+        uint slot = t - PT_EXT_SLOT;
+        pt_ext_texel[slot] = vec4(1.0);
+        if ((ext_bits & (1u << slot)) != 0u)
+            pt_ext_texel[slot] = pt_sample(material, t, hm_transform_uv(pt_ext_row(material, slot, 0u), pt_ext_row(material, slot, 1u), uvs));
+#endif
+    }
     vec4 base = texel[TEX_BASE_COLOR] * m.base_color_factor * color;
     vec4 mr = texel[TEX_METALLIC_ROUGHNESS];
     s.metallic = clamp(mr.b * m.metallic_factor, 0.0, 1.0);
@@ -134,7 +164,15 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     s.NdotV = max(hm_dot(N, -ray.dir), HM_MIN_NDOTV);
     s.dfg = textureLod(pt_brdf_lut, hm_dfg_lut_uv(vec2(s.NdotV, s.roughness), vec2(textureSize(pt_brdf_lut, 0))), 0.0).rg;
 #ifdef HM_MATERIAL_EXT
-    s.ext = hm_ext_surface(material_ext[material], base.rgb, s.metallic, n_interp, -ray.dir);
+    vec3 Nc = n_interp;  // the coat's normal: before normal mapping, or its own texture in the same frame
+    if (ext_bits != 0u) {
+        HmExtTextureValues ext_tex = hm_ext_textures(material, ext_bits, uvs);
+        float thickness = ext_rec.thickness;
+        hm_apply_ext_textures(ext_rec, ext_tex);
+        ext_rec.thickness = thickness;  // the volume text: ray tracers ignore the thickness texture (they trace the distance)
+        if (ext_tex.has_clearcoat_normal) Nc = hm_perturb_normal(n_interp, tangent, ext_tex.clearcoat_normal);
+    }
+    s.ext = hm_ext_surface(ext_rec, base.rgb, s.metallic, Nc, -ray.dir);
     hm_ext_anisotropy_frame(s.ext, N, tangent, vec3(1.0, 0.5, 1.0));  // the anisotropic lobe's tangent frame
     s.front = front;
     // KHR_materials_transmission: the dielectric's transmitted share, sampled on its own (no
@@ -380,14 +418,51 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint channel = 3u;  // the colour channel of a dispersive path; 3: all
     bool in_medium = false;
     vec3 medium_sigma = vec3(0.0);  // KHR_materials_volume's attenuation coefficient inside
+    vec4 medium_scatter = vec4(0.0);  // KHR_materials_volume_scatter: rgb single-scatter albedo, a: g
 #endif
     for (;;) {
         PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
 #ifdef HM_MATERIAL_EXT
-        // Beer-Lambert along a segment inside a volume (a shadow ray from inside is occluded by
-        // the volume's own boundary, so only path segments are attenuated).
-        if (!shadow && in_medium) throughput *= exp(-medium_sigma * (hit.tri == PT_NO_HIT ? PT_FAR : hit.t));
+        // Along a segment inside a volume (a shadow ray from inside is occluded by the volume's
+        // own boundary, so only path segments are attenuated): Beer-Lambert, or with
+        // KHR_materials_volume_scatter a free flight. The distance is sampled from one channel's
+        // sigma_t, the channel picked in proportion to the throughput (the one-sample model over
+        // the three channels' exponentials: pdf = sum_c w_c sigma_c exp(-sigma_c t)); short of
+        // the boundary the path scatters there (weight sigma_s exp(-sigma_t t) / pdf, then a
+        // Henyey-Greenstein direction), else it reaches the boundary (exp(-sigma_t d) / P(t > d)).
+        if (!shadow && in_medium) {
+            float d = hit.tri == PT_NO_HIT ? PT_FAR : hit.t;
+            float wsum = throughput.x + throughput.y + throughput.z;
+            if (medium_scatter.rgb != vec3(0.0) && wsum > 0.0) {
+                vec3 w = throughput / wsum;
+                float uc = pt_rand(st), uf = pt_rand(st);
+                uint c = uc < w.x ? 0u : uc < w.x + w.y ? 1u : 2u;
+                float t = medium_sigma[c] > 0.0 ? -log(1.0 - uf) / medium_sigma[c] : PT_FAR;
+                if (t < d) {
+                    vec3 tr = exp(-medium_sigma * t);
+                    throughput *= medium_sigma * medium_scatter.rgb * tr / dot(w, medium_sigma * tr);
+                    if (view != VIEW_FULL || bounce > pc.counts.w) break;  // a scattering event is a path vertex
+                    vec3 dir = pt_sample_hg(ray.dir, medium_scatter.a, vec2(pt_rand(st), pt_rand(st)));
+                    ray = pt_make_ray(ray.org + ray.dir * t, dir);
+                    last_pdf = -1.0;  // next-event estimation does not reach into a volume: the light found counts in full
+                    if (bounce >= 3u) {
+                        float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);
+                        if (pt_rand(st) >= q) break;
+                        throughput /= q;
+                    }
+                    t_max = PT_FAR;
+                    ++bounce;
+                    alpha_seed = pt_hash(st);
+                    continue;
+                }
+                vec3 tr = exp(-medium_sigma * d);
+                float p_pass = dot(w, tr);
+                throughput = p_pass > 0.0 ? throughput * tr / p_pass : vec3(0.0);
+            } else {
+                throughput *= exp(-medium_sigma * d);
+            }
+        }
 #endif
         if (shadow) {
             if (hit.tri == PT_NO_HIT) radiance += pending;
@@ -496,6 +571,8 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                     in_medium = s.front;
                     vec4 att = s.ext.ext.attenuation;
                     medium_sigma = att.a > 0.0 ? -log(max(att.rgb, vec3(1e-6))) / att.a : vec3(0.0);
+                    bool scatters = (s.ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u;
+                    medium_scatter = scatters ? vec4(hm_single_scatter_albedo(s.ext.ext.scatter.rgb), s.ext.ext.scatter.a) : vec4(0.0);
                 }
                 if (bounce >= 3u) {
                     float q = clamp(max(throughput.x, max(throughput.y, throughput.z)), 0.05, 0.95);
