@@ -12,11 +12,16 @@
 #   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build)
 #   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
 #   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
-#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL) and hm_renderer_tests (GL against Vulkan)
+#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL), hm_renderer_tests (GL against Vulkan,
+#               then Vulkan against the stored references only); nvidia-parity-like.txt and parity-like/:
+#               hm_parity of bench/parity_jobs.jsonl at --anisotropy 1, every pair of NVIDIA Vulkan, NVIDIA GL,
+#               SwiftShader (carried) and lavapipe (images carried by collect.sh) (issue 33)
 #   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
+#   glprofile   glprofile.txt: perf samples of the GL grid per draw, RHI and raw-rhicalls (issue 34; perf is
+#               carried only when collect.sh ran with HM_PERF=1, else the stage says so)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
 #   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
@@ -31,7 +36,7 @@
 # hm_renderer_tests, hm_path_trace_tests and hm_pipeline_cache_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
 # webgpu-nvidia.csv, webgpu-log.txt and webgpu-parity.txt; its own stage so it can be run alone
 # (HM_STAGES=webgpu: about 5 minutes; after other stages HM_DEADLINE may cut the renderer tests).
-# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
+# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan, GL (EGL) and WebGPU:
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
 stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
@@ -80,6 +85,32 @@ timeout $(budget ${HM_RELEASE_TIMEOUT:-150}) $R --label nvidia-release --csv "$O
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/release-log.txt"
 stage_done release
 fi
+# glprofile (issue 34): perf (carried by bench/collect.sh with HM_PERF=1) samples the GL grid per
+# draw, once through the RHI and once as the raw loop with the backend's own calls, so the
+# difference between the two (RHI record and replay, against the same GL calls) is named by
+# function: glprofile.txt, per DSO and per symbol.
+if [[ $stages == *" glprofile "* ]]; then
+  if [ -z "${HM_PERF:-}" ]; then
+    echo "glprofile: no perf carried (HM_PERF=1 bash bench/collect.sh ...): stage not run" | tee "$OUT/glprofile.txt"
+  else
+    for impl in rhi raw-rhicalls; do
+      {
+        echo "== perf record -F 2999 -g: hm_bench_release --backends gl --sections grid --grid-impls $impl --grid-modes per-draw"
+        timeout $(budget 60) $HM_PERF record -F 2999 -g -o /tmp/glprofile-$impl.data -- $R --backends gl --sections grid \
+          --grid-impls $impl --grid-modes per-draw --sizes 1920x1080 --warmup 20 --grid-frames 1000 2>&1
+        echo "perf record exit: $?"
+        echo "-- by DSO"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --no-children --sort dso -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -25
+        echo "-- by symbol (self)"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --no-children --sort dso,sym -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -60
+        echo "-- by symbol (with children), hm_bench_release"
+        $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --children --dsos hm_bench_release --sort sym -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -40
+      } >> "$OUT/glprofile.txt" 2>&1
+    done
+    grep -E "^==|^grid|record|submit|exit" "$OUT/glprofile.txt"
+  fi
+  stage_done glprofile
+fi
 if [[ $stages == *" materials "* ]]; then
 timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
   ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
@@ -124,8 +155,25 @@ mkdir -p /tmp/hm-test-output
   echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
   HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
   echo "exit: $?"
+  # Issue 33, item 5: NVIDIA's renderer images on Vulkan against lavapipe's stored references
+  # (the "[reference]" lines; the run above gave them for GL): scripts/parity_groups.py references.
+  echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none hm_renderer_tests (stored references only)"
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
+  echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
+# Issue 33, item 5: like for like (--anisotropy 1) on the jobs of bench/parity_jobs.jsonl, every
+# pair of NVIDIA Vulkan, NVIDIA GL (EGL), SwiftShader (its driver carried, on this CPU) and
+# lavapipe (its images made by bench/collect.sh): % of pixels past 5/255 and the largest
+# difference per pair, images and heat maps in parity-like/.
+like="vulkan,gl-egl"
+[ -n "${HM_SWIFTSHADER_ICD:-}" ] && like="$like,vulkan-swiftshader"
+[ -d $B/parity-lavapipe ] && like="$like,stored:lavapipe=$B/parity-lavapipe"
+echo "== like-for-like parity: hm_parity --devices $like --jobs bench/parity_jobs.jsonl --anisotropy 1" | tee "$OUT/nvidia-parity-like.txt"
+timeout $(budget ${HM_PARITY_LIKE_TIMEOUT:-120}) $B/hm_parity --devices "$like" --jobs bench/parity_jobs.jsonl --anisotropy 1 \
+  --out "$OUT/parity-like" >> "$OUT/nvidia-parity-like.txt" 2>&1
+echo "exit: $? (1: some pair past 0.1 %, expected)" >> "$OUT/nvidia-parity-like.txt"
+grep -E "^\[parity\] .* past|exit:" "$OUT/nvidia-parity-like.txt"
 stage_done parity
 fi
 if [[ $stages == *" glmath "* ]]; then
@@ -180,7 +228,9 @@ fi
 if [[ $stages == *" pcache "* ]]; then
   # Twice: with the NVIDIA driver's own shader disk cache as it comes, and with it off
   # (__GL_SHADER_DISK_CACHE=0, Vulkan and GL alike), which leaves our cache alone to measure.
-  export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl"
+  # WebGPU's cache is Dawn's blob cache (issue 30): on SwiftShader it saved nothing measurable
+  # (first frame 12.8 s cold, 13.4 s warm: SwiftShader JITs again), so NVIDIA gives its figure.
+  export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl;--backend webgpu --adapter NVIDIA"
   timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
   __GL_SHADER_DISK_CACHE=0 timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) \
     bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia-no-driver-cache.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8

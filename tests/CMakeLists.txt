@@ -190,7 +190,7 @@ set(hm_webgpu_renderer_cases
     # two short analytic cases, 11 s each on a loaded box (hm_path_trace_tests).
     "path tracer: a scene with no geometry shows its background everywhere"
     "path tracer: an emissive quad seen directly shows its emission exactly")
-# The path tracer's long convergence cases (9-43 s each on SwiftShader, about 140 s of the suite
+# The path tracer's long cases (9-120 s each on SwiftShader, about 400 s of the suite
 # there) run the same SPIR-V on lavapipe, on llvmpipe through EGL, and on NVIDIA in
 # bench/run_device.sh; SwiftShader keeps the tracer's short analytic cases. The loop-limiter case
 # is about Mesa's limiter, which SwiftShader does not have.
@@ -200,7 +200,10 @@ set(hm_swiftshader_long_cases
     "path tracer: a white metal sphere in a uniform environment equals its background within 1 %"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
-    "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster")
+    "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"
+    "path tracer: light scattered once in a KHR_materials_volume_scatter slab equals the text's single-scattering integral"
+    "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
+    "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
@@ -280,7 +283,8 @@ hm_add_backend_tests(hm_renderer_tests renderer/renderer_test.cpp renderer/ibl_t
 target_link_libraries(hm_renderer_tests PRIVATE hm_test_render_support)
 
 # Issue 15: the path-traced reference against analytic answers, and raster against it.
-hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp renderer/path_trace_transmission_test.cpp)
+hm_add_backend_tests(hm_path_trace_tests renderer/path_trace_test.cpp renderer/path_trace_transmission_test.cpp
+  renderer/volume_scatter_test.cpp)
 target_link_libraries(hm_path_trace_tests PRIVATE hm_test_render_support)
 
 # Issue 16: KHR_lights_punctual point and spot lights, their culling and shadows.
@@ -501,6 +505,7 @@ if(HM_HAVE_WEBGPU)
   set(hm_webgpu_out "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output")
   foreach(name "webgpu library: every wgpu function the backend calls is exported"
                "webgpu library: each texture format value names the format the backend means"
+               "webgpu raw seam: Dawn's device and entry points for a raw loop, another backend's device refused"
                "webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.1")
     hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};${hm_webgpu_env}" "webgpu")
   endforeach()

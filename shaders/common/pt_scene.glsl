@@ -31,6 +31,17 @@ layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceDa
 #define PT_ENV_CDF (pc.bases.y)    // first CDF float in pt_floats
 #define PT_TEXELS (pc.bases.z)     // first texel in pt_words
 #define PT_IMAGES (pc.bases.w)     // first image record in pt_tables
+// The material textures (pt_tables' first table), per material: the 5 core textures' (image, sampler bits); the material-extension variant
+// (path_trace_ext.comp) then has the 14 extension textures' (PT_EXT_SLOT + slot, the
+// EXTTEX_* slots of material_ext_texture_values.glsl) and their 28 GPUExtTextureTransforms rows
+// as float bits (PT_EXT_ROW + row): 47 entries a material (renderer/passes/path_trace_pass.cpp).
+#ifdef HM_MATERIAL_EXT
+#define PT_TEX_STRIDE 47u
+#else
+#define PT_TEX_STRIDE 5u
+#endif
+#define PT_EXT_SLOT 5u
+#define PT_EXT_ROW 19u
 layout(set = 3, binding = 9) uniform samplerCube pt_env;   // the environment cube the skybox shows (mip 0)
 layout(set = 3, binding = 10) uniform sampler2D pt_brdf_lut;  // split-sum DFG: the energy compensation
 
@@ -135,7 +146,7 @@ vec4 pt_texel(uvec4 img, uint off, uint w, uint h, ivec2 p, uint bits) {
 // over levels and taps with one texel fetch in the body: SwiftShader and Mesa inline every
 // call, and the tracer calls this at every hit and in every alpha test.
 vec4 pt_sample(uint material, uint tex, HmTexCoord tc) {
-    uvec4 slot = pt_tables[material * 5u + tex];
+    uvec4 slot = pt_tables[material * PT_TEX_STRIDE + tex];
     if (slot.x == PT_NO_TEXTURE) return tex == TEX_NORMAL ? vec4(0.5, 0.5, 1.0, 1.0) : vec4(1.0);
     uvec4 img = pt_tables[PT_IMAGES + slot.x];
     uint bits = slot.y;
