@@ -36,7 +36,7 @@
 # hm_renderer_tests, hm_path_trace_tests and hm_pipeline_cache_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
 # webgpu-nvidia.csv, webgpu-log.txt and webgpu-parity.txt; its own stage so it can be run alone
 # (HM_STAGES=webgpu: about 5 minutes; after other stages HM_DEADLINE may cut the renderer tests).
-# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
+# pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan, GL (EGL) and WebGPU:
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
 stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
@@ -228,7 +228,9 @@ fi
 if [[ $stages == *" pcache "* ]]; then
   # Twice: with the NVIDIA driver's own shader disk cache as it comes, and with it off
   # (__GL_SHADER_DISK_CACHE=0, Vulkan and GL alike), which leaves our cache alone to measure.
-  export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl"
+  # WebGPU's cache is Dawn's blob cache (issue 30): on SwiftShader it saved nothing measurable
+  # (first frame 12.8 s cold, 13.4 s warm: SwiftShader JITs again), so NVIDIA gives its figure.
+  export HM_PCACHE_DEVICES="--backend vulkan;--backend gl --gl-context egl;--backend webgpu --adapter NVIDIA"
   timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8
   __GL_SHADER_DISK_CACHE=0 timeout $(budget ${HM_PCACHE_TIMEOUT:-200}) \
     bash bench/pipeline_cache_bench.sh $B/hm_render "$OUT/pipeline-cache-nvidia-no-driver-cache.md" ${HM_PCACHE_RUNS:-3} 2>&1 | tail -8

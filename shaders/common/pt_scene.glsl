@@ -27,7 +27,11 @@ layout(set = 3, binding = 1, std430) readonly buffer PtFloats { float pt_floats[
 layout(set = 3, binding = 2, std430) readonly buffer PtWords { uint pt_words[]; };        // indices, then texels (RGBA8)
 layout(set = 3, binding = 3, std430) readonly buffer PtTables { uvec4 pt_tables[]; };     // material textures (5 per material: (image, sampler bits)), then images ((first texel, width, height, mips | srgb << 16))
 layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceData pt_instances[]; };
-// pt_tables per material: the 5 core textures' (image, sampler bits); the material-extension variant
+#define PT_TRIANGLES (pc.bases.x)  // first triangle vec4 in pt_geometry
+#define PT_ENV_CDF (pc.bases.y)    // first CDF float in pt_floats
+#define PT_TEXELS (pc.bases.z)     // first texel in pt_words
+#define PT_IMAGES (pc.bases.w)     // first image record in pt_tables
+// The material textures (pt_tables' first table), per material: the 5 core textures' (image, sampler bits); the material-extension variant
 // (path_trace_ext.comp) then has the 14 extension textures' (PT_EXT_SLOT + slot, the
 // EXTTEX_* slots of material_ext_texture_values.glsl) and their 28 GPUExtTextureTransforms rows
 // as float bits (PT_EXT_ROW + row): 47 entries a material (renderer/passes/path_trace_pass.cpp).
@@ -38,10 +42,6 @@ layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceDa
 #endif
 #define PT_EXT_SLOT 5u
 #define PT_EXT_ROW 19u
-#define PT_TRIANGLES (pc.bases.x)  // first triangle vec4 in pt_geometry
-#define PT_ENV_CDF (pc.bases.y)    // first CDF float in pt_floats
-#define PT_TEXELS (pc.bases.z)     // first texel in pt_words
-#define PT_IMAGES (pc.bases.w)     // first image record in pt_tables
 layout(set = 3, binding = 9) uniform samplerCube pt_env;   // the environment cube the skybox shows (mip 0)
 layout(set = 3, binding = 10) uniform sampler2D pt_brdf_lut;  // split-sum DFG: the energy compensation
 
