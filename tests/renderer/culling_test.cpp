@@ -201,11 +201,9 @@ TEST_CASE("the GPU culling path: the instance-cull pass runs first for every vie
     if (!renderer::gpu_cull_supported(device->info()))
         return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
     const scene::Scene s = lit_grid(12);
-    // 145 instances: Auto culls on the CPU (below kGpuCullThreshold), Gpu on the GPU.
-    const test::Frame cpu = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Auto), 48, 32);
+    // 145 instances, culled on the GPU because the settings say so (Auto would cull them on the
+    // CPU, below kGpuCullThreshold: the next case).
     const test::Frame gpu = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Gpu), 48, 32);
-    CHECK(!test::pass_ran(cpu.result, "instance_cull"));
-    CHECK(test::pass_reason(cpu.result, "instance_cull").find("fewer than kGpuCullThreshold (4096)") != std::string::npos);
     REQUIRE(test::pass_ran(gpu.result, "instance_cull"));
     const std::vector<std::string> ran = test::ran_passes(gpu.result);
     REQUIRE(ran.size() > 3);
@@ -226,11 +224,13 @@ TEST_CASE("GPU-culled views draw the CPU-culled image, pixel for pixel", "[culli
         return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
     // The camera, four cascades and six point-light faces each culled on the GPU, against the
     // same views culled on the CPU (which equal the unculled image: the case above).
-    const scene::Scene s = lit_grid();
+    // 1025 instances: Auto culls them on the CPU (below kGpuCullThreshold).
+    const scene::Scene s = lit_grid(32);
     const test::Frame a = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Gpu), 96, 64);
-    const test::Frame b = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Cpu), 96, 64);
+    const test::Frame b = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Auto), 96, 64);
     REQUIRE(test::pass_ran(a.result, "instance_cull"));
     REQUIRE(!test::pass_ran(b.result, "instance_cull"));
+    CHECK(test::pass_reason(b.result, "instance_cull").find("fewer than kGpuCullThreshold (4096)") != std::string::npos);
     REQUIRE(test::pass_ran(a.result, "shadow"));
     REQUIRE(test::pass_ran(a.result, "punctual_shadow"));
     REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
