@@ -68,9 +68,21 @@ struct Options {
     std::vector<uint32_t> instance_materials = {1, 100, 10000};
     uint32_t instance_warmup = 2, instance_frames = 10;
     // The materials section's sphere grids (material_grid), in this order.
-    std::vector<std::string> materials = {"core",      "ior-specular", "clearcoat",         "sheen",
-                                          "unlit",     "all-lit",      "iridescence",       "anisotropy",
-                                          "core-wall", "transmission", "volume-dispersion", "diffuse-transmission"};
+    std::vector<std::string> materials = {"core",
+                                          "ior-specular",
+                                          "clearcoat",
+                                          "sheen",
+                                          "unlit",
+                                          "all-lit",
+                                          "iridescence",
+                                          "anisotropy",
+                                          "core-wall",
+                                          "transmission",
+                                          "volume-dispersion",
+                                          "diffuse-transmission",
+                                          "specular-glossiness",
+                                          "volume-scatter",
+                                          "extension-textures"};
 };
 
 std::vector<std::string> split(const std::string& s, char c) {
@@ -172,7 +184,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 })
         .custom("--materials", "LIST",
                 "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy,core-wall,"
-                "transmission,volume-dispersion,diffuse-transmission (default all)",
+                "transmission,volume-dispersion,diffuse-transmission,specular-glossiness,volume-scatter,extension-textures (default all)",
                 [&o](const std::string& n, const std::string& v) {
                     o.materials = parse_list<std::string>(v, n,
                                                           {{"core", "core"},
@@ -186,7 +198,10 @@ void add_options(apps::CommandLine& cl, Options& o) {
                                                            {"core-wall", "core-wall"},
                                                            {"transmission", "transmission"},
                                                            {"volume-dispersion", "volume-dispersion"},
-                                                           {"diffuse-transmission", "diffuse-transmission"}});
+                                                           {"diffuse-transmission", "diffuse-transmission"},
+                                                           {"specular-glossiness", "specular-glossiness"},
+                                                           {"volume-scatter", "volume-scatter"},
+                                                           {"extension-textures", "extension-textures"}});
                 })
         .custom("--lights", "N,...", "point/spot light counts of the lights section on the stress scene (default 1,16,256,1024)",
                 [&o](const std::string& n, const std::string& v) {
@@ -480,6 +495,46 @@ scene::Scene material_grid(const std::string& feature) {
     // the BTDF, the image light from -N; no copy of the scene (no wall).
     if (feature == "diffuse-transmission")
         m.ext = {.used = X::kDiffuseTransmission, .diffuse_transmission = 0.5f, .diffuse_transmission_color = glm::vec3(0.9f, 0.5f, 0.2f)};
+    // Issue 32: KHR_materials_pbrSpecularGlossiness as the loader converts it (a dielectric of
+    // ior 0 whose F0 is the specular colour, roughness 1 - glossiness: docs/gltf-extensions.md).
+    if (feature == "specular-glossiness") {
+        m.roughness = 1.0f - 0.6f;
+        m.ext = {.used = X::kIor | X::kSpecular, .ior = 0.0f, .specular = 1.0f, .specular_color = glm::vec3(0.3f, 0.25f, 0.2f)};
+    }
+    // KHR_materials_volume_scatter: the refracting volume of volume-dispersion with a scattering
+    // medium (the raster's in-scatter term over the copy of the wall).
+    if (feature == "volume-scatter")
+        m.ext = {.used = X::kTransmission | X::kVolume | X::kVolumeScatter,
+                 .transmission = 1.0f,
+                 .thickness = 0.5f,
+                 .attenuation_distance = 0.3f,
+                 .attenuation_color = glm::vec3(0.9f, 0.6f, 0.3f),
+                 .multiscatter_color = glm::vec3(0.8f, 0.5f, 0.3f),
+                 .scatter_anisotropy = 0.4f};
+    // The extension textures (set 3 of forward_ext_tex.frag; the path tracer's texel buffer):
+    // clearcoat, clearcoat roughness, sheen colour and specular colour, each a 64 x 64 image.
+    if (feature == "extension-textures") {
+        m.ext = {.used = X::kClearcoat | X::kSheen | X::kSpecular,
+                 .clearcoat = 1.0f,
+                 .clearcoat_roughness = 0.3f,
+                 .sheen_color = glm::vec3(0.8f),
+                 .sheen_roughness = 0.5f};
+        scene::Image img;
+        img.width = img.height = 64;
+        img.rgba8.resize(64 * 64 * 4);
+        for (uint32_t i = 0; i < 64 * 64; ++i) {
+            const uint8_t c = uint8_t(((i % 64) / 8 + (i / 64) / 8) % 2 ? 230 : 90);  // an 8-texel checker
+            img.rgba8[i * 4 + 0] = c;
+            img.rgba8[i * 4 + 1] = uint8_t(255 - c);
+            img.rgba8[i * 4 + 2] = c;
+            img.rgba8[i * 4 + 3] = 255;
+        }
+        img.source = "bench checker";
+        s.images.push_back(img);
+        for (scene::TextureRef* t :
+             {&m.ext.clearcoat_tex, &m.ext.clearcoat_roughness_tex, &m.ext.sheen_color_tex, &m.ext.specular_color_tex})
+            t->image = 0;
+    }
     if (feature == "all-lit")
         m.ext = {.used = X::kIor | X::kSpecular | X::kClearcoat | X::kSheen,
                  .ior = 1.7f,
@@ -499,7 +554,7 @@ scene::Scene material_grid(const std::string& feature) {
                  .attenuation_distance = 1.0f,
                  .attenuation_color = glm::vec3(0.9f, 0.6f, 0.3f),
                  .dispersion = 0.5f};
-    const bool wall = feature == "core-wall" || feature == "transmission" || feature == "volume-dispersion";
+    const bool wall = feature == "core-wall" || feature == "transmission" || feature == "volume-dispersion" || feature == "volume-scatter";
     s.materials.push_back(m);
     scene::Primitive sphere = scene::make_uv_sphere(0.5f, 48, 24);
     sphere.material = 0;

@@ -34,7 +34,7 @@ layout(local_size_x = 8, local_size_y = 8) in;
 // slots, channels and transforms as the forward pass's set 3, read from the texel buffer:
 // surface_at fills pt_ext_texel in the loop that samples the core textures (one pt_sample call
 // site: every call is inlined), then hm_ext_textures reads it.
-vec4 pt_ext_texel[14];
+vec4 pt_ext_texel[15];
 vec4 pt_ext_row(uint material, uint slot, uint k) { return uintBitsToFloat(pt_material_tex[material * PT_TEX_STRIDE + PT_EXT_ROW + 2u * slot + k]); }
 #define HM_EXT_TEXEL(tex, slot, fallback) pt_ext_texel[slot]
 #define HM_EXT_ROW(slot, k) pt_ext_row(material, slot, k)

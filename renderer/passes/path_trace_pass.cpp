@@ -241,7 +241,7 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
         if (texels.size() * 4 > kMaxStorageBytes) break;  // upload() below reports it
     }
     // Per material (pt_scene.glsl, PT_TEX_STRIDE): the five core textures' (image, sampler bits);
-    // with the extension variant also the fourteen extension textures' (the same slots as the
+    // with the extension variant also the fifteen extension textures' (the same slots as the
     // forward pass's set 3, PT_EXT_SLOT) and their transform rows as float bits (PT_EXT_ROW), so
     // the tracer samples every texture the raster samples from the one texel buffer.
     const std::vector<scene::Material> mats = materials_with_default(s);
@@ -269,7 +269,7 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
             slots.push_back(u);
         }
     }
-    static_assert(5 + kMaterialExtTextureCount + 2 * kMaterialExtTextureCount == 47, "PT_TEX_STRIDE of pt_scene.glsl");
+    static_assert(5 + kMaterialExtTextureCount + 2 * kMaterialExtTextureCount == 50, "PT_TEX_STRIDE of pt_scene.glsl");
     data->material_textures = upload(slots.data(), slots.size() * sizeof(glm::uvec4), "material textures");
     if (used) {
         const std::vector<std::byte> ext = material_ext_buffer_data(mats);

@@ -11,6 +11,7 @@
 
 #include "hm/scene/bounds.h"
 #include "hm/scene/geometry.h"
+#include "material_fields.h"
 
 namespace hm::scene {
 namespace {
@@ -98,6 +99,12 @@ void write_property(Scene& scene, const PointerTarget& p, const float* v) {
         case PointerProperty::MaterialAlphaCutoff: scene.materials[i].alpha_cutoff = v[0]; return;
         case PointerProperty::MaterialNormalScale: scene.materials[i].normal_scale = v[0]; return;
         case PointerProperty::MaterialOcclusionStrength: scene.materials[i].occlusion_strength = v[0]; return;
+        case PointerProperty::MaterialExtension: {
+            const detail::MaterialExtField& row = detail::kMaterialExtFields[size_t(p.field)];
+            float* out = row.value(scene.materials[i].ext);
+            for (int c = 0; c < row.components; ++c) out[c] = v[c];
+            return;
+        }
         case PointerProperty::LightColor:
         case PointerProperty::LightIntensity:
             // Every node that places the light carries a copy of it.

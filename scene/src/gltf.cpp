@@ -601,6 +601,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     std::string err, warn;
     const std::string base_dir = path.parent_path().string();
     bool ok = false;
+    std::vector<gltf_detail::NonObjectExtension> non_objects;
     // tinygltf reports most problems through `err`, but some inputs make it throw (a fuzzer
     // found std::out_of_range from a vector::at inside LoadFromString): every exception from the
     // parse becomes a LoadError that names the file.
@@ -611,6 +612,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
             const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
             check_json_depth(file, json);
+            non_objects = gltf_detail::non_object_material_extensions(json);
             if (auto patched = gltf_detail::patch_for_tinygltf(json, true)) {
                 // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
                 while (patched->size() % 4) *patched += ' ';
@@ -627,6 +629,7 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
         } else {
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
             check_json_depth(file, json);
+            non_objects = gltf_detail::non_object_material_extensions(json);
             const std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, false);
             const std::string_view text = patched ? std::string_view(*patched) : json;
             ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
@@ -665,6 +668,13 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     ctx.memory_budget = options.memory_budget;
     for (const std::string& used : model.extensionsUsed) {
         if (!is_supported_gltf_extension(used)) ctx.warn("optional extension " + used + " is ignored");
+    }
+    // glTF 2.0: an extension's value is a JSON object. tinygltf drops any other value unseen; an
+    // extension we render cannot be rendered from it (an error), one we ignore stays ignored.
+    for (const gltf_detail::NonObjectExtension& n : non_objects) {
+        const std::string who = label("material", int(n.material), n.material_name) + " " + n.extension;
+        if (is_supported_gltf_extension(n.extension)) ctx.fail(who + " is not a JSON object (an extension's value must be one)");
+        ctx.warn(who + " is not a JSON object (an extension's value must be one); ignored");
     }
     select_variant(ctx, options.variant);
     gltf_detail::convert_materials(ctx);

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "gltf_internal.h"
+#include "material_fields.h"
 
 namespace hm::scene::gltf_detail {
 namespace {
@@ -104,8 +105,9 @@ int pointer_index(const Context& ctx, const std::string& token, size_t count, co
     return int(i);
 }
 
-int pointer_components(PointerProperty p) {
-    switch (p) {
+int pointer_components(const PointerTarget& t) {
+    if (t.property == PointerProperty::MaterialExtension) return detail::kMaterialExtFields[size_t(t.field)].components;
+    switch (t.property) {
         case PointerProperty::MaterialBaseColorFactor: return 4;
         case PointerProperty::MaterialEmissiveFactor:
         case PointerProperty::LightColor: return 3;
@@ -196,8 +198,20 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
                 return undefined("the material has no KHR_materials_emissive_strength");
             return set(PointerProperty::MaterialEmissiveStrength, i);
         }
+        if (t.size() == 5 && t[2] == "extensions") {
+            bool known = false;  // an extension of the table: a key it lacks names no property
+            for (size_t f = 0; f < detail::kMaterialExtFields.size(); ++f) {
+                const detail::MaterialExtField& row = detail::kMaterialExtFields[f];
+                known = known || t[3] == row.extension;
+                if (t[3] != row.extension || t[4] != row.key) continue;
+                if (!mat.extensions.count(row.extension)) return undefined("the material has no " + std::string(row.extension));
+                r.target.field = int(f);
+                return set(PointerProperty::MaterialExtension, i);
+            }
+            if (known) return none();
+        }
         if (t.size() >= 4 && (t[2] == "extensions" || std::find(t.begin(), t.end(), "KHR_texture_transform") != t.end())) {
-            r.ignored = "material extension and texture-transform properties are not animated yet";
+            r.ignored = "texture-transform and textureInfo properties are not animated yet";
             return r;
         }
         return none();
@@ -277,13 +291,29 @@ std::vector<float> rest_value(const Context& ctx, const PointerTarget& p) {
         case PointerProperty::CameraZfar: return {float(persp ? c->perspective.zfar : c->orthographic.zfar)};
         case PointerProperty::CameraXmag: return {float(c->orthographic.xmag)};
         case PointerProperty::CameraYmag: return {float(c->orthographic.ymag)};
+        case PointerProperty::MaterialExtension: {
+            const detail::MaterialExtField& row = detail::kMaterialExtFields[size_t(p.field)];
+            MaterialExtensions e = mat->ext;
+            const float* v = row.value(e);
+            return std::vector<float>(v, v + row.components);
+        }
     }
     return {};
 }
 
 // Whether `v` is a valid value of the property (the glTF schema's ranges); else why not.
-std::string invalid_value(PointerProperty p, const float* v) {
+std::string invalid_value(const PointerTarget& t, const float* v) {
     auto in01 = [](float x) { return x >= 0.0f && x <= 1.0f; };
+    const PointerProperty p = t.property;
+    if (p == PointerProperty::MaterialExtension) {
+        // The extension schema's range (docs/material-extensions.md, "Validation").
+        const detail::MaterialExtField& row = detail::kMaterialExtFields[size_t(t.field)];
+        for (int c = 0; c < row.components; ++c)
+            if (!(v[c] >= row.lo && v[c] <= row.hi))
+                return "must be in [" + std::to_string(row.lo) + ", " + (std::isinf(row.hi) ? std::string("inf") : std::to_string(row.hi)) +
+                       "]";
+        return "";
+    }
     switch (p) {
         case PointerProperty::MaterialBaseColorFactor:
             return in01(v[0]) && in01(v[1]) && in01(v[2]) && in01(v[3]) ? "" : "each component must be in [0, 1]";
@@ -306,6 +336,7 @@ std::string invalid_value(PointerProperty p, const float* v) {
         case PointerProperty::CameraZnear: return v[0] >= 0.0f ? "" : "must not be negative";
         case PointerProperty::CameraXmag:
         case PointerProperty::CameraYmag: return v[0] != 0.0f ? "" : "must not be zero";
+        case PointerProperty::MaterialExtension: return "";
     }
     return "";
 }
@@ -404,6 +435,12 @@ void convert_animations(const Context& ctx) {
                     ch.path = AnimationPath::Pointer;
                     ch.pointer = std::move(r.target);
                     ch.pointer.rest = rest_value(ctx, ch.pointer);
+                    if (ch.pointer.property == PointerProperty::MaterialExtension) {
+                        // A layer its factor disabled at load (a clearcoat of 0) is on while animated.
+                        const detail::MaterialExtField& row = detail::kMaterialExtFields[size_t(ch.pointer.field)];
+                        MaterialExtensions& e = scene.materials[size_t(ch.pointer.index)].ext;
+                        if (!(e.used & MaterialExtensions::kUnlit) && (e.used & row.needs) == row.needs) e.used |= row.bit;
+                    }
                 }
             } else {
                 if (c.target_node < 0) {
@@ -420,7 +457,8 @@ void convert_animations(const Context& ctx) {
             // Each property once per animation (glTF 2.0 for node paths; KHR_animation_pointer also
             // across a pointer and a plain target of the same node property).
             const std::string key = ch.path == AnimationPath::Pointer
-                                        ? std::to_string(int(ch.pointer.property)) + "/" + std::to_string(ch.pointer.index)
+                                        ? std::to_string(int(ch.pointer.property)) + "/" + std::to_string(ch.pointer.index) + "/" +
+                                              std::to_string(ch.pointer.field)
                                         : "node" + std::to_string(ch.node) + "/" + path_name(ch.path);
             if (auto [it, fresh] = targeted.emplace(key, int(ci)); !fresh) {
                 ctx.fail(who + " animates the property channel " + std::to_string(it->second) +
@@ -428,7 +466,7 @@ void convert_animations(const Context& ctx) {
             }
             int components = 0;
             if (ch.path == AnimationPath::Pointer) {
-                components = pointer_components(ch.pointer.property);
+                components = pointer_components(ch.pointer);
             } else {
                 const Node& node = scene.nodes[size_t(ch.node)];
                 const std::string node_name = label("node", ch.node, node.name);
@@ -480,7 +518,7 @@ void convert_animations(const Context& ctx) {
                 const size_t per_key = size_t(components) * (sampler.interpolation == Interpolation::CubicSpline ? 3 : 1);
                 const size_t value_at = sampler.interpolation == Interpolation::CubicSpline ? size_t(components) : 0;
                 for (size_t k = 0; k < sampler.input.size(); ++k) {
-                    const std::string why = invalid_value(ch.pointer.property, &sampler.output[k * per_key + value_at]);
+                    const std::string why = invalid_value(ch.pointer, &sampler.output[k * per_key + value_at]);
                     if (!why.empty()) ctx.fail(who + " key " + std::to_string(k) + " for '" + ch.pointer.pointer + "': the value " + why);
                 }
             }

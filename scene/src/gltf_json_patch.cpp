@@ -113,7 +113,57 @@ bool patch_animation_pointer(Json& root) {
     return changed;
 }
 
+// Whether `key` (unquoted) looks like an extension name: an upper-case vendor prefix, '_', a name.
+bool extension_like(std::string_view key) {
+    size_t i = 0;
+    while (i < key.size() && (std::isupper(static_cast<unsigned char>(key[i])) || std::isdigit(static_cast<unsigned char>(key[i])))) ++i;
+    return i > 0 && i + 1 < key.size() && key[i] == '_';
+}
+
+// Some "PREFIX_name": <not an object> in the text (strings skipped whole, escapes honoured).
+bool may_have_non_object_extension(std::string_view json) {
+    auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+    for (size_t i = 0; i < json.size(); ++i) {
+        if (json[i] != '"') continue;
+        size_t j = i + 1;
+        while (j < json.size() && json[j] != '"') j += json[j] == '\\' ? 2 : 1;
+        if (j >= json.size()) return false;
+        const std::string_view key = json.substr(i + 1, j - i - 1);
+        size_t k = j + 1;
+        while (k < json.size() && space(json[k])) ++k;
+        if (k < json.size() && json[k] == ':' && extension_like(key)) {
+            ++k;
+            while (k < json.size() && space(json[k])) ++k;
+            if (k < json.size() && json[k] != '{') return true;
+        }
+        i = j;
+    }
+    return false;
+}
+
+std::string unquote(const std::string& raw) { return raw.size() >= 2 ? raw.substr(1, raw.size() - 2) : raw; }
+
 }  // namespace
+
+std::vector<NonObjectExtension> non_object_material_extensions(std::string_view json) {
+    std::vector<NonObjectExtension> out;
+    if (!may_have_non_object_extension(json)) return out;
+    Json root;
+    if (!parse_json(json, root) || root.type != Json::Type::Object) return out;  // tinygltf reports the syntax
+    Json* materials = root.find("materials");
+    if (!materials || materials->type != Json::Type::Array) return out;
+    for (size_t i = 0; i < materials->items.size(); ++i) {
+        Json& m = materials->items[i];
+        Json* ext = m.type == Json::Type::Object ? m.find("extensions") : nullptr;
+        if (!ext || ext->type != Json::Type::Object) continue;
+        for (const Json::Member& e : ext->members) {
+            if (e.second.type == Json::Type::Object) continue;
+            Json* name = m.find("name");
+            out.push_back({i, name && name->type == Json::Type::String ? unquote(name->raw) : std::string(), unquote(e.first)});
+        }
+    }
+    return out;
+}
 
 std::optional<std::string> patch_for_tinygltf(std::string_view json, bool is_glb) {
     const bool draco = json.find("KHR_draco_mesh_compression") != std::string_view::npos;

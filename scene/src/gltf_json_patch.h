@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace hm::scene::gltf_detail {
 
@@ -13,5 +14,17 @@ namespace hm::scene::gltf_detail {
 // when nothing needed changing or the text is not parseable JSON (tinygltf then reports the
 // syntax error itself).
 std::optional<std::string> patch_for_tinygltf(std::string_view json, bool is_glb);
+
+// A material's extension whose value is not a JSON object: tinygltf 2.7 drops such a member
+// before the loader sees it, so the loader asks here (load_gltf names it: an error for an
+// extension it supports, a warning for one it ignores anyway). A cheap scan of the text for an
+// extension-like key ("PREFIX_name") with a value that is not an object comes first; only then
+// is the document parsed.
+struct NonObjectExtension {
+    size_t material = 0;
+    std::string material_name;  // unquoted as written (empty when absent)
+    std::string extension;
+};
+std::vector<NonObjectExtension> non_object_material_extensions(std::string_view json);
 
 }  // namespace hm::scene::gltf_detail

@@ -437,9 +437,6 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         } else if (e.multiscatter_color != glm::vec3(0.0f)) {
             // Multi-scatter albedo 0 maps to single-scatter albedo 0: the absorbing volume it extends.
             e.used |= MaterialExtensions::kVolumeScatter;
-            if (e.multiscatter_color_tex.valid()) {
-                ctx.warn(w + " multiscatterColorTexture is not sampled yet; multiscatterColorFactor alone sets the medium");
-            }
         }
     }
     if ((e.used & MaterialExtensions::kUnlit) && (e.used & ~MaterialExtensions::kUnlit)) {
@@ -507,6 +504,9 @@ void convert_materials(const Context& ctx) {
         scene.samplers.push_back(convert_sampler(ctx, m.samplers[i], int(i)));
     }
     ImageTable images(ctx);
+    // One allocation (a Material is about 1 KiB with its extension slots): growing the vector
+    // copied 100,000 of them about 17 times over.
+    scene.materials.reserve(m.materials.size());
     for (size_t i = 0; i < m.materials.size(); ++i) {
         const tinygltf::Material& src = m.materials[i];
         const std::string who = label("material", int(i), src.name);

@@ -24,12 +24,13 @@
 #define EXTTEX_ANISOTROPY 11u             // RG: direction in [-1, 1] (tangent frame), B: strength
 #define EXTTEX_DIFFUSE_TRANSMISSION 12u        // A: diffuseTransmissionFactor
 #define EXTTEX_DIFFUSE_TRANSMISSION_COLOR 13u  // sRGB RGB: diffuseTransmissionColorFactor
-#define EXTTEX_COUNT 14u
+#define EXTTEX_MULTISCATTER_COLOR 14u          // sRGB RGB: multiscatterColorFactor (KHR_materials_volume_scatter)
+#define EXTTEX_COUNT 15u
 
 // For texture t: rows[2t] = (m00, m01, m02, texcoord), rows[2t+1] = (m10, m11, m12, w) as in
 // GPUTextureTransforms; w is 0 except for the clearcoat normal: its scale.
-struct GPUExtTextureTransforms {  // 448 bytes
-    vec4 rows[28];
+struct GPUExtTextureTransforms {  // 480 bytes
+    vec4 rows[30];
 };
 
 // What the textures give at this point, as the texts define each product's texture factor
@@ -52,6 +53,7 @@ struct HmExtTextureValues {
     vec3 anisotropy;              // anisotropyTexture.rgb: rg direction (0..1 encoded), b strength; (1, 0.5, 1) without
     float diffuse_transmission;        // diffuseTransmissionTexture.a
     vec3 diffuse_transmission_color;   // diffuseTransmissionColorTexture.rgb (linear)
+    vec3 multiscatter_color;           // multiscatterColorTexture.rgb (linear)
 };
 
 // The record with every factor multiplied by its texture (the texts' products), so the lobes
@@ -61,7 +63,7 @@ struct HmExtTextureValues {
 //   thickness mix(min, max, G) in iridescence_thickness_max (the value the text uses, which is
 //   the maximum without the texture); anisotropy strength x B and the direction the texture's
 //   RG (mapped to [-1, 1], normalized) turned by anisotropyRotation; diffuse transmission x A,
-//   its colour x RGB.
+//   its colour x RGB; the multi-scatter colour x RGB.
 void hm_apply_ext_textures(inout GPUMaterialExt e, HmExtTextureValues t) {
     e.specular_color = vec4(e.specular_color.rgb * t.specular_color, e.specular_color.a * t.specular);
     e.clearcoat *= t.clearcoat;
@@ -77,6 +79,7 @@ void hm_apply_ext_textures(inout GPUMaterialExt e, HmExtTextureValues t) {
     e.anisotropy_direction = vec2(r.x * d.x - r.y * d.y, r.y * d.x + r.x * d.y);
     e.anisotropy *= t.anisotropy.b;
     e.diffuse_transmission = vec4(e.diffuse_transmission.rgb * t.diffuse_transmission_color, e.diffuse_transmission.a * t.diffuse_transmission);
+    e.scatter = vec4(e.scatter.rgb * t.multiscatter_color, e.scatter.a);  // the text: factor x texel, at the entry point
 }
 
 #endif  // HM_MATERIAL_EXT_TEXTURE_VALUES_GLSL
@@ -111,6 +114,7 @@ HmExtTextureValues hm_ext_textures(uint material, uint bits, HmUvInputs uvs) {
     t.anisotropy = HM_EXT_SAMPLE(ext_anisotropy_tex, EXTTEX_ANISOTROPY, vec4(1.0, 0.5, 1.0, 1.0)).rgb;
     t.diffuse_transmission = HM_EXT_SAMPLE(ext_diffuse_transmission_tex, EXTTEX_DIFFUSE_TRANSMISSION, vec4(1.0)).a;
     t.diffuse_transmission_color = HM_EXT_SAMPLE(ext_diffuse_transmission_color_tex, EXTTEX_DIFFUSE_TRANSMISSION_COLOR, vec4(1.0)).rgb;
+    t.multiscatter_color = HM_EXT_SAMPLE(ext_multiscatter_color_tex, EXTTEX_MULTISCATTER_COLOR, vec4(1.0)).rgb;
     return t;
 }
 

@@ -3,8 +3,8 @@
 // (C++: GpuScene::material_ext_texture_group, layout material_ext_texture_layout_desc() in
 // renderer/foundations/include/hm/renderer/gpu_data.h, checked by tests/renderer/layout_test.cpp). A
 // material without them keeps forward_ext.frag (or forward.frag) and binds no set 3.
-// Fourteen textures (stand-ins, white or a flat normal, in the slots it does not use; the shader
-// never samples those: GPUMaterialExt.textures has a bit per slot it uses) and, at binding 14,
+// Fifteen textures (stand-ins, white or a flat normal, in the slots it does not use; the shader
+// never samples those: GPUMaterialExt.textures has a bit per slot it uses) and, at binding 15,
 // their KHR_texture_transform rows and texCoord (GPUExtTextureTransforms, one per material).
 // docs/material-extensions.md lists the channels and the texture-unit count.
 #ifndef HM_MATERIAL_EXT_TEXTURES_GLSL
@@ -27,7 +27,8 @@ layout(set = 3, binding = 10) uniform sampler2D ext_iridescence_thickness_tex;
 layout(set = 3, binding = 11) uniform sampler2D ext_anisotropy_tex;
 layout(set = 3, binding = 12) uniform sampler2D ext_diffuse_transmission_tex;
 layout(set = 3, binding = 13) uniform sampler2D ext_diffuse_transmission_color_tex;
-layout(set = 3, binding = 14, std430) readonly buffer ExtTextureTransformBuffer { GPUExtTextureTransforms ext_uv_transforms[]; };
+layout(set = 3, binding = 14) uniform sampler2D ext_multiscatter_color_tex;
+layout(set = 3, binding = 15, std430) readonly buffer ExtTextureTransformBuffer { GPUExtTextureTransforms ext_uv_transforms[]; };
 
 // Set-3 texture `tex` (slot `slot`) through its transform, with explicit gradients as the
 // material textures (bindings.glsl).

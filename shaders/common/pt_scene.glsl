@@ -24,16 +24,16 @@ layout(set = 3, binding = 2, std430) readonly buffer PtVertices { float pt_verti
 layout(set = 3, binding = 3, std430) readonly buffer PtIndices { uint pt_indices[]; };
 layout(set = 3, binding = 4, std430) readonly buffer PtInstances { GPUInstanceData pt_instances[]; };
 // Per material: the 5 core textures' (image, sampler bits); the material-extension variant
-// (path_trace_ext.comp) then has the 14 extension textures' (PT_EXT_SLOT + slot, the
-// EXTTEX_* slots of material_ext_texture_values.glsl) and their 28 GPUExtTextureTransforms rows
-// as float bits (PT_EXT_ROW + row): 47 entries a material (renderer/passes/path_trace_pass.cpp).
+// (path_trace_ext.comp) then has the 15 extension textures' (PT_EXT_SLOT + slot, the
+// EXTTEX_* slots of material_ext_texture_values.glsl) and their 30 GPUExtTextureTransforms rows
+// as float bits (PT_EXT_ROW + row): 50 entries a material (renderer/passes/path_trace_pass.cpp).
 #ifdef HM_MATERIAL_EXT
-#define PT_TEX_STRIDE 47u
+#define PT_TEX_STRIDE 50u
 #else
 #define PT_TEX_STRIDE 5u
 #endif
 #define PT_EXT_SLOT 5u
-#define PT_EXT_ROW 19u
+#define PT_EXT_ROW 20u
 layout(set = 3, binding = 5, std430) readonly buffer PtMaterialTextures { uvec4 pt_material_tex[]; };
 layout(set = 3, binding = 6, std430) readonly buffer PtImages { uvec4 pt_images[]; };     // (first texel, width, height, mips | srgb << 16)
 layout(set = 3, binding = 7, std430) readonly buffer PtTexels { uint pt_texels[]; };      // RGBA8

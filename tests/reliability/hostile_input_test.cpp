@@ -221,7 +221,9 @@ TEST_CASE("hostile glTF: KHR_materials_diffuse_transmission with a factor past f
     check_bounds(index);
     CHECK_THAT(index.error, Contains("dt-index.gltf") && Contains("diffuseTransmissionColorTexture"));
     // Many valid materials: loads, in the time and memory bounds. (100,000 exceed them with or
-    // without the extension: 2.3 s CPU and 368 MiB plain, 2.6 s and 452 MiB with it, measured.)
+    // without the extension: 2.3 s CPU and 368 MiB plain, 2.6 s and 452 MiB with it, measured;
+    // reserving the material list took 100,000 empty ones from 2.2 to 2.0 s CPU and 390 to
+    // 334 MiB. About 70 % of the rest is tinygltf's: its 2,144-byte Material and Value trees.)
     std::string many = head + R"("materials":[)";
     for (int i = 0; i < 20000; ++i)
         many += std::string(i ? "," : "") + R"({"extensions":{"KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":0.5}}})";

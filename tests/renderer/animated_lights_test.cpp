@@ -165,3 +165,42 @@ TEST_CASE("animation pointers: update_pose rewrites material factors and light i
     CHECK(sun_moved.hdr.channel(x, y, 1) < 0.75f * sun_rest.hdr.channel(x, y, 1));
     CHECK(sun_moved.hdr.channel(x, y, 1) > 0.25f * sun_rest.hdr.channel(x, y, 1));
 }
+
+// KHR_animation_pointer on a KHR_materials_* factor (issue 32): a clearcoat animated from 0 to 1
+// (its layer on at load, as the loader turns it on) reaches the GPU through update_pose (the
+// extension record buffer is rewritten), equal to a fresh upload of the pose and unlike the rest.
+TEST_CASE("animation pointers: update_pose rewrites a KHR_materials factor, equal to a fresh upload",
+          "[renderer][animation][material-ext]") {
+    scene::Scene rest = rig(-2.0f, 0.0f);
+    rest.materials[0].ext.used |= scene::MaterialExtensions::kClearcoat;
+    rest.materials[0].ext.clearcoat = 0.0f;
+    rest.materials[0].ext.clearcoat_roughness = 0.1f;
+    scene::Animation a;
+    a.samplers.push_back({.input = {0.0f, 1.0f}, .output = {0.0f, 1.0f}, .components = 1});
+    a.channels.push_back({.sampler = 0,
+                          .path = scene::AnimationPath::Pointer,
+                          .pointer = {.property = scene::PointerProperty::MaterialExtension,
+                                      .index = 0,
+                                      .field = 3,  // material_fields.h: KHR_materials_clearcoat clearcoatFactor
+                                      .pointer = "/materials/0/extensions/KHR_materials_clearcoat/clearcoatFactor",
+                                      .rest = {0.0f}}});
+    a.end = 1.0f;
+    rest.animations.push_back(a);
+    scene::Scene moved = rest;
+    scene::evaluate(moved, 0, 1.0f);
+    REQUIRE(moved.materials[0].ext.clearcoat == 1.0f);
+    auto device = test::make_device(test::backend_under_test());
+    const auto cam = top_camera();
+    const test::Frame fresh = test::render_frame(*device, moved, cam, settings(), kW, kH);
+    const test::Frame at_rest = test::render_frame(*device, rest, cam, settings(), kW, kH);
+    renderer::Renderer r(*device);
+    r.set_scene(rest);
+    r.update_pose(moved);
+    auto target = device->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "pointer target"});
+    r.render(cam, settings(), *target);
+    const Image updated = test::read_image(*device, *target);
+    test::require_no_messages(*device, "update_pose with a material extension pointer");
+    CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
+    CHECK(test::compare(at_rest.ldr, updated).differing_pixels > 0);  // the coat changes the image
+}

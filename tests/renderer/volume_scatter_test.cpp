@@ -13,6 +13,7 @@
 // The raster: the documented approximation (docs/material-extensions.md) per pixel.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -61,6 +62,20 @@ double once_scattered(double sigma, double rho, double g) {
         sum += sigma * std::exp(-sigma * s) * inner * (kDepth / kS);
     }
     return kLe * (std::exp(-sigma * kDepth) + rho * sum);
+}
+
+// A 1 x 1 sRGB image of one texel, and its linear value (the sRGB transfer function).
+scene::Image srgb_texel(std::array<uint8_t, 3> c) {
+    scene::Image i;
+    i.width = i.height = 1;
+    i.rgba8 = {c[0], c[1], c[2], 255};
+    i.color_space = scene::ColorSpace::Srgb;
+    i.source = "multiscatter texel";
+    return i;
+}
+double srgb_to_linear(uint8_t b) {
+    const double c = b / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
 // An index-matched slab: transmission 1, IOR 1, specularFactor 0 (no Fresnel at all), smooth.
@@ -158,6 +173,22 @@ TEST_CASE("path tracer: light scattered once in a KHR_materials_volume_scatter s
         CHECK(std::fabs(absorbing[c] / want[c] - 1.0) > 0.15);
     }
     CHECK(std::fabs(isotropic.g / want.g - 1.0) > 0.05);
+
+    // multiscatterColorTexture (the path tracer's texel buffer): the text's factor x texel.
+    const std::array<uint8_t, 3> texel{255, 200, 120};
+    scene::Material tm = medium(attenuation, glm::vec3(0.9f, 0.75f, 0.7f), kG);
+    tm.ext.multiscatter_color_tex.image = 0;
+    scene::Scene ts = slab_scene(tm, "textured");
+    ts.images = {srgb_texel(texel)};
+    traced_mean(ts, "textured", 128, 2, got, se);
+    for (int c = 0; c < 3; ++c) {
+        const double sigma = -std::log(double(attenuation[c]));
+        const double ms = double(tm.ext.multiscatter_color[c]) * srgb_to_linear(texel[size_t(c)]);
+        const double w = once_scattered(sigma, single_scatter_albedo(ms), kG);
+        std::printf("[volume-scatter] %s textured channel %d: traced %.5f, text %.5f (%+.2f %%)\n", test::backend_under_test().name.c_str(),
+                    c, got[c], w, 100.0 * (got[c] / w - 1.0));
+        CHECK(got[c] == Approx(w).epsilon(0.015));
+    }
 }
 
 TEST_CASE("path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment",
@@ -226,4 +257,32 @@ TEST_CASE("raster: a KHR_materials_volume_scatter quad adds the multi-scatter al
                 test::backend_under_test().name.c_str(), (unsigned long long)checked, (unsigned long long)off, worst);
     CHECK(checked > 150);
     CHECK(off == 0);
+
+    // multiscatterColorTexture (set 3 of forward_transmission_tex.frag): the text's factor x texel.
+    const std::array<uint8_t, 3> texel{255, 160, 64};
+    scene::Scene ts = s;
+    ts.images = {srgb_texel(texel)};
+    ts.materials[1].ext.multiscatter_color_tex.image = 0;
+    auto d = test::make_device(test::backend_under_test());
+    const test::Frame tf = test::render_frame(*d, ts, rs, kW, kH, test::small_bake());
+    CHECK(test::pass_reason(tf.result, "forward").find("multiscatterColorTexture") != std::string::npos);
+    uint64_t tex_off = 0, tex_checked = 0;
+    for (uint32_t y = 0; y < kH; ++y)
+        for (uint32_t x = 0; x < kW; ++x) {
+            const Ray r = pixel_ray(cam, x, y, kW, kH);
+            const glm::dvec3 p = r.o + (-r.o.z / r.d.z) * r.d;
+            if (std::fabs(p.x) > 0.4 || std::fabs(p.y) > 0.4) continue;
+            for (int c = 0; c < 3; ++c) {
+                const double T = std::pow(double(m.ext.attenuation_color[c]), 0.5 / double(m.ext.attenuation_distance));
+                const double ms = double(m.ext.multiscatter_color[c]) * srgb_to_linear(texel[size_t(c)]);
+                const double want = background[c] * T + ms * (1.0 - T) * (kLux * 0.8660254 / kPi + kAmbient);
+                if (std::fabs(tf.hdr.channel(x, y, uint32_t(c)) - want) / want > 0.01) ++tex_off;
+            }
+            ++tex_checked;
+        }
+    std::printf("[volume-scatter] raster %s textured: %llu pixels, %llu channels off by > 1 %%\n", test::backend_under_test().name.c_str(),
+                (unsigned long long)tex_checked, (unsigned long long)tex_off);
+    CHECK(tex_checked > 150);
+    CHECK(tex_off == 0);
+    test::require_no_messages(*d, "volume scatter, textured");
 }

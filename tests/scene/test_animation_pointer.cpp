@@ -24,6 +24,7 @@ std::string idx(int i) { return std::to_string(i); }
 // spot light and a perspective camera, each on its own node; `animations` animates them.
 struct PointerScene {
     GltfBuilder b;
+    std::string material_ext;  // more members of material 0's "extensions" (each starting with ',')
     int pos = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, Component::Float, "VEC3");
     int times = b.add(std::vector<float>{0.0f, 2.0f}, Component::Float, "SCALAR");
     std::string members(const std::string& channels, const std::string& samplers) const {
@@ -31,7 +32,9 @@ struct PointerScene {
                R"("extensions":{"KHR_lights_punctual":{"lights":[{"type":"spot","color":[1,1,1],"intensity":10,"range":20,)"
                R"("spot":{"innerConeAngle":0.1,"outerConeAngle":0.5}},{"type":"directional","intensity":3}]}},)"
                R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0.5},)"
-               R"("emissiveFactor":[1,1,1],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":2}}}],)"
+               R"("emissiveFactor":[1,1,1],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":2})" +
+               material_ext +
+               R"(}}],)"
                R"("cameras":[{"type":"perspective","perspective":{"yfov":0.8,"znear":0.1}}],)"
                R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
                idx(pos) +
@@ -130,8 +133,7 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
     std::string warnings;
     for (const std::string& w : s.warnings) warnings += w + "\n";
     CHECK_THAT(warnings, Contains("'/materials/0/extras/glow': 'extras' are application-specific; the channel is ignored"));
-    CHECK_THAT(warnings,
-               Contains("KHR_texture_transform/offset': material extension and texture-transform properties are not animated yet"));
+    CHECK_THAT(warnings, Contains("KHR_texture_transform/offset': texture-transform and textureInfo properties are not animated yet"));
 }
 
 TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wrong types and invalid values are refused by name",
@@ -172,4 +174,63 @@ TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wron
         PointerScene::channel(0, "/nodes/0/translation") + R"(,{"sampler":0,"target":{"node":0,"path":"translation"}})";
     CHECK_THAT(load_error(p.b.write(dir, "twice.gltf", p.members(twice, samplers), Mode::Embedded)),
                Contains("twice.gltf: animation 'A' channel 1 animates the property channel 0 already animates"));
+}
+
+TEST_CASE("KHR_animation_pointer: KHR_materials_* factors follow their keys, a disabled layer is on while animated, bad keys are refused",
+          "[gltf][animation][pointer][material-ext]") {
+    TempDir dir;
+    PointerScene p;
+    // A clearcoat of factor 0 (off at load), a sheen colour, a transmissive scattering volume.
+    p.material_ext = R"(,"KHR_materials_clearcoat":{"clearcoatFactor":0},"KHR_materials_sheen":{"sheenColorFactor":[0.5,0.5,0.5]},)"
+                     R"("KHR_materials_transmission":{"transmissionFactor":1},"KHR_materials_volume":{"thicknessFactor":1},)"
+                     R"("KHR_materials_volume_scatter":{"multiscatterColorFactor":[0.5,0.5,0.5]})";
+    const std::string samplers = p.sampler({0.0f, 1.0f}, "SCALAR") + "," + p.sampler({1, 0, 0, 0, 1, 0}, "VEC3") + "," +
+                                 p.sampler({-0.5f, 0.9f}, "SCALAR") + "," + p.sampler({2.0f, 4.0f}, "SCALAR");
+    const std::string channels = PointerScene::channel(0, "/materials/0/extensions/KHR_materials_clearcoat/clearcoatFactor") + "," +
+                                 PointerScene::channel(1, "/materials/0/extensions/KHR_materials_sheen/sheenColorFactor") + "," +
+                                 PointerScene::channel(2, "/materials/0/extensions/KHR_materials_volume_scatter/scatterAnisotropy") + "," +
+                                 PointerScene::channel(3, "/materials/0/extensions/KHR_materials_volume/thicknessFactor");
+    Scene s = load_gltf(p.b.write(dir, "ext.gltf", p.members(channels, samplers), Mode::Embedded));
+    REQUIRE(s.animations.size() == 1);
+    REQUIRE(s.animations[0].channels.size() == 4);
+    using X = MaterialExtensions;
+    // The clearcoat's bit is set at load (its factor 0 would have left the layer out of the shader).
+    CHECK((s.materials[0].ext.used & X::kClearcoat) != 0u);
+    CHECK(s.materials[0].ext.clearcoat == 0.0f);
+    for (double t : {0.0, 0.5, 2.0}) {
+        evaluate(s, 0, float(t));
+        const double u = std::min(t / 2.0, 1.0);  // LINEAR between the keys at 0 s and 2 s
+        const MaterialExtensions& e = s.materials[0].ext;
+        CHECK(near(e.clearcoat, u));
+        CHECK(near(e.sheen_color.x, 1.0 - u));
+        CHECK(near(e.sheen_color.y, u));
+        CHECK(near(e.sheen_color.z, 0.0));
+        CHECK(near(e.scatter_anisotropy, -0.5 + 1.4 * u));
+        CHECK(near(e.thickness, 2.0 + 2.0 * u));
+    }
+    evaluate(s, -1, 0.0f);  // the rest pose restores the loaded values
+    CHECK(s.materials[0].ext.clearcoat == 0.0f);
+    CHECK(s.materials[0].ext.sheen_color == glm::vec3(0.5f));
+    CHECK(s.materials[0].ext.scatter_anisotropy == 0.0f);
+    CHECK(s.materials[0].ext.thickness == 1.0f);
+
+    // Refused by name: a factor of an extension the material lacks, a key out of the schema's range.
+    int n = 0;
+    auto refused = [&](const std::string& pointer, const std::vector<float>& values, const std::string& type) {
+        PointerScene q;
+        q.material_ext = p.material_ext;
+        const std::string sm = q.sampler(values, type);
+        return load_error(
+            q.b.write(dir, "bad" + std::to_string(n++) + ".gltf", q.members(PointerScene::channel(0, pointer), sm), Mode::Embedded));
+    };
+    CHECK_THAT(refused("/materials/0/extensions/KHR_materials_iridescence/iridescenceFactor", {0, 1}, "SCALAR"),
+               Contains("names a property the file does not define (the material has no KHR_materials_iridescence)"));
+    CHECK_THAT(refused("/materials/0/extensions/KHR_materials_clearcoat/clearcoatFactor", {0, 1.5f}, "SCALAR"),
+               Contains("key 1 for '/materials/0/extensions/KHR_materials_clearcoat/clearcoatFactor': the value must be in [0"));
+    CHECK_THAT(refused("/materials/0/extensions/KHR_materials_volume_scatter/scatterAnisotropy", {0, -2}, "SCALAR"),
+               Contains("the value must be in [-1"));
+    CHECK_THAT(refused("/materials/0/extensions/KHR_materials_sheen/sheenColorFactor", {0, 1}, "SCALAR"),
+               Contains("VEC3 is required by '/materials/0/extensions/KHR_materials_sheen/sheenColorFactor'"));
+    CHECK_THAT(refused("/materials/0/extensions/KHR_materials_clearcoat/shininess", {0, 1}, "SCALAR"),
+               Contains("names no animatable property"));
 }

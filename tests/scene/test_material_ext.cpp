@@ -257,3 +257,21 @@ TEST_CASE("KHR_materials_volume_scatter: values, defaults, the older field name,
         CHECK(warned);
     }
 }
+
+TEST_CASE("material extensions: a value that is not a JSON object is an error for a supported extension and a warning for another",
+          "[gltf][material-ext]") {
+    using Catch::Matchers::Contains;
+    // tinygltf drops such a member unseen; the loader finds it in the text and names it.
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_volume_scatter":[1,1,1])")),
+                      Contains("ext.gltf") && Contains("material 'coat' KHR_materials_volume_scatter is not a JSON object"));
+    CHECK_THROWS_WITH(load(gltf_with(R"("KHR_materials_clearcoat" : true)")), Contains("KHR_materials_clearcoat is not a JSON object"));
+    const scene::Scene s = load(gltf_with(R"("VENDOR_materials_fancy":7,"KHR_materials_clearcoat":{"clearcoatFactor":1})"));
+    bool warned = false;
+    for (const auto& w : s.warnings)
+        warned |= w.find("VENDOR_materials_fancy is not a JSON object") != std::string::npos && w.find("ignored") != std::string::npos;
+    CHECK(warned);
+    CHECK(s.materials[0].ext.clearcoat == 1.0f);  // the rest of the material loads
+    // A string that only looks like such a member is no such member.
+    const scene::Scene t = load(R"({"asset":{"version":"2.0","generator":"KHR_x: 1"},"materials":[{"name":"KHR_materials_y"}]})");
+    CHECK(t.warnings.empty());
+}

@@ -377,8 +377,10 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
         material_ext_tex_bits_.push_back(ext_texture_bits(m.ext));
         material_ext_tex_union_ |= material_ext_tex_bits_.back();
     }
-    if (material_ext_union_ != 0)
-        material_ext_ = upload_buffer(device, material_ext_buffer_data(mats), 0, rhi::kBufferStorage, s.name + " material extensions");
+    if (material_ext_union_ != 0) {
+        material_ext_data_ = material_ext_buffer_data(mats);
+        material_ext_ = upload_buffer(device, material_ext_data_, 0, rhi::kBufferStorage, s.name + " material extensions");
+    }
     upload_textures(device, s, bc5_images, options.max_anisotropy);
     create_material_groups(device, mats, material_layout);
     create_ext_texture_groups(device, mats, s.name);
@@ -400,9 +402,19 @@ void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s, cons
     if (data.size() != material_data_.size())
         throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(data.size() - 1) +
                          " materials, the uploaded scene " + std::to_string(material_data_.size() - 1) + " (not a pose of the same scene)");
-    if (std::memcmp(data.data(), material_data_.data(), data.size() * sizeof(GPUMaterialData)) == 0) return;
-    material_data_ = std::move(data);
-    device.write_buffer(*materials_, 0, std::as_bytes(std::span(material_data_)));
+    if (std::memcmp(data.data(), material_data_.data(), data.size() * sizeof(GPUMaterialData)) != 0) {
+        material_data_ = std::move(data);
+        device.write_buffer(*materials_, 0, std::as_bytes(std::span(material_data_)));
+    }
+    // KHR_animation_pointer on a KHR_materials_* factor (the extension bits are the loaded ones:
+    // an animated layer was turned on at load, so the variants and passes stay).
+    if (material_ext_) {
+        std::vector<std::byte> ext = material_ext_buffer_data(mats);
+        if (ext.size() == material_ext_data_.size() && std::memcmp(ext.data(), material_ext_data_.data(), ext.size()) != 0) {
+            material_ext_data_ = std::move(ext);
+            device.write_buffer(*material_ext_, 0, std::span<const std::byte>(material_ext_data_));
+        }
+    }
 }
 
 void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
@@ -548,7 +560,7 @@ rhi::BindGroupEntry GpuScene::texture_entry(uint32_t binding, const scene::Textu
 }
 
 // Set 3 of forward_ext_tex.frag, only for the materials that sample an extension texture: the
-// fourteen slots (stand-ins where unused: never sampled, the record's bits say so) and the
+// fifteen slots (stand-ins where unused: never sampled, the record's bits say so) and the
 // transform buffer. Nothing is made when no material has one.
 void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name) {
     if (std::all_of(material_ext_tex_bits_.begin(), material_ext_tex_bits_.end(), [](uint32_t b) { return b == 0u; })) return;

@@ -31,7 +31,8 @@ std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(
             &e.iridescence_thickness_tex,
             &e.anisotropy_tex,
             &e.diffuse_transmission_tex,
-            &e.diffuse_transmission_color_tex};
+            &e.diffuse_transmission_color_tex,
+            &e.multiscatter_color_tex};
 }
 
 uint32_t ext_texture_bits(const scene::MaterialExtensions& e) {
@@ -50,7 +51,8 @@ uint32_t ext_texture_bits(const scene::MaterialExtensions& e) {
                                                                   kMatExtIridescence,
                                                                   kMatExtAnisotropy,
                                                                   kMatExtDiffuseTransmission,
-                                                                  kMatExtDiffuseTransmission};
+                                                                  kMatExtDiffuseTransmission,
+                                                                  kMatExtVolumeScatter};
     const auto refs = ext_texture_refs(e);
     uint32_t bits = 0;
     for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
@@ -88,7 +90,8 @@ std::string material_ext_texture_names(uint32_t texture_bits) {
                                                                      "iridescenceThicknessTexture",
                                                                      "anisotropyTexture",
                                                                      "diffuseTransmissionTexture",
-                                                                     "diffuseTransmissionColorTexture"};
+                                                                     "diffuseTransmissionColorTexture",
+                                                                     "multiscatterColorTexture"};
     std::string out;
     for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
         if (texture_bits & (1u << i)) out += (out.empty() ? "" : ", ") + std::string(kNames[i]);

@@ -295,10 +295,12 @@ enum class PointerProperty : uint8_t {
     CameraZfar,                 // float  (defined in the file)
     CameraXmag,                 // float  /cameras/i/orthographic/xmag
     CameraYmag,                 // float
+    MaterialExtension,          // float or float3 /materials/i/extensions/KHR_materials_*/<factor> (field: the row)
 };
 struct PointerTarget {
     PointerProperty property = PointerProperty::MaterialBaseColorFactor;
     int index = -1;           // the glTF material, light or camera index
+    int field = -1;           // MaterialExtension: the row of the factor table (scene/src/material_fields.h)
     std::string pointer;      // as written in the file, for messages
     std::vector<float> rest;  // the property's value as loaded (evaluate() restores it)
 };

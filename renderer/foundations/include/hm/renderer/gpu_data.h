@@ -197,9 +197,10 @@ enum MaterialExtTexture : uint32_t {
     kExtTexAnisotropy,                // RG direction, B strength
     kExtTexDiffuseTransmission,       // A
     kExtTexDiffuseTransmissionColor,  // sRGB RGB
+    kExtTexMultiscatterColor,         // sRGB RGB (KHR_materials_volume_scatter)
     kMaterialExtTextureCount
 };
-// Set 3 binding of the transform buffer (after the fourteen textures).
+// Set 3 binding of the transform buffer (after the fifteen textures).
 constexpr uint32_t kExtTextureTransformBinding = kMaterialExtTextureCount;
 
 // KHR_texture_transform + texCoord of each extension texture, as GPUTextureTransforms; the
@@ -207,7 +208,7 @@ constexpr uint32_t kExtTextureTransformBinding = kMaterialExtTextureCount;
 struct GPUExtTextureTransforms {
     glm::vec4 rows[2 * kMaterialExtTextureCount];
 };
-static_assert(sizeof(GPUExtTextureTransforms) == 448);
+static_assert(sizeof(GPUExtTextureTransforms) == 480);
 
 struct GlobalUBO {
     glm::mat4 view;

@@ -82,7 +82,7 @@ std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Materia
 std::string material_ext_names(uint32_t bits);
 // The extension textures of a material in kExtTex* order (material_ext_textures.glsl), the
 // GPUMaterialExt::textures bits of those it samples (present, and their extension on), their
-// transforms, and the set-3 layout of forward_ext_tex.frag (fourteen textures, the transforms).
+// transforms, and the set-3 layout of forward_ext_tex.frag (fifteen textures, the transforms).
 std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e);
 uint32_t ext_texture_bits(const scene::MaterialExtensions& e);
 std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<scene::Material>& mats);
@@ -180,6 +180,7 @@ private:
     void update_materials(rhi::Device& device, const scene::Scene& posed, const std::vector<scene::Material>& mats);
     void update_punctual_lights(rhi::Device& device, const scene::Scene& posed);
     std::unique_ptr<rhi::Buffer> material_ext_;
+    std::vector<std::byte> material_ext_data_;  // what material_ext_ holds (update_materials compares)
     std::vector<uint32_t> material_ext_bits_;
     uint32_t material_ext_union_ = 0;
     std::vector<uint32_t> material_ext_tex_bits_;
