@@ -12,7 +12,10 @@
 #   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build)
 #   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
 #   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
-#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL) and hm_renderer_tests (GL against Vulkan)
+#   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL), hm_renderer_tests (GL against Vulkan,
+#               then Vulkan against the stored references only); nvidia-parity-like.txt and parity-like/:
+#               hm_parity of bench/parity_jobs.jsonl at --anisotropy 1, every pair of NVIDIA Vulkan, NVIDIA GL,
+#               SwiftShader (carried) and lavapipe (images carried by collect.sh) (issue 33)
 #   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
@@ -29,8 +32,8 @@
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
 # replace those two stages' sizes and frame counts. Each stage has a timeout (HM_<STAGE>_TIMEOUT, seconds),
 # cut to what is left of HM_DEADLINE (default 540 s) so that one call always ends with its results.
-# webgpu (issue 30): hm_bench's grid and scene sections and every case of hm_conformance and
-# hm_renderer_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
+# webgpu (issue 30): hm_bench's grid and scene sections and every case of hm_conformance,
+# hm_renderer_tests, hm_path_trace_tests and hm_pipeline_cache_tests on Dawn-on-NVIDIA against Vulkan (--backends webgpu --adapter NVIDIA), into
 # webgpu-nvidia.csv, webgpu-log.txt and webgpu-parity.txt; its own stage so it can be run alone
 # (HM_STAGES=webgpu: about 5 minutes; after other stages HM_DEADLINE may cut the renderer tests).
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan and GL (EGL):
@@ -152,8 +155,25 @@ mkdir -p /tmp/hm-test-output
   echo "== HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan hm_renderer_tests"
   HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=vulkan timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
   echo "exit: $?"
+  # Issue 33, item 5: NVIDIA's renderer images on Vulkan against lavapipe's stored references
+  # (the "[reference]" lines; the run above gave them for GL): scripts/parity_groups.py references.
+  echo "== HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none hm_renderer_tests (stored references only)"
+  HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=vulkan HM_TEST_PARITY_BACKEND=none timeout $(budget ${HM_PARITY_TIMEOUT:-100}) $B/hm_renderer_tests 2>&1
+  echo "exit: $?"
 } > "$OUT/nvidia-parity.txt"
 grep -E "parity|passed|failed|exit:|\[note\]|VK_LAYER_PATH" "$OUT/nvidia-parity.txt" | tail -40
+# Issue 33, item 5: like for like (--anisotropy 1) on the jobs of bench/parity_jobs.jsonl, every
+# pair of NVIDIA Vulkan, NVIDIA GL (EGL), SwiftShader (its driver carried, on this CPU) and
+# lavapipe (its images made by bench/collect.sh): % of pixels past 5/255 and the largest
+# difference per pair, images and heat maps in parity-like/.
+like="vulkan,gl-egl"
+[ -n "${HM_SWIFTSHADER_ICD:-}" ] && like="$like,vulkan-swiftshader"
+[ -d $B/parity-lavapipe ] && like="$like,stored:lavapipe=$B/parity-lavapipe"
+echo "== like-for-like parity: hm_parity --devices $like --jobs bench/parity_jobs.jsonl --anisotropy 1" | tee "$OUT/nvidia-parity-like.txt"
+timeout $(budget ${HM_PARITY_LIKE_TIMEOUT:-120}) $B/hm_parity --devices "$like" --jobs bench/parity_jobs.jsonl --anisotropy 1 \
+  --out "$OUT/parity-like" >> "$OUT/nvidia-parity-like.txt" 2>&1
+echo "exit: $? (1: some pair past 0.1 %, expected)" >> "$OUT/nvidia-parity-like.txt"
+grep -E "^\[parity\] .* past|exit:" "$OUT/nvidia-parity-like.txt"
 stage_done parity
 fi
 if [[ $stages == *" glmath "* ]]; then
@@ -172,10 +192,11 @@ if [[ $stages == *" webgpu "* ]]; then
 timeout $(budget ${HM_WEBGPU_TIMEOUT:-200}) $B/hm_bench --label nvidia-webgpu --csv "$OUT/webgpu-nvidia.csv" --backends webgpu --adapter NVIDIA \
   --sections scene,grid "$@" 2>&1 | tee "$OUT/webgpu-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/webgpu-log.txt"
-# Every case of both binaries (CI registers only a subset on webgpu: tests/CMakeLists.txt); the
-# renderer set needs about 2-4 minutes here, so its own timeout (exit 124 = cut short, say so).
+# Every case of these binaries (CI registers only a subset on webgpu: tests/CMakeLists.txt); the
+# renderer set needs about 2-4 minutes here, so each its own timeout (exit 124 = cut short, say
+# so). The path tracer and the pipeline cache run on WebGPU since 2026-12-24 (issue 30).
 {
-  for bin in hm_conformance hm_renderer_tests; do
+  for bin in hm_conformance hm_renderer_tests hm_path_trace_tests hm_pipeline_cache_tests; do
     echo "== HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan $bin"
     t0=$SECONDS
     HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=webgpu HM_TEST_WEBGPU_ADAPTER=NVIDIA HM_TEST_PARITY_BACKEND=vulkan \

@@ -8,6 +8,7 @@
 
 #include "cli_parse.h"
 #include "device_options.h"
+#include "render_request.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -45,17 +46,20 @@ struct Options {
     bool no_ao = false;
     bool no_contact = false;
     bool no_shadows = false;
-    uint32_t shadow_resolution = 0;                         // 0: the --quality preset's
-    double shadow_bias_slope = -1.0;                        // < 0: RenderSettings' default
-    double shadow_normal_offset = -1.0;                     // < 0: RenderSettings' default
-    bool no_multiscatter = false;                           // --no-multiscatter: the same as --multiscatter off
-    Multiscatter multiscatter = Multiscatter::Both;         // --multiscatter
-    uint32_t msaa = 1;                                      // --msaa: samples per pixel (1 = none)
-    bool fxaa = false;                                      // --fxaa
-    bool no_light_culling = false;                          // every point/spot light at every pixel (--no-light-culling)
-    bool no_culling = false;                                // every instance in every view (--no-culling)
-    renderer::Skinning skinning = renderer::Skinning::Gpu;  // where skinned / morphed instances are posed (--skinning)
-    uint32_t lights = 0;                                    // point/spot lights added on a grid over the scene (--lights)
+    uint32_t shadow_resolution = 0;                             // 0: the --quality preset's
+    double shadow_bias_slope = -1.0;                            // < 0: RenderSettings' default
+    double shadow_normal_offset = -1.0;                         // < 0: RenderSettings' default
+    bool no_multiscatter = false;                               // --no-multiscatter: the same as --multiscatter off
+    Multiscatter multiscatter = Multiscatter::Both;             // --multiscatter
+    bool ibl_rough_fresnel = false;                             // --ibl-fresnel roughness
+    bool iridescence_view_angle = false;                        // --iridescence-angle view
+    uint32_t msaa = 1;                                          // --msaa: samples per pixel (1 = none)
+    bool fxaa = false;                                          // --fxaa
+    bool no_light_culling = false;                              // every point/spot light at every pixel (--no-light-culling)
+    bool no_culling = false;                                    // every instance in every view (--no-culling)
+    renderer::GpuCulling culling = renderer::GpuCulling::Auto;  // where views are culled (--culling)
+    renderer::Skinning skinning = renderer::Skinning::Gpu;      // where skinned / morphed instances are posed (--skinning)
+    uint32_t lights = 0;                                        // point/spot lights added on a grid over the scene (--lights)
     bool background_given = false, ambient_given = false;
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)
@@ -74,27 +78,14 @@ struct Options {
 // hm_render's options as rows of `cl`, writing into `o` (which must outlive `cl`); the viewer
 // adds its own rows after them.
 void add_options(CommandLine& cl, Options& o);
-// The scene as --scene / --env name it, posed for --animation / --time (load_rest_scene, then
-// pose_scene).
+// The edge: the options as what they ask of the scene loader and the renderer (render_request.h),
+// made once per image; nothing past it reads Options.
+RenderRequest render_request(const Options& opt);
+SceneRequest scene_request(const Options& opt, const renderer::RenderSettings& settings);
+// The same as render_request.h's, for programs that hold Options (hm_render, the viewer, hm_compare,
+// the benchmarks): converted, then loaded or picked.
 scene::Scene load_scene(const Options& opt);
-
-// A scene with no light and no environment, when --env names none, is lit by the built-in
-// neutral environment (scene::make_neutral_environment, issue 32), and says so in its warnings
-// (kDefaultEnvironmentNote). Returns whether it was added. `--env none` keeps such a scene unlit.
-bool add_default_environment(scene::Scene& s);
-inline constexpr const char* kDefaultEnvironmentNote =
-    "the scene has no lights and --env names no environment: it is lit by the built-in neutral environment "
-    "(--env none: no light at all)";
 scene::Scene load_rest_scene(const Options& opt);
-
-// The built-in stress scene's names: exactly "stress" or "stress:INSTANCES[:TRIANGLES]" (never a
-// prefix: "stressful" is a file name).
-inline bool is_stress_scene(const std::string& name) { return name == "stress" || name.rfind("stress:", 0) == 0; }
-// Poses `s` (its rest pose when animation is -1): node, instance and joint matrices and morph
-// weights (scene::evaluate), bounds over the posed extent (scene::compute_deformed_bounds). The
-// renderer poses the skinned / morphed vertices themselves (RenderSettings::skinning). Throws
-// naming --animation when it is out of range.
-void pose_scene(scene::Scene& s, int animation, double time);
 rhi::DeviceDesc device_desc(const Options& opt);
 renderer::CameraView pick_camera(const Options& opt, const scene::Scene& s);
 renderer::RenderSettings render_settings(const Options& opt);

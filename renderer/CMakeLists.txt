@@ -25,6 +25,7 @@ target_link_libraries(hm_renderer_foundations PUBLIC hm_rhi hm_scene glm::glm PR
 add_library(hm_renderer_passes STATIC
   passes/pass_common.cpp
   passes/depth_prepass.cpp
+  passes/instance_cull_pass.cpp
   passes/forward_pass.cpp
   passes/gtao_pass.cpp
   passes/path_trace_pass.cpp
@@ -40,6 +41,6 @@ add_library(hm_renderer_passes STATIC
 target_include_directories(hm_renderer_passes PUBLIC passes)
 target_link_libraries(hm_renderer_passes PUBLIC hm_renderer_foundations PRIVATE hm_shaders)
 
-add_library(hm_renderer STATIC orchestrator/src/renderer.cpp)
+add_library(hm_renderer STATIC orchestrator/src/renderer.cpp orchestrator/src/pass_table.cpp)
 target_include_directories(hm_renderer PUBLIC orchestrator/include)
 target_link_libraries(hm_renderer PUBLIC hm_renderer_foundations PRIVATE hm_renderer_passes hm_shaders)
