@@ -164,6 +164,37 @@ struct Views {
     }
 };
 
+// The textured sheets lit from behind and their truth (issue 32): diffuseTransmissionTexture's A
+// of 153 / 255 under factor 1 and diffuseTransmissionColorTexture's sRGB texel (255, 128, 64)
+// under the colour factor; the truth is the factor-only material with those products.
+struct TexturedSheets {
+    Sheets textured, truth;
+};
+TexturedSheets textured_sheets() {
+    TexturedSheets t{sheets(1.0f, true, kFromBehind), sheets(1.0f, true, kFromBehind)};
+    auto texel = [](std::vector<uint8_t> rgba, scene::ColorSpace cs, const char* what) {
+        scene::Image i;
+        i.width = i.height = 1;
+        i.rgba8 = std::move(rgba);
+        i.color_space = cs;
+        i.source = what;
+        return i;
+    };
+    t.textured.scene.images = {texel({0, 0, 0, 153}, scene::ColorSpace::Linear, "diffuse transmission texel"),
+                               texel({255, 128, 64, 255}, scene::ColorSpace::Srgb, "diffuse transmission colour texel")};
+    const auto srgb = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
+    const glm::dvec3 colour_texel(srgb(1.0), srgb(128.0 / 255.0), srgb(64.0 / 255.0));
+    for (size_t i = 0; i < t.textured.scene.materials.size(); ++i) {
+        scene::MaterialExtensions& e = t.textured.scene.materials[i].ext;
+        e.diffuse_transmission_tex.image = 0;
+        e.diffuse_transmission_color_tex.image = 1;
+        scene::MaterialExtensions& te = t.truth.quads[i].m.ext;
+        te.diffuse_transmission = float(153.0 / 255.0);
+        te.diffuse_transmission_color = glm::vec3(glm::dvec3(te.diffuse_transmission_color) * colour_texel);
+    }
+    return t;
+}
+
 }  // namespace
 
 TEST_CASE("diffuse transmission: lit from behind E cos x colour x factor / pi, from the front 1 - factor of the diffuse, factor 0 exact",
@@ -217,31 +248,8 @@ TEST_CASE("diffuse transmission: lit from behind E cos x colour x factor / pi, f
     std::printf("[diffuse-transmission] factor 0 %s: %s\n", test::backend_under_test().name.c_str(), c.summary().c_str());
     CHECK(c.changed_pixels == 0);
 
-    // The textures multiply the factors (forward_ext_tex.frag, set 3): diffuseTransmissionTexture's
-    // A of 153 / 255 under factor 1, diffuseTransmissionColorTexture's sRGB texel (255, 128, 64)
-    // under the colour factor; the truth is the factor-only material with those products.
-    Sheets textured = sheets(1.0f, true, kFromBehind);
-    Sheets truth = sheets(1.0f, true, kFromBehind);
-    auto texel = [](std::vector<uint8_t> rgba, scene::ColorSpace cs, const char* what) {
-        scene::Image i;
-        i.width = i.height = 1;
-        i.rgba8 = std::move(rgba);
-        i.color_space = cs;
-        i.source = what;
-        return i;
-    };
-    textured.scene.images = {texel({0, 0, 0, 153}, scene::ColorSpace::Linear, "diffuse transmission texel"),
-                             texel({255, 128, 64, 255}, scene::ColorSpace::Srgb, "diffuse transmission colour texel")};
-    const auto srgb = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
-    const glm::dvec3 colour_texel(srgb(1.0), srgb(128.0 / 255.0), srgb(64.0 / 255.0));
-    for (size_t i = 0; i < textured.scene.materials.size(); ++i) {
-        scene::MaterialExtensions& e = textured.scene.materials[i].ext;
-        e.diffuse_transmission_tex.image = 0;
-        e.diffuse_transmission_color_tex.image = 1;
-        scene::MaterialExtensions& te = truth.quads[i].m.ext;
-        te.diffuse_transmission = float(153.0 / 255.0);
-        te.diffuse_transmission_color = glm::vec3(glm::dvec3(te.diffuse_transmission_color) * colour_texel);
-    }
+    // The textures multiply the factors (forward_ext_tex.frag, set 3): textured_sheets().
+    const auto [textured, truth] = textured_sheets();
     renderer::FrameResult ft;
     const Image ht = v.raster(textured.scene, settings_for(), &ft);
     CHECK(test::pass_reason(ft, "forward").find("set 3: diffuseTransmissionTexture, diffuseTransmissionColorTexture") != std::string::npos);
@@ -286,28 +294,7 @@ TEST_CASE("diffuse transmission: the path tracer's sheets lit from behind and in
 
     // Its two textures, sampled from the tracer's texel buffer (issue 32): the factor-only truth
     // of their products, as for the raster above.
-    Sheets tex = sheets(1.0f, true, kFromBehind);
-    Sheets tex_truth = sheets(1.0f, true, kFromBehind);
-    auto texel = [](std::vector<uint8_t> rgba, scene::ColorSpace cs, const char* what) {
-        scene::Image i;
-        i.width = i.height = 1;
-        i.rgba8 = std::move(rgba);
-        i.color_space = cs;
-        i.source = what;
-        return i;
-    };
-    tex.scene.images = {texel({0, 0, 0, 153}, scene::ColorSpace::Linear, "diffuse transmission texel"),
-                        texel({255, 128, 64, 255}, scene::ColorSpace::Srgb, "diffuse transmission colour texel")};
-    const auto srgb = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
-    const glm::dvec3 colour_texel(srgb(1.0), srgb(128.0 / 255.0), srgb(64.0 / 255.0));
-    for (size_t i = 0; i < tex.scene.materials.size(); ++i) {
-        scene::MaterialExtensions& e = tex.scene.materials[i].ext;
-        e.diffuse_transmission_tex.image = 0;
-        e.diffuse_transmission_color_tex.image = 1;
-        scene::MaterialExtensions& te = tex_truth.quads[i].m.ext;
-        te.diffuse_transmission = float(153.0 / 255.0);
-        te.diffuse_transmission_color = glm::vec3(glm::dvec3(te.diffuse_transmission_color) * colour_texel);
-    }
+    const auto [tex, tex_truth] = textured_sheets();
     check_quads("path tracer, textured, lit from behind", tex_truth, v.trace(tex.scene, settings_for(), 4), 0.01,
                 [](const scene::Material& m, glm::dvec3 V) { return expected(m, V, kFromBehind); });
 
