@@ -56,6 +56,21 @@ glm::mat4 top_ortho(float half) {
            glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f));
 }
 
+// Two 96x64 frames of a lit scene: a quarter of the pixels lit, and equal HDR channel for channel
+// and equal after tonemapping.
+void check_same_lit_frame(const test::Frame& a, const test::Frame& b) {
+    REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
+    uint64_t lit = 0, differ = 0;
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 96; ++x) {
+            lit += a.hdr.channel(x, y, 0) > 0.05f ? 1 : 0;
+            for (int c = 0; c < 4; ++c) differ += a.hdr.channel(x, y, c) != b.hdr.channel(x, y, c) ? 1 : 0;
+        }
+    CHECK(lit > 96 * 64 / 4);
+    CHECK(differ == 0);
+    CHECK(a.ldr.bytes == b.ldr.bytes);
+}
+
 }  // namespace
 
 TEST_CASE("culling keeps exactly the instances whose boxes meet the view, in runs of consecutive instances", "[culling][contract]") {
@@ -157,16 +172,7 @@ TEST_CASE("culled views draw the image of every instance in every view, pixel fo
     CHECK(test::pass_reason(a.result, "depth_prepass").find(std::to_string(48 * 48 + 1) + total) == std::string::npos);
     CHECK(test::pass_reason(b.result, "depth_prepass").find(std::to_string(48 * 48 + 1) + total) != std::string::npos);
     CHECK(test::pass_reason(a.result, "punctual_shadow").find(std::to_string(48 * 48 + 1) + ",") == std::string::npos);
-    REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
-    uint64_t lit = 0, differ = 0;
-    for (uint32_t y = 0; y < 64; ++y)
-        for (uint32_t x = 0; x < 96; ++x) {
-            lit += a.hdr.channel(x, y, 0) > 0.05f ? 1 : 0;
-            for (int c = 0; c < 4; ++c) differ += a.hdr.channel(x, y, c) != b.hdr.channel(x, y, c) ? 1 : 0;
-        }
-    CHECK(lit > 96 * 64 / 4);
-    CHECK(differ == 0);
-    CHECK(a.ldr.bytes == b.ldr.bytes);
+    check_same_lit_frame(a, b);
     test::require_no_messages(*device, "culled against unculled views");
 }
 
@@ -233,16 +239,7 @@ TEST_CASE("GPU-culled views draw the CPU-culled image, pixel for pixel", "[culli
     CHECK(test::pass_reason(b.result, "instance_cull").find("fewer than kGpuCullThreshold (4096)") != std::string::npos);
     REQUIRE(test::pass_ran(a.result, "shadow"));
     REQUIRE(test::pass_ran(a.result, "punctual_shadow"));
-    REQUIRE(a.hdr.bytes.size() == b.hdr.bytes.size());
-    uint64_t lit = 0, differ = 0;
-    for (uint32_t y = 0; y < 64; ++y)
-        for (uint32_t x = 0; x < 96; ++x) {
-            lit += a.hdr.channel(x, y, 0) > 0.05f ? 1 : 0;
-            for (int c = 0; c < 4; ++c) differ += a.hdr.channel(x, y, c) != b.hdr.channel(x, y, c) ? 1 : 0;
-        }
-    CHECK(lit > 96 * 64 / 4);
-    CHECK(differ == 0);
-    CHECK(a.ldr.bytes == b.ldr.bytes);
+    check_same_lit_frame(a, b);
     test::require_no_messages(*device, "GPU-culled against CPU-culled views");
 }
 
