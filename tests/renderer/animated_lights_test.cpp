@@ -69,6 +69,20 @@ uint32_t brightest_column(const Image& img) {
     return best;
 }
 
+// The frame of a renderer given `rest` and then posed to `moved` with update_pose (what the tests
+// compare with a fresh render of `moved`); `what` names the case in the no-messages check.
+Image render_posed(rhi::Device& device, renderer::Renderer& r, const scene::Scene& rest, const scene::Scene& moved,
+                   const renderer::CameraView& cam, const char* target_name, const char* what) {
+    r.set_scene(rest);
+    r.update_pose(moved);
+    auto target = device.create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = target_name});
+    r.render(cam, settings(), *target);
+    const Image updated = test::read_image(device, *target);
+    test::require_no_messages(device, what);
+    return updated;
+}
+
 }  // namespace
 
 TEST_CASE("lights on animated nodes: update_pose moves and turns them, equal to a fresh upload of the pose", "[renderer][animation]") {
@@ -83,13 +97,7 @@ TEST_CASE("lights on animated nodes: update_pose moves and turns them, equal to 
     REQUIRE(!fresh.hdr.bytes.empty());
 
     renderer::Renderer r(*device);
-    r.set_scene(rest);
-    r.update_pose(moved);
-    auto target = device->create_texture(
-        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "rig target"});
-    r.render(cam, settings(), *target);
-    const Image updated = test::read_image(*device, *target);
-    test::require_no_messages(*device, "update_pose with lights");
+    const Image updated = render_posed(*device, r, rest, moved, cam, "rig target", "update_pose with lights");
     CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
     CHECK(r.scene()->punctual_lights[0].position.x == Approx(2.0f));
     // The truth from the transforms: the camera looks straight down from (0, 12, 0) with a 45
@@ -147,13 +155,7 @@ TEST_CASE("animation pointers: update_pose rewrites material factors and light i
     const test::Frame sun_moved = test::render_frame(*device, moved_sun, cam, settings(), kW, kH);
     REQUIRE(!fresh.hdr.bytes.empty());
     renderer::Renderer r(*device);
-    r.set_scene(rest);
-    r.update_pose(moved);
-    auto target = device->create_texture(
-        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "pointer target"});
-    r.render(cam, settings(), *target);
-    const Image updated = test::read_image(*device, *target);
-    test::require_no_messages(*device, "update_pose with animation pointers");
+    const Image updated = render_posed(*device, r, rest, moved, cam, "pointer target", "update_pose with animation pointers");
     CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
     CHECK(r.scene()->materials[0].base_color_factor.g == 0.125f);
     // Red and blue albedo are the same in both poses: those channels are equal wherever lit; the
@@ -194,13 +196,7 @@ TEST_CASE("animation pointers: update_pose rewrites a KHR_materials factor, equa
     const test::Frame fresh = test::render_frame(*device, moved, cam, settings(), kW, kH);
     const test::Frame at_rest = test::render_frame(*device, rest, cam, settings(), kW, kH);
     renderer::Renderer r(*device);
-    r.set_scene(rest);
-    r.update_pose(moved);
-    auto target = device->create_texture(
-        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "pointer target"});
-    r.render(cam, settings(), *target);
-    const Image updated = test::read_image(*device, *target);
-    test::require_no_messages(*device, "update_pose with a material extension pointer");
+    const Image updated = render_posed(*device, r, rest, moved, cam, "pointer target", "update_pose with a material extension pointer");
     CHECK(test::compare(fresh.ldr, updated).differing_pixels == 0);
     CHECK(test::compare(at_rest.ldr, updated).differing_pixels > 0);  // the coat changes the image
 }
