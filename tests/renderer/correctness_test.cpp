@@ -128,6 +128,20 @@ void check_unshadowed_plane(const std::string& tag, glm::vec3 light_dir, glm::ve
     CHECK(mad < 0.5);
 }
 
+// A sphere of radius 0.8 seen from z = 3, lit by a sun alone or by a uniform sky of 0.5 alone.
+scene::Scene sphere_under_sun_or_sky(std::string name, const scene::Material& m, bool sun) {
+    scene::Scene s;
+    s.name = std::move(name);
+    add_instance(s, scene::make_uv_sphere(0.8f, 64, 32), m, glm::mat4(1.0f));
+    if (sun)
+        s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -0.5f, -1.0f)), glm::vec3(1.0f), 3.0f, false});
+    else
+        s.environment = uniform_environment(glm::vec3(0.5f));
+    s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
+    scene::compute_bounds(s);
+    return s;
+}
+
 }  // namespace
 
 TEST_CASE("defect 1: a lit plane nothing shades equals E cos(theta)(1-F) albedo/pi at every pixel (no shadow acne)", "[correctness]") {
@@ -487,16 +501,8 @@ TEST_CASE("issue 33: --multiscatter image-only compensates image light only: dir
     // of the energy in one scattering (Kulla and Conty 2017, fig. 2), so the compensation
     // 1 + F0 (1 / E - 1) is above 1.4 wherever the sphere is lit.
     const auto make = [](bool sun) {
-        scene::Scene s;
-        s.name = sun ? "white rough metal, sun" : "white rough metal, sky";
-        add_instance(s, scene::make_uv_sphere(0.8f, 64, 32), material(glm::vec3(1.0f), 1.0f, 1.0f), glm::mat4(1.0f));
-        if (sun)
-            s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -0.5f, -1.0f)), glm::vec3(1.0f), 3.0f, false});
-        else
-            s.environment = uniform_environment(glm::vec3(0.5f));
-        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
-        scene::compute_bounds(s);
-        return s;
+        return sphere_under_sun_or_sky(sun ? "white rough metal, sun" : "white rough metal, sky", material(glm::vec3(1.0f), 1.0f, 1.0f),
+                                       sun);
     };
     constexpr uint32_t kW = 48, kH = 48;
     auto device = test::make_device(test::backend_under_test());
@@ -533,22 +539,13 @@ TEST_CASE("issue 33: --ibl-fresnel roughness and --iridescence-angle view change
     // --iridescence-angle view moves the film's angle from each light's V.H to N.V: the sun's
     // filmed sphere changes; the sky's is bit-identical (image light already uses N.V).
     const auto make = [](bool sun, bool film) {
-        scene::Scene s;
-        s.name = std::string(film ? "filmed" : "black") + " dielectric, " + (sun ? "sun" : "sky");
         scene::Material m = material(glm::vec3(0.0f), 0.0f, 0.1f);
         if (film)
             m.ext = {.used = scene::MaterialExtensions::kIridescence,
                      .iridescence = 1.0f,
                      .iridescence_ior = 1.3f,
                      .iridescence_thickness_max = 400.0f};
-        add_instance(s, scene::make_uv_sphere(0.8f, 64, 32), m, glm::mat4(1.0f));
-        if (sun)
-            s.directional_lights.push_back({glm::normalize(glm::vec3(-0.3f, -0.5f, -1.0f)), glm::vec3(1.0f), 3.0f, false});
-        else
-            s.environment = uniform_environment(glm::vec3(0.5f));
-        s.cameras.push_back(camera_at({0.0f, 0.0f, 3.0f}, {0.0f, 0.0f, 0.0f}));
-        scene::compute_bounds(s);
-        return s;
+        return sphere_under_sun_or_sky(std::string(film ? "filmed" : "black") + " dielectric, " + (sun ? "sun" : "sky"), m, sun);
     };
     constexpr uint32_t kW = 48, kH = 48;
     auto device = test::make_device(test::backend_under_test());
