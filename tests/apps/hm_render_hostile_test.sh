@@ -39,7 +39,8 @@ expect 1 "/dev/full" 10 -- "${small[@]}" --output "$out/a.png" --exr /dev/full
 touch "$out/not-a-dir"
 expect 1 "not-a-dir" 10 -- "${small[@]}" --output "$out/b.png" --exr "$out/not-a-dir/b.exr"
 [ ! -e "$out/b.png" ] || fail "the PNG was left behind when the EXR's directory could not be made"
-ls -A "$out" | grep -q '\.tmp-' && fail "a temporary file was left behind: $(ls -A "$out")"
+left=$(ls -A "$out")
+grep -q '\.tmp-' <<<"$left" && fail "a temporary file was left behind: $(ls -A "$out")"
 # ... and a good run writes both, through a directory it creates.
 "$render" "${small[@]}" --output "$out/new/c.png" --exr "$out/new/deeper/c.exr" >/dev/null
 [ -s "$out/new/c.png" ] && [ -s "$out/new/deeper/c.exr" ] || fail "a good run did not write both outputs"

@@ -12,7 +12,10 @@ rm -rf "$out"; mkdir -p "$out"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 export HM_CACHE_DIR=$out/ibl  # the environment bakes' cache, kept apart from the pipeline cache
 
-"$render" --help | grep -q -- "--no-pipeline-cache" || fail "--help does not mention --no-pipeline-cache"
+# The help is read whole before grep looks at it: under pipefail, "grep -q" closing the pipe
+# early would kill hm_render with SIGPIPE and fail the pipeline though the text is there.
+help=$("$render" --help)
+grep -q -- "--no-pipeline-cache" <<<"$help" || fail "--help does not mention --no-pipeline-cache"
 
 # Files of ours under a directory (Mesa keeps its own shader cache in XDG_CACHE_HOME too).
 files_in() { find "$1" -path '*himalaya*' -type f 2>/dev/null | wc -l; }
