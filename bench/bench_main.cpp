@@ -49,7 +49,8 @@ struct Options {
     Spec stress = {1000, 1000};
     std::vector<Spec> grid = {{10000, 100}};
     // Which grid loops and modes run (a profiler run picks one: bench/run_device.sh's glprofile).
-    std::vector<std::string> grid_impls = {"rhi", "raw", "raw-rhicalls", "raw-rhishader"}, grid_modes = {"per-draw", "instanced"};
+    std::vector<std::string> grid_impls = {"rhi", "raw", "raw-rhicalls", "raw-rhishader", "rhi-nodriver", "raw-nodriver"},
+                             grid_modes = {"per-draw", "instanced"};
     uint32_t warmup = 20, frames = 200, scaling_frames = 60, grid_frames = 100, throughput_frames = 60;
     renderer::Quality throughput_quality = renderer::Quality::High;
     std::vector<std::string> sections = {"scene", "scaling", "grid", "lights", "materials", "throughput", "instances"};
@@ -146,10 +147,16 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .custom("--grid", "I:T,...", "grid micro benchmark cases (per-draw and instanced each)",
                 [&o](const std::string& n, const std::string& v) { o.grid = parse_specs(v, n); })
         .custom("--grid-impls", "LIST",
-                "grid loops, any of rhi,raw,raw-rhicalls,raw-rhishader (default all; the last two: GL per draw only)",
+                "grid loops, any of rhi,raw,raw-rhicalls,raw-rhishader,rhi-nodriver,raw-nodriver (default all; all but the first two: GL "
+                "per draw only; the nodriver pair: GL's entry points as no-op stubs, our own cost alone)",
                 [&o](const std::string& n, const std::string& v) {
-                    o.grid_impls = parse_list<std::string>(
-                        v, n, {{"rhi", "rhi"}, {"raw", "raw"}, {"raw-rhicalls", "raw-rhicalls"}, {"raw-rhishader", "raw-rhishader"}});
+                    o.grid_impls = parse_list<std::string>(v, n,
+                                                           {{"rhi", "rhi"},
+                                                            {"raw", "raw"},
+                                                            {"raw-rhicalls", "raw-rhicalls"},
+                                                            {"raw-rhishader", "raw-rhishader"},
+                                                            {"rhi-nodriver", "rhi-nodriver"},
+                                                            {"raw-nodriver", "raw-nodriver"}});
                 })
         .custom("--grid-modes", "LIST", "grid modes, any of per-draw,instanced (default both)",
                 [&o](const std::string& n, const std::string& v) {
@@ -589,14 +596,16 @@ scene::Scene material_grid(const std::string& feature) {
 }
 
 // rhi_calls: the raw GL loop with the GL backend's entry points (impl "raw-rhicalls"); rhi_shader:
-// also with the shader features of the RHI's translated GLSL (impl "raw-rhishader").
+// also with the shader features of the RHI's translated GLSL (impl "raw-rhishader"); no_driver:
+// GL's entry points as no-op stubs ("rhi-nodriver", "raw-nodriver").
 void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_draw, bool raw, bool rhi_calls = false,
-              bool rhi_shader = false) {
+              bool rhi_shader = false, bool no_driver = false) {
     bench::GridCase c{.instances = spec.instances,
                       .triangles = spec.tris,
                       .per_draw = per_draw,
                       .rhi_calls = rhi_calls,
                       .rhi_shader = rhi_shader,
+                      .no_driver = no_driver,
                       .width = o.sizes.at(0).w,
                       .height = o.sizes.at(0).h,
                       .warmup = o.warmup,
@@ -605,12 +614,14 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
     const std::string backend = rhi::to_string(api);
     const bool vk = api == rhi::Backend::Vulkan;
     const bench::GridResult g = !raw                          ? bench::run_rhi_grid(c, api)
+                                : no_driver                   ? bench::run_raw_stubs(c)
                                 : vk                          ? bench::run_raw_vulkan(c)
                                 : api == rhi::Backend::WebGPU ? bench::run_raw_webgpu(c)
                                                               : bench::run_raw_gl(c);
     Row row{.section = "grid",
             .backend = backend,
-            .impl = !raw         ? "rhi"
+            .impl = no_driver    ? (raw ? "raw-nodriver" : "rhi-nodriver")
+                    : !raw       ? "rhi"
                     : rhi_shader ? "raw-rhishader"
                     : rhi_calls  ? "raw-rhicalls"
                                  : "raw",
@@ -638,6 +649,30 @@ void run_grid(const Options& o, Csv& csv, rhi::Backend api, Spec spec, bool per_
         const bench::Summary rec = summarize(g.record_ms), sub = summarize(submit_ms);
         std::printf("    record     cpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n    submit     cpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n",
                     rec.median, rec.p10, rec.p90, sub.median, sub.p10, sub.p90);
+    }
+    if (no_driver) {
+        // Our own cost per draw: cpu / draws (the record and the replay apart for the RHI), and the
+        // stubbed GL calls the replay made per frame.
+        const double per = 1e6 / double(std::max(1u, g.draws));
+        std::printf("    per draw   %8.1f ns", row.cpu.median * per);
+        if (!g.record_ms.empty()) {
+            std::vector<double> submit_ms(g.cpu_ms.size());
+            for (size_t i = 0; i < submit_ms.size(); ++i) submit_ms[i] = g.cpu_ms[i] - g.record_ms[i];
+            std::printf(" (record %.1f ns, replay + submit %.1f ns)", summarize(g.record_ms).median * per,
+                        summarize(submit_ms).median * per);
+        }
+        std::printf("\n");
+        // The stubbed GL calls per draw (those made at least once a draw) and the rest per frame.
+        if (!g.calls_per_frame.empty()) {
+            double other = 0;
+            std::printf("    calls per draw:");
+            for (const auto& [name, n] : g.calls_per_frame)
+                if (n >= g.draws)
+                    std::printf(" %s %.2f", name.c_str(), n / g.draws);
+                else
+                    other += n;
+            std::printf("; other calls per frame: %.0f\n", other);
+        }
     }
     std::fflush(stdout);
 }
@@ -742,6 +777,9 @@ int main(int argc, char** argv) {
                                     guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, true); });
                                 if (raw && per_draw && api == rhi::Backend::GL && has(o.grid_impls, "raw-rhishader"))
                                     guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, true, true); });
+                                // And both without the driver: GL's entry points as no-op stubs.
+                                if (per_draw && api == rhi::Backend::GL && has(o.grid_impls, raw ? "raw-nodriver" : "rhi-nodriver"))
+                                    guarded(backend + " grid", [&] { run_grid(o, csv, api, sp, per_draw, raw, false, false, true); });
                             }
                     }
         }

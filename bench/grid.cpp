@@ -7,8 +7,11 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include <GL/glcorearb.h>
+
 #include "hm/rhi/device.h"
 #include "hm/rhi/shader_compiler.h"
+#include "hm/rhi_gl/gl_device.h"
 #include "hm/scene/builtin_scenes.h"
 
 namespace hm::bench {
@@ -114,6 +117,10 @@ GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
     pd.depth_format = Format::D32F;
     pd.name = "grid";
     auto pipe = dev->create_graphics_pipeline(pd);
+    if (c.no_driver) {
+        if (backend != Backend::GL) throw std::runtime_error("the no-driver grid is GL only");
+        gl::set_stubbed_frame_calls(*dev, true);
+    }
 
     const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
     const uint32_t index_count = uint32_t(g.indices.size());
@@ -157,7 +164,59 @@ GridResult run_rhi_grid(const GridCase& c, rhi::Backend backend) {
         r.gpu_ms.push_back(timers.empty() ? 0.0 : timers.front().ms);
         r.gpu_wall_clock = !timers.empty() && timers.front().source == TimerSource::WallClockFinish;
     }
+    if (c.no_driver) {
+        for (const auto& [name, n] : gl::stubbed_calls()) r.calls_per_frame.emplace_back(name, double(n) / (c.warmup + c.frames));
+        gl::set_stubbed_frame_calls(*dev, false);
+    }
     for (const auto& m : dev->take_messages()) std::fprintf(stderr, "rhi grid: message: %s\n", m.text.c_str());
+    return r;
+}
+
+GridResult run_raw_stubs(const GridCase& c) {
+    using clock = std::chrono::steady_clock;
+    // The stubs are functions of the GL backend; no context is needed to call them.
+    auto stub = [](const char* name) {
+        void* p = gl::stub_proc_address(name);
+        if (!p) throw std::runtime_error(std::string("the GL backend has no stub for ") + name);
+        return p;
+    };
+    const auto bind_framebuffer = reinterpret_cast<PFNGLBINDFRAMEBUFFERPROC>(stub("glBindFramebuffer"));
+    const auto clear = reinterpret_cast<PFNGLCLEARNAMEDFRAMEBUFFERFVPROC>(stub("glClearNamedFramebufferfv"));
+    const auto use_program = reinterpret_cast<PFNGLUSEPROGRAMPROC>(stub("glUseProgram"));
+    const auto bind_vao = reinterpret_cast<PFNGLBINDVERTEXARRAYPROC>(stub("glBindVertexArray"));
+    const auto bind_range = reinterpret_cast<PFNGLBINDBUFFERRANGEPROC>(stub("glBindBufferRange"));
+    const auto matrix = reinterpret_cast<PFNGLPROGRAMUNIFORMMATRIX4FVPROC>(stub("glProgramUniformMatrix4fv"));
+    const auto uniform = reinterpret_cast<PFNGLPROGRAMUNIFORM4UIVPROC>(stub("glProgramUniform4uiv"));
+    const auto draw =
+        reinterpret_cast<PFNGLDRAWELEMENTSINSTANCEDBASEVERTEXBASEINSTANCEPROC>(stub("glDrawElementsInstancedBaseVertexBaseInstance"));
+    const GridGeometry g = make_grid(1, c.triangles);
+    const auto index_count = GLsizei(g.indices.size());
+    const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, clear_color[4] = {0.1f, 0.1f, 0.1f, 1};
+    GridResult r;
+    r.device = "GL entry-point stubs (no driver)";
+    r.draws = c.per_draw ? c.instances : 1;
+    r.triangles = uint64_t(index_count / 3) * c.instances;
+    const GLuint program = 1, fbo = 1;
+    for (uint32_t f = 0; f < c.warmup + c.frames; ++f) {
+        const auto t0 = clock::now();
+        bind_framebuffer(GL_FRAMEBUFFER, fbo);
+        clear(fbo, GL_COLOR, 0, clear_color);
+        use_program(program);
+        bind_vao(1);
+        bind_range(GL_SHADER_STORAGE_BUFFER, 0, 1, 0, 16);
+        matrix(program, 0, 1, GL_FALSE, identity);
+        for (uint32_t i = 0; i < c.instances; ++i) {
+            const GLuint pc[4] = {i, 0, 0, 0};
+            uniform(program, 1, 1, pc);
+            draw(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr, 1, 0, 0);
+        }
+        const auto t1 = clock::now();
+        if (f < c.warmup) continue;
+        const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+        r.cpu_ms.push_back(ms);
+        r.frame_ms.push_back(ms);
+        r.gpu_ms.push_back(0.0);
+    }
     return r;
 }
 

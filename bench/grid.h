@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hm/rhi/types.h"
@@ -34,6 +35,10 @@ struct GridCase {
     // grid shader: the instance index through ARB_shader_draw_parameters' gl_BaseInstanceARB, and
     // the push constants as one uniform struct (impl "raw-rhishader").
     bool rhi_shader = false;
+    // GL only (issue 34): the driver taken out. The RHI loop runs with the GL backend's frame entry
+    // points as no-op stubs (gl::set_stubbed_frame_calls), the raw loop calls the same stubs
+    // (impls "rhi-nodriver" / "raw-nodriver"): what remains is our own record-and-replay cost.
+    bool no_driver = false;
     uint32_t width = 1920, height = 1080;
     uint32_t warmup = 20, frames = 100;
     rhi::DeviceDesc device{.gl_context = rhi::GlContext::Egl};  // adapter (device-name substring) and GL context; the backend is the run's
@@ -50,6 +55,8 @@ struct GridResult {
     bool gpu_wall_clock = false;   // GL on a software rasterizer: wall clock around glFinish
     uint32_t draws = 0;            // draw calls per frame
     uint64_t triangles = 0;        // per frame
+    // no_driver: the stubs' calls per frame, by entry point (the RHI's replay against the raw loop's).
+    std::vector<std::pair<std::string, double>> calls_per_frame;
 };
 
 // GLSL 4.60 for Vulkan / the RHI (compiled to SPIR-V by the project's glslang front end).
@@ -61,6 +68,8 @@ extern const char* const kGridFragmentGl;
 
 GridResult run_raw_vulkan(const GridCase& c);
 GridResult run_raw_gl(const GridCase& c);
+// The raw loop of GridCase::no_driver: raw-rhicalls' calls, made to the GL backend's stubs.
+GridResult run_raw_stubs(const GridCase& c);
 // Built where the WebGPU backend is (HM_HAVE_WEBGPU); elsewhere it throws, saying so.
 GridResult run_raw_webgpu(const GridCase& c);
 // `backend` Null isolates the validation layer's own cost per call (the null backend does

@@ -20,8 +20,9 @@
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
 #   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
-#   glprofile   glprofile.txt: perf samples of the GL grid per draw, RHI and raw-rhicalls (issue 34; perf is
-#               carried only when collect.sh ran with HM_PERF=1, else the stage says so)
+#   glprofile   glprofile.txt: perf samples of the GL grid per draw, RHI, raw-rhicalls and rhi-nodriver (the
+#               RHI with GL's entry points as no-op stubs: our own code alone) (issue 34; perf is carried only
+#               when collect.sh ran with HM_PERF=1, else the stage says so)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
 #   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
@@ -88,12 +89,13 @@ fi
 # glprofile (issue 34): perf (carried by bench/collect.sh with HM_PERF=1) samples the GL grid per
 # draw, once through the RHI and once as the raw loop with the backend's own calls, so the
 # difference between the two (RHI record and replay, against the same GL calls) is named by
-# function: glprofile.txt, per DSO and per symbol.
+# function: glprofile.txt, per DSO and per symbol; and once through the RHI with the driver stubbed
+# out (rhi-nodriver), which profiles our record and replay alone.
 if [[ $stages == *" glprofile "* ]]; then
   if [ -z "${HM_PERF:-}" ]; then
     echo "glprofile: no perf carried (HM_PERF=1 bash bench/collect.sh ...): stage not run" | tee "$OUT/glprofile.txt"
   else
-    for impl in rhi raw-rhicalls; do
+    for impl in rhi raw-rhicalls rhi-nodriver; do
       {
         echo "== perf record -F 2999 -g: hm_bench_release --backends gl --sections grid --grid-impls $impl --grid-modes per-draw"
         timeout $(budget 60) $HM_PERF record -F 2999 -g -o /tmp/glprofile-$impl.data -- $R --backends gl --sections grid \
@@ -107,7 +109,7 @@ if [[ $stages == *" glprofile "* ]]; then
         $HM_PERF report -i /tmp/glprofile-$impl.data --stdio --children --dsos hm_bench_release --sort sym -g none 2>/dev/null | grep -v '^#' | grep -v '^$' | head -40
       } >> "$OUT/glprofile.txt" 2>&1
     done
-    grep -E "^==|^grid|record|submit|exit" "$OUT/glprofile.txt"
+    grep -E "^==|^grid|record|submit|per draw|exit" "$OUT/glprofile.txt"
   fi
   stage_done glprofile
 fi

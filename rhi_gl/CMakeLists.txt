@@ -10,6 +10,7 @@ add_library(hm_rhi_gl STATIC
   src/gl_resources.cpp
   src/gl_commands.cpp
   src/gl_swapchain.cpp
+  src/gl_stubs.cpp
   src/gl_device.cpp)
 target_include_directories(hm_rhi_gl PUBLIC include)
 target_link_libraries(hm_rhi_gl PUBLIC hm_rhi PRIVATE spirv-cross-glsl spirv-cross-core PkgConfig::EGL ${CMAKE_DL_LIBS})

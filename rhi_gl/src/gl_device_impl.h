@@ -114,6 +114,9 @@ public:
     void defer(std::function<void()> destroy);
 
 private:
+    // Swaps the frame's entry points for counting stubs and back (gl_stubs.cpp).
+    friend void set_stubbed_frame_calls(rhi::Device& device, bool on);
+
     struct Readback {
         GLuint buffer = 0;
         size_t size = 0;
@@ -136,6 +139,7 @@ private:
     rhi::DeviceDesc desc_;
     std::unique_ptr<Context> context_;
     GlApi gl_;
+    std::unique_ptr<GlApi> unstubbed_gl_;  // the real entry points while set_stubbed_frame_calls is on
     GlLimits limits_;
     rhi::DeviceInfo info_;
     bool validation_ = false;
