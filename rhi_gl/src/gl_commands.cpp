@@ -89,8 +89,9 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
         // entry are skipped below).
         s.bound_groups = {};
         s.groups_for = &p;
+        s.groups_dirty = true;
     }
-    for (uint32_t set = 0; set < p.layout().groups.size(); ++set) {
+    for (uint32_t set = 0; s.groups_dirty && set < p.layout().groups.size(); ++set) {
         const GlBindGroup* g = groups[set];
         if (!g || !p.layout().groups[set] || s.bound_groups[set] == g) continue;
         s.bound_groups[set] = g;
@@ -127,10 +128,15 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
             }
         }
     }
-    if (p.has_push_constants() && (s.push_dirty || s.push_synced != &p)) {
-        p.sync_push_constants(gl, s.push.data());
+    s.groups_dirty = false;
+    if (p.has_push_constants() && (s.push_first < s.push_end || s.push_synced != &p)) {
+        if (s.push_synced == &p)
+            p.sync_push_constants(gl, s.push.data(), s.push_first, s.push_end);
+        else
+            p.sync_push_constants(gl, s.push.data());
         s.push_synced = &p;
-        s.push_dirty = false;
+        s.push_first = rhi::kMaxPushConstantBytes;
+        s.push_end = 0;
     }
     if (p.base_instance_location() >= 0 && (s.base_instance_program != p.program() || s.base_instance != GLint(first_instance))) {
         gl.ProgramUniform1i(p.program(), p.base_instance_location(), static_cast<GLint>(first_instance));
@@ -179,10 +185,21 @@ void GlCommandList::do_set_bind_group(uint32_t index, const rhi::BindGroup& grou
 }
 
 void GlCommandList::do_push_constants(const void* data, uint32_t size, uint32_t offset) {
-    const auto at = uint32_t(stream_.push_bytes.size());
-    const auto* bytes = static_cast<const std::byte*>(data);
-    stream_.push_bytes.insert(stream_.push_bytes.end(), bytes, bytes + size);
-    record(Op::push_constants).push = {at, size, offset};
+    // The validation layer keeps offset + size within kMaxPushConstantBytes (128), so both fit 16 bits.
+    Command::Push& push = record(Op::push_constants).push;
+    push.offset = uint16_t(offset);
+    push.size = uint16_t(size);
+    if (size == kInlinePushBytes) {  // the usual size: a copy the compiler inlines
+        std::memcpy(push.bytes, data, kInlinePushBytes);
+        return;
+    }
+    if (size < kInlinePushBytes) {
+        std::memcpy(push.bytes, data, size);
+        return;
+    }
+    push.at = uint32_t(stream_.push_bytes.size());
+    stream_.push_bytes.resize(stream_.push_bytes.size() + size);
+    std::memcpy(stream_.push_bytes.data() + push.at, data, size);
 }
 
 void GlCommandList::do_set_vertex_buffer(uint32_t slot, const rhi::Buffer& buffer, uint64_t offset) {
@@ -377,11 +394,20 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             gl.Scissor(c.scissor.x, c.scissor.y, static_cast<GLsizei>(c.scissor.w), static_cast<GLsizei>(c.scissor.h));
             break;
         case Op::set_pipeline: s.pipelines[bind_point(c.pipeline->is_compute())] = c.pipeline; break;
-        case Op::set_bind_group: s.groups[c.group.point][c.group.index] = c.group.group; break;
-        case Op::push_constants:
-            std::memcpy(s.push.data() + c.push.offset, stream_.push_bytes.data() + c.push.at, c.push.size);
-            s.push_dirty = true;
+        case Op::set_bind_group:
+            s.groups[c.group.point][c.group.index] = c.group.group;
+            s.groups_dirty = true;
             break;
+        case Op::push_constants: {
+            const Command::Push& p = c.push;
+            if (p.size == kInlinePushBytes)  // the usual size: a copy the compiler inlines
+                std::memcpy(s.push.data() + p.offset, p.bytes, kInlinePushBytes);
+            else
+                std::memcpy(s.push.data() + p.offset, p.data(stream_.push_bytes), p.size);
+            s.push_first = std::min<uint32_t>(s.push_first, p.offset);
+            s.push_end = std::max<uint32_t>(s.push_end, p.offset + p.size);
+            break;
+        }
         case Op::set_vertex_buffer:
             s.vertex_buffers[c.vertex.slot] = {c.vertex.buffer, static_cast<GLintptr>(c.vertex.offset)};
             s.vertex_dirty = true;
@@ -491,9 +517,13 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
 
 void GlCommandList::execute() {
     ReplayState s;
-    for (const Command& c : stream_.commands) {
-        run(c, s);
-        if (device_.validating()) device_.check_errors(op_name(c.op));
+    if (device_.validating()) {
+        for (const Command& c : stream_.commands) {
+            run(c, s);
+            device_.check_errors(op_name(c.op));
+        }
+    } else {
+        for (const Command& c : stream_.commands) run(c, s);
     }
     stream_.clear();
 }

@@ -32,8 +32,12 @@ enum class Op : uint8_t {
 // The RHI call of each op (its name), named in glGetError messages.
 const char* op_name(Op op);
 
+// Push-constant writes up to this size travel inside their Command (the per-draw constants of
+// a renderer are a few words); larger ones in CommandStream::push_bytes.
+constexpr uint32_t kInlinePushBytes = 16;
+
 // One recorded command: an op and its arguments (32 bytes). Names, render-pass descs and
-// push-constant bytes live in the stream's side arrays; `Index::at` points there.
+// large push-constant writes live in the stream's side arrays; `Index::at` points there.
 struct Command {
     struct Index {
         uint32_t at;
@@ -50,7 +54,10 @@ struct Command {
         uint32_t point, index;
     };
     struct Push {
-        uint32_t at, size, offset;
+        uint16_t offset, size;
+        uint32_t at;                        // in push_bytes, when size > kInlinePushBytes
+        std::byte bytes[kInlinePushBytes];  // else here
+        const std::byte* data(const std::vector<std::byte>& side) const { return size > kInlinePushBytes ? side.data() + at : bytes; }
     };
     struct Vertex {
         uint64_t offset;
@@ -88,6 +95,7 @@ struct Command {
         Read read;
     };
 };
+static_assert(sizeof(Command) == 32, "a Command is two to a cache line");
 
 // What a command list records into. The device keeps spare streams so that their arrays'
 // capacity is reused frame after frame.
@@ -137,6 +145,9 @@ struct ReplayState {
     // while groups_for (whose slot table placed them) stays the pipeline in use.
     const GlPipeline* groups_for = nullptr;
     std::array<const GlBindGroup*, rhi::kMaxBindGroups> bound_groups{};
+    // False while bound_groups holds every group of groups_for's bind point (no set_bind_group
+    // since): a draw then walks no group.
+    bool groups_dirty = true;
     // What GL's binding points hold, as far as this replay set them (slots past the arrays are
     // always set): an entry equal to it is not bound again. Materials share textures, and
     // every pipeline change rebinds its groups, so most rebinds repeat what is there.
@@ -168,8 +179,10 @@ struct ReplayState {
     const GlPipeline* vertex_for = nullptr;
     bool vertex_dirty = true;
     std::array<std::byte, rhi::kMaxPushConstantBytes> push{};
-    bool push_dirty = true;
-    const GlPipeline* push_synced = nullptr;  // whose uniforms hold `push` unless push_dirty
+    // The bytes of `push` written since the last sync, [push_first, push_end) (empty when
+    // push_first >= push_end): only members overlapping them are compared at the next draw.
+    uint32_t push_first = 0, push_end = rhi::kMaxPushConstantBytes;
+    const GlPipeline* push_synced = nullptr;  // whose uniforms hold `push` outside that range
     GLuint draw_indirect_buffer = 0;          // in GL_DRAW_INDIRECT_BUFFER
     GLuint dispatch_indirect_buffer = 0;      // in GL_DISPATCH_INDIRECT_BUFFER
     GLuint parameter_buffer = 0;              // in GL_PARAMETER_BUFFER
@@ -186,6 +199,7 @@ struct ReplayState {
     // A pass begins: bindings made in an earlier pass are not relied on.
     void forget_bindings() {
         groups_for = nullptr;
+        groups_dirty = true;
         vertex_for = nullptr;
         vertex_dirty = true;
     }

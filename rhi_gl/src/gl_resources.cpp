@@ -266,7 +266,7 @@ void GlPipeline::find_push_uniforms(const GlApi& gl, const std::vector<const Tra
                                                              "' ends at byte " + std::to_string(m.offset + m.extent()) + ", past the " +
                                                              std::to_string(rhi::kMaxPushConstantBytes) + "-byte push-constant range");
             const GLint location = gl.GetUniformLocation(program_, m.name.c_str());
-            if (location >= 0) push_uniforms_.push_back({location, m});  // -1: unused, the compiler removed it
+            if (location >= 0) push_uniforms_.push_back({location, m.offset, m.extent(), m});  // -1: unused, the compiler removed it
         }
     }
 }
@@ -330,15 +330,32 @@ void set_push_uniform(const GlApi& gl, GLuint program, GLint location, const Pus
     }
 }
 
+// Copies `n` bytes (a multiple of 4, as every push-constant member's extent) from `now` into
+// `held` and says whether they differed: a word loop the compiler keeps inline, where memcmp and
+// memcpy of a run-time size are library calls.
+bool update_words(std::byte* held, const std::byte* now, uint32_t n) {
+    bool changed = false;
+    for (uint32_t i = 0; i < n; i += 4) {
+        uint32_t x, y;
+        std::memcpy(&x, held + i, 4);
+        std::memcpy(&y, now + i, 4);
+        if (x != y) {
+            std::memcpy(held + i, &y, 4);
+            changed = true;
+        }
+    }
+    return changed;
+}
+
 }  // namespace
 
-void GlPipeline::sync_push_constants(const GlApi& gl, const std::byte* push) const {
+void GlPipeline::sync_push_constants(const GlApi& gl, const std::byte* push, uint32_t first, uint32_t end) const {
+    const bool known = push_held_known_;
+    if (!known) first = 0, end = rhi::kMaxPushConstantBytes;
     for (const PushUniform& u : push_uniforms_) {
-        const PushMember& m = u.member;
-        const uint32_t extent = m.extent();
-        if (push_held_known_ && std::memcmp(push_held_.data() + m.offset, push + m.offset, extent) == 0) continue;
-        set_push_uniform(gl, program_, u.location, m, push + m.offset);
-        std::memcpy(push_held_.data() + m.offset, push + m.offset, extent);
+        if (u.offset >= end || u.offset + u.extent <= first) continue;
+        if (!update_words(push_held_.data() + u.offset, push + u.offset, u.extent) && known) continue;
+        set_push_uniform(gl, program_, u.location, u.member, push + u.offset);
     }
     push_held_known_ = true;
 }

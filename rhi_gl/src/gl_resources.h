@@ -144,12 +144,15 @@ public:
     bool writes_storage() const { return writes_storage_; }
     bool has_push_constants() const { return !push_uniforms_.empty(); }
     // Makes the program's push-constant uniforms hold `push` (rhi::kMaxPushConstantBytes bytes):
-    // one glProgramUniform* for each member whose bytes differ from what the program holds.
-    void sync_push_constants(const GlApi& gl, const std::byte* push) const;
+    // one glProgramUniform* for each member whose bytes differ from what the program holds. Only
+    // members that overlap [first, end) can have changed since the last sync (the replay tracks
+    // the bytes push_constants wrote); the rest are not compared.
+    void sync_push_constants(const GlApi& gl, const std::byte* push, uint32_t first = 0, uint32_t end = rhi::kMaxPushConstantBytes) const;
 
 private:
     struct PushUniform {
         GLint location = -1;
+        uint32_t offset = 0, extent = 0;  // member.offset, member.extent(), computed once
         PushMember member;
     };
     void build_slots(GlDevice& device);

@@ -379,6 +379,53 @@ TEST_CASE("reverse-Z depth with GREATER, then EQUAL", "[conformance]") {
     CHECK(img.channel(44, 32, 1) == 0.0f);
 }
 
+// Issue 34: the GL replay compares only the members a push_constants call wrote; the rest of the
+// block must stay as the last draw saw it, and a write of unchanged values must still hold.
+TEST_CASE("push constants written in part keep the rest of the block from draw to draw", "[conformance]") {
+    auto d = test::make_device(test::backend_under_test());
+    auto vs = test::load_shader(*d, "color.vert");
+    auto fs = test::load_shader(*d, "color.frag");
+    auto pipeline = d->create_graphics_pipeline(color_pipeline_desc(*vs, fs.get(), rhi::Format::RGBA8));
+    // A white quad 16 pixels wide, moved to a quadrant's centre by offset_depth.xy.
+    const std::vector<ColorVertex> quad = {{-0.25f, -0.25f, 1, 1, 1}, {0.25f, -0.25f, 1, 1, 1}, {0.25f, 0.25f, 1, 1, 1},
+                                           {-0.25f, -0.25f, 1, 1, 1}, {0.25f, 0.25f, 1, 1, 1},  {-0.25f, 0.25f, 1, 1, 1}};
+    auto vb = make_vertex_buffer(*d, quad);
+    auto target =
+        d->create_texture({.format = rhi::Format::RGBA8, .width = 64, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "target"});
+    const std::array<float, 4> top_left = {-0.5f, -0.5f, 0.5f, 0}, top_right = {0.5f, -0.5f, 0.5f, 0}, bottom_left = {-0.5f, 0.5f, 0.5f, 0},
+                               bottom_right = {0.5f, 0.5f, 0.5f, 0};
+    const std::array<float, 4> red = {1, 0, 0, 1}, green = {0, 1, 0, 1};
+    auto cmd = d->begin_commands();
+    cmd->begin_render_pass({.colors = {{.texture = target.get(), .clear = {0, 0, 0, 1}}}, .name = "partial push"});
+    cmd->set_pipeline(*pipeline);
+    cmd->set_vertex_buffer(0, *vb);
+    Push push;
+    std::memcpy(push.offset_depth, top_left.data(), 16);
+    std::memcpy(push.tint, red.data(), 16);
+    cmd->push_constants(&push, sizeof(push));
+    cmd->draw(6);                                  // top left, red
+    cmd->push_constants(top_right.data(), 16, 0);  // the offset alone
+    cmd->draw(6);                                  // top right, still red
+    cmd->push_constants(green.data(), 16, 16);     // the tint alone, no draw
+    cmd->push_constants(bottom_left.data(), 16, 0);
+    cmd->draw(6);  // bottom left, green
+    cmd->push_constants(bottom_right.data(), 16, 0);
+    cmd->push_constants(green.data(), 16, 16);  // the tint it already has
+    cmd->draw(6);                               // bottom right, green
+    cmd->end_render_pass();
+    d->submit(*cmd);
+    const Image img = test::read_image(*d, *target);
+    const auto rgb = [&](uint32_t x, uint32_t y) {
+        return std::array<float, 3>{img.channel(x, y, 0), img.channel(x, y, 1), img.channel(x, y, 2)};
+    };
+    CHECK(rgb(16, 16) == std::array<float, 3>{1, 0, 0});
+    CHECK(rgb(48, 16) == std::array<float, 3>{1, 0, 0});
+    CHECK(rgb(16, 48) == std::array<float, 3>{0, 1, 0});
+    CHECK(rgb(48, 48) == std::array<float, 3>{0, 1, 0});
+    CHECK(rgb(32, 32) == std::array<float, 3>{0, 0, 0});
+    test::require_no_messages(*d, test::backend_under_test().name);
+}
+
 TEST_CASE("depth-only pipeline without a fragment shader", "[conformance]") {
     Image img = test::render_parity("depth-only", [](rhi::Device& d) {
         auto vs = test::load_shader(d, "depth_only.vert");
