@@ -1,7 +1,8 @@
 // Command recording: passes with automatic layout transitions, state binding, draws, timers.
 //
-// Layouts are tracked on each texture as commands are *recorded*, so command lists must be
-// submitted in the order they were recorded (the usual one-list-per-frame pattern does this).
+// Layouts follow the RHI's one state tracker (rhi::Texture::state/transition), kept on each texture
+// as commands are *recorded*, so command lists must be submitted in the order they were recorded
+// (the usual one-list-per-frame pattern does this).
 #include <algorithm>
 
 #include "vk_internal.h"
@@ -24,37 +25,39 @@ VkAttachmentStoreOp to_vk(rhi::StoreOp op) {
 
 }  // namespace
 
+VkImageLayout vk_layout(const VulkanTexture& t, rhi::TextureAccess a) {
+    switch (a) {
+        case rhi::TextureAccess::Undefined: return VK_IMAGE_LAYOUT_UNDEFINED;
+        case rhi::TextureAccess::Sampled: return VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+        case rhi::TextureAccess::Attachment:
+            return (t.aspect() & VK_IMAGE_ASPECT_DEPTH_BIT) ? VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL
+                                                            : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        case rhi::TextureAccess::Storage: return VK_IMAGE_LAYOUT_GENERAL;
+        case rhi::TextureAccess::CopySrc: return VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+        case rhi::TextureAccess::CopyDst: return VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+        case rhi::TextureAccess::Present: return VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    }
+    return VK_IMAGE_LAYOUT_UNDEFINED;
+}
+
+// The layer above's tracker (rhi::Texture::transition) says what changes; this turns each change
+// into an image barrier.
 void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& t, uint32_t mip, uint32_t mip_count, uint32_t layer,
-                    uint32_t layer_count, VkImageLayout new_layout) {
-    auto barrier = [&](VkImageLayout old_layout, uint32_t m, uint32_t mc, uint32_t l, uint32_t lc) {
+                    uint32_t layer_count, rhi::TextureAccess to) {
+    t.transition(mip, mip_count, layer, layer_count, to, [&](rhi::TextureAccess from, uint32_t m, uint32_t mc, uint32_t l, uint32_t lc) {
         VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
         b.srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
         b.srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT;
         b.dstStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
         b.dstAccessMask = VK_ACCESS_2_MEMORY_READ_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT;
-        b.oldLayout = old_layout;
-        b.newLayout = new_layout;
+        b.oldLayout = vk_layout(t, from);
+        b.newLayout = vk_layout(t, to);
         b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
         b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
         b.image = t.image();
         b.subresourceRange = {t.aspect(), m, mc, l, lc};
         out.push_back(b);
-    };
-    // One barrier for the whole range when it is uniform (the common case), else one per
-    // subresource that actually changes.
-    const VkImageLayout first = t.layout(mip, layer);
-    bool uniform = true;
-    for (uint32_t m = mip; m < mip + mip_count; ++m)
-        for (uint32_t l = layer; l < layer + layer_count; ++l) uniform = uniform && t.layout(m, l) == first;
-    if (uniform) {
-        if (first != new_layout) barrier(first, mip, mip_count, layer, layer_count);
-    } else {
-        for (uint32_t m = mip; m < mip + mip_count; ++m)
-            for (uint32_t l = layer; l < layer + layer_count; ++l)
-                if (t.layout(m, l) != new_layout) barrier(t.layout(m, l), m, 1, l, 1);
-    }
-    for (uint32_t m = mip; m < mip + mip_count; ++m)
-        for (uint32_t l = layer; l < layer + layer_count; ++l) t.set_layout(m, l, new_layout);
+    });
 }
 
 void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images) {
@@ -101,21 +104,19 @@ void VulkanCommandList::do_begin_render_pass(const rhi::RenderPassDesc& desc) {
     std::vector<VkImageMemoryBarrier2> barriers;
     for (const rhi::Texture* s : desc.sampled) {
         const auto& t = static_cast<const VulkanTexture&>(*s);
-        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, rhi::TextureAccess::Sampled);
     }
     emit_barriers(cmd(), barriers);
     barriers.clear();
     for (size_t i = 0; i < colors.size(); ++i) {
-        add_transition(barriers, *colors[i], desc.colors[i].mip, 1, desc.colors[i].layer, 1, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        add_transition(barriers, *colors[i], desc.colors[i].mip, 1, desc.colors[i].layer, 1, rhi::TextureAccess::Attachment);
     }
-    if (depth) add_transition(barriers, *depth, 0, 1, desc.depth->layer, 1, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+    if (depth) add_transition(barriers, *depth, 0, 1, desc.depth->layer, 1, rhi::TextureAccess::Attachment);
     // Resolve targets are written at the end of rendering, in the attachment layouts.
     for (const auto& c : desc.colors)
-        if (c.resolve)
-            add_transition(barriers, static_cast<const VulkanTexture&>(*c.resolve), 0, 1, 0, 1, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+        if (c.resolve) add_transition(barriers, static_cast<const VulkanTexture&>(*c.resolve), 0, 1, 0, 1, rhi::TextureAccess::Attachment);
     if (depth && desc.depth->resolve)
-        add_transition(barriers, static_cast<const VulkanTexture&>(*desc.depth->resolve), 0, 1, 0, 1,
-                       VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL);
+        add_transition(barriers, static_cast<const VulkanTexture&>(*desc.depth->resolve), 0, 1, 0, 1, rhi::TextureAccess::Attachment);
     if (!barriers.empty()) emit_barriers(cmd(), barriers);
 
     std::vector<VkRenderingAttachmentInfo> color_infos;
@@ -172,13 +173,13 @@ void VulkanCommandList::do_begin_compute_pass(const rhi::ComputePassDesc& desc) 
     std::vector<VkImageMemoryBarrier2> barriers;
     for (const rhi::Texture* s : desc.sampled) {
         const auto& t = static_cast<const VulkanTexture&>(*s);
-        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, rhi::TextureAccess::Sampled);
     }
     emit_barriers(cmd(), barriers);
     barriers.clear();
     for (const rhi::Texture* s : desc.storage) {
         const auto& t = static_cast<const VulkanTexture&>(*s);
-        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, VK_IMAGE_LAYOUT_GENERAL);
+        add_transition(barriers, t, 0, t.desc().mips, 0, t.desc().layers, rhi::TextureAccess::Storage);
     }
     if (!barriers.empty()) emit_barriers(cmd(), barriers);
     pipeline_ = nullptr;
@@ -326,9 +327,9 @@ void VulkanCommandList::do_read_texture(const rhi::Texture& texture, uint32_t mi
     const uint64_t bytes = rhi::image_bytes(t.desc().format, t.width(mip), t.height(mip));
     rec_->readbacks.push_back(
         std::make_unique<RawBuffer>(device_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, t.name() + " (readback)"));
-    const VkImageLayout before = t.layout(mip, layer);
+    const rhi::TextureAccess before = t.state(mip, layer);
     std::vector<VkImageMemoryBarrier2> barriers;
-    add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    add_transition(barriers, t, mip, 1, layer, 1, rhi::TextureAccess::CopySrc);
     emit_barriers(cmd(), barriers);
     VkBufferImageCopy region{};
     region.imageSubresource = {t.aspect(), mip, layer, 1};
@@ -337,7 +338,7 @@ void VulkanCommandList::do_read_texture(const rhi::Texture& texture, uint32_t mi
     // Back to where it was, so the layouts later commands assume stay true; the copy's write
     // reaches the host through the fence (a host-visible, coherent readback buffer).
     barriers.clear();
-    if (before != VK_IMAGE_LAYOUT_UNDEFINED) add_transition(barriers, t, mip, 1, layer, 1, before);
+    if (before != rhi::TextureAccess::Undefined) add_transition(barriers, t, mip, 1, layer, 1, before);
     emit_barriers(cmd(), barriers);
 }
 

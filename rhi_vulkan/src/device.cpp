@@ -768,7 +768,7 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
     std::unique_ptr<rhi::Texture> scratch_texture;
     if (cube_blit_refresh_ && t.desc().type == rhi::TextureType::Cube) {
         bool others = true;
-        for (uint32_t f = 0; f < 6; ++f) others = others && (f == layer || t.layout(mip, f) == VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        for (uint32_t f = 0; f < 6; ++f) others = others && (f == layer || t.state(mip, f) == rhi::TextureAccess::Sampled);
         if (others)
             scratch_texture = create_texture({.type = rhi::TextureType::Tex2DArray,
                                               .format = t.desc().format,
@@ -779,12 +779,12 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
     }
     immediate([&](VkCommandBuffer cmd) {
         std::vector<VkImageMemoryBarrier2> barriers;
-        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        add_transition(barriers, t, mip, 1, layer, 1, rhi::TextureAccess::CopyDst);
         emit_barriers(cmd, barriers);
         VkBufferImageCopy region = copy_region(t, mip, layer);
         vkCmdCopyBufferToImage(cmd, staging.handle(), t.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
         barriers.clear();
-        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        add_transition(barriers, t, mip, 1, layer, 1, rhi::TextureAccess::Sampled);
         emit_barriers(cmd, barriers);
         // SwiftShader derives the cross-face border texels that seamless cube filtering reads
         // only when a draw or a blit reads the image (its Renderer and Image::blitTo call
@@ -795,8 +795,8 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
         if (scratch_texture) {
             auto& scratch = static_cast<VulkanTexture&>(*scratch_texture);
             barriers.clear();
-            add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-            add_transition(barriers, scratch, 0, 1, 0, 6, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+            add_transition(barriers, t, mip, 1, 0, 6, rhi::TextureAccess::CopySrc);
+            add_transition(barriers, scratch, 0, 1, 0, 6, rhi::TextureAccess::CopyDst);
             emit_barriers(cmd, barriers);
             VkImageBlit blit{};
             blit.srcSubresource = {t.aspect(), mip, 0, 6};
@@ -806,7 +806,7 @@ void VulkanDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_
             vkCmdBlitImage(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, scratch.image(), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                            &blit, VK_FILTER_NEAREST);
             barriers.clear();
-            add_transition(barriers, t, mip, 1, 0, 6, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+            add_transition(barriers, t, mip, 1, 0, 6, rhi::TextureAccess::Sampled);
             emit_barriers(cmd, barriers);
         }
     });
@@ -817,15 +817,15 @@ std::vector<std::byte> VulkanDevice::do_read_texture(const rhi::Texture& texture
     do_wait_idle();
     const uint64_t bytes = image_bytes(t.desc().format, t.width(mip), t.height(mip));
     RawBuffer staging(*this, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, rhi::Memory::Readback, t.name() + " (readback)");
-    const VkImageLayout before = t.layout(mip, layer);
+    const rhi::TextureAccess before = t.state(mip, layer);
     immediate([&](VkCommandBuffer cmd) {
         std::vector<VkImageMemoryBarrier2> barriers;
-        add_transition(barriers, t, mip, 1, layer, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+        add_transition(barriers, t, mip, 1, layer, 1, rhi::TextureAccess::CopySrc);
         emit_barriers(cmd, barriers);
         VkBufferImageCopy region = copy_region(t, mip, layer);
         vkCmdCopyImageToBuffer(cmd, t.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.handle(), 1, &region);
         // Put it back so the tracked state of later recordings stays true.
-        if (before != VK_IMAGE_LAYOUT_UNDEFINED) {
+        if (before != rhi::TextureAccess::Undefined) {
             barriers.clear();
             add_transition(barriers, t, mip, 1, layer, 1, before);
             emit_barriers(cmd, barriers);

@@ -126,7 +126,6 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
         allocation_size_ = ai.allocationSize;
         device.memory_allocated(allocation_size_);
         check(vkBindImageMemory(dev, image_, memory_, 0), "vkBindImageMemory", desc.name);
-        layouts_.assign(size_t(desc.mips) * desc.layers, VK_IMAGE_LAYOUT_UNDEFINED);
         sampled_view_ = view(full_view_type(desc.type), 0, desc.mips, 0, desc.layers);
     } catch (...) {
         for (auto& [key, v] : views_) vkDestroyImageView(dev, v, nullptr);
@@ -141,7 +140,6 @@ VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc)
 
 VulkanTexture::VulkanTexture(VulkanDevice& device, const rhi::TextureDesc& desc, VkImage borrowed)
     : rhi::Texture(desc), device_(device), image_(borrowed), owned_(false), aspect_(aspect_of(desc.format)) {
-    layouts_.assign(size_t(desc.mips) * desc.layers, VK_IMAGE_LAYOUT_UNDEFINED);
     sampled_view_ = view(VK_IMAGE_VIEW_TYPE_2D, 0, 1, 0, 1);
 }
 
@@ -171,10 +169,6 @@ VkImageView VulkanTexture::view(VkImageViewType type, uint32_t mip, uint32_t mip
     check(vkCreateImageView(device_.device(), &ci, nullptr, &v), "vkCreateImageView", name());
     views_.emplace(key, v);
     return v;
-}
-
-bool VulkanTexture::all_in(VkImageLayout l) const {
-    return std::all_of(layouts_.begin(), layouts_.end(), [&](VkImageLayout x) { return x == l; });
 }
 
 // ---- samplers ----------------------------------------------------------------------------------

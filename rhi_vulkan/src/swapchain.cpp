@@ -92,7 +92,7 @@ public:
         const VulkanTexture& image = *images_[image_index_];
         auto rec = device_.begin_recording();
         std::vector<VkImageMemoryBarrier2> barriers;
-        add_transition(barriers, image, 0, 1, 0, 1, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR);
+        add_transition(barriers, image, 0, 1, 0, 1, rhi::TextureAccess::Present);
         emit_barriers(rec->cmd, barriers);
         // Waits on the acquire semaphore itself if the frame submitted nothing since acquire().
         Frame& f = frames_[frame_];

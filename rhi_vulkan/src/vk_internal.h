@@ -95,11 +95,7 @@ public:
     VkImageView view(VkImageViewType type, uint32_t mip, uint32_t mip_count, uint32_t layer, uint32_t layer_count) const;
     VkImageView attachment_view(uint32_t mip, uint32_t layer) const { return view(VK_IMAGE_VIEW_TYPE_2D, mip, 1, layer, 1); }
 
-    // Layout tracking per (mip, layer), updated as commands are recorded (see commands.cpp).
-    VkImageLayout layout(uint32_t mip, uint32_t layer) const { return layouts_[mip * desc_.layers + layer]; }
-    void set_layout(uint32_t mip, uint32_t layer, VkImageLayout l) const { layouts_[mip * desc_.layers + layer] = l; }
-    // True if every subresource is in `l`.
-    bool all_in(VkImageLayout l) const;
+    // Its layouts are rhi::Texture::state() mapped through vk_layout() (commands.cpp).
 
 private:
     VulkanDevice& device_;
@@ -110,7 +106,6 @@ private:
     VkImageAspectFlags aspect_ = 0;
     VkImageView sampled_view_ = VK_NULL_HANDLE;
     mutable std::map<std::tuple<int, uint32_t, uint32_t, uint32_t, uint32_t>, VkImageView> views_;
-    mutable std::vector<VkImageLayout> layouts_;
 };
 
 class VulkanSampler final : public rhi::Sampler {
@@ -238,7 +233,9 @@ private:
 
 // Records a layout transition of the given subresources (plus nothing else) into `out`.
 void add_transition(std::vector<VkImageMemoryBarrier2>& out, const VulkanTexture& texture, uint32_t mip, uint32_t mip_count, uint32_t layer,
-                    uint32_t layer_count, VkImageLayout new_layout);
+                    uint32_t layer_count, rhi::TextureAccess to);
+// The image layout a tracked state means for this texture.
+VkImageLayout vk_layout(const VulkanTexture& texture, rhi::TextureAccess access);
 // One vkCmdPipelineBarrier2: a global ALL_COMMANDS write -> read|write memory barrier plus the
 // image barriers. Simple and always correct, which is what a CPU rasterizer wants anyway.
 void emit_barriers(VkCommandBuffer cmd, const std::vector<VkImageMemoryBarrier2>& images);

@@ -88,3 +88,68 @@ TEST_CASE("allocated bytes grow with buffers and textures and fall when they are
     CHECK(d->peak_allocated_bytes() >= start + buffer_bytes + texture_bytes);
     test::require_no_messages(*d, "allocation accounting");
 }
+
+// The RHI's one state tracker (rhi::Texture::state / transition, docs/porting.md): what each
+// subresource is in follows what passes and uploads declare, a readback leaves it as it was, and
+// transition() reports each range that changes, once when the range was in one state.
+TEST_CASE("the state tracker follows declarations and uploads, and transition reports what changes", "[conformance][contract]") {
+    using A = rhi::TextureAccess;
+    auto d = test::make_device(test::backend_under_test());
+    auto t = d->create_texture({.type = rhi::TextureType::Tex2DArray,
+                                .format = rhi::Format::RGBA8,
+                                .width = 8,
+                                .height = 4,
+                                .layers = 2,
+                                .mips = 2,
+                                .usage = rhi::kTextureSampled | rhi::kTextureRenderTarget,
+                                .name = "tracked"});
+    auto states = [&] { return std::vector<A>{t->state(0, 0), t->state(0, 1), t->state(1, 0), t->state(1, 1)}; };
+    CHECK(states() == std::vector<A>{A::Undefined, A::Undefined, A::Undefined, A::Undefined});
+    d->write_texture(*t, 0, 1, pattern(8 * 4 * 4, 3));
+    CHECK(states() == std::vector<A>{A::Undefined, A::Sampled, A::Undefined, A::Undefined});
+    if (!test::runs_no_work(*d)) {
+        (void)d->read_texture(*t, 0, 1);
+        CHECK(states() == std::vector<A>{A::Undefined, A::Sampled, A::Undefined, A::Undefined});
+    }
+    auto storage = d->create_texture(
+        {.format = rhi::Format::RGBA8, .width = 4, .height = 4, .usage = rhi::kTextureSampled | rhi::kTextureStorage, .name = "storage"});
+    auto cmd = d->begin_commands();
+    cmd->begin_render_pass({.colors = {{.texture = t.get(), .mip = 1, .layer = 0}}, .name = "mip 1, layer 0"});
+    cmd->end_render_pass();
+    CHECK(states() == std::vector<A>{A::Undefined, A::Sampled, A::Attachment, A::Undefined});
+    cmd->begin_compute_pass({.sampled = {t.get()}, .storage = {storage.get()}, .name = "sample all, write storage"});
+    cmd->end_compute_pass();
+    CHECK(states() == std::vector<A>{A::Sampled, A::Sampled, A::Sampled, A::Sampled});
+    CHECK(storage->state(0, 0) == A::Storage);
+    d->submit(*cmd);
+    d->wait_idle();
+    test::require_no_messages(*d, "declarations");
+
+    // transition() on a texture no command uses (so no backend state is out of step with it).
+    auto u = d->create_texture({.type = rhi::TextureType::Tex2DArray,
+                                .format = rhi::Format::RGBA8,
+                                .width = 4,
+                                .height = 4,
+                                .layers = 2,
+                                .mips = 2,
+                                .name = "transitions"});
+    struct Change {
+        A from;
+        uint32_t mip, mips, layer, layers;
+        bool operator==(const Change&) const = default;
+    };
+    std::vector<Change> changes;
+    auto record = [&](A from, uint32_t m, uint32_t mc, uint32_t l, uint32_t lc) { changes.push_back({from, m, mc, l, lc}); };
+    u->transition(0, 1, 1, 1, A::CopyDst, record);  // one subresource
+    CHECK(changes == std::vector<Change>{{A::Undefined, 0, 1, 1, 1}});
+    changes.clear();
+    u->transition(0, 2, 0, 2, A::CopyDst, record);  // mixed: each subresource not yet there
+    CHECK(changes == std::vector<Change>{{A::Undefined, 0, 1, 0, 1}, {A::Undefined, 1, 1, 0, 1}, {A::Undefined, 1, 1, 1, 1}});
+    changes.clear();
+    u->transition(0, 2, 0, 2, A::Sampled, record);  // uniform: the whole range at once
+    CHECK(changes == std::vector<Change>{{A::CopyDst, 0, 2, 0, 2}});
+    changes.clear();
+    u->transition(0, 2, 0, 2, A::Sampled, record);  // nothing changes
+    CHECK(changes.empty());
+    CHECK(u->state(1, 1) == A::Sampled);
+}

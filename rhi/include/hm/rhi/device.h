@@ -31,8 +31,12 @@ using SubmissionId = uint64_t;
 // the submission (nothing waits forever).
 inline constexpr std::chrono::milliseconds kDefaultWaitTimeout{30000};
 
-// How a texture subresource was last declared by a pass or an upload (validation state).
-enum class TextureAccess : uint8_t { Undefined, Sampled, Attachment, Storage };
+// What a texture subresource is in: the one resource-state tracker, kept on each Texture as
+// commands are recorded (command lists are submitted in recording order). Passes and uploads
+// declare Undefined..Storage; CopySrc, CopyDst and Present are a backend's own transient states
+// (a readback, an upload, presenting). A backend that needs transitions (Vulkan's image layouts)
+// asks Texture::transition for them; one that does not (GL, WebGPU, null) never looks.
+enum class TextureAccess : uint8_t { Undefined, Sampled, Attachment, Storage, CopySrc, CopyDst, Present };
 
 // Base of every RHI object: its desc name is used in every message about it.
 class Object {
@@ -70,6 +74,28 @@ public:
     uint32_t width(uint32_t mip = 0) const { return std::max(1u, desc_.width >> mip); }
     uint32_t height(uint32_t mip = 0) const { return std::max(1u, desc_.height >> mip); }
 
+    // The state tracker, for backends. state(): what (mip, layer) is in now.
+    TextureAccess state(uint32_t mip, uint32_t layer) const { return access_[size_t(mip) * desc_.layers + layer]; }
+    // Moves mips [mip, mip + mips) x layers [layer, layer + layers) to `to`, calling
+    // emit(from, mip, mips, layer, layers) for what changes: once for the whole range when it
+    // was in one state (the common case), else once per subresource not already in `to`.
+    template <class Emit>
+    void transition(uint32_t mip, uint32_t mips, uint32_t layer, uint32_t layers, TextureAccess to, Emit&& emit) const {
+        const TextureAccess first = state(mip, layer);
+        bool uniform = true;
+        for (uint32_t m = mip; m < mip + mips; ++m)
+            for (uint32_t l = layer; l < layer + layers; ++l) uniform = uniform && state(m, l) == first;
+        if (uniform) {
+            if (first != to) emit(first, mip, mips, layer, layers);
+        } else {
+            for (uint32_t m = mip; m < mip + mips; ++m)
+                for (uint32_t l = layer; l < layer + layers; ++l)
+                    if (state(m, l) != to) emit(state(m, l), m, 1u, l, 1u);
+        }
+        for (uint32_t m = mip; m < mip + mips; ++m)
+            for (uint32_t l = layer; l < layer + layers; ++l) access(m, l) = to;
+    }
+
 protected:
     explicit Texture(const TextureDesc& d) : Object(d.name), desc_(d), access_(size_t(d.mips) * d.layers, TextureAccess::Undefined) {}
     TextureDesc desc_;
@@ -77,8 +103,8 @@ protected:
 private:
     friend class CommandList;
     friend class Device;
-    // How each subresource (mip-major) was last declared: kept by the validation layer, as
-    // commands are recorded (command lists are submitted in recording order).
+    // Set by the layer above for what a pass or an upload declares (after the backend's do_
+    // hook, which still sees the state before), and by transition().
     TextureAccess& access(uint32_t mip, uint32_t layer) const { return access_[size_t(mip) * desc_.layers + layer]; }
     mutable std::vector<TextureAccess> access_;
 };
