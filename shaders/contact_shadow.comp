@@ -4,7 +4,8 @@
 // ray marches `steps` jittered steps toward the primary light (against the direction it
 // travels) over `length` world units. At each step the ray point is projected to the screen;
 // if the depth buffer there holds a surface in front of the ray point by more than a small
-// bias and less than `thickness` (view-space distance), the pixel is shadowed. Output R8:
+// bias (plus the receiver's own depth slope times the distance marched on screen) and less than
+// `thickness` (view-space distance) beyond it, the pixel is shadowed. Output R8:
 // 1 = lit, 0 = shadowed; background is 1. All arithmetic precise (backend parity).
 layout(local_size_x = 8, local_size_y = 8) in;
 
@@ -39,6 +40,24 @@ void main() {
     }
     const vec3 P = view_position(p, depth);
     const vec3 L = hm_normalize(hm_mul3(mat3(global.view), -global.lights[global.shadow_light].direction_intensity.xyz));
+    // The receiver's own depth slope per pixel (view z): per axis the smaller one-sided
+    // difference, so a depth edge beside the pixel does not count. A hit must lie behind the
+    // depth buffer by more than the receiver's surface changes over the distance marched on
+    // screen, or a steep receiver (a sphere near its silhouette) shadows itself: its neighbour
+    // pixels' centres are nearer the camera than the ray that leaves it.
+    float slope = 0.0;
+    for (int axis = 0; axis < 2; ++axis) {
+        float one_sided = 1e30;
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            const ivec2 n = p + (axis == 0 ? ivec2(sgn, 0) : ivec2(0, sgn));
+            if (n.x < 0 || n.y < 0 || n.x >= size.x || n.y >= size.y) continue;
+            const float dn = texelFetch(contact_depth, n, 0).r;
+            if (dn <= 0.0) continue;
+            precise float dz = abs(P.z - view_position(n, dn).z);
+            one_sided = min(one_sided, dz);
+        }
+        if (one_sided < 1e29) slope = max(slope, one_sided);
+    }
     const uint steps = max(pc.counts.x, 1u);
     precise float step_len = pc.params.x / float(steps);
     const float jitter = gtao_noise(p);
@@ -57,7 +76,8 @@ void main() {
         precise float scene_z = -view_position(q, dq).z;
         precise float ray_z = -Q.z;
         precise float delta = ray_z - scene_z;  // > 0: the surface there is in front of the ray
-        precise float bias = pc.params.z * ray_z;
+        precise vec2 moved = vec2(q - p);
+        precise float bias = fma(slope, length(moved), pc.params.z * ray_z);
         if (delta > bias && delta < pc.params.y + bias) {
             lit = 0.0;
             break;

@@ -531,6 +531,13 @@ constexpr double kImageLightBound = 0.06;
 // outer 61.5 % of the radius, where the truth counts them fully) 0.059; AO off 0.114: bound 0.04.
 constexpr double kAoBound = 0.04;
 
+// The shadow light's visibility (shadow maps + PCF + contact shadows, debug mode
+// shadow-visibility) against one shadow ray per pixel centre on sphere_on_plane at 64x48, RMSE over
+// the pixels with geometry. Measured 2026-12-24: 0.0520 on lavapipe and llvmpipe, 0.0521 on
+// SwiftShader; before issue 35's receiver-slope bias in the contact shadows (the sphere's steep rim
+// shadowed itself one pixel over) 0.0936 on lavapipe; contact shadows alone 0.208: bound 0.07.
+constexpr double kVisibilityBound = 0.07;
+
 double rmse_over_geometry(const Image& raster_img, const Image& truth) {
     double se = 0.0;
     uint64_t n = 0;
@@ -570,6 +577,33 @@ TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the 
     CHECK(e_good < kAoBound);
     CHECK(e_off > kAoBound);
     test::require_no_messages(*d, "gtao vs truth");
+}
+
+TEST_CASE("raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not",
+          "[path-trace]") {
+    const auto s = sphere_on_plane();
+    constexpr uint32_t kW = 64, kH = 48;
+    auto d = test::make_device(test::backend_under_test());
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::Reference);
+    settings.ibl.lut_size = 64;
+    settings.ibl.lut_samples = 512;
+    // A delta light through pixel centres: one shadow ray per pixel is exact (no noise).
+    auto ref = samples(2, renderer::ReferenceView::ShadowVisibility);
+    ref.pixel = renderer::PixelFilter::Centre;
+    const Traced truth = trace(*d, s, ref, kW, kH, settings);
+    auto vis = settings;
+    vis.debug_mode = renderer::DebugMode::ShadowVisibility;
+    vis.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);
+    const double e_good = rmse_over_geometry(raster(*d, s, vis, kW, kH), truth.hdr);
+    auto contact_only = vis;
+    contact_only.shadow.enabled = false;
+    const double e_contact = rmse_over_geometry(raster(*d, s, contact_only, kW, kH), truth.hdr);
+    std::printf("[raster vs truth] %s: shadow visibility RMSE against the traced one %.4f (bound %.3f; contact shadows alone %.4f)\n",
+                backend(), e_good, kVisibilityBound, e_contact);
+    CHECK(e_good < kVisibilityBound);
+    CHECK(e_contact > kVisibilityBound);
+    test::require_no_messages(*d, "shadow visibility vs truth");
 }
 
 TEST_CASE("raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not",
