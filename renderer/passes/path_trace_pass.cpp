@@ -163,7 +163,8 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
     std::vector<Tri> tris;
     std::vector<glm::vec3> tmin, tmax;
     for (const auto& inst : s.instances) {
-        if (inst.mesh < 0 || size_t(inst.mesh) >= s.meshes.size()) continue;
+        // A hidden instance (KHR_node_visibility, animated) is not in the BVH, as if absent.
+        if (inst.mesh < 0 || size_t(inst.mesh) >= s.meshes.size() || !inst.visible) continue;
         const auto& mesh = s.meshes[inst.mesh];
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const auto& prim = mesh.primitives[p];

@@ -105,6 +105,16 @@ void write_property(Scene& scene, const PointerTarget& p, const float* v) {
             for (int c = 0; c < row.components; ++c) out[c] = v[c];
             return;
         }
+        case PointerProperty::MaterialTextureTransform: {
+            TextureTransform& x = detail::kMaterialTextureFields[size_t(p.field / 3)].ref(scene.materials[i])->transform;
+            if (p.field % 3 == detail::kTransformOffset)
+                x.offset = {v[0], v[1]};
+            else if (p.field % 3 == detail::kTransformScale)
+                x.scale = {v[0], v[1]};
+            else
+                x.rotation = v[0];
+            return;
+        }
         case PointerProperty::LightColor:
         case PointerProperty::LightIntensity:
             // Every node that places the light carries a copy of it.
@@ -156,7 +166,9 @@ void evaluate(Scene& scene, int animation, float time) {
     std::vector<glm::quat> r(count);
     std::vector<std::vector<float>> weights(count);
     std::vector<bool> animated(count, false);
+    std::vector<char> shown(count);  // KHR_node_visibility: the node's own visible of this pose
     for (size_t i = 0; i < count; ++i) {
+        shown[i] = scene.nodes[i].visible;
         t[i] = scene.nodes[i].translation;
         r[i] = scene.nodes[i].rotation;
         s[i] = scene.nodes[i].scale;
@@ -177,13 +189,18 @@ void evaluate(Scene& scene, int animation, float time) {
                 continue;
             }
             const size_t n = size_t(ch.node);
+            if (ch.path == AnimationPath::Visibility) {
+                shown[n] = v[0] != 0.0f;
+                continue;
+            }
             animated[n] = true;
             switch (ch.path) {
                 case AnimationPath::Translation: t[n] = {v[0], v[1], v[2]}; break;
                 case AnimationPath::Rotation: r[n] = glm::normalize(to_quat(v)); break;
                 case AnimationPath::Scale: s[n] = {v[0], v[1], v[2]}; break;
                 case AnimationPath::Weights: weights[n] = v; break;
-                case AnimationPath::Pointer: break;
+                case AnimationPath::Pointer:
+                case AnimationPath::Visibility: break;
             }
         }
     }
@@ -199,20 +216,27 @@ void evaluate(Scene& scene, int animation, float time) {
         const glm::mat4 local =
             node.has_matrix && !animated[size_t(i)] ? node.matrix : trs_matrix(t[size_t(i)], r[size_t(i)], s[size_t(i)]);
         node.world = node.parent == -1 ? local : scene.nodes[size_t(node.parent)].world * local;
+        // The text: a node is visible only if it and all its ancestors are.
+        if (node.parent != -1) shown[size_t(i)] = shown[size_t(i)] && shown[size_t(node.parent)];
         for (int c : node.children) stack.push_back(c);
     }
     for (Instance& inst : scene.instances) {
         if (inst.node < 0) continue;
         inst.world = scene.nodes[size_t(inst.node)].world * inst.instance_transform;
         inst.weights = weights[size_t(inst.node)];
+        inst.visible = shown[size_t(inst.node)] != 0;
     }
     // Cameras and lights follow their nodes as the loader placed them (gltf.cpp).
     for (Camera& cam : scene.cameras)
         if (cam.node >= 0) cam.world = without_scale(scene.nodes[size_t(cam.node)].world);
-    for (DirectionalLight& l : scene.directional_lights)
-        if (l.node >= 0) l.direction = light_direction(scene.nodes[size_t(l.node)].world);
+    for (DirectionalLight& l : scene.directional_lights) {
+        if (l.node < 0) continue;
+        l.direction = light_direction(scene.nodes[size_t(l.node)].world);
+        l.visible = shown[size_t(l.node)] != 0;
+    }
     for (PunctualLight& l : scene.punctual_lights) {
         if (l.node < 0) continue;
+        l.visible = shown[size_t(l.node)] != 0;
         l.position = glm::vec3(scene.nodes[size_t(l.node)].world[3]);
         l.direction = light_direction(scene.nodes[size_t(l.node)].world);
     }
@@ -302,7 +326,7 @@ void compute_deformed_bounds(Scene& scene) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
     bool any = false;
     for (const Instance& inst : scene.instances) {
-        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size() || !inst.visible) continue;
         const bool deformed = is_deformed(scene, inst);
         const Skin* skin = inst.skin >= 0 ? &scene.skins[size_t(inst.skin)] : nullptr;
         for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {

@@ -282,7 +282,7 @@ void place_camera(const Context& ctx, int index, const glm::mat4& world, int nod
     ctx.scene->cameras.push_back(cam);
 }
 
-void place_light(const Context& ctx, int index, const glm::mat4& world, int node) {
+void place_light(const Context& ctx, int index, const glm::mat4& world, int node, bool visible) {
     const auto& lights = ctx.model->lights;
     if (index < 0 || size_t(index) >= lights.size()) {
         ctx.fail("a node refers to KHR_lights_punctual light " + std::to_string(index) + " but the file has " +
@@ -304,6 +304,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
         light.direction = dir;
         light.color = color;
         light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
+        light.visible = visible;
         ctx.scene->directional_lights.push_back(light);
         return;
     }
@@ -316,6 +317,7 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
     light.color = color;
     light.intensity = ctx.to_float(src.intensity, "light " + std::to_string(index) + " intensity");
     light.range = ctx.to_float(src.range, "light " + std::to_string(index) + " range");
+    light.visible = visible;
     if (src.type == "point") {
         light.type = PunctualLightType::Point;
     } else if (src.type == "spot") {
@@ -407,6 +409,29 @@ bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) 
     return v.Get<bool>();
 }
 
+// The nodes whose KHR_node_visibility a KHR_animation_pointer channel animates (read from the
+// raw channels: convert_animations, which checks them, runs after the nodes are converted).
+std::vector<bool> visibility_animated(const tinygltf::Model& m) {
+    std::vector<bool> out(m.nodes.size(), false);
+    const std::string head = "/nodes/", tail = "/extensions/KHR_node_visibility/visible";
+    for (const auto& a : m.animations)
+        for (const auto& c : a.channels) {
+            auto ext = c.target_extensions.find("KHR_animation_pointer");
+            if (c.target_path != "pointer" || ext == c.target_extensions.end() || !ext->second.Has("pointer") ||
+                !ext->second.Get("pointer").IsString())
+                continue;
+            const std::string& p = ext->second.Get("pointer").Get<std::string>();
+            if (p.size() <= head.size() + tail.size() || p.compare(0, head.size(), head) != 0 ||
+                p.compare(p.size() - tail.size(), tail.size(), tail) != 0)
+                continue;
+            const std::string digits = p.substr(head.size(), p.size() - head.size() - tail.size());
+            if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+            const size_t n = std::stoul(digits);
+            if (n < out.size()) out[n] = true;
+        }
+    return out;
+}
+
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
@@ -455,12 +480,14 @@ void convert_nodes(const Context& ctx) {
         int index;
         glm::mat4 parent_world;
         bool parent_visible;  // KHR_node_visibility: every ancestor is visible
+        bool parent_kept;     // no ancestor is hidden for good (hidden, and its visibility not animated)
     };
+    const std::vector<bool> animated_visibility = visibility_animated(m);
     std::vector<Pending> stack;
     std::vector<bool> visited(m.nodes.size(), false);
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::mat4(1.0f), true});
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::mat4(1.0f), true, true});
     while (!stack.empty()) {
-        const auto [index, parent_world, parent_visible] = stack.back();
+        const auto [index, parent_world, parent_visible, parent_kept] = stack.back();
         stack.pop_back();
         if (visited[size_t(index)]) {
             ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
@@ -475,14 +502,17 @@ void convert_nodes(const Context& ctx) {
         // The text: a node is visible only if it and all its parents are; a hidden node's
         // meshes and lights are not rendered, its cameras are unaffected.
         const bool visible = parent_visible && kept.visible;
-        if (!visible) {
+        // A hidden subtree whose visibility an animation may turn on keeps its instances and
+        // lights, hidden (evaluate() shows them); one hidden for good makes none.
+        const bool keep = parent_kept && (kept.visible || animated_visibility[size_t(index)]);
+        if (!keep) {
             // Checked as for a visible node, so hiding a node never hides a broken reference.
             if (node.mesh >= 0 && size_t(node.mesh) >= ctx.scene->meshes.size()) {
                 ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
                          std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
             }
             if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
-            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false});
+            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false, false});
             continue;
         }
         if (node.mesh >= 0) {
@@ -500,11 +530,11 @@ void convert_nodes(const Context& ctx) {
             if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
             const std::vector<glm::mat4> transforms = instance_transforms(ctx, node, index);
             if (transforms.empty()) {
-                ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights});
+                ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights, glm::mat4(1.0f), visible});
             } else {
                 // The text: the mesh is drawn once per instance and not on its own.
                 for (const glm::mat4& t : transforms)
-                    ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t});
+                    ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t, visible});
             }
         } else if (node.extensions.count("EXT_mesh_gpu_instancing")) {
             ctx.warn(label("node", index, node.name) +
@@ -516,9 +546,9 @@ void convert_nodes(const Context& ctx) {
                 ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
             }
             place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world,
-                        index);
+                        index, visible);
         }
-        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, true});
+        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, visible, true});
     }
 }
 

@@ -265,6 +265,7 @@ std::vector<float> read_float_accessor(const Context& ctx, int index, int compon
         case AttributeRules::Joints: ok = (t == kUnsignedByte || t == kUnsignedShort) && !acc.normalized; break;
         case AttributeRules::Float: ok = !is_int; break;
         case AttributeRules::Normalized: ok = !is_int || (t != kUnsignedInt && acc.normalized); break;
+        case AttributeRules::Boolean: ok = t == kUnsignedByte && !acc.normalized; break;
     }
     if (!ok) {
         ctx.fail(who + " uses " + (acc.normalized ? "normalized " : "") + component_name(t) +

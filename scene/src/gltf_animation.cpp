@@ -44,6 +44,8 @@ void check_skinned_instances(const Context& ctx) {
     }
 }
 
+Interpolation sampler_interpolation(const Animation& a, int sampler) { return a.samplers[size_t(sampler)].interpolation; }
+
 AnimationPath parse_path(const Context& ctx, const std::string& path, const std::string& who) {
     if (path == "translation") return AnimationPath::Translation;
     if (path == "rotation") return AnimationPath::Rotation;
@@ -66,6 +68,7 @@ const char* path_name(AnimationPath p) {
         case AnimationPath::Scale: return "scale";
         case AnimationPath::Weights: return "weights";
         case AnimationPath::Pointer: return "pointer";
+        case AnimationPath::Visibility: return "KHR_node_visibility visible";
     }
     return "?";
 }
@@ -107,6 +110,7 @@ int pointer_index(const Context& ctx, const std::string& token, size_t count, co
 
 int pointer_components(const PointerTarget& t) {
     if (t.property == PointerProperty::MaterialExtension) return detail::kMaterialExtFields[size_t(t.field)].components;
+    if (t.property == PointerProperty::MaterialTextureTransform) return t.field % 3 == detail::kTransformRotation ? 1 : 2;
     switch (t.property) {
         case PointerProperty::MaterialBaseColorFactor: return 4;
         case PointerProperty::MaterialEmissiveFactor:
@@ -166,10 +170,9 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
             r.path = AnimationPath::Scale;
         else if (is({"weights"}, 2))
             r.path = AnimationPath::Weights;
-        else if (is({"extensions", "KHR_node_visibility", "visible"}, 2)) {
-            r.node = -1;
-            r.ignored = "animated node visibility is not rendered (hidden nodes make no instances at load)";
-        } else if (t.size() >= 4 && t[2] == "extensions") {
+        else if (is({"extensions", "KHR_node_visibility", "visible"}, 2))
+            r.path = AnimationPath::Visibility;
+        else if (t.size() >= 4 && t[2] == "extensions") {
             r.node = -1;
             r.ignored = "the node extension '" + t[3] + "' is not animated";
         } else {
@@ -210,8 +213,28 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
             }
             if (known) return none();
         }
-        if (t.size() >= 4 && (t[2] == "extensions" || std::find(t.begin(), t.end(), "KHR_texture_transform") != t.end())) {
-            r.ignored = "texture-transform and textureInfo properties are not animated yet";
+        // KHR_texture_transform of one of the material's textures (`offset`, `rotation`, `scale`).
+        if (t.size() >= 6 && t[t.size() - 3] == "extensions" && t[t.size() - 2] == "KHR_texture_transform") {
+            const std::string& key = t.back();
+            const int kind = key == "offset"     ? detail::kTransformOffset
+                             : key == "rotation" ? detail::kTransformRotation
+                             : key == "scale"    ? detail::kTransformScale
+                                                 : -1;
+            std::string path;
+            for (size_t k = 2; k + 3 < t.size(); ++k) path += (path.empty() ? "" : "/") + t[k];
+            for (size_t f = 0; f < detail::kMaterialTextureFields.size(); ++f) {
+                if (path != detail::kMaterialTextureFields[f].path) continue;
+                if (kind < 0) return none();
+                // The texture must exist; its KHR_texture_transform object may be absent (the
+                // extension's defaults: the identity), as an animated one is common.
+                Material copy = ctx.scene->materials[size_t(i)];
+                if (!detail::kMaterialTextureFields[f].ref(copy)->valid()) return undefined("the material has no " + t[t.size() - 4]);
+                r.target.field = int(f) * 3 + kind;
+                return set(PointerProperty::MaterialTextureTransform, i);
+            }
+        }
+        if (t.size() >= 4 && t[2] == "extensions") {
+            r.ignored = "the material extension '" + t[3] + "' is not animated";
             return r;
         }
         return none();
@@ -250,6 +273,11 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
         if (ortho && is({"xmag"}, 3)) return set(PointerProperty::CameraXmag, i);
         if (ortho && is({"ymag"}, 3)) return set(PointerProperty::CameraYmag, i);
         return none();
+    }
+    if (t.size() == 3 && t[0] == "meshes" && t[2] == "weights") {
+        pointer_index(ctx, t[1], m.meshes.size(), "meshes", who, pointer);
+        r.ignored = "a mesh's default morph weights are not animated (a channel on the nodes' weights is)";
+        return r;
     }
     if (t.size() >= 2 && t[0] == "extensions") {
         r.ignored = "the extension '" + t[1] + "' is not animated";
@@ -297,6 +325,13 @@ std::vector<float> rest_value(const Context& ctx, const PointerTarget& p) {
             const float* v = row.value(e);
             return std::vector<float>(v, v + row.components);
         }
+        case PointerProperty::MaterialTextureTransform: {
+            Material copy = *mat;
+            const TextureTransform& x = detail::kMaterialTextureFields[size_t(p.field / 3)].ref(copy)->transform;
+            if (p.field % 3 == detail::kTransformOffset) return {x.offset.x, x.offset.y};
+            if (p.field % 3 == detail::kTransformScale) return {x.scale.x, x.scale.y};
+            return {x.rotation};
+        }
     }
     return {};
 }
@@ -326,7 +361,8 @@ std::string invalid_value(const PointerTarget& t, const float* v) {
         case PointerProperty::MaterialAlphaCutoff:
         case PointerProperty::LightIntensity:
         case PointerProperty::LightSpotInnerConeAngle: return v[0] >= 0.0f ? "" : "must not be negative";
-        case PointerProperty::MaterialNormalScale: return "";
+        case PointerProperty::MaterialNormalScale:
+        case PointerProperty::MaterialTextureTransform: return "";  // any offset, rotation and scale
         case PointerProperty::LightColor: return v[0] >= 0.0f && v[1] >= 0.0f && v[2] >= 0.0f ? "" : "no component may be negative";
         case PointerProperty::LightRange:
         case PointerProperty::CameraYfov:
@@ -470,9 +506,12 @@ void convert_animations(const Context& ctx) {
             } else {
                 const Node& node = scene.nodes[size_t(ch.node)];
                 const std::string node_name = label("node", ch.node, node.name);
-                if (node.has_matrix)
+                if (ch.path == AnimationPath::Visibility && sampler_interpolation(out, c.sampler) != Interpolation::Step)
+                    ctx.fail(who + " animates the KHR_node_visibility visible of " + node_name +
+                             ", a boolean, with an interpolated sampler (KHR_animation_pointer: booleans use STEP)");
+                if (node.has_matrix && ch.path != AnimationPath::Visibility)
                     ctx.fail(who + " animates " + node_name + ", which has a matrix (glTF allows animating only TRS nodes)");
-                components = ch.path == AnimationPath::Rotation ? 4 : 3;
+                components = ch.path == AnimationPath::Rotation ? 4 : ch.path == AnimationPath::Visibility ? 1 : 3;
                 if (ch.path == AnimationPath::Weights) {
                     const Mesh* mesh =
                         node.mesh >= 0 && size_t(node.mesh) < scene.meshes.size() ? &scene.meshes[size_t(node.mesh)] : nullptr;
@@ -500,10 +539,14 @@ void convert_animations(const Context& ctx) {
                              " is required" + (ch.path == AnimationPath::Pointer ? " by '" + ch.pointer.pointer + "'" : ""));
                 }
                 // KHR_animation_pointer: float properties take float or normalized integer outputs.
+                // A boolean (KHR_node_visibility) is an unsigned byte, not normalized.
                 const bool quantizable =
                     ch.path == AnimationPath::Rotation || ch.path == AnimationPath::Weights || ch.path == AnimationPath::Pointer;
-                sampler.output =
-                    read_float_accessor(ctx, s.output, want, quantizable ? AttributeRules::Normalized : AttributeRules::Float, what);
+                sampler.output = read_float_accessor(ctx, s.output, want,
+                                                     ch.path == AnimationPath::Visibility ? AttributeRules::Boolean
+                                                     : quantizable                        ? AttributeRules::Normalized
+                                                                                          : AttributeRules::Float,
+                                                     what);
                 sampler.components = components;
                 const size_t per_key = size_t(components) * (sampler.interpolation == Interpolation::CubicSpline ? 3 : 1);
                 if (sampler.output.size() != sampler.input.size() * per_key) {

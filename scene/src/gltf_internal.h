@@ -80,6 +80,7 @@ enum class AttributeRules {
     Joints,      // unsigned byte/short, not normalized (JOINTS_n)
     Float,       // float only (animation times, translation and scale outputs)
     Normalized,  // float, or any normalized byte/short (rotation and weights outputs)
+    Boolean,     // unsigned byte, not normalized (KHR_animation_pointer booleans: 0 false, else true)
 };
 
 // Reads `components` floats per element of accessor `index` (type must match), applying glTF's

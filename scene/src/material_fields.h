@@ -57,4 +57,40 @@ inline const std::array<MaterialExtField, 22> kMaterialExtFields = {{
      [](X& e) { return &e.scatter_anisotropy; }},
 }};
 
+// The textures whose KHR_texture_transform KHR_animation_pointer animates:
+// `/materials/i/<path>/extensions/KHR_texture_transform/offset|rotation|scale`, one row per
+// textureInfo the loader reads (the core five, then the KHR_materials_* ones). A pointer's field
+// is row * 3 + key (kTransformOffset, kTransformRotation, kTransformScale).
+struct MaterialTextureField {
+    const char* path;  // the textureInfo's tokens after /materials/i, joined by '/'
+    TextureRef* (*ref)(Material&);
+};
+inline constexpr int kTransformOffset = 0, kTransformRotation = 1, kTransformScale = 2;
+using M = Material;
+inline const std::array<MaterialTextureField, 21> kMaterialTextureFields = {{
+    {"pbrMetallicRoughness/baseColorTexture", [](M& m) { return &m.base_color; }},
+    {"pbrMetallicRoughness/metallicRoughnessTexture", [](M& m) { return &m.metallic_roughness; }},
+    {"normalTexture", [](M& m) { return &m.normal; }},
+    {"occlusionTexture", [](M& m) { return &m.occlusion; }},
+    {"emissiveTexture", [](M& m) { return &m.emissive_tex; }},
+    {"extensions/KHR_materials_specular/specularTexture", [](M& m) { return &m.ext.specular_tex; }},
+    {"extensions/KHR_materials_specular/specularColorTexture", [](M& m) { return &m.ext.specular_color_tex; }},
+    {"extensions/KHR_materials_clearcoat/clearcoatTexture", [](M& m) { return &m.ext.clearcoat_tex; }},
+    {"extensions/KHR_materials_clearcoat/clearcoatRoughnessTexture", [](M& m) { return &m.ext.clearcoat_roughness_tex; }},
+    {"extensions/KHR_materials_clearcoat/clearcoatNormalTexture", [](M& m) { return &m.ext.clearcoat_normal_tex; }},
+    {"extensions/KHR_materials_sheen/sheenColorTexture", [](M& m) { return &m.ext.sheen_color_tex; }},
+    {"extensions/KHR_materials_sheen/sheenRoughnessTexture", [](M& m) { return &m.ext.sheen_roughness_tex; }},
+    {"extensions/KHR_materials_transmission/transmissionTexture", [](M& m) { return &m.ext.transmission_tex; }},
+    {"extensions/KHR_materials_volume/thicknessTexture", [](M& m) { return &m.ext.thickness_tex; }},
+    {"extensions/KHR_materials_iridescence/iridescenceTexture", [](M& m) { return &m.ext.iridescence_tex; }},
+    {"extensions/KHR_materials_iridescence/iridescenceThicknessTexture", [](M& m) { return &m.ext.iridescence_thickness_tex; }},
+    {"extensions/KHR_materials_anisotropy/anisotropyTexture", [](M& m) { return &m.ext.anisotropy_tex; }},
+    {"extensions/KHR_materials_diffuse_transmission/diffuseTransmissionTexture", [](M& m) { return &m.ext.diffuse_transmission_tex; }},
+    {"extensions/KHR_materials_diffuse_transmission/diffuseTransmissionColorTexture",
+     [](M& m) { return &m.ext.diffuse_transmission_color_tex; }},
+    {"extensions/KHR_materials_volume_scatter/multiscatterColorTexture", [](M& m) { return &m.ext.multiscatter_color_tex; }},
+    // KHR_materials_pbrSpecularGlossiness's diffuse texture, converted at load into the base colour.
+    {"extensions/KHR_materials_pbrSpecularGlossiness/diffuseTexture", [](M& m) { return &m.base_color; }},
+}};
+
 }  // namespace hm::scene::detail

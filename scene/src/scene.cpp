@@ -36,7 +36,7 @@ void compute_bounds(Scene& scene) {
     glm::vec3 hi(std::numeric_limits<float>::lowest());
     bool any = false;
     for (const Instance& inst : scene.instances) {
-        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size()) continue;
+        if (inst.mesh < 0 || size_t(inst.mesh) >= scene.meshes.size() || !inst.visible) continue;
         for (const Primitive& p : scene.meshes[size_t(inst.mesh)].primitives) {
             if (p.vertices.empty()) continue;
             grow_by_box(inst.world, p.bounds_min, p.bounds_max, lo, hi);

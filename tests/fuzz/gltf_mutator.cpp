@@ -100,6 +100,8 @@ const char* const kMembers[] = {
     R"("extensions":{"KHR_materials_volume_scatter":[1,1,1],"KHR_materials_clearcoat":7})",
     R"("target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/materials/0/extensions/KHR_materials_clearcoat/clearcoatFactor"}}})",
     R"("target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/materials/0/extensions/KHR_materials_volume_scatter/multiscatterColorFactor"}}})",
+    R"("target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/nodes/0/extensions/KHR_node_visibility/visible"}}})",
+    R"("target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/materials/0/normalTexture/extensions/KHR_texture_transform/rotation"}}})",
     R"("extensions":{"EXT_texture_webp":{"source":99}})", R"("uri":"data:image/webp;base64,UklGRgAAAABXRUJQ")",
     R"("extensions":{"EXT_meshopt_compression":{"buffer":0,"byteLength":4294967295,"byteStride":256,"count":1000000000,"mode":"TRIANGLES","filter":"OCTAHEDRAL"}})",
     R"("extensions":{"KHR_meshopt_compression":{"buffer":0,"byteOffset":3,"byteLength":1,"byteStride":6,"count":2,"mode":"ATTRIBUTES","filter":"COLOR"}})",

@@ -25,20 +25,26 @@ std::string idx(int i) { return std::to_string(i); }
 struct PointerScene {
     GltfBuilder b;
     std::string material_ext;  // more members of material 0's "extensions" (each starting with ',')
+    std::string node0;         // more members of node 0 (the mesh node), each starting with ','
+    std::string material0;     // more members of material 0, each ending with ','
+    std::string top;           // more top-level members, each ending with ','
     int pos = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, Component::Float, "VEC3");
     int times = b.add(std::vector<float>{0.0f, 2.0f}, Component::Float, "SCALAR");
     std::string members(const std::string& channels, const std::string& samplers) const {
-        return R"("extensionsUsed":["KHR_animation_pointer","KHR_lights_punctual","KHR_materials_emissive_strength"],)"
+        return top +
+               R"("extensionsUsed":["KHR_animation_pointer","KHR_lights_punctual","KHR_materials_emissive_strength"],)"
                R"("extensions":{"KHR_lights_punctual":{"lights":[{"type":"spot","color":[1,1,1],"intensity":10,"range":20,)"
                R"("spot":{"innerConeAngle":0.1,"outerConeAngle":0.5}},{"type":"directional","intensity":3}]}},)"
-               R"("materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0.5},)"
+               R"("materials":[{)" +
+               material0 +
+               R"("pbrMetallicRoughness":{"baseColorFactor":[1,1,1,1],"metallicFactor":0.5},)"
                R"("emissiveFactor":[1,1,1],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":2})" +
                material_ext +
                R"(}}],)"
                R"("cameras":[{"type":"perspective","perspective":{"yfov":0.8,"znear":0.1}}],)"
                R"("meshes":[{"primitives":[{"attributes":{"POSITION":)" +
-               idx(pos) +
-               R"(},"material":0}]}],"nodes":[{"mesh":0},{"extensions":{"KHR_lights_punctual":{"light":0}}},)"
+               idx(pos) + R"(},"material":0}]}],"nodes":[{"mesh":0)" + node0 +
+               R"(},{"extensions":{"KHR_lights_punctual":{"light":0}}},)"
                R"({"camera":0,"translation":[0,0,5]},{"extensions":{"KHR_lights_punctual":{"light":1}}}],)"
                R"("scenes":[{"nodes":[0,1,2,3]}],"scene":0,"animations":[{"name":"A","channels":[)" +
                channels + R"(],"samplers":[)" + samplers + "]}]";
@@ -123,7 +129,8 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
         p.sampler({0, 0, 0, 4, 0, 0}, "VEC3") + "," + p.sampler({0, 1}, "SCALAR") + "," + p.sampler({0, 0, 1, 1}, "VEC2");
     const std::string channels = PointerScene::channel(0, "/nodes/0/translation") + "," +
                                  PointerScene::channel(1, "/materials/0/extras/glow") + "," +
-                                 PointerScene::channel(2, "/materials/0/normalTexture/extensions/KHR_texture_transform/offset");
+                                 PointerScene::channel(2, "/materials/0/extensions/KHR_materials_glow/glowFactor") + "," +
+                                 PointerScene::channel(1, "/meshes/0/weights");
     Scene s = load_gltf(p.b.write(dir, "node.gltf", p.members(channels, samplers), Mode::Embedded));
     REQUIRE(s.animations[0].channels.size() == 1);
     CHECK(s.animations[0].channels[0].path == AnimationPath::Translation);
@@ -133,7 +140,8 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
     std::string warnings;
     for (const std::string& w : s.warnings) warnings += w + "\n";
     CHECK_THAT(warnings, Contains("'/materials/0/extras/glow': 'extras' are application-specific; the channel is ignored"));
-    CHECK_THAT(warnings, Contains("KHR_texture_transform/offset': texture-transform and textureInfo properties are not animated yet"));
+    CHECK_THAT(warnings, Contains("glowFactor': the material extension 'KHR_materials_glow' is not animated; the channel is ignored"));
+    CHECK_THAT(warnings, Contains("'/meshes/0/weights': a mesh's default morph weights are not animated"));
 }
 
 TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wrong types and invalid values are refused by name",
@@ -233,4 +241,105 @@ TEST_CASE("KHR_animation_pointer: KHR_materials_* factors follow their keys, a d
                Contains("VEC3 is required by '/materials/0/extensions/KHR_materials_sheen/sheenColorFactor'"));
     CHECK_THAT(refused("/materials/0/extensions/KHR_materials_clearcoat/shininess", {0, 1}, "SCALAR"),
                Contains("names no animatable property"));
+}
+
+// KHR_node_visibility's `visible` through a pointer (issue 32): a boolean, an unsigned byte per
+// key with STEP, 0 false and anything else true. The mesh node is hidden at load and kept (its
+// instance hidden) because it is animated; the spot light's node is shown then hidden.
+TEST_CASE("KHR_animation_pointer: KHR_node_visibility visible shows and hides instances and lights with STEP",
+          "[gltf][animation][pointer]") {
+    TempDir dir;
+    PointerScene p;
+    p.node0 = R"(,"extensions":{"KHR_node_visibility":{"visible":false}})";
+    const int show = p.b.add(std::vector<uint8_t>{0, 1}, Component::UnsignedByte, "SCALAR");
+    const int hide = p.b.add(std::vector<uint8_t>{7, 0}, Component::UnsignedByte, "SCALAR");  // 7: true
+    const std::string samplers = R"({"input":)" + idx(p.times) + R"(,"output":)" + idx(show) + R"(,"interpolation":"STEP"},)" +
+                                 R"({"input":)" + idx(p.times) + R"(,"output":)" + idx(hide) + R"(,"interpolation":"STEP"})";
+    const std::string channels = PointerScene::channel(0, "/nodes/0/extensions/KHR_node_visibility/visible") + "," +
+                                 PointerScene::channel(1, "/nodes/1/extensions/KHR_node_visibility/visible");
+    std::string members = p.members(channels, samplers);
+    members.replace(members.find("\"KHR_animation_pointer\","), 24, "\"KHR_animation_pointer\",\"KHR_node_visibility\",");
+    Scene s = load_gltf(p.b.write(dir, "visibility.gltf", members, Mode::Embedded));
+    REQUIRE(s.instances.size() == 1);  // kept, though hidden
+    CHECK(!s.instances[0].visible);
+    CHECK(s.bounds_min == glm::vec3(0.0f));  // nothing visible: empty bounds
+    CHECK(s.bounds_max == glm::vec3(0.0f));
+    REQUIRE(s.animations[0].channels.size() == 2);
+    CHECK(s.animations[0].channels[0].path == AnimationPath::Visibility);
+    for (const std::string& w : s.warnings) CHECK_THAT(w, !Contains("visib"));
+    evaluate(s, 0, 1.0f);  // STEP holds key 0: node 0 hidden, node 1 shown (7)
+    CHECK(!s.instances[0].visible);
+    CHECK(s.punctual_lights[0].visible);
+    evaluate(s, 0, 2.0f);
+    CHECK(s.instances[0].visible);
+    CHECK(!s.punctual_lights[0].visible);
+    evaluate(s, -1, 0.0f);  // the rest pose: each node's own value from the file
+    CHECK(!s.instances[0].visible);
+    CHECK(s.punctual_lights[0].visible);
+
+    // A boolean must be STEP, an unsigned byte, not normalized.
+    auto refused = [&](const std::string& sampler, const std::string& name, const std::string& why) {
+        PointerScene q;
+        const int out = q.b.add(std::vector<uint8_t>{0, 1}, Component::UnsignedByte, "SCALAR", sampler == "normalized");
+        const int f = q.b.add(std::vector<float>{0, 1}, Component::Float, "SCALAR");
+        const std::string smp = R"({"input":)" + idx(q.times) + R"(,"output":)" + idx(sampler == "float" ? f : out) +
+                                R"(,"interpolation":")" + (sampler == "linear" ? "LINEAR" : "STEP") + R"("})";
+        const std::string file = q.b.write(
+            dir, name, q.members(PointerScene::channel(0, "/nodes/0/extensions/KHR_node_visibility/visible"), smp), Mode::Embedded);
+        CHECK_THAT(load_error(file), Contains(name) && Contains(why));
+    };
+    refused("linear", "linear.gltf", "KHR_node_visibility visible of node 0, a boolean, with an interpolated sampler");
+    refused("float", "float.gltf", "uses FLOAT, which glTF (with KHR_mesh_quantization) does not allow for this use");
+    refused("normalized", "normalized.gltf", "uses normalized UNSIGNED_BYTE");
+}
+
+// KHR_texture_transform through a pointer (issue 32): the normal texture's offset and scale and
+// the occlusion texture's rotation, LINEAR from 0 s to 2 s, at 1 s are the text's lerp halfway;
+// the rest pose restores the file's transform. Pointers to a texture the material lacks, to a
+// key the extension does not animate, or with the wrong type are refused by name.
+TEST_CASE("KHR_animation_pointer: KHR_texture_transform offset, rotation and scale animate the named texture",
+          "[gltf][animation][pointer]") {
+    TempDir dir;
+    write_bytes(dir / "t.png", tiny_png());
+    auto scene = [] {
+        PointerScene p;
+        p.top = R"("textures":[{"source":0}],"images":[{"uri":"t.png"}],)";
+        p.material0 = R"("normalTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.1,0.2]}}},)"
+                      R"("occlusionTexture":{"index":0},)";
+        return p;
+    };
+    const std::string xf = "/extensions/KHR_texture_transform/";
+    PointerScene p = scene();
+    const std::string samplers =
+        p.sampler({0, 0, 1, 0.5f}, "VEC2") + "," + p.sampler({0, 1}, "SCALAR") + "," + p.sampler({1, 1, 3, 5}, "VEC2");
+    const std::string channels = PointerScene::channel(0, "/materials/0/normalTexture" + xf + "offset") + "," +
+                                 PointerScene::channel(1, "/materials/0/occlusionTexture" + xf + "rotation") + "," +
+                                 PointerScene::channel(2, "/materials/0/normalTexture" + xf + "scale");
+    Scene s = load_gltf(p.b.write(dir, "xform.gltf", p.members(channels, samplers), Mode::Embedded));
+    REQUIRE(s.animations[0].channels.size() == 3);
+    for (const std::string& w : s.warnings) CHECK_THAT(w, !Contains("KHR_texture_transform"));
+    evaluate(s, 0, 1.0f);
+    const Material& m = s.materials[0];
+    CHECK(near(m.normal.transform.offset.x, 0.5));
+    CHECK(near(m.normal.transform.offset.y, 0.25));
+    CHECK(near(m.normal.transform.scale.x, 2.0));
+    CHECK(near(m.normal.transform.scale.y, 3.0));
+    CHECK(near(m.occlusion.transform.rotation, 0.5));
+    CHECK(near(m.normal.transform.rotation, 0.0));  // not animated
+    evaluate(s, -1, 0.0f);
+    CHECK(near(s.materials[0].normal.transform.offset.x, 0.1));
+    CHECK(near(s.materials[0].normal.transform.offset.y, 0.2));
+    CHECK(s.materials[0].normal.transform.scale == glm::vec2(1.0f));
+    CHECK(s.materials[0].occlusion.transform.is_identity());
+
+    auto refused = [&](const std::string& pointer, const std::string& type, const std::string& why) {
+        PointerScene q = scene();
+        const std::string smp = q.sampler(type == "SCALAR" ? std::vector<float>{0, 1} : std::vector<float>{0, 0, 1, 1}, type);
+        const std::string file = q.b.write(dir, "bad.gltf", q.members(PointerScene::channel(0, pointer), smp), Mode::Embedded);
+        CHECK_THAT(load_error(file), Contains(pointer) && Contains(why));
+    };
+    refused("/materials/0/emissiveTexture" + xf + "offset", "VEC2",
+            "names a property the file does not define (the material has no emissiveTexture)");
+    refused("/materials/0/normalTexture" + xf + "texCoord", "SCALAR", "names no animatable property");
+    refused("/materials/0/normalTexture" + xf + "offset", "SCALAR", "VEC2 is required");
 }

@@ -111,8 +111,10 @@ void GpuDeformation::pose(const scene::Scene& posed) {
                          std::to_string(posed.instances.size()) + " instances, not a pose of the same scene as the uploaded '" + name_ +
                          "' (" + std::to_string(source_meshes) + " meshes, " + std::to_string(layout_.instances.size()) +
                          " instances; pose it with scene::evaluate, without deform_instances)");
-    for (size_t i = 0; i < posed.instances.size(); ++i)
+    for (size_t i = 0; i < posed.instances.size(); ++i) {
         layout_.instances[i].world = posed_mesh_of_[i] >= 0 && posed.instances[i].skin >= 0 ? glm::mat4(1.0f) : posed.instances[i].world;
+        layout_.instances[i].visible = posed.instances[i].visible;  // KHR_node_visibility, animated
+    }
     for (const Job& j : jobs_) {
         const scene::Instance& inst = posed.instances[j.instance];
         const scene::Skin* skin = inst.skin >= 0 ? &posed.skins[size_t(inst.skin)] : nullptr;
@@ -122,7 +124,7 @@ void GpuDeformation::pose(const scene::Scene& posed) {
     glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
     bool any = false;
     for (const scene::Instance& inst : layout_.instances) {
-        if (inst.mesh < 0) continue;
+        if (inst.mesh < 0 || !inst.visible) continue;
         for (const scene::Primitive& p : layout_.meshes[size_t(inst.mesh)].primitives) {
             scene::grow_by_box(inst.world, p.bounds_min, p.bounds_max, lo, hi);
             any = true;

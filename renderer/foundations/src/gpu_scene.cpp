@@ -205,15 +205,25 @@ Bounds world_bounds(const glm::mat4& m, glm::vec3 lo, glm::vec3 hi) {
     return {c - we, c + we};
 }
 
-// The instances sorted so that equal (alpha mode, material, topology, winding, primitive) are
-// contiguous and draw as one instanced call; adds their triangles to `triangles`.
+// How many (instance, primitive) records the scene can ever draw: hidden instances included
+// (KHR_node_visibility, animated), so the instance buffer holds any pose of it.
+size_t instance_capacity(const scene::Scene& s, const std::vector<std::vector<PrimRef>>& prims) {
+    size_t n = 0;
+    for (const auto& inst : s.instances)
+        if (inst.mesh >= 0 && size_t(inst.mesh) < prims.size()) n += prims[size_t(inst.mesh)].size();
+    return n;
+}
+
+// The visible instances sorted so that equal (alpha mode, material, topology, winding, primitive)
+// are contiguous and draw as one instanced call; adds their triangles to `triangles`. A hidden
+// instance (KHR_node_visibility) has no record: it is drawn nowhere, as if absent.
 std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vector<std::vector<PrimRef>>& prims,
                                            const std::vector<scene::Material>& mats, uint64_t& triangles) {
     const uint32_t default_material = uint32_t(mats.size() - 1);
     std::vector<InstanceItem> items;
     items.reserve(s.instances.size());
     for (const auto& inst : s.instances) {
-        if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
+        if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size() || !inst.visible) continue;
         for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
             const PrimRef& pr = prims[inst.mesh][p];
             const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
@@ -365,7 +375,8 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     const std::vector<scene::Material> mats = materials_with_default(s);
     material_data_ = gpu_materials(mats, bc5_images);
     materials_ = upload_buffer(device, material_data_, 0, rhi::kBufferStorage, s.name + " materials");
-    transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
+    transform_data_ = texture_transforms(mats);
+    transforms_ = upload_buffer(device, transform_data_, 0, rhi::kBufferStorage, s.name + " texture transforms");
     punctual_data_ = punctual_light_data(s);
     if (!punctual_data_.empty()) {
         punctual_ = upload_buffer(device, punctual_data_, 0, rhi::kBufferStorage, s.name + " punctual lights");
@@ -388,12 +399,14 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     const scene::Scene& layout = deform_ ? deform_->layout() : s;
     const std::vector<InstanceItem> items = sorted_instances(layout, geometry.prims, mats, triangles_);
     instance_count_ = items.size();
+    instance_capacity_ = instance_capacity(layout, geometry.prims);
     vertex_count_ = geometry.vertices.size();
     batches_ = batch_instances(items, geometry.prims, mats);
     blend_draws_ = blend_draws_of(batches_, items);
     for (const DrawBatch& b : batches_) has_transmission_ = has_transmission_ || b.transmission;
     set_bounds(bounds_of(items));
-    const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(layout, items);
+    std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(layout, items);
+    gpu_instances.resize(instance_capacity_, instance_data(glm::mat4(1.0f), 0));  // room for hidden instances shown later
     instances_ = upload_buffer(device, gpu_instances, sizeof(GPUInstanceData), rhi::kBufferStorage, s.name + " instances");
 }
 
@@ -415,6 +428,19 @@ void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s, cons
             device.write_buffer(*material_ext_, 0, std::span<const std::byte>(material_ext_data_));
         }
     }
+    // KHR_animation_pointer on a KHR_texture_transform offset, rotation or scale.
+    if (std::vector<GPUTextureTransforms> t = texture_transforms(mats);
+        t.size() == transform_data_.size() && std::memcmp(t.data(), transform_data_.data(), t.size() * sizeof(t[0])) != 0) {
+        transform_data_ = std::move(t);
+        device.write_buffer(*transforms_, 0, std::as_bytes(std::span(transform_data_)));
+    }
+    if (ext_transforms_) {
+        std::vector<GPUExtTextureTransforms> t = ext_texture_transforms(mats);
+        if (t.size() == ext_transform_data_.size() && std::memcmp(t.data(), ext_transform_data_.data(), t.size() * sizeof(t[0])) != 0) {
+            ext_transform_data_ = std::move(t);
+            device.write_buffer(*ext_transforms_, 0, std::as_bytes(std::span(ext_transform_data_)));
+        }
+    }
 }
 
 void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
@@ -425,6 +451,7 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
         deform_->pose(s);
         uint64_t triangles = 0;
         const std::vector<InstanceItem> items = sorted_instances(deform_->layout(), prims_, mats, triangles);
+        instance_count_ = items.size();
         const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(deform_->layout(), items);
         if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
         batches_ = batch_instances(items, prims_, mats);
@@ -436,10 +463,12 @@ void GpuScene::update_pose(rhi::Device& device, const scene::Scene& s) {
     const MergedGeometry geometry = merge_geometry(s);
     uint64_t triangles = 0;
     const std::vector<InstanceItem> items = sorted_instances(s, geometry.prims, mats, triangles);
-    if (geometry.vertices.size() != vertex_count_ || items.size() != instance_count_)
+    const size_t capacity = instance_capacity(s, geometry.prims);
+    if (geometry.vertices.size() != vertex_count_ || capacity != instance_capacity_)
         throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(geometry.vertices.size()) + " vertices and " +
-                         std::to_string(items.size()) + " instance draws, the uploaded scene " + std::to_string(vertex_count_) + " and " +
-                         std::to_string(instance_count_) + " (not a pose of the same scene)");
+                         std::to_string(capacity) + " instance draws, the uploaded scene " + std::to_string(vertex_count_) + " and " +
+                         std::to_string(instance_capacity_) + " (not a pose of the same scene)");
+    instance_count_ = items.size();  // the visible ones (KHR_node_visibility)
     if (!geometry.vertices.empty()) device.write_buffer(*vertices_, 0, std::as_bytes(std::span(geometry.vertices)));
     const std::vector<GPUInstanceData> gpu_instances = gpu_instances_of(s, items);
     if (!gpu_instances.empty()) device.write_buffer(*instances_, 0, std::as_bytes(std::span(gpu_instances)));
@@ -565,8 +594,8 @@ rhi::BindGroupEntry GpuScene::texture_entry(uint32_t binding, const scene::Textu
 void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name) {
     if (std::all_of(material_ext_tex_bits_.begin(), material_ext_tex_bits_.end(), [](uint32_t b) { return b == 0u; })) return;
     ext_texture_layout_ = device.create_bind_group_layout(material_ext_texture_layout_desc());
-    ext_transforms_ =
-        upload_buffer(device, ext_texture_transforms(mats), 0, rhi::kBufferStorage, scene_name + " extension texture transforms");
+    ext_transform_data_ = ext_texture_transforms(mats);
+    ext_transforms_ = upload_buffer(device, ext_transform_data_, 0, rhi::kBufferStorage, scene_name + " extension texture transforms");
     ext_texture_groups_.resize(mats.size());
     for (size_t i = 0; i < mats.size(); ++i) {
         if (material_ext_tex_bits_[i] == 0u) continue;
@@ -614,7 +643,8 @@ std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene) {
         g.position_range = glm::vec4(l.position, std::max(l.range, 0.0f));
         const float len = glm::length(l.direction);
         g.direction_type = glm::vec4(len > 0.0f ? l.direction / len : glm::vec3(0, 0, -1), spot ? 1.0f : 0.0f);
-        g.color_intensity = glm::vec4(l.color, std::max(l.intensity, 0.0f));
+        // A light of a hidden node (KHR_node_visibility, animated) lights nothing.
+        g.color_intensity = glm::vec4(l.color, l.visible ? std::max(l.intensity, 0.0f) : 0.0f);
         // KHR_lights_punctual "Spot": scale = 1 / max(0.001, cos(inner) - cos(outer)),
         // offset = -cos(outer) * scale; a point light never reads them.
         const float cos_outer = std::cos(l.outer_cone), cos_inner = std::cos(l.inner_cone);

@@ -77,7 +77,8 @@ Layouts make_layouts(rhi::Device& d) {
 
 int find_shadow_light(const scene::Scene& s) {
     for (size_t i = 0; i < s.directional_lights.size() && i < kMaxDirectionalLights; ++i)
-        if (s.directional_lights[i].casts_shadows && s.directional_lights[i].intensity > 0.0f) return int(i);
+        if (s.directional_lights[i].casts_shadows && s.directional_lights[i].visible && s.directional_lights[i].intensity > 0.0f)
+            return int(i);
     return -1;
 }
 
@@ -137,7 +138,7 @@ void Renderer::choose_punctual_shadows(FrameInputs& in) const {
     for (uint32_t i = 0; i < s.punctual_lights.size(); ++i) {
         const auto& l = s.punctual_lights[i];
         const float power = l.intensity * std::max({l.color.r, l.color.g, l.color.b});
-        if (power <= 0.0f) continue;
+        if (power <= 0.0f || !l.visible) continue;
         const float r = l.range > 0.0f ? l.range : 1e30f;
         if (l.range > 0.0f && (!sphere_in_frustum(vp, l.position, r) || !sphere_meets_box(l.position, r, s.bounds_min, s.bounds_max)))
             continue;
@@ -513,7 +514,7 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags, bool
     g.light_count = uint32_t(std::min<size_t>(s.directional_lights.size(), kMaxDirectionalLights));
     for (uint32_t i = 0; i < g.light_count; ++i) {
         const auto& l = s.directional_lights[i];
-        g.lights[i].direction_intensity = glm::vec4(glm::normalize(l.direction), l.intensity);
+        g.lights[i].direction_intensity = glm::vec4(glm::normalize(l.direction), l.visible ? l.intensity : 0.0f);  // KHR_node_visibility
         g.lights[i].color_shadow = glm::vec4(l.color, l.casts_shadows ? 1.0f : 0.0f);
     }
     if (in.shadow_light >= 0) {

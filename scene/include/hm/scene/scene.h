@@ -237,6 +237,10 @@ struct Instance {
     // EXT_mesh_gpu_instancing: the instance's own Translation * Rotation * Scale, applied before
     // the node's: world = node world * instance_transform. Identity for a plain mesh node.
     glm::mat4 instance_transform{1.0f};
+    // KHR_node_visibility of the last evaluate(): false while its node or an ancestor is hidden.
+    // Only a subtree whose visibility is animated keeps hidden instances (the loader drops a
+    // statically hidden one); every consumer (bounds, draws, the path tracer) skips them.
+    bool visible = true;
 };
 
 // The node hierarchy as the file has it, kept so animation (animation.h) can recompute world
@@ -258,7 +262,9 @@ struct Node {
     glm::mat4 world{1.0f};       // of the last evaluate() (the rest pose after loading)
     bool in_scene = false;       // reached from the default scene's roots
     // KHR_node_visibility's own `visible` (the animatable property): false hides this node and
-    // its descendants, so the loader makes no instances or lights for them (cameras stay).
+    // its descendants, so the loader makes no instances or lights for them (cameras stay),
+    // unless a KHR_animation_pointer channel animates it: then they are kept, hidden
+    // (Instance::visible and the lights' `visible`), and evaluate() shows and hides them.
     bool visible = true;
 };
 
@@ -271,7 +277,9 @@ struct Skin {
 
 // Pointer: KHR_animation_pointer, a property the channel's PointerTarget names (the node paths
 // of a pointer become the four node paths, so only non-node properties are Pointer).
-enum class AnimationPath { Translation, Rotation, Scale, Weights, Pointer };
+// Visibility: /nodes/i/extensions/KHR_node_visibility/visible (a boolean: one value per key,
+// 0 false, anything else true; STEP only).
+enum class AnimationPath { Translation, Rotation, Scale, Weights, Pointer, Visibility };
 
 // What a KHR_animation_pointer channel animates: a material, light or camera property of the
 // glTF object model that the renderer reads (docs/material-extensions.md lists them).
@@ -296,6 +304,9 @@ enum class PointerProperty : uint8_t {
     CameraXmag,                 // float  /cameras/i/orthographic/xmag
     CameraYmag,                 // float
     MaterialExtension,          // float or float3 /materials/i/extensions/KHR_materials_*/<factor> (field: the row)
+    // float2 offset / scale, float rotation: /materials/i/<textureInfo>/extensions/KHR_texture_transform/<key>
+    // (field: texture_transform_field(); animation.h's material_texture() names the textures)
+    MaterialTextureTransform,
 };
 struct PointerTarget {
     PointerProperty property = PointerProperty::MaterialBaseColorFactor;
@@ -335,6 +346,7 @@ struct DirectionalLight {
     bool casts_shadows = true;
     int node = -1;        // the Scene::nodes entry that places it (-1: built-in); animation.h's evaluate() re-places it
     int gltf_light = -1;  // its KHR_lights_punctual index (animation pointers name lights by it)
+    bool visible = true;  // KHR_node_visibility of its node (animated): false lights nothing
 };
 
 enum class PunctualLightType { Point, Spot };
@@ -352,6 +364,7 @@ struct PunctualLight {
     float outer_cone = 0.7853982f;
     int node = -1;        // the Scene::nodes entry that places it (-1: built-in); evaluate() re-places it
     int gltf_light = -1;  // its KHR_lights_punctual index (animation pointers name lights by it)
+    bool visible = true;  // KHR_node_visibility of its node (animated): false lights nothing
 };
 
 struct Camera {

@@ -189,6 +189,9 @@ private:
     uint32_t material_ext_tex_union_ = 0;
     std::unique_ptr<rhi::BindGroupLayout> ext_texture_layout_;
     std::unique_ptr<rhi::Buffer> ext_transforms_;
+    // What the two transform buffers hold (KHR_animation_pointer rewrites them on a pose).
+    std::vector<GPUTextureTransforms> transform_data_;
+    std::vector<GPUExtTextureTransforms> ext_transform_data_;
     uint32_t bc5_textures_ = 0;
     std::vector<std::unique_ptr<rhi::Texture>> textures_;
     std::vector<std::unique_ptr<rhi::Sampler>> samplers_;
@@ -202,7 +205,8 @@ private:
     std::vector<Bounds> cluster_bounds_;   // per kCullClusterSize entries
     bool has_transmission_ = false;
     uint64_t triangles_ = 0;
-    uint64_t instance_count_ = 0;
+    uint64_t instance_count_ = 0;     // the records drawn: visible instances times their primitives
+    uint64_t instance_capacity_ = 0;  // with hidden instances too (the instance buffer's size)
     uint64_t vertex_count_ = 0;
 };
 
