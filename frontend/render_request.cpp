@@ -25,8 +25,9 @@ void pose_scene(scene::Scene& s, int animation, double time) {
                                  " animation(s)");
     if (animation >= 0) scene::evaluate(s, animation, float(time));
     // The renderer poses skinned / morphed vertices (GPU or CPU, RenderSettings::skinning); the
-    // bounds cover the pose without posing a vertex. A static scene is left as it is.
-    if (scene::has_deformations(s)) scene::compute_deformed_bounds(s);
+    // bounds cover the pose without posing a vertex, and only the instances it shows
+    // (KHR_node_visibility). A static scene at rest is left as it is.
+    if (scene::has_deformations(s) || animation >= 0) scene::compute_deformed_bounds(s);
 }
 
 scene::Scene load_rest_scene(const SceneRequest& req) {

@@ -171,4 +171,42 @@ set -e
 [ ! -e "$out/listed.png" ] || fail "--list-variants rendered an image"
 "$render" --scene demo --list-variants >"$out/list-demo.stdout" 2>&1 || { cat "$out/list-demo.stdout"; fail "--list-variants on demo failed"; }
 grep -q "demo: no material variants" "$out/list-demo.stdout" || { cat "$out/list-demo.stdout"; fail "--list-variants on demo printed no note"; }
+# 10. KHR_node_visibility through KHR_animation_pointer (issue 32): the second triangle, hidden in
+#     the file, is shown from 1 s (STEP). Posed at 0.5 s the image is the file's without the
+#     animation, at 1.5 s the file's with the node visible (the bounds, and so the framing, follow).
+flags=$(printf '\x00\x01' | base64 -w0)
+visibility_gltf() {  # $1: the node's visible, $2: the animations member (or nothing)
+  cat <<JSON
+{"asset":{"version":"2.0"},"extensionsUsed":["KHR_node_visibility","KHR_animation_pointer"],
+ "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,$tri"},{"byteLength":8,"uri":"data:application/octet-stream;base64,$times"},
+            {"byteLength":2,"uri":"data:application/octet-stream;base64,$flags"}],
+ "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":1,"byteLength":8},{"buffer":2,"byteLength":2}],
+ "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+              {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
+              {"bufferView":2,"componentType":5121,"count":2,"type":"SCALAR"}],
+ "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+ "nodes":[{"mesh":0},{"mesh":0,"translation":[2,0,0],"extensions":{"KHR_node_visibility":{"visible":$1}}}],$2
+ "scenes":[{"nodes":[0,1]}],"scene":0}
+JSON
+}
+visibility_gltf false '
+ "animations":[{"channels":[{"sampler":0,"target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/nodes/1/extensions/KHR_node_visibility/visible"}}}}],
+                "samplers":[{"input":1,"output":2,"interpolation":"STEP"}]}],' > "$out/vis-anim.gltf"
+visibility_gltf false '' > "$out/vis-hidden.gltf"
+visibility_gltf true '' > "$out/vis-shown.gltf"
+render_vis() {  # $1: the file (vis-$1.gltf), $2: the image (vis-$2.png), then more options
+  local file=$1 png=$2
+  shift 2
+  "$render" --scene "$out/vis-$file.gltf" "$@" --size 24x24 --output "$out/vis-$png.png" >/dev/null 2>"$out/vis-$png.stderr" ||
+    { cat "$out/vis-$png.stderr"; fail "hm_render failed on vis-$file.gltf $*"; }
+}
+render_vis anim anim --animation 0 --time 0.5
+render_vis anim anim-shown --animation 0 --time 1.5
+render_vis hidden hidden
+render_vis shown shown
+cmp -s "$out/vis-anim.png" "$out/vis-hidden.png" || fail "the node hidden at 0.5 s does not render as the file with it hidden"
+cmp -s "$out/vis-anim-shown.png" "$out/vis-shown.png" || fail "the node shown at 1.5 s does not render as the file with it visible"
+cmp -s "$out/vis-hidden.png" "$out/vis-shown.png" && fail "showing the node did not change the image"
+warnings=$(cat "$out/vis-anim.stderr")
+grep -qi "visib" <<<"$warnings" && { cat "$out/vis-anim.stderr"; fail "a warning about the animated visibility"; }
 echo "hm_render CLI: all checks passed"
