@@ -124,6 +124,7 @@ int pointer_components(const PointerTarget& t) {
 // object model, or to a property the asset does not define (the extension's text).
 struct ResolvedPointer {
     int node = -1;
+    int mesh = -1;  // /meshes/i/weights: the default weights of every node using mesh i without its own
     AnimationPath path = AnimationPath::Pointer;
     PointerTarget target;
     std::string ignored;
@@ -275,8 +276,8 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
         return none();
     }
     if (t.size() == 3 && t[0] == "meshes" && t[2] == "weights") {
-        pointer_index(ctx, t[1], m.meshes.size(), "meshes", who, pointer);
-        r.ignored = "a mesh's default morph weights are not animated (a channel on the nodes' weights is)";
+        r.mesh = pointer_index(ctx, t[1], m.meshes.size(), "meshes", who, pointer);
+        r.path = AnimationPath::Weights;
         return r;
     }
     if (t.size() >= 2 && t[0] == "extensions") {
@@ -443,6 +444,9 @@ void convert_animations(const Context& ctx) {
         }
         std::map<int, AnimationPath> sampler_path;  // outputs are read once per sampler
         std::map<std::string, int> targeted;        // each property's channel
+        std::vector<int> mesh_nodes;                // the nodes a /meshes/i/weights channel poses
+        std::vector<size_t> mesh_weights;           // out.channels made from /meshes/i/weights
+        std::set<int> own_weights;                  // nodes whose own weights a channel animates
         for (size_t ci = 0; ci < src.channels.size(); ++ci) {
             const tinygltf::AnimationChannel& c = src.channels[ci];
             const std::string who = anim + " channel " + std::to_string(ci);
@@ -452,6 +456,7 @@ void convert_animations(const Context& ctx) {
             }
             AnimationChannel ch;
             ch.sampler = c.sampler;
+            int from_mesh = -1;  // /meshes/i/weights: the mesh
             if (c.target_path == "pointer") {
                 // KHR_animation_pointer: the target is the extension's JSON pointer, never a node.
                 const auto ext = c.target_extensions.find("KHR_animation_pointer");
@@ -464,7 +469,21 @@ void convert_animations(const Context& ctx) {
                     ctx.warn(who + " animates '" + pointer + "': " + r.ignored + "; the channel is ignored");
                     continue;
                 }
-                if (r.node >= 0) {
+                if (r.mesh >= 0) {
+                    // The mesh's default weights are those of every node that uses it and has no
+                    // weights of its own in the file: one node channel each (below).
+                    mesh_nodes.clear();
+                    for (size_t n = 0; n < m.nodes.size(); ++n)
+                        if (m.nodes[n].mesh == r.mesh && m.nodes[n].weights.empty()) mesh_nodes.push_back(int(n));
+                    if (mesh_nodes.empty()) {
+                        ctx.warn(who + " animates '" + pointer +
+                                 "', the default weights of a mesh no node uses without weights of its own; ignored");
+                        continue;
+                    }
+                    ch.node = mesh_nodes[0];
+                    ch.path = AnimationPath::Weights;
+                    from_mesh = r.mesh;
+                } else if (r.node >= 0) {
                     ch.node = r.node;
                     ch.path = r.path;
                 } else {
@@ -492,7 +511,8 @@ void convert_animations(const Context& ctx) {
             }
             // Each property once per animation (glTF 2.0 for node paths; KHR_animation_pointer also
             // across a pointer and a plain target of the same node property).
-            const std::string key = ch.path == AnimationPath::Pointer
+            const std::string key = from_mesh >= 0 ? "mesh" + std::to_string(from_mesh) + "/weights"
+                                    : ch.path == AnimationPath::Pointer
                                         ? std::to_string(int(ch.pointer.property)) + "/" + std::to_string(ch.pointer.index) + "/" +
                                               std::to_string(ch.pointer.field)
                                         : "node" + std::to_string(ch.node) + "/" + path_name(ch.path);
@@ -565,8 +585,20 @@ void convert_animations(const Context& ctx) {
                     if (!why.empty()) ctx.fail(who + " key " + std::to_string(k) + " for '" + ch.pointer.pointer + "': the value " + why);
                 }
             }
-            out.channels.push_back(ch);
+            if (from_mesh < 0) {
+                if (ch.path == AnimationPath::Weights) own_weights.insert(ch.node);
+                out.channels.push_back(ch);
+                continue;
+            }
+            for (int n : mesh_nodes) {
+                ch.node = n;
+                mesh_weights.push_back(out.channels.size());
+                out.channels.push_back(ch);
+            }
         }
+        // A node's own weights channel overrides its mesh's defaults (the object model).
+        for (auto it = mesh_weights.rbegin(); it != mesh_weights.rend(); ++it)
+            if (own_weights.count(out.channels[*it].node)) out.channels.erase(out.channels.begin() + std::ptrdiff_t(*it));
         bool any = false;
         for (const AnimationChannel& ch : out.channels) {
             const AnimationSampler& s = out.samplers[size_t(ch.sampler)];

@@ -207,6 +207,36 @@ TEST_CASE("morph weights animate and deform positions, normals and tangents", "[
     CHECK(posed.meshes[1].primitives[0].targets.empty());
 }
 
+// KHR_animation_pointer's /meshes/i/weights (issue 32): the mesh's default weights, which every
+// node using it without weights of its own takes; a node's own animated weights override them
+// and a node with weights in the file keeps them.
+TEST_CASE("a /meshes/i/weights pointer animates the nodes that use the mesh's default weights", "[gltf][animation][morph][pointer]") {
+    TempDir dir;
+    GltfBuilder b;
+    const int pos = b.add(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, Component::Float, "VEC3");
+    const int t0 = b.add(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}, Component::Float, "VEC3");
+    const int in = b.add(std::vector<float>{0.0f, 1.0f}, Component::Float, "SCALAR");
+    const int mesh_w = b.add(std::vector<float>{0.0f, 0.5f}, Component::Float, "SCALAR");
+    const int own_w = b.add(std::vector<float>{0.0f, 0.25f}, Component::Float, "SCALAR");
+    const std::string members =
+        R"("extensionsUsed":["KHR_animation_pointer"],"meshes":[{"weights":[0.1],"primitives":[{"attributes":{"POSITION":)" + idx(pos) +
+        R"(},"targets":[{"POSITION":)" + idx(t0) + R"(}]}]}],"nodes":[{"mesh":0},{"mesh":0},{"mesh":0,"weights":[0.75]}],)" +
+        R"("scenes":[{"nodes":[0,1,2]}],"animations":[{"samplers":[{"input":)" + idx(in) + R"(,"output":)" + idx(mesh_w) +
+        R"(},{"input":)" + idx(in) + R"(,"output":)" + idx(own_w) +
+        R"(}],"channels":[{"sampler":0,"target":{"path":"pointer","extensions":{"KHR_animation_pointer":{"pointer":"/meshes/0/weights"}}}},)"
+        R"({"sampler":1,"target":{"node":1,"path":"weights"}}]}])";
+    Scene s = load_gltf(b.write(dir, "mesh-weights.gltf", members, Mode::Embedded));
+    REQUIRE(s.instances.size() == 3);
+    for (const std::string& w : s.warnings) CHECK_THAT(w, !Contains("weights"));
+    evaluate(s, 0, 0.5f);  // LINEAR halfway: the mesh's 0.25, node 1's own 0.125
+    CHECK(std::abs(s.instances[0].weights.at(0) - 0.25) < kTolerance);
+    CHECK(std::abs(s.instances[1].weights.at(0) - 0.125) < kTolerance);
+    CHECK(std::abs(s.instances[2].weights.at(0) - 0.75) < kTolerance);
+    evaluate(s, -1, 0.0f);  // the rest: the mesh's default for nodes 0 and 1
+    CHECK(std::abs(s.instances[0].weights.at(0) - 0.1) < kTolerance);
+    CHECK(std::abs(s.instances[1].weights.at(0) - 0.1) < kTolerance);
+}
+
 namespace {
 
 // Two joints along +Y (node 1 at the origin, node 2 its child at y = 1), bound with inverse

@@ -129,8 +129,7 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
         p.sampler({0, 0, 0, 4, 0, 0}, "VEC3") + "," + p.sampler({0, 1}, "SCALAR") + "," + p.sampler({0, 0, 1, 1}, "VEC2");
     const std::string channels = PointerScene::channel(0, "/nodes/0/translation") + "," +
                                  PointerScene::channel(1, "/materials/0/extras/glow") + "," +
-                                 PointerScene::channel(2, "/materials/0/extensions/KHR_materials_glow/glowFactor") + "," +
-                                 PointerScene::channel(1, "/meshes/0/weights");
+                                 PointerScene::channel(2, "/materials/0/extensions/KHR_materials_glow/glowFactor");
     Scene s = load_gltf(p.b.write(dir, "node.gltf", p.members(channels, samplers), Mode::Embedded));
     REQUIRE(s.animations[0].channels.size() == 1);
     CHECK(s.animations[0].channels[0].path == AnimationPath::Translation);
@@ -141,7 +140,6 @@ TEST_CASE("KHR_animation_pointer: a node pointer animates like a node target, un
     for (const std::string& w : s.warnings) warnings += w + "\n";
     CHECK_THAT(warnings, Contains("'/materials/0/extras/glow': 'extras' are application-specific; the channel is ignored"));
     CHECK_THAT(warnings, Contains("glowFactor': the material extension 'KHR_materials_glow' is not animated; the channel is ignored"));
-    CHECK_THAT(warnings, Contains("'/meshes/0/weights': a mesh's default morph weights are not animated"));
 }
 
 TEST_CASE("KHR_animation_pointer: malformed pointers, undefined properties, wrong types and invalid values are refused by name",
