@@ -611,6 +611,15 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
         }
 #ifdef HM_MATERIAL_EXT
         ray = pt_make_ray(pt_offset(s.p, hm_dot(s.ng, L) < 0.0 ? -s.ng : s.ng), L);  // a diffuse BTDF sample leaves behind
+        // A volume (KHR_materials_volume) entered or left through the diffuse BTDF, as through
+        // the transmission lobe: Beer-Lambert inside (its scattering only with transmission).
+        if (s.p_dt > 0.0 && hm_dot(s.ng, L) < 0.0 && (s.ext.ext.flags & MATEXT_VOLUME) != 0u && s.ext.ext.thickness > 0.0) {
+            in_medium = s.front;
+            vec4 att = s.ext.ext.attenuation;
+            medium_sigma = att.a > 0.0 ? -log(max(att.rgb, vec3(1e-6))) / att.a : vec3(0.0);
+            bool scatters = (s.ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u;
+            medium_scatter = scatters ? vec4(hm_single_scatter_albedo(s.ext.ext.scatter.rgb), s.ext.ext.scatter.a) : vec4(0.0);
+        }
 #else
         ray = pt_make_ray(pt_offset(s.p, s.ng), L);
 #endif

@@ -204,7 +204,8 @@ set(hm_swiftshader_long_cases
     "path tracer: light scattered once in a KHR_materials_volume_scatter slab equals the text's single-scattering integral"
     "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
     "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace"
-    "animation pointers: an animated KHR_texture_transform equals the static transform at a sample time, raster and traced")
+    "animation pointers: an animated KHR_texture_transform equals the static transform at a sample time, raster and traced"
+    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")

@@ -181,8 +181,9 @@ void PathTracePass::prepare(const scene::Scene& s, const rhi::Texture* environme
                 const auto& mm = s.materials[mat];
                 // A volume's boundary (KHR_materials_volume) is hit from inside too: doubleSided
                 // "has no effect on volume boundaries".
-                const bool volume = (mm.ext.used & scene::MaterialExtensions::kTransmission) &&
-                                    (mm.ext.used & scene::MaterialExtensions::kVolume) && mm.ext.thickness > 0.0f;
+                const bool volume =
+                    (mm.ext.used & (scene::MaterialExtensions::kTransmission | scene::MaterialExtensions::kDiffuseTransmission)) &&
+                    (mm.ext.used & scene::MaterialExtensions::kVolume) && mm.ext.thickness > 0.0f;
                 if (!mm.double_sided && !volume) flags |= kTriCullBack;
                 if (mm.alpha_mode == scene::AlphaMode::Mask) flags |= kTriAlphaMask;
                 if (mm.alpha_mode == scene::AlphaMode::Blend) flags |= kTriAlphaBlend;

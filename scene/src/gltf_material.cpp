@@ -380,8 +380,14 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
             if (std::isinf(e.attenuation_distance)) e.attenuation_distance = 0.0f;  // the default: no attenuation
         }
         e.attenuation_color = ext_color(ctx, *v, "attenuationColor", glm::vec3(1.0f), 1.0f, w);
-        if (!(e.used & MaterialExtensions::kTransmission)) {
-            ctx.warn(w + " has no effect without KHR_materials_transmission; ignored");
+        // The volume is entered through KHR_materials_transmission or, as the diffuse
+        // transmission text pairs them, through KHR_materials_diffuse_transmission's BTDF.
+        const tinygltf::Value* dt = find("KHR_materials_diffuse_transmission");
+        const bool diffuse_entry = dt && dt->IsObject() && dt->Has("diffuseTransmissionFactor") &&
+                                   dt->Get("diffuseTransmissionFactor").IsNumber() &&
+                                   dt->Get("diffuseTransmissionFactor").GetNumberAsDouble() > 0.0;
+        if (!(e.used & MaterialExtensions::kTransmission) && !diffuse_entry) {
+            ctx.warn(w + " has no effect without KHR_materials_transmission or KHR_materials_diffuse_transmission; ignored");
         } else if (e.thickness > 0.0f) {
             e.used |= MaterialExtensions::kVolume;  // thickness 0: thin-walled
         }
@@ -389,7 +395,7 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
     if (const auto* v = find("KHR_materials_dispersion")) {
         const std::string w = who + " KHR_materials_dispersion";
         e.dispersion = ext_number(ctx, *v, "dispersion", 0.0f, 0.0f, kInf, w);
-        if (e.dispersion > 0.0f && !(e.used & MaterialExtensions::kVolume)) {
+        if (e.dispersion > 0.0f && (!(e.used & MaterialExtensions::kVolume) || !(e.used & MaterialExtensions::kTransmission))) {
             ctx.warn(w + " needs KHR_materials_volume with a thickness above 0 (a refracting volume); ignored");
         } else if (e.dispersion > 0.0f) {
             e.used |= MaterialExtensions::kDispersion;
@@ -432,7 +438,8 @@ MaterialExtensions convert_extensions(const Context& ctx, ImageTable& images, co
         // The schema's closed range; the text's (-1, 1) excludes the delta phase functions at
         // +-1, which the sampler handles (every direction forward or backward).
         e.scatter_anisotropy = ext_number(ctx, *v, "scatterAnisotropy", 0.0f, -1.0f, 1.0f, w);
-        if (!(e.used & MaterialExtensions::kVolume)) {
+        if (!(e.used & MaterialExtensions::kVolume) || !(e.used & MaterialExtensions::kTransmission)) {
+            // A volume entered through diffuse transmission only absorbs (not yet scattering).
             ctx.warn(w + " has no effect without KHR_materials_volume (a thickness above 0, with KHR_materials_transmission); ignored");
         } else if (e.multiscatter_color != glm::vec3(0.0f)) {
             // Multi-scatter albedo 0 maps to single-scatter albedo 0: the absorbing volume it extends.

@@ -286,3 +286,41 @@ TEST_CASE("raster: a KHR_materials_volume_scatter quad adds the multi-scatter al
     CHECK(tex_off == 0);
     test::require_no_messages(*d, "volume scatter, textured");
 }
+
+// KHR_materials_volume entered through KHR_materials_diffuse_transmission (issue 32; the
+// diffuse-transmission text's pairing for thick translucent bodies): the slab with diffuse
+// transmission 1, no Fresnel (IOR 1, specularFactor 0) and attenuation sigma = -ln(c) / 1. The
+// top face's BTDF sends straight up L = int_{lower hemisphere} L_in cos / pi, and L_in from the
+// bottom face (itself the BTDF of the uniform environment below: Le) is attenuated along
+// d / mu (Beer-Lambert), so every pixel is Le 2 int_0^1 mu exp(-sigma d / mu) dmu = 2 Le E3(sigma d),
+// integrated here in double. Without the volume the slab would return Le.
+TEST_CASE("path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)",
+          "[path-trace][material-ext][volume-scatter][correctness]") {
+    const glm::vec3 attenuation(0.2f, 0.45f, 0.7f);
+    scene::Material m = material(glm::vec3(1.0f), 0.0f, 0.0f);
+    m.ext.used = X::kIor | X::kSpecular | X::kDiffuseTransmission | X::kVolume;
+    m.ext.ior = 1.0f;
+    m.ext.specular = 0.0f;
+    m.ext.diffuse_transmission = 1.0f;
+    m.ext.diffuse_transmission_color = glm::vec3(1.0f);
+    m.ext.thickness = float(kDepth);
+    m.ext.attenuation_color = attenuation;
+    m.ext.attenuation_distance = 1.0f;
+    glm::dvec3 got, se;
+    // Camera -> top face (0) -> bottom face from inside (1) -> sky.
+    traced_mean(slab_scene(m, "diffuse entry"), "diffuse-entry", 64, 2, got, se);
+    for (int c = 0; c < 3; ++c) {
+        const double tau = -std::log(double(attenuation[c])) * kDepth;
+        constexpr int kMu = 200000;
+        double e3 = 0.0;  // int_0^1 mu exp(-tau / mu) dmu, midpoint rule
+        for (int j = 0; j < kMu; ++j) {
+            const double mu = (j + 0.5) / kMu;
+            e3 += mu * std::exp(-tau / mu) / kMu;
+        }
+        const double want = kLe * 2.0 * e3;
+        std::printf("[volume-diffuse-entry] %s channel %d: traced %.5f, text %.5f (%+.2f %%, standard error %.2f %%); no volume %.5f\n",
+                    test::backend_under_test().name.c_str(), c, got[c], want, 100.0 * (got[c] / want - 1.0), 100.0 * se[c] / want, kLe);
+        CHECK(got[c] == Approx(want).epsilon(0.015));  // ~3 standard errors at 64 samples
+        CHECK(std::fabs(kLe / want - 1.0) > 0.3);  // the bound separates it from an unattenuated slab
+    }
+}

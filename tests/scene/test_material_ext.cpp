@@ -211,6 +211,26 @@ TEST_CASE("KHR_materials_diffuse_transmission: values, defaults, textures and ra
     CHECK_THROWS_WITH(
         load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1,"diffuseTransmissionTexture":{"index":3}})")),
         Contains("'coat'") && Contains("KHR_materials_diffuse_transmission diffuseTransmissionTexture") && Contains("index out of range"));
+
+    // KHR_materials_volume entered through the diffuse BTDF (no KHR_materials_transmission): a
+    // volume, silently; with a factor of 0 it is ignored with the warning; a scattering volume
+    // needs transmission (not yet through diffuse transmission), so volume_scatter warns.
+    const std::string vol = R"(,"KHR_materials_volume":{"thicknessFactor":1,"attenuationDistance":2,"attenuationColor":[0.5,0.5,0.5]})";
+    const std::string used = dt + R"(,"KHR_materials_volume","KHR_materials_volume_scatter")";
+    const scene::Scene v = load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1})" + vol, used));
+    CHECK(v.materials[0].ext.used == (X::kDiffuseTransmission | X::kVolume));
+    CHECK(v.warnings.empty());
+    const scene::Scene v0 = load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":0})" + vol, used));
+    CHECK(v0.materials[0].ext.used == 0u);
+    REQUIRE(v0.warnings.size() == 1);
+    CHECK_THAT(v0.warnings[0],
+               Contains("KHR_materials_volume has no effect without KHR_materials_transmission or KHR_materials_diffuse_transmission"));
+    const scene::Scene vs = load(gltf_with(R"("KHR_materials_diffuse_transmission":{"diffuseTransmissionFactor":1})" + vol +
+                                               R"(,"KHR_materials_volume_scatter":{"multiscatterColorFactor":[0.5,0.5,0.5]})",
+                                           used));
+    CHECK(vs.materials[0].ext.used == (X::kDiffuseTransmission | X::kVolume));
+    REQUIRE(vs.warnings.size() == 1);
+    CHECK_THAT(vs.warnings[0], Contains("KHR_materials_volume_scatter has no effect"));
 }
 
 TEST_CASE("KHR_materials_volume_scatter: values, defaults, the older field name, ranges and the volume it needs", "[gltf][material-ext]") {
