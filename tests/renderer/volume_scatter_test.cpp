@@ -321,6 +321,6 @@ TEST_CASE("path tracer: a KHR_materials_volume slab entered through diffuse tran
         std::printf("[volume-diffuse-entry] %s channel %d: traced %.5f, text %.5f (%+.2f %%, standard error %.2f %%); no volume %.5f\n",
                     test::backend_under_test().name.c_str(), c, got[c], want, 100.0 * (got[c] / want - 1.0), 100.0 * se[c] / want, kLe);
         CHECK(got[c] == Approx(want).epsilon(0.015));  // ~3 standard errors at 64 samples
-        CHECK(std::fabs(kLe / want - 1.0) > 0.3);  // the bound separates it from an unattenuated slab
+        CHECK(std::fabs(kLe / want - 1.0) > 0.3);      // the bound separates it from an unattenuated slab
     }
 }
