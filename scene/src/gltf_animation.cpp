@@ -44,6 +44,8 @@ void check_skinned_instances(const Context& ctx) {
     }
 }
 
+Interpolation sampler_interpolation(const Animation& a, int sampler) { return a.samplers[size_t(sampler)].interpolation; }
+
 AnimationPath parse_path(const Context& ctx, const std::string& path, const std::string& who) {
     if (path == "translation") return AnimationPath::Translation;
     if (path == "rotation") return AnimationPath::Rotation;
@@ -66,6 +68,7 @@ const char* path_name(AnimationPath p) {
         case AnimationPath::Scale: return "scale";
         case AnimationPath::Weights: return "weights";
         case AnimationPath::Pointer: return "pointer";
+        case AnimationPath::Visibility: return "KHR_node_visibility visible";
     }
     return "?";
 }
@@ -107,6 +110,7 @@ int pointer_index(const Context& ctx, const std::string& token, size_t count, co
 
 int pointer_components(const PointerTarget& t) {
     if (t.property == PointerProperty::MaterialExtension) return detail::kMaterialExtFields[size_t(t.field)].components;
+    if (t.property == PointerProperty::MaterialTextureTransform) return t.field % 3 == detail::kTransformRotation ? 1 : 2;
     switch (t.property) {
         case PointerProperty::MaterialBaseColorFactor: return 4;
         case PointerProperty::MaterialEmissiveFactor:
@@ -120,6 +124,7 @@ int pointer_components(const PointerTarget& t) {
 // object model, or to a property the asset does not define (the extension's text).
 struct ResolvedPointer {
     int node = -1;
+    int mesh = -1;  // /meshes/i/weights: the default weights of every node using mesh i without its own
     AnimationPath path = AnimationPath::Pointer;
     PointerTarget target;
     std::string ignored;
@@ -166,10 +171,9 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
             r.path = AnimationPath::Scale;
         else if (is({"weights"}, 2))
             r.path = AnimationPath::Weights;
-        else if (is({"extensions", "KHR_node_visibility", "visible"}, 2)) {
-            r.node = -1;
-            r.ignored = "animated node visibility is not rendered (hidden nodes make no instances at load)";
-        } else if (t.size() >= 4 && t[2] == "extensions") {
+        else if (is({"extensions", "KHR_node_visibility", "visible"}, 2))
+            r.path = AnimationPath::Visibility;
+        else if (t.size() >= 4 && t[2] == "extensions") {
             r.node = -1;
             r.ignored = "the node extension '" + t[3] + "' is not animated";
         } else {
@@ -210,8 +214,28 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
             }
             if (known) return none();
         }
-        if (t.size() >= 4 && (t[2] == "extensions" || std::find(t.begin(), t.end(), "KHR_texture_transform") != t.end())) {
-            r.ignored = "texture-transform and textureInfo properties are not animated yet";
+        // KHR_texture_transform of one of the material's textures (`offset`, `rotation`, `scale`).
+        if (t.size() >= 6 && t[t.size() - 3] == "extensions" && t[t.size() - 2] == "KHR_texture_transform") {
+            const std::string& key = t.back();
+            const int kind = key == "offset"     ? detail::kTransformOffset
+                             : key == "rotation" ? detail::kTransformRotation
+                             : key == "scale"    ? detail::kTransformScale
+                                                 : -1;
+            std::string path;
+            for (size_t k = 2; k + 3 < t.size(); ++k) path += (path.empty() ? "" : "/") + t[k];
+            for (size_t f = 0; f < detail::kMaterialTextureFields.size(); ++f) {
+                if (path != detail::kMaterialTextureFields[f].path) continue;
+                if (kind < 0) return none();
+                // The texture must exist; its KHR_texture_transform object may be absent (the
+                // extension's defaults: the identity), as an animated one is common.
+                Material copy = ctx.scene->materials[size_t(i)];
+                if (!detail::kMaterialTextureFields[f].ref(copy)->valid()) return undefined("the material has no " + t[t.size() - 4]);
+                r.target.field = int(f) * 3 + kind;
+                return set(PointerProperty::MaterialTextureTransform, i);
+            }
+        }
+        if (t.size() >= 4 && t[2] == "extensions") {
+            r.ignored = "the material extension '" + t[3] + "' is not animated";
             return r;
         }
         return none();
@@ -250,6 +274,11 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
         if (ortho && is({"xmag"}, 3)) return set(PointerProperty::CameraXmag, i);
         if (ortho && is({"ymag"}, 3)) return set(PointerProperty::CameraYmag, i);
         return none();
+    }
+    if (t.size() == 3 && t[0] == "meshes" && t[2] == "weights") {
+        r.mesh = pointer_index(ctx, t[1], m.meshes.size(), "meshes", who, pointer);
+        r.path = AnimationPath::Weights;
+        return r;
     }
     if (t.size() >= 2 && t[0] == "extensions") {
         r.ignored = "the extension '" + t[1] + "' is not animated";
@@ -297,6 +326,13 @@ std::vector<float> rest_value(const Context& ctx, const PointerTarget& p) {
             const float* v = row.value(e);
             return std::vector<float>(v, v + row.components);
         }
+        case PointerProperty::MaterialTextureTransform: {
+            Material copy = *mat;
+            const TextureTransform& x = detail::kMaterialTextureFields[size_t(p.field / 3)].ref(copy)->transform;
+            if (p.field % 3 == detail::kTransformOffset) return {x.offset.x, x.offset.y};
+            if (p.field % 3 == detail::kTransformScale) return {x.scale.x, x.scale.y};
+            return {x.rotation};
+        }
     }
     return {};
 }
@@ -326,7 +362,8 @@ std::string invalid_value(const PointerTarget& t, const float* v) {
         case PointerProperty::MaterialAlphaCutoff:
         case PointerProperty::LightIntensity:
         case PointerProperty::LightSpotInnerConeAngle: return v[0] >= 0.0f ? "" : "must not be negative";
-        case PointerProperty::MaterialNormalScale: return "";
+        case PointerProperty::MaterialNormalScale:
+        case PointerProperty::MaterialTextureTransform: return "";  // any offset, rotation and scale
         case PointerProperty::LightColor: return v[0] >= 0.0f && v[1] >= 0.0f && v[2] >= 0.0f ? "" : "no component may be negative";
         case PointerProperty::LightRange:
         case PointerProperty::CameraYfov:
@@ -407,6 +444,9 @@ void convert_animations(const Context& ctx) {
         }
         std::map<int, AnimationPath> sampler_path;  // outputs are read once per sampler
         std::map<std::string, int> targeted;        // each property's channel
+        std::vector<int> mesh_nodes;                // the nodes a /meshes/i/weights channel poses
+        std::vector<size_t> mesh_weights;           // out.channels made from /meshes/i/weights
+        std::set<int> own_weights;                  // nodes whose own weights a channel animates
         for (size_t ci = 0; ci < src.channels.size(); ++ci) {
             const tinygltf::AnimationChannel& c = src.channels[ci];
             const std::string who = anim + " channel " + std::to_string(ci);
@@ -416,6 +456,7 @@ void convert_animations(const Context& ctx) {
             }
             AnimationChannel ch;
             ch.sampler = c.sampler;
+            int from_mesh = -1;  // /meshes/i/weights: the mesh
             if (c.target_path == "pointer") {
                 // KHR_animation_pointer: the target is the extension's JSON pointer, never a node.
                 const auto ext = c.target_extensions.find("KHR_animation_pointer");
@@ -428,7 +469,21 @@ void convert_animations(const Context& ctx) {
                     ctx.warn(who + " animates '" + pointer + "': " + r.ignored + "; the channel is ignored");
                     continue;
                 }
-                if (r.node >= 0) {
+                if (r.mesh >= 0) {
+                    // The mesh's default weights are those of every node that uses it and has no
+                    // weights of its own in the file: one node channel each (below).
+                    mesh_nodes.clear();
+                    for (size_t n = 0; n < m.nodes.size(); ++n)
+                        if (m.nodes[n].mesh == r.mesh && m.nodes[n].weights.empty()) mesh_nodes.push_back(int(n));
+                    if (mesh_nodes.empty()) {
+                        ctx.warn(who + " animates '" + pointer +
+                                 "', the default weights of a mesh no node uses without weights of its own; ignored");
+                        continue;
+                    }
+                    ch.node = mesh_nodes[0];
+                    ch.path = AnimationPath::Weights;
+                    from_mesh = r.mesh;
+                } else if (r.node >= 0) {
                     ch.node = r.node;
                     ch.path = r.path;
                 } else {
@@ -456,7 +511,8 @@ void convert_animations(const Context& ctx) {
             }
             // Each property once per animation (glTF 2.0 for node paths; KHR_animation_pointer also
             // across a pointer and a plain target of the same node property).
-            const std::string key = ch.path == AnimationPath::Pointer
+            const std::string key = from_mesh >= 0 ? "mesh" + std::to_string(from_mesh) + "/weights"
+                                    : ch.path == AnimationPath::Pointer
                                         ? std::to_string(int(ch.pointer.property)) + "/" + std::to_string(ch.pointer.index) + "/" +
                                               std::to_string(ch.pointer.field)
                                         : "node" + std::to_string(ch.node) + "/" + path_name(ch.path);
@@ -470,9 +526,12 @@ void convert_animations(const Context& ctx) {
             } else {
                 const Node& node = scene.nodes[size_t(ch.node)];
                 const std::string node_name = label("node", ch.node, node.name);
-                if (node.has_matrix)
+                if (ch.path == AnimationPath::Visibility && sampler_interpolation(out, c.sampler) != Interpolation::Step)
+                    ctx.fail(who + " animates the KHR_node_visibility visible of " + node_name +
+                             ", a boolean, with an interpolated sampler (KHR_animation_pointer: booleans use STEP)");
+                if (node.has_matrix && ch.path != AnimationPath::Visibility)
                     ctx.fail(who + " animates " + node_name + ", which has a matrix (glTF allows animating only TRS nodes)");
-                components = ch.path == AnimationPath::Rotation ? 4 : 3;
+                components = ch.path == AnimationPath::Rotation ? 4 : ch.path == AnimationPath::Visibility ? 1 : 3;
                 if (ch.path == AnimationPath::Weights) {
                     const Mesh* mesh =
                         node.mesh >= 0 && size_t(node.mesh) < scene.meshes.size() ? &scene.meshes[size_t(node.mesh)] : nullptr;
@@ -500,10 +559,14 @@ void convert_animations(const Context& ctx) {
                              " is required" + (ch.path == AnimationPath::Pointer ? " by '" + ch.pointer.pointer + "'" : ""));
                 }
                 // KHR_animation_pointer: float properties take float or normalized integer outputs.
+                // A boolean (KHR_node_visibility) is an unsigned byte, not normalized.
                 const bool quantizable =
                     ch.path == AnimationPath::Rotation || ch.path == AnimationPath::Weights || ch.path == AnimationPath::Pointer;
-                sampler.output =
-                    read_float_accessor(ctx, s.output, want, quantizable ? AttributeRules::Normalized : AttributeRules::Float, what);
+                sampler.output = read_float_accessor(ctx, s.output, want,
+                                                     ch.path == AnimationPath::Visibility ? AttributeRules::Boolean
+                                                     : quantizable                        ? AttributeRules::Normalized
+                                                                                          : AttributeRules::Float,
+                                                     what);
                 sampler.components = components;
                 const size_t per_key = size_t(components) * (sampler.interpolation == Interpolation::CubicSpline ? 3 : 1);
                 if (sampler.output.size() != sampler.input.size() * per_key) {
@@ -522,8 +585,20 @@ void convert_animations(const Context& ctx) {
                     if (!why.empty()) ctx.fail(who + " key " + std::to_string(k) + " for '" + ch.pointer.pointer + "': the value " + why);
                 }
             }
-            out.channels.push_back(ch);
+            if (from_mesh < 0) {
+                if (ch.path == AnimationPath::Weights) own_weights.insert(ch.node);
+                out.channels.push_back(ch);
+                continue;
+            }
+            for (int n : mesh_nodes) {
+                ch.node = n;
+                mesh_weights.push_back(out.channels.size());
+                out.channels.push_back(ch);
+            }
         }
+        // A node's own weights channel overrides its mesh's defaults (the object model).
+        for (auto it = mesh_weights.rbegin(); it != mesh_weights.rend(); ++it)
+            if (own_weights.count(out.channels[*it].node)) out.channels.erase(out.channels.begin() + std::ptrdiff_t(*it));
         bool any = false;
         for (const AnimationChannel& ch : out.channels) {
             const AnimationSampler& s = out.samplers[size_t(ch.sampler)];
