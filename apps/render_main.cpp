@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
         else
             std::printf("pipeline cache: %s\n", pc.note.c_str());
         for (const auto& note : device->info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
-        renderer::Renderer r(*device);
+        renderer::Renderer r(*device, opt.binding);
         // Environment bakes are cached by content under ~/.cache/himalaya (HM_CACHE_DIR).
         const char* cache_env = std::getenv("HM_CACHE_DIR");
         const char* home = std::getenv("HOME");
@@ -144,6 +144,7 @@ int main(int argc, char** argv) {
         std::printf("load %.1f ms, upload %.1f ms, %u frame(s) %.1f ms (first includes pipeline creation)\n", ms(t0, t_load),
                     ms(t_load, t_upload), std::max(1u, req.frames), ms(t_upload, t_frame));
         if (opt.explain_passes) {
+            std::printf("binding: %s\n", r.binding_reason().c_str());
             std::printf("passes:\n");
             for (const auto& p : frame.passes) std::printf("  %-16s %-4s %s\n", p.name.c_str(), p.ran ? "ran" : "cut", p.reason.c_str());
             // Culled on the GPU, the counts are known only once the frame ran.

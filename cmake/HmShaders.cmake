@@ -42,12 +42,18 @@ function(hm_add_shader_library target)
     list(GET parts 0 src)
     list(GET parts 1 fname)
     list(GET parts 2 define)
+    # Several defines are joined by '+' (forward.frag:forward_ext_bindless.frag:HM_MATERIAL_EXT+HM_BINDLESS).
+    string(REPLACE "+" ";" define_list ${define})
+    set(define_flags "")
+    foreach(d ${define_list})
+      list(APPEND define_flags -D${d}=1)
+    endforeach()
     get_filename_component(abs ${CMAKE_CURRENT_SOURCE_DIR}/${src} ABSOLUTE)
     string(MAKE_C_IDENTIFIER ${fname} var)
     set(header ${out_dir}/${var}.h)
     add_custom_command(
       OUTPUT ${header}
-      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -D${define}=1 ${include_flags} --vn hm_spv_${var} -o ${header} ${abs}
+      COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 ${define_flags} ${include_flags} --vn hm_spv_${var} -o ${header} ${abs}
       DEPENDS ${abs} ${include_deps}
       COMMENT "glslang ${fname} (${src} with ${define})"
       VERBATIM)

@@ -126,6 +126,13 @@ void add_options(CommandLine& cl, Options& o) {
                 "where the views' instances are culled and their draws built: auto (default)\n"
                 "culls on the GPU from 4096 instances where the device can, gpu always, cpu never",
                 o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
+        .choice("--binding", "auto|groups|bindless",
+                "how material textures are bound (hm_render): auto (default) puts them in one\n"
+                "texture array where the device has descriptor indexing, else a group per material",
+                o.binding,
+                {{"auto", renderer::BindingPath::Auto},
+                 {"groups", renderer::BindingPath::Groups},
+                 {"bindless", renderer::BindingPath::Bindless}})
         .choice("--skinning", "gpu|cpu",
                 "where skinned and morphed meshes are posed: the skinning compute\n"
                 "pass (default) or the CPU, uploading the posed vertices",

@@ -11,4 +11,12 @@ hm_add_shader_library(hm_shaders FUNCTION builtin_shader SOURCES ${pass_shaders}
                                path_trace.comp:path_trace_ext.comp:HM_MATERIAL_EXT
                                depth_prepass.vert:depth_prepass_gpu_cull.vert:HM_GPU_CULL
                                forward.vert:forward_gpu_cull.vert:HM_GPU_CULL
-                               shadow.vert:shadow_gpu_cull.vert:HM_GPU_CULL)
+                               shadow.vert:shadow_gpu_cull.vert:HM_GPU_CULL
+                               forward.frag:forward_bindless.frag:HM_BINDLESS
+                               forward.frag:forward_ext_bindless.frag:HM_MATERIAL_EXT+HM_BINDLESS
+                               forward.frag:forward_transmission_bindless.frag:HM_MATERIAL_TRANSMISSION+HM_BINDLESS
+                               forward.frag:forward_ext_tex_bindless.frag:HM_MATERIAL_EXT_TEXTURES+HM_BINDLESS
+                               forward.frag:forward_transmission_tex_bindless.frag:HM_MATERIAL_TRANSMISSION_TEXTURES+HM_BINDLESS
+                               depth_prepass.frag:depth_prepass_bindless.frag:HM_BINDLESS
+                               depth_prepass_masked.frag:depth_prepass_masked_bindless.frag:HM_BINDLESS
+                               shadow_masked.frag:shadow_masked_bindless.frag:HM_BINDLESS)

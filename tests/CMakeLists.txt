@@ -269,7 +269,8 @@ hm_add_backend_tests(hm_conformance
   conformance/conformance_msaa.cpp
   conformance/conformance_contract.cpp
   conformance/conformance_submissions.cpp
-  conformance/conformance_indirect.cpp)
+  conformance/conformance_indirect.cpp
+  conformance/conformance_texture_array.cpp)
 
 # Scenes through the renderer (support/render_scene.h): the renderer-level tests' frame helper.
 add_library(hm_test_render_support STATIC support/render_scene.cpp)
@@ -292,7 +293,7 @@ hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
 # Issue 31: per-view culling (counts from placed boxes; culled image = unculled image).
-hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp)
+hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp renderer/bindless_test.cpp)
 target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.

@@ -29,6 +29,7 @@ void collect(const spirv_cross::Compiler& c, const spirv_cross::SmallVector<spir
         if (type == BindingType::SampledTexture || type == BindingType::StorageTexture) {
             b.texture_type = texture_type_of(t);
             b.shadow = t.image.depth;
+            b.array = !t.array.empty();
         }
         b.name = r.name.empty() ? c.get_name(r.base_type_id) : r.name;
         out.push_back(b);
@@ -125,6 +126,11 @@ void validate_layout(const std::string& shader_name, ShaderStage stage, const st
         if (!(e->stages & stage))
             throw Error(ErrorCode::Misuse, where.str() + " is used by the " + to_string(stage) + " stage, but bind group layout '" +
                                                group_name + "' does not list that stage");
+        if (b.array != (e->array_count > 0))
+            throw Error(ErrorCode::Misuse,
+                        where.str() +
+                            (b.array ? " is a texture array in the shader but not in" : " is one texture in the shader but an array in") +
+                            " bind group layout '" + group_name + "'; set BindingLayoutEntry::array_count to match");
         if ((b.type == BindingType::SampledTexture || b.type == BindingType::StorageTexture) && e->texture_type != b.texture_type)
             throw Error(ErrorCode::Misuse, where.str() + " is a " + to_string(b.texture_type) + " texture in the shader but a " +
                                                to_string(e->texture_type) + " texture in bind group layout '" + group_name + "'");

@@ -193,6 +193,18 @@ std::unique_ptr<BindGroupLayout> Device::create_bind_group_layout(const BindGrou
         if (e.stages == 0 || (e.stages & ~uint32_t(kStageAll))) fail(call, "binding " + num(e.binding) + " has no valid stages");
         if (e.type == BindingType::StorageTexture && !storage_format_ok(e.storage_format))
             fail(call, "binding " + num(e.binding) + ": storage_format " + to_string(e.storage_format) + " cannot be a storage image");
+        if (e.array_count) {
+            if (e.type != BindingType::SampledTexture)
+                fail(call, "binding " + num(e.binding) + ": array_count is for SampledTexture bindings only, not " + to_string(e.type));
+            if (!info().bindless)
+                unsupported(call, "bindless texture arrays",
+                            "binding " + num(e.binding) + " is a texture array (array_count " + num(e.array_count) +
+                                "), and this device has no descriptor indexing (DeviceInfo::bindless); use one texture per binding");
+            if (e.array_count > info().max_bindless_textures)
+                unsupported(call, "bindless texture arrays",
+                            "binding " + num(e.binding) + ": array_count " + num(e.array_count) + " is past this device's " +
+                                num(info().max_bindless_textures) + " (DeviceInfo::max_bindless_textures)");
+        }
     }
     return do_create_bind_group_layout(d);
 }
@@ -209,6 +221,26 @@ std::unique_ptr<BindGroup> Device::create_bind_group(const BindGroupDesc& d) {
     }
     for (const BindingLayoutEntry& l : layout.desc().entries) {
         const std::string at = call + " binding " + num(l.binding) + " (" + to_string(l.type) + " in layout " + quoted(layout.name()) + ")";
+        if (l.array_count) {
+            // A texture array: one entry per element written, each element at most once; elements
+            // left out stay unbound (partially bound) and must never be read.
+            std::vector<bool> seen(l.array_count, false);
+            for (const BindGroupEntry& x : d.entries) {
+                if (x.binding != l.binding) continue;
+                if (x.array_element >= l.array_count)
+                    fail(at, "array_element " + num(x.array_element) + " is past the array's " + num(l.array_count) + " elements");
+                if (seen[x.array_element]) fail(at, "array_element " + num(x.array_element) + " has two entries; give it one");
+                seen[x.array_element] = true;
+                if (!x.texture || x.buffer || !x.sampler)
+                    fail(at, "array_element " + num(x.array_element) + " needs a texture and a sampler, and no buffer");
+                if (!(x.texture->desc().usage & kTextureSampled))
+                    fail(at, "texture " + quoted(x.texture->name()) + " lacks usage kTextureSampled; add it to TextureDesc::usage");
+                if (x.texture->desc().type != l.texture_type)
+                    fail(at, "texture " + quoted(x.texture->name()) + " is " + to_string(x.texture->desc().type) +
+                                 " but the layout declares " + to_string(l.texture_type));
+            }
+            continue;
+        }
         const BindGroupEntry* e = nullptr;
         for (const BindGroupEntry& x : d.entries) {
             if (x.binding != l.binding) continue;
@@ -216,6 +248,7 @@ std::unique_ptr<BindGroup> Device::create_bind_group(const BindGroupDesc& d) {
             e = &x;
         }
         if (!e) fail(at, "has no entry; every layout binding needs one");
+        if (e->array_element) fail(at, "array_element " + num(e->array_element) + " on a binding that is not an array (array_count 0)");
         if (l.type == BindingType::UniformBuffer || l.type == BindingType::StorageBuffer) {
             const bool ubo = l.type == BindingType::UniformBuffer;
             if (!e->buffer || e->texture) fail(at, "needs a buffer (entry.buffer) and no texture");

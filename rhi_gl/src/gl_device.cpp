@@ -115,6 +115,8 @@ void GlDevice::query_info() {
     info_.software = info_.device_name.find("llvmpipe") != std::string::npos || info_.device_name.find("softpipe") != std::string::npos;
     // BC5 maps to RGTC2, core since GL 3.0.
     info_.bc_compression = true;
+    // No texture arrays: the GL backend implements no ARB_bindless_texture path (llvmpipe lacks the
+    // extension), so the renderer stays on per-material groups here and says so.
     info_.bindless = false;
     info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
     info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));

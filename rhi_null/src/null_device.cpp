@@ -186,6 +186,8 @@ public:
         info_.depth_resolve = true;
         info_.draw_indirect_count = true;  // the whole contract, so the count form's checks run here too
         info_.indirect_first_instance = true;
+        info_.bindless = true;  // texture arrays: the validation layer's checks run here too
+        info_.max_bindless_textures = 4096;
         rhi::apply_known_driver_defects(info_, desc);
     }
 

@@ -257,9 +257,11 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
 
     VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
     VkPhysicalDeviceDepthStencilResolveProperties resolve{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DEPTH_STENCIL_RESOLVE_PROPERTIES};
+    VkPhysicalDeviceDescriptorIndexingProperties indexing{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DESCRIPTOR_INDEXING_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &driver;
     driver.pNext = &resolve;
+    resolve.pNext = &indexing;
     vkGetPhysicalDeviceProperties2(physical_, &props2);
     const auto& props = props2.properties;
     physical_props_ = props;
@@ -269,6 +271,12 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
     info_.software = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     info_.max_texture_units = props.limits.maxPerStageDescriptorSamplers;
     info_.max_texture_size = props.limits.maxImageDimension2D;
+    // A texture array's set is update-after-bind (resources.cpp), so these limits hold it and
+    // every other set of a pipeline (the plain limits, SwiftShader's 64 samplers, only the others).
+    caps_.max_stage_sampled_images =
+        std::min({indexing.maxPerStageDescriptorUpdateAfterBindSamplers, indexing.maxPerStageDescriptorUpdateAfterBindSampledImages,
+                  indexing.maxPerStageUpdateAfterBindResources, indexing.maxDescriptorSetUpdateAfterBindSamplers,
+                  indexing.maxDescriptorSetUpdateAfterBindSampledImages});
     // VkSampleCountFlagBits are the counts themselves (VK_SAMPLE_COUNT_4_BIT = 4).
     info_.color_sample_counts = props.limits.framebufferColorSampleCounts & rhi::kKnownSampleCounts;
     info_.depth_sample_counts = props.limits.framebufferDepthSampleCounts & rhi::kKnownSampleCounts;
@@ -298,7 +306,12 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
         fail("Vulkan: '" + info_.device_name + "' lacks dynamicRendering or synchronization2" + kTryGl);
     }
     info_.bc_compression = f2.features.textureCompressionBC;
-    info_.bindless = f12.descriptorIndexing && f12.runtimeDescriptorArray;
+    // Texture arrays (BindingLayoutEntry::array_count): runtime-sized, partially bound,
+    // update-after-bind (for its larger limits), indexed non-uniformly; 64 of the limit stay for
+    // the pipeline's other bindings.
+    info_.bindless = f12.runtimeDescriptorArray && f12.descriptorBindingPartiallyBound && f12.shaderSampledImageArrayNonUniformIndexing &&
+                     f12.descriptorBindingSampledImageUpdateAfterBind && caps_.max_stage_sampled_images > 128;
+    info_.max_bindless_textures = info_.bindless ? caps_.max_stage_sampled_images - 64 : 0;
     caps_.depth_clamp = f2.features.depthClamp;
     info_.depth_clamp = caps_.depth_clamp;
     caps_.anisotropy = f2.features.samplerAnisotropy;
@@ -341,6 +354,10 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     e11.shaderDrawParameters = f11.shaderDrawParameters;  // gl_BaseInstance / gl_DrawID
     VkPhysicalDeviceVulkan12Features e12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     e12.drawIndirectCount = info_.draw_indirect_count;  // draw_indexed_indirect_count
+    e12.runtimeDescriptorArray = info_.bindless;        // texture arrays (bindless)
+    e12.descriptorBindingPartiallyBound = info_.bindless;
+    e12.shaderSampledImageArrayNonUniformIndexing = info_.bindless;
+    e12.descriptorBindingSampledImageUpdateAfterBind = info_.bindless;
     e13.pNext = &e12;
     e12.pNext = &e11;
     VkPhysicalDeviceFeatures2 enable{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};

@@ -253,15 +253,28 @@ VkDescriptorType descriptor_type(rhi::BindingType t) {
 VulkanBindGroupLayout::VulkanBindGroupLayout(VulkanDevice& device, const rhi::BindGroupLayoutDesc& desc)
     : rhi::BindGroupLayout(desc), device_(device) {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
+    std::vector<VkDescriptorBindingFlags> flags;
     for (const auto& e : desc.entries) {
         VkDescriptorSetLayoutBinding b{};
         b.binding = e.binding;
         b.descriptorType = descriptor_type(e.type);
-        b.descriptorCount = 1;
+        b.descriptorCount = e.array_count ? e.array_count : 1;
         b.stageFlags = to_vk_stages(e.stages);
         bindings.push_back(b);
+        // A texture array: elements no group writes are never read (descriptor indexing), and
+        // update-after-bind, whose limits are the large ones (SwiftShader: 64 samplers per
+        // stage without it); the group is written once, before any use, all the same.
+        flags.push_back(e.array_count ? VK_DESCRIPTOR_BINDING_PARTIALLY_BOUND_BIT | VK_DESCRIPTOR_BINDING_UPDATE_AFTER_BIND_BIT : 0);
+        array_descriptors_ += e.array_count;
     }
+    VkDescriptorSetLayoutBindingFlagsCreateInfo fci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_BINDING_FLAGS_CREATE_INFO};
+    fci.bindingCount = uint32_t(flags.size());
+    fci.pBindingFlags = flags.data();
     VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    if (array_descriptors_) {
+        ci.pNext = &fci;
+        ci.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_UPDATE_AFTER_BIND_POOL_BIT;
+    }
     ci.bindingCount = uint32_t(bindings.size());
     ci.pBindings = bindings.data();
     check(vkCreateDescriptorSetLayout(device.device(), &ci, nullptr, &layout_), "vkCreateDescriptorSetLayout", desc.name);
@@ -282,15 +295,21 @@ VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc&
     // Descriptor infos must stay at fixed addresses until vkUpdateDescriptorSets.
     std::vector<VkDescriptorBufferInfo> buffer_infos;
     std::vector<VkDescriptorImageInfo> image_infos;
-    buffer_infos.reserve(lentries.size());
-    image_infos.reserve(lentries.size());
     std::vector<VkWriteDescriptorSet> writes;
 
-    for (const auto& l : lentries) {
-        const rhi::BindGroupEntry& e =
-            *std::find_if(desc.entries.begin(), desc.entries.end(), [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
+    // An array binding has one entry per element written (the others stay unbound).
+    std::vector<std::pair<const rhi::BindingLayoutEntry*, const rhi::BindGroupEntry*>> items;
+    for (const auto& l : lentries)
+        for (const rhi::BindGroupEntry& x : desc.entries)
+            if (x.binding == l.binding) items.emplace_back(&l, &x);
+    buffer_infos.reserve(items.size());
+    image_infos.reserve(items.size());
+    for (const auto& [lp, ep] : items) {
+        const rhi::BindingLayoutEntry& l = *lp;
+        const rhi::BindGroupEntry& e = *ep;
         VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         w.dstBinding = l.binding;
+        w.dstArrayElement = l.array_count ? e.array_element : 0;
         w.descriptorCount = 1;
         w.descriptorType = descriptor_type(l.type);
 
@@ -320,14 +339,38 @@ VulkanBindGroup::VulkanBindGroup(VulkanDevice& device, const rhi::BindGroupDesc&
         writes.push_back(w);
     }
 
-    set_ = device.allocate_descriptor_set(layout.handle(), pool_, desc.name);
+    if (layout.array_descriptors()) {
+        // A texture array may exceed the shared pools' sizes: it gets a pool of its own.
+        const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(lentries.size()) + layout.array_descriptors()};
+        const VkDescriptorPoolSize sizes[] = {size,
+                                              {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, uint32_t(lentries.size())},
+                                              {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, uint32_t(lentries.size())},
+                                              {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, uint32_t(lentries.size())}};
+        VkDescriptorPoolCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+        ci.flags = VK_DESCRIPTOR_POOL_CREATE_UPDATE_AFTER_BIND_BIT;
+        ci.maxSets = 1;
+        ci.poolSizeCount = uint32_t(std::size(sizes));
+        ci.pPoolSizes = sizes;
+        check(vkCreateDescriptorPool(device.device(), &ci, nullptr, &own_pool_), "vkCreateDescriptorPool", desc.name);
+        VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+        ai.descriptorPool = own_pool_;
+        ai.descriptorSetCount = 1;
+        const VkDescriptorSetLayout lh = layout.handle();
+        ai.pSetLayouts = &lh;
+        check(vkAllocateDescriptorSets(device.device(), &ai, &set_), "vkAllocateDescriptorSets", desc.name);
+    } else {
+        set_ = device.allocate_descriptor_set(layout.handle(), pool_, desc.name);
+    }
     for (auto& w : writes) w.dstSet = set_;
     vkUpdateDescriptorSets(device.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
     device_.object_created();
 }
 
 VulkanBindGroup::~VulkanBindGroup() {
-    device_.defer([dev = device_.device(), p = pool_, s = set_] { vkFreeDescriptorSets(dev, p, 1, &s); });
+    if (own_pool_)
+        device_.defer([dev = device_.device(), p = own_pool_] { vkDestroyDescriptorPool(dev, p, nullptr); });
+    else
+        device_.defer([dev = device_.device(), p = pool_, s = set_] { vkFreeDescriptorSets(dev, p, 1, &s); });
     device_.object_destroyed();
 }
 

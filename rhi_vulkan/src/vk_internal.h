@@ -140,10 +140,12 @@ public:
     VulkanBindGroupLayout(VulkanDevice& device, const rhi::BindGroupLayoutDesc& desc);
     ~VulkanBindGroupLayout() override;
     VkDescriptorSetLayout handle() const { return layout_; }
+    uint32_t array_descriptors() const { return array_descriptors_; }  // elements of its texture arrays
 
 private:
     VulkanDevice& device_;
     VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
+    uint32_t array_descriptors_ = 0;
 };
 
 class VulkanBindGroup final : public rhi::BindGroup {
@@ -155,6 +157,7 @@ public:
 private:
     VulkanDevice& device_;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    VkDescriptorPool own_pool_ = VK_NULL_HANDLE;  // a texture-array group's own pool
     VkDescriptorSet set_ = VK_NULL_HANDLE;
 };
 
@@ -251,6 +254,7 @@ struct DeviceCaps {
     bool depth_clamp = false;
     bool anisotropy = false;
     float max_anisotropy = 1.0f;
+    uint32_t max_stage_sampled_images = 0;  // per stage and per set, the smaller
     float timestamp_period_ns = 1.0f;
     uint32_t timestamp_valid_bits = 0;
     bool debug_utils = false;  // labels and object names available

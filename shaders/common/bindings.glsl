@@ -97,8 +97,8 @@ struct GPUMaterialData {          // 80 bytes
     float alpha_cutoff;
     uint flags;
     uint _pad0, _pad1;
-    // Texture indices into the scene's texture list (-1: none). The bindless path would index
-    // with them; the bound path uses them to know which default texture stands in.
+    // The bindless path: indices into the material texture array (set 1), occlusion in the low
+    // and emissive in the high 16 bits of the last. The group path: the images (-1: none), unread.
     int base_color_tex, normal_tex, metallic_roughness_tex, occlusion_emissive_tex;
 };
 
@@ -183,11 +183,31 @@ HmTexCoord hm_material_uv(uint material, uint tex, HmUvInputs in_uv) {
 
 #define hm_sample(tex_sampler, tc) textureGrad(tex_sampler, (tc).uv, (tc).dx, (tc).dy)
 
+#ifdef HM_BINDLESS
+// The bindless path (BindingPath::Bindless, issue 31): every material texture of the scene in
+// one partially bound array (set 1, bound once per pass), selected by the material's indices
+// (GPUMaterialData: base colour, normal, metallic-roughness, occlusion | emissive << 16; a
+// slot without a texture holds a stand-in's index, so every index is valid). The five names
+// the shaders sample stay, as the array elements of the fragment's material (v_material).
+#extension GL_EXT_nonuniform_qualifier : require
+layout(set = 1, binding = 0) uniform sampler2D material_textures[];
+ivec4 hm_texture_slots(uint m) {
+    return ivec4(materials[m].base_color_tex, materials[m].normal_tex, materials[m].metallic_roughness_tex,
+                 materials[m].occlusion_emissive_tex);
+}
+#define hm_material_texture(slot) material_textures[nonuniformEXT(slot)]
+#define base_color_tex hm_material_texture(hm_texture_slots(v_material).x)
+#define normal_tex hm_material_texture(hm_texture_slots(v_material).y)
+#define metallic_roughness_tex hm_material_texture(hm_texture_slots(v_material).z)
+#define occlusion_tex hm_material_texture(hm_texture_slots(v_material).w & 0xffff)
+#define emissive_tex hm_material_texture(hm_texture_slots(v_material).w >> 16)
+#else
 layout(set = 1, binding = 0) uniform sampler2D base_color_tex;
 layout(set = 1, binding = 1) uniform sampler2D normal_tex;
 layout(set = 1, binding = 2) uniform sampler2D metallic_roughness_tex;
 layout(set = 1, binding = 3) uniform sampler2D occlusion_tex;
 layout(set = 1, binding = 4) uniform sampler2D emissive_tex;
+#endif
 
 // Tangent-space normal of a material: RGB-encoded, or two-channel BC5 with Z rebuilt.
 // (Defined here because it needs the material textures; the decoders live in normal.glsl.)

@@ -216,7 +216,12 @@ std::vector<InstanceItem> sorted_instances(const scene::Scene& s, const std::vec
         if (inst.mesh < 0 || size_t(inst.mesh) >= prims.size()) continue;
         for (uint32_t p = 0; p < prims[inst.mesh].size(); ++p) {
             const PrimRef& pr = prims[inst.mesh][p];
-            const uint32_t mat = pr.material >= 0 && size_t(pr.material) < s.materials.size() ? uint32_t(pr.material) : default_material;
+            // -1: no material (the default one). Past the list: refused (a named error, never read).
+            if (pr.material >= 0 && size_t(pr.material) >= s.materials.size())
+                throw rhi::Error(rhi::ErrorCode::Failed, "scene '" + s.name + "': mesh " + std::to_string(inst.mesh) + " primitive " +
+                                                             std::to_string(p) + " has material " + std::to_string(pr.material) +
+                                                             ", past the scene's " + std::to_string(s.materials.size()) + " materials");
+            const uint32_t mat = pr.material >= 0 ? uint32_t(pr.material) : default_material;
             const bool mirrored = glm::determinant(glm::mat3(inst.world)) < 0.0f;  // as instance_data's det_sign
             const scene::Primitive& prim = s.meshes[inst.mesh].primitives[p];
             const glm::vec3 center = glm::vec3(inst.world * glm::vec4(0.5f * (prim.bounds_min + prim.bounds_max), 1.0f));
@@ -363,7 +368,23 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
     bc5_images_ = bc5_normal_images(device, s, options);
     const std::set<int>& bc5_images = bc5_images_;
     const std::vector<scene::Material> mats = materials_with_default(s);
+    // Every texture index of every material names an image of the scene (both paths): refused
+    // at load, never sampled or replaced.
+    for (size_t i = 0; i < mats.size(); ++i) {
+        const auto& m = mats[i];
+        const std::pair<const scene::TextureRef*, const char*> refs[] = {{&m.base_color, "base colour"},
+                                                                         {&m.normal, "normal"},
+                                                                         {&m.metallic_roughness, "metallic-roughness"},
+                                                                         {&m.occlusion, "occlusion"},
+                                                                         {&m.emissive_tex, "emissive"}};
+        for (const auto& [ref, what] : refs)
+            if (ref->valid() && size_t(ref->image) >= s.images.size())
+                throw rhi::Error(rhi::ErrorCode::Failed, "scene '" + s.name + "': material " + std::to_string(i) + " '" + m.name +
+                                                             "': " + what + " texture is image " + std::to_string(ref->image) +
+                                                             ", past the scene's " + std::to_string(s.images.size()) + " images");
+    }
     material_data_ = gpu_materials(mats, bc5_images);
+    if (options.bindless) assign_bindless_slots(mats, material_data_, s.samplers.size());
     materials_ = upload_buffer(device, material_data_, 0, rhi::kBufferStorage, s.name + " materials");
     transforms_ = upload_buffer(device, texture_transforms(mats), 0, rhi::kBufferStorage, s.name + " texture transforms");
     punctual_data_ = punctual_light_data(s);
@@ -382,7 +403,10 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
         material_ext_ = upload_buffer(device, material_ext_data_, 0, rhi::kBufferStorage, s.name + " material extensions");
     }
     upload_textures(device, s, bc5_images, options.max_anisotropy);
-    create_material_groups(device, mats, material_layout);
+    if (options.bindless)
+        create_bindless_group(device, material_layout, s.name);
+    else
+        create_material_groups(device, mats, material_layout);
     create_ext_texture_groups(device, mats, s.name);
 
     const scene::Scene& layout = deform_ ? deform_->layout() : s;
@@ -399,6 +423,15 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
 
 void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s, const std::vector<scene::Material>& mats) {
     std::vector<GPUMaterialData> data = gpu_materials(mats, bc5_images_);
+    if (bindless_group_) {
+        // The textures cannot change with a pose: the array indices stay as uploaded.
+        for (size_t i = 0; i < data.size() && i < material_data_.size(); ++i) {
+            data[i].base_color_tex = material_data_[i].base_color_tex;
+            data[i].normal_tex = material_data_[i].normal_tex;
+            data[i].metallic_roughness_tex = material_data_[i].metallic_roughness_tex;
+            data[i].occlusion_emissive_tex = material_data_[i].occlusion_emissive_tex;
+        }
+    }
     if (data.size() != material_data_.size())
         throw rhi::Error("GpuScene::update_pose: '" + s.name + "' has " + std::to_string(data.size() - 1) +
                          " materials, the uploaded scene " + std::to_string(material_data_.size() - 1) + " (not a pose of the same scene)");
@@ -582,6 +615,53 @@ void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<
         desc.entries.push_back({.binding = kExtTextureTransformBinding, .buffer = ext_transforms_.get()});
         ext_texture_groups_[i] = device.create_bind_group(desc);
     }
+}
+
+// The bindless path: element 0 of the array is the white stand-in, element 1 the flat normal
+// (both with the default sampler), then each distinct (image, sampler) pair of the materials in
+// first-use order. Each material's indices name its five elements: the same textures and
+// samplers its group would bind (texture_entry), so the image is the same.
+void GpuScene::assign_bindless_slots(const std::vector<scene::Material>& mats, std::vector<GPUMaterialData>& data, size_t sampler_count) {
+    bindless_slots_ = {{-1, -1}, {-2, -1}};
+    std::map<std::pair<int, int>, int> index;
+    const auto slot = [&](const scene::TextureRef& ref, int fallback) {
+        if (!ref.valid()) return fallback;
+        const int sampler = ref.sampler >= 0 && size_t(ref.sampler) < sampler_count ? ref.sampler : -1;
+        auto [it, added] = index.try_emplace({ref.image, sampler}, int(bindless_slots_.size()));
+        if (added) bindless_slots_.push_back({ref.image, sampler});
+        return it->second;
+    };
+    for (size_t i = 0; i < mats.size(); ++i) {
+        const auto& m = mats[i];
+        data[i].base_color_tex = slot(m.base_color, 0);
+        data[i].normal_tex = slot(m.normal, 1);
+        data[i].metallic_roughness_tex = slot(m.metallic_roughness, 0);
+        data[i].occlusion_emissive_tex = slot(m.occlusion, 0) | (slot(m.emissive_tex, 0) << 16);
+    }
+}
+
+void GpuScene::create_bindless_group(rhi::Device& device, const rhi::BindGroupLayout& layout, const std::string& scene_name) {
+    const uint32_t capacity = layout.desc().entries.empty() ? 0u : layout.desc().entries[0].array_count;
+    // The last index must also fit the 16 bits occlusion and emissive share.
+    if (bindless_slots_.size() > std::min<size_t>(capacity, 0xffff))
+        throw rhi::Error(rhi::ErrorCode::Unsupported,
+                         "scene '" + scene_name + "': " + std::to_string(bindless_slots_.size()) +
+                             " distinct material textures (image and sampler pairs, with the two stand-ins) and the bindless texture array "
+                             "holds " +
+                             std::to_string(capacity) +
+                             " on this device (DeviceInfo::max_bindless_textures); render it with --binding groups",
+                         "bindless texture array size");
+    rhi::BindGroupDesc desc{.layout = &layout, .name = scene_name + " material textures (bindless)"};
+    for (uint32_t e = 0; e < bindless_slots_.size(); ++e) {
+        const auto [image, sampler] = bindless_slots_[e];
+        desc.entries.push_back({.binding = 0,
+                                .texture = image == -1   ? white_.get()
+                                           : image == -2 ? flat_normal_.get()
+                                                         : textures_[image].get(),
+                                .sampler = sampler >= 0 ? samplers_[sampler].get() : default_sampler_.get(),
+                                .array_element = e});
+    }
+    bindless_group_ = device.create_bind_group(desc);
 }
 
 // One bind group per material (set 1): its five textures, each with its sampler.

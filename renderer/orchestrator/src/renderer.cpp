@@ -35,7 +35,30 @@ struct Renderer::Passes {
 
 namespace {
 
-Layouts make_layouts(rhi::Device& d) {
+// Whether a renderer of `path` on `d` binds material textures as one array, and why.
+bool choose_bindless(const rhi::Device& d, BindingPath path, std::string& why) {
+    const bool can = d.info().bindless;
+    if (path == BindingPath::Groups) {
+        why = "material groups (BindingPath::Groups, hm_render --binding groups): one group of five textures per material";
+        return false;
+    }
+    if (!can) {
+        const std::string lacks = d.info().backend == rhi::Backend::Vulkan
+                                      ? "the device has no descriptor indexing (DeviceInfo::bindless false)"
+                                      : "the backend has no texture arrays (DeviceInfo::bindless false; GL: no ARB_bindless_texture path)";
+        if (path == BindingPath::Bindless)
+            throw rhi::Error(rhi::ErrorCode::Unsupported, "Renderer: binding bindless: " + lacks + "; use --binding groups or auto",
+                             "bindless texture arrays");
+        why = "material groups: " + lacks;
+        return false;
+    }
+    why = std::string(path == BindingPath::Bindless ? "bindless (BindingPath::Bindless)" : "bindless: the device has descriptor indexing") +
+          ": every material texture in one array of " + std::to_string(std::min(d.info().max_bindless_textures, kBindlessTextureCapacity)) +
+          " (set 1), indexed by GPUMaterialData";
+    return true;
+}
+
+Layouts make_layouts(rhi::Device& d, bool bindless) {
     using rhi::BindingType;
     Layouts l;
     l.frame = d.create_bind_group_layout({.entries = {{.binding = 0, .type = BindingType::UniformBuffer, .stages = rhi::kStageAll},
@@ -48,7 +71,13 @@ Layouts make_layouts(rhi::Device& d) {
                                           .name = "frame (set 0)"});
     std::vector<rhi::BindingLayoutEntry> mat;
     for (uint32_t i = 0; i < 5; ++i) mat.push_back({.binding = i, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment});
-    l.material = d.create_bind_group_layout({.entries = mat, .name = "material (set 1)"});
+    if (bindless)
+        mat = {{.binding = 0,
+                .type = BindingType::SampledTexture,
+                .stages = rhi::kStageFragment,
+                .array_count = std::min(d.info().max_bindless_textures, kBindlessTextureCapacity)}};
+    l.material =
+        d.create_bind_group_layout({.entries = mat, .name = bindless ? "material textures (set 1, bindless)" : "material (set 1)"});
     l.forward_inputs = d.create_bind_group_layout(
         {.entries =
              {{.binding = 0,
@@ -332,8 +361,13 @@ CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const S
     return out;
 }
 
-Renderer::Renderer(rhi::Device& device)
-    : device_(device), shaders_(device), layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device)})), pool_(device) {
+Renderer::Renderer(rhi::Device& device, BindingPath binding)
+    : device_(device),
+      bindless_(choose_bindless(device, binding, binding_reason_)),
+      shaders_(device),
+      layouts_(std::make_unique<LayoutsHolder>(LayoutsHolder{make_layouts(device, bindless_)})),
+      pool_(device) {
+    shaders_.set_bindless(bindless_);
     passes_ = std::make_unique<Passes>(PassServices{device_, shaders_, layouts_->layouts});
     no_punctual_lights_ =
         device_.create_buffer({.size = sizeof(GPUPunctualLight), .usage = rhi::kBufferStorage, .name = "no punctual lights"});
@@ -354,7 +388,9 @@ std::shared_ptr<ResidentScene> Renderer::upload_scene(scene::Scene&& s, const Sc
                                                       std::shared_ptr<const IblEnvironment> environment) {
     auto r = std::make_shared<ResidentScene>();
     r->owner = this;
-    r->gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, options);
+    SceneOptions scene_options = options;
+    scene_options.bindless = bindless_;
+    r->gpu = std::make_unique<GpuScene>(device_, s, *layouts_->layouts.material, scene_options);
     // Scenes without an environment skip every IBL resource.
     if (s.environment && s.environment->equirect.width > 0)
         r->ibl = environment ? std::move(environment)

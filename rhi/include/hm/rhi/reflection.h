@@ -18,6 +18,7 @@ struct ReflectedBinding {
     BindingType type = BindingType::UniformBuffer;
     TextureType texture_type = TextureType::Tex2D;  // for textures
     bool shadow = false;                            // depth-compare sampler in the shader
+    bool array = false;                             // an array of textures (`sampler2D t[]`)
     std::string name;                               // block or variable name
 };
 

@@ -223,6 +223,10 @@ struct BindingLayoutEntry {
     TextureType texture_type = TextureType::Tex2D;
     // For StorageTexture: the image format the shader declares.
     Format storage_format = Format::RGBA16F;
+    // For SampledTexture only: 0 = one texture; n > 0 = a runtime-sized array of at most n
+    // (GLSL `uniform sampler2D t[]`, indexed with nonuniformEXT), partially bound: an element no
+    // entry writes must never be read. Needs DeviceInfo::bindless and n <= max_bindless_textures.
+    uint32_t array_count = 0;
 };
 
 struct BindGroupLayoutDesc {
@@ -244,6 +248,7 @@ struct BindGroupEntry {
     const Texture* texture = nullptr;  // SampledTexture / StorageTexture
     const Sampler* sampler = nullptr;  // SampledTexture
     uint32_t mip = 0;                  // StorageTexture: the level bound as an image
+    uint32_t array_element = 0;        // an array binding (array_count > 0): the element written
 };
 
 // Immutable once created, like every RHI object: to change what is bound, create another group.
@@ -507,8 +512,12 @@ struct DeviceInfo {
     bool presentable = false;  // made with DeviceDesc::window: create_swapchain works
     bool depth_clamp = false;  // DepthState::clamp supported
     bool bc_compression = false;
-    bool bindless = false;           // descriptor indexing available (never required by the renderer)
-    uint32_t max_texture_units = 0;  // per stage
+    // Texture-array bindings (BindingLayoutEntry::array_count) work: Vulkan descriptor indexing
+    // (runtime arrays, partially bound, non-uniform sampled-image indexing). The renderer's
+    // bindless material path needs it (docs/binding-model.md); the group path runs everywhere.
+    bool bindless = false;
+    uint32_t max_bindless_textures = 0;  // the largest array_count (0 without bindless)
+    uint32_t max_texture_units = 0;      // per stage
     uint32_t max_texture_size = 0;
     // Largest anisotropy samplers get (1 = none): the device limit, unless a known driver
     // defect turns it off (apply_known_driver_defects).

@@ -1,7 +1,8 @@
 // A scene on the GPU: one vertex and one index buffer for all primitives, the instance and
-// material storage buffers of set 0, and one immutable bind group per material (set 1).
+// material storage buffers of set 0, and one immutable bind group per material (set 1), or on
+// the bindless path one texture-array group for every material (docs/binding-model.md).
 // Draws are sorted into batches by alpha mode, material and winding, so a frame binds each
-// material's group once and never updates a descriptor per draw (no bindless needed).
+// material's group once and never updates a descriptor per draw.
 // Construction either completes or throws: no half-built GPU state survives a failed load.
 #pragma once
 
@@ -64,6 +65,10 @@ struct SceneOptions {
     IblSettings ibl;
     // Anisotropic filtering of trilinear material samplers (1 = off; clamped to the device).
     float max_anisotropy = 8.0f;
+    // Set by the Renderer (BindingPath): material textures as one texture array group (set 1,
+    // `material_layout` has the array) that GPUMaterialData's indices select, instead of a
+    // group per material.
+    bool bindless = false;
 };
 
 // The scene's materials followed by the default material that primitives without one use (its
@@ -123,7 +128,12 @@ public:
     // differs from what the buffer holds (the assignment changes with the view and the budget).
     void set_punctual_shadow_layers(rhi::Device& device, const std::vector<float>& layers);
     uint32_t bc5_textures() const { return bc5_textures_; }
-    const rhi::BindGroup& material_group(uint32_t m) const { return *material_groups_.at(m); }
+    // Set 1 of material m: its own group, or on the bindless path the one texture-array group.
+    const rhi::BindGroup& material_group(uint32_t m) const { return bindless_group_ ? *bindless_group_ : *material_groups_.at(m); }
+    bool bindless() const { return bindless_group_ != nullptr; }
+    // The bindless array's written elements (distinct image and sampler pairs, the two stand-ins
+    // included); 0 on the group path.
+    uint32_t bindless_textures() const { return uint32_t(bindless_slots_.size()); }
     // KHR_materials_*: the per-material records, null when no material uses an extension (then
     // no buffer exists and no pass builds an extension variant); the extensions material m uses
     // and those of the whole scene (kMatExt* bits).
@@ -160,7 +170,7 @@ public:
     bool empty() const { return batches_.empty(); }
     uint64_t triangle_count() const { return triangles_; }  // of triangle primitives (points and lines not counted)
     uint64_t instance_count() const { return instance_count_; }
-    uint32_t material_count() const { return uint32_t(material_groups_.size()); }
+    uint32_t material_count() const { return uint32_t(material_data_.size()); }
 
 private:
     std::unique_ptr<rhi::Texture> upload_image(rhi::Device& device, const scene::Image& image, size_t index, bool bc5);
@@ -169,6 +179,9 @@ private:
     void create_material_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const rhi::BindGroupLayout& layout);
     void create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name);
     rhi::BindGroupEntry texture_entry(uint32_t binding, const scene::TextureRef& ref, const rhi::Texture& fallback) const;
+    // The bindless path: the array element of each material texture (written into `data`).
+    void assign_bindless_slots(const std::vector<scene::Material>& mats, std::vector<GPUMaterialData>& data, size_t sampler_count);
+    void create_bindless_group(rhi::Device& device, const rhi::BindGroupLayout& layout, const std::string& scene_name);
 
     std::unique_ptr<rhi::Buffer> vertices_, indices_, instances_, materials_, transforms_, punctual_;
     std::unique_ptr<GpuDeformation> deform_;
@@ -195,6 +208,10 @@ private:
     std::unique_ptr<rhi::Sampler> default_sampler_;
     std::unique_ptr<rhi::Texture> white_, flat_normal_;
     std::vector<std::unique_ptr<rhi::BindGroup>> material_groups_;
+    // The bindless path: the array's elements in order, (image, sampler) with -1 for the white
+    // stand-in (element 0) / the default sampler, -2 for the flat normal (element 1).
+    std::vector<std::pair<int, int>> bindless_slots_;
+    std::unique_ptr<rhi::BindGroup> bindless_group_;
     std::vector<std::unique_ptr<rhi::BindGroup>> ext_texture_groups_;  // set 3; null where a material has none
     std::vector<DrawBatch> batches_;
     std::vector<BlendDraw> blend_draws_;

@@ -90,6 +90,15 @@ bool parse_skinning(const std::string& name, Skinning& out);
 // device that cannot). Cpu: always on the CPU. The image is the same, pixel for pixel.
 enum class GpuCulling : uint32_t { Auto = 0, Gpu = 1, Cpu = 2 };
 
+// How material textures are bound (issue 31, docs/binding-model.md), fixed when a Renderer is
+// made. Groups: one bind group of five textures per material (set 1), bound per batch; every
+// device. Bindless: every scene texture in one texture array (set 1, bound once per pass) that
+// GPUMaterialData's indices select; needs DeviceInfo::bindless. Auto: bindless where the
+// device has it. The image is the same.
+enum class BindingPath : uint32_t { Auto = 0, Groups = 1, Bindless = 2 };
+// The bindless array's size: the device's limit, at most this many.
+inline constexpr uint32_t kBindlessTextureCapacity = 16384;
+
 struct RenderSettings {
     DebugMode debug_mode = DebugMode::None;
     float exposure = 1.0f;

@@ -25,8 +25,12 @@ public:
     // generation() when anything changed, which tells passes to rebuild their pipelines.
     std::vector<std::string> reload(const std::filesystem::path& source_dir);
     uint64_t generation() const { return generation_; }
+    // The bindless path (BindingPath): get() of a shader that samples material textures gives
+    // its HM_BINDLESS variant ("forward.frag" -> "forward_bindless.frag"), one source for both.
+    void set_bindless(bool on) { bindless_ = on; }
 
 private:
+    bool bindless_ = false;
     rhi::Device& device_;
     std::map<std::string, std::unique_ptr<rhi::Shader>> shaders_;
     uint64_t generation_ = 0;

@@ -83,7 +83,9 @@ struct ResidentScene {
 
 class Renderer {
 public:
-    explicit Renderer(rhi::Device& device);
+    // `binding`: how material textures are bound (BindingPath), fixed for this renderer.
+    // Bindless on a device without DeviceInfo::bindless throws rhi::Error (Unsupported).
+    explicit Renderer(rhi::Device& device, BindingPath binding = BindingPath::Auto);
     ~Renderer();
 
     // Uploads a scene (and its environment) and makes it current. On failure throws and keeps
@@ -143,6 +145,10 @@ public:
     // culled on the CPU. Waits for the device (reads the culler's counters back).
     std::vector<std::pair<std::string, uint32_t>> gpu_cull_counts();
 
+    // The binding path this renderer uses (true: bindless) and why (--explain-passes).
+    bool bindless() const { return bindless_; }
+    const std::string& binding_reason() const { return binding_reason_; }
+
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
     // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
@@ -196,6 +202,8 @@ private:
     };
     struct Passes;
     rhi::Device& device_;
+    std::string binding_reason_;
+    bool bindless_ = false;  // before layouts_: make_layouts reads it
     ShaderLibrary shaders_;
     struct LayoutsHolder;
     std::unique_ptr<LayoutsHolder> layouts_;
