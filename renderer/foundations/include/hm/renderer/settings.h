@@ -96,8 +96,9 @@ enum class GpuCulling : uint32_t { Auto = 0, Gpu = 1, Cpu = 2 };
 // GPUMaterialData's indices select; needs DeviceInfo::bindless. Auto: bindless where the
 // device has it. The image is the same.
 enum class BindingPath : uint32_t { Auto = 0, Groups = 1, Bindless = 2 };
-// The bindless array's size: the device's limit, at most this many.
-inline constexpr uint32_t kBindlessTextureCapacity = 16384;
+// The bindless array's size: the device's limit, at most this many (distinct image and sampler
+// pairs). Its descriptors are allocated whole: 16384 cost SwiftShader about 0.4 s per renderer.
+inline constexpr uint32_t kBindlessTextureCapacity = 2048;
 
 struct RenderSettings {
     DebugMode debug_mode = DebugMode::None;
