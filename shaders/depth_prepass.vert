@@ -12,6 +12,7 @@ layout(location = 1) flat out uint v_material;
 layout(location = 2) out vec2 v_uv1;
 layout(location = 3) out vec3 v_normal;
 layout(location = 4) out vec4 v_tangent;
+layout(location = 5) out vec4 v_color;  // COLOR_0: its alpha is part of the alpha test
 
 invariant gl_Position;
 
@@ -23,5 +24,6 @@ void main() {
     v_uv = in_uv0;
     v_uv1 = in_uv1;
     v_material = inst.material_index;
+    v_color = in_color;
     gl_PointSize = 1.0;  // as forward.vert: a point covers the same pixel in both passes
 }

@@ -10,6 +10,7 @@ layout(push_constant, std140) uniform ShadowPush { uvec4 cascade; } pc;  // x: c
 layout(location = 0) out vec2 v_uv;
 layout(location = 1) flat out uint v_material;
 layout(location = 2) out vec2 v_uv1;
+layout(location = 5) out vec4 v_color;  // as depth_prepass.vert: COLOR_0 for the alpha test
 
 void main() {
     GPUInstanceData inst = instances[HM_INSTANCE_INDEX];
@@ -18,4 +19,5 @@ void main() {
     v_uv = in_uv0;
     v_uv1 = in_uv1;
     v_material = inst.material_index;
+    v_color = in_color;
 }

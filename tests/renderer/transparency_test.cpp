@@ -293,3 +293,67 @@ TEST_CASE("an alpha-1 BLEND mesh renders like its opaque twin, and with every fa
     INFO("every face blended against the opaque twin: " << wrong.summary());
     CHECK(wrong.differing_pixels > 50);
 }
+
+namespace {
+
+// A MASK square at height 1 over a white ground under the sun straight down, seen obliquely.
+// cut: COLOR_0's alpha ramps from 0 at its -X edge to 1 at its +X edge (cutoff 0.5), so the
+// alpha test (texture x factor x COLOR_0, glTF 2.0 "alphaMode") cuts its -X half away, in the
+// image and in its shadow. Otherwise the twin: only the +X half, with COLOR_0 white.
+scene::Scene colour_cut_square(bool cut) {
+    scene::Scene s;
+    s.name = cut ? "colour-cut square" : "half square";
+    add_instance(s, scene::make_plane({6.0f, 6.0f}), material(glm::vec3(0.8f), 0.0f, 1.0f), glm::mat4(1.0f));
+    scene::Material m = material(glm::vec3(0.5f, 0.3f, 0.2f), 0.0f, 1.0f);
+    m.alpha_mode = scene::AlphaMode::Mask;
+    m.alpha_cutoff = 0.5f;
+    m.double_sided = true;
+    constexpr float kSide = 0.83f;  // off round numbers: no edge through pixel or texel centres
+    scene::Primitive p = scene::make_plane({cut ? kSide : kSide / 2.0f, kSide});
+    if (cut) {
+        for (scene::Vertex& v : p.vertices) v.color.a = v.position.x > 0.0f ? 1.0f : 0.0f;
+    }
+    const float x = cut ? 0.011f : 0.011f + kSide / 4.0f;
+    add_instance(s, p, m, glm::translate(glm::mat4(1.0f), {x, 1.0f, 0.007f}));
+    s.directional_lights.push_back({.direction = {0.0f, -1.0f, 0.0f}, .color = glm::vec3(1.0f), .intensity = 2.0f});
+    s.cameras.push_back(camera_at({0.031f, 3.0f, 3.02f}, {0.0f, 0.0f, 0.0f}));
+    scene::compute_bounds(s);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("a MASK mesh cut by its COLOR_0 alpha is cut alike in the prepass, the forward pass and its shadow", "[transparency]") {
+    // The truth is the twin square that is only the kept half; the cut runs through the square's
+    // middle, where the interpolated alpha crosses 0.5. Before the fix the prepass and the
+    // shadow's alpha test ignored COLOR_0, so the whole square and its whole shadow showed.
+    renderer::RenderSettings settings = plain_settings();
+    settings.shadow.enabled = true;
+    settings.shadow.resolution = 512;
+    settings.shadow.cascades = 1;
+    constexpr uint32_t kSize = 64;
+    auto device = test::make_device(test::backend_under_test());
+    const test::Frame cut = test::render_frame(*device, colour_cut_square(true), settings, kSize, kSize);
+    CHECK(test::pass_ran(cut.result, "depth_prepass"));
+    CHECK(test::pass_ran(cut.result, "shadow"));
+    const Image half = test::render_frame(*device, colour_cut_square(false), settings, kSize, kSize).ldr;
+    test::require_no_messages(*device, "colour-cut square");
+    const auto same = test::compare(half, cut.ldr, 5.0f / 255.0f);
+    INFO("COLOR_0-cut square against its kept half: " << same.summary());
+    std::printf("[transparency] %s: COLOR_0-cut square against its kept half: %s\n", test::backend_under_test().name.c_str(),
+                same.summary().c_str());
+    CHECK(same.fraction() <= 0.01);
+    // The test's power: the whole square (the cut ignored) differs from the half by much more.
+    const Image whole = test::render_frame(
+                            *device,
+                            [] {
+                                scene::Scene s = colour_cut_square(true);
+                                for (scene::Vertex& v : s.meshes.back().primitives.back().vertices) v.color.a = 1.0f;
+                                return s;
+                            }(),
+                            settings, kSize, kSize)
+                            .ldr;
+    const auto wrong = test::compare(half, whole, 5.0f / 255.0f);
+    INFO("the uncut square against its kept half: " << wrong.summary());
+    CHECK(wrong.fraction() > 0.05);
+}
