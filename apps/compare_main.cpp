@@ -51,6 +51,9 @@ const char* const kByDesign[] = {
     "Image light: the Sample Viewer prefilters by importance sampling on the GPU (a 256-texel cube, GGX 1024 samples, Lambertian "
     "2048, with its own GGX LUT); Himalaya bakes SH irradiance on the CPU and a GGX prefilter with PDF-based source mips. The "
     "Sample Viewer applies multiple-scattering energy compensation to image light only (Himalaya: --multiscatter).",
+    "Multiple-scattering term: the Sample Viewer adds Fdez-Aguera's E_ms F_avg / (1 - F_avg E_ms) share of the single-scattering "
+    "split sum, Himalaya scales it by Filament's 1 + f0 (1 / E - 1); the two agree for a white metal and differ for a coloured "
+    "rough one (--multiscatter-model fdez-aguera takes the Sample Viewer's choice).",
     "Image-light Fresnel: the Sample Viewer puts Fdez-Aguera's roughness-dependent Schlick term f0 + (max(1 - roughness, f0) - f0) "
     "(1 - N.V)^5 in place of f0 in its split sum, which brightens grazing angles; Himalaya uses the split sum f0 A + B as it is "
     "(--ibl-fresnel roughness takes the Sample Viewer's choice).",
@@ -63,8 +66,10 @@ const char* const kByDesign[] = {
     "Direct light through a transmissive surface: the Sample Viewer's punctual transmission lobe is not zero for a light on the "
     "viewer's side (its V_GGX at N.L = 0 is 0.5 / (N.V alpha), and the lobe has no cosine), so a glass in front of black shows a "
     "grey glow where Himalaya shows the black behind it (a defect of the Sample Viewer 1.1.0).",
-    "Sheen albedo scaling: the Sample Viewer's lut_sheen_E.png is not in its npm package; it is given Himalaya's table "
-    "(renderer/foundations/src/sheen_albedo_table.h), so the sheen rows do not test that table.",
+    "Sheen albedo scaling: the Sample Viewer's lut_sheen_E.png is not in its npm package; it is served Himalaya's table "
+    "(renderer/foundations/src/sheen_albedo_table.h), but the Sample Viewer 1.1.0 never uploads it (its texture is marked "
+    "initialized, as the generated LUTs are, so texImage2D never runs): the table samples as 0 and the base under a sheen is "
+    "never darkened, for image and punctual light (a defect of the Sample Viewer; bench/fidelity/checks/sheen_layers.py).",
     "Punctual light only (--env none): the Sample Viewer needs an environment even with image light off; it gets a black one.",
     "Environment orientation: the Sample Viewer's environmentRotation is 90 degrees (its default); checked only on uniform "
     "environments here.",

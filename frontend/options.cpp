@@ -151,6 +151,11 @@ void add_options(CommandLine& cl, Options& o) {
                 "microfacet angle V.H (default), or once at N.V for every light (the\n"
                 "Khronos Sample Viewer's choice)",
                 o.iridescence_view_angle, {{"half", false}, {"view", true}})
+        .choice("--multiscatter-model", "filament|fdez-aguera",
+                "the multiple-scattering term: Filament's 1 + f0 (1/E - 1) (default), or\n"
+                "Fdez-Aguera's 1 + Ems Favg / (1 - Favg Ems) (the Khronos Sample Viewer's\n"
+                "choice: darker for a coloured rough metal)",
+                o.multiscatter_fdez_aguera, {{"filament", false}, {"fdez-aguera", true}})
         .choice("--msaa", "1|2|4|8",
                 "multisample anti-aliasing: samples per pixel (default 1 = off); a count\n"
                 "the device lacks is an error that names the counts it has",
@@ -269,6 +274,7 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.multiscatter_direct = o.multiscatter == Multiscatter::Both;
     r.ibl_rough_fresnel = o.ibl_rough_fresnel;
     r.iridescence_view_angle = o.iridescence_view_angle;
+    r.multiscatter_fdez_aguera = o.multiscatter_fdez_aguera;
     r.msaa = o.msaa;
     r.fxaa = o.fxaa;
     if (o.background_given) r.background = glm::vec4(o.background, 1.0f);

@@ -53,6 +53,7 @@ struct Options {
     Multiscatter multiscatter = Multiscatter::Both;             // --multiscatter
     bool ibl_rough_fresnel = false;                             // --ibl-fresnel roughness
     bool iridescence_view_angle = false;                        // --iridescence-angle view
+    bool multiscatter_fdez_aguera = false;                      // --multiscatter-model fdez-aguera
     uint32_t msaa = 1;                                          // --msaa: samples per pixel (1 = none)
     bool fxaa = false;                                          // --fxaa
     bool no_light_culling = false;                              // every point/spot light at every pixel (--no-light-culling)

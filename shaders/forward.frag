@@ -260,6 +260,17 @@ void main() {
     bool multiscatter = (global.feature_flags & FEATURE_MULTISCATTER) != 0u;
     vec3 compensation = multiscatter ? hm_energy_compensation(f0, dfg) : vec3(1.0);
     vec3 dielectric_compensation = multiscatter ? hm_energy_compensation(vec3(HM_DIELECTRIC_F0), dfg) : vec3(1.0);
+    // --multiscatter-model fdez-aguera (the Sample Viewer's): its term, and under image light the
+    // dielectric and metal lobes each compensated for its own f0, then mixed by metallic (as the
+    // glTF text's mix(dielectric_brdf, metal_brdf, metallic)); the default compensates one lobe of
+    // the mixed f0 (the same without compensation: the split sum is linear in f0).
+    const bool per_lobe = multiscatter && (global.feature_flags & FEATURE_MULTISCATTER_FDEZ_AGUERA) != 0u;
+    vec3 metal_compensation = compensation;
+    if (per_lobe) {
+        compensation = hm_energy_compensation_fdez_aguera(f0, dfg);
+        dielectric_compensation = hm_energy_compensation_fdez_aguera(vec3(HM_DIELECTRIC_F0), dfg);
+        metal_compensation = hm_energy_compensation_fdez_aguera(base.rgb, dfg);
+    }
     // Direct light takes it too unless --multiscatter image-only (the Sample Viewer's choice).
     vec3 direct_compensation = (global.feature_flags & FEATURE_MULTISCATTER_DIRECT) != 0u ? compensation : vec3(1.0);
     // The image light's split sum takes f0 as it is, or with --ibl-fresnel roughness (the Sample
@@ -368,6 +379,14 @@ void main() {
     vec3 spec_albedo = hm_specular_albedo(hm_image_f0(f0, rough_fresnel, roughness, grazing5), dfg, compensation);
     float diffuse_weight =
         1.0 - hm_specular_albedo(hm_image_f0(vec3(HM_DIELECTRIC_F0), rough_fresnel, roughness, grazing5), dfg, dielectric_compensation).x;
+    if (per_lobe) {
+        vec3 f0_d = vec3(HM_DIELECTRIC_F0);  // the dielectric's f0 (with the extensions, theirs)
+#ifdef HM_MATERIAL_EXT
+        f0_d = g_ext.dielectric_f0;
+#endif
+        spec_albedo = hm_mix(hm_specular_albedo(hm_image_f0(f0_d, rough_fresnel, roughness, grazing5), dfg, hm_energy_compensation_fdez_aguera(f0_d, dfg)),
+                             hm_specular_albedo(hm_image_f0(base.rgb, rough_fresnel, roughness, grazing5), dfg, metal_compensation), metallic);
+    }
     vec3 ambient_diffuse, ambient_specular;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
@@ -395,7 +414,7 @@ void main() {
             f0_d = hm_image_f0(f0_d, rough_fresnel, roughness, grazing5);
             f0_m = hm_image_f0(f0_m, rough_fresnel, roughness, grazing5);
             vec3 dielectric = fma(f0_d, vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) * dielectric_compensation;
-            spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, compensation), metallic);
+            spec_albedo = mix(dielectric, hm_specular_albedo(f0_m, dfg, metal_compensation), metallic);
             ambient_diffuse = diffuse_color * (1.0 - hm_max3(dielectric)) * irradiance;
             ambient_specular = prefiltered * spec_albedo;
             amb_weight = 1.0 - hm_max3(dielectric);

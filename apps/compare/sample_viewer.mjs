@@ -43,8 +43,9 @@ const mime = {
 
 // The engine asks for its sheen albedo table (E(NdotV, sheenRoughness) in red) at
 // assets/images/lut_sheen_E.png, which its npm package does not ship. It gets Himalaya's table
-// (renderer/foundations/src/sheen_albedo_table.h, 16 x 16, made by scripts/gen_sheen_albedo.py), so the two
-// sheen albedo scalings use one table: a difference the report names.
+// (renderer/foundations/src/sheen_albedo_table.h, 16 x 16, made by scripts/gen_sheen_albedo.py). The engine
+// (1.1.0) fetches it but never uploads it (its texture is marked initialized like the generated LUTs), so
+// it samples as 0 and the viewer's base under a sheen is never scaled: a defect the report names.
 function sheenLut() {
     const table = "renderer/foundations/src/sheen_albedo_table.h";
     const text = fs.readFileSync(path.join(here, "../..", table), "utf8");

@@ -47,6 +47,7 @@
 #define FEATURE_MULTISCATTER_DIRECT (1u << 6)
 #define FEATURE_IBL_ROUGH_FRESNEL (1u << 7)
 #define FEATURE_IRIDESCENCE_VIEW (1u << 8)
+#define FEATURE_MULTISCATTER_FDEZ_AGUERA (1u << 9)
 #define FEATURE_PUNCTUAL_SHADOWS (1u << 5)
 
 // Material flags (GPUMaterialData.flags).

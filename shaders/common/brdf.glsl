@@ -54,13 +54,23 @@ float F_Schlick_dielectric(float VdotH) {
     return r;
 }
 
-// Multiple-scattering energy compensation (Fdez-Aguera 2019, as in Filament): a single-scatter
-// GGX lobe returns E(NdotV, alpha) = dfg.x + dfg.y of the energy (the split-sum LUT's scale and
-// bias for f0 = 1); scaling the lobe by 1 + f0 (1 / E - 1) makes a white metal return all of it.
-// The same factor multiplies direct and image-based specular light.
+// Multiple-scattering energy compensation (as in Filament): a single-scatter GGX lobe returns
+// E(NdotV, alpha) = dfg.x + dfg.y of the energy (the split-sum LUT's scale and bias for f0 = 1);
+// scaling the lobe by 1 + f0 (1 / E - 1) makes a white metal return all of it. The same factor
+// multiplies direct and image-based specular light.
 vec3 hm_energy_compensation(vec3 f0, vec2 dfg) {
     precise float e = max(dfg.x + dfg.y, 1e-3);
     precise vec3 r = fma(f0, vec3(1.0 / e - 1.0), vec3(1.0));
+    return r;
+}
+
+// RenderSettings::multiscatter_fdez_aguera (the Khronos Sample Viewer's choice): Fdez-Aguera's
+// (2019) multiple-scattering term as a factor of the single-scattering split sum,
+// 1 + E_ms F_avg / (1 - F_avg E_ms), E_ms = 1 - E, F_avg = f0 + (1 - f0) / 21.
+vec3 hm_energy_compensation_fdez_aguera(vec3 f0, vec2 dfg) {
+    precise float ems = 1.0 - (dfg.x + dfg.y);
+    precise vec3 favg = f0 + (vec3(1.0) - f0) * (1.0 / 21.0);
+    precise vec3 r = vec3(1.0) + favg * ems / (vec3(1.0) - favg * ems);
     return r;
 }
 

@@ -579,3 +579,50 @@ TEST_CASE("issue 33: --ibl-fresnel roughness and --iridescence-angle view change
     CHECK(hdr(filmed_sun, false, true).bytes != hdr(filmed_sun, false, false).bytes);
     test::require_no_messages(*device, "ibl-fresnel, iridescence-angle");
 }
+
+TEST_CASE("issue 33: --multiscatter-model fdez-aguera adds Fdez-Aguera's term to the single-scattering split sum", "[correctness]") {
+    // Metals of roughness 1 under a uniform sky of 0.5 alone, at the sphere's centre (N.V = 1).
+    // With the compensation off the image is the single-scattering split sum S = L (f0 A + B); a
+    // white metal gives L E (E = A + B), and with Filament's compensation L itself, so E is their
+    // ratio. Fdez-Aguera (2019) adds E_ms F_avg / (1 - F_avg E_ms) of S, E_ms = 1 - E,
+    // F_avg = f0 + (1 - f0) / 21: the expected value per channel is computed here from the renders
+    // with the compensation off, by that formula. The two models agree for a white metal; under a
+    // sun with --multiscatter image-only (no compensation on direct light) the switch changes nothing.
+    constexpr uint32_t kW = 48, kH = 48;
+    auto device = test::make_device(test::backend_under_test());
+    const auto hdr = [&](const scene::Scene& s, bool on, bool fdez, bool direct) {
+        auto settings = clean_settings();
+        settings.shadow.enabled = false;
+        settings.multiscatter = on;
+        settings.multiscatter_direct = direct;
+        settings.multiscatter_fdez_aguera = fdez;
+        settings.ibl.prefilter_size = 16;  // a uniform sky prefilters to itself
+        settings.ibl.prefilter_samples = 16;
+        return render(*device, s, settings, kW, kH).hdr;
+    };
+    const glm::vec3 f0(0.8f, 0.45f, 0.25f);
+    const scene::Scene white = sphere_under_sun_or_sky("white rough metal, sky", material(glm::vec3(1.0f), 1.0f, 1.0f), false);
+    const scene::Scene coloured = sphere_under_sun_or_sky("coloured rough metal, sky", material(f0, 1.0f, 1.0f), false);
+    const auto centre = [&](const Image& img, int c) { return double(img.channel(kW / 2, kH / 2, c)); };
+    const Image white_off = hdr(white, false, false, true), white_filament = hdr(white, true, false, true);
+    const Image white_fdez = hdr(white, true, true, true);
+    const double e = centre(white_off, 1) / centre(white_filament, 1);
+    INFO("white metal at the centre: off " << centre(white_off, 1) << ", Filament " << centre(white_filament, 1) << ", Fdez-Aguera "
+                                           << centre(white_fdez, 1) << "; E = " << e);
+    REQUIRE(e > 0.3);
+    REQUIRE(e < 0.95);  // roughness 1 loses energy in one scattering: the test's power
+    CHECK(std::abs(centre(white_fdez, 1) - centre(white_filament, 1)) <= 3e-3 * centre(white_filament, 1));
+    const Image off = hdr(coloured, false, false, true), fdez = hdr(coloured, true, true, true),
+                filament = hdr(coloured, true, false, true);
+    for (int c = 0; c < 3; ++c) {
+        const double ems = 1.0 - e, favg = f0[c] + (1.0 - f0[c]) / 21.0;
+        const double expected = centre(off, c) * (1.0 + ems * favg / (1.0 - favg * ems));
+        INFO("channel " << c << ": off " << centre(off, c) << ", Fdez-Aguera " << centre(fdez, c) << " (expected " << expected
+                        << "), Filament " << centre(filament, c));
+        CHECK(std::abs(centre(fdez, c) - expected) <= 3e-3 * expected);
+        CHECK(centre(fdez, c) < centre(filament, c));  // darker for a coloured metal
+    }
+    const scene::Scene sun = sphere_under_sun_or_sky("coloured rough metal, sun", material(f0, 1.0f, 1.0f), true);
+    CHECK(hdr(sun, true, true, false).bytes == hdr(sun, true, false, false).bytes);
+    test::require_no_messages(*device, "multiscatter-model");
+}

@@ -534,7 +534,8 @@ void Renderer::write_globals(const FrameInputs& in, uint32_t feature_flags, bool
     g.feature_flags = feature_flags | (settings.multiscatter ? kFeatureMultiscatter : 0u) |
                       (settings.multiscatter && settings.multiscatter_direct ? kFeatureMultiscatterDirect : 0u) |
                       (settings.ibl_rough_fresnel ? kFeatureIblRoughFresnel : 0u) |
-                      (settings.iridescence_view_angle ? kFeatureIridescenceView : 0u);
+                      (settings.iridescence_view_angle ? kFeatureIridescenceView : 0u) |
+                      (settings.multiscatter_fdez_aguera ? kFeatureMsFdezAguera : 0u);
     const IblEnvironment* env = environment();
     for (int i = 0; i < 9; ++i) g.ibl_sh[i] = env ? env->sh[i] : glm::vec4(0.0f);
     const uint32_t mips = env ? env->prefiltered_mips : 0u;

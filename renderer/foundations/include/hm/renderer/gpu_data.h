@@ -55,6 +55,7 @@ enum FeatureFlags : uint32_t {
     kFeatureMultiscatterDirect = 1u << 6,  // the compensation on direct light too (RenderSettings::multiscatter_direct)
     kFeatureIblRoughFresnel = 1u << 7,     // RenderSettings::ibl_rough_fresnel
     kFeatureIridescenceView = 1u << 8,     // RenderSettings::iridescence_view_angle
+    kFeatureMsFdezAguera = 1u << 9,        // RenderSettings::multiscatter_fdez_aguera
 };
 
 enum MaterialFlags : uint32_t {

@@ -112,6 +112,14 @@ struct RenderSettings {
     // instead of per light at the microfacet angle V.H.
     bool ibl_rough_fresnel = false;
     bool iridescence_view_angle = false;
+    // The multiple-scattering term where multiscatter is on: Filament's energy compensation
+    // 1 + f0 (1 / E - 1) (default), or Fdez-Aguera's 1 + E_ms F_avg / (1 - F_avg E_ms) with
+    // E_ms = 1 - E and F_avg = f0 + (1 - f0) / 21 (the Khronos Sample Viewer's choice; darker for
+    // a coloured rough metal: 12/255 on the fidelity grid's roughest one). Both multiply the
+    // single-scattering split sum and agree at f0 = 1 (1 / E). Under image light this choice also
+    // compensates the dielectric and metal lobes apart before the metallic mix, as the viewer does.
+    // Raster only: the path tracer keeps Filament's.
+    bool multiscatter_fdez_aguera = false;
     // Constant ambient radiance where the scene has no environment: none unless asked for, so
     // an image compares honestly with other renderers (hm_render --ambient).
     glm::vec3 ambient{0.0f};
