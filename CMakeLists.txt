@@ -1,5 +1,5 @@
 # Himalaya: a physically based renderer that runs the same passes on Vulkan and OpenGL 4.5.
-# Layering (enforced by target links): rhi <- rhi_vulkan, rhi_gl, rhi_null <- rhi_backends;
+# Layering (enforced by target links): rhi <- rhi_vulkan, rhi_gl, rhi_null, rhi_webgpu <- rhi_backends;
 # scene (no GPU) and rhi <- renderer <- frontend <- apps, bench, python (scripts/layout_report.py).
 cmake_minimum_required(VERSION 3.25)
 project(himalaya LANGUAGES C CXX)
@@ -51,28 +51,38 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 include(HmShaders)
 
 add_subdirectory(rhi)
-add_subdirectory(rhi_vulkan)
-add_subdirectory(rhi_gl)
-add_subdirectory(rhi_null)
-# The WebGPU backend (issue 30): Dawn's library and header from the npm registry, fetched by
-# scripts/setup.sh into .webgpu/. No silent tier: without them configure fails unless the
-# backend is turned off explicitly (-DHM_TURN_OFF=webgpu), which tiers-off.txt then lists.
+# The backends: one line each in rhi/include/hm/rhi/backends.def (docs/porting.md, "Registering a
+# backend"), read here and in rhi_backends/ and tests/. Each is built from its folder rhi_<name>/;
+# an optional one's folder finds what it needs itself and fails configure without it (no silent
+# tier), unless it is turned off explicitly (-DHM_TURN_OFF=<name>), which tiers-off.txt then lists.
 set(HM_TURN_OFF "" CACHE STRING "Test devices and tiers turned off on purpose (printed in the test summary)")
-set(HM_WEBGPU_DIR ${CMAKE_CURRENT_SOURCE_DIR}/.webgpu CACHE PATH "Where scripts/setup.sh put Dawn (lib/libwebgpu_wrapper.so, include/webgpu/webgpu.h)")
-set(HM_WEBGPU_LIBRARY ${HM_WEBGPU_DIR}/lib/libwebgpu_wrapper.so)
-set(HM_WEBGPU_INCLUDE_DIR ${HM_WEBGPU_DIR}/include)
-set(HM_HAVE_WEBGPU OFF)
-if(EXISTS ${HM_WEBGPU_LIBRARY} AND EXISTS ${HM_WEBGPU_INCLUDE_DIR}/webgpu/webgpu.h AND NOT "webgpu" IN_LIST HM_TURN_OFF)
-  set(HM_HAVE_WEBGPU ON)
-  message(STATUS "WebGPU backend: Dawn from ${HM_WEBGPU_DIR}")
-  add_subdirectory(rhi_webgpu)
-elseif(NOT "webgpu" IN_LIST HM_TURN_OFF)
-  message(FATAL_ERROR "WebGPU backend: ${HM_WEBGPU_LIBRARY} or ${HM_WEBGPU_INCLUDE_DIR}/webgpu/webgpu.h not found. Run "
-                      "scripts/setup.sh (it fetches the npm packages bun-webgpu-linux-x64 and react-native-webgpu into .webgpu/), "
-                      "or turn the backend off explicitly with -DHM_TURN_OFF=webgpu")
-else()
-  message(STATUS "WebGPU backend: turned off (HM_TURN_OFF)")
-endif()
+set(hm_backends_def ${CMAKE_CURRENT_SOURCE_DIR}/rhi/include/hm/rhi/backends.def)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${hm_backends_def})
+file(STRINGS ${hm_backends_def} hm_backend_lines REGEX "^HM_BACKEND\\(")
+set(HM_BACKENDS "")
+foreach(line ${hm_backend_lines})
+  if(NOT line MATCHES "^HM_BACKEND\\(([A-Za-z0-9_]+), ([a-z0-9_]+), ([A-Za-z0-9_]+), (required|optional), (true|false)\\)$")
+    message(FATAL_ERROR "${hm_backends_def}: cannot read '${line}': expected HM_BACKEND(Enum, name, namespace, required|optional, true|false)")
+  endif()
+  set(name ${CMAKE_MATCH_2})
+  list(APPEND HM_BACKENDS ${name})
+  set(HM_BACKEND_${name}_ENUM ${CMAKE_MATCH_1})
+  set(HM_BACKEND_${name}_NAMESPACE ${CMAKE_MATCH_3})
+  string(TOUPPER ${name} upper)
+  if(CMAKE_MATCH_4 STREQUAL "optional" AND name IN_LIST HM_TURN_OFF)
+    message(STATUS "Backend ${name}: turned off (HM_TURN_OFF)")
+  else()
+    add_subdirectory(rhi_${name})
+    if(NOT TARGET hm_rhi_${name})
+      message(FATAL_ERROR "rhi_${name}/CMakeLists.txt made no target hm_rhi_${name} (backends.def names it)")
+    endif()
+  endif()
+  if(TARGET hm_rhi_${name})
+    set(HM_HAVE_${upper} ON)
+  else()
+    set(HM_HAVE_${upper} OFF)
+  endif()
+endforeach()
 add_subdirectory(rhi_backends)  # rhi::create_device, beside the backends it links (not inside rhi/)
 add_subdirectory(shaders)
 add_subdirectory(scene)     # glTF and images to a CPU scene; no GPU, no RHI

@@ -115,15 +115,19 @@ std::vector<T> parse_list(const std::string& s, const std::string& what, const s
     return out;
 }
 
-// hm_bench's backends: the programs' words plus the null backend (grid only).
+// hm_bench's backends: every backend of backends.def (the null backend: grid only).
 const std::vector<std::pair<std::string, rhi::Backend>> kBenchBackends = [] {
-    auto choices = apps::kBackendChoices;
-    choices.push_back({"null", rhi::Backend::Null});
+    std::vector<std::pair<std::string, rhi::Backend>> choices;
+#define HM_BACKEND(Enum, name, ns, build, programs) choices.push_back({#name, rhi::Backend::Enum});
+#include "hm/rhi/backends.def"
+#undef HM_BACKEND
     return choices;
 }();
 
 void add_options(apps::CommandLine& cl, Options& o) {
-    cl.custom("--backends", "vulkan,gl,webgpu,null",
+    std::string words;
+    for (const auto& [word, backend] : kBenchBackends) words += (words.empty() ? "" : ",") + word;
+    cl.custom("--backends", words,
               "which backends (default vulkan,gl; webgpu: Dawn, --adapter picks its adapter; null: the grid through the validation layer "
               "and the null backend, no raw loop, for "
               "the layer's own cost)",

@@ -10,9 +10,22 @@
 
 namespace hm::apps {
 
-// webgpu: Dawn (rhi_webgpu/); a build without it says so when the device is made.
-inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = {
-    {"vulkan", rhi::Backend::Vulkan}, {"gl", rhi::Backend::GL}, {"webgpu", rhi::Backend::WebGPU}};
+// The backends.def entries marked for programs, in its order (a backend this build lacks says so
+// when the device is made).
+inline const std::vector<std::pair<std::string, rhi::Backend>> kBackendChoices = [] {
+    std::vector<std::pair<std::string, rhi::Backend>> choices;
+#define HM_BACKEND(Enum, name, ns, build, programs) \
+    if (programs) choices.push_back({#name, rhi::Backend::Enum});
+#include "hm/rhi/backends.def"
+#undef HM_BACKEND
+    return choices;
+}();
+// "vulkan|gl|webgpu": the words of kBackendChoices, for --help.
+inline std::string backend_words(const char* separator = "|") {
+    std::string words;
+    for (const auto& [word, backend] : kBackendChoices) words += (words.empty() ? "" : separator) + word;
+    return words;
+}
 inline const std::vector<std::pair<std::string, rhi::GlContext>> kGlContextChoices = {{"osmesa", rhi::GlContext::Osmesa},
                                                                                       {"egl", rhi::GlContext::Egl}};
 

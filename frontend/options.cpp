@@ -62,7 +62,7 @@ void add_options(CommandLine& cl, Options& o) {
             "demo (default), demo-lights (point and spot lights only),\nstress[:INSTANCES[:TRIANGLES]], skinned[:INSTANCES] (animated "
             "skinned tubes),\nor a .gltf/.glb file",
             o.scene)
-        .choice("--backend", "vulkan|gl|webgpu", "rendering backend (default vulkan; webgpu: Dawn, --adapter picks its adapter)", o.backend,
+        .choice("--backend", backend_words(), "rendering backend (default vulkan; webgpu: Dawn, --adapter picks its adapter)", o.backend,
                 kBackendChoices)
         .custom("--gl-context", "osmesa|egl", "GL context provider (default osmesa; egl for the GPU machine)",
                 [&o](const std::string& n, const std::string& v) {

@@ -26,11 +26,8 @@ import sys
 LAYERS = [
     ("rhi/", "rhi", 0),
     ("shaders/", "shaders", 0),
-    ("rhi_null/", "rhi_null", 1),
-    ("rhi_gl/", "rhi_gl", 1),
-    ("rhi_vulkan/", "rhi_vulkan", 1),
-    ("rhi_webgpu/", "rhi_webgpu", 1),
     ("rhi_backends/", "rhi_backends", 2),
+    # every other rhi_<name>/ is a backend of rank 1 (layer_of)
     # the glTF / CPU scene library: no GPU, so it stands beside the RHI, not above it
     ("renderer/scene/", "scene", 1),
     ("scene/", "scene", 1),
@@ -55,15 +52,26 @@ LAYERS = [
     ("python/", "python", 7),
     ("tests/", "tests", 8),
 ]
-SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc", ".c", ".inc")
+SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc", ".c", ".inc", ".def")
 SHADER_EXT = (".glsl", ".vert", ".frag", ".comp")
 INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 # Libraries whose src/ is private to them (a file in <lib>/src/ included from outside <lib>/).
-PRIVATE_ROOTS = ["rhi", "rhi_null", "rhi_gl", "rhi_vulkan", "rhi_webgpu", "renderer/scene", "scene", "renderer/foundations",
-                 "renderer/orchestrator", "renderer", "frontend"]
+# Every backend folder rhi_<name>/ is one as well (private_root).
+PRIVATE_ROOTS = ["rhi", "renderer/scene", "scene", "renderer/foundations", "renderer/orchestrator", "renderer", "frontend"]
+BACKEND_RE = re.compile(r"^(rhi_[a-z0-9_]+)/")
+
+
+# A backend's own test code (rhi_<name>/tests/: its hooks for the shared tests, its library tests)
+# belongs to the tests layer: it includes tests/support.
+BACKEND_TESTS_RE = re.compile(r"^rhi_[a-z0-9_]+/tests/")
 
 
 def layer_of(path):
+    if BACKEND_TESTS_RE.match(path):
+        return "tests", 8
+    m = BACKEND_RE.match(path)
+    if m and m.group(1) != "rhi_backends":
+        return m.group(1), 1
     for prefix, name, rank in LAYERS:
         if path.startswith(prefix):
             return name, rank
@@ -104,6 +112,9 @@ def resolve(include, includer, files_set, by_suffix):
 
 def private_root(path):
     """The library whose private src/ holds `path`, or None."""
+    m = BACKEND_RE.match(path)
+    if m and path.startswith(m.group(1) + "/src/"):
+        return m.group(1)
     for root in sorted(PRIVATE_ROOTS, key=len, reverse=True):
         if path.startswith(root + "/src/") or (root == "renderer" and path.startswith("renderer/passes/")):
             return root
@@ -160,6 +171,7 @@ def main():
                 private.append((f, inc, root))
 
     ranks = {name: rank for _, name, rank in LAYERS}
+    ranks.update({name: 1 for name in sizes if BACKEND_RE.match(name + "/") and name != "rhi_backends"})
     print("# Layout report: %s" % repo)
     print()
     print("## Size per layer (files, lines, KiB)")

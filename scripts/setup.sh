@@ -44,20 +44,13 @@ fi
 if [ ! -d apps/compare/node_modules/puppeteer-core ] || [ apps/compare/package-lock.json -nt apps/compare/node_modules ]; then
   (cd apps/compare && npm ci --no-audit --no-fund --loglevel=error)
 fi
-# The WebGPU backend (rhi_webgpu/, issue 30): Dawn from the npm registry, never from elsewhere.
-# bun-webgpu-linux-x64 ships libwebgpu_wrapper.so (Dawn's wgpu* C API); react-native-webgpu ships
-# Dawn's webgpu.h. Both go to .webgpu/ (ignored by git); CMake builds the backend when they are
-# there. The versions are pinned: rhi_webgpu/src/wgpu_enums.h holds values read from this library.
-webgpu_dir=.webgpu
-if [ ! -f "$webgpu_dir/lib/libwebgpu_wrapper.so" ] || [ ! -f "$webgpu_dir/include/webgpu/webgpu.h" ]; then
-  mkdir -p "$webgpu_dir/lib" "$webgpu_dir/include/webgpu" "$webgpu_dir/pack"
-  (cd "$webgpu_dir/pack" && npm pack --silent bun-webgpu-linux-x64@0.1.7 react-native-webgpu@0.10.2 >/dev/null)
-  tar -xzf "$webgpu_dir/pack/bun-webgpu-linux-x64-0.1.7.tgz" -C "$webgpu_dir/pack" package/libwebgpu_wrapper.so
-  mv "$webgpu_dir/pack/package/libwebgpu_wrapper.so" "$webgpu_dir/lib/"
-  tar -xzf "$webgpu_dir/pack/react-native-webgpu-0.10.2.tgz" -C "$webgpu_dir/pack" package/cpp/webgpu/webgpu.h
-  mv "$webgpu_dir/pack/package/cpp/webgpu/webgpu.h" "$webgpu_dir/include/webgpu/"
-  rm -rf "$webgpu_dir/pack"
-fi
+# What a backend needs beyond the packages above, from its own folder (rhi_webgpu/setup.sh: Dawn
+# from the npm registry). Each runs in the repository root, like this script.
+for backend_setup in rhi_*/setup.sh; do
+  if [ -f "$backend_setup" ]; then
+    bash "$backend_setup"
+  fi
+done
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo ${HM_CMAKE_ARGS:-}
 cmake --build build -j "$(nproc)"

@@ -3,31 +3,63 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-# vulkan-swiftshader: Google's SwiftShader Vulkan driver (Debian's chromium-common, installed by
-# scripts/setup.sh), an implementation that shares no code with Mesa; its tests compare with
-# lavapipe under the Filament image rule (tests/support/harness.h, docs/testing.md).
 set(HM_SWIFTSHADER_ICD /usr/lib/chromium/vk_swiftshader_icd.json CACHE FILEPATH "SwiftShader's Vulkan ICD file")
 set(HM_LAVAPIPE_ICD /usr/share/vulkan/icd.d/lvp_icd.x86_64.json CACHE FILEPATH "lavapipe's Vulkan ICD file")
-# null: the null backend (rhi_null/), which runs the contract's non-image cases (tag [contract]).
-# No silent tier (issue 36): a device of the default matrix whose driver is missing fails the
-# configure step unless it is turned off explicitly, by -DHM_TEST_BACKENDS=<list without it> or
-# -DHM_TURN_OFF=<name;...>. Every turned-off device or tier is written to tiers-off.txt, which
-# scripts/test.sh prints in its summary.
+set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
+    "Environment for every test (lavapipe ICD only: halves instance creation time)")
+
+# The test devices. Each backend of backends.def this build has declares its own in
+# rhi_<name>/test_devices.cmake, with
+#   hm_test_device(<device> BACKEND <Enum> [GL_CONTEXT Osmesa|Egl] [ADAPTER <name filter>]
+#                  [ADAPTER_ENV <variable that overrides it>] [FAMILY <family, default mesa>]
+#                  [ENV <VAR=value>... (default HM_TEST_ENV)] [REQUIRES <file>] [ALIAS <word>]
+#                  [CONTRACT_ONLY])
+# FAMILY: devices of one implementation family must agree bit for bit (tests/support/harness.h).
+# CONTRACT_ONLY: a device that draws nothing runs only the cases tagged [contract]. The harness
+# reads the same table (test_devices.inc, written below). No silent tier (issue 36): a device whose
+# REQUIRES file is missing fails the configure step unless it is turned off explicitly, by
+# -DHM_TEST_BACKENDS=<list without it> or -DHM_TURN_OFF=<name;...>. Every turned-off device or
+# tier is written to tiers-off.txt, which scripts/test.sh prints in its summary.
 set(HM_TURN_OFF "" CACHE STRING "Test devices and tiers turned off on purpose (printed in the test summary)")
-set(hm_full_matrix vulkan gl-osmesa gl-egl vulkan-swiftshader null)
-# webgpu: Dawn on SwiftShader's Vulkan driver (issue 30), compared with lavapipe under the image
-# rule; webgpu-null: Dawn's Null backend, the [contract] cases. Built where Dawn is (HM_HAVE_WEBGPU).
-if(HM_HAVE_WEBGPU)
-  list(APPEND hm_full_matrix webgpu webgpu-null)
-elseif("webgpu" IN_LIST HM_TURN_OFF)
-  list(APPEND hm_tiers_off_early "device webgpu (HM_TURN_OFF=webgpu)")
-endif()
+set(hm_full_matrix "")
+set(hm_test_devices_inc "// Written by tests/CMakeLists.txt from the backends' test_devices.cmake.\n")
+function(hm_test_device device)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "CONTRACT_ONLY" "BACKEND;GL_CONTEXT;ADAPTER;ADAPTER_ENV;FAMILY;REQUIRES;ALIAS" "ENV")
+  if(NOT arg_BACKEND OR arg_UNPARSED_ARGUMENTS)
+    message(FATAL_ERROR "hm_test_device(${device}): needs BACKEND <Enum>; cannot read '${arg_UNPARSED_ARGUMENTS}'")
+  endif()
+  foreach(field GL_CONTEXT:Osmesa FAMILY:mesa)
+    string(REPLACE ":" ";" field ${field})
+    list(GET field 0 key)
+    list(GET field 1 default)
+    if(NOT arg_${key})
+      set(arg_${key} ${default})
+    endif()
+  endforeach()
+  if(arg_REQUIRES AND NOT EXISTS "${arg_REQUIRES}" AND NOT DEFINED CACHE{HM_TEST_BACKENDS} AND NOT device IN_LIST HM_TURN_OFF)
+    message(FATAL_ERROR "${arg_REQUIRES} not found: the ${device} test device would drop out of the matrix. "
+                        "Install it (scripts/setup.sh does) or turn it off explicitly with -DHM_TURN_OFF=${device}")
+  endif()
+  set(hm_full_matrix ${hm_full_matrix} ${device} PARENT_SCOPE)
+  if(arg_ENV)
+    set(hm_device_env_${device} "${arg_ENV}" PARENT_SCOPE)
+  endif()
+  set(hm_device_contract_only_${device} ${arg_CONTRACT_ONLY} PARENT_SCOPE)
+  foreach(word ${device} ${arg_ALIAS})
+    string(APPEND hm_test_devices_inc "HM_TEST_DEVICE(\"${word}\", \"${device}\", ${arg_BACKEND}, ${arg_GL_CONTEXT}, "
+           "\"${arg_ADAPTER}\", \"${arg_ADAPTER_ENV}\", \"${arg_FAMILY}\")\n")
+  endforeach()
+  set(hm_test_devices_inc "${hm_test_devices_inc}" PARENT_SCOPE)
+endfunction()
+foreach(hm_backend ${HM_BACKENDS})
+  if(TARGET hm_rhi_${hm_backend})
+    include(${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/test_devices.cmake)
+  else()
+    list(APPEND hm_tiers_off_early "devices of backend ${hm_backend} (HM_TURN_OFF=${hm_backend})")
+  endif()
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_devices.inc CONTENT "${hm_test_devices_inc}")
 set(hm_default_backends ${hm_full_matrix})
-if(NOT EXISTS ${HM_SWIFTSHADER_ICD} AND NOT DEFINED CACHE{HM_TEST_BACKENDS} AND NOT "vulkan-swiftshader" IN_LIST HM_TURN_OFF)
-  message(FATAL_ERROR "${HM_SWIFTSHADER_ICD} not found: the vulkan-swiftshader test device would drop out of the matrix. "
-                      "Install it (apt install chromium-common, as scripts/setup.sh does) or turn it off explicitly with "
-                      "-DHM_TURN_OFF=vulkan-swiftshader")
-endif()
 list(REMOVE_ITEM hm_default_backends ${HM_TURN_OFF})
 set(HM_TEST_BACKENDS ${hm_default_backends} CACHE STRING "Backends every test runs on")
 set(hm_tiers_off ${hm_tiers_off_early})
@@ -45,20 +77,14 @@ function(hm_tier_missing name why)
   endif()
   set(hm_tiers_off ${hm_tiers_off} "tier ${name} (${why})" PARENT_SCOPE)
 endfunction()
-set(HM_TEST_ENV "VK_ICD_FILENAMES=${HM_LAVAPIPE_ICD}" CACHE STRING
-    "Environment for every test (lavapipe ICD only: halves instance creation time)")
 # The programs' pipeline cache (hm_render, its batch mode, the viewer) is on by default in
 # $XDG_CACHE_HOME/himalaya: every test that runs them caches into the build tree instead of the
 # user's cache. The harness's own devices have the cache off (rhi::DeviceDesc::pipeline_cache_dir).
 set(HM_APP_TEST_ENV ${HM_TEST_ENV} "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-output/xdg-cache")
-# Per backend: SwiftShader's processes see both ICDs (the parity device is lavapipe).
+# hm_backend_env(<device> <out>): the environment its device declared, else HM_TEST_ENV.
 function(hm_backend_env backend out)
-  if(backend STREQUAL "vulkan-swiftshader")
-    set(${out} "VK_ICD_FILENAMES=${HM_SWIFTSHADER_ICD}:${HM_LAVAPIPE_ICD}" PARENT_SCOPE)
-  elseif(backend MATCHES "^webgpu")
-    # Dawn's Vulkan backend on SwiftShader (it refuses lavapipe, the parity device) and a
-    # writable XDG_RUNTIME_DIR, which Dawn's Vulkan loader wants.
-    set(${out} "VK_ICD_FILENAMES=${HM_SWIFTSHADER_ICD}:${HM_LAVAPIPE_ICD};XDG_RUNTIME_DIR=${CMAKE_BINARY_DIR}/test-output/xdg-runtime" PARENT_SCOPE)
+  if(DEFINED hm_device_env_${backend})
+    set(${out} "${hm_device_env_${backend}}" PARENT_SCOPE)
   else()
     set(${out} "${HM_TEST_ENV}" PARENT_SCOPE)
   endif()
@@ -83,7 +109,7 @@ target_link_libraries(hm_catch_main PUBLIC Catch2::Catch2)
 
 add_library(hm_test_support STATIC support/harness.cpp support/reference.cpp)
 target_link_libraries(hm_test_support PUBLIC hm_catch_main)
-target_include_directories(hm_test_support PUBLIC support)
+target_include_directories(hm_test_support PUBLIC support PRIVATE ${CMAKE_CURRENT_BINARY_DIR})  # test_devices.inc
 target_link_libraries(hm_test_support PUBLIC hm_test_files hm_image_compare)
 # Stored reference images (issue 19, tests/support/reference.h): read from, and with
 # HM_UPDATE_REFERENCES=1 written to, the source tree.
@@ -236,7 +262,7 @@ function(hm_add_backend_tests target)
     hm_backend_env(${backend} backend_env)
     # The null backend draws nothing: it runs only the cases tagged [contract] (no image).
     set(backend_cases ${cases})
-    if(backend STREQUAL "null" OR backend STREQUAL "webgpu-null")
+    if(hm_device_contract_only_${backend})
       set(backend_cases ${contract_cases})
     endif()
     foreach(name ${backend_cases})
@@ -333,27 +359,23 @@ hm_add_backend_tests(hm_reliability_tests
   reliability/soak_test.cpp
   reliability/failure_test.cpp
   reliability/validation_test.cpp)
-# validation_test.cpp reaches into every backend (deliberate sync hazard / GL error, fabricated
-# debug messages).
-target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_vulkan/src ${PROJECT_SOURCE_DIR}/rhi_gl/src)
-target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_vulkan hm_rhi_gl hm_rhi_null hm_fuzz_seeds
+# validation_test.cpp reaches into every backend (a deliberate error below the RHI, fabricated
+# debug messages) through the hooks each backend adds from its own folder
+# (rhi_<name>/tests/test_hooks.cpp, tests/support/backend_hooks.h): the loop below.
+target_link_libraries(hm_reliability_tests PRIVATE hm_renderer hm_scene hm_rhi_null hm_fuzz_seeds
   TinyGLTF::TinyGLTF ${HM_STB_LIBRARY} draco::draco_static)
-if(HM_HAVE_WEBGPU)
-  target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
-  target_link_libraries(hm_reliability_tests PRIVATE hm_rhi_webgpu)
-  target_compile_definitions(hm_reliability_tests PRIVATE HM_HAVE_WEBGPU)
-endif()
+foreach(hm_backend ${HM_BACKENDS})
+  if(TARGET hm_rhi_${hm_backend} AND EXISTS ${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/tests/test_hooks.cpp)
+    target_sources(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/tests/test_hooks.cpp)
+    target_include_directories(hm_reliability_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/src)
+    target_link_libraries(hm_reliability_tests PRIVATE hm_rhi_${hm_backend})
+  endif()
+endforeach()
 
 # Issue 29: the on-disk pipeline cache on every device (warm = cold, damaged files ignored with a
 # warning, concurrent writers). It reads the GL backend's program table (rhi_gl/src).
 hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
 target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
-if(HM_HAVE_WEBGPU)
-  # The WebGPU case reads Dawn's blob table (rhi_webgpu/src/webgpu_pipeline_cache.h).
-  target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
-  target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_rhi_webgpu)
-  target_compile_definitions(hm_pipeline_cache_tests PRIVATE HM_HAVE_WEBGPU)
-endif()
 target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
 # The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
 add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp)
@@ -493,27 +515,13 @@ foreach(t ${hm_tiers_off})
 endforeach()
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test-output/xdg-runtime)
 
-# Issue 30: the WebGPU backend against the library it loads (functions, enum values), and a
-# missing or foreign library refused by name. Each case in its own process (the library is
-# loaded once per process).
-if(HM_HAVE_WEBGPU)
-  add_executable(hm_webgpu_library_tests webgpu/webgpu_library_test.cpp)
-  target_link_libraries(hm_webgpu_library_tests PRIVATE hm_test_support hm_rhi_webgpu SPIRV-Tools-opt)
-  target_compile_definitions(hm_webgpu_library_tests PRIVATE HM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_include_directories(hm_webgpu_library_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_webgpu/src ${HM_WEBGPU_INCLUDE_DIR})
-  hm_backend_env(webgpu hm_webgpu_env)
-  set(hm_webgpu_out "HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output")
-  foreach(name "webgpu library: every wgpu function the backend calls is exported"
-               "webgpu library: each texture format value names the format the backend means"
-               "webgpu raw seam: Dawn's device and entry points for a raw loop, another backend's device refused"
-               "webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.1")
-    hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};${hm_webgpu_env}" "webgpu")
-  endforeach()
-  set(name "webgpu library: a missing library is 'WebGPU backend unavailable' naming the file")
-  hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=${CMAKE_BINARY_DIR}/no-such-libwebgpu.so" "webgpu")
-  set(name "webgpu library: a library without Dawn's functions is refused, naming what it lacks")
-  hm_register_case("${name}" hm_webgpu_library_tests "${name}" "${hm_webgpu_out};HM_WEBGPU_LIBRARY=libm.so.6" "webgpu")
-endif()
+# A backend's own tests (its library, its private seams), where its folder has them:
+# rhi_<name>/tests.cmake, read here so that hm_register_case and the test-case flags apply.
+foreach(hm_backend ${HM_BACKENDS})
+  if(TARGET hm_rhi_${hm_backend} AND EXISTS ${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/tests.cmake)
+    include(${PROJECT_SOURCE_DIR}/rhi_${hm_backend}/tests.cmake)
+  endif()
+endforeach()
 
 # CI time (2 cores): the Catch test-case sources compile at -Og -g1 instead of the build type's
 # flags (-O2 -g for RelWithDebInfo: 7.1 s against 3.6 s for tests/renderer/ibl_test.cpp here).

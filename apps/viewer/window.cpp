@@ -28,26 +28,16 @@ Window::Window(rhi::Backend backend, uint32_t width, uint32_t height, const std:
     glfwSetErrorCallback(on_glfw_error);
     if (!glfwInit())
         throw std::runtime_error("cannot open a window: GLFW could not start (" + g_glfw_error +
-                                 "). Is there a display (DISPLAY / WAYLAND_DISPLAY)? No backend (vulkan, gl, webgpu) "
+                                 "). Is there a display (DISPLAY / WAYLAND_DISPLAY)? No backend "
                                  "can open a window without one: run it through xvfb-run -a, or render headless with hm_render.");
-    if (backend == rhi::Backend::WebGPU) {
-        // WebGPU makes its own surface from the native window (X11 here); GLFW only opens it.
-        if (!glfwGetX11Display()) {
-            glfwTerminate();
-            throw std::runtime_error(
-                "--backend webgpu presents to X11 windows only (GLFW has no X11 display here); "
-                "run it under X11 or xvfb-run -a, render headless with hm_render --backend webgpu, or try "
-                "--backend vulkan.");
-        }
-        glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-    } else if (backend == rhi::Backend::Vulkan) {
+    if (backend == rhi::Backend::Vulkan) {
         if (!glfwVulkanSupported()) {
             glfwTerminate();
             throw std::runtime_error("Vulkan cannot present to this window system (no Vulkan loader/ICD with surface support: " +
                                      g_glfw_error + "). Try " + other(backend) + ".");
         }
         glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-    } else {
+    } else if (backend == rhi::Backend::GL) {
         glfwWindowHint(GLFW_CLIENT_API, GLFW_OPENGL_API);
         glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
         glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
@@ -55,15 +45,24 @@ Window::Window(rhi::Backend backend, uint32_t width, uint32_t height, const std:
         glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
         glfwWindowHint(GLFW_DEPTH_BITS, 0);  // the backend renders into its own FBOs
         glfwWindowHint(GLFW_STENCIL_BITS, 0);
+    } else {
+        // Every other backend (WebGPU) makes its own surface from the native window (X11 here,
+        // rhi::NativeWindow); GLFW only opens it.
+        if (!glfwGetX11Display()) {
+            glfwTerminate();
+            throw std::runtime_error(std::string("--backend ") + rhi::to_string(backend) +
+                                     " presents to X11 windows only (GLFW has no X11 display here); "
+                                     "run it under X11 or xvfb-run -a, render headless with hm_render --backend " +
+                                     rhi::to_string(backend) + ", or try --backend vulkan.");
+        }
+        glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
     }
     window_ = glfwCreateWindow(int(width), int(height), title.c_str(), nullptr, nullptr);
     if (!window_) {
         const std::string why = g_glfw_error;
         glfwTerminate();
         throw std::runtime_error(std::string("cannot create a ") +
-                                 (backend == rhi::Backend::GL       ? "OpenGL 4.5 core"
-                                  : backend == rhi::Backend::WebGPU ? "WebGPU"
-                                                                    : "Vulkan") +
+                                 (backend == rhi::Backend::GL ? std::string("OpenGL 4.5 core") : rhi::to_string(backend)) +
                                  " window: " + why + ". Try " + other(backend) + ".");
     }
     if (backend == rhi::Backend::GL) {
@@ -80,6 +79,12 @@ Window::~Window() {
 rhi::WindowSystem Window::window_system() const {
     rhi::WindowSystem ws;
     GLFWwindow* w = window_;
+    // The native handles, for whichever backend reads them (every backend but GL and Vulkan).
+    if (void* display = glfwGetX11Display()) {
+        rhi::NativeWindow& native = ws.native.emplace();
+        native.x11_display = display;
+        native.x11_window = glfwGetX11Window(w);
+    }
     if (backend_ == rhi::Backend::Vulkan) {
         uint32_t n = 0;
         const char** ext = glfwGetRequiredInstanceExtensions(&n);
@@ -90,10 +95,6 @@ rhi::WindowSystem Window::window_system() const {
             if (glfwCreateWindowSurface(static_cast<VkInstance>(instance), w, nullptr, &surface) != VK_SUCCESS) return 0;
             return reinterpret_cast<uint64_t>(surface);
         };
-    } else if (backend_ == rhi::Backend::WebGPU) {
-        rhi::WebGpuWindow& wg = ws.webgpu.emplace();
-        wg.x11_display = glfwGetX11Display();
-        wg.x11_window = glfwGetX11Window(w);
     } else if (backend_ == rhi::Backend::GL) {
         rhi::GlWindow& gl = ws.gl.emplace();
         gl.get_proc_address = [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); };

@@ -9,10 +9,11 @@ namespace hm::rhi {
 
 const char* to_string(Backend b) {
     switch (b) {
-        case Backend::Vulkan: return "vulkan";
-        case Backend::GL: return "gl";
-        case Backend::Null: return "null";
-        case Backend::WebGPU: return "webgpu";
+#define HM_BACKEND(Enum, name, ns, build, programs) \
+    case Backend::Enum:                             \
+        return #name;
+#include "hm/rhi/backends.def"
+#undef HM_BACKEND
     }
     return "?";
 }

@@ -728,8 +728,8 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
     instance_ = a.CreateInstance(&id);
     if (!instance_) throw rhi::Error("WebGPU backend unavailable: wgpuCreateInstance failed (" + a.path + ")");
 
-    if (desc.window && desc.window->webgpu) {
-        const rhi::WebGpuWindow& w = *desc.window->webgpu;
+    if (desc.window && desc.window->native) {
+        const rhi::NativeWindow& w = *desc.window->native;
         if (!w.x11_display || !w.x11_window)
             throw rhi::Error("WebGPU: the window system gave no X11 display and window to make a surface from (only X11 is wired)");
         WGPUSurfaceSourceXlibWindow x = WGPU_SURFACE_SOURCE_XLIB_WINDOW_INIT;
@@ -740,7 +740,7 @@ WebGpuDevice::WebGpuDevice(const rhi::DeviceDesc& desc) : ring_cpu_(size_t(kRing
         surface_ = a.InstanceCreateSurface(instance_, &sd);
         if (!surface_) throw rhi::Error("WebGPU: wgpuInstanceCreateSurface refused the X11 window (" + a.path + ")");
     } else if (desc.window) {
-        throw rhi::Error("WebGPU: DeviceDesc::window has no WebGpuWindow (x11_display, x11_window) to make a surface from");
+        throw rhi::Error("WebGPU: DeviceDesc::window has no NativeWindow (x11_display, x11_window) to make a surface from");
     }
 
     // Dawn has no adapter list in its C API: ask per backend, Vulkan first, then the Null backend.

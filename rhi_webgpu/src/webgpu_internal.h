@@ -329,7 +329,7 @@ private:
     rhi::DeviceInfo info_;
     BlobCache blob_cache_;  // the on-disk pipeline cache (before the device: Dawn calls it)
     WGPUInstance instance_ = nullptr;
-    WGPUSurface surface_ = nullptr;  // from DeviceDesc::window (WebGpuWindow): the viewer's
+    WGPUSurface surface_ = nullptr;  // from DeviceDesc::window (NativeWindow): the viewer's
     WGPUAdapter adapter_ = nullptr;
     WGPUDevice device_ = nullptr;
     WGPUQueue queue_ = nullptr;

@@ -1,129 +1,56 @@
 // The validation the whole suite relies on is really on: a deliberate synchronization hazard
 // reaches take_messages() on Vulkan (Khronos layer with synchronization validation), and a
-// deliberate GL error reaches it through KHR_debug on GL. Both go around the RHI (which never
-// produces either) through the backends' internal headers. Messages are classified on purpose:
+// deliberate GL error reaches it through KHR_debug on GL, and one of Dawn's through its error
+// callback. Each goes around the RHI (which never produces them) in the backend's own hooks,
+// rhi_<name>/tests/test_hooks.cpp (tests/support/backend_hooks.h). Messages are classified on purpose:
 // a performance note reaches the test's output without failing it, a validation warning fails.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 
-#include "gl_device_impl.h"
+#include "backend_hooks.h"
 #include "harness.h"
 #include "skip.h"
 #include "hm/rhi_null/null_device.h"
 #include "rhi_error.h"
-#include "vk_internal.h"
-#ifdef HM_HAVE_WEBGPU
-#include "hm/rhi_webgpu/webgpu_device.h"
-#include "webgpu_internal.h"
-#endif
 
 using namespace hm;
 
 namespace {
 
-bool any_contains(const std::vector<rhi::Message>& msgs, const std::string& text) {
-    return std::any_of(msgs.begin(), msgs.end(), [&](const rhi::Message& m) { return m.text.find(text) != std::string::npos; });
-}
-
-std::string joined(const std::vector<rhi::Message>& msgs) {
-    std::string s;
-    for (const auto& m : msgs) s += m.text.substr(0, 300) + "\n";
-    return s;
+// The hooks of the backend under test; fails naming where a backend registers them.
+const test::BackendHooks& hooks_under_test() {
+    const auto& cfg = test::backend_under_test();
+    const test::BackendHooks* hooks = test::backend_hooks(cfg.backend);
+    if (!hooks || !hooks->provoke_error_below_rhi)
+        FAIL("no below-the-RHI validation is known for backend " << cfg.name << "; register its deliberate error in rhi_"
+                                                                 << rhi::to_string(cfg.backend) << "/tests/test_hooks.cpp");
+    return *hooks;
 }
 
 }  // namespace
 
 TEST_CASE("a deliberate misuse below the RHI is reported by the validation the tests rely on", "[reliability][validation]") {
     const auto& cfg = test::backend_under_test();
+    const test::BackendHooks& hooks = hooks_under_test();
     auto d = test::make_device(cfg);
-    if (cfg.backend == rhi::Backend::Vulkan) {
-        auto& vd = dynamic_cast<vk::VulkanDevice&>(*d);
-        auto buf = d->create_buffer({.size = 256, .usage = rhi::kBufferStorage, .name = "hazard target"});
-        const VkBuffer vb = dynamic_cast<vk::VulkanBuffer&>(*buf).handle();
-        // With a barrier between the two writes: clean.
-        vd.immediate([&](VkCommandBuffer cb) {
-            vkCmdFillBuffer(cb, vb, 0, 256, 1);
-            VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-            mb.srcStageMask = mb.dstStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
-            mb.srcAccessMask = mb.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-            VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-            dep.memoryBarrierCount = 1;
-            dep.pMemoryBarriers = &mb;
-            vkCmdPipelineBarrier2(cb, &dep);
-            vkCmdFillBuffer(cb, vb, 0, 256, 2);
-        });
-        test::require_no_messages(*d, "fills with a barrier");
-        // Without it: a write-after-write hazard only synchronization validation can see.
-        vd.immediate([&](VkCommandBuffer cb) {
-            vkCmdFillBuffer(cb, vb, 0, 256, 1);
-            vkCmdFillBuffer(cb, vb, 0, 256, 2);
-        });
-        const auto msgs = d->take_messages();
-        INFO(joined(msgs));
-        CHECK(any_contains(msgs, "SYNC-HAZARD-WRITE-AFTER-WRITE"));
-    } else if (cfg.backend == rhi::Backend::GL) {
-        auto& gd = dynamic_cast<gl::GlDevice&>(*d);
-        test::require_no_messages(*d, "before the GL error");
-        gd.gl().Enable(0x7FFF);  // not a capability: GL_INVALID_ENUM
-        const auto msgs = d->take_messages();
-        INFO(joined(msgs));
-        REQUIRE(!msgs.empty());
-        CHECK((any_contains(msgs, "INVALID_ENUM") || any_contains(msgs, "invalid enum") || any_contains(msgs, "GL_INVALID")));
-#ifdef HM_HAVE_WEBGPU
-    } else if (cfg.backend == rhi::Backend::WebGPU) {
-        // Dawn validates every call: a buffer that is both MapRead and Storage is refused, outside
-        // any error scope, so it arrives through the uncaptured-error callback.
-        auto& wd = dynamic_cast<webgpu::WebGpuDevice&>(*d);
-        test::require_no_messages(*d, "before the WebGPU error");
-        WGPUBufferDescriptor bd = WGPU_BUFFER_DESCRIPTOR_INIT;
-        bd.size = 16;
-        bd.usage = WGPUBufferUsage_MapRead | WGPUBufferUsage_Storage;
-        if (WGPUBuffer b = webgpu::api().DeviceCreateBuffer(wd.device(), &bd)) webgpu::api().BufferRelease(b);
-        wd.process_events();
-        const auto msgs = d->take_messages();
-        INFO(joined(msgs));
-        REQUIRE(!msgs.empty());
-        CHECK(any_contains(msgs, "MapRead"));
-#endif
-    } else {
-        FAIL("no below-the-RHI validation is known for backend " << cfg.name << "; add its deliberate error here");
-    }
+    hooks.provoke_error_below_rhi(*d);
     test::require_no_messages(*d, "after the deliberate error");
 }
 
 namespace {
 
 // Sends one message through the backend's own debug path, as its driver would: the
-// VK_EXT_debug_utils callback, the KHR_debug callback, the null backend's stand-in.
-void fabricate(rhi::Device& d, rhi::MessageType type, const char* text) {
-    const auto& cfg = test::backend_under_test();
-    if (cfg.backend == rhi::Backend::Vulkan) {
-        VkDebugUtilsMessengerCallbackDataEXT data{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CALLBACK_DATA_EXT};
-        data.pMessage = text;
-        const VkDebugUtilsMessageTypeFlagsEXT bits = type == rhi::MessageType::Performance ? VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT
-                                                     : type == rhi::MessageType::Validation ? VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT
-                                                                                            : VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-        vk::debug_callback(VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT, bits, &data, &dynamic_cast<vk::VulkanDevice&>(d));
-    } else if (cfg.backend == rhi::Backend::GL) {
-        const GLenum gl_type = type == rhi::MessageType::Performance  ? GL_DEBUG_TYPE_PERFORMANCE
-                               : type == rhi::MessageType::Validation ? GL_DEBUG_TYPE_UNDEFINED_BEHAVIOR
-                                                                      : GL_DEBUG_TYPE_OTHER;
-        // The NVIDIA driver's note about a storage buffer it moved to host memory came this way.
-        gl::GlDevice::debug_callback(GL_DEBUG_SOURCE_API, gl_type, 131186, GL_DEBUG_SEVERITY_MEDIUM, -1, text,
-                                     &dynamic_cast<gl::GlDevice&>(d));
-    } else {
-        null::inject_message(d, {rhi::MessageSeverity::Warning, text, type});
-    }
-}
+// VK_EXT_debug_utils callback, the KHR_debug callback, the null backend's stand-in (each
+// backend's rhi_<name>/tests/test_hooks.cpp).
+void fabricate(rhi::Device& d, rhi::MessageType type, const char* text) { hooks_under_test().fabricate_message(d, type, text); }
 
 }  // namespace
 
 TEST_CASE("performance notes are reported without failing a test, validation warnings fail it", "[reliability][validation][contract]") {
     // Dawn reports errors only (uncaptured errors, device loss): it has no warning or performance
     // note to classify, and the backend no debug path to send one through.
-    if (test::backend_under_test().backend == rhi::Backend::WebGPU)
-        return test::skip("WebGPU: Dawn has no performance-note or warning messages (only errors)");
+    if (!hooks_under_test().fabricate_message) return test::skip(hooks_under_test().no_fabricate_reason);
     auto d = test::make_device(test::backend_under_test());
     test::require_no_messages(*d, "a fresh device");
 

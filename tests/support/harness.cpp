@@ -26,22 +26,32 @@ std::string test_output_dir() {
 }
 
 BackendConfig parse_backend(const std::string& name) {
-    if (name == "vulkan") return {"vulkan", rhi::Backend::Vulkan, rhi::GlContext::Osmesa};
-    if (name == "gl-osmesa" || name == "gl") return {"gl-osmesa", rhi::Backend::GL, rhi::GlContext::Osmesa};
-    if (name == "gl-egl") return {"gl-egl", rhi::Backend::GL, rhi::GlContext::Egl};
-    if (name == "vulkan-swiftshader")
-        return {"vulkan-swiftshader", rhi::Backend::Vulkan, rhi::GlContext::Osmesa, "SwiftShader", "swiftshader"};
-    if (name == "null") return {"null", rhi::Backend::Null, rhi::GlContext::Osmesa, "", "null"};
-    // WebGPU through Dawn: on SwiftShader's Vulkan driver (Dawn refuses lavapipe), and on Dawn's
-    // Null backend for the contract's non-image cases.
-    // HM_TEST_WEBGPU_ADAPTER picks another of Dawn's adapters (the GPU machine: NVIDIA).
-    if (name == "webgpu") {
-        const char* adapter = std::getenv("HM_TEST_WEBGPU_ADAPTER");
-        return {"webgpu", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, adapter ? adapter : "SwiftShader", "dawn"};
+    // The devices the backends declare (rhi_<name>/test_devices.cmake, through tests/CMakeLists.txt):
+    // word, device, backend, GL context, adapter filter, the variable that overrides the adapter, family.
+    struct Entry {
+        const char* word;
+        const char* device;
+        rhi::Backend backend;
+        rhi::GlContext gl_context;
+        const char* adapter;
+        const char* adapter_env;
+        const char* family;
+    };
+    static const Entry kDevices[] = {
+#define HM_TEST_DEVICE(word, device, backend, gl_context, adapter, adapter_env, family) \
+    {word, device, rhi::Backend::backend, rhi::GlContext::gl_context, adapter, adapter_env, family},
+#include "test_devices.inc"
+#undef HM_TEST_DEVICE
+    };
+    std::string known;
+    for (const Entry& e : kDevices) {
+        if (name == e.word) {
+            const char* over = *e.adapter_env ? std::getenv(e.adapter_env) : nullptr;
+            return {e.device, e.backend, e.gl_context, over ? over : e.adapter, e.family};
+        }
+        known += (known.empty() ? "" : ", ") + std::string(e.word);
     }
-    if (name == "webgpu-null") return {"webgpu-null", rhi::Backend::WebGPU, rhi::GlContext::Osmesa, "Null", "dawn-null"};
-    throw std::runtime_error("HM_TEST_BACKEND='" + name +
-                             "': expected vulkan, gl-osmesa, gl-egl, vulkan-swiftshader, webgpu, webgpu-null or null");
+    throw std::runtime_error("HM_TEST_BACKEND='" + name + "': expected one of " + known);
 }
 
 const BackendConfig& backend_under_test() {

@@ -53,10 +53,15 @@ private:
     std::string feature_;
 };
 
-// Null: no GPU; validates and records every call, draws nothing (rhi_null/, for CI of the
-// contract and for a porter's first build). WebGPU: Dawn (rhi_webgpu/), where it was built.
-enum class Backend : uint8_t { Vulkan, GL, Null, WebGPU };
-const char* to_string(Backend b);
+// One value per line of backends.def, the one registration of a backend (Null: no GPU; it
+// validates and records every call and draws nothing, for CI of the contract and a porter's
+// first build).
+enum class Backend : uint8_t {
+#define HM_BACKEND(Enum, name, ns, build, programs) Enum,
+#include "hm/rhi/backends.def"
+#undef HM_BACKEND
+};
+const char* to_string(Backend b);  // backends.def's name: "vulkan", "gl", "null", "webgpu"
 
 // How the GL backend obtains its context. Chosen at run time so one binary serves a CPU box
 // (OSMesa/EGL on llvmpipe), the GPU machine (EGL device platform) and a desktop (GLFW window).
@@ -437,8 +442,10 @@ struct Message {
     MessageType type = MessageType::Validation;
 };
 
-// What a desktop window gives a backend: one struct per API, filled by the app for the backend
-// it starts (GLFW lives there, never in rhi/). A new backend adds its own struct and field.
+// What a desktop window gives a backend, filled by the app for the backend it starts (GLFW lives
+// there, never in rhi/): the native handles every backend may read, and the window library's
+// calls for the two APIs whose surfaces GLFW makes itself. A new backend that makes its surface
+// from the native window adds nothing here.
 struct VulkanWindow {
     // Instance extensions the window needs, and a function that makes a VkSurfaceKHR (returned
     // as uint64_t) for a VkInstance (passed as void*).
@@ -450,17 +457,19 @@ struct GlWindow {
     std::function<void*(const char* name)> get_proc_address;
     std::function<void()> swap_buffers;
 };
-struct WebGpuWindow {
-    // The native window WebGPU makes its surface from (WGPUSurfaceSourceXlibWindow): an X11
-    // Display* and Window. Other window systems (Wayland, Win32, Metal layers) add theirs here.
+// The native window itself, for an API that makes its surface from one (WebGPU:
+// WGPUSurfaceSourceXlibWindow): an X11 Display* and Window. It belongs to the window system, not
+// to a backend: a new backend that presents on X11 reads it as it is; other window systems
+// (Wayland, Win32, Metal layers) add their handles here.
+struct NativeWindow {
     void* x11_display = nullptr;
     uint64_t x11_window = 0;
 };
 struct WindowSystem {
     std::function<void(uint32_t& w, uint32_t& h)> framebuffer_size;  // every backend
-    std::optional<VulkanWindow> vulkan;
-    std::optional<GlWindow> gl;
-    std::optional<WebGpuWindow> webgpu;
+    std::optional<VulkanWindow> vulkan;                              // GLFW's Vulkan surface calls
+    std::optional<GlWindow> gl;                                      // GLFW's context calls
+    std::optional<NativeWindow> native;                              // the raw handles (rhi_webgpu)
 };
 
 struct DeviceDesc {

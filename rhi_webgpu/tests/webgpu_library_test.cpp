@@ -9,7 +9,7 @@
 #include <spirv-tools/libspirv.hpp>
 #include <string>
 
-#include "../support/harness.h"
+#include "harness.h"
 #include "hm/rhi/shader_compiler.h"
 #include "hm/rhi_webgpu/raw.h"
 #include "hm/rhi_webgpu/webgpu_device.h"
