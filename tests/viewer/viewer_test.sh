@@ -117,7 +117,9 @@ same_variant() {  # same_variant VIEWER_SHOT HM_RENDER_SHOT WHAT
   cmp -s "$1" "$2" && return 0
   # Open on webgpu (issue 30, 2026-12-24): after a variant switch the viewer's image on Dawn over
   # SwiftShader differs from hm_render's in 4 pixels by 1/255 (hm_render itself is
-  # deterministic there, and the viewer's other shots are bit-identical). Bounded, not hidden:
+  # deterministic there, and the viewer's other shots are bit-identical). Not the switch: the
+  # viewer's first frame, before any, differs at the same 4 interior pixels, +1 in red only
+  # (docs/porting.md, "What passes"). Bounded, not hidden:
   # nothing may differ by more than 1/255, and the count is printed.
   if [ "$backend" = webgpu ] && command -v compare >/dev/null; then
     local all far
