@@ -15,6 +15,7 @@ def albedo(mu, rough, f0, n=1 << 20):
     F = f0 + (1 - f0) * (1 - vh) ** 5
     w = np.where(ok, F * G2 * vh / (ct * mu), 0)
     return w.mean()
-rough, f0 = float(sys.argv[1]), float(sys.argv[2])
-for mu in [1, 0.5, 0.3, 0.2, 0.15, 0.1, 0.07, 0.05, 0.03]:
-    print(f"NdotV {mu:.2f}: E {albedo(mu, rough, f0):.4f}")
+if __name__ == "__main__":  # rough_metal_ms.py imports albedo()
+    rough, f0 = float(sys.argv[1]), float(sys.argv[2])
+    for mu in [1, 0.5, 0.3, 0.2, 0.15, 0.1, 0.07, 0.05, 0.03]:
+        print(f"NdotV {mu:.2f}: E {albedo(mu, rough, f0):.4f}")

@@ -15,21 +15,12 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from imgio import load
+from ggx_albedo import albedo as ggx_albedo
 
 
-def albedo(mu, rough, f0, n=1 << 18):
-    a = rough * rough
-    rng = np.random.default_rng(1)
-    u1, u2 = rng.random(n), rng.random(n)
-    ct = np.sqrt((1 - u1) / (1 + (a * a - 1) * u1)); st = np.sqrt(1 - ct * ct); ph = 2 * np.pi * u2
-    h = np.stack([st * np.cos(ph), st * np.sin(ph), ct], 1)
-    v = np.array([np.sqrt(1 - mu * mu), 0, mu])
-    vh = h @ v; l = 2 * vh[:, None] * h - v
-    nl = l[:, 2]; ok = (nl > 0) & (vh > 0)
-    lam = lambda c: (-1 + np.sqrt(1 + a * a * (1 - c * c) / (c * c))) / 2
-    G2 = 1 / (1 + lam(mu) + lam(np.where(ok, nl, 1)))
-    F = f0 + (1 - f0) * (1 - vh) ** 5
-    return np.where(ok, F * G2 * vh / (ct * mu), 0).mean()
+# ggx_albedo.py's estimator, with the 2^18 samples this check was measured with.
+def albedo(mu, rough, f0):
+    return ggx_albedo(mu, rough, f0, n=1 << 18)
 
 
 mus = np.linspace(0.02, 1.0, 50)
