@@ -4,12 +4,14 @@
 // format or feature the backend means, and a missing or foreign library is a clear error.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <spirv-tools/libspirv.hpp>
 #include <string>
 
 #include "harness.h"
+#include "hm/rhi/reflection.h"
 #include "hm/rhi/shader_compiler.h"
 #include "hm/rhi_webgpu/raw.h"
 #include "hm/rhi_webgpu/webgpu_device.h"
@@ -110,7 +112,7 @@ TEST_CASE("webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.
     spvtools::SpirvTools tools(SPV_ENV_VULKAN_1_1);
     std::string messages;
     tools.SetMessageConsumer([&](spv_message_level_t, const char*, const spv_position_t&, const char* m) { messages += m; });
-    int checked = 0;
+    int checked = 0, texture_arrays = 0;
     for (const auto& dir : dirs)
         for (const auto& entry : std::filesystem::directory_iterator(dir)) {
             const auto ext = entry.path().extension();
@@ -118,6 +120,14 @@ TEST_CASE("webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.
             const auto compiled = rhi::compile_glsl_file(entry.path(), {std::filesystem::path(HM_SOURCE_DIR) / "shaders" / "common"});
             INFO(entry.path().string() << ": " << compiled.error);
             REQUIRE(compiled.ok());
+            // A shader with a runtime texture array (bindless, ShaderNonUniform) never reaches
+            // Dawn: WebGPU reports DeviceInfo::bindless false, and the layer above refuses such a
+            // layout as Unsupported (conformance_texture_array.cpp's contract case).
+            const auto reflected = rhi::reflect(compiled.spirv);
+            if (std::any_of(reflected.bindings.begin(), reflected.bindings.end(), [](const rhi::ReflectedBinding& b) { return b.array; })) {
+                ++texture_arrays;
+                continue;
+            }
             const bool storage = webgpu::push_block_needs_storage(compiled.spirv);
             for (int push_set : {-1, 1}) {
                 messages.clear();
@@ -137,4 +147,5 @@ TEST_CASE("webgpu bridge: every shader's rewritten SPIR-V is valid for Vulkan 1.
             ++checked;
         }
     CHECK(checked > 40);
+    CHECK(texture_arrays == 1);  // tests/shaders/texture_array.frag
 }

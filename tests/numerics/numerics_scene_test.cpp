@@ -548,8 +548,12 @@ TEST_CASE("numerics scene: camera grazing a normal-mapped plane, backlit", "[num
     set_camera(h, glm::vec3(0.0f, 1e-3f, 0.0f), glm::vec3(0.0f, 1e-3f, 100.0f), 1e-4f);
     h.settings = settings();
     h.undrawn_on_swiftshader = {0};  // OPEN, below
+    // What differs is lavapipe's lit horizon row, which SwiftShader does not draw (the plane is
+    // undrawn there: OPEN, below). Since the contact shadows' receiver-slope bias (issue 35) stopped
+    // the plane shadowing itself at grazing incidence, all 96 pixels of that row are lit on
+    // lavapipe (72 before), so the rule is that one row of the 96x96 image and nothing more.
     check_scene("grazing-plane", h,
-                {.max_fraction = 0.01, .why = "the horizon rows of a 400-unit plane seen from 1e-3 above: sub-pixel coverage"});
+                {.max_fraction = 0.0105, .why = "one row: the lit horizon row lavapipe draws and SwiftShader does not (OPEN, below)"});
     // The same plane lit from behind the camera.
     h.scene.directional_lights[0].direction = glm::normalize(glm::vec3(0.1f, -0.05f, 1.0f));
     // OPEN (docs/testing.md): SwiftShader leaves this plane undrawn where lavapipe and llvmpipe

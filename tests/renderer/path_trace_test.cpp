@@ -460,6 +460,15 @@ TEST_CASE("path tracer: its BVH and accumulation exist only while the reference 
 
 namespace {
 
+// The reference preset with the small BRDF table the raster-against-truth cases use.
+renderer::RenderSettings reference_preset() {
+    renderer::RenderSettings settings;
+    renderer::apply_quality(settings, renderer::Quality::Reference);
+    settings.ibl.lut_size = 64;
+    settings.ibl.lut_samples = 512;
+    return settings;
+}
+
 // A sphere resting on a plane under a directional light and a uniform sky: shadows, contact
 // and ambient occlusion all matter. Returns raster (HDR) and path-traced truth of `view`.
 scene::Scene sphere_on_plane() {
@@ -559,10 +568,7 @@ TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the 
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
-    renderer::RenderSettings settings;
-    renderer::apply_quality(settings, renderer::Quality::Reference);
-    settings.ibl.lut_size = 64;
-    settings.ibl.lut_samples = 512;
+    const renderer::RenderSettings settings = reference_preset();
     auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
     ref.ao_radius = settings.ao.radius;
     ref.pixel = renderer::PixelFilter::Centre;
@@ -585,10 +591,7 @@ TEST_CASE("raster against the path tracer: shadow visibility is within its named
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
-    renderer::RenderSettings settings;
-    renderer::apply_quality(settings, renderer::Quality::Reference);
-    settings.ibl.lut_size = 64;
-    settings.ibl.lut_samples = 512;
+    const renderer::RenderSettings settings = reference_preset();
     // A delta light through pixel centres: one shadow ray per pixel is exact (no noise).
     auto ref = samples(2, renderer::ReferenceView::ShadowVisibility);
     ref.pixel = renderer::PixelFilter::Centre;
@@ -612,10 +615,7 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
-    renderer::RenderSettings settings;
-    renderer::apply_quality(settings, renderer::Quality::Reference);
-    settings.ibl.lut_size = 64;
-    settings.ibl.lut_samples = 512;
+    const renderer::RenderSettings settings = reference_preset();
     const Traced truth = trace(*d, s, samples(256), kW, kH, settings);
     const Image good = raster(*d, s, settings, kW, kH);
     auto no_shadows = settings;
@@ -680,10 +680,7 @@ TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retr
             "Dawn over SwiftShader: the 256-sample single dispatch aborted the process after 155 s (cause not isolated); the case is "
             "about Mesa's loop limiter, which SwiftShader lacks");
     const auto s = sphere_on_plane();
-    renderer::RenderSettings settings;
-    renderer::apply_quality(settings, renderer::Quality::Reference);
-    settings.ibl.lut_size = 64;
-    settings.ibl.lut_samples = 512;
+    const renderer::RenderSettings settings = reference_preset();
     auto d = test::make_device(test::backend_under_test());
     auto run = [&](uint32_t per_dispatch, uint32_t* limit) {
         renderer::Renderer r(*d);
@@ -703,7 +700,6 @@ TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retr
                 limit_all == renderer::kNoDispatchLimit ? "the limiter never fired" : "the limiter fired and the dispatch was retried");
     CHECK(limit_one == renderer::kNoDispatchLimit);
     if (test::backend_under_test().family == "mesa") CHECK(limit_all < 256);
-    // The same samples in the same order per pixel: the same bits, however they were batched.
     // The same samples in the same order per pixel, however they were batched: equal within
     // 1e-6 (on lavapipe 4 channels of 9,216 differ by one ulp; cause not isolated).
     uint32_t differ = 0;
