@@ -47,7 +47,9 @@ class MemoryStream final : public Imf::IStream {
 public:
     explicit MemoryStream(std::span<const uint8_t> bytes) : Imf::IStream("memory"), bytes_(bytes) {}
     bool read(char c[], int n) override {
-        if (n < 0 || pos_ + uint64_t(n) > bytes_.size()) throw std::runtime_error("unexpected end of file");
+        // seekg() may have moved past the end (a hostile offset table): compare without
+        // forming pos_ + n, which could wrap, or a pointer past the data.
+        if (n < 0 || pos_ > bytes_.size() || uint64_t(n) > bytes_.size() - pos_) throw std::runtime_error("unexpected end of file");
         std::memcpy(c, bytes_.data() + pos_, size_t(n));
         pos_ += uint64_t(n);
         return pos_ < bytes_.size();

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "hm/scene/gltf.h"
+#include "hm/scene/image.h"
 #include "files.h"
 #include "seeds.h"
 
@@ -15,9 +16,8 @@ namespace fs = std::filesystem;
 // The inputs tests/fuzz/regressions/ is known to hold (issue 36: an empty or emptied folder must
 // fail, not pass). A new regression input is added to the folder and to this list.
 constexpr const char* kKnownRegressions[] = {
-    "glb-draco-attribute-index-beyond-int.glb",
-    "glb-tinygltf-throws-out-of-range.glb",
-    "gltf-buffer-uri-names-a-directory.gltf",
+    "glb-draco-attribute-index-beyond-int.glb", "glb-tinygltf-throws-out-of-range.glb", "gltf-buffer-uri-names-a-directory.gltf",
+    "exr-seek-past-the-end.exr",  // hm_image_fuzzer: an offset past the data wrapped pos + n (UBSan)
 };
 
 TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
@@ -32,6 +32,17 @@ TEST_CASE("every fuzzer regression input loads or throws LoadError", "[fuzz]") {
         if (!entry.is_regular_file() || entry.path().filename() == "README.md") continue;
         ++files;
         const std::vector<uint8_t> bytes = hm::test::read_bytes(entry.path());
+        if (entry.path().extension() == ".exr") {  // an image decoder's input (hm_image_fuzzer)
+            INFO(entry.path().filename().string());
+            try {
+                const hm::scene::Image img =
+                    hm::scene::decode_image(bytes, "fuzz.exr", hm::scene::ImageLimits{.max_dimension = 1024, .max_bytes = 16ull << 20});
+                CHECK(img.width * img.height > 0);
+            } catch (const hm::scene::LoadError& e) {
+                CHECK_THAT(std::string(e.what()), Catch::Matchers::Contains("fuzz.exr"));
+            }
+            continue;
+        }
         const bool glb = bytes.size() >= 4 && bytes[0] == 'g' && bytes[1] == 'l' && bytes[2] == 'T' && bytes[3] == 'F';
         INFO(entry.path().filename().string());
         try {
