@@ -1,14 +1,17 @@
 #version 460
 // GPU culling of instanced draws (issue 31, renderer/foundations gpu_cull.h). One dispatch per
-// view, one workgroup per cluster (at most 64 consecutive instances of one draw): each
-// invocation tests its instance's world box against the view's planes and range sphere and
-// whether it covers a pixel centre (the tests of CullVolume::outside and covers_no_sample,
-// both conservative, so an instance dropped here can produce no fragment), the workgroup compacts its visible instances in instance
-// order into a slice of the view's part of the visible list that one atomic hands out, and
-// writes the cluster's DrawIndexedIndirectArgs into the view's records. The count is clamped to
-// the view's capacity here: no slot at or past `capacity` is ever written and the records'
-// instance counts add up to min(visible, capacity). The records stay in cluster order, so the
-// draws (and so the image) do not depend on which workgroup ran first.
+// view, one invocation per cluster (at most 64 consecutive instances of one draw), 64 clusters
+// per workgroup: the invocation tests each of its instances' world boxes against the view's
+// planes and range sphere and whether it covers a pixel centre (the tests of
+// CullVolume::outside and covers_no_sample, both conservative, so an instance dropped here can
+// produce no fragment), keeps the results as a 64-bit mask, takes a slice of the view's part of
+// the visible list with one atomic, writes its visible instances into it in instance order and
+// the cluster's DrawIndexedIndirectArgs into the view's records. No shared memory and no
+// barrier: one workgroup per cluster with a barrier-separated compaction cost lavapipe about
+// 8.5 us a workgroup whatever its work (bench/results/instances-gpu-cull-cpu.md). The count is
+// clamped to the view's capacity here: no slot at or past `capacity` is ever written and the
+// records' instance counts add up to min(visible, capacity). The records stay in cluster order,
+// so the draws (and so the image) do not depend on which invocation ran first.
 //
 // Each view has two counters used on alternate frames (parity): a dispatch adds to one and
 // zeroes the other, which the next frame's dispatch uses after the RHI's barrier between
@@ -28,6 +31,7 @@ layout(set = 0, binding = 1, std430) readonly buffer Clusters { Cluster clusters
 layout(set = 0, binding = 2, std430) writeonly buffer Visible { uint visible[]; };
 layout(set = 0, binding = 3, std430) writeonly buffer Args { uint args[]; };  // 5 words per cluster and view
 layout(set = 0, binding = 4, std430) buffer Counter { uint counters[]; };     // 2 per view: [2 * view + parity]
+layout(set = 0, binding = 5, std430) readonly buffer ClusterBoxes { Box cluster_boxes[]; };  // the union of each cluster's boxes
 
 layout(push_constant, std140) uniform Push {
     mat4 view_projection;  // the view's (CullVolume::view_projection): its clip planes
@@ -36,25 +40,21 @@ layout(push_constant, std140) uniform Push {
     uvec4 counts;          // x: capacity per view, y: clusters, z: view | parity << 16
 } pc;
 
-shared uint offsets[64];
-shared uint slice_base;
-shared uint slice_keep;
-shared vec4 view_planes[6];  // plane(i), made once per workgroup
-
 // CullVolume's planes (culling.cpp clip_planes / add_plane): x >= -w, x <= w, y >= -w, y <= w,
-// z >= 0 (reverse-Z: far), z <= w (near, cameras only); normalised; an infinite far plane left out.
+// z >= 0 (reverse-Z: far), z <= w (near, cameras only: (0, 0, 0, 1) otherwise, which nothing is
+// outside); normalised; an infinite far plane left out (also (0, 0, 0, 1)). Always six, so the
+// loops below have a constant trip count and unroll (no per-invocation indexed array).
 vec4 plane(uint i) {
     const mat4 t = transpose(pc.view_projection);
     const vec4 p = i == 0u ? t[3] + t[0] : i == 1u ? t[3] - t[0] : i == 2u ? t[3] + t[1] : i == 3u ? t[3] - t[1] : i == 4u ? t[2] : t[3] - t[2];
     const float len = length(p.xyz);
-    return len > 0.0 ? p / len : vec4(0.0, 0.0, 0.0, 1.0);  // (0, 0, 0, 1): nothing is outside it
+    return len > 0.0 && (i < 5u || pc.viewport.z > 0.5) ? p / len : vec4(0.0, 0.0, 0.0, 1.0);
 }
 
 // CullVolume::outside: the planes and the range sphere (conservative: false when unsure).
-bool outside(Box b) {
+bool outside(Box b, const vec4 view_planes[6]) {
     const vec3 c = 0.5 * (b.lo.xyz + b.hi.xyz), e = 0.5 * (b.hi.xyz - b.lo.xyz);
-    const uint planes = pc.viewport.z > 0.5 ? 6u : 5u;
-    for (uint i = 0u; i < planes; ++i) {
+    for (uint i = 0u; i < 6u; ++i) {
         const vec4 p = view_planes[i];
         const float d = dot(p.xyz, c) + p.w, r = dot(abs(p.xyz), e);
         if (d + r < -1e-4 * (1.0 + abs(p.w))) return true;
@@ -88,38 +88,43 @@ bool covers_no_sample(Box b) {
 }
 
 void main() {
-    const uint c = gl_WorkGroupID.y * 65535u + gl_WorkGroupID.x, l = gl_LocalInvocationID.x;  // gpu_cull.cpp: kMaxGroupsX
+    const uint c = (gl_WorkGroupID.y * 65535u + gl_WorkGroupID.x) * 64u + gl_LocalInvocationID.x;  // gpu_cull.cpp: kMaxGroupsX
     const uint view = pc.counts.z & 0xffffu, parity = pc.counts.z >> 16;
-    if (c >= pc.counts.y) return;  // uniform per workgroup: no barrier is skipped by part of it
-    if (c == 0u && l == 0u) counters[2u * view + (1u - parity)] = 0u;
-    if (l < 6u) view_planes[l] = plane(l);
-    barrier();
+    if (c == 0u) counters[2u * view + (1u - parity)] = 0u;
+    if (c >= pc.counts.y) return;
+    vec4 view_planes[6];
+    for (uint i = 0u; i < 6u; ++i) view_planes[i] = plane(i);
     const Cluster cl = clusters[c];
-    bool vis = false;
-    if (l < cl.instance_count) {
-        const Box b = boxes[cl.first_instance + l];
-        vis = !outside(b) && !covers_no_sample(b);
+    // A box outside a plane or the sphere has every box it contains outside it too: a cluster
+    // whose union box is outside is culled whole without reading its instances' boxes (most
+    // clusters of a large scene in most views).
+    const uint count = outside(cluster_boxes[c], view_planes) ? 0u : min(cl.instance_count, 64u);
+    uint lo = 0u, hi = 0u;  // bit i of (hi, lo): instance first_instance + i is visible
+    for (uint i = 0u; i < count; ++i) {
+        const Box b = boxes[cl.first_instance + i];
+        const uint bit = !outside(b, view_planes) && !covers_no_sample(b) ? 1u << (i & 31u) : 0u;
+        if (i < 32u)
+            lo |= bit;
+        else
+            hi |= bit;
     }
-    offsets[l] = vis ? 1u : 0u;
-    barrier();
+    const uint n = uint(bitCount(lo) + bitCount(hi));
     const uint cap = pc.counts.x, slots = view * cap, record = (view * pc.counts.y + c) * 5u;
-    if (l == 0u) {
-        uint n = 0u;
-        for (uint i = 0u; i < 64u; ++i) {
-            const uint f = offsets[i];
-            offsets[i] = n;
-            n += f;
+    const uint base = n > 0u ? atomicAdd(counters[2u * view + parity], n) : 0u;
+    const uint keep = base >= cap ? 0u : min(n, cap - base);
+    args[record + 0u] = cl.index_count;
+    args[record + 1u] = keep;
+    args[record + 2u] = cl.first_index;
+    args[record + 3u] = uint(cl.vertex_offset);
+    args[record + 4u] = keep > 0u ? slots + base : 0u;
+    uint k = 0u;
+    for (uint w = 0u; w < 2u; ++w) {
+        uint bits = w == 0u ? lo : hi;
+        while (bits != 0u && k < keep) {
+            const uint i = uint(findLSB(bits));
+            bits &= bits - 1u;
+            visible[slots + base + k] = cl.first_instance + 32u * w + i;
+            ++k;
         }
-        const uint base = n > 0u ? atomicAdd(counters[2u * view + parity], n) : 0u;
-        const uint keep = base >= cap ? 0u : min(n, cap - base);
-        slice_base = base;
-        slice_keep = keep;
-        args[record + 0u] = cl.index_count;
-        args[record + 1u] = keep;
-        args[record + 2u] = cl.first_index;
-        args[record + 3u] = uint(cl.vertex_offset);
-        args[record + 4u] = keep > 0u ? slots + base : 0u;
     }
-    barrier();
-    if (vis && offsets[l] < slice_keep) visible[slots + slice_base + offsets[l]] = cl.first_instance + l;
 }

@@ -26,8 +26,8 @@ struct CullPush {
     std::array<uint32_t, 4> counts;  // capacity per view, clusters, view | parity << 16, 0
 };
 static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 112);
-constexpr uint32_t kWorkgroup = 64;  // local_size_x of instance_cull.comp
-static_assert(kWorkgroup == kCullClusterSize);
+constexpr uint32_t kWorkgroup = 64;     // local_size_x of instance_cull.comp: clusters per workgroup
+static_assert(kCullClusterSize <= 64);  // a cluster's visibility is the shader's 64-bit mask
 
 template <typename T>
 std::span<const std::byte> bytes_of(const std::vector<T>& v) {
@@ -61,13 +61,24 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
     capacity_ = capacity ? capacity : uint32_t(std::max<size_t>(boxes.size(), 1));
     std::vector<GpuBox> gpu_boxes(std::max<size_t>(boxes.size(), 1));
     for (size_t i = 0; i < boxes.size(); ++i) gpu_boxes[i] = {glm::vec4(boxes[i].lo, 0.0f), glm::vec4(boxes[i].hi, 0.0f)};
+    // Each cluster's union box: the shader culls a cluster whose union is outside whole.
+    std::vector<GpuBox> union_boxes(std::max<size_t>(clusters.size(), 1));
+    for (size_t c = 0; c < clusters.size(); ++c) {
+        GpuBox u = gpu_boxes[clusters[c].first_instance];
+        for (uint32_t i = 1; i < clusters[c].instance_count; ++i) {
+            u.lo = glm::min(u.lo, gpu_boxes[clusters[c].first_instance + i].lo);
+            u.hi = glm::max(u.hi, gpu_boxes[clusters[c].first_instance + i].hi);
+        }
+        union_boxes[c] = u;
+    }
     if (clusters.empty()) clusters.push_back({});  // a buffer is never empty
 
     using rhi::BindingType;
     auto entry = [](uint32_t binding) {
         return rhi::BindingLayoutEntry{.binding = binding, .type = BindingType::StorageBuffer, .stages = rhi::kStageCompute};
     };
-    layout_ = device.create_bind_group_layout({.entries = {entry(0), entry(1), entry(2), entry(3), entry(4)}, .name = "instance cull"});
+    layout_ =
+        device.create_bind_group_layout({.entries = {entry(0), entry(1), entry(2), entry(3), entry(4), entry(5)}, .name = "instance cull"});
     pipeline_ = device.create_compute_pipeline(
         {.compute = &shader, .layout = {.groups = {layout_.get()}, .push_constant_size = sizeof(CullPush)}, .name = "instance cull"});
     boxes_ = device.create_buffer({.size = gpu_boxes.size() * sizeof(GpuBox), .usage = rhi::kBufferStorage, .name = "cull boxes"});
@@ -75,6 +86,9 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
     cluster_buffer_ =
         device.create_buffer({.size = clusters.size() * sizeof(GpuCluster), .usage = rhi::kBufferStorage, .name = "cull clusters"});
     device.write_buffer(*cluster_buffer_, 0, bytes_of(clusters));
+    cluster_boxes_ =
+        device.create_buffer({.size = union_boxes.size() * sizeof(GpuBox), .usage = rhi::kBufferStorage, .name = "cull cluster boxes"});
+    device.write_buffer(*cluster_boxes_, 0, bytes_of(union_boxes));
     const std::vector<uint32_t> unwritten(size_t(capacity_) * views_ + guard_slots, kUnwrittenSlot);
     visible_ = device.create_buffer({.size = unwritten.size() * 4, .usage = rhi::kBufferStorage, .name = "cull visible instances"});
     device.write_buffer(*visible_, 0, bytes_of(unwritten));
@@ -89,7 +103,8 @@ GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<c
                                                    {.binding = 1, .buffer = cluster_buffer_.get()},
                                                    {.binding = 2, .buffer = visible_.get()},
                                                    {.binding = 3, .buffer = args_.get()},
-                                                   {.binding = 4, .buffer = counter_.get()}},
+                                                   {.binding = 4, .buffer = counter_.get()},
+                                                   {.binding = 5, .buffer = cluster_boxes_.get()}},
                                        .name = "instance cull"});
 }
 
@@ -101,9 +116,10 @@ void GpuCuller::record(rhi::CommandList& cmd, std::span<const CullVolume> volume
     if (volumes.empty() || clusters_ == 0) return;
     cmd.set_pipeline(*pipeline_);
     cmd.set_bind_group(0, *group_);
-    // One workgroup per cluster; past the per-dimension limit the rest go to y.
+    // One invocation per cluster, kWorkgroup clusters per workgroup; past the per-dimension
+    // limit the rest of the workgroups go to y.
     constexpr uint32_t kMaxGroupsX = 65535;
-    const uint32_t n = uint32_t(clusters_);
+    const uint32_t n = uint32_t(clusters_), groups = (n + kWorkgroup - 1) / kWorkgroup;
     for (uint32_t v = 0; v < volumes.size(); ++v) {
         const CullVolume& view = volumes[v];
         // The shader derives the planes from the view-projection as camera_volume and
@@ -113,7 +129,7 @@ void GpuCuller::record(rhi::CommandList& cmd, std::span<const CullVolume> volume
                             .viewport = glm::vec4(view.viewport, view.near_plane ? 1.0f : 0.0f, 0.0f),
                             .counts = {capacity_, n, v | parity_ << 16, 0}};
         cmd.push_constants(&push, sizeof(push));
-        cmd.dispatch(std::min(n, kMaxGroupsX), (n + kMaxGroupsX - 1) / kMaxGroupsX);
+        cmd.dispatch(std::min(groups, kMaxGroupsX), (groups + kMaxGroupsX - 1) / kMaxGroupsX);
     }
     parity_ ^= 1u;
 }
@@ -128,7 +144,8 @@ std::vector<uint32_t> GpuCuller::last_counts() const {
 }
 
 uint64_t GpuCuller::bytes() const {
-    return boxes_->desc().size + cluster_buffer_->desc().size + visible_->desc().size + args_->desc().size + counter_->desc().size;
+    return boxes_->desc().size + cluster_buffer_->desc().size + cluster_boxes_->desc().size + visible_->desc().size + args_->desc().size +
+           counter_->desc().size;
 }
 
 }  // namespace hm::renderer

@@ -28,10 +28,11 @@ struct DrawCall;
 // cull on the CPU, and the GPU path allocates nothing): below it CPU culling costs under a
 // millisecond (0.3 ms for 10^3 boxes on the 2-core CI machine, 3.4 ms for 10^4).
 inline constexpr uint64_t kGpuCullThreshold = 4096;
-// ... and whose clusters hold at least this many instances on average: each cluster costs the
-// GPU one workgroup of kCullClusterSize invocations whatever its size, so a scene of many
-// small draws (10^4 instances of 10^4 materials: one instance per cluster) culls faster on the
-// CPU (lavapipe: 482 ms of instance_cull for 10^4 one-instance clusters in 7 views).
+// ... and whose clusters hold at least this many instances on average: each cluster is one
+// indirect record per view whatever its size, so a scene of many small draws (10^4 instances
+// of 10^4 materials: one instance per cluster) culls faster on the CPU (lavapipe: 482 ms of
+// instance_cull for 10^4 one-instance clusters in 7 views, measured when a cluster was a
+// workgroup; it is one invocation now).
 inline constexpr uint64_t kGpuCullMinClusterFill = 16;
 
 // Whether the device can run the GPU path (indirect draws whose first_instance is read).
@@ -78,7 +79,7 @@ private:
     rhi::Device& device_;
     std::unique_ptr<rhi::BindGroupLayout> layout_;
     std::unique_ptr<rhi::Pipeline> pipeline_;
-    std::unique_ptr<rhi::Buffer> boxes_, cluster_buffer_, visible_, args_, counter_;
+    std::unique_ptr<rhi::Buffer> boxes_, cluster_buffer_, cluster_boxes_, visible_, args_, counter_;
     std::unique_ptr<rhi::BindGroup> group_;
     std::vector<uint32_t> batch_first_;  // first record of each batch, plus the end
     size_t clusters_ = 0;
