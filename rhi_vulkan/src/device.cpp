@@ -758,12 +758,20 @@ void VulkanDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::sp
         std::memcpy(b.mapped() + offset, data.data(), data.size());
         return;
     }
-    RawBuffer staging(*this, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload, b.name() + " (staging)");
-    std::memcpy(staging.mapped(), data.data(), data.size());
-    immediate([&](VkCommandBuffer cmd) {
-        VkBufferCopy region{0, offset, data.size()};
-        vkCmdCopyBuffer(cmd, staging.handle(), b.handle(), 1, &region);
-    });
+    if (data.empty()) return;
+    // Through one staging buffer of at most kStagingChunk bytes, reused chunk by chunk: a
+    // whole-size one doubled a large upload's memory (10^6 instance records: 128 MB more).
+    constexpr uint64_t kStagingChunk = uint64_t(16) << 20;
+    const uint64_t chunk = std::min<uint64_t>(data.size(), kStagingChunk);
+    RawBuffer staging(*this, chunk, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, rhi::Memory::Upload, b.name() + " (staging)");
+    for (uint64_t done = 0; done < data.size(); done += chunk) {
+        const uint64_t n = std::min<uint64_t>(chunk, data.size() - done);
+        std::memcpy(staging.mapped(), data.data() + done, n);
+        immediate([&](VkCommandBuffer cmd) {
+            VkBufferCopy region{0, offset + done, n};
+            vkCmdCopyBuffer(cmd, staging.handle(), b.handle(), 1, &region);
+        });
+    }
 }
 
 namespace {

@@ -6,9 +6,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <set>
 
 #include <dlfcn.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -445,6 +449,7 @@ void convert_nodes(const Context& ctx) {
                    std::to_string(mesh_nodes) + " mesh instances (" + std::to_string(sizeof(Instance) + kInstanceUploadBytes) +
                    " bytes each, the renderer's GPU record and culling box included)");
     ctx.scene->nodes.reserve(m.nodes.size());
+    ctx.scene->instances.reserve(mesh_nodes);  // EXT_mesh_gpu_instancing's may add more
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));
         ctx.scene->nodes.back().parent = parent[i];
@@ -485,70 +490,74 @@ void convert_nodes(const Context& ctx) {
     const std::vector<bool> animated_visibility = visibility_animated(m);
     std::vector<Pending> stack;
     std::vector<bool> visited(m.nodes.size(), false);
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::mat4(1.0f), true, true});
-    while (!stack.empty()) {
-        const auto [index, parent_world, parent_visible, parent_kept] = stack.back();
-        stack.pop_back();
-        if (visited[size_t(index)]) {
-            ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
-        }
-        visited[size_t(index)] = true;
-        const tinygltf::Node& node = m.nodes[size_t(index)];
-        Node& kept = ctx.scene->nodes[size_t(index)];
-        const glm::mat4 world = parent_world * local_matrix(kept);
-        kept.world = world;
-        kept.in_scene = true;
-        kept.visible = node_visibility(ctx, node, index);
-        // The text: a node is visible only if it and all its parents are; a hidden node's
-        // meshes and lights are not rendered, its cameras are unaffected.
-        const bool visible = parent_visible && kept.visible;
-        // A hidden subtree whose visibility an animation may turn on keeps its instances and
-        // lights, hidden (evaluate() shows them); one hidden for good makes none.
-        const bool keep = parent_kept && (kept.visible || animated_visibility[size_t(index)]);
-        if (!keep) {
-            // Checked as for a visible node, so hiding a node never hides a broken reference.
-            if (node.mesh >= 0 && size_t(node.mesh) >= ctx.scene->meshes.size()) {
-                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
-                         std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
+    // One root at a time (the order of pushing them all, reversed, without a stack entry per
+    // root: 10^6 root nodes made a 76 MB stack).
+    for (size_t r = 0; r < roots.size(); ++r) {
+        stack.push_back({roots[r], glm::mat4(1.0f), true, true});
+        while (!stack.empty()) {
+            const auto [index, parent_world, parent_visible, parent_kept] = stack.back();
+            stack.pop_back();
+            if (visited[size_t(index)]) {
+                ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
+            }
+            visited[size_t(index)] = true;
+            const tinygltf::Node& node = m.nodes[size_t(index)];
+            Node& kept = ctx.scene->nodes[size_t(index)];
+            const glm::mat4 world = parent_world * local_matrix(kept);
+            kept.world = world;
+            kept.in_scene = true;
+            kept.visible = node_visibility(ctx, node, index);
+            // The text: a node is visible only if it and all its parents are; a hidden node's
+            // meshes and lights are not rendered, its cameras are unaffected.
+            const bool visible = parent_visible && kept.visible;
+            // A hidden subtree whose visibility an animation may turn on keeps its instances and
+            // lights, hidden (evaluate() shows them); one hidden for good makes none.
+            const bool keep = parent_kept && (kept.visible || animated_visibility[size_t(index)]);
+            if (!keep) {
+                // Checked as for a visible node, so hiding a node never hides a broken reference.
+                if (node.mesh >= 0 && size_t(node.mesh) >= ctx.scene->meshes.size()) {
+                    ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                             std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
+                }
+                if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
+                for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false, false});
+                continue;
+            }
+            if (node.mesh >= 0) {
+                if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
+                    ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                             std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
+                }
+                const Mesh& mesh = ctx.scene->meshes[size_t(node.mesh)];
+                const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
+                if (kept.weights.empty()) kept.weights = mesh.weights;
+                if (!kept.weights.empty() && kept.weights.size() != targets) {
+                    ctx.fail(label("node", index, node.name) + " has " + std::to_string(kept.weights.size()) + " morph weights but its " +
+                             label("mesh", node.mesh, mesh.name) + " has " + std::to_string(targets) + " morph targets");
+                }
+                if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
+                const std::vector<glm::mat4> transforms = instance_transforms(ctx, node, index);
+                if (transforms.empty()) {
+                    ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights, glm::mat4(1.0f), visible});
+                } else {
+                    // The text: the mesh is drawn once per instance and not on its own.
+                    for (const glm::mat4& t : transforms)
+                        ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t, visible});
+                }
+            } else if (node.extensions.count("EXT_mesh_gpu_instancing")) {
+                ctx.warn(label("node", index, node.name) +
+                         " has EXT_mesh_gpu_instancing but no mesh; the text defines nothing for it, ignored");
             }
             if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
-            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false, false});
-            continue;
+            if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
+                if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
+                    ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
+                }
+                place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"),
+                            world, index, visible);
+            }
+            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, visible, true});
         }
-        if (node.mesh >= 0) {
-            if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
-                ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
-                         std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
-            }
-            const Mesh& mesh = ctx.scene->meshes[size_t(node.mesh)];
-            const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
-            if (kept.weights.empty()) kept.weights = mesh.weights;
-            if (!kept.weights.empty() && kept.weights.size() != targets) {
-                ctx.fail(label("node", index, node.name) + " has " + std::to_string(kept.weights.size()) + " morph weights but its " +
-                         label("mesh", node.mesh, mesh.name) + " has " + std::to_string(targets) + " morph targets");
-            }
-            if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
-            const std::vector<glm::mat4> transforms = instance_transforms(ctx, node, index);
-            if (transforms.empty()) {
-                ctx.scene->instances.push_back(Instance{node.mesh, world, index, node.skin, kept.weights, glm::mat4(1.0f), visible});
-            } else {
-                // The text: the mesh is drawn once per instance and not on its own.
-                for (const glm::mat4& t : transforms)
-                    ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t, visible});
-            }
-        } else if (node.extensions.count("EXT_mesh_gpu_instancing")) {
-            ctx.warn(label("node", index, node.name) +
-                     " has EXT_mesh_gpu_instancing but no mesh; the text defines nothing for it, ignored");
-        }
-        if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
-        if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
-            if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
-                ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
-            }
-            place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"), world,
-                        index, visible);
-        }
-        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, visible, true});
     }
 }
 
@@ -598,6 +607,15 @@ void check_tinygltf_binding(const std::string& file) {
     }
 }
 
+// Returns freed heap pages to the system after a large file's parse (glibc keeps them otherwise).
+void trim_heap(size_t file_bytes) {
+#if defined(__GLIBC__)
+    if (file_bytes >= (size_t(8) << 20)) malloc_trim(0);
+#else
+    (void)file_bytes;
+#endif
+}
+
 }  // namespace
 
 bool is_supported_gltf_extension(std::string_view name) {
@@ -607,12 +625,25 @@ bool is_supported_gltf_extension(std::string_view name) {
     return false;
 }
 
+namespace {
+Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path, const LoadOptions& options,
+                 std::vector<uint8_t>* owned);
+}
+
 Scene load_gltf(const std::filesystem::path& path, const LoadOptions& options) {
-    const std::vector<uint8_t> bytes = detail::read_file(path);  // "<path>: file not found"
-    return load_gltf_from_memory(bytes, path, options);
+    std::vector<uint8_t> bytes = detail::read_file(path);  // "<path>: file not found"
+    return load_bytes(bytes, path, options, &bytes);       // frees the file once parsed
 }
 
 Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesystem::path& path, const LoadOptions& options) {
+    return load_bytes(bytes, path, options, nullptr);
+}
+
+namespace {
+// `owned`: the vector `bytes` views, when the loader may free it once tinygltf has parsed it
+// (tinygltf copies what it keeps; nothing after the parse reads the file's bytes).
+Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& path, const LoadOptions& options,
+                 std::vector<uint8_t>* owned) {
     const std::string file = path.filename().string();
     const bool is_glb = bytes.size() >= 4 && read_u32(bytes, 0) == kGlbMagic;
     std::string ext = path.extension().string();
@@ -627,7 +658,8 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     tinygltf::TinyGLTF parser;
     parser.SetFsCallbacks(tinygltf::FsCallbacks{&file_exists_recording, &expand_file_path, &read_whole_file, &write_whole_file, &state});
     parser.SetImageLoader(&keep_encoded_image, nullptr);
-    tinygltf::Model model;
+    auto model_owner = std::make_unique<tinygltf::Model>();  // freed once converted (see the end)
+    tinygltf::Model& model = *model_owner;
     std::string err, warn;
     const std::string base_dir = path.parent_path().string();
     bool ok = false;
@@ -669,6 +701,12 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     } catch (const std::exception& e) {
         throw LoadError(file + ": the glTF parser (tinygltf) failed on malformed content: " + e.what());
     }
+    const size_t file_bytes = bytes.size();
+    if (owned) {
+        bytes = {};
+        std::vector<uint8_t>().swap(*owned);
+    }
+    trim_heap(file_bytes);  // tinygltf's JSON tree is freed by now
     auto trim = [](std::string s) {
         while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
         for (char& c : s)
@@ -716,8 +754,16 @@ Scene load_gltf_from_memory(std::span<const uint8_t> bytes, const std::filesyste
     // (one more pass over the nodes, only for a skinned file: a 100,000-node chain is a test).
     if (!scene.skins.empty()) evaluate(scene, -1, 0.0f);
     if (scene.name.empty()) scene.name = path.stem().string();
+    // The parsed document is no longer needed: free it before the caller allocates more (for
+    // 10^6 nodes tinygltf's nodes are ~500 MB), and hand the heap's free pages back to the
+    // system (their many small blocks, the parser's JSON tree among them, would otherwise stay
+    // resident, and the renderer's large buffers are new mappings that never reuse them).
+    ctx.model = nullptr;
+    model_owner.reset();
+    trim_heap(file_bytes);
     compute_bounds(scene);
     return scene;
 }
+}  // namespace
 
 }  // namespace hm::scene

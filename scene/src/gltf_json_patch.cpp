@@ -114,10 +114,16 @@ bool patch_animation_pointer(Json& root) {
 }
 
 // Whether `key` (unquoted) looks like an extension name: an upper-case vendor prefix, '_', a name.
+// An attribute semantic ("TEXCOORD_0", "JOINTS_1": digits after the underscore) is not: every
+// textured mesh has one, and taking it for an extension made every such file parse twice (the
+// whole 50 MB document of issue 31's 10^6-node grid, a third of its load time).
 bool extension_like(std::string_view key) {
     size_t i = 0;
     while (i < key.size() && (std::isupper(static_cast<unsigned char>(key[i])) || std::isdigit(static_cast<unsigned char>(key[i])))) ++i;
-    return i > 0 && i + 1 < key.size() && key[i] == '_';
+    if (i == 0 || i + 1 >= key.size() || key[i] != '_') return false;
+    for (size_t j = i + 1; j < key.size(); ++j)
+        if (!std::isdigit(static_cast<unsigned char>(key[j]))) return true;
+    return false;
 }
 
 // Some "PREFIX_name": <not an object> in the text (strings skipped whole, escapes honoured).

@@ -8,6 +8,7 @@
 
 #include "../support/harness.h"
 #include "../support/rhi_error.h"
+#include "../support/skip.h"
 
 using namespace hm;
 using hm::test::Image;
@@ -458,4 +459,31 @@ TEST_CASE("a read-write rgba32f storage image updates in place, or is Unsupporte
     std::memcpy(out.data(), bytes.data(), bytes.size());
     for (size_t i = 0; i < out.size(); ++i) CHECK(out[i] == 2.0f * float(i) + 1.0f);
     test::require_no_messages(*d, "read-write storage");
+}
+
+// Vulkan stages a write through one staging buffer reused chunk by chunk (16 MB): a write of
+// several chunks at an unaligned offset must land byte for byte, the bytes around it untouched.
+TEST_CASE("a buffer write larger than the staging chunk reads back byte for byte", "[conformance]") {
+    auto d = test::make_device(test::backend_under_test());
+    constexpr size_t kWords = (size_t(17) << 20) / 4;  // 17 MB: one full chunk and part of a second
+    std::vector<uint32_t> words(kWords);
+    for (size_t i = 0; i < kWords; ++i) words[i] = uint32_t(i * 2654435761u);
+    auto buf = d->create_buffer({.size = (kWords + 2) * 4, .usage = rhi::kBufferStorage, .name = "large write"});
+    const std::vector<uint32_t> marks = {0xabcdef01u, 0x12345678u};
+    d->write_buffer(*buf, 0, std::as_bytes(std::span(marks).subspan(0, 1)));
+    d->write_buffer(*buf, (kWords + 1) * 4, std::as_bytes(std::span(marks).subspan(1, 1)));
+    d->write_buffer(*buf, 4, test::as_bytes(words));
+    if (test::runs_no_work(*d)) return test::skip(test::kNoWorkReason);
+    const auto bytes = d->read_buffer(*buf);
+    REQUIRE(bytes.size() == (kWords + 2) * 4);
+    std::vector<uint32_t> back(kWords + 2);
+    std::memcpy(back.data(), bytes.data(), bytes.size());
+    CHECK(back[0] == marks[0]);
+    CHECK(back[kWords + 1] == marks[1]);
+    size_t wrong = 0, first = 0;
+    for (size_t i = 0; i < kWords; ++i)
+        if (back[i + 1] != words[i] && wrong++ == 0) first = i;
+    INFO("first wrong word " << first);
+    CHECK(wrong == 0);
+    test::require_no_messages(*d, "large buffer write");
 }
