@@ -233,7 +233,11 @@ set(hm_swiftshader_long_cases
     "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
     "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace"
     "animation pointers: an animated KHR_texture_transform equals the static transform at a sample time, raster and traced"
-    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)")
+    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)"
+    # 34-42 s each on SwiftShader in the clean-clone run of d1d9362 (the suite's three longest cases there).
+    "path tracer: a thin-walled transmissive slab passes t x base colour x (1 - F) of the emitter behind it"
+    "path tracer: a volume slab attenuates by exp(-sigma d / cos theta_t) with sigma = -ln(colour) / distance"
+    "path tracer: a dispersive volume slab at 60 degrees gives each channel the path length of its own IOR")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
