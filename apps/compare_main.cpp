@@ -3,7 +3,7 @@
 // Chromium on SwiftShader, everything served from 127.0.0.1) at matched settings: Himalaya's
 // camera on both sides, the same size, no tonemapper unless --tonemap names one, no shadows, no
 // AO, no MSAA, the same environment or none (punctual light only), the file's lights. Writes both
-// images, a heat map and model-viewer's fidelity metrics (frontend/image_compare.h) as Markdown and
+// images, a heat map and model-viewer's fidelity metrics (hm/frontend/image_compare.h) as Markdown and
 // JSON. Exit 0 when every comparison was made, 1 when a render failed (the report says which and
 // why), 2 on bad arguments. The browser is shut down on every path, within --viewer-timeout.
 #include <fcntl.h>
@@ -31,9 +31,9 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <nlohmann/json.hpp>
 
-#include "atomic_output.h"
-#include "image_compare.h"
-#include "options.h"
+#include "hm/frontend/atomic_output.h"
+#include "hm/frontend/image_compare.h"
+#include "hm/frontend/options.h"
 
 extern char** environ;
 
@@ -131,7 +131,7 @@ std::string self_dir() {
 }
 
 // The viewer's pow(1/2.2) encoding, re-encoded with the sRGB curve.
-void gamma22_to_srgb(apps::Image& img) {
+void gamma22_to_srgb(frontend::Image& img) {
     uint8_t lut[256];
     for (int i = 0; i < 256; ++i) {
         const double lin = std::pow(i / 255.0, 2.2);
@@ -144,7 +144,7 @@ void gamma22_to_srgb(apps::Image& img) {
 }
 
 // True where a pixel shows the clear colour in both renders (black, then magenta): background.
-std::vector<bool> background(const apps::Image& black, const apps::Image& magenta) {
+std::vector<bool> background(const frontend::Image& black, const frontend::Image& magenta) {
     std::vector<bool> bg(size_t(black.width) * black.height);
     const auto* a = reinterpret_cast<const uint8_t*>(black.bytes.data());
     const auto* b = reinterpret_cast<const uint8_t*>(magenta.bytes.data());
@@ -160,7 +160,7 @@ nlohmann::json variant_keys(const std::string& words_text) {
     for (std::string w; in >> w;) words.push_back(w);
     nlohmann::json j = nlohmann::json::object();
     for (size_t i = 0; i < words.size(); ++i) {
-        if (words[i].rfind("--", 0) != 0) throw apps::UsageError("--variants: expected an option, got '" + words[i] + "'");
+        if (words[i].rfind("--", 0) != 0) throw frontend::UsageError("--variants: expected an option, got '" + words[i] + "'");
         const std::string key = words[i].substr(2);
         if (i + 1 < words.size() && words[i + 1].rfind("--", 0) != 0)
             j[key] = words[++i];
@@ -195,11 +195,11 @@ const char* viewer_tonemap(renderer::Tonemap t) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    apps::Options opt;
-    apps::CommandLine cl("hm_compare",
-                         "Renders glTF files with Himalaya and with the Khronos glTF Sample Viewer at matched settings and reports\n"
-                         "their agreement (model-viewer's YIQ dB, RMSE, pixels past 5/255 and 20/255).\n"
-                         "usage: hm_compare SCENE.gltf [SCENE...] [--env FILE.hdr|none] [--out DIR] [hm_render options]");
+    frontend::Options opt;
+    frontend::CommandLine cl("hm_compare",
+                             "Renders glTF files with Himalaya and with the Khronos glTF Sample Viewer at matched settings and reports\n"
+                             "their agreement (model-viewer's YIQ dB, RMSE, pixels past 5/255 and 20/255).\n"
+                             "usage: hm_compare SCENE.gltf [SCENE...] [--env FILE.hdr|none] [--out DIR] [hm_render options]");
     std::string out_text = "compare", variants_text, chromium = "/usr/bin/chromium";
     if (const char* c = std::getenv("HM_CHROMIUM")) chromium = c;
     bool reuse_viewer = false;
@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
               "keep the Sample Viewer's images of an earlier run into the same --out when its\n"
               "jobs (files, camera, size, environment, tonemap) are the same: no browser, no prefilter",
               reuse_viewer);
-    apps::add_options(cl, opt);
+    frontend::add_options(cl, opt);
     cl.note(
         "\nForced on Himalaya's side: --no-sky --no-shadows --no-ao --no-contact-shadows --msaa 1, --tonemap none unless given, --env "
         "none\n"
@@ -243,10 +243,10 @@ int main(int argc, char** argv) {
 
     std::vector<std::pair<std::string, nlohmann::json>> variants{{"himalaya", nlohmann::json::object()}};
     try {
-        if (scenes.empty()) throw apps::UsageError("name at least one glTF file (hm_compare SCENE.gltf ...)");
-        if (given("--scene")) throw apps::UsageError("--scene: give the files as the first words instead");
+        if (scenes.empty()) throw frontend::UsageError("name at least one glTF file (hm_compare SCENE.gltf ...)");
+        if (given("--scene")) throw frontend::UsageError("--scene: give the files as the first words instead");
         for (const char* w : {"--jobs", "--reference", "--debug-mode", "--frames"})
-            if (given(w)) throw apps::UsageError(std::string(w) + ": not available in hm_compare");
+            if (given(w)) throw frontend::UsageError(std::string(w) + ": not available in hm_compare");
         if (!variants_text.empty()) {
             std::stringstream ss(variants_text);
             for (std::string v; std::getline(ss, v, ';');) {
@@ -258,8 +258,8 @@ int main(int argc, char** argv) {
                 variants.push_back({"himalaya-" + name, variant_keys(v)});
             }
         }
-    } catch (const apps::UsageError& e) {
-        return apps::usage_error(cl.program(), e);
+    } catch (const frontend::UsageError& e) {
+        return frontend::usage_error(cl.program(), e);
     }
     if (!given("--tonemap")) opt.tonemap = renderer::Tonemap::None;
     const bool punctual_only = opt.env.empty() || opt.env == "none";
@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
         if (punctual_only) {
             std::string hdr = "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 8 +X 16\n";
             hdr.append(16 * 8 * 4, '\0');
-            apps::write_outputs({{viewer_env, std::vector<uint8_t>(hdr.begin(), hdr.end())}});
+            frontend::write_outputs({{viewer_env, std::vector<uint8_t>(hdr.begin(), hdr.end())}});
         }
 
         struct Row {
@@ -294,10 +294,10 @@ int main(int argc, char** argv) {
             if (stems[r.id]++) r.id += "-" + std::to_string(stems[r.id]);
             try {
                 if (!fs::exists(s)) throw std::runtime_error(s + ": file not found");
-                apps::Options so = opt;
+                frontend::Options so = opt;
                 so.scene = s;
-                const scene::Scene sc = apps::load_scene(so);
-                const renderer::CameraView cam = apps::pick_camera(so, sc);
+                const scene::Scene sc = frontend::load_scene(so);
+                const renderer::CameraView cam = frontend::pick_camera(so, sc);
                 if (!cam.perspective)
                     throw std::runtime_error(s +
                                              ": the camera is orthographic; hm_compare gives the Sample Viewer perspective cameras only");
@@ -398,7 +398,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "[compare] Sample Viewer: %s\n",
                          reused ? "the earlier run's images are kept (--reuse-viewer)" : "no earlier run of the same jobs to reuse");
         }
-        if (!reused) apps::write_outputs({{work / "viewer-jobs.json", std::vector<uint8_t>(spec_text.begin(), spec_text.end())}});
+        if (!reused) frontend::write_outputs({{work / "viewer-jobs.json", std::vector<uint8_t>(spec_text.begin(), spec_text.end())}});
         std::map<std::string, nlohmann::json> viewer_records;
         std::string viewer_failure;
         if (reused) {
@@ -470,7 +470,7 @@ int main(int argc, char** argv) {
                                                                            : viewer_failure));
                 continue;
             }
-            auto vb = apps::load_png(work / r.id / "viewer-black.png"), vm = apps::load_png(work / r.id / "viewer-magenta.png");
+            auto vb = frontend::load_png(work / r.id / "viewer-black.png"), vm = frontend::load_png(work / r.id / "viewer-magenta.png");
             if (!vb || !vm) {
                 fail("", "Sample Viewer: its image cannot be read");
                 continue;
@@ -479,8 +479,8 @@ int main(int argc, char** argv) {
             gamma22_to_srgb(*vm);
             const std::vector<bool> vbg = background(*vb, *vm);
             const fs::path dir = out / r.id;
-            apps::write_outputs(
-                {{dir / "viewer.png", apps::encode_png(reinterpret_cast<const uint8_t*>(vb->bytes.data()), vb->width, vb->height)}});
+            frontend::write_outputs(
+                {{dir / "viewer.png", frontend::encode_png(reinterpret_cast<const uint8_t*>(vb->bytes.data()), vb->width, vb->height)}});
             for (const auto& [vname, keys] : variants) {
                 const auto& rb = records[r.id + "/" + vname + "/black"];
                 const auto& rm = records[r.id + "/" + vname + "/magenta"];
@@ -489,7 +489,8 @@ int main(int argc, char** argv) {
                     fail(vname, "Himalaya: " + (bad.is_null() ? std::string("no record") : bad.value("error", std::string("failed"))));
                     continue;
                 }
-                auto hb = apps::load_png(work / r.id / (vname + "-black.png")), hm = apps::load_png(work / r.id / (vname + "-magenta.png"));
+                auto hb = frontend::load_png(work / r.id / (vname + "-black.png")),
+                     hm = frontend::load_png(work / r.id / (vname + "-magenta.png"));
                 if (!hb || !hm) {
                     fail(vname, "Himalaya: its image cannot be read");
                     continue;
@@ -497,12 +498,13 @@ int main(int argc, char** argv) {
                 const std::vector<bool> hbg = background(*hb, *hm);
                 std::vector<bool> model(hbg.size());
                 for (size_t k = 0; k < model.size(); ++k) model[k] = !hbg[k] || !vbg[k];
-                const apps::Fidelity f = apps::fidelity(*hb, *vb, model);
-                const apps::Image heat = apps::heat_map(*hb, *vb);
+                const frontend::Fidelity f = frontend::fidelity(*hb, *vb, model);
+                const frontend::Image heat = frontend::heat_map(*hb, *vb);
                 const fs::path heat_path = dir / ("heat-" + vname + ".png");
-                apps::write_outputs(
-                    {{dir / (vname + ".png"), apps::encode_png(reinterpret_cast<const uint8_t*>(hb->bytes.data()), hb->width, hb->height)},
-                     {heat_path, apps::encode_png(reinterpret_cast<const uint8_t*>(heat.bytes.data()), heat.width, heat.height)}});
+                frontend::write_outputs(
+                    {{dir / (vname + ".png"),
+                      frontend::encode_png(reinterpret_cast<const uint8_t*>(hb->bytes.data()), hb->width, hb->height)},
+                     {heat_path, frontend::encode_png(reinterpret_cast<const uint8_t*>(heat.bytes.data()), heat.width, heat.height)}});
                 summary["rows"].push_back({{"scene", r.scene},
                                            {"id", r.id},
                                            {"variant", vname},
@@ -533,14 +535,14 @@ int main(int argc, char** argv) {
         }
         summary["failures"] = failures;
         const std::string json = summary.dump(2) + "\n", text = md.str();
-        apps::write_outputs({{out / "summary.json", std::vector<uint8_t>(json.begin(), json.end())},
-                             {out / "summary.md", std::vector<uint8_t>(text.begin(), text.end())}});
+        frontend::write_outputs({{out / "summary.json", std::vector<uint8_t>(json.begin(), json.end())},
+                                 {out / "summary.md", std::vector<uint8_t>(text.begin(), text.end())}});
         std::printf("compare: %zu comparison(s), %zu failure(s); summary in %s\n", summary["rows"].size() - failures.size(),
                     failures.size(), (out / "summary.md").string().c_str());
         for (const auto& f : failures) std::fprintf(stderr, "hm_compare: error: %s\n", f.c_str());
         return failures.empty() ? 0 : 1;
-    } catch (const apps::UsageError& e) {
-        return apps::usage_error(cl.program(), e);
+    } catch (const frontend::UsageError& e) {
+        return frontend::usage_error(cl.program(), e);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hm_compare: error: %s\n", e.what());
         return 1;

@@ -1,7 +1,7 @@
 // hm_parity: the parity report for any scene (issue 21). Renders the same job (or every job of
 // a --jobs list) on each device of --devices, each device in its own `hm_render --jobs`
 // process (a device may need its own Vulkan ICD list), then compares every pair of devices with
-// the parity tests' statistics (frontend/image_compare.h): pixels that differ, pixels past the
+// the parity tests' statistics (hm/frontend/image_compare.h): pixels that differ, pixels past the
 // tolerance, the largest difference, a heat map per pair, and a Markdown and JSON summary.
 // Exit 0 when every pair keeps the rule, 1 when one breaks it or a render failed, 2 on bad
 // arguments.
@@ -23,10 +23,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_output.h"
-#include "batch.h"
-#include "image_compare.h"
-#include "options.h"
+#include "hm/frontend/atomic_output.h"
+#include "hm/frontend/batch.h"
+#include "hm/frontend/image_compare.h"
+#include "hm/frontend/options.h"
 
 extern char** environ;
 
@@ -49,10 +49,10 @@ DeviceSpec device_spec(const std::string& word) {
         // DIR is an earlier hm_parity --out's device folder, <job id>.png each, of the same jobs.
         const size_t eq = word.find('=');
         if (eq == std::string::npos || eq == 7 || eq + 1 == word.size())
-            throw apps::UsageError("--devices: '" + word +
-                                   "': write stored:NAME=DIR (the images of an earlier hm_parity run's device folder)");
+            throw frontend::UsageError("--devices: '" + word +
+                                       "': write stored:NAME=DIR (the images of an earlier hm_parity run's device folder)");
         const std::string name = word.substr(7, eq - 7), dir = word.substr(eq + 1);
-        if (!fs::is_directory(dir)) throw apps::UsageError("--devices: " + word + ": " + dir + " is not a directory");
+        if (!fs::is_directory(dir)) throw frontend::UsageError("--devices: " + word + ": " + dir + " is not a directory");
         return {name, {}, {}, dir};
     }
     if (word == "vulkan") return {word, {"--backend", "vulkan"}, {}};
@@ -68,8 +68,8 @@ DeviceSpec device_spec(const std::string& word) {
                 {std::string("VK_ICD_FILENAMES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json"),
                  std::string("VK_DRIVER_FILES=") + (icd ? icd : "/usr/lib/chromium/vk_swiftshader_icd.json")}};
     }
-    throw apps::UsageError("--devices: unknown device '" + word +
-                           "' (expected vulkan, gl, gl-osmesa, gl-egl, vulkan-swiftshader or stored:NAME=DIR)");
+    throw frontend::UsageError("--devices: unknown device '" + word +
+                               "' (expected vulkan, gl, gl-osmesa, gl-egl, vulkan-swiftshader or stored:NAME=DIR)");
 }
 
 // Runs `argv` with `extra_env` added, stdout and stderr to `log`; returns its exit status.
@@ -135,10 +135,10 @@ std::string fmt(const char* f, double v) {
 int main(int argc, char** argv) {
     // The job's options are hm_render's (every job of --jobs gets them as defaults), so that a
     // job is "the same options as the command line".
-    apps::Options opt;
-    apps::CommandLine cl("hm_parity",
-                         "Renders one scene (or every job of --jobs) on several devices and reports their parity.\n"
-                         "usage: hm_parity [SCENE] --devices vulkan,gl,vulkan-swiftshader [hm_render options]");
+    frontend::Options opt;
+    frontend::CommandLine cl("hm_parity",
+                             "Renders one scene (or every job of --jobs) on several devices and reports their parity.\n"
+                             "usage: hm_parity [SCENE] --devices vulkan,gl,vulkan-swiftshader [hm_render options]");
     std::string devices_text = "vulkan,gl", jobs_file, out_text = "parity";
     double channel_steps = 5.0, max_percent = 0.1;
     cl.note("Parity (the options below are hm_parity's; every other one is a job option of hm_render):\n")
@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
         .text("--out", "DIR", "where the images, heat maps and summary go (default parity/)", out_text)
         .real("--tolerance", "STEPS", "a pixel is off when a channel differs by more than STEPS/255 (default 5)", channel_steps, 0.0, 255.0)
         .real("--max-percent", "P", "a pair fails when more than P % of its pixels are off (default 0.1)", max_percent, 0.0, 100.0);
-    apps::add_options(cl, opt);
+    frontend::add_options(cl, opt);
     cl.note("\nExit status: 0 when every pair keeps the rule, 1 when one breaks it or a render failed, 2 on bad arguments.\n");
     // A first word that is no option is the scene.
     std::vector<std::string> words(argv, argv + argc);
@@ -163,13 +163,13 @@ int main(int argc, char** argv) {
     try {
         std::stringstream ss(devices_text);
         for (std::string d; std::getline(ss, d, ',');) devices.push_back(device_spec(d));
-        if (devices.size() < 2) throw apps::UsageError("--devices: name at least two devices, got '" + devices_text + "'");
-        for (const std::string& w : apps::kProcessOptions)
+        if (devices.size() < 2) throw frontend::UsageError("--devices: name at least two devices, got '" + devices_text + "'");
+        for (const std::string& w : frontend::kProcessOptions)
             for (const auto& word : words)
                 if (word == "--" + w && w != "help")
-                    throw apps::UsageError("--" + w + ": the device is chosen by --devices, not given to hm_parity");
-    } catch (const apps::UsageError& e) {
-        return apps::usage_error(cl.program(), e);
+                    throw frontend::UsageError("--" + w + ": the device is chosen by --devices, not given to hm_parity");
+    } catch (const frontend::UsageError& e) {
+        return frontend::usage_error(cl.program(), e);
     }
 
     try {
@@ -186,15 +186,16 @@ int main(int argc, char** argv) {
                 if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
                 const std::string where = jobs_file + ":" + std::to_string(n);
                 std::string id = "job-" + std::to_string(n);
-                apps::job_options(apps::job_words(line, where, &id), opt);  // refuses a malformed line, naming it
+                frontend::job_options(frontend::job_words(line, where, &id), opt);  // refuses a malformed line, naming it
                 nlohmann::json j = nlohmann::json::parse(line);
                 j["id"] = id;
                 jobs.push_back(j);
             }
         } else {
-            if (opt.scene != "demo" && !apps::is_stress_scene(opt.scene) && !fs::exists(opt.scene))
+            if (opt.scene != "demo" && !frontend::is_stress_scene(opt.scene) && !fs::exists(opt.scene))
                 throw std::runtime_error(opt.scene + ": file not found");
-            const std::string stem = opt.scene == "demo" || apps::is_stress_scene(opt.scene) ? "demo" : fs::path(opt.scene).stem().string();
+            const std::string stem =
+                opt.scene == "demo" || frontend::is_stress_scene(opt.scene) ? "demo" : fs::path(opt.scene).stem().string();
             jobs.push_back({{"id", stem}});
         }
         // The command line's job options go to hm_render as every job's defaults.
@@ -274,7 +275,7 @@ int main(int argc, char** argv) {
         for (const auto& j : jobs) {
             const std::string id = j["id"].get<std::string>();
             nlohmann::ordered_json jr{{"id", id}, {"pairs", nlohmann::ordered_json::array()}, {"errors", nlohmann::ordered_json::array()}};
-            std::map<std::string, apps::Image> images;
+            std::map<std::string, frontend::Image> images;
             for (const auto& d : devices) {
                 const auto& rec = records[d.name][id];
                 if (rec.is_null() || rec["status"] != "ok") {
@@ -286,7 +287,7 @@ int main(int argc, char** argv) {
                     continue;
                 }
                 const fs::path png = (d.stored.empty() ? out / d.name : d.stored) / (id + ".png");
-                if (auto img = apps::load_png(png))
+                if (auto img = frontend::load_png(png))
                     images[d.name] = std::move(*img);
                 else
                     throw std::runtime_error(png.string() + ": cannot read the image");
@@ -295,11 +296,12 @@ int main(int argc, char** argv) {
                 for (size_t b = a + 1; b < devices.size(); ++b) {
                     const auto &na = devices[a].name, &nb = devices[b].name;
                     if (!images.count(na) || !images.count(nb)) continue;
-                    const apps::Comparison c = apps::compare(images[na], images[nb], tolerance);
+                    const frontend::Comparison c = frontend::compare(images[na], images[nb], tolerance);
                     const bool pass = c.fraction() * 100.0 <= max_percent;
                     const fs::path heat = out / "diff" / id / (na + "-vs-" + nb + ".png");
-                    const apps::Image hm = apps::heat_map(images[na], images[nb]);
-                    apps::write_outputs({{heat, apps::encode_png(reinterpret_cast<const uint8_t*>(hm.bytes.data()), hm.width, hm.height)}});
+                    const frontend::Image hm = frontend::heat_map(images[na], images[nb]);
+                    frontend::write_outputs(
+                        {{heat, frontend::encode_png(reinterpret_cast<const uint8_t*>(hm.bytes.data()), hm.width, hm.height)}});
                     jr["pairs"].push_back({{"a", na},
                                            {"b", nb},
                                            {"pixels", c.pixels},
@@ -327,14 +329,14 @@ int main(int argc, char** argv) {
         md << "\n" << (all_pass ? "**All pairs keep the rule.**\n" : "**Failures:**\n\n");
         for (const auto& f : failures) md << "- " << f << "\n";
         const std::string json = summary.dump(2) + "\n", text = md.str();
-        apps::write_outputs({{out / "summary.json", std::vector<uint8_t>(json.begin(), json.end())},
-                             {out / "summary.md", std::vector<uint8_t>(text.begin(), text.end())}});
+        frontend::write_outputs({{out / "summary.json", std::vector<uint8_t>(json.begin(), json.end())},
+                                 {out / "summary.md", std::vector<uint8_t>(text.begin(), text.end())}});
         std::printf("parity: %s; summary in %s\n", all_pass ? "every pair keeps the rule" : "FAILED",
                     (out / "summary.md").string().c_str());
         for (const auto& f : failures) std::printf("  %s\n", f.c_str());
         return all_pass ? 0 : 1;
-    } catch (const apps::UsageError& e) {
-        return apps::usage_error(cl.program(), e);
+    } catch (const frontend::UsageError& e) {
+        return frontend::usage_error(cl.program(), e);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hm_parity: error: %s\n", e.what());
         return 1;

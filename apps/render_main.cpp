@@ -1,7 +1,7 @@
 // hm_render: the headless render command (the project's main job). Renders a glTF file or a
 // built-in scene to a PNG (and optionally the HDR buffer to EXR) on the backend chosen at run
 // time. Exit 0 on success, 1 with a message on any failure, 2 on bad arguments. With --jobs it
-// renders a list of jobs in one process (frontend/batch.h).
+// renders a list of jobs in one process (hm/frontend/batch.h).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,18 +16,18 @@
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
-#include "atomic_output.h"
-#include "batch.h"
-#include "options.h"
+#include "hm/frontend/atomic_output.h"
+#include "hm/frontend/batch.h"
+#include "hm/frontend/options.h"
 
 using namespace hm;
 
 int main(int argc, char** argv) {
-    apps::Options opt;
-    apps::CommandLine cl("hm_render", "Renders a glTF 2.0 scene or a built-in scene with Himalaya.");
-    apps::add_options(cl, opt);
+    frontend::Options opt;
+    frontend::CommandLine cl("hm_render", "Renders a glTF 2.0 scene or a built-in scene with Himalaya.");
+    frontend::add_options(cl, opt);
     std::string jobs, manifest;
-    apps::BatchOptions batch;
+    frontend::BatchOptions batch;
     bool no_overlap = false;
     bool list_variants = false;
     cl.flag("--list-variants",
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
         .text("--manifest", "FILE", "one JSON record a job (default: the job file's name + .manifest.jsonl)", manifest)
         .custom("--cache-mib", "MIB", "what the warm scenes, and apart the environments, may hold (default 1024)",
                 [&batch](const std::string& n, const std::string& v) {
-                    batch.limits.scene_bytes = batch.limits.environment_bytes = apps::parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20;
+                    batch.limits.scene_bytes = batch.limits.environment_bytes = frontend::parse_integer<uint64_t>(v, n, 1, 1u << 20) << 20;
                 })
         .flag("--no-overlap",
               "one job at a time: by default a job's wait, readback, PNG encoding and\n"
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
         try {
             if (manifest.empty()) manifest = std::filesystem::path(jobs).replace_extension().string() + ".manifest.jsonl";
             batch.overlap = !no_overlap;
-            return apps::run_batch(jobs, manifest, opt, batch);
+            return frontend::run_batch(jobs, manifest, opt, batch);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "hm_render: error: %s\n", e.what());
             return 1;
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     }
     if (list_variants) {
         try {
-            const scene::Scene s = apps::load_scene(opt);
+            const scene::Scene s = frontend::load_scene(opt);
             if (s.variants.empty()) std::printf("%s: no material variants (KHR_materials_variants)\n", opt.scene.c_str());
             for (size_t i = 0; i < s.variants.size(); ++i) std::printf("%zu %s\n", i, s.variants[i].c_str());
             return 0;
@@ -78,13 +78,13 @@ int main(int argc, char** argv) {
     try {
         using clock = std::chrono::steady_clock;
         const auto t0 = clock::now();
-        const apps::RenderRequest req = apps::render_request(opt);  // the edge: what follows reads req
-        scene::Scene scene = apps::load_scene(req.scene);
-        apps::print_scene_warnings(scene, "hm_render");
+        const frontend::RenderRequest req = frontend::render_request(opt);  // the edge: what follows reads req
+        scene::Scene scene = frontend::load_scene(req.scene);
+        frontend::print_scene_warnings(scene, "hm_render");
         const auto t_load = clock::now();
 
-        auto device = rhi::create_device(apps::device_desc(opt));
-        apps::print_device(*device);
+        auto device = rhi::create_device(frontend::device_desc(opt));
+        frontend::print_device(*device);
         if (const rhi::PipelineCacheStatus& pc = device->info().pipeline_cache; !pc.path.empty())
             std::printf("pipeline cache: %s (%s)\n", pc.path.c_str(),
                         pc.loaded ? ("warm, " + std::to_string(pc.loaded_bytes) + " bytes").c_str() : "cold");
@@ -99,8 +99,8 @@ int main(int argc, char** argv) {
         r.set_ibl_cache(cache, [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
         const renderer::RenderSettings& settings = req.settings;
         // Framed and counted before the renderer takes the scene (moved in: no copy of its nodes).
-        const renderer::CameraView cam = apps::pick_camera(req, scene);
-        const uint64_t tris = apps::triangle_count(scene);
+        const renderer::CameraView cam = frontend::pick_camera(req, scene);
+        const uint64_t tris = frontend::triangle_count(scene);
         const std::string counts = "scene '" + scene.name + "': " + std::to_string(tris) + " triangles, " +
                                    std::to_string(scene.instances.size()) + " instances, " + std::to_string(scene.materials.size()) +
                                    " materials, " + std::to_string(scene.directional_lights.size()) + " directional lights\n";
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
                                               .name = "output"});
         renderer::FrameResult frame;
         if (req.reference) {
-            frame = apps::render_reference(r, *req.reference, cam, settings, *output);
+            frame = frontend::render_reference(r, *req.reference, cam, settings, *output);
         } else {
             // Frames overlap (settings.frames_in_flight): each render() waits only for the frame
             // that used its per-frame slot; the last frame's list also copies the output back.
@@ -127,17 +127,17 @@ int main(int argc, char** argv) {
         }
         const auto t_frame = clock::now();
 
-        // Every output or none (frontend/atomic_output.h): encoded first, then written and renamed.
+        // Every output or none (hm/frontend/atomic_output.h): encoded first, then written and renamed.
         const auto pixels = frame.pixels.empty() ? device->read_texture(*output) : std::move(frame.pixels);
         const std::filesystem::path out = req.output;
-        std::vector<apps::OutputFile> files{
-            {out, apps::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), req.view.width, req.view.height)}};
+        std::vector<frontend::OutputFile> files{
+            {out, frontend::encode_png(reinterpret_cast<const uint8_t*>(pixels.data()), req.view.width, req.view.height)}};
         if (!req.exr_output.empty()) {
             const rhi::Texture* hdr = r.hdr();
-            const std::vector<float> rgba = apps::read_hdr_rgba(*device, r);
-            files.push_back({req.exr_output, apps::encode_exr(rgba.data(), hdr->width(), hdr->height())});
+            const std::vector<float> rgba = frontend::read_hdr_rgba(*device, r);
+            files.push_back({req.exr_output, frontend::encode_exr(rgba.data(), hdr->width(), hdr->height())});
         }
-        apps::write_outputs(files);
+        frontend::write_outputs(files);
 
         const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
         std::fputs(counts.c_str(), stdout);
@@ -172,8 +172,8 @@ int main(int argc, char** argv) {
         }
         for (const auto& f : files) std::printf("wrote %s\n", f.path.string().c_str());
         return 0;
-    } catch (const apps::UsageError& e) {  // a value only checkable later (the stress scene's counts)
-        return apps::usage_error(cl.program(), e);
+    } catch (const frontend::UsageError& e) {  // a value only checkable later (the stress scene's counts)
+        return frontend::usage_error(cl.program(), e);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hm_render: error: %s\n", e.what());
         return 1;

@@ -18,8 +18,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "cli_parse.h"
-#include "options.h"
+#include "hm/frontend/cli_parse.h"
+#include "hm/frontend/options.h"
 
 #include "grid.h"
 #include "hm/renderer/renderer.h"
@@ -101,18 +101,18 @@ std::vector<Spec> parse_specs(const std::string& s, const std::string& what) {
     std::vector<Spec> out;
     for (const auto& p : split(s, ',')) {
         const auto q = split(p, ':');
-        if (q.size() != 2) throw apps::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + p + "'");
-        out.push_back({apps::parse_integer<uint32_t>(q[0], what + " instances", 1, 1000000),
-                       apps::parse_integer<uint32_t>(q[1], what + " triangles", 1, 10000000)});
+        if (q.size() != 2) throw frontend::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + p + "'");
+        out.push_back({frontend::parse_integer<uint32_t>(q[0], what + " instances", 1, 1000000),
+                       frontend::parse_integer<uint32_t>(q[1], what + " triangles", 1, 10000000)});
     }
-    if (out.empty()) throw apps::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + s + "'");
+    if (out.empty()) throw frontend::UsageError(what + ": expected INSTANCES:TRIANGLES, got '" + s + "'");
     return out;
 }
 // "a,b,...": each a word of `choices`.
 template <class T>
 std::vector<T> parse_list(const std::string& s, const std::string& what, const std::vector<std::pair<std::string, T>>& choices) {
     std::vector<T> out;
-    for (const auto& word : split(s, ',')) out.push_back(apps::CommandLine::pick(choices, what, word));
+    for (const auto& word : split(s, ',')) out.push_back(frontend::CommandLine::pick(choices, what, word));
     return out;
 }
 
@@ -125,7 +125,7 @@ const std::vector<std::pair<std::string, rhi::Backend>> kBenchBackends = [] {
     return choices;
 }();
 
-void add_options(apps::CommandLine& cl, Options& o) {
+void add_options(frontend::CommandLine& cl, Options& o) {
     std::string words;
     for (const auto& [word, backend] : kBenchBackends) words += (words.empty() ? "" : ",") + word;
     cl.custom("--backends", words,
@@ -134,13 +134,13 @@ void add_options(apps::CommandLine& cl, Options& o) {
               "the layer's own cost)",
               [&o](const std::string& n, const std::string& v) { o.backends = parse_list(v, n, kBenchBackends); })
         .choice("--gl-context", "egl|osmesa", "GL context provider (default egl: the GPU machine has only EGL)", o.device.gl_context,
-                apps::kGlContextChoices)
+                frontend::kGlContextChoices)
         .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
         .custom("--sizes", "WxH,...", "scene sizes (default 1920x1080,3840x2160)",
                 [&o](const std::string& n, const std::string& v) {
                     o.sizes.clear();
                     for (const auto& s : split(v, ',')) {
-                        const auto [w, h] = apps::parse_size(s, n);
+                        const auto [w, h] = frontend::parse_size(s, n);
                         o.sizes.push_back({w, h});
                     }
                 })
@@ -180,12 +180,12 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .custom("--instances", "N,...", "instance counts of the instances section (default 1000,10000,100000,1000000)",
                 [&o](const std::string& n, const std::string& v) {
                     o.instance_counts.clear();
-                    for (const auto& x : split(v, ',')) o.instance_counts.push_back(apps::parse_integer<uint32_t>(x, n, 1, 1000000));
+                    for (const auto& x : split(v, ',')) o.instance_counts.push_back(frontend::parse_integer<uint32_t>(x, n, 1, 1000000));
                 })
         .custom("--instance-materials", "M,...", "material counts of the instances section's 10^4-instance case (default 1,100,10000)",
                 [&o](const std::string& n, const std::string& v) {
                     o.instance_materials.clear();
-                    for (const auto& x : split(v, ',')) o.instance_materials.push_back(apps::parse_integer<uint32_t>(x, n, 1, 10000));
+                    for (const auto& x : split(v, ',')) o.instance_materials.push_back(frontend::parse_integer<uint32_t>(x, n, 1, 10000));
                 })
         .choice("--culling", "auto|gpu|cpu",
                 "where the views' instances are culled (RenderSettings::culling; default auto:\n"
@@ -195,9 +195,9 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 "warm-up and timed frames per instances case (default 2:10; 10^6 instances cost seconds a frame on a CPU)",
                 [&o](const std::string& n, const std::string& v) {
                     const auto q = split(v, ':');
-                    if (q.size() != 2) throw apps::UsageError(n + ": expected WARMUP:FRAMES, got '" + v + "'");
-                    o.instance_warmup = apps::parse_integer<uint32_t>(q[0], n + " warm-up", 0, 1000);
-                    o.instance_frames = apps::parse_integer<uint32_t>(q[1], n + " frames", 1, 10000);
+                    if (q.size() != 2) throw frontend::UsageError(n + ": expected WARMUP:FRAMES, got '" + v + "'");
+                    o.instance_warmup = frontend::parse_integer<uint32_t>(q[0], n + " warm-up", 0, 1000);
+                    o.instance_frames = frontend::parse_integer<uint32_t>(q[1], n + " frames", 1, 10000);
                 })
         .custom("--materials", "LIST",
                 "materials section grids, any of core,ior-specular,clearcoat,sheen,unlit,all-lit,iridescence,anisotropy,core-wall,"
@@ -223,7 +223,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .custom("--lights", "N,...", "point/spot light counts of the lights section on the stress scene (default 1,16,256,1024)",
                 [&o](const std::string& n, const std::string& v) {
                     o.lights.clear();
-                    for (const auto& x : split(v, ',')) o.lights.push_back(apps::parse_integer<uint32_t>(x, n, 1, 65536));
+                    for (const auto& x : split(v, ',')) o.lights.push_back(frontend::parse_integer<uint32_t>(x, n, 1, 65536));
                 })
         .integer("--unculled-max", "N", "light counts up to N also run with light culling off (default 256)", o.unculled_max, 0u, 65536u)
         .integer("--warmup", "N", "untimed frames before each case (default 20)", o.warmup, 0u, 100000u)
@@ -234,7 +234,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .custom("--throughput-quality", "PRESET", "quality preset of the throughput cases: low, medium, high (default)",
                 [&o](const std::string& n, const std::string& v) {
                     if (!renderer::parse_quality(v, o.throughput_quality) || o.throughput_quality == renderer::Quality::Reference)
-                        throw apps::UsageError(n + ": expected low, medium or high, got '" + v + "'");
+                        throw frontend::UsageError(n + ": expected low, medium or high, got '" + v + "'");
                 })
         .text("--csv", "FILE", "append rows here (header written when the file is new)", o.csv)
         .text("--label", "TEXT", "copied into every row's label column", o.label)
@@ -310,7 +310,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
     auto device = rhi::create_device(desc);
-    const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
+    const std::string backend = rhi::to_string(api), dev_name = frontend::device_label(*device);
     const std::string name = msaa == 1 ? scene_name : scene_name + "-msaa" + std::to_string(msaa);
     if (!(msaa & device->info().color_sample_counts & device->info().depth_sample_counts)) {
         std::printf("%-7s %-6s %-22s skipped: %s has no %ux MSAA (it has %s)\n", section.c_str(), backend.c_str(), name.c_str(),
@@ -350,7 +350,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
         frame.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
     for (const auto& m : device->take_messages()) std::fprintf(stderr, "%s: message: %s\n", backend.c_str(), m.text.c_str());
-    const uint64_t tris = apps::triangle_count(s);
+    const uint64_t tris = frontend::triangle_count(s);
     Row base{.section = section,
              .backend = backend,
              .impl = "renderer",
@@ -394,7 +394,7 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
     auto device = rhi::create_device(desc);
-    const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
+    const std::string backend = rhi::to_string(api), dev_name = frontend::device_label(*device);
     renderer::Renderer r(*device);
     r.set_scene(s);
     auto output = make_output(*device, size);
@@ -440,7 +440,7 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
             .height = size.h,
             .instances = uint32_t(s.instances.size()),
             .tris_per_instance = spec.tris,
-            .triangles = apps::triangle_count(s),
+            .triangles = frontend::triangle_count(s),
             .pass = "total",
             .gpu = summarize(gpu),
             .cpu = summarize(cpu),
@@ -687,9 +687,9 @@ bool has(const std::vector<std::string>& v, const char* x) { return std::find(v.
 
 int main(int argc, char** argv) {
     Options o;
-    apps::CommandLine cl("hm_bench",
-                         "Times the demo and stress scenes through the Renderer and the grid micro benchmark through\n"
-                         "the RHI and as raw Vulkan / raw GL loops, one CSV row per (case, pass); see bench/README.md.");
+    frontend::CommandLine cl("hm_bench",
+                             "Times the demo and stress scenes through the Renderer and the grid micro benchmark through\n"
+                             "the RHI and as raw Vulkan / raw GL loops, one CSV row per (case, pass); see bench/README.md.");
     add_options(cl, o);
     if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     try {

@@ -21,7 +21,7 @@
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/animation.h"
-#include "options.h"
+#include "hm/frontend/options.h"
 
 using namespace hm;
 using clock_type = std::chrono::steady_clock;
@@ -44,24 +44,24 @@ struct ModeResult {
 }  // namespace
 
 int main(int argc, char** argv) {
-    apps::Options opt;
+    frontend::Options opt;
     opt.scene = "skinned:1000";
     opt.width = 320;
     opt.height = 180;
     opt.frames = 20;
-    apps::CommandLine cl("hm_skin_bench", "Per-frame cost of CPU against GPU skinning, and of a static frame of the same scene.");
-    apps::add_options(cl, opt);
+    frontend::CommandLine cl("hm_skin_bench", "Per-frame cost of CPU against GPU skinning, and of a static frame of the same scene.");
+    frontend::add_options(cl, opt);
     if (const auto status = cl.parse_for_main(argc, argv, opt.help)) return *status;
     try {
-        scene::Scene rest = apps::load_rest_scene(opt);
-        apps::pose_scene(rest, -1, 0.0);
-        auto device = rhi::create_device(apps::device_desc(opt));
+        scene::Scene rest = frontend::load_rest_scene(opt);
+        frontend::pose_scene(rest, -1, 0.0);
+        auto device = rhi::create_device(frontend::device_desc(opt));
         auto target = device->create_texture({.format = rhi::Format::RGBA8_SRGB,
                                               .width = opt.width,
                                               .height = opt.height,
                                               .usage = rhi::kTextureRenderTarget,
                                               .name = "bench target"});
-        const renderer::CameraView cam = apps::pick_camera(opt, rest);
+        const renderer::CameraView cam = frontend::pick_camera(opt, rest);
         const int animation = rest.animations.empty() ? -1 : 0;
         const float length = animation >= 0 ? rest.animations[0].end - rest.animations[0].start : 0.0f;
         size_t posed_vertices = 0, jobs = 0;
@@ -88,9 +88,9 @@ int main(int argc, char** argv) {
         };
         for (Run& run : runs) {
             run.r = std::make_unique<renderer::Renderer>(*device);
-            run.settings = apps::render_settings(opt);
+            run.settings = frontend::render_settings(opt);
             run.settings.skinning = run.mode;
-            run.r->set_scene(rest, apps::scene_options(opt, run.settings));
+            run.r->set_scene(rest, frontend::scene_options(opt, run.settings));
             if (const renderer::GpuDeformation* d = run.r->gpu_scene()->deformation()) {
                 posed_vertices = d->posed_count();
                 jobs = d->jobs().size();

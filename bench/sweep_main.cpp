@@ -47,9 +47,9 @@
 #include <vector>
 #include <tuple>
 
-#include "atomic_output.h"
-#include "cli_parse.h"
-#include "options.h"
+#include "hm/frontend/atomic_output.h"
+#include "hm/frontend/cli_parse.h"
+#include "hm/frontend/options.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -133,7 +133,7 @@ class Sweep {
 public:
     Sweep(const Options& o) : o_(o) {
         device_ = rhi::create_device(o.device);
-        device_name_ = apps::device_label(*device_);
+        device_name_ = frontend::device_label(*device_);
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
         scene_ = o.scene == "demo-lights" ? scene::make_punctual_demo_scene() : scene::make_demo_scene();
         scene_.environment = scene::make_synthetic_sky();
@@ -247,7 +247,7 @@ private:
 
     // The HDR buffer (RGBA16F raster, RGBA32F reference) as RGB floats, box-downsampled by `scale`.
     std::vector<float> read_hdr(uint32_t scale) {
-        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const std::vector<float> rgba = frontend::read_hdr_rgba(*device_, *renderer_);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
         if (renderer_->hdr()->width() != W || renderer_->hdr()->height() != H) throw std::runtime_error("unexpected HDR size");
         std::vector<float> out(size_t(o_.w) * o_.h * 3, 0.0f);
@@ -263,7 +263,7 @@ private:
 
     // The HDR buffer at `scale` x the output size, RGB, not downsampled.
     std::vector<float> read_hdr_full(uint32_t scale) {
-        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const std::vector<float> rgba = frontend::read_hdr_rgba(*device_, *renderer_);
         const size_t n = size_t(o_.w) * scale * o_.h * scale;
         if (rgba.size() != n * 4) throw std::runtime_error("unexpected HDR size");
         std::vector<float> out(n * 3);
@@ -371,7 +371,7 @@ std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::Refere
 constexpr float kEdgeSpan = 0.25f;
 
 void write_png_file(const std::filesystem::path& path, const std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
-    const auto bytes = apps::encode_png(rgba.data(), w, h);
+    const auto bytes = frontend::encode_png(rgba.data(), w, h);
     std::ofstream f(path, std::ios::binary);
     f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     if (!f) throw std::runtime_error(path.string() + ": could not write the map");
@@ -559,9 +559,9 @@ Config reference_config() {
     return c;
 }
 
-void add_options(apps::CommandLine& cl, Options& o) {
-    cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, apps::kBackendChoices)
-        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, apps::kGlContextChoices)
+void add_options(frontend::CommandLine& cl, Options& o) {
+    cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, frontend::kBackendChoices)
+        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, frontend::kGlContextChoices)
         .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
         .size("--size", "output size (default 320x180; the reference renders at 2x and is box-downsampled)", o.w, o.h)
         .integer("--frames", "N", "timed frames per configuration after 1 warm-up frame (default 3)", o.frames, 1u, 100000u)
@@ -573,7 +573,8 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 "the demo scene (default), or it lit only by point and spot lights\n(adds the punctual_shadow_resolution and "
                 "_budget knobs)",
                 [&o](const std::string& n, const std::string& v) {
-                    if (v != "demo" && v != "demo-lights") throw apps::UsageError(n + ": expected demo or demo-lights, got '" + v + "'");
+                    if (v != "demo" && v != "demo-lights")
+                        throw frontend::UsageError(n + ": expected demo or demo-lights, got '" + v + "'");
                     o.scene = v;
                 })
         .flag("--components-only",
@@ -681,9 +682,9 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
 
 int main(int argc, char** argv) {
     Options o;
-    apps::CommandLine cl("hm_sweep",
-                         "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
-                         "its path-traced truth; see bench/README.md.");
+    frontend::CommandLine cl("hm_sweep",
+                             "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
+                             "its path-traced truth; see bench/README.md.");
     add_options(cl, o);
     if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     const std::string backend = rhi::to_string(o.device.backend);

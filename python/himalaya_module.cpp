@@ -1,4 +1,4 @@
-// _himalaya: the Python binding of the warm renderer (frontend/batch.h), wrapped by the pure-Python
+// _himalaya: the Python binding of the warm renderer (hm/frontend/batch.h), wrapped by the pure-Python
 // package himalaya (python/himalaya/__init__.py). A job's options arrive as a JSON object, read
 // by the same code as a line of hm_render --jobs, so Python keywords are hm_render's options.
 // Errors: bad options raise UsageError (a ValueError), everything else RenderError (a
@@ -11,8 +11,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "batch.h"
-#include "options.h"
+#include "hm/frontend/batch.h"
+#include "hm/frontend/options.h"
 
 namespace py = pybind11;
 using namespace hm;
@@ -21,19 +21,19 @@ namespace {
 
 class PyScene {
 public:
-    apps::LoadedScene scene;
-    apps::Options options;  // what it was loaded with (scene, environment, scene options)
+    frontend::LoadedScene scene;
+    frontend::Options options;  // what it was loaded with (scene, environment, scene options)
 };
 
 class PyRenderer {
 public:
     // `device_json`: the process options (backend, gl-context, adapter, validation) as JSON.
     PyRenderer(const std::string& device_json, uint64_t cache_mib) {
-        const apps::Options device = parse(device_json, "Renderer()", true);
-        apps::CacheLimits limits;
+        const frontend::Options device = parse(device_json, "Renderer()", true);
+        frontend::CacheLimits limits;
         limits.scene_bytes = limits.environment_bytes = cache_mib << 20;
         py::gil_scoped_release unlocked;
-        warm_ = std::make_unique<apps::WarmRenderer>(apps::device_desc(device), limits);
+        warm_ = std::make_unique<frontend::WarmRenderer>(frontend::device_desc(device), limits);
         device_ = device;
     }
 
@@ -41,13 +41,13 @@ public:
         auto s = std::make_shared<PyScene>();
         s->options = parse(job_json, "load()", false);
         py::gil_scoped_release unlocked;
-        s->scene = warm_->load(apps::render_request(s->options).scene);
+        s->scene = warm_->load(frontend::render_request(s->options).scene);
         return s;
     }
 
     py::tuple render(const std::string& job_json, const std::shared_ptr<PyScene>& scene, bool hdr) {
-        const apps::RenderRequest job = apps::render_request(parse(job_json, "render()", false, scene ? &scene->options : nullptr));
-        apps::Rendered r;
+        const frontend::RenderRequest job = frontend::render_request(parse(job_json, "render()", false, scene ? &scene->options : nullptr));
+        frontend::Rendered r;
         {
             py::gil_scoped_release unlocked;
             r = scene ? warm_->render(scene->scene, job, hdr) : warm_->render(job, hdr);
@@ -76,17 +76,17 @@ public:
     // One line of a job list, rendered and written like hm_render --jobs does: the manifest record.
     std::string run_job(const std::string& job_json, const std::string& where) {
         std::string id = where;
-        apps::Job job;
+        frontend::Job job;
         job.where = where;
-        const auto words = apps::job_words(job_json, where, &id);
+        const auto words = frontend::job_words(job_json, where, &id);
         try {
-            job.request = apps::render_request(apps::job_options(words, device_));
-        } catch (const apps::UsageError& e) {
-            throw apps::UsageError(where + ": " + e.what());  // as hm_render --jobs says it
+            job.request = frontend::render_request(frontend::job_options(words, device_));
+        } catch (const frontend::UsageError& e) {
+            throw frontend::UsageError(where + ": " + e.what());  // as hm_render --jobs says it
         }
         job.id = id;
         py::gil_scoped_release unlocked;
-        return apps::run_job(*warm_, job).to_json();
+        return frontend::run_job(*warm_, job).to_json();
     }
 
     py::dict device() {
@@ -106,34 +106,35 @@ private:
     // The JSON object's words over the device's options; `process` true for the constructor
     // (only process options), false for a job (no process option; with a scene handle, not
     // the scene's own options either).
-    apps::Options parse(const std::string& json, const std::string& where, bool process, const apps::Options* loaded = nullptr) const {
-        const auto words = apps::job_words(json, where, nullptr, process);
+    frontend::Options parse(const std::string& json, const std::string& where, bool process,
+                            const frontend::Options* loaded = nullptr) const {
+        const auto words = frontend::job_words(json, where, nullptr, process);
         if (loaded) {
             for (const char* k : {"--scene", "--env", "--memory-budget", "--variant", "--bc5-normals", "--anisotropy"})
                 for (const auto& w : words)
                     if (w == k)
-                        throw apps::UsageError(where + ": " + std::string(k + 2) +
-                                               " belongs to the scene handle (given to load()), not to render()");
-            apps::Options base = *loaded;
-            return apps::job_options(words, base);
+                        throw frontend::UsageError(where + ": " + std::string(k + 2) +
+                                                   " belongs to the scene handle (given to load()), not to render()");
+            frontend::Options base = *loaded;
+            return frontend::job_options(words, base);
         }
-        return apps::job_options(words, process ? apps::Options{} : device_);
+        return frontend::job_options(words, process ? frontend::Options{} : device_);
     }
 
-    apps::Options device_;
-    std::unique_ptr<apps::WarmRenderer> warm_;
+    frontend::Options device_;
+    std::unique_ptr<frontend::WarmRenderer> warm_;
 };
 
 }  // namespace
 
 PYBIND11_MODULE(_himalaya, m) {
-    m.doc() = "Himalaya's warm renderer (frontend/batch.h); use the himalaya package, not this module";
-    static py::exception<apps::UsageError> usage(m, "UsageError", PyExc_ValueError);
+    m.doc() = "Himalaya's warm renderer (hm/frontend/batch.h); use the himalaya package, not this module";
+    static py::exception<frontend::UsageError> usage(m, "UsageError", PyExc_ValueError);
     static py::exception<std::exception> render_error(m, "RenderError", PyExc_RuntimeError);
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) std::rethrow_exception(p);
-        } catch (const apps::UsageError& e) {
+        } catch (const frontend::UsageError& e) {
             PyErr_SetString(usage.ptr(), e.what());
         } catch (const py::error_already_set&) {
             throw;

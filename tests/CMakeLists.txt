@@ -336,7 +336,7 @@ add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cp
 target_link_libraries(hm_settings_tests PRIVATE hm_catch_main hm_renderer Catch2::Catch2)
 hm_add_catch_tests(hm_settings_tests)
 
-# hm_compare's fidelity metric (frontend/image_compare.h) against hand-computed values: no device.
+# hm_compare's fidelity metric (hm/frontend/image_compare.h) against hand-computed values: no device.
 add_executable(hm_compare_metric_tests apps/compare_metric_test.cpp)
 target_link_libraries(hm_compare_metric_tests PRIVATE hm_catch_main hm_image_compare Catch2::Catch2)
 hm_add_catch_tests(hm_compare_metric_tests)

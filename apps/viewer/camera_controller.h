@@ -1,5 +1,5 @@
 // Orbit and fly camera for the viewer. Until the user moves it, the camera is exactly the one
-// hm_render would use (apps::pick_camera), so a screenshot matches the headless render.
+// hm_render would use (frontend::pick_camera), so a screenshot matches the headless render.
 #pragma once
 
 #include <functional>

@@ -41,8 +41,8 @@ script step), 2 on bad arguments.
 )";
 
 // hm_render's options, then the viewer's own.
-void add_viewer_options(apps::CommandLine& cl, viewer::ViewerOptions& vo) {
-    apps::add_options(cl, vo.common);
+void add_viewer_options(frontend::CommandLine& cl, viewer::ViewerOptions& vo) {
+    frontend::add_options(cl, vo.common);
     cl.note(kViewerOptionsHeading)
         .text("--script", "FILE", "run the steps in FILE (one per line, see below), exit 0 if all passed", vo.script)
         .custom("--shader-dir", "DIR", "shader sources for hot reload (default: the source tree's shaders/)",
@@ -58,7 +58,7 @@ void add_viewer_options(apps::CommandLine& cl, viewer::ViewerOptions& vo) {
 int main(int argc, char** argv) {
     viewer::ViewerOptions vo;
     vo.shader_dir = HM_VIEWER_SHADER_DIR;
-    apps::CommandLine cl("hm_viewer", "Shows a glTF 2.0 scene or a built-in scene with Himalaya.");
+    frontend::CommandLine cl("hm_viewer", "Shows a glTF 2.0 scene or a built-in scene with Himalaya.");
     add_viewer_options(cl, vo);
     if (const auto status = cl.parse_for_main(argc, argv, vo.common.help)) return *status;
     if (vo.common.gl_context_given) std::fprintf(stderr, "hm_viewer: --gl-context ignored: the window provides the GL context\n");

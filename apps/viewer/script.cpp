@@ -11,7 +11,7 @@
 
 #include <stb/stb_image.h>
 
-#include "cli_parse.h"
+#include "hm/frontend/cli_parse.h"
 
 #include "viewer.h"
 
@@ -71,9 +71,9 @@ Png load_png(const std::filesystem::path& p) {
     return img;
 }
 
-uint32_t parse_u(const std::string& s) { return hm::apps::parse_integer<uint32_t>(s, "script", 0, 0xFFFFFFFFu); }
+uint32_t parse_u(const std::string& s) { return hm::frontend::parse_integer<uint32_t>(s, "script", 0, 0xFFFFFFFFu); }
 
-float parse_f(const std::string& s) { return float(hm::apps::parse_real(s, "script", -1e30, 1e30)); }
+float parse_f(const std::string& s) { return float(hm::frontend::parse_real(s, "script", -1e30, 1e30)); }
 
 // One script's run: the steps by name, each a method, and what they share (the failure count,
 // the line being run, the shader files the script edited, the marked RHI object count).

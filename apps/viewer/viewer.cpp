@@ -12,7 +12,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <stb/stb_image_write.h>
 
-#include "atomic_output.h"
+#include "hm/frontend/atomic_output.h"
 #include "hm/scene/animation.h"
 
 namespace hm::viewer {
@@ -23,9 +23,9 @@ using clock = std::chrono::steady_clock;
 void key_callback(GLFWwindow* w, int key, int scancode, int action, int mods);
 void scroll_callback(GLFWwindow* w, double dx, double dy);
 
-// Screenshots go through the same all-or-nothing writer as hm_render (frontend/atomic_output.h).
+// Screenshots go through the same all-or-nothing writer as hm_render (hm/frontend/atomic_output.h).
 void write_png(const std::filesystem::path& path, uint32_t w, uint32_t h, const void* rgba) {
-    apps::write_outputs({{path, apps::encode_png(static_cast<const uint8_t*>(rgba), w, h)}});
+    frontend::write_outputs({{path, frontend::encode_png(static_cast<const uint8_t*>(rgba), w, h)}});
 }
 
 bool is_shader_file(const std::filesystem::path& p) {
@@ -36,20 +36,20 @@ bool is_shader_file(const std::filesystem::path& p) {
 }  // namespace
 
 Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
-    apps::Options& o = opt_.common;
-    rest_ = apps::load_rest_scene(o);
+    frontend::Options& o = opt_.common;
+    rest_ = frontend::load_rest_scene(o);
     scene_ = rest_;
-    apps::pose_scene(scene_, o.animation, o.animation_time);
+    frontend::pose_scene(scene_, o.animation, o.animation_time);
     animation_ = o.animation;
     anim_time_ = o.animation_time;
     rest_.images.clear();  // the renderer keeps the textures; poses need geometry only
     rest_.environment.reset();
-    apps::print_scene_warnings(scene_, "hm_viewer");
+    frontend::print_scene_warnings(scene_, "hm_viewer");
     window_ = std::make_unique<Window>(o.backend, o.width, o.height, "Himalaya - " + scene_.name + " (" + rhi::to_string(o.backend) + ")");
     window_->set_vsync(opt_.vsync);
     glfwSetWindowUserPointer(window_->handle(), this);
 
-    rhi::DeviceDesc desc = apps::device_desc(o);
+    rhi::DeviceDesc desc = frontend::device_desc(o);
     if (o.backend == rhi::Backend::GL) desc.gl_context = rhi::GlContext::External;  // the window's context
     desc.window = window_->window_system();
     device_ = rhi::create_device(desc);
@@ -58,18 +58,18 @@ Viewer::Viewer(ViewerOptions opt) : opt_(std::move(opt)) {
                 info.context.c_str());
 
     renderer_ = std::make_unique<renderer::Renderer>(*device_);
-    settings_ = apps::render_settings(o);
-    renderer_->set_scene(scene_, apps::scene_options(o, settings_));
+    settings_ = frontend::render_settings(o);
+    renderer_->set_scene(scene_, frontend::scene_options(o, settings_));
     ui_pass_ = std::make_unique<renderer::ImguiPass>(*device_);
     renderer::parse_quality(o.quality, quality_);
     show_panel_ = !opt_.hide_panel;
 
     // The start view is exactly hm_render's for the same options, at whatever size the window has.
     auto initial = [this](float) {
-        apps::Options sized = opt_.common;
+        frontend::Options sized = opt_.common;
         sized.width = std::max(width_, 1u);
         sized.height = std::max(height_, 1u);
-        return apps::pick_camera(sized, scene_);
+        return frontend::pick_camera(sized, scene_);
     };
     camera_.set_initial(initial, scene_.bounds_min, scene_.bounds_max);
 
@@ -172,7 +172,7 @@ void Viewer::set_quality(renderer::Quality q) {
     renderer::apply_quality(settings_, q);
     // The prefilter settings are baked into the environment: re-bake (or load from the cache).
     if (!renderer::same_environment_bake(settings_.ibl, before)) {
-        renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+        renderer_->set_scene(scene_, frontend::scene_options(opt_.common, settings_));
         pose_dirty_ = true;  // scene_ holds the starting pose
     }
 }
@@ -316,9 +316,9 @@ void Viewer::set_animation(int index, double time) {
 }
 
 void Viewer::select_variant(const std::string& name) {
-    apps::Options o = opt_.common;
+    frontend::Options o = opt_.common;
     o.variant = name;
-    scene::Scene rest = apps::load_rest_scene(o);  // throws, naming the file's variants, for a name it lacks
+    scene::Scene rest = frontend::load_rest_scene(o);  // throws, naming the file's variants, for a name it lacks
     opt_.common.variant = name;
     rest_ = std::move(rest);
     const std::vector<scene::Camera> cameras = scene_.cameras;  // the pose's, as apply_pose left them
@@ -327,7 +327,7 @@ void Viewer::select_variant(const std::string& name) {
     rest_.images.clear();
     rest_.environment.reset();
     device_->wait_idle();
-    renderer_->set_scene(scene_, apps::scene_options(opt_.common, settings_));
+    renderer_->set_scene(scene_, frontend::scene_options(opt_.common, settings_));
     pose_dirty_ = true;
     status_line_ = "material variant: " + (name.empty() ? std::string("none") : name);
 }
@@ -336,7 +336,7 @@ void Viewer::apply_pose() {
     pose_dirty_ = false;
     if (rest_.animations.empty() && !scene::has_deformations(rest_)) return;  // static: nothing ever moves
     scene::Scene posed = rest_;
-    apps::pose_scene(posed, animation_, anim_time_);
+    frontend::pose_scene(posed, animation_, anim_time_);
     renderer_->update_pose(posed);
     scene_.cameras = posed.cameras;  // a glTF camera on an animated node follows it
     scene_.bounds_min = posed.bounds_min;

@@ -16,13 +16,13 @@
 #include "camera_controller.h"
 #include "hm/renderer/imgui_pass.h"
 #include "hm/renderer/renderer.h"
-#include "options.h"
+#include "hm/frontend/options.h"
 #include "window.h"
 
 namespace hm::viewer {
 
 struct ViewerOptions {
-    apps::Options common;              // the same scene / camera / size / env options as hm_render
+    frontend::Options common;          // the same scene / camera / size / env options as hm_render
     std::string script;                // run these steps, then exit with their status
     std::filesystem::path shader_dir;  // sources for hot reload
     bool watch_shaders = false;

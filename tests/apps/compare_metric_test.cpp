@@ -1,4 +1,4 @@
-// hm_compare's fidelity metric (frontend/image_compare.h, issue 33) against values computed by hand
+// hm_compare's fidelity metric (hm/frontend/image_compare.h, issue 33) against values computed by hand
 // from model-viewer's description: pixelmatch's YIQ delta, rmsDistanceRatio =
 // sqrt(sum(delta^2) / n) / 35215, dB = 10 log10 of it. The expected numbers below were worked out
 // from those formulas by hand with a calculator (a few lines of Python), not by the code under test.
@@ -7,14 +7,14 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "image_compare.h"
+#include "hm/frontend/image_compare.h"
 
 using namespace hm;
 
 namespace {
 
-apps::Image rgba8(uint32_t w, uint32_t h, std::initializer_list<uint8_t> rgb) {
-    apps::Image img{w, h, rhi::Format::RGBA8, {}};
+frontend::Image rgba8(uint32_t w, uint32_t h, std::initializer_list<uint8_t> rgb) {
+    frontend::Image img{w, h, rhi::Format::RGBA8, {}};
     auto it = rgb.begin();
     for (uint32_t k = 0; k < w * h; ++k) {
         for (int c = 0; c < 3; ++c) img.bytes.push_back(std::byte(*it++));
@@ -28,18 +28,18 @@ apps::Image rgba8(uint32_t w, uint32_t h, std::initializer_list<uint8_t> rgb) {
 TEST_CASE("hm_compare metric: the YIQ delta of black against white, red and a small step") {
     const uint8_t black[3] = {0, 0, 0}, white[3] = {255, 255, 255}, red[3] = {255, 0, 0}, blue[3] = {0, 0, 255};
     // White: Y = 255 (the Y weights sum to 1), I = Q = 0: 0.5053 x 255^2 = 32857.13.
-    CHECK(apps::yiq_delta(black, white) == Approx(32857.13).epsilon(1e-6));
+    CHECK(frontend::yiq_delta(black, white) == Approx(32857.13).epsilon(1e-6));
     // Red: Y = 76.2183, I = 151.9744, Q = 53.9249: 0.5053 Y^2 + 0.299 I^2 + 0.1957 Q^2 = 10410.25.
-    CHECK(apps::yiq_delta(black, red) == Approx(10410.25).epsilon(1e-5));
+    CHECK(frontend::yiq_delta(black, red) == Approx(10410.25).epsilon(1e-5));
     // Red against blue: dY = 47.0, dI = 234.0, dQ = -16.3: 17620.63.
-    CHECK(apps::yiq_delta(blue, red) == Approx(17620.63).epsilon(1e-5));
-    CHECK(apps::yiq_delta(red, red) == 0.0);
+    CHECK(frontend::yiq_delta(blue, red) == Approx(17620.63).epsilon(1e-5));
+    CHECK(frontend::yiq_delta(red, red) == 0.0);
 }
 
 TEST_CASE("hm_compare metric: dB over all and over model pixels, RMSE and the shares past 5 and 20 steps") {
     // Pixel 0 the same, pixel 1 black against white; only pixel 1 is the model.
-    const apps::Image a = rgba8(2, 1, {0, 0, 0, 0, 0, 0}), b = rgba8(2, 1, {0, 0, 0, 255, 255, 255});
-    const apps::Fidelity f = apps::fidelity(a, b, {false, true});
+    const frontend::Image a = rgba8(2, 1, {0, 0, 0, 0, 0, 0}), b = rgba8(2, 1, {0, 0, 0, 255, 255, 255});
+    const frontend::Fidelity f = frontend::fidelity(a, b, {false, true});
     // All: sqrt(32857.13^2 / 2) / 35215 = 0.65976 -> -1.806 dB; model: 32857.13 / 35215 -> -0.301 dB.
     CHECK(f.db_all == Approx(-1.8061).margin(1e-3));
     CHECK(f.db_model == Approx(-0.3010).margin(1e-3));
@@ -52,8 +52,8 @@ TEST_CASE("hm_compare metric: dB over all and over model pixels, RMSE and the sh
     // Red against black and a step of 6 in red, both model pixels: deltas 10410.25 and 5.7635;
     // sqrt((10410.25^2 + 5.7635^2) / 2) / 35215 -> -6.798 dB; RMSE sqrt((255^2 + 6^2) / 6) = 104.13;
     // one pixel past 20 steps, both past 5.
-    const apps::Image c = rgba8(2, 1, {255, 0, 0, 16, 10, 10}), d = rgba8(2, 1, {0, 0, 0, 10, 10, 10});
-    const apps::Fidelity g = apps::fidelity(c, d, {true, true});
+    const frontend::Image c = rgba8(2, 1, {255, 0, 0, 16, 10, 10}), d = rgba8(2, 1, {0, 0, 0, 10, 10, 10});
+    const frontend::Fidelity g = frontend::fidelity(c, d, {true, true});
     CHECK(g.db_model == Approx(-6.798).margin(1e-3));
     CHECK(g.db_all == Approx(g.db_model));
     CHECK(g.rmse_model == Approx(104.132).margin(1e-3));
@@ -62,12 +62,12 @@ TEST_CASE("hm_compare metric: dB over all and over model pixels, RMSE and the sh
 }
 
 TEST_CASE("hm_compare metric: identical images score minus infinity, no model pixel is not a number, bad shapes are refused") {
-    const apps::Image a = rgba8(2, 1, {1, 2, 3, 4, 5, 6});
-    const apps::Fidelity same = apps::fidelity(a, a, {true, true});
+    const frontend::Image a = rgba8(2, 1, {1, 2, 3, 4, 5, 6});
+    const frontend::Fidelity same = frontend::fidelity(a, a, {true, true});
     CHECK(std::isinf(same.db_model));
     CHECK(same.db_model < 0.0);
     CHECK(same.rmse_model == 0.0);
-    CHECK(std::isnan(apps::fidelity(a, a, {false, false}).db_model));
-    CHECK_THROWS_AS(apps::fidelity(a, a, {true}), std::invalid_argument);
-    CHECK_THROWS_AS(apps::fidelity(a, rgba8(1, 1, {0, 0, 0}), {true, true}), std::invalid_argument);
+    CHECK(std::isnan(frontend::fidelity(a, a, {false, false}).db_model));
+    CHECK_THROWS_AS(frontend::fidelity(a, a, {true}), std::invalid_argument);
+    CHECK_THROWS_AS(frontend::fidelity(a, rgba8(1, 1, {0, 0, 0}), {true, true}), std::invalid_argument);
 }

@@ -244,7 +244,7 @@ TEST_CASE("diffuse transmission: lit from behind E cos x colour x factor / pi, f
     const Image b = v.raster(both_sides(sheets(0.0f, false, kFromBehind, true)).scene, s, &fb);
     CHECK(test::pass_reason(fa, "forward").find("diffuse transmission") != std::string::npos);
     CHECK(test::pass_reason(fb, "forward").find("diffuse transmission") == std::string::npos);
-    const apps::Comparison c = apps::compare(a, b);
+    const frontend::Comparison c = frontend::compare(a, b);
     std::printf("[diffuse-transmission] factor 0 %s: %s\n", test::backend_under_test().name.c_str(), c.summary().c_str());
     CHECK(c.changed_pixels == 0);
 

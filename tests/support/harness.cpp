@@ -161,7 +161,7 @@ void write_failure_images(const std::string& test, const Image& reference, const
     const std::string dir = test_output_dir() + "/" + test;
     write_png(dir + "/reference.png", reference);
     write_png(dir + "/result.png", result);
-    write_png(dir + "/diff.png", apps::heat_map(reference, result));
+    write_png(dir + "/diff.png", frontend::heat_map(reference, result));
 }
 
 bool is_float_format(rhi::Format f) {

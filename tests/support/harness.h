@@ -18,7 +18,7 @@
 #include "files.h"
 #include "hm/rhi/device.h"
 #include "hm/rhi/shader_compiler.h"
-#include "image_compare.h"
+#include "hm/frontend/image_compare.h"
 
 namespace hm::test {
 
@@ -36,7 +36,7 @@ struct BackendConfig {
 // off when a channel differs by more than `channel` (unorm: absolute; float formats: relative
 // to max(1, |reference|)); at most `max_fraction` of the pixels may be off. A test that needs
 // more than the default names why (docs/testing.md lists them).
-using apps::ImageRule;  // frontend/image_compare.h: the one implementation hm_parity shares
+using frontend::ImageRule;  // hm/frontend/image_compare.h: the one implementation hm_parity shares
 
 // The whole demo scene at 160x96 .. 256x144 (measured 0.1 .. 1.6 % of the pixels past 5/255,
 // docs/testing.md): 25 spheres, a torus and a cut-out quad make silhouettes a large share of
@@ -95,7 +95,7 @@ SortedMessages sort_messages(std::vector<rhi::Message> messages, bool performanc
 // ("[note] ..." on stdout, visible with ctest -V) without failing on them.
 void require_no_messages(rhi::Device& device, const std::string& context, bool performance_fails = false);
 
-using apps::Image;
+using frontend::Image;
 
 Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip = 0, uint32_t layer = 0);
 
@@ -103,9 +103,9 @@ Image read_image(rhi::Device& device, const rhi::Texture& texture, uint32_t mip 
 // bad texel, channel and value. The one copy the numerics, screen-space and scene tests share.
 bool all_finite(const Image& img, std::string* where = nullptr);
 
-// compare(a, b, tolerance, relative): bit-exact unless tolerance > 0 (frontend/image_compare.h).
-using apps::compare;
-using apps::Comparison;
+// compare(a, b, tolerance, relative): bit-exact unless tolerance > 0 (hm/frontend/image_compare.h).
+using frontend::compare;
+using frontend::Comparison;
 
 // Half and float formats (depth included): compared relative to max(1, |reference|).
 bool is_float_format(rhi::Format format);

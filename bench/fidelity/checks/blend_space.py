@@ -6,7 +6,7 @@
 #   Himalaya's (linear) blend   srgb(a C_f + (1 - a) C_b)
 #   the viewer's (display) one  srgb((a C_f^(1/2.2) + (1 - a) C_b^(1/2.2))^2.2)
 # each scored against the viewer's image with model-viewer's YIQ dB over model pixels, as
-# hm_compare does (frontend/image_compare.cpp), and the first also against Himalaya's own image
+# hm_compare does (frontend/src/image_compare.cpp), and the first also against Himalaya's own image
 # (a check of the two-layer method). Himalaya takes the viewer's three choices (run.sh's last
 # variant). Usage: python3 blend_space.py HM_RENDER FIDELITY_OUT [env|sun]
 import json, os, shutil, subprocess, sys, tempfile

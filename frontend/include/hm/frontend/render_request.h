@@ -13,7 +13,7 @@
 #include "hm/renderer/settings.h"
 #include "hm/scene/scene.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 // What to load, and how the renderer uploads it.
 struct SceneRequest {
@@ -79,4 +79,4 @@ inline bool is_stress_scene(const std::string& name) { return name == "stress" |
 // naming --animation when it is out of range.
 void pose_scene(scene::Scene& s, int animation, double time);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -1,17 +1,17 @@
 // The request side of scene loading and camera choice (render_request.h).
-#include "render_request.h"
+#include "hm/frontend/render_request.h"
 
 #include <charconv>
 #include <filesystem>
 #include <stdexcept>
 
-#include "cli_parse.h"
+#include "hm/frontend/cli_parse.h"
 #include "hm/scene/animation.h"
 #include "hm/scene/builtin_scenes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 scene::Scene load_scene(const SceneRequest& req) {
     scene::Scene s = load_rest_scene(req);
@@ -101,4 +101,4 @@ renderer::CameraView pick_camera(const RenderRequest& r, const scene::Scene& s) 
     throw std::runtime_error("--camera '" + r.view.camera + "': no camera of that name in the scene");
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

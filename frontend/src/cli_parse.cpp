@@ -1,9 +1,9 @@
-#include "cli_parse.h"
+#include "hm/frontend/cli_parse.h"
 
 #include <sstream>
 #include <tuple>
 
-namespace hm::apps {
+namespace hm::frontend {
 namespace {
 
 // --help's layout: the option and its value from column 2, the help text from column 24 (on
@@ -121,4 +121,4 @@ int usage_error(const std::string& program, const UsageError& e) {
     return 2;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

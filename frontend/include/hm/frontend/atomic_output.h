@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "image_compare.h"
+#include "hm/frontend/image_compare.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 struct OutputFile {
     std::filesystem::path path;
@@ -33,4 +33,4 @@ std::vector<uint8_t> encode_exr(const float* rgba32f, uint32_t width, uint32_t h
 // nullopt when it cannot be read or decoded.
 std::optional<Image> load_png(const std::filesystem::path& path);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

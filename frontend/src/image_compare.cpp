@@ -1,4 +1,4 @@
-#include "image_compare.h"
+#include "hm/frontend/image_compare.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace hm::apps {
+namespace hm::frontend {
 
 uint32_t Image::channels() const {
     switch (format) {
@@ -178,4 +178,4 @@ Fidelity fidelity(const Image& a, const Image& b, const std::vector<bool>& model
     return f;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

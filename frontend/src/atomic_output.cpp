@@ -1,4 +1,4 @@
-#include "atomic_output.h"
+#include "hm/frontend/atomic_output.h"
 
 #include <cerrno>
 #include <cstdlib>
@@ -12,7 +12,7 @@
 #include <stb/stb_image_write.h>
 #include <tinyexr.h>
 
-namespace hm::apps {
+namespace hm::frontend {
 namespace fs = std::filesystem;
 namespace {
 
@@ -195,4 +195,4 @@ std::optional<Image> load_png(const fs::path& p) {
     return img;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "options.h"
+#include "hm/frontend/options.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 // Options fixed for a whole process (the device): a job that names one is refused.
 inline const std::vector<std::string> kProcessOptions = {"backend", "gl-context", "adapter", "validation", "help"};
@@ -224,4 +224,4 @@ std::string fnv1a64(const std::vector<uint8_t>& bytes);
 int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::path& manifest, const Options& process,
               const BatchOptions& batch = {});
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

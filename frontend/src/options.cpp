@@ -1,4 +1,4 @@
-#include "options.h"
+#include "hm/frontend/options.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -16,7 +16,7 @@
 #include "hm/scene/gltf.h"
 #include "hm/scene/image.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 namespace {
 
 // "R,G,B" or one value for all three; finite and non-negative.
@@ -328,4 +328,4 @@ std::vector<float> read_hdr_rgba(rhi::Device& device, const renderer::Renderer& 
     return rgba;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -1,8 +1,8 @@
-#include "device_options.h"
+#include "hm/frontend/device_options.h"
 
 #include <cstdio>
 
-namespace hm::apps {
+namespace hm::frontend {
 
 void print_device(const rhi::Device& device) {
     const auto& info = device.info();
@@ -15,4 +15,4 @@ std::string device_label(const rhi::Device& device) {
     return i.device_name + " / " + i.api_version + " / " + i.driver;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -6,15 +6,15 @@
 #include <string>
 #include <vector>
 
-#include "cli_parse.h"
-#include "device_options.h"
-#include "render_request.h"
+#include "hm/frontend/cli_parse.h"
+#include "hm/frontend/device_options.h"
+#include "hm/frontend/render_request.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
 #include "hm/scene/scene.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 // Where the GGX energy compensation applies (--multiscatter).
 enum class Multiscatter { Both, ImageOnly, Off };
@@ -101,4 +101,4 @@ uint64_t triangle_count(const scene::Scene& s);
 // not render) to stderr, each prefixed with `program`.
 void print_scene_warnings(const scene::Scene& s, const char* program);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

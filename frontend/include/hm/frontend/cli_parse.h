@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace hm::apps {
+namespace hm::frontend {
 
 struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -149,4 +149,4 @@ private:
 // is) and returns the exit status of bad arguments, 2.
 int usage_error(const std::string& program, const UsageError& e);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -11,7 +11,7 @@
 
 #include "hm/rhi/types.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 struct Image {
     uint32_t width = 0, height = 0;
@@ -68,4 +68,4 @@ struct Fidelity {
 // images that are not RGBA8 of one size, or a mask of another size.
 Fidelity fidelity(const Image& a, const Image& b, const std::vector<bool>& model);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

@@ -1,4 +1,4 @@
-#include "batch.h"
+#include "hm/frontend/batch.h"
 
 #include <algorithm>
 #include <charconv>
@@ -17,11 +17,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_output.h"
+#include "hm/frontend/atomic_output.h"
 #include "hm/rhi/pipeline_cache.h"
 #include "hm/scene/image.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -610,4 +610,4 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
     return failed == 0 ? 0 : 1;
 }
 
-}  // namespace hm::apps
+}  // namespace hm::frontend

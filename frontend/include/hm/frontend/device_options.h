@@ -8,7 +8,7 @@
 
 #include "hm/rhi/device.h"
 
-namespace hm::apps {
+namespace hm::frontend {
 
 // The backends.def entries marked for programs, in its order (a backend this build lacks says so
 // when the device is made).
@@ -34,4 +34,4 @@ void print_device(const rhi::Device& device);
 // "NAME / API VERSION / DRIVER": the device column of the benchmarks' tables.
 std::string device_label(const rhi::Device& device);
 
-}  // namespace hm::apps
+}  // namespace hm::frontend
