@@ -50,6 +50,7 @@
 #include "atomic_output.h"
 #include "cli_parse.h"
 #include "options.h"
+#include "render_request.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -68,13 +69,18 @@ struct Options {
     std::string out = "bench/results/sweep";
     uint32_t truth_max_spp = 1024;  // per half
     double truth_seconds = 600.0;   // tracing budget for the truth
-    // demo, or demo-lights (point and spot lights only: adds the punctual shadow knobs).
+    // demo, demo-lights (point and spot lights only: adds the punctual shadow knobs), or
+    // stress[:INSTANCES[:TRIANGLES]] (spheres on a grid, no ground: issue 35's second scene).
     std::string scene = "demo";
     // Issue 35: the components against their own truths, and where their error lies.
     bool components_only = false;  // skip the knob series: the presets' components (and full image) only
     uint32_t component_spp = 64;   // per half of each component's truth
-    std::string truth_cache;       // a folder for traced truths, reused by a later run of the same key
-    std::string maps;              // a folder for per-component error maps (PNG) of the presets
+    // Per component (its --maps name: shadow-visibility, ambient-occlusion, image-light): its own
+    // sample count in place of component_spp, and the components measured (empty: all).
+    std::map<std::string, uint32_t> component_spp_for;
+    std::vector<std::string> components;
+    std::string truth_cache;  // a folder for traced truths, reused by a later run of the same key
+    std::string maps;         // a folder for per-component error maps (PNG) of the presets
     std::vector<std::string> presets{"low", "medium", "high", "reference"};
     std::string shader_dir;  // recompile the pass shaders from here (hot reload): old against new in one binary
 };
@@ -111,6 +117,7 @@ struct Truth {
 struct Component {
     std::string preset, what;
     double rmse = 0, noise = 0, raster_ms = 0, truth_ms = 0;
+    uint32_t spp = 0;     // per half of its truth
     double fraction = 0;  // of the pixels: those with geometry (the sky is left out)
     // rmse and noise are against the truth through pixel centres (where the raster samples);
     // rmse_box against the box-filtered truth (the table before issue 35: aliasing included).
@@ -135,7 +142,9 @@ public:
         device_ = rhi::create_device(o.device);
         device_name_ = apps::device_label(*device_);
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
-        scene_ = o.scene == "demo-lights" ? scene::make_punctual_demo_scene() : scene::make_demo_scene();
+        apps::SceneRequest req;
+        req.source = o.scene;
+        scene_ = apps::load_scene(req);
         scene_.environment = scene::make_synthetic_sky();
     }
     // --shader-dir: the renderer loads a shader when a pass first needs it, and hot reload
@@ -418,16 +427,22 @@ std::vector<Component> measure_components(Sweep& sweep, const Options& o) {
              {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
               std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
               std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
+            std::string stem = what;
+            std::replace(stem.begin(), stem.end(), ' ', '-');
+            if (!o.components.empty() && std::find(o.components.begin(), o.components.end(), stem) == o.components.end()) continue;
+            const auto spp_for = o.component_spp_for.find(stem);
+            const uint32_t spp = spp_for != o.component_spp_for.end() ? spp_for->second : o.component_spp;
             Component c;
             c.preset = renderer::to_string(q);
             c.what = what;
+            c.spp = spp;
             double gpu = 0;
             // The truth at pixel centres (where the raster samples: the approximation's error), and
             // box-filtered (what the display shows: that error plus the raster's aliasing).
-            const auto ta = cached_trace(sweep, o, view, rs, 0, o.component_spp, gpu, renderer::PixelFilter::Centre);
-            const auto tb = cached_trace(sweep, o, view, rs, 1, o.component_spp, gpu, renderer::PixelFilter::Centre);
-            const auto ba = cached_trace(sweep, o, view, rs, 0, o.component_spp, gpu);
-            const auto bb = cached_trace(sweep, o, view, rs, 1, o.component_spp, gpu);
+            const auto ta = cached_trace(sweep, o, view, rs, 0, spp, gpu, renderer::PixelFilter::Centre);
+            const auto tb = cached_trace(sweep, o, view, rs, 1, spp, gpu, renderer::PixelFilter::Centre);
+            const auto ba = cached_trace(sweep, o, view, rs, 0, spp, gpu);
+            const auto bb = cached_trace(sweep, o, view, rs, 1, spp, gpu);
             Config cfg;
             cfg.rs = rs;
             cfg.rs.debug_mode = mode;
@@ -484,11 +499,7 @@ std::vector<Component> measure_components(Sweep& sweep, const Options& o) {
                 what, c.preset.c_str(), c.rmse, c.noise, c.rmse_box, c.rmse_ss, 100.0 * c.edge_fraction, 100.0 * c.edge_share,
                 c.bias_interior);
             std::fflush(stdout);
-            if (!o.maps.empty()) {
-                std::string stem = c.preset + "-" + what;
-                std::replace(stem.begin(), stem.end(), ' ', '-');
-                write_maps(o, stem, view == renderer::ReferenceView::IblOneBounce, truth, img);
-            }
+            if (!o.maps.empty()) write_maps(o, c.preset + "-" + stem, view == renderer::ReferenceView::IblOneBounce, truth, img);
             components.push_back(c);
         }
     }
@@ -569,18 +580,53 @@ void add_options(apps::CommandLine& cl, Options& o) {
         .integer("--truth-spp", "N", "most path-traced samples per pixel per half of the truth (default 1024)", o.truth_max_spp, 2u,
                  1u << 24)
         .real("--truth-seconds", "S", "tracing budget of the truth (default 600)", o.truth_seconds, 0.0, 1e9, true)
-        .custom("--scene", "demo|demo-lights",
-                "the demo scene (default), or it lit only by point and spot lights\n(adds the punctual_shadow_resolution and "
-                "_budget knobs)",
+        .custom("--scene", "demo|demo-lights|stress[:N[:T]]",
+                "the demo scene (default), it lit only by point and spot lights\n(adds the punctual_shadow_resolution and "
+                "_budget knobs), or N spheres of T triangles\non a grid without ground (default 1000 x 1000)",
                 [&o](const std::string& n, const std::string& v) {
-                    if (v != "demo" && v != "demo-lights") throw apps::UsageError(n + ": expected demo or demo-lights, got '" + v + "'");
+                    if (v != "demo" && v != "demo-lights" && !apps::is_stress_scene(v))
+                        throw apps::UsageError(n + ": expected demo, demo-lights or stress[:N[:T]], got '" + v + "'");
                     o.scene = v;
                 })
         .flag("--components-only",
               "only the presets' components against their own truths and the presets'\nwhole image against "
               "the truth (--truth-spp per half), with their attribution (issue 35)",
               o.components_only)
-        .integer("--component-spp", "N", "samples per pixel per half of each component's truth (default 64)", o.component_spp, 1u, 1u << 20)
+        .custom(
+            "--component-spp", "N|NAME=N,...",
+            "samples per pixel per half of each component's truth (default 64); NAME=N\n(shadow-visibility, "
+            "ambient-occlusion, image-light) sets one component's",
+            [&o](const std::string& n, const std::string& v) {
+                std::stringstream ss(v);
+                for (std::string item; std::getline(ss, item, ',');) {
+                    const auto eq = item.find('=');
+                    const std::string name = eq == std::string::npos ? "" : item.substr(0, eq);
+                    if (!name.empty() && name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
+                        throw apps::UsageError(n + ": unknown component '" + name +
+                                               "' (shadow-visibility, ambient-occlusion or image-light)");
+                    const std::string num = eq == std::string::npos ? item : item.substr(eq + 1);
+                    char* end = nullptr;
+                    const unsigned long spp = std::strtoul(num.c_str(), &end, 10);
+                    if (num.empty() || *end != '\0' || spp < 1 || spp > (1u << 20))
+                        throw apps::UsageError(n + ": expected a sample count in 1.." + std::to_string(1u << 20) + ", got '" + num + "'");
+                    if (name.empty())
+                        o.component_spp = uint32_t(spp);
+                    else
+                        o.component_spp_for[name] = uint32_t(spp);
+                }
+            })
+        .custom("--components", "LIST",
+                "comma-separated components to measure (default all: shadow-visibility,\nambient-occlusion,image-light); "
+                "given, --components-only skips the whole image",
+                [&o](const std::string& n, const std::string& v) {
+                    o.components.clear();
+                    std::stringstream ss(v);
+                    for (std::string item; std::getline(ss, item, ',');) {
+                        if (item != "shadow-visibility" && item != "ambient-occlusion" && item != "image-light")
+                            throw apps::UsageError(n + ": unknown component '" + item + "'");
+                        o.components.push_back(item);
+                    }
+                })
         .text("--truth-cache", "DIR", "keep traced truths in DIR and reuse them (delete it when the tracer changes)", o.truth_cache)
         .text("--maps", "DIR", "write each preset's per-component truth, raster and error maps (PNG) into DIR", o.maps)
         .custom("--component-presets", "LIST", "comma-separated presets for the components (default low,medium,high,reference)",
@@ -604,20 +650,19 @@ std::string fmt(double v, const char* f = "%.3f") {
 }
 
 // The components table of PREFIX.md and PREFIX-components.md.
-void write_components_table(std::ostream& f, const Options& o, const std::vector<Component>& components) {
+void write_components_table(std::ostream& f, const Options& /*o*/, const std::vector<Component>& components) {
     f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
          "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of "
-         "visibility in [0, 1], or for the image light of linear radiance; truth: 2 x "
-      << o.component_spp
-      << " samples per pixel through each pixel's centre, where the raster samples (`RMSE`: the approximation's error; "
+         "visibility in [0, 1], or for the image light of linear radiance; truth: 2 x `spp` samples per pixel "
+         "through each pixel's centre, where the raster samples (`RMSE`: the approximation's error; "
          "its noise measured the same way). `box`: against the box-filtered truth (each pixel's area, as the display shows it: "
          "the approximation's error plus the raster's aliasing), the raster at 1x and at 2x2 supersampling. `edges` = pixels "
          "whose four supersampled raster values span more than "
       << kEdgeSpan
       << " (share of the pixels / share of the squared error); `bias` = mean signed error (raster - truth) off the edges "
          "(positive: the raster too bright, too little occlusion).\n\n"
-         "| preset | component | raster (debug mode) | truth | RMSE | truth noise | box 1x | box ss2x | edges: pixels / error | bias |\n"
-         "|---|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+         "| preset | component | raster (debug mode) | truth | spp | RMSE | truth noise | box 1x | box ss2x | edges: pixels / error | bias "
+         "|\n|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& c : components)
         f << "| " << c.preset << " | " << c.what << " | "
           << (c.what == std::string("ambient occlusion") ? "GTAO (`ao`)"
@@ -627,7 +672,7 @@ void write_components_table(std::ostream& f, const Options& o, const std::vector
           << (c.what == std::string("ambient occlusion") ? "cosine-weighted visibility within the preset's AO radius"
               : c.what == std::string("image light")     ? "the environment through the BRDF once, no visibility (`ibl-one-bounce`)"
                                                          : "a shadow ray to the light")
-          << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " | " << fmt(c.rmse_box, "%.5f") << " | "
+          << " | " << c.spp << " | " << fmt(c.rmse, "%.5f") << " | " << fmt(c.noise, "%.5f") << " | " << fmt(c.rmse_box, "%.5f") << " | "
           << fmt(c.rmse_ss, "%.5f") << " | " << fmt(100.0 * c.edge_fraction, "%.1f") << "% / " << fmt(100.0 * c.edge_share, "%.1f")
           << "% | " << fmt(c.bias_interior, "%+.4f") << " |\n";
 }
@@ -641,17 +686,23 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
     };
     std::vector<Row> rows;
     const uint32_t spp = std::min(o.truth_max_spp, 4096u);
+    // --components: those components alone, without the whole image (its truth is the dearest).
+    const bool whole = o.components.empty();
     double gpu = 0;
     renderer::RenderSettings rs;
     renderer::apply_quality(rs, renderer::Quality::Reference);
-    const auto a = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 0, spp, gpu);
-    const auto b = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 1, spp, gpu);
-    sweep.release_trace();
+    std::vector<float> a, b;
+    if (whole) {
+        a = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 0, spp, gpu);
+        b = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 1, spp, gpu);
+        sweep.release_trace();
+    }
     std::vector<float> truth(a.size());
     for (size_t i = 0; i < a.size(); ++i) truth[i] = 0.5f * (a[i] + b[i]);
     Result noise;
-    compare(a, b, exposure, noise);
+    if (whole) compare(a, b, exposure, noise);
     for (const auto& name : o.presets) {
+        if (!whole) break;
         Config c;
         renderer::Quality q;
         if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
@@ -668,10 +719,15 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
     const auto components = measure_components(sweep, o);
     std::ofstream f(o.out + "-components.md");
     f << "# hm_sweep --components-only: the presets against the truth, by component\n\n";
-    f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), " << o.w << "x" << o.h << ", median of " << o.frames
-      << " frames after 1 warm-up. Whole-image truth: 2 x " << spp << " samples per pixel, display noise (halves' RMSE / 2) "
-      << fmt(noise.rmse / 2.0, "%.5f") << ".\n\n| preset | total ms | display RMSE vs truth |\n|---|---:|---:|\n";
-    for (const auto& r : rows) f << "| " << r.name << " | " << fmt(r.ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " |\n";
+    f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), scene `" << o.scene << "`, " << o.w << "x" << o.h
+      << ", median of " << o.frames << " frames after 1 warm-up.";
+    if (whole) {
+        f << " Whole-image truth: 2 x " << spp << " samples per pixel, display noise (halves' RMSE / 2) " << fmt(noise.rmse / 2.0, "%.5f")
+          << ".\n\n| preset | total ms | display RMSE vs truth |\n|---|---:|---:|\n";
+        for (const auto& r : rows) f << "| " << r.name << " | " << fmt(r.ms, "%.2f") << " | " << fmt(r.rmse, "%.5f") << " |\n";
+    } else {
+        f << " Components named by `--components` only (no whole image).\n";
+    }
     write_components_table(f, o, components);
     std::printf("wrote %s-components.md\n", o.out.c_str());
     return 0;
