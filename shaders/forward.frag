@@ -60,10 +60,16 @@ uint view_cascade() {
     return hm_select_cascade(view_depth, global.cascade_splits, uint(global.shadow_params.w));
 }
 
-float shadow_factor(vec3 Ng, vec3 L, uint cascade) {
-    float offset = hm_shadow_normal_offset(hm_dot(Ng, L), global.cascade_texel_world[cascade], global.shadow_params.x, int(global.shadow_params.y));
-    vec3 coord = hm_shadow_coord(global.cascade_view_projection[cascade], v_world, Ng, offset);
-    return hm_pcf(coord, float(cascade), int(global.shadow_params.y), global.shadow_params.z);
+// dpdx, dpdy: the receiver's position derivatives across the pixel (taken first in main, in
+// uniform control flow): the pixel's footprint in the map.
+float shadow_factor(vec3 Ng, vec3 L, uint cascade, vec3 dpdx, vec3 dpdy) {
+    const mat4 vp = global.cascade_view_projection[cascade];
+    float offset = hm_shadow_normal_offset(hm_dot(Ng, L), global.cascade_texel_world[cascade], global.shadow_params.x, 0);
+    vec3 coord = hm_shadow_coord(vp, v_world, Ng, offset);
+    // The pixel's extent in the map per axis (uv): the parallelogram of its two screen steps.
+    precise vec2 footprint = 0.5 * (abs(hm_mul(vp, vec4(dpdx, 0.0)).xy) + abs(hm_mul(vp, vec4(dpdy, 0.0)).xy));
+    return hm_pcf_plane(coord, float(cascade), int(global.shadow_params.y), global.shadow_params.z, hm_shadow_receiver_slope(vp, Ng),
+                        footprint);
 }
 
 // Visibility of a punctual light from its layer of the punctual shadow map (spot: its own
@@ -189,6 +195,9 @@ vec3 hm_image_f0(vec3 f0, bool rough_fresnel, float roughness, float grazing5) {
 }
 
 void main() {
+    // Before any discard or storage read (uniform control flow): the shadow filter's footprint
+    // and the face's own normal.
+    const vec3 dpdx = dFdx(v_world), dpdy = dFdy(v_world);
     HmUvInputs uvs = hm_uv_inputs(v_uv, v_uv1);  // before any storage-buffer read (bindings.glsl)
     GPUMaterialData m = materials[v_material];
     vec4 base = hm_sample(base_color_tex, hm_material_uv(v_material, TEX_BASE_COLOR, uvs)) * m.base_color_factor * v_color;
@@ -302,11 +311,20 @@ void main() {
     if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
 #endif
     float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
+    // The face's own normal (the plane of the position derivatives), on Ng's side: a face turned
+    // away from the shadow light is in its mesh's shadow even where the interpolated normal still
+    // faces the light (a tessellated sphere's terminator), as in the path tracer (its face normal
+    // test). Where the derivatives are not trustworthy (float spacing far from the origin: more
+    // than 60 degrees from Ng) Ng stands in.
+    vec3 Nf = hm_normalize(hm_cross(dpdx, dpdy));
+    if (hm_dot(Nf, Ng) < 0.0) Nf = -Nf;
+    if (hm_dot(Nf, Ng) < 0.5) Nf = Ng;
     for (uint i = 0u; i < global.light_count; ++i) {
         GPUDirectionalLight light = global.lights[i];
         vec3 L = -hm_normalize(light.direction_intensity.xyz);
         float NdotL = hm_dot(N, L);
-        if (i == global.shadow_light) shadow_visibility = hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
+        const bool face_away = hm_dot(Nf, L) <= 0.0;
+        if (i == global.shadow_light) shadow_visibility = !face_away && hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
         if (NdotL <= 0.0 && !back_lit) continue;
         float visibility = 1.0;
 #ifdef HM_MATERIAL_EXT
@@ -320,7 +338,7 @@ void main() {
         const vec3 Ns = Ng;
 #endif
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
-            visibility = shadow_factor(Ns, L, cascade);
+            visibility = face_away && !behind ? 0.0 : shadow_factor(Ns, L, cascade, dpdx, dpdy);
         }
         if (screen_space && !behind && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u && i == global.shadow_light)
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;

@@ -1,5 +1,7 @@
 // Cascaded shadow-map lookup: cascade chosen by view depth, receiver pushed along its normal
-// (normal offset, in shadow-map texels) to avoid acne, PCF over a (2r+1)^2 texel box.
+// (normal offset, in shadow-map texels) to avoid acne, PCF over a (2r+1)^2 texel box. The
+// cascades' PCF (hm_pcf_plane) compares each tap against the receiver's plane there and spans
+// at most the pixel's footprint; the punctual maps use hm_pcf's box.
 // Shadow maps are reverse-Z like the camera: larger depth = nearer the light; the sampler
 // compares GREATER_OR_EQUAL (lit when the receiver is at least as near as the occluder).
 #ifndef HM_SHADOW_GLSL
@@ -20,6 +22,8 @@ uint hm_select_cascade(float view_depth, vec4 splits, uint count) {
 // reaches points of the same plane up to tan(theta) (radius + 1) texels nearer. So the offset
 // needs sin(theta) (radius + 1) texels, plus a constant margin (`texels`) for depth
 // quantisation and position error. theta is the angle between the normal and the light.
+// hm_pcf_plane's taps follow the receiver's plane, so only the bilinear 2x2 of one tap is left
+// to cover: it passes radius 0.
 float hm_shadow_normal_offset(float NdotL, float texel_world, float texels, int radius) {
     precise float sin_theta = sqrt(max(1.0 - NdotL * NdotL, 0.0));
     precise float t = fma(float(radius + 1), sin_theta, texels);
@@ -40,6 +44,40 @@ float hm_pcf(vec3 coord, float layer, int radius, float texel) {
     for (int y = -radius; y <= radius; ++y)
         for (int x = -radius; x <= radius; ++x)
             sum += texture(shadow_map, vec4(fma(vec2(x, y), vec2(texel), coord.xy), layer, coord.z));
+    float taps = float((2 * radius + 1) * (2 * radius + 1));
+    return sum / taps;
+}
+
+// Receiver-plane depth slope (issue 35): d(depth)/d(uv) of the plane through the receiver with
+// normal N, in an orthographic (affine) light space such as a cascade's. There the plane's
+// normal is A^-T N, parallel to cross(A t1, A t2) for two tangents t1, t2 of N (A: light_vp's
+// linear part); uv = ndc / 2 + 1/2. A receiver seen edge-on by the light (n.z = 0) gets 0.
+vec2 hm_shadow_receiver_slope(mat4 light_vp, vec3 N) {
+    vec3 h = abs(N.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 t1 = hm_cross(N, h);
+    vec3 t2 = hm_cross(N, t1);
+    vec3 n = hm_cross(hm_mul(light_vp, vec4(t1, 0.0)).xyz, hm_mul(light_vp, vec4(t2, 0.0)).xyz);
+    if (n.z == 0.0) return vec2(0.0);
+    precise vec2 g = (-2.0 * n.xy) / n.z;
+    return g;
+}
+
+// PCF of a delta light's shadow (issue 35): each of the (2r+1)^2 taps compares against the
+// receiver's plane at that tap (`slope`: hm_shadow_receiver_slope), so a wide kernel needs no
+// normal offset beyond one bilinear cell; and the taps are spaced by at most one texel and by
+// at most the pixel's footprint in the map (`footprint`, uv, per axis) over the taps, so the
+// kernel filters what the pixel covers and does not blur the hard edge beyond it.
+float hm_pcf_plane(vec3 coord, float layer, int radius, float texel, vec2 slope, vec2 footprint) {
+    if (any(lessThan(coord.xy, vec2(0.0))) || any(greaterThan(coord.xy, vec2(1.0))) || coord.z <= 0.0 || coord.z > 1.0)
+        return 1.0;  // outside the cascade: lit
+    precise vec2 step_uv = min(vec2(texel), footprint / float(2 * radius + 1));
+    precise vec2 dz = slope * step_uv;
+    float sum = 0.0;
+    for (int y = -radius; y <= radius; ++y)
+        for (int x = -radius; x <= radius; ++x) {
+            precise float z = fma(float(x), dz.x, fma(float(y), dz.y, coord.z));
+            sum += texture(shadow_map, vec4(fma(vec2(x, y), step_uv, coord.xy), layer, z));
+        }
     float taps = float((2 * radius + 1) * (2 * radius + 1));
     return sum / taps;
 }

@@ -543,10 +543,12 @@ constexpr double kAoBound = 0.04;
 
 // The shadow light's visibility (shadow maps + PCF + contact shadows, debug mode
 // shadow-visibility) against one shadow ray per pixel centre on sphere_on_plane at 64x48, RMSE over
-// the pixels with geometry. Measured 2026-12-24: 0.0520 on lavapipe and llvmpipe, 0.0521 on
-// SwiftShader; before issue 35's receiver-slope bias in the contact shadows (the sphere's steep rim
-// shadowed itself one pixel over) 0.0936 on lavapipe; contact shadows alone 0.208: bound 0.07.
-constexpr double kVisibilityBound = 0.07;
+// the pixels with geometry. Measured 2026-12-24 on lavapipe: 0.0447 with the receiver-plane PCF
+// (taps against the receiver's plane, a kernel within the pixel's footprint, the face's own normal
+// for "faces away"); 0.0520 before it (0.0521 on SwiftShader); 0.0936 before issue 35's
+// receiver-slope bias in the contact shadows (the sphere's steep rim shadowed itself one pixel
+// over); contact shadows alone 0.206: bound 0.048.
+constexpr double kVisibilityBound = 0.048;
 
 double rmse_over_geometry(const Image& raster_img, const Image& truth) {
     double se = 0.0;
