@@ -47,10 +47,10 @@
 #include <vector>
 #include <tuple>
 
-#include "atomic_output.h"
-#include "cli_parse.h"
-#include "options.h"
-#include "render_request.h"
+#include "hm/frontend/atomic_output.h"
+#include "hm/frontend/cli_parse.h"
+#include "hm/frontend/options.h"
+#include "hm/frontend/render_request.h"
 
 #include "hm/renderer/renderer.h"
 #include "hm/rhi/device.h"
@@ -140,11 +140,11 @@ class Sweep {
 public:
     Sweep(const Options& o) : o_(o) {
         device_ = rhi::create_device(o.device);
-        device_name_ = apps::device_label(*device_);
+        device_name_ = frontend::device_label(*device_);
         renderer_ = std::make_unique<renderer::Renderer>(*device_);
-        apps::SceneRequest req;
+        frontend::SceneRequest req;
         req.source = o.scene;
-        scene_ = apps::load_scene(req);
+        scene_ = frontend::load_scene(req);
         scene_.environment = scene::make_synthetic_sky();
     }
     // --shader-dir: the renderer loads a shader when a pass first needs it, and hot reload
@@ -256,7 +256,7 @@ private:
 
     // The HDR buffer (RGBA16F raster, RGBA32F reference) as RGB floats, box-downsampled by `scale`.
     std::vector<float> read_hdr(uint32_t scale) {
-        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const std::vector<float> rgba = frontend::read_hdr_rgba(*device_, *renderer_);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
         if (renderer_->hdr()->width() != W || renderer_->hdr()->height() != H) throw std::runtime_error("unexpected HDR size");
         std::vector<float> out(size_t(o_.w) * o_.h * 3, 0.0f);
@@ -272,7 +272,7 @@ private:
 
     // The HDR buffer at `scale` x the output size, RGB, not downsampled.
     std::vector<float> read_hdr_full(uint32_t scale) {
-        const std::vector<float> rgba = apps::read_hdr_rgba(*device_, *renderer_);
+        const std::vector<float> rgba = frontend::read_hdr_rgba(*device_, *renderer_);
         const size_t n = size_t(o_.w) * scale * o_.h * scale;
         if (rgba.size() != n * 4) throw std::runtime_error("unexpected HDR size");
         std::vector<float> out(n * 3);
@@ -380,7 +380,7 @@ std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::Refere
 constexpr float kEdgeSpan = 0.25f;
 
 void write_png_file(const std::filesystem::path& path, const std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
-    const auto bytes = apps::encode_png(rgba.data(), w, h);
+    const auto bytes = frontend::encode_png(rgba.data(), w, h);
     std::ofstream f(path, std::ios::binary);
     f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     if (!f) throw std::runtime_error(path.string() + ": could not write the map");
@@ -570,9 +570,9 @@ Config reference_config() {
     return c;
 }
 
-void add_options(apps::CommandLine& cl, Options& o) {
-    cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, apps::kBackendChoices)
-        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, apps::kGlContextChoices)
+void add_options(frontend::CommandLine& cl, Options& o) {
+    cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, frontend::kBackendChoices)
+        .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, frontend::kGlContextChoices)
         .text("--adapter", "TEXT", "GPU / EGL device name substring", o.device.adapter)
         .size("--size", "output size (default 320x180; the reference renders at 2x and is box-downsampled)", o.w, o.h)
         .integer("--frames", "N", "timed frames per configuration after 1 warm-up frame (default 3)", o.frames, 1u, 100000u)
@@ -584,37 +584,37 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 "the demo scene (default), it lit only by point and spot lights\n(adds the punctual_shadow_resolution and "
                 "_budget knobs), or N spheres of T triangles\non a grid without ground (default 1000 x 1000)",
                 [&o](const std::string& n, const std::string& v) {
-                    if (v != "demo" && v != "demo-lights" && !apps::is_stress_scene(v))
-                        throw apps::UsageError(n + ": expected demo, demo-lights or stress[:N[:T]], got '" + v + "'");
+                    if (v != "demo" && v != "demo-lights" && !frontend::is_stress_scene(v))
+                        throw frontend::UsageError(n + ": expected demo, demo-lights or stress[:N[:T]], got '" + v + "'");
                     o.scene = v;
                 })
         .flag("--components-only",
               "only the presets' components against their own truths and the presets'\nwhole image against "
               "the truth (--truth-spp per half), with their attribution (issue 35)",
               o.components_only)
-        .custom(
-            "--component-spp", "N|NAME=N,...",
-            "samples per pixel per half of each component's truth (default 64); NAME=N\n(shadow-visibility, "
-            "ambient-occlusion, image-light) sets one component's",
-            [&o](const std::string& n, const std::string& v) {
-                std::stringstream ss(v);
-                for (std::string item; std::getline(ss, item, ',');) {
-                    const auto eq = item.find('=');
-                    const std::string name = eq == std::string::npos ? "" : item.substr(0, eq);
-                    if (!name.empty() && name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
-                        throw apps::UsageError(n + ": unknown component '" + name +
-                                               "' (shadow-visibility, ambient-occlusion or image-light)");
-                    const std::string num = eq == std::string::npos ? item : item.substr(eq + 1);
-                    char* end = nullptr;
-                    const unsigned long spp = std::strtoul(num.c_str(), &end, 10);
-                    if (num.empty() || *end != '\0' || spp < 1 || spp > (1u << 20))
-                        throw apps::UsageError(n + ": expected a sample count in 1.." + std::to_string(1u << 20) + ", got '" + num + "'");
-                    if (name.empty())
-                        o.component_spp = uint32_t(spp);
-                    else
-                        o.component_spp_for[name] = uint32_t(spp);
-                }
-            })
+        .custom("--component-spp", "N|NAME=N,...",
+                "samples per pixel per half of each component's truth (default 64); NAME=N\n(shadow-visibility, "
+                "ambient-occlusion, image-light) sets one component's",
+                [&o](const std::string& n, const std::string& v) {
+                    std::stringstream ss(v);
+                    for (std::string item; std::getline(ss, item, ',');) {
+                        const auto eq = item.find('=');
+                        const std::string name = eq == std::string::npos ? "" : item.substr(0, eq);
+                        if (!name.empty() && name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
+                            throw frontend::UsageError(n + ": unknown component '" + name +
+                                                       "' (shadow-visibility, ambient-occlusion or image-light)");
+                        const std::string num = eq == std::string::npos ? item : item.substr(eq + 1);
+                        char* end = nullptr;
+                        const unsigned long spp = std::strtoul(num.c_str(), &end, 10);
+                        if (num.empty() || *end != '\0' || spp < 1 || spp > (1u << 20))
+                            throw frontend::UsageError(n + ": expected a sample count in 1.." + std::to_string(1u << 20) + ", got '" + num +
+                                                       "'");
+                        if (name.empty())
+                            o.component_spp = uint32_t(spp);
+                        else
+                            o.component_spp_for[name] = uint32_t(spp);
+                    }
+                })
         .custom("--components", "LIST",
                 "comma-separated components to measure (default all: shadow-visibility,\nambient-occlusion,image-light); "
                 "given, --components-only skips the whole image",
@@ -623,7 +623,7 @@ void add_options(apps::CommandLine& cl, Options& o) {
                     std::stringstream ss(v);
                     for (std::string item; std::getline(ss, item, ',');) {
                         if (item != "shadow-visibility" && item != "ambient-occlusion" && item != "image-light")
-                            throw apps::UsageError(n + ": unknown component '" + item + "'");
+                            throw frontend::UsageError(n + ": unknown component '" + item + "'");
                         o.components.push_back(item);
                     }
                 })
@@ -737,9 +737,9 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
 
 int main(int argc, char** argv) {
     Options o;
-    apps::CommandLine cl("hm_sweep",
-                         "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
-                         "its path-traced truth; see bench/README.md.");
+    frontend::CommandLine cl("hm_sweep",
+                             "Accuracy against time, per quality knob (issue 6): the demo scene per configuration against\n"
+                             "its path-traced truth; see bench/README.md.");
     add_options(cl, o);
     if (const auto status = cl.parse_for_main(argc, argv, o.help)) return *status;
     const std::string backend = rhi::to_string(o.device.backend);

@@ -233,7 +233,11 @@ set(hm_swiftshader_long_cases
     "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
     "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace"
     "animation pointers: an animated KHR_texture_transform equals the static transform at a sample time, raster and traced"
-    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)")
+    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)"
+    # 34-42 s each on SwiftShader in the clean-clone run of d1d9362 (the suite's three longest cases there).
+    "path tracer: a thin-walled transmissive slab passes t x base colour x (1 - F) of the emitter behind it"
+    "path tracer: a volume slab attenuates by exp(-sigma d / cos theta_t) with sigma = -ln(colour) / distance"
+    "path tracer: a dispersive volume slab at 60 degrees gives each channel the path length of its own IOR")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
@@ -336,7 +340,7 @@ add_executable(hm_settings_tests renderer/settings_test.cpp renderer/bvh_test.cp
 target_link_libraries(hm_settings_tests PRIVATE hm_catch_main hm_renderer Catch2::Catch2)
 hm_add_catch_tests(hm_settings_tests)
 
-# hm_compare's fidelity metric (frontend/image_compare.h) against hand-computed values: no device.
+# hm_compare's fidelity metric (hm/frontend/image_compare.h) against hand-computed values: no device.
 add_executable(hm_compare_metric_tests apps/compare_metric_test.cpp)
 target_link_libraries(hm_compare_metric_tests PRIVATE hm_catch_main hm_image_compare Catch2::Catch2)
 hm_add_catch_tests(hm_compare_metric_tests)
