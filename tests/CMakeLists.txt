@@ -233,7 +233,9 @@ set(hm_swiftshader_long_cases
     "path tracer: a non-absorbing KHR_materials_volume_scatter slab (multi-scatter albedo 1) returns the uniform environment"
     "material extension textures: the path tracer samples them and each traced pixel equals its half's factor-only trace"
     "animation pointers: an animated KHR_texture_transform equals the static transform at a sample time, raster and traced"
-    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)")
+    "path tracer: a KHR_materials_volume slab entered through diffuse transmission attenuates as 2 Le E3(sigma d)"
+    # Issue 31: the memory budget's loader figures are device-independent; vulkan, gl-egl and null render the file.
+    "memory budget: 10^4 instances are refused naming the instance buffer and load just above the total")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
@@ -323,7 +325,8 @@ hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
 # Issue 31: per-view culling (counts from placed boxes; culled image = unculled image).
-hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp renderer/bindless_test.cpp)
+hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp renderer/bindless_test.cpp
+  renderer/memory_budget_test.cpp)
 target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.

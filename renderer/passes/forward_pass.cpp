@@ -93,7 +93,8 @@ std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool b
     }
     d.layout = {.groups = {s_.layouts.frame.get(), s_.layouts.material.get(), inputs}};
     if (tex) {
-        if (!ext_texture_layout_) ext_texture_layout_ = s_.device.create_bind_group_layout(material_ext_texture_layout_desc());
+        if (!ext_texture_layout_)
+            ext_texture_layout_ = s_.device.create_bind_group_layout(material_ext_texture_layout_desc(s_.shaders.bindless()));
         d.layout.groups.push_back(ext_texture_layout_.get());
     }
     set_batch_raster_state(d, batch);
@@ -290,7 +291,9 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
         ext ? "shades every visible surface; variants: base, material extensions (" + material_ext_names(ext) + ")" +
                   (transmission ? ", transmission (transmissive surfaces draw in the transparent node, after the transmission copy)" : "")
             : std::string("shades every visible surface");
-    if (tex) reason += ", material extension textures (set 3: " + material_ext_texture_names(tex) + ")";
+    if (tex)
+        reason += ", material extension textures (set 3: " + material_ext_texture_names(tex) + ")" +
+                  (in.scene->bindless() ? ", sampled from the bindless texture array (set 3 holds their transforms)" : "");
     return graph.add_pass<ForwardData>(
         "forward", PassKind::Render, PassNeed::yes(reason),
         [&](PassBuilder& b, ForwardData& data) {

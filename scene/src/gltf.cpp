@@ -2,6 +2,7 @@
 // (instances, cameras, lights). Meshes and materials live in gltf_mesh.cpp / gltf_material.cpp.
 #include "hm/scene/gltf.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -371,8 +372,7 @@ std::vector<glm::mat4> instance_transforms(const Context& ctx, const tinygltf::N
     }
     if (!first) ctx.fail(who + " has none of TRANSLATION, ROTATION, SCALE");
     if (count == 0) ctx.fail(who + " " + first + " has count 0");
-    // Each element becomes a scene Instance; charged before anything is read.
-    ctx.charge(uint64_t(count) * (sizeof(Instance) + kInstanceUploadBytes), who + " (" + std::to_string(count) + " instances)");
+    // Each element is an instance, charged with the others by charge_nodes before any is made.
     for (int k = 0; k < 3; ++k) {
         if (accessors[k] < 0) continue;
         attrs[k].values =
@@ -432,18 +432,105 @@ std::vector<bool> visibility_animated(const tinygltf::Model& m) {
     return out;
 }
 
+// How many instances a mesh node makes: one, or its EXT_mesh_gpu_instancing count (the first
+// attribute's; instance_transforms checks the rest). 0 where the extension names no attribute
+// (instance_transforms then fails).
+uint64_t node_instance_count(const Context& ctx, const tinygltf::Node& node, int index) {
+    auto ext = node.extensions.find("EXT_mesh_gpu_instancing");
+    if (ext == node.extensions.end()) return 1;
+    if (!ext->second.IsObject() || !ext->second.Has("attributes") || !ext->second.Get("attributes").IsObject()) return 0;
+    const tinygltf::Value& attributes = ext->second.Get("attributes");
+    const std::string who = label("node", index, node.name) + " EXT_mesh_gpu_instancing";
+    for (const char* name : {"TRANSLATION", "ROTATION", "SCALE"}) {
+        if (!attributes.Has(name)) continue;
+        const std::string what = who + " " + name;
+        return gltf_detail::accessor_count(ctx, ctx.to_index(attributes.Get(name), what + " accessor"), what);
+    }
+    return 0;
+}
+
+// Charges what the file's nodes and instances cost, on the CPU and in the renderer's GPU
+// buffers (render_cost in scene.h), part by part, before any of it is made: a file that asks
+// for more than the budget is refused naming the part, its bytes and the budget. Mesh nodes
+// outside the default scene and hidden ones count too (an upper bound).
+void charge_nodes(const Context& ctx) {
+    namespace rc = render_cost;
+    const tinygltf::Model& m = *ctx.model;
+    const std::vector<Mesh>& meshes = ctx.scene->meshes;
+    const std::vector<Material>& materials = ctx.scene->materials;
+    std::vector<uint64_t> per_mesh(meshes.size(), 0);  // instances of each mesh
+    uint64_t instances = 0, deformed_vertices = 0, deformed = 0, point = 0, spot = 0;
+    bool directional = false;
+    for (size_t i = 0; i < m.nodes.size(); ++i) {
+        const tinygltf::Node& node = m.nodes[i];
+        if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end() && ext->second.Has("light")) {
+            const tinygltf::Value& v = ext->second.Get("light");
+            const double l = v.IsNumber() ? v.GetNumberAsDouble() : -1.0;
+            if (l >= 0.0 && l < double(m.lights.size())) {
+                const std::string& type = m.lights[size_t(l)].type;
+                directional = directional || type == "directional";
+                point += type == "point" ? 1 : 0;
+                spot += type == "spot" ? 1 : 0;
+            }
+        }
+        if (node.mesh < 0 || size_t(node.mesh) >= meshes.size()) continue;  // a bad index fails in convert_nodes
+        const uint64_t n = node_instance_count(ctx, node, int(i));
+        per_mesh[size_t(node.mesh)] += n;
+        instances += n;
+        const Mesh& mesh = meshes[size_t(node.mesh)];
+        bool morphed = false;
+        uint64_t vertices = 0;
+        for (const Primitive& p : mesh.primitives) {
+            morphed = morphed || !p.targets.empty();
+            vertices += p.vertices.size();
+        }
+        if (node.skin >= 0 || morphed) {
+            deformed += n;
+            deformed_vertices += n * vertices;
+        }
+    }
+    // The renderer's records: one per (instance, primitive). Clusters of GPU culling: at most
+    // kCullClusterSize instances of one draw each; a primitive's instances are at most two draws
+    // (mirrored or not), a BLEND or transmissive material's one draw per instance.
+    uint64_t records = 0, clusters = 0;
+    for (size_t k = 0; k < meshes.size(); ++k) {
+        const uint64_t n = per_mesh[k];
+        if (n == 0) continue;
+        for (const Primitive& p : meshes[k].primitives) {
+            records += n;
+            const bool one_per_instance = p.material >= 0 && size_t(p.material) < materials.size() &&
+                                          (materials[size_t(p.material)].alpha_mode == AlphaMode::Blend ||
+                                           (materials[size_t(p.material)].ext.used & MaterialExtensions::kTransmission) != 0u);
+            clusters += one_per_instance ? n : (n + rc::kCullClusterSize - 1) / rc::kCullClusterSize + 1;
+        }
+    }
+    const uint64_t views = 1 + (directional ? rc::kCascadeViews : 0) + std::min<uint64_t>(6 * point + spot, rc::kPunctualShadowLayers);
+    const auto each = [](uint64_t count, const char* what, uint64_t bytes) {
+        return std::to_string(count) + " " + what + " of " + std::to_string(bytes) + " bytes";
+    };
+    ctx.charge(uint64_t(m.nodes.size()) * sizeof(Node), "the file's nodes: " + each(m.nodes.size(), "nodes", sizeof(Node)));
+    ctx.charge(instances * sizeof(Instance), "the scene's instances: " + each(instances, "mesh instances", sizeof(Instance)));
+    ctx.charge(records * rc::kInstanceRecord,
+               "the renderer's instance buffer: " + each(records, "records (one per instance and primitive)", rc::kInstanceRecord) +
+                   " (GPUInstanceData)");
+    ctx.charge(records * rc::kInstanceCpu, "the renderer's CPU lists of the instances: " + each(records, "records", rc::kInstanceCpu) +
+                                               " (sort item, staging record, culling bounds)");
+    const uint64_t cull = records * (rc::kCullBox + views * rc::kCullSlot) + clusters * (rc::kCullCluster + views * rc::kDrawRecord) +
+                          views * rc::kCullCounters;
+    ctx.charge(cull, "GPU culling's buffers for " + std::to_string(views) + " views: " + each(records, "boxes", rc::kCullBox) + ", " +
+                         each(views * records, "visible-list slots", rc::kCullSlot) + ", " + each(clusters, "clusters", rc::kCullCluster) +
+                         ", " + each(views * clusters, "indirect draw records", rc::kDrawRecord) + ", " +
+                         each(views, "per-view counters", rc::kCullCounters));
+    if (deformed)
+        ctx.charge(deformed_vertices * sizeof(Vertex),
+                   "the posed vertices of " + std::to_string(deformed) +
+                       " skinned or morphed instances (a copy of their mesh each): " + each(deformed_vertices, "vertices", sizeof(Vertex)));
+}
+
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
-    // Every node is kept, and every mesh node (without EXT_mesh_gpu_instancing, charged with its
-    // accessors) is an instance: both before anything is allocated for them. Mesh nodes outside
-    // the default scene count too (an upper bound).
-    uint64_t mesh_nodes = 0;
-    for (const auto& n : m.nodes) mesh_nodes += n.mesh >= 0 && !n.extensions.count("EXT_mesh_gpu_instancing") ? 1 : 0;
-    ctx.charge(uint64_t(m.nodes.size()) * sizeof(Node) + mesh_nodes * (sizeof(Instance) + kInstanceUploadBytes),
-               "the file's " + std::to_string(m.nodes.size()) + " nodes (" + std::to_string(sizeof(Node)) + " bytes each) and " +
-                   std::to_string(mesh_nodes) + " mesh instances (" + std::to_string(sizeof(Instance) + kInstanceUploadBytes) +
-                   " bytes each, the renderer's GPU record and culling box included)");
+    charge_nodes(ctx);
     ctx.scene->nodes.reserve(m.nodes.size());
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));

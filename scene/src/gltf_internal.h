@@ -56,8 +56,9 @@ struct Context {
     // The same for a temporary that is freed again: it must fit beside what is kept.
     void fits(uint64_t bytes, const std::string& what) const {
         if (bytes > memory_budget || charged > memory_budget - bytes)
-            fail(what + " needs " + std::to_string(bytes >> 20) + " MiB beside the " + std::to_string(charged >> 20) +
-                 " MiB already loaded, over the memory budget of " + std::to_string(memory_budget >> 20) + " MiB (--memory-budget)");
+            fail(what + " needs " + std::to_string(bytes >> 20) + " MiB (" + std::to_string(bytes) + " bytes) beside the " +
+                 std::to_string(charged >> 20) + " MiB (" + std::to_string(charged) + " bytes) already loaded, over the memory budget of " +
+                 std::to_string(memory_budget >> 20) + " MiB (" + std::to_string(memory_budget) + " bytes, --memory-budget)");
     }
 };
 

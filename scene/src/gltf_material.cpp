@@ -512,7 +512,13 @@ void convert_materials(const Context& ctx) {
     }
     ImageTable images(ctx);
     // One allocation (a Material is about 1 KiB with its extension slots): growing the vector
-    // copied 100,000 of them about 17 times over.
+    // copied 100,000 of them about 17 times over. Charged first with what the renderer makes of
+    // each (render_cost in scene.h), the default material included.
+    namespace rc = render_cost;
+    const uint64_t per = sizeof(Material) + rc::kMaterialRecords + rc::kMaterialTextureSlots * rc::kTextureDescriptor;
+    ctx.charge((m.materials.size() + 1) * per, "the materials: " + std::to_string(m.materials.size() + 1) +
+                                                   " (the default one included) of " + std::to_string(per) +
+                                                   " bytes (the scene's, the renderer's records and texture descriptors)");
     scene.materials.reserve(m.materials.size());
     for (size_t i = 0; i < m.materials.size(); ++i) {
         const tinygltf::Material& src = m.materials[i];

@@ -31,7 +31,7 @@
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
 #define HM_CLEARCOAT_F0 0.04  // the layer's fixed IOR 1.5
 
-struct GPUMaterialExt {           // 144 bytes, std430
+struct GPUMaterialExt {           // 176 bytes, std430
     vec4 specular_color;          // rgb: specularColorFactor, a: specularFactor
     vec4 sheen;                   // rgb: sheenColorFactor, a: sheenRoughnessFactor
     float ior;
@@ -52,6 +52,7 @@ struct GPUMaterialExt {           // 144 bytes, std430
     uint _pad0;
     vec4 diffuse_transmission;    // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
     vec4 scatter;                 // rgb: multiscatterColorFactor (KHR_materials_volume_scatter), a: scatterAnisotropy
+    uvec4 texture_slots[2];       // the bindless path: texture slot t's array element, 16-bit half t % 2 of word t / 2 (0 on groups)
 };
 
 // KHR_materials_ior: f0 of a dielectric of this IOR in air; ior 0 reads as f0 = 1.

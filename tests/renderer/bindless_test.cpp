@@ -21,7 +21,10 @@ namespace {
 
 // The demo scene (checker torus with a normal map, alpha-masked grille, shadows) with the torus
 // also sampling occlusion through a second sampler and emissive from the grille's image: five
-// slots in use, two samplers, an index in the emissive half of the packed pair.
+// slots in use, two samplers, an index in the emissive half of the packed pair. The torus also
+// has a clearcoat (factor, roughness and normal textures) and a sheen (colour texture from the
+// grille's image through the second sampler: a pair only an extension texture uses), so the
+// extension textures (set 3 on groups) are array elements on the bindless path.
 scene::Scene textured_scene() {
     scene::Scene s = scene::make_demo_scene();
     s.samplers.push_back({.mag_filter = scene::Filter::Nearest, .min_filter = scene::Filter::Nearest});
@@ -33,6 +36,17 @@ scene::Scene textured_scene() {
             m.emissive_tex = m.base_color;
             m.emissive_tex.image = 2;
             m.emissive = glm::vec3(0.2f, 0.1f, 0.0f);
+            using E = scene::MaterialExtensions;
+            m.ext.used |= E::kClearcoat | E::kSheen;
+            m.ext.clearcoat = 0.8f;
+            m.ext.clearcoat_roughness = 0.4f;
+            m.ext.clearcoat_tex = m.base_color;
+            m.ext.clearcoat_roughness_tex = m.occlusion;
+            m.ext.clearcoat_normal_tex = m.normal;
+            m.ext.sheen_color = glm::vec3(0.6f, 0.5f, 0.9f);
+            m.ext.sheen_roughness = 0.5f;
+            m.ext.sheen_color_tex = m.emissive_tex;
+            m.ext.sheen_color_tex.sampler = 1;
         }
     return s;
 }
@@ -42,6 +56,14 @@ test::Image render_with(rhi::Device& d, renderer::BindingPath path, const scene:
     r.set_scene(s);
     bindless = r.bindless();
     slots = r.gpu_scene()->bindless_textures();
+    // The torus samples its five extension textures through set 3 on both paths (on bindless
+    // set 3 is the transforms alone, one group for the scene).
+    const renderer::GpuScene& g = *r.gpu_scene();
+    CHECK(g.material_ext_textures() == ((1u << renderer::kExtTexClearcoat) | (1u << renderer::kExtTexClearcoatRoughness) |
+                                        (1u << renderer::kExtTexClearcoatNormal) | (1u << renderer::kExtTexSheenColor)));
+    uint32_t with_set3 = 0;
+    for (uint32_t m = 0; m <= s.materials.size(); ++m) with_set3 += g.material_ext_texture_group(m) != nullptr ? 1u : 0u;
+    CHECK(with_set3 == 1);
     auto out = d.create_texture(
         {.format = rhi::Format::RGBA8_SRGB, .width = 96, .height = 64, .usage = rhi::kTextureRenderTarget, .name = "output"});
     r.render(test::scene_camera(s, 96, 64), {}, *out);
@@ -50,7 +72,7 @@ test::Image render_with(rhi::Device& d, renderer::BindingPath path, const scene:
 
 }  // namespace
 
-TEST_CASE("bindless material textures draw the image of per-material groups, byte for byte", "[bindless]") {
+TEST_CASE("bindless material and extension textures draw the image of per-material groups, byte for byte", "[bindless]") {
     auto d = test::make_device(test::backend_under_test());
     if (!d->info().bindless) {
         test::skip("no texture arrays (DeviceInfo::bindless false): the renderer draws with groups only here");
@@ -64,8 +86,9 @@ TEST_CASE("bindless material textures draw the image of per-material groups, byt
     CHECK(slots == 0);
     const test::Image array = render_with(*d, renderer::BindingPath::Bindless, s, bindless, slots);
     CHECK(bindless);
-    // The two stand-ins, then (checker, 0), (normal, 0), (checker, 1), (cut-out, 0).
-    CHECK(slots == 6);
+    // The two stand-ins, then (checker, 0), (normal, 0), (checker, 1), (cut-out, 0), and the
+    // sheen colour's (cut-out, 1); the clearcoat textures reuse the torus's pairs.
+    CHECK(slots == 7);
     REQUIRE(groups.bytes.size() == array.bytes.size());
     CHECK(groups.bytes == array.bytes);
     // Not an empty frame: the textured torus and the grille are in view.

@@ -163,6 +163,7 @@ TEST_CASE("GPUMaterialExt matches the forward pass's (extension, transmission) a
         CHECK_OFFSET(b, renderer::GPUMaterialExt, textures);
         CHECK_OFFSET(b, renderer::GPUMaterialExt, diffuse_transmission);
         CHECK_OFFSET(b, renderer::GPUMaterialExt, scatter);
+        CHECK_OFFSET(b, renderer::GPUMaterialExt, texture_slots);
     }
     // The base variant has no extension record at all: scenes without extensions pay nothing.
     const auto* base = shaders::builtin_shader("forward.frag");
@@ -205,6 +206,23 @@ TEST_CASE("the extension-texture variant's set 3 is the layout GpuScene binds, a
         INFO(shader);
         const auto r = rhi::reflect(*shaders::builtin_shader(shader));
         CHECK(std::none_of(r.bindings.begin(), r.bindings.end(), [](const rhi::ReflectedBinding& x) { return x.set == 3; }));
+    }
+    // The bindless variants sample the extension textures from the scene's array (set 1): their
+    // set 3 is the transforms alone, the layout GpuScene's one group follows.
+    const rhi::BindGroupLayoutDesc bindless_want = renderer::material_ext_texture_layout_desc(true);
+    REQUIRE(bindless_want.entries.size() == 1);
+    for (const char* shader : {"forward_ext_tex_bindless.frag", "forward_transmission_tex_bindless.frag"}) {
+        INFO(shader);
+        const auto r = rhi::reflect(*shaders::builtin_shader(shader));
+        std::vector<rhi::ReflectedBinding> s3;
+        for (const auto& x : r.bindings)
+            if (x.set == 3) s3.push_back(x);
+        REQUIRE(s3.size() == 1);
+        CHECK(s3[0].binding == bindless_want.entries[0].binding);
+        CHECK(s3[0].type == rhi::BindingType::StorageBuffer);
+        const auto rec = block(shader, "GPUMaterialExt");
+        CHECK(rec.size == sizeof(renderer::GPUMaterialExt));
+        CHECK_OFFSET(rec, renderer::GPUMaterialExt, texture_slots);
     }
 }
 

@@ -182,8 +182,9 @@ TEST_CASE("external files count against the memory budget as they are read", "[g
 }
 
 TEST_CASE("nodes and their instances count against the memory budget before they are made", "[gltf][errors]") {
-    // 20,000 nodes of one triangle: each a Node and an instance (the scene's, and the renderer's
-    // GPU record and culling box): some 13 MiB, over a 4 MiB budget, with the count named.
+    // 20,000 nodes of one triangle: each a Node, an Instance and the renderer's records of it
+    // (scene.h render_cost): the nodes alone are over a 4 MiB budget, refused with their count,
+    // size and bytes before any is made.
     TempDir dir;
     GltfBuilder b;
     const int pos = b.add(kTriPositions, Component::Float, "VEC3");
@@ -198,15 +199,16 @@ TEST_CASE("nodes and their instances count against the memory budget before they
     json.replace(json.find(R"("nodes":[{"mesh":0}])"), std::string(R"("nodes":[{"mesh":0}])").size(), nodes + "]");
     json.replace(json.find(R"("scenes":[{"nodes":[0]}])"), std::string(R"("scenes":[{"nodes":[0]}])").size(), roots + "]}]");
     write_text(dir / "nodes.gltf", json);
-    const uint64_t per = sizeof(Node) + sizeof(Instance) + kInstanceUploadBytes;
-    REQUIRE(per * kNodes > (4u << 20));
+    const uint64_t node_bytes = sizeof(Node) * kNodes;
+    REQUIRE(node_bytes > (4u << 20));
     try {
         (void)load_gltf(dir / "nodes.gltf", LoadOptions{.memory_budget = 4u << 20});
         FAIL("20,000 nodes fit a 4 MiB budget");
     } catch (const LoadError& e) {
-        CHECK_THAT(std::string(e.what()), Contains("nodes.gltf") && Contains("20000 nodes") && Contains("20000 mesh instances") &&
-                                              Contains("needs " + std::to_string((per * kNodes) >> 20) + " MiB") &&
-                                              Contains("over the memory budget of 4 MiB"));
+        CHECK_THAT(std::string(e.what()),
+                   Contains("nodes.gltf") && Contains("the file's nodes: 20000 nodes of " + std::to_string(sizeof(Node)) + " bytes") &&
+                       Contains("needs " + std::to_string(node_bytes >> 20) + " MiB (" + std::to_string(node_bytes) + " bytes)") &&
+                       Contains("over the memory budget of 4 MiB (4194304 bytes"));
     }
     CHECK(load_gltf(dir / "nodes.gltf", LoadOptions{.memory_budget = 64u << 20}).instances.size() == kNodes);
 }

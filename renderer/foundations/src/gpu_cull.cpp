@@ -26,6 +26,9 @@ struct CullPush {
     std::array<uint32_t, 4> counts;  // capacity per view, clusters, view | parity << 16, 0
 };
 static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 112);
+// The memory budget's figures (scene.h render_cost).
+static_assert(sizeof(GpuBox) == scene::render_cost::kCullBox && sizeof(GpuCluster) == scene::render_cost::kCullCluster &&
+              sizeof(rhi::DrawIndexedIndirectArgs) == scene::render_cost::kDrawRecord && sizeof(uint32_t) == scene::render_cost::kCullSlot);
 constexpr uint32_t kWorkgroup = 64;  // local_size_x of instance_cull.comp
 static_assert(kWorkgroup == kCullClusterSize);
 

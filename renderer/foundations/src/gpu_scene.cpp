@@ -196,6 +196,17 @@ struct InstanceItem {
     Bounds bounds;     // world-space box of the primitive's bounds
 };
 
+// What the loader charges to the memory budget for the buffers and lists made here
+// (scene.h render_cost).
+namespace rc = scene::render_cost;
+static_assert(sizeof(GPUInstanceData) == rc::kInstanceRecord);
+static_assert(sizeof(InstanceItem) + sizeof(uint32_t) + sizeof(GPUInstanceData) + 2 * sizeof(Bounds) <= rc::kInstanceCpu);
+static_assert(sizeof(GPUMaterialData) + sizeof(GPUTextureTransforms) + sizeof(GPUMaterialExt) + sizeof(GPUExtTextureTransforms) ==
+              rc::kMaterialRecords);
+static_assert(kMaterialTextureCount + kMaterialExtTextureCount == rc::kMaterialTextureSlots);
+static_assert(kMaxCascades == rc::kCascadeViews && kMaxPunctualShadowLayers == rc::kPunctualShadowLayers);
+static_assert(kCullClusterSize == rc::kCullClusterSize);
+
 // The world box of an object-space box under an affine map: the centre maps, the half extent
 // grows by the absolute values of the linear part.
 Bounds world_bounds(const glm::mat4& m, glm::vec3 lo, glm::vec3 hi) {
@@ -387,11 +398,19 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
                                                                          {&m.metallic_roughness, "metallic-roughness"},
                                                                          {&m.occlusion, "occlusion"},
                                                                          {&m.emissive_tex, "emissive"}};
+        const auto refuse = [&](int image, const std::string& what) {
+            throw rhi::Error(rhi::ErrorCode::Failed, "scene '" + s.name + "': material " + std::to_string(i) + " '" + m.name +
+                                                         "': " + what + " texture is image " + std::to_string(image) +
+                                                         ", past the scene's " + std::to_string(s.images.size()) + " images");
+        };
         for (const auto& [ref, what] : refs)
-            if (ref->valid() && size_t(ref->image) >= s.images.size())
-                throw rhi::Error(rhi::ErrorCode::Failed, "scene '" + s.name + "': material " + std::to_string(i) + " '" + m.name +
-                                                             "': " + what + " texture is image " + std::to_string(ref->image) +
-                                                             ", past the scene's " + std::to_string(s.images.size()) + " images");
+            if (ref->valid() && size_t(ref->image) >= s.images.size()) refuse(ref->image, what);
+        // The extension textures it samples, likewise (on the bindless path they are array elements too).
+        const auto ext_refs = ext_texture_refs(m.ext);
+        const uint32_t ext_bits = ext_texture_bits(m.ext);
+        for (uint32_t t = 0; t < kMaterialExtTextureCount; ++t)
+            if ((ext_bits >> t) & 1u && ext_refs[t]->valid() && size_t(ext_refs[t]->image) >= s.images.size())
+                refuse(ext_refs[t]->image, "extension (" + material_ext_texture_names(1u << t) + ")");
     }
     material_data_ = gpu_materials(mats, bc5_images);
     if (options.bindless) assign_bindless_slots(mats, material_data_, s.samplers.size());
@@ -410,7 +429,7 @@ GpuScene::GpuScene(rhi::Device& device, const scene::Scene& s, const rhi::BindGr
         material_ext_tex_union_ |= material_ext_tex_bits_.back();
     }
     if (material_ext_union_ != 0) {
-        material_ext_data_ = material_ext_buffer_data(mats);
+        material_ext_data_ = material_ext_buffer_data(mats, ext_texture_slots_);
         material_ext_ = upload_buffer(device, material_ext_data_, 0, rhi::kBufferStorage, s.name + " material extensions");
     }
     upload_textures(device, s, bc5_images, options.max_anisotropy);
@@ -455,7 +474,7 @@ void GpuScene::update_materials(rhi::Device& device, const scene::Scene& s, cons
     // KHR_animation_pointer on a KHR_materials_* factor (the extension bits are the loaded ones:
     // an animated layer was turned on at load, so the variants and passes stay).
     if (material_ext_) {
-        std::vector<std::byte> ext = material_ext_buffer_data(mats);
+        std::vector<std::byte> ext = material_ext_buffer_data(mats, ext_texture_slots_);  // the array elements stay
         if (ext.size() == material_ext_data_.size() && std::memcmp(ext.data(), material_ext_data_.data(), ext.size()) != 0) {
             material_ext_data_ = std::move(ext);
             device.write_buffer(*material_ext_, 0, std::span<const std::byte>(material_ext_data_));
@@ -626,9 +645,19 @@ rhi::BindGroupEntry GpuScene::texture_entry(uint32_t binding, const scene::Textu
 // transform buffer. Nothing is made when no material has one.
 void GpuScene::create_ext_texture_groups(rhi::Device& device, const std::vector<scene::Material>& mats, const std::string& scene_name) {
     if (std::all_of(material_ext_tex_bits_.begin(), material_ext_tex_bits_.end(), [](uint32_t b) { return b == 0u; })) return;
-    ext_texture_layout_ = device.create_bind_group_layout(material_ext_texture_layout_desc());
     ext_transform_data_ = ext_texture_transforms(mats);
     ext_transforms_ = upload_buffer(device, ext_transform_data_, 0, rhi::kBufferStorage, scene_name + " extension texture transforms");
+    if (bindless_group_) {
+        // The textures are elements of the scene's array (assign_bindless_slots): one group of
+        // the transforms serves every material.
+        ext_texture_layout_ = device.create_bind_group_layout(material_ext_texture_layout_desc(true));
+        ext_texture_bindless_group_ =
+            device.create_bind_group({.layout = ext_texture_layout_.get(),
+                                      .entries = {{.binding = kExtTextureTransformBinding, .buffer = ext_transforms_.get()}},
+                                      .name = scene_name + " extension texture transforms (bindless)"});
+        return;
+    }
+    ext_texture_layout_ = device.create_bind_group_layout(material_ext_texture_layout_desc());
     ext_texture_groups_.resize(mats.size());
     for (size_t i = 0; i < mats.size(); ++i) {
         if (material_ext_tex_bits_[i] == 0u) continue;
@@ -660,12 +689,22 @@ void GpuScene::assign_bindless_slots(const std::vector<scene::Material>& mats, s
         if (added) bindless_slots_.push_back({ref.image, sampler});
         return it->second;
     };
+    ext_texture_slots_.assign(mats.size(), GPUExtTextureSlots{});
     for (size_t i = 0; i < mats.size(); ++i) {
         const auto& m = mats[i];
         data[i].base_color_tex = slot(m.base_color, 0);
         data[i].normal_tex = slot(m.normal, 1);
         data[i].metallic_roughness_tex = slot(m.metallic_roughness, 0);
         data[i].occlusion_emissive_tex = slot(m.occlusion, 0) | (slot(m.emissive_tex, 0) << 16);
+        // The extension textures it samples (create_ext_texture_groups' entries: a slot whose
+        // extension is off is never sampled and names the stand-in), 16 bits each.
+        const auto refs = ext_texture_refs(m.ext);
+        const uint32_t bits = ext_texture_bits(m.ext);
+        for (uint32_t t = 0; t < kMaterialExtTextureCount; ++t) {
+            const int fallback = t == kExtTexClearcoatNormal ? 1 : 0;
+            const uint32_t e = uint32_t((bits >> t) & 1u ? slot(*refs[t], fallback) : fallback);
+            ext_texture_slots_[i][t >> 3][(t >> 1) & 3] |= e << (16 * (t & 1));
+        }
     }
 }
 

@@ -98,9 +98,10 @@ std::string material_ext_texture_names(uint32_t texture_bits) {
     return out;
 }
 
-rhi::BindGroupLayoutDesc material_ext_texture_layout_desc() {
-    rhi::BindGroupLayoutDesc d{.name = "material extension textures (set 3)"};
-    for (uint32_t i = 0; i < kMaterialExtTextureCount; ++i)
+rhi::BindGroupLayoutDesc material_ext_texture_layout_desc(bool bindless) {
+    rhi::BindGroupLayoutDesc d{.name = bindless ? "material extension texture transforms (set 3, bindless)"
+                                                : "material extension textures (set 3)"};
+    for (uint32_t i = 0; i < kMaterialExtTextureCount && !bindless; ++i)
         d.entries.push_back({.binding = i, .type = rhi::BindingType::SampledTexture, .stages = rhi::kStageFragment});
     d.entries.push_back({.binding = kExtTextureTransformBinding, .type = rhi::BindingType::StorageBuffer, .stages = rhi::kStageFragment});
     return d;
@@ -130,13 +131,16 @@ std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>
                        .textures = ext_texture_bits(e),
                        ._pad0 = 0,
                        .diffuse_transmission = glm::vec4(e.diffuse_transmission_color, e.diffuse_transmission),
-                       .scatter = glm::vec4(e.multiscatter_color, e.scatter_anisotropy)});
+                       .scatter = glm::vec4(e.multiscatter_color, e.scatter_anisotropy),
+                       .texture_slots = {}});
     }
     return out;
 }
 
-std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats) {
-    const std::vector<GPUMaterialExt> records = gpu_material_exts(mats);
+std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats, std::span<const GPUExtTextureSlots> slots) {
+    std::vector<GPUMaterialExt> records = gpu_material_exts(mats);
+    for (size_t i = 0; i < records.size() && i < slots.size(); ++i)
+        std::memcpy(records[i].texture_slots, slots[i].data(), sizeof(slots[i]));
     std::vector<std::byte> out(kMaterialExtTableBytes + records.size() * sizeof(GPUMaterialExt));
     std::memcpy(out.data(), kSheenAlbedoTable, kMaterialExtTableBytes);
     std::memcpy(out.data() + kMaterialExtTableBytes, records.data(), records.size() * sizeof(GPUMaterialExt));

@@ -21,10 +21,31 @@ namespace hm::scene {
 // 0) reads bytes 0..960 of a 480-byte bufferView"), so it can be shown to a user unchanged.
 // The scene loader's default memory budget (gltf.h, LoadOptions).
 inline constexpr uint64_t kDefaultMemoryBudget = 2ull << 30;
-// What the renderer holds per drawn instance beyond the scene's Instance, charged to the memory
-// budget with it: its GPU record (renderer::GPUInstanceData, 128 bytes), its culling box (24)
-// and the upload's sort and batching lists (about 100). A node costs sizeof(Node) besides.
-inline constexpr uint64_t kInstanceUploadBytes = 256;
+// What the renderer allocates for what a scene holds, which the glTF loader charges to the memory
+// budget before it makes the nodes, instances and materials (docs/reliability.md). The sizes are
+// the renderer's GPU structs (renderer/foundations gpu_data.h, gpu_cull.cpp and rhi's
+// DrawIndexedIndirectArgs: static_asserts there tie them to these numbers, and
+// tests/renderer/layout_test.cpp checks the structs against the shaders' SPIR-V reflection).
+namespace render_cost {
+// Per (instance, primitive) record: the instance buffer (GPUInstanceData) ...
+inline constexpr uint64_t kInstanceRecord = 128;
+// ... the upload's CPU lists: its sort item, index and staging record, and the culling bounds
+// kept (with their copy): an upper bound, static_asserted in gpu_scene.cpp.
+inline constexpr uint64_t kInstanceCpu = 256;
+// GPU culling (gpu_cull.h), allocated for an upper bound of its views: a box per record
+// (instance_cull.comp Box), a slot of the visible list per record and view, per cluster (at
+// most kCullClusterSize instances of one draw) its Cluster and an indirect draw record per
+// view, and two counters per view.
+inline constexpr uint64_t kCullBox = 32, kCullSlot = 4, kCullCluster = 32, kDrawRecord = 20, kCullCounters = 8;
+inline constexpr uint64_t kCullClusterSize = 64;
+// The views: the camera, kCascadeViews with a directional light, a layer per spot light and six
+// per point light, at most kPunctualShadowLayers.
+inline constexpr uint64_t kCascadeViews = 4, kPunctualShadowLayers = 24;
+// Per material: GPUMaterialData, GPUTextureTransforms, GPUMaterialExt, GPUExtTextureTransforms
+// (80 + 160 + 176 + 480), and a descriptor for each of its 5 + 15 texture slots, in its groups
+// or the bindless array (kTextureDescriptor: an upper bound of a sampled-image descriptor).
+inline constexpr uint64_t kMaterialRecords = 896, kMaterialTextureSlots = 20, kTextureDescriptor = 64;
+}  // namespace render_cost
 
 class LoadError : public std::runtime_error {
 public:

@@ -155,8 +155,12 @@ struct GPUMaterialExt {
     uint32_t _pad0;
     glm::vec4 diffuse_transmission;  // rgb: diffuseTransmissionColorFactor, a: diffuseTransmissionFactor
     glm::vec4 scatter;               // rgb: multiscatterColorFactor (KHR_materials_volume_scatter), a: scatterAnisotropy
+    // The bindless path: extension texture slot t's element of the scene's texture array, in the
+    // 16-bit half t % 2 of word t / 2 (the words in order over both vectors); 0 on the group path.
+    glm::uvec4 texture_slots[2];
 };
-static_assert(sizeof(GPUMaterialExt) == 144);
+static_assert(sizeof(GPUMaterialExt) == 176);
+static_assert(offsetof(GPUMaterialExt, texture_slots) == 144);
 static_assert(offsetof(GPUMaterialExt, sheen) == 16);
 static_assert(offsetof(GPUMaterialExt, ior) == 32);
 static_assert(offsetof(GPUMaterialExt, flags) == 44);

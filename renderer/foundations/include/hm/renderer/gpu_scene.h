@@ -9,6 +9,7 @@
 #include <array>
 #include <memory>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -82,16 +83,19 @@ GPUInstanceData instance_data(const glm::mat4& world, uint32_t material, uint32_
 std::vector<GPUPunctualLight> punctual_light_data(const scene::Scene& scene);
 // The extension records of `mats` (material_ext.cpp), and a line naming the extensions in `bits`.
 std::vector<GPUMaterialExt> gpu_material_exts(const std::vector<scene::Material>& mats);
-// The whole extension buffer: the sheen albedo table (kMaterialExtTableBytes), then the records.
-std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats);
+// The whole extension buffer: the sheen albedo table (kMaterialExtTableBytes), then the records,
+// with `slots[m]` as material m's GPUMaterialExt::texture_slots (the bindless path; none: 0).
+using GPUExtTextureSlots = std::array<glm::uvec4, 2>;
+std::vector<std::byte> material_ext_buffer_data(const std::vector<scene::Material>& mats, std::span<const GPUExtTextureSlots> slots = {});
 std::string material_ext_names(uint32_t bits);
 // The extension textures of a material in kExtTex* order (material_ext_textures.glsl), the
 // GPUMaterialExt::textures bits of those it samples (present, and their extension on), their
-// transforms, and the set-3 layout of forward_ext_tex.frag (fifteen textures, the transforms).
+// transforms, and the set-3 layout of forward_ext_tex.frag (fifteen textures, the transforms;
+// bindless: the transforms alone, the textures being elements of the scene's array).
 std::array<const scene::TextureRef*, kMaterialExtTextureCount> ext_texture_refs(const scene::MaterialExtensions& e);
 uint32_t ext_texture_bits(const scene::MaterialExtensions& e);
 std::vector<GPUExtTextureTransforms> ext_texture_transforms(const std::vector<scene::Material>& mats);
-rhi::BindGroupLayoutDesc material_ext_texture_layout_desc();
+rhi::BindGroupLayoutDesc material_ext_texture_layout_desc(bool bindless = false);
 std::string material_ext_texture_names(uint32_t texture_bits);  // "clearcoat, sheenColor", the glTF names
 
 class GpuScene {
@@ -145,7 +149,10 @@ public:
     // buffer and nothing else exist only when some material samples an extension texture.
     uint32_t material_ext_textures(uint32_t m) const { return m < material_ext_tex_bits_.size() ? material_ext_tex_bits_[m] : 0u; }
     uint32_t material_ext_textures() const { return material_ext_tex_union_; }
+    // On the bindless path every such material shares one group (the transforms; the textures
+    // are elements of the scene's array that GPUMaterialExt::texture_slots names).
     const rhi::BindGroup* material_ext_texture_group(uint32_t m) const {
+        if (ext_texture_bindless_group_) return material_ext_textures(m) != 0u ? ext_texture_bindless_group_.get() : nullptr;
         return m < ext_texture_groups_.size() ? ext_texture_groups_[m].get() : nullptr;
     }
     const rhi::Buffer* ext_texture_transform_buffer() const { return ext_transforms_.get(); }
@@ -216,6 +223,8 @@ private:
     std::vector<std::pair<int, int>> bindless_slots_;
     std::unique_ptr<rhi::BindGroup> bindless_group_;
     std::vector<std::unique_ptr<rhi::BindGroup>> ext_texture_groups_;  // set 3; null where a material has none
+    std::unique_ptr<rhi::BindGroup> ext_texture_bindless_group_;       // set 3 of the bindless path
+    std::vector<GPUExtTextureSlots> ext_texture_slots_;                // per material, the bindless path
     std::vector<DrawBatch> batches_;
     std::vector<BlendDraw> blend_draws_;
     std::vector<Bounds> instance_bounds_;  // per instance-buffer entry; empty: not cullable

@@ -28,6 +28,7 @@ public:
     // The bindless path (BindingPath): get() of a shader that samples material textures gives
     // its HM_BINDLESS variant ("forward.frag" -> "forward_bindless.frag"), one source for both.
     void set_bindless(bool on) { bindless_ = on; }
+    bool bindless() const { return bindless_; }
 
 private:
     bool bindless_ = false;

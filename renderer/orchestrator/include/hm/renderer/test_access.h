@@ -26,6 +26,10 @@ struct TestAccess {
     // Slots per view of the visible lists of the cullers made from now on (0: one per
     // instance), so a test can have more visible instances than slots (gpu_cull.h's clamp).
     static void set_gpu_cull_capacity(Renderer& renderer, uint32_t slots) { renderer.gpu_cull_capacity_ = slots; }
+    // GPU memory of the current scene's culler (0: none made).
+    static uint64_t gpu_culler_bytes(const Renderer& renderer) {
+        return renderer.current_ && renderer.current_->culler ? renderer.current_->culler->bytes() : 0;
+    }
     // The most samples of any texture the frame graph holds (1 = nothing multisampled).
     static uint32_t max_target_samples(const Renderer& renderer) {
         uint32_t most = 1;
