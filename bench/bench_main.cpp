@@ -65,6 +65,7 @@ struct Options {
     std::vector<uint32_t> msaa = {1};
     // Where every section's views are culled (RenderSettings::culling; --culling).
     renderer::GpuCulling culling = renderer::GpuCulling::Auto;
+    renderer::BindingPath binding = renderer::BindingPath::Auto;  // --binding
     // The instances section (issue 31): instance counts of one small mesh, and the material
     // counts the 10^4-instance case runs with; each scene has one point light.
     std::vector<uint32_t> instance_counts = {1000, 10000, 100000, 1000000};
@@ -191,6 +192,13 @@ void add_options(apps::CommandLine& cl, Options& o) {
                 "where the views' instances are culled (RenderSettings::culling; default auto:\n"
                 "on the GPU from 4096 instances where the device can)",
                 o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
+        .choice("--binding", "auto|groups|bindless",
+                "how material textures are bound (hm_render --binding; default auto: one texture\n"
+                "array where the device has descriptor indexing)",
+                o.binding,
+                {{"auto", renderer::BindingPath::Auto},
+                 {"groups", renderer::BindingPath::Groups},
+                 {"bindless", renderer::BindingPath::Bindless}})
         .custom("--instance-frames", "W:F",
                 "warm-up and timed frames per instances case (default 2:10; 10^6 instances cost seconds a frame on a CPU)",
                 [&o](const std::string& n, const std::string& v) {
@@ -318,7 +326,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
                     rhi::sample_counts_string(device->info().color_sample_counts & device->info().depth_sample_counts).c_str());
         return;
     }
-    renderer::Renderer r(*device);
+    renderer::Renderer r(*device, o.binding);
     r.set_scene(s);
     auto output = make_output(*device, size);
     const renderer::CameraView cam = scene_view(s, size);
@@ -395,7 +403,7 @@ void run_throughput(const Options& o, Csv& csv, rhi::Backend api, const std::str
     desc.backend = api;
     auto device = rhi::create_device(desc);
     const std::string backend = rhi::to_string(api), dev_name = apps::device_label(*device);
-    renderer::Renderer r(*device);
+    renderer::Renderer r(*device, o.binding);
     r.set_scene(s);
     auto output = make_output(*device, size);
     const renderer::CameraView cam = scene_view(s, size);

@@ -97,7 +97,8 @@ std::vector<std::string> job_words(const std::string& line, const std::string& w
         if (key == "id") continue;
         const bool process_key = std::find(kProcessOptions.begin(), kProcessOptions.end(), key) != kProcessOptions.end();
         if (device && !process_key)
-            throw UsageError(where + ": \"" + raw_key + "\" is not a device option (expected backend, gl-context, adapter or validation)");
+            throw UsageError(where + ": \"" + raw_key +
+                             "\" is not a device option (expected backend, gl-context, adapter, validation or binding)");
         if (!device && process_key)
             throw UsageError(where + ": \"" + raw_key + "\" is fixed for the whole process (give --" + key +
                              " on the command line, not in a job)");
@@ -155,10 +156,10 @@ void read_jobs(const std::filesystem::path& file, const Options& defaults, std::
     }
 }
 
-WarmRenderer::WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits)
+WarmRenderer::WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits, renderer::BindingPath binding)
     : models_(limits.scene_bytes), resident_(limits.scene_bytes), env_maps_(limits.environment_bytes), bakes_(limits.environment_bytes) {
     device_ = rhi::create_device(device);
-    renderer_ = std::make_unique<renderer::Renderer>(*device_);
+    renderer_ = std::make_unique<renderer::Renderer>(*device_, binding);
     renderer_->set_ibl_cache(ibl_cache_dir(), [](const std::string& step) { std::fprintf(stderr, "[ibl bake] %s\n", step.c_str()); });
 }
 
@@ -505,7 +506,7 @@ int run_batch(const std::filesystem::path& jobs_file, const std::filesystem::pat
         std::fprintf(stderr, "[%zu/%zu] %s: invalid job: %s\n", done, total, b.id.c_str(), b.error.c_str());
     }
     const auto t0 = Clock::now();
-    WarmRenderer warm(device_desc(process), batch.limits);
+    WarmRenderer warm(device_desc(process), batch.limits, process.binding);
     print_device(warm.device());
     for (const auto& note : warm.device().info().driver_notes) std::fprintf(stderr, "hm_render: note: %s\n", note.c_str());
     const double device_ms = ms_since(t0);

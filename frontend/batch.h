@@ -23,7 +23,7 @@
 namespace hm::apps {
 
 // Options fixed for a whole process (the device): a job that names one is refused.
-inline const std::vector<std::string> kProcessOptions = {"backend", "gl-context", "adapter", "validation", "help"};
+inline const std::vector<std::string> kProcessOptions = {"backend", "gl-context", "adapter", "validation", "binding", "help"};
 
 // One job of a list: what it asks for (the process's options overlaid with the job's own, made a
 // request where the line is read), its name in the manifest ("id", default "job-LINE"), and
@@ -138,7 +138,9 @@ struct PendingRender {
 // is the one given at construction).
 class WarmRenderer {
 public:
-    explicit WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits = {});
+    // `binding`: how the renderer binds material textures (--binding), fixed for its life.
+    explicit WarmRenderer(const rhi::DeviceDesc& device, CacheLimits limits = {},
+                          renderer::BindingPath binding = renderer::BindingPath::Auto);
     ~WarmRenderer();
     // Loads (or finds warm) the job's scene with its environment and scene options.
     LoadedScene load(const SceneRequest& scene);

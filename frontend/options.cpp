@@ -127,8 +127,9 @@ void add_options(CommandLine& cl, Options& o) {
                 "culls on the GPU from 4096 instances where the device can, gpu always, cpu never",
                 o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
         .choice("--binding", "auto|groups|bindless",
-                "how material textures are bound (hm_render): auto (default) puts them in one\n"
-                "texture array where the device has descriptor indexing, else a group per material",
+                "how material textures are bound: auto (default) puts them in one texture\n"
+                "array where the device has descriptor indexing, else a group per material\n"
+                "(batch: for the whole process; python: Renderer(binding=...))",
                 o.binding,
                 {{"auto", renderer::BindingPath::Auto},
                  {"groups", renderer::BindingPath::Groups},

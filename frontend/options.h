@@ -46,22 +46,23 @@ struct Options {
     bool no_ao = false;
     bool no_contact = false;
     bool no_shadows = false;
-    uint32_t shadow_resolution = 0;                               // 0: the --quality preset's
-    double shadow_bias_slope = -1.0;                              // < 0: RenderSettings' default
-    double shadow_normal_offset = -1.0;                           // < 0: RenderSettings' default
-    bool no_multiscatter = false;                                 // --no-multiscatter: the same as --multiscatter off
-    Multiscatter multiscatter = Multiscatter::Both;               // --multiscatter
-    bool ibl_rough_fresnel = false;                               // --ibl-fresnel roughness
-    bool iridescence_view_angle = false;                          // --iridescence-angle view
-    bool multiscatter_fdez_aguera = false;                        // --multiscatter-model fdez-aguera
-    uint32_t msaa = 1;                                            // --msaa: samples per pixel (1 = none)
-    bool fxaa = false;                                            // --fxaa
-    bool no_light_culling = false;                                // every point/spot light at every pixel (--no-light-culling)
-    bool no_culling = false;                                      // every instance in every view (--no-culling)
-    renderer::GpuCulling culling = renderer::GpuCulling::Auto;    // where views are culled (--culling)
-    renderer::BindingPath binding = renderer::BindingPath::Auto;  // how material textures are bound (--binding; hm_render)
-    renderer::Skinning skinning = renderer::Skinning::Gpu;        // where skinned / morphed instances are posed (--skinning)
-    uint32_t lights = 0;                                          // point/spot lights added on a grid over the scene (--lights)
+    uint32_t shadow_resolution = 0;                             // 0: the --quality preset's
+    double shadow_bias_slope = -1.0;                            // < 0: RenderSettings' default
+    double shadow_normal_offset = -1.0;                         // < 0: RenderSettings' default
+    bool no_multiscatter = false;                               // --no-multiscatter: the same as --multiscatter off
+    Multiscatter multiscatter = Multiscatter::Both;             // --multiscatter
+    bool ibl_rough_fresnel = false;                             // --ibl-fresnel roughness
+    bool iridescence_view_angle = false;                        // --iridescence-angle view
+    bool multiscatter_fdez_aguera = false;                      // --multiscatter-model fdez-aguera
+    uint32_t msaa = 1;                                          // --msaa: samples per pixel (1 = none)
+    bool fxaa = false;                                          // --fxaa
+    bool no_light_culling = false;                              // every point/spot light at every pixel (--no-light-culling)
+    bool no_culling = false;                                    // every instance in every view (--no-culling)
+    renderer::GpuCulling culling = renderer::GpuCulling::Auto;  // where views are culled (--culling)
+    renderer::BindingPath binding =
+        renderer::BindingPath::Auto;                        // how material textures are bound (--binding; batch and python: per process)
+    renderer::Skinning skinning = renderer::Skinning::Gpu;  // where skinned / morphed instances are posed (--skinning)
+    uint32_t lights = 0;                                    // point/spot lights added on a grid over the scene (--lights)
     bool background_given = false, ambient_given = false;
     glm::vec3 background{0.0f};  // HDR clear where no sky is drawn (--background; else the settings' default)
     glm::vec3 ambient{0.0f};     // constant ambient radiance without an environment (--ambient)

@@ -27,13 +27,13 @@ public:
 
 class PyRenderer {
 public:
-    // `device_json`: the process options (backend, gl-context, adapter, validation) as JSON.
+    // `device_json`: the process options (backend, gl-context, adapter, validation, binding) as JSON.
     PyRenderer(const std::string& device_json, uint64_t cache_mib) {
         const apps::Options device = parse(device_json, "Renderer()", true);
         apps::CacheLimits limits;
         limits.scene_bytes = limits.environment_bytes = cache_mib << 20;
         py::gil_scoped_release unlocked;
-        warm_ = std::make_unique<apps::WarmRenderer>(apps::device_desc(device), limits);
+        warm_ = std::make_unique<apps::WarmRenderer>(apps::device_desc(device), limits, device.binding);
         device_ = device;
     }
 

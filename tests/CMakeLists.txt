@@ -242,7 +242,7 @@ set(hm_swiftshader_long_cases
     "memory budget: 10^4 instances are refused naming the instance buffer and load just above the total")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
-  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
+  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases and the memory-budget case (they run on vulkan and gl-egl)")
 endif()
 # gl-osmesa runs the device-level binaries (conformance, reliability, pipeline cache). The
 # renderer-level ones run on gl-egl, the same GL backend code with another context provider, and

@@ -10,7 +10,8 @@
 
 Keywords are hm_render's options without the leading "--" ('_' for '-'): scene, size, camera,
 env, exposure, quality, debug_mode, tonemap, no_shadows, reference, spp, ... (hm_render --help).
-The device (backend, gl_context, adapter, validation) is fixed per Renderer. Bad options raise
+The device (backend, gl_context, adapter, validation) and binding (auto, groups or bindless: how
+material textures are bound) are fixed per Renderer. Bad options raise
 UsageError (a ValueError); a job that fails (a scene that does not load, a camera it does not
 have) raises RenderError (a RuntimeError), each with the renderer's message.
 """
@@ -54,8 +55,8 @@ class Renderer:
     """A device and its renderer, kept warm across render() calls (pipelines, loaded scenes,
     environment bakes; caches bounded by cache_mib each)."""
 
-    def __init__(self, backend="vulkan", gl_context=None, adapter=None, validation=False, cache_mib=1024):
-        device = {"backend": backend, "gl_context": gl_context, "adapter": adapter, "validation": bool(validation)}
+    def __init__(self, backend="vulkan", gl_context=None, adapter=None, validation=False, cache_mib=1024, binding=None):
+        device = {"backend": backend, "gl_context": gl_context, "adapter": adapter, "validation": bool(validation), "binding": binding}
         self._r = _himalaya.Renderer(_options_json(device), int(cache_mib))
 
     @property

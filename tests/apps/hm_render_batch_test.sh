@@ -35,9 +35,11 @@ cat > "$out/jobs.jsonl" <<JSON
 {"id": "device", "backend": "gl", "output": "$out/device.png"}
 {"id": "unwritable", "size": [32, 32], "output": "$out/not-a-dir/x.png", "exr": "$out/unwritable.exr"}
 {"id": "demo-again", "size": [64, 40], "exposure": 0.5, "output": "$out/demo-again.png"}
+{"id": "binding", "binding": "bindless", "output": "$out/binding.png"}
 JSON
 set +e
-"$render" --jobs "$out/jobs.jsonl" --quality low >"$out/batch.stdout" 2>"$out/batch.stderr"
+# --binding is the process's (the warm renderer's), as the device is: a job that names it is refused.
+"$render" --jobs "$out/jobs.jsonl" --quality low --binding groups >"$out/batch.stdout" 2>"$out/batch.stderr"
 rc=$?
 set -e
 [ "$rc" -eq 1 ] || { cat "$out/batch.stderr"; fail "a batch with failing jobs exited $rc, expected 1"; }
@@ -53,12 +55,13 @@ for line in open(manifest):
     r = json.loads(line)
     recs[r["id"]] = r
 want = {"demo": "ok", "normals": "ok", "missing": "failed", "tri": "ok", "job-6": "invalid", "typo": "invalid",
-        "device": "invalid", "unwritable": "failed", "demo-again": "ok"}
+        "device": "invalid", "unwritable": "failed", "demo-again": "ok", "binding": "invalid"}
 assert {k: r["status"] for k, r in recs.items()} == want, {k: r["status"] for k, r in recs.items()}
 jobs = out + "/jobs.jsonl"
 assert recs["job-6"]["error"].startswith(jobs + ":6: not valid JSON"), recs["job-6"]["error"]
 assert recs["typo"]["error"] == jobs + ":7: unknown option '--sise'", recs["typo"]["error"]
 assert recs["device"]["error"].startswith(jobs + ":8: \"backend\" is fixed for the whole process"), recs["device"]["error"]
+assert recs["binding"]["error"].startswith(jobs + ":11: \"binding\" is fixed for the whole process (give --binding"), recs["binding"]["error"]
 assert "missing.glb" in recs["missing"]["error"], recs["missing"]["error"]
 assert "not-a-dir" in recs["unwritable"]["error"], recs["unwritable"]["error"]
 assert recs["unwritable"]["outputs"] == []
@@ -80,8 +83,8 @@ assert not recs["demo"]["scene_cached"] and recs["normals"]["scene_cached"] and 
 assert not recs["tri"]["scene_cached"]
 PY
 grep -q "jobs.jsonl:6: not valid JSON" "$out/batch.stderr" || fail "malformed line not reported on stderr"
-grep -qE "^\[[0-9]+/9\] demo-again: ok" "$out/batch.stderr" || { cat "$out/batch.stderr"; fail "no progress line for demo-again"; }
-grep -q "batch: 4 of 9 jobs succeeded" "$out/batch.stderr" || fail "no batch summary"
+grep -qE "^\[[0-9]+/10\] demo-again: ok" "$out/batch.stderr" || { cat "$out/batch.stderr"; fail "no progress line for demo-again"; }
+grep -q "batch: 4 of 10 jobs succeeded" "$out/batch.stderr" || fail "no batch summary"
 # A failed job leaves nothing behind: not its outputs, not a temporary.
 [ ! -e "$out/unwritable.exr" ] && [ ! -e "$out/missing.png" ] || fail "a failed job left an output"
 [ -z "$(find "$out" -name '*.tmp*' -o -name '.*hm*')" ] || fail "temporaries left: $(find "$out" -name '*.tmp*' -o -name '.*hm*')"

@@ -117,6 +117,9 @@ class HimalayaTest(unittest.TestCase):
         with self.assertRaises(himalaya.UsageError) as e:
             self.r.render("demo", backend="gl")
         self.assertIn("fixed for the whole process", str(e.exception))
+        with self.assertRaises(himalaya.UsageError) as e:  # the binding path is the Renderer's (Renderer(binding=...))
+            self.r.render("demo", binding="groups")
+        self.assertIn("\"binding\" is fixed for the whole process", str(e.exception))
         with self.assertRaises(himalaya.UsageError) as e:
             self.r.render(self.r.load("demo"), env="x.hdr")
         self.assertIn("env belongs to the scene handle", str(e.exception))
@@ -125,6 +128,9 @@ class HimalayaTest(unittest.TestCase):
         self.assertIn("--camera 7: the scene has 1 camera(s)", str(e.exception))
         with self.assertRaises(himalaya.UsageError):
             himalaya.Renderer(backend="metal")
+        with self.assertRaises(himalaya.UsageError) as e:  # read before any device is made
+            himalaya.Renderer(binding="sideways", **DEVICE)
+        self.assertIn("--binding: expected auto, groups or bindless, got 'sideways'", str(e.exception))
         # The renderer still works after every failure.
         self.assertEqual(self.r.render("demo", size=(16, 16), quality="low").display.shape, (16, 16, 4))
 
