@@ -239,7 +239,7 @@ set(hm_swiftshader_long_cases
     "path tracer: a volume slab attenuates by exp(-sigma d / cos theta_t) with sigma = -ln(colour) / distance"
     "path tracer: a dispersive volume slab at 60 degrees gives each channel the path length of its own IOR"
     # Issue 31: the memory budget's loader figures are device-independent; vulkan, gl-egl and null render the file.
-    "memory budget: 10^4 instances are refused naming the instance buffer and load just above the total")
+    "memory budget: 10^4 instances are refused naming the instance buffer, and load above the total")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
   list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases and the memory-budget case (they run on vulkan and gl-egl)")

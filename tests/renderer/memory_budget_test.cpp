@@ -77,8 +77,7 @@ scene::Scene load(const std::string& json, uint64_t budget) {
 
 }  // namespace
 
-TEST_CASE("memory budget: 10^4 instances are refused naming the instance buffer and load just above the total",
-          "[memory-budget][contract]") {
+TEST_CASE("memory budget: 10^4 instances are refused naming the instance buffer, and load above the total", "[memory-budget][contract]") {
     // docs/reliability.md, "the memory budget": per material the scene's Material, its four GPU
     // records and 20 texture slots of 64 bytes; a primitive's vertices and its read and list
     // indices; per node a Node, per mesh instance an Instance; per (instance, primitive) record
