@@ -237,10 +237,12 @@ set(hm_swiftshader_long_cases
     # 34-42 s each on SwiftShader in the clean-clone run of d1d9362 (the suite's three longest cases there).
     "path tracer: a thin-walled transmissive slab passes t x base colour x (1 - F) of the emitter behind it"
     "path tracer: a volume slab attenuates by exp(-sigma d / cos theta_t) with sigma = -ln(colour) / distance"
-    "path tracer: a dispersive volume slab at 60 degrees gives each channel the path length of its own IOR")
+    "path tracer: a dispersive volume slab at 60 degrees gives each channel the path length of its own IOR"
+    # Issue 31: the memory budget's loader figures are device-independent; vulkan, gl-egl and null render the file.
+    "memory budget: 10^4 instances are refused naming the instance buffer, and load above the total")
 if("vulkan-swiftshader" IN_LIST HM_TEST_BACKENDS)
   list(LENGTH hm_swiftshader_long_cases hm_n)
-  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases (they run on vulkan and gl-egl)")
+  list(APPEND hm_tiers_off "vulkan-swiftshader: ${hm_n} long path-tracer convergence cases and the memory-budget case (they run on vulkan and gl-egl)")
 endif()
 # gl-osmesa runs the device-level binaries (conformance, reliability, pipeline cache). The
 # renderer-level ones run on gl-egl, the same GL backend code with another context provider, and
@@ -327,7 +329,8 @@ hm_add_backend_tests(hm_punctual_tests renderer/punctual_test.cpp)
 target_link_libraries(hm_punctual_tests PRIVATE hm_test_render_support)
 
 # Issue 31: per-view culling (counts from placed boxes; culled image = unculled image).
-hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp renderer/bindless_test.cpp)
+hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cull_test.cpp renderer/bindless_test.cpp
+  renderer/memory_budget_test.cpp)
 target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.
