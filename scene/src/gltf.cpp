@@ -456,8 +456,9 @@ uint64_t node_instance_count(const Context& ctx, const tinygltf::Node& node, int
 // Charges what the file's nodes and instances cost, on the CPU and in the renderer's GPU
 // buffers (render_cost in scene.h), part by part, before any of it is made: a file that asks
 // for more than the budget is refused naming the part, its bytes and the budget. Mesh nodes
-// outside the default scene and hidden ones count too (an upper bound).
-void charge_nodes(const Context& ctx) {
+// outside the default scene and hidden ones count too (an upper bound). Returns the mesh
+// instances charged.
+uint64_t charge_nodes(const Context& ctx) {
     namespace rc = render_cost;
     const tinygltf::Model& m = *ctx.model;
     const std::vector<Mesh>& meshes = ctx.scene->meshes;
@@ -519,24 +520,26 @@ void charge_nodes(const Context& ctx) {
                    " (GPUInstanceData)");
     ctx.charge(records * rc::kInstanceCpu, "the renderer's CPU lists of the instances: " + each(records, "records", rc::kInstanceCpu) +
                                                " (sort item, staging record, culling bounds)");
-    const uint64_t cull = records * (rc::kCullBox + views * rc::kCullSlot) + clusters * (rc::kCullCluster + rc::kCullBox + views * rc::kDrawRecord) +
-                          views * rc::kCullCounters;
+    const uint64_t cull = records * (rc::kCullBox + views * rc::kCullSlot) +
+                          clusters * (rc::kCullCluster + rc::kCullBox + views * rc::kDrawRecord) + views * rc::kCullCounters;
     ctx.charge(cull, "GPU culling's buffers for " + std::to_string(views) + " views: " + each(records, "boxes", rc::kCullBox) + ", " +
-                         each(views * records, "visible-list slots", rc::kCullSlot) + ", " + each(clusters, "clusters and their union boxes", rc::kCullCluster + rc::kCullBox) +
-                         ", " + each(views * clusters, "indirect draw records", rc::kDrawRecord) + ", " +
+                         each(views * records, "visible-list slots", rc::kCullSlot) + ", " +
+                         each(clusters, "clusters and their union boxes", rc::kCullCluster + rc::kCullBox) + ", " +
+                         each(views * clusters, "indirect draw records", rc::kDrawRecord) + ", " +
                          each(views, "per-view counters", rc::kCullCounters));
     if (deformed)
         ctx.charge(deformed_vertices * sizeof(Vertex),
                    "the posed vertices of " + std::to_string(deformed) +
                        " skinned or morphed instances (a copy of their mesh each): " + each(deformed_vertices, "vertices", sizeof(Vertex)));
+    return instances;
 }
 
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
     const std::vector<int> parent = check_hierarchy(ctx);
-    charge_nodes(ctx);
+    const uint64_t instances = charge_nodes(ctx);
     ctx.scene->nodes.reserve(m.nodes.size());
-    ctx.scene->instances.reserve(mesh_nodes);  // EXT_mesh_gpu_instancing's may add more
+    ctx.scene->instances.reserve(size_t(instances));  // within the budget: charged above
     for (size_t i = 0; i < m.nodes.size(); ++i) {
         ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));
         ctx.scene->nodes.back().parent = parent[i];
