@@ -304,8 +304,10 @@ private:
 
 // One scene at one size on one backend: a fresh device (so the peak memory is this case's),
 // warm-up frames, then `frames` timed frames of Renderer::render.
-void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api, const std::string& scene_name,
-               const scene::Scene& s, Spec spec, Size size, uint32_t frames, uint32_t msaa = 1, bool light_culling = true) {
+// Returns each pass's GPU median (ms) by pass name; empty when skipped.
+std::map<std::string, double> run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Backend api,
+                                        const std::string& scene_name, const scene::Scene& s, Spec spec, Size size, uint32_t frames,
+                                        uint32_t msaa = 1, bool light_culling = true) {
     using clock = std::chrono::steady_clock;
     rhi::DeviceDesc desc = o.device;
     desc.backend = api;
@@ -316,7 +318,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
         std::printf("%-7s %-6s %-22s skipped: %s has no %ux MSAA (it has %s)\n", section.c_str(), backend.c_str(), name.c_str(),
                     dev_name.c_str(), msaa,
                     rhi::sample_counts_string(device->info().color_sample_counts & device->info().depth_sample_counts).c_str());
-        return;
+        return {};
     }
     renderer::Renderer r(*device);
     r.set_scene(s);
@@ -368,10 +370,12 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
              .device = dev_name};
     std::printf("%-7s %-6s %-22s %4ux%-4u %9llu tris | cpu %7.3f ms | frame %8.3f ms | peak %7.1f MiB\n", section.c_str(), backend.c_str(),
                 name.c_str(), size.w, size.h, (unsigned long long)tris, base.cpu.median, base.frame.median, base.peak_mib);
+    std::map<std::string, double> medians;
     for (const auto& p : order) {
         Row row = base;
         row.pass = p;
         row.gpu = summarize(pass_ms[p]);
+        medians[p] = row.gpu.median;
         csv.add(row);
         std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms\n", p.c_str(), row.gpu.median, row.gpu.p10, row.gpu.p90);
     }
@@ -382,6 +386,7 @@ void run_scene(const Options& o, Csv& csv, const std::string& section, rhi::Back
     std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90,
                 source.c_str());
     std::fflush(stdout);
+    return medians;
 }
 
 // Frames per second at 1, 2 and 3 frames in flight (issue 29): `frames` frames rendered back to
@@ -737,12 +742,37 @@ int main(int argc, char** argv) {
                             run_scene(o, csv, "lights", api, name, s, o.stress, o.sizes.at(0), o.frames, 1, culled);
                         });
                     }
-            if (has(o.sections, "materials"))
+            if (has(o.sections, "materials")) {
+                // Each lobe's cost (issue 34): the shading passes' GPU time (forward, and for the
+                // transmissive grids the copy and the transparent node) over the core material's
+                // (core-wall's for the grids in front of the wall), printed once every case ran.
+                std::vector<std::pair<std::string, double>> shading;
                 for (const std::string& f : o.materials)
                     guarded(backend + " materials " + f, [&] {
-                        run_scene(o, csv, "materials", api, "materials-" + f, material_grid(f), {64, 48 * 24 * 2}, o.sizes.at(0),
-                                  o.scaling_frames);
+                        const auto m = run_scene(o, csv, "materials", api, "materials-" + f, material_grid(f), {64, 48 * 24 * 2},
+                                                 o.sizes.at(0), o.scaling_frames);
+                        double ms = 0;
+                        for (const char* p : {"forward", "transmission_copy", "transparent"})
+                            if (auto it = m.find(p); it != m.end()) ms += it->second;
+                        if (!m.empty()) shading.emplace_back(f, ms);
                     });
+                const auto shading_of = [&](const std::string& f) {
+                    for (const auto& [name, ms] : shading)
+                        if (name == f) return ms;
+                    return 0.0;
+                };
+                if (!shading.empty())
+                    std::printf("materials %s: shading (forward + transmission copy + transparent) over the baseline's\n", backend.c_str());
+                for (const auto& [f, ms] : shading) {
+                    const bool wall = f == "core-wall" || f == "transmission" || f == "volume-dispersion" || f == "volume-scatter";
+                    const double baseline = shading_of(wall ? "core-wall" : "core");
+                    if (baseline > 0)
+                        std::printf("    %-22s %7.3f ms  %5.2fx %s\n", f.c_str(), ms, ms / baseline, wall ? "core-wall" : "core");
+                    else
+                        std::printf("    %-22s %7.3f ms  (no %s case run)\n", f.c_str(), ms, wall ? "core-wall" : "core");
+                }
+                std::fflush(stdout);
+            }
             if (has(o.sections, "throughput")) {
                 const scene::Scene demo = scene::make_demo_scene();
                 const scene::Scene stress = scene::make_stress_scene(o.stress.instances, o.stress.tris);

@@ -9,7 +9,8 @@
 #   bench       nvidia.csv, bench-log.txt: every hm_bench section but throughput (validation on)
 #   release     nvidia-release.csv, release-log.txt: hm_bench_release, grid (RHI against raw Vulkan / GL
 #               loops, per draw and instanced) and the scenes at 1920x1080: the per-draw and per-pass goals
-#   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build)
+#   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build; the last
+#               lines: each grid's shading over the core material's, per API)
 #   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
 #   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
 #   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL), hm_renderer_tests (GL against Vulkan,
@@ -115,7 +116,7 @@ if [[ $stages == *" glprofile "* ]]; then
 fi
 if [[ $stages == *" materials "* ]]; then
 timeout $(budget ${HM_MATERIALS_TIMEOUT:-120}) $R --label nvidia-release --csv "$OUT/nvidia-materials.csv" --sections materials \
-  ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --frames 60} 2>&1 | tee "$OUT/materials-log.txt"
+  ${HM_MATERIALS_ARGS:---sizes 1920x1080 --warmup 10 --scaling-frames 60} 2>&1 | tee "$OUT/materials-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/materials-log.txt"
 stage_done materials
 fi

@@ -20,7 +20,8 @@ add_library(hm_renderer_foundations STATIC
   foundations/src/settings.cpp
   foundations/src/shader_library.cpp)
 target_include_directories(hm_renderer_foundations PUBLIC foundations/include)
-target_link_libraries(hm_renderer_foundations PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders)
+find_package(SPIRV-Tools-opt REQUIRED CONFIG)  # ShaderLibrary's specialisation (Debian: spirv-tools)
+target_link_libraries(hm_renderer_foundations PUBLIC hm_rhi hm_scene glm::glm PRIVATE hm_shaders SPIRV-Tools-opt)
 
 add_library(hm_renderer_passes STATIC
   passes/pass_common.cpp

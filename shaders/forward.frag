@@ -23,6 +23,12 @@
 // KHR_lights_punctual point and spot lights (common/punctual.glsl) add to the same direct
 // diffuse and specular sums: from the light-cull pass's tile list when it ran, else (and for a
 // tile whose list overflowed) from the whole light list.
+#ifdef HM_MATERIAL_EXT
+// The KHR_materials_* lobes this pipeline evaluates: its batch's GPUMaterialExt.flags, set when
+// the pipeline is made (ShaderLibrary::get with a specialisation; HM_EXT_HAS in material_ext.glsl).
+layout(constant_id = 0) const uint hm_ext_lobes = 0xFFFFFFFFu;
+#define HM_EXT_LOBES hm_ext_lobes
+#endif
 #include "bindings.glsl"
 #include "brdf.glsl"
 #include "normal.glsl"
@@ -130,7 +136,7 @@ void add_direct(inout Direct acc, vec3 N, vec3 V, vec3 L, vec3 radiance, float N
     float NdotL = hm_dot(N, L);
 #ifdef HM_MATERIAL_TRANSMISSION
     if (NdotL <= 0.0) acc.transmitted += hm_ext_transmission_light(g_ext, N, V, L, NdotV, a, radiance);
-    if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u) acc.scattered += radiance * abs(NdotL);
+    if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_VOLUME_SCATTER)) acc.scattered += radiance * abs(NdotL);
 #endif
 #ifdef HM_MATERIAL_EXT
     // KHR_materials_diffuse_transmission: the Lambertian BTDF's share of a light behind.
@@ -162,8 +168,8 @@ vec3 scene_behind(GPUMaterialExt e, vec3 N, vec3 V, float roughness, out float d
     float ior = max(e.ior, 1.0);
     float lod = hm_transmission_lod(max(size.x, size.y), roughness, ior);
     d_volume = 0.0;
-    if ((e.flags & MATEXT_VOLUME) == 0u || e.thickness <= 0.0) return textureLod(transmission_copy, gl_FragCoord.xy / size, lod).rgb;
-    bool dispersion = (e.flags & MATEXT_DISPERSION) != 0u && e.dispersion > 0.0;
+    if (!HM_EXT_HAS(e.flags, MATEXT_VOLUME) || e.thickness <= 0.0) return textureLod(transmission_copy, gl_FragCoord.xy / size, lod).rgb;
+    bool dispersion = HM_EXT_HAS(e.flags, MATEXT_DISPERSION) && e.dispersion > 0.0;
     vec3 iors = dispersion ? hm_dispersion_iors(ior, e.dispersion) : vec3(ior);
     vec3 result = vec3(0.0);
     for (int c = 0; c < (dispersion ? 3 : 1); ++c) {
@@ -230,7 +236,7 @@ void main() {
     // KHR_materials_unlit: the base colour is the output, so no lobe, light, shadow or image
     // term runs (issue 34: an unlit material costs no more than the core forward pass). The
     // debug views still take the full path below, which shows the same unlit inputs.
-    if ((ext_rec.flags & MATEXT_UNLIT) != 0u && global.debug_mode == DEBUG_NONE) {
+    if (HM_EXT_HAS(ext_rec.flags, MATEXT_UNLIT) && global.debug_mode == DEBUG_NONE) {
         float unlit_alpha = base.a;
 #ifdef HM_MATERIAL_TRANSMISSION
         if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
@@ -290,7 +296,7 @@ void main() {
 #endif
 #ifdef HM_MATERIAL_EXT
     // Lights behind the surface shine through it (specular or diffuse transmission).
-    const bool back_lit = (g_ext.ext.flags & (MATEXT_TRANSMISSION | MATEXT_DIFFUSE_TRANSMISSION)) != 0u;
+    const bool back_lit = HM_EXT_HAS(g_ext.ext.flags, MATEXT_TRANSMISSION | MATEXT_DIFFUSE_TRANSMISSION);
 #else
     const bool back_lit = false;
 #endif
@@ -408,7 +414,7 @@ void main() {
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                                : global.ambient.rgb;
         float amb_weight = diffuse_weight;  // the share of the diffuse base the dielectric's specular leaves
-        if ((g_ext.ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u || g_ext.iridescence > 0.0) {
+        if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_IOR | MATEXT_SPECULAR) || g_ext.iridescence > 0.0) {
             vec3 f0_d = g_ext.dielectric_f0, f0_m = base.rgb;
             hm_ext_image_f0(g_ext, NdotV, f0_d, f0_m);  // iridescence: the film's split-sum f0
             f0_d = hm_image_f0(f0_d, rough_fresnel, roughness, grazing5);
@@ -429,14 +435,14 @@ void main() {
             ambient_diffuse = ambient_diffuse * (1.0 - dt) + through * dt;
         }
         vec3 layer = vec3(0.0);
-        if ((g_ext.ext.flags & MATEXT_SHEEN) != 0u) {
+        if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_SHEEN)) {
             float e = hm_sheen_albedo(NdotV, g_ext.ext.sheen.a);
             float scale = 1.0 - hm_max3(g_ext.ext.sheen.rgb) * e;
             ambient_diffuse *= scale;
             ambient_specular *= scale;
             layer = g_ext.ext.sheen.rgb * e * irradiance;
         }
-        if ((g_ext.ext.flags & MATEXT_CLEARCOAT) != 0u) {
+        if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_CLEARCOAT)) {
             float NcdotV = max(hm_dot(g_ext.Nc, V), HM_MIN_NDOTV);
             vec3 Rc = g_ext.Nc * (2.0 * hm_dot(g_ext.Nc, V)) - V;
             vec2 dfg_c = textureLod(brdf_lut, hm_dfg_lut_uv(vec2(NcdotV, g_ext.ext.clearcoat_roughness), vec2(textureSize(brdf_lut, 0))), 0.0).rg;
@@ -449,7 +455,7 @@ void main() {
             emissive *= 1.0 - g_ext.cc_weight;  // the coat lies over the emission too
         }
         ambient_specular += layer;  // the layers' ambient is specular-like (DEBUG_SPECULAR_ONLY shows it)
-        if ((g_ext.ext.flags & MATEXT_UNLIT) != 0u) {
+        if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_UNLIT)) {
             diffuse = vec3(0.0);
             specular = vec3(0.0);
             ambient_diffuse = base.rgb;  // KHR_materials_unlit: the base colour is the output
@@ -464,7 +470,7 @@ void main() {
     // in proportion to the factor; what the dielectric's specular does not reflect (1 - max of
     // its split-sum albedo) passes, tinted by the base colour, from the opaque scene behind.
     vec3 transmitted = vec3(0.0);
-    if ((g_ext.ext.flags & MATEXT_TRANSMISSION) != 0u && (g_ext.ext.flags & MATEXT_UNLIT) == 0u) {
+    if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_TRANSMISSION) && !HM_EXT_HAS(g_ext.ext.flags, MATEXT_UNLIT)) {
         vec3 e = fma(hm_image_f0(g_ext.dielectric_f0, rough_fresnel, roughness, grazing5), vec3(dfg.x), vec3(g_ext.dielectric_f90 * dfg.y)) *
                  dielectric_compensation;
         float d_volume;
@@ -481,7 +487,7 @@ void main() {
         // E |N.L| / pi and the mean of the irradiance about N and -N. Isotropic (the anisotropy
         // washes out over many bounces). In a uniform surround with F = 0 and rho_ms = 1 this
         // returns the surround (T + (1 - T)), as the medium conserves energy.
-        if ((g_ext.ext.flags & MATEXT_VOLUME_SCATTER) != 0u && d_volume > 0.0) {
+        if (HM_EXT_HAS(g_ext.ext.flags, MATEXT_VOLUME_SCATTER) && d_volume > 0.0) {
             bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
             vec3 around = ibl ? (hm_sh_irradiance(global.ibl_sh, hm_rotate_y(N, global.ibl_rotation)) +
                                  hm_sh_irradiance(global.ibl_sh, hm_rotate_y(-N, global.ibl_rotation))) *

@@ -327,8 +327,9 @@ hm_add_backend_tests(hm_culling_tests renderer/culling_test.cpp renderer/gpu_cul
 target_link_libraries(hm_culling_tests PRIVATE hm_test_render_support)
 
 # Layout checks need no device: registered once.
+find_package(SPIRV-Tools-opt REQUIRED CONFIG)  # the specialisation case runs its dead-code passes
 add_executable(hm_layout_tests renderer/layout_test.cpp)
-target_link_libraries(hm_layout_tests PRIVATE hm_catch_main hm_renderer hm_shaders hm_rhi Catch2::Catch2)
+target_link_libraries(hm_layout_tests PRIVATE hm_catch_main hm_renderer hm_shaders hm_rhi Catch2::Catch2 SPIRV-Tools-opt)
 hm_add_catch_tests(hm_layout_tests)
 
 # Quality presets need no device either.

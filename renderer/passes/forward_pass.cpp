@@ -64,14 +64,16 @@ ForwardPass::Variant ForwardPass::variant_of(const GpuScene& scene, const DrawBa
     return scene.material_extensions(batch.material) != 0u ? kExt : kBase;
 }
 
-std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull,
-                                                  BlendRound round, bool gpu) {
+std::unique_ptr<rhi::Pipeline> ForwardPass::build(const DrawBatch& batch, bool blended, Variant variant, uint32_t lobes,
+                                                  std::optional<rhi::CullMode> cull, BlendRound round, bool gpu) {
     static_assert(std::size(kVariants) == kVariantCount);
     const auto [fragment, suffix, ext, tex, transmission] = kVariants[variant];
     rhi::GraphicsPipelineDesc d;
     d.samples = samples_;
     d.vertex = &s_.shaders.get(gpu ? "forward_gpu_cull.vert" : "forward.vert");
-    d.fragment = &s_.shaders.get(fragment);
+    // Issue 34: one extension shader for every lobe cost a fixed 34-48 % of the pass on an H200
+    // before it evaluated anything; specialised, a batch's pipeline holds only its lobes.
+    d.fragment = ext ? &s_.shaders.get(fragment, {{0u, lobes}}) : &s_.shaders.get(fragment);
     set_scene_vertex_layout(d);
     const rhi::BindGroupLayout* inputs = s_.layouts.forward_inputs.get();
     if (ext) {
@@ -200,8 +202,9 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
         [&](const DrawBatch& batch) -> const rhi::Pipeline& {
             const Variant v = variant_of(scene, batch, false);
             ext = kVariants[v].ext;
-            return opaque_[v].get(PipelineVariants::raster_key(batch) + (gpu ? 16 : 0),
-                                  [&] { return build(batch, false, v, std::nullopt, BlendRound::Over, gpu); });
+            const uint32_t lobes = ext ? scene.material_extensions(batch.material) : 0u;  // 12 bits (MATEXT_*)
+            return opaque_[v].get(PipelineVariants::raster_key(batch) + (gpu ? 16 : 0) + 32 * int(lobes),
+                                  [&] { return build(batch, false, v, lobes, std::nullopt, BlendRound::Over, gpu); });
         },
         [&] {
             cmd.set_bind_group(0, *in.frame_group);
@@ -244,13 +247,15 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
             const Variant v = variant_of(scene, batch, transmission);
             const bool ext = kVariants[v].ext;
+            const uint32_t lobes = ext ? scene.material_extensions(batch.material) : 0u;
             // The Depth round shades nothing; a MASK material (a transmissive one: BLEND has no
             // cutoff) keeps its alpha test there, so the Equal round finds no depth where it cuts out.
             const bool depth_round = round.blend == BlendRound::Depth;
             const bool masked = depth_round && batch.alpha == scene::AlphaMode::Mask;
             const rhi::Pipeline& p = depth_round ? depth_round_.get((masked ? 16 : 0) + PipelineVariants::raster_key(batch),
                                                                     [&] { return build_depth_round(batch, masked); })
-                                                 : blended_[v].get(key, [&] { return build(batch, true, v, round.cull, round.blend); });
+                                                 : blended_[v].get(key + 512 * int(lobes),
+                                                                   [&] { return build(batch, true, v, lobes, round.cull, round.blend); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);

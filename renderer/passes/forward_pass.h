@@ -60,8 +60,10 @@ private:
     // no colour; Equal then blends its nearest surface only; Over blends every face.
     enum class BlendRound { Over, Depth, Equal };
     // gpu: forward_gpu_cull.vert, which reads the instance-cull pass's visible list (opaque only).
-    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, std::optional<rhi::CullMode> cull = {},
-                                         BlendRound round = BlendRound::Over, bool gpu = false);
+    // lobes: the batch's material flags (GPUMaterialExt.flags), which an extension variant's
+    // fragment shader is specialised to (hm_ext_lobes), so it holds only the lobes they name.
+    std::unique_ptr<rhi::Pipeline> build(const DrawBatch& batch, bool blended, Variant variant, uint32_t lobes,
+                                         std::optional<rhi::CullMode> cull = {}, BlendRound round = BlendRound::Over, bool gpu = false);
     // The Depth round's pipeline: depth_prepass.vert (the same position as forward.vert, bit
     // for bit) and no shading: blend_depth.frag, or the alpha test of shadow_masked.frag for a
     // MASK material. Set 0 only, or sets 0 and 1 when masked.

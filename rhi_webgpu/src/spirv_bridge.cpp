@@ -437,6 +437,11 @@ std::vector<uint32_t> bridge_spirv(const std::vector<uint32_t>& spirv, int push_
     std::string messages;
     opt.SetMessageConsumer(
         [&](spv_message_level_t, const char*, const spv_position_t&, const char* m) { messages += std::string(m) + "; "; });
+    // Specialisation constants take their defaults (the RHI sets none; the renderer's
+    // ShaderLibrary freezes the ones it specialises before a shader reaches a backend), as
+    // constants, so Tint reads plain constants where forward_ext.frag tests its lobes.
+    opt.RegisterPass(spvtools::CreateFreezeSpecConstantValuePass());
+    opt.RegisterPass(spvtools::CreateFoldSpecConstantOpAndCompositePass());
     opt.RegisterPass(spvtools::CreateRemoveDuplicatesPass());
     std::vector<uint32_t> out;
     spvtools::OptimizerOptions options;

@@ -26,6 +26,18 @@
 #define MATEXT_DIFFUSE_TRANSMISSION (1u << 10)
 #define MATEXT_VOLUME_SCATTER (1u << 11)
 
+// A lobe test: the material record's flags (or a subset of its bits, `bits`) against the lobes the
+// shader may evaluate, HM_EXT_LOBES. The forward pass's extension variants make it a
+// specialisation constant that a pipeline sets to its batch's material flags (forward.frag,
+// ForwardPass::build), so a lobe the material does not use is constant-false and its code never
+// reaches the driver's register allocator (issue 34: unlit cost 1.34x the core pass on an H200,
+// clearcoat 1.44x, before the lobes were specialised). Everything else (the path tracer, tests)
+// takes every lobe. Exact while the record's flags are a subset of HM_EXT_LOBES.
+#ifndef HM_EXT_LOBES
+#define HM_EXT_LOBES 0xFFFFFFFFu
+#endif
+#define HM_EXT_HAS(flags, bits) ((HM_EXT_LOBES & (bits)) != 0u && ((flags) & (bits)) != 0u)
+
 // Sheen roughness is clamped like the base roughness: the Charlie distribution's exponent
 // 1 / alpha_g grows without bound at 0 (docs/material-extensions.md).
 #define HM_MIN_SHEEN_ROUGHNESS 0.07
@@ -372,7 +384,7 @@ struct HmExtSurface {
 // The film from iridescenceTexture's R and iridescenceThicknessTexture's G (1, 1 without them).
 void hm_ext_iridescence(inout HmExtSurface s, float iridescence_texel, float thickness_texel) {
     s.iridescence_thickness = hm_iridescence_thickness(s.ext, thickness_texel);
-    s.iridescence = (s.ext.flags & MATEXT_IRIDESCENCE) != 0u ? hm_iridescence_weight(s.ext.iridescence * iridescence_texel, s.iridescence_thickness) : 0.0;
+    s.iridescence = HM_EXT_HAS(s.ext.flags, MATEXT_IRIDESCENCE) ? hm_iridescence_weight(s.ext.iridescence * iridescence_texel, s.iridescence_thickness) : 0.0;
 }
 
 HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic, vec3 Nc, vec3 V) {
@@ -380,11 +392,11 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
     s.ext = ext;
     s.base_color = base_color;
     s.metallic = metallic;
-    bool spec = (ext.flags & (MATEXT_IOR | MATEXT_SPECULAR)) != 0u;
+    bool spec = HM_EXT_HAS(ext.flags, MATEXT_IOR | MATEXT_SPECULAR);
     s.dielectric_f0 = spec ? hm_dielectric_f0(ext.ior, ext.specular_color.rgb, ext.specular_color.a) : vec3(HM_DIELECTRIC_F0);
     s.dielectric_f90 = spec ? ext.specular_color.a : 1.0;
     s.Nc = Nc;
-    s.cc_weight = (ext.flags & MATEXT_CLEARCOAT) != 0u ? hm_clearcoat_weight(ext.clearcoat, max(hm_dot(Nc, V), HM_MIN_NDOTV)) : 0.0;
+    s.cc_weight = HM_EXT_HAS(ext.flags, MATEXT_CLEARCOAT) ? hm_clearcoat_weight(ext.clearcoat, max(hm_dot(Nc, V), HM_MIN_NDOTV)) : 0.0;
     hm_ext_iridescence(s, 1.0, 1.0);  // the factors alone (textures: call again with the texels)
     s.film_cos_view = 0.0;
     s.aniso_t = vec3(0.0);
@@ -398,7 +410,7 @@ HmExtSurface hm_ext_surface(GPUMaterialExt ext, vec3 base_color, float metallic,
 // anisotropyTexture's RGB, (1, 0.5, 1) without it) in its (t, b) plane, strength x texel B.
 // A degenerate tangent (a mesh without usable tangents) leaves the lobe isotropic.
 void hm_ext_anisotropy_frame(inout HmExtSurface s, vec3 N, vec4 tangent, vec3 texel) {
-    if ((s.ext.flags & MATEXT_ANISOTROPY) == 0u) return;
+    if (!HM_EXT_HAS(s.ext.flags, MATEXT_ANISOTROPY)) return;
     vec3 t = tangent.xyz - N * hm_dot(N, tangent.xyz);
     float t_len2 = hm_dot(t, t);
     if (t_len2 < 1e-12 || abs(tangent.w) < 0.5) return;
@@ -462,12 +474,12 @@ vec3 hm_ext_reflection(HmExtSurface s, vec3 N, vec3 V, vec3 R, float roughness) 
 // ---- Transmission with the material record (the forward pass's transmission variant) -----------
 // Share of the dielectric's base that transmission leaves to the diffuse: mix(diffuse_bsdf,
 // specular_btdf * baseColor, transmission) of the transmission text's dielectric_brdf.
-float hm_ext_transmission_weight(HmExtSurface s) { return (s.ext.flags & MATEXT_TRANSMISSION) != 0u ? 1.0 - s.ext.transmission : 1.0; }
+float hm_ext_transmission_weight(HmExtSurface s) { return HM_EXT_HAS(s.ext.flags, MATEXT_TRANSMISSION) ? 1.0 - s.ext.transmission : 1.0; }
 
 // KHR_materials_diffuse_transmission: the share of that diffuse base the Lambertian BTDF takes,
 // diffuse_bsdf = mix(diffuse_brdf(baseColor), diffuse_btdf(diffuseTransmissionColor), diffuseTransmission).
 float hm_ext_diffuse_transmission(HmExtSurface s) {
-    return (s.ext.flags & MATEXT_DIFFUSE_TRANSMISSION) != 0u ? s.ext.diffuse_transmission.a : 0.0;
+    return HM_EXT_HAS(s.ext.flags, MATEXT_DIFFUSE_TRANSMISSION) ? s.ext.diffuse_transmission.a : 0.0;
 }
 
 // Share of the base's diffuse reflection that remains: (1 - transmission) (1 - diffuseTransmission).
@@ -481,20 +493,20 @@ float hm_ext_diffuse_weight(HmExtSurface s) { return hm_ext_transmission_weight(
 // half vector H_T, as for the specular BTDF. Zero without the extension or from the front.
 vec3 hm_ext_diffuse_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, vec3 light) {
     float dt = hm_ext_diffuse_transmission(s);
-    if (dt <= 0.0 || (s.ext.flags & MATEXT_UNLIT) != 0u) return vec3(0.0);
+    if (dt <= 0.0 || HM_EXT_HAS(s.ext.flags, MATEXT_UNLIT)) return vec3(0.0);
     float NdotL = hm_dot(N, L);
     if (NdotL >= 0.0) return vec3(0.0);
     vec3 H = hm_transmission_half(N, V, L);
     vec3 F = hm_fresnel_f90(s.dielectric_f0, s.dielectric_f90, clamp(hm_dot(H, V), 0.0, 1.0));
     float w = hm_ext_transmission_weight(s) * dt * (1.0 - s.metallic) * (1.0 - hm_max3(F)) * (1.0 - s.cc_weight);
-    if ((s.ext.flags & MATEXT_SHEEN) != 0u) w *= hm_sheen_scaling(s.ext.sheen.rgb, NdotV, max(-NdotL, HM_MIN_NDOTV), s.ext.sheen.a);
+    if (HM_EXT_HAS(s.ext.flags, MATEXT_SHEEN)) w *= hm_sheen_scaling(s.ext.sheen.rgb, NdotV, max(-NdotL, HM_MIN_NDOTV), s.ext.sheen.a);
     return s.ext.diffuse_transmission.rgb * (w * Fd_Lambert() * -NdotL) * light;
 }
 
 // Light from behind the surface (N.L < 0) through the thin wall: transmission x (1 - metallic) x
 // baseColor x (1 - max F(V.H_T)) x specular_btdf x |N.L| x light. Zero without transmission.
 vec3 hm_ext_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float a, vec3 light) {
-    if ((s.ext.flags & MATEXT_TRANSMISSION) == 0u || (s.ext.flags & MATEXT_UNLIT) != 0u) return vec3(0.0);
+    if (!HM_EXT_HAS(s.ext.flags, MATEXT_TRANSMISSION) || HM_EXT_HAS(s.ext.flags, MATEXT_UNLIT)) return vec3(0.0);
     float NdotL = hm_dot(N, L);
     if (NdotL >= 0.0) return vec3(0.0);
     vec3 H = hm_transmission_half(N, V, L);
@@ -511,7 +523,7 @@ vec3 hm_ext_transmission_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float Ndo
 // factor of the base's specular (1 for the specification's single-scattering BRDF).
 void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float NdotL, float a, vec3 diffuse_color, vec3 compensation, vec3 light,
                   inout vec3 diffuse, inout vec3 specular) {
-    if ((s.ext.flags & MATEXT_UNLIT) != 0u) return;
+    if (HM_EXT_HAS(s.ext.flags, MATEXT_UNLIT)) return;
     vec3 H = hm_normalize(V + L);
     float NdotH = clamp(hm_dot(N, H), 0.0, 1.0);
     float VdotH = clamp(hm_dot(V, H), 0.0, 1.0);
@@ -526,7 +538,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     base_diffuse *= hm_ext_diffuse_weight(s);  // KHR_materials_transmission, _diffuse_transmission
     vec3 base_specular = hm_ext_specular_dv(s, V, L, H, NdotV, NdotL, NdotH, a) * F * compensation * radiance;
     vec3 layers = vec3(0.0);
-    if ((s.ext.flags & MATEXT_SHEEN) != 0u) {
+    if (HM_EXT_HAS(s.ext.flags, MATEXT_SHEEN)) {
         float scale = hm_sheen_scaling(s.ext.sheen.rgb, NdotV, NdotL, s.ext.sheen.a);
         base_diffuse *= scale;
         base_specular *= scale;
@@ -534,7 +546,7 @@ void hm_ext_light(HmExtSurface s, vec3 N, vec3 V, vec3 L, float NdotV, float Ndo
     }
     float base_weight = 1.0 - s.cc_weight;  // the coat lies over base and sheen
     layers *= base_weight;
-    if ((s.ext.flags & MATEXT_CLEARCOAT) != 0u) {
+    if (HM_EXT_HAS(s.ext.flags, MATEXT_CLEARCOAT)) {
         float NcdotL = hm_dot(s.Nc, L);
         if (NcdotL > 0.0) {
             float NcdotV = max(hm_dot(s.Nc, V), HM_MIN_NDOTV);

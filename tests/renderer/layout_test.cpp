@@ -8,8 +8,10 @@
 
 #include "hm/renderer/gpu_data.h"
 #include "hm/renderer/gpu_scene.h"
+#include "hm/renderer/shader_library.h"
 #include "hm/renderer/skin_data.h"
 #include "hm/rhi/reflection.h"
+#include "spirv-tools/optimizer.hpp"
 
 namespace hm::shaders {
 const std::vector<uint32_t>* builtin_shader(std::string_view name);
@@ -224,4 +226,48 @@ TEST_CASE("GPUSkinJob and GPUSkinPush match skinning.comp", "[layout]") {
     const auto p = block("skinning.comp", "GPUSkinPush");
     CHECK(p.size == sizeof(renderer::GPUSkinPush));
     CHECK_OFFSET(p, renderer::GPUSkinPush, groups);
+}
+
+namespace {
+
+// SPIR-V opcodes of specialisation constants (OpSpecConstantTrue .. OpSpecConstantOp).
+size_t spec_constants(const std::vector<uint32_t>& words) {
+    size_t n = 0;
+    for (size_t i = 5; i < words.size(); i += words[i] >> 16)
+        if (const uint32_t op = words[i] & 0xFFFFu; op >= 48 && op <= 52) ++n;
+    return n;
+}
+
+// Words after SPIRV-Tools' performance passes (inlining, constant propagation, dead code): what
+// a driver's compiler keeps of the module.
+size_t optimized_words(const std::vector<uint32_t>& words) {
+    spvtools::Optimizer opt(SPV_ENV_UNIVERSAL_1_5);
+    opt.RegisterPerformancePasses();
+    std::vector<uint32_t> out;
+    spvtools::OptimizerOptions options;
+    options.set_run_validator(false);
+    REQUIRE(opt.Run(words.data(), words.size(), &out, options));
+    return out.size();
+}
+
+}  // namespace
+
+TEST_CASE("forward_ext.frag specialised to a material's lobes keeps only their code", "[layout]") {
+    // Issue 34: the extension variant cost a fixed 34-48 % of the forward pass on an H200 before
+    // it evaluated a lobe; ForwardPass specialises hm_ext_lobes (constant 0) to the batch's flags.
+    const auto& words = *shaders::builtin_shader("forward_ext.frag");
+    REQUIRE(spec_constants(words) > 0);
+    const uint32_t kUnlit = 1u << 2, kSheen = 1u << 4, kAll = 0xFFFFFFFFu;  // MATEXT_* (material_ext.glsl)
+    const auto unlit = renderer::specialize_spirv(words, {{0u, kUnlit}}, "forward_ext.frag");
+    const auto sheen = renderer::specialize_spirv(words, {{0u, kSheen}}, "forward_ext.frag");
+    const auto all = renderer::specialize_spirv(words, {{0u, kAll}}, "forward_ext.frag");
+    CHECK(spec_constants(unlit) == 0);  // frozen: no backend sees a specialisation constant
+    const size_t n_unlit = optimized_words(unlit), n_sheen = optimized_words(sheen), n_all = optimized_words(all);
+    std::printf("[layout] forward_ext.frag after dead-code removal: unlit %zu words, sheen %zu, every lobe %zu\n", n_unlit, n_sheen, n_all);
+    CHECK(n_unlit * 10 < n_all * 7);  // SPIRV-Tools 2023.1: 49 % of every lobe's
+    CHECK(n_sheen < n_all);
+    CHECK(n_unlit < n_sheen);
+    // A constant the module does not have is a clear error naming the shader.
+    CHECK_THROWS_WITH(renderer::specialize_spirv(words, {{7u, 1u}}, "forward_ext.frag"),
+                      Catch::Contains("forward_ext.frag has no specialisation constant 7"));
 }

@@ -2,8 +2,11 @@
 
 #include <fstream>
 #include <iterator>
+#include <set>
+#include <unordered_map>
 
 #include "hm/rhi/shader_compiler.h"
+#include "spirv-tools/optimizer.hpp"
 
 namespace hm::shaders {
 const std::vector<uint32_t>* builtin_shader(std::string_view name);
@@ -60,6 +63,59 @@ rhi::CompileResult compile_variant(const Variant& v, const std::filesystem::path
 
 }  // namespace
 
+std::vector<uint32_t> specialize_spirv(const std::vector<uint32_t>& words, const ShaderLibrary::Specialization& values,
+                                       const std::string& name) {
+    // Every SpecId asked for must be in the module (SPIRV-Tools would skip a missing one).
+    constexpr uint32_t kOpDecorate = 71, kDecorationSpecId = 1;
+    std::set<uint32_t> ids;
+    for (size_t i = 5; i < words.size();) {
+        const uint32_t count = words[i] >> 16;
+        if (count == 0 || i + count > words.size())
+            throw rhi::Error("ShaderLibrary: " + name + ": malformed SPIR-V at word " + std::to_string(i));
+        if ((words[i] & 0xFFFFu) == kOpDecorate && count == 4 && words[i + 2] == kDecorationSpecId) ids.insert(words[i + 3]);
+        i += count;
+    }
+    for (const auto& [id, value] : values)
+        if (!ids.count(id)) throw rhi::Error("ShaderLibrary: " + name + " has no specialisation constant " + std::to_string(id));
+    std::unordered_map<uint32_t, std::string> defaults;
+    for (const auto& [id, value] : values) defaults[id] = std::to_string(value);
+    spvtools::Optimizer opt(SPV_ENV_UNIVERSAL_1_5);
+    std::string messages;
+    opt.SetMessageConsumer(
+        [&](spv_message_level_t, const char*, const spv_position_t&, const char* m) { messages += std::string(m) + "; "; });
+    opt.RegisterPass(spvtools::CreateSetSpecConstantDefaultValuePass(defaults));
+    opt.RegisterPass(spvtools::CreateFreezeSpecConstantValuePass());
+    opt.RegisterPass(spvtools::CreateFoldSpecConstantOpAndCompositePass());
+    std::vector<uint32_t> out;
+    spvtools::OptimizerOptions options;
+    options.set_run_validator(false);  // glslang's output, validated where it was compiled
+    if (!opt.Run(words.data(), words.size(), &out, options)) throw rhi::Error("ShaderLibrary: cannot specialise " + name + ": " + messages);
+    return out;
+}
+
+namespace {
+
+std::string describe(const ShaderLibrary::Specialization& values) {
+    std::string s;
+    for (const auto& [id, value] : values) s += (s.empty() ? " [" : ", ") + std::to_string(id) + "=" + std::to_string(value);
+    return s.empty() ? s : s + "]";
+}
+
+}  // namespace
+
+const rhi::Shader& ShaderLibrary::get(const std::string& name, const Specialization& values) {
+    const rhi::Shader& base = get(name);  // the bindless variant where that is on
+    const std::string file = base.name();
+    auto key = std::make_pair(file, values);
+    auto it = specialized_.find(key);
+    if (it != specialized_.end()) return *it->second;
+    auto shader = device_.create_shader(
+        {.stage = base.stage(), .spirv = specialize_spirv(base.spirv(), values, file), .name = file + describe(values)});
+    const rhi::Shader& ref = *shader;
+    specialized_[std::move(key)] = std::move(shader);
+    return ref;
+}
+
 const rhi::Shader& ShaderLibrary::get(const std::string& name) {
     std::string file = name;
     if (bindless_)
@@ -95,7 +151,10 @@ std::vector<std::string> ShaderLibrary::reload(const std::filesystem::path& sour
             errors.push_back(file + ": " + e.what());
         }
     }
-    if (changed) ++generation_;
+    if (changed) {
+        ++generation_;
+        specialized_.clear();  // made again from the new code on the next get (the passes rebuild their pipelines)
+    }
     return errors;
 }
 

@@ -19,6 +19,12 @@ public:
 
     // The shader of a file name ("forward.frag"); throws rhi::Error for an unknown name.
     const rhi::Shader& get(const std::string& file);
+    // The same shader with its specialisation constants (SPIR-V SpecId -> value) frozen to
+    // constants (SPIRV-Tools), made once per set of values: every backend then compiles only the
+    // code those values reach (forward.frag's hm_ext_lobes, issue 34). Throws rhi::Error naming
+    // the shader when SPIRV-Tools refuses it.
+    using Specialization = std::map<uint32_t, uint32_t>;
+    const rhi::Shader& get(const std::string& file, const Specialization& values);
 
     // Recompiles every shader loaded so far from `source_dir` (with source_dir/common for
     // includes). Returns the compile errors; shaders that failed keep their old code. Bumps
@@ -33,7 +39,14 @@ private:
     bool bindless_ = false;
     rhi::Device& device_;
     std::map<std::string, std::unique_ptr<rhi::Shader>> shaders_;
+    std::map<std::pair<std::string, Specialization>, std::unique_ptr<rhi::Shader>> specialized_;  // by file (after bindless) and values
     uint64_t generation_ = 0;
 };
+
+// `words` with the specialisation constants named in `values` (SpecId -> value) set and every
+// specialisation constant frozen into a plain constant, its operations folded (SPIRV-Tools).
+// Throws rhi::Error naming `name` for a SpecId the module does not have.
+std::vector<uint32_t> specialize_spirv(const std::vector<uint32_t>& words, const ShaderLibrary::Specialization& values,
+                                       const std::string& name);
 
 }  // namespace hm::renderer
