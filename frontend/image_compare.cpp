@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -64,10 +65,23 @@ float Image::channel(uint32_t x, uint32_t y, uint32_t c) const {
 std::string Comparison::summary() const {
     std::ostringstream s;
     s << differing_pixels << " differing pixels of " << pixels << ", largest channel difference " << max_channel_difference;
+    if (max_half_steps) s << " (" << max_half_steps << " half-float step" << (max_half_steps == 1 ? ")" : "s)");
     return s.str();
 }
 
 namespace {
+
+bool is_half(rhi::Format f) { return f == rhi::Format::RGBA16F || f == rhi::Format::RG16F || f == rhi::Format::R16F; }
+
+// Half-float bits on a line where neighbours differ by one (sign-magnitude to two's complement;
+// +0 and -0 meet at 0).
+int32_t half_order(uint16_t h) { return (h & 0x8000u) ? -int32_t(h & 0x7FFFu) : int32_t(h); }
+bool half_nan(uint16_t h) { return (h & 0x7C00u) == 0x7C00u && (h & 0x03FFu) != 0; }
+
+uint32_t half_steps(uint16_t a, uint16_t b) {
+    if (half_nan(a) || half_nan(b)) return half_nan(a) && half_nan(b) ? 0u : UINT32_MAX;
+    return uint32_t(std::abs(half_order(a) - half_order(b)));
+}
 
 void require_same_shape(const Image& a, const Image& b) {
     if (a.width != b.width || a.height != b.height || a.format != b.format || a.bytes.size() != b.bytes.size())
@@ -96,9 +110,21 @@ Comparison compare(const Image& a, const Image& b, float tolerance, bool relativ
                 if (!std::isnan(d)) worst = std::max(worst, d);
             }
             cmp.max_channel_difference = std::max(cmp.max_channel_difference, worst);
+            if (is_half(a.format))
+                for (uint32_t c = 0; c < a.channels(); ++c) {
+                    uint16_t ha, hb;
+                    std::memcpy(&ha, a.bytes.data() + off + 2 * c, 2);
+                    std::memcpy(&hb, b.bytes.data() + off + 2 * c, 2);
+                    cmp.max_half_steps = std::max(cmp.max_half_steps, half_steps(ha, hb));
+                }
             if (tolerance == 0.0f || worst > tolerance) ++cmp.differing_pixels;
         }
     return cmp;
+}
+
+bool within_half_steps(const Comparison& cmp, rhi::Format format, const HalfStepRule& rule) {
+    const double changed = cmp.pixels ? double(cmp.changed_pixels) / double(cmp.pixels) : 0.0;
+    return is_half(format) && cmp.max_half_steps <= rule.steps && changed <= rule.max_fraction;
 }
 
 Image heat_map(const Image& a, const Image& b) {

@@ -27,6 +27,10 @@ struct Comparison {
     uint64_t changed_pixels = 0;    // with any bit difference
     uint64_t pixels = 0;
     float max_channel_difference = 0.0f;
+    // Half-float images (RGBA16F, RG16F, R16F): the largest distance of a channel, in
+    // representable half-float values (one step = one ULP of the value's own binade; a NaN
+    // against a number counts as UINT32_MAX). 0 for the other formats.
+    uint32_t max_half_steps = 0;
     double fraction() const { return pixels ? double(differing_pixels) / double(pixels) : 0.0; }
     std::string summary() const;
 };
@@ -44,6 +48,21 @@ struct ImageRule {
     double max_fraction = 0.001;
     const char* why = "Filament's image-regression rule";
 };
+
+// The parity rule of two compilers of one GPU (issue 34; docs/testing.md, "GL against Vulkan on
+// one GPU"): NVIDIA's GL (SPIRV-Cross's GLSL through its GLSL compiler) and Vulkan (its SPIR-V
+// compiler) round a few values of the same shader differently, which an RGBA16F target shows
+// as one half-float step in a few pixels. The rule admits exactly that: a half-float image whose
+// changed pixels differ by at most `steps` representable values in any channel, on at most
+// `max_fraction` of the pixels. Not a tolerance in value: two steps fail at any magnitude.
+struct HalfStepRule {
+    uint32_t steps = 1;
+    double max_fraction = 0.001;
+    const char* why = "two compilers of one GPU: one half-float step (NVIDIA H200/H100, GL against Vulkan: demo-hdr 1 px, ibl-demo 2 px)";
+};
+// True when `cmp` (a bit-exact compare() of half-float images) is within the rule; false for
+// other formats.
+bool within_half_steps(const Comparison& cmp, rhi::Format format, const HalfStepRule& rule = {});
 
 // RGBA8 heat map of where a and b differ: black = identical, blue -> red with the size of the
 // largest channel difference (log scale; any bit difference shows, even below one unorm step).

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "image_compare.h"
@@ -70,4 +71,49 @@ TEST_CASE("hm_compare metric: identical images score minus infinity, no model pi
     CHECK(std::isnan(apps::fidelity(a, a, {false, false}).db_model));
     CHECK_THROWS_AS(apps::fidelity(a, a, {true}), std::invalid_argument);
     CHECK_THROWS_AS(apps::fidelity(a, rgba8(1, 1, {0, 0, 0}), {true, true}), std::invalid_argument);
+}
+
+namespace {
+
+// A 4 x 4 RGBA16F image of one half-float bit pattern in every channel; `odd` at texel 5's red.
+apps::Image half_image(uint16_t bits, uint16_t odd) {
+    apps::Image img{4, 4, rhi::Format::RGBA16F, {}};
+    img.bytes.resize(4 * 4 * 8);
+    for (size_t i = 0; i < 4 * 4 * 4; ++i) std::memcpy(img.bytes.data() + 2 * i, &bits, 2);
+    std::memcpy(img.bytes.data() + 5 * 8, &odd, 2);
+    return img;
+}
+
+}  // namespace
+
+TEST_CASE("the two-compilers rule admits one half-float step at any magnitude, never two") {
+    // Bit patterns written out by hand from the IEEE 754 binary16 layout (1 sign, 5 exponent,
+    // 10 fraction bits): 0x3400 = 0.25, 0x3401 = 0.25 + 2^-12 (demo-hdr's 0.000244 on NVIDIA),
+    // 0x3C00 = 1, 0x3C01 = 1 + 2^-10 (ibl-demo's 0.000977), 0x3BFF = 1 - 2^-11 (one step below 1,
+    // the binade under it), 0x3C02 = 1 + 2^-9, 0x7E00 = a NaN, 0x8000 = -0.
+    struct Case {
+        uint16_t ref, got;
+        uint32_t steps;
+        bool admitted;
+    };
+    const Case cases[] = {{0x3400, 0x3401, 1, true},          {0x3C00, 0x3C01, 1, true},  {0x3C00, 0x3BFF, 1, true},
+                          {0x3C00, 0x3C02, 2, false},         {0x3400, 0x3402, 2, false}, {0x0000, 0x8000, 0, true},
+                          {0x3C00, 0x7E00, UINT32_MAX, false}};
+    apps::HalfStepRule one_in_16;  // the images change 1 pixel of 16
+    one_in_16.max_fraction = 1.0 / 16.0;
+    for (const Case& c : cases) {
+        INFO(std::hex << c.ref << " against " << c.got);
+        const apps::Comparison cmp = apps::compare(half_image(0x3C00, c.ref), half_image(0x3C00, c.got));
+        CHECK(cmp.changed_pixels == 1);
+        CHECK(cmp.max_half_steps == c.steps);
+        CHECK(apps::within_half_steps(cmp, rhi::Format::RGBA16F, one_in_16) == c.admitted);
+    }
+    // A value tolerance would pass 2 steps at 0.25 (0.000488) while failing 1 step at 1 (0.000977):
+    // the rule counts steps, so it is the other way round.
+    CHECK(apps::compare(half_image(0x3400, 0x3400), half_image(0x3400, 0x3402)).max_channel_difference <
+          apps::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)).max_channel_difference);
+    // The default rule's share, 0.1 % of the pixels: 1 of 16 is refused even at one step.
+    CHECK_FALSE(apps::within_half_steps(apps::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)), rhi::Format::RGBA16F));
+    // Not a half-float image: never admitted.
+    CHECK_FALSE(apps::within_half_steps(apps::Comparison{.changed_pixels = 1, .pixels = 16}, rhi::Format::RGBA8, one_in_16));
 }

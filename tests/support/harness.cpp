@@ -181,7 +181,22 @@ namespace {
 
 // Asserts that two images of the same work agree: within `tolerance` inside one family, under
 // `rule` across families; writes failure images.
-void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance, const ImageRule& rule) {
+// GL against Vulkan on one GPU whose drivers are not Mesa's (issue 34): two shader compilers, so
+// the half-float rule of apps::HalfStepRule applies (docs/testing.md). Mesa compiles both
+// APIs through NIR and keeps the rule of 0.
+bool two_compilers_of_one_gpu(const rhi::DeviceInfo& a, const rhi::DeviceInfo& b) {
+    const auto mesa = [](const rhi::DeviceInfo& i) {
+        for (const std::string* t : {&i.api_version, &i.device_name, &i.driver})
+            for (const char* word : {"Mesa", "llvmpipe", "SwiftShader"})
+                if (t->find(word) != std::string::npos) return true;
+        return i.software;
+    };
+    const auto vendor = [](const std::string& name) { return name.substr(0, name.find(' ')); };
+    return a.backend != b.backend && !mesa(a) && !mesa(b) && vendor(a.device_name) == vendor(b.device_name);
+}
+
+void require_parity(const std::string& test, const Image& reference, const Image& result, float tolerance, const ImageRule& rule,
+                    bool two_compilers) {
     const auto& cfg = backend_under_test();
     const auto& ref_cfg = parity_backend();
     if (parity_is_independent()) {
@@ -196,6 +211,12 @@ void require_parity(const std::string& test, const Image& reference, const Image
         return;
     }
     const Comparison cmp = compare(reference, result, tolerance);
+    if (two_compilers && tolerance == 0.0f && cmp.differing_pixels != 0 && apps::within_half_steps(cmp, result.format)) {
+        const apps::HalfStepRule half;
+        std::printf("[parity] %s %s vs %s: %s: within the rule '%s'\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(),
+                    cmp.summary().c_str(), half.why);
+        return;
+    }
     INFO(test << ": " << cfg.name << " vs " << ref_cfg.name << ": " << cmp.summary());
     if (cmp.differing_pixels != 0) write_failure_images(test + "-" + cfg.name, reference, result);
     // Printed for the parity figures in the closing notes (visible with ctest -V).
@@ -252,6 +273,7 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
     // anisotropic filtering than it has (Mesa 22 has none: rhi::apply_known_driver_defects).
     // Without live parity the stored references (made on lavapipe) set the cap: none.
     float max_anisotropy = 1.0f;
+    rhi::DeviceInfo ref_info;
     if (live_parity()) {
         const auto& ref_cfg = parity_backend();
         auto device = make_device(ref_cfg);
@@ -259,15 +281,18 @@ Image render_parity(const std::string& test, const RenderFn& render, float toler
         device->wait_idle();
         require_no_messages(*device, ref_cfg.name);
         max_anisotropy = device->info().max_anisotropy;
+        ref_info = device->info();
     }
+    bool two_compilers = false;
     {
         auto device = make_device(cfg, true, max_anisotropy);
         result = render(*device);
         device->wait_idle();
         require_no_messages(*device, cfg.name);
+        two_compilers = live_parity() && two_compilers_of_one_gpu(device->info(), ref_info);
     }
     if (live_parity())
-        require_parity(test, reference, result, tolerance, rule);
+        require_parity(test, reference, result, tolerance, rule, two_compilers);
     else
         std::printf("[parity] %s %s: HM_TEST_PARITY_BACKEND=none, stored reference only\n", test.c_str(), cfg.name.c_str());
     if (stored == StoredReference::Compare) {
