@@ -76,8 +76,8 @@ TEST_CASE("hm_compare metric: identical images score minus infinity, no model pi
 namespace {
 
 // A 4 x 4 RGBA16F image of one half-float bit pattern in every channel; `odd` at texel 5's red.
-apps::Image half_image(uint16_t bits, uint16_t odd) {
-    apps::Image img{4, 4, rhi::Format::RGBA16F, {}};
+frontend::Image half_image(uint16_t bits, uint16_t odd) {
+    frontend::Image img{4, 4, rhi::Format::RGBA16F, {}};
     img.bytes.resize(4 * 4 * 8);
     for (size_t i = 0; i < 4 * 4 * 4; ++i) std::memcpy(img.bytes.data() + 2 * i, &bits, 2);
     std::memcpy(img.bytes.data() + 5 * 8, &odd, 2);
@@ -99,21 +99,22 @@ TEST_CASE("the two-compilers rule admits one half-float step at any magnitude, n
     const Case cases[] = {{0x3400, 0x3401, 1, true},          {0x3C00, 0x3C01, 1, true},  {0x3C00, 0x3BFF, 1, true},
                           {0x3C00, 0x3C02, 2, false},         {0x3400, 0x3402, 2, false}, {0x0000, 0x8000, 0, true},
                           {0x3C00, 0x7E00, UINT32_MAX, false}};
-    apps::HalfStepRule one_in_16;  // the images change 1 pixel of 16
+    frontend::HalfStepRule one_in_16;  // the images change 1 pixel of 16
     one_in_16.max_fraction = 1.0 / 16.0;
     for (const Case& c : cases) {
         INFO(std::hex << c.ref << " against " << c.got);
-        const apps::Comparison cmp = apps::compare(half_image(0x3C00, c.ref), half_image(0x3C00, c.got));
+        const frontend::Comparison cmp = frontend::compare(half_image(0x3C00, c.ref), half_image(0x3C00, c.got));
         CHECK(cmp.changed_pixels == 1);
         CHECK(cmp.max_half_steps == c.steps);
-        CHECK(apps::within_half_steps(cmp, rhi::Format::RGBA16F, one_in_16) == c.admitted);
+        CHECK(frontend::within_half_steps(cmp, rhi::Format::RGBA16F, one_in_16) == c.admitted);
     }
     // A value tolerance would pass 2 steps at 0.25 (0.000488) while failing 1 step at 1 (0.000977):
     // the rule counts steps, so it is the other way round.
-    CHECK(apps::compare(half_image(0x3400, 0x3400), half_image(0x3400, 0x3402)).max_channel_difference <
-          apps::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)).max_channel_difference);
+    CHECK(frontend::compare(half_image(0x3400, 0x3400), half_image(0x3400, 0x3402)).max_channel_difference <
+          frontend::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)).max_channel_difference);
     // The default rule's share, 0.1 % of the pixels: 1 of 16 is refused even at one step.
-    CHECK_FALSE(apps::within_half_steps(apps::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)), rhi::Format::RGBA16F));
+    CHECK_FALSE(
+        frontend::within_half_steps(frontend::compare(half_image(0x3C00, 0x3C00), half_image(0x3C00, 0x3C01)), rhi::Format::RGBA16F));
     // Not a half-float image: never admitted.
-    CHECK_FALSE(apps::within_half_steps(apps::Comparison{.changed_pixels = 1, .pixels = 16}, rhi::Format::RGBA8, one_in_16));
+    CHECK_FALSE(frontend::within_half_steps(frontend::Comparison{.changed_pixels = 1, .pixels = 16}, rhi::Format::RGBA8, one_in_16));
 }

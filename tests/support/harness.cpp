@@ -182,7 +182,7 @@ namespace {
 // Asserts that two images of the same work agree: within `tolerance` inside one family, under
 // `rule` across families; writes failure images.
 // GL against Vulkan on one GPU whose drivers are not Mesa's (issue 34): two shader compilers, so
-// the half-float rule of apps::HalfStepRule applies (docs/testing.md). Mesa compiles both
+// the half-float rule of frontend::HalfStepRule applies (docs/testing.md). Mesa compiles both
 // APIs through NIR and keeps the rule of 0.
 bool two_compilers_of_one_gpu(const rhi::DeviceInfo& a, const rhi::DeviceInfo& b) {
     const auto mesa = [](const rhi::DeviceInfo& i) {
@@ -211,8 +211,8 @@ void require_parity(const std::string& test, const Image& reference, const Image
         return;
     }
     const Comparison cmp = compare(reference, result, tolerance);
-    if (two_compilers && tolerance == 0.0f && cmp.differing_pixels != 0 && apps::within_half_steps(cmp, result.format)) {
-        const apps::HalfStepRule half;
+    if (two_compilers && tolerance == 0.0f && cmp.differing_pixels != 0 && frontend::within_half_steps(cmp, result.format)) {
+        const frontend::HalfStepRule half;
         std::printf("[parity] %s %s vs %s: %s: within the rule '%s'\n", test.c_str(), cfg.name.c_str(), ref_cfg.name.c_str(),
                     cmp.summary().c_str(), half.why);
         return;
