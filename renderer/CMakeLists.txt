@@ -4,7 +4,8 @@
 #   BVH, settings: what passes are written with.
 # - passes/: one class per pass (setup / record), each over the foundations; private to the
 #   renderer (only the orchestrator includes them).
-# - orchestrator/: Renderer, which builds the frame from the passes.
+# - orchestrator/: Renderer, a facade over its jobs (each a class over one FrameContext: scene
+#   residency, the raster frame, the path-traced reference), which build frames from the passes.
 
 add_library(hm_renderer_foundations STATIC
   foundations/src/bvh.cpp
@@ -41,6 +42,13 @@ add_library(hm_renderer_passes STATIC
 target_include_directories(hm_renderer_passes PUBLIC passes)
 target_link_libraries(hm_renderer_passes PUBLIC hm_renderer_foundations PRIVATE hm_shaders)
 
-add_library(hm_renderer STATIC orchestrator/src/renderer.cpp orchestrator/src/pass_table.cpp)
+add_library(hm_renderer STATIC
+  orchestrator/src/renderer.cpp
+  orchestrator/src/frame_context.cpp
+  orchestrator/src/frame_inputs.cpp
+  orchestrator/src/scene_residency.cpp
+  orchestrator/src/raster_frame.cpp
+  orchestrator/src/reference_renderer.cpp
+  orchestrator/src/pass_table.cpp)
 target_include_directories(hm_renderer PUBLIC orchestrator/include)
 target_link_libraries(hm_renderer PUBLIC hm_renderer_foundations PRIVATE hm_renderer_passes hm_shaders)

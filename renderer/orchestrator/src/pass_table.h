@@ -1,5 +1,5 @@
-// The renderer's passes, registered once: from this one list Renderer::Passes declares and
-// builds every pass object, rebuilds their pipelines after a shader reload, and the raster
+// The renderer's passes, registered once: from this one list Passes (frame_context.h) declares
+// and builds every pass object, rebuilds their pipelines after a shader reload, and the raster
 // frame's report (FrameResult::passes, hm_render --explain-passes) gets a row for every pass,
 // in the order a frame records them, whether or not the frame's graph holds it.
 //
@@ -10,7 +10,8 @@
 // row (a pass that does not run is a report row, not an empty pass in the graph); null: the row
 // is reported only when the graph holds it.
 //
-// A new pass: one PASS line here, and its add() call where Renderer::render records it.
+// A new pass: one PASS line here, and its add() call where RasterFrame::render (raster_frame.cpp)
+// records it.
 #pragma once
 
 #include <string>

@@ -1,5 +1,10 @@
 // The renderer: owns the passes, the GPU scene and the per-frame data, builds the frame graph
 // each frame from what the scene calls for, and records it. Backend-neutral: it sees only rhi/.
+// Renderer is a facade over its jobs, each a class of its own in renderer/orchestrator/src/ over
+// one FrameContext (the device, shaders, layouts, the passes of pass_table.h, the texture pool,
+// the per-frame slots): SceneResidency (uploads, the current scene, poses, the environment
+// cache), RasterFrame (the raster frame's graph) and ReferenceRenderer (the path-traced
+// reference's accumulation and BVH scene).
 #pragma once
 
 #include <chrono>
@@ -55,17 +60,21 @@ struct CascadeData {
 CascadeData compute_cascades(const CameraView& cam, glm::vec3 light_dir, const ShadowSettings& s, glm::vec3 scene_min, glm::vec3 scene_max);
 
 class Renderer;
+class FrameContext;
+class SceneResidency;
+class RasterFrame;
+class ReferenceRenderer;
 
 // A scene as one renderer holds it on its device (buffers, textures, bind groups, environment
 // bake): made by Renderer::upload_scene, made current by use_scene as often as wanted, so a
 // batch of jobs switches between loaded scenes without uploading or baking again (frontend/batch).
 // It belongs to the renderer that made it; the bake may be shared between scenes.
 struct ResidentScene {
-    const Renderer* owner = nullptr;
+    const SceneResidency* owner = nullptr;  // the residency of the renderer that made it
     std::unique_ptr<scene::Scene> cpu;
     std::unique_ptr<GpuScene> gpu;
     std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
-    // One per frame in flight, each binding that slot's global UBO (Renderer::frame_slots_);
+    // One per frame in flight, each binding that slot's global UBO (FrameContext's frame slots);
     // made for the renderer's slot generation.
     std::vector<std::unique_ptr<rhi::BindGroup>> frame_groups;
     uint64_t frame_groups_generation = 0;
@@ -105,8 +114,8 @@ public:
     // the same rest scene): vertices, instance matrices and bounds are replaced in place, no
     // texture or environment work; the path tracer rebuilds its BVH from the posed triangles.
     void update_pose(const scene::Scene& posed);
-    const GpuScene* gpu_scene() const { return current_ ? current_->gpu.get() : nullptr; }
-    const scene::Scene* scene() const { return current_ ? current_->cpu.get() : nullptr; }
+    const GpuScene* gpu_scene() const;
+    const scene::Scene* scene() const;
 
     // Renders one frame into `output` (a render target of RGBA8_SRGB or similar) and returns
     // which passes ran. With settings.frames_in_flight 1 it waits for the frame and returns its
@@ -146,97 +155,34 @@ public:
     std::vector<std::pair<std::string, uint32_t>> gpu_cull_counts();
 
     // The binding path this renderer uses (true: bindless) and why (--explain-passes).
-    bool bindless() const { return bindless_; }
-    const std::string& binding_reason() const { return binding_reason_; }
+    bool bindless() const;
+    const std::string& binding_reason() const;
 
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
     // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
-    std::vector<std::string> allocated_targets() const { return pool_.names(); }
+    std::vector<std::string> allocated_targets() const;
 
     // Hot reload: recompiles shaders from `source_dir`; failed shaders keep the old pipeline.
     std::vector<std::string> reload_shaders(const std::filesystem::path& source_dir);
 
-    rhi::Device& device() { return device_; }
+    rhi::Device& device();
 
     // Where environment bakes are cached (empty: no cache, always bake). Progress of long
     // bakes goes to `progress` when set.
-    void set_ibl_cache(std::filesystem::path dir, ProgressFn progress = {}) {
-        ibl_cache_dir_ = std::move(dir);
-        ibl_progress_ = std::move(progress);
-    }
+    void set_ibl_cache(std::filesystem::path dir, ProgressFn progress = {});
     // The last environment bake (null without an environment).
-    const IblEnvironment* environment() const { return current_ && current_->ibl ? current_->ibl.get() : nullptr; }
-    const rhi::Texture* brdf_lut() const { return brdf_lut_.get(); }
+    const IblEnvironment* environment() const;
+    const rhi::Texture* brdf_lut() const;
 
 private:
     friend struct TestAccess;  // hm/renderer/test_access.h
-    FrameInputs frame_inputs(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool lit);
-    void choose_punctual_shadows(FrameInputs& in) const;
-    std::shared_ptr<const FrameDraws> cull_views(const FrameInputs& in, bool gpu, std::string path);
-    // Whether this frame culls on the GPU (and why, or why not); makes the scene's culler on
-    // first use. Throws for RenderSettings::culling Gpu where it cannot.
-    bool use_gpu_culling(const RenderSettings& settings, std::string& why);
-    // Whether the skinning pass runs this frame; poses on the CPU instead under Skinning::Cpu.
-    PassNeed skinning_need(const RenderSettings& settings);
-    // What the path tracer builds its BVH from: the current scene, posed on the CPU when the
-    // raster passes pose it on the GPU.
-    const scene::Scene& traced_scene();
-    // light_grid: the light-cull pass ran, so forward reads its tile lists.
-    void write_globals(const FrameInputs& in, uint32_t feature_flags, bool light_grid = false);
-    // Records and submits a compiled graph (plus the output's readback when asked); waits for
-    // it when `wait`. cpu_start is when the frame began.
-    FrameResult execute(FrameGraph& graph, std::chrono::steady_clock::time_point cpu_start, bool wait,
-                        const rhi::Texture* read_back = nullptr);
-    // The per-frame slots for `count` frames in flight (made again when the count changes) and
-    // the current scene's frame groups for them; returns the frame group of this frame's slot,
-    // whose global UBO is free to write.
-    const rhi::BindGroup& begin_frame(uint32_t frames_in_flight);
-    struct ReferenceKey {
-        glm::mat4 view, projection;
-        glm::vec3 position;
-        glm::uvec2 size;
-        glm::uvec4 mode;
-        glm::vec4 params, ambient, background;
-        glm::uvec2 lut;
-    };
-    struct Passes;
-    rhi::Device& device_;
-    std::string binding_reason_;
-    bool bindless_ = false;  // before layouts_: make_layouts reads it
-    ShaderLibrary shaders_;
-    struct LayoutsHolder;
-    std::unique_ptr<LayoutsHolder> layouts_;
-    std::unique_ptr<Passes> passes_;
-    TexturePool pool_;
-    std::shared_ptr<ResidentScene> current_;
-    std::unique_ptr<rhi::Texture> brdf_lut_;
-    IblSettings lut_settings_{};
-    std::filesystem::path ibl_cache_dir_;
-    ProgressFn ibl_progress_;
-    // Per frame in flight: the global UBO each slot's frame group binds (write_globals writes
-    // the current slot's), and the ring that says which slot's submission has completed.
-    std::vector<std::unique_ptr<rhi::Buffer>> global_ubos_;
-    rhi::FrameRing frame_slots_{1};
-    uint64_t slots_generation_ = 0;
-    // Bound at set 0 binding 4 when the scene has no point or spot lights (64 bytes, never read:
-    // GlobalUBO.punctual.x is 0), so such a scene allocates nothing of its own for them.
-    std::unique_ptr<rhi::Buffer> no_punctual_lights_;
-    // Bound at set 0 binding 5 while the scene has no culler (never read: only the GPU-culled
-    // vertex shaders read it); the names of the last GPU-culled frame's views.
-    std::unique_ptr<rhi::Buffer> no_visible_list_;
-    std::vector<std::string> gpu_view_names_;
-    uint32_t gpu_cull_capacity_ = 0;  // slots per view of the next culler (0: one per instance; TestAccess)
-    uint64_t shader_generation_ = 0;
-    uint64_t scene_generation_ = 0;
-    // Generations (TexturePool::new_generation) of the environment textures (ibl_) and the
-    // BRDF LUT, renewed whenever they are replaced, so passes can keep bind groups on them.
-    uint64_t ibl_generation_ = 0, lut_generation_ = 0;
-    // Runs on every graph before compile(); set only by TestAccess.
-    std::function<void(FrameGraph&)> graph_hook_;
-    ReferenceKey reference_key_{};
-    std::unique_ptr<scene::Scene> traced_;  // traced_scene()'s posed copy, while the reference is the view
-    uint64_t traced_generation_ = 0;
+    // Each job's state lives in its own class (renderer/orchestrator/src/); frame_ first: the
+    // others hold references to it and go before it.
+    std::unique_ptr<FrameContext> frame_;
+    std::unique_ptr<SceneResidency> scenes_;
+    std::unique_ptr<RasterFrame> raster_;
+    std::unique_ptr<ReferenceRenderer> reference_;
 };
 
 }  // namespace hm::renderer

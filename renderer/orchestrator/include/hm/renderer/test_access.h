@@ -1,6 +1,6 @@
-// Hooks for tests only: nothing in renderer/, apps/ or bench/ includes this header. They reach
-// the private state of the frame graph and the renderer, so the production API carries no
-// test switches.
+// Hooks for tests only: nothing in renderer/ (but renderer.cpp, which defines them), apps/ or
+// bench/ includes this header. They reach the private state of the frame graph and the
+// renderer, so the production API carries no test switches.
 #pragma once
 
 #include <algorithm>
@@ -18,20 +18,12 @@ struct TestAccess {
     // on"); it is still culled when nothing that reaches an output reads what it writes.
     static void force_pass(FrameGraph& graph, const std::string& name) { graph.forced_.insert(name); }
     // The same for every graph the renderer builds from now on (empty: none).
-    static void force_passes(Renderer& renderer, std::set<std::string> names) {
-        renderer.graph_hook_ = [names = std::move(names)](FrameGraph& graph) {
-            for (const auto& n : names) force_pass(graph, n);
-        };
-    }
+    static void force_passes(Renderer& renderer, std::set<std::string> names);
     // Slots per view of the visible lists of the cullers made from now on (0: one per
     // instance), so a test can have more visible instances than slots (gpu_cull.h's clamp).
-    static void set_gpu_cull_capacity(Renderer& renderer, uint32_t slots) { renderer.gpu_cull_capacity_ = slots; }
+    static void set_gpu_cull_capacity(Renderer& renderer, uint32_t slots);
     // The most samples of any texture the frame graph holds (1 = nothing multisampled).
-    static uint32_t max_target_samples(const Renderer& renderer) {
-        uint32_t most = 1;
-        for (const auto& n : renderer.pool_.names()) most = std::max(most, renderer.pool_.find(n)->desc().samples);
-        return most;
-    }
+    static uint32_t max_target_samples(const Renderer& renderer);
 };
 
 }  // namespace hm::renderer
