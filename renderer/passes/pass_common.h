@@ -32,7 +32,7 @@ struct PassServices {
     const Layouts& layouts;
 };
 
-// One light's layers of the punctual shadow map this frame (Renderer::frame_inputs picks them).
+// One light's layers of the punctual shadow map this frame (FrameContext::frame_inputs picks them).
 struct PunctualShadowSlot {
     uint32_t light = 0;        // index into scene.punctual_lights
     uint32_t first_layer = 0;  // spot: one layer; point: six, +X -X +Y -Y +Z -Z
@@ -78,7 +78,7 @@ struct FrameInputs {
     uint32_t punctual_shadow_layers = 0;   // layers used (sum over punctual_shadows)
     uint32_t punctual_shadow_visible = 0;  // lights whose range reaches a visible receiver
     std::array<glm::mat4, kMaxPunctualShadowLayers> punctual_shadow_vp{};
-    std::shared_ptr<const FrameDraws> draws;  // set with the scene (Renderer::frame_inputs)
+    std::shared_ptr<const FrameDraws> draws;  // set with the scene (FrameContext::frame_inputs)
 };
 
 // A render target of the frame's size: single-sample and sampled later when samples == 1, else

@@ -2,7 +2,7 @@
 // casters use a depth-only pipeline (no fragment shader); masked casters alpha-test.
 // A second node ("punctual_shadow") renders the punctual shadow map with the same casters:
 // one layer per spot light, six per point light (cube faces), for the lights
-// Renderer::frame_inputs gave layers this frame (PunctualShadowSettings: budget, resolution).
+// FrameContext::frame_inputs gave layers this frame (PunctualShadowSettings: budget, resolution).
 #pragma once
 
 #include "pass_common.h"
