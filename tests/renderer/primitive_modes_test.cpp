@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "files.h"
 #include "harness.h"
 #include "raster_truth.h"
 #include "render_scene.h"
@@ -27,19 +28,7 @@ namespace {
 
 constexpr uint32_t kSize = 48;
 
-std::string base64(const std::vector<uint8_t>& in) {
-    static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < in.size(); i += 3) {
-        const uint32_t n =
-            uint32_t(in[i]) << 16 | (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0u) | (i + 2 < in.size() ? in[i + 2] : 0u);
-        out += k[n >> 18 & 63];
-        out += k[n >> 12 & 63];
-        out += i + 1 < in.size() ? k[n >> 6 & 63] : '=';
-        out += i + 2 < in.size() ? k[n & 63] : '=';
-    }
-    return out;
-}
+using hm::test::base64;  // tests/support/files.h
 
 struct Prim {
     int mode;

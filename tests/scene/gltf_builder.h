@@ -13,12 +13,11 @@
 namespace hm::scene::test {
 
 // Temporary directories and whole-file reads and writes: tests/support/files.h.
+using hm::test::base64;
 using hm::test::read_bytes;
 using hm::test::TempDir;
 using hm::test::write_bytes;
 using hm::test::write_text;
-
-std::string base64(const std::vector<uint8_t>& bytes);
 
 // A quad (two triangles) with positions and uvs, encoded with libdraco (positions quantized to
 // 14 bits, uvs to 12); returns the bytes and sets the attribute ids. Throws if encoding fails.

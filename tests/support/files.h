@@ -30,4 +30,7 @@ std::vector<uint8_t> read_bytes(const std::filesystem::path& path);
 void write_text(const std::filesystem::path& path, const std::string& text);
 void write_bytes(const std::filesystem::path& path, const std::vector<uint8_t>& bytes);
 
+// Standard base64 with padding (RFC 4648), for data: URIs in generated glTF files.
+std::string base64(const std::vector<uint8_t>& bytes);
+
 }  // namespace hm::test
