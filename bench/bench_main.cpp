@@ -191,14 +191,11 @@ void add_options(frontend::CommandLine& cl, Options& o) {
         .choice("--culling", "auto|gpu|cpu",
                 "where the views' instances are culled (RenderSettings::culling; default auto:\n"
                 "on the GPU from 4096 instances where the device can)",
-                o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
+                o.culling, frontend::culling_choices())
         .choice("--binding", "auto|groups|bindless",
                 "how material textures are bound (hm_render --binding; default auto: one texture\n"
                 "array where the device has descriptor indexing)",
-                o.binding,
-                {{"auto", renderer::BindingPath::Auto},
-                 {"groups", renderer::BindingPath::Groups},
-                 {"bindless", renderer::BindingPath::Bindless}})
+                o.binding, frontend::binding_choices())
         .custom("--instance-frames", "W:F",
                 "warm-up and timed frames per instances case (default 2:10; 10^6 instances cost seconds a frame on a CPU)",
                 [&o](const std::string& n, const std::string& v) {

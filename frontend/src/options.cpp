@@ -125,15 +125,12 @@ void add_options(CommandLine& cl, Options& o) {
         .choice("--culling", "auto|gpu|cpu",
                 "where the views' instances are culled and their draws built: auto (default)\n"
                 "culls on the GPU from 4096 instances where the device can, gpu always, cpu never",
-                o.culling, {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}})
+                o.culling, culling_choices())
         .choice("--binding", "auto|groups|bindless",
                 "how material textures are bound: auto (default) puts them in one texture\n"
                 "array where the device has descriptor indexing, else a group per material\n"
                 "(batch: for the whole process; python: Renderer(binding=...))",
-                o.binding,
-                {{"auto", renderer::BindingPath::Auto},
-                 {"groups", renderer::BindingPath::Groups},
-                 {"bindless", renderer::BindingPath::Bindless}})
+                o.binding, binding_choices())
         .choice("--skinning", "gpu|cpu",
                 "where skinned and morphed meshes are posed: the skinning compute\n"
                 "pass (default) or the CPU, uploading the posed vertices",

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hm/frontend/cli_parse.h"
@@ -18,6 +19,15 @@ namespace hm::frontend {
 
 // Where the GGX energy compensation applies (--multiscatter).
 enum class Multiscatter { Both, ImageOnly, Off };
+
+// The words of --culling and --binding, for every program that takes them (hm_render, hm_bench).
+inline std::vector<std::pair<std::string, renderer::GpuCulling>> culling_choices() {
+    return {{"auto", renderer::GpuCulling::Auto}, {"gpu", renderer::GpuCulling::Gpu}, {"cpu", renderer::GpuCulling::Cpu}};
+}
+inline std::vector<std::pair<std::string, renderer::BindingPath>> binding_choices() {
+    return {
+        {"auto", renderer::BindingPath::Auto}, {"groups", renderer::BindingPath::Groups}, {"bindless", renderer::BindingPath::Bindless}};
+}
 
 struct Options {
     bool help = false;
