@@ -1,7 +1,7 @@
 // Cascaded shadow-map lookup: cascade chosen by view depth, receiver pushed along its normal
 // (normal offset, in shadow-map texels) to avoid acne, PCF over a (2r+1)^2 texel box. The
 // cascades' PCF (hm_pcf_plane) compares each tap against the receiver's plane there and spans
-// at most the pixel's footprint; the punctual maps use hm_pcf's box.
+// at most the pixel's footprint; hm_pcf is its flat box (the numerics tests' entry point).
 // Shadow maps are reverse-Z like the camera: larger depth = nearer the light; the sampler
 // compares GREATER_OR_EQUAL (lit when the receiver is at least as near as the occluder).
 #ifndef HM_SHADOW_GLSL
@@ -37,17 +37,6 @@ vec3 hm_shadow_coord(mat4 light_vp, vec3 world, vec3 N, float offset_world) {
     return vec3(fma(ndc.xy, vec2(0.5), vec2(0.5)), ndc.z);
 }
 
-float hm_pcf(vec3 coord, float layer, int radius, float texel) {
-    if (any(lessThan(coord.xy, vec2(0.0))) || any(greaterThan(coord.xy, vec2(1.0))) || coord.z <= 0.0 || coord.z > 1.0)
-        return 1.0;  // outside the cascade: lit
-    float sum = 0.0;
-    for (int y = -radius; y <= radius; ++y)
-        for (int x = -radius; x <= radius; ++x)
-            sum += texture(shadow_map, vec4(fma(vec2(x, y), vec2(texel), coord.xy), layer, coord.z));
-    float taps = float((2 * radius + 1) * (2 * radius + 1));
-    return sum / taps;
-}
-
 // Receiver-plane depth slope (issue 35): d(depth)/d(uv) of the plane through the receiver with
 // normal N, in an orthographic (affine) light space such as a cascade's. There the plane's
 // normal is A^-T N, parallel to cross(A t1, A t2) for two tangents t1, t2 of N (A: light_vp's
@@ -80,6 +69,12 @@ float hm_pcf_plane(vec3 coord, float layer, int radius, float texel, vec2 slope,
         }
     float taps = float((2 * radius + 1) * (2 * radius + 1));
     return sum / taps;
+}
+
+// PCF over a (2r+1)^2 texel box on a receiver taken as flat in the map: hm_pcf_plane with no
+// slope and no footprint limit (its taps then sit exactly one texel apart at coord.z).
+float hm_pcf(vec3 coord, float layer, int radius, float texel) {
+    return hm_pcf_plane(coord, layer, radius, texel, vec2(0.0), vec2(3.0e38));
 }
 
 #endif
