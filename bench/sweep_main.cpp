@@ -570,6 +570,12 @@ Config reference_config() {
     return c;
 }
 
+// The components' names on the command line (their --maps names): measure_components' three.
+void require_component(const std::string& option, const std::string& name) {
+    if (name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
+        throw frontend::UsageError(option + ": unknown component '" + name + "' (shadow-visibility, ambient-occlusion or image-light)");
+}
+
 void add_options(frontend::CommandLine& cl, Options& o) {
     cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, frontend::kBackendChoices)
         .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, frontend::kGlContextChoices)
@@ -600,19 +606,13 @@ void add_options(frontend::CommandLine& cl, Options& o) {
                     for (std::string item; std::getline(ss, item, ',');) {
                         const auto eq = item.find('=');
                         const std::string name = eq == std::string::npos ? "" : item.substr(0, eq);
-                        if (!name.empty() && name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
-                            throw frontend::UsageError(n + ": unknown component '" + name +
-                                                       "' (shadow-visibility, ambient-occlusion or image-light)");
-                        const std::string num = eq == std::string::npos ? item : item.substr(eq + 1);
-                        char* end = nullptr;
-                        const unsigned long spp = std::strtoul(num.c_str(), &end, 10);
-                        if (num.empty() || *end != '\0' || spp < 1 || spp > (1u << 20))
-                            throw frontend::UsageError(n + ": expected a sample count in 1.." + std::to_string(1u << 20) + ", got '" + num +
-                                                       "'");
+                        if (!name.empty()) require_component(n, name);
+                        const uint32_t spp =
+                            frontend::parse_integer<uint32_t>(eq == std::string::npos ? item : item.substr(eq + 1), n, 1u, 1u << 20);
                         if (name.empty())
-                            o.component_spp = uint32_t(spp);
+                            o.component_spp = spp;
                         else
-                            o.component_spp_for[name] = uint32_t(spp);
+                            o.component_spp_for[name] = spp;
                     }
                 })
         .custom("--components", "LIST",
@@ -622,8 +622,7 @@ void add_options(frontend::CommandLine& cl, Options& o) {
                     o.components.clear();
                     std::stringstream ss(v);
                     for (std::string item; std::getline(ss, item, ',');) {
-                        if (item != "shadow-visibility" && item != "ambient-occlusion" && item != "image-light")
-                            throw frontend::UsageError(n + ": unknown component '" + item + "'");
+                        require_component(n, item);
                         o.components.push_back(item);
                     }
                 })
