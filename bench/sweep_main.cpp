@@ -716,7 +716,12 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
         }
     }
     const auto components = measure_components(sweep, o);
-    std::ofstream f(o.out + "-components.md");
+    // As the full sweep's outputs: the prefix's folder is made, and a table that could not be
+    // written is an error (it used to print "wrote" for a folder that did not exist).
+    const std::filesystem::path prefix(o.out);
+    if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
+    const std::string path = o.out + "-components.md";
+    std::ofstream f(path);
     f << "# hm_sweep --components-only: the presets against the truth, by component\n\n";
     f << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), scene `" << o.scene << "`, " << o.w << "x" << o.h
       << ", median of " << o.frames << " frames after 1 warm-up.";
@@ -728,7 +733,13 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
         f << " Components named by `--components` only (no whole image).\n";
     }
     write_components_table(f, o, components);
-    std::printf("wrote %s-components.md\n", o.out.c_str());
+    f.close();
+    if (!f) {
+        std::fprintf(stderr, "hm_sweep: %s: could not be written\n", path.c_str());
+        std::filesystem::remove(path);
+        return 1;
+    }
+    std::printf("wrote %s\n", path.c_str());
     return 0;
 }
 
