@@ -28,6 +28,7 @@ add_library(hm_scene STATIC
   src/gltf_material.cpp
   src/gltf_mesh.cpp
   src/gltf_meshopt.cpp
+  src/gltf_nodes.cpp
   src/image.cpp
   src/scene.cpp
 )

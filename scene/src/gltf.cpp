@@ -28,7 +28,10 @@ namespace hm::scene {
 namespace {
 
 using gltf_detail::Context;
+using gltf_detail::GltfNode;
+using gltf_detail::GltfNodes;
 using gltf_detail::label;
+using gltf_detail::NodeArray;
 
 constexpr auto kSupportedExtensions = std::to_array<std::string_view>(
     {"KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_materials_emissive_strength", "KHR_texture_transform",
@@ -168,61 +171,69 @@ bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::st
     return true;
 }
 
+// "node 'Name'" or "node 3".
+std::string node_label(const Context& ctx, int index) { return label("node", index, ctx.nodes->name_of((*ctx.nodes)[size_t(index)])); }
+
 // The node's local transform as Scene keeps it (matrix, or TRS for animation to replace).
-Node convert_node(const Context& ctx, const tinygltf::Node& node, int index) {
-    const std::string who = label("node", index, node.name);
-    auto check = [&](const std::vector<double>& v, size_t n, const char* field) {
+Node convert_node(const Context& ctx, const GltfNode& node, int index) {
+    const std::string who = node_label(ctx, index);
+    auto check = [&](std::span<const double> v, size_t n, const char* field) {
         if (!v.empty() && v.size() != n) {
             ctx.fail(who + " has " + std::to_string(v.size()) + " values in " + field + "; " + std::to_string(n) + " are required");
         }
         for (double d : v) {
             if (!std::isfinite(d)) ctx.fail(who + " has a NaN or Inf in " + field);
-            (void)ctx.to_float(d, who + " " + field);  // within float's range (converted below)
+            // Within float's range (converted below); the message is made only for a failure.
+            if (!(std::fabs(d) <= double(std::numeric_limits<float>::max()))) (void)ctx.to_float(d, who + " " + field);
         }
     };
-    check(node.matrix, 16, "matrix");
-    check(node.translation, 3, "translation");
-    check(node.rotation, 4, "rotation");
-    check(node.scale, 3, "scale");
+    const GltfNodes& nodes = *ctx.nodes;
+    const std::span<const double> matrix = nodes.array(node, NodeArray::Matrix), translation = nodes.array(node, NodeArray::Translation),
+                                  rotation = nodes.array(node, NodeArray::Rotation), scale = nodes.array(node, NodeArray::Scale),
+                                  weights = nodes.array(node, NodeArray::Weights);
+    check(matrix, 16, "matrix");
+    check(translation, 3, "translation");
+    check(rotation, 4, "rotation");
+    check(scale, 3, "scale");
     Node out;
-    out.name = node.name;
+    out.name = nodes.name_of(node);
     out.mesh = node.mesh;
     out.skin = node.skin;
-    out.children = node.children;
-    for (size_t w = 0; w < node.weights.size(); ++w) out.weights.push_back(ctx.to_float(node.weights[w], who + " weights"));
-    if (!node.matrix.empty()) {
+    const std::span<const int> children = nodes.children_of(node);
+    out.children.assign(children.begin(), children.end());
+    for (double w : weights) out.weights.push_back(ctx.to_float(w, who + " weights"));
+    if (!matrix.empty()) {
         out.has_matrix = true;
-        for (int i = 0; i < 16; ++i) glm::value_ptr(out.matrix)[i] = float(node.matrix[size_t(i)]);  // column-major, like glTF
+        for (int i = 0; i < 16; ++i) glm::value_ptr(out.matrix)[i] = float(matrix[size_t(i)]);  // column-major, like glTF
         return out;
     }
-    if (!node.translation.empty()) out.translation = glm::vec3(node.translation[0], node.translation[1], node.translation[2]);
-    if (!node.rotation.empty()) {
+    if (!translation.empty()) out.translation = glm::vec3(translation[0], translation[1], translation[2]);
+    if (!rotation.empty()) {
         // glTF stores x, y, z, w; glm's constructor takes w first.
-        glm::quat q(float(node.rotation[3]), float(node.rotation[0]), float(node.rotation[1]), float(node.rotation[2]));
+        const glm::quat q{float(rotation[3]), float(rotation[0]), float(rotation[1]), float(rotation[2])};
         const float len = glm::length(q);
         if (len < 1e-6f) ctx.fail(who + " has a zero-length rotation quaternion");
         out.rotation = q / len;
     }
-    if (!node.scale.empty()) out.scale = glm::vec3(node.scale[0], node.scale[1], node.scale[2]);
+    if (!scale.empty()) out.scale = glm::vec3(scale[0], scale[1], scale[2]);
     return out;
 }
 
 // Parents must form disjoint trees: checked over all nodes (not only the default scene's) so a
 // cycle anywhere is reported instead of looping or being silently unreachable.
 std::vector<int> check_hierarchy(const Context& ctx) {
-    const auto& nodes = ctx.model->nodes;
+    const GltfNodes& nodes = *ctx.nodes;
     std::vector<int> parent(nodes.size(), -1);
     for (size_t i = 0; i < nodes.size(); ++i) {
-        for (int child : nodes[i].children) {
+        for (int child : nodes.children_of(nodes[i])) {
             if (child < 0 || size_t(child) >= nodes.size()) {
-                ctx.fail(label("node", int(i), nodes[i].name) + " has child " + std::to_string(child) + " but the file has " +
+                ctx.fail(node_label(ctx, int(i)) + " has child " + std::to_string(child) + " but the file has " +
                          std::to_string(nodes.size()) + " nodes (index out of range)");
             }
-            if (size_t(child) == i) ctx.fail(label("node", int(i), nodes[i].name) + " is its own child (cycle)");
+            if (size_t(child) == i) ctx.fail(node_label(ctx, int(i)) + " is its own child (cycle)");
             if (parent[size_t(child)] != -1) {
-                ctx.fail(label("node", child, nodes[size_t(child)].name) + " has two parents (nodes " +
-                         std::to_string(parent[size_t(child)]) + " and " + std::to_string(i) +
-                         "); the node hierarchy must be a set of trees");
+                ctx.fail(node_label(ctx, child) + " has two parents (nodes " + std::to_string(parent[size_t(child)]) + " and " +
+                         std::to_string(i) + "); the node hierarchy must be a set of trees");
             }
             parent[size_t(child)] = int(i);
         }
@@ -242,7 +253,7 @@ std::vector<int> check_hierarchy(const Context& ctx) {
             p = parent[size_t(p)];
         }
         if (p != -1 && state[size_t(p)] == kOnPath) {
-            ctx.fail(label("node", p, nodes[size_t(p)].name) + " is its own ancestor (node cycle)");
+            ctx.fail(node_label(ctx, p) + " is its own ancestor (node cycle)");
         }
         for (size_t n : path) state[n] = kRooted;
     }
@@ -338,10 +349,11 @@ void place_light(const Context& ctx, int index, const glm::mat4& world, int node
 // EXT_mesh_gpu_instancing: one transform per instance, Translation * Rotation * Scale from the
 // TRANSLATION (VEC3 float), ROTATION (VEC4 float or normalized BYTE / SHORT) and SCALE (VEC3
 // float) accessors, all of one count, as the text requires. Empty: the node has no extension.
-std::vector<glm::mat4> instance_transforms(const Context& ctx, const tinygltf::Node& node, int index) {
-    auto ext = node.extensions.find("EXT_mesh_gpu_instancing");
-    if (ext == node.extensions.end()) return {};
-    const std::string who = label("node", index, node.name) + " EXT_mesh_gpu_instancing";
+std::vector<glm::mat4> instance_transforms(const Context& ctx, const GltfNode& node, int index) {
+    const tinygltf::ExtensionMap& extensions = ctx.nodes->extensions_of(node);
+    auto ext = extensions.find("EXT_mesh_gpu_instancing");
+    if (ext == extensions.end()) return {};
+    const std::string who = node_label(ctx, index) + " EXT_mesh_gpu_instancing";
     // tinygltf drops an empty "attributes" object: missing and empty read the same.
     if (!ext->second.IsObject() || !ext->second.Has("attributes"))
         ctx.fail(who + " has no attributes (none of TRANSLATION, ROTATION, SCALE)");
@@ -402,10 +414,11 @@ std::vector<glm::mat4> instance_transforms(const Context& ctx, const tinygltf::N
 }
 
 // KHR_node_visibility's `visible` (default true).
-bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) {
-    auto ext = node.extensions.find("KHR_node_visibility");
-    if (ext == node.extensions.end()) return true;
-    const std::string who = label("node", index, node.name) + " KHR_node_visibility";
+bool node_visibility(const Context& ctx, const GltfNode& node, int index) {
+    const tinygltf::ExtensionMap& extensions = ctx.nodes->extensions_of(node);
+    auto ext = extensions.find("KHR_node_visibility");
+    if (ext == extensions.end()) return true;
+    const std::string who = node_label(ctx, index) + " KHR_node_visibility";
     if (!ext->second.IsObject()) ctx.fail(who + " is not a JSON object");
     if (!ext->second.Has("visible")) return true;
     const tinygltf::Value& v = ext->second.Get("visible");
@@ -415,8 +428,8 @@ bool node_visibility(const Context& ctx, const tinygltf::Node& node, int index) 
 
 // The nodes whose KHR_node_visibility a KHR_animation_pointer channel animates (read from the
 // raw channels: convert_animations, which checks them, runs after the nodes are converted).
-std::vector<bool> visibility_animated(const tinygltf::Model& m) {
-    std::vector<bool> out(m.nodes.size(), false);
+std::vector<bool> visibility_animated(const tinygltf::Model& m, size_t nodes) {
+    std::vector<bool> out(nodes, false);
     const std::string head = "/nodes/", tail = "/extensions/KHR_node_visibility/visible";
     for (const auto& a : m.animations)
         for (const auto& c : a.channels) {
@@ -439,12 +452,13 @@ std::vector<bool> visibility_animated(const tinygltf::Model& m) {
 // How many instances a mesh node makes: one, or its EXT_mesh_gpu_instancing count (the first
 // attribute's; instance_transforms checks the rest). 0 where the extension names no attribute
 // (instance_transforms then fails).
-uint64_t node_instance_count(const Context& ctx, const tinygltf::Node& node, int index) {
-    auto ext = node.extensions.find("EXT_mesh_gpu_instancing");
-    if (ext == node.extensions.end()) return 1;
+uint64_t node_instance_count(const Context& ctx, const GltfNode& node, int index) {
+    const tinygltf::ExtensionMap& extensions = ctx.nodes->extensions_of(node);
+    auto ext = extensions.find("EXT_mesh_gpu_instancing");
+    if (ext == extensions.end()) return 1;
     if (!ext->second.IsObject() || !ext->second.Has("attributes") || !ext->second.Get("attributes").IsObject()) return 0;
     const tinygltf::Value& attributes = ext->second.Get("attributes");
-    const std::string who = label("node", index, node.name) + " EXT_mesh_gpu_instancing";
+    const std::string who = node_label(ctx, index) + " EXT_mesh_gpu_instancing";
     for (const char* name : {"TRANSLATION", "ROTATION", "SCALE"}) {
         if (!attributes.Has(name)) continue;
         const std::string what = who + " " + name;
@@ -466,9 +480,11 @@ uint64_t charge_nodes(const Context& ctx) {
     std::vector<uint64_t> per_mesh(meshes.size(), 0);  // instances of each mesh
     uint64_t instances = 0, deformed_vertices = 0, deformed = 0, point = 0, spot = 0;
     bool directional = false;
-    for (size_t i = 0; i < m.nodes.size(); ++i) {
-        const tinygltf::Node& node = m.nodes[i];
-        if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end() && ext->second.Has("light")) {
+    const GltfNodes& nodes = *ctx.nodes;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        const GltfNode& node = nodes[i];
+        const tinygltf::ExtensionMap& extensions = nodes.extensions_of(node);
+        if (auto ext = extensions.find("KHR_lights_punctual"); ext != extensions.end() && ext->second.Has("light")) {
             const tinygltf::Value& v = ext->second.Get("light");
             const double l = v.IsNumber() ? v.GetNumberAsDouble() : -1.0;
             if (l >= 0.0 && l < double(m.lights.size())) {
@@ -513,7 +529,7 @@ uint64_t charge_nodes(const Context& ctx) {
     const auto each = [](uint64_t count, const char* what, uint64_t bytes) {
         return std::to_string(count) + " " + what + " of " + std::to_string(bytes) + " bytes";
     };
-    ctx.charge(uint64_t(m.nodes.size()) * sizeof(Node), "the file's nodes: " + each(m.nodes.size(), "nodes", sizeof(Node)));
+    ctx.charge(uint64_t(nodes.size()) * sizeof(Node), "the file's nodes: " + each(nodes.size(), "nodes", sizeof(Node)));
     ctx.charge(instances * sizeof(Instance), "the scene's instances: " + each(instances, "mesh instances", sizeof(Instance)));
     ctx.charge(records * rc::kInstanceRecord,
                "the renderer's instance buffer: " + each(records, "records (one per instance and primitive)", rc::kInstanceRecord) +
@@ -536,27 +552,28 @@ uint64_t charge_nodes(const Context& ctx) {
 
 void convert_nodes(const Context& ctx) {
     const tinygltf::Model& m = *ctx.model;
+    const GltfNodes& nodes = *ctx.nodes;
     const std::vector<int> parent = check_hierarchy(ctx);
     const uint64_t instances = charge_nodes(ctx);
-    ctx.scene->nodes.reserve(m.nodes.size());
-    ctx.scene->instances.reserve(size_t(instances));  // within the budget: charged above
-    for (size_t i = 0; i < m.nodes.size(); ++i) {
-        ctx.scene->nodes.push_back(convert_node(ctx, m.nodes[i], int(i)));
+    detail::reserve_huge(ctx.scene->nodes, nodes.size());
+    detail::reserve_huge(ctx.scene->instances, size_t(instances));  // within the budget: charged above
+    for (size_t i = 0; i < nodes.size(); ++i) {
+        ctx.scene->nodes.push_back(convert_node(ctx, nodes[i], int(i)));
         ctx.scene->nodes.back().parent = parent[i];
     }
     std::vector<int> roots;
-    int scene_index = m.defaultScene >= 0 ? m.defaultScene : (m.scenes.empty() ? -1 : 0);
-    if (scene_index >= int(m.scenes.size())) {
-        ctx.fail("default scene " + std::to_string(scene_index) + " is out of range (the file has " + std::to_string(m.scenes.size()) +
+    int scene_index = m.defaultScene >= 0 ? m.defaultScene : (nodes.scenes.empty() ? -1 : 0);
+    if (scene_index >= int(nodes.scenes.size())) {
+        ctx.fail("default scene " + std::to_string(scene_index) + " is out of range (the file has " + std::to_string(nodes.scenes.size()) +
                  " scenes)");
     }
     if (scene_index >= 0) {
-        const tinygltf::Scene& s = m.scenes[size_t(scene_index)];
+        const gltf_detail::GltfScene& s = nodes.scenes[size_t(scene_index)];
         ctx.scene->name = s.name;
         for (int n : s.nodes) {
-            if (n < 0 || size_t(n) >= m.nodes.size()) {
+            if (n < 0 || size_t(n) >= nodes.size()) {
                 ctx.fail(label("scene", scene_index, s.name) + " refers to node " + std::to_string(n) + " but the file has " +
-                         std::to_string(m.nodes.size()) + " nodes (index out of range)");
+                         std::to_string(nodes.size()) + " nodes (index out of range)");
             }
             if (parent[size_t(n)] != -1) {
                 ctx.fail(label("scene", scene_index, s.name) + " lists node " + std::to_string(n) +
@@ -565,7 +582,7 @@ void convert_nodes(const Context& ctx) {
             roots.push_back(n);
         }
     } else {
-        for (size_t i = 0; i < m.nodes.size(); ++i) {
+        for (size_t i = 0; i < nodes.size(); ++i) {
             if (parent[i] == -1) roots.push_back(int(i));
         }
     }
@@ -577,9 +594,9 @@ void convert_nodes(const Context& ctx) {
         bool parent_visible;  // KHR_node_visibility: every ancestor is visible
         bool parent_kept;     // no ancestor is hidden for good (hidden, and its visibility not animated)
     };
-    const std::vector<bool> animated_visibility = visibility_animated(m);
+    const std::vector<bool> animated_visibility = visibility_animated(m, nodes.size());
     std::vector<Pending> stack;
-    std::vector<bool> visited(m.nodes.size(), false);
+    std::vector<bool> visited(nodes.size(), false);
     // One root at a time (the order of pushing them all, reversed, without a stack entry per
     // root: 10^6 root nodes made a 76 MB stack).
     for (size_t r = 0; r < roots.size(); ++r) {
@@ -588,10 +605,12 @@ void convert_nodes(const Context& ctx) {
             const auto [index, parent_world, parent_visible, parent_kept] = stack.back();
             stack.pop_back();
             if (visited[size_t(index)]) {
-                ctx.fail(label("node", index, m.nodes[size_t(index)].name) + " is reached twice from the scene roots");
+                ctx.fail(node_label(ctx, index) + " is reached twice from the scene roots");
             }
             visited[size_t(index)] = true;
-            const tinygltf::Node& node = m.nodes[size_t(index)];
+            const GltfNode& node = nodes[size_t(index)];
+            const std::span<const int> children = nodes.children_of(node);
+            const tinygltf::ExtensionMap& extensions = nodes.extensions_of(node);
             Node& kept = ctx.scene->nodes[size_t(index)];
             const glm::mat4 world = parent_world * local_matrix(kept);
             kept.world = world;
@@ -606,23 +625,23 @@ void convert_nodes(const Context& ctx) {
             if (!keep) {
                 // Checked as for a visible node, so hiding a node never hides a broken reference.
                 if (node.mesh >= 0 && size_t(node.mesh) >= ctx.scene->meshes.size()) {
-                    ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                    ctx.fail(node_label(ctx, index) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
                              std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
                 }
                 if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
-                for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, false, false});
+                for (auto c = children.rbegin(); c != children.rend(); ++c) stack.push_back({*c, world, false, false});
                 continue;
             }
             if (node.mesh >= 0) {
                 if (size_t(node.mesh) >= ctx.scene->meshes.size()) {
-                    ctx.fail(label("node", index, node.name) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
+                    ctx.fail(node_label(ctx, index) + " refers to mesh " + std::to_string(node.mesh) + " but the file has " +
                              std::to_string(ctx.scene->meshes.size()) + " meshes (index out of range)");
                 }
                 const Mesh& mesh = ctx.scene->meshes[size_t(node.mesh)];
                 const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
                 if (kept.weights.empty()) kept.weights = mesh.weights;
                 if (!kept.weights.empty() && kept.weights.size() != targets) {
-                    ctx.fail(label("node", index, node.name) + " has " + std::to_string(kept.weights.size()) + " morph weights but its " +
+                    ctx.fail(node_label(ctx, index) + " has " + std::to_string(kept.weights.size()) + " morph weights but its " +
                              label("mesh", node.mesh, mesh.name) + " has " + std::to_string(targets) + " morph targets");
                 }
                 if (kept.weights.empty()) kept.weights.assign(targets, 0.0f);
@@ -634,19 +653,18 @@ void convert_nodes(const Context& ctx) {
                     for (const glm::mat4& t : transforms)
                         ctx.scene->instances.push_back(Instance{node.mesh, world * t, index, node.skin, kept.weights, t, visible});
                 }
-            } else if (node.extensions.count("EXT_mesh_gpu_instancing")) {
-                ctx.warn(label("node", index, node.name) +
-                         " has EXT_mesh_gpu_instancing but no mesh; the text defines nothing for it, ignored");
+            } else if (extensions.count("EXT_mesh_gpu_instancing")) {
+                ctx.warn(node_label(ctx, index) + " has EXT_mesh_gpu_instancing but no mesh; the text defines nothing for it, ignored");
             }
             if (node.camera >= 0) place_camera(ctx, node.camera, world, index);
-            if (auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
+            if (auto ext = extensions.find("KHR_lights_punctual"); ext != extensions.end()) {
                 if (!ext->second.Has("light") || !ext->second.Get("light").IsNumber()) {
-                    ctx.fail(label("node", index, node.name) + " has KHR_lights_punctual without a light index");
+                    ctx.fail(node_label(ctx, index) + " has KHR_lights_punctual without a light index");
                 }
-                place_light(ctx, ctx.to_index(ext->second.Get("light"), label("node", index, node.name) + " KHR_lights_punctual light"),
-                            world, index, visible);
+                place_light(ctx, ctx.to_index(ext->second.Get("light"), node_label(ctx, index) + " KHR_lights_punctual light"), world,
+                            index, visible);
             }
-            for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, visible, true});
+            for (auto c = children.rbegin(); c != children.rend(); ++c) stack.push_back({*c, world, visible, true});
         }
     }
 }
@@ -695,6 +713,21 @@ void check_tinygltf_binding(const std::string& file) {
                         " instead of libtinygltf (libdraco bundles an incompatible tinygltf); "
                         "link hm_scene's draco::draco_static after TinyGLTF and never libdraco.so");
     }
+}
+
+// Removes the elements of the arrays read_nodes read from `text` (the JSON starting at byte
+// `at`), keeping their brackets. `aligned` (GLB): only whole 4-byte words are removed, the rest
+// of each array becomes spaces, so the chunks stay aligned. Returns the bytes removed.
+template <class Text>
+size_t empty_arrays(Text& text, size_t at, const gltf_detail::ReadNodes& read, bool aligned) {
+    size_t removed = 0;
+    for (auto a = read.arrays.rbegin(); a != read.arrays.rend(); ++a) {  // from the back: earlier offsets stay valid
+        const size_t from = at + a->begin + 1, n = a->end - a->begin - 2, cut = aligned ? n & ~size_t(3) : n;
+        text.erase(text.begin() + std::ptrdiff_t(from), text.begin() + std::ptrdiff_t(from + cut));
+        std::fill(text.begin() + std::ptrdiff_t(from), text.begin() + std::ptrdiff_t(from + n - cut), ' ');
+        removed += cut;
+    }
+    return removed;
 }
 
 // Returns freed heap pages to the system after a large file's parse (glibc keeps them otherwise).
@@ -754,21 +787,48 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
     const std::string base_dir = path.parent_path().string();
     bool ok = false;
     std::vector<gltf_detail::NonObjectExtension> non_objects;
+    const size_t file_bytes = bytes.size();
+    // The nodes and scenes, read here unless read_nodes declines the document (then tinygltf
+    // reads them). tinygltf gets the document with those arrays empty: `owned` bytes are edited
+    // in place, other bytes are copied first.
+    std::optional<gltf_detail::ReadNodes> read;
+    const auto has_arrays = [&] {
+        if (read)
+            for (const auto& a : read->arrays)
+                if (a.end - a.begin > 2) return true;
+        return false;
+    };
     // tinygltf reports most problems through `err`, but some inputs make it throw (a fuzzer
     // found std::out_of_range from a vector::at inside LoadFromString): every exception from the
     // parse becomes a LoadError that names the file.
     try {
         if (is_glb) {
-            const size_t length = validate_glb(file, bytes);
+            size_t length = validate_glb(file, bytes);
             const size_t json_length = read_u32(bytes, 12);
             const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
             check_json_depth(file, json);
             non_objects = gltf_detail::non_object_material_extensions(json);
-            if (auto patched = gltf_detail::patch_for_tinygltf(json, true)) {
+            std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, true);
+            read = gltf_detail::read_nodes(patched ? std::string_view(*patched) : json);
+            if (has_arrays() && !patched && owned) {
+                // In place, keeping the chunks 4-byte aligned; the header's lengths follow.
+                const size_t cut = empty_arrays(*owned, 20, *read, true);
+                length -= cut;
+                const uint32_t total = uint32_t(length), chunk = uint32_t(json_length - cut);
+                std::memcpy(owned->data() + 8, &total, 4);
+                std::memcpy(owned->data() + 12, &chunk, 4);
+                bytes = *owned;
+            } else if (has_arrays()) {
+                if (!patched) patched = std::string(json);
+                empty_arrays(*patched, 0, *read, false);
+            }
+            if (patched) {
                 // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
                 while (patched->size() % 4) *patched += ' ';
-                std::vector<uint8_t> glb(bytes.begin(), bytes.begin() + 20);
+                std::vector<uint8_t> glb;
+                glb.reserve(20 + patched->size() + (length - json_end));
+                glb.insert(glb.end(), bytes.begin(), bytes.begin() + 20);
                 glb.insert(glb.end(), patched->begin(), patched->end());
                 glb.insert(glb.end(), bytes.begin() + std::ptrdiff_t(json_end), bytes.begin() + std::ptrdiff_t(length));
                 const uint32_t total = uint32_t(glb.size()), chunk = uint32_t(patched->size());
@@ -782,8 +842,17 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
             check_json_depth(file, json);
             non_objects = gltf_detail::non_object_material_extensions(json);
-            const std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, false);
-            const std::string_view text = patched ? std::string_view(*patched) : json;
+            std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, false);
+            read = gltf_detail::read_nodes(patched ? std::string_view(*patched) : json);
+            if (has_arrays() && !patched && owned) {
+                empty_arrays(*owned, 0, *read, false);
+                bytes = *owned;
+            } else if (has_arrays()) {
+                if (!patched) patched = std::string(json);
+                empty_arrays(*patched, 0, *read, false);
+            }
+            const std::string_view text =
+                patched ? std::string_view(*patched) : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
             ok = parser.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);
         }
     } catch (const LoadError&) {
@@ -791,7 +860,6 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
     } catch (const std::exception& e) {
         throw LoadError(file + ": the glTF parser (tinygltf) failed on malformed content: " + e.what());
     }
-    const size_t file_bytes = bytes.size();
     if (owned) {
         bytes = {};
         std::vector<uint8_t>().swap(*owned);
@@ -821,8 +889,10 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
         }
     }
 
+    GltfNodes nodes = read ? std::move(read->nodes) : gltf_detail::nodes_from_tinygltf(model);
+    read.reset();
     Scene scene;
-    Context ctx{file, path.parent_path(), &model, &scene};
+    Context ctx{file, path.parent_path(), &model, &nodes, &scene};
     ctx.memory_budget = options.memory_budget;
     for (const std::string& used : model.extensionsUsed) {
         if (!is_supported_gltf_extension(used)) ctx.warn("optional extension " + used + " is ignored");
@@ -849,7 +919,9 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
     // system (their many small blocks, the parser's JSON tree among them, would otherwise stay
     // resident, and the renderer's large buffers are new mappings that never reuse them).
     ctx.model = nullptr;
+    ctx.nodes = nullptr;
     model_owner.reset();
+    nodes = {};
     trim_heap(file_bytes);
     compute_bounds(scene);
     return scene;

@@ -191,8 +191,8 @@ Decoded decode_accessor(const Context& ctx, int index, const std::string& what, 
 
 }  // namespace
 
-std::string label(const char* kind, int index, const std::string& name) {
-    return name.empty() ? std::string(kind) + " " + std::to_string(index) : std::string(kind) + " '" + name + "'";
+std::string label(const char* kind, int index, std::string_view name) {
+    return name.empty() ? std::string(kind) + " " + std::to_string(index) : std::string(kind) + " '" + std::string(name) + "'";
 }
 
 std::span<const uint8_t> buffer_view_bytes(const Context& ctx, int view, const std::string& what) {

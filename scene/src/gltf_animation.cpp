@@ -161,7 +161,7 @@ ResolvedPointer resolve_pointer(const Context& ctx, const std::string& pointer, 
         }
     }
     if (t.size() >= 2 && t[0] == "nodes") {
-        const int n = pointer_index(ctx, t[1], m.nodes.size(), "nodes", who, pointer);
+        const int n = pointer_index(ctx, t[1], ctx.nodes->size(), "nodes", who, pointer);
         r.node = n;
         if (is({"translation"}, 2))
             r.path = AnimationPath::Translation;
@@ -389,14 +389,14 @@ void convert_skins(const Context& ctx) {
         if (src.joints.empty()) ctx.fail(who + " has no joints");
         for (size_t j = 0; j < src.joints.size(); ++j) {
             const int n = src.joints[j];
-            if (n < 0 || size_t(n) >= m.nodes.size()) {
+            if (n < 0 || size_t(n) >= ctx.nodes->size()) {
                 ctx.fail(who + " joint " + std::to_string(j) + " is node " + std::to_string(n) + " but the file has " +
-                         std::to_string(m.nodes.size()) + " nodes (index out of range)");
+                         std::to_string(ctx.nodes->size()) + " nodes (index out of range)");
             }
             skin.joints.push_back(n);
         }
-        if (src.skeleton >= 0 && size_t(src.skeleton) >= m.nodes.size()) {
-            ctx.fail(who + " has skeleton node " + std::to_string(src.skeleton) + " but the file has " + std::to_string(m.nodes.size()) +
+        if (src.skeleton >= 0 && size_t(src.skeleton) >= ctx.nodes->size()) {
+            ctx.fail(who + " has skeleton node " + std::to_string(src.skeleton) + " but the file has " + std::to_string(ctx.nodes->size()) +
                      " nodes (index out of range)");
         }
         if (src.inverseBindMatrices >= 0) {
@@ -473,8 +473,9 @@ void convert_animations(const Context& ctx) {
                     // The mesh's default weights are those of every node that uses it and has no
                     // weights of its own in the file: one node channel each (below).
                     mesh_nodes.clear();
-                    for (size_t n = 0; n < m.nodes.size(); ++n)
-                        if (m.nodes[n].mesh == r.mesh && m.nodes[n].weights.empty()) mesh_nodes.push_back(int(n));
+                    const GltfNodes& nodes = *ctx.nodes;
+                    for (size_t n = 0; n < nodes.size(); ++n)
+                        if (nodes[n].mesh == r.mesh && nodes.array(nodes[n], NodeArray::Weights).empty()) mesh_nodes.push_back(int(n));
                     if (mesh_nodes.empty()) {
                         ctx.warn(who + " animates '" + pointer +
                                  "', the default weights of a mesh no node uses without weights of its own; ignored");

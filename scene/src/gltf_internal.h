@@ -14,6 +14,7 @@
 
 #include <tiny_gltf.h>
 
+#include "gltf_nodes.h"
 #include "hm/scene/scene.h"
 
 namespace hm::scene::gltf_detail {
@@ -22,6 +23,7 @@ struct Context {
     std::string file;                // the asset's file name, prefix of every message
     std::filesystem::path base_dir;  // where relative URIs resolve
     const tinygltf::Model* model = nullptr;
+    const GltfNodes* nodes = nullptr;  // the file's nodes (tinygltf's model has none: gltf_nodes.h)
     Scene* scene = nullptr;
 
     uint64_t memory_budget = kDefaultMemoryBudget;  // LoadOptions::memory_budget
@@ -63,7 +65,7 @@ struct Context {
 };
 
 // "mesh 'Cube'" or "mesh 3" when unnamed; the same for the other named objects.
-std::string label(const char* kind, int index, const std::string& name);
+std::string label(const char* kind, int index, std::string_view name);
 
 // The bytes of a bufferView, after checking the view lies inside its buffer; for a view with
 // EXT_ / KHR_meshopt_compression, the decoded bytes (decoded once, on first use).

@@ -6,6 +6,11 @@
 //
 // External URIs resolve against an empty private directory, so a fuzzed "uri" cannot make
 // the loader read anything but data: URIs and the GLB BIN chunk.
+//
+// The loader reads the "nodes" and "scenes" arrays itself (scene/src/gltf_nodes.h) and
+// promises to read what it takes exactly as tinygltf would: every JSON input it takes is also
+// read by tinygltf, and a difference (or a document it took that tinygltf's JSON parser
+// rejects) aborts.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +20,9 @@
 #include <string>
 #include <unistd.h>
 
+#include <tiny_gltf.h>
+
+#include "gltf_nodes.h"
 #include "hm/scene/gltf.h"
 #include "hm/scene/scene.h"
 
@@ -29,11 +37,44 @@ const std::filesystem::path& base_dir() {
     return dir;
 }
 
+bool no_images(tinygltf::Image*, int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
+bool no_file(const std::string&, void*) { return false; }
+std::string same_path(const std::string& p, void*) { return p; }
+bool no_read(std::vector<unsigned char>*, std::string*, const std::string&, void*) { return false; }
+bool no_write(std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; }
+
+// read_nodes against tinygltf on one JSON document.
+void check_node_reader(std::string_view json) {
+    const auto read = hm::scene::gltf_detail::read_nodes(json);
+    if (!read || json.size() > (1u << 20)) return;
+    tinygltf::TinyGLTF parser;
+    parser.SetImageLoader(&no_images, nullptr);
+    parser.SetFsCallbacks(tinygltf::FsCallbacks{&no_file, &same_path, &no_read, &no_write, nullptr});
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = parser.LoadASCIIFromString(&model, &err, &warn, json.data(), unsigned(json.size()), "");
+    } catch (const std::exception&) {
+        return;  // tinygltf's own faults are the loader's business (it turns them into LoadError)
+    }
+    if (!ok && err.find("[json.exception.") != std::string::npos) {
+        std::fprintf(stderr, "read_nodes took a document tinygltf's JSON parser rejects: %s\n", err.c_str());
+        std::abort();
+    }
+    // tinygltf stops at the first section it cannot read: compare only complete reads.
+    if (ok && !(hm::scene::gltf_detail::nodes_from_tinygltf(model) == read->nodes)) {
+        std::fprintf(stderr, "read_nodes read the nodes or scenes otherwise than tinygltf\n");
+        std::abort();
+    }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::span<const uint8_t> bytes(data, size);
     const bool glb = size >= 4 && data[0] == 'g' && data[1] == 'l' && data[2] == 'T' && data[3] == 'F';
+    if (!glb) check_node_reader(std::string_view(reinterpret_cast<const char*>(data), size));
     try {
         const hm::scene::Scene s = hm::scene::load_gltf_from_memory(bytes, base_dir() / (glb ? "fuzz.glb" : "fuzz.gltf"));
         // Touch what a renderer would read, so a scene with inconsistent sizes is noticed.

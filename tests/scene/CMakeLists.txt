@@ -14,6 +14,7 @@ add_executable(hm_scene_tests
   test_gltf_load.cpp
   test_image.cpp
   test_gltf_load_ext.cpp
+  test_gltf_nodes.cpp
   test_material_ext.cpp
 )
 # stb (image writing), tinyexr (EXR writing) and draco (encoding) are used directly by the
@@ -21,7 +22,8 @@ add_executable(hm_scene_tests
 # draco here too (see scene/CMakeLists.txt): otherwise draco's bundled tinygltf
 # object is pulled in and shadows libtinygltf.
 find_package(TinyGLTF REQUIRED CONFIG)
-target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR})
+# scene/src: the node reader's test (test_gltf_nodes.cpp) calls it directly.
+target_include_directories(hm_scene_tests PRIVATE ${HM_STB_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/scene/src)
 target_link_libraries(hm_scene_tests PRIVATE hm_catch_main hm_scene hm_test_files Catch2::Catch2 ${HM_STB_LIBRARY} tinyexr::tinyexr
   TinyGLTF::TinyGLTF draco::draco_static)
 # libwebp's encoder authors the EXT_texture_webp inputs (hm_scene links only its decoder).
