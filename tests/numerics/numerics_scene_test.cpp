@@ -18,6 +18,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -159,11 +160,24 @@ struct TruthTri {
     bool double_sided;
 };
 
+// One instance's triangles (a range of TruthScene::tris) and a sphere holding all their vertices.
+struct TruthGroup {
+    size_t begin, end;
+    glm::dvec3 centre;
+    double radius;
+};
+struct TruthScene {
+    std::vector<TruthTri> tris;
+    std::vector<TruthGroup> groups;
+};
+
 // Every triangle in world space; a front face is counter-clockwise seen from outside in the
 // object's space, which a mirroring transform turns clockwise in world space (glTF 3.7.4).
-std::vector<TruthTri> world_triangles(const scene::Scene& s) {
-    std::vector<TruthTri> out;
+TruthScene world_triangles(const scene::Scene& s) {
+    TruthScene ts;
+    std::vector<TruthTri>& out = ts.tris;
     for (size_t i = 0; i < s.instances.size(); ++i) {
+        const size_t begin = out.size();
         const glm::dmat4 m(s.instances[i].world);
         const bool mirror = glm::determinant(glm::dmat3(m)) < 0.0;
         for (const auto& p : s.meshes[size_t(s.instances[i].mesh)].primitives) {
@@ -174,28 +188,48 @@ std::vector<TruthTri> world_triangles(const scene::Scene& s) {
                 out.push_back({v[0], mirror ? v[2] : v[1], mirror ? v[1] : v[2], int(i), ds});
             }
         }
+        if (out.size() == begin) continue;
+        // The vertices' box centre and the farthest vertex from it, widened by a relative 1e-9 and
+        // an absolute 1e-12: a ray that misses this sphere misses every triangle in it.
+        glm::dvec3 lo(1e300), hi(-1e300);
+        for (size_t k = begin; k < out.size(); ++k)
+            for (const glm::dvec3& p : {out[k].a, out[k].b, out[k].c}) lo = glm::min(lo, p), hi = glm::max(hi, p);
+        const glm::dvec3 c = 0.5 * (lo + hi);
+        double r = 0.0;
+        for (size_t k = begin; k < out.size(); ++k)
+            for (const glm::dvec3& p : {out[k].a, out[k].b, out[k].c}) r = std::max(r, glm::length(p - c));
+        ts.groups.push_back({begin, out.size(), c, r * (1.0 + 1e-9) + 1e-12});
     }
-    return out;
+    return ts;
 }
 
 // The instance the ray sees first (back faces of single-sided surfaces are culled, hits nearer
 // than the near plane are clipped), or -1.
-int first_hit(const std::vector<TruthTri>& tris, const TruthRay& r, double near_t, double* mu = nullptr) {
+// Groups are skipped only where no triangle of theirs can be hit nearer than `best` (the ray
+// misses their sphere, or the sphere lies wholly before near_t or after best), so the answer is
+// the one a walk over every triangle gives, ties included (the first triangle in order wins).
+int first_hit(const TruthScene& ts, const TruthRay& r, double near_t, double* mu = nullptr) {
     double best = 1e300;
     int inst = -1;
-    for (const TruthTri& t : tris) {
-        const glm::dvec3 e1 = t.b - t.a, e2 = t.c - t.a, pv = glm::cross(r.d, e2);
-        const double det = glm::dot(e1, pv);
-        if (std::fabs(det) < 1e-300 || (!t.double_sided && det < 0.0)) continue;  // det < 0: back face (seen clockwise)
-        const glm::dvec3 tv = r.o - t.a;
-        const double u = glm::dot(tv, pv) / det;
-        if (u < 0.0 || u > 1.0) continue;
-        const glm::dvec3 qv = glm::cross(tv, e1);
-        const double v = glm::dot(r.d, qv) / det, d = glm::dot(e2, qv) / det;
-        if (v < 0.0 || u + v > 1.0 || d <= near_t || d >= best) continue;
-        best = d;
-        inst = t.instance;
-        if (mu) *mu = std::fabs(glm::dot(glm::normalize(glm::cross(e1, e2)), r.d));  // |NdotV| of the face
+    for (const TruthGroup& g : ts.groups) {
+        const glm::dvec3 oc = g.centre - r.o;
+        const double b = glm::dot(oc, r.d), miss2 = glm::dot(oc, oc) - b * b;  // |d| = 1
+        if (miss2 > g.radius * g.radius || b + g.radius <= near_t || b - g.radius >= best) continue;
+        for (size_t k = g.begin; k < g.end; ++k) {
+            const TruthTri& t = ts.tris[k];
+            const glm::dvec3 e1 = t.b - t.a, e2 = t.c - t.a, pv = glm::cross(r.d, e2);
+            const double det = glm::dot(e1, pv);
+            if (std::fabs(det) < 1e-300 || (!t.double_sided && det < 0.0)) continue;  // det < 0: back face (seen clockwise)
+            const glm::dvec3 tv = r.o - t.a;
+            const double u = glm::dot(tv, pv) / det;
+            if (u < 0.0 || u > 1.0) continue;
+            const glm::dvec3 qv = glm::cross(tv, e1);
+            const double v = glm::dot(r.d, qv) / det, d = glm::dot(e2, qv) / det;
+            if (v < 0.0 || u + v > 1.0 || d <= near_t || d >= best) continue;
+            best = d;
+            inst = t.instance;
+            if (mu) *mu = std::fabs(glm::dot(glm::normalize(glm::cross(e1, e2)), r.d));  // |NdotV| of the face
+        }
     }
     return inst;
 }
@@ -208,7 +242,7 @@ struct PixelTruth {
     double mu = 1.0;
 };
 std::vector<PixelTruth> coverage(const Hard& h) {
-    const std::vector<TruthTri> tris = world_triangles(h.scene);
+    const TruthScene tris = world_triangles(h.scene);
     const double off[5][2] = {{0.5, 0.5}, {0.05, 0.05}, {0.95, 0.05}, {0.05, 0.95}, {0.95, 0.95}};
     std::vector<PixelTruth> out(kW * kH);
     for (uint32_t y = 0; y < kH; ++y)
@@ -331,17 +365,21 @@ double ggx_albedo(double mu, double a) {
     const double a2 = a * a;
     constexpr int kT = 600, kP = 96;
     double sum = 0.0;
+    static const auto phis = [] {  // cos and sin of each phi, the same values for every theta
+        std::array<std::pair<double, double>, kP> a{};
+        for (int j = 0; j < kP; ++j) a[size_t(j)] = {std::cos(kPi * (j + 0.5) / kP), std::sin(kPi * (j + 0.5) / kP)};
+        return a;
+    }();
     for (int i = 0; i < kT; ++i) {
-        const double t = (i + 0.5) / kT, th = 0.5 * kPi * t * t, dth = kPi * t / kT;
+        const double t = (i + 0.5) / kT, th = 0.5 * kPi * t * t, dth = kPi * t / kT, st = std::sin(th), ct = std::cos(th);
         for (int j = 0; j < kP; ++j) {
-            const double ph = kPi * (j + 0.5) / kP;
-            const glm::dvec3 hv(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+            const glm::dvec3 hv(st * phis[size_t(j)].first, st * phis[size_t(j)].second, ct);
             const double vh = glm::dot(v, hv);
             const glm::dvec3 l = 2.0 * vh * hv - v;
             if (l.z <= 0.0 || vh <= 0.0) continue;
             const double dd = hv.z * hv.z * (a2 - 1.0) + 1.0, D = a2 / (kPi * dd * dd);
             const double V = 0.5 / (l.z * std::sqrt(mu * mu * (1.0 - a2) + a2) + mu * std::sqrt(l.z * l.z * (1.0 - a2) + a2));
-            sum += 2.0 * D * V * l.z * 4.0 * vh * std::sin(th) * dth * (kPi / kP);
+            sum += 2.0 * D * V * l.z * 4.0 * vh * st * dth * (kPi / kP);
         }
     }
     return sum;
