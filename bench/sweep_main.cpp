@@ -379,6 +379,15 @@ std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::Refere
 // a shadow or an occluder): its 1x value is one sample of a discontinuity the truth box-filters.
 constexpr float kEdgeSpan = 0.25f;
 
+// Closes an output stream and says whether everything reached the file (a full disk, a folder
+// made read-only, a name that is a folder); the caller removes what a failed run wrote.
+bool close_output(std::ofstream& f, const std::string& path) {
+    f.close();
+    if (f) return true;
+    std::fprintf(stderr, "hm_sweep: %s: could not be written\n", path.c_str());
+    return false;
+}
+
 void write_png_file(const std::filesystem::path& path, const std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
     const auto bytes = frontend::encode_png(rgba.data(), w, h);
     std::ofstream f(path, std::ios::binary);
@@ -733,10 +742,9 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
         f << " Components named by `--components` only (no whole image).\n";
     }
     write_components_table(f, o, components);
-    f.close();
-    if (!f) {
-        std::fprintf(stderr, "hm_sweep: %s: could not be written\n", path.c_str());
-        std::filesystem::remove(path);
+    if (!close_output(f, path)) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
         return 1;
     }
     std::printf("wrote %s\n", path.c_str());
@@ -869,6 +877,8 @@ int main(int argc, char** argv) {
     const auto& passes = sweep.pass_order;
     std::filesystem::path prefix(o.out);
     if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
+    // Each output is checked as it is closed; if one could not be written, none is left behind.
+    bool written = true;
     {
         std::ofstream f(o.out + ".csv");
         f << "knob,value,backend,width,height,frames";
@@ -894,6 +904,7 @@ int main(int argc, char** argv) {
         f << "aliasing_floor,reference 1x vs ss2x," << backend << "," << o.w << "," << o.h << ",0";
         for (size_t i = 0; i < passes.size(); ++i) f << ",";
         f << ",,,," << fmt(floor.rmse, "%.6g") << ",,,,,,,,,0,\"" << sweep.device_name() << "\"\n";
+        written = close_output(f, o.out + ".csv") && written;
     }
     {
         std::ofstream f(o.out + ".md");
@@ -966,6 +977,7 @@ int main(int argc, char** argv) {
               << " | " << fmt(least_ms, "%.2f") << " | " << reading << " |\n";
             std::printf("preset %-9s %s\n", r.cfg.value.c_str(), reading.c_str());
         }
+        written = close_output(f, o.out + ".md") && written;
     }
     {
         // Plot data: one block per knob (gnuplot index), then the Pareto front, then the presets.
@@ -989,7 +1001,7 @@ int main(int argc, char** argv) {
         d << "\n\n# presets\n";
         for (const auto& r : results)
             if (r.cfg.knob == "preset") d << fmt(r.total_ms, "%.4f") << " " << fmt(r.rmse, "%.6g") << " " << r.cfg.value << "\n";
-        d.close();
+        written = close_output(d, o.out + ".dat") && written;
         const std::string dat = std::filesystem::path(o.out + ".dat").filename().string();
         const std::string png = std::filesystem::path(o.out + ".png").filename().string();
         std::ofstream g(o.out + ".gp");
@@ -1012,6 +1024,14 @@ int main(int argc, char** argv) {
         g << "'" << dat << "' index " << knobs.size() << " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, ";
         g << "'" << dat << "' index " << knobs.size() + 1 << " using 1:2 with points pt 5 ps 1.8 lc rgb 'red' title 'presets', ";
         g << "'" << dat << "' index " << knobs.size() + 1 << " using 1:2:3 with labels offset 0,1.2 tc rgb 'red' notitle\n";
+        written = close_output(g, o.out + ".gp") && written;
+    }
+    if (!written) {
+        std::error_code ec;
+        for (const char* ext : {".csv", ".md", ".dat", ".gp"})
+            if (std::filesystem::is_regular_file(o.out + ext, ec)) std::filesystem::remove(o.out + ext, ec);
+        std::fprintf(stderr, "hm_sweep: the sweep's outputs (%s.csv/.md/.dat/.gp) were removed\n", o.out.c_str());
+        return 1;
     }
     std::printf("wrote %s.csv, %s.md, %s.gp, %s.dat\n", o.out.c_str(), o.out.c_str(), o.out.c_str(), o.out.c_str());
     if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
