@@ -204,7 +204,7 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
             const Variant v = variant_of(scene, batch, false);
             ext = kVariants[v].ext;
             const uint32_t lobes = ext ? scene.material_extensions(batch.material) : 0u;  // 12 bits (MATEXT_*)
-            return opaque_[v].get(PipelineVariants::raster_key(batch) + (gpu ? 16 : 0) + 32 * int(lobes),
+            return opaque_[v].get(PipelineVariants::key(batch, {{gpu ? 1u : 0u, 1}, {lobes, 12}}),
                                   [&] { return build(batch, false, v, lobes, std::nullopt, BlendRound::Over, gpu); });
         },
         [&] {
@@ -242,8 +242,6 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
                                               : two_faces ? std::span(kOver)
                                                           : std::span(kOver).subspan(1);
         for (const Round& round : rounds) {
-            const int key = ((round.cull ? int(*round.cull) + 1 : 0) * 8 + int(round.blend) * 2 + (batch.mirrored ? 1 : 0)) * 16 +
-                            PipelineVariants::raster_key(batch);
             // A transmissive surface reads the copy of the opaque scene (never this pass's target).
             const bool transmission = batch.transmission && inputs.transmission_copy.valid();
             const Variant v = variant_of(scene, batch, transmission);
@@ -253,10 +251,13 @@ void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, cons
             // cutoff) keeps its alpha test there, so the Equal round finds no depth where it cuts out.
             const bool depth_round = round.blend == BlendRound::Depth;
             const bool masked = depth_round && batch.alpha == scene::AlphaMode::Mask;
-            const rhi::Pipeline& p = depth_round ? depth_round_.get((masked ? 16 : 0) + PipelineVariants::raster_key(batch),
-                                                                    [&] { return build_depth_round(batch, masked); })
-                                                 : blended_[v].get(key + 512 * int(lobes),
-                                                                   [&] { return build(batch, true, v, lobes, round.cull, round.blend); });
+            // The blended key: the round's cull (none, or a rhi::CullMode + 1) and blend, and the lobes.
+            const uint32_t cull = round.cull ? uint32_t(*round.cull) + 1 : 0u;
+            const rhi::Pipeline& p =
+                depth_round ? depth_round_.get(PipelineVariants::key(batch, {{masked ? 1u : 0u, 1}}),
+                                               [&] { return build_depth_round(batch, masked); })
+                            : blended_[v].get(PipelineVariants::key(batch, {{cull, 2}, {uint32_t(round.blend), 2}, {lobes, 12}}),
+                                              [&] { return build(batch, true, v, lobes, round.cull, round.blend); });
             if (&p != bound) {
                 cmd.set_pipeline(p);
                 cmd.set_bind_group(0, *in.frame_group);

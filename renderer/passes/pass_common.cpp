@@ -1,5 +1,7 @@
 #include "pass_common.h"
 
+#include <stdexcept>
+
 namespace hm::renderer {
 
 rhi::TextureDesc frame_target(const FrameInputs& in, rhi::Format format, uint32_t samples) {
@@ -51,6 +53,19 @@ const rhi::Pipeline& PipelineVariants::get(const DrawBatch& batch, const Build& 
 
 int PipelineVariants::raster_key(const DrawBatch& batch) {
     return (batch.double_sided ? 1 : 0) | (batch.mirrored ? 2 : 0) | int(batch.topology) << 2;
+}
+
+int PipelineVariants::key(const DrawBatch& batch, std::initializer_list<Field> fields) {
+    uint32_t key = uint32_t(raster_key(batch));
+    int shift = 4;
+    for (const Field& f : fields) {
+        if (f.bits <= 0 || shift + f.bits > 31 || f.value >> f.bits != 0)
+            throw std::logic_error("PipelineVariants::key: a field of " + std::to_string(f.bits) + " bits at bit " + std::to_string(shift) +
+                                   " cannot hold " + std::to_string(f.value));
+        key |= f.value << shift;
+        shift += f.bits;
+    }
+    return int(key);
 }
 
 const rhi::Pipeline& PipelineVariants::get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build) {

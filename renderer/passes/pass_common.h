@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
@@ -168,8 +169,15 @@ public:
     // The same under a key of the pass's own (for variants beyond the batch's raster state).
     const rhi::Pipeline& get(int key, const std::function<std::unique_ptr<rhi::Pipeline>()>& build);
     void clear() { pipelines_.clear(); }
-    // The key get(batch) uses (4 bits): a pass's own keys add it to their multiples of 16.
+    // The key get(batch) uses (4 bits).
     static int raster_key(const DrawBatch& batch);
+    // A pass's own key: the raster key in the low 4 bits, then each field above it in order, each
+    // in its own `bits` (a value that does not fit throws: two variants can never share a key).
+    struct Field {
+        uint32_t value;
+        int bits;
+    };
+    static int key(const DrawBatch& batch, std::initializer_list<Field> fields);
     size_t size() const { return pipelines_.size(); }
 
 private:
