@@ -27,7 +27,8 @@
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
 #   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
-#               1920x1080: CPU record + submit and GPU time per frame and peak memory per case
+#               1920x1080: CPU record + submit and GPU time per frame and peak memory per case; instances-load.txt:
+#               hm_render on bench/gen_instances.py's 10^6-quad grid at 256x256 (load, upload, frame, peak RSS)
 # HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache instances": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
@@ -124,6 +125,12 @@ if [[ $stages == *" instances "* ]]; then
 timeout $(budget ${HM_INSTANCES_TIMEOUT:-180}) $R --label nvidia-release --csv "$OUT/nvidia-instances.csv" --sections instances \
   ${HM_INSTANCES_ARGS:---sizes 1920x1080 --instance-frames 5:30} 2>&1 | tee "$OUT/instances-log.txt"
 echo "hm_bench exit: ${PIPESTATUS[0]}" | tee -a "$OUT/instances-log.txt"
+# The issue's whole-run case from a file (load, upload, frame, peak memory): the 10^6-quad grid.
+T=""; [ -x /usr/bin/time ] && T="/usr/bin/time -v"  # peak RSS where the machine has GNU time
+python3 bench/gen_instances.py /tmp/grid1m.gltf --count 1000000 --light point >/dev/null &&
+  timeout $(budget 60) $T $B/hm_render --scene /tmp/grid1m.gltf --size 256x256 --env none --timings --explain-passes \
+    -o /tmp/grid1m.png >"$OUT/instances-load.txt" 2>&1
+echo "hm_render exit: $?" | tee -a "$OUT/instances-load.txt"
 stage_done instances
 fi
 if [[ $stages == *" throughput "* ]]; then
