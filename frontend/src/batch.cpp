@@ -321,13 +321,29 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const ReferenceReq
     uint64_t rays = 0;
     renderer::FrameResult last;
     std::vector<rhi::TimerResult> timers;
+    // Per batch (one render_reference call, one or more dispatches): samples, path_trace GPU
+    // time and rays, so the rate of the batches after the first (the shader's steady pace) is
+    // told apart from whatever a first dispatch pays inside its timer (a driver's deferred
+    // compile or JIT, issue 34).
+    struct Batch {
+        uint32_t samples;
+        double gpu_ms;
+        uint64_t rays;
+    };
+    std::vector<Batch> batches;
     while (done < opt.spp) {
         ref.samples = std::min(batch, opt.spp - done);
         const auto t0 = clock::now();
         last = r.render_reference(cam, settings, ref, output);
-        if (opt.report_rate) rays += r.reference_rays();
+        uint64_t batch_rays = 0;
+        if (opt.report_rate) batch_rays = r.reference_rays();
+        rays += batch_rays;
         const double batch_s = std::chrono::duration<double>(clock::now() - t0).count();
         done += ref.samples;
+        double batch_gpu_ms = 0;
+        for (const auto& t : last.timers)
+            if (t.name == "path_trace") batch_gpu_ms += t.ms;
+        batches.push_back({ref.samples, batch_gpu_ms, batch_rays});
         for (const auto& t : last.timers) {
             auto it = std::find_if(timers.begin(), timers.end(), [&](const rhi::TimerResult& x) { return x.name == t.name; });
             if (it == timers.end())
@@ -362,6 +378,29 @@ renderer::FrameResult render_reference(renderer::Renderer& r, const ReferenceReq
         const double pixels = double(output.width()) * output.height();
         std::printf("reference rate: %.3g samples/s, %.3g rays/s (over the GPU time of path_trace; %llu rays)\n",
                     pixels * done / (gpu_ms * 1e-3), double(rays) / (gpu_ms * 1e-3), (unsigned long long)rays);
+        std::string per_batch;
+        for (const Batch& b : batches) {
+            char item[96];
+            std::snprintf(item, sizeof item, "%s%u spp %.3f ms %.3g rays/s", per_batch.empty() ? "" : ", ", b.samples, b.gpu_ms,
+                          b.gpu_ms > 0 ? double(b.rays) / (b.gpu_ms * 1e-3) : 0.0);
+            per_batch += item;
+        }
+        std::printf("reference batches (path_trace GPU time each): %s\n", per_batch.c_str());
+        if (batches.size() > 1) {
+            double later_ms = 0;
+            uint64_t later_rays = 0;
+            uint32_t later_samples = 0;
+            for (size_t i = 1; i < batches.size(); ++i) {
+                later_ms += batches[i].gpu_ms;
+                later_rays += batches[i].rays;
+                later_samples += batches[i].samples;
+            }
+            std::printf(
+                "reference rate after the first batch: %.3g samples/s, %.3g rays/s (%u samples, %llu rays in %.3f ms; the first "
+                "batch, %u spp, took %.3f ms)\n",
+                pixels * later_samples / (later_ms * 1e-3), double(later_rays) / (later_ms * 1e-3), later_samples,
+                (unsigned long long)later_rays, later_ms, batches[0].samples, batches[0].gpu_ms);
+        }
     }
     last.timers = timers;
     return last;

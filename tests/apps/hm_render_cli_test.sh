@@ -83,6 +83,14 @@ near "$r" 188 && near "$g" 137 && near "$b" 0 || fail "--tonemap none --backgrou
 grep -q "\[reference\] 4/4 samples per pixel" "$out/ref.stderr" || fail "--reference path printed no progress"
 grep -qE "^reference noise: mean luminance [0-9.e+-]+, standard error" "$out/ref.stdout" || fail "--reference path printed no noise estimate"
 grep -qE "^reference rate: .* samples/s, .* rays/s" "$out/ref.stdout" || fail "--reference path --timings printed no rate"
+#    Issue 34: each batch's path_trace time (the first batch is 1 spp), and the rate without it.
+batches=$(grep -E "^reference batches \(path_trace GPU time each\): 1 spp [0-9.]+ ms" "$out/ref.stdout") ||
+  fail "--reference path --timings printed no per-batch times"
+spp_sum=0
+for n in $(echo "$batches" | grep -oE "[0-9]+ spp" | cut -d' ' -f1); do spp_sum=$((spp_sum + n)); done
+[ "$spp_sum" -eq 4 ] || fail "the batches' samples add up to $spp_sum, not 4: $batches"
+grep -qE "^reference rate after the first batch: .* rays/s \(3 samples, [0-9]+ rays in [0-9.]+ ms; the first batch, 1 spp" "$out/ref.stdout" ||
+  fail "--reference path --timings printed no rate after the first batch"
 grep -qE "^  path_trace +ran" "$out/ref.stdout" || fail "--explain-passes does not list path_trace as run"
 [ "$(grep -cE "^  [a-z_]+ +ran" "$out/ref.stdout")" -eq 2 ] || fail "--reference path ran more than path_trace and tonemap"
 "$render" --size 32x18 --explain-passes --output "$out/raster.png" | grep -E "^  path_trace +cut +the path-traced reference is not the view" >/dev/null ||
