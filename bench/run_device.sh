@@ -12,7 +12,9 @@
 #   materials   nvidia-materials.csv, materials-log.txt: each KHR_materials lobe's forward cost (release build; the last
 #               lines: each grid's shading over the core material's, per API)
 #   throughput  nvidia-throughput.csv, throughput-log.txt: fps at 1, 2 and 3 frames in flight (issue 29)
-#   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s
+#   pathtrace   reference-{vulkan,gl}-{demo,stress}.txt: the path tracer's samples/s and rays/s, per batch and
+#               after the first batch; reference-vulkan-demo-warm.txt, reference-gl-demo-warm-validation.txt
+#               (KHR_debug notes), reference-gl-demo-no-precise.txt (HM_GL_STRIP_PRECISE=1) (issue 34)
 #   parity      nvidia-parity.txt: hm_conformance (Vulkan against GL), hm_renderer_tests (GL against Vulkan,
 #               then Vulkan against the stored references only); nvidia-parity-like.txt and parity-like/:
 #               hm_parity of bench/parity_jobs.jsonl at --anisotropy 1, every pair of NVIDIA Vulkan, NVIDIA GL,
@@ -143,8 +145,26 @@ if [[ $stages == *" pathtrace "* ]]; then
       timeout $(budget ${HM_PATHTRACE_TIMEOUT:-60}) $B/hm_render --scene $scene --backend $backend $ctx --size ${HM_PT_SIZE:-1920x1080} \
         --reference path --spp $spp --timings --output /tmp/ref-$backend-$scene.png > "$OUT/reference-$backend-$scene.txt" 2>&1
       echo "exit: $?" >> "$OUT/reference-$backend-$scene.txt"
-      grep -E "^device|^reference rate|exit" "$OUT/reference-$backend-$scene.txt"
+      grep -E "^device|^pipeline cache|^reference (rate|batches)|exit" "$OUT/reference-$backend-$scene.txt"
     done
+  done
+  # Issue 34: is GL's gap the shader's pace or a first-dispatch cost inside the timer (a driver
+  # compiling the program at its first dispatch)? Each run above prints every batch's path_trace
+  # time and the rate after the first batch. Again warm (the program binary cached by the runs
+  # above): Vulkan; GL with --validation (KHR_debug performance notes, e.g. NVIDIA's "being
+  # recompiled based on GL state"); GL with the GLSL's `precise` removed (HM_GL_STRIP_PRECISE,
+  # the triangle test's NoContraction: does NVIDIA's GLSL compiler pay more for it than its
+  # SPIR-V one?).
+  for run in vulkan:demo-warm gl:demo-warm-validation gl:demo-no-precise; do
+    backend=${run%%:*}; name=${run#*:}
+    ctx=""; extra=""; [ $backend = gl ] && ctx="--gl-context egl"
+    [ $name = demo-warm-validation ] && extra="--validation"
+    env=""; [ $name = demo-no-precise ] && env="HM_GL_STRIP_PRECISE=1"
+    env $env timeout $(budget ${HM_PATHTRACE_TIMEOUT:-60}) $B/hm_render --scene demo --backend $backend $ctx $extra \
+      --size ${HM_PT_SIZE:-1920x1080} --reference path --spp 64 --timings --output /tmp/ref-$backend-$name.png \
+      > "$OUT/reference-$backend-$name.txt" 2>&1
+    echo "exit: $?" >> "$OUT/reference-$backend-$name.txt"
+    grep -m 20 -E "^device|^pipeline cache|^reference (rate|batches)|KHR_debug|exit" "$OUT/reference-$backend-$name.txt"
   done
   stage_done pathtrace
 fi

@@ -390,6 +390,23 @@ endforeach()
 hm_add_backend_tests(hm_pipeline_cache_tests reliability/pipeline_cache_test.cpp)
 target_include_directories(hm_pipeline_cache_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
 target_link_libraries(hm_pipeline_cache_tests PRIVATE hm_test_render_support hm_rhi_gl)
+# Issue 34: what the GL backend asks of the driver between passes (glMemoryBarrier calls and
+# bits, counted through its stubs, hm/rhi_gl/gl_device.h). Registered on the GL devices only.
+if(TARGET hm_rhi_gl)
+  add_executable(hm_gl_backend_tests reliability/gl_barrier_test.cpp)
+  target_link_libraries(hm_gl_backend_tests PRIVATE hm_test_support hm_rhi_gl)
+  hm_catch_cases(hm_gl_cases hm_gl_unused ${CMAKE_CURRENT_SOURCE_DIR}/reliability/gl_barrier_test.cpp)
+  foreach(backend ${HM_TEST_BACKENDS})
+    if(NOT backend MATCHES "^gl-")
+      continue()
+    endif()
+    hm_backend_env(${backend} backend_env)
+    foreach(name ${hm_gl_cases})
+      hm_register_case("${name} [${backend}]" hm_gl_backend_tests "${name}"
+                       "HM_TEST_BACKEND=${backend};HM_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;${backend_env}" "${backend}")
+    endforeach()
+  endforeach()
+endif()
 # The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
 add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp)
 target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_catch_main hm_rhi hm_test_files Catch2::Catch2)

@@ -15,49 +15,69 @@ namespace {
 size_t bind_point(bool compute) { return compute ? 1 : 0; }
 
 // Fixed-function state of a graphics pipeline. Applied lazily at the first draw after a
-// pipeline change or a pass begin (clears change the colour and depth masks).
-void apply_graphics_state(const GlApi& gl, const GlPipeline& p) {
+// pipeline change; `prev` (null: unknown) is the pipeline whose state GL holds, and only what
+// differs from it is set, as a Vulkan pipeline bind changes only what differs. `masks_dirty`:
+// a pass's clears have set the colour and depth write masks since.
+void apply_graphics_state(const GlApi& gl, const GlPipeline& p, const GlPipeline* prev, bool masks_dirty) {
     const rhi::GraphicsPipelineDesc& d = p.graphics();
-    if (d.depth.test)
-        gl.Enable(GL_DEPTH_TEST);
-    else
-        gl.Disable(GL_DEPTH_TEST);
-    gl.DepthFunc(gl_compare(d.depth.compare));
-    gl.DepthMask(d.depth.write ? GL_TRUE : GL_FALSE);
-    if (d.depth.bias_constant != 0.0f || d.depth.bias_slope != 0.0f) {
-        gl.Enable(GL_POLYGON_OFFSET_FILL);
-        // Vulkan's depthBiasConstantFactor and GL's units both scale the depth format's
-        // minimum resolvable difference; drivers may round differently.
+    const rhi::GraphicsPipelineDesc* o = prev ? &prev->graphics() : nullptr;
+    if (!o || o->depth.test != d.depth.test) {
+        if (d.depth.test)
+            gl.Enable(GL_DEPTH_TEST);
+        else
+            gl.Disable(GL_DEPTH_TEST);
+    }
+    if (!o || o->depth.compare != d.depth.compare) gl.DepthFunc(gl_compare(d.depth.compare));
+    if (!o || masks_dirty || o->depth.write != d.depth.write) gl.DepthMask(d.depth.write ? GL_TRUE : GL_FALSE);
+    const bool bias = d.depth.bias_constant != 0.0f || d.depth.bias_slope != 0.0f;
+    const bool had_bias = o && (o->depth.bias_constant != 0.0f || o->depth.bias_slope != 0.0f);
+    if (!o || bias != had_bias) {
+        if (bias)
+            gl.Enable(GL_POLYGON_OFFSET_FILL);
+        else
+            gl.Disable(GL_POLYGON_OFFSET_FILL);
+    }
+    // Vulkan's depthBiasConstantFactor and GL's units both scale the depth format's minimum
+    // resolvable difference; drivers may round differently.
+    if (bias && (!had_bias || o->depth.bias_slope != d.depth.bias_slope || o->depth.bias_constant != d.depth.bias_constant))
         gl.PolygonOffset(d.depth.bias_slope, d.depth.bias_constant);
-    } else {
-        gl.Disable(GL_POLYGON_OFFSET_FILL);
+    if (!o || o->depth.clamp != d.depth.clamp) {
+        if (d.depth.clamp)
+            gl.Enable(GL_DEPTH_CLAMP);
+        else
+            gl.Disable(GL_DEPTH_CLAMP);
     }
-    if (d.depth.clamp)
-        gl.Enable(GL_DEPTH_CLAMP);
-    else
-        gl.Disable(GL_DEPTH_CLAMP);
-    if (d.cull == rhi::CullMode::None) {
-        gl.Disable(GL_CULL_FACE);
-    } else {
-        gl.Enable(GL_CULL_FACE);
-        gl.CullFace(d.cull == rhi::CullMode::Front ? GL_FRONT : GL_BACK);
+    const bool cull = d.cull != rhi::CullMode::None, had_cull = o && o->cull != rhi::CullMode::None;
+    if (!o || cull != had_cull) {
+        if (cull)
+            gl.Enable(GL_CULL_FACE);
+        else
+            gl.Disable(GL_CULL_FACE);
     }
+    if (cull && (!had_cull || o->cull != d.cull)) gl.CullFace(d.cull == rhi::CullMode::Front ? GL_FRONT : GL_BACK);
     // With the shared clip convention (Y flip in the projection, glClipControl LOWER_LEFT and
     // no readback flip) GL sees every triangle mirrored relative to Vulkan, so the winding
     // that Vulkan calls counter-clockwise is GL's clockwise (PLATFORM.md, parity rule 2).
-    gl.FrontFace(d.front_face == rhi::FrontFace::CounterClockwise ? GL_CW : GL_CCW);
+    if (!o || o->front_face != d.front_face) gl.FrontFace(d.front_face == rhi::FrontFace::CounterClockwise ? GL_CW : GL_CCW);
     for (uint32_t i = 0; i < d.color_formats.size(); ++i) {
         const rhi::BlendState b = d.blend.empty() ? rhi::BlendState{} : d.blend[i];
-        if (b.enable)
-            gl.Enablei(GL_BLEND, i);
-        else
-            gl.Disablei(GL_BLEND, i);
-        gl.BlendFuncSeparatei(i, gl_blend_factor(b.src_color), gl_blend_factor(b.dst_color), gl_blend_factor(b.src_alpha),
-                              gl_blend_factor(b.dst_alpha));
-        gl.BlendEquationSeparatei(i, gl_blend_op(b.color_op), gl_blend_op(b.alpha_op));
-        gl.ColorMaski(i, (b.write_mask & 1) != 0, (b.write_mask & 2) != 0, (b.write_mask & 4) != 0, (b.write_mask & 8) != 0);
+        const bool known = o && i < o->color_formats.size();
+        const rhi::BlendState a = known && !o->blend.empty() ? o->blend[i] : rhi::BlendState{};
+        if (!known || a.enable != b.enable) {
+            if (b.enable)
+                gl.Enablei(GL_BLEND, i);
+            else
+                gl.Disablei(GL_BLEND, i);
+        }
+        if (!known || a.src_color != b.src_color || a.dst_color != b.dst_color || a.src_alpha != b.src_alpha || a.dst_alpha != b.dst_alpha)
+            gl.BlendFuncSeparatei(i, gl_blend_factor(b.src_color), gl_blend_factor(b.dst_color), gl_blend_factor(b.src_alpha),
+                                  gl_blend_factor(b.dst_alpha));
+        if (!known || a.color_op != b.color_op || a.alpha_op != b.alpha_op)
+            gl.BlendEquationSeparatei(i, gl_blend_op(b.color_op), gl_blend_op(b.alpha_op));
+        if (!known || masks_dirty || a.write_mask != b.write_mask)
+            gl.ColorMaski(i, (b.write_mask & 1) != 0, (b.write_mask & 2) != 0, (b.write_mask & 4) != 0, (b.write_mask & 8) != 0);
     }
-    gl.BindVertexArray(p.vao());
+    if (!prev || prev->vao() != p.vao()) gl.BindVertexArray(p.vao());
 }
 
 }  // namespace
@@ -265,7 +285,7 @@ void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s,
     const rhi::RenderPassDesc& desc = pass.desc;
     // Earlier compute or storage writes must be visible to this pass (the RHI orders all
     // memory between passes).
-    device.barrier_if_needed();
+    device.barrier_if_needed(kPassReads);
     std::array<FramebufferAttachment, rhi::kMaxColorAttachments> colors{};
     for (size_t i = 0; i < desc.colors.size(); ++i) {
         const rhi::ColorAttachment& c = desc.colors[i];
@@ -275,7 +295,7 @@ void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s,
     if (desc.depth) depth = {static_cast<const GlTexture*>(desc.depth->texture), 0, desc.depth->layer};
     s.fbo = device.framebuffer(std::span(colors.data(), desc.colors.size()), desc.depth ? &depth : nullptr);
     gl.BindFramebuffer(GL_FRAMEBUFFER, s.fbo);
-    s.labelled_pass = !desc.name.empty();
+    s.labelled_pass = !desc.name.empty() && !s.inside_label(desc.name);
     if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, desc.name.c_str());
     const auto w = static_cast<GLsizei>(pass.width), h = static_cast<GLsizei>(pass.height);
     gl.ViewportIndexedf(0, 0.0f, 0.0f, static_cast<float>(w), static_cast<float>(h));
@@ -311,7 +331,7 @@ void replay_begin_render_pass(GlDevice& device, const GlApi& gl, ReplayState& s,
         if (desc.depth->store == rhi::StoreOp::DontCare) s.invalidate_at_end.push_back(GL_DEPTH_ATTACHMENT);
     }
     if (discards) gl.InvalidateNamedFramebufferData(s.fbo, discards, discard.data());
-    s.applied = nullptr;  // the clears changed masks
+    s.masks_dirty = true;  // the clears set the write masks
     s.forget_bindings();
     s.pass = &pass;
 }
@@ -344,9 +364,10 @@ void replay_resolves(GlDevice& device, const GlApi& gl, const CommandStream::Ren
 
 void prepare_draw(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t first_instance) {
     const GlPipeline& p = s.use(gl, false);
-    if (s.applied != &p) {
-        apply_graphics_state(gl, p);
+    if (s.applied != &p || s.masks_dirty) {
+        apply_graphics_state(gl, p, s.applied, s.masks_dirty);
         s.applied = &p;
+        s.masks_dirty = false;
     }
     if (s.vertex_dirty || s.vertex_for != &p) {
         const auto& layouts = p.graphics().vertex_buffers;
@@ -379,9 +400,9 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             s.labelled_pass = false;
             break;
         case Op::begin_compute_pass: {
-            device.barrier_if_needed();
+            device.barrier_if_needed(kPassReads);
             const std::string& name = stream_.names[c.index.at];
-            s.labelled_pass = !name.empty();
+            s.labelled_pass = !name.empty() && !s.inside_label(name);
             if (s.labelled_pass) gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, name.c_str());
             s.forget_bindings();
             break;
@@ -436,7 +457,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
         }
         case Op::dispatch:
             // Dispatches in one pass see each other's writes, as the Vulkan backend's do.
-            device.barrier_if_needed();
+            device.barrier_if_needed(kPassReads);
             s.use(gl, true);
             bind_resources(device, gl, s, 0);
             gl.DispatchCompute(c.dispatch.x, c.dispatch.y, c.dispatch.z);
@@ -474,7 +495,7 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
         }
         case Op::dispatch_indirect: {
             const CommandStream::Indirect& d = stream_.indirect[c.index.at];
-            device.barrier_if_needed();  // an earlier dispatch may have written the arguments
+            device.barrier_if_needed(kPassReads);  // an earlier dispatch may have written the arguments
             s.use(gl, true);
             bind_resources(device, gl, s, 0);
             if (s.dispatch_indirect_buffer != d.buffer) {
@@ -509,8 +530,15 @@ void GlCommandList::run(const Command& c, ReplayState& s) {
             s.open_timer = -1;
             break;
         }
-        case Op::push_label: gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str()); break;
-        case Op::pop_label: gl.PopDebugGroup(); break;
+        case Op::push_label:
+            if (s.label_depth < s.labels.size()) s.labels[s.label_depth] = &stream_.names[c.index.at];
+            ++s.label_depth;
+            gl.PushDebugGroup(GL_DEBUG_SOURCE_APPLICATION, 0, -1, stream_.names[c.index.at].c_str());
+            break;
+        case Op::pop_label:
+            if (s.label_depth > 0) --s.label_depth;
+            gl.PopDebugGroup();
+            break;
         case Op::read_texture: device.read_into_buffer(*c.read.texture, c.read.mip, c.read.layer); break;
     }
 }

@@ -139,6 +139,7 @@ struct ReplayState {
     const GlPipeline* pipeline = nullptr;          // of the draw/dispatch being executed
     GLuint program = 0;                            // in glUseProgram
     const GlPipeline* applied = nullptr;           // whose fixed-function state GL currently holds
+    bool masks_dirty = false;                      // clears have set the write masks since `applied`
     // [0] graphics, [1] compute: separate bind points, as in Vulkan.
     std::array<std::array<const GlBindGroup*, rhi::kMaxBindGroups>, 2> groups{};
     // GL's binding points are one table for every program: the groups bound there, valid
@@ -193,6 +194,14 @@ struct ReplayState {
     const CommandStream::RenderPass* pass = nullptr;  // its resolves run at its end
     std::vector<GLenum> invalidate_at_end;
     bool labelled_pass = false;
+    // The debug labels open (push_label), innermost last, up to their capacity: a pass whose
+    // name is the innermost label's (the frame graph labels each pass with its name) opens no
+    // second group of the same name.
+    std::array<const std::string*, 8> labels{};
+    uint32_t label_depth = 0;
+    bool inside_label(const std::string& name) const {
+        return label_depth > 0 && label_depth <= labels.size() && *labels[label_depth - 1] == name;
+    }
     int open_timer = -1;
     // Makes the bind point's pipeline current for a draw (compute = false) or dispatch.
     const GlPipeline& use(const GlApi& gl, bool compute);

@@ -215,10 +215,11 @@ void GlDevice::label(GLenum identifier, GLuint name, const std::string& text) {
     if (!text.empty()) gl_.ObjectLabel(identifier, name, static_cast<GLsizei>(text.size()), text.data());
 }
 
-void GlDevice::barrier_if_needed() {
-    if (!storage_writes_pending_) return;
-    gl_.MemoryBarrier(GL_ALL_BARRIER_BITS);
-    storage_writes_pending_ = false;
+void GlDevice::barrier_if_needed(GLbitfield reads) {
+    const GLbitfield bits = pending_barriers_ & reads;
+    if (!bits) return;
+    gl_.MemoryBarrier(bits);
+    pending_barriers_ &= ~bits;
 }
 
 // ---- framebuffers -----------------------------------------------------------------------------
@@ -312,14 +313,14 @@ void GlDevice::do_write_buffer(rhi::Buffer& buffer, uint64_t offset, std::span<c
         return;
     }
     // Shader stores are incoherent: order them before this update.
-    barrier_if_needed();
+    barrier_if_needed(kBufferTransfer);
     gl_.NamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(data.size()), data.data());
     check_errors("write_buffer (glNamedBufferSubData)");
 }
 
 void GlDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t layer, std::span<const std::byte> data) {
     auto& t = static_cast<GlTexture&>(texture);
-    barrier_if_needed();
+    barrier_if_needed(kTextureTransfer);
     const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
     const auto level = static_cast<GLint>(mip);
     const GlFormat& f = t.format();
@@ -342,7 +343,7 @@ void GlDevice::do_write_texture(rhi::Texture& texture, uint32_t mip, uint32_t la
 
 std::vector<std::byte> GlDevice::do_read_texture(const rhi::Texture& texture, uint32_t mip, uint32_t layer) {
     const auto& t = static_cast<const GlTexture&>(texture);
-    barrier_if_needed();
+    barrier_if_needed(kTextureTransfer);
     std::vector<std::byte> out(t.image_size(mip));
     const auto w = static_cast<GLsizei>(t.width(mip)), h = static_cast<GLsizei>(t.height(mip));
     const GlFormat& f = t.format();
@@ -359,7 +360,7 @@ std::vector<std::byte> GlDevice::do_read_texture(const rhi::Texture& texture, ui
 
 std::vector<std::byte> GlDevice::do_read_buffer(const rhi::Buffer& buffer, uint64_t offset, uint64_t size) {
     const auto& b = static_cast<const GlBuffer&>(buffer);
-    barrier_if_needed();
+    barrier_if_needed(kBufferTransfer);
     std::vector<std::byte> out(size);
     gl_.GetNamedBufferSubData(b.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(size), out.data());
     check_errors("read_buffer (glGetNamedBufferSubData)");
@@ -396,7 +397,7 @@ void GlDevice::do_submit(rhi::CommandList& commands, rhi::SubmissionId id) {
 }
 
 void GlDevice::read_into_buffer(const GlTexture& t, uint32_t mip, uint32_t layer) {
-    barrier_if_needed();
+    barrier_if_needed(kTextureTransfer);
     Readback rb{.size = t.image_size(mip)};
     gl_.CreateBuffers(1, &rb.buffer);
     gl_.NamedBufferStorage(rb.buffer, static_cast<GLsizeiptr>(rb.size), nullptr, GL_CLIENT_STORAGE_BIT);

@@ -37,6 +37,17 @@ struct GlLimits {
     bool draw_parameters = false;  // ARB_shader_draw_parameters
 };
 
+// glMemoryBarrier bits per consumer of earlier shader stores (gl_device.cpp barrier_if_needed).
+// A pass (its clears, draws, dispatches and resolves) reads on the device only, as the Vulkan
+// backend's pass barrier (ALL_COMMANDS, memory read and write) covers device access only; the
+// host-side kinds (buffer and texture updates, pixel buffers, mapped buffers) are made visible
+// by the transfer that needs them.
+constexpr GLbitfield kPassReads = GL_VERTEX_ATTRIB_ARRAY_BARRIER_BIT | GL_ELEMENT_ARRAY_BARRIER_BIT | GL_UNIFORM_BARRIER_BIT |
+                                  GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_COMMAND_BARRIER_BIT |
+                                  GL_FRAMEBUFFER_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT | GL_ATOMIC_COUNTER_BARRIER_BIT;
+constexpr GLbitfield kBufferTransfer = GL_BUFFER_UPDATE_BARRIER_BIT | GL_CLIENT_MAPPED_BUFFER_BARRIER_BIT;
+constexpr GLbitfield kTextureTransfer = GL_TEXTURE_UPDATE_BARRIER_BIT | GL_PIXEL_BUFFER_BARRIER_BIT;
+
 // One attachment of a framebuffer-cache key.
 struct FramebufferAttachment {
     const GlTexture* texture = nullptr;
@@ -93,11 +104,12 @@ public:
     CommandStream take_stream();
     void recycle_stream(CommandStream&& stream) noexcept;
 
-    // Incoherent shader writes (SSBO / image stores) since the last glMemoryBarrier.
-    void note_storage_writes() { storage_writes_pending_ = true; }
-    // glMemoryBarrier(ALL) if a shader may have written storage since the last one. llvmpipe
-    // implements the barrier as a full finish, so it is skipped when nothing needs it.
-    void barrier_if_needed();
+    // Incoherent shader writes (SSBO / image stores): every kind of later access needs a barrier.
+    void note_storage_writes() { pending_barriers_ = GL_ALL_BARRIER_BITS; }
+    // glMemoryBarrier of the access kinds in `reads` that shader stores since the last barrier
+    // for them have not been made visible to; nothing when there are none. llvmpipe implements
+    // the barrier as a full finish, so it is skipped when nothing needs it.
+    void barrier_if_needed(GLbitfield reads);
 
     // Timers of the submission being executed.
     struct PendingTimer {
@@ -159,10 +171,10 @@ private:
     std::unique_ptr<ProgramCache> program_cache_;
     static constexpr size_t kSpareStreams = 4;
     std::vector<CommandStream> spare_streams_;  // capacity kSpareStreams, reserved at creation
-    bool storage_writes_pending_ = false;
-    std::vector<PendingTimer> timers_;    // of the list being executed
-    std::vector<Readback> readbacks_;     // of the list being executed
-    std::deque<Submission> submissions_;  // in order; pending, or complete and not yet collected
+    GLbitfield pending_barriers_ = 0;           // the access kinds that earlier shader stores are not yet visible to
+    std::vector<PendingTimer> timers_;          // of the list being executed
+    std::vector<Readback> readbacks_;           // of the list being executed
+    std::deque<Submission> submissions_;        // in order; pending, or complete and not yet collected
     rhi::SubmissionId submitted_id_ = 0, completed_id_ = 0;
     std::deque<std::pair<rhi::SubmissionId, std::function<void()>>> deferred_;
 };

@@ -191,10 +191,7 @@ void GlPipeline::build_slots(GlDevice& device) {
     check(slots_.ssbo_count, lim.max_ssbo_bindings, "shader storage binding points");
     check(slots_.texture_count, lim.max_texture_units, "texture units");
     check(slots_.image_count, lim.max_image_units, "image units");
-    for (const SlotAssignment& a : slots_.entries) {
-        set_slots_[a.set].push_back(a.slot);
-        if (a.type == rhi::BindingType::StorageBuffer || a.type == rhi::BindingType::StorageTexture) writes_storage_ = true;
-    }
+    for (const SlotAssignment& a : slots_.entries) set_slots_[a.set].push_back(a.slot);
 }
 
 GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
@@ -214,6 +211,7 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::GraphicsPipelineDesc& desc)
     base_instance_location_ = gl.GetUniformLocation(program_, "SPIRV_Cross_BaseInstance");
     find_push_uniforms(gl, {&vs, &fs});
     mark_used({&vs, &fs});
+    writes_storage_ = vs.writes_storage || fs.writes_storage;
 
     gl.CreateVertexArrays(1, &vao_);
     for (const rhi::VertexAttribute& a : desc.attributes) {
@@ -240,6 +238,7 @@ GlPipeline::GlPipeline(GlDevice& device, const rhi::ComputePipelineDesc& desc) :
     program_ = device.program_cache().program(desc.name, {stage});
     find_push_uniforms(device.gl(), {&cs});
     mark_used({&cs});
+    writes_storage_ = cs.writes_storage;
     device.label(GL_PROGRAM, program_, desc.name);
     device.check_errors("create_compute_pipeline");
 }

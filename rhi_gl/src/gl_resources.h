@@ -141,6 +141,8 @@ public:
     // >= 0 when the driver lacks ARB_shader_draw_parameters and SPIRV-Cross fell back to a
     // plain uniform for the base instance, which must then be set per draw.
     GLint base_instance_location() const { return base_instance_location_; }
+    // Its shaders may store to a storage buffer or image (one not declared readonly), so a later
+    // command that reads storage needs a glMemoryBarrier first.
     bool writes_storage() const { return writes_storage_; }
     bool has_push_constants() const { return !push_uniforms_.empty(); }
     // Makes the program's push-constant uniforms hold `push` (rhi::kMaxPushConstantBytes bytes):

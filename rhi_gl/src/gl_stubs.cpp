@@ -4,6 +4,7 @@
 #include <array>
 #include <cstring>
 #include <type_traits>
+#include <vector>
 
 #include "gl_device_impl.h"
 #include "hm/rhi_gl/gl_device.h"
@@ -46,6 +47,7 @@ constexpr const char* kNames[] = {
 #undef HM_GL_FN
 };
 std::array<uint64_t, size_t(Fn::count)> g_calls{};
+std::vector<uint32_t> g_barrier_bits;  // each stubbed glMemoryBarrier's bits, in order
 
 template <Fn I, class F>
 struct Stub;
@@ -72,9 +74,14 @@ void set_stubbed_frame_calls(rhi::Device& device, bool on) {
     }
     gl->unstubbed_gl_ = std::make_unique<GlApi>(gl->gl_);
     g_calls.fill(0);
+    g_barrier_bits.clear();
 #define HM_GL_FN(name) gl->gl_.name = &Stub<Fn::name, decltype(GlApi::name)>::call;
     HM_GL_STUBBED(HM_GL_FN)
 #undef HM_GL_FN
+    gl->gl_.MemoryBarrier = [](GLbitfield bits) {
+        ++g_calls[size_t(Fn::MemoryBarrier)];
+        g_barrier_bits.push_back(bits);
+    };
     // Optional: stays absent where the driver lacks it.
     if (!gl->unstubbed_gl_->MultiDrawElementsIndirectCount) gl->gl_.MultiDrawElementsIndirectCount = nullptr;
 }
@@ -85,6 +92,8 @@ std::vector<std::pair<std::string, uint64_t>> stubbed_calls() {
         if (g_calls[i]) out.emplace_back(kNames[i], g_calls[i]);
     return out;
 }
+
+std::vector<uint32_t> stubbed_barrier_bits() { return g_barrier_bits; }
 
 void* stub_proc_address(const char* name) {
 #define HM_GL_FN(fn) \

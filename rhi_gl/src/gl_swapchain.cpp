@@ -33,6 +33,7 @@ void GlSwapchain::do_present() {
     // The texture holds sRGB-encoded bytes already; with FRAMEBUFFER_SRGB off the blit copies
     // them untouched whether or not the window's framebuffer is sRGB-capable. The scissor
     // would clip the blit.
+    device_.barrier_if_needed(GL_FRAMEBUFFER_BARRIER_BIT);  // a compute pass may have written it
     gl.Disable(GL_FRAMEBUFFER_SRGB);
     gl.Disable(GL_SCISSOR_TEST);
     // Texture rows are stored top row first (Vulkan's order, parity rule 1); the window's

@@ -127,6 +127,17 @@ std::string with_pragmas(std::string glsl) {
     return eol == std::string::npos ? glsl : glsl.insert(eol + 1, lines);
 }
 
+// HM_GL_STRIP_PRECISE=1: every `precise` qualifier removed from the generated GLSL, an
+// experiment (bench/run_device.sh stage pathtrace, issue 34) on what a GLSL compiler pays for the
+// NoContraction operations SPIRV-Cross spells as precise temporaries. It changes rounding:
+// never for images that are compared. Unset: the GLSL as SPIRV-Cross wrote it.
+std::string without_precise_if_requested(std::string glsl) {
+    const char* env = std::getenv("HM_GL_STRIP_PRECISE");
+    if (!env || std::strcmp(env, "1") != 0) return glsl;
+    static const std::regex kPrecise(R"(\bprecise\s+)");
+    return std::regex_replace(glsl, kPrecise, "");
+}
+
 }  // namespace
 
 uint32_t PushMember::extent() const {
@@ -175,12 +186,16 @@ TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderSt
             for (const spirv_cross::Resource& r : *list)
                 if (!c.has_decoration(r.id, spv::DecorationAliased)) c.set_decoration(r.id, spv::DecorationRestrict);
         TranslatedShader out;
+        for (const spirv_cross::Resource& r : res.storage_buffers)
+            if (!c.get_buffer_block_flags(r.id).get(spv::DecorationNonWritable)) out.writes_storage = true;
+        for (const spirv_cross::Resource& r : res.storage_images)
+            if (!c.has_decoration(r.id, spv::DecorationNonWritable)) out.writes_storage = true;
         rebind(c, shader_name, res.uniform_buffers, rhi::BindingType::UniformBuffer, slots, out.used);
         rebind(c, shader_name, res.storage_buffers, rhi::BindingType::StorageBuffer, slots, out.used);
         rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots, out.used);
         rebind(c, shader_name, res.storage_images, rhi::BindingType::StorageTexture, slots, out.used);
         for (const spirv_cross::Resource& r : res.push_constant_buffers) out.push = prepare_push_block(c, shader_name, r);
-        out.glsl = with_pragmas(c.compile());
+        out.glsl = with_pragmas(without_precise_if_requested(c.compile()));
         return out;
     } catch (const spirv_cross::CompilerError& e) {
         throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: SPIRV-Cross cannot translate " + std::string(stage_name(stage)) +

@@ -62,6 +62,9 @@ struct TranslatedShader {
     std::vector<PushMember> push;  // empty when the shader declares no push-constant block
     // (set, binding) of every resource the entry point uses: only those are bound at a draw.
     std::vector<std::pair<uint32_t, uint32_t>> used;
+    // The entry point uses a storage buffer or image that SPIR-V does not mark NonWritable
+    // (GLSL `readonly`): its stores need a glMemoryBarrier before a later command reads them.
+    bool writes_storage = false;
 };
 
 // Returns GLSL 450 for `spirv` with every resource binding rewritten to its GL slot, and the

@@ -23,6 +23,9 @@ std::unique_ptr<rhi::Device> create_device(const rhi::DeviceDesc& desc);
 void set_stubbed_frame_calls(rhi::Device& device, bool on);
 // The calls made to the stubs since they were last switched on, by entry point ("glDrawArrays...").
 std::vector<std::pair<std::string, uint64_t>> stubbed_calls();
+// The bits of each glMemoryBarrier made to the stubs since they were switched on, in order
+// (what a pass or a transfer waits for, issue 34).
+std::vector<uint32_t> stubbed_barrier_bits();
 // The stub of one entry point ("glProgramUniform4uiv"), for a raw loop that calls the same no-op
 // functions; null for an entry point that set_stubbed_frame_calls leaves real.
 void* stub_proc_address(const char* name);
