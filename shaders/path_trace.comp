@@ -90,8 +90,10 @@ struct Surface {
 
 vec3 bary_vec3(vec3 a, vec3 b, vec3 c, vec3 w) { return a * w.x + b * w.y + c * w.z; }
 
-// Everything the shading needs at a hit, with texture LOD from the ray cone's width there.
-Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
+// Everything the shading needs at a hit, with texture LOD from the ray cone's width there and
+// the material textures read at the barycentrics `uv_bary` (the hit's own, or at the camera hit
+// a point of the pixel's footprint on the triangle's plane: see trace_sample).
+Surface surface_at(PtRay ray, PtHit hit, float cone_width, vec3 uv_bary) {
     Surface s;
     uint tri = hit.tri;
     vec4 t0 = pt_geometry[PT_TRIANGLES + tri * 3u], t1 = pt_geometry[PT_TRIANGLES + tri * 3u + 1u], t2 = pt_geometry[PT_TRIANGLES + tri * 3u + 2u];
@@ -114,7 +116,7 @@ Surface surface_at(PtRay ray, PtHit hit, float cone_width) {
     // Ray cone footprint -> uv gradients per uv set: footprint width over |cos| on the
     // surface, times the triangle's uv-to-world length ratio.
     HmUvInputs uvs;
-    pt_hit_uvs(tri, w, uvs.uv0, uvs.uv1);
+    pt_hit_uvs(tri, uv_bary, uvs.uv0, uvs.uv1);
     float world_area = length(hm_cross(e1, e2));
     float cos_t = max(abs(hm_dot(ng, ray.dir)), 1e-4);
     vec2 a0 = pt_vertex_vec2(i0, 10u), b0 = pt_vertex_vec2(i1, 10u), c0 = pt_vertex_vec2(i2, 10u);
@@ -368,6 +370,21 @@ vec3 sample_bsdf(Surface s, vec3 V, float p_spec, vec3 u) {
 
 vec4 rand4(inout uint st) { return vec4(pt_rand(st), pt_rand(st), pt_rand(st), pt_rand(st)); }
 
+// Barycentrics (possibly outside [0, 1]: the triangle's plane extends) where `ray` meets the
+// plane of triangle `tri`; `fallback` if it runs parallel to it.
+vec3 pt_plane_bary(uint tri, PtRay ray, vec3 fallback) {
+    vec3 p0 = pt_tri_vertex(tri, 0u), e1 = pt_tri_vertex(tri, 1u) - p0, e2 = pt_tri_vertex(tri, 2u) - p0;
+    vec3 n = hm_cross(e1, e2);
+    float dn = hm_dot(ray.dir, n);
+    if (abs(dn) < 1e-12) return fallback;
+    vec3 q = ray.org + ray.dir * (hm_dot(p0 - ray.org, n) / dn) - p0;
+    float d00 = hm_dot(e1, e1), d01 = hm_dot(e1, e2), d11 = hm_dot(e2, e2), d20 = hm_dot(q, e1), d21 = hm_dot(q, e2);
+    float den = d00 * d11 - d01 * d01;
+    if (!(abs(den) > 0.0)) return fallback;
+    float v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+    return vec3(1.0 - v - w, v, w);
+}
+
 // The camera ray through a jittered point of the pixel (box filter), as the raster camera
 // projects: perspective rays from the eye, starting at the near plane; orthographic rays
 // parallel to the view axis.
@@ -397,6 +414,15 @@ PtRay camera_ray(vec2 pixel, out float t_near) {
 vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     uint st = pt_hash(uint(px.x) + pt_hash(uint(px.y) + pt_hash(sample_index + pt_hash(pc.env.z))));
     vec2 jitter = vec2(pt_rand(st), pt_rand(st));  // drawn either way: the rest of the sequence stays
+    // The pixel's texture footprint: a truth pixel is the pixel's area, filtered by supersampling
+    // (the raster's mips and anisotropic taps approximate that integral). So the camera hit reads
+    // its textures at level 0 (no ray cone there) at a uniform point of the pixel: with the box
+    // filter the ray's own point; through the pixel centre (PixelFilter::Centre) the point where
+    // the ray through the jittered position meets the hit triangle's plane, so geometry stays at
+    // the centre and textures are still the footprint's average. (A cone of the pixel's width
+    // there, before issue 35, blurred them a second time, isotropically by the footprint's long
+    // axis: 70 % of the image light's error on the demo was its blur of the checker torus.)
+    const vec2 tex_jitter = jitter;
     if (pc.params.z > 0.5) jitter = vec2(0.5);
     float t_near;
     PtRay ray = camera_ray(vec2(px) + jitter, t_near);
@@ -492,7 +518,13 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 break;
             }
             cone_width += cone_spread * hit.t;
-            s = surface_at(ray, hit, cone_width);
+            if (bounce == 0u) {
+                float unused;
+                vec3 uv_bary = pc.params.z > 0.5 ? pt_plane_bary(hit.tri, camera_ray(vec2(px) + tex_jitter, unused), hit.bary) : hit.bary;
+                s = surface_at(ray, hit, 0.0, uv_bary);
+            } else {
+                s = surface_at(ray, hit, cone_width, hit.bary);
+            }
             V = -ray.dir;
             if (view == VIEW_FULL) radiance += throughput * s.emissive;
             if (view == VIEW_FULL && bounce > pc.counts.w) break;  // this vertex only closes the previous one's light paths

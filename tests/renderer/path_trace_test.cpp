@@ -323,6 +323,70 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
     CHECK(wrong == 0);
 }
 
+// A truth pixel is its area, its textures filtered by supersampling (issue 35): seen at 75 degrees
+// from its normal, a plane's emissive stripes along u (8 of 64 texels each, 4 pixels wide, their
+// edges on pixel edges: orthographic, one pixel 2 texels in u and 7.7 in v) are exactly 1 or 0
+// in every pixel's footprint, through the pixel centres as with the box filter. Within 0.15: 32
+// samples, and bilinear taps at level 0 blur an edge by half a texel. Measured on lavapipe: 0 of
+// 240 pixels past it; with the ray cone of the pixel's width of before (isotropic, by the
+// footprint's long axis: level 2.9, a stripe 1-2 texels there) 112, the worst 0.37 off.
+TEST_CASE("path tracer: textures at the camera hit are the pixel footprint's average, not a ray cone's mip", "[path-trace]") {
+    scene::Scene s;
+    s.name = "grazing stripes";
+    scene::Image img;
+    img.width = img.height = 64;
+    img.color_space = scene::ColorSpace::Srgb;
+    img.source = "stripes";
+    img.rgba8.resize(64 * 64 * 4);
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 64; ++x)
+            for (uint32_t c = 0; c < 4; ++c) img.rgba8[(y * 64 + x) * 4 + c] = c == 3 || (x / 8) % 2 == 0 ? 255 : 0;
+    s.images.push_back(img);
+    s.samplers.push_back(scene::SamplerInfo{});
+    scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
+    m.emissive = glm::vec3(1.0f);
+    m.emissive_tex = scene::TextureRef{.image = 0, .sampler = 0};
+    add_instance(s, scene::make_plane({2.0f, 2.0f}), m, glm::mat4(1.0f));
+    const double theta = glm::radians(75.0);
+    scene::Camera cam = camera_at({0.0f, 4.0f * float(std::cos(theta)), 4.0f * float(std::sin(theta))}, {0.0f, 0.0f, 0.0f});
+    cam.perspective = false;
+    cam.xmag = 1.0f;
+    cam.ymag = 0.5f;
+    cam.zfar = 10.0f;
+    s.cameras.push_back(cam);
+    scene::compute_bounds(s);
+    constexpr uint32_t kW = 32, kH = 16;
+    for (renderer::PixelFilter filter : {renderer::PixelFilter::Centre, renderer::PixelFilter::Box}) {
+        auto ref = samples(32);
+        ref.max_bounces = 0;
+        ref.pixel = filter;
+        auto d = test::make_device(test::backend_under_test());
+        const Traced t = trace(*d, s, ref, kW, kH);
+        uint64_t inside = 0, wrong = 0;
+        double worst = 0.0;
+        for (uint32_t y = 0; y < kH; ++y)
+            for (uint32_t x = 0; x < kW; ++x) {
+                bool covered = true;  // the pixel's four corners on the plane
+                for (int k = 0; k < 4; ++k) {
+                    const Ray r = image_ray(t.truth, x + (k & 1), y + (k >> 1), kW, kH);
+                    const glm::dvec3 p = r.o + (-r.o.y / r.d.y) * r.d;
+                    covered = covered && std::fabs(p.z) < 0.999;
+                }
+                if (!covered || x == 0 || x == kW - 1) continue;  // the outer columns: bilinear taps wrap to the far edge
+                ++inside;
+                const double expected = (x / 4) % 2 == 0 ? 1.0 : 0.0;
+                const double e = std::fabs(t.hdr.channel(x, y, 1) - expected);
+                worst = std::max(worst, e);
+                wrong += e > 0.15;
+            }
+        std::printf("[stripes] %s %s: %llu pixels on the plane, %llu more than 0.15 from their footprint's average, worst %.3f\n",
+                    backend(), filter == renderer::PixelFilter::Centre ? "centre" : "box", (unsigned long long)inside,
+                    (unsigned long long)wrong, worst);
+        CHECK(inside >= 5 * (kW - 2));
+        CHECK(wrong == 0);
+    }
+}
+
 // An environment that only lights (scene::Environment::visible = false, the built-in neutral
 // environment's way): camera rays that leave the scene see the background colour, and the
 // sphere still reflects the environment (the furnace above: the background's radiance).
