@@ -4,7 +4,8 @@
 // the prepass depth (reverse-Z) and world-space normals. Per pixel: `directions` slices through
 // the view vector, rotated by interleaved gradient noise; along each slice, `steps` samples per
 // side (quadratically spaced out to `radius` world units, jittered) find the highest horizon,
-// with a distance falloff so far occluders fade to the unoccluded horizon. The cosine-weighted
+// with a distance falloff so far occluders fade to the unoccluded horizon, and a sample beyond the
+// radius stands for the column of assumed thickness behind it. The cosine-weighted
 // visibility of each slice is integrated in closed form and divided by that of an unoccluded
 // slice (so an open plane is exactly 1 whatever the slice count). Output RGBA8:
 // rgb = world-space bent normal (0.5 + 0.5 n), a = AO. Pixels without geometry get AO 1.
@@ -23,7 +24,7 @@ layout(push_constant, std140) uniform GtaoPush {
     mat4 inv_projection;
     vec4 params;   // x: radius (world), y: largest screen radius (px), z: falloff range (fraction of radius), w: px per world unit at w = 1
     uvec4 counts;  // x: directions, y: steps per side, z: 1 = perspective, w: unused
-    vec4 axes;     // x, y: sign of the view axes along +pixel x / +pixel y
+    vec4 axes;     // x, y: sign of the view axes along +pixel x / +pixel y; z: thickness (fraction of the radius)
 } pc;
 
 vec3 view_position(ivec2 p, float depth) {
@@ -63,6 +64,8 @@ void main() {
     precise float falloff_range = pc.params.z * radius;
     precise float falloff_mul = -1.0 / falloff_range;
     precise float falloff_add = (radius - falloff_range) / falloff_range + 1.0;
+    precise float full_radius = radius - falloff_range;  // occluders count fully within this
+    precise float thickness = pc.axes.z * radius;
 
     const uint directions = max(pc.counts.x, 1u), steps = max(pc.counts.y, 1u);
     const float noise_slice = gtao_noise(p), noise_step = gtao_noise2(p);
@@ -96,9 +99,28 @@ void main() {
                 if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
                 const float dq = texelFetch(gtao_depth, q, 0).r;
                 if (dq <= 0.0) continue;  // background: no occluder
-                precise vec3 delta = view_position(q, dq) - P;
-                const float len = length(delta);
+                const vec3 S = view_position(q, dq);
+                precise vec3 delta = S - P;
+                float len = length(delta);
                 if (!(len > 0.0)) continue;
+                if (len > full_radius) {
+                    // The thickness heuristic: one depth layer hides what lies behind the surface
+                    // it holds, so a sample stands for a column behind it, away from the eye. A
+                    // sample beyond the radius (a sphere's front, seen from the ground between
+                    // spheres) may have its column inside the radius (the sphere's flank, which
+                    // the truth's rays hit): the column's first point there is the horizon,
+                    // weighted down as it lies deeper behind the surface (none at `thickness`).
+                    const vec3 d = perspective ? hm_normalize(S) : vec3(0.0, 0.0, -1.0);
+                    precise float b = hm_dot(delta, d);
+                    precise float disc = b * b - (len * len - full_radius * full_radius);
+                    if (b < 0.0 && disc >= 0.0) {
+                        precise float t = -b - sqrt(disc);
+                        if (t < thickness) {
+                            delta = fma(d, vec3(t), delta);
+                            len = fma(t / thickness, falloff_range, full_radius);  // the falloff's weight: 1 - t / thickness
+                        }
+                    }
+                }
                 precise float c = hm_dot(delta, V) / len;
                 precise float weight = clamp(fma(len, falloff_mul, falloff_add), 0.0, 1.0);
                 if (side == 0) hcos_pos = max(hcos_pos, hm_mixf(low_pos, c, weight));

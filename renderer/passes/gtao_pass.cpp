@@ -12,7 +12,7 @@ struct GtaoPush {
     glm::mat4 inv_projection;
     glm::vec4 params;    // radius, largest screen radius (px), falloff range (fraction), px per world unit at w = 1
     uint32_t counts[4];  // directions, steps, perspective, unused
-    glm::vec4 axes;      // sign of view x / view y along +pixel x / +pixel y
+    glm::vec4 axes;      // sign of view x / view y along +pixel x / +pixel y, thickness (fraction of the radius)
 };
 static_assert(sizeof(GtaoPush) == 112);
 
@@ -28,6 +28,15 @@ static_assert(sizeof(FilterPush) == 48);
 // preset; 0.615 / 0.1 / 0.05 / 0.01: 0.066 / 0.042 / 0.041 / 0.040). A little fade is kept so an
 // occluder crossing the radius does not pop.
 constexpr float kFalloffRange = 0.05f;
+// The thickness heuristic: the depth buffer holds one layer, so a sample stands for a column
+// behind it, away from the eye, this fraction of the radius deep, its weight falling from 1 at
+// the surface to 0 there. Where the sample itself lies beyond the radius (a sphere's front, seen
+// from the ground between spheres) its column may still reach into it (the sphere's flank, which
+// the truth's rays hit). Against the truth (docs/accuracy.md; demo 320x180): reference 0.0429 ->
+// 0.0377, low 0.0521 -> 0.0431; a column of constant weight over-occludes (0.3: 0.0383 / 0.0437,
+// and worse on a second scene); 0.5 / 0.8 / 1.2 on the test scenes: single sphere 0.0266 /
+// 0.0264 / 0.0278 (0.0278 without), smaller spheres closer 0.0663 / 0.0666 / 0.0677 (0.0672).
+constexpr float kThickness = 0.8f;
 constexpr float kMaxRadiusScreen = 0.25f;       // screen radius is capped at a quarter of the height
 constexpr float kFilterDepthTolerance = 0.04f;  // taps more than 4% of the view depth away get no weight
 
@@ -127,7 +136,7 @@ GtaoOutputs GtaoPass::add(FrameGraph& graph, const FrameInputs& in, FgTexture de
             push.counts[0] = std::clamp(ao.directions, 1u, 64u);
             push.counts[1] = std::clamp(ao.steps, 1u, 64u);
             push.counts[2] = is_perspective(proj) ? 1u : 0u;
-            push.axes = glm::vec4(proj[0][0] < 0.0f ? -1.0f : 1.0f, proj[1][1] < 0.0f ? -1.0f : 1.0f, 0.0f, 0.0f);
+            push.axes = glm::vec4(proj[0][0] < 0.0f ? -1.0f : 1.0f, proj[1][1] < 0.0f ? -1.0f : 1.0f, kThickness, 0.0f);
             cmd.set_pipeline(main_pipeline());
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(3, group);

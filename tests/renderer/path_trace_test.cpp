@@ -524,6 +524,22 @@ TEST_CASE("path tracer: its BVH and accumulation exist only while the reference 
 
 namespace {
 
+// Two rows of three spheres on a plane as the demo's grid (radius 0.8, 0.6 apart: less than the
+// AO radius, 0.75), seen from 25 degrees above, a sphere about 15 pixels across at 64x48.
+scene::Scene sphere_rows() {
+    scene::Scene s;
+    s.name = "sphere rows";
+    add_instance(s, scene::make_plane({10.0f, 10.0f}, 8), material(glm::vec3(0.6f), 0.0f, 0.8f), glm::mat4(1.0f));
+    for (int row = 0; row < 2; ++row)
+        for (int col = -1; col <= 1; ++col)
+            add_instance(s, scene::make_uv_sphere(0.8f, 48, 24), material(glm::vec3(0.8f, 0.3f, 0.2f), 0.0f, 0.5f),
+                         glm::translate(glm::mat4(1.0f), glm::vec3(2.2f * float(col), 0.8f, -2.2f * float(row))));
+    s.environment = uniform_environment(glm::vec3(0.3f));
+    s.cameras.push_back(camera_at({0.0f, 3.8f, 7.0f}, {0.0f, 0.5f, -1.1f}, 0.6f));
+    scene::compute_bounds(s);
+    return s;
+}
+
 // The reference preset with the small BRDF table the raster-against-truth cases use.
 renderer::RenderSettings reference_preset() {
     renderer::RenderSettings settings;
@@ -604,6 +620,10 @@ constexpr double kImageLightBound = 0.06;
 // geometry. Measured on lavapipe 2026-12-23: 0.028; before issue 35 (occluders faded over the
 // outer 61.5 % of the radius, where the truth counts them fully) 0.059; AO off 0.114: bound 0.04.
 constexpr double kAoBound = 0.04;
+// The same between the spheres of sphere_rows (the demo grid's proportions): measured 2026-12-24
+// on lavapipe: 0.0434 with GTAO's thickness heuristic (gtao_pass.cpp kThickness; the single
+// sphere above 0.0264), 0.0733 without (the single sphere 0.0278): bound 0.055.
+constexpr double kAoRowsBound = 0.055;
 
 // The shadow light's visibility (shadow maps + PCF + contact shadows, debug mode
 // shadow-visibility) against one shadow ray per pixel centre on sphere_on_plane at 64x48, RMSE over
@@ -649,6 +669,15 @@ TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the 
                 e_off);
     CHECK(e_good < kAoBound);
     CHECK(e_off > kAoBound);
+    // Spheres closer together than the radius: the ground between them sees their flanks,
+    // which the depth buffer holds only behind their fronts (the thickness heuristic).
+    const auto rows = sphere_rows();
+    ao.ao.enabled = true;
+    const Traced rows_truth = trace(*d, rows, ref, kW, kH, settings);
+    const double e_rows = rmse_over_geometry(raster(*d, rows, ao, kW, kH), rows_truth.hdr);
+    std::printf("[raster vs truth] %s: GTAO RMSE against the traced AO between spheres %.4f (bound %.3f)\n", backend(), e_rows,
+                kAoRowsBound);
+    CHECK(e_rows < kAoRowsBound);
     test::require_no_messages(*d, "gtao vs truth");
 }
 
