@@ -224,6 +224,8 @@ set(hm_swiftshader_long_cases
     "raster against the path tracer: the reference preset is within its named error of the truth, and an effect turned off is not"
     "path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching"
     "path tracer: a white metal sphere in a uniform environment equals its background within 1 %"
+    # 18 s on SwiftShader on a loaded box, 2 s on lavapipe (it passed there once: 0 of 240 pixels off).
+    "path tracer: textures at the camera hit are the pixel footprint's average, not a ray cone's mip"
     # 18 s on SwiftShader (0.0521 there, as on lavapipe and llvmpipe: 0.0520).
     "raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"

@@ -326,10 +326,11 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
 // A truth pixel is its area, its textures filtered by supersampling (issue 35): seen at 75 degrees
 // from its normal, a plane's emissive stripes along u (8 of 64 texels each, 4 pixels wide, their
 // edges on pixel edges: orthographic, one pixel 2 texels in u and 7.7 in v) are exactly 1 or 0
-// in every pixel's footprint, through the pixel centres as with the box filter. Within 0.15: 32
+// in every pixel's footprint, through the pixel centres as with the box filter. Within 0.15: 16
 // samples, and bilinear taps at level 0 blur an edge by half a texel. Measured on lavapipe: 0 of
-// 240 pixels past it; with the ray cone of the pixel's width of before (isotropic, by the
-// footprint's long axis: level 2.9, a stripe 1-2 texels there) 112, the worst 0.37 off.
+// 240 pixels past it (the worst 0.121); at 32 samples with the ray cone of the pixel's width of
+// before (isotropic, by the footprint's long axis: level 2.9, a stripe 1-2 texels there) 112,
+// the worst 0.37 off.
 TEST_CASE("path tracer: textures at the camera hit are the pixel footprint's average, not a ray cone's mip", "[path-trace]") {
     scene::Scene s;
     s.name = "grazing stripes";
@@ -357,7 +358,7 @@ TEST_CASE("path tracer: textures at the camera hit are the pixel footprint's ave
     scene::compute_bounds(s);
     constexpr uint32_t kW = 32, kH = 16;
     for (renderer::PixelFilter filter : {renderer::PixelFilter::Centre, renderer::PixelFilter::Box}) {
-        auto ref = samples(32);
+        auto ref = samples(16);
         ref.max_bounces = 0;
         ref.pixel = filter;
         auto d = test::make_device(test::backend_under_test());
