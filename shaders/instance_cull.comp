@@ -24,7 +24,8 @@ struct Box {
 struct Cluster {
     uint first_instance, instance_count, index_count, first_index;
     int vertex_offset;
-    uint pad0, pad1, pad2;
+    uint sample_test;  // 1: covers_no_sample may drop its instances (triangles; not points or lines)
+    uint pad1, pad2;
 };
 layout(set = 0, binding = 0, std430) readonly buffer Boxes { Box boxes[]; };
 layout(set = 0, binding = 1, std430) readonly buffer Clusters { Cluster clusters[]; };
@@ -36,7 +37,7 @@ layout(set = 0, binding = 5, std430) readonly buffer ClusterBoxes { Box cluster_
 layout(push_constant, std140) uniform Push {
     mat4 view_projection;  // the view's (CullVolume::view_projection): its clip planes
     vec4 sphere;           // w < 0: none
-    vec4 viewport;         // xy: pixels (0: no sub-pixel test); z: 1 = the near plane bounds the view (a camera)
+    vec4 viewport;         // xy: pixels (0: no sub-pixel test); z: 1 = the near plane bounds the view (a camera); w: CullVolume::snap
     uvec4 counts;          // x: capacity per view, y: clusters, z: view | parity << 16
 } pc;
 
@@ -67,23 +68,27 @@ bool outside(Box b, const vec4 view_planes[6]) {
     return false;
 }
 
-// CullVolume::covers_no_sample: the box's projection, widened by a sixteenth of a pixel,
-// contains no pixel centre (false without a viewport, or when it reaches behind the eye).
+// CullVolume::covers_no_sample (culling.cpp, the same operations): the box's projection, each
+// corner widened by a bound of its clip position's float error and the whole by the snapping
+// margin, contains no pixel centre (false without a viewport, or when it reaches behind the eye).
 bool covers_no_sample(Box b) {
     if (pc.viewport.x <= 0.0) return false;
     const vec3 c = 0.5 * (b.lo.xyz + b.hi.xyz), e = 0.5 * (b.hi.xyz - b.lo.xyz);
     const mat4 m = pc.view_projection;
     const vec4 cc = m * vec4(c, 1.0), ax = m[0] * e.x, ay = m[1] * e.y, az = m[2] * e.z;
+    const vec3 mag = abs(c) + e;
+    const vec4 err = (1.0 / 262144.0) * (abs(m[0]) * mag.x + abs(m[1]) * mag.y + abs(m[2]) * mag.z + abs(m[3]));
     vec2 lo = vec2(1e30), hi = vec2(-1e30);
     for (int k = 0; k < 8; ++k) {
         const vec4 v = cc + ((k & 1) != 0 ? ax : -ax) + ((k & 2) != 0 ? ay : -ay) + ((k & 4) != 0 ? az : -az);
-        if (!(v.w > 1e-6)) return false;
+        if (!(v.w > 2.0 * err.w + 1e-6)) return false;
         const vec2 ndc = v.xy / v.w;
-        lo = min(lo, ndc);
-        hi = max(hi, ndc);
+        const vec2 d = (err.xy + abs(ndc) * err.w) / (v.w - err.w) + 1.0 / 1048576.0;
+        lo = min(lo, ndc - d);
+        hi = max(hi, ndc + d);
     }
-    const float margin = 1.0 / 16.0;
-    const vec2 plo = (lo * 0.5 + 0.5) * pc.viewport.xy - margin, phi = (hi * 0.5 + 0.5) * pc.viewport.xy + margin;
+    const float snap = pc.viewport.w;
+    const vec2 plo = (lo * 0.5 + 0.5) * pc.viewport.xy - snap, phi = (hi * 0.5 + 0.5) * pc.viewport.xy + snap;
     return floor(phi.x - 0.5) < ceil(plo.x - 0.5) || floor(phi.y - 0.5) < ceil(plo.y - 0.5);
 }
 
@@ -102,7 +107,7 @@ void main() {
     uint lo = 0u, hi = 0u;  // bit i of (hi, lo): instance first_instance + i is visible
     for (uint i = 0u; i < count; ++i) {
         const Box b = boxes[cl.first_instance + i];
-        const uint bit = !outside(b, view_planes) && !covers_no_sample(b) ? 1u << (i & 31u) : 0u;
+        const uint bit = !outside(b, view_planes) && !(cl.sample_test != 0u && covers_no_sample(b)) ? 1u << (i & 31u) : 0u;
         if (i < 32u)
             lo |= bit;
         else

@@ -120,6 +120,7 @@ void GlDevice::query_info() {
     info_.bindless = false;
     info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
     info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));
+    info_.subpixel_bits = static_cast<uint32_t>(get(GL_SUBPIXEL_BITS));
     info_.max_anisotropy = std::max(1.0f, limits_.max_anisotropy);
     // Multisampled textures: the counts the driver gives each render-target format the renderer
     // uses (glGetInternalformativ GL_SAMPLES; GL may round a request up to a larger count it

@@ -271,6 +271,7 @@ void VulkanDevice::pick_physical_device(const rhi::DeviceDesc& desc) {
     info_.software = props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     info_.max_texture_units = props.limits.maxPerStageDescriptorSamplers;
     info_.max_texture_size = props.limits.maxImageDimension2D;
+    info_.subpixel_bits = props.limits.subPixelPrecisionBits;
     // A texture array's set is update-after-bind (resources.cpp), so these limits hold it and
     // every other set of a pipeline (the plain limits, SwiftShader's 64 samplers, only the others).
     caps_.max_stage_sampled_images =

@@ -141,6 +141,29 @@ TEST_CASE("a box between pixel centres covers no sample, one over a centre does"
     CHECK(v.covers_no_sample(box({1.0f, 0.0f, 0.0f}, 0.3f)));         // between columns, any row
     // No viewport (multisampled views): never.
     CHECK_FALSE(renderer::camera_volume(vp).covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.2f)));
+    // The snapping margin of a device's sub-pixel bits: 2^-bits pixels, 1/16 for the 4 bits every
+    // API allows (the default), 1/256 for lavapipe's and llvmpipe's 8.
+    CHECK(renderer::snap_margin(4) == 1.0f / 16.0f);
+    CHECK(renderer::snap_margin(8) == 1.0f / 256.0f);
+    CHECK(v.snap == renderer::snap_margin(4));
+    renderer::CullVolume fine = v;
+    fine.snap = renderer::snap_margin(8);
+    // An edge 0.05 pixel from four centres: within 1/16 of them, not within 1/256.
+    CHECK(fine.covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.45f)));
+    // 0.002 pixel: within 1/256 (a vertex there may snap onto the centre).
+    CHECK_FALSE(fine.covers_no_sample(box({0.0f, 0.0f, 0.0f}, 0.498f)));
+    // Far from the origin the float error of the clip positions widens the test: 3 * 10^5 units
+    // out a float's step is 1/32 of a unit (here of a pixel), so a box 1/32 pixel beside a centre
+    // may cover it there, and does not at the origin (no snapping margin in either).
+    const auto beside = [](glm::vec3 o) {
+        renderer::CullVolume b = renderer::camera_volume(renderer::ortho_reverse_z(-2.0f, 2.0f, -2.0f, 2.0f, 0.1f, 100.0f) *
+                                                             glm::lookAt(o + glm::vec3(0.0f, 50.0f, 0.0f), o, glm::vec3(0.0f, 0.0f, -1.0f)),
+                                                         glm::vec2(4.0f, 4.0f));
+        b.snap = 0.0f;
+        return b.covers_no_sample({o + glm::vec3(0.53125f, 0.0f, -0.6f), o + glm::vec3(0.5625f, 0.0f, -0.4f)});
+    };
+    CHECK(beside(glm::vec3(0.0f)));
+    CHECK_FALSE(beside(glm::vec3(300000.0f, 0.0f, 0.0f)));
 }
 
 TEST_CASE("culled views draw the image of every instance in every view, pixel for pixel", "[culling]") {
@@ -177,6 +200,56 @@ TEST_CASE("culled views draw the image of every instance in every view, pixel fo
 }
 
 namespace {
+
+// 32 x 32 pixels under an orthographic camera over x, z in [-16, 16]: pixel (i, j)'s centre is
+// at x = i - 15.5, z = j - 15.5 (the Y flip maps centres to centres). 1024 flat 0.2-unit quads
+// 0.1 above a floor: on even rows, one on each even column's centre (256 that cover a centre)
+// and one 0.03 to the right of each odd column's centre (256 that cover none, within 1/16 of a
+// pixel of one); on odd rows, one between four centres (512, 0.4 from any). 16 one-pixel points
+// 0.3 from a centre (their boxes cover none, their pixels one). A point light above casts the
+// quads into six 64-texel faces.
+scene::Scene sub_pixel_grid() {
+    scene::Scene s;
+    s.name = "sub-pixel grid";
+    s.materials.push_back(material(glm::vec3(0.9f, 0.2f, 0.1f), 0.0f, 0.6f));
+    s.materials.push_back(material(glm::vec3(0.1f, 0.9f, 0.2f), 0.0f, 1.0f));
+    scene::Primitive quad = scene::make_plane({0.2f, 0.2f});
+    quad.material = 0;
+    s.meshes.push_back({"quad", {quad}});
+    scene::Primitive point;
+    point.topology = scene::Topology::Points;
+    point.unlit = true;
+    point.material = 1;
+    point.vertices.push_back({});
+    point.indices.push_back(0);
+    scene::compute_primitive_bounds(point);
+    s.meshes.push_back({"point", {point}});
+    const auto at = [&](int mesh, float x, float y, float z) { s.instances.push_back({mesh, glm::translate(glm::mat4(1.0f), {x, y, z})}); };
+    const auto centre = [](int i) { return float(i) - 15.5f; };
+    for (int j = 0; j < 32; ++j)
+        for (int i = 0; i < 32; ++i) {
+            if (j % 2 == 1)
+                at(0, centre(i) + 0.5f, 0.1f, centre(j) + 0.5f);
+            else
+                at(0, centre(i) + (i % 2 == 0 ? 0.0f : 0.13f), 0.1f, centre(j));
+        }
+    for (int j = 1; j < 32; j += 8)
+        for (int i = 1; i < 32; i += 8) at(1, centre(i) + 0.3f, 0.2f, centre(j) + 0.3f);
+    add_instance(s, scene::make_plane({32.0f, 32.0f}), material(glm::vec3(0.5f), 0.0f, 1.0f), glm::mat4(1.0f));
+    scene::PunctualLight p;
+    p.position = {0.3f, 6.0f, -0.2f};
+    p.intensity = 20.0f;
+    p.range = 12.0f;
+    s.punctual_lights.push_back(p);
+    scene::compute_bounds(s);
+    scene::Camera cam;
+    cam.perspective = false;
+    cam.xmag = cam.ymag = 16.0f;
+    cam.zfar = 100.0f;
+    cam.world = glm::inverse(glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
+    s.cameras.push_back(cam);
+    return s;
+}
 
 // The box grid with both lights, seen from low over its edge (the scene of the case above).
 scene::Scene lit_grid(int n = 48) {
@@ -291,4 +364,65 @@ TEST_CASE("a view with more visible instances than slots draws exactly as many a
     CHECK(drawn(0) == 64);  // one slot per instance: every box
     CHECK(drawn(40) == 40);
     test::require_no_messages(*device, "GPU culling clamp, end to end");
+}
+
+TEST_CASE("sub-pixel culling drops the instances that cover no sample at the device's snapping, and the image stays the same",
+          "[culling]") {
+    auto device = test::make_device(test::backend_under_test());
+    const scene::Scene s = sub_pixel_grid();
+    // One renderer for every frame (the pipelines are made once): unculled, culled on the CPU
+    // and, where the device can, on the GPU.
+    renderer::Renderer r(*device);
+    r.set_scene(s);
+    auto out = device->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = 32, .height = 32, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    struct Shot {
+        test::Image ldr, hdr;
+        renderer::FrameResult result;
+        std::vector<std::pair<std::string, uint32_t>> counts;
+    };
+    const auto shot = [&](renderer::GpuCulling culling, bool cull) {
+        renderer::RenderSettings settings = small_settings(culling);
+        settings.cull_views = cull;
+        settings.ambient = glm::vec3(0.3f);
+        Shot o;
+        o.result = r.render(test::scene_camera(s, 32, 32), settings, *out);
+        o.ldr = test::read_image(*device, *out);
+        REQUIRE(r.hdr());
+        o.hdr = test::read_image(*device, *r.hdr());
+        o.counts = r.gpu_cull_counts();
+        return o;
+    };
+    const Shot all = shot(renderer::GpuCulling::Cpu, false), cpu = shot(renderer::GpuCulling::Cpu, true);
+    REQUIRE(test::pass_ran(all.result, "punctual_shadow"));
+    // The quads that cover a centre and the points show, one pixel each.
+    uint32_t red = 0, green = 0;
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 0; x < 32; ++x) {
+            const float cr = all.hdr.channel(x, y, 0), cg = all.hdr.channel(x, y, 1);
+            red += cr > 2.0f * cg && cr > 0.05f ? 1 : 0;
+            green += cg > 2.0f * cr && cg > 0.05f ? 1 : 0;
+        }
+    CHECK(red >= 256);
+    CHECK(red <= 512);
+    CHECK(green == 16);
+    CHECK(cpu.hdr.bytes == all.hdr.bytes);
+    CHECK(cpu.ldr.bytes == all.ldr.bytes);
+    if (!renderer::gpu_cull_supported(device->info()))
+        return test::skip("DeviceInfo::indirect_first_instance is false: the CPU-culled image checked, the GPU path not here");
+    const Shot gpu = shot(renderer::GpuCulling::Gpu, true);
+    CHECK(gpu.hdr.bytes == all.hdr.bytes);
+    CHECK(gpu.ldr.bytes == all.ldr.bytes);
+    // The camera keeps the floor, the 256 quads over centres, the 16 points (never tested for
+    // samples) and, where a vertex may snap 0.03 pixel or more (2^-bits >= 0.03: 4 or 5 bits),
+    // the 256 quads beside a centre.
+    const uint32_t bits = device->info().subpixel_bits;
+    INFO("subpixel bits " << bits);
+    REQUIRE(!gpu.counts.empty());
+    CHECK(gpu.counts[0].first == "camera");
+    CHECK(gpu.counts[0].second == 1 + 256 + 16 + (std::ldexp(1.0, -int(bits)) >= 0.03 ? 256 : 0));
+    // Every face of the light culled (none sees all 1041 instances).
+    REQUIRE(gpu.counts.size() == 7);
+    for (size_t v = 1; v < 7; ++v) CHECK(gpu.counts[v].second < 1041);
+    test::require_no_messages(*device, "sub-pixel culling");
 }

@@ -59,24 +59,35 @@ bool CullVolume::covers_no_sample(const Bounds& b) const {
     if (viewport.x <= 0.0f) return false;
     const glm::vec3 c = 0.5f * (b.lo + b.hi), e = 0.5f * (b.hi - b.lo);
     // The corners' clip positions from the centre's and the three half-extent columns.
-    const glm::vec4 cc = view_projection * glm::vec4(c, 1.0f);
-    const glm::vec4 ax = view_projection[0] * e.x, ay = view_projection[1] * e.y, az = view_projection[2] * e.z;
+    const glm::mat4& m = view_projection;
+    const glm::vec4 cc = m * glm::vec4(c, 1.0f);
+    const glm::vec4 ax = m[0] * e.x, ay = m[1] * e.y, az = m[2] * e.z;
+    // A bound of how far a corner's float clip position may be from the one the vertex shader
+    // computes for a vertex in the box (the model transform, then the view-projection, about
+    // 20 roundings of at most 2^-24 of the magnitudes summed): kClipError of the sum of the
+    // terms' magnitudes, with a margin of three.
+    constexpr float kClipError = 1.0f / 262144.0f;  // 2^-18
+    const glm::vec3 mag = glm::abs(c) + e;
+    const glm::vec4 err = kClipError * (glm::abs(m[0]) * mag.x + glm::abs(m[1]) * mag.y + glm::abs(m[2]) * mag.z + glm::abs(m[3]));
     glm::vec2 lo(1e30f), hi(-1e30f);
     for (int k = 0; k < 8; ++k) {
         const glm::vec4 v = cc + ((k & 1) ? ax : -ax) + ((k & 2) ? ay : -ay) + ((k & 4) ? az : -az);
-        if (!(v.w > 1e-6f)) return false;  // reaches behind the eye: no bound on its projection
+        // Reaching behind the eye, or too close to it to bound the division: no bound on its projection.
+        if (!(v.w > 2.0f * err.w + 1e-6f)) return false;
         const glm::vec2 ndc = glm::vec2(v) / v.w;
-        lo = glm::min(lo, ndc);
-        hi = glm::max(hi, ndc);
+        // |x'/w' - x/w| <= (|x' - x| + |x/w| |w' - w|) / (w - |w' - w|), and the viewport
+        // transform's rounding (2^-20 of NDC, far more than it).
+        const glm::vec2 d = (glm::vec2(err) + glm::abs(ndc) * err.w) / (v.w - err.w) + 1.0f / 1048576.0f;
+        lo = glm::min(lo, ndc - d);
+        hi = glm::max(hi, ndc + d);
     }
-    // Pixel coordinates (the Y flip maps centres to centres), widened by a sixteenth of a pixel:
-    // twice the largest snapping error Vulkan and GL allow (4 sub-pixel bits, half a step) and
-    // far more than the CPU's rounding.
-    constexpr float kMargin = 1.0f / 16.0f;
-    const glm::vec2 plo = (lo * 0.5f + 0.5f) * viewport - kMargin, phi = (hi * 0.5f + 0.5f) * viewport + kMargin;
+    // Pixel coordinates (the Y flip maps centres to centres), widened by the snapping margin.
+    const glm::vec2 plo = (lo * 0.5f + 0.5f) * viewport - snap, phi = (hi * 0.5f + 0.5f) * viewport + snap;
     // A centre k + 0.5 in [plo, phi] exists iff floor(phi - 0.5) >= ceil(plo - 0.5).
     return std::floor(phi.x - 0.5f) < std::ceil(plo.x - 0.5f) || std::floor(phi.y - 0.5f) < std::ceil(plo.y - 0.5f);
 }
+
+float snap_margin(uint32_t subpixel_bits) { return std::ldexp(1.0f, -int(std::min(subpixel_bits, 16u))); }
 
 CullVolume camera_volume(const glm::mat4& vp, glm::vec2 viewport) {
     CullVolume v;

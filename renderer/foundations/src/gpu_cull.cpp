@@ -17,12 +17,13 @@ struct GpuBox {
 struct GpuCluster {
     uint32_t first_instance, instance_count, index_count, first_index;
     int32_t vertex_offset;
-    uint32_t pad[3];
+    uint32_t sample_test;  // 1: the sub-pixel test may drop its instances (triangles)
+    uint32_t pad[2];
 };
 struct CullPush {
     glm::mat4 view_projection;
     glm::vec4 sphere;
-    glm::vec4 viewport;              // pixels (0: no sub-pixel test), 1 = near plane, 0
+    glm::vec4 viewport;              // pixels (0: no sub-pixel test), 1 = near plane, CullVolume::snap
     std::array<uint32_t, 4> counts;  // capacity per view, clusters, view | parity << 16, 0
 };
 static_assert(sizeof(GpuBox) == 32 && sizeof(GpuCluster) == 32 && sizeof(CullPush) == 112);
@@ -42,21 +43,24 @@ std::span<const std::byte> bytes_of(const std::vector<T>& v) {
 bool gpu_cull_supported(const rhi::DeviceInfo& info) { return info.indirect_first_instance; }
 
 GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
-                     const std::vector<std::vector<DrawCall>>& batches, uint32_t views, uint32_t capacity, uint32_t guard_slots)
+                     const std::vector<std::vector<DrawCall>>& batches, uint32_t views, uint32_t capacity, uint32_t guard_slots,
+                     const std::vector<bool>& sample_test)
     : device_(device), instances_(boxes.size()), views_(std::max(views, 1u)) {
     if (!gpu_cull_supported(device.info()))
         throw rhi::Error::unsupported("indirect first instance", "GPU culling: device '" + device.info().device_name +
                                                                      "' does not read first_instance from indirect records");
     std::vector<GpuCluster> clusters;
     batch_first_.push_back(0);
-    for (const auto& draws : batches) {
-        for (const DrawCall& d : draws)
+    for (size_t b = 0; b < batches.size(); ++b) {
+        const uint32_t samples = b < sample_test.size() && !sample_test[b] ? 0u : 1u;
+        for (const DrawCall& d : batches[b])
             for (uint32_t i = 0; i < d.instance_count; i += kCullClusterSize)
                 clusters.push_back({d.first_instance + i,
                                     std::min(kCullClusterSize, d.instance_count - i),
                                     d.index_count,
                                     d.first_index,
                                     d.vertex_offset,
+                                    samples,
                                     {}});
         batch_first_.push_back(uint32_t(clusters.size()));
     }
@@ -129,7 +133,7 @@ void GpuCuller::record(rhi::CommandList& cmd, std::span<const CullVolume> volume
         // caster_volume do (view.planes are those, normalised on the CPU).
         const CullPush push{.view_projection = view.view_projection,
                             .sphere = view.sphere,
-                            .viewport = glm::vec4(view.viewport, view.near_plane ? 1.0f : 0.0f, 0.0f),
+                            .viewport = glm::vec4(view.viewport, view.near_plane ? 1.0f : 0.0f, view.snap),
                             .counts = {capacity_, n, v | parity_ << 16, 0}};
         cmd.push_constants(&push, sizeof(push));
         cmd.dispatch(std::min(groups, kMaxGroupsX), (groups + kMaxGroupsX - 1) / kMaxGroupsX);

@@ -569,6 +569,9 @@ ViewDraws GpuScene::view_draws(const CullVolume* volume) const {
     const bool cull = volume && !instance_bounds_.empty();
     for (size_t b = 0; b < batches_.size(); ++b) {
         std::vector<DrawCall>& draws = out.batches[b];
+        // The sample test holds for triangles only (culling.h); a batch's topology is one.
+        const bool samples = batches_[b].topology == scene::Topology::Triangles && volume && volume->viewport.x > 0.0f;
+        const auto dropped = [&](const Bounds& box) { return volume->outside(box) || (samples && volume->covers_no_sample(box)); };
         for (const DrawCall& d : batches_[b].draws) {
             if (!cull) {
                 draws.push_back(d);
@@ -595,13 +598,13 @@ ViewDraws GpuScene::view_draws(const CullVolume* volume) const {
             for (uint32_t i = d.first_instance; i < end;) {
                 const uint32_t c = i / kCullClusterSize, cluster_end = std::min(end, (c + 1) * kCullClusterSize);
                 const Bounds& cb = cluster_bounds_[c];
-                if (volume->outside(cb) || volume->covers_no_sample(cb)) {
+                if (dropped(cb)) {
                     close(i);
-                } else if (volume->viewport.x <= 0.0f && volume->inside(cb)) {
+                } else if (!samples && volume->inside(cb)) {
                     if (run == end) run = i;
                 } else {
                     for (uint32_t k = i; k < cluster_end; ++k) {
-                        if (volume->outside(instance_bounds_[k]) || volume->covers_no_sample(instance_bounds_[k]))
+                        if (dropped(instance_bounds_[k]))
                             close(k);
                         else if (run == end)
                             run = k;

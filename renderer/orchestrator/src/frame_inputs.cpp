@@ -130,7 +130,10 @@ std::shared_ptr<const FrameDraws> FrameContext::cull_views(ResidentScene& scene,
         out->gpu = scene.culler.get();
         gpu_view_names_.clear();
     }
-    const auto draws = [&](const CullVolume& v, std::string name) {
+    // The sub-pixel test's snapping margin is the device's (DeviceInfo::subpixel_bits).
+    const float snap = snap_margin(device.info().subpixel_bits);
+    const auto draws = [&](CullVolume v, std::string name) {
+        v.snap = snap;
         if (!gpu) return g.view_draws(cull ? &v : nullptr);
         ViewDraws d{.draws = out->gpu->clusters(), .gpu = out->gpu, .gpu_view = uint32_t(out->gpu_volumes.size())};
         out->gpu_volumes.push_back(v);
@@ -196,9 +199,13 @@ bool FrameContext::use_gpu_culling(ResidentScene& scene, const RenderSettings& s
     }
     if (gpu && !scene.culler) {
         std::vector<std::vector<DrawCall>> batches;
-        for (const DrawBatch& b : g.batches()) batches.push_back(b.draws);
+        std::vector<bool> triangles;
+        for (const DrawBatch& b : g.batches()) {
+            batches.push_back(b.draws);
+            triangles.push_back(b.topology == scene::Topology::Triangles);
+        }
         scene.culler = std::make_unique<GpuCuller>(device, shaders.get("instance_cull.comp"), g.instance_bounds(), batches,
-                                                   gpu_cull_views(*scene.cpu), gpu_cull_capacity);
+                                                   gpu_cull_views(*scene.cpu), gpu_cull_capacity, 0, triangles);
         ++scene.culler_serial;
     }
     return gpu;

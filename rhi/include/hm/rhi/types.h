@@ -528,6 +528,11 @@ struct DeviceInfo {
     uint32_t max_bindless_textures = 0;  // the largest array_count (0 without bindless)
     uint32_t max_texture_units = 0;      // per stage
     uint32_t max_texture_size = 0;
+    // Bits of sub-pixel precision the rasterizer snaps vertex positions to (Vulkan
+    // subPixelPrecisionBits, GL_SUBPIXEL_BITS): a vertex moves by at most half of 2^-bits of a
+    // pixel. 4, the least Vulkan and GL allow, where the API does not say (null, WebGPU). The
+    // renderer's sample-coverage culling widens its test by it (culling.h).
+    uint32_t subpixel_bits = 4;
     // Largest anisotropy samplers get (1 = none): the device limit, unless a known driver
     // defect turns it off (apply_known_driver_defects).
     float max_anisotropy = 1.0f;

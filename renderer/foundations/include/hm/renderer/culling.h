@@ -31,10 +31,16 @@ struct CullVolume {
     glm::vec4 sphere{0.0f, 0.0f, 0.0f, -1.0f};  // w < 0: no sphere
     // Single-sample views: the view-projection and the viewport's size in pixels. A box whose
     // projection (entirely in front of the eye) contains no pixel centre covers no sample, so
-    // it cannot produce a fragment: sub-pixel instances are dropped. Off (viewport 0) for
-    // multisampled views, whose samples are not at the centres.
+    // no triangle inside it can produce a fragment: sub-pixel instances are dropped. Off
+    // (viewport 0) for multisampled views, whose samples are not at the centres, and never
+    // applied to points and lines (a one-pixel point or line covers the centres within half a
+    // pixel of it).
     glm::mat4 view_projection{1.0f};
     glm::vec2 viewport{0.0f};
+    // Pixels the projection is widened by for the rasterizer's vertex snapping: snap_margin of
+    // the device's DeviceInfo::subpixel_bits (twice the largest move). The default is that of
+    // the 4 bits every API allows.
+    float snap = 1.0f / 16.0f;
     // Whether the near plane is one of the planes (a camera's volume, not a caster volume).
     // GpuCuller derives the planes from view_projection and this, as the two functions below do.
     bool near_plane = true;
@@ -42,9 +48,15 @@ struct CullVolume {
     bool outside(const Bounds& b) const;
     // Whether the box is surely inside every plane and the sphere.
     bool inside(const Bounds& b) const;
-    // Whether the box's projection surely contains no pixel centre (false without a viewport).
+    // Whether the box's projection surely contains no pixel centre (false without a viewport):
+    // the projected corners, each widened by a bound of the float error of its clip position
+    // here and in the vertex shader, and the whole by `snap`.
     bool covers_no_sample(const Bounds& b) const;
 };
+
+// CullVolume::snap for a rasterizer of `subpixel_bits` (DeviceInfo::subpixel_bits): 2^-bits
+// pixels, twice the half step a vertex may move when it is snapped to the sub-pixel grid.
+float snap_margin(uint32_t subpixel_bits);
 
 // The camera's volume: the six planes of its view-projection (reverse-Z clip space, 0 <= z <= w;
 // an infinite far plane is left out).

@@ -45,9 +45,12 @@ public:
     // many views one record() may cull. `capacity`: slots of each view's part of the visible
     // list (0: one per instance). `shader`: instance_cull.comp. `guard_slots`: slots allocated
     // past the views' parts, which the shader must never write (the clamp test reads them).
-    // Every slot starts as kUnwrittenSlot.
+    // Every slot starts as kUnwrittenSlot. `sample_test`: per batch, whether a view's sub-pixel
+    // test (CullVolume::covers_no_sample) may drop its instances: triangle batches, not points
+    // and lines (empty: every batch).
     GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
-              const std::vector<std::vector<DrawCall>>& batches, uint32_t views = 1, uint32_t capacity = 0, uint32_t guard_slots = 0);
+              const std::vector<std::vector<DrawCall>>& batches, uint32_t views = 1, uint32_t capacity = 0, uint32_t guard_slots = 0,
+              const std::vector<bool>& sample_test = {});
     static constexpr uint32_t kUnwrittenSlot = 0xffffffffu;
 
     // Records one dispatch per view (view v = volumes[v]) into the open compute pass.
