@@ -100,14 +100,17 @@ void main() {
     vec4 view_planes[6];
     for (uint i = 0u; i < 6u; ++i) view_planes[i] = plane(i);
     const Cluster cl = clusters[c];
-    // A box outside a plane or the sphere has every box it contains outside it too: a cluster
-    // whose union box is outside is culled whole without reading its instances' boxes (most
-    // clusters of a large scene in most views).
-    const uint count = outside(cluster_boxes[c], view_planes) ? 0u : min(cl.instance_count, 64u);
+    const bool samples = cl.sample_test != 0u;
+    // A box outside a plane or the sphere, or whose projection holds no pixel centre, has every
+    // box it contains so too: a cluster whose union box is either is culled whole without
+    // reading its instances' boxes (most clusters of a large scene in most views; a far row of
+    // grazing quads in a camera or a shadow face).
+    const Box cb = cluster_boxes[c];
+    const uint count = outside(cb, view_planes) || (samples && covers_no_sample(cb)) ? 0u : min(cl.instance_count, 64u);
     uint lo = 0u, hi = 0u;  // bit i of (hi, lo): instance first_instance + i is visible
     for (uint i = 0u; i < count; ++i) {
         const Box b = boxes[cl.first_instance + i];
-        const uint bit = !outside(b, view_planes) && !(cl.sample_test != 0u && covers_no_sample(b)) ? 1u << (i & 31u) : 0u;
+        const uint bit = !outside(b, view_planes) && !(samples && covers_no_sample(b)) ? 1u << (i & 31u) : 0u;
         if (i < 32u)
             lo |= bit;
         else

@@ -418,6 +418,7 @@ TEST_CASE("sub-pixel culling drops the instances that cover no sample at the dev
     // the 256 quads beside a centre.
     const uint32_t bits = device->info().subpixel_bits;
     INFO("subpixel bits " << bits);
+    CHECK(bits >= 4);  // the least Vulkan and GL allow
     REQUIRE(!gpu.counts.empty());
     CHECK(gpu.counts[0].first == "camera");
     CHECK(gpu.counts[0].second == 1 + 256 + 16 + (std::ldexp(1.0, -int(bits)) >= 0.03 ? 256 : 0));

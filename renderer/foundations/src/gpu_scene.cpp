@@ -600,11 +600,12 @@ ViewDraws GpuScene::view_draws(const CullVolume* volume) const {
                 const Bounds& cb = cluster_bounds_[c];
                 if (dropped(cb)) {
                     close(i);
-                } else if (!samples && volume->inside(cb)) {
+                } else if (const bool in = volume->inside(cb); in && !samples) {
                     if (run == end) run = i;
                 } else {
+                    // Inside every plane: only the sample test is left per instance.
                     for (uint32_t k = i; k < cluster_end; ++k) {
-                        if (dropped(instance_bounds_[k]))
+                        if (in ? volume->covers_no_sample(instance_bounds_[k]) : dropped(instance_bounds_[k]))
                             close(k);
                         else if (run == end)
                             run = k;
