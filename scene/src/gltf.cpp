@@ -95,17 +95,8 @@ constexpr int kMaxJsonDepth = 128;
 
 void check_json_depth(const std::string& file, std::string_view json) {
     int depth = 0;
-    bool in_string = false;
-    for (size_t i = 0; i < json.size(); ++i) {
-        const char c = json[i];
-        if (in_string) {
-            if (c == '\\')
-                ++i;
-            else if (c == '"')
-                in_string = false;
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '[' || c == '{') {
+    gltf_detail::scan_json_outside_strings(json, 0, [&](char c, size_t i) {
+        if (c == '[' || c == '{') {
             if (++depth > kMaxJsonDepth) {
                 throw LoadError(file + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
                                 std::to_string(i) + "); refused before parsing");
@@ -113,7 +104,8 @@ void check_json_depth(const std::string& file, std::string_view json) {
         } else if (c == ']' || c == '}') {
             --depth;
         }
-    }
+        return true;
+    });
 }
 
 // State the tinygltf callbacks share with load_gltf.

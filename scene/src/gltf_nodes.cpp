@@ -428,23 +428,15 @@ size_t count_elements(std::string_view text) {
     if (i >= text.size() || text[i] == ']') return 0;
     size_t commas = 0;
     int depth = 1;
-    for (bool in_string = false; i < text.size() && depth > 0; ++i) {
-        const char c = text[i];
-        if (in_string) {
-            if (c == '\\')
-                ++i;
-            else if (c == '"')
-                in_string = false;
-        } else if (c == '"') {
-            in_string = true;
-        } else if (c == '[' || c == '{') {
+    scan_json_outside_strings(text, i, [&](char c, size_t) {
+        if (c == '[' || c == '{')
             ++depth;
-        } else if (c == ']' || c == '}') {
+        else if (c == ']' || c == '}')
             --depth;
-        } else if (c == ',' && depth == 1) {
+        else if (c == ',' && depth == 1)
             ++commas;
-        }
-    }
+        return depth > 0;
+    });
     return commas + 1;
 }
 

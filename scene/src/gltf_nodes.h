@@ -19,6 +19,27 @@
 
 namespace hm::scene::gltf_detail {
 
+// Walks JSON text from `i`, skipping strings (and their escapes), and calls f(c, i) for every
+// other byte until f returns false or the text ends; returns where it stopped. The loader's quick
+// scans (nesting depth before parsing, an array's element count) share it.
+template <class F>
+size_t scan_json_outside_strings(std::string_view text, size_t i, F&& f) {
+    for (bool in_string = false; i < text.size(); ++i) {
+        const char c = text[i];
+        if (in_string) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (!f(c, i)) {
+            break;
+        }
+    }
+    return i;
+}
+
 // A node's number arrays, in the order GltfNodes::numbers holds them.
 enum class NodeArray : uint8_t { Matrix, Translation, Rotation, Scale, Weights };
 constexpr size_t kNodeArrays = 5;
