@@ -201,6 +201,17 @@ TEST_CASE("culled views draw the image of every instance in every view, pixel fo
 
 namespace {
 
+// An orthographic camera 50 above the origin looking down -Y (+X right, -Z up in the image),
+// half-extent `mag`.
+scene::Camera top_down_ortho(float mag) {
+    scene::Camera cam;
+    cam.perspective = false;
+    cam.xmag = cam.ymag = mag;
+    cam.zfar = 100.0f;
+    cam.world = glm::inverse(glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
+    return cam;
+}
+
 // 32 x 32 pixels under an orthographic camera over x, z in [-16, 16]: pixel (i, j)'s centre is
 // at x = i - 15.5, z = j - 15.5 (the Y flip maps centres to centres). 1024 flat 0.2-unit quads
 // 0.1 above a floor: on even rows, one on each even column's centre (256 that cover a centre)
@@ -242,12 +253,7 @@ scene::Scene sub_pixel_grid() {
     p.range = 12.0f;
     s.punctual_lights.push_back(p);
     scene::compute_bounds(s);
-    scene::Camera cam;
-    cam.perspective = false;
-    cam.xmag = cam.ymag = 16.0f;
-    cam.zfar = 100.0f;
-    cam.world = glm::inverse(glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
-    s.cameras.push_back(cam);
+    s.cameras.push_back(top_down_ortho(16.0f));
     return s;
 }
 
@@ -332,12 +338,7 @@ TEST_CASE("a view with more visible instances than slots draws exactly as many a
         for (int x = 0; x < 8; ++x)
             s.instances.push_back({0, glm::translate(glm::mat4(1.0f), glm::vec3(x * 2.0f - 7.0f, 0.0f, z * 2.0f - 7.0f))});
     scene::compute_bounds(s);
-    scene::Camera cam;
-    cam.perspective = false;
-    cam.xmag = cam.ymag = 8.0f;
-    cam.zfar = 100.0f;
-    cam.world = glm::inverse(glm::lookAt(glm::vec3(0.0f, 50.0f, 0.0f), glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, -1.0f)));
-    s.cameras.push_back(cam);
+    s.cameras.push_back(top_down_ortho(8.0f));
     renderer::RenderSettings settings = small_settings(renderer::GpuCulling::Gpu);
     settings.ambient = glm::vec3(0.5f);
     const auto drawn = [&](uint32_t slots) {
