@@ -42,7 +42,12 @@ renderer::CullVolume top_view(float half = 20.5f) {
 }
 
 // Two batches: instances [0, 1000) in two draws of different meshes, [1000, 1600) in one.
-std::vector<std::vector<DrawCall>> grid_batches() { return {{{36, 0, 0, 0, 700}, {6, 36, 24, 700, 300}}, {{36, 0, 0, 1000, 600}}}; }
+std::vector<renderer::DrawBatch> grid_batches() {
+    std::vector<renderer::DrawBatch> b(2);
+    b[0].draws = {{36, 0, 0, 0, 700}, {6, 36, 24, 700, 300}};
+    b[1].draws = {{36, 0, 0, 1000, 600}};
+    return b;
+}
 
 std::vector<uint32_t> words(rhi::Device& d, const rhi::Buffer& b) {
     const auto bytes = d.read_buffer(b);
@@ -93,7 +98,7 @@ TEST_CASE("GPU culling keeps the instances CPU culling keeps, per cluster in ins
         uint32_t r = v * culler.clusters(), total = 0, expected_total = 0;
         for (size_t b = 0; b < batches.size(); ++b) {
             CHECK(culler.args_offset(v, b) == uint64_t(r) * 20);
-            for (const DrawCall& d : batches[b])
+            for (const DrawCall& d : batches[b].draws)
                 for (uint32_t i = 0; i < d.instance_count; i += renderer::kCullClusterSize, ++r) {
                     std::vector<uint32_t> want;
                     for (uint32_t k = d.first_instance + i;

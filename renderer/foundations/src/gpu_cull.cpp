@@ -42,18 +42,17 @@ std::span<const std::byte> bytes_of(const std::vector<T>& v) {
 
 bool gpu_cull_supported(const rhi::DeviceInfo& info) { return info.indirect_first_instance; }
 
-GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
-                     const std::vector<std::vector<DrawCall>>& batches, uint32_t views, uint32_t capacity, uint32_t guard_slots,
-                     const std::vector<bool>& sample_test)
+GpuCuller::GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes, std::span<const DrawBatch> batches,
+                     uint32_t views, uint32_t capacity, uint32_t guard_slots)
     : device_(device), instances_(boxes.size()), views_(std::max(views, 1u)) {
     if (!gpu_cull_supported(device.info()))
         throw rhi::Error::unsupported("indirect first instance", "GPU culling: device '" + device.info().device_name +
                                                                      "' does not read first_instance from indirect records");
     std::vector<GpuCluster> clusters;
     batch_first_.push_back(0);
-    for (size_t b = 0; b < batches.size(); ++b) {
-        const uint32_t samples = b < sample_test.size() && !sample_test[b] ? 0u : 1u;
-        for (const DrawCall& d : batches[b])
+    for (const DrawBatch& batch : batches) {
+        const uint32_t samples = batch.topology == scene::Topology::Triangles ? 1u : 0u;
+        for (const DrawCall& d : batch.draws)
             for (uint32_t i = 0; i < d.instance_count; i += kCullClusterSize)
                 clusters.push_back({d.first_instance + i,
                                     std::min(kCullClusterSize, d.instance_count - i),

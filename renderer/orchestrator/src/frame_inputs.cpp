@@ -198,14 +198,8 @@ bool FrameContext::use_gpu_culling(ResidentScene& scene, const RenderSettings& s
                   : "culling on the GPU: " + n + ", at least kGpuCullThreshold (" + std::to_string(kGpuCullThreshold) + ")";
     }
     if (gpu && !scene.culler) {
-        std::vector<std::vector<DrawCall>> batches;
-        std::vector<bool> triangles;
-        for (const DrawBatch& b : g.batches()) {
-            batches.push_back(b.draws);
-            triangles.push_back(b.topology == scene::Topology::Triangles);
-        }
-        scene.culler = std::make_unique<GpuCuller>(device, shaders.get("instance_cull.comp"), g.instance_bounds(), batches,
-                                                   gpu_cull_views(*scene.cpu), gpu_cull_capacity, 0, triangles);
+        scene.culler = std::make_unique<GpuCuller>(device, shaders.get("instance_cull.comp"), g.instance_bounds(), g.batches(),
+                                                   gpu_cull_views(*scene.cpu), gpu_cull_capacity);
         ++scene.culler_serial;
     }
     return gpu;

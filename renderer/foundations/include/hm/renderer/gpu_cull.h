@@ -23,6 +23,7 @@
 namespace hm::renderer {
 
 struct DrawCall;
+struct DrawBatch;
 
 // Scenes with at least this many instances cull on the GPU where the device can (smaller ones
 // cull on the CPU, and the GPU path allocates nothing): below it CPU culling costs under a
@@ -40,17 +41,15 @@ bool gpu_cull_supported(const rhi::DeviceInfo& info);
 
 class GpuCuller {
 public:
-    // `boxes`: every instance's world bounds (GpuScene's instance order). `batches`: the draws of
-    // each batch (GpuScene::batches()[b].draws); clusters never straddle two draws. `views`: how
-    // many views one record() may cull. `capacity`: slots of each view's part of the visible
-    // list (0: one per instance). `shader`: instance_cull.comp. `guard_slots`: slots allocated
-    // past the views' parts, which the shader must never write (the clamp test reads them).
-    // Every slot starts as kUnwrittenSlot. `sample_test`: per batch, whether a view's sub-pixel
-    // test (CullVolume::covers_no_sample) may drop its instances: triangle batches, not points
-    // and lines (empty: every batch).
-    GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes,
-              const std::vector<std::vector<DrawCall>>& batches, uint32_t views = 1, uint32_t capacity = 0, uint32_t guard_slots = 0,
-              const std::vector<bool>& sample_test = {});
+    // `boxes`: every instance's world bounds (GpuScene's instance order). `batches`: the
+    // scene's batches (GpuScene::batches()); clusters never straddle two draws, and a view's
+    // sub-pixel test (CullVolume::covers_no_sample) may drop the instances of triangle batches
+    // only, never of points and lines. `views`: how many views one record() may cull.
+    // `capacity`: slots of each view's part of the visible list (0: one per instance). `shader`:
+    // instance_cull.comp. `guard_slots`: slots allocated past the views' parts, which the shader
+    // must never write (the clamp test reads them). Every slot starts as kUnwrittenSlot.
+    GpuCuller(rhi::Device& device, const rhi::Shader& shader, std::span<const Bounds> boxes, std::span<const DrawBatch> batches,
+              uint32_t views = 1, uint32_t capacity = 0, uint32_t guard_slots = 0);
     static constexpr uint32_t kUnwrittenSlot = 0xffffffffu;
 
     // Records one dispatch per view (view v = volumes[v]) into the open compute pass.
