@@ -423,6 +423,19 @@ void write_maps(const Options& o, const std::string& stem, bool radiance, const 
     write_png_file(dir / (stem + "-error.png"), e, w, h);
 }
 
+// The components: the truth's view, the raster's debug mode, the name in tables, and the name on
+// the command line and in --maps file names.
+struct ComponentKind {
+    renderer::ReferenceView view;
+    renderer::DebugMode mode;
+    const char* what;
+    const char* stem;
+};
+constexpr ComponentKind kComponents[] = {
+    {renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility", "shadow-visibility"},
+    {renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion", "ambient-occlusion"},
+    {renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light", "image-light"}};
+
 // Each preset's components against their own truths (values in [0, 1]: RMSE, no display curve;
 // the image light in linear radiance), with the attribution fields of Component.
 std::vector<Component> measure_components(Sweep& sweep, const Options& o) {
@@ -432,12 +445,8 @@ std::vector<Component> measure_components(Sweep& sweep, const Options& o) {
         if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
         renderer::RenderSettings rs;
         renderer::apply_quality(rs, q);
-        for (auto [view, mode, what] :
-             {std::tuple{renderer::ReferenceView::ShadowVisibility, renderer::DebugMode::ShadowVisibility, "shadow visibility"},
-              std::tuple{renderer::ReferenceView::AmbientOcclusion, renderer::DebugMode::AO, "ambient occlusion"},
-              std::tuple{renderer::ReferenceView::IblOneBounce, renderer::DebugMode::ImageLight, "image light"}}) {
-            std::string stem = what;
-            std::replace(stem.begin(), stem.end(), ' ', '-');
+        for (const auto& [view, mode, what, stem_name] : kComponents) {
+            const std::string stem = stem_name;
             if (!o.components.empty() && std::find(o.components.begin(), o.components.end(), stem) == o.components.end()) continue;
             const auto spp_for = o.component_spp_for.find(stem);
             const uint32_t spp = spp_for != o.component_spp_for.end() ? spp_for->second : o.component_spp;
@@ -579,10 +588,11 @@ Config reference_config() {
     return c;
 }
 
-// The components' names on the command line (their --maps names): measure_components' three.
+// A component's name on the command line (its --maps name, kComponents' stem).
 void require_component(const std::string& option, const std::string& name) {
-    if (name != "shadow-visibility" && name != "ambient-occlusion" && name != "image-light")
-        throw frontend::UsageError(option + ": unknown component '" + name + "' (shadow-visibility, ambient-occlusion or image-light)");
+    for (const ComponentKind& k : kComponents)
+        if (name == k.stem) return;
+    throw frontend::UsageError(option + ": unknown component '" + name + "' (shadow-visibility, ambient-occlusion or image-light)");
 }
 
 void add_options(frontend::CommandLine& cl, Options& o) {
@@ -658,7 +668,7 @@ std::string fmt(double v, const char* f = "%.3f") {
 }
 
 // The components table of PREFIX.md and PREFIX-components.md.
-void write_components_table(std::ostream& f, const Options& /*o*/, const std::vector<Component>& components) {
+void write_components_table(std::ostream& f, const std::vector<Component>& components) {
     f << "\n## Components against their own truths\n\nEach preset's raster approximation of one effect against the path "
          "tracer's truth of that effect alone (`--reference-view`), RMSE over the pixels that show geometry (no display curve) of "
          "visibility in [0, 1], or for the image light of linear radiance; truth: 2 x `spp` samples per pixel "
@@ -696,32 +706,30 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
     const uint32_t spp = std::min(o.truth_max_spp, 4096u);
     // --components: those components alone, without the whole image (its truth is the dearest).
     const bool whole = o.components.empty();
-    double gpu = 0;
-    renderer::RenderSettings rs;
-    renderer::apply_quality(rs, renderer::Quality::Reference);
-    std::vector<float> a, b;
-    if (whole) {
-        a = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 0, spp, gpu);
-        b = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 1, spp, gpu);
-        sweep.release_trace();
-    }
-    std::vector<float> truth(a.size());
-    for (size_t i = 0; i < a.size(); ++i) truth[i] = 0.5f * (a[i] + b[i]);
     Result noise;
-    if (whole) compare(a, b, exposure, noise);
-    for (const auto& name : o.presets) {
-        if (!whole) break;
-        Config c;
-        renderer::Quality q;
-        if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
-        renderer::apply_quality(c.rs, q);
-        for (uint32_t scale : {1u, 2u}) {
-            if (scale == 2 && q != renderer::Quality::Reference) continue;
-            Result r;
-            const auto img = sweep.run(c, scale, r);
-            compare(truth, img, exposure, r);
-            rows.push_back({name + (scale == 2 ? " ss2x" : ""), r.rmse, r.total_ms});
-            std::printf("preset %-14s total %8.3f ms | display rmse vs truth %.5f\n", rows.back().name.c_str(), r.total_ms, r.rmse);
+    if (whole) {
+        double gpu = 0;
+        renderer::RenderSettings rs;
+        renderer::apply_quality(rs, renderer::Quality::Reference);
+        const auto a = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 0, spp, gpu);
+        const auto b = cached_trace(sweep, o, renderer::ReferenceView::Full, rs, 1, spp, gpu);
+        sweep.release_trace();
+        std::vector<float> truth(a.size());
+        for (size_t i = 0; i < a.size(); ++i) truth[i] = 0.5f * (a[i] + b[i]);
+        compare(a, b, exposure, noise);
+        for (const auto& name : o.presets) {
+            Config c;
+            renderer::Quality q;
+            if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
+            renderer::apply_quality(c.rs, q);
+            for (uint32_t scale : {1u, 2u}) {
+                if (scale == 2 && q != renderer::Quality::Reference) continue;
+                Result r;
+                const auto img = sweep.run(c, scale, r);
+                compare(truth, img, exposure, r);
+                rows.push_back({name + (scale == 2 ? " ss2x" : ""), r.rmse, r.total_ms});
+                std::printf("preset %-14s total %8.3f ms | display rmse vs truth %.5f\n", rows.back().name.c_str(), r.total_ms, r.rmse);
+            }
         }
     }
     const auto components = measure_components(sweep, o);
@@ -741,7 +749,7 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
     } else {
         f << " Components named by `--components` only (no whole image).\n";
     }
-    write_components_table(f, o, components);
+    write_components_table(f, components);
     if (!close_output(f, path)) {
         std::error_code ec;
         if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
@@ -956,7 +964,7 @@ int main(int argc, char** argv) {
         f << "| aliasing floor | reference 1x vs ss2x | ";
         for (size_t i = 0; i < passes.size(); ++i) f << " |";
         f << " | | " << fmt(floor.rmse, "%.5f") << " | | | | | | |\n";
-        write_components_table(f, o, components);
+        write_components_table(f, components);
         // Where each preset sits against the front: the front's best error at no more time, and
         // the front's fastest time at no more error.
         f << "\n## Presets against the Pareto front\n\n| preset | total ms | RMSE | front's best RMSE at <= its time | "
