@@ -790,6 +790,20 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
                 if (a.end - a.begin > 2) return true;
         return false;
     };
+    // Both containers' JSON: the nesting check, the scans that need the raw text, tinygltf's
+    // patch (nullopt: none needed) and the node reader over what tinygltf will parse.
+    const auto prepare = [&](std::string_view json) {
+        check_json_depth(file, json);
+        non_objects = gltf_detail::non_object_material_extensions(json);
+        std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, is_glb);
+        read = gltf_detail::read_nodes(patched ? std::string_view(*patched) : json);
+        return patched;
+    };
+    // The arrays the reader took, emptied in the patched copy (made from `json` if none yet).
+    const auto empty_in_copy = [&](std::optional<std::string>& patched, std::string_view json) {
+        if (!patched) patched = std::string(json);
+        empty_arrays(*patched, 0, *read, false);
+    };
     // tinygltf reports most problems through `err`, but some inputs make it throw (a fuzzer
     // found std::out_of_range from a vector::at inside LoadFromString): every exception from the
     // parse becomes a LoadError that names the file.
@@ -799,10 +813,7 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
             const size_t json_length = read_u32(bytes, 12);
             const size_t json_end = kGlbHeaderBytes + kGlbChunkHeaderBytes + json_length;
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
-            check_json_depth(file, json);
-            non_objects = gltf_detail::non_object_material_extensions(json);
-            std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, true);
-            read = gltf_detail::read_nodes(patched ? std::string_view(*patched) : json);
+            std::optional<std::string> patched = prepare(json);
             if (has_arrays() && !patched && owned) {
                 // In place, keeping the chunks 4-byte aligned; the header's lengths follow.
                 const size_t cut = empty_arrays(*owned, 20, *read, true);
@@ -812,8 +823,7 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
                 std::memcpy(owned->data() + 12, &chunk, 4);
                 bytes = *owned;
             } else if (has_arrays()) {
-                if (!patched) patched = std::string(json);
-                empty_arrays(*patched, 0, *read, false);
+                empty_in_copy(patched, json);
             }
             if (patched) {
                 // Re-frame the GLB around the rewritten JSON; the BIN chunk is copied unchanged.
@@ -832,16 +842,12 @@ Scene load_bytes(std::span<const uint8_t> bytes, const std::filesystem::path& pa
             }
         } else {
             const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-            check_json_depth(file, json);
-            non_objects = gltf_detail::non_object_material_extensions(json);
-            std::optional<std::string> patched = gltf_detail::patch_for_tinygltf(json, false);
-            read = gltf_detail::read_nodes(patched ? std::string_view(*patched) : json);
+            std::optional<std::string> patched = prepare(json);
             if (has_arrays() && !patched && owned) {
                 empty_arrays(*owned, 0, *read, false);
                 bytes = *owned;
             } else if (has_arrays()) {
-                if (!patched) patched = std::string(json);
-                empty_arrays(*patched, 0, *read, false);
+                empty_in_copy(patched, json);
             }
             const std::string_view text =
                 patched ? std::string_view(*patched) : std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
