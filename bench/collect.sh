@@ -10,14 +10,24 @@
 # device tool carries at most 64 MiB in all: the total is checked at the end.
 set -eu
 build=${1:-build-bench}
+# HM_STAGES (as run_device.sh reads it): only the binaries those stages run are carried
+# (bench/stages.sh); unset, every stage's.
+. bench/stages.sh
+stages=$(hm_stages "${HM_STAGES:-}")
+wanted=" "
+for s in $stages; do wanted+="$(hm_stage_binaries "$s") "; done
+# Without a release tree the release stages run the checked hm_bench.
+[ -z "${HM_RELEASE_BUILD:-}" ] && [[ $wanted == *" hm_bench_release "* ]] && wanted+="hm_bench "
+echo "collect.sh: stages$stages-> binaries$wanted"
 rm -rf .benchbin .benchlib
 mkdir -p .benchbin .benchlib
 for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests apps/hm_render apps/hm_parity; do
+  [[ $wanted == *" $(basename $b) "* ]] || continue
   [ -f "$build/$b" ] && cp "$build/$b" .benchbin/ && strip .benchbin/$(basename $b)
 done
 # HM_RELEASE_BUILD: a second tree configured -DHM_RHI_VALIDATION=OFF -DHM_BUILD_TESTS=OFF; its
 # hm_bench travels as hm_bench_release (run_device.sh's release and materials stages).
-if [ -n "${HM_RELEASE_BUILD:-}" ]; then
+if [ -n "${HM_RELEASE_BUILD:-}" ] && [[ $wanted == *" hm_bench_release "* ]]; then
   [ -f "$HM_RELEASE_BUILD/bench/hm_bench" ] || { echo "collect.sh: no $HM_RELEASE_BUILD/bench/hm_bench" >&2; exit 1; }
   # Debug info goes, the symbol table stays: the glprofile stage's perf names our functions.
   cp "$HM_RELEASE_BUILD/bench/hm_bench" .benchbin/hm_bench_release && strip --strip-debug .benchbin/hm_bench_release
@@ -73,7 +83,10 @@ if [ "${HM_PERF:-0}" = 1 ]; then
   tar -C /tmp/hm-perf-pack -czf .benchlib/perf/perf.tar.gz .
 fi
 # Dawn for the webgpu stage (issue 30), gzipped (19.7 MB -> about 7): bench/device_env.sh unpacks it.
-[ -f .webgpu/lib/libwebgpu_wrapper.so ] && gzip -9 -c .webgpu/lib/libwebgpu_wrapper.so > .benchlib/libwebgpu_wrapper.so.gz
+# Only for the stages that use it (webgpu; pcache measures WebGPU too).
+if [[ $stages == *" webgpu "* || $stages == *" pcache "* ]]; then
+  [ -f .webgpu/lib/libwebgpu_wrapper.so ] && gzip -9 -c .webgpu/lib/libwebgpu_wrapper.so > .benchlib/libwebgpu_wrapper.so.gz
+fi
 du -sh .benchbin .benchlib .benchlib/vklayer
 ls .benchlib .benchlib/vklayer
 # What the device call carries: .benchbin, .benchlib and .gl (the loader .debs) together.

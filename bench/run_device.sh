@@ -44,9 +44,8 @@
 # pcache: hm_render's first frame with a cold and a warm pipeline cache (issue 29), Vulkan, GL (EGL) and WebGPU:
 # pipeline-cache-nvidia.md and pipeline-cache-nvidia-no-driver-cache.md (the driver's own disk cache off).
 set -u
-stages=" ${HM_STAGES:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
-[ "$stages" = " issue34 " ] && stages=" release materials pathtrace parity glmath "
-[ "$stages" = " issue31 " ] && stages=" instances "
+. bench/stages.sh
+stages=$(hm_stages "${HM_STAGES:-}")
 . bench/device_env.sh
 # The tests find shader sources through the absolute source path they were built with.
 [ -e /work/main ] || { mkdir -p /work && ln -s "$PWD" /work/main; }
@@ -63,6 +62,18 @@ ldd $B/hm_bench | grep "not found"
 # The release benchmark where collect.sh was given one (HM_RELEASE_BUILD), else the checked build.
 R=$B/hm_bench_release
 [ -x $R ] || { echo "no $R (bench/collect.sh with HM_RELEASE_BUILD): the release and materials stages use hm_bench, validation on"; R=$B/hm_bench; }
+# A stage whose binaries did not come (collect.sh carries those of the HM_STAGES it was given)
+# is left out, and said so, instead of failing inside it.
+for s in $stages; do
+  for bin in $(hm_stage_binaries "$s"); do
+    [ "$bin" = hm_bench_release ] && bin=$(basename $R)
+    if [ ! -x "$B/$bin" ]; then
+      echo "stage $s: not run, $B/$bin was not carried (run bench/collect.sh with HM_STAGES naming it)" | tee -a "$OUT/stages-missing.txt"
+      stages=${stages/ $s / }
+      break
+    fi
+  done
+done
 : > "$OUT/stages.txt"
 stage_start=$SECONDS
 # One device call runs at most 10 minutes: every stage's timeout is cut to what is left of
