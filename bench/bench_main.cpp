@@ -390,6 +390,18 @@ std::map<std::string, double> run_scene(const Options& o, Csv& csv, const std::s
     csv.add(row);
     std::printf("    %-10s gpu median %8.3f  p10 %8.3f  p90 %8.3f ms (%s)\n", "total", row.gpu.median, row.gpu.p10, row.gpu.p90,
                 source.c_str());
+    // Culled on the GPU: what each view drew in the last frame, so that a pass's time can be
+    // read as a rate (triangles drawn per ms) and not only against the scene's triangle count.
+    if (const auto counts = r.gpu_cull_counts(); !counts.empty()) {
+        uint64_t drawn = 0;
+        std::printf("    visible instances per view:");
+        for (size_t i = 0; i < counts.size(); ++i) {
+            std::printf("%s %s %u", i ? "," : "", counts[i].first.c_str(), counts[i].second);
+            drawn += counts[i].second;
+        }
+        std::printf(" (%llu instances, %llu triangles drawn over all views)\n", (unsigned long long)drawn,
+                    (unsigned long long)(drawn * spec.tris));
+    }
     std::fflush(stdout);
     return medians;
 }
