@@ -316,7 +316,7 @@ void main() {
     screen_space = false;  // transmissive surfaces are not in the prepass either (they draw after the copy)
     if ((m.flags & MATERIAL_ALPHA_MASK) != 0u && base.a < m.alpha_cutoff) discard;  // no prepass did the test
 #endif
-    float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the surface faces away
+    float shadow_visibility = 1.0;  // DEBUG_SHADOW_VISIBILITY: the shadow light's, 0 where the face faces away
     // The face's own normal (the plane of the position derivatives), on Ng's side: a face turned
     // away from the shadow light is in its mesh's shadow even where the interpolated normal still
     // faces the light (a tessellated sphere's terminator), as in the path tracer (its face normal
@@ -330,18 +330,34 @@ void main() {
         vec3 L = -hm_normalize(light.direction_intensity.xyz);
         float NdotL = hm_dot(N, L);
         const bool face_away = hm_dot(Nf, L) <= 0.0;
-        if (i == global.shadow_light) shadow_visibility = !face_away && hm_dot(Ng, L) > 0.0 ? 1.0 : 0.0;
-        if (NdotL <= 0.0 && !back_lit) continue;
+        if (i == global.shadow_light) shadow_visibility = face_away ? 0.0 : 1.0;
+        // Where the face still faces the light and the interpolated normal no longer does (a
+        // tessellated terminator), the shadow lookup's offset and receiver plane stand on the
+        // face's own normal: along Ng the receiver would be pushed away from the light, into its
+        // own mesh's shadow, where the path tracer's ray (offset along the face normal) is lit.
+        const vec3 Nlookup = hm_dot(Ng, L) > 0.0 ? Ng : Nf;
+        if (NdotL <= 0.0 && !back_lit) {
+            // The shading normal turned away: no light, whatever the visibility. The debug view
+            // still shows the visibility wherever the face faces the light, as the path tracer's
+            // shadow view does (its cosine, not its visibility, is zero here: issue 35).
+            if (global.debug_mode == DEBUG_SHADOW_VISIBILITY && i == global.shadow_light && !face_away) {
+                if ((global.feature_flags & FEATURE_SHADOWS) != 0u && light.color_shadow.w > 0.5)
+                    shadow_visibility = shadow_factor(Nlookup, L, cascade, dpdx, dpdy);
+                if (screen_space && (global.feature_flags & FEATURE_CONTACT_SHADOWS) != 0u)
+                    shadow_visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
+            }
+            continue;
+        }
         float visibility = 1.0;
 #ifdef HM_MATERIAL_EXT
         // A light behind a back-lit surface: the receiver is pushed toward the light (its own
         // side of the surface), so the surface does not shadow itself; the screen-space contact
         // shadow marches the front's depth and does not apply.
         const bool behind = hm_dot(Ng, L) < 0.0;
-        const vec3 Ns = behind && back_lit ? -Ng : Ng;
+        const vec3 Ns = behind && back_lit ? -Ng : Nlookup;
 #else
         const bool behind = false;
-        const vec3 Ns = Ng;
+        const vec3 Ns = Nlookup;
 #endif
         if ((global.feature_flags & FEATURE_SHADOWS) != 0u && i == global.shadow_light && light.color_shadow.w > 0.5) {
             visibility = face_away && !behind ? 0.0 : shadow_factor(Ns, L, cascade, dpdx, dpdy);

@@ -628,12 +628,16 @@ constexpr double kAoRowsBound = 0.055;
 
 // The shadow light's visibility (shadow maps + PCF + contact shadows, debug mode
 // shadow-visibility) against one shadow ray per pixel centre on sphere_on_plane at 64x48, RMSE over
-// the pixels with geometry. Measured 2026-12-24 on lavapipe: 0.0447 with the receiver-plane PCF
-// (taps against the receiver's plane, a kernel within the pixel's footprint, the face's own normal
-// for "faces away"); 0.0520 before it (0.0521 on SwiftShader); 0.0936 before issue 35's
-// receiver-slope bias in the contact shadows (the sphere's steep rim shadowed itself one pixel
-// over); contact shadows alone 0.206: bound 0.048.
-constexpr double kVisibilityBound = 0.048;
+// the pixels with geometry. Measured 2026-12-24 on lavapipe and llvmpipe (EGL): 0.0240 with the
+// shadow lookup on the face's own normal where the interpolated one already faces away from the
+// light (the band along the sphere's terminator whose faces still face it: the tracer lights
+// them, the old lookup pushed them along the interpolated normal into the sphere's own shadow,
+// and the view showed 0 there); 0.0447 before it, with the receiver-plane PCF (taps against the
+// receiver's plane, a kernel within the pixel's footprint, the face's own normal for "faces
+// away"); 0.0520 before that (0.0521 on SwiftShader); 0.0936 before issue 35's receiver-slope bias
+// in the contact shadows (the sphere's steep rim shadowed itself one pixel over); contact shadows
+// alone 0.203: bound 0.032.
+constexpr double kVisibilityBound = 0.032;
 
 double rmse_over_geometry(const Image& raster_img, const Image& truth) {
     double se = 0.0;
