@@ -27,6 +27,8 @@
 #               RHI with GL's entry points as no-op stubs: our own code alone) (issue 34; perf is carried only
 #               when collect.sh ran with HM_PERF=1, else the stage says so)
 #   pcache      pipeline-cache-nvidia.md, pipeline-cache-nvidia-no-driver-cache.md (issue 29)
+#   binding     nvidia-binding.csv, binding-log.txt: the demo and stress scene on Vulkan with --binding groups, then
+#               bindless (issue 31: what bindless costs the forward pass)
 #   instances   nvidia-instances.csv, instances-log.txt: hm_bench_release's instances section (issue 31): 10^3..10^6
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
 #               1920x1080: CPU record + submit and GPU time per frame and peak memory per case; instances-load.txt:
@@ -145,6 +147,20 @@ python3 bench/gen_instances.py /tmp/grid1m.gltf --count 1000000 --light point >/
     -o /tmp/grid1m.png >"$OUT/instances-load.txt" 2>&1
 echo "hm_render exit: $?" | tee -a "$OUT/instances-load.txt"
 stage_done instances
+fi
+# binding (issue 31): the demo and the stress scene on Vulkan through each material binding path
+# (per-material groups, then bindless), one process each, so that the forward pass's GPU time
+# says what bindless costs or saves on this device: binding-log.txt, nvidia-binding.csv.
+if [[ $stages == *" binding "* ]]; then
+  for path in groups bindless; do
+    echo "== hm_bench_release --backends vulkan --sections scene --binding $path"
+    timeout $(budget ${HM_BINDING_TIMEOUT:-60}) $R --label nvidia-binding-$path --csv "/tmp/binding-$path.csv" --backends vulkan \
+      --sections scene --binding $path --sizes 1920x1080 --warmup 10 --frames 100 2>&1
+    echo "hm_bench exit: $?"
+  done 2>&1 | tee "$OUT/binding-log.txt"
+  cat /tmp/binding-groups.csv > "$OUT/nvidia-binding.csv" 2>/dev/null
+  tail -n +2 /tmp/binding-bindless.csv >> "$OUT/nvidia-binding.csv" 2>/dev/null
+  stage_done binding
 fi
 if [[ $stages == *" throughput "* ]]; then
 timeout $(budget ${HM_THROUGHPUT_TIMEOUT:-150}) $B/hm_bench --label nvidia --csv "$OUT/nvidia-throughput.csv" \

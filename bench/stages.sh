@@ -16,7 +16,7 @@ hm_stages() {
 hm_stage_binaries() {
   case $1 in
     bench | throughput) echo hm_bench ;;
-    release | materials | glprofile) echo hm_bench_release ;;
+    release | materials | glprofile | binding) echo hm_bench_release ;;
     instances) echo hm_bench_release hm_render ;;
     pathtrace | pcache) echo hm_render ;;
     parity) echo hm_conformance hm_renderer_tests hm_parity ;;
