@@ -211,9 +211,7 @@ void ForwardPass::draw_opaque(rhi::CommandList& cmd, const FrameInputs& in, cons
             cmd.set_bind_group(0, *in.frame_group);
             cmd.set_bind_group(2, group_for(ext, ctx, inputs, group_, ext_group_, scene));
         },
-        [&](const DrawBatch& batch) {
-            if (const rhi::BindGroup* g = scene.material_ext_texture_group(batch.material)) cmd.set_bind_group(3, *g);
-        });
+        [&](const DrawBatch& batch) { return scene.material_ext_texture_group(batch.material); });
 }
 
 void ForwardPass::draw_sorted(rhi::CommandList& cmd, const FrameInputs& in, const PassContext& ctx, const ForwardInputs& inputs) {

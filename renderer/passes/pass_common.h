@@ -101,38 +101,68 @@ void set_batch_raster_state(rhi::GraphicsPipelineDesc& desc, const DrawBatch& ba
 // Records every draw of the batches for which `pick` is true, the one loop over draw batches
 // of every geometry pass. Sets the batch's pipeline when it differs from the last one and then
 // calls `on_pipeline` (the pass binds its other groups and pushes its constants there, since
-// both belong to the pipeline's layout); binds each material group at `material_set` once per
-// batch (or not at all when material_set < 0). pipeline_for is called only for picked batches,
-// so a pipeline no batch needs is never built. `on_batch` (optional) binds what a batch needs
-// beyond its material group (the forward pass's extension textures, set 3).
-struct NoBatchBinds {
-    void operator()(const DrawBatch&) const {}
+// both belong to the pipeline's layout); binds the batch's material group at `material_set`
+// when it differs from the one bound (or not at all when material_set < 0). pipeline_for is
+// called only for picked batches, so a pipeline no batch needs is never built. `batch_group`
+// (optional) names a group a batch needs at set 3 beyond its material group (the forward
+// pass's extension textures), or null for none.
+//
+// Culled on the GPU, consecutive batches that share the pipeline and every group have
+// consecutive records in the culler's argument buffer, so they are one multi-draw: the CPU
+// records one call where it recorded one per batch. With bindless materials (one group for
+// every material) a scene of many meshes of one pipeline is one call per view.
+struct NoBatchGroup {
+    const rhi::BindGroup* operator()(const DrawBatch&) const { return nullptr; }
 };
+inline constexpr uint32_t kBatchGroupSet = 3;
 // `view`: the draws of one view (FrameDraws); a batch with none there is skipped.
-template <class Pick, class PipelineFor, class OnPipeline, class OnBatch = NoBatchBinds>
+template <class Pick, class PipelineFor, class OnPipeline, class BatchGroup = NoBatchGroup>
 void draw_batches(rhi::CommandList& cmd, const GpuScene& scene, const ViewDraws& view, int material_set, Pick pick,
-                  PipelineFor pipeline_for, OnPipeline on_pipeline, OnBatch on_batch = {}) {
+                  PipelineFor pipeline_for, OnPipeline on_pipeline, BatchGroup batch_group = {}) {
     const rhi::Pipeline* bound = nullptr;
+    const rhi::BindGroup* bound_material = nullptr;
+    const rhi::BindGroup* bound_extra = nullptr;
+    // The GPU path's pending multi-draw: records [offset, offset + count * stride) of args().
+    uint64_t run_offset = 0;
+    uint32_t run_records = 0;
+    const auto flush = [&] {
+        // Culled clusters are records of zero instances: fixed slots, so the records keep the
+        // CPU path's order (and the count form is not needed).
+        if (run_records) cmd.draw_indexed_indirect(view.gpu->args(), run_offset, run_records);
+        run_records = 0;
+    };
     for (size_t b = 0; b < scene.batches().size(); ++b) {
         const DrawBatch& batch = scene.batches()[b];
         if (!pick(batch) || (view.gpu ? view.gpu->records(b) == 0 : view.batches[b].empty())) continue;
         const rhi::Pipeline& p = pipeline_for(batch);
+        const rhi::BindGroup* material = material_set >= 0 ? &scene.material_group(batch.material) : nullptr;
+        const rhi::BindGroup* extra = batch_group(batch);
+        const bool same_state = &p == bound && material == bound_material && extra == bound_extra;
+        if (view.gpu) {
+            const uint64_t offset = view.gpu->args_offset(view.gpu_view, b);
+            if (same_state && run_records && offset == run_offset + uint64_t(run_records) * sizeof(rhi::DrawIndexedIndirectArgs)) {
+                run_records += view.gpu->records(b);
+                continue;
+            }
+            flush();
+            run_offset = offset;
+            run_records = view.gpu->records(b);
+        }
         if (&p != bound) {
             cmd.set_pipeline(p);
             on_pipeline();
             bound = &p;
+            bound_material = bound_extra = nullptr;  // bound again below, as before a pipeline change
         }
-        if (material_set >= 0) cmd.set_bind_group(uint32_t(material_set), scene.material_group(batch.material));
-        on_batch(batch);
-        if (view.gpu) {
-            // Culled clusters are records of zero instances: fixed slots, so the records keep
-            // the CPU path's order (and the count form is not needed).
-            cmd.draw_indexed_indirect(view.gpu->args(), view.gpu->args_offset(view.gpu_view, b), view.gpu->records(b));
-            continue;
-        }
+        if (material && material != bound_material) cmd.set_bind_group(uint32_t(material_set), *material);
+        if (extra && extra != bound_extra) cmd.set_bind_group(kBatchGroupSet, *extra);
+        bound_material = material;
+        bound_extra = extra;
+        if (view.gpu) continue;  // drawn by flush, with the batches after it that share its state
         for (const auto& d : view.batches[b])
             cmd.draw_indexed(d.index_count, d.instance_count, d.first_index, d.vertex_offset, d.first_instance);
     }
+    if (view.gpu) flush();
 }
 
 // A bind group kept across frames and made again only when its key changes: the generations

@@ -322,6 +322,40 @@ TEST_CASE("GPU-culled views draw the CPU-culled image, pixel for pixel", "[culli
     test::require_no_messages(*device, "GPU-culled against CPU-culled views");
 }
 
+TEST_CASE("GPU culling draws runs of batches that share their state as one multi-draw and keeps the CPU-culled image", "[culling]") {
+    auto device = test::make_device(test::backend_under_test());
+    if (!renderer::gpu_cull_supported(device->info()))
+        return test::skip("DeviceInfo::indirect_first_instance is false: the renderer culls on the CPU here");
+    // Seven box meshes (one batch each) of three materials in the order 0 1 2 0 1 2 0, the grid's
+    // instances dealt to them in turn: the shadow passes (no material group) and, where the
+    // materials are bindless, every pass draw the seven batches' records as one call per view;
+    // with per-material groups the forward pass draws one call per batch. A run that counted its
+    // records wrong would drop or repeat boxes.
+    scene::Scene s = lit_grid(20);
+    s.materials.push_back(material(glm::vec3(0.9f, 0.3f, 0.2f), 0.0f, 0.4f));
+    s.materials.push_back(material(glm::vec3(0.2f, 0.4f, 0.9f), 1.0f, 0.3f));
+    const int floor_mesh = s.instances.back().mesh;
+    const int first = int(s.meshes.size());
+    const int extra_material = int(s.materials.size()) - 2;
+    for (int k = 0; k < 7; ++k) {
+        scene::Primitive box = scene::make_box(glm::vec3(0.5f));
+        box.material = k % 3 == 0 ? 0 : extra_material + k % 3 - 1;
+        s.meshes.push_back({"box " + std::to_string(k), {box}});
+    }
+    int n = 0;
+    for (auto& inst : s.instances)
+        if (inst.mesh != floor_mesh) inst.mesh = first + n++ % 7;
+    scene::compute_bounds(s);
+    const test::Frame a = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Gpu), 96, 64);
+    const test::Frame b = test::render_frame(*device, s, small_settings(renderer::GpuCulling::Cpu), 96, 64);
+    REQUIRE(test::pass_ran(a.result, "instance_cull"));
+    REQUIRE(!test::pass_ran(b.result, "instance_cull"));
+    REQUIRE(test::pass_ran(a.result, "shadow"));
+    REQUIRE(test::pass_ran(a.result, "punctual_shadow"));
+    check_same_lit_frame(a, b);
+    test::require_no_messages(*device, "GPU-culled runs of batches against CPU-culled views");
+}
+
 TEST_CASE("a view with more visible instances than slots draws exactly as many as there are slots", "[culling]") {
     auto device = test::make_device(test::backend_under_test());
     if (!renderer::gpu_cull_supported(device->info()))

@@ -64,14 +64,6 @@ uint32_t gpu_cull_views(const scene::Scene& s) {
     return 1 + (s.directional_lights.empty() ? 0u : kMaxCascades) + std::min(punctual, kMaxPunctualShadowLayers);
 }
 
-// The clusters GpuCuller would make of the scene's draws (of at most kCullClusterSize instances).
-uint64_t gpu_cull_clusters(const GpuScene& g) {
-    uint64_t n = 0;
-    for (const DrawBatch& b : g.batches())
-        for (const DrawCall& d : b.draws) n += (d.instance_count + kCullClusterSize - 1) / kCullClusterSize;
-    return n;
-}
-
 }  // namespace
 
 // Which punctual lights get shadow layers this frame (PunctualShadowSettings): those whose
@@ -187,10 +179,6 @@ bool FrameContext::use_gpu_culling(ResidentScene& scene, const RenderSettings& s
         why = "culling on the CPU: " + cannot;
     } else if (settings.culling == GpuCulling::Auto && g.instance_count() < kGpuCullThreshold) {
         why = "culling on the CPU: " + n + ", fewer than kGpuCullThreshold (" + std::to_string(kGpuCullThreshold) + ")";
-    } else if (const uint64_t clusters = gpu_cull_clusters(g);
-               settings.culling == GpuCulling::Auto && clusters * kGpuCullMinClusterFill > g.instance_count()) {
-        why = "culling on the CPU: " + n + " in " + std::to_string(clusters) + " clusters, fewer than kGpuCullMinClusterFill (" +
-              std::to_string(kGpuCullMinClusterFill) + ") per cluster on average (each costs the GPU a workgroup)";
     } else {
         gpu = true;
         why = settings.culling == GpuCulling::Gpu

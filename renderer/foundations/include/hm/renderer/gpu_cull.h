@@ -29,12 +29,11 @@ struct DrawBatch;
 // cull on the CPU, and the GPU path allocates nothing): below it CPU culling costs under a
 // millisecond (0.3 ms for 10^3 boxes on the 2-core CI machine, 3.4 ms for 10^4).
 inline constexpr uint64_t kGpuCullThreshold = 4096;
-// ... and whose clusters hold at least this many instances on average: each cluster is one
-// indirect record per view whatever its size, so a scene of many small draws (10^4 instances
-// of 10^4 materials: one instance per cluster) culls faster on the CPU (lavapipe: 482 ms of
-// instance_cull for 10^4 one-instance clusters in 7 views, measured when a cluster was a
-// workgroup; it is one invocation now).
-inline constexpr uint64_t kGpuCullMinClusterFill = 16;
+// Scenes of many small draws (10^4 instances of 10^4 materials: one instance per cluster)
+// cull on the GPU too: a cluster is one invocation of instance_cull, and the passes draw
+// consecutive batches of one pipeline and the same groups as one multi-draw (draw_batches), so
+// the GPU path records no more calls than CPU culling records draws. Before, a rule kept a
+// scene of under 16 instances per cluster on the CPU (each cluster was a workgroup then).
 
 // Whether the device can run the GPU path (indirect draws whose first_instance is read).
 bool gpu_cull_supported(const rhi::DeviceInfo& info);
