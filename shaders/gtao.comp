@@ -5,7 +5,8 @@
 // the view vector, rotated by interleaved gradient noise; along each slice, `steps` samples per
 // side (quadratically spaced out to `radius` world units, jittered) find the highest horizon,
 // with a distance falloff so far occluders fade to the unoccluded horizon, and a sample beyond the
-// radius stands for the column of assumed thickness behind it. The cosine-weighted
+// radius stands for the column of assumed thickness behind it; a thin sheet's samples (a
+// double-sided surface) cover only the angles between them. The cosine-weighted
 // visibility of each slice is integrated in closed form and divided by that of an unoccluded
 // slice (so an open plane is exactly 1 whatever the slice count). Output RGBA8:
 // rgb = world-space bent normal (0.5 + 0.5 n), a = AO. Pixels without geometry get AO 1.
@@ -37,6 +38,26 @@ vec3 view_position(ivec2 p, float depth) {
 // World-space normal to view space and back (the view matrix is a rigid transform).
 vec3 to_view(vec3 n) { return hm_mul3(mat3(global.view), n); }
 vec3 to_world(vec3 v) { return vec3(hm_dot(global.view[0].xyz, v), hm_dot(global.view[1].xyz, v), hm_dot(global.view[2].xyz, v)); }
+
+// Thin sheets (double-sided surfaces: the prepass writes their normal's alpha as 1/3) are not a
+// height field: a grille standing over the ground, or its holes, leaves open what lies below and
+// behind it. Their samples occlude only the angles they span, kept as a bitmask of 32 sectors of
+// equal cosine-weighted measure across the slice, from n - pi/2 to n + pi/2.
+// The slice's cosine-weighted measure from angle 0 to h (negative h: from h to 0, negated),
+// increasing in h over the hemisphere.
+float slice_measure(float h, float n, float cos_n, float sin_n) {
+    precise float f = gtao_integrate_arc(h, n, cos_n, sin_n);
+    return h >= 0.0 ? f : -f;
+}
+
+// The sectors whose centres lie within [u0, u1] (fractions of the slice's measure).
+uint sector_bits(float u0, float u1) {
+    precise float a = clamp(fma(u0, 32.0, 0.5), 0.0, 32.0), b = clamp(fma(u1, 32.0, 0.5), 0.0, 32.0);
+    const uint lo = uint(a), hi = uint(b);  // bits lo .. hi - 1
+    if (hi <= lo) return 0u;
+    const uint upper = hi >= 32u ? 0xffffffffu : (1u << hi) - 1u;
+    return upper & ~((1u << lo) - 1u);
+}
 
 void main() {
     const ivec2 size = ivec2(global.screen_size.xy);
@@ -90,6 +111,16 @@ void main() {
         // Lowest horizons: the tangent plane on each side (cos(n + pi/2), cos(n - pi/2)).
         const float low_pos = -sin_n, low_neg = sin_n;
         float hcos_pos = low_pos, hcos_neg = low_neg;
+        // Thin sheets: each side's previous sample (whether it was a sheet within the radius, and
+        // its cosine from V). Two consecutive sheet samples cover the angles between them; a sheet
+        // sample next to a hole or the ground beyond the sheet's edge covers nothing toward it
+        // (half the angle toward the ground below the demo's grille over-darkened the ground
+        // there: 0.0314 against 0.0283 at the reference preset, 320x180).
+        const float m_lo = slice_measure(n - GTAO_HALF_PI, n, cos_n, sin_n);
+        const float m_total = slice_measure(n + GTAO_HALF_PI, n, cos_n, sin_n) - m_lo;
+        float prev_cos[2] = float[2](0.0, 0.0);
+        bool prev_thin[2] = bool[2](false, false);
+        uint thin_mask = 0u;
         for (uint step = 0u; step < steps; ++step) {
             precise float s = (float(step) + noise_step) / float(steps);
             precise float dist_px = fma(s * s, radius_px, 1.5);  // at least 1.5 px: never the pixel itself
@@ -103,6 +134,19 @@ void main() {
                 precise vec3 delta = S - P;
                 float len = length(delta);
                 if (!(len > 0.0)) continue;
+                precise float c_raw = clamp(hm_dot(delta, V) / len, -1.0, 1.0);
+                const bool sheet = texelFetch(gtao_normal, q, 0).a < 0.5;
+                const bool thin = sheet && len <= radius - 0.5 * falloff_range;  // a sheet within the radius
+                if (thin && prev_thin[side]) {
+                    precise float a0 = gtao_acos(prev_cos[side]) * sgn, a1 = gtao_acos(c_raw) * sgn;
+                    const float lo = clamp(min(a0, a1), n - GTAO_HALF_PI, n + GTAO_HALF_PI);
+                    const float hi = clamp(max(a0, a1), n - GTAO_HALF_PI, n + GTAO_HALF_PI);
+                    thin_mask |= sector_bits((slice_measure(lo, n, cos_n, sin_n) - m_lo) / m_total,
+                                             (slice_measure(hi, n, cos_n, sin_n) - m_lo) / m_total);
+                }
+                prev_thin[side] = thin;
+                prev_cos[side] = c_raw;
+                if (sheet) continue;  // a sheet is not a height field: no horizon, no column
                 if (len > full_radius) {
                     // The thickness heuristic: one depth layer hides what lies behind the surface
                     // it holds, so a sample stands for a column behind it, away from the eye. A
@@ -130,7 +174,13 @@ void main() {
         // Horizon angles from V (negative side negative), clamped to the visible hemisphere.
         precise float h0 = n + clamp(-gtao_acos(hcos_neg) - n, -GTAO_HALF_PI, GTAO_HALF_PI);
         precise float h1 = n + clamp(gtao_acos(hcos_pos) - n, -GTAO_HALF_PI, GTAO_HALF_PI);
-        visibility += proj_len * (gtao_integrate_arc(h0, n, cos_n, sin_n) + gtao_integrate_arc(h1, n, cos_n, sin_n));
+        precise float slice_vis = gtao_integrate_arc(h0, n, cos_n, sin_n) + gtao_integrate_arc(h1, n, cos_n, sin_n);
+        if (thin_mask != 0u) {  // the sheets' sectors between the horizons
+            const uint open = sector_bits((slice_measure(h0, n, cos_n, sin_n) - m_lo) / m_total,
+                                          (slice_measure(h1, n, cos_n, sin_n) - m_lo) / m_total);
+            slice_vis = max(slice_vis - float(bitCount(thin_mask & open)) * (1.0 / 32.0) * m_total, 0.0);
+        }
+        visibility += proj_len * slice_vis;
         unoccluded += proj_len * fma(n, sin_n, cos_n);
         const vec2 t = gtao_slice_bent(h0, h1, n);
         const vec3 ortho_n = hm_normalize(ortho);

@@ -228,6 +228,8 @@ set(hm_swiftshader_long_cases
     "path tracer: textures at the camera hit are the pixel footprint's average, not a ray cone's mip"
     # 18 s on SwiftShader (0.0521 there, as on lavapipe and llvmpipe: 0.0520).
     "raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not"
+    # 20 s on SwiftShader on a loaded box (0.0240 there; lavapipe and llvmpipe 0.0236, 5 s each).
+    "raster against the path tracer: GTAO under a thin holed sheet is within its named RMSE of the traced AO, and a height field is not"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"

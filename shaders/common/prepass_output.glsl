@@ -1,5 +1,5 @@
 // Shared body of the two prepass fragment shaders: world-space shading normal (normal map
-// applied) into RGB10A2 and perceptual roughness into R8.
+// applied) into RGB10A2 (alpha: thin sheet or not) and perceptual roughness into R8.
 #ifndef HM_PREPASS_OUTPUT_GLSL
 #define HM_PREPASS_OUTPUT_GLSL
 
@@ -19,7 +19,9 @@ void hm_write_prepass(GPUMaterialData m, HmUvInputs uvs) {
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
     if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
         N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, uvs)));
-    out_normal = vec4(fma(N, vec3(0.5), vec3(0.5)), 1.0);
+    // Alpha: 1 for a closed surface, 1/3 for a double-sided one, which GTAO takes for a thin
+    // sheet (an open surface with nothing behind it: it occludes only its own angle, no column).
+    out_normal = vec4(fma(N, vec3(0.5), vec3(0.5)), (m.flags & MATERIAL_DOUBLE_SIDED) != 0u ? 1.0 / 3.0 : 1.0);
     out_roughness = clamp(hm_sample(metallic_roughness_tex, hm_material_uv(v_material, TEX_METALLIC_ROUGHNESS, uvs)).g * m.roughness_factor, 0.0, 1.0);
 }
 

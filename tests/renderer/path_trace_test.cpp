@@ -682,6 +682,77 @@ TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the 
     test::require_no_messages(*d, "gtao vs truth");
 }
 
+namespace {
+
+// A thin holed sheet over the ground, as the demo's grille: a double-sided alpha-masked plane
+// 1.6 square, 38 % round holes (4 x 4 of them), its lower edge 0.1 above the ground, seen from
+// 30 degrees above its front at 64x48. GTAO takes a double-sided surface for a thin sheet
+// (gtao.comp): it occludes only the angles its samples span, not everything below its horizon.
+// The same sheet single-sided is a height field for GTAO (the old code's path for every surface,
+// the prepass's normal alpha 1): against the same truth it must break the bound.
+scene::Scene grille_over_plane(bool double_sided) {
+    scene::Scene s;
+    s.name = "grille over plane";
+    add_instance(s, scene::make_plane({8.0f, 8.0f}, 8), material(glm::vec3(0.6f), 0.0f, 0.8f), glm::mat4(1.0f));
+    scene::Image img;
+    img.width = img.height = 32;
+    img.color_space = scene::ColorSpace::Srgb;
+    img.source = "holes";
+    img.rgba8.resize(32 * 32 * 4);
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 0; x < 32; ++x) {
+            const float cx = (float(x % 8) + 0.5f) / 8.0f - 0.5f, cy = (float(y % 8) + 0.5f) / 8.0f - 0.5f;
+            for (uint32_t c = 0; c < 4; ++c) img.rgba8[(y * 32 + x) * 4 + c] = c < 3 || cx * cx + cy * cy >= 0.35f * 0.35f ? 255 : 0;
+        }
+    s.images.push_back(img);
+    s.samplers.push_back(scene::SamplerInfo{});
+    scene::Material m = material(glm::vec3(0.8f, 0.5f, 0.2f), 0.0f, 0.6f);
+    m.alpha_mode = scene::AlphaMode::Mask;
+    m.alpha_cutoff = 0.5f;
+    m.double_sided = double_sided;
+    m.base_color = scene::TextureRef{.image = 0, .sampler = 0};
+    add_instance(
+        s, scene::make_plane({1.6f, 1.6f}), m,
+        glm::rotate(glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.9f, 0.0f)), glm::radians(90.0f), glm::vec3(1.0f, 0.0f, 0.0f)));
+    s.environment = uniform_environment(glm::vec3(0.3f));
+    s.cameras.push_back(camera_at({0.0f, 2.0f, 3.0f}, {0.0f, 0.5f, 0.0f}, 0.7f));
+    scene::compute_bounds(s);
+    return s;
+}
+
+// GTAO against the traced AO on grille_over_plane (64x48, 128 samples through pixel centres, RMSE
+// over the pixels with geometry). Measured 2026-12-24 on lavapipe: 0.0236 with the sheet's samples
+// covering only the angles between them (gtao.comp); as a height field, the path every surface took
+// before (the old gtao.comp ignores the normal's alpha), 0.1672: the ground below and behind the
+// sheet dark where the truth's rays pass under it and through its holes. Bound 0.035.
+constexpr double kAoSheetBound = 0.035;
+
+}  // namespace
+
+TEST_CASE(
+    "raster against the path tracer: GTAO under a thin holed sheet is within its named RMSE of the traced AO, and a height field is not",
+    "[path-trace]") {
+    constexpr uint32_t kW = 64, kH = 48;
+    auto d = test::make_device(test::backend_under_test());
+    const renderer::RenderSettings settings = reference_preset();
+    auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
+    ref.ao_radius = settings.ao.radius;
+    ref.pixel = renderer::PixelFilter::Centre;
+    const auto sheet = grille_over_plane(true);
+    const Traced truth = trace(*d, sheet, ref, kW, kH, settings);
+    auto ao = settings;
+    ao.debug_mode = renderer::DebugMode::AO;
+    ao.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);
+    const double e_sheet = rmse_over_geometry(raster(*d, sheet, ao, kW, kH), truth.hdr);
+    const double e_height = rmse_over_geometry(raster(*d, grille_over_plane(false), ao, kW, kH), truth.hdr);
+    std::printf(
+        "[raster vs truth] %s: GTAO RMSE against the traced AO under a thin holed sheet %.4f (bound %.3f; as a height field %.4f)\n",
+        backend(), e_sheet, kAoSheetBound, e_height);
+    CHECK(e_sheet < kAoSheetBound);
+    CHECK(e_height > kAoSheetBound);
+    test::require_no_messages(*d, "gtao thin sheet vs truth");
+}
+
 TEST_CASE("raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not",
           "[path-trace]") {
     const auto s = sphere_on_plane();
