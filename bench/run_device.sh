@@ -22,7 +22,8 @@
 #   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
-#   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-log.txt)
+#   sweep       sweep-nvidia.tar.gz (sweep-nvidia-{vulkan,gl}.{csv,md,dat,gp}, sweep-nvidia-vulkan-attribution.md,
+#               sweep-log.txt)
 #   glprofile   glprofile.txt: perf samples of the GL grid per draw, RHI, raw-rhicalls and rhi-nodriver (the
 #               RHI with GL's entry points as no-op stubs: our own code alone) (issue 34; perf is carried only
 #               when collect.sh ran with HM_PERF=1, else the stage says so)
@@ -257,6 +258,11 @@ if [[ $stages == *" sweep "* ]]; then
   {
     echo "== hm_sweep vulkan $size"
     timeout $(budget ${HM_SWEEP_TIMEOUT:-240}) $B/hm_sweep --backend vulkan --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-vulkan
+    echo "exit: $?"
+    # Issue 35: the whole image's error by light path and raster term (sweep-nvidia-vulkan-attribution.md).
+    echo "== hm_sweep vulkan $size --attribute"
+    timeout $(budget ${HM_SWEEP_TIMEOUT:-240}) $B/hm_sweep --backend vulkan --size $size --frames 1 --attribute --truth-spp 512 \
+      --component-spp 256 --component-presets low,reference --out /tmp/sweep/sweep-nvidia-vulkan
     echo "exit: $?"
     echo "== hm_sweep gl (egl) $size"
     timeout $(budget ${HM_SWEEP_TIMEOUT:-240}) $B/hm_sweep --backend gl --gl-context egl --size $size --frames $frames --out /tmp/sweep/sweep-nvidia-gl

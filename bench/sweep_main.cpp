@@ -83,6 +83,24 @@ struct Options {
     std::string maps;         // a folder for per-component error maps (PNG) of the presets
     std::vector<std::string> presets{"low", "medium", "high", "reference"};
     std::string shader_dir;  // recompile the pass shaders from here (hot reload): old against new in one binary
+    // --attribute: the whole image's error split by light path and raster term (issue 35).
+    bool attribute = false;
+};
+
+// The lights a truth or raster image of the attribution sees: the sun (the scene's directional
+// lights) and the environment, each on or off, and the path length of the truth.
+struct Lighting {
+    bool sun = true, env = true;
+    uint32_t bounces = 8;  // ReferenceSettings::max_bounces; 0: direct light only
+    bool operator==(const Lighting&) const = default;
+    // The truth cache key's suffix: empty for the full image's lighting.
+    std::string key() const {
+        std::string k;
+        if (!sun) k += "-nosun";
+        if (!env) k += "-noenv";
+        if (bounces != 8) k += "-b" + std::to_string(bounces);
+        return k;
+    }
 };
 
 struct Config {
@@ -146,6 +164,7 @@ public:
         req.source = o.scene;
         scene_ = frontend::load_scene(req);
         scene_.environment = scene::make_synthetic_sky();
+        for (const auto& l : scene_.directional_lights) sun_intensity_.push_back(l.intensity);
     }
     // --shader-dir: the renderer loads a shader when a pass first needs it, and hot reload
     // recompiles the loaded ones, so this runs after every first use (unchanged SPIR-V is kept).
@@ -156,14 +175,29 @@ public:
         if (!errors.empty()) throw std::runtime_error("--shader-dir " + o_.shader_dir + ": shaders failed to compile");
     }
     const std::string& device_name() const { return device_name_; }
+    // --attribute: the lights on for the next renders and traces (the scene is uploaded again when
+    // the sun changes; the environment's intensity is a render setting).
+    void set_lighting(const Lighting& l) {
+        if (l == lighting_) return;
+        if (l.sun != lighting_.sun) {
+            for (size_t i = 0; i < scene_.directional_lights.size(); ++i)
+                scene_.directional_lights[i].intensity = l.sun ? sun_intensity_.at(i) : 0.0f;
+            baked_ = false;
+        }
+        lighting_ = l;
+        renderer_->reset_reference();
+        traced_seed_ = UINT32_MAX;
+    }
     // MSAA counts the renderer accepts on this device (colour and depth).
     uint32_t sample_counts() const { return device_->info().color_sample_counts & device_->info().depth_sample_counts; }
     std::vector<std::string> pass_order;
 
     // Renders `cfg` at `scale` x the output size; returns the HDR (RGB floats) box-downsampled
     // to the output size, and fills the timings of `r`.
-    std::vector<float> run(const Config& cfg, uint32_t scale, Result& r, bool box = true) {
+    std::vector<float> run(const Config& config, uint32_t scale, Result& r, bool box = true) {
         using clock = std::chrono::steady_clock;
+        Config cfg = config;
+        if (!lighting_.env) cfg.rs.env_intensity = 0.0f;
         r.bake_ms = ensure_scene(cfg.rs.ibl);
         const uint32_t W = o_.w * scale, H = o_.h * scale;
         auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
@@ -207,6 +241,12 @@ public:
     // the accumulation when only the sample count grew. Returns the mean; adds the GPU time.
     std::vector<float> trace(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp, double& gpu_ms,
                              renderer::PixelFilter pixel = renderer::PixelFilter::Box) {
+        renderer::RenderSettings lit = rs;
+        if (!lighting_.env) lit.env_intensity = 0.0f;
+        return trace_lit(view, lit, seed, spp, gpu_ms, pixel);
+    }
+    std::vector<float> trace_lit(renderer::ReferenceView view, const renderer::RenderSettings& rs, uint32_t seed, uint32_t spp,
+                                 double& gpu_ms, renderer::PixelFilter pixel) {
         ensure_scene(rs.ibl);
         auto output = device_->create_texture({.format = rhi::Format::RGBA8_SRGB,
                                                .width = o_.w,
@@ -219,6 +259,7 @@ public:
         ref.seed = seed;
         ref.ao_radius = rs.ao.radius;
         ref.pixel = pixel;
+        ref.max_bounces = lighting_.bounces;
         if (traced_seed_ != seed || traced_view_ != view || traced_pixel_ != pixel) renderer_->reset_reference();
         if (!o_.shader_dir.empty() && renderer_->reference_samples() == 0) {  // load the tracer, reload it from --shader-dir
             ref.samples = 1;
@@ -290,6 +331,8 @@ private:
         return out;
     }
 
+    Lighting lighting_;
+    std::vector<float> sun_intensity_;
     uint32_t traced_seed_ = UINT32_MAX;
     renderer::ReferenceView traced_view_ = renderer::ReferenceView::Full;
     renderer::PixelFilter traced_pixel_ = renderer::PixelFilter::Box;
@@ -340,20 +383,21 @@ void compare(const std::vector<float>& ref, const std::vector<float>& img, float
 // RGB floats behind a header of the size, keyed by everything the trace depends on except the
 // tracer itself. Delete the folder when the tracer changes.
 std::string cache_key(const Options& o, renderer::ReferenceView view, uint32_t seed, uint32_t spp, float ao_radius,
-                      renderer::PixelFilter pixel) {
-    char b[160];
-    std::snprintf(b, sizeof b, "%s-%s-%ux%u-%uspp-seed%u-r%g%s.f32", o.scene.c_str(), renderer::to_string(view), o.w, o.h, spp, seed,
+                      renderer::PixelFilter pixel, const std::string& lighting) {
+    char b[200];
+    std::snprintf(b, sizeof b, "%s-%s-%ux%u-%uspp-seed%u-r%g%s%s.f32", o.scene.c_str(), renderer::to_string(view), o.w, o.h, spp, seed,
                   view == renderer::ReferenceView::AmbientOcclusion ? ao_radius : 0.0f,
-                  pixel == renderer::PixelFilter::Centre ? "-centre" : "");
+                  pixel == renderer::PixelFilter::Centre ? "-centre" : "", lighting.c_str());
     return b;
 }
 
 std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::ReferenceView view, const renderer::RenderSettings& rs,
-                                uint32_t seed, uint32_t spp, double& gpu_ms, renderer::PixelFilter pixel = renderer::PixelFilter::Box) {
+                                uint32_t seed, uint32_t spp, double& gpu_ms, renderer::PixelFilter pixel = renderer::PixelFilter::Box,
+                                const Lighting& lighting = {}) {
     const size_t n = size_t(o.w) * o.h * 3;
     std::filesystem::path path;
     if (!o.truth_cache.empty()) {
-        path = std::filesystem::path(o.truth_cache) / cache_key(o, view, seed, spp, rs.ao.radius, pixel);
+        path = std::filesystem::path(o.truth_cache) / cache_key(o, view, seed, spp, rs.ao.radius, pixel, lighting.key());
         std::ifstream f(path, std::ios::binary);
         uint32_t wh[2] = {0, 0};
         std::vector<float> v(n);
@@ -363,7 +407,9 @@ std::vector<float> cached_trace(Sweep& sweep, const Options& o, renderer::Refere
             return v;
         }
     }
+    sweep.set_lighting(lighting);
     auto v = sweep.trace(view, rs, seed, spp, gpu_ms, pixel);
+    sweep.set_lighting({});
     if (!path.empty()) {
         std::filesystem::create_directories(path.parent_path());
         std::ofstream f(path, std::ios::binary);
@@ -617,6 +663,10 @@ void add_options(frontend::CommandLine& cl, Options& o) {
               "only the presets' components against their own truths and the presets'\nwhole image against "
               "the truth (--truth-spp per half), with their attribution (issue 35)",
               o.components_only)
+        .flag("--attribute",
+              "only the whole image's error split by light path and raster term, per preset (issue 35;\n"
+              "--truth-spp per half of the whole truth, --component-spp of its parts)",
+              o.attribute)
         .custom("--component-spp", "N|NAME=N,...",
                 "samples per pixel per half of each component's truth (default 64); NAME=N\n(shadow-visibility, "
                 "ambient-occlusion, image-light) sets one component's",
@@ -759,6 +809,202 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
     return 0;
 }
 
+// --attribute (issue 35): where the whole image's error against the truth comes from. Light is
+// linear in its sources, so the truth splits into the sun's and the environment's light, each
+// direct (the path's first vertex: next-event estimation with visibility, ReferenceSettings::
+// max_bounces 0) and indirect (every longer path: interreflection); the raster likewise into its
+// sun term (shadow maps x BRDF) and its image light (split-sum + SH irradiance x AO / specular
+// occlusion). Each row replaces one raster term by its truth ("oracle") and measures the display
+// RMSE that is left against the whole truth; the regions split the squared error by what the
+// pixel shows (the raster's base colour and screen half).
+struct Image {
+    std::vector<float> v;
+    Image operator+(const Image& b) const {
+        Image r = *this;
+        for (size_t i = 0; i < v.size(); ++i) r.v[i] += b.v[i];
+        return r;
+    }
+    Image operator-(const Image& b) const {
+        Image r = *this;
+        for (size_t i = 0; i < v.size(); ++i) r.v[i] -= b.v[i];
+        return r;
+    }
+};
+enum Region { kSky, kGround, kSpheres, kTorus, kGrille, kRegions };
+constexpr const char* kRegionNames[kRegions] = {"sky", "ground", "spheres", "torus", "grille"};
+
+int attribute(Sweep& sweep, const Options& o, const std::string& backend, float exposure) {
+    const uint32_t spp = std::min(o.truth_max_spp, 4096u), spp_part = o.component_spp;
+    renderer::RenderSettings ref_rs;
+    renderer::apply_quality(ref_rs, renderer::Quality::Reference);
+    double gpu = 0;
+    // Two halves of every truth; their mean, and the display noise of the mean.
+    auto truth = [&](uint32_t n, const Lighting& l, double& noise) {
+        const auto a = cached_trace(sweep, o, renderer::ReferenceView::Full, ref_rs, 0, n, gpu, renderer::PixelFilter::Box, l);
+        const auto b = cached_trace(sweep, o, renderer::ReferenceView::Full, ref_rs, 1, n, gpu, renderer::PixelFilter::Box, l);
+        Result d;
+        compare(a, b, exposure, d);
+        noise = d.rmse / 2.0;
+        Image m{a};
+        for (size_t i = 0; i < a.size(); ++i) m.v[i] = 0.5f * (a[i] + b[i]);
+        return m;
+    };
+    double n_full = 0, n_direct = 0, n_sun = 0, n_sun_direct = 0;
+    const Image T = truth(spp, {}, n_full);
+    const Image Td = truth(spp_part, {.bounces = 0}, n_direct);
+    const Image Ts = truth(spp_part, {.env = false}, n_sun);
+    const Image Tsd = truth(spp_part, {.env = false, .bounces = 0}, n_sun_direct);
+    sweep.release_trace();
+    const Image Te = T - Ts, Ted = Td - Tsd;  // the environment's light, all of it and direct
+    const Image indirect = T - Td;            // interreflection: every path longer than one vertex
+
+    const size_t npx = size_t(o.w) * o.h;
+    std::ostringstream md;
+    md << "# hm_sweep --attribute: the whole image's error by light path and raster term\n\n"
+       << "Device: " << sweep.device_name() << " (`--backend " << backend << "`), scene `" << o.scene << "`, " << o.w << "x" << o.h
+       << ". Truths (box-filtered, 2 halves each; display noise of the mean): whole image 2 x " << spp << " spp (" << fmt(n_full, "%.5f")
+       << "), direct light only (`max_bounces` 0) 2 x " << spp_part << " (" << fmt(n_direct, "%.5f") << "), the sun alone 2 x " << spp_part
+       << " (" << fmt(n_sun, "%.5f") << "), the sun alone direct 2 x " << spp_part << " (" << fmt(n_sun_direct, "%.5f") << ").\n\n";
+    // Mean radiance (green, over the pixels that show geometry) of each part of the truth.
+    for (const auto& name : o.presets) {
+        renderer::Quality q;
+        if (!renderer::parse_quality(name, q)) throw std::runtime_error("--component-presets: unknown preset '" + name + "'");
+        Config c;
+        renderer::apply_quality(c.rs, q);
+        Result r;
+        const Image R{sweep.run(c, 1, r)};
+        const Image Rss{sweep.run(c, 2, r)};
+        Config no_ao = c;
+        no_ao.rs.ao.enabled = false;
+        const Image Rnoao{sweep.run(no_ao, 1, r)};
+        Config no_mb = c;
+        no_mb.rs.ao.multi_bounce = false;
+        const Image Rnomb{sweep.run(no_mb, 1, r)};
+        sweep.set_lighting({.env = false});
+        const Image Rs{sweep.run(c, 1, r)};
+        const Image Rs_noao{sweep.run(no_ao, 1, r)};
+        sweep.set_lighting({});
+        const Image Re = R - Rs;
+        // Regions from the base colour view (the sky marked by a negative background).
+        Config base = c;
+        base.rs.debug_mode = renderer::DebugMode::BaseColor;
+        base.rs.background = glm::vec4(-1.0f, -1.0f, -1.0f, 1.0f);
+        const Image B{sweep.run(base, 1, r)};
+        std::vector<int> region(npx);
+        for (size_t i = 0; i < npx; ++i) {
+            const float* b = &B.v[i * 3];
+            const bool grey = std::abs(b[0] - 0.5f) < 0.02f && std::abs(b[1] - 0.5f) < 0.02f && std::abs(b[2] - 0.5f) < 0.02f;
+            const bool red = std::abs(b[0] - 0.9f) < 0.02f && std::abs(b[1] - 0.35f) < 0.02f && std::abs(b[2] - 0.25f) < 0.02f;
+            region[i] = b[0] < -0.5f ? kSky : grey ? kGround : red ? kSpheres : (i % o.w) < o.w / 2 ? kTorus : kGrille;
+        }
+        struct Row {
+            std::string what;
+            double rmse = 0, bias = 0;
+            double share[kRegions] = {}, region_bias[kRegions] = {};
+        };
+        auto measure = [&](const std::string& what, const Image& img) {
+            Row row;
+            row.what = what;
+            double se = 0, se_r[kRegions] = {}, sum_r[kRegions] = {}, sum = 0;
+            size_t n_r[kRegions] = {};
+            for (size_t i = 0; i < npx; ++i) {
+                double e2 = 0, es = 0;
+                for (int ch = 0; ch < 3; ++ch) {
+                    const double d = double(display(img.v[i * 3 + ch], exposure)) - display(T.v[i * 3 + ch], exposure);
+                    e2 += d * d;
+                    es += d / 3.0;
+                }
+                se += e2;
+                se_r[region[i]] += e2;
+                sum_r[region[i]] += es;
+                sum += es;
+                ++n_r[region[i]];
+            }
+            row.rmse = std::sqrt(se / double(npx * 3));
+            row.bias = sum / double(npx);
+            for (int k = 0; k < kRegions; ++k) {
+                row.share[k] = se > 0 ? se_r[k] / se : 0.0;
+                row.region_bias[k] = n_r[k] ? sum_r[k] / double(n_r[k]) : 0.0;
+            }
+            std::printf("attribute %-9s %-62s display rmse %.5f bias %+.5f\n", name.c_str(), what.c_str(), row.rmse, row.bias);
+            std::fflush(stdout);
+            return row;
+        };
+        std::vector<Row> rows;
+        rows.push_back(measure("the raster", R));
+        rows.push_back(measure("the raster at 2x2 supersampling (aliasing removed)", Rss));
+        rows.push_back(measure("+ the truth's interreflection (T - T_direct)", R + indirect));
+        rows.push_back(measure("sun: the raster's term replaced by the truth's direct sun", R - Rs + Tsd));
+        rows.push_back(measure("image light: the raster's term replaced by the truth's direct environment", R - Re + Ted));
+        rows.push_back(measure("image light replaced by the truth's environment with its interreflection", R - Re + Te));
+        rows.push_back(measure("sun and image light replaced (T_direct: interreflection alone missing)", Td));
+        rows.push_back(measure("interreflection and the sun replaced (image light alone the raster's)", Re + Ts));
+        rows.push_back(measure("interreflection and image light replaced (the sun alone the raster's)", Rs + Te + (Ts - Tsd)));
+        rows.push_back(measure("the raster without AO", Rnoao));
+        rows.push_back(measure("the raster without AO + the truth's interreflection", Rnoao + indirect));
+        rows.push_back(measure("the raster + the truth's interreflection, AO without multi-bounce", Rnomb + indirect));
+        rows.push_back(measure("the raster without multi-bounce", Rnomb));
+        rows.push_back(
+            measure("the raster with its sun term rendered without AO (equal to the raster: AO leaves the sun alone)", R - Rs + Rs_noao));
+        // Mean radiance (green) of each part, by region.
+        constexpr int kParts = 9;
+        double part[kParts][kRegions] = {};
+        size_t n_r[kRegions] = {};
+        const Image sun_indirect = Ts - Tsd, env_indirect = indirect - sun_indirect;
+        const Image* parts[kParts] = {&T, &Tsd, &Ted, &indirect, &sun_indirect, &env_indirect, &R, &Rs, &Re};
+        for (size_t i = 0; i < npx; ++i) {
+            ++n_r[region[i]];
+            for (int p = 0; p < kParts; ++p) part[p][region[i]] += parts[p]->v[i * 3 + 1];
+        }
+        md << "## Preset `" << name
+           << "`\n\n| what the raster is given | display RMSE | mean signed | share of squared error: sky / ground / "
+              "spheres / torus / grille | mean signed per region |\n|---|---:|---:|---|---|\n";
+        for (const auto& row : rows) {
+            md << "| " << row.what << " | " << fmt(row.rmse, "%.5f") << " | " << fmt(row.bias, "%+.4f") << " | ";
+            for (int k = 0; k < kRegions; ++k) md << (k ? " / " : "") << fmt(100.0 * row.share[k], "%.0f") << "%";
+            md << " | ";
+            for (int k = 0; k < kRegions; ++k) md << (k ? " / " : "") << fmt(row.region_bias[k], "%+.3f");
+            md << " |\n";
+        }
+        md << "\nMean radiance (linear, green) per region (pixels: ";
+        for (int k = 0; k < kRegions; ++k) md << (k ? ", " : "") << kRegionNames[k] << " " << n_r[k];
+        md << "):\n\n| part | sky | ground | spheres | torus | grille |\n|---|---:|---:|---:|---:|---:|\n";
+        const char* part_names[kParts] = {"truth",
+                                          "truth: the sun, direct",
+                                          "truth: the environment, direct",
+                                          "truth: interreflection",
+                                          "truth: interreflection of the sun's light",
+                                          "truth: interreflection of the environment's light",
+                                          "the raster",
+                                          "the raster: the sun",
+                                          "the raster: the image light (x AO, multi-bounce, specular occlusion)"};
+        for (int p = 0; p < kParts; ++p) {
+            md << "| " << part_names[p];
+            for (int k = 0; k < kRegions; ++k) md << " | " << fmt(n_r[k] ? part[p][k] / double(n_r[k]) : 0.0, "%.4f");
+            md << " |\n";
+        }
+        md << "\n";
+        if (!o.maps.empty()) {
+            // The whole image's signed display error (red: the raster brighter), before and after the oracle interreflection.
+            write_maps(o, name + "-whole-raster", true, T.v, R.v);
+            write_maps(o, name + "-whole-with-interreflection", true, T.v, (R + indirect).v);
+            write_maps(o, name + "-whole-direct-truth", true, T.v, Td.v);
+        }
+    }
+    const std::filesystem::path prefix(o.out);
+    if (prefix.has_parent_path()) std::filesystem::create_directories(prefix.parent_path());
+    const std::string path = o.out + "-attribution.md";
+    std::ofstream f(path);
+    f << md.str();
+    if (!close_output(f, path)) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
+        return 1;
+    }
+    std::printf("wrote %s\n", path.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -773,6 +1019,7 @@ int main(int argc, char** argv) {
     Sweep sweep(o);
     std::printf("device: %s (%s)\n", sweep.device_name().c_str(), backend.c_str());
     const float exposure = 1.0f;
+    if (o.attribute) return attribute(sweep, o, backend, exposure);
     if (o.components_only) return components_only(sweep, o, backend, exposure);
 
     // The raster configurations first: the truth's noise target is their smallest step.
