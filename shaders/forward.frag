@@ -195,6 +195,24 @@ vec3 scene_behind(GPUMaterialExt e, vec3 N, vec3 V, float roughness, out float d
 }
 #endif
 
+// SH irradiance about the unit normal n for a filtered normal map whose mean normal has length
+// `len`: the constant band as it is, the normal-dependent bands scaled by the length (exact for
+// the linear band, as the Lambertian mean of N.L is). hm_sh_irradiance's operations in its order.
+vec3 filtered_irradiance(vec3 n, float len) {
+    const vec4 sh[9] = global.ibl_sh;
+    const vec3 d = hm_rotate_y(n, global.ibl_rotation);
+    precise vec3 r = sh[0].rgb * 0.282095;
+    r = fma(sh[1].rgb, vec3(0.488603 * d.y * len), r);
+    r = fma(sh[2].rgb, vec3(0.488603 * d.z * len), r);
+    r = fma(sh[3].rgb, vec3(0.488603 * d.x * len), r);
+    r = fma(sh[4].rgb, vec3(1.092548 * d.x * d.y * len), r);
+    r = fma(sh[5].rgb, vec3(1.092548 * d.y * d.z * len), r);
+    r = fma(sh[6].rgb, vec3(0.315392 * fma(3.0 * d.z, d.z, -1.0) * len), r);
+    r = fma(sh[7].rgb, vec3(1.092548 * d.x * d.z * len), r);
+    r = fma(sh[8].rgb, vec3(0.546274 * fma(d.x, d.x, -d.y * d.y) * len), r);
+    return max(r, vec3(0.0));
+}
+
 // RenderSettings::ibl_rough_fresnel: f0 + (max(1 - roughness, f0) - f0) (1 - N.V)^5 (`grazing5`).
 vec3 hm_image_f0(vec3 f0, bool rough_fresnel, float roughness, float grazing5) {
     return rough_fresnel ? fma(max(vec3(1.0 - roughness), f0) - f0, vec3(grazing5), f0) : f0;
@@ -228,8 +246,18 @@ void main() {
     vec3 N = hm_normalize(v_normal);
     if ((m.flags & MATERIAL_DOUBLE_SIDED) != 0u && !gl_FrontFacing) N = -N;
     const vec3 Ng = N;  // interpolated surface normal (before the normal map): shadow offsets
-    if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u)
-        N = hm_perturb_normal(N, v_tangent, hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, uvs)));
+    // The normal map's filtered normal is shorter than 1 where the texels its mip or anisotropic
+    // taps average tilt apart (issue 35). A pixel's Lambertian light is the mean of N.L over those
+    // texels' normals, which is that length times the cosine of their mean direction, not the
+    // cosine alone: the diffuse terms take the length (`normal_length`), 1 without a normal map.
+    float normal_length = 1.0;
+    if ((m.flags & MATERIAL_HAS_NORMAL_MAP) != 0u) {
+        const vec3 ts = hm_sample_normal(m, hm_material_uv(v_material, TEX_NORMAL, uvs));
+        N = hm_perturb_normal(N, v_tangent, ts);
+        const float s = m.normal_scale != 0.0 ? m.normal_scale : 1.0;
+        precise vec3 unscaled = vec3(ts.xy / s, ts.z);
+        normal_length = clamp(sqrt(hm_dot(unscaled, unscaled)), 0.0, 1.0);  // hm_dot: the same bits on both front ends
+    }
     if (hm_dot(N, N) == 0.0) N = vec3(0.0, 1.0, 0.0);  // zero normal in the mesh: keep shading finite
 
     vec3 V = hm_normalize(global.camera_position.xyz - v_world);
@@ -296,6 +324,8 @@ void main() {
 
     uint debug = global.debug_mode;
     uint cascade = view_cascade();
+    // The direct diffuse lobe of the filtered normal map (normal_length above).
+    const vec3 direct_diffuse_color = diffuse_color * normal_length;
     Direct direct;
     direct.diffuse = vec3(0.0);
     direct.specular = vec3(0.0);
@@ -350,7 +380,7 @@ void main() {
             visibility *= texelFetch(contact_shadow, ivec2(gl_FragCoord.xy), 0).r;
         if (i == global.shadow_light) shadow_visibility *= visibility;
         if (visibility <= 0.0) continue;
-        add_direct(direct, N, V, L, light.color_shadow.rgb * (light.direction_intensity.w * visibility), NdotV, a, f0, diffuse_color,
+        add_direct(direct, N, V, L, light.color_shadow.rgb * (light.direction_intensity.w * visibility), NdotV, a, f0, direct_diffuse_color,
                    direct_compensation HM_EXT_ARG);
     }
     // Punctual lights: the tile's list from the light grid, or every light where there is no
@@ -378,7 +408,7 @@ void main() {
 #else
         const vec3 Np = Ng;
 #endif
-        add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Np, ls.L, ls.dist), NdotV, a, f0, diffuse_color,
+        add_direct(direct, N, V, ls.L, ls.irradiance * punctual_shadow(pl, Np, ls.L, ls.dist), NdotV, a, f0, direct_diffuse_color,
                    direct_compensation HM_EXT_ARG);
     }
     vec3 diffuse = direct.diffuse, specular = direct.specular;
@@ -413,7 +443,7 @@ void main() {
     }
     vec3 ambient_diffuse, ambient_specular;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
-        vec3 irradiance = hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation));
+        vec3 irradiance = filtered_irradiance(bent, normal_length);
         vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
         ambient_diffuse = diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
         ambient_specular = prefiltered * spec_albedo * global.ibl_intensity;
@@ -428,7 +458,7 @@ void main() {
     // direction, weighted by the layer's Fresnel share; unlit is the base colour alone.
     {
         bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
-        vec3 irradiance = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(bent, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
+        vec3 irradiance = ibl ? filtered_irradiance(bent, normal_length) * global.ibl_intensity : global.ambient.rgb;
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                                : global.ambient.rgb;
         float amb_weight = diffuse_weight;  // the share of the diffuse base the dielectric's specular leaves
@@ -537,7 +567,7 @@ void main() {
         case DEBUG_SHADOW_VISIBILITY: color = vec3(shadow_visibility); break;
         case DEBUG_IMAGE_LIGHT: {  // the image light with no occlusion: shading normal, AO 1
             bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
-            vec3 irr = ibl ? hm_sh_irradiance(global.ibl_sh, hm_rotate_y(N, global.ibl_rotation)) * global.ibl_intensity : global.ambient.rgb;
+            vec3 irr = ibl ? filtered_irradiance(N, normal_length) * global.ibl_intensity : global.ambient.rgb;
             vec3 pre = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                            : global.ambient.rgb;
             color = diffuse_color * diffuse_weight * irr + pre * spec_albedo;

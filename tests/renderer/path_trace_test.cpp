@@ -650,6 +650,62 @@ double rmse_over_geometry(const Image& raster_img, const Image& truth) {
 
 }  // namespace
 
+// A normal map of 16-texel checker cells tilted 45 degrees apart (+-45 about the plane's z axis),
+// seen from far enough that every pixel covers 4 x 4 cells (mip 6), under a light straight above:
+// each cell's N.L is cos 45 (the bilinear seams between cells a little more), so the truth's
+// Lambertian light (level 0 at the pixel's footprint) is about cos 45 of a flat surface's; the
+// mip's mean normal points straight up and is cos 45 long. The
+// raster shaded the normalised mean, 1 / cos 45 = 41 % too bright (issue 35: the demo torus's
+// bias); it now weights its diffuse terms by the filtered normal's length. Roughness 1: GGX's D is
+// 1 / pi at every half-vector, so the specular lobe (F0 0.04) differs only by its small
+// visibility term. Measured 2026-12-24 on lavapipe, llvmpipe (EGL) and SwiftShader: +0.363 before,
+// -0.026 after (the seams): bound 0.05.
+TEST_CASE("raster against the path tracer: a far normal-mapped plane's diffuse light is its bumps' mean cosine", "[path-trace]") {
+    scene::Scene s;
+    s.name = "tilted normal checker";
+    scene::Image img;
+    img.width = img.height = 64;
+    img.color_space = scene::ColorSpace::Linear;
+    img.source = "normal checker";
+    img.rgba8.resize(64 * 64 * 4);
+    const uint8_t lo = uint8_t(std::lround(255.0 * (0.5 - 0.5 * std::sqrt(0.5)))),
+                  hi = uint8_t(std::lround(255.0 * (0.5 + 0.5 * std::sqrt(0.5))));
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 64; ++x) {
+            uint8_t* t = &img.rgba8[(y * 64 + x) * 4];
+            t[0] = (x / 16 + y / 16) % 2 == 0 ? hi : lo;  // tangent-space x: +-sin 45
+            t[1] = 128;
+            t[2] = hi;  // z: cos 45
+            t[3] = 255;
+        }
+    s.images.push_back(img);
+    s.samplers.push_back(scene::SamplerInfo{});
+    scene::Material m = material(glm::vec3(0.8f), 0.0f, 1.0f);
+    m.normal = scene::TextureRef{.image = 0, .sampler = 0};
+    add_instance(s, scene::make_plane({2.0f, 2.0f}, 1, 32.0f), m, glm::mat4(1.0f));
+    s.directional_lights.push_back({glm::vec3(0.0f, -1.0f, 0.0f), glm::vec3(1.0f), 3.0f, false});
+    const double theta = glm::radians(30.0);
+    scene::Camera cam = camera_at({0.0f, 4.0f * float(std::cos(theta)), 4.0f * float(std::sin(theta))}, {0.0f, 0.0f, 0.0f});
+    cam.perspective = false;
+    cam.xmag = 0.8f;
+    cam.ymag = 0.6f;
+    cam.zfar = 10.0f;
+    s.cameras.push_back(cam);
+    scene::compute_bounds(s);
+    constexpr uint32_t kW = 32, kH = 24;
+    auto ref = samples(16);
+    ref.max_bounces = 0;
+    auto d = test::make_device(test::backend_under_test());
+    const Traced t = trace(*d, s, ref, kW, kH);
+    const Image r = test::render_frame(*d, s, clean_settings(), kW, kH, test::small_bake()).hdr;
+    const double truth = mean_luminance(t.hdr), raster_mean = mean_luminance(r);
+    const double e = (raster_mean - truth) / truth;
+    std::printf("[normal checker] %s: mean luminance raster %.4f, truth %.4f (noise %.2g): %+.3f\n", backend(), raster_mean, truth,
+                t.noise.relative_std_error, e);
+    CHECK(truth > 0.1);
+    CHECK(std::fabs(e) < 0.05);
+}
+
 TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the traced ambient occlusion, and AO off is not",
           "[path-trace]") {
     const auto s = sphere_on_plane();
