@@ -1,5 +1,5 @@
 #!/bin/bash
-# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests, hm_render and hm_parity from BUILD_DIR (and
+# Copies hm_bench, hm_sweep, hm_conformance, hm_renderer_tests, hm_culling_tests, hm_render and hm_parity from BUILD_DIR (and
 # hm_bench of HM_RELEASE_BUILD as hm_bench_release) into .benchbin/ (gzipped) and the
 # Debian shared libraries they link that the GPU machine lacks into .benchlib/ (both gitignored),
 # for the device tool's `carry`. Loader and base libraries (libc, libstdc++, libvulkan, libEGL,
@@ -21,7 +21,7 @@ for s in $stages; do wanted+="$(hm_stage_binaries "$s") "; done
 echo "collect.sh: stages$stages-> binaries$wanted"
 rm -rf .benchbin .benchlib
 mkdir -p .benchbin .benchlib
-for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests apps/hm_render apps/hm_parity; do
+for b in bench/hm_bench bench/hm_sweep tests/hm_conformance tests/hm_renderer_tests tests/hm_culling_tests apps/hm_render apps/hm_parity; do
   [[ $wanted == *" $(basename $b) "* ]] || continue
   [ -f "$build/$b" ] && cp "$build/$b" .benchbin/ && strip .benchbin/$(basename $b)
 done

@@ -19,6 +19,10 @@
 #               then Vulkan against the stored references only); nvidia-parity-like.txt and parity-like/:
 #               hm_parity of bench/parity_jobs.jsonl at --anisotropy 1, every pair of NVIDIA Vulkan, NVIDIA GL,
 #               SwiftShader (carried) and lavapipe (images carried by collect.sh) (issue 33)
+#   bindless    nvidia-bindless.txt: issue 31's GL ARB_bindless_texture path: hm_culling_tests "[bindless]" on gl-egl
+#               and vulkan (the bindless frame against the per-material-group frame, byte for byte, or the skip
+#               naming what the device lacks), hm_conformance's texture-array cases on gl-egl, and hm_render
+#               --explain-passes's "binding:" line on GL
 #   glmath      nvidia-glmath.txt: hm_renderer_tests GL against Vulkan again with NVIDIA GLSL pragmas
 #               injected (HM_GL_PRAGMAS), to test whether the 1-2 pixel half-float steps between the two
 #               APIs come from the GL compiler's fast math (docs/testing.md)
@@ -31,7 +35,7 @@
 #               instances of a 12-triangle box and 10^4 across 1/100/10^4 materials, one point light, at
 #               1920x1080: CPU record + submit and GPU time per frame and peak memory per case; instances-load.txt:
 #               hm_render on bench/gen_instances.py's 10^6-quad grid at 256x256 (load, upload, frame, peak RSS)
-# HM_STAGES picks stages (default "bench release throughput pathtrace parity webgpu sweep pcache instances": more than
+# HM_STAGES picks stages (default "bench release throughput pathtrace parity bindless webgpu sweep pcache instances": more than
 # one 10-minute device call, split it). HM_STAGES=issue34 is the one-call set for the RHI-speed table
 # (release materials pathtrace parity glmath: about 5 minutes on an H200, see bench/README.md). Extra
 # arguments go to hm_bench in the bench and throughput stages; HM_RELEASE_ARGS and HM_MATERIALS_ARGS
@@ -216,6 +220,28 @@ timeout $(budget ${HM_PARITY_LIKE_TIMEOUT:-120}) $B/hm_parity --devices "$like" 
 echo "exit: $? (1: some pair past 0.1 %, expected)" >> "$OUT/nvidia-parity-like.txt"
 grep -E "^\[parity\] .* past|exit:" "$OUT/nvidia-parity-like.txt"
 stage_done parity
+fi
+if [[ $stages == *" bindless "* ]]; then
+  # Issue 31: GL bindless (ARB_bindless_texture) against GL groups, and Vulkan's likewise, with
+  # validation (KHR_debug / the Khronos layer) on as in the suite; about 10-20 s.
+  mkdir -p /tmp/hm-test-output
+  {
+    for backend in gl-egl vulkan; do
+      echo "== HM_TEST_BACKEND=$backend hm_culling_tests [bindless]"
+      HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=$backend timeout $(budget ${HM_BINDLESS_TIMEOUT:-60}) $B/hm_culling_tests "[bindless]" 2>&1
+      echo "exit: $?"
+    done
+    echo "== HM_TEST_BACKEND=gl-egl hm_conformance *texture array*"
+    HM_TEST_OUTPUT=/tmp/hm-test-output HM_TEST_BACKEND=gl-egl HM_TEST_PARITY_BACKEND=none timeout $(budget ${HM_BINDLESS_TIMEOUT:-60}) \
+      $B/hm_conformance "*texture array*" 2>&1
+    echo "exit: $?"
+    echo "== hm_render --backend gl --gl-context egl --explain-passes (binding line)"
+    timeout $(budget 60) $B/hm_render --scene demo --backend gl --gl-context egl --size 256x256 --explain-passes -o /tmp/bindless-gl.png 2>&1 |
+      grep -E "^device|^binding"
+    echo "exit: ${PIPESTATUS[0]}"
+  } > "$OUT/nvidia-bindless.txt"
+  grep -E "^==|binding|SKIPPED|passed|failed|exit:" "$OUT/nvidia-bindless.txt" | tail -30
+  stage_done bindless
 fi
 if [[ $stages == *" glmath "* ]]; then
   # Each variant: pragmas separated by ';' (the GL backend puts "#pragma <each>" after #version).

@@ -5,9 +5,9 @@
 
 # The stages HM_STAGES names, with its two shorthands expanded; " a b " (spaces either side).
 hm_stages() {
-  local s=" ${1:-bench release throughput pathtrace parity webgpu sweep pcache instances} "
+  local s=" ${1:-bench release throughput pathtrace parity bindless webgpu sweep pcache instances} "
   [ "$s" = " issue34 " ] && s=" release materials pathtrace parity glmath "
-  [ "$s" = " issue31 " ] && s=" instances "
+  [ "$s" = " issue31 " ] && s=" instances bindless "
   echo "$s"
 }
 
@@ -20,6 +20,7 @@ hm_stage_binaries() {
     instances) echo hm_bench_release hm_render ;;
     pathtrace | pcache) echo hm_render ;;
     parity) echo hm_conformance hm_renderer_tests hm_parity ;;
+    bindless) echo hm_culling_tests hm_conformance hm_render ;;
     glmath) echo hm_renderer_tests ;;
     webgpu) echo hm_bench hm_conformance hm_renderer_tests ;;
     sweep) echo hm_sweep ;;

@@ -409,6 +409,14 @@ if(TARGET hm_rhi_gl)
     endforeach()
   endforeach()
 endif()
+# Issue 31: the GL backend's ARB_bindless_texture GLSL (handle block, glslang compiles it); no device.
+if(TARGET hm_rhi_gl)
+  add_executable(hm_gl_bindless_translate_tests reliability/gl_bindless_translate_test.cpp)
+  target_include_directories(hm_gl_bindless_translate_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
+  target_link_libraries(hm_gl_bindless_translate_tests PRIVATE hm_catch_main hm_rhi_gl hm_rhi hm_shaders Catch2::Catch2 glslang::glslang
+                                                               glslang::glslang-default-resource-limits)
+  hm_add_catch_tests(hm_gl_bindless_translate_tests)
+endif()
 # The cache file alone (no device): envelope, atomic replace under racing writers, XDG.
 add_executable(hm_pipeline_cache_file_tests reliability/pipeline_cache_file_test.cpp)
 target_link_libraries(hm_pipeline_cache_file_tests PRIVATE hm_catch_main hm_rhi hm_test_files Catch2::Catch2)

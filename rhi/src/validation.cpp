@@ -199,7 +199,9 @@ std::unique_ptr<BindGroupLayout> Device::create_bind_group_layout(const BindGrou
             if (!info().bindless)
                 unsupported(call, "bindless texture arrays",
                             "binding " + num(e.binding) + " is a texture array (array_count " + num(e.array_count) +
-                                "), and this device has no descriptor indexing (DeviceInfo::bindless); use one texture per binding");
+                                "), and this device has " +
+                                (info().bindless_note.empty() ? std::string("no texture arrays") : info().bindless_note) +
+                                " (DeviceInfo::bindless false); use one texture per binding");
             if (e.array_count > info().max_bindless_textures)
                 unsupported(call, "bindless texture arrays",
                             "binding " + num(e.binding) + ": array_count " + num(e.array_count) + " is past this device's " +

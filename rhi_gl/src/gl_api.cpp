@@ -111,6 +111,10 @@ GlApi load_gl_api(const GetProcAddress& get_proc, const std::string& provider) {
     if (!api.MultiDrawElementsIndirectCount)
         api.MultiDrawElementsIndirectCount =
             reinterpret_cast<PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTPROC>(get_proc("glMultiDrawElementsIndirectCountARB"));
+    api.GetTextureSamplerHandleARB = reinterpret_cast<PFNGLGETTEXTURESAMPLERHANDLEARBPROC>(get_proc("glGetTextureSamplerHandleARB"));
+    api.MakeTextureHandleResidentARB = reinterpret_cast<PFNGLMAKETEXTUREHANDLERESIDENTARBPROC>(get_proc("glMakeTextureHandleResidentARB"));
+    api.MakeTextureHandleNonResidentARB =
+        reinterpret_cast<PFNGLMAKETEXTUREHANDLENONRESIDENTARBPROC>(get_proc("glMakeTextureHandleNonResidentARB"));
     if (call_log()) {
 #define HM_GL_COUNT(name, upper)                           \
     Counted<k##name, PFNGL##upper##PROC>::real = api.name; \

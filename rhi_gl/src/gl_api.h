@@ -168,6 +168,11 @@ struct GlApi {
     // Optional (GL 4.6 or ARB_indirect_parameters): null where the driver has neither; the
     // device reports it as DeviceInfo::draw_indirect_count.
     PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTPROC MultiDrawElementsIndirectCount = nullptr;
+    // Optional (GL_ARB_bindless_texture): null where the driver lacks them; the device uses them
+    // only where the extension string names it (DeviceInfo::bindless, docs/binding-model.md).
+    PFNGLGETTEXTURESAMPLERHANDLEARBPROC GetTextureSamplerHandleARB = nullptr;
+    PFNGLMAKETEXTUREHANDLERESIDENTARBPROC MakeTextureHandleResidentARB = nullptr;
+    PFNGLMAKETEXTUREHANDLENONRESIDENTARBPROC MakeTextureHandleNonResidentARB = nullptr;
 };
 
 using GetProcAddress = std::function<void*(const char* name)>;

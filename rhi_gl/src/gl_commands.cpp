@@ -138,6 +138,11 @@ void bind_resources(GlDevice& device, const GlApi& gl, ReplayState& s, uint32_t 
                         gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, r.offset, r.size);
                     break;
                 case rhi::BindingType::SampledTexture:
+                    if (r.handles) {  // a texture array: its handle buffer at an SSBO point
+                        if (!held(s.ssbo_bound, ReplayState::Range{r.buffer, 0, r.size}))
+                            gl.BindBufferRange(GL_SHADER_STORAGE_BUFFER, slot, r.buffer, 0, r.size);
+                        break;
+                    }
                     if (!held(s.texture_bound, r.texture)) gl.BindTextureUnit(slot, r.texture);
                     if (!held(s.sampler_bound, r.sampler)) gl.BindSampler(slot, r.sampler);
                     break;

@@ -15,6 +15,7 @@ namespace hm::gl {
 namespace {
 
 constexpr GLenum kMaxTextureMaxAnisotropy = 0x84FF;  // GL 4.6 / EXT_texture_filter_anisotropic
+constexpr int64_t kMaxTextureHandles = 65536;        // DeviceInfo::max_bindless_textures with ARB_bindless_texture
 
 const char* gl_error_name(GLenum e) {
     switch (e) {
@@ -115,9 +116,21 @@ void GlDevice::query_info() {
     info_.software = info_.device_name.find("llvmpipe") != std::string::npos || info_.device_name.find("softpipe") != std::string::npos;
     // BC5 maps to RGTC2, core since GL 3.0.
     info_.bc_compression = true;
-    // No texture arrays: the GL backend implements no ARB_bindless_texture path (llvmpipe lacks the
-    // extension), so the renderer stays on per-material groups here and says so.
-    info_.bindless = false;
+    // Texture arrays through GL_ARB_bindless_texture (docs/binding-model.md): each array is a
+    // storage buffer of resident texture handles. The shaders index it with nonuniformEXT, which
+    // GLSL 4.50 cannot say; ARB_bindless_texture allows a non-uniform sampler only where the
+    // driver has NV_gpu_shader5 too. llvmpipe has neither: per-material groups there.
+    const bool handles = has("GL_ARB_bindless_texture") && gl_.GetTextureSamplerHandleARB && gl_.MakeTextureHandleResidentARB &&
+                         gl_.MakeTextureHandleNonResidentARB;
+    info_.bindless = handles && has("GL_NV_gpu_shader5");
+    info_.bindless_note = !handles                    ? "no GL_ARB_bindless_texture"
+                          : !has("GL_NV_gpu_shader5") ? "GL_ARB_bindless_texture but no GL_NV_gpu_shader5 (non-uniform sampler indexing)"
+                                                      : "GL_ARB_bindless_texture (resident texture handles in a storage buffer)";
+    // One handle is 8 bytes of the array's storage buffer; the renderer asks for far fewer.
+    info_.max_bindless_textures =
+        info_.bindless ? static_cast<uint32_t>(std::min<int64_t>(kMaxTextureHandles, get(GL_MAX_SHADER_STORAGE_BLOCK_SIZE) / 8)) : 0;
+    if (!info_.bindless)
+        gl_.GetTextureSamplerHandleARB = nullptr, gl_.MakeTextureHandleResidentARB = nullptr, gl_.MakeTextureHandleNonResidentARB = nullptr;
     info_.max_texture_units = static_cast<uint32_t>(get(GL_MAX_TEXTURE_IMAGE_UNITS));
     info_.max_texture_size = static_cast<uint32_t>(get(GL_MAX_TEXTURE_SIZE));
     info_.subpixel_bits = static_cast<uint32_t>(get(GL_SUBPIXEL_BITS));
@@ -270,7 +283,44 @@ GLuint GlDevice::framebuffer(std::span<const FramebufferAttachment> colors, cons
     return framebuffers_.emplace(std::move(key), std::move(fb)).first->second.fbo;
 }
 
+// ---- texture handles (GL_ARB_bindless_texture) ----------------------------------------------------
+GLuint64 GlDevice::acquire_texture_handle(GLuint texture, GLuint sampler) {
+    const GLuint64 handle = gl_.GetTextureSamplerHandleARB(texture, sampler);
+    if (handle == 0) {
+        check_errors("glGetTextureSamplerHandleARB");
+        throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: glGetTextureSamplerHandleARB gave no handle for texture " +
+                                                     std::to_string(texture) + " and sampler " + std::to_string(sampler));
+    }
+    // The same (texture, sampler) gives the same handle, which may be made resident only once.
+    Resident& r = resident_[handle];
+    if (r.users++ == 0 && !r.resident) {
+        gl_.MakeTextureHandleResidentARB(handle);
+        r = {texture, sampler, 1, true};
+    }
+    check_errors("glMakeTextureHandleResidentARB");
+    return handle;
+}
+
+void GlDevice::release_texture_handle(GLuint64 handle) {
+    auto it = resident_.find(handle);
+    if (it == resident_.end() || it->second.users == 0 || --it->second.users > 0) return;
+    // Non-resident once the submissions that may sample it are done, unless a group took it again.
+    defer([this, handle] {
+        auto at = resident_.find(handle);
+        if (at == resident_.end() || at->second.users > 0) return;
+        gl_.MakeTextureHandleNonResidentARB(handle);
+        resident_.erase(at);
+    });
+}
+
+void GlDevice::forget_handles(GLuint texture, GLuint sampler) {
+    // GL deletes a handle with its texture or sampler: nothing is left to make non-resident.
+    std::erase_if(resident_,
+                  [&](const auto& e) { return (texture && e.second.texture == texture) || (sampler && e.second.sampler == sampler); });
+}
+
 void GlDevice::forget_texture(const GlTexture& texture) {
+    if (!resident_.empty()) forget_handles(texture.id(), 0);
     for (auto it = framebuffers_.begin(); it != framebuffers_.end();) {
         const auto& t = it->second.textures;
         if (std::find(t.begin(), t.end(), &texture) != t.end()) {

@@ -13,6 +13,7 @@
 #include <mutex>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "gl_api.h"
@@ -94,8 +95,15 @@ public:
     void label(GLenum identifier, GLuint name, const std::string& text);
 
     GLuint framebuffer(std::span<const FramebufferAttachment> colors, const FramebufferAttachment* depth);
-    // Drops cached FBOs that reference `texture` (its GL name may be reused).
+    // Drops cached FBOs that reference `texture` (its GL name may be reused), and its handles.
     void forget_texture(const GlTexture& texture);
+    // GL_ARB_bindless_texture (DeviceInfo::bindless): the handle of (texture, sampler), resident
+    // while some bind group holds it; a handle is made resident once however many groups hold it,
+    // and non-resident after the last release once the submissions made so far are done.
+    GLuint64 acquire_texture_handle(GLuint texture, GLuint sampler);
+    void release_texture_handle(GLuint64 handle);
+    // GL deletes the handles of a deleted texture or sampler (0: none): they are forgotten.
+    void forget_handles(GLuint texture, GLuint sampler);
 
     // Every pipeline's program comes through it (program binaries, DeviceDesc::pipeline_cache_dir).
     ProgramCache& program_cache() { return *program_cache_; }
@@ -167,6 +175,13 @@ private:
         std::vector<const GlTexture*> textures;
     };
     std::map<std::vector<uintptr_t>, CachedFramebuffer> framebuffers_;
+
+    struct Resident {
+        GLuint texture = 0, sampler = 0;
+        uint32_t users = 0;  // bind groups holding the handle
+        bool resident = false;
+    };
+    std::unordered_map<GLuint64, Resident> resident_;
 
     std::unique_ptr<ProgramCache> program_cache_;
     static constexpr size_t kSpareStreams = 4;

@@ -132,6 +132,7 @@ GlSampler::GlSampler(GlDevice& device, const rhi::SamplerDesc& desc) : rhi::Samp
 }
 
 GlSampler::~GlSampler() {
+    device_.forget_handles(0, id_);
     device_.defer([d = &device_, id = id_] { d->gl().DeleteSamplers(1, &id); });
 }
 
@@ -144,9 +145,13 @@ GlBindGroupLayout::GlBindGroupLayout(GlDevice& device, const rhi::BindGroupLayou
     std::sort(sorted_.begin(), sorted_.end(), [](const auto& a, const auto& b) { return a.binding < b.binding; });
 }
 
-GlBindGroup::GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc) : rhi::BindGroup(desc), live_(device) {
+GlBindGroup::GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc) : rhi::BindGroup(desc), device_(device), live_(device) {
     const auto& layout = static_cast<const GlBindGroupLayout&>(*desc.layout);
     for (const rhi::BindingLayoutEntry& l : layout.sorted()) {
+        if (l.array_count > 0) {
+            resolved_.push_back(texture_handles(desc, l));
+            continue;
+        }
         const rhi::BindGroupEntry& e =
             *std::find_if(desc.entries.begin(), desc.entries.end(), [&](const rhi::BindGroupEntry& x) { return x.binding == l.binding; });
         Resolved r;
@@ -176,6 +181,42 @@ GlBindGroup::GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc) : rhi
         if (l.type == rhi::BindingType::StorageBuffer) has_storage_ = true;
         resolved_.push_back(r);
     }
+    device_.check_errors("create_bind_group");
+}
+
+// A texture array (the validation layer allows one only where DeviceInfo::bindless, i.e. with
+// GL_ARB_bindless_texture): a storage buffer of array_count 64-bit handles, element i the
+// resident handle of the entry written at array_element i, 0 where none is (partially bound:
+// such an element is never read). The GLSL reads it as a buffer block of samplers (gl_translate).
+GlBindGroup::Resolved GlBindGroup::texture_handles(const rhi::BindGroupDesc& desc, const rhi::BindingLayoutEntry& l) {
+    std::vector<GLuint64> table(l.array_count, 0);
+    for (const rhi::BindGroupEntry& e : desc.entries) {
+        if (e.binding != l.binding) continue;
+        const GLuint64 h =
+            device_.acquire_texture_handle(static_cast<const GlTexture&>(*e.texture).id(), static_cast<const GlSampler&>(*e.sampler).id());
+        handles_.push_back(h);
+        table[e.array_element] = h;
+    }
+    const GlApi& gl = device_.gl();
+    Resolved r;
+    r.type = rhi::BindingType::SampledTexture;
+    r.handles = true;
+    r.size = static_cast<GLsizeiptr>(table.size() * sizeof(GLuint64));
+    gl.CreateBuffers(1, &r.buffer);
+    gl.NamedBufferStorage(r.buffer, r.size, table.data(), 0);
+    device_.label(GL_BUFFER, r.buffer, desc.name + " (texture handles, binding " + std::to_string(l.binding) + ")");
+    device_.memory_allocated(uint64_t(r.size));
+    handle_buffers_.emplace_back(r.buffer, uint64_t(r.size));
+    return r;
+}
+
+GlBindGroup::~GlBindGroup() {
+    for (GLuint64 h : handles_) device_.release_texture_handle(h);
+    for (const auto& [id, bytes] : handle_buffers_)
+        device_.defer([d = &device_, id, bytes] {
+            d->gl().DeleteBuffers(1, &id);
+            d->memory_freed(bytes);
+        });
 }
 
 // ---- Pipeline ---------------------------------------------------------------------------------

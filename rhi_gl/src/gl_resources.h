@@ -110,15 +110,25 @@ public:
         GLint mip = 0;
         GLboolean layered = GL_FALSE;
         GLenum image_format = 0;
+        // A texture array: `buffer` is the storage buffer of its elements' texture handles.
+        bool handles = false;
     };
     GlBindGroup(GlDevice& device, const rhi::BindGroupDesc& desc);
+    ~GlBindGroup() override;
     const std::vector<Resolved>& resolved() const { return resolved_; }
     bool has_storage() const { return has_storage_; }
 
 private:
+    Resolved texture_handles(const rhi::BindGroupDesc& desc, const rhi::BindingLayoutEntry& l);
+
+    GlDevice& device_;
     LiveToken live_;
     std::vector<Resolved> resolved_;
     bool has_storage_ = false;
+    // Texture arrays (GL_ARB_bindless_texture): the handles this group made resident and the
+    // storage buffers that hold them.
+    std::vector<GLuint64> handles_;
+    std::vector<std::pair<GLuint, uint64_t>> handle_buffers_;  // GL name, bytes
 };
 
 class GlPipeline final : public rhi::Pipeline {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 #include <set>
+#include <unordered_set>
 #include <sstream>
 
 #include "hm/rhi/device.h"
@@ -30,13 +31,14 @@ SlotTable build_slot_table(const rhi::PipelineLayoutDesc& layout) {
         std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.binding < b.binding; });
         for (const rhi::BindingLayoutEntry& e : entries) {
             uint32_t* counter = nullptr;
+            const bool handles = e.type == rhi::BindingType::SampledTexture && e.array_count > 0;
             switch (e.type) {
                 case rhi::BindingType::UniformBuffer: counter = &t.ubo_count; break;
                 case rhi::BindingType::StorageBuffer: counter = &t.ssbo_count; break;
-                case rhi::BindingType::SampledTexture: counter = &t.texture_count; break;
+                case rhi::BindingType::SampledTexture: counter = handles ? &t.ssbo_count : &t.texture_count; break;
                 case rhi::BindingType::StorageTexture: counter = &t.image_count; break;
             }
-            t.entries.push_back({set, e.binding, e.type, (*counter)++});
+            t.entries.push_back({set, e.binding, e.type, (*counter)++, handles});
         }
     }
     return t;
@@ -46,8 +48,31 @@ namespace {
 
 const char* stage_name(rhi::ShaderStage s) { return s == rhi::kStageVertex ? "vertex" : s == rhi::kStageFragment ? "fragment" : "compute"; }
 
+// The GLSL name of a combined image sampler type (the element of a texture array).
+std::string sampler_type_name(const spirv_cross::CompilerGLSL& c, const spirv_cross::SPIRType& t, const std::string& shader_name,
+                              const std::string& variable) {
+    const spirv_cross::SPIRType& texel = c.get_type(t.image.type);
+    std::string name = texel.basetype == spirv_cross::SPIRType::Int    ? "isampler"
+                       : texel.basetype == spirv_cross::SPIRType::UInt ? "usampler"
+                                                                       : "sampler";
+    switch (t.image.dim) {
+        case spv::Dim2D: name += "2D"; break;
+        case spv::Dim3D: name += "3D"; break;
+        case spv::DimCube: name += "Cube"; break;
+        default:
+            throw rhi::Error(rhi::ErrorCode::Driver,
+                             "GL backend: shader '" + shader_name + "': texture array '" + variable +
+                                 "' has a texture dimension the bindless path does not declare (2D, 3D and cube only)");
+    }
+    if (t.image.ms) name += "MS";
+    if (t.image.arrayed) name += "Array";
+    if (t.image.depth) name += "Shadow";
+    return name;
+}
+
 void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const spirv_cross::SmallVector<spirv_cross::Resource>& resources,
-            rhi::BindingType type, const SlotTable& slots, std::vector<std::pair<uint32_t, uint32_t>>& used) {
+            rhi::BindingType type, const SlotTable& slots, std::vector<std::pair<uint32_t, uint32_t>>& used,
+            std::unordered_set<spirv_cross::VariableID>* hidden = nullptr) {
     for (const spirv_cross::Resource& r : resources) {
         const uint32_t set = c.get_decoration(r.id, spv::DecorationDescriptorSet);
         const uint32_t binding = c.get_decoration(r.id, spv::DecorationBinding);
@@ -62,9 +87,48 @@ void rebind(spirv_cross::CompilerGLSL& c, const std::string& shader_name, const 
             throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) +
                                                          " binding " + std::to_string(binding) + " ('" + r.name + "') as " +
                                                          rhi::to_string(type) + " but the layout says " + rhi::to_string(a->type));
+        const spirv_cross::SPIRType& t = c.get_type(r.type_id);
+        if (type == rhi::BindingType::SampledTexture && a->handles != !t.array.empty())
+            throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name + "' declares set " + std::to_string(set) +
+                                                         " binding " + std::to_string(binding) + " ('" + r.name + "') as " +
+                                                         (t.array.empty() ? "one texture" : "a texture array") + " but the layout says " +
+                                                         (a->handles ? "a texture array (array_count)" : "one texture"));
+        if (a->handles && hidden) {
+            // GL_ARB_bindless_texture: the array is a storage buffer of resident handles (samplers
+            // are allowed in interface blocks there), declared in place of SPIRV-Cross's uniform
+            // array, which is hidden; every access `name[i]` stays as SPIRV-Cross writes it. The
+            // block name is per (set, binding), so stages that share it declare the same block.
+            const std::string block = "HmTextureHandles_" + std::to_string(set) + "_" + std::to_string(binding);
+            c.add_header_line("layout(std430, binding = " + std::to_string(a->slot) + ") readonly buffer " + block + " { " +
+                              sampler_type_name(c, c.get_type(r.base_type_id), shader_name, r.name) + " " + r.name + "[]; };");
+            hidden->insert(r.id);
+            continue;
+        }
         c.unset_decoration(r.id, spv::DecorationDescriptorSet);
         c.set_decoration(r.id, spv::DecorationBinding, a->slot);
     }
+}
+
+// SPIRV-Cross refuses RuntimeDescriptorArray (and, in the Debian 12 version, ShaderNonUniform)
+// outside Vulkan GLSL: "GL_EXT_nonuniform_qualifier is only supported in Vulkan GLSL". On the GL
+// path a runtime texture array becomes a handle block (rebind), which GLSL 4.50 with
+// ARB_bindless_texture declares without either, so the two capabilities are dropped from the
+// words SPIRV-Cross reads (the NonUniform decorations go in translate_to_glsl). Shaders without
+// them come back unchanged.
+std::vector<uint32_t> without_descriptor_indexing(const std::vector<uint32_t>& spirv) {
+    constexpr uint32_t kOpCapability = 17;
+    if (spirv.size() < 5) return spirv;
+    std::vector<uint32_t> out(spirv.begin(), spirv.begin() + 5);
+    out.reserve(spirv.size());
+    for (size_t i = 5; i < spirv.size();) {
+        const uint32_t words = spirv[i] >> 16;
+        if (words == 0 || i + words > spirv.size()) return spirv;  // malformed: SPIRV-Cross reports it
+        const bool drop = (spirv[i] & 0xffffu) == kOpCapability && words == 2 &&
+                          (spirv[i + 1] == spv::CapabilityRuntimeDescriptorArray || spirv[i + 1] == spv::CapabilityShaderNonUniform);
+        if (!drop) out.insert(out.end(), spirv.begin() + long(i), spirv.begin() + long(i + words));
+        i += words;
+    }
+    return out;
 }
 
 // The push-constant block as a uniform struct with names of our own (members "m<i>_<name>": never a
@@ -149,7 +213,8 @@ uint32_t PushMember::extent() const {
 TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderStage stage, const std::vector<uint32_t>& spirv,
                                    const SlotTable& slots) {
     try {
-        spirv_cross::CompilerGLSL c(spirv);
+        const bool any_handles = std::any_of(slots.entries.begin(), slots.entries.end(), [](const SlotAssignment& a) { return a.handles; });
+        spirv_cross::CompilerGLSL c(any_handles ? without_descriptor_indexing(spirv) : spirv);
         spirv_cross::CompilerGLSL::Options o;
         o.version = 450;
         o.es = false;
@@ -169,8 +234,7 @@ TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderSt
         // Only what the entry point uses: shaders include the shared bindings.glsl and declare
         // more than they touch, and the layout need not provide those (rhi::validate_layout
         // checks the same active set). The rest is not emitted at all.
-        const auto active = c.get_active_interface_variables();
-        c.set_enabled_interface_variables(active);
+        auto active = c.get_active_interface_variables();
         const spirv_cross::ShaderResources res = c.get_shader_resources(active);
         if (!res.separate_images.empty() || !res.separate_samplers.empty())
             throw rhi::Error(rhi::ErrorCode::Driver, "GL backend: shader '" + shader_name +
@@ -192,8 +256,19 @@ TranslatedShader translate_to_glsl(const std::string& shader_name, rhi::ShaderSt
             if (!c.has_decoration(r.id, spv::DecorationNonWritable)) out.writes_storage = true;
         rebind(c, shader_name, res.uniform_buffers, rhi::BindingType::UniformBuffer, slots, out.used);
         rebind(c, shader_name, res.storage_buffers, rhi::BindingType::StorageBuffer, slots, out.used);
-        rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots, out.used);
+        std::unordered_set<spirv_cross::VariableID> hidden;  // texture arrays, declared as handle blocks instead
+        rebind(c, shader_name, res.sampled_images, rhi::BindingType::SampledTexture, slots, out.used, &hidden);
         rebind(c, shader_name, res.storage_images, rhi::BindingType::StorageTexture, slots, out.used);
+        if (any_handles) {
+            // nonuniformEXT has no GLSL 4.50 spelling (its capability went above); with
+            // ARB_bindless_texture and NV_gpu_shader5 (both required for DeviceInfo::bindless) a
+            // sampler array may be indexed by any expression.
+            for (uint32_t id = 1; id < c.get_current_id_bound(); ++id)
+                if (c.has_decoration(id, spv::DecorationNonUniform)) c.unset_decoration(id, spv::DecorationNonUniform);
+        }
+        if (!hidden.empty()) c.require_extension("GL_ARB_bindless_texture");
+        for (spirv_cross::VariableID id : hidden) active.erase(id);
+        c.set_enabled_interface_variables(std::move(active));
         for (const spirv_cross::Resource& r : res.push_constant_buffers) out.push = prepare_push_block(c, shader_name, r);
         out.glsl = with_pragmas(without_precise_if_requested(c.compile()));
         return out;

@@ -6,6 +6,9 @@
 //   every entry takes the next free slot of its kind's namespace, starting at 0.
 // The push-constant block takes no slot: it becomes a plain uniform struct (`hm_push`), set
 // member by member with glProgramUniform* (PushMember), which is what a direct GL loop does.
+// A texture array (BindingLayoutEntry::array_count, GL_ARB_bindless_texture only) takes an SSBO
+// binding point: the bind group's storage buffer of resident texture handles, which the GLSL
+// declares as a buffer block of samplers in place of SPIRV-Cross's `uniform sampler2D t[]`.
 // Shaders are translated per pipeline because the slot of (set, binding) depends on the
 // whole layout, which is only known at pipeline creation.
 #pragma once
@@ -25,6 +28,8 @@ struct SlotAssignment {
     uint32_t binding = 0;
     rhi::BindingType type = rhi::BindingType::UniformBuffer;
     uint32_t slot = 0;
+    // A SampledTexture array: `slot` is an SSBO binding point holding 64-bit texture handles.
+    bool handles = false;
 };
 
 struct SlotTable {

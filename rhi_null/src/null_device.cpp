@@ -188,6 +188,7 @@ public:
         info_.indirect_first_instance = true;
         info_.bindless = true;  // texture arrays: the validation layer's checks run here too
         info_.max_bindless_textures = 4096;
+        info_.bindless_note = "texture arrays (the null backend: nothing is sampled)";
         rhi::apply_known_driver_defects(info_, desc);
     }
 

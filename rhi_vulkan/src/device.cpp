@@ -313,6 +313,7 @@ void VulkanDevice::create_logical_device(const rhi::DeviceDesc& desc) {
     info_.bindless = f12.runtimeDescriptorArray && f12.descriptorBindingPartiallyBound && f12.shaderSampledImageArrayNonUniformIndexing &&
                      f12.descriptorBindingSampledImageUpdateAfterBind && caps_.max_stage_sampled_images > 128;
     info_.max_bindless_textures = info_.bindless ? caps_.max_stage_sampled_images - 64 : 0;
+    info_.bindless_note = info_.bindless ? "descriptor indexing" : "no descriptor indexing";
     caps_.depth_clamp = f2.features.depthClamp;
     info_.depth_clamp = caps_.depth_clamp;
     caps_.anisotropy = f2.features.samplerAnisotropy;

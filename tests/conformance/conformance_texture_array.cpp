@@ -1,5 +1,6 @@
 // Conformance: texture-array bindings (BindingLayoutEntry::array_count, issue 31's bindless
-// material path). The image case samples three elements of a partially bound array, chosen per
+// material path; Vulkan descriptor indexing, GL_ARB_bindless_texture handles). The image case
+// samples three elements of a partially bound array, chosen per
 // fragment, and requires each third of the target to be its element's colour (the expected
 // colours are the texels written). The contract case runs on every device, null included: where
 // DeviceInfo::bindless is false a texture array is Unsupported, named "bindless texture arrays";
@@ -50,7 +51,9 @@ rhi::GraphicsPipelineDesc pipeline_desc(const rhi::Shader& vs, const rhi::Shader
 TEST_CASE("a texture array samples the element each fragment indexes, unwritten elements unbound", "[conformance]") {
     auto d = test::make_device(test::backend_under_test());
     if (!d->info().bindless) {
-        test::skip("no texture arrays (DeviceInfo::bindless false: no descriptor indexing); the contract case shows the Unsupported error");
+        test::skip("no texture arrays (DeviceInfo::bindless false: " +
+                   (d->info().bindless_note.empty() ? std::string("the backend has none") : d->info().bindless_note) +
+                   "); the contract case shows the Unsupported error");
         return;
     }
     auto layout = d->create_bind_group_layout(array_layout(8));

@@ -75,7 +75,10 @@ test::Image render_with(rhi::Device& d, renderer::BindingPath path, const scene:
 TEST_CASE("bindless material and extension textures draw the image of per-material groups, byte for byte", "[bindless]") {
     auto d = test::make_device(test::backend_under_test());
     if (!d->info().bindless) {
-        test::skip("no texture arrays (DeviceInfo::bindless false): the renderer draws with groups only here");
+        // GL without the extension (llvmpipe): "no GL_ARB_bindless_texture".
+        test::skip("no texture arrays (DeviceInfo::bindless false: " +
+                   (d->info().bindless_note.empty() ? std::string("the backend has none") : d->info().bindless_note) +
+                   "): the renderer draws with groups only here");
         return;
     }
     const scene::Scene s = textured_scene();
@@ -117,6 +120,39 @@ TEST_CASE("the binding path follows the device, and bindless without texture arr
             CHECK(std::string(e.what()).find("--binding groups") != std::string::npos);
         }
     }
+}
+
+TEST_CASE("without texture arrays the renderer names what the device lacks and draws with material groups", "[bindless]") {
+    auto d = test::make_device(test::backend_under_test());
+    if (d->info().bindless) {
+        test::skip("the device has texture arrays (" + d->info().bindless_note + "): the byte-for-byte case compares the two paths");
+        return;
+    }
+    CHECK(d->info().max_bindless_textures == 0);
+    // llvmpipe lists neither GL_ARB_bindless_texture nor GL_NV_gpu_shader5; lavapipe has no
+    // descriptor indexing (PLATFORM.md).
+    const rhi::Backend backend = d->info().backend;
+    if (d->info().software && (backend == rhi::Backend::GL || backend == rhi::Backend::Vulkan))
+        CHECK(d->info().bindless_note == (backend == rhi::Backend::GL ? "no GL_ARB_bindless_texture" : "no descriptor indexing"));
+    const scene::Scene s = textured_scene();
+    renderer::Renderer r(*d);
+    INFO(r.binding_reason());
+    const std::string lacks =
+        d->info().bindless_note.empty() ? "the backend has no texture arrays" : "the device has " + d->info().bindless_note;
+    CHECK(r.binding_reason().find("material groups: " + lacks + " (DeviceInfo::bindless false)") == 0);
+    // The groups frame itself: on GL, whose bindless path is new (issue 31); every other
+    // renderer test draws it on Vulkan.
+    if (backend != rhi::Backend::GL) return;
+    bool bindless = true;
+    uint32_t slots = 1;
+    const test::Image img = render_with(*d, renderer::BindingPath::Auto, s, bindless, slots);
+    CHECK_FALSE(bindless);
+    CHECK(slots == 0);
+    size_t lit = 0;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x) lit += img.channel(x, y, 0) + img.channel(x, y, 1) > 0.05f;
+    CHECK(lit > img.width * img.height / 8);
+    test::require_no_messages(*d, "groups frame");
 }
 
 TEST_CASE("a texture index past the images or a material index past the materials is refused at load", "[bindless][contract]") {

@@ -15,16 +15,18 @@ bool choose_bindless(const rhi::Device& d, BindingPath path, std::string& why) {
         return false;
     }
     if (!can) {
-        const std::string lacks = d.info().backend == rhi::Backend::Vulkan
-                                      ? "the device has no descriptor indexing (DeviceInfo::bindless false)"
-                                      : "the backend has no texture arrays (DeviceInfo::bindless false; GL: no ARB_bindless_texture path)";
+        // The device says what it lacks ("no descriptor indexing", "no GL_ARB_bindless_texture").
+        const std::string lacks = d.info().bindless_note.empty()
+                                      ? "the backend has no texture arrays (DeviceInfo::bindless false)"
+                                      : "the device has " + d.info().bindless_note + " (DeviceInfo::bindless false)";
         if (path == BindingPath::Bindless)
             throw rhi::Error(rhi::ErrorCode::Unsupported, "Renderer: binding bindless: " + lacks + "; use --binding groups or auto",
                              "bindless texture arrays");
         why = "material groups: " + lacks;
         return false;
     }
-    why = std::string(path == BindingPath::Bindless ? "bindless (BindingPath::Bindless)" : "bindless: the device has descriptor indexing") +
+    why = std::string(path == BindingPath::Bindless ? "bindless (BindingPath::Bindless)"
+                                                    : "bindless: the device has " + d.info().bindless_note) +
           ": every material texture in one array of " + std::to_string(std::min(d.info().max_bindless_textures, kBindlessTextureCapacity)) +
           " (set 1), indexed by GPUMaterialData";
     return true;

@@ -522,11 +522,16 @@ struct DeviceInfo {
     bool depth_clamp = false;  // DepthState::clamp supported
     bool bc_compression = false;
     // Texture-array bindings (BindingLayoutEntry::array_count) work: Vulkan descriptor indexing
-    // (runtime arrays, partially bound, non-uniform sampled-image indexing). The renderer's
-    // bindless material path needs it (docs/binding-model.md); the group path runs everywhere.
+    // (runtime arrays, partially bound, non-uniform sampled-image indexing), GL with
+    // GL_ARB_bindless_texture (resident handles in a storage buffer). The renderer's bindless
+    // material path needs it (docs/binding-model.md); the group path runs everywhere.
     bool bindless = false;
     uint32_t max_bindless_textures = 0;  // the largest array_count (0 without bindless)
-    uint32_t max_texture_units = 0;      // per stage
+    // What gives the texture arrays, or what the device lacks for them, as words that follow
+    // "the device has" (--explain-passes): "descriptor indexing", "no GL_ARB_bindless_texture".
+    // Empty where the backend has no texture arrays at all (WebGPU).
+    std::string bindless_note;
+    uint32_t max_texture_units = 0;  // per stage
     uint32_t max_texture_size = 0;
     // Bits of sub-pixel precision the rasterizer snaps vertex positions to (Vulkan
     // subPixelPrecisionBits, GL_SUBPIXEL_BITS): a vertex moves by at most half of 2^-bits of a
