@@ -413,7 +413,7 @@ endif()
 if(TARGET hm_rhi_gl)
   add_executable(hm_gl_bindless_translate_tests reliability/gl_bindless_translate_test.cpp)
   target_include_directories(hm_gl_bindless_translate_tests PRIVATE ${PROJECT_SOURCE_DIR}/rhi_gl/src)
-  target_link_libraries(hm_gl_bindless_translate_tests PRIVATE hm_catch_main hm_rhi_gl hm_rhi hm_shaders Catch2::Catch2 glslang::glslang
+  target_link_libraries(hm_gl_bindless_translate_tests PRIVATE hm_catch_main hm_rhi_gl hm_rhi hm_shaders hm_test_shaders Catch2::Catch2 glslang::glslang
                                                                glslang::glslang-default-resource-limits)
   hm_add_catch_tests(hm_gl_bindless_translate_tests)
 endif()

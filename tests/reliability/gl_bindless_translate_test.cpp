@@ -19,7 +19,8 @@
 
 namespace hm::shaders {
 const std::vector<uint32_t>* builtin_shader(std::string_view name);
-}
+const std::vector<uint32_t>* test_shader(std::string_view name);
+}  // namespace hm::shaders
 
 using namespace hm;
 
@@ -34,10 +35,10 @@ gl::SlotTable slots_for(const std::vector<uint32_t>& spirv, bool arrays_as_handl
     gl::SlotTable t;
     for (const rhi::ReflectedBinding& r : b) {
         const bool handles = r.array && arrays_as_handles;
-        uint32_t& counter = r.type == rhi::BindingType::UniformBuffer                     ? t.ubo_count
-                            : r.type == rhi::BindingType::StorageBuffer || handles         ? t.ssbo_count
-                            : r.type == rhi::BindingType::SampledTexture                   ? t.texture_count
-                                                                                           : t.image_count;
+        uint32_t& counter = r.type == rhi::BindingType::UniformBuffer              ? t.ubo_count
+                            : r.type == rhi::BindingType::StorageBuffer || handles ? t.ssbo_count
+                            : r.type == rhi::BindingType::SampledTexture           ? t.texture_count
+                                                                                   : t.image_count;
         t.entries.push_back({r.set, r.binding, r.type, counter++, handles});
     }
     return t;
@@ -62,10 +63,12 @@ size_t count(const std::string& s, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE("GL bindless: a texture array becomes a block of ARB_bindless_texture handles that glslang compiles, and a layout that disagrees is named",
-          "[gl][bindless]") {
-    for (const char* name : {"forward_bindless.frag", "forward_ext_tex_bindless.frag", "depth_prepass_masked_bindless.frag",
-                             "shadow_masked_bindless.frag"}) {
+TEST_CASE(
+    "GL bindless: a texture array becomes a block of ARB_bindless_texture handles that glslang compiles, and a layout that disagrees is "
+    "named",
+    "[gl][bindless]") {
+    for (const char* name :
+         {"forward_bindless.frag", "forward_ext_tex_bindless.frag", "depth_prepass_masked_bindless.frag", "shadow_masked_bindless.frag"}) {
         INFO(name);
         const std::vector<uint32_t>* spirv = shaders::builtin_shader(name);
         REQUIRE(spirv != nullptr);
@@ -79,12 +82,19 @@ TEST_CASE("GL bindless: a texture array becomes a block of ARB_bindless_texture 
         CHECK(count(t.glsl, "layout(std430, binding = " + std::to_string(array->slot) +
                                 ") readonly buffer HmTextureHandles_1_0 { sampler2D material_textures[]; };") == 1);
         CHECK(count(t.glsl, "uniform sampler2D material_textures") == 0);  // SPIRV-Cross's declaration is gone
-        CHECK(count(t.glsl, "nonuniformEXT") == 0);                         // no GLSL 4.50 spelling
-        CHECK(count(t.glsl, "material_textures[") >= 2);                    // the accesses stay
+        CHECK(count(t.glsl, "nonuniformEXT") == 0);                        // no GLSL 4.50 spelling
+        CHECK(count(t.glsl, "material_textures[") >= 2);                   // the accesses stay
         // The array's (set, binding) is used: the pipeline binds the group's handle buffer.
         CHECK(std::find(t.used.begin(), t.used.end(), std::pair<uint32_t, uint32_t>{1, 0}) != t.used.end());
         CHECK(glslang_errors(t.glsl) == "");
     }
+
+    // The conformance case's array (set 0, fragment-chosen elements) likewise.
+    const std::vector<uint32_t>* array = shaders::test_shader("texture_array.frag");
+    REQUIRE(array != nullptr);
+    const gl::TranslatedShader a = gl::translate_to_glsl("texture_array.frag", rhi::kStageFragment, *array, slots_for(*array));
+    CHECK(count(a.glsl, "layout(std430, binding = 0) readonly buffer HmTextureHandles_0_0 { sampler2D u_textures[]; };") == 1);
+    CHECK(glslang_errors(a.glsl) == "");
 
     // Shaders without texture arrays translate as before.
     const std::vector<uint32_t>* groups = shaders::builtin_shader("forward.frag");
