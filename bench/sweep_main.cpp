@@ -434,6 +434,18 @@ bool close_output(std::ofstream& f, const std::string& path) {
     return false;
 }
 
+// A one-file output: closes it and says "wrote" (exit 0), or names the failure and removes what
+// was written of it (exit 1).
+int finish_output(std::ofstream& f, const std::string& path) {
+    if (!close_output(f, path)) {
+        std::error_code ec;
+        if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
+        return 1;
+    }
+    std::printf("wrote %s\n", path.c_str());
+    return 0;
+}
+
 void write_png_file(const std::filesystem::path& path, const std::vector<uint8_t>& rgba, uint32_t w, uint32_t h) {
     const auto bytes = frontend::encode_png(rgba.data(), w, h);
     std::ofstream f(path, std::ios::binary);
@@ -800,13 +812,7 @@ int components_only(Sweep& sweep, const Options& o, const std::string& backend, 
         f << " Components named by `--components` only (no whole image).\n";
     }
     write_components_table(f, components);
-    if (!close_output(f, path)) {
-        std::error_code ec;
-        if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
-        return 1;
-    }
-    std::printf("wrote %s\n", path.c_str());
-    return 0;
+    return finish_output(f, path);
 }
 
 // --attribute (issue 35): where the whole image's error against the truth comes from. Light is
@@ -996,13 +1002,7 @@ int attribute(Sweep& sweep, const Options& o, const std::string& backend, float 
     const std::string path = o.out + "-attribution.md";
     std::ofstream f(path);
     f << md.str();
-    if (!close_output(f, path)) {
-        std::error_code ec;
-        if (std::filesystem::is_regular_file(path, ec)) std::filesystem::remove(path, ec);
-        return 1;
-    }
-    std::printf("wrote %s\n", path.c_str());
-    return 0;
+    return finish_output(f, path);
 }
 
 }  // namespace

@@ -89,6 +89,32 @@ renderer::ReferenceSettings samples(uint32_t n, renderer::ReferenceView view = r
 
 const char* backend() { return test::backend_under_test().name.c_str(); }
 
+// A 64 x 64 image whose texel (x, y) is texel(x, y) (four bytes), with a sampler of its own.
+template <class Texel>
+void add_pattern_image(scene::Scene& s, const char* source, scene::ColorSpace space, Texel texel) {
+    scene::Image img;
+    img.width = img.height = 64;
+    img.color_space = space;
+    img.source = source;
+    img.rgba8.resize(64 * 64 * 4);
+    for (uint32_t y = 0; y < 64; ++y)
+        for (uint32_t x = 0; x < 64; ++x) texel(x, y, &img.rgba8[(y * 64 + x) * 4]);
+    s.images.push_back(img);
+    s.samplers.push_back(scene::SamplerInfo{});
+}
+
+// An orthographic camera 4 from the origin, looking at it from `degrees` off the +Y axis
+// toward +Z, half-extents xmag, ymag.
+scene::Camera tilted_ortho(double degrees, float xmag, float ymag) {
+    const double theta = glm::radians(degrees);
+    scene::Camera cam = camera_at({0.0f, 4.0f * float(std::cos(theta)), 4.0f * float(std::sin(theta))}, {0.0f, 0.0f, 0.0f});
+    cam.perspective = false;
+    cam.xmag = xmag;
+    cam.ymag = ymag;
+    cam.zfar = 10.0f;
+    return cam;
+}
+
 }  // namespace
 
 TEST_CASE("path tracer: a white metal sphere in a uniform environment equals its background within 1 %", "[path-trace]") {
@@ -334,27 +360,14 @@ TEST_CASE("path tracer: an emissive quad seen directly shows its emission exactl
 TEST_CASE("path tracer: textures at the camera hit are the pixel footprint's average, not a ray cone's mip", "[path-trace]") {
     scene::Scene s;
     s.name = "grazing stripes";
-    scene::Image img;
-    img.width = img.height = 64;
-    img.color_space = scene::ColorSpace::Srgb;
-    img.source = "stripes";
-    img.rgba8.resize(64 * 64 * 4);
-    for (uint32_t y = 0; y < 64; ++y)
-        for (uint32_t x = 0; x < 64; ++x)
-            for (uint32_t c = 0; c < 4; ++c) img.rgba8[(y * 64 + x) * 4 + c] = c == 3 || (x / 8) % 2 == 0 ? 255 : 0;
-    s.images.push_back(img);
-    s.samplers.push_back(scene::SamplerInfo{});
+    add_pattern_image(s, "stripes", scene::ColorSpace::Srgb, [](uint32_t x, uint32_t, uint8_t* t) {
+        for (uint32_t c = 0; c < 4; ++c) t[c] = c == 3 || (x / 8) % 2 == 0 ? 255 : 0;
+    });
     scene::Material m = material(glm::vec3(0.0f), 0.0f, 1.0f);
     m.emissive = glm::vec3(1.0f);
     m.emissive_tex = scene::TextureRef{.image = 0, .sampler = 0};
     add_instance(s, scene::make_plane({2.0f, 2.0f}), m, glm::mat4(1.0f));
-    const double theta = glm::radians(75.0);
-    scene::Camera cam = camera_at({0.0f, 4.0f * float(std::cos(theta)), 4.0f * float(std::sin(theta))}, {0.0f, 0.0f, 0.0f});
-    cam.perspective = false;
-    cam.xmag = 1.0f;
-    cam.ymag = 0.5f;
-    cam.zfar = 10.0f;
-    s.cameras.push_back(cam);
+    s.cameras.push_back(tilted_ortho(75.0, 1.0f, 0.5f));
     scene::compute_bounds(s);
     constexpr uint32_t kW = 32, kH = 16;
     for (renderer::PixelFilter filter : {renderer::PixelFilter::Centre, renderer::PixelFilter::Box}) {
@@ -667,34 +680,19 @@ double rmse_over_geometry(const Image& raster_img, const Image& truth) {
 TEST_CASE("raster against the path tracer: a far normal-mapped plane's diffuse light is its bumps' mean cosine", "[path-trace]") {
     scene::Scene s;
     s.name = "tilted normal checker";
-    scene::Image img;
-    img.width = img.height = 64;
-    img.color_space = scene::ColorSpace::Linear;
-    img.source = "normal checker";
-    img.rgba8.resize(64 * 64 * 4);
     const uint8_t lo = uint8_t(std::lround(255.0 * (0.5 - 0.5 * std::sqrt(0.5)))),
                   hi = uint8_t(std::lround(255.0 * (0.5 + 0.5 * std::sqrt(0.5))));
-    for (uint32_t y = 0; y < 64; ++y)
-        for (uint32_t x = 0; x < 64; ++x) {
-            uint8_t* t = &img.rgba8[(y * 64 + x) * 4];
-            t[0] = (x / 16 + y / 16) % 2 == 0 ? hi : lo;  // tangent-space x: +-sin 45
-            t[1] = 128;
-            t[2] = hi;  // z: cos 45
-            t[3] = 255;
-        }
-    s.images.push_back(img);
-    s.samplers.push_back(scene::SamplerInfo{});
+    add_pattern_image(s, "normal checker", scene::ColorSpace::Linear, [&](uint32_t x, uint32_t y, uint8_t* t) {
+        t[0] = (x / 16 + y / 16) % 2 == 0 ? hi : lo;  // tangent-space x: +-sin 45
+        t[1] = 128;
+        t[2] = hi;  // z: cos 45
+        t[3] = 255;
+    });
     scene::Material m = material(glm::vec3(0.8f), 0.0f, 1.0f);
     m.normal = scene::TextureRef{.image = 0, .sampler = 0};
     add_instance(s, scene::make_plane({2.0f, 2.0f}, 1, 32.0f), m, glm::mat4(1.0f));
     s.directional_lights.push_back({glm::vec3(0.0f, -1.0f, 0.0f), glm::vec3(1.0f), 3.0f, false});
-    const double theta = glm::radians(30.0);
-    scene::Camera cam = camera_at({0.0f, 4.0f * float(std::cos(theta)), 4.0f * float(std::sin(theta))}, {0.0f, 0.0f, 0.0f});
-    cam.perspective = false;
-    cam.xmag = 0.8f;
-    cam.ymag = 0.6f;
-    cam.zfar = 10.0f;
-    s.cameras.push_back(cam);
+    s.cameras.push_back(tilted_ortho(30.0, 0.8f, 0.6f));
     scene::compute_bounds(s);
     constexpr uint32_t kW = 32, kH = 24;
     auto ref = samples(16);
