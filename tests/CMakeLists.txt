@@ -139,6 +139,13 @@ function(hm_catch_cases out contract_out)
   set(cases)
   set(contract)
   foreach(src ${ARGN})
+    # A case whose name does not start on the TEST_CASE line would never be registered (the name
+    # is read from that line): refuse it, so that no written case silently never runs.
+    file(STRINGS ${src} unnamed REGEX "^TEST_CASE\\( *$")
+    if(unnamed)
+      message(FATAL_ERROR "${src}: a TEST_CASE( with its name on the next line is never registered: shorten the name to fit "
+                          "the TEST_CASE line (clang-format wraps a name that does not fit)")
+    endif()
     file(STRINGS ${src} lines REGEX "^TEST_CASE\\(\"")
     set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
     foreach(line ${lines})
@@ -229,7 +236,7 @@ set(hm_swiftshader_long_cases
     # 18 s on SwiftShader (0.0521 there, as on lavapipe and llvmpipe: 0.0520).
     "raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not"
     # 20 s on SwiftShader on a loaded box (0.0240 there; lavapipe and llvmpipe 0.0236, 5 s each).
-    "raster against the path tracer: GTAO under a thin holed sheet is within its named RMSE of the traced AO, and a height field is not"
+    "raster against the path tracer: GTAO under a holed sheet is within its RMSE of the traced AO, a height field is not"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"

@@ -63,10 +63,8 @@ size_t count(const std::string& s, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE(
-    "GL bindless: a texture array becomes a block of ARB_bindless_texture handles that glslang compiles, and a layout that disagrees is "
-    "named",
-    "[gl][bindless]") {
+TEST_CASE("GL bindless: a texture array becomes ARB_bindless_texture handles that glslang compiles, and a mismatched layout is named",
+          "[gl][bindless]") {
     for (const char* name :
          {"forward_bindless.frag", "forward_ext_tex_bindless.frag", "depth_prepass_masked_bindless.frag", "shadow_masked_bindless.frag"}) {
         INFO(name);

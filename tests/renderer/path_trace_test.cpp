@@ -563,6 +563,15 @@ renderer::RenderSettings reference_preset() {
     return settings;
 }
 
+// The traced AO the GTAO cases measure against: 128 samples of `settings`' AO radius, through
+// the pixel centres (GTAO's own points).
+renderer::ReferenceSettings ao_truth(const renderer::RenderSettings& settings) {
+    auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
+    ref.ao_radius = settings.ao.radius;
+    ref.pixel = renderer::PixelFilter::Centre;
+    return ref;
+}
+
 // A sphere resting on a plane under a directional light and a uniform sky: shadows, contact
 // and ambient occlusion all matter. Returns raster (HDR) and path-traced truth of `view`.
 scene::Scene sphere_on_plane() {
@@ -714,9 +723,7 @@ TEST_CASE("raster against the path tracer: GTAO is within its named RMSE of the 
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
     const renderer::RenderSettings settings = reference_preset();
-    auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
-    ref.ao_radius = settings.ao.radius;
-    ref.pixel = renderer::PixelFilter::Centre;
+    const auto ref = ao_truth(settings);
     const Traced truth = trace(*d, s, ref, kW, kH, settings);
     auto ao = settings;
     ao.debug_mode = renderer::DebugMode::AO;
@@ -787,15 +794,12 @@ constexpr double kAoSheetBound = 0.035;
 
 }  // namespace
 
-TEST_CASE(
-    "raster against the path tracer: GTAO under a thin holed sheet is within its named RMSE of the traced AO, and a height field is not",
-    "[path-trace]") {
+TEST_CASE("raster against the path tracer: GTAO under a holed sheet is within its RMSE of the traced AO, a height field is not",
+          "[path-trace]") {
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
     const renderer::RenderSettings settings = reference_preset();
-    auto ref = samples(128, renderer::ReferenceView::AmbientOcclusion);
-    ref.ao_radius = settings.ao.radius;
-    ref.pixel = renderer::PixelFilter::Centre;
+    const auto ref = ao_truth(settings);
     const auto sheet = grille_over_plane(true);
     const Traced truth = trace(*d, sheet, ref, kW, kH, settings);
     auto ao = settings;
