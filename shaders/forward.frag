@@ -256,7 +256,9 @@ void main() {
         N = hm_perturb_normal(N, v_tangent, ts);
         const float s = m.normal_scale != 0.0 ? m.normal_scale : 1.0;
         precise vec3 unscaled = vec3(ts.xy / s, ts.z);
-        normal_length = clamp(sqrt(hm_dot(unscaled, unscaled)), 0.0, 1.0);  // hm_dot: the same bits on both front ends
+        // hm_dot: the same bits on both front ends; a degenerate tangent frame keeps the surface
+        // normal (hm_perturb_normal), so the map's length plays no part there either.
+        if (hm_tangent_frame_valid(Ng, v_tangent)) normal_length = clamp(sqrt(hm_dot(unscaled, unscaled)), 0.0, 1.0);
     }
     if (hm_dot(N, N) == 0.0) N = vec3(0.0, 1.0, 0.0);  // zero normal in the mesh: keep shading finite
 

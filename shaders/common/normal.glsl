@@ -21,11 +21,18 @@ vec3 hm_decode_normal_bc5(vec2 texel, float scale) {
 
 // World-space shading normal from the geometric normal N (normalised), the interpolated
 // tangent (xyz, w = handedness) and a tangent-space normal.
+// Whether hm_perturb_normal applies the map: the tangent has a part off the normal and a
+// handedness. Where it does not, the surface normal is kept and the map plays no part.
+bool hm_tangent_frame_valid(vec3 N, vec4 tangent) {
+    vec3 t = tangent.xyz - N * hm_dot(N, tangent.xyz);
+    return hm_dot(t, t) >= 1e-12 && abs(tangent.w) >= 0.5;
+}
+
 vec3 hm_perturb_normal(vec3 N, vec4 tangent, vec3 ts_normal) {
+    if (!hm_tangent_frame_valid(N, tangent)) return N;  // degenerate: keep the surface normal
     // Gram-Schmidt: remove the normal component so T is perpendicular even after interpolation.
     vec3 t = tangent.xyz - N * hm_dot(N, tangent.xyz);
     float t_len2 = hm_dot(t, t);
-    if (t_len2 < 1e-12 || abs(tangent.w) < 0.5) return N;  // degenerate: keep the surface normal
     vec3 T = t * inversesqrt(t_len2);
     vec3 B = hm_cross(N, T) * sign(tangent.w);
     precise vec3 n = T * ts_normal.x;
