@@ -237,6 +237,11 @@ set(hm_swiftshader_long_cases
     "raster against the path tracer: shadow visibility is within its named RMSE of the traced one, and contact shadows alone are not"
     # 20 s on SwiftShader on a loaded box (0.0240 there; lavapipe and llvmpipe 0.0236, 5 s each).
     "raster against the path tracer: GTAO under a holed sheet is within its RMSE of the traced AO, a height field is not"
+    # CI time (2026-12-24): 11.6 s on SwiftShader for its two scenes (0.0433 there against
+    # lavapipe's and llvmpipe's 0.0434), and the normal-mapped plane 5-7 s (-0.026 there, as on
+    # lavapipe and llvmpipe); both keep running on vulkan and gl-egl.
+    "raster against the path tracer: GTAO is within its named RMSE of the traced ambient occlusion, and AO off is not"
+    "raster against the path tracer: a far normal-mapped plane's diffuse light is its bumps' mean cosine"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"
