@@ -25,9 +25,15 @@ export HM_TEST_VALIDATION=gl-only
 # Also left to stage 1, which runs them unsanitized (CI budget): the format check (clang-format,
 # none of our code runs), the soaks (thousands of repeats of reload, resize and rebuild paths
 # that single tests here run under ASan too; their leak and growth checks run in stage 1), and
-# the two longest path-tracer convergence cases (a shader's statistics; the host code they run
-# is the same dispatch loop the short path-tracer cases run here).
-exclude="deliberate misuse below the RHI.*\\[vulkan\\]|^format: |^soak|^raster against the path tracer: the reference preset|^path tracer: a dispatch Mesa's loop limiter"
+# the path tracer's convergence and statistics cases that take 8-25 s each here: every raster
+# against the path tracer case (a traced truth against a raster frame, both through host code
+# the short path-tracer and renderer cases run here), the loop-limiter case, the two
+# KHR_materials_volume_scatter slabs, the white metal sphere and the dispersive slab (a shader's
+# statistics; the host code they run is the same dispatch loop). About 150 s of serial time
+# (2026-12-24), which the suite's new accuracy cases had taken from the CI budget.
+exclude="deliberate misuse below the RHI.*\\[vulkan\\]|^format: |^soak|^raster against the path tracer: |^path tracer: a dispatch Mesa's loop limiter"
+exclude="$exclude|^path tracer: light scattered once in a KHR_materials_volume_scatter slab|^path tracer: a non-absorbing KHR_materials_volume_scatter slab"
+exclude="$exclude|^path tracer: a white metal sphere in a uniform environment|^path tracer: a dispersive volume slab"
 
 start=$(date +%s)
 cmake -S . -B ${HM_ASAN_BUILD_DIR:-build-asan} -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS='-O1 -g1' -DCMAKE_C_FLAGS='-O1 -g1' -DHM_SANITIZE=ON -DHM_BUILD_VIEWER=OFF -DHM_BUILD_APPS=OFF >/dev/null
