@@ -609,6 +609,26 @@ std::vector<Config> configs(bool punctual_lights) {
     for (uint32_t s : {32u, 64u, 128u, 256u}) add("prefilter_size", std::to_string(s), [&](Config& c) { c.rs.ibl.prefilter_size = s; });
     for (uint32_t s : {16u, 32u, 64u, 128u}) add("lut_size", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_size = s; });
     for (uint32_t s : {64u, 128u, 256u, 512u, 1024u}) add("lut_samples", std::to_string(s), [&](Config& c) { c.rs.ibl.lut_samples = s; });
+    // Irradiance probes (issue 35): the grid's resolution along the scene's longest axis. The
+    // bake runs once per scene (its time is ProbeInfo::bake_ms, not a frame's).
+    add("probes", "off", [&](Config& c) { c.rs.probes.enabled = false; });
+    for (uint32_t r : {4u, 8u, 16u})
+        add("probes", std::to_string(r), [&](Config& c) {
+            c.rs.probes.enabled = true;
+            c.rs.probes.resolution = r;
+        });
+    // With probes the grid holds the interreflection the multi-bounce fit stands in for, and the
+    // large-scale occlusion GTAO's radius does not reach: these two say what each then adds.
+    add("probes", "16-no-multibounce", [&](Config& c) {
+        c.rs.probes.enabled = true;
+        c.rs.probes.resolution = 16;
+        c.rs.ao.multi_bounce = false;
+    });
+    add("probes", "16-no-ao", [&](Config& c) {
+        c.rs.probes.enabled = true;
+        c.rs.probes.resolution = 16;
+        c.rs.ao.enabled = false;
+    });
     // Anti-aliasing (issue 16). Counts the device lacks are skipped in main().
     for (uint32_t n : {1u, 2u, 4u, 8u}) add("msaa", std::to_string(n), [&](Config& c) { c.rs.msaa = n; });
     for (bool on : {false, true})

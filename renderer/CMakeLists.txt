@@ -50,6 +50,7 @@ add_library(hm_renderer STATIC
   orchestrator/src/scene_residency.cpp
   orchestrator/src/raster_frame.cpp
   orchestrator/src/reference_renderer.cpp
+  orchestrator/src/probe_volume.cpp
   orchestrator/src/pass_table.cpp)
 target_include_directories(hm_renderer PUBLIC orchestrator/include)
 target_link_libraries(hm_renderer PUBLIC hm_renderer_foundations PRIVATE hm_renderer_passes hm_shaders)

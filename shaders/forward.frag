@@ -213,6 +213,59 @@ vec3 filtered_irradiance(vec3 n, float len) {
     return max(r, vec3(0.0));
 }
 
+// The irradiance probe grid (RenderSettings::probes, docs/accuracy.md "Irradiance probes"): the
+// light a point of the scene receives from everything around it, the environment as the scene
+// hides it and the light its surfaces reflect (interreflection), traced by the path tracer
+// from a grid of probes and stored as L2 SH of the irradiance (the same convention as
+// global.ibl_sh: the cosine lobe and 1/pi folded in, world space, intensities applied).
+// probe_grid[0]: xyz the first probe, w probes along x; [1]: xyz spacing, w along y; [2]: w along z.
+// Per probe nine vec4 (rgb; w of the first: 1 valid, 0 a probe inside geometry).
+layout(set = 2, binding = 11, std430) readonly buffer ProbeBuffer {
+    vec4 probe_grid[3];
+    vec4 probe_sh[];
+};
+
+// The eight probes around p, trilinear, each weighted by how far it lies in front of the
+// surface ((1 + cos)^2 / 4 + 0.05 of the direction to it against n, DDGI's smooth backface
+// weight, so light from a probe behind a wall barely leaks) and dropped when invalid; their SH
+// blended, then evaluated about n like filtered_irradiance. No valid probe: the environment's.
+vec3 probe_irradiance(vec3 p, vec3 n, float len) {
+    const ivec3 dims = ivec3(probe_grid[0].w, probe_grid[1].w, probe_grid[2].w);
+    const vec3 step = probe_grid[1].xyz;
+    vec3 g = clamp((p - probe_grid[0].xyz) / step, vec3(0.0), vec3(dims - 1));
+    ivec3 base = clamp(ivec3(floor(g)), ivec3(0), max(dims - 2, ivec3(0)));
+    vec3 f = clamp(g - vec3(base), vec3(0.0), vec3(1.0));
+    vec4 sh[9];
+    for (int i = 0; i < 9; ++i) sh[i] = vec4(0.0);
+    float wsum = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        ivec3 o = ivec3(c & 1, (c >> 1) & 1, c >> 2);
+        ivec3 q = min(base + o, dims - 1);
+        vec3 t = mix(vec3(1.0) - f, f, vec3(o));
+        uint idx = uint(q.x + dims.x * (q.y + dims.y * q.z)) * 9u;
+        vec3 to_probe = probe_grid[0].xyz + vec3(q) * step - p;
+        float d = length(to_probe);
+        float facing = d > 0.0 ? (1.0 + dot(to_probe / d, n)) * 0.5 : 1.0;
+        float w = t.x * t.y * t.z * (facing * facing + 0.05) * probe_sh[idx].w;
+        if (w <= 0.0) continue;
+        for (uint i = 0u; i < 9u; ++i) sh[i] += probe_sh[idx + i] * w;
+        wsum += w;
+    }
+    if (wsum <= 0.0) return filtered_irradiance(n, len) * global.ibl_intensity;
+    for (int i = 0; i < 9; ++i) sh[i] /= wsum;
+    vec3 r = sh[0].rgb * 0.282095;
+    r += sh[1].rgb * (0.488603 * n.y * len);
+    r += sh[2].rgb * (0.488603 * n.z * len);
+    r += sh[3].rgb * (0.488603 * n.x * len);
+    r += sh[4].rgb * (1.092548 * n.x * n.y * len);
+    r += sh[5].rgb * (1.092548 * n.y * n.z * len);
+    r += sh[6].rgb * (0.315392 * (3.0 * n.z * n.z - 1.0) * len);
+    r += sh[7].rgb * (1.092548 * n.x * n.z * len);
+    r += sh[8].rgb * (0.546274 * (n.x * n.x - n.y * n.y) * len);
+    return max(r, vec3(0.0));
+}
+
+
 // RenderSettings::ibl_rough_fresnel: f0 + (max(1 - roughness, f0) - f0) (1 - N.V)^5 (`grazing5`).
 vec3 hm_image_f0(vec3 f0, bool rough_fresnel, float roughness, float grazing5) {
     return rough_fresnel ? fma(max(vec3(1.0 - roughness), f0) - f0, vec3(grazing5), f0) : f0;
@@ -460,13 +513,16 @@ void main() {
                              hm_specular_albedo(hm_image_f0(base.rgb, rough_fresnel, roughness, grazing5), dfg, metal_compensation), metallic);
     }
     vec3 ambient_diffuse, ambient_specular;
+    const bool probes = (global.feature_flags & FEATURE_PROBES) != 0u;
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = filtered_irradiance(bent, normal_length);
         vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
-        ambient_diffuse = diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
+        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe_irradiance(v_world, bent, normal_length)
+                                 : diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
         ambient_specular = prefiltered * spec_albedo * global.ibl_intensity;
     } else {
-        ambient_diffuse = global.ambient.rgb * diffuse_color * diffuse_weight;
+        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe_irradiance(v_world, bent, normal_length)
+                                 : global.ambient.rgb * diffuse_color * diffuse_weight;
         ambient_specular = global.ambient.rgb * spec_albedo;
     }
 #ifdef HM_MATERIAL_EXT
@@ -476,7 +532,9 @@ void main() {
     // direction, weighted by the layer's Fresnel share; unlit is the base colour alone.
     {
         bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
-        vec3 irradiance = ibl ? filtered_irradiance(bent, normal_length) * global.ibl_intensity : global.ambient.rgb;
+        vec3 irradiance = probes ? probe_irradiance(v_world, bent, normal_length)
+                          : ibl  ? filtered_irradiance(bent, normal_length) * global.ibl_intensity
+                                 : global.ambient.rgb;
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
                                : global.ambient.rgb;
         float amb_weight = diffuse_weight;  // the share of the diffuse base the dielectric's specular leaves

@@ -24,6 +24,10 @@ layout(push_constant, std140) uniform PtPush {
     uvec4 env;        // x: environment face size, y: environment texels, z: seed, w: 1 = restart
     vec4 params;      // x: AO radius, y: the sentinel loop's trip count (2), z: 1 = rays through pixel centres (PixelFilter::Centre)
     uvec4 bases;      // pt_scene.glsl's second tables: x triangles, y environment CDF, z texels, w images
+    // The probe atlas (camera.w == 2, ReferenceSettings::probes): the image is tiles of
+    // PT_PROBE_TILE^2 pixels, one per probe of a grid, each pixel a cell of equal solid angle.
+    vec4 probe_origin;  // xyz: the first probe's position, w: probes along y
+    vec4 probe_step;    // xyz: the spacing of the grid, w: unused
 } pc;
 
 #include "bindings.glsl"
@@ -52,7 +56,8 @@ vec4 pt_ext_row(uint material, uint slot, uint k) { return uintBitsToFloat(pt_ta
 #endif
 
 // The running sums, one r32f layer per value: layers 0-3 the sum (rgb: radiance, a: luminance),
-// 4-7 the second sum (x: luminance^2, y: the pixel's samples, w: rejected samples). WebGPU core
+// 4-7 the second sum (x: luminance^2, y: the pixel's samples, z: probe rays whose first hit was
+// a back face, w: rejected samples). WebGPU core
 // reads and writes storage images only in r32 formats; float32 layers hold the same values as
 // the two rgba32f images they replace.
 layout(set = 3, binding = 11, r32f) uniform image2DArray pt_accum;
@@ -60,6 +65,11 @@ layout(set = 3, binding = 13, rgba32f) uniform writeonly image2D pt_hdr;
 // x: rays traced by this dispatch (benchmarks); y: invocations whose loops Mesa's limiter cut.
 layout(set = 3, binding = 14, std430) buffer PtStats { uint pt_rays; uint pt_cut; };
 
+
+// The probe atlas's tile: PT_PROBE_TILE x PT_PROBE_TILE cells of equal solid angle, x along
+// the azimuth about +Y and y along cos(theta) from +1 to -1 (renderer/orchestrator/src/probe_volume.cpp
+// projects the cells' means with the same directions).
+#define PT_PROBE_TILE 16
 
 #define VIEW_FULL 0u
 #define VIEW_SHADOW 1u
@@ -89,6 +99,7 @@ struct Surface {
 };
 
 vec3 bary_vec3(vec3 a, vec3 b, vec3 c, vec3 w) { return a * w.x + b * w.y + c * w.z; }
+
 
 // Everything the shading needs at a hit, with texture LOD from the ray cone's width there and
 // the material textures read at the barycentrics `uv_bary` (the hit's own, or at the camera hit
@@ -407,6 +418,21 @@ PtRay camera_ray(vec2 pixel, out float t_near) {
     return pt_make_ray(origin, dir);
 }
 
+// The probe atlas's ray through a jittered point of pixel px's cell: from its tile's probe, in
+// the cell's direction (equal-area: uniform in azimuth and in cos(theta) about +Y).
+PtRay probe_ray(ivec2 px, vec2 jitter) {
+    ivec2 tile = px / PT_PROBE_TILE, cell = px - tile * PT_PROBE_TILE;
+    int ny = int(pc.probe_origin.w);
+    vec3 index = vec3(float(tile.x), float(tile.y % ny), float(tile.y / ny));
+    float phi = 6.28318530718 * (float(cell.x) + jitter.x) / float(PT_PROBE_TILE);
+    float z = 1.0 - 2.0 * (float(cell.y) + jitter.y) / float(PT_PROBE_TILE);
+    float r = sqrt(max(0.0, 1.0 - z * z));
+    return pt_make_ray(pc.probe_origin.xyz + index * pc.probe_step.xyz, vec3(r * cos(phi), z, r * sin(phi)));
+}
+
+// A probe ray's first hit, back faces of single-sided triangles counted, was a back face (main() counts them).
+bool pt_probe_back = false;
+
 // One path as a state machine with a single traversal call site in a single loop: each
 // iteration traces one ray, either the path's next segment or the shadow ray of one
 // next-event candidate. SwiftShader's compiler (Subzero) grows with the nesting of loops
@@ -425,9 +451,15 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     const vec2 tex_jitter = jitter;
     if (pc.params.z > 0.5) jitter = vec2(0.5);
     float t_near;
-    PtRay ray = camera_ray(vec2(px) + jitter, t_near);
-    // Primary hits start at the near plane: move the origin there (t_min of a watertight test is 0).
-    ray = pt_make_ray(ray.org + ray.dir * t_near, ray.dir);
+    const bool probe = pc.camera.w > 1.5;
+    PtRay ray;
+    if (probe) {
+        ray = probe_ray(px, jitter);
+    } else {
+        ray = camera_ray(vec2(px) + jitter, t_near);
+        // Primary hits start at the near plane: move the origin there (t_min of a watertight test is 0).
+        ray = pt_make_ray(ray.org + ray.dir * t_near, ray.dir);
+    }
     bool has_env = pc.background.a > 0.5;
     uint view = pc.counts.z;
     float cone_width = pc.camera.y, cone_spread = pc.camera.x;
@@ -452,9 +484,18 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
     vec3 medium_sigma = vec3(0.0);  // KHR_materials_volume's attenuation coefficient inside
     vec4 medium_scatter = vec4(0.0);  // KHR_materials_volume_scatter: rgb single-scatter albedo, a: g
 #endif
+    // The probe atlas first traces its ray once with back faces counted (the one traversal
+    // call site: SwiftShader's compiler grows with each), to find probes inside closed meshes.
+    bool probe_check = probe;
     for (;;) {
+        ray.back_faces = probe_check;
         PtHit hit = pt_trace(ray, t_max, shadow, alpha_seed);
         ++rays;
+        if (probe_check) {
+            probe_check = false;
+            pt_probe_back = hit.tri != PT_NO_HIT && pt_is_back(ray, hit.tri);
+            continue;
+        }
 #ifdef HM_MATERIAL_EXT
         // Along a segment inside a volume (a shadow ray from inside is occluded by the volume's
         // own boundary, so only path segments are attenuated): Beer-Lambert, or with
@@ -502,6 +543,7 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
             if (hit.tri == PT_NO_HIT) {
                 if (bounce == 0u) {
                     if (view == VIEW_SHADOW || view == VIEW_AO) return vec3(1.0);
+                    if (probe) return has_env ? pt_env_radiance(ray.dir) : global.ambient.rgb;  // what lights the probe
                     return has_env && pc.background.a < 1.5 ? pt_env_radiance(ray.dir) : pc.background.rgb;
                 }
                 if (has_env) {
@@ -518,7 +560,9 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 break;
             }
             cone_width += cone_spread * hit.t;
-            if (bounce == 0u) {
+            if (bounce == 0u && probe) {
+                s = surface_at(ray, hit, 0.0, hit.bary);
+            } else if (bounce == 0u) {
                 float unused;
                 vec3 uv_bary = pc.params.z > 0.5 ? pt_plane_bary(hit.tri, camera_ray(vec2(px) + tex_jitter, unused), hit.bary) : hit.bary;
                 s = surface_at(ray, hit, 0.0, uv_bary);
@@ -691,7 +735,9 @@ void main() {
     uint todo = pc.counts.x > have ? min(pc.counts.x - have, pc.counts.y) : 0u;
     vec4 new_sum = sum, new_sq = sq;
     for (uint k = 0u; k < todo; ++k) {
+        pt_probe_back = false;
         vec3 c = trace_sample(px, have + k, rays);
+        if (pt_probe_back) new_sq.z += 1.0;  // the probe atlas: first hits on a back face
         if (any(isnan(c)) || any(isinf(c))) {
             c = vec3(0.0);
             new_sq.w += 1.0;

@@ -119,6 +119,10 @@ void add_options(CommandLine& cl, Options& o) {
         .real("--shadow-normal-offset", "T", "receiver offset along its normal, in cascade texels (default 1)", o.shadow_normal_offset, 0.0,
               64.0)
         .flag("--no-ao", "turn off GTAO", o.no_ao)
+        .integer("--probes", "N",
+                 "irradiance probes: the diffuse ambient from a grid of N probes along the\n"
+                 "scene's longest axis, path-traced once per scene (default 0 = off)",
+                 o.probes, 0u, 32u)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)
         .flag("--no-culling", "draw every instance in every view (camera, cascades, shadow layers); the same image", o.no_culling)
@@ -266,6 +270,10 @@ renderer::RenderSettings render_settings(const Options& o) {
     r.debug_mode = o.debug_mode;
     r.tonemap = o.tonemap;
     r.ao.enabled = !o.no_ao;
+    if (o.probes > 0) {
+        r.probes.enabled = true;
+        r.probes.resolution = o.probes;
+    }
     r.contact.enabled = !o.no_contact && !o.no_shadows;
     r.light_culling = !o.no_light_culling;
     r.cull_views = !o.no_culling;

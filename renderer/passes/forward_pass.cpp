@@ -29,6 +29,9 @@ ForwardPass::ForwardPass(PassServices s) : s_(s) {
     const uint8_t white[4] = {255, 255, 255, 255};
     for (uint32_t f = 0; f < 6; ++f) s_.device.write_texture(*no_env_, 0, f, std::as_bytes(std::span(white)));
     for (auto* t : {no_lut_.get(), no_ao_.get(), no_contact_.get()}) s_.device.write_texture(*t, 0, 0, std::as_bytes(std::span(white)));
+    const GPUProbeGridHeader none{};
+    no_probes_ = s_.device.create_buffer({.size = sizeof(none) + 9 * 16, .usage = rhi::kBufferStorage, .name = "no probes"});
+    s_.device.write_buffer(*no_probes_, 0, std::as_bytes(std::span(&none, 1)));
     linear_clamp_ = s_.device.create_sampler(
         {.wrap_u = rhi::Wrap::ClampToEdge, .wrap_v = rhi::Wrap::ClampToEdge, .wrap_w = rhi::Wrap::ClampToEdge, .name = "ibl"});
     nearest_clamp_ = s_.device.create_sampler(nearest_clamp("screen-space inputs"));
@@ -147,6 +150,7 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
     for (FgTexture t : {in.shadow_map, in.prefiltered, in.lut, in.ao, in.contact, in.light_grid, in.punctual_shadow_map})
         key.push_back(ctx.generation(t));
     key.push_back(uint64_t(reinterpret_cast<uintptr_t>(ext)));  // a new scene's buffer makes the group again
+    key.push_back(uint64_t(reinterpret_cast<uintptr_t>(in.probes)));
     if (copy.valid()) key.push_back(ctx.generation(copy));
     return cache.get(std::move(key), [&] {
         const auto or_stand_in = [&](FgTexture t, const std::unique_ptr<rhi::Texture>& stand_in) {
@@ -163,7 +167,8 @@ const rhi::BindGroup& ForwardPass::inputs_group(const PassContext& ctx, const Fo
                         {.binding = 5, .texture = or_stand_in(in.ao, no_ao_), .sampler = nearest_clamp_.get()},
                         {.binding = 6, .texture = or_stand_in(in.contact, no_contact_), .sampler = nearest_clamp_.get()},
                         {.binding = 7, .texture = or_stand_in(in.light_grid, no_light_grid_), .sampler = nearest_clamp_.get()},
-                        {.binding = 8, .texture = or_stand_in(in.punctual_shadow_map, no_shadow_), .sampler = shadow_sampler_.get()}},
+                        {.binding = 8, .texture = or_stand_in(in.punctual_shadow_map, no_shadow_), .sampler = shadow_sampler_.get()},
+                        {.binding = 11, .buffer = in.probes ? in.probes : no_probes_.get()}},
             .name = ext ? "forward inputs + material extensions" : "forward inputs"};
         if (ext) desc.entries.push_back({.binding = 9, .buffer = ext});
         if (copy.valid()) desc.entries.push_back({.binding = 10, .texture = ctx.texture(copy), .sampler = linear_clamp_.get()});
@@ -284,6 +289,7 @@ FgPass<ForwardData> ForwardPass::add(FrameGraph& graph, const FrameInputs& in, F
     ForwardInputs inputs{
         .shadow_map = shadow_map, .ao = ao, .contact = contact, .light_grid = light_grid, .punctual_shadow_map = punctual_shadow_map};
     inputs.stand_in = graph.import("no_shadow_map", *no_shadow_);
+    inputs.probes = in.probes;
     if (in.prefiltered) inputs.prefiltered = graph.import("prefiltered_env", *in.prefiltered, in.environment_generation);
     if (in.brdf_lut) inputs.lut = graph.import("brdf_lut", *in.brdf_lut, in.lut_generation);
     // The variants this scene's materials call for (the extension variant only when one uses a

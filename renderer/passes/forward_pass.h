@@ -26,6 +26,7 @@ namespace hm::renderer {
 struct ForwardInputs {
     FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact, light_grid, punctual_shadow_map;
     FgTexture transmission_copy;  // the transparent node's only: the opaque scene behind (invalid without transmission)
+    const rhi::Buffer* probes = nullptr;  // the irradiance probe grid (FrameInputs::probes), or null
 };
 
 struct ForwardData {
@@ -94,6 +95,7 @@ private:
     // Stand-in when the shadow pass is culled: 1x1, one layer, never sampled (the shader's
     // FEATURE_SHADOWS flag is off) but the binding must hold a texture of the right type.
     std::unique_ptr<rhi::Texture> no_shadow_, no_env_, no_lut_, no_ao_, no_contact_, no_light_grid_;
+    std::unique_ptr<rhi::Buffer> no_probes_;  // binding 11 without probes: a header of no probes
     std::unique_ptr<rhi::Sampler> linear_clamp_, nearest_clamp_;
     CachedBindGroup group_, transparent_group_, ext_group_, transparent_ext_group_, transmission_group_;
 };

@@ -80,6 +80,9 @@ struct FrameInputs {
     uint32_t punctual_shadow_visible = 0;  // lights whose range reaches a visible receiver
     std::array<glm::mat4, kMaxPunctualShadowLayers> punctual_shadow_vp{};
     std::shared_ptr<const FrameDraws> draws;  // set with the scene (FrameContext::frame_inputs)
+    // The irradiance probe grid the forward pass lights its diffuse ambient with
+    // (RenderSettings::probes; ProbeVolume bakes it), or null.
+    const rhi::Buffer* probes = nullptr;
 };
 
 // A render target of the frame's size: single-sample and sampled later when samples == 1, else

@@ -436,6 +436,12 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
             const float pixel_angle = cam.perspective ? 2.0f * std::tan(cam.yfov * 0.5f) / float(in.height) : 0.0f;
             const float ortho_pixel = cam.perspective ? 0.0f : 2.0f / (std::abs(cam.projection[1][1]) * float(in.height));
             push.camera = glm::vec4(pixel_angle, ortho_pixel, cam.znear, cam.perspective ? 1.0f : 0.0f);
+            if (ref.probes.dims[0] > 0) {
+                // The probe atlas: the cone's spread is a cell's angular size (4 pi / 256 sr).
+                push.camera = glm::vec4(std::sqrt(4.0f * 3.14159265f / float(kProbeTile * kProbeTile)), 0.0f, 0.0f, 2.0f);
+                push.probe_origin = glm::vec4(ref.probes.origin[0], ref.probes.origin[1], ref.probes.origin[2], float(ref.probes.dims[1]));
+                push.probe_step = glm::vec4(ref.probes.step[0], ref.probes.step[1], ref.probes.step[2], 0.0f);
+            }
             // a: 0 no environment, 1 an environment the camera sees, 2 one that only lights.
             push.background =
                 glm::vec4(glm::vec3(in.settings.background), d.env_texels == 0 ? 0.0f : (in.environment_visible ? 1.0f : 2.0f));
@@ -457,18 +463,25 @@ FgPass<PathTraceData> PathTracePass::add(FrameGraph& graph, const FrameInputs& i
         });
 }
 
+std::vector<std::vector<float>> PathTracePass::read_sums() {
+    std::vector<std::vector<float>> layers;
+    if (!accum_ || samples_ == 0) return layers;
+    layers.resize(kSumLayers);
+    for (uint32_t k = 0; k < kSumLayers; ++k) {
+        const auto bytes = s_.device.read_texture(*accum_, 0, k);
+        layers[k].resize(bytes.size() / 4);
+        std::memcpy(layers[k].data(), bytes.data(), bytes.size());
+    }
+    return layers;
+}
+
 ReferenceNoise PathTracePass::noise() {
     ReferenceNoise r;
     r.samples = samples_;
     if (!accum_ || samples_ == 0) return r;
     // Layer k of pixel i (path_trace.comp's pt_accum): 0-3 the sum of (r, g, b, luminance); 4
     // the sum of luminance^2, 5 the pixel's samples, 7 the rejected samples.
-    std::vector<std::vector<float>> layers(kSumLayers);
-    for (uint32_t k = 0; k < kSumLayers; ++k) {
-        const auto bytes = s_.device.read_texture(*accum_, 0, k);
-        layers[k].resize(bytes.size() / 4);
-        std::memcpy(layers[k].data(), bytes.data(), bytes.size());
-    }
+    const std::vector<std::vector<float>> layers = read_sums();
     const size_t px = layers[0].size();
     auto plane = [&](size_t i, size_t k) { return layers[k][i]; };
     std::vector<double> errors(px);

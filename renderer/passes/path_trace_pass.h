@@ -46,6 +46,10 @@ public:
     uint32_t samples() const { return samples_; }
     ReferenceInfo info() const;
     ReferenceNoise noise();
+    // The running sums read back (waits), one vector per r32f layer of path_trace.comp's pt_accum
+    // (0-3: the sum of r, g, b, luminance; 4: of luminance^2; 5: samples; 6: probe rays whose
+    // first hit was a back face; 7: rejected samples), pixels row by row. Empty before any sample.
+    std::vector<std::vector<float>> read_sums();
     // Rays (camera, bounce and shadow) traced since the last begin().
     uint64_t last_rays() const { return rays_; }
 

@@ -49,12 +49,16 @@ struct PtRay {
     vec3 org, dir, inv_dir;
     int kx, ky, kz;
     vec3 shear;  // Sx, Sy, Sz of the watertight test
+    // Single-sided triangles count from behind too (path_trace.comp's probe atlas asks what a
+    // probe's ray meets first, to find probes inside closed meshes). pt_make_ray: false.
+    bool back_faces;
 };
 
 PtRay pt_make_ray(vec3 org, vec3 dir) {
     PtRay r;
     r.org = org;
     r.dir = dir;
+    r.back_faces = false;
     vec3 safe = vec3(abs(dir.x) > 1e-30 ? dir.x : 1e-30, abs(dir.y) > 1e-30 ? dir.y : 1e-30, abs(dir.z) > 1e-30 ? dir.z : 1e-30);
     r.inv_dir = 1.0 / safe;
     vec3 ad = abs(dir);
@@ -239,9 +243,17 @@ uint pt_hash(uint v) {
 // Whether a candidate hit counts: single-sided triangles are invisible from behind (as the
 // raster culls them), masked ones below their cutoff are holes, blended ones are hit with
 // probability alpha (stochastic transparency: in expectation, alpha-over compositing).
+// Whether the ray meets triangle tri's back (the side its normal, mirrored or not, turns away from).
+bool pt_is_back(PtRay r, uint tri) {
+    uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
+    vec3 p0 = pt_tri_vertex(tri, 0u);
+    vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
+    return hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0) >= 0.0;
+}
+
 bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
     uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
-    if ((flags & PT_TRI_CULL_BACK) != 0u) {
+    if ((flags & PT_TRI_CULL_BACK) != 0u && !r.back_faces) {
         vec3 p0 = pt_tri_vertex(tri, 0u);
         vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
         float s = hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0);

@@ -132,6 +132,14 @@ TEST_CASE("PathTracePush matches the path tracer's push-constant block", "[layou
     CHECK_OFFSET(b, renderer::PathTracePush, env);
     CHECK_OFFSET(b, renderer::PathTracePush, params);
     CHECK_OFFSET(b, renderer::PathTracePush, bases);
+    CHECK_OFFSET(b, renderer::PathTracePush, probe_origin);
+    CHECK_OFFSET(b, renderer::PathTracePush, probe_step);
+}
+
+TEST_CASE("GPUProbeGridHeader is the header of forward.frag's probe buffer", "[layout]") {
+    const auto b = block("forward.frag", "ProbeBuffer");
+    CHECK(member(b, "probe_grid").offset == 0);
+    CHECK(member(b, "probe_sh").offset == sizeof(renderer::GPUProbeGridHeader));
 }
 
 TEST_CASE("GPUTextureTransforms matches the shader", "[layout]") {

@@ -894,6 +894,78 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     CHECK(m_bad > kShadowBound);
     test::require_no_messages(*d, "raster vs truth");
 }
+namespace {
+
+// The mean luminance of `a` over the pixels where `direct` (a truth without interreflection) is
+// black and `truth` is not: where only light reflected between surfaces arrives.
+double mean_where_only_indirect(const Image& a, const Image& direct, const Image& truth, uint64_t& pixels) {
+    const auto lum = [](const Image& i, uint32_t x, uint32_t y) {
+        return 0.2126 * i.channel(x, y, 0) + 0.7152 * i.channel(x, y, 1) + 0.0722 * i.channel(x, y, 2);
+    };
+    double sum = 0.0;
+    pixels = 0;
+    for (uint32_t y = 0; y < truth.height; ++y)
+        for (uint32_t x = 0; x < truth.width; ++x) {
+            if (lum(direct, x, y) > 1e-4 || lum(truth, x, y) < 1e-3) continue;
+            sum += lum(a, x, y);
+            ++pixels;
+        }
+    return pixels ? sum / double(pixels) : 0.0;
+}
+
+// Irradiance probes against the truth's interreflection, where it is the only light: the sphere
+// of sphere_on_plane under its sun alone (no sky, no ambient), where the sun does not reach (the
+// sphere's far side and its shadow on the ground). The truth lights them with the sun's light
+// the ground and the sphere reflect; the raster had no term for it (black, 0 of the truth's);
+// with probes the grid's SH brings it. Measured 2026-12-24 on lavapipe: see the printout.
+constexpr double kProbeIndirectBound = 0.25;  // |raster / truth - 1| over those pixels
+
+}  // namespace
+
+TEST_CASE("raster against the path tracer: irradiance probes bring the light surfaces reflect where the sun does not reach",
+          "[path-trace]") {
+    auto s = sphere_on_plane();
+    s.environment = {};
+    constexpr uint32_t kW = 64, kH = 48;
+    auto d = test::make_device(test::backend_under_test());
+    renderer::RenderSettings settings = clean_settings();
+    const Traced truth = trace(*d, s, samples(128), kW, kH, settings);
+    auto direct_ref = samples(16);
+    direct_ref.max_bounces = 0;
+    const Traced direct = trace(*d, s, direct_ref, kW, kH, settings);
+    const Image off = raster(*d, s, settings, kW, kH);
+    settings.probes.enabled = true;
+    if (const char* e = std::getenv("HM_PROBE_RES")) settings.probes.resolution = uint32_t(std::atoi(e));
+    renderer::Renderer r(*d);
+    r.set_scene(s, test::small_bake());
+    auto out = d->create_texture(
+        {.format = rhi::Format::RGBA8_SRGB, .width = kW, .height = kH, .usage = rhi::kTextureRenderTarget, .name = "output"});
+    r.render(test::scene_camera(s, kW, kH), settings, *out);
+    const Image on = test::read_image(*d, *r.hdr());
+    const renderer::ProbeInfo info = r.probe_info();
+    uint64_t n = 0;
+    const double t = mean_where_only_indirect(truth.hdr, direct.hdr, truth.hdr, n);
+    const double e_on = mean_where_only_indirect(on, direct.hdr, truth.hdr, n) / t - 1.0;
+    const double e_off = mean_where_only_indirect(off, direct.hdr, truth.hdr, n) / t - 1.0;
+    std::printf("[probes] %s: %llu pixels lit only by interreflection, truth mean %.5f; raster with probes %+.3f, without %+.3f (bound "
+                "%.2f); grid %ux%ux%u, %u inside geometry, bake %.0f ms, %llu rays\n",
+                backend(), (unsigned long long)n, t, e_on, e_off, kProbeIndirectBound, info.dims[0], info.dims[1], info.dims[2],
+                info.invalid, info.bake_ms, (unsigned long long)info.rays);
+    CHECK(n > 100);
+    CHECK(t > 0.0);
+    CHECK(std::fabs(e_on) < kProbeIndirectBound);
+    CHECK(std::fabs(e_off) > kProbeIndirectBound);
+    CHECK(info.bakes == 1);
+    // A second frame of the same scene and lighting keeps the grid; probes off frees it.
+    r.render(test::scene_camera(s, kW, kH), settings, *out);
+    CHECK(r.probe_info().bakes == 1);
+    settings.probes.enabled = false;
+    r.render(test::scene_camera(s, kW, kH), settings, *out);
+    CHECK(r.probe_info().gpu_bytes == 0);
+    CHECK_FALSE(r.reference_allocated());
+    test::require_no_messages(*d, "probes vs truth");
+}
+
 TEST_CASE("path tracer: a dispatch Mesa's loop limiter cuts is detected and retried, and the image does not depend on the batching",
           "[path-trace]") {
     // Mesa's gallivm ends every loop of an invocation after 65535 iterations in all; 256 samples

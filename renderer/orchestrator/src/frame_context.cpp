@@ -66,7 +66,9 @@ Layouts make_layouts(rhi::Device& d, bool bindless) {
               {.binding = 8,
                .type = BindingType::SampledTexture,
                .stages = rhi::kStageFragment,
-               .texture_type = rhi::TextureType::Tex2DArray}},
+               .texture_type = rhi::TextureType::Tex2DArray},
+              // The irradiance probe grid (RenderSettings::probes), or a stand-in of no probes.
+              {.binding = 11, .type = BindingType::StorageBuffer, .stages = rhi::kStageFragment}},
          .name = "forward inputs (set 2)"});
     l.tonemap_inputs =
         d.create_bind_group_layout({.entries = {{.binding = 1, .type = BindingType::SampledTexture, .stages = rhi::kStageFragment}},

@@ -70,6 +70,8 @@ public:
     std::unique_ptr<rhi::Texture> brdf_lut;
     // Runs on every graph before compile(); set only by TestAccess.
     std::function<void(FrameGraph&)> graph_hook;
+    // The irradiance probe grid of this frame (ProbeVolume::prepare), or null.
+    const rhi::Buffer* probe_grid = nullptr;
     uint32_t gpu_cull_capacity = 0;  // slots per view of the next culler (0: one per instance; TestAccess)
 
 private:

@@ -9,8 +9,9 @@ namespace hm::renderer {
 FrameResult RasterFrame::render(std::chrono::steady_clock::time_point cpu_start, const CameraView& camera, const RenderSettings& settings,
                                 const rhi::Texture& output, bool read_output) {
     ResidentScene& scene = scenes_.require("Renderer::render");
-    const FrameInputs in = frame_.frame_inputs(scene, scenes_.environment_generation(), camera, settings, output,
-                                               !debug_mode_skips_lighting(settings.debug_mode));
+    FrameInputs in = frame_.frame_inputs(scene, scenes_.environment_generation(), camera, settings, output,
+                                         !debug_mode_skips_lighting(settings.debug_mode));
+    in.probes = frame_.probe_grid;
 
     FrameGraph graph(frame_.pool);
     Passes& p = *frame_.passes;
@@ -55,7 +56,7 @@ FrameResult RasterFrame::render(std::chrono::steady_clock::time_point cpu_start,
     frame_.write_globals(scene, in,
                          (shadow.ran() && in.shadow_light >= 0 ? kFeatureShadows : 0u) | (in.prefiltered ? kFeatureIbl : 0u) |
                              (ao.gtao.ran() ? kFeatureAo : 0u) | (contact.ran() ? kFeatureContactShadows : 0u) |
-                             (punctual_shadow.ran() ? kFeaturePunctualShadows : 0u),
+                             (punctual_shadow.ran() ? kFeaturePunctualShadows : 0u) | (in.probes ? kFeatureProbes : 0u),
                          cull.ran());
 
     FrameResult result = frame_.execute(graph, cpu_start, settings.frames_in_flight == 1, read_output ? &output : nullptr);

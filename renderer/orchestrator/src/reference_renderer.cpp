@@ -28,6 +28,9 @@ FrameResult ReferenceRenderer::render(const CameraView& camera, const RenderSett
     key.ambient = glm::vec4(settings.ambient, 0.0f);
     key.background = settings.background;
     key.lut = glm::uvec2(settings.ibl.lut_size, settings.ibl.lut_samples);
+    key.probe_dims = glm::uvec4(ref.probes.dims[0], ref.probes.dims[1], ref.probes.dims[2], 0u);
+    key.probe_origin = glm::vec4(ref.probes.origin[0], ref.probes.origin[1], ref.probes.origin[2], 0.0f);
+    key.probe_step = glm::vec4(ref.probes.step[0], ref.probes.step[1], ref.probes.step[2], 0.0f);
     const bool restart = frame_.passes->path_trace.samples() == 0 || std::memcmp(&key, &key_, sizeof(key)) != 0;
     key_ = key;
 
@@ -60,6 +63,7 @@ FrameResult ReferenceRenderer::render(const CameraView& camera, const RenderSett
 
 uint32_t ReferenceRenderer::samples() const { return frame_.passes->path_trace.samples(); }
 ReferenceNoise ReferenceRenderer::noise() { return frame_.passes->path_trace.noise(); }
+std::vector<std::vector<float>> ReferenceRenderer::sums() { return frame_.passes->path_trace.read_sums(); }
 ReferenceInfo ReferenceRenderer::info() const { return frame_.passes->path_trace.info(); }
 uint64_t ReferenceRenderer::rays() { return frame_.passes->path_trace.last_rays(); }
 uint32_t ReferenceRenderer::dispatch_limit() const { return frame_.passes->path_trace.chunk(); }

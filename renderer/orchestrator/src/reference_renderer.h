@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "hm/renderer/renderer.h"
 
@@ -22,6 +23,8 @@ public:
     FrameResult render(const CameraView& camera, const RenderSettings& settings, const ReferenceSettings& ref, const rhi::Texture& output);
     uint32_t samples() const;
     ReferenceNoise noise();
+    // The accumulation's sums (PathTracePass::read_sums; waits).
+    std::vector<std::vector<float>> sums();
     ReferenceInfo info() const;
     uint64_t rays();
     uint32_t dispatch_limit() const;
@@ -45,6 +48,8 @@ private:
         glm::uvec4 mode;
         glm::vec4 params, ambient, background;
         glm::uvec2 lut;
+        glm::uvec4 probe_dims;  // ReferenceSettings::probes
+        glm::vec4 probe_origin, probe_step;
     };
     FrameContext& frame_;
     SceneResidency& scenes_;

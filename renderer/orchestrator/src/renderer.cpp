@@ -10,6 +10,7 @@
 #include "hm/renderer/test_access.h"
 
 #include "frame_context.h"
+#include "probe_volume.h"
 #include "raster_frame.h"
 #include "reference_renderer.h"
 #include "scene_residency.h"
@@ -20,7 +21,8 @@ Renderer::Renderer(rhi::Device& device, BindingPath binding)
     : frame_(std::make_unique<FrameContext>(device, binding)),
       scenes_(std::make_unique<SceneResidency>(*frame_)),
       raster_(std::make_unique<RasterFrame>(*frame_, *scenes_)),
-      reference_(std::make_unique<ReferenceRenderer>(*frame_, *scenes_)) {}
+      reference_(std::make_unique<ReferenceRenderer>(*frame_, *scenes_)),
+      probes_(std::make_unique<ProbeVolume>(*frame_, *scenes_, *reference_)) {}
 
 Renderer::~Renderer() { frame_->device.wait_idle(); }
 
@@ -55,7 +57,9 @@ const scene::Scene* Renderer::scene() const {
 
 FrameResult Renderer::render(const CameraView& camera, const RenderSettings& settings, const rhi::Texture& output, bool read_output) {
     const auto cpu_start = std::chrono::steady_clock::now();
-    // The reference's BVH and accumulation exist only while it is the view.
+    // The probe grid first: its bake runs the path tracer, whose BVH and accumulation then go
+    // with the reference's, which exist only while it is the view.
+    frame_->probe_grid = probes_->prepare(camera, settings);
     if (reference_->allocated()) reference_->release();
     return raster_->render(cpu_start, camera, settings, output, read_output);
 }
@@ -80,6 +84,7 @@ std::vector<std::pair<std::string, uint32_t>> Renderer::gpu_cull_counts() { retu
 
 bool Renderer::bindless() const { return frame_->bindless; }
 const std::string& Renderer::binding_reason() const { return frame_->binding_reason; }
+ProbeInfo Renderer::probe_info() const { return probes_->info(); }
 const rhi::Texture* Renderer::hdr() const { return frame_->pool.find("hdr"); }
 std::vector<std::string> Renderer::allocated_targets() const { return frame_->pool.names(); }
 std::vector<std::string> Renderer::reload_shaders(const std::filesystem::path& source_dir) { return frame_->reload_shaders(source_dir); }

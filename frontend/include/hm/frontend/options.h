@@ -54,6 +54,7 @@ struct Options {
     std::string adapter;
     bool bc5_normals = false;
     bool no_ao = false;
+    uint32_t probes = 0;  // --probes N: irradiance probes, N along the scene's longest axis (0: off)
     bool no_contact = false;
     bool no_shadows = false;
     uint32_t shadow_resolution = 0;                             // 0: the --quality preset's

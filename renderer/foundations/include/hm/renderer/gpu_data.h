@@ -56,6 +56,7 @@ enum FeatureFlags : uint32_t {
     kFeatureIblRoughFresnel = 1u << 7,     // RenderSettings::ibl_rough_fresnel
     kFeatureIridescenceView = 1u << 8,     // RenderSettings::iridescence_view_angle
     kFeatureMsFdezAguera = 1u << 9,        // RenderSettings::multiscatter_fdez_aguera
+    kFeatureProbes = 1u << 10,             // RenderSettings::probes: the diffuse ambient from the probe grid
 };
 
 enum MaterialFlags : uint32_t {
@@ -271,7 +272,18 @@ struct PathTracePush {
     uint32_t env[4];    // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
     glm::vec4 params;   // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
     uint32_t bases[4];  // where the second table of each merged scene buffer starts: triangles, env CDF, texels, images
+    glm::vec4 probe_origin;  // the probe atlas (camera.w 2): xyz the first probe, w probes along y
+    glm::vec4 probe_step;    // xyz: the grid's spacing
 };
-static_assert(sizeof(PathTracePush) == 96);
+static_assert(sizeof(PathTracePush) == 128);
+
+// The forward pass's irradiance probe grid (forward.frag's ProbeBuffer, set 2 binding 11):
+// this header, then nine vec4 of L2 SH per probe (x fastest, then y, then z).
+struct GPUProbeGridHeader {
+    glm::vec4 origin;  // xyz: the first probe, w: probes along x
+    glm::vec4 step;    // xyz: spacing, w: probes along y
+    glm::vec4 dims;    // w: probes along z
+};
+static_assert(sizeof(GPUProbeGridHeader) == 48);
 
 }  // namespace hm::renderer

@@ -38,7 +38,18 @@ struct ReferenceSettings {
     // their loop limiter (65535 iterations per invocation) makes the tracer retry a cut
     // dispatch with half as many, and remember that for the scene. Results do not depend on it.
     uint32_t dispatch_samples = 16;
+    // The probe atlas (irradiance probes, RenderSettings::probes): dims.x > 0 traces, instead of
+    // the camera's rays, the light arriving at each probe of a grid from every direction. The
+    // output is then kProbeTile * dims.x wide and kProbeTile * dims.y * dims.z high: one tile per
+    // probe (x along the tile row, then y and z down the rows), each pixel a cell of equal solid
+    // angle (shaders/path_trace.comp, probe_ray). Only ReferenceView::Full and PixelFilter::Box.
+    struct ProbeAtlas {
+        uint32_t dims[3] = {0, 0, 0};
+        float origin[3] = {0, 0, 0};  // the first probe
+        float step[3] = {0, 0, 0};    // the spacing
+    } probes;
 };
+inline constexpr uint32_t kProbeTile = 16;  // shaders/path_trace.comp's PT_PROBE_TILE
 
 // Renderer::reference_dispatch_limit() when the loop limiter never fired.
 inline constexpr uint32_t kNoDispatchLimit = 0xFFFFFFFFu;

@@ -67,6 +67,20 @@ struct ContactShadowSettings {
     float thickness = 0.05f;  // assumed depth of occluders, world units
 };
 
+// Irradiance probes (docs/accuracy.md, "Irradiance probes"): the diffuse ambient from a grid of
+// probes over the scene's bounds, each the path tracer's estimate of the light arriving there
+// from every direction (the environment as the scene hides it, and the light the scene's
+// surfaces reflect: interreflection), as L2 SH of the irradiance, in place of the distant
+// environment's SH. Baked on the first frame that asks (the path tracer runs once, waits, and
+// frees its BVH), again when the scene, its environment or what lights it changes. Off: no
+// bake, nothing allocated beyond the forward pass's stand-in header.
+struct ProbeSettings {
+    bool enabled = false;
+    uint32_t resolution = 8;  // probes along the bounds' longest axis; the others in proportion (at least 1)
+    uint32_t samples = 32;    // path-traced samples per direction cell (256 cells per probe)
+    uint32_t max_bounces = 8;
+};
+
 // Image-based lighting from the scene's environment.
 struct IblSettings {
     uint32_t prefilter_samples = 256;  // GGX importance samples per prefiltered texel
@@ -109,6 +123,7 @@ struct RenderSettings {
     AoSettings ao;
     ContactShadowSettings contact;
     IblSettings ibl;
+    ProbeSettings probes;
     // GGX multiple-scattering energy compensation (Fdez-Aguera): on image light, and with
     // multiscatter_direct on punctual and directional light too (Filament's choice, the default).
     // multiscatter_direct = false is the Khronos Sample Viewer's choice (image light only).

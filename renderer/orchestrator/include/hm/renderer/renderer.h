@@ -7,6 +7,7 @@
 // reference's accumulation and BVH scene).
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -47,6 +48,17 @@ struct FrameResult {
     std::vector<std::byte> pixels;
 };
 
+// What the grid is and what its bake cost (Renderer::probe_info; RenderSettings::probes).
+struct ProbeInfo {
+    std::array<uint32_t, 3> dims{0, 0, 0};  // probes along x, y, z (0: none baked)
+    glm::vec3 origin{0.0f}, step{0.0f};     // the first probe and the spacing
+    uint32_t invalid = 0;                   // probes inside geometry (more than 10 % back-face hits), left out
+    uint32_t bakes = 0;                     // bakes since the renderer was made
+    double bake_ms = 0.0;                   // wall time of the last bake (trace, read back, project, upload)
+    uint64_t rays = 0;                      // rays the last bake traced
+    uint64_t gpu_bytes = 0;                 // the grid's buffer
+};
+
 struct CascadeData {
     uint32_t count = 0;
     glm::mat4 view_projection[kMaxCascades]{};
@@ -64,6 +76,7 @@ class FrameContext;
 class SceneResidency;
 class RasterFrame;
 class ReferenceRenderer;
+class ProbeVolume;
 
 // A scene as one renderer holds it on its device (buffers, textures, bind groups, environment
 // bake): made by Renderer::upload_scene, made current by use_scene as often as wanted, so a
@@ -158,6 +171,9 @@ public:
     bool bindless() const;
     const std::string& binding_reason() const;
 
+    // The irradiance probe grid of the current scene (RenderSettings::probes) and its last bake.
+    ProbeInfo probe_info() const;
+
     // The HDR buffer of the last frame (null if the forward pass did not run).
     const rhi::Texture* hdr() const;
     // Textures the frame graph currently holds (names), to show that culled passes allocate nothing.
@@ -183,6 +199,7 @@ private:
     std::unique_ptr<SceneResidency> scenes_;
     std::unique_ptr<RasterFrame> raster_;
     std::unique_ptr<ReferenceRenderer> reference_;
+    std::unique_ptr<ProbeVolume> probes_;
 };
 
 }  // namespace hm::renderer
