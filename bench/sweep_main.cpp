@@ -82,6 +82,7 @@ struct Options {
     std::string truth_cache;  // a folder for traced truths, reused by a later run of the same key
     std::string maps;         // a folder for per-component error maps (PNG) of the presets
     std::vector<std::string> presets{"low", "medium", "high", "reference"};
+    std::vector<std::string> knobs;  // --knobs: only these series (empty: every knob)
     std::string shader_dir;  // recompile the pass shaders from here (hot reload): old against new in one binary
     // --attribute: the whole image's error split by light path and raster term (issue 35).
     bool attribute = false;
@@ -115,6 +116,8 @@ struct Result {
     Config cfg;
     std::map<std::string, double> pass_ms;  // median per pass
     double total_ms = 0, bake_ms = 0, first_frame_ms = 0;
+    double probe_bake_ms = 0;  // the irradiance probes' bake (RenderSettings::probes), when this configuration baked them
+    std::string probe_grid;    // its grid, NxNxN
     double rmse = 0, rmse_hdr = 0, psnr = 0, psnr_hdr = 0, max_err = 0, frac = 0;
     // Against the reference preset rendered at the same (1x) resolution: the error the knobs
     // cause, without the aliasing of a 1x render that no knob changes. Front and plot use it.
@@ -209,6 +212,7 @@ public:
         const auto cam = renderer::from_scene_camera(scene_.cameras.at(0), aspect, scene_.bounds_min, scene_.bounds_max);
         std::map<std::string, std::vector<double>> ms;
         std::vector<double> total;
+        const uint32_t probe_bakes = renderer_->probe_info().bakes;
         for (uint32_t f = 0; f < 1 + o_.frames; ++f) {
             const auto t0 = clock::now();
             auto fr = renderer_->render(cam, cfg.rs, *output);
@@ -232,6 +236,10 @@ public:
         }
         for (auto& [k, v] : ms) r.pass_ms[k] = bench::summarize(v).median;
         r.total_ms = bench::summarize(total).median;
+        if (const renderer::ProbeInfo pi = renderer_->probe_info(); pi.bakes != probe_bakes) {
+            r.probe_bake_ms = pi.bake_ms;
+            r.probe_grid = std::to_string(pi.dims[0]) + "x" + std::to_string(pi.dims[1]) + "x" + std::to_string(pi.dims[2]);
+        }
         for (const auto& m : device_->take_messages()) std::fprintf(stderr, "message: %s\n", m.text.c_str());
 
         return cfg.ldr ? read_ldr(*output) : box ? read_hdr(scale) : read_hdr_full(scale);
@@ -612,23 +620,25 @@ std::vector<Config> configs(bool punctual_lights) {
     // Irradiance probes (issue 35): the grid's resolution along the scene's longest axis. The
     // bake runs once per scene (its time is ProbeInfo::bake_ms, not a frame's).
     add("probes", "off", [&](Config& c) { c.rs.probes.enabled = false; });
-    for (uint32_t r : {4u, 8u, 16u})
+    for (uint32_t r : {4u, 8u, 16u, 32u})
         add("probes", std::to_string(r), [&](Config& c) {
             c.rs.probes.enabled = true;
             c.rs.probes.resolution = r;
         });
     // With probes the grid holds the interreflection the multi-bounce fit stands in for, and the
     // large-scale occlusion GTAO's radius does not reach: these two say what each then adds.
-    add("probes", "16-no-multibounce", [&](Config& c) {
-        c.rs.probes.enabled = true;
-        c.rs.probes.resolution = 16;
-        c.rs.ao.multi_bounce = false;
-    });
-    add("probes", "16-no-ao", [&](Config& c) {
-        c.rs.probes.enabled = true;
-        c.rs.probes.resolution = 16;
-        c.rs.ao.enabled = false;
-    });
+    for (uint32_t r : {16u, 32u}) {
+        add("probes", std::to_string(r) + "-no-multibounce", [&](Config& c) {
+            c.rs.probes.enabled = true;
+            c.rs.probes.resolution = r;
+            c.rs.ao.multi_bounce = false;
+        });
+        add("probes", std::to_string(r) + "-no-ao", [&](Config& c) {
+            c.rs.probes.enabled = true;
+            c.rs.probes.resolution = r;
+            c.rs.ao.enabled = false;
+        });
+    }
     // Anti-aliasing (issue 16). Counts the device lacks are skipped in main().
     for (uint32_t n : {1u, 2u, 4u, 8u}) add("msaa", std::to_string(n), [&](Config& c) { c.rs.msaa = n; });
     for (bool on : {false, true})
@@ -735,6 +745,13 @@ void add_options(frontend::CommandLine& cl, Options& o) {
                     std::stringstream ss(v);
                     for (std::string item; std::getline(ss, item, ',');)
                         if (!item.empty()) o.presets.push_back(item);
+                })
+        .custom("--knobs", "LIST", "comma-separated knob series to run (default all; e.g. probes,preset)",
+                [&o](const std::string&, const std::string& v) {
+                    o.knobs.clear();
+                    std::stringstream ss(v);
+                    for (std::string item; std::getline(ss, item, ',');)
+                        if (!item.empty()) o.knobs.push_back(item);
                 })
         .text("--shader-dir", "DIR",
               "compile the pass shaders from DIR instead of the built-in ones (e.g. an older checkout's\n"
@@ -1054,6 +1071,7 @@ int main(int argc, char** argv) {
     std::vector<std::vector<float>> images;
     std::vector<std::string> skipped;
     for (const auto& c : configs(o.scene == "demo-lights")) {
+        if (!o.knobs.empty() && std::find(o.knobs.begin(), o.knobs.end(), c.knob) == o.knobs.end()) continue;
         if (!(c.rs.msaa & sweep.sample_counts())) {
             skipped.push_back(c.knob + " " + c.value + " (the device has " + rhi::sample_counts_string(sweep.sample_counts()) + ")");
             std::printf("%-18s %-9s skipped: not supported by the device\n", c.knob.c_str(), c.value.c_str());
@@ -1064,7 +1082,9 @@ int main(int argc, char** argv) {
         images.push_back(sweep.run(c, 1, r));
         results.push_back(r);
         std::printf("%-18s %-9s total %8.3f ms%s\n", c.knob.c_str(), c.value.c_str(), r.total_ms,
-                    r.bake_ms > 0 ? (" | bake " + fmt(r.bake_ms, "%.0f") + " ms").c_str() : "");
+                    (std::string(r.bake_ms > 0 ? " | bake " + fmt(r.bake_ms, "%.0f") + " ms" : "") +
+                     (r.probe_bake_ms > 0 ? " | probe bake " + fmt(r.probe_bake_ms, "%.0f") + " ms (" + r.probe_grid + ")" : ""))
+                        .c_str());
         std::fflush(stdout);
     }
     double min_step = 1e30;

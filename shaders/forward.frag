@@ -226,17 +226,21 @@ layout(set = 2, binding = 11, std430) readonly buffer ProbeBuffer {
 };
 
 // The eight probes around p, trilinear, each weighted by how far it lies in front of the
-// surface ((1 + cos)^2 / 4 + 0.05 of the direction to it against n, DDGI's smooth backface
-// weight, so light from a probe behind a wall barely leaks) and dropped when invalid; their SH
-// blended, then evaluated about n like filtered_irradiance. No valid probe: the environment's.
-vec3 probe_irradiance(vec3 p, vec3 n, float len) {
+// surface ((1 + cos)^2 / 4 + 0.05 of the direction to it against the surface normal n, DDGI's
+// smooth backface weight, so light from a probe behind a wall barely leaks) and dropped when
+// invalid: their SH blended (valid false when no probe around p is valid).
+struct ProbeSH {
+    vec4 sh[9];
+    bool valid;
+};
+ProbeSH probe_sh_at(vec3 p, vec3 n) {
+    ProbeSH r;
     const ivec3 dims = ivec3(probe_grid[0].w, probe_grid[1].w, probe_grid[2].w);
     const vec3 step = probe_grid[1].xyz;
     vec3 g = clamp((p - probe_grid[0].xyz) / step, vec3(0.0), vec3(dims - 1));
     ivec3 base = clamp(ivec3(floor(g)), ivec3(0), max(dims - 2, ivec3(0)));
     vec3 f = clamp(g - vec3(base), vec3(0.0), vec3(1.0));
-    vec4 sh[9];
-    for (int i = 0; i < 9; ++i) sh[i] = vec4(0.0);
+    for (int i = 0; i < 9; ++i) r.sh[i] = vec4(0.0);
     float wsum = 0.0;
     for (int c = 0; c < 8; ++c) {
         ivec3 o = ivec3(c & 1, (c >> 1) & 1, c >> 2);
@@ -248,21 +252,52 @@ vec3 probe_irradiance(vec3 p, vec3 n, float len) {
         float facing = d > 0.0 ? (1.0 + dot(to_probe / d, n)) * 0.5 : 1.0;
         float w = t.x * t.y * t.z * (facing * facing + 0.05) * probe_sh[idx].w;
         if (w <= 0.0) continue;
-        for (uint i = 0u; i < 9u; ++i) sh[i] += probe_sh[idx + i] * w;
+        for (uint i = 0u; i < 9u; ++i) r.sh[i] += probe_sh[idx + i] * w;
         wsum += w;
     }
-    if (wsum <= 0.0) return filtered_irradiance(n, len) * global.ibl_intensity;
-    for (int i = 0; i < 9; ++i) sh[i] /= wsum;
+    r.valid = wsum > 0.0;
+    if (r.valid)
+        for (int i = 0; i < 9; ++i) r.sh[i] /= wsum;
+    return r;
+}
+
+// SH irradiance about the unit d, the normal-dependent bands scaled by len (filtered_irradiance's
+// evaluation, for world-space coefficients).
+vec3 sh_irradiance_len(vec4 sh[9], vec3 d, float len) {
     vec3 r = sh[0].rgb * 0.282095;
-    r += sh[1].rgb * (0.488603 * n.y * len);
-    r += sh[2].rgb * (0.488603 * n.z * len);
-    r += sh[3].rgb * (0.488603 * n.x * len);
-    r += sh[4].rgb * (1.092548 * n.x * n.y * len);
-    r += sh[5].rgb * (1.092548 * n.y * n.z * len);
-    r += sh[6].rgb * (0.315392 * (3.0 * n.z * n.z - 1.0) * len);
-    r += sh[7].rgb * (1.092548 * n.x * n.z * len);
-    r += sh[8].rgb * (0.546274 * (n.x * n.x - n.y * n.y) * len);
+    r += sh[1].rgb * (0.488603 * d.y * len);
+    r += sh[2].rgb * (0.488603 * d.z * len);
+    r += sh[3].rgb * (0.488603 * d.x * len);
+    r += sh[4].rgb * (1.092548 * d.x * d.y * len);
+    r += sh[5].rgb * (1.092548 * d.y * d.z * len);
+    r += sh[6].rgb * (0.315392 * (3.0 * d.z * d.z - 1.0) * len);
+    r += sh[7].rgb * (1.092548 * d.x * d.z * len);
+    r += sh[8].rgb * (0.546274 * (d.x * d.x - d.y * d.y) * len);
     return max(r, vec3(0.0));
+}
+
+// What the forward pass takes from the probes around a point: the diffuse irradiance about the
+// bent normal, and Lazarov's normalisation of the environment's reflection (the probes'
+// irradiance about the lobe's dominant direction over the environment's, or the constant
+// ambient's, there; per channel, at most 8). No valid probe: the environment's and 1.
+struct ProbeLight {
+    vec3 irradiance;
+    vec3 reflection_scale;
+};
+ProbeLight probe_light(vec3 p, vec3 n, vec3 bent, float len, vec3 dominant) {
+    const ProbeSH g = probe_sh_at(p, n);
+    ProbeLight l;
+    if (!g.valid) {
+        l.irradiance = filtered_irradiance(bent, len) * global.ibl_intensity;
+        l.reflection_scale = vec3(1.0);
+        return l;
+    }
+    l.irradiance = sh_irradiance_len(g.sh, bent, len);
+    vec3 env = (global.feature_flags & FEATURE_IBL) != 0u ? filtered_irradiance(dominant, 1.0) * global.ibl_intensity : global.ambient.rgb;
+    vec3 local = sh_irradiance_len(g.sh, dominant, 1.0);
+    l.reflection_scale = vec3(env.r > 1e-6 ? min(local.r / env.r, 8.0) : 1.0, env.g > 1e-6 ? min(local.g / env.g, 8.0) : 1.0,
+                              env.b > 1e-6 ? min(local.b / env.b, 8.0) : 1.0);
+    return l;
 }
 
 
@@ -514,14 +549,16 @@ void main() {
     }
     vec3 ambient_diffuse, ambient_specular;
     const bool probes = (global.feature_flags & FEATURE_PROBES) != 0u;
+    ProbeLight probe = ProbeLight(vec3(0.0), vec3(1.0));
+    if (probes) probe = probe_light(v_world, N, bent, normal_length, hm_normalize(mix(N, R, (1.0 - roughness) * (sqrt(1.0 - roughness) + roughness))));
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = filtered_irradiance(bent, normal_length);
         vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
-        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe_irradiance(v_world, bent, normal_length)
+        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe.irradiance
                                  : diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
         ambient_specular = prefiltered * spec_albedo * global.ibl_intensity;
     } else {
-        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe_irradiance(v_world, bent, normal_length)
+        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe.irradiance
                                  : global.ambient.rgb * diffuse_color * diffuse_weight;
         ambient_specular = global.ambient.rgb * spec_albedo;
     }
@@ -532,7 +569,7 @@ void main() {
     // direction, weighted by the layer's Fresnel share; unlit is the base colour alone.
     {
         bool ibl = (global.feature_flags & FEATURE_IBL) != 0u;
-        vec3 irradiance = probes ? probe_irradiance(v_world, bent, normal_length)
+        vec3 irradiance = probes ? probe.irradiance
                           : ibl  ? filtered_irradiance(bent, normal_length) * global.ibl_intensity
                                  : global.ambient.rgb;
         vec3 prefiltered = ibl ? textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb * global.ibl_intensity
@@ -623,6 +660,12 @@ void main() {
         }
     }
 #endif
+    // With probes the image light's reflection is normalised by the probes (Lazarov's
+    // reflection-probe normalisation): the environment seen along the lobe's dominant direction,
+    // scaled by what the probes receive about that direction over what the distant environment
+    // gives there, so a lobe facing the sunlit ground reflects its light and one facing a
+    // hidden sky less of it. (No environment and no ambient: nothing to scale.)
+    if (probes) ambient_specular *= probe.reflection_scale;
     vec3 ambient = ambient_diffuse * ao_diffuse + ambient_specular * spec_occlusion;
 
     vec3 color;

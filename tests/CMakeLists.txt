@@ -242,6 +242,8 @@ set(hm_swiftshader_long_cases
     # lavapipe and llvmpipe); both keep running on vulkan and gl-egl.
     "raster against the path tracer: GTAO is within its named RMSE of the traced ambient occlusion, and AO off is not"
     "raster against the path tracer: a far normal-mapped plane's diffuse light is its bumps' mean cosine"
+    # Issue 35's irradiance probes: 18.6 s on SwiftShader (-0.217 there, as on lavapipe and llvmpipe).
+    "raster against the path tracer: irradiance probes bring the light surfaces reflect where the sun does not reach"
     "material extensions: the path-traced clearcoat and sheen in a uniform environment equal the equations' albedo"
     "material extensions: the path-traced reference's spheres under a directional light equal the extensions' equations"
     "diffuse transmission: the path tracer's sheets lit from behind and in uniform light equal the text and the raster"

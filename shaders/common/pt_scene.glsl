@@ -243,9 +243,11 @@ uint pt_hash(uint v) {
 // Whether a candidate hit counts: single-sided triangles are invisible from behind (as the
 // raster culls them), masked ones below their cutoff are holes, blended ones are hit with
 // probability alpha (stochastic transparency: in expectation, alpha-over compositing).
-// Whether the ray meets triangle tri's back (the side its normal, mirrored or not, turns away from).
+// Whether the ray meets the back of a single-sided triangle tri (the side its normal, mirrored
+// or not, turns away from): from inside a closed mesh. A double-sided one has no inside.
 bool pt_is_back(PtRay r, uint tri) {
     uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
+    if ((flags & PT_TRI_CULL_BACK) == 0u) return false;
     vec3 p0 = pt_tri_vertex(tri, 0u);
     vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
     return hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0) >= 0.0;

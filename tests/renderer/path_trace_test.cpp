@@ -844,7 +844,10 @@ TEST_CASE("raster against the path tracer: the reference preset is within its na
     const auto s = sphere_on_plane();
     constexpr uint32_t kW = 64, kH = 48;
     auto d = test::make_device(test::backend_under_test());
-    const renderer::RenderSettings settings = reference_preset();
+    renderer::RenderSettings settings = reference_preset();
+    // The preset's 32 probes along the plane are a 32 x 4 x 32 grid here, a minute's bake on a
+    // CPU device; 8 (8 x 1 x 8) keeps the case short.
+    settings.probes.resolution = 8;
     const Traced truth = trace(*d, s, samples(256), kW, kH, settings);
     const Image good = raster(*d, s, settings, kW, kH);
     auto no_shadows = settings;
@@ -935,7 +938,6 @@ TEST_CASE("raster against the path tracer: irradiance probes bring the light sur
     const Traced direct = trace(*d, s, direct_ref, kW, kH, settings);
     const Image off = raster(*d, s, settings, kW, kH);
     settings.probes.enabled = true;
-    if (const char* e = std::getenv("HM_PROBE_RES")) settings.probes.resolution = uint32_t(std::atoi(e));
     renderer::Renderer r(*d);
     r.set_scene(s, test::small_bake());
     auto out = d->create_texture(

@@ -14,7 +14,7 @@ namespace {
 std::vector<double> knobs(const RenderSettings& s) {
     return {double(s.shadow.resolution), double(s.shadow.cascades), double(s.shadow.pcf_radius),     double(s.ao.directions),
             double(s.ao.steps),          double(s.contact.steps),   double(s.ibl.prefilter_samples), double(s.ibl.prefilter_size),
-            double(s.ibl.lut_size),      double(s.ibl.lut_samples)};
+            double(s.ibl.lut_size),      double(s.ibl.lut_samples),    double(s.probes.enabled ? s.probes.resolution : 0u)};
 }
 
 RenderSettings scrambled() {
@@ -26,6 +26,7 @@ RenderSettings scrambled() {
     s.ao.steps = 99;
     s.contact.steps = 1;
     s.ibl = {.prefilter_samples = 5, .prefilter_size = 7, .lut_size = 3, .lut_samples = 2};
+    s.probes = {.enabled = true, .resolution = 5, .samples = 3};
     return s;
 }
 

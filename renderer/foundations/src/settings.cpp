@@ -83,6 +83,7 @@ struct Preset {
     int pcf_radius;
     uint32_t ao_directions, ao_steps, contact_steps;
     IblSettings ibl;  // prefilter samples, prefilter size, LUT size, LUT samples
+    uint32_t probes;  // irradiance probes along the scene's longest axis (0: off)
 };
 
 // The values come from the accuracy-versus-time sweep (bench/sweep_main.cpp,
@@ -92,10 +93,10 @@ struct Preset {
 // scenes sharp, so they only drop to 2. "reference" is every knob at the highest value the sweep
 // tries (its supersampled reference renders with these).
 constexpr Preset kPresets[] = {
-    /* low       */ {512, 2, 1, 2, 3, 8, {64, 64, 32, 128}},
-    /* medium    */ {1024, 3, 2, 2, 6, 16, {128, 128, 64, 256}},
-    /* high      */ {2048, 4, 2, 4, 6, 16, {256, 128, 64, 512}},
-    /* reference */ {4096, 4, 3, 8, 12, 64, {1024, 256, 128, 1024}},
+    /* low       */ {512, 2, 1, 2, 3, 8, {64, 64, 32, 128}, 0},
+    /* medium    */ {1024, 3, 2, 2, 6, 16, {128, 128, 64, 256}, 0},
+    /* high      */ {2048, 4, 2, 4, 6, 16, {256, 128, 64, 512}, 0},
+    /* reference */ {4096, 4, 3, 8, 12, 64, {1024, 256, 128, 1024}, 32},
 };
 static_assert(std::size(kPresets) == size_t(Quality::Reference) + 1, "one preset row per Quality");
 
@@ -110,6 +111,8 @@ void apply_quality(RenderSettings& s, Quality q) {
     s.ao.steps = p.ao_steps;
     s.contact.steps = p.contact_steps;
     s.ibl = p.ibl;
+    s.probes.enabled = p.probes > 0;
+    if (p.probes > 0) s.probes.resolution = p.probes;
 }
 
 bool same_environment_bake(const IblSettings& a, const IblSettings& b) {

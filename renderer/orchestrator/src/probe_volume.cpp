@@ -60,10 +60,14 @@ void ProbeVolume::release() {
 }
 
 const rhi::Buffer* ProbeVolume::prepare(const CameraView& camera, const RenderSettings& settings) {
-    if (!settings.probes.enabled || debug_mode_skips_lighting(settings.debug_mode)) {
-        if (!settings.probes.enabled) release();
-        return settings.probes.enabled ? buffer_.get() : nullptr;
+    if (!settings.probes.enabled) {
+        release();
+        return nullptr;
     }
+    // Only the image and its diffuse and specular views light with the probes; the other debug
+    // views neither bake nor bind them (a grid baked already is kept).
+    const DebugMode m = settings.debug_mode;
+    if (m != DebugMode::None && m != DebugMode::DiffuseOnly && m != DebugMode::SpecularOnly) return nullptr;
     const ProbeSettings& ps = settings.probes;
     if (ps.resolution < 1 || ps.resolution > kMaxResolution)
         throw rhi::Error("RenderSettings::probes.resolution " + std::to_string(ps.resolution) + " is outside 1.." +
@@ -105,6 +109,9 @@ const rhi::Buffer* ProbeVolume::prepare(const CameraView& camera, const RenderSe
     ref.max_bounces = ps.max_bounces;
     ref.seed = kProbeSeed;
     ref.pixel = PixelFilter::Box;
+    // A dispatch of about the work of a 320x180 truth's (16 samples per pixel), so one
+    // submission stays within the device wait's bound on a CPU device.
+    ref.dispatch_samples = std::clamp(uint32_t(320u * 180u * 16u / (uint64_t(width) * height)), 1u, 16u);
     for (int a = 0; a < 3; ++a) {
         ref.probes.dims[a] = dims[a];
         ref.probes.origin[a] = origin[a];
