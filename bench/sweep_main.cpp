@@ -83,7 +83,7 @@ struct Options {
     std::string maps;         // a folder for per-component error maps (PNG) of the presets
     std::vector<std::string> presets{"low", "medium", "high", "reference"};
     std::vector<std::string> knobs;  // --knobs: only these series (empty: every knob)
-    std::string shader_dir;  // recompile the pass shaders from here (hot reload): old against new in one binary
+    std::string shader_dir;          // recompile the pass shaders from here (hot reload): old against new in one binary
     // --attribute: the whole image's error split by light path and raster term (issue 35).
     bool attribute = false;
 };

@@ -25,7 +25,7 @@ namespace hm::renderer {
 // environment), and the stand-in shadow map.
 struct ForwardInputs {
     FgTexture shadow_map, stand_in, prefiltered, lut, ao, contact, light_grid, punctual_shadow_map;
-    FgTexture transmission_copy;  // the transparent node's only: the opaque scene behind (invalid without transmission)
+    FgTexture transmission_copy;          // the transparent node's only: the opaque scene behind (invalid without transmission)
     const rhi::Buffer* probes = nullptr;  // the irradiance probe grid (FrameInputs::probes), or null
 };
 

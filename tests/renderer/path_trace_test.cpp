@@ -949,10 +949,11 @@ TEST_CASE("raster against the path tracer: irradiance probes bring the light sur
     const double t = mean_where_only_indirect(truth.hdr, direct.hdr, truth.hdr, n);
     const double e_on = mean_where_only_indirect(on, direct.hdr, truth.hdr, n) / t - 1.0;
     const double e_off = mean_where_only_indirect(off, direct.hdr, truth.hdr, n) / t - 1.0;
-    std::printf("[probes] %s: %llu pixels lit only by interreflection, truth mean %.5f; raster with probes %+.3f, without %+.3f (bound "
-                "%.2f); grid %ux%ux%u, %u inside geometry, bake %.0f ms, %llu rays\n",
-                backend(), (unsigned long long)n, t, e_on, e_off, kProbeIndirectBound, info.dims[0], info.dims[1], info.dims[2],
-                info.invalid, info.bake_ms, (unsigned long long)info.rays);
+    std::printf(
+        "[probes] %s: %llu pixels lit only by interreflection, truth mean %.5f; raster with probes %+.3f, without %+.3f (bound "
+        "%.2f); grid %ux%ux%u, %u inside geometry, bake %.0f ms, %llu rays\n",
+        backend(), (unsigned long long)n, t, e_on, e_off, kProbeIndirectBound, info.dims[0], info.dims[1], info.dims[2], info.invalid,
+        info.bake_ms, (unsigned long long)info.rays);
     CHECK(n > 100);
     CHECK(t > 0.0);
     CHECK(std::fabs(e_on) < kProbeIndirectBound);

@@ -12,9 +12,17 @@ namespace {
 
 // Every knob a preset owns, as numbers in "more is more accurate" order.
 std::vector<double> knobs(const RenderSettings& s) {
-    return {double(s.shadow.resolution), double(s.shadow.cascades), double(s.shadow.pcf_radius),     double(s.ao.directions),
-            double(s.ao.steps),          double(s.contact.steps),   double(s.ibl.prefilter_samples), double(s.ibl.prefilter_size),
-            double(s.ibl.lut_size),      double(s.ibl.lut_samples),    double(s.probes.enabled ? s.probes.resolution : 0u)};
+    return {double(s.shadow.resolution),
+            double(s.shadow.cascades),
+            double(s.shadow.pcf_radius),
+            double(s.ao.directions),
+            double(s.ao.steps),
+            double(s.contact.steps),
+            double(s.ibl.prefilter_samples),
+            double(s.ibl.prefilter_size),
+            double(s.ibl.lut_size),
+            double(s.ibl.lut_samples),
+            double(s.probes.enabled ? s.probes.resolution : 0u)};
 }
 
 RenderSettings scrambled() {

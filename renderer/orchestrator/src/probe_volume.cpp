@@ -74,11 +74,12 @@ const rhi::Buffer* ProbeVolume::prepare(const CameraView& camera, const RenderSe
                          std::to_string(kMaxResolution));
     if (ps.samples < 1) throw rhi::Error("RenderSettings::probes.samples must be at least 1");
     ResidentScene& scene = scenes_.require("Renderer::render");
-    const Key key{.scene = scenes_.scene_generation(),
-                  .environment = scenes_.environment_generation(),
-                  .env = glm::vec4(settings.env_rotation, settings.env_intensity, settings.multiscatter ? 1.0f : 0.0f, float(settings.ibl.lut_size)),
-                  .ambient = glm::vec4(settings.ambient, 0.0f),
-                  .probes = glm::uvec4(ps.resolution, ps.samples, ps.max_bounces, settings.ibl.lut_samples)};
+    const Key key{
+        .scene = scenes_.scene_generation(),
+        .environment = scenes_.environment_generation(),
+        .env = glm::vec4(settings.env_rotation, settings.env_intensity, settings.multiscatter ? 1.0f : 0.0f, float(settings.ibl.lut_size)),
+        .ambient = glm::vec4(settings.ambient, 0.0f),
+        .probes = glm::uvec4(ps.resolution, ps.samples, ps.max_bounces, settings.ibl.lut_samples)};
     if (buffer_ && key == key_) return buffer_.get();
     const auto start = std::chrono::steady_clock::now();
 

@@ -269,9 +269,9 @@ struct PathTracePush {
     glm::vec4 background;  // rgb: camera rays that leave the scene without a seen environment; a: 0 none, 1 seen, 2 lights only
     uint32_t
         counts[4];  // x: samples every pixel should hold after this dispatch, y: at most this many per invocation, z: view, w: max bounces
-    uint32_t env[4];    // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
-    glm::vec4 params;   // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
-    uint32_t bases[4];  // where the second table of each merged scene buffer starts: triangles, env CDF, texels, images
+    uint32_t env[4];         // x: environment face size, y: environment texels (6 n^2), z: seed, w: 1 = restart accumulation
+    glm::vec4 params;        // x: AO radius (ReferenceView::AmbientOcclusion), y: the sentinel loop's trip count (2)
+    uint32_t bases[4];       // where the second table of each merged scene buffer starts: triangles, env CDF, texels, images
     glm::vec4 probe_origin;  // the probe atlas (camera.w 2): xyz the first probe, w probes along y
     glm::vec4 probe_step;    // xyz: the grid's spacing
 };
