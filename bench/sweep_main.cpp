@@ -683,6 +683,15 @@ void require_component(const std::string& option, const std::string& name) {
     throw frontend::UsageError(option + ": unknown component '" + name + "' (shadow-visibility, ambient-occlusion or image-light)");
 }
 
+// The non-empty items of a comma-separated list.
+std::vector<std::string> split_list(const std::string& v) {
+    std::vector<std::string> items;
+    std::stringstream ss(v);
+    for (std::string item; std::getline(ss, item, ',');)
+        if (!item.empty()) items.push_back(item);
+    return items;
+}
+
 void add_options(frontend::CommandLine& cl, Options& o) {
     cl.choice("--backend", "vulkan|gl", "rendering backend (default vulkan)", o.device.backend, frontend::kBackendChoices)
         .choice("--gl-context", "egl|osmesa", "GL context provider (default egl)", o.device.gl_context, frontend::kGlContextChoices)
@@ -740,19 +749,9 @@ void add_options(frontend::CommandLine& cl, Options& o) {
         .text("--truth-cache", "DIR", "keep traced truths in DIR and reuse them (delete it when the tracer changes)", o.truth_cache)
         .text("--maps", "DIR", "write each preset's per-component truth, raster and error maps (PNG) into DIR", o.maps)
         .custom("--component-presets", "LIST", "comma-separated presets for the components (default low,medium,high,reference)",
-                [&o](const std::string&, const std::string& v) {
-                    o.presets.clear();
-                    std::stringstream ss(v);
-                    for (std::string item; std::getline(ss, item, ',');)
-                        if (!item.empty()) o.presets.push_back(item);
-                })
+                [&o](const std::string&, const std::string& v) { o.presets = split_list(v); })
         .custom("--knobs", "LIST", "comma-separated knob series to run (default all; e.g. probes,preset)",
-                [&o](const std::string&, const std::string& v) {
-                    o.knobs.clear();
-                    std::stringstream ss(v);
-                    for (std::string item; std::getline(ss, item, ',');)
-                        if (!item.empty()) o.knobs.push_back(item);
-                })
+                [&o](const std::string&, const std::string& v) { o.knobs = split_list(v); })
         .text("--shader-dir", "DIR",
               "compile the pass shaders from DIR instead of the built-in ones (e.g. an older checkout's\n"
               "shaders/, to measure the old approximation against the same truth)",

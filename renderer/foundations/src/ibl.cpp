@@ -82,24 +82,27 @@ std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<flo
                 total += dw;
                 const float* px = &faces[f][(size_t(y) * n + x) * 4];
                 const glm::dvec3 L(px[0], px[1], px[2]);
-                const double Y[9] = {0.282095,
-                                     0.488603 * d.y,
-                                     0.488603 * d.z,
-                                     0.488603 * d.x,
-                                     1.092548 * d.x * d.y,
-                                     1.092548 * d.y * d.z,
-                                     0.315392 * (3 * d.z * d.z - 1),
-                                     1.092548 * d.x * d.z,
-                                     0.546274 * (d.x * d.x - d.y * d.y)};
+                const std::array<double, 9> Y = sh9_basis(d);
                 for (int i = 0; i < 9; ++i) sh[i] += L * Y[i] * dw;
             }
     // Normalise the texel solid angles to exactly 4 pi, then fold in the clamped-cosine
     // convolution (A0 = pi, A1 = 2pi/3, A2 = pi/4, Ramamoorthi & Hanrahan) and 1/pi.
     const double norm = 4.0 * M_PI / total;
-    const double band[9] = {1.0, 2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25, 0.25, 0.25, 0.25, 0.25};
     std::array<glm::vec4, 9> out{};
-    for (int i = 0; i < 9; ++i) out[i] = glm::vec4(glm::vec3(sh[i] * norm * band[i]), 0.0f);
+    for (int i = 0; i < 9; ++i) out[i] = glm::vec4(glm::vec3(sh[i] * norm * kShIrradianceBand[i]), 0.0f);
     return out;
+}
+
+std::array<double, 9> sh9_basis(const glm::dvec3& d) {
+    return {0.282095,
+            0.488603 * d.y,
+            0.488603 * d.z,
+            0.488603 * d.x,
+            1.092548 * d.x * d.y,
+            1.092548 * d.y * d.z,
+            0.315392 * (3 * d.z * d.z - 1),
+            1.092548 * d.x * d.z,
+            0.546274 * (d.x * d.x - d.y * d.y)};
 }
 
 std::unique_ptr<rhi::Texture> bake_brdf_lut(rhi::Device& device, ShaderLibrary& shaders, const IblSettings& s) {

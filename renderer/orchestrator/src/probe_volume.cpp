@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "hm/renderer/gpu_data.h"
+#include "hm/renderer/ibl.h"
 
 #include "frame_context.h"
 #include "reference_renderer.h"
@@ -33,21 +34,11 @@ std::array<glm::vec4, 9> project_probe_cells(const std::vector<glm::vec3>& cells
             const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
             const glm::dvec3 d(r * std::cos(phi), z, r * std::sin(phi));
             const glm::dvec3 L(cells[size_t(y) * n + x]);
-            const double Y[9] = {0.282095,
-                                 0.488603 * d.y,
-                                 0.488603 * d.z,
-                                 0.488603 * d.x,
-                                 1.092548 * d.x * d.y,
-                                 1.092548 * d.y * d.z,
-                                 0.315392 * (3 * d.z * d.z - 1),
-                                 1.092548 * d.x * d.z,
-                                 0.546274 * (d.x * d.x - d.y * d.y)};
+            const std::array<double, 9> Y = sh9_basis(d);
             for (int i = 0; i < 9; ++i) sh[i] += L * Y[i] * dw;
         }
-    // The clamped cosine's convolution and 1/pi (A_l / pi: 1, 2/3, 1/4), as ibl.cpp folds them.
-    const double band[9] = {1.0, 2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25, 0.25, 0.25, 0.25, 0.25};
     std::array<glm::vec4, 9> out{};
-    for (int i = 0; i < 9; ++i) out[i] = glm::vec4(glm::vec3(sh[i] * band[i]), 0.0f);
+    for (int i = 0; i < 9; ++i) out[i] = glm::vec4(glm::vec3(sh[i] * kShIrradianceBand[i]), 0.0f);
     return out;
 }
 

@@ -59,6 +59,11 @@ std::vector<std::vector<float>> equirect_to_cube(const scene::Image& equirect, u
 
 // CPU helpers (also used by tests).
 std::array<glm::vec4, 9> project_sh_irradiance(const std::vector<std::vector<float>>& faces, uint32_t face_size);
+// The nine real L2 SH basis functions at the unit direction d, in hm_sh_irradiance's order
+// (shaders/common/ibl.glsl), and the clamped cosine's convolution with 1/pi folded in per band
+// (A_l / pi: 1, 2/3, 1/4; Ramamoorthi & Hanrahan), which both projections apply.
+std::array<double, 9> sh9_basis(const glm::dvec3& d);
+inline constexpr double kShIrradianceBand[9] = {1.0, 2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25, 0.25, 0.25, 0.25, 0.25};
 std::vector<std::vector<float>> downsample_cube(const std::vector<std::vector<float>>& faces, uint32_t face_size);
 
 }  // namespace hm::renderer
