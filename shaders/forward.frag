@@ -225,22 +225,34 @@ layout(set = 2, binding = 11, std430) readonly buffer ProbeBuffer {
     vec4 probe_sh[];
 };
 
-// The eight probes around p, trilinear, each weighted by how far it lies in front of the
-// surface ((1 + cos)^2 / 4 + 0.05 of the direction to it against the surface normal n, DDGI's
-// smooth backface weight, so light from a probe behind a wall barely leaks) and dropped when
-// invalid: their SH blended (valid false when no probe around p is valid).
-struct ProbeSH {
-    vec4 sh[9];
-    bool valid;
+// The nine L2 SH basis functions at d, the normal-dependent ones scaled by len (filtered_irradiance's).
+float[9] sh_basis(vec3 d, float len) {
+    return float[9](0.282095, 0.488603 * d.y * len, 0.488603 * d.z * len, 0.488603 * d.x * len, 1.092548 * d.x * d.y * len,
+                    1.092548 * d.y * d.z * len, 0.315392 * (3.0 * d.z * d.z - 1.0) * len, 1.092548 * d.x * d.z * len,
+                    0.546274 * (d.x * d.x - d.y * d.y) * len);
+}
+
+// What the forward pass takes from the probes around a point: the diffuse irradiance about the
+// bent normal, and Lazarov's normalisation of the environment's reflection (the probes'
+// irradiance about the lobe's dominant direction over the environment's, or the constant
+// ambient's, there; per channel, at most 8). The eight probes around p are blended
+// trilinearly, each weighted by how far it lies in front of the surface ((1 + cos)^2 / 4 + 0.05 of
+// the direction to it against the surface normal n, DDGI's smooth backface weight, so light from
+// a probe behind a wall barely leaks), invalid ones left out. The SH is linear, so each probe's
+// two irradiances are blended rather than its nine coefficients (fewer live registers in this
+// large shader). No valid probe: the environment's irradiance and a scale of 1.
+struct ProbeLight {
+    vec3 irradiance;
+    vec3 reflection_scale;
 };
-ProbeSH probe_sh_at(vec3 p, vec3 n) {
-    ProbeSH r;
+ProbeLight probe_light(vec3 p, vec3 n, vec3 bent, float len, vec3 dominant) {
     const ivec3 dims = ivec3(probe_grid[0].w, probe_grid[1].w, probe_grid[2].w);
     const vec3 step = probe_grid[1].xyz;
     vec3 g = clamp((p - probe_grid[0].xyz) / step, vec3(0.0), vec3(dims - 1));
     ivec3 base = clamp(ivec3(floor(g)), ivec3(0), max(dims - 2, ivec3(0)));
     vec3 f = clamp(g - vec3(base), vec3(0.0), vec3(1.0));
-    for (int i = 0; i < 9; ++i) r.sh[i] = vec4(0.0);
+    const float yb[9] = sh_basis(bent, len), yd[9] = sh_basis(dominant, 1.0);
+    vec3 e_bent = vec3(0.0), e_dominant = vec3(0.0);
     float wsum = 0.0;
     for (int c = 0; c < 8; ++c) {
         ivec3 o = ivec3(c & 1, (c >> 1) & 1, c >> 2);
@@ -252,49 +264,22 @@ ProbeSH probe_sh_at(vec3 p, vec3 n) {
         float facing = d > 0.0 ? (1.0 + dot(to_probe / d, n)) * 0.5 : 1.0;
         float w = t.x * t.y * t.z * (facing * facing + 0.05) * probe_sh[idx].w;
         if (w <= 0.0) continue;
-        for (uint i = 0u; i < 9u; ++i) r.sh[i] += probe_sh[idx + i] * w;
+        for (uint i = 0u; i < 9u; ++i) {
+            vec3 coefficient = probe_sh[idx + i].rgb * w;
+            e_bent += coefficient * yb[i];
+            e_dominant += coefficient * yd[i];
+        }
         wsum += w;
     }
-    r.valid = wsum > 0.0;
-    if (r.valid)
-        for (int i = 0; i < 9; ++i) r.sh[i] /= wsum;
-    return r;
-}
-
-// SH irradiance about the unit d, the normal-dependent bands scaled by len (filtered_irradiance's
-// evaluation, for world-space coefficients).
-vec3 sh_irradiance_len(vec4 sh[9], vec3 d, float len) {
-    vec3 r = sh[0].rgb * 0.282095;
-    r += sh[1].rgb * (0.488603 * d.y * len);
-    r += sh[2].rgb * (0.488603 * d.z * len);
-    r += sh[3].rgb * (0.488603 * d.x * len);
-    r += sh[4].rgb * (1.092548 * d.x * d.y * len);
-    r += sh[5].rgb * (1.092548 * d.y * d.z * len);
-    r += sh[6].rgb * (0.315392 * (3.0 * d.z * d.z - 1.0) * len);
-    r += sh[7].rgb * (1.092548 * d.x * d.z * len);
-    r += sh[8].rgb * (0.546274 * (d.x * d.x - d.y * d.y) * len);
-    return max(r, vec3(0.0));
-}
-
-// What the forward pass takes from the probes around a point: the diffuse irradiance about the
-// bent normal, and Lazarov's normalisation of the environment's reflection (the probes'
-// irradiance about the lobe's dominant direction over the environment's, or the constant
-// ambient's, there; per channel, at most 8). No valid probe: the environment's and 1.
-struct ProbeLight {
-    vec3 irradiance;
-    vec3 reflection_scale;
-};
-ProbeLight probe_light(vec3 p, vec3 n, vec3 bent, float len, vec3 dominant) {
-    const ProbeSH g = probe_sh_at(p, n);
     ProbeLight l;
-    if (!g.valid) {
+    if (wsum <= 0.0) {
         l.irradiance = filtered_irradiance(bent, len) * global.ibl_intensity;
         l.reflection_scale = vec3(1.0);
         return l;
     }
-    l.irradiance = sh_irradiance_len(g.sh, bent, len);
+    l.irradiance = max(e_bent / wsum, vec3(0.0));
     vec3 env = (global.feature_flags & FEATURE_IBL) != 0u ? filtered_irradiance(dominant, 1.0) * global.ibl_intensity : global.ambient.rgb;
-    vec3 local = sh_irradiance_len(g.sh, dominant, 1.0);
+    vec3 local = max(e_dominant / wsum, vec3(0.0));
     l.reflection_scale = vec3(env.r > 1e-6 ? min(local.r / env.r, 8.0) : 1.0, env.g > 1e-6 ? min(local.g / env.g, 8.0) : 1.0,
                               env.b > 1e-6 ? min(local.b / env.b, 8.0) : 1.0);
     return l;
