@@ -966,6 +966,12 @@ TEST_CASE("raster against the path tracer: irradiance probes bring the light sur
     r.render(test::scene_camera(s, kW, kH), settings, *out);
     CHECK(r.probe_info().gpu_bytes == 0);
     CHECK_FALSE(r.reference_allocated());
+    // Another upload is another scene: probes on again bake it.
+    settings.probes.enabled = true;
+    r.set_scene(s, test::small_bake());
+    r.render(test::scene_camera(s, kW, kH), settings, *out);
+    CHECK(r.probe_info().bakes == 2);
+    CHECK(r.probe_info().gpu_bytes > 0);
     test::require_no_messages(*d, "probes vs truth");
 }
 

@@ -65,8 +65,10 @@ const rhi::Buffer* ProbeVolume::prepare(const CameraView& camera, const RenderSe
                          std::to_string(kMaxResolution));
     if (ps.samples < 1) throw rhi::Error("RenderSettings::probes.samples must be at least 1");
     ResidentScene& scene = scenes_.require("Renderer::render");
+    // The scene by its upload, not its pose: the grid is static light, baked for the pose of
+    // its first frame; an animation does not trace it again every frame.
     const Key key{
-        .scene = scenes_.scene_generation(),
+        .scene = scene.upload_serial,
         .environment = scenes_.environment_generation(),
         .env = glm::vec4(settings.env_rotation, settings.env_intensity, settings.multiscatter ? 1.0f : 0.0f, float(settings.ibl.lut_size)),
         .ambient = glm::vec4(settings.ambient, 0.0f),

@@ -2,9 +2,10 @@
 // docs/accuracy.md "Irradiance probes"). The path tracer traces the light arriving at each probe
 // from 256 cells of equal solid angle (ReferenceSettings::probes, the probe atlas); the means
 // are projected here into L2 SH of the irradiance and uploaded for the forward pass (set 2,
-// binding 11). Baked when a frame asks for probes and the grid held was baked for another scene,
-// pose, environment or lighting; released when probes are off, so a frame without them holds
-// nothing of them.
+// binding 11). Baked when a frame asks for probes and the grid held was baked for another scene
+// (upload), environment or lighting; a new pose of the same scene keeps it (static light: an
+// animation is not traced every frame). Released when probes are off, so a frame without them
+// holds nothing of them.
 #pragma once
 
 #include <array>

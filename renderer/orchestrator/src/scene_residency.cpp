@@ -14,6 +14,7 @@ std::shared_ptr<ResidentScene> SceneResidency::upload(scene::Scene&& s, const Sc
                                                       std::shared_ptr<const IblEnvironment> environment) {
     auto r = std::make_shared<ResidentScene>();
     r->owner = this;
+    r->upload_serial = ++uploads_;
     SceneOptions scene_options = options;
     scene_options.bindless = frame_.bindless;
     r->gpu = std::make_unique<GpuScene>(frame_.device, s, *frame_.layouts.material, scene_options);

@@ -47,6 +47,7 @@ private:
     std::filesystem::path ibl_cache_dir_;
     ProgressFn ibl_progress_;
     uint64_t scene_generation_ = 0;
+    uint64_t uploads_ = 0;  // ResidentScene::upload_serial of the last upload
     uint64_t ibl_generation_ = 0;
 };
 

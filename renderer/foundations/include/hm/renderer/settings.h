@@ -72,8 +72,9 @@ struct ContactShadowSettings {
 // from every direction (the environment as the scene hides it, and the light the scene's
 // surfaces reflect: interreflection), as L2 SH of the irradiance, in place of the distant
 // environment's SH. Baked on the first frame that asks (the path tracer runs once, waits, and
-// frees its BVH), again when the scene, its environment or what lights it changes. Off: no
-// bake, nothing allocated beyond the forward pass's stand-in header.
+// frees its BVH), again when the scene, its environment or what lights it changes; a new pose
+// (animation) keeps the grid of the pose it was baked with. Off: no bake, nothing allocated
+// beyond the forward pass's stand-in header.
 struct ProbeSettings {
     bool enabled = false;
     uint32_t resolution = 8;  // probes along the bounds' longest axis; the others in proportion (at least 1)

@@ -84,6 +84,7 @@ class ProbeVolume;
 // It belongs to the renderer that made it; the bake may be shared between scenes.
 struct ResidentScene {
     const SceneResidency* owner = nullptr;  // the residency of the renderer that made it
+    uint64_t upload_serial = 0;             // which upload of its renderer made it (1, 2, ...): names it across poses
     std::unique_ptr<scene::Scene> cpu;
     std::unique_ptr<GpuScene> gpu;
     std::shared_ptr<const IblEnvironment> ibl;  // null without an environment
