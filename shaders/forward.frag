@@ -539,14 +539,13 @@ void main() {
     if ((global.feature_flags & FEATURE_IBL) != 0u) {
         vec3 irradiance = filtered_irradiance(bent, normal_length);
         vec3 prefiltered = textureLod(prefiltered_env, hm_rotate_y(R, global.ibl_rotation), roughness * global.ao_params.z).rgb;
-        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe.irradiance
-                                 : diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
+        ambient_diffuse = diffuse_color * diffuse_weight * irradiance * global.ibl_intensity;
         ambient_specular = prefiltered * spec_albedo * global.ibl_intensity;
     } else {
-        ambient_diffuse = probes ? diffuse_color * diffuse_weight * probe.irradiance
-                                 : global.ambient.rgb * diffuse_color * diffuse_weight;
+        ambient_diffuse = global.ambient.rgb * diffuse_color * diffuse_weight;
         ambient_specular = global.ambient.rgb * spec_albedo;
     }
+    if (probes) ambient_diffuse = diffuse_color * diffuse_weight * probe.irradiance;  // in place of the environment's or the ambient's
 #ifdef HM_MATERIAL_EXT
     // The layers under uniform or image light (docs/material-extensions.md): the dielectric's
     // split-sum albedo with f90, sheen as its albedo E(NdotV) of the irradiance (the simplified

@@ -560,9 +560,7 @@ vec3 trace_sample(ivec2 px, uint sample_index, inout uint rays) {
                 break;
             }
             cone_width += cone_spread * hit.t;
-            if (bounce == 0u && probe) {
-                s = surface_at(ray, hit, 0.0, hit.bary);
-            } else if (bounce == 0u) {
+            if (bounce == 0u) {  // (the probe atlas: PixelFilter::Box, the hit's own barycentrics)
                 float unused;
                 vec3 uv_bary = pc.params.z > 0.5 ? pt_plane_bary(hit.tri, camera_ray(vec2(px) + tex_jitter, unused), hit.bary) : hit.bary;
                 s = surface_at(ray, hit, 0.0, uv_bary);

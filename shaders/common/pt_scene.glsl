@@ -243,24 +243,24 @@ uint pt_hash(uint v) {
 // Whether a candidate hit counts: single-sided triangles are invisible from behind (as the
 // raster culls them), masked ones below their cutoff are holes, blended ones are hit with
 // probability alpha (stochastic transparency: in expectation, alpha-over compositing).
-// Whether the ray meets the back of a single-sided triangle tri (the side its normal, mirrored
-// or not, turns away from): from inside a closed mesh. A double-sided one has no inside.
-bool pt_is_back(PtRay r, uint tri) {
-    uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
-    if ((flags & PT_TRI_CULL_BACK) == 0u) return false;
+// Whether the ray meets triangle tri (its flags `flags`) from behind: the side its normal,
+// mirrored or not, turns away from.
+bool pt_from_behind(PtRay r, uint tri, uint flags) {
     vec3 p0 = pt_tri_vertex(tri, 0u);
     vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
     return hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0) >= 0.0;
 }
 
+// Whether the ray meets the back of a single-sided triangle tri: from inside a closed mesh. A
+// double-sided one has no inside.
+bool pt_is_back(PtRay r, uint tri) {
+    uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
+    return (flags & PT_TRI_CULL_BACK) != 0u && pt_from_behind(r, tri, flags);
+}
+
 bool pt_accept(PtRay r, uint tri, vec3 bary, uint alpha_seed) {
     uint flags = floatBitsToUint(pt_geometry[PT_TRIANGLES + tri * 3u + 2u].w);
-    if ((flags & PT_TRI_CULL_BACK) != 0u && !r.back_faces) {
-        vec3 p0 = pt_tri_vertex(tri, 0u);
-        vec3 ng = hm_cross(pt_tri_vertex(tri, 1u) - p0, pt_tri_vertex(tri, 2u) - p0);
-        float s = hm_dot(ng, r.dir) * ((flags & PT_TRI_MIRRORED) != 0u ? -1.0 : 1.0);
-        if (s >= 0.0) return false;
-    }
+    if ((flags & PT_TRI_CULL_BACK) != 0u && !r.back_faces && pt_from_behind(r, tri, flags)) return false;
     if ((flags & (PT_TRI_ALPHA_MASK | PT_TRI_ALPHA_BLEND)) != 0u) {
         float alpha = pt_alpha(tri, bary);
         if ((flags & PT_TRI_ALPHA_MASK) != 0u) {
