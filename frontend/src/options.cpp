@@ -120,8 +120,9 @@ void add_options(CommandLine& cl, Options& o) {
               64.0)
         .flag("--no-ao", "turn off GTAO", o.no_ao)
         .integer("--probes", "N",
-                 "irradiance probes: the diffuse ambient from a grid of N probes along the\n"
-                 "scene's longest axis, path-traced once per scene (default 0 = off)",
+                 "irradiance probes: the diffuse ambient, and the scale of the environment's\n"
+                 "reflection, from a grid of N probes along the scene's longest axis,\n"
+                 "path-traced once per scene (default 0 = off)",
                  o.probes, 0u, 32u)
         .flag("--no-contact-shadows", "turn off screen-space contact shadows", o.no_contact)
         .flag("--no-light-culling", "shade every point/spot light at every pixel (no light-cull pass)", o.no_light_culling)

@@ -49,7 +49,7 @@
 #define FEATURE_IRIDESCENCE_VIEW (1u << 8)
 #define FEATURE_MULTISCATTER_FDEZ_AGUERA (1u << 9)
 #define FEATURE_PUNCTUAL_SHADOWS (1u << 5)
-#define FEATURE_PROBES (1u << 10)  // the diffuse ambient from the irradiance probe grid (set 2, binding 11)
+#define FEATURE_PROBES (1u << 10)  // the diffuse ambient and the reflection scale from the irradiance probe grid (set 2, binding 11)
 
 // Material flags (GPUMaterialData.flags).
 #define MATERIAL_DOUBLE_SIDED (1u << 0)

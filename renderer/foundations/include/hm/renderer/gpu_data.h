@@ -56,7 +56,7 @@ enum FeatureFlags : uint32_t {
     kFeatureIblRoughFresnel = 1u << 7,     // RenderSettings::ibl_rough_fresnel
     kFeatureIridescenceView = 1u << 8,     // RenderSettings::iridescence_view_angle
     kFeatureMsFdezAguera = 1u << 9,        // RenderSettings::multiscatter_fdez_aguera
-    kFeatureProbes = 1u << 10,             // RenderSettings::probes: the diffuse ambient from the probe grid
+    kFeatureProbes = 1u << 10,             // RenderSettings::probes: the diffuse ambient and the reflection scale from the probe grid
 };
 
 enum MaterialFlags : uint32_t {

@@ -71,7 +71,8 @@ struct ContactShadowSettings {
 // probes over the scene's bounds, each the path tracer's estimate of the light arriving there
 // from every direction (the environment as the scene hides it, and the light the scene's
 // surfaces reflect: interreflection), as L2 SH of the irradiance, in place of the distant
-// environment's SH. Baked on the first frame that asks (the path tracer runs once, waits, and
+// environment's SH; the environment's reflection is scaled by the probes' irradiance over its
+// own about the lobe's direction (Lazarov's normalisation). Baked on the first frame that asks (the path tracer runs once, waits, and
 // frees its BVH), again when the scene, its environment or what lights it changes; a new pose
 // (animation) keeps the grid of the pose it was baked with. Off: no bake, nothing allocated
 // beyond the forward pass's stand-in header.
